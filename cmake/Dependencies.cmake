@@ -1,0 +1,39 @@
+# Every third-party dependency of the project, found once. Versions are the Debian 12 packages that the entry
+# script (./exs2d) installs; README.md lists them.
+find_package(Threads REQUIRED)
+find_package(Protobuf 3.21 REQUIRED)
+find_package(gRPC 1.51 CONFIG REQUIRED)
+find_package(absl CONFIG REQUIRED)
+find_package(spdlog CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(yaml-cpp CONFIG REQUIRED)
+find_package(nlohmann_json 3 CONFIG REQUIRED)
+find_package(Eigen3 3.4 CONFIG REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs dnn)
+find_package(fcl 0.7 CONFIG REQUIRED)
+find_package(urdfdom CONFIG REQUIRED)
+find_package(ompl CONFIG REQUIRED)
+find_package(mujoco CONFIG REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(CURL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+
+if(EXS2D_BUILD_TESTS)
+  find_package(GTest CONFIG REQUIRED)
+endif()
+if(EXS2D_BUILD_BENCHMARKS)
+  find_package(benchmark CONFIG REQUIRED)
+endif()
+
+set(EXS2D_PROTOC $<TARGET_FILE:protobuf::protoc>)
+set(EXS2D_GRPC_CPP_PLUGIN $<TARGET_FILE:gRPC::grpc_cpp_plugin>)
+# The grpc-proto package ships the standard health and reflection contracts.
+set(EXS2D_GRPC_PROTO_DIR /usr/share/grpc-proto)
+
+# OMPL 1.5.2's CMake config exports variables, not a target (its libraries already list Boost and ODE): wrap
+# them in one.
+add_library(exs2d_third_party_ompl INTERFACE)
+target_include_directories(exs2d_third_party_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
+target_link_libraries(exs2d_third_party_ompl INTERFACE ${OMPL_LIBRARIES})
+add_library(exs2d::third_party::ompl ALIAS exs2d_third_party_ompl)

@@ -1,0 +1,7 @@
+# Shared libraries used by every service. Each subfolder is one library (or a few closely related ones).
+file(GLOB _exs2d_common_subdirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir IN LISTS _exs2d_common_subdirs)
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()

@@ -1,0 +1,59 @@
+// Plain C++ description of a tabletop scene, shared by the services that reason about objects (grounding's
+// DescribeScene output, the subtask generator's input, the simulated task families' ground truth). No
+// protobuf types here: each service converts at its gRPC edge.
+//
+// Frame: the world (cell) frame of DESIGN §4: origin on the table surface, z up, meters and radians.
+#ifndef EXS2D_COMMON_DOMAIN_SCENE_H_
+#define EXS2D_COMMON_DOMAIN_SCENE_H_
+
+#include <string>
+#include "absl/strings/string_view.h"
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace exs2d::domain {
+
+enum class ObjectCategory {
+  kUnknown = 0,
+  kBlock,
+  kBowl,
+  kZone,
+  kLetter,
+  kKit,
+  kKitHole,
+  kKitPiece,
+};
+
+// Lower-case wire name: "block", "bowl", "zone", "letter", "kit", "kit_hole", "kit_piece", "unknown".
+absl::string_view CategoryName(ObjectCategory category);
+// Inverse of CategoryName; INVALID_ARGUMENT for an unknown name.
+absl::StatusOr<ObjectCategory> ParseCategory(absl::string_view name);
+
+// A pose in the table plane: position of the footprint centre and yaw about world z.
+struct Se2Pose {
+  double x_m = 0.0;
+  double y_m = 0.0;
+  double yaw_rad = 0.0;
+};
+
+struct SceneObject {
+  std::string id;        // Unique within one scene, e.g. "block_red_0".
+  ObjectCategory category = ObjectCategory::kUnknown;
+  std::string color;     // Palette colour name ("red"); empty when the object has none.
+  std::string label;     // Letter ("E") or shape name ("plus"); empty when not applicable.
+  Se2Pose pose;          // World frame.
+  double top_height_m = 0.0;  // Height of the object's top surface above the table.
+  double size_x_m = 0.0;      // Footprint extent along the object's own x axis.
+  double size_y_m = 0.0;      // Footprint extent along the object's own y axis.
+  double size_z_m = 0.0;      // Object height (its own, not counting what it stands on).
+};
+
+struct SceneDescription {
+  std::vector<SceneObject> objects;
+  std::string text;  // The natural-language environment description e_t.
+};
+
+}  // namespace exs2d::domain
+
+#endif  // EXS2D_COMMON_DOMAIN_SCENE_H_

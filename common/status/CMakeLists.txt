@@ -1,0 +1,3 @@
+exs2d_cc_library(AREA common NAME status
+  HDRS status_macros.h
+  PUBLIC_DEPS absl::status absl::statusor absl::strings)

@@ -1,0 +1,1 @@
+# Generated protobuf/gRPC libraries, one per package.
