@@ -1,0 +1,6 @@
+exs2d_cc_library(AREA common NAME geometry
+  SRCS proto_geometry.cc
+  HDRS proto_geometry.h
+  PUBLIC_DEPS exs2d::proto::common_v1 exs2d::common::domain Eigen3::Eigen absl::statusor absl::strings)
+
+exs2d_cc_test(AREA common NAME geometry SRCS test/proto_geometry_test.cc DEPS exs2d::common::geometry)

@@ -1,0 +1,149 @@
+// The interface every robot-cell backend implements (CONVENTIONS: the folder is the API, backends/ hold the
+// implementations): `sim` (MuJoCo), `elephant` (Elephant Robotics Pro 630 over TCP), `fake` (instant, for
+// other services' tests). One ArmBackend instance drives one world: a hardware cell is one world; the sim
+// backend's factory makes many independent worlds.
+//
+// The gateway's safety layer validates every RoundCommand (joint limits, speed limits, workspace, collisions)
+// BEFORE calling ExecuteRound; backends may assume a validated command but must still refuse to move while
+// faulted or e-stopped.
+//
+// Units and frames: SI (radians, seconds, meters); poses in the world (cell) frame. Joint vectors are in the
+// arm's joint order (base to tool), as reported by GetArmStates().
+//
+// Thread-safety: every method may be called from any thread. ExecuteRound runs on the caller's thread and
+// blocks until the round ends; EmergencyStop may be called concurrently from another thread and must make a
+// running ExecuteRound stop its arms promptly (within one control period) and return.
+//
+// Status codes: INVALID_ARGUMENT for a command naming an unknown arm or malformed points; FAILED_PRECONDITION
+// when an arm is faulted or e-stopped; UNAVAILABLE when the hardware controller cannot be reached;
+// DEADLINE_EXCEEDED when the hardware does not answer in time. No exception crosses this interface.
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
+
+#include <atomic>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+#include <opencv2/core.hpp>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+
+namespace exs2d::arm_gateway {
+
+enum class GripperStatus { kReleased, kSuctionOn, kHolding };
+
+struct ArmStatus {
+  std::string name;
+  std::vector<std::string> joint_names;
+  Eigen::VectorXd joint_positions_rad;
+  Eigen::VectorXd joint_velocities_rad_per_s;  // Empty when the backend cannot measure them.
+  Eigen::Isometry3d tool_pose_world = Eigen::Isometry3d::Identity();
+  GripperStatus gripper = GripperStatus::kReleased;
+  std::string held_object_id;  // Known in simulation only.
+  bool moving = false;
+  bool faulted = false;
+  bool e_stopped = false;
+  std::string fault_reason;
+};
+
+struct TrajectoryWaypoint {
+  double time_s = 0.0;  // On the round's shared clock.
+  Eigen::VectorXd positions_rad;
+};
+
+struct GripperAction {
+  double time_s = 0.0;
+  bool suction_on = false;
+};
+
+struct ArmMotion {
+  std::string arm;
+  std::vector<TrajectoryWaypoint> waypoints;  // Strictly increasing times; first = current joints.
+  std::vector<GripperAction> gripper_actions;  // In time order.
+  std::string subtask_id;
+};
+
+struct RoundCommand {
+  std::vector<ArmMotion> arms;      // Arms not listed hold still.
+  double settle_timeout_s = 2.0;    // Simulation: wait this long at most for objects to come to rest.
+};
+
+struct RoundProgress {
+  double elapsed_s = 0.0;
+  std::vector<ArmStatus> arms;
+};
+
+enum class ArmOutcome { kCompleted, kStopped, kFaulted, kIdle };
+
+struct ArmRoundResult {
+  std::string arm;
+  ArmOutcome outcome = ArmOutcome::kIdle;
+  bool holding_object = false;
+  std::string held_object_id;
+  std::string reason;
+  ArmStatus final_state;
+};
+
+struct RoundResult {
+  std::vector<ArmRoundResult> arms;  // One per arm of the cell.
+  double motion_time_s = 0.0;
+  double settle_time_s = 0.0;
+};
+
+struct CameraModel {
+  int width = 640;
+  int height = 480;
+  double fx_px = 450.0;
+  double fy_px = 450.0;
+  double cx_px = 320.0;
+  double cy_px = 240.0;
+  double depth_min_m = 0.01;
+  double depth_max_m = 10.0;
+  Eigen::Isometry3d pose_world = Eigen::Isometry3d::Identity();  // Optical frame: x right, y down, z forward.
+};
+
+struct CapturedFrame {
+  cv::Mat color_rgb8;  // CV_8UC3, RGB order.
+  cv::Mat depth_m;     // CV_32FC1, meters along the optical axis; 0 marks invalid pixels.
+  CameraModel camera;
+  absl::Time capture_time;
+};
+
+// Called from inside ExecuteRound on its thread, at most every few milliseconds of motion.
+using ProgressCallback = std::function<void(const RoundProgress&)>;
+
+class ArmBackend {
+ public:
+  virtual ~ArmBackend() = default;
+
+  // "sim", "elephant" or "fake".
+  virtual absl::string_view backend_name() const = 0;
+
+  // Every arm of the cell, in the cell config's order.
+  virtual absl::StatusOr<std::vector<ArmStatus>> GetArmStates() = 0;
+
+  // One RGB-D frame from the cell camera. UNIMPLEMENTED for a backend without a camera.
+  virtual absl::StatusOr<CapturedFrame> Capture() = 0;
+
+  // Executes a validated round and blocks until every arm finished, `cancel` became true, or EmergencyStop
+  // was called. On cancel the arms stop and the result reports kStopped. `progress` may be empty.
+  virtual absl::StatusOr<RoundResult> ExecuteRound(const RoundCommand& command, const std::atomic<bool>& cancel,
+                                                   const ProgressCallback& progress) = 0;
+
+  // Stops every arm now and latches the e-stop until ResetFault. Always succeeds at latching; returns the
+  // error of a controller that could not be told (the latch holds regardless).
+  virtual absl::Status EmergencyStop(absl::string_view reason) = 0;
+
+  // Clears the e-stop latch and faults of one arm ("" = all). FAILED_PRECONDITION when the cause persists.
+  virtual absl::Status ResetFault(absl::string_view arm) = 0;
+};
+
+}  // namespace exs2d::arm_gateway
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
