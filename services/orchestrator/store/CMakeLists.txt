@@ -1,0 +1,7 @@
+exs2d_cc_library(AREA orchestrator NAME task_store
+  SRCS task_store.cc
+  HDRS task_store.h
+  PUBLIC_DEPS exs2d::proto::orchestrator_v1 absl::statusor absl::synchronization absl::time
+  PRIVATE_DEPS exs2d::common::status SQLite::SQLite3 absl::strings)
+
+exs2d_cc_test(AREA orchestrator NAME task_store SRCS test/task_store_test.cc DEPS exs2d::orchestrator::task_store)
