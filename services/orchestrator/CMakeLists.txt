@@ -1,2 +1,10 @@
 # Orchestrator: the public ExecuteTask API, the closed ExS2D loop and the task store.
 add_subdirectory(store)
+
+exs2d_cc_library(AREA orchestrator NAME loop
+  SRCS event_log.cc task_runner.cc task_manager.cc orchestrator_service.cc
+  HDRS event_log.h task_runner.h task_manager.h orchestrator_service.h
+  PUBLIC_DEPS exs2d::orchestrator::task_store exs2d::proto::orchestrator_v1 exs2d::proto::subtask_v1
+    absl::statusor absl::synchronization absl::time
+  PRIVATE_DEPS exs2d::common::grpc_status exs2d::common::logging exs2d::common::status spdlog::spdlog
+    absl::strings absl::str_format)

@@ -1,0 +1,187 @@
+#include "services/orchestrator/orchestrator_service.h"
+
+#include <cmath>
+#include <random>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/grpc_status/grpc_status.h"
+#include "common/status/status_macros.h"
+
+namespace exs2d::orchestrator {
+namespace {
+
+bool Terminal(v1::TaskStatus status) {
+  return status == v1::TASK_STATUS_SUCCEEDED || status == v1::TASK_STATUS_FAILED ||
+         status == v1::TASK_STATUS_CANCELLED || status == v1::TASK_STATUS_INTERRUPTED;
+}
+
+constexpr size_t kMaxInstructionBytes = 4096;
+constexpr size_t kMaxClientRequestIdBytes = 256;
+
+}  // namespace
+
+std::string RandomTaskId() {
+  static thread_local std::mt19937_64 rng(std::random_device{}());
+  return absl::StrFormat("t-%d-%08x", absl::ToUnixMicros(absl::Now()), static_cast<uint32_t>(rng()));
+}
+
+absl::Status ValidateExecuteTaskRequest(const v1::ExecuteTaskRequest& request) {
+  if (request.instruction().empty() && !request.has_sim_episode()) {
+    return absl::InvalidArgumentError("instruction: required unless sim_episode is set");
+  }
+  if (request.instruction().size() > kMaxInstructionBytes) {
+    return absl::InvalidArgumentError(absl::StrCat("instruction: at most ", kMaxInstructionBytes, " bytes"));
+  }
+  if (request.client_request_id().size() > kMaxClientRequestIdBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("client_request_id: at most ", kMaxClientRequestIdBytes, " bytes"));
+  }
+  if (request.has_sim_episode()) {
+    if (request.sim_episode().family().empty()) {
+      return absl::InvalidArgumentError("sim_episode.family: required");
+    }
+    if (!exs2d::arm::v1::TaskSplit_IsValid(request.sim_episode().split())) {
+      return absl::InvalidArgumentError("sim_episode.split: unknown value");
+    }
+  }
+  const v1::TaskOptions& options = request.options();
+  if (!v1::ExecutionMode_IsValid(options.mode())) return absl::InvalidArgumentError("options.mode: unknown value");
+  if (!exs2d::coordination::v1::AllocationMode_IsValid(options.allocation_mode())) {
+    return absl::InvalidArgumentError("options.allocation_mode: unknown value");
+  }
+  if (!exs2d::grounding::v1::MaskMode_IsValid(options.mask_mode())) {
+    return absl::InvalidArgumentError("options.mask_mode: unknown value");
+  }
+  if (!exs2d::coordination::v1::Planner_IsValid(options.planner())) {
+    return absl::InvalidArgumentError("options.planner: unknown value");
+  }
+  if (options.max_rounds() > 1000) return absl::InvalidArgumentError("options.max_rounds: at most 1000");
+  if (!std::isfinite(options.deadline_s()) || options.deadline_s() < 0 || options.deadline_s() > 86400) {
+    return absl::InvalidArgumentError("options.deadline_s: must be in [0, 86400] seconds");
+  }
+  if (options.max_retries_per_subtask() > 10) {
+    return absl::InvalidArgumentError("options.max_retries_per_subtask: at most 10");
+  }
+  return absl::OkStatus();
+}
+
+OrchestratorServiceImpl::OrchestratorServiceImpl(TaskStore* store, EventLog* events, TaskManager* manager,
+                                                 TaskIdGenerator ids)
+    : store_(store), events_(events), manager_(manager), ids_(std::move(ids)) {}
+
+absl::Status OrchestratorServiceImpl::StreamEvents(grpc::ServerContext* context, const std::string& task_id,
+                                                   uint64_t after_sequence,
+                                                   const std::function<bool(const v1::TaskEvent&)>& write) {
+  uint64_t sent = after_sequence;
+  while (!context->IsCancelled()) {
+    ASSIGN_OR_RETURN(std::vector<v1::TaskEvent> events, store_->ListEvents(task_id, sent));
+    for (const v1::TaskEvent& event : events) {
+      if (!write(event)) return absl::OkStatus();  // Client gone.
+      sent = event.sequence();
+      if (event.has_finished()) return absl::OkStatus();
+    }
+    ASSIGN_OR_RETURN(v1::Task task, store_->GetTask(task_id));
+    if (Terminal(task.status()) && task.last_sequence() <= sent) return absl::OkStatus();
+    // Wake on a new event; the timeout only bounds how late a client cancellation is noticed.
+    events_->WaitForEvents(task_id, sent, absl::Milliseconds(200));
+  }
+  return absl::CancelledError("client cancelled the stream");
+}
+
+grpc::Status OrchestratorServiceImpl::ExecuteTask(grpc::ServerContext* context,
+                                                  const v1::ExecuteTaskRequest* request,
+                                                  grpc::ServerWriter<v1::ExecuteTaskResponse>* writer) {
+  if (absl::Status valid = ValidateExecuteTaskRequest(*request); !valid.ok()) return ToGrpcStatus(valid);
+  absl::StatusOr<const CellDependencies*> cell = manager_->FindCell(request->cell_id());
+  if (!cell.ok()) return ToGrpcStatus(cell.status());
+  if (request->has_sim_episode() && !(*cell)->simulated) {
+    return ToGrpcStatus(absl::InvalidArgumentError(
+        absl::StrCat("sim_episode: cell \"", (*cell)->cell_id, "\" is a hardware cell")));
+  }
+  absl::StatusOr<CreateTaskResult> created = store_->CreateTask(ids_(), *request, absl::Now());
+  if (!created.ok()) return ToGrpcStatus(created.status());
+  const std::string task_id = created->task.task_id();
+  if (created->created) {
+    if (absl::Status started = manager_->Start(*cell, created->task); !started.ok()) {
+      v1::Task refused = created->task;
+      refused.set_status(v1::TASK_STATUS_FAILED);
+      refused.set_status_message(std::string(started.message()));
+      store_->UpdateTask(refused, absl::Now()).IgnoreError();
+      return ToGrpcStatus(started);
+    }
+  }
+  absl::Status streamed = StreamEvents(context, task_id, 0, [writer](const v1::TaskEvent& event) {
+    v1::ExecuteTaskResponse response;
+    *response.mutable_event() = event;
+    return writer->Write(response);
+  });
+  if (!streamed.ok()) return ToGrpcStatus(streamed);
+  // The caller that started the task learns why it ended when that was a system failure.
+  absl::Status final_status = manager_->FinalStatus(task_id);
+  if (!final_status.ok() && !absl::IsCancelled(final_status)) return ToGrpcStatus(final_status);
+  return grpc::Status::OK;
+}
+
+grpc::Status OrchestratorServiceImpl::WatchTask(grpc::ServerContext* context, const v1::WatchTaskRequest* request,
+                                                grpc::ServerWriter<v1::WatchTaskResponse>* writer) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  absl::Status streamed = StreamEvents(context, request->task_id(), request->after_sequence(),
+                                       [writer](const v1::TaskEvent& event) {
+                                         v1::WatchTaskResponse response;
+                                         *response.mutable_event() = event;
+                                         return writer->Write(response);
+                                       });
+  return ToGrpcStatus(streamed);
+}
+
+grpc::Status OrchestratorServiceImpl::GetTask(grpc::ServerContext*, const v1::GetTaskRequest* request,
+                                              v1::GetTaskResponse* response) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  absl::StatusOr<v1::Task> task = store_->GetTask(request->task_id());
+  if (!task.ok()) return ToGrpcStatus(task.status());
+  *response->mutable_task() = std::move(*task);
+  return grpc::Status::OK;
+}
+
+grpc::Status OrchestratorServiceImpl::ListTasks(grpc::ServerContext*, const v1::ListTasksRequest* request,
+                                                v1::ListTasksResponse* response) {
+  if (!v1::TaskStatus_IsValid(request->status_filter())) {
+    return ToGrpcStatus(absl::InvalidArgumentError("status_filter: unknown value"));
+  }
+  absl::StatusOr<TaskPage> page =
+      store_->ListTasks(request->page_size(), request->page_token(), request->status_filter());
+  if (!page.ok()) return ToGrpcStatus(page.status());
+  for (v1::Task& task : page->tasks) *response->add_tasks() = std::move(task);
+  response->set_next_page_token(page->next_page_token);
+  return grpc::Status::OK;
+}
+
+grpc::Status OrchestratorServiceImpl::CancelTask(grpc::ServerContext*, const v1::CancelTaskRequest* request,
+                                                 v1::CancelTaskResponse* response) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  absl::StatusOr<v1::Task> task = store_->GetTask(request->task_id());
+  if (!task.ok()) return ToGrpcStatus(task.status());
+  if (Terminal(task->status())) {
+    return ToGrpcStatus(absl::FailedPreconditionError(absl::StrCat(
+        "task ", request->task_id(), " already ended as ", v1::TaskStatus_Name(task->status()))));
+  }
+  const std::string reason = request->reason().empty() ? "cancelled by client" : request->reason();
+  if (absl::Status cancelled = manager_->Cancel(request->task_id(), reason); !cancelled.ok()) {
+    return ToGrpcStatus(cancelled);
+  }
+  // Wait (bounded) for the runner to record the end, so the answer shows the final state.
+  const absl::Time give_up = absl::Now() + absl::Seconds(30);
+  for (uint64_t seen = task->last_sequence();;) {
+    absl::StatusOr<v1::Task> now = store_->GetTask(request->task_id());
+    if (!now.ok()) return ToGrpcStatus(now.status());
+    if (Terminal(now->status()) || absl::Now() > give_up ||
+        !events_->WaitForEvents(request->task_id(), seen, absl::Seconds(10))) {
+      *response->mutable_task() = std::move(*now);
+      return grpc::Status::OK;
+    }
+    seen = now->last_sequence();
+  }
+}
+
+}  // namespace exs2d::orchestrator

@@ -1,0 +1,680 @@
+#include "services/orchestrator/task_runner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <future>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "common/grpc_status/grpc_status.h"
+#include "common/logging/log_context.h"
+#include "common/status/status_macros.h"
+#include "google/protobuf/util/time_util.h"
+#include "spdlog/spdlog.h"
+
+namespace exs2d::orchestrator {
+namespace {
+
+namespace arm = exs2d::arm::v1;
+namespace common = exs2d::common::v1;
+namespace coordination = exs2d::coordination::v1;
+namespace grounding = exs2d::grounding::v1;
+namespace subtask = exs2d::subtask::v1;
+
+bool IsDependencyFailure(grpc::StatusCode code) {
+  return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
+}
+
+bool SameObjectKind(const common::ObjectRef& ref, const common::SceneObject& object) {
+  if (ref.category() != common::OBJECT_CATEGORY_UNSPECIFIED && ref.category() != object.category()) return false;
+  if (!ref.color().empty() && ref.color() != object.color()) return false;
+  if (!ref.label().empty() && ref.label() != object.label()) return false;
+  return true;
+}
+
+// The subtask whose pick object is the target of `successor` (stacking on a block that is being placed).
+const common::Subtask* TargetProducer(const common::SubtaskDag& dag, const common::Subtask& successor) {
+  for (const common::Subtask& other : dag.subtasks()) {
+    if (other.id() == successor.id()) continue;
+    const common::ObjectRef& target = successor.target();
+    const common::ObjectRef& picked = other.pick();
+    const bool same_id = !target.object_id().empty() && target.object_id() == picked.object_id();
+    const bool same_kind = target.category() == picked.category() && target.color() == picked.color() &&
+                           target.label() == picked.label() && target.category() != common::OBJECT_CATEGORY_UNSPECIFIED;
+    if (same_id || same_kind) return &other;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+TaskRunner::TaskRunner(Dependencies dependencies, LoopConfig config, EventLog* events, TaskStore* store,
+                       v1::Task task, bool simulated_cell)
+    : deps_(std::move(dependencies)),
+      config_(config),
+      events_(events),
+      store_(store),
+      task_(std::move(task)),
+      simulated_cell_(simulated_cell) {
+  const double deadline_s =
+      task_.request().options().deadline_s() > 0 ? task_.request().options().deadline_s() : config_.default_deadline_s;
+  deadline_ = absl::Now() + absl::Seconds(deadline_s);
+}
+
+void TaskRunner::Cancel(const std::string& reason) {
+  {
+    absl::MutexLock lock(&cancel_mutex_);
+    if (cancelled_.exchange(true)) return;
+    cancel_reason_ = reason.empty() ? "cancelled by client" : reason;
+    if (active_round_ != nullptr) active_round_->TryCancel();
+  }
+  StopArms(absl::StrCat("task ", task_.task_id(), " cancelled"));
+}
+
+absl::Status TaskRunner::CheckCancelled() const {
+  if (!cancelled_.load()) {
+    if (absl::Now() > deadline_) return absl::DeadlineExceededError("task deadline passed");
+    return absl::OkStatus();
+  }
+  absl::MutexLock lock(&cancel_mutex_);
+  return absl::CancelledError(cancel_reason_);
+}
+
+std::unique_ptr<grpc::ClientContext> TaskRunner::Context(absl::Duration timeout) const {
+  auto context = std::make_unique<grpc::ClientContext>();
+  const absl::Time call_deadline = std::min(absl::Now() + timeout, deadline_);
+  context->set_deadline(absl::ToChronoTime(call_deadline));
+  return context;
+}
+
+absl::Status TaskRunner::Dependency(const std::string& name, const grpc::Status& status) const {
+  if (status.ok()) return absl::OkStatus();
+  const absl::Status inner = FromGrpcStatus(status);
+  if (IsDependencyFailure(status.error_code())) {
+    return absl::UnavailableError(absl::StrCat("dependency ", name, " unavailable: ", inner.message()));
+  }
+  return absl::Status(inner.code(), absl::StrCat(name, ": ", inner.message()));
+}
+
+absl::Status TaskRunner::Emit(v1::TaskEvent event) {
+  event.set_task_id(task_.task_id());
+  return events_->Append(std::move(event)).status();
+}
+
+void TaskRunner::AddStage(const std::string& stage, absl::Duration spent) {
+  stage_seconds_[stage] += absl::ToDoubleSeconds(spent);
+}
+
+void TaskRunner::StopArms(const std::string& reason) {
+  arm::StopRequest request;
+  request.set_world_id(world_id_);
+  request.set_reason(reason);
+  arm::StopResponse response;
+  auto context = std::make_unique<grpc::ClientContext>();
+  context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  const grpc::Status status = deps_.arm_gateway->Stop(context.get(), request, &response);
+  if (!status.ok()) {
+    spdlog::warn("could not stop the arms of world '{}': {}", world_id_, status.error_message());
+  }
+}
+
+absl::Status TaskRunner::Observe(uint32_t round) {
+  absl::Time start = absl::Now();
+  arm::CaptureRequest capture;
+  capture.set_world_id(world_id_);
+  capture.set_color_encoding(common::IMAGE_ENCODING_JPEG);
+  capture.set_depth_encoding(common::IMAGE_ENCODING_RAW_DEPTH_F32);
+  arm::CaptureResponse captured;
+  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
+                             deps_.arm_gateway->Capture(Context(config_.capture_timeout).get(), capture, &captured)));
+  observation_ = std::move(*captured.mutable_observation());
+  AddStage("capture", absl::Now() - start);
+  v1::TaskEvent event;
+  auto* observed = event.mutable_observation_captured();
+  observed->set_round(round);
+  *observed->mutable_capture_time() = observation_.capture_time();
+  observed->set_width(observation_.color().width());
+  observed->set_height(observation_.color().height());
+  RETURN_IF_ERROR(Emit(std::move(event)));
+
+  start = absl::Now();
+  grounding::DescribeSceneRequest describe;
+  *describe.mutable_observation() = observation_;
+  *describe.mutable_workspace() = workspace_;
+  grounding::DescribeSceneResponse described;
+  RETURN_IF_ERROR(Dependency(
+      deps_.grounding_name,
+      deps_.grounding->DescribeScene(Context(config_.grounding_timeout).get(), describe, &described)));
+  scene_ = std::move(*described.mutable_scene());
+  AddStage("describe", absl::Now() - start);
+  v1::TaskEvent scene_event;
+  scene_event.mutable_scene_described()->set_object_count(static_cast<uint32_t>(scene_.objects_size()));
+  scene_event.mutable_scene_described()->set_text(scene_.text());
+  return Emit(std::move(scene_event));
+}
+
+absl::Status TaskRunner::Generate(bool replanned) {
+  const absl::Time start = absl::Now();
+  subtask::GenerateSubtasksRequest request;
+  *request.mutable_observation() = observation_;
+  *request.mutable_scene() = scene_;
+  request.set_instruction(task_.instruction());
+  subtask::GenerateSubtasksResponse response;
+  RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
+                             deps_.subtask_generator->GenerateSubtasks(Context(config_.generate_timeout).get(),
+                                                                       request, &response)));
+  dag_ = std::move(*response.mutable_dag());
+  if (task_.request().options().infer_precedence()) {
+    subtask::InferPrecedenceRequest infer;
+    *infer.mutable_subtasks() = dag_.subtasks();
+    *infer.mutable_observation() = observation_;
+    *infer.mutable_scene() = scene_;
+    infer.set_instruction(task_.instruction());
+    subtask::InferPrecedenceResponse inferred;
+    RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
+                               deps_.subtask_generator->InferPrecedence(Context(config_.generate_timeout).get(),
+                                                                        infer, &inferred)));
+    dag_ = std::move(*inferred.mutable_dag());
+  }
+  AddStage("generate", absl::Now() - start);
+  progress_.clear();
+  for (const common::Subtask& s : dag_.subtasks()) progress_[s.id()] = SubtaskProgress{};
+
+  coordination::ComputeLevelsRequest levels_request;
+  *levels_request.mutable_dag() = dag_;
+  coordination::ComputeLevelsResponse levels;
+  RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
+                             deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(), levels_request,
+                                                              &levels)));
+  if (!replanned) task_.mutable_metrics()->set_rounds_lower_bound(levels.rounds_lower_bound());
+  task_.mutable_metrics()->set_subtasks_total(static_cast<uint32_t>(dag_.subtasks_size()));
+
+  v1::TaskEvent event;
+  auto* generated = event.mutable_subtasks_generated();
+  *generated->mutable_dag() = dag_;
+  generated->set_backend(response.backend());
+  generated->set_rounds_lower_bound(levels.rounds_lower_bound());
+  generated->set_replanned(replanned);
+  return Emit(std::move(event));
+}
+
+absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
+                                       std::vector<common::GroundedAction>* actions) {
+  const absl::Time start = absl::Now();
+  // Pipelining candidates: a not-done subtask whose only unmet predecessor is a ready one.
+  std::set<std::string> ready_set(ready.begin(), ready.end());
+  std::vector<const common::Subtask*> to_ground;
+  for (const common::Subtask& s : dag_.subtasks()) {
+    if (progress_[s.id()].done || progress_[s.id()].failed) continue;
+    int unmet_ready = 0;
+    bool other_unmet = false;
+    for (const std::string& p : s.predecessors()) {
+      if (progress_[p].done) continue;
+      if (ready_set.count(p) != 0) {
+        ++unmet_ready;
+      } else {
+        other_unmet = true;
+      }
+    }
+    if (ready_set.count(s.id()) != 0 || (unmet_ready == 1 && !other_unmet)) to_ground.push_back(&s);
+  }
+
+  const grounding::MaskMode mask_mode = task_.request().options().mask_mode();
+  struct Outcome {
+    grpc::Status status;
+    grounding::GroundSubtaskResponse response;
+  };
+  // Fan out over the grounding replicas (the channel is round-robin over every address).
+  std::vector<std::future<Outcome>> futures;
+  for (const common::Subtask* s : to_ground) {
+    futures.push_back(std::async(std::launch::async, [this, s, mask_mode] {
+      grounding::GroundSubtaskRequest request;
+      *request.mutable_observation() = observation_;
+      *request.mutable_workspace() = workspace_;
+      *request.mutable_subtask() = *s;
+      request.set_instruction(task_.instruction());
+      request.set_mask_mode(mask_mode);
+      Outcome outcome;
+      outcome.status =
+          deps_.grounding->GroundSubtask(Context(config_.grounding_timeout).get(), request, &outcome.response);
+      return outcome;
+    }));
+  }
+  std::map<std::string, common::GroundedAction> grounded;
+  absl::Status first_error;
+  for (size_t i = 0; i < futures.size(); ++i) {
+    Outcome outcome = futures[i].get();
+    const common::Subtask& s = *to_ground[i];
+    const bool is_ready = ready_set.count(s.id()) != 0;
+    if (!outcome.status.ok()) {
+      // A candidate successor that cannot be grounded yet is simply not pipelined; a ready subtask that
+      // cannot be grounded is a failed attempt (or a dead dependency).
+      if (IsDependencyFailure(outcome.status.error_code())) {
+        if (first_error.ok()) first_error = Dependency(deps_.grounding_name, outcome.status);
+      } else if (is_ready && first_error.ok()) {
+        first_error = Dependency(deps_.grounding_name, outcome.status);
+      }
+      continue;
+    }
+    grounded[s.id()] = outcome.response.action();
+    grounded[s.id()].set_subtask_id(s.id());
+  }
+  AddStage("ground", absl::Now() - start);
+  if (!first_error.ok()) return first_error;
+
+  for (const common::Subtask* s : to_ground) {
+    auto it = grounded.find(s->id());
+    if (it == grounded.end()) continue;
+    if (ready_set.count(s->id()) == 0) {
+      // A pipelined successor stacks on an object that is still moving: its place is predicted from the
+      // predecessor's place (raised by that object's height), not from the current observation.
+      const common::Subtask* producer = TargetProducer(dag_, *s);
+      if (producer == nullptr) continue;
+      auto producer_action = grounded.find(producer->id());
+      if (producer_action == grounded.end()) continue;
+      common::Pose place = producer_action->second.place_pose();
+      place.mutable_position_m()->set_z(place.position_m().z() + producer_action->second.object_height_m());
+      *it->second.mutable_place_pose() = place;
+      it->second.set_place_yaw_rad(producer_action->second.place_yaw_rad());
+    }
+    actions->push_back(it->second);
+  }
+  return absl::OkStatus();
+}
+
+absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& plan, uint32_t round,
+                                      arm::RoundResult* result) {
+  const absl::Time start = absl::Now();
+  arm::ExecuteRoundRequest request;
+  request.set_world_id(world_id_);
+  request.set_round_id(absl::StrCat(task_.task_id(), "/r", round));
+  *request.mutable_trajectory() = plan.trajectory();
+  std::unique_ptr<grpc::ClientContext> context = Context(config_.round_timeout);
+  {
+    absl::MutexLock lock(&cancel_mutex_);
+    if (cancelled_.load()) return absl::CancelledError(cancel_reason_);
+    active_round_ = context.get();
+  }
+  auto reader = deps_.arm_gateway->ExecuteRound(context.get(), request);
+  arm::ExecuteRoundResponse response;
+  bool have_result = false;
+  while (reader->Read(&response)) {
+    if (response.has_result()) {
+      *result = response.result();
+      have_result = true;
+    }
+  }
+  const grpc::Status status = reader->Finish();
+  {
+    absl::MutexLock lock(&cancel_mutex_);
+    active_round_ = nullptr;
+  }
+  AddStage("execute", absl::Now() - start);
+  RETURN_IF_ERROR(CheckCancelled());
+  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name, status));
+  if (!have_result) return absl::InternalError("arm gateway ended the round without a result");
+  return absl::OkStatus();
+}
+
+bool TaskRunner::ObjectNear(const common::ObjectRef& ref, double x, double y) const {
+  for (const common::SceneObject& object : scene_.objects()) {
+    if (!SameObjectKind(ref, object)) continue;
+    if (std::hypot(object.pose().x_m() - x, object.pose().y_m() - y) <= config_.verify_tolerance_m) return true;
+  }
+  return false;
+}
+
+bool TaskRunner::ObjectPresent(const common::ObjectRef& ref) const {
+  return std::any_of(scene_.objects().begin(), scene_.objects().end(),
+                     [&](const common::SceneObject& object) { return SameObjectKind(ref, object); });
+}
+
+absl::Status TaskRunner::Run() {
+  ScopedLogContext log_context("task_id", task_.task_id());
+  const absl::Time start = absl::Now();
+  task_.set_status(v1::TASK_STATUS_RUNNING);
+  store_->UpdateTask(task_, absl::Now()).IgnoreError();
+
+  absl::Status status = RunLoop();
+
+  v1::TaskStatus final_status;
+  if (status.ok()) {
+    const auto& m = task_.metrics();
+    final_status = m.subtasks_failed() == 0 && m.subtasks_done() == m.subtasks_total() ? v1::TASK_STATUS_SUCCEEDED
+                                                                                       : v1::TASK_STATUS_FAILED;
+  } else if (absl::IsCancelled(status)) {
+    final_status = v1::TASK_STATUS_CANCELLED;
+  } else {
+    final_status = v1::TASK_STATUS_FAILED;
+    StopArms(absl::StrCat("task ", task_.task_id(), " failed: ", status.message()));
+  }
+  if (simulated_cell_ && !world_id_.empty() && task_.request().has_sim_episode()) {
+    // Score what the arms achieved, even for a failed task, then free the world.
+    const absl::Time evaluate_start = absl::Now();
+    arm::EvaluateWorldRequest evaluate;
+    evaluate.set_world_id(world_id_);
+    arm::EvaluateWorldResponse evaluated;
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    if (deps_.arm_gateway->EvaluateWorld(context.get(), evaluate, &evaluated).ok()) {
+      task_.mutable_metrics()->set_reward(evaluated.reward());
+      task_.mutable_metrics()->set_reward_available(true);
+    }
+    AddStage("evaluate", absl::Now() - evaluate_start);
+    arm::DeleteWorldRequest remove;
+    remove.set_world_id(world_id_);
+    arm::DeleteWorldResponse removed;
+    auto delete_context = std::make_unique<grpc::ClientContext>();
+    delete_context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    deps_.arm_gateway->DeleteWorld(delete_context.get(), remove, &removed).IgnoreError();
+  }
+
+  auto* metrics = task_.mutable_metrics();
+  metrics->clear_stage_times();
+  for (const auto& [stage, seconds] : stage_seconds_) {
+    v1::StageTime* time = metrics->add_stage_times();
+    time->set_stage(stage);
+    time->set_seconds(seconds);
+  }
+  metrics->set_wall_time_s(absl::ToDoubleSeconds(absl::Now() - start));
+  task_.set_status(final_status);
+  task_.set_status_message(status.ok() ? (final_status == v1::TASK_STATUS_SUCCEEDED
+                                              ? "every subtask done"
+                                              : "some subtasks could not be completed")
+                                       : std::string(status.message()));
+  store_->UpdateTask(task_, absl::Now()).IgnoreError();
+
+  v1::TaskEvent finished;
+  finished.mutable_finished()->set_status(final_status);
+  finished.mutable_finished()->set_status_message(task_.status_message());
+  *finished.mutable_finished()->mutable_metrics() = task_.metrics();
+  Emit(std::move(finished)).IgnoreError();
+  events_->MarkFinished(task_.task_id());
+  spdlog::info("task {} finished: {} ({})", task_.task_id(), v1::TaskStatus_Name(final_status),
+               task_.status_message());
+  return status;
+}
+
+absl::Status TaskRunner::RunLoop() {
+  // Simulated episode: a world of its own, reset to the episode.
+  if (task_.request().has_sim_episode()) {
+    if (!simulated_cell_) {
+      return absl::FailedPreconditionError("sim_episode: the cell is not simulated");
+    }
+    arm::CreateWorldRequest create;
+    arm::CreateWorldResponse created;
+    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
+                               deps_.arm_gateway->CreateWorld(Context(config_.capture_timeout).get(), create,
+                                                              &created)));
+    world_id_ = created.world_id();
+    task_.set_world_id(world_id_);
+    arm::ResetWorldRequest reset;
+    reset.set_world_id(world_id_);
+    reset.set_family(task_.request().sim_episode().family());
+    reset.set_seed(task_.request().sim_episode().seed());
+    reset.set_split(task_.request().sim_episode().split());
+    arm::ResetWorldResponse reset_response;
+    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
+                               deps_.arm_gateway->ResetWorld(Context(absl::Seconds(30)).get(), reset,
+                                                             &reset_response)));
+    if (task_.instruction().empty()) task_.set_instruction(reset_response.instruction());
+    if (task_.request().options().max_rounds() == 0 && reset_response.max_rounds() > 0) {
+      config_.default_max_rounds = reset_response.max_rounds();
+    }
+  }
+  store_->UpdateTask(task_, absl::Now()).IgnoreError();
+  {
+    v1::TaskEvent accepted;
+    *accepted.mutable_accepted()->mutable_request() = task_.request();
+    accepted.mutable_accepted()->set_world_id(world_id_);
+    accepted.mutable_accepted()->set_instruction(task_.instruction());
+    RETURN_IF_ERROR(Emit(std::move(accepted)));
+  }
+
+  arm::GetCellModelRequest cell_request;
+  cell_request.set_world_id(world_id_);
+  arm::GetCellModelResponse cell;
+  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
+                             deps_.arm_gateway->GetCellModel(Context(config_.capture_timeout).get(), cell_request,
+                                                             &cell)));
+  workspace_ = cell.workspace();
+
+  RETURN_IF_ERROR(CheckCancelled());
+  RETURN_IF_ERROR(Observe(0));
+  RETURN_IF_ERROR(CheckCancelled());
+  RETURN_IF_ERROR(Generate(/*replanned=*/false));
+
+  const v1::TaskOptions& options = task_.request().options();
+  const uint32_t max_rounds = options.max_rounds() > 0 ? options.max_rounds() : config_.default_max_rounds;
+  const uint32_t max_retries =
+      options.max_retries_per_subtask() > 0 ? options.max_retries_per_subtask() : config_.default_max_retries_per_subtask;
+  coordination::AllocationMode allocation = options.allocation_mode();
+  if (options.mode() == v1::EXECUTION_MODE_SEQUENTIAL) allocation = coordination::ALLOCATION_MODE_SEQUENTIAL;
+  auto* metrics = task_.mutable_metrics();
+
+  uint32_t round = 0;
+  while (true) {
+    RETURN_IF_ERROR(CheckCancelled());
+    std::vector<std::string> done_ids;
+    for (const auto& [id, p] : progress_) {
+      if (p.done) done_ids.push_back(id);
+    }
+    coordination::ComputeLevelsRequest levels_request;
+    *levels_request.mutable_dag() = dag_;
+    for (const std::string& id : done_ids) levels_request.add_done_subtask_ids(id);
+    coordination::ComputeLevelsResponse levels;
+    absl::Time plan_start = absl::Now();
+    RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
+                               deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(),
+                                                                levels_request, &levels)));
+    AddStage("plan", absl::Now() - plan_start);
+    std::vector<std::string> ready;
+    for (const std::string& id : levels.ready_subtask_ids()) {
+      if (!progress_[id].failed) ready.push_back(id);
+    }
+    if (ready.empty()) break;  // Everything done, or what is left waits on failed subtasks.
+    if (round >= max_rounds) {
+      return absl::OkStatus();  // Round limit: the task ends FAILED on its own terms (not every subtask done).
+    }
+
+    std::vector<common::GroundedAction> actions;
+    absl::Status grounded = GroundActions(ready, &actions);
+    if (absl::IsUnavailable(grounded)) return grounded;
+    if (!grounded.ok()) {
+      // A ready subtask could not be grounded on this observation (e.g. its object is hidden): count an
+      // attempt for each ready subtask without an action, then look again.
+      std::set<std::string> have;
+      for (const auto& action : actions) have.insert(action.subtask_id());
+      for (const std::string& id : ready) {
+        if (have.count(id) != 0) continue;
+        SubtaskProgress& p = progress_[id];
+        ++p.attempts;
+        v1::TaskEvent event;
+        if (p.attempts > max_retries) {
+          p.failed = true;
+          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
+          event.mutable_subtask_failed()->set_subtask_id(id);
+          event.mutable_subtask_failed()->set_reason(std::string(grounded.message()));
+        } else {
+          metrics->set_retries(metrics->retries() + 1);
+          event.mutable_subtask_retried()->set_subtask_id(id);
+          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
+          event.mutable_subtask_retried()->set_reason(std::string(grounded.message()));
+        }
+        RETURN_IF_ERROR(Emit(std::move(event)));
+      }
+      if (have.empty()) {
+        RETURN_IF_ERROR(Observe(round));
+        continue;
+      }
+    }
+
+    // A ready subtask whose object already lies at its target needs no motion.
+    bool settled_without_motion = false;
+    for (const common::GroundedAction& action : actions) {
+      if (std::find(ready.begin(), ready.end(), action.subtask_id()) == ready.end()) continue;
+      const double dx = action.pick_pose().position_m().x() - action.place_pose().position_m().x();
+      const double dy = action.pick_pose().position_m().y() - action.place_pose().position_m().y();
+      if (std::hypot(dx, dy) <= 0.5 * config_.verify_tolerance_m) {
+        SubtaskProgress& p = progress_[action.subtask_id()];
+        p.done = true;
+        p.place_x_m = action.place_pose().position_m().x();
+        p.place_y_m = action.place_pose().position_m().y();
+        metrics->set_subtasks_done(metrics->subtasks_done() + 1);
+        v1::TaskEvent event;
+        event.mutable_subtask_done()->set_subtask_id(action.subtask_id());
+        event.mutable_subtask_done()->set_round(round);
+        RETURN_IF_ERROR(Emit(std::move(event)));
+        settled_without_motion = true;
+      }
+    }
+    if (settled_without_motion) continue;
+
+    // Plan the round.
+    arm::ListArmsRequest list_request;
+    list_request.set_world_id(world_id_);
+    arm::ListArmsResponse arms;
+    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
+                               deps_.arm_gateway->ListArms(Context(config_.capture_timeout).get(), list_request,
+                                                           &arms)));
+    coordination::PlanRoundRequest plan_request;
+    *plan_request.mutable_dag() = dag_;
+    for (const std::string& id : done_ids) plan_request.add_done_subtask_ids(id);
+    for (const common::GroundedAction& action : actions) *plan_request.add_actions() = action;
+    *plan_request.mutable_arms() = arms.arms();
+    for (const std::string& name : excluded_arms_) plan_request.add_excluded_arms(name);
+    for (const common::SceneObject& object : scene_.objects()) {
+      common::Box* box = plan_request.add_obstacles();
+      box->set_id(object.id());
+      box->mutable_pose()->set_frame("world");
+      box->mutable_pose()->mutable_position_m()->set_x(object.pose().x_m());
+      box->mutable_pose()->mutable_position_m()->set_y(object.pose().y_m());
+      box->mutable_pose()->mutable_position_m()->set_z(object.top_height_m() - object.size_m().z() / 2.0);
+      box->mutable_pose()->mutable_orientation()->set_w(std::cos(object.pose().yaw_rad() / 2.0));
+      box->mutable_pose()->mutable_orientation()->set_z(std::sin(object.pose().yaw_rad() / 2.0));
+      *box->mutable_size_m() = object.size_m();
+    }
+    plan_request.set_allocation_mode(allocation);
+    plan_request.set_planner(options.planner());
+    coordination::PlanRoundResponse plan;
+    plan_start = absl::Now();
+    RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
+                               deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request,
+                                                            &plan)));
+    AddStage("plan", absl::Now() - plan_start);
+    if (plan.assignments_size() == 0) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(ready, ", "),
+                       plan.fallback_reason().empty() ? "" : absl::StrCat(": ", plan.fallback_reason())));
+    }
+    ++round;
+    metrics->set_rounds(round);
+    metrics->set_cost_m(metrics->cost_m() + plan.cost_m());
+    {
+      v1::TaskEvent event;
+      auto* planned = event.mutable_round_planned();
+      planned->set_round(round);
+      *planned->mutable_assignments() = plan.assignments();
+      planned->set_single_arm_fallback(plan.single_arm_fallback());
+      planned->set_fallback_reason(plan.fallback_reason());
+      planned->set_rounds_lower_bound(plan.rounds_lower_bound());
+      planned->set_duration_s(plan.trajectory().duration_s());
+      RETURN_IF_ERROR(Emit(std::move(event)));
+    }
+
+    arm::RoundResult result;
+    RETURN_IF_ERROR(ExecuteRound(plan, round, &result));
+    metrics->set_motion_time_s(metrics->motion_time_s() + result.motion_time_s());
+    {
+      v1::TaskEvent event;
+      auto* executed = event.mutable_round_executed();
+      executed->set_round(round);
+      executed->set_motion_time_s(result.motion_time_s());
+      for (const arm::ArmRoundResult& arm_result : result.arms()) {
+        v1::ArmRoundOutcome* outcome = executed->add_arms();
+        outcome->set_arm(arm_result.arm());
+        outcome->set_outcome(arm_result.outcome());
+        outcome->set_reason(arm_result.reason());
+        for (const coordination::Assignment& a : plan.assignments()) {
+          if (a.arm() == arm_result.arm()) outcome->set_subtask_id(a.subtask_id());
+        }
+      }
+      RETURN_IF_ERROR(Emit(std::move(event)));
+    }
+    for (const arm::ArmRoundResult& arm_result : result.arms()) {
+      if (arm_result.outcome() == arm::ARM_OUTCOME_FAULTED && excluded_arms_.insert(arm_result.arm()).second) {
+        v1::TaskEvent event;
+        event.mutable_arm_dropped()->set_arm(arm_result.arm());
+        event.mutable_arm_dropped()->set_reason(arm_result.reason());
+        RETURN_IF_ERROR(Emit(std::move(event)));
+      }
+    }
+    if (excluded_arms_.size() >= static_cast<size_t>(arms.arms_size())) {
+      return absl::FailedPreconditionError("every arm of the cell is faulted");
+    }
+
+    // Closed loop: observe again and verify each subtask of the round on the new scene.
+    RETURN_IF_ERROR(Observe(round));
+    std::map<std::string, const common::GroundedAction*> action_of;
+    for (const common::GroundedAction& action : actions) action_of[action.subtask_id()] = &action;
+    for (const coordination::Assignment& assignment : plan.assignments()) {
+      const common::Subtask* s = nullptr;
+      for (const common::Subtask& candidate : dag_.subtasks()) {
+        if (candidate.id() == assignment.subtask_id()) s = &candidate;
+      }
+      if (s == nullptr || action_of.count(s->id()) == 0) continue;
+      const common::Pose& place = action_of[s->id()]->place_pose();
+      SubtaskProgress& p = progress_[s->id()];
+      v1::TaskEvent event;
+      if (ObjectNear(s->pick(), place.position_m().x(), place.position_m().y())) {
+        p.done = true;
+        p.arm = assignment.arm();
+        p.place_x_m = place.position_m().x();
+        p.place_y_m = place.position_m().y();
+        metrics->set_subtasks_done(metrics->subtasks_done() + 1);
+        event.mutable_subtask_done()->set_subtask_id(s->id());
+        event.mutable_subtask_done()->set_round(round);
+        event.mutable_subtask_done()->set_arm(assignment.arm());
+      } else {
+        ++p.attempts;
+        const std::string reason = "object not at its target after the round";
+        if (p.attempts > max_retries) {
+          p.failed = true;
+          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
+          event.mutable_subtask_failed()->set_subtask_id(s->id());
+          event.mutable_subtask_failed()->set_reason(reason);
+        } else {
+          metrics->set_retries(metrics->retries() + 1);
+          event.mutable_subtask_retried()->set_subtask_id(s->id());
+          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
+          event.mutable_subtask_retried()->set_reason(reason);
+        }
+      }
+      RETURN_IF_ERROR(Emit(std::move(event)));
+    }
+
+    // Does the scene still match the plan? A done subtask's object that left its place, or a pending
+    // subtask's object that vanished, asks for new subtasks.
+    std::vector<std::string> mismatches;
+    for (const common::Subtask& s : dag_.subtasks()) {
+      const SubtaskProgress& p = progress_[s.id()];
+      if (p.done && !ObjectNear(s.pick(), p.place_x_m, p.place_y_m)) {
+        mismatches.push_back(absl::StrCat(s.id(), " undone"));
+      } else if (!p.done && !p.failed && !ObjectPresent(s.pick())) {
+        mismatches.push_back(absl::StrCat(s.id(), " object missing"));
+      }
+    }
+    if (!mismatches.empty() && replans_ < config_.max_replans) {
+      ++replans_;
+      spdlog::info("scene no longer matches the plan ({}); generating new subtasks", absl::StrJoin(mismatches, ", "));
+      RETURN_IF_ERROR(Generate(/*replanned=*/true));
+      // The new plan starts from the observed scene: what is already in place completes without motion.
+      metrics->set_subtasks_done(0);
+      metrics->set_subtasks_failed(0);
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace exs2d::orchestrator
