@@ -21,6 +21,7 @@
 #define EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
 
 #include <atomic>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -33,6 +34,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "common/domain/subtask.h"
 
 namespace exs2d::arm_gateway {
 
@@ -142,6 +144,45 @@ class ArmBackend {
 
   // Clears the e-stop latch and faults of one arm ("" = all). FAILED_PRECONDITION when the cause persists.
   virtual absl::Status ResetFault(absl::string_view arm) = 0;
+};
+
+// What a simulated episode is: the instruction, the ground-truth plan and its round budget.
+struct EpisodeInfo {
+  std::string family;
+  uint64_t seed = 0;
+  bool eval_split = false;
+  std::string instruction;
+  std::vector<domain::Subtask> ground_truth;
+  int max_rounds = 0;
+};
+
+struct GoalScore {
+  std::string object_id;
+  double credit = 0.0;
+  double weight = 0.0;
+  bool satisfied = false;
+  std::string detail;
+};
+
+struct EpisodeScore {
+  double reward = 0.0;  // In [0, 1], partial credit.
+  std::vector<GoalScore> goals;
+};
+
+// A simulated world: an ArmBackend that can be reset to a task family episode and scored.
+// Status codes: INVALID_ARGUMENT for an unknown family (the known ones listed); FAILED_PRECONDITION for
+// Evaluate before any ResetEpisode.
+class SimulatedWorld : public ArmBackend {
+ public:
+  virtual absl::StatusOr<EpisodeInfo> ResetEpisode(const std::string& family, uint64_t seed, bool eval_split) = 0;
+  virtual absl::StatusOr<EpisodeScore> Evaluate() = 0;
+};
+
+// Makes independent worlds (the sim backend; each with its own physics state, safe to run in parallel).
+class WorldFactory {
+ public:
+  virtual ~WorldFactory() = default;
+  virtual absl::StatusOr<std::unique_ptr<ArmBackend>> CreateWorld() = 0;
 };
 
 }  // namespace exs2d::arm_gateway
