@@ -6,5 +6,14 @@ exs2d_cc_library(AREA orchestrator NAME loop
   HDRS event_log.h task_runner.h task_manager.h orchestrator_service.h
   PUBLIC_DEPS exs2d::orchestrator::task_store exs2d::proto::orchestrator_v1 exs2d::proto::subtask_v1
     absl::statusor absl::synchronization absl::time
-  PRIVATE_DEPS exs2d::common::grpc_status exs2d::common::logging exs2d::common::status spdlog::spdlog
+  PRIVATE_DEPS exs2d::common::grpc_status exs2d::common::logging exs2d::common::status exs2d::common::observation
+    exs2d::common::image opencv_imgproc spdlog::spdlog
     absl::strings absl::str_format)
+
+exs2d_cc_binary(NAME orchestrator
+  SRCS main.cc
+  DEPS exs2d::orchestrator::loop exs2d::common::service exs2d::common::client exs2d::common::status
+    spdlog::spdlog absl::strings)
+
+exs2d_cc_test(AREA orchestrator NAME service SRCS test/orchestrator_service_test.cc
+  DEPS exs2d::orchestrator::loop)

@@ -8,6 +8,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/grpc_status/grpc_status.h"
+#include "common/image/image_codec.h"
+#include "common/observation/proto_observation.h"
+#include <opencv2/imgproc.hpp>
 #include "common/logging/log_context.h"
 #include "common/status/status_macros.h"
 #include "google/protobuf/util/time_util.h"
@@ -136,6 +139,18 @@ absl::Status TaskRunner::Observe(uint32_t round) {
   *observed->mutable_capture_time() = observation_.capture_time();
   observed->set_width(observation_.color().width());
   observed->set_height(observation_.color().height());
+  // A thumbnail for progress views and frame strips; a frame that does not decode simply has none.
+  if (absl::StatusOr<cv::Mat> color = observation::DecodeColor(observation_, "observation"); color.ok()) {
+    cv::Mat small = *color;
+    if (small.cols > 320) cv::resize(*color, small, cv::Size(320, color->rows * 320 / color->cols), 0, 0, cv::INTER_AREA);
+    if (absl::StatusOr<EncodedImage> jpeg = EncodeColorImage(small, ImageEncoding::kJpeg, 80); jpeg.ok()) {
+      auto* thumbnail = observed->mutable_thumbnail();
+      thumbnail->set_width(static_cast<uint32_t>(jpeg->width));
+      thumbnail->set_height(static_cast<uint32_t>(jpeg->height));
+      thumbnail->set_encoding(common::IMAGE_ENCODING_JPEG);
+      thumbnail->set_data(std::move(jpeg->data));
+    }
+  }
   RETURN_IF_ERROR(Emit(std::move(event)));
 
   start = absl::Now();

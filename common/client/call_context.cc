@@ -1,0 +1,39 @@
+#include "common/client/call_context.h"
+
+#include <grpcpp/server_context.h>
+
+#include <algorithm>
+#include <chrono>
+
+namespace exs2d {
+
+void SetDeadlineFromNow(grpc::ClientContext* context, absl::Duration timeout) {
+  if (timeout <= absl::ZeroDuration()) {
+    // gRPC rounds deadlines to its millisecond clock, so "now" may still let a fast call through.
+    context->set_deadline(std::chrono::system_clock::now() - std::chrono::seconds(1));
+    return;
+  }
+  const absl::Duration bounded = std::min(std::max(timeout, absl::ZeroDuration()), absl::Hours(24 * 365));
+  context->set_deadline(
+      std::chrono::system_clock::now() +
+      std::chrono::duration_cast<std::chrono::system_clock::duration>(absl::ToChronoNanoseconds(bounded)));
+}
+
+std::unique_ptr<grpc::ClientContext> NewClientContext(absl::Duration timeout) {
+  auto context = std::make_unique<grpc::ClientContext>();
+  SetDeadlineFromNow(context.get(), timeout);
+  return context;
+}
+
+std::unique_ptr<grpc::ClientContext> NewClientContext(const ChannelOptions& options) {
+  return NewClientContext(options.default_deadline);
+}
+
+absl::Duration RemainingBudget(const grpc::ServerContext& parent, absl::Duration timeout) {
+  const auto left = parent.deadline() - std::chrono::system_clock::now();
+  const absl::Duration remaining =
+      absl::FromChrono(std::chrono::duration_cast<std::chrono::nanoseconds>(left));
+  return std::min(timeout, remaining);
+}
+
+}  // namespace exs2d

@@ -1,0 +1,102 @@
+#include "common/config/server_config.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+namespace exs2d {
+namespace {
+
+using ::testing::HasSubstr;
+
+EnvLookup NoEnv() {
+  return [](const std::string&) -> absl::optional<std::string> { return absl::nullopt; };
+}
+
+absl::StatusOr<ServerConfig> Read(absl::string_view yaml) {
+  absl::StatusOr<ConfigReader> reader = ConfigReader::FromYamlString(yaml, "orchestrator", NoEnv());
+  if (!reader.ok()) return reader.status();
+  return ReadServerConfig(*reader, 50051);
+}
+
+TEST(ServerConfigTest, DefaultsWhenSectionIsAbsent) {
+  absl::StatusOr<ServerConfig> config = Read("");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->port, 50051);
+  EXPECT_EQ(config->ListenAddress(), "0.0.0.0:50051");
+  EXPECT_FALSE(config->tls.enabled());
+  EXPECT_TRUE(config->token_file.empty());
+  EXPECT_EQ(config->log_level, "info");
+}
+
+TEST(ServerConfigTest, ReadsEveryKeyAndLeavesNoneUnused) {
+  absl::StatusOr<ConfigReader> reader = ConfigReader::FromYamlString(R"(
+server:
+  host: "::1"
+  port: 0
+  log_level: debug
+  max_receive_message_bytes: 4194304
+  max_send_message_bytes: 2097152
+  max_connection_age_s: 300
+  max_connection_age_grace_s: 5
+  keepalive_time_s: 30
+  keepalive_timeout_s: 10
+  shutdown_grace_s: 2.5
+  tls:
+    cert_file: s.crt
+    key_file: s.key
+    client_ca_file: ca.crt
+    require_client_cert: true
+  auth:
+    token_file: tokens.txt
+)",
+                                                                     "orchestrator", NoEnv());
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  absl::StatusOr<ServerConfig> config = ReadServerConfig(*reader, 50051);
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->ListenAddress(), "[::1]:0");
+  EXPECT_EQ(config->log_level, "debug");
+  EXPECT_EQ(config->max_receive_message_bytes, 4194304);
+  EXPECT_EQ(config->max_send_message_bytes, 2097152);
+  EXPECT_DOUBLE_EQ(config->max_connection_age_s, 300);
+  EXPECT_DOUBLE_EQ(config->max_connection_age_grace_s, 5);
+  EXPECT_DOUBLE_EQ(config->keepalive_time_s, 30);
+  EXPECT_DOUBLE_EQ(config->keepalive_timeout_s, 10);
+  EXPECT_DOUBLE_EQ(config->shutdown_grace_s, 2.5);
+  EXPECT_TRUE(config->tls.enabled());
+  EXPECT_EQ(config->tls.client_ca_file, "ca.crt");
+  EXPECT_TRUE(config->tls.require_client_cert);
+  EXPECT_EQ(config->token_file, "tokens.txt");
+  EXPECT_TRUE(reader->CheckAllKeysUsed().ok()) << reader->CheckAllKeysUsed();
+}
+
+TEST(ServerConfigTest, BadPortIsReportedWithKey) {
+  absl::StatusOr<ServerConfig> config = Read("server:\n  port: abc\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().message(),
+            "config key 'server.port': expected an integer in [0, 65535], got 'abc'");
+}
+
+TEST(ServerConfigTest, KeyWithoutCertIsRejected) {
+  absl::StatusOr<ServerConfig> config = Read("server:\n  tls:\n    key_file: s.key\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.cert_file'"));
+}
+
+TEST(ServerConfigTest, MutualTlsNeedsClientCa) {
+  absl::StatusOr<ServerConfig> config =
+      Read("server:\n  tls:\n    cert_file: a\n    key_file: b\n    require_client_cert: true\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.require_client_cert'"));
+}
+
+TEST(ServerConfigTest, BadLogLevelIsRejected) {
+  absl::StatusOr<ServerConfig> config = Read("server:\n  log_level: chatty\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.log_level'"));
+}
+
+}  // namespace
+}  // namespace exs2d

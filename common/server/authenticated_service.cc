@@ -1,0 +1,114 @@
+#include "common/server/authenticated_service.h"
+
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+#include <grpcpp/impl/rpc_service_method.h>
+#include <grpcpp/server_context.h>
+#include <grpcpp/support/method_handler.h>
+
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace exs2d {
+namespace {
+
+// grpc::Service::GetHandler is protected. Naming it through a derived class yields a pointer to member of
+// grpc::Service, which may be applied to any service object (the standard's protected-access rule for
+// pointers to members).
+struct HandlerAccess : grpc::Service {
+  static grpc::internal::MethodHandler* Get(grpc::Service* service, int index) {
+    grpc::internal::MethodHandler* (grpc::Service::*get_handler)(int) = &HandlerAccess::GetHandler;
+    return (service->*get_handler)(index);
+  }
+};
+
+class TokenCheckingHandler final : public grpc::internal::MethodHandler {
+ public:
+  TokenCheckingHandler(grpc::internal::MethodHandler* inner, std::shared_ptr<const TokenAuthenticator> auth,
+                       bool open, bool has_request_message)
+      : inner_(inner),
+        auth_(std::move(auth)),
+        open_(open),
+        has_request_message_(has_request_message),
+        denied_("missing or invalid bearer token (metadata 'authorization: Bearer <token>')") {}
+
+  void RunHandler(const HandlerParameter& param) override {
+    if (open_ || auth_->IsAuthorized(param.server_context->client_metadata())) {
+      inner_->RunHandler(param);
+      return;
+    }
+    // The inner handler destroys the request it deserialized only when it runs; do it for it. Generated
+    // request types derive (singly) from protobuf::Message, whose destructor is virtual.
+    if (has_request_message_ && param.request != nullptr) {
+      static_cast<google::protobuf::Message*>(param.request)->~Message();
+    }
+    denied_.RunHandler(param);
+  }
+
+  void* Deserialize(grpc_call* call, grpc_byte_buffer* request, grpc::Status* status,
+                    void** handler_data) override {
+    return inner_->Deserialize(call, request, status, handler_data);
+  }
+
+ private:
+  grpc::internal::MethodHandler* const inner_;  // owned by the wrapped service
+  const std::shared_ptr<const TokenAuthenticator> auth_;
+  const bool open_;
+  const bool has_request_message_;
+  grpc::internal::ErrorMethodHandler<grpc::StatusCode::UNAUTHENTICATED> denied_;
+};
+
+grpc::internal::RpcMethod::RpcType MethodType(const google::protobuf::MethodDescriptor& method) {
+  if (method.client_streaming() && method.server_streaming())
+    return grpc::internal::RpcMethod::BIDI_STREAMING;
+  if (method.client_streaming()) return grpc::internal::RpcMethod::CLIENT_STREAMING;
+  if (method.server_streaming()) return grpc::internal::RpcMethod::SERVER_STREAMING;
+  return grpc::internal::RpcMethod::NORMAL_RPC;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Create(
+    grpc::Service* service, absl::string_view full_name,
+    std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods) {
+  if (service == nullptr || authenticator == nullptr) {
+    return absl::InvalidArgumentError("authenticated service: service and authenticator must be set");
+  }
+  const google::protobuf::ServiceDescriptor* descriptor =
+      google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(std::string(full_name));
+  if (descriptor == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("authenticated service: no generated descriptor for service '", full_name, "'"));
+  }
+  if (service->has_async_methods() || service->has_callback_methods() || service->has_generic_methods()) {
+    return absl::FailedPreconditionError(absl::StrCat("authenticated service '", full_name,
+                                                      "': only fully synchronous services can be wrapped"));
+  }
+  for (const std::string& name : open_methods) {
+    if (descriptor->FindMethodByName(name) == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("authenticated service '", full_name, "': open method '", name, "' does not exist"));
+    }
+  }
+  std::unique_ptr<AuthenticatedService> wrapper(new AuthenticatedService());
+  for (int i = 0; i < descriptor->method_count(); ++i) {
+    const google::protobuf::MethodDescriptor& method = *descriptor->method(i);
+    grpc::internal::MethodHandler* inner = HandlerAccess::Get(service, i);
+    if (inner == nullptr) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("authenticated service '", full_name, "': method ", method.name(), " has no handler"));
+    }
+    const grpc::internal::RpcMethod::RpcType type = MethodType(method);
+    const bool has_request_message =
+        type == grpc::internal::RpcMethod::NORMAL_RPC || type == grpc::internal::RpcMethod::SERVER_STREAMING;
+    wrapper->method_paths_.push_back(absl::StrCat("/", full_name, "/", method.name()));
+    wrapper->AddMethod(new grpc::internal::RpcServiceMethod(
+        wrapper->method_paths_.back().c_str(), type,
+        new TokenCheckingHandler(inner, authenticator, open_methods.count(method.name()) > 0,
+                                 has_request_message)));
+  }
+  return wrapper;
+}
+
+}  // namespace exs2d

@@ -1,0 +1,66 @@
+#include "common/server/token_authenticator.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "common/server/test/test_certificates.h"
+
+namespace exs2d {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(TokenAuthenticatorTest, AcceptsOnlyBearerWithAKnownToken) {
+  auto auth = TokenAuthenticator::FromTokens({"alpha", "beta"});
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_TRUE((*auth)->IsAuthorizedHeader("Bearer alpha"));
+  EXPECT_TRUE((*auth)->IsAuthorizedHeader("BEARER beta"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader("Bearer alph"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader("Bearer alphaa"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader("alpha"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader("Bearer "));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader(""));
+}
+
+TEST(TokenAuthenticatorTest, ChecksEveryAuthorizationValue) {
+  auto auth = TokenAuthenticator::FromTokens({"alpha"});
+  ASSERT_TRUE(auth.ok());
+  const std::string key = "authorization";
+  const std::string wrong = "Bearer nope";
+  const std::string right = "Bearer alpha";
+  std::multimap<grpc::string_ref, grpc::string_ref> metadata;
+  EXPECT_FALSE((*auth)->IsAuthorized(metadata));
+  metadata.emplace(key, wrong);
+  EXPECT_FALSE((*auth)->IsAuthorized(metadata));
+  metadata.emplace(key, right);
+  EXPECT_TRUE((*auth)->IsAuthorized(metadata));
+}
+
+TEST(TokenAuthenticatorTest, FileSkipsCommentsAndBlankLines) {
+  const std::string path = ::testing::TempDir() + "/exs2d_token_auth_test.txt";
+  ASSERT_TRUE(exs2d::testing::WriteTextFile(path, "# comment\n\n  tok-1 \ntok-2\n").ok());
+  auto auth = TokenAuthenticator::FromFile(path);
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_TRUE((*auth)->IsAuthorizedHeader("Bearer tok-1"));
+  EXPECT_TRUE((*auth)->IsAuthorizedHeader("Bearer tok-2"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHeader("Bearer # comment"));
+}
+
+TEST(TokenAuthenticatorTest, EmptyOrMissingFileIsInvalidArgument) {
+  const std::string path = ::testing::TempDir() + "/exs2d_token_auth_empty.txt";
+  ASSERT_TRUE(exs2d::testing::WriteTextFile(path, "# nothing\n\n").ok());
+  auto empty = TokenAuthenticator::FromFile(path);
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(empty.status().message()), HasSubstr("holds no token"));
+  EXPECT_EQ(TokenAuthenticator::FromFile("/nonexistent/tokens").status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(TokenAuthenticator::FromTokens({}).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(TokenAuthenticator::FromTokens({""}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace exs2d

@@ -1,0 +1,64 @@
+// The start-up and serving sequence every ExS2D service binary shares, so each main.cc only builds its own
+// backend and service:
+//
+//   int main(int argc, char** argv) {
+//     exs2d::ServiceMain service("grounding", "ExS2D grounding service (SA-Map)", /*default_port=*/50052,
+//                                argc, argv);               // flags, config file, server section, logging
+//     absl::StatusOr<GroundingConfig> config = ReadGroundingConfig(service.config());
+//     service.ExitIfError(config.status());                  // a bad config exits 2 naming the key
+//     service.CheckAllKeysUsed();                            // typos in the file are errors too
+//     ...build the backend and the service implementation...
+//     return service.Serve({exs2d::BindService<exs2d::grounding::v1::GroundingService>(&impl)},
+//                          [&] { return backend->WaitUntilReady(); });
+//   }
+//
+// Serve binds, prints "EXS2D_LISTENING <host>:<port>" on stdout (tests and tools learn the port from it),
+// keeps health NOT_SERVING until `ready` returns OK, then waits for SIGTERM/SIGINT and shuts down gracefully.
+//
+// Thread-safety: start-up only, on the main thread.
+#ifndef EXS2D_COMMON_SERVICE_SERVICE_MAIN_H_
+#define EXS2D_COMMON_SERVICE_SERVICE_MAIN_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "common/config/config_reader.h"
+#include "common/config/server_config.h"
+#include "common/server/server_runner.h"
+#include "common/server/shutdown_signal.h"
+
+namespace exs2d {
+
+class ServiceMain final {
+ public:
+  // Installs the shutdown signal handling (before any thread exists), parses the command line, loads the
+  // config and its server section and starts logging. Exits with code 2 and the key on a bad config.
+  ServiceMain(std::string service_name, absl::string_view usage, int default_port, int argc, char** argv);
+
+  ConfigReader& config() { return *reader_; }
+  const ServerConfig& server_config() const { return server_; }
+  const std::string& service_name() const { return service_name_; }
+
+  // Prints "<service>: invalid configuration: <message>" and exits 2 when `status` is not OK.
+  void ExitIfError(const absl::Status& status) const;
+  // Exits 2 when the config file has a key no getter read.
+  void CheckAllKeysUsed() const;
+
+  // Serves until SIGTERM/SIGINT; returns the process exit code (0 after a graceful shutdown, 1 when the
+  // server could not start or `ready` failed).
+  int Serve(std::vector<ServiceBinding> services, const std::function<absl::Status()>& ready = nullptr);
+
+ private:
+  std::string service_name_;
+  std::unique_ptr<ShutdownSignal> signal_;
+  std::unique_ptr<ConfigReader> reader_;
+  ServerConfig server_;
+};
+
+}  // namespace exs2d
+
+#endif  // EXS2D_COMMON_SERVICE_SERVICE_MAIN_H_

@@ -1,0 +1,79 @@
+// The shared ArmBackend conformance suite against the elephant backend talking to two fake Pro 630
+// controllers over TCP (the real wire protocol), in both motion-completion modes.
+#include <memory>
+#include <vector>
+
+#include "services/arm_gateway/backends/elephant/elephant_backend.h"
+#include "services/arm_gateway/backends/elephant/test/fake_pro630_controller.h"
+#include "services/arm_gateway/test/arm_backend_conformance.h"
+
+namespace exs2d::arm_gateway::testing {
+namespace {
+
+using elephant::testing::FakePro630Controller;
+
+// Owns the fake controllers for as long as the backend lives.
+class ElephantWithFakeControllers final : public ArmBackend {
+ public:
+  static absl::StatusOr<std::unique_ptr<ArmBackend>> Create(elephant::MotionCompletion completion) {
+    auto self = std::unique_ptr<ElephantWithFakeControllers>(new ElephantWithFakeControllers());
+    elephant::testing::FakePro630Options controller_options;
+    controller_options.time_scale = 10.0;
+    elephant::ElephantBackendOptions options;
+    options.completion = completion;
+    options.separate_stop_connection = completion == elephant::MotionCompletion::kWaitCommandDone;
+    options.poll_interval = absl::Milliseconds(2);
+    for (const char* name : {"left", "right"}) {
+      auto controller = FakePro630Controller::Create(controller_options);
+      if (!controller.ok()) return controller.status();
+      elephant::ElephantArmOptions arm;
+      arm.name = name;
+      arm.controller.host = "127.0.0.1";
+      arm.controller.port = (*controller)->port();
+      options.arms.push_back(arm);
+      self->controllers_.push_back(std::move(*controller));
+    }
+    auto backend = elephant::ElephantBackend::Create(options);
+    if (!backend.ok()) return backend.status();
+    self->backend_ = std::move(*backend);
+    return std::unique_ptr<ArmBackend>(std::move(self));
+  }
+
+  absl::string_view backend_name() const override { return backend_->backend_name(); }
+  absl::StatusOr<std::vector<ArmStatus>> GetArmStates() override { return backend_->GetArmStates(); }
+  absl::StatusOr<CapturedFrame> Capture() override { return backend_->Capture(); }
+  absl::StatusOr<RoundResult> ExecuteRound(const RoundCommand& command, const std::atomic<bool>& cancel,
+                                           const ProgressCallback& progress) override {
+    return backend_->ExecuteRound(command, cancel, progress);
+  }
+  absl::Status EmergencyStop(absl::string_view reason) override { return backend_->EmergencyStop(reason); }
+  absl::Status ResetFault(absl::string_view arm) override { return backend_->ResetFault(arm); }
+
+ private:
+  ElephantWithFakeControllers() = default;
+
+  // Declared first so it is destroyed last, after the backend's connections.
+  std::vector<std::unique_ptr<FakePro630Controller>> controllers_;
+  std::unique_ptr<elephant::ElephantBackend> backend_;
+};
+
+ArmBackendConformanceParams Params(const std::string& name, elephant::MotionCompletion completion) {
+  ArmBackendConformanceParams params;
+  params.name = name;
+  params.expected_backend_name = "elephant";
+  params.expected_arms = {{"left", 6}, {"right", 6}};
+  params.make_backend = [completion] { return ElephantWithFakeControllers::Create(completion); };
+  params.position_tolerance_rad = 0.01;
+  params.takes_time = true;
+  params.supports_capture = false;
+  return params;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Elephant, ArmBackendConformanceTest,
+    ::testing::Values(Params("poll_check_running", elephant::MotionCompletion::kPollCheckRunning),
+                      Params("wait_command_done", elephant::MotionCompletion::kWaitCommandDone)),
+    ConformanceParamName);
+
+}  // namespace
+}  // namespace exs2d::arm_gateway::testing

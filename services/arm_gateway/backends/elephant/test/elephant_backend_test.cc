@@ -1,0 +1,426 @@
+#include "services/arm_gateway/backends/elephant/elephant_backend.h"
+
+#include <algorithm>
+#include <atomic>
+#include <memory>
+#include <thread>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "services/arm_gateway/backends/elephant/pro630_wire.h"
+#include "services/arm_gateway/backends/elephant/test/fake_pro630_controller.h"
+
+namespace exs2d::arm_gateway::elephant {
+namespace {
+
+using ::testing::ElementsAre;
+using testing::FakePro630Controller;
+using testing::FakePro630Options;
+using testing::FaultKind;
+using ::testing::HasSubstr;
+using testing::RecordedCommand;
+
+Eigen::VectorXd Degrees(std::initializer_list<double> values) {
+  Eigen::VectorXd q(values.size());
+  int i = 0;
+  for (double v : values) q[i++] = DegreesToRadians(v);
+  return q;
+}
+
+const Eigen::VectorXd kUpright = Degrees({0, -90, 0, -90, 0, 0});
+
+// Command texts of one controller, without the trailing newline, optionally only those named.
+std::vector<std::string> Texts(const FakePro630Controller& controller, const std::string& only = "") {
+  std::vector<std::string> texts;
+  for (const RecordedCommand& command : controller.commands()) {
+    if (!only.empty() && command.name != only) continue;
+    std::string text = command.text;
+    if (!text.empty() && text.back() == '\n') text.pop_back();
+    texts.push_back(text);
+  }
+  return texts;
+}
+
+class ElephantBackendTest : public ::testing::Test {
+ protected:
+  void StartControllers(double time_scale = 10.0) {
+    FakePro630Options options;
+    options.time_scale = time_scale;
+    for (int i = 0; i < 2; ++i) {
+      auto controller = FakePro630Controller::Create(options);
+      ASSERT_TRUE(controller.ok()) << controller.status();
+      controllers_.push_back(std::move(*controller));
+    }
+  }
+
+  ElephantBackendOptions Options() const {
+    ElephantBackendOptions options;
+    const char* names[] = {"left", "right"};
+    for (int i = 0; i < 2; ++i) {
+      ElephantArmOptions arm;
+      arm.name = names[i];
+      arm.base_in_world.translation() = Eigen::Vector3d(0.0, i == 0 ? 0.25 : -0.25, 0.0);
+      arm.controller.host = "127.0.0.1";
+      arm.controller.port = controllers_[i]->port();
+      arm.controller.command_timeout = absl::Seconds(5);
+      arm.suction_pin = i == 0 ? 0 : 2;
+      options.arms.push_back(arm);
+    }
+    options.poll_interval = absl::Milliseconds(2);
+    return options;
+  }
+
+  void Create(const ElephantBackendOptions& options) {
+    auto backend = ElephantBackend::Create(options);
+    ASSERT_TRUE(backend.ok()) << backend.status();
+    backend_ = std::move(*backend);
+    for (auto& controller : controllers_) controller->ClearRecords();
+  }
+
+  static ArmMotion Move(const std::string& arm, std::vector<std::pair<double, Eigen::VectorXd>> points) {
+    ArmMotion motion;
+    motion.arm = arm;
+    for (auto& [t, q] : points) motion.waypoints.push_back({t, q});
+    return motion;
+  }
+
+  std::vector<std::unique_ptr<FakePro630Controller>> controllers_;
+  std::unique_ptr<ElephantBackend> backend_;
+  std::atomic<bool> no_cancel_{false};
+};
+
+TEST_F(ElephantBackendTest, StartupChecksStateAndPowersOnOnlyWhenNeeded) {
+  StartControllers();
+  controllers_[1]->SetPowered(false);
+  auto backend = ElephantBackend::Create(Options());
+  ASSERT_TRUE(backend.ok()) << backend.status();
+  EXPECT_THAT(Texts(*controllers_[0]), ElementsAre("state_check()", "get_angles()", "get_coords()"));
+  EXPECT_THAT(Texts(*controllers_[1]), ElementsAre("state_check()", "power_on()", "state_on()",
+                                                   "state_check()", "get_angles()", "get_coords()"));
+  EXPECT_TRUE(controllers_[1]->enabled());
+}
+
+TEST_F(ElephantBackendTest, StatesUseGetCoordsWithoutFkAndTheModelWithIt) {
+  StartControllers();
+  ElephantBackendOptions options = Options();
+  Eigen::Isometry3d tool_in_flange = Eigen::Isometry3d::Identity();
+  tool_in_flange.translation() = Eigen::Vector3d(0.0, 0.0, 0.1);
+  options.arms[0].tool_in_flange = tool_in_flange;
+  Eigen::Isometry3d fixed = Eigen::Isometry3d::Identity();
+  fixed.translation() = Eigen::Vector3d(0.3, 0.0, 0.2);
+  options.arms[1].tool_pose_in_base = [fixed](const Eigen::VectorXd&) { return fixed; };
+  Create(options);
+  auto states = backend_->GetArmStates();
+  ASSERT_TRUE(states.ok()) << states.status();
+  ASSERT_EQ(states->size(), 2u);
+  EXPECT_EQ((*states)[0].name, "left");
+  EXPECT_THAT((*states)[0].joint_names,
+              ElementsAre("joint1", "joint2", "joint3", "joint4", "joint5", "joint6"));
+  EXPECT_TRUE((*states)[0].joint_positions_rad.isApprox(kUpright, 1e-9));
+  // Upright flange (0, 0.141, 0.835) in the base, its z axis... expressed in world via the base at y = +0.25.
+  const Eigen::Isometry3d flange =
+      WireCoordsToPose(FakePro630Controller::ForwardKinematicsMmDeg({0, -90, 0, -90, 0, 0}));
+  Eigen::Isometry3d expected = Eigen::Isometry3d::Identity();
+  expected.translation() = Eigen::Vector3d(0.0, 0.25, 0.0);
+  expected = expected * flange * tool_in_flange;
+  EXPECT_TRUE((*states)[0].tool_pose_world.isApprox(expected, 1e-6));
+  EXPECT_TRUE((*states)[1].tool_pose_world.translation().isApprox(Eigen::Vector3d(0.3, -0.25, 0.2)));
+  EXPECT_THAT(Texts(*controllers_[0]), ElementsAre("get_angles()", "get_coords()"));
+  EXPECT_THAT(Texts(*controllers_[1]), ElementsAre("get_angles()"));
+  EXPECT_EQ(backend_->Capture().status().code(), absl::StatusCode::kUnimplemented);
+}
+
+TEST_F(ElephantBackendTest, RoundSendsSetAnglesWithMappedSpeedAndWaitsForArrival) {
+  StartControllers();
+  Create(Options());
+  RoundCommand command;
+  // J1 +5.73 deg (0.1 rad) in 0.5 s: 0.2 rad/s of 1.885 full scale -> ceil(212.2) = 213.
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.1;
+  command.arms = {Move("left", {{0.0, kUpright}, {0.5, target}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kCompleted);
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kIdle);
+  EXPECT_THAT(Texts(*controllers_[0], "set_angles"),
+              ElementsAre("set_angles(5.73,-90.0,0.0,-90.0,0.0,0.0,213)"));
+  const std::vector<std::string> texts = Texts(*controllers_[0]);
+  EXPECT_EQ(texts.front(), "get_angles()");
+  EXPECT_EQ(texts[1], "set_angles(5.73,-90.0,0.0,-90.0,0.0,0.0,213)");
+  EXPECT_NE(std::find(texts.begin(), texts.end(), "check_running()"), texts.end());
+  EXPECT_TRUE(Texts(*controllers_[1]).empty()) << "an arm not in the round got commands";
+  EXPECT_NEAR(controllers_[0]->angles_deg()[0], 5.73, 1e-3);
+  EXPECT_NEAR(result->arms[0].final_state.joint_positions_rad[0], DegreesToRadians(5.73), 1e-6);
+}
+
+TEST_F(ElephantBackendTest, BarrierNoArmStartsTheNextWaypointBeforeBothFinished) {
+  StartControllers(/*time_scale=*/5.0);
+  Create(Options());
+  // Different joint distances per arm so the arms finish at different times on every step.
+  std::vector<std::pair<double, Eigen::VectorXd>> left, right;
+  for (int k = 0; k <= 4; ++k) {
+    Eigen::VectorXd l = kUpright, r = kUpright;
+    l[0] += 0.04 * k;
+    r[0] -= (k % 2 == 0 ? 0.01 : 0.06) * (k == 0 ? 0 : 1);
+    left.push_back({0.2 * k, l});
+    right.push_back({0.2 * k, r});
+  }
+  RoundCommand command;
+  command.arms = {Move("left", left), Move("right", right)};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  const auto left_motions = controllers_[0]->motions();
+  const auto right_motions = controllers_[1]->motions();
+  ASSERT_EQ(left_motions.size(), 4u);
+  ASSERT_EQ(right_motions.size(), 4u);
+  for (size_t k = 0; k + 1 < 4; ++k) {
+    const absl::Time both_finished = std::max(left_motions[k].end, right_motions[k].end);
+    EXPECT_GE(left_motions[k + 1].received, both_finished) << "left started step " << k + 1 << " early";
+    EXPECT_GE(right_motions[k + 1].received, both_finished) << "right started step " << k + 1 << " early";
+    EXPECT_FALSE(left_motions[k].stopped);
+    EXPECT_FALSE(right_motions[k].stopped);
+  }
+}
+
+TEST_F(ElephantBackendTest, SuctionEventFiresAtItsWaypointBetweenMoves) {
+  StartControllers();
+  Create(Options());
+  Eigen::VectorXd down = kUpright, up = kUpright;
+  down[1] += 0.05;
+  RoundCommand command;
+  command.arms = {Move("right", {{0.0, kUpright}, {0.3, down}, {0.6, up}})};
+  command.arms[0].gripper_actions = {{0.3, true}};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  std::vector<std::string> relevant;
+  for (const std::string& text : Texts(*controllers_[1])) {
+    if (text.rfind("set_", 0) == 0) relevant.push_back(text);
+  }
+  ASSERT_EQ(relevant.size(), 3u);
+  EXPECT_THAT(relevant[0], HasSubstr("set_angles(0.0,-87.135"));
+  EXPECT_EQ(relevant[1], "set_digital_out(2,1)");
+  EXPECT_THAT(relevant[2], HasSubstr("set_angles(0.0,-90.0"));
+  EXPECT_TRUE(controllers_[1]->digital_out(2));
+  EXPECT_EQ(result->arms[1].final_state.gripper, GripperStatus::kSuctionOn);
+  EXPECT_FALSE(result->arms[1].holding_object);
+}
+
+// A move of about 90 deg at speed argument 1: far longer than any test, so only a stop ends it.
+RoundCommand LongMove() {
+  Eigen::VectorXd far = kUpright;
+  far[0] += M_PI / 2;
+  RoundCommand command;
+  ArmMotion left;
+  left.arm = "left";
+  left.waypoints = {{0.0, kUpright}, {100000.0, far}};
+  ArmMotion right = left;
+  right.arm = "right";
+  command.arms = {left, right};
+  return command;
+}
+
+TEST_F(ElephantBackendTest, EmergencyStopDuringALongPolledMoveReachesTheControllerPromptly) {
+  StartControllers(/*time_scale=*/1.0);
+  Create(Options());
+  absl::StatusOr<RoundResult> result;
+  std::thread round([&] { result = backend_->ExecuteRound(LongMove(), no_cancel_, nullptr); });
+  ASSERT_TRUE(controllers_[0]->WaitForCommand("check_running", 1, absl::Seconds(10)));
+  ASSERT_TRUE(controllers_[1]->WaitForCommand("check_running", 1, absl::Seconds(10)));
+  EXPECT_TRUE(backend_->EmergencyStop("operator").ok());
+  round.join();
+  ASSERT_TRUE(result.ok()) << result.status();
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(result->arms[i].outcome, ArmOutcome::kStopped);
+    EXPECT_THAT(result->arms[i].reason, HasSubstr("operator"));
+    const auto motions = controllers_[i]->motions();
+    ASSERT_EQ(motions.size(), 1u);
+    EXPECT_TRUE(motions[0].stopped) << "the move ran to its end instead of being stopped";
+    const std::vector<std::string> texts = Texts(*controllers_[i]);
+    const auto set = std::find(texts.begin(), texts.end(), "set_angles(90.0,-90.0,0.0,-90.0,0.0,0.0,1)");
+    const auto stop = std::find(texts.begin(), texts.end(), "task_stop()");
+    ASSERT_NE(set, texts.end());
+    ASSERT_NE(stop, texts.end());
+    EXPECT_LT(set, stop);
+    EXPECT_EQ(std::count(stop, texts.end(), "set_angles(90.0,-90.0,0.0,-90.0,0.0,0.0,1)"), 0);
+  }
+  EXPECT_TRUE((*backend_->GetArmStates())[0].e_stopped);
+}
+
+TEST_F(ElephantBackendTest, StopIsNotQueuedBehindWaitCommandDone) {
+  StartControllers(/*time_scale=*/1.0);
+  ElephantBackendOptions options = Options();
+  options.completion = MotionCompletion::kWaitCommandDone;
+  options.separate_stop_connection = true;
+  Create(options);
+  absl::StatusOr<RoundResult> result;
+  std::thread round([&] { result = backend_->ExecuteRound(LongMove(), no_cancel_, nullptr); });
+  // The round thread is now blocked inside wait_command_done() on the motion connection.
+  ASSERT_TRUE(controllers_[0]->WaitForCommand("wait_command_done", 1, absl::Seconds(10)));
+  EXPECT_TRUE(backend_->EmergencyStop("operator").ok());
+  round.join();
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kStopped);
+  const auto commands = controllers_[0]->commands();
+  int wait_connection = 0;
+  int stop_connection = 0;
+  for (const RecordedCommand& command : commands) {
+    if (command.name == "wait_command_done" && wait_connection == 0) wait_connection = command.connection;
+    if (command.name == "task_stop" && stop_connection == 0) stop_connection = command.connection;
+  }
+  EXPECT_NE(stop_connection, 0);
+  EXPECT_NE(stop_connection, wait_connection) << "task_stop went over the blocked connection";
+  const auto motions = controllers_[0]->motions();
+  ASSERT_EQ(motions.size(), 1u);
+  EXPECT_TRUE(motions[0].stopped);
+}
+
+TEST_F(ElephantBackendTest, CancelWhileBlockedInWaitCommandDoneStopsTheArms) {
+  StartControllers(/*time_scale=*/1.0);
+  ElephantBackendOptions options = Options();
+  options.completion = MotionCompletion::kWaitCommandDone;
+  options.separate_stop_connection = true;
+  Create(options);
+  std::atomic<bool> cancel{false};
+  absl::StatusOr<RoundResult> result;
+  std::thread round([&] { result = backend_->ExecuteRound(LongMove(), cancel, nullptr); });
+  ASSERT_TRUE(controllers_[0]->WaitForCommand("wait_command_done", 1, absl::Seconds(10)));
+  cancel.store(true);
+  round.join();
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kStopped);
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kStopped);
+  EXPECT_TRUE(controllers_[0]->motions()[0].stopped);
+  EXPECT_TRUE(controllers_[1]->motions()[0].stopped);
+  EXPECT_FALSE((*backend_->GetArmStates())[0].e_stopped) << "a cancel must not latch an e-stop";
+}
+
+TEST_F(ElephantBackendTest, ControllerRefusalFaultsThatArmAndStopsTheOther) {
+  StartControllers();
+  Create(Options());
+  controllers_[1]->InjectFault(
+      {"set_angles", FaultKind::kReplaceReply, "set_angles:error collision detected"});
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.05;
+  RoundCommand command;
+  command.arms = {Move("left", {{0.0, kUpright}, {0.3, target}}),
+                  Move("right", {{0.0, kUpright}, {0.3, target}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kFaulted);
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("collision detected"));
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kStopped);
+  EXPECT_THAT(Texts(*controllers_[0]), ::testing::Contains("task_stop()"));
+  auto states = *backend_->GetArmStates();
+  EXPECT_TRUE(states[1].faulted);
+  EXPECT_FALSE(states[0].faulted);
+  // Refuses motion until ResetFault, which re-runs the start-up check.
+  command.arms = {Move("right", {{0.0, kUpright}})};
+  EXPECT_EQ(backend_->ExecuteRound(command, no_cancel_, nullptr).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  controllers_[1]->ClearRecords();
+  ASSERT_TRUE(backend_->ResetFault("right").ok());
+  EXPECT_EQ(Texts(*controllers_[1]).front(), "state_check()");
+  EXPECT_FALSE((*backend_->GetArmStates())[1].faulted);
+}
+
+TEST_F(ElephantBackendTest, MissingReplyMidRoundIsDeadlineExceededAndFaultsTheArm) {
+  StartControllers();
+  ElephantBackendOptions options = Options();
+  options.arms[0].controller.command_timeout = absl::Milliseconds(200);
+  Create(options);
+  controllers_[0]->InjectFault({"check_running", FaultKind::kNoReply, ""});
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.05;
+  RoundCommand command;
+  command.arms = {Move("left", {{0.0, kUpright}, {0.3, target}}),
+                  Move("right", {{0.0, kUpright}, {0.3, target}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kDeadlineExceeded) << result.status();
+  EXPECT_THAT(std::string(result.status().message()), HasSubstr("left"));
+  auto states = *backend_->GetArmStates();
+  EXPECT_TRUE(states[0].faulted);
+  EXPECT_THAT(states[0].fault_reason, HasSubstr("check_running"));
+  EXPECT_THAT(Texts(*controllers_[1]), ::testing::Contains("task_stop()"));
+  EXPECT_TRUE(backend_->ResetFault("").ok());
+}
+
+TEST_F(ElephantBackendTest, DroppedConnectionMidRoundReconnectsAndCompletes) {
+  StartControllers();
+  Create(Options());
+  controllers_[0]->InjectFault({"check_running", FaultKind::kDropConnection, ""});
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.05;
+  RoundCommand command;
+  command.arms = {Move("left", {{0.0, kUpright}, {0.3, target}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kCompleted);
+  EXPECT_EQ(controllers_[0]->connections_accepted(), 2);
+}
+
+TEST_F(ElephantBackendTest, UnreachableControllerAtStartup) {
+  StartControllers();
+  ElephantBackendOptions options = Options();
+  controllers_[1].reset();  // Port now closed.
+  auto strict = ElephantBackend::Create(options);
+  EXPECT_EQ(strict.status().code(), absl::StatusCode::kUnavailable);
+  EXPECT_THAT(std::string(strict.status().message()), HasSubstr("right"));
+  options.require_all_arms = false;
+  auto lenient = ElephantBackend::Create(options);
+  ASSERT_TRUE(lenient.ok()) << lenient.status();
+  auto states = (*lenient)->GetArmStates();
+  ASSERT_TRUE(states.ok());
+  EXPECT_FALSE((*states)[0].faulted);
+  EXPECT_TRUE((*states)[1].faulted);
+  EXPECT_EQ((*lenient)->ResetFault("right").code(), absl::StatusCode::kFailedPrecondition);
+}
+
+TEST_F(ElephantBackendTest, RefusesBadInputBeforeSendingAnything) {
+  StartControllers();
+  Create(Options());
+  RoundCommand command;
+  Eigen::VectorXd beyond = kUpright;
+  beyond[1] = DegreesToRadians(95.0);  // J2 max is 90 deg.
+  command.arms = {Move("left", {{0.0, kUpright}, {1.0, beyond}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(result.status().message()), HasSubstr("arms[0].waypoints[1].positions_rad[1]"));
+  command.arms = {Move("left", {{0.0, kUpright}}), Move("left", {{0.0, kUpright}})};
+  EXPECT_EQ(backend_->ExecuteRound(command, no_cancel_, nullptr).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_TRUE(Texts(*controllers_[0]).empty());
+
+  // Not starting at the measured joints.
+  Eigen::VectorXd elsewhere = kUpright;
+  elsewhere[0] = 0.5;
+  command.arms = {Move("left", {{0.0, elsewhere}, {1.0, kUpright}})};
+  EXPECT_EQ(backend_->ExecuteRound(command, no_cancel_, nullptr).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(Texts(*controllers_[0]), ElementsAre("get_angles()"));
+}
+
+TEST(ElephantBackendOptionsTest, RejectsInconsistentOptions) {
+  ElephantBackendOptions options;
+  EXPECT_EQ(ElephantBackend::Create(options).status().code(), absl::StatusCode::kInvalidArgument);
+  ElephantArmOptions arm;
+  arm.name = "left";
+  arm.controller.host = "127.0.0.1";
+  options.arms = {arm};
+  options.start_arms_on_create = false;
+  options.completion = MotionCompletion::kWaitCommandDone;
+  EXPECT_EQ(ElephantBackend::Create(options).status().code(), absl::StatusCode::kInvalidArgument);
+  options.completion = MotionCompletion::kPollCheckRunning;
+  options.arms[0].suction_pin = 64;
+  EXPECT_EQ(ElephantBackend::Create(options).status().code(), absl::StatusCode::kInvalidArgument);
+  options.arms[0].suction_pin = 0;
+  options.arms[0].joint_names = {"a", "b"};
+  EXPECT_EQ(ElephantBackend::Create(options).status().code(), absl::StatusCode::kInvalidArgument);
+  options.arms[0].joint_names.clear();
+  options.arms.push_back(options.arms[0]);
+  EXPECT_EQ(ElephantBackend::Create(options).status().code(), absl::StatusCode::kInvalidArgument);
+  options.arms.pop_back();
+  EXPECT_TRUE(ElephantBackend::Create(options).ok());
+}
+
+}  // namespace
+}  // namespace exs2d::arm_gateway::elephant

@@ -1,0 +1,194 @@
+// The orchestrator's API behaviour that does not need a working cell: validation, idempotency, event replay,
+// listing, and a dependency that is down (the arm gateway address has no server behind it).
+#include "services/orchestrator/orchestrator_service.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <grpcpp/grpcpp.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "absl/strings/str_cat.h"
+
+namespace exs2d::orchestrator {
+namespace {
+
+using ::testing::HasSubstr;
+
+// A loopback address nothing listens on: bind a socket's port and close it.
+std::string DeadAddress() {
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  sockaddr_in address{};
+  address.sin_family = AF_INET;
+  address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+  socklen_t length = sizeof(address);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&address), &length);
+  close(fd);
+  return absl::StrCat("127.0.0.1:", ntohs(address.sin_port));
+}
+
+class OrchestratorServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto store = TaskStore::Open(":memory:");
+    ASSERT_TRUE(store.ok());
+    store_ = std::move(*store);
+    events_ = std::make_unique<EventLog>(store_.get());
+    dead_ = grpc::CreateChannel(DeadAddress(), grpc::InsecureChannelCredentials());
+    arm_ = exs2d::arm::v1::ArmGatewayService::NewStub(dead_);
+    grounding_ = exs2d::grounding::v1::GroundingService::NewStub(dead_);
+    subtask_ = exs2d::subtask::v1::SubtaskService::NewStub(dead_);
+    coordinator_ = exs2d::coordination::v1::CoordinationService::NewStub(dead_);
+    CellDependencies cell;
+    cell.cell_id = "lab";
+    cell.simulated = false;
+    cell.services = {arm_.get(), grounding_.get(), subtask_.get(), coordinator_.get(), "arm_gateway (dead)",
+                     "grounding", "subtask_generator", "coordinator"};
+    TaskManagerOptions options;
+    options.loop.capture_timeout = absl::Seconds(2);
+    manager_ = std::make_unique<TaskManager>(std::vector<CellDependencies>{cell}, options, store_.get(), events_.get());
+    int n = 0;
+    service_ = std::make_unique<OrchestratorServiceImpl>(store_.get(), events_.get(), manager_.get(),
+                                                         [n]() mutable { return absl::StrCat("t", ++n); });
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(service_.get());
+    server_ = builder.BuildAndStart();
+    stub_ = v1::OrchestratorService::NewStub(
+        grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+  }
+
+  void TearDown() override {
+    server_->Shutdown();
+    manager_.reset();
+  }
+
+  // Runs ExecuteTask to its end; returns the final status and the events.
+  grpc::Status Execute(const v1::ExecuteTaskRequest& request, std::vector<v1::TaskEvent>* events) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(30));
+    auto reader = stub_->ExecuteTask(&context, request);
+    v1::ExecuteTaskResponse response;
+    while (reader->Read(&response)) events->push_back(response.event());
+    return reader->Finish();
+  }
+
+  std::unique_ptr<TaskStore> store_;
+  std::unique_ptr<EventLog> events_;
+  std::shared_ptr<grpc::Channel> dead_;
+  std::unique_ptr<exs2d::arm::v1::ArmGatewayService::Stub> arm_;
+  std::unique_ptr<exs2d::grounding::v1::GroundingService::Stub> grounding_;
+  std::unique_ptr<exs2d::subtask::v1::SubtaskService::Stub> subtask_;
+  std::unique_ptr<exs2d::coordination::v1::CoordinationService::Stub> coordinator_;
+  std::unique_ptr<TaskManager> manager_;
+  std::unique_ptr<OrchestratorServiceImpl> service_;
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<v1::OrchestratorService::Stub> stub_;
+};
+
+TEST_F(OrchestratorServiceTest, DependencyDownIsUnavailableNamingItAndIsRecorded) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("put the blocks in the bowls with matching colors");
+  request.set_client_request_id("req-1");
+  std::vector<v1::TaskEvent> events;
+  grpc::Status status = Execute(request, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::UNAVAILABLE);
+  EXPECT_THAT(status.error_message(), HasSubstr("arm_gateway (dead)"));
+  ASSERT_FALSE(events.empty());
+  EXPECT_TRUE(events.back().has_finished());
+  EXPECT_EQ(events.back().finished().status(), v1::TASK_STATUS_FAILED);
+  for (size_t i = 0; i < events.size(); ++i) EXPECT_EQ(events[i].sequence(), i + 1);
+
+  auto stored = store_->GetTask("t1");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->status(), v1::TASK_STATUS_FAILED);
+  EXPECT_THAT(stored->status_message(), HasSubstr("unavailable"));
+}
+
+TEST_F(OrchestratorServiceTest, SameClientRequestIdReplaysTheSameTaskInsteadOfStartingAnother) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("stack all the blocks on the green zone");
+  request.set_client_request_id("req-7");
+  std::vector<v1::TaskEvent> first, second;
+  Execute(request, &first);
+  Execute(request, &second);
+  ASSERT_FALSE(second.empty());
+  EXPECT_EQ(second.front().task_id(), first.front().task_id());
+  EXPECT_EQ(second.size(), first.size());
+  grpc::ClientContext context;
+  v1::ListTasksResponse listed;
+  ASSERT_TRUE(stub_->ListTasks(&context, v1::ListTasksRequest(), &listed).ok());
+  EXPECT_EQ(listed.tasks_size(), 1);
+}
+
+TEST_F(OrchestratorServiceTest, WatchTaskResumesAfterASequenceNumber) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("assemble the kit");
+  std::vector<v1::TaskEvent> events;
+  Execute(request, &events);
+  ASSERT_GE(events.size(), 1u);
+  grpc::ClientContext context;
+  v1::WatchTaskRequest watch;
+  watch.set_task_id(events.front().task_id());
+  watch.set_after_sequence(events.size() - 1);
+  auto reader = stub_->WatchTask(&context, watch);
+  v1::WatchTaskResponse response;
+  std::vector<v1::TaskEvent> replayed;
+  while (reader->Read(&response)) replayed.push_back(response.event());
+  EXPECT_TRUE(reader->Finish().ok());
+  ASSERT_EQ(replayed.size(), 1u);
+  EXPECT_EQ(replayed[0].sequence(), events.size());
+  EXPECT_TRUE(replayed[0].has_finished());
+}
+
+TEST_F(OrchestratorServiceTest, BadRequestsAreInvalidArgumentNamingTheField) {
+  std::vector<v1::TaskEvent> events;
+  v1::ExecuteTaskRequest empty;
+  grpc::Status status = Execute(empty, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("instruction"));
+  EXPECT_TRUE(events.empty());
+
+  v1::ExecuteTaskRequest episode_on_hardware;
+  episode_on_hardware.mutable_sim_episode()->set_family("blocks-in-bowls");
+  status = Execute(episode_on_hardware, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("sim_episode"));
+
+  v1::ExecuteTaskRequest bad_options;
+  bad_options.set_instruction("x");
+  bad_options.mutable_options()->set_deadline_s(-1);
+  EXPECT_THAT(Execute(bad_options, &events).error_message(), HasSubstr("options.deadline_s"));
+
+  v1::ExecuteTaskRequest unknown_cell;
+  unknown_cell.set_instruction("x");
+  unknown_cell.set_cell_id("mars");
+  EXPECT_THAT(Execute(unknown_cell, &events).error_message(), HasSubstr("cell_id"));
+
+  grpc::ClientContext context;
+  v1::GetTaskResponse got;
+  v1::GetTaskRequest get;
+  get.set_task_id("nope");
+  EXPECT_EQ(stub_->GetTask(&context, get, &got).error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_TRUE(store_->ListTasks(10, "", v1::TASK_STATUS_UNSPECIFIED)->tasks.empty()) << "bad input loses nothing, records nothing";
+}
+
+TEST_F(OrchestratorServiceTest, CancellingAFinishedTaskIsFailedPrecondition) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("assemble the kit");
+  std::vector<v1::TaskEvent> events;
+  Execute(request, &events);
+  grpc::ClientContext context;
+  v1::CancelTaskRequest cancel;
+  cancel.set_task_id(events.front().task_id());
+  v1::CancelTaskResponse response;
+  EXPECT_EQ(stub_->CancelTask(&context, cancel, &response).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+}  // namespace
+}  // namespace exs2d::orchestrator
