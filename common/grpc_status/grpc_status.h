@@ -16,7 +16,8 @@ namespace exs2d {
 // absl::OkStatus() -> grpc::Status::OK; any other code keeps its number and message.
 grpc::Status ToGrpcStatus(const absl::Status& status);
 
-// grpc::Status::OK -> absl::OkStatus(); codes outside the canonical range become UNKNOWN (the message is kept).
+// grpc::Status::OK -> absl::OkStatus(); codes outside the canonical range become UNKNOWN (the message is
+// kept).
 absl::Status FromGrpcStatus(const grpc::Status& status);
 
 }  // namespace exs2d

@@ -6,3 +6,5 @@ exs2d_cc_library(AREA common NAME image
   PRIVATE_DEPS exs2d::common::status)
 
 exs2d_cc_test(AREA common NAME image SRCS test/image_codec_test.cc DEPS exs2d::common::image)
+
+exs2d_cc_benchmark(AREA common NAME image_codec SRCS benchmark/image_codec_benchmark.cc DEPS exs2d::common::image)

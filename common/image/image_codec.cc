@@ -2,11 +2,10 @@
 
 #include <cmath>
 #include <cstring>
-#include <string>
-#include <vector>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
@@ -58,7 +57,8 @@ absl::StatusOr<Size2> PeekJpegSize(const std::string& data) {
     if (pos + 2 > n) break;
     const uint16_t length = ReadBigEndian16(bytes + pos);
     if (length < 2 || pos + length > n) break;
-    const bool is_sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    const bool is_sof =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (is_sof) {
       if (length < 7) break;
       return Size2{ReadBigEndian16(bytes + pos + 5), ReadBigEndian16(bytes + pos + 3)};
@@ -79,8 +79,8 @@ absl::Status CheckDeclaredSize(const EncodedImage& image, const ImageLimits& lim
                                                    " exceeds the limit of ", limits.max_pixels, " pixels"));
   }
   if (static_cast<int64_t>(image.data.size()) > limits.max_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat("image.data: ", image.data.size(),
-                                                   " bytes exceeds the limit of ", limits.max_bytes));
+    return absl::InvalidArgumentError(
+        absl::StrCat("image.data: ", image.data.size(), " bytes exceeds the limit of ", limits.max_bytes));
   }
   return absl::OkStatus();
 }
@@ -88,9 +88,9 @@ absl::Status CheckDeclaredSize(const EncodedImage& image, const ImageLimits& lim
 absl::Status CheckRawSize(const EncodedImage& image, int bytes_per_pixel) {
   const int64_t expected = int64_t{image.width} * image.height * bytes_per_pixel;
   if (static_cast<int64_t>(image.data.size()) != expected) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "image.data: ", ImageEncodingName(image.encoding), " ", image.width, "x", image.height, " needs ",
-        expected, " bytes, got ", image.data.size()));
+    return absl::InvalidArgumentError(absl::StrCat("image.data: ", ImageEncodingName(image.encoding), " ",
+                                                   image.width, "x", image.height, " needs ", expected,
+                                                   " bytes, got ", image.data.size()));
   }
   return absl::OkStatus();
 }
@@ -101,9 +101,9 @@ absl::StatusOr<cv::Mat> DecodeCompressed(const EncodedImage& image) {
       image.encoding == ImageEncoding::kPng ? PeekPngSize(image.data) : PeekJpegSize(image.data);
   if (!peeked.ok()) return peeked.status();
   if (peeked->width != image.width || peeked->height != image.height) {
-    return absl::InvalidArgumentError(absl::StrCat("image.width/height: declared ", image.width, "x",
-                                                   image.height, " but the ", ImageEncodingName(image.encoding),
-                                                   " data is ", peeked->width, "x", peeked->height));
+    return absl::InvalidArgumentError(
+        absl::StrCat("image.width/height: declared ", image.width, "x", image.height, " but the ",
+                     ImageEncodingName(image.encoding), " data is ", peeked->width, "x", peeked->height));
   }
   cv::Mat decoded;
   try {
@@ -115,7 +115,8 @@ absl::StatusOr<cv::Mat> DecodeCompressed(const EncodedImage& image) {
         absl::StrCat("image.data: corrupt ", ImageEncodingName(image.encoding), ": ", e.what()));
   }
   if (decoded.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("image.data: corrupt ", ImageEncodingName(image.encoding)));
+    return absl::InvalidArgumentError(
+        absl::StrCat("image.data: corrupt ", ImageEncodingName(image.encoding)));
   }
   if (decoded.cols != image.width || decoded.rows != image.height) {
     return absl::InvalidArgumentError(absl::StrCat("image.width/height: declared ", image.width, "x",
@@ -125,18 +126,18 @@ absl::StatusOr<cv::Mat> DecodeCompressed(const EncodedImage& image) {
   return decoded;
 }
 
-absl::Status CheckMat(const cv::Mat& mat, int expected_type, absl::string_view what, const ImageLimits& limits) {
+absl::Status CheckMat(const cv::Mat& mat, int expected_type, absl::string_view what,
+                      const ImageLimits& limits) {
   if (mat.empty()) return absl::InvalidArgumentError(absl::StrCat(what, ": empty image"));
   if (mat.dims != 2) return absl::InvalidArgumentError(absl::StrCat(what, ": expected a 2-D image"));
   if (mat.type() != expected_type) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": expected ", CV_MAT_CN(expected_type),
-                                                   " channel(s) of depth ", CV_MAT_DEPTH(expected_type),
-                                                   ", got ", mat.channels(), " channel(s) of depth ",
-                                                   mat.depth()));
+    return absl::InvalidArgumentError(absl::StrCat(
+        what, ": expected ", CV_MAT_CN(expected_type), " channel(s) of depth ", CV_MAT_DEPTH(expected_type),
+        ", got ", mat.channels(), " channel(s) of depth ", mat.depth()));
   }
   if (int64_t{mat.cols} * mat.rows > limits.max_pixels) {
-    return absl::InvalidArgumentError(absl::StrCat(what, ": ", mat.cols, "x", mat.rows, " exceeds the limit of ",
-                                                   limits.max_pixels, " pixels"));
+    return absl::InvalidArgumentError(absl::StrCat(what, ": ", mat.cols, "x", mat.rows,
+                                                   " exceeds the limit of ", limits.max_pixels, " pixels"));
   }
   return absl::OkStatus();
 }
@@ -152,8 +153,8 @@ std::string PackRows(const cv::Mat& mat) {
 absl::StatusOr<EncodedImage> Finish(const cv::Mat& mat, ImageEncoding encoding, std::string data,
                                     const ImageLimits& limits) {
   if (static_cast<int64_t>(data.size()) > limits.max_bytes) {
-    return absl::InvalidArgumentError(absl::StrCat("image.data: encoded ", data.size(),
-                                                   " bytes exceeds the limit of ", limits.max_bytes));
+    return absl::InvalidArgumentError(
+        absl::StrCat("image.data: encoded ", data.size(), " bytes exceeds the limit of ", limits.max_bytes));
   }
   EncodedImage image;
   image.width = mat.cols;
@@ -163,7 +164,8 @@ absl::StatusOr<EncodedImage> Finish(const cv::Mat& mat, ImageEncoding encoding, 
   return image;
 }
 
-absl::StatusOr<std::string> Compress(const cv::Mat& mat, const char* extension, const std::vector<int>& params) {
+absl::StatusOr<std::string> Compress(const cv::Mat& mat, const char* extension,
+                                     const std::vector<int>& params) {
   std::vector<uchar> buffer;
   try {
     if (!cv::imencode(extension, mat, buffer, params)) {
@@ -282,10 +284,11 @@ absl::StatusOr<EncodedImage> EncodeColorImage(const cv::Mat& rgb, ImageEncoding 
         return absl::InvalidArgumentError(absl::StrCat("color image: ", e.what()));
       }
       // PNG level 1: fast; DESIGN §3 notes PNG already costs ~25 ms per noisy 640x480 frame at default.
-      const std::vector<int> params =
-          encoding == ImageEncoding::kJpeg ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality}
-                                           : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
-      ASSIGN_OR_RETURN(std::string data, Compress(bgr, encoding == ImageEncoding::kJpeg ? ".jpg" : ".png", params));
+      const std::vector<int> params = encoding == ImageEncoding::kJpeg
+                                          ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality}
+                                          : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};
+      ASSIGN_OR_RETURN(std::string data,
+                       Compress(bgr, encoding == ImageEncoding::kJpeg ? ".jpg" : ".png", params));
       return Finish(rgb, encoding, std::move(data), limits);
     }
     case ImageEncoding::kRawDepthF32:

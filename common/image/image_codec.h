@@ -28,8 +28,8 @@ absl::StatusOr<cv::Mat> DecodeColorImage(const EncodedImage& image, const ImageL
 absl::StatusOr<cv::Mat> DecodeDepthImage(const EncodedImage& image, const ImageLimits& limits = {});
 
 // CV_8UC3 RGB -> kPng, kJpeg (with `jpeg_quality` in [1, 100]) or kRawRgb8.
-absl::StatusOr<EncodedImage> EncodeColorImage(const cv::Mat& rgb, ImageEncoding encoding, int jpeg_quality = 90,
-                                              const ImageLimits& limits = {});
+absl::StatusOr<EncodedImage> EncodeColorImage(const cv::Mat& rgb, ImageEncoding encoding,
+                                              int jpeg_quality = 90, const ImageLimits& limits = {});
 
 // CV_32FC1 meters -> kRawDepthF32, kRawDepthU16Mm (rounded to the nearest millimetre) or kPng (16-bit mm).
 absl::StatusOr<EncodedImage> EncodeDepthImage(const cv::Mat& depth_m, ImageEncoding encoding,

@@ -16,10 +16,10 @@
 #ifndef EXS2D_COMMON_LOGGING_LOGGING_H_
 #define EXS2D_COMMON_LOGGING_LOGGING_H_
 
+#include <spdlog/spdlog.h>
+
 #include <memory>
 #include <vector>
-
-#include <spdlog/spdlog.h>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

@@ -1,12 +1,12 @@
 #include "common/logging/logging.h"
 
-#include <sstream>
-#include <string>
-#include <thread>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
+
+#include <sstream>
+#include <string>
+#include <thread>
 
 #include "common/logging/log_context.h"
 

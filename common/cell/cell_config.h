@@ -1,0 +1,106 @@
+// Typed, validated robot-cell configuration (DESIGN §4), loaded from YAML (deploy/cells/*.yaml).
+//
+// The cell YAML is the single source of truth for the arm base poses, the workspace, the table and static
+// obstacles, the camera pose and intrinsics, and each arm's controller address. Schema: see
+// deploy/cells/sim_default.yaml (every key documented there).
+//
+// Frames and units: world frame = cell frame (origin on the table surface, z up); meters, radians, pixels.
+// Quaternions are written [w, x, y, z] in YAML and normalized on load (a norm far from 1 is rejected).
+// Relative paths (urdf) are resolved against the YAML file's directory (LoadCellConfigFile) or `base_dir`.
+//
+// Thread-safety: plain values; functions are pure.
+//
+// Every key is required except arms[].home_joints_deg, obstacles, and a box's yaw_rad / quaternion_wxyz;
+// unknown keys are rejected (a typo must not fall back to a default).
+//
+// Status codes: NOT_FOUND when the file cannot be read; INVALID_ARGUMENT for malformed YAML or any invalid
+// value, with the key path and the reason (e.g. "arms[1].base.position_m: expected a list of 3 numbers").
+#ifndef EXS2D_COMMON_CELL_CELL_CONFIG_H_
+#define EXS2D_COMMON_CELL_CELL_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+
+namespace exs2d::cell {
+
+// Pro 630 controller endpoint (TCP text protocol) and suction output; ignored by the sim backend.
+struct ArmHardwareConfig {
+  std::string host;     // Non-empty.
+  int port = 0;         // 1..65535.
+  int suction_pin = 0;  // Digital output pin driving the suction valve, 0..63 (0..5 = base OUT1..OUT6).
+};
+
+struct ArmConfig {
+  std::string name;            // Unique, [a-z0-9_]+, e.g. "left".
+  std::string urdf_path;       // Resolved path of the arm's URDF.
+  std::string base_link = "base_link";  // Root of the arm's kinematic chain in the URDF (required in YAML).
+  std::string tool_frame = "tool_tip";  // Tool frame link (required in YAML).
+  Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
+  // Optional ready pose (YAML home_joints_deg, stored in rad); empty when not given.
+  std::vector<double> home_joints_rad;
+  ArmHardwareConfig hardware;
+};
+
+struct WorkspaceConfig {
+  double x_min_m = 0.0;
+  double x_max_m = 0.0;
+  double y_min_m = 0.0;
+  double y_max_m = 0.0;
+  double z_max_m = 0.0;          // Tallest object / heightmap ceiling above the table, > 0.
+  double pixel_size_m = 0.003125;  // Heightmap resolution, > 0.
+
+  // Heightmap size in pixels (Ravens convention: rows along y, columns along x).
+  int heightmap_rows() const;
+  int heightmap_cols() const;
+  bool Contains(double x_m, double y_m) const;
+};
+
+struct BoxConfig {
+  std::string name;
+  Eigen::Isometry3d pose_in_world = Eigen::Isometry3d::Identity();  // Box centre.
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();                 // Full extents, > 0.
+};
+
+struct CameraIntrinsics {
+  int width_px = 0;
+  int height_px = 0;
+  double fx_px = 0.0;
+  double fy_px = 0.0;
+  double cx_px = 0.0;
+  double cy_px = 0.0;
+  double depth_min_m = 0.0;
+  double depth_max_m = 0.0;
+};
+
+struct CameraConfig {
+  // Optical frame (x right, y down, z along the view) in the world frame.
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // Unit.
+  CameraIntrinsics intrinsics;
+
+  Eigen::Isometry3d camera_in_world() const;
+};
+
+struct CellConfig {
+  std::string name;
+  std::string source_path;  // File it was loaded from (empty for ParseCellConfig).
+  std::vector<ArmConfig> arms;  // At least one; the dual-arm cell has "left" and "right".
+  WorkspaceConfig workspace;
+  BoxConfig table;               // Named "table".
+  std::vector<BoxConfig> obstacles;
+  CameraConfig camera;
+
+  // nullptr when no arm has that name.
+  const ArmConfig* FindArm(absl::string_view arm_name) const;
+};
+
+absl::StatusOr<CellConfig> LoadCellConfigFile(const std::string& path);
+absl::StatusOr<CellConfig> ParseCellConfig(absl::string_view yaml_text, const std::string& base_dir);
+
+}  // namespace exs2d::cell
+
+#endif  // EXS2D_COMMON_CELL_CELL_CONFIG_H_

@@ -1,0 +1,138 @@
+#include "common/cell/cell_model.h"
+
+#include <algorithm>
+#include <set>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/robot/pose_utils.h"
+#include "common/status/status_macros.h"
+
+namespace exs2d::cell {
+namespace {
+
+absl::Status WithArmPrefix(const absl::Status& status, const std::string& arm_name) {
+  return absl::Status(status.code(), absl::StrCat("arm '", arm_name, "': ", status.message()));
+}
+
+robot::BoxObstacle ToObstacle(const BoxConfig& box) {
+  robot::BoxObstacle obstacle;
+  obstacle.name = box.name;
+  obstacle.pose_in_world = box.pose_in_world;
+  obstacle.size_m = box.size_m;
+  return obstacle;
+}
+
+}  // namespace
+
+Eigen::Isometry3d CellArm::ToolPoseInWorld(const Eigen::Ref<const Eigen::VectorXd>& q) const {
+  return base_in_world * robot->ToolPose(q);
+}
+
+absl::StatusOr<Eigen::VectorXd> CellArm::SolveIkInWorld(const Eigen::Isometry3d& tool_in_world,
+                                                        const Eigen::VectorXd& primary_seed,
+                                                        const std::vector<Eigen::VectorXd>& extra_seeds,
+                                                        const robot::IkAcceptFn& accept) const {
+  return ik->Solve(base_in_world.inverse() * tool_in_world, primary_seed, extra_seeds, accept);
+}
+
+absl::StatusOr<std::unique_ptr<CellModel>> CellModel::Create(const CellConfig& config,
+                                                            const CellModelOptions& options) {
+  if (config.arms.empty()) return absl::InvalidArgumentError("arms: the cell has no arm");
+  auto model = std::unique_ptr<CellModel>(new CellModel());
+  model->config_ = config;
+  for (const ArmConfig& arm_config : config.arms) {
+    robot::RobotModelOptions robot_options;
+    robot_options.base_link = arm_config.base_link;
+    robot_options.tool_frame = arm_config.tool_frame;
+    absl::StatusOr<std::unique_ptr<robot::RobotModel>> robot =
+        robot::RobotModel::CreateFromUrdfFile(arm_config.urdf_path, robot_options);
+    if (!robot.ok()) return WithArmPrefix(robot.status(), arm_config.name);
+    CellArm arm;
+    arm.name = arm_config.name;
+    arm.base_in_world = arm_config.base_in_world;
+    arm.robot = std::move(robot).value();
+    absl::StatusOr<std::unique_ptr<robot::InverseKinematics>> ik =
+        robot::InverseKinematics::Create(arm.robot, options.ik);
+    if (!ik.ok()) return WithArmPrefix(ik.status(), arm_config.name);
+    arm.ik = std::move(ik).value();
+    absl::StatusOr<std::unique_ptr<robot::ArmCollisionModel>> collision =
+        robot::ArmCollisionModel::Create(arm.robot, options.collision);
+    if (!collision.ok()) return WithArmPrefix(collision.status(), arm_config.name);
+    arm.collision = std::move(collision).value();
+    if (arm_config.home_joints_rad.empty()) {
+      arm.home_joints = (arm.robot->lower_limits() + arm.robot->upper_limits()) / 2.0;
+    } else {
+      arm.home_joints = Eigen::Map<const Eigen::VectorXd>(arm_config.home_joints_rad.data(),
+                                                          static_cast<Eigen::Index>(arm_config.home_joints_rad.size()));
+      if (absl::Status status = arm.robot->ValidateJointPositions(arm.home_joints); !status.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("arms['", arm.name, "'].home_joints_deg: ", status.message()));
+      }
+    }
+    model->arms_.push_back(std::move(arm));
+  }
+  return model;
+}
+
+absl::StatusOr<const CellArm*> CellModel::FindArm(absl::string_view arm_name) const {
+  for (const CellArm& arm : arms_) {
+    if (arm.name == arm_name) return &arm;
+  }
+  return absl::NotFoundError(absl::StrCat("arm '", arm_name, "' is not part of cell '", config_.name, "'"));
+}
+
+int CellModel::total_dof() const {
+  int total = 0;
+  for (const CellArm& arm : arms_) total += arm.robot->dof();
+  return total;
+}
+
+std::vector<robot::BoxObstacle> CellModel::StaticObstacles() const {
+  std::vector<robot::BoxObstacle> boxes;
+  boxes.push_back(ToObstacle(config_.table));
+  for (const BoxConfig& box : config_.obstacles) boxes.push_back(ToObstacle(box));
+  return boxes;
+}
+
+absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> CellModel::MakeCollisionChecker(
+    const std::vector<robot::BoxObstacle>& extra_boxes, const std::map<std::string, robot::HeldObject>& held_objects,
+    const robot::CollisionCheckerOptions& options) const {
+  for (const auto& [arm_name, held] : held_objects) {
+    if (!FindArm(arm_name).ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("held_objects: arm '", arm_name, "' is not part of cell '", config_.name, "'"));
+    }
+  }
+  std::vector<robot::ArmPlacement> placements;
+  for (const CellArm& arm : arms_) {
+    robot::ArmPlacement placement;
+    placement.name = arm.name;
+    placement.model = arm.collision;
+    placement.base_in_world = arm.base_in_world;
+    if (auto it = held_objects.find(arm.name); it != held_objects.end()) placement.held_object = it->second;
+    placements.push_back(std::move(placement));
+  }
+  std::vector<robot::BoxObstacle> boxes = StaticObstacles();
+  boxes.insert(boxes.end(), extra_boxes.begin(), extra_boxes.end());
+  return robot::CellCollisionChecker::Create(std::move(placements), std::move(boxes), options);
+}
+
+std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescription& scene,
+                                                   const std::vector<std::string>& exclude_ids) {
+  std::vector<robot::BoxObstacle> boxes;
+  for (const domain::SceneObject& object : scene.objects) {
+    if (object.category == domain::ObjectCategory::kZone) continue;
+    if (std::find(exclude_ids.begin(), exclude_ids.end(), object.id) != exclude_ids.end()) continue;
+    robot::BoxObstacle box;
+    box.name = object.id;
+    box.pose_in_world = robot::MakePoseXyzYaw(
+        Eigen::Vector3d(object.pose.x_m, object.pose.y_m, object.top_height_m - object.size_z_m / 2.0),
+        object.pose.yaw_rad);
+    box.size_m = Eigen::Vector3d(object.size_x_m, object.size_y_m, object.size_z_m);
+    boxes.push_back(std::move(box));
+  }
+  return boxes;
+}
+
+}  // namespace exs2d::cell

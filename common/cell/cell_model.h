@@ -1,0 +1,94 @@
+// The kinematic and collision model of a whole cell, built from a CellConfig: for each arm its RobotModel
+// (URDF), InverseKinematics and ArmCollisionModel, placed at its base pose; plus the static boxes (table and
+// obstacles). Coordinator and arm gateway both start from this.
+//
+// Frames and units: world frame, meters, radians. Arm joint vectors in each arm's joint order.
+//
+// Thread-safety: immutable after Create; all methods const and safe to call concurrently.
+//
+// Status codes: Create forwards the URDF loader's codes (NOT_FOUND for a missing URDF file, INVALID_ARGUMENT
+// for a bad one, prefixed with the arm name) and returns INVALID_ARGUMENT for a home pose of the wrong size or
+// outside the joint limits. FindArm returns NOT_FOUND for an unknown arm name. The world-frame IK helper
+// returns what InverseKinematics::Solve returns. MakeCollisionChecker returns INVALID_ARGUMENT for a held
+// object on an unknown arm or a bad box.
+#ifndef EXS2D_COMMON_CELL_CELL_MODEL_H_
+#define EXS2D_COMMON_CELL_CELL_MODEL_H_
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Eigen/Geometry"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "common/cell/cell_config.h"
+#include "common/domain/scene.h"
+#include "common/robot/arm_collision_model.h"
+#include "common/robot/cell_collision_checker.h"
+#include "common/robot/collision_types.h"
+#include "common/robot/inverse_kinematics.h"
+#include "common/robot/robot_model.h"
+
+namespace exs2d::cell {
+
+struct CellArm {
+  std::string name;
+  Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd home_joints;  // From the config; the midpoint of the limits when not given.
+  std::shared_ptr<const robot::RobotModel> robot;
+  std::shared_ptr<const robot::InverseKinematics> ik;
+  std::shared_ptr<const robot::ArmCollisionModel> collision;
+
+  // Tool frame pose in the world frame.
+  Eigen::Isometry3d ToolPoseInWorld(const Eigen::Ref<const Eigen::VectorXd>& q) const;
+  // IK for a world-frame tool pose (see InverseKinematics::Solve).
+  absl::StatusOr<Eigen::VectorXd> SolveIkInWorld(const Eigen::Isometry3d& tool_in_world,
+                                                 const Eigen::VectorXd& primary_seed,
+                                                 const std::vector<Eigen::VectorXd>& extra_seeds = {},
+                                                 const robot::IkAcceptFn& accept = nullptr) const;
+};
+
+struct CellModelOptions {
+  robot::IkOptions ik;
+  robot::ArmCollisionOptions collision;
+};
+
+class CellModel final {
+ public:
+  static absl::StatusOr<std::unique_ptr<CellModel>> Create(const CellConfig& config,
+                                                          const CellModelOptions& options = {});
+
+  const CellConfig& config() const { return config_; }
+  // In config order.
+  const std::vector<CellArm>& arms() const { return arms_; }
+  absl::StatusOr<const CellArm*> FindArm(absl::string_view arm_name) const;
+  // Sum of the arms' dof (12 for the dual-arm cell).
+  int total_dof() const;
+
+  // Table and configured obstacles as collision boxes.
+  std::vector<robot::BoxObstacle> StaticObstacles() const;
+
+  // Checker over all arms (config order: state = concatenated joints), the static obstacles plus
+  // `extra_boxes` (e.g. scene objects), and held objects keyed by arm name.
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> MakeCollisionChecker(
+      const std::vector<robot::BoxObstacle>& extra_boxes = {},
+      const std::map<std::string, robot::HeldObject>& held_objects = {},
+      const robot::CollisionCheckerOptions& options = {}) const;
+
+ private:
+  CellModel() = default;
+
+  CellConfig config_;
+  std::vector<CellArm> arms_;
+};
+
+// Scene objects as collision boxes (footprint size_x/size_y at pose, from z = top_height - size_z to
+// top_height), skipping flat zones (category kZone) and objects whose id is in `exclude_ids` (e.g. the object
+// being picked, or the target bowl of a place).
+std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescription& scene,
+                                                   const std::vector<std::string>& exclude_ids = {});
+
+}  // namespace exs2d::cell
+
+#endif  // EXS2D_COMMON_CELL_CELL_MODEL_H_

@@ -1,0 +1,167 @@
+#include "common/cell/cell_config.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace exs2d::cell {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string SourcePath(const std::string& relative) {
+  const char* root = std::getenv("EXS2D_SOURCE_DIR");
+  return (root != nullptr && root[0] != '\0' ? std::string(root) : std::string(".")) + "/" + relative;
+}
+
+constexpr char kValid[] = R"(
+name: test_cell
+arms:
+  - name: left
+    urdf: ../robots/pro630.urdf
+    base_link: base_link
+    tool_frame: tool_tip
+    base: {position_m: [0.0, 0.25, 0.0], yaw_rad: 0.5}
+    home_joints_deg: [0, -90, 90, -90, -90, 0]
+    hardware: {host: 10.0.0.2, port: 5001, suction_pin: 0}
+  - name: right
+    urdf: /abs/pro630.urdf
+    base_link: base_link
+    tool_frame: tool_tip
+    base: {position_m: [0.0, -0.25, 0.0], quaternion_wxyz: [0.7071068, 0, 0, 0.7071068]}
+    hardware: {host: 10.0.0.3, port: 5002, suction_pin: 1}
+workspace: {x_m: [0.14, 0.49], y_m: [-0.45, 0.45], z_max_m: 0.28, pixel_size_m: 0.003125}
+table: {center_m: [0.2, 0.0, -0.025], size_m: [1.1, 1.4, 0.05]}
+obstacles:
+  - {name: mast, center_m: [-0.2, 0.0, 0.5], size_m: [0.05, 0.05, 1.0], yaw_rad: 0.1}
+camera:
+  position_m: [0.315, 0.0, 0.90]
+  quaternion_wxyz: [0.0, 0.7071067811865476, -0.7071067811865476, 0.0]
+  width_px: 640
+  height_px: 480
+  fx_px: 450.0
+  fy_px: 450.0
+  cx_px: 320.0
+  cy_px: 240.0
+  depth_range_m: [0.01, 10.0]
+)";
+
+// Replaces the first occurrence of `from` in the valid document.
+std::string Mutate(const std::string& from, const std::string& to) {
+  std::string text = kValid;
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+void ExpectInvalid(const std::string& yaml, const std::string& key, const std::string& reason) {
+  absl::StatusOr<CellConfig> config = ParseCellConfig(yaml, "/cells");
+  ASSERT_FALSE(config.ok()) << "expected an error for " << key;
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(config.status().message(), HasSubstr(key));
+  EXPECT_THAT(config.status().message(), HasSubstr(reason));
+}
+
+TEST(CellConfigTest, ParsesEveryField) {
+  absl::StatusOr<CellConfig> config = ParseCellConfig(kValid, "/cells");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->name, "test_cell");
+  ASSERT_EQ(config->arms.size(), 2u);
+  const ArmConfig& left = config->arms[0];
+  EXPECT_EQ(left.name, "left");
+  EXPECT_EQ(left.urdf_path, "/robots/pro630.urdf");
+  EXPECT_EQ(config->arms[1].urdf_path, "/abs/pro630.urdf");
+  EXPECT_EQ(left.tool_frame, "tool_tip");
+  EXPECT_LT((left.base_in_world.translation() - Eigen::Vector3d(0, 0.25, 0)).norm(), 1e-12);
+  EXPECT_NEAR(Eigen::AngleAxisd(left.base_in_world.linear()).angle(), 0.5, 1e-12);
+  ASSERT_EQ(left.home_joints_rad.size(), 6u);
+  EXPECT_NEAR(left.home_joints_rad[1], -M_PI / 2, 1e-12);
+  EXPECT_TRUE(config->arms[1].home_joints_rad.empty());
+  // 90 deg about z from the quaternion.
+  EXPECT_LT((config->arms[1].base_in_world.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
+            1e-6);
+  EXPECT_EQ(left.hardware.host, "10.0.0.2");
+  EXPECT_EQ(left.hardware.port, 5001);
+  EXPECT_EQ(config->arms[1].hardware.suction_pin, 1);
+  EXPECT_EQ(config->workspace.heightmap_rows(), 288);
+  EXPECT_EQ(config->workspace.heightmap_cols(), 112);
+  EXPECT_TRUE(config->workspace.Contains(0.3, 0.0));
+  EXPECT_FALSE(config->workspace.Contains(0.1, 0.0));
+  EXPECT_EQ(config->table.name, "table");
+  EXPECT_LT((config->table.size_m - Eigen::Vector3d(1.1, 1.4, 0.05)).norm(), 1e-12);
+  ASSERT_EQ(config->obstacles.size(), 1u);
+  EXPECT_EQ(config->obstacles[0].name, "mast");
+  EXPECT_EQ(config->camera.intrinsics.width_px, 640);
+  EXPECT_DOUBLE_EQ(config->camera.intrinsics.fx_px, 450.0);
+  EXPECT_DOUBLE_EQ(config->camera.intrinsics.depth_max_m, 10.0);
+  EXPECT_EQ(config->FindArm("right"), &config->arms[1]);
+  EXPECT_EQ(config->FindArm("middle"), nullptr);
+}
+
+TEST(CellConfigTest, CameraLooksStraightDownWithColumnsAlongMinusY) {
+  absl::StatusOr<CellConfig> config = ParseCellConfig(kValid, "/cells");
+  ASSERT_TRUE(config.ok()) << config.status();
+  const Eigen::Isometry3d camera = config->camera.camera_in_world();
+  EXPECT_LT((camera.linear().col(2) - Eigen::Vector3d(0, 0, -1)).norm(), 1e-9);  // Optical axis.
+  EXPECT_LT((camera.linear().col(0) - Eigen::Vector3d(0, -1, 0)).norm(), 1e-9);  // Image columns.
+  EXPECT_LT((camera.linear().col(1) - Eigen::Vector3d(-1, 0, 0)).norm(), 1e-9);  // Image rows.
+}
+
+TEST(CellConfigTest, LoadsTheShippedCellFiles) {
+  for (const std::string name : {"sim_default", "pro630_lab"}) {
+    absl::StatusOr<CellConfig> config = LoadCellConfigFile(SourcePath("deploy/cells/" + name + ".yaml"));
+    ASSERT_TRUE(config.ok()) << config.status();
+    EXPECT_EQ(config->name, name);
+    ASSERT_NE(config->FindArm("left"), nullptr);
+    ASSERT_NE(config->FindArm("right"), nullptr);
+    EXPECT_NEAR(config->FindArm("left")->base_in_world.translation().y(), 0.25, 1e-12);
+    EXPECT_NEAR(config->FindArm("right")->base_in_world.translation().y(), -0.25, 1e-12);
+    EXPECT_DOUBLE_EQ(config->workspace.x_min_m, 0.14);
+    EXPECT_DOUBLE_EQ(config->workspace.y_max_m, 0.45);
+    EXPECT_DOUBLE_EQ(config->camera.position_m.z(), 0.90);
+  }
+}
+
+TEST(CellConfigTest, MissingFileIsNotFound) {
+  EXPECT_EQ(LoadCellConfigFile("/nonexistent/cell.yaml").status().code(), absl::StatusCode::kNotFound);
+}
+
+TEST(CellConfigTest, BadValuesNameTheKeyAndTheReason) {
+  ExpectInvalid("arms: [unclosed", "malformed YAML", "line");
+  ExpectInvalid("- just\n- a list\n", "cell", "mapping");
+  ExpectInvalid(Mutate("name: test_cell", "nome: test_cell"), "nome", "unknown key");
+  ExpectInvalid(Mutate("name: test_cell\n", ""), "name", "missing");
+  ExpectInvalid(Mutate("name: left", "name: Left Arm"), "arms[0].name", "[a-z0-9_]+");
+  ExpectInvalid(Mutate("name: right", "name: left"), "arms[1].name", "duplicate");
+  ExpectInvalid(Mutate("position_m: [0.0, 0.25, 0.0]", "position_m: [0.0, 0.25]"), "arms[0].base.position_m",
+                "3 numbers");
+  ExpectInvalid(Mutate("position_m: [0.0, 0.25, 0.0]", "position_m: [0.0, abc, 0.0]"),
+                "arms[0].base.position_m[1]", "finite number");
+  ExpectInvalid(Mutate("yaw_rad: 0.5}", "yaw_rad: 0.5, quaternion_wxyz: [1, 0, 0, 0]}"), "arms[0].base",
+                "not both");
+  ExpectInvalid(Mutate(", yaw_rad: 0.5}", "}"), "arms[0].base.yaw_rad", "missing");
+  ExpectInvalid(Mutate("[0.7071068, 0, 0, 0.7071068]", "[1, 0, 0, 1]"), "arms[1].base.quaternion_wxyz",
+                "unit quaternion");
+  ExpectInvalid(Mutate("port: 5001", "port: 70000"), "arms[0].hardware.port", "1..65535");
+  ExpectInvalid(Mutate("port: 5001", "port: fifty"), "arms[0].hardware.port", "integer");
+  ExpectInvalid(Mutate("suction_pin: 0", "suction_pin: 64"), "arms[0].hardware.suction_pin", "0..63");
+  ExpectInvalid(Mutate("host: 10.0.0.2, ", ""), "arms[0].hardware.host", "missing");
+  ExpectInvalid(Mutate("x_m: [0.14, 0.49]", "x_m: [0.49, 0.14]"), "workspace.x_m", "min < max");
+  ExpectInvalid(Mutate("z_max_m: 0.28", "z_max_m: -1"), "workspace.z_max_m", "> 0");
+  ExpectInvalid(Mutate("size_m: [1.1, 1.4, 0.05]", "size_m: [1.1, 0, 0.05]"), "table.size_m", "> 0");
+  ExpectInvalid(Mutate("{name: mast, ", "{"), "obstacles[0].name", "missing");
+  ExpectInvalid(Mutate("{name: mast, ", "{name: table, "), "obstacles[0].name", "duplicate");
+  ExpectInvalid(Mutate("fx_px: 450.0", "fx_px: 0"), "camera.fx_px", "> 0");
+  ExpectInvalid(Mutate("cx_px: 320.0", "cx_px: 900"), "camera.cx_px", "image width");
+  ExpectInvalid(Mutate("depth_range_m: [0.01, 10.0]", "depth_range_m: [0.0, 10.0]"), "camera.depth_range_m",
+                "> 0");
+  ExpectInvalid(Mutate("width_px: 640", "width_px: 640.5"), "camera.width_px", "integer");
+  ExpectInvalid(Mutate("arms:\n  - name: left", "arms: []\nunused:\n  - name: left"), "unused", "unknown key");
+}
+
+}  // namespace
+}  // namespace exs2d::cell

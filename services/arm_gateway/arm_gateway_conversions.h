@@ -1,0 +1,37 @@
+// exs2d.arm.v1 / exs2d.common.v1 messages <-> the plain types of arm_backend.h. The only place in the arm
+// gateway where protobuf types meet backend types. Conversions from the wire validate shape (names, sizes,
+// enum values) and name the field; the safety layer validates motion.
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_ARM_GATEWAY_CONVERSIONS_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_ARM_GATEWAY_CONVERSIONS_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "exs2d/arm/v1/arm_gateway.pb.h"
+#include "services/arm_gateway/arm_backend.h"
+
+namespace exs2d::arm_gateway {
+
+common::v1::ArmState ToProto(const ArmStatus& status);
+arm::v1::RoundResult ToProto(const RoundResult& result);
+arm::v1::RoundProgress ToProto(const RoundProgress& progress);
+arm::v1::ArmOutcome ToProto(ArmOutcome outcome);
+
+// `joint_names` gives each arm's joint order; a trajectory that names its joints must name them in that order.
+absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& trajectory,
+                                       const std::map<std::string, std::vector<std::string>>& joint_names,
+                                       double settle_timeout_s);
+
+// Encodes a captured frame as an observation (color JPEG by default, depth RAW_DEPTH_F32 by default).
+absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, common::v1::ImageEncoding color,
+                                                common::v1::ImageEncoding depth, const std::string& cell_id,
+                                                const std::string& world_id);
+
+void ToProto(const EpisodeInfo& episode, arm::v1::ResetWorldResponse* response);
+void ToProto(const EpisodeScore& score, arm::v1::EvaluateWorldResponse* response);
+
+}  // namespace exs2d::arm_gateway
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_ARM_GATEWAY_CONVERSIONS_H_

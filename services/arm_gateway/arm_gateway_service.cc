@@ -1,0 +1,316 @@
+#include "services/arm_gateway/arm_gateway_service.h"
+
+#include <atomic>
+#include <thread>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/notification.h"
+#include "common/geometry/proto_geometry.h"
+#include "common/grpc_status/grpc_status.h"
+#include "common/logging/log_context.h"
+#include "common/status/status_macros.h"
+#include "services/arm_gateway/arm_gateway_conversions.h"
+#include "spdlog/spdlog.h"
+
+namespace exs2d::arm_gateway {
+namespace {
+
+grpc::Status Fail(const absl::Status& status) { return ToGrpcStatus(status); }
+
+common::v1::Box ToProtoBox(const cell::BoxConfig& box) {
+  common::v1::Box out;
+  out.set_id(box.name);
+  *out.mutable_pose() = geometry::ToProto(box.pose_in_world);
+  *out.mutable_size_m() = geometry::ToProto(Eigen::Vector3d(box.size_m));
+  return out;
+}
+
+}  // namespace
+
+ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellModel> cell,
+                                             std::unique_ptr<ArmBackend> default_world,
+                                             std::unique_ptr<WorldFactory> factory,
+                                             std::unique_ptr<TrajectoryValidator> validator, GatewayOptions options)
+    : cell_(std::move(cell)),
+      factory_(std::move(factory)),
+      validator_(std::move(validator)),
+      options_(std::move(options)) {
+  for (const cell::CellArm& arm : cell_->arms()) {
+    std::vector<std::string> names;
+    for (const robot::JointInfo& joint : arm.robot->joints()) names.push_back(joint.name);
+    joint_names_[arm.name] = std::move(names);
+  }
+  auto world = std::make_shared<World>();
+  world->backend = std::move(default_world);
+  absl::MutexLock lock(&mutex_);
+  worlds_[""] = std::move(world);
+}
+
+absl::StatusOr<std::shared_ptr<ArmGatewayServiceImpl::World>> ArmGatewayServiceImpl::FindWorld(
+    const std::string& world_id) const {
+  absl::MutexLock lock(&mutex_);
+  auto it = worlds_.find(world_id);
+  if (it == worlds_.end()) return absl::NotFoundError(absl::StrCat("world_id: no world \"", world_id, "\""));
+  return it->second;
+}
+
+absl::StatusOr<SimulatedWorld*> ArmGatewayServiceImpl::FindSimulatedWorld(const std::string& world_id,
+                                                                          std::shared_ptr<World>* holder) const {
+  ASSIGN_OR_RETURN(*holder, FindWorld(world_id));
+  auto* simulated = dynamic_cast<SimulatedWorld*>((*holder)->backend.get());
+  if (simulated == nullptr) {
+    return absl::FailedPreconditionError(absl::StrCat("the \"", (*holder)->backend->backend_name(),
+                                                      "\" backend is not a simulation: no episodes or rewards"));
+  }
+  return simulated;
+}
+
+grpc::Status ArmGatewayServiceImpl::ListArms(grpc::ServerContext*, const arm::v1::ListArmsRequest* request,
+                                             arm::v1::ListArmsResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  auto states = (*world)->backend->GetArmStates();
+  if (!states.ok()) return Fail(states.status());
+  for (const ArmStatus& state : *states) *response->add_arms() = ToProto(state);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::GetArmState(grpc::ServerContext*, const arm::v1::GetArmStateRequest* request,
+                                                arm::v1::GetArmStateResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  auto states = (*world)->backend->GetArmStates();
+  if (!states.ok()) return Fail(states.status());
+  for (const ArmStatus& state : *states) {
+    if (state.name == request->arm()) {
+      *response->mutable_state() = ToProto(state);
+      return grpc::Status::OK;
+    }
+  }
+  return Fail(absl::NotFoundError(absl::StrCat("arm: no arm \"", request->arm(), "\"")));
+}
+
+grpc::Status ArmGatewayServiceImpl::Capture(grpc::ServerContext*, const arm::v1::CaptureRequest* request,
+                                            arm::v1::CaptureResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  auto frame = (*world)->backend->Capture();
+  if (!frame.ok()) return Fail(frame.status());
+  auto observation = ToProto(*frame, request->color_encoding(), request->depth_encoding(), options_.cell_id,
+                             request->world_id());
+  if (!observation.ok()) return Fail(observation.status());
+  *response->mutable_observation() = std::move(*observation);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::ExecuteRound(grpc::ServerContext* context,
+                                                 const arm::v1::ExecuteRoundRequest* request,
+                                                 grpc::ServerWriter<arm::v1::ExecuteRoundResponse>* writer) {
+  ScopedLogContext log_context("round", request->round_id());
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  if (!(request->settle_timeout_s() >= 0 && request->settle_timeout_s() <= 60)) {
+    return Fail(absl::InvalidArgumentError("settle_timeout_s: must be in [0, 60] seconds"));
+  }
+  auto command = FromProto(request->trajectory(), joint_names_, request->settle_timeout_s());
+  if (!command.ok()) return Fail(command.status());
+  auto states = (*world)->backend->GetArmStates();
+  if (!states.ok()) return Fail(states.status());
+  for (const ArmMotion& motion : command->arms) {
+    for (const ArmStatus& state : *states) {
+      if (state.name == motion.arm && (state.e_stopped || state.faulted)) {
+        return Fail(absl::FailedPreconditionError(absl::StrCat("arm ", motion.arm, " is ",
+                                                               state.e_stopped ? "e-stopped" : "faulted", ": ",
+                                                               state.fault_reason, "; call ResetFault")));
+      }
+    }
+  }
+  if (absl::Status safe = validator_->Validate(*command, *states); !safe.ok()) {
+    spdlog::warn("refused round {}: {}", request->round_id(), std::string(safe.message()));
+    return Fail(safe);
+  }
+  World& w = **world;
+  if (!w.round_mutex.TryLock()) {
+    return Fail(absl::FailedPreconditionError("world is executing another round"));
+  }
+  // Watchdog: a broken stream, a client cancel or a passed deadline stops the arms.
+  std::atomic<bool> cancel{false};
+  absl::Notification round_done;
+  std::thread watchdog([&] {
+    const absl::Duration period = absl::Seconds(options_.watchdog_period_s);
+    while (!round_done.WaitForNotificationWithTimeout(period)) {
+      if (context->IsCancelled()) {
+        cancel.store(true);
+        spdlog::warn("execute stream of round {} broke: stopping the arms", request->round_id());
+        return;
+      }
+    }
+  });
+  uint64_t sequence = 0;
+  double last_progress = -1e9;
+  auto progress = [&](const RoundProgress& p) {
+    if (p.elapsed_s - last_progress < options_.progress_period_s) return;
+    last_progress = p.elapsed_s;
+    arm::v1::ExecuteRoundResponse event;
+    event.set_round_id(request->round_id());
+    event.set_sequence(++sequence);
+    *event.mutable_progress() = ToProto(p);
+    if (!writer->Write(event)) cancel.store(true);
+  };
+  absl::StatusOr<RoundResult> result = w.backend->ExecuteRound(*command, cancel, progress);
+  round_done.Notify();
+  watchdog.join();
+  w.round_mutex.Unlock();
+  if (!result.ok()) return Fail(result.status());
+  arm::v1::ExecuteRoundResponse event;
+  event.set_round_id(request->round_id());
+  event.set_sequence(++sequence);
+  *event.mutable_result() = ToProto(*result);
+  writer->Write(event);
+  if (cancel.load()) return Fail(absl::CancelledError("round stopped: the execute stream broke"));
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::Stop(grpc::ServerContext*, const arm::v1::StopRequest* request,
+                                         arm::v1::StopResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  const std::string reason = request->reason().empty() ? "e-stop" : request->reason();
+  absl::Status stopped = (*world)->backend->EmergencyStop(reason);
+  auto states = (*world)->backend->GetArmStates();
+  if (states.ok()) {
+    for (const ArmStatus& state : *states) *response->add_arms() = ToProto(state);
+  }
+  if (!stopped.ok()) return Fail(stopped);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::ResetFault(grpc::ServerContext*, const arm::v1::ResetFaultRequest* request,
+                                               arm::v1::ResetFaultResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  if (absl::Status reset = (*world)->backend->ResetFault(request->arm()); !reset.ok()) return Fail(reset);
+  auto states = (*world)->backend->GetArmStates();
+  if (!states.ok()) return Fail(states.status());
+  for (const ArmStatus& state : *states) *response->add_arms() = ToProto(state);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::GetCellModel(grpc::ServerContext*, const arm::v1::GetCellModelRequest* request,
+                                                 arm::v1::GetCellModelResponse* response) {
+  auto world = FindWorld(request->world_id());
+  if (!world.ok()) return Fail(world.status());
+  const cell::CellConfig& config = cell_->config();
+  response->set_cell_id(options_.cell_id);
+  response->set_backend(std::string((*world)->backend->backend_name()));
+  response->set_urdf(options_.urdf_text);
+  for (const cell::CellArm& arm : cell_->arms()) {
+    arm::v1::ArmModel* model = response->add_arms();
+    model->set_name(arm.name);
+    *model->mutable_base_pose() = geometry::ToProto(arm.base_in_world);
+    for (const robot::JointInfo& joint : arm.robot->joints()) {
+      model->add_joint_names(joint.name);
+      model->add_joint_lower_limits_rad(joint.lower);
+      model->add_joint_upper_limits_rad(joint.upper);
+      model->add_joint_speed_limits_rad_per_s(joint.max_velocity);
+    }
+    model->set_tool_frame(arm.robot->tool_frame());
+    for (int i = 0; i < arm.home_joints.size(); ++i) model->add_park_joint_positions_rad(arm.home_joints[i]);
+  }
+  auto* w = response->mutable_workspace();
+  w->set_x_min_m(config.workspace.x_min_m);
+  w->set_x_max_m(config.workspace.x_max_m);
+  w->set_y_min_m(config.workspace.y_min_m);
+  w->set_y_max_m(config.workspace.y_max_m);
+  w->set_z_min_m(0.0);
+  w->set_z_max_m(config.workspace.z_max_m);
+  *response->mutable_table() = ToProtoBox(config.table);
+  for (const cell::BoxConfig& box : config.obstacles) *response->add_static_obstacles() = ToProtoBox(box);
+  const cell::CameraIntrinsics& k = config.camera.intrinsics;
+  auto* intrinsics = response->mutable_camera_intrinsics();
+  intrinsics->set_width(static_cast<uint32_t>(k.width_px));
+  intrinsics->set_height(static_cast<uint32_t>(k.height_px));
+  intrinsics->set_fx_px(k.fx_px);
+  intrinsics->set_fy_px(k.fy_px);
+  intrinsics->set_cx_px(k.cx_px);
+  intrinsics->set_cy_px(k.cy_px);
+  intrinsics->set_depth_min_m(k.depth_min_m);
+  intrinsics->set_depth_max_m(k.depth_max_m);
+  *response->mutable_camera_pose() = geometry::ToProto(config.camera.camera_in_world());
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::CreateWorld(grpc::ServerContext*, const arm::v1::CreateWorldRequest* request,
+                                                arm::v1::CreateWorldResponse* response) {
+  if (factory_ == nullptr) {
+    return Fail(absl::FailedPreconditionError("this arm gateway serves one hardware cell: no worlds to create"));
+  }
+  std::string id = request->world_id();
+  {
+    absl::MutexLock lock(&mutex_);
+    if (!id.empty() && worlds_.count(id) != 0) {
+      return Fail(absl::AlreadyExistsError(absl::StrCat("world_id: \"", id, "\" exists")));
+    }
+    if (static_cast<int>(worlds_.size()) > options_.max_worlds) {
+      return Fail(absl::ResourceExhaustedError(absl::StrCat("at most ", options_.max_worlds, " worlds")));
+    }
+    if (id.empty()) id = absl::StrCat("w", next_world_++);
+  }
+  auto backend = factory_->CreateWorld();
+  if (!backend.ok()) return Fail(backend.status());
+  auto world = std::make_shared<World>();
+  world->backend = std::move(*backend);
+  absl::MutexLock lock(&mutex_);
+  if (!worlds_.emplace(id, std::move(world)).second) {
+    return Fail(absl::AlreadyExistsError(absl::StrCat("world_id: \"", id, "\" exists")));
+  }
+  response->set_world_id(id);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::DeleteWorld(grpc::ServerContext*, const arm::v1::DeleteWorldRequest* request,
+                                                arm::v1::DeleteWorldResponse*) {
+  if (request->world_id().empty()) return Fail(absl::InvalidArgumentError("world_id: the default world stays"));
+  std::shared_ptr<World> world;
+  {
+    absl::MutexLock lock(&mutex_);
+    auto it = worlds_.find(request->world_id());
+    if (it == worlds_.end()) return Fail(absl::NotFoundError(absl::StrCat("world_id: no world \"", request->world_id(), "\"")));
+    world = std::move(it->second);
+    worlds_.erase(it);
+  }
+  // A round still running in it stops; the world is freed when that round's call lets go of it.
+  world->backend->EmergencyStop("world deleted").IgnoreError();
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::ResetWorld(grpc::ServerContext*, const arm::v1::ResetWorldRequest* request,
+                                               arm::v1::ResetWorldResponse* response) {
+  if (request->family().empty()) return Fail(absl::InvalidArgumentError("family: required"));
+  if (request->split() == arm::v1::TASK_SPLIT_UNSPECIFIED || !arm::v1::TaskSplit_IsValid(request->split())) {
+    return Fail(absl::InvalidArgumentError("split: must be TRAIN or EVAL"));
+  }
+  std::shared_ptr<World> holder;
+  auto world = FindSimulatedWorld(request->world_id(), &holder);
+  if (!world.ok()) return Fail(world.status());
+  if (!holder->round_mutex.TryLock()) return Fail(absl::FailedPreconditionError("world is executing a round"));
+  auto episode = (*world)->ResetEpisode(request->family(), request->seed(), request->split() == arm::v1::TASK_SPLIT_EVAL);
+  holder->round_mutex.Unlock();
+  if (!episode.ok()) return Fail(episode.status());
+  ToProto(*episode, response);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::EvaluateWorld(grpc::ServerContext*, const arm::v1::EvaluateWorldRequest* request,
+                                                  arm::v1::EvaluateWorldResponse* response) {
+  std::shared_ptr<World> holder;
+  auto world = FindSimulatedWorld(request->world_id(), &holder);
+  if (!world.ok()) return Fail(world.status());
+  auto score = (*world)->Evaluate();
+  if (!score.ok()) return Fail(score.status());
+  ToProto(*score, response);
+  return grpc::Status::OK;
+}
+
+}  // namespace exs2d::arm_gateway

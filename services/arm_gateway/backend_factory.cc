@@ -1,0 +1,93 @@
+#include "services/arm_gateway/backend_factory.h"
+
+#include "absl/strings/str_cat.h"
+#include "common/status/status_macros.h"
+#include "services/arm_gateway/backends/elephant/elephant_backend.h"
+#include "services/arm_gateway/backends/fake/fake_arm_backend.h"
+
+namespace exs2d::arm_gateway {
+namespace {
+
+CameraModel CameraFromCell(const cell::CellConfig& config) {
+  const cell::CameraIntrinsics& k = config.camera.intrinsics;
+  CameraModel camera;
+  camera.width = k.width_px;
+  camera.height = k.height_px;
+  camera.fx_px = k.fx_px;
+  camera.fy_px = k.fy_px;
+  camera.cx_px = k.cx_px;
+  camera.cy_px = k.cy_px;
+  camera.depth_min_m = k.depth_min_m;
+  camera.depth_max_m = k.depth_max_m;
+  camera.pose_world = config.camera.camera_in_world();
+  return camera;
+}
+
+std::vector<std::string> JointNames(const robot::RobotModel& robot) {
+  std::vector<std::string> names;
+  for (const robot::JointInfo& joint : robot.joints()) names.push_back(joint.name);
+  return names;
+}
+
+absl::StatusOr<CellBackends> MakeFake(const cell::CellModel& cell) {
+  fake::FakeArmBackendOptions options;
+  for (const cell::CellArm& arm : cell.arms()) {
+    fake::FakeArmOptions a;
+    a.name = arm.name;
+    a.joint_names = JointNames(*arm.robot);
+    a.initial_joints_rad = arm.home_joints;
+    a.lower_limits_rad = arm.robot->lower_limits();
+    a.upper_limits_rad = arm.robot->upper_limits();
+    a.base_in_world = arm.base_in_world;
+    std::shared_ptr<const robot::RobotModel> robot = arm.robot;
+    a.tool_pose_in_base = [robot](const Eigen::VectorXd& q) { return robot->ToolPose(q); };
+    options.arms.push_back(std::move(a));
+  }
+  options.camera = CameraFromCell(cell.config());
+  ASSIGN_OR_RETURN(std::unique_ptr<fake::FakeArmBackend> backend, fake::FakeArmBackend::Create(options));
+  CellBackends out;
+  out.default_world = std::move(backend);
+  return out;
+}
+
+absl::StatusOr<CellBackends> MakeElephant(const cell::CellModel& cell, const ElephantSettings& settings) {
+  elephant::ElephantBackendOptions options;
+  for (const cell::CellArm& arm : cell.arms()) {
+    const cell::ArmConfig* config = cell.config().FindArm(arm.name);
+    elephant::ElephantArmOptions a;
+    a.name = arm.name;
+    a.joint_names = JointNames(*arm.robot);
+    a.base_in_world = arm.base_in_world;
+    a.lower_limits_rad = arm.robot->lower_limits();
+    a.upper_limits_rad = arm.robot->upper_limits();
+    std::shared_ptr<const robot::RobotModel> robot = arm.robot;
+    a.tool_pose_in_base = [robot](const Eigen::VectorXd& q) { return robot->ToolPose(q); };
+    a.controller.host = config->hardware.host;
+    a.controller.port = config->hardware.port;
+    a.controller.command_timeout = absl::Seconds(settings.command_timeout_s);
+    a.suction_pin = config->hardware.suction_pin;
+    options.arms.push_back(std::move(a));
+  }
+  if (settings.wait_command_done) {
+    options.completion = elephant::MotionCompletion::kWaitCommandDone;
+    options.separate_stop_connection = true;
+  }
+  options.poll_interval = absl::Seconds(settings.poll_interval_s);
+  options.speed.full_scale_joint_speed_rad_per_s = settings.full_scale_speed_deg_per_s * M_PI / 180.0;
+  ASSIGN_OR_RETURN(std::unique_ptr<elephant::ElephantBackend> backend, elephant::ElephantBackend::Create(options));
+  CellBackends out;
+  out.default_world = std::move(backend);
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
+                                              const BackendSettings& settings) {
+  if (settings.backend == "fake") return MakeFake(*cell);
+  if (settings.backend == "elephant") return MakeElephant(*cell, settings.elephant);
+  return absl::InvalidArgumentError(
+      absl::StrCat("backend: unknown arm backend \"", settings.backend, "\" (known: sim, elephant, fake)"));
+}
+
+}  // namespace exs2d::arm_gateway

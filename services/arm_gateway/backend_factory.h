@@ -1,0 +1,48 @@
+// Builds the configured arm backend for a cell (CONVENTIONS: implementations chosen by name from config):
+//   "sim"      MuJoCo worlds (a WorldFactory: many independent worlds per process)
+//   "elephant" the Pro 630 arms over their TCP protocol (addresses from the cell's hardware fields)
+//   "fake"     instant, deterministic arms for other services' tests
+// Status codes: INVALID_ARGUMENT for an unknown backend name (the known ones listed) or bad options;
+// what the backend's Create returns otherwise (UNAVAILABLE for an unreachable Pro 630 controller).
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKEND_FACTORY_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_BACKEND_FACTORY_H_
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "common/cell/cell_model.h"
+#include "services/arm_gateway/arm_backend.h"
+
+namespace exs2d::arm_gateway {
+
+struct ElephantSettings {
+  bool wait_command_done = false;       // false: poll check_running (one connection per arm).
+  double poll_interval_s = 0.02;
+  double full_scale_speed_deg_per_s = 108.0;
+  double command_timeout_s = 10.0;
+};
+
+struct SimSettings {
+  double camera_noise_depth_m = 0.0;
+  double camera_noise_color = 0.0;
+  uint64_t noise_seed = 1;
+};
+
+struct BackendSettings {
+  std::string backend = "sim";
+  ElephantSettings elephant;
+  SimSettings sim;
+};
+
+struct CellBackends {
+  std::unique_ptr<ArmBackend> default_world;
+  std::unique_ptr<WorldFactory> factory;  // Null for hardware and fake cells.
+};
+
+absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
+                                              const BackendSettings& settings);
+
+}  // namespace exs2d::arm_gateway
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_BACKEND_FACTORY_H_

@@ -1,0 +1,63 @@
+// The arm gateway's safety layer (DESIGN §9): ONE implementation in front of every backend. A RoundCommand is
+// checked completely BEFORE anything moves:
+//   - every arm exists, has waypoints with strictly increasing finite times and the arm's joint count;
+//   - the first waypoint matches the arm's current joints (within start_tolerance_rad);
+//   - joint limits at every waypoint;
+//   - speed limits between waypoints (|dq|/dt <= max velocity x (1 + speed_tolerance));
+//   - the tool tip stays inside the cell's safety envelope (the workspace grown by envelope_margin_m in x and
+//     y, from envelope_z_min_m to envelope_z_max_m);
+//   - no collision — arm-arm, arm-table and arm-static obstacles, and self — along the synchronized path,
+//     sampled on the shared clock so that no joint moves more than check_resolution_rad between samples (arms
+//     without a motion hold their current joints).
+// A violation is FAILED_PRECONDITION naming the arm, the waypoint (or time) and the reason; a malformed command
+// is INVALID_ARGUMENT naming the field.
+//
+// Scene objects are not obstacles here: picking means touching them. The planner (coordinator) avoids them.
+//
+// Thread-safety: immutable after Create; Validate is const and thread-safe.
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_SAFETY_TRAJECTORY_VALIDATOR_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_SAFETY_TRAJECTORY_VALIDATOR_H_
+
+#include <memory>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "common/cell/cell_model.h"
+#include "common/robot/cell_collision_checker.h"
+#include "services/arm_gateway/arm_backend.h"
+
+namespace exs2d::arm_gateway {
+
+struct SafetyOptions {
+  double start_tolerance_rad = 0.01;
+  double speed_tolerance = 0.05;
+  double check_resolution_rad = 0.02;
+  double envelope_margin_m = 0.25;
+  double envelope_z_min_m = -0.005;
+  double envelope_z_max_m = 1.0;
+  double collision_padding_m = 0.0;
+};
+
+class TrajectoryValidator final {
+ public:
+  // INVALID_ARGUMENT for non-positive resolutions or tolerances.
+  static absl::StatusOr<std::unique_ptr<TrajectoryValidator>> Create(std::shared_ptr<const cell::CellModel> cell,
+                                                                    const SafetyOptions& options = {});
+
+  // Checks `command` against the arms' current states (every arm of the cell, by name).
+  absl::Status Validate(const RoundCommand& command, const std::vector<ArmStatus>& current) const;
+
+ private:
+  TrajectoryValidator(std::shared_ptr<const cell::CellModel> cell, SafetyOptions options,
+                      std::unique_ptr<robot::CellCollisionChecker> checker)
+      : cell_(std::move(cell)), options_(options), checker_(std::move(checker)) {}
+
+  std::shared_ptr<const cell::CellModel> cell_;
+  SafetyOptions options_;
+  std::unique_ptr<robot::CellCollisionChecker> checker_;
+};
+
+}  // namespace exs2d::arm_gateway
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_SAFETY_TRAJECTORY_VALIDATOR_H_
