@@ -1,0 +1,101 @@
+// Parses a pick-and-place instruction of the four benchmark families (DESIGN §5) into a structured intent:
+// which objects to pick, where they go, and how the two are matched. It understands phrasing beyond the
+// templates: synonyms ("cube", "area", "slot"), British and American spellings (from the config), plural and
+// quantifier words ("every", "all", "a"), fronted places ("into the blue zone, put ..."), pick-up-and-place
+// phrasing, stack phrasing ("on top of each other", "build a tower"), colour matching ("matching colours",
+// "of the same colour", "a different colour"), letter symmetry ("with a horizontal axis of symmetry",
+// "symmetric top to bottom", negated), kit assembly ("assemble the kit", "the holes they fit in") and location
+// words for kit holes ("left", "top right", "middle").
+//
+// Thread-safety: Parse is const and may be called concurrently.
+// Errors: INVALID_ARGUMENT when the instruction is empty or cannot be understood; the message says what was
+// understood and what is missing.
+#ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_INSTRUCTION_PARSER_H_
+#define EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_INSTRUCTION_PARSER_H_
+
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "common/domain/scene.h"
+#include "services/subtask_generator/backends/rules/rules_backend_config.h"
+
+namespace exs2d::subtask {
+
+enum class Quantity {
+  kUnspecified,
+  kOne,  // "the red block": one definite object.
+  kAny,  // "a blue bowl": any one matching object (for several picks: a different one each).
+  kAll,  // "all the blocks", "every block", "the red blocks".
+};
+
+enum class SymmetryAxis {
+  kNone,        // No symmetry condition.
+  kHorizontal,  // Top-bottom mirror axis (B C D E H I K O X).
+  kVertical,    // Left-right mirror axis (A H I M O T U V W X Y).
+};
+
+enum class ColorRelation {
+  kNone,
+  kSame,       // Each pick goes to a target of its own colour.
+  kDifferent,  // Each pick goes to a target of another colour.
+};
+
+// One noun phrase: the objects it can denote.
+struct ObjectQuery {
+  std::set<domain::ObjectCategory> categories;  // Empty: any category.
+  std::string noun;                             // The head noun as written (singular), e.g. "block".
+  std::string color;                            // Canonical colour, or empty.
+  std::string label;                            // "E" or a shape name ("plus"), or empty.
+  std::vector<std::string> locations;           // Canonical: "left", "right", "top", "bottom", "middle".
+  Quantity quantity = Quantity::kUnspecified;
+
+  // True when the phrase says anything about which objects it means.
+  bool HasContent() const { return !categories.empty() || !color.empty() || !label.empty(); }
+  // "all green block", "a blue bowl", "the left E hole": for error messages.
+  std::string Summary() const;
+};
+
+enum class Intent {
+  kPlace,        // Put the picked objects at/in/on the target(s).
+  kStack,        // Stack the picked blocks into one tower on the target (chain precedence).
+  kAssembleKit,  // Put every kit piece in a kit hole of its shape.
+};
+
+struct ParsedInstruction {
+  Intent intent = Intent::kPlace;
+  ObjectQuery pick;
+  ObjectQuery target;
+  ColorRelation color_relation = ColorRelation::kNone;
+  SymmetryAxis symmetry = SymmetryAxis::kNone;
+  bool symmetry_negated = false;  // "letters without a horizontal axis of symmetry".
+
+  // "stack [all block] on [green zone]": for error messages and logs.
+  std::string Summary() const;
+};
+
+class InstructionParser {
+ public:
+  explicit InstructionParser(const RulesBackendConfig& config);
+
+  absl::StatusOr<ParsedInstruction> Parse(absl::string_view instruction) const;
+
+  // Every pick-and-place the instruction asks for: one, or one per item of a list ("put the red E in the left
+  // E hole, the blue T in the T hole and the green L in the L hole"). A list is taken only when every item
+  // reads as a placement on its own; otherwise the whole instruction is one (Parse).
+  absl::StatusOr<std::vector<ParsedInstruction>> ParseAll(absl::string_view instruction) const;
+
+ private:
+  std::vector<std::string> Tokenize(absl::string_view instruction) const;
+  ObjectQuery ParseNounPhrase(const std::vector<std::string>& words, std::vector<std::string>* unknown) const;
+
+  std::map<std::string, std::string> colors_;  // Any spelling -> canonical colour.
+  std::map<std::string, std::string> shapes_;  // Any spelling -> canonical shape.
+};
+
+}  // namespace exs2d::subtask
+
+#endif  // EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_INSTRUCTION_PARSER_H_

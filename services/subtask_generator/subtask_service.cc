@@ -1,0 +1,94 @@
+#include "services/subtask_generator/subtask_service.h"
+
+#include <chrono>
+
+#include "absl/strings/str_cat.h"
+#include "common/domain_proto/proto_domain.h"
+#include "common/grpc_status/grpc_status.h"
+#include "common/observation/proto_observation.h"
+#include "common/status/status_macros.h"
+
+namespace exs2d::subtask {
+namespace {
+
+constexpr size_t kMaxInstructionBytes = 4096;
+
+absl::Time DeadlineOf(const grpc::ServerContext& context) {
+  const auto deadline = context.deadline();
+  if (deadline == std::chrono::system_clock::time_point::max()) return absl::InfiniteFuture();
+  return absl::FromChrono(deadline);
+}
+
+// The color image of an observation as the backend takes it (encoded, as it came); none when absent.
+absl::StatusOr<EncodedImage> ImageOf(const common::v1::Observation& observation, bool present) {
+  EncodedImage image;
+  if (!present || !observation.has_color()) return image;
+  ASSIGN_OR_RETURN(image.encoding, observation::FromProto(observation.color().encoding(), "observation.color"));
+  image.width = static_cast<int>(observation.color().width());
+  image.height = static_cast<int>(observation.color().height());
+  image.data = observation.color().data();
+  return image;
+}
+
+void ToProto(const SubtaskPlan& plan, common::v1::SubtaskDag* dag) { *dag = domain::ToProto(plan.subtasks); }
+
+}  // namespace
+
+grpc::Status SubtaskServiceImpl::GenerateSubtasks(grpc::ServerContext* context,
+                                                  const v1::GenerateSubtasksRequest* request,
+                                                  v1::GenerateSubtasksResponse* response) {
+  if (request->instruction().empty()) {
+    return ToGrpcStatus(absl::InvalidArgumentError("instruction: required"));
+  }
+  if (request->instruction().size() > kMaxInstructionBytes) {
+    return ToGrpcStatus(absl::InvalidArgumentError(absl::StrCat("instruction: at most ", kMaxInstructionBytes, " bytes")));
+  }
+  absl::StatusOr<domain::SceneDescription> scene = domain::FromProto(request->scene(), "scene");
+  if (!scene.ok()) return ToGrpcStatus(scene.status());
+  absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
+  if (!image.ok()) return ToGrpcStatus(image.status());
+  absl::StatusOr<SubtaskPlan> plan =
+      backend_->GenerateSubtasks(*image, *scene, request->instruction(), DeadlineOf(*context));
+  if (!plan.ok()) return ToGrpcStatus(plan.status());
+  ToProto(*plan, response->mutable_dag());
+  response->set_backend(plan->backend);
+  response->set_fallback_reason(plan->fallback_reason);
+  response->set_raw_model_output(plan->raw_model_text);
+  return grpc::Status::OK;
+}
+
+grpc::Status SubtaskServiceImpl::DescribeScene(grpc::ServerContext* context, const v1::DescribeSceneRequest* request,
+                                               v1::DescribeSceneResponse* response) {
+  absl::StatusOr<domain::SceneDescription> scene = domain::FromProto(request->scene(), "scene");
+  if (!scene.ok()) return ToGrpcStatus(scene.status());
+  absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
+  if (!image.ok()) return ToGrpcStatus(image.status());
+  absl::StatusOr<SceneCaption> caption = backend_->DescribeScene(*image, *scene, DeadlineOf(*context));
+  if (!caption.ok()) return ToGrpcStatus(caption.status());
+  response->set_caption(caption->text);
+  response->set_backend(caption->backend);
+  return grpc::Status::OK;
+}
+
+grpc::Status SubtaskServiceImpl::InferPrecedence(grpc::ServerContext* context,
+                                                 const v1::InferPrecedenceRequest* request,
+                                                 v1::InferPrecedenceResponse* response) {
+  if (request->subtasks().empty()) return ToGrpcStatus(absl::InvalidArgumentError("subtasks: required"));
+  std::vector<domain::Subtask> subtasks;
+  for (int i = 0; i < request->subtasks_size(); ++i) {
+    absl::StatusOr<domain::Subtask> s = domain::FromProto(request->subtasks(i), absl::StrCat("subtasks[", i, "]"));
+    if (!s.ok()) return ToGrpcStatus(s.status());
+    subtasks.push_back(std::move(*s));
+  }
+  absl::StatusOr<domain::SceneDescription> scene = domain::FromProto(request->scene(), "scene");
+  if (!scene.ok()) return ToGrpcStatus(scene.status());
+  absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
+  if (!image.ok()) return ToGrpcStatus(image.status());
+  absl::StatusOr<SubtaskPlan> plan = backend_->InferPrecedence(subtasks, *image, *scene, DeadlineOf(*context));
+  if (!plan.ok()) return ToGrpcStatus(plan.status());
+  ToProto(*plan, response->mutable_dag());
+  response->set_backend(plan->backend);
+  return grpc::Status::OK;
+}
+
+}  // namespace exs2d::subtask
