@@ -1,0 +1,15 @@
+# P-DCoord (DESIGN §1 step 3, §6): round scheduling (scheduling/) and dual-arm motion (motion/).
+add_subdirectory(scheduling)
+add_subdirectory(motion)
+
+# The service: conversions, the gRPC adapter and the binary.
+exs2d_cc_library(AREA coordinator NAME service
+  SRCS coordination_conversions.cc coordination_service.cc
+  HDRS coordination_conversions.h coordination_service.h
+  PUBLIC_DEPS exs2d::coordinator::motion exs2d::coordinator::scheduling exs2d::proto::coordination_v1
+    exs2d::common::cell_model absl::synchronization
+  PRIVATE_DEPS exs2d::common::domain_proto exs2d::common::geometry exs2d::common::grpc_status exs2d::common::status
+    absl::strings)
+exs2d_cc_binary(NAME coordinator
+  SRCS main.cc
+  DEPS exs2d::coordinator::service exs2d::common::service exs2d::common::cell exs2d::common::status)

@@ -1,0 +1,174 @@
+#include "services/coordinator/coordination_conversions.h"
+
+#include <cmath>
+#include <map>
+
+#include "absl/strings/str_cat.h"
+#include "common/geometry/proto_geometry.h"
+#include "common/status/status_macros.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+namespace cv1 = exs2d::coordination::v1;
+
+// True when the xy point lies in the box's footprint (grown by `margin`).
+bool InFootprint(const robot::BoxObstacle& box, const Eigen::Vector3d& point, double margin) {
+  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
+  return std::abs(local.x()) <= box.size_m.x() / 2 + margin && std::abs(local.y()) <= box.size_m.y() / 2 + margin;
+}
+
+double TopOf(const robot::BoxObstacle& box) { return box.pose_in_world.translation().z() + box.size_m.z() / 2; }
+
+}  // namespace
+
+absl::StatusOr<AllocationMode> FromProto(cv1::AllocationMode mode) {
+  switch (mode) {
+    case cv1::ALLOCATION_MODE_UNSPECIFIED:
+    case cv1::ALLOCATION_MODE_OPTIMAL:
+      return AllocationMode::kOptimal;
+    case cv1::ALLOCATION_MODE_PAPER_GREEDY:
+      return AllocationMode::kPaperGreedy;
+    case cv1::ALLOCATION_MODE_FIXED:
+      return AllocationMode::kFixed;
+    case cv1::ALLOCATION_MODE_NO_PRECEDENCE:
+      return AllocationMode::kNoPrecedence;
+    case cv1::ALLOCATION_MODE_SEQUENTIAL:
+      return AllocationMode::kSequential;
+    default:
+      return absl::InvalidArgumentError("allocation_mode: unknown value");
+  }
+}
+
+absl::StatusOr<std::string> FromProto(cv1::Planner planner) {
+  switch (planner) {
+    case cv1::PLANNER_UNSPECIFIED:
+    case cv1::PLANNER_RRT_CONNECT:
+      return std::string("rrt_connect");
+    case cv1::PLANNER_RRT_STAR:
+      return std::string("rrt_star");
+    default:
+      return absl::InvalidArgumentError("planner: unknown value");
+  }
+}
+
+absl::StatusOr<std::vector<robot::BoxObstacle>> FromProto(
+    const google::protobuf::RepeatedPtrField<exs2d::common::v1::Box>& boxes, const std::string& field) {
+  std::vector<robot::BoxObstacle> out;
+  for (int i = 0; i < boxes.size(); ++i) {
+    const std::string name = absl::StrCat(field, "[", i, "]");
+    robot::BoxObstacle box;
+    box.name = boxes[i].id().empty() ? name : boxes[i].id();
+    ASSIGN_OR_RETURN(box.pose_in_world, geometry::FromProto(boxes[i].pose(), absl::StrCat(name, ".pose")));
+    box.size_m = geometry::FromProto(boxes[i].size_m());
+    if (!box.size_m.allFinite() || box.size_m.minCoeff() < 0) {
+      return absl::InvalidArgumentError(absl::StrCat(name, ".size_m: must be finite and >= 0"));
+    }
+    // Flat markings (zones, hole outlines) cannot be hit: skip zero-height boxes.
+    if (box.size_m.minCoeff() <= 1e-4) continue;
+    out.push_back(std::move(box));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<PickPlaceAction>> FromProto(
+    const google::protobuf::RepeatedPtrField<exs2d::common::v1::GroundedAction>& actions,
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
+  std::vector<PickPlaceAction> out;
+  for (int i = 0; i < actions.size(); ++i) {
+    const exs2d::common::v1::GroundedAction& in = actions[i];
+    const std::string field = absl::StrCat("actions[", i, "]");
+    if (in.subtask_id().empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".subtask_id: required"));
+    ASSIGN_OR_RETURN(Eigen::Isometry3d pick, geometry::FromProto(in.pick_pose(), absl::StrCat(field, ".pick_pose")));
+    ASSIGN_OR_RETURN(Eigen::Isometry3d place, geometry::FromProto(in.place_pose(), absl::StrCat(field, ".place_pose")));
+    PickPlaceAction action;
+    action.subtask_id = in.subtask_id();
+    action.pick_position_m = pick.translation();
+    action.pick_yaw_rad = geometry::YawOf(pick);
+    action.place_position_m = place.translation();
+    action.place_yaw_rad = geometry::YawOf(place);
+    const double sx = in.object_size_x_m() > 0 ? in.object_size_x_m() : 0.04;
+    const double sy = in.object_size_y_m() > 0 ? in.object_size_y_m() : 0.04;
+    const double sz = in.object_height_m() > 0 ? in.object_height_m() : 0.04;
+    if (!std::isfinite(sx) || !std::isfinite(sy) || !std::isfinite(sz) || sx > 0.5 || sy > 0.5 || sz > 0.5) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ": object size must be finite and at most 0.5 m"));
+    }
+    action.held_size_m = Eigen::Vector3d(sx, sy, sz);
+    double best_pick = 0.03;
+    for (const robot::BoxObstacle& box : scene_boxes) {
+      const double gap = std::abs(TopOf(box) - action.pick_position_m.z());
+      if (InFootprint(box, action.pick_position_m, 0.005) && gap <= best_pick) {
+        best_pick = gap;
+        action.pick_object_id = box.name;
+      }
+    }
+    double best_target = 1e9;
+    for (const robot::BoxObstacle& box : scene_boxes) {
+      if (box.name == action.pick_object_id || !InFootprint(box, action.place_position_m, 0.01)) continue;
+      const double d = (box.pose_in_world.translation() - action.place_position_m).head<2>().norm();
+      if (d < best_target) {
+        best_target = d;
+        action.place_target_id = box.name;
+      }
+    }
+    out.push_back(std::move(action));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<ArmJointState>> FromProto(
+    const google::protobuf::RepeatedPtrField<exs2d::common::v1::ArmState>& arms, const std::set<std::string>& excluded) {
+  std::vector<ArmJointState> out;
+  for (int i = 0; i < arms.size(); ++i) {
+    ArmJointState state;
+    state.name = arms[i].name();
+    if (state.name.empty()) return absl::InvalidArgumentError(absl::StrCat("arms[", i, "].name: required"));
+    state.joints_rad = Eigen::Map<const Eigen::VectorXd>(arms[i].joint_positions_rad().data(),
+                                                         arms[i].joint_positions_rad_size());
+    state.available = !arms[i].fault().faulted() && excluded.count(state.name) == 0;
+    out.push_back(std::move(state));
+  }
+  return out;
+}
+
+cv1::Assignment ToProto(const ScheduledAction& action) {
+  cv1::Assignment out;
+  out.set_subtask_id(action.subtask_id);
+  out.set_arm(action.arm);
+  out.set_pipelined(!action.place_after_subtask_id.empty());
+  out.set_place_after_subtask_id(action.place_after_subtask_id);
+  out.set_cost_m(action.cost_m);
+  return out;
+}
+
+exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory, const ScheduledRound& round) {
+  exs2d::common::v1::DualArmTrajectory out;
+  std::map<std::string, std::string> subtask_of;
+  for (const ScheduledAction& action : round.actions) subtask_of[action.arm] = action.subtask_id;
+  for (size_t a = 0; a < trajectory.arm_names.size(); ++a) {
+    const std::string& arm = trajectory.arm_names[a];
+    const int offset = trajectory.joint_offsets[a];
+    const int dof = (a + 1 < trajectory.joint_offsets.size() ? trajectory.joint_offsets[a + 1]
+                                                             : static_cast<int>(trajectory.positions.front().size())) -
+                    offset;
+    exs2d::common::v1::ArmTrajectory* arm_trajectory = out.add_arms();
+    arm_trajectory->set_arm(arm);
+    if (subtask_of.count(arm) != 0) arm_trajectory->set_subtask_id(subtask_of[arm]);
+    for (size_t k = 0; k < trajectory.times_s.size(); ++k) {
+      exs2d::common::v1::JointTrajectoryPoint* point = arm_trajectory->add_points();
+      point->set_time_from_start_s(trajectory.times_s[k]);
+      for (int j = 0; j < dof; ++j) point->add_positions_rad(trajectory.positions[k][offset + j]);
+    }
+    for (const GripperEvent& event : trajectory.events) {
+      if (event.arm != arm) continue;
+      exs2d::common::v1::GripperEvent* e = arm_trajectory->add_gripper_events();
+      e->set_time_from_start_s(event.time_s);
+      e->set_command(event.action == GripperAction::kGrasp ? exs2d::common::v1::GRIPPER_COMMAND_SUCTION_ON
+                                                           : exs2d::common::v1::GRIPPER_COMMAND_SUCTION_OFF);
+    }
+  }
+  out.set_duration_s(trajectory.duration_s());
+  return out;
+}
+
+}  // namespace exs2d::coordinator

@@ -1,0 +1,60 @@
+// exs2d_coordinator: P-DCoord (DESIGN §1 step 3, §6) behind exs2d.coordination.v1.CoordinationService.
+// Config: services/coordinator/config.yaml (the cell YAML gives the arms, URDF, table and obstacles).
+#include "common/cell/cell_config.h"
+#include "common/cell/cell_model.h"
+#include "common/service/service_main.h"
+#include "common/status/status_macros.h"
+#include "services/coordinator/coordination_service.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+struct Config {
+  std::string cell_path;
+  double collision_padding_m = 0.01;
+  CoordinatorOptions options;
+};
+
+absl::StatusOr<Config> ReadConfig(ConfigReader& reader) {
+  Config config;
+  RoundPlannerOptions& p = config.options.planner;
+  ASSIGN_OR_RETURN(config.cell_path, reader.GetString("cell", std::string("deploy/cells/sim_default.yaml")));
+  ASSIGN_OR_RETURN(config.collision_padding_m, reader.GetDouble("collision_padding_m", 0.0, 0.1, 0.01));
+  ASSIGN_OR_RETURN(p.approach_height_m, reader.GetDouble("motion.approach_height_m", 0.01, 0.5, p.approach_height_m));
+  ASSIGN_OR_RETURN(p.gripper_dwell_s, reader.GetDouble("motion.gripper_dwell_s", 0.0, 5.0, p.gripper_dwell_s));
+  ASSIGN_OR_RETURN(p.speed_scale, reader.GetDouble("motion.speed_scale", 0.05, 1.0, p.speed_scale));
+  ASSIGN_OR_RETURN(p.return_to_park, reader.GetBool("motion.return_to_park", p.return_to_park));
+  ASSIGN_OR_RETURN(int64_t candidates, reader.GetInt("motion.max_motion_candidates", 1, 20, p.max_motion_candidates));
+  p.max_motion_candidates = static_cast<int>(candidates);
+  ASSIGN_OR_RETURN(p.joint.timeout_s, reader.GetDouble("planner.timeout_s", 0.01, 10.0, p.joint.timeout_s));
+  ASSIGN_OR_RETURN(p.joint.simplify_timeout_s,
+                   reader.GetDouble("planner.simplify_timeout_s", 0.0, 5.0, p.joint.simplify_timeout_s));
+  ASSIGN_OR_RETURN(p.joint.motion_resolution_rad,
+                   reader.GetDouble("planner.motion_resolution_rad", 0.001, 0.2, p.joint.motion_resolution_rad));
+  ASSIGN_OR_RETURN(config.options.max_planning_time_s, reader.GetDouble("planner.max_planning_time_s", 0.01, 60.0, 5.0));
+  ASSIGN_OR_RETURN(std::string fixed_rule, reader.GetEnum("scheduler.fixed_rule", {"by_side", "by_index_parity"},
+                                                          std::string("by_side")));
+  p.scheduler.fixed_rule = fixed_rule == "by_side" ? FixedRule::kBySide : FixedRule::kByIndexParity;
+  return config;
+}
+
+int Main(int argc, char** argv) {
+  ServiceMain service("coordinator", "ExS2D coordinator (P-DCoord): levels, allocation, dual-arm motion", 50051,
+                      argc, argv);
+  absl::StatusOr<Config> config = ReadConfig(service.config());
+  service.ExitIfError(config.status());
+  service.CheckAllKeysUsed();
+  absl::StatusOr<cell::CellConfig> cell_config = cell::LoadCellConfigFile(config->cell_path);
+  service.ExitIfError(cell_config.status());
+  cell::CellModelOptions cell_options;
+  cell_options.collision.padding_m = config->collision_padding_m;
+  absl::StatusOr<std::unique_ptr<cell::CellModel>> cell = cell::CellModel::Create(*cell_config, cell_options);
+  service.ExitIfError(cell.status());
+  CoordinationServiceImpl impl(std::move(*cell), config->options);
+  return service.Serve({BindService<exs2d::coordination::v1::CoordinationService>(&impl)});
+}
+
+}  // namespace
+}  // namespace exs2d::coordinator
+
+int main(int argc, char** argv) { return exs2d::coordinator::Main(argc, argv); }

@@ -1,0 +1,698 @@
+#include "services/coordinator/motion/round_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/path_validation.h"
+#include "services/coordinator/scheduling/scheduler.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+// One action solved for one arm: hover configurations and the straight descents from them.
+struct ArmKinematics {
+  Eigen::VectorXd q_prepick;
+  Eigen::VectorXd q_preplace;
+  std::vector<Eigen::VectorXd> pick_descent;   // q_prepick ... q_pick.
+  std::vector<Eigen::VectorXd> place_descent;  // q_preplace ... q_place.
+};
+
+struct ActiveArm {
+  int arm = 0;
+  const PickPlaceAction* action = nullptr;
+  const ArmKinematics* kinematics = nullptr;
+  bool waits = false;  // Pipelined second: its place waits for the other arm's release and ascent.
+};
+
+// What collides during one phase.
+struct PhaseWorld {
+  std::set<std::string> excluded;                 // Scene boxes ignored.
+  std::map<std::string, robot::HeldObject> held;  // By arm name.
+  std::vector<robot::BoxObstacle> placed;         // Objects put down earlier in the round.
+};
+
+robot::BoxObstacle PlacedBox(const PickPlaceAction& action) {
+  robot::BoxObstacle box;
+  box.name =
+      action.pick_object_id.empty() ? absl::StrCat(action.subtask_id, ":placed") : action.pick_object_id;
+  box.pose_in_world = robot::MakePoseXyzYaw(
+      action.place_position_m - Eigen::Vector3d(0, 0, action.held_size_m.z() / 2.0), action.place_yaw_rad);
+  box.size_m = action.held_size_m;
+  return box;
+}
+
+// Straight descent from the hover solution; if that branch cannot reach the target continuously (a joint
+// limit or a singularity on the way), solve the target itself and rise straight to the hover instead.
+absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, const Eigen::VectorXd& q_hover,
+                                                     const Eigen::Isometry3d& hover,
+                                                     const Eigen::Isometry3d& target,
+                                                     const robot::IkAcceptFn& accept,
+                                                     const RoundPlannerOptions& options) {
+  absl::StatusOr<std::vector<Eigen::VectorXd>> down =
+      StraightLinePath(arm, q_hover, target, options.cartesian);
+  if (down.ok() && accept(down->back())) return down;
+  absl::StatusOr<Eigen::VectorXd> q_target = arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, accept);
+  if (!q_target.ok()) {
+    return down.ok() ? absl::NotFoundError(
+                           absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, target)))
+                     : down.status();
+  }
+  absl::StatusOr<std::vector<Eigen::VectorXd>> up =
+      StraightLinePath(arm, *q_target, hover, options.cartesian);
+  if (!up.ok()) return up.status();
+  if (!accept(up->back())) {
+    return absl::NotFoundError(
+        absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, hover)));
+  }
+  std::reverse(up->begin(), up->end());
+  return up;
+}
+
+absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
+                                          const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
+                                          const RoundPlannerOptions& options) {
+  const Eigen::Vector3d up(0, 0, options.approach_height_m);
+  const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
+  const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
+  const Eigen::Isometry3d preplace =
+      robot::TopDownToolPose(action.place_position_m + up, action.place_yaw_rad);
+  const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
+  ArmKinematics kinematics;
+  absl::StatusOr<Eigen::VectorXd> q = arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, accept);
+  if (!q.ok()) {
+    return absl::NotFoundError(absl::StrCat(
+        "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
+  }
+  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(arm, *q, prepick, pick, accept, options);
+  if (!descent.ok()) {
+    return absl::NotFoundError(
+        absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
+  }
+  kinematics.pick_descent = *std::move(descent);
+  kinematics.q_prepick = kinematics.pick_descent.front();
+  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, accept);
+  if (!q.ok()) {
+    return absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                            ": arm cannot reach pre-place pose ",
+                                            DescribePose(arm.name, preplace)));
+  }
+  descent = Descent(arm, *q, preplace, place, accept, options);
+  if (!descent.ok()) {
+    return absl::NotFoundError(
+        absl::StrCat("subtask ", action.subtask_id, ": place descent: ", descent.status().message()));
+  }
+  kinematics.place_descent = *std::move(descent);
+  kinematics.q_preplace = kinematics.place_descent.front();
+  return kinematics;
+}
+
+// IK filter: the arm's own links clear of each other and of the table and static obstacles, the other arms at
+// `start` (arm-arm contacts are left to the pair checks and the planner).
+class IkAcceptor {
+ public:
+  static absl::StatusOr<IkAcceptor> Create(const cell::CellModel& cell) {
+    robot::CollisionCheckerOptions options;
+    options.check_arm_arm = false;
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+        cell.MakeCollisionChecker({}, {}, options);
+    if (!checker.ok()) return checker.status();
+    return IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker>(*std::move(checker)));
+  }
+  robot::IkAcceptFn For(const Eigen::VectorXd& start, int offset) const {
+    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
+    return [checker, start, offset](const Eigen::VectorXd& q) {
+      Eigen::VectorXd state = start;
+      state.segment(offset, q.size()) = q;
+      return checker->IsCollisionFree(state.data());
+    };
+  }
+
+ private:
+  explicit IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker> checker)
+      : checker_(std::move(checker)) {}
+  std::shared_ptr<const robot::CellCollisionChecker> checker_;
+};
+
+// Accumulates the round's trajectory phase by phase from the current state.
+class MotionBuilder {
+ public:
+  MotionBuilder(const cell::CellModel& cell, const JointSpacePlanner& planner,
+                const std::vector<robot::BoxObstacle>& scene_boxes, const Eigen::VectorXd& start,
+                const Eigen::VectorXd& max_velocity, double dwell_s)
+      : cell_(cell),
+        planner_(planner),
+        scene_boxes_(scene_boxes),
+        max_velocity_(max_velocity),
+        dwell_s_(dwell_s),
+        q_(start) {
+    int offset = 0;
+    for (const cell::CellArm& arm : cell.arms()) {
+      trajectory_.arm_names.push_back(arm.name);
+      trajectory_.joint_offsets.push_back(offset);
+      offsets_.push_back(offset);
+      offset += arm.robot->dof();
+    }
+    trajectory_.AppendWaypoint(q_, max_velocity_);
+  }
+
+  const Eigen::VectorXd& q() const { return q_; }
+  int offset(int arm) const { return offsets_[arm]; }
+  int dof(int arm) const { return cell_.arms()[arm].robot->dof(); }
+
+  absl::Status MoveTo(const Eigen::VectorXd& goal, const PhaseWorld& world, absl::string_view what) {
+    if ((goal - q_).cwiseAbs().maxCoeff() < 1e-12) return absl::OkStatus();
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
+    if (!checker.ok()) return checker.status();
+    absl::StatusOr<std::vector<Eigen::VectorXd>> path = planner_.Plan(**checker, q_, goal);
+    if (!path.ok()) {
+      return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message()));
+    }
+    for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
+    q_ = goal;
+    return absl::OkStatus();
+  }
+
+  // Runs the arms' joint paths side by side (a shorter one holds its end), checked densely.
+  absl::Status Straight(const std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>>& paths,
+                        bool reverse, const PhaseWorld& world, absl::string_view what) {
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
+    if (!checker.ok()) return checker.status();
+    size_t steps = 0;
+    for (const auto& [arm, path] : paths) steps = std::max(steps, path->size());
+    for (size_t i = 1; i < steps; ++i) {
+      Eigen::VectorXd next = q_;
+      for (const auto& [arm, path] : paths) {
+        const size_t index = std::min(i, path->size() - 1);
+        next.segment(offsets_[arm], dof(arm)) = (*path)[reverse ? path->size() - 1 - index : index];
+      }
+      if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
+        std::vector<std::string> arms;
+        for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
+        return absl::NotFoundError(
+            absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free"));
+      }
+      trajectory_.AppendWaypoint(next, max_velocity_);
+      q_ = next;
+    }
+    return absl::OkStatus();
+  }
+
+  void Gripper(const std::vector<const ActiveArm*>& arms, GripperAction action) {
+    for (const ActiveArm* arm : arms) {
+      trajectory_.AddEventAtEnd(cell_.arms()[arm->arm].name, action, arm->action->subtask_id);
+    }
+    trajectory_.AppendWaypoint(q_, max_velocity_, dwell_s_);
+  }
+
+  DualArmTrajectory Take() { return std::move(trajectory_); }
+
+ private:
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> Checker(const PhaseWorld& world) const {
+    std::vector<robot::BoxObstacle> boxes;
+    for (const robot::BoxObstacle& box : scene_boxes_) {
+      if (world.excluded.count(box.name) == 0) boxes.push_back(box);
+    }
+    boxes.insert(boxes.end(), world.placed.begin(), world.placed.end());
+    return cell_.MakeCollisionChecker(boxes, world.held);
+  }
+
+  const cell::CellModel& cell_;
+  const JointSpacePlanner& planner_;
+  const std::vector<robot::BoxObstacle>& scene_boxes_;
+  Eigen::VectorXd max_velocity_;
+  double dwell_s_;
+  Eigen::VectorXd q_;
+  std::vector<int> offsets_;
+  DualArmTrajectory trajectory_;
+};
+
+robot::HeldObject HeldOf(const PickPlaceAction& action) {
+  return robot::HeldObject::BelowTool(
+      action.held_size_m, 0.0, action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id);
+}
+
+// The request's arms in cell order, validated.
+absl::StatusOr<std::vector<const ArmJointState*>> OrderArms(const cell::CellModel& cell,
+                                                            const std::vector<ArmJointState>& arms) {
+  std::vector<const ArmJointState*> ordered(cell.arms().size(), nullptr);
+  for (size_t i = 0; i < arms.size(); ++i) {
+    int index = -1;
+    for (size_t k = 0; k < cell.arms().size(); ++k) {
+      if (cell.arms()[k].name == arms[i].name) index = static_cast<int>(k);
+    }
+    if (index < 0)
+      return absl::InvalidArgumentError(
+          absl::StrCat("arms[", i, "].name: unknown arm \"", arms[i].name, "\""));
+    if (ordered[index] != nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("arms[", i, "].name: duplicate arm \"", arms[i].name, "\""));
+    }
+    if (absl::Status status = cell.arms()[index].robot->ValidateJointPositions(arms[i].joints_rad, 1e-6);
+        !status.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("arms[", i, "].joints_rad: ", status.message()));
+    }
+    ordered[index] = &arms[i];
+  }
+  for (size_t k = 0; k < ordered.size(); ++k) {
+    if (ordered[k] == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("arms: missing the state of arm \"", cell.arms()[k].name, "\""));
+    }
+  }
+  return ordered;
+}
+
+}  // namespace
+
+RoundPlanner::RoundPlanner(std::shared_ptr<const cell::CellModel> cell, const RoundPlannerOptions& options)
+    : cell_(std::move(cell)), options_(options) {}
+
+absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
+    std::shared_ptr<const cell::CellModel> cell, const RoundPlannerOptions& options) {
+  if (cell == nullptr || cell->arms().empty())
+    return absl::InvalidArgumentError("cell: null or without arms");
+  if (!(options.approach_height_m > 0.0))
+    return absl::InvalidArgumentError("options.approach_height_m must be > 0");
+  if (!(options.gripper_dwell_s >= 0.0))
+    return absl::InvalidArgumentError("options.gripper_dwell_s must be >= 0");
+  if (!(options.speed_scale > 0.0 && options.speed_scale <= 1.0)) {
+    return absl::InvalidArgumentError("options.speed_scale must be in (0, 1]");
+  }
+  if (options.max_motion_candidates < 0)
+    return absl::InvalidArgumentError("options.max_motion_candidates must be >= 0");
+  auto planner = std::unique_ptr<RoundPlanner>(new RoundPlanner(cell, options));
+  JointLimits limits;
+  limits.lower.resize(cell->total_dof());
+  limits.upper.resize(cell->total_dof());
+  planner->max_velocity_.resize(cell->total_dof());
+  int offset = 0;
+  for (const cell::CellArm& arm : cell->arms()) {
+    const int dof = arm.robot->dof();
+    limits.lower.segment(offset, dof) = arm.robot->lower_limits();
+    limits.upper.segment(offset, dof) = arm.robot->upper_limits();
+    planner->max_velocity_.segment(offset, dof) = options.speed_scale * arm.robot->max_velocities();
+    Eigen::VectorXd park = arm.home_joints;
+    auto it = options.park_joints.find(arm.name);
+    if (it != options.park_joints.end()) park = it->second;
+    if (absl::Status status = arm.robot->ValidateJointPositions(park); !status.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("options.park_joints[", arm.name, "]: ", status.message()));
+    }
+    planner->park_.push_back(park);
+    offset += dof;
+  }
+  for (const auto& [name, joints] : options.park_joints) {
+    if (!cell->FindArm(name).ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("options.park_joints: unknown arm \"", name, "\""));
+    }
+  }
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> joint_planner =
+      JointSpacePlanner::Create(limits, options.joint);
+  if (!joint_planner.ok()) return joint_planner.status();
+  planner->joint_planner_ = *std::move(joint_planner);
+  return planner;
+}
+
+namespace {
+
+// The motion of one assignment, given solved kinematics.
+absl::StatusOr<DualArmTrajectory> BuildMotion(
+    const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
+    const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
+    const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
+  MotionBuilder builder(cell, joint_planner, scene_boxes, start, max_velocity, options.gripper_dwell_s);
+  const int num_arms = static_cast<int>(cell.arms().size());
+  std::vector<bool> has_action(num_arms, false);
+  for (const ActiveArm& a : active) has_action[a.arm] = true;
+
+  // Phase 1: every active arm to its pick hover, every idle available arm to park.
+  Eigen::VectorXd goal = builder.q();
+  for (int k = 0; k < num_arms; ++k) {
+    if (available[k] && !has_action[k]) goal.segment(builder.offset(k), builder.dof(k)) = park[k];
+  }
+  for (const ActiveArm& a : active)
+    goal.segment(builder.offset(a.arm), builder.dof(a.arm)) = a.kinematics->q_prepick;
+  PhaseWorld world;
+  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return s;
+
+  // Phase 2: picks side by side.
+  std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> descents;
+  std::vector<const ActiveArm*> all;
+  for (const ActiveArm& a : active) {
+    world.excluded.insert(a.action->pick_object_id);
+    descents.emplace_back(a.arm, &a.kinematics->pick_descent);
+    all.push_back(&a);
+  }
+  if (absl::Status s = builder.Straight(descents, false, world, "pick descent"); !s.ok()) return s;
+  builder.Gripper(all, GripperAction::kGrasp);
+  for (const ActiveArm& a : active) world.held[cell.arms()[a.arm].name] = HeldOf(*a.action);
+  if (absl::Status s = builder.Straight(descents, true, world, "pick ascent"); !s.ok()) return s;
+
+  const ActiveArm* waiting = nullptr;
+  for (const ActiveArm& a : active) {
+    if (a.waits) waiting = &a;
+  }
+  // Phase 3: places. A waiting arm holds its pick hover until the other arm has released and ascended.
+  std::vector<const ActiveArm*> first_wave;
+  for (const ActiveArm& a : active) {
+    if (&a != waiting) first_wave.push_back(&a);
+  }
+  auto place = [&](const std::vector<const ActiveArm*>& wave,
+                   const std::vector<int>& park_arms) -> absl::Status {
+    Eigen::VectorXd target = builder.q();
+    for (const ActiveArm* a : wave)
+      target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
+    for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
+    if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
+    std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
+    for (const ActiveArm* a : wave) {
+      world.excluded.insert(a->action->place_target_id);
+      paths.emplace_back(a->arm, &a->kinematics->place_descent);
+      // The object this arm puts its own on was placed this round: ignore it like the scene target.
+      world.placed.erase(std::remove_if(world.placed.begin(), world.placed.end(),
+                                        [&](const robot::BoxObstacle& box) {
+                                          return box.name == a->action->place_target_id;
+                                        }),
+                         world.placed.end());
+    }
+    if (absl::Status s = builder.Straight(paths, false, world, "place descent"); !s.ok()) return s;
+    builder.Gripper(wave, GripperAction::kRelease);
+    for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
+    if (absl::Status s = builder.Straight(paths, true, world, "place ascent"); !s.ok()) return s;
+    for (const ActiveArm* a : wave) world.placed.push_back(PlacedBox(*a->action));
+    return absl::OkStatus();
+  };
+  if (absl::Status s = place(first_wave, {}); !s.ok()) return s;
+  if (waiting != nullptr) {
+    std::vector<int> clear;
+    for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
+    if (absl::Status s = place({waiting}, clear); !s.ok()) return s;
+  }
+
+  // Phase 4: park.
+  if (options.return_to_park) {
+    Eigen::VectorXd parked = builder.q();
+    for (int k = 0; k < num_arms; ++k) {
+      if (available[k]) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
+    }
+    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return s;
+  }
+  return builder.Take();
+}
+
+std::string PairName(const ScheduledRound& round) {
+  std::vector<std::string> parts;
+  for (const ScheduledAction& action : round.actions)
+    parts.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
+  return absl::StrJoin(parts, "+");
+}
+
+}  // namespace
+
+namespace {
+
+// Concatenated start state and availability, in cell order.
+void StartState(const cell::CellModel& cell, const std::vector<const ArmJointState*>& ordered,
+                Eigen::VectorXd* start, std::vector<bool>* available, std::vector<int>* offsets) {
+  start->resize(cell.total_dof());
+  int offset = 0;
+  for (size_t k = 0; k < ordered.size(); ++k) {
+    const int dof = cell.arms()[k].robot->dof();
+    start->segment(offset, dof) = ordered[k]->joints_rad;
+    available->push_back(ordered[k]->available);
+    offsets->push_back(offset);
+    offset += dof;
+  }
+}
+
+int ArmIndex(const cell::CellModel& cell, const std::string& name) {
+  for (size_t k = 0; k < cell.arms().size(); ++k) {
+    if (cell.arms()[k].name == name) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+}  // namespace
+
+namespace {
+
+using KinematicsLookup =
+    std::function<absl::StatusOr<const ArmKinematics*>(int arm, const PickPlaceAction& action)>;
+
+// Resolves a round's actions to arms and solved kinematics, then builds its motion.
+absl::StatusOr<DualArmTrajectory> MotionForRound(
+    const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
+    const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
+    const Eigen::VectorXd& start, const std::vector<bool>& available, const ScheduledRound& round,
+    const std::vector<PickPlaceAction>& actions, const KinematicsLookup& kinematics_of,
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
+  if (round.actions.empty() || round.actions.size() > cell.arms().size()) {
+    return absl::InvalidArgumentError("round.actions: expected one action per arm at most, and at least one");
+  }
+  std::vector<ActiveArm> active;
+  std::set<int> used;
+  for (size_t i = 0; i < round.actions.size(); ++i) {
+    const ScheduledAction& scheduled = round.actions[i];
+    const int k = ArmIndex(cell, scheduled.arm);
+    if (k < 0 || !available[k] || !used.insert(k).second) {
+      return absl::InvalidArgumentError(absl::StrCat("round.actions[", i, "].arm: \"", scheduled.arm,
+                                                     "\" is unknown, unavailable or used twice"));
+    }
+    auto action = std::find_if(actions.begin(), actions.end(), [&](const PickPlaceAction& a) {
+      return a.subtask_id == scheduled.subtask_id;
+    });
+    if (action == actions.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("round.actions[", i, "].subtask_id: no action for \"", scheduled.subtask_id, "\""));
+    }
+    absl::StatusOr<const ArmKinematics*> kinematics = kinematics_of(k, *action);
+    if (!kinematics.ok()) return kinematics.status();
+    active.push_back(ActiveArm{k, &*action, *kinematics, !scheduled.place_after_subtask_id.empty()});
+  }
+  return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes);
+}
+
+}  // namespace
+
+absl::StatusOr<DualArmTrajectory> RoundPlanner::PlanAssignment(
+    const ScheduledRound& round, const std::vector<PickPlaceAction>& actions,
+    const std::vector<ArmJointState>& arms, const std::vector<robot::BoxObstacle>& scene_boxes) const {
+  absl::StatusOr<std::vector<const ArmJointState*>> ordered = OrderArms(*cell_, arms);
+  if (!ordered.ok()) return ordered.status();
+  Eigen::VectorXd start;
+  std::vector<bool> available;
+  std::vector<int> offsets;
+  StartState(*cell_, *ordered, &start, &available, &offsets);
+  absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
+  if (!acceptor.ok()) return acceptor.status();
+  std::vector<std::unique_ptr<ArmKinematics>> solved;
+  KinematicsLookup solve = [&](int k, const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
+    absl::StatusOr<ArmKinematics> result =
+        SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
+                    acceptor->For(start, offsets[k]), options_);
+    if (!result.ok()) return result.status();
+    solved.push_back(std::make_unique<ArmKinematics>(*std::move(result)));
+    return solved.back().get();
+  };
+  return MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
+                        actions, solve, scene_boxes);
+}
+
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
+  absl::StatusOr<std::vector<const ArmJointState*>> ordered = OrderArms(*cell_, request.arms);
+  if (!ordered.ok()) return ordered.status();
+  Eigen::VectorXd start;
+  std::vector<bool> available;
+  std::vector<int> offsets;
+  StartState(*cell_, *ordered, &start, &available, &offsets);
+  std::vector<int> available_arms;
+  for (size_t k = 0; k < available.size(); ++k) {
+    if (available[k]) available_arms.push_back(static_cast<int>(k));
+  }
+  if (available_arms.empty()) return absl::FailedPreconditionError("no arm is available");
+  if (available_arms.size() > 2)
+    return absl::InvalidArgumentError("arms: at most two available arms are scheduled");
+
+  absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
+  if (!ready.ok()) return ready.status();
+  const std::set<std::string> done(request.done.begin(), request.done.end());
+  std::map<std::string, const PickPlaceAction*> action_of;
+  for (size_t i = 0; i < request.actions.size(); ++i) {
+    const PickPlaceAction& action = request.actions[i];
+    const bool known = std::any_of(request.subtasks.begin(), request.subtasks.end(),
+                                   [&](const domain::Subtask& s) { return s.id == action.subtask_id; });
+    if (!known || done.count(action.subtask_id) > 0) {
+      return absl::InvalidArgumentError(absl::StrCat("actions[", i, "].subtask_id: \"", action.subtask_id,
+                                                     "\" is not a remaining subtask"));
+    }
+    if (!action_of.emplace(action.subtask_id, &action).second) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("actions[", i, "].subtask_id: duplicate \"", action.subtask_id, "\""));
+    }
+    if (!action.pick_position_m.allFinite() || !action.place_position_m.allFinite() ||
+        !std::isfinite(action.pick_yaw_rad) || !std::isfinite(action.place_yaw_rad) ||
+        !(action.held_size_m.array() > 0.0).all()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("actions[", i, "]: non-finite pose or non-positive held_size_m"));
+    }
+  }
+  for (const std::string& id : *ready) {
+    if (action_of.count(id) == 0) {
+      return absl::InvalidArgumentError(absl::StrCat("actions: ready subtask \"", id, "\" has no action"));
+    }
+  }
+
+  // Kinematics of every action on every available arm.
+  absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
+  if (!acceptor.ok()) return acceptor.status();
+  std::map<std::pair<std::string, int>, absl::StatusOr<ArmKinematics>> kinematics;
+  for (const auto& [id, action] : action_of) {
+    for (int k : available_arms) {
+      kinematics.emplace(
+          std::make_pair(id, k),
+          SolveAction(cell_->arms()[k], *action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
+                      acceptor->For(start, offsets[k]), options_));
+    }
+  }
+  for (const std::string& id : *ready) {
+    std::vector<std::string> why;
+    for (int k : available_arms) {
+      const absl::StatusOr<ArmKinematics>& solved = kinematics.at({id, k});
+      if (solved.ok()) break;
+      why.push_back(std::string(solved.status().message()));
+    }
+    if (why.size() == available_arms.size()) {
+      return absl::NotFoundError(
+          absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; ")));
+    }
+  }
+
+  // Kinematic pre-check of pairs: the two arms at their grasp (and release) configurations must not collide.
+  std::vector<robot::BoxObstacle> no_boxes;
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> pair_checker =
+      cell_->MakeCollisionChecker(no_boxes, {});
+  if (!pair_checker.ok()) return pair_checker.status();
+  std::set<std::string> rejected;
+  auto key = [](const std::string& a, const std::string& arm_a, const std::string& b,
+                const std::string& arm_b) { return absl::StrCat(a, "@", arm_a, "+", b, "@", arm_b); };
+  SchedulingProblem problem;
+  for (int k : available_arms) {
+    const cell::CellArm& arm = cell_->arms()[k];
+    problem.arms.push_back(SchedulingArm{
+        arm.name, arm.ToolPoseInWorld(start.segment(offsets[k], arm.robot->dof())).translation(),
+        arm.base_in_world.translation()});
+  }
+  const cell::WorkspaceConfig& workspace = cell_->config().workspace;
+  const Eigen::Vector3d centre(0.5 * (workspace.x_min_m + workspace.x_max_m),
+                               0.5 * (workspace.y_min_m + workspace.y_max_m), 0.05);
+  for (const domain::Subtask& subtask : request.subtasks) {
+    SchedulingTask task;
+    task.id = subtask.id;
+    task.predecessors = subtask.predecessors;
+    auto it = action_of.find(subtask.id);
+    if (it == action_of.end()) {
+      // Not grounded yet: counts for the look-ahead at the workspace centre; never paired this round.
+      task.pick_position_m = centre;
+      task.place_position_m = centre;
+      task.reachable_by_arm.assign(available_arms.size(), true);
+    } else {
+      task.pick_position_m = it->second->pick_position_m;
+      task.place_position_m = it->second->place_position_m;
+      for (int k : available_arms) task.reachable_by_arm.push_back(kinematics.at({subtask.id, k}).ok());
+    }
+    problem.tasks.push_back(std::move(task));
+  }
+  problem.done = request.done;
+  const robot::CellCollisionChecker& checker = **pair_checker;
+  bool force_single = false;
+  problem.pair_feasible = [&](const PairAssignment& pair) {
+    if (force_single) return false;
+    if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0)
+      return false;
+    if (rejected.count(key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)) >
+        0) {
+      return false;
+    }
+    const int arm_first = ArmIndex(*cell_, pair.first.arm);
+    const int arm_second = ArmIndex(*cell_, pair.second.arm);
+    const ArmKinematics& first = *kinematics.at({pair.first.subtask_id, arm_first});
+    const ArmKinematics& second = *kinematics.at({pair.second.subtask_id, arm_second});
+    Eigen::VectorXd q = start;
+    const int dof_first = cell_->arms()[arm_first].robot->dof();
+    const int dof_second = cell_->arms()[arm_second].robot->dof();
+    q.segment(offsets[arm_first], dof_first) = first.pick_descent.back();
+    q.segment(offsets[arm_second], dof_second) = second.pick_descent.back();
+    if (!checker.IsCollisionFree(q.data())) return false;
+    q.segment(offsets[arm_first], dof_first) = first.place_descent.back();
+    q.segment(offsets[arm_second], dof_second) =
+        pair.pipelined ? second.q_prepick : second.place_descent.back();
+    return checker.IsCollisionFree(q.data());
+  };
+
+  RoundPlan plan;
+  int motion_failures = 0;
+  while (true) {
+    // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
+    absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
+    if (!schedule.ok()) return schedule.status();
+    if (schedule->rounds.empty()) return absl::FailedPreconditionError("every subtask is done");
+    if (plan.rejected_pairs.empty()) {
+      plan.lower_bound = schedule->lower_bound;
+    }
+    plan.planned_rounds = static_cast<int>(schedule->rounds.size());
+    const ScheduledRound& round = schedule->rounds.front();
+    KinematicsLookup lookup = [&](int k,
+                                  const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
+      const absl::StatusOr<ArmKinematics>& solved = kinematics.at({action.subtask_id, k});
+      if (!solved.ok()) return solved.status();
+      return &*solved;
+    };
+    absl::StatusOr<DualArmTrajectory> trajectory =
+        MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
+                       request.actions, lookup, request.scene_boxes);
+    if (trajectory.ok()) {
+      plan.round = round;
+      plan.trajectory = *std::move(trajectory);
+      if (round.actions.size() == 1 && available_arms.size() == 2) {
+        plan.single_arm_fallback = true;
+        plan.reason =
+            plan.rejected_pairs.empty()
+                ? "no pair passes precedence, reachability and the kinematic pre-check this round"
+                : absl::StrCat("no pair could be motion-planned: ", absl::StrJoin(plan.rejected_pairs, "; "));
+      } else if (available_arms.size() == 1) {
+        plan.reason = absl::StrCat("only arm \"", cell_->arms()[available_arms[0]].name, "\" is available");
+      }
+      return plan;
+    }
+    if (round.actions.size() == 1) {
+      // That arm cannot do it from here: let the scheduler try the other arm or another subtask.
+      const ScheduledAction& single = round.actions[0];
+      auto task = std::find_if(problem.tasks.begin(), problem.tasks.end(),
+                               [&](const SchedulingTask& t) { return t.id == single.subtask_id; });
+      task->reachable_by_arm[single.arm_index] = false;
+      plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+      if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
+                       [](bool b) { return b; })) {
+        return trajectory.status();
+      }
+      continue;
+    }
+    plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+    const ScheduledAction* first = &round.actions[0];
+    const ScheduledAction* second = &round.actions[1];
+    if (!first->place_after_subtask_id.empty()) std::swap(first, second);
+    rejected.insert(key(first->subtask_id, first->arm, second->subtask_id, second->arm));
+    rejected.insert(key(second->subtask_id, second->arm, first->subtask_id, first->arm));
+    if (++motion_failures >= options_.max_motion_candidates) force_single = true;
+  }
+}
+
+}  // namespace exs2d::coordinator

@@ -1,0 +1,138 @@
+// PlanRound (DESIGN §1 step 3, §6): for the next round of the closed loop, choose the assignment (scheduler,
+// any AllocationMode) and produce the synchronized, collision-free trajectory of every arm of the cell that
+// executes it.
+//
+// Per arm with an action (pick-and-place, suction, top-down tool):
+//   free move to the hover above the pick (approach_height_m) → straight descent (IK, continuous) → grasp
+//   event → straight ascent → free move to the hover above the place (object attached to the tool) →
+//   straight descent → release event → straight ascent → (optionally) free move to the park configuration.
+// Free moves are planned for all arms at once in the cell's joint space (JointSpacePlanner, 12-D); both arms'
+// straight segments run side by side on the same clock. An arm without an action moves to its park
+// configuration. A pipelined pair (second action's place_after_subtask_id set) waits in time: the second arm
+// picks with the first, then holds at its pick hover until the first arm has released and ascended, and only
+// then (while the first arm retreats to its park configuration) moves to its place.
+//
+// Assignment: the scheduler ranks rounds with a kinematic pair pre-check (IK of every pose of both actions
+// and the two arms' grasp and release configurations free of arm-arm collision); its first round is then
+// motion-planned; a pair whose motion fails is rejected and the scheduler asked again, up to
+// max_motion_candidates pairs; then the best single action runs with the other arm parked, and
+// RoundPlan::reason says why.
+//
+// Collision world per phase: the cell's table and obstacles, the request's scene boxes minus the picked
+// objects from their descent on, minus each action's place target during its place descent and ascent; held
+// objects (HeldObject::BelowTool of held_size_m) attached between grasp and release; placed objects added as
+// boxes at their place pose for the moves after their release.
+//
+// Frames and units: world frame, meters, radians, seconds. Poses: position of the tool tip (suction cup) and
+// yaw of the tool about world z; the tool points straight down (robot::TopDownToolPose).
+//
+// Thread-safety: PlanRound is const and may run concurrently.
+//
+// Status codes: INVALID_ARGUMENT for a malformed request (field named: unknown or duplicate arm, joints of
+// the wrong size or outside limits, an action for an unknown or done subtask, a ready subtask without an
+// action, a bad DAG, bad options); NOT_FOUND when a ready subtask is unreachable by every available arm
+// (names the arm and the pose); FAILED_PRECONDITION when no arm is available or the current state is in
+// collision; DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; INTERNAL
+// for an OMPL failure.
+#ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
+#define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "Eigen/Core"
+#include "absl/status/statusor.h"
+#include "common/cell/cell_model.h"
+#include "common/domain/subtask.h"
+#include "common/robot/collision_types.h"
+#include "services/coordinator/motion/cartesian_path.h"
+#include "services/coordinator/motion/joint_space_planner.h"
+#include "services/coordinator/motion/trajectory.h"
+#include "services/coordinator/scheduling/schedule.h"
+
+namespace exs2d::coordinator {
+
+// A grounded subtask (SA-Map output).
+struct PickPlaceAction {
+  std::string subtask_id;
+  Eigen::Vector3d pick_position_m = Eigen::Vector3d::Zero();   // Tool tip at the grasp (object top centre).
+  double pick_yaw_rad = 0.0;                                   // Tool yaw at the grasp.
+  Eigen::Vector3d place_position_m = Eigen::Vector3d::Zero();  // Tool tip at the release.
+  double place_yaw_rad = 0.0;                                  // Tool yaw at the release.
+  std::string pick_object_id;  // Scene box picked (not an obstacle from its descent on); may be empty.
+  Eigen::Vector3d held_size_m = Eigen::Vector3d(0.04, 0.04, 0.04);  // Box carried below the tool.
+  std::string place_target_id;  // Scene box it goes into or onto (ignored while placing); may be empty.
+};
+
+struct ArmJointState {
+  std::string name;
+  Eigen::VectorXd joints_rad;
+  bool available = true;  // false: faulted, gets no action and does not move (it stays an obstacle).
+};
+
+struct RoundRequest {
+  std::vector<domain::Subtask> subtasks;  // The task's whole DAG.
+  std::vector<std::string> done;
+  // Every ready subtask must have one; a not-yet-ready subtask with one may join as a pipelined second.
+  std::vector<PickPlaceAction> actions;
+  std::vector<ArmJointState> arms;              // Every arm of the cell.
+  std::vector<robot::BoxObstacle> scene_boxes;  // Scene objects (the cell's table/obstacles are added).
+};
+
+struct RoundPlan {
+  ScheduledRound round;          // The chosen assignment (one or two actions).
+  DualArmTrajectory trajectory;  // Every arm of the cell, one clock.
+  bool single_arm_fallback = false;
+  std::string reason;  // Why the round has one action when two arms were available; else empty.
+  // Candidates whose motion failed, in order: "s1@left+s2@right: <why>" (pairs) or "s1@left: <why>".
+  std::vector<std::string> rejected_pairs;
+  RoundsLowerBound lower_bound;  // Of the remaining subtasks before this round.
+  int planned_rounds = 0;        // Rounds the scheduler expects for the remaining subtasks.
+};
+
+struct RoundPlannerOptions {
+  double approach_height_m = 0.10;  // Hover above pick and place.
+  double gripper_dwell_s = 0.2;     // Held still at each grasp and release.
+  double speed_scale = 1.0;         // Fraction of each joint's speed limit, (0, 1].
+  bool return_to_park = true;       // End the round with every arm parked (clear view for the next Capture).
+  std::map<std::string, Eigen::VectorXd> park_joints;  // Per arm; default: the cell's home joints.
+  int max_motion_candidates = 3;                       // Pairs motion-planned before falling back to one arm.
+  CartesianPathOptions cartesian;
+  JointPlannerOptions joint;
+  SchedulerOptions scheduler;
+};
+
+class RoundPlanner final {
+ public:
+  // `cell` should carry a collision padding (CellModelOptions::collision.padding_m, e.g. 0.01 m) for
+  // the gap between checked states. INVALID_ARGUMENT for bad options or park joints.
+  static absl::StatusOr<std::unique_ptr<RoundPlanner>> Create(std::shared_ptr<const cell::CellModel> cell,
+                                                              const RoundPlannerOptions& options = {});
+
+  absl::StatusOr<RoundPlan> PlanRound(const RoundRequest& request) const;
+
+  // Motion only, for a given assignment (round.actions name subtasks of `actions` and arms of the cell).
+  absl::StatusOr<DualArmTrajectory> PlanAssignment(const ScheduledRound& round,
+                                                   const std::vector<PickPlaceAction>& actions,
+                                                   const std::vector<ArmJointState>& arms,
+                                                   const std::vector<robot::BoxObstacle>& scene_boxes) const;
+
+  const cell::CellModel& cell() const { return *cell_; }
+  const Eigen::VectorXd& park_joints(int arm) const { return park_[arm]; }
+  const RoundPlannerOptions& options() const { return options_; }
+
+ private:
+  RoundPlanner(std::shared_ptr<const cell::CellModel> cell, const RoundPlannerOptions& options);
+
+  std::shared_ptr<const cell::CellModel> cell_;
+  RoundPlannerOptions options_;
+  std::vector<Eigen::VectorXd> park_;  // Per cell arm.
+  std::unique_ptr<JointSpacePlanner> joint_planner_;
+  Eigen::VectorXd max_velocity_;  // Concatenated, scaled by speed_scale.
+};
+
+}  // namespace exs2d::coordinator
+
+#endif  // EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_

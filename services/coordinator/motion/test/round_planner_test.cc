@@ -1,0 +1,486 @@
+// PlanRound and the 12-D planner on the default simulated cell (deploy/cells/sim_default.yaml). Every
+// returned trajectory is re-checked by an independent dense check: a separate cell model WITHOUT the
+// planner's collision padding, sampled every 0.002 rad (5x finer than the planner's 0.01 rad), with the held
+// objects the gripper events imply.
+#include "services/coordinator/motion/round_planner.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/joint_space_planner.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string SourcePath(const std::string& relative) {
+  const char* root = std::getenv("EXS2D_SOURCE_DIR");
+  return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
+}
+
+std::shared_ptr<const cell::CellModel> LoadCell(double padding_m) {
+  absl::StatusOr<cell::CellConfig> config =
+      cell::LoadCellConfigFile(SourcePath("deploy/cells/sim_default.yaml"));
+  EXPECT_TRUE(config.ok()) << config.status();
+  cell::CellModelOptions options;
+  options.collision.padding_m = padding_m;
+  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return std::shared_ptr<const cell::CellModel>(std::move(*model));
+}
+
+robot::BoxObstacle Block(const std::string& name, double x, double y, double size = 0.04) {
+  robot::BoxObstacle box;
+  box.name = name;
+  box.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(x, y, size / 2.0), 0.0);
+  box.size_m = Eigen::Vector3d(size, size, size);
+  return box;
+}
+
+PickPlaceAction Action(const std::string& id, const robot::BoxObstacle& object, const Eigen::Vector3d& place,
+                       const std::string& target = "") {
+  PickPlaceAction action;
+  action.subtask_id = id;
+  action.pick_position_m =
+      object.pose_in_world.translation() + Eigen::Vector3d(0, 0, object.size_m.z() / 2.0);
+  action.place_position_m = place;
+  action.pick_object_id = object.name;
+  action.held_size_m = object.size_m;
+  action.place_target_id = target;
+  return action;
+}
+
+domain::Subtask Subtask(const std::string& id, std::vector<std::string> predecessors = {}) {
+  domain::Subtask subtask;
+  subtask.id = id;
+  subtask.predecessors = std::move(predecessors);
+  return subtask;
+}
+
+class RoundPlannerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    planning_cell_ = LoadCell(0.01);
+    verifying_cell_ = LoadCell(0.0);
+    RoundPlannerOptions options;
+    options.joint.timeout_s = 5.0;  // Generous: tests assert results, not speed.
+    absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(planning_cell_, options);
+    ASSERT_TRUE(planner.ok()) << planner.status();
+    planner_ = *std::move(planner);
+  }
+
+  std::vector<ArmJointState> ParkedArms() const {
+    std::vector<ArmJointState> arms;
+    for (size_t k = 0; k < planning_cell_->arms().size(); ++k) {
+      arms.push_back({planning_cell_->arms()[k].name, planner_->park_joints(static_cast<int>(k)), true});
+    }
+    return arms;
+  }
+
+  // The independent check: limits, speed, events, and collisions densely with held objects from the events.
+  void ExpectSafe(const DualArmTrajectory& trajectory, const RoundRequest& request) {
+    ASSERT_FALSE(trajectory.positions.empty());
+    ASSERT_EQ(trajectory.times_s.size(), trajectory.positions.size());
+    EXPECT_EQ(trajectory.times_s.front(), 0.0);
+    Eigen::VectorXd lower(12), upper(12), speed(12);
+    for (int k = 0; k < 2; ++k) {
+      lower.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->lower_limits();
+      upper.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->upper_limits();
+      speed.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->max_velocities();
+    }
+    for (size_t i = 0; i < trajectory.positions.size(); ++i) {
+      const Eigen::VectorXd& q = trajectory.positions[i];
+      ASSERT_EQ(q.size(), 12);
+      EXPECT_TRUE((q.array() >= lower.array() - 1e-9).all() && (q.array() <= upper.array() + 1e-9).all())
+          << i;
+      if (i > 0) {
+        const double dt = trajectory.times_s[i] - trajectory.times_s[i - 1];
+        ASSERT_GT(dt, 0.0);
+        const Eigen::VectorXd velocity = (q - trajectory.positions[i - 1]).cwiseAbs() / dt;
+        EXPECT_TRUE((velocity.array() <= speed.array() * (1 + 1e-6)).all())
+            << "speed limit at waypoint " << i;
+      }
+    }
+    // Collision world: scene minus the picked objects and the place targets (the tool touches those).
+    std::map<std::string, const PickPlaceAction*> action_of;
+    for (const PickPlaceAction& action : request.actions) action_of[action.subtask_id] = &action;
+    std::vector<robot::BoxObstacle> boxes;
+    for (const robot::BoxObstacle& box : request.scene_boxes) {
+      bool touched = false;
+      for (const PickPlaceAction& action : request.actions) {
+        touched = touched || box.name == action.pick_object_id || box.name == action.place_target_id;
+      }
+      if (!touched) boxes.push_back(box);
+    }
+    std::vector<double> cuts = {0.0};
+    for (const GripperEvent& event : trajectory.events) cuts.push_back(event.time_s);
+    cuts.push_back(trajectory.duration_s());
+    for (size_t c = 1; c < cuts.size(); ++c) {
+      std::map<std::string, robot::HeldObject> held;
+      for (const GripperEvent& event : trajectory.events) {
+        if (event.time_s > cuts[c - 1] + 1e-12) break;
+        const PickPlaceAction& action = *action_of.at(event.subtask_id);
+        if (event.action == GripperAction::kGrasp) {
+          held[event.arm] = robot::HeldObject::BelowTool(action.held_size_m, 0.0, action.pick_object_id);
+        } else {
+          held.erase(event.arm);
+        }
+      }
+      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+          verifying_cell_->MakeCollisionChecker(boxes, held);
+      ASSERT_TRUE(checker.ok()) << checker.status();
+      // Sample [cuts[c-1], cuts[c]] so that no joint moves more than 0.002 rad between samples.
+      double t = cuts[c - 1];
+      Eigen::VectorXd q = trajectory.PositionAt(t);
+      while (t < cuts[c]) {
+        const auto it = std::upper_bound(trajectory.times_s.begin(), trajectory.times_s.end(), t);
+        const size_t i = std::min<size_t>(static_cast<size_t>(it - trajectory.times_s.begin()),
+                                          trajectory.times_s.size() - 1);
+        const double span = trajectory.times_s[i] - trajectory.times_s[i - 1];
+        const double rate =
+            span > 0 ? (trajectory.positions[i] - trajectory.positions[i - 1]).cwiseAbs().maxCoeff() / span
+                     : 0;
+        const double dt = rate > 0 ? 0.002 / rate : span;
+        t = std::min(cuts[c], t + std::max(dt, 1e-6));
+        q = trajectory.PositionAt(t);
+        absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(q, false);
+        ASSERT_TRUE(report.ok());
+        ASSERT_FALSE(report->in_collision()) << "collision at t = " << t << ": " << report->contacts[0].body_a
+                                             << " - " << report->contacts[0].body_b;
+      }
+    }
+  }
+
+  Eigen::Vector3d ToolAt(const DualArmTrajectory& trajectory, const std::string& arm, double t) const {
+    const int k = arm == "left" ? 0 : 1;
+    return verifying_cell_->arms()[k]
+        .ToolPoseInWorld(trajectory.PositionAt(t).segment(6 * k, 6))
+        .translation();
+  }
+
+  const GripperEvent* Event(const DualArmTrajectory& trajectory, const std::string& subtask,
+                            GripperAction action) {
+    for (const GripperEvent& event : trajectory.events) {
+      if (event.subtask_id == subtask && event.action == action) return &event;
+    }
+    return nullptr;
+  }
+
+  std::shared_ptr<const cell::CellModel> planning_cell_;
+  std::shared_ptr<const cell::CellModel> verifying_cell_;
+  std::unique_ptr<RoundPlanner> planner_;
+};
+
+TEST_F(RoundPlannerTest, IndependentPairMovesBothArmsSafely) {
+  RoundRequest request;
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  const robot::BoxObstacle blue = Block("blue", 0.30, -0.25);
+  request.scene_boxes = {red, blue, Block("green", 0.40, 0.0)};
+  request.subtasks = {Subtask("s1"), Subtask("s2")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.40, 0.20, 0.05)),
+                     Action("s2", blue, Eigen::Vector3d(0.40, -0.20, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 2u);
+  EXPECT_FALSE(plan->single_arm_fallback);
+  EXPECT_EQ(plan->planned_rounds, 1);
+  ExpectSafe(plan->trajectory, request);
+  for (const ScheduledAction& scheduled : plan->round.actions) {
+    const PickPlaceAction& action = scheduled.subtask_id == "s1" ? request.actions[0] : request.actions[1];
+    const GripperEvent* grasp = Event(plan->trajectory, scheduled.subtask_id, GripperAction::kGrasp);
+    const GripperEvent* release = Event(plan->trajectory, scheduled.subtask_id, GripperAction::kRelease);
+    ASSERT_NE(grasp, nullptr);
+    ASSERT_NE(release, nullptr);
+    EXPECT_EQ(grasp->arm, scheduled.arm);
+    EXPECT_LT(grasp->time_s, release->time_s);
+    EXPECT_LT((ToolAt(plan->trajectory, scheduled.arm, grasp->time_s) - action.pick_position_m).norm(), 1e-3);
+    EXPECT_LT((ToolAt(plan->trajectory, scheduled.arm, release->time_s) - action.place_position_m).norm(),
+              1e-3);
+  }
+  // Ends parked.
+  const Eigen::VectorXd end = plan->trajectory.positions.back();
+  EXPECT_LT((end.segment(0, 6) - planner_->park_joints(0)).norm(), 1e-9);
+  EXPECT_LT((end.segment(6, 6) - planner_->park_joints(1)).norm(), 1e-9);
+}
+
+TEST_F(RoundPlannerTest, PipelinedStackPlacesSecondOnlyAfterFirstHasCleared) {
+  RoundRequest request;
+  const robot::BoxObstacle a = Block("a", 0.25, 0.30);
+  const robot::BoxObstacle b = Block("b", 0.25, -0.30);
+  request.scene_boxes = {a, b};
+  // Stack a at (0.38, 0), then b on a.
+  request.subtasks = {Subtask("s1"), Subtask("s2", {"s1"})};
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.38, 0.0, 0.04)),
+                     Action("s2", b, Eigen::Vector3d(0.38, 0.0, 0.08), "a")};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 2u) << plan->reason;
+  ASSERT_TRUE(plan->round.pipelined());
+  EXPECT_EQ(plan->planned_rounds, 1);
+  ExpectSafe(plan->trajectory, request);
+  const GripperEvent* first_release = Event(plan->trajectory, "s1", GripperAction::kRelease);
+  const GripperEvent* second_grasp = Event(plan->trajectory, "s2", GripperAction::kGrasp);
+  const GripperEvent* second_release = Event(plan->trajectory, "s2", GripperAction::kRelease);
+  ASSERT_TRUE(first_release && second_grasp && second_release);
+  EXPECT_LT(second_grasp->time_s, first_release->time_s) << "the second arm picks while the first places";
+  EXPECT_GT(second_release->time_s, first_release->time_s);
+  // Until the first arm is back at its place hover, the second arm's tool stays out of the place column.
+  const Eigen::Vector3d place = request.actions[1].place_position_m;
+  double cleared = first_release->time_s;
+  while (cleared < plan->trajectory.duration_s() &&
+         ToolAt(plan->trajectory, first_release->arm, cleared).z() <
+             request.actions[0].place_position_m.z() + 0.099) {
+    cleared += 0.005;
+  }
+  for (double t = 0.0; t <= cleared; t += 0.005) {
+    const Eigen::Vector3d tool = ToolAt(plan->trajectory, second_release->arm, t);
+    EXPECT_GT((tool.head<2>() - place.head<2>()).norm(), 0.05) << "second arm over the stack at t = " << t;
+  }
+}
+
+TEST_F(RoundPlannerTest, PaperGreedyNeverPipelinesTheStack) {
+  RoundPlannerOptions options;
+  options.joint.timeout_s = 5.0;
+  options.scheduler.mode = AllocationMode::kPaperGreedy;
+  absl::StatusOr<std::unique_ptr<RoundPlanner>> greedy = RoundPlanner::Create(planning_cell_, options);
+  ASSERT_TRUE(greedy.ok());
+  RoundRequest request;
+  const robot::BoxObstacle a = Block("a", 0.25, 0.30);
+  const robot::BoxObstacle b = Block("b", 0.25, -0.30);
+  request.scene_boxes = {a, b};
+  request.subtasks = {Subtask("s1"), Subtask("s2", {"s1"})};
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.38, 0.0, 0.045)),
+                     Action("s2", b, Eigen::Vector3d(0.38, 0.0, 0.085), "a")};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = (*greedy)->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_EQ(plan->round.actions[0].subtask_id, "s1");
+  EXPECT_EQ(plan->planned_rounds, 2);
+  EXPECT_EQ(plan->lower_bound.with_pipelining(), 1);
+  EXPECT_EQ(plan->lower_bound.no_pipelining(), 2);
+  ExpectSafe(plan->trajectory, request);
+}
+
+TEST_F(RoundPlannerTest, UnreachableTargetIsNotFoundNamingArmAndPose) {
+  RoundRequest request;
+  const robot::BoxObstacle far = Block("far", 1.40, 0.0);
+  request.scene_boxes = {far};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", far, Eigen::Vector3d(0.3, 0.0, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("left (1.400"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("right (1.400"));
+}
+
+TEST_F(RoundPlannerTest, PairThatCollidesFallsBackToOneArmWithTheOtherParked) {
+  RoundRequest request;
+  const robot::BoxObstacle a = Block("a", 0.32, 0.03);
+  const robot::BoxObstacle b = Block("b", 0.32, -0.03);
+  request.scene_boxes = {a, b};
+  request.subtasks = {Subtask("s1"), Subtask("s2")};
+  // Both place at nearly the same spot: the arms cannot release there together.
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.42, 0.01, 0.05)),
+                     Action("s2", b, Eigen::Vector3d(0.42, -0.01, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_TRUE(plan->single_arm_fallback);
+  EXPECT_FALSE(plan->reason.empty());
+  ExpectSafe(plan->trajectory, request);
+  const int idle = plan->round.actions[0].arm == "left" ? 1 : 0;
+  for (const Eigen::VectorXd& q : plan->trajectory.positions) {
+    EXPECT_LT((q.segment(6 * idle, 6) - planner_->park_joints(idle)).norm(), 1e-9);
+  }
+}
+
+TEST_F(RoundPlannerTest, UnavailableArmNeverMoves) {
+  RoundRequest request;
+  const robot::BoxObstacle a = Block("a", 0.30, 0.0);
+  request.scene_boxes = {a};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.40, 0.1, 0.05))};
+  request.arms = ParkedArms();
+  request.arms[0].available = false;
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_EQ(plan->round.actions[0].arm, "right");
+  for (const Eigen::VectorXd& q : plan->trajectory.positions) {
+    EXPECT_LT((q.segment(0, 6) - request.arms[0].joints_rad).norm(), 1e-12);
+  }
+  ExpectSafe(plan->trajectory, request);
+}
+
+TEST_F(RoundPlannerTest, RejectsMalformedRequests) {
+  RoundRequest request;
+  request.subtasks = {Subtask("s1")};
+  request.arms = ParkedArms();
+  EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("has no action"));
+  request.actions = {Action("zz", Block("x", 0.3, 0), Eigen::Vector3d(0.3, 0, 0.05))};
+  EXPECT_EQ(planner_->PlanRound(request).status().code(), absl::StatusCode::kInvalidArgument);
+  request.actions = {Action("s1", Block("x", 0.3, 0), Eigen::Vector3d(0.3, 0, 0.05))};
+  request.arms[1].joints_rad = Eigen::VectorXd::Zero(3);
+  EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("arms[1].joints_rad"));
+  request.arms[1].name = "middle";
+  EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("unknown arm"));
+}
+
+class JointSpacePlannerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cell_ = LoadCell(0.0);
+    limits_.lower.resize(12);
+    limits_.upper.resize(12);
+    for (int k = 0; k < 2; ++k) {
+      limits_.lower.segment(6 * k, 6) = cell_->arms()[k].robot->lower_limits();
+      limits_.upper.segment(6 * k, 6) = cell_->arms()[k].robot->upper_limits();
+    }
+    home_.resize(12);
+    home_ << cell_->arms()[0].home_joints, cell_->arms()[1].home_joints;
+  }
+  // A seeded search for a left-arm start and goal, both free, whose straight segment hits the pillar: the
+  // planner must then detour (the direct shortcut is not available).
+  bool FindBlockedQuery(const robot::CellCollisionChecker& checker, Eigen::VectorXd* start,
+                        Eigen::VectorXd* goal) {
+    std::mt19937 rng(7);
+    bool found = false;
+    for (int attempt = 0; attempt < 20000 && !found; ++attempt) {
+      Eigen::VectorXd a = home_, b = home_;
+      for (int j = 0; j < 6; ++j) {
+        std::uniform_real_distribution<double> joint(std::max(limits_.lower[j], home_[j] - 1.5),
+                                                     std::min(limits_.upper[j], home_[j] + 1.5));
+        a[j] = joint(rng);
+        b[j] = joint(rng);
+      }
+      if (!checker.IsCollisionFree(a.data()) || !checker.IsCollisionFree(b.data())) continue;
+      bool blocked = false;
+      for (int s = 0; s <= 200 && !blocked; ++s) {
+        const Eigen::VectorXd q = a + (s / 200.0) * (b - a);
+        absl::StatusOr<robot::CollisionReport> report = checker.Check(q, true);
+        for (const robot::CollisionContact& contact : report->contacts) {
+          blocked = blocked || contact.body_a == "pillar" || contact.body_b == "pillar";
+        }
+        if (!report->contacts.empty() && !blocked) break;  // Blocked by something else: try another pair.
+      }
+      if (blocked) {
+        *start = a;
+        *goal = b;
+        found = true;
+      }
+    }
+    return found;
+  }
+
+  static robot::BoxObstacle Pillar() {
+    robot::BoxObstacle pillar;
+    pillar.name = "pillar";
+    pillar.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(0.32, 0.25, 0.25), 0.0);
+    pillar.size_m = Eigen::Vector3d(0.08, 0.08, 0.50);
+    return pillar;
+  }
+
+  std::shared_ptr<const cell::CellModel> cell_;
+  JointLimits limits_;
+  Eigen::VectorXd home_;
+};
+
+TEST_F(JointSpacePlannerTest, RrtConnectPlansAroundAPillar) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+      cell_->MakeCollisionChecker({Pillar()});
+  ASSERT_TRUE(checker.ok());
+  Eigen::VectorXd start, goal;
+  const bool found = FindBlockedQuery(**checker, &start, &goal);
+  ASSERT_TRUE(found);
+  for (const std::string name : {"rrt_connect"}) {
+    JointPlannerOptions options;
+    options.planner = name;
+    options.timeout_s = 5.0;
+    absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+    ASSERT_TRUE(planner.ok()) << planner.status();
+    absl::StatusOr<std::vector<Eigen::VectorXd>> path = (*planner)->Plan(**checker, start, goal);
+    ASSERT_TRUE(path.ok()) << name << ": " << path.status();
+    EXPECT_GT(path->size(), 2u) << name << " must detour";
+    EXPECT_EQ((path->front() - start).norm(), 0.0);
+    EXPECT_EQ((path->back() - goal).norm(), 0.0);
+    for (size_t i = 1; i < path->size(); ++i) {
+      const Eigen::VectorXd& a = (*path)[i - 1];
+      const Eigen::VectorXd& b = (*path)[i];
+      const int steps = std::max(1, static_cast<int>((b - a).cwiseAbs().maxCoeff() / 0.002));
+      for (int s = 0; s <= steps; ++s) {
+        const Eigen::VectorXd q = a + (static_cast<double>(s) / steps) * (b - a);
+        ASSERT_TRUE((*checker)->IsCollisionFree(q.data())) << name << " edge " << i;
+      }
+    }
+  }
+}
+
+TEST_F(JointSpacePlannerTest, RrtStarIsSelectableByName) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = cell_->MakeCollisionChecker();
+  ASSERT_TRUE(checker.ok());
+  JointPlannerOptions options;
+  options.planner = "rrt_star";
+  options.timeout_s = 0.2;
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+  ASSERT_TRUE(planner.ok()) << planner.status();
+  Eigen::VectorXd goal = home_;
+  goal[0] += 0.3;
+  absl::StatusOr<std::vector<Eigen::VectorXd>> path = (*planner)->Plan(**checker, home_, goal);
+  ASSERT_TRUE(path.ok()) << path.status();
+  EXPECT_EQ((path->back() - goal).norm(), 0.0);
+}
+
+TEST_F(JointSpacePlannerTest, NoTimeIsDeadlineExceeded) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+      cell_->MakeCollisionChecker({Pillar()});
+  ASSERT_TRUE(checker.ok());
+  Eigen::VectorXd start, goal;
+  ASSERT_TRUE(FindBlockedQuery(**checker, &start, &goal));
+  JointPlannerOptions options;
+  options.timeout_s = 1e-9;
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+  ASSERT_TRUE(planner.ok());
+  EXPECT_EQ((*planner)->Plan(**checker, start, goal).status().code(), absl::StatusCode::kDeadlineExceeded);
+}
+
+TEST_F(JointSpacePlannerTest, MapsFailuresToStatusCodes) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = cell_->MakeCollisionChecker();
+  ASSERT_TRUE(checker.ok());
+  JointPlannerOptions options;
+  options.planner = "prm_nope";
+  EXPECT_EQ(JointSpacePlanner::Create(limits_, options).status().code(), absl::StatusCode::kInvalidArgument);
+  options.planner = "rrt_connect";
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+  ASSERT_TRUE(planner.ok());
+  EXPECT_EQ((*planner)->Plan(**checker, Eigen::VectorXd::Zero(3), home_).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  // Arm folded into the table.
+  Eigen::VectorXd into_table = home_;
+  into_table[1] = 0.0;
+  into_table[2] = 1.5;
+  if ((*checker)->IsCollisionFree(into_table.data())) GTEST_SKIP() << "pose unexpectedly free";
+  EXPECT_EQ((*planner)->Plan(**checker, into_table, home_).status().code(),
+            absl::StatusCode::kFailedPrecondition);
+  absl::StatusOr<std::vector<Eigen::VectorXd>> to_table = (*planner)->Plan(**checker, home_, into_table);
+  EXPECT_EQ(to_table.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(to_table.status().message(), HasSubstr("table"));
+}
+
+}  // namespace
+}  // namespace exs2d::coordinator

@@ -1,0 +1,48 @@
+#include "services/coordinator/motion/trajectory.h"
+
+#include <algorithm>
+
+namespace exs2d::coordinator {
+
+Eigen::VectorXd DualArmTrajectory::PositionAt(double time_s) const {
+  if (positions.empty()) return Eigen::VectorXd();
+  if (time_s <= times_s.front()) return positions.front();
+  if (time_s >= times_s.back()) return positions.back();
+  const auto it = std::upper_bound(times_s.begin(), times_s.end(), time_s);
+  const size_t i = static_cast<size_t>(it - times_s.begin());
+  const double span = times_s[i] - times_s[i - 1];
+  const double s = span > 0.0 ? (time_s - times_s[i - 1]) / span : 1.0;
+  return positions[i - 1] + s * (positions[i] - positions[i - 1]);
+}
+
+void DualArmTrajectory::AppendWaypoint(const Eigen::VectorXd& q, const Eigen::VectorXd& max_velocity,
+                                       double dwell_s) {
+  if (positions.empty()) {
+    times_s.push_back(0.0);
+    positions.push_back(q);
+    if (dwell_s > 0.0) {
+      times_s.push_back(dwell_s);
+      positions.push_back(q);
+    }
+    return;
+  }
+  const Eigen::VectorXd delta = (q - positions.back()).cwiseAbs();
+  const double duration = (delta.array() / max_velocity.array()).maxCoeff();
+  const double step = std::max(duration, 0.0) + dwell_s;
+  if (step <= 1e-9) return;
+  if (duration > 1e-9) {
+    times_s.push_back(times_s.back() + duration);
+    positions.push_back(q);
+  }
+  if (dwell_s > 0.0) {
+    times_s.push_back(times_s.back() + dwell_s);
+    positions.push_back(q);
+  }
+}
+
+void DualArmTrajectory::AddEventAtEnd(const std::string& arm, GripperAction action,
+                                      const std::string& subtask_id) {
+  events.push_back(GripperEvent{duration_s(), arm, action, subtask_id});
+}
+
+}  // namespace exs2d::coordinator

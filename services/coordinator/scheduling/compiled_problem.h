@@ -1,0 +1,88 @@
+// Internal to the scheduler: a validated SchedulingProblem reduced to its remaining subtasks, with bitmask
+// precedence, precomputed distances (meters) and a cached pair-feasibility oracle. Indices here are compact
+// ("task" = position among the remaining subtasks); original_index maps back to SchedulingProblem::tasks.
+//
+// Not thread-safe (the feasibility cache is mutable state); one instance per scheduling call.
+#ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_COMPILED_PROBLEM_H_
+#define EXS2D_SERVICES_COORDINATOR_SCHEDULING_COMPILED_PROBLEM_H_
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/coordinator/scheduling/schedule.h"
+
+namespace exs2d::coordinator::internal {
+
+using TaskMask = uint64_t;
+
+inline TaskMask Bit(int task) { return TaskMask{1} << task; }
+
+// One round as indices: the task on each arm (-1: idle) and which arm's place waits for the other's.
+struct Move {
+  std::array<int, 2> task_on_arm = {-1, -1};
+  int waiting_arm = -1;  // Pipelined: this arm's task depends on the other arm's task.
+};
+
+class CompiledProblem final {
+ public:
+  // Validates and compiles. Status codes as in scheduler.h.
+  static absl::StatusOr<CompiledProblem> Compile(const SchedulingProblem& problem);
+
+  int num_tasks() const { return num_tasks_; }
+  int num_arms() const { return num_arms_; }
+  TaskMask all() const { return num_tasks_ == 64 ? ~TaskMask{0} : Bit(num_tasks_) - 1; }
+  int original_index(int task) const { return original_index_[task]; }
+  TaskMask predecessors(int task) const { return predecessors_[task]; }
+  TaskMask ancestors(int task) const { return ancestors_[task]; }
+  int longest_path(int task) const { return longest_path_[task]; }
+  bool reachable(int task, int arm) const { return reachable_[task][arm]; }
+  TaskMask only_reachable_by(int arm) const { return only_reachable_by_[arm]; }
+  const std::vector<std::vector<std::string>>& levels() const { return levels_; }
+
+  // Locations a cost is measured from: 0..N-1 are the tasks' place positions, N + k is arm k's current EE.
+  int StartLocation(int arm) const { return num_tasks_ + arm; }
+  double LocationToPick(int location, int task) const {
+    return location_to_pick_[location * num_tasks_ + task];
+  }
+  double PickToPlace(int task) const { return pick_to_place_[task]; }
+  // The paper's per-action cost from `location`.
+  double ActionCost(int location, int task) const {
+    return LocationToPick(location, task) + PickToPlace(task);
+  }
+  // min over other tasks j of ||T_place_j − T_pick_task|| (infinity when there is no other task).
+  double MinPlaceToPick(int task) const { return min_place_to_pick_[task]; }
+
+  TaskMask Ready(TaskMask done) const;
+  // True when `move` may run as one round: reachability, and the (cached) feasibility callback for pairs.
+  bool PairFeasible(int task_on_arm0, int task_on_arm1, int waiting_arm);
+  int pair_feasibility_calls() const { return pair_feasibility_calls_; }
+
+  // Builds the public round for `move`, arms at `location_of_arm`.
+  ScheduledRound ToRound(const Move& move, const std::array<int, 2>& location_of_arm) const;
+
+ private:
+  CompiledProblem() = default;
+
+  const SchedulingProblem* problem_ = nullptr;
+  int num_tasks_ = 0;
+  int num_arms_ = 0;
+  std::vector<int> original_index_;
+  std::vector<TaskMask> predecessors_;
+  std::vector<TaskMask> ancestors_;
+  std::vector<int> longest_path_;
+  std::vector<std::array<bool, 2>> reachable_;
+  std::array<TaskMask, 2> only_reachable_by_ = {0, 0};
+  std::vector<double> location_to_pick_;
+  std::vector<double> pick_to_place_;
+  std::vector<double> min_place_to_pick_;
+  std::vector<std::vector<std::string>> levels_;
+  std::vector<int8_t> pair_cache_;  // [task_on_arm0 * N + task_on_arm1]: -1 unknown, 0 no, 1 yes.
+  int pair_feasibility_calls_ = 0;
+};
+
+}  // namespace exs2d::coordinator::internal
+
+#endif  // EXS2D_SERVICES_COORDINATOR_SCHEDULING_COMPILED_PROBLEM_H_
