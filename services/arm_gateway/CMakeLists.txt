@@ -8,13 +8,16 @@ foreach(dir tasks safety backends/fake backends/sim backends/elephant test)
 endforeach()
 
 # The service: conversions, the gRPC adapter, backend selection and the binary.
-if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND TARGET exs2d_arm_gateway_elephant)
+if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND TARGET exs2d_arm_gateway_elephant
+   AND TARGET exs2d_arm_gateway_sim_cell)
   exs2d_cc_library(AREA arm_gateway NAME service
-    SRCS arm_gateway_conversions.cc arm_gateway_service.cc backend_factory.cc
+    SRCS arm_gateway_conversions.cc arm_gateway_service.cc backend_factory.cc backends/sim/gateway_sim_backend.cc
     HDRS arm_gateway_conversions.h arm_gateway_service.h backend_factory.h arm_backend.h
+      backends/sim/gateway_sim_backend.h
     PUBLIC_DEPS exs2d::arm_gateway::safety exs2d::proto::arm_v1 exs2d::common::cell_model exs2d::common::domain
       absl::statusor absl::synchronization
-    PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::common::domain_proto
+    PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::sim
+      exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
       exs2d::common::geometry exs2d::common::observation exs2d::common::grpc_status exs2d::common::logging
       exs2d::common::status spdlog::spdlog absl::strings)
   exs2d_cc_binary(NAME arm_gateway

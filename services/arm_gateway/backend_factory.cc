@@ -4,6 +4,8 @@
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/elephant/elephant_backend.h"
 #include "services/arm_gateway/backends/fake/fake_arm_backend.h"
+#include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
+#include "services/arm_gateway/backends/sim/sim_cell_config.h"
 
 namespace exs2d::arm_gateway {
 namespace {
@@ -80,10 +82,25 @@ absl::StatusOr<CellBackends> MakeElephant(const cell::CellModel& cell, const Ele
   return out;
 }
 
+absl::StatusOr<CellBackends> MakeSim(const cell::CellModel& cell, const SimSettings& settings) {
+  sim::SimCellOptions options;
+  options.color_noise_stddev = settings.camera_noise_color;
+  options.depth_noise_stddev_m = settings.camera_noise_depth_m;
+  ASSIGN_OR_RETURN(sim::SimWorldConfig config, sim::SimWorldConfigFromCell(cell.config(), options));
+  const cell::WorkspaceConfig& w = cell.config().workspace;
+  const tasks::Workspace workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m};
+  CellBackends out;
+  ASSIGN_OR_RETURN(std::unique_ptr<sim::GatewaySimBackend> world, sim::GatewaySimBackend::Create(config, workspace));
+  out.default_world = std::move(world);
+  out.factory = std::make_unique<sim::GatewaySimWorldFactory>(std::move(config), workspace);
+  return out;
+}
+
 }  // namespace
 
 absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
                                               const BackendSettings& settings) {
+  if (settings.backend == "sim") return MakeSim(*cell, settings.sim);
   if (settings.backend == "fake") return MakeFake(*cell);
   if (settings.backend == "elephant") return MakeElephant(*cell, settings.elephant);
   return absl::InvalidArgumentError(

@@ -1,0 +1,89 @@
+# MuJoCo simulation backend of the arm gateway: physics worlds built from the cell config and URDFs,
+# trajectory execution with suction, OSMesa RGB-D rendering, many worlds per process.
+
+# Debian's libmujoco-dev 2.2.2 exports /usr/include/libqhull_r/ as an include directory of mujoco::mujoco
+# although that directory only exists with libqhull-dev; CMake refuses non-existent interface include
+# paths. MuJoCo's public headers do not include qhull, so drop the missing entries.
+if(TARGET mujoco::mujoco)
+  get_target_property(_exs2d_mujoco_includes mujoco::mujoco INTERFACE_INCLUDE_DIRECTORIES)
+  if(_exs2d_mujoco_includes)
+    set(_exs2d_mujoco_existing)
+    foreach(dir IN LISTS _exs2d_mujoco_includes)
+      if(EXISTS "${dir}")
+        list(APPEND _exs2d_mujoco_existing "${dir}")
+      endif()
+    endforeach()
+    set_target_properties(mujoco::mujoco PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_exs2d_mujoco_existing}")
+  endif()
+endif()
+exs2d_cc_library(AREA arm_gateway NAME sim
+  SRCS
+    mjcf_builder.cc
+    mujoco_model.cc
+    sim_renderer.cc
+    sim_world.cc
+    sim_world_registry.cc
+    urdf_chain.cc
+  HDRS
+    mjcf_builder.h
+    mujoco_model.h
+    sim_renderer.h
+    sim_types.h
+    sim_world.h
+    sim_world_registry.h
+    urdf_chain.h
+  PUBLIC_DEPS
+    Eigen3::Eigen
+    mujoco::mujoco
+    absl::status
+    absl::statusor
+    absl::strings
+    absl::synchronization
+  PRIVATE_DEPS
+    exs2d::common::status
+    PkgConfig::OSMESA
+    urdfdom::urdfdom_model
+    absl::str_format
+    spdlog::spdlog)
+
+# The bridge to the benchmark task families is its own library so that the simulator core does not depend
+# on them.
+exs2d_cc_library(AREA arm_gateway NAME sim_tasks
+  SRCS sim_task_episode.cc
+  HDRS sim_task_episode.h
+  PUBLIC_DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::tasks
+  PRIVATE_DEPS exs2d::common::status)
+
+exs2d_cc_library(AREA arm_gateway NAME sim_cell
+  SRCS sim_cell_config.cc
+  HDRS sim_cell_config.h
+  PUBLIC_DEPS exs2d::arm_gateway::sim exs2d::common::cell)
+
+exs2d_cc_library(AREA arm_gateway NAME sim_test_util
+  SRCS test/sim_test_util.cc
+  HDRS test/sim_test_util.h
+  PUBLIC_DEPS exs2d::arm_gateway::sim
+  PRIVATE_DEPS exs2d::arm_gateway::sim_cell exs2d::common::cell exs2d::common::status exs2d::common::robot)
+
+exs2d_cc_test(AREA arm_gateway NAME sim_builder
+  SRCS test/mjcf_builder_test.cc
+  DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
+exs2d_cc_test(AREA arm_gateway NAME sim_world
+  SRCS test/sim_world_test.cc
+  DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
+exs2d_cc_test(AREA arm_gateway NAME sim_render
+  SRCS test/sim_render_test.cc
+  DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
+
+exs2d_cc_test(AREA arm_gateway NAME sim_cell_config
+  SRCS test/sim_cell_config_test.cc
+  DEPS exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_test_util)
+
+exs2d_cc_test(AREA arm_gateway NAME sim_tasks
+  SRCS test/sim_task_episode_test.cc
+  DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util
+  TIMEOUT 300)
+
+exs2d_cc_benchmark(AREA arm_gateway NAME sim
+  SRCS test/sim_benchmark.cc
+  DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util)

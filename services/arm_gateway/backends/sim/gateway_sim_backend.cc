@@ -1,0 +1,194 @@
+#include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
+
+#include <cstring>
+
+#include "absl/strings/str_cat.h"
+#include "common/status/status_macros.h"
+#include "services/arm_gateway/backends/sim/sim_task_episode.h"
+#include "services/arm_gateway/tasks/episode_evaluator.h"
+
+namespace exs2d::arm_gateway::sim {
+namespace {
+
+Eigen::Isometry3d ToIsometry(const Pose& pose) {
+  Eigen::Isometry3d out = Eigen::Isometry3d::Identity();
+  out.linear() = pose.orientation.normalized().toRotationMatrix();
+  out.translation() = pose.position_m;
+  return out;
+}
+
+Eigen::VectorXd ToVector(const std::vector<double>& values) {
+  return Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<GatewaySimBackend>> GatewaySimBackend::Create(const SimWorldConfig& config,
+                                                                            const tasks::Workspace& workspace) {
+  RETURN_IF_ERROR(tasks::ValidateWorkspace(workspace));
+  ASSIGN_OR_RETURN(std::unique_ptr<SimWorld> world, SimWorld::Create(config));
+  return std::unique_ptr<GatewaySimBackend>(new GatewaySimBackend(std::move(world), workspace));
+}
+
+GatewaySimBackend::GatewaySimBackend(std::unique_ptr<SimWorld> world, tasks::Workspace workspace)
+    : world_(std::move(world)), workspace_(workspace), arm_infos_(world_->ArmInfos()) {}
+
+std::vector<ArmStatus> GatewaySimBackend::ToStatus(const std::vector<ArmState>& states) const {
+  std::vector<ArmStatus> out;
+  const bool latched = world_->stop_latched();
+  for (size_t i = 0; i < states.size(); ++i) {
+    const ArmState& s = states[i];
+    ArmStatus status;
+    status.name = s.name;
+    for (const SimArmInfo& info : arm_infos_) {
+      if (info.name == s.name) status.joint_names = info.joint_names;
+    }
+    status.joint_positions_rad = ToVector(s.positions_rad);
+    status.joint_velocities_rad_per_s = ToVector(s.velocities_rad_per_s);
+    status.tool_pose_world = ToIsometry(s.tool_pose);
+    status.gripper = !s.suction_on ? GripperStatus::kReleased
+                                   : (s.held_object_id.empty() ? GripperStatus::kSuctionOn : GripperStatus::kHolding);
+    status.held_object_id = s.held_object_id;
+    status.e_stopped = latched;
+    if (latched) status.fault_reason = "e-stop latched";
+    out.push_back(std::move(status));
+  }
+  return out;
+}
+
+absl::StatusOr<std::vector<ArmStatus>> GatewaySimBackend::GetArmStates() { return ToStatus(world_->ArmStates()); }
+
+absl::StatusOr<CapturedFrame> GatewaySimBackend::Capture() {
+  ASSIGN_OR_RETURN(RgbdFrame frame, world_->Capture());
+  CapturedFrame out;
+  out.color_rgb8 = cv::Mat(frame.height_px, frame.width_px, CV_8UC3);
+  std::memcpy(out.color_rgb8.data, frame.rgb.data(), frame.rgb.size());
+  out.depth_m = cv::Mat(frame.height_px, frame.width_px, CV_32FC1);
+  std::memcpy(out.depth_m.data, frame.depth_m.data(), frame.depth_m.size() * sizeof(float));
+  const SimCameraSpec& c = frame.camera;
+  out.camera.width = c.width_px;
+  out.camera.height = c.height_px;
+  out.camera.fx_px = c.fx_px;
+  out.camera.fy_px = c.fy_px;
+  out.camera.cx_px = c.cx_px;
+  out.camera.cy_px = c.cy_px;
+  out.camera.depth_min_m = c.near_m;
+  out.camera.depth_max_m = c.far_m;
+  out.camera.pose_world = ToIsometry(c.pose);
+  // Simulated time, mapped onto the epoch (a world's clock starts at 0 on every reset).
+  out.capture_time = absl::UnixEpoch() + absl::Seconds(frame.sim_time_s);
+  return out;
+}
+
+absl::StatusOr<arm_gateway::RoundResult> GatewaySimBackend::ExecuteRound(const arm_gateway::RoundCommand& command,
+                                                                         const std::atomic<bool>& cancel,
+                                                                         const arm_gateway::ProgressCallback& progress) {
+  if (world_->stop_latched()) {
+    absl::MutexLock lock(&mutex_);
+    return absl::FailedPreconditionError(absl::StrCat("e-stop latched (", stop_reason_, "); call ResetFault"));
+  }
+  sim::RoundCommand sim_command;
+  sim_command.max_settle_time_s = command.settle_timeout_s;
+  for (const ArmMotion& motion : command.arms) {
+    sim::ArmTrajectory trajectory;
+    trajectory.arm = motion.arm;
+    for (const TrajectoryWaypoint& w : motion.waypoints) {
+      trajectory.waypoints.push_back({w.time_s, std::vector<double>(w.positions_rad.data(),
+                                                                     w.positions_rad.data() + w.positions_rad.size())});
+    }
+    sim_command.trajectories.push_back(std::move(trajectory));
+    for (const GripperAction& g : motion.gripper_actions) {
+      sim_command.suction_events.push_back({g.time_s, motion.arm, g.suction_on});
+    }
+  }
+  std::sort(sim_command.suction_events.begin(), sim_command.suction_events.end(),
+            [](const SuctionEvent& a, const SuctionEvent& b) { return a.time_s < b.time_s; });
+  sim::ProgressCallback sim_progress;
+  if (progress) {
+    sim_progress = [this, &progress](const sim::RoundProgress& p) {
+      arm_gateway::RoundProgress out;
+      out.elapsed_s = p.round_time_s;
+      out.arms = ToStatus(p.arms);
+      for (ArmStatus& arm : out.arms) arm.moving = true;
+      progress(out);
+    };
+  }
+  ASSIGN_OR_RETURN(sim::RoundResult result, world_->ExecuteRound(sim_command, sim_progress, &cancel));
+  arm_gateway::RoundResult out;
+  out.motion_time_s = result.motion_time_s;
+  out.settle_time_s = result.settle_time_s;
+  const std::vector<ArmStatus> finals = ToStatus(result.arms);
+  for (const ArmStatus& final_state : finals) {
+    ArmRoundResult arm;
+    arm.arm = final_state.name;
+    const bool moved = std::any_of(command.arms.begin(), command.arms.end(),
+                                   [&](const ArmMotion& m) { return m.arm == final_state.name; });
+    arm.outcome = !moved ? ArmOutcome::kIdle : (result.stopped ? ArmOutcome::kStopped : ArmOutcome::kCompleted);
+    if (result.stopped) arm.reason = world_->stop_latched() ? "e-stop" : "round cancelled";
+    arm.holding_object = !final_state.held_object_id.empty();
+    arm.held_object_id = final_state.held_object_id;
+    arm.final_state = final_state;
+    out.arms.push_back(std::move(arm));
+  }
+  return out;
+}
+
+absl::Status GatewaySimBackend::EmergencyStop(absl::string_view reason) {
+  world_->LatchStop();
+  absl::MutexLock lock(&mutex_);
+  stop_reason_ = std::string(reason);
+  return absl::OkStatus();
+}
+
+absl::Status GatewaySimBackend::ResetFault(absl::string_view) {
+  world_->ClearStopLatch();
+  return absl::OkStatus();
+}
+
+absl::StatusOr<EpisodeInfo> GatewaySimBackend::ResetEpisode(const std::string& family, uint64_t seed,
+                                                            bool eval_split) {
+  absl::StatusOr<tasks::Episode> episode = ResetWorldToTask(
+      *world_, family, seed, eval_split ? tasks::Split::kEval : tasks::Split::kTrain, workspace_);
+  if (absl::IsNotFound(episode.status())) {
+    return absl::InvalidArgumentError(absl::StrCat("family: ", episode.status().message()));
+  }
+  if (!episode.ok()) return episode.status();
+  world_->ClearStopLatch();
+  EpisodeInfo info;
+  info.family = family;
+  info.seed = seed;
+  info.eval_split = eval_split;
+  info.instruction = episode->instruction;
+  info.ground_truth = episode->subtasks;
+  info.max_rounds = episode->max_rounds;
+  absl::MutexLock lock(&mutex_);
+  episode_ = std::move(*episode);
+  return info;
+}
+
+absl::StatusOr<EpisodeScore> GatewaySimBackend::Evaluate() {
+  absl::MutexLock lock(&mutex_);
+  if (!episode_.has_value()) return absl::FailedPreconditionError("no episode: call ResetWorld first");
+  ASSIGN_OR_RETURN(tasks::EpisodeEvaluation evaluation,
+                   tasks::EvaluateEpisode(*episode_, ObjectPoseMapOf(world_->ObjectStates())));
+  EpisodeScore score;
+  score.reward = evaluation.reward;
+  for (const tasks::ObjectGoalResult& goal : evaluation.details) {
+    GoalScore g;
+    g.object_id = goal.object_id;
+    g.credit = goal.credit;
+    g.satisfied = goal.satisfied;
+    g.detail = goal.reason;
+    score.goals.push_back(std::move(g));
+  }
+  // Weights: each goal's share of the episode (equal shares, as the families define them).
+  for (GoalScore& g : score.goals) g.weight = score.goals.empty() ? 0.0 : 1.0 / score.goals.size();
+  return score;
+}
+
+absl::StatusOr<std::unique_ptr<ArmBackend>> GatewaySimWorldFactory::CreateWorld() {
+  ASSIGN_OR_RETURN(std::unique_ptr<GatewaySimBackend> world, GatewaySimBackend::Create(config_, workspace_));
+  return std::unique_ptr<ArmBackend>(std::move(world));
+}
+
+}  // namespace exs2d::arm_gateway::sim

@@ -1,0 +1,67 @@
+#include "services/arm_gateway/backends/sim/sim_cell_config.h"
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+
+namespace exs2d::arm_gateway::sim {
+namespace {
+
+Pose ToPose(const Eigen::Isometry3d& iso) {
+  Pose pose;
+  pose.position_m = iso.translation();
+  pose.orientation = Eigen::Quaterniond(iso.linear()).normalized();
+  return pose;
+}
+
+SimBox ToBox(const cell::BoxConfig& box) {
+  SimBox out;
+  out.pose = ToPose(box.pose_in_world);
+  out.size_m = box.size_m;
+  return out;
+}
+
+}  // namespace
+
+absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& cell, const SimCellOptions& options) {
+  SimWorldConfig config;
+  for (size_t i = 0; i < cell.arms.size(); ++i) {
+    const cell::ArmConfig& arm = cell.arms[i];
+    std::ifstream in(arm.urdf_path);
+    if (!in) {
+      return absl::NotFoundError(absl::StrCat("arms[", i, "].urdf: cannot read '", arm.urdf_path, "'"));
+    }
+    std::stringstream text;
+    text << in.rdbuf();
+    SimArmSpec spec;
+    spec.name = arm.name;
+    spec.urdf_xml = text.str();
+    spec.base_link = arm.base_link;
+    spec.tool_frame = arm.tool_frame;
+    spec.base_pose = ToPose(arm.base_in_world);
+    spec.home_joints_rad = arm.home_joints_rad;  // empty: SimWorld uses the middle of the joint limits
+    config.arms.push_back(std::move(spec));
+  }
+  config.table = ToBox(cell.table);
+  for (const cell::BoxConfig& box : cell.obstacles) config.obstacles.push_back({box.name, ToBox(box)});
+  const cell::CameraIntrinsics& k = cell.camera.intrinsics;
+  config.camera.pose.position_m = cell.camera.position_m;
+  config.camera.pose.orientation = cell.camera.orientation.normalized();
+  config.camera.width_px = k.width_px;
+  config.camera.height_px = k.height_px;
+  config.camera.fx_px = k.fx_px;
+  config.camera.fy_px = k.fy_px;
+  config.camera.cx_px = k.cx_px;
+  config.camera.cy_px = k.cy_px;
+  config.camera.near_m = k.depth_min_m;
+  config.camera.far_m = k.depth_max_m;
+  config.camera.color_noise_stddev = options.color_noise_stddev;
+  config.camera.depth_noise_stddev_m = options.depth_noise_stddev_m;
+  config.physics = options.physics;
+  return config;
+}
+
+}  // namespace exs2d::arm_gateway::sim

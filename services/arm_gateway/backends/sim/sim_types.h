@@ -1,0 +1,179 @@
+// Plain C++ types of the MuJoCo simulation backend: world configuration, scene objects, round commands
+// (joint trajectories + suction events), feedback and camera frames. No protobuf and no MuJoCo types here:
+// the gateway's gRPC adapter converts these at its edge.
+//
+// Frames and units: the world (cell) frame of DESIGN §4 (origin on the table surface, z up); SI units
+// (meters, radians, seconds, kilograms). Quaternions are unit quaternions (Eigen stores x, y, z, w; the
+// wire order w, x, y, z is the adapter's business). Joint values are the robot's angles in radians, in the
+// URDF's joint order from base to tool.
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_TYPES_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_TYPES_H_
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+namespace exs2d::arm_gateway::sim {
+
+// A rigid transform: the pose of a child frame in a parent frame.
+struct Pose {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+};
+
+// A box: its centre and orientation in a parent frame, and its full extents along its own axes.
+struct SimBox {
+  Pose pose;
+  Eigen::Vector3d size_m = Eigen::Vector3d::Zero();
+  bool collides = true;                   // false: visual only (markings such as a zone's outline)
+};
+
+// A static box in the world frame (fixture, wall, mast): collides with objects, never moves.
+struct SimObstacle {
+  std::string name;
+  SimBox box;  // pose in the world frame
+};
+
+// One task object. Movable objects are free bodies that suction can pick; fixed ones (bowls, zones, kits)
+// are static bodies welded to the world.
+struct SimObjectSpec {
+  std::string id;                         // unique within the episode, e.g. "block_red_0"
+  bool movable = true;
+  std::vector<SimBox> boxes;              // the object's shape, in the object frame; at least one
+  std::array<double, 4> rgba{0.5, 0.5, 0.5, 1.0};  // linear 0..1 colour
+  double mass_kg = 0.0;                   // total mass; movable objects only (> 0)
+  double friction = 0.5;                  // Coulomb sliding friction (> 0; >= 0 for fixed objects)
+  Pose pose;                              // the object frame in the world frame
+};
+
+// One arm of the cell, built from a URDF chain base_link -> tool_frame.
+struct SimArmSpec {
+  std::string name;                       // "left", "right"; unique
+  std::string urdf_xml;                   // URDF document text (the caller reads the file)
+  std::string base_link = "base_link";
+  std::string tool_frame = "tool_tip";    // suction cup tip; its z axis points out of the cup
+  Pose base_pose;                         // base_link in the world frame
+  std::vector<double> home_joints_rad;    // joints after every reset; one per revolute joint, or empty for
+                                          // the middle of the joint limits
+};
+
+// A pinhole RGB-D camera. The pose is that of the optical frame (x right, y down, z along the view).
+struct SimCameraSpec {
+  Pose pose;
+  int width_px = 640;
+  int height_px = 480;
+  double fx_px = 450.0;
+  double fy_px = 450.0;                   // must equal fx_px (square pixels: what OpenGL can render)
+  double cx_px = 320.0;
+  double cy_px = 240.0;
+  double near_m = 0.01;
+  double far_m = 10.0;
+  double color_noise_stddev = 0.0;        // Gaussian, in 0..255 colour units; 0 = none
+  double depth_noise_stddev_m = 0.0;      // Gaussian; 0 = none
+};
+
+// Physics and controller settings. The defaults are tuned for the Pro 630 model and 0.01-0.05 kg blocks.
+struct SimPhysicsOptions {
+  double timestep_s = 0.002;
+  double control_period_s = 0.004;        // setpoint update period; a multiple of timestep_s
+  double feedback_period_s = 0.05;        // progress callback period (simulated time)
+  double joint_position_gain = 2000.0;    // N m / rad, per joint position actuator
+  double joint_velocity_gain = 40.0;      // N m s / rad, velocity feed-forward actuator
+  double joint_armature = 0.15;           // kg m^2, reflected rotor inertia per joint (stabilises stiff gains)
+  double joint_damping = 1.0;             // N m s / rad, viscous joint friction
+  double suction_attach_distance_m = 0.005;  // tip-to-object-surface distance at which suction grips
+  double settle_linear_speed_m_per_s = 5e-3;  // a round ends when every free body is slower than this...
+  double settle_angular_speed_rad_per_s = 5e-2;
+  double settle_window_s = 0.05;          // ...for this long (a just-released block is briefly at rest)
+  double max_settle_time_s = 3.0;         // bound on the settling phase after the last command
+  double max_round_duration_s = 600.0;    // longest accepted command (simulated time)
+  double table_friction = 0.5;
+};
+
+// Everything needed to build one simulated cell. Objects come per episode (SimWorld::Reset).
+struct SimWorldConfig {
+  std::vector<SimArmSpec> arms;
+  SimBox table;                           // world frame; its top face is usually z = 0
+  std::vector<SimObstacle> obstacles;
+  SimCameraSpec camera;
+  SimPhysicsOptions physics;
+};
+
+// ---- Round commands ----
+
+struct JointWaypoint {
+  double time_s = 0.0;                    // since the start of the round (shared clock of all arms)
+  std::vector<double> positions_rad;
+};
+
+// Setpoints are linearly interpolated between waypoints; before the first waypoint they ramp from the
+// arm's joints at the start of the round; after the last they hold it.
+struct ArmTrajectory {
+  std::string arm;
+  std::vector<JointWaypoint> waypoints;   // strictly increasing times
+};
+
+struct SuctionEvent {
+  double time_s = 0.0;                    // since the start of the round
+  std::string arm;
+  bool on = false;                        // on: grip whatever the cup touches (now or later); off: release
+};
+
+struct RoundCommand {
+  std::vector<ArmTrajectory> trajectories;  // at most one per arm; arms not listed hold their joints
+  std::vector<SuctionEvent> suction_events;
+  double max_settle_time_s = -1.0;          // bound on the settling phase; < 0: physics.max_settle_time_s
+};
+
+// ---- State and feedback ----
+
+struct ArmState {
+  std::string name;
+  std::vector<double> positions_rad;
+  std::vector<double> velocities_rad_per_s;
+  Pose tool_pose;                         // tool frame (cup tip) in the world frame
+  bool suction_on = false;
+  std::string held_object_id;             // empty when nothing is held
+};
+
+struct ObjectState {
+  std::string id;
+  bool movable = true;
+  Pose pose;                              // object frame in the world frame
+  Eigen::Vector3d linear_velocity_m_per_s = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity_rad_per_s = Eigen::Vector3d::Zero();
+};
+
+struct RoundProgress {
+  double round_time_s = 0.0;              // simulated time since the start of the round
+  std::vector<ArmState> arms;
+};
+
+using ProgressCallback = std::function<void(const RoundProgress&)>;
+
+struct RoundResult {
+  double duration_s = 0.0;                // simulated time the round took, settling included
+  double motion_time_s = 0.0;             // until the last waypoint / suction event (or the stop)
+  double settle_time_s = 0.0;             // duration_s - motion_time_s
+  bool stopped = false;                   // the stop flag ended the round early
+  bool settled = false;                   // every free body came to rest within max_settle_time_s
+  std::vector<ArmState> arms;
+};
+
+// One rendered observation. Row 0 is the top image row; pixel (u, v) = (column, row).
+struct RgbdFrame {
+  int width_px = 0;
+  int height_px = 0;
+  std::vector<std::uint8_t> rgb;          // width*height*3, row-major RGB8
+  std::vector<float> depth_m;             // width*height, metric depth along the optical axis (z)
+  SimCameraSpec camera;                   // pose and intrinsics the frame was rendered with
+  double sim_time_s = 0.0;                // world simulated time at capture
+};
+
+}  // namespace exs2d::arm_gateway::sim
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_TYPES_H_

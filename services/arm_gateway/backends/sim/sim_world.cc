@@ -1,0 +1,568 @@
+#include "services/arm_gateway/backends/sim/sim_world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <utility>
+
+#include "absl/status/status.h"
+#include "absl/strings/str_cat.h"
+#include "common/status/status_macros.h"
+#include "spdlog/spdlog.h"
+#include "services/arm_gateway/backends/sim/mjcf_builder.h"
+
+namespace exs2d::arm_gateway::sim {
+namespace {
+
+constexpr double kTimeEpsilonS = 1e-9;
+constexpr double kJointLimitToleranceRad = 1e-6;
+
+Pose BodyPose(const mjData* d, int body) {
+  Pose p;
+  p.position_m = Eigen::Vector3d(d->xpos[3 * body], d->xpos[3 * body + 1], d->xpos[3 * body + 2]);
+  p.orientation = Eigen::Quaterniond(d->xquat[4 * body], d->xquat[4 * body + 1], d->xquat[4 * body + 2],
+                                     d->xquat[4 * body + 3]);
+  return p;
+}
+
+// Distance from a point to the surface of a box geom (0 inside).
+double PointToBoxGeomDistance(const mjModel* m, const mjData* d, int geom, const Eigen::Vector3d& point) {
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> rot(d->geom_xmat + 9 * geom);
+  const Eigen::Vector3d centre(d->geom_xpos[3 * geom], d->geom_xpos[3 * geom + 1], d->geom_xpos[3 * geom + 2]);
+  const Eigen::Vector3d local = rot.transpose() * (point - centre);
+  const Eigen::Vector3d half(m->geom_size[3 * geom], m->geom_size[3 * geom + 1], m->geom_size[3 * geom + 2]);
+  const Eigen::Vector3d clamped = local.cwiseMax(-half).cwiseMin(half);
+  return (local - clamped).norm();
+}
+
+}  // namespace
+
+SimWorld::SimWorld(const SimWorldConfig& config, std::vector<UrdfChain> chains)
+    : config_(config), chains_(std::move(chains)) {}
+
+SimWorld::~SimWorld() = default;
+
+absl::StatusOr<std::unique_ptr<SimWorld>> SimWorld::Create(const SimWorldConfig& config) {
+  std::vector<UrdfChain> chains;
+  for (size_t i = 0; i < config.arms.size(); ++i) {
+    const SimArmSpec& arm = config.arms[i];
+    absl::StatusOr<UrdfChain> chain = ParseUrdfChain(arm.urdf_xml, arm.base_link, arm.tool_frame);
+    if (!chain.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("arms[", i, "]: ", chain.status().message()));
+    }
+    chains.push_back(*std::move(chain));
+  }
+  SimWorldConfig filled = config;
+  for (size_t i = 0; i < filled.arms.size(); ++i) {
+    if (!filled.arms[i].home_joints_rad.empty()) continue;
+    // No home given: the middle of each joint's limits (as common/cell's CellModel does), 0 if unlimited.
+    for (const UrdfChainLink& link : chains[i].links) {
+      if (link.revolute) filled.arms[i].home_joints_rad.push_back(link.limited ? 0.5 * (link.lower_rad + link.upper_rad) : 0.0);
+    }
+  }
+  RETURN_IF_ERROR(ValidateWorldConfig(filled, chains));
+  std::unique_ptr<SimWorld> world(new SimWorld(filled, std::move(chains)));
+  {
+    absl::MutexLock lock(&world->mu_);
+    RETURN_IF_ERROR(world->RebuildLocked({}, 0));
+  }
+  return world;
+}
+
+absl::Status SimWorld::Reset(const std::vector<SimObjectSpec>& objects, std::uint64_t seed) {
+  absl::MutexLock lock(&mu_);
+  return RebuildLocked(objects, seed);
+}
+
+absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, std::uint64_t seed) {
+  ASSIGN_OR_RETURN(std::string xml, BuildMjcf(config_, chains_, objects));
+  ASSIGN_OR_RETURN(MjModelPtr model, LoadMjcfFromString(xml));
+  MjDataPtr data(mj_makeData(model.get()));
+  if (!data) return absl::InternalError("mujoco: mj_makeData failed");
+  const mjModel* m = model.get();
+
+  auto id = [m](mjtObj type, const std::string& name) { return mj_name2id(m, type, name.c_str()); };
+  std::vector<ArmRuntime> arms(config_.arms.size());
+  for (size_t a = 0; a < arms.size(); ++a) {
+    const int ai = static_cast<int>(a);
+    ArmRuntime& rt = arms[a];
+    rt.dof = chains_[a].dof();
+    for (int j = 0; j < rt.dof; ++j) {
+      const int joint = id(mjOBJ_JOINT, MjcfNames::Joint(ai, j));
+      const int pos_act = id(mjOBJ_ACTUATOR, MjcfNames::PositionActuator(ai, j));
+      const int vel_act = id(mjOBJ_ACTUATOR, MjcfNames::VelocityActuator(ai, j));
+      if (joint < 0 || pos_act < 0 || vel_act < 0) return absl::InternalError("mujoco: generated arm element missing");
+      rt.qpos_adr.push_back(m->jnt_qposadr[joint]);
+      rt.dof_adr.push_back(m->jnt_dofadr[joint]);
+      rt.position_actuator.push_back(pos_act);
+      rt.velocity_actuator.push_back(vel_act);
+    }
+    rt.tool_body = id(mjOBJ_BODY, MjcfNames::ToolBody(ai));
+    rt.tip_site = id(mjOBJ_SITE, MjcfNames::TipSite(ai));
+    if (rt.tool_body < 0 || rt.tip_site < 0) return absl::InternalError("mujoco: generated tool element missing");
+    rt.weld_per_object.assign(objects.size(), -1);
+    for (size_t k = 0; k < objects.size(); ++k) {
+      if (objects[k].movable) rt.weld_per_object[k] = id(mjOBJ_EQUALITY, MjcfNames::SuctionWeld(ai, static_cast<int>(k)));
+    }
+    rt.setpoint = config_.arms[a].home_joints_rad;
+    for (int j = 0; j < rt.dof; ++j) {
+      data->qpos[rt.qpos_adr[j]] = rt.setpoint[j];
+      data->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
+      data->ctrl[rt.velocity_actuator[j]] = 0.0;
+    }
+  }
+  std::vector<ObjectRuntime> object_rt(objects.size());
+  for (size_t k = 0; k < objects.size(); ++k) {
+    ObjectRuntime& rt = object_rt[k];
+    rt.body = id(mjOBJ_BODY, MjcfNames::ObjectBody(static_cast<int>(k)));
+    if (rt.body < 0) return absl::InternalError("mujoco: generated object body missing");
+    if (objects[k].movable) rt.dof_adr = m->jnt_dofadr[m->body_jntadr[rt.body]];
+    for (int g = 0; g < m->ngeom; ++g) {
+      if (m->geom_bodyid[g] == rt.body) rt.geoms.push_back(g);
+    }
+  }
+  mj_forward(m, data.get());
+
+  objects_ = objects;
+  mjcf_ = std::move(xml);
+  model_ = std::move(model);
+  data_ = std::move(data);
+  arms_ = std::move(arms);
+  object_rt_ = std::move(object_rt);
+  noise_rng_.seed(seed);
+  renderer_needs_model_ = true;
+  constraint_overflow_logged_ = false;
+  return absl::OkStatus();
+}
+
+absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const {
+  std::map<std::string, int> arm_index;
+  for (size_t a = 0; a < config_.arms.size(); ++a) arm_index[config_.arms[a].name] = static_cast<int>(a);
+  std::set<std::string> seen;
+  double end = 0.0;
+  for (size_t i = 0; i < command.trajectories.size(); ++i) {
+    const ArmTrajectory& traj = command.trajectories[i];
+    const std::string field = absl::StrCat("trajectories[", i, "]");
+    auto it = arm_index.find(traj.arm);
+    if (it == arm_index.end()) return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm '", traj.arm, "'"));
+    if (!seen.insert(traj.arm).second) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: more than one trajectory for arm '", traj.arm, "'"));
+    }
+    if (traj.waypoints.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".waypoints: empty"));
+    const UrdfChain& chain = chains_[it->second];
+    const int dof = chain.dof();
+    double previous = -1.0;
+    for (size_t w = 0; w < traj.waypoints.size(); ++w) {
+      const JointWaypoint& wp = traj.waypoints[w];
+      const std::string wfield = absl::StrCat(field, ".waypoints[", w, "]");
+      if (!std::isfinite(wp.time_s) || wp.time_s < 0.0) {
+        return absl::InvalidArgumentError(absl::StrCat(wfield, ".time_s: must be finite and >= 0"));
+      }
+      if (wp.time_s <= previous) {
+        return absl::InvalidArgumentError(absl::StrCat(wfield, ".time_s: times must be strictly increasing"));
+      }
+      previous = wp.time_s;
+      if (static_cast<int>(wp.positions_rad.size()) != dof) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(wfield, ".positions_rad: expected ", dof, " values, got ", wp.positions_rad.size()));
+      }
+      int j = 0;
+      for (const UrdfChainLink& link : chain.links) {
+        if (!link.revolute) continue;
+        const double q = wp.positions_rad[j];
+        if (!std::isfinite(q) || (link.limited && (q < link.lower_rad - kJointLimitToleranceRad ||
+                                                   q > link.upper_rad + kJointLimitToleranceRad))) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(wfield, ".positions_rad[", j, "]: outside the limits of joint '", link.joint_name, "'"));
+        }
+        ++j;
+      }
+    }
+    end = std::max(end, previous);
+  }
+  for (size_t i = 0; i < command.suction_events.size(); ++i) {
+    const SuctionEvent& ev = command.suction_events[i];
+    const std::string field = absl::StrCat("suction_events[", i, "]");
+    if (arm_index.find(ev.arm) == arm_index.end()) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm '", ev.arm, "'"));
+    }
+    if (!std::isfinite(ev.time_s) || ev.time_s < 0.0) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".time_s: must be finite and >= 0"));
+    }
+    end = std::max(end, ev.time_s);
+  }
+  if (!std::isfinite(command.max_settle_time_s)) {
+    return absl::InvalidArgumentError("max_settle_time_s: must be finite");
+  }
+  if (end > config_.physics.max_round_duration_s) {
+    return absl::InvalidArgumentError(absl::StrCat("round: lasts ", end, " s, more than physics.max_round_duration_s = ",
+                                                   config_.physics.max_round_duration_s));
+  }
+  return absl::OkStatus();
+}
+
+void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan) {
+  mjData* d = data_.get();
+  for (size_t a = 0; a < arms_.size(); ++a) {
+    ArmRuntime& rt = arms_[a];
+    std::vector<double> velocity(rt.dof, 0.0);
+    if (has_plan[a]) {
+      const ArmPlan& plan = plans[a];
+      const size_t n = plan.times.size();
+      if (t >= plan.times.back()) {
+        rt.setpoint = plan.points.back();
+      } else {
+        // First segment whose end is after t.
+        const size_t i = static_cast<size_t>(
+            std::upper_bound(plan.times.begin(), plan.times.end(), t) - plan.times.begin());
+        const size_t i0 = i == 0 ? 0 : i - 1;
+        const size_t i1 = std::min(i0 + 1, n - 1);
+        const double span = plan.times[i1] - plan.times[i0];
+        const double s = span > 0.0 ? (t - plan.times[i0]) / span : 1.0;
+        for (int j = 0; j < rt.dof; ++j) {
+          const double q0 = plan.points[i0][j];
+          const double q1 = plan.points[i1][j];
+          rt.setpoint[j] = q0 + s * (q1 - q0);
+          velocity[j] = span > 0.0 ? (q1 - q0) / span : 0.0;
+        }
+      }
+    }
+    for (int j = 0; j < rt.dof; ++j) {
+      d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
+      d->ctrl[rt.velocity_actuator[j]] = velocity[j];
+    }
+  }
+}
+
+void SimWorld::SetSuctionLocked(int arm, bool on) {
+  ArmRuntime& rt = arms_[arm];
+  rt.suction_on = on;
+  if (!on) ReleaseLocked(arm);
+}
+
+void SimWorld::TryGripLocked(int arm) {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  ArmRuntime& rt = arms_[arm];
+  const Eigen::Vector3d tip(d->site_xpos[3 * rt.tip_site], d->site_xpos[3 * rt.tip_site + 1],
+                            d->site_xpos[3 * rt.tip_site + 2]);
+  std::vector<bool> held(objects_.size(), false);
+  for (const ArmRuntime& other : arms_) {
+    if (other.held_object >= 0) held[other.held_object] = true;
+  }
+  int best = -1;
+  double best_distance = config_.physics.suction_attach_distance_m;
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    if (!objects_[k].movable || held[k]) continue;
+    for (int g : object_rt_[k].geoms) {
+      const double distance = PointToBoxGeomDistance(m, d, g, tip);
+      if (distance <= best_distance) {
+        best_distance = distance;
+        best = static_cast<int>(k);
+      }
+    }
+  }
+  if (best >= 0) AttachLocked(arm, best);
+}
+
+void SimWorld::AttachLocked(int arm, int object) {
+  mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  ArmRuntime& rt = arms_[arm];
+  const int weld = rt.weld_per_object[object];
+  if (weld < 0) return;
+  // Weld data (MuJoCo 2.2.2): anchor on body2 (3), body2's pose in body1's frame (pos 3, quat 4), torquescale.
+  const Pose tool = BodyPose(d, rt.tool_body);
+  const Pose obj = BodyPose(d, object_rt_[object].body);
+  const Eigen::Vector3d rel_pos = tool.orientation.conjugate() * (obj.position_m - tool.position_m);
+  const Eigen::Quaterniond rel_quat = (tool.orientation.conjugate() * obj.orientation).normalized();
+  mjtNum* eq = m->eq_data + static_cast<size_t>(weld) * mjNEQDATA;
+  eq[0] = eq[1] = eq[2] = 0.0;
+  eq[3] = rel_pos.x();
+  eq[4] = rel_pos.y();
+  eq[5] = rel_pos.z();
+  eq[6] = rel_quat.w();
+  eq[7] = rel_quat.x();
+  eq[8] = rel_quat.y();
+  eq[9] = rel_quat.z();
+  eq[10] = 1.0;
+  m->eq_active[weld] = 1;
+  rt.held_object = object;
+}
+
+void SimWorld::ReleaseLocked(int arm) {
+  ArmRuntime& rt = arms_[arm];
+  if (rt.held_object < 0) return;
+  const int weld = rt.weld_per_object[rt.held_object];
+  if (weld >= 0) model_->eq_active[weld] = 0;
+  rt.held_object = -1;
+}
+
+void SimWorld::PhysicsStepLocked() {
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  mj_step1(m, d);
+  // Gravity and Coriolis compensation on the arm joints (qfrc_bias is fresh after mj_step1).
+  for (const ArmRuntime& rt : arms_) {
+    for (int dof : rt.dof_adr) d->qfrc_applied[dof] = d->qfrc_bias[dof];
+  }
+  mj_step2(m, d);
+}
+
+bool SimWorld::AtRestLocked() const {
+  const mjData* d = data_.get();
+  const SimPhysicsOptions& ph = config_.physics;
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    const int adr = object_rt_[k].dof_adr;
+    if (adr < 0) continue;
+    const Eigen::Map<const Eigen::Vector3d> lin(d->qvel + adr);
+    const Eigen::Map<const Eigen::Vector3d> ang(d->qvel + adr + 3);
+    if (lin.norm() > ph.settle_linear_speed_m_per_s || ang.norm() > ph.settle_angular_speed_rad_per_s) return false;
+  }
+  for (const ArmRuntime& rt : arms_) {
+    for (int dof : rt.dof_adr) {
+      if (std::abs(d->qvel[dof]) > ph.settle_angular_speed_rad_per_s) return false;
+    }
+  }
+  return true;
+}
+
+absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, const ProgressCallback& progress,
+                                                   const std::atomic<bool>* stop) {
+  absl::MutexLock lock(&mu_);
+  if (stop_latched_.load()) return absl::FailedPreconditionError("sim: the world is e-stopped (stop latch set)");
+  RETURN_IF_ERROR(ValidateCommandLocked(command));
+  const mjModel* m = model_.get();
+  mjData* d = data_.get();
+  const SimPhysicsOptions& ph = config_.physics;
+
+  std::map<std::string, int> arm_index;
+  for (size_t a = 0; a < config_.arms.size(); ++a) arm_index[config_.arms[a].name] = static_cast<int>(a);
+  std::vector<ArmPlan> plans(arms_.size());
+  std::vector<bool> has_plan(arms_.size(), false);
+  double command_end = 0.0;
+  for (const ArmTrajectory& traj : command.trajectories) {
+    const int a = arm_index.at(traj.arm);
+    ArmPlan& plan = plans[a];
+    if (traj.waypoints.front().time_s > 0.0) {
+      // Ramp from where the arm is now.
+      std::vector<double> current(arms_[a].dof);
+      for (int j = 0; j < arms_[a].dof; ++j) current[j] = d->qpos[arms_[a].qpos_adr[j]];
+      plan.times.push_back(0.0);
+      plan.points.push_back(std::move(current));
+    }
+    for (const JointWaypoint& wp : traj.waypoints) {
+      plan.times.push_back(wp.time_s);
+      plan.points.push_back(wp.positions_rad);
+    }
+    has_plan[a] = true;
+    command_end = std::max(command_end, plan.times.back());
+  }
+  std::vector<SuctionEvent> events = command.suction_events;
+  std::stable_sort(events.begin(), events.end(),
+                   [](const SuctionEvent& x, const SuctionEvent& y) { return x.time_s < y.time_s; });
+  if (!events.empty()) command_end = std::max(command_end, events.back().time_s);
+
+  const int steps_per_control = std::max(1, static_cast<int>(std::lround(ph.control_period_s / ph.timestep_s)));
+  const double dt = m->opt.timestep;
+  const double settle_bound = command.max_settle_time_s >= 0.0 ? command.max_settle_time_s : ph.max_settle_time_s;
+  const double deadline = command_end + settle_bound;
+  auto report = [&](double t) {
+    if (!progress) return;
+    RoundProgress p;
+    p.round_time_s = t;
+    for (size_t a = 0; a < arms_.size(); ++a) p.arms.push_back(ArmStateLocked(static_cast<int>(a)));
+    progress(p);
+  };
+
+  RoundResult result;
+  size_t next_event = 0;
+  double next_feedback = 0.0;
+  double rest_since = -1.0;
+  for (std::int64_t step = 0;; ++step) {
+    const double t = static_cast<double>(step) * dt;
+    if (step % steps_per_control == 0) {
+      ApplySetpointsLocked(t, plans, has_plan);
+      while (next_event < events.size() && events[next_event].time_s <= t + kTimeEpsilonS) {
+        SetSuctionLocked(arm_index.at(events[next_event].arm), events[next_event].on);
+        ++next_event;
+      }
+      for (size_t a = 0; a < arms_.size(); ++a) {
+        if (arms_[a].suction_on && arms_[a].held_object < 0) TryGripLocked(static_cast<int>(a));
+      }
+      if (t + kTimeEpsilonS >= next_feedback) {
+        report(t);
+        while (next_feedback <= t + kTimeEpsilonS) next_feedback += ph.feedback_period_s;
+      }
+      if (t + kTimeEpsilonS >= command_end && next_event == events.size()) {
+        if (AtRestLocked()) {
+          if (rest_since < 0.0) rest_since = t;
+          if (t - rest_since + kTimeEpsilonS >= ph.settle_window_s) {
+            result.settled = true;
+            result.duration_s = t;
+            break;
+          }
+        } else {
+          rest_since = -1.0;
+        }
+        if (t + kTimeEpsilonS >= deadline) {
+          result.duration_s = t;
+          break;
+        }
+      }
+    }
+    if ((stop != nullptr && stop->load(std::memory_order_relaxed)) || stop_latched_.load(std::memory_order_relaxed)) {
+      // Hold the measured joints from here on.
+      for (ArmRuntime& rt : arms_) {
+        for (int j = 0; j < rt.dof; ++j) {
+          rt.setpoint[j] = d->qpos[rt.qpos_adr[j]];
+          d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
+          d->ctrl[rt.velocity_actuator[j]] = 0.0;
+        }
+      }
+      result.stopped = true;
+      result.duration_s = t;
+      break;
+    }
+    PhysicsStepLocked();
+    if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(d->qpos[0])) {
+      return absl::InternalError("mujoco: the simulation diverged (bad accelerations); reset the world");
+    }
+    if ((d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0) &&
+        !constraint_overflow_logged_) {
+      constraint_overflow_logged_ = true;
+      spdlog::warn("sim: constraint buffer full ({} contacts); some contacts are ignored", d->ncon);
+    }
+  }
+  result.motion_time_s = std::min(result.duration_s, command_end);
+  result.settle_time_s = result.duration_s - result.motion_time_s;
+  // Make sure the kinematics the caller reads match the final state.
+  mj_forward(m, d);
+  report(result.duration_s);
+  for (size_t a = 0; a < arms_.size(); ++a) result.arms.push_back(ArmStateLocked(static_cast<int>(a)));
+  return result;
+}
+
+ArmState SimWorld::ArmStateLocked(int arm) const {
+  const mjData* d = data_.get();
+  const ArmRuntime& rt = arms_[arm];
+  ArmState s;
+  s.name = config_.arms[arm].name;
+  for (int j = 0; j < rt.dof; ++j) {
+    s.positions_rad.push_back(d->qpos[rt.qpos_adr[j]]);
+    s.velocities_rad_per_s.push_back(d->qvel[rt.dof_adr[j]]);
+  }
+  s.tool_pose = BodyPose(d, rt.tool_body);
+  s.suction_on = rt.suction_on;
+  if (rt.held_object >= 0) s.held_object_id = objects_[rt.held_object].id;
+  return s;
+}
+
+ObjectState SimWorld::ObjectStateLocked(int object) const {
+  const mjData* d = data_.get();
+  const ObjectRuntime& rt = object_rt_[object];
+  ObjectState s;
+  s.id = objects_[object].id;
+  s.movable = objects_[object].movable;
+  s.pose = BodyPose(d, rt.body);
+  if (rt.dof_adr >= 0) {
+    s.linear_velocity_m_per_s = Eigen::Map<const Eigen::Vector3d>(d->qvel + rt.dof_adr);
+    // Free-joint angular velocity is in the body frame.
+    s.angular_velocity_rad_per_s = s.pose.orientation * Eigen::Map<const Eigen::Vector3d>(d->qvel + rt.dof_adr + 3);
+  }
+  return s;
+}
+
+std::vector<ArmState> SimWorld::ArmStates() const {
+  absl::MutexLock lock(&mu_);
+  std::vector<ArmState> states;
+  for (size_t a = 0; a < arms_.size(); ++a) states.push_back(ArmStateLocked(static_cast<int>(a)));
+  return states;
+}
+
+absl::StatusOr<ArmState> SimWorld::GetArmState(absl::string_view arm) const {
+  absl::MutexLock lock(&mu_);
+  for (size_t a = 0; a < arms_.size(); ++a) {
+    if (config_.arms[a].name == arm) return ArmStateLocked(static_cast<int>(a));
+  }
+  return absl::NotFoundError(absl::StrCat("arm: no arm named '", arm, "'"));
+}
+
+std::vector<ObjectState> SimWorld::ObjectStates() const {
+  absl::MutexLock lock(&mu_);
+  std::vector<ObjectState> states;
+  for (size_t k = 0; k < objects_.size(); ++k) states.push_back(ObjectStateLocked(static_cast<int>(k)));
+  return states;
+}
+
+absl::StatusOr<ObjectState> SimWorld::GetObjectState(absl::string_view object_id) const {
+  absl::MutexLock lock(&mu_);
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    if (objects_[k].id == object_id) return ObjectStateLocked(static_cast<int>(k));
+  }
+  return absl::NotFoundError(absl::StrCat("object: no object with id '", object_id, "'"));
+}
+
+std::vector<SimArmInfo> SimWorld::ArmInfos() const {
+  std::vector<SimArmInfo> infos;
+  for (size_t a = 0; a < config_.arms.size(); ++a) {
+    SimArmInfo info;
+    info.name = config_.arms[a].name;
+    info.home_joints_rad = config_.arms[a].home_joints_rad;
+    info.base_pose = config_.arms[a].base_pose;
+    for (const UrdfChainLink& link : chains_[a].links) {
+      if (!link.revolute) continue;
+      info.joint_names.push_back(link.joint_name);
+      info.lower_limits_rad.push_back(link.lower_rad);
+      info.upper_limits_rad.push_back(link.upper_rad);
+      info.max_velocities_rad_per_s.push_back(link.velocity_rad_per_s);
+    }
+    infos.push_back(std::move(info));
+  }
+  return infos;
+}
+
+double SimWorld::sim_time_s() const {
+  absl::MutexLock lock(&mu_);
+  return data_->time;
+}
+
+std::string SimWorld::mjcf() const {
+  absl::MutexLock lock(&mu_);
+  return mjcf_;
+}
+
+absl::StatusOr<RgbdFrame> SimWorld::Capture() {
+  absl::MutexLock lock(&mu_);
+  return CaptureLocked(config_.camera);
+}
+
+absl::StatusOr<RgbdFrame> SimWorld::CaptureWith(const SimCameraSpec& camera) {
+  absl::MutexLock lock(&mu_);
+  if (camera.width_px > config_.camera.width_px || camera.height_px > config_.camera.height_px ||
+      camera.width_px <= 0 || camera.height_px <= 0) {
+    return absl::InvalidArgumentError("camera: size must be within the configured camera's");
+  }
+  if (!(camera.fx_px > 0.0) || std::abs(camera.fx_px - camera.fy_px) > 1e-9 * camera.fy_px) {
+    return absl::InvalidArgumentError("camera.fx_px: must be > 0 and equal fy_px");
+  }
+  if (!(camera.near_m > 0.0) || !(camera.far_m > camera.near_m)) {
+    return absl::InvalidArgumentError("camera.near_m/far_m: need 0 < near < far");
+  }
+  return CaptureLocked(camera);
+}
+
+absl::StatusOr<RgbdFrame> SimWorld::CaptureLocked(const SimCameraSpec& camera) {
+  if (!renderer_) {
+    ASSIGN_OR_RETURN(renderer_, SimRenderer::Create(config_.camera.width_px, config_.camera.height_px));
+    renderer_needs_model_ = true;
+  }
+  if (renderer_needs_model_) {
+    RETURN_IF_ERROR(renderer_->SetModel(model_.get()));
+    renderer_needs_model_ = false;
+  }
+  return renderer_->Render(model_.get(), data_.get(), camera, &noise_rng_);
+}
+
+}  // namespace exs2d::arm_gateway::sim

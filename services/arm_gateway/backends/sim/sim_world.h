@@ -1,0 +1,164 @@
+// One simulated robot cell: a MuJoCo world with the cell's arms, table, obstacles and camera, reset per
+// episode with that episode's objects, executing rounds of synchronized joint trajectories with suction
+// events, and rendering the top-down RGB-D camera.
+//
+// Physics: MuJoCo 2.2.2, Euler integration at physics.timestep_s. Each arm joint has a position actuator
+// (gain joint_position_gain) and a velocity actuator (joint_velocity_gain) fed with the interpolated
+// trajectory's position and slope at the control rate; gravity and Coriolis forces on the arms are
+// compensated exactly (as the real controller does), so the arms track within a fraction of a millimetre
+// at rest. Objects are free bodies with real contact and friction: an off-centre place on a stack topples.
+// Suction: while an arm's suction is on and it holds nothing, the nearest movable object whose surface is
+// within suction_attach_distance_m of the cup tip is gripped by activating a weld that keeps the current
+// relative pose (Ravens' behaviour, grippers.py); suction off releases it.
+//
+// Frames and units: world frame (DESIGN §4), SI, joints in the URDF order (robot angles in rad).
+//
+// Thread-safety: every method may be called from any thread; calls on one world are serialised by an
+// internal mutex (ExecuteRound holds it for the whole round). Different worlds share nothing but
+// process-wide setup locks and run in parallel. The progress callback runs on the calling thread with the
+// world locked: it must not call back into the same world. Rendering uses the world's own OSMesa context,
+// created on first Capture (see SimRenderer for the threading model).
+//
+// Errors: Create: INVALID_ARGUMENT naming the bad config field (URDF, home joints, camera, physics...).
+// Reset: INVALID_ARGUMENT naming the bad object field. ExecuteRound: INVALID_ARGUMENT for an unknown arm,
+// a wrong joint count, a non-increasing time, a joint outside its limits or a round longer than
+// max_round_duration_s; FAILED_PRECONDITION while the stop latch is set; INTERNAL if the simulation diverges
+// (the world should then be reset).
+// Capture: INTERNAL when rendering fails.
+#ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_
+#define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/base/thread_annotations.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "absl/synchronization/mutex.h"
+#include "services/arm_gateway/backends/sim/mujoco_model.h"
+#include "services/arm_gateway/backends/sim/sim_renderer.h"
+#include "services/arm_gateway/backends/sim/sim_types.h"
+#include "services/arm_gateway/backends/sim/urdf_chain.h"
+
+namespace exs2d::arm_gateway::sim {
+
+// Static description of one arm as simulated.
+struct SimArmInfo {
+  std::string name;
+  std::vector<std::string> joint_names;
+  std::vector<double> lower_limits_rad;     // -inf for unlimited joints
+  std::vector<double> upper_limits_rad;
+  std::vector<double> max_velocities_rad_per_s;  // 0 when the URDF gives none
+  std::vector<double> home_joints_rad;
+  Pose base_pose;
+};
+
+class SimWorld final {
+ public:
+  // Parses the URDFs, validates the config and builds an empty world (no objects) with the arms at home.
+  static absl::StatusOr<std::unique_ptr<SimWorld>> Create(const SimWorldConfig& config);
+  ~SimWorld();
+  SimWorld(const SimWorld&) = delete;
+  SimWorld& operator=(const SimWorld&) = delete;
+
+  // Rebuilds the world with these objects at their poses, arms at home, suction off, time 0. `seed` seeds
+  // the camera noise. The previous state is kept when the objects are invalid.
+  absl::Status Reset(const std::vector<SimObjectSpec>& objects, std::uint64_t seed);
+
+  // Runs one round: every listed arm follows its trajectory, suction events fire at their times, then the
+  // world settles (see RoundResult::settled). `progress` (may be empty) is called every
+  // physics.feedback_period_s of simulated time and once at the end. `stop` (may be null) is polled every
+  // physics step; when it becomes true the arms hold where they are (suction unchanged) and the round
+  // returns with stopped = true within one control period of simulated time.
+  absl::StatusOr<RoundResult> ExecuteRound(const RoundCommand& command, const ProgressCallback& progress = {},
+                                           const std::atomic<bool>* stop = nullptr);
+
+  // E-stop latch, lock-free and callable from any thread (also while ExecuteRound runs on another): a running
+  // round stops within one physics step as with the stop flag, and every later ExecuteRound fails with
+  // FAILED_PRECONDITION until ClearStopLatch. The world state (poses, held objects) is kept.
+  void LatchStop() { stop_latched_.store(true); }
+  void ClearStopLatch() { stop_latched_.store(false); }
+  bool stop_latched() const { return stop_latched_.load(); }
+
+  // Renders the configured camera.
+  absl::StatusOr<RgbdFrame> Capture();
+  // Renders an arbitrary camera (tests, debugging); its size must not exceed the configured camera's.
+  absl::StatusOr<RgbdFrame> CaptureWith(const SimCameraSpec& camera);
+
+  std::vector<ArmState> ArmStates() const;
+  absl::StatusOr<ArmState> GetArmState(absl::string_view arm) const;
+  std::vector<ObjectState> ObjectStates() const;
+  absl::StatusOr<ObjectState> GetObjectState(absl::string_view object_id) const;
+  std::vector<SimArmInfo> ArmInfos() const;
+  const SimWorldConfig& config() const { return config_; }
+  double sim_time_s() const;
+  // The MJCF document of the current episode (debugging: load it in MuJoCo's viewer).
+  std::string mjcf() const;
+
+ private:
+  struct ArmRuntime {
+    int dof = 0;
+    std::vector<int> qpos_adr;
+    std::vector<int> dof_adr;
+    std::vector<int> position_actuator;
+    std::vector<int> velocity_actuator;
+    int tool_body = -1;
+    int tip_site = -1;
+    std::vector<int> weld_per_object;  // -1 for fixed objects
+    bool suction_on = false;
+    int held_object = -1;
+    std::vector<double> setpoint;
+  };
+  struct ObjectRuntime {
+    int body = -1;
+    int dof_adr = -1;  // free joint; -1 for fixed objects
+    std::vector<int> geoms;
+  };
+  // Per-arm piecewise-linear setpoint generator of one round.
+  struct ArmPlan {
+    std::vector<double> times;
+    std::vector<std::vector<double>> points;
+  };
+
+  SimWorld(const SimWorldConfig& config, std::vector<UrdfChain> chains);
+
+  absl::Status RebuildLocked(const std::vector<SimObjectSpec>& objects, std::uint64_t seed)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status ValidateCommandLocked(const RoundCommand& command) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  void ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void SetSuctionLocked(int arm, bool on) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void AttachLocked(int arm, int object) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void ReleaseLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PhysicsStepLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  bool AtRestLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  ArmState ArmStateLocked(int arm) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  ObjectState ObjectStateLocked(int object) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  absl::StatusOr<RgbdFrame> CaptureLocked(const SimCameraSpec& camera) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  const SimWorldConfig config_;
+  const std::vector<UrdfChain> chains_;
+
+  mutable absl::Mutex mu_;
+  std::vector<SimObjectSpec> objects_ ABSL_GUARDED_BY(mu_);
+  std::string mjcf_ ABSL_GUARDED_BY(mu_);
+  MjModelPtr model_ ABSL_GUARDED_BY(mu_);
+  MjDataPtr data_ ABSL_GUARDED_BY(mu_);
+  std::vector<ArmRuntime> arms_ ABSL_GUARDED_BY(mu_);
+  std::vector<ObjectRuntime> object_rt_ ABSL_GUARDED_BY(mu_);
+  std::mt19937_64 noise_rng_ ABSL_GUARDED_BY(mu_);
+  std::unique_ptr<SimRenderer> renderer_ ABSL_GUARDED_BY(mu_);
+  bool renderer_needs_model_ ABSL_GUARDED_BY(mu_) = true;
+  bool constraint_overflow_logged_ ABSL_GUARDED_BY(mu_) = false;
+  std::atomic<bool> stop_latched_{false};
+};
+
+}  // namespace exs2d::arm_gateway::sim
+
+#endif  // EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_

@@ -1,0 +1,116 @@
+#include "services/arm_gateway/backends/sim/mjcf_builder.h"
+
+#include <string>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "services/arm_gateway/backends/sim/mujoco_model.h"
+#include "services/arm_gateway/backends/sim/test/sim_test_util.h"
+#include "services/arm_gateway/backends/sim/urdf_chain.h"
+
+namespace exs2d::arm_gateway::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+class MjcfBuilderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto config = testing::DefaultCellConfig();
+    ASSERT_TRUE(config.ok()) << config.status();
+    config_ = *config;
+    for (const SimArmSpec& arm : config_.arms) {
+      auto chain = ParseUrdfChain(arm.urdf_xml, arm.base_link, arm.tool_frame);
+      ASSERT_TRUE(chain.ok()) << chain.status();
+      chains_.push_back(*chain);
+    }
+  }
+  SimWorldConfig config_;
+  std::vector<UrdfChain> chains_;
+};
+
+TEST_F(MjcfBuilderTest, ParsesThePro630ChainWithCapsules) {
+  const UrdfChain& chain = chains_[0];
+  EXPECT_EQ(chain.dof(), 6);
+  EXPECT_EQ(chain.links.front().name, "base_link");
+  EXPECT_EQ(chain.links.back().name, "tool_tip");
+  EXPECT_THAT(chain.JointNames(), ::testing::ElementsAre("joint1", "joint2", "joint3", "joint4", "joint5", "joint6"));
+  int capsules = 0;
+  for (const UrdfChainLink& link : chain.links) {
+    for (const UrdfCollision& c : link.collisions) capsules += c.shape == UrdfCollision::Shape::kCapsule;
+  }
+  EXPECT_GE(capsules, 7);
+  EXPECT_NEAR(chain.links[2].lower_rad, -4.71238898, 1e-8);  // joint2 -270 deg
+}
+
+TEST_F(MjcfBuilderTest, CompilesWithObjectsAndPredefinesOneWeldPerArmAndMovableObject) {
+  std::vector<SimObjectSpec> objects = {testing::MakeBlock("a", 0.3, 0.0, 0.0), testing::MakeBlock("b", 0.3, 0.1, 0.0)};
+  SimObjectSpec bowl = testing::MakeBlock("bowl", 0.4, 0.0, 0.0, 0.1);
+  bowl.movable = false;
+  objects.push_back(bowl);
+  auto xml = BuildMjcf(config_, chains_, objects);
+  ASSERT_TRUE(xml.ok()) << xml.status();
+  auto model = LoadMjcfFromString(*xml);
+  ASSERT_TRUE(model.ok()) << model.status() << "\n" << *xml;
+  EXPECT_EQ((*model)->neq, 2 * 2);
+  EXPECT_EQ((*model)->nu, 2 * 6 * 2);
+  EXPECT_EQ((*model)->nq, 2 * 6 + 2 * 7);  // two arms + two free blocks; the bowl is static
+  for (int e = 0; e < (*model)->neq; ++e) EXPECT_EQ((*model)->eq_active[e], 0);
+  const int arm_geom = mj_name2id(model->get(), mjOBJ_GEOM, "a0_l2_g0");
+  ASSERT_GE(arm_geom, 0);
+  EXPECT_EQ((*model)->geom_type[arm_geom], mjGEOM_CAPSULE);
+}
+
+TEST_F(MjcfBuilderTest, RejectsBadObjectsNamingTheField) {
+  SimObjectSpec block = testing::MakeBlock("a", 0.3, 0.0, 0.0);
+  block.mass_kg = 0.0;
+  absl::Status status = ValidateObjects({block});
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()), HasSubstr("objects[0].mass_kg"));
+
+  SimObjectSpec flat = testing::MakeBlock("b", 0.3, 0.0, 0.0);
+  flat.boxes[0].size_m.z() = 0.0;
+  status = ValidateObjects({testing::MakeBlock("a", 0.3, 0.0, 0.0), flat});
+  EXPECT_THAT(std::string(status.message()), HasSubstr("objects[1].boxes[0].size_m"));
+
+  status = ValidateObjects({testing::MakeBlock("a", 0.3, 0.0, 0.0), testing::MakeBlock("a", 0.3, 0.1, 0.0)});
+  EXPECT_THAT(std::string(status.message()), HasSubstr("duplicate id"));
+}
+
+TEST_F(MjcfBuilderTest, RejectsBadConfigNamingTheField) {
+  SimWorldConfig config = config_;
+  config.arms[1].home_joints_rad = {0.0};
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("arms[1].home_joints_rad"));
+  config = config_;
+  config.arms[0].home_joints_rad[2] = 3.0;  // joint3 is limited to +-150 deg
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("arms[0].home_joints_rad[2]"));
+  config = config_;
+  config.camera.fy_px = 400.0;
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("camera.fx_px"));
+  config = config_;
+  config.physics.control_period_s = 0.003;
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("physics.control_period_s"));
+  config = config_;
+  config.arms[1].name = "left";
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("duplicate arm name"));
+}
+
+TEST(UrdfChainTest, RejectsMissingLinksAndGarbage) {
+  EXPECT_EQ(ParseUrdfChain("<robot", "base_link", "tool").status().code(), absl::StatusCode::kInvalidArgument);
+  const std::string urdf = R"(<robot name="r"><link name="a"/><link name="b"/>
+    <joint name="j" type="prismatic"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>)";
+  EXPECT_THAT(std::string(ParseUrdfChain(urdf, "a", "c").status().message()), HasSubstr("tool_frame"));
+  EXPECT_THAT(std::string(ParseUrdfChain(urdf, "b", "a").status().message()), HasSubstr("not an ancestor"));
+  EXPECT_THAT(std::string(ParseUrdfChain(urdf, "a", "b").status().message()), HasSubstr("not revolute"));
+}
+
+TEST(MujocoModelTest, ReportsCompilerErrors) {
+  auto model = LoadMjcfFromString("<mujoco><worldbody><geom type=\"box\"/></worldbody></mujoco>");
+  EXPECT_EQ(model.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(LoadMjcfFromString("").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace exs2d::arm_gateway::sim

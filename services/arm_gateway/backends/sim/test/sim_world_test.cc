@@ -1,0 +1,303 @@
+#include "services/arm_gateway/backends/sim/sim_world.h"
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+#include "services/arm_gateway/backends/sim/sim_world_registry.h"
+#include "services/arm_gateway/backends/sim/test/sim_test_util.h"
+
+namespace exs2d::arm_gateway::sim {
+namespace {
+
+using ::testing::HasSubstr;
+
+class SimWorldTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto config = testing::DefaultCellConfig();
+    ASSERT_TRUE(config.ok()) << config.status();
+    config_ = *config;
+  }
+  std::unique_ptr<SimWorld> MakeWorld() {
+    auto world = SimWorld::Create(config_);
+    EXPECT_TRUE(world.ok()) << world.status();
+    return world.ok() ? *std::move(world) : nullptr;
+  }
+  SimWorldConfig config_;
+};
+
+double MaxAbsDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  double m = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) m = std::max(m, std::abs(a[i] - b[i]));
+  return m;
+}
+
+double TiltRad(const Eigen::Quaterniond& q) {
+  const Eigen::Vector3d z = q * Eigen::Vector3d::UnitZ();
+  return std::acos(std::clamp(z.z(), -1.0, 1.0));
+}
+
+TEST_F(SimWorldTest, StartsAtHomeAndReportsArms) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  std::vector<ArmState> arms = world->ArmStates();
+  ASSERT_EQ(arms.size(), 2u);
+  EXPECT_EQ(arms[0].name, "left");
+  EXPECT_LT(MaxAbsDiff(arms[0].positions_rad, testing::UprightJoints()), 1e-12);
+  // Upright: flange at (0, 0.141, 0.835) in the base frame with its z axis along +y; the tip is 0.10 m
+  // further along it.
+  EXPECT_NEAR(arms[0].tool_pose.position_m.x(), 0.0, 1e-3);
+  EXPECT_NEAR(arms[0].tool_pose.position_m.y(), 0.25 + 0.141 + 0.10, 1e-3);
+  EXPECT_NEAR(arms[0].tool_pose.position_m.z(), 0.835, 1e-3);
+  EXPECT_NEAR(arms[1].tool_pose.position_m.y(), -0.25 + 0.141 + 0.10, 1e-3);
+  std::vector<SimArmInfo> infos = world->ArmInfos();
+  EXPECT_THAT(infos[1].joint_names, ::testing::ElementsAre("joint1", "joint2", "joint3", "joint4", "joint5", "joint6"));
+}
+
+TEST_F(SimWorldTest, ArmTracksJointTrajectory) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  const std::vector<double> mid = {0.4, -1.2, 0.9, -1.4, -1.2, 0.3};
+  const std::vector<double> goal = {-0.3, -0.8, 1.6, -2.3, -1.57, -0.5};
+  RoundCommand command;
+  command.trajectories.push_back({"right", {{1.0, mid}, {2.0, goal}}});
+  double max_mid_error = 0.0;
+  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+    if (std::abs(p.round_time_s - 1.0) < 1e-6) max_mid_error = MaxAbsDiff(p.arms[1].positions_rad, mid);
+  });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(result->settled);
+  EXPECT_FALSE(result->stopped);
+  EXPECT_NEAR(result->motion_time_s, 2.0, 1e-9);
+  EXPECT_NEAR(result->settle_time_s, result->duration_s - 2.0, 1e-9);
+  EXPECT_LT(MaxAbsDiff(result->arms[1].positions_rad, goal), 2e-3);
+  // While moving at ~0.8 rad/s the feed-forward keeps the lag small.
+  EXPECT_LT(max_mid_error, 0.05);
+  // The left arm was not commanded and held its pose.
+  EXPECT_LT(MaxAbsDiff(result->arms[0].positions_rad, testing::UprightJoints()), 2e-3);
+}
+
+TEST_F(SimWorldTest, SuctionPicksCarriesAndReleasesBlock) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  ASSERT_TRUE(world->Reset({testing::MakeBlock("block", 0.30, 0.20, 0.0)}, 1).ok());
+  const Eigen::Vector3d pick(0.30, 0.20, 0.04);
+  const Eigen::Vector3d place(0.38, 0.30, 0.04);
+  auto plan = testing::MakePickPlace(config_, "left", testing::UprightJoints(), pick, place);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  RoundCommand command;
+  command.trajectories.push_back(plan->trajectory);
+  command.suction_events = plan->suction;
+  bool held_while_carrying = false;
+  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+    if (p.arms[0].held_object_id == "block") held_while_carrying = true;
+  });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(held_while_carrying);
+  EXPECT_TRUE(result->settled);
+  EXPECT_EQ(result->arms[0].held_object_id, "");
+  auto block = world->GetObjectState("block");
+  ASSERT_TRUE(block.ok());
+  EXPECT_NEAR(block->pose.position_m.x(), place.x(), 0.005);
+  EXPECT_NEAR(block->pose.position_m.y(), place.y(), 0.005);
+  EXPECT_NEAR(block->pose.position_m.z(), 0.02, 0.003);
+  EXPECT_LT(TiltRad(block->pose.orientation), 0.05);
+}
+
+// Places `mover` with the tip `offset_m` (along +x) off the centre of `base`'s top face, one level up.
+absl::StatusOr<ObjectState> StackWithOffset(SimWorld& world, const SimWorldConfig& config, double offset_m) {
+  const std::vector<SimObjectSpec> objects = {testing::MakeBlock("base", 0.32, 0.30, 0.0),
+                                              testing::MakeBlock("mover", 0.25, 0.15, 0.0)};
+  absl::Status reset = world.Reset(objects, 3);
+  if (!reset.ok()) return reset;
+  // Release 5 mm above the stack level, as a contact-less place would.
+  auto plan = testing::MakePickPlace(config, "left", testing::UprightJoints(), Eigen::Vector3d(0.25, 0.15, 0.04),
+                                     Eigen::Vector3d(0.32 + offset_m, 0.30, 0.085));
+  if (!plan.ok()) return plan.status();
+  RoundCommand command;
+  command.trajectories.push_back(plan->trajectory);
+  command.suction_events = plan->suction;
+  auto result = world.ExecuteRound(command);
+  if (!result.ok()) return result.status();
+  if (!result->settled) return absl::InternalError("did not settle");
+  return world.GetObjectState("mover");
+}
+
+TEST_F(SimWorldTest, CentredPlaceOnAStackStaysStacked) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  auto mover = StackWithOffset(*world, config_, 0.0);
+  ASSERT_TRUE(mover.ok()) << mover.status();
+  EXPECT_NEAR(mover->pose.position_m.z(), 0.06, 0.004);
+  EXPECT_NEAR(mover->pose.position_m.x(), 0.32, 0.006);
+  EXPECT_LT(TiltRad(mover->pose.orientation), 0.1);
+}
+
+TEST_F(SimWorldTest, OffCentreReleaseOnAStackDoesNotStayStacked) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  // 3 cm off a 4 cm block: the centre of mass is 1 cm beyond the supporting edge.
+  auto mover = StackWithOffset(*world, config_, 0.03);
+  ASSERT_TRUE(mover.ok()) << mover.status();
+  const bool at_stack_level = std::abs(mover->pose.position_m.z() - 0.06) < 0.005;
+  const bool upright = TiltRad(mover->pose.orientation) < 0.2;
+  EXPECT_FALSE(at_stack_level && upright) << "z " << mover->pose.position_m.z() << " tilt "
+                                          << TiltRad(mover->pose.orientation);
+  auto base = world->GetObjectState("base");
+  ASSERT_TRUE(base.ok());
+}
+
+TEST_F(SimWorldTest, StopFlagHaltsMotionWithinOneControlPeriod) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  std::vector<double> goal = testing::UprightJoints();
+  goal[0] = 1.5;
+  RoundCommand command;
+  command.trajectories.push_back({"left", {{3.0, goal}}});
+  std::atomic<bool> stop{false};
+  double stop_requested_at = -1.0;
+  auto result = world->ExecuteRound(
+      command,
+      [&](const RoundProgress& p) {
+        if (p.round_time_s >= 1.0 && stop_requested_at < 0.0) {
+          stop_requested_at = p.round_time_s;
+          stop = true;
+        }
+      },
+      &stop);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(result->stopped);
+  EXPECT_LE(result->duration_s - stop_requested_at, config_.physics.control_period_s + 1e-9);
+  const double j1_at_stop = result->arms[0].positions_rad[0];
+  EXPECT_NEAR(j1_at_stop, 0.5, 0.05);  // halfway through a third of the ramp
+  // The arm holds where it stopped instead of resuming the trajectory.
+  auto hold = world->ExecuteRound(RoundCommand{});
+  ASSERT_TRUE(hold.ok()) << hold.status();
+  EXPECT_NEAR(hold->arms[0].positions_rad[0], j1_at_stop, 0.01);
+}
+
+TEST_F(SimWorldTest, StopLatchHaltsARunningRoundAndRefusesNewOnesUntilCleared) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  std::vector<double> goal = testing::UprightJoints();
+  goal[0] = 1.5;
+  RoundCommand command;
+  command.trajectories.push_back({"left", {{3.0, goal}}});
+  // The latch is set from the progress callback: the same path another thread's LatchStop takes.
+  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+    if (p.round_time_s >= 1.0) world->LatchStop();
+  });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(result->stopped);
+  EXPECT_LT(result->arms[0].positions_rad[0], 0.6);
+  EXPECT_TRUE(world->stop_latched());
+  EXPECT_EQ(world->ExecuteRound(command).status().code(), absl::StatusCode::kFailedPrecondition);
+  world->ClearStopLatch();
+  auto resumed = world->ExecuteRound(command);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  EXPECT_FALSE(resumed->stopped);
+  EXPECT_NEAR(resumed->arms[0].positions_rad[0], 1.5, 2e-3);
+}
+
+TEST_F(SimWorldTest, RejectsMalformedCommandsNamingTheField) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  const std::vector<double> q = testing::UprightJoints();
+  auto expect_invalid = [&](const RoundCommand& command, const std::string& field) {
+    auto result = world->ExecuteRound(command);
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument) << field;
+    EXPECT_THAT(std::string(result.status().message()), HasSubstr(field));
+  };
+  RoundCommand unknown;
+  unknown.trajectories.push_back({"middle", {{1.0, q}}});
+  expect_invalid(unknown, "trajectories[0].arm");
+  RoundCommand short_point;
+  short_point.trajectories.push_back({"left", {{1.0, {0.0, 0.0}}}});
+  expect_invalid(short_point, "trajectories[0].waypoints[0].positions_rad");
+  RoundCommand backwards;
+  backwards.trajectories.push_back({"left", {{1.0, q}, {1.0, q}}});
+  expect_invalid(backwards, "trajectories[0].waypoints[1].time_s");
+  RoundCommand beyond_limit;
+  std::vector<double> bad = q;
+  bad[2] = 2.7;  // joint3 limit is 150 deg = 2.618 rad
+  beyond_limit.trajectories.push_back({"left", {{1.0, bad}}});
+  expect_invalid(beyond_limit, "trajectories[0].waypoints[0].positions_rad[2]");
+  RoundCommand bad_event;
+  bad_event.suction_events.push_back({-1.0, "left", true});
+  expect_invalid(bad_event, "suction_events[0].time_s");
+  RoundCommand too_long;
+  too_long.trajectories.push_back({"left", {{1e6, q}}});
+  expect_invalid(too_long, "max_round_duration_s");
+}
+
+// Runs a fixed two-arm round on a fresh world and returns the final joints of both arms.
+std::vector<double> RunReferenceRound(SimWorld& world, double j1_target) {
+  std::vector<double> goal = testing::UprightJoints();
+  goal[0] = j1_target;
+  goal[1] = -1.2;
+  RoundCommand command;
+  command.trajectories.push_back({"left", {{0.8, goal}}});
+  goal[0] = -j1_target;
+  command.trajectories.push_back({"right", {{0.8, goal}}});
+  auto result = world.ExecuteRound(command);
+  EXPECT_TRUE(result.ok()) << result.status();
+  std::vector<double> out;
+  if (!result.ok()) return out;
+  for (const ArmState& arm : result->arms) out.insert(out.end(), arm.positions_rad.begin(), arm.positions_rad.end());
+  return out;
+}
+
+TEST_F(SimWorldTest, TwoWorldsStepInParallelThreadsIndependently) {
+  SimWorldRegistry registry;
+  auto id_a = registry.CreateWorld(config_);
+  auto id_b = registry.CreateWorld(config_, "b");
+  ASSERT_TRUE(id_a.ok() && id_b.ok());
+  EXPECT_EQ(*id_b, "b");
+  EXPECT_EQ(registry.CreateWorld(config_, "b").status().code(), absl::StatusCode::kAlreadyExists);
+  auto world_a = registry.GetWorld(*id_a);
+  auto world_b = registry.GetWorld(*id_b);
+  ASSERT_TRUE(world_a.ok() && world_b.ok());
+  ASSERT_TRUE((*world_a)->Reset({testing::MakeBlock("x", 0.3, 0.0, 0.0)}, 1).ok());
+  std::vector<double> final_a;
+  std::vector<double> final_b;
+  std::thread thread_a([&] { final_a = RunReferenceRound(**world_a, 0.6); });
+  std::thread thread_b([&] { final_b = RunReferenceRound(**world_b, -0.4); });
+  thread_a.join();
+  thread_b.join();
+
+  // Sequential runs on fresh worlds give bit-identical results: the parallel worlds did not interact.
+  auto fresh_a = MakeWorld();
+  auto fresh_b = MakeWorld();
+  ASSERT_TRUE(fresh_a->Reset({testing::MakeBlock("x", 0.3, 0.0, 0.0)}, 1).ok());
+  EXPECT_EQ(final_a, RunReferenceRound(*fresh_a, 0.6));
+  EXPECT_EQ(final_b, RunReferenceRound(*fresh_b, -0.4));
+  EXPECT_NEAR(final_a[0], 0.6, 2e-3);
+  EXPECT_NEAR(final_b[0], -0.4, 2e-3);
+
+  EXPECT_TRUE(registry.DeleteWorld(*id_a).ok());
+  EXPECT_EQ(registry.GetWorld(*id_a).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(registry.DeleteWorld(*id_a).code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(registry.WorldIds(), ::testing::ElementsAre("b"));
+}
+
+TEST_F(SimWorldTest, ResetRejectsBadObjectsAndKeepsThePreviousEpisode) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  ASSERT_TRUE(world->Reset({testing::MakeBlock("a", 0.3, 0.0, 0.0)}, 1).ok());
+  SimObjectSpec bad = testing::MakeBlock("b", 0.3, 0.1, 0.0);
+  bad.friction = -1.0;
+  absl::Status status = world->Reset({bad}, 2);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()), HasSubstr("objects[0].friction"));
+  EXPECT_TRUE(world->GetObjectState("a").ok());
+  EXPECT_EQ(world->GetObjectState("b").status().code(), absl::StatusCode::kNotFound);
+}
+
+}  // namespace
+}  // namespace exs2d::arm_gateway::sim
