@@ -12,6 +12,14 @@
 namespace exs2d::cell {
 namespace {
 
+// Tool pointing down in front of the arm: an IK seed near the workspace (the cell's home is a park pose).
+Eigen::VectorXd ReadyPose() {
+  Eigen::VectorXd q(6);
+  q << 0, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0;
+  return q;
+}
+
+
 std::string SourcePath(const std::string& relative) {
   const char* root = std::getenv("EXS2D_SOURCE_DIR");
   return (root != nullptr && root[0] != '\0' ? std::string(root) : std::string(".")) + "/" + relative;
@@ -75,9 +83,10 @@ TEST_F(CellModelTest, CheckerCoversStaticAndSceneObstaclesAndHeldObjects) {
   const CellArm& right = **cell_->FindArm("right");
   // Left tool tip 1 cm into the block.
   absl::StatusOr<Eigen::VectorXd> q_left =
-      left.SolveIkInWorld(robot::TopDownToolPose(Eigen::Vector3d(0.3, 0.0, 0.03), 0.0), left.home_joints);
+      left.SolveIkInWorld(robot::TopDownToolPose(Eigen::Vector3d(0.3, 0.0, 0.03), 0.0), ReadyPose());
   ASSERT_TRUE(q_left.ok());
   Eigen::VectorXd state(12);
+  // The right arm parked at its home (swung outward, out of the camera's view of the workspace).
   state << *q_left, right.home_joints;
 
   auto plain = cell_->MakeCollisionChecker();

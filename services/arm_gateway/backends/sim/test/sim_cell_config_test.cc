@@ -32,10 +32,10 @@ TEST(SimCellConfigTest, DefaultCellYamlBuildsAWorldWithItsGeometry) {
 
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  // The cell's home (ready pose, tool down) is where the arms start.
+  // The cell's home (its park pose, tool down) is where the arms start.
   const std::vector<ArmState> arms = (*world)->ArmStates();
   ASSERT_EQ(arms[0].positions_rad.size(), 6u);
-  EXPECT_NEAR(arms[0].positions_rad[2], M_PI / 2, 1e-9);
+  EXPECT_NEAR(arms[0].positions_rad[2], cell->arms[0].home_joints_rad[2], 1e-9);
   EXPECT_NEAR((arms[0].tool_pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-6);
 }
 
