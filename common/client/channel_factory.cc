@@ -1,5 +1,7 @@
 #include "common/client/channel_factory.h"
 
+#include <algorithm>
+
 #include <grpc/grpc.h>
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
@@ -179,6 +181,10 @@ absl::StatusOr<std::shared_ptr<grpc::Channel>> ChannelFactory::Create(const Chan
   args.SetInt(GRPC_ARG_SERVICE_CONFIG_DISABLE_RESOLUTION, 1);
   args.SetInt(GRPC_ARG_ENABLE_RETRIES, 1);
   args.SetMaxReceiveMessageSize(static_cast<int>(options.max_receive_message_bytes));
+  // gRPC gives up retrying a call once what it sent exceeds the per-call retry buffer (256 KiB by default);
+  // one RGB-D observation is over 1 MB, so size the buffer for the largest request we send.
+  args.SetInt(GRPC_ARG_PER_RPC_RETRY_BUFFER_SIZE, static_cast<int>(std::max<int64_t>(
+                                                      32 * 1024 * 1024, options.max_receive_message_bytes)));
   if (options.keepalive_time > absl::ZeroDuration()) {
     args.SetInt(GRPC_ARG_KEEPALIVE_TIME_MS, ToMs(options.keepalive_time));
     args.SetInt(GRPC_ARG_KEEPALIVE_TIMEOUT_MS, ToMs(options.keepalive_timeout));

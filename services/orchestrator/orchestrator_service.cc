@@ -117,9 +117,10 @@ grpc::Status OrchestratorServiceImpl::ExecuteTask(grpc::ServerContext* context,
     return writer->Write(response);
   });
   if (!streamed.ok()) return ToGrpcStatus(streamed);
-  // The caller that started the task learns why it ended when that was a system failure.
-  absl::Status final_status = manager_->FinalStatus(task_id);
-  if (!final_status.ok() && !absl::IsCancelled(final_status)) return ToGrpcStatus(final_status);
+  // The caller that started the task learns that a dependency was down (UNAVAILABLE) or the deadline passed;
+  // every other ending is in the task's final event and the stream closes OK.
+  absl::Status final_status = manager_->FinalStatus(task_id, absl::Seconds(5));
+  if (absl::IsUnavailable(final_status) || absl::IsDeadlineExceeded(final_status)) return ToGrpcStatus(final_status);
   return grpc::Status::OK;
 }
 

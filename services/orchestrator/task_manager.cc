@@ -122,8 +122,12 @@ absl::Status TaskManager::Cancel(const std::string& task_id, const std::string& 
   return absl::NotFoundError(absl::StrCat("task ", task_id, " is not running"));
 }
 
-absl::Status TaskManager::FinalStatus(const std::string& task_id) const {
+absl::Status TaskManager::FinalStatus(const std::string& task_id, absl::Duration timeout) const {
   absl::MutexLock lock(&mutex_);
+  auto reported = [&]() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mutex_) {
+    return final_status_.count(task_id) != 0 || running_.count(task_id) == 0;
+  };
+  mutex_.AwaitWithTimeout(absl::Condition(&reported), timeout);
   auto it = final_status_.find(task_id);
   return it == final_status_.end() ? absl::OkStatus() : it->second;
 }

@@ -49,9 +49,9 @@ class TaskManager final {
   // Cancels a running or queued task. NOT_FOUND when it is not running in this process.
   absl::Status Cancel(const std::string& task_id, const std::string& reason);
 
-  // The status Run() returned for a task that ran here (UNAVAILABLE naming a dependency, ...); OK while it runs
-  // or when unknown.
-  absl::Status FinalStatus(const std::string& task_id) const;
+  // The status Run() returned for a task that ran here (UNAVAILABLE naming a dependency, ...). Waits up to
+  // `timeout` for a running task's thread to report it (its last event is stored just before); OK when unknown.
+  absl::Status FinalStatus(const std::string& task_id, absl::Duration timeout = absl::ZeroDuration()) const;
 
   // Cancels every task with `reason` (server shutdown).
   void CancelAll(const std::string& reason);

@@ -560,6 +560,10 @@ absl::Status TaskRunner::RunLoop() {
     *plan_request.mutable_arms() = arms.arms();
     for (const std::string& name : excluded_arms_) plan_request.add_excluded_arms(name);
     for (const common::SceneObject& object : scene_.objects()) {
+      // Zones and kit holes are flat markings on the table: nothing to collide with.
+      if (object.category() == common::OBJECT_CATEGORY_ZONE || object.category() == common::OBJECT_CATEGORY_KIT_HOLE) {
+        continue;
+      }
       common::Box* box = plan_request.add_obstacles();
       box->set_id(object.id());
       box->mutable_pose()->set_frame("world");
@@ -574,10 +578,43 @@ absl::Status TaskRunner::RunLoop() {
     plan_request.set_planner(options.planner());
     coordination::PlanRoundResponse plan;
     plan_start = absl::Now();
-    RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
-                               deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request,
-                                                            &plan)));
+    absl::Status planned = Dependency(
+        deps_.coordinator_name, deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
+    if (!planned.ok() && !absl::IsUnavailable(planned) && allocation != coordination::ALLOCATION_MODE_SEQUENTIAL) {
+      // No pair and no single action could be planned on this observation: try one arm at a time.
+      spdlog::warn("round planning failed ({}); retrying with one arm", std::string(planned.message()));
+      plan_request.set_allocation_mode(coordination::ALLOCATION_MODE_SEQUENTIAL);
+      plan.Clear();
+      planned = Dependency(deps_.coordinator_name,
+                           deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
+    }
     AddStage("plan", absl::Now() - plan_start);
+    if (absl::IsUnavailable(planned)) return planned;
+    if (!planned.ok()) {
+      // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
+      // and the next round looks again.
+      bool any_left = false;
+      for (const std::string& id : ready) {
+        SubtaskProgress& p = progress_[id];
+        ++p.attempts;
+        v1::TaskEvent event;
+        if (p.attempts > max_retries) {
+          p.failed = true;
+          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
+          event.mutable_subtask_failed()->set_subtask_id(id);
+          event.mutable_subtask_failed()->set_reason(std::string(planned.message()));
+        } else {
+          any_left = true;
+          metrics->set_retries(metrics->retries() + 1);
+          event.mutable_subtask_retried()->set_subtask_id(id);
+          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
+          event.mutable_subtask_retried()->set_reason(std::string(planned.message()));
+        }
+        RETURN_IF_ERROR(Emit(std::move(event)));
+      }
+      if (any_left) RETURN_IF_ERROR(Observe(round));
+      continue;
+    }
     if (plan.assignments_size() == 0) {
       return absl::FailedPreconditionError(
           absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(ready, ", "),

@@ -1,0 +1,27 @@
+# exs2d_arm_gateway configuration. Every key can be overridden by an environment variable:
+# EXS2D_ARM_GATEWAY_<KEY> with dots as underscores (backend -> EXS2D_ARM_GATEWAY_BACKEND).
+# Switching the cell from simulation to the two Pro 630 arms is config only:
+#   backend: elephant, cell: deploy/cells/pro630_lab.yaml (controller addresses per arm in that file).
+server:
+  host: 127.0.0.1               # loopback for local runs; containers set 0.0.0.0
+  port: 50054
+  log_level: info
+backend: sim                    # sim | elephant | fake
+cell: deploy/cells/sim_default.yaml   # relative to the working directory, or absolute
+progress_period_s: 0.1          # shared-clock seconds between two progress events of ExecuteRound
+safety:
+  start_tolerance_rad: 0.01     # first waypoint vs the arm's current joints
+  speed_tolerance: 0.05         # allowed excess over each joint's speed limit
+  check_resolution_rad: 0.02    # collision checks along the path: largest joint step between samples
+  envelope_margin_m: 0.25       # tool tip envelope: workspace grown by this in x and y
+  envelope_z_max_m: 1.0
+sim:
+  max_worlds: 64
+  camera_noise_depth_m: 0.0     # Gaussian depth noise (sigma, m)
+  camera_noise_color: 0.0       # Gaussian color noise (sigma, 0..255)
+  noise_seed: 1
+elephant:
+  wait_command_done: false      # true: wait_command_done() + a second connection per arm for stops
+  poll_interval_s: 0.02
+  full_scale_speed_deg_per_s: 108.0   # joint speed at speed argument 2000; calibrate on the real arm
+  command_timeout_s: 10.0

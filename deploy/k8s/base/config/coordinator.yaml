@@ -1,0 +1,21 @@
+# exs2d_coordinator configuration. Every key can be overridden by an environment variable:
+# EXS2D_COORDINATOR_<KEY> with dots as underscores (planner.timeout_s -> EXS2D_COORDINATOR_PLANNER_TIMEOUT_S).
+server:
+  host: 127.0.0.1               # loopback for local runs; containers set 0.0.0.0
+  port: 50051
+  log_level: info
+cell: deploy/cells/sim_default.yaml   # the same cell file as the arm gateway's
+collision_padding_m: 0.0        # extra margin on every arm shape while planning (the capsules already carry one)
+motion:
+  approach_height_m: 0.10       # hover above pick and place
+  gripper_dwell_s: 0.2
+  speed_scale: 1.0              # fraction of each joint's speed limit
+  return_to_park: true          # end each round parked: a clear view for the next capture
+  max_motion_candidates: 3      # pairs motion-planned before falling back to one arm
+planner:
+  timeout_s: 0.5                # per free-space plan (RRT* uses all of it)
+  simplify_timeout_s: 0.05
+  motion_resolution_rad: 0.01   # edges are checked at this joint resolution
+  max_planning_time_s: 5.0      # upper bound on a request's planning_time_s
+scheduler:
+  fixed_rule: by_side           # the `fixed` ablation: by_side | by_index_parity

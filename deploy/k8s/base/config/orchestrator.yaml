@@ -1,0 +1,32 @@
+# exs2d_orchestrator configuration. Every key can be overridden by an environment variable:
+# EXS2D_ORCHESTRATOR_<KEY> with dots as underscores (store.path -> EXS2D_ORCHESTRATOR_STORE_PATH).
+server:
+  host: 127.0.0.1               # loopback for local runs; containers set 0.0.0.0 (EXS2D_ORCHESTRATOR_SERVER_HOST)
+  port: 50050
+  log_level: info
+  shutdown_grace_s: 10
+store:
+  path: exs2d-tasks.db           # SQLite (WAL); ":memory:" keeps nothing across restarts
+cell:
+  id: sim_default
+  simulated: true                # false for a hardware cell: one task at a time
+  arm_gateway:
+    target: 127.0.0.1:50054
+    timeout_s: 30
+grounding:
+  target: dns:///127.0.0.1:50052 # every address the name resolves to, round-robin
+  timeout_s: 10
+subtask_generator:
+  target: 127.0.0.1:50053
+  timeout_s: 60
+coordinator:
+  target: 127.0.0.1:50051
+  timeout_s: 20
+loop:
+  default_max_rounds: 20
+  max_retries_per_subtask: 2
+  max_replans: 2
+  verify_tolerance_m: 0.03
+  default_deadline_s: 900
+  round_timeout_s: 120
+  hardware_queue_capacity: 4

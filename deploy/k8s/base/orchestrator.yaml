@@ -1,0 +1,131 @@
+# Orchestrator: the public ExecuteTask API. One replica: it owns the cell and the SQLite task store on a
+# ReadWriteOnce volume, so updates are Recreate (two writers must never share the database file).
+apiVersion: v1
+kind: PersistentVolumeClaim
+metadata:
+  name: orchestrator-store
+  labels:
+    app.kubernetes.io/name: orchestrator
+spec:
+  accessModes: [ReadWriteOnce]
+  resources:
+    requests:
+      storage: 1Gi
+---
+apiVersion: apps/v1
+kind: Deployment
+metadata:
+  name: orchestrator
+  labels:
+    app.kubernetes.io/name: orchestrator
+spec:
+  replicas: 1
+  strategy:
+    type: Recreate
+  selector:
+    matchLabels:
+      app.kubernetes.io/name: orchestrator
+  template:
+    metadata:
+      labels:
+        app.kubernetes.io/name: orchestrator
+    spec:
+      # shutdown_grace_s (10) for in-flight calls, plus the time to stop the cell and close the store.
+      terminationGracePeriodSeconds: 30
+      securityContext:
+        runAsNonRoot: true
+        runAsUser: 10001
+        runAsGroup: 10001
+        fsGroup: 10001
+        seccompProfile:
+          type: RuntimeDefault
+      containers:
+        - name: orchestrator
+          image: exs2d
+          args: ["orchestrator"]
+          ports:
+            - name: grpc
+              containerPort: 50050
+          env:
+            - name: EXS2D_CONFIG_DIR
+              value: /etc/exs2d/config
+            - name: EXS2D_ORCHESTRATOR_SERVER_HOST
+              value: 0.0.0.0
+            - name: EXS2D_ORCHESTRATOR_SERVER_PORT
+              value: "50050"
+            # ExecuteTask streams last as long as a task (loop.default_deadline_s, 900 s): age connections
+            # slowly and give streams the whole task length to finish (clients resume with WatchTask anyway).
+            - name: EXS2D_ORCHESTRATOR_SERVER_MAX_CONNECTION_AGE_S
+              value: "1800"
+            - name: EXS2D_ORCHESTRATOR_SERVER_MAX_CONNECTION_AGE_GRACE_S
+              value: "900"
+            - name: EXS2D_ORCHESTRATOR_STORE_PATH
+              value: /data/tasks.db
+            - name: EXS2D_ORCHESTRATOR_CELL_ARM_GATEWAY_TARGET
+              value: dns:///arm-gateway:50054
+            # The headless grounding Service resolves to every ready pod: round-robin over all of them.
+            - name: EXS2D_ORCHESTRATOR_GROUNDING_TARGET
+              value: dns:///grounding:50052
+            - name: EXS2D_ORCHESTRATOR_SUBTASK_GENERATOR_TARGET
+              value: dns:///subtask-generator:50053
+            - name: EXS2D_ORCHESTRATOR_COORDINATOR_TARGET
+              value: dns:///coordinator:50051
+          resources:
+            requests:
+              cpu: 250m
+              memory: 256Mi
+            limits:
+              memory: 1Gi
+          startupProbe:
+            grpc:
+              port: 50050
+            periodSeconds: 2
+            failureThreshold: 60
+          readinessProbe:
+            grpc:
+              port: 50050
+            periodSeconds: 5
+            failureThreshold: 2
+          livenessProbe:
+            grpc:
+              port: 50050
+            periodSeconds: 10
+            timeoutSeconds: 5
+            failureThreshold: 3
+          securityContext:
+            allowPrivilegeEscalation: false
+            readOnlyRootFilesystem: true
+            capabilities:
+              drop: [ALL]
+          volumeMounts:
+            - name: config
+              mountPath: /etc/exs2d/config
+              readOnly: true
+            - name: store
+              mountPath: /data
+            - name: tmp
+              mountPath: /tmp
+      volumes:
+        - name: config
+          configMap:
+            name: exs2d-config
+        - name: store
+          persistentVolumeClaim:
+            claimName: orchestrator-store
+        - name: tmp
+          emptyDir: {}
+---
+apiVersion: v1
+kind: Service
+metadata:
+  name: orchestrator
+  labels:
+    app.kubernetes.io/name: orchestrator
+spec:
+  selector:
+    app.kubernetes.io/name: orchestrator
+  ports:
+    - name: grpc
+      port: 50050
+      targetPort: grpc
+      appProtocol: grpc

@@ -1,0 +1,22 @@
+# The lab cell: two Elephant Robotics Pro 630 arms (deploy/cells/pro630_lab.yaml) in namespace exs2d-lab.
+# Differs from the sim overlay only in configuration: arm gateway backend, cell file, controller addresses,
+# and bearer tokens on the arm gateway (motion commands only from authenticated callers, DESIGN §9) and on
+# the public API. Replace the placeholder secrets first (docs/deployment.md).
+#   kubectl create namespace exs2d-lab
+#   kubectl apply -k deploy/k8s/overlays/hardware
+apiVersion: kustomize.config.k8s.io/v1beta1
+kind: Kustomization
+namespace: exs2d-lab
+
+resources:
+  - ../../base
+
+patches:
+  - path: arm-gateway.yaml
+  - path: coordinator.yaml
+  - path: orchestrator.yaml
+
+images:
+  - name: exs2d
+    newName: exs2d
+    newTag: latest

@@ -1,0 +1,23 @@
+# Classical grounding backend (embedded default): OpenCV geometry and colour on the heightmap.
+exs2d_cc_library(AREA grounding NAME shape_library
+  SRCS shape_library.cc
+  HDRS shape_library.h
+  PUBLIC_DEPS absl::strings)
+
+exs2d_cc_library(AREA grounding NAME classical
+  SRCS shape_matcher.cc scene_parser.cc scene_cache.cc classical_grounder.cc
+  HDRS classical_config.h shape_matcher.h scene_parser.h scene_cache.h classical_grounder.h
+  PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::perception exs2d::grounding::shape_library
+    absl::synchronization
+  PRIVATE_DEPS exs2d::common::status absl::hash absl::str_format absl::strings)
+
+exs2d_cc_test(AREA grounding NAME classical
+  SRCS test/classical_grounder_test.cc
+  DEPS exs2d::grounding::classical exs2d::grounding::synthetic_scene)
+
+# Stroke tables against the task families' own (links the tasks library in this test only).
+if(TARGET exs2d::arm_gateway::tasks)
+  exs2d_cc_test(AREA grounding NAME shape_library_drift
+    SRCS test/shape_library_drift_test.cc
+    DEPS exs2d::grounding::shape_library exs2d::arm_gateway::tasks)
+endif()

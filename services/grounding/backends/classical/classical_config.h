@@ -1,0 +1,48 @@
+// Configuration of the classical grounding backend. Every value has the default of the cell in /tmp/cell.md
+// and the simulated task families (DESIGN §5); the service reads overrides from its YAML.
+#ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_CONFIG_H_
+#define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_CONFIG_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "services/grounding/backends/classical/shape_library.h"
+#include "services/grounding/perception/color_palette.h"
+#include "services/grounding/perception/heightmap.h"
+#include "services/grounding/perception/observation.h"
+
+namespace exs2d::grounding {
+
+struct ClassicalConfig {
+  // The workspace comes with each request; the grid is HeightmapGeometry::Create(workspace, pixel_size_m).
+  double pixel_size_m = kRavensPixelSizeM;
+  int64_t max_grid_pixels = int64_t{1024} * 1024;  // Larger workspaces are INVALID_ARGUMENT (memory bound).
+  int scene_cache_capacity = 8;  // Parsed scenes kept per process (0 disables; see SceneCache).
+  HeightmapOptions heightmap;
+  // Object colours (names are reported) and background colours (table, hole markings: never objects).
+  std::vector<NamedColor> palette = RavensTableauColors();
+  // The sim's table material is rgba 0.25 grey, rendered at full light by the top-down headlight: (64, 64,
+  // 64) (services/arm_gateway/backends/sim/mjcf_builder.cc); hole markings are Ravens' (0.2, 0.2, 0.2).
+  std::vector<NamedColor> background = {{"table", {64, 64, 64}}, {"hole", {51, 51, 51}}};
+  double lightness_weight = 0.5;
+  double max_color_distance = 35.0;  // Weighted ΔE beyond which a pixel matches nothing.
+  std::vector<ShapeDefinition> shapes = BuiltinShapes();
+  // Geometry of the object families.
+  double block_size_m = 0.04;
+  double bowl_min_size_m = 0.09;
+  double bowl_wall_height_m = 0.035;
+  double zone_max_height_m = 0.006;
+  double zone_min_size_m = 0.08;
+  double kit_min_area_m2 = 0.025;
+  double kit_max_height_m = 0.012;
+  double min_object_area_m2 = 1.2e-4;
+  double kit_hole_inflate_m = 0.002;   // Hole markings are the piece footprint grown by this.
+  double min_shape_score = 0.45;       // Template IoU below which a piece's label is left empty.
+  // Masks and refinement.
+  double fixed_mask_size_m = 0.08;     // Side of the kFixed square.
+  double refine_crop_size_m = 0.12;    // Side of the refinement crops.
+};
+
+}  // namespace exs2d::grounding
+
+#endif  // EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_CONFIG_H_

@@ -1,0 +1,511 @@
+#include "services/grounding/backends/classical/classical_grounder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "common/status/status_macros.h"
+#include "services/grounding/object_query.h"
+#include "services/grounding/perception/masks.h"
+
+namespace exs2d::grounding {
+namespace {
+
+using domain::ObjectCategory;
+using domain::ObjectRef;
+
+bool IsPiece(ObjectCategory c) { return c == ObjectCategory::kLetter || c == ObjectCategory::kKitPiece; }
+
+bool Matches(const ParsedObject& o, const ObjectRef& ref) {
+  if (ref.category != ObjectCategory::kUnknown && ref.category != o.object.category &&
+      !(IsPiece(ref.category) && IsPiece(o.object.category))) {
+    return false;
+  }
+  if (!ref.color.empty() && ref.color != o.object.color) return false;
+  if (!ref.label.empty() && !absl::EqualsIgnoreCase(ref.label, o.object.label)) return false;
+  if (ref.category == ObjectCategory::kUnknown && ref.color.empty() && ref.label.empty()) {
+    return !ref.object_id.empty() && ref.object_id == o.object.id;
+  }
+  return true;
+}
+
+std::string RefSummary(const ObjectRef& ref) {
+  std::vector<std::string> parts;
+  if (ref.category != ObjectCategory::kUnknown) parts.push_back(absl::StrCat("category=", domain::CategoryName(ref.category)));
+  if (!ref.color.empty()) parts.push_back(absl::StrCat("color=", ref.color));
+  if (!ref.label.empty()) parts.push_back(absl::StrCat("label=", ref.label));
+  if (!ref.object_id.empty()) parts.push_back(absl::StrCat("id=", ref.object_id));
+  if (!ref.description.empty()) parts.push_back(absl::StrCat("\"", ref.description, "\""));
+  return absl::StrJoin(parts, " ");
+}
+
+std::string SeenSummary(const std::vector<ParsedObject>& objects) {
+  if (objects.empty()) return "nothing";
+  std::vector<std::string> ids;
+  for (const ParsedObject& o : objects) ids.push_back(o.object.id);
+  return absl::StrJoin(ids, ", ");
+}
+
+Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
+  return {std::cos(yaw) * v.x() - std::sin(yaw) * v.y(), std::sin(yaw) * v.x() + std::cos(yaw) * v.y()};
+}
+
+// Location words among same-attribute candidates ("left E hole"), as the task families name duplicate holes
+// seen from the arms (which sit at x = 0 facing +x): left = largest y, right = smallest y, top = largest x
+// (far from the arms), bottom = smallest x, middle = closest to their mean. (Ravens' "top" is the smaller x.)
+int PickByLocation(const std::vector<int>& candidates, const std::vector<ParsedObject>& objects,
+                   const std::string& description) {
+  const std::string text = absl::AsciiStrToLower(description);
+  auto key = [&](int i) { return Eigen::Vector2d(objects[i].object.pose.x_m, objects[i].object.pose.y_m); };
+  auto best_by = [&](auto score) {
+    int best = candidates.front();
+    for (int i : candidates) {
+      if (score(key(i)) > score(key(best))) best = i;
+    }
+    return best;
+  };
+  if (absl::StrContains(text, "left")) return best_by([](const Eigen::Vector2d& p) { return p.y(); });
+  if (absl::StrContains(text, "right")) return best_by([](const Eigen::Vector2d& p) { return -p.y(); });
+  if (absl::StrContains(text, "top")) return best_by([](const Eigen::Vector2d& p) { return p.x(); });
+  if (absl::StrContains(text, "bottom")) return best_by([](const Eigen::Vector2d& p) { return -p.x(); });
+  if (absl::StrContains(text, "middle")) {
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (int i : candidates) mean += key(i);
+    mean /= candidates.size();
+    return best_by([&](const Eigen::Vector2d& p) { return -(p - mean).norm(); });
+  }
+  return -1;
+}
+
+float MedianAround(const cv::Mat& height, const cv::Mat& mask, cv::Point p, int radius) {
+  std::vector<float> values;
+  for (int r = std::max(0, p.y - radius); r <= std::min(height.rows - 1, p.y + radius); ++r) {
+    for (int c = std::max(0, p.x - radius); c <= std::min(height.cols - 1, p.x + radius); ++c) {
+      if (mask.empty() || mask.at<uint8_t>(r, c)) values.push_back(height.at<float>(r, c));
+    }
+  }
+  if (values.empty()) return height.at<float>(p.y, p.x);
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+// Height of the surface an object will rest on around `p`: a high percentile over a window, ignoring the
+// picked object's own pixels (it leaves) and unseen cells.
+float SupportHeight(const Heightmap& map, const cv::Mat& exclude, cv::Point p, int radius) {
+  std::vector<float> values;
+  for (int r = std::max(0, p.y - radius); r <= std::min(map.height.rows - 1, p.y + radius); ++r) {
+    for (int c = std::max(0, p.x - radius); c <= std::min(map.height.cols - 1, p.x + radius); ++c) {
+      if (!map.valid.at<uint8_t>(r, c) || (!exclude.empty() && exclude.at<uint8_t>(r, c))) continue;
+      values.push_back(map.height.at<float>(r, c));
+    }
+  }
+  if (values.empty()) return 0.0f;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<size_t>(0.9 * (values.size() - 1))];
+}
+
+cv::Mat GaussianBump(cv::Size size, cv::Point2d center, double sigma_px) {
+  cv::Mat out(size, CV_32FC1);
+  for (int r = 0; r < size.height; ++r) {
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < size.width; ++c) {
+      const double d2 = (c - center.x) * (c - center.x) + (r - center.y) * (r - center.y);
+      o[c] = static_cast<float>(std::exp(-0.5 * d2 / (sigma_px * sigma_px)));
+    }
+  }
+  return out;
+}
+
+// The object's own height (top minus what it stands on); its top above the table when that is unknown.
+double ObjectHeight(const ParsedObject& o) {
+  return o.object.size_z_m > 0.0 ? o.object.size_z_m : o.object.top_height_m;
+}
+
+cv::Point ArgMax(const cv::Mat& map) {
+  cv::Point best;
+  cv::minMaxLoc(map, nullptr, nullptr, nullptr, &best);
+  return best;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<ClassicalGrounder>> ClassicalGrounder::Create(const ClassicalConfig& config) {
+  ASSIGN_OR_RETURN(std::unique_ptr<SceneParser> parser, SceneParser::Create(config));
+  return std::unique_ptr<ClassicalGrounder>(new ClassicalGrounder(std::move(parser)));
+}
+
+ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser)
+    : parser_(std::move(parser)),
+      cache_(std::make_unique<SceneCache>(parser_->config().scene_cache_capacity)),
+      colors_(parser_->ColorNames()),
+      labels_(parser_->matcher().Labels()) {}
+
+absl::StatusOr<HeightmapGeometry> ClassicalGrounder::GridFor(const WorkspaceBounds& workspace) const {
+  absl::StatusOr<HeightmapGeometry> grid = HeightmapGeometry::Create(workspace, pixel_size_m());
+  if (!grid.ok()) return absl::InvalidArgumentError(absl::StrCat("workspace: ", grid.status().message()));
+  const int64_t pixels = static_cast<int64_t>(grid->rows()) * grid->cols();
+  if (pixels > parser_->config().max_grid_pixels) {
+    return absl::InvalidArgumentError(absl::StrCat("workspace: a ", grid->cols(), "x", grid->rows(),
+                                                   " heightmap exceeds the backend's limit of ",
+                                                   parser_->config().max_grid_pixels, " pixels"));
+  }
+  return grid;
+}
+
+absl::StatusOr<std::shared_ptr<const ParsedScene>> ClassicalGrounder::ParseScene(
+    const Observation& observation, const WorkspaceBounds& workspace) const {
+  ASSIGN_OR_RETURN(HeightmapGeometry grid, GridFor(workspace));
+  RETURN_IF_ERROR(ValidateObservation(observation));
+  const SceneKey key = MakeSceneKey(observation, workspace, pixel_size_m());
+  if (std::shared_ptr<const ParsedScene> cached = cache_->Find(key)) return cached;
+  ASSIGN_OR_RETURN(ParsedScene parsed, parser_->Parse(observation, grid));
+  auto scene = std::make_shared<const ParsedScene>(std::move(parsed));
+  cache_->Insert(key, scene);
+  return scene;
+}
+
+absl::StatusOr<SceneResult> ClassicalGrounder::DescribeScene(const Observation& observation,
+                                                             const WorkspaceBounds& workspace,
+                                                             absl::Time deadline) const {
+  RETURN_IF_ERROR(CheckDeadline(deadline, "heightmap"));
+  ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> scene, ParseScene(observation, workspace));
+  SceneResult result;
+  for (const ParsedObject& o : scene->objects) {
+    result.scene.objects.push_back(o.object);
+    result.masks.push_back(o.mask.clone());
+  }
+  result.scene.text = parser_->Describe(scene->objects);
+  return result;
+}
+
+absl::StatusOr<std::vector<Detection>> ClassicalGrounder::Detect(const Observation& observation,
+                                                                 const WorkspaceBounds& workspace,
+                                                                 const std::vector<std::string>& queries,
+                                                                 absl::Time deadline) const {
+  if (queries.empty()) return absl::InvalidArgumentError("Detect needs at least one text query");
+  for (size_t i = 0; i < queries.size(); ++i) {
+    if (queries[i].empty()) return absl::InvalidArgumentError(absl::StrCat("queries[", i, "] is empty"));
+  }
+  RETURN_IF_ERROR(CheckDeadline(deadline, "heightmap"));
+  ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> scene, ParseScene(observation, workspace));
+  RETURN_IF_ERROR(CheckDeadline(deadline, "detection"));
+  const HeightmapGeometry& g = scene->heightmap.geometry;
+  std::vector<Detection> out;
+  for (const std::string& query : queries) {
+    const ObjectRef ref = ParseObjectQuery(query, colors_, labels_);
+    std::vector<Detection> found;
+    for (const ParsedObject& o : scene->objects) {
+      if (ref.category == ObjectCategory::kUnknown && ref.color.empty() && ref.label.empty()) break;
+      if (!Matches(o, ref)) continue;
+      Detection d;
+      d.query = query;
+      d.box_px = o.box;
+      d.score = o.score;
+      d.center_xy_m = g.PixelCenterToWorld(o.box.y + 0.5 * (o.box.height - 1), o.box.x + 0.5 * (o.box.width - 1),
+                                                    0.0).head<2>();
+      d.object_id = o.object.id;
+      found.push_back(std::move(d));
+    }
+    std::stable_sort(found.begin(), found.end(), [](const Detection& a, const Detection& b) { return a.score > b.score; });
+    out.insert(out.end(), found.begin(), found.end());
+  }
+  return out;
+}
+
+absl::StatusOr<SegmentResult> ClassicalGrounder::Segment(const Observation& observation,
+                                                         const WorkspaceBounds& workspace, const cv::Rect& box_px,
+                                                         absl::Time deadline) const {
+  ASSIGN_OR_RETURN(HeightmapGeometry g, GridFor(workspace));
+  const cv::Rect grid(0, 0, g.cols(), g.rows());
+  if (box_px.width <= 0 || box_px.height <= 0 || (box_px & grid).area() == 0) {
+    return absl::InvalidArgumentError(absl::StrCat("box: (", box_px.x, ", ", box_px.y, ", ", box_px.width, "x",
+                                                   box_px.height, ") does not overlap the ", grid.width, "x",
+                                                   grid.height, " heightmap"));
+  }
+  RETURN_IF_ERROR(CheckDeadline(deadline, "heightmap"));
+  ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> scene, ParseScene(observation, workspace));
+  const cv::Rect box = box_px & grid;
+  double best_score = 0.0;
+  const ParsedObject* best = nullptr;
+  for (const ParsedObject& o : scene->objects) {
+    // Prefer the object the box frames (IoU of boxes), not merely one it overlaps; the kit plate under a
+    // hole box loses to the hole.
+    const double inter = (o.box & box).area();
+    if (inter <= 0) continue;
+    const double iou = inter / (o.box.area() + box.area() - inter);
+    const double score = o.object.category == ObjectCategory::kKit ? 0.5 * iou : iou;
+    if (score > best_score) best_score = score, best = &o;
+  }
+  if (best == nullptr) {
+    return absl::NotFoundError(absl::StrCat("no object inside box (", box.x, ", ", box.y, ", ", box.width, "x",
+                                            box.height, "); the scene has: ", SeenSummary(scene->objects)));
+  }
+  SegmentResult result;
+  result.mask = best->mask.clone();
+  result.score = std::clamp(best->score * std::min(1.0, 2.0 * best_score), 0.0, 1.0);
+  result.object_id = best->object.id;
+  return result;
+}
+
+absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
+  RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  RETURN_IF_ERROR(CheckDeadline(request.deadline, "heightmap"));
+  ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> parsed, ParseScene(request.observation, request.workspace));
+  RETURN_IF_ERROR(CheckDeadline(request.deadline, "matching"));
+  const ParsedScene& scene = *parsed;
+  const std::vector<ParsedObject>& objects = scene.objects;
+  const ClassicalConfig& config = parser_->config();
+  const HeightmapGeometry& g = scene.heightmap.geometry;
+  const double pixel = g.pixel_size_m();
+
+  const ObjectRef pick_ref = CompleteObjectRef(request.subtask.pick, colors_, labels_);
+  ObjectRef target_ref = CompleteObjectRef(request.subtask.target, colors_, labels_);
+
+  std::vector<int> picks;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (Matches(objects[i], pick_ref)) picks.push_back(static_cast<int>(i));
+  }
+  if (picks.empty()) {
+    return absl::NotFoundError(absl::StrCat("subtask \"", request.subtask.id, "\": no object to pick matches ",
+                                            RefSummary(pick_ref), "; the scene has: ", SeenSummary(objects)));
+  }
+  std::vector<int> targets;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (Matches(objects[i], target_ref)) targets.push_back(static_cast<int>(i));
+  }
+  // A hole named without its shape is the hole for the picked piece's shape.
+  if (target_ref.category == ObjectCategory::kKitHole && target_ref.label.empty()) {
+    std::vector<int> same_shape;
+    for (int t : targets) {
+      for (int p : picks) {
+        if (absl::EqualsIgnoreCase(objects[t].object.label, objects[p].object.label)) {
+          same_shape.push_back(t);
+          break;
+        }
+      }
+    }
+    if (!same_shape.empty()) targets = same_shape;
+  }
+  auto is_target = [&](const std::string& id) {
+    for (int t : targets) {
+      if (objects[t].object.id == id) return true;
+    }
+    return false;
+  };
+  // An object already in a matching target is done; prefer the others (then the named id, then score).
+  auto pick_rank = [&](int i) {
+    const bool done = is_target(parser_->ContainerOf(objects[i], objects));
+    const bool named = !pick_ref.object_id.empty() && objects[i].object.id == pick_ref.object_id;
+    return std::make_tuple(done ? 1 : 0, named ? 0 : 1, -objects[i].score);
+  };
+  std::stable_sort(picks.begin(), picks.end(), [&](int a, int b) { return pick_rank(a) < pick_rank(b); });
+  int pick_index = picks.front();
+  targets.erase(std::remove(targets.begin(), targets.end(), pick_index), targets.end());
+  if (targets.empty()) {
+    return absl::NotFoundError(absl::StrCat("subtask \"", request.subtask.id, "\": no place target matches ",
+                                            RefSummary(target_ref), "; the scene has: ", SeenSummary(objects)));
+  }
+  // Prefer an empty bowl or hole, then the location word, then the named id.
+  int target_index = -1;
+  if (targets.size() > 1) target_index = PickByLocation(targets, objects, target_ref.description);
+  if (target_index < 0) {
+    auto occupied = [&](int t) {
+      for (size_t i = 0; i < objects.size(); ++i) {
+        if (static_cast<int>(i) != pick_index && parser_->ContainerOf(objects[i], objects) == objects[t].object.id &&
+            objects[t].object.category != ObjectCategory::kZone) {
+          return true;
+        }
+      }
+      return false;
+    };
+    auto target_rank = [&](int t) {
+      const bool named = !target_ref.object_id.empty() && objects[t].object.id == target_ref.object_id;
+      return std::make_tuple(occupied(t) ? 1 : 0, named ? 0 : 1, -objects[t].score);
+    };
+    std::stable_sort(targets.begin(), targets.end(), [&](int a, int b) { return target_rank(a) < target_rank(b); });
+    target_index = targets.front();
+  }
+
+  RETURN_IF_ERROR(CheckDeadline(request.deadline, "pick"));
+  const cv::Size grid = g.size();
+  const int fixed_half = std::max(1, static_cast<int>(std::lround(0.5 * config.fixed_mask_size_m / pixel)));
+  auto mask_for = [&](const ParsedObject& o) -> cv::Mat {
+    switch (request.mask_mode) {
+      case MaskMode::kAdaptive:
+        return o.mask.clone();
+      case MaskMode::kFixed:
+        return BoxMask(grid, SquareAround((o.box.tl() + o.box.br()) / 2, fixed_half, grid));
+      case MaskMode::kNone:
+        break;
+    }
+    return cv::Mat(grid, CV_8UC1, cv::Scalar(255));
+  };
+
+  // Pick: most interior point of the mask-focused candidates.
+  GroundingResult result;
+  result.pick_mask = mask_for(objects[pick_index]);
+  cv::Mat candidates(grid, CV_8UC1, cv::Scalar(0));
+  if (request.mask_mode == MaskMode::kAdaptive) {
+    candidates = objects[pick_index].mask.clone();
+  } else {
+    for (int p : picks) candidates |= objects[p].mask;
+  }
+  const cv::Mat pick_region = candidates & result.pick_mask;
+  InteriorPoint pick_point = MostInteriorPoint(pick_region);
+  if (pick_point.pixel.x < 0) pick_point = MostInteriorPoint(objects[pick_index].mask);
+  for (int p : picks) {
+    if (objects[p].mask.at<uint8_t>(pick_point.pixel)) {
+      pick_index = p;
+      break;
+    }
+  }
+  const ParsedObject* pick = &objects[pick_index];
+  const ParsedObject* target = &objects[target_index];
+
+  struct Estimate {
+    cv::Point pick_px;
+    ToolPose pick;
+    ToolPose place;
+    cv::Point2d place_px;
+    cv::Mat place_map;  // CV_32F on the grid.
+  };
+  auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t) {
+    Estimate e;
+    e.pick_px = pick_px;
+    const double pick_height = MedianAround(scene.heightmap.height, p.mask, pick_px, 1);
+    e.pick.position_m = g.PixelCenterToWorld(pick_px.y, pick_px.x, pick_height);
+    e.pick.yaw_rad = p.object.pose.yaw_rad;
+    const Eigen::Vector2d suction = e.pick.position_m.head<2>();
+    Eigen::Vector2d place_xy(t.object.pose.x_m, t.object.pose.y_m);
+    double place_yaw = e.pick.yaw_rad;
+    const double radius_m = 0.5 * std::max({p.object.size_x_m, p.object.size_y_m, config.block_size_m});
+    switch (t.object.category) {
+      case ObjectCategory::kZone: {
+        // Free spot inside the zone nearest its centre: stacking the first block at the centre, letters
+        // side by side.
+        cv::Mat inner;
+        cv::erode(t.mask, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+        cv::Mat occupied = (scene.heightmap.height > config.zone_max_height_m) & ~p.mask;
+        cv::Mat free_space = inner & ~occupied;
+        cv::Mat distance;
+        cv::distanceTransform(free_space, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+        const cv::Point2d center = g.WorldToPixelCenter(t.object.pose.x_m, t.object.pose.y_m);
+        const double need_px = radius_m / pixel + 1.0;
+        cv::Mat score(grid, CV_32FC1);
+        for (int r = 0; r < grid.height; ++r) {
+          for (int c = 0; c < grid.width; ++c) {
+            const double d = distance.at<float>(r, c);
+            const double off = std::hypot(c - center.x, r - center.y);
+            score.at<float>(r, c) = d <= 0 ? 0.0f : static_cast<float>(std::min(d, need_px) * 100.0 - off);
+          }
+        }
+        const cv::Point best = ArgMax(score);
+        if (distance.at<float>(best) > 0) place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
+        if (p.symmetry_period_rad > 0 && p.symmetry_period_rad <= M_PI / 2 + 1e-6) {
+          place_yaw = e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, p.symmetry_period_rad);
+        }
+        place_xy += suction - p.centroid_xy_m;  // The suction point sits off the centroid by this much.
+        break;
+      }
+      case ObjectCategory::kBowl:
+      case ObjectCategory::kKit:
+        place_xy += suction - p.centroid_xy_m;
+        break;
+      case ObjectCategory::kKitHole: {
+        const double period = p.symmetry_period_rad;
+        const double delta = WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, period > 0 ? period : 2 * M_PI);
+        place_yaw = e.pick.yaw_rad + delta;
+        place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) +
+                   Rotate(delta, suction - Eigen::Vector2d(p.object.pose.x_m, p.object.pose.y_m));
+        break;
+      }
+      default: {
+        // Stack on a block (or a piece): centre on its visible top, yaw aligned when both are square.
+        place_xy = t.centroid_xy_m + (suction - p.centroid_xy_m);
+        if (t.object.category == ObjectCategory::kBlock && p.object.category == ObjectCategory::kBlock) {
+          place_yaw = e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, M_PI / 2);
+        }
+      }
+    }
+    const cv::Point2d place_px = g.WorldToPixelCenter(place_xy.x(), place_xy.y());
+    const cv::Point place_cell(std::clamp(static_cast<int>(std::lround(place_px.x)), 0, grid.width - 1),
+                               std::clamp(static_cast<int>(std::lround(place_px.y)), 0, grid.height - 1));
+    const int support_radius = std::max(1, static_cast<int>(std::lround(0.4 * radius_m / pixel)));
+    const double support = SupportHeight(scene.heightmap, p.mask, place_cell, support_radius);
+    // Tool tip at release: the support surface plus the held object's own height (grounder.h).
+    e.place.position_m = Eigen::Vector3d(place_xy.x(), place_xy.y(), g.bounds().z_min_m + support + ObjectHeight(p));
+    e.place.yaw_rad = place_yaw;
+    e.place_px = place_px;
+    return e;
+  };
+
+  Estimate first = estimate(*pick, pick_point.pixel, *target);
+  result.place_mask = mask_for(*target);
+  Estimate final_estimate = first;
+  double refine_factor = 1.0;
+
+  if (request.refine) {
+    RETURN_IF_ERROR(CheckDeadline(request.deadline, "refinement"));
+    // Crop around both estimates, re-segment each named object inside its crop only, and ground again on the
+    // masked view. Objects of the same colour that touch are separated here; a changed estimate means the
+    // first view was ambiguous, which lowers the confidence.
+    auto refine_mask = [&](const ParsedObject& o, cv::Point2d center) -> cv::Mat {
+      const int half = std::max(static_cast<int>(std::lround(0.5 * config.refine_crop_size_m / pixel)),
+                                static_cast<int>(0.65 * std::max(o.box.width, o.box.height)));
+      const cv::Point c(static_cast<int>(std::lround(center.x)), static_cast<int>(std::lround(center.y)));
+      const cv::Rect crop = SquareAround(c, half, grid);
+      cv::Mat view(grid, CV_8UC1, cv::Scalar(0));
+      view(crop).setTo(255);
+      return o.mask & view;
+    };
+    const cv::Mat pick_refined = refine_mask(*pick, cv::Point2d(first.pick_px.x, first.pick_px.y));
+    const cv::Mat target_refined = refine_mask(*target, first.place_px);
+    const InteriorPoint refined_pick = MostInteriorPoint(pick_refined & result.pick_mask);
+    if (refined_pick.pixel.x >= 0 && cv::countNonZero(target_refined) > 0) {
+      ParsedObject refined_target = *target;
+      refined_target.mask = target_refined;
+      const cv::Moments m = cv::moments(target_refined, true);
+      refined_target.centroid_xy_m = g.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0).head<2>();
+      final_estimate = estimate(*pick, refined_pick.pixel, refined_target);
+      result.refined = true;
+      const double moved = (final_estimate.place.position_m - first.place.position_m).head<2>().norm() +
+                           (final_estimate.pick.position_m - first.pick.position_m).head<2>().norm();
+      refine_factor = moved > 0.01 ? 0.8 : 1.0;
+    }
+  }
+
+  result.pick = final_estimate.pick;
+  result.place = final_estimate.place;
+  result.object_height_m = ObjectHeight(*pick);
+  result.object_size_x_m = pick->object.size_x_m;
+  result.object_size_y_m = pick->object.size_y_m;
+  result.pick_object_id = pick->object.id;
+  result.place_object_id = target->object.id;
+  double ambiguity = 1.0;
+  if (picks.size() > 1 && request.mask_mode == MaskMode::kNone) ambiguity = 0.7;
+  result.confidence = std::clamp(pick->score * target->score * refine_factor * ambiguity, 0.0, 1.0);
+
+  if (request.want_affordance_maps) {
+    cv::Mat pick_map;
+    cv::Mat padded;
+    cv::copyMakeBorder(pick_region, padded, 1, 1, 1, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cv::distanceTransform(padded, pick_map, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+    pick_map = pick_map(cv::Rect(1, 1, grid.width, grid.height)).clone();
+    double max_value = 0;
+    cv::minMaxLoc(pick_map, nullptr, &max_value);
+    if (max_value > 0) pick_map /= max_value;
+    cv::Mat place_map = GaussianBump(grid, final_estimate.place_px, std::max(1.0, 0.01 / pixel));
+    place_map.setTo(0.0f, result.place_mask == 0);
+    result.pick_affordance = MaxPoolDownsample(pick_map, request.affordance_downsample);
+    result.place_affordance = MaxPoolDownsample(place_map, request.affordance_downsample);
+  }
+  return result;
+}
+
+}  // namespace exs2d::grounding

@@ -1,0 +1,64 @@
+// The classical grounding backend (embedded default): colour and geometry on the heightmap, no learned
+// model. DescribeScene parses the heightmap (SceneParser); Detect matches text queries against the parsed
+// objects; Segment returns the mask of the object a box covers best; GroundSubtask picks at the most interior
+// point of the object's mask (distance transform) at its top height and places at the zone's free centre,
+// the top of the target stack, the bowl centre, or the kit hole's pose with the piece's yaw matched to it
+// (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
+//
+// Parsed scenes are cached per observation and workspace (SceneCache): DescribeScene followed by
+// GroundSubtask calls on the same observation parse it once.
+//
+// Frames, pose semantics, thread-safety, deadlines and status codes: see grounder.h.
+#ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_
+#define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/grounding/backends/classical/classical_config.h"
+#include "services/grounding/backends/classical/scene_cache.h"
+#include "services/grounding/backends/classical/scene_parser.h"
+#include "services/grounding/grounder.h"
+
+namespace exs2d::grounding {
+
+class ClassicalGrounder final : public Grounder {
+ public:
+  // INVALID_ARGUMENT for a bad config (pixel size, palette, shapes).
+  static absl::StatusOr<std::unique_ptr<ClassicalGrounder>> Create(const ClassicalConfig& config = {});
+
+  double pixel_size_m() const override { return parser_->config().pixel_size_m; }
+  absl::string_view backend_name() const override { return "classical"; }
+
+  absl::StatusOr<SceneResult> DescribeScene(const Observation& observation, const WorkspaceBounds& workspace,
+                                            absl::Time deadline) const override;
+  absl::StatusOr<std::vector<Detection>> Detect(const Observation& observation, const WorkspaceBounds& workspace,
+                                                const std::vector<std::string>& queries,
+                                                absl::Time deadline) const override;
+  absl::StatusOr<SegmentResult> Segment(const Observation& observation, const WorkspaceBounds& workspace,
+                                        const cv::Rect& box_px, absl::Time deadline) const override;
+  absl::StatusOr<GroundingResult> GroundSubtask(const GroundSubtaskRequest& request) const override;
+
+  const SceneParser& parser() const { return *parser_; }
+  // The grid of `workspace`: INVALID_ARGUMENT naming "workspace" for bad bounds or a grid over
+  // max_grid_pixels.
+  absl::StatusOr<HeightmapGeometry> GridFor(const WorkspaceBounds& workspace) const;
+  // The parsed scene of an observation (from the cache when it was parsed before).
+  absl::StatusOr<std::shared_ptr<const ParsedScene>> ParseScene(const Observation& observation,
+                                                                const WorkspaceBounds& workspace) const;
+  const SceneCache& cache() const { return *cache_; }
+
+ private:
+  explicit ClassicalGrounder(std::unique_ptr<SceneParser> parser);
+
+  std::unique_ptr<SceneParser> parser_;
+  std::unique_ptr<SceneCache> cache_;
+  std::vector<std::string> colors_;
+  std::vector<std::string> labels_;
+};
+
+}  // namespace exs2d::grounding
+
+#endif  // EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_

@@ -1,0 +1,526 @@
+#include "services/grounding/backends/classical/scene_parser.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <tuple>
+
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "common/status/status_macros.h"
+#include "services/grounding/object_query.h"
+#include "services/grounding/perception/masks.h"
+
+namespace exs2d::grounding {
+namespace {
+
+using domain::ObjectCategory;
+
+constexpr int kLutBits = 5;
+constexpr int kLutSize = 1 << kLutBits;
+
+int LutIndex(const cv::Vec3b& rgb) {
+  return ((rgb[0] >> (8 - kLutBits)) << (2 * kLutBits)) | ((rgb[1] >> (8 - kLutBits)) << kLutBits) |
+         (rgb[2] >> (8 - kLutBits));
+}
+
+// Heights at the mask pixels, sorted.
+std::vector<float> MaskHeights(const cv::Mat& height, const cv::Mat& mask) {
+  std::vector<float> values;
+  for (int r = 0; r < mask.rows; ++r) {
+    const uint8_t* m = mask.ptr<uint8_t>(r);
+    const float* h = height.ptr<float>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      if (m[c]) values.push_back(h[c]);
+    }
+  }
+  std::sort(values.begin(), values.end());
+  return values;
+}
+
+float Percentile(const std::vector<float>& sorted, double q) {
+  if (sorted.empty()) return 0.0f;
+  const size_t i = std::min(sorted.size() - 1, static_cast<size_t>(q * (sorted.size() - 1) + 0.5));
+  return sorted[i];
+}
+
+cv::RotatedRect MaskRect(const cv::Mat& mask) {
+  std::vector<cv::Point> points;
+  cv::findNonZero(mask, points);
+  if (points.empty()) return {};
+  return cv::minAreaRect(points);
+}
+
+// Rotated rect's yaw in the world (angle of its first side, heightmap x = world x, y = world y) and the
+// lengths along that yaw (size_x) and across (size_y).
+void RectYawAndSize(const cv::RotatedRect& rect, double pixel, double* yaw, double* size_x, double* size_y) {
+  *yaw = rect.angle * M_PI / 180.0;
+  *size_x = rect.size.width * pixel;
+  *size_y = rect.size.height * pixel;
+}
+
+cv::Mat FilledRect(cv::Size size, const cv::RotatedRect& rect) {
+  cv::Mat out(size, CV_8UC1, cv::Scalar(0));
+  cv::Point2f corners[4];
+  rect.points(corners);
+  std::vector<cv::Point> poly;
+  for (const cv::Point2f& p : corners) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+  cv::fillConvexPoly(out, poly, cv::Scalar(255));
+  return out;
+}
+
+cv::Mat ConvexFill(const cv::Mat& mask) {
+  std::vector<cv::Point> points, hull;
+  cv::findNonZero(mask, points);
+  cv::Mat out(mask.size(), CV_8UC1, cv::Scalar(0));
+  if (points.size() < 3) return out;
+  cv::convexHull(points, hull);
+  cv::fillConvexPoly(out, hull, cv::Scalar(255));
+  return out;
+}
+
+int CategoryOrder(ObjectCategory c) { return static_cast<int>(c); }
+
+// Splits a region that is several touching markings: erodes until it falls apart into `min_area_px`-sized
+// cores, then grows the cores back inside the region (nearest core wins). One part when it never splits.
+std::vector<cv::Mat> SplitTouching(const cv::Mat& region, double min_area_px) {
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_CROSS, cv::Size(3, 3));
+  cv::Mat eroded = region.clone();
+  for (int step = 0; step < 4; ++step) {
+    cv::erode(eroded, eroded, kernel);
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(eroded, labels, stats, centroids, 8, CV_32S);
+    std::vector<int> cores;
+    for (int i = 1; i < n; ++i) {
+      if (stats.at<int>(i, cv::CC_STAT_AREA) >= 0.25 * min_area_px) cores.push_back(i);
+    }
+    if (cores.size() < 2) continue;
+    std::vector<cv::Mat> parts;
+    for (int i : cores) parts.push_back(labels == i);
+    cv::Mat assigned(region.size(), CV_8UC1, cv::Scalar(0));
+    for (const cv::Mat& p : parts) assigned |= p;
+    for (int grow = 0; grow < 2 * (step + 1) + 2; ++grow) {
+      std::vector<cv::Mat> grown;
+      for (const cv::Mat& p : parts) {
+        cv::Mat g;
+        cv::dilate(p, g, kernel);
+        grown.push_back(g & region & ~assigned);
+      }
+      // A pixel two cores reach in the same step stays with the first; the rest are disjoint by construction.
+      for (size_t k = 0; k < parts.size(); ++k) {
+        const cv::Mat fresh = grown[k] & ~assigned;
+        parts[k] |= fresh;
+        assigned |= fresh;
+      }
+    }
+    std::vector<cv::Mat> kept;
+    for (const cv::Mat& p : parts) {
+      if (cv::countNonZero(p) >= min_area_px) kept.push_back(p);
+    }
+    if (kept.size() >= 2) return kept;
+  }
+  return {region};
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<SceneParser>> SceneParser::Create(const ClassicalConfig& config) {
+  if (!(config.pixel_size_m > 0.0) || !std::isfinite(config.pixel_size_m)) {
+    return absl::InvalidArgumentError("classical config pixel_size_m must be finite and positive");
+  }
+  ASSIGN_OR_RETURN(ColorPalette palette, ColorPalette::Create(config.palette, config.lightness_weight));
+  if (!(config.max_color_distance > 0.0)) {
+    return absl::InvalidArgumentError("classical config max_color_distance must be positive");
+  }
+  std::vector<cv::Vec3f> background;
+  for (const NamedColor& c : config.background) background.push_back(RgbToLab(c.rgb));
+  ASSIGN_OR_RETURN(std::unique_ptr<ShapeMatcher> matcher, ShapeMatcher::Create(config.shapes, config.pixel_size_m, config.kit_hole_inflate_m));
+  std::vector<int16_t> lut(kLutSize * kLutSize * kLutSize);
+  for (int r = 0; r < kLutSize; ++r) {
+    for (int g = 0; g < kLutSize; ++g) {
+      for (int b = 0; b < kLutSize; ++b) {
+        const int step = 256 / kLutSize;
+        const cv::Vec3b rgb(r * step + step / 2, g * step + step / 2, b * step + step / 2);
+        const cv::Vec3f lab = RgbToLab(rgb);
+        const ColorPalette::Match match = palette.Nearest(lab);
+        int16_t cls = match.distance <= config.max_color_distance ? static_cast<int16_t>(match.index) : kNoMatch;
+        for (const cv::Vec3f& bg : background) {
+          const double dl = config.lightness_weight * (lab[0] - bg[0]);
+          const double d = std::sqrt(dl * dl + (lab[1] - bg[1]) * (lab[1] - bg[1]) + (lab[2] - bg[2]) * (lab[2] - bg[2]));
+          if (d < match.distance) {
+            cls = kBackground;
+            break;
+          }
+        }
+        lut[LutIndex(rgb)] = cls;
+      }
+    }
+  }
+  return std::unique_ptr<SceneParser>(
+      new SceneParser(config, std::move(palette), std::move(background), std::move(matcher), std::move(lut)));
+}
+
+std::vector<std::string> SceneParser::ColorNames() const {
+  std::vector<std::string> names;
+  for (const NamedColor& c : palette_.colors()) names.push_back(c.name);
+  return names;
+}
+
+cv::Mat SceneParser::ClassifyColors(const Heightmap& heightmap) const {
+  cv::Mat out(heightmap.color.size(), CV_16SC1);
+  for (int r = 0; r < out.rows; ++r) {
+    const cv::Vec3b* rgb = heightmap.color.ptr<cv::Vec3b>(r);
+    const uint8_t* valid = heightmap.valid.ptr<uint8_t>(r);
+    int16_t* o = out.ptr<int16_t>(r);
+    for (int c = 0; c < out.cols; ++c) o[c] = valid[c] ? lut_[LutIndex(rgb[c])] : kUnseen;
+  }
+  return out;
+}
+
+absl::StatusOr<ParsedScene> SceneParser::Parse(const Observation& observation,
+                                               const HeightmapGeometry& geometry) const {
+  ASSIGN_OR_RETURN(Heightmap heightmap, ComputeHeightmap(observation, geometry, config_.heightmap));
+  return ParseHeightmap(std::move(heightmap));
+}
+
+ParsedScene SceneParser::ParseHeightmap(Heightmap heightmap) const {
+  ParsedScene scene{std::move(heightmap), cv::Mat(), {}};
+  scene.color_class = ClassifyColors(scene.heightmap);
+  cv::Mat used(scene.color_class.size(), CV_8UC1, cv::Scalar(0));
+  FindKits(scene, used);
+  const bool kit_present = std::any_of(scene.objects.begin(), scene.objects.end(), [](const ParsedObject& o) {
+    return o.object.category == ObjectCategory::kKit;
+  });
+  FindZones(scene, used);
+  FindSolids(scene, used, kit_present);
+  for (ParsedObject& o : scene.objects) FinishObject(scene, o);
+  AssignIds(scene.objects);
+  return scene;
+}
+
+void SceneParser::FindKits(ParsedScene& scene, cv::Mat& used) const {
+  const int brown = palette_.IndexOf("brown");
+  if (brown < 0) return;
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  const cv::Mat& height = scene.heightmap.height;
+  cv::Mat flat_brown = (scene.color_class == brown) & (height < config_.kit_max_height_m);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(flat_brown, labels, stats, centroids, 8, CV_32S);
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) * pixel * pixel < config_.kit_min_area_m2) continue;
+    const cv::Mat plate = labels == i;
+    const cv::Mat footprint = ConvexFill(plate);
+    const cv::RotatedRect rect = MaskRect(plate);
+    ParsedObject kit;
+    kit.object.category = ObjectCategory::kKit;
+    kit.object.color = "brown";
+    kit.color_index = brown;
+    kit.mask = footprint;
+    double yaw, sx, sy;
+    RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+    if (sy > sx) std::swap(sx, sy), yaw += M_PI / 2;  // Kit x along its long side.
+    const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
+    kit.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI)};
+    kit.object.size_x_m = sx;
+    kit.object.size_y_m = sy;
+    kit.object.top_height_m = kit.object.size_z_m = Percentile(MaskHeights(height, plate), 0.5);
+    kit.symmetry_period_rad = M_PI;
+    used |= plate;
+
+    // Hole markings: dark, non-palette, flat regions on the plate.
+    cv::Mat inner;
+    cv::erode(footprint, inner, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+    const cv::Mat dark = ((scene.color_class == kBackground) | (scene.color_class == kNoMatch)) &
+                         (height < kit.object.top_height_m + 0.004) & inner;
+    cv::Mat hole_labels, hole_stats, hole_centroids;
+    const int holes = cv::connectedComponentsWithStats(dark, hole_labels, hole_stats, hole_centroids, 8, CV_32S);
+    const double min_area_px = config_.min_object_area_m2 / (pixel * pixel);
+    const double largest_hole_px = matcher_->MaxArea(ShapeKind::kKitHole);
+    for (int h = 1; h < holes; ++h) {
+      const int area = hole_stats.at<int>(h, cv::CC_STAT_AREA);
+      if (area < min_area_px) continue;
+      const cv::Mat marking = hole_labels == h;
+      // Markings of neighbouring holes can touch: a region too big for one hole, or one no hole template
+      // fits, is split where it is thinnest.
+      std::vector<cv::Mat> parts = {marking};
+      if (area > 1.25 * largest_hole_px ||
+          matcher_->Match(marking, ShapeKind::kKitHole, Eigen::Vector2d::Zero()).score < config_.min_shape_score) {
+        parts = SplitTouching(marking, std::max(min_area_px, 0.3 * largest_hole_px));
+      }
+      for (cv::Mat& part : parts) {
+        ParsedObject hole;
+        hole.object.category = ObjectCategory::kKitHole;
+        hole.mask = std::move(part);  // Not hole-filled: a ring's marking is an outline.
+        hole.object.top_height_m = Percentile(MaskHeights(height, hole.mask), 0.5);
+        hole.object.size_z_m = std::max(0.0, hole.object.top_height_m - kit.object.top_height_m);
+        used |= hole.mask;
+        scene.objects.push_back(std::move(hole));
+      }
+    }
+    scene.objects.push_back(std::move(kit));
+  }
+}
+
+void SceneParser::FindZones(ParsedScene& scene, cv::Mat& used) const {
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  const cv::Mat thin = (scene.heightmap.height < config_.zone_max_height_m) & (used == 0);
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9));
+  for (int color = 0; color < palette_.size(); ++color) {
+    const cv::Mat pixels = (scene.color_class == color) & thin;
+    if (cv::countNonZero(pixels) * pixel * pixel < config_.min_object_area_m2) continue;
+    cv::Mat grouped;
+    cv::dilate(pixels, grouped, kernel);
+    cv::Mat labels;
+    const int n = cv::connectedComponents(grouped, labels, 8, CV_32S);
+    for (int i = 1; i < n; ++i) {
+      const cv::Mat frame = pixels & (labels == i);
+      const int count = cv::countNonZero(frame);
+      if (count * pixel * pixel < config_.min_object_area_m2) continue;
+      const cv::RotatedRect rect = MaskRect(frame);
+      double yaw, sx, sy;
+      RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+      const double rect_area_px = static_cast<double>(rect.size.width) * rect.size.height;
+      if (std::min(sx, sy) < config_.zone_min_size_m || count > 0.6 * rect_area_px) continue;
+      ParsedObject zone;
+      zone.object.category = ObjectCategory::kZone;
+      zone.object.color = palette_.colors()[color].name;
+      zone.color_index = color;
+      zone.mask = FilledRect(frame.size(), rect);
+      const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
+      zone.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI / 2)};
+      zone.object.size_x_m = sx;
+      zone.object.size_y_m = sy;
+      zone.object.top_height_m = zone.object.size_z_m = Percentile(MaskHeights(scene.heightmap.height, frame), 0.5);
+      zone.symmetry_period_rad = M_PI / 2;
+      used |= frame;
+      scene.objects.push_back(std::move(zone));
+    }
+  }
+}
+
+void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present) const {
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  const cv::Mat& height = scene.heightmap.height;
+  const double block = config_.block_size_m;
+  const double block_area_px = block * block / (pixel * pixel);
+  const cv::Mat solid = (height >= config_.zone_max_height_m) & (used == 0);
+  for (int color = 0; color < palette_.size(); ++color) {
+    const cv::Mat pixels = (scene.color_class == color) & solid;
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(pixels, labels, stats, centroids, 8, CV_32S);
+    for (int i = 1; i < n; ++i) {
+      if (stats.at<int>(i, cv::CC_STAT_AREA) * pixel * pixel < config_.min_object_area_m2) continue;
+      cv::Mat region = labels == i;
+      const cv::Mat filled = FillHoles(region);
+      const cv::RotatedRect rect = MaskRect(filled);
+      double yaw, sx, sy;
+      RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+      const double long_side = std::max(sx, sy), short_side = std::min(sx, sy);
+      const std::vector<float> heights = MaskHeights(height, region);
+      const double top = Percentile(heights, 0.9);
+      const double fill = cv::countNonZero(filled) / std::max(1.0, static_cast<double>(rect.size.area()));
+
+      ParsedObject o;
+      o.object.color = palette_.colors()[color].name;
+      o.color_index = color;
+      if (short_side >= config_.bowl_min_size_m) {
+        // A block of the bowl's own colour inside it rises above the rim.
+        const cv::Mat high = LargestComponent(region & (height > config_.bowl_wall_height_m + 0.004));
+        const int high_area = cv::countNonZero(high);
+        if (high_area >= 0.4 * block_area_px) {
+          ParsedObject nested;
+          nested.object.category = ObjectCategory::kBlock;
+          nested.object.color = o.object.color;
+          nested.color_index = color;
+          nested.mask = high;
+          nested.symmetry_period_rad = M_PI / 2;
+          double nyaw, nx, ny;
+          RectYawAndSize(MaskRect(high), pixel, &nyaw, &nx, &ny);
+          nested.object.pose.yaw_rad = WrapAngle(nyaw, M_PI / 2);
+          nested.object.size_x_m = nested.object.size_y_m = nested.object.size_z_m = block;
+          nested.object.top_height_m = Percentile(MaskHeights(height, high), 0.5);
+          nested.score = 0.8;
+          scene.objects.push_back(std::move(nested));
+        }
+        o.object.category = ObjectCategory::kBowl;
+        o.mask = filled;
+        o.object.pose.yaw_rad = 0.0;
+        o.object.size_x_m = sx;
+        o.object.size_y_m = sy;
+        o.object.top_height_m = high_area >= 0.4 * block_area_px ? config_.bowl_wall_height_m : top;
+        o.object.size_z_m = o.object.top_height_m;
+        o.symmetry_period_rad = 0.0;
+      } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.8 && top >= 0.75 * block) {
+        o.object.category = ObjectCategory::kBlock;
+        o.mask = filled;
+        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);
+        o.object.size_x_m = o.object.size_y_m = o.object.size_z_m = block;
+        o.object.top_height_m = Percentile(heights, 0.5);
+        o.symmetry_period_rad = M_PI / 2;
+      } else if (long_side <= 0.11 && top <= 0.07) {
+        o.mask = region;
+        const cv::Moments m = cv::moments(region, true);
+        const Eigen::Vector3d c = geometry.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0);
+        const ShapeKind first = kit_present ? ShapeKind::kKitShape : ShapeKind::kLetter;
+        const ShapeKind second = kit_present ? ShapeKind::kLetter : ShapeKind::kKitShape;
+        ShapeMatch match = matcher_->Match(region, first, c.head<2>());
+        ShapeKind kind = first;
+        if (match.score < config_.min_shape_score) {
+          const ShapeMatch other = matcher_->Match(region, second, c.head<2>());
+          if (other.score > match.score) match = other, kind = second;
+        }
+        o.object.category = kind == ShapeKind::kKitShape ? ObjectCategory::kKitPiece : ObjectCategory::kLetter;
+        o.object.top_height_m = Percentile(heights, 0.5);
+        if (match.score >= config_.min_shape_score) {
+          o.object.label = match.label;
+          o.object.pose = {match.origin_xy_m.x(), match.origin_xy_m.y(), match.yaw_rad};
+          o.symmetry_period_rad = match.symmetry_period_rad;
+          o.score = match.score;
+        } else {
+          o.object.pose.yaw_rad = WrapAngle(yaw, M_PI);
+          o.score = std::max(0.1, match.score);
+        }
+        o.object.size_x_m = sx;
+        o.object.size_y_m = sy;
+      } else {
+        o.object.category = ObjectCategory::kUnknown;
+        o.mask = filled;
+        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI);
+        o.object.size_x_m = sx;
+        o.object.size_y_m = sy;
+        o.object.top_height_m = top;
+        o.score = 0.3;
+      }
+      used |= region;
+      scene.objects.push_back(std::move(o));
+    }
+  }
+}
+
+void SceneParser::FinishObject(const ParsedScene& scene, ParsedObject& o) const {
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  o.box = MaskBoundingBox(o.mask);
+  const cv::Moments m = cv::moments(o.mask, true);
+  if (m.m00 > 0) {
+    const Eigen::Vector3d c = geometry.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0);
+    o.centroid_xy_m = c.head<2>();
+  }
+  const ObjectCategory cat = o.object.category;
+  if (cat == ObjectCategory::kKitHole && o.object.label.empty()) {
+    const ShapeMatch match = matcher_->Match(o.mask, ShapeKind::kKitHole, o.centroid_xy_m);
+    if (match.score >= config_.min_shape_score) {
+      o.object.label = match.label;
+      o.object.pose = {match.origin_xy_m.x(), match.origin_xy_m.y(), match.yaw_rad};
+      o.symmetry_period_rad = match.symmetry_period_rad;
+      o.score = match.score;
+    } else {
+      o.object.pose = {o.centroid_xy_m.x(), o.centroid_xy_m.y(), 0.0};
+      o.score = std::max(0.1, match.score);
+    }
+    const cv::Rect b = o.box;
+    o.object.size_x_m = b.width * pixel;
+    o.object.size_y_m = b.height * pixel;
+  }
+  if (cat == ObjectCategory::kBlock || cat == ObjectCategory::kBowl || cat == ObjectCategory::kUnknown ||
+      ((cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece) && o.object.label.empty())) {
+    o.object.pose.x_m = o.centroid_xy_m.x();
+    o.object.pose.y_m = o.centroid_xy_m.y();
+  }
+  if (cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece || cat == ObjectCategory::kUnknown) {
+    // Own height = top minus the surface around the footprint.
+    cv::Mat ring;
+    cv::dilate(o.mask, ring, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+    ring &= ~o.mask;
+    ring &= scene.heightmap.valid;
+    const double support = Percentile(MaskHeights(scene.heightmap.height, ring), 0.5);
+    o.object.size_z_m = std::max(0.0, o.object.top_height_m - support);
+  }
+}
+
+void SceneParser::AssignIds(std::vector<ParsedObject>& objects) const {
+  std::sort(objects.begin(), objects.end(), [](const ParsedObject& a, const ParsedObject& b) {
+    return std::make_tuple(CategoryOrder(a.object.category), a.object.color, a.object.label, a.object.pose.y_m,
+                           a.object.pose.x_m) <
+           std::make_tuple(CategoryOrder(b.object.category), b.object.color, b.object.label, b.object.pose.y_m,
+                           b.object.pose.x_m);
+  });
+  std::map<std::string, int> counters;
+  for (ParsedObject& o : objects) {
+    std::string prefix(domain::CategoryName(o.object.category));
+    if (!o.object.color.empty()) absl::StrAppend(&prefix, "_", o.object.color);
+    if (!o.object.label.empty()) absl::StrAppend(&prefix, "_", o.object.label);
+    o.object.id = absl::StrCat(prefix, "_", counters[prefix]++);
+  }
+}
+
+std::string SceneParser::ContainerOf(const ParsedObject& object, const std::vector<ParsedObject>& objects) const {
+  const ObjectCategory cat = object.object.category;
+  if (cat != ObjectCategory::kBlock && cat != ObjectCategory::kLetter && cat != ObjectCategory::kKitPiece) return "";
+  const Eigen::Vector2d p = object.centroid_xy_m;
+  std::string best;
+  for (const ParsedObject& c : objects) {
+    if (&c == &object) continue;
+    const Eigen::Vector2d d = p - Eigen::Vector2d(c.object.pose.x_m, c.object.pose.y_m);
+    switch (c.object.category) {
+      case ObjectCategory::kBowl:
+        if (d.norm() < 0.4 * std::min(c.object.size_x_m, c.object.size_y_m)) return c.object.id;
+        break;
+      case ObjectCategory::kKitHole:
+        if ((p - c.centroid_xy_m).norm() < 0.015) return c.object.id;
+        break;
+      case ObjectCategory::kZone: {
+        const double cy = std::cos(c.object.pose.yaw_rad), sy = std::sin(c.object.pose.yaw_rad);
+        const double lx = cy * d.x() + sy * d.y(), ly = -sy * d.x() + cy * d.y();
+        if (std::abs(lx) <= c.object.size_x_m / 2 && std::abs(ly) <= c.object.size_y_m / 2) best = c.object.id;
+        break;
+      }
+      default:
+        break;
+    }
+  }
+  return best;
+}
+
+std::string SceneParser::Describe(const std::vector<ParsedObject>& objects) const {
+  if (objects.empty()) return "The workspace is empty.";
+  std::vector<std::string> parts;
+  for (const ParsedObject& o : objects) {
+    std::string name;
+    if (!o.object.color.empty()) absl::StrAppend(&name, o.object.color, " ");
+    switch (o.object.category) {
+      case ObjectCategory::kLetter:
+        absl::StrAppend(&name, "letter ", o.object.label.empty() ? "(unrecognised)" : o.object.label);
+        break;
+      case ObjectCategory::kKitHole:
+        absl::StrAppend(&name, o.object.label.empty() ? "kit" : o.object.label, " hole");
+        break;
+      case ObjectCategory::kKitPiece:
+        absl::StrAppend(&name, o.object.label.empty() ? "kit" : o.object.label, " piece");
+        break;
+      default:
+        absl::StrAppend(&name, domain::CategoryName(o.object.category));
+    }
+    std::string sentence = absl::StrFormat("a %s (%s) at x=%.3f y=%.3f m", name, o.object.id, o.object.pose.x_m,
+                                           o.object.pose.y_m);
+    if (o.object.category != ObjectCategory::kBowl) {
+      absl::StrAppendFormat(&sentence, ", yaw %.0f deg", o.object.pose.yaw_rad * 180.0 / M_PI);
+    }
+    const std::string container = ContainerOf(o, objects);
+    if (!container.empty()) absl::StrAppend(&sentence, ", inside ", container);
+    if (o.object.category == ObjectCategory::kBlock && container.empty() &&
+        o.object.top_height_m > config_.block_size_m * 1.5) {
+      absl::StrAppendFormat(&sentence, ", on top of a stack (top at %.2f m)", o.object.top_height_m);
+    }
+    parts.push_back(std::move(sentence));
+  }
+  return absl::StrCat("The workspace contains ", objects.size(), " objects: ", absl::StrJoin(parts, "; "), ".");
+}
+
+}  // namespace exs2d::grounding

@@ -1,0 +1,8 @@
+# Grounding figures (latency, accuracy over the task families) as JSON; see services/grounding/README.md.
+if(TARGET exs2d::arm_gateway::tasks)
+  exs2d_cc_binary(NAME grounding_bench
+    SRCS grounding_bench.cc
+    DEPS exs2d::grounding::classical exs2d::grounding::service exs2d::grounding::synthetic_scene
+         exs2d::arm_gateway::tasks exs2d::common::domain exs2d::common::domain_proto exs2d::common::observation
+         gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings)
+endif()

@@ -1,0 +1,36 @@
+// The grounding service's configuration (services/grounding/config.yaml): which backend, its settings, and
+// the service limits. Read once at start-up from a ConfigReader (every key overridable by
+// EXS2D_GROUNDING_<KEY>); a bad value is INVALID_ARGUMENT naming the key, so the binary exits with it.
+//
+// Thread-safety: start-up only.
+#ifndef EXS2D_SERVICES_GROUNDING_GROUNDING_CONFIG_H_
+#define EXS2D_SERVICES_GROUNDING_GROUNDING_CONFIG_H_
+
+#include <memory>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "common/config/config_reader.h"
+#include "services/grounding/backends/classical/classical_config.h"
+#include "services/grounding/backends/model/model_config.h"
+#include "services/grounding/grounder.h"
+#include "services/grounding/grounding_service.h"
+
+namespace exs2d::grounding {
+
+struct GroundingConfig {
+  std::string backend = "classical";  // "classical" or "model".
+  GroundingServiceOptions service;
+  ClassicalConfig classical;
+  ModelBackendConfig model;
+};
+
+absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader);
+
+// Builds the configured backend: loads models (onnx) or waits for the model server (kserve) up to its
+// ready timeout. INVALID_ARGUMENT for a bad model file, UNAVAILABLE for a server that never became ready.
+absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config);
+
+}  // namespace exs2d::grounding
+
+#endif  // EXS2D_SERVICES_GROUNDING_GROUNDING_CONFIG_H_

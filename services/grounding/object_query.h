@@ -1,0 +1,43 @@
+// Text ↔ ObjectRef for grounding: turns a detector query ("red block", "the left E hole", "letter E") into
+// the attributes the classical backend matches, and an ObjectRef into the query a learned detector reads.
+// Also the shared request checks and small helpers both backends use. Pure functions; thread-safe.
+#ifndef EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_
+#define EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "absl/strings/string_view.h"
+#include "absl/time/time.h"
+#include "common/domain/subtask.h"
+#include "services/grounding/grounder.h"
+
+namespace exs2d::grounding {
+
+// Parses colour words from `color_names`, category words (block/cube, bowl, zone/area, letter, kit, hole,
+// piece/shape) and a label (a single letter, "letter X", or a word in `labels`, case-insensitive). Location
+// words (left/right/top/bottom/middle) stay in `description`.
+domain::ObjectRef ParseObjectQuery(absl::string_view text, const std::vector<std::string>& color_names,
+                                   const std::vector<std::string>& labels);
+
+// "red block", "E hole", "blue zone": the text a detector is asked for.
+std::string ObjectRefToQuery(const domain::ObjectRef& ref);
+
+// Fills empty category/colour/label fields of `ref` from its description.
+domain::ObjectRef CompleteObjectRef(const domain::ObjectRef& ref, const std::vector<std::string>& color_names,
+                                    const std::vector<std::string>& labels);
+
+// INVALID_ARGUMENT when the request cannot be grounded: a pick or target that names nothing, a bad
+// downsample factor (the observation is validated by the heightmap).
+absl::Status ValidateGroundSubtaskRequest(const GroundSubtaskRequest& request);
+
+// DEADLINE_EXCEEDED naming `stage` once `deadline` has passed.
+absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage);
+
+// Wraps an angle into (-period/2, period/2]; period 0 (any yaw) maps everything to 0.
+double WrapAngle(double angle_rad, double period_rad);
+
+}  // namespace exs2d::grounding
+
+#endif  // EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_

@@ -1,0 +1,18 @@
+# Test-only helpers shared by the grounding tests and the accuracy bench (the synthetic RGB-D renderer and
+# scene builder), the backend conformance suite and the service test.
+exs2d_cc_library(AREA grounding NAME synthetic_scene
+  SRCS synthetic_renderer.cc synthetic_scene.cc
+  HDRS synthetic_renderer.h synthetic_scene.h
+  PUBLIC_DEPS exs2d::grounding::perception exs2d::grounding::shape_library exs2d::common::domain
+  PRIVATE_DEPS absl::strings)
+
+# Every Grounder backend against one contract (classical, model on OpenCV DNN, model on KServe).
+exs2d_cc_test(AREA grounding NAME conformance
+  SRCS grounder_conformance_test.cc
+  DEPS exs2d::grounding::classical exs2d::grounding::model exs2d::grounding::fake_kserve
+       exs2d::grounding::synthetic_scene
+  TIMEOUT 300)
+
+exs2d_cc_test(AREA grounding NAME service
+  SRCS grounding_service_test.cc
+  DEPS exs2d::grounding::service exs2d::grounding::synthetic_scene exs2d::common::observation gRPC::grpc++)

@@ -1,0 +1,379 @@
+// exs2d_bench: the ExS2D benchmark (issue 8). Runs N seeded episodes per task family and configuration
+// through the orchestrator's public ExecuteTask API, several at once (each episode in its own simulated
+// world), prints progress while it runs, and writes to --out:
+//   episodes.jsonl    one JSON record per episode (reward, rounds, bound, Cost, stage times, failure reason)
+//   summary.json      the run, per-family / pooled / macro figures per configuration, target verdicts
+//   report.md         Table I, Table II, targets with PASS/FAIL and why, overhead, failures
+//   rounds_chart.png  rounds per family and configuration, with the lower bound
+//
+//   exs2d_bench --address=127.0.0.1:50050 --out=results/bench --episodes=50 --split=eval
+//       [--modes=sequential,dual_paper_greedy,dual_optimal] [--ablations=table2] [--concurrency=4]
+//   exs2d_bench --from=results/bench/episodes.jsonl --out=results/bench   (re-aggregate, no server)
+//
+// tools/bench.sh starts the services around it. Exit code: 0 when the run completed and every output was
+// written (whatever the verdicts; --fail_on_targets makes a FAIL exit 3), 1 on an output error or when no
+// episode finished, 2 on a bad flag.
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "nlohmann/json.hpp"
+#include "tools/bench/bench_config.h"
+#include "tools/bench/bench_runner.h"
+#include "tools/bench/episode_client.h"
+#include "tools/bench/episode_record.h"
+#include "tools/bench/markdown_report.h"
+#include "tools/bench/rounds_chart.h"
+#include "tools/bench/run_info.h"
+#include "tools/bench/summary.h"
+#include "tools/bench/summary_json.h"
+#include "tools/bench/target_check.h"
+
+ABSL_FLAG(std::string, address, "127.0.0.1:50050", "Orchestrator address (host:port).");
+ABSL_FLAG(std::string, out, "out/bench", "Output folder (created).");
+ABSL_FLAG(int, episodes, 50, "Episodes per family (seeds seed_start .. seed_start + episodes - 1).");
+ABSL_FLAG(uint64_t, seed_start, 1000, "First seed.");
+ABSL_FLAG(std::string, seeds, "", "Explicit comma-separated seeds; overrides --episodes and --seed_start.");
+ABSL_FLAG(std::string, split, "eval", "Color/shape split: eval or train.");
+ABSL_FLAG(std::string, families, "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit",
+          "Comma-separated task families.");
+ABSL_FLAG(std::string, modes, "sequential,dual_paper_greedy,dual_optimal",
+          "Comma-separated main modes: sequential, dual_paper_greedy, dual_optimal.");
+ABSL_FLAG(
+    std::string, ablations, "",
+    "Comma-separated ablations: no_mask, fixed_mask, no_precedence, fixed_allocation, infer_precedence; "
+    "'table2' for the first four, 'all' for every one.");
+ABSL_FLAG(
+    std::string, ablation_base, "dual_optimal",
+    "Dual mode the mask and infer_precedence ablations start from (dual_optimal or dual_paper_greedy).");
+ABSL_FLAG(
+    int, concurrency, 2,
+    "Episodes running at once (each in its own simulated world); more than the cores adds contention to "
+    "the per-round overhead.");
+ABSL_FLAG(double, deadline_s, 300, "Deadline per episode, seconds (TaskOptions.deadline_s).");
+ABSL_FLAG(uint32_t, max_rounds, 0, "Round limit per episode; 0 uses the episode's or the server's.");
+ABSL_FLAG(uint32_t, max_retries, 0, "Retries per subtask; 0 uses the server default.");
+ABSL_FLAG(double, time_budget_s, 0, "Start no episode after this many seconds (0: no budget).");
+ABSL_FLAG(
+    std::string, from, "",
+    "Re-aggregate this episodes.jsonl (and the summary.json beside it, for the run description) instead "
+    "of running episodes.");
+ABSL_FLAG(std::string, command, "", "Command line to record in the report (default: this binary's own).");
+ABSL_FLAG(bool, fail_on_targets, false, "Exit 3 when a target FAILs.");
+
+namespace {
+
+namespace bench = exs2d::bench;
+
+std::atomic<bool> g_interrupted{false};
+
+void OnSignal(int) {
+  g_interrupted.store(true);
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+}
+
+absl::StatusOr<std::vector<uint64_t>> Seeds() {
+  std::vector<uint64_t> seeds;
+  const std::string list = absl::GetFlag(FLAGS_seeds);
+  if (!list.empty()) {
+    for (absl::string_view part : absl::StrSplit(list, ',', absl::SkipWhitespace())) {
+      uint64_t seed;
+      if (!absl::SimpleAtoi(part, &seed))
+        return absl::InvalidArgumentError(absl::StrCat("--seeds: '", part, "'"));
+      if (std::find(seeds.begin(), seeds.end(), seed) == seeds.end()) seeds.push_back(seed);
+    }
+    if (seeds.empty()) return absl::InvalidArgumentError("--seeds: no seed given");
+    return seeds;
+  }
+  const int episodes = absl::GetFlag(FLAGS_episodes);
+  if (episodes < 1) return absl::InvalidArgumentError("--episodes: must be at least 1");
+  for (int i = 0; i < episodes; ++i) seeds.push_back(absl::GetFlag(FLAGS_seed_start) + i);
+  return seeds;
+}
+
+std::string Quote(const std::string& arg) {
+  if (arg.find_first_of(" \t'\"$") == std::string::npos) return arg;
+  return absl::StrCat("'", arg, "'");
+}
+
+// Running figures per configuration for the progress lines.
+struct Running {
+  int done = 0, successes = 0, finished = 0;
+  double rounds = 0.0, bound = 0.0;
+};
+
+std::string Progress(int done, int total, absl::Duration elapsed, const bench::EpisodeRecord& r,
+                     const std::vector<std::string>& order, const std::map<std::string, Running>& running) {
+  std::string line = absl::StrFormat(
+      "[%4d/%d %3.0f%% %5.0fs] %s %s seed %u: %s reward %.3f rounds %u (bound %u) %.1fs", done, total,
+      100.0 * done / total, absl::ToDoubleSeconds(elapsed), r.config, r.family, r.seed,
+      r.Success() ? "ok  " : "FAIL", r.reward, r.rounds, r.rounds_lower_bound, r.client_wall_s);
+  if (!r.Success()) absl::StrAppend(&line, " (", r.FailureReason().substr(0, 80), ")");
+  absl::StrAppend(&line, "\n      ");
+  for (const std::string& name : order) {
+    auto it = running.find(name);
+    if (it == running.end() || it->second.done == 0) continue;
+    const Running& s = it->second;
+    absl::StrAppend(&line,
+                    absl::StrFormat(" | %s: %d done, SR %.1f%%, rounds %.2f (bound %.2f)", name, s.done,
+                                    100.0 * s.successes / s.done, s.finished ? s.rounds / s.finished : 0.0,
+                                    s.finished ? s.bound / s.finished : 0.0));
+  }
+  return line;
+}
+
+absl::Status WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream out(path, std::ios::trunc);
+  out << text;
+  out.close();
+  if (!out) return absl::InternalError(absl::StrCat("cannot write ", path.string()));
+  return absl::OkStatus();
+}
+
+// --from: the configurations named in the records, main modes first, in report order.
+absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<bench::EpisodeRecord>& records,
+                                                          const std::string& ablation_base) {
+  std::set<std::string> names;
+  for (const bench::EpisodeRecord& r : records) names.insert(r.config);
+  std::vector<std::string> main_names, ablation_names;
+  for (const std::string& n : bench::MainModeNames()) {
+    if (names.count(n)) main_names.push_back(n);
+  }
+  for (const std::string& n : bench::AblationNames()) {
+    if (names.count(n)) ablation_names.push_back(n);
+  }
+  if (main_names.size() + ablation_names.size() != names.size()) {
+    return absl::InvalidArgumentError("--from: a record names an unknown configuration");
+  }
+  std::vector<bench::BenchConfig> configs;
+  if (!main_names.empty()) {
+    absl::StatusOr<std::vector<bench::BenchConfig>> main =
+        bench::ParseMainModes(absl::StrJoin(main_names, ","));
+    if (!main.ok()) return main.status();
+    configs = *main;
+  }
+  absl::StatusOr<std::vector<bench::BenchConfig>> ablations =
+      bench::ParseAblations(absl::StrJoin(ablation_names, ","), ablation_base);
+  if (!ablations.ok()) return ablations.status();
+  configs.insert(configs.end(), ablations->begin(), ablations->end());
+  return configs;
+}
+
+int Fail(const absl::Status& status, int code) {
+  std::fprintf(stderr, "exs2d_bench: %s\n", std::string(status.message()).c_str());
+  return code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  std::vector<std::string> args(argv, argv + argc);
+  std::string command = absl::GetFlag(FLAGS_command);
+  if (command.empty()) {
+    std::vector<std::string> quoted;
+    for (const std::string& a : args) quoted.push_back(Quote(a));
+    command = absl::StrJoin(quoted, " ");
+  }
+  const std::filesystem::path out_dir(absl::GetFlag(FLAGS_out));
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) return Fail(absl::InvalidArgumentError(absl::StrCat("--out: ", ec.message())), 2);
+
+  std::vector<std::string> families =
+      absl::StrSplit(absl::GetFlag(FLAGS_families), ',', absl::SkipWhitespace());
+  if (families.empty()) return Fail(absl::InvalidArgumentError("--families: no family given"), 2);
+  const std::string split = absl::GetFlag(FLAGS_split);
+  if (split != "eval" && split != "train") {
+    return Fail(absl::InvalidArgumentError(absl::StrCat("--split: '", split, "' (expected eval or train)")),
+                2);
+  }
+
+  bench::RunInfo run;
+  run.command = command;
+  run.split = split;
+  run.families = families;
+  run.concurrency = absl::GetFlag(FLAGS_concurrency);
+  run.ablation_base = absl::GetFlag(FLAGS_ablation_base);
+  run.host = absl::StrCat(std::thread::hardware_concurrency(), " cores");
+  std::vector<bench::BenchConfig> configs;
+  std::vector<bench::EpisodeRecord> records;
+
+  const std::string from = absl::GetFlag(FLAGS_from);
+  if (!from.empty()) {
+    std::ifstream in(from);
+    if (!in) return Fail(absl::InvalidArgumentError(absl::StrCat("--from: cannot read ", from)), 2);
+    std::stringstream text;
+    text << in.rdbuf();
+    absl::StatusOr<std::vector<bench::EpisodeRecord>> parsed = bench::ParseEpisodeLines(text.str());
+    if (!parsed.ok()) return Fail(parsed.status(), 2);
+    records = *std::move(parsed);
+    const std::filesystem::path previous = std::filesystem::path(from).parent_path() / "summary.json";
+    std::ifstream summary_in(previous);
+    if (summary_in) {
+      nlohmann::json old = nlohmann::json::parse(summary_in, nullptr, /*allow_exceptions=*/false);
+      if (!old.is_discarded() && old.contains("run") && old["run"].is_object()) {
+        const nlohmann::json& r = old["run"];
+        run.command = r.value("command", run.command);
+        run.split = r.value("split", run.split);
+        run.families = r.value("families", run.families);
+        run.seeds = r.value("seeds", run.seeds);
+        run.concurrency = r.value("concurrency", run.concurrency);
+        run.ablation_base = r.value("ablation_base", run.ablation_base);
+        run.episodes_planned = r.value("episodes_planned", 0);
+        run.stopped_early = r.value("stopped_early", false);
+        run.wall_time_s = r.value("wall_time_s", 0.0);
+        run.started_at = r.value("started_at", std::string());
+        run.host = r.value("host", run.host);
+      }
+    }
+    absl::StatusOr<std::vector<bench::BenchConfig>> named = ConfigsOf(records, run.ablation_base);
+    if (!named.ok()) return Fail(named.status(), 2);
+    configs = *std::move(named);
+    if (run.seeds.empty()) {
+      std::set<uint64_t> seeds;
+      for (const bench::EpisodeRecord& r : records) seeds.insert(r.seed);
+      run.seeds.assign(seeds.begin(), seeds.end());
+    }
+    run.episodes_run = static_cast<int>(records.size());
+    if (run.episodes_planned == 0) run.episodes_planned = run.episodes_run;
+  } else {
+    absl::StatusOr<std::vector<uint64_t>> seeds = Seeds();
+    if (!seeds.ok()) return Fail(seeds.status(), 2);
+    run.seeds = *seeds;
+    absl::StatusOr<std::vector<bench::BenchConfig>> main = bench::ParseMainModes(absl::GetFlag(FLAGS_modes));
+    if (!main.ok()) return Fail(main.status(), 2);
+    absl::StatusOr<std::vector<bench::BenchConfig>> ablations =
+        bench::ParseAblations(absl::GetFlag(FLAGS_ablations), run.ablation_base);
+    if (!ablations.ok()) return Fail(ablations.status(), 2);
+    configs = *main;
+    configs.insert(configs.end(), ablations->begin(), ablations->end());
+
+    const absl::Time start = absl::Now();
+    run.started_at = absl::FormatTime("%Y-%m-%dT%H:%M:%SZ", start, absl::UTCTimeZone());
+    bench::EpisodeClient::Options client_options;
+    client_options.address = absl::GetFlag(FLAGS_address);
+    client_options.deadline_s = absl::GetFlag(FLAGS_deadline_s);
+    client_options.max_rounds = absl::GetFlag(FLAGS_max_rounds);
+    client_options.max_retries = absl::GetFlag(FLAGS_max_retries);
+    client_options.request_id_prefix = absl::StrCat("bench-", absl::ToUnixMillis(start), "-");
+    absl::StatusOr<std::unique_ptr<bench::EpisodeClient>> client =
+        bench::EpisodeClient::Create(client_options);
+    if (!client.ok()) return Fail(client.status(), 2);
+
+    const std::vector<bench::EpisodeSpec> plan = bench::PlanEpisodes(configs, families, run.seeds, split);
+    run.episodes_planned = static_cast<int>(plan.size());
+    std::vector<std::string> order;
+    for (const bench::BenchConfig& c : configs) order.push_back(c.name);
+    std::map<std::string, Running> running;
+    std::ofstream live(out_dir / "episodes.jsonl", std::ios::trunc);
+    auto progress = [&](int done, int total, const bench::EpisodeRecord& r) {
+      Running& s = running[r.config];
+      ++s.done;
+      if (r.Success()) ++s.successes;
+      if (r.finished) {
+        ++s.finished;
+        s.rounds += r.rounds;
+        s.bound += r.rounds_lower_bound;
+      }
+      live << bench::EpisodeRecordToJson(r).dump() << "\n";
+      live.flush();
+      std::printf("%s\n", Progress(done, total, absl::Now() - start, r, order, running).c_str());
+      std::fflush(stdout);
+    };
+    bench::BenchRunner::Options runner_options;
+    runner_options.concurrency = run.concurrency;
+    const double budget = absl::GetFlag(FLAGS_time_budget_s);
+    if (budget > 0) runner_options.time_budget = absl::Seconds(budget);
+    runner_options.interrupt = &g_interrupted;
+    absl::StatusOr<std::unique_ptr<bench::BenchRunner>> runner = bench::BenchRunner::Create(
+        runner_options, [&](const bench::EpisodeSpec& spec) { return (*client)->Run(spec); }, progress);
+    if (!runner.ok()) return Fail(runner.status(), 2);
+    std::signal(SIGINT, OnSignal);
+    std::signal(SIGTERM, OnSignal);
+    std::printf(
+        "exs2d_bench: %zu episodes (%zu configurations x %zu families x %zu seeds, split %s) at "
+        "concurrency %d against %s\n",
+        plan.size(), configs.size(), families.size(), run.seeds.size(), split.c_str(), run.concurrency,
+        client_options.address.c_str());
+    std::fflush(stdout);
+    bench::BenchRunner::Result result = (*runner)->Run(plan);
+    run.wall_time_s = absl::ToDoubleSeconds(absl::Now() - start);
+    run.stopped_early = result.stopped_early;
+    run.episodes_run = static_cast<int>(result.records.size());
+    records = std::move(result.records);
+    live.close();
+    // Rewritten in plan order so that two runs of the same command diff cleanly.
+    std::string lines;
+    for (const bench::EpisodeRecord& r : records)
+      absl::StrAppend(&lines, bench::EpisodeRecordToJson(r).dump(), "\n");
+    if (absl::Status s = WriteText(out_dir / "episodes.jsonl", lines); !s.ok()) return Fail(s, 1);
+  }
+  for (const bench::BenchConfig& c : configs) {
+    run.configs.push_back(c.name);
+    if (c.role == bench::ConfigRole::kMainMode) ++run.main_modes;
+  }
+
+  const bench::Summary summary = bench::Summarize(records, configs, run.families);
+  const std::vector<bench::TargetResult> targets = bench::CheckTargets(summary, run);
+  if (absl::Status s =
+          WriteText(out_dir / "summary.json", bench::SummaryToJson(summary, targets, run).dump(2) + "\n");
+      !s.ok()) {
+    return Fail(s, 1);
+  }
+  if (absl::Status s = WriteText(out_dir / "report.md", bench::RenderMarkdownReport(summary, targets, run));
+      !s.ok()) {
+    return Fail(s, 1);
+  }
+  const std::string title = absl::StrFormat("Rounds per family (%s split, %d episodes per family)", run.split,
+                                            run.episodes_per_family());
+  if (!summary.configs.empty()) {
+    if (absl::Status s = bench::WriteRoundsChart(summary, title, (out_dir / "rounds_chart.png").string());
+        !s.ok()) {
+      return Fail(s, 1);
+    }
+  }
+
+  std::printf("\n%-22s %8s %8s %8s %9s %10s\n", "configuration", "SR %", "reward", "Steps", "bound",
+              "Cost (m)");
+  for (const bench::ConfigSummary& c : summary.configs) {
+    std::printf("%-22s %8.2f %8.3f %8.2f %9.2f %10.2f\n", c.config.name.c_str(), c.macro.success_rate_pct,
+                c.macro.mean_reward, c.macro.mean_rounds, c.macro.mean_lower_bound, c.macro.mean_cost_m);
+  }
+  bool any_fail = false;
+  std::printf("\n");
+  for (const bench::TargetResult& t : targets) {
+    any_fail = any_fail || t.verdict == bench::Verdict::kFail;
+    std::printf("%-13s %-22s %s\n", bench::VerdictName(t.verdict).c_str(), t.id.c_str(), t.measured.c_str());
+  }
+  std::printf("\nwrote %s/{episodes.jsonl,summary.json,report.md,rounds_chart.png}\n",
+              out_dir.string().c_str());
+  int finished = 0;
+  for (const bench::EpisodeRecord& r : records) finished += r.finished ? 1 : 0;
+  if (finished == 0) {
+    std::fprintf(stderr, "exs2d_bench: no episode finished\n");
+    return 1;
+  }
+  return absl::GetFlag(FLAGS_fail_on_targets) && any_fail ? 3 : 0;
+}

@@ -1,0 +1,81 @@
+// One benchmark episode as the bench records it: what was run (configuration, family, seed, split) and what
+// the orchestrator's final TaskFinished reported (reward, rounds, lower bound, Cost, time per stage), plus
+// what the client saw on the event stream (single-arm fallback rounds, retry and failure reasons).
+//
+// Units: seconds, meters. Success follows Ravens: reward_available and reward >= kSuccessReward.
+// JSON: one object per episode (EpisodeRecordToJson / EpisodeRecordFromJson), the lines of episodes.jsonl.
+//
+// Thread-safety: plain value. Errors: EpisodeRecordFromJson returns INVALID_ARGUMENT naming the field.
+#ifndef EXS2D_TOOLS_BENCH_EPISODE_RECORD_H_
+#define EXS2D_TOOLS_BENCH_EPISODE_RECORD_H_
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "nlohmann/json.hpp"
+
+namespace exs2d::bench {
+
+// Ravens' done() threshold: an episode succeeds when its cumulative reward reaches this.
+inline constexpr double kSuccessReward = 0.99;
+
+// The closed-loop stages of TaskMetrics.stage_times, in loop order.
+const std::vector<std::string>& StageNames();
+// The stages that are neither arm motion ("execute") nor simulation scoring ("evaluate"): the per-round
+// overhead of observation, grounding, generation and coordination (see summary.h).
+const std::vector<std::string>& OverheadStageNames();
+
+struct EpisodeRecord {
+  // What was run.
+  std::string config;  // BenchConfig::name.
+  std::string family;
+  uint64_t seed = 0;
+  std::string split;  // "train" or "eval".
+
+  // Outcome. `finished` is false when the stream ended without TaskFinished (then `error` says why).
+  bool finished = false;
+  std::string task_id;
+  std::string status;  // "SUCCEEDED", "FAILED", ... (TaskStatus without its prefix); "ERROR" when !finished.
+  std::string status_message;
+  std::string error;  // gRPC error of the call, if any.
+
+  // TaskMetrics.
+  double reward = 0.0;
+  bool reward_available = false;
+  uint32_t rounds = 0;
+  uint32_t rounds_lower_bound = 0;
+  double cost_m = 0.0;
+  uint32_t subtasks_total = 0;
+  uint32_t subtasks_done = 0;
+  uint32_t subtasks_failed = 0;
+  uint32_t retries = 0;
+  std::map<std::string, double> stage_seconds;
+  double wall_time_s = 0.0;
+  double motion_time_s = 0.0;
+
+  // From the event stream.
+  uint32_t fallback_rounds = 0;               // RoundPlanned.single_arm_fallback.
+  std::vector<std::string> fallback_reasons;  // Distinct RoundPlanned.fallback_reason values.
+  std::vector<std::string> subtask_failures;  // SubtaskFailed.reason, in order.
+  std::vector<std::string> retry_reasons;     // SubtaskRetried.reason, in order.
+  double client_wall_s = 0.0;                 // Call duration seen by the bench.
+
+  bool Success() const { return finished && reward_available && reward >= kSuccessReward; }
+  // Empty on success; otherwise the most specific reason known (call error, task status message, first
+  // failed subtask, or the reward shortfall).
+  std::string FailureReason() const;
+  double StageSeconds(const std::string& stage) const;
+};
+
+nlohmann::json EpisodeRecordToJson(const EpisodeRecord& record);
+absl::StatusOr<EpisodeRecord> EpisodeRecordFromJson(const nlohmann::json& json);
+
+// Parses episodes.jsonl text (one JSON object per non-empty line). INVALID_ARGUMENT names the line.
+absl::StatusOr<std::vector<EpisodeRecord>> ParseEpisodeLines(const std::string& text);
+
+}  // namespace exs2d::bench
+
+#endif  // EXS2D_TOOLS_BENCH_EPISODE_RECORD_H_

@@ -1,0 +1,43 @@
+// What a bench run was: the request (split, families, seeds, configurations, concurrency, the command line)
+// and how it went (episodes run, wall time, whether a time budget stopped it early). Written into
+// summary.json and the report so a committed figure says exactly what produced it.
+//
+// Units: seconds. Thread-safety: plain value.
+#ifndef EXS2D_TOOLS_BENCH_RUN_INFO_H_
+#define EXS2D_TOOLS_BENCH_RUN_INFO_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace exs2d::bench {
+
+// The run issue 8's targets are defined on: evaluation split, 50 episodes per family, the four families and
+// the three main modes; its whole wall time must stay within kDefaultRunBudgetS.
+inline constexpr int kDefaultEpisodesPerFamily = 50;
+inline constexpr int kDefaultFamilyCount = 4;
+inline constexpr int kDefaultMainModeCount = 3;
+inline constexpr double kDefaultRunBudgetS = 30.0 * 60.0;
+
+struct RunInfo {
+  std::string command;  // The command line that produced the figures.
+  std::string split = "eval";
+  std::vector<std::string> families;
+  std::vector<uint64_t> seeds;                 // The same seeds for every family and configuration.
+  std::vector<std::string> configs;            // Configuration names, in run order.
+  int main_modes = 0;                          // How many of `configs` are main modes.
+  std::string ablation_base = "dual_optimal";  // The full system the ablations start from.
+  int concurrency = 1;
+  int episodes_planned = 0;
+  int episodes_run = 0;
+  bool stopped_early = false;  // A time budget or an interrupt ended the run before every episode ran.
+  double wall_time_s = 0.0;    // Whole run, including every configuration.
+  std::string started_at;      // RFC 3339, UTC.
+  std::string host;            // e.g. "2 cores".
+
+  int episodes_per_family() const { return static_cast<int>(seeds.size()); }
+};
+
+}  // namespace exs2d::bench
+
+#endif  // EXS2D_TOOLS_BENCH_RUN_INFO_H_
