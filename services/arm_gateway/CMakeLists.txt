@@ -1,7 +1,7 @@
 # Arm gateway service: one robot cell behind one API (DESIGN §2). The interface is arm_backend.h; backends
 # live in backends/<name>/, the safety layer in safety/, the simulated task families in tasks/, the shared
 # backend conformance suite in test/.
-foreach(dir tasks safety backends/fake backends/sim backends/elephant test)
+foreach(dir tasks safety backends/fake backends/sim backends/elephant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -23,4 +23,9 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
   exs2d_cc_binary(NAME arm_gateway
     SRCS main.cc
     DEPS exs2d::arm_gateway::service exs2d::common::service exs2d::common::cell exs2d::common::status spdlog::spdlog)
+endif()
+
+# The shared backend conformance suite and the service tests (after the service, which they use).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/CMakeLists.txt)
+  add_subdirectory(test)
 endif()

@@ -150,6 +150,9 @@ grpc::Status ArmGatewayServiceImpl::ExecuteRound(grpc::ServerContext* context,
   uint64_t sequence = 0;
   double last_progress = -1e9;
   auto progress = [&](const RoundProgress& p) {
+    // Checked on every backend callback (sim: every 50 ms of simulated time), not only by the wall-clock
+    // watchdog: a fast simulation must stop within a fraction of its own second.
+    if (context->IsCancelled()) cancel.store(true);
     if (p.elapsed_s - last_progress < options_.progress_period_s) return;
     last_progress = p.elapsed_s;
     arm::v1::ExecuteRoundResponse event;

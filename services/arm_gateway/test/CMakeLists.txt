@@ -8,3 +8,14 @@ if(EXS2D_BUILD_TESTS)
     PUBLIC GTest::gtest GTest::gmock exs2d::common::domain absl::status absl::statusor Eigen3::Eigen opencv_core)
   add_library(exs2d::arm_gateway::backend_conformance ALIAS exs2d_arm_gateway_backend_conformance)
 endif()
+
+# The sim backend runs the same suite (it lives beside the gateway service, which owns the sim adapter).
+if(TARGET exs2d_arm_gateway_service)
+  exs2d_cc_test(AREA arm_gateway NAME sim_backend_conformance SRCS sim_backend_conformance_test.cc
+    DEPS exs2d::arm_gateway::backend_conformance exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell
+      exs2d::common::cell)
+endif()
+if(TARGET exs2d_arm_gateway_service)
+  exs2d_cc_test(AREA arm_gateway NAME service SRCS arm_gateway_service_test.cc
+    DEPS exs2d::arm_gateway::service exs2d::common::cell)
+endif()
