@@ -4,6 +4,8 @@
 #include <chrono>
 #include <set>
 
+#include <spdlog/spdlog.h>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/domain/subtask.h"
@@ -124,7 +126,14 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   round_request.arms = std::move(*arms);
   round_request.scene_boxes = std::move(*boxes);
   absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(round_request);
-  if (!plan.ok()) return Fail(plan.status());
+  if (!plan.ok()) {
+    spdlog::warn("PlanRound failed: {}", std::string(plan.status().message()));
+    return Fail(plan.status());
+  }
+  if (!plan->rejected_pairs.empty()) {
+    spdlog::info("PlanRound rejected {} candidate(s): {}", plan->rejected_pairs.size(),
+                 absl::StrJoin(plan->rejected_pairs, "; "));
+  }
 
   double cost = 0.0;
   for (const ScheduledAction& action : plan->round.actions) {

@@ -11,7 +11,7 @@ namespace {
 
 struct Config {
   std::string cell_path;
-  double collision_padding_m = 0.01;
+  double collision_padding_m = 0.0;  // The cell's capsules already carry a margin.
   CoordinatorOptions options;
 };
 
@@ -19,8 +19,10 @@ absl::StatusOr<Config> ReadConfig(ConfigReader& reader) {
   Config config;
   RoundPlannerOptions& p = config.options.planner;
   ASSIGN_OR_RETURN(config.cell_path, reader.GetString("cell", std::string("deploy/cells/sim_default.yaml")));
-  ASSIGN_OR_RETURN(config.collision_padding_m, reader.GetDouble("collision_padding_m", 0.0, 0.1, 0.01));
+  ASSIGN_OR_RETURN(config.collision_padding_m, reader.GetDouble("collision_padding_m", 0.0, 0.1, 0.0));
   ASSIGN_OR_RETURN(p.approach_height_m, reader.GetDouble("motion.approach_height_m", 0.01, 0.5, p.approach_height_m));
+  ASSIGN_OR_RETURN(p.support_clearance_m,
+                   reader.GetDouble("motion.support_clearance_m", 0.0, 0.05, p.support_clearance_m));
   ASSIGN_OR_RETURN(p.gripper_dwell_s, reader.GetDouble("motion.gripper_dwell_s", 0.0, 5.0, p.gripper_dwell_s));
   ASSIGN_OR_RETURN(p.speed_scale, reader.GetDouble("motion.speed_scale", 0.05, 1.0, p.speed_scale));
   ASSIGN_OR_RETURN(p.return_to_park, reader.GetBool("motion.return_to_park", p.return_to_park));

@@ -340,6 +340,13 @@ bool TaskRunner::ObjectNear(const common::ObjectRef& ref, double x, double y) co
   return false;
 }
 
+bool TaskRunner::AnyObjectNear(double x, double y) const {
+  return std::any_of(scene_.objects().begin(), scene_.objects().end(), [&](const common::SceneObject& object) {
+    return object.category() != common::OBJECT_CATEGORY_ZONE &&
+           std::hypot(object.pose().x_m() - x, object.pose().y_m() - y) <= config_.verify_tolerance_m;
+  });
+}
+
 bool TaskRunner::ObjectPresent(const common::ObjectRef& ref) const {
   return std::any_of(scene_.objects().begin(), scene_.objects().end(),
                      [&](const common::SceneObject& object) { return SameObjectKind(ref, object); });
@@ -679,7 +686,11 @@ absl::Status TaskRunner::RunLoop() {
       const common::Pose& place = action_of[s->id()]->place_pose();
       SubtaskProgress& p = progress_[s->id()];
       v1::TaskEvent event;
-      if (ObjectNear(s->pick(), place.position_m().x(), place.position_m().y())) {
+      // Placed where planned, or placed and then covered (a block under the next block of a stack is not
+      // visible: its place then holds another object).
+      const double px = place.position_m().x();
+      const double py = place.position_m().y();
+      if (ObjectNear(s->pick(), px, py) || (!ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
         p.done = true;
         p.arm = assignment.arm();
         p.place_x_m = place.position_m().x();
@@ -711,7 +722,7 @@ absl::Status TaskRunner::RunLoop() {
     std::vector<std::string> mismatches;
     for (const common::Subtask& s : dag_.subtasks()) {
       const SubtaskProgress& p = progress_[s.id()];
-      if (p.done && !ObjectNear(s.pick(), p.place_x_m, p.place_y_m)) {
+      if (p.done && ObjectPresent(s.pick()) && !ObjectNear(s.pick(), p.place_x_m, p.place_y_m)) {
         mismatches.push_back(absl::StrCat(s.id(), " undone"));
       } else if (!p.done && !p.failed && !ObjectPresent(s.pick())) {
         mismatches.push_back(absl::StrCat(s.id(), " object missing"));

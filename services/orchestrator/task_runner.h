@@ -103,6 +103,8 @@ class TaskRunner final {
                             exs2d::arm::v1::RoundResult* result);
   bool ObjectNear(const exs2d::common::v1::ObjectRef& ref, double x, double y) const;
   bool ObjectPresent(const exs2d::common::v1::ObjectRef& ref) const;
+  // Any object (zones aside) within the verify tolerance of (x, y).
+  bool AnyObjectNear(double x, double y) const;
   void StopArms(const std::string& reason);
   void AddStage(const std::string& stage, absl::Duration spent);
 

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+
 namespace exs2d::coordinator {
 
 bool SegmentIsCollisionFree(const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from,
@@ -24,6 +27,24 @@ bool PathIsCollisionFree(const robot::CellCollisionChecker& checker, const std::
     if (!SegmentIsCollisionFree(checker, path[i - 1], path[i], resolution_rad)) return false;
   }
   return true;
+}
+
+std::string FirstContacts(const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from,
+                          const Eigen::VectorXd& to, double resolution_rad) {
+  const double span = (to - from).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution_rad)));
+  for (int i = 0; i <= steps; ++i) {
+    const Eigen::VectorXd q = from + (static_cast<double>(i) / steps) * (to - from);
+    absl::StatusOr<robot::CollisionReport> report = checker.Check(q, true);
+    if (!report.ok()) return std::string(report.status().message());
+    if (!report->in_collision()) continue;
+    std::vector<std::string> pairs;
+    for (const robot::CollisionContact& contact : report->contacts) {
+      pairs.push_back(absl::StrCat(contact.body_a, " / ", contact.body_b));
+    }
+    return absl::StrJoin(pairs, ", ");
+  }
+  return "";
 }
 
 }  // namespace exs2d::coordinator

@@ -6,6 +6,7 @@
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_PATH_VALIDATION_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_PATH_VALIDATION_H_
 
+#include <string>
 #include <vector>
 
 #include "Eigen/Core"
@@ -17,6 +18,11 @@ bool SegmentIsCollisionFree(const robot::CellCollisionChecker& checker, const Ei
                             const Eigen::VectorXd& to, double resolution_rad);
 bool PathIsCollisionFree(const robot::CellCollisionChecker& checker, const std::vector<Eigen::VectorXd>& path,
                          double resolution_rad);
+
+// For error messages: the colliding body pairs ("left/held:block_red_0 / table") of the first state of the
+// segment (sampled as SegmentIsCollisionFree does) that is in collision, joined by ", "; empty when none is.
+std::string FirstContacts(const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from,
+                          const Eigen::VectorXd& to, double resolution_rad);
 
 }  // namespace exs2d::coordinator
 

@@ -22,6 +22,7 @@ struct ArmKinematics {
   Eigen::VectorXd q_preplace;
   std::vector<Eigen::VectorXd> pick_descent;   // q_prepick ... q_pick.
   std::vector<Eigen::VectorXd> place_descent;  // q_preplace ... q_place.
+  double held_yaw_in_tool_rad = 0.0;  // The object's yaw in the tool frame (the tool may grasp turned).
 };
 
 struct ActiveArm {
@@ -34,50 +35,62 @@ struct ActiveArm {
 // What collides during one phase.
 struct PhaseWorld {
   std::set<std::string> excluded;                 // Scene boxes ignored.
+  std::set<std::string> touching;                 // Scene and placed boxes ignored (see TouchedBoxes).
   std::map<std::string, robot::HeldObject> held;  // By arm name.
   std::vector<robot::BoxObstacle> placed;         // Objects put down earlier in the round.
 };
 
-robot::BoxObstacle PlacedBox(const PickPlaceAction& action) {
+// The object where it was released: the tool at release carrying `held`.
+robot::BoxObstacle PlacedBox(const PickPlaceAction& action, const Eigen::Isometry3d& tool_at_release,
+                             const robot::HeldObject& held) {
   robot::BoxObstacle box;
   box.name =
       action.pick_object_id.empty() ? absl::StrCat(action.subtask_id, ":placed") : action.pick_object_id;
-  box.pose_in_world = robot::MakePoseXyzYaw(
-      action.place_position_m - Eigen::Vector3d(0, 0, action.held_size_m.z() / 2.0), action.place_yaw_rad);
-  box.size_m = action.held_size_m;
+  box.pose_in_world = tool_at_release * held.box_in_tool;
+  box.size_m = held.size_m;
   return box;
 }
+
+// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
+bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
+  return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
+}
+
+// For error messages: the colliding bodies of a configuration the IK filter rejects.
+using WhyNotFn = std::function<std::string(const Eigen::VectorXd&)>;
 
 // Straight descent from the hover solution; if that branch cannot reach the target continuously (a joint
 // limit or a singularity on the way), solve the target itself and rise straight to the hover instead.
 absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, const Eigen::VectorXd& q_hover,
                                                      const Eigen::Isometry3d& hover,
                                                      const Eigen::Isometry3d& target,
-                                                     const robot::IkAcceptFn& accept,
+                                                     const robot::IkAcceptFn& accept, const WhyNotFn& why_not,
                                                      const RoundPlannerOptions& options) {
   absl::StatusOr<std::vector<Eigen::VectorXd>> down =
       StraightLinePath(arm, q_hover, target, options.cartesian);
   if (down.ok() && accept(down->back())) return down;
   absl::StatusOr<Eigen::VectorXd> q_target = arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, accept);
   if (!q_target.ok()) {
-    return down.ok() ? absl::NotFoundError(
-                           absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, target)))
+    return down.ok() ? absl::NotFoundError(absl::StrCat("no collision-free IK solution at ",
+                                                        DescribePose(arm.name, target), " (straight down: ",
+                                                        why_not(down->back()), ")"))
                      : down.status();
   }
   absl::StatusOr<std::vector<Eigen::VectorXd>> up =
       StraightLinePath(arm, *q_target, hover, options.cartesian);
   if (!up.ok()) return up.status();
   if (!accept(up->back())) {
-    return absl::NotFoundError(
-        absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, hover)));
+    return absl::NotFoundError(absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, hover),
+                                            " (straight up: ", why_not(up->back()), ")"));
   }
   std::reverse(up->begin(), up->end());
   return up;
 }
 
-absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
-                                          const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
-                                          const RoundPlannerOptions& options) {
+absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
+                                               const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
+                                               const WhyNotFn& why_not, const RoundPlannerOptions& options) {
   const Eigen::Vector3d up(0, 0, options.approach_height_m);
   const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
   const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
@@ -90,7 +103,7 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
     return absl::NotFoundError(absl::StrCat(
         "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
   }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(arm, *q, prepick, pick, accept, options);
+  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(arm, *q, prepick, pick, accept, why_not, options);
   if (!descent.ok()) {
     return absl::NotFoundError(
         absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
@@ -103,7 +116,7 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
                                             ": arm cannot reach pre-place pose ",
                                             DescribePose(arm.name, preplace)));
   }
-  descent = Descent(arm, *q, preplace, place, accept, options);
+  descent = Descent(arm, *q, preplace, place, accept, why_not, options);
   if (!descent.ok()) {
     return absl::NotFoundError(
         absl::StrCat("subtask ", action.subtask_id, ": place descent: ", descent.status().message()));
@@ -111,6 +124,34 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
   kinematics.place_descent = *std::move(descent);
   kinematics.q_preplace = kinematics.place_descent.front();
   return kinematics;
+}
+
+// A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
+// releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
+// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones.
+absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
+                                          const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
+                                          const WhyNotFn& why_not, const RoundPlannerOptions& options) {
+  // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
+  // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
+  // PlanRound time; the seed-7 demo tasks need no more than these).
+  static constexpr double kDeltas[] = {0.0, M_PI / 2, -M_PI / 2, M_PI};
+  absl::Status first_error;
+  for (double delta : kDeltas) {
+    PickPlaceAction turned = action;
+    turned.pick_yaw_rad += delta;
+    turned.place_yaw_rad += delta;
+    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, accept, why_not, options);
+    if (kinematics.ok()) {
+      const Eigen::Matrix3d in_tool =
+          robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
+          robot::TopDownToolPose(Eigen::Vector3d::Zero(), action.pick_yaw_rad).rotation();
+      kinematics->held_yaw_in_tool_rad = std::atan2(in_tool(1, 0), in_tool(0, 0));
+      return kinematics;
+    }
+    if (first_error.ok()) first_error = kinematics.status();
+  }
+  return first_error;
 }
 
 // IK filter: the arm's own links clear of each other and of the table and static obstacles, the other arms at
@@ -131,6 +172,15 @@ class IkAcceptor {
       Eigen::VectorXd state = start;
       state.segment(offset, q.size()) = q;
       return checker->IsCollisionFree(state.data());
+    };
+  }
+
+  WhyNotFn WhyNot(const Eigen::VectorXd& start, int offset) const {
+    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
+    return [checker, start, offset](const Eigen::VectorXd& q) {
+      Eigen::VectorXd state = start;
+      state.segment(offset, q.size()) = q;
+      return FirstContacts(*checker, state, state, 1.0);
     };
   }
 
@@ -172,7 +222,13 @@ class MotionBuilder {
     if (!checker.ok()) return checker.status();
     absl::StatusOr<std::vector<Eigen::VectorXd>> path = planner_.Plan(**checker, q_, goal);
     if (!path.ok()) {
-      return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message()));
+      // A start or goal in collision is the usual cause: name the bodies.
+      std::string contacts = FirstContacts(**checker, q_, q_, 1.0);
+      if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
+      const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
+      if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
+      return absl::Status(path.status().code(),
+                          absl::StrCat(what, ": ", path.status().message(), contacts));
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
     q_ = goal;
@@ -195,13 +251,51 @@ class MotionBuilder {
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
-        return absl::NotFoundError(
-            absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free"));
+        return absl::NotFoundError(absl::StrCat(
+            what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
+            FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad)));
       }
       trajectory_.AppendWaypoint(next, max_velocity_);
       q_ = next;
     }
     return absl::OkStatus();
+  }
+
+  // The scene and placed boxes that the held objects of `arms` overlap at `q` (their grasp or release)
+  // from the side: bounding boxes of neighbours that touch the object at rest (perception saw them there,
+  // grounding chose the release spot free in the heightmap), whose real shapes do not collide with it (an
+  // L or a triangle fills little of its box). A box under or over the held object's centre is never
+  // returned: that overlap is real. Only used for the vertical moves with the object at rest at one end; the reverse
+  // move without the held object (pick descent, place ascent) checks the arm against those boxes.
+  absl::StatusOr<std::set<std::string>> TouchedBoxes(const Eigen::VectorXd& q, const PhaseWorld& world,
+                                                     const std::vector<const ActiveArm*>& arms) const {
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
+    if (!checker.ok()) return checker.status();
+    absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(q, true);
+    if (!report.ok()) return report.status();
+    std::map<std::string, const robot::BoxObstacle*> candidates;
+    for (const robot::BoxObstacle& box : scene_boxes_) candidates[box.name] = &box;
+    for (const robot::BoxObstacle& box : world.placed) candidates[box.name] = &box;
+    std::set<std::string> touched;
+    for (const ActiveArm* a : arms) {
+      const cell::CellArm& arm = cell_.arms()[a->arm];
+      auto held = world.held.find(arm.name);
+      if (held == world.held.end()) continue;
+      const std::string body = absl::StrCat(arm.name, "/held:", held->second.name);
+      const Eigen::Isometry3d held_pose =
+          arm.ToolPoseInWorld(q.segment(offsets_[a->arm], dof(a->arm))) * held->second.box_in_tool;
+      for (const robot::CollisionContact& contact : report->contacts) {
+        const std::string* other = contact.body_a == body   ? &contact.body_b
+                                   : contact.body_b == body ? &contact.body_a
+                                                            : nullptr;
+        if (other == nullptr) continue;
+        auto box = candidates.find(*other);
+        if (box == candidates.end()) continue;
+        if (CoversXy(*box->second, held_pose.translation())) continue;
+        touched.insert(*other);
+      }
+    }
+    return touched;
   }
 
   void Gripper(const std::vector<const ActiveArm*>& arms, GripperAction action) {
@@ -217,9 +311,11 @@ class MotionBuilder {
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> Checker(const PhaseWorld& world) const {
     std::vector<robot::BoxObstacle> boxes;
     for (const robot::BoxObstacle& box : scene_boxes_) {
-      if (world.excluded.count(box.name) == 0) boxes.push_back(box);
+      if (world.excluded.count(box.name) == 0 && world.touching.count(box.name) == 0) boxes.push_back(box);
     }
-    boxes.insert(boxes.end(), world.placed.begin(), world.placed.end());
+    for (const robot::BoxObstacle& box : world.placed) {
+      if (world.touching.count(box.name) == 0) boxes.push_back(box);
+    }
     return cell_.MakeCollisionChecker(boxes, world.held);
   }
 
@@ -233,9 +329,35 @@ class MotionBuilder {
   DualArmTrajectory trajectory_;
 };
 
-robot::HeldObject HeldOf(const PickPlaceAction& action) {
-  return robot::HeldObject::BelowTool(
-      action.held_size_m, 0.0, action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id);
+// The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
+// perception saw it (so an off-centre suction point or a turned grasp keeps the box where it was), or, for
+// an action without a scene box, a box of held_size_m centred below the tool at the object's yaw.
+robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& active,
+                                 const Eigen::VectorXd& q_grasp,
+                                 const std::vector<robot::BoxObstacle>& scene_boxes) {
+  const PickPlaceAction& action = *active.action;
+  const std::string name = action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id;
+  for (const robot::BoxObstacle& box : scene_boxes) {
+    if (action.pick_object_id.empty() || box.name != action.pick_object_id) continue;
+    robot::HeldObject held;
+    held.name = name;
+    held.box_in_tool = arm.ToolPoseInWorld(q_grasp).inverse() * box.pose_in_world;
+    held.size_m = box.size_m;
+    return held;
+  }
+  return robot::HeldObject::BelowTool(action.held_size_m, active.kinematics->held_yaw_in_tool_rad, name);
+}
+
+// `held` with its bottom raised by `clearance_m` (at most half its height; see support_clearance_m). The
+// tool points down, so the box's bottom is its far side along tool z.
+robot::HeldObject RaisedBottom(robot::HeldObject held, double clearance_m) {
+  const Eigen::Vector3d tool_z_in_box = held.box_in_tool.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  int axis = 0;
+  tool_z_in_box.cwiseAbs().maxCoeff(&axis);
+  const double cut = std::min(clearance_m, 0.5 * held.size_m[axis]);
+  held.size_m[axis] -= cut;
+  held.box_in_tool.translation() -= 0.5 * cut * Eigen::Vector3d::UnitZ();
+  return held;
 }
 
 // The request's arms in cell order, validated.
@@ -287,6 +409,9 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
   }
   if (options.max_motion_candidates < 0)
     return absl::InvalidArgumentError("options.max_motion_candidates must be >= 0");
+  if (!(options.support_clearance_m >= 0.0 && options.support_clearance_m <= 0.05)) {
+    return absl::InvalidArgumentError("options.support_clearance_m must be in [0, 0.05]");
+  }
   auto planner = std::unique_ptr<RoundPlanner>(new RoundPlanner(cell, options));
   JointLimits limits;
   limits.lower.resize(cell->total_dof());
@@ -353,8 +478,17 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   }
   if (absl::Status s = builder.Straight(descents, false, world, "pick descent"); !s.ok()) return s;
   builder.Gripper(all, GripperAction::kGrasp);
-  for (const ActiveArm& a : active) world.held[cell.arms()[a.arm].name] = HeldOf(*a.action);
+  std::map<int, robot::HeldObject> attached;
+  for (const ActiveArm& a : active) {
+    attached[a.arm] = AttachedObject(cell.arms()[a.arm], a, a.kinematics->pick_descent.back(), scene_boxes);
+    world.held[cell.arms()[a.arm].name] = RaisedBottom(attached[a.arm], options.support_clearance_m);
+  }
+  absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, all);
+  if (!touched.ok()) return touched.status();
+  world.touching = *std::move(touched);
   if (absl::Status s = builder.Straight(descents, true, world, "pick ascent"); !s.ok()) return s;
+  world.touching.clear();
+  for (const ActiveArm& a : active) world.held[cell.arms()[a.arm].name] = attached[a.arm];
 
   const ActiveArm* waiting = nullptr;
   for (const ActiveArm& a : active) {
@@ -374,6 +508,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
+      world.held[cell.arms()[a->arm].name] = RaisedBottom(attached[a->arm], options.support_clearance_m);
       world.excluded.insert(a->action->place_target_id);
       paths.emplace_back(a->arm, &a->kinematics->place_descent);
       // The object this arm puts its own on was placed this round: ignore it like the scene target.
@@ -383,11 +518,24 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
                                         }),
                          world.placed.end());
     }
+    Eigen::VectorXd release = builder.q();
+    for (const ActiveArm* a : wave) {
+      release.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->place_descent.back();
+    }
+    absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
+    if (!touched.ok()) return touched.status();
+    world.touching = *std::move(touched);
     if (absl::Status s = builder.Straight(paths, false, world, "place descent"); !s.ok()) return s;
+    world.touching.clear();
     builder.Gripper(wave, GripperAction::kRelease);
     for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
     if (absl::Status s = builder.Straight(paths, true, world, "place ascent"); !s.ok()) return s;
-    for (const ActiveArm* a : wave) world.placed.push_back(PlacedBox(*a->action));
+    for (const ActiveArm* a : wave) {
+      world.placed.push_back(PlacedBox(
+          *a->action,
+          cell.arms()[a->arm].ToolPoseInWorld(release.segment(builder.offset(a->arm), builder.dof(a->arm))),
+          attached[a->arm]));
+    }
     return absl::OkStatus();
   };
   if (absl::Status s = place(first_wave, {}); !s.ok()) return s;
@@ -497,7 +645,7 @@ absl::StatusOr<DualArmTrajectory> RoundPlanner::PlanAssignment(
   KinematicsLookup solve = [&](int k, const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
     absl::StatusOr<ArmKinematics> result =
         SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                    acceptor->For(start, offsets[k]), options_);
+                    acceptor->For(start, offsets[k]), acceptor->WhyNot(start, offsets[k]), options_);
     if (!result.ok()) return result.status();
     solved.push_back(std::make_unique<ArmKinematics>(*std::move(result)));
     return solved.back().get();
@@ -559,7 +707,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       kinematics.emplace(
           std::make_pair(id, k),
           SolveAction(cell_->arms()[k], *action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                      acceptor->For(start, offsets[k]), options_));
+                      acceptor->For(start, offsets[k]), acceptor->WhyNot(start, offsets[k]), options_));
     }
   }
   for (const std::string& id : *ready) {
@@ -681,7 +829,10 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; })) {
-        return trajectory.status();
+        if (plan.rejected_pairs.size() == 1) return trajectory.status();
+        return absl::Status(trajectory.status().code(),
+                            absl::StrCat(trajectory.status().message(), " (candidates tried: ",
+                                         absl::StrJoin(plan.rejected_pairs, "; "), ")"));
       }
       continue;
     }

@@ -20,8 +20,15 @@
 //
 // Collision world per phase: the cell's table and obstacles, the request's scene boxes minus the picked
 // objects from their descent on, minus each action's place target during its place descent and ascent; held
-// objects (HeldObject::BelowTool of held_size_m) attached between grasp and release; placed objects added as
-// boxes at their place pose for the moves after their release.
+// objects (HeldObject::BelowTool of held_size_m, turned with the tool's grasp yaw) attached between grasp and
+// release, their bottom raised by support_clearance_m on the pick ascent and the place descent; placed objects
+// added as boxes at their place pose for the moves after their release. A motion failure names the colliding
+// bodies ("pick ascent of right is not collision-free: right/held:block_red_0 / table").
+//
+// Grasp yaw: a suction cup holds at any angle, so when the nominal yaws are unreachable the tool grasps at
+// pick yaw + d and releases at place yaw + d, d in {π/2, -π/2, π} (the object turns the same either way).
+// IK failures name the colliding bodies of the rejected configuration ("(straight up: left/link3 /
+// left/link5)").
 //
 // Frames and units: world frame, meters, radians, seconds. Poses: position of the tool tip (suction cup) and
 // yaw of the tool about world z; the tool points straight down (robot::TopDownToolPose).
@@ -94,6 +101,11 @@ struct RoundPlan {
 
 struct RoundPlannerOptions {
   double approach_height_m = 0.10;  // Hover above pick and place.
+  // During the pick ascent and the place descent the held box is checked with its bottom raised by this
+  // (at most half its height): there it rests on, or is released just above, its support (the table, a
+  // bowl, a block), and a support height estimated a millimetre high must not read as a collision. As both
+  // segments are vertical, the unchecked slice only ever sweeps the first (last) few mm above the support.
+  double support_clearance_m = 0.005;
   double gripper_dwell_s = 0.2;     // Held still at each grasp and release.
   double speed_scale = 1.0;         // Fraction of each joint's speed limit, (0, 1].
   bool return_to_park = true;       // End the round with every arm parked (clear view for the next Capture).

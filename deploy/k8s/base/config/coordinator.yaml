@@ -8,6 +8,7 @@ cell: deploy/cells/sim_default.yaml   # the same cell file as the arm gateway's
 collision_padding_m: 0.0        # extra margin on every arm shape while planning (the capsules already carry one)
 motion:
   approach_height_m: 0.10       # hover above pick and place
+  support_clearance_m: 0.005    # held box's bottom slice ignored on pick ascent / place descent (rests on its support)
   gripper_dwell_s: 0.2
   speed_scale: 1.0              # fraction of each joint's speed limit
   return_to_park: true          # end each round parked: a clear view for the next capture

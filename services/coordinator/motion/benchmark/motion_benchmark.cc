@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
@@ -32,7 +33,7 @@ std::shared_ptr<const cell::CellModel> Cell() {
       std::exit(1);
     }
     cell::CellModelOptions options;
-    options.collision.padding_m = 0.01;
+    options.collision.padding_m = 0.0;  // As deployed (services/coordinator/config.yaml).
     return std::shared_ptr<const cell::CellModel>(*cell::CellModel::Create(*config, options));
   }();
   return cell;
@@ -71,13 +72,12 @@ RoundRequest Scene(uint32_t seed, bool chain, const RoundPlanner& planner) {
     PickPlaceAction action;
     action.subtask_id = absl::StrCat("s", i);
     action.pick_position_m = box.pose_in_world.translation() + Eigen::Vector3d(0, 0, 0.02);
-    action.pick_yaw_rad = 0.0;
+    action.pick_yaw_rad = std::atan2(box.pose_in_world.linear()(1, 0), box.pose_in_world.linear()(0, 0));
     action.pick_object_id = box.name;
     action.held_size_m = box.size_m;
     const Eigen::Vector2d target = chain ? target0 : (i == 0 ? target0 : target1);
-    // Tool tip at release = object top, released 5 mm above its support.
-    action.place_position_m =
-        Eigen::Vector3d(target.x(), target.y(), (chain ? 0.04 * (i + 1) : 0.04) + 0.005);
+    // Tool tip at release = object top, the object resting on its support (as grounding sends it).
+    action.place_position_m = Eigen::Vector3d(target.x(), target.y(), chain ? 0.04 * (i + 1) : 0.04);
     if (chain && i == 1) action.place_target_id = request.scene_boxes[0].name;
     request.actions.push_back(action);
     domain::Subtask subtask;

@@ -126,20 +126,44 @@ class RoundPlannerTest : public ::testing::Test {
     std::vector<double> cuts = {0.0};
     for (const GripperEvent& event : trajectory.events) cuts.push_back(event.time_s);
     cuts.push_back(trajectory.duration_s());
+    // Held objects: full boxes, except within support_clearance_m of their grasp or release (the object rests
+    // on its support there), where their bottom slice is left out as the planner does.
+    const double clearance = planner_->options().support_clearance_m;
     for (size_t c = 1; c < cuts.size(); ++c) {
       std::map<std::string, robot::HeldObject> held;
+      std::map<std::string, robot::HeldObject> resting;
+      std::map<std::string, const PickPlaceAction*> held_action;
       for (const GripperEvent& event : trajectory.events) {
         if (event.time_s > cuts[c - 1] + 1e-12) break;
         const PickPlaceAction& action = *action_of.at(event.subtask_id);
         if (event.action == GripperAction::kGrasp) {
           held[event.arm] = robot::HeldObject::BelowTool(action.held_size_m, 0.0, action.pick_object_id);
+          resting[event.arm] = robot::HeldObject::BelowTool(
+              action.held_size_m - Eigen::Vector3d(0, 0, std::min(clearance, action.held_size_m.z() / 2)), 0.0,
+              action.pick_object_id);
+          held_action[event.arm] = &action;
         } else {
           held.erase(event.arm);
+          resting.erase(event.arm);
+          held_action.erase(event.arm);
         }
       }
       absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
           verifying_cell_->MakeCollisionChecker(boxes, held);
       ASSERT_TRUE(checker.ok()) << checker.status();
+      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> resting_checker =
+          verifying_cell_->MakeCollisionChecker(boxes, resting);
+      ASSERT_TRUE(resting_checker.ok()) << resting_checker.status();
+      auto at_rest = [&](double t) {
+        for (const auto& [arm, action] : held_action) {
+          const Eigen::Vector3d tool = ToolAt(trajectory, arm, t);
+          for (const Eigen::Vector3d& end : {action->pick_position_m, action->place_position_m}) {
+            if ((tool.head<2>() - end.head<2>()).norm() < 2e-3 && std::abs(tool.z() - end.z()) < clearance + 1e-4)
+              return true;
+          }
+        }
+        return false;
+      };
       // Sample [cuts[c-1], cuts[c]] so that no joint moves more than 0.002 rad between samples.
       double t = cuts[c - 1];
       Eigen::VectorXd q = trajectory.PositionAt(t);
@@ -154,7 +178,7 @@ class RoundPlannerTest : public ::testing::Test {
         const double dt = rate > 0 ? 0.002 / rate : span;
         t = std::min(cuts[c], t + std::max(dt, 1e-6));
         q = trajectory.PositionAt(t);
-        absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(q, false);
+        absl::StatusOr<robot::CollisionReport> report = (at_rest(t) ? *resting_checker : *checker)->Check(q, false);
         ASSERT_TRUE(report.ok());
         ASSERT_FALSE(report->in_collision()) << "collision at t = " << t << ": " << report->contacts[0].body_a
                                              << " - " << report->contacts[0].body_b;
@@ -326,6 +350,68 @@ TEST_F(RoundPlannerTest, UnavailableArmNeverMoves) {
     EXPECT_LT((q.segment(0, 6) - request.arms[0].joints_rad).norm(), 1e-12);
   }
   ExpectSafe(plan->trajectory, request);
+}
+
+// Perception reads the block's top 0.5 mm low, so at its grasp and release the held box dips into the table.
+// Resting on its support is not a collision; without the support clearance the failure names the bodies.
+TEST_F(RoundPlannerTest, HeldBoxRestingOnItsSupportIsNotACollision) {
+  RoundRequest request;
+  robot::BoxObstacle low = Block("low", 0.30, 0.10);
+  low.pose_in_world.translation().z() -= 0.0005;
+  request.scene_boxes = {low, Block("other", 0.42, -0.10)};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", low, Eigen::Vector3d(0.40, 0.12, 0.0395))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ExpectSafe(plan->trajectory, request);
+
+  RoundPlannerOptions options = planner_->options();
+  options.support_clearance_m = 0.0;
+  absl::StatusOr<std::unique_ptr<RoundPlanner>> strict = RoundPlanner::Create(planning_cell_, options);
+  ASSERT_TRUE(strict.ok()) << strict.status();
+  plan = (*strict)->PlanRound(request);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("pick ascent"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("/held:low / table"));
+}
+
+// Bounding boxes of flat pieces side by side overlap at rest although the pieces do not: the neighbour must
+// not block the vertical lift (the arm itself is still kept clear of it), but an object under the place spot
+// still blocks the place.
+TEST_F(RoundPlannerTest, NeighbourTouchingFromTheSideDoesNotBlockTheLift) {
+  RoundRequest request;
+  robot::BoxObstacle piece;
+  piece.name = "piece";
+  piece.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(0.30, 0.05, 0.01), 0.0);
+  piece.size_m = Eigen::Vector3d(0.05, 0.05, 0.02);
+  robot::BoxObstacle neighbour = piece;
+  neighbour.name = "neighbour";
+  neighbour.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(0.30, 0.05 + 0.045, 0.01), 0.0);
+  neighbour.size_m = Eigen::Vector3d(0.05, 0.05, 0.02);  // Overlaps the piece's box by 5 mm.
+  request.scene_boxes = {piece, neighbour};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", piece, Eigen::Vector3d(0.40, -0.10, 0.02))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  RoundRequest without_neighbour = request;
+  without_neighbour.scene_boxes = {piece};
+  ExpectSafe(plan->trajectory, without_neighbour);
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> arms_only =
+      verifying_cell_->MakeCollisionChecker({neighbour}, {});
+  ASSERT_TRUE(arms_only.ok());
+  for (double t = 0.0; t <= plan->trajectory.duration_s(); t += 0.002) {
+    ASSERT_TRUE((*arms_only)->IsCollisionFree(plan->trajectory.PositionAt(t))) << "arm hits neighbour at " << t;
+  }
+
+  // The same object released onto an occupied spot.
+  robot::BoxObstacle occupied = Block("occupied", 0.40, -0.10, 0.02);
+  request.scene_boxes.push_back(occupied);
+  plan = planner_->PlanRound(request);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("place descent"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("held:piece / occupied"));
 }
 
 TEST_F(RoundPlannerTest, RejectsMalformedRequests) {
