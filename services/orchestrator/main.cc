@@ -107,13 +107,29 @@ int Main(int argc, char** argv) {
   if (!interrupted->empty()) {
     spdlog::warn("{} task(s) were running at the last stop and are now INTERRUPTED; stopping the cell",
                  interrupted->size());
-    exs2d::arm::v1::StopRequest stop;
-    stop.set_reason("orchestrator restarted while a task was running");
-    exs2d::arm::v1::StopResponse stopped;
-    grpc::ClientContext context;
-    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
-    grpc::Status status = arm_stub->Stop(&context, stop, &stopped);
-    if (!status.ok()) spdlog::warn("could not stop the cell: {}", status.error_message());
+    // Stop the default world (the hardware cell) and every world an interrupted task ran in, then free those.
+    std::vector<std::string> worlds = {""};
+    for (const std::string& id : *interrupted) {
+      absl::StatusOr<exs2d::orchestrator::v1::Task> task = (*store)->GetTask(id);
+      if (task.ok() && !task->world_id().empty()) worlds.push_back(task->world_id());
+    }
+    for (const std::string& world : worlds) {
+      exs2d::arm::v1::StopRequest stop;
+      stop.set_world_id(world);
+      stop.set_reason("orchestrator restarted while a task was running");
+      exs2d::arm::v1::StopResponse stopped;
+      grpc::ClientContext context;
+      context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+      grpc::Status status = arm_stub->Stop(&context, stop, &stopped);
+      if (!status.ok()) spdlog::warn("could not stop world '{}': {}", world, status.error_message());
+      if (world.empty()) continue;
+      exs2d::arm::v1::DeleteWorldRequest remove;
+      remove.set_world_id(world);
+      exs2d::arm::v1::DeleteWorldResponse removed;
+      grpc::ClientContext delete_context;
+      delete_context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+      arm_stub->DeleteWorld(&delete_context, remove, &removed).ok();
+    }
   }
 
   EventLog events(store->get());

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -69,7 +70,9 @@ absl::StatusOr<std::unique_ptr<ServiceProcess>> ServiceProcess::Start(const Serv
   const pid_t pid = fork();
   if (pid < 0) return absl::InternalError(absl::StrCat("fork: ", std::strerror(errno)));
   if (pid == 0) {
-    // Child: stdout to the pipe, stderr to the log file.
+    // Child: dies with the test (a test killed by its timeout must not leave servers behind).
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
+    // Stdout to the pipe, stderr to the log file.
     const int log_fd = open(process->log_path_.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     dup2(pipe_fds[1], STDOUT_FILENO);
     if (log_fd >= 0) dup2(log_fd, STDERR_FILENO);

@@ -1,0 +1,29 @@
+# Integration tests (GitHub issue 7, items 8-9): the five service binaries as processes on loopback, the sim
+# cell, the public API only. Hermetic (port 0, temp task stores, fixed seeds) and bounded in time.
+exs2d_cc_library(AREA integration NAME harness
+  SRCS service_stack.cc task_client.cc arm_gateway_proxy.cc
+  HDRS service_stack.h task_client.h arm_gateway_proxy.h
+  PUBLIC_DEPS exs2d::tests::support exs2d::proto::orchestrator_v1 exs2d::proto::arm_v1 gRPC::grpc++
+    absl::status absl::statusor absl::synchronization absl::time
+  PRIVATE_DEPS exs2d::common::health_proto absl::strings)
+
+set(_exs2d_integration_binaries exs2d_arm_gateway exs2d_grounding exs2d_subtask_generator exs2d_coordinator
+    exs2d_orchestrator)
+
+# name, timeout (s). Each test binary starts its own stack(s).
+foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 dependency_down:240)
+  string(REPLACE ":" ";" parts ${entry})
+  list(GET parts 0 name)
+  list(GET parts 1 timeout)
+  exs2d_cc_test(AREA integration NAME ${name}
+    SRCS ${name}_test.cc
+    DEPS exs2d::integration::harness
+    LABELS integration
+    TIMEOUT ${timeout})
+  # The tests start the service binaries: build them first (those that exist as targets yet).
+  foreach(binary IN LISTS _exs2d_integration_binaries)
+    if(TARGET ${binary} AND TARGET exs2d_integration_${name}_test)
+      add_dependencies(exs2d_integration_${name}_test ${binary})
+    endif()
+  endforeach()
+endforeach()
