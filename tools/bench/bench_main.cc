@@ -10,9 +10,9 @@
 //       [--modes=sequential,dual_paper_greedy,dual_optimal] [--ablations=table2] [--concurrency=4]
 //   exs2d_bench --from=results/bench/episodes.jsonl --out=results/bench   (re-aggregate, no server)
 //
-// tools/bench.sh starts the services around it. Exit code: 0 when the run completed and every output was
-// written (whatever the verdicts; --fail_on_targets makes a FAIL exit 3), 1 on an output error or when no
-// episode finished, 2 on a bad flag.
+// tools/bench.sh starts the services around it. Exit code: 0 when every output was written, whatever the
+// verdicts (also when a time budget or Ctrl-C stopped the run early: the report says so); 3 with
+// --fail_on_targets when a target FAILs; 1 on an output error or when no episode finished; 2 on a bad flag.
 #include <algorithm>
 #include <atomic>
 #include <csignal>
@@ -180,6 +180,15 @@ absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<benc
   return configs;
 }
 
+// The 1-minute load average (Linux /proc/loadavg), or "?" elsewhere: the per-round overhead depends on what
+// else shares the cores, so the report records it.
+std::string LoadAverage() {
+  std::ifstream in("/proc/loadavg");
+  std::string first;
+  if (!(in >> first)) return "?";
+  return first;
+}
+
 int Fail(const absl::Status& status, int code) {
   std::fprintf(stderr, "exs2d_bench: %s\n", std::string(status.message()).c_str());
   return code;
@@ -256,8 +265,14 @@ int main(int argc, char** argv) {
       for (const bench::EpisodeRecord& r : records) seeds.insert(r.seed);
       run.seeds.assign(seeds.begin(), seeds.end());
     }
+    run.reaggregated = true;
     run.episodes_run = static_cast<int>(records.size());
     if (run.episodes_planned == 0) run.episodes_planned = run.episodes_run;
+    // Rewritten through EpisodeRecordToJson, so an older file comes out in the current (compact) form.
+    std::string lines;
+    for (const bench::EpisodeRecord& r : records)
+      absl::StrAppend(&lines, bench::EpisodeRecordToJson(r).dump(), "\n");
+    if (absl::Status s = WriteText(out_dir / "episodes.jsonl", lines); !s.ok()) return Fail(s, 1);
   } else {
     absl::StatusOr<std::vector<uint64_t>> seeds = Seeds();
     if (!seeds.ok()) return Fail(seeds.status(), 2);
@@ -318,8 +333,11 @@ int main(int argc, char** argv) {
         plan.size(), configs.size(), families.size(), run.seeds.size(), split.c_str(), run.concurrency,
         client_options.address.c_str());
     std::fflush(stdout);
+    const std::string load_at_start = LoadAverage();
     bench::BenchRunner::Result result = (*runner)->Run(plan);
     run.wall_time_s = absl::ToDoubleSeconds(absl::Now() - start);
+    run.host = absl::StrCat(run.host, "; 1-min load average ", load_at_start, " at start, ", LoadAverage(),
+                            " at end");
     run.stopped_early = result.stopped_early;
     run.episodes_run = static_cast<int>(result.records.size());
     records = std::move(result.records);

@@ -122,7 +122,10 @@ EpisodeRecord EpisodeClient::Run(const EpisodeSpec& spec) const {
         break;
       }
       case v1::TaskEvent::kSubtaskRetried:
-        record.retry_reasons.push_back(event.subtask_retried().reason());
+        if (std::find(record.retry_reasons.begin(), record.retry_reasons.end(),
+                      event.subtask_retried().reason()) == record.retry_reasons.end()) {
+          record.retry_reasons.push_back(event.subtask_retried().reason());
+        }
         break;
       case v1::TaskEvent::kSubtaskFailed:
         record.subtask_failures.push_back(

@@ -1,5 +1,8 @@
 #include "tools/bench/episode_record.h"
 
+#include <algorithm>
+#include <cctype>
+#include <cmath>
 #include <exception>
 
 #include "absl/status/status.h"
@@ -29,7 +32,66 @@ absl::Status Read(const json& object, const char* key, T* out, bool required = t
   return absl::OkStatus();
 }
 
+double Round6(double value) { return std::round(value * 1e6) / 1e6; }
+
+std::vector<std::string> DistinctShort(const std::vector<std::string>& reasons) {
+  std::vector<std::string> out;
+  for (const std::string& reason : reasons) {
+    std::string shortened = reason.substr(0, kMaxReasonChars);
+    if (std::find(out.begin(), out.end(), shortened) == out.end()) out.push_back(std::move(shortened));
+  }
+  return out;
+}
+
 }  // namespace
+
+std::string ReasonCategory(const std::string& reason) {
+  std::string out;
+  out.reserve(reason.size());
+  size_t i = 0;
+  const auto is_digit = [&](size_t k) {
+    return k < reason.size() && std::isdigit(static_cast<unsigned char>(reason[k]));
+  };
+  while (i < reason.size()) {
+    const char c = reason[i];
+    // " (127.0.0.1:4551)" and similar host:port groups after a service name.
+    if (c == ' ' && i + 1 < reason.size() && reason[i + 1] == '(') {
+      const size_t close = reason.find(')', i);
+      if (close != std::string::npos) {
+        const std::string inner = reason.substr(i + 2, close - i - 2);
+        if (inner.find(':') != std::string::npos && inner.find(' ') == std::string::npos && !inner.empty() &&
+            std::isdigit(static_cast<unsigned char>(inner.back()))) {
+          i = close + 1;
+          continue;
+        }
+      }
+    }
+    // Subtask ids: s5, "s12".
+    if (c == 's' && is_digit(i + 1) && (i == 0 || !std::isalnum(static_cast<unsigned char>(reason[i - 1])))) {
+      out += "s#";
+      i += 1;
+      while (is_digit(i)) ++i;
+      continue;
+    }
+    // Numbers, signed and with decimals.
+    if (is_digit(i) || (c == '-' && is_digit(i + 1) &&
+                        (i == 0 || !std::isalnum(static_cast<unsigned char>(reason[i - 1]))))) {
+      if (i > 0 && std::isalpha(static_cast<unsigned char>(reason[i - 1]))) {
+        // Part of a word ("pro630"): keep the word.
+        while (i < reason.size() && std::isalnum(static_cast<unsigned char>(reason[i]))) out += reason[i++];
+        continue;
+      }
+      out += '#';
+      ++i;
+      while (is_digit(i) || (i < reason.size() && reason[i] == '.' && is_digit(i + 1))) ++i;
+      continue;
+    }
+    out += c;
+    ++i;
+  }
+  if (out.size() > 160) out = out.substr(0, 157) + "...";
+  return out;
+}
 
 const std::vector<std::string>& StageNames() {
   static const auto* names = new std::vector<std::string>{"capture", "describe", "generate", "ground",
@@ -47,7 +109,12 @@ std::string EpisodeRecord::FailureReason() const {
   if (Success()) return "";
   if (!error.empty()) return absl::StrCat("call failed: ", error);
   if (!finished) return "stream ended without TaskFinished";
-  if (status != "SUCCEEDED" && !status_message.empty()) return status_message;
+  if (status != "SUCCEEDED" && !status_message.empty()) {
+    // The task-level message is often generic ("some subtasks could not be completed"): name the first cause.
+    if (!subtask_failures.empty())
+      return absl::StrCat(status_message, " (first: ", subtask_failures.front(), ")");
+    return status_message;
+  }
   if (!subtask_failures.empty()) return absl::StrCat("subtask failed: ", subtask_failures.front());
   if (status != "SUCCEEDED") return absl::StrCat("task ", status);
   if (!reward_available) return "reward not available";
@@ -61,7 +128,7 @@ double EpisodeRecord::StageSeconds(const std::string& stage) const {
 
 json EpisodeRecordToJson(const EpisodeRecord& r) {
   json stages = json::object();
-  for (const auto& [stage, seconds] : r.stage_seconds) stages[stage] = seconds;
+  for (const auto& [stage, seconds] : r.stage_seconds) stages[stage] = Round6(seconds);
   return json{{"config", r.config},
               {"family", r.family},
               {"seed", r.seed},
@@ -72,23 +139,23 @@ json EpisodeRecordToJson(const EpisodeRecord& r) {
               {"status_message", r.status_message},
               {"error", r.error},
               {"success", r.Success()},
-              {"reward", r.reward},
+              {"reward", Round6(r.reward)},
               {"reward_available", r.reward_available},
               {"rounds", r.rounds},
               {"rounds_lower_bound", r.rounds_lower_bound},
-              {"cost_m", r.cost_m},
+              {"cost_m", Round6(r.cost_m)},
               {"subtasks_total", r.subtasks_total},
               {"subtasks_done", r.subtasks_done},
               {"subtasks_failed", r.subtasks_failed},
               {"retries", r.retries},
               {"stage_times_s", stages},
-              {"wall_time_s", r.wall_time_s},
-              {"motion_time_s", r.motion_time_s},
+              {"wall_time_s", Round6(r.wall_time_s)},
+              {"motion_time_s", Round6(r.motion_time_s)},
               {"fallback_rounds", r.fallback_rounds},
-              {"fallback_reasons", r.fallback_reasons},
-              {"subtask_failures", r.subtask_failures},
-              {"retry_reasons", r.retry_reasons},
-              {"client_wall_s", r.client_wall_s},
+              {"fallback_reasons", DistinctShort(r.fallback_reasons)},
+              {"subtask_failures", DistinctShort(r.subtask_failures)},
+              {"retry_reasons", DistinctShort(r.retry_reasons)},
+              {"client_wall_s", Round6(r.client_wall_s)},
               {"failure_reason", r.FailureReason()}};
 }
 

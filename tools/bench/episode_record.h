@@ -70,6 +70,15 @@ struct EpisodeRecord {
   double StageSeconds(const std::string& stage) const;
 };
 
+// A failure or retry reason with what varies between episodes taken out (service addresses, numbers, subtask
+// ids), so that equal causes group together in the report: `coordinator (127.0.0.1:4551): subtask s5: arm
+// cannot reach pre-place pose left (0.396, -0.269, 0.143) m` → `coordinator: subtask s#: arm cannot reach
+// pre-place pose left (#, #, #) m`. At most 160 characters.
+std::string ReasonCategory(const std::string& reason);
+
+// Reason lists are written as distinct values, each at most kMaxReasonChars long, and reals are rounded to
+// six decimals, to keep episodes.jsonl small.
+inline constexpr size_t kMaxReasonChars = 300;
 nlohmann::json EpisodeRecordToJson(const EpisodeRecord& record);
 absl::StatusOr<EpisodeRecord> EpisodeRecordFromJson(const nlohmann::json& json);
 

@@ -1,6 +1,7 @@
 #include "tools/bench/markdown_report.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -23,6 +24,9 @@ std::string SeedsText(const std::vector<uint64_t>& seeds) {
 }
 
 std::string Fixed(double value, int digits) { return absl::StrFormat("%.*f", digits, value); }
+
+// "+1.25" / "-0.40", and "+0.00" rather than "-0.00" for a difference that rounds to zero.
+std::string Signed(double value) { return absl::StrFormat("%+.2f", std::abs(value) < 0.005 ? 0.0 : value); }
 
 void AppendTableOne(const Summary& summary, std::string* out) {
   absl::StrAppend(out, "## Table I: SR (%) and Steps per family\n\n| Method |");
@@ -101,6 +105,37 @@ void AppendRewardTable(const Summary& summary, std::string* out) {
                   "(TaskMetrics.cost_m). Reward is the Ravens-style partial-credit reward in [0, 1].\n\n");
 }
 
+void AppendSuccessSteps(const Summary& summary, std::string* out) {
+  absl::StrAppend(
+      out,
+      "### Steps and bound over successful episodes\n\nA failed episode can stop early, below its "
+      "bound, so the rounds targets compare successful episodes only (Steps / bound, episodes).\n\n"
+      "| Method |");
+  for (const std::string& family : summary.families) absl::StrAppend(out, " ", FamilyLabel(family), " |");
+  absl::StrAppend(out, " macro-average |\n|---|");
+  for (size_t i = 0; i <= summary.families.size(); ++i) absl::StrAppend(out, "---:|");
+  absl::StrAppend(out, "\n");
+  for (const ConfigSummary& c : summary.configs) {
+    absl::StrAppend(out, "| ", c.config.label, " |");
+    for (const std::string& family : summary.families) {
+      const GroupStats* g = summary.Find(c.config.name, family);
+      if (g == nullptr || g->success_bounded == 0) {
+        absl::StrAppend(out, " - |");
+      } else {
+        absl::StrAppend(out, absl::StrFormat(" %.2f / %.2f (%d) |", g->success_mean_rounds,
+                                             g->success_mean_lower_bound, g->success_bounded));
+      }
+    }
+    if (c.macro.success_families == 0) {
+      absl::StrAppend(out, " - |\n");
+    } else {
+      absl::StrAppend(out, absl::StrFormat(" %.2f / %.2f |\n", c.macro.success_mean_rounds,
+                                           c.macro.success_mean_lower_bound));
+    }
+  }
+  absl::StrAppend(out, "\n");
+}
+
 void AppendTableTwo(const Summary& summary, const RunInfo& run, std::string* out) {
   absl::StrAppend(out, "## Table II: ablations, SR (%) and Cost (m), macro-average\n\n");
   std::vector<const ConfigSummary*> ablations;
@@ -128,9 +163,8 @@ void AppendTableTwo(const Summary& summary, const RunInfo& run, std::string* out
     if (is_full || full == nullptr) {
       absl::StrAppend(out, "- | - |");
     } else {
-      absl::StrAppend(
-          out, absl::StrFormat("%+.2f | %+.2f |", c.macro.success_rate_pct - full->macro.success_rate_pct,
-                               c.macro.mean_cost_m - full->macro.mean_cost_m));
+      absl::StrAppend(out, absl::StrCat(Signed(c.macro.success_rate_pct - full->macro.success_rate_pct),
+                                        " | ", Signed(c.macro.mean_cost_m - full->macro.mean_cost_m), " |"));
     }
     absl::StrAppend(out, " n/a | n/a |\n");
   };
@@ -193,8 +227,8 @@ void AppendOverhead(const Summary& summary, std::string* out) {
 void AppendFailures(const Summary& summary, std::string* out) {
   absl::StrAppend(
       out,
-      "## Failures, retries and fallbacks\n\n| Configuration | family | episodes | below 0.99 | call "
-      "errors | at bound | retries / ep. | fallback rounds / ep. | most frequent reasons |\n"
+      "## Failures, retries and fallbacks\n\n| Configuration | family | episodes | below 0.99 | no "
+      "TaskFinished | at bound | retries / ep. | fallback rounds / ep. | most frequent reasons |\n"
       "|---|---|---:|---:|---:|---:|---:|---:|---|\n");
   for (const ConfigSummary& c : summary.configs) {
     for (const GroupStats& g : c.families) {
@@ -209,7 +243,10 @@ void AppendFailures(const Summary& summary, std::string* out) {
                       Cell(reasons.empty() ? "-" : absl::StrJoin(reasons, "; ")), " |\n");
     }
   }
-  absl::StrAppend(out, "\n");
+  absl::StrAppend(out,
+                  "\nReasons are grouped with service addresses, numbers and subtask ids replaced by # "
+                  "(episodes.jsonl has them in full). Every sequential round is single-arm by design, so its "
+                  "fallback count equals its rounds.\n");
 }
 
 }  // namespace
@@ -234,7 +271,12 @@ std::string RenderMarkdownReport(const Summary& summary, const std::vector<Targe
       run.stopped_early ? " (stopped early)" : "", "; concurrency ", run.concurrency, "; wall ",
       absl::StrFormat("%.1f", run.wall_time_s / 60), " min",
       run.host.empty() ? "" : absl::StrCat(" on ", run.host),
-      run.started_at.empty() ? "" : absl::StrCat("; started ", run.started_at), "\n\n");
+      run.started_at.empty() ? "" : absl::StrCat("; started ", run.started_at), "\n",
+      run.reaggregated
+          ? "- Aggregated again from this run's episodes.jsonl (`exs2d_bench --from`); the episodes "
+            "were not re-run\n"
+          : "",
+      "\n");
   absl::StrAppend(
       &out,
       "SR = percentage of episodes whose reward reaches 0.99 (Ravens' done threshold); mean reward is "
@@ -242,6 +284,7 @@ std::string RenderMarkdownReport(const Summary& summary, const std::vector<Targe
       "pick-and-place). Averages are macro-averages: the mean of the per-family figures.\n\n");
   AppendTableOne(summary, &out);
   AppendRewardTable(summary, &out);
+  AppendSuccessSteps(summary, &out);
   AppendTableTwo(summary, run, &out);
   AppendTargets(targets, run, &out);
   AppendOverhead(summary, &out);

@@ -32,6 +32,7 @@ struct RunInfo {
   int episodes_run = 0;
   bool stopped_early = false;  // A time budget or an interrupt ended the run before every episode ran.
   double wall_time_s = 0.0;    // Whole run, including every configuration.
+  bool reaggregated = false;   // The figures were computed again from episodes.jsonl (exs2d_bench --from).
   std::string started_at;      // RFC 3339, UTC.
   std::string host;            // e.g. "2 cores".
 

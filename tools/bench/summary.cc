@@ -62,7 +62,7 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     if (r->Success()) {
       ++g.successes;
     } else {
-      ++reasons[r->FailureReason()];
+      ++reasons[ReasonCategory(r->FailureReason())];
     }
     reward_sum += r->finished && r->reward_available ? r->reward : 0.0;
     if (!r->finished) continue;
@@ -78,6 +78,11 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
       bounded_rounds_sum += r->rounds;
       bound_sum += r->rounds_lower_bound;
       if (r->rounds <= r->rounds_lower_bound) ++at_bound;
+      if (r->Success()) {
+        ++g.success_bounded;
+        g.success_mean_rounds += r->rounds;
+        g.success_mean_lower_bound += r->rounds_lower_bound;
+      }
     }
     if (r->rounds > 0) {
       overhead.push_back(OverheadPerRoundMs(*r));
@@ -102,6 +107,11 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     g.mean_lower_bound = bound_sum / bounded;
     g.rounds_over_bound = bounded_rounds_sum / bound_sum;
     g.at_bound_fraction = static_cast<double>(at_bound) / bounded;
+  }
+  if (g.success_bounded > 0) {
+    g.success_rounds_over_bound = g.success_mean_rounds / g.success_mean_lower_bound;
+    g.success_mean_rounds /= g.success_bounded;
+    g.success_mean_lower_bound /= g.success_bounded;
   }
   g.overhead_samples = static_cast<int>(overhead.size());
   g.overhead_p50_ms = Percentile(overhead, 0.5);
@@ -141,6 +151,11 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
         c.macro.mean_rounds += g.mean_rounds;
         c.macro.mean_cost_m += g.mean_cost_m;
       }
+      if (g.success_bounded > 0) {
+        ++c.macro.success_families;
+        c.macro.success_mean_rounds += g.success_mean_rounds;
+        c.macro.success_mean_lower_bound += g.success_mean_lower_bound;
+      }
       if (g.mean_lower_bound > 0) {
         ++bound_families;
         c.macro.mean_lower_bound += g.mean_lower_bound;
@@ -156,6 +171,10 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
       c.macro.mean_cost_m /= rounds_families;
     }
     if (bound_families > 0) c.macro.mean_lower_bound /= bound_families;
+    if (c.macro.success_families > 0) {
+      c.macro.success_mean_rounds /= c.macro.success_families;
+      c.macro.success_mean_lower_bound /= c.macro.success_families;
+    }
     c.pooled = ComputeGroupStats(all);
     c.pooled.family.clear();
     summary.configs.push_back(std::move(c));

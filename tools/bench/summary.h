@@ -42,7 +42,13 @@ struct GroupStats {
   double mean_lower_bound = 0.0;  // finished with a bound > 0
   double rounds_over_bound =
       0.0;  // mean_rounds / mean_lower_bound over finished episodes with a bound; 0 if none
-  double at_bound_fraction = 0.0;     // finished episodes with rounds <= bound
+  double at_bound_fraction = 0.0;  // finished episodes with rounds <= bound
+  // Over successful episodes with a bound only: a failed episode can stop early, below its bound, so these
+  // are the figures the rounds targets compare.
+  int success_bounded = 0;
+  double success_mean_rounds = 0.0;
+  double success_mean_lower_bound = 0.0;
+  double success_rounds_over_bound = 0.0;
   double mean_cost_m = 0.0;           // finished
   double mean_retries = 0.0;          // finished
   double mean_fallback_rounds = 0.0;  // finished
@@ -64,6 +70,10 @@ struct MacroStats {
   double mean_rounds = 0.0;       // Over families with finished episodes.
   double mean_lower_bound = 0.0;  // Over families with finished episodes with a bound.
   double mean_cost_m = 0.0;
+  // Over families with a successful episode with a bound (GroupStats::success_*).
+  int success_families = 0;
+  double success_mean_rounds = 0.0;
+  double success_mean_lower_bound = 0.0;
 };
 
 struct ConfigSummary {

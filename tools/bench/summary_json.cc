@@ -21,6 +21,10 @@ json GroupToJson(const GroupStats& g) {
               {"rounds_over_bound", g.rounds_over_bound},
               {"at_bound_fraction", g.at_bound_fraction},
               {"mean_cost_m", g.mean_cost_m},
+              {"success_episodes_with_bound", g.success_bounded},
+              {"success_mean_rounds", g.success_mean_rounds},
+              {"success_mean_rounds_lower_bound", g.success_mean_lower_bound},
+              {"success_rounds_over_bound", g.success_rounds_over_bound},
               {"mean_retries", g.mean_retries},
               {"mean_fallback_rounds", g.mean_fallback_rounds},
               {"mean_wall_time_s", g.mean_wall_time_s},
@@ -56,7 +60,10 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
                          {"mean_reward", c.macro.mean_reward},
                          {"mean_rounds", c.macro.mean_rounds},
                          {"mean_rounds_lower_bound", c.macro.mean_lower_bound},
-                         {"mean_cost_m", c.macro.mean_cost_m}}}});
+                         {"mean_cost_m", c.macro.mean_cost_m},
+                         {"success_families", c.macro.success_families},
+                         {"success_mean_rounds", c.macro.success_mean_rounds},
+                         {"success_mean_rounds_lower_bound", c.macro.success_mean_lower_bound}}}});
   }
   json target_list = json::array();
   for (const TargetResult& t : targets) {
@@ -80,6 +87,7 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
         {"episodes_run", run.episodes_run},
         {"stopped_early", run.stopped_early},
         {"wall_time_s", run.wall_time_s},
+        {"reaggregated", run.reaggregated},
         {"started_at", run.started_at},
         {"host", run.host}}},
       {"definitions",

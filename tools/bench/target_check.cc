@@ -32,30 +32,39 @@ std::string TopFailureReasons(const GroupStats& g, size_t limit) {
 TargetResult RoundsVsBound(const Summary& summary) {
   TargetResult t;
   t.id = "rounds_vs_bound";
-  t.target = absl::StrFormat("dual_optimal macro Steps <= %.2f x macro rounds lower bound", kBoundTolerance);
+  t.target =
+      absl::StrFormat("dual_optimal macro Steps <= %.2f x macro rounds lower bound, over successful episodes",
+                      kBoundTolerance);
   t.why = MissingConfigs(summary, {std::string(kDualOptimal)});
   if (!t.why.empty()) return t;
   const ConfigSummary& optimal = *summary.Find(std::string(kDualOptimal));
-  if (optimal.macro.mean_lower_bound <= 0.0) {
-    t.why = "no finished dual_optimal episode reported a rounds lower bound";
+  if (optimal.macro.success_families == 0) {
+    t.why = "no successful dual_optimal episode with a rounds lower bound";
     return t;
   }
-  const double ratio = optimal.macro.mean_rounds / optimal.macro.mean_lower_bound;
-  t.measured = absl::StrFormat("%.2f Steps vs bound %.2f: %.3f x (%.0f%% of episodes at the bound)",
-                               optimal.macro.mean_rounds, optimal.macro.mean_lower_bound, ratio,
-                               100.0 * optimal.pooled.at_bound_fraction);
+  const double ratio = optimal.macro.success_mean_rounds / optimal.macro.success_mean_lower_bound;
+  t.measured = absl::StrFormat(
+      "%.2f Steps vs bound %.2f: %.3f x over %d successful episodes (all finished episodes: %.2f vs %.2f, "
+      "%.0f%% at the bound)",
+      optimal.macro.success_mean_rounds, optimal.macro.success_mean_lower_bound, ratio,
+      optimal.pooled.success_bounded, optimal.macro.mean_rounds, optimal.macro.mean_lower_bound,
+      100.0 * optimal.pooled.at_bound_fraction);
   t.verdict = ratio <= kBoundTolerance ? Verdict::kPass : Verdict::kFail;
+  if (optimal.macro.success_families < static_cast<int>(summary.families.size())) {
+    t.why = absl::StrCat("only ", optimal.macro.success_families, " of ", summary.families.size(),
+                         " families have a successful episode. ");
+  }
   if (t.verdict == Verdict::kFail) {
     std::vector<std::string> over;
     for (const GroupStats& g : optimal.families) {
-      if (g.rounds_over_bound <= kBoundTolerance) continue;
+      if (g.success_bounded == 0 || g.success_rounds_over_bound <= kBoundTolerance) continue;
       over.push_back(absl::StrFormat(
           "%s %.2f x (%.0f%% at the bound; per episode %.2f single-arm fallback rounds, %.2f retries)",
-          g.family, g.rounds_over_bound, 100.0 * g.at_bound_fraction, g.mean_fallback_rounds,
+          g.family, g.success_rounds_over_bound, 100.0 * g.at_bound_fraction, g.mean_fallback_rounds,
           g.mean_retries));
     }
-    t.why = absl::StrCat("over the bound: ", over.empty() ? "no single family (the macro-average is)"
-                                                          : absl::StrJoin(over, "; "));
+    absl::StrAppend(&t.why, "over the bound: ",
+                    over.empty() ? "no single family (the macro-average is)" : absl::StrJoin(over, "; "));
     if (optimal.pooled.mean_fallback_rounds > 0.0) {
       absl::StrAppend(&t.why, ". Fallback rounds (no feasible pair) add rounds the bound does not count");
     }
@@ -70,22 +79,26 @@ TargetResult RoundsVsSequential(const Summary& summary) {
   TargetResult t;
   t.id = "rounds_vs_sequential";
   const double limit = kBoundTolerance * kExpectedSequentialRatio;
-  t.target = absl::StrFormat("dual_optimal macro Steps <= %.3f x sequential (about %.2f x, +5%%)", limit,
-                             kExpectedSequentialRatio);
+  t.target = absl::StrFormat(
+      "dual_optimal macro Steps <= %.3f x sequential (about %.2f x, +5%%), over successful episodes", limit,
+      kExpectedSequentialRatio);
   t.why = MissingConfigs(summary, {std::string(kDualOptimal), std::string(kSequential)});
   if (!t.why.empty()) return t;
   const ConfigSummary& optimal = *summary.Find(std::string(kDualOptimal));
   const ConfigSummary& sequential = *summary.Find(std::string(kSequential));
-  if (sequential.macro.mean_rounds <= 0.0) {
-    t.why = "no finished sequential episode";
+  if (sequential.macro.success_families == 0 || optimal.macro.success_families == 0) {
+    t.why = "no successful sequential or dual_optimal episode";
     return t;
   }
-  const double ratio = optimal.macro.mean_rounds / sequential.macro.mean_rounds;
-  t.measured = absl::StrFormat("%.2f vs %.2f Steps: %.3f x (%.1f%% fewer)", optimal.macro.mean_rounds,
-                               sequential.macro.mean_rounds, ratio, 100.0 * (1.0 - ratio));
+  const double ratio = optimal.macro.success_mean_rounds / sequential.macro.success_mean_rounds;
+  t.measured = absl::StrFormat(
+      "%.2f vs %.2f Steps: %.3f x (%.1f%% fewer); all finished episodes: %.2f vs %.2f (%.3f x)",
+      optimal.macro.success_mean_rounds, sequential.macro.success_mean_rounds, ratio, 100.0 * (1.0 - ratio),
+      optimal.macro.mean_rounds, sequential.macro.mean_rounds,
+      sequential.macro.mean_rounds > 0 ? optimal.macro.mean_rounds / sequential.macro.mean_rounds : 0.0);
   t.verdict = ratio <= limit ? Verdict::kPass : Verdict::kFail;
   if (t.verdict == Verdict::kFail) {
-    const double bound_ratio = optimal.macro.mean_lower_bound / sequential.macro.mean_rounds;
+    const double bound_ratio = optimal.macro.success_mean_lower_bound / sequential.macro.success_mean_rounds;
     t.why = absl::StrFormat(
         "the dual rounds lower bound itself is %.3f x the sequential Steps on these episodes", bound_ratio);
     if (bound_ratio > limit) {
@@ -96,7 +109,8 @@ TargetResult RoundsVsSequential(const Summary& summary) {
     } else {
       absl::StrAppend(&t.why, absl::StrFormat(", so the shortfall is dual_optimal's distance to its bound "
                                               "(%.3f x the bound)",
-                                              optimal.macro.mean_rounds / optimal.macro.mean_lower_bound));
+                                              optimal.macro.success_mean_rounds /
+                                                  optimal.macro.success_mean_lower_bound));
     }
   }
   return t;
@@ -195,9 +209,12 @@ TargetResult Overhead(const Summary& summary, const RunInfo& run) {
               : breakdown;
   if (run.concurrency > 1) {
     absl::StrAppend(&t.why,
-                    absl::StrFormat("; measured with %d episodes in flight%s, so the stages share the CPU "
+                    absl::StrFormat("; measured with %d episodes in flight, so the stages share the CPU "
                                     "with other episodes' physics and rendering",
-                                    run.concurrency, run.host.empty() ? "" : absl::StrCat(" on ", run.host)));
+                                    run.concurrency));
+  }
+  if (t.verdict == Verdict::kFail && !run.host.empty()) {
+    absl::StrAppend(&t.why, "; host: ", run.host, " (anything else running there slows every stage)");
   }
   return t;
 }

@@ -27,6 +27,8 @@ TEST(EpisodeRecordTest, FailureReasonPrefersTheMostSpecificCause) {
   EXPECT_EQ(r.FailureReason(), "subtask failed: s3: grasp failed");
   r.status = "FAILED";
   r.status_message = "round limit 20 reached";
+  EXPECT_EQ(r.FailureReason(), "round limit 20 reached (first: s3: grasp failed)");
+  r.subtask_failures.clear();
   EXPECT_EQ(r.FailureReason(), "round limit 20 reached");
   r.finished = false;
   r.error = "UNAVAILABLE: connection refused";
@@ -75,6 +77,25 @@ TEST(EpisodeRecordTest, MissingOrBadFieldIsInvalidArgumentNamingIt) {
   EXPECT_THAT(out_of_range.message(), HasSubstr("'reward'"));
   EXPECT_EQ(EpisodeRecordFromJson(nlohmann::json::array()).status().code(),
             absl::StatusCode::kInvalidArgument);
+}
+
+TEST(EpisodeRecordTest, ReasonCategoryDropsAddressesNumbersAndSubtaskIds) {
+  EXPECT_EQ(
+      ReasonCategory("coordinator (127.0.0.1:38457): ready subtask \"s5\" is unreachable: subtask s12: arm "
+                     "cannot reach pre-place pose left (0.396, -0.269, 0.143) m yaw 0.79 rad"),
+      "coordinator: ready subtask \"s#\" is unreachable: subtask s#: arm cannot reach pre-place pose left "
+      "(#, #, #) m yaw # rad");
+  EXPECT_EQ(ReasonCategory("reward 0.600 below 0.99"), "reward # below #");
+  EXPECT_EQ(ReasonCategory("pro630 arm (left) faulted"), "pro630 arm (left) faulted");
+  EXPECT_LE(ReasonCategory(std::string(500, 'x')).size(), 160u);
+}
+
+TEST(EpisodeRecordTest, JsonListsReasonsOnceAndShort) {
+  EpisodeRecord r = MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 3, 3);
+  r.retry_reasons = {"grasp failed", "grasp failed", std::string(400, 'y')};
+  const nlohmann::json json = EpisodeRecordToJson(r);
+  ASSERT_EQ(json["retry_reasons"].size(), 2u);
+  EXPECT_EQ(json["retry_reasons"][1].get<std::string>().size(), kMaxReasonChars);
 }
 
 TEST(EpisodeRecordTest, ParseEpisodeLinesNamesTheBadLine) {

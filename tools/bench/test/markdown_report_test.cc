@@ -40,9 +40,11 @@ std::string Render(const std::vector<EpisodeRecord>& records, const std::vector<
   return RenderMarkdownReport(summary, CheckTargets(summary, run), run);
 }
 
-// The table row that starts with `label`.
-std::string Row(const std::string& markdown, const std::string& label) {
-  for (absl::string_view line : absl::StrSplit(markdown, '\n')) {
+// The first table row that starts with `label`, after the heading `section` when given.
+std::string Row(const std::string& markdown, const std::string& label, const std::string& section = "") {
+  const size_t start = section.empty() ? 0 : markdown.find(section);
+  if (start == std::string::npos) return "";
+  for (absl::string_view line : absl::StrSplit(absl::string_view(markdown).substr(start), '\n')) {
     if (absl::StartsWith(line, absl::StrCat("| ", label, " |"))) return std::string(line);
   }
   return "";
@@ -81,7 +83,7 @@ TEST(MarkdownReportTest, TableTwoComparesAblationsWithTheFullSystem) {
   const std::string md = Render(SmallRecords(), configs);
   EXPECT_THAT(md, HasSubstr("## Table II"));
   EXPECT_THAT(Row(md, "full: dual optimal (ours)"), HasSubstr("| optimal | adaptive | false | 100.00 |"));
-  const std::string no_mask = Row(md, "no mask (mask NONE, optimal)");
+  const std::string no_mask = Row(md, "no mask (mask NONE, optimal)", "## Table II");
   EXPECT_THAT(no_mask, HasSubstr("| optimal | none | false | 0.00 |"));
   EXPECT_THAT(no_mask, HasSubstr("| -100.00 | +0.20 |"));
   // A reason with a pipe does not break the failures table.
@@ -103,6 +105,16 @@ TEST(MarkdownReportTest, TargetsCarryVerdictsAndOverheadIsDefined) {
   EXPECT_THAT(md, HasSubstr("(capture + describe + generate + ground + plan) / rounds"));
   EXPECT_THAT(md, HasSubstr("- Command: `tools/bench.sh build`"));
   EXPECT_THAT(md, HasSubstr("seeds 1000..1049"));
+}
+
+TEST(MarkdownReportTest, ReaggregatedRunSaysSo) {
+  const Summary summary = Summarize(SmallRecords(), MainConfigs(), Families());
+  RunInfo run = DefaultRun();
+  EXPECT_THAT(RenderMarkdownReport(summary, CheckTargets(summary, run), run),
+              Not(HasSubstr("Aggregated again")));
+  run.reaggregated = true;
+  EXPECT_THAT(RenderMarkdownReport(summary, CheckTargets(summary, run), run),
+              HasSubstr("the episodes were not re-run"));
 }
 
 TEST(MarkdownReportTest, SmallRunCarriesTheConditionsNote) {

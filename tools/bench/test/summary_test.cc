@@ -47,6 +47,11 @@ TEST(SummaryTest, SuccessRateRewardRoundsAndBoundPerFamily) {
   EXPECT_NEAR(g->rounds_over_bound, 16.0 / 14.0, 1e-12);
   EXPECT_DOUBLE_EQ(g->at_bound_fraction, 0.75);
   EXPECT_DOUBLE_EQ(g->mean_cost_m, 3.0);
+  // Successful episodes only: rounds 3, 4, 4 on bounds 3, 4, 4.
+  EXPECT_EQ(g->success_bounded, 3);
+  EXPECT_NEAR(g->success_mean_rounds, 11.0 / 3, 1e-12);
+  EXPECT_NEAR(g->success_mean_lower_bound, 11.0 / 3, 1e-12);
+  EXPECT_DOUBLE_EQ(g->success_rounds_over_bound, 1.0);
   ASSERT_EQ(g->failure_reasons.size(), 1u);
   EXPECT_EQ(g->failure_reasons[0].second, 1);
   // Configurations without episodes are absent.

@@ -86,6 +86,23 @@ TEST(TargetCheckTest, RoundsAboveTheBoundFailNamingTheFamilyAndFallbacks) {
   EXPECT_THAT(targets["rounds_vs_sequential"].why, HasSubstr("distance to its bound"));
 }
 
+TEST(TargetCheckTest, FailedEpisodesEndingBelowTheBoundDoNotFlatterTheRounds) {
+  Knobs knobs;
+  knobs.optimal_extra_rounds_in_stack = 2;
+  std::vector<EpisodeRecord> records = Records(knobs);
+  // Extra dual_optimal episodes in every family that failed after 0 rounds: they pull the all-episode mean
+  // below the bound but must not change the verdict, which is over successful episodes.
+  for (const std::string& family : Families()) {
+    for (uint64_t seed = 2000; seed < 2100; ++seed) {
+      records.push_back(MakeRecord("dual_optimal", family, seed, 0.0, 0, 3));
+    }
+  }
+  auto targets = Check(records, DefaultRun());
+  EXPECT_EQ(targets["rounds_vs_bound"].verdict, Verdict::kFail);
+  EXPECT_THAT(targets["rounds_vs_bound"].measured, HasSubstr("over 200 successful episodes"));
+  EXPECT_EQ(targets["rounds_vs_sequential"].verdict, Verdict::kFail);
+}
+
 TEST(TargetCheckTest, LowerDualSuccessRateFailsNamingFamilyAndReason) {
   Knobs knobs;
   knobs.optimal_reward_in_kits = 0.8;  // SR 0% in family (d): macro SR 75% vs 100%.
@@ -94,7 +111,7 @@ TEST(TargetCheckTest, LowerDualSuccessRateFailsNamingFamilyAndReason) {
   EXPECT_EQ(t.verdict, Verdict::kFail);
   EXPECT_THAT(t.measured, HasSubstr("75.0% vs 100.0% (-25.0 points)"));
   EXPECT_THAT(t.why, HasSubstr("assemble-kit 0.0% vs 100.0%"));
-  EXPECT_THAT(t.why, HasSubstr("object not at target after 2 retries"));
+  EXPECT_THAT(t.why, HasSubstr("object not at target after # retries"));
   EXPECT_EQ(targets["sr_dual_paper_greedy"].verdict, Verdict::kPass);
 }
 
