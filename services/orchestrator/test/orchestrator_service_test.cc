@@ -190,5 +190,73 @@ TEST_F(OrchestratorServiceTest, CancellingAFinishedTaskIsFailedPrecondition) {
   EXPECT_EQ(stub_->CancelTask(&context, cancel, &response).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
 }
 
+// A loopback listener that accepts TCP connections into its backlog but never speaks HTTP/2: calls to it hang
+// until their deadline, so a task against it stays RUNNING for that long.
+class BlackHole {
+ public:
+  BlackHole() {
+    fd_ = socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+    listen(fd_, 16);
+    socklen_t length = sizeof(address);
+    getsockname(fd_, reinterpret_cast<sockaddr*>(&address), &length);
+    address_ = absl::StrCat("127.0.0.1:", ntohs(address.sin_port));
+  }
+  ~BlackHole() { close(fd_); }
+  const std::string& address() const { return address_; }
+
+ private:
+  int fd_ = -1;
+  std::string address_;
+};
+
+TEST(HardwareCellTest, ASecondTaskOnABusyHardwareCellIsRefusedOrQueued) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  EventLog events(store->get());
+  BlackHole hole;
+  auto channel = grpc::CreateChannel(hole.address(), grpc::InsecureChannelCredentials());
+  auto arm = exs2d::arm::v1::ArmGatewayService::NewStub(channel);
+  auto grounding = exs2d::grounding::v1::GroundingService::NewStub(channel);
+  auto subtask = exs2d::subtask::v1::SubtaskService::NewStub(channel);
+  auto coordinator = exs2d::coordination::v1::CoordinationService::NewStub(channel);
+  CellDependencies cell;
+  cell.cell_id = "lab";
+  cell.simulated = false;
+  cell.services = {arm.get(), grounding.get(), subtask.get(), coordinator.get(), "arm_gateway", "grounding",
+                   "subtask_generator", "coordinator"};
+  TaskManagerOptions options;
+  options.loop.capture_timeout = absl::Seconds(2);  // The first task hangs this long on GetCellModel.
+  options.queue_capacity = 1;
+  TaskManager manager({cell}, options, store->get(), &events);
+
+  auto make = [&](const std::string& id, bool wait) {
+    v1::ExecuteTaskRequest request;
+    request.set_instruction("stack all the blocks on the green zone");
+    request.mutable_options()->set_wait_for_cell(wait);
+    auto created = (*store)->CreateTask(id, request, absl::Now());
+    EXPECT_TRUE(created.ok());
+    return created->task;
+  };
+  const CellDependencies* lab = *manager.FindCell("lab");
+  ASSERT_TRUE(manager.Start(lab, make("first", false)).ok());
+  absl::Status second = manager.Start(lab, make("second", false));
+  EXPECT_EQ(second.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(second.message(), HasSubstr("one task at a time"));
+  // Asked to wait, it queues (capacity 1) and a further one is refused: the queue is full.
+  EXPECT_TRUE(manager.Start(lab, make("third", true)).ok());
+  EXPECT_THAT(manager.Start(lab, make("fourth", true)).message(), HasSubstr("queue"));
+  // The queued task runs once the first has ended.
+  EXPECT_TRUE(events.WaitForEvents("third", 0, absl::Seconds(20)));
+  EXPECT_FALSE(manager.FinalStatus("first", absl::Seconds(20)).ok());
+  EXPECT_FALSE(manager.FinalStatus("third", absl::Seconds(20)).ok());
+  auto third = (*store)->GetTask("third");
+  ASSERT_TRUE(third.ok());
+  EXPECT_EQ(third->status(), v1::TASK_STATUS_FAILED) << "it ran (and timed out on the silent cell)";
+}
+
 }  // namespace
 }  // namespace exs2d::orchestrator
