@@ -809,7 +809,10 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     if (trajectory.ok()) {
       plan.round = round;
       plan.trajectory = *std::move(trajectory);
-      if (round.actions.size() == 1 && available_arms.size() == 2) {
+      // A single action is a fallback only when two arms and at least two actions were there to pair, and the
+      // mode pairs at all (sequential is one action per round by definition).
+      if (round.actions.size() == 1 && available_arms.size() == 2 && request.actions.size() >= 2 &&
+          options_.scheduler.mode != AllocationMode::kSequential) {
         plan.single_arm_fallback = true;
         plan.reason =
             plan.rejected_pairs.empty()
