@@ -340,6 +340,28 @@ bool TaskRunner::ObjectNear(const common::ObjectRef& ref, double x, double y) co
   return false;
 }
 
+absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
+                                                     uint32_t max_retries) {
+  SubtaskProgress& p = progress_[subtask_id];
+  ++p.attempts;
+  auto* metrics = task_.mutable_metrics();
+  v1::TaskEvent event;
+  const bool retried = p.attempts <= max_retries;
+  if (retried) {
+    metrics->set_retries(metrics->retries() + 1);
+    event.mutable_subtask_retried()->set_subtask_id(subtask_id);
+    event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
+    event.mutable_subtask_retried()->set_reason(reason);
+  } else {
+    p.failed = true;
+    metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
+    event.mutable_subtask_failed()->set_subtask_id(subtask_id);
+    event.mutable_subtask_failed()->set_reason(reason);
+  }
+  RETURN_IF_ERROR(Emit(std::move(event)));
+  return retried;
+}
+
 bool TaskRunner::AnyObjectNear(double x, double y) const {
   return std::any_of(scene_.objects().begin(), scene_.objects().end(), [&](const common::SceneObject& object) {
     return object.category() != common::OBJECT_CATEGORY_ZONE &&
@@ -510,21 +532,7 @@ absl::Status TaskRunner::RunLoop() {
       for (const auto& action : actions) have.insert(action.subtask_id());
       for (const std::string& id : ready) {
         if (have.count(id) != 0) continue;
-        SubtaskProgress& p = progress_[id];
-        ++p.attempts;
-        v1::TaskEvent event;
-        if (p.attempts > max_retries) {
-          p.failed = true;
-          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
-          event.mutable_subtask_failed()->set_subtask_id(id);
-          event.mutable_subtask_failed()->set_reason(std::string(grounded.message()));
-        } else {
-          metrics->set_retries(metrics->retries() + 1);
-          event.mutable_subtask_retried()->set_subtask_id(id);
-          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
-          event.mutable_subtask_retried()->set_reason(std::string(grounded.message()));
-        }
-        RETURN_IF_ERROR(Emit(std::move(event)));
+        RETURN_IF_ERROR(RecordFailedAttempt(id, std::string(grounded.message()), max_retries).status());
       }
       if (have.empty()) {
         RETURN_IF_ERROR(Observe(round));
@@ -602,22 +610,8 @@ absl::Status TaskRunner::RunLoop() {
       // and the next round looks again.
       bool any_left = false;
       for (const std::string& id : ready) {
-        SubtaskProgress& p = progress_[id];
-        ++p.attempts;
-        v1::TaskEvent event;
-        if (p.attempts > max_retries) {
-          p.failed = true;
-          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
-          event.mutable_subtask_failed()->set_subtask_id(id);
-          event.mutable_subtask_failed()->set_reason(std::string(planned.message()));
-        } else {
-          any_left = true;
-          metrics->set_retries(metrics->retries() + 1);
-          event.mutable_subtask_retried()->set_subtask_id(id);
-          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
-          event.mutable_subtask_retried()->set_reason(std::string(planned.message()));
-        }
-        RETURN_IF_ERROR(Emit(std::move(event)));
+        ASSIGN_OR_RETURN(bool retried, RecordFailedAttempt(id, std::string(planned.message()), max_retries));
+        any_left = any_left || retried;
       }
       if (any_left) RETURN_IF_ERROR(Observe(round));
       continue;
@@ -699,22 +693,11 @@ absl::Status TaskRunner::RunLoop() {
         event.mutable_subtask_done()->set_subtask_id(s->id());
         event.mutable_subtask_done()->set_round(round);
         event.mutable_subtask_done()->set_arm(assignment.arm());
+        RETURN_IF_ERROR(Emit(std::move(event)));
       } else {
-        ++p.attempts;
-        const std::string reason = "object not at its target after the round";
-        if (p.attempts > max_retries) {
-          p.failed = true;
-          metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
-          event.mutable_subtask_failed()->set_subtask_id(s->id());
-          event.mutable_subtask_failed()->set_reason(reason);
-        } else {
-          metrics->set_retries(metrics->retries() + 1);
-          event.mutable_subtask_retried()->set_subtask_id(s->id());
-          event.mutable_subtask_retried()->set_attempt(p.attempts + 1);
-          event.mutable_subtask_retried()->set_reason(reason);
-        }
+        RETURN_IF_ERROR(
+            RecordFailedAttempt(s->id(), "object not at its target after the round", max_retries).status());
       }
-      RETURN_IF_ERROR(Emit(std::move(event)));
     }
 
     // Does the scene still match the plan? A done subtask's object that left its place, or a pending

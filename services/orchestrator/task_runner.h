@@ -103,6 +103,10 @@ class TaskRunner final {
                             exs2d::arm::v1::RoundResult* result);
   bool ObjectNear(const exs2d::common::v1::ObjectRef& ref, double x, double y) const;
   bool ObjectPresent(const exs2d::common::v1::ObjectRef& ref) const;
+  // Counts a failed attempt of a subtask and emits SubtaskRetried, or SubtaskFailed once the retries are used up.
+  // Returns whether it will be retried.
+  absl::StatusOr<bool> RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
+                                           uint32_t max_retries);
   // Any object (zones aside) within the verify tolerance of (x, y).
   bool AnyObjectNear(double x, double y) const;
   void StopArms(const std::string& reason);
