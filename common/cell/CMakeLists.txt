@@ -1,10 +1,10 @@
 # Cell configuration (YAML -> typed, validated struct), the cell's kinematic/collision model built from it,
 # and the reachability map tool.
 exs2d_cc_library(AREA common NAME cell
-  SRCS cell_config.cc
-  HDRS cell_config.h
+  SRCS cell_config.cc safety_envelope.cc
+  HDRS cell_config.h safety_envelope.h
   PUBLIC_DEPS Eigen3::Eigen absl::status absl::statusor absl::strings
-  PRIVATE_DEPS exs2d::common::status yaml-cpp)
+  PRIVATE_DEPS exs2d::common::status yaml-cpp absl::str_format)
 
 exs2d_cc_library(AREA common NAME cell_model
   SRCS cell_model.cc reachability_map.cc
@@ -18,6 +18,9 @@ exs2d_cc_binary(NAME reachability_map
 
 exs2d_cc_test(AREA common NAME cell_config
   SRCS test/cell_config_test.cc
+  DEPS exs2d::common::cell)
+exs2d_cc_test(AREA common NAME safety_envelope
+  SRCS test/safety_envelope_test.cc
   DEPS exs2d::common::cell)
 exs2d_cc_test(AREA common NAME cell_model
   SRCS test/cell_model_test.cc

@@ -225,7 +225,8 @@ absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& pa
 
 absl::StatusOr<CellConfig> ParseRoot(const YAML::Node& root, const std::string& base_dir) {
   if (!root.IsMap()) return Invalid("cell", "the document must be a mapping");
-  RETURN_IF_ERROR(CheckKeys(root, "", {"name", "arms", "workspace", "table", "obstacles", "camera"}));
+  RETURN_IF_ERROR(
+      CheckKeys(root, "", {"name", "arms", "workspace", "safety_envelope", "table", "obstacles", "camera"}));
   CellConfig config;
   ASSIGN_OR_RETURN(config.name, RequireString(root, "", "name"));
 
@@ -254,6 +255,18 @@ absl::StatusOr<CellConfig> ParseRoot(const YAML::Node& root, const std::string& 
   if (!(config.workspace.z_max_m > 0.0)) return Invalid("workspace.z_max_m", "must be > 0");
   ASSIGN_OR_RETURN(config.workspace.pixel_size_m, RequireDouble(workspace, "workspace", "pixel_size_m"));
   if (!(config.workspace.pixel_size_m > 0.0)) return Invalid("workspace.pixel_size_m", "must be > 0");
+
+  ASSIGN_OR_RETURN(YAML::Node envelope, RequireMap(root, "", "safety_envelope"));
+  RETURN_IF_ERROR(CheckKeys(envelope, "safety_envelope", {"margin_xy_m", "z_min_m", "z_max_m"}));
+  SafetyEnvelope& safety = config.safety_envelope;
+  ASSIGN_OR_RETURN(safety.margin_xy_m, RequireDouble(envelope, "safety_envelope", "margin_xy_m"));
+  if (!(safety.margin_xy_m >= 0.0)) return Invalid("safety_envelope.margin_xy_m", "must be >= 0");
+  ASSIGN_OR_RETURN(safety.z_min_m, RequireDouble(envelope, "safety_envelope", "z_min_m"));
+  ASSIGN_OR_RETURN(safety.z_max_m, RequireDouble(envelope, "safety_envelope", "z_max_m"));
+  if (!(safety.z_max_m > safety.z_min_m)) {
+    return Invalid("safety_envelope.z_max_m", absl::StrCat("must be > safety_envelope.z_min_m (", safety.z_min_m,
+                                                           "), got ", safety.z_max_m));
+  }
 
   ASSIGN_OR_RETURN(YAML::Node table, RequireMap(root, "", "table"));
   ASSIGN_OR_RETURN(config.table, ParseBox(table, "table", /*named=*/false));

@@ -59,6 +59,15 @@ struct WorkspaceConfig {
   bool Contains(double x_m, double y_m) const;
 };
 
+// Where the tool tip may ever be (DESIGN §7 safety): the workspace rectangle grown by `margin_xy_m` in x and y,
+// z (world) within [z_min_m, z_max_m]. One definition for the coordinator (planning) and the arm gateway
+// (refusal); see common/cell/safety_envelope.h. YAML key `safety_envelope:`.
+struct SafetyEnvelope {
+  double margin_xy_m = 0.25;  // >= 0.
+  double z_min_m = -0.005;    // Slightly below the table: a suction cup pressed onto it.
+  double z_max_m = 1.0;       // > z_min_m.
+};
+
 struct BoxConfig {
   std::string name;
   Eigen::Isometry3d pose_in_world = Eigen::Isometry3d::Identity();  // Box centre.
@@ -90,6 +99,7 @@ struct CellConfig {
   std::string source_path;  // File it was loaded from (empty for ParseCellConfig).
   std::vector<ArmConfig> arms;  // At least one; the dual-arm cell has "left" and "right".
   WorkspaceConfig workspace;
+  SafetyEnvelope safety_envelope;
   BoxConfig table;               // Named "table".
   std::vector<BoxConfig> obstacles;
   CameraConfig camera;

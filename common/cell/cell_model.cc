@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
 
@@ -116,6 +117,12 @@ absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> CellModel::MakeColl
   std::vector<robot::BoxObstacle> boxes = StaticObstacles();
   boxes.insert(boxes.end(), extra_boxes.begin(), extra_boxes.end());
   return robot::CellCollisionChecker::Create(std::move(placements), std::move(boxes), options);
+}
+
+robot::CollisionCheckerOptions CellModel::WithSafetyEnvelope(robot::CollisionCheckerOptions options) const {
+  const EnvelopeBox box = SafetyEnvelopeBox(config_);
+  options.tool_envelope = Eigen::AlignedBox3d(box.min_m, box.max_m);
+  return options;
 }
 
 std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescription& scene,

@@ -76,6 +76,11 @@ class CellModel final {
       const std::map<std::string, robot::HeldObject>& held_objects = {},
       const robot::CollisionCheckerOptions& options = {}) const;
 
+  // `options` with tool_envelope set to the cell's safety envelope (common/cell/safety_envelope.h): a
+  // checker built with it treats every state whose tool tip (any arm) leaves the envelope as in collision
+  // ("left/tool_tip / safety_envelope"). The coordinator plans with it; the gateway refuses such waypoints.
+  robot::CollisionCheckerOptions WithSafetyEnvelope(robot::CollisionCheckerOptions options = {}) const;
+
  private:
   CellModel() = default;
 

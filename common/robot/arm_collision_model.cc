@@ -15,6 +15,7 @@
 namespace exs2d::robot {
 namespace {
 
+// Unpadded distance (self-collision geometry).
 double ShapeDistance(const ArmCollisionModel::Shape& a, const Eigen::Isometry3d& pose_a,
                      const ArmCollisionModel::Shape& b, const Eigen::Isometry3d& pose_b) {
   if (a.type == ShapeType::kCapsule && b.type == ShapeType::kCapsule) {
@@ -23,9 +24,9 @@ double ShapeDistance(const ArmCollisionModel::Shape& a, const Eigen::Isometry3d&
     return std::sqrt(internal::SegmentSegmentSquaredDistance(
                pose_a.translation() - axis_a, pose_a.translation() + axis_a, pose_b.translation() - axis_b,
                pose_b.translation() + axis_b)) -
-           a.radius - b.radius;
+           a.self_radius - b.self_radius;
   }
-  return internal::GeometryDistance(*a.geometry, pose_a, *b.geometry, pose_b);
+  return internal::GeometryDistance(*a.self_geometry, pose_a, *b.self_geometry, pose_b);
 }
 
 }  // namespace
@@ -69,11 +70,21 @@ absl::StatusOr<std::unique_ptr<ArmCollisionModel>> ArmCollisionModel::Create(
       shape.half_length = source.length / 2.0;
       shape.bounding_radius = shape.half_length + shape.radius;
       shape.geometry = std::make_shared<fcl::Capsuled>(shape.radius, source.length);
+      shape.self_radius = source.radius;
+      shape.self_bounding_radius = shape.half_length + shape.self_radius;
+      shape.self_geometry = options.padding_m > 0.0 ? std::make_shared<fcl::Capsuled>(source.radius, source.length)
+                                                    : shape.geometry;
     } else {
       shape.half_extents = source.box_size / 2.0 + Eigen::Vector3d::Constant(options.padding_m);
       shape.bounding_radius = shape.half_extents.norm();
       const Eigen::Vector3d size = 2.0 * shape.half_extents;
       shape.geometry = std::make_shared<fcl::Boxd>(size.x(), size.y(), size.z());
+      shape.self_half_extents = source.box_size / 2.0;
+      shape.self_bounding_radius = shape.self_half_extents.norm();
+      shape.self_geometry =
+          options.padding_m > 0.0
+              ? std::make_shared<fcl::Boxd>(source.box_size.x(), source.box_size.y(), source.box_size.z())
+              : shape.geometry;
     }
     model->shapes_.push_back(std::move(shape));
   }

@@ -2,6 +2,9 @@
 // thread: one FCL 0.7 shape per URDF collision element (fcl::Capsuled / fcl::Boxd), the list of self-collision
 // pairs to test, and per-shape bounding radii for cheap culling.
 //
+// Padding (ArmCollisionOptions::padding_m) grows the shapes used against other arms and the environment only;
+// self-collision pairs use the unpadded shapes.
+//
 // Self-collision pairs: every pair of shapes on different bodies, except
 //   - bodies joined directly by one joint (adjacent; fixed joints are already merged into bodies),
 //   - the link pairs listed in ArmCollisionOptions::disabled_link_pairs,
@@ -34,8 +37,10 @@ class CollisionGeometry;
 namespace exs2d::robot {
 
 struct ArmCollisionOptions {
-  // Added to every capsule radius and to each half extent of every box of the arm (m, >= 0): a safety margin,
-  // e.g. for the arm gateway's pre-motion check.
+  // Added to every capsule radius and to each half extent of every box of the arm (m, >= 0): a safety margin
+  // against the OTHER arm and the environment (table, obstacles, scene boxes). Pairs within one arm (self
+  // collision, and the arm's held object against its own links) are always tested unpadded: their clearance
+  // is fixed by the kinematics, and padding them only made folded poses near the base read as collisions.
   double padding_m = 0.0;
   // Further link-name pairs never tested against each other (self-collision only).
   std::vector<std::pair<std::string, std::string>> disabled_link_pairs;
@@ -54,6 +59,11 @@ class ArmCollisionModel final {
     Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();  // Box half extents incl. padding.
     double bounding_radius = 0.0;                          // Sphere around the shape origin enclosing it.
     std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
+    // The same without padding, for the self-collision pairs (equal to the above when padding_m is 0).
+    double self_radius = 0.0;
+    Eigen::Vector3d self_half_extents = Eigen::Vector3d::Zero();
+    double self_bounding_radius = 0.0;
+    std::shared_ptr<const fcl::CollisionGeometry<double>> self_geometry;
   };
 
   static absl::StatusOr<std::unique_ptr<ArmCollisionModel>> Create(std::shared_ptr<const RobotModel> robot,

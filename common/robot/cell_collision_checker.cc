@@ -48,6 +48,13 @@ struct CellCollisionChecker::ShapeEntry {
   double bounding_radius = 0.0;
   std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
   std::string name;             // For reports.
+  // The unpadded shape, for pairs within one arm (same field names, so the narrow phase takes either).
+  struct Unpadded {
+    bool is_capsule = true;
+    double radius = 0.0;
+    double bounding_radius = 0.0;
+    std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
+  } unpadded;
 };
 
 struct CellCollisionChecker::BoxEntry {
@@ -62,6 +69,7 @@ struct CellCollisionChecker::WorldShapes {
   std::array<Eigen::Isometry3d, kMaxShapes> pose;
   std::array<Eigen::Vector3d, kMaxShapes> half_axis;  // Capsule: half core segment in the world frame.
   std::array<Eigen::AlignedBox3d, kMaxArms> arm_aabb;  // Union of the bounding spheres of an arm's shapes.
+  std::array<Eigen::Vector3d, kMaxArms> tool_tip;      // World; only computed with a tool envelope.
 };
 
 CellCollisionChecker::CellCollisionChecker() = default;
@@ -113,6 +121,7 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
       shape.half_extents = source.half_extents;
       shape.bounding_radius = source.bounding_radius;
       shape.geometry = source.geometry;
+      shape.unpadded = {shape.is_capsule, source.self_radius, source.self_bounding_radius, source.self_geometry};
       shape.name = absl::StrCat(placement.name, "/", source.link_name);
       checker->shapes_.push_back(std::move(shape));
     }
@@ -133,6 +142,7 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
       shape.half_extents = held.size_m / 2.0;
       shape.bounding_radius = shape.half_extents.norm();
       shape.geometry = std::make_shared<fcl::Boxd>(held.size_m.x(), held.size_m.y(), held.size_m.z());
+      shape.unpadded = {false, 0.0, shape.bounding_radius, shape.geometry};
       shape.name = absl::StrCat(placement.name, "/held:", held.name);
       checker->shapes_.push_back(std::move(shape));
     }
@@ -205,6 +215,9 @@ void CellCollisionChecker::ComputeWorldShapes(const double* state, WorldShapes* 
     const ArmEntry& arm = arms_[a];
     const RobotModel& robot = arm.model->robot();
     robot.ComputeBodyPoses(state + arm.joint_offset, bodies.data());
+    if (options_.tool_envelope.has_value()) {
+      out->tool_tip[a] = arm.base_in_world * (bodies[robot.tool_body()] * robot.tool_in_last_body().translation());
+    }
     Eigen::AlignedBox3d& aabb = out->arm_aabb[a];
     aabb.setEmpty();
     for (int s = arm.first_shape; s < arm.first_shape + arm.num_shapes; ++s) {
@@ -260,12 +273,22 @@ bool ShapeMayTouchBox(const ShapeEntryT& shape, const Eigen::Isometry3d& pose, c
 template <typename OnCollision>
 bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollision&& on_collision) const {
   bool free = true;
+  if (options_.tool_envelope.has_value()) {
+    const Eigen::AlignedBox3d& envelope = *options_.tool_envelope;
+    for (size_t a = 0; a < arms_.size(); ++a) {
+      // contains() is false for a NaN tip.
+      if (!(envelope.contains(world.tool_tip[a]))) {
+        free = false;
+        if (!on_collision(static_cast<int>(a), -1, PairKind::kEnvelope)) return false;
+      }
+    }
+  }
   if (options_.check_self) {
     for (const auto& [i, j] : self_pairs_) {
-      if (ShapesCollide(shapes_[i], world.pose[i], world.half_axis[i], shapes_[j], world.pose[j],
+      if (ShapesCollide(shapes_[i].unpadded, world.pose[i], world.half_axis[i], shapes_[j].unpadded, world.pose[j],
                         world.half_axis[j])) {
         free = false;
-        if (!on_collision(i, j, false)) return false;
+        if (!on_collision(i, j, PairKind::kShapes)) return false;
       }
     }
   }
@@ -275,7 +298,7 @@ bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollisi
       if (ShapesCollide(shapes_[i], world.pose[i], world.half_axis[i], shapes_[j], world.pose[j],
                         world.half_axis[j])) {
         free = false;
-        if (!on_collision(i, j, false)) return false;
+        if (!on_collision(i, j, PairKind::kShapes)) return false;
       }
     }
   }
@@ -290,7 +313,7 @@ bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollisi
         fcl::CollisionResultd result;
         if (fcl::collide(shape.geometry.get(), world.pose[s], box.geometry.get(), box.pose, request, result) > 0) {
           free = false;
-          if (!on_collision(s, static_cast<int>(b), true)) return false;
+          if (!on_collision(s, static_cast<int>(b), PairKind::kShapeBox)) return false;
         }
       }
     }
@@ -301,7 +324,7 @@ bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollisi
 bool CellCollisionChecker::IsCollisionFree(const double* state) const {
   WorldShapes world;
   ComputeWorldShapes(state, &world);
-  return RunCollisionPairs(world, [](int, int, bool) { return false; });
+  return RunCollisionPairs(world, [](int, int, PairKind) { return false; });
 }
 
 bool CellCollisionChecker::IsCollisionFree(const Eigen::Ref<const Eigen::VectorXd>& state) const {
@@ -329,8 +352,14 @@ absl::StatusOr<CollisionReport> CellCollisionChecker::Check(const Eigen::Ref<con
   WorldShapes world;
   ComputeWorldShapes(state.data(), &world);
   CollisionReport report;
-  RunCollisionPairs(world, [&](int a, int b, bool b_is_box) {
-    report.contacts.push_back({shapes_[a].name, b_is_box ? environment_[b].name : shapes_[b].name});
+  RunCollisionPairs(world, [&](int a, int b, PairKind kind) {
+    if (kind == PairKind::kEnvelope) {
+      report.contacts.push_back(
+          {absl::StrCat(arms_[a].name, "/", arms_[a].model->robot().tool_frame()), kSafetyEnvelopeBody});
+    } else {
+      report.contacts.push_back(
+          {shapes_[a].name, kind == PairKind::kShapeBox ? environment_[b].name : shapes_[b].name});
+    }
     return find_all;
   });
   return report;
@@ -395,6 +424,11 @@ absl::StatusOr<double> CellCollisionChecker::MinimumDistance(const Eigen::Ref<co
   if (absl::Status status = ValidateState(state); !status.ok()) return status;
   WorldShapes world;
   ComputeWorldShapes(state.data(), &world);
+  if (options_.tool_envelope.has_value()) {
+    for (size_t a = 0; a < arms_.size(); ++a) {
+      if (!options_.tool_envelope->contains(world.tool_tip[a])) return 0.0;
+    }
+  }
 
   // Candidate pairs with a lower bound of their distance; exact distances are computed in increasing order
   // of the bound until the bound exceeds the best distance found.
@@ -403,24 +437,26 @@ absl::StatusOr<double> CellCollisionChecker::MinimumDistance(const Eigen::Ref<co
     int a;
     int b;
     bool b_is_box;
+    bool self;  // Within one arm: unpadded shapes.
   };
   std::vector<Candidate> candidates;
-  auto sphere_bound = [&](int i, int j) {
-    return (world.pose[i].translation() - world.pose[j].translation()).norm() - shapes_[i].bounding_radius -
-           shapes_[j].bounding_radius;
+  auto sphere_bound = [&](int i, int j, bool self) {
+    return (world.pose[i].translation() - world.pose[j].translation()).norm() -
+           (self ? shapes_[i].unpadded.bounding_radius : shapes_[i].bounding_radius) -
+           (self ? shapes_[j].unpadded.bounding_radius : shapes_[j].bounding_radius);
   };
   if (options_.check_self) {
-    for (const auto& [i, j] : self_pairs_) candidates.push_back({sphere_bound(i, j), i, j, false});
+    for (const auto& [i, j] : self_pairs_) candidates.push_back({sphere_bound(i, j, true), i, j, false, true});
   }
   if (options_.check_arm_arm) {
-    for (const auto& [i, j] : arm_arm_pairs_) candidates.push_back({sphere_bound(i, j), i, j, false});
+    for (const auto& [i, j] : arm_arm_pairs_) candidates.push_back({sphere_bound(i, j, false), i, j, false, false});
   }
   if (options_.check_environment) {
     for (size_t b = 0; b < boxes_.size(); ++b) {
       for (int s : environment_shapes_) {
         const Eigen::Vector3d center = boxes_[b].inverse_pose * world.pose[s].translation();
         const double outside = (center.cwiseAbs() - boxes_[b].half_extents).cwiseMax(0.0).norm();
-        candidates.push_back({outside - shapes_[s].bounding_radius, s, static_cast<int>(b), true});
+        candidates.push_back({outside - shapes_[s].bounding_radius, s, static_cast<int>(b), true, false});
       }
     }
   }
@@ -430,20 +466,25 @@ absl::StatusOr<double> CellCollisionChecker::MinimumDistance(const Eigen::Ref<co
   for (const Candidate& candidate : candidates) {
     if (candidate.lower_bound >= best) break;
     const ShapeEntry& a = shapes_[candidate.a];
+    const double radius_a = candidate.self ? a.unpadded.radius : a.radius;
+    const fcl::CollisionGeometry<double>* geometry_a = candidate.self ? a.unpadded.geometry.get() : a.geometry.get();
     double distance;
     if (!candidate.b_is_box && a.is_capsule && shapes_[candidate.b].is_capsule) {
       const ShapeEntry& b = shapes_[candidate.b];
+      const double radius_b = candidate.self ? b.unpadded.radius : b.radius;
       const Eigen::Vector3d& ca = world.pose[candidate.a].translation();
       const Eigen::Vector3d& cb = world.pose[candidate.b].translation();
       const Eigen::Vector3d& ha = world.half_axis[candidate.a];
       const Eigen::Vector3d& hb = world.half_axis[candidate.b];
-      distance = std::sqrt(SegmentSegmentSquaredDistance(ca - ha, ca + ha, cb - hb, cb + hb)) - a.radius - b.radius;
+      distance = std::sqrt(SegmentSegmentSquaredDistance(ca - ha, ca + ha, cb - hb, cb + hb)) - radius_a - radius_b;
     } else {
       const fcl::CollisionGeometry<double>* other =
-          candidate.b_is_box ? boxes_[candidate.b].geometry.get() : shapes_[candidate.b].geometry.get();
+          candidate.b_is_box ? boxes_[candidate.b].geometry.get()
+          : candidate.self   ? shapes_[candidate.b].unpadded.geometry.get()
+                             : shapes_[candidate.b].geometry.get();
       const Eigen::Isometry3d& other_pose =
           candidate.b_is_box ? boxes_[candidate.b].pose : world.pose[candidate.b];
-      distance = internal::GeometryDistance(*a.geometry, world.pose[candidate.a], *other, other_pose);
+      distance = internal::GeometryDistance(*geometry_a, world.pose[candidate.a], *other, other_pose);
     }
     best = std::min(best, std::max(0.0, distance));
     if (best <= 0.0) return 0.0;

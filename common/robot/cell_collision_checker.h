@@ -8,10 +8,11 @@
 //
 // Pairs tested (each can be switched off in CollisionCheckerOptions):
 //   self:        within one arm, ArmCollisionModel::self_pairs() (adjacent bodies skipped);
-//                its held object against its own links except the tool body;
+//                its held object against its own links except the tool body; always unpadded shapes;
 //   arm-arm:     every shape (and held object) of one arm against every shape (and held object) of another;
 //   environment: every arm shape and held object against every box, EXCEPT the arm's base body (body 0),
-//                which stands on the table by construction.
+//                which stands on the table by construction;
+//   envelope:    (only when CollisionCheckerOptions::tool_envelope is set) every arm's tool tip inside it.
 // A pair whose bounding spheres (or sphere vs box) are apart is rejected before calling FCL (libccd GJK).
 // Touching without penetration may count as either; keep tolerances in the geometry (padding) or the boxes.
 //
@@ -51,7 +52,15 @@ struct CollisionCheckerOptions {
   bool check_self = true;
   bool check_arm_arm = true;
   bool check_environment = true;
+  // When set (world frame, boundary included): a state in which any arm's tool frame origin lies outside
+  // this box counts as in collision, reported as the pair ("<arm>/<tool frame>", "safety_envelope").
+  // The coordinator sets the cell's safety envelope (common/cell/safety_envelope.h) so that every state it
+  // plans through is one the arm gateway accepts. Tested first: it is the cheapest test.
+  std::optional<Eigen::AlignedBox3d> tool_envelope;
 };
+
+// Name of the pseudo-body reported for a tool tip outside CollisionCheckerOptions::tool_envelope.
+inline constexpr char kSafetyEnvelopeBody[] = "safety_envelope";
 
 class CellCollisionChecker final {
  public:
@@ -107,8 +116,10 @@ class CellCollisionChecker final {
   CellCollisionChecker();
   absl::Status ValidateState(const Eigen::Ref<const Eigen::VectorXd>& state) const;
   void ComputeWorldShapes(const double* state, WorldShapes* out) const;
-  // Runs the tested pairs that survive culling through the exact test; `on_collision(a, b)` (global shape
-  // or box indices) returns false to stop. Returns true when no pair collided.
+  // Runs the tested pairs that survive culling through the exact test; `on_collision(a, b, kind)` (global
+  // shape or box indices) returns false to stop. Returns true when no pair collided.
+  // `on_collision(a, b, kind)`: kind kEnvelope has a = arm index, b = -1.
+  enum class PairKind { kShapes, kShapeBox, kEnvelope };
   template <typename OnCollision>
   bool RunCollisionPairs(const WorldShapes& shapes, OnCollision&& on_collision) const;
 

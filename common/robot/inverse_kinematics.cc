@@ -5,6 +5,7 @@
 #include <random>
 #include <utility>
 
+#include "Eigen/Cholesky"
 #include "absl/strings/str_cat.h"
 
 namespace exs2d::robot {
@@ -47,13 +48,20 @@ absl::StatusOr<std::unique_ptr<InverseKinematics>> InverseKinematics::Create(
 
 bool InverseKinematics::SolveFromSeed(const Eigen::Isometry3d& tool_in_base, const Eigen::VectorXd& seed,
                                       Eigen::VectorXd* solution) const {
+  const int n = model_->dof();
   const Eigen::VectorXd lower = model_->lower_limits();
   const Eigen::VectorXd upper = model_->upper_limits();
   const double weight = options_.orientation_weight_m;
   Eigen::VectorXd q = seed.cwiseMax(lower).cwiseMin(upper);
+  // Allocated once per descent, not per iteration.
+  Eigen::MatrixXd jacobian(6, n);
+  Eigen::MatrixXd normal(n, n);
+  Eigen::LDLT<Eigen::MatrixXd> ldlt(n);
+  Eigen::VectorXd step(n);
+  Eigen::Isometry3d pose;
   Eigen::Matrix<double, 6, 1> error;
   for (int iteration = 0; iteration <= options_.max_iterations; ++iteration) {
-    const Eigen::Isometry3d pose = model_->ToolPose(q);
+    model_->ToolPoseAndJacobian(q.data(), &pose, jacobian);
     const Eigen::Vector3d position_error = tool_in_base.translation() - pose.translation();
     const Eigen::Vector3d rotation_error = RotationError(tool_in_base.linear(), pose.linear());
     if (position_error.norm() < options_.position_tolerance_m &&
@@ -63,14 +71,15 @@ bool InverseKinematics::SolveFromSeed(const Eigen::Isometry3d& tool_in_base, con
     }
     if (iteration == options_.max_iterations) break;
     error << position_error, weight * rotation_error;
-    Eigen::MatrixXd jacobian = model_->Jacobian(q);
     jacobian.bottomRows<3>() *= weight;
     // Levenberg-Marquardt damping that grows with the error: robust far from the target, quadratic
     // convergence close to it.
     const double lambda = error.squaredNorm() + options_.damping * options_.damping;
-    Eigen::MatrixXd normal = jacobian.transpose() * jacobian;
+    normal.noalias() = jacobian.transpose() * jacobian;
     normal.diagonal().array() += lambda;
-    Eigen::VectorXd step = normal.ldlt().solve(jacobian.transpose() * error);
+    ldlt.compute(normal);
+    step.noalias() = jacobian.transpose() * error;
+    step = ldlt.solve(step);
     const double largest = step.cwiseAbs().maxCoeff();
     if (!std::isfinite(largest)) return false;
     if (largest > options_.max_joint_step_rad) step *= options_.max_joint_step_rad / largest;
@@ -99,6 +108,10 @@ absl::StatusOr<Eigen::VectorXd> InverseKinematics::Solve(const Eigen::Isometry3d
     if (absl::Status status = check_seed(extra_seeds[i], absl::StrCat("extra_seeds[", i, "]")); !status.ok()) {
       return status;
     }
+  }
+  // Far out of reach: no descent can converge, and the random restarts would all be spent for nothing.
+  if (!model_->MayReach(tool_in_base, 10.0 * options_.position_tolerance_m)) {
+    return absl::NotFoundError("ik: the tool pose is out of the arm's reach");
   }
   const Eigen::VectorXd lower = model_->lower_limits();
   const Eigen::VectorXd upper = model_->upper_limits();

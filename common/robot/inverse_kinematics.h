@@ -5,6 +5,7 @@
 // Frames and units: the target is the TOOL frame pose in the robot's BASE frame (convert a world target with
 // base_in_world.inverse() * tool_in_world); joints in rad (m for prismatic).
 //
+// A pose that RobotModel::MayReach rules out (sound geometric bound) is NOT_FOUND at once, without descents.
 // Seeds, in order: the primary seed (usually the current joints), the caller's extra seeds, the midpoint of
 // the joint limits, then (only if no solution was found yet) `random_restarts` uniform samples drawn from a
 // generator seeded with IkOptions::random_seed (deterministic: the same call gives the same answer).

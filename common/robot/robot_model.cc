@@ -30,16 +30,6 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
 bool IsFinitePose(const Eigen::Isometry3d& pose) { return pose.matrix().allFinite(); }
 
 // Motion of one joint at value q, in the joint frame.
-Eigen::Isometry3d JointMotion(JointType type, const Eigen::Vector3d& axis, double q) {
-  Eigen::Isometry3d motion = Eigen::Isometry3d::Identity();
-  if (type == JointType::kPrismatic) {
-    motion.translation() = axis * q;
-  } else {
-    motion.linear() = Eigen::AngleAxisd(q, axis).toRotationMatrix();
-  }
-  return motion;
-}
-
 absl::Status AppendCollisionShapes(const urdf::Link& link, int body, const Eigen::Isometry3d& link_in_body,
                                    std::vector<CollisionShape>* shapes) {
   for (size_t i = 0; i < link.collision_array.size(); ++i) {
@@ -228,10 +218,14 @@ absl::StatusOr<std::unique_ptr<RobotModel>> RobotModel::Build(const urdf::ModelI
                                                      info.max_velocity));
     }
     robot->joints_.push_back(info);
-    robot->chain_.push_back({origin, axis, info.type});
+    int axis_sign_z = 0;
+    if ((axis - Eigen::Vector3d::UnitZ()).norm() < 1e-12) axis_sign_z = 1;
+    if ((axis + Eigen::Vector3d::UnitZ()).norm() < 1e-12) axis_sign_z = -1;
+    robot->chain_.push_back({origin, axis, info.type, axis_sign_z});
     chain_links.push_back({path[i], static_cast<int>(robot->joints_.size()), Eigen::Isometry3d::Identity()});
   }
   robot->tool_in_last_body_ = chain_links.back().in_body;
+  robot->PrepareReachScreen();
 
   // Chain links first (base to tool), then links hanging off them through fixed joints only.
   std::deque<ChainLink> pending(chain_links.begin(), chain_links.end());
@@ -299,21 +293,37 @@ bool RobotModel::WithinLimits(const Eigen::Ref<const Eigen::VectorXd>& q, double
   return ValidateJointPositions(q, tolerance).ok();
 }
 
+void RobotModel::ApplyJoint(const ChainJoint& joint, double q, Eigen::Isometry3d* pose) {
+  *pose = *pose * joint.origin;
+  if (joint.type == JointType::kPrismatic) {
+    pose->translation() += pose->linear() * (joint.axis * q);
+  } else if (joint.axis_sign_z != 0) {
+    // Rotation about the joint frame's z: only the first two columns change.
+    const double angle = joint.axis_sign_z * q;
+    const double c = std::cos(angle);
+    const double s = std::sin(angle);
+    auto linear = pose->linear();
+    const Eigen::Vector3d x = linear.col(0);
+    const Eigen::Vector3d y = linear.col(1);
+    linear.col(0) = c * x + s * y;
+    linear.col(1) = c * y - s * x;
+  } else {
+    pose->linear() = pose->linear() * Eigen::AngleAxisd(q, joint.axis).toRotationMatrix();
+  }
+}
+
 void RobotModel::ComputeBodyPoses(const double* q, Eigen::Isometry3d* body_poses) const {
   body_poses[0].setIdentity();
   for (int i = 0; i < dof(); ++i) {
-    const ChainJoint& joint = chain_[i];
-    body_poses[i + 1] = body_poses[i] * joint.origin * JointMotion(joint.type, joint.axis, q[i]);
+    body_poses[i + 1] = body_poses[i];
+    ApplyJoint(chain_[i], q[i], &body_poses[i + 1]);
   }
 }
 
 Eigen::Isometry3d RobotModel::ToolPose(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   assert(q.size() == dof());
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < dof(); ++i) {
-    const ChainJoint& joint = chain_[i];
-    pose = pose * joint.origin * JointMotion(joint.type, joint.axis, q[i]);
-  }
+  for (int i = 0; i < dof(); ++i) ApplyJoint(chain_[i], q[i], &pose);
   return pose * tool_in_last_body_;
 }
 
@@ -343,25 +353,85 @@ absl::StatusOr<Eigen::Isometry3d> RobotModel::LinkPose(const Eigen::Ref<const Ei
 Eigen::MatrixXd RobotModel::Jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const {
   assert(q.size() == dof());
   Eigen::MatrixXd jacobian(6, dof());
-  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
-  std::vector<Eigen::Vector3d> axes(dof());
-  std::vector<Eigen::Vector3d> origins(dof());
+  Eigen::Isometry3d pose;
+  ToolPoseAndJacobian(q.data(), &pose, jacobian);
+  return jacobian;
+}
+
+void RobotModel::ToolPoseAndJacobian(const double* q, Eigen::Isometry3d* pose,
+                                     Eigen::Ref<Eigen::MatrixXd> jacobian) const {
+  assert(jacobian.rows() == 6 && jacobian.cols() == dof());
+  Eigen::Isometry3d frame = Eigen::Isometry3d::Identity();
+  // Joint axes and origins in the base frame go into the Jacobian's columns first; the linear part is
+  // completed once the tool position is known.
   for (int i = 0; i < dof(); ++i) {
     const ChainJoint& joint = chain_[i];
-    const Eigen::Isometry3d joint_frame = pose * joint.origin;
-    axes[i] = joint_frame.linear() * joint.axis;
-    origins[i] = joint_frame.translation();
-    pose = joint_frame * JointMotion(joint.type, joint.axis, q[i]);
+    const Eigen::Isometry3d joint_frame = frame * joint.origin;
+    jacobian.block<3, 1>(3, i) = joint_frame.linear() * joint.axis;
+    jacobian.block<3, 1>(0, i) = joint_frame.translation();
+    ApplyJoint(joint, q[i], &frame);
   }
-  const Eigen::Vector3d tool_position = (pose * tool_in_last_body_).translation();
+  *pose = frame * tool_in_last_body_;
+  const Eigen::Vector3d tool_position = pose->translation();
   for (int i = 0; i < dof(); ++i) {
+    const Eigen::Vector3d axis = jacobian.block<3, 1>(3, i);
     if (chain_[i].type == JointType::kPrismatic) {
-      jacobian.col(i) << axes[i], Eigen::Vector3d::Zero();
+      jacobian.block<3, 1>(0, i) = axis;
+      jacobian.block<3, 1>(3, i).setZero();
     } else {
-      jacobian.col(i) << axes[i].cross(tool_position - origins[i]), axes[i];
+      const Eigen::Vector3d origin = jacobian.block<3, 1>(0, i);
+      jacobian.block<3, 1>(0, i) = axis.cross(tool_position - origin);
     }
   }
-  return jacobian;
+}
+
+void RobotModel::PrepareReachScreen() {
+  const int n = dof();
+  reach_screen_ = n >= 3 && std::none_of(chain_.begin(), chain_.end(), [](const ChainJoint& joint) {
+                    return joint.type == JointType::kPrismatic;
+                  });
+  if (!reach_screen_) return;
+  // body_1 = origin_0 * R(q0): its origin does not move.
+  reach_shoulder_ = chain_[0].origin.translation();
+  // body_n = body_{n-1} * origin_{n-1} * R(a, q): body_{n-1}.t = body_n.t - body_n.R * R(a, -q) * w with
+  // w = origin.R^T * origin.t, whose part along a is fixed and whose rest sweeps a circle.
+  const ChainJoint& last = chain_[n - 1];
+  const Eigen::Vector3d w = last.origin.linear().transpose() * last.origin.translation();
+  reach_axial_offset_ = last.axis * last.axis.dot(w);
+  reach_radial_offset_m_ = (w - reach_axial_offset_).norm();
+  reach_last_body_in_tool_ = tool_in_last_body_.inverse();
+  // body_{n-1}.t - body_1.t = sum over t = 1..n-2 of v_t = body_t.R * origin_t.t, and body_t.R maps joint
+  // t-1's axis to that joint's world axis. So v_t's component along that axis is fixed (origin_t.t . axis)
+  // and the rest has a fixed length. Over a run of joints with one common world axis (a planar subchain:
+  // origin.R * axis = previous axis), the along-axis parts add up exactly and the rest at most linearly:
+  // |sum| <= hypot(sum along, sum across). Runs add up by the triangle inequality. For the Pro 630 (joints
+  // 2-4 parallel): hypot(0.088, 0.269 + 0.266 + 0.095) = 0.636 m (a plain sum of offsets gives 0.644 m).
+  reach_m_ = 0.0;
+  double along_sum = 0.0;
+  double across_sum = 0.0;
+  for (int t = 1; t + 1 < n; ++t) {
+    const bool same_axis =
+        t >= 2 && (chain_[t - 1].origin.linear() * chain_[t - 1].axis - chain_[t - 2].axis).norm() < 1e-9;
+    if (!same_axis) {
+      reach_m_ += std::hypot(along_sum, across_sum);
+      along_sum = 0.0;
+      across_sum = 0.0;
+    }
+    const Eigen::Vector3d& axis = chain_[t - 1].axis;
+    const Eigen::Vector3d offset = chain_[t].origin.translation();
+    const double along = offset.dot(axis);
+    along_sum += along;
+    across_sum += (offset - along * axis).norm();
+  }
+  reach_m_ += std::hypot(along_sum, across_sum);
+}
+
+bool RobotModel::MayReach(const Eigen::Isometry3d& tool_in_base, double tolerance_m) const {
+  if (!reach_screen_) return true;
+  const Eigen::Isometry3d last_body = tool_in_base * reach_last_body_in_tool_;
+  const Eigen::Vector3d centre = last_body.translation() - last_body.linear() * reach_axial_offset_;
+  // The tool may sit up to tolerance_m away from the target: the whole chain shifts by at most that.
+  return (centre - reach_shoulder_).norm() - reach_radial_offset_m_ <= reach_m_ + tolerance_m;
 }
 
 }  // namespace exs2d::robot

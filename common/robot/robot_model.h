@@ -127,12 +127,29 @@ class RobotModel final {
   // rows 3-5 = angular velocity (rad/s), per unit joint velocity.
   Eigen::MatrixXd Jacobian(const Eigen::Ref<const Eigen::VectorXd>& q) const;
 
+  // ToolPose and Jacobian from one forward pass (the IK hot loop). `q` points at dof() values; `jacobian`
+  // must be 6 x dof(). No allocation.
+  void ToolPoseAndJacobian(const double* q, Eigen::Isometry3d* pose, Eigen::Ref<Eigen::MatrixXd> jacobian) const;
+
+  // Sound reach pre-screen: false only when NO joint configuration (limits ignored) puts the tool frame
+  // within `tolerance_m` of `tool_in_base`'s position with its orientation. The bound: the last joint's
+  // parent body origin is fixed by the tool pose up to a circle (a point when that joint's offset lies along
+  // its axis, as for the Pro 630's wrist), and no farther from the first joint's origin than the joint
+  // offsets in between can span (planar runs of parallel joints bounded exactly along their axis; 0.636 m
+  // for the Pro 630). Always true for chains with a prismatic joint or fewer than 3 joints.
+  bool MayReach(const Eigen::Isometry3d& tool_in_base, double tolerance_m = 1e-3) const;
+
  private:
   struct ChainJoint {
     Eigen::Isometry3d origin;  // Joint frame in the parent body frame at q = 0.
     Eigen::Vector3d axis;      // Unit axis in the joint frame.
     JointType type = JointType::kRevolute;
+    int axis_sign_z = 0;       // +1 / -1 when axis is +z / -z (fast rotation), else 0.
   };
+
+  // *pose = *pose * joint.origin * motion(q).
+  static void ApplyJoint(const ChainJoint& joint, double q, Eigen::Isometry3d* pose);
+  void PrepareReachScreen();
 
   RobotModel() = default;
   static absl::StatusOr<std::unique_ptr<RobotModel>> Build(const urdf::ModelInterface& urdf_model,
@@ -146,6 +163,13 @@ class RobotModel final {
   std::vector<LinkInfo> links_;
   std::vector<CollisionShape> shapes_;
   Eigen::Isometry3d tool_in_last_body_ = Eigen::Isometry3d::Identity();
+  // MayReach (see PrepareReachScreen).
+  bool reach_screen_ = false;
+  Eigen::Vector3d reach_shoulder_ = Eigen::Vector3d::Zero();  // First joint's origin (base frame).
+  Eigen::Isometry3d reach_last_body_in_tool_ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d reach_axial_offset_ = Eigen::Vector3d::Zero();  // Along the last axis, last body frame.
+  double reach_radial_offset_m_ = 0.0;
+  double reach_m_ = 0.0;
 };
 
 }  // namespace exs2d::robot

@@ -5,6 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/geometry/proto_geometry.h"
+#include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
 
 namespace exs2d::coordinator {
@@ -131,13 +132,18 @@ absl::StatusOr<std::vector<ArmJointState>> FromProto(
   return out;
 }
 
-cv1::Assignment ToProto(const ScheduledAction& action) {
+cv1::Assignment ToProto(const ScheduledAction& action, const PickPlaceAction* relay_action) {
   cv1::Assignment out;
   out.set_subtask_id(action.subtask_id);
   out.set_arm(action.arm);
   out.set_pipelined(!action.place_after_subtask_id.empty());
   out.set_place_after_subtask_id(action.place_after_subtask_id);
   out.set_cost_m(action.cost_m);
+  out.set_relay(action.relay());
+  if (action.relay() && relay_action != nullptr) {
+    *out.mutable_relay_place_pose() =
+        geometry::ToProto(robot::TopDownToolPose(relay_action->place_position_m, relay_action->place_yaw_rad));
+  }
   return out;
 }
 

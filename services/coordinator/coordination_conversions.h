@@ -31,7 +31,10 @@ absl::StatusOr<std::vector<PickPlaceAction>> FromProto(
 absl::StatusOr<std::vector<ArmJointState>> FromProto(
     const google::protobuf::RepeatedPtrField<exs2d::common::v1::ArmState>& arms, const std::set<std::string>& excluded);
 
-exs2d::coordination::v1::Assignment ToProto(const ScheduledAction& action);
+// `relay_action`: the executed relay leg when action.relay() (its place is the relay point), else null; a
+// relay assignment has relay = true and relay_place_pose = the top-down tool pose at that release.
+exs2d::coordination::v1::Assignment ToProto(const ScheduledAction& action,
+                                            const PickPlaceAction* relay_action = nullptr);
 exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory, const ScheduledRound& round);
 
 }  // namespace exs2d::coordinator

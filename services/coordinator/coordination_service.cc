@@ -137,8 +137,15 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
 
   double cost = 0.0;
   for (const ScheduledAction& action : plan->round.actions) {
-    *response->add_assignments() = ToProto(action);
+    auto relay = plan->relay_actions.find(action.subtask_id);
+    *response->add_assignments() =
+        ToProto(action, action.relay() && relay != plan->relay_actions.end() ? &relay->second : nullptr);
     cost += action.cost_m;
+    if (action.relay() && relay != plan->relay_actions.end()) {
+      spdlog::info("PlanRound: relay leg of {} on {} to ({:.3f}, {:.3f}, {:.3f})", action.subtask_id, action.arm,
+                   relay->second.place_position_m.x(), relay->second.place_position_m.y(),
+                   relay->second.place_position_m.z());
+    }
   }
   *response->mutable_trajectory() = ToProto(plan->trajectory, plan->round);
   response->set_single_arm_fallback(plan->single_arm_fallback);
@@ -198,6 +205,9 @@ grpc::Status CoordinationServiceImpl::PlanSchedule(grpc::ServerContext*, const c
         const bool pick = cell_arms[a]->SolveIkInWorld(robot::TopDownToolPose(action->pick_position_m, action->pick_yaw_rad), seed).ok();
         const bool place = cell_arms[a]->SolveIkInWorld(robot::TopDownToolPose(action->place_position_m, action->place_yaw_rad), seed).ok();
         task.reachable_by_arm.push_back(pick && place);
+        // Per endpoint too: a pick only one arm reaches and a place only the other is a relay task (two legs).
+        task.pick_reachable_by_arm.push_back(pick);
+        task.place_reachable_by_arm.push_back(place);
       }
     }
     problem.tasks.push_back(std::move(task));

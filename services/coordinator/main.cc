@@ -11,7 +11,8 @@ namespace {
 
 struct Config {
   std::string cell_path;
-  double collision_padding_m = 0.0;  // The cell's capsules already carry a margin.
+  // Against the other arm and the environment only; an arm's own links keep their real shapes.
+  double collision_padding_m = 0.005;
   CoordinatorOptions options;
 };
 
@@ -19,7 +20,7 @@ absl::StatusOr<Config> ReadConfig(ConfigReader& reader) {
   Config config;
   RoundPlannerOptions& p = config.options.planner;
   ASSIGN_OR_RETURN(config.cell_path, reader.GetString("cell", std::string("deploy/cells/sim_default.yaml")));
-  ASSIGN_OR_RETURN(config.collision_padding_m, reader.GetDouble("collision_padding_m", 0.0, 0.1, 0.0));
+  ASSIGN_OR_RETURN(config.collision_padding_m, reader.GetDouble("collision_padding_m", 0.0, 0.1, config.collision_padding_m));
   ASSIGN_OR_RETURN(p.approach_height_m, reader.GetDouble("motion.approach_height_m", 0.01, 0.5, p.approach_height_m));
   ASSIGN_OR_RETURN(p.support_clearance_m,
                    reader.GetDouble("motion.support_clearance_m", 0.0, 0.05, p.support_clearance_m));
@@ -28,6 +29,13 @@ absl::StatusOr<Config> ReadConfig(ConfigReader& reader) {
   ASSIGN_OR_RETURN(p.return_to_park, reader.GetBool("motion.return_to_park", p.return_to_park));
   ASSIGN_OR_RETURN(int64_t candidates, reader.GetInt("motion.max_motion_candidates", 1, 20, p.max_motion_candidates));
   p.max_motion_candidates = static_cast<int>(candidates);
+  ASSIGN_OR_RETURN(p.stagger_distance_m,
+                   reader.GetDouble("motion.stagger_distance_m", 0.0, 1.0, p.stagger_distance_m));
+  ASSIGN_OR_RETURN(p.relay.clearance_m, reader.GetDouble("relay.clearance_m", 0.0, 0.2, p.relay.clearance_m));
+  ASSIGN_OR_RETURN(p.relay.grid_step_m, reader.GetDouble("relay.grid_step_m", 0.002, 0.1, p.relay.grid_step_m));
+  ASSIGN_OR_RETURN(int64_t relay_candidates,
+                   reader.GetInt("relay.max_ik_candidates", 1, 1000, p.relay.max_ik_candidates));
+  p.relay.max_ik_candidates = static_cast<int>(relay_candidates);
   ASSIGN_OR_RETURN(p.joint.timeout_s, reader.GetDouble("planner.timeout_s", 0.01, 10.0, p.joint.timeout_s));
   ASSIGN_OR_RETURN(p.joint.simplify_timeout_s,
                    reader.GetDouble("planner.simplify_timeout_s", 0.0, 5.0, p.joint.simplify_timeout_s));

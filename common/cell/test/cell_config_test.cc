@@ -34,6 +34,7 @@ arms:
     base: {position_m: [0.0, -0.25, 0.0], quaternion_wxyz: [0.7071068, 0, 0, 0.7071068]}
     hardware: {host: 10.0.0.3, port: 5002, suction_pin: 1}
 workspace: {x_m: [0.14, 0.49], y_m: [-0.45, 0.45], z_max_m: 0.28, pixel_size_m: 0.003125}
+safety_envelope: {margin_xy_m: 0.2, z_min_m: -0.01, z_max_m: 0.9}
 table: {center_m: [0.2, 0.0, -0.025], size_m: [1.1, 1.4, 0.05]}
 obstacles:
   - {name: mast, center_m: [-0.2, 0.0, 0.5], size_m: [0.05, 0.05, 1.0], yaw_rad: 0.1}
@@ -91,6 +92,9 @@ TEST(CellConfigTest, ParsesEveryField) {
   EXPECT_EQ(config->workspace.heightmap_cols(), 112);
   EXPECT_TRUE(config->workspace.Contains(0.3, 0.0));
   EXPECT_FALSE(config->workspace.Contains(0.1, 0.0));
+  EXPECT_DOUBLE_EQ(config->safety_envelope.margin_xy_m, 0.2);
+  EXPECT_DOUBLE_EQ(config->safety_envelope.z_min_m, -0.01);
+  EXPECT_DOUBLE_EQ(config->safety_envelope.z_max_m, 0.9);
   EXPECT_EQ(config->table.name, "table");
   EXPECT_LT((config->table.size_m - Eigen::Vector3d(1.1, 1.4, 0.05)).norm(), 1e-12);
   ASSERT_EQ(config->obstacles.size(), 1u);
@@ -123,6 +127,10 @@ TEST(CellConfigTest, LoadsTheShippedCellFiles) {
     EXPECT_DOUBLE_EQ(config->workspace.x_min_m, 0.14);
     EXPECT_DOUBLE_EQ(config->workspace.y_max_m, 0.45);
     EXPECT_DOUBLE_EQ(config->camera.position_m.z(), 0.90);
+    // The arm gateway's former defaults, now the cell's.
+    EXPECT_DOUBLE_EQ(config->safety_envelope.margin_xy_m, 0.25);
+    EXPECT_DOUBLE_EQ(config->safety_envelope.z_min_m, -0.005);
+    EXPECT_DOUBLE_EQ(config->safety_envelope.z_max_m, 1.0);
   }
 }
 
@@ -152,6 +160,12 @@ TEST(CellConfigTest, BadValuesNameTheKeyAndTheReason) {
   ExpectInvalid(Mutate("host: 10.0.0.2, ", ""), "arms[0].hardware.host", "missing");
   ExpectInvalid(Mutate("x_m: [0.14, 0.49]", "x_m: [0.49, 0.14]"), "workspace.x_m", "min < max");
   ExpectInvalid(Mutate("z_max_m: 0.28", "z_max_m: -1"), "workspace.z_max_m", "> 0");
+  ExpectInvalid(Mutate("margin_xy_m: 0.2", "margin_xy_m: -0.1"), "safety_envelope.margin_xy_m", ">= 0");
+  ExpectInvalid(Mutate("z_max_m: 0.9", "z_max_m: -0.02"), "safety_envelope.z_max_m", "> safety_envelope.z_min_m");
+  ExpectInvalid(Mutate("z_min_m: -0.01, ", ""), "safety_envelope.z_min_m", "missing");
+  ExpectInvalid(Mutate("margin_xy_m: 0.2", "margin_m: 0.2"), "safety_envelope.margin_m", "unknown key");
+  ExpectInvalid(Mutate("safety_envelope: {margin_xy_m: 0.2, z_min_m: -0.01, z_max_m: 0.9}\n", ""), "safety_envelope",
+                "missing");
   ExpectInvalid(Mutate("size_m: [1.1, 1.4, 0.05]", "size_m: [1.1, 0, 0.05]"), "table.size_m", "> 0");
   ExpectInvalid(Mutate("{name: mast, ", "{"), "obstacles[0].name", "missing");
   ExpectInvalid(Mutate("{name: mast, ", "{name: table, "), "obstacles[0].name", "duplicate");

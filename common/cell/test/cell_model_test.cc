@@ -5,6 +5,7 @@
 #include <string>
 
 #include "common/cell/reachability_map.h"
+#include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -59,6 +60,33 @@ TEST_F(CellModelTest, WorldFrameIkRoundTrips) {
     ASSERT_TRUE(q.ok()) << arm.name << ": " << q.status();
     EXPECT_LT(robot::PositionError(arm.ToolPoseInWorld(*q), target), 1e-3);
   }
+}
+
+TEST_F(CellModelTest, HomePosesLieInsideTheSafetyEnvelopeAndTheEnvelopeCheckerEnforcesIt) {
+  Eigen::VectorXd home(cell_->total_dof());
+  int offset = 0;
+  for (const CellArm& arm : cell_->arms()) {
+    const Eigen::Vector3d tip = arm.ToolPoseInWorld(arm.home_joints).translation();
+    EXPECT_TRUE(ToolTipInsideEnvelope(config_, tip)) << arm.name << ": " << DescribeEnvelopeViolation(config_, tip);
+    home.segment(offset, arm.robot->dof()) = arm.home_joints;
+    offset += arm.robot->dof();
+  }
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+      cell_->MakeCollisionChecker({}, {}, cell_->WithSafetyEnvelope());
+  ASSERT_TRUE(checker.ok()) << checker.status();
+  EXPECT_TRUE((*checker)->IsCollisionFree(home));
+  // The left arm turned to point straight back (-x): its tool tip is behind the envelope's x min.
+  Eigen::VectorXd behind = home;
+  behind[0] = M_PI;
+  behind.segment(1, 5) = ReadyPose().segment(1, 5);
+  const Eigen::Vector3d tip = cell_->arms()[0].ToolPoseInWorld(behind.head(6)).translation();
+  ASSERT_FALSE(ToolTipInsideEnvelope(config_, tip)) << tip.transpose();
+  EXPECT_FALSE((*checker)->IsCollisionFree(behind));
+  absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(behind);
+  ASSERT_TRUE(report.ok());
+  ASSERT_FALSE(report->contacts.empty());
+  EXPECT_EQ(report->contacts[0].body_a, "left/tool_tip");
+  EXPECT_EQ(report->contacts[0].body_b, "safety_envelope");
 }
 
 TEST_F(CellModelTest, CheckerCoversStaticAndSceneObstaclesAndHeldObjects) {

@@ -300,6 +300,92 @@ TEST_F(CellCollisionCheckerTest, PaddingTurnsANearMissIntoACollision) {
   EXPECT_FALSE((*padded_checker)->IsCollisionFree(state));
 }
 
+// Padding is a margin against the other arm and the environment; an arm's own links keep their real shapes
+// (a padded folded arm would collide with itself).
+TEST_F(CellCollisionCheckerTest, PaddingLeavesSelfPairsUnpadded) {
+  ArmCollisionOptions padded_options;
+  padded_options.padding_m = 0.03;
+  auto padded = ArmCollisionModel::Create(robot_, padded_options);
+  ASSERT_TRUE(padded.ok());
+  std::shared_ptr<const ArmCollisionModel> padded_arm = std::move(padded).value();
+  CollisionCheckerOptions self_only;
+  self_only.check_arm_arm = false;
+  self_only.check_environment = false;
+  auto make = [&](std::shared_ptr<const ArmCollisionModel> model) {
+    std::vector<ArmPlacement> arms;
+    arms.push_back({"left", model, Eigen::Isometry3d::Identity(), std::nullopt});
+    return CellCollisionChecker::Create(std::move(arms), {}, self_only);
+  };
+  auto plain_checker = make(arm_);
+  auto padded_checker = make(padded_arm);
+  ASSERT_TRUE(plain_checker.ok() && padded_checker.ok());
+  // A seeded folded pose whose links pass within the padding of each other without touching.
+  std::mt19937 generator(3);
+  int near_misses = 0;
+  for (int trial = 0; trial < 5000 && near_misses < 5; ++trial) {
+    const Eigen::VectorXd q = RandomJoints(&generator);
+    absl::StatusOr<double> gap = (*plain_checker)->MinimumDistance(q);
+    ASSERT_TRUE(gap.ok());
+    if (!(*gap > 0.002 && *gap < padded_options.padding_m)) continue;
+    ++near_misses;
+    EXPECT_TRUE((*plain_checker)->IsCollisionFree(q));
+    EXPECT_TRUE((*padded_checker)->IsCollisionFree(q)) << "gap " << *gap;
+    absl::StatusOr<double> padded_gap = (*padded_checker)->MinimumDistance(q);
+    ASSERT_TRUE(padded_gap.ok());
+    EXPECT_NEAR(*padded_gap, *gap, 1e-9);
+  }
+  EXPECT_EQ(near_misses, 5);
+  // The same padded model still pads against the environment: a box just below the tool tip.
+  const Eigen::VectorXd q = home_;
+  BoxObstacle below;
+  below.name = "below";
+  below.size_m = Eigen::Vector3d(0.1, 0.1, 0.02);
+  below.pose_in_world.translation() = robot_->ToolPose(q).translation() - Eigen::Vector3d(0, 0, 0.02);
+  std::vector<ArmPlacement> arms;
+  arms.push_back({"left", padded_arm, Eigen::Isometry3d::Identity(), std::nullopt});
+  auto padded_world = CellCollisionChecker::Create(arms, {below});
+  arms[0].model = arm_;
+  auto plain_world = CellCollisionChecker::Create(arms, {below});
+  ASSERT_TRUE(padded_world.ok() && plain_world.ok());
+  EXPECT_TRUE((*plain_world)->IsCollisionFree(q));
+  EXPECT_FALSE((*padded_world)->IsCollisionFree(q));
+}
+
+TEST_F(CellCollisionCheckerTest, ToolEnvelopeRejectsATipOutsideAndNamesIt) {
+  const Eigen::VectorXd state = Concat(home_, home_);
+  const Eigen::Vector3d left_tip = robot_->ToolPose(home_).translation() + Eigen::Vector3d(0, 0.25, 0);
+  const Eigen::Vector3d right_tip = robot_->ToolPose(home_).translation() + Eigen::Vector3d(0, -0.25, 0);
+  CollisionCheckerOptions roomy;
+  roomy.tool_envelope = Eigen::AlignedBox3d(Eigen::Vector3d(-1, -1, -0.01), Eigen::Vector3d(1, 1, 1));
+  // Cuts just above the left tool tip's y: only the left arm is outside.
+  CollisionCheckerOptions tight = roomy;
+  tight.tool_envelope->max().y() = left_tip.y() - 0.01;
+  auto free_checker = MakeDualArm(0.25, {Table()}, std::nullopt, roomy);
+  auto outside_checker = MakeDualArm(0.25, {Table()}, std::nullopt, tight);
+  ASSERT_NE(free_checker, nullptr);
+  ASSERT_NE(outside_checker, nullptr);
+  ASSERT_GT(right_tip.y(), tight.tool_envelope->min().y());
+  EXPECT_TRUE(free_checker->IsCollisionFree(state));
+  EXPECT_FALSE(outside_checker->IsCollisionFree(state));
+  absl::StatusOr<CollisionReport> report = outside_checker->Check(state);
+  ASSERT_TRUE(report.ok());
+  ASSERT_EQ(report->contacts.size(), 1u);
+  EXPECT_EQ(report->contacts[0].body_a, "left/tool_tip");
+  EXPECT_EQ(report->contacts[0].body_b, kSafetyEnvelopeBody);
+  absl::StatusOr<double> distance = outside_checker->MinimumDistance(state);
+  ASSERT_TRUE(distance.ok());
+  EXPECT_EQ(*distance, 0.0);
+  // A segment that swings the left tool out through +y is rejected, the same one with a roomy envelope not.
+  const Eigen::VectorXd swung = Concat(Degrees({60, -90, 90, -90, -90, 0}), home_);
+  CollisionCheckerOptions at_home = roomy;
+  at_home.tool_envelope->max().y() = left_tip.y() + 0.01;
+  auto home_checker = MakeDualArm(0.25, {Table()}, std::nullopt, at_home);
+  ASSERT_NE(home_checker, nullptr);
+  EXPECT_TRUE(home_checker->IsCollisionFree(state));
+  EXPECT_FALSE(home_checker->IsSegmentCollisionFree(state.data(), swung.data(), 0.01));
+  EXPECT_TRUE(free_checker->IsSegmentCollisionFree(state.data(), swung.data(), 0.01));
+}
+
 TEST_F(CellCollisionCheckerTest, PathChecksFindTheFirstCollidingSegment) {
   auto checker = MakeDualArm(0.25, {Table()});
   ASSERT_NE(checker, nullptr);

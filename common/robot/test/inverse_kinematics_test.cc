@@ -92,6 +92,16 @@ TEST_F(InverseKinematicsTest, UnreachablePoseIsNotFound) {
   const Eigen::Isometry3d target = TopDownToolPose(Eigen::Vector3d(1.2, 0.0, 0.1), 0.0);
   absl::StatusOr<Eigen::VectorXd> q = ik_->Solve(target, Eigen::VectorXd::Zero(6));
   EXPECT_EQ(q.status().code(), absl::StatusCode::kNotFound);
+  // Ruled out by the reach screen: no descent is run, so the accept filter is never consulted.
+  int accept_calls = 0;
+  const Eigen::Isometry3d just_out = TopDownToolPose(Eigen::Vector3d(0.64, 0.0, 0.052), 0.0);
+  q = ik_->Solve(just_out, Eigen::VectorXd::Zero(6), {}, [&](const Eigen::VectorXd&) {
+    ++accept_calls;
+    return true;
+  });
+  EXPECT_EQ(q.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(q.status().message(), ::testing::HasSubstr("out of the arm's reach"));
+  EXPECT_EQ(accept_calls, 0);
 }
 
 TEST_F(InverseKinematicsTest, AcceptCallbackFiltersSolutions) {

@@ -184,6 +184,43 @@ TEST(RobotModelTest, JacobianMatchesFiniteDifferences) {
   }
 }
 
+TEST(RobotModelTest, ToolPoseAndJacobianAgreeWithTheSeparateCalls) {
+  auto model = LoadPro630();
+  ASSERT_NE(model, nullptr);
+  std::mt19937 generator(5);
+  for (int trial = 0; trial < 20; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) {
+      q[i] = std::uniform_real_distribution<double>(model->joints()[i].lower, model->joints()[i].upper)(generator);
+    }
+    Eigen::MatrixXd jacobian(6, 6);
+    Eigen::Isometry3d pose;
+    model->ToolPoseAndJacobian(q.data(), &pose, jacobian);
+    EXPECT_LT((pose.matrix() - model->ToolPose(q).matrix()).norm(), 1e-12);
+    EXPECT_LT((jacobian - model->Jacobian(q)).norm(), 1e-12);
+  }
+}
+
+// Sound: every pose the arm actually reaches passes the screen (any configuration, limits included or not);
+// a top-down pose well beyond the arm's reach is ruled out, one at the workspace is not.
+TEST(RobotModelTest, ReachScreenNeverRejectsAReachedPoseAndRulesOutFarOnes) {
+  auto model = LoadPro630();
+  ASSERT_NE(model, nullptr);
+  std::mt19937 generator(9);
+  std::uniform_real_distribution<double> any(-2 * M_PI, 2 * M_PI);
+  for (int trial = 0; trial < 20000; ++trial) {
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) q[i] = any(generator);
+    ASSERT_TRUE(model->MayReach(model->ToolPose(q), 0.0)) << q.transpose();
+  }
+  EXPECT_TRUE(model->MayReach(TopDownToolPose(Eigen::Vector3d(0.3, 0.0, 0.05), 0.4)));
+  // The wrist centre of a top-down pose is 0.153 m above the tip; the chain from the shoulder (z = 0.205)
+  // to it spans at most hypot(0.088, 0.269 + 0.266 + 0.095) = 0.636 m.
+  EXPECT_TRUE(model->MayReach(TopDownToolPose(Eigen::Vector3d(0.63, 0.0, 0.052), 1.0)));
+  EXPECT_FALSE(model->MayReach(TopDownToolPose(Eigen::Vector3d(0.64, 0.0, 0.052), 1.0)));
+  EXPECT_FALSE(model->MayReach(TopDownToolPose(Eigen::Vector3d(0.25, -0.66, 0.14), -0.5)));
+}
+
 TEST(RobotModelTest, ValidateJointPositionsNamesTheBadJoint) {
   auto model = LoadPro630();
   ASSERT_NE(model, nullptr);

@@ -1,6 +1,8 @@
 exs2d_cc_library(AREA coordinator NAME motion
   SRCS trajectory.cc planner_registry.cc path_validation.cc joint_space_planner.cc cartesian_path.cc round_planner.cc
+    relay_point.cc
   HDRS trajectory.h planner_registry.h path_validation.h joint_space_planner.h cartesian_path.h round_planner.h
+    relay_point.h
   PUBLIC_DEPS exs2d::coordinator::scheduling exs2d::common::cell_model exs2d::common::robot exs2d::common::domain
     exs2d::third_party::ompl absl::status absl::statusor absl::strings Eigen3::Eigen
   PRIVATE_DEPS absl::str_format)
@@ -8,5 +10,28 @@ exs2d_cc_library(AREA coordinator NAME motion
 
 exs2d_cc_test(AREA coordinator NAME motion SRCS test/round_planner_test.cc
   DEPS exs2d::coordinator::motion TIMEOUT 300)
+exs2d_cc_test(AREA coordinator NAME motion_relay SRCS test/relay_round_test.cc
+  DEPS exs2d::coordinator::motion TIMEOUT 300)
 
-exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc DEPS exs2d::coordinator::motion)
+# First-round requests from the benchmark task families' scene generators (a pure C++ library of the arm
+# gateway, no MuJoCo), for the motion benchmark and the family-scene test.
+if(TARGET exs2d::arm_gateway::tasks)
+  exs2d_cc_library(AREA coordinator NAME motion_family_scenes
+    SRCS testing/family_scenes.cc
+    HDRS testing/family_scenes.h
+    PUBLIC_DEPS exs2d::coordinator::motion exs2d::arm_gateway::tasks absl::statusor
+    PRIVATE_DEPS exs2d::coordinator::scheduling absl::strings)
+  exs2d_cc_test(AREA coordinator NAME motion_family_scenes SRCS test/family_scenes_test.cc
+    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+  exs2d_cc_test(AREA coordinator NAME motion_relay_family_scenes SRCS test/relay_family_scenes_test.cc
+    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+  exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
+    DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes nlohmann_json::nlohmann_json)
+  if(TARGET exs2d_coordinator_motion_benchmark)
+    target_compile_definitions(exs2d_coordinator_motion_benchmark PRIVATE EXS2D_HAVE_FAMILY_SCENES=1)
+  endif()
+else()
+  message(STATUS "coordinator/motion: services/arm_gateway/tasks not found; family-scene benchmark not built")
+  exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
+    DEPS exs2d::coordinator::motion nlohmann_json::nlohmann_json)
+endif()

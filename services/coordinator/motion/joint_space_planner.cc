@@ -165,8 +165,18 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> JointSpacePlanner::Plan(
     }
     auto* path = problem->getSolutionPath()->as<og::PathGeometric>();
     if (traits->returns_first_solution && options_.simplify_timeout_s > 0.0) {
+      // Vertex reduction and random shortcuts only, a bounded number of attempts each (path length): they
+      // take a first RRTConnect path to nearly its shortcut length. PathSimplifier::simplify also runs
+      // B-spline smoothing and repeats until the budget is gone: it was most of PlanRound's time (motion
+      // benchmark, family scenes) for waypoints that the time parameterization gains nothing from.
+      const ob::PlannerTerminationCondition ptc = ob::timedPlannerTerminationCondition(options_.simplify_timeout_s);
       og::PathSimplifier simplifier(si);
-      simplifier.simplify(*path, ob::timedPlannerTerminationCondition(options_.simplify_timeout_s));
+      for (int pass = 0; pass < 4 && !ptc; ++pass) {
+        const bool reduced = simplifier.reduceVertices(*path);
+        const bool shortcut = !ptc && simplifier.shortcutPath(*path);
+        if (!reduced && !shortcut) break;
+      }
+      if (!ptc) simplifier.reduceVertices(*path);
     }
     std::vector<Eigen::VectorXd> waypoints;
     for (size_t i = 0; i < path->getStateCount(); ++i) {

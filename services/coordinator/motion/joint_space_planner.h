@@ -31,7 +31,7 @@ namespace exs2d::coordinator {
 struct JointPlannerOptions {
   std::string planner = "rrt_connect";  // PlannerRegistry name.
   double timeout_s = 0.5;               // Planning deadline (RRT* uses all of it).
-  double simplify_timeout_s = 0.05;     // PathSimplifier budget (first-solution planners only).
+  double simplify_timeout_s = 0.05;     // Shortcutting budget (first-solution planners only).
   // Edges are checked so that the L2 joint distance between checked states is at most this (rad).
   double motion_resolution_rad = 0.01;
   double rrt_range_rad = 0.0;  // Planner step; 0 = OMPL's default (a fraction of the space extent).

@@ -4,13 +4,16 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <set>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/path_validation.h"
+#include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
@@ -30,6 +33,9 @@ struct ActiveArm {
   const PickPlaceAction* action = nullptr;
   const ArmKinematics* kinematics = nullptr;
   bool waits = false;  // Pipelined second: its place waits for the other arm's release and ascent.
+  // Staggered independent pair (waits too): the other arm parks before this one moves to its place, so the
+  // two tools never work the shared place area at the same time.
+  bool staggered = false;
 };
 
 // What collides during one phase.
@@ -155,11 +161,12 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
 }
 
 // IK filter: the arm's own links clear of each other and of the table and static obstacles, the other arms at
-// `start` (arm-arm contacts are left to the pair checks and the planner).
+// `start` (arm-arm contacts are left to the pair checks and the planner), every tool tip inside the cell's
+// safety envelope.
 class IkAcceptor {
  public:
   static absl::StatusOr<IkAcceptor> Create(const cell::CellModel& cell) {
-    robot::CollisionCheckerOptions options;
+    robot::CollisionCheckerOptions options = cell.WithSafetyEnvelope();
     options.check_arm_arm = false;
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
         cell.MakeCollisionChecker({}, {}, options);
@@ -316,7 +323,8 @@ class MotionBuilder {
     for (const robot::BoxObstacle& box : world.placed) {
       if (world.touching.count(box.name) == 0) boxes.push_back(box);
     }
-    return cell_.MakeCollisionChecker(boxes, world.held);
+    // The safety envelope too: the arm gateway refuses any waypoint whose tool tip leaves it.
+    return cell_.MakeCollisionChecker(boxes, world.held, cell_.WithSafetyEnvelope());
   }
 
   const cell::CellModel& cell_;
@@ -412,6 +420,14 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
   if (!(options.support_clearance_m >= 0.0 && options.support_clearance_m <= 0.05)) {
     return absl::InvalidArgumentError("options.support_clearance_m must be in [0, 0.05]");
   }
+  if (!(options.stagger_distance_m >= 0.0))
+    return absl::InvalidArgumentError("options.stagger_distance_m must be >= 0");
+  if (!(options.relay.grid_step_m >= 0.002) || !(options.relay.clearance_m >= 0.0) ||
+      options.relay.max_ik_candidates < 1 || options.relay.max_verify_failures < 1) {
+    return absl::InvalidArgumentError(
+        "options.relay: grid_step_m >= 0.002, clearance_m >= 0, max_ik_candidates >= 1, "
+        "max_verify_failures >= 1");
+  }
   auto planner = std::unique_ptr<RoundPlanner>(new RoundPlanner(cell, options));
   JointLimits limits;
   limits.lower.resize(cell->total_dof());
@@ -429,6 +445,13 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
     if (absl::Status status = arm.robot->ValidateJointPositions(park); !status.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("options.park_joints[", arm.name, "]: ", status.message()));
+    }
+    // Every round ends there: a park outside the envelope would make every trajectory refused.
+    if (const Eigen::Vector3d tip = arm.ToolPoseInWorld(park).translation();
+        !cell::ToolTipInsideEnvelope(cell->config(), tip)) {
+      return absl::InvalidArgumentError(absl::StrCat("options.park_joints[", arm.name,
+                                                     "]: tool tip outside the cell's safety envelope: ",
+                                                     cell::DescribeEnvelopeViolation(cell->config(), tip)));
     }
     planner->park_.push_back(park);
     offset += dof;
@@ -542,6 +565,12 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   if (waiting != nullptr) {
     std::vector<int> clear;
     for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
+    if (waiting->staggered) {
+      Eigen::VectorXd parked = builder.q();
+      for (int k : clear) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
+      if (absl::Status s = builder.MoveTo(parked, world, "park before the staggered place"); !s.ok())
+        return s;
+    }
     if (absl::Status s = place({waiting}, clear); !s.ok()) return s;
   }
 
@@ -623,7 +652,9 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
     }
     absl::StatusOr<const ArmKinematics*> kinematics = kinematics_of(k, *action);
     if (!kinematics.ok()) return kinematics.status();
-    active.push_back(ActiveArm{k, &*action, *kinematics, !scheduled.place_after_subtask_id.empty()});
+    active.push_back(ActiveArm{k, &*action, *kinematics,
+                               !scheduled.place_after_subtask_id.empty() || scheduled.staggered,
+                               scheduled.staggered && scheduled.place_after_subtask_id.empty()});
   }
   return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes);
 }
@@ -668,6 +699,18 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   if (available_arms.empty()) return absl::FailedPreconditionError("no arm is available");
   if (available_arms.size() > 2)
     return absl::InvalidArgumentError("arms: at most two available arms are scheduled");
+  // Every planned state keeps both tool tips inside the envelope, so from outside nothing is plannable (and
+  // the arm gateway would refuse the first waypoint): say so instead of "cannot reach".
+  for (size_t k = 0; k < cell_->arms().size(); ++k) {
+    const cell::CellArm& arm = cell_->arms()[k];
+    const Eigen::Vector3d tip =
+        arm.ToolPoseInWorld(start.segment(offsets[k], arm.robot->dof())).translation();
+    if (!cell::ToolTipInsideEnvelope(cell_->config(), tip)) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "arm ", arm.name, ": the tool tip is outside the cell's safety envelope at the current joints (",
+          cell::DescribeEnvelopeViolation(cell_->config(), tip), "); move it back inside first"));
+    }
+  }
 
   absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
   if (!ready.ok()) return ready.status();
@@ -710,23 +753,109 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
                       acceptor->For(start, offsets[k]), acceptor->WhyNot(start, offsets[k]), options_));
     }
   }
-  for (const std::string& id : *ready) {
+  // Relays: a ready subtask that no arm does end to end, but whose pick one arm reaches and whose place the
+  // other reaches, gets a relay leg (pick -> a free spot both arms reach) on the giver; see relay_point.h.
+  std::map<std::string, PickPlaceAction> relay_action;  // By subtask: the relay leg (place = relay point).
+  std::map<std::string, ArmKinematics> relay_kinematics;
+  std::map<std::string, int> relay_giver_slot;  // By subtask: index into available_arms.
+  // Ready subtasks first (one without any plan fails the round), then pipelining candidates (their relay leg
+  // may run as the waiting half of a pipelined pair, e.g. the next block of a stack on the far side).
+  const std::set<std::string> ready_ids(ready->begin(), ready->end());
+  std::vector<std::string> relay_candidates = *ready;
+  for (const auto& [id, action] : action_of) {
+    if (ready_ids.count(id) == 0) relay_candidates.push_back(id);
+  }
+  for (const std::string& id : relay_candidates) {
     std::vector<std::string> why;
     for (int k : available_arms) {
       const absl::StatusOr<ArmKinematics>& solved = kinematics.at({id, k});
       if (solved.ok()) break;
       why.push_back(std::string(solved.status().message()));
     }
-    if (why.size() == available_arms.size()) {
-      return absl::NotFoundError(
-          absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; ")));
+    if (why.size() != available_arms.size()) continue;
+    std::string no_relay;
+    if (available_arms.size() == 2) {
+      const PickPlaceAction& action = *action_of.at(id);
+      std::vector<bool> pick_reach;
+      std::vector<bool> place_reach;
+      for (int k : available_arms) {
+        const cell::CellArm& arm = cell_->arms()[k];
+        const Eigen::VectorXd seed = start.segment(offsets[k], arm.robot->dof());
+        pick_reach.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
+                                            options_.approach_height_m, seed,
+                                            acceptor->For(start, offsets[k]), options_.cartesian));
+        place_reach.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
+                                             options_.approach_height_m, seed,
+                                             acceptor->For(start, offsets[k]), options_.cartesian));
+      }
+      int giver = -1;
+      for (int slot = 0; slot < 2 && giver < 0; ++slot) {
+        if (pick_reach[slot] && place_reach[1 - slot]) giver = slot;
+      }
+      if (giver < 0) {
+        no_relay = "no handoff either: no arm reaches the pick while the other reaches the place";
+      } else {
+        RelayPointRequest relay;
+        relay.pick_position_m = action.pick_position_m;
+        relay.pick_yaw_rad = action.pick_yaw_rad;
+        relay.place_position_m = action.place_position_m;
+        relay.held_size_m = action.held_size_m;
+        relay.pick_object_id = action.pick_object_id;
+        relay.obstacles = request.scene_boxes;
+        // Keep the spots other actions release at free too: one of them may run in this round.
+        for (const auto& [other_id, other] : action_of) {
+          if (other_id == id) continue;
+          robot::BoxObstacle spot;
+          spot.name = absl::StrCat("place:", other_id);
+          spot.pose_in_world = robot::MakePoseXyzYaw(
+              other->place_position_m - Eigen::Vector3d(0, 0, 0.5 * other->held_size_m.z()),
+              other->place_yaw_rad);
+          spot.size_m = other->held_size_m;
+          relay.obstacles.push_back(spot);
+        }
+        relay.giver_arm = available_arms[giver];
+        relay.taker_arm = available_arms[1 - giver];
+        for (size_t k = 0; k < cell_->arms().size(); ++k) {
+          relay.seeds.push_back(start.segment(offsets[k], cell_->arms()[k].robot->dof()));
+          relay.accept.push_back(acceptor->For(start, offsets[k]));
+        }
+        RelayPointOptions relay_options = options_.relay;
+        relay_options.approach_height_m = options_.approach_height_m;
+        relay_options.cartesian = options_.cartesian;
+        PickPlaceAction to_relay = action;
+        to_relay.place_target_id.clear();
+        std::optional<ArmKinematics> leg;
+        const int k = relay.giver_arm;
+        auto verify = [&](const RelayPoint& point) {
+          to_relay.place_position_m = point.release_position_m;
+          to_relay.place_yaw_rad = point.yaw_rad;
+          absl::StatusOr<ArmKinematics> solved =
+              SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], relay.accept[k],
+                          acceptor->WhyNot(start, offsets[k]), options_);
+          if (!solved.ok()) return false;
+          leg = *std::move(solved);
+          return true;
+        };
+        absl::StatusOr<RelayPoint> point = FindRelayPoint(*cell_, relay, relay_options, verify);
+        if (point.ok()) {
+          relay_action.emplace(id, to_relay);
+          relay_kinematics.emplace(id, *std::move(leg));
+          relay_giver_slot[id] = giver;
+          continue;
+        }
+        no_relay = std::string(point.status().message());
+      }
     }
+    if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
+    return absl::NotFoundError(absl::StrCat("ready subtask \"", id,
+                                            "\" is unreachable: ", absl::StrJoin(why, "; "),
+                                            no_relay.empty() ? "" : "; ", no_relay));
   }
 
   // Kinematic pre-check of pairs: the two arms at their grasp (and release) configurations must not collide.
   std::vector<robot::BoxObstacle> no_boxes;
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> pair_checker =
-      cell_->MakeCollisionChecker(no_boxes, {});
+      cell_->MakeCollisionChecker(no_boxes, {}, cell_->WithSafetyEnvelope());
   if (!pair_checker.ok()) return pair_checker.status();
   std::set<std::string> rejected;
   auto key = [](const std::string& a, const std::string& arm_a, const std::string& b,
@@ -741,6 +870,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   const cell::WorkspaceConfig& workspace = cell_->config().workspace;
   const Eigen::Vector3d centre(0.5 * (workspace.x_min_m + workspace.x_max_m),
                                0.5 * (workspace.y_min_m + workspace.y_max_m), 0.05);
+  std::set<std::string> look_ahead_only;
   for (const domain::Subtask& subtask : request.subtasks) {
     SchedulingTask task;
     task.id = subtask.id;
@@ -755,35 +885,105 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       task.pick_position_m = it->second->pick_position_m;
       task.place_position_m = it->second->place_position_m;
       for (int k : available_arms) task.reachable_by_arm.push_back(kinematics.at({subtask.id, k}).ok());
+      auto relay = relay_giver_slot.find(subtask.id);
+      if (relay != relay_giver_slot.end()) {
+        task.pick_reachable_by_arm = {relay->second == 0, relay->second == 1};
+        task.place_reachable_by_arm = {relay->second == 1, relay->second == 0};
+        task.relay_position_m = relay_action.at(subtask.id).place_position_m;
+      } else if (std::none_of(task.reachable_by_arm.begin(), task.reachable_by_arm.end(),
+                              [](bool b) { return b; })) {
+        // A pipelining candidate no arm can do from here: look-ahead only (as if not grounded), so it does
+        // not fail the round; it is planned (relay included) once it is ready.
+        look_ahead_only.insert(subtask.id);
+        task.pick_position_m = centre;
+        task.place_position_m = centre;
+        task.reachable_by_arm.assign(available_arms.size(), true);
+      }
     }
     problem.tasks.push_back(std::move(task));
   }
   problem.done = request.done;
   const robot::CellCollisionChecker& checker = **pair_checker;
   bool force_single = false;
+  // Independent pairs the pre-check accepted only staggered, by key: the subtask whose place waits.
+  std::map<std::string, std::string> staggered_wait;
+  auto place_of = [&](const PairAssignment::Action& a) -> const Eigen::Vector3d& {
+    return a.leg == ActionLeg::kToRelay ? relay_action.at(a.subtask_id).place_position_m
+                                        : action_of.at(a.subtask_id)->place_position_m;
+  };
   problem.pair_feasible = [&](const PairAssignment& pair) {
     if (force_single) return false;
-    if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0)
+    if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
+        look_ahead_only.count(pair.first.subtask_id) > 0 ||
+        look_ahead_only.count(pair.second.subtask_id) > 0) {
       return false;
+    }
+    // A final leg only ever appears in look-ahead rounds (its pick is grounded after the relay leg ran).
+    if (pair.first.leg == ActionLeg::kFromRelay || pair.second.leg == ActionLeg::kFromRelay) return true;
     if (rejected.count(key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)) >
         0) {
       return false;
     }
     const int arm_first = ArmIndex(*cell_, pair.first.arm);
     const int arm_second = ArmIndex(*cell_, pair.second.arm);
-    const ArmKinematics& first = *kinematics.at({pair.first.subtask_id, arm_first});
-    const ArmKinematics& second = *kinematics.at({pair.second.subtask_id, arm_second});
-    Eigen::VectorXd q = start;
+    auto solved = [&](const PairAssignment::Action& a, int arm) -> const ArmKinematics& {
+      return a.leg == ActionLeg::kToRelay ? relay_kinematics.at(a.subtask_id)
+                                          : *kinematics.at({a.subtask_id, arm});
+    };
+    const ArmKinematics& first = solved(pair.first, arm_first);
+    const ArmKinematics& second = solved(pair.second, arm_second);
     const int dof_first = cell_->arms()[arm_first].robot->dof();
     const int dof_second = cell_->arms()[arm_second].robot->dof();
-    q.segment(offsets[arm_first], dof_first) = first.pick_descent.back();
-    q.segment(offsets[arm_second], dof_second) = second.pick_descent.back();
-    if (!checker.IsCollisionFree(q.data())) return false;
-    q.segment(offsets[arm_first], dof_first) = first.place_descent.back();
-    q.segment(offsets[arm_second], dof_second) =
-        pair.pipelined ? second.q_prepick : second.place_descent.back();
-    return checker.IsCollisionFree(q.data());
+    auto free_with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
+      Eigen::VectorXd q = start;
+      q.segment(offsets[arm_first], dof_first) = q_first;
+      q.segment(offsets[arm_second], dof_second) = q_second;
+      return checker.IsCollisionFree(q.data());
+    };
+    // Simultaneous pick hovers and grasps: staggering the places cannot fix picks that collide.
+    if (!free_with(first.q_prepick, second.q_prepick) ||
+        !free_with(first.pick_descent.back(), second.pick_descent.back())) {
+      return false;
+    }
+    if (pair.pipelined) {
+      return free_with(first.q_preplace, second.q_prepick) &&
+             free_with(first.place_descent.back(), second.q_prepick);
+    }
+    const bool close =
+        (place_of(pair.first) - place_of(pair.second)).head<2>().norm() < options_.stagger_distance_m;
+    if (!close && free_with(first.q_preplace, second.q_preplace) &&
+        free_with(first.place_descent.back(), second.place_descent.back())) {
+      return true;
+    }
+    // Staggered: the leading arm moves to its place, releases and ascends while the other holds its pick
+    // hover; that one moves to its place once the leading arm has parked.
+    const std::string pair_key =
+        key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm);
+    const bool second_waits = free_with(first.q_preplace, second.q_prepick) &&
+                              free_with(first.place_descent.back(), second.q_prepick) &&
+                              free_with(park_[arm_first], second.q_preplace) &&
+                              free_with(park_[arm_first], second.place_descent.back());
+    if (second_waits) {
+      staggered_wait[pair_key] = pair.second.subtask_id;
+      return true;
+    }
+    const bool first_waits = free_with(first.q_prepick, second.q_preplace) &&
+                             free_with(first.q_prepick, second.place_descent.back()) &&
+                             free_with(first.q_preplace, park_[arm_second]) &&
+                             free_with(first.place_descent.back(), park_[arm_second]);
+    if (first_waits) {
+      staggered_wait[pair_key] = pair.first.subtask_id;
+      return true;
+    }
+    return false;
   };
+
+  // The actions as the motion executes them: a relay leg ends at its relay point.
+  std::vector<PickPlaceAction> motion_actions = request.actions;
+  for (PickPlaceAction& action : motion_actions) {
+    auto relay = relay_action.find(action.subtask_id);
+    if (relay != relay_action.end()) action = relay->second;
+  }
 
   RoundPlan plan;
   int motion_failures = 0;
@@ -796,17 +996,34 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       plan.lower_bound = schedule->lower_bound;
     }
     plan.planned_rounds = static_cast<int>(schedule->rounds.size());
-    const ScheduledRound& round = schedule->rounds.front();
+    ScheduledRound round = schedule->rounds.front();
+    if (round.actions.size() == 2 && !round.pipelined()) {
+      auto wait = staggered_wait.find(key(round.actions[0].subtask_id, round.actions[0].arm,
+                                          round.actions[1].subtask_id, round.actions[1].arm));
+      if (wait != staggered_wait.end()) {
+        for (ScheduledAction& action : round.actions) action.staggered = action.subtask_id == wait->second;
+      }
+    }
     KinematicsLookup lookup = [&](int k,
                                   const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
+      if (relay_kinematics.count(action.subtask_id) > 0) {
+        // The scheduler puts only a relay leg (on its giver) in a first round.
+        if (available_arms[relay_giver_slot.at(action.subtask_id)] != k) {
+          return absl::InternalError(absl::StrCat("relay leg of ", action.subtask_id, " on the wrong arm"));
+        }
+        return &relay_kinematics.at(action.subtask_id);
+      }
       const absl::StatusOr<ArmKinematics>& solved = kinematics.at({action.subtask_id, k});
       if (!solved.ok()) return solved.status();
       return &*solved;
     };
     absl::StatusOr<DualArmTrajectory> trajectory =
         MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       request.actions, lookup, request.scene_boxes);
+                       motion_actions, lookup, request.scene_boxes);
     if (trajectory.ok()) {
+      for (const ScheduledAction& action : round.actions) {
+        if (action.relay()) plan.relay_actions.emplace(action.subtask_id, relay_action.at(action.subtask_id));
+      }
       plan.round = round;
       plan.trajectory = *std::move(trajectory);
       // A single action is a fallback only when two arms and at least two actions were there to pair, and the

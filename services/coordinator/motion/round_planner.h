@@ -13,10 +13,24 @@
 // then (while the first arm retreats to its park configuration) moves to its place.
 //
 // Assignment: the scheduler ranks rounds with a kinematic pair pre-check (IK of every pose of both actions
-// and the two arms' grasp and release configurations free of arm-arm collision); its first round is then
-// motion-planned; a pair whose motion fails is rejected and the scheduler asked again, up to
+// and the two arms' hover, grasp and release configurations free of arm-arm collision); its first round is
+// then motion-planned; a pair whose motion fails is rejected and the scheduler asked again, up to
 // max_motion_candidates pairs; then the best single action runs with the other arm parked, and
 // RoundPlan::reason says why.
+//
+// Staggered pairs: an independent pair whose places are closer than stagger_distance_m, or whose place
+// hovers or releases collide, runs staggered instead of being rejected: one arm places (the other holding
+// its pick hover with its object), ascends and parks, then the other places (ScheduledAction::staggered on
+// the waiting arm's action). The pre-check then rejects only what staggering cannot fix: colliding pick
+// hovers or grasps, or a waiting configuration that collides with the other arm's place.
+//
+// Relays (handoffs): a ready subtask (or pipelining candidate) that no arm does end to end, whose pick one
+// arm reaches and whose place the other reaches, becomes two actions for the scheduler (relay leg, then
+// final leg; schedule.h). When its relay leg is chosen, the arm carries the object to a relay point
+// (relay_point.h: a free spot of the table both arms reach, close to the segment pick -> place) and releases
+// it there, tool at the object's top, at the pick yaw; RoundPlan::relay_actions holds that leg. The subtask
+// is not done: the caller grounds it again on the next observation and the other arm finishes it as an
+// ordinary subtask.
 //
 // Collision world per phase: the cell's table and obstacles, the request's scene boxes minus the picked
 // objects from their descent on, minus each action's place target during its place descent and ascent; held
@@ -38,9 +52,10 @@
 // Status codes: INVALID_ARGUMENT for a malformed request (field named: unknown or duplicate arm, joints of
 // the wrong size or outside limits, an action for an unknown or done subtask, a ready subtask without an
 // action, a bad DAG, bad options); NOT_FOUND when a ready subtask is unreachable by every available arm
-// (names the arm and the pose); FAILED_PRECONDITION when no arm is available or the current state is in
-// collision; DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; INTERNAL
-// for an OMPL failure.
+// and no relay exists (names the arm and the pose, and why no relay point was found); FAILED_PRECONDITION
+// when no arm is available, the current state is in collision or a tool tip is outside the cell's safety
+// envelope (every planned state keeps both tool tips inside it); DEADLINE_EXCEEDED when the planner runs
+// out of time for the last remaining candidate; INTERNAL for an OMPL failure.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 
@@ -56,6 +71,7 @@
 #include "common/robot/collision_types.h"
 #include "services/coordinator/motion/cartesian_path.h"
 #include "services/coordinator/motion/joint_space_planner.h"
+#include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/trajectory.h"
 #include "services/coordinator/scheduling/schedule.h"
 
@@ -97,6 +113,11 @@ struct RoundPlan {
   std::vector<std::string> rejected_pairs;
   RoundsLowerBound lower_bound;  // Of the remaining subtasks before this round.
   int planned_rounds = 0;        // Rounds the scheduler expects for the remaining subtasks.
+  // By subtask id, for each action of `round` with relay() (a handoff leg): the action as executed, its
+  // place the relay point (tool tip at the release, yaw = the pick yaw). That subtask is NOT done after
+  // this round: the caller grounds it again on the next observation (its pick is then in the shared band)
+  // and it is finished by the other arm.
+  std::map<std::string, PickPlaceAction> relay_actions;
 };
 
 struct RoundPlannerOptions {
@@ -111,6 +132,12 @@ struct RoundPlannerOptions {
   bool return_to_park = true;       // End the round with every arm parked (clear view for the next Capture).
   std::map<std::string, Eigen::VectorXd> park_joints;  // Per arm; default: the cell's home joints.
   int max_motion_candidates = 3;                       // Pairs motion-planned before falling back to one arm.
+  // Independent pairs whose places are closer than this (xy) run staggered: the second arm's place waits
+  // until the first arm has released, ascended and parked (ScheduledAction::staggered). Pairs whose release
+  // configurations collide are staggered too; only pairs staggering cannot fix are rejected.
+  double stagger_distance_m = 0.10;
+  // Relay point search for subtasks no single arm can do (approach_height_m is taken from above).
+  RelayPointOptions relay;
   CartesianPathOptions cartesian;
   JointPlannerOptions joint;
   SchedulerOptions scheduler;
@@ -118,8 +145,9 @@ struct RoundPlannerOptions {
 
 class RoundPlanner final {
  public:
-  // `cell` should carry a collision padding (CellModelOptions::collision.padding_m, e.g. 0.01 m) for
-  // the gap between checked states. INVALID_ARGUMENT for bad options or park joints.
+  // `cell` should carry a collision padding (CellModelOptions::collision.padding_m, the service uses
+  // 0.005 m; it pads against the other arm and the environment only) for the gap between checked states.
+  // INVALID_ARGUMENT for bad options or park joints (outside the limits or the cell's safety envelope).
   static absl::StatusOr<std::unique_ptr<RoundPlanner>> Create(std::shared_ptr<const cell::CellModel> cell,
                                                               const RoundPlannerOptions& options = {});
 

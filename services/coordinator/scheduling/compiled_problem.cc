@@ -1,6 +1,7 @@
 #include "services/coordinator/scheduling/compiled_problem.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -59,7 +60,10 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
   CompiledProblem compiled;
   compiled.problem_ = &problem;
   compiled.num_arms_ = num_arms;
-  std::vector<int> compact_of(problem.tasks.size(), -1);
+  // Per original subtask: its compact actions (the relay leg first) and the one that completes it.
+  std::vector<int> first_of(problem.tasks.size(), -1);
+  std::vector<int> last_of(problem.tasks.size(), -1);
+  std::vector<std::array<bool, 2>> reach;
   for (int i = 0; i < static_cast<int>(problem.tasks.size()); ++i) {
     const SchedulingTask& task = problem.tasks[i];
     if (static_cast<int>(task.reachable_by_arm.size()) != num_arms) {
@@ -67,37 +71,95 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
                                                      task.reachable_by_arm.size(), " entries, expected ",
                                                      num_arms));
     }
-    if (!IsFinite(task.pick_position_m) || !IsFinite(task.place_position_m)) {
+    for (const auto* endpoint : {&task.pick_reachable_by_arm, &task.place_reachable_by_arm}) {
+      if (!endpoint->empty() && static_cast<int>(endpoint->size()) != num_arms) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("tasks[", i, "].", endpoint == &task.pick_reachable_by_arm ? "pick" : "place",
+                         "_reachable_by_arm has ", endpoint->size(), " entries, expected 0 or ", num_arms));
+      }
+    }
+    if (!IsFinite(task.pick_position_m) || !IsFinite(task.place_position_m) ||
+        (task.relay_position_m.has_value() && !IsFinite(*task.relay_position_m))) {
       return absl::InvalidArgumentError(
           absl::StrCat("tasks[", i, "] (\"", task.id, "\") has a non-finite position"));
     }
     if (done.count(i) > 0) continue;
-    compact_of[i] = static_cast<int>(compiled.original_index_.size());
-    compiled.original_index_.push_back(i);
+    auto add = [&](ActionLeg leg, std::array<bool, 2> reachable, const Eigen::Vector3d& pick,
+                   const Eigen::Vector3d& place) {
+      const int t = static_cast<int>(compiled.original_index_.size());
+      compiled.original_index_.push_back(i);
+      compiled.leg_.push_back(leg);
+      compiled.pick_.push_back(pick);
+      compiled.place_.push_back(place);
+      reach.push_back(reachable);
+      if (first_of[i] < 0) first_of[i] = t;
+      last_of[i] = t;
+    };
+    std::array<bool, 2> whole = {false, false};
+    bool any = false;
+    for (int k = 0; k < num_arms; ++k) {
+      whole[k] = task.reachable_by_arm[k];
+      any = any || whole[k];
+    }
+    if (any) {
+      add(ActionLeg::kWhole, whole, task.pick_position_m, task.place_position_m);
+      continue;
+    }
+    // No arm end to end: a relay task if one arm reaches the pick and the other the place.
+    int giver = -1;
+    if (num_arms == 2 && !task.pick_reachable_by_arm.empty() && !task.place_reachable_by_arm.empty()) {
+      for (int k = 0; k < 2 && giver < 0; ++k) {
+        if (task.pick_reachable_by_arm[k] && task.place_reachable_by_arm[1 - k]) giver = k;
+      }
+    }
+    if (giver < 0) {
+      return absl::NotFoundError(absl::StrCat("subtask \"", task.id, "\" is reachable by no arm",
+                                              num_arms == 2 ? " (no arm reaches both its pick and its place, "
+                                                              "and no relay: the pick and the place are not "
+                                                              "reached by different arms)"
+                                                            : ""));
+    }
+    const Eigen::Vector3d relay =
+        task.relay_position_m.value_or(0.5 * (task.pick_position_m + task.place_position_m));
+    std::array<bool, 2> relay_arm = {false, false};
+    relay_arm[giver] = true;
+    std::array<bool, 2> final_arm = {false, false};
+    final_arm[1 - giver] = true;
+    add(ActionLeg::kToRelay, relay_arm, task.pick_position_m, relay);
+    add(ActionLeg::kFromRelay, final_arm, relay, task.place_position_m);
   }
   const int n = static_cast<int>(compiled.original_index_.size());
   if (n > kMaxSchedulingTasks) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("tasks: ", n, " remaining subtasks, at most ", kMaxSchedulingTasks, " supported"));
+    return absl::InvalidArgumentError(absl::StrCat("tasks: ", n,
+                                                   " remaining actions (relay legs included), at most ",
+                                                   kMaxSchedulingTasks, " supported"));
   }
   compiled.num_tasks_ = n;
 
   compiled.predecessors_.assign(n, 0);
+  compiled.hard_predecessors_.assign(n, 0);
   compiled.reachable_.assign(n, {false, false});
   compiled.pick_to_place_.assign(n, 0.0);
   for (int t = 0; t < n; ++t) {
-    const SchedulingTask& task = problem.tasks[compiled.original_index_[t]];
-    for (const std::string& predecessor : task.predecessors) {
-      const int p = compact_of[index_of.at(predecessor)];
-      if (p >= 0) compiled.predecessors_[t] |= Bit(p);
+    const int original = compiled.original_index_[t];
+    const SchedulingTask& task = problem.tasks[original];
+    if (compiled.leg_[t] == ActionLeg::kFromRelay) {
+      compiled.predecessors_[t] = Bit(first_of[original]);
+      compiled.hard_predecessors_[t] = Bit(first_of[original]);
+    } else {
+      for (const std::string& predecessor : task.predecessors) {
+        const int p = last_of[index_of.at(predecessor)];
+        if (p >= 0) compiled.predecessors_[t] |= Bit(p);
+      }
     }
-    bool any = false;
-    for (int k = 0; k < num_arms; ++k) {
-      compiled.reachable_[t][k] = task.reachable_by_arm[k];
-      any = any || task.reachable_by_arm[k];
+    compiled.reachable_[t] = reach[t];
+    compiled.pick_to_place_[t] = (compiled.pick_[t] - compiled.place_[t]).norm();
+  }
+  compiled.pipelinable_successor_.assign(n, false);
+  for (int s = 0; s < n; ++s) {
+    for (TaskMask ps = compiled.predecessors_[s] & ~compiled.hard_predecessors_[s]; ps != 0; ps &= ps - 1) {
+      compiled.pipelinable_successor_[__builtin_ctzll(ps)] = true;
     }
-    if (!any) return absl::NotFoundError(absl::StrCat("subtask \"", task.id, "\" is reachable by no arm"));
-    compiled.pick_to_place_[t] = (task.pick_position_m - task.place_position_m).norm();
   }
   for (int k = 0; k < num_arms; ++k) {
     for (int t = 0; t < n; ++t) {
@@ -141,13 +203,10 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
   const int num_locations = n + num_arms;
   compiled.location_to_pick_.assign(static_cast<size_t>(num_locations) * n, 0.0);
   for (int location = 0; location < num_locations; ++location) {
-    const Eigen::Vector3d from = location < n
-                                     ? problem.tasks[compiled.original_index_[location]].place_position_m
-                                     : problem.arms[location - n].end_effector_position_m;
-    for (int t = 0; t < n; ++t) {
-      compiled.location_to_pick_[location * n + t] =
-          (from - problem.tasks[compiled.original_index_[t]].pick_position_m).norm();
-    }
+    const Eigen::Vector3d from =
+        location < n ? compiled.place_[location] : problem.arms[location - n].end_effector_position_m;
+    for (int t = 0; t < n; ++t)
+      compiled.location_to_pick_[location * n + t] = (from - compiled.pick_[t]).norm();
   }
   compiled.min_place_to_pick_.assign(n, std::numeric_limits<double>::infinity());
   for (int t = 0; t < n; ++t) {
@@ -161,7 +220,7 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
   for (const std::vector<std::string>& level : *all_levels) {
     std::vector<std::string> remaining;
     for (const std::string& id : level) {
-      if (compact_of[index_of.at(id)] >= 0) remaining.push_back(id);
+      if (last_of[index_of.at(id)] >= 0) remaining.push_back(id);
     }
     if (!remaining.empty()) compiled.levels_.push_back(std::move(remaining));
   }
@@ -188,9 +247,9 @@ bool CompiledProblem::PairFeasible(int task_on_arm0, int task_on_arm1, int waiti
     const int second_arm = 1 - first_arm;
     PairAssignment assignment;
     assignment.first = {problem_->tasks[original_index_[task_on_arm[first_arm]]].id,
-                        problem_->arms[first_arm].name};
+                        problem_->arms[first_arm].name, leg_[task_on_arm[first_arm]]};
     assignment.second = {problem_->tasks[original_index_[task_on_arm[second_arm]]].id,
-                         problem_->arms[second_arm].name};
+                         problem_->arms[second_arm].name, leg_[task_on_arm[second_arm]]};
     assignment.pipelined = waiting_arm >= 0;
     ++pair_feasibility_calls_;
     feasible = problem_->pair_feasible(assignment);
@@ -210,6 +269,7 @@ ScheduledRound CompiledProblem::ToRound(const Move& move, const std::array<int, 
     action.arm_index = k;
     action.arm = problem_->arms[k].name;
     action.cost_m = ActionCost(location_of_arm[k], t);
+    action.leg = leg_[t];
     if (move.waiting_arm == k) {
       action.place_after_subtask_id = problem_->tasks[original_index_[move.task_on_arm[1 - k]]].id;
     }

@@ -1,6 +1,7 @@
-// Internal to the scheduler: a validated SchedulingProblem reduced to its remaining subtasks, with bitmask
+// Internal to the scheduler: a validated SchedulingProblem reduced to its remaining actions, with bitmask
 // precedence, precomputed distances (meters) and a cached pair-feasibility oracle. Indices here are compact
-// ("task" = position among the remaining subtasks); original_index maps back to SchedulingProblem::tasks.
+// ("task" = position among the remaining actions: one per remaining subtask, two for a relay task, its relay
+// leg then its final leg); original_index maps back to SchedulingProblem::tasks, leg says which part.
 //
 // Not thread-safe (the feasibility cache is mutable state); one instance per scheduling call.
 #ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_COMPILED_PROBLEM_H_
@@ -35,7 +36,14 @@ class CompiledProblem final {
   int num_arms() const { return num_arms_; }
   TaskMask all() const { return num_tasks_ == 64 ? ~TaskMask{0} : Bit(num_tasks_) - 1; }
   int original_index(int task) const { return original_index_[task]; }
+  ActionLeg leg(int task) const { return leg_[task]; }
   TaskMask predecessors(int task) const { return predecessors_[task]; }
+  // Predecessors that may not be pipelined with `task` (its relay leg: B picks what A puts down).
+  TaskMask hard_predecessors(int task) const { return hard_predecessors_[task]; }
+  // Whether `second` may be the waiting half of a pipelined pair with `first` (first is a predecessor).
+  bool Pipelinable(int first, int second) const { return (hard_predecessors_[second] & Bit(first)) == 0; }
+  // Some successor of `task` may be pipelined with it (the lower bound's "v paired with its successor").
+  bool has_pipelinable_successor(int task) const { return pipelinable_successor_[task]; }
   TaskMask ancestors(int task) const { return ancestors_[task]; }
   int longest_path(int task) const { return longest_path_[task]; }
   bool reachable(int task, int arm) const { return reachable_[task][arm]; }
@@ -70,7 +78,12 @@ class CompiledProblem final {
   int num_tasks_ = 0;
   int num_arms_ = 0;
   std::vector<int> original_index_;
+  std::vector<ActionLeg> leg_;
+  std::vector<Eigen::Vector3d> pick_;
+  std::vector<Eigen::Vector3d> place_;
   std::vector<TaskMask> predecessors_;
+  std::vector<TaskMask> hard_predecessors_;
+  std::vector<bool> pipelinable_successor_;
   std::vector<TaskMask> ancestors_;
   std::vector<int> longest_path_;
   std::vector<std::array<bool, 2>> reachable_;

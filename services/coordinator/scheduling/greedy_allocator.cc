@@ -17,7 +17,14 @@ bool GreedyAllocator::Allowed(int task, int arm) const {
 
 Move GreedyAllocator::NextMove(TaskMask done, const std::array<int, 2>& location_of_arm) {
   const int n = problem_->num_tasks();
-  const TaskMask candidates = rules_.respect_precedence ? problem_->Ready(done) : problem_->all() & ~done;
+  TaskMask candidates = problem_->Ready(done);
+  if (!rules_.respect_precedence) {
+    // Pre is ignored, but a final leg still needs its relay leg executed first: that is physics, not the DAG.
+    candidates = 0;
+    for (int t = 0; t < n; ++t) {
+      if ((done & Bit(t)) == 0 && (problem_->hard_predecessors(t) & ~done) == 0) candidates |= Bit(t);
+    }
+  }
   if (rules_.allow_pairs && problem_->num_arms() == 2) {
     std::vector<std::tuple<double, int, int>> pairs;
     for (int a = 0; a < n; ++a) {

@@ -13,8 +13,9 @@
 namespace exs2d::coordinator::internal {
 
 struct GreedyRules {
-  bool respect_precedence = true;  // false: every remaining task counts as ready (kNoPrecedence).
-  bool allow_pairs = true;         // false: one action per round (kSequential).
+  // false: every remaining task counts as ready (kNoPrecedence), except a final leg before its relay leg.
+  bool respect_precedence = true;
+  bool allow_pairs = true;  // false: one action per round (kSequential).
   // allowed[task][arm] (kFixed's assignment); empty: any arm that can reach the task.
   std::vector<std::array<bool, 2>> allowed;
 };

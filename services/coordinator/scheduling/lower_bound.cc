@@ -12,10 +12,16 @@ int PopCount(TaskMask mask) { return static_cast<int>(std::bitset<64>(mask).coun
 
 // Longest paths are static: every descendant of an undone task is undone, because `done` is
 // predecessor-closed.
-int PipelinedPrecedenceBound(int ancestors, int path) {
+// v shares its round with an ancestor only as the waiting half of a pipelined pair with a direct predecessor,
+// and with a successor only as the first half: a relay leg and its final leg never pipeline, so those cases
+// are left out when no such partner exists.
+int PipelinedPrecedenceBound(int ancestors, int path, bool pair_with_ancestor, bool pair_with_successor) {
   int best = 1 + CeilDiv(ancestors, 2) + CeilDiv(path - 1, 2);
-  if (ancestors >= 1) best = std::min(best, 1 + CeilDiv(ancestors - 1, 2) + CeilDiv(path - 1, 2));
-  if (path >= 2) best = std::min(best, 1 + CeilDiv(ancestors, 2) + CeilDiv(path - 2, 2));
+  if (ancestors >= 1 && pair_with_ancestor) {
+    best = std::min(best, 1 + CeilDiv(ancestors - 1, 2) + CeilDiv(path - 1, 2));
+  }
+  if (path >= 2 && pair_with_successor)
+    best = std::min(best, 1 + CeilDiv(ancestors, 2) + CeilDiv(path - 2, 2));
   return best;
 }
 
@@ -32,8 +38,13 @@ RoundsLowerBound ComputeLowerBound(const CompiledProblem& problem, TaskMask done
     const int path = problem.longest_path(t);
     bound.precedence_no_pipelining =
         std::max(bound.precedence_no_pipelining, CeilDiv(ancestors, arms) + path);
-    bound.precedence_pipelined = std::max(
-        bound.precedence_pipelined, arms == 1 ? ancestors + path : PipelinedPrecedenceBound(ancestors, path));
+    const bool pair_with_ancestor =
+        (problem.predecessors(t) & ~problem.hard_predecessors(t) & remaining) != 0;
+    bound.precedence_pipelined =
+        std::max(bound.precedence_pipelined,
+                 arms == 1 ? ancestors + path
+                           : PipelinedPrecedenceBound(ancestors, path, pair_with_ancestor,
+                                                      problem.has_pipelinable_successor(t)));
   }
   for (int k = 0; k < arms; ++k) {
     bound.reachability = std::max(bound.reachability, PopCount(problem.only_reachable_by(k) & remaining));

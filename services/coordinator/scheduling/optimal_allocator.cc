@@ -12,9 +12,11 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 }  // namespace
 
-OptimalAllocator::OptimalAllocator(CompiledProblem* problem, int64_t max_cost_expansions)
+OptimalAllocator::OptimalAllocator(CompiledProblem* problem, int64_t max_cost_expansions,
+                                   bool prefer_pair_first)
     : problem_(problem),
       max_cost_expansions_(max_cost_expansions),
+      prefer_pair_first_(prefer_pair_first),
       min_rounds_(size_t{1} << problem->num_tasks(), -1),
       rounds_bound_(size_t{1} << problem->num_tasks(), -1),
       compatible_(problem->num_tasks(), 0) {
@@ -62,7 +64,7 @@ void OptimalAllocator::AllMoves(TaskMask done, std::vector<Move>* moves) {
       const int i = __builtin_ctzll(is);
       for (TaskMask js = waiting; js != 0; js &= js - 1) {
         const int j = __builtin_ctzll(js);
-        if ((problem_->predecessors(j) & ~(done | Bit(i))) != 0) continue;
+        if ((problem_->predecessors(j) & ~(done | Bit(i))) != 0 || !problem_->Pipelinable(i, j)) continue;
         if (problem_->PairFeasible(i, j, 1)) moves->push_back(Move{{i, j}, 1});
         if (problem_->PairFeasible(j, i, 0)) moves->push_back(Move{{j, i}, 0});
       }
@@ -115,7 +117,10 @@ int OptimalAllocator::MinRounds(TaskMask done) {
     for (TaskMask is = ready; is != 0; is &= is - 1) {
       const int i = __builtin_ctzll(is);
       for (int j = 0; j < n; ++j) {
-        if (((done | ready) & Bit(j)) != 0 || (problem_->predecessors(j) & ~(done | Bit(i))) != 0) continue;
+        if (((done | ready) & Bit(j)) != 0 || (problem_->predecessors(j) & ~(done | Bit(i))) != 0 ||
+            !problem_->Pipelinable(i, j)) {
+          continue;
+        }
         if (!problem_->PairFeasible(i, j, 1) && !problem_->PairFeasible(j, i, 0)) continue;
         covered |= Bit(i);
         if (try_child(done | Bit(i) | Bit(j))) return store();
@@ -190,6 +195,14 @@ void OptimalAllocator::CostMoves(TaskMask done, const std::array<int, 2>& locati
     cost_move.bound =
         cost_move.cost + CostLowerBound(cost_move.child, cost_move.location, approach_from_places);
     out->push_back(cost_move);
+  }
+  // The root is the only state with done == 0 (every move adds a task).
+  if (prefer_pair_first_ && done == 0) {
+    auto is_pair = [](const CostMove& m) { return m.move.task_on_arm[0] >= 0 && m.move.task_on_arm[1] >= 0; };
+    if (std::any_of(out->begin(), out->end(), is_pair)) {
+      out->erase(std::remove_if(out->begin(), out->end(), [&](const CostMove& m) { return !is_pair(m); }),
+                 out->end());
+    }
   }
   std::stable_sort(out->begin(), out->end(),
                    [](const CostMove& x, const CostMove& y) { return x.bound < y.bound; });

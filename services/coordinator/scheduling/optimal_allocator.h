@@ -28,7 +28,8 @@ struct OptimalResult {
 class OptimalAllocator final {
  public:
   // problem->num_tasks() <= kMaxOptimalTasks.
-  OptimalAllocator(CompiledProblem* problem, int64_t max_cost_expansions);
+  // prefer_pair_first: see SchedulerOptions::prefer_pair_first.
+  OptimalAllocator(CompiledProblem* problem, int64_t max_cost_expansions, bool prefer_pair_first = false);
 
   OptimalResult Solve();
 
@@ -71,6 +72,7 @@ class OptimalAllocator final {
 
   CompiledProblem* problem_;
   int64_t max_cost_expansions_;
+  bool prefer_pair_first_ = false;
   int64_t round_expansions_ = 0;
   int64_t cost_expansions_ = 0;
   bool aborted_ = false;

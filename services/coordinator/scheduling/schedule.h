@@ -9,12 +9,17 @@
 //   * a *pipelined pair* is a round {i on arm A, j on arm B} where j is not ready yet but its only undone
 //     predecessor is i: arm B picks while arm A places, and arm B's place starts only after A's place has
 //     finished and A has cleared (recorded as ScheduledAction::place_after_subtask_id = id of i). The motion
-//     planner enforces it by waiting in time.
+//     planner enforces it by waiting in time;
+//   * a *relay task* is a subtask that no single arm can do end to end, but whose pick one arm A reaches and
+//     whose place the other arm B reaches: it takes two actions, the *relay leg* on A (pick → relay point in
+//     the band both arms reach) and the *final leg* on B (relay point → place). The relay leg is a hard
+//     predecessor of the final leg: never in the same round, never pipelined (B's pick is A's place).
 #ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULE_H_
 #define EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULE_H_
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,7 +66,15 @@ struct SchedulingTask {
   std::vector<std::string> predecessors;  // Ids of subtasks that must be done first (Pre(i)).
   Eigen::Vector3d pick_position_m = Eigen::Vector3d::Zero();   // T_pick, world frame.
   Eigen::Vector3d place_position_m = Eigen::Vector3d::Zero();  // T_place, world frame.
-  std::vector<bool> reachable_by_arm;  // One entry per SchedulingProblem::arms, same order.
+  // One entry per SchedulingProblem::arms, same order: the arm can do the whole pick-and-place.
+  std::vector<bool> reachable_by_arm;
+  // Per endpoint, only read when no arm reaches the task end to end: empty, or one entry per arm. Arm A
+  // reaching the pick and another arm B reaching the place make it a relay task (two actions, see above).
+  std::vector<bool> pick_reachable_by_arm;
+  std::vector<bool> place_reachable_by_arm;
+  // Relay tasks: the relay point (tool tip at the relay release), for the costs of both legs; unset: the
+  // midpoint of pick and place.
+  std::optional<Eigen::Vector3d> relay_position_m;
 };
 
 struct SchedulingArm {
@@ -70,11 +83,20 @@ struct SchedulingArm {
   Eigen::Vector3d base_position_m = Eigen::Vector3d::Zero();          // Only FixedRule::kBySide reads it.
 };
 
+// Which part of its subtask an action does.
+enum class ActionLeg {
+  kWhole = 0,  // The whole pick-and-place.
+  kToRelay,    // Relay leg: pick → relay point; the subtask stays pending (re-grounded, then finished).
+  kFromRelay,  // Final leg of a relay task: relay point → place. Only in look-ahead rounds of a schedule
+               // (it needs the relay leg executed and the subtask re-grounded first).
+};
+
 // What the feasibility callback is asked about: two actions in one round on different arms.
 struct PairAssignment {
   struct Action {
     std::string subtask_id;
     std::string arm;
+    ActionLeg leg = ActionLeg::kWhole;
   };
   // When pipelined, `first` is the predecessor and `second`'s place waits for first's place + clearance.
   // Otherwise first is on arm 0 and second on arm 1 (SchedulingProblem::arms order).
@@ -95,8 +117,10 @@ struct SchedulingProblem {
   PairFeasibility pair_feasible;      // Empty: every pair of reachable actions is feasible.
 };
 
-inline constexpr int kMaxSchedulingTasks = 64;  // Remaining subtasks, any mode.
-inline constexpr int kMaxOptimalTasks = 20;     // Remaining subtasks, kOptimal (memo over 2^N done-sets).
+// Remaining actions (a relay task counts two), any mode.
+inline constexpr int kMaxSchedulingTasks = 64;
+// Remaining actions, kOptimal (memo over 2^N done-sets).
+inline constexpr int kMaxOptimalTasks = 20;
 
 struct SchedulerOptions {
   AllocationMode mode = AllocationMode::kOptimal;
@@ -104,6 +128,12 @@ struct SchedulerOptions {
   // kOptimal only: node expansions allowed for the minimum-cost phase (the minimum-rounds phase is always
   // exact). When exhausted, the best schedule found so far is returned with cost_optimal = false.
   int64_t max_cost_search_expansions = 1500;
+  // kOptimal only: when some minimum-round schedule starts with two actions, only those are considered (then
+  // minimum cost among them). The closed loop executes only the first round and re-plans: a single action
+  // first, with the pair deferred to a later round, leaves an arm idle now for no gain in rounds (e.g. three
+  // independent subtasks: {pair, single} and {single, pair} both take two rounds). false: minimum cost
+  // among all minimum-round schedules.
+  bool prefer_pair_first = true;
 };
 
 struct ScheduledAction {
@@ -117,6 +147,13 @@ struct ScheduledAction {
   std::string place_after_subtask_id;
   // kNoPrecedence only: some predecessor was not done before this round.
   bool violates_precedence = false;
+  ActionLeg leg = ActionLeg::kWhole;
+  // Set by the round planner, never by the scheduler: an independent pair whose places are too close for
+  // simultaneous motion; this arm's place waits for the other arm's release and ascent (as a pipelined
+  // second does) although the subtasks do not depend on each other.
+  bool staggered = false;
+
+  bool relay() const { return leg == ActionLeg::kToRelay; }
 };
 
 struct ScheduledRound {
@@ -124,7 +161,9 @@ struct ScheduledRound {
   bool pipelined() const;
 };
 
-// Lower bounds on the number of rounds for the remaining subtasks (N of them, A arms), DESIGN §6.
+// Lower bounds on the number of rounds for the remaining actions (N of them, A arms), DESIGN §6. Everything
+// is counted in actions, so a relay task counts as its two legs (a chain of two, the edge not pipelinable):
+// the bounds stay true bounds of the rounds the relay tasks physically need.
 struct RoundsLowerBound {
   int count = 0;  // ceil(N / A).
   // max over v of ceil(|anc(v)| / A) + longest path from v (in subtasks, v included): the ancestors must be
@@ -137,7 +176,8 @@ struct RoundsLowerBound {
   //   1 + ceil(|anc| / 2) + ceil((L − 1) / 2)          (otherwise).
   // A chain of N is N rounds without pipelining but ceil(N/2) with it.
   int precedence_pipelined = 0;
-  // max over arms of the subtasks only that arm can reach (each needs a round of its own arm).
+  // max over arms of the actions only that arm can do (each needs a round of its own arm); both legs of a
+  // relay task count (the relay leg on the arm that reaches the pick, the final leg on the other).
   int reachability = 0;
 
   // The bound for a scheduler that never pipelines (paper_greedy, fixed, sequential with A = 1 ...).

@@ -104,7 +104,8 @@ absl::StatusOr<Schedule> Plan(const SchedulingProblem& input, const SchedulerOpt
                                  problem.num_arms() == 2 ? problem.StartLocation(1) : 0};
 
   if (options.mode == AllocationMode::kOptimal) {
-    internal::OptimalAllocator allocator(&problem, options.max_cost_search_expansions);
+    internal::OptimalAllocator allocator(&problem, options.max_cost_search_expansions,
+                                         options.prefer_pair_first);
     internal::OptimalResult result = allocator.Solve();
     for (const Move& move : result.moves) {
       AppendRound(problem, move, /*flag_precedence=*/false, &done, &location, &schedule);

@@ -43,6 +43,11 @@ workspace:
   z_max_m: 0.28
   pixel_size_m: 0.003125
 
+safety_envelope:               # tool-tip envelope (see sim_default.yaml)
+  margin_xy_m: 0.25
+  z_min_m: -0.005
+  z_max_m: 1.0
+
 table:
   center_m: [0.20, 0.0, -0.025]
   size_m: [1.10, 1.40, 0.05]

@@ -42,6 +42,15 @@ workspace:
   z_max_m: 0.28                 # tallest object (and heightmap ceiling) above the table
   pixel_size_m: 0.003125
 
+# Where the tool tip may ever be, for every planned waypoint and every executed one (the coordinator plans
+# inside it, the arm gateway's safety layer refuses a trajectory that leaves it): the workspace rectangle
+# grown by margin_xy_m in x and y, and world z within [z_min_m, z_max_m] (z_min_m slightly below the table:
+# a suction cup pressed onto it). margin_xy_m >= 0, z_max_m > z_min_m.
+safety_envelope:
+  margin_xy_m: 0.25
+  z_min_m: -0.005
+  z_max_m: 1.0
+
 # Table top at z = 0; the box lies below it and extends behind the arm bases.
 table:
   center_m: [0.20, 0.0, -0.025]

@@ -5,7 +5,7 @@ server:
   port: 50051
   log_level: info
 cell: deploy/cells/sim_default.yaml   # the same cell file as the arm gateway's
-collision_padding_m: 0.0        # extra margin on every arm shape while planning (the capsules already carry one)
+collision_padding_m: 0.005      # margin on every arm shape against the other arm and the environment (not its own links)
 motion:
   approach_height_m: 0.10       # hover above pick and place
   support_clearance_m: 0.005    # held box's bottom slice ignored on pick ascent / place descent (rests on its support)
@@ -13,6 +13,11 @@ motion:
   speed_scale: 1.0              # fraction of each joint's speed limit
   return_to_park: true          # end each round parked: a clear view for the next capture
   max_motion_candidates: 3      # pairs motion-planned before falling back to one arm
+  stagger_distance_m: 0.10      # an independent pair whose places are closer runs staggered: one places, then the other
+relay:                          # handoff legs for a subtask no single arm can do end to end
+  clearance_m: 0.02             # free margin around the object's footprint at the relay spot
+  grid_step_m: 0.01             # spacing of the candidate spots on the table
+  max_ik_candidates: 40         # free spots checked for both arms' reach before NOT_FOUND
 planner:
   timeout_s: 0.5                # per free-space plan (RRT* uses all of it)
   simplify_timeout_s: 0.05

@@ -1,11 +1,23 @@
-// PlanRound on seeded scenes of the default cell (target: median <= 30 ms, p95 <= 150 ms) and IK per pose.
-// Scenes: 6 blocks of 4 cm at seeded positions in the workspace; families (b) "blocks in places" (two
-// independent ready subtasks) and (a) "stack" (a chain of two: pipelined). Arms start parked.
-// Run with --benchmark_repetitions and read the median/p95 aggregates, or use the per-iteration counters.
+// PlanRound speed and success (issue 5 figure: on 100 seeded simulated scenes across the task families,
+// median <= 30 ms and p95 <= 150 ms on the dev box, planning success >= 99%) and IK per pose.
+//
+// BM_PlanRoundFamilies: the first round of 25 seeded episodes of each task family (stack-blocks-in-zone,
+// blocks-in-bowls, symmetric-letters, assemble-kit) from the real scene generators (testing/family_scenes.h:
+// ground-truth scene boxes and oracle actions for every ready subtask and pipelining candidate, arms parked),
+// each planned once. Counters: median/p95/max wall and thread-CPU ms, success_rate (a plan returned),
+// dual_rate (two actions), fallback_rate (single_arm_fallback), per-family success, median trajectory
+// duration (execution time of the round). With
+// EXS2D_MOTION_BENCH_JSON=<path> it also writes every scene's outcome, time and error there as JSON (the
+// 5 mm run). Arg padding_mm: the cell model's collision padding (5 = the service default, 0 and 10 compared).
+// BM_PlanRound / BM_PlanRoundDistribution: the older synthetic scenes (6 blocks of 4 cm; two independent
+// subtasks or a stack of two). Run from the repository root (or set EXS2D_SOURCE_DIR).
 #include <benchmark/benchmark.h>
+#include <time.h>
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -16,26 +28,35 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/robot/pose_utils.h"
+#include "nlohmann/json.hpp"
 #include "services/coordinator/motion/round_planner.h"
+#ifdef EXS2D_HAVE_FAMILY_SCENES
+#include "services/coordinator/motion/testing/family_scenes.h"
+#endif
 
 namespace exs2d::coordinator {
 namespace {
 
-std::shared_ptr<const cell::CellModel> Cell() {
-  static std::shared_ptr<const cell::CellModel> cell = [] {
-    const char* root = std::getenv("EXS2D_SOURCE_DIR");
-    const std::string path =
-        (root != nullptr ? std::string(root) + "/" : std::string()) + "deploy/cells/sim_default.yaml";
-    absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(path);
-    if (!config.ok()) {
-      std::fprintf(stderr, "%s (set EXS2D_SOURCE_DIR or run from the repository root)\n",
-                   std::string(config.status().message()).c_str());
-      std::exit(1);
-    }
-    cell::CellModelOptions options;
-    options.collision.padding_m = 0.0;  // As deployed (services/coordinator/config.yaml).
-    return std::shared_ptr<const cell::CellModel>(*cell::CellModel::Create(*config, options));
-  }();
+// The default cell with `padding_m` of collision padding (cached per padding).
+constexpr double kServicePaddingM = 0.005;  // services/coordinator/config.yaml collision_padding_m.
+
+std::shared_ptr<const cell::CellModel> Cell(double padding_m = kServicePaddingM) {
+  static std::map<double, std::shared_ptr<const cell::CellModel>> cells;
+  auto cached = cells.find(padding_m);
+  if (cached != cells.end()) return cached->second;
+  const char* root = std::getenv("EXS2D_SOURCE_DIR");
+  const std::string path =
+      (root != nullptr ? std::string(root) + "/" : std::string()) + "deploy/cells/sim_default.yaml";
+  absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(path);
+  if (!config.ok()) {
+    std::fprintf(stderr, "%s (set EXS2D_SOURCE_DIR or run from the repository root)\n",
+                 std::string(config.status().message()).c_str());
+    std::exit(1);
+  }
+  cell::CellModelOptions options;
+  options.collision.padding_m = padding_m;  // Service default: services/coordinator/config.yaml.
+  std::shared_ptr<const cell::CellModel> cell(*cell::CellModel::Create(*config, options));
+  cells[padding_m] = cell;
   return cell;
 }
 
@@ -157,6 +178,154 @@ void BM_PlanRoundDistribution(benchmark::State& state) {
   state.counters["max_ms"] = times_ms.back();
 }
 BENCHMARK(BM_PlanRoundDistribution)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+double Percentile(std::vector<double> values, double p) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<size_t>(p * (values.size() - 1) + 0.5)];
+}
+
+double ThreadCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+#ifdef EXS2D_HAVE_FAMILY_SCENES
+// Arg: collision padding in mm (services/coordinator/config.yaml collision_padding_m).
+void BM_PlanRoundFamilies(benchmark::State& state) {
+  RoundPlannerOptions options;
+  options.joint.timeout_s = 0.5;  // As deployed (services/coordinator/config.yaml planner.timeout_s).
+  const double padding_m = 1e-3 * static_cast<double>(state.range(0));
+  std::unique_ptr<RoundPlanner> planner = *RoundPlanner::Create(Cell(padding_m), options);
+  absl::StatusOr<std::vector<testing::FamilyScene>> scenes = testing::MakeFamilyScenes(*planner, 25);
+  if (!scenes.ok()) {
+    state.SkipWithError(std::string(scenes.status().message()).c_str());
+    return;
+  }
+  std::vector<double> wall_ms, cpu_ms, durations_s;
+  int successes = 0, duals = 0, fallbacks = 0;
+  std::map<std::string, int> family_total, family_success;
+  nlohmann::json records = nlohmann::json::array();
+  for (auto _ : state) {
+    wall_ms.clear();
+    cpu_ms.clear();
+    durations_s.clear();
+    successes = duals = fallbacks = 0;
+    family_total.clear();
+    family_success.clear();
+    records = nlohmann::json::array();
+    for (const testing::FamilyScene& scene : *scenes) {
+      const double cpu_start = ThreadCpuMs();
+      const auto start = std::chrono::steady_clock::now();
+      absl::StatusOr<RoundPlan> plan = planner->PlanRound(scene.request);
+      wall_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+      cpu_ms.push_back(ThreadCpuMs() - cpu_start);
+      ++family_total[scene.family];
+      nlohmann::json record = {{"family", scene.family},       {"seed", scene.seed},
+                               {"ready", scene.ready_subtasks}, {"actions", scene.request.actions.size()},
+                               {"wall_ms", wall_ms.back()},     {"cpu_ms", cpu_ms.back()}};
+      if (plan.ok()) {
+        ++successes;
+        ++family_success[scene.family];
+        duals += plan->round.actions.size() == 2;
+        fallbacks += plan->single_arm_fallback;
+        record["outcome"] = plan->round.actions.size() == 2 ? (plan->round.pipelined() ? "pipelined" : "dual")
+                            : plan->single_arm_fallback      ? "single_fallback"
+                                                             : "single";
+        record["reason"] = plan->reason;
+        record["duration_s"] = plan->trajectory.duration_s();
+        durations_s.push_back(plan->trajectory.duration_s());
+        record["rejected"] = plan->rejected_pairs;
+      } else {
+        record["outcome"] = "failed";
+        record["error"] = plan.status().ToString();
+      }
+      records.push_back(std::move(record));
+    }
+  }
+  const double n = static_cast<double>(scenes->size());
+  state.counters["scenes"] = n;
+  state.counters["median_ms"] = Percentile(wall_ms, 0.5);
+  state.counters["p95_ms"] = Percentile(wall_ms, 0.95);
+  state.counters["max_ms"] = Percentile(wall_ms, 1.0);
+  state.counters["median_cpu_ms"] = Percentile(cpu_ms, 0.5);
+  state.counters["p95_cpu_ms"] = Percentile(cpu_ms, 0.95);
+  state.counters["median_trajectory_s"] = Percentile(durations_s, 0.5);
+  state.counters["success_rate"] = successes / n;
+  state.counters["dual_rate"] = duals / n;
+  state.counters["fallback_rate"] = fallbacks / n;
+  for (const auto& [family, total] : family_total) {
+    state.counters[absl::StrCat("success_", family)] = static_cast<double>(family_success[family]) / total;
+  }
+  for (const nlohmann::json& record : records) {
+    if (record["outcome"] == "failed") {
+      std::fprintf(stderr, "padding %.3f m, %s seed %d: %s\n", padding_m, record["family"].get<std::string>().c_str(),
+                   record["seed"].get<int>(), record["error"].get<std::string>().c_str());
+    }
+  }
+  if (const char* path = std::getenv("EXS2D_MOTION_BENCH_JSON");
+      path != nullptr && path[0] != '\0' && state.range(0) == 5) {
+    nlohmann::json out = {{"median_ms", Percentile(wall_ms, 0.5)},
+                          {"p95_ms", Percentile(wall_ms, 0.95)},
+                          {"median_cpu_ms", Percentile(cpu_ms, 0.5)},
+                          {"p95_cpu_ms", Percentile(cpu_ms, 0.95)},
+                          {"success_rate", successes / n},
+                          {"dual_rate", duals / n},
+                          {"fallback_rate", fallbacks / n},
+                          {"median_trajectory_s", Percentile(durations_s, 0.5)},
+                          {"scenes", records}};
+    std::ofstream(path) << out.dump(2) << "\n";
+  }
+}
+BENCHMARK(BM_PlanRoundFamilies)->ArgName("padding_mm")->Arg(5)->Arg(0)->Arg(10)->Iterations(1)->Unit(
+    benchmark::kMillisecond);
+
+// Every round of the same 100 episodes, walked open loop (testing::NextFamilyRound: each planned action ends
+// where the oracle puts it, a relay leg at its relay point), padding 5 mm. Counters: episodes_planned (every
+// round planned to the end), rounds per episode, per-round median/p95 wall ms. Failures are printed with
+// their round.
+void BM_PlanEpisodesFamilies(benchmark::State& state) {
+  RoundPlannerOptions options;
+  options.joint.timeout_s = 0.5;
+  std::unique_ptr<RoundPlanner> planner = *RoundPlanner::Create(Cell(), options);
+  absl::StatusOr<std::vector<testing::FamilyScene>> scenes = testing::MakeFamilyScenes(*planner, 25);
+  if (!scenes.ok()) {
+    state.SkipWithError(std::string(scenes.status().message()).c_str());
+    return;
+  }
+  std::vector<double> wall_ms;
+  int finished = 0, rounds = 0;
+  for (auto _ : state) {
+    wall_ms.clear();
+    finished = rounds = 0;
+    for (const testing::FamilyScene& first : *scenes) {
+      absl::StatusOr<testing::FamilyScene> scene = first;
+      const int max_rounds = 2 * static_cast<int>(first.request.subtasks.size());
+      while (scene.ok() && !scene->finished() && scene->round < max_rounds) {
+        const auto start = std::chrono::steady_clock::now();
+        absl::StatusOr<RoundPlan> plan = planner->PlanRound(scene->request);
+        wall_ms.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count());
+        if (!plan.ok()) {
+          std::fprintf(stderr, "episode %s seed %d round %d: %s\n", first.family.c_str(),
+                       static_cast<int>(first.seed), scene->round, plan.status().ToString().c_str());
+          break;
+        }
+        ++rounds;
+        scene = testing::NextFamilyRound(*planner, *scene, *plan);
+      }
+      finished += scene.ok() && scene->finished();
+    }
+  }
+  const double n = static_cast<double>(scenes->size());
+  state.counters["episodes_planned"] = finished / n;
+  state.counters["rounds_per_episode"] = rounds / n;
+  state.counters["round_median_ms"] = Percentile(wall_ms, 0.5);
+  state.counters["round_p95_ms"] = Percentile(wall_ms, 0.95);
+}
+BENCHMARK(BM_PlanEpisodesFamilies)->Iterations(1)->Unit(benchmark::kMillisecond);
+#endif
 
 void BM_InverseKinematicsPerPose(benchmark::State& state) {
   const cell::CellArm& arm = Cell()->arms()[0];

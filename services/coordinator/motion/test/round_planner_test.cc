@@ -1,12 +1,13 @@
 // PlanRound and the 12-D planner on the default simulated cell (deploy/cells/sim_default.yaml). Every
 // returned trajectory is re-checked by an independent dense check: a separate cell model WITHOUT the
 // planner's collision padding, sampled every 0.002 rad (5x finer than the planner's 0.01 rad), with the held
-// objects the gripper events imply.
+// objects the gripper events imply, and every tool tip inside the cell's safety envelope (the arm gateway's test).
 #include "services/coordinator/motion/round_planner.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <map>
 #include <memory>
@@ -14,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/joint_space_planner.h"
 
@@ -102,6 +105,7 @@ class RoundPlannerTest : public ::testing::Test {
     for (size_t i = 0; i < trajectory.positions.size(); ++i) {
       const Eigen::VectorXd& q = trajectory.positions[i];
       ASSERT_EQ(q.size(), 12);
+      ExpectInsideEnvelope(q, absl::StrCat("waypoint ", i));
       EXPECT_TRUE((q.array() >= lower.array() - 1e-9).all() && (q.array() <= upper.array() + 1e-9).all())
           << i;
       if (i > 0) {
@@ -178,11 +182,22 @@ class RoundPlannerTest : public ::testing::Test {
         const double dt = rate > 0 ? 0.002 / rate : span;
         t = std::min(cuts[c], t + std::max(dt, 1e-6));
         q = trajectory.PositionAt(t);
+        ExpectInsideEnvelope(q, absl::StrCat("t = ", t));
         absl::StatusOr<robot::CollisionReport> report = (at_rest(t) ? *resting_checker : *checker)->Check(q, false);
         ASSERT_TRUE(report.ok());
         ASSERT_FALSE(report->in_collision()) << "collision at t = " << t << ": " << report->contacts[0].body_a
                                              << " - " << report->contacts[0].body_b;
       }
+    }
+  }
+
+  // The arm gateway's test (common/cell/safety_envelope.h), independent of the planner's checker.
+  void ExpectInsideEnvelope(const Eigen::VectorXd& q, const std::string& where) {
+    for (int k = 0; k < 2; ++k) {
+      const Eigen::Vector3d tip = verifying_cell_->arms()[k].ToolPoseInWorld(q.segment(6 * k, 6)).translation();
+      ASSERT_TRUE(cell::ToolTipInsideEnvelope(verifying_cell_->config(), tip))
+          << verifying_cell_->arms()[k].name << " at " << where << ": "
+          << cell::DescribeEnvelopeViolation(verifying_cell_->config(), tip);
     }
   }
 
@@ -515,6 +530,101 @@ TEST_F(JointSpacePlannerTest, RrtConnectPlansAroundAPillar) {
       }
     }
   }
+}
+
+// The gateway refuses a waypoint whose tool tip leaves the cell's safety envelope. A seeded left-arm query
+// whose direct segment is collision-free but swings the tool out of the envelope: the planner with the
+// envelope checker must detour, and a dense re-check (0.002 rad, the gateway's own test on both tool tips)
+// finds every state inside.
+TEST_F(JointSpacePlannerTest, FreeSpacePathStaysInsideTheSafetyEnvelope) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> plain = cell_->MakeCollisionChecker();
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> enveloped =
+      cell_->MakeCollisionChecker({}, {}, cell_->WithSafetyEnvelope());
+  ASSERT_TRUE(plain.ok() && enveloped.ok());
+  const cell::CellConfig& config = cell_->config();
+  auto inside = [&](const Eigen::VectorXd& q) {
+    for (int k = 0; k < 2; ++k) {
+      if (!cell::ToolTipInsideEnvelope(config, cell_->arms()[k].ToolPoseInWorld(q.segment(6 * k, 6)).translation()))
+        return false;
+    }
+    return true;
+  };
+  std::mt19937 rng(11);
+  Eigen::VectorXd start, goal;
+  bool found = false;
+  for (int attempt = 0; attempt < 20000 && !found; ++attempt) {
+    Eigen::VectorXd a = home_, b = home_;
+    for (int j = 0; j < 6; ++j) {
+      std::uniform_real_distribution<double> joint(std::max(limits_.lower[j], home_[j] - 1.5),
+                                                   std::min(limits_.upper[j], home_[j] + 1.5));
+      a[j] = joint(rng);
+      b[j] = joint(rng);
+    }
+    if (!(*enveloped)->IsCollisionFree(a.data()) || !(*enveloped)->IsCollisionFree(b.data())) continue;
+    bool collision_free = true;
+    bool leaves = false;
+    for (int s = 0; s <= 400 && collision_free; ++s) {
+      const Eigen::VectorXd q = a + (s / 400.0) * (b - a);
+      collision_free = (*plain)->IsCollisionFree(q.data());
+      leaves = leaves || !inside(q);
+    }
+    if (collision_free && leaves) {
+      start = a;
+      goal = b;
+      found = true;
+    }
+  }
+  ASSERT_TRUE(found) << "no query whose direct segment leaves the envelope";
+  JointPlannerOptions options;
+  options.timeout_s = 5.0;
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+  ASSERT_TRUE(planner.ok());
+  // Without the envelope the direct segment is returned as it is.
+  absl::StatusOr<std::vector<Eigen::VectorXd>> direct = (*planner)->Plan(**plain, start, goal);
+  ASSERT_TRUE(direct.ok()) << direct.status();
+  EXPECT_EQ(direct->size(), 2u);
+  absl::StatusOr<std::vector<Eigen::VectorXd>> path = (*planner)->Plan(**enveloped, start, goal);
+  ASSERT_TRUE(path.ok()) << path.status();
+  EXPECT_GT(path->size(), 2u);
+  EXPECT_EQ((path->front() - start).norm(), 0.0);
+  EXPECT_EQ((path->back() - goal).norm(), 0.0);
+  for (size_t i = 1; i < path->size(); ++i) {
+    const Eigen::VectorXd& a = (*path)[i - 1];
+    const Eigen::VectorXd& b = (*path)[i];
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / 0.002)));
+    for (int s = 0; s <= steps; ++s) {
+      const Eigen::VectorXd q = a + (static_cast<double>(s) / steps) * (b - a);
+      ASSERT_TRUE(inside(q)) << "edge " << i << " step " << s;
+      ASSERT_TRUE((*plain)->IsCollisionFree(q.data())) << "edge " << i << " step " << s;
+    }
+  }
+}
+
+TEST_F(RoundPlannerTest, ParkOutsideTheSafetyEnvelopeIsRejected) {
+  RoundPlannerOptions options;
+  // The left arm turned back (within its joint limits): its tool tip is behind the envelope.
+  Eigen::VectorXd behind(6);
+  behind << 2.8, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;
+  options.park_joints["left"] = behind;
+  absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(planning_cell_, options);
+  ASSERT_FALSE(planner.ok());
+  EXPECT_EQ(planner.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(planner.status().message(), HasSubstr("options.park_joints[left]"));
+  EXPECT_THAT(planner.status().message(), HasSubstr("safety envelope"));
+}
+
+TEST_F(RoundPlannerTest, StartOutsideTheSafetyEnvelopeIsAFailedPrecondition) {
+  RoundRequest request;
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  request.scene_boxes = {red};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.40, 0.20, 0.05))};
+  request.arms = ParkedArms();
+  request.arms[1].joints_rad << -2.8, -kPi / 2, kPi / 2, -kPi / 2, -kPi / 2, 0;  // Right arm turned back.
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(plan.status().message(), HasSubstr("arm right"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("safety envelope"));
 }
 
 TEST_F(JointSpacePlannerTest, RrtStarIsSelectableByName) {

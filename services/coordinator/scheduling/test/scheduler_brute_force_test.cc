@@ -1,8 +1,10 @@
 // Proves kOptimal against an exhaustive search written independently of it (plain enumeration of every
 // round sequence, no bounds beyond "tasks left fit in the rounds left"), on hundreds of seeded random DAGs of
-// at most 8 subtasks with random reachability and random pair feasibility. Every mode's schedule is also
-// re-validated from scratch: one action per arm per round, every subtask once, reachability, precedence (with
-// the pipelining rule only where allowed), pair feasibility, and the paper's cost recomputed.
+// at most 8 subtasks with random reachability (including relay tasks: pick reached by one arm only, place by
+// the other only, so two legs) and random pair feasibility. Every mode's schedule is also re-validated from
+// scratch: one action per arm per round, every action once, reachability, precedence (with the pipelining
+// rule only where allowed; a final leg never with or before its relay leg), pair feasibility, and the
+// paper's cost recomputed.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -25,6 +27,7 @@ namespace {
 struct Case {
   SchedulingProblem problem;
   std::vector<std::vector<int>> predecessors;  // By index.
+  std::vector<int> relay_giver;                // By index: the arm of the relay leg, -1 for a normal task.
   // feasible[a][b]: task a on arm 0 together with task b on arm 1.
   std::vector<std::vector<bool>> feasible;
   std::string name;
@@ -39,8 +42,10 @@ Case MakeCase(uint32_t seed) {
   const double edge_probability = std::vector<double>{0.0, 0.15, 0.35, 0.6, 1.0}[rng() % 5];
   const double infeasible_probability = std::vector<double>{0.0, 0.0, 0.3, 0.7}[rng() % 4];
   const double one_sided_probability = std::vector<double>{0.0, 0.3, 0.6}[rng() % 3];
+  const double relay_probability = arms == 2 ? std::vector<double>{0.0, 0.0, 0.2, 0.5}[rng() % 4] : 0.0;
   c.name = absl::StrCat("seed=", seed, " n=", n, " arms=", arms, " p_edge=", edge_probability,
-                        " p_infeasible=", infeasible_probability);
+                        " p_infeasible=", infeasible_probability, " p_relay=", relay_probability);
+  c.relay_giver.assign(n, -1);
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
   std::shuffle(order.begin(), order.end(), rng);
@@ -63,6 +68,16 @@ Case MakeCase(uint32_t seed) {
     task.place_position_m = position();
     if (arms == 1) {
       task.reachable_by_arm = {true};
+    } else if (unit(rng) < relay_probability) {
+      // Pick only by the giver, place only by the other arm; sometimes the taker also reaches the pick (still
+      // no arm end to end, and still only one way round).
+      const int giver = static_cast<int>(rng() % 2);
+      c.relay_giver[i] = giver;
+      task.reachable_by_arm = {false, false};
+      task.pick_reachable_by_arm = {giver == 0, giver == 1};
+      task.place_reachable_by_arm = {giver == 1, giver == 0};
+      if (rng() % 3 == 0) task.pick_reachable_by_arm[1 - giver] = true;
+      if (rng() % 2 == 0) task.relay_position_m = position();
     } else if (unit(rng) < one_sided_probability) {
       const bool left = rng() % 2 == 0;
       task.reachable_by_arm = {left, !left};
@@ -111,17 +126,88 @@ void InstallOracle(Case* c, int* calls) {
   };
 }
 
-// ---- The independent exhaustive search. ----
+// ---- The independent exhaustive search, over actions ("legs"): one per task, two for a relay task. ----
+struct Leg {
+  int task = -1;
+  bool relay = false;      // The relay leg (pick -> relay point).
+  bool final_leg = false;  // The final leg (relay point -> place).
+  int only_arm = -1;       // -1: the task's reachable_by_arm decides.
+  Eigen::Vector3d pick = Eigen::Vector3d::Zero();
+  Eigen::Vector3d place = Eigen::Vector3d::Zero();
+  std::vector<int> predecessors;  // Leg indices.
+  int hard_predecessor = -1;      // Not pipelinable with it.
+};
+
+// The remaining legs of a case, and the leg that completes each task (-1 when done).
+struct Legs {
+  std::vector<Leg> legs;
+  std::vector<int> first;  // By task.
+  std::vector<int> last;   // By task.
+};
+
+Legs MakeLegs(const Case& c) {
+  const int n = static_cast<int>(c.problem.tasks.size());
+  std::set<int> done;
+  for (const std::string& id : c.problem.done) done.insert(IndexOf(id));
+  Legs out;
+  out.first.assign(n, -1);
+  out.last.assign(n, -1);
+  for (int t = 0; t < n; ++t) {
+    if (done.count(t)) continue;
+    const SchedulingTask& task = c.problem.tasks[t];
+    if (c.relay_giver[t] < 0) {
+      Leg leg;
+      leg.task = t;
+      leg.pick = task.pick_position_m;
+      leg.place = task.place_position_m;
+      out.first[t] = out.last[t] = static_cast<int>(out.legs.size());
+      out.legs.push_back(leg);
+      continue;
+    }
+    const Eigen::Vector3d relay =
+        task.relay_position_m ? *task.relay_position_m : 0.5 * (task.pick_position_m + task.place_position_m);
+    Leg to_relay;
+    to_relay.task = t;
+    to_relay.relay = true;
+    to_relay.only_arm = c.relay_giver[t];
+    to_relay.pick = task.pick_position_m;
+    to_relay.place = relay;
+    Leg from_relay;
+    from_relay.task = t;
+    from_relay.final_leg = true;
+    from_relay.only_arm = 1 - c.relay_giver[t];
+    from_relay.pick = relay;
+    from_relay.place = task.place_position_m;
+    out.first[t] = static_cast<int>(out.legs.size());
+    out.legs.push_back(to_relay);
+    out.last[t] = static_cast<int>(out.legs.size());
+    from_relay.predecessors = {out.first[t]};
+    from_relay.hard_predecessor = out.first[t];
+    out.legs.push_back(from_relay);
+  }
+  for (Leg& leg : out.legs) {
+    if (leg.final_leg) continue;
+    for (int p : c.predecessors[leg.task]) {
+      if (out.last[p] >= 0) leg.predecessors.push_back(out.last[p]);
+    }
+  }
+  return out;
+}
+
+bool LegOnArm(const Case& c, const Leg& leg, int arm) {
+  if (leg.only_arm >= 0) return leg.only_arm == arm;
+  return c.problem.tasks[leg.task].reachable_by_arm[arm];
+}
+
 class BruteForce {
  public:
-  explicit BruteForce(const Case& c) : c_(c), n_(static_cast<int>(c.problem.tasks.size())) {
+  explicit BruteForce(const Case& c) : c_(c), legs_(MakeLegs(c)), n_(static_cast<int>(legs_.legs.size())) {
     arms_ = static_cast<int>(c.problem.arms.size());
-    for (const std::string& id : c.problem.done) initial_done_ |= 1u << IndexOf(id);
   }
 
-  int MinRounds() {
-    std::map<uint32_t, int> distance{{initial_done_, 0}};
-    std::vector<uint32_t> frontier{initial_done_};
+  int MinRounds(uint32_t from = 0) {
+    std::map<uint32_t, int> distance{{from, 0}};
+    std::vector<uint32_t> frontier{from};
     const uint32_t all = (1u << n_) - 1;
     while (!frontier.empty()) {
       std::vector<uint32_t> next;
@@ -137,29 +223,40 @@ class BruteForce {
     return -1;
   }
 
+  // Some minimum-round schedule starts with a round of two actions.
+  bool PairFirstIsOptimal() {
+    const int best = MinRounds();
+    for (const Round& round : Rounds(0u)) {
+      if (round.leg_on_arm[0] >= 0 && round.leg_on_arm[1] >= 0 && 1 + MinRounds(round.mask) == best)
+        return true;
+    }
+    return false;
+  }
+
   double MinCost(int rounds) {
     best_ = std::numeric_limits<double>::infinity();
     std::vector<Eigen::Vector3d> ee;
     for (const SchedulingArm& arm : c_.problem.arms) ee.push_back(arm.end_effector_position_m);
-    Enumerate(initial_done_, ee, rounds, 0.0);
+    Enumerate(0u, ee, rounds, 0.0);
     return best_;
   }
 
  private:
   struct Round {
-    int task_on_arm[2] = {-1, -1};
+    int leg_on_arm[2] = {-1, -1};
     uint32_t mask = 0;
   };
 
-  bool Ready(uint32_t done, int t) const {
-    for (int p : c_.predecessors[t]) {
+  bool Ready(uint32_t done, int l) const {
+    for (int p : legs_.legs[l].predecessors) {
       if (!(done & (1u << p))) return false;
     }
     return true;
   }
   bool ReadyAfter(uint32_t done, int first, int second) const {
+    if (legs_.legs[second].hard_predecessor == first) return false;
     bool depends = false;
-    for (int p : c_.predecessors[second]) {
+    for (int p : legs_.legs[second].predecessors) {
       if (p == first) {
         depends = true;
       } else if (!(done & (1u << p))) {
@@ -176,8 +273,8 @@ class BruteForce {
         if (a < 0 && b < 0) continue;
         if (a >= 0 && b >= 0 && a == b) continue;
         if ((a >= 0 && (done & (1u << a))) || (b >= 0 && (done & (1u << b)))) continue;
-        if (a >= 0 && !c_.problem.tasks[a].reachable_by_arm[0]) continue;
-        if (b >= 0 && !c_.problem.tasks[b].reachable_by_arm[1]) continue;
+        if (a >= 0 && !LegOnArm(c_, legs_.legs[a], 0)) continue;
+        if (b >= 0 && !LegOnArm(c_, legs_.legs[b], 1)) continue;
         bool allowed;
         if (a < 0 || b < 0) {
           allowed = Ready(done, a < 0 ? b : a);
@@ -185,12 +282,13 @@ class BruteForce {
           const bool both_ready = Ready(done, a) && Ready(done, b);
           const bool b_after_a = Ready(done, a) && ReadyAfter(done, a, b);
           const bool a_after_b = Ready(done, b) && ReadyAfter(done, b, a);
-          allowed = (both_ready || b_after_a || a_after_b) && c_.feasible[a][b];
+          allowed =
+              (both_ready || b_after_a || a_after_b) && c_.feasible[legs_.legs[a].task][legs_.legs[b].task];
         }
         if (!allowed) continue;
         Round round;
-        round.task_on_arm[0] = a;
-        round.task_on_arm[1] = b;
+        round.leg_on_arm[0] = a;
+        round.leg_on_arm[1] = b;
         if (a >= 0) round.mask |= 1u << a;
         if (b >= 0) round.mask |= 1u << b;
         rounds.push_back(round);
@@ -211,30 +309,29 @@ class BruteForce {
       std::vector<Eigen::Vector3d> next = ee;
       double added = 0.0;
       for (int k = 0; k < arms_; ++k) {
-        const int t = round.task_on_arm[k];
-        if (t < 0) continue;
-        const SchedulingTask& task = c_.problem.tasks[t];
-        added +=
-            (ee[k] - task.pick_position_m).norm() + (task.pick_position_m - task.place_position_m).norm();
-        next[k] = task.place_position_m;
+        const int l = round.leg_on_arm[k];
+        if (l < 0) continue;
+        const Leg& leg = legs_.legs[l];
+        added += (ee[k] - leg.pick).norm() + (leg.pick - leg.place).norm();
+        next[k] = leg.place;
       }
       Enumerate(done | round.mask, next, rounds_left - 1, cost + added);
     }
   }
 
   const Case& c_;
+  Legs legs_;
   int n_;
   int arms_ = 2;
-  uint32_t initial_done_ = 0;
   double best_ = 0.0;
 };
 
 // ---- Independent validation of a returned schedule. ----
 void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
                  bool allow_precedence_violation) {
-  const int n = static_cast<int>(c.problem.tasks.size());
+  const Legs legs = MakeLegs(c);
+  const int n = static_cast<int>(legs.legs.size());
   uint32_t done = 0;
-  for (const std::string& id : c.problem.done) done |= 1u << IndexOf(id);
   std::vector<Eigen::Vector3d> ee;
   for (const SchedulingArm& arm : c.problem.arms) ee.push_back(arm.end_effector_position_m);
   double total = 0.0;
@@ -243,7 +340,8 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
     ASSERT_LE(round.actions.size(), c.problem.arms.size());
     std::set<int> arms_used;
     uint32_t added = 0;
-    int task_on_arm[2] = {-1, -1};
+    int leg_on_arm[2] = {-1, -1};
+    std::map<std::string, int> leg_of_subtask;
     for (const ScheduledAction& action : round.actions) {
       ASSERT_GE(action.arm_index, 0);
       ASSERT_LT(action.arm_index, static_cast<int>(c.problem.arms.size()));
@@ -251,21 +349,33 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
       EXPECT_TRUE(arms_used.insert(action.arm_index).second) << "two actions on one arm";
       const int t = IndexOf(action.subtask_id);
       EXPECT_EQ(action.subtask_index, t);
-      EXPECT_FALSE(done & (1u << t)) << action.subtask_id << " scheduled twice";
-      EXPECT_TRUE(c.problem.tasks[t].reachable_by_arm[action.arm_index])
-          << "unreachable " << action.subtask_id;
-      added |= 1u << t;
-      task_on_arm[action.arm_index] = t;
-      const SchedulingTask& task = c.problem.tasks[t];
-      const double cost = (ee[action.arm_index] - task.pick_position_m).norm() +
-                          (task.pick_position_m - task.place_position_m).norm();
+      ASSERT_GE(legs.first[t], 0) << action.subtask_id << " is done";
+      const bool relay_task = c.relay_giver[t] >= 0;
+      EXPECT_EQ(action.leg == ActionLeg::kWhole, !relay_task) << action.subtask_id;
+      const int l = action.leg == ActionLeg::kFromRelay ? legs.last[t] : legs.first[t];
+      EXPECT_EQ(action.relay(), legs.legs[l].relay);
+      EXPECT_FALSE(done & (1u << l)) << action.subtask_id << " scheduled twice";
+      EXPECT_FALSE(added & (1u << l)) << action.subtask_id << " twice in a round";
+      EXPECT_TRUE(LegOnArm(c, legs.legs[l], action.arm_index)) << "unreachable " << action.subtask_id;
+      added |= 1u << l;
+      leg_on_arm[action.arm_index] = l;
+      leg_of_subtask[action.subtask_id] = l;
+      const Leg& leg = legs.legs[l];
+      const double cost = (ee[action.arm_index] - leg.pick).norm() + (leg.pick - leg.place).norm();
       EXPECT_NEAR(action.cost_m, cost, 1e-9);
       total += cost;
     }
     for (const ScheduledAction& action : round.actions) {
-      const int t = IndexOf(action.subtask_id);
+      const int l = action.leg == ActionLeg::kFromRelay ? legs.last[IndexOf(action.subtask_id)]
+                                                        : legs.first[IndexOf(action.subtask_id)];
+      const Leg& leg = legs.legs[l];
+      // Physics, in every mode: the final leg only after its relay leg has run in an earlier round.
+      if (leg.hard_predecessor >= 0) {
+        EXPECT_TRUE(done & (1u << leg.hard_predecessor))
+            << action.subtask_id << " final leg before its relay";
+      }
       bool ready = true;
-      for (int p : c.predecessors[t]) ready = ready && (done & (1u << p));
+      for (int p : leg.predecessors) ready = ready && (done & (1u << p));
       if (action.place_after_subtask_id.empty()) {
         if (!allow_precedence_violation) {
           EXPECT_TRUE(ready) << action.subtask_id << " not ready";
@@ -273,10 +383,12 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
         EXPECT_EQ(action.violates_precedence, !ready);
       } else {
         ASSERT_TRUE(allow_pipelining) << "pipelined round in a mode that must not pipeline";
-        const int first = IndexOf(action.place_after_subtask_id);
-        ASSERT_TRUE(added & (1u << first)) << "place_after names a subtask outside the round";
+        ASSERT_EQ(leg_of_subtask.count(action.place_after_subtask_id), 1u)
+            << "place_after names a subtask outside the round";
+        const int first = leg_of_subtask.at(action.place_after_subtask_id);
+        EXPECT_NE(leg.hard_predecessor, first) << "final leg pipelined with its relay leg";
         bool depends = false;
-        for (int p : c.predecessors[t]) {
+        for (int p : leg.predecessors) {
           if (p == first) {
             depends = true;
           } else {
@@ -284,18 +396,19 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
           }
         }
         EXPECT_TRUE(depends);
-        for (int p : c.predecessors[first]) EXPECT_TRUE(done & (1u << p));
+        for (int p : legs.legs[first].predecessors) EXPECT_TRUE(done & (1u << p));
       }
     }
     if (round.actions.size() == 2) {
-      EXPECT_TRUE(c.feasible[task_on_arm[0]][task_on_arm[1]]) << "infeasible pair";
+      EXPECT_TRUE(c.feasible[legs.legs[leg_on_arm[0]].task][legs.legs[leg_on_arm[1]].task])
+          << "infeasible pair";
     }
     for (const ScheduledAction& action : round.actions) {
-      ee[action.arm_index] = c.problem.tasks[IndexOf(action.subtask_id)].place_position_m;
+      ee[action.arm_index] = legs.legs[leg_on_arm[action.arm_index]].place;
     }
     done |= added;
   }
-  EXPECT_EQ(done, (1u << n) - 1) << "not every subtask scheduled";
+  EXPECT_EQ(done, (1u << n) - 1) << "not every action scheduled";
   EXPECT_NEAR(schedule.total_cost_m, total, 1e-9);
 }
 
@@ -306,6 +419,7 @@ TEST(SchedulerBruteForceTest, OptimalReachesTheTrueMinimumRoundsThenCost) {
   int pipelined_cases = 0;
   int refused_cases = 0;
   int saved_rounds_over_greedy = 0;
+  int relay_cases = 0;
   for (uint32_t seed = 1; seed <= kCases; ++seed) {
     Case c = MakeCase(seed);
     int calls = 0;
@@ -314,6 +428,7 @@ TEST(SchedulerBruteForceTest, OptimalReachesTheTrueMinimumRoundsThenCost) {
     SchedulerOptions options;
     options.mode = AllocationMode::kOptimal;
     options.max_cost_search_expansions = 10'000'000;
+    options.prefer_pair_first = false;
     absl::StatusOr<Schedule> schedule = PlanSchedule(c.problem, options);
     ASSERT_TRUE(schedule.ok()) << schedule.status();
     ExpectValid(c, *schedule, /*allow_pipelining=*/true, /*allow_precedence_violation=*/false);
@@ -326,6 +441,7 @@ TEST(SchedulerBruteForceTest, OptimalReachesTheTrueMinimumRoundsThenCost) {
     EXPECT_NEAR(schedule->total_cost_m, brute_force.MinCost(min_rounds), 1e-9);
     EXPECT_EQ(schedule->pair_feasibility_calls, calls);
     proven += schedule->cost_optimal ? 1 : 0;
+    relay_cases += std::any_of(c.relay_giver.begin(), c.relay_giver.end(), [](int g) { return g >= 0; });
     pipelined_cases += std::any_of(schedule->rounds.begin(), schedule->rounds.end(),
                                    [](const ScheduledRound& round) { return round.pipelined(); });
     refused_cases += std::any_of(c.feasible.begin(), c.feasible.end(), [](const std::vector<bool>& row) {
@@ -340,8 +456,37 @@ TEST(SchedulerBruteForceTest, OptimalReachesTheTrueMinimumRoundsThenCost) {
   EXPECT_GT(pipelined_cases, kCases / 5);
   EXPECT_GT(refused_cases, kCases / 4);
   EXPECT_GT(saved_rounds_over_greedy, kCases / 5);
-  std::printf("pipelined cases %d, cases with infeasible pairs %d, rounds saved over paper_greedy %d\n",
-              pipelined_cases, refused_cases, saved_rounds_over_greedy);
+  EXPECT_GT(relay_cases, kCases / 5);
+  std::printf(
+      "pipelined cases %d, cases with infeasible pairs %d, rounds saved over paper_greedy %d, relay cases "
+      "%d\n",
+      pipelined_cases, refused_cases, saved_rounds_over_greedy, relay_cases);
+}
+
+TEST(SchedulerBruteForceTest, PreferPairFirstStartsWithAPairWheneverAMinimumScheduleDoes) {
+  int pair_first_cases = 0;
+  for (uint32_t seed = 1; seed <= kCases; ++seed) {
+    Case c = MakeCase(seed);
+    int calls = 0;
+    InstallOracle(&c, &calls);
+    SCOPED_TRACE(c.name);
+    SchedulerOptions options;
+    options.mode = AllocationMode::kOptimal;
+    options.max_cost_search_expansions = 10'000'000;
+    ASSERT_TRUE(options.prefer_pair_first);  // The default.
+    absl::StatusOr<Schedule> schedule = PlanSchedule(c.problem, options);
+    ASSERT_TRUE(schedule.ok()) << schedule.status();
+    ExpectValid(c, *schedule, true, false);
+    BruteForce brute_force(c);
+    const int min_rounds = brute_force.MinRounds();
+    EXPECT_EQ(static_cast<int>(schedule->rounds.size()), min_rounds);
+    const bool pair_first = brute_force.PairFirstIsOptimal();
+    EXPECT_EQ(schedule->rounds.front().actions.size() == 2, pair_first);
+    pair_first_cases += pair_first ? 1 : 0;
+    // Never cheaper than the unrestricted minimum.
+    EXPECT_GE(schedule->total_cost_m, brute_force.MinCost(min_rounds) - 1e-9);
+  }
+  EXPECT_GT(pair_first_cases, kCases / 2);
 }
 
 TEST(SchedulerBruteForceTest, OptimalWithATinyCostBudgetStillHasMinimumRounds) {
@@ -367,7 +512,7 @@ TEST(SchedulerBruteForceTest, EveryModeProducesAValidScheduleNoBetterThanOptimal
     InstallOracle(&c, &calls);
     SCOPED_TRACE(c.name);
     const int min_rounds = BruteForce(c).MinRounds();
-    const int remaining = static_cast<int>(c.problem.tasks.size() - c.problem.done.size());
+    const int remaining = static_cast<int>(MakeLegs(c).legs.size());
     for (AllocationMode mode :
          {AllocationMode::kPaperGreedy, AllocationMode::kFixed, AllocationMode::kSequential}) {
       for (FixedRule rule : {FixedRule::kBySide, FixedRule::kByIndexParity}) {
@@ -406,7 +551,22 @@ TEST(SchedulerBruteForceTest, NextRoundOfOptimalStartsAMinimumSchedule) {
     const int before = BruteForce(c).MinRounds();
     absl::StatusOr<ScheduledRound> round = PlanNextRound(c.problem, options);
     ASSERT_TRUE(round.ok()) << round.status();
-    for (const ScheduledAction& action : round->actions) c.problem.done.push_back(action.subtask_id);
+    for (const ScheduledAction& action : round->actions) {
+      EXPECT_NE(action.leg, ActionLeg::kFromRelay) << "a final leg in the first round";
+      if (!action.relay()) {
+        c.problem.done.push_back(action.subtask_id);
+        continue;
+      }
+      // The object now rests at the relay point: re-grounded, an ordinary task of the other arm.
+      const int t = IndexOf(action.subtask_id);
+      SchedulingTask& task = c.problem.tasks[t];
+      task.pick_position_m =
+          task.relay_position_m.value_or(0.5 * (task.pick_position_m + task.place_position_m));
+      task.reachable_by_arm = {c.relay_giver[t] == 1, c.relay_giver[t] == 0};
+      task.pick_reachable_by_arm.clear();
+      task.place_reachable_by_arm.clear();
+      c.relay_giver[t] = -1;
+    }
     EXPECT_EQ(BruteForce(c).MinRounds(), before - 1);
   }
 }

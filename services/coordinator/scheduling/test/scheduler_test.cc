@@ -333,6 +333,117 @@ TEST(SchedulerTest, RejectsBadInputNamingTheField) {
   EXPECT_TRUE(PlanSchedule(Independent(kMaxOptimalTasks + 1), Mode(AllocationMode::kPaperGreedy)).ok());
 }
 
+// Pick only left-reachable, place only right-reachable: a relay leg on left, then the final leg on right.
+SchedulingTask RelayTask(std::string id, std::vector<std::string> predecessors = {}) {
+  SchedulingTask task = Task(std::move(id), std::move(predecessors), Eigen::Vector3d(0.3, 0.4, 0.02),
+                             Eigen::Vector3d(0.3, -0.4, 0.02), {false, false});
+  task.pick_reachable_by_arm = {true, false};
+  task.place_reachable_by_arm = {false, true};
+  task.relay_position_m = Eigen::Vector3d(0.3, 0.0, 0.04);
+  return task;
+}
+
+TEST(SchedulerTest, RelayTaskTakesTwoRoundsInEveryModeAndTheBoundCountsBothLegs) {
+  for (AllocationMode mode : {AllocationMode::kOptimal, AllocationMode::kPaperGreedy, AllocationMode::kFixed,
+                              AllocationMode::kNoPrecedence, AllocationMode::kSequential}) {
+    SCOPED_TRACE(AllocationModeName(mode));
+    SchedulingProblem problem;
+    problem.arms = TwoArms();
+    problem.tasks = {RelayTask("s1")};
+    absl::StatusOr<Schedule> schedule = PlanSchedule(problem, Mode(mode));
+    ASSERT_TRUE(schedule.ok()) << schedule.status();
+    ASSERT_EQ(schedule->rounds.size(), 2u);
+    ASSERT_EQ(schedule->rounds[0].actions.size(), 1u);
+    const ScheduledAction& relay = schedule->rounds[0].actions[0];
+    EXPECT_EQ(relay.arm, "left");
+    EXPECT_TRUE(relay.relay());
+    const Eigen::Vector3d pick(0.3, 0.4, 0.02);
+    const Eigen::Vector3d relay_point(0.3, 0.0, 0.04);
+    EXPECT_NEAR(relay.cost_m,
+                (TwoArms()[0].end_effector_position_m - pick).norm() + (pick - relay_point).norm(), 1e-9);
+    EXPECT_NEAR(schedule->rounds[1].actions[0].cost_m,
+                (TwoArms()[1].end_effector_position_m - relay_point).norm() +
+                    (relay_point - Eigen::Vector3d(0.3, -0.4, 0.02)).norm(),
+                1e-9);
+    ASSERT_EQ(schedule->rounds[1].actions.size(), 1u);
+    EXPECT_EQ(schedule->rounds[1].actions[0].arm, "right");
+    EXPECT_EQ(schedule->rounds[1].actions[0].leg, ActionLeg::kFromRelay);
+    EXPECT_TRUE(schedule->rounds[1].actions[0].place_after_subtask_id.empty());
+    EXPECT_EQ(schedule->lower_bound.with_pipelining(), 2);
+    EXPECT_EQ(schedule->lower_bound.no_pipelining(), 2);
+  }
+}
+
+TEST(SchedulerTest, RelayLegPairsWithAnotherSubtaskAndItsSuccessorWaitsForTheFinalLeg) {
+  SchedulingProblem problem;
+  problem.arms = TwoArms();
+  // s1 needs a relay; s2 is independent (right only); s3 goes on s1 once it is finished.
+  problem.tasks = {
+      RelayTask("s1"),
+      Task("s2", {}, Eigen::Vector3d(0.3, -0.2, 0.02), Eigen::Vector3d(0.4, -0.2, 0.02), {false, true}),
+      Task("s3", {"s1"}, Eigen::Vector3d(0.2, 0.3, 0.02), Eigen::Vector3d(0.3, -0.4, 0.06))};
+  absl::StatusOr<Schedule> schedule = PlanSchedule(problem, Mode(AllocationMode::kOptimal));
+  ASSERT_TRUE(schedule.ok()) << schedule.status();
+  // Four actions in two rounds: {relay leg of s1 on left, s2 on right}, then {final leg of s1 on right, s3 on
+  // left pipelined after it}: s3 depends on the final leg, an ordinary (pipelinable) edge.
+  ASSERT_EQ(schedule->rounds.size(), 2u);
+  ASSERT_EQ(schedule->rounds[0].actions.size(), 2u);
+  EXPECT_TRUE(schedule->rounds[0].actions[0].relay());
+  EXPECT_EQ(schedule->rounds[0].actions[1].subtask_id, "s2");
+  ASSERT_EQ(schedule->rounds[1].actions.size(), 2u);
+  EXPECT_TRUE(schedule->rounds[1].pipelined());
+  absl::StatusOr<ScheduledRound> next = PlanNextRound(problem, Mode(AllocationMode::kOptimal));
+  ASSERT_TRUE(next.ok());
+  ASSERT_EQ(next->actions.size(), 2u);
+  EXPECT_TRUE(next->actions[0].relay());
+}
+
+TEST(SchedulerTest, RelayLegIsPipelinedAfterItsPredecessor) {
+  // A stack on the right: s1 puts the base there (right only), s2's block is on the left (a relay task).
+  SchedulingProblem problem;
+  problem.arms = TwoArms();
+  problem.tasks = {
+      Task("s1", {}, Eigen::Vector3d(0.3, -0.2, 0.02), Eigen::Vector3d(0.3, -0.4, 0.02), {false, true}),
+      RelayTask("s2", {"s1"})};
+  problem.tasks[1].place_position_m = Eigen::Vector3d(0.3, -0.4, 0.06);
+  absl::StatusOr<Schedule> schedule = PlanSchedule(problem, Mode(AllocationMode::kOptimal));
+  ASSERT_TRUE(schedule.ok()) << schedule.status();
+  ASSERT_EQ(schedule->rounds.size(), 2u);
+  ASSERT_EQ(schedule->rounds[0].actions.size(), 2u);
+  EXPECT_TRUE(schedule->rounds[0].actions[0].relay());
+  EXPECT_EQ(schedule->rounds[0].actions[0].place_after_subtask_id, "s1");
+  EXPECT_EQ(schedule->rounds[1].actions[0].leg, ActionLeg::kFromRelay);
+  EXPECT_EQ(schedule->lower_bound.with_pipelining(), 2);
+  // Without pipelining the relay leg waits a round for s1.
+  absl::StatusOr<Schedule> greedy = PlanSchedule(problem, Mode(AllocationMode::kPaperGreedy));
+  ASSERT_TRUE(greedy.ok());
+  EXPECT_EQ(greedy->rounds.size(), 3u);
+  EXPECT_EQ(greedy->lower_bound.no_pipelining(), 3);
+}
+
+TEST(SchedulerTest, NoRelayWhenTheSameArmIsTheOnlyOneForBothEndsOrWithOneArm) {
+  SchedulingProblem problem;
+  problem.arms = TwoArms();
+  SchedulingTask task = RelayTask("s1");
+  task.place_reachable_by_arm = {true, false};  // Left reaches both ends separately, yet not end to end.
+  problem.tasks = {task};
+  absl::StatusOr<Schedule> schedule = PlanSchedule(problem, Mode(AllocationMode::kOptimal));
+  EXPECT_EQ(schedule.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(schedule.status().message(), HasSubstr("\"s1\" is reachable by no arm"));
+  problem.tasks = {RelayTask("s1")};
+  problem.arms.pop_back();
+  problem.tasks[0].reachable_by_arm = {false};
+  problem.tasks[0].pick_reachable_by_arm = {true};
+  problem.tasks[0].place_reachable_by_arm = {false};
+  EXPECT_EQ(PlanSchedule(problem, Mode(AllocationMode::kOptimal)).status().code(),
+            absl::StatusCode::kNotFound);
+  problem.arms = TwoArms();
+  problem.tasks = {RelayTask("s1")};
+  problem.tasks[0].place_reachable_by_arm = {true};
+  EXPECT_THAT(PlanSchedule(problem, Mode(AllocationMode::kOptimal)).status().message(),
+              HasSubstr("tasks[0].place_reachable_by_arm"));
+}
+
 TEST(ReadySetTest, ReturnsSubtasksWhosePredecessorsAreDone) {
   std::vector<domain::Subtask> subtasks(4);
   subtasks[0].id = "a";

@@ -1,0 +1,425 @@
+// Relay (handoff) points, relay rounds (a ready subtask, and a pipelined stack block) and staggered pairs on
+// the default simulated cell (deploy/cells/sim_default.yaml). Every trajectory is re-checked as in
+// round_planner_test.cc: a separate cell model WITHOUT the planner's collision padding, sampled every 0.002
+// rad, with the held objects the gripper events imply, joint and speed limits.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/relay_point.h"
+#include "services/coordinator/motion/round_planner.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string SourcePath(const std::string& relative) {
+  const char* root = std::getenv("EXS2D_SOURCE_DIR");
+  return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
+}
+
+std::shared_ptr<const cell::CellModel> LoadCell(double padding_m) {
+  absl::StatusOr<cell::CellConfig> config =
+      cell::LoadCellConfigFile(SourcePath("deploy/cells/sim_default.yaml"));
+  EXPECT_TRUE(config.ok()) << config.status();
+  cell::CellModelOptions options;
+  options.collision.padding_m = padding_m;
+  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
+  EXPECT_TRUE(model.ok()) << model.status();
+  return std::shared_ptr<const cell::CellModel>(std::move(*model));
+}
+
+robot::BoxObstacle Block(const std::string& name, double x, double y, double size = 0.04) {
+  robot::BoxObstacle box;
+  box.name = name;
+  box.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(x, y, size / 2.0), 0.0);
+  box.size_m = Eigen::Vector3d(size, size, size);
+  return box;
+}
+
+PickPlaceAction Action(const std::string& id, const robot::BoxObstacle& object, const Eigen::Vector3d& place,
+                       const std::string& target = "") {
+  PickPlaceAction action;
+  action.subtask_id = id;
+  action.pick_position_m =
+      object.pose_in_world.translation() + Eigen::Vector3d(0, 0, object.size_m.z() / 2.0);
+  action.place_position_m = place;
+  action.pick_object_id = object.name;
+  action.held_size_m = object.size_m;
+  action.place_target_id = target;
+  return action;
+}
+
+domain::Subtask Subtask(const std::string& id, std::vector<std::string> predecessors = {}) {
+  domain::Subtask subtask;
+  subtask.id = id;
+  subtask.predecessors = std::move(predecessors);
+  return subtask;
+}
+
+// Footprints (xy, axis-aligned boxes here) overlap, grown by `margin`.
+bool FootprintsOverlap(const robot::BoxObstacle& box, const Eigen::Vector3d& centre,
+                       const Eigen::Vector3d& size, double margin) {
+  const Eigen::Vector3d d = box.pose_in_world.translation() - centre;
+  return std::abs(d.x()) < 0.5 * (box.size_m.x() + size.x()) + margin &&
+         std::abs(d.y()) < 0.5 * (box.size_m.y() + size.y()) + margin;
+}
+
+class RelayRoundTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    planning_cell_ = LoadCell(0.01);
+    verifying_cell_ = LoadCell(0.0);
+    RoundPlannerOptions options;
+    options.joint.timeout_s = 5.0;  // Generous: tests assert results, not speed.
+    absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(planning_cell_, options);
+    ASSERT_TRUE(planner.ok()) << planner.status();
+    planner_ = *std::move(planner);
+  }
+
+  std::vector<ArmJointState> ParkedArms() const {
+    std::vector<ArmJointState> arms;
+    for (size_t k = 0; k < planning_cell_->arms().size(); ++k) {
+      arms.push_back({planning_cell_->arms()[k].name, planner_->park_joints(static_cast<int>(k)), true});
+    }
+    return arms;
+  }
+
+  // Reachability of a top-down pose (hover 0.10 m above and at it) by one arm, with an IK filter of the arm's
+  // own links and the table only (no other arm).
+  bool Reaches(int arm, const Eigen::Vector3d& position) const {
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+        verifying_cell_->MakeCollisionChecker();
+    EXPECT_TRUE(checker.ok());
+    std::shared_ptr<const robot::CellCollisionChecker> shared(std::move(*checker));
+    Eigen::VectorXd start(12);
+    start << planner_->park_joints(0), planner_->park_joints(1);
+    const int offset = 6 * arm;
+    robot::IkAcceptFn accept = [shared, start, offset](const Eigen::VectorXd& q) {
+      Eigen::VectorXd state = start;
+      state.segment(offset, 6) = q;
+      return shared->IsCollisionFree(state.data());
+    };
+    return ReachesTopDown(verifying_cell_->arms()[arm], position, 0.0, 0.10, planner_->park_joints(arm),
+                          accept);
+  }
+
+  Eigen::Vector3d ToolAt(const DualArmTrajectory& trajectory, const std::string& arm, double t) const {
+    const int k = arm == "left" ? 0 : 1;
+    return verifying_cell_->arms()[k]
+        .ToolPoseInWorld(trajectory.PositionAt(t).segment(6 * k, 6))
+        .translation();
+  }
+
+  static const GripperEvent* Event(const DualArmTrajectory& trajectory, const std::string& subtask,
+                                   GripperAction action) {
+    for (const GripperEvent& event : trajectory.events) {
+      if (event.subtask_id == subtask && event.action == action) return &event;
+    }
+    return nullptr;
+  }
+
+  // The independent check (as round_planner_test.cc): limits, speed, and collisions densely with the held
+  // objects the events imply. `request.actions` must hold the actions as executed (relay legs substituted).
+  void ExpectSafe(const DualArmTrajectory& trajectory, const RoundRequest& request) {
+    ASSERT_FALSE(trajectory.positions.empty());
+    ASSERT_EQ(trajectory.times_s.size(), trajectory.positions.size());
+    Eigen::VectorXd lower(12), upper(12), speed(12);
+    for (int k = 0; k < 2; ++k) {
+      lower.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->lower_limits();
+      upper.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->upper_limits();
+      speed.segment(6 * k, 6) = verifying_cell_->arms()[k].robot->max_velocities();
+    }
+    for (size_t i = 0; i < trajectory.positions.size(); ++i) {
+      const Eigen::VectorXd& q = trajectory.positions[i];
+      ASSERT_EQ(q.size(), 12);
+      EXPECT_TRUE((q.array() >= lower.array() - 1e-9).all() && (q.array() <= upper.array() + 1e-9).all())
+          << i;
+      if (i > 0) {
+        const double dt = trajectory.times_s[i] - trajectory.times_s[i - 1];
+        ASSERT_GT(dt, 0.0);
+        const Eigen::VectorXd velocity = (q - trajectory.positions[i - 1]).cwiseAbs() / dt;
+        EXPECT_TRUE((velocity.array() <= speed.array() * (1 + 1e-6)).all())
+            << "speed limit at waypoint " << i;
+      }
+    }
+    std::map<std::string, const PickPlaceAction*> action_of;
+    for (const PickPlaceAction& action : request.actions) action_of[action.subtask_id] = &action;
+    std::vector<robot::BoxObstacle> boxes;
+    for (const robot::BoxObstacle& box : request.scene_boxes) {
+      bool touched = false;
+      for (const PickPlaceAction& action : request.actions) {
+        touched = touched || box.name == action.pick_object_id || box.name == action.place_target_id;
+      }
+      if (!touched) boxes.push_back(box);
+    }
+    std::vector<double> cuts = {0.0};
+    for (const GripperEvent& event : trajectory.events) cuts.push_back(event.time_s);
+    cuts.push_back(trajectory.duration_s());
+    const double clearance = planner_->options().support_clearance_m;
+    for (size_t c = 1; c < cuts.size(); ++c) {
+      std::map<std::string, robot::HeldObject> held;
+      std::map<std::string, robot::HeldObject> resting;
+      std::map<std::string, const PickPlaceAction*> held_action;
+      for (const GripperEvent& event : trajectory.events) {
+        if (event.time_s > cuts[c - 1] + 1e-12) break;
+        const PickPlaceAction& action = *action_of.at(event.subtask_id);
+        if (event.action == GripperAction::kGrasp) {
+          held[event.arm] = robot::HeldObject::BelowTool(action.held_size_m, 0.0, action.pick_object_id);
+          resting[event.arm] = robot::HeldObject::BelowTool(
+              action.held_size_m - Eigen::Vector3d(0, 0, std::min(clearance, action.held_size_m.z() / 2)),
+              0.0, action.pick_object_id);
+          held_action[event.arm] = &action;
+        } else {
+          held.erase(event.arm);
+          resting.erase(event.arm);
+          held_action.erase(event.arm);
+        }
+      }
+      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+          verifying_cell_->MakeCollisionChecker(boxes, held);
+      ASSERT_TRUE(checker.ok()) << checker.status();
+      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> resting_checker =
+          verifying_cell_->MakeCollisionChecker(boxes, resting);
+      ASSERT_TRUE(resting_checker.ok()) << resting_checker.status();
+      auto at_rest = [&](double t) {
+        for (const auto& [arm, action] : held_action) {
+          const Eigen::Vector3d tool = ToolAt(trajectory, arm, t);
+          for (const Eigen::Vector3d& end : {action->pick_position_m, action->place_position_m}) {
+            if ((tool.head<2>() - end.head<2>()).norm() < 2e-3 &&
+                std::abs(tool.z() - end.z()) < clearance + 1e-4)
+              return true;
+          }
+        }
+        return false;
+      };
+      double t = cuts[c - 1];
+      Eigen::VectorXd q = trajectory.PositionAt(t);
+      while (t < cuts[c]) {
+        const auto it = std::upper_bound(trajectory.times_s.begin(), trajectory.times_s.end(), t);
+        const size_t i = std::min<size_t>(static_cast<size_t>(it - trajectory.times_s.begin()),
+                                          trajectory.times_s.size() - 1);
+        const double span = trajectory.times_s[i] - trajectory.times_s[i - 1];
+        const double rate =
+            span > 0 ? (trajectory.positions[i] - trajectory.positions[i - 1]).cwiseAbs().maxCoeff() / span
+                     : 0;
+        const double dt = rate > 0 ? 0.002 / rate : span;
+        t = std::min(cuts[c], t + std::max(dt, 1e-6));
+        q = trajectory.PositionAt(t);
+        absl::StatusOr<robot::CollisionReport> report =
+            (at_rest(t) ? *resting_checker : *checker)->Check(q, false);
+        ASSERT_TRUE(report.ok());
+        ASSERT_FALSE(report->in_collision()) << "collision at t = " << t << ": " << report->contacts[0].body_a
+                                             << " - " << report->contacts[0].body_b;
+      }
+    }
+  }
+
+  std::shared_ptr<const cell::CellModel> planning_cell_;
+  std::shared_ptr<const cell::CellModel> verifying_cell_;
+  std::unique_ptr<RoundPlanner> planner_;
+};
+
+// The block at the far left edge, its place at the far right edge.
+constexpr double kPickY = 0.42;
+constexpr double kPlaceY = -0.42;
+
+TEST_F(RelayRoundTest, SceneNeedsAHandoff) {
+  const Eigen::Vector3d pick(0.30, kPickY, 0.04);
+  const Eigen::Vector3d place(0.30, kPlaceY, 0.05);
+  EXPECT_TRUE(Reaches(0, pick));
+  EXPECT_FALSE(Reaches(1, pick));
+  EXPECT_FALSE(Reaches(0, place));
+  EXPECT_TRUE(Reaches(1, place));
+}
+
+TEST_F(RelayRoundTest, RelayLegOnTheGiverThenFinalLegOnTheTaker) {
+  const robot::BoxObstacle red = Block("red", 0.30, kPickY);
+  const robot::BoxObstacle bowl = Block("bowl", 0.30, kPlaceY, 0.03);
+  // A box in the middle of the band: the relay point must avoid it.
+  const robot::BoxObstacle middle = Block("middle", 0.30, 0.0, 0.06);
+  RoundRequest request;
+  request.scene_boxes = {red, bowl, middle};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.30, kPlaceY, 0.07), "bowl")};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  const ScheduledAction& leg = plan->round.actions[0];
+  EXPECT_EQ(leg.arm, "left");
+  EXPECT_TRUE(leg.relay());
+  EXPECT_FALSE(plan->single_arm_fallback) << plan->reason;
+  EXPECT_EQ(plan->planned_rounds, 2);
+  EXPECT_EQ(plan->lower_bound.with_pipelining(), 2);
+  ASSERT_EQ(plan->relay_actions.count("s1"), 1u);
+  const PickPlaceAction& relay = plan->relay_actions.at("s1");
+  const Eigen::Vector3d point = relay.place_position_m;
+  // On the table with the tool at the block's top, same yaw as the pick, both arms reach it, free of boxes.
+  EXPECT_NEAR(point.z(), 0.04, 1e-9);
+  EXPECT_NEAR(relay.place_yaw_rad, request.actions[0].pick_yaw_rad, 1e-12);
+  EXPECT_TRUE(Reaches(0, point));
+  EXPECT_TRUE(Reaches(1, point));
+  for (const robot::BoxObstacle& box : {bowl, middle}) {
+    EXPECT_FALSE(FootprintsOverlap(box, point, red.size_m, 0.0)) << box.name;
+  }
+  EXPECT_GT(point.x(), 0.14);
+  EXPECT_LT(point.x(), 0.49);
+  // Close to the segment pick -> place (x = 0.30): the detour around the middle box is short.
+  EXPECT_LT(std::abs(point.x() - 0.30), 0.10);
+  const GripperEvent* release = Event(plan->trajectory, "s1", GripperAction::kRelease);
+  ASSERT_NE(release, nullptr);
+  EXPECT_EQ(release->arm, "left");
+  EXPECT_LT((ToolAt(plan->trajectory, "left", release->time_s) - point).norm(), 1e-3);
+  RoundRequest executed = request;
+  executed.actions = {relay};
+  ExpectSafe(plan->trajectory, executed);
+
+  // Deterministic.
+  absl::StatusOr<RoundPlan> again = planner_->PlanRound(request);
+  ASSERT_TRUE(again.ok()) << again.status();
+  EXPECT_EQ((again->relay_actions.at("s1").place_position_m - point).norm(), 0.0);
+
+  // Next observation: the block rests at the relay point; the same subtask is an ordinary one for right.
+  const robot::BoxObstacle moved = Block("red", point.x(), point.y());
+  RoundRequest second = request;
+  second.scene_boxes = {moved, bowl, middle};
+  second.actions = {Action("s1", moved, request.actions[0].place_position_m, "bowl")};
+  absl::StatusOr<RoundPlan> final_plan = planner_->PlanRound(second);
+  ASSERT_TRUE(final_plan.ok()) << final_plan.status();
+  ASSERT_EQ(final_plan->round.actions.size(), 1u);
+  EXPECT_EQ(final_plan->round.actions[0].arm, "right");
+  EXPECT_FALSE(final_plan->round.actions[0].relay());
+  EXPECT_TRUE(final_plan->relay_actions.empty());
+  EXPECT_EQ(final_plan->planned_rounds, 1);
+  ExpectSafe(final_plan->trajectory, second);
+}
+
+TEST_F(RelayRoundTest, RelayLegPairsWithTheOtherArmsSubtask) {
+  const robot::BoxObstacle red = Block("red", 0.30, kPickY);
+  const robot::BoxObstacle blue = Block("blue", 0.25, -0.30);
+  RoundRequest request;
+  request.scene_boxes = {red, blue};
+  request.subtasks = {Subtask("s1"), Subtask("s2")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.30, kPlaceY, 0.05)),
+                     Action("s2", blue, Eigen::Vector3d(0.40, -0.25, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 2u) << plan->reason;
+  EXPECT_EQ(plan->round.actions[0].arm, "left");
+  EXPECT_TRUE(plan->round.actions[0].relay());
+  EXPECT_EQ(plan->round.actions[1].subtask_id, "s2");
+  EXPECT_FALSE(plan->round.actions[1].relay());
+  RoundRequest executed = request;
+  executed.actions[0] = plan->relay_actions.at("s1");
+  ExpectSafe(plan->trajectory, executed);
+}
+
+// A stack on the far right: s1 (right only) puts the base, s2's block lies on the far left. s2 is not ready,
+// but its relay leg runs now on left, pipelined after s1 (its release waits for s1's).
+TEST_F(RelayRoundTest, RelayLegOfTheNextStackBlockIsPipelined) {
+  const robot::BoxObstacle base = Block("base", 0.25, -0.30);
+  const robot::BoxObstacle top = Block("top", 0.30, kPickY);
+  RoundRequest request;
+  request.scene_boxes = {base, top};
+  request.subtasks = {Subtask("s1"), Subtask("s2", {"s1"})};
+  request.actions = {Action("s1", base, Eigen::Vector3d(0.30, kPlaceY, 0.045)),
+                     Action("s2", top, Eigen::Vector3d(0.30, kPlaceY, 0.085), "base")};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 2u) << plan->reason;
+  const ScheduledAction* relay = nullptr;
+  for (const ScheduledAction& action : plan->round.actions) {
+    if (action.relay()) relay = &action;
+  }
+  ASSERT_NE(relay, nullptr);
+  EXPECT_EQ(relay->subtask_id, "s2");
+  EXPECT_EQ(relay->arm, "left");
+  EXPECT_EQ(relay->place_after_subtask_id, "s1");
+  EXPECT_EQ(plan->planned_rounds, 2);
+  RoundRequest executed = request;
+  executed.actions[1] = plan->relay_actions.at("s2");
+  ExpectSafe(plan->trajectory, executed);
+  const GripperEvent* base_release = Event(plan->trajectory, "s1", GripperAction::kRelease);
+  const GripperEvent* relay_release = Event(plan->trajectory, "s2", GripperAction::kRelease);
+  ASSERT_TRUE(base_release && relay_release);
+  EXPECT_GT(relay_release->time_s, base_release->time_s);
+}
+
+TEST_F(RelayRoundTest, NoFreeRelayPointIsNotFoundWithAClearMessage) {
+  const robot::BoxObstacle red = Block("red", 0.30, kPickY);
+  // A slab over the whole band both arms reach (0.04 m high, a block cannot be put on the table there).
+  robot::BoxObstacle slab;
+  slab.name = "slab";
+  slab.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(0.315, 0.0, 0.005), 0.0);
+  slab.size_m = Eigen::Vector3d(0.40, 0.60, 0.01);
+  RoundRequest request;
+  request.scene_boxes = {red, slab};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.30, kPlaceY, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("is unreachable"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("no relay point for a handoff from left to right"));
+  EXPECT_THAT(plan.status().message(), HasSubstr("0 reached by both arms"));
+}
+
+TEST(RelayPointTest, RejectsBadRequests) {
+  std::shared_ptr<const cell::CellModel> cell = LoadCell(0.0);
+  RelayPointRequest request;
+  request.giver_arm = 0;
+  request.taker_arm = 0;
+  EXPECT_THAT(FindRelayPoint(*cell, request).status().message(), HasSubstr("giver_arm"));
+  request.taker_arm = 1;
+  EXPECT_THAT(FindRelayPoint(*cell, request).status().message(), HasSubstr("seeds"));
+  request.seeds = {cell->arms()[0].home_joints, cell->arms()[1].home_joints};
+  request.held_size_m = Eigen::Vector3d(0.04, 0.0, 0.04);
+  EXPECT_EQ(FindRelayPoint(*cell, request).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Two independent blocks released 5 cm apart in one zone: one round with both arms, the second place
+// staggered, and the tools never within the stagger distance of each other at the same time.
+TEST_F(RelayRoundTest, ClosePlacesRunStaggeredInOneRound) {
+  const robot::BoxObstacle a = Block("a", 0.25, 0.30);
+  const robot::BoxObstacle b = Block("b", 0.25, -0.30);
+  RoundRequest request;
+  request.scene_boxes = {a, b};
+  request.subtasks = {Subtask("s1"), Subtask("s2")};
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.40, 0.025, 0.05)),
+                     Action("s2", b, Eigen::Vector3d(0.40, -0.025, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 2u) << plan->reason;
+  EXPECT_FALSE(plan->single_arm_fallback);
+  EXPECT_FALSE(plan->round.pipelined());
+  const int staggered = std::count_if(plan->round.actions.begin(), plan->round.actions.end(),
+                                      [](const ScheduledAction& action) { return action.staggered; });
+  EXPECT_EQ(staggered, 1);
+  ExpectSafe(plan->trajectory, request);
+  const GripperEvent* r1 = Event(plan->trajectory, "s1", GripperAction::kRelease);
+  const GripperEvent* r2 = Event(plan->trajectory, "s2", GripperAction::kRelease);
+  ASSERT_TRUE(r1 && r2);
+  EXPECT_NE(r1->time_s, r2->time_s);
+  const double conflict = planner_->options().stagger_distance_m;
+  double closest = 1e9;
+  for (double t = 0.0; t <= plan->trajectory.duration_s(); t += 0.002) {
+    closest = std::min(closest,
+                       (ToolAt(plan->trajectory, "left", t) - ToolAt(plan->trajectory, "right", t)).norm());
+  }
+  EXPECT_GE(closest, conflict);
+}
+
+}  // namespace
+}  // namespace exs2d::coordinator

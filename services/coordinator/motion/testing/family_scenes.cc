@@ -1,0 +1,174 @@
+#include "services/coordinator/motion/testing/family_scenes.h"
+
+#include <map>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/cell/cell_model.h"
+#include "services/arm_gateway/tasks/oracle.h"
+#include "services/arm_gateway/tasks/scene_text.h"
+#include "services/arm_gateway/tasks/task_registry.h"
+#include "services/coordinator/scheduling/scheduler.h"
+
+namespace exs2d::coordinator::testing {
+namespace {
+
+namespace tasks = arm_gateway::tasks;
+
+PickPlaceAction ToAction(const tasks::OracleAction& oracle, const domain::SceneObject& object) {
+  PickPlaceAction action;
+  action.subtask_id = oracle.subtask_id;
+  action.pick_position_m = oracle.pick_position_m;
+  action.pick_yaw_rad = oracle.pick_yaw_rad;
+  action.place_position_m = oracle.place_position_m;
+  action.place_yaw_rad = oracle.place_yaw_rad;
+  action.pick_object_id = oracle.object_id;
+  action.held_size_m = Eigen::Vector3d(object.size_x_m, object.size_y_m, object.size_z_m);
+  action.place_target_id = oracle.target_object_id;
+  return action;
+}
+
+// Fills scene->request (and ready_subtasks) from the episode, its done subtasks and the current poses.
+absl::Status BuildRequest(const RoundPlanner& planner, FamilyScene* scene) {
+  RoundRequest& request = scene->request;
+  request.subtasks = scene->episode.subtasks;
+  request.actions.clear();
+  request.arms.clear();
+  scene->ready_subtasks = 0;
+  const domain::SceneDescription description = tasks::DescribeScene(scene->episode, scene->poses);
+  request.scene_boxes = cell::ObstaclesFromScene(description);
+  std::map<std::string, const domain::SceneObject*> object_of;
+  for (const domain::SceneObject& object : description.objects) object_of[object.id] = &object;
+
+  absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
+  if (!ready.ok()) return ready.status();
+  const std::set<std::string> ready_set(ready->begin(), ready->end());
+  const std::set<std::string> done(request.done.begin(), request.done.end());
+  absl::StatusOr<std::vector<tasks::OracleAction>> open_loop = tasks::OracleActions(scene->episode);
+  if (!open_loop.ok()) return open_loop.status();
+  for (const tasks::OracleAction& predicted : *open_loop) {
+    const std::string& id = predicted.subtask_id;
+    if (done.count(id) > 0) continue;
+    const bool is_ready = ready_set.count(id) > 0;
+    bool candidate = false;
+    if (!is_ready) {
+      // Pipelining: every predecessor done but one, and that one ready.
+      for (const domain::Subtask& subtask : request.subtasks) {
+        if (subtask.id != id) continue;
+        int pending = 0;
+        bool ready_one = false;
+        for (const std::string& p : subtask.predecessors) {
+          if (done.count(p) > 0) continue;
+          ++pending;
+          ready_one = ready_set.count(p) > 0;
+        }
+        candidate = pending == 1 && ready_one;
+      }
+      if (!candidate) continue;
+    }
+    tasks::OracleAction oracle = predicted;
+    if (is_ready) {
+      absl::StatusOr<tasks::OracleAction> now = tasks::OracleActionFor(scene->episode, id, scene->poses);
+      if (!now.ok()) return now.status();
+      oracle = *std::move(now);
+    } else {
+      // Picked from where the object is now; placed where the predecessor is predicted to end.
+      absl::StatusOr<tasks::OracleAction> now = tasks::OracleActionFor(scene->episode, id, scene->poses);
+      if (!now.ok()) return now.status();
+      oracle.pick_position_m = now->pick_position_m;
+      oracle.pick_yaw_rad = now->pick_yaw_rad;
+    }
+    auto object = object_of.find(oracle.object_id);
+    if (object == object_of.end()) {
+      return absl::InternalError(absl::StrCat(scene->family, " seed ", scene->seed, ": subtask ", id,
+                                              " picks unknown object ", oracle.object_id));
+    }
+    request.actions.push_back(ToAction(oracle, *object->second));
+    scene->ready_subtasks += is_ready;
+  }
+  for (size_t k = 0; k < planner.cell().arms().size(); ++k) {
+    request.arms.push_back({planner.cell().arms()[k].name, planner.park_joints(static_cast<int>(k)), true});
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const std::string& family,
+                                            uint64_t seed) {
+  absl::StatusOr<std::unique_ptr<tasks::TaskFamily>> generator = tasks::CreateTaskFamily(family);
+  if (!generator.ok()) return generator.status();
+  const cell::WorkspaceConfig& cell_workspace = planner.cell().config().workspace;
+  tasks::GenerateOptions options;
+  options.seed = seed;
+  options.split = tasks::Split::kEval;
+  options.workspace = {cell_workspace.x_min_m, cell_workspace.x_max_m, cell_workspace.y_min_m,
+                       cell_workspace.y_max_m};
+  absl::StatusOr<tasks::Episode> episode = (*generator)->Generate(options);
+  if (!episode.ok()) return episode.status();
+  FamilyScene scene;
+  scene.family = family;
+  scene.seed = seed;
+  scene.episode = *std::move(episode);
+  scene.poses = tasks::InitialPoses(scene.episode);
+  if (absl::Status status = BuildRequest(planner, &scene); !status.ok()) return status;
+  return scene;
+}
+
+absl::StatusOr<std::vector<FamilyScene>> MakeFamilyScenes(const RoundPlanner& planner, int per_family,
+                                                          uint64_t first_seed) {
+  std::vector<FamilyScene> scenes;
+  for (const std::string& family : tasks::TaskFamilyNames()) {
+    for (int i = 0; i < per_family; ++i) {
+      absl::StatusOr<FamilyScene> scene = MakeFamilyScene(planner, family, first_seed + i);
+      if (!scene.ok()) return scene.status();
+      scenes.push_back(*std::move(scene));
+    }
+  }
+  return scenes;
+}
+
+absl::StatusOr<FamilyScene> NextFamilyRound(const RoundPlanner& planner, const FamilyScene& scene,
+                                            const RoundPlan& plan) {
+  FamilyScene next = scene;
+  ++next.round;
+  for (const ScheduledAction& scheduled : plan.round.actions) {
+    auto action =
+        std::find_if(scene.request.actions.begin(), scene.request.actions.end(),
+                     [&](const PickPlaceAction& a) { return a.subtask_id == scheduled.subtask_id; });
+    if (action == scene.request.actions.end()) {
+      return absl::InternalError(
+          absl::StrCat("plan names subtask ", scheduled.subtask_id, " without an action"));
+    }
+    const tasks::TaskObject* object = tasks::FindObject(scene.episode, action->pick_object_id);
+    if (object == nullptr) {
+      return absl::InternalError(absl::StrCat("subtask ", scheduled.subtask_id, " picks an unknown object"));
+    }
+    // The object turns with the tool; its grasp point ends at the release position.
+    auto relay = plan.relay_actions.find(scheduled.subtask_id);
+    const PickPlaceAction& executed = relay != plan.relay_actions.end() ? relay->second : *action;
+    const tasks::ObjectPose3 before = scene.poses.count(object->id) > 0
+                                          ? scene.poses.at(object->id)
+                                          : tasks::PoseFromSe2(object->pose, object->z_m);
+    const double yaw = tasks::YawOf(before.orientation) + executed.place_yaw_rad - executed.pick_yaw_rad;
+    const Eigen::Vector3d grasp_local(object->grasp_point_m.x(), object->grasp_point_m.y(), object->height_m);
+    const Eigen::Vector3d origin =
+        executed.place_position_m - Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * grasp_local;
+    domain::Se2Pose pose;
+    pose.x_m = origin.x();
+    pose.y_m = origin.y();
+    pose.yaw_rad = yaw;
+    next.poses[object->id] = tasks::PoseFromSe2(pose, origin.z());
+    if (relay == plan.relay_actions.end()) next.request.done.push_back(scheduled.subtask_id);
+  }
+  if (next.finished()) {
+    next.request.actions.clear();
+    return next;
+  }
+  if (absl::Status status = BuildRequest(planner, &next); !status.ok()) return status;
+  return next;
+}
+
+}  // namespace exs2d::coordinator::testing

@@ -1,0 +1,54 @@
+// PlanRound requests built from the benchmark task families' real scene generators
+// (services/arm_gateway/tasks: stack-blocks-in-zone, blocks-in-bowls, symmetric-letters, assemble-kit), for
+// the motion benchmark and tests. Ground truth stands in for perception and grounding: scene boxes from the
+// episode's objects at their current poses (tasks::DescribeScene → cell::ObstaclesFromScene, zones left
+// out), actions from the scripted demonstrator (tasks::OracleActionFor) for every ready subtask and every
+// pipelining candidate (a subtask whose only undone predecessor is ready; its place as if that predecessor
+// ended on target, as the orchestrator predicts it), arms parked at the start of every round.
+//
+// NextFamilyRound walks an episode open loop: every action of a plan ends exactly where the oracle puts it
+// (a handoff leg leaves its object at the relay point), so every round of a task can be planned in turn.
+//
+// Frames and units: world frame, meters, radians. Thread-safety: pure functions.
+// Status codes: the family generator's (NOT_FOUND for an unknown family, INVALID_ARGUMENT), INTERNAL when
+// the episode's oracle actions do not match its subtasks or a plan names an unknown subtask.
+#ifndef EXS2D_SERVICES_COORDINATOR_MOTION_TESTING_FAMILY_SCENES_H_
+#define EXS2D_SERVICES_COORDINATOR_MOTION_TESTING_FAMILY_SCENES_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/arm_gateway/tasks/episode.h"
+#include "services/coordinator/motion/round_planner.h"
+
+namespace exs2d::coordinator::testing {
+
+struct FamilyScene {
+  std::string family;
+  uint64_t seed = 0;
+  int round = 0;  // 0 for the first round.
+  RoundRequest request;
+  int ready_subtasks = 0;  // Of request.actions, how many are ready now (the rest are pipelining candidates).
+  arm_gateway::tasks::Episode episode;
+  arm_gateway::tasks::ObjectPoseMap poses;  // Current object poses (missing: initial pose).
+
+  bool finished() const { return request.done.size() == request.subtasks.size(); }
+};
+
+// The episode of `family` for `seed` (evaluation split) in the planner's cell workspace, as its first round.
+absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const std::string& family,
+                                            uint64_t seed);
+
+// `per_family` seeds (first_seed, first_seed + 1, ...) of every family, in DESIGN §5 order.
+absl::StatusOr<std::vector<FamilyScene>> MakeFamilyScenes(const RoundPlanner& planner, int per_family,
+                                                          uint64_t first_seed = 1);
+
+// The round after `plan` (planned for `scene`) ran as planned; finished() when every subtask is done.
+absl::StatusOr<FamilyScene> NextFamilyRound(const RoundPlanner& planner, const FamilyScene& scene,
+                                            const RoundPlan& plan);
+
+}  // namespace exs2d::coordinator::testing
+
+#endif  // EXS2D_SERVICES_COORDINATOR_MOTION_TESTING_FAMILY_SCENES_H_
