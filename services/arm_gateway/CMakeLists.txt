@@ -12,10 +12,11 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
    AND TARGET exs2d_arm_gateway_sim_cell)
   exs2d_cc_library(AREA arm_gateway NAME service
     SRCS arm_gateway_conversions.cc arm_gateway_service.cc backend_factory.cc backends/sim/gateway_sim_backend.cc
+      gateway_config.cc
     HDRS arm_gateway_conversions.h arm_gateway_service.h backend_factory.h arm_backend.h
-      backends/sim/gateway_sim_backend.h
+      backends/sim/gateway_sim_backend.h gateway_config.h
     PUBLIC_DEPS exs2d::arm_gateway::safety exs2d::proto::arm_v1 exs2d::common::cell_model exs2d::common::domain
-      absl::statusor absl::synchronization
+      exs2d::common::config absl::statusor absl::synchronization
     PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::sim
       exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
       exs2d::common::geometry exs2d::common::observation exs2d::common::grpc_status exs2d::common::logging

@@ -87,6 +87,8 @@ absl::StatusOr<CellBackends> MakeSim(const cell::CellModel& cell, const SimSetti
   options.color_noise_stddev = settings.camera_noise_color;
   options.depth_noise_stddev_m = settings.camera_noise_depth_m;
   ASSIGN_OR_RETURN(sim::SimWorldConfig config, sim::SimWorldConfigFromCell(cell.config(), options));
+  config.fault_injection.arm = settings.fault_injection_arm;
+  config.fault_injection.after_rounds = settings.fault_injection_after_rounds;
   const cell::WorkspaceConfig& w = cell.config().workspace;
   const tasks::Workspace workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m};
   CellBackends out;

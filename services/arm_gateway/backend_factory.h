@@ -27,6 +27,10 @@ struct SimSettings {
   double camera_noise_depth_m = 0.0;
   double camera_noise_color = 0.0;
   uint64_t noise_seed = 1;
+  // Test hook (sim.fault_injection.*, see SimFaultInjection): in every world, once `after_rounds` rounds have
+  // completed since its last reset, the next round moving this arm faults it halfway. Empty: off.
+  std::string fault_injection_arm;
+  int fault_injection_after_rounds = 0;
 };
 
 struct BackendSettings {

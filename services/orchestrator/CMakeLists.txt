@@ -17,3 +17,6 @@ exs2d_cc_binary(NAME orchestrator
 
 exs2d_cc_test(AREA orchestrator NAME service SRCS test/orchestrator_service_test.cc
   DEPS exs2d::orchestrator::loop)
+
+exs2d_cc_test(AREA orchestrator NAME task_runner SRCS test/task_runner_test.cc
+  DEPS exs2d::orchestrator::loop exs2d::common::image absl::strings absl::synchronization)

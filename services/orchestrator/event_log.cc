@@ -35,4 +35,26 @@ void EventLog::MarkFinished(const std::string& task_id) {
   tasks_[task_id].finished = true;
 }
 
+absl::Status EventLog::FinishWithoutRunning(const v1::Task& task, v1::TaskStatus status,
+                                            const std::string& message) {
+  ASSIGN_OR_RETURN(v1::Task stored, store_->GetTask(task.task_id()));
+  if (stored.last_sequence() == 0) {
+    v1::TaskEvent accepted;
+    accepted.set_task_id(task.task_id());
+    *accepted.mutable_accepted()->mutable_request() = task.request();
+    accepted.mutable_accepted()->set_world_id(task.world_id());
+    accepted.mutable_accepted()->set_instruction(task.instruction().empty() ? task.request().instruction()
+                                                                            : task.instruction());
+    RETURN_IF_ERROR(Append(std::move(accepted)).status());
+  }
+  v1::TaskEvent finished;
+  finished.set_task_id(task.task_id());
+  finished.mutable_finished()->set_status(status);
+  finished.mutable_finished()->set_status_message(message);
+  *finished.mutable_finished()->mutable_metrics() = stored.metrics();
+  absl::Status appended = Append(std::move(finished)).status();
+  MarkFinished(task.task_id());
+  return appended;
+}
+
 }  // namespace exs2d::orchestrator

@@ -33,6 +33,11 @@ class EventLog final {
   // No more events will come for the task: wakes every waiter.
   void MarkFinished(const std::string& task_id);
 
+  // Ends a task that never ran (refused by a busy hardware cell, cancelled while queued): appends TaskAccepted
+  // (when the task has no event yet, so every stream starts with it) and TaskFinished(status, message), then
+  // marks the task finished. `task` is the stored record (its request goes into TaskAccepted).
+  absl::Status FinishWithoutRunning(const v1::Task& task, v1::TaskStatus status, const std::string& message);
+
  private:
   struct TaskState {
     uint64_t last_sequence = 0;

@@ -64,6 +64,11 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   loop.generate_timeout = config.subtask_generator.default_deadline;
   loop.plan_timeout = config.coordinator.default_deadline;
   loop.capture_timeout = config.arm_gateway.default_deadline;
+  ASSIGN_OR_RETURN(loop.speculative_grounding, reader.GetBool("loop.speculative_grounding", true));
+  ASSIGN_OR_RETURN(std::string color_encoding,
+                   reader.GetEnum("loop.capture_color_encoding", {"jpeg", "raw_rgb8"}, std::string("jpeg")));
+  loop.capture_color_encoding = color_encoding == "raw_rgb8" ? exs2d::common::v1::IMAGE_ENCODING_RAW_RGB8
+                                                             : exs2d::common::v1::IMAGE_ENCODING_JPEG;
   ASSIGN_OR_RETURN(int64_t queue, reader.GetInt("loop.hardware_queue_capacity", 0, 100, 4));
   config.manager.queue_capacity = static_cast<int>(queue);
   return config;

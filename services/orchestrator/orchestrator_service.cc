@@ -108,6 +108,14 @@ grpc::Status OrchestratorServiceImpl::ExecuteTask(grpc::ServerContext* context,
       refused.set_status(v1::TASK_STATUS_FAILED);
       refused.set_status_message(std::string(started.message()));
       store_->UpdateTask(refused, absl::Now()).IgnoreError();
+      // The task has an id: its stream, like every other, is TaskAccepted then TaskFinished; the caller then
+      // gets the refusal's own code.
+      events_->FinishWithoutRunning(refused, v1::TASK_STATUS_FAILED, refused.status_message()).IgnoreError();
+      StreamEvents(context, task_id, 0, [writer](const v1::TaskEvent& event) {
+        v1::ExecuteTaskResponse response;
+        *response.mutable_event() = event;
+        return writer->Write(response);
+      }).IgnoreError();
       return ToGrpcStatus(started);
     }
   }

@@ -3,6 +3,8 @@
 //
 // Streams: ExecuteTask and WatchTask send every stored event after a sequence number, then live ones until
 // the task finishes; a client that disconnects simply stops reading (the task goes on; CancelTask stops it).
+// Every task that got an id streams TaskAccepted first and TaskFinished last: a task a busy hardware cell
+// refuses is stored FAILED with those two events, which ExecuteTask streams before ending FAILED_PRECONDITION.
 //
 // Thread-safety: gRPC calls methods concurrently; all state is in the thread-safe store, event log and manager.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_ORCHESTRATOR_SERVICE_H_

@@ -110,12 +110,7 @@ absl::Status TaskManager::Cancel(const std::string& task_id, const std::string& 
       task.set_status(v1::TASK_STATUS_CANCELLED);
       task.set_status_message(reason);
       store_->UpdateTask(task, absl::Now()).IgnoreError();
-      v1::TaskEvent finished;
-      finished.set_task_id(task_id);
-      finished.mutable_finished()->set_status(v1::TASK_STATUS_CANCELLED);
-      finished.mutable_finished()->set_status_message(reason);
-      events_->Append(std::move(finished)).IgnoreError();
-      events_->MarkFinished(task_id);
+      events_->FinishWithoutRunning(task, v1::TASK_STATUS_CANCELLED, reason).IgnoreError();
       return absl::OkStatus();
     }
   }

@@ -46,7 +46,8 @@ class TaskManager final {
   // the task did not ask to wait, or the wait queue is full.
   absl::Status Start(const CellDependencies* cell, const v1::Task& task);
 
-  // Cancels a running or queued task. NOT_FOUND when it is not running in this process.
+  // Cancels a running or queued task (a queued one ends CANCELLED with TaskAccepted + TaskFinished events).
+  // NOT_FOUND when it is not running in this process.
   absl::Status Cancel(const std::string& task_id, const std::string& reason);
 
   // The status Run() returned for a task that ran here (UNAVAILABLE naming a dependency, ...). Waits up to

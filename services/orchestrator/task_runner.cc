@@ -10,9 +10,11 @@
 #include "common/grpc_status/grpc_status.h"
 #include "common/image/image_codec.h"
 #include "common/observation/proto_observation.h"
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include "common/logging/log_context.h"
 #include "common/status/status_macros.h"
+#include "google/protobuf/util/message_differencer.h"
 #include "google/protobuf/util/time_util.h"
 #include "spdlog/spdlog.h"
 
@@ -24,6 +26,7 @@ namespace common = exs2d::common::v1;
 namespace coordination = exs2d::coordination::v1;
 namespace grounding = exs2d::grounding::v1;
 namespace subtask = exs2d::subtask::v1;
+using ::google::protobuf::util::MessageDifferencer;
 
 bool IsDependencyFailure(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
@@ -48,6 +51,35 @@ const common::Subtask* TargetProducer(const common::SubtaskDag& dag, const commo
     if (same_id || same_kind) return &other;
   }
   return nullptr;
+}
+
+constexpr int kThumbnailWidth = 320;
+
+// A JPEG of the color image at most kThumbnailWidth wide. A JPEG frame at least twice that wide is decoded
+// straight at half size (libjpeg scales in the DCT: a fraction of a full decode plus a resize).
+absl::StatusOr<EncodedImage> Thumbnail(const common::Observation& observation) {
+  const common::Image& color = observation.color();
+  cv::Mat rgb;
+  if (color.encoding() == common::IMAGE_ENCODING_JPEG && color.width() >= 2 * kThumbnailWidth &&
+      !color.data().empty()) {
+    try {
+      const cv::Mat bytes(1, static_cast<int>(color.data().size()), CV_8UC1,
+                          const_cast<char*>(color.data().data()));
+      const cv::Mat bgr = cv::imdecode(bytes, cv::IMREAD_REDUCED_COLOR_2);
+      if (!bgr.empty()) cv::cvtColor(bgr, rgb, cv::COLOR_BGR2RGB);
+    } catch (const cv::Exception&) {
+      rgb.release();  // Not a decodable JPEG after all: the full decode below reports why.
+    }
+  }
+  if (rgb.empty()) {
+    ASSIGN_OR_RETURN(rgb, observation::DecodeColor(observation, "observation"));
+  }
+  if (rgb.cols > kThumbnailWidth) {
+    cv::Mat small;
+    cv::resize(rgb, small, cv::Size(kThumbnailWidth, rgb.rows * kThumbnailWidth / rgb.cols), 0, 0, cv::INTER_AREA);
+    rgb = small;
+  }
+  return EncodeColorImage(rgb, ImageEncoding::kJpeg, 80);
 }
 
 }  // namespace
@@ -105,6 +137,16 @@ absl::Status TaskRunner::Emit(v1::TaskEvent event) {
   return events_->Append(std::move(event)).status();
 }
 
+absl::Status TaskRunner::EmitAccepted() {
+  v1::TaskEvent accepted;
+  *accepted.mutable_accepted()->mutable_request() = task_.request();
+  accepted.mutable_accepted()->set_world_id(world_id_);
+  accepted.mutable_accepted()->set_instruction(task_.instruction().empty() ? task_.request().instruction()
+                                                                           : task_.instruction());
+  accepted_emitted_ = true;
+  return Emit(std::move(accepted));
+}
+
 void TaskRunner::AddStage(const std::string& stage, absl::Duration spent) {
   stage_seconds_[stage] += absl::ToDoubleSeconds(spent);
 }
@@ -122,47 +164,63 @@ void TaskRunner::StopArms(const std::string& reason) {
   }
 }
 
-absl::Status TaskRunner::Observe(uint32_t round) {
+absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common::Subtask*>& speculate) {
+  // Calls still running on the previous observation are joined first: the new one replaces it.
+  speculative_.clear();
+  unused_groundings_.clear();
+
   absl::Time start = absl::Now();
   arm::CaptureRequest capture;
   capture.set_world_id(world_id_);
-  capture.set_color_encoding(common::IMAGE_ENCODING_JPEG);
+  capture.set_color_encoding(config_.capture_color_encoding);
   capture.set_depth_encoding(common::IMAGE_ENCODING_RAW_DEPTH_F32);
   arm::CaptureResponse captured;
   RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
                              deps_.arm_gateway->Capture(Context(config_.capture_timeout).get(), capture, &captured)));
-  observation_ = std::move(*captured.mutable_observation());
+  observation_ = std::make_shared<const common::Observation>(std::move(*captured.mutable_observation()));
   AddStage("capture", absl::Now() - start);
+
+  // The thumbnail is made while DescribeScene runs.
+  start = absl::Now();
+  std::future<std::pair<grpc::Status, grounding::DescribeSceneResponse>> described_future =
+      std::async(std::launch::async, [this, observation = observation_, workspace = workspace_,
+                                      timeout = config_.grounding_timeout] {
+        grounding::DescribeSceneRequest describe;
+        *describe.mutable_observation() = *observation;
+        *describe.mutable_workspace() = workspace;
+        std::pair<grpc::Status, grounding::DescribeSceneResponse> out;
+        out.first = deps_.grounding->DescribeScene(Context(timeout).get(), describe, &out.second);
+        return out;
+      });
   v1::TaskEvent event;
   auto* observed = event.mutable_observation_captured();
   observed->set_round(round);
-  *observed->mutable_capture_time() = observation_.capture_time();
-  observed->set_width(observation_.color().width());
-  observed->set_height(observation_.color().height());
+  *observed->mutable_capture_time() = observation_->capture_time();
+  observed->set_width(observation_->color().width());
+  observed->set_height(observation_->color().height());
   // A thumbnail for progress views and frame strips; a frame that does not decode simply has none.
-  if (absl::StatusOr<cv::Mat> color = observation::DecodeColor(observation_, "observation"); color.ok()) {
-    cv::Mat small = *color;
-    if (small.cols > 320) cv::resize(*color, small, cv::Size(320, color->rows * 320 / color->cols), 0, 0, cv::INTER_AREA);
-    if (absl::StatusOr<EncodedImage> jpeg = EncodeColorImage(small, ImageEncoding::kJpeg, 80); jpeg.ok()) {
-      auto* thumbnail = observed->mutable_thumbnail();
-      thumbnail->set_width(static_cast<uint32_t>(jpeg->width));
-      thumbnail->set_height(static_cast<uint32_t>(jpeg->height));
-      thumbnail->set_encoding(common::IMAGE_ENCODING_JPEG);
-      thumbnail->set_data(std::move(jpeg->data));
+  if (absl::StatusOr<EncodedImage> jpeg = Thumbnail(*observation_); jpeg.ok()) {
+    auto* thumbnail = observed->mutable_thumbnail();
+    thumbnail->set_width(static_cast<uint32_t>(jpeg->width));
+    thumbnail->set_height(static_cast<uint32_t>(jpeg->height));
+    thumbnail->set_encoding(common::IMAGE_ENCODING_JPEG);
+    thumbnail->set_data(std::move(jpeg->data));
+  }
+  const absl::Status emitted = Emit(std::move(event));
+
+  std::pair<grpc::Status, grounding::DescribeSceneResponse> described = described_future.get();
+  AddStage("describe", absl::Now() - start);
+  RETURN_IF_ERROR(emitted);
+  RETURN_IF_ERROR(Dependency(deps_.grounding_name, described.first));
+  // Only now: the grounding replica has just parsed this frame into its scene cache, so these calls skip the
+  // heightmap; started together with DescribeScene they would each miss the cache and parse it again. They run
+  // alongside verification, ComputeLevels and ListArms.
+  if (config_.speculative_grounding) {
+    for (const common::Subtask* s : speculate) {
+      speculative_[s->id()] = SpeculativeGrounding{*s, StartGrounding(*s)};
     }
   }
-  RETURN_IF_ERROR(Emit(std::move(event)));
-
-  start = absl::Now();
-  grounding::DescribeSceneRequest describe;
-  *describe.mutable_observation() = observation_;
-  *describe.mutable_workspace() = workspace_;
-  grounding::DescribeSceneResponse described;
-  RETURN_IF_ERROR(Dependency(
-      deps_.grounding_name,
-      deps_.grounding->DescribeScene(Context(config_.grounding_timeout).get(), describe, &described)));
-  scene_ = std::move(*described.mutable_scene());
-  AddStage("describe", absl::Now() - start);
+  scene_ = std::move(*described.second.mutable_scene());
   v1::TaskEvent scene_event;
   scene_event.mutable_scene_described()->set_object_count(static_cast<uint32_t>(scene_.objects_size()));
   scene_event.mutable_scene_described()->set_text(scene_.text());
@@ -172,7 +230,7 @@ absl::Status TaskRunner::Observe(uint32_t round) {
 absl::Status TaskRunner::Generate(bool replanned) {
   const absl::Time start = absl::Now();
   subtask::GenerateSubtasksRequest request;
-  *request.mutable_observation() = observation_;
+  *request.mutable_observation() = *observation_;
   *request.mutable_scene() = scene_;
   request.set_instruction(task_.instruction());
   subtask::GenerateSubtasksResponse response;
@@ -183,7 +241,7 @@ absl::Status TaskRunner::Generate(bool replanned) {
   if (task_.request().options().infer_precedence()) {
     subtask::InferPrecedenceRequest infer;
     *infer.mutable_subtasks() = dag_.subtasks();
-    *infer.mutable_observation() = observation_;
+    *infer.mutable_observation() = *observation_;
     *infer.mutable_scene() = scene_;
     infer.set_instruction(task_.instruction());
     subtask::InferPrecedenceResponse inferred;
@@ -214,52 +272,88 @@ absl::Status TaskRunner::Generate(bool replanned) {
   return Emit(std::move(event));
 }
 
-absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
-                                       std::vector<common::GroundedAction>* actions) {
-  const absl::Time start = absl::Now();
-  // Pipelining candidates: a not-done subtask whose only unmet predecessor is a ready one.
-  std::set<std::string> ready_set(ready.begin(), ready.end());
-  std::vector<const common::Subtask*> to_ground;
+std::set<std::string> TaskRunner::LocalReadySet(const std::set<std::string>& done) const {
+  std::set<std::string> ready;
   for (const common::Subtask& s : dag_.subtasks()) {
-    if (progress_[s.id()].done || progress_[s.id()].failed) continue;
+    auto p = progress_.find(s.id());
+    if (done.count(s.id()) != 0 || (p != progress_.end() && p->second.failed)) continue;
+    if (std::all_of(s.predecessors().begin(), s.predecessors().end(),
+                    [&](const std::string& id) { return done.count(id) != 0; })) {
+      ready.insert(s.id());
+    }
+  }
+  return ready;
+}
+
+std::vector<const common::Subtask*> TaskRunner::GroundingCandidates(const std::set<std::string>& done,
+                                                                   const std::set<std::string>& ready) const {
+  std::vector<const common::Subtask*> candidates;
+  for (const common::Subtask& s : dag_.subtasks()) {
+    auto p = progress_.find(s.id());
+    if (done.count(s.id()) != 0 || (p != progress_.end() && p->second.failed)) continue;
+    // Pipelining candidates: a not-done subtask whose only unmet predecessor is a ready one.
     int unmet_ready = 0;
     bool other_unmet = false;
-    for (const std::string& p : s.predecessors()) {
-      if (progress_[p].done) continue;
-      if (ready_set.count(p) != 0) {
+    for (const std::string& id : s.predecessors()) {
+      if (done.count(id) != 0) continue;
+      if (ready.count(id) != 0) {
         ++unmet_ready;
       } else {
         other_unmet = true;
       }
     }
-    if (ready_set.count(s.id()) != 0 || (unmet_ready == 1 && !other_unmet)) to_ground.push_back(&s);
+    if (ready.count(s.id()) != 0 || (unmet_ready == 1 && !other_unmet)) candidates.push_back(&s);
   }
+  return candidates;
+}
 
-  const grounding::MaskMode mask_mode = task_.request().options().mask_mode();
-  struct Outcome {
-    grpc::Status status;
-    grounding::GroundSubtaskResponse response;
-  };
-  // Fan out over the grounding replicas (the channel is round-robin over every address).
-  std::vector<std::future<Outcome>> futures;
-  for (const common::Subtask* s : to_ground) {
-    futures.push_back(std::async(std::launch::async, [this, s, mask_mode] {
-      grounding::GroundSubtaskRequest request;
-      *request.mutable_observation() = observation_;
-      *request.mutable_workspace() = workspace_;
-      *request.mutable_subtask() = *s;
-      request.set_instruction(task_.instruction());
-      request.set_mask_mode(mask_mode);
-      Outcome outcome;
-      outcome.status =
-          deps_.grounding->GroundSubtask(Context(config_.grounding_timeout).get(), request, &outcome.response);
-      return outcome;
-    }));
+std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const common::Subtask& subtask) const {
+  // Everything the call reads is captured by value: it may outlive this round's loop state.
+  return std::async(std::launch::async, [this, observation = observation_, workspace = workspace_, subtask,
+                                         instruction = task_.instruction(),
+                                         mask_mode = task_.request().options().mask_mode(),
+                                         timeout = config_.grounding_timeout] {
+    grounding::GroundSubtaskRequest request;
+    *request.mutable_observation() = *observation;
+    *request.mutable_workspace() = workspace;
+    *request.mutable_subtask() = subtask;
+    request.set_instruction(instruction);
+    request.set_mask_mode(mask_mode);
+    GroundingOutcome outcome;
+    outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
+    return outcome;
+  });
+}
+
+absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
+                                       std::vector<common::GroundedAction>* actions) {
+  const absl::Time start = absl::Now();
+  std::set<std::string> done;
+  for (const auto& [id, p] : progress_) {
+    if (p.done) done.insert(id);
   }
+  const std::set<std::string> ready_set(ready.begin(), ready.end());
+  const std::vector<const common::Subtask*> to_ground = GroundingCandidates(done, ready_set);
+
+  // Reuse a call started on this very observation for the same subtask; start the others now. The channel is
+  // round-robin over every grounding replica.
+  std::vector<std::future<GroundingOutcome>> futures;
+  for (const common::Subtask* s : to_ground) {
+    auto it = speculative_.find(s->id());
+    if (it != speculative_.end() && MessageDifferencer::Equals(it->second.subtask, *s)) {
+      futures.push_back(std::move(it->second.outcome));
+      speculative_.erase(it);
+    } else {
+      futures.push_back(StartGrounding(*s));
+    }
+  }
+  for (auto& [id, unused] : speculative_) unused_groundings_.push_back(std::move(unused.outcome));
+  speculative_.clear();
+
   std::map<std::string, common::GroundedAction> grounded;
   absl::Status first_error;
   for (size_t i = 0; i < futures.size(); ++i) {
-    Outcome outcome = futures[i].get();
+    GroundingOutcome outcome = futures[i].get();
     const common::Subtask& s = *to_ground[i];
     const bool is_ready = ready_set.count(s.id()) != 0;
     if (!outcome.status.ok()) {
@@ -304,7 +398,27 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
   arm::ExecuteRoundRequest request;
   request.set_world_id(world_id_);
   request.set_round_id(absl::StrCat(task_.task_id(), "/r", round));
-  *request.mutable_trajectory() = plan.trajectory();
+  // A dropped arm is not commanded at all (the gateway refuses any trajectory naming a faulted arm); the
+  // coordinator holds it still where it stopped, so leaving its constant trajectory out changes no motion.
+  for (const common::ArmTrajectory& arm_trajectory : plan.trajectory().arms()) {
+    if (excluded_arms_.count(arm_trajectory.arm()) == 0) {
+      *request.mutable_trajectory()->add_arms() = arm_trajectory;
+      continue;
+    }
+    double max_motion_rad = 0.0;
+    for (const common::JointTrajectoryPoint& point : arm_trajectory.points()) {
+      const common::JointTrajectoryPoint& first = arm_trajectory.points(0);
+      for (int j = 0; j < point.positions_rad_size() && j < first.positions_rad_size(); ++j) {
+        max_motion_rad = std::max(max_motion_rad, std::abs(point.positions_rad(j) - first.positions_rad(j)));
+      }
+    }
+    if (max_motion_rad > 1e-6 || !arm_trajectory.gripper_events().empty()) {
+      return absl::InternalError(absl::StrCat(deps_.coordinator_name, ": the round's trajectory moves excluded arm ",
+                                              arm_trajectory.arm(), " (a joint by up to ", max_motion_rad,
+                                              " rad, ", arm_trajectory.gripper_events_size(), " gripper events)"));
+    }
+  }
+  request.mutable_trajectory()->set_duration_s(plan.trajectory().duration_s());
   std::unique_ptr<grpc::ClientContext> context = Context(config_.round_timeout);
   {
     absl::MutexLock lock(&cancel_mutex_);
@@ -341,12 +455,13 @@ bool TaskRunner::ObjectNear(const common::ObjectRef& ref, double x, double y) co
 }
 
 absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
-                                                     uint32_t max_retries) {
+                                                     uint32_t max_retries, bool counts_toward_limit) {
   SubtaskProgress& p = progress_[subtask_id];
   ++p.attempts;
+  if (!counts_toward_limit) ++p.free_attempts;
   auto* metrics = task_.mutable_metrics();
   v1::TaskEvent event;
-  const bool retried = p.attempts <= max_retries;
+  const bool retried = p.attempts - p.free_attempts <= max_retries;
   if (retried) {
     metrics->set_retries(metrics->retries() + 1);
     event.mutable_subtask_retried()->set_subtask_id(subtask_id);
@@ -360,6 +475,23 @@ absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_
   }
   RETURN_IF_ERROR(Emit(std::move(event)));
   return retried;
+}
+
+absl::Status TaskRunner::DropArm(const std::string& arm, const std::string& reason) {
+  if (!excluded_arms_.insert(arm).second) return absl::OkStatus();
+  spdlog::warn("arm {} dropped from allocation: {}", arm, reason);
+  v1::TaskEvent event;
+  event.mutable_arm_dropped()->set_arm(arm);
+  event.mutable_arm_dropped()->set_reason(reason);
+  return Emit(std::move(event));
+}
+
+std::vector<const common::Subtask*> TaskRunner::ExpectedGroundings(const std::set<std::string>& also_done) const {
+  std::set<std::string> done = also_done;
+  for (const auto& [id, p] : progress_) {
+    if (p.done) done.insert(id);
+  }
+  return GroundingCandidates(done, LocalReadySet(done));
 }
 
 bool TaskRunner::AnyObjectNear(double x, double y) const {
@@ -429,6 +561,8 @@ absl::Status TaskRunner::Run() {
                                        : std::string(status.message()));
   store_->UpdateTask(task_, absl::Now()).IgnoreError();
 
+  // A task whose set-up failed (no world, no episode) still streams TaskAccepted before its TaskFinished.
+  if (!accepted_emitted_) EmitAccepted().IgnoreError();
   v1::TaskEvent finished;
   finished.mutable_finished()->set_status(final_status);
   finished.mutable_finished()->set_status_message(task_.status_message());
@@ -468,13 +602,7 @@ absl::Status TaskRunner::RunLoop() {
     }
   }
   store_->UpdateTask(task_, absl::Now()).IgnoreError();
-  {
-    v1::TaskEvent accepted;
-    *accepted.mutable_accepted()->mutable_request() = task_.request();
-    accepted.mutable_accepted()->set_world_id(world_id_);
-    accepted.mutable_accepted()->set_instruction(task_.instruction());
-    RETURN_IF_ERROR(Emit(std::move(accepted)));
-  }
+  RETURN_IF_ERROR(EmitAccepted());
 
   arm::GetCellModelRequest cell_request;
   cell_request.set_world_id(world_id_);
@@ -508,11 +636,11 @@ absl::Status TaskRunner::RunLoop() {
     *levels_request.mutable_dag() = dag_;
     for (const std::string& id : done_ids) levels_request.add_done_subtask_ids(id);
     coordination::ComputeLevelsResponse levels;
-    absl::Time plan_start = absl::Now();
+    const absl::Time levels_start = absl::Now();
     RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
                                deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(),
                                                                 levels_request, &levels)));
-    AddStage("plan", absl::Now() - plan_start);
+    AddStage("plan", absl::Now() - levels_start);
     std::vector<std::string> ready;
     for (const std::string& id : levels.ready_subtask_ids()) {
       if (!progress_[id].failed) ready.push_back(id);
@@ -522,6 +650,15 @@ absl::Status TaskRunner::RunLoop() {
       return absl::OkStatus();  // Round limit: the task ends FAILED on its own terms (not every subtask done).
     }
 
+    // The arms' states are needed for the plan only, but asking now overlaps the call with grounding.
+    std::future<std::pair<grpc::Status, arm::ListArmsResponse>> arms_future =
+        std::async(std::launch::async, [this, timeout = config_.capture_timeout, world = world_id_] {
+          arm::ListArmsRequest list_request;
+          list_request.set_world_id(world);
+          std::pair<grpc::Status, arm::ListArmsResponse> out;
+          out.first = deps_.arm_gateway->ListArms(Context(timeout).get(), list_request, &out.second);
+          return out;
+        });
     std::vector<common::GroundedAction> actions;
     absl::Status grounded = GroundActions(ready, &actions);
     if (absl::IsUnavailable(grounded)) return grounded;
@@ -535,7 +672,7 @@ absl::Status TaskRunner::RunLoop() {
         RETURN_IF_ERROR(RecordFailedAttempt(id, std::string(grounded.message()), max_retries).status());
       }
       if (have.empty()) {
-        RETURN_IF_ERROR(Observe(round));
+        RETURN_IF_ERROR(Observe(round, ExpectedGroundings({})));
         continue;
       }
     }
@@ -559,15 +696,21 @@ absl::Status TaskRunner::RunLoop() {
         settled_without_motion = true;
       }
     }
+    std::pair<grpc::Status, arm::ListArmsResponse> listed = arms_future.get();
     if (settled_without_motion) continue;
 
-    // Plan the round.
-    arm::ListArmsRequest list_request;
-    list_request.set_world_id(world_id_);
-    arm::ListArmsResponse arms;
-    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                               deps_.arm_gateway->ListArms(Context(config_.capture_timeout).get(), list_request,
-                                                           &arms)));
+    // Plan the round. An arm the gateway reports faulted is dropped before it is planned for.
+    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name, listed.first));
+    const arm::ListArmsResponse& arms = listed.second;
+    for (const common::ArmState& state : arms.arms()) {
+      if (state.fault().faulted()) {
+        RETURN_IF_ERROR(DropArm(state.name(), state.fault().reason().empty() ? "arm reported faulted"
+                                                                             : state.fault().reason()));
+      }
+    }
+    if (!arms.arms().empty() && excluded_arms_.size() >= static_cast<size_t>(arms.arms_size())) {
+      return absl::FailedPreconditionError("every arm of the cell is faulted");
+    }
     coordination::PlanRoundRequest plan_request;
     *plan_request.mutable_dag() = dag_;
     for (const std::string& id : done_ids) plan_request.add_done_subtask_ids(id);
@@ -592,7 +735,7 @@ absl::Status TaskRunner::RunLoop() {
     plan_request.set_allocation_mode(allocation);
     plan_request.set_planner(options.planner());
     coordination::PlanRoundResponse plan;
-    plan_start = absl::Now();
+    absl::Time plan_start = absl::Now();
     absl::Status planned = Dependency(
         deps_.coordinator_name, deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
     if (!planned.ok() && !absl::IsUnavailable(planned) && allocation != coordination::ALLOCATION_MODE_SEQUENTIAL) {
@@ -613,7 +756,7 @@ absl::Status TaskRunner::RunLoop() {
         ASSIGN_OR_RETURN(bool retried, RecordFailedAttempt(id, std::string(planned.message()), max_retries));
         any_left = any_left || retried;
       }
-      if (any_left) RETURN_IF_ERROR(Observe(round));
+      if (any_left) RETURN_IF_ERROR(Observe(round, ExpectedGroundings({})));
       continue;
     }
     if (plan.assignments_size() == 0) {
@@ -621,24 +764,32 @@ absl::Status TaskRunner::RunLoop() {
           absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(ready, ", "),
                        plan.fallback_reason().empty() ? "" : absl::StrCat(": ", plan.fallback_reason())));
     }
+    for (const coordination::Assignment& assignment : plan.assignments()) {
+      if (excluded_arms_.count(assignment.arm()) != 0) {
+        // Never move an arm that was dropped, whatever the plan says.
+        return absl::InternalError(absl::StrCat(deps_.coordinator_name, ": planned subtask ",
+                                                assignment.subtask_id(), " for excluded arm ", assignment.arm()));
+      }
+    }
     ++round;
     metrics->set_rounds(round);
     metrics->set_cost_m(metrics->cost_m() + plan.cost_m());
     {
       v1::TaskEvent event;
-      auto* planned = event.mutable_round_planned();
-      planned->set_round(round);
-      *planned->mutable_assignments() = plan.assignments();
-      planned->set_single_arm_fallback(plan.single_arm_fallback());
-      planned->set_fallback_reason(plan.fallback_reason());
-      planned->set_rounds_lower_bound(plan.rounds_lower_bound());
-      planned->set_duration_s(plan.trajectory().duration_s());
+      auto* planned_event = event.mutable_round_planned();
+      planned_event->set_round(round);
+      *planned_event->mutable_assignments() = plan.assignments();
+      planned_event->set_single_arm_fallback(plan.single_arm_fallback());
+      planned_event->set_fallback_reason(plan.fallback_reason());
+      planned_event->set_rounds_lower_bound(plan.rounds_lower_bound());
+      planned_event->set_duration_s(plan.trajectory().duration_s());
       RETURN_IF_ERROR(Emit(std::move(event)));
     }
 
     arm::RoundResult result;
     RETURN_IF_ERROR(ExecuteRound(plan, round, &result));
     metrics->set_motion_time_s(metrics->motion_time_s() + result.motion_time_s());
+    std::map<std::string, std::string> faulted;  // arm -> reason, this round
     {
       v1::TaskEvent event;
       auto* executed = event.mutable_round_executed();
@@ -652,23 +803,22 @@ absl::Status TaskRunner::RunLoop() {
         for (const coordination::Assignment& a : plan.assignments()) {
           if (a.arm() == arm_result.arm()) outcome->set_subtask_id(a.subtask_id());
         }
+        if (arm_result.outcome() == arm::ARM_OUTCOME_FAULTED) faulted[arm_result.arm()] = arm_result.reason();
       }
       RETURN_IF_ERROR(Emit(std::move(event)));
     }
-    for (const arm::ArmRoundResult& arm_result : result.arms()) {
-      if (arm_result.outcome() == arm::ARM_OUTCOME_FAULTED && excluded_arms_.insert(arm_result.arm()).second) {
-        v1::TaskEvent event;
-        event.mutable_arm_dropped()->set_arm(arm_result.arm());
-        event.mutable_arm_dropped()->set_reason(arm_result.reason());
-        RETURN_IF_ERROR(Emit(std::move(event)));
-      }
-    }
+    for (const auto& [name, reason] : faulted) RETURN_IF_ERROR(DropArm(name, reason));
     if (excluded_arms_.size() >= static_cast<size_t>(arms.arms_size())) {
       return absl::FailedPreconditionError("every arm of the cell is faulted");
     }
 
-    // Closed loop: observe again and verify each subtask of the round on the new scene.
-    RETURN_IF_ERROR(Observe(round));
+    // Closed loop: observe again and verify each subtask of the round on the new scene. Grounding for what
+    // should be ready next starts with the description; it assumes every completed final leg succeeded.
+    std::set<std::string> expected_done;
+    for (const coordination::Assignment& assignment : plan.assignments()) {
+      if (!assignment.relay() && faulted.count(assignment.arm()) == 0) expected_done.insert(assignment.subtask_id());
+    }
+    RETURN_IF_ERROR(Observe(round, ExpectedGroundings(expected_done)));
     std::map<std::string, const common::GroundedAction*> action_of;
     for (const common::GroundedAction& action : actions) action_of[action.subtask_id()] = &action;
     for (const coordination::Assignment& assignment : plan.assignments()) {
@@ -677,6 +827,25 @@ absl::Status TaskRunner::RunLoop() {
         if (candidate.id() == assignment.subtask_id()) s = &candidate;
       }
       if (s == nullptr || action_of.count(s->id()) == 0) continue;
+      auto fault = faulted.find(assignment.arm());
+      const bool arm_faulted = fault != faulted.end();
+      if (assignment.relay()) {
+        // A handoff leg: the object should now wait at the relay point for the other arm. The subtask stays
+        // pending either way; only a missed relay point is a failed attempt.
+        const common::Pose& relay = assignment.relay_place_pose();
+        if (!arm_faulted && ObjectNear(s->pick(), relay.position_m().x(), relay.position_m().y())) {
+          spdlog::info("subtask {}: relay leg by arm {} done; the other arm finishes it", s->id(), assignment.arm());
+          continue;
+        }
+        RETURN_IF_ERROR(RecordFailedAttempt(
+                            s->id(),
+                            arm_faulted ? absl::StrCat("arm ", assignment.arm(), " faulted on the relay leg: ",
+                                                       fault->second)
+                                        : "object not at its relay point after the round",
+                            max_retries, /*counts_toward_limit=*/!arm_faulted)
+                            .status());
+        continue;
+      }
       const common::Pose& place = action_of[s->id()]->place_pose();
       SubtaskProgress& p = progress_[s->id()];
       v1::TaskEvent event;
@@ -694,6 +863,11 @@ absl::Status TaskRunner::RunLoop() {
         event.mutable_subtask_done()->set_round(round);
         event.mutable_subtask_done()->set_arm(assignment.arm());
         RETURN_IF_ERROR(Emit(std::move(event)));
+      } else if (arm_faulted) {
+        // Not the subtask's failure: it is grounded again on this observation and given to another arm.
+        RETURN_IF_ERROR(RecordFailedAttempt(s->id(), absl::StrCat("arm ", assignment.arm(), " faulted: ", fault->second),
+                                            max_retries, /*counts_toward_limit=*/false)
+                            .status());
       } else {
         RETURN_IF_ERROR(
             RecordFailedAttempt(s->id(), "object not at its target after the round", max_retries).status());

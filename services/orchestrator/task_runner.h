@@ -11,14 +11,30 @@
 // no longer matches the plan (an object of a done subtask moved away, or the object of a pending one is gone),
 // and emits an event for every step.
 //
-// Every outgoing call has a deadline. A dependency that is down (UNAVAILABLE, DEADLINE_EXCEEDED) ends the task
-// FAILED with the dependency named, after telling the arm gateway to stop.
+// Arm faults: an arm whose round ended FAULTED, or that ListArms reports faulted, is dropped (ArmDropped) and
+// passed as excluded to every later PlanRound; the subtask it was doing, unless verified done anyway, is
+// retried (SubtaskRetried naming the fault) without using up its retry budget, since the subtask itself did
+// not fail. A plan that still assigns a dropped arm is refused (INTERNAL naming the coordinator).
+//
+// Relay legs (Assignment.relay): the arm carries the object only to relay_place_pose. Verification then checks
+// the object lies there (else it is a failed attempt like any other); the subtask stays pending, with no
+// SubtaskDone and no retry counted, and is grounded again on the next observation for its final leg. The relay
+// is visible in RoundPlanned (the assignment) and RoundExecuted (the arm's subtask).
+//
+// Overlap: DescribeScene runs alongside the thumbnail. As soon as it returns, GroundSubtask starts for the
+// subtasks expected to be ready next (as if the round's final legs succeeded), on the same observation, and runs
+// alongside verification, ComputeLevels and ListArms. A ready subtask whose call was started on the current
+// observation (same subtask) reuses it; the others are grounded then, so nothing is grounded twice on one
+// observation. (Starting the calls together with DescribeScene was tried: each then misses the grounding
+// replica's scene cache and parses the frame again, which cost more than it overlapped.) Stage times stay wall
+// time: "ground" counts only the wait in GroundActions.
 //
 // Thread-safety: Run() is called once, on the task's own thread; Cancel() may be called from any thread.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 #define EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 
 #include <atomic>
+#include <future>
 #include <map>
 #include <memory>
 #include <set>
@@ -62,6 +78,13 @@ struct LoopConfig {
   absl::Duration plan_timeout = absl::Seconds(20);
   absl::Duration round_timeout = absl::Seconds(120);
   int grounding_parallelism = 8;
+  // Start GroundSubtask for the subtasks expected to be ready next as soon as DescribeScene returns (see
+  // above); false grounds only once the ready set is known.
+  bool speculative_grounding = true;
+  // Color encoding asked of Capture: JPEG or RAW_RGB8. Raw saves the gateway's encode and the decodes in
+  // DescribeScene, every GroundSubtask and the thumbnail for ~0.9 MB more per message, but the classical
+  // grounder's colour thresholds were tuned on JPEG frames (it misses a kit hole on raw frames, see README).
+  exs2d::common::v1::ImageEncoding capture_color_encoding = exs2d::common::v1::IMAGE_ENCODING_JPEG;
 };
 
 class TaskRunner final {
@@ -83,6 +106,7 @@ class TaskRunner final {
  private:
   struct SubtaskProgress {
     uint32_t attempts = 0;
+    uint32_t free_attempts = 0;  // Attempts cut short by an arm fault: not counted against the retry limit.
     bool done = false;
     bool failed = false;
     std::string arm;
@@ -90,23 +114,50 @@ class TaskRunner final {
     double place_y_m = 0.0;
   };
 
+  struct GroundingOutcome {
+    grpc::Status status;
+    exs2d::grounding::v1::GroundSubtaskResponse response;
+  };
+  // A GroundSubtask call started on the current observation, before the ready set was known.
+  struct SpeculativeGrounding {
+    exs2d::common::v1::Subtask subtask;
+    std::future<GroundingOutcome> outcome;
+  };
+
   absl::Status RunLoop();
   absl::Status Emit(v1::TaskEvent event);
+  // TaskAccepted, once: after set-up (with the world and the episode's instruction), or, when set-up failed,
+  // just before TaskFinished.
+  absl::Status EmitAccepted();
   absl::Status CheckCancelled() const;
   absl::Status Dependency(const std::string& name, const grpc::Status& status) const;
   std::unique_ptr<grpc::ClientContext> Context(absl::Duration timeout) const;
-  absl::Status Observe(uint32_t round);
+  // Capture → DescribeScene (alongside the thumbnail) → start grounding `speculate` → events.
+  absl::Status Observe(uint32_t round, const std::vector<const exs2d::common::v1::Subtask*>& speculate = {});
   absl::Status Generate(bool replanned);
+  // Not done, not failed, every predecessor in `done`: the ready set as the coordinator computes it.
+  std::set<std::string> LocalReadySet(const std::set<std::string>& done) const;
+  // The subtasks to ground: those in `ready` and, for pipelining, the not-done ones whose only predecessor
+  // outside `done` is in `ready`. In DAG order.
+  std::vector<const exs2d::common::v1::Subtask*> GroundingCandidates(const std::set<std::string>& done,
+                                                                     const std::set<std::string>& ready) const;
+  // What to ground speculatively on the next observation: the grounding candidates if the subtasks in
+  // `also_done` succeed.
+  std::vector<const exs2d::common::v1::Subtask*> ExpectedGroundings(const std::set<std::string>& also_done) const;
+  std::future<GroundingOutcome> StartGrounding(const exs2d::common::v1::Subtask& subtask) const;
   absl::Status GroundActions(const std::vector<std::string>& ready,
                              std::vector<exs2d::common::v1::GroundedAction>* actions);
+  // Drops `arm` from allocation (once) and emits ArmDropped.
+  absl::Status DropArm(const std::string& arm, const std::string& reason);
   absl::Status ExecuteRound(const exs2d::coordination::v1::PlanRoundResponse& plan, uint32_t round,
                             exs2d::arm::v1::RoundResult* result);
   bool ObjectNear(const exs2d::common::v1::ObjectRef& ref, double x, double y) const;
   bool ObjectPresent(const exs2d::common::v1::ObjectRef& ref) const;
   // Counts a failed attempt of a subtask and emits SubtaskRetried, or SubtaskFailed once the retries are used up.
   // Returns whether it will be retried.
+  // An attempt cut short by an arm fault (`counts_toward_limit` false) is always retried.
   absl::StatusOr<bool> RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
-                                           uint32_t max_retries);
+                                           uint32_t max_retries, bool counts_toward_limit = true);
   // Any object (zones aside) within the verify tolerance of (x, y).
   bool AnyObjectNear(double x, double y) const;
   void StopArms(const std::string& reason);
@@ -119,6 +170,7 @@ class TaskRunner final {
   v1::Task task_;
   bool simulated_cell_;
   absl::Time deadline_;
+  bool accepted_emitted_ = false;
 
   std::atomic<bool> cancelled_{false};
   mutable absl::Mutex cancel_mutex_;
@@ -128,7 +180,11 @@ class TaskRunner final {
   // Loop state.
   std::string world_id_;
   exs2d::common::v1::Workspace workspace_;
-  exs2d::common::v1::Observation observation_;
+  // Shared with the calls started on it (DescribeScene, GroundSubtask), which copy it into their requests.
+  std::shared_ptr<const exs2d::common::v1::Observation> observation_;
+  std::map<std::string, SpeculativeGrounding> speculative_;
+  // Speculative calls nobody needed: left to finish in the background, joined before the next observation.
+  std::vector<std::future<GroundingOutcome>> unused_groundings_;
   exs2d::common::v1::SceneDescription scene_;
   exs2d::common::v1::SubtaskDag dag_;
   std::map<std::string, SubtaskProgress> progress_;

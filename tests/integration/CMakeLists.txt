@@ -11,7 +11,7 @@ set(_exs2d_integration_binaries exs2d_arm_gateway exs2d_grounding exs2d_subtask_
     exs2d_orchestrator)
 
 # name, timeout (s). Each test binary starts its own stack(s).
-foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 dependency_down:240)
+foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 dependency_down:240 arm_fault:180)
   string(REPLACE ":" ";" parts ${entry})
   list(GET parts 0 name)
   list(GET parts 1 timeout)
@@ -27,3 +27,6 @@ foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 depen
     endif()
   endforeach()
 endforeach()
+
+# Until the arm gateway has sim.fault_injection the arm_fault test skips itself: let ctest say so.
+set_tests_properties(integration.arm_fault PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

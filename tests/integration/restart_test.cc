@@ -3,8 +3,8 @@
 //     same SQLite file: GetTask, ListTasks and WatchTask(after 0) serve the same task, status and events, and
 //     repeating the request's client_request_id attaches to that task instead of starting another.
 //   - Crash: the orchestrator is SIGKILLed while a task is RUNNING (right after its first RoundPlanned); the
-//     new one shows the task INTERRUPTED, still serves its events, and the arms of the task's world are not
-//     moving (the gateway's stream watchdog stopped the round when the stream broke): their joints stay put.
+//     new one shows the task INTERRUPTED, still serves its events (now ending with TaskFinished(INTERRUPTED)
+//     and the reason), and the arms of the task's world are not moving (the gateway's stream watchdog stopped the round when the stream broke): their joints stay put.
 // Each test starts its own stack: they kill processes.
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -144,6 +144,12 @@ TEST_F(RestartTest, TaskRunningWhenTheOrchestratorIsKilledShowsInterrupted) {
     EXPECT_TRUE(MessageDifferencer::Equals(watched.events[i], run.events[i])) << "event " << i + 1;
   }
   EXPECT_EQ(StreamViolations(watched), "");
+  // The recovered log ends like every other: TaskFinished(INTERRUPTED) with the reason, so the watch ended on
+  // it rather than on the task's status alone.
+  ASSERT_TRUE(watched.has_finished) << EventSummary(watched);
+  EXPECT_EQ(watched.finished.status(), v1::TASK_STATUS_INTERRUPTED);
+  EXPECT_EQ(watched.finished.status_message(), task->status_message());
+  EXPECT_EQ(watched.events.back().sequence(), task->last_sequence());
   std::printf("[integration] restart: interrupted task %s: %zu events before the kill, %zu stored; %s\n",
               run.task_id.c_str(), run.events.size(), watched.events.size(), EventSummary(watched).c_str());
 

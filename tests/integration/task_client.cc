@@ -159,9 +159,8 @@ std::string StreamViolations(const TaskRun& run) {
       absl::StrAppend(&problems, "finished event at ", i, " is not the last; ");
     }
   }
-  // A task that fails before it could be set up (no world) has only its finished event.
-  const bool finished_only = run.events.size() == 1 && run.events.front().has_finished();
-  if (!run.events.empty() && !run.events.front().has_accepted() && !finished_only) {
+  // Even a task whose set-up failed (no world) streams TaskAccepted before its TaskFinished.
+  if (!run.events.empty() && !run.events.front().has_accepted()) {
     absl::StrAppend(&problems, "first event is not 'accepted'; ");
   }
   return problems;

@@ -61,9 +61,8 @@ absl::StatusOr<std::vector<orchestrator_v1::Task>> ListAllTasks(
     orchestrator_v1::OrchestratorService::Stub* stub, orchestrator_v1::TaskStatus filter);
 
 // The stream invariants of the public API: sequence numbers 1, 2, 3... without gaps, every event carries the
-// task id, the first event is TaskAccepted (or the only one, TaskFinished, for a task that
-// failed before it was set up) and a TaskFinished (if any) is the last. Empty when they hold,
-// else what is wrong.
+// task id, the first event is TaskAccepted (also for a task whose set-up failed) and a TaskFinished (if any)
+// is the last. Empty when they hold, else what is wrong.
 std::string StreamViolations(const TaskRun& run);
 
 // "accepted observation_captured scene_described ... finished(SUCCEEDED)" for failure messages.

@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/cell/safety_envelope.h"
 #include "common/status/status_macros.h"
 
 namespace exs2d::arm_gateway {
@@ -32,9 +33,8 @@ Eigen::VectorXd JointsAt(const ArmMotion& motion, double t) {
 absl::StatusOr<std::unique_ptr<TrajectoryValidator>> TrajectoryValidator::Create(
     std::shared_ptr<const cell::CellModel> cell, const SafetyOptions& options) {
   if (cell == nullptr) return absl::InvalidArgumentError("safety: no cell model");
-  if (!(options.check_resolution_rad > 0) || !(options.start_tolerance_rad > 0) || options.speed_tolerance < 0 ||
-      !(options.envelope_z_max_m > options.envelope_z_min_m)) {
-    return absl::InvalidArgumentError("safety: resolutions and tolerances must be positive, envelope z ordered");
+  if (!(options.check_resolution_rad > 0) || !(options.start_tolerance_rad > 0) || options.speed_tolerance < 0) {
+    return absl::InvalidArgumentError("safety: resolutions and tolerances must be positive");
   }
   ASSIGN_OR_RETURN(std::unique_ptr<robot::CellCollisionChecker> checker, cell->MakeCollisionChecker());
   return std::unique_ptr<TrajectoryValidator>(new TrajectoryValidator(std::move(cell), options, std::move(checker)));
@@ -95,13 +95,10 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
         }
       }
       const Eigen::Vector3d tip = arm.ToolPoseInWorld(p.positions_rad).translation();
-      const auto& w = cell_->config().workspace;
-      const double margin = options_.envelope_margin_m;
-      if (tip.x() < w.x_min_m - margin || tip.x() > w.x_max_m + margin || tip.y() < w.y_min_m - margin ||
-          tip.y() > w.y_max_m + margin || tip.z() < options_.envelope_z_min_m || tip.z() > options_.envelope_z_max_m) {
+      if (!cell::ToolTipInsideEnvelope(cell_->config(), tip)) {
         return absl::FailedPreconditionError(absl::StrFormat(
-            "safety: arm %s waypoint %d: tool tip (%.3f, %.3f, %.3f) m leaves the safety envelope", motion.arm, k,
-            tip.x(), tip.y(), tip.z()));
+            "safety: arm %s waypoint %d: tool tip (%.3f, %.3f, %.3f) m leaves the safety envelope: %s", motion.arm, k,
+            tip.x(), tip.y(), tip.z(), cell::DescribeEnvelopeViolation(cell_->config(), tip)));
       }
     }
     for (size_t g = 0; g < motion.gripper_actions.size(); ++g) {

@@ -4,8 +4,8 @@
 //   - the first waypoint matches the arm's current joints (within start_tolerance_rad);
 //   - joint limits at every waypoint;
 //   - speed limits between waypoints (|dq|/dt <= max velocity x (1 + speed_tolerance));
-//   - the tool tip stays inside the cell's safety envelope (the workspace grown by envelope_margin_m in x and
-//     y, from envelope_z_min_m to envelope_z_max_m);
+//   - the tool tip stays inside the cell's safety envelope (CellConfig::safety_envelope, the cell YAML's
+//     `safety_envelope:`; one definition with the coordinator's planner: common/cell/safety_envelope.h);
 //   - no collision — arm-arm, arm-table and arm-static obstacles, and self — along the synchronized path,
 //     sampled on the shared clock so that no joint moves more than check_resolution_rad between samples (arms
 //     without a motion hold their current joints).
@@ -33,9 +33,6 @@ struct SafetyOptions {
   double start_tolerance_rad = 0.01;
   double speed_tolerance = 0.05;
   double check_resolution_rad = 0.02;
-  double envelope_margin_m = 0.25;
-  double envelope_z_min_m = -0.005;
-  double envelope_z_max_m = 1.0;
   double collision_padding_m = 0.0;
 };
 

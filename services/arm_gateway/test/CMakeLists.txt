@@ -19,3 +19,9 @@ if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME service SRCS arm_gateway_service_test.cc
     DEPS exs2d::arm_gateway::service exs2d::common::cell)
 endif()
+if(TARGET exs2d_arm_gateway_service)
+  exs2d_cc_test(AREA arm_gateway NAME gateway_config SRCS gateway_config_test.cc
+    DEPS exs2d::arm_gateway::service exs2d::common::cell exs2d::common::config)
+  exs2d_cc_test(AREA arm_gateway NAME gateway_sim_backend SRCS gateway_sim_backend_test.cc
+    DEPS exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::common::cell)
+endif()

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
 #include "common/cell/cell_config.h"
 #include "services/arm_gateway/backend_factory.h"
 
@@ -89,8 +91,13 @@ TEST_F(ArmGatewayServiceTest, DroppingTheExecuteStreamStopsTheArmShortOfItsTarge
     }
   }
   reader->Finish();
-  // The round has ended (the world is free again) and the arm stopped well before the end of its sweep.
-  const common::v1::ArmState after = Arm("left");
+  // The client's Finish does not wait for the server's round; arm states answer during a round (they never
+  // wait for it), so wait until the arm reports it stopped moving.
+  common::v1::ArmState after = Arm("left");
+  for (const absl::Time deadline = absl::Now() + absl::Seconds(20); after.moving() && absl::Now() < deadline;) {
+    after = Arm("left");
+  }
+  // The round has ended and the arm stopped well before the end of its sweep.
   const double travelled = std::abs(after.joint_positions_rad(0) - start);
   EXPECT_GT(travelled, 0.02) << "the arm moved before the drop";
   EXPECT_LT(travelled, 1.0 * (elapsed_at_drop + 5.0) / 20.0) << "the arm went on after the stream broke";

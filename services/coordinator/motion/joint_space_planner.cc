@@ -104,9 +104,19 @@ absl::Status JointSpacePlanner::ValidateState(const Eigen::VectorXd& q, const ch
 
 absl::StatusOr<std::vector<Eigen::VectorXd>> JointSpacePlanner::Plan(
     const robot::CellCollisionChecker& checker, const Eigen::VectorXd& start,
-    const Eigen::VectorXd& goal) const {
+    const Eigen::VectorXd& goal, const std::vector<bool>& frozen) const {
   if (absl::Status status = ValidateState(start, "start"); !status.ok()) return status;
   if (absl::Status status = ValidateState(goal, "goal"); !status.ok()) return status;
+  if (!frozen.empty() && frozen.size() != static_cast<size_t>(start.size())) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("frozen: ", frozen.size(), " flags for ", start.size(), " joints"));
+  }
+  for (size_t j = 0; j < frozen.size(); ++j) {
+    if (frozen[j] && goal[j] != start[j]) {
+      return absl::InvalidArgumentError(absl::StrCat("goal[", j, "]: joint is frozen at ", start[j],
+                                                     " rad but the goal moves it to ", goal[j], " rad"));
+    }
+  }
   if (checker.total_dof() != start.size()) {
     return absl::InvalidArgumentError(
         absl::StrCat("checker has ", checker.total_dof(), " joints, planner ", start.size()));
@@ -128,8 +138,10 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> JointSpacePlanner::Plan(
     auto space = std::make_shared<ob::RealVectorStateSpace>(dof);
     ob::RealVectorBounds bounds(dof);
     for (int j = 0; j < dof; ++j) {
-      bounds.setLow(j, limits_.lower[j]);
-      bounds.setHigh(j, limits_.upper[j]);
+      // A frozen joint gets degenerate bounds: sampling, interpolation and shortcuts all keep its value.
+      const bool fixed = !frozen.empty() && frozen[j];
+      bounds.setLow(j, fixed ? start[j] : limits_.lower[j]);
+      bounds.setHigh(j, fixed ? start[j] : limits_.upper[j]);
     }
     space->setBounds(bounds);
     auto si = std::make_shared<ob::SpaceInformation>(space);

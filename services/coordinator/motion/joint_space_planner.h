@@ -51,9 +51,12 @@ class JointSpacePlanner final {
                                                                    const JointPlannerOptions& options = {});
 
   // Waypoints from `start` to `goal` (both included), each edge collision-free at the motion resolution.
+  // `frozen` (empty, or one flag per joint) names joints that must not move at all, e.g. those of a faulted
+  // arm: the planner searches only the others, and every waypoint keeps the frozen joints at their start
+  // values. INVALID_ARGUMENT when a frozen joint's goal differs from its start, or `frozen` has the wrong size.
   absl::StatusOr<std::vector<Eigen::VectorXd>> Plan(const robot::CellCollisionChecker& checker,
-                                                    const Eigen::VectorXd& start,
-                                                    const Eigen::VectorXd& goal) const;
+                                                    const Eigen::VectorXd& start, const Eigen::VectorXd& goal,
+                                                    const std::vector<bool>& frozen = {}) const;
 
   const JointPlannerOptions& options() const { return options_; }
   const JointLimits& limits() const { return limits_; }

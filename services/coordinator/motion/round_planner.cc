@@ -202,7 +202,7 @@ class MotionBuilder {
  public:
   MotionBuilder(const cell::CellModel& cell, const JointSpacePlanner& planner,
                 const std::vector<robot::BoxObstacle>& scene_boxes, const Eigen::VectorXd& start,
-                const Eigen::VectorXd& max_velocity, double dwell_s)
+                const std::vector<bool>& available, const Eigen::VectorXd& max_velocity, double dwell_s)
       : cell_(cell),
         planner_(planner),
         scene_boxes_(scene_boxes),
@@ -210,11 +210,14 @@ class MotionBuilder {
         dwell_s_(dwell_s),
         q_(start) {
     int offset = 0;
-    for (const cell::CellArm& arm : cell.arms()) {
+    for (size_t k = 0; k < cell.arms().size(); ++k) {
+      const cell::CellArm& arm = cell.arms()[k];
       trajectory_.arm_names.push_back(arm.name);
       trajectory_.joint_offsets.push_back(offset);
       offsets_.push_back(offset);
       offset += arm.robot->dof();
+      // An unavailable arm (faulted, excluded) cannot be commanded: free-space plans must not move it.
+      frozen_.insert(frozen_.end(), arm.robot->dof(), k < available.size() && !available[k]);
     }
     trajectory_.AppendWaypoint(q_, max_velocity_);
   }
@@ -227,7 +230,7 @@ class MotionBuilder {
     if ((goal - q_).cwiseAbs().maxCoeff() < 1e-12) return absl::OkStatus();
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
     if (!checker.ok()) return checker.status();
-    absl::StatusOr<std::vector<Eigen::VectorXd>> path = planner_.Plan(**checker, q_, goal);
+    absl::StatusOr<std::vector<Eigen::VectorXd>> path = planner_.Plan(**checker, q_, goal, frozen_);
     if (!path.ok()) {
       // A start or goal in collision is the usual cause: name the bodies.
       std::string contacts = FirstContacts(**checker, q_, q_, 1.0);
@@ -334,6 +337,7 @@ class MotionBuilder {
   double dwell_s_;
   Eigen::VectorXd q_;
   std::vector<int> offsets_;
+  std::vector<bool> frozen_;  // Per joint of the concatenated state: held at its start value.
   DualArmTrajectory trajectory_;
 };
 
@@ -476,7 +480,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
     const std::vector<robot::BoxObstacle>& scene_boxes) {
-  MotionBuilder builder(cell, joint_planner, scene_boxes, start, max_velocity, options.gripper_dwell_s);
+  MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity, options.gripper_dwell_s);
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;

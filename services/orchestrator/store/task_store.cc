@@ -317,10 +317,32 @@ absl::StatusOr<std::vector<std::string>> TaskStore::InterruptUnfinished(absl::Ti
     }
   }
   std::vector<std::string> ids;
+  const google::protobuf::Timestamp time = TimeUtil::MicrosecondsToTimestamp(Micros(now));
   for (v1::Task& task : unfinished) {
     task.set_status(v1::TASK_STATUS_INTERRUPTED);
     task.set_status_message(reason);
     RETURN_IF_ERROR(UpdateTask(task, now));
+    // The log ends as every task's does, so a WatchTask on it finishes cleanly; a task interrupted while it
+    // waited in the queue had no event yet and gets its TaskAccepted first.
+    uint64_t sequence = task.last_sequence();
+    if (sequence == 0) {
+      v1::TaskEvent accepted;
+      accepted.set_task_id(task.task_id());
+      accepted.set_sequence(++sequence);
+      *accepted.mutable_time() = time;
+      *accepted.mutable_accepted()->mutable_request() = task.request();
+      accepted.mutable_accepted()->set_world_id(task.world_id());
+      accepted.mutable_accepted()->set_instruction(task.instruction());
+      RETURN_IF_ERROR(AppendEvent(accepted));
+    }
+    v1::TaskEvent finished;
+    finished.set_task_id(task.task_id());
+    finished.set_sequence(sequence + 1);
+    *finished.mutable_time() = time;
+    finished.mutable_finished()->set_status(v1::TASK_STATUS_INTERRUPTED);
+    finished.mutable_finished()->set_status_message(reason);
+    *finished.mutable_finished()->mutable_metrics() = task.metrics();
+    RETURN_IF_ERROR(AppendEvent(finished));
     ids.push_back(task.task_id());
   }
   return ids;

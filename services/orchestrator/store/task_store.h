@@ -72,7 +72,8 @@ class TaskStore final {
                                      v1::TaskStatus status_filter);
 
   // Marks every QUEUED or RUNNING task INTERRUPTED (called at start-up, when no task of this process can be
-  // running) and returns their ids.
+  // running), appends TaskFinished(INTERRUPTED, reason) to its events (TaskAccepted first when it had none),
+  // and returns their ids.
   absl::StatusOr<std::vector<std::string>> InterruptUnfinished(absl::Time now, const std::string& reason);
 
  private:

@@ -258,5 +258,83 @@ TEST(HardwareCellTest, ASecondTaskOnABusyHardwareCellIsRefusedOrQueued) {
   EXPECT_EQ(third->status(), v1::TASK_STATUS_FAILED) << "it ran (and timed out on the silent cell)";
 }
 
+// A task refused by a busy hardware cell still got a task id: its stream is TaskAccepted then TaskFinished
+// FAILED, and then the refusal's own code; a task cancelled while it waited in the queue ends the same way.
+TEST(HardwareCellTest, ARefusedOrDequeuedTaskStreamsTaskAcceptedThenTaskFinished) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  EventLog events(store->get());
+  BlackHole hole;
+  auto channel = grpc::CreateChannel(hole.address(), grpc::InsecureChannelCredentials());
+  auto arm = exs2d::arm::v1::ArmGatewayService::NewStub(channel);
+  auto grounding = exs2d::grounding::v1::GroundingService::NewStub(channel);
+  auto subtask = exs2d::subtask::v1::SubtaskService::NewStub(channel);
+  auto coordinator = exs2d::coordination::v1::CoordinationService::NewStub(channel);
+  CellDependencies cell;
+  cell.cell_id = "lab";
+  cell.simulated = false;
+  cell.services = {arm.get(), grounding.get(), subtask.get(), coordinator.get(), "arm_gateway", "grounding",
+                   "subtask_generator", "coordinator"};
+  TaskManagerOptions options;
+  options.loop.capture_timeout = absl::Seconds(5);  // The first task holds the cell this long.
+  TaskManager manager({cell}, options, store->get(), &events);
+  int n = 0;
+  OrchestratorServiceImpl service(store->get(), &events, &manager, [n]() mutable { return absl::StrCat("h", ++n); });
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  auto stub = v1::OrchestratorService::NewStub(
+      grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+
+  // The first task holds the cell (its GetCellModel hangs on the silent gateway until its deadline).
+  grpc::ClientContext first_context;
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("stack all the blocks on the green zone");
+  auto first = stub->ExecuteTask(&first_context, request);
+  v1::ExecuteTaskResponse first_event;
+  ASSERT_TRUE(first->Read(&first_event));
+  EXPECT_TRUE(first_event.event().has_accepted());
+
+  grpc::ClientContext second_context;
+  second_context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  auto second = stub->ExecuteTask(&second_context, request);
+  std::vector<v1::TaskEvent> refused;
+  v1::ExecuteTaskResponse response;
+  while (second->Read(&response)) refused.push_back(response.event());
+  const grpc::Status refusal = second->Finish();
+  EXPECT_EQ(refusal.error_code(), grpc::StatusCode::FAILED_PRECONDITION) << refusal.error_message();
+  ASSERT_EQ(refused.size(), 2u);
+  EXPECT_EQ(refused[0].task_id(), "h2");
+  EXPECT_TRUE(refused[0].has_accepted());
+  EXPECT_EQ(refused[0].accepted().request().instruction(), request.instruction());
+  ASSERT_TRUE(refused[1].has_finished());
+  EXPECT_EQ(refused[1].finished().status(), v1::TASK_STATUS_FAILED);
+  EXPECT_THAT(refused[1].finished().status_message(), HasSubstr("one task at a time"));
+  EXPECT_EQ((*store)->GetTask("h2")->status(), v1::TASK_STATUS_FAILED);
+
+  // Queued, then cancelled before it ran.
+  v1::ExecuteTaskRequest waiting = request;
+  waiting.mutable_options()->set_wait_for_cell(true);
+  auto queued = (*store)->CreateTask("queued", waiting, absl::Now());
+  ASSERT_TRUE(queued.ok());
+  ASSERT_TRUE(manager.Start(*manager.FindCell("lab"), queued->task).ok());
+  ASSERT_TRUE(manager.Cancel("queued", "operator changed their mind").ok());
+  auto dequeued = (*store)->ListEvents("queued", 0);
+  ASSERT_TRUE(dequeued.ok());
+  ASSERT_EQ(dequeued->size(), 2u);
+  EXPECT_TRUE((*dequeued)[0].has_accepted());
+  ASSERT_TRUE((*dequeued)[1].has_finished());
+  EXPECT_EQ((*dequeued)[1].finished().status(), v1::TASK_STATUS_CANCELLED);
+  EXPECT_EQ((*dequeued)[1].finished().status_message(), "operator changed their mind");
+
+  first_context.TryCancel();
+  while (first->Read(&first_event)) {
+  }
+  first->Finish().ok();
+  server->Shutdown();
+}
+
 }  // namespace
 }  // namespace exs2d::orchestrator

@@ -30,3 +30,5 @@ loop:
   default_deadline_s: 900
   round_timeout_s: 120
   hardware_queue_capacity: 4
+  speculative_grounding: true    # ground the subtasks expected next alongside DescribeScene (same observation)
+  capture_color_encoding: jpeg   # or raw_rgb8: no encode/decodes, ~0.9 MB more per call (grounding tuned on jpeg)

@@ -63,7 +63,8 @@ exs2d_cc_library(AREA arm_gateway NAME sim_test_util
   SRCS test/sim_test_util.cc
   HDRS test/sim_test_util.h
   PUBLIC_DEPS exs2d::arm_gateway::sim
-  PRIVATE_DEPS exs2d::arm_gateway::sim_cell exs2d::common::cell exs2d::common::status exs2d::common::robot)
+  PRIVATE_DEPS exs2d::arm_gateway::sim_cell exs2d::common::cell exs2d::common::status exs2d::common::robot
+    absl::str_format)
 
 exs2d_cc_test(AREA arm_gateway NAME sim_builder
   SRCS test/mjcf_builder_test.cc
@@ -83,6 +84,17 @@ exs2d_cc_test(AREA arm_gateway NAME sim_tasks
   SRCS test/sim_task_episode_test.cc
   DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util
   TIMEOUT 300)
+# Issue 3's oracle replay at full size: 20 seeds per family and split, one ctest entry per family (about
+# 2-5 min each on a loaded machine; label "slow": `ctest -L slow`, or `-LE slow` to skip them).
+if(TARGET exs2d_arm_gateway_sim_tasks_test)
+  foreach(family stack_blocks_in_zone blocks_in_bowls symmetric_letters assemble_kit)
+    add_test(NAME arm_gateway.sim_oracle_replay_${family}
+      COMMAND exs2d_arm_gateway_sim_tasks_test --gtest_filter=Families/OracleReplayTest.*/${family}_*
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(arm_gateway.sim_oracle_replay_${family} PROPERTIES LABELS "slow" TIMEOUT 900
+      ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_ORACLE_SEEDS=20")
+  endforeach()
+endif()
 
 exs2d_cc_benchmark(AREA arm_gateway NAME sim
   SRCS test/sim_benchmark.cc

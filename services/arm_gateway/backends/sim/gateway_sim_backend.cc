@@ -49,8 +49,11 @@ std::vector<ArmStatus> GatewaySimBackend::ToStatus(const std::vector<ArmState>& 
     status.gripper = !s.suction_on ? GripperStatus::kReleased
                                    : (s.held_object_id.empty() ? GripperStatus::kSuctionOn : GripperStatus::kHolding);
     status.held_object_id = s.held_object_id;
+    status.moving = s.moving;
+    status.faulted = s.faulted;
+    status.fault_reason = s.fault_reason;
     status.e_stopped = latched;
-    if (latched) status.fault_reason = "e-stop latched";
+    if (latched) status.fault_reason = s.faulted ? absl::StrCat("e-stop latched; ", s.fault_reason) : "e-stop latched";
     out.push_back(std::move(status));
   }
   return out;
@@ -109,7 +112,6 @@ absl::StatusOr<arm_gateway::RoundResult> GatewaySimBackend::ExecuteRound(const a
       arm_gateway::RoundProgress out;
       out.elapsed_s = p.round_time_s;
       out.arms = ToStatus(p.arms);
-      for (ArmStatus& arm : out.arms) arm.moving = true;
       progress(out);
     };
   }
@@ -123,8 +125,16 @@ absl::StatusOr<arm_gateway::RoundResult> GatewaySimBackend::ExecuteRound(const a
     arm.arm = final_state.name;
     const bool moved = std::any_of(command.arms.begin(), command.arms.end(),
                                    [&](const ArmMotion& m) { return m.arm == final_state.name; });
-    arm.outcome = !moved ? ArmOutcome::kIdle : (result.stopped ? ArmOutcome::kStopped : ArmOutcome::kCompleted);
-    if (result.stopped) arm.reason = world_->stop_latched() ? "e-stop" : "round cancelled";
+    // A commanded arm that is faulted now faulted in this round: the world refuses rounds moving a faulted arm.
+    arm.outcome = !moved                ? ArmOutcome::kIdle
+                  : final_state.faulted ? ArmOutcome::kFaulted
+                  : result.stopped      ? ArmOutcome::kStopped
+                                        : ArmOutcome::kCompleted;
+    if (arm.outcome == ArmOutcome::kFaulted) {
+      arm.reason = final_state.fault_reason;
+    } else if (result.stopped) {
+      arm.reason = world_->stop_latched() ? "e-stop" : "round cancelled";
+    }
     arm.holding_object = !final_state.held_object_id.empty();
     arm.held_object_id = final_state.held_object_id;
     arm.final_state = final_state;
@@ -147,6 +157,13 @@ absl::Status GatewaySimBackend::ResetFault(absl::string_view arm) {
   }
   // The e-stop latch is per world: clearing it for one arm clears it for the cell.
   world_->ClearStopLatch();
+  // An injected fault is not cleared by ResetFault: it lasts until the world is reset (sim.fault_injection).
+  for (const ArmState& state : world_->ArmStates()) {
+    if (state.faulted && (arm.empty() || state.name == arm)) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("arm ", state.name, " stays faulted until the world is reset: ", state.fault_reason));
+    }
+  }
   return absl::OkStatus();
 }
 

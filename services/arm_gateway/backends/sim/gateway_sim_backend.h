@@ -4,7 +4,12 @@
 //
 // Conversions only: physics, suction and rendering are SimWorld's. Units and frames as in arm_backend.h.
 // Thread-safety: as SimWorld (calls on one world are serialised by the world; EmergencyStop is lock-free).
-// Status codes: those of arm_backend.h; ResetEpisode: INVALID_ARGUMENT "family: ..." for an unknown family.
+// Status codes: those of arm_backend.h; ResetEpisode: INVALID_ARGUMENT "family: ..." for an unknown family;
+// ResetFault: FAILED_PRECONDITION for an arm with an injected fault (SimWorldConfig::fault_injection; it lasts
+// until ResetEpisode), after clearing the e-stop latch.
+// Faults: an arm that faults in a round (fault injection) gets ArmOutcome::kFaulted with the fault's reason;
+// GetArmStates reports faulted/fault_reason until the next ResetEpisode. GetArmStates never waits for a
+// running round (SimWorld's snapshot; `moving` is true while an arm follows its trajectory).
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_GATEWAY_SIM_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_GATEWAY_SIM_BACKEND_H_
 

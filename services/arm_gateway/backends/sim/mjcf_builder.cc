@@ -7,6 +7,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/string_view.h"
 #include "common/status/status_macros.h"
@@ -177,6 +178,13 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
       ++j;
     }
   }
+  if (!config.fault_injection.arm.empty() && names.count(config.fault_injection.arm) == 0) {
+    return absl::InvalidArgumentError(absl::StrCat("fault_injection.arm: no arm named '", config.fault_injection.arm,
+                                                   "' (arms: ", absl::StrJoin(names, ", "), ")"));
+  }
+  if (config.fault_injection.after_rounds < 0) {
+    return absl::InvalidArgumentError("fault_injection.after_rounds: must be >= 0");
+  }
   RETURN_IF_ERROR(CheckBox(config.table, "table"));
   for (size_t i = 0; i < config.obstacles.size(); ++i) {
     RETURN_IF_ERROR(CheckBox(config.obstacles[i].box, absl::StrCat("obstacles[", i, "]")));
@@ -220,6 +228,13 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
   if (!(ph.settle_window_s >= 0.0)) return absl::InvalidArgumentError("physics.settle_window_s: must be >= 0");
   if (!(ph.max_settle_time_s >= 0.0)) return absl::InvalidArgumentError("physics.max_settle_time_s: must be >= 0");
   RETURN_IF_ERROR(CheckPositive(ph.max_round_duration_s, "physics.max_round_duration_s"));
+  RETURN_IF_ERROR(CheckPositive(ph.stop_rest_speed_rad_per_s, "physics.stop_rest_speed_rad_per_s"));
+  if (!(ph.stop_brake_damping_ratio >= 0.0) || !std::isfinite(ph.stop_brake_damping_ratio)) {
+    return absl::InvalidArgumentError("physics.stop_brake_damping_ratio: must be finite and >= 0");
+  }
+  if (!(ph.max_stop_brake_s >= 0.0) || !std::isfinite(ph.max_stop_brake_s)) {
+    return absl::InvalidArgumentError("physics.max_stop_brake_s: must be finite and >= 0");
+  }
   RETURN_IF_ERROR(CheckPositive(ph.table_friction, "physics.table_friction"));
   return absl::OkStatus();
 }

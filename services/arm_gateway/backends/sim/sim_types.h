@@ -91,7 +91,19 @@ struct SimPhysicsOptions {
   double settle_window_s = 0.05;          // ...for this long (a just-released block is briefly at rest)
   double max_settle_time_s = 3.0;         // bound on the settling phase after the last command
   double max_round_duration_s = 600.0;    // longest accepted command (simulated time)
+  double stop_rest_speed_rad_per_s = 1e-2;  // after a stop, the arms brake until every joint is slower...
+  double max_stop_brake_s = 0.5;          // ...or this much simulated time has passed
+  double stop_brake_damping_ratio = 2.5;  // brake damping per joint while stopping: 1 = critical
   double table_friction = 0.5;
+};
+
+// Test hook for the "a faulted arm is dropped" paths of the clients (gateway keys sim.fault_injection.*):
+// once `after_rounds` rounds have completed since the last Reset, the next round in which `arm` moves
+// faults that arm halfway through its trajectory (it stops, drops what it holds, and reports the fault
+// until the next Reset). Fires once per episode. Empty `arm`: off.
+struct SimFaultInjection {
+  std::string arm;
+  int after_rounds = 0;                   // >= 0
 };
 
 // Everything needed to build one simulated cell. Objects come per episode (SimWorld::Reset).
@@ -101,6 +113,7 @@ struct SimWorldConfig {
   std::vector<SimObstacle> obstacles;
   SimCameraSpec camera;
   SimPhysicsOptions physics;
+  SimFaultInjection fault_injection;
 };
 
 // ---- Round commands ----
@@ -138,6 +151,9 @@ struct ArmState {
   Pose tool_pose;                         // tool frame (cup tip) in the world frame
   bool suction_on = false;
   std::string held_object_id;             // empty when nothing is held
+  bool moving = false;                    // following its trajectory in the running round
+  bool faulted = false;                   // until the next Reset (fault injection)
+  std::string fault_reason;
 };
 
 struct ObjectState {
@@ -160,8 +176,11 @@ struct RoundResult {
   double motion_time_s = 0.0;             // until the last waypoint / suction event (or the stop)
   double settle_time_s = 0.0;             // duration_s - motion_time_s
   bool stopped = false;                   // the stop flag ended the round early
+  // Stopped rounds: simulated time from the stop to every arm joint slower than
+  // physics.stop_rest_speed_rad_per_s (the arms brake on the real dynamics; their velocities are then zeroed).
+  double stop_to_rest_s = 0.0;
   bool settled = false;                   // every free body came to rest within max_settle_time_s
-  std::vector<ArmState> arms;
+  std::vector<ArmState> arms;             // faulted = true for an arm that faulted in this round
 };
 
 // One rendered observation. Row 0 is the top image row; pixel (u, v) = (column, row).

@@ -8,6 +8,7 @@
 
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/status/status_macros.h"
 #include "spdlog/spdlog.h"
 #include "services/arm_gateway/backends/sim/mjcf_builder.h"
@@ -133,6 +134,9 @@ absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, 
   noise_rng_.seed(seed);
   renderer_needs_model_ = true;
   constraint_overflow_logged_ = false;
+  completed_rounds_ = 0;
+  fault_injected_ = false;
+  PublishArmStatesLocked();
   return absl::OkStatus();
 }
 
@@ -299,13 +303,17 @@ void SimWorld::ReleaseLocked(int arm) {
   rt.held_object = -1;
 }
 
-void SimWorld::PhysicsStepLocked() {
+void SimWorld::PhysicsStepLocked(const std::vector<double>* brake_damping) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   mj_step1(m, d);
-  // Gravity and Coriolis compensation on the arm joints (qfrc_bias is fresh after mj_step1).
+  // Gravity and Coriolis compensation on the arm joints (qfrc_bias is fresh after mj_step1), plus the
+  // controller's brake damping (per dof) while stopping.
   for (const ArmRuntime& rt : arms_) {
-    for (int dof : rt.dof_adr) d->qfrc_applied[dof] = d->qfrc_bias[dof];
+    for (int dof : rt.dof_adr) {
+      const double brake = brake_damping != nullptr ? (*brake_damping)[dof] : 0.0;
+      d->qfrc_applied[dof] = d->qfrc_bias[dof] - brake * d->qvel[dof];
+    }
   }
   mj_step2(m, d);
 }
@@ -328,6 +336,70 @@ bool SimWorld::AtRestLocked() const {
   return true;
 }
 
+absl::Status SimWorld::CheckPhysicsLocked() {
+  const mjData* d = data_.get();
+  if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(d->qpos[0])) {
+    return absl::InternalError("mujoco: the simulation diverged (bad accelerations); reset the world");
+  }
+  if ((d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0) &&
+      !constraint_overflow_logged_) {
+    constraint_overflow_logged_ = true;
+    spdlog::warn("sim: constraint buffer full ({} contacts); some contacts are ignored", d->ncon);
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<double> SimWorld::BrakeLocked() {
+  mjData* d = data_.get();
+  const SimPhysicsOptions& ph = config_.physics;
+  for (ArmRuntime& rt : arms_) {
+    rt.moving = false;
+    for (int j = 0; j < rt.dof; ++j) {
+      rt.setpoint[j] = d->qpos[rt.qpos_adr[j]];
+      d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
+      d->ctrl[rt.velocity_actuator[j]] = 0.0;
+    }
+  }
+  PublishArmStatesLocked();  // readers see the stop (moving = false) while the arms brake
+  auto fastest = [&] {
+    double speed = 0.0;
+    for (const ArmRuntime& rt : arms_) {
+      for (int dof : rt.dof_adr) speed = std::max(speed, std::abs(d->qvel[dof]));
+    }
+    return speed;
+  };
+  // Brake damping per joint: what makes its position loop (kp on the joint's effective inertia, the
+  // diagonal of the mass matrix here) damped at stop_brake_damping_ratio, kept within what explicit Euler
+  // integrates stably (c dt / M < 1).
+  const mjModel* m = model_.get();
+  std::vector<double> damping(static_cast<size_t>(m->nv), 0.0);
+  for (const ArmRuntime& rt : arms_) {
+    for (int dof : rt.dof_adr) {
+      const double inertia = d->qM[m->dof_Madr[dof]];
+      const double wanted = 2.0 * ph.stop_brake_damping_ratio * std::sqrt(ph.joint_position_gain * inertia) -
+                            ph.joint_velocity_gain - ph.joint_damping;
+      damping[dof] = std::clamp(wanted, 0.0, 0.9 * inertia / ph.timestep_s);
+    }
+  }
+  const double start = d->time;
+  while (fastest() > ph.stop_rest_speed_rad_per_s && d->time - start < ph.max_stop_brake_s - kTimeEpsilonS) {
+    PhysicsStepLocked(&damping);
+    RETURN_IF_ERROR(CheckPhysicsLocked());
+  }
+  const double braked = d->time - start;
+  // The arms are at rest (within stop_rest_speed_rad_per_s): report them so, not with the last residual
+  // velocities of the brake (nothing steps the world again until the next round), and hold where each arm
+  // came to rest (not where the stop found it), so that nothing creeps back afterwards.
+  for (ArmRuntime& rt : arms_) {
+    for (int j = 0; j < rt.dof; ++j) {
+      d->qvel[rt.dof_adr[j]] = 0.0;
+      rt.setpoint[j] = d->qpos[rt.qpos_adr[j]];
+      d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
+    }
+  }
+  return braked;
+}
+
 absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, const ProgressCallback& progress,
                                                    const std::atomic<bool>* stop) {
   absl::MutexLock lock(&mu_);
@@ -342,6 +414,13 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
   std::vector<ArmPlan> plans(arms_.size());
   std::vector<bool> has_plan(arms_.size(), false);
   double command_end = 0.0;
+  for (const ArmTrajectory& traj : command.trajectories) {
+    const int a = arm_index.at(traj.arm);
+    if (arms_[a].faulted) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("sim: arm ", traj.arm, " is faulted (", arms_[a].fault_reason, "); reset the world"));
+    }
+  }
   for (const ArmTrajectory& traj : command.trajectories) {
     const int a = arm_index.at(traj.arm);
     ArmPlan& plan = plans[a];
@@ -359,6 +438,18 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
     has_plan[a] = true;
     command_end = std::max(command_end, plan.times.back());
   }
+  // Fault injection: the first round after `after_rounds` completed ones in which the arm moves.
+  int fault_arm = -1;
+  double fault_time = 0.0;
+  const SimFaultInjection& injection = config_.fault_injection;
+  if (!injection.arm.empty() && !fault_injected_ && completed_rounds_ >= injection.after_rounds) {
+    const int a = arm_index.at(injection.arm);
+    if (has_plan[a]) {
+      fault_arm = a;
+      fault_time = 0.5 * (plans[a].times.front() + plans[a].times.back());
+    }
+  }
+  for (size_t a = 0; a < arms_.size(); ++a) arms_[a].moving = has_plan[a];
   std::vector<SuctionEvent> events = command.suction_events;
   std::stable_sort(events.begin(), events.end(),
                    [](const SuctionEvent& x, const SuctionEvent& y) { return x.time_s < y.time_s; });
@@ -380,17 +471,38 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
   size_t next_event = 0;
   double next_feedback = 0.0;
   double rest_since = -1.0;
+  double stop_time = -1.0;
   for (std::int64_t step = 0;; ++step) {
     const double t = static_cast<double>(step) * dt;
     if (step % steps_per_control == 0) {
+      if (fault_arm >= 0 && t + kTimeEpsilonS >= fault_time) {
+        // The arm stops where it is and lets go, like a drive fault cutting the pump.
+        ArmRuntime& rt = arms_[fault_arm];
+        has_plan[fault_arm] = false;
+        for (int j = 0; j < rt.dof; ++j) rt.setpoint[j] = d->qpos[rt.qpos_adr[j]];
+        SetSuctionLocked(fault_arm, false);
+        rt.moving = false;
+        rt.faulted = true;
+        rt.fault_reason = absl::StrFormat(
+            "injected fault (sim.fault_injection): arm %s faulted at t = %.3f s of its round after %d completed "
+            "rounds; it holds and dropped what it held until the world is reset",
+            config_.arms[fault_arm].name, t, completed_rounds_);
+        fault_injected_ = true;
+        fault_arm = -1;
+      }
       ApplySetpointsLocked(t, plans, has_plan);
+      for (size_t a = 0; a < arms_.size(); ++a) {
+        if (has_plan[a]) arms_[a].moving = t + kTimeEpsilonS < plans[a].times.back();
+      }
       while (next_event < events.size() && events[next_event].time_s <= t + kTimeEpsilonS) {
-        SetSuctionLocked(arm_index.at(events[next_event].arm), events[next_event].on);
+        const int a = arm_index.at(events[next_event].arm);
+        if (!arms_[a].faulted) SetSuctionLocked(a, events[next_event].on);
         ++next_event;
       }
       for (size_t a = 0; a < arms_.size(); ++a) {
         if (arms_[a].suction_on && arms_[a].held_object < 0) TryGripLocked(static_cast<int>(a));
       }
+      PublishArmStatesLocked();
       if (t + kTimeEpsilonS >= next_feedback) {
         report(t);
         while (next_feedback <= t + kTimeEpsilonS) next_feedback += ph.feedback_period_s;
@@ -413,32 +525,23 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
       }
     }
     if ((stop != nullptr && stop->load(std::memory_order_relaxed)) || stop_latched_.load(std::memory_order_relaxed)) {
-      // Hold the measured joints from here on.
-      for (ArmRuntime& rt : arms_) {
-        for (int j = 0; j < rt.dof; ++j) {
-          rt.setpoint[j] = d->qpos[rt.qpos_adr[j]];
-          d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
-          d->ctrl[rt.velocity_actuator[j]] = 0.0;
-        }
-      }
+      // Hold the measured joints from here on; the arms brake to rest on the real dynamics.
       result.stopped = true;
-      result.duration_s = t;
+      ASSIGN_OR_RETURN(result.stop_to_rest_s, BrakeLocked());
+      result.duration_s = t + result.stop_to_rest_s;
+      stop_time = t;
       break;
     }
     PhysicsStepLocked();
-    if (d->warning[mjWARN_BADQACC].number > 0 || !std::isfinite(d->qpos[0])) {
-      return absl::InternalError("mujoco: the simulation diverged (bad accelerations); reset the world");
-    }
-    if ((d->warning[mjWARN_CONTACTFULL].number > 0 || d->warning[mjWARN_CNSTRFULL].number > 0) &&
-        !constraint_overflow_logged_) {
-      constraint_overflow_logged_ = true;
-      spdlog::warn("sim: constraint buffer full ({} contacts); some contacts are ignored", d->ncon);
-    }
+    RETURN_IF_ERROR(CheckPhysicsLocked());
   }
-  result.motion_time_s = std::min(result.duration_s, command_end);
+  for (ArmRuntime& rt : arms_) rt.moving = false;
+  result.motion_time_s = std::min(stop_time >= 0.0 ? stop_time : result.duration_s, command_end);
   result.settle_time_s = result.duration_s - result.motion_time_s;
+  ++completed_rounds_;
   // Make sure the kinematics the caller reads match the final state.
   mj_forward(m, d);
+  PublishArmStatesLocked();
   report(result.duration_s);
   for (size_t a = 0; a < arms_.size(); ++a) result.arms.push_back(ArmStateLocked(static_cast<int>(a)));
   return result;
@@ -456,7 +559,18 @@ ArmState SimWorld::ArmStateLocked(int arm) const {
   s.tool_pose = BodyPose(d, rt.tool_body);
   s.suction_on = rt.suction_on;
   if (rt.held_object >= 0) s.held_object_id = objects_[rt.held_object].id;
+  s.moving = rt.moving;
+  s.faulted = rt.faulted;
+  s.fault_reason = rt.fault_reason;
   return s;
+}
+
+void SimWorld::PublishArmStatesLocked() {
+  std::vector<ArmState> states;
+  states.reserve(arms_.size());
+  for (size_t a = 0; a < arms_.size(); ++a) states.push_back(ArmStateLocked(static_cast<int>(a)));
+  absl::MutexLock lock(&snapshot_mu_);
+  arm_snapshot_.swap(states);
 }
 
 ObjectState SimWorld::ObjectStateLocked(int object) const {
@@ -475,16 +589,14 @@ ObjectState SimWorld::ObjectStateLocked(int object) const {
 }
 
 std::vector<ArmState> SimWorld::ArmStates() const {
-  absl::MutexLock lock(&mu_);
-  std::vector<ArmState> states;
-  for (size_t a = 0; a < arms_.size(); ++a) states.push_back(ArmStateLocked(static_cast<int>(a)));
-  return states;
+  absl::MutexLock lock(&snapshot_mu_);
+  return arm_snapshot_;
 }
 
 absl::StatusOr<ArmState> SimWorld::GetArmState(absl::string_view arm) const {
-  absl::MutexLock lock(&mu_);
-  for (size_t a = 0; a < arms_.size(); ++a) {
-    if (config_.arms[a].name == arm) return ArmStateLocked(static_cast<int>(a));
+  absl::MutexLock lock(&snapshot_mu_);
+  for (const ArmState& state : arm_snapshot_) {
+    if (state.name == arm) return state;
   }
   return absl::NotFoundError(absl::StrCat("arm: no arm named '", arm, "'"));
 }

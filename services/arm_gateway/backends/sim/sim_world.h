@@ -13,16 +13,29 @@
 //
 // Frames and units: world frame (DESIGN §4), SI, joints in the URDF order (robot angles in rad).
 //
-// Thread-safety: every method may be called from any thread; calls on one world are serialised by an
-// internal mutex (ExecuteRound holds it for the whole round). Different worlds share nothing but
-// process-wide setup locks and run in parallel. The progress callback runs on the calling thread with the
-// world locked: it must not call back into the same world. Rendering uses the world's own OSMesa context,
-// created on first Capture (see SimRenderer for the threading model).
+// Thread-safety: every method may be called from any thread; calls that step, reset or render one world are
+// serialised by an internal mutex (ExecuteRound holds it for the whole round). ArmStates/GetArmState never
+// wait for a round: they read a snapshot that the round refreshes under a short lock every control period
+// (joints, velocities, tool pose, `moving`). Different worlds share nothing but process-wide setup locks and
+// run in parallel. The progress callback runs on the calling thread with the world locked: it must not call
+// back into the same world except for ArmStates/GetArmState. Rendering uses the world's own OSMesa context,
+// created on first Capture (see SimRenderer for the threading model); Capture waits for a running round.
+//
+// Stop: when the stop flag or the e-stop latch is seen (before every physics step), the setpoints freeze at
+// the measured joints and the arms brake on the real dynamics until every joint is slower than
+// physics.stop_rest_speed_rad_per_s (RoundResult::stop_to_rest_s, simulated); their velocities are then
+// zeroed, so the state reads show arms at rest. Suction is left as it is (a held block is not dropped).
+//
+// Fault injection (SimWorldConfig::fault_injection, a test hook): the named arm faults halfway through its
+// trajectory in the first round it moves in once after_rounds rounds completed since Reset; it holds where
+// it is, its suction turns off (the object drops), ArmState::faulted/fault_reason ("injected fault ...")
+// are set until the next Reset, and rounds that move it fail with FAILED_PRECONDITION.
 //
 // Errors: Create: INVALID_ARGUMENT naming the bad config field (URDF, home joints, camera, physics...).
 // Reset: INVALID_ARGUMENT naming the bad object field. ExecuteRound: INVALID_ARGUMENT for an unknown arm,
 // a wrong joint count, a non-increasing time, a joint outside its limits or a round longer than
-// max_round_duration_s; FAILED_PRECONDITION while the stop latch is set; INTERNAL if the simulation diverges
+// max_round_duration_s; FAILED_PRECONDITION while the stop latch is set or for a round moving a faulted arm;
+// INTERNAL if the simulation diverges
 // (the world should then be reset).
 // Capture: INTERNAL when rendering fails.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_
@@ -73,8 +86,8 @@ class SimWorld final {
   // Runs one round: every listed arm follows its trajectory, suction events fire at their times, then the
   // world settles (see RoundResult::settled). `progress` (may be empty) is called every
   // physics.feedback_period_s of simulated time and once at the end. `stop` (may be null) is polled every
-  // physics step; when it becomes true the arms hold where they are (suction unchanged) and the round
-  // returns with stopped = true within one control period of simulated time.
+  // physics step; when it becomes true (or the e-stop latch is set) the arms brake to rest (suction
+  // unchanged; see Stop above) and the round returns with stopped = true and stop_to_rest_s.
   absl::StatusOr<RoundResult> ExecuteRound(const RoundCommand& command, const ProgressCallback& progress = {},
                                            const std::atomic<bool>* stop = nullptr);
 
@@ -113,6 +126,9 @@ class SimWorld final {
     bool suction_on = false;
     int held_object = -1;
     std::vector<double> setpoint;
+    bool moving = false;
+    bool faulted = false;
+    std::string fault_reason;
   };
   struct ObjectRuntime {
     int body = -1;
@@ -136,9 +152,14 @@ class SimWorld final {
   void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void AttachLocked(int arm, int object) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void ReleaseLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void PhysicsStepLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void PhysicsStepLocked(const std::vector<double>* brake_damping = nullptr) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   bool AtRestLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   ArmState ArmStateLocked(int arm) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  // Copies every arm's state into the snapshot the state reads serve.
+  void PublishArmStatesLocked() ABSL_SHARED_LOCKS_REQUIRED(mu_) ABSL_LOCKS_EXCLUDED(snapshot_mu_);
+  // Brakes the arms after a stop (setpoints at the measured joints) until they rest; returns the time taken.
+  absl::StatusOr<double> BrakeLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Status CheckPhysicsLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   ObjectState ObjectStateLocked(int object) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   absl::StatusOr<RgbdFrame> CaptureLocked(const SimCameraSpec& camera) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
@@ -156,7 +177,13 @@ class SimWorld final {
   std::unique_ptr<SimRenderer> renderer_ ABSL_GUARDED_BY(mu_);
   bool renderer_needs_model_ ABSL_GUARDED_BY(mu_) = true;
   bool constraint_overflow_logged_ ABSL_GUARDED_BY(mu_) = false;
+  int completed_rounds_ ABSL_GUARDED_BY(mu_) = 0;   // since the last Reset
+  bool fault_injected_ ABSL_GUARDED_BY(mu_) = false;  // this episode's injected fault has fired
   std::atomic<bool> stop_latched_{false};
+
+  // Innermost lock: taken for a copy, never while waiting for anything else.
+  mutable absl::Mutex snapshot_mu_ ABSL_ACQUIRED_AFTER(mu_);
+  std::vector<ArmState> arm_snapshot_ ABSL_GUARDED_BY(snapshot_mu_);
 };
 
 }  // namespace exs2d::arm_gateway::sim

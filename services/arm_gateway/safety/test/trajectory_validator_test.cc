@@ -62,6 +62,30 @@ TEST_F(TrajectoryValidatorTest, SlowMotionInsideTheCellPasses) {
   EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
 }
 
+// The envelope is the cell's (CellConfig::safety_envelope, shared with the coordinator): a cell whose
+// envelope ends below the ready pose's tool tip refuses a motion there, naming the bound.
+TEST_F(TrajectoryValidatorTest, WaypointOutsideTheCellsSafetyEnvelopeIsRefusedNamingTheBound) {
+  const double ready_tip_z =
+      cell_->arms()[0].ToolPoseInWorld(Ready()).translation().z();
+  cell::CellConfig config = cell_->config();
+  config.safety_envelope.z_max_m = ready_tip_z - 0.05;
+  auto model = cell::CellModel::Create(config);
+  ASSERT_TRUE(model.ok()) << model.status();
+  auto validator = TrajectoryValidator::Create(std::move(*model));
+  ASSERT_TRUE(validator.ok()) << validator.status();
+  Eigen::VectorXd target = Ready();
+  target[0] += 10 * kDeg;
+  RoundCommand command;
+  command.arms.push_back(Move("left", Ready(), target, 2.0));
+  absl::Status refused = (*validator)->Validate(command, states_);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("safety envelope"));
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("safety_envelope.z_max_m"));
+  EXPECT_THAT(std::string(refused.message()), HasSubstr("arm left waypoint 0"));
+  // The same motion passes the cell's own envelope.
+  EXPECT_TRUE(validator_->Validate(command, states_).ok());
+}
+
 TEST_F(TrajectoryValidatorTest, JointLimitViolationNamesArmAndWaypoint) {
   Eigen::VectorXd target = Ready();
   target[2] = 160 * kDeg;  // J3 is limited to +-150 deg.

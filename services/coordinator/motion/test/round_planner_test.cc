@@ -532,6 +532,35 @@ TEST_F(JointSpacePlannerTest, RrtConnectPlansAroundAPillar) {
   }
 }
 
+// A faulted arm cannot be commanded: with its joints frozen, the detour around the pillar moves only the left
+// arm (unfrozen, RRTConnect also samples the right arm's joints and the waypoints between move it).
+TEST_F(JointSpacePlannerTest, FrozenJointsNeverMoveOnADetour) {
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+      cell_->MakeCollisionChecker({Pillar()});
+  ASSERT_TRUE(checker.ok());
+  Eigen::VectorXd start, goal;
+  ASSERT_TRUE(FindBlockedQuery(**checker, &start, &goal));
+  JointPlannerOptions options;
+  options.timeout_s = 5.0;
+  absl::StatusOr<std::unique_ptr<JointSpacePlanner>> planner = JointSpacePlanner::Create(limits_, options);
+  ASSERT_TRUE(planner.ok()) << planner.status();
+  std::vector<bool> frozen(12, false);
+  for (int j = 6; j < 12; ++j) frozen[j] = true;
+
+  absl::StatusOr<std::vector<Eigen::VectorXd>> path = (*planner)->Plan(**checker, start, goal, frozen);
+  ASSERT_TRUE(path.ok()) << path.status();
+  EXPECT_GT(path->size(), 2u) << "must detour";
+  for (const Eigen::VectorXd& q : *path) EXPECT_EQ((q.segment(6, 6) - start.segment(6, 6)).norm(), 0.0);
+
+  Eigen::VectorXd moved = goal;
+  moved[8] += 0.1;
+  absl::StatusOr<std::vector<Eigen::VectorXd>> refused = (*planner)->Plan(**checker, start, moved, frozen);
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(refused.status().message(), HasSubstr("goal[8]: joint is frozen"));
+  EXPECT_EQ((*planner)->Plan(**checker, start, goal, std::vector<bool>(3, true)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 // The gateway refuses a waypoint whose tool tip leaves the cell's safety envelope. A seeded left-arm query
 // whose direct segment is collision-free but swings the tool out of the envelope: the planner with the
 // envelope checker must detour, and a dense re-check (0.002 rad, the gateway's own test on both tool tips)

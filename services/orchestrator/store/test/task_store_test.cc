@@ -142,7 +142,39 @@ TEST(TaskStoreTest, AReopenedStoreKeepsEveryRecordAndInterruptsRunningTasks) {
   EXPECT_EQ((*reopened)->GetTask("running")->status(), v1::TASK_STATUS_INTERRUPTED);
   EXPECT_EQ((*reopened)->GetTask("running")->status_message(), "orchestrator restarted");
   EXPECT_EQ((*reopened)->GetTask("finished")->status(), v1::TASK_STATUS_FAILED);
-  EXPECT_EQ((*reopened)->ListEvents("running", 0)->size(), 1u);
+  // Its log now ends with TaskFinished(INTERRUPTED, reason), after the event it had.
+  auto events = (*reopened)->ListEvents("running", 0);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 2u);
+  EXPECT_TRUE((*events)[0].has_round_planned());
+  ASSERT_TRUE((*events)[1].has_finished());
+  EXPECT_EQ((*events)[1].sequence(), 2u);
+  EXPECT_EQ((*events)[1].finished().status(), v1::TASK_STATUS_INTERRUPTED);
+  EXPECT_EQ((*events)[1].finished().status_message(), "orchestrator restarted");
+  EXPECT_EQ((*reopened)->GetTask("running")->last_sequence(), 2u);
+  EXPECT_TRUE((*reopened)->ListEvents("finished", 0)->empty()) << "a finished task is left alone";
+}
+
+TEST(TaskStoreTest, ATaskInterruptedWhileQueuedGetsTaskAcceptedThenTaskFinished) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->CreateTask("queued", Request("assemble the kit"), kT0).ok());
+  auto interrupted = (*store)->InterruptUnfinished(kT0 + absl::Seconds(5), "orchestrator restarted");
+  ASSERT_TRUE(interrupted.ok()) << interrupted.status();
+  EXPECT_THAT(*interrupted, ElementsAre("queued"));
+  auto events = (*store)->ListEvents("queued", 0);
+  ASSERT_TRUE(events.ok());
+  ASSERT_EQ(events->size(), 2u);
+  ASSERT_TRUE((*events)[0].has_accepted());
+  EXPECT_EQ((*events)[0].sequence(), 1u);
+  EXPECT_EQ((*events)[0].accepted().request().instruction(), "assemble the kit");
+  ASSERT_TRUE((*events)[1].has_finished());
+  EXPECT_EQ((*events)[1].finished().status(), v1::TASK_STATUS_INTERRUPTED);
+  // A second start-up finds nothing left to interrupt and appends nothing.
+  auto again = (*store)->InterruptUnfinished(kT0 + absl::Seconds(9), "orchestrator restarted");
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->empty());
+  EXPECT_EQ((*store)->ListEvents("queued", 0)->size(), 2u);
 }
 
 TEST(TaskStoreTest, UnopenablePathIsUnavailable) {

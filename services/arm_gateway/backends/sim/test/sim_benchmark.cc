@@ -4,7 +4,12 @@
 //  - BM_ResetToTask/F: generate family F's episode (seed varies) and rebuild the world with it.
 //  - BM_PickPlaceRound: one Ravens-style pick-and-place round; counter sim_s_per_wall_s.
 //  - BM_HoldRound/N: both arms holding, N blocks resting, 2 s simulated; counter sim_s_per_wall_s.
+//  - BM_StopToRest/P: both arms sweep J1 and J2 at P% of J1's speed limit; an e-stop (LatchStop) comes at a
+//    different simulated time each iteration. Counters (simulated time, max over iterations): stop_seen_ms
+//    (request to the stop taking effect) and stop_to_rest_ms (the arms braking until every joint is slower
+//    than physics.stop_rest_speed_rad_per_s). JSON: --benchmark_filter=StopToRest --benchmark_format=json.
 //  Threads(2) variants run one world per thread (the per-thread rate is reported; x2 for the process).
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -113,6 +118,49 @@ void BM_HoldRound(benchmark::State& state) {
   state.counters["sim_s_per_wall_s"] = benchmark::Counter(simulated, benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_HoldRound)->Arg(0)->Arg(15)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_StopToRest(benchmark::State& state) {
+  auto world = MakeWorld();
+  if (!world) {
+    state.SkipWithError("setup failed");
+    return;
+  }
+  const double speed = 1.885 * static_cast<double>(state.range(0)) / 100.0;  // J1 limit: 108 deg/s
+  RoundCommand command;
+  for (const std::string arm : {"left", "right"}) {
+    std::vector<double> goal = testing::UprightJoints();
+    goal[0] += (arm == "left" ? 1.0 : -1.0) * speed * 1.5;
+    goal[1] += 0.5 * speed * 1.5;
+    command.trajectories.push_back({arm, {{0.001, testing::UprightJoints()}, {1.5, goal}}});
+  }
+  double worst_seen = 0.0;
+  double worst_rest = 0.0;
+  int iteration = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (!world->Reset({}, 1).ok()) state.SkipWithError("reset failed");
+    world->ClearStopLatch();
+    // Stop requests 0.40 .. 0.99 s into the sweep, at control-step-unaligned progress times.
+    const double stop_at = 0.40 + 0.03 * (iteration++ % 20);
+    double requested = -1.0;
+    state.ResumeTiming();
+    auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+      if (requested < 0.0 && p.round_time_s >= stop_at) {
+        requested = p.round_time_s;
+        world->LatchStop();
+      }
+    });
+    if (!result.ok() || !result->stopped) {
+      state.SkipWithError("the round did not stop");
+      return;
+    }
+    worst_seen = std::max(worst_seen, result->duration_s - result->stop_to_rest_s - requested);
+    worst_rest = std::max(worst_rest, result->stop_to_rest_s);
+  }
+  state.counters["stop_seen_ms"] = 1e3 * worst_seen;
+  state.counters["stop_to_rest_ms"] = 1e3 * worst_rest;
+}
+BENCHMARK(BM_StopToRest)->Arg(50)->Arg(90)->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace exs2d::arm_gateway::sim

@@ -35,10 +35,14 @@ absl::StatusOr<std::vector<double>> TopDownIk(const SimWorldConfig& config, cons
                                               const Eigen::Vector3d& tip_world, double yaw_rad,
                                               const std::vector<double>& seed);
 
-// A Ravens-style pick-and-place for one arm starting at `start`: approach above the pick point, descend to
-// it, suction on, lift, move above the place point, descend, suction off, lift (and, with
-// return_to_start, go back to `start`). The tool yaw is pick_yaw at the pick and place_yaw at the place.
-// Times in seconds from 0.
+// A Ravens-style pick-and-place for one arm starting at `start`: up to the transit height above the pick
+// point, straight down to it, suction on, straight up, across at the transit height, straight down to the
+// place point, suction off, straight up (and, with return_to_start, up to the transit height and back to
+// `start`). The tool yaw is pick_yaw at the pick and place_yaw at the place. Each vertical column is one
+// IK branch, solved bottom-up in 2 cm steps with no joint moving more than 0.25 rad per step (no wrist flip
+// through the objects); the column climbs to transit_height_m where the branch allows, at least to half
+// the approach height. Segment times are the nominal ones stretched to keep every joint under 80% of its
+// speed limit. Times in seconds from 0. NOT_FOUND (naming the arm and the point) when IK fails.
 struct PickPlacePlan {
   ArmTrajectory trajectory;
   std::vector<SuctionEvent> suction;

@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "absl/synchronization/notification.h"
+#include "absl/time/time.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/sim_world_registry.h"
@@ -173,7 +175,8 @@ TEST_F(SimWorldTest, StopFlagHaltsMotionWithinOneControlPeriod) {
       &stop);
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_TRUE(result->stopped);
-  EXPECT_LE(result->duration_s - stop_requested_at, config_.physics.control_period_s + 1e-9);
+  // The stop is seen within one control period; the arm then brakes to rest.
+  EXPECT_LE(result->duration_s - result->stop_to_rest_s - stop_requested_at, config_.physics.control_period_s + 1e-9);
   const double j1_at_stop = result->arms[0].positions_rad[0];
   EXPECT_NEAR(j1_at_stop, 0.5, 0.05);  // halfway through a third of the ramp
   // The arm holds where it stopped instead of resuming the trajectory.
@@ -203,6 +206,161 @@ TEST_F(SimWorldTest, StopLatchHaltsARunningRoundAndRefusesNewOnesUntilCleared) {
   ASSERT_TRUE(resumed.ok()) << resumed.status();
   EXPECT_FALSE(resumed->stopped);
   EXPECT_NEAR(resumed->arms[0].positions_rad[0], 1.5, 2e-3);
+}
+
+// "Stop always wins": both arms moving at about 90% of their joint speed limit are stopped mid-motion; they
+// brake to rest within 100 ms of simulated time, report zero velocities, and stay where they stopped.
+TEST_F(SimWorldTest, StopBrakesBothArmsToRestWithin100MsAndTheyStayThere) {
+  for (const bool latch : {false, true}) {
+    SCOPED_TRACE(latch ? "e-stop latch" : "stop flag");
+    auto world = MakeWorld();
+    ASSERT_NE(world, nullptr);
+    RoundCommand command;
+    for (const std::string arm : {"left", "right"}) {
+      std::vector<double> goal = testing::UprightJoints();
+      goal[0] = arm == "left" ? 1.7 : -1.7;  // 1.7 rad in 1 s: 1.7 rad/s (limit 1.88)
+      goal[1] += 0.5;
+      command.trajectories.push_back({arm, {{0.001, testing::UprightJoints()}, {1.0, goal}}});
+    }
+    std::atomic<bool> stop{false};
+    double fastest_before_stop = 0.0;
+    auto result = world->ExecuteRound(
+        command,
+        [&](const RoundProgress& p) {
+          if (p.round_time_s < 0.5) return;
+          for (const ArmState& arm : p.arms) {
+            for (double v : arm.velocities_rad_per_s) fastest_before_stop = std::max(fastest_before_stop, std::abs(v));
+          }
+          if (latch) {
+            world->LatchStop();
+          } else {
+            stop = true;
+          }
+        },
+        &stop);
+    ASSERT_TRUE(result.ok()) << result.status();
+    EXPECT_TRUE(result->stopped);
+    EXPECT_GT(fastest_before_stop, 1.5);
+    EXPECT_GT(result->stop_to_rest_s, 0.0);
+    EXPECT_LE(result->stop_to_rest_s, 0.1);
+    for (const ArmState& arm : world->ArmStates()) {
+      EXPECT_FALSE(arm.moving) << arm.name;
+      for (double v : arm.velocities_rad_per_s) EXPECT_EQ(v, 0.0) << arm.name << ": stale velocity after the stop";
+    }
+    // Nothing drifts afterwards: an empty round (after clearing the latch) leaves every joint where it was.
+    const std::vector<ArmState> stopped = world->ArmStates();
+    world->ClearStopLatch();
+    auto hold = world->ExecuteRound(RoundCommand{});
+    ASSERT_TRUE(hold.ok()) << hold.status();
+    for (size_t a = 0; a < stopped.size(); ++a) {
+      EXPECT_LT(MaxAbsDiff(hold->arms[a].positions_rad, stopped[a].positions_rad), 2e-3) << stopped[a].name;
+    }
+  }
+}
+
+// State reads do not wait for a running round: a reader thread sees the arm moving (moving = true, joints
+// changing) while the round runs. The round's progress callback waits for the reader with the world busy,
+// so a read that needed the world's lock would time out here.
+TEST_F(SimWorldTest, ArmStateReadsSeeTheArmMovingDuringARound) {
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  std::vector<double> goal = testing::UprightJoints();
+  goal[0] = 1.0;
+  RoundCommand command;
+  command.trajectories.push_back({"left", {{2.0, goal}}});
+  absl::Notification saw_moving, saw_joints_change;
+  std::atomic<bool> done{false};
+  std::thread reader([&] {
+    std::vector<double> first;
+    while (!done.load()) {
+      auto state = world->GetArmState("left");
+      if (!state.ok() || !state->moving) continue;
+      if (first.empty()) {
+        first = state->positions_rad;
+        saw_moving.Notify();
+      } else if (MaxAbsDiff(state->positions_rad, first) > 0.05 && !saw_joints_change.HasBeenNotified()) {
+        saw_joints_change.Notify();
+      }
+    }
+  });
+  bool first_wait = true, second_wait = true;
+  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+    if (p.round_time_s >= 0.5 && first_wait) {
+      first_wait = false;
+      EXPECT_TRUE(saw_moving.WaitForNotificationWithTimeout(absl::Seconds(20))) << "reader blocked by the round";
+    }
+    if (p.round_time_s >= 1.5 && second_wait) {
+      second_wait = false;
+      EXPECT_TRUE(saw_joints_change.WaitForNotificationWithTimeout(absl::Seconds(20))) << "joints never changed";
+    }
+  });
+  done = true;
+  reader.join();
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_FALSE(second_wait);
+  auto after = world->GetArmState("left");
+  ASSERT_TRUE(after.ok());
+  EXPECT_FALSE(after->moving);
+  EXPECT_NEAR(after->positions_rad[0], 1.0, 2e-3);
+}
+
+// Fault injection: after one completed round, the next round moving "right" faults it halfway; it drops the
+// block it carries, the left arm completes, and the fault stays until Reset.
+TEST_F(SimWorldTest, InjectedFaultStopsTheArmDropsItsObjectAndPersistsUntilReset) {
+  SimWorldConfig config = config_;
+  config.fault_injection.arm = "right";
+  config.fault_injection.after_rounds = 1;
+  auto created = SimWorld::Create(config);
+  ASSERT_TRUE(created.ok()) << created.status();
+  SimWorld& world = **created;
+  ASSERT_TRUE(world.Reset({testing::MakeBlock("block", 0.30, -0.20, 0.0)}, 1).ok());
+  std::vector<double> left_goal = testing::UprightJoints();
+  left_goal[0] = 0.5;
+  RoundCommand left_only;
+  left_only.trajectories.push_back({"left", {{1.0, left_goal}}});
+  auto first = world.ExecuteRound(left_only);  // round 1 completes; "right" did not move in it
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_FALSE(first->arms[1].faulted);
+
+  auto plan = testing::MakePickPlace(config, "right", testing::UprightJoints(), Eigen::Vector3d(0.30, -0.20, 0.04),
+                                     Eigen::Vector3d(0.38, -0.05, 0.04));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  RoundCommand both;
+  both.trajectories.push_back({"left", {{0.001, left_goal}, {1.0, testing::UprightJoints()}}});
+  both.trajectories.push_back(plan->trajectory);
+  both.suction_events = plan->suction;
+  bool carried = false;
+  auto second = world.ExecuteRound(both, [&](const RoundProgress& p) { carried |= p.arms[1].held_object_id == "block"; });
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_TRUE(carried);
+  const ArmState& right = second->arms[1];
+  EXPECT_TRUE(right.faulted);
+  EXPECT_THAT(right.fault_reason, HasSubstr("injected fault"));
+  EXPECT_EQ(right.held_object_id, "");
+  EXPECT_FALSE(right.suction_on);
+  EXPECT_FALSE(second->arms[0].faulted);
+  EXPECT_LT(MaxAbsDiff(second->arms[0].positions_rad, testing::UprightJoints()), 2e-3) << "left completed";
+  // Halfway through its trajectory the right arm was carrying the block: it lies far from the place point.
+  auto block = world.GetObjectState("block");
+  ASSERT_TRUE(block.ok());
+  EXPECT_GT((block->pose.position_m.head<2>() - Eigen::Vector2d(0.38, -0.05)).norm(), 0.02);
+  EXPECT_LT(block->pose.position_m.z(), 0.05) << "dropped onto the table";
+
+  auto state = world.GetArmState("right");
+  ASSERT_TRUE(state.ok());
+  EXPECT_TRUE(state->faulted);
+  RoundCommand right_only;
+  right_only.trajectories.push_back({"right", {{1.0, testing::UprightJoints()}}});
+  EXPECT_EQ(world.ExecuteRound(right_only).status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_TRUE(world.ExecuteRound(left_only).ok()) << "the other arm goes on";
+  ASSERT_TRUE(world.Reset({}, 1).ok());
+  EXPECT_FALSE(world.GetArmState("right")->faulted);
+  EXPECT_TRUE(world.ExecuteRound(right_only).ok());
+
+  config.fault_injection.arm = "middle";
+  auto bad = SimWorld::Create(config);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(bad.status().message()), HasSubstr("fault_injection.arm"));
 }
 
 TEST_F(SimWorldTest, RejectsMalformedCommandsNamingTheField) {

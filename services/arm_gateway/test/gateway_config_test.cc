@@ -1,0 +1,112 @@
+// The gateway's config: fault-injection keys (sim.fault_injection.*), per-arm Pro 630 controller addresses
+// (elephant.arms.<arm>.address), both from the file and from EXS2D_ARM_GATEWAY_* environment variables,
+// validated against the cell with the key named.
+#include "services/arm_gateway/gateway_config.h"
+
+#include <map>
+#include <string>
+
+#include "common/cell/cell_config.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
+
+namespace exs2d::arm_gateway {
+namespace {
+
+using ::testing::HasSubstr;
+
+EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
+  return [vars](const std::string& name) -> absl::optional<std::string> {
+    auto it = vars.find(name);
+    if (it == vars.end()) return absl::nullopt;
+    return it->second;
+  };
+}
+
+cell::CellConfig LabCell() {
+  absl::StatusOr<cell::CellConfig> cell = cell::LoadCellConfigFile("deploy/cells/pro630_lab.yaml");
+  EXPECT_TRUE(cell.ok()) << cell.status();
+  return cell.ok() ? *cell : cell::CellConfig{};
+}
+
+// Reads `yaml` with `env`, applies it to the lab cell; returns the status of the first failing step.
+absl::Status Load(const std::string& yaml, std::map<std::string, std::string> env, GatewayConfig* config,
+                  cell::CellConfig* cell) {
+  absl::StatusOr<ConfigReader> reader = ConfigReader::FromYamlString(yaml, "arm_gateway", FakeEnv(std::move(env)));
+  if (!reader.ok()) return reader.status();
+  absl::StatusOr<GatewayConfig> read = ReadGatewayConfig(*reader);
+  if (!read.ok()) return read.status();
+  *config = *read;
+  *cell = LabCell();
+  if (absl::Status applied = ApplyCellSettings(*reader, *config, cell); !applied.ok()) return applied;
+  return reader->CheckAllKeysUsed();
+}
+
+TEST(GatewayConfigTest, FaultInjectionIsOffByDefaultAndSetFromTheEnvironment) {
+  GatewayConfig config;
+  cell::CellConfig cell;
+  ASSERT_TRUE(Load("backend: sim\n", {}, &config, &cell).ok());
+  EXPECT_EQ(config.backend.sim.fault_injection_arm, "");
+  EXPECT_EQ(config.backend.sim.fault_injection_after_rounds, 0);
+
+  ASSERT_TRUE(Load("backend: sim\n",
+                   {{"EXS2D_ARM_GATEWAY_SIM_FAULT_INJECTION_ARM", "right"},
+                    {"EXS2D_ARM_GATEWAY_SIM_FAULT_INJECTION_AFTER_ROUNDS", "1"}},
+                   &config, &cell)
+                  .ok());
+  EXPECT_EQ(config.backend.sim.fault_injection_arm, "right");
+  EXPECT_EQ(config.backend.sim.fault_injection_after_rounds, 1);
+}
+
+TEST(GatewayConfigTest, FaultInjectionRejectsAnUnknownArmOrANegativeCountNamingTheKey) {
+  GatewayConfig config;
+  cell::CellConfig cell;
+  absl::Status unknown = Load("sim:\n  fault_injection:\n    arm: middle\n", {}, &config, &cell);
+  EXPECT_EQ(unknown.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(unknown.message()), HasSubstr("sim.fault_injection.arm"));
+  EXPECT_THAT(std::string(unknown.message()), HasSubstr("middle"));
+  absl::Status negative = Load("", {{"EXS2D_ARM_GATEWAY_SIM_FAULT_INJECTION_AFTER_ROUNDS", "-1"}}, &config, &cell);
+  EXPECT_EQ(negative.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(negative.message()), HasSubstr("sim.fault_injection.after_rounds"));
+}
+
+TEST(GatewayConfigTest, ArmAddressesOverrideTheCellFileFromFileOrEnvironment) {
+  GatewayConfig config;
+  cell::CellConfig cell;
+  const std::string yaml = "backend: elephant\nelephant:\n  arms:\n    right:\n      address: lab-right.local\n";
+  ASSERT_TRUE(Load(yaml, {{"EXS2D_ARM_GATEWAY_ELEPHANT_ARMS_LEFT_ADDRESS", "192.168.1.21:5003"}}, &config, &cell).ok());
+  const cell::ArmConfig* left = cell.FindArm("left");
+  const cell::ArmConfig* right = cell.FindArm("right");
+  ASSERT_NE(left, nullptr);
+  ASSERT_NE(right, nullptr);
+  EXPECT_EQ(left->hardware.host, "192.168.1.21");
+  EXPECT_EQ(left->hardware.port, 5003);
+  EXPECT_EQ(right->hardware.host, "lab-right.local");
+  EXPECT_EQ(right->hardware.port, 5002) << "no port given: the cell file's stays";
+
+  ASSERT_TRUE(Load("", {{"EXS2D_ARM_GATEWAY_ELEPHANT_ARMS_LEFT_ADDRESS", "[fe80::1]:5001"}}, &config, &cell).ok());
+  EXPECT_EQ(cell.FindArm("left")->hardware.host, "fe80::1");
+  EXPECT_EQ(cell.FindArm("left")->hardware.port, 5001);
+  // Nothing set: the cell file's addresses.
+  ASSERT_TRUE(Load("", {}, &config, &cell).ok());
+  EXPECT_EQ(cell.FindArm("left")->hardware.host, LabCell().FindArm("left")->hardware.host);
+}
+
+TEST(GatewayConfigTest, BadArmAddressesAreRejectedNamingTheKey) {
+  for (const std::string bad : {"host:0", "host:70000", "host:abc", ":5001", "host:", "a:b:c", "[::1", "two words"}) {
+    GatewayConfig config;
+    cell::CellConfig cell;
+    absl::Status status = Load("", {{"EXS2D_ARM_GATEWAY_ELEPHANT_ARMS_LEFT_ADDRESS", bad}}, &config, &cell);
+    EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument) << bad;
+    EXPECT_THAT(std::string(status.message()), HasSubstr("elephant.arms.left.address")) << bad;
+  }
+  // An address for an arm the cell does not have is an unknown key.
+  GatewayConfig config;
+  cell::CellConfig cell;
+  absl::Status unknown = Load("elephant:\n  arms:\n    middle:\n      address: 10.0.0.1\n", {}, &config, &cell);
+  EXPECT_EQ(unknown.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(unknown.message()), HasSubstr("elephant.arms.middle.address"));
+}
+
+}  // namespace
+}  // namespace exs2d::arm_gateway

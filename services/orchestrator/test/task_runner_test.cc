@@ -1,0 +1,743 @@
+// The closed loop of TaskRunner against a toy cell: the four services are in-process doubles on one loopback
+// server (port 0) sharing a small world of blocks and zones, so each test can see what the runner asked and
+// what the arms did. Proves, without MuJoCo or a planner: a faulted arm is dropped and the task goes on with the
+// other (issue 7), relay legs leave their subtask pending (issue 7 item 4), a task whose set-up fails still
+// streams TaskAccepted then TaskFinished, and grounding started alongside the description is reused, never
+// repeated.
+#include "services/orchestrator/task_runner.h"
+
+#include <grpcpp/grpcpp.h>
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/synchronization/mutex.h"
+#include "common/image/image_codec.h"
+#include <opencv2/imgproc.hpp>
+#include "services/orchestrator/event_log.h"
+#include "services/orchestrator/store/task_store.h"
+
+namespace exs2d::orchestrator {
+namespace {
+
+namespace arm = ::exs2d::arm::v1;
+namespace common = ::exs2d::common::v1;
+namespace coordination = ::exs2d::coordination::v1;
+namespace grounding = ::exs2d::grounding::v1;
+namespace subtask = ::exs2d::subtask::v1;
+using ::testing::HasSubstr;
+
+struct ToyObject {
+  std::string id;
+  common::ObjectCategory category;
+  std::string color;
+  double x_m;
+  double y_m;
+};
+
+// The world the doubles share. Observations carry their capture index as capture_time seconds, so grounding
+// and description answer from the scene as it was at that capture.
+struct ToyCell {
+  absl::Mutex mutex;
+  std::vector<ToyObject> objects;
+  std::map<int64_t, std::vector<ToyObject>> snapshots;
+  int64_t captures = 0;
+  std::vector<std::string> colors;  // One block and one zone of each; one subtask per color.
+
+  // Fault injection, as the sim gateway's sim.fault_injection: once `fault_after_rounds` rounds completed, the
+  // next round in which `fault_arm` moves faults it halfway; it stays faulted.
+  std::string fault_arm;
+  int fault_after_rounds = -1;
+  int rounds_completed = 0;
+  std::set<std::string> faulted_arms;
+  std::vector<std::string> faulted_arm_commanded;  // Rounds that still tried to move a faulted arm.
+  bool coordinator_ignores_exclusions = false;
+  bool coordinator_moves_excluded_arms = false;  // Respects exclusions in the assignments only.
+
+  // Relay legs: a subtask listed here gets a relay leg first, by one arm, then its final leg by the other.
+  std::set<std::string> relay_subtasks;
+  std::map<std::string, std::string> relayed_by;  // subtask -> arm of its relay leg
+  double relay_x_m = 0.0;
+  double relay_y_m = 0.05;
+  double relay_miss_m = 0.0;  // How far from the relay point the object is actually released.
+
+  // Set-up failures.
+  grpc::Status create_world_status;
+  grpc::Status reset_world_status;
+  grpc::Status first_capture_status;
+
+  // What the runner asked.
+  std::vector<coordination::PlanRoundRequest> plan_requests;
+  std::vector<coordination::PlanRoundResponse> plans;
+  std::multiset<std::pair<int64_t, std::string>> groundings;  // (capture index, subtask id)
+  std::map<std::string, common::GroundedAction> planned_actions;
+  int stops = 0;
+  std::string jpeg_frame;  // 640 x 480 color image every capture carries.
+  std::vector<std::vector<std::string>> commanded_arms;  // Per executed round: the arms in its trajectory.
+};
+
+ToyObject* FindObject(std::vector<ToyObject>& objects, common::ObjectCategory category, const std::string& color) {
+  for (ToyObject& object : objects) {
+    if (object.category == category && object.color == color) return &object;
+  }
+  return nullptr;
+}
+
+common::Pose PoseAt(double x, double y, double z) {
+  common::Pose pose;
+  pose.set_frame("world");
+  pose.mutable_position_m()->set_x(x);
+  pose.mutable_position_m()->set_y(y);
+  pose.mutable_position_m()->set_z(z);
+  pose.mutable_orientation()->set_w(1.0);
+  return pose;
+}
+
+class ToyArmGateway final : public arm::ArmGatewayService::Service {
+ public:
+  explicit ToyArmGateway(ToyCell* cell) : cell_(cell) {}
+
+  grpc::Status CreateWorld(grpc::ServerContext*, const arm::CreateWorldRequest*,
+                           arm::CreateWorldResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    if (!cell_->create_world_status.ok()) return cell_->create_world_status;
+    response->set_world_id("toy-world");
+    return grpc::Status::OK;
+  }
+  grpc::Status ResetWorld(grpc::ServerContext*, const arm::ResetWorldRequest*,
+                          arm::ResetWorldResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    if (!cell_->reset_world_status.ok()) return cell_->reset_world_status;
+    response->set_instruction("put each block in the zone of its color");
+    return grpc::Status::OK;
+  }
+  grpc::Status DeleteWorld(grpc::ServerContext*, const arm::DeleteWorldRequest*, arm::DeleteWorldResponse*) override {
+    return grpc::Status::OK;
+  }
+  grpc::Status EvaluateWorld(grpc::ServerContext*, const arm::EvaluateWorldRequest*,
+                             arm::EvaluateWorldResponse* response) override {
+    response->set_reward(1.0);
+    return grpc::Status::OK;
+  }
+  grpc::Status GetCellModel(grpc::ServerContext*, const arm::GetCellModelRequest*,
+                            arm::GetCellModelResponse* response) override {
+    response->set_cell_id("toy");
+    return grpc::Status::OK;
+  }
+  grpc::Status Capture(grpc::ServerContext*, const arm::CaptureRequest*, arm::CaptureResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    if (cell_->captures == 0 && !cell_->first_capture_status.ok()) return cell_->first_capture_status;
+    const int64_t index = ++cell_->captures;
+    cell_->snapshots[index] = cell_->objects;
+    response->mutable_observation()->mutable_capture_time()->set_seconds(index);
+    common::Image* color = response->mutable_observation()->mutable_color();
+    color->set_width(640);
+    color->set_height(480);
+    color->set_encoding(common::IMAGE_ENCODING_JPEG);
+    color->set_data(cell_->jpeg_frame);
+    return grpc::Status::OK;
+  }
+  grpc::Status ListArms(grpc::ServerContext*, const arm::ListArmsRequest*, arm::ListArmsResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    for (const std::string name : {"left", "right"}) {
+      common::ArmState* state = response->add_arms();
+      state->set_name(name);
+      if (cell_->faulted_arms.count(name) != 0) {
+        state->mutable_fault()->set_faulted(true);
+        state->mutable_fault()->set_reason("injected fault (latched)");
+      }
+    }
+    return grpc::Status::OK;
+  }
+  grpc::Status Stop(grpc::ServerContext*, const arm::StopRequest*, arm::StopResponse*) override {
+    absl::MutexLock lock(&cell_->mutex);
+    ++cell_->stops;
+    return grpc::Status::OK;
+  }
+  // Moves each assigned arm's object to its place (or relay point); an injected fault drops it halfway.
+  grpc::Status ExecuteRound(grpc::ServerContext*, const arm::ExecuteRoundRequest* request,
+                            grpc::ServerWriter<arm::ExecuteRoundResponse>* writer) override {
+    arm::ExecuteRoundResponse response;
+    response.set_round_id(request->round_id());
+    response.set_sequence(1);
+    arm::RoundResult* result = response.mutable_result();
+    {
+      absl::MutexLock lock(&cell_->mutex);
+      if (cell_->plans.empty()) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "no plan");
+      const coordination::PlanRoundResponse& plan = cell_->plans.back();
+      // Like the sim gateway: a trajectory that names a faulted arm is refused, even one holding it still.
+      std::vector<std::string> commanded;
+      for (const common::ArmTrajectory& trajectory : request->trajectory().arms()) {
+        commanded.push_back(trajectory.arm());
+        if (cell_->faulted_arms.count(trajectory.arm()) != 0) {
+          cell_->faulted_arm_commanded.push_back(request->round_id());
+          return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                              absl::StrCat("arm ", trajectory.arm(), " is faulted"));
+        }
+      }
+      cell_->commanded_arms.push_back(commanded);
+      for (const std::string name : {"left", "right"}) {
+        arm::ArmRoundResult* arm_result = result->add_arms();
+        arm_result->set_arm(name);
+        arm_result->set_outcome(arm::ARM_OUTCOME_IDLE);
+        const coordination::Assignment* assignment = nullptr;
+        for (const coordination::Assignment& a : plan.assignments()) {
+          if (a.arm() == name) assignment = &a;
+        }
+        if (assignment == nullptr) continue;
+        if (cell_->faulted_arms.count(name) != 0) {
+          cell_->faulted_arm_commanded.push_back(request->round_id());
+          arm_result->set_outcome(arm::ARM_OUTCOME_FAULTED);
+          arm_result->set_reason("arm is faulted");
+          continue;
+        }
+        const common::GroundedAction& action = cell_->planned_actions[assignment->subtask_id()];
+        ToyObject* object = nullptr;
+        for (ToyObject& candidate : cell_->objects) {
+          if (candidate.category == common::OBJECT_CATEGORY_BLOCK &&
+              std::hypot(candidate.x_m - action.pick_pose().position_m().x(),
+                         candidate.y_m - action.pick_pose().position_m().y()) < 1e-6) {
+            object = &candidate;
+          }
+        }
+        if (object == nullptr) return grpc::Status(grpc::StatusCode::INTERNAL, "nothing at the pick pose");
+        const common::Pose& place = assignment->relay() ? assignment->relay_place_pose() : action.place_pose();
+        if (name == cell_->fault_arm && cell_->fault_after_rounds >= 0 &&
+            cell_->rounds_completed >= cell_->fault_after_rounds) {
+          object->x_m = 0.5 * (object->x_m + place.position_m().x());
+          object->y_m = 0.5 * (object->y_m + place.position_m().y());
+          cell_->faulted_arms.insert(name);
+          arm_result->set_outcome(arm::ARM_OUTCOME_FAULTED);
+          arm_result->set_reason("injected fault: the arm stopped partway and dropped what it held");
+          continue;
+        }
+        object->x_m = place.position_m().x() + (assignment->relay() ? cell_->relay_miss_m : 0.0);
+        object->y_m = place.position_m().y();
+        arm_result->set_outcome(arm::ARM_OUTCOME_COMPLETED);
+      }
+      ++cell_->rounds_completed;
+      result->set_motion_time_s(1.0);
+    }
+    writer->Write(response);
+    return grpc::Status::OK;
+  }
+
+ private:
+  ToyCell* cell_;
+};
+
+class ToyGrounding final : public grounding::GroundingService::Service {
+ public:
+  explicit ToyGrounding(ToyCell* cell) : cell_(cell) {}
+
+  grpc::Status DescribeScene(grpc::ServerContext*, const grounding::DescribeSceneRequest* request,
+                             grounding::DescribeSceneResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    for (const ToyObject& object : cell_->snapshots[request->observation().capture_time().seconds()]) {
+      common::SceneObject* out = response->mutable_scene()->add_objects();
+      out->set_id(object.id);
+      out->set_category(object.category);
+      out->set_color(object.color);
+      out->mutable_pose()->set_x_m(object.x_m);
+      out->mutable_pose()->set_y_m(object.y_m);
+      const bool block = object.category == common::OBJECT_CATEGORY_BLOCK;
+      out->set_top_height_m(block ? 0.04 : 0.001);
+      out->mutable_size_m()->set_x(block ? 0.04 : 0.12);
+      out->mutable_size_m()->set_y(block ? 0.04 : 0.12);
+      out->mutable_size_m()->set_z(block ? 0.04 : 0.001);
+    }
+    response->mutable_scene()->set_text("toy scene");
+    return grpc::Status::OK;
+  }
+  grpc::Status GroundSubtask(grpc::ServerContext*, const grounding::GroundSubtaskRequest* request,
+                             grounding::GroundSubtaskResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    const int64_t index = request->observation().capture_time().seconds();
+    cell_->groundings.insert({index, request->subtask().id()});
+    std::vector<ToyObject>& scene = cell_->snapshots[index];
+    ToyObject* pick = FindObject(scene, request->subtask().pick().category(), request->subtask().pick().color());
+    ToyObject* target = FindObject(scene, request->subtask().target().category(), request->subtask().target().color());
+    if (pick == nullptr || target == nullptr) return grpc::Status(grpc::StatusCode::NOT_FOUND, "object not seen");
+    common::GroundedAction* action = response->mutable_action();
+    action->set_subtask_id(request->subtask().id());
+    *action->mutable_pick_pose() = PoseAt(pick->x_m, pick->y_m, 0.04);
+    *action->mutable_place_pose() = PoseAt(target->x_m, target->y_m, 0.04);
+    action->set_object_height_m(0.04);
+    return grpc::Status::OK;
+  }
+
+ private:
+  ToyCell* cell_;
+};
+
+class ToySubtaskGenerator final : public subtask::SubtaskService::Service {
+ public:
+  explicit ToySubtaskGenerator(ToyCell* cell) : cell_(cell) {}
+
+  grpc::Status GenerateSubtasks(grpc::ServerContext*, const subtask::GenerateSubtasksRequest*,
+                                subtask::GenerateSubtasksResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    for (const std::string& color : cell_->colors) {
+      common::Subtask* s = response->mutable_dag()->add_subtasks();
+      s->set_id(color);
+      s->set_text(absl::StrCat("put the ", color, " block in the ", color, " zone"));
+      s->mutable_pick()->set_category(common::OBJECT_CATEGORY_BLOCK);
+      s->mutable_pick()->set_color(color);
+      s->mutable_target()->set_category(common::OBJECT_CATEGORY_ZONE);
+      s->mutable_target()->set_color(color);
+    }
+    response->set_backend("toy");
+    return grpc::Status::OK;
+  }
+
+ private:
+  ToyCell* cell_;
+};
+
+// Ready actions to the free arms in order, one each. A relay subtask's first leg is a relay; its final leg
+// goes to the other arm.
+class ToyCoordinator final : public coordination::CoordinationService::Service {
+ public:
+  explicit ToyCoordinator(ToyCell* cell) : cell_(cell) {}
+
+  grpc::Status ComputeLevels(grpc::ServerContext*, const coordination::ComputeLevelsRequest* request,
+                             coordination::ComputeLevelsResponse* response) override {
+    const std::set<std::string> done(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
+    uint32_t left = 0;
+    for (const common::Subtask& s : request->dag().subtasks()) {
+      if (done.count(s.id()) != 0) continue;
+      ++left;
+      response->add_ready_subtask_ids(s.id());
+    }
+    response->set_rounds_lower_bound((left + 1) / 2);
+    return grpc::Status::OK;
+  }
+  grpc::Status PlanRound(grpc::ServerContext*, const coordination::PlanRoundRequest* request,
+                         coordination::PlanRoundResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
+    cell_->plan_requests.push_back(*request);
+    const std::set<std::string> excluded(request->excluded_arms().begin(), request->excluded_arms().end());
+    std::vector<std::string> free_arms;
+    for (const common::ArmState& state : request->arms()) {
+      if (excluded.count(state.name()) == 0 || cell_->coordinator_ignores_exclusions) free_arms.push_back(state.name());
+    }
+    for (const common::GroundedAction& action : request->actions()) {
+      if (free_arms.empty()) break;
+      const std::string& id = action.subtask_id();
+      cell_->planned_actions[id] = action;
+      coordination::Assignment* assignment = response->add_assignments();
+      assignment->set_subtask_id(id);
+      auto relayed = cell_->relayed_by.find(id);
+      auto arm_it = free_arms.begin();
+      if (relayed != cell_->relayed_by.end()) {
+        // The final leg: by the arm that did not carry the relay leg, when it is free.
+        auto other = std::find_if(free_arms.begin(), free_arms.end(),
+                                  [&](const std::string& name) { return name != relayed->second; });
+        if (other != free_arms.end()) arm_it = other;
+      }
+      assignment->set_arm(*arm_it);
+      if (cell_->relay_subtasks.count(id) != 0 && relayed == cell_->relayed_by.end()) {
+        assignment->set_relay(true);
+        *assignment->mutable_relay_place_pose() = PoseAt(cell_->relay_x_m, cell_->relay_y_m, 0.04);
+        cell_->relayed_by[id] = *arm_it;
+      }
+      free_arms.erase(arm_it);
+    }
+    // Like the real coordinator: every arm of the cell is in the trajectory; an excluded arm is held still.
+    for (const common::ArmState& state : request->arms()) {
+      common::ArmTrajectory* trajectory = response->mutable_trajectory()->add_arms();
+      trajectory->set_arm(state.name());
+      const bool held = excluded.count(state.name()) != 0 && !cell_->coordinator_ignores_exclusions &&
+                        !cell_->coordinator_moves_excluded_arms;
+      for (int i = 0; i < 3; ++i) {
+        common::JointTrajectoryPoint* point = trajectory->add_points();
+        point->set_time_from_start_s(0.5 * i);
+        for (int j = 0; j < 6; ++j) point->add_positions_rad(held ? 0.1 : 0.1 + 0.2 * i);
+      }
+    }
+    response->mutable_trajectory()->set_duration_s(1.0);
+    response->set_rounds_lower_bound(1);
+    cell_->plans.push_back(*response);
+    return grpc::Status::OK;
+  }
+
+ private:
+  ToyCell* cell_;
+};
+
+class TaskRunnerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    cell_.colors = {"red", "green", "blue", "yellow"};
+    cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(200, 180, 160));
+    cv::rectangle(frame, cv::Rect(100, 100, 80, 80), cv::Scalar(255, 87, 89), cv::FILLED);
+    absl::StatusOr<EncodedImage> jpeg = EncodeColorImage(frame, ImageEncoding::kJpeg, 90);
+    ASSERT_TRUE(jpeg.ok()) << jpeg.status();
+    cell_.jpeg_frame = jpeg->data;
+    // Blocks on the left and right of the table, their zones nearer the front.
+    const double xs[] = {-0.25, 0.25, -0.15, 0.15};
+    for (size_t i = 0; i < cell_.colors.size(); ++i) {
+      const std::string& color = cell_.colors[i];
+      cell_.objects.push_back({absl::StrCat("block_", color), common::OBJECT_CATEGORY_BLOCK, color, xs[i], 0.30});
+      cell_.objects.push_back({absl::StrCat("zone_", color), common::OBJECT_CATEGORY_ZONE, color, xs[i], -0.20});
+    }
+    grpc::ServerBuilder builder;
+    int port = 0;
+    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.RegisterService(&arm_gateway_);
+    builder.RegisterService(&grounding_);
+    builder.RegisterService(&subtask_generator_);
+    builder.RegisterService(&coordinator_);
+    server_ = builder.BuildAndStart();
+    ASSERT_NE(server_, nullptr);
+    auto channel = grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials());
+    arm_stub_ = arm::ArmGatewayService::NewStub(channel);
+    grounding_stub_ = grounding::GroundingService::NewStub(channel);
+    subtask_stub_ = subtask::SubtaskService::NewStub(channel);
+    coordinator_stub_ = coordination::CoordinationService::NewStub(channel);
+    auto store = TaskStore::Open(":memory:");
+    ASSERT_TRUE(store.ok());
+    store_ = std::move(*store);
+    events_ = std::make_unique<EventLog>(store_.get());
+    // No retries at all: only an arm fault or a relay leg may still bring a subtask back.
+    config_.default_max_retries_per_subtask = 0;
+  }
+
+  void TearDown() override { server_->Shutdown(); }
+
+  // Runs one task to its end; returns its events.
+  std::vector<v1::TaskEvent> Run(const v1::ExecuteTaskRequest& request, bool simulated, absl::Status* status) {
+    auto created = store_->CreateTask(absl::StrCat("t", ++tasks_), request, absl::Now());
+    EXPECT_TRUE(created.ok());
+    Dependencies deps{arm_stub_.get(), grounding_stub_.get(), subtask_stub_.get(), coordinator_stub_.get(),
+                      "arm_gateway", "grounding", "subtask_generator", "coordinator"};
+    TaskRunner runner(deps, config_, events_.get(), store_.get(), created->task, simulated);
+    *status = runner.Run();
+    auto events = store_->ListEvents(created->task.task_id(), 0);
+    EXPECT_TRUE(events.ok());
+    return *events;
+  }
+
+  std::vector<v1::TaskEvent> RunInstruction(absl::Status* status) {
+    v1::ExecuteTaskRequest request;
+    request.set_instruction("put each block in the zone of its color");
+    return Run(request, /*simulated=*/false, status);
+  }
+
+  ToyCell cell_;
+  ToyArmGateway arm_gateway_{&cell_};
+  ToyGrounding grounding_{&cell_};
+  ToySubtaskGenerator subtask_generator_{&cell_};
+  ToyCoordinator coordinator_{&cell_};
+  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<arm::ArmGatewayService::Stub> arm_stub_;
+  std::unique_ptr<grounding::GroundingService::Stub> grounding_stub_;
+  std::unique_ptr<subtask::SubtaskService::Stub> subtask_stub_;
+  std::unique_ptr<coordination::CoordinationService::Stub> coordinator_stub_;
+  std::unique_ptr<TaskStore> store_;
+  std::unique_ptr<EventLog> events_;
+  LoopConfig config_;
+  int tasks_ = 0;
+};
+
+std::string Summary(const std::vector<v1::TaskEvent>& events) {
+  std::string out;
+  for (const v1::TaskEvent& event : events) {
+    absl::StrAppend(&out, event.ShortDebugString().substr(0, 300), "\n");
+  }
+  return out;
+}
+
+const v1::TaskFinished& Finished(const std::vector<v1::TaskEvent>& events) {
+  static const v1::TaskFinished kNone;
+  return !events.empty() && events.back().has_finished() ? events.back().finished() : kNone;
+}
+
+TEST_F(TaskRunnerTest, AllFourSubtasksInTwoDualRoundsWithoutAFault) {
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 2u);
+  EXPECT_EQ(Finished(events).metrics().subtasks_done(), 4u);
+  EXPECT_TRUE(events.front().has_accepted());
+  // Every observation event carries a 320-pixel-wide JPEG thumbnail of the 640 x 480 frame.
+  int observed = 0;
+  for (const v1::TaskEvent& event : events) {
+    if (!event.has_observation_captured()) continue;
+    ++observed;
+    const common::Image& thumbnail = event.observation_captured().thumbnail();
+    EXPECT_EQ(thumbnail.width(), 320u);
+    EXPECT_EQ(thumbnail.height(), 240u);
+    EXPECT_EQ(thumbnail.encoding(), common::IMAGE_ENCODING_JPEG);
+    EncodedImage encoded;
+    encoded.encoding = ImageEncoding::kJpeg;
+    encoded.width = 320;
+    encoded.height = 240;
+    encoded.data = thumbnail.data();
+    absl::StatusOr<cv::Mat> decoded = DecodeColorImage(encoded);
+    ASSERT_TRUE(decoded.ok()) << decoded.status();
+    EXPECT_EQ(decoded->cols, 320);
+    // The red square is still red (RGB order kept): 100..180 px in the frame is 50..90 in the thumbnail.
+    const cv::Vec3b pixel = decoded->at<cv::Vec3b>(70, 70);
+    EXPECT_GT(pixel[0], 200);
+    EXPECT_LT(pixel[2], 140);
+  }
+  EXPECT_EQ(observed, 3) << "before the first round and after each of the two";
+}
+
+TEST_F(TaskRunnerTest, AFaultedArmIsDroppedAndTheTaskGoesOnWithTheOther) {
+  cell_.fault_arm = "right";
+  cell_.fault_after_rounds = 1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status << Summary(events);
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(finished.metrics().subtasks_done(), 4u);
+  EXPECT_EQ(finished.metrics().subtasks_failed(), 0u);
+  EXPECT_EQ(finished.metrics().retries(), 1u) << "the faulted arm's subtask is retried once";
+
+  // The fault, the drop, the retry of the subtask it was doing, and only the left arm afterwards.
+  int fault_at = -1;
+  int dropped_at = -1;
+  int retried_at = -1;
+  std::string faulted_subtask;
+  for (size_t i = 0; i < events.size(); ++i) {
+    const v1::TaskEvent& event = events[i];
+    if (event.has_round_executed() && fault_at < 0) {
+      for (const v1::ArmRoundOutcome& outcome : event.round_executed().arms()) {
+        if (outcome.outcome() != arm::ARM_OUTCOME_FAULTED) continue;
+        EXPECT_EQ(outcome.arm(), "right");
+        EXPECT_THAT(outcome.reason(), HasSubstr("injected fault"));
+        EXPECT_EQ(event.round_executed().round(), 2u);
+        fault_at = static_cast<int>(i);
+        faulted_subtask = outcome.subtask_id();
+      }
+    }
+    if (event.has_arm_dropped()) {
+      EXPECT_EQ(dropped_at, -1) << "dropped twice";
+      EXPECT_EQ(event.arm_dropped().arm(), "right");
+      EXPECT_THAT(event.arm_dropped().reason(), HasSubstr("injected fault"));
+      dropped_at = static_cast<int>(i);
+    }
+    if (event.has_subtask_retried()) {
+      EXPECT_EQ(event.subtask_retried().subtask_id(), faulted_subtask);
+      EXPECT_THAT(event.subtask_retried().reason(), HasSubstr("arm right faulted"));
+      retried_at = static_cast<int>(i);
+    }
+    if (event.has_subtask_failed()) ADD_FAILURE() << "a subtask failed: " << event.ShortDebugString();
+    if (fault_at >= 0 && event.has_round_planned()) {
+      for (const coordination::Assignment& a : event.round_planned().assignments()) {
+        EXPECT_NE(a.arm(), "right") << "round " << event.round_planned().round() << " assigns the faulted arm";
+      }
+    }
+    if (fault_at >= 0 && event.has_subtask_done() && event.subtask_done().subtask_id() == faulted_subtask) {
+      EXPECT_EQ(event.subtask_done().arm(), "left");
+    }
+  }
+  ASSERT_GE(fault_at, 0) << Summary(events);
+  EXPECT_GT(dropped_at, fault_at);
+  EXPECT_GT(retried_at, dropped_at);
+  EXPECT_FALSE(faulted_subtask.empty());
+  EXPECT_EQ(finished.metrics().rounds(), 3u) << "two dual rounds, then the left arm alone";
+
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_TRUE(cell_.faulted_arm_commanded.empty()) << "a faulted arm was commanded to move";
+  // The third round's trajectory commands the left arm only: the held right arm is left out.
+  ASSERT_EQ(cell_.commanded_arms.size(), 3u);
+  EXPECT_THAT(cell_.commanded_arms[1], ::testing::ElementsAre("left", "right"));
+  EXPECT_THAT(cell_.commanded_arms[2], ::testing::ElementsAre("left"));
+  // Every PlanRound after the fault excluded the right arm.
+  ASSERT_EQ(cell_.plan_requests.size(), 3u);
+  EXPECT_TRUE(cell_.plan_requests[1].excluded_arms().empty());
+  EXPECT_THAT(cell_.plan_requests[2].excluded_arms(), ::testing::ElementsAre("right"));
+  // The retried subtask was grounded again, on the observation after the faulted round, from where the object
+  // was dropped.
+  const int64_t after_fault = 3;  // Captures: before round 1, after rounds 1, 2 and 3.
+  EXPECT_EQ(cell_.groundings.count({after_fault, faulted_subtask}), 1u);
+  bool planned_from_drop_point = false;
+  for (const common::GroundedAction& action : cell_.plan_requests[2].actions()) {
+    if (action.subtask_id() == faulted_subtask) planned_from_drop_point = action.pick_pose().position_m().y() < 0.1;
+  }
+  EXPECT_TRUE(planned_from_drop_point) << cell_.plan_requests[2].ShortDebugString();
+}
+
+TEST_F(TaskRunnerTest, AnArmReportedFaultedBeforeTheFirstRoundIsNeverPlanned) {
+  {
+    absl::MutexLock lock(&cell_.mutex);
+    cell_.faulted_arms.insert("left");
+  }
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 4u);
+  int dropped = 0;
+  for (const v1::TaskEvent& event : events) {
+    dropped += event.has_arm_dropped() ? 1 : 0;
+    if (event.has_round_planned()) {
+      for (const auto& a : event.round_planned().assignments()) EXPECT_EQ(a.arm(), "right");
+    }
+  }
+  EXPECT_EQ(dropped, 1);
+}
+
+TEST_F(TaskRunnerTest, APlanThatStillUsesADroppedArmIsRefusedAndTheArmDoesNotMove) {
+  cell_.fault_arm = "left";  // The toy coordinator gives a lone action to the first arm listed: left.
+  cell_.fault_after_rounds = 1;
+  cell_.coordinator_ignores_exclusions = true;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInternal) << status;
+  EXPECT_THAT(status.message(), HasSubstr("excluded arm left"));
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED);
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_TRUE(cell_.faulted_arm_commanded.empty());
+  EXPECT_GE(cell_.stops, 1) << "a failed task stops the arms";
+}
+
+TEST_F(TaskRunnerTest, ATrajectoryThatMovesADroppedArmIsRefused) {
+  cell_.fault_arm = "right";
+  cell_.fault_after_rounds = 1;
+  cell_.coordinator_moves_excluded_arms = true;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInternal) << status;
+  EXPECT_THAT(status.message(), HasSubstr("moves excluded arm right"));
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_TRUE(cell_.faulted_arm_commanded.empty());
+  EXPECT_EQ(cell_.commanded_arms.size(), 2u) << "no third round was sent";
+}
+
+TEST_F(TaskRunnerTest, ARelayLegLeavesItsSubtaskPendingAndTheOtherArmFinishesIt) {
+  cell_.colors = {"red", "green"};
+  cell_.objects.resize(4);
+  cell_.relay_subtasks = {"red"};
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(finished.metrics().retries(), 0u) << "a relay leg is not a retry";
+  EXPECT_EQ(finished.metrics().rounds(), 2u);
+
+  int red_done = 0;
+  bool relay_planned = false;
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_round_planned() && event.round_planned().round() == 1) {
+      for (const coordination::Assignment& a : event.round_planned().assignments()) {
+        if (a.subtask_id() != "red") continue;
+        EXPECT_TRUE(a.relay());
+        EXPECT_EQ(a.arm(), "left");
+        relay_planned = true;
+      }
+    }
+    if (event.has_subtask_done() && event.subtask_done().subtask_id() == "red") {
+      ++red_done;
+      EXPECT_EQ(event.subtask_done().round(), 2u) << "not after the relay leg";
+      EXPECT_EQ(event.subtask_done().arm(), "right") << "the final leg is the other arm's";
+    }
+    EXPECT_FALSE(event.has_subtask_retried()) << event.ShortDebugString();
+  }
+  EXPECT_TRUE(relay_planned) << Summary(events);
+  EXPECT_EQ(red_done, 1);
+  // The final leg was grounded on the new observation: it picks at the relay point.
+  absl::MutexLock lock(&cell_.mutex);
+  ASSERT_EQ(cell_.plan_requests.size(), 2u);
+  ASSERT_EQ(cell_.plan_requests[1].actions_size(), 1);
+  EXPECT_NEAR(cell_.plan_requests[1].actions(0).pick_pose().position_m().x(), cell_.relay_x_m, 1e-9);
+  EXPECT_NEAR(cell_.plan_requests[1].actions(0).pick_pose().position_m().y(), cell_.relay_y_m, 1e-9);
+}
+
+TEST_F(TaskRunnerTest, AMissedRelayPointIsAFailedAttempt) {
+  cell_.colors = {"red"};
+  cell_.objects.resize(2);
+  cell_.relay_subtasks = {"red"};
+  cell_.relay_miss_m = 0.10;
+  config_.default_max_retries_per_subtask = 1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  int retried = 0;
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_subtask_done()) {
+      EXPECT_GE(event.subtask_done().round(), 2u) << "done by its relay leg";
+    }
+    if (!event.has_subtask_retried()) continue;
+    ++retried;
+    EXPECT_THAT(event.subtask_retried().reason(), HasSubstr("relay point"));
+  }
+  EXPECT_EQ(retried, 1) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().retries(), 1u);
+}
+
+TEST_F(TaskRunnerTest, GroundingStartedWithTheDescriptionIsReusedAndNeverRepeated) {
+  cell_.fault_arm = "right";
+  cell_.fault_after_rounds = 1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  absl::MutexLock lock(&cell_.mutex);
+  // No subtask is grounded twice on one observation, and every action planned was grounded on the observation
+  // just before its round.
+  for (const auto& entry : cell_.groundings) {
+    EXPECT_EQ(cell_.groundings.count(entry), 1u) << "subtask " << entry.second << " at capture " << entry.first;
+  }
+  for (size_t round = 0; round < cell_.plan_requests.size(); ++round) {
+    const int64_t capture = static_cast<int64_t>(round) + 1;  // One capture before each round here.
+    for (const common::GroundedAction& action : cell_.plan_requests[round].actions()) {
+      EXPECT_EQ(cell_.groundings.count({capture, action.subtask_id()}), 1u)
+          << "round " << round + 1 << " subtask " << action.subtask_id();
+    }
+  }
+}
+
+class SetupFailureTest : public TaskRunnerTest, public ::testing::WithParamInterface<std::string> {};
+
+TEST_P(SetupFailureTest, TheTaskStreamsTaskAcceptedThenTaskFinishedFailed) {
+  const std::string what = GetParam();
+  if (what == "create_world") {
+    cell_.create_world_status = grpc::Status(grpc::StatusCode::RESOURCE_EXHAUSTED, "too many worlds");
+  } else if (what == "reset_world") {
+    cell_.reset_world_status = grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "family: unknown");
+  } else {
+    cell_.first_capture_status = grpc::Status(grpc::StatusCode::INTERNAL, "camera not ready");
+  }
+  v1::ExecuteTaskRequest request;
+  request.mutable_sim_episode()->set_family("toy-family");
+  request.mutable_sim_episode()->set_seed(7);
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = Run(request, /*simulated=*/true, &status);
+  EXPECT_FALSE(status.ok());
+  ASSERT_GE(events.size(), 2u) << Summary(events);
+  EXPECT_TRUE(events.front().has_accepted()) << Summary(events);
+  EXPECT_EQ(events.front().accepted().request().sim_episode().family(), "toy-family");
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED) << Summary(events);
+  EXPECT_THAT(Finished(events).status_message(),
+              HasSubstr(what == "create_world" ? "too many worlds"
+                                               : what == "reset_world" ? "family: unknown" : "camera not ready"));
+  int accepted = 0;
+  for (size_t i = 0; i < events.size(); ++i) {
+    EXPECT_EQ(events[i].sequence(), i + 1);
+    accepted += events[i].has_accepted() ? 1 : 0;
+  }
+  EXPECT_EQ(accepted, 1);
+  if (what == "reset_world" || what == "first_capture") {
+    EXPECT_EQ(events.front().accepted().world_id(), "toy-world");
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Steps, SetupFailureTest, ::testing::Values("create_world", "reset_world", "first_capture"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
+
+}  // namespace
+}  // namespace exs2d::orchestrator
