@@ -66,9 +66,10 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   loop.capture_timeout = config.arm_gateway.default_deadline;
   ASSIGN_OR_RETURN(loop.speculative_grounding, reader.GetBool("loop.speculative_grounding", true));
   ASSIGN_OR_RETURN(std::string color_encoding,
-                   reader.GetEnum("loop.capture_color_encoding", {"jpeg", "raw_rgb8"}, std::string("jpeg")));
-  loop.capture_color_encoding = color_encoding == "raw_rgb8" ? exs2d::common::v1::IMAGE_ENCODING_RAW_RGB8
-                                                             : exs2d::common::v1::IMAGE_ENCODING_JPEG;
+                   reader.GetEnum("loop.capture_color_encoding", {"raw_rgb8", "png", "jpeg"}, std::string("raw_rgb8")));
+  loop.capture_color_encoding = color_encoding == "jpeg"  ? exs2d::common::v1::IMAGE_ENCODING_JPEG
+                                : color_encoding == "png" ? exs2d::common::v1::IMAGE_ENCODING_PNG
+                                                          : exs2d::common::v1::IMAGE_ENCODING_RAW_RGB8;
   ASSIGN_OR_RETURN(int64_t queue, reader.GetInt("loop.hardware_queue_capacity", 0, 100, 4));
   config.manager.queue_capacity = static_cast<int>(queue);
   return config;

@@ -84,7 +84,7 @@ struct LoopConfig {
   // Color encoding asked of Capture: JPEG or RAW_RGB8. Raw saves the gateway's encode and the decodes in
   // DescribeScene, every GroundSubtask and the thumbnail for ~0.9 MB more per message, but the classical
   // grounder's colour thresholds were tuned on JPEG frames (it misses a kit hole on raw frames, see README).
-  exs2d::common::v1::ImageEncoding capture_color_encoding = exs2d::common::v1::IMAGE_ENCODING_JPEG;
+  exs2d::common::v1::ImageEncoding capture_color_encoding = exs2d::common::v1::IMAGE_ENCODING_RAW_RGB8;
 };
 
 class TaskRunner final {

@@ -6,3 +6,11 @@ if(TARGET exs2d::arm_gateway::tasks)
          exs2d::arm_gateway::tasks exs2d::common::domain exs2d::common::domain_proto exs2d::common::observation
          gRPC::grpc++ nlohmann_json::nlohmann_json absl::strings)
 endif()
+
+# Accuracy on the arm gateway's MuJoCo renders, both splits (issue 4 point 11).
+if(TARGET exs2d::grounding::sim_scene)
+  exs2d_cc_binary(NAME grounding_sim_bench
+    SRCS sim_grounding_bench.cc
+    DEPS exs2d::grounding::classical exs2d::grounding::sim_scene exs2d::arm_gateway::tasks
+         exs2d::common::domain nlohmann_json::nlohmann_json absl::strings absl::str_format ${OpenCV_LIBS})
+endif()

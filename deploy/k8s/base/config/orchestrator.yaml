@@ -31,4 +31,5 @@ loop:
   round_timeout_s: 120
   hardware_queue_capacity: 4
   speculative_grounding: true    # ground the subtasks expected next alongside DescribeScene (same observation)
-  capture_color_encoding: jpeg   # or raw_rgb8: no encode/decodes, ~0.9 MB more per call (grounding tuned on jpeg)
+  capture_color_encoding: raw_rgb8   # raw_rgb8 | png | jpeg. Lossless is what grounding is measured on: JPEG blurs
+                                     # the thin zone outlines (a red zone reads pink). raw: ~0.9 MB a frame, no codec time

@@ -58,7 +58,8 @@ Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
 
 // Location words among same-attribute candidates ("left E hole"), as the task families name duplicate holes
 // seen from the arms (which sit at x = 0 facing +x): left = largest y, right = smallest y, top = largest x
-// (far from the arms), bottom = smallest x, middle = closest to their mean. (Ravens' "top" is the smaller x.)
+// (far from the arms), bottom = smallest x, middle = the median along the axis they spread most on. (Ravens'
+// "top" is the smaller x.)
 int PickByLocation(const std::vector<int>& candidates, const std::vector<ParsedObject>& objects,
                    const std::string& description) {
   const std::string text = absl::AsciiStrToLower(description);
@@ -75,10 +76,14 @@ int PickByLocation(const std::vector<int>& candidates, const std::vector<ParsedO
   if (absl::StrContains(text, "top")) return best_by([](const Eigen::Vector2d& p) { return p.x(); });
   if (absl::StrContains(text, "bottom")) return best_by([](const Eigen::Vector2d& p) { return -p.x(); });
   if (absl::StrContains(text, "middle")) {
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (int i : candidates) mean += key(i);
-    mean /= candidates.size();
-    return best_by([&](const Eigen::Vector2d& p) { return -(p - mean).norm(); });
+    // The families order same-shape holes along the axis they spread most on and call the median one
+    // "middle"; the point nearest their mean is another hole when they do not lie on a line.
+    Eigen::Vector2d lo = key(candidates.front()), hi = lo;
+    for (int i : candidates) lo = lo.cwiseMin(key(i)), hi = hi.cwiseMax(key(i));
+    const int axis = (hi.y() - lo.y()) >= (hi.x() - lo.x()) ? 1 : 0;
+    std::vector<int> sorted = candidates;
+    std::sort(sorted.begin(), sorted.end(), [&](int a, int b) { return key(a)[axis] < key(b)[axis]; });
+    return sorted[sorted.size() / 2];
   }
   return -1;
 }
@@ -125,6 +130,28 @@ cv::Mat GaussianBump(cv::Size size, cv::Point2d center, double sigma_px) {
 // The object's own height (top minus what it stands on); its top above the table when that is unknown.
 double ObjectHeight(const ParsedObject& o) {
   return o.object.size_z_m > 0.0 ? o.object.size_z_m : o.object.top_height_m;
+}
+
+// Pixels where `mask` (the object's footprint), moved so that the pixel `anchor_px` lands there and grown by
+// one pixel of clearance, lies entirely inside `free_space`.
+cv::Mat FootprintFits(const cv::Mat& free_space, const cv::Mat& mask, cv::Point2d anchor_px) {
+  const cv::Rect box = MaskBoundingBox(mask);
+  cv::Mat fits(free_space.size(), CV_8UC1, cv::Scalar(0));
+  if (box.area() <= 0) return fits;
+  const cv::Rect padded(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
+  cv::Mat kernel(padded.size(), CV_8UC1, cv::Scalar(0));
+  const cv::Rect inside = padded & cv::Rect(0, 0, mask.cols, mask.rows);
+  mask(inside).copyTo(kernel(inside - padded.tl()));
+  cv::dilate(kernel, kernel, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3)));
+  const cv::Point anchor(std::clamp(static_cast<int>(std::lround(anchor_px.x)) - padded.x, 0, padded.width - 1),
+                         std::clamp(static_cast<int>(std::lround(anchor_px.y)) - padded.y, 0, padded.height - 1));
+  // Only the free area's bounding box can hold a fit; an arbitrary kernel costs its size per pixel.
+  const cv::Rect roi = MaskBoundingBox(free_space);
+  if (roi.area() <= 0) return fits;
+  cv::Mat eroded;
+  cv::erode(free_space(roi), eroded, kernel, anchor, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  eroded.copyTo(fits(roi));
+  return fits;
 }
 
 cv::Point ArgMax(const cv::Mat& map) {
@@ -405,8 +432,41 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
             score.at<float>(r, c) = d <= 0 ? 0.0f : static_cast<float>(std::min(d, need_px) * 100.0 - off);
           }
         }
-        const cv::Point best = ArgMax(score);
-        if (distance.at<float>(best) > 0) place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
+        cv::Point best = ArgMax(score);
+        // Prefer the spots where the object's whole footprint (its own mask as it lies now, 1 px clearance)
+        // fits in the free zone: the disc of the distance test above is too small for a long letter turned
+        // diagonally and too big for a compact one, so letters ended a few millimetres over the border.
+        const cv::Point2d centroid_px = g.WorldToPixelCenter(p.centroid_xy_m.x(), p.centroid_xy_m.y());
+        const cv::Mat fits = FootprintFits(free_space, p.mask, centroid_px);
+        // A block goes to the centre (the stack's base). Letters and pieces share the zone: each goes to the
+        // free quadrant centre nearest it, so the first one does not take the middle and leave only a ring
+        // too narrow for the next.
+        std::vector<cv::Point2d> anchors = {center};
+        if (IsPiece(p.object.category)) {
+          anchors.clear();
+          const double q = 0.25 * std::min(t.object.size_x_m, t.object.size_y_m);
+          for (const Eigen::Vector2d& corner : {Eigen::Vector2d(q, q), Eigen::Vector2d(-q, q),
+                                                Eigen::Vector2d(q, -q), Eigen::Vector2d(-q, -q)}) {
+            const Eigen::Vector2d w = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) +
+                                      Rotate(t.object.pose.yaw_rad, corner);
+            anchors.push_back(g.WorldToPixelCenter(w.x(), w.y()));
+          }
+        }
+        if (cv::countNonZero(fits) > 0) {
+          double best_off = std::numeric_limits<double>::infinity();
+          for (int r = 0; r < grid.height; ++r) {
+            const uint8_t* f = fits.ptr<uint8_t>(r);
+            for (int c = 0; c < grid.width; ++c) {
+              if (!f[c]) continue;
+              double off = std::numeric_limits<double>::infinity();
+              for (const cv::Point2d& a : anchors) off = std::min(off, std::hypot(c - a.x, r - a.y));
+              if (off < best_off) best_off = off, best = cv::Point(c, r);
+            }
+          }
+          place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
+        } else if (distance.at<float>(best) > 0) {
+          place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
+        }
         if (p.symmetry_period_rad > 0 && p.symmetry_period_rad <= M_PI / 2 + 1e-6) {
           place_yaw = e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, p.symmetry_period_rad);
         }

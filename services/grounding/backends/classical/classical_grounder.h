@@ -1,7 +1,8 @@
 // The classical grounding backend (embedded default): colour and geometry on the heightmap, no learned
 // model. DescribeScene parses the heightmap (SceneParser); Detect matches text queries against the parsed
 // objects; Segment returns the mask of the object a box covers best; GroundSubtask picks at the most interior
-// point of the object's mask (distance transform) at its top height and places at the zone's free centre,
+// point of the object's mask (distance transform) at its top height and places in the zone where the
+// object's whole footprint fits (a block nearest the centre, a letter nearest a free quadrant centre),
 // the top of the target stack, the bowl centre, or the kit hole's pose with the piece's yaw matched to it
 // (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
 //

@@ -84,6 +84,25 @@ cv::Mat ConvexFill(const cv::Mat& mask) {
 
 int CategoryOrder(ObjectCategory c) { return static_cast<int>(c); }
 
+// A zone marking is a thin square outline: its pixels lie along the border of their rotated rectangle, in a
+// band a few pixels wide, and they go most of the way round (blocks on the border hide some). Sparse
+// same-colour pixels grouped by the dilation (shaded side faces of a toppled block, a bowl's floor around
+// the block in it) are not.
+bool LooksLikeFrame(const cv::Mat& frame, const cv::RotatedRect& rect) {
+  const double long_px = std::max(rect.size.width, rect.size.height);
+  const double short_px = std::min(rect.size.width, rect.size.height);
+  if (short_px <= 8 || long_px > 1.4 * short_px) return false;
+  constexpr float kBandPx = 4.0f;
+  const cv::RotatedRect inner(rect.center, cv::Size2f(rect.size.width - 2 * kBandPx, rect.size.height - 2 * kBandPx),
+                              rect.angle);
+  const cv::Mat band = FilledRect(frame.size(), rect) & ~FilledRect(frame.size(), inner);
+  const double count = cv::countNonZero(frame);
+  const double on_band = cv::countNonZero(frame & band);
+  const double band_px = std::max(1, cv::countNonZero(band));
+  const double perimeter_px = 2.0 * (rect.size.width + rect.size.height);
+  return on_band >= 0.85 * count && on_band >= 0.3 * band_px && count / perimeter_px <= kBandPx;
+}
+
 // Splits a region that is several touching markings: erodes until it falls apart into `min_area_px`-sized
 // cores, then grows the cores back inside the region (nearest core wins). One part when it never splits.
 std::vector<cv::Mat> SplitTouching(const cv::Mat& region, double min_area_px) {
@@ -240,9 +259,65 @@ void SceneParser::FindKits(ParsedScene& scene, cv::Mat& used) const {
     const int holes = cv::connectedComponentsWithStats(dark, hole_labels, hole_stats, hole_centroids, 8, CV_32S);
     const double min_area_px = config_.min_object_area_m2 / (pixel * pixel);
     const double largest_hole_px = matcher_->MaxArea(ShapeKind::kKitHole);
+    // A piece on the plate sits in or across a hole and hides most of its marking: only a crescent or a few
+    // corners stay dark, or nothing. The marking fragments touching one piece, together with that piece's
+    // pixels, are the hole when that union fits a hole template better than the fragments alone (a retried
+    // subtask needs the hole its piece now half covers). Only the dark pixels are used up: the piece is still
+    // found as a piece.
+    std::vector<bool> claimed(holes, false);
+    const cv::Mat raised = (scene.color_class >= 0) & (height >= kit.object.top_height_m + 0.004) & footprint;
+    cv::Mat piece_labels;
+    const int pieces = cv::connectedComponents(raised, piece_labels, 8, CV_32S);
+    const cv::Mat grow = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(3, 3));
+    for (int r = 1; r < pieces; ++r) {
+      const cv::Mat piece = piece_labels == r;
+      if (cv::countNonZero(piece) < min_area_px) continue;
+      cv::Mat halo;
+      cv::dilate(piece, halo, grow);
+      std::vector<int> touching;
+      for (int h = 1; h < holes; ++h) {
+        if (claimed[h] || hole_stats.at<int>(h, cv::CC_STAT_AREA) < 3) continue;
+        const cv::Rect hb(hole_stats.at<int>(h, cv::CC_STAT_LEFT), hole_stats.at<int>(h, cv::CC_STAT_TOP),
+                          hole_stats.at<int>(h, cv::CC_STAT_WIDTH), hole_stats.at<int>(h, cv::CC_STAT_HEIGHT));
+        if (cv::countNonZero(halo(hb) & (hole_labels(hb) == h)) > 0) touching.push_back(h);
+      }
+      // With no fragment at all the piece sits squarely in its hole; the hole is still there, and location
+      // words ("the middle stairs hole") count it.
+      cv::Mat fragments(dark.size(), CV_8UC1, cv::Scalar(0));
+      for (int h : touching) fragments |= hole_labels == h;
+      const cv::Mat together = fragments | piece;
+      const double fragments_score =
+          cv::countNonZero(fragments) >= min_area_px
+              ? matcher_->Match(fragments, ShapeKind::kKitHole, Eigen::Vector2d::Zero()).score
+              : 0.0;
+      // Pieces go into holes of their own shape: the union is read as that hole (matched against any hole
+      // it reads as a blob, e.g. a U turned in its hole plus the uncovered corners looks like a ring).
+      const ShapeMatch piece_shape = matcher_->Match(piece, ShapeKind::kKitShape, Eigen::Vector2d::Zero());
+      if (piece_shape.score < config_.min_shape_score) continue;
+      const cv::Moments tm = cv::moments(together, true);
+      const Eigen::Vector2d together_xy = geometry.PixelCenterToWorld(tm.m01 / tm.m00, tm.m10 / tm.m00, 0.0).head<2>();
+      const ShapeMatch hole_shape = matcher_->Match(together, ShapeKind::kKitHole, together_xy, piece_shape.label);
+      const double together_score = hole_shape.score;
+      if (together_score < config_.min_shape_score || together_score <= fragments_score) continue;
+      for (int h : touching) claimed[h] = true;
+      ParsedObject hole;
+      hole.object.category = ObjectCategory::kKitHole;
+      hole.mask = together;
+      hole.object.label = hole_shape.label;
+      hole.object.pose = {hole_shape.origin_xy_m.x(), hole_shape.origin_xy_m.y(), hole_shape.yaw_rad};
+      hole.symmetry_period_rad = hole_shape.symmetry_period_rad;
+      const cv::Rect hole_box = MaskBoundingBox(together);
+      hole.object.size_x_m = hole_box.width * pixel;
+      hole.object.size_y_m = hole_box.height * pixel;
+      hole.object.top_height_m = kit.object.top_height_m;
+      hole.object.size_z_m = 0.0;
+      hole.score = 0.8 * together_score;  // Partly inferred from the piece that covers it.
+      used |= fragments;
+      scene.objects.push_back(std::move(hole));
+    }
     for (int h = 1; h < holes; ++h) {
       const int area = hole_stats.at<int>(h, cv::CC_STAT_AREA);
-      if (area < min_area_px) continue;
+      if (claimed[h] || area < min_area_px) continue;
       const cv::Mat marking = hole_labels == h;
       // Markings of neighbouring holes can touch: a region too big for one hole, or one no hole template
       // fits, is split where it is thinnest.
@@ -286,6 +361,7 @@ void SceneParser::FindZones(ParsedScene& scene, cv::Mat& used) const {
       RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
       const double rect_area_px = static_cast<double>(rect.size.width) * rect.size.height;
       if (std::min(sx, sy) < config_.zone_min_size_m || count > 0.6 * rect_area_px) continue;
+      if (!LooksLikeFrame(frame, rect)) continue;
       ParsedObject zone;
       zone.object.category = ObjectCategory::kZone;
       zone.object.color = palette_.colors()[color].name;

@@ -1,6 +1,8 @@
 // Classical scene parsing: heightmap → objects. Pixels are named by the nearest palette or background
 // colour in Lab; connected regions of one colour become objects whose category comes from their geometry
-// (kit: a large flat brown plate; kit holes: dark regions inside it; zone: a thin hollow square frame; bowl:
+// (kit: a large flat brown plate; kit holes: dark regions inside it, or a piece lying on the plate together
+// with the marking fragments around it, read as the hole of the piece's shape; zone: a thin hollow square
+// outline; bowl:
 // a region wider than bowl_min_size; block: a ~4 cm square; letter / kit piece: anything else piece-sized,
 // labelled by 36-rotation template matching), and whose pose, height and size are measured on the
 // heightmap. It never reads simulator ground truth: only pixels.

@@ -123,7 +123,8 @@ double ShapeMatcher::MaxArea(ShapeKind kind) const {
   return area;
 }
 
-ShapeMatch ShapeMatcher::Match(const cv::Mat& mask, ShapeKind kind, const Eigen::Vector2d& centroid_xy_m) const {
+ShapeMatch ShapeMatcher::Match(const cv::Mat& mask, ShapeKind kind, const Eigen::Vector2d& centroid_xy_m,
+                               const std::string& only_label) const {
   ShapeMatch best;
   const cv::Moments m = cv::moments(mask, true);
   if (m.m00 <= 0) return best;
@@ -145,7 +146,7 @@ ShapeMatch ShapeMatcher::Match(const cv::Mat& mask, ShapeKind kind, const Eigen:
   };
   std::vector<Candidate> coarse;
   for (size_t i = 0; i < shapes_.size(); ++i) {
-    if (shapes_[i].kind != kind) continue;
+    if (shapes_[i].kind != kind || (!only_label.empty() && shapes_[i].label != only_label)) continue;
     const Entry& e = entries_[i];
     if (area < 0.55 * e.area_px || area > 1.8 * e.area_px) continue;
     Candidate c{static_cast<int>(i), 0, 0.0};

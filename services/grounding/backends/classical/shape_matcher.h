@@ -47,7 +47,9 @@ class ShapeMatcher {
   // Best match of `mask` (grid-sized CV_8U) among shapes of `kind`. `centroid_xy_m` is the world xy of the
   // mask's centroid (the caller's pixel→world). Returns score 0 / index -1 when no shape of that kind has a
   // comparable area.
-  ShapeMatch Match(const cv::Mat& mask, ShapeKind kind, const Eigen::Vector2d& centroid_xy_m) const;
+  // A non-empty `only_label` restricts the search to that shape.
+  ShapeMatch Match(const cv::Mat& mask, ShapeKind kind, const Eigen::Vector2d& centroid_xy_m,
+                   const std::string& only_label = "") const;
 
   const std::vector<ShapeDefinition>& shapes() const { return shapes_; }
   double symmetry_period(int shape_index) const { return entries_[shape_index].period_rad; }

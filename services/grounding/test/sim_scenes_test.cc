@@ -1,0 +1,202 @@
+// Classical grounding on MuJoCo renders of the task families (the arm gateway's simulation library, the
+// cell camera the gateway serves): one regression per defect class found by exs2d_grounding_sim_bench.
+// Each test resets a known (family, seed, split) scene, renders it and asserts the grounding answer against
+// the simulator's ground truth.
+#include <set>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "absl/strings/str_cat.h"
+#include "common/domain/subtask.h"
+#include "services/arm_gateway/tasks/episode.h"
+#include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/test/sim_grounding_scorer.h"
+#include "services/grounding/test/sim_scene.h"
+
+namespace exs2d::grounding {
+namespace {
+
+namespace tasks = ::exs2d::arm_gateway::tasks;
+using domain::ObjectCategory;
+
+class SimScenesTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto scene = testing::SimScene::Create();
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    scene_ = std::move(*scene);
+    auto grounder = ClassicalGrounder::Create();
+    ASSERT_TRUE(grounder.ok()) << grounder.status();
+    grounder_ = std::move(*grounder);
+  }
+
+  // Grounds one subtask of the current scene (ids cleared: grounding works from pixels) and scores it.
+  testing::SubtaskScore GroundOne(const tasks::Episode& episode, size_t i, std::string* error) {
+    auto obs = scene_->Capture();
+    if (!obs.ok()) {
+      *error = obs.status().ToString();
+      return {};
+    }
+    GroundSubtaskRequest request;
+    request.observation = *obs;
+    request.workspace = scene_->workspace();
+    request.subtask = episode.subtasks[i];
+    request.subtask.pick.object_id.clear();
+    request.subtask.target.object_id.clear();
+    request.instruction = episode.instruction;
+    auto result = grounder_->GroundSubtask(request);
+    if (!result.ok()) {
+      *error = result.status().ToString();
+      return {};
+    }
+    testing::SubtaskScore score = testing::ScoreGrounding(episode, scene_->Poses(), episode.targets[i], *result);
+    *error = score.reason;
+    return score;
+  }
+
+  // Grounds every subtask of the episode in DAG order on fresh renders; after each one the object is moved
+  // where the answer put it (to its true target when the answer was wrong). Returns the failures as text.
+  std::vector<std::string> GroundEpisode(const std::string& family, int seed, tasks::Split split) {
+    std::vector<std::string> failures;
+    auto episode = scene_->Reset(family, seed, split);
+    if (!episode.ok()) return {episode.status().ToString()};
+    auto levels = domain::ComputeLevels(episode->subtasks);
+    if (!levels.ok()) return {levels.status().ToString()};
+    for (const auto& level : *levels) {
+      for (const std::string& id : level) {
+        size_t i = 0;
+        while (episode->subtasks[i].id != id) ++i;
+        const tasks::PlaceTarget& truth = episode->targets[i];
+        std::string error;
+        const testing::SubtaskScore score = GroundOne(*episode, i, &error);
+        const bool right = score.pick_ok && score.place_ok;
+        if (!right) failures.push_back(absl::StrCat(family, " ", seed, " ", id, ": ", error));
+        EXPECT_TRUE(scene_->MoveObject(truth.object_id, right ? score.moved_pose : truth.pose, truth.z_m).ok());
+      }
+    }
+    return failures;
+  }
+
+  absl::StatusOr<SceneResult> DescribeNow() {
+    auto obs = scene_->Capture();
+    if (!obs.ok()) return obs.status();
+    return grounder_->DescribeScene(*obs, scene_->workspace(), absl::InfiniteFuture());
+  }
+
+  // Index of the subtask that picks `object_id`.
+  static size_t SubtaskOf(const tasks::Episode& episode, const std::string& object_id) {
+    for (size_t i = 0; i < episode.targets.size(); ++i) {
+      if (episode.targets[i].object_id == object_id) return i;
+    }
+    return episode.targets.size();
+  }
+
+  std::unique_ptr<testing::SimScene> scene_;
+  std::unique_ptr<ClassicalGrounder> grounder_;
+};
+
+TEST_F(SimScenesTest, EveryFamilyGroundsOnMujocoRenders) {
+  for (const std::string family : {"stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit"}) {
+    for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+      const std::vector<std::string> failures = GroundEpisode(family, 0, split);
+      EXPECT_TRUE(failures.empty()) << tasks::SplitName(split) << " " << failures.front();
+    }
+  }
+}
+
+// Defect: a letter went into the zone's free spot nearest its centre, with a disc-shaped clearance test. The
+// first letter took the middle; the next (a K or an E turned diagonally) no longer fitted in the ring left
+// and ended 1-3% over the border. These scenes (a rotated zone among them) failed that way.
+TEST_F(SimScenesTest, LettersFitWhollyInsideTheZone) {
+  for (int seed : {28, 38, 45}) {
+    const std::vector<std::string> failures = GroundEpisode("symmetric-letters", seed, tasks::Split::kTrain);
+    EXPECT_TRUE(failures.empty()) << failures.front();
+  }
+}
+
+// Defect: a piece that missed its hole by a few millimetres hid most of the marking, so the retried subtask
+// got NOT_FOUND "no place target matches category=kit_hole label=U" (full-system bench, eval seed 1032).
+TEST_F(SimScenesTest, HoleHalfCoveredByAMisplacedPieceIsFound) {
+  auto episode = scene_->Reset("assemble-kit", 1032, tasks::Split::kEval);
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  size_t u = episode->targets.size();
+  for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+    if (episode->subtasks[i].pick.label == "U") u = i;
+  }
+  ASSERT_LT(u, episode->targets.size());
+  const tasks::PlaceTarget& truth = episode->targets[u];
+  // Off by 7 mm and 20 degrees: outside the 1 cm / 15 degree tolerance, so the orchestrator retries.
+  const domain::Se2Pose missed{truth.pose.x_m + 0.006, truth.pose.y_m - 0.004, truth.pose.yaw_rad + 0.35};
+  ASSERT_TRUE(scene_->MoveObject(truth.object_id, missed, truth.z_m).ok());
+  auto described = DescribeNow();
+  ASSERT_TRUE(described.ok()) << described.status();
+  bool u_hole = false;
+  for (const domain::SceneObject& o : described->scene.objects) {
+    u_hole = u_hole || (o.category == ObjectCategory::kKitHole && o.label == "U");
+  }
+  EXPECT_TRUE(u_hole) << described->scene.text;
+  std::string error;
+  const testing::SubtaskScore score = GroundOne(*episode, u, &error);
+  EXPECT_TRUE(score.pick_ok && score.place_ok) << error;
+}
+
+// Defect: a piece seated in its hole hid the hole entirely, and "the middle stairs hole" was then chosen
+// among the holes still visible (and as the one nearest their mean, not the median the family names).
+TEST_F(SimScenesTest, SeatedPiecesKeepTheirHolesForLocationWords) {
+  auto episode = scene_->Reset("assemble-kit", 1015, tasks::Split::kEval);
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  size_t middle = episode->targets.size();
+  for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+    if (episode->subtasks[i].target.description.find("middle") != std::string::npos) middle = i;
+  }
+  ASSERT_LT(middle, episode->targets.size());
+  for (size_t i = 0; i < episode->targets.size(); ++i) {
+    if (i == middle) continue;
+    ASSERT_TRUE(scene_->MoveObject(episode->targets[i].object_id, episode->targets[i].pose,
+                                   episode->targets[i].z_m).ok());
+  }
+  auto described = DescribeNow();
+  ASSERT_TRUE(described.ok()) << described.status();
+  int holes = 0;
+  for (const domain::SceneObject& o : described->scene.objects) holes += o.category == ObjectCategory::kKitHole;
+  EXPECT_EQ(holes, 5) << described->scene.text;
+  std::string error;
+  const testing::SubtaskScore score = GroundOne(*episode, middle, &error);
+  EXPECT_TRUE(score.pick_ok && score.place_ok) << error;
+}
+
+// Defect class: spurious zones (a bowl's floor around the block inside it, shaded faces of blocks, the kit)
+// and unrecognised objects. With every object at its goal, the scene holds exactly the episode's zones.
+TEST_F(SimScenesTest, NoSpuriousZonesWhenObjectsAreAtTheirGoals) {
+  for (const std::string family : {"blocks-in-bowls", "stack-blocks-in-zone", "assemble-kit"}) {
+    for (int seed : {1, 2, 3}) {
+      auto episode = scene_->Reset(family, seed, tasks::Split::kEval);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      int zones = 0;
+      for (const tasks::TaskObject& o : episode->objects) zones += o.category == ObjectCategory::kZone;
+      auto levels = domain::ComputeLevels(episode->subtasks);
+      ASSERT_TRUE(levels.ok());
+      for (const auto& level : *levels) {
+        for (const std::string& id : level) {
+          size_t i = 0;
+          while (episode->subtasks[i].id != id) ++i;
+          const tasks::PlaceTarget& t = episode->targets[i];
+          ASSERT_TRUE(scene_->MoveObject(t.object_id, t.pose, t.z_m).ok());
+        }
+      }
+      auto described = DescribeNow();
+      ASSERT_TRUE(described.ok()) << described.status();
+      int seen_zones = 0;
+      for (const domain::SceneObject& o : described->scene.objects) {
+        seen_zones += o.category == ObjectCategory::kZone;
+        EXPECT_NE(o.category, ObjectCategory::kUnknown) << family << " " << seed << ": " << o.id;
+      }
+      EXPECT_EQ(seen_zones, zones) << family << " " << seed << ": " << described->scene.text;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace exs2d::grounding
