@@ -74,6 +74,11 @@ absl::Status OrchestratorServiceImpl::StreamEvents(grpc::ServerContext* context,
                                                    uint64_t after_sequence,
                                                    const std::function<bool(const v1::TaskEvent&)>& write) {
   uint64_t sent = after_sequence;
+  // The runner records a task's final status just before it appends TaskFinished (and, for a task whose
+  // set-up failed, TaskAccepted before it): a terminal task without its TaskFinished yet is still finishing.
+  // Only a record that never gets one (written before recovery appended them) ends the stream without it.
+  constexpr absl::Duration kFinishingGrace = absl::Seconds(2);
+  absl::Time terminal_since = absl::InfiniteFuture();
   while (!context->IsCancelled()) {
     ASSIGN_OR_RETURN(std::vector<v1::TaskEvent> events, store_->ListEvents(task_id, sent));
     for (const v1::TaskEvent& event : events) {
@@ -82,7 +87,11 @@ absl::Status OrchestratorServiceImpl::StreamEvents(grpc::ServerContext* context,
       if (event.has_finished()) return absl::OkStatus();
     }
     ASSIGN_OR_RETURN(v1::Task task, store_->GetTask(task_id));
-    if (Terminal(task.status()) && task.last_sequence() <= sent) return absl::OkStatus();
+    if (Terminal(task.status()) && task.last_sequence() <= sent) {
+      const absl::Time now = absl::Now();
+      if (terminal_since == absl::InfiniteFuture()) terminal_since = now;
+      if (now - terminal_since >= kFinishingGrace) return absl::OkStatus();
+    }
     // Wake on a new event; the timeout only bounds how late a client cancellation is noticed.
     events_->WaitForEvents(task_id, sent, absl::Milliseconds(200));
   }

@@ -3,6 +3,9 @@
 // Thread-safety: LoadMjcfFromString may be called from any thread; MuJoCo's XML compiler keeps a global
 // "last model" (for mj_saveLastXML), so calls are serialized by a process-wide mutex. A loaded mjModel and
 // its mjData belong to one world and are not shared.
+// The first load also guards MuJoCo's box-box collider (process-wide): contact points deeper than the smaller
+// half extent of the two boxes, which MuJoCo 2.2.2 sometimes returns between a small box and a large one,
+// are dropped (see mujoco_model.cc).
 // Errors: INVALID_ARGUMENT carrying MuJoCo's compiler message when the MJCF does not compile.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MUJOCO_MODEL_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MUJOCO_MODEL_H_

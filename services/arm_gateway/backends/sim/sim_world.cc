@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <utility>
@@ -303,16 +304,20 @@ void SimWorld::ReleaseLocked(int arm) {
   rt.held_object = -1;
 }
 
-void SimWorld::PhysicsStepLocked(const std::vector<double>* brake_damping) {
+void SimWorld::PhysicsStepLocked(const BrakeTorques* brake) {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   mj_step1(m, d);
   // Gravity and Coriolis compensation on the arm joints (qfrc_bias is fresh after mj_step1), plus the
-  // controller's brake damping (per dof) while stopping.
+  // brake's torque (per dof, viscous up to the joint's torque limit) while stopping.
   for (const ArmRuntime& rt : arms_) {
     for (int dof : rt.dof_adr) {
-      const double brake = brake_damping != nullptr ? (*brake_damping)[dof] : 0.0;
-      d->qfrc_applied[dof] = d->qfrc_bias[dof] - brake * d->qvel[dof];
+      double brake_torque = 0.0;
+      if (brake != nullptr) {
+        const double limit = brake->limit_n_m[dof];
+        brake_torque = std::clamp(brake->damping[dof] * d->qvel[dof], -limit, limit);
+      }
+      d->qfrc_applied[dof] = d->qfrc_bias[dof] - brake_torque;
     }
   }
   mj_step2(m, d);
@@ -368,22 +373,35 @@ absl::StatusOr<double> SimWorld::BrakeLocked() {
     }
     return speed;
   };
-  // Brake damping per joint: what makes its position loop (kp on the joint's effective inertia, the
-  // diagonal of the mass matrix here) damped at stop_brake_damping_ratio, kept within what explicit Euler
-  // integrates stably (c dt / M < 1).
+  // Brake damping per joint: stop_brake_damping_ratio times the critical damping of the joint's position
+  // loop (kp on the joint's effective inertia, the diagonal of the mass matrix here), kept within what
+  // explicit Euler integrates stably (c dt / M < 1), its torque capped at the joint's effort limit (the
+  // position actuator's force range) as the Pro 630's drives are.
   const mjModel* m = model_.get();
-  std::vector<double> damping(static_cast<size_t>(m->nv), 0.0);
+  BrakeTorques brake;
+  brake.damping.assign(static_cast<size_t>(m->nv), 0.0);
+  brake.limit_n_m.assign(static_cast<size_t>(m->nv), 0.0);
   for (const ArmRuntime& rt : arms_) {
-    for (int dof : rt.dof_adr) {
+    for (int j = 0; j < rt.dof; ++j) {
+      const int dof = rt.dof_adr[j];
+      const int act = rt.position_actuator[j];
       const double inertia = d->qM[m->dof_Madr[dof]];
       const double wanted = 2.0 * ph.stop_brake_damping_ratio * std::sqrt(ph.joint_position_gain * inertia) -
                             ph.joint_velocity_gain - ph.joint_damping;
-      damping[dof] = std::clamp(wanted, 0.0, 0.9 * inertia / ph.timestep_s);
+      brake.damping[dof] = std::clamp(wanted, 0.0, 0.9 * inertia / ph.timestep_s);
+      brake.limit_n_m[dof] = m->actuator_forcelimited[act] ? m->actuator_forcerange[2 * act + 1]
+                                                           : std::numeric_limits<double>::infinity();
     }
   }
   const double start = d->time;
   while (fastest() > ph.stop_rest_speed_rad_per_s && d->time - start < ph.max_stop_brake_s - kTimeEpsilonS) {
-    PhysicsStepLocked(&damping);
+    // The servo holds each joint where the brake has brought it so far, not where the stop found it: a
+    // setpoint frozen at the stop instant pulls the arm back across its stopping distance and, damped this
+    // hard, creeps there for a hundred milliseconds after the motion itself has stopped.
+    for (const ArmRuntime& rt : arms_) {
+      for (int j = 0; j < rt.dof; ++j) d->ctrl[rt.position_actuator[j]] = d->qpos[rt.qpos_adr[j]];
+    }
+    PhysicsStepLocked(&brake);
     RETURN_IF_ERROR(CheckPhysicsLocked());
   }
   const double braked = d->time - start;

@@ -152,7 +152,12 @@ class SimWorld final {
   void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void AttachLocked(int arm, int object) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void ReleaseLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void PhysicsStepLocked(const std::vector<double>* brake_damping = nullptr) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The stop brake, per dof: viscous damping (N m s/rad) up to a torque limit (N m).
+  struct BrakeTorques {
+    std::vector<double> damping;
+    std::vector<double> limit_n_m;
+  };
+  void PhysicsStepLocked(const BrakeTorques* brake = nullptr) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   bool AtRestLocked() const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   ArmState ArmStateLocked(int arm) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // Copies every arm's state into the snapshot the state reads serve.

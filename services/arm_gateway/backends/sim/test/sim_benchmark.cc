@@ -160,7 +160,7 @@ void BM_StopToRest(benchmark::State& state) {
   state.counters["stop_seen_ms"] = 1e3 * worst_seen;
   state.counters["stop_to_rest_ms"] = 1e3 * worst_rest;
 }
-BENCHMARK(BM_StopToRest)->Arg(50)->Arg(90)->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_StopToRest)->Arg(50)->Arg(90)->Arg(100)->Iterations(20)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 }  // namespace exs2d::arm_gateway::sim

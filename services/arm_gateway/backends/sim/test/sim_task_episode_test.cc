@@ -245,10 +245,15 @@ int SeedsPerCase() {
   return seeds > 0 ? seeds : 1;
 }
 
-// Issue 3's bar: reward >= 0.99 in at least 95% of the episodes. assemble-kit is held to 85% for now: on
-// seeds 2, 8 and 19 (train) and 11 (eval) a kit piece already in its hole is shoved 10-20 cm while the arm
-// works elsewhere (not an arm link near it, and nothing moves at rest: see the sim README's open issues).
-double RequiredSuccessRate(const std::string& family) { return family == "assemble-kit" ? 0.85 : 0.95; }
+// EXS2D_ORACLE_FIRST_SEED=k skips seeds below k (to look at one failing episode; default 1).
+int FirstSeed() {
+  const char* value = std::getenv("EXS2D_ORACLE_FIRST_SEED");
+  const int seed = value != nullptr ? std::atoi(value) : 1;
+  return seed > 0 ? seed : 1;
+}
+
+// Issue 3's bar: reward >= 0.99 in at least 95% of the episodes, every family.
+constexpr double kRequiredSuccessRate = 0.95;
 
 struct ReplayCase {
   std::string family;
@@ -269,7 +274,7 @@ TEST_P(OracleReplayTest, GroundTruthDagEarnsTheFullReward) {
   int successes = 0;
   int clean = 0;
   std::string failures;
-  for (int seed = 1; seed <= seeds; ++seed) {
+  for (int seed = FirstSeed(); seed <= seeds; ++seed) {
     auto episode = ResetWorldToTask(**world, GetParam().family, seed, GetParam().split, workspace);
     ASSERT_TRUE(episode.ok()) << episode.status();
     Oracle oracle(*config, **world, *episode);
@@ -286,13 +291,33 @@ TEST_P(OracleReplayTest, GroundTruthDagEarnsTheFullReward) {
       if (!r.satisfied) absl::StrAppend(&failures, "  goal ", r.object_id, " -> ", r.target_id, ": ", r.reason, "\n");
     }
   }
-  const double rate = static_cast<double>(successes) / seeds;
+  const int episodes = seeds - FirstSeed() + 1;
+  const double rate = static_cast<double>(successes) / std::max(episodes, 1);
   std::printf("oracle replay %s (%s): %d/%d episodes with reward >= %.2f, %d/%d with every action within 5 mm "
               "and 0.05 rad and nothing knocked\n",
-              GetParam().family.c_str(), std::string(tasks::SplitName(GetParam().split)).c_str(), successes, seeds,
-              tasks::kSuccessReward, clean, seeds);
+              GetParam().family.c_str(), std::string(tasks::SplitName(GetParam().split)).c_str(), successes, episodes,
+              tasks::kSuccessReward, clean, episodes);
   RecordProperty("successes", successes);
-  EXPECT_GE(rate + 1e-9, RequiredSuccessRate(GetParam().family)) << failures;
+  EXPECT_GE(rate + 1e-9, kRequiredSuccessRate) << failures;
+}
+
+// Regression for MuJoCo 2.2.2's box-box collider (mujoco_model.cc): on assemble-kit train seed 8 it returned
+// contact points 0.13-0.22 m deep between the seated red ring and the kit plate during subtask s3, which
+// launched the ring out of its hole. With those points dropped the whole DAG earns the full reward and no
+// action knocks another object.
+TEST(OracleReplayRegressionTest, KitPieceStaysSeatedOnAssembleKitTrainSeed8) {
+  auto config = testing::DefaultCellConfig();
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto world = SimWorld::Create(*config);
+  ASSERT_TRUE(world.ok()) << world.status();
+  auto episode = ResetWorldToTask(**world, "assemble-kit", 8, tasks::Split::kTrain, tasks::Workspace{});
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  Oracle oracle(*config, **world, *episode);
+  const std::string log = oracle.Run();
+  EXPECT_EQ(log, "");
+  auto evaluation = tasks::EvaluateEpisode(*episode, ObjectPoseMapOf((*world)->ObjectStates()));
+  ASSERT_TRUE(evaluation.ok()) << evaluation.status();
+  EXPECT_GE(evaluation->reward, tasks::kSuccessReward);
 }
 
 INSTANTIATE_TEST_SUITE_P(
