@@ -14,25 +14,12 @@
 #include <string>
 
 #include "common/cell/safety_envelope.h"
+#include "services/coordinator/motion/test/motion_test_helpers.h"
 
 namespace exs2d::coordinator {
 namespace {
 
-std::string SourcePath(const std::string& relative) {
-  const char* root = std::getenv("EXS2D_SOURCE_DIR");
-  return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
-}
-
-std::shared_ptr<const cell::CellModel> LoadCell(double padding_m) {
-  absl::StatusOr<cell::CellConfig> config =
-      cell::LoadCellConfigFile(SourcePath("deploy/cells/sim_default.yaml"));
-  EXPECT_TRUE(config.ok()) << config.status();
-  cell::CellModelOptions options;
-  options.collision.padding_m = padding_m;
-  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
-  EXPECT_TRUE(model.ok()) << model.status();
-  return std::shared_ptr<const cell::CellModel>(std::move(*model));
-}
+using testing::LoadCell;
 
 TEST(FamilySceneTest, FirstRoundsOfEveryFamilyStayInsideTheSafetyEnvelope) {
   std::shared_ptr<const cell::CellModel> cell = LoadCell(0.0);

@@ -19,6 +19,7 @@
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/joint_space_planner.h"
+#include "services/coordinator/motion/test/motion_test_helpers.h"
 
 namespace exs2d::coordinator {
 namespace {
@@ -27,49 +28,11 @@ using ::testing::HasSubstr;
 
 constexpr double kPi = 3.14159265358979323846;
 
-std::string SourcePath(const std::string& relative) {
-  const char* root = std::getenv("EXS2D_SOURCE_DIR");
-  return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
-}
-
-std::shared_ptr<const cell::CellModel> LoadCell(double padding_m) {
-  absl::StatusOr<cell::CellConfig> config =
-      cell::LoadCellConfigFile(SourcePath("deploy/cells/sim_default.yaml"));
-  EXPECT_TRUE(config.ok()) << config.status();
-  cell::CellModelOptions options;
-  options.collision.padding_m = padding_m;
-  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
-  EXPECT_TRUE(model.ok()) << model.status();
-  return std::shared_ptr<const cell::CellModel>(std::move(*model));
-}
-
-robot::BoxObstacle Block(const std::string& name, double x, double y, double size = 0.04) {
-  robot::BoxObstacle box;
-  box.name = name;
-  box.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(x, y, size / 2.0), 0.0);
-  box.size_m = Eigen::Vector3d(size, size, size);
-  return box;
-}
-
-PickPlaceAction Action(const std::string& id, const robot::BoxObstacle& object, const Eigen::Vector3d& place,
-                       const std::string& target = "") {
-  PickPlaceAction action;
-  action.subtask_id = id;
-  action.pick_position_m =
-      object.pose_in_world.translation() + Eigen::Vector3d(0, 0, object.size_m.z() / 2.0);
-  action.place_position_m = place;
-  action.pick_object_id = object.name;
-  action.held_size_m = object.size_m;
-  action.place_target_id = target;
-  return action;
-}
-
-domain::Subtask Subtask(const std::string& id, std::vector<std::string> predecessors = {}) {
-  domain::Subtask subtask;
-  subtask.id = id;
-  subtask.predecessors = std::move(predecessors);
-  return subtask;
-}
+using testing::Action;
+using testing::Block;
+using testing::LoadCell;
+using testing::SourcePath;
+using testing::Subtask;
 
 class RoundPlannerTest : public ::testing::Test {
  protected:
