@@ -213,21 +213,35 @@ class BlackHole {
   std::string address_;
 };
 
+// The hardware cell "lab" whose four dependencies accept connections and never answer.
+struct SilentHardwareCell {
+  SilentHardwareCell()
+      : channel(grpc::CreateChannel(hole.address(), grpc::InsecureChannelCredentials())),
+        arm(exs2d::arm::v1::ArmGatewayService::NewStub(channel)),
+        grounding(exs2d::grounding::v1::GroundingService::NewStub(channel)),
+        subtask(exs2d::subtask::v1::SubtaskService::NewStub(channel)),
+        coordinator(exs2d::coordination::v1::CoordinationService::NewStub(channel)) {
+    cell.cell_id = "lab";
+    cell.simulated = false;
+    cell.services = {arm.get(), grounding.get(), subtask.get(), coordinator.get(), "arm_gateway", "grounding",
+                     "subtask_generator", "coordinator"};
+  }
+
+  BlackHole hole;
+  std::shared_ptr<grpc::Channel> channel;
+  std::unique_ptr<exs2d::arm::v1::ArmGatewayService::Stub> arm;
+  std::unique_ptr<exs2d::grounding::v1::GroundingService::Stub> grounding;
+  std::unique_ptr<exs2d::subtask::v1::SubtaskService::Stub> subtask;
+  std::unique_ptr<exs2d::coordination::v1::CoordinationService::Stub> coordinator;
+  CellDependencies cell;
+};
+
 TEST(HardwareCellTest, ASecondTaskOnABusyHardwareCellIsRefusedOrQueued) {
   auto store = TaskStore::Open(":memory:");
   ASSERT_TRUE(store.ok());
   EventLog events(store->get());
-  BlackHole hole;
-  auto channel = grpc::CreateChannel(hole.address(), grpc::InsecureChannelCredentials());
-  auto arm = exs2d::arm::v1::ArmGatewayService::NewStub(channel);
-  auto grounding = exs2d::grounding::v1::GroundingService::NewStub(channel);
-  auto subtask = exs2d::subtask::v1::SubtaskService::NewStub(channel);
-  auto coordinator = exs2d::coordination::v1::CoordinationService::NewStub(channel);
-  CellDependencies cell;
-  cell.cell_id = "lab";
-  cell.simulated = false;
-  cell.services = {arm.get(), grounding.get(), subtask.get(), coordinator.get(), "arm_gateway", "grounding",
-                   "subtask_generator", "coordinator"};
+  SilentHardwareCell lab_cell;
+  const CellDependencies& cell = lab_cell.cell;
   TaskManagerOptions options;
   options.loop.capture_timeout = absl::Seconds(2);  // The first task hangs this long on GetCellModel.
   options.queue_capacity = 1;
@@ -264,17 +278,8 @@ TEST(HardwareCellTest, ARefusedOrDequeuedTaskStreamsTaskAcceptedThenTaskFinished
   auto store = TaskStore::Open(":memory:");
   ASSERT_TRUE(store.ok());
   EventLog events(store->get());
-  BlackHole hole;
-  auto channel = grpc::CreateChannel(hole.address(), grpc::InsecureChannelCredentials());
-  auto arm = exs2d::arm::v1::ArmGatewayService::NewStub(channel);
-  auto grounding = exs2d::grounding::v1::GroundingService::NewStub(channel);
-  auto subtask = exs2d::subtask::v1::SubtaskService::NewStub(channel);
-  auto coordinator = exs2d::coordination::v1::CoordinationService::NewStub(channel);
-  CellDependencies cell;
-  cell.cell_id = "lab";
-  cell.simulated = false;
-  cell.services = {arm.get(), grounding.get(), subtask.get(), coordinator.get(), "arm_gateway", "grounding",
-                   "subtask_generator", "coordinator"};
+  SilentHardwareCell lab_cell;
+  const CellDependencies& cell = lab_cell.cell;
   TaskManagerOptions options;
   options.loop.capture_timeout = absl::Seconds(5);  // The first task holds the cell this long.
   TaskManager manager({cell}, options, store->get(), &events);
