@@ -54,7 +54,8 @@ COMMAND="tools/bench.sh $BUILD_REL${RECORDED[*]:+ ${RECORDED[*]}}"
 COMMAND="${COMMAND//"$ROOT"\//}"
 
 status=0
-"$BENCH" --address="$EXS2D_ADDRESS" --out="$OUT" --command="$COMMAND" "${ARGS[@]}" || status=$?
+"$BENCH" --address="$EXS2D_ADDRESS" --out="$OUT" --command="$COMMAND" \
+  --cell_file="$ROOT/deploy/cells/sim_default.yaml" "${ARGS[@]}" || status=$?
 
 if ((MICRO)) && [[ -d "$BUILD_DIR/bench" ]]; then
   mkdir -p "$OUT/microbenchmarks"

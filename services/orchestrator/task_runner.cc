@@ -850,10 +850,11 @@ absl::Status TaskRunner::RunLoop() {
       SubtaskProgress& p = progress_[s->id()];
       v1::TaskEvent event;
       // Placed where planned, or placed and then covered (a block under the next block of a stack is not
-      // visible: its place then holds another object).
+      // visible: its place then holds another object). Not after a fault: the arm froze over the scene and
+      // may hide the object it dropped, so only the object itself at its place counts.
       const double px = place.position_m().x();
       const double py = place.position_m().y();
-      if (ObjectNear(s->pick(), px, py) || (!ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
+      if (ObjectNear(s->pick(), px, py) || (!arm_faulted && !ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
         p.done = true;
         p.arm = assignment.arm();
         p.place_x_m = place.position_m().x();

@@ -27,9 +27,12 @@ namespace {
 namespace v1 = ::exs2d::orchestrator::v1;
 namespace arm = ::exs2d::arm::v1;
 
-// The demo episode: its first round pairs both arms and its right arm still has work in round 2.
+// An episode whose first round pairs both arms, whose right arm still has work in round 2, and whose work after
+// the fault the left arm can finish. Not every episode can: a subtask only the right arm reaches, or an object
+// the frozen right arm hides from the camera, leaves the task unfinished (seed 7, the demo episode, has such a
+// subtask since the coordinator orders its rounds differently). Seeds 5 and 22 passed 4 runs of 4 each.
 constexpr char kFamily[] = "blocks-in-bowls";
-constexpr uint64_t kSeed = 7;
+constexpr uint64_t kSeed = 5;
 
 // "round 2: left COMPLETED s4, right FAULTED s3 (reason)" per executed round, for failure messages.
 std::string RoundOutcomes(const TaskRun& run) {

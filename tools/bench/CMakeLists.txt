@@ -15,15 +15,24 @@ exs2d_cc_library(AREA bench NAME episode_client
   PUBLIC_DEPS exs2d::bench::report absl::statusor
   PRIVATE_DEPS exs2d::proto::orchestrator_v1 gRPC::grpc++ absl::strings absl::time)
 
+# The physical rounds bound of an episode (the sim's ground truth and the coordinator's reach test).
+exs2d_cc_library(AREA bench NAME physical_bound
+  SRCS physical_bound.cc
+  HDRS physical_bound.h
+  PUBLIC_DEPS exs2d::common::cell_model absl::statusor absl::strings
+  PRIVATE_DEPS exs2d::coordinator::motion exs2d::arm_gateway::tasks)
+
 exs2d_cc_binary(NAME bench
   SRCS bench_main.cc
-  DEPS exs2d::bench::report exs2d::bench::episode_client absl::flags absl::flags_parse absl::strings
+  DEPS exs2d::bench::report exs2d::bench::episode_client exs2d::bench::physical_bound absl::synchronization
+    absl::flags absl::flags_parse absl::strings
     absl::str_format absl::time nlohmann_json::nlohmann_json)
 
 exs2d_cc_test(AREA bench NAME report
   SRCS test/bench_config_test.cc test/episode_record_test.cc test/summary_test.cc test/target_check_test.cc
     test/markdown_report_test.cc test/rounds_chart_test.cc test/bench_runner_test.cc
   DEPS exs2d::bench::report opencv_imgcodecs absl::strings absl::time)
+exs2d_cc_test(AREA bench NAME physical_bound SRCS test/physical_bound_test.cc DEPS exs2d::bench::physical_bound)
 
 # Smoke test of the real thing: starts the five services (tools/stack.sh), runs a 1-episode-per-family,
 # 3-mode bench against them and checks that episodes.jsonl, summary.json, report.md and rounds_chart.png are

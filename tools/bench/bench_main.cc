@@ -35,6 +35,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "absl/synchronization/mutex.h"
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "nlohmann/json.hpp"
@@ -43,6 +44,7 @@
 #include "tools/bench/episode_client.h"
 #include "tools/bench/episode_record.h"
 #include "tools/bench/markdown_report.h"
+#include "tools/bench/physical_bound.h"
 #include "tools/bench/rounds_chart.h"
 #include "tools/bench/run_info.h"
 #include "tools/bench/summary.h"
@@ -80,6 +82,10 @@ ABSL_FLAG(
     "of running episodes.");
 ABSL_FLAG(std::string, command, "", "Command line to record in the report (default: this binary's own).");
 ABSL_FLAG(bool, fail_on_targets, false, "Exit 3 when a target FAILs.");
+ABSL_FLAG(
+    std::string, cell_file, "deploy/cells/sim_default.yaml",
+    "The sim cell's YAML (the arm gateway's and coordinator's), for each episode's physical rounds bound "
+    "(tools/bench/physical_bound.h); empty: not computed.");
 
 namespace {
 
@@ -126,9 +132,10 @@ struct Running {
 std::string Progress(int done, int total, absl::Duration elapsed, const bench::EpisodeRecord& r,
                      const std::vector<std::string>& order, const std::map<std::string, Running>& running) {
   std::string line = absl::StrFormat(
-      "[%4d/%d %3.0f%% %5.0fs] %s %s seed %u: %s reward %.3f rounds %u (bound %u) %.1fs", done, total,
-      100.0 * done / total, absl::ToDoubleSeconds(elapsed), r.config, r.family, r.seed,
-      r.Success() ? "ok  " : "FAIL", r.reward, r.rounds, r.rounds_lower_bound, r.client_wall_s);
+      "[%4d/%d %3.0f%% %5.0fs] %s %s seed %u: %s reward %.3f rounds %u (bound %u, physical %u) %.1fs", done,
+      total, 100.0 * done / total, absl::ToDoubleSeconds(elapsed), r.config, r.family, r.seed,
+      r.Success() ? "ok  " : "FAIL", r.reward, r.rounds, r.rounds_lower_bound, r.rounds_physical_bound,
+      r.client_wall_s);
   if (!r.Success()) absl::StrAppend(&line, " (", r.FailureReason().substr(0, 80), ")");
   absl::StrAppend(&line, "\n      ");
   for (const std::string& name : order) {
@@ -194,6 +201,40 @@ int Fail(const absl::Status& status, int code) {
   return code;
 }
 
+// Physical rounds bounds by (family, seed, split), computed once each (about 1 ms).
+class PhysicalBounds {
+ public:
+  static absl::StatusOr<std::unique_ptr<PhysicalBounds>> Create(const std::string& cell_file) {
+    auto bounds = std::make_unique<PhysicalBounds>();
+    if (cell_file.empty()) return bounds;
+    absl::StatusOr<std::unique_ptr<bench::PhysicalBound>> bound = bench::PhysicalBound::Create(cell_file);
+    if (!bound.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--cell_file: ", bound.status().message()));
+    }
+    bounds->bound_ = std::shared_ptr<const bench::PhysicalBound>(*std::move(bound));
+    return bounds;
+  }
+  // 0 without a cell file.
+  absl::StatusOr<uint32_t> Rounds(const std::string& family, uint64_t seed, const std::string& split) {
+    if (bound_ == nullptr) return 0u;
+    const std::string key = absl::StrCat(family, "/", seed, "/", split);
+    absl::MutexLock lock(&mutex_);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+    absl::StatusOr<bench::EpisodeBound> computed = bound_->Compute(family, seed, split);
+    if (!computed.ok()) {
+      return absl::Status(computed.status().code(),
+                          absl::StrCat("physical bound of ", key, ": ", computed.status().message()));
+    }
+    return cache_[key] = static_cast<uint32_t>(computed->rounds);
+  }
+
+ private:
+  std::shared_ptr<const bench::PhysicalBound> bound_;
+  absl::Mutex mutex_;
+  std::map<std::string, uint32_t> cache_;
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -219,6 +260,10 @@ int main(int argc, char** argv) {
                 2);
   }
 
+  absl::StatusOr<std::unique_ptr<PhysicalBounds>> physical =
+      PhysicalBounds::Create(absl::GetFlag(FLAGS_cell_file));
+  if (!physical.ok()) return Fail(physical.status(), 2);
+
   bench::RunInfo run;
   run.command = command;
   run.split = split;
@@ -238,6 +283,12 @@ int main(int argc, char** argv) {
     absl::StatusOr<std::vector<bench::EpisodeRecord>> parsed = bench::ParseEpisodeLines(text.str());
     if (!parsed.ok()) return Fail(parsed.status(), 2);
     records = *std::move(parsed);
+    for (bench::EpisodeRecord& r : records) {
+      if (r.rounds_physical_bound > 0) continue;
+      absl::StatusOr<uint32_t> bound = (*physical)->Rounds(r.family, r.seed, r.split);
+      if (!bound.ok()) return Fail(bound.status(), 2);
+      r.rounds_physical_bound = *bound;
+    }
     const std::filesystem::path previous = std::filesystem::path(from).parent_path() / "summary.json";
     std::ifstream summary_in(previous);
     if (summary_in) {
@@ -299,6 +350,11 @@ int main(int argc, char** argv) {
 
     const std::vector<bench::EpisodeSpec> plan = bench::PlanEpisodes(configs, families, run.seeds, split);
     run.episodes_planned = static_cast<int>(plan.size());
+    for (const bench::EpisodeSpec& spec : plan) {
+      if (absl::StatusOr<uint32_t> bound = (*physical)->Rounds(spec.family, spec.seed, spec.split);
+          !bound.ok())
+        return Fail(bound.status(), 2);
+    }
     std::vector<std::string> order;
     for (const bench::BenchConfig& c : configs) order.push_back(c.name);
     std::map<std::string, Running> running;
@@ -323,7 +379,13 @@ int main(int argc, char** argv) {
     if (budget > 0) runner_options.time_budget = absl::Seconds(budget);
     runner_options.interrupt = &g_interrupted;
     absl::StatusOr<std::unique_ptr<bench::BenchRunner>> runner = bench::BenchRunner::Create(
-        runner_options, [&](const bench::EpisodeSpec& spec) { return (*client)->Run(spec); }, progress);
+        runner_options,
+        [&](const bench::EpisodeSpec& spec) {
+          bench::EpisodeRecord record = (*client)->Run(spec);
+          record.rounds_physical_bound = (*physical)->Rounds(spec.family, spec.seed, spec.split).value_or(0);
+          return record;
+        },
+        progress);
     if (!runner.ok()) return Fail(runner.status(), 2);
     std::signal(SIGINT, OnSignal);
     std::signal(SIGTERM, OnSignal);

@@ -143,6 +143,7 @@ json EpisodeRecordToJson(const EpisodeRecord& r) {
               {"reward_available", r.reward_available},
               {"rounds", r.rounds},
               {"rounds_lower_bound", r.rounds_lower_bound},
+              {"rounds_physical_bound", r.rounds_physical_bound},
               {"cost_m", Round6(r.cost_m)},
               {"subtasks_total", r.subtasks_total},
               {"subtasks_done", r.subtasks_done},
@@ -176,6 +177,7 @@ absl::StatusOr<EpisodeRecord> EpisodeRecordFromJson(const json& j) {
   s.Update(Read(j, "reward_available", &r.reward_available));
   s.Update(Read(j, "rounds", &r.rounds));
   s.Update(Read(j, "rounds_lower_bound", &r.rounds_lower_bound));
+  s.Update(Read(j, "rounds_physical_bound", &r.rounds_physical_bound, false));
   s.Update(Read(j, "cost_m", &r.cost_m));
   s.Update(Read(j, "subtasks_total", &r.subtasks_total, false));
   s.Update(Read(j, "subtasks_done", &r.subtasks_done, false));

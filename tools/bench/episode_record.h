@@ -46,7 +46,9 @@ struct EpisodeRecord {
   double reward = 0.0;
   bool reward_available = false;
   uint32_t rounds = 0;
-  uint32_t rounds_lower_bound = 0;
+  uint32_t rounds_lower_bound = 0;  // The orchestrator's, from the generated DAG alone (count, precedence).
+  // The episode's physical bound (physical_bound.h: ground truth and each arm's reach); 0 when not computed.
+  uint32_t rounds_physical_bound = 0;
   double cost_m = 0.0;
   uint32_t subtasks_total = 0;
   uint32_t subtasks_done = 0;

@@ -62,13 +62,23 @@ void AppendTableOne(const Summary& summary, std::string* out) {
                     " |\n");
   }
   if (bound_source != nullptr) {
-    absl::StrAppend(out, "| rounds lower bound (two arms) |");
+    absl::StrAppend(out, "| rounds lower bound, DAG only (two arms that reach everything) |");
     for (const std::string& family : summary.families) {
       const GroupStats* g = summary.Find(bound_source->config.name, family);
       absl::StrAppend(out, " | ",
                       g != nullptr && g->mean_lower_bound > 0 ? Fixed(g->mean_lower_bound, 2) : "-", " |");
     }
     absl::StrAppend(out, " | ", Fixed(bound_source->macro.mean_lower_bound, 2), " |\n");
+    if (bound_source->macro.mean_physical_bound > 0) {
+      absl::StrAppend(out, "| rounds lower bound, physical (each arm's reach, handoffs) |");
+      for (const std::string& family : summary.families) {
+        const GroupStats* g = summary.Find(bound_source->config.name, family);
+        absl::StrAppend(out, " | ",
+                        g != nullptr && g->mean_physical_bound > 0 ? Fixed(g->mean_physical_bound, 2) : "-",
+                        " |");
+      }
+      absl::StrAppend(out, " | ", Fixed(bound_source->macro.mean_physical_bound, 2), " |\n");
+    }
   }
   absl::StrAppend(
       out,
@@ -109,7 +119,12 @@ void AppendSuccessSteps(const Summary& summary, std::string* out) {
   absl::StrAppend(
       out,
       "### Steps and bound over successful episodes\n\nA failed episode can stop early, below its "
-      "bound, so the rounds targets compare successful episodes only (Steps / bound, episodes).\n\n"
+      "bound, so the rounds targets compare successful episodes only (Steps / DAG-only bound / physical "
+      "bound, episodes). The DAG-only bound is the orchestrator's (count and precedence of the generated "
+      "subtasks, as if both arms reached everything); the physical bound adds which arm reaches each "
+      "ground-truth pick and place from its park configuration (a subtask only one arm reaches is that "
+      "arm's; a pick and a place on opposite sides take two actions), computed by the bench from the "
+      "episode's seed (tools/bench/physical_bound.h).\n\n"
       "| Method |");
   for (const std::string& family : summary.families) absl::StrAppend(out, " ", FamilyLabel(family), " |");
   absl::StrAppend(out, " macro-average |\n|---|");
@@ -122,15 +137,21 @@ void AppendSuccessSteps(const Summary& summary, std::string* out) {
       if (g == nullptr || g->success_bounded == 0) {
         absl::StrAppend(out, " - |");
       } else {
-        absl::StrAppend(out, absl::StrFormat(" %.2f / %.2f (%d) |", g->success_mean_rounds,
-                                             g->success_mean_lower_bound, g->success_bounded));
+        absl::StrAppend(
+            out,
+            absl::StrFormat(" %.2f / %.2f / %s (%d) |", g->success_mean_rounds, g->success_mean_lower_bound,
+                            g->success_physical ? Fixed(g->success_mean_physical_bound, 2) : std::string("-"),
+                            g->success_bounded));
       }
     }
     if (c.macro.success_families == 0) {
       absl::StrAppend(out, " - |\n");
     } else {
-      absl::StrAppend(out, absl::StrFormat(" %.2f / %.2f |\n", c.macro.success_mean_rounds,
-                                           c.macro.success_mean_lower_bound));
+      absl::StrAppend(
+          out,
+          absl::StrFormat(
+              " %.2f / %.2f / %s |\n", c.macro.success_mean_rounds, c.macro.success_mean_lower_bound,
+              c.macro.success_physical ? Fixed(c.macro.success_mean_physical_bound, 2) : std::string("-")));
     }
   }
   absl::StrAppend(out, "\n");

@@ -55,7 +55,8 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
   std::map<std::string, int> reasons;
   double reward_sum = 0.0, rounds_sum = 0.0, cost_sum = 0.0, retries_sum = 0.0, fallback_sum = 0.0;
   double wall_sum = 0.0, motion_sum = 0.0, bounded_rounds_sum = 0.0, bound_sum = 0.0;
-  int bounded = 0, at_bound = 0;
+  int bounded = 0, at_bound = 0, at_physical = 0, success_physical = 0;
+  double physical_sum = 0.0;
   for (const EpisodeRecord* r : records) {
     if (r->family != g.family) g.family.clear();
     ++g.episodes;
@@ -73,6 +74,11 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     fallback_sum += r->fallback_rounds;
     wall_sum += r->wall_time_s;
     motion_sum += r->motion_time_s;
+    if (r->rounds_physical_bound > 0) {
+      ++g.physical_bounded;
+      physical_sum += r->rounds_physical_bound;
+      if (r->rounds <= r->rounds_physical_bound) ++at_physical;
+    }
     if (r->rounds_lower_bound > 0) {
       ++bounded;
       bounded_rounds_sum += r->rounds;
@@ -82,6 +88,10 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
         ++g.success_bounded;
         g.success_mean_rounds += r->rounds;
         g.success_mean_lower_bound += r->rounds_lower_bound;
+        if (r->rounds_physical_bound > 0) {
+          ++success_physical;
+          g.success_mean_physical_bound += r->rounds_physical_bound;
+        }
       }
     }
     if (r->rounds > 0) {
@@ -107,6 +117,17 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     g.mean_lower_bound = bound_sum / bounded;
     g.rounds_over_bound = bounded_rounds_sum / bound_sum;
     g.at_bound_fraction = static_cast<double>(at_bound) / bounded;
+  }
+  if (g.physical_bounded > 0) {
+    g.mean_physical_bound = physical_sum / g.physical_bounded;
+    g.at_physical_bound_fraction = static_cast<double>(at_physical) / g.physical_bounded;
+  }
+  g.success_physical = g.success_bounded > 0 && success_physical == g.success_bounded;
+  if (g.success_physical) {
+    g.success_rounds_over_physical_bound = g.success_mean_rounds / g.success_mean_physical_bound;
+    g.success_mean_physical_bound /= g.success_bounded;
+  } else {
+    g.success_mean_physical_bound = 0.0;
   }
   if (g.success_bounded > 0) {
     g.success_rounds_over_bound = g.success_mean_rounds / g.success_mean_lower_bound;
@@ -134,7 +155,8 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
     ConfigSummary c;
     c.config = config;
     std::vector<const EpisodeRecord*> all;
-    int rounds_families = 0, bound_families = 0;
+    int rounds_families = 0, bound_families = 0, physical_families = 0;
+    c.macro.success_physical = true;
     for (const std::string& family : families) {
       std::vector<const EpisodeRecord*> group;
       for (const EpisodeRecord& r : records) {
@@ -155,6 +177,12 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
         ++c.macro.success_families;
         c.macro.success_mean_rounds += g.success_mean_rounds;
         c.macro.success_mean_lower_bound += g.success_mean_lower_bound;
+        c.macro.success_physical = c.macro.success_physical && g.success_physical;
+        c.macro.success_mean_physical_bound += g.success_mean_physical_bound;
+      }
+      if (g.finished > 0 && g.physical_bounded == g.finished) {
+        ++physical_families;
+        c.macro.mean_physical_bound += g.mean_physical_bound;
       }
       if (g.mean_lower_bound > 0) {
         ++bound_families;
@@ -171,9 +199,13 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
       c.macro.mean_cost_m /= rounds_families;
     }
     if (bound_families > 0) c.macro.mean_lower_bound /= bound_families;
+    if (physical_families > 0) c.macro.mean_physical_bound /= physical_families;
+    c.macro.success_physical = c.macro.success_physical && c.macro.success_families > 0;
     if (c.macro.success_families > 0) {
       c.macro.success_mean_rounds /= c.macro.success_families;
       c.macro.success_mean_lower_bound /= c.macro.success_families;
+      c.macro.success_mean_physical_bound =
+          c.macro.success_physical ? c.macro.success_mean_physical_bound / c.macro.success_families : 0.0;
     }
     c.pooled = ComputeGroupStats(all);
     c.pooled.family.clear();

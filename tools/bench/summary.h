@@ -49,6 +49,14 @@ struct GroupStats {
   double success_mean_rounds = 0.0;
   double success_mean_lower_bound = 0.0;
   double success_rounds_over_bound = 0.0;
+  // The same with the physical bound (EpisodeRecord::rounds_physical_bound), over the finished (successful)
+  // episodes that have one; the success figures only when every successful episode above has one.
+  int physical_bounded = 0;
+  double mean_physical_bound = 0.0;
+  double at_physical_bound_fraction = 0.0;
+  bool success_physical = false;
+  double success_mean_physical_bound = 0.0;
+  double success_rounds_over_physical_bound = 0.0;
   double mean_cost_m = 0.0;           // finished
   double mean_retries = 0.0;          // finished
   double mean_fallback_rounds = 0.0;  // finished
@@ -74,6 +82,10 @@ struct MacroStats {
   int success_families = 0;
   double success_mean_rounds = 0.0;
   double success_mean_lower_bound = 0.0;
+  // Physical bound: set when every family above has GroupStats::success_physical.
+  bool success_physical = false;
+  double success_mean_physical_bound = 0.0;
+  double mean_physical_bound = 0.0;  // Over families whose finished episodes all have one.
 };
 
 struct ConfigSummary {

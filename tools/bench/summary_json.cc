@@ -25,6 +25,10 @@ json GroupToJson(const GroupStats& g) {
               {"success_mean_rounds", g.success_mean_rounds},
               {"success_mean_rounds_lower_bound", g.success_mean_lower_bound},
               {"success_rounds_over_bound", g.success_rounds_over_bound},
+              {"mean_rounds_physical_bound", g.mean_physical_bound},
+              {"at_physical_bound_fraction", g.at_physical_bound_fraction},
+              {"success_mean_rounds_physical_bound", g.success_mean_physical_bound},
+              {"success_rounds_over_physical_bound", g.success_rounds_over_physical_bound},
               {"mean_retries", g.mean_retries},
               {"mean_fallback_rounds", g.mean_fallback_rounds},
               {"mean_wall_time_s", g.mean_wall_time_s},
@@ -63,7 +67,9 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
                          {"mean_cost_m", c.macro.mean_cost_m},
                          {"success_families", c.macro.success_families},
                          {"success_mean_rounds", c.macro.success_mean_rounds},
-                         {"success_mean_rounds_lower_bound", c.macro.success_mean_lower_bound}}}});
+                         {"success_mean_rounds_lower_bound", c.macro.success_mean_lower_bound},
+                         {"mean_rounds_physical_bound", c.macro.mean_physical_bound},
+                         {"success_mean_rounds_physical_bound", c.macro.success_mean_physical_bound}}}});
   }
   json target_list = json::array();
   for (const TargetResult& t : targets) {

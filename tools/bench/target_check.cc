@@ -32,9 +32,10 @@ std::string TopFailureReasons(const GroupStats& g, size_t limit) {
 TargetResult RoundsVsBound(const Summary& summary) {
   TargetResult t;
   t.id = "rounds_vs_bound";
-  t.target =
-      absl::StrFormat("dual_optimal macro Steps <= %.2f x macro rounds lower bound, over successful episodes",
-                      kBoundTolerance);
+  t.target = absl::StrFormat(
+      "dual_optimal macro Steps <= %.2f x macro rounds lower bound (the physical limit of two arms: each "
+      "arm's reach counted; DAG-only bound beside it), over successful episodes",
+      kBoundTolerance);
   t.why = MissingConfigs(summary, {std::string(kDualOptimal)});
   if (!t.why.empty()) return t;
   const ConfigSummary& optimal = *summary.Find(std::string(kDualOptimal));
@@ -42,13 +43,25 @@ TargetResult RoundsVsBound(const Summary& summary) {
     t.why = "no successful dual_optimal episode with a rounds lower bound";
     return t;
   }
-  const double ratio = optimal.macro.success_mean_rounds / optimal.macro.success_mean_lower_bound;
-  t.measured = absl::StrFormat(
-      "%.2f Steps vs bound %.2f: %.3f x over %d successful episodes (all finished episodes: %.2f vs %.2f, "
-      "%.0f%% at the bound)",
-      optimal.macro.success_mean_rounds, optimal.macro.success_mean_lower_bound, ratio,
-      optimal.pooled.success_bounded, optimal.macro.mean_rounds, optimal.macro.mean_lower_bound,
-      100.0 * optimal.pooled.at_bound_fraction);
+  const bool physical = optimal.macro.success_physical;
+  const double dag_ratio = optimal.macro.success_mean_rounds / optimal.macro.success_mean_lower_bound;
+  const double ratio =
+      physical ? optimal.macro.success_mean_rounds / optimal.macro.success_mean_physical_bound : dag_ratio;
+  if (physical) {
+    t.measured = absl::StrFormat(
+        "%.2f Steps vs physical bound %.2f: %.3f x over %d successful episodes (%.0f%% at it); against the "
+        "DAG-only bound %.2f: %.3f x",
+        optimal.macro.success_mean_rounds, optimal.macro.success_mean_physical_bound, ratio,
+        optimal.pooled.success_bounded, 100.0 * optimal.pooled.at_physical_bound_fraction,
+        optimal.macro.success_mean_lower_bound, dag_ratio);
+  } else {
+    t.measured = absl::StrFormat(
+        "%.2f Steps vs DAG-only bound %.2f: %.3f x over %d successful episodes (all finished episodes: %.2f "
+        "vs %.2f, %.0f%% at the bound); no physical bound in the records",
+        optimal.macro.success_mean_rounds, optimal.macro.success_mean_lower_bound, ratio,
+        optimal.pooled.success_bounded, optimal.macro.mean_rounds, optimal.macro.mean_lower_bound,
+        100.0 * optimal.pooled.at_bound_fraction);
+  }
   t.verdict = ratio <= kBoundTolerance ? Verdict::kPass : Verdict::kFail;
   if (optimal.macro.success_families < static_cast<int>(summary.families.size())) {
     t.why = absl::StrCat("only ", optimal.macro.success_families, " of ", summary.families.size(),
@@ -57,11 +70,12 @@ TargetResult RoundsVsBound(const Summary& summary) {
   if (t.verdict == Verdict::kFail) {
     std::vector<std::string> over;
     for (const GroupStats& g : optimal.families) {
-      if (g.success_bounded == 0 || g.success_rounds_over_bound <= kBoundTolerance) continue;
+      const double over_bound = physical ? g.success_rounds_over_physical_bound : g.success_rounds_over_bound;
+      if (g.success_bounded == 0 || over_bound <= kBoundTolerance) continue;
       over.push_back(absl::StrFormat(
           "%s %.2f x (%.0f%% at the bound; per episode %.2f single-arm fallback rounds, %.2f retries)",
-          g.family, g.success_rounds_over_bound, 100.0 * g.at_bound_fraction, g.mean_fallback_rounds,
-          g.mean_retries));
+          g.family, over_bound, 100.0 * (physical ? g.at_physical_bound_fraction : g.at_bound_fraction),
+          g.mean_fallback_rounds, g.mean_retries));
     }
     absl::StrAppend(&t.why, "over the bound: ",
                     over.empty() ? "no single family (the macro-average is)" : absl::StrJoin(over, "; "));
@@ -98,19 +112,30 @@ TargetResult RoundsVsSequential(const Summary& summary) {
       sequential.macro.mean_rounds > 0 ? optimal.macro.mean_rounds / sequential.macro.mean_rounds : 0.0);
   t.verdict = ratio <= limit ? Verdict::kPass : Verdict::kFail;
   if (t.verdict == Verdict::kFail) {
-    const double bound_ratio = optimal.macro.success_mean_lower_bound / sequential.macro.success_mean_rounds;
-    t.why = absl::StrFormat(
-        "the dual rounds lower bound itself is %.3f x the sequential Steps on these episodes", bound_ratio);
+    const bool physical = optimal.macro.success_physical;
+    const double bound =
+        physical ? optimal.macro.success_mean_physical_bound : optimal.macro.success_mean_lower_bound;
+    const double bound_ratio = bound / sequential.macro.success_mean_rounds;
+    t.why =
+        absl::StrFormat("the %s rounds lower bound itself is %.3f x the sequential Steps on these episodes",
+                        physical ? "physical" : "DAG-only", bound_ratio);
+    if (physical) {
+      absl::StrAppend(
+          &t.why,
+          absl::StrFormat(" (the DAG-only bound %.3f x: where only one arm reaches a zone, or a "
+                          "subtask needs a handoff, two arms cannot halve the rounds)",
+                          optimal.macro.success_mean_lower_bound / sequential.macro.success_mean_rounds));
+    }
     if (bound_ratio > limit) {
       absl::StrAppend(
           &t.why,
-          ", above the target: the scenes' subtask counts and precedence chains do not allow 0.57 x "
-          "(ceil(N/2)/N is above 0.57 for odd N, and chains force extra rounds)");
+          ", above the target: these scenes do not allow 0.57 x (ceil(N/2)/N is above 0.57 for odd N, "
+          "chains force extra rounds, and subtasks only one arm reaches or that need a handoff cannot be "
+          "shared)");
     } else {
       absl::StrAppend(&t.why, absl::StrFormat(", so the shortfall is dual_optimal's distance to its bound "
                                               "(%.3f x the bound)",
-                                              optimal.macro.success_mean_rounds /
-                                                  optimal.macro.success_mean_lower_bound));
+                                              optimal.macro.success_mean_rounds / bound));
     }
   }
   return t;

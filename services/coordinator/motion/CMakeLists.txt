@@ -1,8 +1,8 @@
 exs2d_cc_library(AREA coordinator NAME motion
   SRCS trajectory.cc planner_registry.cc path_validation.cc joint_space_planner.cc cartesian_path.cc round_planner.cc
-    relay_point.cc
+    relay_point.cc reach_bound.cc
   HDRS trajectory.h planner_registry.h path_validation.h joint_space_planner.h cartesian_path.h round_planner.h
-    relay_point.h
+    relay_point.h reach_bound.h
   PUBLIC_DEPS exs2d::coordinator::scheduling exs2d::common::cell_model exs2d::common::robot exs2d::common::domain
     exs2d::third_party::ompl absl::status absl::statusor absl::strings Eigen3::Eigen
   PRIVATE_DEPS absl::str_format)
@@ -12,6 +12,8 @@ exs2d_cc_test(AREA coordinator NAME motion SRCS test/round_planner_test.cc
   DEPS exs2d::coordinator::motion TIMEOUT 300)
 exs2d_cc_test(AREA coordinator NAME motion_relay SRCS test/relay_round_test.cc
   DEPS exs2d::coordinator::motion TIMEOUT 300)
+exs2d_cc_test(AREA coordinator NAME reach_bound SRCS test/reach_bound_test.cc
+  DEPS exs2d::coordinator::motion)
 
 # First-round requests from the benchmark task families' scene generators (a pure C++ library of the arm
 # gateway, no MuJoCo), for the motion benchmark and the family-scene test.
@@ -24,6 +26,8 @@ if(TARGET exs2d::arm_gateway::tasks)
   exs2d_cc_test(AREA coordinator NAME motion_family_scenes SRCS test/family_scenes_test.cc
     DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
   exs2d_cc_test(AREA coordinator NAME motion_relay_family_scenes SRCS test/relay_family_scenes_test.cc
+    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+  exs2d_cc_test(AREA coordinator NAME motion_pair_sequencing SRCS test/pair_sequencing_family_test.cc
     DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
   exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
     DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <set>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
@@ -36,6 +37,10 @@ struct ActiveArm {
   // Staggered independent pair (waits too): the other arm parks before this one moves to its place, so the
   // two tools never work the shared place area at the same time.
   bool staggered = false;
+  // Waits (above) at its park configuration, holding its object, instead of at its pick hover.
+  bool waits_at_park = false;
+  // Picks second: parked while the other arm picks, then picks while the other holds at its place hover.
+  bool picks_second = false;
 };
 
 // What collides during one phase.
@@ -79,15 +84,16 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, c
   absl::StatusOr<Eigen::VectorXd> q_target = arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, accept);
   if (!q_target.ok()) {
     return down.ok() ? absl::NotFoundError(absl::StrCat("no collision-free IK solution at ",
-                                                        DescribePose(arm.name, target), " (straight down: ",
-                                                        why_not(down->back()), ")"))
+                                                        DescribePose(arm.name, target),
+                                                        " (straight down: ", why_not(down->back()), ")"))
                      : down.status();
   }
   absl::StatusOr<std::vector<Eigen::VectorXd>> up =
       StraightLinePath(arm, *q_target, hover, options.cartesian);
   if (!up.ok()) return up.status();
   if (!accept(up->back())) {
-    return absl::NotFoundError(absl::StrCat("no collision-free IK solution at ", DescribePose(arm.name, hover),
+    return absl::NotFoundError(absl::StrCat("no collision-free IK solution at ",
+                                            DescribePose(arm.name, hover),
                                             " (straight up: ", why_not(up->back()), ")"));
   }
   std::reverse(up->begin(), up->end());
@@ -109,7 +115,8 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
     return absl::NotFoundError(absl::StrCat(
         "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
   }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(arm, *q, prepick, pick, accept, why_not, options);
+  absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
+      Descent(arm, *q, prepick, pick, accept, why_not, options);
   if (!descent.ok()) {
     return absl::NotFoundError(
         absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
@@ -237,8 +244,7 @@ class MotionBuilder {
       if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
       const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
       if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
-      return absl::Status(path.status().code(),
-                          absl::StrCat(what, ": ", path.status().message(), contacts));
+      return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts));
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
     q_ = goal;
@@ -261,9 +267,9 @@ class MotionBuilder {
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
-        return absl::NotFoundError(absl::StrCat(
-            what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
-            FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad)));
+        return absl::NotFoundError(
+            absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
+                         FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad)));
       }
       trajectory_.AppendWaypoint(next, max_velocity_);
       q_ = next;
@@ -275,8 +281,8 @@ class MotionBuilder {
   // from the side: bounding boxes of neighbours that touch the object at rest (perception saw them there,
   // grounding chose the release spot free in the heightmap), whose real shapes do not collide with it (an
   // L or a triangle fills little of its box). A box under or over the held object's centre is never
-  // returned: that overlap is real. Only used for the vertical moves with the object at rest at one end; the reverse
-  // move without the held object (pick descent, place ascent) checks the arm against those boxes.
+  // returned: that overlap is real. Only used for the vertical moves with the object at rest at one end; the
+  // reverse move without the held object (pick descent, place ascent) checks the arm against those boxes.
   absl::StatusOr<std::set<std::string>> TouchedBoxes(const Eigen::VectorXd& q, const PhaseWorld& world,
                                                      const std::vector<const ActiveArm*>& arms) const {
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
@@ -480,42 +486,66 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
     const std::vector<robot::BoxObstacle>& scene_boxes) {
-  MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity, options.gripper_dwell_s);
+  MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity,
+                        options.gripper_dwell_s);
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
 
-  // Phase 1: every active arm to its pick hover, every idle available arm to park.
+  // Phase 1: every active arm to its pick hover (one that picks second: to park), every idle available arm
+  // to park.
+  const ActiveArm* second_picker = nullptr;
+  for (const ActiveArm& a : active) {
+    if (a.picks_second) second_picker = &a;
+  }
   Eigen::VectorXd goal = builder.q();
   for (int k = 0; k < num_arms; ++k) {
     if (available[k] && !has_action[k]) goal.segment(builder.offset(k), builder.dof(k)) = park[k];
   }
-  for (const ActiveArm& a : active)
-    goal.segment(builder.offset(a.arm), builder.dof(a.arm)) = a.kinematics->q_prepick;
+  for (const ActiveArm& a : active) {
+    goal.segment(builder.offset(a.arm), builder.dof(a.arm)) =
+        &a == second_picker ? park[a.arm] : a.kinematics->q_prepick;
+  }
   PhaseWorld world;
   if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return s;
 
-  // Phase 2: picks side by side.
-  std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> descents;
-  std::vector<const ActiveArm*> all;
-  for (const ActiveArm& a : active) {
-    world.excluded.insert(a.action->pick_object_id);
-    descents.emplace_back(a.arm, &a.kinematics->pick_descent);
-    all.push_back(&a);
-  }
-  if (absl::Status s = builder.Straight(descents, false, world, "pick descent"); !s.ok()) return s;
-  builder.Gripper(all, GripperAction::kGrasp);
+  // Phase 2: picks side by side, or one after the other (the first picker then holds at its place hover).
   std::map<int, robot::HeldObject> attached;
+  auto pick = [&](const std::vector<const ActiveArm*>& wave) -> absl::Status {
+    std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> descents;
+    for (const ActiveArm* a : wave) {
+      world.excluded.insert(a->action->pick_object_id);
+      descents.emplace_back(a->arm, &a->kinematics->pick_descent);
+    }
+    if (absl::Status s = builder.Straight(descents, false, world, "pick descent"); !s.ok()) return s;
+    builder.Gripper(wave, GripperAction::kGrasp);
+    for (const ActiveArm* a : wave) {
+      attached[a->arm] =
+          AttachedObject(cell.arms()[a->arm], *a, a->kinematics->pick_descent.back(), scene_boxes);
+      world.held[cell.arms()[a->arm].name] = RaisedBottom(attached[a->arm], options.support_clearance_m);
+    }
+    absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, wave);
+    if (!touched.ok()) return touched.status();
+    world.touching = *std::move(touched);
+    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent"); !s.ok()) return s;
+    world.touching.clear();
+    for (const ActiveArm* a : wave) world.held[cell.arms()[a->arm].name] = attached[a->arm];
+    return absl::OkStatus();
+  };
+  std::vector<const ActiveArm*> first_pickers;
   for (const ActiveArm& a : active) {
-    attached[a.arm] = AttachedObject(cell.arms()[a.arm], a, a.kinematics->pick_descent.back(), scene_boxes);
-    world.held[cell.arms()[a.arm].name] = RaisedBottom(attached[a.arm], options.support_clearance_m);
+    if (&a != second_picker) first_pickers.push_back(&a);
   }
-  absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, all);
-  if (!touched.ok()) return touched.status();
-  world.touching = *std::move(touched);
-  if (absl::Status s = builder.Straight(descents, true, world, "pick ascent"); !s.ok()) return s;
-  world.touching.clear();
-  for (const ActiveArm& a : active) world.held[cell.arms()[a.arm].name] = attached[a.arm];
+  if (absl::Status s = pick(first_pickers); !s.ok()) return s;
+  if (second_picker != nullptr) {
+    Eigen::VectorXd next = builder.q();
+    for (const ActiveArm* a : first_pickers)
+      next.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
+    next.segment(builder.offset(second_picker->arm), builder.dof(second_picker->arm)) =
+        second_picker->kinematics->q_prepick;
+    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return s;
+    if (absl::Status s = pick({second_picker}); !s.ok()) return s;
+  }
 
   const ActiveArm* waiting = nullptr;
   for (const ActiveArm& a : active) {
@@ -565,7 +595,9 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     }
     return absl::OkStatus();
   };
-  if (absl::Status s = place(first_wave, {}); !s.ok()) return s;
+  std::vector<int> out_of_the_way;
+  if (waiting != nullptr && waiting->waits_at_park) out_of_the_way.push_back(waiting->arm);
+  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return s;
   if (waiting != nullptr) {
     std::vector<int> clear;
     for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
@@ -658,7 +690,8 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
     if (!kinematics.ok()) return kinematics.status();
     active.push_back(ActiveArm{k, &*action, *kinematics,
                                !scheduled.place_after_subtask_id.empty() || scheduled.staggered,
-                               scheduled.staggered && scheduled.place_after_subtask_id.empty()});
+                               scheduled.staggered && scheduled.place_after_subtask_id.empty(),
+                               scheduled.waits_at_park, scheduled.picks_second});
   }
   return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes);
 }
@@ -769,6 +802,81 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   for (const auto& [id, action] : action_of) {
     if (ready_ids.count(id) == 0) relay_candidates.push_back(id);
   }
+  // A handoff for `id` (see relay_point.h), registered in the relay maps; or why there is none. The arm at
+  // `blocked_slot` (or -1) is treated as not reaching the pick (`blocked_pick`) or the place, whatever its IK
+  // says: its motion there failed.
+  auto try_relay = [&](const std::string& id, int blocked_slot, bool blocked_pick) -> std::string {
+    if (available_arms.size() != 2) return std::string("no handoff: one arm only");
+    const PickPlaceAction& action = *action_of.at(id);
+    std::vector<bool> pick_reach;
+    std::vector<bool> place_reach;
+    for (size_t slot = 0; slot < available_arms.size(); ++slot) {
+      const int k = available_arms[slot];
+      const cell::CellArm& arm = cell_->arms()[k];
+      const Eigen::VectorXd seed = start.segment(offsets[k], arm.robot->dof());
+      pick_reach.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
+                                          options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
+                                          options_.cartesian));
+      place_reach.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
+                                           options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
+                                           options_.cartesian));
+      if (static_cast<int>(slot) == blocked_slot) (blocked_pick ? pick_reach : place_reach).back() = false;
+    }
+    int giver = -1;
+    for (int slot = 0; slot < 2 && giver < 0; ++slot) {
+      if (pick_reach[slot] && place_reach[1 - slot]) giver = slot;
+    }
+    if (giver < 0) {
+      return std::string("no handoff either: no arm reaches the pick while the other reaches the place");
+    }
+    RelayPointRequest relay;
+    relay.pick_position_m = action.pick_position_m;
+    relay.pick_yaw_rad = action.pick_yaw_rad;
+    relay.place_position_m = action.place_position_m;
+    relay.held_size_m = action.held_size_m;
+    relay.pick_object_id = action.pick_object_id;
+    relay.obstacles = request.scene_boxes;
+    // Keep the spots other actions release at free too: one of them may run in this round.
+    for (const auto& [other_id, other] : action_of) {
+      if (other_id == id) continue;
+      robot::BoxObstacle spot;
+      spot.name = absl::StrCat("place:", other_id);
+      spot.pose_in_world =
+          robot::MakePoseXyzYaw(other->place_position_m - Eigen::Vector3d(0, 0, 0.5 * other->held_size_m.z()),
+                                other->place_yaw_rad);
+      spot.size_m = other->held_size_m;
+      relay.obstacles.push_back(spot);
+    }
+    relay.giver_arm = available_arms[giver];
+    relay.taker_arm = available_arms[1 - giver];
+    for (size_t k = 0; k < cell_->arms().size(); ++k) {
+      relay.seeds.push_back(start.segment(offsets[k], cell_->arms()[k].robot->dof()));
+      relay.accept.push_back(acceptor->For(start, offsets[k]));
+    }
+    RelayPointOptions relay_options = options_.relay;
+    relay_options.approach_height_m = options_.approach_height_m;
+    relay_options.cartesian = options_.cartesian;
+    PickPlaceAction to_relay = action;
+    to_relay.place_target_id.clear();
+    std::optional<ArmKinematics> leg;
+    const int k = relay.giver_arm;
+    auto verify = [&](const RelayPoint& point) {
+      to_relay.place_position_m = point.release_position_m;
+      to_relay.place_yaw_rad = point.yaw_rad;
+      absl::StatusOr<ArmKinematics> solved =
+          SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], relay.accept[k],
+                      acceptor->WhyNot(start, offsets[k]), options_);
+      if (!solved.ok()) return false;
+      leg = *std::move(solved);
+      return true;
+    };
+    absl::StatusOr<RelayPoint> point = FindRelayPoint(*cell_, relay, relay_options, verify);
+    if (!point.ok()) return std::string(point.status().message());
+    relay_action[id] = to_relay;
+    relay_kinematics.insert_or_assign(id, *std::move(leg));
+    relay_giver_slot[id] = giver;
+    return std::string();
+  };
   for (const std::string& id : relay_candidates) {
     std::vector<std::string> why;
     for (int k : available_arms) {
@@ -777,79 +885,8 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       why.push_back(std::string(solved.status().message()));
     }
     if (why.size() != available_arms.size()) continue;
-    std::string no_relay;
-    if (available_arms.size() == 2) {
-      const PickPlaceAction& action = *action_of.at(id);
-      std::vector<bool> pick_reach;
-      std::vector<bool> place_reach;
-      for (int k : available_arms) {
-        const cell::CellArm& arm = cell_->arms()[k];
-        const Eigen::VectorXd seed = start.segment(offsets[k], arm.robot->dof());
-        pick_reach.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
-                                            options_.approach_height_m, seed,
-                                            acceptor->For(start, offsets[k]), options_.cartesian));
-        place_reach.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
-                                             options_.approach_height_m, seed,
-                                             acceptor->For(start, offsets[k]), options_.cartesian));
-      }
-      int giver = -1;
-      for (int slot = 0; slot < 2 && giver < 0; ++slot) {
-        if (pick_reach[slot] && place_reach[1 - slot]) giver = slot;
-      }
-      if (giver < 0) {
-        no_relay = "no handoff either: no arm reaches the pick while the other reaches the place";
-      } else {
-        RelayPointRequest relay;
-        relay.pick_position_m = action.pick_position_m;
-        relay.pick_yaw_rad = action.pick_yaw_rad;
-        relay.place_position_m = action.place_position_m;
-        relay.held_size_m = action.held_size_m;
-        relay.pick_object_id = action.pick_object_id;
-        relay.obstacles = request.scene_boxes;
-        // Keep the spots other actions release at free too: one of them may run in this round.
-        for (const auto& [other_id, other] : action_of) {
-          if (other_id == id) continue;
-          robot::BoxObstacle spot;
-          spot.name = absl::StrCat("place:", other_id);
-          spot.pose_in_world = robot::MakePoseXyzYaw(
-              other->place_position_m - Eigen::Vector3d(0, 0, 0.5 * other->held_size_m.z()),
-              other->place_yaw_rad);
-          spot.size_m = other->held_size_m;
-          relay.obstacles.push_back(spot);
-        }
-        relay.giver_arm = available_arms[giver];
-        relay.taker_arm = available_arms[1 - giver];
-        for (size_t k = 0; k < cell_->arms().size(); ++k) {
-          relay.seeds.push_back(start.segment(offsets[k], cell_->arms()[k].robot->dof()));
-          relay.accept.push_back(acceptor->For(start, offsets[k]));
-        }
-        RelayPointOptions relay_options = options_.relay;
-        relay_options.approach_height_m = options_.approach_height_m;
-        relay_options.cartesian = options_.cartesian;
-        PickPlaceAction to_relay = action;
-        to_relay.place_target_id.clear();
-        std::optional<ArmKinematics> leg;
-        const int k = relay.giver_arm;
-        auto verify = [&](const RelayPoint& point) {
-          to_relay.place_position_m = point.release_position_m;
-          to_relay.place_yaw_rad = point.yaw_rad;
-          absl::StatusOr<ArmKinematics> solved =
-              SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], relay.accept[k],
-                          acceptor->WhyNot(start, offsets[k]), options_);
-          if (!solved.ok()) return false;
-          leg = *std::move(solved);
-          return true;
-        };
-        absl::StatusOr<RelayPoint> point = FindRelayPoint(*cell_, relay, relay_options, verify);
-        if (point.ok()) {
-          relay_action.emplace(id, to_relay);
-          relay_kinematics.emplace(id, *std::move(leg));
-          relay_giver_slot[id] = giver;
-          continue;
-        }
-        no_relay = std::string(point.status().message());
-      }
-    }
+    const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
+    if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
     return absl::NotFoundError(absl::StrCat("ready subtask \"", id,
                                             "\" is unreachable: ", absl::StrJoin(why, "; "),
@@ -909,8 +946,14 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   problem.done = request.done;
   const robot::CellCollisionChecker& checker = **pair_checker;
   bool force_single = false;
-  // Independent pairs the pre-check accepted only staggered, by key: the subtask whose place waits.
-  std::map<std::string, std::string> staggered_wait;
+  // How each pair the pre-check accepted runs, by key (see ScheduledAction::staggered, waits_at_park and
+  // picks_second); an empty PairSequence: picks and places side by side.
+  struct PairSequence {
+    std::string waiting;  // Subtask whose place waits for the other's release (pipelined or staggered).
+    bool waits_at_park = false;
+    std::string picks_second;  // Subtask whose pick waits for the other's.
+  };
+  std::map<std::string, PairSequence> sequence_of;
   auto place_of = [&](const PairAssignment::Action& a) -> const Eigen::Vector3d& {
     return a.leg == ActionLeg::kToRelay ? relay_action.at(a.subtask_id).place_position_m
                                         : action_of.at(a.subtask_id)->place_position_m;
@@ -944,42 +987,61 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       q.segment(offsets[arm_second], dof_second) = q_second;
       return checker.IsCollisionFree(q.data());
     };
-    // Simultaneous pick hovers and grasps: staggering the places cannot fix picks that collide.
-    if (!free_with(first.q_prepick, second.q_prepick) ||
-        !free_with(first.pick_descent.back(), second.pick_descent.back())) {
-      return false;
-    }
-    if (pair.pipelined) {
-      return free_with(first.q_preplace, second.q_prepick) &&
-             free_with(first.place_descent.back(), second.q_prepick);
-    }
+    // `leader` places first (a pipelined pair's predecessor, or the first of a staggered pair; either one
+    // when the places run together); `leader_is_first` says which of the pair it is. Checks, on the arm-arm
+    // model, the configurations the two arms hold at the same time in that order of events.
+    const bool picks_together = free_with(first.q_prepick, second.q_prepick) &&
+                                free_with(first.pick_descent.back(), second.pick_descent.back());
     const bool close =
         (place_of(pair.first) - place_of(pair.second)).head<2>().norm() < options_.stagger_distance_m;
-    if (!close && free_with(first.q_preplace, second.q_preplace) &&
-        free_with(first.place_descent.back(), second.place_descent.back())) {
-      return true;
-    }
-    // Staggered: the leading arm moves to its place, releases and ascends while the other holds its pick
-    // hover; that one moves to its place once the leading arm has parked.
-    const std::string pair_key =
-        key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm);
-    const bool second_waits = free_with(first.q_preplace, second.q_prepick) &&
-                              free_with(first.place_descent.back(), second.q_prepick) &&
-                              free_with(park_[arm_first], second.q_preplace) &&
-                              free_with(park_[arm_first], second.place_descent.back());
-    if (second_waits) {
-      staggered_wait[pair_key] = pair.second.subtask_id;
-      return true;
-    }
-    const bool first_waits = free_with(first.q_prepick, second.q_preplace) &&
-                             free_with(first.q_prepick, second.place_descent.back()) &&
-                             free_with(first.q_preplace, park_[arm_second]) &&
-                             free_with(first.place_descent.back(), park_[arm_second]);
-    if (first_waits) {
-      staggered_wait[pair_key] = pair.first.subtask_id;
-      return true;
-    }
-    return false;
+    auto sequence = [&](bool leader_is_first) -> std::optional<PairSequence> {
+      const ArmKinematics& lead = leader_is_first ? first : second;
+      const ArmKinematics& follow = leader_is_first ? second : first;
+      const Eigen::VectorXd& lead_park = park_[leader_is_first ? arm_first : arm_second];
+      const Eigen::VectorXd& follow_park = park_[leader_is_first ? arm_second : arm_first];
+      const std::string& follow_id = leader_is_first ? pair.second.subtask_id : pair.first.subtask_id;
+      auto clear = [&](const Eigen::VectorXd& q_lead, const Eigen::VectorXd& q_follow) {
+        return leader_is_first ? free_with(q_lead, q_follow) : free_with(q_follow, q_lead);
+      };
+      PairSequence order;
+      if (!picks_together) {
+        // Picks one after the other: the follower parked while the leader picks, then the follower picks
+        // while the leader holds its object at its place hover.
+        if (!clear(lead.q_prepick, follow_park) || !clear(lead.pick_descent.back(), follow_park) ||
+            !clear(lead.q_preplace, follow.q_prepick) ||
+            !clear(lead.q_preplace, follow.pick_descent.back())) {
+          return std::nullopt;
+        }
+        order.picks_second = follow_id;
+      }
+      // Where the follower holds its object while the leader places: its pick hover, else its park.
+      auto wait = [&]() -> std::optional<bool> {
+        auto clear_of_place = [&](const Eigen::VectorXd& q_wait) {
+          return clear(lead.q_preplace, q_wait) && clear(lead.place_descent.back(), q_wait);
+        };
+        if (clear_of_place(follow.q_prepick)) return false;
+        if (clear_of_place(follow_park)) return true;
+        return std::nullopt;
+      };
+      if (!pair.pipelined && !close && clear(lead.q_preplace, follow.q_preplace) &&
+          clear(lead.place_descent.back(), follow.place_descent.back())) {
+        return order;  // Places together.
+      }
+      // The follower's place waits for the leader's release (pipelined: the leader then retreats to its park
+      // while the follower moves to its place; staggered: the leader parks first).
+      if (!clear(lead_park, follow.q_preplace) || !clear(lead_park, follow.place_descent.back()))
+        return std::nullopt;
+      const std::optional<bool> at_park = wait();
+      if (!at_park.has_value()) return std::nullopt;
+      order.waiting = follow_id;
+      order.waits_at_park = *at_park;
+      return order;
+    };
+    std::optional<PairSequence> order = sequence(true);
+    if (!order.has_value() && !pair.pipelined) order = sequence(false);
+    if (!order.has_value()) return false;
+    sequence_of[key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)] = *order;
+    return true;
   };
 
   // The actions as the motion executes them: a relay leg ends at its relay point.
@@ -991,6 +1053,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
 
   RoundPlan plan;
   int motion_failures = 0;
+  std::set<std::string> relay_after_motion;  // Subtasks given a handoff after their motion failed.
   while (true) {
     // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
     absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
@@ -1001,11 +1064,18 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     }
     plan.planned_rounds = static_cast<int>(schedule->rounds.size());
     ScheduledRound round = schedule->rounds.front();
-    if (round.actions.size() == 2 && !round.pipelined()) {
-      auto wait = staggered_wait.find(key(round.actions[0].subtask_id, round.actions[0].arm,
-                                          round.actions[1].subtask_id, round.actions[1].arm));
-      if (wait != staggered_wait.end()) {
-        for (ScheduledAction& action : round.actions) action.staggered = action.subtask_id == wait->second;
+    if (round.actions.size() == 2) {
+      const ScheduledAction& a = round.actions[0];
+      const ScheduledAction& b = round.actions[1];
+      auto it = sequence_of.find(key(a.subtask_id, a.arm, b.subtask_id, b.arm));
+      if (it == sequence_of.end()) it = sequence_of.find(key(b.subtask_id, b.arm, a.subtask_id, a.arm));
+      if (it != sequence_of.end()) {
+        for (ScheduledAction& action : round.actions) {
+          const bool waits = action.subtask_id == it->second.waiting;
+          action.staggered = waits && action.place_after_subtask_id.empty();
+          action.waits_at_park = waits && it->second.waits_at_park;
+          action.picks_second = action.subtask_id == it->second.picks_second;
+        }
       }
     }
     KinematicsLookup lookup = [&](int k,
@@ -1051,6 +1121,33 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
                                [&](const SchedulingTask& t) { return t.id == single.subtask_id; });
       task->reachable_by_arm[single.arm_index] = false;
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+      if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
+                       [](bool b) { return b; }) &&
+          !single.relay() && relay_after_motion.insert(single.subtask_id).second) {
+        // The arm passed IK, but its motion ran into the other arm (near the other arm's base, that arm's
+        // links are in the way wherever it parks): a handoff may still do it, with this arm ruled out at
+        // the end that failed. A failure against a scene object is not the other arm's to fix.
+        const absl::string_view failed = trajectory.status().message();
+        const std::string other_links =
+            available_arms.size() == 2
+                ? absl::StrCat(cell_->arms()[available_arms[1 - single.arm_index]].name, "/link")
+                : std::string("\n");  // Matches no message.
+        const bool at_pick =
+            absl::StartsWith(failed, "move to pick hover") || absl::StartsWith(failed, "pick ");
+        const bool at_place =
+            absl::StartsWith(failed, "move to place hover") || absl::StartsWith(failed, "place ");
+        if (available_arms.size() == 2 && absl::StrContains(failed, other_links) && (at_pick || at_place) &&
+            try_relay(single.subtask_id, single.arm_index, at_pick).empty()) {
+          const int giver = relay_giver_slot.at(single.subtask_id);
+          task->pick_reachable_by_arm = {giver == 0, giver == 1};
+          task->place_reachable_by_arm = {giver == 1, giver == 0};
+          task->relay_position_m = relay_action.at(single.subtask_id).place_position_m;
+          for (PickPlaceAction& action : motion_actions) {
+            if (action.subtask_id == single.subtask_id) action = relay_action.at(single.subtask_id);
+          }
+          continue;
+        }
+      }
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; })) {
         if (plan.rejected_pairs.size() == 1) return trajectory.status();

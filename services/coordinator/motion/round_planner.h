@@ -10,7 +10,9 @@
 // straight segments run side by side on the same clock. An arm without an action moves to its park
 // configuration. A pipelined pair (second action's place_after_subtask_id set) waits in time: the second arm
 // picks with the first, then holds at its pick hover until the first arm has released and ascended, and only
-// then (while the first arm retreats to its park configuration) moves to its place.
+// then (while the first arm retreats to its park configuration) moves to its place. When its pick hover is in
+// the first arm's way (the next block of a stack picked beside the stack), it holds its object at its park
+// configuration instead (ScheduledAction::waits_at_park), so the pair still shares the round.
 //
 // Assignment: the scheduler ranks rounds with a kinematic pair pre-check (IK of every pose of both actions
 // and the two arms' hover, grasp and release configurations free of arm-arm collision); its first round is
@@ -21,8 +23,10 @@
 // Staggered pairs: an independent pair whose places are closer than stagger_distance_m, or whose place
 // hovers or releases collide, runs staggered instead of being rejected: one arm places (the other holding
 // its pick hover with its object), ascends and parks, then the other places (ScheduledAction::staggered on
-// the waiting arm's action). The pre-check then rejects only what staggering cannot fix: colliding pick
-// hovers or grasps, or a waiting configuration that collides with the other arm's place.
+// the waiting arm's action; it waits parked when its pick hover is in the way, as above). The pre-check then
+// rejects only what no ordering fixes. Picks whose hovers or grasps collide run one after the other
+// (ScheduledAction::picks_second): that arm stays parked while the other picks, then picks while the other
+// holds its object at its place hover, and the first picker places first (or both place together).
 //
 // Relays (handoffs): a ready subtask (or pipelining candidate) that no arm does end to end, whose pick one
 // arm reaches and whose place the other reaches, becomes two actions for the scheduler (relay leg, then

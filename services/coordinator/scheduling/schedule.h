@@ -152,6 +152,13 @@ struct ScheduledAction {
   // simultaneous motion; this arm's place waits for the other arm's release and ascent (as a pipelined
   // second does) although the subtasks do not depend on each other.
   bool staggered = false;
+  // Set by the round planner, never by the scheduler, on a waiting action (pipelined second or staggered):
+  // while the other arm places, this arm holds its object at its park configuration instead of its pick
+  // hover, which would be in the other arm's way (the next block of a stack picked beside the stack).
+  bool waits_at_park = false;
+  // Set by the round planner, never by the scheduler: the two picks collide (objects side by side), so this
+  // arm stays parked while the other picks, and picks while the other holds its object at its place hover.
+  bool picks_second = false;
 
   bool relay() const { return leg == ActionLeg::kToRelay; }
 };

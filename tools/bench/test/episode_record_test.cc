@@ -44,6 +44,7 @@ TEST(EpisodeRecordTest, JsonRoundTripKeepsEveryField) {
   r.retry_reasons = {"grasp failed", "object not at target"};
   r.subtask_failures = {"s2: grasp failed"};
   r.client_wall_s = 7.5;
+  r.rounds_physical_bound = 5;
   const nlohmann::json json = EpisodeRecordToJson(r);
   EXPECT_EQ(json["success"], false);
   EXPECT_EQ(json["failure_reason"], "subtask failed: s2: grasp failed");
@@ -54,6 +55,7 @@ TEST(EpisodeRecordTest, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back->seed, 1007u);
   EXPECT_EQ(back->rounds, 4u);
   EXPECT_EQ(back->rounds_lower_bound, 3u);
+  EXPECT_EQ(back->rounds_physical_bound, 5u);
   EXPECT_DOUBLE_EQ(back->cost_m, 2.5);
   EXPECT_EQ(back->retries, 2u);
   EXPECT_EQ(back->fallback_reasons, r.fallback_reasons);

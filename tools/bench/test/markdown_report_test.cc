@@ -62,7 +62,23 @@ TEST(MarkdownReportTest, TableOneHasThePapersAveragesAndOurRows) {
   EXPECT_THAT(Row(md, "dual optimal (ours)"), HasSubstr("| 100.0 | 3.00 |"));
   EXPECT_THAT(Row(md, "dual optimal (ours)"), HasSubstr("| 100.00 | 3.00 |"));
   EXPECT_THAT(Row(md, "single-arm (sequential)"), HasSubstr("| 100.00 | 6.00 |"));
-  EXPECT_THAT(Row(md, "rounds lower bound (two arms)"), HasSubstr("| | 3.00 |"));
+  const std::string dag_row = "rounds lower bound, DAG only (two arms that reach everything)";
+  EXPECT_THAT(Row(md, dag_row), HasSubstr("| | 3.00 |"));
+  // Without physical bounds in the records there is no physical row, and the success table says "-".
+  EXPECT_THAT(md, Not(HasSubstr("rounds lower bound, physical")));
+  EXPECT_THAT(Row(md, "dual optimal (ours)", "### Steps and bound over"), HasSubstr("3.00 / 3.00 / - (2)"));
+}
+
+TEST(MarkdownReportTest, PhysicalBoundsGetTheirOwnRowAndColumn) {
+  std::vector<EpisodeRecord> records = SmallRecords();
+  for (EpisodeRecord& r : records) r.rounds_physical_bound = 4;
+  const std::string md = Render(records, MainConfigs());
+  const std::string row = Row(md, "rounds lower bound, physical (each arm's reach, handoffs)");
+  EXPECT_THAT(row, HasSubstr("| | 4.00 |"));
+  auto columns = [](const std::string& line) { return std::count(line.begin(), line.end(), '|'); };
+  EXPECT_EQ(columns(row), columns(Row(md, "Method")));
+  EXPECT_THAT(Row(md, "dual optimal (ours)", "### Steps and bound over"),
+              HasSubstr("3.00 / 3.00 / 4.00 (2)"));
 }
 
 TEST(MarkdownReportTest, RowsHaveTheHeadersColumnCount) {
@@ -71,7 +87,7 @@ TEST(MarkdownReportTest, RowsHaveTheHeadersColumnCount) {
   const std::string header = Row(md, "Method");
   ASSERT_FALSE(header.empty());
   for (const char* label : {"single-arm CLIPort (paper)", "ExS2D (paper)", "dual optimal (ours)",
-                            "rounds lower bound (two arms)"}) {
+                            "rounds lower bound, DAG only (two arms that reach everything)"}) {
     EXPECT_EQ(columns(Row(md, label)), columns(header)) << label;
   }
 }

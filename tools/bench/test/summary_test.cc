@@ -57,6 +57,39 @@ TEST(SummaryTest, SuccessRateRewardRoundsAndBoundPerFamily) {
   // Configurations without episodes are absent.
   EXPECT_EQ(summary.Find("sequential"), nullptr);
   EXPECT_EQ(summary.configs.size(), 1u);
+  // No physical bound in these records: none is claimed.
+  EXPECT_FALSE(g->success_physical);
+  EXPECT_FALSE(summary.Find("dual_optimal")->macro.success_physical);
+}
+
+TEST(SummaryTest, PhysicalBoundPerFamilyAndMacro) {
+  std::vector<EpisodeRecord> records = {
+      MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 3, 3, 2.0),
+      MakeRecord("dual_optimal", "blocks-in-bowls", 2, 0.5, 5, 3, 4.0),
+      MakeRecord("dual_optimal", "blocks-in-bowls", 3, 1.0, 4, 3, 3.0),
+      MakeRecord("dual_optimal", "stack-blocks-in-zone", 1, 1.0, 5, 3, 3.0),
+  };
+  records[0].rounds_physical_bound = 3;
+  records[1].rounds_physical_bound = 4;
+  records[2].rounds_physical_bound = 5;
+  records[3].rounds_physical_bound = 5;
+  const Summary summary = Summarize(records, MainConfigs(), {"stack-blocks-in-zone", "blocks-in-bowls"});
+  const GroupStats* bowls = summary.Find("dual_optimal", "blocks-in-bowls");
+  ASSERT_NE(bowls, nullptr);
+  EXPECT_DOUBLE_EQ(bowls->mean_physical_bound, 4.0);               // All finished: 3, 4, 5.
+  EXPECT_NEAR(bowls->at_physical_bound_fraction, 2.0 / 3, 1e-12);  // 3 <= 3, 4 <= 5; not 5 > 4.
+  ASSERT_TRUE(bowls->success_physical);
+  EXPECT_DOUBLE_EQ(bowls->success_mean_physical_bound, 4.0);  // Successful: 3 and 5.
+  EXPECT_NEAR(bowls->success_rounds_over_physical_bound, 7.0 / 8.0, 1e-12);
+  const MacroStats& macro = summary.Find("dual_optimal")->macro;
+  ASSERT_TRUE(macro.success_physical);
+  EXPECT_DOUBLE_EQ(macro.success_mean_physical_bound, (5.0 + 4.0) / 2);
+  EXPECT_DOUBLE_EQ(macro.mean_physical_bound, (5.0 + 4.0) / 2);
+  // One successful episode without a physical bound: the family no longer claims one.
+  records[3].rounds_physical_bound = 0;
+  EXPECT_FALSE(Summarize(records, MainConfigs(), {"stack-blocks-in-zone", "blocks-in-bowls"})
+                   .Find("dual_optimal")
+                   ->macro.success_physical);
 }
 
 TEST(SummaryTest, MacroAverageIsTheMeanOfFamiliesNotOfEpisodes) {

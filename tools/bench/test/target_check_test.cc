@@ -58,6 +58,7 @@ TEST(TargetCheckTest, AtTheBoundEverythingPasses) {
   EXPECT_EQ(targets.size(), 7u);
   EXPECT_EQ(targets["rounds_vs_bound"].verdict, Verdict::kPass) << targets["rounds_vs_bound"].measured;
   EXPECT_THAT(targets["rounds_vs_bound"].measured, HasSubstr("1.000 x"));
+  EXPECT_THAT(targets["rounds_vs_bound"].measured, HasSubstr("no physical bound in the records"));
   // Bounds 2,3,3,4 vs sequential 4,5,6,7: 12/22 = 0.545.
   EXPECT_EQ(targets["rounds_vs_sequential"].verdict, Verdict::kPass);
   EXPECT_THAT(targets["rounds_vs_sequential"].measured, HasSubstr("0.545 x"));
@@ -69,6 +70,40 @@ TEST(TargetCheckTest, AtTheBoundEverythingPasses) {
   EXPECT_EQ(targets["run_time"].verdict, Verdict::kPass);
   EXPECT_THAT(targets["run_time"].why, IsEmpty());
   EXPECT_THAT(TargetConditionsNote(DefaultRun()), IsEmpty());
+}
+
+// Family (a) with a zone only one arm reaches: the physical bound is one round per block (4), the DAG's 2.
+std::vector<EpisodeRecord> OneSidedStacks(uint32_t optimal_rounds_in_stack) {
+  std::vector<EpisodeRecord> records = Records({});
+  for (EpisodeRecord& r : records) {
+    const bool stack = r.family == Families()[0];
+    r.rounds_physical_bound = stack ? 4 : r.rounds_lower_bound;
+    if (stack && r.config == "dual_optimal") r.rounds = optimal_rounds_in_stack;
+  }
+  return records;
+}
+
+TEST(TargetCheckTest, RoundsAreComparedWithThePhysicalBoundWhenTheRecordsHaveIt) {
+  // Stack: 4 rounds on a DAG bound of 2 but a physical bound of 4; the rest at their bounds.
+  auto targets = Check(OneSidedStacks(4), DefaultRun());
+  const TargetResult& t = targets["rounds_vs_bound"];
+  EXPECT_EQ(t.verdict, Verdict::kPass) << t.measured;
+  // Macro: (4 + 3 + 3 + 4) / 4 = 3.50 rounds, physical bound 3.50, DAG-only bound 3.00.
+  EXPECT_THAT(t.measured, HasSubstr("3.50 Steps vs physical bound 3.50: 1.000 x"));
+  EXPECT_THAT(t.measured, HasSubstr("DAG-only bound 3.00: 1.167 x"));
+  EXPECT_THAT(t.target, HasSubstr("physical limit"));
+  // The physical bound is 3.50 / 5.5 = 0.636 x sequential: above the 0.598 target, and the why says so.
+  const TargetResult& seq = targets["rounds_vs_sequential"];
+  EXPECT_EQ(seq.verdict, Verdict::kFail);
+  EXPECT_THAT(seq.why, HasSubstr("physical rounds lower bound itself is 0.636 x"));
+  EXPECT_THAT(seq.why, HasSubstr("DAG-only bound 0.545 x"));
+}
+
+TEST(TargetCheckTest, RoundsAboveThePhysicalBoundFailNamingTheFamily) {
+  auto targets = Check(OneSidedStacks(6), DefaultRun());  // 6 rounds on a physical bound of 4.
+  const TargetResult& t = targets["rounds_vs_bound"];
+  EXPECT_EQ(t.verdict, Verdict::kFail);
+  EXPECT_THAT(t.why, HasSubstr("stack-blocks-in-zone 1.50 x (0% at the bound"));
 }
 
 TEST(TargetCheckTest, RoundsAboveTheBoundFailNamingTheFamilyAndFallbacks) {

@@ -251,5 +251,34 @@ TEST_F(RelayRoundTest, ClosePlacesRunStaggeredInOneRound) {
   EXPECT_GE(closest, conflict);
 }
 
+// A block beside the right arm's base whose place only the left arm reaches: the left arm passes IK there
+// (the IK filter ignores the other arm), but every motion to it runs into the parked right arm's shoulder.
+// After that motion failure the subtask is handed over: the right arm carries it to a relay point.
+TEST_F(RelayRoundTest, AMotionBlockedByTheOtherArmFallsBackToAHandoff) {
+  const robot::BoxObstacle block = Block("block", 0.14, -0.24);
+  const Eigen::Vector3d place(0.42, 0.40, 0.04);
+  ASSERT_FALSE(Reaches(1, place));
+  RoundRequest request;
+  request.scene_boxes = {block};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", block, place)};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  const ScheduledAction& leg = plan->round.actions[0];
+  EXPECT_TRUE(leg.relay());
+  EXPECT_EQ(leg.arm, "right");
+  ASSERT_FALSE(plan->rejected_pairs.empty());
+  EXPECT_THAT(plan->rejected_pairs[0], HasSubstr("s1@left"));
+  EXPECT_THAT(plan->rejected_pairs[0], HasSubstr("right/link"));
+  ASSERT_EQ(plan->relay_actions.count("s1"), 1u);
+  // The taker reaches the relay point.
+  EXPECT_TRUE(Reaches(0, plan->relay_actions.at("s1").place_position_m));
+  ExpectSafe(plan->trajectory, request);
+  // (A place descent blocked by a scene object is not handed over: coordinator.motion's
+  // NeighbourTouchingFromTheSideDoesNotBlockTheLift still gets NOT_FOUND naming it.)
+}
+
 }  // namespace
 }  // namespace exs2d::coordinator

@@ -1,0 +1,84 @@
+#include "tools/bench/physical_bound.h"
+
+#include <map>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/cell/cell_config.h"
+#include "services/arm_gateway/tasks/oracle.h"
+#include "services/arm_gateway/tasks/scene_text.h"
+#include "services/arm_gateway/tasks/task_registry.h"
+#include "services/coordinator/motion/reach_bound.h"
+
+namespace exs2d::bench {
+
+namespace tasks = arm_gateway::tasks;
+
+absl::StatusOr<std::unique_ptr<PhysicalBound>> PhysicalBound::Create(const std::string& cell_file) {
+  absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(cell_file);
+  if (!config.ok()) return config.status();
+  absl::StatusOr<std::unique_ptr<cell::CellModel>> cell = cell::CellModel::Create(*config);
+  if (!cell.ok()) return cell.status();
+  return std::unique_ptr<PhysicalBound>(
+      new PhysicalBound(std::shared_ptr<const cell::CellModel>(*std::move(cell))));
+}
+
+absl::StatusOr<EpisodeBound> PhysicalBound::Compute(absl::string_view family, uint64_t seed,
+                                                    absl::string_view split) const {
+  absl::StatusOr<std::unique_ptr<tasks::TaskFamily>> generator = tasks::CreateTaskFamily(family);
+  if (!generator.ok()) return generator.status();
+  absl::StatusOr<tasks::Split> parsed_split = tasks::ParseSplit(split);
+  if (!parsed_split.ok()) return parsed_split.status();
+  // The same generator call as the sim world's reset (same seed, split and cell workspace).
+  const cell::WorkspaceConfig& workspace = cell_->config().workspace;
+  tasks::GenerateOptions options;
+  options.seed = seed;
+  options.split = *parsed_split;
+  options.workspace = {workspace.x_min_m, workspace.x_max_m, workspace.y_min_m, workspace.y_max_m};
+  absl::StatusOr<tasks::Episode> episode = (*generator)->Generate(options);
+  if (!episode.ok()) return episode.status();
+  absl::StatusOr<std::vector<tasks::OracleAction>> oracle = tasks::OracleActions(*episode);
+  if (!oracle.ok()) return oracle.status();
+
+  const domain::SceneDescription scene = tasks::DescribeScene(*episode, tasks::InitialPoses(*episode));
+  std::map<std::string, const domain::SceneObject*> object_of;
+  for (const domain::SceneObject& object : scene.objects) object_of[object.id] = &object;
+  std::vector<coordinator::PickPlaceAction> actions;
+  for (const tasks::OracleAction& o : *oracle) {
+    coordinator::PickPlaceAction action;
+    action.subtask_id = o.subtask_id;
+    action.pick_position_m = o.pick_position_m;
+    action.pick_yaw_rad = o.pick_yaw_rad;
+    action.place_position_m = o.place_position_m;
+    action.place_yaw_rad = o.place_yaw_rad;
+    action.pick_object_id = o.object_id;
+    action.place_target_id = o.target_object_id;
+    if (auto it = object_of.find(o.object_id); it != object_of.end()) {
+      action.held_size_m = Eigen::Vector3d(it->second->size_x_m, it->second->size_y_m, it->second->size_z_m);
+    }
+    actions.push_back(std::move(action));
+  }
+  absl::StatusOr<coordinator::ReachAwareBound> bound =
+      coordinator::ComputeReachAwareBound(*cell_, episode->subtasks, actions);
+  if (!bound.ok()) return bound.status();
+  EpisodeBound result;
+  result.rounds = bound->bound.with_pipelining();
+  result.subtasks = static_cast<int>(episode->subtasks.size());
+  result.relays = bound->relays;
+  result.unreachable = bound->unreachable;
+  result.only_by_arm.assign(cell_->arms().size(), 0);
+  for (const coordinator::SubtaskReach& reach : bound->reach) {
+    int arms = 0;
+    int last = -1;
+    for (size_t k = 0; k < reach.pick.size(); ++k) {
+      if (reach.pick[k] && reach.place[k]) {
+        ++arms;
+        last = static_cast<int>(k);
+      }
+    }
+    if (arms == 1) ++result.only_by_arm[last];
+  }
+  return result;
+}
+
+}  // namespace exs2d::bench
