@@ -5,8 +5,62 @@
 #include "common/geometry/proto_geometry.h"
 #include "common/observation/proto_observation.h"
 #include "common/status/status_macros.h"
+#include "google/protobuf/util/time_util.h"
 
 namespace exs2d::arm_gateway {
+namespace {
+
+using ::google::protobuf::util::TimeUtil;
+
+// The raw bytes of `mat` (rows packed) into `image`, in one copy.
+void SetRawImage(const cv::Mat& mat, common::v1::ImageEncoding encoding, common::v1::Image* image) {
+  image->set_width(static_cast<uint32_t>(mat.cols));
+  image->set_height(static_cast<uint32_t>(mat.rows));
+  image->set_encoding(encoding);
+  const size_t row_bytes = mat.cols * mat.elemSize();
+  std::string* data = image->mutable_data();
+  if (mat.isContinuous()) {
+    data->assign(reinterpret_cast<const char*>(mat.data), row_bytes * mat.rows);
+    return;
+  }
+  data->clear();
+  data->reserve(row_bytes * mat.rows);
+  for (int r = 0; r < mat.rows; ++r) data->append(reinterpret_cast<const char*>(mat.ptr(r)), row_bytes);
+}
+
+// RAW_RGB8 colour and RAW_DEPTH_F32 depth, the closed loop's default: the same message observation::Encode
+// builds (test/arm_gateway_conversions_test.cc holds them equal), but each image is copied once instead of
+// three times (pack, then two string copies), which matters for a 2.1 MB frame on every round.
+// Only for images observation::Encode would accept as they are; anything else goes through it, for its errors.
+bool RawEncodable(const cv::Mat& mat, int type) {
+  const ImageLimits limits;
+  return !mat.empty() && mat.dims == 2 && mat.type() == type && int64_t{mat.cols} * mat.rows <= limits.max_pixels &&
+         static_cast<int64_t>(mat.total() * mat.elemSize()) <= limits.max_bytes;
+}
+
+common::v1::Observation RawObservation(const CapturedFrame& frame, const std::string& cell_id,
+                                       const std::string& world_id) {
+  common::v1::Observation out;
+  SetRawImage(frame.color_rgb8, common::v1::IMAGE_ENCODING_RAW_RGB8, out.mutable_color());
+  SetRawImage(frame.depth_m, common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, out.mutable_depth());
+  const CameraModel& c = frame.camera;
+  auto* intrinsics = out.mutable_intrinsics();
+  intrinsics->set_width(static_cast<uint32_t>(c.width));
+  intrinsics->set_height(static_cast<uint32_t>(c.height));
+  intrinsics->set_fx_px(c.fx_px);
+  intrinsics->set_fy_px(c.fy_px);
+  intrinsics->set_cx_px(c.cx_px);
+  intrinsics->set_cy_px(c.cy_px);
+  intrinsics->set_depth_min_m(c.depth_min_m);
+  intrinsics->set_depth_max_m(c.depth_max_m);
+  *out.mutable_camera_pose() = geometry::ToProto(c.pose_world);
+  *out.mutable_capture_time() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(frame.capture_time));
+  out.set_cell_id(cell_id);
+  out.set_world_id(world_id);
+  return out;
+}
+
+}  // namespace
 
 common::v1::ArmState ToProto(const ArmStatus& status) {
   common::v1::ArmState out;
@@ -125,6 +179,10 @@ absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, comm
   }
   if (depth_encoding == ImageEncoding::kJpeg || depth_encoding == ImageEncoding::kRawRgb8) {
     return absl::InvalidArgumentError("depth_encoding: must be RAW_DEPTH_F32, RAW_DEPTH_U16_MM or PNG");
+  }
+  if (color_encoding == ImageEncoding::kRawRgb8 && depth_encoding == ImageEncoding::kRawDepthF32 &&
+      RawEncodable(frame.color_rgb8, CV_8UC3) && RawEncodable(frame.depth_m, CV_32FC1)) {
+    return RawObservation(frame, cell_id, world_id);
   }
   observation::DecodedObservation decoded;
   decoded.color_rgb8 = frame.color_rgb8;

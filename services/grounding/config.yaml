@@ -11,6 +11,7 @@ limits:
   max_image_pixels: 16777216    # per decoded observation image
   max_queries: 64               # Detect
   max_heightmap_pixels: 1048576 # ComputeHeightmap grid
+  observation_store_capacity: 4 # decoded observations kept for GroundSubtask.observation_id (0 = off)
 classical:
   pixel_size_m: 0.003125        # Ravens
   max_grid_pixels: 1048576      # larger workspaces are INVALID_ARGUMENT

@@ -117,6 +117,9 @@ absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   ASSIGN_OR_RETURN(config.service.max_heightmap_pixels,
                    reader.GetInt("limits.max_heightmap_pixels", 1, int64_t{16} << 20,
                                  config.service.max_heightmap_pixels));
+  ASSIGN_OR_RETURN(int64_t kept, reader.GetInt("limits.observation_store_capacity", 0, 64,
+                                               config.service.observation_store_capacity));
+  config.service.observation_store_capacity = static_cast<int>(kept);
   // Both sections are read whatever the backend, so a typo in the unused one is still reported.
   RETURN_IF_ERROR(ReadClassical(reader, config.classical));
   RETURN_IF_ERROR(ReadModel(reader, config.model));

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <utility>
 
 #include <opencv2/imgproc.hpp>
@@ -42,7 +44,81 @@ common::v1::Image ToProtoImage(EncodedImage image) {
   return out;
 }
 
+// A stable 128-bit hash in one pass: two word-wise multiply-rotate lanes (murmur3-style mixing) with a
+// murmur finaliser each. Not cryptographic; a collision would need two frames equal in every other field too.
+class StableHasher {
+ public:
+  void Add(absl::string_view bytes) {
+    AddWord(bytes.size());
+    size_t i = 0;
+    for (; i + 8 <= bytes.size(); i += 8) {
+      uint64_t word;
+      std::memcpy(&word, bytes.data() + i, 8);
+      AddWord(word);
+    }
+    uint64_t tail = 0;
+    std::memcpy(&tail, bytes.data() + i, bytes.size() - i);
+    AddWord(tail);
+  }
+  void AddDouble(double value) {
+    uint64_t word;
+    std::memcpy(&word, &value, 8);
+    AddWord(word);
+  }
+  void AddWord(uint64_t word) {
+    uint64_t k1 = word * 0x87c37b91114253d5ull;
+    k1 = Rotate(k1, 31) * 0x4cf5ad432745937full;
+    h1_ = (Rotate(h1_ ^ k1, 27) + h2_) * 5 + 0x52dce729;
+    uint64_t k2 = word * 0x4cf5ad432745937full;
+    k2 = Rotate(k2, 33) * 0x87c37b91114253d5ull;
+    h2_ = (Rotate(h2_ ^ k2, 31) + h1_) * 5 + 0x38495ab5;
+  }
+  std::string HexDigest() const {
+    return absl::StrCat(absl::Hex(Finalize(h1_ + h2_), absl::kZeroPad16),
+                        absl::Hex(Finalize(h2_ + 2 * h1_), absl::kZeroPad16));
+  }
+
+ private:
+  static uint64_t Rotate(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
+  static uint64_t Finalize(uint64_t h) {
+    h ^= h >> 33;
+    h *= 0xff51afd7ed558ccdull;
+    h ^= h >> 33;
+    h *= 0xc4ceb9fe1a85ec53ull;
+    h ^= h >> 33;
+    return h;
+  }
+
+  uint64_t h1_ = 0x9e3779b97f4a7c15ull;
+  uint64_t h2_ = 0xc2b2ae3d27d4eb4full;
+};
+
 }  // namespace
+
+std::string ObservationIdOf(const common::v1::Observation& o) {
+  StableHasher h;
+  for (const common::v1::Image* image : {&o.color(), &o.depth()}) {
+    h.AddWord(image->width());
+    h.AddWord(image->height());
+    h.AddWord(static_cast<uint64_t>(image->encoding()));
+    h.Add(image->data());
+  }
+  const common::v1::CameraIntrinsics& k = o.intrinsics();
+  h.AddWord(k.width());
+  h.AddWord(k.height());
+  for (double v : {k.fx_px(), k.fy_px(), k.cx_px(), k.cy_px(), k.depth_min_m(), k.depth_max_m()}) h.AddDouble(v);
+  const common::v1::Pose& pose = o.camera_pose();
+  for (double v : {pose.position_m().x(), pose.position_m().y(), pose.position_m().z(), pose.orientation().w(),
+                   pose.orientation().x(), pose.orientation().y(), pose.orientation().z()}) {
+    h.AddDouble(v);
+  }
+  h.Add(pose.frame());
+  h.AddWord(static_cast<uint64_t>(o.capture_time().seconds()));
+  h.AddWord(static_cast<uint64_t>(o.capture_time().nanos()));
+  h.Add(o.cell_id());
+  h.Add(o.world_id());
+  return absl::StrCat("o", h.HexDigest());
+}
 
 absl::StatusOr<Observation> ObservationFromProto(const common::v1::Observation& observation, absl::string_view field,
                                                  const ImageLimits& limits) {

@@ -35,6 +35,12 @@ namespace exs2d::grounding {
 absl::StatusOr<Observation> ObservationFromProto(const common::v1::Observation& observation, absl::string_view field,
                                                  const ImageLimits& limits = {});
 
+// The id of an observation as the wire carries it (DescribeSceneResponse.observation_id): "o" + 32 hex digits,
+// a 128-bit hash of the colour and depth bytes and encodings, the intrinsics, the camera pose, the capture
+// time, the cell and the world. Stable across processes and builds (its own word-wise hash, no per-process
+// seed), so replicas name one observation alike. Costs about a memory pass over the ~2 MB frame.
+std::string ObservationIdOf(const common::v1::Observation& observation);
+
 // Checked with geometry::ValidateWorkspace (an absent workspace is all zeros and fails there).
 absl::StatusOr<WorkspaceBounds> WorkspaceFromProto(const common::v1::Workspace& workspace, absl::string_view field);
 common::v1::Workspace WorkspaceToProto(const WorkspaceBounds& workspace);

@@ -30,7 +30,8 @@ absl::Time CallDeadline(const grpc::ServerContext& context) {
   return absl::FromChrono(deadline);
 }
 
-GroundingServiceImpl::GroundingServiceImpl(GroundingServiceOptions options) : options_(std::move(options)) {}
+GroundingServiceImpl::GroundingServiceImpl(GroundingServiceOptions options)
+    : options_(std::move(options)), observations_(options_.observation_store_capacity) {}
 
 void GroundingServiceImpl::SetGrounder(std::shared_ptr<const Grounder> grounder) {
   absl::MutexLock lock(&mutex_);
@@ -75,11 +76,12 @@ grpc::Status GroundingServiceImpl::ComputeHeightmap(grpc::ServerContext*, const 
 grpc::Status GroundingServiceImpl::DescribeScene(grpc::ServerContext* context, const v1::DescribeSceneRequest* request,
                                                  v1::DescribeSceneResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(Observation observation,
+    ASSIGN_OR_RETURN(Observation decoded,
                      ObservationFromProto(request->observation(), "observation", options_.image_limits));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
-    ASSIGN_OR_RETURN(SceneResult scene, grounder->DescribeScene(observation, workspace, CallDeadline(*context)));
+    auto observation = std::make_shared<const Observation>(std::move(decoded));
+    ASSIGN_OR_RETURN(SceneResult scene, grounder->DescribeScene(*observation, workspace, CallDeadline(*context)));
     *response->mutable_scene() = domain::ToProto(scene.scene);
     if (request->include_masks()) {
       for (size_t i = 0; i < scene.masks.size() && i < scene.scene.objects.size(); ++i) {
@@ -87,6 +89,11 @@ grpc::Status GroundingServiceImpl::DescribeScene(grpc::ServerContext* context, c
       }
     }
     response->set_pixel_size_m(grounder->pixel_size_m());
+    if (observations_.enabled()) {
+      std::string id = ObservationIdOf(request->observation());
+      observations_.Put(id, std::move(observation));
+      response->set_observation_id(std::move(id));
+    }
     return absl::OkStatus();
   }();
   return Finish("DescribeScene", status);
@@ -139,14 +146,32 @@ grpc::Status GroundingServiceImpl::Segment(grpc::ServerContext* context, const v
   return Finish("Segment", status);
 }
 
+absl::StatusOr<std::shared_ptr<const Observation>> GroundingServiceImpl::RequestObservation(
+    const v1::GroundSubtaskRequest& request) {
+  if (request.has_observation() || request.observation_id().empty()) {
+    ASSIGN_OR_RETURN(Observation decoded,
+                     ObservationFromProto(request.observation(), "observation", options_.image_limits));
+    auto observation = std::make_shared<const Observation>(std::move(decoded));
+    if (observations_.enabled()) observations_.Put(ObservationIdOf(request.observation()), observation);
+    return observation;
+  }
+  std::shared_ptr<const Observation> kept = observations_.Find(request.observation_id());
+  if (kept == nullptr) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("observation_id: \"", request.observation_id(),
+                     "\" is not held by this replica (evicted, or described elsewhere); send the observation"));
+  }
+  return kept;
+}
+
 grpc::Status GroundingServiceImpl::GroundSubtask(grpc::ServerContext* context, const v1::GroundSubtaskRequest* request,
                                                  v1::GroundSubtaskResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(Observation observation,
-                     ObservationFromProto(request->observation(), "observation", options_.image_limits));
+    ASSIGN_OR_RETURN(std::shared_ptr<const Observation> observation, RequestObservation(*request));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
+    // The copy shares the kept pixel buffers (cv::Mat headers); grounding never writes them.
     ASSIGN_OR_RETURN(GroundSubtaskRequest grounding,
-                     GroundSubtaskFromProto(*request, std::move(observation), workspace, CallDeadline(*context)));
+                     GroundSubtaskFromProto(*request, *observation, workspace, CallDeadline(*context)));
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
     ASSIGN_OR_RETURN(GroundingResult result, grounder->GroundSubtask(grounding));
     *response = GroundSubtaskToProto(result, grounding.subtask.id, grounder->backend_name());

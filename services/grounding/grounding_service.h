@@ -2,6 +2,12 @@
 // request: every call carries its observation and workspace, so replicas scale out behind a round-robin
 // channel (DESIGN §2, §8).
 //
+// Observation ids: DescribeScene keeps the decoded observation it was sent (ObservationStore, up to
+// `observation_store_capacity`) and names it in DescribeSceneResponse.observation_id; a GroundSubtask that
+// carries only that id grounds on the kept observation. An id this replica does not hold is
+// FAILED_PRECONDITION (the caller sends the observation itself). A GroundSubtask that carries an observation
+// also keeps it, so a caller falling back on this replica hits it next time.
+//
 // Readiness: the service is created before its backend (the server must listen first so health can say
 // NOT_SERVING while models load); until SetGrounder is called, backend RPCs return UNAVAILABLE ("models are
 // loading"). ComputeHeightmap needs no backend.
@@ -27,6 +33,7 @@
 #include "common/image/encoded_image.h"
 #include "exs2d/grounding/v1/grounding.grpc.pb.h"
 #include "services/grounding/grounder.h"
+#include "services/grounding/observation_store.h"
 
 namespace exs2d::grounding {
 
@@ -34,6 +41,7 @@ struct GroundingServiceOptions {
   ImageLimits image_limits;              // Decoded observation images.
   int max_queries = 64;                  // Detect: queries per request (the proto's documented bound).
   int64_t max_heightmap_pixels = int64_t{1024} * 1024;  // ComputeHeightmap grid size.
+  int observation_store_capacity = 4;    // Decoded observations kept for observation_id (0 = off).
 };
 
 // The deadline of a server call as absl::Time (InfiniteFuture when the client set none).
@@ -60,8 +68,11 @@ class GroundingServiceImpl final : public v1::GroundingService::Service {
 
  private:
   absl::StatusOr<std::shared_ptr<const Grounder>> Backend() const;
+  // The request's observation, decoded, or the kept one its observation_id names.
+  absl::StatusOr<std::shared_ptr<const Observation>> RequestObservation(const v1::GroundSubtaskRequest& request);
 
   const GroundingServiceOptions options_;
+  ObservationStore observations_;
   mutable absl::Mutex mutex_;
   std::shared_ptr<const Grounder> grounder_ ABSL_GUARDED_BY(mutex_);
 };

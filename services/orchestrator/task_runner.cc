@@ -56,7 +56,8 @@ const common::Subtask* TargetProducer(const common::SubtaskDag& dag, const commo
 constexpr int kThumbnailWidth = 320;
 
 // A JPEG of the color image at most kThumbnailWidth wide. A JPEG frame at least twice that wide is decoded
-// straight at half size (libjpeg scales in the DCT: a fraction of a full decode plus a resize).
+// straight at half size (libjpeg scales in the DCT: a fraction of a full decode plus a resize); a RAW_RGB8
+// frame is resized from the message's own bytes.
 absl::StatusOr<EncodedImage> Thumbnail(const common::Observation& observation) {
   const common::Image& color = observation.color();
   cv::Mat rgb;
@@ -70,6 +71,12 @@ absl::StatusOr<EncodedImage> Thumbnail(const common::Observation& observation) {
     } catch (const cv::Exception&) {
       rgb.release();  // Not a decodable JPEG after all: the full decode below reports why.
     }
+  }
+  if (color.encoding() == common::IMAGE_ENCODING_RAW_RGB8 && color.width() > 0 && color.height() > 0 &&
+      color.data().size() == static_cast<size_t>(color.width()) * color.height() * 3) {
+    // Raw pixels are read where they lie (the resize below writes a new image): no 0.9 MB decode copy.
+    rgb = cv::Mat(static_cast<int>(color.height()), static_cast<int>(color.width()), CV_8UC3,
+                  const_cast<char*>(color.data().data()));
   }
   if (rgb.empty()) {
     ASSIGN_OR_RETURN(rgb, observation::DecodeColor(observation, "observation"));
@@ -177,29 +184,30 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common:
   arm::CaptureResponse captured;
   RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
                              deps_.arm_gateway->Capture(Context(config_.capture_timeout).get(), capture, &captured)));
-  observation_ = std::make_shared<const common::Observation>(std::move(*captured.mutable_observation()));
+  // The frame moves into the DescribeScene request (no 2 MB copy) and back out once the call is done; until
+  // then the thumbnail reads it there (both only read it).
+  grounding::DescribeSceneRequest describe;
+  describe.mutable_observation()->Swap(captured.mutable_observation());
+  *describe.mutable_workspace() = workspace_;
   AddStage("capture", absl::Now() - start);
 
   // The thumbnail is made while DescribeScene runs.
   start = absl::Now();
   std::future<std::pair<grpc::Status, grounding::DescribeSceneResponse>> described_future =
-      std::async(std::launch::async, [this, observation = observation_, workspace = workspace_,
-                                      timeout = config_.grounding_timeout] {
-        grounding::DescribeSceneRequest describe;
-        *describe.mutable_observation() = *observation;
-        *describe.mutable_workspace() = workspace;
+      std::async(std::launch::async, [this, &describe, timeout = config_.grounding_timeout] {
         std::pair<grpc::Status, grounding::DescribeSceneResponse> out;
         out.first = deps_.grounding->DescribeScene(Context(timeout).get(), describe, &out.second);
         return out;
       });
+  const common::Observation& frame = describe.observation();
   v1::TaskEvent event;
   auto* observed = event.mutable_observation_captured();
   observed->set_round(round);
-  *observed->mutable_capture_time() = observation_->capture_time();
-  observed->set_width(observation_->color().width());
-  observed->set_height(observation_->color().height());
+  *observed->mutable_capture_time() = frame.capture_time();
+  observed->set_width(frame.color().width());
+  observed->set_height(frame.color().height());
   // A thumbnail for progress views and frame strips; a frame that does not decode simply has none.
-  if (absl::StatusOr<EncodedImage> jpeg = Thumbnail(*observation_); jpeg.ok()) {
+  if (absl::StatusOr<EncodedImage> jpeg = Thumbnail(frame); jpeg.ok()) {
     auto* thumbnail = observed->mutable_thumbnail();
     thumbnail->set_width(static_cast<uint32_t>(jpeg->width));
     thumbnail->set_height(static_cast<uint32_t>(jpeg->height));
@@ -210,11 +218,15 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common:
 
   std::pair<grpc::Status, grounding::DescribeSceneResponse> described = described_future.get();
   AddStage("describe", absl::Now() - start);
+  auto observation = std::make_shared<common::Observation>();
+  observation->Swap(describe.mutable_observation());
+  observation_ = std::move(observation);
+  observation_id_ = described.second.observation_id();
   RETURN_IF_ERROR(emitted);
   RETURN_IF_ERROR(Dependency(deps_.grounding_name, described.first));
-  // Only now: the grounding replica has just parsed this frame into its scene cache, so these calls skip the
-  // heightmap; started together with DescribeScene they would each miss the cache and parse it again. They run
-  // alongside verification, ComputeLevels and ListArms.
+  // Only now: the grounding replica has just parsed this frame into its scene cache and holds it under
+  // observation_id, so these calls send only the id and skip the heightmap. They run alongside verification,
+  // ComputeLevels and ListArms.
   if (config_.speculative_grounding) {
     for (const common::Subtask* s : speculate) {
       speculative_[s->id()] = SpeculativeGrounding{*s, StartGrounding(*s)};
@@ -309,17 +321,30 @@ std::vector<const common::Subtask*> TaskRunner::GroundingCandidates(const std::s
 
 std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const common::Subtask& subtask) const {
   // Everything the call reads is captured by value: it may outlive this round's loop state.
-  return std::async(std::launch::async, [this, observation = observation_, workspace = workspace_, subtask,
-                                         instruction = task_.instruction(),
+  return std::async(std::launch::async, [this, observation = observation_, observation_id = observation_id_,
+                                         workspace = workspace_, subtask, instruction = task_.instruction(),
                                          mask_mode = task_.request().options().mask_mode(),
                                          timeout = config_.grounding_timeout] {
     grounding::GroundSubtaskRequest request;
-    *request.mutable_observation() = *observation;
     *request.mutable_workspace() = workspace;
     *request.mutable_subtask() = subtask;
     request.set_instruction(instruction);
     request.set_mask_mode(mask_mode);
     GroundingOutcome outcome;
+    if (!observation_id.empty()) {
+      // The replica that described the frame still holds it: name it instead of sending 2 MB again.
+      request.set_observation_id(observation_id);
+      outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
+      // FAILED_PRECONDITION: this replica does not hold the frame (another replica behind the round-robin
+      // channel, or evicted); INVALID_ARGUMENT: a server that predates observation ids. Send the frame.
+      const grpc::StatusCode code = outcome.status.error_code();
+      if (code != grpc::StatusCode::FAILED_PRECONDITION && code != grpc::StatusCode::INVALID_ARGUMENT) {
+        return outcome;
+      }
+      request.clear_observation_id();
+      outcome = GroundingOutcome{};
+    }
+    *request.mutable_observation() = *observation;
     outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
     return outcome;
   });

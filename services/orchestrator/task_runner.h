@@ -29,6 +29,11 @@
 // replica's scene cache and parses the frame again, which cost more than it overlapped.) Stage times stay wall
 // time: "ground" counts only the wait in GroundActions.
 //
+// Observation ids: the frame is moved into the DescribeScene request, not copied. When the grounding service
+// names it (DescribeSceneResponse.observation_id), GroundSubtask calls send that id instead of the 2.1 MB frame;
+// a call refused with FAILED_PRECONDITION (the replica does not hold it) or INVALID_ARGUMENT (a server without
+// ids) is repeated once with the frame.
+//
 // Thread-safety: Run() is called once, on the task's own thread; Cancel() may be called from any thread.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 #define EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
@@ -180,8 +185,11 @@ class TaskRunner final {
   // Loop state.
   std::string world_id_;
   exs2d::common::v1::Workspace workspace_;
-  // Shared with the calls started on it (DescribeScene, GroundSubtask), which copy it into their requests.
+  // Shared with the GroundSubtask calls started on it, which copy it into their request only when the
+  // grounding replica does not hold it under observation_id_.
   std::shared_ptr<const exs2d::common::v1::Observation> observation_;
+  // DescribeSceneResponse.observation_id of observation_; empty when the grounding service gave none.
+  std::string observation_id_;
   std::map<std::string, SpeculativeGrounding> speculative_;
   // Speculative calls nobody needed: left to finish in the background, joined before the next observation.
   std::vector<std::future<GroundingOutcome>> unused_groundings_;

@@ -25,3 +25,7 @@ if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME gateway_sim_backend SRCS gateway_sim_backend_test.cc
     DEPS exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::common::cell)
 endif()
+if(TARGET exs2d_arm_gateway_service)
+  exs2d_cc_test(AREA arm_gateway NAME conversions SRCS arm_gateway_conversions_test.cc
+    DEPS exs2d::arm_gateway::service exs2d::common::observation)
+endif()

@@ -14,3 +14,9 @@ if(TARGET exs2d::grounding::sim_scene)
     DEPS exs2d::grounding::classical exs2d::grounding::sim_scene exs2d::arm_gateway::tasks
          exs2d::common::domain nlohmann_json::nlohmann_json absl::strings absl::str_format ${OpenCV_LIBS})
 endif()
+# DescribeScene latency on the MuJoCo renders, per family.
+if(TARGET exs2d::grounding::sim_scene)
+  exs2d_cc_binary(NAME grounding_sim_latency
+    SRCS sim_latency_bench.cc
+    DEPS exs2d::grounding::classical exs2d::grounding::sim_scene exs2d::arm_gateway::tasks absl::time)
+endif()

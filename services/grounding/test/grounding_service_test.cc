@@ -281,5 +281,78 @@ TEST_F(GroundingServiceTest, ConcurrentCallsShareOneBackendSafely) {
   }
 }
 
+TEST_F(GroundingServiceTest, GroundSubtaskByObservationIdMatchesGroundingOnTheFrame) {
+  Ready();
+  const v1::GroundSubtaskRequest with_frame = BlockIntoBowl(Scene(), "red");
+  v1::DescribeSceneRequest describe;
+  *describe.mutable_observation() = with_frame.observation();
+  *describe.mutable_workspace() = with_frame.workspace();
+  v1::DescribeSceneResponse described;
+  ASSERT_TRUE(stub_->DescribeScene(Context().get(), describe, &described).ok());
+  ASSERT_FALSE(described.observation_id().empty());
+  EXPECT_EQ(described.observation_id(), ObservationIdOf(with_frame.observation()));
+
+  v1::GroundSubtaskRequest by_id = with_frame;
+  by_id.clear_observation();
+  by_id.set_observation_id(described.observation_id());
+  v1::GroundSubtaskResponse from_id;
+  const grpc::Status status = stub_->GroundSubtask(Context().get(), by_id, &from_id);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  v1::GroundSubtaskResponse from_frame;
+  ASSERT_TRUE(stub_->GroundSubtask(Context().get(), with_frame, &from_frame).ok());
+  EXPECT_EQ(from_id.action().SerializeAsString(), from_frame.action().SerializeAsString());
+}
+
+TEST_F(GroundingServiceTest, AnObservationIdTheReplicaDoesNotHoldIsFailedPrecondition) {
+  Ready();
+  v1::GroundSubtaskRequest request = BlockIntoBowl(Scene(), "red");
+  const std::string id = ObservationIdOf(request.observation());
+  request.clear_observation();
+  request.set_observation_id(id);
+  v1::GroundSubtaskResponse response;
+  grpc::Status status = stub_->GroundSubtask(Context().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(status.error_message(), HasSubstr("observation_id"));
+  // A call that sends the frame leaves it held: the next call by id succeeds.
+  ASSERT_TRUE(stub_->GroundSubtask(Context().get(), BlockIntoBowl(Scene(), "red"), &response).ok());
+  status = stub_->GroundSubtask(Context().get(), request, &response);
+  EXPECT_TRUE(status.ok()) << status.error_message();
+}
+
+TEST_F(GroundingServiceTest, AnObservationIdNamesTheContent) {
+  const common::v1::Observation frame = BlockIntoBowl(Scene(), "red").observation();
+  EXPECT_EQ(ObservationIdOf(frame), ObservationIdOf(common::v1::Observation(frame)));
+  EXPECT_EQ(ObservationIdOf(frame).size(), 33u);
+  common::v1::Observation changed = frame;
+  (*changed.mutable_color()->mutable_data())[1000] ^= 1;
+  EXPECT_NE(ObservationIdOf(changed), ObservationIdOf(frame));
+  changed = frame;
+  changed.mutable_capture_time()->set_nanos(frame.capture_time().nanos() + 1);
+  EXPECT_NE(ObservationIdOf(changed), ObservationIdOf(frame));
+  changed = frame;
+  changed.set_world_id("another world");
+  EXPECT_NE(ObservationIdOf(changed), ObservationIdOf(frame));
+}
+
+TEST(GroundingServiceOptionsTest, WithTheStoreOffDescribeGivesNoIdAndIdsAreRefused) {
+  GroundingServiceOptions options;
+  options.observation_store_capacity = 0;
+  GroundingServiceImpl service(options);
+  service.SetGrounder(std::shared_ptr<const Grounder>(ClassicalGrounder::Create().value()));
+  testing::SyntheticScene scene;
+  scene.AddBlock("red", 0.25, 0.20, 0.3);
+  v1::DescribeSceneRequest describe;
+  *describe.mutable_observation() = Encode(scene.Render());
+  *describe.mutable_workspace() = WorkspaceToProto(testing::DefaultCellWorkspace());
+  v1::DescribeSceneResponse described;
+  grpc::ServerContext context;
+  ASSERT_TRUE(service.DescribeScene(&context, &describe, &described).ok());
+  EXPECT_TRUE(described.observation_id().empty());
+  v1::GroundSubtaskRequest ground;
+  ground.set_observation_id(ObservationIdOf(describe.observation()));
+  v1::GroundSubtaskResponse response;
+  EXPECT_EQ(service.GroundSubtask(&context, &ground, &response).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
 }  // namespace
 }  // namespace exs2d::grounding

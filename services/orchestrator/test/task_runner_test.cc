@@ -18,6 +18,8 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "common/image/image_codec.h"
@@ -68,6 +70,14 @@ struct ToyCell {
   double relay_x_m = 0.0;
   double relay_y_m = 0.05;
   double relay_miss_m = 0.0;  // How far from the relay point the object is actually released.
+
+  // Observation ids: DescribeScene names each capture "toy-<index>" and GroundSubtask accepts that name
+  // instead of the frame; ids listed as forgotten get FAILED_PRECONDITION (another replica, or evicted).
+  bool grounding_keeps_observations = false;
+  std::set<int64_t> forgotten_observations;
+  int ground_calls_with_frame = 0;
+  int ground_calls_by_id = 0;
+  int ground_calls_refused = 0;
 
   // Set-up failures.
   grpc::Status create_world_status;
@@ -255,12 +265,30 @@ class ToyGrounding final : public grounding::GroundingService::Service {
       out->mutable_size_m()->set_z(block ? 0.04 : 0.001);
     }
     response->mutable_scene()->set_text("toy scene");
+    if (cell_->grounding_keeps_observations) {
+      response->set_observation_id(absl::StrCat("toy-", request->observation().capture_time().seconds()));
+    }
     return grpc::Status::OK;
   }
   grpc::Status GroundSubtask(grpc::ServerContext*, const grounding::GroundSubtaskRequest* request,
                              grounding::GroundSubtaskResponse* response) override {
     absl::MutexLock lock(&cell_->mutex);
-    const int64_t index = request->observation().capture_time().seconds();
+    int64_t index = request->observation().capture_time().seconds();
+    if (request->has_observation()) {
+      ++cell_->ground_calls_with_frame;
+    } else {
+      int64_t kept = -1;
+      if (!cell_->grounding_keeps_observations || !absl::StartsWith(request->observation_id(), "toy-") ||
+          !absl::SimpleAtoi(request->observation_id().substr(4), &kept)) {
+        return grpc::Status(grpc::StatusCode::INVALID_ARGUMENT, "observation.color: required");
+      }
+      if (cell_->forgotten_observations.count(kept) != 0) {
+        ++cell_->ground_calls_refused;
+        return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "observation_id: not held by this replica");
+      }
+      ++cell_->ground_calls_by_id;
+      index = kept;
+    }
     cell_->groundings.insert({index, request->subtask().id()});
     std::vector<ToyObject>& scene = cell_->snapshots[index];
     ToyObject* pick = FindObject(scene, request->subtask().pick().category(), request->subtask().pick().color());
@@ -698,6 +726,41 @@ TEST_F(TaskRunnerTest, GroundingStartedWithTheDescriptionIsReusedAndNeverRepeate
       EXPECT_EQ(cell_.groundings.count({capture, action.subtask_id()}), 1u)
           << "round " << round + 1 << " subtask " << action.subtask_id();
     }
+  }
+}
+
+TEST_F(TaskRunnerTest, GroundingNamesTheDescribedObservationInsteadOfSendingItAgain) {
+  cell_.grounding_keeps_observations = true;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_EQ(cell_.ground_calls_with_frame, 0);
+  EXPECT_GE(cell_.ground_calls_by_id, 4);
+  // Grounded on the right frames: each planned action on the capture just before its round.
+  for (size_t round = 0; round < cell_.plan_requests.size(); ++round) {
+    for (const common::GroundedAction& action : cell_.plan_requests[round].actions()) {
+      EXPECT_EQ(cell_.groundings.count({static_cast<int64_t>(round) + 1, action.subtask_id()}), 1u)
+          << "round " << round + 1 << " subtask " << action.subtask_id();
+    }
+  }
+}
+
+TEST_F(TaskRunnerTest, AnObservationTheReplicaDoesNotHoldIsSentInFull) {
+  cell_.grounding_keeps_observations = true;
+  cell_.forgotten_observations = {1};  // The first round's frame: refused by id, then sent.
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 2u);
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_GE(cell_.ground_calls_refused, 1);
+  EXPECT_EQ(cell_.ground_calls_with_frame, cell_.ground_calls_refused) << "each refused call is sent once in full";
+  EXPECT_GE(cell_.ground_calls_by_id, 1) << "later frames go by id again";
+  for (const common::GroundedAction& action : cell_.plan_requests.front().actions()) {
+    EXPECT_EQ(cell_.groundings.count({1, action.subtask_id()}), 1u) << action.subtask_id();
   }
 }
 

@@ -21,6 +21,7 @@ exs2d_cc_library(AREA arm_gateway NAME sim
     mjcf_builder.cc
     mujoco_model.cc
     sim_renderer.cc
+    sim_renderer_pool.cc
     sim_world.cc
     sim_world_registry.cc
     urdf_chain.cc
@@ -28,6 +29,7 @@ exs2d_cc_library(AREA arm_gateway NAME sim
     mjcf_builder.h
     mujoco_model.h
     sim_renderer.h
+    sim_renderer_pool.h
     sim_types.h
     sim_world.h
     sim_world_registry.h
@@ -74,6 +76,9 @@ exs2d_cc_test(AREA arm_gateway NAME sim_world
   DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
 exs2d_cc_test(AREA arm_gateway NAME sim_render
   SRCS test/sim_render_test.cc
+  DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
+exs2d_cc_test(AREA arm_gateway NAME sim_renderer_pool
+  SRCS test/sim_renderer_pool_test.cc
   DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
 
 exs2d_cc_test(AREA arm_gateway NAME sim_cell_config

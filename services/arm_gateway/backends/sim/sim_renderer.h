@@ -40,8 +40,12 @@ class SimRenderer final {
   SimRenderer(const SimRenderer&) = delete;
   SimRenderer& operator=(const SimRenderer&) = delete;
 
-  // Uploads the model's render assets; call again whenever the model is rebuilt.
+  // Uploads the model's render assets; call again whenever the model is rebuilt (or the renderer is handed to
+  // another world: SimRendererPool).
   absl::Status SetModel(const mjModel* model);
+
+  int width_px() const { return width_px_; }
+  int height_px() const { return height_px_; }
 
   // Renders the current state of `data` (kinematics must be up to date: mj_forward or mj_step). Noise is
   // drawn from `noise_rng` when the camera asks for it (may be null when it does not).

@@ -13,6 +13,7 @@
 #include "common/status/status_macros.h"
 #include "spdlog/spdlog.h"
 #include "services/arm_gateway/backends/sim/mjcf_builder.h"
+#include "services/arm_gateway/backends/sim/sim_renderer_pool.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
@@ -43,7 +44,10 @@ double PointToBoxGeomDistance(const mjModel* m, const mjData* d, int geom, const
 SimWorld::SimWorld(const SimWorldConfig& config, std::vector<UrdfChain> chains)
     : config_(config), chains_(std::move(chains)) {}
 
-SimWorld::~SimWorld() = default;
+SimWorld::~SimWorld() {
+  absl::MutexLock lock(&mu_);
+  SimRendererPool::Global().Give(std::move(renderer_));
+}
 
 absl::StatusOr<std::unique_ptr<SimWorld>> SimWorld::Create(const SimWorldConfig& config) {
   std::vector<UrdfChain> chains;
@@ -685,7 +689,10 @@ absl::StatusOr<RgbdFrame> SimWorld::CaptureWith(const SimCameraSpec& camera) {
 
 absl::StatusOr<RgbdFrame> SimWorld::CaptureLocked(const SimCameraSpec& camera) {
   if (!renderer_) {
-    ASSIGN_OR_RETURN(renderer_, SimRenderer::Create(config_.camera.width_px, config_.camera.height_px));
+    renderer_ = SimRendererPool::Global().Take(config_.camera.width_px, config_.camera.height_px);
+    if (!renderer_) {
+      ASSIGN_OR_RETURN(renderer_, SimRenderer::Create(config_.camera.width_px, config_.camera.height_px));
+    }
     renderer_needs_model_ = true;
   }
   if (renderer_needs_model_) {

@@ -1,7 +1,7 @@
 # Classical grounding backend (embedded default): OpenCV geometry and colour on the heightmap.
 exs2d_cc_library(AREA grounding NAME shape_library
-  SRCS shape_library.cc
-  HDRS shape_library.h
+  SRCS shape_library.cc shape_region.cc
+  HDRS shape_library.h shape_region.h
   PUBLIC_DEPS absl::strings)
 
 exs2d_cc_library(AREA grounding NAME classical
@@ -21,3 +21,11 @@ if(TARGET exs2d::arm_gateway::tasks)
     SRCS test/shape_library_drift_test.cc
     DEPS exs2d::grounding::shape_library exs2d::arm_gateway::tasks)
 endif()
+
+exs2d_cc_test(AREA grounding NAME scene_cache
+  SRCS test/scene_cache_test.cc
+  DEPS exs2d::grounding::classical absl::synchronization)
+
+exs2d_cc_test(AREA grounding NAME shape_region
+  SRCS test/shape_region_test.cc
+  DEPS exs2d::grounding::shape_library)

@@ -190,11 +190,7 @@ absl::StatusOr<std::shared_ptr<const ParsedScene>> ClassicalGrounder::ParseScene
   ASSIGN_OR_RETURN(HeightmapGeometry grid, GridFor(workspace));
   RETURN_IF_ERROR(ValidateObservation(observation));
   const SceneKey key = MakeSceneKey(observation, workspace, pixel_size_m());
-  if (std::shared_ptr<const ParsedScene> cached = cache_->Find(key)) return cached;
-  ASSIGN_OR_RETURN(ParsedScene parsed, parser_->Parse(observation, grid));
-  auto scene = std::make_shared<const ParsedScene>(std::move(parsed));
-  cache_->Insert(key, scene);
-  return scene;
+  return cache_->GetOrParse(key, [&]() { return parser_->Parse(observation, grid); });
 }
 
 absl::StatusOr<SceneResult> ClassicalGrounder::DescribeScene(const Observation& observation,

@@ -7,7 +7,8 @@
 // (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
 //
 // Parsed scenes are cached per observation and workspace (SceneCache): DescribeScene followed by
-// GroundSubtask calls on the same observation parse it once.
+// GroundSubtask calls on the same observation parse it once, also when the calls arrive together (the later
+// ones wait for the parse in progress).
 //
 // Frames, pose semantics, thread-safety, deadlines and status codes: see grounder.h.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_

@@ -1,8 +1,10 @@
 #include "services/grounding/backends/classical/scene_cache.h"
 
+#include <exception>
 #include <utility>
 
 #include "absl/hash/hash.h"
+#include "absl/strings/str_cat.h"
 #include "absl/strings/string_view.h"
 
 namespace exs2d::grounding {
@@ -42,8 +44,61 @@ SceneKey MakeSceneKey(const Observation& observation, const WorkspaceBounds& wor
   return key;
 }
 
+absl::StatusOr<std::shared_ptr<const ParsedScene>> SceneCache::GetOrParse(const SceneKey& key, const Parse& parse) {
+  if (capacity_ <= 0) {
+    {
+      absl::MutexLock lock(&mutex_);
+      ++misses_;
+    }
+    absl::StatusOr<ParsedScene> parsed = parse();
+    if (!parsed.ok()) return parsed.status();
+    return std::make_shared<const ParsedScene>(std::move(*parsed));
+  }
+  std::shared_ptr<InFlight> mine;
+  {
+    absl::MutexLock lock(&mutex_);
+    if (std::shared_ptr<const ParsedScene> cached = FindLocked(key)) return cached;
+    for (const std::shared_ptr<InFlight>& other : in_flight_) {
+      if (other->key == key) {
+        ++coalesced_;
+        const std::shared_ptr<InFlight> wait_for = other;
+        mutex_.Await(absl::Condition(
+            +[](InFlight* flight) { return flight->done; }, wait_for.get()));
+        return wait_for->result;
+      }
+    }
+    ++misses_;
+    mine = std::make_shared<InFlight>();
+    mine->key = key;
+    in_flight_.push_back(mine);
+  }
+  absl::StatusOr<ParsedScene> parsed = absl::InternalError("scene parse threw");
+  try {
+    parsed = parse();
+  } catch (const std::exception& e) {
+    // Never leave waiters behind on a parse that did not return.
+    parsed = absl::InternalError(absl::StrCat("scene parse threw: ", e.what()));
+  }
+  absl::StatusOr<std::shared_ptr<const ParsedScene>> result =
+      parsed.ok() ? absl::StatusOr<std::shared_ptr<const ParsedScene>>(
+                        std::make_shared<const ParsedScene>(std::move(*parsed)))
+                  : absl::StatusOr<std::shared_ptr<const ParsedScene>>(parsed.status());
+  absl::MutexLock lock(&mutex_);
+  if (result.ok()) InsertLocked(key, *result);
+  mine->result = result;
+  mine->done = true;  // Waiters re-check their condition when the lock is released.
+  in_flight_.remove(mine);
+  return result;
+}
+
 std::shared_ptr<const ParsedScene> SceneCache::Find(const SceneKey& key) {
   absl::MutexLock lock(&mutex_);
+  std::shared_ptr<const ParsedScene> found = FindLocked(key);
+  if (found == nullptr) ++misses_;
+  return found;
+}
+
+std::shared_ptr<const ParsedScene> SceneCache::FindLocked(const SceneKey& key) {
   for (auto it = entries_.begin(); it != entries_.end(); ++it) {
     if (it->key == key) {
       entries_.splice(entries_.begin(), entries_, it);
@@ -51,13 +106,16 @@ std::shared_ptr<const ParsedScene> SceneCache::Find(const SceneKey& key) {
       return entries_.front().scene;
     }
   }
-  ++misses_;
   return nullptr;
 }
 
 void SceneCache::Insert(const SceneKey& key, std::shared_ptr<const ParsedScene> scene) {
-  if (capacity_ <= 0) return;
   absl::MutexLock lock(&mutex_);
+  InsertLocked(key, std::move(scene));
+}
+
+void SceneCache::InsertLocked(const SceneKey& key, std::shared_ptr<const ParsedScene> scene) {
+  if (capacity_ <= 0) return;
   for (auto it = entries_.begin(); it != entries_.end(); ++it) {
     if (it->key == key) {
       entries_.erase(it);
@@ -76,6 +134,11 @@ int64_t SceneCache::hits() const {
 int64_t SceneCache::misses() const {
   absl::MutexLock lock(&mutex_);
   return misses_;
+}
+
+int64_t SceneCache::coalesced() const {
+  absl::MutexLock lock(&mutex_);
+  return coalesced_;
 }
 
 }  // namespace exs2d::grounding

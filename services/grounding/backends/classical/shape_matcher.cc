@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "services/grounding/backends/classical/shape_region.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/masks.h"
 
@@ -20,10 +21,11 @@ Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
 
 Eigen::Vector2d ShapeCentroid(const ShapeDefinition& shape) {
   // Numerical, so overlapping strokes are not counted twice.
+  const ShapeRegion region(shape);
   double sx = 0, sy = 0, n = 0;
   for (double x = -0.1; x <= 0.1; x += 0.0005) {
     for (double y = -0.1; y <= 0.1; y += 0.0005) {
-      if (ShapeContains(shape, x, y)) sx += x, sy += y, n += 1;
+      if (region.Contains(x, y)) sx += x, sy += y, n += 1;
     }
   }
   return n > 0 ? Eigen::Vector2d(sx / n, sy / n) : Eigen::Vector2d::Zero();
@@ -34,21 +36,24 @@ Eigen::Vector2d ShapeCentroid(const ShapeDefinition& shape) {
 cv::Mat ShapeMatcher::RenderShape(const ShapeDefinition& shape, const Eigen::Vector2d& centroid, double yaw_rad,
                                   double pixel_size_m, cv::Point2d center_px) {
   cv::Mat out(kPatch, kPatch, CV_8UC1, cv::Scalar(0));
+  const ShapeRegion region(shape);
   const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
   // 2x2 samples per pixel, on when half of them are: observed masks run slightly fat (a heightmap cell is
   // the object's as soon as one of its points lands there), so half coverage matches them best.
   static constexpr double kOffsets[2] = {-0.25, 0.25};
   for (int r = 0; r < kPatch; ++r) {
     for (int col = 0; col < kPatch; ++col) {
+      // Stops as soon as the pixel's fate is known (2 hits, or too few samples left to reach 2).
       int hits = 0;
-      for (double oy : kOffsets) {
-        for (double ox : kOffsets) {
-          const double dx = (col + ox - center_px.x) * pixel_size_m;
-          const double dy = (r + oy - center_px.y) * pixel_size_m;
-          const double lx = c * dx + s * dy + centroid.x();
-          const double ly = -s * dx + c * dy + centroid.y();
-          if (ShapeContains(shape, lx, ly)) ++hits;
-        }
+      int tested = 0;
+      for (int sample = 0; sample < 4 && hits < 2 && hits + (4 - tested) >= 2; ++sample, ++tested) {
+        const double oy = kOffsets[sample / 2];
+        const double ox = kOffsets[sample % 2];
+        const double dx = (col + ox - center_px.x) * pixel_size_m;
+        const double dy = (r + oy - center_px.y) * pixel_size_m;
+        const double lx = c * dx + s * dy + centroid.x();
+        const double ly = -s * dx + c * dy + centroid.y();
+        if (region.Contains(lx, ly)) ++hits;
       }
       if (hits >= 2) out.at<uint8_t>(r, col) = 255;
     }

@@ -1,0 +1,75 @@
+// The Capture encoding: the one-copy RAW_RGB8 + RAW_DEPTH_F32 path builds exactly the message the common
+// observation encoder builds.
+#include "services/arm_gateway/arm_gateway_conversions.h"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/core.hpp>
+
+#include "common/observation/proto_observation.h"
+#include "google/protobuf/util/message_differencer.h"
+
+namespace exs2d::arm_gateway {
+namespace {
+
+CapturedFrame Frame(bool continuous) {
+  CapturedFrame frame;
+  cv::RNG rng(7);
+  cv::Mat color(490, 650, CV_8UC3);
+  cv::Mat depth(490, 650, CV_32FC1);
+  rng.fill(color, cv::RNG::UNIFORM, 0, 256);
+  rng.fill(depth, cv::RNG::UNIFORM, 0.3, 1.2);
+  const cv::Rect view(5, 5, 640, 480);
+  frame.color_rgb8 = continuous ? color(view).clone() : color(view);
+  frame.depth_m = continuous ? depth(view).clone() : depth(view);
+  frame.camera.width = 640;
+  frame.camera.height = 480;
+  frame.camera.fx_px = 450;
+  frame.camera.fy_px = 450;
+  frame.camera.cx_px = 319.5;
+  frame.camera.cy_px = 239.5;
+  frame.camera.depth_min_m = 0.01;
+  frame.camera.depth_max_m = 10.0;
+  frame.camera.pose_world = Eigen::Isometry3d::Identity();
+  frame.camera.pose_world.translation() = Eigen::Vector3d(0.3, 0.0, 0.9);
+  frame.camera.pose_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  frame.capture_time = absl::UnixEpoch() + absl::Seconds(12.25);
+  return frame;
+}
+
+common::v1::Observation ViaCommonEncoder(const CapturedFrame& frame) {
+  observation::DecodedObservation decoded;
+  decoded.color_rgb8 = frame.color_rgb8;
+  decoded.depth_m = frame.depth_m;
+  const CameraModel& c = frame.camera;
+  decoded.intrinsics = {c.width, c.height, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.depth_min_m, c.depth_max_m};
+  decoded.camera_in_world = c.pose_world;
+  decoded.capture_time = frame.capture_time;
+  decoded.cell_id = "cell";
+  decoded.world_id = "w1";
+  return observation::Encode(decoded, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
+}
+
+TEST(CaptureEncodingTest, RawFramesMatchTheCommonEncoder) {
+  for (bool continuous : {true, false}) {
+    const CapturedFrame frame = Frame(continuous);
+    absl::StatusOr<common::v1::Observation> fast = ToProto(
+        frame, common::v1::IMAGE_ENCODING_RAW_RGB8, common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, "cell", "w1");
+    ASSERT_TRUE(fast.ok()) << fast.status();
+    EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(*fast, ViaCommonEncoder(frame)))
+        << "continuous=" << continuous;
+    EXPECT_EQ(fast->color().data().size(), 640u * 480u * 3u);
+    EXPECT_EQ(fast->depth().data().size(), 640u * 480u * 4u);
+  }
+}
+
+TEST(CaptureEncodingTest, AFrameOfTheWrongTypeIsStillRefused) {
+  CapturedFrame frame = Frame(true);
+  frame.depth_m = cv::Mat(480, 640, CV_16UC1, cv::Scalar(500));
+  absl::StatusOr<common::v1::Observation> encoded = ToProto(
+      frame, common::v1::IMAGE_ENCODING_RAW_RGB8, common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, "cell", "w1");
+  EXPECT_TRUE(absl::IsInvalidArgument(encoded.status())) << encoded.status();
+}
+
+}  // namespace
+}  // namespace exs2d::arm_gateway
