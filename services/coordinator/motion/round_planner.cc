@@ -778,6 +778,35 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     }
   }
 
+  // A faulted arm holds where it stopped, and the object it dropped may rest against it: boxes touching an
+  // unavailable arm at the start are left out, or no plan could start. The working arm is still kept clear
+  // of the frozen arm's links by the arm-arm check.
+  std::vector<robot::BoxObstacle> scene_boxes;
+  for (const robot::BoxObstacle& box : request.scene_boxes) {
+    bool against_frozen = false;
+    if (available_arms.size() < cell_->arms().size()) {
+      robot::CollisionCheckerOptions contact_only;
+      contact_only.check_self = false;
+      contact_only.check_arm_arm = false;
+      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> contact =
+          cell_->MakeCollisionChecker({box}, {}, contact_only);
+      if (!contact.ok()) return contact.status();
+      absl::StatusOr<robot::CollisionReport> report = (*contact)->Check(start, true);
+      if (!report.ok()) return report.status();
+      for (const robot::CollisionContact& c : report->contacts) {
+        for (size_t k = 0; k < cell_->arms().size(); ++k) {
+          const std::string prefix = absl::StrCat(cell_->arms()[k].name, "/");
+          if (available[k]) continue;
+          if ((c.body_a == box.name && absl::StartsWith(c.body_b, prefix)) ||
+              (c.body_b == box.name && absl::StartsWith(c.body_a, prefix))) {
+            against_frozen = true;
+          }
+        }
+      }
+    }
+    if (!against_frozen) scene_boxes.push_back(box);
+  }
+
   // Kinematics of every action on every available arm.
   absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
   if (!acceptor.ok()) return acceptor.status();
@@ -835,7 +864,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     relay.place_position_m = action.place_position_m;
     relay.held_size_m = action.held_size_m;
     relay.pick_object_id = action.pick_object_id;
-    relay.obstacles = request.scene_boxes;
+    relay.obstacles = scene_boxes;
     // Keep the spots other actions release at free too: one of them may run in this round.
     for (const auto& [other_id, other] : action_of) {
       if (other_id == id) continue;
@@ -1093,7 +1122,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     };
     absl::StatusOr<DualArmTrajectory> trajectory =
         MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       motion_actions, lookup, request.scene_boxes);
+                       motion_actions, lookup, scene_boxes);
     if (trajectory.ok()) {
       for (const ScheduledAction& action : round.actions) {
         if (action.relay()) plan.relay_actions.emplace(action.subtask_id, relay_action.at(action.subtask_id));

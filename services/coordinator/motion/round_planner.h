@@ -36,7 +36,9 @@
 // is not done: the caller grounds it again on the next observation and the other arm finishes it as an
 // ordinary subtask.
 //
-// Collision world per phase: the cell's table and obstacles, the request's scene boxes minus the picked
+// Collision world per phase: the cell's table and obstacles, the request's scene boxes (less any box that
+// touches an unavailable arm at the start: a faulted arm froze where it stopped and what it dropped may rest
+// against it; the arm-arm check still keeps the working arm clear of it) minus the picked
 // objects from their descent on, minus each action's place target during its place descent and ascent; held
 // objects (HeldObject::BelowTool of held_size_m, turned with the tool's grasp yaw) attached between grasp and
 // release, their bottom raised by support_clearance_m on the pick ascent and the place descent; placed objects

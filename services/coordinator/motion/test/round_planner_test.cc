@@ -1,7 +1,8 @@
 // PlanRound and the 12-D planner on the default simulated cell (deploy/cells/sim_default.yaml). Every
 // returned trajectory is re-checked by an independent dense check: a separate cell model WITHOUT the
 // planner's collision padding, sampled every 0.002 rad (5x finer than the planner's 0.01 rad), with the held
-// objects the gripper events imply, and every tool tip inside the cell's safety envelope (the arm gateway's test).
+// objects the gripper events imply, and every tool tip inside the cell's safety envelope (the arm gateway's
+// test).
 #include "services/coordinator/motion/round_planner.h"
 
 #include <gmock/gmock.h>
@@ -182,6 +183,39 @@ TEST_F(RoundPlannerTest, UnavailableArmNeverMoves) {
   ExpectSafe(plan->trajectory, request);
 }
 
+// A faulted arm froze where it stopped, and the block it dropped rests against its suction cup: the other
+// arm still plans (without that box against the frozen arm, no plan could start), and the frozen arm never
+// moves.
+TEST_F(RoundPlannerTest, ABoxAgainstAFaultedArmDoesNotBlockTheOtherArm) {
+  RoundRequest request;
+  request.arms = ParkedArms();
+  request.arms[0].available = false;
+  const Eigen::Vector3d tip =
+      planning_cell_->arms()[0].ToolPoseInWorld(request.arms[0].joints_rad).translation();
+  robot::BoxObstacle dropped;
+  dropped.name = "dropped";
+  dropped.pose_in_world = robot::MakePoseXyzYaw(tip - Eigen::Vector3d(0, 0, 0.015), 0.0);
+  dropped.size_m = Eigen::Vector3d(0.04, 0.04, 0.04);  // Overlaps the cup by 5 mm.
+  const robot::BoxObstacle a = Block("a", 0.30, -0.10);
+  request.scene_boxes = {dropped, a};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.40, -0.15, 0.04))};
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_EQ(plan->round.actions[0].arm, "right");
+  for (const Eigen::VectorXd& q : plan->trajectory.positions) {
+    EXPECT_LT((q.segment(0, 6) - request.arms[0].joints_rad).norm(), 1e-12);
+  }
+  RoundRequest without_dropped = request;
+  without_dropped.scene_boxes = {a};
+  ExpectSafe(plan->trajectory, without_dropped);
+
+  // With both arms available that contact is a real collision of the start state.
+  request.arms[0].available = true;
+  EXPECT_FALSE(planner_->PlanRound(request).ok());
+}
+
 // Perception reads the block's top 0.5 mm low, so at its grasp and release the held box dips into the table.
 // Resting on its support is not a collision; without the support clearance the failure names the bodies.
 TEST_F(RoundPlannerTest, HeldBoxRestingOnItsSupportIsNotACollision) {
@@ -232,7 +266,8 @@ TEST_F(RoundPlannerTest, NeighbourTouchingFromTheSideDoesNotBlockTheLift) {
       verifying_cell_->MakeCollisionChecker({neighbour}, {});
   ASSERT_TRUE(arms_only.ok());
   for (double t = 0.0; t <= plan->trajectory.duration_s(); t += 0.002) {
-    ASSERT_TRUE((*arms_only)->IsCollisionFree(plan->trajectory.PositionAt(t))) << "arm hits neighbour at " << t;
+    ASSERT_TRUE((*arms_only)->IsCollisionFree(plan->trajectory.PositionAt(t)))
+        << "arm hits neighbour at " << t;
   }
 
   // The same object released onto an occupied spot.
@@ -388,7 +423,8 @@ TEST_F(JointSpacePlannerTest, FreeSpacePathStaysInsideTheSafetyEnvelope) {
   const cell::CellConfig& config = cell_->config();
   auto inside = [&](const Eigen::VectorXd& q) {
     for (int k = 0; k < 2; ++k) {
-      if (!cell::ToolTipInsideEnvelope(config, cell_->arms()[k].ToolPoseInWorld(q.segment(6 * k, 6)).translation()))
+      if (!cell::ToolTipInsideEnvelope(config,
+                                       cell_->arms()[k].ToolPoseInWorld(q.segment(6 * k, 6)).translation()))
         return false;
     }
     return true;
