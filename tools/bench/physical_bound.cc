@@ -9,6 +9,7 @@
 #include "services/arm_gateway/tasks/scene_text.h"
 #include "services/arm_gateway/tasks/task_registry.h"
 #include "services/coordinator/motion/reach_bound.h"
+#include "services/coordinator/motion/testing/family_scenes.h"
 
 namespace exs2d::bench {
 
@@ -45,18 +46,12 @@ absl::StatusOr<EpisodeBound> PhysicalBound::Compute(absl::string_view family, ui
   for (const domain::SceneObject& object : scene.objects) object_of[object.id] = &object;
   std::vector<coordinator::PickPlaceAction> actions;
   for (const tasks::OracleAction& o : *oracle) {
-    coordinator::PickPlaceAction action;
-    action.subtask_id = o.subtask_id;
-    action.pick_position_m = o.pick_position_m;
-    action.pick_yaw_rad = o.pick_yaw_rad;
-    action.place_position_m = o.place_position_m;
-    action.place_yaw_rad = o.place_yaw_rad;
-    action.pick_object_id = o.object_id;
-    action.place_target_id = o.target_object_id;
-    if (auto it = object_of.find(o.object_id); it != object_of.end()) {
-      action.held_size_m = Eigen::Vector3d(it->second->size_x_m, it->second->size_y_m, it->second->size_z_m);
+    auto object = object_of.find(o.object_id);
+    if (object == object_of.end()) {
+      return absl::InternalError(absl::StrCat(family, " seed ", seed, ": subtask ", o.subtask_id,
+                                              " picks unknown object ", o.object_id));
     }
-    actions.push_back(std::move(action));
+    actions.push_back(coordinator::testing::ToPickPlaceAction(o, *object->second));
   }
   absl::StatusOr<coordinator::ReachAwareBound> bound =
       coordinator::ComputeReachAwareBound(*cell_, episode->subtasks, actions);

@@ -11,7 +11,8 @@
 //
 // Thread-safety: PhysicalBound is immutable after Create; Compute may run concurrently.
 // Status codes: Create: the cell file's (NOT_FOUND, INVALID_ARGUMENT). Compute: NOT_FOUND for an unknown
-// family, INVALID_ARGUMENT for a bad split or a generator failure.
+// family, INVALID_ARGUMENT for a bad split or a generator failure, INTERNAL when the demonstrator names an
+// object the episode lacks.
 #ifndef EXS2D_TOOLS_BENCH_PHYSICAL_BOUND_H_
 #define EXS2D_TOOLS_BENCH_PHYSICAL_BOUND_H_
 

@@ -17,7 +17,9 @@ namespace {
 
 namespace tasks = arm_gateway::tasks;
 
-PickPlaceAction ToAction(const tasks::OracleAction& oracle, const domain::SceneObject& object) {
+}  // namespace
+
+PickPlaceAction ToPickPlaceAction(const tasks::OracleAction& oracle, const domain::SceneObject& object) {
   PickPlaceAction action;
   action.subtask_id = oracle.subtask_id;
   action.pick_position_m = oracle.pick_position_m;
@@ -29,6 +31,8 @@ PickPlaceAction ToAction(const tasks::OracleAction& oracle, const domain::SceneO
   action.place_target_id = oracle.target_object_id;
   return action;
 }
+
+namespace {
 
 // Fills scene->request (and ready_subtasks) from the episode, its done subtasks and the current poses.
 absl::Status BuildRequest(const RoundPlanner& planner, FamilyScene* scene) {
@@ -85,7 +89,7 @@ absl::Status BuildRequest(const RoundPlanner& planner, FamilyScene* scene) {
       return absl::InternalError(absl::StrCat(scene->family, " seed ", scene->seed, ": subtask ", id,
                                               " picks unknown object ", oracle.object_id));
     }
-    request.actions.push_back(ToAction(oracle, *object->second));
+    request.actions.push_back(ToPickPlaceAction(oracle, *object->second));
     scene->ready_subtasks += is_ready;
   }
   for (size_t k = 0; k < planner.cell().arms().size(); ++k) {

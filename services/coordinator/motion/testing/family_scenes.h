@@ -21,6 +21,7 @@
 
 #include "absl/status/statusor.h"
 #include "services/arm_gateway/tasks/episode.h"
+#include "services/arm_gateway/tasks/oracle.h"
 #include "services/coordinator/motion/round_planner.h"
 
 namespace exs2d::coordinator::testing {
@@ -40,6 +41,11 @@ struct FamilyScene {
 // The episode of `family` for `seed` (evaluation split) in the planner's cell workspace, as its first round.
 absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const std::string& family,
                                             uint64_t seed);
+
+// The round planner's action for a scripted-demonstrator action; `object` is the picked scene object (its
+// size is the held box).
+PickPlaceAction ToPickPlaceAction(const arm_gateway::tasks::OracleAction& oracle,
+                                  const domain::SceneObject& object);
 
 // `per_family` seeds (first_seed, first_seed + 1, ...) of every family, in DESIGN §5 order.
 absl::StatusOr<std::vector<FamilyScene>> MakeFamilyScenes(const RoundPlanner& planner, int per_family,
