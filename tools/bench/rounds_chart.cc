@@ -16,6 +16,7 @@ namespace {
 
 constexpr int kLeft = 70, kRight = 20, kTop = 60, kBottom = 100;
 const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kText(40, 40, 40), kWhite(255, 255, 255);
+const cv::Scalar kPhysicalBound(40, 39, 214);  // BGR: red.
 
 void Text(cv::Mat& image, const std::string& text, cv::Point origin, double scale, const cv::Scalar& color,
           int thickness = 1) {
@@ -80,7 +81,8 @@ absl::StatusOr<cv::Mat> DrawRoundsChart(const Summary& summary, const std::strin
   struct Group {
     std::string label;
     std::vector<double> values;  // Per charted configuration; < 0 when absent.
-    double bound = 0.0;
+    double bound = 0.0;          // DAG-only.
+    double physical = 0.0;       // Physical bound; 0 when the records have none.
   };
   const ConfigSummary* bound_source = nullptr;
   for (const ConfigSummary* c : charted) {
@@ -100,19 +102,26 @@ absl::StatusOr<cv::Mat> DrawRoundsChart(const Summary& summary, const std::strin
     if (bound_source != nullptr) {
       const GroupStats* s = summary.Find(bound_source->config.name, family);
       if (s != nullptr) g.bound = s->mean_lower_bound;
+      if (s != nullptr && s->finished > 0 && s->physical_bounded == s->finished)
+        g.physical = s->mean_physical_bound;
     }
     groups.push_back(std::move(g));
   }
   Group macro;
   macro.label = "macro-average";
   for (const ConfigSummary* c : charted) macro.values.push_back(c->macro.mean_rounds);
-  if (bound_source != nullptr) macro.bound = bound_source->macro.mean_lower_bound;
+  if (bound_source != nullptr) {
+    macro.bound = bound_source->macro.mean_lower_bound;
+    macro.physical = bound_source->macro.mean_physical_bound;
+  }
+  const bool any_physical =
+      std::any_of(groups.begin(), groups.end(), [](const Group& g) { return g.physical > 0; });
   groups.push_back(std::move(macro));
 
   double max_value = 1.0;
   for (const Group& g : groups) {
     for (double v : g.values) max_value = std::max(max_value, v);
-    max_value = std::max(max_value, g.bound);
+    max_value = std::max(max_value, std::max(g.bound, g.physical));
   }
   const double step = NiceStep(max_value * 1.15);
   const double axis_max = step * std::ceil(max_value * 1.15 / step);
@@ -158,6 +167,10 @@ absl::StatusOr<cv::Mat> DrawRoundsChart(const Summary& summary, const std::strin
         const int y = y_of(g.bound);
         DashedLine(image, {x0 - 6, y}, {x0 + bars_w + 6, y}, kBlack, 2);
       }
+      if (g.physical > 0) {
+        const int y = y_of(g.physical);
+        DashedLine(image, {x0 - 6, y}, {x0 + bars_w + 6, y}, kPhysicalBound, 2);
+      }
       double scale = 0.45;
       while (scale > 0.3 && TextWidth(g.label, scale) > group_w - 6) scale -= 0.03;
       Text(image, g.label, {group_x + (group_w - TextWidth(g.label, scale)) / 2, base_y + 22}, scale, kBlack);
@@ -180,7 +193,8 @@ absl::StatusOr<cv::Mat> DrawRoundsChart(const Summary& summary, const std::strin
       lx += item_w;
     };
     for (const ConfigSummary* c : charted) legend_item(c->config.label, ConfigColor(c->config.name), false);
-    if (bound_source != nullptr) legend_item("rounds lower bound (two arms)", kBlack, true);
+    if (bound_source != nullptr) legend_item("rounds lower bound, DAG only", kBlack, true);
+    if (any_physical) legend_item("physical bound (each arm's reach)", kPhysicalBound, true);
     return image;
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("rounds chart: OpenCV: ", e.what()));

@@ -58,6 +58,25 @@ TEST(RoundsChartTest, ChartsOnlyMainModesWhenAnyRan) {
   EXPECT_EQ(PixelsOfColor(*image, ConfigColor("no_mask")), 0);
 }
 
+// The physical bound gets its own (red) dashed line, only when the records carry it.
+TEST(RoundsChartTest, DrawsThePhysicalBoundWhenTheRecordsHaveIt) {
+  const cv::Scalar red(40, 39, 214);
+  absl::StatusOr<cv::Mat> without = DrawRoundsChart(ThreeModes(), "rounds");
+  ASSERT_TRUE(without.ok());
+  EXPECT_EQ(PixelsOfColor(*without, red), 0);
+  std::vector<EpisodeRecord> records;
+  for (const std::string& family : Families()) {
+    for (const char* config : {"sequential", "dual_paper_greedy", "dual_optimal"}) {
+      EpisodeRecord r = MakeRecord(config, family, 1, 1.0, 4, 2);
+      r.rounds_physical_bound = 3;
+      records.push_back(r);
+    }
+  }
+  absl::StatusOr<cv::Mat> with = DrawRoundsChart(Summarize(records, MainConfigs(), Families()), "rounds");
+  ASSERT_TRUE(with.ok());
+  EXPECT_GT(PixelsOfColor(*with, red), 0);
+}
+
 TEST(RoundsChartTest, EmptySummaryIsInvalidArgument) {
   EXPECT_EQ(DrawRoundsChart(Summary{}, "rounds").status().code(), absl::StatusCode::kInvalidArgument);
 }
