@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
@@ -36,12 +37,9 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
     }
   }
 
-  // IK filter: the arm's own links, the table and static obstacles, the envelope; no arm-arm check.
-  robot::CollisionCheckerOptions checker_options = cell.WithSafetyEnvelope();
-  checker_options.check_arm_arm = false;
-  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
-      cell.MakeCollisionChecker({}, {}, checker_options);
-  if (!checker.ok()) return checker.status();
+  // The round planner's IK filter, the other arm parked (it ignores arm-arm contacts anyway).
+  absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(cell);
+  if (!acceptor.ok()) return acceptor.status();
   Eigen::VectorXd parked(cell.total_dof());
   std::vector<int> offsets;
   int offset = 0;
@@ -50,14 +48,6 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
     offsets.push_back(offset);
     offset += arm.robot->dof();
   }
-  auto accept_for = [&](int k) -> robot::IkAcceptFn {
-    const robot::CellCollisionChecker* check = checker->get();
-    return [check, &parked, k, &offsets](const Eigen::VectorXd& q) {
-      Eigen::VectorXd state = parked;
-      state.segment(offsets[k], q.size()) = q;
-      return check->IsCollisionFree(state.data());
-    };
-  };
 
   ReachAwareBound result;
   SchedulingProblem problem;
@@ -74,7 +64,7 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
     SubtaskReach reach{subtask.id, {}, {}};
     for (size_t k = 0; k < cell.arms().size(); ++k) {
       const cell::CellArm& arm = cell.arms()[k];
-      const robot::IkAcceptFn accept = accept_for(static_cast<int>(k));
+      const robot::IkAcceptFn accept = acceptor->For(parked, offsets[k]);
       reach.pick.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
                                           options.approach_height_m, arm.home_joints, accept,
                                           options.cartesian));

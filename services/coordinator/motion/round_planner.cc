@@ -13,6 +13,7 @@
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/path_validation.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/scheduling/scheduler.h"
@@ -67,9 +68,6 @@ bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
   const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
   return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
 }
-
-// For error messages: the colliding bodies of a configuration the IK filter rejects.
-using WhyNotFn = std::function<std::string(const Eigen::VectorXd&)>;
 
 // Straight descent from the hover solution; if that branch cannot reach the target continuously (a joint
 // limit or a singularity on the way), solve the target itself and rise straight to the hover instead.
@@ -166,43 +164,6 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
   }
   return first_error;
 }
-
-// IK filter: the arm's own links clear of each other and of the table and static obstacles, the other arms at
-// `start` (arm-arm contacts are left to the pair checks and the planner), every tool tip inside the cell's
-// safety envelope.
-class IkAcceptor {
- public:
-  static absl::StatusOr<IkAcceptor> Create(const cell::CellModel& cell) {
-    robot::CollisionCheckerOptions options = cell.WithSafetyEnvelope();
-    options.check_arm_arm = false;
-    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
-        cell.MakeCollisionChecker({}, {}, options);
-    if (!checker.ok()) return checker.status();
-    return IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker>(*std::move(checker)));
-  }
-  robot::IkAcceptFn For(const Eigen::VectorXd& start, int offset) const {
-    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
-    return [checker, start, offset](const Eigen::VectorXd& q) {
-      Eigen::VectorXd state = start;
-      state.segment(offset, q.size()) = q;
-      return checker->IsCollisionFree(state.data());
-    };
-  }
-
-  WhyNotFn WhyNot(const Eigen::VectorXd& start, int offset) const {
-    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
-    return [checker, start, offset](const Eigen::VectorXd& q) {
-      Eigen::VectorXd state = start;
-      state.segment(offset, q.size()) = q;
-      return FirstContacts(*checker, state, state, 1.0);
-    };
-  }
-
- private:
-  explicit IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker> checker)
-      : checker_(std::move(checker)) {}
-  std::shared_ptr<const robot::CellCollisionChecker> checker_;
-};
 
 // Accumulates the round's trajectory phase by phase from the current state.
 class MotionBuilder {
@@ -781,30 +742,28 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   // A faulted arm holds where it stopped, and the object it dropped may rest against it: boxes touching an
   // unavailable arm at the start are left out, or no plan could start. The working arm is still kept clear
   // of the frozen arm's links by the arm-arm check.
-  std::vector<robot::BoxObstacle> scene_boxes;
-  for (const robot::BoxObstacle& box : request.scene_boxes) {
-    bool against_frozen = false;
-    if (available_arms.size() < cell_->arms().size()) {
-      robot::CollisionCheckerOptions contact_only;
-      contact_only.check_self = false;
-      contact_only.check_arm_arm = false;
-      absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> contact =
-          cell_->MakeCollisionChecker({box}, {}, contact_only);
-      if (!contact.ok()) return contact.status();
-      absl::StatusOr<robot::CollisionReport> report = (*contact)->Check(start, true);
-      if (!report.ok()) return report.status();
+  std::set<std::string> against_frozen;
+  if (available_arms.size() < cell_->arms().size() && !request.scene_boxes.empty()) {
+    robot::CollisionCheckerOptions contact_only;
+    contact_only.check_self = false;
+    contact_only.check_arm_arm = false;
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> contact =
+        cell_->MakeCollisionChecker(request.scene_boxes, {}, contact_only);
+    if (!contact.ok()) return contact.status();
+    absl::StatusOr<robot::CollisionReport> report = (*contact)->Check(start, true);
+    if (!report.ok()) return report.status();
+    for (size_t k = 0; k < cell_->arms().size(); ++k) {
+      if (available[k]) continue;
+      const std::string prefix = absl::StrCat(cell_->arms()[k].name, "/");
       for (const robot::CollisionContact& c : report->contacts) {
-        for (size_t k = 0; k < cell_->arms().size(); ++k) {
-          const std::string prefix = absl::StrCat(cell_->arms()[k].name, "/");
-          if (available[k]) continue;
-          if ((c.body_a == box.name && absl::StartsWith(c.body_b, prefix)) ||
-              (c.body_b == box.name && absl::StartsWith(c.body_a, prefix))) {
-            against_frozen = true;
-          }
-        }
+        if (absl::StartsWith(c.body_a, prefix)) against_frozen.insert(c.body_b);
+        if (absl::StartsWith(c.body_b, prefix)) against_frozen.insert(c.body_a);
       }
     }
-    if (!against_frozen) scene_boxes.push_back(box);
+  }
+  std::vector<robot::BoxObstacle> scene_boxes;
+  for (const robot::BoxObstacle& box : request.scene_boxes) {
+    if (against_frozen.count(box.name) == 0) scene_boxes.push_back(box);
   }
 
   // Kinematics of every action on every available arm.

@@ -1,0 +1,66 @@
+// The IK filter of the round planner and the reach bound: a configuration of one arm is accepted when its own
+// links are clear of each other and of the table and static obstacles, with the other arms at `start`
+// (arm-arm contacts are left to the pair checks and the planner, as the other arm can move), and every tool
+// tip is inside the cell's safety envelope.
+//
+// Thread-safety: immutable; the functions it returns share one checker and may run concurrently.
+// Status codes: Create returns the cell's MakeCollisionChecker errors.
+#ifndef EXS2D_SERVICES_COORDINATOR_MOTION_IK_ACCEPTOR_H_
+#define EXS2D_SERVICES_COORDINATOR_MOTION_IK_ACCEPTOR_H_
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+
+#include "Eigen/Core"
+#include "absl/status/statusor.h"
+#include "common/cell/cell_model.h"
+#include "common/robot/cell_collision_checker.h"
+#include "common/robot/inverse_kinematics.h"
+#include "services/coordinator/motion/path_validation.h"
+
+namespace exs2d::coordinator {
+
+// The colliding bodies of a rejected configuration, for error messages ("left/link3 / left/link5").
+using WhyNotFn = std::function<std::string(const Eigen::VectorXd&)>;
+
+class IkAcceptor final {
+ public:
+  static absl::StatusOr<IkAcceptor> Create(const cell::CellModel& cell) {
+    robot::CollisionCheckerOptions options = cell.WithSafetyEnvelope();
+    options.check_arm_arm = false;
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+        cell.MakeCollisionChecker({}, {}, options);
+    if (!checker.ok()) return checker.status();
+    return IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker>(*std::move(checker)));
+  }
+
+  // For the arm whose joints start at `offset` of the cell state `start`.
+  robot::IkAcceptFn For(const Eigen::VectorXd& start, int offset) const {
+    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
+    return [checker, start, offset](const Eigen::VectorXd& q) {
+      Eigen::VectorXd state = start;
+      state.segment(offset, q.size()) = q;
+      return checker->IsCollisionFree(state.data());
+    };
+  }
+
+  WhyNotFn WhyNot(const Eigen::VectorXd& start, int offset) const {
+    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
+    return [checker, start, offset](const Eigen::VectorXd& q) {
+      Eigen::VectorXd state = start;
+      state.segment(offset, q.size()) = q;
+      return FirstContacts(*checker, state, state, 1.0);
+    };
+  }
+
+ private:
+  explicit IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker> checker)
+      : checker_(std::move(checker)) {}
+  std::shared_ptr<const robot::CellCollisionChecker> checker_;
+};
+
+}  // namespace exs2d::coordinator
+
+#endif  // EXS2D_SERVICES_COORDINATOR_MOTION_IK_ACCEPTOR_H_
