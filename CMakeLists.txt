@@ -31,6 +31,7 @@ endif()
 
 add_subdirectory(proto)
 add_subdirectory(common)
+add_subdirectory(sim)
 add_subdirectory(services)
 add_subdirectory(clients)
 add_subdirectory(tools)

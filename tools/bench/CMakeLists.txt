@@ -20,7 +20,7 @@ exs2d_cc_library(AREA bench NAME physical_bound
   SRCS physical_bound.cc
   HDRS physical_bound.h
   PUBLIC_DEPS exs2d::common::cell_model absl::statusor absl::strings
-  PRIVATE_DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes exs2d::arm_gateway::tasks)
+  PRIVATE_DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes exs2d::sim::tasks)
 
 exs2d_cc_binary(NAME bench
   SRCS bench_main.cc

@@ -5,15 +5,15 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/cell/cell_config.h"
-#include "services/arm_gateway/tasks/oracle.h"
-#include "services/arm_gateway/tasks/scene_text.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/oracle.h"
+#include "sim/tasks/scene_text.h"
+#include "sim/tasks/task_registry.h"
 #include "services/coordinator/motion/reach_bound.h"
 #include "services/coordinator/motion/testing/family_scenes.h"
 
 namespace exs2d::bench {
 
-namespace tasks = arm_gateway::tasks;
+namespace tasks = sim::tasks;
 
 absl::StatusOr<std::unique_ptr<PhysicalBound>> PhysicalBound::Create(const std::string& cell_file) {
   absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(cell_file);

@@ -15,27 +15,21 @@ exs2d_cc_test(AREA coordinator NAME motion_relay SRCS test/relay_round_test.cc
 exs2d_cc_test(AREA coordinator NAME reach_bound SRCS test/reach_bound_test.cc
   DEPS exs2d::coordinator::motion)
 
-# First-round requests from the benchmark task families' scene generators (a pure C++ library of the arm
-# gateway, no MuJoCo), for the motion benchmark and the family-scene test.
-if(TARGET exs2d::arm_gateway::tasks)
-  exs2d_cc_library(AREA coordinator NAME motion_family_scenes
-    SRCS testing/family_scenes.cc
-    HDRS testing/family_scenes.h
-    PUBLIC_DEPS exs2d::coordinator::motion exs2d::arm_gateway::tasks absl::statusor
-    PRIVATE_DEPS exs2d::coordinator::scheduling absl::strings)
-  exs2d_cc_test(AREA coordinator NAME motion_family_scenes SRCS test/family_scenes_test.cc
-    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
-  exs2d_cc_test(AREA coordinator NAME motion_relay_family_scenes SRCS test/relay_family_scenes_test.cc
-    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
-  exs2d_cc_test(AREA coordinator NAME motion_pair_sequencing SRCS test/pair_sequencing_family_test.cc
-    DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
-  exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
-    DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes nlohmann_json::nlohmann_json)
-  if(TARGET exs2d_coordinator_motion_benchmark)
-    target_compile_definitions(exs2d_coordinator_motion_benchmark PRIVATE EXS2D_HAVE_FAMILY_SCENES=1)
-  endif()
-else()
-  message(STATUS "coordinator/motion: services/arm_gateway/tasks not found; family-scene benchmark not built")
-  exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
-    DEPS exs2d::coordinator::motion nlohmann_json::nlohmann_json)
+# First-round requests from the benchmark task families' scene generators (the pure C++ simulation
+# library sim/tasks, no MuJoCo), for the motion benchmark and the family-scene test.
+exs2d_cc_library(AREA coordinator NAME motion_family_scenes
+  SRCS testing/family_scenes.cc
+  HDRS testing/family_scenes.h
+  PUBLIC_DEPS exs2d::coordinator::motion exs2d::sim::tasks absl::statusor
+  PRIVATE_DEPS exs2d::coordinator::scheduling absl::strings)
+exs2d_cc_test(AREA coordinator NAME motion_family_scenes SRCS test/family_scenes_test.cc
+  DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+exs2d_cc_test(AREA coordinator NAME motion_relay_family_scenes SRCS test/relay_family_scenes_test.cc
+  DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+exs2d_cc_test(AREA coordinator NAME motion_pair_sequencing SRCS test/pair_sequencing_family_test.cc
+  DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
+  DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes nlohmann_json::nlohmann_json)
+if(TARGET exs2d_coordinator_motion_benchmark)
+  target_compile_definitions(exs2d_coordinator_motion_benchmark PRIVATE EXS2D_HAVE_FAMILY_SCENES=1)
 endif()

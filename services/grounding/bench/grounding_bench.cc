@@ -1,6 +1,6 @@
 // Grounding figures as JSON (services/grounding/README.md quotes them):
 //  - latency of DescribeScene + GroundSubtask on one 640x480 observation, one thread;
-//  - accuracy over the simulated task families' generated episodes (services/arm_gateway/tasks), rendered by
+//  - accuracy over the simulated task families' generated episodes (sim/tasks), rendered by
 //    the test-only synthetic renderer: every ground-truth subtask is grounded in DAG order on a fresh render of
 //    the current state, the picked object is moved where the predicted place pose puts it (rotated about the
 //    suction point by place.yaw - pick.yaw), and the episode is scored with the families' own evaluator.
@@ -26,9 +26,9 @@
 #include <nlohmann/json.hpp>
 
 #include "common/domain/subtask.h"
-#include "services/arm_gateway/tasks/episode.h"
-#include "services/arm_gateway/tasks/episode_evaluator.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/task_registry.h"
 #include <grpcpp/grpcpp.h>
 
 #include <thread>
@@ -44,7 +44,7 @@
 namespace exs2d::grounding {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 struct State {
   domain::Se2Pose pose;

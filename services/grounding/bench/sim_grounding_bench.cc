@@ -42,9 +42,9 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "common/domain/subtask.h"
-#include "services/arm_gateway/tasks/episode.h"
-#include "services/arm_gateway/tasks/episode_evaluator.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/task_registry.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/perception/heightmap.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
@@ -53,7 +53,7 @@
 namespace exs2d::grounding {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 constexpr double kPickTarget = 0.99;
 constexpr double kPlaceTarget = 0.98;

@@ -35,7 +35,7 @@ int Run(int argc, char** argv) {
        {"stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit"}) {
     std::vector<double> ms;
     for (int seed = 1000; seed < 1000 + seeds; ++seed) {
-      if (!(*scene)->Reset(family, seed, arm_gateway::tasks::Split::kEval).ok()) return 1;
+      if (!(*scene)->Reset(family, seed, sim::tasks::Split::kEval).ok()) return 1;
       absl::StatusOr<Observation> observation = (*scene)->Capture();
       if (!observation.ok()) return 1;
       for (int i = 0; i < reps; ++i) {

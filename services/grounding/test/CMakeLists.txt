@@ -25,13 +25,13 @@ if(TARGET exs2d::arm_gateway::sim_tasks AND TARGET exs2d::arm_gateway::sim_cell 
     SRCS sim_scene.cc sim_grounding_scorer.cc
     HDRS sim_scene.h sim_grounding_scorer.h
     PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::perception exs2d::arm_gateway::sim
-      exs2d::arm_gateway::tasks exs2d::common::domain
+      exs2d::sim::tasks exs2d::common::domain
     PRIVATE_DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_test_util
       exs2d::common::cell
       exs2d::common::status absl::strings absl::str_format)
 
   exs2d_cc_test(AREA grounding NAME sim_scenes
     SRCS sim_scenes_test.cc
-    DEPS exs2d::grounding::sim_scene exs2d::grounding::classical exs2d::arm_gateway::tasks
+    DEPS exs2d::grounding::sim_scene exs2d::grounding::classical exs2d::sim::tasks
     TIMEOUT 300)
 endif()

@@ -6,12 +6,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "services/arm_gateway/tasks/episode_evaluator.h"
+#include "sim/tasks/episode_evaluator.h"
 
 namespace exs2d::grounding::testing {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 const tasks::Goal* GoalOf(const tasks::Episode& episode, const std::string& id) {
   for (const tasks::Goal& g : episode.goals) {

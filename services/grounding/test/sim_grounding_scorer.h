@@ -16,7 +16,7 @@
 #include <Eigen/Core>
 
 #include "common/domain/scene.h"
-#include "services/arm_gateway/tasks/episode.h"
+#include "sim/tasks/episode.h"
 #include "services/grounding/grounder.h"
 
 namespace exs2d::grounding::testing {
@@ -30,12 +30,12 @@ struct SubtaskScore {
 };
 
 // `poses` are the current object poses (all objects); `truth` the subtask's ground-truth target.
-SubtaskScore ScoreGrounding(const arm_gateway::tasks::Episode& episode,
-                            const arm_gateway::tasks::ObjectPoseMap& poses,
-                            const arm_gateway::tasks::PlaceTarget& truth, const GroundingResult& result);
+SubtaskScore ScoreGrounding(const sim::tasks::Episode& episode,
+                            const sim::tasks::ObjectPoseMap& poses,
+                            const sim::tasks::PlaceTarget& truth, const GroundingResult& result);
 
 // Whether world point `p` lies inside `object`'s colliding boxes at `pose`, grown by margin_m.
-bool PointOnFootprint(const arm_gateway::tasks::TaskObject& object, const arm_gateway::tasks::ObjectPose3& pose,
+bool PointOnFootprint(const sim::tasks::TaskObject& object, const sim::tasks::ObjectPose3& pose,
                       const Eigen::Vector2d& p, double margin_m);
 
 }  // namespace exs2d::grounding::testing

@@ -18,7 +18,7 @@ namespace exs2d::grounding::testing {
 namespace {
 
 namespace sim = ::exs2d::arm_gateway::sim;
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 std::string ResolvePath(const std::string& path) {
   if (!path.empty() && path.front() == '/') return path;

@@ -27,7 +27,7 @@
 #include "common/domain/scene.h"
 #include "services/arm_gateway/backends/sim/sim_types.h"
 #include "services/arm_gateway/backends/sim/sim_world.h"
-#include "services/arm_gateway/tasks/episode.h"
+#include "sim/tasks/episode.h"
 #include "services/grounding/perception/observation.h"
 
 namespace exs2d::grounding::testing {
@@ -44,8 +44,8 @@ class SimScene final {
   static absl::StatusOr<std::unique_ptr<SimScene>> Create(const SimSceneOptions& options = {});
 
   // Generates the family's episode for (seed, split) in the cell workspace and resets the world to it.
-  absl::StatusOr<arm_gateway::tasks::Episode> Reset(absl::string_view family, std::uint64_t seed,
-                                                    arm_gateway::tasks::Split split);
+  absl::StatusOr<sim::tasks::Episode> Reset(absl::string_view family, std::uint64_t seed,
+                                                    sim::tasks::Split split);
   // Teleports an object (its frame: footprint centre at its bottom) and rebuilds the world with every other
   // object where physics left it; physics is not stepped, so the next Capture shows the object exactly there.
   absl::Status MoveObject(const std::string& id, const domain::Se2Pose& pose, double z_m);
@@ -62,18 +62,18 @@ class SimScene final {
   // The cell workspace as grounding requests carry it (z from 0 to the cell's z_max).
   const WorkspaceBounds& workspace() const { return workspace_; }
   // Ground truth, for scorers only: the current object poses, keyed by id.
-  arm_gateway::tasks::ObjectPoseMap Poses() const;
+  sim::tasks::ObjectPoseMap Poses() const;
 
  private:
   SimScene(std::unique_ptr<arm_gateway::sim::SimWorld> world, arm_gateway::sim::SimWorldConfig config,
-           WorkspaceBounds workspace, arm_gateway::tasks::Workspace task_workspace)
+           WorkspaceBounds workspace, sim::tasks::Workspace task_workspace)
       : world_(std::move(world)), config_(std::move(config)), workspace_(workspace),
         task_workspace_(task_workspace) {}
 
   std::unique_ptr<arm_gateway::sim::SimWorld> world_;
   arm_gateway::sim::SimWorldConfig config_;
   WorkspaceBounds workspace_;
-  arm_gateway::tasks::Workspace task_workspace_;
+  sim::tasks::Workspace task_workspace_;
   std::vector<arm_gateway::sim::SimObjectSpec> objects_;
   std::uint64_t seed_ = 0;
 };

@@ -10,7 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/domain/subtask.h"
-#include "services/arm_gateway/tasks/episode.h"
+#include "sim/tasks/episode.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
@@ -18,7 +18,7 @@
 namespace exs2d::grounding {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 using domain::ObjectCategory;
 
 class SimScenesTest : public ::testing::Test {

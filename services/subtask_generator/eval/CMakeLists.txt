@@ -10,15 +10,11 @@ exs2d_cc_test(AREA subtask NAME token_accuracy SRCS test/token_accuracy_test.cc 
   DEPS exs2d::subtask::token_accuracy)
 
 # The ground truth comes from the arm gateway's task families; without them the bench is not built.
-if(TARGET exs2d_arm_gateway_tasks)
-  exs2d_cc_binary(NAME subtask_token_accuracy_bench
-    SRCS token_accuracy_bench.cc
-    DEPS exs2d::subtask::token_accuracy exs2d::subtask::backend_factory exs2d::arm_gateway::tasks
-         nlohmann_json::nlohmann_json absl::strings absl::time)
-  # The figure the issue asks for, as a test: rules token accuracy over 400 evaluation episodes.
-  exs2d_cc_test(AREA subtask NAME rules_token_accuracy
-    SRCS test/rules_token_accuracy_test.cc
-    DEPS exs2d::subtask::token_accuracy exs2d::subtask::backend_factory exs2d::arm_gateway::tasks)
-else()
-  message(STATUS "subtask_generator: services/arm_gateway/tasks not found; token-accuracy bench not built")
-endif()
+exs2d_cc_binary(NAME subtask_token_accuracy_bench
+  SRCS token_accuracy_bench.cc
+  DEPS exs2d::subtask::token_accuracy exs2d::subtask::backend_factory exs2d::sim::tasks
+       nlohmann_json::nlohmann_json absl::strings absl::time)
+# The figure the issue asks for, as a test: rules token accuracy over 400 evaluation episodes.
+exs2d_cc_test(AREA subtask NAME rules_token_accuracy
+  SRCS test/rules_token_accuracy_test.cc
+  DEPS exs2d::subtask::token_accuracy exs2d::subtask::backend_factory exs2d::sim::tasks)

@@ -1,5 +1,5 @@
 // Token-accuracy bench of a subtask backend on the simulated task families (DESIGN §5): generates episodes
-// with the arm gateway's task library (services/arm_gateway/tasks), feeds each episode's ground-truth scene
+// with the simulation task library (sim/tasks), feeds each episode's ground-truth scene
 // description and instruction to the backend, compares the plan with the ground-truth DAG (token_accuracy.h)
 // and writes the figures per family and per sequence length as JSON.
 //
@@ -25,8 +25,8 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
-#include "services/arm_gateway/tasks/scene_text.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/scene_text.h"
+#include "sim/tasks/task_registry.h"
 #include "services/subtask_generator/backends/backend_factory.h"
 #include "services/subtask_generator/eval/paraphraser.h"
 #include "services/subtask_generator/eval/token_accuracy.h"
@@ -34,7 +34,7 @@
 namespace exs2d::subtask {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 using nlohmann::json;
 
 struct Options {
@@ -219,7 +219,7 @@ int Run(int argc, char** argv) {
                  {"first_seed", options.first_seed},
                  {"stack_order", options.stack_order},
                  {"paraphrase", options.paraphrase},
-                 {"ground_truth", "services/arm_gateway/tasks (TaskFamily::Generate, DescribeScene)"},
+                 {"ground_truth", "sim/tasks (TaskFamily::Generate, DescribeScene)"},
                  {"metric", "word-level Levenshtein over subtask texts in canonical precedence order; "
                             "accuracy = 1 - edits / truth tokens (token_accuracy.h)"},
                  {"overall", overall.ToJson()},

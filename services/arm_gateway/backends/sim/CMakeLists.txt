@@ -53,7 +53,7 @@ exs2d_cc_library(AREA arm_gateway NAME sim
 exs2d_cc_library(AREA arm_gateway NAME sim_tasks
   SRCS sim_task_episode.cc
   HDRS sim_task_episode.h
-  PUBLIC_DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::tasks
+  PUBLIC_DEPS exs2d::arm_gateway::sim exs2d::sim::tasks
   PRIVATE_DEPS exs2d::common::status)
 
 exs2d_cc_library(AREA arm_gateway NAME sim_cell

@@ -5,7 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
-#include "services/arm_gateway/tasks/episode_evaluator.h"
+#include "sim/tasks/episode_evaluator.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {

@@ -1,6 +1,6 @@
 // The `sim` arm backend: one MuJoCo SimWorld behind the gateway's ArmBackend / SimulatedWorld interface, and
 // the factory that makes independent worlds (one per task, run in parallel). Episodes come from the benchmark
-// task families (services/arm_gateway/tasks) through sim_task_episode.h; rewards from their evaluator.
+// task families (sim/tasks) through sim_task_episode.h; rewards from their evaluator.
 //
 // Conversions only: physics, suction and rendering are SimWorld's. Units and frames as in arm_backend.h.
 // Thread-safety: as SimWorld (calls on one world are serialised by the world; EmergencyStop is lock-free).
@@ -21,7 +21,12 @@
 #include "common/cell/cell_config.h"
 #include "services/arm_gateway/arm_backend.h"
 #include "services/arm_gateway/backends/sim/sim_world.h"
-#include "services/arm_gateway/tasks/episode.h"
+#include "sim/tasks/episode.h"
+
+namespace exs2d::arm_gateway {
+// The simulation library's task families (sim/tasks), as the gateway's sim backend names them.
+namespace tasks = ::exs2d::sim::tasks;
+}  // namespace exs2d::arm_gateway
 
 namespace exs2d::arm_gateway::sim {
 

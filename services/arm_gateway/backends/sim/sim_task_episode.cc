@@ -8,8 +8,8 @@
 #include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/sim/mjcf_builder.h"
-#include "services/arm_gateway/tasks/task_family.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/task_family.h"
+#include "sim/tasks/task_registry.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {

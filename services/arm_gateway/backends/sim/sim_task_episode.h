@@ -1,4 +1,4 @@
-// Bridges the benchmark task families (services/arm_gateway/tasks) and the simulator: turns an episode's
+// Bridges the benchmark task families (sim/tasks) and the simulator: turns an episode's
 // objects into simulator objects, resets a world to a (family, seed, split) episode, and reads the final
 // object poses back in the form the episode evaluator scores.
 //
@@ -18,7 +18,12 @@
 #include "absl/strings/string_view.h"
 #include "services/arm_gateway/backends/sim/sim_types.h"
 #include "services/arm_gateway/backends/sim/sim_world.h"
-#include "services/arm_gateway/tasks/episode.h"
+#include "sim/tasks/episode.h"
+
+namespace exs2d::arm_gateway {
+// The simulation library's task families (sim/tasks), as the gateway's sim backend names them.
+namespace tasks = ::exs2d::sim::tasks;
+}  // namespace exs2d::arm_gateway
 
 namespace exs2d::arm_gateway::sim {
 

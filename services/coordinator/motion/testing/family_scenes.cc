@@ -7,15 +7,15 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/cell/cell_model.h"
-#include "services/arm_gateway/tasks/oracle.h"
-#include "services/arm_gateway/tasks/scene_text.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/oracle.h"
+#include "sim/tasks/scene_text.h"
+#include "sim/tasks/task_registry.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator::testing {
 namespace {
 
-namespace tasks = arm_gateway::tasks;
+namespace tasks = sim::tasks;
 
 }  // namespace
 

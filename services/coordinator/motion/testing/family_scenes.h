@@ -1,5 +1,5 @@
 // PlanRound requests built from the benchmark task families' real scene generators
-// (services/arm_gateway/tasks: stack-blocks-in-zone, blocks-in-bowls, symmetric-letters, assemble-kit), for
+// (sim/tasks: stack-blocks-in-zone, blocks-in-bowls, symmetric-letters, assemble-kit), for
 // the motion benchmark and tests. Ground truth stands in for perception and grounding: scene boxes from the
 // episode's objects at their current poses (tasks::DescribeScene → cell::ObstaclesFromScene, zones left
 // out), actions from the scripted demonstrator (tasks::OracleActionFor) for every ready subtask and every
@@ -20,8 +20,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "services/arm_gateway/tasks/episode.h"
-#include "services/arm_gateway/tasks/oracle.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/oracle.h"
 #include "services/coordinator/motion/round_planner.h"
 
 namespace exs2d::coordinator::testing {
@@ -32,8 +32,8 @@ struct FamilyScene {
   int round = 0;  // 0 for the first round.
   RoundRequest request;
   int ready_subtasks = 0;  // Of request.actions, how many are ready now (the rest are pipelining candidates).
-  arm_gateway::tasks::Episode episode;
-  arm_gateway::tasks::ObjectPoseMap poses;  // Current object poses (missing: initial pose).
+  sim::tasks::Episode episode;
+  sim::tasks::ObjectPoseMap poses;  // Current object poses (missing: initial pose).
 
   bool finished() const { return request.done.size() == request.subtasks.size(); }
 };
@@ -44,7 +44,7 @@ absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const s
 
 // The round planner's action for a scripted-demonstrator action; `object` is the picked scene object (its
 // size is the held box).
-PickPlaceAction ToPickPlaceAction(const arm_gateway::tasks::OracleAction& oracle,
+PickPlaceAction ToPickPlaceAction(const sim::tasks::OracleAction& oracle,
                                   const domain::SceneObject& object);
 
 // `per_family` seeds (first_seed, first_seed + 1, ...) of every family, in DESIGN §5 order.

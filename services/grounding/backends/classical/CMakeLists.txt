@@ -16,11 +16,9 @@ exs2d_cc_test(AREA grounding NAME classical
   DEPS exs2d::grounding::classical exs2d::grounding::synthetic_scene)
 
 # Stroke tables against the task families' own (links the tasks library in this test only).
-if(TARGET exs2d::arm_gateway::tasks)
-  exs2d_cc_test(AREA grounding NAME shape_library_drift
-    SRCS test/shape_library_drift_test.cc
-    DEPS exs2d::grounding::shape_library exs2d::arm_gateway::tasks)
-endif()
+exs2d_cc_test(AREA grounding NAME shape_library_drift
+  SRCS test/shape_library_drift_test.cc
+  DEPS exs2d::grounding::shape_library exs2d::sim::tasks)
 
 exs2d_cc_test(AREA grounding NAME scene_cache
   SRCS test/scene_cache_test.cc

@@ -7,7 +7,7 @@
 namespace exs2d::grounding {
 namespace {
 
-// The simulated families' letter cell (services/arm_gateway/tasks/letter_table.h).
+// The simulated families' letter cell (sim/tasks/letter_table.h).
 constexpr double kLetterCellWidthM = 0.045;
 constexpr double kLetterCellHeightM = 0.055;
 constexpr double kLetterStrokeWidthM = 0.01;

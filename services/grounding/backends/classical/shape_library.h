@@ -1,5 +1,5 @@
 // Letters and kit shapes built from box strokes, as the simulated task families build their pieces
-// (services/arm_gateway/tasks/). Each shape is a list of strokes in the shape's own frame: x to the right,
+// (sim/tasks/). Each shape is a list of strokes in the shape's own frame: x to the right,
 // y "up" the letter, origin at the frame the task families place (the footprint centre), meters. Strokes are
 // ~0.02 m tall boxes; only their footprint matters here.
 //
@@ -37,7 +37,7 @@ struct ShapeDefinition {
 // True when the point (shape frame, meters) lies on a stroke.
 bool ShapeContains(const ShapeDefinition& shape, double x_m, double y_m);
 
-// The built-in stroke tables, copied from the simulated families (services/arm_gateway/tasks/letter_table.cc
+// The built-in stroke tables, copied from the simulated families (sim/tasks/letter_table.cc
 // and kit_shape_table.cc; keep in sync): 23 letters in a 0.045 x 0.055 m cell with 0.01 m strokes, and 14
 // kit shapes. Caveat: the tables contain near-rotations (N vs Z, U vs C without its stubs), which only the
 // cell's aspect ratio tells apart at an unknown yaw.

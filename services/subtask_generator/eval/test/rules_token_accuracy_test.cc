@@ -3,15 +3,15 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include "services/arm_gateway/tasks/scene_text.h"
-#include "services/arm_gateway/tasks/task_registry.h"
+#include "sim/tasks/scene_text.h"
+#include "sim/tasks/task_registry.h"
 #include "services/subtask_generator/backends/backend_factory.h"
 #include "services/subtask_generator/eval/token_accuracy.h"
 
 namespace exs2d::subtask {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 class RulesTokenAccuracyTest : public ::testing::TestWithParam<std::tuple<std::string, tasks::Split>> {};
 

@@ -18,8 +18,8 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
-#include "services/arm_gateway/tasks/episode_evaluator.h"
-#include "services/arm_gateway/tasks/oracle.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/oracle.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {

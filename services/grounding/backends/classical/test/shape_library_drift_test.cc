@@ -1,18 +1,18 @@
-// The classical backend's stroke tables are copies of the simulated families' (services/arm_gateway/tasks);
+// The classical backend's stroke tables are copies of the simulated families' (sim/tasks);
 // this test fails when the two drift apart: same labels, and the same footprint point for point.
 #include <cmath>
 #include <string>
 
 #include <gtest/gtest.h>
 
-#include "services/arm_gateway/tasks/kit_shape_table.h"
-#include "services/arm_gateway/tasks/letter_table.h"
+#include "sim/tasks/kit_shape_table.h"
+#include "sim/tasks/letter_table.h"
 #include "services/grounding/backends/classical/shape_library.h"
 
 namespace exs2d::grounding {
 namespace {
 
-namespace tasks = ::exs2d::arm_gateway::tasks;
+namespace tasks = ::exs2d::sim::tasks;
 
 bool TasksContains(const std::vector<tasks::Stroke>& strokes, double x, double y) {
   for (const tasks::Stroke& s : strokes) {

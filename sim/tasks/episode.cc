@@ -1,0 +1,94 @@
+#include "sim/tasks/episode.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+
+namespace exs2d::sim::tasks {
+
+absl::string_view SplitName(Split split) {
+  switch (split) {
+    case Split::kTrain:
+      return "train";
+    case Split::kEval:
+      return "eval";
+  }
+  return "train";
+}
+
+absl::StatusOr<Split> ParseSplit(absl::string_view name) {
+  if (name == "train") return Split::kTrain;
+  if (name == "eval" || name == "test" || name == "val") return Split::kEval;
+  return absl::InvalidArgumentError(
+      absl::StrCat("split: unknown split \"", name, "\"; expected train or eval"));
+}
+
+absl::Status ValidateWorkspace(const Workspace& workspace) {
+  const std::pair<const char*, double> bounds[] = {{"workspace.x_min_m", workspace.x_min_m},
+                                                   {"workspace.x_max_m", workspace.x_max_m},
+                                                   {"workspace.y_min_m", workspace.y_min_m},
+                                                   {"workspace.y_max_m", workspace.y_max_m}};
+  for (const auto& [field, value] : bounds) {
+    if (!std::isfinite(value)) return absl::InvalidArgumentError(absl::StrCat(field, " is not finite"));
+  }
+  if (workspace.x_max_m <= workspace.x_min_m) {
+    return absl::InvalidArgumentError(absl::StrCat("workspace.x_max_m (", workspace.x_max_m,
+                                                   ") must exceed workspace.x_min_m (", workspace.x_min_m,
+                                                   ")"));
+  }
+  if (workspace.y_max_m <= workspace.y_min_m) {
+    return absl::InvalidArgumentError(absl::StrCat("workspace.y_max_m (", workspace.y_max_m,
+                                                   ") must exceed workspace.y_min_m (", workspace.y_min_m,
+                                                   ")"));
+  }
+  return absl::OkStatus();
+}
+
+absl::string_view GoalMetricName(GoalMetric metric) {
+  switch (metric) {
+    case GoalMetric::kStack:
+      return "stack";
+    case GoalMetric::kPose:
+      return "pose";
+    case GoalMetric::kZone:
+      return "zone";
+  }
+  return "pose";
+}
+
+const TaskObject* FindObject(const Episode& episode, absl::string_view id) {
+  for (const TaskObject& object : episode.objects) {
+    if (object.id == id) return &object;
+  }
+  return nullptr;
+}
+
+ObjectPose3 PoseFromSe2(const domain::Se2Pose& pose, double z_m) {
+  ObjectPose3 result;
+  result.position_m = Eigen::Vector3d(pose.x_m, pose.y_m, z_m);
+  result.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(pose.yaw_rad, Eigen::Vector3d::UnitZ()));
+  return result;
+}
+
+ObjectPoseMap InitialPoses(const Episode& episode) {
+  ObjectPoseMap poses;
+  for (const TaskObject& object : episode.objects) poses[object.id] = PoseFromSe2(object.pose, object.z_m);
+  return poses;
+}
+
+double YawOf(const Eigen::Quaterniond& orientation) {
+  const Eigen::Vector3d x_axis = orientation.normalized() * Eigen::Vector3d::UnitX();
+  return std::atan2(x_axis.y(), x_axis.x());
+}
+
+double YawDistance(double a_rad, double b_rad, double period_rad) {
+  if (period_rad <= 0.0) return 0.0;
+  const double period = std::min(period_rad, 2.0 * M_PI);
+  double difference = std::fmod(a_rad - b_rad, period);
+  if (difference < 0.0) difference += period;
+  return std::min(difference, period - difference);
+}
+
+}  // namespace exs2d::sim::tasks

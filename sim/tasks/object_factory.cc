@@ -1,0 +1,162 @@
+#include "sim/tasks/object_factory.h"
+
+#include <cmath>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/status/status_macros.h"
+#include "sim/tasks/palette.h"
+
+namespace exs2d::sim::tasks {
+namespace {
+
+GeometryBox Box(double x, double y, double z, double half_x, double half_y, double half_z, double yaw,
+                bool collides) {
+  GeometryBox box;
+  box.center_m = Eigen::Vector3d(x, y, z);
+  box.half_extents_m = Eigen::Vector3d(half_x, half_y, half_z);
+  box.yaw_rad = yaw;
+  box.collides = collides;
+  return box;
+}
+
+}  // namespace
+
+absl::StatusOr<TaskObject> MakeBlock(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kBlock;
+  object.color = std::string(color);
+  object.description = absl::StrCat(color, " block");
+  object.movable = true;
+  object.mass_kg = kBlockMassKg;
+  object.friction = 1.0;
+  const double half = 0.5 * kBlockSizeM;
+  object.boxes.push_back(Box(0, 0, half, half, half, half, 0, true));
+  object.height_m = kBlockSizeM;
+  object.yaw_symmetry_rad = M_PI / 2.0;
+  return object;
+}
+
+absl::StatusOr<TaskObject> MakeBowl(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kBowl;
+  object.color = std::string(color);
+  object.description = absl::StrCat(color, " bowl");
+  object.movable = false;
+  object.mass_kg = 0.1;
+  object.friction = 1.0;
+  const double apothem = 0.5 * kBowlAcrossFlatsM;
+  // The floor's corners stay inside the walls' inner faces so nothing sticks out of the octagon.
+  const double floor_half = (apothem - kBowlWallThicknessM) / std::sqrt(2.0);
+  object.boxes.push_back(
+      Box(0, 0, 0.5 * kBowlFloorThicknessM, floor_half, floor_half, 0.5 * kBowlFloorThicknessM, 0, true));
+  // Outer side length of the octagon: adjacent walls meet at the outer corners.
+  const double side = 2.0 * apothem * std::tan(M_PI / 8.0);
+  const double wall_radius = apothem - 0.5 * kBowlWallThicknessM;
+  for (int k = 0; k < 8; ++k) {
+    const double angle = k * M_PI / 4.0;
+    object.boxes.push_back(Box(wall_radius * std::cos(angle), wall_radius * std::sin(angle),
+                               0.5 * kBowlHeightM, 0.5 * kBowlWallThicknessM, 0.5 * side, 0.5 * kBowlHeightM,
+                               angle, true));
+  }
+  object.height_m = kBowlHeightM;
+  object.yaw_symmetry_rad = 0.0;
+  return object;
+}
+
+absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kZone;
+  object.color = std::string(color);
+  object.description = absl::StrCat(color, " zone");
+  object.movable = false;
+  object.mass_kg = 0.0;
+  object.friction = 0.0;
+  const double half = 0.5 * size_m;
+  const double border = 0.5 * kZoneBorderM;
+  const double z = 0.5 * kMarkingThicknessM;
+  object.boxes.push_back(Box(half - border, 0, z, border, half, z, 0, false));
+  object.boxes.push_back(Box(-half + border, 0, z, border, half, z, 0, false));
+  object.boxes.push_back(Box(0, half - border, z, half - kZoneBorderM, border, z, 0, false));
+  object.boxes.push_back(Box(0, -half + border, z, half - kZoneBorderM, border, z, 0, false));
+  object.height_m = kMarkingThicknessM;
+  object.yaw_symmetry_rad = 0.0;
+  return object;
+}
+
+absl::StatusOr<TaskObject> MakeStrokePiece(std::string id, domain::ObjectCategory category,
+                                           absl::string_view color, std::string label,
+                                           const std::vector<Stroke>& strokes, double height_m,
+                                           double yaw_symmetry_rad) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = category;
+  object.color = std::string(color);
+  object.description = category == domain::ObjectCategory::kLetter ? absl::StrCat(color, " letter ", label)
+                                                                   : absl::StrCat(color, " ", label);
+  object.label = std::move(label);
+  object.movable = true;
+  object.mass_kg = kStrokePieceMassKg;
+  object.friction = 1.0;
+  for (const Stroke& stroke : strokes) object.boxes.push_back(StrokeToBox(stroke, 0.0, height_m, true));
+  object.height_m = height_m;
+  object.yaw_symmetry_rad = yaw_symmetry_rad;
+  object.grasp_point_m = StrokeGraspPoint(strokes);
+  return object;
+}
+
+TaskObject MakeKit(std::string id) {
+  TaskObject object;
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kKit;
+  object.color = "brown";
+  object.rgb = {156, 117, 95};
+  object.description = "kit";
+  object.movable = false;
+  object.mass_kg = 0.5;
+  object.friction = 1.0;
+  object.boxes.push_back(
+      Box(0, 0, 0.5 * kKitThicknessM, 0.5 * kKitSizeXM, 0.5 * kKitSizeYM, 0.5 * kKitThicknessM, 0, true));
+  object.height_m = kKitThicknessM;
+  object.yaw_symmetry_rad = M_PI;
+  return object;
+}
+
+TaskObject MakeKitHole(std::string id, std::string label, const std::vector<Stroke>& strokes,
+                       double yaw_symmetry_rad, std::string support_id) {
+  TaskObject object;
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kKitHole;
+  object.rgb = {51, 51, 51};  // Ravens' hole colour (0.2, 0.2, 0.2).
+  object.description = absl::StrCat(label, " hole");
+  object.label = std::move(label);
+  object.movable = false;
+  object.mass_kg = 0.0;
+  object.friction = 0.0;
+  for (const Stroke& stroke : strokes) {
+    object.boxes.push_back(StrokeToBox(stroke, 0.0, kMarkingThicknessM, false, kKitHoleInflateM));
+  }
+  object.height_m = kMarkingThicknessM;
+  object.yaw_symmetry_rad = yaw_symmetry_rad;
+  object.support_id = std::move(support_id);
+  return object;
+}
+
+domain::ObjectRef ObjectRefOf(const TaskObject& object) {
+  domain::ObjectRef ref;
+  ref.object_id = object.id;
+  ref.category = object.category;
+  ref.color = object.color;
+  ref.label = object.label;
+  ref.description = object.description;
+  return ref;
+}
+
+}  // namespace exs2d::sim::tasks

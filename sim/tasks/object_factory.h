@@ -1,0 +1,57 @@
+// Builders of the benchmark objects (geometry, mass, friction, symmetry, grasp point) shared by the task
+// families, with their dimensions as named constants. Ravens sizes (reference/ravens-cliport-tasks.md
+// §2.0b): 4 cm blocks of 10 g, ~0.12 m bowls ~0.035 m high, 0.12 m zone frames, a 0.28 x 0.20 x 0.005 m kit.
+//
+// Frames: object frame of episode.h (origin at the bottom centre of the footprint). Units: SI.
+// Errors: INVALID_ARGUMENT for a colour outside the palette. Thread-safety: pure functions.
+#ifndef EXS2D_SIM_TASKS_OBJECT_FACTORY_H_
+#define EXS2D_SIM_TASKS_OBJECT_FACTORY_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "common/domain/subtask.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/stroke_geometry.h"
+
+namespace exs2d::sim::tasks {
+
+inline constexpr double kBlockSizeM = 0.04;
+inline constexpr double kBlockMassKg = 0.01;
+inline constexpr double kBowlAcrossFlatsM = 0.12;  // Octagon, outer.
+inline constexpr double kBowlHeightM = 0.035;
+inline constexpr double kBowlWallThicknessM = 0.006;
+inline constexpr double kBowlFloorThicknessM = 0.003;
+inline constexpr double kZoneBorderM = 0.006;
+inline constexpr double kMarkingThicknessM = 0.001;
+inline constexpr double kKitSizeXM = 0.28;
+inline constexpr double kKitSizeYM = 0.20;
+inline constexpr double kKitThicknessM = 0.005;
+inline constexpr double kKitHoleInflateM = 0.0015;  // The marking outlines the piece by 1.5 mm a side.
+inline constexpr double kStrokePieceMassKg = 0.02;
+
+// A 4 cm cube; quarter-turn symmetric.
+absl::StatusOr<TaskObject> MakeBlock(std::string id, absl::string_view color);
+// A fixed octagonal bowl: a floor plate and 8 wall boxes; yaw irrelevant.
+absl::StatusOr<TaskObject> MakeBowl(std::string id, absl::string_view color);
+// A fixed, visual-only square frame of outer side size_m, 1 mm high.
+absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m);
+// A movable piece extruded from strokes (letter or kit piece).
+absl::StatusOr<TaskObject> MakeStrokePiece(std::string id, domain::ObjectCategory category,
+                                           absl::string_view color, std::string label,
+                                           const std::vector<Stroke>& strokes, double height_m,
+                                           double yaw_symmetry_rad);
+// The fixed brown kit plate.
+TaskObject MakeKit(std::string id);
+// A visual-only 1 mm dark marking of a shape on the kit, resting on the kit's top face.
+TaskObject MakeKitHole(std::string id, std::string label, const std::vector<Stroke>& strokes,
+                       double yaw_symmetry_rad, std::string support_id);
+
+// What a subtask says about an object: id, category, colour, label and description.
+domain::ObjectRef ObjectRefOf(const TaskObject& object);
+
+}  // namespace exs2d::sim::tasks
+
+#endif  // EXS2D_SIM_TASKS_OBJECT_FACTORY_H_

@@ -1,0 +1,25 @@
+// Task families by name, as the sim backend's config and the benchmarks name them.
+//
+// Errors: NOT_FOUND for an unknown name (the message lists the known ones). Thread-safety: safe from any
+// thread; the returned families are stateless.
+#ifndef EXS2D_SIM_TASKS_TASK_REGISTRY_H_
+#define EXS2D_SIM_TASKS_TASK_REGISTRY_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
+#include "sim/tasks/task_family.h"
+
+namespace exs2d::sim::tasks {
+
+// "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (DESIGN §5 order).
+std::vector<std::string> TaskFamilyNames();
+
+absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view name);
+
+}  // namespace exs2d::sim::tasks
+
+#endif  // EXS2D_SIM_TASKS_TASK_REGISTRY_H_

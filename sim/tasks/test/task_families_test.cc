@@ -1,0 +1,553 @@
+// Properties every task family must have (one suite instantiated per family): deterministic per seed, split
+// colours and shapes, non-overlapping objects inside the workspace, varied instructions, a valid DAG, and a
+// reward that is 0 at the start, 1 at the oracle's goal poses and partial in between. Family-specific counts
+// and structure follow.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "common/domain/subtask.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/footprint_sampler.h"
+#include "sim/tasks/kit_shape_table.h"
+#include "sim/tasks/letter_table.h"
+#include "sim/tasks/oracle.h"
+#include "sim/tasks/palette.h"
+#include "sim/tasks/scene_text.h"
+#include "sim/tasks/task_registry.h"
+
+namespace exs2d::sim::tasks {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr int kSeeds = 40;
+
+// Everything generation decides, printed at full precision: equal strings mean equal episodes.
+std::string Fingerprint(const Episode& episode) {
+  std::string out = absl::StrCat(episode.instruction, "|", episode.max_rounds, "|");
+  for (const TaskObject& object : episode.objects) {
+    absl::StrAppend(&out, absl::StrFormat("%s %s %s %.17g %.17g %.17g %.17g %d;", object.id, object.color,
+                                          object.label, object.pose.x_m, object.pose.y_m, object.pose.yaw_rad,
+                                          object.z_m, static_cast<int>(object.boxes.size())));
+  }
+  for (const domain::Subtask& subtask : episode.subtasks) {
+    absl::StrAppend(&out, subtask.id, ":", subtask.text, "<", absl::StrJoin(subtask.predecessors, ","), ";");
+  }
+  for (const PlaceTarget& target : episode.targets) {
+    absl::StrAppend(&out, absl::StrFormat("%.17g %.17g %.17g %.17g;", target.pose.x_m, target.pose.y_m,
+                                          target.pose.yaw_rad, target.z_m));
+  }
+  return out;
+}
+
+// The object's boxes as rectangles in the world, at its initial pose.
+std::vector<OrientedRect> WorldBoxes(const TaskObject& object) {
+  std::vector<OrientedRect> rects;
+  const Eigen::Rotation2Dd rotation(object.pose.yaw_rad);
+  for (const GeometryBox& box : object.boxes) {
+    rects.push_back({Eigen::Vector2d(object.pose.x_m, object.pose.y_m) + rotation * box.center_m.head<2>(),
+                     box.half_extents_m.head<2>(), object.pose.yaw_rad + box.yaw_rad});
+  }
+  return rects;
+}
+
+bool BoxesOverlap(const TaskObject& a, const TaskObject& b) {
+  for (const OrientedRect& box_a : WorldBoxes(a)) {
+    for (const OrientedRect& box_b : WorldBoxes(b)) {
+      if (RectsOverlap(box_a, box_b, 0.0)) return true;
+    }
+  }
+  return false;
+}
+
+// Final poses with the first `count` oracle actions applied to the initial scene.
+ObjectPoseMap ApplyOracle(const Episode& episode, const std::vector<OracleAction>& actions, size_t count) {
+  ObjectPoseMap poses = InitialPoses(episode);
+  for (size_t i = 0; i < count && i < actions.size(); ++i) {
+    poses[actions[i].object_id] = PoseFromSe2(actions[i].object_place_pose, actions[i].object_place_z_m);
+  }
+  return poses;
+}
+
+class TaskFamilyTest : public ::testing::TestWithParam<std::string> {
+ protected:
+  void SetUp() override {
+    auto family = CreateTaskFamily(GetParam());
+    ASSERT_TRUE(family.ok()) << family.status();
+    family_ = std::move(family).value();
+  }
+
+  Episode Generate(uint64_t seed, Split split = Split::kTrain, Workspace workspace = Workspace()) {
+    GenerateOptions options;
+    options.seed = seed;
+    options.split = split;
+    options.workspace = workspace;
+    auto episode = family_->Generate(options);
+    EXPECT_TRUE(episode.ok()) << episode.status();
+    return episode.ok() ? *std::move(episode) : Episode();
+  }
+
+  std::unique_ptr<TaskFamily> family_;
+};
+
+TEST_P(TaskFamilyTest, SameSeedGivesTheSameEpisode) {
+  for (uint64_t seed : {0u, 7u, 12345u}) {
+    const Episode first = Generate(seed);
+    const Episode second = Generate(seed);
+    EXPECT_EQ(Fingerprint(first), Fingerprint(second)) << "seed " << seed;
+    EXPECT_EQ(first.family, GetParam());
+    EXPECT_EQ(first.seed, seed);
+  }
+}
+
+TEST_P(TaskFamilyTest, DifferentSeedsGiveDifferentEpisodes) {
+  std::set<std::string> fingerprints;
+  for (int seed = 0; seed < 10; ++seed) fingerprints.insert(Fingerprint(Generate(seed)));
+  EXPECT_EQ(fingerprints.size(), 10u);
+  EXPECT_NE(Fingerprint(Generate(3, Split::kTrain)), Fingerprint(Generate(3, Split::kEval)));
+}
+
+TEST_P(TaskFamilyTest, ColorsComeFromTheSplitPalette) {
+  std::set<std::string> seen[2];
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    const std::vector<std::string>& allowed = ColorsForSplit(split);
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = Generate(seed, split);
+      for (const TaskObject& object : episode.objects) {
+        if (object.category == domain::ObjectCategory::kKit || object.color.empty()) continue;
+        EXPECT_NE(std::find(allowed.begin(), allowed.end(), object.color), allowed.end())
+            << object.id << " in a " << SplitName(split) << " episode";
+        seen[static_cast<int>(split)].insert(object.color);
+      }
+    }
+  }
+  // The split-specific colours do show up: yellow only in training, orange only in evaluation.
+  EXPECT_EQ(seen[0].count("yellow"), 1u);
+  EXPECT_EQ(seen[0].count("orange"), 0u);
+  EXPECT_EQ(seen[1].count("orange"), 1u);
+  EXPECT_EQ(seen[1].count("yellow"), 0u);
+}
+
+TEST_P(TaskFamilyTest, LettersAndShapesComeFromTheSplitSet) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      for (const TaskObject& object : Generate(seed, split).objects) {
+        if (object.category == domain::ObjectCategory::kLetter) {
+          ASSERT_NE(FindLetter(object.label), nullptr) << object.label;
+          EXPECT_EQ(FindLetter(object.label)->split, split) << object.label;
+        }
+        if (object.category == domain::ObjectCategory::kKitPiece ||
+            object.category == domain::ObjectCategory::kKitHole) {
+          ASSERT_NE(FindKitShape(object.label), nullptr) << object.label;
+          EXPECT_EQ(FindKitShape(object.label)->split, split) << object.label;
+        }
+      }
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, ObjectsLieInsideTheWorkspaceWithoutOverlapping) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = Generate(seed, split);
+      std::set<std::string> ids;
+      for (const TaskObject& object : episode.objects) {
+        EXPECT_TRUE(ids.insert(object.id).second) << "duplicate id " << object.id;
+        const OrientedRect rect = PlaceFootprint(FootprintOf(object.boxes), object.pose);
+        EXPECT_TRUE(RectInside(rect, episode.workspace, 0.0)) << object.id << " seed " << seed;
+      }
+      for (size_t i = 0; i < episode.objects.size(); ++i) {
+        for (size_t j = i + 1; j < episode.objects.size(); ++j) {
+          const TaskObject& a = episode.objects[i];
+          const TaskObject& b = episode.objects[j];
+          // Kit holes lie on the kit: only things on the same support may not touch. Objects on the table
+          // are sampled with clear bounding rectangles; holes, at fixed kit positions, with clear boxes.
+          if (a.support_id != b.support_id) continue;
+          if (a.support_id.empty()) {
+            EXPECT_FALSE(RectsOverlap(PlaceFootprint(FootprintOf(a.boxes), a.pose),
+                                      PlaceFootprint(FootprintOf(b.boxes), b.pose), 0.0))
+                << a.id << " overlaps " << b.id << " seed " << seed;
+          }
+          EXPECT_FALSE(BoxesOverlap(a, b)) << a.id << " overlaps " << b.id << " seed " << seed;
+        }
+      }
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, InstructionsUseAtLeastThreePhrasings) {
+  std::set<int> templates;
+  std::set<std::string> texts;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const Episode episode = Generate(seed);
+    EXPECT_FALSE(episode.instruction.empty());
+    templates.insert(episode.instruction_template);
+    texts.insert(episode.instruction);
+  }
+  EXPECT_GE(templates.size(), 3u);
+  EXPECT_GE(texts.size(), 3u);
+}
+
+TEST_P(TaskFamilyTest, SubtaskDagIsValidAndMatchesTheTargets) {
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const Episode episode = Generate(seed);
+    ASSERT_TRUE(domain::ValidateSubtaskDag(episode.subtasks).ok())
+        << domain::ValidateSubtaskDag(episode.subtasks);
+    ASSERT_EQ(episode.targets.size(), episode.subtasks.size());
+    ASSERT_FALSE(episode.subtasks.empty());
+    EXPECT_EQ(episode.max_rounds, static_cast<int>(episode.subtasks.size()) + 2);
+    for (size_t i = 0; i < episode.subtasks.size(); ++i) {
+      const domain::Subtask& subtask = episode.subtasks[i];
+      EXPECT_EQ(subtask.id, absl::StrCat("s", i + 1));
+      EXPECT_EQ(episode.targets[i].subtask_id, subtask.id);
+      EXPECT_EQ(episode.targets[i].object_id, subtask.pick.object_id);
+      EXPECT_EQ(episode.targets[i].target_object_id, subtask.target.object_id);
+      const TaskObject* pick = FindObject(episode, subtask.pick.object_id);
+      const TaskObject* target = FindObject(episode, subtask.target.object_id);
+      ASSERT_NE(pick, nullptr);
+      ASSERT_NE(target, nullptr);
+      EXPECT_TRUE(pick->movable) << subtask.text;
+      EXPECT_EQ(subtask.pick.category, pick->category);
+      EXPECT_EQ(subtask.pick.color, pick->color);
+      EXPECT_THAT(subtask.text, HasSubstr(pick->description));
+      EXPECT_THAT(subtask.text, HasSubstr(target->description));
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, RewardIsZeroAtTheStartAndOneAtTheOracleGoalPoses) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = Generate(seed, split);
+      auto start = family_->Evaluate(episode, InitialPoses(episode));
+      ASSERT_TRUE(start.ok()) << start.status();
+      EXPECT_DOUBLE_EQ(start->reward, 0.0) << "seed " << seed;
+      EXPECT_FALSE(start->success);
+
+      auto actions = OracleActions(episode);
+      ASSERT_TRUE(actions.ok()) << actions.status();
+      auto done = family_->Evaluate(episode, ApplyOracle(episode, *actions, actions->size()));
+      ASSERT_TRUE(done.ok()) << done.status();
+      EXPECT_NEAR(done->reward, 1.0, 1e-9) << "seed " << seed << " " << SplitName(split);
+      EXPECT_TRUE(done->success);
+      for (const ObjectGoalResult& result : done->details) {
+        EXPECT_TRUE(result.satisfied) << result.object_id << ": " << result.reason;
+      }
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, RewardGivesPartialCreditPerCompletedSubtask) {
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const Episode episode = Generate(seed);
+    auto actions = OracleActions(episode);
+    ASSERT_TRUE(actions.ok());
+    const size_t total = actions->size();
+    if (total < 2) continue;
+    double previous = 0.0;
+    for (size_t done = 1; done < total; ++done) {
+      auto evaluation = EvaluateEpisode(episode, ApplyOracle(episode, *actions, done));
+      ASSERT_TRUE(evaluation.ok());
+      EXPECT_GT(evaluation->reward, previous) << "seed " << seed << " after " << done;
+      EXPECT_LT(evaluation->reward, 1.0);
+      EXPECT_FALSE(evaluation->success);
+      previous = evaluation->reward;
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, OraclePlacementsDoNotOverlapEachOther) {
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const Episode episode = Generate(seed);
+    auto actions = OracleActions(episode);
+    ASSERT_TRUE(actions.ok());
+    for (size_t i = 0; i < actions->size(); ++i) {
+      for (size_t j = i + 1; j < actions->size(); ++j) {
+        const OracleAction& a = (*actions)[i];
+        const OracleAction& b = (*actions)[j];
+        if (std::abs(a.object_place_z_m - b.object_place_z_m) > 1e-6) continue;  // Stacked: different levels.
+        EXPECT_FALSE(RectsOverlap(
+            PlaceFootprint(FootprintOf(FindObject(episode, a.object_id)->boxes), a.object_place_pose),
+            PlaceFootprint(FootprintOf(FindObject(episode, b.object_id)->boxes), b.object_place_pose), 0.0))
+            << a.object_id << " and " << b.object_id << " seed " << seed;
+      }
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, OraclePicksOnTheObjectTopAndPlacesTheSameGraspPoint) {
+  const Episode episode = Generate(11);
+  auto actions = OracleActions(episode);
+  ASSERT_TRUE(actions.ok());
+  for (const OracleAction& action : *actions) {
+    const TaskObject* object = FindObject(episode, action.object_id);
+    EXPECT_NEAR(action.pick_position_m.z(), object->z_m + object->height_m, 1e-9);
+    EXPECT_NEAR(action.place_position_m.z(), action.object_place_z_m + object->height_m, 1e-9);
+    // The grasp point is on material: in the object frame it lies inside one of the boxes' footprints.
+    const Eigen::Vector2d grasp = object->grasp_point_m;
+    bool on_material = false;
+    for (const GeometryBox& box : object->boxes) {
+      const OrientedRect rect{box.center_m.head<2>(), box.half_extents_m.head<2>(), box.yaw_rad};
+      on_material |= RectsOverlap(rect, OrientedRect{grasp, {0, 0}, 0}, 0.0);
+    }
+    EXPECT_TRUE(on_material) << action.object_id;
+    // Tool yaw follows the object, and the grasp point keeps its offset through the rotation.
+    const Eigen::Vector2d pick_offset =
+        action.pick_position_m.head<2>() - Eigen::Vector2d(object->pose.x_m, object->pose.y_m);
+    const Eigen::Vector2d place_offset =
+        action.place_position_m.head<2>() -
+        Eigen::Vector2d(action.object_place_pose.x_m, action.object_place_pose.y_m);
+    EXPECT_NEAR(pick_offset.norm(), place_offset.norm(), 1e-9);
+    EXPECT_NEAR(action.place_yaw_rad, action.object_place_pose.yaw_rad, 1e-12);
+  }
+}
+
+TEST_P(TaskFamilyTest, SceneDescriptionListsEveryObject) {
+  const Episode episode = Generate(5);
+  const domain::SceneDescription scene = DescribeScene(episode);
+  ASSERT_EQ(scene.objects.size(), episode.objects.size());
+  for (size_t i = 0; i < episode.objects.size(); ++i) {
+    const TaskObject& object = episode.objects[i];
+    EXPECT_EQ(scene.objects[i].id, object.id);
+    EXPECT_EQ(scene.objects[i].category, object.category);
+    EXPECT_EQ(scene.objects[i].color, object.color);
+    EXPECT_EQ(scene.objects[i].label, object.label);
+    EXPECT_NEAR(scene.objects[i].top_height_m, object.z_m + object.height_m, 1e-12);
+    EXPECT_GT(scene.objects[i].size_x_m, 0.0);
+    EXPECT_THAT(scene.text, HasSubstr(object.description));
+  }
+  // A moved object is described where it is now.
+  const TaskObject& moved = *std::find_if(episode.objects.begin(), episode.objects.end(),
+                                          [](const TaskObject& o) { return o.movable; });
+  ObjectPoseMap poses;
+  poses[moved.id] = PoseFromSe2({0.3, 0.1, 0.0}, 0.0);
+  const domain::SceneDescription after = DescribeScene(episode, poses);
+  for (const domain::SceneObject& object : after.objects) {
+    if (object.id == moved.id) {
+      EXPECT_NEAR(object.pose.y_m, 0.1, 0.01);
+    }
+  }
+}
+
+TEST_P(TaskFamilyTest, BadWorkspaceIsInvalidArgumentNamingTheField) {
+  GenerateOptions options;
+  options.workspace.x_max_m = options.workspace.x_min_m;
+  auto episode = family_->Generate(options);
+  ASSERT_EQ(episode.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(episode.status().message(), HasSubstr("workspace.x_max_m"));
+
+  options.workspace = Workspace{0.0, 0.1, 0.0, 0.1};
+  episode = family_->Generate(options);
+  ASSERT_EQ(episode.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(episode.status().message(), HasSubstr("cannot hold"));
+
+  options.workspace = Workspace{0.0, std::nan(""), 0.0, 0.1};
+  EXPECT_EQ(family_->Generate(options).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST_P(TaskFamilyTest, EvaluateRejectsForeignEpisodesAndMissingPoses) {
+  Episode episode = Generate(2);
+  ObjectPoseMap poses = InitialPoses(episode);
+  const std::string movable_id = episode.subtasks.front().pick.object_id;
+  poses.erase(movable_id);
+  auto evaluation = family_->Evaluate(episode, poses);
+  ASSERT_EQ(evaluation.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(evaluation.status().message(), HasSubstr(movable_id));
+
+  poses = InitialPoses(episode);
+  poses[movable_id].position_m.x() = std::nan("");
+  EXPECT_EQ(family_->Evaluate(episode, poses).status().code(), absl::StatusCode::kInvalidArgument);
+
+  episode.family = "other-family";
+  EXPECT_EQ(family_->Evaluate(episode, InitialPoses(episode)).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
+TEST_P(TaskFamilyTest, DefaultWorkspaceRarelyNeedsReducedCounts) {
+  int reduced = 0;
+  for (int seed = 0; seed < 100; ++seed) reduced += Generate(seed).notes.empty() ? 0 : 1;
+  // Measured 0 for every family at the time of writing; a few percent would still be acceptable.
+  EXPECT_LE(reduced, 5) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(AllFamilies, TaskFamilyTest, ::testing::ValuesIn(TaskFamilyNames()),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = info.param;
+                           std::replace(name.begin(), name.end(), '-', '_');
+                           return name;
+                         });
+
+// ---- Family-specific structure.
+
+Episode GenerateFamily(absl::string_view name, uint64_t seed, Split split = Split::kTrain) {
+  auto family = CreateTaskFamily(name);
+  EXPECT_TRUE(family.ok());
+  GenerateOptions options;
+  options.seed = seed;
+  options.split = split;
+  auto episode = (*family)->Generate(options);
+  EXPECT_TRUE(episode.ok()) << episode.status();
+  return *std::move(episode);
+}
+
+int CountCategory(const Episode& episode, domain::ObjectCategory category) {
+  return static_cast<int>(std::count_if(episode.objects.begin(), episode.objects.end(),
+                                        [category](const TaskObject& o) { return o.category == category; }));
+}
+
+TEST(RegistryTest, UnknownFamilyIsNotFoundListingTheKnownOnes) {
+  auto family = CreateTaskFamily("juggle-balls");
+  ASSERT_EQ(family.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(family.status().message(), HasSubstr("assemble-kit"));
+  EXPECT_THAT(TaskFamilyNames(), ::testing::ElementsAre("stack-blocks-in-zone", "blocks-in-bowls",
+                                                        "symmetric-letters", "assemble-kit"));
+}
+
+TEST(StackBlocksInZoneTest, ThreeToFiveBlocksChainedFromTheZone) {
+  std::set<int> counts;
+  for (int seed = 0; seed < kSeeds; ++seed) {
+    const Episode episode = GenerateFamily("stack-blocks-in-zone", seed);
+    const int blocks = CountCategory(episode, domain::ObjectCategory::kBlock);
+    counts.insert(blocks);
+    EXPECT_EQ(CountCategory(episode, domain::ObjectCategory::kZone), 1);
+    ASSERT_EQ(static_cast<int>(episode.subtasks.size()), blocks);
+    EXPECT_EQ(episode.subtasks[0].target.category, domain::ObjectCategory::kZone);
+    EXPECT_TRUE(episode.subtasks[0].predecessors.empty());
+    for (int i = 1; i < blocks; ++i) {
+      EXPECT_THAT(episode.subtasks[i].predecessors, ::testing::ElementsAre(episode.subtasks[i - 1].id));
+      EXPECT_EQ(episode.subtasks[i].target.object_id, episode.subtasks[i - 1].pick.object_id);
+      EXPECT_NEAR(episode.targets[i].z_m, 0.04 * i, 1e-12);
+    }
+    auto levels = domain::ComputeLevels(episode.subtasks);
+    ASSERT_TRUE(levels.ok());
+    EXPECT_EQ(static_cast<int>(levels->size()), blocks);
+  }
+  EXPECT_EQ(counts, (std::set<int>{3, 4, 5}));
+}
+
+TEST(StackBlocksInZoneTest, ClosedLoopOracleStacksOnWhereTheLowerBlockReallyIs) {
+  const Episode episode = GenerateFamily("stack-blocks-in-zone", 4);
+  const TaskObject* first = FindObject(episode, episode.subtasks[0].pick.object_id);
+  ObjectPoseMap poses = InitialPoses(episode);
+  poses[first->id] = PoseFromSe2({0.30, 0.05, 0.3}, 0.0);  // Landed off-centre and turned.
+  auto action = OracleActionFor(episode, "s2", poses);
+  ASSERT_TRUE(action.ok()) << action.status();
+  EXPECT_NEAR(action->object_place_pose.x_m, 0.30, 1e-12);
+  EXPECT_NEAR(action->object_place_pose.y_m, 0.05, 1e-12);
+  EXPECT_NEAR(action->object_place_z_m, 0.04, 1e-12);
+  EXPECT_NEAR(YawDistance(action->object_place_pose.yaw_rad, 0.3, M_PI / 2.0), 0.0, 1e-9);
+  EXPECT_EQ(OracleActionFor(episode, "s99", poses).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(BlocksInBowlsTest, CountsAndColoursFollowLoHoRavens) {
+  std::set<int> bowl_counts;
+  int distractors_seen = 0;
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("blocks-in-bowls", seed, split);
+      const int blocks = CountCategory(episode, domain::ObjectCategory::kBlock);
+      const int bowls = CountCategory(episode, domain::ObjectCategory::kBowl);
+      const int targets = static_cast<int>(episode.subtasks.size());
+      EXPECT_GE(targets, 5);
+      EXPECT_LE(targets, 7);
+      EXPECT_LE((blocks - targets) + (bowls - targets), 6 + 2) << "at most 6 distractors and 2 spare bowls";
+      std::set<std::string> block_colors;
+      std::set<std::string> bowl_colors;
+      for (const TaskObject& object : episode.objects) {
+        if (object.category == domain::ObjectCategory::kBlock) block_colors.insert(object.color);
+        if (object.category == domain::ObjectCategory::kBowl) {
+          bowl_colors.insert(object.color);
+          EXPECT_FALSE(object.movable);
+        }
+      }
+      EXPECT_EQ(static_cast<int>(block_colors.size()), blocks) << "block colours are distinct";
+      EXPECT_EQ(static_cast<int>(bowl_colors.size()), bowls) << "bowl colours are distinct";
+      int matched = 0;
+      for (const std::string& color : block_colors) matched += bowl_colors.count(color);
+      EXPECT_EQ(matched, targets) << "exactly the subtask blocks have a bowl of their colour";
+      for (const domain::Subtask& subtask : episode.subtasks) {
+        EXPECT_EQ(subtask.pick.color, subtask.target.color);
+        EXPECT_TRUE(subtask.predecessors.empty());
+      }
+      distractors_seen += blocks - targets;
+      bowl_counts.insert(bowls);
+    }
+  }
+  EXPECT_GT(distractors_seen, 0);
+  EXPECT_GE(*bowl_counts.begin(), 5);
+}
+
+TEST(SymmetricLettersTest, FourToSixLettersWithBothKindsAndTheSymmetricOnesAsTargets) {
+  std::set<int> counts;
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("symmetric-letters", seed, split);
+      const int letters = CountCategory(episode, domain::ObjectCategory::kLetter);
+      counts.insert(letters);
+      EXPECT_EQ(CountCategory(episode, domain::ObjectCategory::kZone), 1);
+      int symmetric = 0;
+      for (const TaskObject& object : episode.objects) {
+        if (object.category == domain::ObjectCategory::kLetter) {
+          symmetric += FindLetter(object.label)->horizontal_axis_symmetric ? 1 : 0;
+        }
+      }
+      EXPECT_GE(symmetric, 1);
+      EXPECT_LT(symmetric, letters);
+      ASSERT_EQ(static_cast<int>(episode.subtasks.size()), symmetric);
+      for (const domain::Subtask& subtask : episode.subtasks) {
+        EXPECT_TRUE(FindLetter(subtask.pick.label)->horizontal_axis_symmetric) << subtask.text;
+        EXPECT_EQ(subtask.target.category, domain::ObjectCategory::kZone);
+      }
+    }
+  }
+  EXPECT_EQ(*counts.begin(), 4);
+  EXPECT_EQ(*counts.rbegin(), 6);
+}
+
+TEST(AssembleKitTest, KitWithFiveHolesAndFivePiecesOfMatchingShapes) {
+  bool saw_location_word = false;
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("assemble-kit", seed, split);
+      EXPECT_EQ(CountCategory(episode, domain::ObjectCategory::kKit), 1);
+      EXPECT_EQ(CountCategory(episode, domain::ObjectCategory::kKitHole), 5);
+      EXPECT_EQ(CountCategory(episode, domain::ObjectCategory::kKitPiece), 5);
+      const TaskObject* kit = FindObject(episode, "kit");
+      ASSERT_NE(kit, nullptr);
+      const OrientedRect kit_rect = PlaceFootprint(FootprintOf(kit->boxes), kit->pose);
+      std::set<std::string> descriptions;
+      for (const TaskObject& object : episode.objects) {
+        if (object.category != domain::ObjectCategory::kKitHole) continue;
+        EXPECT_EQ(object.support_id, "kit");
+        EXPECT_NEAR(object.z_m, 0.005, 1e-12);
+        EXPECT_TRUE(descriptions.insert(object.description).second) << "ambiguous " << object.description;
+        for (const OrientedRect& box : WorldBoxes(object)) {
+          for (const Eigen::Vector2d& corner : RectCorners(box)) {
+            EXPECT_TRUE(RectsOverlap(OrientedRect{corner, {0, 0}, 0}, kit_rect, 0.0))
+                << object.id << " leaves the kit plate";
+          }
+        }
+        saw_location_word |= object.description.find(' ') != object.description.rfind(' ');
+      }
+      for (const domain::Subtask& subtask : episode.subtasks) {
+        EXPECT_EQ(subtask.pick.label, subtask.target.label);
+        EXPECT_EQ(subtask.target.category, domain::ObjectCategory::kKitHole);
+      }
+    }
+  }
+  EXPECT_TRUE(saw_location_word) << "no duplicate shapes in 80 episodes";
+}
+
+}  // namespace
+}  // namespace exs2d::sim::tasks
