@@ -17,6 +17,8 @@ find_package(mujoco CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(PkgConfig REQUIRED)
+# libtorch (Debian libtorch-dev 1.13, CPU): the learned grounding agent trains and serves in process.
+find_package(Torch 1.13 CONFIG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 if(EXS2D_BUILD_TESTS)
@@ -37,3 +39,9 @@ add_library(exs2d_third_party_ompl INTERFACE)
 target_include_directories(exs2d_third_party_ompl SYSTEM INTERFACE ${OMPL_INCLUDE_DIRS})
 target_link_libraries(exs2d_third_party_ompl INTERFACE ${OMPL_LIBRARIES})
 add_library(exs2d::third_party::ompl ALIAS exs2d_third_party_ompl)
+
+# Torch's CMake config exports TORCH_LIBRARIES / TORCH_INCLUDE_DIRS; one target for them.
+add_library(exs2d_third_party_torch INTERFACE)
+target_include_directories(exs2d_third_party_torch SYSTEM INTERFACE ${TORCH_INCLUDE_DIRS})
+target_link_libraries(exs2d_third_party_torch INTERFACE ${TORCH_LIBRARIES})
+add_library(exs2d::third_party::torch ALIAS exs2d_third_party_torch)

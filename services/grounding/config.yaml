@@ -6,7 +6,7 @@ server:
   port: 50052
   log_level: info
   shutdown_grace_s: 10
-backend: classical              # classical (embedded, OpenCV) | model (OWL-ViT + SAM + CLIPort)
+backend: classical              # classical (embedded, OpenCV) | model (OWL-ViT + SAM + CLIPort) | learned (trained here)
 limits:
   max_image_pixels: 16777216    # per decoded observation image
   max_queries: 64               # Detect
@@ -75,5 +75,10 @@ model:                          # used when backend: model (README.md: tensor co
   describe_queries: [red block, blue block, green block, yellow block, orange block, purple block,
                      red bowl, blue bowl, green bowl, yellow bowl, green zone, blue zone, brown zone]
   pixel_size_m: 0.003125
+  fixed_mask_size_m: 0.08
+  refine_crop_size_m: 0.12
+learned:                        # used when backend: learned (backends/learned/README.md); detection = classical
+  model_path: services/grounding/backends/learned/weights/exs2d_learned.pt   # relative to the working directory
+  threads: 1                    # libtorch threads per forward pass (the service runs several workers)
   fixed_mask_size_m: 0.08
   refine_crop_size_m: 0.12

@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/backends/model/model_grounder.h"
 
 namespace exs2d::grounding {
@@ -104,11 +105,21 @@ absl::Status ReadModel(ConfigReader& reader, ModelBackendConfig& m) {
   return absl::OkStatus();
 }
 
+absl::Status ReadLearned(ConfigReader& reader, learned::LearnedConfig& l) {
+  const std::string p = "learned.";
+  ASSIGN_OR_RETURN(l.model_path, reader.GetString(p + "model_path", l.model_path));
+  ASSIGN_OR_RETURN(int64_t threads, reader.GetInt(p + "threads", 1, 64, l.threads));
+  l.threads = static_cast<int>(threads);
+  ASSIGN_OR_RETURN(l.fixed_mask_size_m, reader.GetDouble(p + "fixed_mask_size_m", 0.005, 1.0, l.fixed_mask_size_m));
+  ASSIGN_OR_RETURN(l.refine_crop_size_m, reader.GetDouble(p + "refine_crop_size_m", 0.01, 1.0, l.refine_crop_size_m));
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   GroundingConfig config;
-  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model"}, config.backend));
+  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model", "learned"}, config.backend));
   ASSIGN_OR_RETURN(int64_t max_pixels, reader.GetInt("limits.max_image_pixels", 1, int64_t{8192} * 8192,
                                                      config.service.image_limits.max_pixels));
   config.service.image_limits.max_pixels = max_pixels;
@@ -123,12 +134,18 @@ absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   // Both sections are read whatever the backend, so a typo in the unused one is still reported.
   RETURN_IF_ERROR(ReadClassical(reader, config.classical));
   RETURN_IF_ERROR(ReadModel(reader, config.model));
+  RETURN_IF_ERROR(ReadLearned(reader, config.learned));
+  config.learned.detection = config.classical;
   return config;
 }
 
 absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config) {
   if (config.backend == "model") {
     ASSIGN_OR_RETURN(std::unique_ptr<ModelGrounder> grounder, ModelGrounder::Create(config.model));
+    return std::unique_ptr<Grounder>(std::move(grounder));
+  }
+  if (config.backend == "learned") {
+    ASSIGN_OR_RETURN(std::unique_ptr<learned::LearnedGrounder> grounder, learned::LearnedGrounder::Create(config.learned));
     return std::unique_ptr<Grounder>(std::move(grounder));
   }
   ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> grounder, ClassicalGrounder::Create(config.classical));

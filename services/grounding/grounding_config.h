@@ -12,6 +12,7 @@
 #include "absl/status/statusor.h"
 #include "common/config/config_reader.h"
 #include "services/grounding/backends/classical/classical_config.h"
+#include "services/grounding/backends/learned/learned_config.h"
 #include "services/grounding/backends/model/model_config.h"
 #include "services/grounding/grounder.h"
 #include "services/grounding/grounding_service.h"
@@ -19,10 +20,11 @@
 namespace exs2d::grounding {
 
 struct GroundingConfig {
-  std::string backend = "classical";  // "classical" or "model".
+  std::string backend = "classical";  // "classical", "model" or "learned".
   GroundingServiceOptions service;
   ClassicalConfig classical;
   ModelBackendConfig model;
+  learned::LearnedConfig learned;  // Its detection stage is `classical`.
 };
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader);

@@ -19,8 +19,6 @@ namespace exs2d::grounding {
 namespace {
 
 // The wire's "no limit" depth bounds.
-constexpr double kNoMinDepthM = 1e-6;
-constexpr double kNoMaxDepthM = 1e6;
 
 common::v1::Image Mono8(const cv::Mat& image) {
   common::v1::Image out;
@@ -123,19 +121,7 @@ std::string ObservationIdOf(const common::v1::Observation& o) {
 absl::StatusOr<Observation> ObservationFromProto(const common::v1::Observation& observation, absl::string_view field,
                                                  const ImageLimits& limits) {
   ASSIGN_OR_RETURN(observation::DecodedObservation decoded, observation::Decode(observation, field, limits));
-  Observation out;
-  out.color = std::move(decoded.color_rgb8);
-  out.depth = std::move(decoded.depth_m);
-  out.intrinsics = {decoded.intrinsics.fx_px, decoded.intrinsics.fy_px, decoded.intrinsics.cx_px,
-                    decoded.intrinsics.cy_px};
-  out.world_from_camera = decoded.camera_in_world;
-  out.capture_time = decoded.capture_time;
-  out.min_depth_m = decoded.intrinsics.depth_min_m > 0 ? decoded.intrinsics.depth_min_m : kNoMinDepthM;
-  out.max_depth_m = decoded.intrinsics.depth_max_m > 0 ? decoded.intrinsics.depth_max_m : kNoMaxDepthM;
-  if (absl::Status valid = ValidateObservation(out); !valid.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", valid.message()));
-  }
-  return out;
+  return ObservationFromDecoded(std::move(decoded), field);
 }
 
 absl::StatusOr<WorkspaceBounds> WorkspaceFromProto(const common::v1::Workspace& workspace, absl::string_view field) {

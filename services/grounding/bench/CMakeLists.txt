@@ -9,7 +9,7 @@ exs2d_cc_binary(NAME grounding_bench
 if(TARGET exs2d::grounding::sim_scene)
   exs2d_cc_binary(NAME grounding_sim_bench
     SRCS sim_grounding_bench.cc
-    DEPS exs2d::grounding::classical exs2d::grounding::sim_scene exs2d::sim::tasks
+    DEPS exs2d::grounding::classical exs2d::grounding::learned exs2d::grounding::sim_scene exs2d::sim::tasks
          exs2d::common::domain nlohmann_json::nlohmann_json absl::strings absl::str_format ${OpenCV_LIBS})
 endif()
 # DescribeScene latency on the MuJoCo renders, per family.

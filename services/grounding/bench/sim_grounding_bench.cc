@@ -1,4 +1,6 @@
-// Classical grounding accuracy on the MuJoCo renders the system actually sees (issue 4 point 11).
+// Grounding accuracy and GroundSubtask latency on the MuJoCo renders the system actually sees, for the
+// classical backend (issue 4 point 11) or the learned one (--backend learned --model FILE, with any
+// --mask_mode: the paper's SA-Map ablation measured offline).
 //
 // For every (family, split, seed): the arm gateway's simulation library builds the default cell and resets
 // it to the family's episode; the cell camera renders the RGB-D observation (the capture the gateway
@@ -18,7 +20,8 @@
 // Usage: exs2d_grounding_sim_bench [--seeds N] [--first_seed S] [--splits train,eval] [--families a,b]
 //                                  [--threads T] [--out_dir DIR] [--dump_dir DIR] [--color_noise S]
 //                                  [--depth_noise_m S] [--execute physics|teleport]
-//                                  [--verbose 0|1]
+//                                  [--verbose 0|1] [--backend classical|learned] [--model FILE]
+//                                  [--mask_mode adaptive|fixed|none] [--out_name sim_accuracy.json]
 // Exit status 0 when every family and split meets the targets (pick >= 99%, place >= 98%), 2 otherwise.
 #include <algorithm>
 #include <atomic>
@@ -46,6 +49,7 @@
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/task_registry.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/perception/heightmap.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
@@ -81,6 +85,7 @@ struct Tally {
   int retries = 0;            // Re-groundings after an execution that missed the goal.
   int retry_pick_ok = 0;
   int retry_place_ok = 0;
+  std::vector<double> ground_ms;  // GroundSubtask wall time of every call.
   std::vector<Failure> failures;
 };
 
@@ -101,6 +106,10 @@ struct Options {
   bool verbose = false;  // Print every DescribeScene's object ids.
   bool physics = true;  // --execute physics: right answers are executed by an arm; teleport: moved exactly.
   testing::SimSceneOptions scene;
+  std::string backend = "classical";
+  std::string model_path;  // --backend learned.
+  MaskMode mask_mode = MaskMode::kAdaptive;
+  std::string out_name = "sim_accuracy.json";
 };
 
 std::vector<int> LevelOrder(const std::vector<domain::Subtask>& subtasks) {
@@ -136,8 +145,8 @@ void Dump(const Options& options, const ClassicalGrounder& grounder, const Job& 
 }
 
 // Runs one episode: every subtask of the DAG grounded on a fresh render and scored.
-void RunEpisode(const Options& options, const ClassicalGrounder& grounder, testing::SimScene& scene, const Job& job,
-                Tally& tally, std::mutex& dump_mu) {
+void RunEpisode(const Options& options, const Grounder& grounder, const ClassicalGrounder& classical,
+                testing::SimScene& scene, const Job& job, Tally& tally, std::mutex& dump_mu) {
   auto episode_or = scene.Reset(job.family, static_cast<uint64_t>(job.seed), job.split);
   if (!episode_or.ok()) {
     tally.failures.push_back({job.seed, "", "", false, false, absl::StrCat("reset: ", episode_or.status().ToString())});
@@ -175,7 +184,11 @@ void RunEpisode(const Options& options, const ClassicalGrounder& grounder, testi
       request.subtask.pick.object_id.clear();  // The simulator's ids: grounding works from pixels.
       request.subtask.target.object_id.clear();
       request.instruction = episode.instruction;
+      request.mask_mode = options.mask_mode;
+      const auto ground_start = std::chrono::steady_clock::now();
       auto result = grounder.GroundSubtask(request);
+      tally.ground_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - ground_start).count());
       const tasks::ObjectPoseMap poses = scene.Poses();
       testing::SubtaskScore score;
       if (result.ok()) {
@@ -189,7 +202,7 @@ void RunEpisode(const Options& options, const ClassicalGrounder& grounder, testi
       if (!score.pick_ok || !score.place_ok) {
         tally.failures.push_back({job.seed, label, subtask.text, score.pick_ok, score.place_ok, score.reason});
         std::lock_guard<std::mutex> lock(dump_mu);
-        Dump(options, grounder, job, absl::StrCat(subtask.id, "_", attempt), *obs, scene.workspace());
+        Dump(options, classical, job, absl::StrCat(subtask.id, "_", attempt), *obs, scene.workspace());
       }
       const bool right = score.pick_ok && score.place_ok;
       if (right && options.physics) {
@@ -250,6 +263,23 @@ bool ParseFlags(int argc, char** argv, Options& options) {
       options.scene.color_noise_stddev = std::atof(value.c_str());
     } else if (flag == "--depth_noise_m") {
       options.scene.depth_noise_stddev_m = std::atof(value.c_str());
+    } else if (flag == "--backend") {
+      if (value != "classical" && value != "learned") {
+        std::cerr << "--backend must be classical or learned\n";
+        return false;
+      }
+      options.backend = value;
+    } else if (flag == "--model") {
+      options.model_path = value;
+    } else if (flag == "--out_name") {
+      options.out_name = value;
+    } else if (flag == "--mask_mode") {
+      auto mode = ParseMaskMode(value);
+      if (!mode.ok()) {
+        std::cerr << mode.status() << "\n";
+        return false;
+      }
+      options.mask_mode = *mode;
     } else if (flag == "--families") {
       options.families = absl::StrSplit(value, ',', absl::SkipEmpty());
     } else if (flag == "--splits") {
@@ -282,7 +312,19 @@ int Run(int argc, char** argv) {
     std::cerr << grounder_or.status() << "\n";
     return 1;
   }
-  const ClassicalGrounder& grounder = **grounder_or;
+  const ClassicalGrounder& classical = **grounder_or;
+  std::unique_ptr<learned::LearnedGrounder> learned_grounder;
+  if (options.backend == "learned") {
+    learned::LearnedConfig learned_config;
+    learned_config.model_path = options.model_path;
+    auto created = learned::LearnedGrounder::Create(learned_config);
+    if (!created.ok()) {
+      std::cerr << created.status() << "\n";
+      return 1;
+    }
+    learned_grounder = std::move(*created);
+  }
+  const Grounder& grounder = learned_grounder ? static_cast<const Grounder&>(*learned_grounder) : classical;
 
   std::vector<Job> jobs;
   for (tasks::Split split : options.splits) {
@@ -304,7 +346,7 @@ int Run(int argc, char** argv) {
         return;
       }
       for (size_t j = next++; j < jobs.size(); j = next++) {
-        RunEpisode(options, grounder, **scene, jobs[j], tallies[j], dump_mu);
+        RunEpisode(options, grounder, classical, **scene, jobs[j], tallies[j], dump_mu);
       }
     });
   }
@@ -335,10 +377,19 @@ int Run(int argc, char** argv) {
     m.retry_pick_ok += t.retry_pick_ok;
     m.retry_place_ok += t.retry_place_ok;
     m.failures.insert(m.failures.end(), t.failures.begin(), t.failures.end());
+    m.ground_ms.insert(m.ground_ms.end(), t.ground_ms.begin(), t.ground_ms.end());
   }
+  auto percentile = [](std::vector<double> v, double q) {
+    if (v.empty()) return 0.0;
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<size_t>(q * v.size()))];
+  };
 
   nlohmann::json report;
-  report["backend"] = "classical";
+  report["backend"] = options.backend;
+  report["mask_mode"] = std::string(MaskModeName(options.mask_mode));
+  if (!options.model_path.empty()) report["model"] = options.model_path;
+  report["threads"] = options.threads;
   report["renderer"] = "MuJoCo 2.2.2 + OSMesa, cell camera of deploy/cells/sim_default.yaml (arm gateway sim)";
   report["seeds_per_family"] = options.seeds;
   report["first_seed"] = options.first_seed;
@@ -375,6 +426,8 @@ int Run(int argc, char** argv) {
       f["retries"] = t.retries;
       f["retry_pick_ok"] = t.retry_pick_ok;
       f["retry_place_ok"] = t.retry_place_ok;
+      f["ground_subtask_ms"] = {{"p50", percentile(t.ground_ms, 0.5)}, {"p90", percentile(t.ground_ms, 0.9)},
+                                {"calls", t.ground_ms.size()}};
       nlohmann::json failures = nlohmann::json::array();
       for (const Failure& x : t.failures) {
         failures.push_back({{"seed", x.seed}, {"subtask", x.subtask_id}, {"text", x.text}, {"pick_ok", x.pick_ok},
@@ -394,7 +447,7 @@ int Run(int argc, char** argv) {
   std::printf("%zu scenes in %.1f s (%d threads)\n", jobs.size(), seconds, options.threads);
   if (!options.out_dir.empty()) {
     std::filesystem::create_directories(options.out_dir);
-    const std::string path = options.out_dir + "/sim_accuracy.json";
+    const std::string path = options.out_dir + "/" + options.out_name;
     std::ofstream(path) << report.dump(2) << "\n";
     std::printf("wrote %s\n", path.c_str());
   }

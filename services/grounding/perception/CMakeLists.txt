@@ -1,7 +1,8 @@
 exs2d_cc_library(AREA grounding NAME perception
   SRCS observation.cc heightmap_geometry.cc heightmap.cc model_input_adapter.cc color_palette.cc masks.cc
   HDRS observation.h heightmap_geometry.h heightmap.h model_input_adapter.h color_palette.h masks.h
-  PUBLIC_DEPS absl::status absl::statusor absl::strings absl::time Eigen3::Eigen ${OpenCV_LIBS}
+  PUBLIC_DEPS exs2d::common::observation absl::status absl::statusor absl::strings absl::time Eigen3::Eigen
+    ${OpenCV_LIBS}
   PRIVATE_DEPS exs2d::common::status absl::flat_hash_set)
 
 exs2d_cc_test(AREA grounding NAME perception

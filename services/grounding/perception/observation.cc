@@ -84,4 +84,23 @@ absl::StatusOr<Eigen::Isometry3d> PoseFromPositionQuaternion(const Eigen::Vector
   return pose;
 }
 
+absl::StatusOr<Observation> ObservationFromDecoded(observation::DecodedObservation decoded, absl::string_view field) {
+  // Observations that carry no depth range accept every finite positive depth.
+  constexpr double kNoMinDepthM = 1e-6;
+  constexpr double kNoMaxDepthM = 1e6;
+  Observation out;
+  out.color = std::move(decoded.color_rgb8);
+  out.depth = std::move(decoded.depth_m);
+  out.intrinsics = {decoded.intrinsics.fx_px, decoded.intrinsics.fy_px, decoded.intrinsics.cx_px,
+                    decoded.intrinsics.cy_px};
+  out.world_from_camera = decoded.camera_in_world;
+  out.capture_time = decoded.capture_time;
+  out.min_depth_m = decoded.intrinsics.depth_min_m > 0 ? decoded.intrinsics.depth_min_m : kNoMinDepthM;
+  out.max_depth_m = decoded.intrinsics.depth_max_m > 0 ? decoded.intrinsics.depth_max_m : kNoMaxDepthM;
+  if (absl::Status valid = ValidateObservation(out); !valid.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": ", valid.message()));
+  }
+  return out;
+}
+
 }  // namespace exs2d::grounding

@@ -16,6 +16,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "common/observation/proto_observation.h"
 
 namespace exs2d::grounding {
 
@@ -62,6 +63,10 @@ absl::Status ValidateWorkspaceBounds(const WorkspaceBounds& bounds);
 // (it is renormalised within that tolerance).
 absl::StatusOr<Eigen::Isometry3d> PoseFromPositionQuaternion(const Eigen::Vector3d& position_m, double qw,
                                                              double qx, double qy, double qz);
+
+// Grounding's observation from a decoded one (the wire's, or a recorded demonstration's): an unset depth
+// range (0) becomes "no limit". INVALID_ARGUMENT prefixed with `field` when ValidateObservation refuses it.
+absl::StatusOr<Observation> ObservationFromDecoded(observation::DecodedObservation decoded, absl::string_view field);
 
 }  // namespace exs2d::grounding
 

@@ -1,0 +1,100 @@
+#include "services/grounding/backends/learned/grounding_network.h"
+
+namespace exs2d::grounding::learned {
+namespace {
+
+namespace nn = torch::nn;
+
+nn::Sequential Conv(int in, int out) {
+  return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(1)), nn::ReLU());
+}
+
+nn::Sequential ConvBlock(int in, int out) {
+  return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(1)), nn::ReLU(),
+                        nn::Conv2d(nn::Conv2dOptions(out, out, 3).padding(1)), nn::ReLU());
+}
+
+// FiLM: x * (1 + scale) + shift, scale and shift per channel from the embedding.
+torch::Tensor Film(const torch::Tensor& x, nn::Linear& film, const torch::Tensor& embedding) {
+  const int64_t channels = x.size(1);
+  torch::Tensor params = film->forward(embedding);  // [B, 2C]
+  torch::Tensor scale = params.narrow(1, 0, channels).unsqueeze(-1).unsqueeze(-1);
+  torch::Tensor shift = params.narrow(1, channels, channels).unsqueeze(-1).unsqueeze(-1);
+  return x * (1 + scale) + shift;
+}
+
+torch::Tensor Up(const torch::Tensor& x, const torch::Tensor& like) {
+  return torch::nn::functional::interpolate(
+      x, torch::nn::functional::InterpolateFuncOptions()
+             .size(std::vector<int64_t>{like.size(2), like.size(3)})
+             .mode(torch::kNearest));
+}
+
+}  // namespace
+
+FcnStreamImpl::FcnStreamImpl(int in_channels, const int (&channels)[4], int embedding_dim) {
+  const int c1 = channels[0], c2 = channels[1], c3 = channels[2], c4 = channels[3];
+  enc1_ = register_module("enc1", Conv(in_channels, c1));
+  enc2_ = register_module("enc2", ConvBlock(c1, c2));
+  enc3_ = register_module("enc3", ConvBlock(c2, c3));
+  bottleneck_ = register_module("bottleneck", ConvBlock(c3, c4));
+  dec3_ = register_module("dec3", Conv(c4 + c3, c3));
+  dec2_ = register_module("dec2", Conv(c3 + c2, c2));
+  dec1_ = register_module("dec1", Conv(c2 + c1, c1));
+  head_ = register_module("head", nn::Conv2d(nn::Conv2dOptions(c1, 1, 1)));
+  film1_ = register_module("film1", nn::Linear(embedding_dim, 2 * c1));
+  film_bottleneck_ = register_module("film_bottleneck", nn::Linear(embedding_dim, 2 * c4));
+}
+
+torch::Tensor FcnStreamImpl::forward(const torch::Tensor& x, const torch::Tensor& embedding) {
+  torch::Tensor e1 = Film(enc1_->forward(x), film1_, embedding);
+  torch::Tensor e2 = enc2_->forward(torch::max_pool2d(e1, 2));
+  torch::Tensor e3 = enc3_->forward(torch::max_pool2d(e2, 2));
+  torch::Tensor b = Film(bottleneck_->forward(torch::max_pool2d(e3, 2)), film_bottleneck_, embedding);
+  torch::Tensor d3 = dec3_->forward(torch::cat({Up(b, e3), e3}, 1));
+  torch::Tensor d2 = dec2_->forward(torch::cat({Up(d3, e2), e2}, 1));
+  torch::Tensor d1 = dec1_->forward(torch::cat({Up(d2, e1), e1}, 1));
+  return head_->forward(d1);
+}
+
+RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim) {
+  auto encoder = [&]() {
+    return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(kCropChannels, channels, 3).padding(1).stride(2)),
+                          nn::ReLU(),
+                          nn::Conv2d(nn::Conv2dOptions(channels, 2 * channels, 3).padding(1)), nn::ReLU(),
+                          nn::MaxPool2d(2),
+                          nn::Conv2d(nn::Conv2dOptions(2 * channels, 2 * channels, 3).padding(1)), nn::ReLU(),
+                          nn::MaxPool2d(2),
+                          nn::Conv2d(nn::Conv2dOptions(2 * channels, 2 * channels, 3).padding(1)));
+  };
+  object_encoder_ = register_module("object_encoder", encoder());
+  target_encoder_ = register_module("target_encoder", encoder());
+  film_ = register_module("film", nn::Linear(embedding_dim, 4 * channels));
+}
+
+torch::Tensor RotationStreamImpl::forward(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
+                                          const torch::Tensor& embedding, int rotations) {
+  const int64_t batch = target_crops.size(0);
+  torch::Tensor target = Film(target_encoder_->forward(target_crops), film_, embedding);  // [B, F, c, c]
+  torch::Tensor object = object_encoder_->forward(object_crops);                          // [B·R, F, c, c]
+  object = object.view({batch, rotations, -1});
+  target = target.view({batch, 1, -1});
+  const double scale = 1.0 / std::sqrt(static_cast<double>(target.size(2)));
+  return (object * target).sum(2) * scale;  // [B, R]
+}
+
+GroundingNetworkImpl::GroundingNetworkImpl(const NetworkShape& shape) : shape_(shape) {
+  embedding_ = register_module(
+      "embedding", nn::Embedding(nn::EmbeddingOptions(shape.vocabulary_size, shape.embedding_dim).padding_idx(0)));
+  pick = register_module("pick", FcnStream(kPickInputChannels, shape.channels, shape.embedding_dim));
+  place = register_module("place", FcnStream(kPlaceInputChannels, shape.channels, shape.embedding_dim));
+  rotation = register_module("rotation", RotationStream(shape.rotation_channels, shape.embedding_dim));
+}
+
+torch::Tensor GroundingNetworkImpl::Embed(const torch::Tensor& tokens) {
+  torch::Tensor vectors = embedding_->forward(tokens);                     // [B, T, E]
+  torch::Tensor present = (tokens != 0).to(torch::kFloat).unsqueeze(-1);   // [B, T, 1]
+  return (vectors * present).sum(1) / present.sum(1).clamp_min(1.0);
+}
+
+}  // namespace exs2d::grounding::learned

@@ -1,0 +1,298 @@
+#include "services/grounding/backends/learned/learned_grounder.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/status/status_macros.h"
+#include "services/grounding/backends/learned/network_input.h"
+#include "services/grounding/object_query.h"
+#include "services/grounding/perception/masks.h"
+
+namespace exs2d::grounding::learned {
+namespace {
+
+using domain::ObjectCategory;
+
+struct Argmax {
+  int row = -1;
+  int col = -1;
+  double probability = 0.0;
+  cv::Mat map;  // CV_32F probabilities, rows x cols.
+};
+
+// Softmax over the allowed cells of logits [H, W] (the first rows x cols cells are the real grid).
+absl::StatusOr<Argmax> MaskedArgmax(const torch::Tensor& logits, const torch::Tensor& allowed, int rows, int cols,
+                                    absl::string_view stream) {
+  torch::Tensor grid_logits = logits.narrow(0, 0, rows).narrow(1, 0, cols);
+  torch::Tensor grid_allowed = allowed.narrow(0, 0, rows).narrow(1, 0, cols);
+  if (!grid_allowed.any().item<bool>()) {
+    return absl::NotFoundError(absl::StrCat("the ", stream, " mask covers no cell of the workspace"));
+  }
+  torch::Tensor masked = grid_logits.masked_fill(grid_allowed.logical_not(), -std::numeric_limits<float>::infinity());
+  torch::Tensor probabilities = torch::softmax(masked.reshape({-1}), 0).reshape({rows, cols}).contiguous();
+  const int64_t index = probabilities.reshape({-1}).argmax().item<int64_t>();
+  Argmax result;
+  result.row = static_cast<int>(index / cols);
+  result.col = static_cast<int>(index % cols);
+  result.probability = probabilities.reshape({-1})[index].item<double>();
+  result.map = cv::Mat(rows, cols, CV_32F, probabilities.data_ptr<float>()).clone();
+  return result;
+}
+
+float MedianAround(const cv::Mat& height, const cv::Mat& mask, cv::Point p, int radius) {
+  std::vector<float> values;
+  for (int r = std::max(0, p.y - radius); r <= std::min(height.rows - 1, p.y + radius); ++r) {
+    for (int c = std::max(0, p.x - radius); c <= std::min(height.cols - 1, p.x + radius); ++c) {
+      if (mask.empty() || mask.at<uint8_t>(r, c)) values.push_back(height.at<float>(r, c));
+    }
+  }
+  if (values.empty()) return height.at<float>(p.y, p.x);
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+// Height of the surface the object will rest on around `p`: the median over a disk, ignoring the picked
+// object's own cells (it leaves) and unseen cells.
+float SurfaceHeight(const Heightmap& map, const cv::Mat& exclude, cv::Point p, int radius) {
+  std::vector<float> values;
+  for (int r = std::max(0, p.y - radius); r <= std::min(map.height.rows - 1, p.y + radius); ++r) {
+    for (int c = std::max(0, p.x - radius); c <= std::min(map.height.cols - 1, p.x + radius); ++c) {
+      if ((r - p.y) * (r - p.y) + (c - p.x) * (c - p.x) > radius * radius) continue;
+      if (!map.valid.at<uint8_t>(r, c) || (!exclude.empty() && exclude.at<uint8_t>(r, c))) continue;
+      values.push_back(map.height.at<float>(r, c));
+    }
+  }
+  if (values.empty()) return 0.0f;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+bool Pickable(ObjectCategory category) {
+  return category == ObjectCategory::kBlock || category == ObjectCategory::kLetter ||
+         category == ObjectCategory::kKitPiece;
+}
+
+double ObjectHeight(const ParsedObject& o) { return o.object.size_z_m > 0.0 ? o.object.size_z_m : o.object.top_height_m; }
+
+double MaskIou(const cv::Mat& a, const cv::Mat& b) {
+  const double intersection = cv::countNonZero(a & b);
+  const double union_area = cv::countNonZero(a | b);
+  return union_area > 0 ? intersection / union_area : 1.0;
+}
+
+cv::Mat FixedMask(const cv::Mat& object_mask, double side_m, double pixel_m) {
+  const cv::Rect box = MaskBoundingBox(object_mask);
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * side_m / pixel_m)));
+  return BoxMask(object_mask.size(), SquareAround((box.tl() + box.br()) / 2, half, object_mask.size()));
+}
+
+cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x)), static_cast<int>(std::floor(px.y))}; }
+
+}  // namespace
+
+absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
+                                                  const cv::Mat& pick_mask, const cv::Mat& target_mask,
+                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks) {
+  ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
+  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks);
+}
+
+absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
+                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks) {
+  torch::NoGradGuard no_grad;
+  const NetworkShape& shape = network->shape();
+  torch::Tensor full = stack.unsqueeze(0);
+  torch::Tensor token_ids = torch::tensor(tokens, torch::kLong).unsqueeze(0);
+  torch::Tensor embedding = network->Embed(token_ids);
+  const int half_rows = (rows + 1) / 2, half_cols = (cols + 1) / 2;
+  torch::Tensor half_masks = torch::avg_pool2d(full.narrow(1, 4, 2), 2)[0] > 0;  // [2, H/2, W/2]
+  torch::Tensor everywhere = torch::ones_like(half_masks[0]);
+
+  torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding)[0][0];
+  ASSIGN_OR_RETURN(Argmax pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere,
+                                              half_rows, half_cols, "pick"));
+  torch::Tensor pick_half = torch::tensor({static_cast<float>(pick.row), static_cast<float>(pick.col)}).view({1, 2});
+  torch::Tensor place_logits = network->place->forward(PlaceInput(full, pick_half), embedding)[0][0];
+  ASSIGN_OR_RETURN(Argmax place, MaskedArgmax(place_logits, restrict_to_masks ? half_masks[1] : everywhere,
+                                               half_rows, half_cols, "place"));
+
+  LearnedDecision decision;
+  // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
+  decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
+  decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
+  torch::Tensor pick_full = torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
+  torch::Tensor place_full = torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
+  torch::Tensor rotation_logits = network->rotation->forward(
+      ObjectCrops(full, pick_full, shape.crop_px, shape.rotations), TargetCrops(full, place_full, shape.crop_px),
+      embedding, shape.rotations)[0];
+  torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
+  decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
+  decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
+  decision.pick_probability = pick.probability;
+  decision.place_probability = place.probability;
+  decision.pick_map = pick.map;
+  decision.place_map = place.map;
+  return decision;
+}
+
+absl::StatusOr<std::unique_ptr<LearnedGrounder>> LearnedGrounder::Create(const LearnedConfig& config) {
+  if (config.threads < 1 || config.threads > 64) {
+    return absl::InvalidArgumentError(absl::StrCat("learned.threads must be in 1..64, got ", config.threads));
+  }
+  if (!(config.fixed_mask_size_m > 0.0 && config.fixed_mask_size_m < 1.0)) {
+    return absl::InvalidArgumentError("learned.fixed_mask_size_m must be in (0, 1) m");
+  }
+  if (!(config.refine_crop_size_m > 0.0 && config.refine_crop_size_m < 1.0)) {
+    return absl::InvalidArgumentError("learned.refine_crop_size_m must be in (0, 1) m");
+  }
+  ASSIGN_OR_RETURN(LoadedModel model, LoadModel(config.model_path));
+  ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection, ClassicalGrounder::Create(config.detection));
+  torch::set_num_threads(config.threads);
+  return std::unique_ptr<LearnedGrounder>(new LearnedGrounder(config, std::move(detection), std::move(model)));
+}
+
+absl::StatusOr<SceneResult> LearnedGrounder::DescribeScene(const Observation& observation,
+                                                           const WorkspaceBounds& workspace,
+                                                           absl::Time deadline) const {
+  return detection_->DescribeScene(observation, workspace, deadline);
+}
+
+absl::StatusOr<std::vector<Detection>> LearnedGrounder::Detect(const Observation& observation,
+                                                               const WorkspaceBounds& workspace,
+                                                               const std::vector<std::string>& queries,
+                                                               absl::Time deadline) const {
+  return detection_->Detect(observation, workspace, queries, deadline);
+}
+
+absl::StatusOr<SegmentResult> LearnedGrounder::Segment(const Observation& observation,
+                                                       const WorkspaceBounds& workspace, const cv::Rect& box_px,
+                                                       absl::Time deadline) const {
+  return detection_->Segment(observation, workspace, box_px, deadline);
+}
+
+absl::StatusOr<LearnedDecision> LearnedGrounder::Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
+                                                        const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
+                                                        bool restrict_to_masks) const {
+  GroundingNetwork network = model_.network;  // Shares the module; forward passes write no state.
+  return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks);
+}
+
+absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
+  RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  // 1. Detection: the subtask's object and target, their masks and ids.
+  GroundSubtaskRequest detection_request = request;
+  detection_request.mask_mode = MaskMode::kAdaptive;
+  detection_request.refine = false;
+  detection_request.want_affordance_maps = false;
+  ASSIGN_OR_RETURN(GroundingResult detected, detection_->GroundSubtask(detection_request));
+  ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> parsed,
+                   detection_->ParseScene(request.observation, request.workspace));
+  const Heightmap& heightmap = parsed->heightmap;
+  const HeightmapGeometry& geometry = heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  RETURN_IF_ERROR(CheckDeadline(request.deadline, "learned streams"));
+
+  // 2. Masks by mode.
+  cv::Mat pick_mask, target_mask;
+  switch (request.mask_mode) {
+    case MaskMode::kAdaptive:
+      pick_mask = detected.pick_mask;
+      target_mask = detected.place_mask;
+      break;
+    case MaskMode::kFixed:
+      pick_mask = FixedMask(detected.pick_mask, config_.fixed_mask_size_m, pixel);
+      target_mask = FixedMask(detected.place_mask, config_.fixed_mask_size_m, pixel);
+      break;
+    case MaskMode::kNone:
+      break;
+  }
+  const bool restrict_to_masks = request.mask_mode != MaskMode::kNone;
+
+  // 3. The three streams.
+  domain::Subtask subtask = request.subtask;
+  const std::vector<std::string> colors = detection_->parser().ColorNames();
+  const std::vector<std::string> labels = detection_->parser().matcher().Labels();
+  subtask.pick = CompleteObjectRef(subtask.pick, colors, labels);
+  subtask.target = CompleteObjectRef(subtask.target, colors, labels);
+  ASSIGN_OR_RETURN(std::vector<int64_t> tokens, model_.vocabulary.Encode(subtask));
+  ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks));
+
+  // 4. Refinement: segment what lies under the first place estimate again and re-run on it.
+  bool refined = false;
+  if (request.mask_mode == MaskMode::kAdaptive && request.refine) {
+    RETURN_IF_ERROR(CheckDeadline(request.deadline, "refinement"));
+    const int half = std::max(1, static_cast<int>(std::lround(0.5 * config_.refine_crop_size_m / pixel)));
+    const cv::Rect box = SquareAround(Cell(decision.place_px), half, geometry.size());
+    absl::StatusOr<SegmentResult> segment = detection_->Segment(request.observation, request.workspace, box, request.deadline);
+    if (segment.ok() && !segment->mask.empty() && segment->object_id != detected.pick_object_id &&
+        segment->object_id == detected.place_object_id && MaskIou(segment->mask, target_mask) < 0.9) {
+      target_mask = segment->mask;
+      ASSIGN_OR_RETURN(decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks));
+      refined = true;
+    }
+  }
+
+  // 5. Identity, heights and sizes from the scene object under the learned pick.
+  const cv::Point pick_cell = Cell(decision.pick_px);
+  const cv::Point place_cell = Cell(decision.place_px);
+  const ParsedObject* picked = nullptr;
+  for (const ParsedObject& object : parsed->objects) {
+    if (!Pickable(object.object.category) || !geometry.Contains(pick_cell)) continue;
+    if (object.mask.at<uint8_t>(pick_cell)) {
+      if (picked == nullptr || object.object.top_height_m > picked->object.top_height_m) picked = &object;
+    }
+  }
+  const Eigen::Vector3d pick_world = geometry.PixelCenterToWorld(decision.pick_px.y, decision.pick_px.x, 0.0);
+  if (picked == nullptr) {
+    return absl::NotFoundError(absl::StrFormat("subtask \"%s\": the learned pick at (%.3f, %.3f) m lies on no object",
+                                               request.subtask.id, pick_world.x(), pick_world.y()));
+  }
+  const ParsedObject* placed_on = nullptr;
+  for (const ParsedObject& object : parsed->objects) {
+    if (&object == picked || !geometry.Contains(place_cell) || !object.mask.at<uint8_t>(place_cell)) continue;
+    if (object.object.id == detected.place_object_id) {
+      placed_on = &object;
+      break;
+    }
+    if (placed_on == nullptr || cv::countNonZero(object.mask) < cv::countNonZero(placed_on->mask)) placed_on = &object;
+  }
+
+  GroundingResult result;
+  const double pick_height = MedianAround(heightmap.height, picked->mask, pick_cell, 1);
+  result.pick.position_m = geometry.PixelCenterToWorld(decision.pick_px.y, decision.pick_px.x, pick_height);
+  result.pick.yaw_rad = picked->object.pose.yaw_rad;
+  const double object_height = ObjectHeight(*picked);
+  const double radius_m = 0.3 * std::max(picked->object.size_x_m, picked->object.size_y_m);
+  const int radius_px = std::max(1, static_cast<int>(std::lround(radius_m / pixel)));
+  const double surface = SurfaceHeight(heightmap, picked->mask, place_cell, radius_px);
+  result.place.position_m =
+      geometry.PixelCenterToWorld(decision.place_px.y, decision.place_px.x, surface + object_height);
+  const int rotations = model_.network->shape().rotations;
+  result.place.yaw_rad = WrapAngle(result.pick.yaw_rad + 2.0 * M_PI * decision.rotation_bin / rotations, 2.0 * M_PI);
+  result.object_height_m = object_height;
+  result.object_size_x_m = picked->object.size_x_m;
+  result.object_size_y_m = picked->object.size_y_m;
+  result.pick_object_id = picked->object.id;
+  result.place_object_id = placed_on != nullptr ? placed_on->object.id : detected.place_object_id;
+  result.confidence = std::clamp(
+      std::cbrt(decision.pick_probability * decision.place_probability * decision.rotation_probability), 0.0, 1.0);
+  const cv::Mat whole(geometry.size(), CV_8UC1, cv::Scalar(255));
+  result.pick_mask = pick_mask.empty() ? whole : pick_mask;
+  result.place_mask = target_mask.empty() ? whole : target_mask;
+  result.refined = refined;
+  if (request.want_affordance_maps) {
+    cv::Mat pick_map, place_map;
+    cv::resize(decision.pick_map, pick_map, cv::Size(2 * decision.pick_map.cols, 2 * decision.pick_map.rows), 0, 0, cv::INTER_NEAREST);
+    cv::resize(decision.place_map, place_map, cv::Size(2 * decision.place_map.cols, 2 * decision.place_map.rows), 0, 0, cv::INTER_NEAREST);
+    const cv::Rect grid(0, 0, geometry.cols(), geometry.rows());
+    result.pick_affordance = MaxPoolDownsample(pick_map(grid).clone(), request.affordance_downsample);
+    result.place_affordance = MaxPoolDownsample(place_map(grid).clone(), request.affordance_downsample);
+  }
+  return result;
+}
+
+}  // namespace exs2d::grounding::learned

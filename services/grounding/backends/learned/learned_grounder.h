@@ -1,0 +1,97 @@
+// The learned grounding backend (SA-Map with a learned single-arm agent): the network of
+// grounding_network.h, trained from single-arm demonstrations (training/), decides where to pick, where to
+// place and how far to turn the object; the detection/mask stage that focuses it is the classical
+// perception's object masks (no OWL-ViT / SAM weights can be obtained here; the model backend keeps that
+// path for users who have them).
+//
+// GroundSubtask:
+//   1. detection: the classical backend finds the subtask's object and target (their masks and ids);
+//   2. masks by mode — adaptive: those object masks; fixed: a fixed square (fixed_mask_size_m) around each
+//      detection; none: no mask (the whole view, and the network must choose from the subtask alone);
+//   3. pick stream → masked argmax over pixels (unrestricted with mode none); place stream (given the pick)
+//      → masked argmax; rotation stream at those two pixels → argmax over R rotations;
+//   4. refinement (adaptive, request.refine): the paper's re-query — the object under the first place
+//      estimate is segmented again in a refine_crop_size_m box; when that mask differs from the detection's
+//      (IoU < 0.9) and the object matches the target, the place and rotation streams run again on it;
+//   5. identity and sizes come from the scene object under the chosen pick pixel (NOT_FOUND when the
+//      learned pick lies on no object), heights from the heightmap as the classical backend measures them.
+//
+// Pose semantics (grounder.h): pick.yaw is the yaw of the object under the pick (its perception estimate),
+// place.yaw = pick.yaw + the learned turn 2πk/R. Confidence: the geometric mean of the three streams'
+// winning probabilities.
+//
+// Start-up errors (Create): a missing, truncated or wrong-shaped model file is INVALID_ARGUMENT naming the
+// file and the tensor (model_file.h). GroundSubtask: FAILED_PRECONDITION for a subtask word the model was
+// never taught (subtask_vocabulary.h), otherwise grounder.h's codes.
+//
+// Thread-safety: const and safe concurrently; forward passes run under NoGradGuard on an eval() network.
+#ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_LEARNED_GROUNDER_H_
+#define EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_LEARNED_GROUNDER_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/backends/learned/learned_config.h"
+#include "services/grounding/backends/learned/model_file.h"
+#include "services/grounding/grounder.h"
+
+namespace exs2d::grounding::learned {
+
+// What one pass of the three streams decided, in grid pixels (full resolution, continuous centres).
+struct LearnedDecision {
+  cv::Point2d pick_px;
+  cv::Point2d place_px;
+  int rotation_bin = 0;
+  double pick_probability = 0.0;
+  double place_probability = 0.0;
+  double rotation_probability = 0.0;
+  cv::Mat pick_map;   // CV_32F probabilities on the half-resolution grid (unpadded).
+  cv::Mat place_map;
+};
+
+class LearnedGrounder final : public Grounder {
+ public:
+  static absl::StatusOr<std::unique_ptr<LearnedGrounder>> Create(const LearnedConfig& config);
+
+  double pixel_size_m() const override { return detection_->pixel_size_m(); }
+  absl::string_view backend_name() const override { return "learned"; }
+  const LoadedModel& model() const { return model_; }
+
+  absl::StatusOr<SceneResult> DescribeScene(const Observation& observation, const WorkspaceBounds& workspace,
+                                            absl::Time deadline) const override;
+  absl::StatusOr<std::vector<Detection>> Detect(const Observation& observation, const WorkspaceBounds& workspace,
+                                                const std::vector<std::string>& queries,
+                                                absl::Time deadline) const override;
+  absl::StatusOr<SegmentResult> Segment(const Observation& observation, const WorkspaceBounds& workspace,
+                                        const cv::Rect& box_px, absl::Time deadline) const override;
+  absl::StatusOr<GroundingResult> GroundSubtask(const GroundSubtaskRequest& request) const override;
+
+  // The three streams on one heightmap with the given masks (empty = whole view) and token ids; exposed for
+  // the training command's validation, which must decode exactly as serving does.
+  absl::StatusOr<LearnedDecision> Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
+                                         const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
+                                         bool restrict_to_masks) const;
+
+ private:
+  LearnedGrounder(LearnedConfig config, std::unique_ptr<ClassicalGrounder> detection, LoadedModel model)
+      : config_(std::move(config)), detection_(std::move(detection)), model_(std::move(model)) {}
+
+  LearnedConfig config_;
+  std::unique_ptr<ClassicalGrounder> detection_;
+  LoadedModel model_;
+};
+
+// Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
+// version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size.
+absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
+                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks);
+absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
+                                                  const cv::Mat& pick_mask, const cv::Mat& target_mask,
+                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks);
+
+}  // namespace exs2d::grounding::learned
+
+#endif  // EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_LEARNED_GROUNDER_H_

@@ -1,0 +1,403 @@
+#include "services/grounding/backends/learned/training/trainer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <set>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/status/status_macros.h"
+#include "services/grounding/backends/learned/learned_grounder.h"
+#include "services/grounding/backends/learned/model_file.h"
+#include "services/grounding/backends/learned/network_input.h"
+
+namespace exs2d::grounding::learned {
+namespace {
+
+constexpr double kPositionToleranceM = 0.01;
+
+int HalfCell(float full_px) { return static_cast<int>(std::floor((full_px + 0.5f) / 2.0f)); }
+
+// One sample as the network sees it in a training step: mask mode chosen, scene augmented.
+struct Shown {
+  torch::Tensor full;  // [6, H, W]
+  float pick_row, pick_col, place_row, place_col;
+  bool restricted;     // Masks restrict the decoded argmax (adaptive and fixed modes).
+};
+
+Shown Show(const TrainingSample& sample, int mode, double angle, double d_row, double d_col) {
+  torch::Tensor masks;
+  if (mode == 0) {
+    masks = sample.stack.narrow(0, 4, 2);
+  } else if (mode == 1) {
+    masks = sample.stack.narrow(0, 6, 2);
+  } else {
+    masks = torch::zeros({2, sample.stack.size(1), sample.stack.size(2)});
+    masks.narrow(1, 0, sample.rows).narrow(2, 0, sample.cols).fill_(1.0);
+  }
+  torch::Tensor full = torch::cat({sample.stack.narrow(0, 0, 4), masks}, 0).unsqueeze(0);
+  torch::Tensor pick = torch::tensor({sample.pick_row, sample.pick_col}).view({1, 2});
+  torch::Tensor place = torch::tensor({sample.place_row, sample.place_col}).view({1, 2});
+  if (angle != 0.0 || d_row != 0.0 || d_col != 0.0) full = TransformStack(full, angle, d_row, d_col, {&pick, &place});
+  return Shown{full[0], pick[0][0].item<float>(), pick[0][1].item<float>(), place[0][0].item<float>(),
+               place[0][1].item<float>(), mode != 2};
+}
+
+bool InGrid(const TrainingSample& s, float row, float col) {
+  return row >= 0 && col >= 0 && row <= s.rows - 1 && col <= s.cols - 1;
+}
+
+// The loss of a batch of shown samples (mean over the batch of pick + place + rotation cross-entropy).
+torch::Tensor BatchLoss(GroundingNetwork& network, const std::vector<Shown>& shown,
+                        const std::vector<const TrainingSample*>& samples) {
+  const NetworkShape& shape = network->shape();
+  const int64_t batch = static_cast<int64_t>(shown.size());
+  std::vector<torch::Tensor> fulls;
+  std::vector<int64_t> token_ids;
+  std::vector<float> pick_half, pick_full, place_full;
+  std::vector<int64_t> pick_index, place_index, rotation_bin;
+  for (int64_t b = 0; b < batch; ++b) {
+    fulls.push_back(shown[b].full);
+    token_ids.insert(token_ids.end(), samples[b]->tokens.begin(), samples[b]->tokens.end());
+  }
+  torch::Tensor full = torch::stack(fulls);
+  const int64_t half_rows = full.size(2) / 2, half_cols = full.size(3) / 2;
+  for (int64_t b = 0; b < batch; ++b) {
+    const int pr = std::clamp(HalfCell(shown[b].pick_row), 0, static_cast<int>(half_rows) - 1);
+    const int pc = std::clamp(HalfCell(shown[b].pick_col), 0, static_cast<int>(half_cols) - 1);
+    const int qr = std::clamp(HalfCell(shown[b].place_row), 0, static_cast<int>(half_rows) - 1);
+    const int qc = std::clamp(HalfCell(shown[b].place_col), 0, static_cast<int>(half_cols) - 1);
+    pick_half.insert(pick_half.end(), {static_cast<float>(pr), static_cast<float>(pc)});
+    pick_full.insert(pick_full.end(), {shown[b].pick_row, shown[b].pick_col});
+    place_full.insert(place_full.end(), {shown[b].place_row, shown[b].place_col});
+    pick_index.push_back(pr * half_cols + pc);
+    place_index.push_back(qr * half_cols + qc);
+    rotation_bin.push_back(samples[b]->rotation_bin);
+  }
+  torch::Tensor tokens = torch::tensor(token_ids, torch::kLong).view({batch, -1});
+  torch::Tensor embedding = network->Embed(tokens);
+  torch::Tensor pick_target = torch::tensor(pick_index, torch::kLong);
+  torch::Tensor place_target = torch::tensor(place_index, torch::kLong);
+
+  // Restricted softmax where the masks restrict decoding (the demonstrated cell always allowed).
+  torch::Tensor half_masks = torch::avg_pool2d(full.narrow(1, 4, 2), 2) > 0;  // [B, 2, h, w]
+  auto restricted_logits = [&](torch::Tensor logits, int channel, const torch::Tensor& target) {
+    torch::Tensor flat = logits.reshape({batch, -1});
+    torch::Tensor allowed = half_masks.select(1, channel).reshape({batch, -1}).clone();
+    allowed.scatter_(1, target.view({-1, 1}), true);
+    for (int64_t b = 0; b < batch; ++b) {
+      if (!shown[b].restricted) allowed[b].fill_(true);
+    }
+    return flat.masked_fill(allowed.logical_not(), -1e9);
+  };
+  torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding);
+  torch::Tensor place_logits =
+      network->place->forward(PlaceInput(full, torch::tensor(pick_half).view({batch, 2})), embedding);
+  torch::Tensor rotation_logits = network->rotation->forward(
+      ObjectCrops(full, torch::tensor(pick_full).view({batch, 2}), shape.crop_px, shape.rotations),
+      TargetCrops(full, torch::tensor(place_full).view({batch, 2}), shape.crop_px), embedding, shape.rotations);
+  return torch::nn::functional::cross_entropy(restricted_logits(pick_logits, 0, pick_target), pick_target) +
+         torch::nn::functional::cross_entropy(restricted_logits(place_logits, 1, place_target), place_target) +
+         torch::nn::functional::cross_entropy(rotation_logits, torch::tensor(rotation_bin, torch::kLong));
+}
+
+void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*>& validation, double pixel_m,
+              EpochRecord& record) {
+  if (validation.empty()) return;
+  network->eval();
+  int pick_ok = 0, place_ok = 0, rotation_ok = 0, all_ok = 0;
+  double loss = 0.0;
+  const int rotations = network->shape().rotations;
+  for (const TrainingSample* sample : validation) {
+    const Shown shown = Show(*sample, /*mode=*/0, 0.0, 0.0, 0.0);
+    {
+      torch::NoGradGuard no_grad;
+      loss += BatchLoss(network, {shown}, {sample}).item<double>();
+    }
+    absl::StatusOr<LearnedDecision> decision =
+        DecideOnStack(network, shown.full, sample->rows, sample->cols, sample->tokens, /*restrict_to_masks=*/true);
+    if (!decision.ok()) continue;
+    const double pick_error = std::hypot(decision->pick_px.y - sample->pick_row, decision->pick_px.x - sample->pick_col) * pixel_m;
+    const double place_error = std::hypot(decision->place_px.y - sample->place_row, decision->place_px.x - sample->place_col) * pixel_m;
+    const int bin_error = std::abs(decision->rotation_bin - sample->rotation_bin);
+    const bool pick_good = pick_error <= kPositionToleranceM;
+    const bool place_good = place_error <= kPositionToleranceM;
+    const bool rotation_good = std::min(bin_error, rotations - bin_error) <= 1;
+    pick_ok += pick_good;
+    place_ok += place_good;
+    rotation_ok += rotation_good;
+    all_ok += pick_good && place_good && rotation_good;
+  }
+  const double n = static_cast<double>(validation.size());
+  record.validation_loss = loss / n;
+  record.pick_accuracy = pick_ok / n;
+  record.place_accuracy = place_ok / n;
+  record.rotation_accuracy = rotation_ok / n;
+  record.action_accuracy = all_ok / n;
+  network->train();
+}
+
+nlohmann::json EpochJson(const EpochRecord& r) {
+  return {{"epoch", r.epoch}, {"iterations", r.iterations}, {"train_loss", r.train_loss},
+          {"validation_loss", r.validation_loss}, {"pick_accuracy", r.pick_accuracy},
+          {"place_accuracy", r.place_accuracy}, {"rotation_accuracy", r.rotation_accuracy},
+          {"action_accuracy", r.action_accuracy}, {"seconds", r.seconds}};
+}
+
+EpochRecord EpochFromJson(const nlohmann::json& j) {
+  EpochRecord r;
+  r.epoch = j.value("epoch", 0);
+  r.iterations = j.value("iterations", 0);
+  r.train_loss = j.value("train_loss", 0.0);
+  r.validation_loss = j.value("validation_loss", 0.0);
+  r.pick_accuracy = j.value("pick_accuracy", 0.0);
+  r.place_accuracy = j.value("place_accuracy", 0.0);
+  r.rotation_accuracy = j.value("rotation_accuracy", 0.0);
+  r.action_accuracy = j.value("action_accuracy", 0.0);
+  r.seconds = j.value("seconds", 0.0);
+  return r;
+}
+
+// Loss curve (train and validation, log scale) above the validation accuracies.
+absl::Status DrawLossCurve(const std::vector<EpochRecord>& epochs, const std::string& path) {
+  const int width = 900, height = 560, left = 70, right = 20, top = 30, plot_h = 220, gap = 60;
+  cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
+  if (epochs.empty()) return absl::OkStatus();
+  double lo = 1e9, hi = -1e9;
+  for (const EpochRecord& e : epochs) {
+    for (double v : {e.train_loss, e.validation_loss}) {
+      if (v > 0) lo = std::min(lo, std::log10(v)), hi = std::max(hi, std::log10(v));
+    }
+  }
+  if (hi <= lo) hi = lo + 1;
+  const int last = epochs.back().epoch, first = epochs.front().epoch;
+  auto x_of = [&](int epoch) { return left + (width - left - right) * (last == first ? 1.0 : double(epoch - first) / (last - first)); };
+  auto draw_axes = [&](int y0, const std::string& title) {
+    cv::rectangle(image, cv::Point(left, y0), cv::Point(width - right, y0 + plot_h), cv::Scalar(0, 0, 0), 1);
+    cv::putText(image, title, cv::Point(left, y0 - 8), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  };
+  auto polyline = [&](int y0, auto value, double vmin, double vmax, cv::Scalar color) {
+    std::vector<cv::Point> points;
+    for (const EpochRecord& e : epochs) {
+      const double v = value(e);
+      if (!std::isfinite(v)) continue;
+      const double t = (v - vmin) / (vmax - vmin);
+      points.emplace_back(static_cast<int>(x_of(e.epoch)), static_cast<int>(y0 + plot_h * (1.0 - std::clamp(t, 0.0, 1.0))));
+    }
+    if (points.size() > 1) cv::polylines(image, points, false, color, 2, cv::LINE_AA);
+    for (const cv::Point& p : points) cv::circle(image, p, 2, color, -1);
+  };
+  draw_axes(top, absl::StrFormat("loss (log10 %.2f .. %.2f): train = blue, validation = red", lo, hi));
+  polyline(top, [](const EpochRecord& e) { return e.train_loss > 0 ? std::log10(e.train_loss) : NAN; }, lo, hi, cv::Scalar(200, 80, 0));
+  polyline(top, [](const EpochRecord& e) { return e.validation_loss > 0 ? std::log10(e.validation_loss) : NAN; }, lo, hi, cv::Scalar(0, 0, 220));
+  const int y2 = top + plot_h + gap;
+  draw_axes(y2, "validation accuracy 0..1: pick = blue, place = green, rotation = orange, all three = black");
+  polyline(y2, [](const EpochRecord& e) { return e.pick_accuracy; }, 0.0, 1.0, cv::Scalar(200, 80, 0));
+  polyline(y2, [](const EpochRecord& e) { return e.place_accuracy; }, 0.0, 1.0, cv::Scalar(0, 160, 0));
+  polyline(y2, [](const EpochRecord& e) { return e.rotation_accuracy; }, 0.0, 1.0, cv::Scalar(0, 140, 255));
+  polyline(y2, [](const EpochRecord& e) { return e.action_accuracy; }, 0.0, 1.0, cv::Scalar(0, 0, 0));
+  cv::putText(image, absl::StrFormat("epochs %d..%d", first, last), cv::Point(left, height - 10),
+              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  std::vector<uchar> png;
+  if (!cv::imencode(".png", image, png)) return absl::InternalError("loss curve: PNG encoding failed");
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+  if (!out) return absl::InternalError(absl::StrCat("cannot write ", path));
+  return absl::OkStatus();
+}
+
+absl::Status WriteJson(const std::string& path, const nlohmann::json& json) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary);
+    out << json.dump(2) << "\n";
+    if (!out) return absl::InternalError(absl::StrCat("cannot write ", temporary));
+  }
+  std::error_code code;
+  std::filesystem::rename(temporary, path, code);
+  if (code) return absl::InternalError(absl::StrCat("cannot rename ", temporary, ": ", code.message()));
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const SubtaskVocabulary& vocabulary,
+                                     const TrainerOptions& options) {
+  if (samples.empty()) return absl::InvalidArgumentError("training: no samples");
+  if (options.out_dir.empty()) return absl::InvalidArgumentError("training: out_dir is empty");
+  if (options.batch_size < 1 || options.epochs < 1) return absl::InvalidArgumentError("training: batch_size and epochs must be >= 1");
+  for (const TrainingSample& s : samples) {
+    if (s.stack.sizes() != samples.front().stack.sizes()) {
+      return absl::InvalidArgumentError(absl::StrCat("training: episode ", s.episode,
+                                                     " has another workspace grid than the first; train one cell's demonstrations together"));
+    }
+    if (s.tokens.empty()) return absl::FailedPreconditionError("training: samples have no tokens (AssignTokens)");
+  }
+  std::filesystem::create_directories(options.out_dir);
+  torch::set_num_threads(options.threads);
+  torch::manual_seed(options.seed);
+  std::mt19937_64 rng(options.seed);
+
+  // Validation split by episode: hash order, at most validation_fraction of the episodes, and never a
+  // family's last training episode.
+  std::map<std::string, std::string> family_of;
+  for (const TrainingSample& s : samples) family_of[s.episode] = s.family;
+  std::vector<std::string> episodes;
+  for (const auto& [episode, family] : family_of) episodes.push_back(episode);
+  std::shuffle(episodes.begin(), episodes.end(), std::mt19937_64(options.seed ^ 0x9e3779b97f4a7c15ULL));
+  std::map<std::string, int> train_episodes_left;
+  for (const auto& [episode, family] : family_of) ++train_episodes_left[family];
+  std::set<std::string> validation_episodes;
+  const int wanted = static_cast<int>(std::floor(options.validation_fraction * episodes.size()));
+  for (const std::string& episode : episodes) {
+    if (static_cast<int>(validation_episodes.size()) >= wanted) break;
+    if (train_episodes_left[family_of[episode]] <= 1) continue;
+    --train_episodes_left[family_of[episode]];
+    validation_episodes.insert(episode);
+  }
+  std::vector<const TrainingSample*> train, validation;
+  for (const TrainingSample& s : samples) (validation_episodes.count(s.episode) ? validation : train).push_back(&s);
+  TrainingReport report;
+  report.train_samples = static_cast<int>(train.size());
+  report.validation_samples = static_cast<int>(validation.size());
+  if (validation.empty()) {
+    validation = train;
+    report.validation_is_training_set = true;
+  }
+
+  NetworkShape shape = options.shape;
+  shape.vocabulary_size = vocabulary.size();
+  GroundingNetwork network(shape);
+  const std::string checkpoint_model = options.out_dir + "/checkpoint.pt";
+  const std::string checkpoint_optimizer = options.out_dir + "/checkpoint_optimizer.pt";
+  const std::string checkpoint_state = options.out_dir + "/checkpoint.json";
+  int start_epoch = 1, iterations = 0;
+  double seconds_before = 0.0;
+  const bool resuming = options.resume && std::filesystem::exists(checkpoint_state);
+  if (resuming) {
+    ASSIGN_OR_RETURN(LoadedModel loaded, LoadModel(checkpoint_model));
+    if (loaded.vocabulary.tokens() != vocabulary.tokens()) {
+      return absl::FailedPreconditionError(absl::StrCat("resume: ", checkpoint_model,
+                                                        " was trained with another vocabulary (other demonstrations?)"));
+    }
+    network = loaded.network;
+  }
+  torch::optim::Adam optimizer(network->parameters(), torch::optim::AdamOptions(options.learning_rate));
+  if (resuming) {
+    try {
+      torch::load(optimizer, checkpoint_optimizer);
+    } catch (const c10::Error& error) {
+      return absl::InvalidArgumentError(absl::StrCat("resume: ", checkpoint_optimizer, " unreadable: ",
+                                                     std::string(error.what()).substr(0, 200)));
+    }
+    std::ifstream in(checkpoint_state);
+    nlohmann::json state = nlohmann::json::parse(in, nullptr, false);
+    if (state.is_discarded()) return absl::InvalidArgumentError(absl::StrCat("resume: ", checkpoint_state, " is not JSON"));
+    for (const nlohmann::json& e : state.value("epochs", nlohmann::json::array())) report.epochs.push_back(EpochFromJson(e));
+    start_epoch = state.value("epoch", 0) + 1;
+    iterations = state.value("iterations", 0);
+    seconds_before = report.epochs.empty() ? 0.0 : report.epochs.back().seconds;
+    rng.seed(options.seed + static_cast<uint64_t>(start_epoch));
+    if (!options.quiet) std::printf("resuming after epoch %d (%d iterations)\n", start_epoch - 1, iterations);
+  }
+  network->train();
+  const double pixel_m = kRavensPixelSizeM;
+  const auto started = std::chrono::steady_clock::now();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (int epoch = start_epoch; epoch <= options.epochs; ++epoch) {
+    std::vector<const TrainingSample*> order = train;
+    std::shuffle(order.begin(), order.end(), rng);
+    double loss_sum = 0.0;
+    int batches = 0;
+    for (size_t begin = 0; begin < order.size(); begin += options.batch_size) {
+      if (options.max_iterations > 0 && iterations >= options.max_iterations) break;
+      std::vector<Shown> shown;
+      std::vector<const TrainingSample*> batch;
+      for (size_t i = begin; i < std::min(order.size(), begin + options.batch_size); ++i) {
+        const TrainingSample& s = *order[i];
+        const double u = unit(rng);
+        const int mode = u < options.no_mask_probability ? 2 : (u < options.no_mask_probability + options.fixed_mask_probability ? 1 : 0);
+        Shown candidate = Show(s, mode, 0.0, 0.0, 0.0);
+        for (int attempt = 0; attempt < 3; ++attempt) {
+          const double angle = (2.0 * unit(rng) - 1.0) * options.max_rotation_rad;
+          const double dr = (2.0 * unit(rng) - 1.0) * options.max_shift_px;
+          const double dc = (2.0 * unit(rng) - 1.0) * options.max_shift_px;
+          Shown augmented = Show(s, mode, angle, dr, dc);
+          if (InGrid(s, augmented.pick_row, augmented.pick_col) && InGrid(s, augmented.place_row, augmented.place_col)) {
+            candidate = std::move(augmented);
+            break;
+          }
+        }
+        shown.push_back(std::move(candidate));
+        batch.push_back(&s);
+      }
+      optimizer.zero_grad();
+      torch::Tensor loss = BatchLoss(network, shown, batch);
+      loss.backward();
+      optimizer.step();
+      loss_sum += loss.item<double>();
+      ++batches;
+      ++iterations;
+    }
+    EpochRecord record;
+    record.epoch = epoch;
+    record.iterations = iterations;
+    record.train_loss = batches > 0 ? loss_sum / batches : 0.0;
+    Evaluate(network, validation, pixel_m, record);
+    record.seconds = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    report.epochs.push_back(record);
+    if (!options.quiet) {
+      std::printf("epoch %d: %d iterations, train loss %.4f, validation loss %.4f, pick %.2f place %.2f rotation %.2f all %.2f, %.0f s\n",
+                  epoch, iterations, record.train_loss, record.validation_loss, record.pick_accuracy,
+                  record.place_accuracy, record.rotation_accuracy, record.action_accuracy, record.seconds);
+      std::fflush(stdout);
+    }
+    nlohmann::json epochs_json = nlohmann::json::array();
+    for (const EpochRecord& e : report.epochs) epochs_json.push_back(EpochJson(e));
+    RETURN_IF_ERROR(SaveModel(checkpoint_model, network, vocabulary, options.provenance));
+    try {
+      torch::save(optimizer, checkpoint_optimizer);
+    } catch (const c10::Error& error) {
+      return absl::InternalError(absl::StrCat("cannot write ", checkpoint_optimizer));
+    }
+    RETURN_IF_ERROR(WriteJson(checkpoint_state, {{"epoch", epoch}, {"iterations", iterations}, {"epochs", epochs_json}}));
+    const bool out_of_iterations = options.max_iterations > 0 && iterations >= options.max_iterations;
+    const bool out_of_time = options.max_minutes > 0 && record.seconds >= 60.0 * options.max_minutes;
+    if ((out_of_iterations || out_of_time) && epoch < options.epochs) {
+      report.stopped_early = true;
+      break;
+    }
+  }
+  nlohmann::json epochs_json = nlohmann::json::array();
+  for (const EpochRecord& e : report.epochs) epochs_json.push_back(EpochJson(e));
+  const EpochRecord& last = report.epochs.back();
+  nlohmann::json training = options.provenance;
+  training["seed"] = options.seed;
+  training["epochs"] = last.epoch;
+  training["iterations"] = last.iterations;
+  training["batch_size"] = options.batch_size;
+  training["learning_rate"] = options.learning_rate;
+  training["train_samples"] = report.train_samples;
+  training["validation_samples"] = report.validation_samples;
+  training["validation_is_training_set"] = report.validation_is_training_set;
+  training["wall_time_s"] = last.seconds;
+  training["final_validation"] = EpochJson(last);
+  training["stopped_early"] = report.stopped_early;
+  report.model_path = options.out_dir + "/model.pt";
+  RETURN_IF_ERROR(SaveModel(report.model_path, network, vocabulary, training));
+  nlohmann::json summary = training;
+  summary["per_epoch"] = epochs_json;
+  RETURN_IF_ERROR(WriteJson(options.out_dir + "/training.json", summary));
+  RETURN_IF_ERROR(DrawLossCurve(report.epochs, options.out_dir + "/loss_curve.png"));
+  return report;
+}
+
+}  // namespace exs2d::grounding::learned

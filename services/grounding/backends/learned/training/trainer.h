@@ -1,0 +1,74 @@
+// Trains the learned agent's network (grounding_network.h) on demonstration samples (training_set.h), on CPU
+// with libtorch: Adam, cross-entropy on the demonstrated pick cell, place cell (given the demonstrated
+// pick) and turn bin; Transporter-style SE(2) augmentation of the whole scene; mask-mode augmentation (each
+// sample is shown with its detection masks, fixed squares or no mask, so one network serves all three mask
+// modes and the "no mask" ablation measures what the masks add); a validation split by episode, decoded
+// exactly as serving decodes (DecideOnStack); a checkpoint after every epoch that --resume continues from.
+//
+// Outputs in out_dir: model.pt (model_file.h, the final weights with the training record in its metadata),
+// checkpoint.pt + checkpoint_optimizer.pt + checkpoint.json (resume), training.json (per-epoch figures),
+// loss_curve.png.
+//
+// Thread-safety: not thread-safe; one training per process (libtorch's thread count is global).
+#ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_TRAINING_TRAINER_H_
+#define EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_TRAINING_TRAINER_H_
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "absl/status/statusor.h"
+#include "services/grounding/backends/learned/grounding_network.h"
+#include "services/grounding/backends/learned/subtask_vocabulary.h"
+#include "services/grounding/backends/learned/training/training_set.h"
+
+namespace exs2d::grounding::learned {
+
+struct TrainerOptions {
+  std::string out_dir;
+  bool resume = false;
+  int epochs = 20;
+  int max_iterations = 0;      // Stop after this many optimiser steps in total (0: no limit).
+  double max_minutes = 0.0;    // Stop after the epoch that passes this wall time (0: no limit).
+  int batch_size = 8;
+  double learning_rate = 1e-3;
+  uint64_t seed = 1;
+  double validation_fraction = 0.1;  // Of episodes; a family keeps at least one training episode.
+  double max_rotation_rad = 0.26;    // Augmentation: uniform rotation in ±this about the grid centre...
+  double max_shift_px = 12.0;        // ... and shift in ±this pixels on each axis.
+  double fixed_mask_probability = 0.25;
+  double no_mask_probability = 0.25;
+  int threads = 2;
+  NetworkShape shape;          // vocabulary_size is set from the vocabulary.
+  nlohmann::json provenance;   // Command line, datasets, demo counts: stored in the model's metadata.
+  bool quiet = false;
+};
+
+struct EpochRecord {
+  int epoch = 0;
+  int iterations = 0;          // Cumulative optimiser steps.
+  double train_loss = 0.0;     // Mean over the epoch's batches (pick + place + rotation).
+  double validation_loss = 0.0;
+  double pick_accuracy = 0.0;      // Validation: decoded pick within 1 cm of the demonstrated one.
+  double place_accuracy = 0.0;     // ... place within 1 cm.
+  double rotation_accuracy = 0.0;  // ... turn bin within one bin (360/R degrees).
+  double action_accuracy = 0.0;    // All three.
+  double seconds = 0.0;            // Cumulative wall time.
+};
+
+struct TrainingReport {
+  std::vector<EpochRecord> epochs;
+  int train_samples = 0;
+  int validation_samples = 0;
+  bool validation_is_training_set = false;  // Too few episodes to hold any out.
+  bool stopped_early = false;
+  std::string model_path;
+};
+
+absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const SubtaskVocabulary& vocabulary,
+                                     const TrainerOptions& options);
+
+}  // namespace exs2d::grounding::learned
+
+#endif  // EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_TRAINING_TRAINER_H_
