@@ -46,6 +46,10 @@ class GatewaySimBackend final : public SimulatedWorld {
   absl::StatusOr<EpisodeInfo> ResetEpisode(const std::string& family, uint64_t seed, bool eval_split) override;
   absl::StatusOr<EpisodeScore> Evaluate() override;
 
+  // The simulator behind this backend, for in-process tools that need its ground truth (the demonstration
+  // recorder in tools/demos reads object poses for the scripted oracle). The gateway never calls it.
+  SimWorld& world() { return *world_; }
+
  private:
   GatewaySimBackend(std::unique_ptr<SimWorld> world, tasks::Workspace workspace);
   std::vector<ArmStatus> ToStatus(const std::vector<ArmState>& states) const;
