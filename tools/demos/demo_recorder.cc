@@ -1,5 +1,7 @@
 #include "tools/demos/demo_recorder.h"
 
+#include <time.h>
+
 #include <algorithm>
 #include <functional>
 #include <limits>
@@ -84,6 +86,13 @@ std::vector<TruthObject> TruthOf(const tasks::Episode& episode, const tasks::Obj
     truth.push_back(std::move(t));
   }
   return truth;
+}
+
+// CPU seconds of the whole process (every thread, the renderer's included).
+double ProcessCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 }  // namespace
@@ -200,6 +209,7 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
   for (size_t i = 0; i < episode.subtasks.size(); ++i) {
     const domain::Subtask& subtask = episode.subtasks[i];
     // The observation exactly as the orchestrator receives it from the gateway's Capture.
+    absl::Time phase = absl::Now();
     ASSIGN_OR_RETURN(arm_gateway::CapturedFrame frame, backend.Capture());
     ASSIGN_OR_RETURN(common::v1::Observation proto,
                      arm_gateway::ToProto(frame, common::v1::IMAGE_ENCODING_RAW_RGB8,
@@ -214,7 +224,10 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
     step.subtask = subtask;
     step.truth = TruthOf(episode, sim_backend::ObjectPoseMapOf(backend.world().ObjectStates()));
     step.reward_before = reward;
+    out.capture_s += absl::ToDoubleSeconds(absl::Now() - phase);
+    phase = absl::Now();
     ASSIGN_OR_RETURN(SubtaskOutcome outcome, demonstrator.RunSubtask(subtask.id));
+    out.demonstrator_s += absl::ToDoubleSeconds(absl::Now() - phase);
     step.pick = {outcome.action.pick_position_m, outcome.action.pick_yaw_rad, outcome.action.object_id};
     step.place = {outcome.action.place_position_m, outcome.action.place_yaw_rad, outcome.action.target_object_id};
     out.relayed_steps += outcome.relayed ? 1 : 0;
@@ -240,6 +253,7 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
       options.max_attempts_per_family > 0 ? options.max_attempts_per_family : demos + std::max(demos, 10);
   for (const std::string& family : options.families) {
     const absl::Time family_start = absl::Now();
+    const double family_cpu_start = ProcessCpuSeconds();
     FamilyReport family_report;
     family_report.family = family;
     family_report.first_seed = options.seed_start;
@@ -248,7 +262,10 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
     // episodes are recorded (at most jobs - 1 episodes are recorded in vain).
     absl::Mutex mutex;
     absl::CondVar done;
+    absl::CondVar wanted;
     int next_attempt = 0;
+    int consumed = 0;      // Attempts this thread has taken the results of.
+    int needed = demos;    // Episodes still to record.
     bool stop = false;
     std::map<int, absl::StatusOr<RecordedEpisode>> results;
     auto worker = [&](World& world) {
@@ -256,6 +273,9 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
         int attempt = 0;
         {
           absl::MutexLock lock(&mutex);
+          // No more attempts in flight than episodes still needed: with every episode a success, nothing is
+          // recorded in vain.
+          while (!stop && next_attempt < max_attempts && next_attempt >= consumed + needed) wanted.Wait(&mutex);
           if (stop || next_attempt >= max_attempts) return;
           attempt = next_attempt++;
         }
@@ -277,6 +297,9 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
         auto it = results.find(attempt);
         result = std::move(it->second);
         results.erase(it);
+        consumed = attempt + 1;
+        if (result.ok() && result->success) --needed;
+        wanted.SignalAll();
       }
       const uint64_t seed = options.seed_start + attempt;
       family_report.last_seed = seed;
@@ -293,6 +316,7 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
                                  result->wall_s, result->problems.empty() ? "" : ": ", result->problems));
         continue;
       }
+      const absl::Time write_start = absl::Now();
       absl::Status written = writer.BeginEpisode(result->header);
       for (size_t i = 0; written.ok() && i < result->steps.size(); ++i) written = writer.AddStep(result->steps[i]);
       if (written.ok()) written = writer.EndEpisode();
@@ -303,6 +327,9 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
       ++family_report.recorded;
       family_report.steps += static_cast<int64_t>(result->steps.size());
       family_report.episode_wall_s += result->wall_s;
+      family_report.capture_s += result->capture_s;
+      family_report.demonstrator_s += result->demonstrator_s;
+      family_report.write_s += absl::ToDoubleSeconds(absl::Now() - write_start);
       progress(absl::StrFormat("[%s %d/%d] seed %d: %d steps, reward %.3f, %.2f s%s", family, family_report.recorded,
                                demos, seed, result->steps.size(), result->final_reward, result->wall_s,
                                result->relayed_steps > 0 ? absl::StrCat(", ", result->relayed_steps, " handed over")
@@ -311,10 +338,12 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
     {
       absl::MutexLock lock(&mutex);
       stop = true;
+      wanted.SignalAll();
     }
     for (std::thread& thread : threads) thread.join();
     if (!failure.ok()) return failure;
     family_report.wall_s = absl::ToDoubleSeconds(absl::Now() - family_start);
+    family_report.cpu_s = ProcessCpuSeconds() - family_cpu_start;
     report.families.push_back(std::move(family_report));
   }
   report.wall_s = absl::ToDoubleSeconds(absl::Now() - start);

@@ -10,7 +10,8 @@
 // An episode whose final reward is below tasks::kSuccessReward (0.99) is skipped (not written) and counted;
 // seeds seed_start, seed_start + 1, ... are tried until `demos_per_family` episodes are recorded or
 // `max_attempts_per_family` seeds were tried. With jobs > 1 episodes run in parallel worlds; the dataset is
-// written in seed order and is byte-identical whatever the job count (each episode depends only on its seed).
+// written in seed order and is byte-identical whatever the job count (each episode depends only on its seed);
+// no more episodes are in flight than are still needed, so with no skips nothing is recorded in vain.
 //
 // Status codes: INVALID_ARGUMENT naming the option (unknown family, demos < 1, jobs outside 1..16, the eval
 // split without allow_eval_split); the cell file's and the sim's errors at Create; the writer's errors; INTERNAL
@@ -52,6 +53,8 @@ struct RecordedEpisode {
   int relayed_steps = 0;   // Subtasks the demonstrator handed over between the arms.
   std::string problems;    // The demonstrator's notes (empty when every action was clean).
   double wall_s = 0.0;
+  double capture_s = 0.0;       // Of wall_s: Capture + conversion + ground truth + reward before.
+  double demonstrator_s = 0.0;  // Of wall_s: planning and physics of the subtasks.
 };
 
 struct FamilyReport {
@@ -62,8 +65,12 @@ struct FamilyReport {
   uint64_t first_seed = 0;
   uint64_t last_seed = 0;   // Last seed written or skipped.
   int64_t steps = 0;
-  double wall_s = 0.0;      // Recording and writing this family.
-  double episode_wall_s = 0.0;  // Sum of the recorded episodes' own times (one world each).
+  double wall_s = 0.0;          // Recording and writing this family.
+  double cpu_s = 0.0;           // Process CPU time over that span (all threads, renderer included).
+  double episode_wall_s = 0.0;  // Sum of the recorded episodes' own times (one world each), and its parts:
+  double capture_s = 0.0;
+  double demonstrator_s = 0.0;
+  double write_s = 0.0;         // PNG encoding and writing, in this thread.
 };
 
 struct RecordReport {

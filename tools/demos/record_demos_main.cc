@@ -79,17 +79,20 @@ int main(int argc, char** argv) {
   absl::Status closed = (*writer)->Close();
   if (!closed.ok()) return Fail(std::string(closed.message()));
 
-  std::printf("\n%-22s %8s %8s %6s %12s %14s %14s  %s\n", "family", "recorded", "skipped", "steps", "seeds",
-              "wall s/demo", "world s/demo", "skipped seeds");
+  std::printf("\n%-22s %8s %7s %5s %13s %11s %10s %9s %9s %9s  %s\n", "family", "recorded", "skipped", "steps",
+              "seeds", "wall s/demo", "CPU s/demo", "capture s", "oracle s", "write s", "skipped seeds");
   bool short_family = false;
   for (const demos::FamilyReport& f : report->families) {
     short_family |= f.recorded < options.demos_per_family;
-    std::printf("%-22s %8d %8d %6lld %5llu..%-6llu %14.2f %14.2f  %s\n", f.family.c_str(), f.recorded, f.skipped,
-                static_cast<long long>(f.steps), static_cast<unsigned long long>(f.first_seed),
-                static_cast<unsigned long long>(f.last_seed), f.recorded > 0 ? f.wall_s / f.recorded : 0.0,
-                f.recorded > 0 ? f.episode_wall_s / f.recorded : 0.0,
+    const double n = f.recorded > 0 ? f.recorded : 1;
+    std::printf("%-22s %8d %7d %5lld %6llu..%-6llu %11.2f %10.2f %9.2f %9.2f %9.2f  %s\n", f.family.c_str(), f.recorded,
+                f.skipped, static_cast<long long>(f.steps), static_cast<unsigned long long>(f.first_seed),
+                static_cast<unsigned long long>(f.last_seed), f.wall_s / n, f.cpu_s / n, f.capture_s / n,
+                f.demonstrator_s / n, f.write_s / n,
                 f.skipped_seeds.empty() ? "-" : absl::StrJoin(f.skipped_seeds, ",").c_str());
   }
+  std::printf("(per recorded demonstration; capture = Capture + conversion + truth + reward, oracle = the "
+              "demonstrator's planning and physics, write = PNG encoding and files)\n");
   int skipped = 0;
   for (const demos::FamilyReport& f : report->families) skipped += f.skipped;
   std::printf("%d episodes (%lld steps) written to %s in %.1f s with %d job(s); %d episode(s) skipped because the "

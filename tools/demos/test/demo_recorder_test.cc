@@ -66,12 +66,33 @@ absl::StatusOr<RecordReport> RecordInto(const RecorderOptions& options, const st
   return report;
 }
 
-TEST(DemoRecorderTest, OneDemonstrationPerFamilyPassesTheCheckerAndReadsBack) {
-  const std::string dir = TempDir("all_families");
-  auto report = RecordInto(Options(sim::tasks::TaskFamilyNames(), 1, 1), dir);
-  ASSERT_TRUE(report.ok()) << report.status();
-  ASSERT_EQ(report->families.size(), 4u);
-  for (const FamilyReport& f : report->families) EXPECT_EQ(f.recorded, 1) << f.family;
+// One demonstration per family (seed 1), recorded once for the suite with one job.
+class DemoRecorderTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(TempDir("all_families"));
+    report_ = new absl::StatusOr<RecordReport>(RecordInto(Options(sim::tasks::TaskFamilyNames(), 1, 1), *dir_));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+    delete report_;
+  }
+  static std::string* dir_;
+  static absl::StatusOr<RecordReport>* report_;
+};
+
+std::string* DemoRecorderTest::dir_ = nullptr;
+absl::StatusOr<RecordReport>* DemoRecorderTest::report_ = nullptr;
+
+TEST_F(DemoRecorderTest, OneDemonstrationPerFamilyPassesTheCheckerAndReadsBack) {
+  const std::string& dir = *dir_;
+  ASSERT_TRUE(report_->ok()) << report_->status();
+  ASSERT_EQ((*report_)->families.size(), 4u);
+  for (const FamilyReport& f : (*report_)->families) {
+    EXPECT_EQ(f.recorded, 1) << f.family;
+    EXPECT_EQ(f.skipped, 0) << f.family;
+  }
 
   auto checked = CheckDataset(dir);
   ASSERT_TRUE(checked.ok()) << checked.status();
@@ -129,28 +150,29 @@ TEST(DemoRecorderTest, OneDemonstrationPerFamilyPassesTheCheckerAndReadsBack) {
     }
     EXPECT_GE(previous_reward, 0.99);
   }
-  fs::remove_all(dir);
 }
 
-TEST(DemoRecorderTest, TheDatasetDoesNotDependOnTheJobCount) {
-  const std::string one = TempDir("jobs1");
+// Two worlds recording stack-blocks-in-zone seeds 1 and 2 at once write seed 1 byte for byte as the suite's
+// one-job run did: parallel worlds do not disturb each other, and an episode depends only on its seed.
+TEST_F(DemoRecorderTest, TheDatasetDoesNotDependOnTheJobCount) {
+  ASSERT_TRUE(report_->ok()) << report_->status();
   const std::string two = TempDir("jobs2");
-  ASSERT_TRUE(RecordInto(Options({"stack-blocks-in-zone"}, 2, 1), one).ok());
-  ASSERT_TRUE(RecordInto(Options({"stack-blocks-in-zone"}, 2, 2), two).ok());
+  auto report = RecordInto(Options({"stack-blocks-in-zone"}, 2, 2), two);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->families[0].recorded, 2);
+  const fs::path episode = "stack-blocks-in-zone_000001";
   int files = 0;
-  for (const auto& entry : fs::recursive_directory_iterator(one)) {
-    if (!entry.is_regular_file()) continue;
-    const fs::path relative = fs::relative(entry.path(), one);
-    if (relative == "dataset.json") continue;  // created_by is the same, but keep the comparison to the data
-    EXPECT_EQ(ReadText(entry.path().string()), ReadText((fs::path(two) / relative).string())) << relative;
+  for (const auto& entry : fs::directory_iterator(fs::path(*dir_) / episode)) {
+    const fs::path name = entry.path().filename();
+    EXPECT_EQ(ReadText(entry.path().string()), ReadText((fs::path(two) / episode / name).string())) << name;
     ++files;
   }
-  EXPECT_GT(files, 6);
-  fs::remove_all(one);
+  EXPECT_GE(files, 4);  // episode.json, steps.jsonl and two images per step
+  EXPECT_TRUE(CheckDataset(two).ok());
   fs::remove_all(two);
 }
 
-TEST(DemoRecorderTest, RefusesBadOptionsNamingThem) {
+TEST(DemoRecorderOptionsTest, RefusesBadOptionsNamingThem) {
   RecorderOptions options = Options({"stack-blocks-in-zone"}, 1, 1);
   options.split = "eval";
   auto recorder = DemoRecorder::Create(options);
