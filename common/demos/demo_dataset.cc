@@ -14,11 +14,14 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string JoinPath(const std::string& a, absl::string_view b) { return (fs::path(a) / std::string(b)).string(); }
+std::string JoinPath(const std::string& a, absl::string_view b) {
+  return (fs::path(a) / std::string(b)).string();
+}
 
 // Non-empty lines of a JSON-lines file, each with its 1-based line number. A file must end with a newline:
 // a last line without one is what a writer cut off mid-line leaves.
-absl::StatusOr<std::vector<std::pair<int, std::string>>> JsonLines(const std::string& text, absl::string_view name) {
+absl::StatusOr<std::vector<std::pair<int, std::string>>> JsonLines(const std::string& text,
+                                                                   absl::string_view name) {
   std::vector<std::pair<int, std::string>> lines;
   if (!text.empty() && text.back() != '\n') {
     return absl::InvalidArgumentError(absl::StrCat(name, ": last line is not terminated (truncated file?)"));
@@ -64,8 +67,8 @@ absl::StatusOr<DemoDataset> DemoDataset::Open(const std::string& dir) {
   const std::string dataset_name(internal::kDatasetFile);
   absl::StatusOr<std::string> dataset_text = internal::ReadFile(JoinPath(dir, dataset_name), dataset_name);
   if (absl::IsNotFound(dataset_text.status())) {
-    return absl::NotFoundError(absl::StrCat(dataset_name, ": missing file (a dataset is valid only once its ",
-                                            "writer closed it)"));
+    return absl::NotFoundError(
+        absl::StrCat(dataset_name, ": missing file (a dataset is valid only once its ", "writer closed it)"));
   }
   if (!dataset_text.ok()) return dataset_text.status();
   ASSIGN_OR_RETURN(nlohmann::json dataset_json, internal::ParseJsonText(*dataset_text, dataset_name));
@@ -81,10 +84,12 @@ absl::StatusOr<DemoDataset> DemoDataset::Open(const std::string& dir) {
     const std::string where = absl::StrCat(list_name, " line ", number);
     ASSIGN_OR_RETURN(nlohmann::json json, internal::ParseJsonText(line, where));
     ASSIGN_OR_RETURN(EpisodeSummary summary, internal::ParseEpisodeSummary(json, where));
-    if (!ids.insert(summary.id).second) return Mismatch(where, "id", absl::StrCat("\"", summary.id, "\" repeats"));
+    if (!ids.insert(summary.id).second)
+      return Mismatch(where, "id", absl::StrCat("\"", summary.id, "\" repeats"));
     if (summary.split != dataset.info_.split) {
-      return Mismatch(where, "split", absl::StrCat("\"", summary.split, "\" differs from dataset.json's \"",
-                                                   dataset.info_.split, "\""));
+      return Mismatch(
+          where, "split",
+          absl::StrCat("\"", summary.split, "\" differs from dataset.json's \"", dataset.info_.split, "\""));
     }
     steps += summary.steps;
     dataset.episodes_.push_back(std::move(summary));
@@ -94,7 +99,8 @@ absl::StatusOr<DemoDataset> DemoDataset::Open(const std::string& dir) {
                     absl::StrCat(record.episodes, ", but ", list_name, " lists ", dataset.episodes_.size()));
   }
   if (record.steps != steps) {
-    return Mismatch(dataset_name, "steps", absl::StrCat(record.steps, ", but ", list_name, "'s steps add up to ", steps));
+    return Mismatch(dataset_name, "steps",
+                    absl::StrCat(record.steps, ", but ", list_name, "'s steps add up to ", steps));
   }
   dataset.total_steps_ = steps;
   return dataset;
@@ -109,21 +115,26 @@ absl::StatusOr<DemoEpisode> DemoDataset::ReadEpisode(size_t index) const {
   DemoEpisode episode;
 
   const std::string header_name = absl::StrCat(summary.id, "/", internal::kEpisodeFile);
-  ASSIGN_OR_RETURN(std::string header_text, internal::ReadFile(JoinPath(folder, internal::kEpisodeFile), header_name));
+  ASSIGN_OR_RETURN(std::string header_text,
+                   internal::ReadFile(JoinPath(folder, internal::kEpisodeFile), header_name));
   ASSIGN_OR_RETURN(nlohmann::json header_json, internal::ParseJsonText(header_text, header_name));
   ASSIGN_OR_RETURN(episode.header, internal::ParseEpisodeHeader(header_json, header_name));
   const EpisodeHeader& h = episode.header;
   const std::string list_where = absl::StrCat(internal::kEpisodesFile, " line for ", summary.id);
-  if (h.id != summary.id) return Mismatch(header_name, "id", absl::StrCat("\"", h.id, "\" is not its folder's name"));
-  if (h.family != summary.family) return Mismatch(header_name, "family", absl::StrCat("differs from ", list_where));
+  if (h.id != summary.id)
+    return Mismatch(header_name, "id", absl::StrCat("\"", h.id, "\" is not its folder's name"));
+  if (h.family != summary.family)
+    return Mismatch(header_name, "family", absl::StrCat("differs from ", list_where));
   if (h.seed != summary.seed) return Mismatch(header_name, "seed", absl::StrCat("differs from ", list_where));
-  if (h.split != summary.split) return Mismatch(header_name, "split", absl::StrCat("differs from ", list_where));
+  if (h.split != summary.split)
+    return Mismatch(header_name, "split", absl::StrCat("differs from ", list_where));
   if (h.instruction != summary.instruction) {
     return Mismatch(header_name, "instruction", absl::StrCat("differs from ", list_where));
   }
 
   const std::string steps_name = absl::StrCat(summary.id, "/", internal::kStepsFile);
-  ASSIGN_OR_RETURN(std::string steps_text, internal::ReadFile(JoinPath(folder, internal::kStepsFile), steps_name));
+  ASSIGN_OR_RETURN(std::string steps_text,
+                   internal::ReadFile(JoinPath(folder, internal::kStepsFile), steps_name));
   ASSIGN_OR_RETURN(auto lines, JsonLines(steps_text, steps_name));
   if (static_cast<int>(lines.size()) != summary.steps) {
     return Mismatch(list_where, "steps",
@@ -144,12 +155,13 @@ absl::StatusOr<DemoEpisode> DemoDataset::ReadEpisode(size_t index) const {
     observation::DecodedObservation& o = record.step.observation;
     ASSIGN_OR_RETURN(o.color_rgb8, internal::DecodeColorPng(color_bytes, color_name));
     ASSIGN_OR_RETURN(o.depth_m, internal::DecodeDepthPng(depth_bytes, depth_name));
-    for (const auto& [image, name] : {std::pair<const cv::Mat*, const std::string*>{&o.color_rgb8, &color_name},
-                                      {&o.depth_m, &depth_name}}) {
+    for (const auto& [image, name] :
+         {std::pair<const cv::Mat*, const std::string*>{&o.color_rgb8, &color_name},
+          {&o.depth_m, &depth_name}}) {
       if (image->cols != h.intrinsics.width || image->rows != h.intrinsics.height) {
-        return absl::InvalidArgumentError(absl::StrCat(*name, ": ", image->cols, "x", image->rows, " differs from ",
-                                                       header_name, " camera.width x camera.height ",
-                                                       h.intrinsics.width, "x", h.intrinsics.height));
+        return absl::InvalidArgumentError(
+            absl::StrCat(*name, ": ", image->cols, "x", image->rows, " differs from ", header_name,
+                         " camera.width x camera.height ", h.intrinsics.width, "x", h.intrinsics.height));
       }
     }
     o.intrinsics = h.intrinsics;
@@ -159,7 +171,8 @@ absl::StatusOr<DemoEpisode> DemoDataset::ReadEpisode(size_t index) const {
   }
   const std::optional<double>& last_reward = episode.steps.back().reward_after;
   if (last_reward != summary.final_reward) {
-    return Mismatch(list_where, "final_reward", absl::StrCat("differs from the last step's reward_after in ", steps_name));
+    return Mismatch(list_where, "final_reward",
+                    absl::StrCat("differs from the last step's reward_after in ", steps_name));
   }
   return episode;
 }

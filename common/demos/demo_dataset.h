@@ -6,7 +6,8 @@
 //   ASSIGN_OR_RETURN(DemoDataset dataset, DemoDataset::Open("/data/demos"));
 //   for (size_t i = 0; i < dataset.episodes().size(); ++i) {
 //     ASSIGN_OR_RETURN(DemoEpisode episode, dataset.ReadEpisode(i));
-//     for (const DemoStep& step : episode.steps) Train(step.observation, step.subtask, step.pick, step.place);
+//     for (const DemoStep& step : episode.steps) Train(step.observation, step.subtask, step.pick,
+//     step.place);
 //   }
 //
 // Each step's observation: colour CV_8UC3 RGB, depth CV_32FC1 meters (0 = invalid, 0.1 mm steps), the

@@ -5,11 +5,10 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <sstream>
-#include <vector>
-
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <sstream>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "common/demos/demo_types.h"
@@ -23,7 +22,8 @@ const std::vector<int> kPngParams = {cv::IMWRITE_PNG_COMPRESSION, 1};
 
 absl::Status WriteOnce(const std::string& path, absl::string_view bytes) {
   std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) return absl::InternalError(absl::StrCat("cannot write ", path, ": ", std::strerror(errno)));
+  if (file == nullptr)
+    return absl::InternalError(absl::StrCat("cannot write ", path, ": ", std::strerror(errno)));
   const size_t written = std::fwrite(bytes.data(), 1, bytes.size(), file);
   const int flush_error = std::fflush(file);
   const int saved_errno = errno;
@@ -42,7 +42,8 @@ absl::Status WriteFile(const std::string& path, absl::string_view bytes, bool at
   absl::Status status = WriteOnce(temporary, bytes);
   if (!status.ok()) return status;
   if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    return absl::InternalError(absl::StrCat("cannot rename ", temporary, " to ", path, ": ", std::strerror(errno)));
+    return absl::InternalError(
+        absl::StrCat("cannot rename ", temporary, " to ", path, ": ", std::strerror(errno)));
   }
   return absl::OkStatus();
 }
@@ -78,7 +79,8 @@ absl::StatusOr<std::string> EncodeColorPng(const cv::Mat& rgb, absl::string_view
 
 absl::StatusOr<std::string> EncodeDepthPng(const cv::Mat& depth_m, absl::string_view field) {
   if (depth_m.empty() || depth_m.type() != CV_32FC1) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": depth must be a non-empty CV_32FC1 image in meters"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": depth must be a non-empty CV_32FC1 image in meters"));
   }
   cv::Mat steps(depth_m.rows, depth_m.cols, CV_16UC1);
   for (int r = 0; r < depth_m.rows; ++r) {
@@ -124,9 +126,11 @@ absl::StatusOr<cv::Mat> DecodePng(absl::string_view bytes, absl::string_view nam
   } catch (const cv::Exception& e) {
     return absl::DataLossError(absl::StrCat(name, ": PNG does not decode: ", e.what()));
   }
-  if (image.empty()) return absl::DataLossError(absl::StrCat(name, ": PNG does not decode (truncated or corrupt)"));
+  if (image.empty())
+    return absl::DataLossError(absl::StrCat(name, ": PNG does not decode (truncated or corrupt)"));
   if (image.type() != expected_type) {
-    return absl::DataLossError(absl::StrCat(name, ": expected ", expected, ", got OpenCV type ", image.type()));
+    return absl::DataLossError(
+        absl::StrCat(name, ": expected ", expected, ", got OpenCV type ", image.type()));
   }
   return image;
 }

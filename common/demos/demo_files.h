@@ -3,15 +3,14 @@
 // right colours; decoded back to RGB), depth as a 16-bit 1-channel PNG of round(depth_m / kDepthScaleM).
 //
 // Errors: INTERNAL for an OS failure writing (path and errno text); NOT_FOUND for a missing file; DATA_LOSS
-// for an unreadable file, PNG bytes that do not decode, or a decoded image of the wrong type; INVALID_ARGUMENT
-// (naming `field`) for images the format cannot hold. No exception escapes (cv::Exception is caught).
-// Thread-safety: pure functions.
+// for an unreadable file, PNG bytes that do not decode, or a decoded image of the wrong type;
+// INVALID_ARGUMENT (naming `field`) for images the format cannot hold. No exception escapes (cv::Exception is
+// caught). Thread-safety: pure functions.
 #ifndef EXS2D_COMMON_DEMOS_DEMO_FILES_H_
 #define EXS2D_COMMON_DEMOS_DEMO_FILES_H_
 
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

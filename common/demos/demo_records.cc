@@ -29,7 +29,9 @@ class Fields {
     return Fields(value, std::string(where), std::string(prefix));
   }
 
-  std::string Path(absl::string_view key) const { return prefix_.empty() ? std::string(key) : absl::StrCat(prefix_, ".", key); }
+  std::string Path(absl::string_view key) const {
+    return prefix_.empty() ? std::string(key) : absl::StrCat(prefix_, ".", key);
+  }
 
   absl::Status Error(absl::string_view key, absl::string_view what) const {
     return absl::InvalidArgumentError(absl::StrCat(where_, ": ", Path(key), ": ", what));
@@ -65,7 +67,8 @@ class Fields {
     } else {
       number = value->get<int64_t>();
     }
-    if (number < min || number > max) return Error(key, absl::StrCat(number, " is outside [", min, ", ", max, "]"));
+    if (number < min || number > max)
+      return Error(key, absl::StrCat(number, " is outside [", min, ", ", max, "]"));
     return number;
   }
 
@@ -123,8 +126,10 @@ class Fields {
 
  private:
   absl::StatusOr<double> NumberValue(const json& value, absl::string_view key) const {
-    if (!value.is_number()) return Error(key, value.is_null() ? "null where a finite number is required (a NaN or infinity written as null?)"
-                                                : "expected a number");
+    if (!value.is_number())
+      return Error(key, value.is_null()
+                            ? "null where a finite number is required (a NaN or infinity written as null?)"
+                            : "expected a number");
     const double number = value.get<double>();
     if (!std::isfinite(number)) return Error(key, "not a finite number");
     return number;
@@ -198,7 +203,8 @@ absl::StatusOr<domain::ObjectRef> ParseObjectRef(const Fields& fields) {
 }
 
 json PoseJson(const DemoPose& pose) {
-  return json{{"position_m", Vector3Json(pose.position_m)}, {"yaw_rad", pose.yaw_rad}, {"object_id", pose.object_id}};
+  return json{
+      {"position_m", Vector3Json(pose.position_m)}, {"yaw_rad", pose.yaw_rad}, {"object_id", pose.object_id}};
 }
 
 absl::StatusOr<DemoPose> ParsePose(const Fields& fields) {
@@ -220,8 +226,7 @@ absl::StatusOr<ImageFileRef> ParseImageRef(const Fields& fields) {
   if (!name.ok()) return absl::InvalidArgumentError(absl::StrCat(fields.where(), ": ", name.message()));
   ASSIGN_OR_RETURN(ref.bytes, fields.Int("bytes", 1, std::numeric_limits<int64_t>::max()));
   ASSIGN_OR_RETURN(ref.fnv1a64, fields.String("fnv1a64"));
-  if (ref.fnv1a64.size() != 16 ||
-      ref.fnv1a64.find_first_not_of("0123456789abcdef") != std::string::npos) {
+  if (ref.fnv1a64.size() != 16 || ref.fnv1a64.find_first_not_of("0123456789abcdef") != std::string::npos) {
     return fields.Error("fnv1a64", "expected 16 lower-case hex digits");
   }
   return ref;
@@ -256,7 +261,9 @@ absl::StatusOr<TruthObject> ParseTruth(const Fields& fields) {
   return object;
 }
 
-json OptionalJson(const std::optional<double>& value) { return value.has_value() ? json(*value) : json(nullptr); }
+json OptionalJson(const std::optional<double>& value) {
+  return value.has_value() ? json(*value) : json(nullptr);
+}
 
 absl::Status CheckIntrinsics(const observation::Intrinsics& k, absl::string_view field) {
   if (k.width <= 0 || k.height <= 0) {
@@ -275,16 +282,19 @@ absl::Status CheckIntrinsics(const observation::Intrinsics& k, absl::string_view
   }
   if (!(std::isfinite(k.depth_min_m) && std::isfinite(k.depth_max_m) && k.depth_min_m >= 0 &&
         k.depth_max_m > k.depth_min_m)) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".depth_min_m/depth_max_m: need 0 <= min < max, finite"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".depth_min_m/depth_max_m: need 0 <= min < max, finite"));
   }
   return absl::OkStatus();
 }
 
 absl::Status CheckWorkspace(const WorkspaceBounds& w, absl::string_view field) {
-  const std::pair<double, double> ranges[] = {{w.x_min_m, w.x_max_m}, {w.y_min_m, w.y_max_m}, {w.z_min_m, w.z_max_m}};
+  const std::pair<double, double> ranges[] = {
+      {w.x_min_m, w.x_max_m}, {w.y_min_m, w.y_max_m}, {w.z_min_m, w.z_max_m}};
   const char* names[] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
-    if (!(std::isfinite(ranges[i].first) && std::isfinite(ranges[i].second) && ranges[i].first < ranges[i].second)) {
+    if (!(std::isfinite(ranges[i].first) && std::isfinite(ranges[i].second) &&
+          ranges[i].first < ranges[i].second)) {
       return absl::InvalidArgumentError(
           absl::StrCat(field, ".", names[i], "_min_m/", names[i], "_max_m: need finite min < max"));
     }
@@ -332,10 +342,12 @@ absl::Status ValidateHeader(const EpisodeHeader& header, absl::string_view field
   RETURN_IF_ERROR(CheckWorkspace(header.workspace, absl::StrCat(field, ".workspace")));
   RETURN_IF_ERROR(CheckIntrinsics(header.intrinsics, absl::StrCat(field, ".intrinsics")));
   const Eigen::Matrix4d pose = header.camera_in_world.matrix();
-  if (!pose.allFinite()) return absl::InvalidArgumentError(absl::StrCat(field, ".camera_in_world: not finite"));
+  if (!pose.allFinite())
+    return absl::InvalidArgumentError(absl::StrCat(field, ".camera_in_world: not finite"));
   const Eigen::Matrix3d r = header.camera_in_world.linear();
   if (!(r.transpose() * r).isApprox(Eigen::Matrix3d::Identity(), 1e-6) || r.determinant() < 0) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".camera_in_world: rotation is not a proper rotation"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".camera_in_world: rotation is not a proper rotation"));
   }
   return absl::OkStatus();
 }
@@ -345,7 +357,8 @@ absl::Status ValidateStepValues(const DemoStep& step, absl::string_view field) {
   RETURN_IF_ERROR(CheckFinite(step.pick.yaw_rad, absl::StrCat(field, ".pick.yaw_rad")));
   RETURN_IF_ERROR(CheckFinite(step.place.position_m, absl::StrCat(field, ".place.position_m")));
   RETURN_IF_ERROR(CheckFinite(step.place.yaw_rad, absl::StrCat(field, ".place.yaw_rad")));
-  if (step.subtask.id.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".subtask.id: required"));
+  if (step.subtask.id.empty())
+    return absl::InvalidArgumentError(absl::StrCat(field, ".subtask.id: required"));
   for (size_t i = 0; i < step.truth.size(); ++i) {
     const std::string object_field = absl::StrCat(field, ".truth[", i, "]");
     const TruthObject& object = step.truth[i];
@@ -443,7 +456,7 @@ absl::StatusOr<DatasetRecord> ParseDataset(const json& value, absl::string_view 
     return fields.Error("format", absl::StrCat("\"", format, "\" is not \"", kFormatName, "\""));
   }
   ASSIGN_OR_RETURN(int64_t version, fields.Int("version", std::numeric_limits<int64_t>::min(),
-                                                std::numeric_limits<int64_t>::max()));
+                                               std::numeric_limits<int64_t>::max()));
   if (version != kFormatVersion) {
     return fields.Error("version", absl::StrCat("version ", version, " is not supported (this reader reads ",
                                                 kFormatVersion, ")"));
@@ -525,7 +538,8 @@ absl::StatusOr<EpisodeHeader> ParseEpisodeHeader(const json& value, absl::string
   out.camera_in_world.translation() = position;
   ASSIGN_OR_RETURN(double depth_scale, fields.Number("depth_scale_m"));
   if (depth_scale != kDepthScaleM) {
-    return fields.Error("depth_scale_m", absl::StrCat(depth_scale, " is not ", kDepthScaleM, " (version 1 fixes it)"));
+    return fields.Error("depth_scale_m",
+                        absl::StrCat(depth_scale, " is not ", kDepthScaleM, " (version 1 fixes it)"));
   }
   absl::Status valid = ValidateHeader(out, "episode");
   if (!valid.ok()) return absl::InvalidArgumentError(absl::StrCat(where, ": ", valid.message()));
@@ -543,7 +557,7 @@ absl::StatusOr<StepRecord> ParseStep(const json& value, absl::string_view where)
   ASSIGN_OR_RETURN(Fields depth, fields.Object("depth"));
   ASSIGN_OR_RETURN(out.depth, ParseImageRef(depth));
   ASSIGN_OR_RETURN(int64_t time_ns, fields.Int("capture_time_unix_ns", std::numeric_limits<int64_t>::min(),
-                                                std::numeric_limits<int64_t>::max()));
+                                               std::numeric_limits<int64_t>::max()));
   step.observation.capture_time = absl::FromUnixNanos(time_ns);
   ASSIGN_OR_RETURN(Fields subtask, fields.Object("subtask"));
   ASSIGN_OR_RETURN(step.subtask.id, subtask.String("id"));

@@ -11,9 +11,8 @@
 #define EXS2D_COMMON_DEMOS_DEMO_RECORDS_H_
 
 #include <cstdint>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"

@@ -4,19 +4,17 @@
 // No protobuf and no simulator types here.
 //
 // Frames and units: the world (cell) frame of DESIGN §4 (origin on the table surface, z up), meters,
-// radians. Images as observation::DecodedObservation: colour RGB8, depth in meters (0 = invalid), the camera's
-// optical frame (x right, y down, z forward) in the world.
-// Thread-safety: plain values.
+// radians. Images as observation::DecodedObservation: colour RGB8, depth in meters (0 = invalid), the
+// camera's optical frame (x right, y down, z forward) in the world. Thread-safety: plain values.
 #ifndef EXS2D_COMMON_DEMOS_DEMO_TYPES_H_
 #define EXS2D_COMMON_DEMOS_DEMO_TYPES_H_
 
+#include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <Eigen/Geometry>
 
 #include "absl/strings/string_view.h"
 #include "common/domain/scene.h"
@@ -38,10 +36,10 @@ absl::string_view DemoSourceName(DemoSource source);
 // What the whole dataset is (dataset.json, apart from the counts the writer adds).
 struct DatasetInfo {
   DemoSource source = DemoSource::kSimOracle;
-  std::string split = "train";         // "train" or "eval"; every episode has this split.
-  uint64_t seed = 0;                   // The first episode seed (the recorder's --seed_start); 0 when unused.
-  std::vector<std::string> families;   // Task families asked for (episode families are added when missing).
-  std::string created_by;              // The command line that made it.
+  std::string split = "train";        // "train" or "eval"; every episode has this split.
+  uint64_t seed = 0;                  // The first episode seed (the recorder's --seed_start); 0 when unused.
+  std::vector<std::string> families;  // Task families asked for (episode families are added when missing).
+  std::string created_by;             // The command line that made it.
 };
 
 // The workspace rectangle and height range objects lie in (world frame, m).
@@ -99,8 +97,9 @@ struct DemoStep {
   domain::Subtask subtask;
   DemoPose pick;
   DemoPose place;
-  std::vector<TruthObject> truth;      // Empty when unknown (kinesthetic data).
-  std::optional<double> reward_before;  // Episode reward in [0, 1] before and after the step; empty = unknown.
+  std::vector<TruthObject> truth;  // Empty when unknown (kinesthetic data).
+  // Episode reward in [0, 1] before and after the step; empty = unknown.
+  std::optional<double> reward_before;
   std::optional<double> reward_after;
 };
 

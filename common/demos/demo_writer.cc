@@ -14,14 +14,18 @@ namespace {
 namespace fs = std::filesystem;
 using internal::ImageFileRef;
 
-std::string JoinPath(const std::string& a, absl::string_view b) { return (fs::path(a) / std::string(b)).string(); }
+std::string JoinPath(const std::string& a, absl::string_view b) {
+  return (fs::path(a) / std::string(b)).string();
+}
 
 bool SameIntrinsics(const observation::Intrinsics& a, const observation::Intrinsics& b) {
   return a.width == b.width && a.height == b.height && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
-         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.depth_min_m == b.depth_min_m && a.depth_max_m == b.depth_max_m;
+         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.depth_min_m == b.depth_min_m &&
+         a.depth_max_m == b.depth_max_m;
 }
 
-absl::StatusOr<ImageFileRef> WriteImage(const std::string& folder, const std::string& name, const std::string& bytes) {
+absl::StatusOr<ImageFileRef> WriteImage(const std::string& folder, const std::string& name,
+                                        const std::string& bytes) {
   RETURN_IF_ERROR(internal::WriteFile(JoinPath(folder, name), bytes));
   ImageFileRef ref;
   ref.file = name;
@@ -32,19 +36,24 @@ absl::StatusOr<ImageFileRef> WriteImage(const std::string& folder, const std::st
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<DemoWriter>> DemoWriter::Create(const std::string& dir, const DatasetInfo& info) {
+absl::StatusOr<std::unique_ptr<DemoWriter>> DemoWriter::Create(const std::string& dir,
+                                                               const DatasetInfo& info) {
   if (dir.empty()) return absl::InvalidArgumentError("dir: required");
   if (info.split != "train" && info.split != "eval") {
-    return absl::InvalidArgumentError(absl::StrCat("info.split: \"", info.split, "\" is not \"train\" or \"eval\""));
+    return absl::InvalidArgumentError(
+        absl::StrCat("info.split: \"", info.split, "\" is not \"train\" or \"eval\""));
   }
   for (size_t i = 0; i < info.families.size(); ++i) {
-    if (info.families[i].empty()) return absl::InvalidArgumentError(absl::StrCat("info.families[", i, "]: empty"));
+    if (info.families[i].empty())
+      return absl::InvalidArgumentError(absl::StrCat("info.families[", i, "]: empty"));
   }
   std::error_code error;
   if (fs::exists(dir, error)) {
-    if (!fs::is_directory(dir, error)) return absl::AlreadyExistsError(absl::StrCat(dir, ": exists and is not a folder"));
+    if (!fs::is_directory(dir, error))
+      return absl::AlreadyExistsError(absl::StrCat(dir, ": exists and is not a folder"));
     if (!fs::is_empty(dir, error)) {
-      return absl::AlreadyExistsError(absl::StrCat(dir, ": folder is not empty (a dataset is never overwritten)"));
+      return absl::AlreadyExistsError(
+          absl::StrCat(dir, ": folder is not empty (a dataset is never overwritten)"));
     }
   } else if (!fs::create_directories(dir, error)) {
     return absl::InternalError(absl::StrCat("cannot create ", dir, ": ", error.message()));
@@ -56,23 +65,25 @@ absl::StatusOr<std::unique_ptr<DemoWriter>> DemoWriter::Create(const std::string
 
 absl::Status DemoWriter::BeginEpisode(const EpisodeHeader& header) {
   if (closed_) return absl::FailedPreconditionError("BeginEpisode after Close");
-  if (in_episode_) return absl::FailedPreconditionError(absl::StrCat("episode ", header_.id, " is still open"));
+  if (in_episode_)
+    return absl::FailedPreconditionError(absl::StrCat("episode ", header_.id, " is still open"));
   RETURN_IF_ERROR(internal::ValidateHeader(header, "header"));
   if (header.split != info_.split) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("header.split: \"", header.split, "\" differs from the dataset's \"", info_.split, "\""));
+    return absl::InvalidArgumentError(absl::StrCat("header.split: \"", header.split,
+                                                   "\" differs from the dataset's \"", info_.split, "\""));
   }
   if (episode_ids_.count(header.id) > 0) {
-    return absl::InvalidArgumentError(absl::StrCat("header.id: \"", header.id, "\" is already in the dataset"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("header.id: \"", header.id, "\" is already in the dataset"));
   }
   const std::string folder = JoinPath(dir_, header.id);
   std::error_code error;
   if (!fs::create_directory(folder, error)) {
-    return absl::InternalError(absl::StrCat("cannot create ", folder, ": ",
-                                            error ? error.message() : std::string("it exists")));
+    return absl::InternalError(
+        absl::StrCat("cannot create ", folder, ": ", error ? error.message() : std::string("it exists")));
   }
-  RETURN_IF_ERROR(internal::WriteFile(JoinPath(folder, internal::kEpisodeFile),
-                                      internal::ToJson(header).dump(2) + "\n"));
+  RETURN_IF_ERROR(
+      internal::WriteFile(JoinPath(folder, internal::kEpisodeFile), internal::ToJson(header).dump(2) + "\n"));
   header_ = header;
   in_episode_ = true;
   step_lines_.clear();
@@ -100,14 +111,16 @@ absl::Status DemoWriter::AddStep(const DemoStep& step) {
   const int height = header_.intrinsics.height;
   if (o.color_rgb8.cols != width || o.color_rgb8.rows != height) {
     return absl::InvalidArgumentError(absl::StrCat("step.observation.color_rgb8: ", o.color_rgb8.cols, "x",
-                                                   o.color_rgb8.rows, " does not match the intrinsics ", width, "x",
-                                                   height));
+                                                   o.color_rgb8.rows, " does not match the intrinsics ",
+                                                   width, "x", height));
   }
   if (o.depth_m.cols != width || o.depth_m.rows != height) {
-    return absl::InvalidArgumentError(absl::StrCat("step.observation.depth_m: ", o.depth_m.cols, "x", o.depth_m.rows,
-                                                   " does not match the intrinsics ", width, "x", height));
+    return absl::InvalidArgumentError(absl::StrCat("step.observation.depth_m: ", o.depth_m.cols, "x",
+                                                   o.depth_m.rows, " does not match the intrinsics ", width,
+                                                   "x", height));
   }
-  ASSIGN_OR_RETURN(std::string color_png, internal::EncodeColorPng(o.color_rgb8, "step.observation.color_rgb8"));
+  ASSIGN_OR_RETURN(std::string color_png,
+                   internal::EncodeColorPng(o.color_rgb8, "step.observation.color_rgb8"));
   ASSIGN_OR_RETURN(std::string depth_png, internal::EncodeDepthPng(o.depth_m, "step.observation.depth_m"));
   const std::string folder = JoinPath(dir_, header_.id);
   internal::StepRecord record;
@@ -155,13 +168,15 @@ absl::Status DemoWriter::EndEpisode() {
 absl::Status DemoWriter::Close() {
   if (closed_) return absl::FailedPreconditionError("Close called twice");
   if (in_episode_) {
-    return absl::FailedPreconditionError(absl::StrCat("episode ", header_.id, " is still open: call EndEpisode"));
+    return absl::FailedPreconditionError(
+        absl::StrCat("episode ", header_.id, " is still open: call EndEpisode"));
   }
   internal::DatasetRecord record;
   record.info = info_;
   record.episodes = static_cast<int64_t>(summaries_.size());
   record.steps = steps_written_;
-  RETURN_IF_ERROR(internal::WriteFile(JoinPath(dir_, internal::kDatasetFile), internal::ToJson(record).dump(2) + "\n",
+  RETURN_IF_ERROR(internal::WriteFile(JoinPath(dir_, internal::kDatasetFile),
+                                      internal::ToJson(record).dump(2) + "\n",
                                       /*atomic=*/true));
   closed_ = true;
   return absl::OkStatus();

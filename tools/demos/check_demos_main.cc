@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   }
   auto summary = exs2d::demos::CheckDataset(dir);
   if (!summary.ok()) {
-    std::fprintf(stderr, "exs2d_check_demos: %s: INVALID: %s\n", dir.c_str(), summary.status().ToString().c_str());
+    std::fprintf(stderr, "exs2d_check_demos: %s: INVALID: %s\n", dir.c_str(),
+                 summary.status().ToString().c_str());
     return 1;
   }
   std::printf("%s: ok, %d episodes, %lld steps", dir.c_str(), summary->episodes,

@@ -57,7 +57,8 @@ Eigen::Vector3d SizeOf(const tasks::TaskObject& object) {
     for (double sx : {-1.0, 1.0}) {
       for (double sy : {-1.0, 1.0}) {
         const Eigen::Vector2d corner =
-            box.center_m.head<2>() + yaw * Eigen::Vector2d(sx * box.half_extents_m.x(), sy * box.half_extents_m.y());
+            box.center_m.head<2>() +
+            yaw * Eigen::Vector2d(sx * box.half_extents_m.x(), sy * box.half_extents_m.y());
         lo.head<2>() = lo.head<2>().cwiseMin(corner);
         hi.head<2>() = hi.head<2>().cwiseMax(corner);
       }
@@ -79,7 +80,8 @@ std::vector<TruthObject> TruthOf(const tasks::Episode& episode, const tasks::Obj
     t.description = object.description;
     t.movable = object.movable;
     auto it = poses.find(object.id);
-    const tasks::ObjectPose3 pose = it != poses.end() ? it->second : tasks::PoseFromSe2(object.pose, object.z_m);
+    const tasks::ObjectPose3 pose =
+        it != poses.end() ? it->second : tasks::PoseFromSe2(object.pose, object.z_m);
     t.position_m = pose.position_m;
     t.yaw_rad = tasks::YawOf(pose.orientation);
     t.size_m = SizeOf(object);
@@ -130,7 +132,8 @@ absl::StatusOr<std::unique_ptr<DemoRecorder>> DemoRecorder::Create(const Recorde
   }
   absl::StatusOr<tasks::Split> split = tasks::ParseSplit(options.split);
   if (!split.ok() || options.split != tasks::SplitName(*split)) {
-    return absl::InvalidArgumentError(absl::StrCat("split: \"", options.split, "\" is not \"train\" or \"eval\""));
+    return absl::InvalidArgumentError(
+        absl::StrCat("split: \"", options.split, "\" is not \"train\" or \"eval\""));
   }
   if (*split == tasks::Split::kEval && !options.allow_eval_split) {
     return absl::InvalidArgumentError(
@@ -153,8 +156,9 @@ absl::StatusOr<std::unique_ptr<DemoRecorder>> DemoRecorder::Create(const Recorde
   settings.backend = "sim";
   settings.sim.camera_noise_color = options.camera_noise_color;
   settings.sim.camera_noise_depth_m = options.camera_noise_depth_m;
-  ASSIGN_OR_RETURN(arm_gateway::CellBackends backends,
-                   arm_gateway::MakeCellBackends(std::shared_ptr<const cell::CellModel>(std::move(model)), settings));
+  ASSIGN_OR_RETURN(
+      arm_gateway::CellBackends backends,
+      arm_gateway::MakeCellBackends(std::shared_ptr<const cell::CellModel>(std::move(model)), settings));
   ASSIGN_OR_RETURN(World first, AdoptWorld(std::move(backends.default_world), 0));
   impl->worlds.push_back(std::move(first));
   for (int i = 1; i < options.jobs; ++i) {
@@ -180,7 +184,8 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::RecordEpisode(const std::string& f
   return impl_->RecordIn(impl_->worlds[0], family, seed);
 }
 
-absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const std::string& family, uint64_t seed) {
+absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const std::string& family,
+                                                             uint64_t seed) {
   const absl::Time start = absl::Now();
   sim_backend::GatewaySimBackend& backend = *world.backend;
   ASSIGN_OR_RETURN(arm_gateway::EpisodeInfo info,
@@ -189,7 +194,8 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
   ASSIGN_OR_RETURN(std::unique_ptr<tasks::TaskFamily> generator, tasks::CreateTaskFamily(family));
   ASSIGN_OR_RETURN(tasks::Episode episode, generator->Generate({seed, split, workspace}));
   if (episode.instruction != info.instruction || episode.subtasks.size() != info.ground_truth.size()) {
-    return absl::InternalError(absl::StrCat(family, " seed ", seed, ": the regenerated episode differs from the ",
+    return absl::InternalError(absl::StrCat(family, " seed ", seed,
+                                            ": the regenerated episode differs from the ",
                                             "one the sim backend was reset to"));
   }
   RecordedEpisode out;
@@ -211,9 +217,10 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
     // The observation exactly as the orchestrator receives it from the gateway's Capture.
     absl::Time phase = absl::Now();
     ASSIGN_OR_RETURN(arm_gateway::CapturedFrame frame, backend.Capture());
-    ASSIGN_OR_RETURN(common::v1::Observation proto,
-                     arm_gateway::ToProto(frame, common::v1::IMAGE_ENCODING_RAW_RGB8,
-                                          common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, cell_config.name, world.id));
+    ASSIGN_OR_RETURN(
+        common::v1::Observation proto,
+        arm_gateway::ToProto(frame, common::v1::IMAGE_ENCODING_RAW_RGB8,
+                             common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, cell_config.name, world.id));
     DemoStep step;
     step.index = static_cast<int>(i);
     ASSIGN_OR_RETURN(step.observation, observation::Decode(proto, "observation"));
@@ -229,7 +236,8 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
     ASSIGN_OR_RETURN(SubtaskOutcome outcome, demonstrator.RunSubtask(subtask.id));
     out.demonstrator_s += absl::ToDoubleSeconds(absl::Now() - phase);
     step.pick = {outcome.action.pick_position_m, outcome.action.pick_yaw_rad, outcome.action.object_id};
-    step.place = {outcome.action.place_position_m, outcome.action.place_yaw_rad, outcome.action.target_object_id};
+    step.place = {outcome.action.place_position_m, outcome.action.place_yaw_rad,
+                  outcome.action.target_object_id};
     out.relayed_steps += outcome.relayed ? 1 : 0;
     out.problems += outcome.problems;
     ASSIGN_OR_RETURN(score, backend.Evaluate());
@@ -264,8 +272,8 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
     absl::CondVar done;
     absl::CondVar wanted;
     int next_attempt = 0;
-    int consumed = 0;      // Attempts this thread has taken the results of.
-    int needed = demos;    // Episodes still to record.
+    int consumed = 0;    // Attempts this thread has taken the results of.
+    int needed = demos;  // Episodes still to record.
     bool stop = false;
     std::map<int, absl::StatusOr<RecordedEpisode>> results;
     auto worker = [&](World& world) {
@@ -275,7 +283,8 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
           absl::MutexLock lock(&mutex);
           // No more attempts in flight than episodes still needed: with every episode a success, nothing is
           // recorded in vain.
-          while (!stop && next_attempt < max_attempts && next_attempt >= consumed + needed) wanted.Wait(&mutex);
+          while (!stop && next_attempt < max_attempts && next_attempt >= consumed + needed)
+            wanted.Wait(&mutex);
           if (stop || next_attempt >= max_attempts) return;
           attempt = next_attempt++;
         }
@@ -311,14 +320,16 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
       if (!result->success) {
         ++family_report.skipped;
         family_report.skipped_seeds.push_back(seed);
-        progress(absl::StrFormat("[%s] seed %d: SKIPPED, oracle replay reward %.3f < %.2f (%d steps, %.2f s)%s%s",
-                                 family, seed, result->final_reward, tasks::kSuccessReward, result->steps.size(),
-                                 result->wall_s, result->problems.empty() ? "" : ": ", result->problems));
+        progress(
+            absl::StrFormat("[%s] seed %d: SKIPPED, oracle replay reward %.3f < %.2f (%d steps, %.2f s)%s%s",
+                            family, seed, result->final_reward, tasks::kSuccessReward, result->steps.size(),
+                            result->wall_s, result->problems.empty() ? "" : ": ", result->problems));
         continue;
       }
       const absl::Time write_start = absl::Now();
       absl::Status written = writer.BeginEpisode(result->header);
-      for (size_t i = 0; written.ok() && i < result->steps.size(); ++i) written = writer.AddStep(result->steps[i]);
+      for (size_t i = 0; written.ok() && i < result->steps.size(); ++i)
+        written = writer.AddStep(result->steps[i]);
       if (written.ok()) written = writer.EndEpisode();
       if (!written.ok()) {
         failure = written;
@@ -330,10 +341,11 @@ absl::StatusOr<RecordReport> DemoRecorder::Record(DemoWriter& writer,
       family_report.capture_s += result->capture_s;
       family_report.demonstrator_s += result->demonstrator_s;
       family_report.write_s += absl::ToDoubleSeconds(absl::Now() - write_start);
-      progress(absl::StrFormat("[%s %d/%d] seed %d: %d steps, reward %.3f, %.2f s%s", family, family_report.recorded,
-                               demos, seed, result->steps.size(), result->final_reward, result->wall_s,
-                               result->relayed_steps > 0 ? absl::StrCat(", ", result->relayed_steps, " handed over")
-                                                         : std::string()));
+      progress(absl::StrFormat(
+          "[%s %d/%d] seed %d: %d steps, reward %.3f, %.2f s%s", family, family_report.recorded, demos, seed,
+          result->steps.size(), result->final_reward, result->wall_s,
+          result->relayed_steps > 0 ? absl::StrCat(", ", result->relayed_steps, " handed over")
+                                    : std::string()));
     }
     {
       absl::MutexLock lock(&mutex);

@@ -40,7 +40,8 @@ absl::StatusOr<SubtaskOutcome> OracleDemonstrator::RunSubtask(const std::string&
   return outcome;
 }
 
-void OracleDemonstrator::Relay(const std::string& subtask_id, const std::string& failures, SubtaskOutcome& outcome) {
+void OracleDemonstrator::Relay(const std::string& subtask_id, const std::string& failures,
+                               SubtaskOutcome& outcome) {
   const tasks::OracleAction& action = outcome.action;
   absl::StatusOr<sim_backend::ObjectState> object = world_.GetObjectState(action.object_id);
   if (!object.ok()) {
@@ -52,12 +53,12 @@ void OracleDemonstrator::Relay(const std::string& subtask_id, const std::string&
   for (const Eigen::Vector2d& relay : candidates) {
     // The object moves by (relay - its frame) and keeps its yaw; the cup keeps its grasp on it.
     const Eigen::Vector2d shift = relay - object->pose.position_m.head<2>();
-    const Eigen::Vector3d relay_tip(action.pick_position_m.x() + shift.x(), action.pick_position_m.y() + shift.y(),
-                                    grasp_height);
+    const Eigen::Vector3d relay_tip(action.pick_position_m.x() + shift.x(),
+                                    action.pick_position_m.y() + shift.y(), grasp_height);
     for (const std::string& giver : ArmsByReach(action)) {
       const std::string taker = giver == config_.arms[0].name ? config_.arms[1].name : config_.arms[0].name;
-      absl::StatusOr<PickPlacePlan> leg1 =
-          Plan(giver, action.pick_position_m, action.pick_yaw_rad, relay_tip + kReleaseLift, action.pick_yaw_rad);
+      absl::StatusOr<PickPlacePlan> leg1 = Plan(giver, action.pick_position_m, action.pick_yaw_rad,
+                                                relay_tip + kReleaseLift, action.pick_yaw_rad);
       if (!leg1.ok()) continue;
       absl::StatusOr<PickPlacePlan> leg2 = Plan(taker, relay_tip, action.pick_yaw_rad,
                                                 action.place_position_m + kReleaseLift, action.place_yaw_rad);
@@ -128,8 +129,8 @@ double OracleDemonstrator::Radius(const std::string& id) const {
 }
 
 // Free points of the two-arm band around y = 0, nearest the band's centre first: the moved object's footprint
-// keeps 1 cm from every other object's footprint (fixtures included). Points that either arm cannot reach fail
-// at planning.
+// keeps 1 cm from every other object's footprint (fixtures included). Points that either arm cannot reach
+// fail at planning.
 std::vector<Eigen::Vector2d> OracleDemonstrator::RelayCandidates(const std::string& moved_id) const {
   const double moved_radius = Radius(moved_id);
   std::vector<Eigen::Vector2d> free;
@@ -189,15 +190,16 @@ std::string OracleDemonstrator::Execute(const std::string& label, const tasks::O
     const double dyaw =
         std::remainder(tasks::YawOf(placed->pose.orientation) - action.object_place_pose.yaw_rad, 2.0 * M_PI);
     if (std::hypot(dx, dy) > 0.005 || std::abs(dz) > 0.003 || std::abs(dyaw) > 0.05) {
-      absl::StrAppend(&problems,
-                      absl::StrFormat(" placed off by (%.4f, %.4f, %.4f) m, yaw %.3f rad;", dx, dy, dz, dyaw));
+      absl::StrAppend(
+          &problems, absl::StrFormat(" placed off by (%.4f, %.4f, %.4f) m, yaw %.3f rad;", dx, dy, dz, dyaw));
     }
   }
   const std::vector<sim_backend::ObjectState> after = world_.ObjectStates();
   for (size_t k = 0; k < after.size() && k < before.size(); ++k) {
     if (after[k].id == action.object_id || !after[k].movable) continue;
     const double moved = (after[k].pose.position_m - before[k].pose.position_m).norm();
-    if (moved > 0.02) absl::StrAppend(&problems, absl::StrFormat(" knocked %s by %.3f m;", after[k].id, moved));
+    if (moved > 0.02)
+      absl::StrAppend(&problems, absl::StrFormat(" knocked %s by %.3f m;", after[k].id, moved));
   }
   return problems.empty() ? "" : absl::StrCat(label, " [", arm, "]:", problems, "\n");
 }

@@ -3,8 +3,9 @@
 // the sim backend's oracle replay test (services/arm_gateway/backends/sim/test/sim_task_episode_test.cc,
 // class Oracle), kept step for step so that recorded demonstrations succeed exactly when that test does:
 // tasks::OracleActionFor gives the pick and place, sim_test_util's MakePickPlace plans one single-arm round
-// (branch-consistent IK columns, high transit, back to the start joints), the arm nearer the place goes first,
-// and when neither arm reaches both ends the object is handed over at a free point of the two-arm band.
+// (branch-consistent IK columns, high transit, back to the start joints), the arm nearer the place goes
+// first, and when neither arm reaches both ends the object is handed over at a free point of the two-arm
+// band.
 //
 // Frames and units: world, meters, radians. Thread-safety: one demonstrator per world and thread; different
 // worlds may run in parallel (the planner's kinematics cache is shared and locked).
@@ -27,9 +28,10 @@ namespace exs2d::demos {
 struct SubtaskOutcome {
   // The oracle's action for the subtask on the poses before it: what the demonstration records.
   sim::tasks::OracleAction action;
-  std::string arm;      // The arm that placed it (the taker's for a handover).
+  std::string arm;       // The arm that placed it (the taker's for a handover).
   bool relayed = false;  // Handed over between the arms.
-  std::string problems;  // Empty when the object was gripped, placed within 5 mm / 0.05 rad and nothing knocked.
+  // Empty when the object was gripped, placed within 5 mm / 0.05 rad and nothing knocked.
+  std::string problems;
 };
 
 class OracleDemonstrator final {
@@ -50,8 +52,8 @@ class OracleDemonstrator final {
   double Radius(const std::string& id) const;
   std::vector<Eigen::Vector2d> RelayCandidates(const std::string& moved_id) const;
   void Relay(const std::string& subtask_id, const std::string& failures, SubtaskOutcome& outcome);
-  std::string Execute(const std::string& label, const sim::tasks::OracleAction& action, const std::string& arm,
-                      const PickPlacePlan& plan, bool check_place = true);
+  std::string Execute(const std::string& label, const sim::tasks::OracleAction& action,
+                      const std::string& arm, const PickPlacePlan& plan, bool check_place = true);
 
   const arm_gateway::sim::SimWorldConfig& config_;
   arm_gateway::sim::SimWorld& world_;

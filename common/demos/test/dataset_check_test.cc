@@ -5,14 +5,13 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <functional>
 #include <fstream>
-#include <sstream>
-#include <vector>
-
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <sstream>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -26,9 +25,9 @@ namespace exs2d::demos {
 namespace {
 
 namespace fs = std::filesystem;
+using nlohmann::json;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
-using nlohmann::json;
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -81,7 +80,8 @@ class DatasetCheckTest : public ::testing::Test {
   }
 
   // Rewrites an image file and updates its size and checksum in steps.jsonl (so only the image is wrong).
-  static void ReplaceImage(const std::string& dir, int line, const std::string& key, const std::string& bytes) {
+  static void ReplaceImage(const std::string& dir, int line, const std::string& key,
+                           const std::string& bytes) {
     const std::string steps = dir + "/ep_a/steps.jsonl";
     std::string file;
     EditLine(steps, line, [&](json& j) {
@@ -97,7 +97,8 @@ class DatasetCheckTest : public ::testing::Test {
     auto result = CheckDataset(dir);
     ASSERT_FALSE(result.ok()) << "accepted a damaged dataset";
     EXPECT_EQ(result.status().code(), code) << result.status();
-    EXPECT_THAT(std::string(result.status().message()), AllOf(HasSubstr(file), HasSubstr(field))) << result.status();
+    EXPECT_THAT(std::string(result.status().message()), AllOf(HasSubstr(file), HasSubstr(field)))
+        << result.status();
   }
 
   static std::string* pristine_;
@@ -197,7 +198,8 @@ TEST_F(DatasetCheckTest, NonFiniteNumberWrittenAsNull) {
 TEST_F(DatasetCheckTest, NonFiniteNumberAsLiteral) {
   for (const std::string literal : {"NaN", "Infinity", "1e999"}) {
     const std::string dir = Copy();
-    EditLine(dir + "/ep_a/steps.jsonl", 2, [](json& j) { j["place"]["yaw_rad"] = "X"; }, {{"\"X\"", literal}});
+    EditLine(dir + "/ep_a/steps.jsonl", 2, [](json& j) { j["place"]["yaw_rad"] = "X"; },
+             {{"\"X\"", literal}});
     ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "ep_a/steps.jsonl line 2", "not valid JSON");
   }
 }
@@ -244,7 +246,8 @@ TEST_F(DatasetCheckTest, EpisodeCountDiffersFromDatasetJson) {
   json dataset = json::parse(ReadText(dir + "/dataset.json"));
   dataset["episodes"] = 3;
   WriteText(dir + "/dataset.json", dataset.dump());
-  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "dataset.json", "episodes: 3, but episodes.jsonl lists 2");
+  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "dataset.json",
+                "episodes: 3, but episodes.jsonl lists 2");
 }
 
 TEST_F(DatasetCheckTest, UnknownFormat) {
@@ -260,7 +263,8 @@ TEST_F(DatasetCheckTest, UnknownVersion) {
   json dataset = json::parse(ReadText(dir + "/dataset.json"));
   dataset["version"] = 2;
   WriteText(dir + "/dataset.json", dataset.dump());
-  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "dataset.json", "version: version 2 is not supported");
+  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "dataset.json",
+                "version: version 2 is not supported");
 }
 
 TEST_F(DatasetCheckTest, NotJson) {
@@ -284,13 +288,15 @@ TEST_F(DatasetCheckTest, StepIndexOutOfOrder) {
 TEST_F(DatasetCheckTest, PredecessorNotDoneEarlier) {
   const std::string dir = Copy();
   EditLine(dir + "/ep_a/steps.jsonl", 2, [](json& j) { j["subtask"]["predecessors"] = {"s3"}; });
-  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "ep_a/steps.jsonl line 2", "subtask.predecessors[0]");
+  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "ep_a/steps.jsonl line 2",
+                "subtask.predecessors[0]");
 }
 
 TEST_F(DatasetCheckTest, UnknownCategory) {
   const std::string dir = Copy();
   EditLine(dir + "/ep_b/steps.jsonl", 1, [](json& j) { j["subtask"]["target"]["category"] = "teapot"; });
-  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "ep_b/steps.jsonl line 1", "subtask.target.category");
+  ExpectRefused(dir, absl::StatusCode::kInvalidArgument, "ep_b/steps.jsonl line 1",
+                "subtask.target.category");
 }
 
 TEST_F(DatasetCheckTest, EpisodeJsonContradictsItsListLine) {

@@ -31,8 +31,8 @@ TEST(DemoDatasetTest, ConcurrentReadsAgree) {
     const DemoEpisode& reference = *results[t % 2];
     ASSERT_EQ(results[t]->steps.size(), reference.steps.size());
     for (size_t i = 0; i < reference.steps.size(); ++i) {
-      EXPECT_EQ(cv::norm(results[t]->steps[i].observation.color_rgb8, reference.steps[i].observation.color_rgb8,
-                         cv::NORM_INF),
+      EXPECT_EQ(cv::norm(results[t]->steps[i].observation.color_rgb8,
+                         reference.steps[i].observation.color_rgb8, cv::NORM_INF),
                 0.0);
     }
   }

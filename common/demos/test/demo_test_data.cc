@@ -1,11 +1,10 @@
 #include "common/demos/test/demo_test_data.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <filesystem>
-
-#include <unistd.h>
-
 #include <opencv2/core.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -17,7 +16,8 @@ namespace exs2d::demos::testing {
 std::string FreshTempDir(const std::string& name) {
   static std::atomic<int> counter{0};
   const char* root = std::getenv("TEST_TMPDIR");
-  const std::filesystem::path base = root != nullptr ? std::filesystem::path(root) : std::filesystem::temp_directory_path();
+  const std::filesystem::path base =
+      root != nullptr ? std::filesystem::path(root) : std::filesystem::temp_directory_path();
   const std::filesystem::path dir =
       base / absl::StrCat("exs2d_demos_test_", ::getpid(), "_", counter.fetch_add(1), "_", name);
   std::filesystem::remove_all(dir);
@@ -46,9 +46,9 @@ EpisodeHeader MakeHeader(const std::string& id, const std::string& family, uint6
   header.workspace = {0.14, 0.49, -0.45, 0.45, 0.0, 0.28};
   header.intrinsics = {64, 48, 55.5, 55.5, 31.5, 23.75, 0.05, 3.0};
   header.camera_in_world = Eigen::Isometry3d::Identity();
-  header.camera_in_world.linear() =
-      (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) * Eigen::AngleAxisd(0.1234567, Eigen::Vector3d::UnitZ()))
-          .toRotationMatrix();
+  header.camera_in_world.linear() = (Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                                     Eigen::AngleAxisd(0.1234567, Eigen::Vector3d::UnitZ()))
+                                        .toRotationMatrix();
   header.camera_in_world.translation() = Eigen::Vector3d(0.315, 0.0123456789, 1.2);
   return header;
 }
@@ -77,14 +77,36 @@ DemoStep MakeStep(const EpisodeHeader& header, int index) {
                        absl::StrCat("red block ", index)};
   step.subtask.target = {"bowl_red_0", domain::ObjectCategory::kBowl, "red", "", "red bowl"};
   if (index > 0) step.subtask.predecessors = {absl::StrCat("s", index)};
-  step.pick = {Eigen::Vector3d(0.2 + 0.01 * index, -0.1234567890123, 0.04), 0.3 + index, step.subtask.pick.object_id};
+  step.pick = {Eigen::Vector3d(0.2 + 0.01 * index, -0.1234567890123, 0.04), 0.3 + index,
+               step.subtask.pick.object_id};
   step.place = {Eigen::Vector3d(0.4, 0.2, 0.0021), -1.0 / 3.0, "bowl_red_0"};
-  TruthObject block{step.subtask.pick.object_id, domain::ObjectCategory::kBlock, "red", "", "red block", true,
-                    Eigen::Vector3d(0.2, -0.1, 0.0), 0.3, Eigen::Vector3d(0.04, 0.04, 0.04)};
-  TruthObject letter{"letter_E", domain::ObjectCategory::kLetter, "blue", "E", "blue E", true,
-                     Eigen::Vector3d(0.3, 0.1, 0.0), -2.5, Eigen::Vector3d(0.06, 0.08, 0.015)};
-  TruthObject bowl{"bowl_red_0", domain::ObjectCategory::kBowl, "red", "", "red bowl", false,
-                   Eigen::Vector3d(0.4, 0.2, 0.0), 0.0, Eigen::Vector3d(0.12, 0.12, 0.035)};
+  TruthObject block{step.subtask.pick.object_id,
+                    domain::ObjectCategory::kBlock,
+                    "red",
+                    "",
+                    "red block",
+                    true,
+                    Eigen::Vector3d(0.2, -0.1, 0.0),
+                    0.3,
+                    Eigen::Vector3d(0.04, 0.04, 0.04)};
+  TruthObject letter{"letter_E",
+                     domain::ObjectCategory::kLetter,
+                     "blue",
+                     "E",
+                     "blue E",
+                     true,
+                     Eigen::Vector3d(0.3, 0.1, 0.0),
+                     -2.5,
+                     Eigen::Vector3d(0.06, 0.08, 0.015)};
+  TruthObject bowl{"bowl_red_0",
+                   domain::ObjectCategory::kBowl,
+                   "red",
+                   "",
+                   "red bowl",
+                   false,
+                   Eigen::Vector3d(0.4, 0.2, 0.0),
+                   0.0,
+                   Eigen::Vector3d(0.12, 0.12, 0.035)};
   step.truth = {block, letter, bowl};
   step.reward_before = index / 4.0;
   step.reward_after = (index + 1) / 4.0;

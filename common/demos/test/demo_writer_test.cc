@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-
 #include <opencv2/core.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -17,8 +16,8 @@
 namespace exs2d::demos {
 namespace {
 
-using ::testing::HasSubstr;
 using testing::FreshTempDir;
+using ::testing::HasSubstr;
 using testing::MakeHeader;
 using testing::MakeInfo;
 using testing::MakeStep;
@@ -87,7 +86,8 @@ TEST(DemoWriterTest, RoundTripIsIdentical) {
   EXPECT_EQ(dataset->info().created_by, info.created_by);
   EXPECT_EQ(dataset->total_steps(), 5);
   ASSERT_EQ(dataset->episodes().size(), 2u);
-  const std::pair<std::string, std::string> episodes[] = {{"ep_a", "blocks-in-bowls"}, {"ep_b", "assemble-kit"}};
+  const std::pair<std::string, std::string> episodes[] = {{"ep_a", "blocks-in-bowls"},
+                                                          {"ep_b", "assemble-kit"}};
   for (size_t e = 0; e < 2; ++e) {
     const EpisodeHeader header = MakeHeader(episodes[e].first, episodes[e].second, 11 + e);
     const EpisodeSummary& summary = dataset->episodes()[e];
@@ -179,7 +179,8 @@ TEST(DemoWriterTest, DepthIsStoredInTenthsOfAMillimetreAndNonFiniteAsInvalid) {
   double worst = 0.0;
   for (int r = 0; r < read.rows; ++r) {
     for (int c = (r == 0 ? 2 : 0); c < read.cols; ++c) {
-      worst = std::max(worst, std::abs(double{read.at<float>(r, c)} - step.observation.depth_m.at<float>(r, c)));
+      worst =
+          std::max(worst, std::abs(double{read.at<float>(r, c)} - step.observation.depth_m.at<float>(r, c)));
     }
   }
   EXPECT_LE(worst, 0.5 * kDepthScaleM + 1e-6);

@@ -3,15 +3,14 @@
 // options are refused before anything is simulated.
 #include "tools/demos/demo_recorder.h"
 
+#include <unistd.h>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <opencv2/core.hpp>
 #include <set>
 #include <sstream>
-
-#include <unistd.h>
-
-#include <opencv2/core.hpp>
 
 #include "absl/strings/str_cat.h"
 #include "common/demos/dataset_check.h"
@@ -32,7 +31,8 @@ std::string SourceDir() {
 }
 
 std::string TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / absl::StrCat("exs2d_demo_recorder_test_", ::getpid(), "_", name);
+  const fs::path dir =
+      fs::temp_directory_path() / absl::StrCat("exs2d_demo_recorder_test_", ::getpid(), "_", name);
   fs::remove_all(dir);
   return dir.string();
 }
@@ -59,7 +59,8 @@ absl::StatusOr<RecordReport> RecordInto(const RecorderOptions& options, const st
   if (!recorder.ok()) return recorder.status();
   auto writer = DemoWriter::Create(dir, (*recorder)->MakeDatasetInfo("demo_recorder_test"));
   if (!writer.ok()) return writer.status();
-  auto report = (*recorder)->Record(**writer, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
+  auto report =
+      (*recorder)->Record(**writer, [](const std::string& line) { std::printf("%s\n", line.c_str()); });
   if (!report.ok()) return report.status();
   absl::Status closed = (*writer)->Close();
   if (!closed.ok()) return closed;
@@ -71,7 +72,8 @@ class DemoRecorderTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new std::string(TempDir("all_families"));
-    report_ = new absl::StatusOr<RecordReport>(RecordInto(Options(sim::tasks::TaskFamilyNames(), 1, 1), *dir_));
+    report_ =
+        new absl::StatusOr<RecordReport>(RecordInto(Options(sim::tasks::TaskFamilyNames(), 1, 1), *dir_));
   }
   static void TearDownTestSuite() {
     fs::remove_all(*dir_);
