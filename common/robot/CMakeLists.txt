@@ -5,11 +5,13 @@ exs2d_cc_library(AREA common NAME robot
     arm_collision_model.cc
     cell_collision_checker.cc
     collision_types.cc
+    analytic_ik.cc
     inverse_kinematics.cc
     pose_utils.cc
     robot_model.cc
     shape_distance.cc
   HDRS
+    analytic_ik.h
     arm_collision_model.h
     cell_collision_checker.h
     collision_types.h
@@ -26,10 +28,16 @@ exs2d_cc_test(AREA common NAME robot_model
 exs2d_cc_test(AREA common NAME robot_inverse_kinematics
   SRCS test/inverse_kinematics_test.cc
   DEPS exs2d::common::robot)
+exs2d_cc_test(AREA common NAME robot_analytic_ik
+  SRCS test/analytic_ik_test.cc
+  DEPS exs2d::common::robot)
 exs2d_cc_test(AREA common NAME robot_collision
   SRCS test/cell_collision_checker_test.cc
   DEPS exs2d::common::robot)
 
 exs2d_cc_benchmark(AREA common NAME robot
   SRCS test/robot_benchmark.cc
+  DEPS exs2d::common::robot)
+exs2d_cc_benchmark(AREA common NAME analytic_ik
+  SRCS test/analytic_ik_benchmark.cc
   DEPS exs2d::common::robot)
