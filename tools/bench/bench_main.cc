@@ -9,6 +9,11 @@
 //   exs2d_bench --address=127.0.0.1:50050 --out=results/bench --episodes=50 --split=eval
 //       [--modes=sequential,dual_paper_greedy,dual_optimal] [--ablations=table2] [--concurrency=4]
 //   exs2d_bench --from=results/bench/episodes.jsonl --out=results/bench   (re-aggregate, no server)
+//   exs2d_bench --fewshot=1:DIR1,10:DIR2,100:DIR3 --out=DIR   (few-shot curve from finished runs, fewshot.h)
+//
+// --grounder / --grounder_config record which grounding backend the stack runs (tools/bench.sh sets them
+// from its own --grounder); --oracle_from=DIR adds Table II's oracle row from a run made with
+// --grounder=oracle.
 //
 // tools/bench.sh starts the services around it. Exit code: 0 when every output was written, whatever the
 // verdicts (also when a time budget or Ctrl-C stopped the run early: the report says so); 3 with
@@ -20,6 +25,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -43,6 +49,7 @@
 #include "tools/bench/bench_runner.h"
 #include "tools/bench/episode_client.h"
 #include "tools/bench/episode_record.h"
+#include "tools/bench/fewshot.h"
 #include "tools/bench/markdown_report.h"
 #include "tools/bench/physical_bound.h"
 #include "tools/bench/rounds_chart.h"
@@ -81,6 +88,17 @@ ABSL_FLAG(
     "Re-aggregate this episodes.jsonl (and the summary.json beside it, for the run description) instead "
     "of running episodes.");
 ABSL_FLAG(std::string, command, "", "Command line to record in the report (default: this binary's own).");
+ABSL_FLAG(std::string, grounder, "",
+          "The grounding backend the stack runs (classical, learned, oracle), recorded in every output; "
+          "tools/bench.sh sets it from its --grounder.");
+ABSL_FLAG(std::string, grounder_config, "", "The grounding config file the stack was given (recorded).");
+ABSL_FLAG(std::string, oracle_from, "",
+          "A finished bench run's folder (or its episodes.jsonl) made with --grounder=oracle: its "
+          "--ablation_base episodes become Table II's 'with oracle' row.");
+ABSL_FLAG(std::string, fewshot, "",
+          "DEMOS:DIR,... of finished bench runs (one per demonstration count): write the few-shot curve "
+          "(fewshot.json, fewshot.md, fewshot_chart.png) to --out and run no episode.");
+ABSL_FLAG(std::string, fewshot_config, "dual_optimal", "The configuration the few-shot curve reads.");
 ABSL_FLAG(bool, fail_on_targets, false, "Exit 3 when a target FAILs.");
 ABSL_FLAG(
     std::string, cell_file, "deploy/cells/sim_default.yaml",
@@ -201,7 +219,20 @@ int Fail(const absl::Status& status, int code) {
   return code;
 }
 
-// Physical rounds bounds by (family, seed, split), computed once each (about 1 ms).
+// What the bench knows of an episode from its seed alone (0s without a cell file).
+struct EpisodeFacts {
+  uint32_t physical_rounds = 0;   // physical_bound.h, the planner's IK filter.
+  uint32_t reach_rounds = 0;      // The same count with closed-form IK reach (0 when not computed).
+  uint32_t single_arm_steps = 0;  // Ground-truth subtasks + handoffs: the paper's single-arm plan.
+};
+
+void ApplyFacts(const EpisodeFacts& facts, bench::EpisodeRecord* r) {
+  if (r->rounds_physical_bound == 0) r->rounds_physical_bound = facts.physical_rounds;
+  if (r->rounds_reach_bound == 0) r->rounds_reach_bound = facts.reach_rounds;
+  if (r->single_arm_steps == 0) r->single_arm_steps = facts.single_arm_steps;
+}
+
+// Episode facts by (family, seed, split), computed once each (about 1 ms).
 class PhysicalBounds {
  public:
   static absl::StatusOr<std::unique_ptr<PhysicalBounds>> Create(const std::string& cell_file) {
@@ -214,9 +245,9 @@ class PhysicalBounds {
     bounds->bound_ = std::shared_ptr<const bench::PhysicalBound>(*std::move(bound));
     return bounds;
   }
-  // 0 without a cell file.
-  absl::StatusOr<uint32_t> Rounds(const std::string& family, uint64_t seed, const std::string& split) {
-    if (bound_ == nullptr) return 0u;
+  // 0s without a cell file.
+  absl::StatusOr<EpisodeFacts> Facts(const std::string& family, uint64_t seed, const std::string& split) {
+    if (bound_ == nullptr) return EpisodeFacts{};
     const std::string key = absl::StrCat(family, "/", seed, "/", split);
     absl::MutexLock lock(&mutex_);
     auto it = cache_.find(key);
@@ -226,14 +257,81 @@ class PhysicalBounds {
       return absl::Status(computed.status().code(),
                           absl::StrCat("physical bound of ", key, ": ", computed.status().message()));
     }
-    return cache_[key] = static_cast<uint32_t>(computed->rounds);
+    EpisodeFacts facts;
+    facts.physical_rounds = static_cast<uint32_t>(computed->rounds);
+    facts.reach_rounds = static_cast<uint32_t>(std::max(0, computed->reach_rounds));
+    facts.single_arm_steps = static_cast<uint32_t>(computed->subtasks + computed->relays.size());
+    return cache_[key] = facts;
   }
 
  private:
   std::shared_ptr<const bench::PhysicalBound> bound_;
   absl::Mutex mutex_;
-  std::map<std::string, uint32_t> cache_;
+  std::map<std::string, EpisodeFacts> cache_;
 };
+
+
+absl::StatusOr<std::vector<bench::EpisodeRecord>> ReadEpisodes(const std::string& flag, std::string path) {
+  if (std::filesystem::is_directory(path)) path = (std::filesystem::path(path) / "episodes.jsonl").string();
+  std::ifstream in(path);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat(flag, ": cannot read ", path));
+  std::stringstream text;
+  text << in.rdbuf();
+  absl::StatusOr<std::vector<bench::EpisodeRecord>> parsed = bench::ParseEpisodeLines(text.str());
+  if (!parsed.ok()) return absl::InvalidArgumentError(absl::StrCat(flag, ": ", path, ": ", parsed.status().message()));
+  return parsed;
+}
+
+// --oracle_from: the ablation base's episodes of an oracle-grounder run, summarised like ours.
+absl::StatusOr<bench::OracleRow> LoadOracleRow(const std::string& from, const bench::RunInfo& run) {
+  absl::StatusOr<std::vector<bench::EpisodeRecord>> records = ReadEpisodes("--oracle_from", from);
+  if (!records.ok()) return records.status();
+  const std::string base = run.ablation_base.empty() ? std::string(bench::kDualOptimal) : run.ablation_base;
+  absl::StatusOr<std::vector<bench::BenchConfig>> config = bench::ParseMainModes(base);
+  if (!config.ok()) return config.status();
+  const bench::Summary summary = bench::Summarize(*records, *config, run.families);
+  const bench::ConfigSummary* found = summary.Find(base);
+  if (found == nullptr) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--oracle_from: ", from, " has no episode of configuration '", base, "'"));
+  }
+  bench::OracleRow row;
+  row.summary = *found;
+  row.source = std::filesystem::is_directory(from) ? (std::filesystem::path(from) / "episodes.jsonl").string() : from;
+  std::set<std::string> grounders;
+  for (const bench::EpisodeRecord& r : *records) {
+    if (r.config == base) grounders.insert(r.grounder);
+  }
+  if (grounders.size() == 1) row.grounder = *grounders.begin();
+  if (!row.grounder.empty() && row.grounder != "oracle") {
+    std::fprintf(stderr, "exs2d_bench: warning: --oracle_from %s was run with grounder '%s', not 'oracle'\n",
+                 from.c_str(), row.grounder.c_str());
+  }
+  return row;
+}
+
+// --fewshot: the curve from finished runs; no episode is run.
+int RunFewShot(const std::filesystem::path& out_dir, const std::vector<std::string>& families) {
+  absl::StatusOr<std::vector<bench::FewShotRunSpec>> runs = bench::ParseFewShotSpec(absl::GetFlag(FLAGS_fewshot));
+  if (!runs.ok()) return Fail(runs.status(), 2);
+  std::vector<std::vector<bench::EpisodeRecord>> records;
+  for (const bench::FewShotRunSpec& run : *runs) {
+    absl::StatusOr<std::vector<bench::EpisodeRecord>> parsed = ReadEpisodes("--fewshot", run.dir);
+    if (!parsed.ok()) return Fail(parsed.status(), 2);
+    records.push_back(*std::move(parsed));
+  }
+  absl::StatusOr<bench::FewShotCurve> curve =
+      bench::ComputeFewShot(*runs, records, absl::GetFlag(FLAGS_fewshot_config), families);
+  if (!curve.ok()) return Fail(curve.status(), 2);
+  if (absl::Status s = WriteText(out_dir / "fewshot.json", bench::FewShotToJson(*curve).dump(2) + "\n"); !s.ok())
+    return Fail(s, 1);
+  if (absl::Status s = WriteText(out_dir / "fewshot.md", bench::FewShotMarkdown(*curve)); !s.ok()) return Fail(s, 1);
+  if (absl::Status s = bench::WriteFewShotChart(*curve, (out_dir / "fewshot_chart.png").string()); !s.ok())
+    return Fail(s, 1);
+  std::printf("%s\nwrote %s/{fewshot.json,fewshot.md,fewshot_chart.png}\n", bench::FewShotMarkdown(*curve).c_str(),
+              out_dir.string().c_str());
+  return 0;
+}
 
 }  // namespace
 
@@ -260,6 +358,8 @@ int main(int argc, char** argv) {
                 2);
   }
 
+  if (!absl::GetFlag(FLAGS_fewshot).empty()) return RunFewShot(out_dir, families);
+
   absl::StatusOr<std::unique_ptr<PhysicalBounds>> physical =
       PhysicalBounds::Create(absl::GetFlag(FLAGS_cell_file));
   if (!physical.ok()) return Fail(physical.status(), 2);
@@ -271,6 +371,8 @@ int main(int argc, char** argv) {
   run.concurrency = absl::GetFlag(FLAGS_concurrency);
   run.ablation_base = absl::GetFlag(FLAGS_ablation_base);
   run.host = absl::StrCat(std::thread::hardware_concurrency(), " cores");
+  run.grounder = absl::GetFlag(FLAGS_grounder);
+  run.grounder_config = absl::GetFlag(FLAGS_grounder_config);
   std::vector<bench::BenchConfig> configs;
   std::vector<bench::EpisodeRecord> records;
 
@@ -284,10 +386,10 @@ int main(int argc, char** argv) {
     if (!parsed.ok()) return Fail(parsed.status(), 2);
     records = *std::move(parsed);
     for (bench::EpisodeRecord& r : records) {
-      if (r.rounds_physical_bound > 0) continue;
-      absl::StatusOr<uint32_t> bound = (*physical)->Rounds(r.family, r.seed, r.split);
-      if (!bound.ok()) return Fail(bound.status(), 2);
-      r.rounds_physical_bound = *bound;
+      if (r.rounds_physical_bound > 0 && r.rounds_reach_bound > 0 && r.single_arm_steps > 0) continue;
+      absl::StatusOr<EpisodeFacts> facts = (*physical)->Facts(r.family, r.seed, r.split);
+      if (!facts.ok()) return Fail(facts.status(), 2);
+      ApplyFacts(*facts, &r);
     }
     const std::filesystem::path previous = std::filesystem::path(from).parent_path() / "summary.json";
     std::ifstream summary_in(previous);
@@ -306,6 +408,8 @@ int main(int argc, char** argv) {
         run.wall_time_s = r.value("wall_time_s", 0.0);
         run.started_at = r.value("started_at", std::string());
         run.host = r.value("host", run.host);
+        run.grounder = r.value("grounder", run.grounder);
+        run.grounder_config = r.value("grounder_config", run.grounder_config);
       }
     }
     absl::StatusOr<std::vector<bench::BenchConfig>> named = ConfigsOf(records, run.ablation_base);
@@ -315,6 +419,11 @@ int main(int argc, char** argv) {
       std::set<uint64_t> seeds;
       for (const bench::EpisodeRecord& r : records) seeds.insert(r.seed);
       run.seeds.assign(seeds.begin(), seeds.end());
+    }
+    if (run.grounder.empty()) {
+      std::set<std::string> grounders;
+      for (const bench::EpisodeRecord& r : records) grounders.insert(r.grounder);
+      if (grounders.size() == 1) run.grounder = *grounders.begin();
     }
     run.reaggregated = true;
     run.episodes_run = static_cast<int>(records.size());
@@ -351,9 +460,9 @@ int main(int argc, char** argv) {
     const std::vector<bench::EpisodeSpec> plan = bench::PlanEpisodes(configs, families, run.seeds, split);
     run.episodes_planned = static_cast<int>(plan.size());
     for (const bench::EpisodeSpec& spec : plan) {
-      if (absl::StatusOr<uint32_t> bound = (*physical)->Rounds(spec.family, spec.seed, spec.split);
-          !bound.ok())
-        return Fail(bound.status(), 2);
+      if (absl::StatusOr<EpisodeFacts> facts = (*physical)->Facts(spec.family, spec.seed, spec.split);
+          !facts.ok())
+        return Fail(facts.status(), 2);
     }
     std::vector<std::string> order;
     for (const bench::BenchConfig& c : configs) order.push_back(c.name);
@@ -382,7 +491,8 @@ int main(int argc, char** argv) {
         runner_options,
         [&](const bench::EpisodeSpec& spec) {
           bench::EpisodeRecord record = (*client)->Run(spec);
-          record.rounds_physical_bound = (*physical)->Rounds(spec.family, spec.seed, spec.split).value_or(0);
+          record.grounder = run.grounder;
+          ApplyFacts((*physical)->Facts(spec.family, spec.seed, spec.split).value_or(EpisodeFacts{}), &record);
           return record;
         },
         progress);
@@ -417,12 +527,19 @@ int main(int argc, char** argv) {
 
   const bench::Summary summary = bench::Summarize(records, configs, run.families);
   const std::vector<bench::TargetResult> targets = bench::CheckTargets(summary, run);
-  if (absl::Status s =
-          WriteText(out_dir / "summary.json", bench::SummaryToJson(summary, targets, run).dump(2) + "\n");
+  std::optional<bench::OracleRow> oracle;
+  if (const std::string oracle_from = absl::GetFlag(FLAGS_oracle_from); !oracle_from.empty()) {
+    absl::StatusOr<bench::OracleRow> row = LoadOracleRow(oracle_from, run);
+    if (!row.ok()) return Fail(row.status(), 2);
+    oracle = *std::move(row);
+  }
+  if (absl::Status s = WriteText(out_dir / "summary.json",
+                                 bench::SummaryToJson(summary, targets, run, oracle).dump(2) + "\n");
       !s.ok()) {
     return Fail(s, 1);
   }
-  if (absl::Status s = WriteText(out_dir / "report.md", bench::RenderMarkdownReport(summary, targets, run));
+  if (absl::Status s =
+          WriteText(out_dir / "report.md", bench::RenderMarkdownReport(summary, targets, run, oracle));
       !s.ok()) {
     return Fail(s, 1);
   }
@@ -435,11 +552,13 @@ int main(int argc, char** argv) {
     }
   }
 
-  std::printf("\n%-22s %8s %8s %8s %9s %10s\n", "configuration", "SR %", "reward", "Steps", "bound",
-              "Cost (m)");
+  std::printf("\ngrounder %s\n%-22s %8s %9s %8s %8s %8s %9s %10s\n",
+              run.grounder.empty() ? "not recorded" : run.grounder.c_str(), "configuration", "SR", "strict %",
+              "Steps", "rounds", "reward", "bound", "Cost (m)");
   for (const bench::ConfigSummary& c : summary.configs) {
-    std::printf("%-22s %8.2f %8.3f %8.2f %9.2f %10.2f\n", c.config.name.c_str(), c.macro.success_rate_pct,
-                c.macro.mean_reward, c.macro.mean_rounds, c.macro.mean_lower_bound, c.macro.mean_cost_m);
+    std::printf("%-22s %8.2f %9.2f %8.2f %8.2f %8.3f %9.2f %10.2f\n", c.config.name.c_str(), c.macro.sr_paper,
+                c.macro.success_rate_pct, c.macro.mean_paper_steps, c.macro.mean_rounds, c.macro.mean_reward,
+                c.macro.mean_lower_bound, c.macro.mean_cost_m);
   }
   bool any_fail = false;
   std::printf("\n");

@@ -121,6 +121,12 @@ std::string EpisodeRecord::FailureReason() const {
   return absl::StrFormat("reward %.3f below %.2f", reward, kSuccessReward);
 }
 
+uint32_t EpisodeRecord::PaperSteps() const {
+  if (Success()) return rounds;
+  const uint32_t plan = single_arm_steps > 0 ? single_arm_steps : subtasks_total;
+  return std::max(plan, rounds);
+}
+
 double EpisodeRecord::StageSeconds(const std::string& stage) const {
   auto it = stage_seconds.find(stage);
   return it == stage_seconds.end() ? 0.0 : it->second;
@@ -133,6 +139,7 @@ json EpisodeRecordToJson(const EpisodeRecord& r) {
               {"family", r.family},
               {"seed", r.seed},
               {"split", r.split},
+              {"grounder", r.grounder},
               {"finished", r.finished},
               {"task_id", r.task_id},
               {"status", r.status},
@@ -144,6 +151,9 @@ json EpisodeRecordToJson(const EpisodeRecord& r) {
               {"rounds", r.rounds},
               {"rounds_lower_bound", r.rounds_lower_bound},
               {"rounds_physical_bound", r.rounds_physical_bound},
+              {"rounds_reach_bound", r.rounds_reach_bound},
+              {"single_arm_steps", r.single_arm_steps},
+              {"paper_steps", r.PaperSteps()},
               {"cost_m", Round6(r.cost_m)},
               {"subtasks_total", r.subtasks_total},
               {"subtasks_done", r.subtasks_done},
@@ -168,6 +178,7 @@ absl::StatusOr<EpisodeRecord> EpisodeRecordFromJson(const json& j) {
   s.Update(Read(j, "family", &r.family));
   s.Update(Read(j, "seed", &r.seed));
   s.Update(Read(j, "split", &r.split));
+  s.Update(Read(j, "grounder", &r.grounder, false));
   s.Update(Read(j, "finished", &r.finished));
   s.Update(Read(j, "task_id", &r.task_id, false));
   s.Update(Read(j, "status", &r.status));
@@ -178,6 +189,8 @@ absl::StatusOr<EpisodeRecord> EpisodeRecordFromJson(const json& j) {
   s.Update(Read(j, "rounds", &r.rounds));
   s.Update(Read(j, "rounds_lower_bound", &r.rounds_lower_bound));
   s.Update(Read(j, "rounds_physical_bound", &r.rounds_physical_bound, false));
+  s.Update(Read(j, "rounds_reach_bound", &r.rounds_reach_bound, false));
+  s.Update(Read(j, "single_arm_steps", &r.single_arm_steps, false));
   s.Update(Read(j, "cost_m", &r.cost_m));
   s.Update(Read(j, "subtasks_total", &r.subtasks_total, false));
   s.Update(Read(j, "subtasks_done", &r.subtasks_done, false));

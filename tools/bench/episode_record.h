@@ -34,6 +34,9 @@ struct EpisodeRecord {
   std::string family;
   uint64_t seed = 0;
   std::string split;  // "train" or "eval".
+  // The grounding backend the stack ran with ("classical", "learned", "oracle"; tools/bench.sh --grounder).
+  // Empty in records written before it was recorded.
+  std::string grounder;
 
   // Outcome. `finished` is false when the stream ended without TaskFinished (then `error` says why).
   bool finished = false;
@@ -49,6 +52,13 @@ struct EpisodeRecord {
   uint32_t rounds_lower_bound = 0;  // The orchestrator's, from the generated DAG alone (count, precedence).
   // The episode's physical bound (physical_bound.h: ground truth and each arm's reach); 0 when not computed.
   uint32_t rounds_physical_bound = 0;
+  // The reach-aware bound with reach decided by closed-form IK (reach_bound_analytic.h), independent of the
+  // planner's numerical IK filter; 0 when not computed.
+  uint32_t rounds_reach_bound = 0;
+  // The paper's single-arm plan of the episode: how many pick-and-place actions one arm at a time needs for
+  // its ground-truth subtasks (one per subtask, two for a subtask no single arm does end to end: a handoff).
+  // 0 when not computed (no cell file).
+  uint32_t single_arm_steps = 0;
   double cost_m = 0.0;
   uint32_t subtasks_total = 0;
   uint32_t subtasks_done = 0;
@@ -66,6 +76,12 @@ struct EpisodeRecord {
   double client_wall_s = 0.0;                 // Call duration seen by the bench.
 
   bool Success() const { return finished && reward_available && reward >= kSuccessReward; }
+  // The partial-credit reward the paper's SR averages: 0 for an episode without a reward.
+  double PartialReward() const { return finished && reward_available ? reward : 0.0; }
+  // Steps by the paper's rule (§V-A): the rounds executed when the episode succeeded; for a failed one the
+  // single-arm plan's step count (single_arm_steps; the generated subtask count when that is unknown, and
+  // never fewer than the rounds it executed), so a failure is not rewarded with a low count.
+  uint32_t PaperSteps() const;
   // Empty on success; otherwise the most specific reason known (call error, task status message, first
   // failed subtask, or the reward shortfall).
   std::string FailureReason() const;

@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_replace.h"
+#include "tools/bench/paper_tables.h"
 
 namespace exs2d::bench {
 namespace {
@@ -28,26 +29,73 @@ std::string Fixed(double value, int digits) { return absl::StrFormat("%.*f", dig
 // "+1.25" / "-0.40", and "+0.00" rather than "-0.00" for a difference that rounds to zero.
 std::string Signed(double value) { return absl::StrFormat("%+.2f", std::abs(value) < 0.005 ? 0.0 : value); }
 
-void AppendTableOne(const Summary& summary, std::string* out) {
-  absl::StrAppend(out, "## Table I: SR (%) and Steps per family\n\n| Method |");
+// Table I header: "| Method | (a) ... SR | Steps | ... | Avg SR | Avg Steps |" and its rule line.
+void AppendFamilyHeader(const Summary& summary, const char* first, const char* second, std::string* out) {
+  absl::StrAppend(out, "| Method |");
   for (const std::string& family : summary.families)
-    absl::StrAppend(out, " ", FamilyLabel(family), " SR | Steps |");
-  absl::StrAppend(out, " Avg SR | Avg Steps |\n|---|");
+    absl::StrAppend(out, " ", FamilyLabel(family), " ", first, " | ", second, " |");
+  absl::StrAppend(out, " Avg ", first, " | Avg ", second, " |\n|---|");
   for (size_t i = 0; i < summary.families.size(); ++i) absl::StrAppend(out, "---:|---:|");
   absl::StrAppend(out, "---:|---:|\n");
-  auto paper_row = [&](const char* name, double sr, double steps) {
-    absl::StrAppend(out, "| ", name, " |");
-    for (size_t i = 0; i < summary.families.size(); ++i) absl::StrAppend(out, " n/a | n/a |");
-    absl::StrAppend(out, " ", Fixed(sr, 2), " | ", Fixed(steps, 2), " |\n");
-  };
-  paper_row("single-arm CLIPort (paper)", kPaperSingleArmSuccessRate, kPaperSingleArmSteps);
-  paper_row("ExS2D (paper)", kPaperExs2dSuccessRate, kPaperExs2dSteps);
+}
+
+// The dual configuration whose episodes give the bound rows (dual_optimal preferred).
+const ConfigSummary* BoundSource(const Summary& summary) {
   const ConfigSummary* bound_source = nullptr;
   for (const ConfigSummary& c : summary.configs) {
     if (c.config.role != ConfigRole::kMainMode) continue;
     if (c.config.mode == ExecutionMode::kDual && (bound_source == nullptr || c.config.name == kDualOptimal)) {
       bound_source = &c;
     }
+  }
+  return bound_source;
+}
+
+void AppendTableOne(const Summary& summary, const RunInfo& run, std::string* out) {
+  absl::StrAppend(out,
+                  "## Table I: SR and Steps per family, the paper's definitions\n\n"
+                  "SR = mean partial-credit reward x 100 over every episode (the paper's §V-A); Steps = "
+                  "rounds executed for a successful episode and, for a failed one, the steps of its "
+                  "single-arm plan (one pick-and-place per ground-truth subtask, two for a subtask no "
+                  "single arm does end to end; never fewer than the rounds it ran). Grounder: ",
+                  run.grounder.empty() ? "not recorded" : absl::StrCat("`", run.grounder, "`"), ".\n\n");
+  AppendFamilyHeader(summary, "SR", "Steps", out);
+  for (const PaperTableOneRow& paper : kPaperTableOne) {
+    absl::StrAppend(out, "| ", paper.method, " |");
+    for (const std::string& family : summary.families) {
+      const int i = PaperFamilyIndex(family);
+      if (i < 0) {
+        absl::StrAppend(out, " - | - |");
+      } else {
+        absl::StrAppend(out, " ", Fixed(paper.sr[i], 2), " | ", Fixed(paper.steps[i], 2), " |");
+      }
+    }
+    absl::StrAppend(out, " ", Fixed(paper.macro_sr, 2), " | ", Fixed(paper.macro_steps, 2), " |\n");
+  }
+  for (const ConfigSummary& c : summary.configs) {
+    if (c.config.role != ConfigRole::kMainMode) continue;
+    absl::StrAppend(out, "| ", c.config.label, " |");
+    for (const std::string& family : summary.families) {
+      const GroupStats* g = summary.Find(c.config.name, family);
+      if (g == nullptr) {
+        absl::StrAppend(out, " - | - |");
+      } else {
+        absl::StrAppend(out, " ", Fixed(g->sr_paper, 2), " | ", Fixed(g->mean_paper_steps, 2), " |");
+      }
+    }
+    absl::StrAppend(out, " ", Fixed(c.macro.sr_paper, 2), " | ", Fixed(c.macro.mean_paper_steps, 2), " |\n");
+  }
+  absl::StrAppend(out, "\n", kPaperComparisonNote,
+                  " The paper's CLIPort macro Steps (6.27) is what its table prints; its per-family Steps "
+                  "average to 7.32.\n\n");
+
+  absl::StrAppend(out,
+                  "### Table I, our definitions: strict success (%) and rounds executed\n\n"
+                  "Strict success = percent of episodes whose reward reaches 0.99 (Ravens' done "
+                  "threshold); Steps = rounds executed, over finished episodes, failed ones included.\n\n");
+  AppendFamilyHeader(summary, "strict %", "rounds", out);
+  for (const ConfigSummary& c : summary.configs) {
+    if (c.config.role != ConfigRole::kMainMode) continue;
     absl::StrAppend(out, "| ", c.config.label, " |");
     for (const std::string& family : summary.families) {
       const GroupStats* g = summary.Find(c.config.name, family);
@@ -61,32 +109,28 @@ void AppendTableOne(const Summary& summary, std::string* out) {
     absl::StrAppend(out, " ", Fixed(c.macro.success_rate_pct, 2), " | ", Fixed(c.macro.mean_rounds, 2),
                     " |\n");
   }
+  const ConfigSummary* bound_source = BoundSource(summary);
   if (bound_source != nullptr) {
-    absl::StrAppend(out, "| rounds lower bound, DAG only (two arms that reach everything) |");
-    for (const std::string& family : summary.families) {
-      const GroupStats* g = summary.Find(bound_source->config.name, family);
-      absl::StrAppend(out, " | ",
-                      g != nullptr && g->mean_lower_bound > 0 ? Fixed(g->mean_lower_bound, 2) : "-", " |");
-    }
-    absl::StrAppend(out, " | ", Fixed(bound_source->macro.mean_lower_bound, 2), " |\n");
-    if (bound_source->macro.mean_physical_bound > 0) {
-      absl::StrAppend(out, "| rounds lower bound, physical (each arm's reach, handoffs) |");
+    auto bound_row = [&](const char* name, double GroupStats::*field, double macro) {
+      absl::StrAppend(out, "| ", name, " |");
       for (const std::string& family : summary.families) {
         const GroupStats* g = summary.Find(bound_source->config.name, family);
-        absl::StrAppend(out, " | ",
-                        g != nullptr && g->mean_physical_bound > 0 ? Fixed(g->mean_physical_bound, 2) : "-",
-                        " |");
+        absl::StrAppend(out, " | ", g != nullptr && g->*field > 0 ? Fixed(g->*field, 2) : "-", " |");
       }
-      absl::StrAppend(out, " | ", Fixed(bound_source->macro.mean_physical_bound, 2), " |\n");
+      absl::StrAppend(out, " | ", macro > 0 ? Fixed(macro, 2) : "-", " |\n");
+    };
+    bound_row("rounds lower bound, DAG only (two arms that reach everything)", &GroupStats::mean_lower_bound,
+              bound_source->macro.mean_lower_bound);
+    if (bound_source->macro.mean_physical_bound > 0) {
+      bound_row("rounds lower bound, physical (the planner's IK filter decides reach)",
+                &GroupStats::mean_physical_bound, bound_source->macro.mean_physical_bound);
+    }
+    if (bound_source->macro.mean_reach_bound > 0) {
+      bound_row("rounds lower bound, reach by closed-form IK (independent of the planner)",
+                &GroupStats::mean_reach_bound, bound_source->macro.mean_reach_bound);
     }
   }
-  absl::StrAppend(
-      out,
-      "\nThe paper rows are its published averages (arXiv 2606.19897: Steps 2.86 vs 6.27 for "
-      "single-arm CLIPort, SR 87.36 vs 88.57). Its per-family numbers were not retrievable (only the "
-      "abstract and the start of the introduction could be read), hence n/a. The paper's scenes, "
-      "models and step definition are its own; ours are DESIGN §5 families run through our services, "
-      "so the comparison is of trends, not of identical experiments.\n\n");
+  absl::StrAppend(out, "\n");
 }
 
 void AppendRewardTable(const Summary& summary, std::string* out) {
@@ -120,11 +164,13 @@ void AppendSuccessSteps(const Summary& summary, std::string* out) {
       out,
       "### Steps and bound over successful episodes\n\nA failed episode can stop early, below its "
       "bound, so the rounds targets compare successful episodes only (Steps / DAG-only bound / physical "
-      "bound, episodes). The DAG-only bound is the orchestrator's (count and precedence of the generated "
+      "bound / closed-form-IK reach bound, episodes). The DAG-only bound is the orchestrator's (count and precedence of the generated "
       "subtasks, as if both arms reached everything); the physical bound adds which arm reaches each "
       "ground-truth pick and place from its park configuration (a subtask only one arm reaches is that "
       "arm's; a pick and a place on opposite sides take two actions), computed by the bench from the "
-      "episode's seed (tools/bench/physical_bound.h).\n\n"
+      "episode's seed (tools/bench/physical_bound.h) with the round planner's IK filter; the reach bound "
+      "is the same count with reach decided by closed-form IK over every yaw step and approach height "
+      "(tools/bench/reach_bound_analytic.h), so an IK false negative of the planner cannot raise it.\n\n"
       "| Method |");
   for (const std::string& family : summary.families) absl::StrAppend(out, " ", FamilyLabel(family), " |");
   absl::StrAppend(out, " macro-average |\n|---|");
@@ -139,8 +185,9 @@ void AppendSuccessSteps(const Summary& summary, std::string* out) {
       } else {
         absl::StrAppend(
             out,
-            absl::StrFormat(" %.2f / %.2f / %s (%d) |", g->success_mean_rounds, g->success_mean_lower_bound,
+            absl::StrFormat(" %.2f / %.2f / %s / %s (%d) |", g->success_mean_rounds, g->success_mean_lower_bound,
                             g->success_physical ? Fixed(g->success_mean_physical_bound, 2) : std::string("-"),
+                            g->success_reach ? Fixed(g->success_mean_reach_bound, 2) : std::string("-"),
                             g->success_bounded));
       }
     }
@@ -150,47 +197,66 @@ void AppendSuccessSteps(const Summary& summary, std::string* out) {
       absl::StrAppend(
           out,
           absl::StrFormat(
-              " %.2f / %.2f / %s |\n", c.macro.success_mean_rounds, c.macro.success_mean_lower_bound,
-              c.macro.success_physical ? Fixed(c.macro.success_mean_physical_bound, 2) : std::string("-")));
+              " %.2f / %.2f / %s / %s |\n", c.macro.success_mean_rounds, c.macro.success_mean_lower_bound,
+              c.macro.success_physical ? Fixed(c.macro.success_mean_physical_bound, 2) : std::string("-"),
+              c.macro.success_reach ? Fixed(c.macro.success_mean_reach_bound, 2) : std::string("-")));
     }
   }
   absl::StrAppend(out, "\n");
 }
 
-void AppendTableTwo(const Summary& summary, const RunInfo& run, std::string* out) {
-  absl::StrAppend(out, "## Table II: ablations, SR (%) and Cost (m), macro-average\n\n");
+void AppendTableTwo(const Summary& summary, const RunInfo& run, const std::optional<OracleRow>& oracle,
+                    std::string* out) {
+  absl::StrAppend(out, "## Table II: ablations, SR and Cost (m), macro-average\n\n");
   std::vector<const ConfigSummary*> ablations;
   for (const ConfigSummary& c : summary.configs) {
     if (c.config.role == ConfigRole::kAblation) ablations.push_back(&c);
   }
-  if (ablations.empty()) {
+  if (ablations.empty() && !oracle.has_value()) {
     absl::StrAppend(out,
-                    "No ablation was run (`--ablations=table2` runs the four of the paper's Table II).\n\n");
+                    "No ablation was run (`--ablations=table2` runs the four of the paper's Table II; "
+                    "`--oracle_from=DIR` adds the oracle row from a run with `--grounder=oracle`).\n\n");
     return;
   }
   // The full system the ablations start from (--ablation_base).
   const std::string base_name = run.ablation_base.empty() ? std::string(kDualOptimal) : run.ablation_base;
   const ConfigSummary* full = summary.Find(base_name);
+  const PaperTableTwoRow* paper_full = PaperTableTwoFor("full");
   absl::StrAppend(out,
-                  "| Variant | allocation | mask | infer_precedence | SR | mean reward | Steps | Cost (m) | "
-                  "SR vs full | Cost vs full | paper SR | paper Cost |\n"
-                  "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
-  auto row = [&](const ConfigSummary& c, bool is_full) {
-    absl::StrAppend(out, "| ", is_full ? absl::StrCat("full: ", c.config.label) : c.config.label, " | ",
-                    AllocationModeName(c.config.allocation), " | ", MaskModeName(c.config.mask), " | ",
-                    c.config.infer_precedence ? "true" : "false", " | ", Fixed(c.macro.success_rate_pct, 2),
-                    " | ", Fixed(c.macro.mean_reward, 3), " | ", Fixed(c.macro.mean_rounds, 2), " | ",
-                    Fixed(c.macro.mean_cost_m, 2), " | ");
+                  "SR is the paper's (mean partial-credit reward x 100); strict = percent of episodes at "
+                  "reward >= 0.99. Grounder: ",
+                  run.grounder.empty() ? "not recorded" : absl::StrCat("`", run.grounder, "`"), ".\n\n",
+                  "| Variant | allocation | mask | infer_precedence | SR | strict % | Steps | Cost (m) | "
+                  "SR vs full | Cost vs full | paper SR | paper Cost | paper SR vs full |\n"
+                  "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+  auto row = [&](const ConfigSummary& c, const std::string& label, const std::string& paper_key,
+                 bool is_full) {
+    absl::StrAppend(out, "| ", Cell(label), " | ", AllocationModeName(c.config.allocation), " | ",
+                    MaskModeName(c.config.mask), " | ", c.config.infer_precedence ? "true" : "false", " | ",
+                    Fixed(c.macro.sr_paper, 2), " | ", Fixed(c.macro.success_rate_pct, 2), " | ",
+                    Fixed(c.macro.mean_paper_steps, 2), " | ", Fixed(c.macro.mean_cost_m, 2), " | ");
     if (is_full || full == nullptr) {
       absl::StrAppend(out, "- | - |");
     } else {
-      absl::StrAppend(out, absl::StrCat(Signed(c.macro.success_rate_pct - full->macro.success_rate_pct),
-                                        " | ", Signed(c.macro.mean_cost_m - full->macro.mean_cost_m), " |"));
+      absl::StrAppend(out, absl::StrCat(Signed(c.macro.sr_paper - full->macro.sr_paper), " | ",
+                                        Signed(c.macro.mean_cost_m - full->macro.mean_cost_m), " |"));
     }
-    absl::StrAppend(out, " n/a | n/a |\n");
+    const PaperTableTwoRow* paper = PaperTableTwoFor(paper_key);
+    if (paper == nullptr) {
+      absl::StrAppend(out, " - | - | - |\n");
+    } else {
+      absl::StrAppend(out, " ", Fixed(paper->sr, 2), " | ", paper->cost < 0 ? "-" : Fixed(paper->cost, 2),
+                      " | ", is_full ? "-" : Signed(paper->sr - paper_full->sr), " |\n");
+    }
   };
-  if (full != nullptr) row(*full, true);
-  for (const ConfigSummary* c : ablations) row(*c, false);
+  if (full != nullptr) row(*full, absl::StrCat("full: ", full->config.label), "full", true);
+  for (const ConfigSummary* c : ablations) row(*c, c->config.label, c->config.name, false);
+  if (oracle.has_value()) {
+    row(oracle->summary,
+        absl::StrCat("with oracle (perfect upstream predictions): ", oracle->summary.config.label, ", grounder ",
+                     oracle->grounder.empty() ? "not recorded" : oracle->grounder),
+        "oracle", false);
+  }
   if (full == nullptr) {
     absl::StrAppend(out, "\nThe full system (", base_name, ") was not run, so no difference is shown.\n");
   }
@@ -199,9 +265,18 @@ void AppendTableTwo(const Summary& summary, const RunInfo& run, std::string* out
       "\nNo mask = mask_mode NONE (the Q-maps see the whole observation); fixed mask = FIXED (a fixed "
       "square around the detection, no refinement); no precedence reasoning = allocation "
       "NO_PRECEDENCE (pairs are formed without the DAG levels); fixed allocation = FIXED (each "
-      "subtask to the arm on its side). `infer_precedence` (a separate row when run) switches the "
-      "subtask generator's precedence reasoner on instead of the plan's own precedence. The paper's "
-      "Table II numbers were not retrievable, hence n/a.\n\n");
+      "subtask to the arm on its side). The mask modes reach the grounding backend (GroundSubtask "
+      "mask_mode); whether they change anything depends on the backend (the classical grounder locates "
+      "objects by colour and shape, so they change little there). `infer_precedence` (a separate row "
+      "when run) switches the subtask generator's precedence reasoner on instead of the plan's own "
+      "precedence.");
+  if (oracle.has_value()) {
+    absl::StrAppend(out, " The oracle row is the ", oracle->summary.config.name, " episodes of ",
+                    Cell(oracle->source),
+                    " (ground-truth scene and the scripted demonstrator's pick and place from the sim "
+                    "world, services/grounding/backends/oracle), on the seeds that run used.");
+  }
+  absl::StrAppend(out, " ", kPaperComparisonNote, "\n\n");
 }
 
 void AppendTargets(const std::vector<TargetResult>& targets, const RunInfo& run, std::string* out) {
@@ -270,6 +345,12 @@ void AppendFailures(const Summary& summary, std::string* out) {
                   "fallback count equals its rounds.\n");
 }
 
+std::string GrounderLine(const RunInfo& run) {
+  return absl::StrCat("- Grounder: ", run.grounder.empty() ? "not recorded" : absl::StrCat("`", run.grounder, "`"),
+                      run.grounder_config.empty() ? "" : absl::StrCat(" (config `", run.grounder_config, "`)"),
+                      "\n");
+}
+
 }  // namespace
 
 std::string FamilyLabel(const std::string& family) {
@@ -281,11 +362,11 @@ std::string FamilyLabel(const std::string& family) {
 }
 
 std::string RenderMarkdownReport(const Summary& summary, const std::vector<TargetResult>& targets,
-                                 const RunInfo& run) {
+                                 const RunInfo& run, const std::optional<OracleRow>& oracle) {
   std::string out = "# ExS2D benchmark\n\n";
   absl::StrAppend(
       &out, "Generated by `exs2d_bench` from the episode records of this run.\n\n", "- Command: `",
-      run.command, "`\n", "- Split: ", run.split, "; families: ", absl::StrJoin(run.families, ", "), "\n",
+      run.command, "`\n", GrounderLine(run), "- Split: ", run.split, "; families: ", absl::StrJoin(run.families, ", "), "\n",
       "- Episodes per family: ", run.episodes_per_family(), " (seeds ", SeedsText(run.seeds),
       ", the same for every configuration)\n", "- Configurations: ", absl::StrJoin(run.configs, ", "), "\n",
       "- Episodes run: ", run.episodes_run, " of ", run.episodes_planned,
@@ -300,13 +381,15 @@ std::string RenderMarkdownReport(const Summary& summary, const std::vector<Targe
       "\n");
   absl::StrAppend(
       &out,
-      "SR = percentage of episodes whose reward reaches 0.99 (Ravens' done threshold); mean reward is "
-      "reported beside it. Steps = rounds executed (a round: each arm performs at most one "
-      "pick-and-place). Averages are macro-averages: the mean of the per-family figures.\n\n");
-  AppendTableOne(summary, &out);
+      "SR is the paper's: the mean partial-credit reward x 100; the strict success share (reward >= "
+      "0.99, Ravens' done threshold) stands beside it under its own name. Steps is the paper's: rounds "
+      "executed (a round: each arm performs at most one pick-and-place), a failed episode counted with "
+      "its single-arm plan; rounds executed stand beside it. Averages are macro-averages: the mean of "
+      "the per-family figures.\n\n");
+  AppendTableOne(summary, run, &out);
   AppendRewardTable(summary, &out);
   AppendSuccessSteps(summary, &out);
-  AppendTableTwo(summary, run, &out);
+  AppendTableTwo(summary, run, oracle, &out);
   AppendTargets(targets, run, &out);
   AppendOverhead(summary, &out);
   AppendFailures(summary, &out);

@@ -29,6 +29,9 @@ namespace exs2d::bench {
 
 struct EpisodeBound {
   int rounds = 0;  // The physical rounds lower bound (with pipelining).
+  // The same bound with each arm's reach decided by closed-form IK (reach_bound_analytic.h) instead of the
+  // round planner's IK filter; 0 when not computed.
+  int reach_rounds = 0;
   int subtasks = 0;
   std::vector<std::string> relays;       // Subtasks that need a handoff.
   std::vector<std::string> unreachable;  // Subtasks no arm reaches (counted as reachable by both).

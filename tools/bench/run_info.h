@@ -22,6 +22,11 @@ inline constexpr double kDefaultRunBudgetS = 30.0 * 60.0;
 struct RunInfo {
   std::string command;  // The command line that produced the figures.
   std::string split = "eval";
+  // The grounding backend the stack ran with (tools/bench.sh --grounder: classical, learned, oracle) and the
+  // grounding config file it was given (empty: services/grounding/config.yaml). Empty grounder: unknown
+  // (a run from before it was recorded, or exs2d_bench against a stack it did not start).
+  std::string grounder;
+  std::string grounder_config;
   std::vector<std::string> families;
   std::vector<uint64_t> seeds;                 // The same seeds for every family and configuration.
   std::vector<std::string> configs;            // Configuration names, in run order.

@@ -55,8 +55,8 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
   std::map<std::string, int> reasons;
   double reward_sum = 0.0, rounds_sum = 0.0, cost_sum = 0.0, retries_sum = 0.0, fallback_sum = 0.0;
   double wall_sum = 0.0, motion_sum = 0.0, bounded_rounds_sum = 0.0, bound_sum = 0.0;
-  int bounded = 0, at_bound = 0, at_physical = 0, success_physical = 0;
-  double physical_sum = 0.0;
+  int bounded = 0, at_bound = 0, at_physical = 0, success_physical = 0, success_reach = 0;
+  double physical_sum = 0.0, reach_sum = 0.0, paper_steps_sum = 0.0;
   for (const EpisodeRecord* r : records) {
     if (r->family != g.family) g.family.clear();
     ++g.episodes;
@@ -65,7 +65,9 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     } else {
       ++reasons[ReasonCategory(r->FailureReason())];
     }
-    reward_sum += r->finished && r->reward_available ? r->reward : 0.0;
+    reward_sum += r->PartialReward();
+    paper_steps_sum += r->PaperSteps();
+    if (r->single_arm_steps > 0) ++g.single_arm_planned;
     if (!r->finished) continue;
     ++g.finished;
     rounds_sum += r->rounds;
@@ -78,6 +80,10 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
       ++g.physical_bounded;
       physical_sum += r->rounds_physical_bound;
       if (r->rounds <= r->rounds_physical_bound) ++at_physical;
+    }
+    if (r->rounds_reach_bound > 0) {
+      ++g.reach_bounded;
+      reach_sum += r->rounds_reach_bound;
     }
     if (r->rounds_lower_bound > 0) {
       ++bounded;
@@ -92,6 +98,10 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
           ++success_physical;
           g.success_mean_physical_bound += r->rounds_physical_bound;
         }
+        if (r->rounds_reach_bound > 0) {
+          ++success_reach;
+          g.success_mean_reach_bound += r->rounds_reach_bound;
+        }
       }
     }
     if (r->rounds > 0) {
@@ -105,6 +115,8 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
   g.errors = g.episodes - g.finished;
   g.success_rate_pct = 100.0 * g.successes / g.episodes;
   g.mean_reward = reward_sum / g.episodes;
+  g.sr_paper = 100.0 * g.mean_reward;
+  g.mean_paper_steps = paper_steps_sum / g.episodes;
   if (g.finished > 0) {
     g.mean_rounds = rounds_sum / g.finished;
     g.mean_cost_m = cost_sum / g.finished;
@@ -128,6 +140,14 @@ GroupStats ComputeGroupStats(const std::vector<const EpisodeRecord*>& records) {
     g.success_mean_physical_bound /= g.success_bounded;
   } else {
     g.success_mean_physical_bound = 0.0;
+  }
+  if (g.reach_bounded > 0) g.mean_reach_bound = reach_sum / g.reach_bounded;
+  g.success_reach = g.success_bounded > 0 && success_reach == g.success_bounded;
+  if (g.success_reach) {
+    g.success_rounds_over_reach_bound = g.success_mean_rounds / g.success_mean_reach_bound;
+    g.success_mean_reach_bound /= g.success_bounded;
+  } else {
+    g.success_mean_reach_bound = 0.0;
   }
   if (g.success_bounded > 0) {
     g.success_rounds_over_bound = g.success_mean_rounds / g.success_mean_lower_bound;
@@ -155,8 +175,9 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
     ConfigSummary c;
     c.config = config;
     std::vector<const EpisodeRecord*> all;
-    int rounds_families = 0, bound_families = 0, physical_families = 0;
+    int rounds_families = 0, bound_families = 0, physical_families = 0, reach_families = 0;
     c.macro.success_physical = true;
+    c.macro.success_reach = true;
     for (const std::string& family : families) {
       std::vector<const EpisodeRecord*> group;
       for (const EpisodeRecord& r : records) {
@@ -168,6 +189,8 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
       ++c.macro.families;
       c.macro.success_rate_pct += g.success_rate_pct;
       c.macro.mean_reward += g.mean_reward;
+      c.macro.sr_paper += g.sr_paper;
+      c.macro.mean_paper_steps += g.mean_paper_steps;
       if (g.finished > 0) {
         ++rounds_families;
         c.macro.mean_rounds += g.mean_rounds;
@@ -179,6 +202,12 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
         c.macro.success_mean_lower_bound += g.success_mean_lower_bound;
         c.macro.success_physical = c.macro.success_physical && g.success_physical;
         c.macro.success_mean_physical_bound += g.success_mean_physical_bound;
+        c.macro.success_reach = c.macro.success_reach && g.success_reach;
+        c.macro.success_mean_reach_bound += g.success_mean_reach_bound;
+      }
+      if (g.finished > 0 && g.reach_bounded == g.finished) {
+        ++reach_families;
+        c.macro.mean_reach_bound += g.mean_reach_bound;
       }
       if (g.finished > 0 && g.physical_bounded == g.finished) {
         ++physical_families;
@@ -194,6 +223,8 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
     c.macro.complete = c.macro.families == static_cast<int>(families.size());
     c.macro.success_rate_pct /= c.macro.families;
     c.macro.mean_reward /= c.macro.families;
+    c.macro.sr_paper /= c.macro.families;
+    c.macro.mean_paper_steps /= c.macro.families;
     if (rounds_families > 0) {
       c.macro.mean_rounds /= rounds_families;
       c.macro.mean_cost_m /= rounds_families;
@@ -201,11 +232,15 @@ Summary Summarize(const std::vector<EpisodeRecord>& records, const std::vector<B
     if (bound_families > 0) c.macro.mean_lower_bound /= bound_families;
     if (physical_families > 0) c.macro.mean_physical_bound /= physical_families;
     c.macro.success_physical = c.macro.success_physical && c.macro.success_families > 0;
+    c.macro.success_reach = c.macro.success_reach && c.macro.success_families > 0;
+    if (reach_families > 0) c.macro.mean_reach_bound /= reach_families;
     if (c.macro.success_families > 0) {
       c.macro.success_mean_rounds /= c.macro.success_families;
       c.macro.success_mean_lower_bound /= c.macro.success_families;
       c.macro.success_mean_physical_bound =
           c.macro.success_physical ? c.macro.success_mean_physical_bound / c.macro.success_families : 0.0;
+      c.macro.success_mean_reach_bound =
+          c.macro.success_reach ? c.macro.success_mean_reach_bound / c.macro.success_families : 0.0;
     }
     c.pooled = ComputeGroupStats(all);
     c.pooled.family.clear();

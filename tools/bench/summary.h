@@ -1,7 +1,10 @@
-// Aggregation of episode records into the figures of the report: per configuration and family, the success
-// rate (SR, percent of episodes with reward >= 0.99), mean reward, Steps (rounds executed), the rounds lower
-// bound, Cost, retries, single-arm fallbacks, failure reasons, and the per-round overhead; and per
-// configuration the macro-average over families (the mean of the per-family figures, as the paper's tables).
+// Aggregation of episode records into the figures of the report: per configuration and family, SR as the
+// paper defines it (§V-A: the mean partial-credit reward x 100, over every episode), the strict success share
+// (percent of episodes with reward >= 0.99), mean reward, Steps by the paper's rule (rounds of a successful
+// episode, the single-arm plan's step count of a failed one; EpisodeRecord::PaperSteps) and ours (rounds
+// executed), the rounds lower bounds, Cost, retries, single-arm fallbacks, failure reasons, and the per-round
+// overhead; and per configuration the macro-average over families (the mean of the per-family figures, as
+// the paper's tables).
 //
 // Per-round overhead (DESIGN §6, issue 8), per episode with rounds > 0, in milliseconds:
 //   overhead    = (capture + describe + generate + ground + plan) / rounds — every stage of the closed loop
@@ -36,8 +39,11 @@ struct GroupStats {
   int finished = 0;  // With TaskFinished (the figures below marked "finished" are over these).
   int errors = 0;    // episodes - finished.
   int successes = 0;
-  double success_rate_pct = 0.0;
+  double success_rate_pct = 0.0;  // Strict: percent of episodes with reward >= 0.99.
   double mean_reward = 0.0;
+  double sr_paper = 0.0;          // The paper's SR: 100 x mean partial-credit reward, every episode.
+  double mean_paper_steps = 0.0;  // The paper's Steps (EpisodeRecord::PaperSteps), every episode.
+  int single_arm_planned = 0;     // Episodes whose single-arm plan is known (single_arm_steps > 0).
   double mean_rounds = 0.0;       // finished
   double mean_lower_bound = 0.0;  // finished with a bound > 0
   double rounds_over_bound =
@@ -57,6 +63,12 @@ struct GroupStats {
   bool success_physical = false;
   double success_mean_physical_bound = 0.0;
   double success_rounds_over_physical_bound = 0.0;
+  // The same with the analytic-IK reach bound (EpisodeRecord::rounds_reach_bound).
+  int reach_bounded = 0;
+  double mean_reach_bound = 0.0;
+  bool success_reach = false;
+  double success_mean_reach_bound = 0.0;
+  double success_rounds_over_reach_bound = 0.0;
   double mean_cost_m = 0.0;           // finished
   double mean_retries = 0.0;          // finished
   double mean_fallback_rounds = 0.0;  // finished
@@ -73,8 +85,10 @@ struct GroupStats {
 struct MacroStats {
   int families = 0;       // Families with at least one episode.
   bool complete = false;  // Every requested family has episodes.
-  double success_rate_pct = 0.0;
+  double success_rate_pct = 0.0;  // Strict.
   double mean_reward = 0.0;
+  double sr_paper = 0.0;  // The paper's SR.
+  double mean_paper_steps = 0.0;  // The paper's Steps, over every family with episodes.
   double mean_rounds = 0.0;       // Over families with finished episodes.
   double mean_lower_bound = 0.0;  // Over families with finished episodes with a bound.
   double mean_cost_m = 0.0;
@@ -86,6 +100,10 @@ struct MacroStats {
   bool success_physical = false;
   double success_mean_physical_bound = 0.0;
   double mean_physical_bound = 0.0;  // Over families whose finished episodes all have one.
+  // Analytic-IK reach bound, the same way.
+  bool success_reach = false;
+  double success_mean_reach_bound = 0.0;
+  double mean_reach_bound = 0.0;
 };
 
 struct ConfigSummary {

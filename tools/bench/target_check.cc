@@ -150,7 +150,7 @@ TargetResult PaperGreedy(const Summary& summary) {
   const ConfigSummary& greedy = *summary.Find(std::string(kDualPaperGreedy));
   t.verdict = Verdict::kInfo;
   t.measured =
-      absl::StrFormat("%.2f Steps, SR %.1f%%", greedy.macro.mean_rounds, greedy.macro.success_rate_pct);
+      absl::StrFormat("%.2f Steps, strict success %.1f%%", greedy.macro.mean_rounds, greedy.macro.success_rate_pct);
   if (greedy.macro.mean_lower_bound > 0.0) {
     absl::StrAppend(&t.measured, absl::StrFormat(", %.3f x its bound",
                                                  greedy.macro.mean_rounds / greedy.macro.mean_lower_bound));
@@ -172,7 +172,7 @@ TargetResult SuccessRate(const Summary& summary, absl::string_view dual) {
   TargetResult t;
   t.id = absl::StrCat("sr_", dual);
   t.target =
-      absl::StrFormat("%s macro SR >= sequential macro SR - %.0f point", dual, kSuccessRateMarginPoints);
+      absl::StrFormat("%s macro strict success >= sequential macro strict success - %.0f point", dual, kSuccessRateMarginPoints);
   t.why = MissingConfigs(summary, {std::string(dual), std::string(kSequential)});
   if (!t.why.empty()) return t;
   const ConfigSummary& d = *summary.Find(std::string(dual));
@@ -190,7 +190,7 @@ TargetResult SuccessRate(const Summary& summary, absl::string_view dual) {
       worse.push_back(
           absl::StrFormat("%s %.1f%% vs %.1f%%", g.family, g.success_rate_pct, base->success_rate_pct));
     }
-    t.why = absl::StrCat("lower SR in ", worse.empty() ? "no single family" : absl::StrJoin(worse, ", "));
+    t.why = absl::StrCat("lower strict success in ", worse.empty() ? "no single family" : absl::StrJoin(worse, ", "));
     const std::string reasons = TopFailureReasons(d.pooled, 3);
     if (!reasons.empty()) absl::StrAppend(&t.why, ". ", reasons);
   }

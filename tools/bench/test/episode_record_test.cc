@@ -19,6 +19,23 @@ TEST(EpisodeRecordTest, SuccessIsRavensThreshold) {
   EXPECT_EQ(unavailable.FailureReason(), "reward not available");
 }
 
+TEST(EpisodeRecordTest, PaperStepsCountAFailureWithItsSingleArmPlan) {
+  EXPECT_EQ(MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 3, 3).PaperSteps(), 3u);
+  EpisodeRecord failed = MakeRecord("dual_optimal", "blocks-in-bowls", 1, 0.5, 2, 3);
+  failed.single_arm_steps = 6;
+  EXPECT_EQ(failed.PaperSteps(), 6u);
+  EXPECT_DOUBLE_EQ(failed.PartialReward(), 0.5);
+  // Never fewer than the rounds it ran; the generated subtask count when the plan is unknown.
+  failed.rounds = 9;
+  EXPECT_EQ(failed.PaperSteps(), 9u);
+  failed.rounds = 2;
+  failed.single_arm_steps = 0;
+  EXPECT_EQ(failed.PaperSteps(), failed.subtasks_total);
+  EpisodeRecord error = failed;
+  error.finished = false;
+  EXPECT_DOUBLE_EQ(error.PartialReward(), 0.0);
+}
+
 TEST(EpisodeRecordTest, FailureReasonPrefersTheMostSpecificCause) {
   EpisodeRecord r = MakeRecord("dual_optimal", "assemble-kit", 1, 0.6, 5, 3);
   r.status = "SUCCEEDED";
@@ -45,7 +62,11 @@ TEST(EpisodeRecordTest, JsonRoundTripKeepsEveryField) {
   r.subtask_failures = {"s2: grasp failed"};
   r.client_wall_s = 7.5;
   r.rounds_physical_bound = 5;
+  r.rounds_reach_bound = 4;
+  r.single_arm_steps = 7;
+  r.grounder = "oracle";
   const nlohmann::json json = EpisodeRecordToJson(r);
+  EXPECT_EQ(json["paper_steps"], 7);
   EXPECT_EQ(json["success"], false);
   EXPECT_EQ(json["failure_reason"], "subtask failed: s2: grasp failed");
   EXPECT_DOUBLE_EQ(json["stage_times_s"]["execute"].get<double>(), 4.0);
@@ -56,6 +77,9 @@ TEST(EpisodeRecordTest, JsonRoundTripKeepsEveryField) {
   EXPECT_EQ(back->rounds, 4u);
   EXPECT_EQ(back->rounds_lower_bound, 3u);
   EXPECT_EQ(back->rounds_physical_bound, 5u);
+  EXPECT_EQ(back->rounds_reach_bound, 4u);
+  EXPECT_EQ(back->single_arm_steps, 7u);
+  EXPECT_EQ(back->grounder, "oracle");
   EXPECT_DOUBLE_EQ(back->cost_m, 2.5);
   EXPECT_EQ(back->retries, 2u);
   EXPECT_EQ(back->fallback_reasons, r.fallback_reasons);

@@ -62,6 +62,56 @@ TEST(SummaryTest, SuccessRateRewardRoundsAndBoundPerFamily) {
   EXPECT_FALSE(summary.Find("dual_optimal")->macro.success_physical);
 }
 
+TEST(SummaryTest, ThePapersSrAndStepsBesideStrictSuccessAndRounds) {
+  std::vector<EpisodeRecord> records = {
+      MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 3, 3),
+      MakeRecord("dual_optimal", "blocks-in-bowls", 2, 0.5, 2, 3),
+      MakeRecord("dual_optimal", "assemble-kit", 1, 0.8, 4, 3),
+  };
+  records[1].single_arm_steps = 7;  // A failure: counted with its single-arm plan.
+  records[2].single_arm_steps = 5;
+  EpisodeRecord error = MakeRecord("dual_optimal", "assemble-kit", 2, 0.0, 0, 0);
+  error.finished = false;
+  error.single_arm_steps = 5;
+  records.push_back(error);
+  const Summary summary = Summarize(records, MainConfigs(), {"blocks-in-bowls", "assemble-kit"});
+  const GroupStats* bowls = summary.Find("dual_optimal", "blocks-in-bowls");
+  const GroupStats* kits = summary.Find("dual_optimal", "assemble-kit");
+  ASSERT_NE(bowls, nullptr);
+  ASSERT_NE(kits, nullptr);
+  EXPECT_DOUBLE_EQ(bowls->sr_paper, 75.0);
+  EXPECT_DOUBLE_EQ(bowls->success_rate_pct, 50.0);
+  EXPECT_DOUBLE_EQ(bowls->mean_paper_steps, (3.0 + 7.0) / 2);
+  EXPECT_DOUBLE_EQ(bowls->mean_rounds, 2.5);
+  // The call error counts 0 reward and its single-arm plan in the paper's figures.
+  EXPECT_DOUBLE_EQ(kits->sr_paper, 40.0);
+  EXPECT_DOUBLE_EQ(kits->mean_paper_steps, 5.0);
+  EXPECT_EQ(kits->single_arm_planned, 2);
+  const MacroStats& macro = summary.Find("dual_optimal")->macro;
+  EXPECT_DOUBLE_EQ(macro.sr_paper, (75.0 + 40.0) / 2);
+  EXPECT_DOUBLE_EQ(macro.mean_paper_steps, (5.0 + 5.0) / 2);
+  EXPECT_DOUBLE_EQ(macro.success_rate_pct, 25.0);
+}
+
+TEST(SummaryTest, ReachBoundPerFamilyAndMacro) {
+  std::vector<EpisodeRecord> records = {
+      MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 4, 3),
+      MakeRecord("dual_optimal", "blocks-in-bowls", 2, 1.0, 4, 3),
+  };
+  records[0].rounds_reach_bound = 3;
+  records[1].rounds_reach_bound = 4;
+  const Summary summary = Summarize(records, MainConfigs(), {"blocks-in-bowls"});
+  const GroupStats* g = summary.Find("dual_optimal", "blocks-in-bowls");
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->reach_bounded, 2);
+  EXPECT_DOUBLE_EQ(g->mean_reach_bound, 3.5);
+  EXPECT_TRUE(g->success_reach);
+  EXPECT_DOUBLE_EQ(g->success_mean_reach_bound, 3.5);
+  EXPECT_NEAR(g->success_rounds_over_reach_bound, 8.0 / 7.0, 1e-12);
+  EXPECT_TRUE(summary.Find("dual_optimal")->macro.success_reach);
+  EXPECT_DOUBLE_EQ(summary.Find("dual_optimal")->macro.mean_reach_bound, 3.5);
+}
+
 TEST(SummaryTest, PhysicalBoundPerFamilyAndMacro) {
   std::vector<EpisodeRecord> records = {
       MakeRecord("dual_optimal", "blocks-in-bowls", 1, 1.0, 3, 3, 2.0),
