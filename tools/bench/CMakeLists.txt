@@ -17,9 +17,10 @@ exs2d_cc_library(AREA bench NAME episode_client
 
 # The physical rounds bound of an episode (the sim's ground truth and the coordinator's reach test).
 exs2d_cc_library(AREA bench NAME physical_bound
-  SRCS physical_bound.cc
-  HDRS physical_bound.h
-  PUBLIC_DEPS exs2d::common::cell_model absl::statusor absl::strings
+  SRCS physical_bound.cc reach_bound_analytic.cc
+  HDRS physical_bound.h reach_bound_analytic.h
+  PUBLIC_DEPS exs2d::common::cell_model exs2d::common::robot exs2d::common::domain exs2d::coordinator::motion
+    absl::statusor absl::strings
   PRIVATE_DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes exs2d::sim::tasks)
 
 exs2d_cc_binary(NAME bench

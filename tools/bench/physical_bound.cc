@@ -20,8 +20,10 @@ absl::StatusOr<std::unique_ptr<PhysicalBound>> PhysicalBound::Create(const std::
   if (!config.ok()) return config.status();
   absl::StatusOr<std::unique_ptr<cell::CellModel>> cell = cell::CellModel::Create(*config);
   if (!cell.ok()) return cell.status();
-  return std::unique_ptr<PhysicalBound>(
-      new PhysicalBound(std::shared_ptr<const cell::CellModel>(*std::move(cell))));
+  auto shared = std::shared_ptr<const cell::CellModel>(*std::move(cell));
+  absl::StatusOr<std::unique_ptr<AnalyticReachBound>> analytic = AnalyticReachBound::Create(shared);
+  if (!analytic.ok()) return analytic.status();
+  return std::unique_ptr<PhysicalBound>(new PhysicalBound(shared, *std::move(analytic)));
 }
 
 absl::StatusOr<EpisodeBound> PhysicalBound::Compute(absl::string_view family, uint64_t seed,
@@ -56,8 +58,11 @@ absl::StatusOr<EpisodeBound> PhysicalBound::Compute(absl::string_view family, ui
   absl::StatusOr<coordinator::ReachAwareBound> bound =
       coordinator::ComputeReachAwareBound(*cell_, episode->subtasks, actions);
   if (!bound.ok()) return bound.status();
+  absl::StatusOr<AnalyticBoundResult> analytic = analytic_->Compute(episode->subtasks, actions);
+  if (!analytic.ok()) return analytic.status();
   EpisodeBound result;
   result.rounds = bound->bound.with_pipelining();
+  result.reach_rounds = analytic->rounds;
   result.subtasks = static_cast<int>(episode->subtasks.size());
   result.relays = bound->relays;
   result.unreachable = bound->unreachable;

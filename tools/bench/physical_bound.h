@@ -9,6 +9,9 @@
 // the sim world was reset to (family, seed, split), and it is still a lower bound for any schedule (see
 // reach_bound.h); the report shows both bounds.
 //
+// Beside it, EpisodeBound::reach_rounds is the same count with reach decided by closed-form IK
+// (reach_bound_analytic.h), independent of the planner's IK filter.
+//
 // Thread-safety: PhysicalBound is immutable after Create; Compute may run concurrently.
 // Status codes: Create: the cell file's (NOT_FOUND, INVALID_ARGUMENT). Compute: NOT_FOUND for an unknown
 // family, INVALID_ARGUMENT for a bad split or a generator failure, INTERNAL when the demonstrator names an
@@ -24,6 +27,7 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/cell/cell_model.h"
+#include "tools/bench/reach_bound_analytic.h"
 
 namespace exs2d::bench {
 
@@ -48,8 +52,10 @@ class PhysicalBound final {
                                        absl::string_view split) const;
 
  private:
-  explicit PhysicalBound(std::shared_ptr<const cell::CellModel> cell) : cell_(std::move(cell)) {}
+  PhysicalBound(std::shared_ptr<const cell::CellModel> cell, std::unique_ptr<AnalyticReachBound> analytic)
+      : cell_(std::move(cell)), analytic_(std::move(analytic)) {}
   std::shared_ptr<const cell::CellModel> cell_;
+  std::unique_ptr<AnalyticReachBound> analytic_;
 };
 
 }  // namespace exs2d::bench

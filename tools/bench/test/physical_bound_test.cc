@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -22,7 +23,7 @@ std::string CellFile() {
 TEST(PhysicalBoundTest, NeverBelowTheCountBoundAndOneArmStacksTakeARoundPerBlock) {
   absl::StatusOr<std::unique_ptr<PhysicalBound>> bound = PhysicalBound::Create(CellFile());
   ASSERT_TRUE(bound.ok()) << bound.status();
-  int one_sided_stacks = 0;
+  int one_sided_stacks = 0, reach_total = 0, physical_total = 0;
   for (const std::string family :
        {"stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit"}) {
     for (uint64_t seed = 1000; seed < 1020; ++seed) {
@@ -31,6 +32,11 @@ TEST(PhysicalBoundTest, NeverBelowTheCountBoundAndOneArmStacksTakeARoundPerBlock
       ASSERT_TRUE(b.ok()) << b.status();
       EXPECT_GE(b->rounds, (b->subtasks + 1) / 2);
       EXPECT_LE(b->rounds, 2 * b->subtasks);  // At most two legs per subtask.
+      // The closed-form reach bound accepts every pose the planner's IK filter accepts: never above it.
+      EXPECT_GE(b->reach_rounds, (b->subtasks + 1) / 2);
+      EXPECT_LE(b->reach_rounds, b->rounds);
+      reach_total += b->reach_rounds;
+      physical_total += b->rounds;
       ASSERT_EQ(b->only_by_arm.size(), 2u);
       if (family == "stack-blocks-in-zone") {
         // A chain: two arms pipeline it in ceil(n / 2) rounds, unless one arm does every block.
@@ -44,6 +50,8 @@ TEST(PhysicalBoundTest, NeverBelowTheCountBoundAndOneArmStacksTakeARoundPerBlock
     }
   }
   EXPECT_GT(one_sided_stacks, 0) << "no eval stack among seeds 1000..1019 has a zone only one arm reaches";
+  std::printf("physical bound %d rounds, closed-form reach bound %d rounds over 80 episodes\n", physical_total,
+              reach_total);
 }
 
 TEST(PhysicalBoundTest, RepeatsItselfAndFollowsTheSplit) {
