@@ -2,7 +2,7 @@
 # Runs the five ExS2D services as local processes on 127.0.0.1 (free ports), with the simulated cell.
 #
 #   tools/stack.sh start <build_dir> <run_dir> [--grounding-replicas N] [--backend sim|fake] [--cell FILE]
-#                                              [--timeout S]
+#                                              [--grounder NAME] [--grounder-config FILE] [--timeout S]
 #   tools/stack.sh status <run_dir>
 #   tools/stack.sh stop <run_dir> [--timeout S]
 #
@@ -17,6 +17,11 @@
 #     <run_dir>/tasks.db        the orchestrator's task store
 #   On any failure it prints the failing log's tail, stops what it started and exits 1. Bounded by --timeout
 #   seconds (default 60, or EXS2D_STACK_TIMEOUT_S) for start-up and health.
+#   --grounder NAME: the grounding backend (EXS2D_GROUNDING_BACKEND: classical, model, learned, oracle); the
+#   oracle grounder is given the arm gateway's address (EXS2D_GROUNDING_ORACLE_ARM_GATEWAY_TARGET). Without
+#   it the grounding config decides. --grounder-config FILE: the grounding service's config file instead of
+#   services/grounding/config.yaml (e.g. a learned model's paths). After start-up the grounding log must
+#   name the backend that was asked for.
 # stop: SIGTERM to every process (orchestrator first), waits up to --timeout seconds (default 20) for each to
 #   exit after its graceful shutdown, then SIGKILL. Exits 0 when every process was gone by SIGTERM.
 # status: prints each process's health; exits 0 when all are SERVING.
@@ -83,7 +88,7 @@ cmd_start() {
   mkdir -p "$2"
   run_dir="$(cd "$2" && pwd)"
   shift 2
-  local replicas=1 backend=sim cell="$ROOT/deploy/cells/sim_default.yaml"
+  local replicas=1 backend=sim cell="$ROOT/deploy/cells/sim_default.yaml" grounder="" grounder_config=""
   local timeout_s="${EXS2D_STACK_TIMEOUT_S:-60}"
   while [[ $# -gt 0 ]]; do
     case "$1" in
@@ -93,11 +98,22 @@ cmd_start() {
       --backend=*) backend="${1#*=}"; shift ;;
       --cell) cell="${2:?--cell needs a file}"; shift 2 ;;
       --cell=*) cell="${1#*=}"; shift ;;
+      --grounder) grounder="${2:?--grounder needs a backend name}"; shift 2 ;;
+      --grounder=*) grounder="${1#*=}"; shift ;;
+      --grounder-config) grounder_config="${2:?--grounder-config needs a file}"; shift 2 ;;
+      --grounder-config=*) grounder_config="${1#*=}"; shift ;;
       --timeout) timeout_s="${2:?--timeout needs seconds}"; shift 2 ;;
       --timeout=*) timeout_s="${1#*=}"; shift ;;
       *) die "unknown option '$1'" ;;
     esac
   done
+  if [[ -n "$grounder" && ! "$grounder" =~ ^(classical|model|learned|oracle)$ ]]; then
+    die "--grounder must be classical, model, learned or oracle (got '$grounder')"
+  fi
+  if [[ -n "$grounder_config" ]]; then
+    [[ -f "$grounder_config" ]] || die "grounder config '$grounder_config' does not exist"
+    grounder_config="$(cd "$(dirname "$grounder_config")" && pwd)/$(basename "$grounder_config")"
+  fi
   [[ "$replicas" =~ ^[1-9][0-9]*$ && "$replicas" -le 16 ]] || die "--grounding-replicas must be 1..16"
   [[ "$timeout_s" =~ ^[1-9][0-9]*$ ]] || die "--timeout must be a positive number of seconds"
   [[ "$backend" == sim || "$backend" == fake ]] || die "--backend must be sim or fake (loopback only)"
@@ -135,7 +151,11 @@ cmd_start() {
     upper="$(tr '[:lower:]' '[:upper:]' <<<"$service")"
     local logfile="$run_dir/$name.log"
     local -a args=(--port 0)
-    [[ -f "$ROOT/services/$service/config.yaml" ]] && args+=(--config "$ROOT/services/$service/config.yaml")
+    if [[ "$service" == grounding && -n "$grounder_config" ]]; then
+      args+=(--config "$grounder_config")
+    elif [[ -f "$ROOT/services/$service/config.yaml" ]]; then
+      args+=(--config "$ROOT/services/$service/config.yaml")
+    fi
     (
       cd "$ROOT"
       export "EXS2D_${upper}_SERVER_HOST=127.0.0.1"
@@ -162,8 +182,11 @@ cmd_start() {
   launch arm_gateway arm_gateway "EXS2D_ARM_GATEWAY_BACKEND=$backend" "EXS2D_ARM_GATEWAY_CELL=$cell"
   launch coordinator coordinator "EXS2D_COORDINATOR_CELL=$cell"
   local i grounding_list=""
+  local -a grounding_env=()
+  [[ -n "$grounder" ]] && grounding_env+=("EXS2D_GROUNDING_BACKEND=$grounder")
+  [[ "$grounder" == oracle ]] && grounding_env+=("EXS2D_GROUNDING_ORACLE_ARM_GATEWAY_TARGET=${address[arm_gateway]}")
   for ((i = 1; i <= replicas; i++)); do
-    launch "grounding_$i" grounding
+    launch "grounding_$i" grounding ${grounding_env[@]+"${grounding_env[@]}"}
     grounding_list+="${grounding_list:+,}${address[grounding_$i]}"
   done
   launch subtask_generator subtask_generator
@@ -184,6 +207,13 @@ cmd_start() {
     done
   done
 
+  if [[ -n "$grounder" ]]; then
+    for ((i = 1; i <= replicas; i++)); do
+      grep -q "grounding backend \"$grounder\" ready" "$run_dir/grounding_$i.log" ||
+        fail "grounding_$i does not report backend \"$grounder\" ready" "$run_dir/grounding_$i.log"
+    done
+  fi
+
   {
     echo "# written by tools/stack.sh start; source it (set -a) or read it as KEY=VALUE lines"
     echo "EXS2D_ADDRESS=${address[orchestrator]}"
@@ -195,6 +225,7 @@ cmd_start() {
     echo "EXS2D_SUBTASK_GENERATOR_ADDRESS=${address[subtask_generator]}"
     echo "EXS2D_ARM_GATEWAY_ADDRESS=${address[arm_gateway]}"
     echo "EXS2D_RUN_DIR=$run_dir"
+    echo "EXS2D_GROUNDER=$grounder"
   } >"$run_dir/addresses.env.tmp"
   mv "$run_dir/addresses.env.tmp" "$run_dir/addresses.env"
   log "all services SERVING; orchestrator at ${address[orchestrator]}; see $run_dir/addresses.env"

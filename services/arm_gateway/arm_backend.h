@@ -169,13 +169,34 @@ struct EpisodeScore {
   std::vector<GoalScore> goals;
 };
 
+// The scripted demonstrator's closed-loop action for one ground-truth subtask (sim/tasks/oracle.h).
+struct OracleActionTruth {
+  std::string subtask_id;  // The ground-truth subtask it answers.
+  std::string object_id;
+  std::string target_object_id;
+  Eigen::Vector3d pick_position_m = Eigen::Vector3d::Zero();  // Suction point on the object's top face.
+  double pick_yaw_rad = 0.0;
+  Eigen::Vector3d place_position_m = Eigen::Vector3d::Zero();  // Tool tip at release.
+  double place_yaw_rad = 0.0;
+};
+
+// A simulated world's ground truth (GetWorldTruth): the scene now and, when asked, one oracle action.
+struct WorldTruth {
+  domain::SceneDescription scene;  // The episode's objects at their current poses, the episode's ids.
+  bool has_action = false;
+  OracleActionTruth action;
+};
+
 // A simulated world: an ArmBackend that can be reset to a task family episode and scored.
 // Status codes: INVALID_ARGUMENT for an unknown family (the known ones listed); FAILED_PRECONDITION for
-// Evaluate before any ResetEpisode.
+// Evaluate or GetTruth before any ResetEpisode; GetTruth: NOT_FOUND when no ground-truth subtask picks the
+// given subtask's object (matched by pick/target object ids, else by category, colour and label).
 class SimulatedWorld : public ArmBackend {
  public:
   virtual absl::StatusOr<EpisodeInfo> ResetEpisode(const std::string& family, uint64_t seed, bool eval_split) = 0;
   virtual absl::StatusOr<EpisodeScore> Evaluate() = 0;
+  // `subtask` may be null (scene only).
+  virtual absl::StatusOr<WorldTruth> GetTruth(const domain::Subtask* subtask) = 0;
 };
 
 // Makes independent worlds (the sim backend; each with its own physics state, safe to run in parallel).

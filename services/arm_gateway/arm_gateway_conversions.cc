@@ -214,4 +214,21 @@ void ToProto(const EpisodeScore& score, arm::v1::EvaluateWorldResponse* response
   }
 }
 
+void ToProto(const WorldTruth& truth, arm::v1::GetWorldTruthResponse* response) {
+  *response->mutable_scene() = domain::ToProto(truth.scene);
+  if (!truth.has_action) return;
+  arm::v1::OracleAction* a = response->mutable_action();
+  a->set_subtask_id(truth.action.subtask_id);
+  a->set_object_id(truth.action.object_id);
+  a->set_target_object_id(truth.action.target_object_id);
+  a->mutable_pick_position_m()->set_x(truth.action.pick_position_m.x());
+  a->mutable_pick_position_m()->set_y(truth.action.pick_position_m.y());
+  a->mutable_pick_position_m()->set_z(truth.action.pick_position_m.z());
+  a->set_pick_yaw_rad(truth.action.pick_yaw_rad);
+  a->mutable_place_position_m()->set_x(truth.action.place_position_m.x());
+  a->mutable_place_position_m()->set_y(truth.action.place_position_m.y());
+  a->mutable_place_position_m()->set_z(truth.action.place_position_m.z());
+  a->set_place_yaw_rad(truth.action.place_yaw_rad);
+}
+
 }  // namespace exs2d::arm_gateway

@@ -31,6 +31,7 @@ absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, comm
 
 void ToProto(const EpisodeInfo& episode, arm::v1::ResetWorldResponse* response);
 void ToProto(const EpisodeScore& score, arm::v1::EvaluateWorldResponse* response);
+void ToProto(const WorldTruth& truth, arm::v1::GetWorldTruthResponse* response);
 
 }  // namespace exs2d::arm_gateway
 

@@ -1,6 +1,7 @@
 #include "services/arm_gateway/arm_gateway_service.h"
 
 #include <atomic>
+#include <optional>
 #include <thread>
 #include <utility>
 
@@ -8,6 +9,7 @@
 #include "absl/synchronization/notification.h"
 #include "common/geometry/proto_geometry.h"
 #include "common/grpc_status/grpc_status.h"
+#include "common/domain_proto/proto_domain.h"
 #include "common/logging/log_context.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/arm_gateway_conversions.h"
@@ -313,6 +315,23 @@ grpc::Status ArmGatewayServiceImpl::EvaluateWorld(grpc::ServerContext*, const ar
   auto score = (*world)->Evaluate();
   if (!score.ok()) return Fail(score.status());
   ToProto(*score, response);
+  return grpc::Status::OK;
+}
+
+grpc::Status ArmGatewayServiceImpl::GetWorldTruth(grpc::ServerContext*, const arm::v1::GetWorldTruthRequest* request,
+                                                  arm::v1::GetWorldTruthResponse* response) {
+  std::optional<domain::Subtask> subtask;
+  if (request->has_subtask()) {
+    absl::StatusOr<domain::Subtask> parsed = domain::FromProto(request->subtask(), "subtask");
+    if (!parsed.ok()) return Fail(parsed.status());
+    subtask = *std::move(parsed);
+  }
+  std::shared_ptr<World> holder;
+  auto world = FindSimulatedWorld(request->world_id(), &holder);
+  if (!world.ok()) return Fail(world.status());
+  auto truth = (*world)->GetTruth(subtask.has_value() ? &*subtask : nullptr);
+  if (!truth.ok()) return Fail(truth.status());
+  ToProto(*truth, response);
   return grpc::Status::OK;
 }
 

@@ -61,6 +61,8 @@ class ArmGatewayServiceImpl final : public arm::v1::ArmGatewayService::Service {
                           arm::v1::ResetWorldResponse*) override;
   grpc::Status EvaluateWorld(grpc::ServerContext*, const arm::v1::EvaluateWorldRequest*,
                              arm::v1::EvaluateWorldResponse*) override;
+  grpc::Status GetWorldTruth(grpc::ServerContext*, const arm::v1::GetWorldTruthRequest*,
+                             arm::v1::GetWorldTruthResponse*) override;
 
  private:
   struct World {

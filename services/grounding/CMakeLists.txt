@@ -10,11 +10,13 @@ exs2d_cc_library(AREA grounding NAME api
 
 add_subdirectory(backends/classical)
 add_subdirectory(backends/model)
+add_subdirectory(backends/oracle)
 
 exs2d_cc_library(AREA grounding NAME service
   SRCS grounding_conversions.cc grounding_service.cc grounding_config.cc observation_store.cc
   HDRS grounding_conversions.h grounding_service.h grounding_config.h observation_store.h
-  PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::classical exs2d::grounding::model exs2d::proto::grounding_v1
+  PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::classical exs2d::grounding::model exs2d::grounding::oracle
+    exs2d::proto::grounding_v1
     exs2d::common::config exs2d::common::image absl::synchronization absl::time
   PRIVATE_DEPS exs2d::common::observation exs2d::common::geometry exs2d::common::domain_proto
     exs2d::common::grpc_status exs2d::common::status spdlog::spdlog absl::strings absl::hash)

@@ -7,6 +7,7 @@
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/model/model_grounder.h"
+#include "services/grounding/backends/oracle/oracle_grounder.h"
 
 namespace exs2d::grounding {
 namespace {
@@ -108,7 +109,7 @@ absl::Status ReadModel(ConfigReader& reader, ModelBackendConfig& m) {
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   GroundingConfig config;
-  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model"}, config.backend));
+  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model", "oracle"}, config.backend));
   ASSIGN_OR_RETURN(int64_t max_pixels, reader.GetInt("limits.max_image_pixels", 1, int64_t{8192} * 8192,
                                                      config.service.image_limits.max_pixels));
   config.service.image_limits.max_pixels = max_pixels;
@@ -123,10 +124,12 @@ absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   // Both sections are read whatever the backend, so a typo in the unused one is still reported.
   RETURN_IF_ERROR(ReadClassical(reader, config.classical));
   RETURN_IF_ERROR(ReadModel(reader, config.model));
+  RETURN_IF_ERROR(ReadOracleConfig(reader, config.oracle));
   return config;
 }
 
 absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config) {
+  if (config.backend == "oracle") return OracleGrounder::Create(config.oracle);
   if (config.backend == "model") {
     ASSIGN_OR_RETURN(std::unique_ptr<ModelGrounder> grounder, ModelGrounder::Create(config.model));
     return std::unique_ptr<Grounder>(std::move(grounder));

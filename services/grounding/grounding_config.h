@@ -13,16 +13,18 @@
 #include "common/config/config_reader.h"
 #include "services/grounding/backends/classical/classical_config.h"
 #include "services/grounding/backends/model/model_config.h"
+#include "services/grounding/backends/oracle/oracle_config.h"
 #include "services/grounding/grounder.h"
 #include "services/grounding/grounding_service.h"
 
 namespace exs2d::grounding {
 
 struct GroundingConfig {
-  std::string backend = "classical";  // "classical" or "model".
+  std::string backend = "classical";  // "classical", "model" or "oracle" (sim only).
   GroundingServiceOptions service;
   ClassicalConfig classical;
   ModelBackendConfig model;
+  OracleConfig oracle;
 };
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader);

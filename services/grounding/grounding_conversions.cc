@@ -130,6 +130,7 @@ absl::StatusOr<Observation> ObservationFromProto(const common::v1::Observation& 
                     decoded.intrinsics.cy_px};
   out.world_from_camera = decoded.camera_in_world;
   out.capture_time = decoded.capture_time;
+  out.world_id = std::move(decoded.world_id);
   out.min_depth_m = decoded.intrinsics.depth_min_m > 0 ? decoded.intrinsics.depth_min_m : kNoMinDepthM;
   out.max_depth_m = decoded.intrinsics.depth_max_m > 0 ? decoded.intrinsics.depth_max_m : kNoMaxDepthM;
   if (absl::Status valid = ValidateObservation(out); !valid.ok()) {

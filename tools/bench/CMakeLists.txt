@@ -55,6 +55,15 @@ if(EXS2D_BUILD_TESTS)
       TIMEOUT 300
       RESOURCE_LOCK exs2d_stack
       ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    # tools/bench.sh --grounder=oracle end to end: the flag reaches the grounding service and every output.
+    add_test(NAME tools.bench_grounder
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/bench_grounder_test.sh ${PROJECT_BINARY_DIR}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(tools.bench_grounder PROPERTIES
+      LABELS "integration"
+      TIMEOUT 300
+      RESOURCE_LOCK exs2d_stack
+      ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_BINARY_DIR=${PROJECT_BINARY_DIR}")
   else()
     message(STATUS "a service binary is not a target yet: tools.bench_smoke test not added")
   endif()

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
@@ -35,6 +36,9 @@ struct Observation {
   // Valid depth range (Ravens' RealSense zrange); depths outside it are treated as missing.
   double min_depth_m = 0.01;
   double max_depth_m = 10.0;
+  // The simulated world that rendered it (exs2d.common.v1.Observation.world_id); empty for a hardware cell.
+  // Only the oracle backend reads it (to ask the arm gateway for that world's ground truth).
+  std::string world_id;
 };
 
 // Axis-aligned box in the world frame that the heightmap covers (Ravens `bounds`). Heights are measured

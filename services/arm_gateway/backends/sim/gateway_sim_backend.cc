@@ -6,6 +6,8 @@
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
 #include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/oracle.h"
+#include "sim/tasks/scene_text.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
@@ -211,6 +213,56 @@ absl::StatusOr<EpisodeScore> GatewaySimBackend::Evaluate() {
 absl::StatusOr<std::unique_ptr<ArmBackend>> GatewaySimWorldFactory::CreateWorld() {
   ASSIGN_OR_RETURN(std::unique_ptr<GatewaySimBackend> world, GatewaySimBackend::Create(config_, workspace_));
   return std::unique_ptr<ArmBackend>(std::move(world));
+}
+
+namespace {
+
+bool SameRef(const domain::ObjectRef& a, const domain::ObjectRef& b) {
+  return a.category == b.category && a.color == b.color && a.label == b.label;
+}
+
+// The ground-truth subtask a (generated) subtask stands for: by object ids (the ids GetTruth's scene hands
+// out), preferring one whose target matches too; else by category, colour and label of pick and target.
+const domain::Subtask* MatchGroundTruth(const std::vector<domain::Subtask>& truth, const domain::Subtask& subtask) {
+  const domain::Subtask* by_pick = nullptr;
+  for (const domain::Subtask& t : truth) {
+    if (subtask.pick.object_id.empty() || t.pick.object_id != subtask.pick.object_id) continue;
+    if (!subtask.target.object_id.empty() && t.target.object_id == subtask.target.object_id) return &t;
+    if (by_pick == nullptr) by_pick = &t;
+  }
+  if (by_pick != nullptr) return by_pick;
+  for (const domain::Subtask& t : truth) {
+    if (SameRef(t.pick, subtask.pick) && SameRef(t.target, subtask.target)) return &t;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+absl::StatusOr<WorldTruth> GatewaySimBackend::GetTruth(const domain::Subtask* subtask) {
+  absl::MutexLock lock(&mutex_);
+  if (!episode_.has_value()) return absl::FailedPreconditionError("no episode: call ResetWorld first");
+  const tasks::ObjectPoseMap poses = ObjectPoseMapOf(world_->ObjectStates());
+  WorldTruth truth;
+  truth.scene = tasks::DescribeScene(*episode_, poses);
+  if (subtask == nullptr) return truth;
+  const domain::Subtask* match = MatchGroundTruth(episode_->subtasks, *subtask);
+  if (match == nullptr) {
+    return absl::NotFoundError(absl::StrCat("subtask: no ground-truth subtask picks \"",
+                                            subtask->pick.object_id.empty() ? subtask->pick.description
+                                                                            : subtask->pick.object_id,
+                                            "\" (", subtask->text, ")"));
+  }
+  ASSIGN_OR_RETURN(tasks::OracleAction action, tasks::OracleActionFor(*episode_, match->id, poses));
+  truth.has_action = true;
+  truth.action.subtask_id = action.subtask_id;
+  truth.action.object_id = action.object_id;
+  truth.action.target_object_id = action.target_object_id;
+  truth.action.pick_position_m = action.pick_position_m;
+  truth.action.pick_yaw_rad = action.pick_yaw_rad;
+  truth.action.place_position_m = action.place_position_m;
+  truth.action.place_yaw_rad = action.place_yaw_rad;
+  return truth;
 }
 
 }  // namespace exs2d::arm_gateway::sim

@@ -45,6 +45,7 @@ class GatewaySimBackend final : public SimulatedWorld {
   absl::Status ResetFault(absl::string_view arm) override;
   absl::StatusOr<EpisodeInfo> ResetEpisode(const std::string& family, uint64_t seed, bool eval_split) override;
   absl::StatusOr<EpisodeScore> Evaluate() override;
+  absl::StatusOr<WorldTruth> GetTruth(const domain::Subtask* subtask) override;
 
  private:
   GatewaySimBackend(std::unique_ptr<SimWorld> world, tasks::Workspace workspace);
