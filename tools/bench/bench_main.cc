@@ -144,7 +144,7 @@ std::string Quote(const std::string& arg) {
 // Running figures per configuration for the progress lines.
 struct Running {
   int done = 0, successes = 0, finished = 0;
-  double rounds = 0.0, bound = 0.0;
+  double rounds = 0.0, bound = 0.0, reward = 0.0;
 };
 
 std::string Progress(int done, int total, absl::Duration elapsed, const bench::EpisodeRecord& r,
@@ -161,8 +161,8 @@ std::string Progress(int done, int total, absl::Duration elapsed, const bench::E
     if (it == running.end() || it->second.done == 0) continue;
     const Running& s = it->second;
     absl::StrAppend(&line,
-                    absl::StrFormat(" | %s: %d done, SR %.1f%%, rounds %.2f (bound %.2f)", name, s.done,
-                                    100.0 * s.successes / s.done, s.finished ? s.rounds / s.finished : 0.0,
+                    absl::StrFormat(" | %s: %d done, strict %.1f%%, SR %.1f, rounds %.2f (bound %.2f)", name,
+                                    s.done, 100.0 * s.successes / s.done, 100.0 * s.reward / s.done, s.finished ? s.rounds / s.finished : 0.0,
                                     s.finished ? s.bound / s.finished : 0.0));
   }
   return line;
@@ -472,6 +472,7 @@ int main(int argc, char** argv) {
       Running& s = running[r.config];
       ++s.done;
       if (r.Success()) ++s.successes;
+      s.reward += r.PartialReward();
       if (r.finished) {
         ++s.finished;
         s.rounds += r.rounds;
