@@ -420,6 +420,12 @@ int main(int argc, char** argv) {
       for (const bench::EpisodeRecord& r : records) seeds.insert(r.seed);
       run.seeds.assign(seeds.begin(), seeds.end());
     }
+    // Records from before the grounder was recorded take the one --grounder names for the run.
+    if (!absl::GetFlag(FLAGS_grounder).empty()) {
+      for (bench::EpisodeRecord& r : records) {
+        if (r.grounder.empty()) r.grounder = absl::GetFlag(FLAGS_grounder);
+      }
+    }
     if (run.grounder.empty()) {
       std::set<std::string> grounders;
       for (const bench::EpisodeRecord& r : records) grounders.insert(r.grounder);

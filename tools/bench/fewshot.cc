@@ -18,7 +18,7 @@
 namespace exs2d::bench {
 namespace {
 
-constexpr int kWidth = 900, kHeight = 560, kLeft = 70, kRight = 220, kTop = 60, kBottom = 70;
+constexpr int kWidth = 980, kHeight = 560, kLeft = 70, kRight = 270, kTop = 60, kBottom = 70;
 const cv::Scalar kBlack(0, 0, 0), kGrid(225, 225, 225), kText(40, 40, 40), kWhite(255, 255, 255);
 
 // Tableau (BGR) per family, black for the macro-average.
@@ -180,7 +180,8 @@ std::string FewShotMarkdown(const FewShotCurve& curve) {
                                           p.macro.episodes));
   }
   absl::StrAppend(&out, "\nFor scale, the paper's ExS2D macro SR is ", absl::StrFormat("%.2f", kPaperExs2dSuccessRate),
-                  " (its own few-shot count is not stated per family). ", kPaperComparisonNote, "\n");
+                  " (its simulated demonstration counts are not in our reference notes). ", kPaperComparisonNote,
+                  "\n");
   return out;
 }
 
