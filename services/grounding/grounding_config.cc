@@ -8,6 +8,7 @@
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/backends/model/model_grounder.h"
+#include "services/grounding/backends/oracle/oracle_grounder.h"
 
 namespace exs2d::grounding {
 namespace {
@@ -119,7 +120,7 @@ absl::Status ReadLearned(ConfigReader& reader, learned::LearnedConfig& l) {
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   GroundingConfig config;
-  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model", "learned"}, config.backend));
+  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model", "learned", "oracle"}, config.backend));
   ASSIGN_OR_RETURN(int64_t max_pixels, reader.GetInt("limits.max_image_pixels", 1, int64_t{8192} * 8192,
                                                      config.service.image_limits.max_pixels));
   config.service.image_limits.max_pixels = max_pixels;
@@ -136,10 +137,12 @@ absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   RETURN_IF_ERROR(ReadModel(reader, config.model));
   RETURN_IF_ERROR(ReadLearned(reader, config.learned));
   config.learned.detection = config.classical;
+  RETURN_IF_ERROR(ReadOracleConfig(reader, config.oracle));
   return config;
 }
 
 absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config) {
+  if (config.backend == "oracle") return OracleGrounder::Create(config.oracle);
   if (config.backend == "model") {
     ASSIGN_OR_RETURN(std::unique_ptr<ModelGrounder> grounder, ModelGrounder::Create(config.model));
     return std::unique_ptr<Grounder>(std::move(grounder));

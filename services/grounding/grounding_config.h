@@ -14,17 +14,19 @@
 #include "services/grounding/backends/classical/classical_config.h"
 #include "services/grounding/backends/learned/learned_config.h"
 #include "services/grounding/backends/model/model_config.h"
+#include "services/grounding/backends/oracle/oracle_config.h"
 #include "services/grounding/grounder.h"
 #include "services/grounding/grounding_service.h"
 
 namespace exs2d::grounding {
 
 struct GroundingConfig {
-  std::string backend = "classical";  // "classical", "model" or "learned".
+  std::string backend = "classical";  // "classical", "model", "learned" or "oracle" (sim only).
   GroundingServiceOptions service;
   ClassicalConfig classical;
   ModelBackendConfig model;
   learned::LearnedConfig learned;  // Its detection stage is `classical`.
+  OracleConfig oracle;
 };
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader);

@@ -3,9 +3,9 @@
 # episodes through the orchestrator (tools/bench.sh starts the services around it).
 exs2d_cc_library(AREA bench NAME report
   SRCS bench_config.cc episode_record.cc summary.cc target_check.cc markdown_report.cc rounds_chart.cc
-    summary_json.cc bench_runner.cc
+    summary_json.cc bench_runner.cc fewshot.cc
   HDRS bench_config.h episode_record.h summary.h target_check.h markdown_report.h rounds_chart.h run_info.h
-    summary_json.h bench_runner.h
+    summary_json.h bench_runner.h fewshot.h paper_tables.h
   PUBLIC_DEPS nlohmann_json::nlohmann_json opencv_core absl::status absl::statusor absl::strings absl::time
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs absl::str_format absl::synchronization Threads::Threads)
 
@@ -17,9 +17,10 @@ exs2d_cc_library(AREA bench NAME episode_client
 
 # The physical rounds bound of an episode (the sim's ground truth and the coordinator's reach test).
 exs2d_cc_library(AREA bench NAME physical_bound
-  SRCS physical_bound.cc
-  HDRS physical_bound.h
-  PUBLIC_DEPS exs2d::common::cell_model absl::statusor absl::strings
+  SRCS physical_bound.cc reach_bound_analytic.cc
+  HDRS physical_bound.h reach_bound_analytic.h
+  PUBLIC_DEPS exs2d::common::cell_model exs2d::common::robot exs2d::common::domain exs2d::coordinator::motion
+    absl::statusor absl::strings
   PRIVATE_DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes exs2d::sim::tasks)
 
 exs2d_cc_binary(NAME bench
@@ -30,7 +31,7 @@ exs2d_cc_binary(NAME bench
 
 exs2d_cc_test(AREA bench NAME report
   SRCS test/bench_config_test.cc test/episode_record_test.cc test/summary_test.cc test/target_check_test.cc
-    test/markdown_report_test.cc test/rounds_chart_test.cc test/bench_runner_test.cc
+    test/markdown_report_test.cc test/rounds_chart_test.cc test/bench_runner_test.cc test/fewshot_test.cc
   DEPS exs2d::bench::report opencv_imgcodecs absl::strings absl::time)
 exs2d_cc_test(AREA bench NAME physical_bound SRCS test/physical_bound_test.cc DEPS exs2d::bench::physical_bound)
 
@@ -51,6 +52,15 @@ if(EXS2D_BUILD_TESTS)
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(tools.bench_smoke PROPERTIES
       LABELS "integration;slow"
+      TIMEOUT 300
+      RESOURCE_LOCK exs2d_stack
+      ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_BINARY_DIR=${PROJECT_BINARY_DIR}")
+    # tools/bench.sh --grounder=oracle end to end: the flag reaches the grounding service and every output.
+    add_test(NAME tools.bench_grounder
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/bench_grounder_test.sh ${PROJECT_BINARY_DIR}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(tools.bench_grounder PROPERTIES
+      LABELS "integration"
       TIMEOUT 300
       RESOURCE_LOCK exs2d_stack
       ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_BINARY_DIR=${PROJECT_BINARY_DIR}")

@@ -9,6 +9,9 @@
 // the sim world was reset to (family, seed, split), and it is still a lower bound for any schedule (see
 // reach_bound.h); the report shows both bounds.
 //
+// Beside it, EpisodeBound::reach_rounds is the same count with reach decided by closed-form IK
+// (reach_bound_analytic.h), independent of the planner's IK filter.
+//
 // Thread-safety: PhysicalBound is immutable after Create; Compute may run concurrently.
 // Status codes: Create: the cell file's (NOT_FOUND, INVALID_ARGUMENT). Compute: NOT_FOUND for an unknown
 // family, INVALID_ARGUMENT for a bad split or a generator failure, INTERNAL when the demonstrator names an
@@ -24,11 +27,15 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/cell/cell_model.h"
+#include "tools/bench/reach_bound_analytic.h"
 
 namespace exs2d::bench {
 
 struct EpisodeBound {
   int rounds = 0;  // The physical rounds lower bound (with pipelining).
+  // The same bound with each arm's reach decided by closed-form IK (reach_bound_analytic.h) instead of the
+  // round planner's IK filter; 0 when not computed.
+  int reach_rounds = 0;
   int subtasks = 0;
   std::vector<std::string> relays;       // Subtasks that need a handoff.
   std::vector<std::string> unreachable;  // Subtasks no arm reaches (counted as reachable by both).
@@ -45,8 +52,10 @@ class PhysicalBound final {
                                        absl::string_view split) const;
 
  private:
-  explicit PhysicalBound(std::shared_ptr<const cell::CellModel> cell) : cell_(std::move(cell)) {}
+  PhysicalBound(std::shared_ptr<const cell::CellModel> cell, std::unique_ptr<AnalyticReachBound> analytic)
+      : cell_(std::move(cell)), analytic_(std::move(analytic)) {}
   std::shared_ptr<const cell::CellModel> cell_;
+  std::unique_ptr<AnalyticReachBound> analytic_;
 };
 
 }  // namespace exs2d::bench
