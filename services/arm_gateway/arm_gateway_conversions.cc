@@ -170,7 +170,9 @@ absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& traj
 absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, common::v1::ImageEncoding color,
                                                 common::v1::ImageEncoding depth, const std::string& cell_id,
                                                 const std::string& world_id) {
-  if (color == common::v1::IMAGE_ENCODING_UNSPECIFIED) color = common::v1::IMAGE_ENCODING_JPEG;
+  // Lossless by default: the colour grounding reads zones from must be the colour every client sees, and the
+  // orchestrator asks for RAW_RGB8 (JPEG shifted zone colours enough to misread them, issue 20).
+  if (color == common::v1::IMAGE_ENCODING_UNSPECIFIED) color = kDefaultCaptureColorEncoding;
   if (depth == common::v1::IMAGE_ENCODING_UNSPECIFIED) depth = common::v1::IMAGE_ENCODING_RAW_DEPTH_F32;
   ASSIGN_OR_RETURN(ImageEncoding color_encoding, observation::FromProto(color, "color_encoding"));
   ASSIGN_OR_RETURN(ImageEncoding depth_encoding, observation::FromProto(depth, "depth_encoding"));

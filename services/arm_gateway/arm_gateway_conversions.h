@@ -24,7 +24,11 @@ absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& traj
                                        const std::map<std::string, std::vector<std::string>>& joint_names,
                                        double settle_timeout_s);
 
-// Encodes a captured frame as an observation (color JPEG by default, depth RAW_DEPTH_F32 by default).
+// The colour encoding of a Capture that leaves color_encoding unspecified: lossless RAW_RGB8, the orchestrator's
+// default (loop.capture_color_encoding), so every client sees the colours the services ground on.
+inline constexpr common::v1::ImageEncoding kDefaultCaptureColorEncoding = common::v1::IMAGE_ENCODING_RAW_RGB8;
+
+// Encodes a captured frame as an observation (color RAW_RGB8 by default, depth RAW_DEPTH_F32 by default).
 absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, common::v1::ImageEncoding color,
                                                 common::v1::ImageEncoding depth, const std::string& cell_id,
                                                 const std::string& world_id);

@@ -18,6 +18,8 @@ absl::StatusOr<SubtaskGeneratorConfig> ReadConfig(ConfigReader& reader) {
                    reader.GetString("rules.horizontal_symmetry_letters", rules.horizontal_symmetry_letters));
   ASSIGN_OR_RETURN(rules.vertical_symmetry_letters,
                    reader.GetString("rules.vertical_symmetry_letters", rules.vertical_symmetry_letters));
+  ASSIGN_OR_RETURN(rules.half_turn_symmetry_letters,
+                   reader.GetString("rules.half_turn_symmetry_letters", rules.half_turn_symmetry_letters));
   ASSIGN_OR_RETURN(std::string stack_order,
                    reader.GetString("rules.stack_order", std::string(StackOrderName(rules.stack_order))));
   absl::StatusOr<StackOrder> parsed_order = ParseStackOrder(stack_order);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <opencv2/core.hpp>
 
 #include "common/observation/proto_observation.h"
@@ -61,6 +63,22 @@ TEST(CaptureEncodingTest, RawFramesMatchTheCommonEncoder) {
     EXPECT_EQ(fast->color().data().size(), 640u * 480u * 3u);
     EXPECT_EQ(fast->depth().data().size(), 640u * 480u * 4u);
   }
+}
+
+// Issue 20: a client calling Capture with default encodings got JPEG, whose colour shifts misread zones; the
+// default is the orchestrator's lossless RAW_RGB8, so every client sees the colours grounding sees.
+TEST(CaptureEncodingTest, UnspecifiedColourEncodingIsLosslessRawLikeTheOrchestratorAsks) {
+  const CapturedFrame frame = Frame(true);
+  absl::StatusOr<common::v1::Observation> defaults = ToProto(
+      frame, common::v1::IMAGE_ENCODING_UNSPECIFIED, common::v1::IMAGE_ENCODING_UNSPECIFIED, "cell", "w1");
+  ASSERT_TRUE(defaults.ok()) << defaults.status();
+  EXPECT_EQ(defaults->color().encoding(), common::v1::IMAGE_ENCODING_RAW_RGB8);
+  EXPECT_EQ(defaults->depth().encoding(), common::v1::IMAGE_ENCODING_RAW_DEPTH_F32);
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(*defaults, ViaCommonEncoder(frame)));
+  // Every pixel comes back exactly (a JPEG round trip of this noise image would not).
+  const std::string& data = defaults->color().data();
+  ASSERT_EQ(data.size(), 640u * 480u * 3u);
+  EXPECT_EQ(0, std::memcmp(data.data(), frame.color_rgb8.data, data.size()));
 }
 
 TEST(CaptureEncodingTest, AFrameOfTheWrongTypeIsStillRefused) {

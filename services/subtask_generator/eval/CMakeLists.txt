@@ -18,3 +18,19 @@ exs2d_cc_binary(NAME subtask_token_accuracy_bench
 exs2d_cc_test(AREA subtask NAME rules_token_accuracy
   SRCS test/rules_token_accuracy_test.cc
   DEPS exs2d::subtask::token_accuracy exs2d::subtask::backend_factory exs2d::sim::tasks)
+
+# The phrasing evaluation set (issue 20 point 2): JSON lines under phrasings/, scenes from sim/tasks.
+exs2d_cc_library(AREA subtask NAME phrasing_set
+  SRCS phrasing_set.cc
+  HDRS phrasing_set.h
+  PUBLIC_DEPS exs2d::subtask::backend exs2d::common::domain absl::status absl::statusor
+  PRIVATE_DEPS exs2d::subtask::token_accuracy exs2d::sim::tasks exs2d::common::status nlohmann_json::nlohmann_json
+               absl::strings absl::time)
+
+exs2d_cc_binary(NAME subtask_phrasing_eval
+  SRCS phrasing_eval.cc
+  DEPS exs2d::subtask::phrasing_set exs2d::subtask::backend_factory nlohmann_json::nlohmann_json absl::strings)
+
+exs2d_cc_test(AREA subtask NAME phrasing_set
+  SRCS test/phrasing_set_test.cc
+  DEPS exs2d::subtask::phrasing_set exs2d::subtask::backend_factory)

@@ -5,5 +5,5 @@ exs2d_cc_library(AREA subtask NAME rules
   PRIVATE_DEPS exs2d::subtask::plan exs2d::common::status)
 
 exs2d_cc_test(AREA subtask NAME rules_backend
-  SRCS test/instruction_parser_test.cc test/rules_backend_test.cc
+  SRCS test/instruction_parser_test.cc test/rules_backend_test.cc test/rules_backend_language_test.cc
   DEPS exs2d::subtask::rules exs2d::subtask::plan)

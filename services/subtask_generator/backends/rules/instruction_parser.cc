@@ -40,7 +40,8 @@ const std::set<std::string>& Fillers() {
       "please", "kindly", "can",  "could", "would", "will", "you",   "robot", "now",   "go",   "ahead",
       "want",   "need",   "like", "let",   "us",    "lets", "should", "must", "be",   "are",  "is",    "so",
       "it",     "them",   "they", "we",    "just",  "carefully", "gently", "quickly", "simply", "try", "do",
-      "for",    "me",     "there", "here", "away", "down"};
+      "for",    "me",     "there", "here", "away", "down", "okay", "ok", "hey", "hi", "hello", "thanks", "thank",
+      "pls",    "plz",    "if",    "mind", "possible", "yourself", "goes", "belongs"};
   return *kSet;
 }
 
@@ -94,6 +95,13 @@ const std::map<std::string, std::set<ObjectCategory>>& CategoryNouns() {
       {"socket", {ObjectCategory::kKitHole}},  {"recess", {ObjectCategory::kKitHole}},
       {"opening", {ObjectCategory::kKitHole}}, {"kit", {ObjectCategory::kKit}},
       {"tray", {ObjectCategory::kKit}},        {"board", {ObjectCategory::kKit}},
+      {"spot", {ObjectCategory::kZone}},       {"marking", {ObjectCategory::kZone}},
+      {"outline", {ObjectCategory::kZone}},    {"field", {ObjectCategory::kZone}},
+      {"section", {ObjectCategory::kZone}},    {"container", {ObjectCategory::kBowl}},
+      {"basin", {ObjectCategory::kBowl}},      {"receptacle", {ObjectCategory::kBowl}},
+      {"pot", {ObjectCategory::kBowl}},        {"glyph", {ObjectCategory::kLetter, ObjectCategory::kKitPiece}},
+      {"gap", {ObjectCategory::kKitHole}},     {"indentation", {ObjectCategory::kKitHole}},
+      {"compartment", {ObjectCategory::kKitHole}},
   };
   return *kMap;
 }
@@ -114,6 +122,10 @@ const std::map<std::string, std::string>& Plurals() {
       {"cavities", "cavity"},  {"cutouts", "cutout"},   {"sockets", "socket"}, {"openings", "opening"},
       {"kits", "kit"},         {"pieces", "piece"},     {"shapes", "shape"},   {"objects", "object"},
       {"items", "item"},       {"things", "thing"},     {"ones", "one"},       {"recesses", "recess"},
+      {"spots", "spot"},       {"markings", "marking"}, {"outlines", "outline"}, {"fields", "field"},
+      {"sections", "section"}, {"containers", "container"}, {"basins", "basin"}, {"receptacles", "receptacle"},
+      {"pots", "pot"},         {"glyphs", "glyph"},     {"gaps", "gap"},       {"indentations", "indentation"},
+      {"compartments", "compartment"}, {"others", "one"},
   };
   return *kMap;
 }
@@ -146,7 +158,9 @@ const std::set<std::string>& SymmetryClauseWords() {
       "symmetry", "symmetric", "symmetrical", "symmetrically", "mirrored", "asymmetric", "asymmetrical",
       "symmetries", "reflection", "reflective", "do", "does", "dont", "doesnt", "t", "and", "halves", "half",
       "each", "other", "themselves", "parts", "part", "same", "look", "looks", "identical", "flipped",
-      "upside"};
+      "upside", "the", "when", "turned", "turn", "rotated", "rotation", "rotational", "rotationally", "180",
+      "degrees", "degree", "still", "even", "remain", "remains", "stay", "stays", "appear", "appears", "flip",
+      "unchanged", "under", "by", "seem", "seems", "if", "you", "them", "it", "around", "round"};
   return *kSet;
 }
 
@@ -180,6 +194,59 @@ const std::set<std::string>& FitWords() {
   return *kSet;
 }
 
+// "two" -> 2, "3" -> 3; 0 when `word` is no number.
+int NumberWord(const std::string& word) {
+  static const auto* const kMap = new std::map<std::string, int>{
+      {"one", 1}, {"two", 2},   {"three", 3}, {"four", 4}, {"five", 5},   {"six", 6},  {"seven", 7},
+      {"eight", 8}, {"nine", 9}, {"ten", 10}, {"single", 1}, {"pair", 2}, {"couple", 2}};
+  if (auto it = kMap->find(word); it != kMap->end()) return it->second;
+  if (!word.empty() && word.size() <= 2 && std::all_of(word.begin(), word.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); })) {
+    return std::stoi(word);
+  }
+  return 0;
+}
+
+constexpr absl::string_view kRelNext = "<next_to>";
+constexpr absl::string_view kRelFar = "<farthest_from>";
+constexpr absl::string_view kRelLeft = "<left_of>";
+constexpr absl::string_view kRelRight = "<right_of>";
+
+Relation RelationOf(absl::string_view token) {
+  if (token == kRelNext) return Relation::kNextTo;
+  if (token == kRelFar) return Relation::kFarthest;
+  if (token == kRelLeft) return Relation::kLeftOf;
+  if (token == kRelRight) return Relation::kRightOf;
+  return Relation::kNone;
+}
+
+// Multi-word relation phrases -> one token, longest first.
+void MarkRelations(Words& words) {
+  const std::vector<std::pair<Words, absl::string_view>> phrases = {
+      {{"to", "the", "left", "of"}, kRelLeft},   {{"on", "the", "left", "of"}, kRelLeft},
+      {{"to", "the", "left", "side", "of"}, kRelLeft}, {{"left", "of"}, kRelLeft},
+      {{"to", "the", "right", "of"}, kRelRight}, {{"on", "the", "right", "of"}, kRelRight},
+      {{"to", "the", "right", "side", "of"}, kRelRight}, {{"right", "of"}, kRelRight},
+      {{"next", "to"}, kRelNext},   {{"close", "to"}, kRelNext},   {{"closest", "to"}, kRelNext},
+      {{"nearest", "to"}, kRelNext}, {{"near", "to"}, kRelNext},   {{"beside"}, kRelNext},
+      {{"near"}, kRelNext},         {{"nearest"}, kRelNext},      {{"closest"}, kRelNext},
+      {{"alongside"}, kRelNext},    {{"farthest", "from"}, kRelFar}, {{"furthest", "from"}, kRelFar},
+      {{"farthest", "away", "from"}, kRelFar}, {{"farthest"}, kRelFar}, {{"furthest"}, kRelFar}};
+  for (const auto& [phrase, token] : phrases) ReplaceSequence(words, phrase, {std::string(token)});
+}
+
+bool IsRelationToken(const std::string& word) { return RelationOf(word) != Relation::kNone; }
+
+std::string RelationName(Relation relation) {
+  switch (relation) {
+    case Relation::kNextTo: return "next to";
+    case Relation::kFarthest: return "farthest from";
+    case Relation::kLeftOf: return "left of";
+    case Relation::kRightOf: return "right of";
+    case Relation::kInside: return "in";
+    default: return "";
+  }
+}
+
 std::string QuantityName(Quantity quantity) {
   switch (quantity) {
     case Quantity::kOne: return "the";
@@ -193,14 +260,34 @@ std::string QuantityName(Quantity quantity) {
 
 std::string ObjectQuery::Summary() const {
   Words words;
-  if (quantity != Quantity::kUnspecified) words.push_back(QuantityName(quantity));
+  if (count > 0) {
+    words.push_back(absl::StrCat(count));
+  } else if (quantity != Quantity::kUnspecified) {
+    words.push_back(QuantityName(quantity));
+  }
+  if (leave_out > 0) words.push_back(absl::StrCat("but ", leave_out));
+  const std::string description = Description();
+  if (!description.empty()) words.push_back(description);
+  return absl::StrJoin(words, " ");
+}
+
+std::string ObjectQuery::Description() const {
+  Words words;
+  if (rest) words.push_back("other");
   for (const std::string& location : locations) words.push_back(location);
   if (!color.empty()) words.push_back(color);
   if (!label.empty()) words.push_back(label);
   if (!noun.empty()) {
     words.push_back(noun);
-  } else if (categories.empty()) {
+  } else if (categories.empty() && label.empty()) {
     words.push_back("object");
+  }
+  if (relation != Relation::kNone) {
+    words.push_back(RelationName(relation));
+    words.push_back(reference.empty() ? "the target" : absl::StrCat("the ", reference.front().Description()));
+  }
+  for (const ObjectQuery& exception : excluded) {
+    words.push_back(absl::StrCat("except the ", exception.Description()));
   }
   return absl::StrJoin(words, " ");
 }
@@ -209,12 +296,18 @@ std::string ParsedInstruction::Summary() const {
   std::string verb = intent == Intent::kStack ? "stack" : intent == Intent::kAssembleKit ? "assemble" : "put";
   std::string text = absl::StrCat(verb, " [", pick.HasContent() ? pick.Summary() : "?", "]");
   if (symmetry != SymmetryAxis::kNone) {
-    absl::StrAppend(&text, symmetry_negated ? " without " : " with ",
-                    symmetry == SymmetryAxis::kHorizontal ? "a horizontal" : "a vertical", " symmetry axis");
+    if (symmetry == SymmetryAxis::kHalfTurn) {
+      absl::StrAppend(&text, symmetry_negated ? " that do not look" : " that look", " the same upside down");
+    } else {
+      absl::StrAppend(&text, symmetry_negated ? " without " : " with ",
+                      symmetry == SymmetryAxis::kHorizontal ? "a horizontal" : "a vertical", " symmetry axis");
+    }
   }
   absl::StrAppend(&text, " into [", target.HasContent() ? target.Summary() : "?", "]");
   if (color_relation == ColorRelation::kSame) absl::StrAppend(&text, " of the same colour");
   if (color_relation == ColorRelation::kDifferent) absl::StrAppend(&text, " of a different colour");
+  if (!starting_with.empty()) absl::StrAppend(&text, ", starting with [", starting_with.front().Summary(), "]");
+  if (!ending_with.empty()) absl::StrAppend(&text, ", ending with [", ending_with.front().Summary(), "]");
   return text;
 }
 
@@ -260,9 +353,11 @@ ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknow
   ObjectQuery query;
   bool plural = false;
   bool generic = false;
+  bool head_seen = false;  // A category noun was read: a following preposition starts a modifier.
   for (size_t i = 0; i < words.size(); ++i) {
     const std::string& word = words[i];
     const std::string previous = i > 0 ? words[i - 1] : "";
+    const std::string next = i + 1 < words.size() ? words[i + 1] : "";
     const bool previous_marks_label =
         previous == "the" || previous == "letter" || colors_.count(previous) > 0 || LocationWords().count(previous) > 0;
     // A lone letter is a label; "a" only after a word that announces one ("the A", "red A", "letter A").
@@ -271,13 +366,81 @@ ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknow
       query.label = absl::AsciiStrToUpper(word);
       continue;
     }
+    if (const Relation relation = RelationOf(word); relation != Relation::kNone) {
+      query.relation = relation;
+      // "the nearest block": a superlative before the head noun, relative to the instruction's target.
+      if (!head_seen && (relation == Relation::kNextTo || relation == Relation::kFarthest)) {
+        const bool reference_follows = next == "the" || next == "a" || next == "an" || next == "that";
+        if (!reference_follows) continue;
+      }
+      const Words rest(words.begin() + static_cast<long>(i + 1), words.end());
+      if (rest.empty()) break;  // "the bowl nearest to it": relative to the other object of the instruction.
+      ObjectQuery reference = ParseNounPhrase(rest, unknown);
+      if (!reference.HasContent()) {
+        unknown->push_back(absl::StrCat(RelationName(relation), " what"));
+      } else {
+        query.reference.push_back(std::move(reference));
+      }
+      break;
+    }
+    // "their holes in the kit", "the block on the green zone": a modifier naming another object.
+    if (head_seen && (Prepositions().count(word) > 0 || word == "of") && word != "to") {
+      const Words rest(words.begin() + static_cast<long>(i + 1), words.end());
+      Words reference_unknown;
+      ObjectQuery reference = ParseNounPhrase(rest, &reference_unknown);
+      const bool names_object = !reference.categories.empty() && !reference.noun.empty() &&
+                                GenericNouns().count(reference.noun) == 0;
+      if (names_object) {
+        unknown->insert(unknown->end(), reference_unknown.begin(), reference_unknown.end());
+        // Holes and pieces are in (or belong to) the kit: the kit narrows nothing.
+        const bool just_the_kit = reference.categories == std::set<ObjectCategory>{ObjectCategory::kKit} &&
+                                  reference.color.empty();
+        if (!just_the_kit) {
+          query.relation = Relation::kInside;
+          query.reference.push_back(std::move(reference));
+        }
+        break;
+      }
+    }
+    if (const int number = NumberWord(word); number > 0) {
+      // "one" is a count before a noun or "of" ("one block", "one of the bowls"), else a pronoun ("the red one").
+      const bool pronoun = word == "one" &&
+                           (previous == "the" || previous == "that" || previous == "this" || previous == "each" ||
+                            previous == "every" || previous == "any" || previous == "another" ||
+                            colors_.count(previous) > 0 || LocationWords().count(previous) > 0 ||
+                            (next != "of" && CategoryNouns().count(next) == 0 && Plurals().count(next) == 0 &&
+                             GenericNouns().count(next) == 0 && colors_.count(next) == 0 && shapes_.count(next) == 0 &&
+                             !(next.size() == 1 && std::isalpha(static_cast<unsigned char>(next[0])))));
+      if (!pronoun) {
+        if (word == "pair" || word == "couple") {
+          if (next != "of") unknown->push_back(word);
+        }
+        query.count = number;
+        query.quantity = number == 1 ? Quantity::kAny : Quantity::kAll;
+        continue;
+      }
+    }
     if (word == "the" || word == "this" || word == "that") {
       if (query.quantity == Quantity::kUnspecified) query.quantity = Quantity::kOne;
     } else if (word == "a" || word == "an" || word == "any" || word == "some" || word == "another") {
-      query.quantity = Quantity::kAny;
+      if (query.count == 0) query.quantity = Quantity::kAny;
     } else if (word == "all" || word == "every" || word == "each" || word == "both" || word == "those" ||
-               word == "these" || word == "remaining") {
+               word == "these") {
+      if (query.count == 0) query.quantity = Quantity::kAll;
+    } else if (word == "rest" || word == "remaining" || word == "other" || word == "others" ||
+               word == "leftover") {
+      // "the rest", "the other blocks", "the remaining ones": everything earlier clauses did not move.
+      query.rest = true;
       query.quantity = Quantity::kAll;
+      if (word == "rest" || word == "others") generic = true;
+      if (word == "others") plural = true;
+    } else if ((word == "square" || word == "squares") && CategoryNouns().count(next) == 0 &&
+               Plurals().count(next) == 0 && GenericNouns().count(next) == 0) {
+      // "the green square": a zone, or a square kit piece; the scene decides (PlanBuilder).
+      query.label = "square";
+      query.square_head = true;
+      if (word == "squares") plural = true;
+      head_seen = true;
     } else if (auto color = colors_.find(word); color != colors_.end()) {
       query.color = color->second;
     } else if (auto shape = shapes_.find(word); shape != shapes_.end()) {
@@ -293,21 +456,24 @@ ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknow
       } else {
         query.noun = noun;
         query.categories = CategoryNouns().at(noun);
+        head_seen = true;
       }
     } else if (auto noun = CategoryNouns().find(word); noun != CategoryNouns().end()) {
       query.noun = word;
       query.categories = noun->second;
+      head_seen = true;
     } else if (GenericNouns().count(word) > 0) {
       generic = true;
       if (query.noun.empty()) query.noun = word;
     } else if (word == "of" || word == "shaped" || word == "with" || word == "and" || Prepositions().count(word) ||
                word == "side" || word == "hand" || word == "most" || word == "corner" || word == "part" ||
-               word == "end" || word == "one" || word == "single" || word == "small" || word == "empty" ||
+               word == "end" || word == "one" || word == "small" || word == "empty" ||
                word == "same" || word == "fit" || word == "fits" || word == "belong" || word == "belongs" ||
                word == "matching" || word == "corresponding" || word == "respective" || word == "own" ||
                word == "its" || word == "their" || word == "correct" || word == "proper" ||
                word == "appropriate" || word == "suitable" || word == "where" || word == "which" ||
-               word == "kit" || word == "from" || word == "as" || word == "table") {
+               word == "kit" || word == "from" || word == "as" || word == "table" || word == "free" ||
+               word == "open" || word == "available" || word == "shape" || word == "form") {
       // Connectives and words that carry no selection of their own.
     } else if (Fillers().count(word) > 0) {
     } else {
@@ -322,57 +488,277 @@ ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknow
     query.categories.insert(ObjectCategory::kKitPiece);
     query.categories.insert(ObjectCategory::kLetter);
   }
-  // A bare label ("the red E") may be a letter or a kit piece.
+  // A bare label ("the red E") may be a letter or a kit piece; a bare "square" may also be a zone.
   if (!query.label.empty() && query.categories.empty()) {
     query.categories = {ObjectCategory::kLetter, ObjectCategory::kKitPiece, ObjectCategory::kBlock};
+    if (query.square_head) query.categories.insert(ObjectCategory::kZone);
   }
-  if (plural) query.quantity = Quantity::kAll;
+  if (query.square_head && query.categories.count(ObjectCategory::kZone) == 0 &&
+      query.categories.count(ObjectCategory::kKitPiece) == 0) {
+    query.square_head = false;  // "the square hole": a shape, not a zone.
+  }
+  if (plural && query.count == 0) query.quantity = Quantity::kAll;
   return query;
 }
 
+namespace {
+
+struct Segment {
+  Words words;
+  bool sequence_before = false;  // This segment waits for the one before it.
+};
+
+bool StartsWith(const Words& words, const Words& prefix) {
+  return words.size() >= prefix.size() && std::equal(prefix.begin(), prefix.end(), words.begin());
+}
+
+bool EndsWith(const Words& words, const Words& suffix) {
+  return words.size() >= suffix.size() && std::equal(suffix.rbegin(), suffix.rend(), words.rbegin());
+}
+
+// Strips a leading sequence marker; true when one was there. `first` is set for "first", "to start with".
+bool StripLeadingMarker(Words& words, bool* first) {
+  static const auto* const kFirst = new std::vector<Words>{
+      {"first", "of", "all"}, {"to", "start", "with"}, {"to", "begin", "with"}, {"to", "start"}, {"to", "begin"},
+      {"firstly"}, {"first"}, {"initially"}};
+  static const auto* const kLater = new std::vector<Words>{
+      {"and", "then"}, {"after", "that"}, {"after", "this"}, {"after", "which"}, {"once", "done"},
+      {"when", "done"}, {"once", "that", "is", "done"}, {"when", "that", "is", "done"}, {"and", "finally"},
+      {"and", "lastly"}, {"and", "last"}, {"then"}, {"next"}, {"afterwards"}, {"afterward"}, {"finally"},
+      {"lastly"}, {"last"}, {"second"}, {"secondly"}, {"third"}, {"thirdly"}, {"subsequently"}, {"later"}};
+  for (const Words& marker : *kFirst) {
+    if (StartsWith(words, marker)) {
+      words.erase(words.begin(), words.begin() + static_cast<long>(marker.size()));
+      *first = true;
+      return false;
+    }
+  }
+  for (const Words& marker : *kLater) {
+    if (StartsWith(words, marker)) {
+      words.erase(words.begin(), words.begin() + static_cast<long>(marker.size()));
+      return true;
+    }
+  }
+  return false;
+}
+
+bool IsOrderingModifier(const Words& words) {
+  for (const Words& marker : std::vector<Words>{{"starting", "with"}, {"beginning", "with"}, {"start", "with"},
+                                                {"begin", "with"}, {"ending", "with"}, {"finishing", "with"},
+                                                {"end", "with"}, {"finish", "with"}, {"and", "start", "with"},
+                                                {"and", "begin", "with"}, {"and", "end", "with"}}) {
+    if (StartsWith(words, marker)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl::string_view instruction) const {
-  std::vector<std::string> segments;
-  std::string current;
+  // Words with the clause punctuation kept as "," tokens ('.', ';', '!', '?' end a clause too).
+  std::string spaced;
   const std::string lower = absl::AsciiStrToLower(instruction);
   for (size_t i = 0; i < lower.size(); ++i) {
-    const bool comma = lower[i] == ',' || lower[i] == ';';
-    const bool conjunction = lower.compare(i, 5, " and ") == 0;
-    if (comma || conjunction) {
-      if (!absl::StripAsciiWhitespace(current).empty()) segments.push_back(current);
-      current.clear();
-      if (conjunction) i += 4;
+    const char c = lower[i];
+    const bool decimal = c == '.' && i > 0 && i + 1 < lower.size() && std::isdigit(static_cast<unsigned char>(lower[i - 1])) &&
+                         std::isdigit(static_cast<unsigned char>(lower[i + 1]));
+    if ((c == ',' || c == ';' || c == '.' || c == '!' || c == '?' || c == ':') && !decimal) {
+      spaced += " , ";
+    } else {
+      spaced.push_back(c);
+    }
+  }
+  std::vector<Segment> segments(1);
+  for (absl::string_view piece : absl::StrSplit(spaced, ' ', absl::SkipEmpty())) {
+    const std::string word(piece);
+    if (word == "," || word == "and" || word == "then") {
+      if (!segments.back().words.empty()) segments.emplace_back();
+      // "and" and "then" stay at the start of the segment: StripLeadingMarker reads them.
+      if (word != ",") segments.back().words.push_back(word);
       continue;
     }
-    current.push_back(lower[i]);
+    segments.back().words.push_back(word);
   }
-  if (!absl::StripAsciiWhitespace(current).empty()) segments.push_back(current);
-  // A leading vocative or filler ("robot, put ...") is no item of its own.
-  while (segments.size() >= 2 && !Parse(segments[0]).ok()) {
-    segments[1] = absl::StrCat(segments[0], " ", segments[1]);
-    segments.erase(segments.begin());
-  }
-  if (segments.size() >= 2) {
-    std::vector<ParsedInstruction> items;
-    for (size_t i = 0; i < segments.size(); ++i) {
-      absl::StatusOr<ParsedInstruction> item = Parse(segments[i]);
-      if (!item.ok() && i > 0) item = Parse(absl::StrCat("put ", segments[i]));
-      if (!item.ok() || item->intent != Intent::kPlace || item->symmetry != SymmetryAxis::kNone ||
-          item->color_relation != ColorRelation::kNone) {
-        items.clear();
-        break;
-      }
-      items.push_back(*std::move(item));
+  if (segments.back().words.empty()) segments.pop_back();
+
+  // Sequence markers, before/after, ordering modifiers.
+  std::vector<Segment> ordered;
+  bool next_waits = false;  // The previous segment said "first" or "after ...".
+  for (size_t i = 0; i < segments.size(); ++i) {
+    Segment segment = std::move(segments[i]);
+    if (StartsWith(segment.words, {"and"}) && !StartsWith(segment.words, {"and", "then"}) &&
+        !StartsWith(segment.words, {"and", "finally"}) && !StartsWith(segment.words, {"and", "lastly"}) &&
+        !StartsWith(segment.words, {"and", "last"}) && !IsOrderingModifier(segment.words)) {
+      segment.words.erase(segment.words.begin());
     }
-    if (!items.empty()) return items;
+    if (IsOrderingModifier(segment.words) && !ordered.empty()) {
+      ordered.back().words.insert(ordered.back().words.end(), segment.words.begin(), segment.words.end());
+      continue;
+    }
+    bool first = false;
+    const bool later = StripLeadingMarker(segment.words, &first);
+    if (segment.words.empty()) {
+      // "first, put ...", "then, ...": the marker alone; it applies to what follows.
+      if (later && i + 1 < segments.size()) segments[i + 1].sequence_before = true;
+      next_waits = next_waits || first;
+      continue;
+    }
+    segment.sequence_before = later || next_waits || segment.sequence_before;
+    next_waits = first;
+    if (EndsWith(segment.words, {"first"}) && segment.words.size() > 1) {
+      segment.words.pop_back();
+      next_waits = true;
+    }
+    if (i + 1 == segments.size() && EndsWith(segment.words, {"last"}) && segment.words.size() > 1 && !ordered.empty()) {
+      segment.words.pop_back();
+      segment.sequence_before = true;
+    }
+    // "after X, Y" / "once X, Y": X first. "before X, Y": Y first.
+    if ((StartsWith(segment.words, {"after"}) || StartsWith(segment.words, {"once"})) && segment.words.size() > 1 &&
+        i + 1 < segments.size()) {
+      segment.words.erase(segment.words.begin());
+      next_waits = true;
+    } else if (StartsWith(segment.words, {"before"}) && segment.words.size() > 1 && i + 1 < segments.size()) {
+      segment.words.erase(segment.words.begin());
+      Segment then_segment = std::move(segments[i + 1]);
+      bool ignored = false;
+      StripLeadingMarker(then_segment.words, &ignored);
+      then_segment.sequence_before = segment.sequence_before;
+      segment.sequence_before = true;
+      ordered.push_back(std::move(then_segment));
+      ordered.push_back(std::move(segment));
+      ++i;
+      next_waits = false;
+      continue;
+    }
+    // "Y after X" / "Y before X" inside one clause.
+    bool split = false;
+    for (const std::string connective : {"after", "before"}) {
+      auto at = std::find(segment.words.begin() + 1, segment.words.end(), connective);
+      if (split || at == segment.words.end() || at + 1 == segment.words.end()) continue;
+      Segment head{Words(segment.words.begin(), at), false};
+      Segment tail{Words(at + 1, segment.words.end()), false};
+      if (!Parse(absl::StrJoin(head.words, " ")).ok()) continue;
+      absl::StatusOr<ParsedInstruction> tail_parsed = Parse(absl::StrJoin(tail.words, " "));
+      if (!tail_parsed.ok()) tail_parsed = Parse(absl::StrCat("put ", absl::StrJoin(tail.words, " ")));
+      if (!tail_parsed.ok()) continue;
+      Segment& earlier = connective == "after" ? tail : head;
+      Segment& later_one = connective == "after" ? head : tail;
+      earlier.sequence_before = segment.sequence_before;
+      later_one.sequence_before = true;
+      ordered.push_back(std::move(earlier));
+      ordered.push_back(std::move(later_one));
+      split = true;
+    }
+    if (!split) ordered.push_back(std::move(segment));
   }
+  bool sequence = false;
+  for (const Segment& segment : ordered) sequence |= segment.sequence_before;
+
+  // A leading vocative or filler ("robot, put ...", "into the blue zone, put ...") is no item of its own.
+  const auto text_of = [](const Segment& segment) { return absl::StrJoin(segment.words, " "); };
+  while (ordered.size() >= 2 && !Parse(text_of(ordered[0])).ok()) {
+    ordered[1].words.insert(ordered[1].words.begin(), ordered[0].words.begin(), ordered[0].words.end());
+    ordered[1].sequence_before = ordered[0].sequence_before;
+    ordered.erase(ordered.begin());
+  }
+  if (ordered.size() < 2) {
+    ASSIGN_OR_RETURN(ParsedInstruction whole, Parse(ordered.empty() ? instruction : text_of(ordered.front())));
+    return std::vector<ParsedInstruction>{std::move(whole)};
+  }
+
+  std::vector<ParsedInstruction> items;
+  absl::Status first_error = absl::OkStatus();
+  int group = 0;
+  for (size_t i = 0; i < ordered.size(); ++i) {
+    const std::string text = text_of(ordered[i]);
+    absl::StatusOr<ParsedInstruction> item = Parse(text);
+    if (!item.ok()) {
+      absl::StatusOr<ParsedInstruction> with_verb = Parse(absl::StrCat("put ", text));
+      if (with_verb.ok()) item = std::move(with_verb);
+    }
+    // "pick up the blue block, then put it in the yellow bowl": one clause over two segments.
+    if (!item.ok() && i + 1 < ordered.size() && !Parse(text_of(ordered[i + 1])).ok()) {
+      absl::StatusOr<ParsedInstruction> joined = Parse(absl::StrCat(text, " ", text_of(ordered[i + 1])));
+      if (joined.ok()) {
+        item = std::move(joined);
+        ++i;
+      }
+    }
+    // "put the red block in the red bowl, then the blue one": the place carries over.
+    if (!item.ok() && !items.empty()) {
+      absl::StatusOr<ParsedInstruction> no_place = ParseClause(absl::StrCat("put ", text), /*target_optional=*/true);
+      if (no_place.ok() && !no_place->target.HasContent() && no_place->intent == Intent::kPlace) {
+        const ParsedInstruction& previous = items.back();
+        no_place->target = previous.target;
+        no_place->color_relation = previous.color_relation;
+        // "the red block in the red bowl, then the blue one": the parallel reading is "its own colour's bowl".
+        if (!previous.target.color.empty() && previous.target.color == previous.pick.color) {
+          no_place->target.color.clear();
+          no_place->color_relation = ColorRelation::kSame;
+        }
+        item = std::move(no_place);
+      }
+    }
+    if (!item.ok()) {
+      if (first_error.ok()) first_error = item.status();
+      break;
+    }
+    if (ordered[i].sequence_before && !items.empty()) ++group;
+    item->sequence_group = group;
+    items.push_back(*std::move(item));
+  }
+  if (sequence) {
+    if (!first_error.ok()) return first_error;
+    return items;
+  }
+  // A plain list is taken only when every item is a simple placement; otherwise it is one instruction.
+  bool list = first_error.ok();
+  for (const ParsedInstruction& item : items) {
+    if (item.intent != Intent::kPlace || item.symmetry != SymmetryAxis::kNone ||
+        item.color_relation != ColorRelation::kNone) {
+      list = false;
+    }
+  }
+  if (list && items.size() >= 2) return items;
   ASSIGN_OR_RETURN(ParsedInstruction whole, Parse(instruction));
   return std::vector<ParsedInstruction>{std::move(whole)};
 }
 
 absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view instruction) const {
+  return ParseClause(instruction, /*target_optional=*/false);
+}
+
+absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_view instruction,
+                                                                 bool target_optional) const {
   Words words = Tokenize(instruction);
   if (words.empty()) return absl::InvalidArgumentError("instruction is empty");
   ParsedInstruction parsed;
+  Words unknown;
+
+  // Ordering modifiers: "starting with the red one", "beginning with the blue block", "ending with ...".
+  for (const auto& [marker, first] :
+       std::vector<std::pair<Words, bool>>{{{"starting", "with"}, true},  {{"beginning", "with"}, true},
+                                           {{"start", "with"}, true},     {{"begin", "with"}, true},
+                                           {{"starting", "from"}, true},  {{"first", "with"}, true},
+                                           {{"ending", "with"}, false},   {{"finishing", "with"}, false},
+                                           {{"end", "with"}, false},      {{"finish", "with"}, false}}) {
+    auto at = std::search(words.begin(), words.end(), marker.begin(), marker.end());
+    if (at == words.end()) continue;
+    auto stop = at + static_cast<long>(marker.size());
+    while (stop != words.end() && Prepositions().count(*stop) == 0 && Verbs().count(*stop) == 0) ++stop;
+    Words phrase(at + static_cast<long>(marker.size()), stop);
+    Words phrase_unknown;
+    MarkRelations(phrase);
+    ObjectQuery query = ParseNounPhrase(phrase, &phrase_unknown);
+    unknown.insert(unknown.end(), phrase_unknown.begin(), phrase_unknown.end());
+    if (!query.HasContent()) unknown.push_back(absl::StrCat(absl::StrJoin(marker, " "), " what"));
+    (first ? parsed.starting_with : parsed.ending_with).push_back(std::move(query));
+    words.erase(at, stop);
+    // "and start with": the joining "and" goes too.
+    if (at != words.begin() && *(at - 1) == "and") words.erase(at - 1);
+  }
+  if (words.empty()) return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\" says only how to order, not what to do"));
 
   // Stack phrasing.
   bool stack = false;
@@ -398,7 +784,11 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
 
   // Symmetry clause.
   for (size_t s = 0; s < words.size(); ++s) {
-    if (SymmetryWords().count(words[s]) == 0) continue;
+    const bool upside_down = words[s] == "upside" && s + 1 < words.size() && words[s + 1] == "down";
+    if (SymmetryWords().count(words[s]) == 0 && !upside_down && words[s] != "rotational" &&
+        words[s] != "rotationally") {
+      continue;
+    }
     size_t begin = s;
     while (begin > 0 && SymmetryClauseWords().count(words[begin - 1]) > 0) --begin;
     size_t end = s + 1;
@@ -419,13 +809,26 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
                           ContainsSequence(clause, {"left", "to", "right"}) ||
                           ContainsSequence(clause, {"left", "and", "right"}) ||
                           ContainsSequence(clause, {"side", "to", "side"});
-    if (horizontal == vertical) {
+    // "letters that look the same upside down", "with rotational symmetry": a half turn, unless the clause
+    // speaks of a mirror or an axis ("flipped upside down", "mirror symmetric upside down").
+    bool mirror_words = false;
+    for (const std::string mirror : {"axis", "axes", "line", "lines", "plane", "mirror", "mirrored", "flipped", "flip",
+                                     "reflection", "reflective", "horizontal", "horizontally", "vertical",
+                                     "vertically", "halves", "half"}) {
+      if (Contains(clause, mirror)) mirror_words = true;
+    }
+    const bool half_turn = (ContainsSequence(clause, {"upside", "down"}) && !mirror_words) ||
+                           Contains(clause, "rotational") || Contains(clause, "rotationally") ||
+                           ContainsSequence(clause, {"half", "turn"}) || Contains(clause, "180");
+    if (half_turn) {
+      parsed.symmetry = SymmetryAxis::kHalfTurn;
+    } else if (horizontal == vertical) {
       return absl::InvalidArgumentError(absl::StrCat(
           "instruction \"", instruction, "\": understood a symmetry condition \"", absl::StrJoin(clause, " "),
           "\" but not its axis; say \"horizontal axis of symmetry\" (top-bottom mirror) or \"vertical axis of "
           "symmetry\" (left-right mirror)"));
     }
-    parsed.symmetry = horizontal ? SymmetryAxis::kHorizontal : SymmetryAxis::kVertical;
+    if (!half_turn) parsed.symmetry = horizontal ? SymmetryAxis::kHorizontal : SymmetryAxis::kVertical;
     for (const std::string negation : {"not", "no", "without", "asymmetric", "asymmetrical", "lack", "lacking",
                                        "lacks", "non", "dont", "doesnt"}) {
       if (Contains(clause, negation)) parsed.symmetry_negated = true;
@@ -448,16 +851,16 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
         same = true;
       } else if (ColorDifferentWords().count(word) > 0) {
         different = true;
-      } else if (ColorClauseWords().count(word) == 0 && CategoryNouns().count(word) == 0 &&
-                 Plurals().count(word) == 0) {
+      } else if (ColorClauseWords().count(word) == 0) {
+        // Also a noun ends the clause: "match every block to its bowl by colour" keeps "its bowl".
         break;
       }
       --begin;
     }
     // Stop the clause's left end at its first connective, so "the blocks in the bowls with matching colours"
-    // keeps "the bowls".
-    while (begin < c && (CategoryNouns().count(words[begin]) > 0 || Plurals().count(words[begin]) > 0 ||
-                         Prepositions().count(words[begin]) > 0 || words[begin] == "the" || words[begin] == "a")) {
+    // keeps "the bowls" (and "its bowl by colour" keeps "its").
+    while (begin < c && (Prepositions().count(words[begin]) > 0 || words[begin] == "the" || words[begin] == "a" ||
+                         words[begin] == "its" || words[begin] == "their")) {
       ++begin;
     }
     size_t end = c + 1;
@@ -479,6 +882,64 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
     parsed.color_relation = different ? ColorRelation::kDifferent : ColorRelation::kSame;
     words.erase(words.begin() + static_cast<long>(begin), words.begin() + static_cast<long>(end));
     break;
+  }
+
+  MarkRelations(words);
+
+  // Exceptions: "except (for) the red one", "but not the blue block", "other than", "apart from", "excluding",
+  // "all but the red block", "all but one" (a count), "not the green one".
+  std::vector<ObjectQuery> exceptions;
+  int leave_out = 0;
+  for (size_t e = 0; e < words.size(); ++e) {
+    size_t marker_size = 0;
+    const std::string& w = words[e];
+    const std::string next = e + 1 < words.size() ? words[e + 1] : "";
+    const std::string previous = e > 0 ? words[e - 1] : "";
+    if ((w == "except" || w == "apart" || w == "save") && (next == "for" || next == "from")) {
+      marker_size = 2;
+    } else if (w == "except" || w == "excepting" || w == "excluding" || w == "besides" || w == "minus" ||
+               w == "sparing") {
+      marker_size = 1;
+    } else if (w == "other" && next == "than") {
+      marker_size = 2;
+    } else if ((w == "but" || w == "and") && next == "not") {
+      marker_size = 2;
+    } else if (w == "leaving" && next == "out") {
+      marker_size = 2;
+    } else if (w == "but" && (previous == "all" || previous == "every" || previous == "each" ||
+                              Plurals().count(previous) > 0)) {
+      marker_size = 1;
+    } else if (w == "not" && (next == "the" || next == "a" || next == "any" || colors_.count(next) > 0)) {
+      marker_size = 1;
+    } else if (w == "without" && (next == "the" || next == "a" || next == "any")) {
+      marker_size = 1;
+    }
+    if (marker_size == 0) continue;
+    size_t stop = e + marker_size;
+    while (stop < words.size() && Prepositions().count(words[stop]) == 0 && Verbs().count(words[stop]) == 0 &&
+           !IsRelationToken(words[stop])) {
+      ++stop;
+    }
+    const Words phrase(words.begin() + static_cast<long>(e + marker_size), words.begin() + static_cast<long>(stop));
+    const std::string marker_text = absl::StrJoin(words.begin() + static_cast<long>(e),
+                                                  words.begin() + static_cast<long>(e + marker_size), " ");
+    if (!phrase.empty() && NumberWord(phrase[0]) > 0 && (phrase.size() == 1 || phrase[1] == "of")) {
+      leave_out = NumberWord(phrase[0]);  // "all but one", "all but two of the blocks"
+      stop = e + marker_size + 1;
+      if (stop < words.size() && words[stop] == "of") ++stop;
+    } else {
+      Words phrase_unknown;
+      ObjectQuery exception = ParseNounPhrase(phrase, &phrase_unknown);
+      unknown.insert(unknown.end(), phrase_unknown.begin(), phrase_unknown.end());
+      if (!exception.HasContent()) {
+        unknown.push_back(absl::StrCat(marker_text, phrase.empty() ? " what" : absl::StrCat(" ", absl::StrJoin(phrase, " "))));
+      } else {
+        exceptions.push_back(std::move(exception));
+      }
+    }
+    // "all but the red one": "all" stays as the quantity.
+    words.erase(words.begin() + static_cast<long>(e), words.begin() + static_cast<long>(stop));
+    --e;  // Wraps at 0; the loop's ++e brings it back.
   }
 
   // Kit assembly.
@@ -510,7 +971,6 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
 
   Words pick_words;
   Words target_words;
-  Words unknown;
   size_t first = 0;
   while (first < cleaned.size() && cleaned[first] == kVerbMarker) ++first;
   if (first < cleaned.size() && Prepositions().count(cleaned[first]) > 0) {
@@ -551,7 +1011,47 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
     parsed.pick.categories.insert(ObjectCategory::kLetter);
   }
   // A pick phrase that names the kit ("assemble the kit") is no pick phrase.
-  if (assemble && (!parsed.pick.HasContent() || parsed.pick.categories == std::set<ObjectCategory>{ObjectCategory::kKit})) {
+  const bool assemble_kit =
+      assemble && (!parsed.pick.HasContent() || parsed.pick.categories == std::set<ObjectCategory>{ObjectCategory::kKit});
+  const std::string unknown_note =
+      unknown.empty() ? "" : absl::StrCat("; words not understood: ", absl::StrJoin(unknown, ", "));
+  // Every word counts: one that is not understood would change the meaning if dropped.
+  if (!unknown.empty()) {
+    std::vector<std::string> quoted;
+    for (const std::string& word : unknown) quoted.push_back(absl::StrCat("\"", word, "\""));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "instruction \"", instruction, "\" is not understood: ", unknown.size() == 1 ? "the word " : "the words ",
+        absl::StrJoin(quoted, ", "), unknown.size() == 1 ? " is" : " are", " not understood (understood: ",
+        parsed.Summary(), ")"));
+  }
+  if (!assemble_kit && parsed.pick.relation != Relation::kNone && !parsed.target.HasContent()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "instruction \"", instruction, "\" is not understood: putting an object \"",
+        RelationName(parsed.pick.relation),
+        "\" another is not supported; name where it goes (a zone, a bowl, a kit hole or a block) (understood: ",
+        parsed.Summary(), ")"));
+  }
+  // Exceptions narrow the picks, unless they name only fixed things ("any bowl but the blue one").
+  for (ObjectQuery& exception : exceptions) {
+    bool fixed_only = !exception.categories.empty();
+    for (ObjectCategory category : exception.categories) {
+      if (category != ObjectCategory::kBowl && category != ObjectCategory::kZone &&
+          category != ObjectCategory::kKitHole && category != ObjectCategory::kKit) {
+        fixed_only = false;
+      }
+    }
+    (fixed_only ? parsed.target : parsed.pick).excluded.push_back(std::move(exception));
+  }
+  if (leave_out > 0) {
+    if (parsed.pick.quantity != Quantity::kAll) {
+      return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\" is not understood: \"but ",
+                                                     leave_out, "\" needs \"all\" before it (understood: ",
+                                                     parsed.Summary(), ")"));
+    }
+    parsed.pick.leave_out = leave_out;
+  }
+  if (assemble_kit) {
+    std::vector<ObjectQuery> excluded = std::move(parsed.pick.excluded);
     parsed.intent = Intent::kAssembleKit;
     parsed.pick = ObjectQuery{};
     parsed.pick.categories = {ObjectCategory::kKitPiece};
@@ -561,6 +1061,8 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
     parsed.target.categories = {ObjectCategory::kKitHole};
     parsed.target.noun = "hole";
     parsed.target.quantity = Quantity::kAll;
+    parsed.pick.excluded = std::move(excluded);
+    parsed.pick.leave_out = leave_out;
     return parsed;
   }
   if (parsed.target.categories == std::set<ObjectCategory>{ObjectCategory::kKitHole} && parsed.target.label.empty() &&
@@ -574,21 +1076,15 @@ absl::StatusOr<ParsedInstruction> InstructionParser::Parse(absl::string_view ins
   }
   if (stack) parsed.intent = Intent::kStack;
 
-  const std::string unknown_note =
-      unknown.empty() ? "" : absl::StrCat("; words not understood: ", absl::StrJoin(unknown, ", "));
   if (!parsed.pick.HasContent()) {
     return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction,
                                                    "\" is not understood: no object to pick was found (understood: ",
                                                    parsed.Summary(), unknown_note, ")"));
   }
-  if (!parsed.target.HasContent() && parsed.intent != Intent::kStack) {
+  if (!parsed.target.HasContent() && parsed.intent != Intent::kStack && !target_optional) {
     return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction,
                                                    "\" is not understood: no place to put the objects was found "
                                                    "(understood: ", parsed.Summary(), unknown_note, ")"));
-  }
-  if (!unknown.empty() && (parsed.pick.categories.empty() || (parsed.target.HasContent() && parsed.target.categories.empty()))) {
-    return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\" is not understood (understood: ",
-                                                   parsed.Summary(), unknown_note, ")"));
   }
   return parsed;
 }

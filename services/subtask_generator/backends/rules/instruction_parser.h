@@ -7,15 +7,22 @@
 // "symmetric top to bottom", negated), kit assembly ("assemble the kit", "the holes they fit in") and location
 // words for kit holes ("left", "top right", "middle").
 //
+// Quantities ("two of the blocks", "a", "one", numerals, "all but one"), exceptions ("except the red one", "but
+// not the blue block"), spatial relations ("the block next to the red bowl", "left of", "nearest"), ordering
+// ("starting with the red one") and sequences of clauses ("first ..., then ...", "after", "before", "finally")
+// are part of the result. Every word must be understood: a word that is neither vocabulary nor a known filler
+// ("please", "could you", "now") is a refusal naming it, never dropped.
+//
 // Thread-safety: Parse is const and may be called concurrently.
-// Errors: INVALID_ARGUMENT when the instruction is empty or cannot be understood; the message says what was
-// understood and what is missing.
+// Errors: INVALID_ARGUMENT when the instruction is empty or cannot be understood; the message names the words
+// not understood and says what was understood and what is missing.
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_INSTRUCTION_PARSER_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_INSTRUCTION_PARSER_H_
 
 #include <map>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -36,6 +43,17 @@ enum class SymmetryAxis {
   kNone,        // No symmetry condition.
   kHorizontal,  // Top-bottom mirror axis (B C D E H I K O X).
   kVertical,    // Left-right mirror axis (A H I M O T U V W X Y).
+  kHalfTurn,    // Looks the same turned upside down, i.e. rotated by 180 degrees (H I N O S X Z).
+};
+
+// A spatial relation to another object that narrows a noun phrase ("the block next to the red bowl").
+enum class Relation {
+  kNone,
+  kNextTo,    // "next to", "beside", "near", "nearest (to)", "closest to": the nearest candidate(s).
+  kFarthest,  // "farthest from", "furthest from".
+  kLeftOf,    // "left of", "to the left of": on the "left" side of the reference (RulesBackendConfig view).
+  kRightOf,   // "right of", "to the right of".
+  kInside,    // "in the red bowl", "on the green zone": the candidate's centre lies in the reference's footprint.
 };
 
 enum class ColorRelation {
@@ -52,11 +70,22 @@ struct ObjectQuery {
   std::string label;                            // "E" or a shape name ("plus"), or empty.
   std::vector<std::string> locations;           // Canonical: "left", "right", "top", "bottom", "middle".
   Quantity quantity = Quantity::kUnspecified;
+  int count = 0;      // "two of the blocks", "3 letters", "one block": exactly this many (0: as `quantity` says).
+  int leave_out = 0;  // "all but one": every match except this many (the last ones in scene order).
+  bool square_head = false;  // The head noun is "square", which names a zone as well as a kit shape.
+  bool rest = false;         // "the rest", "the others", "the remaining blocks": what earlier clauses left.
+  std::vector<ObjectQuery> excluded;  // "except the red one", "but not the blue block": never these.
+  Relation relation = Relation::kNone;
+  // The relation's reference object ("the red bowl" of "next to the red bowl"); empty for a bare "nearest",
+  // which is relative to the instruction's target.
+  std::vector<ObjectQuery> reference;
 
   // True when the phrase says anything about which objects it means.
   bool HasContent() const { return !categories.empty() || !color.empty() || !label.empty(); }
-  // "all green block", "a blue bowl", "the left E hole": for error messages.
+  // "all green block", "a blue bowl", "the left E hole": for logs and "understood: ..." notes.
   std::string Summary() const;
+  // The same words without the article or quantity: "brown zone", "left E hole" ("the scene has no ...").
+  std::string Description() const;
 };
 
 enum class Intent {
@@ -72,6 +101,13 @@ struct ParsedInstruction {
   ColorRelation color_relation = ColorRelation::kNone;
   SymmetryAxis symmetry = SymmetryAxis::kNone;
   bool symmetry_negated = false;  // "letters without a horizontal axis of symmetry".
+  // "starting with the red one" / "ending with the blue block": the subtasks whose pick matches go first (last);
+  // the others wait for them (precedence edges). Empty or one query each.
+  std::vector<ObjectQuery> starting_with;
+  std::vector<ObjectQuery> ending_with;
+  // Clauses in sequence ("first ..., then ...", "after ...", "before ...", "finally ..."): items of one group
+  // may run in any order; every item of group g + 1 waits for group g. Set by ParseAll; 0 for Parse.
+  int sequence_group = 0;
 
   // "stack [all block] on [green zone]": for error messages and logs.
   std::string Summary() const;
@@ -84,13 +120,17 @@ class InstructionParser {
   absl::StatusOr<ParsedInstruction> Parse(absl::string_view instruction) const;
 
   // Every pick-and-place the instruction asks for: one, or one per item of a list ("put the red E in the left
-  // E hole, the blue T in the T hole and the green L in the L hole"). A list is taken only when every item
-  // reads as a placement on its own; otherwise the whole instruction is one (Parse).
+  // E hole, the blue T in the T hole and the green L in the L hole"), or one per clause of a sequence ("first
+  // put ..., then ...", "after ..., ...", "... before ...", "..., finally ..."), with sequence_group set. A
+  // plain list is taken only when every item reads as a placement on its own; otherwise the whole instruction
+  // is one (Parse). A sequence needs every clause understood: the first clause that is not is the error.
   absl::StatusOr<std::vector<ParsedInstruction>> ParseAll(absl::string_view instruction) const;
 
  private:
   std::vector<std::string> Tokenize(absl::string_view instruction) const;
   ObjectQuery ParseNounPhrase(const std::vector<std::string>& words, std::vector<std::string>* unknown) const;
+  // Parse, optionally accepting a clause that names no place ("then the blue one": ParseAll supplies it).
+  absl::StatusOr<ParsedInstruction> ParseClause(absl::string_view instruction, bool target_optional) const;
 
   std::map<std::string, std::string> colors_;  // Any spelling -> canonical colour.
   std::map<std::string, std::string> shapes_;  // Any spelling -> canonical shape.

@@ -9,6 +9,7 @@
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/status/status_macros.h"
 #include "services/subtask_generator/object_refs.h"
 
 namespace exs2d::subtask {
@@ -59,8 +60,103 @@ PlanBuilder::PlanBuilder(const RulesBackendConfig& config) : config_(config) {}
 bool PlanBuilder::Matches(const SceneObject& object, const ObjectQuery& query) const {
   if (!query.categories.empty() && query.categories.count(object.category) == 0) return false;
   if (!query.color.empty() && absl::AsciiStrToLower(object.color) != query.color) return false;
-  if (!query.label.empty() && NormalizeLabel(object.label) != NormalizeLabel(query.label)) return false;
+  // Zones are squares: "the green square" and "the green square zone" name one.
+  const bool square_zone = object.category == ObjectCategory::kZone && query.label == "square";
+  if (!query.label.empty() && !square_zone && NormalizeLabel(object.label) != NormalizeLabel(query.label)) {
+    return false;
+  }
+  for (const ObjectQuery& exception : query.excluded) {
+    if (Matches(object, exception)) return false;
+  }
   return true;
+}
+
+absl::StatusOr<PlanBuilder::Objects> PlanBuilder::Narrow(const ObjectQuery& query, Objects candidates,
+                                                         const domain::SceneDescription& scene,
+                                                         const SceneObject* implicit_reference) const {
+  if (query.relation == Relation::kNone || candidates.empty()) return candidates;
+  const SceneObject* reference = implicit_reference;
+  if (!query.reference.empty()) {
+    const ObjectQuery& ref_query = query.reference.front();
+    Objects references;
+    for (const SceneObject& object : scene.objects) {
+      if (Matches(object, ref_query)) references.push_back(&object);
+    }
+    if (references.empty()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("the scene has no ", ref_query.Description(), " (scene: ", SceneInventory(scene), ")"));
+    }
+    if (!ref_query.locations.empty()) {
+      references = {ByLocationWord(references, ref_query.locations)};
+    } else if (references.size() > 1 && ref_query.quantity != Quantity::kAny) {
+      std::vector<std::string> ids;
+      for (const SceneObject* object : references) ids.push_back(object->id);
+      return absl::FailedPreconditionError(absl::StrCat("\"the ", ref_query.Description(), "\" is ambiguous: ",
+                                                        absl::StrJoin(ids, ", ")));
+    }
+    reference = references.front();
+  }
+  if (reference == nullptr) return candidates;
+  Objects kept;
+  for (const SceneObject* candidate : candidates) {
+    if (candidate != reference) kept.push_back(candidate);
+  }
+  const bool plural = query.quantity == Quantity::kAll && query.count == 0;
+  auto by_distance = [&](Objects objects, bool nearest_first) {
+    std::stable_sort(objects.begin(), objects.end(), [&](const SceneObject* a, const SceneObject* b) {
+      return nearest_first ? Distance(*a, *reference) < Distance(*b, *reference) - 1e-9
+                           : Distance(*a, *reference) > Distance(*b, *reference) + 1e-9;
+    });
+    return objects;
+  };
+  Objects narrowed;
+  switch (query.relation) {
+    case Relation::kNextTo:
+      if (plural) {
+        for (const SceneObject* object : kept) {
+          if (Distance(*object, *reference) <= config_.next_to_max_distance_m) narrowed.push_back(object);
+        }
+      } else {
+        narrowed = by_distance(kept, /*nearest_first=*/true);
+      }
+      break;
+    case Relation::kFarthest:
+      narrowed = by_distance(kept, /*nearest_first=*/false);
+      break;
+    case Relation::kLeftOf:
+    case Relation::kRightOf: {
+      const double sign = query.relation == Relation::kLeftOf ? 1.0 : -1.0;
+      Objects side;
+      for (const SceneObject* object : kept) {
+        const double dx = object->pose.x_m - reference->pose.x_m;
+        const double dy = object->pose.y_m - reference->pose.y_m;
+        const double left = dx * config_.left_direction_x + dy * config_.left_direction_y;
+        if (sign * left > 1e-6) side.push_back(object);
+      }
+      narrowed = plural ? side : by_distance(side, /*nearest_first=*/true);
+      break;
+    }
+    case Relation::kInside:
+      for (const SceneObject* object : kept) {
+        const double dx = object->pose.x_m - reference->pose.x_m;
+        const double dy = object->pose.y_m - reference->pose.y_m;
+        const double c = std::cos(reference->pose.yaw_rad), s = std::sin(reference->pose.yaw_rad);
+        if (std::abs(c * dx + s * dy) <= 0.5 * reference->size_x_m &&
+            std::abs(-s * dx + c * dy) <= 0.5 * reference->size_y_m) {
+          narrowed.push_back(object);
+        }
+      }
+      break;
+    case Relation::kNone:
+      break;
+  }
+  if (narrowed.empty()) {
+    return absl::FailedPreconditionError(absl::StrCat("the scene has no ", query.Description(), " (scene: ",
+                                                      SceneInventory(scene), ")"));
+  }
+  // Singular: the best one only (the sort put it first).
+  if (!plural && query.relation != Relation::kInside) narrowed.resize(1);
+  return narrowed;
 }
 
 bool PlanBuilder::PassesSymmetry(const SceneObject& object, const ParsedInstruction& parsed) const {
@@ -68,7 +164,8 @@ bool PlanBuilder::PassesSymmetry(const SceneObject& object, const ParsedInstruct
   const std::string label = NormalizeLabel(object.label);
   if (label.size() != 1) return false;  // Only letters have a mirror-axis property here.
   const std::string& letters = parsed.symmetry == SymmetryAxis::kHorizontal ? config_.horizontal_symmetry_letters
-                                                                             : config_.vertical_symmetry_letters;
+                               : parsed.symmetry == SymmetryAxis::kVertical ? config_.vertical_symmetry_letters
+                                                                            : config_.half_turn_symmetry_letters;
   const bool symmetric = absl::AsciiStrToUpper(letters).find(label[0]) != std::string::npos;
   return symmetric != parsed.symmetry_negated;
 }
@@ -162,7 +259,9 @@ std::string PlanBuilder::SubtaskText(const SceneObject& pick, const SceneObject&
 }
 
 absl::StatusOr<PlanBuilder::Objects> PlanBuilder::SelectPicks(const ParsedInstruction& parsed,
-                                                              const domain::SceneDescription& scene) const {
+                                                              const domain::SceneDescription& scene,
+                                                              const std::set<std::string>& already_moved) const {
+  const bool plural = parsed.pick.quantity == Quantity::kAll || parsed.intent == Intent::kAssembleKit;
   Objects candidates;
   for (const SceneObject& object : scene.objects) {
     if (!Matches(object, parsed.pick) || !PassesSymmetry(object, parsed)) continue;
@@ -172,24 +271,61 @@ absl::StatusOr<PlanBuilder::Objects> PlanBuilder::SelectPicks(const ParsedInstru
         parsed.target.categories.count(object.category) > 0 && parsed.color_relation == ColorRelation::kNone) {
       continue;
     }
+    // "then the rest": what an earlier clause moves is not moved again.
+    if ((plural || parsed.pick.rest) && already_moved.count(object.id) > 0) continue;
     candidates.push_back(&object);
   }
   if (candidates.empty()) {
-    return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the scene has no ",
-                                                      parsed.pick.Summary(),
-                                                      parsed.symmetry != SymmetryAxis::kNone ? " of that symmetry" : "",
-                                                      " (scene: ", SceneInventory(scene), ")"));
+    return absl::FailedPreconditionError(absl::StrCat(
+        "understood \"", parsed.Summary(), "\", but the scene has no ",
+        parsed.pick.rest ? "object left for \"the rest\": " : "", parsed.pick.Description(),
+        parsed.symmetry != SymmetryAxis::kNone ? " of that symmetry" : "", " (scene: ", SceneInventory(scene), ")"));
   }
-  if (!parsed.pick.locations.empty() && parsed.pick.quantity != Quantity::kAll) {
+  // A bare "the nearest block" is relative to where it goes.
+  const SceneObject* implicit_reference = nullptr;
+  for (const SceneObject& object : scene.objects) {
+    if (parsed.target.HasContent() && Matches(object, parsed.target)) {
+      implicit_reference = &object;
+      break;
+    }
+  }
+  absl::StatusOr<Objects> narrowed = Narrow(parsed.pick, candidates, scene, implicit_reference);
+  if (!narrowed.ok()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("understood \"", parsed.Summary(), "\", but ", narrowed.status().message()));
+  }
+  candidates = *std::move(narrowed);
+  if (!parsed.pick.locations.empty() && !plural) {
     return Objects{ByLocationWord(candidates, parsed.pick.locations)};
   }
-  if (parsed.pick.quantity == Quantity::kAll || parsed.intent == Intent::kAssembleKit) return candidates;
+  if (plural) {
+    if (parsed.pick.leave_out > 0) {
+      if (static_cast<int>(candidates.size()) <= parsed.pick.leave_out) {
+        return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the scene has only ",
+                                                          candidates.size(), " ", parsed.pick.Description()));
+      }
+      candidates.resize(candidates.size() - static_cast<size_t>(parsed.pick.leave_out));
+    }
+    // With a colour relation or a kit, the count applies to what can be placed (BuildPlacements).
+    const bool count_after_placing =
+        parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit;
+    if (parsed.pick.count > 0 && !count_after_placing) {
+      if (static_cast<int>(candidates.size()) < parsed.pick.count) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "understood \"", parsed.Summary(), "\", but the scene has only ", candidates.size(), " ",
+            parsed.pick.Description(), parsed.symmetry != SymmetryAxis::kNone ? " of that symmetry" : "",
+            " for the ", parsed.pick.count, " asked for"));
+      }
+      candidates.resize(static_cast<size_t>(parsed.pick.count));
+    }
+    return candidates;
+  }
   if (parsed.pick.quantity == Quantity::kOne && candidates.size() > 1 &&
       parsed.color_relation == ColorRelation::kNone) {
     std::vector<std::string> ids;
     for (const SceneObject* object : candidates) ids.push_back(object->id);
     return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but \"the ",
-                                                      parsed.pick.Summary(), "\" is ambiguous: ",
+                                                      parsed.pick.Description(), "\" is ambiguous: ",
                                                       absl::StrJoin(ids, ", ")));
   }
   // Several picks for "the block of the same colour" would be a guess; the first is the documented choice.
@@ -197,8 +333,9 @@ absl::StatusOr<PlanBuilder::Objects> PlanBuilder::SelectPicks(const ParsedInstru
 }
 
 absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::Build(const ParsedInstruction& parsed,
-                                                               const domain::SceneDescription& scene) const {
-  auto picks = SelectPicks(parsed, scene);
+                                                               const domain::SceneDescription& scene,
+                                                               const std::set<std::string>& already_moved) const {
+  auto picks = SelectPicks(parsed, scene, already_moved);
   if (!picks.ok()) return picks.status();
   if (parsed.intent == Intent::kStack) return BuildStack(parsed, *std::move(picks), scene);
   return BuildPlacements(parsed, *picks, scene);
@@ -217,9 +354,15 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildStack(const Parse
     }
     if (bases.empty()) {
       return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the scene has no ",
-                                                        parsed.target.Summary(), " (scene: ", SceneInventory(scene),
+                                                        parsed.target.Description(), " (scene: ", SceneInventory(scene),
                                                         ")"));
     }
+    absl::StatusOr<Objects> narrowed = Narrow(parsed.target, bases, scene, picks.empty() ? nullptr : picks.front());
+    if (!narrowed.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("understood \"", parsed.Summary(), "\", but ", narrowed.status().message()));
+    }
+    bases = *std::move(narrowed);
     base = parsed.target.locations.empty() ? bases.front() : ByLocationWord(bases, parsed.target.locations);
   }
 
@@ -248,6 +391,19 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildStack(const Parse
       break;
     case StackOrder::kSceneOrder:
       break;
+  }
+  // "starting with the red block": it goes at the bottom; "ending with": on top.
+  for (const auto& [queries, to_front] : {std::pair{&parsed.starting_with, true}, std::pair{&parsed.ending_with, false}}) {
+    if (queries->empty()) continue;
+    Objects named, others;
+    for (const SceneObject* pick : picks) (Matches(*pick, queries->front()) ? named : others).push_back(pick);
+    if (named.empty()) {
+      return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the tower has no ",
+                                                        queries->front().Description(), " to ",
+                                                        to_front ? "start" : "end", " with"));
+    }
+    picks = to_front ? named : others;
+    picks.insert(picks.end(), (to_front ? others : named).begin(), (to_front ? others : named).end());
   }
   if (base == nullptr) {
     // No place named: the first block stays where it is and the tower grows on it.
@@ -283,10 +439,27 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildPlacements(const 
   std::set<const SceneObject*> used;
   std::vector<domain::Subtask> subtasks;
   std::vector<std::string> unplaced;
+  // Targets in the spatial relation the target phrase names ("the bowl next to the red block"); a bare
+  // "the nearest bowl" is narrowed per pick below.
+  const bool per_pick_relation = parsed.target.relation != Relation::kNone && parsed.target.reference.empty();
+  std::set<const SceneObject*> related;
+  if (parsed.target.relation != Relation::kNone && !per_pick_relation) {
+    Objects all_targets;
+    for (const SceneObject& object : scene.objects) {
+      if (Matches(object, parsed.target)) all_targets.push_back(&object);
+    }
+    absl::StatusOr<Objects> narrowed = Narrow(parsed.target, all_targets, scene, nullptr);
+    if (!narrowed.ok()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("understood \"", parsed.Summary(), "\", but ", narrowed.status().message()));
+    }
+    related.insert(narrowed->begin(), narrowed->end());
+  }
   for (const SceneObject* pick : picks) {
     Objects candidates;
     for (const SceneObject& object : scene.objects) {
       if (&object == pick || !Matches(object, parsed.target)) continue;
+      if (!related.empty() && related.count(&object) == 0) continue;
       if (std::find(picks.begin(), picks.end(), &object) != picks.end()) continue;
       if (object.category == ObjectCategory::kKitHole && parsed.target.label.empty() &&
           NormalizeLabel(object.label) != NormalizeLabel(pick->label)) {
@@ -297,6 +470,11 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildPlacements(const 
       if (parsed.color_relation == ColorRelation::kDifferent && same_color) continue;
       if (HoldsOne(object) && used.count(&object) > 0 && !one_definite_target) continue;
       candidates.push_back(&object);
+    }
+    if (per_pick_relation && !candidates.empty()) {
+      absl::StatusOr<Objects> narrowed = Narrow(parsed.target, candidates, scene, pick);
+      if (!narrowed.ok()) return narrowed.status();
+      candidates = *std::move(narrowed);
     }
     if (candidates.empty()) {
       unplaced.push_back(pick->id);
@@ -330,11 +508,66 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildPlacements(const 
   const bool skipping_allowed = parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit;
   if (subtasks.empty() || (!unplaced.empty() && !skipping_allowed)) {
     return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the scene has no ",
-                                                      subtasks.empty() ? "" : "free ", parsed.target.Summary(),
+                                                      subtasks.empty() ? "" : "free ", parsed.target.Description(),
                                                       " for ", absl::StrJoin(unplaced, ", "),
                                                       " (scene: ", SceneInventory(scene), ")"));
   }
-  return InferPlacementPrecedence(std::move(subtasks));
+  if (parsed.pick.count > 0 && (parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit)) {
+    if (static_cast<int>(subtasks.size()) < parsed.pick.count) {
+      return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but only ",
+                                                        subtasks.size(), " ", parsed.pick.Description(),
+                                                        subtasks.size() == 1 ? " has" : " have", " a ",
+                                                        parsed.target.Description(), " for the ",
+                                                        parsed.pick.count, " asked for"));
+    }
+    subtasks.resize(static_cast<size_t>(parsed.pick.count));
+  }
+  subtasks = InferPlacementPrecedence(std::move(subtasks));
+  RETURN_IF_ERROR(ApplyOrdering(parsed, scene, subtasks));
+  return subtasks;
+}
+
+absl::Status PlanBuilder::ApplyOrdering(const ParsedInstruction& parsed, const domain::SceneDescription& scene,
+                                        std::vector<domain::Subtask>& subtasks) const {
+  for (const auto& [queries, first] : {std::pair{&parsed.starting_with, true}, std::pair{&parsed.ending_with, false}}) {
+    if (queries->empty()) continue;
+    std::set<std::string> named;
+    for (const domain::Subtask& subtask : subtasks) {
+      for (const SceneObject& object : scene.objects) {
+        if (object.id == subtask.pick.object_id && Matches(object, queries->front())) named.insert(subtask.id);
+      }
+    }
+    if (named.empty()) {
+      return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but no subtask moves a ",
+                                                        queries->front().Description(), " to ",
+                                                        first ? "start" : "end", " with"));
+    }
+    // Earlier = the named ones (first) or the others (last); each later subtask without a predecessor among
+    // the later ones waits for every sink of the earlier ones.
+    auto earlier = [&](const domain::Subtask& subtask) { return (named.count(subtask.id) > 0) == first; };
+    std::set<std::string> has_successor;
+    for (const domain::Subtask& subtask : subtasks) {
+      for (const std::string& predecessor : subtask.predecessors) has_successor.insert(predecessor);
+    }
+    std::vector<std::string> sinks;
+    std::set<std::string> later_ids;
+    for (const domain::Subtask& subtask : subtasks) {
+      if (earlier(subtask) && has_successor.count(subtask.id) == 0) sinks.push_back(subtask.id);
+      if (!earlier(subtask)) later_ids.insert(subtask.id);
+    }
+    for (domain::Subtask& subtask : subtasks) {
+      if (earlier(subtask)) continue;
+      const bool root = std::none_of(subtask.predecessors.begin(), subtask.predecessors.end(),
+                                     [&](const std::string& id) { return later_ids.count(id) > 0; });
+      if (!root) continue;
+      for (const std::string& sink : sinks) {
+        if (std::find(subtask.predecessors.begin(), subtask.predecessors.end(), sink) == subtask.predecessors.end()) {
+          subtask.predecessors.push_back(sink);
+        }
+      }
+    }
+  }
+  return absl::OkStatus();
 }
 
 std::vector<domain::Subtask> InferPlacementPrecedence(std::vector<domain::Subtask> subtasks) {

@@ -1,5 +1,6 @@
 #include "services/subtask_generator/backends/rules/rules_backend.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -44,7 +45,8 @@ absl::StatusOr<std::unique_ptr<RulesBackend>> RulesBackend::Create(const RulesBa
           absl::StrCat("rules.shape_synonyms[\"", word, "\"] names \"", shape, "\", which is not in rules.shapes"));
     }
   }
-  for (const std::string* letters : {&config.horizontal_symmetry_letters, &config.vertical_symmetry_letters}) {
+  for (const std::string* letters : {&config.horizontal_symmetry_letters, &config.vertical_symmetry_letters,
+                                     &config.half_turn_symmetry_letters}) {
     for (char c : *letters) {
       if (!absl::ascii_isalpha(static_cast<unsigned char>(c))) {
         return absl::InvalidArgumentError(absl::StrCat("rules symmetry letter list \"", *letters, "\" has a non-letter"));
@@ -56,6 +58,9 @@ absl::StatusOr<std::unique_ptr<RulesBackend>> RulesBackend::Create(const RulesBa
   }
   if (!IsUnit(config.top_direction_x, config.top_direction_y)) {
     return absl::InvalidArgumentError("rules.top_direction is not a unit vector");
+  }
+  if (!(config.next_to_max_distance_m > 0.0)) {
+    return absl::InvalidArgumentError("rules.next_to_max_distance_m must be positive");
   }
   return std::unique_ptr<RulesBackend>(new RulesBackend(config));
 }
@@ -72,15 +77,62 @@ absl::StatusOr<SubtaskPlan> RulesBackend::GenerateSubtasks(const EncodedImage& /
   if (items.size() == 1) {
     ASSIGN_OR_RETURN(subtasks, builder_.Build(items.front(), scene));
   } else {
+    // Items of a list may depend on each other ("the red block on the blue block and the blue block ..."); items
+    // of a sequence wait for the group before them: every root of group g + 1 (no predecessor inside its group)
+    // waits for every sink of group g (no successor inside its group).
+    std::set<std::string> moved;
+    std::vector<int> group_of;  // per subtask
+    std::vector<std::vector<std::string>> own_predecessors;
     for (const ParsedInstruction& item : items) {
-      ASSIGN_OR_RETURN(std::vector<domain::Subtask> part, builder_.Build(item, scene));
+      ASSIGN_OR_RETURN(std::vector<domain::Subtask> part, builder_.Build(item, scene, moved));
+      std::map<std::string, std::string> renamed;
       for (domain::Subtask& subtask : part) {
-        subtask.id = absl::StrCat("s", subtasks.size() + 1);
+        const std::string id = absl::StrCat("s", subtasks.size() + 1);
+        renamed[subtask.id] = id;
+        subtask.id = id;
+        moved.insert(subtask.pick.object_id);
         subtasks.push_back(std::move(subtask));
+        group_of.push_back(item.sequence_group);
+      }
+      for (size_t i = subtasks.size() - part.size(); i < subtasks.size(); ++i) {
+        std::vector<std::string> predecessors;
+        for (const std::string& predecessor : subtasks[i].predecessors) predecessors.push_back(renamed[predecessor]);
+        own_predecessors.push_back(std::move(predecessors));
       }
     }
-    // Items of a list may depend on each other ("the red block on the blue block and the blue block ...").
     subtasks = InferPlacementPrecedence(std::move(subtasks));
+    std::map<std::string, int> group_by_id;
+    for (size_t i = 0; i < subtasks.size(); ++i) group_by_id[subtasks[i].id] = group_of[i];
+    for (size_t i = 0; i < subtasks.size(); ++i) {
+      for (const std::string& predecessor : own_predecessors[i]) {
+        auto& list = subtasks[i].predecessors;
+        if (std::find(list.begin(), list.end(), predecessor) == list.end()) list.push_back(predecessor);
+      }
+    }
+    const int last_group = group_of.empty() ? 0 : group_of.back();
+    for (int group = 1; group <= last_group; ++group) {
+      std::vector<std::string> sinks;
+      for (size_t i = 0; i < subtasks.size(); ++i) {
+        if (group_of[i] != group - 1) continue;
+        bool has_successor_in_group = false;
+        for (size_t j = 0; j < subtasks.size(); ++j) {
+          if (group_of[j] != group - 1) continue;
+          const auto& list = subtasks[j].predecessors;
+          if (std::find(list.begin(), list.end(), subtasks[i].id) != list.end()) has_successor_in_group = true;
+        }
+        if (!has_successor_in_group) sinks.push_back(subtasks[i].id);
+      }
+      for (size_t i = 0; i < subtasks.size(); ++i) {
+        if (group_of[i] != group) continue;
+        auto& list = subtasks[i].predecessors;
+        const bool root = std::none_of(list.begin(), list.end(),
+                                       [&](const std::string& id) { return group_by_id[id] == group; });
+        if (!root) continue;
+        for (const std::string& sink : sinks) {
+          if (std::find(list.begin(), list.end(), sink) == list.end()) list.push_back(sink);
+        }
+      }
+    }
     if (absl::Status valid = ValidatePlan(subtasks, scene); !valid.ok()) {
       return absl::InvalidArgumentError(
           absl::StrCat("instruction \"", instruction, "\" asks for an impossible plan: ", valid.message()));

@@ -47,6 +47,8 @@ struct RulesBackendConfig {
   // Letters symmetric about a horizontal (top-bottom mirror) axis and about a vertical (left-right) axis.
   std::string horizontal_symmetry_letters = "BCDEHIKOX";
   std::string vertical_symmetry_letters = "AHIMOTUVWXY";
+  // Letters that look the same upside down (turned by 180 degrees; sans-serif capitals).
+  std::string half_turn_symmetry_letters = "HINOSXZ";
   StackOrder stack_order = StackOrder::kLargestFirst;
   TargetChoice target_choice = TargetChoice::kSceneOrder;
   // Location words ("left", "top", ...): unit directions in the world xy plane. Default: as seen by someone
@@ -56,6 +58,9 @@ struct RulesBackendConfig {
   double left_direction_y = 1.0;
   double top_direction_x = 1.0;
   double top_direction_y = 0.0;
+  // "the blocks next to the red bowl" (plural): every candidate whose centre is within this distance of the
+  // reference's centre. A singular "next to" takes the nearest candidate whatever its distance.
+  double next_to_max_distance_m = 0.15;
 };
 
 // Config spellings: "largest_first", "nearest_first", "farthest_first", "scene_order"; "scene_order",
