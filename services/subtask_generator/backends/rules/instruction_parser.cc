@@ -286,6 +286,9 @@ std::string ObjectQuery::Description() const {
     words.push_back(RelationName(relation));
     words.push_back(reference.empty() ? "the target" : absl::StrCat("the ", reference.front().Description()));
   }
+  for (const ObjectQuery& alternative : alternatives) {
+    words.push_back(absl::StrCat("and ", alternative.Description()));
+  }
   for (const ObjectQuery& exception : excluded) {
     words.push_back(absl::StrCat("except the ", exception.Description()));
   }
@@ -349,7 +352,54 @@ std::vector<std::string> InstructionParser::Tokenize(absl::string_view instructi
   return words;
 }
 
-ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknown) const {
+ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknown, bool allow_and) const {
+  // Coordination: "the red and blue blocks", "the D and the X", "red, green and orange" (the comma is gone, so
+  // two colours in a row join too). Only before a relation or a modifier ("next to the red and blue bowls" is
+  // left to the reference's own phrase).
+  Words joined;
+  std::vector<Words> conjuncts(1);
+  bool coordinated = false;
+  for (size_t i = 0; i < words.size(); ++i) {
+    const std::string& word = words[i];
+    if (IsRelationToken(word) || (Prepositions().count(word) > 0 && !conjuncts.back().empty())) {
+      conjuncts.back().insert(conjuncts.back().end(), words.begin() + static_cast<long>(i), words.end());
+      break;
+    }
+    const bool colour_after_colour = colors_.count(word) > 0 && !conjuncts.back().empty() &&
+                                     colors_.count(conjuncts.back().back()) > 0;
+    if ((word == "and" || word == "or") && !conjuncts.back().empty() && i + 1 < words.size()) {
+      if (word == "and" && !allow_and) {
+        unknown->push_back("and");
+        continue;
+      }
+      conjuncts.emplace_back();
+      coordinated = true;
+      continue;
+    }
+    if (colour_after_colour) {
+      conjuncts.emplace_back();
+      coordinated = true;
+    }
+    conjuncts.back().push_back(word);
+  }
+  if (!coordinated) return ParseSimpleNounPhrase(words, unknown);
+  std::vector<ObjectQuery> parts;
+  for (const Words& conjunct : conjuncts) parts.push_back(ParseSimpleNounPhrase(conjunct, unknown));
+  const ObjectQuery& last = parts.back();
+  for (ObjectQuery& part : parts) {
+    if (part.categories.empty()) {
+      part.categories = last.categories;
+      part.noun = last.noun;
+    }
+    if (!part.HasContent()) unknown->push_back("and");
+    part.quantity = Quantity::kAll;
+  }
+  ObjectQuery query = parts.front();
+  query.alternatives.assign(parts.begin() + 1, parts.end());
+  return query;
+}
+
+ObjectQuery InstructionParser::ParseSimpleNounPhrase(const Words& words, Words* unknown) const {
   ObjectQuery query;
   bool plural = false;
   bool generic = false;
@@ -401,6 +451,30 @@ ObjectQuery InstructionParser::ParseNounPhrase(const Words& words, Words* unknow
         }
         break;
       }
+    }
+    // After the head noun only modifiers follow ("the hole on the left", "the kit hole of the same shape");
+    // another determiner or colour would be a second object phrase glued on: not understood, never absorbed.
+    if (head_seen && (word == "the" || word == "a" || word == "an" || word == "all" || word == "every" ||
+                      word == "each" || word == "some" || word == "any" || word == "another" ||
+                      colors_.count(word) > 0 || word == "others" || word == "rest")) {
+      const bool modifier_follows = word == "the" && (LocationWords().count(next) > 0 || FitWords().count(next) > 0 ||
+                                                      next == "same" || next == "kit" || next == "table");
+      if (!modifier_follows) {
+        for (size_t j = i; j < words.size(); ++j) {
+          if (words[j] != "the" && words[j] != "a" && words[j] != "an" && Fillers().count(words[j]) == 0) {
+            unknown->push_back(words[j]);
+            break;
+          }
+        }
+        break;
+      }
+    }
+    if (word == "first" && NumberWord(next) > 0) continue;  // "the first two blocks"
+    if (word == "everything" || word == "anything" || word == "else") {
+      generic = true;
+      query.quantity = Quantity::kAll;
+      if (word == "else") query.rest = true;
+      continue;
     }
     if (const int number = NumberWord(word); number > 0) {
       // "one" is a count before a noun or "of" ("one block", "one of the bowls"), else a pronoun ("the red one").
@@ -506,6 +580,8 @@ namespace {
 struct Segment {
   Words words;
   bool sequence_before = false;  // This segment waits for the one before it.
+  bool split_by_connective = false;  // Half of "Y after X" / "Y before X": never merged back.
+  std::string joiner;  // "and" or "then" when the segment began with it (restored when segments merge).
 };
 
 bool StartsWith(const Words& words, const Words& prefix) {
@@ -586,6 +662,9 @@ absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl:
   bool next_waits = false;  // The previous segment said "first" or "after ...".
   for (size_t i = 0; i < segments.size(); ++i) {
     Segment segment = std::move(segments[i]);
+    if (!segment.words.empty() && (segment.words[0] == "and" || segment.words[0] == "then")) {
+      segment.joiner = segment.words[0];
+    }
     if (StartsWith(segment.words, {"and"}) && !StartsWith(segment.words, {"and", "then"}) &&
         !StartsWith(segment.words, {"and", "finally"}) && !StartsWith(segment.words, {"and", "lastly"}) &&
         !StartsWith(segment.words, {"and", "last"}) && !IsOrderingModifier(segment.words)) {
@@ -605,6 +684,20 @@ absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl:
     }
     segment.sequence_before = later || next_waits || segment.sequence_before;
     next_waits = first;
+    // "..., red first" / "..., the blue one last": an ordering of the clause before.
+    if ((EndsWith(segment.words, {"first"}) || EndsWith(segment.words, {"last"})) && segment.words.size() > 1 &&
+        !ordered.empty()) {
+      const Words noun_phrase(segment.words.begin(), segment.words.end() - 1);
+      Words ignored;
+      if (!Parse(absl::StrJoin(noun_phrase, " ")).ok() && ParseNounPhrase(noun_phrase, &ignored).HasContent() &&
+          ignored.empty()) {
+        Words& previous = ordered.back().words;
+        previous.push_back(segment.words.back() == "first" ? "starting" : "ending");
+        previous.push_back("with");
+        previous.insert(previous.end(), noun_phrase.begin(), noun_phrase.end());
+        continue;
+      }
+    }
     if (EndsWith(segment.words, {"first"}) && segment.words.size() > 1) {
       segment.words.pop_back();
       next_waits = true;
@@ -636,11 +729,15 @@ absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl:
     for (const std::string connective : {"after", "before"}) {
       auto at = std::find(segment.words.begin() + 1, segment.words.end(), connective);
       if (split || at == segment.words.end() || at + 1 == segment.words.end()) continue;
-      Segment head{Words(segment.words.begin(), at), false};
-      Segment tail{Words(at + 1, segment.words.end()), false};
+      Segment head{Words(segment.words.begin(), at), false, true, ""};
+      Segment tail{Words(at + 1, segment.words.end()), false, true, ""};
       if (!Parse(absl::StrJoin(head.words, " ")).ok()) continue;
       absl::StatusOr<ParsedInstruction> tail_parsed = Parse(absl::StrJoin(tail.words, " "));
       if (!tail_parsed.ok()) tail_parsed = Parse(absl::StrCat("put ", absl::StrJoin(tail.words, " ")));
+      // "... after the letter E": a clause naming no place borrows the other one's (items loop below).
+      if (!tail_parsed.ok()) {
+        tail_parsed = ParseClause(absl::StrCat("put ", absl::StrJoin(tail.words, " ")), /*target_optional=*/true);
+      }
       if (!tail_parsed.ok()) continue;
       Segment& earlier = connective == "after" ? tail : head;
       Segment& later_one = connective == "after" ? head : tail;
@@ -657,7 +754,12 @@ absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl:
 
   // A leading vocative or filler ("robot, put ...", "into the blue zone, put ...") is no item of its own.
   const auto text_of = [](const Segment& segment) { return absl::StrJoin(segment.words, " "); };
-  while (ordered.size() >= 2 && !Parse(text_of(ordered[0])).ok()) {
+  while (ordered.size() >= 2 && !ordered[0].split_by_connective && !ordered[1].split_by_connective &&
+         !Parse(text_of(ordered[0])).ok()) {
+    // "put the blocks apart from the red and the blue ones in ...": the "and" goes back where it was.
+    if (ordered[1].joiner == "and" && !StartsWith(ordered[1].words, {"and"})) {
+      ordered[1].words.insert(ordered[1].words.begin(), "and");
+    }
     ordered[1].words.insert(ordered[1].words.begin(), ordered[0].words.begin(), ordered[0].words.end());
     ordered[1].sequence_before = ordered[0].sequence_before;
     ordered.erase(ordered.begin());
@@ -700,6 +802,20 @@ absl::StatusOr<std::vector<ParsedInstruction>> InstructionParser::ParseAll(absl:
         item = std::move(no_place);
       }
     }
+    // "put the letter B in the zone after the letter E": the earlier clause takes the later one's place.
+    if (!item.ok() && items.empty() && i + 1 < ordered.size()) {
+      absl::StatusOr<ParsedInstruction> no_place = ParseClause(absl::StrCat("put ", text), /*target_optional=*/true);
+      absl::StatusOr<ParsedInstruction> next = Parse(text_of(ordered[i + 1]));
+      if (no_place.ok() && next.ok() && !no_place->target.HasContent() && no_place->intent == Intent::kPlace) {
+        no_place->target = next->target;
+        no_place->color_relation = next->color_relation;
+        if (!next->target.color.empty() && next->target.color == next->pick.color) {
+          no_place->target.color.clear();
+          no_place->color_relation = ColorRelation::kSame;
+        }
+        item = std::move(no_place);
+      }
+    }
     if (!item.ok()) {
       if (first_error.ok()) first_error = item.status();
       break;
@@ -735,6 +851,30 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   if (words.empty()) return absl::InvalidArgumentError("instruction is empty");
   ParsedInstruction parsed;
   Words unknown;
+
+  // "one at a time", "one by one": a chain.
+  for (const Words& phrase : {Words{"one", "at", "a", "time"}, Words{"one", "by", "one"},
+                              Words{"one", "after", "another"}, Words{"one", "after", "the", "other"},
+                              Words{"in", "sequence"}, Words{"sequentially"}, Words{"in", "turn"}}) {
+    if (RemoveSequence(words, phrase)) parsed.one_at_a_time = true;
+  }
+  // "with the red block at the bottom" / "with the blue one on top": tower order.
+  for (const auto& [marker, bottom] :
+       std::vector<std::pair<Words, bool>>{{{"at", "the", "bottom"}, true}, {{"on", "the", "bottom"}, true},
+                                           {{"as", "the", "base"}, true},    {{"at", "the", "base"}, true},
+                                           {{"on", "top"}, false},           {{"at", "the", "top"}, false}}) {
+    auto at = std::search(words.begin(), words.end(), marker.begin(), marker.end());
+    if (at == words.end() || at + static_cast<long>(marker.size()) != words.end()) continue;  // only at the end
+    auto with = std::find(words.begin(), at, "with");
+    if (with == at || at - with > 7) continue;
+    Words phrase(with + 1, at);
+    Words phrase_unknown;
+    ObjectQuery query = ParseNounPhrase(phrase, &phrase_unknown);
+    if (!query.HasContent()) continue;
+    unknown.insert(unknown.end(), phrase_unknown.begin(), phrase_unknown.end());
+    (bottom ? parsed.starting_with : parsed.ending_with).push_back(std::move(query));
+    words.erase(with, words.end());
+  }
 
   // Ordering modifiers: "starting with the red one", "beginning with the blue block", "ending with ...".
   for (const auto& [marker, first] :
@@ -781,6 +921,10 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   ReplaceSequence(words, {"in", "to"}, {"into"});
   ReplaceSequence(words, {"on", "to"}, {"onto"});
   if (words.size() > 1 && words[0] == "i") words.erase(words.begin());
+  // "robot, I would like you to ...": the pronoun, not the letter I.
+  for (const std::string verb : {"want", "would", "need", "d", "like", "wish", "am", "m"}) {
+    ReplaceSequence(words, {"i", verb}, {verb});
+  }
 
   // Symmetry clause.
   for (size_t s = 0; s < words.size(); ++s) {
@@ -885,6 +1029,8 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   }
 
   MarkRelations(words);
+  // "match the blocks with the bowls", "pair each block with its bowl": "with" names the place.
+  if (Contains(words, "match") || Contains(words, "pair")) ReplaceSequence(words, {"with"}, {"to"});
 
   // Exceptions: "except (for) the red one", "but not the blue block", "other than", "apart from", "excluding",
   // "all but the red block", "all but one" (a count), "not the green one".
@@ -907,7 +1053,8 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
     } else if (w == "leaving" && next == "out") {
       marker_size = 2;
     } else if (w == "but" && (previous == "all" || previous == "every" || previous == "each" ||
-                              Plurals().count(previous) > 0)) {
+                              Plurals().count(previous) > 0 || next == "the" || next == "a" || next == "an" ||
+                              colors_.count(next) > 0 || NumberWord(next) > 0)) {
       marker_size = 1;
     } else if (w == "not" && (next == "the" || next == "a" || next == "any" || colors_.count(next) > 0)) {
       marker_size = 1;
@@ -916,8 +1063,8 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
     }
     if (marker_size == 0) continue;
     size_t stop = e + marker_size;
-    while (stop < words.size() && Prepositions().count(words[stop]) == 0 && Verbs().count(words[stop]) == 0 &&
-           !IsRelationToken(words[stop])) {
+    while (stop < words.size() && Prepositions().count(words[stop]) == 0 &&
+           (Verbs().count(words[stop]) == 0 || words[stop] == "and") && !IsRelationToken(words[stop])) {
       ++stop;
     }
     const Words phrase(words.begin() + static_cast<long>(e + marker_size), words.begin() + static_cast<long>(stop));
@@ -928,12 +1075,31 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
       stop = e + marker_size + 1;
       if (stop < words.size() && words[stop] == "of") ++stop;
     } else {
-      Words phrase_unknown;
-      ObjectQuery exception = ParseNounPhrase(phrase, &phrase_unknown);
-      unknown.insert(unknown.end(), phrase_unknown.begin(), phrase_unknown.end());
-      if (!exception.HasContent()) {
-        unknown.push_back(absl::StrCat(marker_text, phrase.empty() ? " what" : absl::StrCat(" ", absl::StrJoin(phrase, " "))));
-      } else {
+      // "except the red and the blue ones": one exception per item; the last item's noun is shared.
+      std::vector<Words> items(1);
+      for (const std::string& word : phrase) {
+        if ((word == "and" || word == "or" || word == "nor") && !items.back().empty()) {
+          items.emplace_back();
+        } else {
+          items.back().push_back(word);
+        }
+      }
+      std::vector<ObjectQuery> parsed_items;
+      for (const Words& item : items) {
+        Words phrase_unknown;
+        parsed_items.push_back(ParseNounPhrase(item, &phrase_unknown));
+        unknown.insert(unknown.end(), phrase_unknown.begin(), phrase_unknown.end());
+      }
+      for (ObjectQuery& exception : parsed_items) {
+        if (exception.categories.empty() && !parsed_items.back().categories.empty()) {
+          exception.categories = parsed_items.back().categories;
+          exception.noun = parsed_items.back().noun;
+        }
+        if (!exception.HasContent()) {
+          unknown.push_back(
+              absl::StrCat(marker_text, phrase.empty() ? " what" : absl::StrCat(" ", absl::StrJoin(phrase, " "))));
+          break;
+        }
         exceptions.push_back(std::move(exception));
       }
     }
@@ -951,10 +1117,25 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   for (const std::string& word : words) {
     if (FitWords().count(word) > 0) generic_match = true;
   }
+  // "fill the kit with the pieces": the pieces are what assembling moves anyway.
+  if (assemble) {
+    for (const Words& phrase : {Words{"with", "all", "the", "pieces"}, Words{"with", "the", "pieces"},
+                                Words{"with", "pieces"}, Words{"with", "the", "shapes"}, Words{"with", "its", "pieces"},
+                                Words{"with", "the", "parts"}}) {
+      RemoveSequence(words, phrase);
+    }
+  }
 
   // Mark verbs, drop fillers, pronouns and trailing clauses like "they fit in".
   Words cleaned;
-  for (const std::string& word : words) {
+  for (size_t w = 0; w < words.size(); ++w) {
+    const std::string& word = words[w];
+    // "the red and blue blocks": an "and" that joins no verb joins noun phrases.
+    if ((word == "and" || word == "or") && w + 1 < words.size() && Verbs().count(words[w + 1]) == 0 &&
+        !cleaned.empty() && cleaned.back() != kVerbMarker) {
+      cleaned.push_back(word);
+      continue;
+    }
     if (Verbs().count(word) > 0) {
       // "I want you to put": an infinitive's "to" is no place.
       if (!cleaned.empty() && cleaned.back() == "to") cleaned.pop_back();
@@ -1002,7 +1183,7 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
     if (!split) pick_words = std::move(flat);
   }
   parsed.pick = ParseNounPhrase(pick_words, &unknown);
-  parsed.target = ParseNounPhrase(target_words, &unknown);
+  parsed.target = ParseNounPhrase(target_words, &unknown, /*allow_and=*/false);
 
   // Ravens calls kit pieces "blocks": "put all the blocks inside the holes they fit in".
   if (parsed.target.categories.count(ObjectCategory::kKitHole) > 0 &&
@@ -1064,6 +1245,15 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
     parsed.pick.excluded = std::move(excluded);
     parsed.pick.leave_out = leave_out;
     return parsed;
+  }
+  // "put the pieces into the kit": into their holes.
+  if (parsed.target.categories == std::set<ObjectCategory>{ObjectCategory::kKit} && parsed.target.color.empty() &&
+      parsed.pick.categories.count(ObjectCategory::kKitPiece) > 0 && parsed.pick.label.empty() &&
+      parsed.pick.quantity == Quantity::kAll) {
+    parsed.target = ObjectQuery{};
+    parsed.target.categories = {ObjectCategory::kKitHole};
+    parsed.target.noun = "hole";
+    parsed.target.quantity = Quantity::kAll;
   }
   if (parsed.target.categories == std::set<ObjectCategory>{ObjectCategory::kKitHole} && parsed.target.label.empty() &&
       parsed.pick.quantity == Quantity::kAll && parsed.pick.label.empty() && parsed.pick.color.empty()) {

@@ -79,6 +79,9 @@ struct ObjectQuery {
   // The relation's reference object ("the red bowl" of "next to the red bowl"); empty for a bare "nearest",
   // which is relative to the instruction's target.
   std::vector<ObjectQuery> reference;
+  // "the red and blue blocks", "the D and the X", "the red, green and orange blocks": an object matching any
+  // alternative matches too (each alternative carries its own colour/label; the noun is shared).
+  std::vector<ObjectQuery> alternatives;
 
   // True when the phrase says anything about which objects it means.
   bool HasContent() const { return !categories.empty() || !color.empty() || !label.empty(); }
@@ -108,6 +111,8 @@ struct ParsedInstruction {
   // Clauses in sequence ("first ..., then ...", "after ...", "before ...", "finally ..."): items of one group
   // may run in any order; every item of group g + 1 waits for group g. Set by ParseAll; 0 for Parse.
   int sequence_group = 0;
+  // "one at a time", "one by one", "one after another": every subtask waits for the one before it.
+  bool one_at_a_time = false;
 
   // "stack [all block] on [green zone]": for error messages and logs.
   std::string Summary() const;
@@ -128,7 +133,10 @@ class InstructionParser {
 
  private:
   std::vector<std::string> Tokenize(absl::string_view instruction) const;
-  ObjectQuery ParseNounPhrase(const std::vector<std::string>& words, std::vector<std::string>* unknown) const;
+  // `allow_and`: "and" joins alternatives (pick phrases); in a place phrase it is a word not understood.
+  ObjectQuery ParseNounPhrase(const std::vector<std::string>& words, std::vector<std::string>* unknown,
+                              bool allow_and = true) const;
+  ObjectQuery ParseSimpleNounPhrase(const std::vector<std::string>& words, std::vector<std::string>* unknown) const;
   // Parse, optionally accepting a clause that names no place ("then the blue one": ParseAll supplies it).
   absl::StatusOr<ParsedInstruction> ParseClause(absl::string_view instruction, bool target_optional) const;
 

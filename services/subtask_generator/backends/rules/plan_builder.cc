@@ -58,6 +58,17 @@ std::string SceneInventory(const domain::SceneDescription& scene) {
 PlanBuilder::PlanBuilder(const RulesBackendConfig& config) : config_(config) {}
 
 bool PlanBuilder::Matches(const SceneObject& object, const ObjectQuery& query) const {
+  for (const ObjectQuery& exception : query.excluded) {
+    if (Matches(object, exception)) return false;
+  }
+  if (MatchesOne(object, query)) return true;
+  for (const ObjectQuery& alternative : query.alternatives) {
+    if (MatchesOne(object, alternative)) return true;
+  }
+  return false;
+}
+
+bool PlanBuilder::MatchesOne(const SceneObject& object, const ObjectQuery& query) const {
   if (!query.categories.empty() && query.categories.count(object.category) == 0) return false;
   if (!query.color.empty() && absl::AsciiStrToLower(object.color) != query.color) return false;
   // Zones are squares: "the green square" and "the green square zone" name one.
@@ -298,17 +309,17 @@ absl::StatusOr<PlanBuilder::Objects> PlanBuilder::SelectPicks(const ParsedInstru
   if (!parsed.pick.locations.empty() && !plural) {
     return Objects{ByLocationWord(candidates, parsed.pick.locations)};
   }
+  // With a colour relation or a kit, counts apply to what can be placed (BuildPlacements).
+  const bool count_after_placing =
+      parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit;
   if (plural) {
-    if (parsed.pick.leave_out > 0) {
+    if (parsed.pick.leave_out > 0 && !count_after_placing) {
       if (static_cast<int>(candidates.size()) <= parsed.pick.leave_out) {
         return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but the scene has only ",
                                                           candidates.size(), " ", parsed.pick.Description()));
       }
       candidates.resize(candidates.size() - static_cast<size_t>(parsed.pick.leave_out));
     }
-    // With a colour relation or a kit, the count applies to what can be placed (BuildPlacements).
-    const bool count_after_placing =
-        parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit;
     if (parsed.pick.count > 0 && !count_after_placing) {
       if (static_cast<int>(candidates.size()) < parsed.pick.count) {
         return absl::FailedPreconditionError(absl::StrCat(
@@ -522,8 +533,23 @@ absl::StatusOr<std::vector<domain::Subtask>> PlanBuilder::BuildPlacements(const 
     }
     subtasks.resize(static_cast<size_t>(parsed.pick.count));
   }
+  if (parsed.pick.leave_out > 0 && (parsed.color_relation != ColorRelation::kNone || parsed.intent == Intent::kAssembleKit)) {
+    if (static_cast<int>(subtasks.size()) <= parsed.pick.leave_out) {
+      return absl::FailedPreconditionError(absl::StrCat("understood \"", parsed.Summary(), "\", but only ",
+                                                        subtasks.size(), " ", parsed.pick.Description(),
+                                                        " can be placed, none is left after leaving out ",
+                                                        parsed.pick.leave_out));
+    }
+    subtasks.resize(subtasks.size() - static_cast<size_t>(parsed.pick.leave_out));
+  }
   subtasks = InferPlacementPrecedence(std::move(subtasks));
   RETURN_IF_ERROR(ApplyOrdering(parsed, scene, subtasks));
+  if (parsed.one_at_a_time) {
+    for (size_t i = 1; i < subtasks.size(); ++i) {
+      auto& list = subtasks[i].predecessors;
+      if (std::find(list.begin(), list.end(), subtasks[i - 1].id) == list.end()) list.push_back(subtasks[i - 1].id);
+    }
+  }
   return subtasks;
 }
 

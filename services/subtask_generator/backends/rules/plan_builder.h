@@ -66,6 +66,8 @@ class PlanBuilder {
 
   // Category, colour, label and exceptions (not relations: they need the scene, see Narrow).
   bool Matches(const domain::SceneObject& object, const ObjectQuery& query) const;
+  // The query alone, without its alternatives.
+  bool MatchesOne(const domain::SceneObject& object, const ObjectQuery& query) const;
   // `candidates` narrowed by the query's spatial relation; `implicit_reference` stands in for a bare "nearest".
   // FAILED_PRECONDITION when the reference is missing or ambiguous, or nothing stands in that relation.
   absl::StatusOr<Objects> Narrow(const ObjectQuery& query, Objects candidates, const domain::SceneDescription& scene,
