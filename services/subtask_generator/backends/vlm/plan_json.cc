@@ -4,8 +4,10 @@
 #include <map>
 #include <set>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/status/status_macros.h"
 #include "services/subtask_generator/object_refs.h"
 
 namespace exs2d::subtask {
@@ -66,9 +68,16 @@ nlohmann::json PlanResponseFormat(const domain::SceneDescription& scene) {
                  {"predecessors", {{"type", "array"}, {"items", {{"type", "string"}}}}}}},
                {"required", {"id", "text", "pick", "target", "predecessors"}},
                {"additionalProperties", false}};
+  // A refusal names the word the model could not follow (or what the scene lacks); null when it plans.
+  json refusal = {{"type", "object"},
+                  {"properties", {{"word", {{"type", "string"}}}, {"reason", {{"type", "string"}}}}},
+                  {"required", {"word", "reason"}},
+                  {"additionalProperties", false}};
   json schema = {{"type", "object"},
-                 {"properties", {{"subtasks", {{"type", "array"}, {"items", std::move(item)}}}}},
-                 {"required", {"subtasks"}},
+                 {"properties",
+                  {{"subtasks", {{"type", "array"}, {"items", std::move(item)}}},
+                   {"refusal", {{"anyOf", json::array({json{{"type", "null"}}, std::move(refusal)})}}}}},
+                 {"required", {"subtasks", "refusal"}},
                  {"additionalProperties", false}};
   return ResponseFormat("subtask_plan", std::move(schema));
 }
@@ -152,6 +161,20 @@ absl::StatusOr<std::vector<domain::Subtask>> ReadPlan(const nlohmann::json& answ
     subtasks.push_back(std::move(subtask));
   }
   return subtasks;
+}
+
+absl::StatusOr<std::optional<PlanRefusal>> ReadRefusal(const json& answer) {
+  if (!answer.is_object()) return absl::InvalidArgumentError("the answer is not a JSON object");
+  const auto refusal = answer.find("refusal");
+  if (refusal == answer.end() || refusal->is_null()) return std::optional<PlanRefusal>();
+  if (!refusal->is_object()) return absl::InvalidArgumentError("\"refusal\" is neither null nor an object");
+  PlanRefusal out;
+  ASSIGN_OR_RETURN(out.word, ReadString(*refusal, "word", "refusal"));
+  if (absl::StripAsciiWhitespace(out.word).empty()) return absl::InvalidArgumentError("refusal.word is empty");
+  if (refusal->contains("reason")) {
+    ASSIGN_OR_RETURN(out.reason, ReadString(*refusal, "reason", "refusal"));
+  }
+  return std::optional<PlanRefusal>(std::move(out));
 }
 
 absl::StatusOr<std::vector<domain::Subtask>> ReadPrecedence(const nlohmann::json& answer,

@@ -3,13 +3,15 @@
 // subtasks. The readers trust nothing: every field is type-checked and every problem is reported.
 //
 // Plan answer:        {"subtasks": [{"id": "s1", "text": "...", "pick": "<object id>", "target": "<object id>",
-//                                    "predecessors": ["..."]}]}
+//                                    "predecessors": ["..."]}], "refusal": null}
+// Refusal answer:     {"subtasks": [], "refusal": {"word": "heavy", "reason": "no object is said to be heavy"}}
 // Precedence answer:  {"subtasks": [{"id": "s1", "predecessors": ["..."]}]}
 //
 // Pure functions, thread-safe; no exception escapes. Errors: INVALID_ARGUMENT naming the offending field.
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_VLM_PLAN_JSON_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_VLM_PLAN_JSON_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +37,15 @@ std::string SubtasksForPrompt(const std::vector<domain::Subtask>& subtasks);
 // caller runs ValidatePlan for ids, predecessors, cycles and objects.
 absl::StatusOr<std::vector<domain::Subtask>> ReadPlan(const nlohmann::json& answer,
                                                       const domain::SceneDescription& scene);
+
+// The model's refusal: the word it could not follow (or what the scene lacks) and why.
+struct PlanRefusal {
+  std::string word;
+  std::string reason;
+};
+
+// The refusal of a plan answer; empty when "refusal" is absent or null. INVALID_ARGUMENT for a malformed one.
+absl::StatusOr<std::optional<PlanRefusal>> ReadRefusal(const nlohmann::json& answer);
 
 // `subtasks` with predecessors from a precedence answer. Every input id must appear exactly once and only
 // known ids may appear.

@@ -115,7 +115,10 @@ absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& ima
                                               {"objects", ObjectsForPrompt(scene)}}),
                             image));
   std::vector<domain::Subtask> subtasks;
+  std::optional<PlanRefusal> refusal;
   const AcceptFunction accept = [&](const json& answer) -> absl::Status {
+    ASSIGN_OR_RETURN(refusal, ReadRefusal(answer));
+    if (refusal.has_value()) return absl::OkStatus();
     ASSIGN_OR_RETURN(std::vector<domain::Subtask> read, ReadPlan(answer, scene));
     RETURN_IF_ERROR(ValidatePlan(read, scene));
     subtasks = std::move(read);
@@ -124,6 +127,12 @@ absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& ima
   std::string raw_text;
   const absl::Status status =
       Converse(std::move(messages), PlanResponseFormat(scene), "subtasks", accept, deadline, &raw_text);
+  if (status.ok() && refusal.has_value()) {
+    // The model's refusal is the instruction's fault, as the rules backend's: no repair, no fallback.
+    return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\" is not understood: the model "
+                                                   "refused it over the word \"", refusal->word, "\"",
+                                                   refusal->reason.empty() ? "" : absl::StrCat(": ", refusal->reason)));
+  }
   if (status.ok()) {
     SubtaskPlan plan;
     plan.subtasks = std::move(subtasks);

@@ -434,5 +434,62 @@ TEST_F(VlmBackendTest, CreateRejectsBadConfig) {
   EXPECT_EQ(VlmBackend::Create(config).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+// Issue 20: the prompt carries quantities, sequencing as predecessors and refusals; the schema lets the model
+// refuse; a refusal is INVALID_ARGUMENT naming the word, with no repair round and no rules fallback.
+TEST_F(VlmBackendTest, PromptAndSchemaAskForQuantitiesSequencingAndRefusals) {
+  Script({Ok(GoodPlan())});
+  ASSERT_TRUE(Generate().ok());
+  const std::vector<json> bodies = Bodies();
+  ASSERT_EQ(bodies.size(), 1u);
+  const std::string system = bodies[0]["messages"][0]["content"].get<std::string>();
+  EXPECT_THAT(system, HasSubstr("\"two of the blocks\" is exactly two subtasks"));
+  EXPECT_THAT(system, HasSubstr("\"first A, then B\""));
+  EXPECT_THAT(system, HasSubstr("starting with the red one"));
+  EXPECT_THAT(system, HasSubstr("except the red one"));
+  EXPECT_THAT(system, HasSubstr("a refusal naming that word"));
+  const json& schema = bodies[0]["response_format"]["json_schema"]["schema"];
+  EXPECT_THAT(schema["required"], ::testing::UnorderedElementsAre("subtasks", "refusal"));
+  const json& refusal = schema["properties"]["refusal"]["anyOf"];
+  ASSERT_EQ(refusal.size(), 2u);
+  EXPECT_EQ(refusal[0]["type"], "null");
+  EXPECT_THAT(refusal[1]["required"], ::testing::UnorderedElementsAre("word", "reason"));
+}
+
+TEST_F(VlmBackendTest, SequencingPredecessorsFromTheModelArePassedOn) {
+  Script({Ok(PlanJson({{"s1", "block_red", "bowl_red"}, {"s2", "block_blue", "bowl_blue"}}, {{}, {"s1"}}))});
+  const auto plan = Backend()->GenerateSubtasks(Observation(), testing::BowlScene(),
+                                                "first put the red block in the red bowl, then the blue one",
+                                                absl::Now() + absl::Seconds(30));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->subtasks.size(), 2u);
+  EXPECT_THAT(plan->subtasks[1].predecessors, ElementsAre("s1"));
+}
+
+TEST_F(VlmBackendTest, ARefusalInTheReplyIsInvalidArgumentNamingTheWord) {
+  const std::string refusal =
+      json{{"subtasks", json::array()}, {"refusal", {{"word", "heavy"}, {"reason", "no block is said to be heavy"}}}}
+          .dump();
+  for (bool fallback : {false, true}) {
+    Script({Ok(refusal), Ok(GoodPlan())});
+    const size_t before = server_->requests().size();
+    const auto plan = Backend(fallback)->GenerateSubtasks(Observation(), testing::BowlScene(),
+                                                          "put the heavy blocks in the bowls",
+                                                          absl::Now() + absl::Seconds(30));
+    EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument) << "fallback=" << fallback;
+    EXPECT_THAT(plan.status().message(), HasSubstr("\"heavy\""));
+    EXPECT_THAT(plan.status().message(), HasSubstr("no block is said to be heavy"));
+    EXPECT_EQ(server_->requests().size(), before + 1) << "a refusal gets no repair round";
+  }
+}
+
+TEST_F(VlmBackendTest, AMalformedRefusalIsRepaired) {
+  Script({Ok(json{{"subtasks", json::array()}, {"refusal", {{"word", 7}}}}.dump()), Ok(GoodPlan())});
+  const auto plan = Generate();
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  const std::vector<json> bodies = Bodies();
+  ASSERT_EQ(bodies.size(), 2u);
+  EXPECT_THAT(bodies[1]["messages"].back()["content"].get<std::string>(), HasSubstr("refusal.word"));
+}
+
 }  // namespace
 }  // namespace exs2d::subtask
