@@ -11,6 +11,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/domain/subtask.h"
 #include "sim/tasks/episode.h"
+#include "sim/tasks/task_registry.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
@@ -169,6 +170,57 @@ TEST_F(SimScenesTest, SeatedPiecesKeepTheirHolesForLocationWords) {
 
 // Defect class: spurious zones (a bowl's floor around the block inside it, shaded faces of blocks, the kit)
 // and unrecognised objects. With every object at its goal, the scene holds exactly the episode's zones.
+// Issue 20 point 4c: on symmetric-letters train seeds 335 and 1168 (found by exs2d_grounding_sim_bench over
+// seeds 0-399 and 1000-1199) the brown zone was never detected. Every palette colour either split uses must be
+// found as a zone: for each split and each of its colours, the first seeds whose zone has that colour, in the
+// two zone families.
+TEST_F(SimScenesTest, AZoneOfEveryPaletteColourIsFoundOnBothSplits) {
+  struct Case {
+    std::string family;
+    int seed;
+    tasks::Split split;
+  };
+  std::vector<Case> cases = {{"symmetric-letters", 335, tasks::Split::kTrain},
+                             {"symmetric-letters", 1168, tasks::Split::kTrain}};
+  for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+    for (const std::string family : {"symmetric-letters", "stack-blocks-in-zone"}) {
+      std::set<std::string> seen;
+      for (int seed = 0; seed < 60 && seen.size() < 7; ++seed) {
+        auto family_ptr = tasks::CreateTaskFamily(family);
+        ASSERT_TRUE(family_ptr.ok());
+        tasks::GenerateOptions options;
+        options.seed = seed;
+        options.split = split;
+        auto episode = (*family_ptr)->Generate(options);
+        ASSERT_TRUE(episode.ok()) << episode.status();
+        for (const tasks::TaskObject& o : episode->objects) {
+          if (o.category == ObjectCategory::kZone && seen.insert(o.color).second) cases.push_back({family, seed, split});
+        }
+      }
+      EXPECT_EQ(seen.size(), 7u) << family << " " << tasks::SplitName(split) << ": every split colour as a zone";
+    }
+  }
+  std::set<std::string> colours;
+  for (const Case& c : cases) {
+    auto episode = scene_->Reset(c.family, c.seed, c.split);
+    ASSERT_TRUE(episode.ok()) << episode.status();
+    std::string zone_color;
+    for (const tasks::TaskObject& o : episode->objects) {
+      if (o.category == ObjectCategory::kZone) zone_color = o.color;
+    }
+    auto described = DescribeNow();
+    ASSERT_TRUE(described.ok()) << described.status();
+    int found = 0;
+    for (const domain::SceneObject& o : described->scene.objects) {
+      found += o.category == ObjectCategory::kZone && o.color == zone_color;
+    }
+    EXPECT_EQ(found, 1) << c.family << " " << tasks::SplitName(c.split) << " seed " << c.seed << ": the " << zone_color
+                        << " zone; seen: " << described->scene.text;
+    colours.insert(zone_color);
+  }
+  EXPECT_EQ(colours.size(), 11u) << "every palette colour";
+}
+
 TEST_F(SimScenesTest, NoSpuriousZonesWhenObjectsAreAtTheirGoals) {
   for (const std::string family : {"blocks-in-bowls", "stack-blocks-in-zone", "assemble-kit"}) {
     for (int seed : {1, 2, 3}) {

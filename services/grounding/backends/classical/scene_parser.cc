@@ -343,7 +343,15 @@ void SceneParser::FindKits(ParsedScene& scene, cv::Mat& used) const {
 void SceneParser::FindZones(ParsedScene& scene, cv::Mat& used) const {
   const HeightmapGeometry& geometry = scene.heightmap.geometry;
   const double pixel = geometry.pixel_size_m();
-  const cv::Mat thin = (scene.heightmap.height < config_.zone_max_height_m) & (used == 0);
+  // The shaded side faces of a standing object are low cells at its rim, in a darker shade of its colour that
+  // can read as another palette colour (a yellow letter's as brown). They are never part of a flat marking:
+  // grouped with a zone's outline of that colour they bent its rectangle, and the zone was lost (issue 20,
+  // symmetric-letters train seeds 335 and 1168). Cells within 2 px of anything taller than a marking are left
+  // out; a zone's outline loses at most that much where an object stands on it.
+  cv::Mat near_standing;
+  cv::dilate(scene.heightmap.height >= config_.zone_max_height_m, near_standing,
+             cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+  const cv::Mat thin = (scene.heightmap.height < config_.zone_max_height_m) & (used == 0) & ~near_standing;
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(9, 9));
   for (int color = 0; color < palette_.size(); ++color) {
     const cv::Mat pixels = (scene.color_class == color) & thin;
