@@ -20,6 +20,8 @@ absl::StatusOr<SubtaskGeneratorConfig> ReadConfig(ConfigReader& reader) {
                    reader.GetString("rules.vertical_symmetry_letters", rules.vertical_symmetry_letters));
   ASSIGN_OR_RETURN(rules.half_turn_symmetry_letters,
                    reader.GetString("rules.half_turn_symmetry_letters", rules.half_turn_symmetry_letters));
+  ASSIGN_OR_RETURN(rules.next_to_max_distance_m,
+                   reader.GetDouble("rules.next_to_max_distance_m", 0.001, 10, rules.next_to_max_distance_m));
   ASSIGN_OR_RETURN(std::string stack_order,
                    reader.GetString("rules.stack_order", std::string(StackOrderName(rules.stack_order))));
   absl::StatusOr<StackOrder> parsed_order = ParseStackOrder(stack_order);
