@@ -19,6 +19,8 @@
 #include "absl/strings/str_cat.h"
 #include "common/server/authenticated_service.h"
 #include "common/server/token_authenticator.h"
+#include "common/server/validating_service.h"
+#include "common/validation/exs2d_request_limits.h"
 
 namespace exs2d {
 namespace {
@@ -99,12 +101,18 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
       return absl::InvalidArgumentError("server: a service binding has no service or no name");
     }
     names.push_back(binding.full_name);
+    // Every request is checked against the project's bounds before the service sees it (validating_service.h).
+    absl::StatusOr<std::unique_ptr<ValidatingService>> validated = ValidatingService::Create(
+        binding.service, binding.full_name, validation::Exs2dRequestValidator());
+    if (!validated.ok()) return validated.status();
+    grpc::Service* service = validated->get();
+    runner->wrappers_.push_back(*std::move(validated));
     if (authenticator == nullptr) {
-      to_register.push_back(binding.service);
+      to_register.push_back(service);
       continue;
     }
     absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped =
-        AuthenticatedService::Create(binding.service, binding.full_name, authenticator, binding.open_methods);
+        AuthenticatedService::Create(service, binding.full_name, authenticator, binding.open_methods);
     if (!wrapped.ok()) return wrapped.status();
     to_register.push_back(wrapped->get());
     runner->wrappers_.push_back(*std::move(wrapped));

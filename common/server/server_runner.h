@@ -1,6 +1,8 @@
 // Runs one ExS2D gRPC server the way every service must (DESIGN.md §8, §9):
 //   - listens on config.ListenAddress(); port 0 picks a free port, reported by port();
 //   - optional TLS / mutual TLS from PEM files, optional bearer-token auth (AuthenticatedService);
+//   - every request checked against the project's bounds before its handler runs (ValidatingService with
+//     validation::Exs2dRequestValidator(): INVALID_ARGUMENT naming the field);
 //   - message size limits, max connection age + grace (k8s: clients reconnect and see new replicas),
 //     keepalive pings, and client keepalive pings down to 10 s accepted;
 //   - grpc.health.v1.Health (HealthService): "" and every service NOT_SERVING until SetServing(true); health
@@ -94,7 +96,7 @@ class ServerRunner final {
   ServerRunner() = default;
 
   ServerConfig config_;
-  std::vector<std::unique_ptr<grpc::Service>> wrappers_;  // AuthenticatedService per bound service
+  std::vector<std::unique_ptr<grpc::Service>> wrappers_;  // ValidatingService (+ AuthenticatedService) per service
   std::unique_ptr<HealthService> health_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

@@ -16,7 +16,7 @@ exs2d_cc_binary(NAME orchestrator
     spdlog::spdlog absl::strings)
 
 exs2d_cc_test(AREA orchestrator NAME service SRCS test/orchestrator_service_test.cc
-  DEPS exs2d::orchestrator::loop)
+  DEPS exs2d::orchestrator::loop exs2d::common::server)
 
 exs2d_cc_test(AREA orchestrator NAME task_runner SRCS test/task_runner_test.cc
   DEPS exs2d::orchestrator::loop exs2d::common::image absl::strings absl::synchronization)

@@ -9,6 +9,7 @@
 #include "services/orchestrator/event_log.h"
 #include "services/orchestrator/orchestrator_service.h"
 #include "services/orchestrator/store/task_store.h"
+#include "services/orchestrator/store/task_store_config.h"
 #include "services/orchestrator/task_manager.h"
 #include "spdlog/spdlog.h"
 
@@ -17,6 +18,7 @@ namespace {
 
 struct OrchestratorConfig {
   std::string store_path;
+  TaskStoreOptions store_options;
   std::string cell_id;
   bool cell_simulated = true;
   ChannelOptions arm_gateway;
@@ -29,6 +31,7 @@ struct OrchestratorConfig {
 absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   OrchestratorConfig config;
   ASSIGN_OR_RETURN(config.store_path, reader.GetString("store.path", std::string("exs2d-tasks.db")));
+  ASSIGN_OR_RETURN(config.store_options, ReadTaskStoreOptions(reader));
   ASSIGN_OR_RETURN(config.cell_id, reader.GetString("cell.id", std::string("sim_default")));
   ASSIGN_OR_RETURN(config.cell_simulated, reader.GetBool("cell.simulated", true));
   ASSIGN_OR_RETURN(config.arm_gateway,
@@ -81,7 +84,7 @@ int Main(int argc, char** argv) {
   service.ExitIfError(config.status());
   service.CheckAllKeysUsed();
 
-  absl::StatusOr<std::unique_ptr<TaskStore>> store = TaskStore::Open(config->store_path);
+  absl::StatusOr<std::unique_ptr<TaskStore>> store = TaskStore::Open(config->store_path, config->store_options);
   service.ExitIfError(store.status());
   // Tasks that were running when the last process stopped: record them as INTERRUPTED and stop the cell.
   absl::StatusOr<std::vector<std::string>> interrupted =

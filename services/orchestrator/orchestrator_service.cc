@@ -16,9 +16,6 @@ bool Terminal(v1::TaskStatus status) {
          status == v1::TASK_STATUS_CANCELLED || status == v1::TASK_STATUS_INTERRUPTED;
 }
 
-constexpr size_t kMaxInstructionBytes = 4096;
-constexpr size_t kMaxClientRequestIdBytes = 256;
-
 }  // namespace
 
 std::string RandomTaskId() {
@@ -29,13 +26,6 @@ std::string RandomTaskId() {
 absl::Status ValidateExecuteTaskRequest(const v1::ExecuteTaskRequest& request) {
   if (request.instruction().empty() && !request.has_sim_episode()) {
     return absl::InvalidArgumentError("instruction: required unless sim_episode is set");
-  }
-  if (request.instruction().size() > kMaxInstructionBytes) {
-    return absl::InvalidArgumentError(absl::StrCat("instruction: at most ", kMaxInstructionBytes, " bytes"));
-  }
-  if (request.client_request_id().size() > kMaxClientRequestIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("client_request_id: at most ", kMaxClientRequestIdBytes, " bytes"));
   }
   if (request.has_sim_episode()) {
     if (request.sim_episode().family().empty()) {
@@ -200,6 +190,12 @@ grpc::Status OrchestratorServiceImpl::CancelTask(grpc::ServerContext*, const v1:
     }
     seen = now->last_sequence();
   }
+}
+
+grpc::Status OrchestratorServiceImpl::DeleteTask(grpc::ServerContext*, const v1::DeleteTaskRequest* request,
+                                                 v1::DeleteTaskResponse*) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  return ToGrpcStatus(store_->DeleteTask(request->task_id()));
 }
 
 }  // namespace exs2d::orchestrator

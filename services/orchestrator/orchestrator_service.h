@@ -6,6 +6,8 @@
 // Every task that got an id streams TaskAccepted first and TaskFinished last: a task a busy hardware cell
 // refuses is stored FAILED with those two events, which ExecuteTask streams before ending FAILED_PRECONDITION.
 //
+// Store: ListTasks pages by bytes as well as count, DeleteTask removes finished tasks (TaskStore).
+//
 // Thread-safety: gRPC calls methods concurrently; all state is in the thread-safe store, event log and manager.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_ORCHESTRATOR_SERVICE_H_
 #define EXS2D_SERVICES_ORCHESTRATOR_ORCHESTRATOR_SERVICE_H_
@@ -41,6 +43,9 @@ class OrchestratorServiceImpl final : public v1::OrchestratorService::Service {
                          v1::ListTasksResponse* response) override;
   grpc::Status CancelTask(grpc::ServerContext* context, const v1::CancelTaskRequest* request,
                           v1::CancelTaskResponse* response) override;
+  // Deletes a finished task (TaskStore::DeleteTask): FAILED_PRECONDITION while queued or running.
+  grpc::Status DeleteTask(grpc::ServerContext* context, const v1::DeleteTaskRequest* request,
+                          v1::DeleteTaskResponse* response) override;
 
  private:
   // Writes events of `task_id` after `after_sequence` through `write` until the task finishes or the client
@@ -54,7 +59,9 @@ class OrchestratorServiceImpl final : public v1::OrchestratorService::Service {
   TaskIdGenerator ids_;
 };
 
-// INVALID_ARGUMENT naming the field for a malformed ExecuteTaskRequest.
+// INVALID_ARGUMENT naming the field for an ExecuteTaskRequest that makes no sense (required fields, unknown
+// enum values, ranges). Sizes and finiteness are checked before the handler by the server's request validator
+// (common/validation, installed by ServerRunner).
 absl::Status ValidateExecuteTaskRequest(const v1::ExecuteTaskRequest& request);
 
 }  // namespace exs2d::orchestrator

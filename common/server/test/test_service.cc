@@ -18,6 +18,7 @@ using exs2d::common::test::v1::SumResponse;
 grpc::Status TestServiceImpl::Echo(grpc::ServerContext* /*context*/, const EchoRequest* request,
                                    EchoResponse* response) {
   ++handled_calls_;
+  last_unknown_field_bytes_ = request->GetReflection()->GetUnknownFields(*request).SpaceUsedExcludingSelfLong();
   response->set_message(request->message());
   response->set_server_id(server_id_);
   return grpc::Status::OK;

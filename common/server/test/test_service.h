@@ -6,6 +6,7 @@
 #define EXS2D_COMMON_SERVER_TEST_TEST_SERVICE_H_
 
 #include <atomic>
+#include <cstddef>
 #include <string>
 
 #include "absl/synchronization/notification.h"
@@ -23,6 +24,8 @@ class TestServiceImpl final : public exs2d::common::test::v1::TestService::Servi
   void ReleaseBlocked() { block_release_.Notify(); }
   // Calls that reached the handlers (auth failures never do).
   int handled_calls() const { return handled_calls_.load(); }
+  // Bytes of unknown fields the last Echo request carried when it reached the handler.
+  size_t last_unknown_field_bytes() const { return last_unknown_field_bytes_.load(); }
   int idempotent_attempts() const { return idempotent_attempts_.load(); }
   int non_idempotent_attempts() const { return non_idempotent_attempts_.load(); }
 
@@ -47,6 +50,7 @@ class TestServiceImpl final : public exs2d::common::test::v1::TestService::Servi
   absl::Notification block_entered_;
   absl::Notification block_release_;
   std::atomic<int> handled_calls_{0};
+  std::atomic<size_t> last_unknown_field_bytes_{0};
   std::atomic<int> idempotent_attempts_{0};
   std::atomic<int> non_idempotent_attempts_{0};
 };

@@ -2,7 +2,9 @@
 
 #include <sqlite3.h>
 
+#include <set>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/numbers.h"
@@ -69,6 +71,7 @@ class Statement {
     return data == nullptr ? std::string() : std::string(static_cast<const char*>(data), size);
   }
   int64_t ColumnInt(int column) { return sqlite3_column_int64(stmt_, column); }
+  sqlite3_stmt* raw() { return stmt_; }
   std::string ColumnText(int column) {
     const unsigned char* text = sqlite3_column_text(stmt_, column);
     return text == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(text));
@@ -110,7 +113,13 @@ absl::Status ParsePageToken(const std::string& token, int64_t* create_time_us, s
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& path) {
+absl::StatusOr<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& path, TaskStoreOptions options) {
+  if (options.max_page_bytes <= 0 || options.max_database_bytes < 0 || options.retention.max_tasks < 0 ||
+      options.retention.max_bytes < 0 || options.retention.max_age <= absl::ZeroDuration()) {
+    return absl::InvalidArgumentError(
+        "task store: max_page_bytes must be positive; max_database_bytes, retention.max_tasks and "
+        "retention.max_bytes not negative; retention.max_age positive");
+  }
   sqlite3* db = nullptr;
   const int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE |
                                                         SQLITE_OPEN_FULLMUTEX, nullptr);
@@ -120,7 +129,7 @@ absl::StatusOr<std::unique_ptr<TaskStore>> TaskStore::Open(const std::string& pa
     return absl::UnavailableError(absl::StrCat("cannot open task store \"", path, "\": ", message));
   }
   sqlite3_busy_timeout(db, 5000);
-  std::unique_ptr<TaskStore> store(new TaskStore(db));
+  std::unique_ptr<TaskStore> store(new TaskStore(db, options));
   absl::MutexLock lock(&store->mutex_);
   // WAL keeps readers (other processes, backups) off the writer's path; NORMAL sync is durable across
   // process crashes, which is what a restarted orchestrator needs.
@@ -155,6 +164,16 @@ absl::StatusOr<CreateTaskResult> TaskStore::CreateTask(const std::string& task_i
     if (find.Step() == SQLITE_ROW) {
       ASSIGN_OR_RETURN(v1::Task existing, ParseTask(find.ColumnBlob(0)));
       return CreateTaskResult{std::move(existing), false};
+    }
+  }
+  RETURN_IF_ERROR(ApplyRetentionLocked(now).status());
+  if (options_.max_database_bytes > 0) {
+    ASSIGN_OR_RETURN(const int64_t used, DatabaseBytesLocked());
+    if (used >= options_.max_database_bytes) {
+      return absl::ResourceExhaustedError(absl::StrCat(
+          "task store is full (", used, " of ", options_.max_database_bytes,
+          " bytes in use): delete finished tasks (DeleteTask), tighten store.retention or raise "
+          "store.max_database_bytes"));
     }
   }
   v1::Task task;
@@ -246,12 +265,15 @@ absl::StatusOr<std::vector<v1::TaskEvent>> TaskStore::ListEvents(const std::stri
                                                                  uint64_t after_sequence) {
   absl::MutexLock lock(&mutex_);
   RETURN_IF_ERROR(GetTaskLocked(task_id).status());
+  std::vector<v1::TaskEvent> events;
+  // Sequences are SQLite INTEGERs (signed 64-bit): nothing is stored above INT64_MAX, and the cast below
+  // would turn such a bound negative and replay everything.
+  if (after_sequence > static_cast<uint64_t>(INT64_MAX)) return events;
   Statement select(db_,
                    "SELECT record FROM events WHERE task_id = ?1 AND sequence > ?2 ORDER BY sequence ASC;");
   RETURN_IF_ERROR(select.ok());
   select.BindText(1, task_id);
   select.BindInt(2, static_cast<int64_t>(after_sequence));
-  std::vector<v1::TaskEvent> events;
   int rc;
   while ((rc = select.Step()) == SQLITE_ROW) {
     v1::TaskEvent event;
@@ -287,19 +309,139 @@ absl::StatusOr<TaskPage> TaskStore::ListTasks(uint32_t page_size, const std::str
   TaskPage page;
   int64_t last_time = 0;
   std::string last_id;
+  int64_t page_bytes = 0;
   int rc;
   while ((rc = select.Step()) == SQLITE_ROW) {
-    if (page.tasks.size() == page_size) {
+    // The record's size before parsing: a page ends before it would pass max_page_bytes.
+    const int64_t record_bytes = sqlite3_column_bytes(select.raw(), 0);
+    if (page.tasks.size() == page_size || (!page.tasks.empty() && page_bytes + record_bytes > options_.max_page_bytes)) {
       page.next_page_token = PageToken(last_time, last_id);
       break;
     }
     ASSIGN_OR_RETURN(v1::Task task, ParseTask(select.ColumnBlob(0)));
+    if (record_bytes > options_.max_page_bytes) {
+      // Alone it would still not fit: list it without its request (GetTask returns the whole record).
+      task.clear_request();
+      task.set_request_omitted(true);
+    }
+    page_bytes += static_cast<int64_t>(task.ByteSizeLong());
     last_time = select.ColumnInt(1);
     last_id = select.ColumnText(2);
     page.tasks.push_back(std::move(task));
   }
   if (rc != SQLITE_DONE && rc != SQLITE_ROW) return select.Error("list tasks");
   return page;
+}
+
+absl::StatusOr<int64_t> TaskStore::PragmaInt(const char* sql) {
+  Statement pragma(db_, sql);
+  RETURN_IF_ERROR(pragma.ok());
+  if (pragma.Step() != SQLITE_ROW) return pragma.Error(sql);
+  return pragma.ColumnInt(0);
+}
+
+absl::StatusOr<int64_t> TaskStore::DatabaseBytesLocked() {
+  ASSIGN_OR_RETURN(const int64_t pages, PragmaInt("PRAGMA page_count;"));
+  ASSIGN_OR_RETURN(const int64_t free_pages, PragmaInt("PRAGMA freelist_count;"));
+  ASSIGN_OR_RETURN(const int64_t page_size, PragmaInt("PRAGMA page_size;"));
+  return (pages - free_pages) * page_size;
+}
+
+absl::StatusOr<int64_t> TaskStore::DatabaseBytes() {
+  absl::MutexLock lock(&mutex_);
+  return DatabaseBytesLocked();
+}
+
+absl::Status TaskStore::DeleteTaskLocked(const std::string& task_id) {
+  RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE;"));
+  Statement events(db_, "DELETE FROM events WHERE task_id = ?1;");
+  Statement task(db_, "DELETE FROM tasks WHERE task_id = ?1;");
+  absl::Status status = events.ok();
+  if (status.ok()) status = task.ok();
+  if (status.ok()) {
+    events.BindText(1, task_id);
+    if (events.Step() != SQLITE_DONE) status = events.Error("delete events");
+  }
+  if (status.ok()) {
+    task.BindText(1, task_id);
+    if (task.Step() != SQLITE_DONE) status = task.Error("delete task");
+  }
+  if (!status.ok()) {
+    Exec("ROLLBACK;").IgnoreError();
+    return status;
+  }
+  return Exec("COMMIT;");
+}
+
+absl::Status TaskStore::DeleteTask(const std::string& task_id) {
+  absl::MutexLock lock(&mutex_);
+  ASSIGN_OR_RETURN(const v1::Task task, GetTaskLocked(task_id));
+  if (task.status() == v1::TASK_STATUS_QUEUED || task.status() == v1::TASK_STATUS_RUNNING) {
+    return absl::FailedPreconditionError(absl::StrCat("task ", task_id, " is ",
+                                                      v1::TaskStatus_Name(task.status()),
+                                                      ": cancel it (CancelTask) before deleting it"));
+  }
+  return DeleteTaskLocked(task_id);
+}
+
+absl::StatusOr<int64_t> TaskStore::ApplyRetention(absl::Time now) {
+  absl::MutexLock lock(&mutex_);
+  return ApplyRetentionLocked(now);
+}
+
+absl::StatusOr<int64_t> TaskStore::ApplyRetentionLocked(absl::Time now) {
+  const RetentionPolicy& policy = options_.retention;
+  // Finished tasks, oldest first, that a rule selects: older than max_age, or beyond the newest max_tasks.
+  std::vector<std::string> doomed;
+  auto collect = [&doomed](Statement& select) -> absl::Status {
+    RETURN_IF_ERROR(select.ok());
+    int rc;
+    while ((rc = select.Step()) == SQLITE_ROW) doomed.push_back(select.ColumnText(0));
+    return rc == SQLITE_DONE ? absl::OkStatus() : select.Error("retention");
+  };
+  constexpr char kFinished[] = "status NOT IN (1, 2)";  // TASK_STATUS_QUEUED, TASK_STATUS_RUNNING
+  static_assert(v1::TASK_STATUS_QUEUED == 1 && v1::TASK_STATUS_RUNNING == 2);
+  if (policy.max_age != absl::InfiniteDuration()) {
+    Statement old(db_, absl::StrCat("SELECT task_id FROM tasks WHERE ", kFinished,
+                                    " AND create_time_us < ?1 ORDER BY create_time_us ASC;").c_str());
+    old.BindInt(1, Micros(now - policy.max_age));
+    RETURN_IF_ERROR(collect(old));
+  }
+  if (policy.max_tasks > 0) {
+    Statement surplus(db_, absl::StrCat("SELECT task_id FROM tasks WHERE ", kFinished,
+                                        " ORDER BY create_time_us DESC, task_id DESC LIMIT -1 OFFSET ?1;")
+                               .c_str());
+    surplus.BindInt(1, policy.max_tasks);
+    RETURN_IF_ERROR(collect(surplus));
+  }
+  int64_t deleted = 0;
+  std::set<std::string> gone;
+  for (const std::string& id : doomed) {
+    if (!gone.insert(id).second) continue;
+    RETURN_IF_ERROR(DeleteTaskLocked(id));
+    ++deleted;
+  }
+  if (policy.max_bytes > 0) {
+    // Oldest finished first, in batches, until the database is under the bound (or nothing finished is left).
+    for (int batch = 0; batch < 1000; ++batch) {
+      ASSIGN_OR_RETURN(const int64_t used, DatabaseBytesLocked());
+      if (used <= policy.max_bytes) break;
+      Statement oldest(db_, absl::StrCat("SELECT task_id FROM tasks WHERE ", kFinished,
+                                         " ORDER BY create_time_us ASC, task_id ASC LIMIT 16;")
+                                .c_str());
+      std::vector<std::string> ids;
+      RETURN_IF_ERROR(oldest.ok());
+      while (oldest.Step() == SQLITE_ROW) ids.push_back(oldest.ColumnText(0));
+      if (ids.empty()) break;
+      for (const std::string& id : ids) {
+        RETURN_IF_ERROR(DeleteTaskLocked(id));
+        ++deleted;
+        ASSIGN_OR_RETURN(const int64_t now_used, DatabaseBytesLocked());
+        if (now_used <= policy.max_bytes) break;
+      }
+    }
+  }
+  return deleted;
 }
 
 absl::StatusOr<std::vector<std::string>> TaskStore::InterruptUnfinished(absl::Time now,

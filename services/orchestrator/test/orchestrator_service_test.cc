@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
+#include "common/server/server_runner.h"
 
 namespace exs2d::orchestrator {
 namespace {
@@ -54,17 +55,19 @@ class OrchestratorServiceTest : public ::testing::Test {
     int n = 0;
     service_ = std::make_unique<OrchestratorServiceImpl>(store_.get(), events_.get(), manager_.get(),
                                                          [n]() mutable { return absl::StrCat("t", ++n); });
-    grpc::ServerBuilder builder;
-    int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
-    builder.RegisterService(service_.get());
-    server_ = builder.BuildAndStart();
+    // The server every service runs (ServerRunner): requests pass the project's request validator first.
+    ServerConfig config;
+    config.host = "127.0.0.1";
+    config.port = 0;
+    auto runner = ServerRunner::Create(config, {BindService<v1::OrchestratorService>(service_.get())});
+    ASSERT_TRUE(runner.ok()) << runner.status();
+    server_ = *std::move(runner);
     stub_ = v1::OrchestratorService::NewStub(
-        grpc::CreateChannel(absl::StrCat("127.0.0.1:", port), grpc::InsecureChannelCredentials()));
+        grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
   }
 
   void TearDown() override {
-    server_->Shutdown();
+    server_->Shutdown(absl::ZeroDuration());
     manager_.reset();
   }
 
@@ -87,7 +90,7 @@ class OrchestratorServiceTest : public ::testing::Test {
   std::unique_ptr<exs2d::coordination::v1::CoordinationService::Stub> coordinator_;
   std::unique_ptr<TaskManager> manager_;
   std::unique_ptr<OrchestratorServiceImpl> service_;
-  std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<ServerRunner> server_;
   std::unique_ptr<v1::OrchestratorService::Stub> stub_;
 };
 
@@ -188,6 +191,114 @@ TEST_F(OrchestratorServiceTest, CancellingAFinishedTaskIsFailedPrecondition) {
   cancel.set_task_id(events.front().task_id());
   v1::CancelTaskResponse response;
   EXPECT_EQ(stub_->CancelTask(&context, cancel, &response).error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+}
+
+// Issue 17: two tasks with a 6 MB sim_episode.family and one with a 6 MB unknown field were accepted and
+// stored, and ListTasks failed for everyone from then on. Now they are refused before anything is stored.
+TEST_F(OrchestratorServiceTest, OversizedRequestsAreRefusedBeforeAnythingIsStored) {
+  std::vector<v1::TaskEvent> events;
+  v1::ExecuteTaskRequest family;
+  family.mutable_sim_episode()->set_family(std::string(6 << 20, 'f'));
+  grpc::Status status = Execute(family, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(status.error_message(), "sim_episode.family: 6291456 bytes, at most 64 allowed");
+
+  v1::ExecuteTaskRequest padded;
+  padded.set_instruction("stack the blocks");
+  padded.GetReflection()->MutableUnknownFields(&padded)->AddLengthDelimited(99, std::string(6 << 20, 'u'));
+  status = Execute(padded, &events);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("bytes of unknown fields (field numbers 99)"));
+  EXPECT_TRUE(events.empty());
+  EXPECT_TRUE(store_->ListTasks(10, "", v1::TASK_STATUS_UNSPECIFIED)->tasks.empty());
+}
+
+TEST_F(OrchestratorServiceTest, SmallUnknownFieldsAreNeverStored) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("stack the blocks");
+  request.GetReflection()->MutableUnknownFields(&request)->AddLengthDelimited(99, "from a newer client");
+  std::vector<v1::TaskEvent> events;
+  Execute(request, &events);
+  ASSERT_FALSE(events.empty());
+  auto stored = store_->GetTask(events.front().task_id());
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->request().instruction(), "stack the blocks");
+  EXPECT_TRUE(stored->request().GetReflection()->GetUnknownFields(stored->request()).empty());
+  ASSERT_TRUE(events.front().has_accepted());
+  EXPECT_TRUE(events.front().accepted().request().GetReflection()
+                  ->GetUnknownFields(events.front().accepted().request())
+                  .empty());
+}
+
+// The records a store poisoned before requests were bounded still list, page by page, over gRPC.
+TEST_F(OrchestratorServiceTest, ListTasksOverPoisonedRecordsFitsTheMessageLimit) {
+  for (int i = 0; i < 3; ++i) {
+    v1::ExecuteTaskRequest legacy;
+    legacy.mutable_sim_episode()->set_family(std::string(6 << 20, 'f'));
+    ASSERT_TRUE(store_->CreateTask(absl::StrCat("legacy", i), legacy, absl::Now()).ok());
+  }
+  for (uint32_t page_size : {0u, 3u}) {
+    std::string token;
+    int listed = 0;
+    do {
+      grpc::ClientContext context;
+      context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+      v1::ListTasksRequest request;
+      request.set_page_size(page_size);
+      request.set_page_token(token);
+      v1::ListTasksResponse response;
+      grpc::Status status = stub_->ListTasks(&context, request, &response);
+      ASSERT_TRUE(status.ok()) << status.error_message();
+      listed += response.tasks_size();
+      token = response.next_page_token();
+    } while (!token.empty());
+    EXPECT_EQ(listed, 3);
+  }
+}
+
+TEST_F(OrchestratorServiceTest, DeleteTaskRemovesFinishedTasksOnly) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("assemble the kit");
+  std::vector<v1::TaskEvent> events;
+  Execute(request, &events);
+  ASSERT_FALSE(events.empty());
+  const std::string task_id = events.front().task_id();
+  ASSERT_TRUE(store_->CreateTask("waiting", request, absl::Now()).ok());  // QUEUED
+
+  auto call = [this](const std::string& id) {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::DeleteTaskRequest del;
+    del.set_task_id(id);
+    v1::DeleteTaskResponse response;
+    return stub_->DeleteTask(&context, del, &response);
+  };
+  EXPECT_EQ(call("waiting").error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_EQ(call("ghost").error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_EQ(call("").error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  ASSERT_TRUE(call(task_id).ok());
+  EXPECT_EQ(store_->GetTask(task_id).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(call(task_id).error_code(), grpc::StatusCode::NOT_FOUND);
+}
+
+// Issue 17: "WatchTask.after_sequence >= 2^63 replays every event (signed overflow)".
+TEST_F(OrchestratorServiceTest, WatchTaskAfterAHugeSequenceReplaysNothing) {
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("assemble the kit");
+  std::vector<v1::TaskEvent> events;
+  Execute(request, &events);
+  ASSERT_FALSE(events.empty());
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
+  v1::WatchTaskRequest watch;
+  watch.set_task_id(events.front().task_id());
+  watch.set_after_sequence(uint64_t{1} << 63);
+  auto reader = stub_->WatchTask(&context, watch);
+  v1::WatchTaskResponse response;
+  int replayed = 0;
+  while (reader->Read(&response)) ++replayed;
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(replayed, 0);
 }
 
 // A loopback listener that accepts TCP connections into its backlog but never speaks HTTP/2: calls to it hang

@@ -182,5 +182,214 @@ TEST(TaskStoreTest, UnopenablePathIsUnavailable) {
   EXPECT_EQ(store.status().code(), absl::StatusCode::kUnavailable);
 }
 
+v1::ExecuteTaskRequest EpisodeRequest(size_t family_bytes) {
+  v1::ExecuteTaskRequest request;
+  request.mutable_sim_episode()->set_family(std::string(family_bytes, 'f'));
+  return request;
+}
+
+absl::Status Finish(TaskStore& store, const std::string& task_id, absl::Time now) {
+  absl::StatusOr<v1::Task> task = store.GetTask(task_id);
+  if (!task.ok()) return task.status();
+  task->set_status(v1::TASK_STATUS_SUCCEEDED);
+  return store.UpdateTask(*task, now);
+}
+
+// Every page of a full listing; fails the test on an error.
+std::vector<TaskPage> AllPages(TaskStore& store, uint32_t page_size) {
+  std::vector<TaskPage> pages;
+  std::string token;
+  do {
+    auto page = store.ListTasks(page_size, token, v1::TASK_STATUS_UNSPECIFIED);
+    EXPECT_TRUE(page.ok()) << page.status();
+    if (!page.ok()) break;
+    token = page->next_page_token;
+    pages.push_back(*std::move(page));
+  } while (!token.empty() && pages.size() < 100);
+  return pages;
+}
+
+int64_t PageBytes(const TaskPage& page) {
+  v1::ListTasksResponse response;
+  for (const v1::Task& task : page.tasks) *response.add_tasks() = task;
+  response.set_next_page_token(page.next_page_token);
+  return static_cast<int64_t>(response.ByteSizeLong());
+}
+
+// Issue 17: three records of 6 MB (stored before requests were bounded) made every ListTasks -- default page
+// or page size 3 -- fail with "Sent message larger than max (18892838 vs. 16777216)".
+TEST(TaskStoreTest, PoisonedRecordsNoLongerBreakListTasks) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  for (int i = 0; i < 3; ++i) {
+    ASSERT_TRUE((*store)->CreateTask(absl::StrCat("big", i), EpisodeRequest(6 << 20), kT0 + absl::Seconds(i)).ok());
+  }
+  ASSERT_TRUE((*store)->CreateTask("small", Request("stack the blocks"), kT0 + absl::Seconds(5)).ok());
+  const int64_t budget = TaskStoreOptions{}.max_page_bytes;
+  for (uint32_t page_size : {0u, 3u}) {
+    std::vector<TaskPage> pages = AllPages(**store, page_size);
+    std::vector<std::string> seen;
+    for (const TaskPage& page : pages) {
+      EXPECT_LE(PageBytes(page), budget + 1024) << "a page must fit a message";
+      for (const v1::Task& task : page.tasks) {
+        seen.push_back(task.task_id());
+        // A record too large for any page is listed without its request; GetTask still has it whole.
+        EXPECT_EQ(task.request_omitted(), task.task_id() != "small");
+        EXPECT_EQ(task.has_request(), task.task_id() == "small");
+      }
+    }
+    EXPECT_THAT(seen, ElementsAre("small", "big2", "big1", "big0"));
+  }
+  auto whole = (*store)->GetTask("big1");
+  ASSERT_TRUE(whole.ok());
+  EXPECT_EQ(whole->request().sim_episode().family().size(), size_t{6} << 20);
+  EXPECT_FALSE(whole->request_omitted());
+}
+
+TEST(TaskStoreTest, APageEndsBeforeItsBytesPassTheBudget) {
+  TaskStoreOptions options;
+  options.max_page_bytes = 1 << 20;
+  auto store = TaskStore::Open(":memory:", options);
+  ASSERT_TRUE(store.ok());
+  const std::vector<std::pair<std::string, size_t>> tasks = {
+      {"t1", 400 << 10}, {"t2", 400 << 10}, {"t3", 3 << 20}, {"t4", 400 << 10}, {"t5", 400 << 10}};
+  for (size_t i = 0; i < tasks.size(); ++i) {
+    ASSERT_TRUE((*store)->CreateTask(tasks[i].first, EpisodeRequest(tasks[i].second), kT0 + absl::Seconds(i)).ok());
+  }
+  std::vector<TaskPage> pages = AllPages(**store, 50);
+  ASSERT_EQ(pages.size(), 2u);
+  std::vector<std::vector<std::string>> ids;
+  for (const TaskPage& page : pages) {
+    EXPECT_LE(PageBytes(page), options.max_page_bytes + 1024);
+    ids.emplace_back();
+    for (const v1::Task& task : page.tasks) ids.back().push_back(task.task_id());
+  }
+  // t3 would push the first page past 1 MiB; alone it is over the budget, so it is listed without its
+  // request, which leaves room for t2 and t1 on the same page.
+  EXPECT_THAT(ids[0], ElementsAre("t5", "t4"));
+  EXPECT_THAT(ids[1], ElementsAre("t3", "t2", "t1"));
+  EXPECT_TRUE(pages[1].tasks[0].request_omitted());
+  EXPECT_FALSE(pages[1].tasks[1].request_omitted());
+}
+
+// Issue 17: "WatchTask.after_sequence >= 2^63 replays every event (signed overflow)".
+TEST(TaskStoreTest, AnAfterSequenceAboveInt64MaxReplaysNothing) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->CreateTask("t1", Request("a"), kT0).ok());
+  for (uint64_t s = 1; s <= 3; ++s) ASSERT_TRUE((*store)->AppendEvent(Event("t1", s)).ok());
+  for (uint64_t after : {uint64_t{1} << 63, ~uint64_t{0}, uint64_t{INT64_MAX}}) {
+    auto events = (*store)->ListEvents("t1", after);
+    ASSERT_TRUE(events.ok());
+    EXPECT_TRUE(events->empty()) << after;
+  }
+  EXPECT_EQ((*store)->ListEvents("t1", 2)->size(), 1u);
+}
+
+TEST(TaskStoreTest, DeleteTaskRemovesAFinishedTaskAndItsEventsOnly) {
+  auto store = TaskStore::Open(":memory:");
+  ASSERT_TRUE(store.ok());
+  ASSERT_TRUE((*store)->CreateTask("done", Request("a", "req-done"), kT0).ok());
+  ASSERT_TRUE((*store)->CreateTask("queued", Request("b"), kT0).ok());
+  for (uint64_t s = 1; s <= 3; ++s) ASSERT_TRUE((*store)->AppendEvent(Event("done", s)).ok());
+  ASSERT_TRUE(Finish(**store, "done", kT0).ok());
+
+  absl::Status running = (*store)->DeleteTask("queued");
+  EXPECT_EQ(running.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(running.message(), HasSubstr("TASK_STATUS_QUEUED: cancel it"));
+  EXPECT_EQ((*store)->DeleteTask("ghost").code(), absl::StatusCode::kNotFound);
+
+  ASSERT_TRUE((*store)->DeleteTask("done").ok());
+  EXPECT_EQ((*store)->GetTask("done").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ((*store)->ListEvents("done", 0).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_TRUE((*store)->GetTask("queued").ok());
+  // Its client_request_id is free again.
+  auto again = (*store)->CreateTask("done2", Request("a", "req-done"), kT0);
+  ASSERT_TRUE(again.ok());
+  EXPECT_TRUE(again->created);
+}
+
+TEST(TaskStoreTest, RetentionDeletesOldAndSurplusFinishedTasksButNeverUnfinishedOnes) {
+  TaskStoreOptions options;
+  options.retention.max_age = absl::Hours(24);
+  options.retention.max_tasks = 3;
+  auto store = TaskStore::Open(":memory:", options);
+  ASSERT_TRUE(store.ok());
+  // Day 0: an old finished task and an old task still queued.
+  ASSERT_TRUE((*store)->CreateTask("old-done", Request("a"), kT0).ok());
+  ASSERT_TRUE(Finish(**store, "old-done", kT0).ok());
+  ASSERT_TRUE((*store)->CreateTask("old-queued", Request("a"), kT0).ok());
+  // Day 2: five finished tasks.
+  const absl::Time day2 = kT0 + absl::Hours(48);
+  for (int i = 0; i < 5; ++i) {
+    ASSERT_TRUE((*store)->CreateTask(absl::StrCat("d", i), Request("a"), day2 + absl::Seconds(i)).ok());
+    ASSERT_TRUE(Finish(**store, absl::StrCat("d", i), day2 + absl::Seconds(i)).ok());
+  }
+  // CreateTask applies the policy as it goes; an explicit run finishes the job.
+  auto deleted = (*store)->ApplyRetention(day2 + absl::Minutes(1));
+  ASSERT_TRUE(deleted.ok()) << deleted.status();
+  EXPECT_GE(*deleted, 1);  // old-done went by age, d0 and d1 as beyond the newest 3
+  std::vector<std::string> left;
+  for (const TaskPage& page : AllPages(**store, 50)) {
+    for (const v1::Task& task : page.tasks) left.push_back(task.task_id());
+  }
+  EXPECT_THAT(left, ElementsAre("d4", "d3", "d2", "old-queued"));
+}
+
+TEST(TaskStoreTest, RetentionByBytesDeletesTheOldestFinishedTasks) {
+  TaskStoreOptions options;
+  options.retention.max_bytes = 600 << 10;
+  auto store = TaskStore::Open(":memory:", options);
+  ASSERT_TRUE(store.ok());
+  for (int i = 0; i < 6; ++i) {
+    ASSERT_TRUE((*store)->CreateTask(absl::StrCat("t", i), EpisodeRequest(200 << 10), kT0 + absl::Seconds(i)).ok());
+    ASSERT_TRUE(Finish(**store, absl::StrCat("t", i), kT0 + absl::Seconds(i)).ok());
+  }
+  ASSERT_TRUE((*store)->ApplyRetention(kT0 + absl::Seconds(10)).ok());
+  EXPECT_LE(*(*store)->DatabaseBytes(), options.retention.max_bytes);
+  EXPECT_EQ((*store)->GetTask("t0").status().code(), absl::StatusCode::kNotFound);
+  EXPECT_TRUE((*store)->GetTask("t5").ok());
+}
+
+TEST(TaskStoreTest, AFullDatabaseRefusesNewTasksButKeepsServingReads) {
+  TaskStoreOptions options;
+  options.max_database_bytes = 1 << 20;
+  auto store = TaskStore::Open(":memory:", options);
+  ASSERT_TRUE(store.ok());
+  absl::Status refused;
+  int created = 0;
+  for (; created < 100; ++created) {
+    auto result = (*store)->CreateTask(absl::StrCat("t", created), EpisodeRequest(100 << 10),
+                                       kT0 + absl::Seconds(created));
+    if (!result.ok()) {
+      refused = result.status();
+      break;
+    }
+  }
+  ASSERT_LT(created, 100);
+  EXPECT_GT(created, 5);
+  EXPECT_EQ(refused.code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_THAT(refused.message(), HasSubstr("task store is full"));
+  EXPECT_THAT(refused.message(), HasSubstr("DeleteTask"));
+  // Reads, events and idempotent replays go on.
+  size_t listed = 0;
+  for (const TaskPage& page : AllPages(**store, 0)) listed += page.tasks.size();
+  EXPECT_EQ(listed, static_cast<size_t>(created));
+  EXPECT_TRUE((*store)->GetTask("t0").ok());
+  EXPECT_TRUE((*store)->AppendEvent(Event("t0", 1)).ok());
+  // Deleting finished tasks frees room.
+  for (int i = 0; i < created / 2; ++i) {
+    ASSERT_TRUE(Finish(**store, absl::StrCat("t", i), kT0).ok());
+    ASSERT_TRUE((*store)->DeleteTask(absl::StrCat("t", i)).ok());
+  }
+  EXPECT_TRUE((*store)->CreateTask("after", Request("a"), kT0 + absl::Hours(1)).ok());
+}
+
+TEST(TaskStoreTest, NonsenseOptionsAreRefused) {
+  TaskStoreOptions options;
+  options.max_page_bytes = 0;
+  EXPECT_EQ(TaskStore::Open(":memory:", options).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace exs2d::orchestrator
