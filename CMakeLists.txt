@@ -24,6 +24,7 @@ option(EXS2D_BUILD_BENCHMARKS "Build Google Benchmark binaries" ON)
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(Dependencies)
 include(Exs2dHelpers)
+include(Sanitizers)
 
 if(EXS2D_BUILD_TESTS)
   enable_testing()

@@ -28,5 +28,17 @@ foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 depen
   endforeach()
 endforeach()
 
+# Issue 17 point 1: the hostile requests of the issue against the real processes.
+exs2d_cc_test(AREA integration NAME request_limits
+  SRCS request_limits_test.cc
+  DEPS exs2d::integration::harness exs2d::proto::subtask_v1 exs2d::proto::coordination_v1 absl::strings absl::time
+  LABELS integration
+  TIMEOUT 180)
+foreach(binary IN LISTS _exs2d_integration_binaries)
+  if(TARGET ${binary} AND TARGET exs2d_integration_request_limits_test)
+    add_dependencies(exs2d_integration_request_limits_test ${binary})
+  endif()
+endforeach()
+
 # Until the arm gateway has sim.fault_injection the arm_fault test skips itself: let ctest say so.
 set_tests_properties(integration.arm_fault PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -87,6 +87,7 @@ class ServiceStack final {
   const std::string& store_path() const { return store_path_; }
   const std::string& grounding_target() const { return grounding_target_; }
   const std::string& coordinator_target() const { return coordinator_target_; }
+  const std::string& subtask_generator_target() const { return subtask_generator_target_; }
   int grounding_replicas() const { return static_cast<int>(grounding_.size()); }
   bool grounding_replica_running(int index) const { return grounding_[index]->running(); }
 
