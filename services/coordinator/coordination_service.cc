@@ -35,7 +35,7 @@ absl::StatusOr<RoundsLowerBound> DagLowerBound(const std::vector<domain::Subtask
     problem.tasks.push_back(std::move(task));
   }
   problem.done = done;
-  problem.arms = {SchedulingArm{"arm0", {}, {}}, SchedulingArm{"arm1", {}, {}}};
+  problem.arms = {SchedulingArm{"arm0"}, SchedulingArm{"arm1"}};  // positions: the members' Zero() defaults
   return ComputeRoundsLowerBound(problem);
 }
 
