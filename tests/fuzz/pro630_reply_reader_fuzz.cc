@@ -1,6 +1,7 @@
 // libFuzzer target: the Pro 630 reply reader fed arbitrary controller bytes in arbitrary segment sizes. The
 // first byte picks the reply shape and the command; the next ones the segment lengths. Checks: no crash; once
 // complete the reader stays complete and its value never grows past what was fed.
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -24,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const size_t n = std::min(step, size - position);
     const Pro630ReplyReader::State before = reader.state();
     const Pro630ReplyReader::State state =
-        reader.Append(std::string_view(reinterpret_cast<const char*>(data + position), n));
+        reader.Append(absl::string_view(reinterpret_cast<const char*>(data + position), n));
     fed += n;
     position += n;
     if (before == Pro630ReplyReader::State::kComplete && state != Pro630ReplyReader::State::kComplete) std::abort();
