@@ -92,6 +92,13 @@ grpc::Status OrchestratorServiceImpl::ExecuteTask(grpc::ServerContext* context,
                                                   const v1::ExecuteTaskRequest* request,
                                                   grpc::ServerWriter<v1::ExecuteTaskResponse>* writer) {
   if (absl::Status valid = ValidateExecuteTaskRequest(*request); !valid.ok()) return ToGrpcStatus(valid);
+  // A whole-task deadline shorter than one capture cannot be met: say so before a record exists, instead of
+  // storing a task that fails at its first call (issue 17: 0.001 s gave UNAVAILABLE and a FAILED record).
+  if (const double deadline_s = request->options().deadline_s(); deadline_s > 0 && deadline_s < kMinTaskDeadlineS) {
+    return ToGrpcStatus(absl::DeadlineExceededError(
+        absl::StrCat("options.deadline_s: ", deadline_s, " s passes before the first observation (at least ",
+                     kMinTaskDeadlineS, " s); nothing was started")));
+  }
   absl::StatusOr<const CellDependencies*> cell = manager_->FindCell(request->cell_id());
   if (!cell.ok()) return ToGrpcStatus(cell.status());
   if (request->has_sim_episode() && !(*cell)->simulated) {

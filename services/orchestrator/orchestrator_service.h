@@ -22,6 +22,9 @@
 
 namespace exs2d::orchestrator {
 
+// Whole-task deadlines (options.deadline_s) below this are DEADLINE_EXCEEDED at once, with nothing stored.
+inline constexpr double kMinTaskDeadlineS = 1.0;
+
 // Returns a new unique task id.
 using TaskIdGenerator = std::function<std::string()>;
 

@@ -301,6 +301,22 @@ TEST_F(OrchestratorServiceTest, WatchTaskAfterAHugeSequenceReplaysNothing) {
   EXPECT_EQ(replayed, 0);
 }
 
+// Issue 17: "options.deadline_s = 0.001 returns UNAVAILABLE with an orphan FAILED record".
+TEST_F(OrchestratorServiceTest, ATinyTaskDeadlineIsDeadlineExceededWithNothingStored) {
+  for (double deadline_s : {0.001, 0.5}) {
+    v1::ExecuteTaskRequest request;
+    request.set_instruction("stack the blocks");
+    request.set_client_request_id(absl::StrCat("tiny-", deadline_s));
+    request.mutable_options()->set_deadline_s(deadline_s);
+    std::vector<v1::TaskEvent> events;
+    grpc::Status status = Execute(request, &events);
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED) << status.error_message();
+    EXPECT_THAT(status.error_message(), HasSubstr("options.deadline_s"));
+    EXPECT_TRUE(events.empty());
+  }
+  EXPECT_TRUE(store_->ListTasks(10, "", v1::TASK_STATUS_UNSPECIFIED)->tasks.empty());
+}
+
 // A loopback listener that accepts TCP connections into its backlog but never speaks HTTP/2: calls to it hang
 // until their deadline, so a task against it stays RUNNING for that long.
 class BlackHole {
