@@ -16,9 +16,6 @@ bool Terminal(v1::TaskStatus status) {
          status == v1::TASK_STATUS_CANCELLED || status == v1::TASK_STATUS_INTERRUPTED;
 }
 
-constexpr size_t kMaxInstructionBytes = 4096;
-constexpr size_t kMaxClientRequestIdBytes = 256;
-
 }  // namespace
 
 std::string RandomTaskId() {
@@ -29,13 +26,6 @@ std::string RandomTaskId() {
 absl::Status ValidateExecuteTaskRequest(const v1::ExecuteTaskRequest& request) {
   if (request.instruction().empty() && !request.has_sim_episode()) {
     return absl::InvalidArgumentError("instruction: required unless sim_episode is set");
-  }
-  if (request.instruction().size() > kMaxInstructionBytes) {
-    return absl::InvalidArgumentError(absl::StrCat("instruction: at most ", kMaxInstructionBytes, " bytes"));
-  }
-  if (request.client_request_id().size() > kMaxClientRequestIdBytes) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("client_request_id: at most ", kMaxClientRequestIdBytes, " bytes"));
   }
   if (request.has_sim_episode()) {
     if (request.sim_episode().family().empty()) {
@@ -102,6 +92,13 @@ grpc::Status OrchestratorServiceImpl::ExecuteTask(grpc::ServerContext* context,
                                                   const v1::ExecuteTaskRequest* request,
                                                   grpc::ServerWriter<v1::ExecuteTaskResponse>* writer) {
   if (absl::Status valid = ValidateExecuteTaskRequest(*request); !valid.ok()) return ToGrpcStatus(valid);
+  // A whole-task deadline shorter than one capture cannot be met: say so before a record exists, instead of
+  // storing a task that fails at its first call (issue 17: 0.001 s gave UNAVAILABLE and a FAILED record).
+  if (const double deadline_s = request->options().deadline_s(); deadline_s > 0 && deadline_s < kMinTaskDeadlineS) {
+    return ToGrpcStatus(absl::DeadlineExceededError(
+        absl::StrCat("options.deadline_s: ", deadline_s, " s passes before the first observation (at least ",
+                     kMinTaskDeadlineS, " s); nothing was started")));
+  }
   absl::StatusOr<const CellDependencies*> cell = manager_->FindCell(request->cell_id());
   if (!cell.ok()) return ToGrpcStatus(cell.status());
   if (request->has_sim_episode() && !(*cell)->simulated) {
@@ -200,6 +197,12 @@ grpc::Status OrchestratorServiceImpl::CancelTask(grpc::ServerContext*, const v1:
     }
     seen = now->last_sequence();
   }
+}
+
+grpc::Status OrchestratorServiceImpl::DeleteTask(grpc::ServerContext*, const v1::DeleteTaskRequest* request,
+                                                 v1::DeleteTaskResponse*) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  return ToGrpcStatus(store_->DeleteTask(request->task_id()));
 }
 
 }  // namespace exs2d::orchestrator
