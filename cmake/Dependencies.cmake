@@ -18,6 +18,8 @@ find_package(SQLite3 REQUIRED)
 find_package(CURL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+# HTTP/1.1 server for /metrics and the orchestrator's console (Debian libcpp-httplib-dev 0.11).
+pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 if(EXS2D_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)

@@ -74,7 +74,8 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeCredentials(const S
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerConfig& config,
-                                                                   std::vector<ServiceBinding> services) {
+                                                                   std::vector<ServiceBinding> services,
+                                                                   InterceptorFactories interceptors) {
   std::unique_ptr<ServerRunner> runner(new ServerRunner());
   runner->config_ = config;
 
@@ -133,6 +134,7 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   // gRPC sets SO_REUSEPORT by default; a second instance on the same port must fail, not share traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  if (!interceptors.empty()) builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.RegisterService(runner->health_.get());
   for (grpc::Service* service : to_register) builder.RegisterService(service);
 

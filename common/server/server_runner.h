@@ -15,6 +15,9 @@
 //   ...when the backend is ready: (*runner)->SetServing(true);
 //   (*runner)->RunUntilSignal(*signal);
 //
+// `interceptors` (gRPC experimental server interceptor factories) run on every call in list order, before
+// token auth; ServiceMain puts the RPC metrics one (common/metrics) first.
+//
 // Create returns INVALID_ARGUMENT for unreadable PEM/token files or a service that cannot be wrapped for
 // auth, FAILED_PRECONDITION for a service with async/callback methods when auth is on, and UNAVAILABLE when
 // the address cannot be bound. Services must outlive the runner.
@@ -24,6 +27,7 @@
 #define EXS2D_COMMON_SERVER_SERVER_RUNNER_H_
 
 #include <grpcpp/server.h>
+#include <grpcpp/support/server_interceptor.h>
 
 #include <atomic>
 #include <memory>
@@ -60,8 +64,11 @@ ServiceBinding BindService(typename GeneratedService::Service* service,
 
 class ServerRunner final {
  public:
+  using InterceptorFactories = std::vector<std::unique_ptr<grpc::experimental::ServerInterceptorFactoryInterface>>;
+
   static absl::StatusOr<std::unique_ptr<ServerRunner>> Create(const ServerConfig& config,
-                                                              std::vector<ServiceBinding> services);
+                                                              std::vector<ServiceBinding> services,
+                                                              InterceptorFactories interceptors = {});
   // Shuts down with zero grace if Shutdown was not called.
   ~ServerRunner();
 

@@ -7,6 +7,9 @@
 
 #include "common/config/command_line.h"
 #include "common/logging/logging.h"
+#include "common/metrics/metric_registry.h"
+#include "common/metrics/metrics_http_server.h"
+#include "common/metrics/rpc_metrics_interceptor.h"
 #include "spdlog/spdlog.h"
 
 namespace exs2d {
@@ -37,7 +40,27 @@ void ServiceMain::ExitIfError(const absl::Status& status) const {
 void ServiceMain::CheckAllKeysUsed() const { ExitIfError(reader_->CheckAllKeysUsed()); }
 
 int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function<absl::Status()>& ready) {
-  absl::StatusOr<std::unique_ptr<ServerRunner>> runner = ServerRunner::Create(server_, std::move(services));
+  metrics::MetricRegistry& registry = metrics::MetricRegistry::Default();
+  registry.AddGauge("exs2d_service_info", "Always 1; the service name as a label.", {"service"})
+      .WithLabels({service_name_})
+      .Set(1);
+  std::unique_ptr<metrics::MetricsHttpServer> metrics_server;
+  if (server_.metrics_port != 0) {
+    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started = metrics::MetricsHttpServer::Start(
+        server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port, &registry, std::move(http_routes_));
+    if (!started.ok()) {
+      spdlog::critical("cannot start the metrics server: {}", started.status().ToString());
+      return 1;
+    }
+    metrics_server = std::move(*started);
+    // Before EXS2D_LISTENING, so whoever waits for that line already has this one.
+    std::cout << "EXS2D_METRICS " << metrics_server->address() << std::endl;
+    spdlog::info("metrics on http://{}/metrics", metrics_server->address());
+  }
+  ServerRunner::InterceptorFactories interceptors;
+  interceptors.push_back(metrics::MakeRpcMetricsInterceptorFactory(&registry));
+  absl::StatusOr<std::unique_ptr<ServerRunner>> runner =
+      ServerRunner::Create(server_, std::move(services), std::move(interceptors));
   if (!runner.ok()) {
     spdlog::critical("cannot start the server: {}", runner.status().ToString());
     return 1;

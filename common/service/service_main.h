@@ -14,12 +14,16 @@
 //
 // Serve binds, prints "EXS2D_LISTENING <host>:<port>" on stdout (tests and tools learn the port from it),
 // keeps health NOT_SERVING until `ready` returns OK, then waits for SIGTERM/SIGINT and shuts down gracefully.
+// Every call is counted and timed by the RPC metrics interceptor (common/metrics); with server.metrics_port set,
+// Serve first starts the /metrics HTTP server and prints "EXS2D_METRICS <host>:<port>" (the metrics server
+// also answers the routes given to AddHttpRoute, e.g. the orchestrator's console).
 //
 // Thread-safety: start-up only, on the main thread.
 #ifndef EXS2D_COMMON_SERVICE_SERVICE_MAIN_H_
 #define EXS2D_COMMON_SERVICE_SERVICE_MAIN_H_
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,6 +32,7 @@
 #include "absl/strings/string_view.h"
 #include "common/config/config_reader.h"
 #include "common/config/server_config.h"
+#include "common/metrics/metrics_http_server.h"
 #include "common/server/server_runner.h"
 #include "common/server/shutdown_signal.h"
 
@@ -48,6 +53,11 @@ class ServiceMain final {
   // Exits 2 when the config file has a key no getter read.
   void CheckAllKeysUsed() const;
 
+  // An extra GET route on the metrics HTTP server (only served when server.metrics_port is set). Before Serve.
+  void AddHttpRoute(const std::string& path, metrics::HttpHandler handler) {
+    http_routes_[path] = std::move(handler);
+  }
+
   // Serves until SIGTERM/SIGINT; returns the process exit code (0 after a graceful shutdown, 1 when the
   // server could not start or `ready` failed).
   int Serve(std::vector<ServiceBinding> services, const std::function<absl::Status()>& ready = nullptr);
@@ -57,6 +67,7 @@ class ServiceMain final {
   std::unique_ptr<ShutdownSignal> signal_;
   std::unique_ptr<ConfigReader> reader_;
   ServerConfig server_;
+  std::map<std::string, metrics::HttpHandler> http_routes_;
 };
 
 }  // namespace exs2d

@@ -1,0 +1,88 @@
+#include "common/metrics/metrics_http_server.h"
+
+#include <httplib.h>
+#include <sys/socket.h>
+
+#include <chrono>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/metrics/text_format.h"
+
+namespace exs2d::metrics {
+namespace {
+
+constexpr int kWorkerThreads = 2;
+
+std::map<std::string, std::string> QueryOf(const httplib::Request& request) {
+  std::map<std::string, std::string> query;
+  for (const auto& [key, value] : request.params) query.emplace(key, value);  // first value of a repeated key
+  return query;
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
+    const std::string& host, int port, const MetricRegistry* registry, std::map<std::string, HttpHandler> routes) {
+  if (port < 0 || port > 65535) {
+    return absl::InvalidArgumentError(absl::StrCat("metrics port: expected [0, 65535], got ", port));
+  }
+  if (registry == nullptr) return absl::InvalidArgumentError("metrics server: no registry");
+  std::unique_ptr<MetricsHttpServer> server(new MetricsHttpServer());
+  server->host_ = host;
+  server->server_ = std::make_unique<httplib::Server>();
+  httplib::Server& http = *server->server_;
+  http.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
+  // httplib's default also sets SO_REUSEPORT, which would let a second process share the port silently.
+  http.set_socket_options([](socket_t socket) {
+    const int yes = 1;
+    setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
+  http.set_read_timeout(5, 0);
+  http.set_write_timeout(5, 0);
+  http.Get("/metrics", [registry](const httplib::Request&, httplib::Response& response) {
+    response.set_content(registry->Render(), kExpositionContentType);
+  });
+  for (auto& [path, handler] : routes) {
+    http.Get(path, [handler = std::move(handler)](const httplib::Request& request, httplib::Response& response) {
+      HttpReply reply = handler(QueryOf(request));
+      response.status = reply.status;
+      response.set_content(std::move(reply.body), reply.content_type.c_str());
+    });
+  }
+  if (port == 0) {
+    server->port_ = http.bind_to_any_port(host);
+    if (server->port_ <= 0) server->port_ = 0;
+  } else if (http.bind_to_port(host, port)) {
+    server->port_ = port;
+  }
+  if (server->port_ == 0) {
+    return absl::UnavailableError(
+        absl::StrCat("metrics server: cannot listen on ", host, ":", port, " (address in use or not local?)"));
+  }
+  server->thread_ = std::thread([&http] { http.listen_after_bind(); });
+  // stop() is a no-op until the accept loop runs: wait for it, so that Stop never waits on a loop that starts
+  // after it.
+  while (!http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  return server;
+}
+
+MetricsHttpServer::~MetricsHttpServer() { Stop(); }
+
+std::string MetricsHttpServer::address() const {
+  std::string host = host_;
+  if (host == "0.0.0.0" || host.empty()) host = "127.0.0.1";
+  if (host == "::" || host == "[::]") host = "[::1]";
+  if (host.find(':') != std::string::npos && host.front() != '[') host = absl::StrCat("[", host, "]");
+  return absl::StrCat(host, ":", port_);
+}
+
+void MetricsHttpServer::Stop() {
+  std::lock_guard<std::mutex> lock(stop_mutex_);
+  if (server_ == nullptr) return;
+  server_->stop();
+  if (thread_.joinable()) thread_.join();
+  server_.reset();
+}
+
+}  // namespace exs2d::metrics

@@ -1,0 +1,69 @@
+// Serves a MetricRegistry at GET /metrics over plain HTTP/1.1 (Prometheus text format 0.0.4), on a port of
+// its own beside the service's gRPC port, with cpp-httplib (Debian libcpp-httplib-dev). Any other path is
+// 404. Extra GET routes can be added before Start (the orchestrator's console uses this).
+//
+//   auto server = MetricsHttpServer::Start("0.0.0.0", 9464, &MetricRegistry::Default());
+//   ...(*server)->port()...   // the bound port; pass 0 to let the kernel pick one (tests)
+//
+// Start returns INVALID_ARGUMENT for a port outside [0, 65535] or a null registry, UNAVAILABLE when the
+// address cannot be bound. Two worker threads answer requests; a scrape renders the registry on one of them.
+//
+// Thread-safety: port() and address() are thread-safe; Stop (also run by the destructor) may be called from
+// any thread, more than once.
+#ifndef EXS2D_COMMON_METRICS_METRICS_HTTP_SERVER_H_
+#define EXS2D_COMMON_METRICS_METRICS_HTTP_SERVER_H_
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+
+#include "absl/status/statusor.h"
+#include "common/metrics/metric_registry.h"
+
+namespace httplib {
+class Server;
+}
+
+namespace exs2d::metrics {
+
+// An extra route: returns the body and sets `content_type`; `query` holds the URL's query parameters.
+struct HttpReply {
+  int status = 200;
+  std::string content_type = "text/plain; charset=utf-8";
+  std::string body;
+};
+using HttpHandler = std::function<HttpReply(const std::map<std::string, std::string>& query)>;
+
+class MetricsHttpServer final {
+ public:
+  // `routes` maps exact paths ("/console") to handlers; "/metrics" is always the registry.
+  static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
+      const std::string& host, int port, const MetricRegistry* registry,
+      std::map<std::string, HttpHandler> routes = {});
+  ~MetricsHttpServer();
+
+  MetricsHttpServer(const MetricsHttpServer&) = delete;
+  MetricsHttpServer& operator=(const MetricsHttpServer&) = delete;
+
+  int port() const { return port_; }
+  // "127.0.0.1:<port>"-style address a local client can dial.
+  std::string address() const;
+
+  void Stop();
+
+ private:
+  MetricsHttpServer() = default;
+
+  std::string host_;
+  int port_ = 0;
+  std::unique_ptr<httplib::Server> server_;
+  std::thread thread_;
+  std::mutex stop_mutex_;
+};
+
+}  // namespace exs2d::metrics
+
+#endif  // EXS2D_COMMON_METRICS_METRICS_HTTP_SERVER_H_

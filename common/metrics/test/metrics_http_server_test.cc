@@ -1,0 +1,84 @@
+#include "common/metrics/metrics_http_server.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <httplib.h>
+
+#include <string>
+
+namespace exs2d::metrics {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(MetricsHttpServerTest, ServesTheRegistryAtMetricsOnAKernelChosenPort) {
+  MetricRegistry registry;
+  MetricFamily<Counter>& hits = registry.AddCounter("hits_total", "Hits.");
+  absl::StatusOr<std::unique_ptr<MetricsHttpServer>> server = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  ASSERT_TRUE(server.ok()) << server.status();
+  ASSERT_GT((*server)->port(), 0);
+  EXPECT_EQ((*server)->address(), "127.0.0.1:" + std::to_string((*server)->port()));
+
+  httplib::Client client("127.0.0.1", (*server)->port());
+  hits.Get().Increment(7);
+  httplib::Result result = client.Get("/metrics");
+  ASSERT_TRUE(result) << httplib::to_string(result.error());
+  EXPECT_EQ(result->status, 200);
+  EXPECT_EQ(result->get_header_value("Content-Type"), "text/plain; version=0.0.4; charset=utf-8");
+  EXPECT_THAT(result->body, HasSubstr("\nhits_total 7\n"));
+
+  // Every scrape renders the registry as it is now.
+  hits.Get().Increment();
+  result = client.Get("/metrics");
+  ASSERT_TRUE(result);
+  EXPECT_THAT(result->body, HasSubstr("\nhits_total 8\n"));
+}
+
+TEST(MetricsHttpServerTest, UnknownPathsAre404AndExtraRoutesSeeTheQuery) {
+  MetricRegistry registry;
+  std::map<std::string, HttpHandler> routes;
+  routes["/hello"] = [](const std::map<std::string, std::string>& query) {
+    HttpReply reply;
+    reply.content_type = "text/html; charset=utf-8";
+    auto name = query.find("name");
+    reply.body = "hello " + (name == query.end() ? std::string("nobody") : name->second);
+    return reply;
+  };
+  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, std::move(routes));
+  ASSERT_TRUE(server.ok()) << server.status();
+  httplib::Client client("127.0.0.1", (*server)->port());
+  httplib::Result missing = client.Get("/nothing-here");
+  ASSERT_TRUE(missing);
+  EXPECT_EQ(missing->status, 404);
+  httplib::Result hello = client.Get("/hello?name=cell");
+  ASSERT_TRUE(hello);
+  EXPECT_EQ(hello->status, 200);
+  EXPECT_EQ(hello->body, "hello cell");
+  EXPECT_EQ(hello->get_header_value("Content-Type"), "text/html; charset=utf-8");
+}
+
+TEST(MetricsHttpServerTest, ABusyPortIsUnavailableAndABadPortInvalid) {
+  MetricRegistry registry;
+  auto first = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  ASSERT_TRUE(first.ok()) << first.status();
+  auto second = MetricsHttpServer::Start("127.0.0.1", (*first)->port(), &registry);
+  EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
+  EXPECT_EQ(MetricsHttpServer::Start("127.0.0.1", 70000, &registry).status().code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MetricsHttpServer::Start("127.0.0.1", 0, nullptr).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+TEST(MetricsHttpServerTest, StopEndsServingAndCanBeRepeated) {
+  MetricRegistry registry;
+  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  ASSERT_TRUE(server.ok()) << server.status();
+  const int port = (*server)->port();
+  (*server)->Stop();
+  (*server)->Stop();
+  httplib::Client client("127.0.0.1", port);
+  client.set_connection_timeout(1, 0);
+  EXPECT_FALSE(client.Get("/metrics"));
+}
+
+}  // namespace
+}  // namespace exs2d::metrics
