@@ -15,6 +15,11 @@
 # common/client ChannelFactory). New replicas are seen when the orchestrator re-resolves: on a broken
 # connection, and when the grounding servers age their connections (server.max_connection_age_s below).
 #
+# Metrics: every service serves Prometheus /metrics on its own port (orchestrator 9450, coordinator 9451,
+# grounding 9452, subtask generator 9453, arm gateway 9454), exposed on the exs2d network; the orchestrator's
+# is published on 127.0.0.1:9450. deploy/prometheus/prometheus-compose.yml scrapes them (grounding replicas
+# found by DNS), deploy/grafana/exs2d-dashboard.json shows them.
+#
 # Configuration is the services' own sample files, mounted read-only, plus environment overrides
 # (EXS2D_<SERVICE>_<KEY>); the hardware override changes only configuration.
 
@@ -40,7 +45,9 @@ services:
   arm_gateway:
     <<: *exs2d-service
     command: ["arm_gateway"]
+    expose: ["9454"]  # /metrics (scrape from the exs2d network)
     environment:
+      EXS2D_ARM_GATEWAY_SERVER_METRICS_PORT: "9454"   # Prometheus /metrics
       EXS2D_ARM_GATEWAY_BACKEND: sim
       EXS2D_ARM_GATEWAY_CELL: /etc/exs2d/cells/sim_default.yaml
     volumes:
@@ -54,7 +61,9 @@ services:
   coordinator:
     <<: *exs2d-service
     command: ["coordinator"]
+    expose: ["9451"]  # /metrics (scrape from the exs2d network)
     environment:
+      EXS2D_COORDINATOR_SERVER_METRICS_PORT: "9451"   # Prometheus /metrics
       EXS2D_COORDINATOR_CELL: /etc/exs2d/cells/sim_default.yaml
     volumes:
       - ./services/coordinator/config.yaml:/etc/exs2d/coordinator.yaml:ro
@@ -67,9 +76,11 @@ services:
   grounding:
     <<: *exs2d-service
     command: ["grounding"]
+    expose: ["9452"]  # /metrics (scrape from the exs2d network)
     deploy:
       replicas: 3
     environment:
+      EXS2D_GROUNDING_SERVER_METRICS_PORT: "9452"   # Prometheus /metrics
       # Aged connections make the orchestrator re-resolve grounding and spread load over new replicas.
       EXS2D_GROUNDING_SERVER_MAX_CONNECTION_AGE_S: "60"
       EXS2D_GROUNDING_SERVER_MAX_CONNECTION_AGE_GRACE_S: "30"
@@ -82,7 +93,9 @@ services:
   subtask_generator:
     <<: *exs2d-service
     command: ["subtask_generator"]
+    expose: ["9453"]  # /metrics (scrape from the exs2d network)
     environment:
+      EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_PORT: "9453"   # Prometheus /metrics
       # rules: the embedded generator; vlm: an OpenAI-compatible endpoint (EXS2D_VLM_BASE_URL, EXS2D_VLM_MODEL);
       # the key comes from the caller's environment, never from a file in the repository.
       EXS2D_SUBTASK_GENERATOR_BACKEND: ${EXS2D_SUBTASK_BACKEND:-rules}
@@ -98,6 +111,7 @@ services:
   orchestrator:
     <<: *exs2d-service
     command: ["orchestrator"]
+    expose: ["9450"]  # /metrics (scrape from the exs2d network)
     depends_on:
       arm_gateway:
         condition: service_healthy
@@ -108,6 +122,7 @@ services:
       subtask_generator:
         condition: service_healthy
     environment:
+      EXS2D_ORCHESTRATOR_SERVER_METRICS_PORT: "9450"   # Prometheus /metrics
       EXS2D_ORCHESTRATOR_STORE_PATH: /data/tasks.db
       EXS2D_ORCHESTRATOR_CELL_ID: sim_default
       EXS2D_ORCHESTRATOR_CELL_SIMULATED: "true"
@@ -120,6 +135,7 @@ services:
       - task-store:/data
     ports:
       - "127.0.0.1:${EXS2D_API_PORT:-50050}:50050"
+      - "127.0.0.1:${EXS2D_METRICS_PORT:-9450}:9450"   # /metrics and the console
     healthcheck:
       <<: *healthcheck-timing
       test: ["CMD-SHELL", "exs2d_health_probe --addr=127.0.0.1:50050 --timeout_s=3 || exit 1"]

@@ -15,8 +15,13 @@ done
 RUN_DIR="$(mktemp -d /tmp/exs2d-demo-XXXXXX)"
 cleanup() { "$ROOT/tools/stack.sh" stop "$RUN_DIR" >/dev/null 2>&1 || true; }
 trap cleanup EXIT
-"$ROOT/tools/stack.sh" start "$BUILD_DIR" "$RUN_DIR"
+# Demo tasks are recorded (MCAP, one file per task under out/demo/recordings; open them in Foxglove Studio).
+EXS2D_ORCHESTRATOR_RECORDING_ENABLED="${EXS2D_ORCHESTRATOR_RECORDING_ENABLED:-true}" \
+  EXS2D_ORCHESTRATOR_RECORDING_DIR="${EXS2D_ORCHESTRATOR_RECORDING_DIR:-$OUT/recordings}" \
+  "$ROOT/tools/stack.sh" start "$BUILD_DIR" "$RUN_DIR"
 # shellcheck disable=SC1091
 source "$RUN_DIR/addresses.env"
+echo "console: http://$EXS2D_METRICS_ADDRESS/  (metrics: http://$EXS2D_METRICS_ADDRESS/metrics;" \
+  "Prometheus: prometheus --config.file=$RUN_DIR/prometheus.yml)"
 "$BUILD_DIR/bin/exs2d_demo" --address="$EXS2D_ADDRESS" --out="$OUT" "$@"
 echo "service logs: $RUN_DIR"

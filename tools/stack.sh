@@ -12,6 +12,8 @@
 #   (exs2d_health_probe), and writes
 #     <run_dir>/addresses.env   EXS2D_ADDRESS (the orchestrator) and EXS2D_<SERVICE>_ADDRESS for each service,
 #                               EXS2D_GROUNDING_ADDRESSES (comma list) and EXS2D_GROUNDING_TARGET
+#                               and EXS2D_METRICS_ADDRESS (the orchestrator's /metrics and console)
+#     <run_dir>/prometheus.yml  a Prometheus config scraping every process's /metrics (job = process name)
 #     <run_dir>/pids            "<name> <pid>" per process, in start order
 #     <run_dir>/<name>.log      stdout and stderr of each process
 #     <run_dir>/tasks.db        the orchestrator's task store
@@ -118,6 +120,7 @@ cmd_start() {
 
   local deadline=$(($(now_ms) + timeout_s * 1000))
   local -A address=()
+  local -A metrics=()
   local -a order=()
 
   fail() {
@@ -139,6 +142,8 @@ cmd_start() {
     (
       cd "$ROOT"
       export "EXS2D_${upper}_SERVER_HOST=127.0.0.1"
+      # Prometheus /metrics on a free port too (printed as EXS2D_METRICS before the listening line).
+      export "EXS2D_${upper}_SERVER_METRICS_PORT=-1"
       local assignment
       for assignment in "$@"; do export "${assignment?}"; done
       exec "$build_dir/bin/exs2d_$service" "${args[@]}" </dev/null >"$logfile" 2>&1
@@ -155,6 +160,8 @@ cmd_start() {
     done
     local port="${line##*:}"
     address[$name]="127.0.0.1:$port"
+    line="$(grep -m1 '^EXS2D_METRICS ' "$logfile" 2>/dev/null || true)"
+    metrics[$name]="${line#EXS2D_METRICS }"
     order+=("$name")
     log "$name listening on ${address[$name]} (pid $pid)"
   }
@@ -194,8 +201,20 @@ cmd_start() {
     echo "EXS2D_GROUNDING_TARGET=$grounding_target"
     echo "EXS2D_SUBTASK_GENERATOR_ADDRESS=${address[subtask_generator]}"
     echo "EXS2D_ARM_GATEWAY_ADDRESS=${address[arm_gateway]}"
+    echo "EXS2D_METRICS_ADDRESS=${metrics[orchestrator]}"
     echo "EXS2D_RUN_DIR=$run_dir"
   } >"$run_dir/addresses.env.tmp"
+  # A Prometheus config scraping every process: prometheus --config.file=<run_dir>/prometheus.yml ...
+  {
+    echo "# written by tools/stack.sh start"
+    echo "global: {scrape_interval: 5s, evaluation_interval: 5s}"
+    echo "scrape_configs:"
+    for name in "${order[@]}"; do
+      [[ -n "${metrics[$name]}" ]] || continue
+      echo "  - job_name: '$name'"
+      echo "    static_configs: [{targets: ['${metrics[$name]}'], labels: {service: '${name%%_[0-9]*}'}}]"
+    done
+  } >"$run_dir/prometheus.yml"
   mv "$run_dir/addresses.env.tmp" "$run_dir/addresses.env"
   log "all services SERVING; orchestrator at ${address[orchestrator]}; see $run_dir/addresses.env"
 }

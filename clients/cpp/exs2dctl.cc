@@ -7,12 +7,15 @@
 //   exs2dctl get TASK_ID
 //   exs2dctl list [--status=succeeded|failed|running|...] [--page_size=N] [--page_token=T]
 //   exs2dctl cancel TASK_ID [--reason=TEXT]
+//   exs2dctl recording TASK_ID [--out=FILE]   the task's MCAP recording (default TASK_ID.mcap; open it in
+//                                             Foxglove Studio)
 //
 // Connection: --address (or EXS2D_ADDRESS, default 127.0.0.1:50050), --token (or EXS2D_TOKEN), --tls_ca (or
 // EXS2D_TLS_CA) for TLS, --tls_cert/--tls_key for mutual TLS. --json prints every event / result as JSON.
 // Exit code: 0 when the command (and an executed task) succeeded, 1 otherwise, 2 for bad usage.
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <iostream>
 #include <map>
 #include <string>
@@ -51,6 +54,7 @@ ABSL_FLAG(std::string, status, "", "list: only tasks with this status.");
 ABSL_FLAG(uint32_t, page_size, 20, "list: tasks per page.");
 ABSL_FLAG(std::string, page_token, "", "list: token of the next page.");
 ABSL_FLAG(std::string, reason, "", "cancel: why.");
+ABSL_FLAG(std::string, out, "", "recording: output file (default <task id>.mcap).");
 
 namespace {
 
@@ -178,14 +182,14 @@ bool ParseEnum(const std::string& value, const std::string& prefix, bool (*parse
 }
 
 int Usage() {
-  std::fprintf(stderr, "usage: exs2dctl execute|watch|get|list|cancel ... (see --help)\n");
+  std::fprintf(stderr, "usage: exs2dctl execute|watch|get|list|cancel|recording ... (see --help)\n");
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  absl::SetProgramUsageMessage("exs2dctl execute|watch|get|list|cancel: the ExS2D command-line client");
+  absl::SetProgramUsageMessage("exs2dctl execute|watch|get|list|cancel|recording: the ExS2D command-line client");
   std::vector<char*> args = absl::ParseCommandLine(argc, argv);
   if (args.size() < 2) return Usage();
   const std::string command = args[1];
@@ -282,6 +286,39 @@ int main(int argc, char** argv) {
       *summary.mutable_metrics() = task.metrics();
       PrintSummary(summary);
     }
+    return 0;
+  }
+  if (command == "recording") {
+    if (args.size() < 3) return Usage();
+    const std::string path = absl::GetFlag(FLAGS_out).empty() ? absl::StrCat(args[2], ".mcap") : absl::GetFlag(FLAGS_out);
+    v1::GetTaskRecordingRequest request;
+    request.set_task_id(args[2]);
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(300));
+    auto reader = stub->GetTaskRecording(&context, request);
+    std::ofstream out;
+    v1::GetTaskRecordingResponse chunk;
+    uint64_t written = 0;
+    uint64_t total = 0;
+    while (reader->Read(&chunk)) {
+      if (!out.is_open()) out.open(path, std::ios::binary | std::ios::trunc);
+      out.write(chunk.data().data(), static_cast<std::streamsize>(chunk.data().size()));
+      written += chunk.data().size();
+      total = chunk.total_bytes();
+    }
+    const grpc::Status status = reader->Finish();
+    if (!status.ok()) {
+      std::fprintf(stderr, "error: %s (code %d)\n", status.error_message().c_str(), status.error_code());
+      return 1;
+    }
+    out.close();
+    if (!out || written != total) {
+      std::fprintf(stderr, "error: wrote %llu of %llu bytes to %s\n", static_cast<unsigned long long>(written),
+                   static_cast<unsigned long long>(total), path.c_str());
+      return 1;
+    }
+    std::printf("%s: %llu bytes (MCAP; open in Foxglove Studio)\n", path.c_str(),
+                static_cast<unsigned long long>(written));
     return 0;
   }
   if (command == "list") {

@@ -4,6 +4,10 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
+#include <string>
+
+#include "common/tracing/request_trace.h"
 
 namespace exs2d {
 
@@ -19,9 +23,22 @@ void SetDeadlineFromNow(grpc::ClientContext* context, absl::Duration timeout) {
       std::chrono::duration_cast<std::chrono::system_clock::duration>(absl::ToChronoNanoseconds(bounded)));
 }
 
+void PropagateTrace(grpc::ClientContext* context, absl::string_view task_id) {
+  if (!task_id.empty()) {
+    if (std::optional<tracing::TraceContext> trace = tracing::TaskTraces::Find(std::string(task_id))) {
+      tracing::InjectTraceMetadata(context, *trace, task_id);
+      return;
+    }
+  }
+  if (const tracing::TraceContext* current = tracing::CurrentTrace()) {
+    tracing::InjectTraceMetadata(context, *current, task_id.empty() ? tracing::CurrentTaskId() : task_id);
+  }
+}
+
 std::unique_ptr<grpc::ClientContext> NewClientContext(absl::Duration timeout) {
   auto context = std::make_unique<grpc::ClientContext>();
   SetDeadlineFromNow(context.get(), timeout);
+  PropagateTrace(context.get());
   return context;
 }
 

@@ -1,8 +1,10 @@
-// Per-call deadlines (DESIGN.md §9: every outgoing call has one). grpc::ClientContext is neither copyable nor
-// movable, hence the unique_ptr.
+// Per-call deadlines (DESIGN.md §9: every outgoing call has one) and trace propagation (W3C traceparent,
+// common/tracing). grpc::ClientContext is neither copyable nor movable, hence the unique_ptr.
 //
-//   auto context = NewClientContext(absl::Seconds(2));
+//   auto context = NewClientContext(absl::Seconds(2));   // carries the current thread's trace, if any
 //   grpc::Status status = stub->GroundSubtask(context.get(), request, &response);
+//
+//   PropagateTrace(context.get(), task_id);              // a task's calls, from any of its threads
 //
 // Thread-safety: pure functions.
 #ifndef EXS2D_COMMON_CLIENT_CALL_CONTEXT_H_
@@ -12,6 +14,7 @@
 
 #include <memory>
 
+#include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "common/client/channel_factory.h"
 
@@ -21,7 +24,11 @@ namespace exs2d {
 // DEADLINE_EXCEEDED, which is what an exhausted budget should do).
 void SetDeadlineFromNow(grpc::ClientContext* context, absl::Duration timeout);
 
-// A context whose deadline is now + `timeout`.
+// Adds `traceparent` (a child span) and `exs2d-task-id` to the call: the trace of task `task_id` when one is
+// registered (tracing::TaskTraces), else the trace of the request this thread is handling, else nothing.
+void PropagateTrace(grpc::ClientContext* context, absl::string_view task_id = "");
+
+// A context whose deadline is now + `timeout`, with PropagateTrace(context) applied.
 std::unique_ptr<grpc::ClientContext> NewClientContext(absl::Duration timeout);
 
 // A context with the channel's default deadline.

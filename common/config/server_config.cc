@@ -29,6 +29,7 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
                    reader.GetEnum(key("log_level"),
                                   {"trace", "debug", "info", "warn", "warning", "error", "critical", "off"},
                                   config.log_level));
+  ASSIGN_OR_RETURN(config.log_format, reader.GetEnum(key("log_format"), {"text", "json"}, config.log_format));
   ASSIGN_OR_RETURN(const int64_t metrics_port, reader.GetInt(key("metrics_port"), -1, 65535, 0));
   config.metrics_port = static_cast<int>(metrics_port);
   ASSIGN_OR_RETURN(config.max_receive_message_bytes,

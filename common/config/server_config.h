@@ -5,6 +5,7 @@
 //     host: 0.0.0.0                   # listen address
 //     port: 50051                     # 0 = any free port (the chosen one is logged and reported)
 //     log_level: info                 # trace | debug | info | warn | error | critical | off
+//     log_format: text                # text | json (one JSON object per line, context pairs as fields)
 //     metrics_port: 0                 # Prometheus /metrics over HTTP on this port; 0 = off, -1 = any free port
 //                                     # (printed as "EXS2D_METRICS <host>:<port>" on stdout; tests)
 //     max_receive_message_bytes: 16777216
@@ -48,6 +49,7 @@ struct ServerConfig {
   std::string host = "0.0.0.0";
   int port = 0;
   std::string log_level = "info";
+  std::string log_format = "text";
   int metrics_port = 0;  // 0 = no /metrics server; -1 = a kernel-chosen port
   int64_t max_receive_message_bytes = 16 * 1024 * 1024;
   int64_t max_send_message_bytes = 16 * 1024 * 1024;

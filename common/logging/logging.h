@@ -4,6 +4,10 @@
 //
 //   [2025-01-01 12:00:00.123] [grounding] [info] [request_id=r7] grounded 'red block' at (0.41, -0.12) m
 //
+// With format "json" each line is one JSON object instead (for log collectors), the context pairs as fields:
+//
+//   {"time":"2025-01-01T12:00:00.123Z","service":"grounding","level":"info","trace_id":"4bf9...","msg":"..."}
+//
 // Lines are formatted on the calling thread (synchronous sinks only: an async logger would format on its
 // worker thread and lose the context). Output goes to stderr, which is what containers collect.
 //
@@ -34,14 +38,17 @@ inline constexpr char kLogPattern[] = "[%Y-%m-%d %H:%M:%S.%e] [%n] [%l] %&%v";
 // Anything else -> INVALID_ARGUMENT naming the accepted values.
 absl::StatusOr<spdlog::level::level_enum> ParseLogLevel(absl::string_view level);
 
-// A logger named `service_name` writing to `sinks` with kLogPattern at `level`. Not registered anywhere.
-// INVALID_ARGUMENT for an empty service name or a bad level.
+// A logger named `service_name` writing to `sinks` at `level`, as kLogPattern text or (`format` "json") JSON
+// lines. Not registered anywhere. INVALID_ARGUMENT for an empty service name, a bad level or a format other
+// than "text" and "json".
 absl::StatusOr<std::shared_ptr<spdlog::logger>> CreateLogger(absl::string_view service_name,
                                                              absl::string_view level,
-                                                             std::vector<spdlog::sink_ptr> sinks);
+                                                             std::vector<spdlog::sink_ptr> sinks,
+                                                             absl::string_view format = "text");
 
 // CreateLogger with a stderr sink, installed as spdlog's default logger. Same status codes.
-absl::Status InitLogging(absl::string_view service_name, absl::string_view level);
+absl::Status InitLogging(absl::string_view service_name, absl::string_view level,
+                         absl::string_view format = "text");
 
 }  // namespace exs2d
 

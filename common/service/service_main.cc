@@ -10,6 +10,7 @@
 #include "common/metrics/metric_registry.h"
 #include "common/metrics/metrics_http_server.h"
 #include "common/metrics/rpc_metrics_interceptor.h"
+#include "common/tracing/request_trace.h"
 #include "spdlog/spdlog.h"
 
 namespace exs2d {
@@ -30,7 +31,7 @@ ServiceMain::ServiceMain(std::string service_name, absl::string_view usage, int 
   absl::StatusOr<ServerConfig> server = ReadServerConfig(*reader_, default_port);
   ExitIfError(server.status());
   server_ = std::move(*server);
-  ExitIfError(InitLogging(service_name_, server_.log_level));
+  ExitIfError(InitLogging(service_name_, server_.log_level, server_.log_format));
 }
 
 void ServiceMain::ExitIfError(const absl::Status& status) const {
@@ -45,6 +46,7 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
       .WithLabels({service_name_})
       .Set(1);
   std::unique_ptr<metrics::MetricsHttpServer> metrics_server;
+  const bool has_console = http_routes_.count("/") != 0;
   if (server_.metrics_port != 0) {
     absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started = metrics::MetricsHttpServer::Start(
         server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port, &registry, std::move(http_routes_));
@@ -56,7 +58,10 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
     // Before EXS2D_LISTENING, so whoever waits for that line already has this one.
     std::cout << "EXS2D_METRICS " << metrics_server->address() << std::endl;
     spdlog::info("metrics on http://{}/metrics", metrics_server->address());
+    if (has_console) std::cout << "EXS2D_CONSOLE http://" << metrics_server->address() << "/" << std::endl;
   }
+  // traceparent / task id of every request on its handler's log lines (before the server exists).
+  tracing::InstallServerTracing();
   ServerRunner::InterceptorFactories interceptors;
   interceptors.push_back(metrics::MakeRpcMetricsInterceptorFactory(&registry));
   absl::StatusOr<std::unique_ptr<ServerRunner>> runner =

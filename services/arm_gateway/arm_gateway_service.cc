@@ -26,6 +26,40 @@ common::v1::Box ToProtoBox(const cell::BoxConfig& box) {
   return out;
 }
 
+const char* OutcomeName(ArmOutcome outcome) {
+  switch (outcome) {
+    case ArmOutcome::kCompleted: return "completed";
+    case ArmOutcome::kStopped: return "stopped";
+    case ArmOutcome::kFaulted: return "faulted";
+    case ArmOutcome::kIdle: return "idle";
+  }
+  return "unknown";
+}
+
+// Per-arm outcome of every executed round, the round's motion time, and the default world's arm state (the
+// hardware cell's arms, or the sim's default world): 1 for the state the arm is in, 0 for the others.
+void RecordRound(const std::string& world_id, const RoundResult& result) {
+  metrics::MetricRegistry& registry = metrics::MetricRegistry::Default();
+  static metrics::MetricFamily<metrics::Counter>& outcomes = registry.AddCounter(
+      "exs2d_arm_round_outcomes_total", "Arm outcomes of executed rounds (faulted = an arm fault).",
+      {"arm", "outcome"});
+  static metrics::MetricFamily<metrics::Histogram>& motion = registry.AddHistogram(
+      "exs2d_arm_round_motion_seconds", "Motion time of executed rounds on the shared clock, seconds.", {},
+      metrics::LatencyBucketsSeconds());
+  static metrics::MetricFamily<metrics::Gauge>& state =
+      registry.AddGauge("exs2d_arm_state", "Default world: 1 for the state each arm is in.", {"arm", "state"});
+  motion.Get().Observe(result.motion_time_s);
+  for (const ArmRoundResult& arm : result.arms) {
+    outcomes.WithLabels({arm.arm, OutcomeName(arm.outcome)}).Increment();
+    if (!world_id.empty()) continue;
+    const ArmStatus& s = arm.final_state;
+    const char* now = s.e_stopped ? "e_stopped" : s.faulted ? "faulted" : s.moving ? "moving" : "ready";
+    for (const char* name : {"ready", "moving", "faulted", "e_stopped"}) {
+      state.WithLabels({arm.arm, name}).Set(std::string(name) == now ? 1 : 0);
+    }
+  }
+}
+
 }  // namespace
 
 ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellModel> cell,
@@ -43,8 +77,15 @@ ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellMod
   }
   auto world = std::make_shared<World>();
   world->backend = std::move(default_world);
-  absl::MutexLock lock(&mutex_);
-  worlds_[""] = std::move(world);
+  {
+    absl::MutexLock lock(&mutex_);
+    worlds_[""] = std::move(world);
+  }
+  worlds_gauge_ = metrics::MetricRegistry::Default().AddGaugeCallback(
+      "exs2d_arm_gateway_worlds", "Worlds alive in this gateway (the default world included).", {}, {}, [this] {
+        absl::MutexLock lock(&mutex_);
+        return static_cast<double>(worlds_.size());
+      });
 }
 
 absl::StatusOr<std::shared_ptr<ArmGatewayServiceImpl::World>> ArmGatewayServiceImpl::FindWorld(
@@ -166,6 +207,7 @@ grpc::Status ArmGatewayServiceImpl::ExecuteRound(grpc::ServerContext* context,
   watchdog.join();
   w.round_mutex.Unlock();
   if (!result.ok()) return Fail(result.status());
+  RecordRound(request->world_id(), *result);
   arm::v1::ExecuteRoundResponse event;
   event.set_round_id(request->round_id());
   event.set_sequence(++sequence);

@@ -21,6 +21,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
+#include "common/metrics/metric_registry.h"
 #include "common/cell/cell_model.h"
 #include "exs2d/arm/v1/arm_gateway.grpc.pb.h"
 #include "services/arm_gateway/arm_backend.h"
@@ -81,6 +82,8 @@ class ArmGatewayServiceImpl final : public arm::v1::ArmGatewayService::Service {
   mutable absl::Mutex mutex_;
   std::map<std::string, std::shared_ptr<World>> worlds_ ABSL_GUARDED_BY(mutex_);
   uint64_t next_world_ ABSL_GUARDED_BY(mutex_) = 1;
+  // exs2d_arm_gateway_worlds, read at scrape time; last so it goes before what it reads.
+  metrics::GaugeCallbackHandle worlds_gauge_;
 };
 
 }  // namespace exs2d::arm_gateway

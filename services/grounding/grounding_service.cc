@@ -8,6 +8,8 @@
 #include "absl/strings/str_cat.h"
 #include "common/domain_proto/proto_domain.h"
 #include "common/grpc_status/grpc_status.h"
+#include "common/metrics/metric_registry.h"
+#include "common/metrics/scoped_timer.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/grounding_conversions.h"
 #include "services/grounding/perception/heightmap.h"
@@ -20,6 +22,14 @@ namespace {
 grpc::Status Finish(absl::string_view rpc, const absl::Status& status) {
   if (!status.ok()) spdlog::debug("{}: {}", std::string(rpc), status.ToString());
   return ToGrpcStatus(status);
+}
+
+// Time spent in the backend itself (the model's inference for `model`), apart from decoding and the RPC.
+metrics::Histogram& BackendSeconds(absl::string_view backend, absl::string_view operation) {
+  static metrics::MetricFamily<metrics::Histogram>& family = metrics::MetricRegistry::Default().AddHistogram(
+      "exs2d_grounding_backend_seconds", "Time in the grounding backend per operation, seconds.",
+      {"backend", "operation"}, metrics::LatencyBucketsSeconds());
+  return family.WithLabels({std::string(backend), std::string(operation)});
 }
 
 }  // namespace
@@ -81,6 +91,7 @@ grpc::Status GroundingServiceImpl::DescribeScene(grpc::ServerContext* context, c
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
     auto observation = std::make_shared<const Observation>(std::move(decoded));
+    metrics::ScopedTimer timer(BackendSeconds(grounder->backend_name(), "DescribeScene"));
     ASSIGN_OR_RETURN(SceneResult scene, grounder->DescribeScene(*observation, workspace, CallDeadline(*context)));
     *response->mutable_scene() = domain::ToProto(scene.scene);
     if (request->include_masks()) {
@@ -119,6 +130,7 @@ grpc::Status GroundingServiceImpl::Detect(grpc::ServerContext* context, const v1
       return absl::InvalidArgumentError("min_score: must be in [0, 1]");
     }
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
+    metrics::ScopedTimer timer(BackendSeconds(grounder->backend_name(), "Detect"));
     ASSIGN_OR_RETURN(std::vector<Detection> detections,
                      grounder->Detect(observation, workspace, queries, CallDeadline(*context)));
     for (const Detection& d : detections) {
@@ -138,6 +150,7 @@ grpc::Status GroundingServiceImpl::Segment(grpc::ServerContext* context, const v
     if (!request->has_box()) return absl::InvalidArgumentError("box: required");
     ASSIGN_OR_RETURN(cv::Rect box, BoxFromProto(request->box(), "box"));
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
+    metrics::ScopedTimer timer(BackendSeconds(grounder->backend_name(), "Segment"));
     ASSIGN_OR_RETURN(SegmentResult segment, grounder->Segment(observation, workspace, box, CallDeadline(*context)));
     *response->mutable_mask() = MaskToProto(segment.mask, segment.object_id);
     response->set_score(segment.score);
@@ -173,7 +186,11 @@ grpc::Status GroundingServiceImpl::GroundSubtask(grpc::ServerContext* context, c
     ASSIGN_OR_RETURN(GroundSubtaskRequest grounding,
                      GroundSubtaskFromProto(*request, *observation, workspace, CallDeadline(*context)));
     ASSIGN_OR_RETURN(std::shared_ptr<const Grounder> grounder, Backend());
-    ASSIGN_OR_RETURN(GroundingResult result, grounder->GroundSubtask(grounding));
+    absl::StatusOr<GroundingResult> grounded = [&] {
+      metrics::ScopedTimer timer(BackendSeconds(grounder->backend_name(), "GroundSubtask"));
+      return grounder->GroundSubtask(grounding);
+    }();
+    ASSIGN_OR_RETURN(GroundingResult result, std::move(grounded));
     *response = GroundSubtaskToProto(result, grounding.subtask.id, grounder->backend_name());
     return absl::OkStatus();
   }();

@@ -1,6 +1,8 @@
 #include "services/orchestrator/event_log.h"
 
 #include "common/status/status_macros.h"
+#include "services/orchestrator/recording/task_recorder.h"
+#include "services/orchestrator/task_event_metrics.h"
 #include "google/protobuf/util/time_util.h"
 
 namespace exs2d::orchestrator {
@@ -18,6 +20,8 @@ absl::StatusOr<v1::TaskEvent> EventLog::Append(v1::TaskEvent event) {
       google::protobuf::util::TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(absl::Now()));
   RETURN_IF_ERROR(store_->AppendEvent(event));
   state.last_sequence = event.sequence();
+  RecordTaskEventMetrics(event);
+  recording::RecordEvent(event);
   return event;
 }
 

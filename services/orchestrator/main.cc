@@ -1,13 +1,18 @@
 // exs2d_orchestrator: the public ExecuteTask API (DESIGN §2, §7). Config: services/orchestrator/config.yaml.
+#include <filesystem>
 #include <memory>
+#include <system_error>
 
 #include "absl/strings/str_cat.h"
 #include "common/client/channel_factory.h"
+#include "common/metrics/metric_registry.h"
 #include "common/service/channel_config.h"
 #include "common/service/service_main.h"
 #include "common/status/status_macros.h"
 #include "services/orchestrator/event_log.h"
+#include "services/orchestrator/console/task_console.h"
 #include "services/orchestrator/orchestrator_service.h"
+#include "services/orchestrator/recording/mcap_task_recorder.h"
 #include "services/orchestrator/store/task_store.h"
 #include "services/orchestrator/task_manager.h"
 #include "spdlog/spdlog.h"
@@ -17,6 +22,8 @@ namespace {
 
 struct OrchestratorConfig {
   std::string store_path;
+  bool recording_enabled = false;  // recording.enabled: one MCAP file per task
+  std::string recording_dir;       // recording.dir
   std::string cell_id;
   bool cell_simulated = true;
   ChannelOptions arm_gateway;
@@ -29,6 +36,8 @@ struct OrchestratorConfig {
 absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   OrchestratorConfig config;
   ASSIGN_OR_RETURN(config.store_path, reader.GetString("store.path", std::string("exs2d-tasks.db")));
+  ASSIGN_OR_RETURN(config.recording_enabled, reader.GetBool("recording.enabled", false));
+  ASSIGN_OR_RETURN(config.recording_dir, reader.GetString("recording.dir", std::string("exs2d-recordings")));
   ASSIGN_OR_RETURN(config.cell_id, reader.GetString("cell.id", std::string("sim_default")));
   ASSIGN_OR_RETURN(config.cell_simulated, reader.GetBool("cell.simulated", true));
   ASSIGN_OR_RETURN(config.arm_gateway,
@@ -138,6 +147,22 @@ int Main(int argc, char** argv) {
     }
   }
 
+  // Store size: the SQLite file (0 while it cannot be read, e.g. ":memory:").
+  metrics::GaugeCallbackHandle store_bytes = metrics::MetricRegistry::Default().AddGaugeCallback(
+      "exs2d_task_store_bytes", "Size of the task store's SQLite file, bytes.", {}, {}, [path = config->store_path] {
+        std::error_code error;
+        const std::uintmax_t bytes = std::filesystem::file_size(path, error);
+        return error ? 0.0 : static_cast<double>(bytes);
+      });
+  if (config->recording_enabled) {
+    absl::StatusOr<std::shared_ptr<recording::McapTaskRecorder>> recorder =
+        recording::McapTaskRecorder::Create(config->recording_dir);
+    service.ExitIfError(recorder.status());
+    recording::InstallTaskRecorder(*recorder);
+    spdlog::info("recording every task as MCAP under {}", config->recording_dir);
+  }
+  // The console shares the metrics port (server.metrics_port): http://<host>:<metrics port>/
+  for (auto& [path, handler] : console::ConsoleRoutes(store->get())) service.AddHttpRoute(path, std::move(handler));
   EventLog events(store->get());
   TaskManager manager({cell}, config->manager, store->get(), &events);
   OrchestratorServiceImpl impl(store->get(), &events, &manager);

@@ -1,12 +1,15 @@
 #include "services/orchestrator/orchestrator_service.h"
 
+#include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/status/status_macros.h"
+#include "services/orchestrator/recording/task_recorder.h"
 
 namespace exs2d::orchestrator {
 namespace {
@@ -200,6 +203,39 @@ grpc::Status OrchestratorServiceImpl::CancelTask(grpc::ServerContext*, const v1:
     }
     seen = now->last_sequence();
   }
+}
+
+grpc::Status OrchestratorServiceImpl::GetTaskRecording(grpc::ServerContext* context,
+                                                       const v1::GetTaskRecordingRequest* request,
+                                                       grpc::ServerWriter<v1::GetTaskRecordingResponse>* writer) {
+  if (request->task_id().empty()) return ToGrpcStatus(absl::InvalidArgumentError("task_id: required"));
+  absl::StatusOr<v1::Task> task = store_->GetTask(request->task_id());
+  if (!task.ok()) return ToGrpcStatus(task.status());
+  std::shared_ptr<recording::TaskRecorder> recorder = recording::InstalledTaskRecorder();
+  if (recorder == nullptr) {
+    return ToGrpcStatus(absl::NotFoundError(
+        absl::StrCat("task_id: no recording of task ", request->task_id(), ": recording is off (recording.enabled)")));
+  }
+  absl::StatusOr<std::string> path = recorder->RecordingPath(request->task_id());
+  if (!path.ok()) return ToGrpcStatus(path.status());
+  std::ifstream file(*path, std::ios::binary | std::ios::ate);
+  if (!file) return ToGrpcStatus(absl::InternalError(absl::StrCat("recording '", *path, "' cannot be read")));
+  const uint64_t total = static_cast<uint64_t>(file.tellg());
+  file.seekg(0);
+  constexpr std::size_t kChunkBytes = 1 << 20;
+  std::string buffer(kChunkBytes, '\0');
+  for (uint64_t offset = 0; offset < total && !context->IsCancelled();) {
+    file.read(buffer.data(), static_cast<std::streamsize>(std::min<uint64_t>(kChunkBytes, total - offset)));
+    const std::size_t got = static_cast<std::size_t>(file.gcount());
+    if (got == 0) return ToGrpcStatus(absl::InternalError(absl::StrCat("recording '", *path, "' ended early")));
+    v1::GetTaskRecordingResponse chunk;
+    chunk.set_data(buffer.data(), got);
+    chunk.set_offset(offset);
+    chunk.set_total_bytes(total);
+    if (!writer->Write(chunk)) break;
+    offset += got;
+  }
+  return grpc::Status::OK;
 }
 
 }  // namespace exs2d::orchestrator

@@ -41,6 +41,9 @@ class OrchestratorServiceImpl final : public v1::OrchestratorService::Service {
                          v1::ListTasksResponse* response) override;
   grpc::Status CancelTask(grpc::ServerContext* context, const v1::CancelTaskRequest* request,
                           v1::CancelTaskResponse* response) override;
+  // The MCAP file of the installed recorder (recording/task_recorder.h), in 1 MiB chunks.
+  grpc::Status GetTaskRecording(grpc::ServerContext* context, const v1::GetTaskRecordingRequest* request,
+                                grpc::ServerWriter<v1::GetTaskRecordingResponse>* writer) override;
 
  private:
   // Writes events of `task_id` after `after_sequence` through `write` until the task finishes or the client

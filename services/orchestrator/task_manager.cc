@@ -1,15 +1,31 @@
 #include "services/orchestrator/task_manager.h"
 
+#include <optional>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/tracing/request_trace.h"
 #include "spdlog/spdlog.h"
 
 namespace exs2d::orchestrator {
 
 TaskManager::TaskManager(std::vector<CellDependencies> cells, TaskManagerOptions options, TaskStore* store,
                          EventLog* events)
-    : cells_(std::move(cells)), options_(options), store_(store), events_(events) {}
+    : cells_(std::move(cells)), options_(options), store_(store), events_(events) {
+  metrics::MetricRegistry& registry = metrics::MetricRegistry::Default();
+  running_gauge_ = registry.AddGaugeCallback("exs2d_tasks_running", "Tasks running in this orchestrator.", {}, {},
+                                             [this] {
+                                               absl::MutexLock lock(&mutex_);
+                                               return static_cast<double>(running_.size());
+                                             });
+  queue_gauge_ = registry.AddGaugeCallback(
+      "exs2d_task_queue_depth", "Tasks waiting for a busy hardware cell.", {}, {}, [this] {
+        absl::MutexLock lock(&mutex_);
+        std::size_t waiting = 0;
+        for (const auto& [cell, queue] : queues_) waiting += queue.size();
+        return static_cast<double>(waiting);
+      });
+}
 
 TaskManager::~TaskManager() {
   CancelAll("orchestrator shutting down");
@@ -39,6 +55,9 @@ absl::StatusOr<const CellDependencies*> TaskManager::FindCell(const std::string&
 }
 
 absl::Status TaskManager::Start(const CellDependencies* cell, const v1::Task& task) {
+  // The task's trace: the one its ExecuteTask call came with (or was given on arrival), for every call it makes.
+  const tracing::TraceContext* request_trace = tracing::CurrentTrace();
+  const tracing::TraceContext trace = request_trace != nullptr ? *request_trace : tracing::NewTrace();
   absl::MutexLock lock(&mutex_);
   if (shutting_down_) return absl::UnavailableError("orchestrator is shutting down");
   if (!cell->simulated) {
@@ -53,11 +72,13 @@ absl::Status TaskManager::Start(const CellDependencies* cell, const v1::Task& ta
         return absl::FailedPreconditionError(absl::StrCat("cell \"", cell->cell_id, "\" is busy and its queue of ",
                                                           options_.queue_capacity, " tasks is full"));
       }
+      tracing::TaskTraces::Put(task.task_id(), trace);
       queue.push_back({cell, task});
       return absl::OkStatus();
     }
     busy_cells_[cell->cell_id] = task.task_id();
   }
+  tracing::TaskTraces::Put(task.task_id(), trace);
   Launch(cell, task);
   return absl::OkStatus();
 }
@@ -70,7 +91,17 @@ void TaskManager::Launch(const CellDependencies* cell, const v1::Task& task) {
   running.cell_id = cell->cell_id;
   const std::string task_id = task.task_id();
   const std::string cell_id = cell->cell_id;
-  running.thread = std::thread([this, raw, task_id, cell_id] { OnFinished(task_id, cell_id, raw->Run()); });
+  running.thread = std::thread([this, raw, task_id, cell_id] {
+    // trace_id on every line the task's thread logs (the runner adds task_id).
+    const std::optional<tracing::TraceContext> trace = tracing::TaskTraces::Find(task_id);
+    absl::Status status;
+    {
+      tracing::ScopedTrace scope(trace.has_value() ? *trace : tracing::NewTrace());
+      status = raw->Run();
+    }
+    tracing::TaskTraces::Erase(task_id);
+    OnFinished(task_id, cell_id, std::move(status));
+  });
 }
 
 void TaskManager::OnFinished(const std::string& task_id, const std::string& cell_id, absl::Status status) {

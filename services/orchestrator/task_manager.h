@@ -17,6 +17,7 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "common/metrics/metric_registry.h"
 #include "services/orchestrator/event_log.h"
 #include "services/orchestrator/store/task_store.h"
 #include "services/orchestrator/task_runner.h"
@@ -83,6 +84,9 @@ class TaskManager final {
   std::map<std::string, absl::Status> final_status_ ABSL_GUARDED_BY(mutex_);
   std::vector<std::thread> finished_threads_ ABSL_GUARDED_BY(mutex_);
   bool shutting_down_ ABSL_GUARDED_BY(mutex_) = false;
+  // exs2d_tasks_running and exs2d_task_queue_depth, read at scrape time; last so they go first.
+  metrics::GaugeCallbackHandle running_gauge_;
+  metrics::GaugeCallbackHandle queue_gauge_;
 };
 
 }  // namespace exs2d::orchestrator

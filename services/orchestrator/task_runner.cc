@@ -7,6 +7,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/client/call_context.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/image/image_codec.h"
 #include "common/observation/proto_observation.h"
@@ -14,6 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include "common/logging/log_context.h"
 #include "common/status/status_macros.h"
+#include "services/orchestrator/recording/task_recorder.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "google/protobuf/util/time_util.h"
 #include "spdlog/spdlog.h"
@@ -127,6 +129,7 @@ std::unique_ptr<grpc::ClientContext> TaskRunner::Context(absl::Duration timeout)
   auto context = std::make_unique<grpc::ClientContext>();
   const absl::Time call_deadline = std::min(absl::Now() + timeout, deadline_);
   context->set_deadline(absl::ToChronoTime(call_deadline));
+  PropagateTrace(context.get(), task_.task_id());
   return context;
 }
 
@@ -165,6 +168,7 @@ void TaskRunner::StopArms(const std::string& reason) {
   arm::StopResponse response;
   auto context = std::make_unique<grpc::ClientContext>();
   context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
+  PropagateTrace(context.get(), task_.task_id());
   const grpc::Status status = deps_.arm_gateway->Stop(context.get(), request, &response);
   if (!status.ok()) {
     spdlog::warn("could not stop the arms of world '{}': {}", world_id_, status.error_message());
@@ -215,9 +219,11 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common:
     thumbnail->set_data(std::move(jpeg->data));
   }
   const absl::Status emitted = Emit(std::move(event));
+  recording::Record(task_.task_id(), "/observation", frame);
 
   std::pair<grpc::Status, grounding::DescribeSceneResponse> described = described_future.get();
   AddStage("describe", absl::Now() - start);
+  recording::Record(task_.task_id(), "/scene", described.second.scene());
   auto observation = std::make_shared<common::Observation>();
   observation->Swap(describe.mutable_observation());
   observation_ = std::move(observation);
@@ -339,6 +345,7 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
       // channel, or evicted); INVALID_ARGUMENT: a server that predates observation ids. Send the frame.
       const grpc::StatusCode code = outcome.status.error_code();
       if (code != grpc::StatusCode::FAILED_PRECONDITION && code != grpc::StatusCode::INVALID_ARGUMENT) {
+        recording::Record(task_.task_id(), "/grounded_action", outcome.response);
         return outcome;
       }
       request.clear_observation_id();
@@ -346,6 +353,7 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
     }
     *request.mutable_observation() = *observation;
     outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
+    recording::Record(task_.task_id(), "/grounded_action", outcome.response);
     return outcome;
   });
 }
@@ -454,6 +462,7 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
   arm::ExecuteRoundResponse response;
   bool have_result = false;
   while (reader->Read(&response)) {
+    recording::Record(task_.task_id(), "/round/executed", response);
     if (response.has_result()) {
       *result = response.result();
       have_result = true;
@@ -558,6 +567,7 @@ absl::Status TaskRunner::Run() {
     arm::EvaluateWorldResponse evaluated;
     auto context = std::make_unique<grpc::ClientContext>();
     context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    PropagateTrace(context.get(), task_.task_id());
     if (deps_.arm_gateway->EvaluateWorld(context.get(), evaluate, &evaluated).ok()) {
       task_.mutable_metrics()->set_reward(evaluated.reward());
       task_.mutable_metrics()->set_reward_available(true);
@@ -568,6 +578,7 @@ absl::Status TaskRunner::Run() {
     arm::DeleteWorldResponse removed;
     auto delete_context = std::make_unique<grpc::ClientContext>();
     delete_context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    PropagateTrace(delete_context.get(), task_.task_id());
     deps_.arm_gateway->DeleteWorld(delete_context.get(), remove, &removed).IgnoreError();
   }
 
@@ -772,6 +783,7 @@ absl::Status TaskRunner::RunLoop() {
                            deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
     }
     AddStage("plan", absl::Now() - plan_start);
+    recording::Record(task_.task_id(), "/round/planned", plan);
     if (absl::IsUnavailable(planned)) return planned;
     if (!planned.ok()) {
       // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,

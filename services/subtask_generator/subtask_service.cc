@@ -5,6 +5,8 @@
 #include "absl/strings/str_cat.h"
 #include "common/domain_proto/proto_domain.h"
 #include "common/grpc_status/grpc_status.h"
+#include "common/metrics/metric_registry.h"
+#include "common/metrics/scoped_timer.h"
 #include "common/observation/proto_observation.h"
 #include "common/status/status_macros.h"
 
@@ -12,6 +14,22 @@ namespace exs2d::subtask {
 namespace {
 
 constexpr size_t kMaxInstructionBytes = 4096;
+
+// Time in the backend (the model call for `vlm`), per operation.
+metrics::Histogram& BackendSeconds(absl::string_view backend, absl::string_view operation) {
+  static metrics::MetricFamily<metrics::Histogram>& family = metrics::MetricRegistry::Default().AddHistogram(
+      "exs2d_subtask_backend_seconds", "Time in the subtask backend (the model call for vlm), seconds.",
+      {"backend", "operation"}, metrics::LatencyBucketsSeconds());
+  return family.WithLabels({std::string(backend), std::string(operation)});
+}
+
+// A plan that came from another backend than the configured one (the VLM's answer was unusable).
+void CountFallback(absl::string_view configured, const std::string& used, const std::string& reason) {
+  static metrics::MetricFamily<metrics::Counter>& family = metrics::MetricRegistry::Default().AddCounter(
+      "exs2d_subtask_fallbacks_total", "Plans answered by a fallback backend, by configured and used backend.",
+      {"configured", "used"});
+  if (!reason.empty()) family.WithLabels({std::string(configured), used}).Increment();
+}
 
 absl::Time DeadlineOf(const grpc::ServerContext& context) {
   const auto deadline = context.deadline();
@@ -47,9 +65,12 @@ grpc::Status SubtaskServiceImpl::GenerateSubtasks(grpc::ServerContext* context,
   if (!scene.ok()) return ToGrpcStatus(scene.status());
   absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
   if (!image.ok()) return ToGrpcStatus(image.status());
-  absl::StatusOr<SubtaskPlan> plan =
-      backend_->GenerateSubtasks(*image, *scene, request->instruction(), DeadlineOf(*context));
+  absl::StatusOr<SubtaskPlan> plan = [&] {
+    metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "GenerateSubtasks"));
+    return backend_->GenerateSubtasks(*image, *scene, request->instruction(), DeadlineOf(*context));
+  }();
   if (!plan.ok()) return ToGrpcStatus(plan.status());
+  CountFallback(backend_->Name(), plan->backend, plan->fallback_reason);
   ToProto(*plan, response->mutable_dag());
   response->set_backend(plan->backend);
   response->set_fallback_reason(plan->fallback_reason);
@@ -63,7 +84,10 @@ grpc::Status SubtaskServiceImpl::DescribeScene(grpc::ServerContext* context, con
   if (!scene.ok()) return ToGrpcStatus(scene.status());
   absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
   if (!image.ok()) return ToGrpcStatus(image.status());
-  absl::StatusOr<SceneCaption> caption = backend_->DescribeScene(*image, *scene, DeadlineOf(*context));
+  absl::StatusOr<SceneCaption> caption = [&] {
+    metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "DescribeScene"));
+    return backend_->DescribeScene(*image, *scene, DeadlineOf(*context));
+  }();
   if (!caption.ok()) return ToGrpcStatus(caption.status());
   response->set_caption(caption->text);
   response->set_backend(caption->backend);
@@ -84,7 +108,10 @@ grpc::Status SubtaskServiceImpl::InferPrecedence(grpc::ServerContext* context,
   if (!scene.ok()) return ToGrpcStatus(scene.status());
   absl::StatusOr<EncodedImage> image = ImageOf(request->observation(), request->has_observation());
   if (!image.ok()) return ToGrpcStatus(image.status());
-  absl::StatusOr<SubtaskPlan> plan = backend_->InferPrecedence(subtasks, *image, *scene, DeadlineOf(*context));
+  absl::StatusOr<SubtaskPlan> plan = [&] {
+    metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "InferPrecedence"));
+    return backend_->InferPrecedence(subtasks, *image, *scene, DeadlineOf(*context));
+  }();
   if (!plan.ok()) return ToGrpcStatus(plan.status());
   ToProto(*plan, response->mutable_dag());
   response->set_backend(plan->backend);

@@ -28,5 +28,33 @@ foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 depen
   endforeach()
 endforeach()
 
+# Metrics: the stack with /metrics on, promtool and a real Prometheus server (Debian `prometheus`).
+exs2d_cc_test(AREA integration NAME metrics
+  SRCS metrics_test.cc
+  DEPS exs2d::integration::harness PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json absl::strings
+  LABELS integration
+  TIMEOUT 240)
+foreach(binary IN LISTS _exs2d_integration_binaries)
+  if(TARGET ${binary})
+    add_dependencies(exs2d_integration_metrics_test ${binary})
+  endif()
+endforeach()
+
+# The console in headless Chromium against tools/stack.sh (exit 77 = skipped without chromium).
+if(EXS2D_BUILD_TESTS)
+  add_test(NAME integration.console
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/console_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(integration.console PROPERTIES LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77
+    RESOURCE_LOCK exs2d_stack)
+endif()
+
+# The shipped Prometheus config and Grafana dashboard (deploy/prometheus, deploy/grafana).
+if(EXS2D_BUILD_TESTS)
+  add_test(NAME deploy.prometheus_configs
+    COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml)
+  add_test(NAME deploy.grafana_dashboard COMMAND ${PROJECT_SOURCE_DIR}/deploy/grafana/check-dashboard)
+  set_tests_properties(deploy.prometheus_configs deploy.grafana_dashboard PROPERTIES LABELS unit TIMEOUT 60)
+endif()
+
 # Until the arm gateway has sim.fault_injection the arm_fault test skips itself: let ctest say so.
 set_tests_properties(integration.arm_fault PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

@@ -11,8 +11,10 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <utility>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -91,11 +93,31 @@ absl::StatusOr<std::unique_ptr<ServiceProcess>> ServiceStack::StartService(const
   // A service without a sample config runs on its defaults.
   if (std::filesystem::exists(config)) options.args = {"--config", config};
   options.env = std::move(env);
+  if (options_.metrics) {
+    std::string variable = absl::AsciiStrToUpper(name);
+    options.env.push_back(absl::StrCat("EXS2D_", variable, "_SERVER_METRICS_PORT=-1"));
+  }
   options.start_timeout = options_.start_timeout;
   static int started = 0;
   options.log_path = absl::StrCat(run_dir_, "/", name, "-", ++started, ".log");
   absl::StatusOr<std::unique_ptr<ServiceProcess>> process = ServiceProcess::Start(options);
   if (!process.ok()) return process.status();
+  if (options_.metrics) {
+    // The service prints "EXS2D_METRICS <address>" before its listening line, which Start() waited for.
+    std::ifstream log(options.log_path);
+    std::string line;
+    std::string address;
+    while (std::getline(log, line)) {
+      if (line.rfind("EXS2D_METRICS ", 0) == 0) address = line.substr(std::strlen("EXS2D_METRICS "));
+    }
+    if (address.empty()) {
+      return absl::InternalError(absl::StrCat("exs2d_", name, " printed no EXS2D_METRICS line; log tail:\n",
+                                              (*process)->log_tail()));
+    }
+    int same = 0;
+    for (const auto& [label, target] : metrics_targets_) same += label.rfind(name, 0) == 0 ? 1 : 0;
+    metrics_targets_.emplace_back(name == "grounding" ? absl::StrCat(name, "-", same + 1) : name, address);
+  }
   if (absl::Status serving = WaitForServing((*process)->address(), options_.start_timeout); !serving.ok()) {
     return absl::DeadlineExceededError(
         absl::StrCat("exs2d_", name, ": ", serving.message(), "; log tail:\n", (*process)->log_tail()));

@@ -52,6 +52,9 @@ struct ServiceStackOptions {
   // Extra KEY=VALUE entries for the orchestrator and the arm gateway.
   std::vector<std::string> orchestrator_env;
   std::vector<std::string> arm_gateway_env;
+  // Every service also serves Prometheus /metrics on a kernel-chosen port (server.metrics_port -1); the
+  // addresses are in metrics_targets().
+  bool metrics = false;
   // Bound on each process's start (listening line and health SERVING).
   absl::Duration start_timeout = absl::Seconds(60);
 };
@@ -90,6 +93,10 @@ class ServiceStack final {
   int grounding_replicas() const { return static_cast<int>(grounding_.size()); }
   bool grounding_replica_running(int index) const { return grounding_[index]->running(); }
 
+  // With options.metrics: one {"<service>", "127.0.0.1:<port>"} per process started, in start order
+  // (grounding replicas as "grounding-1", "grounding-2", ...; a restarted orchestrator adds a new entry).
+  const std::vector<std::pair<std::string, std::string>>& metrics_targets() const { return metrics_targets_; }
+
   // The last bytes of every process's log, labelled, for failure messages.
   std::string LogTails(int max_bytes_each = 3000) const;
 
@@ -116,6 +123,7 @@ class ServiceStack final {
   std::vector<std::unique_ptr<testing::ServiceProcess>> old_orchestrators_;
   std::unique_ptr<exs2d::orchestrator::v1::OrchestratorService::Stub> orchestrator_stub_;
   std::unique_ptr<exs2d::arm::v1::ArmGatewayService::Stub> arm_gateway_stub_;
+  std::vector<std::pair<std::string, std::string>> metrics_targets_;
 };
 
 // A loopback "host:port" where nothing listens: a port the kernel handed out and that was closed again.

@@ -33,6 +33,26 @@ TEST_F(LoggingTest, EveryLineCarriesTheServiceNameAndLevel) {
   EXPECT_THAT(out_.str(), HasSubstr("[grounding] [info] hello 42"));
 }
 
+TEST_F(LoggingTest, JsonFormatWritesOneEscapedObjectPerLineWithTheContextAsFields) {
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(out_);
+  absl::StatusOr<std::shared_ptr<spdlog::logger>> logger = CreateLogger("grounding", "info", {sink}, "json");
+  ASSERT_TRUE(logger.ok()) << logger.status();
+  {
+    ScopedLogContext trace("trace_id", "4bf92f3577b34da6a3ce929d0e0e4736");
+    ScopedLogContext task("task_id", "t-\"42\"");
+    (*logger)->warn("refused: {}", "name \"x\"\\ line\nnext\x01");
+  }
+  (*logger)->info("plain");
+  const std::string text = out_.str();
+  const std::size_t newline = text.find('\n');
+  ASSERT_NE(newline, std::string::npos);
+  const std::string first = text.substr(0, newline);
+  EXPECT_THAT(first, ::testing::MatchesRegex(R"(\{"time":"[0-9]{4}-[0-9]{2}-[0-9]{2}T[0-9:]{8}\.[0-9]{3}Z",.*)"));
+  EXPECT_THAT(first, HasSubstr(R"("service":"grounding","level":"warning","trace_id":"4bf92f3577b34da6a3ce929d0e0e4736","task_id":"t-\"42\"","msg":"refused: name \"x\"\\ line\nnext\u0001"})"));
+  EXPECT_THAT(text.substr(newline + 1), HasSubstr(R"("level":"info","msg":"plain"})"));
+  EXPECT_EQ(CreateLogger("grounding", "info", {sink}, "xml").status().code(), absl::StatusCode::kInvalidArgument);
+}
+
 TEST_F(LoggingTest, ScopedContextAppearsOnlyWhileAlive) {
   auto logger = MakeLogger("info");
   {

@@ -17,6 +17,10 @@ spec:
       app.kubernetes.io/name: arm-gateway
   template:
     metadata:
+      annotations:
+        prometheus.io/scrape: "true"   # Prometheus /metrics (deploy/prometheus/README.md)
+        prometheus.io/port: "9454"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: arm-gateway
     spec:
@@ -35,7 +39,11 @@ spec:
           ports:
             - name: grpc
               containerPort: 50054
+            - name: metrics
+              containerPort: 9454
           env:
+            - name: EXS2D_ARM_GATEWAY_SERVER_METRICS_PORT
+              value: "9454"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_ARM_GATEWAY_SERVER_HOST

@@ -12,6 +12,10 @@ spec:
       app.kubernetes.io/name: coordinator
   template:
     metadata:
+      annotations:
+        prometheus.io/scrape: "true"   # Prometheus /metrics (deploy/prometheus/README.md)
+        prometheus.io/port: "9451"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: coordinator
     spec:
@@ -29,7 +33,11 @@ spec:
           ports:
             - name: grpc
               containerPort: 50051
+            - name: metrics
+              containerPort: 9451
           env:
+            - name: EXS2D_COORDINATOR_SERVER_METRICS_PORT
+              value: "9451"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_COORDINATOR_SERVER_HOST

@@ -20,6 +20,10 @@ spec:
       maxSurge: 1
   template:
     metadata:
+      annotations:
+        prometheus.io/scrape: "true"   # Prometheus /metrics (deploy/prometheus/README.md)
+        prometheus.io/port: "9452"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: grounding
     spec:
@@ -37,7 +41,11 @@ spec:
           ports:
             - name: grpc
               containerPort: 50052
+            - name: metrics
+              containerPort: 9452
           env:
+            - name: EXS2D_GROUNDING_SERVER_METRICS_PORT
+              value: "9452"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_GROUNDING_SERVER_HOST

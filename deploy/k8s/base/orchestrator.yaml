@@ -27,6 +27,10 @@ spec:
       app.kubernetes.io/name: orchestrator
   template:
     metadata:
+      annotations:
+        prometheus.io/scrape: "true"   # Prometheus /metrics (deploy/prometheus/README.md)
+        prometheus.io/port: "9450"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: orchestrator
     spec:
@@ -46,7 +50,11 @@ spec:
           ports:
             - name: grpc
               containerPort: 50050
+            - name: metrics
+              containerPort: 9450
           env:
+            - name: EXS2D_ORCHESTRATOR_SERVER_METRICS_PORT
+              value: "9450"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_ORCHESTRATOR_SERVER_HOST

@@ -13,6 +13,10 @@ spec:
       app.kubernetes.io/name: subtask-generator
   template:
     metadata:
+      annotations:
+        prometheus.io/scrape: "true"   # Prometheus /metrics (deploy/prometheus/README.md)
+        prometheus.io/port: "9453"
+        prometheus.io/path: /metrics
       labels:
         app.kubernetes.io/name: subtask-generator
     spec:
@@ -30,7 +34,11 @@ spec:
           ports:
             - name: grpc
               containerPort: 50053
+            - name: metrics
+              containerPort: 9453
           env:
+            - name: EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_PORT
+              value: "9453"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_SUBTASK_GENERATOR_SERVER_HOST

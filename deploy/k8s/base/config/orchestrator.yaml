@@ -7,6 +7,9 @@ server:
   shutdown_grace_s: 10
 store:
   path: exs2d-tasks.db           # SQLite (WAL); ":memory:" keeps nothing across restarts
+recording:
+  enabled: false                 # one MCAP file per task (Foxglove Studio; GetTaskRecording, exs2dctl recording)
+  dir: exs2d-recordings          # <dir>/<task id>.mcap
 cell:
   id: sim_default
   simulated: true                # false for a hardware cell: one task at a time

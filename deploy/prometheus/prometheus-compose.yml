@@ -1,0 +1,28 @@
+# Prometheus scraping the compose stack (docker-compose.yml): run it on the exs2d network, e.g.
+#   docker run -d --network exs2d_exs2d -p 127.0.0.1:9090:9090 \
+#     -v "$PWD/deploy/prometheus/prometheus-compose.yml:/etc/prometheus/prometheus.yml:ro" prom/prometheus
+# or with Debian's prometheus package on the host against tools/stack.sh (see prometheus-loopback.yml).
+# Grounding replicas are found by DNS (one A record per replica), so `--scale grounding=N` needs no edit.
+# Checked by `promtool check config` in ctest (deploy.prometheus_configs).
+global:
+  scrape_interval: 5s
+  evaluation_interval: 5s
+scrape_configs:
+  - job_name: orchestrator
+    static_configs:
+      - targets: ['orchestrator:9450']
+  - job_name: coordinator
+    static_configs:
+      - targets: ['coordinator:9451']
+  - job_name: subtask_generator
+    static_configs:
+      - targets: ['subtask_generator:9453']
+  - job_name: arm_gateway
+    static_configs:
+      - targets: ['arm_gateway:9454']
+  - job_name: grounding
+    dns_sd_configs:
+      - names: ['grounding']
+        type: A
+        port: 9452
+        refresh_interval: 15s

@@ -1,0 +1,236 @@
+// Metrics across the stack (issue 18 point 1): the five services with /metrics on, one simulated task run
+// through the public API plus one refused request, then
+//   - every service's scrape passes `promtool check metrics` (the reference parser and linter) and holds the
+//     metrics that service owns (RPC counts per method and code everywhere; task outcomes, rounds and stage
+//     times in the orchestrator; backend latencies in grounding and the subtask generator; worlds and arm
+//     outcomes in the gateway);
+//   - a real Prometheus server (Debian's `prometheus`, loopback, temporary storage, bounded in time) scrapes
+//     every service and answers queries over its HTTP API: every target up, the finished task counted, the
+//     refused request counted with its code, and one series of grounding calls per replica.
+#include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "nlohmann/json.hpp"
+#include "tests/integration/service_stack.h"
+#include "tests/integration/task_client.h"
+
+namespace exs2d::integration {
+namespace {
+
+namespace v1 = ::exs2d::orchestrator::v1;
+using ::testing::HasSubstr;
+
+// "127.0.0.1:9000" -> {"127.0.0.1", 9000}.
+std::pair<std::string, int> HostPort(const std::string& address) {
+  const std::size_t colon = address.rfind(':');
+  return {address.substr(0, colon), std::stoi(address.substr(colon + 1))};
+}
+
+absl::StatusOr<std::string> HttpGet(const std::string& address, const std::string& path) {
+  const auto [host, port] = HostPort(address);
+  httplib::Client client(host, port);
+  client.set_connection_timeout(5, 0);
+  client.set_read_timeout(10, 0);
+  httplib::Result result = client.Get(path.c_str());
+  if (!result) return absl::UnavailableError(absl::StrCat(address, path, ": ", httplib::to_string(result.error())));
+  if (result->status != 200) {
+    return absl::UnavailableError(absl::StrCat(address, path, ": HTTP ", result->status, ": ", result->body));
+  }
+  return result->body;
+}
+
+// Runs a shell command; returns {exit status, output}.
+std::pair<int, std::string> Run(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return {-1, "popen failed"};
+  std::string output;
+  char buffer[512];
+  while (fgets(buffer, sizeof(buffer), pipe) != nullptr) output += buffer;
+  return {pclose(pipe), output};
+}
+
+// The Prometheus server as a child process, killed with the test.
+class PrometheusProcess final {
+ public:
+  ~PrometheusProcess() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGTERM);
+    for (int i = 0; i < 100; ++i) {
+      if (waitpid(pid_, nullptr, WNOHANG) == pid_) return;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+  }
+
+  absl::Status Start(const std::string& dir, const std::string& listen,
+                     const std::vector<std::pair<std::string, std::string>>& targets) {
+    dir_ = dir;
+    std::ofstream config(dir + "/prometheus.yml");
+    config << "global:\n  scrape_interval: 1s\n  scrape_timeout: 1s\n  evaluation_interval: 1s\nscrape_configs:\n";
+    for (const auto& [job, address] : targets) {
+      config << "  - job_name: '" << job << "'\n    static_configs:\n      - targets: ['" << address << "']\n";
+    }
+    config.close();
+    pid_ = fork();
+    if (pid_ < 0) return absl::InternalError("fork failed");
+    if (pid_ == 0) {
+      const std::string log = dir + "/prometheus.log";
+      std::FILE* out = std::freopen(log.c_str(), "w", stdout);
+      if (out != nullptr) dup2(fileno(stdout), STDERR_FILENO);
+      const std::string config_flag = "--config.file=" + dir + "/prometheus.yml";
+      const std::string storage_flag = "--storage.tsdb.path=" + dir + "/data";
+      const std::string listen_flag = "--web.listen-address=" + listen;
+      execlp("prometheus", "prometheus", config_flag.c_str(), storage_flag.c_str(), listen_flag.c_str(),
+             "--storage.tsdb.retention.time=1h", static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    return absl::OkStatus();
+  }
+
+  std::string LogTail() const {
+    std::ifstream in(dir_ + "/prometheus.log");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return text.size() > 3000 ? text.substr(text.size() - 3000) : text;
+  }
+
+ private:
+  pid_t pid_ = -1;
+  std::string dir_;
+};
+
+// GET /api/v1/query; the "result" array of a successful instant query.
+absl::StatusOr<nlohmann::json> Query(const std::string& prometheus, const std::string& promql) {
+  const std::string path = "/api/v1/query?query=" + httplib::detail::encode_query_param(promql);
+  absl::StatusOr<std::string> body = HttpGet(prometheus, path);
+  if (!body.ok()) return body.status();
+  nlohmann::json reply = nlohmann::json::parse(*body, nullptr, /*allow_exceptions=*/false);
+  if (reply.is_discarded() || reply.value("status", "") != "success") {
+    return absl::InternalError(absl::StrCat("query ", promql, ": ", *body));
+  }
+  return reply["data"]["result"];
+}
+
+// The value of a one-series instant query result; -1 when empty.
+double ScalarOf(const nlohmann::json& result) {
+  if (!result.is_array() || result.empty()) return -1;
+  return std::stod(result[0]["value"][1].get<std::string>());
+}
+
+TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
+  ServiceStackOptions options;
+  options.metrics = true;
+  options.grounding_replicas = 2;
+  absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start(options);
+  ASSERT_TRUE(started.ok()) << started.status();
+  ServiceStack& stack = **started;
+  ASSERT_EQ(stack.metrics_targets().size(), 6u) << stack.LogTails();
+
+  const TaskRun run = ExecuteTask(stack.orchestrator(),
+                                  SimTaskRequest("blocks-in-bowls", 3, v1::EXECUTION_MODE_DUAL), kSimTaskClientTimeout);
+  ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack.LogTails();
+  ASSERT_EQ(run.finished.status(), v1::TASK_STATUS_SUCCEEDED) << run.finished.status_message();
+
+  // One refused request: GetTask without a task id.
+  {
+    grpc::ClientContext context;
+    context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+    v1::GetTaskRequest request;
+    v1::GetTaskResponse response;
+    EXPECT_EQ(stack.orchestrator()->GetTask(&context, request, &response).error_code(),
+              grpc::StatusCode::INVALID_ARGUMENT);
+  }
+
+  const std::map<std::string, std::vector<std::string>> expected = {
+      {"orchestrator",
+       {"exs2d_tasks_finished_total{status=\"SUCCEEDED\"} 1", "exs2d_task_rounds_bucket", "exs2d_task_stage_seconds_bucket{stage=\"ground\"",
+        "exs2d_tasks_running 0", "exs2d_task_queue_depth 0", "exs2d_task_store_bytes",
+        "grpc_method=\"ExecuteTask\",grpc_type=\"server_stream\",grpc_code=\"OK\"",
+        "grpc_method=\"GetTask\",grpc_type=\"unary\",grpc_code=\"INVALID_ARGUMENT\""}},
+      {"arm_gateway", {"exs2d_arm_gateway_worlds 1", "exs2d_arm_round_outcomes_total{arm=", "exs2d_arm_round_motion_seconds_count"}},
+      {"coordinator", {"grpc_method=\"PlanRound\""}},
+      {"subtask_generator", {"exs2d_subtask_backend_seconds_count{backend=\"rules\",operation=\"GenerateSubtasks\"} 1"}},
+      {"grounding-1", {"exs2d_grounding_backend_seconds_bucket{backend=\"classical\""}},
+      {"grounding-2", {"exs2d_grounding_backend_seconds_bucket{backend=\"classical\""}},
+  };
+  const std::string scratch = ::testing::TempDir() + "/exs2d-metrics-test";
+  std::filesystem::remove_all(scratch);
+  std::filesystem::create_directories(scratch);
+  for (const auto& [service, address] : stack.metrics_targets()) {
+    SCOPED_TRACE(service);
+    absl::StatusOr<std::string> scrape = HttpGet(address, "/metrics");
+    ASSERT_TRUE(scrape.ok()) << scrape.status();
+    EXPECT_THAT(*scrape, HasSubstr(absl::StrCat("exs2d_service_info{service=\"",
+                                                service.rfind("grounding", 0) == 0 ? "grounding" : service, "\"} 1")));
+    EXPECT_THAT(*scrape, HasSubstr("exs2d_rpc_server_handled_total{grpc_service="));
+    for (const std::string& text : expected.at(service)) EXPECT_THAT(*scrape, HasSubstr(text));
+    const std::string file = absl::StrCat(scratch, "/", service, ".txt");
+    std::ofstream(file) << *scrape;
+    const auto [status, output] = Run("promtool check metrics < " + file);
+    EXPECT_EQ(status, 0) << "promtool check metrics on " << service << ":\n" << output;
+  }
+
+  absl::StatusOr<std::string> listen = UnusedLoopbackAddress();
+  ASSERT_TRUE(listen.ok()) << listen.status();
+  PrometheusProcess prometheus;
+  ASSERT_TRUE(prometheus.Start(scratch, *listen, stack.metrics_targets()).ok());
+
+  // Every target scraped and up, within a bound (Prometheus starts in a few seconds, scrapes every second).
+  const absl::Time deadline = absl::Now() + absl::Seconds(60);
+  double up = -1;
+  while (absl::Now() < deadline) {
+    absl::StatusOr<nlohmann::json> result = Query(*listen, "sum(up)");
+    if (result.ok() && ScalarOf(*result) == 6) {
+      // A scrape after the task: the finished task's counter is in.
+      absl::StatusOr<nlohmann::json> finished =
+          Query(*listen, "sum(exs2d_tasks_finished_total{job=\"orchestrator\",status=\"SUCCEEDED\"})");
+      if (finished.ok() && ScalarOf(*finished) >= 1) {
+        up = 6;
+        break;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  ASSERT_EQ(up, 6) << "Prometheus did not scrape all 6 targets in time; its log:\n" << prometheus.LogTail();
+
+  absl::StatusOr<nlohmann::json> refused = Query(
+      *listen, "sum(exs2d_rpc_server_handled_total{job=\"orchestrator\",grpc_method=\"GetTask\",grpc_code=\"INVALID_ARGUMENT\"})");
+  ASSERT_TRUE(refused.ok()) << refused.status();
+  EXPECT_EQ(ScalarOf(*refused), 1);
+
+  // One series of GroundSubtask calls per replica (the round-robin target spreads calls over both).
+  absl::StatusOr<nlohmann::json> per_replica = Query(
+      *listen, "sum by (job) (exs2d_rpc_server_handled_total{grpc_method=\"GroundSubtask\",grpc_code=\"OK\"})");
+  ASSERT_TRUE(per_replica.ok()) << per_replica.status();
+  std::set<std::string> jobs;
+  for (const nlohmann::json& series : *per_replica) jobs.insert(series["metric"]["job"].get<std::string>());
+  EXPECT_EQ(jobs, (std::set<std::string>{"grounding-1", "grounding-2"})) << per_replica->dump();
+
+  absl::StatusOr<nlohmann::json> stage = Query(*listen, "sum(exs2d_task_stage_seconds_count{stage=\"execute\"})");
+  ASSERT_TRUE(stage.ok()) << stage.status();
+  EXPECT_EQ(ScalarOf(*stage), 1);
+}
+
+}  // namespace
+}  // namespace exs2d::integration
