@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The orchestrator's console in a real browser (issue 18 point 4): tools/stack.sh starts the services, exs2dctl
-# runs one simulated task (blocks-in-bowls, seed 3, dual), then headless Chromium (Debian `chromium`) loads the
+# runs one simulated task (blocks-in-bowls, seed 3, dual) with recording on and fetches its MCAP recording
+# (exs2dctl recording), then headless Chromium (Debian `chromium`) loads the
 # console on the orchestrator's metrics port, lets its scripts fetch the task (virtual time budget) and
 #   - dumps the DOM: it must show the task SUCCEEDED, a "round 1" column in the two-arm timeline, DAG levels,
 #     the stage table and the recording link;
@@ -24,6 +25,15 @@ source "$RUN_DIR/addresses.env"
 "$BUILD_DIR/bin/exs2dctl" execute --address="$EXS2D_ADDRESS" --family=blocks-in-bowls --seed=3 >"$RUN_DIR/task.txt"
 TASK_ID="$("$BUILD_DIR/bin/exs2dctl" list --address="$EXS2D_ADDRESS" --json | python3 -c \
   'import json,sys; print(json.load(sys.stdin)["tasks"][0]["taskId"])')"
+# exs2dctl fetches the task's recording: an MCAP file (magic at both ends).
+"$BUILD_DIR/bin/exs2dctl" recording "$TASK_ID" --address="$EXS2D_ADDRESS" --out="$RUN_DIR/task.mcap"
+python3 - "$RUN_DIR/task.mcap" <<'PY'
+import sys
+data = open(sys.argv[1], "rb").read()
+magic = b"\x89MCAP0\r\n"
+assert data[:8] == magic and data[-8:] == magic, "not an MCAP file"
+print(f"console_test: ok: exs2dctl recording wrote {len(data)} bytes of MCAP")
+PY
 URL="http://$EXS2D_METRICS_ADDRESS/?task=$TASK_ID"
 browse() {
   timeout 90 "$CHROMIUM" --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,1000 \

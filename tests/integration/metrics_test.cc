@@ -61,7 +61,7 @@ absl::StatusOr<std::string> HttpGet(const std::string& address, const std::strin
 }
 
 // Runs a shell command; returns {exit status, output}.
-std::pair<int, std::string> Run(const std::string& command) {
+std::pair<int, std::string> RunShell(const std::string& command) {
   FILE* pipe = popen((command + " 2>&1").c_str(), "r");
   if (pipe == nullptr) return {-1, "popen failed"};
   std::string output;
@@ -187,7 +187,7 @@ TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
     for (const std::string& text : expected.at(service)) EXPECT_THAT(*scrape, HasSubstr(text));
     const std::string file = absl::StrCat(scratch, "/", service, ".txt");
     std::ofstream(file) << *scrape;
-    const auto [status, output] = Run("promtool check metrics < " + file);
+    const auto [status, output] = RunShell("promtool check metrics < " + file);
     EXPECT_EQ(status, 0) << "promtool check metrics on " << service << ":\n" << output;
   }
 

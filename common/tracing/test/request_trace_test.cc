@@ -155,7 +155,7 @@ TEST_F(RequestTraceTest, CallsMadeWhileHandlingCarryTheTraceAsAChildSpan) {
 
   ASSERT_TRUE(Echo(above_stub.get(), "00-4bf92f3577b34da6a3ce929d0e0e4736-00f067aa0ba902b7-01", "t-7").ok());
   ASSERT_EQ(below.seen().size(), 1u);
-  const Seen& seen = below.seen()[0];
+  const Seen seen = below.seen()[0];
   EXPECT_EQ(seen.trace_id, "4bf92f3577b34da6a3ce929d0e0e4736");
   EXPECT_NE(seen.span_id, "00f067aa0ba902b7");  // the middle service's own span
   EXPECT_EQ(seen.task_id, "t-7");
