@@ -24,7 +24,7 @@ source "$RUN_DIR/addresses.env"
 [[ -n "${EXS2D_METRICS_ADDRESS:-}" ]] || { echo "console_test: no EXS2D_METRICS_ADDRESS"; exit 1; }
 "$BUILD_DIR/bin/exs2dctl" execute --address="$EXS2D_ADDRESS" --family=blocks-in-bowls --seed=3 >"$RUN_DIR/task.txt"
 TASK_ID="$("$BUILD_DIR/bin/exs2dctl" list --address="$EXS2D_ADDRESS" --json | python3 -c \
-  'import json,sys; print(json.load(sys.stdin)["tasks"][0]["taskId"])')"
+  'import json,sys; t=json.load(sys.stdin)["tasks"][0]; print(t.get("taskId", t.get("task_id")))')"
 # exs2dctl fetches the task's recording: an MCAP file (magic at both ends).
 "$BUILD_DIR/bin/exs2dctl" recording "$TASK_ID" --address="$EXS2D_ADDRESS" --out="$RUN_DIR/task.mcap"
 python3 - "$RUN_DIR/task.mcap" <<'PY'
@@ -36,8 +36,8 @@ print(f"console_test: ok: exs2dctl recording wrote {len(data)} bytes of MCAP")
 PY
 URL="http://$EXS2D_METRICS_ADDRESS/?task=$TASK_ID"
 browse() {
-  timeout 90 "$CHROMIUM" --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,1000 \
-    --user-data-dir="$RUN_DIR/chromium" --virtual-time-budget=8000 "$@" "$URL" 2>"$RUN_DIR/chromium.log"
+  timeout --foreground 90 "$CHROMIUM" --headless --no-sandbox --disable-gpu --hide-scrollbars --window-size=1400,1000 \
+    --user-data-dir="$RUN_DIR/chromium" --virtual-time-budget=8000 "$@" "$URL" </dev/null 2>"$RUN_DIR/chromium.log"
 }
 browse --dump-dom >"$RUN_DIR/dom.html"
 fail=0
