@@ -145,7 +145,8 @@ suite('task recordings', { timeout: 400000 }, () => {
       }
     }
     assert.deepEqual(byTopic['/events'].map((e) => Number(e.sequence)), events.map((e) => Number(e.sequence)));
-    assert.equal(byTopic['/events'][0].taskId, events[0].taskId);
+    // Decoded with the file's own descriptors, fields keep their .proto names.
+    assert.equal(byTopic['/events'][0].task_id, events[0].taskId);
     const frame = byTopic['/camera/color'][0];
     assert.equal(frame.encoding, 'rgb8');
     assert.equal(frame.data.length, frame.step * frame.height);
