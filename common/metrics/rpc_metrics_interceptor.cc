@@ -69,7 +69,12 @@ class RpcMetricsInterceptor final : public grpc::experimental::Interceptor {
     families_.handled->WithLabels({service, method, type_, code}).Increment();
     families_.seconds->WithLabels({service, method, code}).Observe(seconds);
     if (IsRefusal(status.error_code())) {
-      spdlog::warn("refused {}: {}: {}", path_, code, status.error_message());
+      // A caller's mistake is a warning; a state the caller handles (a busy cell, a replica without the frame,
+      // a full queue) is information.
+      const bool expected = status.error_code() == grpc::StatusCode::FAILED_PRECONDITION ||
+                            status.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED;
+      spdlog::log(expected ? spdlog::level::info : spdlog::level::warn, "refused {}: {}: {}", path_, code,
+                  status.error_message());
     }
   }
 

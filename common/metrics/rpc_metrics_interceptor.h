@@ -7,8 +7,9 @@
 // (names after the grpc-ecosystem go-grpc-prometheus ones; `grpc_type` is unary, client_stream,
 // server_stream or bidi_stream). Latency runs from the interceptor's creation -- the call's arrival -- to
 // the moment the status is sent. A request that is refused (INVALID_ARGUMENT, FAILED_PRECONDITION,
-// OUT_OF_RANGE, UNAUTHENTICATED, PERMISSION_DENIED, RESOURCE_EXHAUSTED) is logged once here, as a warning
-// with the method, the code and the message, which names the field (the project's rule for refusals); the
+// OUT_OF_RANGE, UNAUTHENTICATED, PERMISSION_DENIED, RESOURCE_EXHAUSTED) is logged once here with the method,
+// the code and the message, which names the field (the project's rule for refusals): a warning, or info for
+// FAILED_PRECONDITION and RESOURCE_EXHAUSTED (states callers handle, e.g. a replica without the frame); the
 // handlers need not log it again.
 //
 // ServerRunner installs it first on every server (common/server/server_runner.h), so it also sees calls that
