@@ -13,6 +13,9 @@ store:
     max_age_s: 2592000           # 30 days (0 = keep)
     max_tasks: 10000             # (0 = no limit)
     max_bytes: 536870912         # 512 MiB in use (0 = no limit)
+recording:
+  enabled: false                 # one MCAP file per task (Foxglove Studio; GetTaskRecording, exs2dctl recording)
+  dir: exs2d-recordings          # <dir>/<task id>.mcap
 cell:
   id: sim_default
   simulated: true                # false for a hardware cell: one task at a time

@@ -49,6 +49,9 @@ class OrchestratorServiceImpl final : public v1::OrchestratorService::Service {
   // Deletes a finished task (TaskStore::DeleteTask): FAILED_PRECONDITION while queued or running.
   grpc::Status DeleteTask(grpc::ServerContext* context, const v1::DeleteTaskRequest* request,
                           v1::DeleteTaskResponse* response) override;
+  // The MCAP file of the installed recorder (recording/task_recorder.h), in 1 MiB chunks.
+  grpc::Status GetTaskRecording(grpc::ServerContext* context, const v1::GetTaskRecordingRequest* request,
+                                grpc::ServerWriter<v1::GetTaskRecordingResponse>* writer) override;
 
  private:
   // Writes events of `task_id` after `after_sequence` through `write` until the task finishes or the client
