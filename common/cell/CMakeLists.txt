@@ -25,3 +25,6 @@ exs2d_cc_test(AREA common NAME safety_envelope
 exs2d_cc_test(AREA common NAME cell_model
   SRCS test/cell_model_test.cc
   DEPS exs2d::common::cell_model)
+exs2d_cc_test(AREA common NAME camera_driver_config
+  SRCS test/camera_driver_config_test.cc
+  DEPS exs2d::common::cell)

@@ -177,6 +177,80 @@ bool IsValidArmName(const std::string& name) {
   return true;
 }
 
+std::string ResolvePath(const std::string& path, const std::string& base_dir) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() || base_dir.empty() ? path : (std::filesystem::path(base_dir) / p).lexically_normal().string();
+}
+
+// camera.driver (see CameraDriverConfig): only the keys of the chosen type are allowed.
+absl::StatusOr<CameraDriverConfig> ParseCameraDriver(const YAML::Node& node, const std::string& path,
+                                                     const std::string& base_dir) {
+  if (!node.IsMap()) return Invalid(path, "expected a mapping");
+  CameraDriverConfig driver;
+  ASSIGN_OR_RETURN(driver.type, RequireString(node, path, "type"));
+  if (driver.type == "v4l2") {
+    RETURN_IF_ERROR(CheckKeys(node, path,
+                              {"type", "color_device", "depth_device", "depth_intrinsics", "depth_to_color",
+                               "depth_scale_m", "median_frames", "max_frame_age_s", "record_folder"}));
+    ASSIGN_OR_RETURN(driver.color_device, RequireString(node, path, "color_device"));
+    ASSIGN_OR_RETURN(driver.depth_device, RequireString(node, path, "depth_device"));
+    const std::string k_path = Child(path, "depth_intrinsics");
+    ASSIGN_OR_RETURN(YAML::Node k, RequireMap(node, path, "depth_intrinsics"));
+    RETURN_IF_ERROR(CheckKeys(k, k_path, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px"}));
+    CameraIntrinsics& depth = driver.depth_intrinsics;
+    ASSIGN_OR_RETURN(depth.width_px, RequireInt(k, k_path, "width_px"));
+    ASSIGN_OR_RETURN(depth.height_px, RequireInt(k, k_path, "height_px"));
+    if (depth.width_px <= 0) return Invalid(Child(k_path, "width_px"), "must be > 0");
+    if (depth.height_px <= 0) return Invalid(Child(k_path, "height_px"), "must be > 0");
+    ASSIGN_OR_RETURN(depth.fx_px, RequireDouble(k, k_path, "fx_px"));
+    ASSIGN_OR_RETURN(depth.fy_px, RequireDouble(k, k_path, "fy_px"));
+    if (!(depth.fx_px > 0.0)) return Invalid(Child(k_path, "fx_px"), "must be > 0");
+    if (!(depth.fy_px > 0.0)) return Invalid(Child(k_path, "fy_px"), "must be > 0");
+    ASSIGN_OR_RETURN(depth.cx_px, RequireDouble(k, k_path, "cx_px"));
+    ASSIGN_OR_RETURN(depth.cy_px, RequireDouble(k, k_path, "cy_px"));
+    const std::string e_path = Child(path, "depth_to_color");
+    ASSIGN_OR_RETURN(YAML::Node extrinsic, RequireMap(node, path, "depth_to_color"));
+    RETURN_IF_ERROR(CheckKeys(extrinsic, e_path, {"position_m", "quaternion_wxyz"}));
+    ASSIGN_OR_RETURN(Eigen::Vector3d position, RequireVector3(extrinsic, e_path, "position_m"));
+    ASSIGN_OR_RETURN(Eigen::Quaterniond orientation, RequireQuaternion(extrinsic, e_path, "quaternion_wxyz"));
+    driver.depth_in_color = PoseFrom(position, orientation);
+    ASSIGN_OR_RETURN(driver.depth_scale_m, RequireDouble(node, path, "depth_scale_m"));
+    if (!(driver.depth_scale_m > 0.0)) return Invalid(Child(path, "depth_scale_m"), "must be > 0");
+    if (node["median_frames"].IsDefined()) {
+      ASSIGN_OR_RETURN(driver.median_frames, RequireInt(node, path, "median_frames"));
+      if (driver.median_frames < 1 || driver.median_frames > 15) {
+        return Invalid(Child(path, "median_frames"), absl::StrCat("must be in 1..15, got ", driver.median_frames));
+      }
+    }
+    if (node["max_frame_age_s"].IsDefined()) {
+      ASSIGN_OR_RETURN(driver.max_frame_age_s, RequireDouble(node, path, "max_frame_age_s"));
+      if (!(driver.max_frame_age_s > 0.0)) return Invalid(Child(path, "max_frame_age_s"), "must be > 0");
+    }
+  } else if (driver.type == "librealsense") {
+    RETURN_IF_ERROR(CheckKeys(node, path, {"type", "serial", "record_folder"}));
+    if (node["serial"].IsDefined()) {
+      ASSIGN_OR_RETURN(driver.serial, RequireString(node, path, "serial"));
+    }
+  } else if (driver.type == "replay") {
+    RETURN_IF_ERROR(CheckKeys(node, path, {"type", "folder", "loop", "record_folder"}));
+    ASSIGN_OR_RETURN(std::string folder, RequireString(node, path, "folder"));
+    driver.replay_folder = ResolvePath(folder, base_dir);
+    if (node["loop"].IsDefined()) {
+      if (!node["loop"].IsScalar() || !YAML::convert<bool>::decode(node["loop"], driver.replay_loop)) {
+        return Invalid(Child(path, "loop"), "expected true or false");
+      }
+    }
+  } else {
+    return Invalid(Child(path, "type"),
+                   absl::StrCat("unknown camera driver '", driver.type, "' (known: v4l2, librealsense, replay)"));
+  }
+  if (node["record_folder"].IsDefined()) {
+    ASSIGN_OR_RETURN(std::string folder, RequireString(node, path, "record_folder"));
+    driver.record_folder = ResolvePath(folder, base_dir);
+  }
+  return driver;
+}
+
 absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& path, const std::string& base_dir) {
   if (!node.IsMap()) return Invalid(path, "expected a mapping");
   RETURN_IF_ERROR(
@@ -288,7 +362,7 @@ absl::StatusOr<CellConfig> ParseRoot(const YAML::Node& root, const std::string& 
   ASSIGN_OR_RETURN(YAML::Node camera, RequireMap(root, "", "camera"));
   RETURN_IF_ERROR(CheckKeys(camera, "camera",
                             {"position_m", "quaternion_wxyz", "width_px", "height_px", "fx_px", "fy_px", "cx_px",
-                             "cy_px", "depth_range_m"}));
+                             "cy_px", "depth_range_m", "driver"}));
   ASSIGN_OR_RETURN(config.camera.position_m, RequireVector3(camera, "camera", "position_m"));
   ASSIGN_OR_RETURN(config.camera.orientation, RequireQuaternion(camera, "camera", "quaternion_wxyz"));
   CameraIntrinsics& intrinsics = config.camera.intrinsics;
@@ -312,6 +386,9 @@ absl::StatusOr<CellConfig> ParseRoot(const YAML::Node& root, const std::string& 
   if (!(depth_range.first > 0.0)) return Invalid("camera.depth_range_m", "min must be > 0");
   intrinsics.depth_min_m = depth_range.first;
   intrinsics.depth_max_m = depth_range.second;
+  if (camera["driver"].IsDefined()) {
+    ASSIGN_OR_RETURN(config.camera.driver, ParseCameraDriver(camera["driver"], "camera.driver", base_dir));
+  }
   return config;
 }
 

@@ -85,11 +85,36 @@ struct CameraIntrinsics {
   double depth_max_m = 0.0;
 };
 
+// How the hardware cell reads its camera (YAML `camera.driver:`, optional; services/arm_gateway/camera/). The sim
+// backend renders its own frames and ignores this block. `type` picks the implementation by name:
+//   "v4l2"          OpenCV VideoCapture on a colour and a depth (Z16) video device; depth registered into colour
+//   "librealsense"  Intel RealSense SDK (only when librealsense2 was found at configure time)
+//   "replay"        a recorded session folder (services/arm_gateway/camera/README.md gives its layout)
+// "" (no driver block): the hardware backend's Capture is FAILED_PRECONDITION naming camera.driver.
+struct CameraDriverConfig {
+  std::string type;
+  // v4l2: devices (e.g. /dev/video4 colour, /dev/video2 depth).
+  std::string color_device;
+  std::string depth_device;
+  // v4l2: the depth stream's own pinhole (depth_min/max unused) and the depth optical frame's pose in the colour
+  // optical frame (the depth-to-colour extrinsic).
+  CameraIntrinsics depth_intrinsics;
+  Eigen::Isometry3d depth_in_color = Eigen::Isometry3d::Identity();
+  double depth_scale_m = 0.001;  // v4l2: meters per Z16 unit, > 0.
+  int median_frames = 1;         // v4l2: temporal median of the depth over this many frames, 1..15.
+  double max_frame_age_s = 0.5;  // v4l2: an older newest frame is stale (UNAVAILABLE), > 0.
+  std::string serial;            // librealsense: device serial number; "" = the first device.
+  std::string replay_folder;     // replay: the session folder (resolved against the YAML's directory).
+  bool replay_loop = true;       // replay: after the last frame start again (false: UNAVAILABLE at the end).
+  std::string record_folder;     // any type: also write every captured frame to this session folder; "" = off.
+};
+
 struct CameraConfig {
   // Optical frame (x right, y down, z along the view) in the world frame.
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // Unit.
   CameraIntrinsics intrinsics;
+  CameraDriverConfig driver;  // Optional `driver:` block; type "" when absent.
 
   Eigen::Isometry3d camera_in_world() const;
 };

@@ -1,7 +1,7 @@
 # Arm gateway service: one robot cell behind one API (DESIGN §2). The interface is arm_backend.h; backends
-# live in backends/<name>/, the safety layer in safety/, the simulated task families in tasks/, the shared
+# live in backends/<name>/, the hardware camera in camera/, the safety layer in safety/, the simulated task families in tasks/, the shared
 # backend conformance suite in test/.
-foreach(dir tasks safety backends/fake backends/sim backends/elephant)
+foreach(dir tasks safety camera backends/fake backends/sim backends/elephant)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()
@@ -17,7 +17,8 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
       backends/sim/gateway_sim_backend.h gateway_config.h
     PUBLIC_DEPS exs2d::arm_gateway::safety exs2d::proto::arm_v1 exs2d::common::cell_model exs2d::common::domain
       exs2d::common::config absl::statusor absl::synchronization
-    PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::sim
+    PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::camera
+      exs2d::arm_gateway::sim
       exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
       exs2d::common::geometry exs2d::common::observation exs2d::common::grpc_status exs2d::common::logging
       exs2d::common::status spdlog::spdlog absl::strings)

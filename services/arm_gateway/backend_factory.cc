@@ -6,6 +6,8 @@
 #include "services/arm_gateway/backends/fake/fake_arm_backend.h"
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
+#include "services/arm_gateway/camera/camera_registry.h"
+#include "spdlog/spdlog.h"
 
 namespace exs2d::arm_gateway {
 namespace {
@@ -75,6 +77,15 @@ absl::StatusOr<CellBackends> MakeElephant(const cell::CellModel& cell, const Ele
     options.separate_stop_connection = true;
   }
   options.poll_interval = absl::Seconds(settings.poll_interval_s);
+  // The camera named by the cell file. None named: the arms still work (calibration, demonstrations) and
+  // Capture says why it has no frame; named but not working: a bad config, start-up fails.
+  if (cell.config().camera.driver.type.empty()) {
+    options.no_camera_reason = std::string(camera::MakeCamera(cell.config().camera).status().message());
+    spdlog::warn("arm gateway: {}", options.no_camera_reason);
+  } else {
+    ASSIGN_OR_RETURN(std::unique_ptr<camera::Camera> cell_camera, camera::MakeCamera(cell.config().camera));
+    options.camera = std::move(cell_camera);
+  }
   options.speed.full_scale_joint_speed_rad_per_s = settings.full_scale_speed_deg_per_s * M_PI / 180.0;
   ASSIGN_OR_RETURN(std::unique_ptr<elephant::ElephantBackend> backend, elephant::ElephantBackend::Create(options));
   CellBackends out;

@@ -13,7 +13,7 @@ exs2d_cc_library(AREA arm_gateway NAME elephant_client
 exs2d_cc_library(AREA arm_gateway NAME elephant
   SRCS elephant_backend.cc round_timeline.cc
   HDRS elephant_backend.h round_timeline.h
-  PUBLIC_DEPS exs2d::arm_gateway::elephant_client exs2d::common::domain opencv_core Eigen3::Eigen absl::status
+  PUBLIC_DEPS exs2d::arm_gateway::elephant_client exs2d::arm_gateway::camera_interface exs2d::common::domain opencv_core Eigen3::Eigen absl::status
     absl::statusor
     absl::synchronization absl::time Threads::Threads
   PRIVATE_DEPS exs2d::common::status absl::str_format spdlog::spdlog)

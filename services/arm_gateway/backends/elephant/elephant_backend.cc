@@ -233,8 +233,8 @@ absl::StatusOr<std::vector<ArmStatus>> ElephantBackend::GetArmStates() {
 }
 
 absl::StatusOr<CapturedFrame> ElephantBackend::Capture() {
-  return absl::UnimplementedError(
-      "the elephant backend has no camera driver; capture from a separate camera");
+  if (options_.camera == nullptr) return absl::FailedPreconditionError(options_.no_camera_reason);
+  return options_.camera->Capture();
 }
 
 Pro630Client& ElephantBackend::StopClient(Arm& arm) { return arm.stop ? *arm.stop : *arm.motion; }

@@ -28,7 +28,9 @@
 // the start-up check. GetArmStates never fails for one unreachable arm: that arm is reported faulted with its
 // last known joints.
 //
-// Capture: UNIMPLEMENTED (the hardware cell has no camera driver yet).
+// Capture: one frame from the configured camera (services/arm_gateway/camera/, chosen by the cell file's
+// camera.driver); its errors pass through (UNAVAILABLE naming the device for a missing or stale frame). Without a
+// camera, FAILED_PRECONDITION carrying the reason (e.g. the cell file names no camera.driver).
 //
 // Units and frames: SI, world frame (see arm_backend.h); degrees/mm exist only inside Pro630Client.
 //
@@ -59,6 +61,7 @@
 #include "services/arm_gateway/arm_backend.h"
 #include "services/arm_gateway/backends/elephant/pro630_client.h"
 #include "services/arm_gateway/backends/elephant/round_timeline.h"
+#include "services/arm_gateway/camera/camera.h"
 
 namespace exs2d::arm_gateway::elephant {
 
@@ -104,6 +107,9 @@ struct ElephantBackendOptions {
   bool start_arms_on_create = true;
   // Create fails when an arm cannot be started; otherwise that arm starts faulted.
   bool require_all_arms = true;
+  // The cell camera (Capture). Null: Capture is FAILED_PRECONDITION with `no_camera_reason`.
+  std::shared_ptr<camera::Camera> camera;
+  std::string no_camera_reason = "no camera configured for this cell";
 };
 
 class ElephantBackend final : public ArmBackend {

@@ -1,0 +1,111 @@
+#include "services/arm_gateway/camera/camera_registry.h"
+
+#include <functional>
+#include <map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/time/time.h"
+#include "common/status/status_macros.h"
+#include "services/arm_gateway/camera/opencv_frame_source.h"
+#include "services/arm_gateway/camera/recording_camera.h"
+#include "services/arm_gateway/camera/replay_camera.h"
+#include "services/arm_gateway/camera/v4l2_camera.h"
+#ifdef EXS2D_HAVE_LIBREALSENSE
+#include "services/arm_gateway/camera/realsense_camera.h"
+#endif
+
+namespace exs2d::arm_gateway::camera {
+namespace {
+
+using Factory = std::function<absl::StatusOr<std::unique_ptr<Camera>>(const cell::CameraConfig&)>;
+
+absl::StatusOr<std::unique_ptr<Camera>> MakeV4l2(const cell::CameraConfig& config) {
+  const cell::CameraDriverConfig& driver = config.driver;
+  V4l2CameraOptions options;
+  options.color = CameraModelFromCell(config);
+  const cell::CameraIntrinsics& d = driver.depth_intrinsics;
+  options.depth = Pinhole{d.width_px, d.height_px, d.fx_px, d.fy_px, d.cx_px, d.cy_px};
+  options.depth_in_color = driver.depth_in_color;
+  options.depth_scale_m = driver.depth_scale_m;
+  options.median_frames = driver.median_frames;
+  options.max_frame_age = absl::Seconds(driver.max_frame_age_s);
+  ASSIGN_OR_RETURN(std::unique_ptr<OpenCvFrameSource> color,
+                   OpenCvFrameSource::Open(driver.color_device, options.color.width, options.color.height,
+                                           /*depth=*/false));
+  ASSIGN_OR_RETURN(std::unique_ptr<OpenCvFrameSource> depth,
+                   OpenCvFrameSource::Open(driver.depth_device, d.width_px, d.height_px, /*depth=*/true));
+  ASSIGN_OR_RETURN(std::unique_ptr<V4l2Camera> camera, V4l2Camera::Create(options, std::move(color), std::move(depth)));
+  return std::unique_ptr<Camera>(std::move(camera));
+}
+
+absl::StatusOr<std::unique_ptr<Camera>> MakeReplay(const cell::CameraConfig& config) {
+  ASSIGN_OR_RETURN(std::unique_ptr<ReplayCamera> camera,
+                   ReplayCamera::Create(config.driver.replay_folder, config.driver.replay_loop,
+                                        CameraModelFromCell(config)));
+  return std::unique_ptr<Camera>(std::move(camera));
+}
+
+#ifdef EXS2D_HAVE_LIBREALSENSE
+absl::StatusOr<std::unique_ptr<Camera>> MakeRealsense(const cell::CameraConfig& config) {
+  ASSIGN_OR_RETURN(std::unique_ptr<RealsenseCamera> camera,
+                   RealsenseCamera::Create(config.driver.serial, CameraModelFromCell(config)));
+  return std::unique_ptr<Camera>(std::move(camera));
+}
+#endif
+
+const std::map<std::string, Factory>& Registry() {
+  static const auto* registry = new std::map<std::string, Factory>{
+      {"v4l2", MakeV4l2},
+      {"replay", MakeReplay},
+#ifdef EXS2D_HAVE_LIBREALSENSE
+      {"librealsense", MakeRealsense},
+#endif
+  };
+  return *registry;
+}
+
+}  // namespace
+
+CameraModel CameraModelFromCell(const cell::CameraConfig& config) {
+  const cell::CameraIntrinsics& k = config.intrinsics;
+  CameraModel camera;
+  camera.width = k.width_px;
+  camera.height = k.height_px;
+  camera.fx_px = k.fx_px;
+  camera.fy_px = k.fy_px;
+  camera.cx_px = k.cx_px;
+  camera.cy_px = k.cy_px;
+  camera.depth_min_m = k.depth_min_m;
+  camera.depth_max_m = k.depth_max_m;
+  camera.pose_world = config.camera_in_world();
+  return camera;
+}
+
+std::vector<std::string> CameraDriverNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, factory] : Registry()) names.push_back(name);
+  return names;
+}
+
+absl::StatusOr<std::unique_ptr<Camera>> MakeCamera(const cell::CameraConfig& config) {
+  if (config.driver.type.empty()) {
+    return absl::FailedPreconditionError(
+        "camera.driver: the cell file names no camera driver (add camera.driver with type v4l2, librealsense or "
+        "replay; see services/arm_gateway/camera/README.md)");
+  }
+  const auto found = Registry().find(config.driver.type);
+  if (found == Registry().end()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "camera.driver.type: '", config.driver.type, "' is not built in this binary (built: ",
+        absl::StrJoin(CameraDriverNames(), ", "),
+        config.driver.type == "librealsense" ? "; librealsense2 was not found when it was configured" : "", ")"));
+  }
+  ASSIGN_OR_RETURN(std::unique_ptr<Camera> camera, found->second(config));
+  if (config.driver.record_folder.empty()) return camera;
+  ASSIGN_OR_RETURN(std::unique_ptr<RecordingCamera> recording,
+                   RecordingCamera::Create(std::move(camera), config.driver.record_folder));
+  return std::unique_ptr<Camera>(std::move(recording));
+}
+
+}  // namespace exs2d::arm_gateway::camera
