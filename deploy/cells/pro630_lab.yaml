@@ -64,3 +64,17 @@ camera:
   cx_px: 320.0
   cy_px: 240.0
   depth_range_m: [0.01, 10.0]
+  # How the gateway reads the camera (services/arm_gateway/camera/README.md). The paper's D455 over plain V4L2:
+  # colour and depth (Z16) are two video devices (`v4l2-ctl --list-devices`). The depth intrinsics and the
+  # depth-to-colour extrinsic below are PLACEHOLDERS: take yours from the camera (`rs-enumerate-devices -c` with
+  # librealsense, or exs2d_calibrate). With librealsense2 installed, `type: librealsense` uses the SDK's own.
+  # Replay a recorded session instead: `driver: {type: replay, folder: <session folder>}`.
+  driver:
+    type: v4l2
+    color_device: /dev/video4
+    depth_device: /dev/video0
+    depth_intrinsics: {width_px: 640, height_px: 480, fx_px: 390.0, fy_px: 390.0, cx_px: 320.0, cy_px: 240.0}
+    depth_to_color: {position_m: [-0.059, 0.0, 0.0], quaternion_wxyz: [1.0, 0.0, 0.0, 0.0]}
+    depth_scale_m: 0.001
+    median_frames: 3
+    max_frame_age_s: 0.5

@@ -69,6 +69,7 @@ absl::StatusOr<CellBackends> MakeElephant(const cell::CellModel& cell, const Ele
     a.controller.host = config->hardware.host;
     a.controller.port = config->hardware.port;
     a.controller.command_timeout = absl::Seconds(settings.command_timeout_s);
+    a.controller.liveness_timeout = absl::Seconds(settings.liveness_timeout_s);
     a.suction_pin = config->hardware.suction_pin;
     options.arms.push_back(std::move(a));
   }

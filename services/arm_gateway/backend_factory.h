@@ -21,6 +21,9 @@ struct ElephantSettings {
   double poll_interval_s = 0.02;
   double full_scale_speed_deg_per_s = 108.0;
   double command_timeout_s = 10.0;
+  // Reply deadline, inside a round, of the commands a controller answers at once: a controller silent this
+  // long is faulted and the other arm stopped (Pro630ClientOptions::liveness_timeout).
+  double liveness_timeout_s = 0.3;
 };
 
 struct SimSettings {

@@ -65,6 +65,8 @@ absl::StatusOr<GatewayConfig> ReadGatewayConfig(ConfigReader& reader) {
                    reader.GetDouble("elephant.full_scale_speed_deg_per_s", 1.0, 1000.0, 108.0));
   ASSIGN_OR_RETURN(config.backend.elephant.command_timeout_s,
                    reader.GetDouble("elephant.command_timeout_s", 0.1, 600.0, 10.0));
+  ASSIGN_OR_RETURN(config.backend.elephant.liveness_timeout_s,
+                   reader.GetDouble("elephant.liveness_timeout_s", 0.02, 10.0, 0.3));
   ASSIGN_OR_RETURN(config.backend.sim.camera_noise_depth_m, reader.GetDouble("sim.camera_noise_depth_m", 0.0, 0.05, 0.0));
   ASSIGN_OR_RETURN(config.backend.sim.camera_noise_color, reader.GetDouble("sim.camera_noise_color", 0.0, 50.0, 0.0));
   ASSIGN_OR_RETURN(int64_t seed, reader.GetInt("sim.noise_seed", 0, INT64_MAX, 1));

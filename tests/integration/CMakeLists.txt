@@ -28,5 +28,22 @@ foreach(entry end_to_end:600 cancel:180 restart:300 grounding_failover:180 depen
   endforeach()
 endforeach()
 
+# The hardware dry run (issue 15): the elephant backend against fake Pro 630 controllers and the replay camera;
+# it links the fake controller, the camera's session writer and the sim backend (to record the replayed frame).
+if(TARGET exs2d_arm_gateway_elephant_fake_controller)
+  exs2d_cc_test(AREA integration NAME hardware_dry_run
+    SRCS hardware_dry_run_test.cc
+    DEPS exs2d::integration::harness exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera
+      exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim exs2d::common::cell
+      absl::strings
+    LABELS integration
+    TIMEOUT 300)
+  foreach(binary IN LISTS _exs2d_integration_binaries)
+    if(TARGET ${binary})
+      add_dependencies(exs2d_integration_hardware_dry_run_test ${binary})
+    endif()
+  endforeach()
+endif()
+
 # Until the arm gateway has sim.fault_injection the arm_fault test skips itself: let ctest say so.
 set_tests_properties(integration.arm_fault PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")

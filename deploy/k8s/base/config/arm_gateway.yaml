@@ -28,6 +28,7 @@ elephant:
   poll_interval_s: 0.02
   full_scale_speed_deg_per_s: 108.0   # joint speed at speed argument 2000; calibrate on the real arm
   command_timeout_s: 10.0
+  liveness_timeout_s: 0.3       # in a round: a controller silent this long is FAULTED, the other arm stopped
   # Per-arm controller address overriding the cell file's hardware host/port: "host" or "host:port"
   # (env EXS2D_ARM_GATEWAY_ELEPHANT_ARMS_LEFT_ADDRESS=192.168.1.21:5001).
   # arms:

@@ -165,8 +165,8 @@ absl::Status ElephantBackend::StartArm(Arm& arm) {
   return RefreshArm(arm, /*with_tool_pose=*/true);
 }
 
-absl::Status ElephantBackend::RefreshArm(Arm& arm, bool with_tool_pose) {
-  absl::StatusOr<Eigen::VectorXd> joints = arm.motion->GetAngles();
+absl::Status ElephantBackend::RefreshArm(Arm& arm, bool with_tool_pose, ReplyDeadline deadline) {
+  absl::StatusOr<Eigen::VectorXd> joints = arm.motion->GetAngles(deadline);
   if (!joints.ok()) {
     MarkFaulted(arm, joints.status());
     return joints.status();
@@ -175,7 +175,7 @@ absl::Status ElephantBackend::RefreshArm(Arm& arm, bool with_tool_pose) {
   if (arm.options.tool_pose_in_base) {
     tool_in_world = arm.options.base_in_world * arm.options.tool_pose_in_base(*joints);
   } else if (with_tool_pose) {
-    absl::StatusOr<Eigen::Isometry3d> flange = arm.motion->GetCoords();
+    absl::StatusOr<Eigen::Isometry3d> flange = arm.motion->GetCoords(deadline);
     if (!flange.ok()) {
       MarkFaulted(arm, flange.status());
       return flange.status();
@@ -223,7 +223,14 @@ std::vector<ArmStatus> ElephantBackend::SnapshotAll() const {
 
 absl::StatusOr<std::vector<ArmStatus>> ElephantBackend::GetArmStates() {
   for (auto& arm : arms_) {
-    absl::Status refreshed = RefreshArm(*arm, /*with_tool_pose=*/true);
+    bool faulted = false;
+    {
+      absl::MutexLock lock(&state_mu_);
+      faulted = arm->faulted;
+    }
+    // A faulted controller may be the one that stopped answering: ask it with the short liveness deadline.
+    absl::Status refreshed =
+        RefreshArm(*arm, /*with_tool_pose=*/true, faulted ? ReplyDeadline::kLiveness : ReplyDeadline::kCommand);
     if (!refreshed.ok()) {
       spdlog::warn("elephant: arm '{}' state not refreshed: {}", arm->options.name,
                    std::string(refreshed.message()));
@@ -239,13 +246,13 @@ absl::StatusOr<CapturedFrame> ElephantBackend::Capture() {
 
 Pro630Client& ElephantBackend::StopClient(Arm& arm) { return arm.stop ? *arm.stop : *arm.motion; }
 
-absl::Status ElephantBackend::StopArms(const std::vector<int>& arm_indices) {
+absl::Status ElephantBackend::StopArms(const std::vector<int>& arm_indices, ReplyDeadline deadline) {
   std::vector<absl::Status> results(arm_indices.size());
   std::vector<std::thread> threads;
   // In parallel: one hung controller must not delay stopping the other arm.
   for (size_t i = 0; i < arm_indices.size(); ++i) {
-    threads.emplace_back([this, &results, i, index = arm_indices[i]] {
-      results[i] = WithArm(arms_[index]->options.name, StopClient(*arms_[index]).TaskStop());
+    threads.emplace_back([this, &results, i, deadline, index = arm_indices[i]] {
+      results[i] = WithArm(arms_[index]->options.name, StopClient(*arms_[index]).TaskStop(deadline));
     });
   }
   for (std::thread& thread : threads) thread.join();
@@ -374,10 +381,23 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
       }
     }
   }
-  for (size_t k = 0; k < indices.size(); ++k) {
+  bool stopped = false;
+  std::optional<StepFailure> failure;
+  auto fail = [&](size_t k, const absl::Status& status) {
+    if (!failure) failure = StepFailure{static_cast<int>(k), status};
+  };
+
+  for (size_t k = 0; k < indices.size() && !failure; ++k) {
     Arm& arm = *arms_[indices[k]];
-    absl::Status refreshed = RefreshArm(arm, /*with_tool_pose=*/false);
-    if (!refreshed.ok()) return WithArm(arm.options.name, refreshed);
+    absl::Status refreshed = RefreshArm(arm, /*with_tool_pose=*/false, ReplyDeadline::kLiveness);
+    if (!refreshed.ok()) {
+      // An unreachable or silent controller: the round is reported per arm (that arm FAULTED), not as an error.
+      if (IsTransportError(refreshed)) {
+        fail(k, refreshed);
+        break;
+      }
+      return WithArm(arm.options.name, refreshed);
+    }
     absl::MutexLock lock(&state_mu_);
     const double offset = MaxAbsDifference(arm.joints, timeline.start_joints()[k]);
     if (offset > options_.start_tolerance_rad) {
@@ -418,20 +438,16 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
     });
   }
 
-  bool stopped = false;
-  std::optional<StepFailure> failure;
-  auto fail = [&](size_t k, const absl::Status& status) {
-    if (!failure) failure = StepFailure{static_cast<int>(k), status};
-  };
-
   for (const TimelineStep& step : timeline.steps()) {
+    if (failure) break;
     if (StopRequested(cancel)) {
       stopped = true;
       break;
     }
     for (size_t k = 0; k < indices.size() && !failure; ++k) {
       if (!step.moves[k]) continue;
-      absl::Status sent = arms_[indices[k]]->motion->SetAngles(step.targets[k], step.speed_args[k]);
+      absl::Status sent =
+          arms_[indices[k]]->motion->SetAngles(step.targets[k], step.speed_args[k], ReplyDeadline::kLiveness);
       if (!sent.ok()) fail(k, sent);
     }
     if (failure) break;
@@ -459,7 +475,7 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
         Arm& arm = *arms_[indices[k]];
         bool running = false;
         if (options_.completion == MotionCompletion::kPollCheckRunning) {
-          absl::StatusOr<bool> check = arm.motion->CheckRunning();
+          absl::StatusOr<bool> check = arm.motion->CheckRunning(ReplyDeadline::kLiveness);
           if (!check.ok()) {
             fail(k, check.status());
             break;
@@ -477,7 +493,7 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
           still_pending.push_back(k);
           continue;
         }
-        absl::Status refreshed = RefreshArm(arm, /*with_tool_pose=*/false);
+        absl::Status refreshed = RefreshArm(arm, /*with_tool_pose=*/false, ReplyDeadline::kLiveness);
         if (!refreshed.ok()) {
           fail(k, refreshed);
           break;
@@ -515,7 +531,7 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
     for (size_t k = 0; k < indices.size() && !failure; ++k) {
       Arm& arm = *arms_[indices[k]];
       for (bool on : step.suction[k]) {
-        absl::Status set = arm.motion->SetDigitalOut(arm.options.suction_pin, on);
+        absl::Status set = arm.motion->SetDigitalOut(arm.options.suction_pin, on, ReplyDeadline::kLiveness);
         if (!set.ok()) {
           fail(k, set);
           break;
@@ -537,8 +553,10 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
   if (watcher.joinable()) watcher.join();
 
   // Stop after the last set_angles this thread sent, so a move that crossed a concurrent stop is stopped too.
+  // With the short deadline: a controller that stopped answering must not hold up the round's end (the others'
+  // task_stop goes out in parallel at once).
   if (stopped || failure) {
-    absl::Status halted = StopArms(indices);
+    absl::Status halted = StopArms(indices, ReplyDeadline::kLiveness);
     if (!halted.ok()) spdlog::error("elephant: stopping the round's arms: {}", std::string(halted.message()));
   }
   if (failure) MarkFaulted(*arms_[indices[failure->command_arm]], failure->status);
@@ -548,7 +566,7 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
   }
   for (size_t k = 0; k < indices.size(); ++k) {
     if (failure && failure->command_arm == static_cast<int>(k) && IsTransportError(failure->status)) continue;
-    absl::Status refreshed = RefreshArm(*arms_[indices[k]], /*with_tool_pose=*/true);
+    absl::Status refreshed = RefreshArm(*arms_[indices[k]], /*with_tool_pose=*/true, ReplyDeadline::kLiveness);
     if (!refreshed.ok())
       spdlog::warn("elephant: final state of '{}': {}", arms_[indices[k]]->options.name,
                    std::string(refreshed.message()));
@@ -574,7 +592,9 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
       arm_result.outcome = ArmOutcome::kIdle;
     } else if (failure && failure->command_arm == listed - indices.begin()) {
       arm_result.outcome = ArmOutcome::kFaulted;
-      arm_result.reason = std::string(failure->status.message());
+      arm_result.reason = IsTransportError(failure->status)
+                              ? absl::StrCat("controller not responding: ", failure->status.message())
+                              : std::string(failure->status.message());
     } else if (failure) {
       arm_result.outcome = ArmOutcome::kStopped;
       arm_result.reason =
@@ -586,9 +606,6 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
       arm_result.outcome = ArmOutcome::kCompleted;
     }
     result.arms.push_back(std::move(arm_result));
-  }
-  if (failure && IsTransportError(failure->status)) {
-    return WithArm(command.arms[failure->command_arm].arm, failure->status);
   }
   return result;
 }

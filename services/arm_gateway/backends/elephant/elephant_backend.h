@@ -22,9 +22,14 @@
 // task_stop.
 //
 // Faults: a controller that refuses a command, reports the invalid sentinel, or stops short of a waypoint
-// ends the round with that arm kFaulted (the others are stopped) and an OK status; an unreachable controller
-// or a missing reply ends it with UNAVAILABLE / DEADLINE_EXCEEDED (the others are stopped). Either way the
-// arm is marked faulted (ArmStatus.faulted, fault_reason) and refuses motion until ResetFault, which re-runs
+// ends the round with that arm kFaulted (the others are stopped: kStopped) and an OK status. Liveness: in a round
+// every request the controller answers at once (get_angles, set_angles, check_running, set_digital_out,
+// task_stop) gets the short Pro630ClientOptions::liveness_timeout (300 ms) instead of command_timeout, so a
+// controller that froze, dropped off the network or answers garbage is noticed within that deadline (plus one
+// poll), the other arms get task_stop() at once, and the round again returns OK with that arm kFaulted
+// ("controller not responding: ...") and the others kStopped — the per-arm result the orchestrator's fault
+// continuation needs, never an RPC error. (kWaitCommandDone blocks in wait_command_done() for up to its own
+// timeout, so liveness holds only in the default kPollCheckRunning mode.) Either way the arm is marked faulted (ArmStatus.faulted, fault_reason) and refuses motion until ResetFault, which re-runs
 // the start-up check. GetArmStates never fails for one unreachable arm: that arm is reported faulted with its
 // last known joints.
 //
@@ -39,8 +44,9 @@
 // Status codes: Create returns INVALID_ARGUMENT for bad options (naming the field) and, with
 // require_all_arms, the start-up error of the first arm that failed (UNAVAILABLE, DEADLINE_EXCEEDED,
 // FAILED_PRECONDITION). ExecuteRound: INVALID_ARGUMENT (unknown/duplicate arm, bad trajectory, outside joint
-// limits), FAILED_PRECONDITION (e-stopped, faulted, busy, trajectory not starting at the current joints),
-// UNAVAILABLE, DEADLINE_EXCEEDED. ResetFault: INVALID_ARGUMENT for an unknown arm, FAILED_PRECONDITION when
+// limits), FAILED_PRECONDITION (e-stopped, faulted, busy, trajectory not starting at the current joints, a
+// controller refusing get_angles at the start); a transport failure is a kFaulted arm result, not a status.
+// ResetFault: INVALID_ARGUMENT for an unknown arm, FAILED_PRECONDITION when
 // the start-up check still fails or a round is executing.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_
@@ -134,13 +140,13 @@ class ElephantBackend final : public ArmBackend {
   absl::StatusOr<int> ArmIndex(absl::string_view name) const;
   absl::Status StartArm(Arm& arm);
   // Reads joints (and the tool pose) into the cached state; marks the arm faulted on error.
-  absl::Status RefreshArm(Arm& arm, bool with_tool_pose);
+  absl::Status RefreshArm(Arm& arm, bool with_tool_pose, ReplyDeadline deadline = ReplyDeadline::kCommand);
   void MarkFaulted(Arm& arm, const absl::Status& cause);
   ArmStatus Snapshot(const Arm& arm) const;
   std::vector<ArmStatus> SnapshotAll() const;
   Pro630Client& StopClient(Arm& arm);
   // task_stop() on the given arms in parallel; returns the first error.
-  absl::Status StopArms(const std::vector<int>& arm_indices);
+  absl::Status StopArms(const std::vector<int>& arm_indices, ReplyDeadline deadline = ReplyDeadline::kCommand);
   bool StopRequested(const std::atomic<bool>& cancel) const;
   // Sleeps up to `duration`, waking early on a stop request.
   void WaitForStopOr(absl::Duration duration);

@@ -1,5 +1,7 @@
 #include "services/arm_gateway/backends/elephant/pro630_client.h"
 
+#include <algorithm>
+
 #include <arpa/inet.h>
 #include <fcntl.h>
 #include <netdb.h>
@@ -55,6 +57,7 @@ absl::StatusOr<std::unique_ptr<Pro630Client>> Pro630Client::Create(const Pro630C
       {"state_on_timeout", options.state_on_timeout},
       {"wait_command_done_timeout", options.wait_command_done_timeout},
       {"text_reply_quiet_period", options.text_reply_quiet_period},
+      {"liveness_timeout", options.liveness_timeout},
   };
   for (const auto& [name, value] : timeouts) {
     if (value <= absl::ZeroDuration() || value == absl::InfiniteDuration()) {
@@ -83,7 +86,12 @@ void Pro630Client::CloseLocked() {
   }
 }
 
-absl::Status Pro630Client::EnsureConnectedLocked() {
+absl::Duration Pro630Client::Timeout(ReplyDeadline deadline) const {
+  return deadline == ReplyDeadline::kLiveness ? std::min(options_.liveness_timeout, options_.command_timeout)
+                                              : options_.command_timeout;
+}
+
+absl::Status Pro630Client::EnsureConnectedLocked(absl::Duration limit) {
   if (fd_ >= 0) return absl::OkStatus();
   addrinfo hints{};
   hints.ai_family = AF_INET;
@@ -105,7 +113,8 @@ absl::Status Pro630Client::EnsureConnectedLocked() {
   ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL, 0) | O_NONBLOCK);
   const int one = 1;
   ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
-  const absl::Time deadline = absl::Now() + options_.connect_timeout;
+  const absl::Duration connect_timeout = std::min(options_.connect_timeout, limit);
+  const absl::Time deadline = absl::Now() + connect_timeout;
   int rc = ::connect(fd, reinterpret_cast<const sockaddr*>(&address), sizeof(address));
   if (rc < 0 && errno != EINPROGRESS) {
     const std::string reason = ErrnoText();
@@ -118,7 +127,7 @@ absl::Status Pro630Client::EnsureConnectedLocked() {
       ::close(fd);
       return absl::UnavailableError(absl::StrCat("Pro 630 controller ", endpoint(),
                                                  ": connect timed out after ",
-                                                 absl::FormatDuration(options_.connect_timeout)));
+                                                 absl::FormatDuration(connect_timeout)));
     }
     int error = 0;
     socklen_t length = sizeof(error);
@@ -224,7 +233,7 @@ absl::StatusOr<std::string> Pro630Client::Call(absl::string_view name, const std
   absl::MutexLock lock(&mu_);
   absl::StatusOr<std::string> value;
   for (int attempt = 0; attempt < 2; ++attempt) {
-    if (absl::Status connected = EnsureConnectedLocked(); !connected.ok()) {
+    if (absl::Status connected = EnsureConnectedLocked(timeout); !connected.ok()) {
       value = connected;
       continue;
     }
@@ -263,13 +272,13 @@ absl::StatusOr<bool> Pro630Client::ExpectFlag(absl::string_view name, absl::Dura
 
 absl::Status Pro630Client::PowerOn() { return ExpectOk("power_on", options_.power_on_timeout); }
 absl::Status Pro630Client::StateOn() { return ExpectOk("state_on", options_.state_on_timeout); }
-absl::StatusOr<bool> Pro630Client::StateCheck() {
-  return ExpectFlag("state_check", options_.command_timeout);
+absl::StatusOr<bool> Pro630Client::StateCheck(ReplyDeadline deadline) {
+  return ExpectFlag("state_check", Timeout(deadline));
 }
-absl::StatusOr<bool> Pro630Client::CheckRunning() {
-  return ExpectFlag("check_running", options_.command_timeout);
+absl::StatusOr<bool> Pro630Client::CheckRunning(ReplyDeadline deadline) {
+  return ExpectFlag("check_running", Timeout(deadline));
 }
-absl::Status Pro630Client::TaskStop() { return ExpectOk("task_stop", options_.command_timeout); }
+absl::Status Pro630Client::TaskStop(ReplyDeadline deadline) { return ExpectOk("task_stop", Timeout(deadline)); }
 
 absl::Status Pro630Client::WaitCommandDone() {
   absl::StatusOr<bool> running = ExpectFlag("wait_command_done", options_.wait_command_done_timeout);
@@ -299,9 +308,8 @@ absl::StatusOr<WireList6> ParseListReply(const std::string& endpoint, absl::stri
 
 }  // namespace
 
-absl::StatusOr<Eigen::VectorXd> Pro630Client::GetAngles() {
-  absl::StatusOr<std::string> value =
-      Call("get_angles", {}, ReplyShape::kBracketed, options_.command_timeout);
+absl::StatusOr<Eigen::VectorXd> Pro630Client::GetAngles(ReplyDeadline deadline) {
+  absl::StatusOr<std::string> value = Call("get_angles", {}, ReplyShape::kBracketed, Timeout(deadline));
   if (!value.ok()) return value.status();
   absl::StatusOr<WireList6> degrees = ParseListReply(endpoint(), "get_angles", *value);
   if (!degrees.ok()) return degrees.status();
@@ -310,16 +318,15 @@ absl::StatusOr<Eigen::VectorXd> Pro630Client::GetAngles() {
   return radians;
 }
 
-absl::StatusOr<Eigen::Isometry3d> Pro630Client::GetCoords() {
-  absl::StatusOr<std::string> value =
-      Call("get_coords", {}, ReplyShape::kBracketed, options_.command_timeout);
+absl::StatusOr<Eigen::Isometry3d> Pro630Client::GetCoords(ReplyDeadline deadline) {
+  absl::StatusOr<std::string> value = Call("get_coords", {}, ReplyShape::kBracketed, Timeout(deadline));
   if (!value.ok()) return value.status();
   absl::StatusOr<WireList6> coords = ParseListReply(endpoint(), "get_coords", *value);
   if (!coords.ok()) return coords.status();
   return WireCoordsToPose(*coords);
 }
 
-absl::Status Pro630Client::SetAngles(const Eigen::VectorXd& joints_rad, int speed) {
+absl::Status Pro630Client::SetAngles(const Eigen::VectorXd& joints_rad, int speed, ReplyDeadline deadline) {
   if (joints_rad.size() != kPro630JointCount) {
     return absl::InvalidArgumentError(
         absl::StrCat("joints_rad: expected ", kPro630JointCount, " values, got ", joints_rad.size()));
@@ -336,7 +343,7 @@ absl::Status Pro630Client::SetAngles(const Eigen::VectorXd& joints_rad, int spee
   }
   args.push_back(absl::StrCat(speed));
   absl::StatusOr<std::string> value =
-      Call("set_angles", args, ReplyShape::kBracketed, options_.command_timeout);
+      Call("set_angles", args, ReplyShape::kBracketed, Timeout(deadline));
   if (!value.ok()) return value.status();
   if (*value != "[ok]") {
     return absl::FailedPreconditionError(
@@ -345,10 +352,10 @@ absl::Status Pro630Client::SetAngles(const Eigen::VectorXd& joints_rad, int spee
   return absl::OkStatus();
 }
 
-absl::Status Pro630Client::SetDigitalOut(int pin, bool on) {
+absl::Status Pro630Client::SetDigitalOut(int pin, bool on, ReplyDeadline deadline) {
   if (pin < 0 || pin > 63) return absl::InvalidArgumentError(absl::StrCat("pin: ", pin, " is outside 0..63"));
   absl::StatusOr<std::string> value = Call("set_digital_out", {absl::StrCat(pin), on ? "1" : "0"},
-                                           ReplyShape::kBracketed, options_.command_timeout);
+                                           ReplyShape::kBracketed, Timeout(deadline));
   if (!value.ok()) return value.status();
   if (*value != "[ok]") {
     return absl::FailedPreconditionError(

@@ -7,7 +7,11 @@
 //     Pro630ReplyReader (resync on `name:`, lists end at `]`, free text ends after a quiet period);
 //   - exactly one request outstanding per connection (a mutex held for the whole exchange), as pymycobot
 //   does;
-//   - per-command timeouts: `power_on` ~30 s, `state_on` ~30 s, `wait_command_done` ~60 s, others ~10 s;
+//   - per-command timeouts: `power_on` ~30 s, `state_on` ~30 s, `wait_command_done` ~60 s, others ~10 s; the
+//     commands a controller answers at once (state_check, get_angles, get_coords, set_angles, check_running,
+//     task_stop, set_digital_out) can instead be given the short `liveness_timeout` (ReplyDeadline::kLiveness),
+//     so a controller that stopped answering is noticed in a few hundred ms (the backend does so in rounds); a
+//     reconnect is then bounded by it too;
 //   - bytes already waiting on the socket before a request are stale and dropped; after a timeout the
 //     connection is closed (a late reply would otherwise be mistaken for the next one) and reopened lazily;
 //   - a broken connection (connect/send failure, EOF before the reply) is reopened and the request re-sent
@@ -49,9 +53,14 @@ struct Pro630ClientOptions {
   absl::Duration power_on_timeout = absl::Seconds(30);
   absl::Duration state_on_timeout = absl::Seconds(30);
   absl::Duration wait_command_done_timeout = absl::Seconds(60);
+  // Reply deadline of an immediately answered command sent with ReplyDeadline::kLiveness (<= command_timeout).
+  absl::Duration liveness_timeout = absl::Milliseconds(300);
   // How long a free-text reply (an error message: no end marker) must be followed by silence to be complete.
   absl::Duration text_reply_quiet_period = absl::Milliseconds(20);
 };
+
+// Which reply deadline a command gets: the long command_timeout, or the short liveness_timeout.
+enum class ReplyDeadline { kCommand, kLiveness };
 
 class Pro630Client final {
  public:
@@ -67,22 +76,23 @@ class Pro630Client final {
   // `state_on()` -> `state_on:[ok]` (enables motion; needs power).
   absl::Status StateOn();
   // `state_check()` -> true for `state_check:1` (enabled).
-  absl::StatusOr<bool> StateCheck();
+  absl::StatusOr<bool> StateCheck(ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `get_angles()`: six joint angles in radians.
-  absl::StatusOr<Eigen::VectorXd> GetAngles();
+  absl::StatusOr<Eigen::VectorXd> GetAngles(ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `get_coords()`: flange pose in the arm base frame (SI).
-  absl::StatusOr<Eigen::Isometry3d> GetCoords();
+  absl::StatusOr<Eigen::Isometry3d> GetCoords(ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `set_angles(j1,...,j6,speed)`: six finite joint angles in radians, speed 1..2000. Returns on `[ok]`
   // (the controller queues the move and answers at once).
-  absl::Status SetAngles(const Eigen::VectorXd& joints_rad, int speed);
+  absl::Status SetAngles(const Eigen::VectorXd& joints_rad, int speed,
+                         ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `check_running()` -> true while moving.
-  absl::StatusOr<bool> CheckRunning();
+  absl::StatusOr<bool> CheckRunning(ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `wait_command_done()`: blocks until the controller reports its motion done (`wait_command_done:0`).
   absl::Status WaitCommandDone();
   // `task_stop()` -> `task_stop:[ok]`.
-  absl::Status TaskStop();
+  absl::Status TaskStop(ReplyDeadline deadline = ReplyDeadline::kCommand);
   // `set_digital_out(pin,0|1)`, pin 0..63.
-  absl::Status SetDigitalOut(int pin, bool on);
+  absl::Status SetDigitalOut(int pin, bool on, ReplyDeadline deadline = ReplyDeadline::kCommand);
 
   // Sends `name(args)\n` and returns the reply value (text after `name:`), or the error of the exchange.
   // A value starting with "error" becomes FAILED_PRECONDITION.
@@ -100,7 +110,9 @@ class Pro630Client final {
  private:
   explicit Pro630Client(const Pro630ClientOptions& options) : options_(options) {}
 
-  absl::Status EnsureConnectedLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Connect bounded by min(connect_timeout, `limit`).
+  absl::Status EnsureConnectedLocked(absl::Duration limit) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  absl::Duration Timeout(ReplyDeadline deadline) const;
   void CloseLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Drops bytes already waiting on the socket; returns false when the peer closed the connection.
   bool DrainStaleLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);

@@ -323,10 +323,10 @@ TEST_F(ElephantBackendTest, ControllerRefusalFaultsThatArmAndStopsTheOther) {
   EXPECT_FALSE((*backend_->GetArmStates())[1].faulted);
 }
 
-TEST_F(ElephantBackendTest, MissingReplyMidRoundIsDeadlineExceededAndFaultsTheArm) {
+TEST_F(ElephantBackendTest, MissingReplyMidRoundFaultsThatArmAndStopsTheOtherWithPerArmResults) {
   StartControllers();
   ElephantBackendOptions options = Options();
-  options.arms[0].controller.command_timeout = absl::Milliseconds(200);
+  options.arms[0].controller.liveness_timeout = absl::Milliseconds(200);
   Create(options);
   controllers_[0]->InjectFault({"check_running", FaultKind::kNoReply, ""});
   Eigen::VectorXd target = kUpright;
@@ -335,13 +335,98 @@ TEST_F(ElephantBackendTest, MissingReplyMidRoundIsDeadlineExceededAndFaultsTheAr
   command.arms = {Move("left", {{0.0, kUpright}, {0.3, target}}),
                   Move("right", {{0.0, kUpright}, {0.3, target}})};
   auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
-  EXPECT_EQ(result.status().code(), absl::StatusCode::kDeadlineExceeded) << result.status();
-  EXPECT_THAT(std::string(result.status().message()), HasSubstr("left"));
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kFaulted);
+  EXPECT_THAT(result->arms[0].reason, HasSubstr("not responding"));
+  EXPECT_THAT(result->arms[0].reason, HasSubstr("check_running"));
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kStopped);
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("'left' faulted"));
   auto states = *backend_->GetArmStates();
   EXPECT_TRUE(states[0].faulted);
   EXPECT_THAT(states[0].fault_reason, HasSubstr("check_running"));
   EXPECT_THAT(Texts(*controllers_[1]), ::testing::Contains("task_stop()"));
   EXPECT_TRUE(backend_->ResetFault("").ok());
+}
+
+// Issue 15 point 7: a controller that stops answering mid-round (frozen, off the network, or answering garbage)
+// is noticed within the liveness deadline, not the long command timeout; the other arm is stopped mid-move and
+// the round is per-arm results (that arm FAULTED, the other STOPPED), not an RPC error.
+class ElephantLivenessTest : public ElephantBackendTest,
+                             public ::testing::WithParamInterface<testing::Responsiveness> {};
+
+TEST_P(ElephantLivenessTest, UnresponsiveControllerMidRoundFaultsItAndStopsTheOtherArmAtOnce) {
+  StartControllers(/*time_scale=*/1.0);
+  ElephantBackendOptions options = Options();
+  for (ElephantArmOptions& arm : options.arms) {
+    arm.controller.command_timeout = absl::Seconds(20);  // The long timeout must not be what notices it.
+    arm.controller.liveness_timeout = absl::Milliseconds(250);
+  }
+  Create(options);
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.4;  // About 2 s of motion for both arms.
+  RoundCommand command;
+  command.arms = {Move("left", {{0.0, kUpright}, {2.0, target}}),
+                  Move("right", {{0.0, kUpright}, {2.0, target}})};
+  absl::Time failed_at;
+  std::thread saboteur([&] {
+    // Both arms are moving once the right arm has its set_angles.
+    ASSERT_TRUE(controllers_[1]->WaitForCommand("set_angles", 1, absl::Seconds(10)));
+    failed_at = absl::Now();
+    controllers_[0]->SetResponsiveness(GetParam());
+  });
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  const absl::Time returned_at = absl::Now();
+  saboteur.join();
+  ASSERT_TRUE(result.ok()) << "an unresponsive controller is a per-arm result, not an RPC error: "
+                           << result.status();
+  ASSERT_EQ(result->arms.size(), 2u);
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kFaulted);
+  EXPECT_THAT(result->arms[0].reason, HasSubstr("not responding"));
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kStopped);
+  // The right arm was told to stop, and stopped short of its target.
+  const std::vector<RecordedCommand> right = controllers_[1]->commands();
+  auto stop = std::find_if(right.begin(), right.end(),
+                           [](const RecordedCommand& c) { return c.name == "task_stop"; });
+  ASSERT_NE(stop, right.end());
+  EXPECT_LT(stop->received - failed_at, absl::Seconds(5)) << "noticed by the liveness deadline (250 ms), far "
+                                                             "below the 20 s command timeout";
+  EXPECT_LT(returned_at - failed_at, absl::Seconds(5));
+  ASSERT_FALSE(controllers_[1]->motions().empty());
+  EXPECT_TRUE(controllers_[1]->motions().back().stopped);
+  EXPECT_LT(controllers_[1]->angles_deg()[0], RadiansToDegrees(target[0]) - 1.0);
+  // ListArms answers promptly too (the faulted arm is asked with the liveness deadline) and shows the fault.
+  const absl::Time before_states = absl::Now();
+  auto states = backend_->GetArmStates();
+  ASSERT_TRUE(states.ok());
+  EXPECT_LT(absl::Now() - before_states, absl::Seconds(5));
+  EXPECT_TRUE((*states)[0].faulted);
+  EXPECT_FALSE((*states)[1].faulted);
+  // Once the controller answers again, ResetFault clears the fault.
+  controllers_[0]->SetResponsiveness(testing::Responsiveness::kNormal);
+  EXPECT_TRUE(backend_->ResetFault("left").ok());
+}
+
+INSTANTIATE_TEST_SUITE_P(Freeze_Drop_Garbage, ElephantLivenessTest,
+                         ::testing::Values(testing::Responsiveness::kFrozen, testing::Responsiveness::kDisconnected,
+                                           testing::Responsiveness::kGarbage));
+
+TEST_F(ElephantBackendTest, ControllerSilentAtTheStartOfARoundIsAFaultedResultAndNothingMoves) {
+  StartControllers();
+  ElephantBackendOptions options = Options();
+  options.arms[1].controller.liveness_timeout = absl::Milliseconds(100);
+  Create(options);
+  controllers_[1]->SetResponsiveness(testing::Responsiveness::kFrozen);
+  Eigen::VectorXd target = kUpright;
+  target[0] += 0.05;
+  RoundCommand command;
+  command.arms = {Move("left", {{0.0, kUpright}, {0.3, target}}),
+                  Move("right", {{0.0, kUpright}, {0.3, target}})};
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kFaulted);
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kStopped);
+  EXPECT_THAT(Texts(*controllers_[0], "set_angles"), ::testing::IsEmpty());
+  controllers_[1]->SetResponsiveness(testing::Responsiveness::kNormal);
 }
 
 TEST_F(ElephantBackendTest, DroppedConnectionMidRoundReconnectsAndCompletes) {

@@ -157,6 +157,10 @@ void FakePro630Controller::AcceptLoop() {
       if (errno == EINTR || errno == ECONNABORTED) continue;
       return;
     }
+    if (responsiveness_ == Responsiveness::kDisconnected) {
+      ::close(fd);
+      continue;
+    }
     const int one = 1;
     ::setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof(one));
     auto connection = std::make_unique<Connection>();
@@ -213,19 +217,23 @@ void FakePro630Controller::ServeConnection(int fd, int id) {
       std::vector<std::string> args;
       const bool parsed = ParseRequest(text, &name, &args);
       std::optional<InjectedFault> fault;
+      Responsiveness mode = Responsiveness::kNormal;
       {
         absl::MutexLock lock(&mu_);
+        mode = responsiveness_;
         commands_.push_back({text, parsed ? name : "", id, absl::Now()});
         if (!faults_.empty() && (faults_.front().command.empty() || faults_.front().command == name)) {
           fault = faults_.front();
           faults_.pop_front();
         }
       }
-      if (fault && fault->kind == FaultKind::kDropConnection) {
+      if ((fault && fault->kind == FaultKind::kDropConnection) || mode == Responsiveness::kDisconnected) {
         open = false;
         break;
       }
+      if (mode == Responsiveness::kFrozen) continue;
       std::string reply = Execute(name, args, parsed, text);
+      if (mode == Responsiveness::kGarbage) reply = "\x15#\xfe~~ \x03";
       if (fault) {
         switch (fault->kind) {
           case FaultKind::kNoReply:
@@ -479,6 +487,16 @@ void FakePro630Controller::DropAllConnections() {
   absl::MutexLock lock(&mu_);
   for (auto& connection : connections_) {
     if (connection->fd >= 0) ::shutdown(connection->fd, SHUT_RDWR);
+  }
+}
+
+void FakePro630Controller::SetResponsiveness(Responsiveness mode) {
+  absl::MutexLock lock(&mu_);
+  responsiveness_ = mode;
+  if (mode == Responsiveness::kDisconnected) {
+    for (auto& connection : connections_) {
+      if (connection->fd >= 0) ::shutdown(connection->fd, SHUT_RDWR);
+    }
   }
 }
 

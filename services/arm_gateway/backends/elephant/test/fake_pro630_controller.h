@@ -20,7 +20,8 @@
 // actual end, stopped or not), so tests can assert the exact wire text and the ordering of events.
 //
 // Fault injection: one-shot faults for the next matching command (drop the connection, no reply, reply
-// without its last byte, garbage before the reply, a replaced reply).
+// without its last byte, garbage before the reply, a replaced reply), and a lasting Responsiveness (a controller
+// that froze, went off the network, or answers only garbage) until set back to kNormal.
 //
 // Thread-safety: all methods are thread-safe. One thread per connection plus an accept thread.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_TEST_FAKE_PRO630_CONTROLLER_H_
@@ -84,6 +85,14 @@ enum class FaultKind {
   kReplaceReply,    // Execute, send `text` instead of the reply.
 };
 
+// How the controller answers from now on (SetResponsiveness), for liveness tests.
+enum class Responsiveness {
+  kNormal,
+  kFrozen,        // Requests are received and recorded but neither executed nor answered (a hung controller).
+  kDisconnected,  // Open connections are closed; new ones are accepted and closed at once (cable pulled).
+  kGarbage,       // Requests are executed; every reply is replaced by bytes that are no valid reply.
+};
+
 struct InjectedFault {
   std::string command;  // Command name it applies to; "" = the next command whatever it is.
   FaultKind kind = FaultKind::kNoReply;
@@ -111,6 +120,8 @@ class FakePro630Controller final {
   void InjectFault(const InjectedFault& fault);
   // Closes every open client connection (the server keeps listening).
   void DropAllConnections();
+  // Lasting until changed (see Responsiveness).
+  void SetResponsiveness(Responsiveness mode);
   // Reply segmentation can change at run time.
   void SetReplySegmentBytes(int bytes);
 
@@ -170,6 +181,7 @@ class FakePro630Controller final {
   std::vector<RecordedMotion> motions_ ABSL_GUARDED_BY(mu_);
   std::deque<InjectedFault> faults_ ABSL_GUARDED_BY(mu_);
   int reply_segment_bytes_ ABSL_GUARDED_BY(mu_) = 0;
+  Responsiveness responsiveness_ ABSL_GUARDED_BY(mu_) = Responsiveness::kNormal;
   bool powered_ ABSL_GUARDED_BY(mu_) = true;
   bool enabled_ ABSL_GUARDED_BY(mu_) = true;
   Joints6Deg angles_ ABSL_GUARDED_BY(mu_){};
