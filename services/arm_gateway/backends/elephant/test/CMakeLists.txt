@@ -20,6 +20,6 @@ exs2d_cc_test(AREA arm_gateway NAME elephant_backend
 if(EXISTS ${PROJECT_SOURCE_DIR}/services/arm_gateway/test/CMakeLists.txt)
   exs2d_cc_test(AREA arm_gateway NAME elephant_conformance
     SRCS elephant_backend_conformance_test.cc
-    DEPS exs2d::arm_gateway::elephant exs2d::arm_gateway::elephant_fake_controller
+    DEPS exs2d::arm_gateway::elephant exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera
       exs2d_arm_gateway_backend_conformance)
 endif()

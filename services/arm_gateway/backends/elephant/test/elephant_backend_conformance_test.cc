@@ -1,16 +1,47 @@
 // The shared ArmBackend conformance suite against the elephant backend talking to two fake Pro 630
-// controllers over TCP (the real wire protocol), in both motion-completion modes.
+// controllers over TCP (the real wire protocol), in both motion-completion modes, with the replay camera.
+#include <filesystem>
 #include <memory>
 #include <vector>
 
+#include <unistd.h>
+
+#include "absl/strings/str_cat.h"
 #include "services/arm_gateway/backends/elephant/elephant_backend.h"
 #include "services/arm_gateway/backends/elephant/test/fake_pro630_controller.h"
+#include "services/arm_gateway/camera/replay_camera.h"
+#include "services/arm_gateway/camera/session_folder.h"
 #include "services/arm_gateway/test/arm_backend_conformance.h"
 
 namespace exs2d::arm_gateway::testing {
 namespace {
 
 using elephant::testing::FakePro630Controller;
+
+// A one-frame session for the replay camera (the hardware cell's camera in these tests).
+absl::StatusOr<std::shared_ptr<camera::Camera>> ReplayCamera() {
+  static int counter = 0;
+  const std::string folder = (std::filesystem::path(::testing::TempDir()) /
+                              absl::StrCat("exs2d_elephant_conformance_", getpid(), "_", ++counter))
+                                 .string();
+  std::filesystem::remove_all(folder);
+  CameraModel model;
+  model.width = 64;
+  model.height = 48;
+  model.fx_px = model.fy_px = 45.0;
+  model.cx_px = 32.0;
+  model.cy_px = 24.0;
+  auto writer = camera::SessionWriter::Create(folder);
+  if (!writer.ok()) return writer.status();
+  CapturedFrame frame;
+  frame.camera = model;
+  frame.color_rgb8 = cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 120, 150));
+  frame.depth_m = cv::Mat(48, 64, CV_32FC1, cv::Scalar(0.9f));
+  if (absl::Status appended = (*writer)->Append(frame); !appended.ok()) return appended;
+  auto replay = camera::ReplayCamera::Create(folder, /*loop=*/true, model);
+  if (!replay.ok()) return replay.status();
+  return std::shared_ptr<camera::Camera>(std::move(*replay));
+}
 
 // Owns the fake controllers for as long as the backend lives.
 class ElephantWithFakeControllers final : public ArmBackend {
@@ -33,6 +64,9 @@ class ElephantWithFakeControllers final : public ArmBackend {
       options.arms.push_back(arm);
       self->controllers_.push_back(std::move(*controller));
     }
+    auto replay = ReplayCamera();
+    if (!replay.ok()) return replay.status();
+    options.camera = *replay;
     auto backend = elephant::ElephantBackend::Create(options);
     if (!backend.ok()) return backend.status();
     self->backend_ = std::move(*backend);
@@ -65,7 +99,7 @@ ArmBackendConformanceParams Params(const std::string& name, elephant::MotionComp
   params.make_backend = [completion] { return ElephantWithFakeControllers::Create(completion); };
   params.position_tolerance_rad = 0.01;
   params.takes_time = true;
-  params.supports_capture = false;
+  params.supports_capture = true;  // Through the replay camera.
   return params;
 }
 

@@ -127,7 +127,41 @@ TEST_F(ElephantBackendTest, StatesUseGetCoordsWithoutFkAndTheModelWithIt) {
   EXPECT_TRUE((*states)[1].tool_pose_world.translation().isApprox(Eigen::Vector3d(0.3, -0.25, 0.2)));
   EXPECT_THAT(Texts(*controllers_[0]), ElementsAre("get_angles()", "get_coords()"));
   EXPECT_THAT(Texts(*controllers_[1]), ElementsAre("get_angles()"));
-  EXPECT_EQ(backend_->Capture().status().code(), absl::StatusCode::kUnimplemented);
+}
+
+// A camera double (the camera is outside this backend: services/arm_gateway/camera/ tests the real ones).
+class ScriptedCamera final : public camera::Camera {
+ public:
+  absl::string_view driver_name() const override { return "scripted"; }
+  absl::StatusOr<CapturedFrame> Capture() override {
+    if (!next_status.ok()) return next_status;
+    CapturedFrame frame;
+    frame.color_rgb8 = cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3));
+    frame.depth_m = cv::Mat(3, 4, CV_32FC1, cv::Scalar(0.8f));
+    frame.camera.width = 4;
+    frame.camera.height = 3;
+    return frame;
+  }
+  absl::Status next_status;
+};
+
+TEST_F(ElephantBackendTest, CaptureGoesThroughTheConfiguredCameraAndPassesItsErrorsOn) {
+  StartControllers();
+  ElephantBackendOptions options = Options();
+  options.no_camera_reason = "camera.driver: the cell file names no camera driver";
+  Create(options);
+  absl::StatusOr<CapturedFrame> none = backend_->Capture();
+  EXPECT_EQ(none.status().code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_THAT(none.status().message(), HasSubstr("camera.driver"));
+
+  auto camera = std::make_shared<ScriptedCamera>();
+  options.camera = camera;
+  Create(options);
+  absl::StatusOr<CapturedFrame> frame = backend_->Capture();
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  EXPECT_FLOAT_EQ(frame->depth_m.at<float>(1, 1), 0.8f);
+  camera->next_status = absl::UnavailableError("camera device /dev/video4: no new frame");
+  EXPECT_EQ(backend_->Capture().status().code(), absl::StatusCode::kUnavailable);
 }
 
 TEST_F(ElephantBackendTest, RoundSendsSetAnglesWithMappedSpeedAndWaitsForArrival) {
