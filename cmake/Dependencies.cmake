@@ -9,7 +9,7 @@ find_package(fmt CONFIG REQUIRED)
 find_package(yaml-cpp CONFIG REQUIRED)
 find_package(nlohmann_json 3 CONFIG REQUIRED)
 find_package(Eigen3 3.4 CONFIG REQUIRED)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs dnn videoio calib3d aruco)
 # Optional: the RealSense SDK (not a Debian package; services/arm_gateway/camera/README.md says how to install it).
 # Found, the arm gateway gets the `librealsense` camera driver.
 find_package(realsense2 CONFIG QUIET)

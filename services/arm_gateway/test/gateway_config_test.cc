@@ -58,6 +58,19 @@ TEST(GatewayConfigTest, FaultInjectionIsOffByDefaultAndSetFromTheEnvironment) {
   EXPECT_EQ(config.backend.sim.fault_injection_after_rounds, 1);
 }
 
+TEST(GatewayConfigTest, LivenessTimeoutDefaultsShortAndIsValidatedNamingTheKey) {
+  GatewayConfig config;
+  cell::CellConfig cell;
+  ASSERT_TRUE(Load("backend: elephant\n", {}, &config, &cell).ok());
+  EXPECT_DOUBLE_EQ(config.backend.elephant.liveness_timeout_s, 0.3);
+  EXPECT_DOUBLE_EQ(config.backend.elephant.command_timeout_s, 10.0);
+  ASSERT_TRUE(Load("", {{"EXS2D_ARM_GATEWAY_ELEPHANT_LIVENESS_TIMEOUT_S", "0.5"}}, &config, &cell).ok());
+  EXPECT_DOUBLE_EQ(config.backend.elephant.liveness_timeout_s, 0.5);
+  absl::Status zero = Load("elephant:\n  liveness_timeout_s: 0\n", {}, &config, &cell);
+  EXPECT_EQ(zero.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(zero.message()), HasSubstr("elephant.liveness_timeout_s"));
+}
+
 TEST(GatewayConfigTest, FaultInjectionRejectsAnUnknownArmOrANegativeCountNamingTheKey) {
   GatewayConfig config;
   cell::CellConfig cell;

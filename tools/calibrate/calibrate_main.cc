@@ -1,0 +1,218 @@
+// exs2d_calibrate: calibrates the cell camera with a ChArUco board (README.md in this folder).
+//
+//   exs2d_calibrate intrinsics --images=v1.png,v2.png,... --out=intrinsics.yaml
+//   exs2d_calibrate extrinsics --intrinsics=intrinsics.yaml --image=table.png
+//                              --board_in_world=x,y,z,yaw_deg --out=camera_block.yaml
+//   exs2d_calibrate handeye    --intrinsics=intrinsics.yaml --views=views.yaml
+//                              --base_in_world=x,y,z,yaw_deg --out=camera_block.yaml
+//
+// views.yaml: a list of {image: <png>, flange_in_base: [x, y, z, qw, qx, qy, qz]} (meters; the flange pose the
+// arm reported, e.g. `get_coords` converted, or the gateway's tool pose with an identity tool). Board flags:
+// --squares_x --squares_y --square_m --marker_m --dictionary. Prints reprojection errors; writes the cell file's
+// camera block (extrinsics, handeye) or the intrinsics (intrinsics). Exit 0 on success, 1 on a calibration
+// error (too few views, board not found, degenerate motions) with the reason, 2 on bad arguments.
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/strings/numbers.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "tools/calibrate/camera_calibration.h"
+#include "yaml-cpp/yaml.h"
+
+ABSL_FLAG(std::string, images, "", "intrinsics: comma-separated board images");
+ABSL_FLAG(std::string, image, "", "extrinsics: one image of the board lying at --board_in_world");
+ABSL_FLAG(std::string, views, "", "handeye: YAML list of {image, flange_in_base: [x,y,z,qw,qx,qy,qz]}");
+ABSL_FLAG(std::string, intrinsics, "", "extrinsics/handeye: the intrinsics file written by `intrinsics`");
+ABSL_FLAG(std::string, board_in_world, "", "extrinsics: board origin pose in the cell, x,y,z (m),yaw (deg)");
+ABSL_FLAG(std::string, base_in_world, "0,0,0,0", "handeye: the arm base pose in the cell, x,y,z (m),yaw (deg)");
+ABSL_FLAG(std::string, out, "", "output file (also printed)");
+ABSL_FLAG(double, depth_min_m, 0.01, "depth_range_m written in the camera block");
+ABSL_FLAG(double, depth_max_m, 10.0, "depth_range_m written in the camera block");
+ABSL_FLAG(int, squares_x, 7, "board squares along x");
+ABSL_FLAG(int, squares_y, 5, "board squares along y");
+ABSL_FLAG(double, square_m, 0.04, "board square side (m)");
+ABSL_FLAG(double, marker_m, 0.03, "board marker side (m)");
+ABSL_FLAG(std::string, dictionary, "DICT_5X5_100", "ArUco dictionary");
+
+namespace exs2d::calibrate {
+namespace {
+
+int Fail(int code, const std::string& message) {
+  std::fprintf(stderr, "exs2d_calibrate: %s\n", message.c_str());
+  return code;
+}
+
+absl::StatusOr<Eigen::Isometry3d> ParseXyzYaw(const std::string& flag, const std::string& text) {
+  std::vector<std::string> parts = absl::StrSplit(text, ',');
+  double v[4];
+  if (parts.size() != 4) return absl::InvalidArgumentError(absl::StrCat("--", flag, ": expected x,y,z,yaw_deg"));
+  for (int i = 0; i < 4; ++i) {
+    if (!absl::SimpleAtod(parts[i], &v[i])) {
+      return absl::InvalidArgumentError(absl::StrCat("--", flag, ": '", parts[i], "' is not a number"));
+    }
+  }
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.translation() = Eigen::Vector3d(v[0], v[1], v[2]);
+  pose.linear() = Eigen::AngleAxisd(v[3] * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return pose;
+}
+
+absl::StatusOr<cv::Mat> ReadImage(const std::string& path) {
+  cv::Mat image = cv::imread(path, cv::IMREAD_GRAYSCALE);
+  if (image.empty()) return absl::NotFoundError(absl::StrCat(path, ": cannot read the image"));
+  return image;
+}
+
+absl::Status WriteOut(const std::string& text) {
+  std::printf("%s", text.c_str());
+  const std::string out = absl::GetFlag(FLAGS_out);
+  if (out.empty()) return absl::OkStatus();
+  std::ofstream file(out);
+  file << text;
+  if (!file) return absl::InternalError(absl::StrCat(out, ": cannot write"));
+  std::fprintf(stderr, "wrote %s\n", out.c_str());
+  return absl::OkStatus();
+}
+
+absl::StatusOr<PinholeIntrinsics> ReadIntrinsics(const std::string& path) {
+  if (path.empty()) return absl::InvalidArgumentError("--intrinsics: required (the file `intrinsics` wrote)");
+  try {
+    YAML::Node root = YAML::LoadFile(path);
+    PinholeIntrinsics k;
+    k.image_size = cv::Size(root["width_px"].as<int>(), root["height_px"].as<int>());
+    k.camera_matrix = (cv::Mat_<double>(3, 3) << root["fx_px"].as<double>(), 0.0, root["cx_px"].as<double>(), 0.0,
+                       root["fy_px"].as<double>(), root["cy_px"].as<double>(), 0.0, 0.0, 1.0);
+    k.distortion = cv::Mat::zeros(1, 5, CV_64F);
+    const YAML::Node distortion = root["distortion"];
+    for (int i = 0; i < 5 && distortion.IsSequence() && i < static_cast<int>(distortion.size()); ++i) {
+      k.distortion.at<double>(0, i) = distortion[i].as<double>();
+    }
+    return k;
+  } catch (const YAML::Exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat("--intrinsics ", path, ": ", e.what()));
+  }
+}
+
+int Run(const std::string& command, const CharucoBoard& board) {
+  if (command == "intrinsics") {
+    std::vector<BoardObservation> views;
+    cv::Size size;
+    for (absl::string_view path : absl::StrSplit(absl::GetFlag(FLAGS_images), ',', absl::SkipEmpty())) {
+      absl::StatusOr<cv::Mat> image = ReadImage(std::string(path));
+      if (!image.ok()) return Fail(1, std::string(image.status().message()));
+      size = image->size();
+      absl::StatusOr<BoardObservation> seen = board.Detect(*image);
+      if (!seen.ok()) return Fail(1, absl::StrCat(path, ": ", seen.status().message()));
+      views.push_back(*seen);
+    }
+    absl::StatusOr<IntrinsicsResult> result = CalibrateIntrinsics(board, views, size);
+    if (!result.ok()) return Fail(1, std::string(result.status().message()));
+    const cv::Mat& k = result->intrinsics.camera_matrix;
+    const cv::Mat& d = result->intrinsics.distortion;
+    std::fprintf(stderr, "intrinsics from %d views: RMS reprojection error %.3f px\n", result->views,
+                 result->rms_reprojection_px);
+    const std::string text = absl::StrFormat(
+        "width_px: %d\nheight_px: %d\nfx_px: %.4f\nfy_px: %.4f\ncx_px: %.4f\ncy_px: %.4f\n"
+        "distortion: [%.6g, %.6g, %.6g, %.6g, %.6g]\nrms_reprojection_px: %.4f\n",
+        size.width, size.height, k.at<double>(0, 0), k.at<double>(1, 1), k.at<double>(0, 2), k.at<double>(1, 2),
+        d.at<double>(0, 0), d.at<double>(0, 1), d.at<double>(0, 2), d.at<double>(0, 3), d.at<double>(0, 4),
+        result->rms_reprojection_px);
+    return WriteOut(text).ok() ? 0 : 1;
+  }
+  absl::StatusOr<PinholeIntrinsics> intrinsics = ReadIntrinsics(absl::GetFlag(FLAGS_intrinsics));
+  if (!intrinsics.ok()) return Fail(2, std::string(intrinsics.status().message()));
+  if (command == "extrinsics") {
+    absl::StatusOr<Eigen::Isometry3d> board_in_world = ParseXyzYaw("board_in_world", absl::GetFlag(FLAGS_board_in_world));
+    if (!board_in_world.ok()) return Fail(2, std::string(board_in_world.status().message()));
+    absl::StatusOr<cv::Mat> image = ReadImage(absl::GetFlag(FLAGS_image));
+    if (!image.ok()) return Fail(1, std::string(image.status().message()));
+    absl::StatusOr<BoardObservation> seen = board.Detect(*image);
+    if (!seen.ok()) return Fail(1, std::string(seen.status().message()));
+    absl::StatusOr<BoardPose> pose = EstimateBoardPose(board, *seen, *intrinsics);
+    if (!pose.ok()) return Fail(1, std::string(pose.status().message()));
+    std::fprintf(stderr, "board pose: %zu corners, RMS reprojection error %.3f px\n", seen->ids.size(),
+                 pose->rms_reprojection_px);
+    const std::string comment = absl::StrFormat("exs2d_calibrate extrinsics: %zu corners, RMS %.3f px",
+                                                seen->ids.size(), pose->rms_reprojection_px);
+    return WriteOut(CameraBlockYaml(CameraInWorldFromBoard(*board_in_world, pose->board_in_camera), *intrinsics,
+                                    absl::GetFlag(FLAGS_depth_min_m), absl::GetFlag(FLAGS_depth_max_m), comment))
+                   .ok()
+               ? 0
+               : 1;
+  }
+  if (command == "handeye") {
+    absl::StatusOr<Eigen::Isometry3d> base_in_world = ParseXyzYaw("base_in_world", absl::GetFlag(FLAGS_base_in_world));
+    if (!base_in_world.ok()) return Fail(2, std::string(base_in_world.status().message()));
+    std::vector<Eigen::Isometry3d> flanges, boards;
+    double worst_px = 0.0;
+    try {
+      const YAML::Node views = YAML::LoadFile(absl::GetFlag(FLAGS_views));
+      if (!views.IsSequence()) return Fail(2, "--views: expected a YAML list");
+      for (size_t i = 0; i < views.size(); ++i) {
+        const std::vector<double> f = views[i]["flange_in_base"].as<std::vector<double>>();
+        if (f.size() != 7) return Fail(2, absl::StrCat("--views[", i, "].flange_in_base: expected 7 numbers"));
+        Eigen::Isometry3d flange = Eigen::Isometry3d::Identity();
+        flange.translation() = Eigen::Vector3d(f[0], f[1], f[2]);
+        flange.linear() = Eigen::Quaterniond(f[3], f[4], f[5], f[6]).normalized().toRotationMatrix();
+        absl::StatusOr<cv::Mat> image = ReadImage(views[i]["image"].as<std::string>());
+        if (!image.ok()) return Fail(1, std::string(image.status().message()));
+        absl::StatusOr<BoardObservation> seen = board.Detect(*image);
+        if (!seen.ok()) return Fail(1, absl::StrCat("view ", i, ": ", seen.status().message()));
+        absl::StatusOr<BoardPose> pose = EstimateBoardPose(board, *seen, *intrinsics);
+        if (!pose.ok()) return Fail(1, absl::StrCat("view ", i, ": ", pose.status().message()));
+        worst_px = std::max(worst_px, pose->rms_reprojection_px);
+        flanges.push_back(flange);
+        boards.push_back(pose->board_in_camera);
+      }
+    } catch (const YAML::Exception& e) {
+      return Fail(2, absl::StrCat("--views: ", e.what()));
+    }
+    absl::StatusOr<HandEyeResult> result = HandEyeCameraInBase(flanges, boards);
+    if (!result.ok()) return Fail(1, std::string(result.status().message()));
+    std::fprintf(stderr,
+                 "hand-eye from %zu poses: worst board RMS reprojection %.3f px; board-on-flange consistency %.2f mm "
+                 "/ %.3f deg\n",
+                 flanges.size(), worst_px, result->max_translation_residual_m * 1e3,
+                 result->max_rotation_residual_rad * 180.0 / M_PI);
+    const std::string comment =
+        absl::StrFormat("exs2d_calibrate handeye: %zu poses, worst RMS %.3f px, consistency %.2f mm", flanges.size(),
+                        worst_px, result->max_translation_residual_m * 1e3);
+    return WriteOut(CameraBlockYaml(*base_in_world * result->camera_in_base, *intrinsics,
+                                    absl::GetFlag(FLAGS_depth_min_m), absl::GetFlag(FLAGS_depth_max_m), comment))
+                   .ok()
+               ? 0
+               : 1;
+  }
+  return Fail(2, absl::StrCat("unknown command '", command, "' (intrinsics, extrinsics, handeye)"));
+}
+
+}  // namespace
+}  // namespace exs2d::calibrate
+
+int main(int argc, char** argv) {
+  std::vector<char*> args = absl::ParseCommandLine(argc, argv);
+  if (args.size() != 2) {
+    std::fprintf(stderr, "usage: exs2d_calibrate intrinsics|extrinsics|handeye [flags] (--helpfull)\n");
+    return 2;
+  }
+  exs2d::calibrate::CharucoBoardSpec spec;
+  spec.squares_x = absl::GetFlag(FLAGS_squares_x);
+  spec.squares_y = absl::GetFlag(FLAGS_squares_y);
+  spec.square_m = absl::GetFlag(FLAGS_square_m);
+  spec.marker_m = absl::GetFlag(FLAGS_marker_m);
+  spec.dictionary = absl::GetFlag(FLAGS_dictionary);
+  absl::StatusOr<exs2d::calibrate::CharucoBoard> board = exs2d::calibrate::CharucoBoard::Create(spec);
+  if (!board.ok()) {
+    std::fprintf(stderr, "exs2d_calibrate: %s\n", std::string(board.status().message()).c_str());
+    return 2;
+  }
+  return exs2d::calibrate::Run(args[1], *board);
+}
