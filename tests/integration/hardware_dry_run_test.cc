@@ -180,6 +180,10 @@ TEST_F(HardwareDryRunTest, ExecuteTaskRunsTheWholeLoopOnFakeControllersAndTheRep
                               << stack.LogTails();
   EXPECT_GT(CountSetAngles(*controllers_[0]), 0);
   EXPECT_GT(CountSetAngles(*controllers_[1]), 0);
+  std::printf("dry run: %s; %d captures, %d rounds planned, %d with both arms completed; set_angles left %d, "
+              "right %d\n",
+              run.finished.ShortDebugString().c_str(), captures, planned, executed_both,
+              CountSetAngles(*controllers_[0]), CountSetAngles(*controllers_[1]));
 }
 
 TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcError) {
@@ -208,6 +212,7 @@ TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcEr
     }
   }
   EXPECT_TRUE(faulted) << Everything(run) << stack.LogTails();
+  std::printf("frozen controller: %s\n", run.finished.ShortDebugString().c_str());
   EXPECT_TRUE(dropped) << Everything(run);
   EXPECT_TRUE(run.finished.status() == v1::TASK_STATUS_SUCCEEDED ||
               (run.finished.status() == v1::TASK_STATUS_FAILED && !run.finished.status_message().empty()))

@@ -31,7 +31,9 @@ ABSL_FLAG(std::string, images, "", "intrinsics: comma-separated board images");
 ABSL_FLAG(std::string, image, "", "extrinsics: one image of the board lying at --board_in_world");
 ABSL_FLAG(std::string, views, "", "handeye: YAML list of {image, flange_in_base: [x,y,z,qw,qx,qy,qz]}");
 ABSL_FLAG(std::string, intrinsics, "", "extrinsics/handeye: the intrinsics file written by `intrinsics`");
-ABSL_FLAG(std::string, board_in_world, "", "extrinsics: board origin pose in the cell, x,y,z (m),yaw (deg)");
+ABSL_FLAG(std::string, board_in_world, "",
+          "extrinsics: the board lying printed side up: its origin corner x,y,z (m) in the cell and the yaw (deg) of "
+          "its x axis");
 ABSL_FLAG(std::string, base_in_world, "0,0,0,0", "handeye: the arm base pose in the cell, x,y,z (m),yaw (deg)");
 ABSL_FLAG(std::string, out, "", "output file (also printed)");
 ABSL_FLAG(double, depth_min_m, 0.01, "depth_range_m written in the camera block");
@@ -132,6 +134,8 @@ int Run(const std::string& command, const CharucoBoard& board) {
   if (command == "extrinsics") {
     absl::StatusOr<Eigen::Isometry3d> board_in_world = ParseXyzYaw("board_in_world", absl::GetFlag(FLAGS_board_in_world));
     if (!board_in_world.ok()) return Fail(2, std::string(board_in_world.status().message()));
+    // Printed side up: the board's z (into the board) points down.
+    board_in_world->linear() = board_in_world->linear() * Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX());
     absl::StatusOr<cv::Mat> image = ReadImage(absl::GetFlag(FLAGS_image));
     if (!image.ok()) return Fail(1, std::string(image.status().message()));
     absl::StatusOr<BoardObservation> seen = board.Detect(*image);

@@ -3,6 +3,7 @@
 #include <map>
 
 #include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -73,6 +74,29 @@ absl::StatusOr<BoardObservation> CharucoBoard::Detect(const cv::Mat& image, int 
   } catch (const cv::Exception& e) {
     return absl::InternalError(absl::StrCat("board detection: ", e.what()));
   }
+  // A corner refined onto the wrong image corner (it happens on steep views) is an outlier of the board's
+  // homography: drop corners more than 3 px from it (lens distortion moves corners far less over a board).
+  if (observation.ids.size() >= 6) {
+    std::vector<cv::Point2f> on_board;
+    for (int id : observation.ids) {
+      on_board.emplace_back(board_->chessboardCorners[id].x, board_->chessboardCorners[id].y);
+    }
+    std::vector<unsigned char> inliers;
+    try {
+      cv::findHomography(on_board, observation.corners_px, cv::RANSAC, 3.0, inliers);
+    } catch (const cv::Exception& e) {
+      inliers.clear();
+    }
+    if (inliers.size() == observation.ids.size()) {
+      BoardObservation kept;
+      for (size_t i = 0; i < inliers.size(); ++i) {
+        if (!inliers[i]) continue;
+        kept.corners_px.push_back(observation.corners_px[i]);
+        kept.ids.push_back(observation.ids[i]);
+      }
+      observation = std::move(kept);
+    }
+  }
   if (static_cast<int>(observation.ids.size()) < min_corners) {
     return absl::NotFoundError(absl::StrCat("board not found: ", observation.ids.size(), " of ", corner_count(),
                                             " ChArUco corners seen (need ", min_corners, ")"));
@@ -87,9 +111,8 @@ absl::StatusOr<cv::Mat> CharucoBoard::Render(const cv::Mat& camera_matrix, cv::S
   const double px_per_m = kSquarePx / spec_.square_m;
   cv::Mat texture;
   board_->draw(cv::Size(spec_.squares_x * kSquarePx, spec_.squares_y * kSquarePx), texture, 0, 1);
-  // OpenCV draws the board with its y axis up: texture pixel (i, j) has its centre at board point
-  // ((i + 0.5) / px_per_m, height - (j + 0.5) / px_per_m, 0).
-  const double height_m = spec_.squares_y * spec_.square_m;
+  // Texture pixel (i, j) has its centre at board point ((i + 0.5) / px_per_m, (j + 0.5) / px_per_m, 0): OpenCV
+  // 4.6 draws the board with its corners at (x, y) * px_per_m (checked by detecting the flat texture).
   const Eigen::Matrix3d rotation = board_in_camera.linear();
   const Eigen::Vector3d t = board_in_camera.translation();
   Eigen::Matrix3d rt;
@@ -97,8 +120,7 @@ absl::StatusOr<cv::Mat> CharucoBoard::Render(const cv::Mat& camera_matrix, cv::S
   rt.col(1) = rotation.col(1);
   rt.col(2) = t;
   Eigen::Matrix3d texture_to_board;
-  texture_to_board << 1.0 / px_per_m, 0.0, 0.5 / px_per_m, 0.0, -1.0 / px_per_m, height_m - 0.5 / px_per_m, 0.0, 0.0,
-      1.0;
+  texture_to_board << 1.0 / px_per_m, 0.0, 0.5 / px_per_m, 0.0, 1.0 / px_per_m, 0.5 / px_per_m, 0.0, 0.0, 1.0;
   Eigen::Matrix3d k;
   for (int r = 0; r < 3; ++r)
     for (int c = 0; c < 3; ++c) k(r, c) = camera_matrix.at<double>(r, c);

@@ -2,8 +2,8 @@
 // an image, the corners' positions on the board, and rendering of synthetic views at a known pose (the tests'
 // ground truth, and a way to check a setup without a camera).
 //
-// Board frame (OpenCV's): origin at the board's bottom-left outer corner as drawn, x to the right along the
-// columns, y up along the rows, z out of the printed side (towards a camera that sees the board). Meters.
+// Board frame (OpenCV 4.6's): origin at the board's top-left outer corner as drawn, x to the right along the
+// columns, y down along the rows, z into the board (away from a camera that sees the printed side). Meters.
 //
 // Thread-safety: immutable after Create; methods are const and thread-safe.
 // Status codes: Create: INVALID_ARGUMENT naming the field (sizes, marker not smaller than the square, unknown

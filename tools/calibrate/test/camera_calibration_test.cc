@@ -30,16 +30,18 @@ Eigen::Isometry3d Pose(double x, double y, double z, double rx_deg, double ry_de
   return pose;
 }
 
-// A board facing the camera (its z towards the camera: rotated 180 deg about x), centred at (x, y, z).
+// A board facing the camera (its z along the camera's: the printed side towards it), centred at (x, y, z).
 Eigen::Isometry3d Facing(const CharucoBoardSpec& spec, double x, double y, double z, double tilt_x_deg,
                          double tilt_y_deg, double spin_deg) {
   const Eigen::Isometry3d centre_to_origin =
       Pose(-spec.squares_x * spec.square_m / 2, -spec.squares_y * spec.square_m / 2, 0, 0, 0, 0);
-  return Pose(x, y, z, 180.0 + tilt_x_deg, tilt_y_deg, spin_deg) * centre_to_origin;
+  return Pose(x, y, z, tilt_x_deg, tilt_y_deg, spin_deg) * centre_to_origin;
 }
 
 void ExpectPoseNear(const Eigen::Isometry3d& actual, const Eigen::Isometry3d& expected, double max_m,
                     double max_rad) {
+  std::printf("recovered within %.3f mm / %.4f deg\n", 1e3 * (actual.translation() - expected.translation()).norm(),
+              Eigen::AngleAxisd(actual.linear().transpose() * expected.linear()).angle() / kDeg);
   EXPECT_LT((actual.translation() - expected.translation()).norm(), max_m)
       << "got " << actual.translation().transpose() << " expected " << expected.translation().transpose();
   EXPECT_LT(Eigen::AngleAxisd(actual.linear().transpose() * expected.linear()).angle(), max_rad);
@@ -95,8 +97,8 @@ TEST(CameraCalibrationTest, CameraInCellFromABoardAtAKnownPoseOnTheTable) {
   Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
   camera_in_world.translation() = Eigen::Vector3d(0.315, 0.0, 0.90);
   camera_in_world.linear() = Eigen::Quaterniond(0.0, 0.7071067811865476, -0.7071067811865476, 0.0).toRotationMatrix();
-  // Printed side up (board z = world z), origin at (0.05, -0.18), turned 5 deg.
-  const Eigen::Isometry3d board_in_world = Pose(0.05, -0.18, 0.0, 0, 0, 5);
+  // Printed side up (board z into the board = world -z), origin at (0.05, -0.18), turned 5 deg.
+  const Eigen::Isometry3d board_in_world = Pose(0.05, -0.18, 0.0, 180, 0, 5);
   const Eigen::Isometry3d board_in_camera = camera_in_world.inverse() * board_in_world;
   absl::StatusOr<cv::Mat> image = board->Render(IdealK(), kImage, board_in_camera);
   ASSERT_TRUE(image.ok());
@@ -119,8 +121,8 @@ TEST(CameraCalibrationTest, HandEyeRecoversTheCameraInTheArmBase) {
   Eigen::Isometry3d camera_in_base = Eigen::Isometry3d::Identity();
   camera_in_base.translation() = Eigen::Vector3d(0.315, -0.25, 0.90);
   camera_in_base.linear() = Eigen::Quaterniond(0.0, 0.7071067811865476, -0.7071067811865476, 0.0).toRotationMatrix();
-  // The board's printed side faces along the flange's z (tool down = board up at the camera), centred on it.
-  const Eigen::Isometry3d board_in_flange = Pose(-0.125, -0.10, 0.01, 180, 0, 0);
+  // The board lies across the flange, its z along the flange's (tool down: printed side up at the camera).
+  const Eigen::Isometry3d board_in_flange = Pose(-0.125, -0.10, 0.01, 0, 0, 0);
   const double flange_poses[][6] = {{0.30, -0.25, 0.35, 180, 0, 0},   {0.32, -0.20, 0.40, 165, 10, 20},
                                     {0.28, -0.30, 0.30, 195, -10, -30}, {0.35, -0.25, 0.38, 175, 15, 60},
                                     {0.25, -0.22, 0.33, 185, -15, -60}, {0.30, -0.28, 0.42, 170, -5, 90}};

@@ -352,6 +352,17 @@ absl::Status Pro630Client::SetAngles(const Eigen::VectorXd& joints_rad, int spee
   return absl::OkStatus();
 }
 
+absl::Status Pro630Client::SetFreeMove(bool on) {
+  absl::StatusOr<std::string> value =
+      Call("set_free_move", {on ? "1" : "0"}, ReplyShape::kBracketed, options_.command_timeout);
+  if (!value.ok()) return value.status();
+  if (*value != "[ok]") {
+    return absl::FailedPreconditionError(
+        absl::StrCat("Pro 630 controller ", endpoint(), ": set_free_move() answered '", *value, "'"));
+  }
+  return absl::OkStatus();
+}
+
 absl::Status Pro630Client::SetDigitalOut(int pin, bool on, ReplyDeadline deadline) {
   if (pin < 0 || pin > 63) return absl::InvalidArgumentError(absl::StrCat("pin: ", pin, " is outside 0..63"));
   absl::StatusOr<std::string> value = Call("set_digital_out", {absl::StrCat(pin), on ? "1" : "0"},

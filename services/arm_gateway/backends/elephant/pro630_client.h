@@ -91,6 +91,8 @@ class Pro630Client final {
   absl::Status WaitCommandDone();
   // `task_stop()` -> `task_stop:[ok]`.
   absl::Status TaskStop(ReplyDeadline deadline = ReplyDeadline::kCommand);
+  // `set_free_move(1|0)` -> `set_free_move:[ok]`: free-drive (the arm can be guided by hand) on or off.
+  absl::Status SetFreeMove(bool on);
   // `set_digital_out(pin,0|1)`, pin 0..63.
   absl::Status SetDigitalOut(int pin, bool on, ReplyDeadline deadline = ReplyDeadline::kCommand);
 

@@ -51,7 +51,7 @@ int ArgCount(absl::string_view name) {
       {"power_on", 0},   {"power_off", 0},       {"is_power_on", 0},     {"state_on", 0},
       {"state_off", 0},  {"state_check", 0},     {"start_robot", 0},     {"get_angles", 0},
       {"get_coords", 0}, {"set_angles", 7},      {"check_running", 0},   {"wait_command_done", 0},
-      {"task_stop", 0},  {"set_digital_out", 2}, {"get_digital_out", 1},
+      {"task_stop", 0},  {"set_digital_out", 2}, {"get_digital_out", 1}, {"set_free_move", 1},
   };
   for (const auto& [command, count] : kCommands) {
     if (name == command) return count;
@@ -389,6 +389,13 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
     }
     return "wait_command_done:0";
   }
+  if (name == "set_free_move") {
+    if (numbers[0] != 0.0 && numbers[0] != 1.0) return absl::StrCat(name, ":error mode ", args[0], " must be 0 or 1");
+    if (numbers[0] == 1.0 && !enabled_) return "set_free_move:error robot not enabled";
+    StopMotionLocked(now);
+    free_move_ = numbers[0] == 1.0;
+    return "set_free_move:[ok]";
+  }
   if (name == "set_digital_out" || name == "get_digital_out") {
     const double pin = numbers[0];
     if (pin != std::floor(pin) || pin < 0 || pin > 63) {
@@ -403,6 +410,7 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
     digital_out_[static_cast<int>(pin)] = numbers[1] == 1.0;
     return "set_digital_out:[ok]";
   }
+  if (name == "set_angles" && free_move_) return "set_angles:error free-move mode is on";
   if (name == "set_angles") {
     Joints6Deg target{};
     for (int i = 0; i < 6; ++i) {
@@ -534,6 +542,23 @@ bool FakePro630Controller::digital_out(int pin) const {
   absl::MutexLock lock(&mu_);
   auto it = digital_out_.find(pin);
   return it != digital_out_.end() && it->second;
+}
+
+absl::Status FakePro630Controller::MoveByHand(const Joints6Deg& angles_deg) {
+  absl::MutexLock lock(&mu_);
+  if (!free_move_) return absl::FailedPreconditionError("the arm is not in free-drive (set_free_move(1))");
+  for (int i = 0; i < 6; ++i) {
+    if (angles_deg[i] < kLowerDeg[i] || angles_deg[i] > kUpperDeg[i]) {
+      return absl::InvalidArgumentError(absl::StrCat("J", i + 1, " ", angles_deg[i], " deg is outside its limits"));
+    }
+  }
+  angles_ = angles_deg;
+  return absl::OkStatus();
+}
+
+bool FakePro630Controller::free_move() const {
+  absl::MutexLock lock(&mu_);
+  return free_move_;
 }
 
 Joints6Deg FakePro630Controller::angles_deg() const {

@@ -133,6 +133,12 @@ class FakePro630Controller final {
   Joints6Deg angles_deg() const;
   bool running() const;
 
+  // Free-drive (`set_free_move(1|0)`, reply `set_free_move:[ok]`; the reply text is an assumption, the reference
+  // gives none): while on, set_angles is refused and a test can move the arm as a person guiding it would.
+  // MoveByHand: FAILED_PRECONDITION unless free-drive is on; INVALID_ARGUMENT outside the joint limits.
+  absl::Status MoveByHand(const Joints6Deg& angles_deg);
+  bool free_move() const;
+
   // Blocks until at least `count` requests named `name` were received, or `timeout` passes (returns false).
   // Test synchronization without sleeps.
   bool WaitForCommand(absl::string_view name, int count, absl::Duration timeout) const;
@@ -182,6 +188,7 @@ class FakePro630Controller final {
   std::deque<InjectedFault> faults_ ABSL_GUARDED_BY(mu_);
   int reply_segment_bytes_ ABSL_GUARDED_BY(mu_) = 0;
   Responsiveness responsiveness_ ABSL_GUARDED_BY(mu_) = Responsiveness::kNormal;
+  bool free_move_ ABSL_GUARDED_BY(mu_) = false;
   bool powered_ ABSL_GUARDED_BY(mu_) = true;
   bool enabled_ ABSL_GUARDED_BY(mu_) = true;
   Joints6Deg angles_ ABSL_GUARDED_BY(mu_){};
