@@ -8,7 +8,8 @@
 // it must end with a clear status (SUCCEEDED or FAILED with a reason), never UNIMPLEMENTED, after at least one
 // executed round whose motion reached both controllers. The second test freezes one controller mid-round: that
 // round is reported per arm (that arm FAULTED "not responding", the other STOPPED), the arm is dropped, and the
-// task still ends with a clear status.
+// task still ends with a clear status. The third replays a session that runs out of frames: the loop stops with
+// the camera's reason.
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
@@ -66,7 +67,7 @@ class HardwareDryRunTest : public ::testing::Test {
       ASSERT_TRUE(controller.ok()) << controller.status();
       controllers_.push_back(std::move(*controller));
     }
-    WriteLabCell();
+    WriteLabCell(/*loop=*/true);
   }
 
   // One frame of the simulated cell (same geometry and camera as the lab cell), written by the recorder the lab
@@ -90,7 +91,7 @@ class HardwareDryRunTest : public ::testing::Test {
   }
 
   // deploy/cells/pro630_lab.yaml with the fake controllers' ports and the replay camera.
-  void WriteLabCell() {
+  void WriteLabCell(bool loop) {
     std::string text = ReadFile(testing::SourcePath("deploy/cells/pro630_lab.yaml"));
     ASSERT_NE(text.find("port: 5001"), std::string::npos);
     ASSERT_NE(text.find("port: 5002"), std::string::npos);
@@ -101,7 +102,7 @@ class HardwareDryRunTest : public ::testing::Test {
                                       {"port: 5002", absl::StrCat("port: ", controllers_[1]->port())},
                                       {"../robots/", testing::SourcePath("deploy/robots/")}});
     absl::StrAppend(&text, "  driver:\n    type: replay\n    folder: ", (folder_ / "session").string(),
-                    "\n    loop: true\n");
+                    "\n    loop: ", loop ? "true" : "false", "\n");
     cell_path_ = (folder_ / "lab_cell.yaml").string();
     std::ofstream(cell_path_) << text;
   }
@@ -217,6 +218,25 @@ TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcEr
   EXPECT_TRUE(run.finished.status() == v1::TASK_STATUS_SUCCEEDED ||
               (run.finished.status() == v1::TASK_STATUS_FAILED && !run.finished.status_message().empty()))
       << run.finished.ShortDebugString();
+}
+
+// Issue 15 point 6: a camera that stops delivering frames stops the loop. The replay session has one frame and
+// does not loop, so the re-capture after the first round is UNAVAILABLE naming the session folder.
+TEST_F(HardwareDryRunTest, ACameraThatStopsDeliveringFramesStopsTheLoop) {
+  WriteLabCell(/*loop=*/false);
+  absl::StatusOr<std::unique_ptr<ServiceStack>> started = StartStack();
+  ASSERT_TRUE(started.ok()) << started.status();
+  ServiceStack& stack = **started;
+  const TaskRun run = ExecuteTask(stack.orchestrator(), Request(), kSimTaskClientTimeout);
+  EXPECT_TRUE(run.stream_status.ok()) << run.stream_status.error_message() << stack.LogTails();
+  ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack.LogTails();
+  EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_FAILED) << run.finished.ShortDebugString();
+  EXPECT_NE(run.finished.status_message().find("replay session"), std::string::npos)
+      << run.finished.ShortDebugString();
+  int captures = 0;
+  for (const v1::TaskEvent& event : run.events) captures += event.has_observation_captured();
+  EXPECT_EQ(captures, 1) << "one frame, then the loop stops" << EventSummary(run);
+  std::printf("camera stopped: %s\n", run.finished.ShortDebugString().c_str());
 }
 
 }  // namespace
