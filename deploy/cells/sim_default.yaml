@@ -71,3 +71,7 @@ camera:
   cx_px: 320.0
   cy_px: 240.0
   depth_range_m: [0.01, 10.0]
+  # Optional `driver:` block: how a hardware cell reads this camera (the sim renders its own frames and ignores
+  # it). type v4l2 (color_device, depth_device, depth_intrinsics, depth_to_color, depth_scale_m, median_frames,
+  # max_frame_age_s), librealsense (serial) or replay (folder, loop); any type: record_folder. Example and every
+  # key: deploy/cells/pro630_lab.yaml and services/arm_gateway/camera/README.md.
