@@ -66,6 +66,8 @@ if(EXS2D_BUILD_TESTS)
     COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml)
   add_test(NAME deploy.grafana_dashboard COMMAND ${PROJECT_SOURCE_DIR}/deploy/grafana/check-dashboard)
   set_tests_properties(deploy.prometheus_configs deploy.grafana_dashboard PROPERTIES LABELS unit TIMEOUT 60)
+endif()
+
 # The hardware dry run (issue 15): the elephant backend against fake Pro 630 controllers and the replay camera;
 # it links the fake controller, the camera's session writer and the sim backend (to record the replayed frame).
 if(TARGET exs2d_arm_gateway_elephant_fake_controller)
