@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# The learned single-arm agent end to end (issue 14; services/grounding/backends/learned/README.md), the
+# commands behind the committed weights and results, in order. Each step can be run alone:
+#
+#   tools/learned_agent.sh record   [DATA]   100 oracle demonstrations per family, train split, seeds 1..
+#   tools/learned_agent.sh train    [DATA]   the committed 100-demo model (28 min budget on 2 cores)
+#   tools/learned_agent.sh fewshot  [DATA]   the 1- and 10-demo models of the few-shot curve
+#   tools/learned_agent.sh offline           grounding accuracy + GroundSubtask latency on MuJoCo renders
+#   tools/learned_agent.sh tables            Table I, the oracle row, Table II and the few-shot curve
+#
+# DATA defaults to out/learned-data (datasets and training runs are not committed; the weights are).
+# Everything runs on this machine's CPUs; nothing is downloaded.
+set -euo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$ROOT"
+STEP="${1:?usage: tools/learned_agent.sh record|train|fewshot|offline|tables [DATA]}"
+DATA="${2:-out/learned-data}"
+BIN=build/bin
+WEIGHTS=services/grounding/backends/learned/weights
+mkdir -p "$DATA"
+
+case "$STEP" in
+  record)
+    "$BIN/exs2d_record_demos" --family=all --demos=100 --seed_start=1 --out="$DATA/demos-100" --jobs=2
+    ;;
+  train)
+    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --out="$DATA/learned-100" --epochs=40 --max_minutes=28 \
+      --seed=1 --threads=2
+    cp "$DATA/learned-100/model.pt" "$WEIGHTS/exs2d_learned.pt"
+    cp "$DATA/learned-100/training.json" "$WEIGHTS/training.json"
+    cp "$DATA/learned-100/loss_curve.png" "$WEIGHTS/loss_curve.png"
+    ;;
+  fewshot)
+    for n in 1 10; do
+      "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --max_episodes_per_family="$n" \
+        --out="$DATA/learned-$n" --epochs=1000 --max_iterations=100 --seed=1 --threads=2
+      cp "$DATA/learned-$n/model.pt" "$WEIGHTS/fewshot/exs2d_learned_${n}demo.pt"
+      cp "$DATA/learned-$n/training.json" "$WEIGHTS/fewshot/training_${n}demo.json"
+    done
+    ;;
+  offline)
+    for mode in adaptive fixed none; do
+      "$BIN/exs2d_grounding_sim_bench" --backend learned --model "$WEIGHTS/exs2d_learned.pt" --mask_mode "$mode" \
+        --seeds 10 --first_seed 1000 --splits eval --threads 1 --execute teleport \
+        --out_dir services/grounding/bench/results/learned --out_name "sim_accuracy_$mode.json" || true
+    done
+    ;;
+  tables)
+    tools/bench.sh build --grounder=learned --out=results/bench-learned
+    tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=25 --out=results/bench-oracle
+    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=table2 --episodes=25 \
+      --oracle_from=results/bench-oracle --out=results/bench-learned-table2
+    for n in 1 10; do
+      tools/bench.sh build --grounder=learned --grounder_config="$WEIGHTS/fewshot/grounding-${n}demo.yaml" \
+        --modes=dual_optimal --episodes=25 --out="results/bench-learned-fewshot-$n"
+    done
+    "$BIN/exs2d_bench" --fewshot=1:results/bench-learned-fewshot-1,10:results/bench-learned-fewshot-10,100:results/bench-learned \
+      --out=results/bench-fewshot
+    ;;
+  *) echo "unknown step $STEP" >&2; exit 2 ;;
+esac
