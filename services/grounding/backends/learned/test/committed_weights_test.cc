@@ -23,6 +23,11 @@ constexpr char kDir[] = "services/grounding/backends/learned/";
 constexpr double kPickToleranceM = 0.02;
 constexpr double kPlaceToleranceM = 0.02;
 constexpr double kTurnToleranceRad = 15.0 * M_PI / 180.0;
+// Floors a little under what the committed weights reach on these 19 steps (README.md, "Committed weights"):
+// a broken load, a changed input convention or a decoding bug drops far below them.
+constexpr int kMinPicks = 15;
+constexpr int kMinPlaces = 13;
+constexpr int kMinTurns = 3;
 
 TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   LearnedConfig config;
@@ -67,8 +72,6 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   }
   ASSERT_EQ(steps, 19);
   std::printf("within tolerance: pick %d/%d, place %d/%d, turn %d/%d\n", picks, steps, places, steps, turns, steps);
-  // Floors a little under what these weights reach (README.md): a broken load, a changed input convention
-  // or a decoding bug drops far below them.
   EXPECT_GE(picks, kMinPicks);
   EXPECT_GE(places, kMinPlaces);
   EXPECT_GE(turns, kMinTurns);
