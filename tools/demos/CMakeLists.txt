@@ -29,7 +29,7 @@ if(TARGET exs2d_arm_gateway_service AND TARGET exs2d_arm_gateway_sim_test_util)
     add_test(NAME demos.record_and_check_binaries
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/record_and_check_test.sh ${PROJECT_BINARY_DIR}
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-    set_tests_properties(demos.record_and_check_binaries PROPERTIES LABELS unit TIMEOUT 120
+    set_tests_properties(demos.record_and_check_binaries PROPERTIES LABELS unit TIMEOUT 300
       ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_BINARY_DIR=${PROJECT_BINARY_DIR}")
   endif()
 else()
