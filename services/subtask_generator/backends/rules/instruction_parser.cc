@@ -1194,8 +1194,6 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   // A pick phrase that names the kit ("assemble the kit") is no pick phrase.
   const bool assemble_kit =
       assemble && (!parsed.pick.HasContent() || parsed.pick.categories == std::set<ObjectCategory>{ObjectCategory::kKit});
-  const std::string unknown_note =
-      unknown.empty() ? "" : absl::StrCat("; words not understood: ", absl::StrJoin(unknown, ", "));
   // Every word counts: one that is not understood would change the meaning if dropped.
   if (!unknown.empty()) {
     std::vector<std::string> quoted;
@@ -1269,12 +1267,12 @@ absl::StatusOr<ParsedInstruction> InstructionParser::ParseClause(absl::string_vi
   if (!parsed.pick.HasContent()) {
     return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction,
                                                    "\" is not understood: no object to pick was found (understood: ",
-                                                   parsed.Summary(), unknown_note, ")"));
+                                                   parsed.Summary(), ")"));
   }
   if (!parsed.target.HasContent() && parsed.intent != Intent::kStack && !target_optional) {
     return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction,
                                                    "\" is not understood: no place to put the objects was found "
-                                                   "(understood: ", parsed.Summary(), unknown_note, ")"));
+                                                   "(understood: ", parsed.Summary(), ")"));
   }
   return parsed;
 }

@@ -66,6 +66,49 @@ TEST(InstructionParserTest, NotUnderstood) {
   EXPECT_EQ(parser.Parse("put the block").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST(InstructionParserTest, SequenceGroupsAndOrderingModifiers) {
+  InstructionParser parser{RulesBackendConfig{}};
+  auto items = parser.ParseAll("first put the red block in the red bowl, then the blue block in the blue bowl");
+  ASSERT_TRUE(items.ok()) << items.status();
+  ASSERT_EQ(items->size(), 2u);
+  EXPECT_EQ((*items)[0].sequence_group, 0);
+  EXPECT_EQ((*items)[1].sequence_group, 1);
+  items = parser.ParseAll("put the red block in the red bowl and the blue block in the blue bowl");
+  ASSERT_TRUE(items.ok()) << items.status();
+  ASSERT_EQ(items->size(), 2u);
+  EXPECT_EQ((*items)[1].sequence_group, 0);
+  const ParsedInstruction parsed = Parse("place the blocks in the matching bowls, starting with the red one");
+  ASSERT_EQ(parsed.starting_with.size(), 1u);
+  EXPECT_EQ(parsed.starting_with[0].color, "red");
+  EXPECT_TRUE(Parse("put the blocks in the bowls of the same colour one at a time").one_at_a_time);
+}
+
+TEST(InstructionParserTest, QuantitiesExceptionsRelationsAndCoordination) {
+  EXPECT_EQ(Parse("put two of the blocks in the green zone").pick.count, 2);
+  EXPECT_EQ(Parse("put all but one of the blocks in the green zone").pick.leave_out, 1);
+  ParsedInstruction parsed = Parse("put the blocks except the red one in the green zone");
+  ASSERT_EQ(parsed.pick.excluded.size(), 1u);
+  EXPECT_EQ(parsed.pick.excluded[0].color, "red");
+  parsed = Parse("put the block next to the red bowl in the green zone");
+  EXPECT_EQ(parsed.pick.relation, Relation::kNextTo);
+  ASSERT_EQ(parsed.pick.reference.size(), 1u);
+  EXPECT_EQ(parsed.pick.reference[0].color, "red");
+  EXPECT_TRUE(parsed.target.categories.count(domain::ObjectCategory::kZone));
+  parsed = Parse("put the red and blue blocks in the green zone");
+  EXPECT_EQ(parsed.pick.color, "red");
+  ASSERT_EQ(parsed.pick.alternatives.size(), 1u);
+  EXPECT_EQ(parsed.pick.alternatives[0].color, "blue");
+  EXPECT_EQ(Parse("move the letters that look the same upside down into the blue zone").symmetry,
+            SymmetryAxis::kHalfTurn);
+}
+
+TEST(InstructionParserTest, AWordNotUnderstoodIsNamed) {
+  InstructionParser parser{RulesBackendConfig{}};
+  const auto parsed = parser.Parse("put the heavy block in the green zone");
+  EXPECT_EQ(parsed.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(parsed.status().message(), HasSubstr("the word \"heavy\" is not understood"));
+}
+
 }  // namespace
 }  // namespace exs2d::subtask
 
