@@ -31,9 +31,13 @@ case "$STEP" in
     cp "$DATA/learned-100/loss_curve.png" "$WEIGHTS/loss_curve.png"
     ;;
   fewshot)
+    # 1 demonstration per family: 12 epochs (36 iterations); 10 per family: 100 iterations (5 epochs). The
+    # session's time budget, not a tuned schedule: the few-shot curve mixes demonstrations and training steps.
     for n in 1 10; do
+      epochs=1000
+      [[ "$n" == 1 ]] && epochs=12
       "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --max_episodes_per_family="$n" \
-        --out="$DATA/learned-$n" --epochs=1000 --max_iterations=100 --seed=1 --threads=2
+        --out="$DATA/learned-$n" --epochs="$epochs" --max_iterations=100 --seed=1 --threads=2
       cp "$DATA/learned-$n/model.pt" "$WEIGHTS/fewshot/exs2d_learned_${n}demo.pt"
       cp "$DATA/learned-$n/training.json" "$WEIGHTS/fewshot/training_${n}demo.json"
     done

@@ -218,7 +218,12 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   const std::vector<std::string> labels = detection_->parser().matcher().Labels();
   subtask.pick = CompleteObjectRef(subtask.pick, colors, labels);
   subtask.target = CompleteObjectRef(subtask.target, colors, labels);
-  ASSIGN_OR_RETURN(std::vector<int64_t> tokens, model_.vocabulary.Encode(subtask));
+  // With masks the detection stage has read every word (it found the objects); without them the network
+  // must understand each one itself.
+  std::vector<std::string> untaught;
+  ASSIGN_OR_RETURN(std::vector<int64_t> tokens, restrict_to_masks
+                                                    ? model_.vocabulary.EncodeForMasks(subtask, untaught)
+                                                    : model_.vocabulary.Encode(subtask));
   ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks));
 
   // 4. Refinement: segment what lies under the first place estimate again and re-run on it.

@@ -21,8 +21,11 @@
 // winning probabilities.
 //
 // Start-up errors (Create): a missing, truncated or wrong-shaped model file is INVALID_ARGUMENT naming the
-// file and the tensor (model_file.h). GroundSubtask: FAILED_PRECONDITION for a subtask word the model was
-// never taught (subtask_vocabulary.h), otherwise grounder.h's codes.
+// file and the tensor (model_file.h). GroundSubtask: FAILED_PRECONDITION for a category the model was never
+// taught, and — with mask mode none, where the network alone must understand the subtask — for any untaught
+// word (subtask_vocabulary.h); with masks, an untaught colour, label or location word (the evaluation split's
+// unseen colours) was read by the detection stage and is left out of the network's conditioning. Otherwise
+// grounder.h's codes.
 //
 // Thread-safety: const and safe concurrently; forward passes run under NoGradGuard on an eval() network.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_LEARNED_GROUNDER_H_

@@ -5,6 +5,7 @@
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 
@@ -72,6 +73,30 @@ absl::StatusOr<std::vector<int64_t>> SubtaskVocabulary::Encode(const domain::Sub
                        "\" (it knows: ", absl::StrJoin(tokens_, ", "), ")"));
     }
     ids[i] = it->second;
+  }
+  return ids;
+}
+
+absl::StatusOr<std::vector<int64_t>> SubtaskVocabulary::EncodeForMasks(const domain::Subtask& subtask,
+                                                                       std::vector<std::string>& untaught) const {
+  const std::vector<std::string> tokens = SubtaskTokens(subtask);
+  std::vector<int64_t> ids(kMaxTokens, 0);
+  size_t next = 0;
+  for (const std::string& token : tokens) {
+    auto it = ids_.find(token);
+    if (it == ids_.end()) {
+      if (absl::StrContains(token, ".category=")) {
+        return absl::FailedPreconditionError(absl::StrCat("subtask \"", subtask.id,
+                                                          "\": the learned model was not taught \"", token, "\""));
+      }
+      untaught.push_back(token);
+      continue;
+    }
+    if (next < ids.size()) ids[next++] = it->second;
+  }
+  if (next == 0) {
+    return absl::FailedPreconditionError(absl::StrCat("subtask \"", subtask.id,
+                                                      "\": the learned model knows none of its words"));
   }
   return ids;
 }

@@ -40,6 +40,13 @@ class SubtaskVocabulary {
   const std::vector<std::string>& tokens() const { return tokens_; }
   // kMaxTokens ids, zero-padded. FAILED_PRECONDITION naming the first token the vocabulary lacks.
   absl::StatusOr<std::vector<int64_t>> Encode(const domain::Subtask& subtask) const;
+  // For mask-guided grounding: an attribute token the vocabulary lacks (a colour, label or location word the
+  // demonstrations never showed, e.g. the evaluation split's unseen colours) is left out and listed in
+  // `untaught`, because the detection stage that made the masks reads that word and the masks carry the
+  // object's identity to the network. A category the model was never taught is still FAILED_PRECONDITION,
+  // and so is a subtask none of whose tokens is known.
+  absl::StatusOr<std::vector<int64_t>> EncodeForMasks(const domain::Subtask& subtask,
+                                                      std::vector<std::string>& untaught) const;
 
  private:
   std::vector<std::string> tokens_;

@@ -43,6 +43,24 @@ TEST(SubtaskVocabularyTest, EncodesKnownTokensAndRefusesAnUntaughtOneByName) {
   EXPECT_THAT(unknown.status().message(), HasSubstr("pick.color=magenta"));
 }
 
+TEST(SubtaskVocabularyTest, MaskGuidedEncodingLeavesUntaughtAttributesToTheDetectionStage) {
+  const SubtaskVocabulary vocabulary =
+      SubtaskVocabulary::Build({Subtask("red", domain::ObjectCategory::kBowl, "red")});
+  std::vector<std::string> untaught;
+  absl::StatusOr<std::vector<int64_t>> ids =
+      vocabulary.EncodeForMasks(Subtask("pink", domain::ObjectCategory::kBowl, "pink"), untaught);
+  ASSERT_TRUE(ids.ok()) << ids.status();
+  EXPECT_THAT(untaught, ElementsAre("pick.color=pink", "target.color=pink"));
+  EXPECT_GT((*ids)[1], 0);  // Both categories.
+  EXPECT_EQ((*ids)[2], 0);
+  // A category it never saw is refused even with masks.
+  untaught.clear();
+  absl::StatusOr<std::vector<int64_t>> zone =
+      vocabulary.EncodeForMasks(Subtask("red", domain::ObjectCategory::kZone, "red"), untaught);
+  ASSERT_FALSE(zone.ok());
+  EXPECT_THAT(zone.status().message(), HasSubstr("target.category=zone"));
+}
+
 TEST(SubtaskVocabularyTest, DuplicateAndEmptyTokensAreRefused) {
   EXPECT_FALSE(SubtaskVocabulary::FromTokens({"a", "a"}).ok());
   EXPECT_FALSE(SubtaskVocabulary::FromTokens({""}).ok());
