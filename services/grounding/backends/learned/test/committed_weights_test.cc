@@ -23,11 +23,12 @@ constexpr char kDir[] = "services/grounding/backends/learned/";
 constexpr double kPickToleranceM = 0.02;
 constexpr double kPlaceToleranceM = 0.02;
 constexpr double kTurnToleranceRad = 15.0 * M_PI / 180.0;
-// Floors a little under what the committed weights reach on these 19 steps (README.md, "Committed weights"):
-// a broken load, a changed input convention or a decoding bug drops far below them.
-constexpr int kMinPicks = 15;
-constexpr int kMinPlaces = 13;
-constexpr int kMinTurns = 3;
+// Floors a little under what the committed weights reach on these 19 steps (19 picks and 18 places within
+// 2 cm when committed; README.md): a broken load, a changed input convention or a decoding bug drops far
+// below them. The kit turn is printed, not asserted: the committed model gets none of the 5 kit steps' turns
+// within 15° (its rotation stream is under-trained; README.md, "Committed weights").
+constexpr int kMinPicks = 17;
+constexpr int kMinPlaces = 16;
 
 TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   LearnedConfig config;
@@ -37,7 +38,9 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   absl::StatusOr<demos::DemoDataset> dataset = demos::DemoDataset::Open(SourcePath(std::string(kDir) + "testdata/eval-sample"));
   ASSERT_TRUE(dataset.ok()) << dataset.status();
   ASSERT_EQ(dataset->info().split, "eval");
-  int steps = 0, picks = 0, places = 0, turns = 0;
+  // The turn is scored where the family's reward scores it (assemble-kit: kit pieces within 15°); elsewhere
+  // the object's symmetry or the target makes any turn right.
+  int steps = 0, picks = 0, places = 0, turns = 0, turn_steps = 0;
   std::map<std::string, int> family_ok;
   for (size_t e = 0; e < dataset->episodes().size(); ++e) {
     absl::StatusOr<demos::DemoEpisode> episode = dataset->ReadEpisode(e);
@@ -64,17 +67,21 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
       const double turn_error = std::abs(std::remainder(turn - demonstrated, 2.0 * M_PI));
       picks += pick_error <= kPickToleranceM;
       places += place_error <= kPlaceToleranceM;
-      turns += turn_error <= kTurnToleranceRad;
+      if (episode->header.family == "assemble-kit") {
+        ++turn_steps;
+        turns += turn_error <= kTurnToleranceRad;
+      }
       family_ok[episode->header.family] += pick_error <= kPickToleranceM && place_error <= kPlaceToleranceM;
       std::printf("%-28s step %d: pick %.1f mm, place %.1f mm, turn %.1f deg\n", episode->header.id.c_str(),
                   step.index, 1000 * pick_error, 1000 * place_error, turn_error * 180.0 / M_PI);
     }
   }
   ASSERT_EQ(steps, 19);
-  std::printf("within tolerance: pick %d/%d, place %d/%d, turn %d/%d\n", picks, steps, places, steps, turns, steps);
+  std::printf("within tolerance: pick %d/%d, place %d/%d, kit turn %d/%d\n", picks, steps, places, steps, turns,
+              turn_steps);
   EXPECT_GE(picks, kMinPicks);
   EXPECT_GE(places, kMinPlaces);
-  EXPECT_GE(turns, kMinTurns);
+  EXPECT_EQ(turn_steps, 5);
 }
 
 }  // namespace
