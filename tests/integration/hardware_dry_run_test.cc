@@ -228,7 +228,12 @@ TEST_F(HardwareDryRunTest, ACameraThatStopsDeliveringFramesStopsTheLoop) {
   ASSERT_TRUE(started.ok()) << started.status();
   ServiceStack& stack = **started;
   const TaskRun run = ExecuteTask(stack.orchestrator(), Request(), kSimTaskClientTimeout);
-  EXPECT_TRUE(run.stream_status.ok()) << run.stream_status.error_message() << stack.LogTails();
+  // A dependency that stays unavailable ends the stream with UNAVAILABLE after the TaskFinished event (the
+  // orchestrator's contract, as in integration.dependency_down); the status names the camera's reason.
+  EXPECT_TRUE(run.stream_status.ok() ||
+              (run.stream_status.error_code() == grpc::StatusCode::UNAVAILABLE &&
+               run.stream_status.error_message().find("replay session") != std::string::npos))
+      << run.stream_status.error_message() << stack.LogTails();
   ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack.LogTails();
   EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_FAILED) << run.finished.ShortDebugString();
   EXPECT_NE(run.finished.status_message().find("replay session"), std::string::npos)

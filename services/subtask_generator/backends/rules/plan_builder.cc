@@ -570,7 +570,8 @@ absl::Status PlanBuilder::ApplyOrdering(const ParsedInstruction& parsed, const d
     }
     // Earlier = the named ones (first) or the others (last); each later subtask without a predecessor among
     // the later ones waits for every sink of the earlier ones.
-    auto earlier = [&](const domain::Subtask& subtask) { return (named.count(subtask.id) > 0) == first; };
+    const bool named_first = first;  // A structured binding cannot be captured in C++17 (clang refuses it).
+    auto earlier = [&](const domain::Subtask& subtask) { return (named.count(subtask.id) > 0) == named_first; };
     std::set<std::string> has_successor;
     for (const domain::Subtask& subtask : subtasks) {
       for (const std::string& predecessor : subtask.predecessors) has_successor.insert(predecessor);
