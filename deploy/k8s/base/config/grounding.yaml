@@ -6,7 +6,7 @@ server:
   port: 50052
   log_level: info
   shutdown_grace_s: 10
-backend: classical              # classical (embedded, OpenCV) | model (OWL-ViT + SAM + CLIPort)
+backend: classical              # classical (embedded, OpenCV) | model (OWL-ViT + SAM + CLIPort) | learned (trained here) | oracle (sim ground truth)
 limits:
   max_image_pixels: 16777216    # per decoded observation image
   max_queries: 64               # Detect
@@ -77,3 +77,12 @@ model:                          # used when backend: model (README.md: tensor co
   pixel_size_m: 0.003125
   fixed_mask_size_m: 0.08
   refine_crop_size_m: 0.12
+learned:                        # used when backend: learned (backends/learned/README.md); detection = classical
+  model_path: services/grounding/backends/learned/weights/exs2d_learned.pt   # relative to the working directory
+  threads: 1                    # libtorch threads per forward pass (the service runs several workers)
+  fixed_mask_size_m: 0.08
+  refine_crop_size_m: 0.12
+oracle:                         # used when backend: oracle (backends/oracle/README.md): simulated cells only
+  arm_gateway_target: ""        # the arm gateway holding the worlds; tools/stack.sh --grounder oracle sets it
+  timeout_s: 5
+  pixel_size_m: 0.003125

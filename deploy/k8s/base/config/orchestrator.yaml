@@ -7,6 +7,12 @@ server:
   shutdown_grace_s: 10
 store:
   path: exs2d-tasks.db           # SQLite (WAL); ":memory:" keeps nothing across restarts
+  max_database_bytes: 1073741824 # new tasks RESOURCE_EXHAUSTED above 1 GiB in use (0 = no cap); reads keep working
+  max_page_bytes: 2097152        # ListTasks pages end before 2 MiB of tasks
+  retention:                     # finished tasks only, oldest first, checked at every new task
+    max_age_s: 2592000           # 30 days (0 = keep)
+    max_tasks: 10000             # (0 = no limit)
+    max_bytes: 536870912         # 512 MiB in use (0 = no limit)
 recording:
   enabled: false                 # one MCAP file per task (Foxglove Studio; GetTaskRecording, exs2dctl recording)
   dir: exs2d-recordings          # <dir>/<task id>.mcap

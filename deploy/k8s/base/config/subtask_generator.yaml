@@ -10,6 +10,7 @@ rules:
   target_choice: scene_order    # scene_order | nearest
   horizontal_symmetry_letters: BCDEHIKOX
   vertical_symmetry_letters: AHIMOTUVWXY
+  half_turn_symmetry_letters: HINOSXZ   # "the letters that look the same upside down"
 vlm:
   base_url: http://127.0.0.1:8000/v1     # vLLM, SGLang, llama.cpp server, Ollama (/v1), DashScope compatible mode
   model: Qwen/Qwen2.5-VL-7B-Instruct
