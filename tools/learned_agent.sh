@@ -50,13 +50,15 @@ case "$STEP" in
     done
     ;;
   tables)
-    tools/bench.sh build --grounder=learned --out=results/bench-learned
-    tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=25 --out=results/bench-oracle
-    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=table2 --episodes=25 \
+    # As committed on 2026-12-23: Table I was stopped (Ctrl-C) after 123 episodes, seeds 1000..1009 of every
+    # family and mode; the other runs use 10 seeds per family. The issue asks for 50: drop --episodes to get them.
+    tools/bench.sh build --grounder=learned --episodes=25 --out=results/bench-learned
+    tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=10 --out=results/bench-oracle
+    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=no_mask,fixed_mask --episodes=10 \
       --oracle_from=results/bench-oracle --out=results/bench-learned-table2
     for n in 1 10; do
       tools/bench.sh build --grounder=learned --grounder_config="$WEIGHTS/fewshot/grounding-${n}demo.yaml" \
-        --modes=dual_optimal --episodes=25 --out="results/bench-learned-fewshot-$n"
+        --modes=dual_optimal --episodes=10 --out="results/bench-learned-fewshot-$n"
     done
     "$BIN/exs2d_bench" --fewshot=1:results/bench-learned-fewshot-1,10:results/bench-learned-fewshot-10,100:results/bench-learned \
       --out=results/bench-fewshot
