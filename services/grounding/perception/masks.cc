@@ -1,7 +1,9 @@
 #include "services/grounding/perception/masks.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -95,6 +97,24 @@ cv::Mat MaxPoolDownsample(const cv::Mat& map, int factor) {
     for (int c = 0; c < map.cols; ++c) o[c / factor] = std::max(o[c / factor], in[c]);
   }
   return out;
+}
+
+cv::Mat FixedSquareAround(const cv::Mat& mask, double side_m, double pixel_m) {
+  const cv::Rect box = MaskBoundingBox(mask);
+  const int half = std::max(1, static_cast<int>(std::lround(0.5 * side_m / pixel_m)));
+  return BoxMask(mask.size(), SquareAround((box.tl() + box.br()) / 2, half, mask.size()));
+}
+
+float MedianAround(const cv::Mat& values, const cv::Mat& mask, cv::Point p, int radius) {
+  std::vector<float> window;
+  for (int r = std::max(0, p.y - radius); r <= std::min(values.rows - 1, p.y + radius); ++r) {
+    for (int c = std::max(0, p.x - radius); c <= std::min(values.cols - 1, p.x + radius); ++c) {
+      if (mask.empty() || mask.at<uint8_t>(r, c)) window.push_back(values.at<float>(r, c));
+    }
+  }
+  if (window.empty()) return values.at<float>(p.y, p.x);
+  std::nth_element(window.begin(), window.begin() + window.size() / 2, window.end());
+  return window[window.size() / 2];
 }
 
 }  // namespace exs2d::grounding

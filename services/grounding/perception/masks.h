@@ -34,6 +34,14 @@ cv::Mat FillHoles(const cv::Mat& mask);
 // Intersection over union of two same-sized masks; 0 when both are empty.
 double MaskIou(const cv::Mat& a, const cv::Mat& b);
 
+// The square of side `side_m` (grid pixels of `pixel_m`) centred on the bounding box of `mask`, as a mask of
+// the same size: the kFixed mask mode's window around a detection.
+cv::Mat FixedSquareAround(const cv::Mat& mask, double side_m, double pixel_m);
+
+// Median of the CV_32F `values` over the (2 radius + 1)^2 window around `p`, on the cells where `mask` is
+// non-zero (every cell when `mask` is empty); the value at `p` when no cell qualifies.
+float MedianAround(const cv::Mat& values, const cv::Mat& mask, cv::Point p, int radius);
+
 // Downsamples a CV_32F map by an integer factor with max pooling (affordance maps for visualisation).
 cv::Mat MaxPoolDownsample(const cv::Mat& map, int factor);
 

@@ -88,18 +88,6 @@ int PickByLocation(const std::vector<int>& candidates, const std::vector<ParsedO
   return -1;
 }
 
-float MedianAround(const cv::Mat& height, const cv::Mat& mask, cv::Point p, int radius) {
-  std::vector<float> values;
-  for (int r = std::max(0, p.y - radius); r <= std::min(height.rows - 1, p.y + radius); ++r) {
-    for (int c = std::max(0, p.x - radius); c <= std::min(height.cols - 1, p.x + radius); ++c) {
-      if (mask.empty() || mask.at<uint8_t>(r, c)) values.push_back(height.at<float>(r, c));
-    }
-  }
-  if (values.empty()) return height.at<float>(p.y, p.x);
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
 // Height of the surface an object will rest on around `p`: a high percentile over a window, ignoring the
 // picked object's own pixels (it leaves) and unseen cells.
 float SupportHeight(const Heightmap& map, const cv::Mat& exclude, cv::Point p, int radius) {

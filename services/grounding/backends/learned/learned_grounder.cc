@@ -43,18 +43,6 @@ absl::StatusOr<Argmax> MaskedArgmax(const torch::Tensor& logits, const torch::Te
   return result;
 }
 
-float MedianAround(const cv::Mat& height, const cv::Mat& mask, cv::Point p, int radius) {
-  std::vector<float> values;
-  for (int r = std::max(0, p.y - radius); r <= std::min(height.rows - 1, p.y + radius); ++r) {
-    for (int c = std::max(0, p.x - radius); c <= std::min(height.cols - 1, p.x + radius); ++c) {
-      if (mask.empty() || mask.at<uint8_t>(r, c)) values.push_back(height.at<float>(r, c));
-    }
-  }
-  if (values.empty()) return height.at<float>(p.y, p.x);
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
-}
-
 // Height of the surface the object will rest on around `p`: the median over a disk, ignoring the picked
 // object's own cells (it leaves) and unseen cells.
 float SurfaceHeight(const Heightmap& map, const cv::Mat& exclude, cv::Point p, int radius) {
@@ -77,18 +65,6 @@ bool Pickable(ObjectCategory category) {
 }
 
 double ObjectHeight(const ParsedObject& o) { return o.object.size_z_m > 0.0 ? o.object.size_z_m : o.object.top_height_m; }
-
-double MaskIou(const cv::Mat& a, const cv::Mat& b) {
-  const double intersection = cv::countNonZero(a & b);
-  const double union_area = cv::countNonZero(a | b);
-  return union_area > 0 ? intersection / union_area : 1.0;
-}
-
-cv::Mat FixedMask(const cv::Mat& object_mask, double side_m, double pixel_m) {
-  const cv::Rect box = MaskBoundingBox(object_mask);
-  const int half = std::max(1, static_cast<int>(std::lround(0.5 * side_m / pixel_m)));
-  return BoxMask(object_mask.size(), SquareAround((box.tl() + box.br()) / 2, half, object_mask.size()));
-}
 
 cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x)), static_cast<int>(std::floor(px.y))}; }
 
@@ -204,8 +180,8 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
       target_mask = detected.place_mask;
       break;
     case MaskMode::kFixed:
-      pick_mask = FixedMask(detected.pick_mask, config_.fixed_mask_size_m, pixel);
-      target_mask = FixedMask(detected.place_mask, config_.fixed_mask_size_m, pixel);
+      pick_mask = FixedSquareAround(detected.pick_mask, config_.fixed_mask_size_m, pixel);
+      target_mask = FixedSquareAround(detected.place_mask, config_.fixed_mask_size_m, pixel);
       break;
     case MaskMode::kNone:
       break;

@@ -28,12 +28,6 @@ const ParsedObject* ObjectAt(const ParsedScene& scene, const cv::Point& p, bool 
   return best;
 }
 
-cv::Mat FixedSquare(const cv::Mat& mask, double side_m, double pixel_m) {
-  const cv::Rect box = MaskBoundingBox(mask);
-  const int half = std::max(1, static_cast<int>(std::lround(0.5 * side_m / pixel_m)));
-  return BoxMask(mask.size(), SquareAround((box.tl() + box.br()) / 2, half, mask.size()));
-}
-
 }  // namespace
 
 absl::Status AppendTrainingSet(const demos::DemoDataset& dataset, const ClassicalGrounder& detection,
@@ -101,8 +95,8 @@ absl::Status AppendTrainingSet(const demos::DemoDataset& dataset, const Classica
       ASSIGN_OR_RETURN(SceneStack scene, MakeSceneStack(parsed->heightmap, pick_mask, target_mask));
       const double pixel = g.pixel_size_m();
       ASSIGN_OR_RETURN(SceneStack fixed, MakeSceneStack(parsed->heightmap,
-                                                        FixedSquare(pick_mask, options.fixed_mask_size_m, pixel),
-                                                        FixedSquare(target_mask, options.fixed_mask_size_m, pixel)));
+                                                        FixedSquareAround(pick_mask, options.fixed_mask_size_m, pixel),
+                                                        FixedSquareAround(target_mask, options.fixed_mask_size_m, pixel)));
       TrainingSample sample;
       sample.stack = torch::cat({scene.full, fixed.full.narrow(0, 4, 2)}, 0);
       sample.rows = scene.rows;
