@@ -7,8 +7,8 @@ exs2d_cc_library(AREA common NAME cell
   PRIVATE_DEPS exs2d::common::status yaml-cpp absl::str_format)
 
 exs2d_cc_library(AREA common NAME cell_model
-  SRCS cell_model.cc reachability_map.cc
-  HDRS cell_model.h reachability_map.h
+  SRCS cell_model.cc reachability_map.cc scene_obstacles.cc
+  HDRS cell_model.h reachability_map.h scene_obstacles.h
   PUBLIC_DEPS exs2d::common::cell exs2d::common::robot exs2d::common::domain
   PRIVATE_DEPS exs2d::common::status)
 
@@ -28,3 +28,6 @@ exs2d_cc_test(AREA common NAME cell_model
 exs2d_cc_test(AREA common NAME camera_driver_config
   SRCS test/camera_driver_config_test.cc
   DEPS exs2d::common::cell)
+exs2d_cc_test(AREA common NAME scene_obstacles
+  SRCS test/scene_obstacles_test.cc
+  DEPS exs2d::common::cell_model)

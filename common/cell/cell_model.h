@@ -88,12 +88,6 @@ class CellModel final {
   std::vector<CellArm> arms_;
 };
 
-// Scene objects as collision boxes (footprint size_x/size_y at pose, from z = top_height - size_z to
-// top_height), skipping flat zones (category kZone) and objects whose id is in `exclude_ids` (e.g. the object
-// being picked, or the target bowl of a place).
-std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescription& scene,
-                                                   const std::vector<std::string>& exclude_ids = {});
-
 }  // namespace exs2d::cell
 
 #endif  // EXS2D_COMMON_CELL_CELL_MODEL_H_

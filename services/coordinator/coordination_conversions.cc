@@ -4,22 +4,18 @@
 #include <map>
 
 #include "absl/strings/str_cat.h"
+#include "common/cell/scene_obstacles.h"
+#include "common/domain_proto/proto_domain.h"
 #include "common/geometry/proto_geometry.h"
 #include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
+#include "services/coordinator/motion/pipelined_places.h"
+#include "services/coordinator/scheduling/grounding_candidates.h"
 
 namespace exs2d::coordinator {
 namespace {
 
 namespace cv1 = exs2d::coordination::v1;
-
-// True when the xy point lies in the box's footprint (grown by `margin`).
-bool InFootprint(const robot::BoxObstacle& box, const Eigen::Vector3d& point, double margin) {
-  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
-  return std::abs(local.x()) <= box.size_m.x() / 2 + margin && std::abs(local.y()) <= box.size_m.y() / 2 + margin;
-}
-
-double TopOf(const robot::BoxObstacle& box) { return box.pose_in_world.translation().z() + box.size_m.z() / 2; }
 
 }  // namespace
 
@@ -74,11 +70,11 @@ absl::StatusOr<std::vector<robot::BoxObstacle>> FromProto(
 
 absl::StatusOr<std::vector<PickPlaceAction>> FromProto(
     const google::protobuf::RepeatedPtrField<exs2d::common::v1::GroundedAction>& actions,
-    const std::vector<robot::BoxObstacle>& scene_boxes) {
+    absl::string_view field_name, absl::string_view suffix) {
   std::vector<PickPlaceAction> out;
   for (int i = 0; i < actions.size(); ++i) {
     const exs2d::common::v1::GroundedAction& in = actions[i];
-    const std::string field = absl::StrCat("actions[", i, "]");
+    const std::string field = absl::StrCat(field_name, "[", i, "]", suffix);
     if (in.subtask_id().empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".subtask_id: required"));
     ASSIGN_OR_RETURN(Eigen::Isometry3d pick, geometry::FromProto(in.pick_pose(), absl::StrCat(field, ".pick_pose")));
     ASSIGN_OR_RETURN(Eigen::Isometry3d place, geometry::FromProto(in.place_pose(), absl::StrCat(field, ".place_pose")));
@@ -95,25 +91,67 @@ absl::StatusOr<std::vector<PickPlaceAction>> FromProto(
       return absl::InvalidArgumentError(absl::StrCat(field, ": object size must be finite and at most 0.5 m"));
     }
     action.held_size_m = Eigen::Vector3d(sx, sy, sz);
-    double best_pick = 0.03;
-    for (const robot::BoxObstacle& box : scene_boxes) {
-      const double gap = std::abs(TopOf(box) - action.pick_position_m.z());
-      if (InFootprint(box, action.pick_position_m, 0.005) && gap <= best_pick) {
-        best_pick = gap;
-        action.pick_object_id = box.name;
-      }
-    }
-    double best_target = 1e9;
-    for (const robot::BoxObstacle& box : scene_boxes) {
-      if (box.name == action.pick_object_id || !InFootprint(box, action.place_position_m, 0.01)) continue;
-      const double d = (box.pose_in_world.translation() - action.place_position_m).head<2>().norm();
-      if (d < best_target) {
-        best_target = d;
-        action.place_target_id = box.name;
-      }
-    }
     out.push_back(std::move(action));
   }
+  return out;
+}
+
+absl::StatusOr<RoundRequest> RoundRequestFromProto(const cv1::PlanRoundRequest& request) {
+  RoundRequest out;
+  ASSIGN_OR_RETURN(out.subtasks, domain::FromProto(request.dag(), "dag"));
+  out.done.assign(request.done_subtask_ids().begin(), request.done_subtask_ids().end());
+  domain::SceneDescription scene;
+  std::set<std::string> object_ids;
+  for (int i = 0; i < request.scene_objects_size(); ++i) {
+    ASSIGN_OR_RETURN(domain::SceneObject object,
+                     domain::FromProto(request.scene_objects(i), absl::StrCat("scene_objects[", i, "]")));
+    object_ids.insert(object.id);
+    scene.objects.push_back(std::move(object));
+  }
+  out.scene_boxes = cell::ObstaclesFromScene(scene);
+  ASSIGN_OR_RETURN(std::vector<robot::BoxObstacle> extra, FromProto(request.obstacles(), "obstacles"));
+  for (robot::BoxObstacle& box : extra) {
+    object_ids.insert(box.name);
+    out.scene_boxes.push_back(std::move(box));
+  }
+  ASSIGN_OR_RETURN(std::vector<PickPlaceAction> actions, FromProto(request.actions()));
+  google::protobuf::RepeatedPtrField<exs2d::common::v1::GroundedAction> with_ids;
+  for (const cv1::ActionWithObjects& grounded : request.grounded_actions())
+    *with_ids.Add() = grounded.action();
+  absl::StatusOr<std::vector<PickPlaceAction>> identified =
+      FromProto(with_ids, "grounded_actions", ".action");
+  if (!identified.ok()) return identified.status();
+  std::set<std::string> subtask_ids;
+  for (const PickPlaceAction& action : actions) subtask_ids.insert(action.subtask_id);
+  for (int i = 0; i < request.grounded_actions_size(); ++i) {
+    PickPlaceAction& action = (*identified)[i];
+    if (!subtask_ids.insert(action.subtask_id).second) {
+      return absl::InvalidArgumentError(absl::StrCat("grounded_actions[", i, "].action.subtask_id: \"",
+                                                     action.subtask_id, "\" has another action"));
+    }
+    action.pick_object_id = request.grounded_actions(i).pick_object_id();
+    action.place_target_id = request.grounded_actions(i).place_object_id();
+    actions.push_back(std::move(action));
+  }
+  const size_t first_identified = actions.size() - request.grounded_actions_size();
+  for (size_t i = first_identified; i < actions.size(); ++i) {
+    const std::pair<const char*, const std::string*> ids[] = {
+        {"pick_object_id", &actions[i].pick_object_id}, {"place_object_id", &actions[i].place_target_id}};
+    for (const auto& [field, id] : ids) {
+      if (!id->empty() && object_ids.count(*id) == 0) {
+        return absl::InvalidArgumentError(absl::StrCat("grounded_actions[", i - first_identified, "].", field,
+                                                       ": \"", *id,
+                                                       "\" is not one of scene_objects or obstacles"));
+      }
+    }
+  }
+  const std::vector<std::string> failed(request.failed_subtask_ids().begin(),
+                                        request.failed_subtask_ids().end());
+  ASSIGN_OR_RETURN(GroundingCandidates candidates, FindGroundingCandidates(out.subtasks, out.done, failed));
+  out.actions = PredictPipelinedPlaces(
+      actions, std::set<std::string>(candidates.ready.begin(), candidates.ready.end()));
+  const std::set<std::string> excluded(request.excluded_arms().begin(), request.excluded_arms().end());
+  ASSIGN_OR_RETURN(out.arms, FromProto(request.arms(), excluded));
   return out;
 }
 
@@ -132,7 +170,8 @@ absl::StatusOr<std::vector<ArmJointState>> FromProto(
   return out;
 }
 
-cv1::Assignment ToProto(const ScheduledAction& action, const PickPlaceAction* relay_action) {
+cv1::Assignment ToProto(const ScheduledAction& action, const PickPlaceAction* relay_action,
+                        const PickPlaceAction* planned) {
   cv1::Assignment out;
   out.set_subtask_id(action.subtask_id);
   out.set_arm(action.arm);
@@ -143,6 +182,9 @@ cv1::Assignment ToProto(const ScheduledAction& action, const PickPlaceAction* re
   if (action.relay() && relay_action != nullptr) {
     *out.mutable_relay_place_pose() =
         geometry::ToProto(robot::TopDownToolPose(relay_action->place_position_m, relay_action->place_yaw_rad));
+  } else if (!action.relay() && planned != nullptr) {
+    *out.mutable_place_pose() =
+        geometry::ToProto(robot::TopDownToolPose(planned->place_position_m, planned->place_yaw_rad));
   }
   return out;
 }

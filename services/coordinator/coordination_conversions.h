@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "absl/strings/string_view.h"
 #include "common/robot/collision_types.h"
 #include "exs2d/coordination/v1/coordination.pb.h"
 #include "services/coordinator/motion/round_planner.h"
@@ -21,20 +22,32 @@ absl::StatusOr<std::string> FromProto(exs2d::coordination::v1::Planner planner);
 absl::StatusOr<std::vector<robot::BoxObstacle>> FromProto(
     const google::protobuf::RepeatedPtrField<exs2d::common::v1::Box>& boxes, const std::string& field);
 
-// Actions, with the picked and target scene boxes found by geometry: the picked box is the one whose footprint
-// holds the pick position and whose top is within 3 cm of it; the target box the one whose footprint holds the
-// place position.
+// Actions as grounded, without object ids (RoundRequestFromProto adds them from ActionWithObjects). Fields
+// are named `<field_name>[i]<suffix>.…`. INVALID_ARGUMENT naming the field for a missing subtask_id, a bad
+// pose or an object size that is not finite or above 0.5 m.
 absl::StatusOr<std::vector<PickPlaceAction>> FromProto(
     const google::protobuf::RepeatedPtrField<exs2d::common::v1::GroundedAction>& actions,
-    const std::vector<robot::BoxObstacle>& scene_boxes);
+    absl::string_view field_name = "actions", absl::string_view suffix = "");
+
+// What RoundPlanner::PlanRound plans with, from a PlanRound call, the way production and the family-scene
+// tests both reach it: scene boxes are cell::ObstaclesFromScene(scene_objects) followed by `obstacles`;
+// actions are `actions` (no ids) then `grounded_actions` with their pick_object_id / place_object_id as
+// PickPlaceAction::pick_object_id / place_target_id, each id one of scene_objects or obstacles; pipelining
+// candidates get their predicted place (PredictPipelinedPlaces) or are dropped. INVALID_ARGUMENT naming the
+// field for an unknown id, two actions for one subtask, an unknown done or failed id, and what the other
+// conversions refuse.
+absl::StatusOr<RoundRequest> RoundRequestFromProto(const exs2d::coordination::v1::PlanRoundRequest& request);
 
 absl::StatusOr<std::vector<ArmJointState>> FromProto(
     const google::protobuf::RepeatedPtrField<exs2d::common::v1::ArmState>& arms, const std::set<std::string>& excluded);
 
 // `relay_action`: the executed relay leg when action.relay() (its place is the relay point), else null; a
 // relay assignment has relay = true and relay_place_pose = the top-down tool pose at that release.
+// `planned`: the action as planned (its place, predicted for a pipelined one, becomes place_pose); null
+// leaves place_pose unset.
 exs2d::coordination::v1::Assignment ToProto(const ScheduledAction& action,
-                                            const PickPlaceAction* relay_action = nullptr);
+                                            const PickPlaceAction* relay_action = nullptr,
+                                            const PickPlaceAction* planned = nullptr);
 exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory, const ScheduledRound& round);
 
 }  // namespace exs2d::coordinator

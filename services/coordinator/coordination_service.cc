@@ -1,10 +1,10 @@
 #include "services/coordinator/coordination_service.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <chrono>
 #include <set>
-
-#include <spdlog/spdlog.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -14,6 +14,7 @@
 #include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
 #include "services/coordinator/coordination_conversions.h"
+#include "services/coordinator/scheduling/grounding_candidates.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
@@ -77,13 +78,16 @@ grpc::Status CoordinationServiceImpl::ComputeLevels(grpc::ServerContext*, const 
   absl::StatusOr<std::vector<std::vector<std::string>>> levels = domain::ComputeLevels(*subtasks);
   if (!levels.ok()) return Fail(levels.status());
   const std::vector<std::string> done(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
-  absl::StatusOr<std::vector<std::string>> ready = ReadySet(*subtasks, done);
-  if (!ready.ok()) return Fail(ready.status());
+  const std::vector<std::string> failed(request->failed_subtask_ids().begin(),
+                                        request->failed_subtask_ids().end());
+  absl::StatusOr<GroundingCandidates> candidates = FindGroundingCandidates(*subtasks, done, failed);
+  if (!candidates.ok()) return Fail(candidates.status());
   for (const std::vector<std::string>& level : *levels) {
     cv1::Level* out = response->add_levels();
     for (const std::string& id : level) out->add_subtask_ids(id);
   }
-  for (const std::string& id : *ready) response->add_ready_subtask_ids(id);
+  for (const std::string& id : candidates->ready) response->add_ready_subtask_ids(id);
+  for (const std::string& id : candidates->candidates) response->add_grounding_candidate_ids(id);
   if (!subtasks->empty()) {
     absl::StatusOr<RoundsLowerBound> bound = DagLowerBound(*subtasks, done);
     if (!bound.ok()) return Fail(bound.status());
@@ -95,8 +99,8 @@ grpc::Status CoordinationServiceImpl::ComputeLevels(grpc::ServerContext*, const 
 grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, const cv1::PlanRoundRequest* request,
                                                 cv1::PlanRoundResponse* response) {
   const absl::Time start = absl::Now();
-  absl::StatusOr<std::vector<domain::Subtask>> subtasks = domain::FromProto(request->dag(), "dag");
-  if (!subtasks.ok()) return Fail(subtasks.status());
+  absl::StatusOr<RoundRequest> round_request = RoundRequestFromProto(*request);
+  if (!round_request.ok()) return Fail(round_request.status());
   absl::StatusOr<AllocationMode> mode = FromProto(request->allocation_mode());
   if (!mode.ok()) return Fail(mode.status());
   absl::StatusOr<std::string> planner_name = FromProto(request->planner());
@@ -105,27 +109,15 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
     return Fail(absl::InvalidArgumentError(
         absl::StrCat("planning_time_s: must be in [0, ", options_.max_planning_time_s, "] seconds")));
   }
-  absl::StatusOr<std::vector<robot::BoxObstacle>> boxes = FromProto(request->obstacles(), "obstacles");
-  if (!boxes.ok()) return Fail(boxes.status());
-  absl::StatusOr<std::vector<PickPlaceAction>> actions = FromProto(request->actions(), *boxes);
-  if (!actions.ok()) return Fail(actions.status());
-  const std::set<std::string> excluded(request->excluded_arms().begin(), request->excluded_arms().end());
-  absl::StatusOr<std::vector<ArmJointState>> arms = FromProto(request->arms(), excluded);
-  if (!arms.ok()) return Fail(arms.status());
-
+  const std::vector<std::string> failed(request->failed_subtask_ids().begin(),
+                                        request->failed_subtask_ids().end());
   double budget = request->planning_time_s() > 0 ? request->planning_time_s() : options_.planner.joint.timeout_s;
   // The call's deadline bounds planning too: leave a margin for the answer.
   budget = std::min(budget, std::max(0.01, (SecondsLeft(*context) - 0.05) / 4.0));
   absl::StatusOr<const RoundPlanner*> planner = PlannerFor(*mode, *planner_name, budget);
   if (!planner.ok()) return Fail(planner.status());
 
-  RoundRequest round_request;
-  round_request.subtasks = std::move(*subtasks);
-  round_request.done.assign(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
-  round_request.actions = std::move(*actions);
-  round_request.arms = std::move(*arms);
-  round_request.scene_boxes = std::move(*boxes);
-  absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(round_request);
+  absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(*round_request);
   if (!plan.ok()) {
     spdlog::warn("PlanRound failed: {}", std::string(plan.status().message()));
     return Fail(plan.status());
@@ -136,10 +128,15 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   }
 
   double cost = 0.0;
+  std::vector<std::string> done_after = round_request->done;
   for (const ScheduledAction& action : plan->round.actions) {
     auto relay = plan->relay_actions.find(action.subtask_id);
+    auto planned = std::find_if(round_request->actions.begin(), round_request->actions.end(),
+                                [&](const PickPlaceAction& a) { return a.subtask_id == action.subtask_id; });
     *response->add_assignments() =
-        ToProto(action, action.relay() && relay != plan->relay_actions.end() ? &relay->second : nullptr);
+        ToProto(action, action.relay() && relay != plan->relay_actions.end() ? &relay->second : nullptr,
+                planned != round_request->actions.end() ? &*planned : nullptr);
+    if (!action.relay()) done_after.push_back(action.subtask_id);
     cost += action.cost_m;
     if (action.relay() && relay != plan->relay_actions.end()) {
       spdlog::info("PlanRound: relay leg of {} on {} to ({:.3f}, {:.3f}, {:.3f})", action.subtask_id, action.arm,
@@ -153,6 +150,10 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   response->set_rounds_lower_bound(static_cast<uint32_t>(plan->lower_bound.with_pipelining()));
   response->set_scheduled_rounds_remaining(static_cast<uint32_t>(plan->planned_rounds));
   response->set_cost_m(cost);
+  absl::StatusOr<GroundingCandidates> next =
+      FindGroundingCandidates(round_request->subtasks, done_after, failed);
+  if (!next.ok()) return Fail(next.status());
+  for (const std::string& id : next->candidates) response->add_next_grounding_candidate_ids(id);
   cv1::PlanStats* stats = response->mutable_stats();
   stats->set_candidates_tried(static_cast<uint32_t>(plan->rejected_pairs.size() + 1));
   stats->set_candidates_infeasible(static_cast<uint32_t>(plan->rejected_pairs.size()));
@@ -168,7 +169,7 @@ grpc::Status CoordinationServiceImpl::PlanSchedule(grpc::ServerContext*, const c
   if (!mode.ok()) return Fail(mode.status());
   const std::vector<std::string> done(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
   const std::set<std::string> done_set(done.begin(), done.end());
-  absl::StatusOr<std::vector<PickPlaceAction>> actions = FromProto(request->actions(), {});
+  absl::StatusOr<std::vector<PickPlaceAction>> actions = FromProto(request->actions());
   if (!actions.ok()) return Fail(actions.status());
   absl::StatusOr<std::vector<ArmJointState>> arms = FromProto(request->arms(), {});
   if (!arms.ok()) return Fail(arms.status());

@@ -1,7 +1,8 @@
 // The gRPC adapter of exs2d.coordination.v1.CoordinationService over the scheduler (scheduling/) and the
-// round planner (motion/). Converts, resolves which scene box each action picks and places into (by geometry,
-// so scene ids from different observations need not agree), and maps the request's allocation mode and planner
-// to a RoundPlanner (one per combination, built on first use and kept).
+// round planner (motion/). Converts (RoundRequestFromProto: obstacles from the scene objects, the grounder's
+// object ids, predicted places of pipelined subtasks), answers which subtasks to ground now and next
+// (FindGroundingCandidates), and maps the request's allocation mode and planner to a RoundPlanner (one per
+// combination, built on first use and kept).
 //
 // Thread-safety: RoundPlanner::PlanRound is const and thread-safe; the planner cache is guarded.
 #ifndef EXS2D_SERVICES_COORDINATOR_COORDINATION_SERVICE_H_

@@ -41,20 +41,6 @@ bool SameObjectKind(const common::ObjectRef& ref, const common::SceneObject& obj
   return true;
 }
 
-// The subtask whose pick object is the target of `successor` (stacking on a block that is being placed).
-const common::Subtask* TargetProducer(const common::SubtaskDag& dag, const common::Subtask& successor) {
-  for (const common::Subtask& other : dag.subtasks()) {
-    if (other.id() == successor.id()) continue;
-    const common::ObjectRef& target = successor.target();
-    const common::ObjectRef& picked = other.pick();
-    const bool same_id = !target.object_id().empty() && target.object_id() == picked.object_id();
-    const bool same_kind = target.category() == picked.category() && target.color() == picked.color() &&
-                           target.label() == picked.label() && target.category() != common::OBJECT_CATEGORY_UNSPECIFIED;
-    if (same_id || same_kind) return &other;
-  }
-  return nullptr;
-}
-
 constexpr int kThumbnailWidth = 320;
 
 // A JPEG of the color image at most kThumbnailWidth wide. A JPEG frame at least twice that wide is decoded
@@ -175,7 +161,7 @@ void TaskRunner::StopArms(const std::string& reason) {
   }
 }
 
-absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common::Subtask*>& speculate) {
+absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>& speculate) {
   // Calls still running on the previous observation are joined first: the new one replaces it.
   speculative_.clear();
   unused_groundings_.clear();
@@ -234,8 +220,9 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<const common:
   // observation_id, so these calls send only the id and skip the heightmap. They run alongside verification,
   // ComputeLevels and ListArms.
   if (config_.speculative_grounding) {
-    for (const common::Subtask* s : speculate) {
-      speculative_[s->id()] = SpeculativeGrounding{*s, StartGrounding(*s)};
+    for (const std::string& id : speculate) {
+      const common::Subtask* s = FindSubtask(id);
+      if (s != nullptr) speculative_[id] = SpeculativeGrounding{*s, StartGrounding(*s)};
     }
   }
   scene_ = std::move(*described.second.mutable_scene());
@@ -290,41 +277,6 @@ absl::Status TaskRunner::Generate(bool replanned) {
   return Emit(std::move(event));
 }
 
-std::set<std::string> TaskRunner::LocalReadySet(const std::set<std::string>& done) const {
-  std::set<std::string> ready;
-  for (const common::Subtask& s : dag_.subtasks()) {
-    auto p = progress_.find(s.id());
-    if (done.count(s.id()) != 0 || (p != progress_.end() && p->second.failed)) continue;
-    if (std::all_of(s.predecessors().begin(), s.predecessors().end(),
-                    [&](const std::string& id) { return done.count(id) != 0; })) {
-      ready.insert(s.id());
-    }
-  }
-  return ready;
-}
-
-std::vector<const common::Subtask*> TaskRunner::GroundingCandidates(const std::set<std::string>& done,
-                                                                   const std::set<std::string>& ready) const {
-  std::vector<const common::Subtask*> candidates;
-  for (const common::Subtask& s : dag_.subtasks()) {
-    auto p = progress_.find(s.id());
-    if (done.count(s.id()) != 0 || (p != progress_.end() && p->second.failed)) continue;
-    // Pipelining candidates: a not-done subtask whose only unmet predecessor is a ready one.
-    int unmet_ready = 0;
-    bool other_unmet = false;
-    for (const std::string& id : s.predecessors()) {
-      if (done.count(id) != 0) continue;
-      if (ready.count(id) != 0) {
-        ++unmet_ready;
-      } else {
-        other_unmet = true;
-      }
-    }
-    if (ready.count(s.id()) != 0 || (unmet_ready == 1 && !other_unmet)) candidates.push_back(&s);
-  }
-  return candidates;
-}
-
 std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const common::Subtask& subtask) const {
   // Everything the call reads is captured by value: it may outlive this round's loop state.
   return std::async(std::launch::async, [this, observation = observation_, observation_id = observation_id_,
@@ -359,14 +311,19 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
 }
 
 absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
-                                       std::vector<common::GroundedAction>* actions) {
+                                       const std::vector<std::string>& candidates,
+                                       std::vector<coordination::ActionWithObjects>* actions) {
   const absl::Time start = absl::Now();
-  std::set<std::string> done;
-  for (const auto& [id, p] : progress_) {
-    if (p.done) done.insert(id);
-  }
   const std::set<std::string> ready_set(ready.begin(), ready.end());
-  const std::vector<const common::Subtask*> to_ground = GroundingCandidates(done, ready_set);
+  std::vector<const common::Subtask*> to_ground;
+  for (const std::string& id : candidates) {
+    const common::Subtask* s = FindSubtask(id);
+    if (s == nullptr) {
+      return absl::InternalError(
+          absl::StrCat(deps_.coordinator_name, ": grounding candidate ", id, " is not in the plan"));
+    }
+    to_ground.push_back(s);
+  }
 
   // Reuse a call started on this very observation for the same subtask; start the others now. The channel is
   // round-robin over every grounding replica.
@@ -383,7 +340,7 @@ absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
   for (auto& [id, unused] : speculative_) unused_groundings_.push_back(std::move(unused.outcome));
   speculative_.clear();
 
-  std::map<std::string, common::GroundedAction> grounded;
+  std::map<std::string, coordination::ActionWithObjects> grounded;
   absl::Status first_error;
   for (size_t i = 0; i < futures.size(); ++i) {
     GroundingOutcome outcome = futures[i].get();
@@ -399,30 +356,30 @@ absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
       }
       continue;
     }
-    grounded[s.id()] = outcome.response.action();
-    grounded[s.id()].set_subtask_id(s.id());
+    // The grounder's scene ids of the picked object and its target travel with the action.
+    coordination::ActionWithObjects& action = grounded[s.id()];
+    *action.mutable_action() = std::move(*outcome.response.mutable_action());
+    action.mutable_action()->set_subtask_id(s.id());
+    action.set_pick_object_id(outcome.response.pick_mask().object_id());
+    action.set_place_object_id(outcome.response.place_mask().object_id());
   }
   AddStage("ground", absl::Now() - start);
   if (!first_error.ok()) return first_error;
 
+  // Pipelined successors go as grounded: the coordinator predicts where one that stacks on a moving object
+  // ends (Assignment.place_pose).
   for (const common::Subtask* s : to_ground) {
     auto it = grounded.find(s->id());
-    if (it == grounded.end()) continue;
-    if (ready_set.count(s->id()) == 0) {
-      // A pipelined successor stacks on an object that is still moving: its place is predicted from the
-      // predecessor's place (raised by that object's height), not from the current observation.
-      const common::Subtask* producer = TargetProducer(dag_, *s);
-      if (producer == nullptr) continue;
-      auto producer_action = grounded.find(producer->id());
-      if (producer_action == grounded.end()) continue;
-      common::Pose place = producer_action->second.place_pose();
-      place.mutable_position_m()->set_z(place.position_m().z() + producer_action->second.object_height_m());
-      *it->second.mutable_place_pose() = place;
-      it->second.set_place_yaw_rad(producer_action->second.place_yaw_rad());
-    }
-    actions->push_back(it->second);
+    if (it != grounded.end()) actions->push_back(it->second);
   }
   return absl::OkStatus();
+}
+
+const common::Subtask* TaskRunner::FindSubtask(const std::string& id) const {
+  for (const common::Subtask& s : dag_.subtasks()) {
+    if (s.id() == id) return &s;
+  }
+  return nullptr;
 }
 
 absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& plan, uint32_t round,
@@ -520,14 +477,6 @@ absl::Status TaskRunner::DropArm(const std::string& arm, const std::string& reas
   return Emit(std::move(event));
 }
 
-std::vector<const common::Subtask*> TaskRunner::ExpectedGroundings(const std::set<std::string>& also_done) const {
-  std::set<std::string> done = also_done;
-  for (const auto& [id, p] : progress_) {
-    if (p.done) done.insert(id);
-  }
-  return GroundingCandidates(done, LocalReadySet(done));
-}
-
 bool TaskRunner::AnyObjectNear(double x, double y) const {
   return std::any_of(scene_.objects().begin(), scene_.objects().end(), [&](const common::SceneObject& object) {
     return object.category() != common::OBJECT_CATEGORY_ZONE &&
@@ -611,6 +560,43 @@ absl::Status TaskRunner::Run() {
 }
 
 absl::Status TaskRunner::RunLoop() {
+  RETURN_IF_ERROR(SetUp());
+  const v1::TaskOptions& options = task_.request().options();
+  LoopLimits limits;
+  limits.max_rounds = options.max_rounds() > 0 ? options.max_rounds() : config_.default_max_rounds;
+  limits.max_retries = options.max_retries_per_subtask() > 0 ? options.max_retries_per_subtask()
+                                                             : config_.default_max_retries_per_subtask;
+  limits.allocation = options.mode() == v1::EXECUTION_MODE_SEQUENTIAL
+                          ? coordination::ALLOCATION_MODE_SEQUENTIAL
+                          : options.allocation_mode();
+  uint32_t rounds = 0;
+  while (true) {
+    RETURN_IF_ERROR(CheckCancelled());
+    RoundState round;
+    round.number = rounds;
+    RETURN_IF_ERROR(FindReady(&round));
+    if (round.ready.empty()) break;  // Everything done, or what is left waits on failed subtasks.
+    // Round limit: the task ends FAILED on its own terms (not every subtask done).
+    if (rounds >= limits.max_rounds) return absl::OkStatus();
+    // The arms' states are needed for the plan only, but asking now overlaps the call with grounding.
+    std::future<ListArmsOutcome> arms = StartListArms();
+    ASSIGN_OR_RETURN(bool grounded, Ground(limits, &round));
+    if (!grounded) continue;
+    ASSIGN_OR_RETURN(bool settled, SettleWithoutMotion(round));
+    ListArmsOutcome listed = arms.get();
+    if (settled) continue;
+    RETURN_IF_ERROR(DropFaultedArms(listed, &round));
+    ASSIGN_OR_RETURN(bool planned, Plan(limits, &round));
+    if (!planned) continue;
+    rounds = ++round.number;
+    RETURN_IF_ERROR(Execute(&round));
+    RETURN_IF_ERROR(Verify(limits, round));
+    RETURN_IF_ERROR(ReplanIfSceneChanged());
+  }
+  return absl::OkStatus();
+}
+
+absl::Status TaskRunner::SetUp() {
   // Simulated episode: a world of its own, reset to the episode.
   if (task_.request().has_sim_episode()) {
     if (!simulated_cell_) {
@@ -651,287 +637,288 @@ absl::Status TaskRunner::RunLoop() {
   RETURN_IF_ERROR(CheckCancelled());
   RETURN_IF_ERROR(Observe(0));
   RETURN_IF_ERROR(CheckCancelled());
-  RETURN_IF_ERROR(Generate(/*replanned=*/false));
+  return Generate(/*replanned=*/false);
+}
 
-  const v1::TaskOptions& options = task_.request().options();
-  const uint32_t max_rounds = options.max_rounds() > 0 ? options.max_rounds() : config_.default_max_rounds;
-  const uint32_t max_retries =
-      options.max_retries_per_subtask() > 0 ? options.max_retries_per_subtask() : config_.default_max_retries_per_subtask;
-  coordination::AllocationMode allocation = options.allocation_mode();
-  if (options.mode() == v1::EXECUTION_MODE_SEQUENTIAL) allocation = coordination::ALLOCATION_MODE_SEQUENTIAL;
+absl::Status TaskRunner::FindReady(RoundState* round) {
+  for (const auto& [id, p] : progress_) {
+    if (p.done) round->done_ids.push_back(id);
+    if (p.failed) round->failed_ids.push_back(id);
+  }
+  coordination::ComputeLevelsRequest request;
+  *request.mutable_dag() = dag_;
+  for (const std::string& id : round->done_ids) request.add_done_subtask_ids(id);
+  for (const std::string& id : round->failed_ids) request.add_failed_subtask_ids(id);
+  coordination::ComputeLevelsResponse levels;
+  const absl::Time start = absl::Now();
+  RETURN_IF_ERROR(
+      Dependency(deps_.coordinator_name,
+                 deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(), request, &levels)));
+  AddStage("plan", absl::Now() - start);
+  // Failed subtasks are neither ready nor candidates (the coordinator leaves them out).
+  round->ready.assign(levels.ready_subtask_ids().begin(), levels.ready_subtask_ids().end());
+  round->candidates.assign(levels.grounding_candidate_ids().begin(), levels.grounding_candidate_ids().end());
+  return absl::OkStatus();
+}
+
+std::future<TaskRunner::ListArmsOutcome> TaskRunner::StartListArms() const {
+  return std::async(std::launch::async, [this, timeout = config_.capture_timeout, world = world_id_] {
+    arm::ListArmsRequest request;
+    request.set_world_id(world);
+    ListArmsOutcome out;
+    out.status = deps_.arm_gateway->ListArms(Context(timeout).get(), request, &out.response);
+    return out;
+  });
+}
+
+absl::StatusOr<bool> TaskRunner::Ground(const LoopLimits& limits, RoundState* round) {
+  absl::Status grounded = GroundActions(round->ready, round->candidates, &round->actions);
+  if (absl::IsUnavailable(grounded)) return grounded;
+  if (grounded.ok()) return true;
+  // A ready subtask could not be grounded on this observation (e.g. its object is hidden): count an attempt
+  // for each ready subtask without an action, then look again (or go on with those that have one).
+  std::set<std::string> have;
+  for (const auto& action : round->actions) have.insert(action.action().subtask_id());
+  for (const std::string& id : round->ready) {
+    if (have.count(id) != 0) continue;
+    RETURN_IF_ERROR(RecordFailedAttempt(id, std::string(grounded.message()), limits.max_retries).status());
+  }
+  if (!have.empty()) return true;
+  RETURN_IF_ERROR(Observe(round->number, round->candidates));
+  return false;
+}
+
+absl::StatusOr<bool> TaskRunner::SettleWithoutMotion(const RoundState& round) {
+  bool settled = false;
   auto* metrics = task_.mutable_metrics();
-
-  uint32_t round = 0;
-  while (true) {
-    RETURN_IF_ERROR(CheckCancelled());
-    std::vector<std::string> done_ids;
-    for (const auto& [id, p] : progress_) {
-      if (p.done) done_ids.push_back(id);
-    }
-    coordination::ComputeLevelsRequest levels_request;
-    *levels_request.mutable_dag() = dag_;
-    for (const std::string& id : done_ids) levels_request.add_done_subtask_ids(id);
-    coordination::ComputeLevelsResponse levels;
-    const absl::Time levels_start = absl::Now();
-    RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
-                               deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(),
-                                                                levels_request, &levels)));
-    AddStage("plan", absl::Now() - levels_start);
-    std::vector<std::string> ready;
-    for (const std::string& id : levels.ready_subtask_ids()) {
-      if (!progress_[id].failed) ready.push_back(id);
-    }
-    if (ready.empty()) break;  // Everything done, or what is left waits on failed subtasks.
-    if (round >= max_rounds) {
-      return absl::OkStatus();  // Round limit: the task ends FAILED on its own terms (not every subtask done).
-    }
-
-    // The arms' states are needed for the plan only, but asking now overlaps the call with grounding.
-    std::future<std::pair<grpc::Status, arm::ListArmsResponse>> arms_future =
-        std::async(std::launch::async, [this, timeout = config_.capture_timeout, world = world_id_] {
-          arm::ListArmsRequest list_request;
-          list_request.set_world_id(world);
-          std::pair<grpc::Status, arm::ListArmsResponse> out;
-          out.first = deps_.arm_gateway->ListArms(Context(timeout).get(), list_request, &out.second);
-          return out;
-        });
-    std::vector<common::GroundedAction> actions;
-    absl::Status grounded = GroundActions(ready, &actions);
-    if (absl::IsUnavailable(grounded)) return grounded;
-    if (!grounded.ok()) {
-      // A ready subtask could not be grounded on this observation (e.g. its object is hidden): count an
-      // attempt for each ready subtask without an action, then look again.
-      std::set<std::string> have;
-      for (const auto& action : actions) have.insert(action.subtask_id());
-      for (const std::string& id : ready) {
-        if (have.count(id) != 0) continue;
-        RETURN_IF_ERROR(RecordFailedAttempt(id, std::string(grounded.message()), max_retries).status());
-      }
-      if (have.empty()) {
-        RETURN_IF_ERROR(Observe(round, ExpectedGroundings({})));
-        continue;
-      }
-    }
-
-    // A ready subtask whose object already lies at its target needs no motion.
-    bool settled_without_motion = false;
-    for (const common::GroundedAction& action : actions) {
-      if (std::find(ready.begin(), ready.end(), action.subtask_id()) == ready.end()) continue;
-      const double dx = action.pick_pose().position_m().x() - action.place_pose().position_m().x();
-      const double dy = action.pick_pose().position_m().y() - action.place_pose().position_m().y();
-      if (std::hypot(dx, dy) <= 0.5 * config_.verify_tolerance_m) {
-        SubtaskProgress& p = progress_[action.subtask_id()];
-        p.done = true;
-        p.place_x_m = action.place_pose().position_m().x();
-        p.place_y_m = action.place_pose().position_m().y();
-        metrics->set_subtasks_done(metrics->subtasks_done() + 1);
-        v1::TaskEvent event;
-        event.mutable_subtask_done()->set_subtask_id(action.subtask_id());
-        event.mutable_subtask_done()->set_round(round);
-        RETURN_IF_ERROR(Emit(std::move(event)));
-        settled_without_motion = true;
-      }
-    }
-    std::pair<grpc::Status, arm::ListArmsResponse> listed = arms_future.get();
-    if (settled_without_motion) continue;
-
-    // Plan the round. An arm the gateway reports faulted is dropped before it is planned for.
-    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name, listed.first));
-    const arm::ListArmsResponse& arms = listed.second;
-    for (const common::ArmState& state : arms.arms()) {
-      if (state.fault().faulted()) {
-        RETURN_IF_ERROR(DropArm(state.name(), state.fault().reason().empty() ? "arm reported faulted"
-                                                                             : state.fault().reason()));
-      }
-    }
-    if (!arms.arms().empty() && excluded_arms_.size() >= static_cast<size_t>(arms.arms_size())) {
-      return absl::FailedPreconditionError("every arm of the cell is faulted");
-    }
-    coordination::PlanRoundRequest plan_request;
-    *plan_request.mutable_dag() = dag_;
-    for (const std::string& id : done_ids) plan_request.add_done_subtask_ids(id);
-    for (const common::GroundedAction& action : actions) *plan_request.add_actions() = action;
-    *plan_request.mutable_arms() = arms.arms();
-    for (const std::string& name : excluded_arms_) plan_request.add_excluded_arms(name);
-    for (const common::SceneObject& object : scene_.objects()) {
-      // Zones and kit holes are flat markings on the table: nothing to collide with.
-      if (object.category() == common::OBJECT_CATEGORY_ZONE || object.category() == common::OBJECT_CATEGORY_KIT_HOLE) {
-        continue;
-      }
-      common::Box* box = plan_request.add_obstacles();
-      box->set_id(object.id());
-      box->mutable_pose()->set_frame("world");
-      box->mutable_pose()->mutable_position_m()->set_x(object.pose().x_m());
-      box->mutable_pose()->mutable_position_m()->set_y(object.pose().y_m());
-      box->mutable_pose()->mutable_position_m()->set_z(object.top_height_m() - object.size_m().z() / 2.0);
-      box->mutable_pose()->mutable_orientation()->set_w(std::cos(object.pose().yaw_rad() / 2.0));
-      box->mutable_pose()->mutable_orientation()->set_z(std::sin(object.pose().yaw_rad() / 2.0));
-      *box->mutable_size_m() = object.size_m();
-    }
-    plan_request.set_allocation_mode(allocation);
-    plan_request.set_planner(options.planner());
-    coordination::PlanRoundResponse plan;
-    absl::Time plan_start = absl::Now();
-    absl::Status planned = Dependency(
-        deps_.coordinator_name, deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
-    if (!planned.ok() && !absl::IsUnavailable(planned) && allocation != coordination::ALLOCATION_MODE_SEQUENTIAL) {
-      // No pair and no single action could be planned on this observation: try one arm at a time.
-      spdlog::warn("round planning failed ({}); retrying with one arm", std::string(planned.message()));
-      plan_request.set_allocation_mode(coordination::ALLOCATION_MODE_SEQUENTIAL);
-      plan.Clear();
-      planned = Dependency(deps_.coordinator_name,
-                           deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), plan_request, &plan));
-    }
-    AddStage("plan", absl::Now() - plan_start);
-    recording::Record(task_.task_id(), "/round/planned", plan);
-    if (absl::IsUnavailable(planned)) return planned;
-    if (!planned.ok()) {
-      // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
-      // and the next round looks again.
-      bool any_left = false;
-      for (const std::string& id : ready) {
-        ASSIGN_OR_RETURN(bool retried, RecordFailedAttempt(id, std::string(planned.message()), max_retries));
-        any_left = any_left || retried;
-      }
-      if (any_left) RETURN_IF_ERROR(Observe(round, ExpectedGroundings({})));
-      continue;
-    }
-    if (plan.assignments_size() == 0) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(ready, ", "),
-                       plan.fallback_reason().empty() ? "" : absl::StrCat(": ", plan.fallback_reason())));
-    }
-    for (const coordination::Assignment& assignment : plan.assignments()) {
-      if (excluded_arms_.count(assignment.arm()) != 0) {
-        // Never move an arm that was dropped, whatever the plan says.
-        return absl::InternalError(absl::StrCat(deps_.coordinator_name, ": planned subtask ",
-                                                assignment.subtask_id(), " for excluded arm ", assignment.arm()));
-      }
-    }
-    ++round;
-    metrics->set_rounds(round);
-    metrics->set_cost_m(metrics->cost_m() + plan.cost_m());
-    {
+  for (const coordination::ActionWithObjects& grounded : round.actions) {
+    const common::GroundedAction& action = grounded.action();
+    if (std::find(round.ready.begin(), round.ready.end(), action.subtask_id()) == round.ready.end()) continue;
+    const double dx = action.pick_pose().position_m().x() - action.place_pose().position_m().x();
+    const double dy = action.pick_pose().position_m().y() - action.place_pose().position_m().y();
+    if (std::hypot(dx, dy) <= 0.5 * config_.verify_tolerance_m) {
+      SubtaskProgress& p = progress_[action.subtask_id()];
+      p.done = true;
+      p.place_x_m = action.place_pose().position_m().x();
+      p.place_y_m = action.place_pose().position_m().y();
+      metrics->set_subtasks_done(metrics->subtasks_done() + 1);
       v1::TaskEvent event;
-      auto* planned_event = event.mutable_round_planned();
-      planned_event->set_round(round);
-      *planned_event->mutable_assignments() = plan.assignments();
-      planned_event->set_single_arm_fallback(plan.single_arm_fallback());
-      planned_event->set_fallback_reason(plan.fallback_reason());
-      planned_event->set_rounds_lower_bound(plan.rounds_lower_bound());
-      planned_event->set_duration_s(plan.trajectory().duration_s());
+      event.mutable_subtask_done()->set_subtask_id(action.subtask_id());
+      event.mutable_subtask_done()->set_round(round.number);
       RETURN_IF_ERROR(Emit(std::move(event)));
-    }
-
-    arm::RoundResult result;
-    RETURN_IF_ERROR(ExecuteRound(plan, round, &result));
-    metrics->set_motion_time_s(metrics->motion_time_s() + result.motion_time_s());
-    std::map<std::string, std::string> faulted;  // arm -> reason, this round
-    {
-      v1::TaskEvent event;
-      auto* executed = event.mutable_round_executed();
-      executed->set_round(round);
-      executed->set_motion_time_s(result.motion_time_s());
-      for (const arm::ArmRoundResult& arm_result : result.arms()) {
-        v1::ArmRoundOutcome* outcome = executed->add_arms();
-        outcome->set_arm(arm_result.arm());
-        outcome->set_outcome(arm_result.outcome());
-        outcome->set_reason(arm_result.reason());
-        for (const coordination::Assignment& a : plan.assignments()) {
-          if (a.arm() == arm_result.arm()) outcome->set_subtask_id(a.subtask_id());
-        }
-        if (arm_result.outcome() == arm::ARM_OUTCOME_FAULTED) faulted[arm_result.arm()] = arm_result.reason();
-      }
-      RETURN_IF_ERROR(Emit(std::move(event)));
-    }
-    for (const auto& [name, reason] : faulted) RETURN_IF_ERROR(DropArm(name, reason));
-    if (excluded_arms_.size() >= static_cast<size_t>(arms.arms_size())) {
-      return absl::FailedPreconditionError("every arm of the cell is faulted");
-    }
-
-    // Closed loop: observe again and verify each subtask of the round on the new scene. Grounding for what
-    // should be ready next starts with the description; it assumes every completed final leg succeeded.
-    std::set<std::string> expected_done;
-    for (const coordination::Assignment& assignment : plan.assignments()) {
-      if (!assignment.relay() && faulted.count(assignment.arm()) == 0) expected_done.insert(assignment.subtask_id());
-    }
-    RETURN_IF_ERROR(Observe(round, ExpectedGroundings(expected_done)));
-    std::map<std::string, const common::GroundedAction*> action_of;
-    for (const common::GroundedAction& action : actions) action_of[action.subtask_id()] = &action;
-    for (const coordination::Assignment& assignment : plan.assignments()) {
-      const common::Subtask* s = nullptr;
-      for (const common::Subtask& candidate : dag_.subtasks()) {
-        if (candidate.id() == assignment.subtask_id()) s = &candidate;
-      }
-      if (s == nullptr || action_of.count(s->id()) == 0) continue;
-      auto fault = faulted.find(assignment.arm());
-      const bool arm_faulted = fault != faulted.end();
-      if (assignment.relay()) {
-        // A handoff leg: the object should now wait at the relay point for the other arm. The subtask stays
-        // pending either way; only a missed relay point is a failed attempt.
-        const common::Pose& relay = assignment.relay_place_pose();
-        if (!arm_faulted && ObjectNear(s->pick(), relay.position_m().x(), relay.position_m().y())) {
-          spdlog::info("subtask {}: relay leg by arm {} done; the other arm finishes it", s->id(), assignment.arm());
-          continue;
-        }
-        RETURN_IF_ERROR(RecordFailedAttempt(
-                            s->id(),
-                            arm_faulted ? absl::StrCat("arm ", assignment.arm(), " faulted on the relay leg: ",
-                                                       fault->second)
-                                        : "object not at its relay point after the round",
-                            max_retries, /*counts_toward_limit=*/!arm_faulted)
-                            .status());
-        continue;
-      }
-      const common::Pose& place = action_of[s->id()]->place_pose();
-      SubtaskProgress& p = progress_[s->id()];
-      v1::TaskEvent event;
-      // Placed where planned, or placed and then covered (a block under the next block of a stack is not
-      // visible: its place then holds another object). Not after a fault: the arm froze over the scene and
-      // may hide the object it dropped, so only the object itself at its place counts.
-      const double px = place.position_m().x();
-      const double py = place.position_m().y();
-      if (ObjectNear(s->pick(), px, py) || (!arm_faulted && !ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
-        p.done = true;
-        p.arm = assignment.arm();
-        p.place_x_m = place.position_m().x();
-        p.place_y_m = place.position_m().y();
-        metrics->set_subtasks_done(metrics->subtasks_done() + 1);
-        event.mutable_subtask_done()->set_subtask_id(s->id());
-        event.mutable_subtask_done()->set_round(round);
-        event.mutable_subtask_done()->set_arm(assignment.arm());
-        RETURN_IF_ERROR(Emit(std::move(event)));
-      } else if (arm_faulted) {
-        // Not the subtask's failure: it is grounded again on this observation and given to another arm.
-        RETURN_IF_ERROR(RecordFailedAttempt(s->id(), absl::StrCat("arm ", assignment.arm(), " faulted: ", fault->second),
-                                            max_retries, /*counts_toward_limit=*/false)
-                            .status());
-      } else {
-        RETURN_IF_ERROR(
-            RecordFailedAttempt(s->id(), "object not at its target after the round", max_retries).status());
-      }
-    }
-
-    // Does the scene still match the plan? A done subtask's object that left its place, or a pending
-    // subtask's object that vanished, asks for new subtasks.
-    std::vector<std::string> mismatches;
-    for (const common::Subtask& s : dag_.subtasks()) {
-      const SubtaskProgress& p = progress_[s.id()];
-      if (p.done && ObjectPresent(s.pick()) && !ObjectNear(s.pick(), p.place_x_m, p.place_y_m)) {
-        mismatches.push_back(absl::StrCat(s.id(), " undone"));
-      } else if (!p.done && !p.failed && !ObjectPresent(s.pick())) {
-        mismatches.push_back(absl::StrCat(s.id(), " object missing"));
-      }
-    }
-    if (!mismatches.empty() && replans_ < config_.max_replans) {
-      ++replans_;
-      spdlog::info("scene no longer matches the plan ({}); generating new subtasks", absl::StrJoin(mismatches, ", "));
-      RETURN_IF_ERROR(Generate(/*replanned=*/true));
-      // The new plan starts from the observed scene: what is already in place completes without motion.
-      metrics->set_subtasks_done(0);
-      metrics->set_subtasks_failed(0);
+      settled = true;
     }
   }
+  return settled;
+}
+
+absl::Status TaskRunner::DropFaultedArms(const ListArmsOutcome& listed, RoundState* round) {
+  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name, listed.status));
+  round->arms = listed.response;
+  for (const common::ArmState& state : round->arms.arms()) {
+    if (state.fault().faulted()) {
+      RETURN_IF_ERROR(DropArm(
+          state.name(), state.fault().reason().empty() ? "arm reported faulted" : state.fault().reason()));
+    }
+  }
+  if (!round->arms.arms().empty() && excluded_arms_.size() >= static_cast<size_t>(round->arms.arms_size())) {
+    return absl::FailedPreconditionError("every arm of the cell is faulted");
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* round) {
+  coordination::PlanRoundRequest request;
+  *request.mutable_dag() = dag_;
+  for (const std::string& id : round->done_ids) request.add_done_subtask_ids(id);
+  for (const coordination::ActionWithObjects& action : round->actions)
+    *request.add_grounded_actions() = action;
+  *request.mutable_arms() = round->arms.arms();
+  for (const std::string& name : excluded_arms_) request.add_excluded_arms(name);
+  for (const std::string& id : round->failed_ids) request.add_failed_subtask_ids(id);
+  // The coordinator derives the obstacles from the scene itself (cell::ObstaclesFromScene).
+  *request.mutable_scene_objects() = scene_.objects();
+  request.set_allocation_mode(limits.allocation);
+  request.set_planner(task_.request().options().planner());
+  const absl::Time start = absl::Now();
+  // No retry here: PlanRound itself falls back from pairs to single actions.
+  const absl::Status planned =
+      Dependency(deps_.coordinator_name,
+                 deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), request, &round->plan));
+  AddStage("plan", absl::Now() - start);
+  recording::Record(task_.task_id(), "/round/planned", round->plan);
+  if (absl::IsUnavailable(planned)) return planned;
+  if (!planned.ok()) {
+    // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
+    // and the next round looks again.
+    bool any_left = false;
+    for (const std::string& id : round->ready) {
+      ASSIGN_OR_RETURN(bool retried,
+                       RecordFailedAttempt(id, std::string(planned.message()), limits.max_retries));
+      any_left = any_left || retried;
+    }
+    if (any_left) RETURN_IF_ERROR(Observe(round->number, round->candidates));
+    return false;
+  }
+  const coordination::PlanRoundResponse& plan = round->plan;
+  if (plan.assignments_size() == 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(round->ready, ", "),
+                     plan.fallback_reason().empty() ? "" : absl::StrCat(": ", plan.fallback_reason())));
+  }
+  for (const coordination::Assignment& assignment : plan.assignments()) {
+    if (excluded_arms_.count(assignment.arm()) != 0) {
+      // Never move an arm that was dropped, whatever the plan says.
+      return absl::InternalError(absl::StrCat(deps_.coordinator_name, ": planned subtask ",
+                                              assignment.subtask_id(), " for excluded arm ",
+                                              assignment.arm()));
+    }
+  }
+  return true;
+}
+
+absl::Status TaskRunner::Execute(RoundState* round) {
+  const coordination::PlanRoundResponse& plan = round->plan;
+  auto* metrics = task_.mutable_metrics();
+  metrics->set_rounds(round->number);
+  metrics->set_cost_m(metrics->cost_m() + plan.cost_m());
+  {
+    v1::TaskEvent event;
+    auto* planned_event = event.mutable_round_planned();
+    planned_event->set_round(round->number);
+    *planned_event->mutable_assignments() = plan.assignments();
+    planned_event->set_single_arm_fallback(plan.single_arm_fallback());
+    planned_event->set_fallback_reason(plan.fallback_reason());
+    planned_event->set_rounds_lower_bound(plan.rounds_lower_bound());
+    planned_event->set_duration_s(plan.trajectory().duration_s());
+    RETURN_IF_ERROR(Emit(std::move(event)));
+  }
+
+  arm::RoundResult& result = round->result;
+  RETURN_IF_ERROR(ExecuteRound(plan, round->number, &result));
+  metrics->set_motion_time_s(metrics->motion_time_s() + result.motion_time_s());
+  {
+    v1::TaskEvent event;
+    auto* executed = event.mutable_round_executed();
+    executed->set_round(round->number);
+    executed->set_motion_time_s(result.motion_time_s());
+    for (const arm::ArmRoundResult& arm_result : result.arms()) {
+      v1::ArmRoundOutcome* outcome = executed->add_arms();
+      outcome->set_arm(arm_result.arm());
+      outcome->set_outcome(arm_result.outcome());
+      outcome->set_reason(arm_result.reason());
+      for (const coordination::Assignment& a : plan.assignments()) {
+        if (a.arm() == arm_result.arm()) outcome->set_subtask_id(a.subtask_id());
+      }
+      if (arm_result.outcome() == arm::ARM_OUTCOME_FAULTED)
+        round->faulted[arm_result.arm()] = arm_result.reason();
+    }
+    RETURN_IF_ERROR(Emit(std::move(event)));
+  }
+  for (const auto& [name, reason] : round->faulted) RETURN_IF_ERROR(DropArm(name, reason));
+  if (excluded_arms_.size() >= static_cast<size_t>(round->arms.arms_size())) {
+    return absl::FailedPreconditionError("every arm of the cell is faulted");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& round) {
+  const coordination::PlanRoundResponse& plan = round.plan;
+  const std::map<std::string, std::string>& faulted = round.faulted;
+  auto* metrics = task_.mutable_metrics();
+  // Closed loop: observe again and verify each subtask of the round on the new scene. Grounding for what
+  // should be ready next starts with the description; it assumes every completed final leg succeeded. After a
+  // fault the faulted arm's subtask is still to do: speculate on this round's candidates instead.
+  const std::vector<std::string> next_candidates =
+      faulted.empty() ? std::vector<std::string>(plan.next_grounding_candidate_ids().begin(),
+                                                 plan.next_grounding_candidate_ids().end())
+                      : round.candidates;
+  RETURN_IF_ERROR(Observe(round.number, next_candidates));
+  std::set<std::string> grounded;
+  for (const coordination::ActionWithObjects& action : round.actions)
+    grounded.insert(action.action().subtask_id());
+  for (const coordination::Assignment& assignment : plan.assignments()) {
+    const common::Subtask* s = FindSubtask(assignment.subtask_id());
+    if (s == nullptr || grounded.count(s->id()) == 0) continue;
+    auto fault = faulted.find(assignment.arm());
+    const bool arm_faulted = fault != faulted.end();
+    if (assignment.relay()) {
+      // A handoff leg: the object should now wait at the relay point for the other arm. The subtask stays
+      // pending either way; only a missed relay point is a failed attempt.
+      const common::Pose& relay = assignment.relay_place_pose();
+      if (!arm_faulted && ObjectNear(s->pick(), relay.position_m().x(), relay.position_m().y())) {
+        spdlog::info("subtask {}: relay leg by arm {} done; the other arm finishes it", s->id(),
+                     assignment.arm());
+        continue;
+      }
+      RETURN_IF_ERROR(RecordFailedAttempt(s->id(),
+                                          arm_faulted
+                                              ? absl::StrCat("arm ", assignment.arm(),
+                                                             " faulted on the relay leg: ", fault->second)
+                                              : "object not at its relay point after the round",
+                                          limits.max_retries, /*counts_toward_limit=*/!arm_faulted)
+                          .status());
+      continue;
+    }
+    if (!assignment.has_place_pose()) {
+      return absl::InternalError(
+          absl::StrCat(deps_.coordinator_name, ": assignment of subtask ", s->id(), " has no place_pose"));
+    }
+    // Where the coordinator planned the release (for a pipelined subtask, predicted on its predecessor).
+    const common::Pose& place = assignment.place_pose();
+    SubtaskProgress& p = progress_[s->id()];
+    // Placed where planned, or placed and then covered (a block under the next block of a stack is not
+    // visible: its place then holds another object). Not after a fault: the arm froze over the scene and
+    // may hide the object it dropped, so only the object itself at its place counts.
+    const double px = place.position_m().x();
+    const double py = place.position_m().y();
+    if (ObjectNear(s->pick(), px, py) ||
+        (!arm_faulted && !ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
+      p.done = true;
+      p.arm = assignment.arm();
+      p.place_x_m = px;
+      p.place_y_m = py;
+      metrics->set_subtasks_done(metrics->subtasks_done() + 1);
+      v1::TaskEvent event;
+      event.mutable_subtask_done()->set_subtask_id(s->id());
+      event.mutable_subtask_done()->set_round(round.number);
+      event.mutable_subtask_done()->set_arm(assignment.arm());
+      RETURN_IF_ERROR(Emit(std::move(event)));
+    } else if (arm_faulted) {
+      // Not the subtask's failure: it is grounded again on this observation and given to another arm.
+      RETURN_IF_ERROR(RecordFailedAttempt(s->id(),
+                                          absl::StrCat("arm ", assignment.arm(), " faulted: ", fault->second),
+                                          limits.max_retries, /*counts_toward_limit=*/false)
+                          .status());
+    } else {
+      RETURN_IF_ERROR(
+          RecordFailedAttempt(s->id(), "object not at its target after the round", limits.max_retries)
+              .status());
+    }
+  }
+  return absl::OkStatus();
+}
+
+absl::Status TaskRunner::ReplanIfSceneChanged() {
+  // Does the scene still match the plan? A done subtask's object that left its place, or a pending
+  // subtask's object that vanished, asks for new subtasks.
+  std::vector<std::string> mismatches;
+  for (const common::Subtask& s : dag_.subtasks()) {
+    const SubtaskProgress& p = progress_[s.id()];
+    if (p.done && ObjectPresent(s.pick()) && !ObjectNear(s.pick(), p.place_x_m, p.place_y_m)) {
+      mismatches.push_back(absl::StrCat(s.id(), " undone"));
+    } else if (!p.done && !p.failed && !ObjectPresent(s.pick())) {
+      mismatches.push_back(absl::StrCat(s.id(), " object missing"));
+    }
+  }
+  if (mismatches.empty() || replans_ >= config_.max_replans) return absl::OkStatus();
+  ++replans_;
+  spdlog::info("scene no longer matches the plan ({}); generating new subtasks",
+               absl::StrJoin(mismatches, ", "));
+  RETURN_IF_ERROR(Generate(/*replanned=*/true));
+  // The new plan starts from the observed scene: what is already in place completes without motion.
+  task_.mutable_metrics()->set_subtasks_done(0);
+  task_.mutable_metrics()->set_subtasks_failed(0);
   return absl::OkStatus();
 }
 

@@ -1,38 +1,45 @@
-// Runs one task through the closed ExS2D loop (DESIGN §1, §7):
+// Runs one task through the closed ExS2D loop (docs/architecture.md §1, §7):
 //
 //   [sim: CreateWorld + ResetWorld] → GetCellModel → Capture → DescribeScene → GenerateSubtasks
-//   per round: ComputeLevels (ready set) → GroundSubtask for every ready subtask (and pipelining candidates)
-//              in parallel → PlanRound → ExecuteRound (streamed) → Capture → DescribeScene → verify
+//   per round: ComputeLevels (ready set and grounding candidates) → GroundSubtask for every candidate in
+//              parallel → PlanRound (actions + scene objects) → ExecuteRound (streamed) → Capture →
+//              DescribeScene → verify
 //   → [sim: EvaluateWorld + DeleteWorld] → finished
 //
-// The runner holds no perception, planning or robot logic: it sequences calls, checks each subtask on the new
-// observation (the picked object must lie within `verify_tolerance_m` of the planned place), retries a failed
-// subtask up to a limit, drops a faulted arm and goes on with the other, asks for new subtasks when the scene
-// no longer matches the plan (an object of a done subtask moved away, or the object of a pending one is gone),
-// and emits an event for every step.
+// The runner holds no perception, planning or robot logic, and no notion of what a round may hold: the
+// coordinator says what to ground (ComputeLevelsResponse.grounding_candidate_ids, next round's in
+// PlanRoundResponse.next_grounding_candidate_ids), derives the obstacles from the scene objects, predicts
+// where a pipelined subtask ends and returns that place (Assignment.place_pose), and falls back to single
+// actions itself. The runner sequences calls, checks each subtask on the new observation (the picked object
+// must lie within `verify_tolerance_m` of the assignment's place_pose), retries a failed subtask up to a
+// limit, drops a faulted arm and goes on with the other, asks for new subtasks when the scene no longer
+// matches the plan (an object of a done subtask moved away, or the object of a pending one is gone), and
+// emits an event for every step. A plan without a place_pose for a final leg is refused (INTERNAL naming the
+// coordinator).
 //
 // Arm faults: an arm whose round ended FAULTED, or that ListArms reports faulted, is dropped (ArmDropped) and
 // passed as excluded to every later PlanRound; the subtask it was doing, unless verified done anyway, is
 // retried (SubtaskRetried naming the fault) without using up its retry budget, since the subtask itself did
 // not fail. A plan that still assigns a dropped arm is refused (INTERNAL naming the coordinator).
 //
-// Relay legs (Assignment.relay): the arm carries the object only to relay_place_pose. Verification then checks
-// the object lies there (else it is a failed attempt like any other); the subtask stays pending, with no
-// SubtaskDone and no retry counted, and is grounded again on the next observation for its final leg. The relay
-// is visible in RoundPlanned (the assignment) and RoundExecuted (the arm's subtask).
+// Relay legs (Assignment.relay): the arm carries the object only to relay_place_pose. Verification then
+// checks the object lies there (else it is a failed attempt like any other); the subtask stays pending, with
+// no SubtaskDone and no retry counted, and is grounded again on the next observation for its final leg. The
+// relay is visible in RoundPlanned (the assignment) and RoundExecuted (the arm's subtask).
 //
 // Overlap: DescribeScene runs alongside the thumbnail. As soon as it returns, GroundSubtask starts for the
-// subtasks expected to be ready next (as if the round's final legs succeeded), on the same observation, and runs
-// alongside verification, ComputeLevels and ListArms. A ready subtask whose call was started on the current
-// observation (same subtask) reuses it; the others are grounded then, so nothing is grounded twice on one
-// observation. (Starting the calls together with DescribeScene was tried: each then misses the grounding
-// replica's scene cache and parses the frame again, which cost more than it overlapped.) Stage times stay wall
-// time: "ground" counts only the wait in GroundActions.
+// subtasks expected next (the plan's next_grounding_candidate_ids; after an arm fault, or when a round could
+// not be grounded or planned, the current candidates), on the same observation, and
+// runs alongside verification, ComputeLevels and ListArms. A ready subtask whose call was started on the
+// current observation (same subtask) reuses it; the others are grounded then, so nothing is grounded twice on
+// one observation. (Starting the calls together with DescribeScene was tried: each then misses the grounding
+// replica's scene cache and parses the frame again, which cost more than it overlapped.) Stage times stay
+// wall time: "ground" counts only the wait in GroundActions.
 //
 // Observation ids: the frame is moved into the DescribeScene request, not copied. When the grounding service
-// names it (DescribeSceneResponse.observation_id), GroundSubtask calls send that id instead of the 2.1 MB frame;
-// a call refused with FAILED_PRECONDITION (the replica does not hold it) or INVALID_ARGUMENT (a server without
-// ids) is repeated once with the frame.
+// names it (DescribeSceneResponse.observation_id), GroundSubtask calls send that id instead of the 2.1 MB
+// frame; a call refused with FAILED_PRECONDITION (the replica does not hold it) or INVALID_ARGUMENT (a server
+// without ids) is repeated once with the frame.
 //
 // Thread-safety: Run() is called once, on the task's own thread; Cancel() may be called from any thread.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
@@ -129,7 +136,52 @@ class TaskRunner final {
     std::future<GroundingOutcome> outcome;
   };
 
+  // What RunLoop's steps share within one round.
+  struct RoundState {
+    uint32_t number = 0;  // Rounds executed before this one; this round's number once Execute starts.
+    std::vector<std::string> done_ids;
+    std::vector<std::string> failed_ids;
+    std::vector<std::string> ready;       // ComputeLevelsResponse.ready_subtask_ids.
+    std::vector<std::string> candidates;  // ComputeLevelsResponse.grounding_candidate_ids.
+    std::vector<exs2d::coordination::v1::ActionWithObjects> actions;  // With the grounder's object ids.
+    exs2d::arm::v1::ListArmsResponse arms;
+    exs2d::coordination::v1::PlanRoundResponse plan;
+    exs2d::arm::v1::RoundResult result;
+    std::map<std::string, std::string> faulted;  // Arm -> reason, this round.
+  };
+  struct LoopLimits {
+    uint32_t max_rounds = 0;
+    uint32_t max_retries = 0;
+    exs2d::coordination::v1::AllocationMode allocation = exs2d::coordination::v1::ALLOCATION_MODE_UNSPECIFIED;
+  };
+  struct ListArmsOutcome {
+    grpc::Status status;
+    exs2d::arm::v1::ListArmsResponse response;
+  };
+
+  // The loop: SetUp, then per round FindReady → Ground → SettleWithoutMotion → DropFaultedArms → Plan →
+  // Execute → Verify → ReplanIfSceneChanged. A step that returns false ends the round early (the loop looks
+  // again); every step emits its own events.
   absl::Status RunLoop();
+  // [sim: CreateWorld + ResetWorld] → TaskAccepted → GetCellModel → first observation → GenerateSubtasks.
+  absl::Status SetUp();
+  // ComputeLevels: the ready set and the grounding candidates for what is done and failed now.
+  absl::Status FindReady(RoundState* round);
+  std::future<ListArmsOutcome> StartListArms() const;
+  // Grounds the candidates; false when no ready subtask could be grounded (attempts counted, observed again).
+  absl::StatusOr<bool> Ground(const LoopLimits& limits, RoundState* round);
+  // Marks done every ready subtask whose object already lies at its place; true when any did.
+  absl::StatusOr<bool> SettleWithoutMotion(const RoundState& round);
+  // Drops the arms ListArms reports faulted; FAILED_PRECONDITION when none is left.
+  absl::Status DropFaultedArms(const ListArmsOutcome& listed, RoundState* round);
+  // PlanRound; false when it could not be planned (attempts counted, observed again).
+  absl::StatusOr<bool> Plan(const LoopLimits& limits, RoundState* round);
+  // RoundPlanned → ExecuteRound → RoundExecuted; drops the arms that faulted.
+  absl::Status Execute(RoundState* round);
+  // Observes again and checks each assignment's object at its place (or relay point).
+  absl::Status Verify(const LoopLimits& limits, const RoundState& round);
+  // New subtasks when a done subtask's object moved away or a pending one's object is gone.
+  absl::Status ReplanIfSceneChanged();
   absl::Status Emit(v1::TaskEvent event);
   // TaskAccepted, once: after set-up (with the world and the episode's instruction), or, when set-up failed,
   // just before TaskFinished.
@@ -137,21 +189,18 @@ class TaskRunner final {
   absl::Status CheckCancelled() const;
   absl::Status Dependency(const std::string& name, const grpc::Status& status) const;
   std::unique_ptr<grpc::ClientContext> Context(absl::Duration timeout) const;
-  // Capture → DescribeScene (alongside the thumbnail) → start grounding `speculate` → events.
-  absl::Status Observe(uint32_t round, const std::vector<const exs2d::common::v1::Subtask*>& speculate = {});
+  // Capture → DescribeScene (alongside the thumbnail) → start grounding the subtasks `speculate` → events.
+  absl::Status Observe(uint32_t round, const std::vector<std::string>& speculate = {});
   absl::Status Generate(bool replanned);
-  // Not done, not failed, every predecessor in `done`: the ready set as the coordinator computes it.
-  std::set<std::string> LocalReadySet(const std::set<std::string>& done) const;
-  // The subtasks to ground: those in `ready` and, for pipelining, the not-done ones whose only predecessor
-  // outside `done` is in `ready`. In DAG order.
-  std::vector<const exs2d::common::v1::Subtask*> GroundingCandidates(const std::set<std::string>& done,
-                                                                     const std::set<std::string>& ready) const;
-  // What to ground speculatively on the next observation: the grounding candidates if the subtasks in
-  // `also_done` succeed.
-  std::vector<const exs2d::common::v1::Subtask*> ExpectedGroundings(const std::set<std::string>& also_done) const;
+  // The subtask of the plan with this id; null when there is none.
+  const exs2d::common::v1::Subtask* FindSubtask(const std::string& id) const;
   std::future<GroundingOutcome> StartGrounding(const exs2d::common::v1::Subtask& subtask) const;
+  // Grounds `candidates` (ComputeLevelsResponse.grounding_candidate_ids; `ready` among them) on the current
+  // observation, reusing the speculative calls. A ready subtask that cannot be grounded is an error; a
+  // pipelining candidate that cannot is left out.
   absl::Status GroundActions(const std::vector<std::string>& ready,
-                             std::vector<exs2d::common::v1::GroundedAction>* actions);
+                             const std::vector<std::string>& candidates,
+                             std::vector<exs2d::coordination::v1::ActionWithObjects>* actions);
   // Drops `arm` from allocation (once) and emits ArmDropped.
   absl::Status DropArm(const std::string& arm, const std::string& reason);
   absl::Status ExecuteRound(const exs2d::coordination::v1::PlanRoundResponse& plan, uint32_t round,

@@ -6,6 +6,7 @@
 
 #include "common/cell/reachability_map.h"
 #include "common/cell/safety_envelope.h"
+#include "common/cell/scene_obstacles.h"
 #include "common/robot/pose_utils.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"

@@ -299,6 +299,8 @@ class ToyGrounding final : public grounding::GroundingService::Service {
     *action->mutable_pick_pose() = PoseAt(pick->x_m, pick->y_m, 0.04);
     *action->mutable_place_pose() = PoseAt(target->x_m, target->y_m, 0.04);
     action->set_object_height_m(0.04);
+    response->mutable_pick_mask()->set_object_id(pick->id);
+    response->mutable_place_mask()->set_object_id(target->id);
     return grpc::Status::OK;
   }
 
@@ -339,11 +341,15 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
   grpc::Status ComputeLevels(grpc::ServerContext*, const coordination::ComputeLevelsRequest* request,
                              coordination::ComputeLevelsResponse* response) override {
     const std::set<std::string> done(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
+    const std::set<std::string> failed(request->failed_subtask_ids().begin(),
+                                       request->failed_subtask_ids().end());
     uint32_t left = 0;
     for (const common::Subtask& s : request->dag().subtasks()) {
       if (done.count(s.id()) != 0) continue;
       ++left;
+      if (failed.count(s.id()) != 0) continue;
       response->add_ready_subtask_ids(s.id());
+      response->add_grounding_candidate_ids(s.id());
     }
     response->set_rounds_lower_bound((left + 1) / 2);
     return grpc::Status::OK;
@@ -357,7 +363,8 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
     for (const common::ArmState& state : request->arms()) {
       if (excluded.count(state.name()) == 0 || cell_->coordinator_ignores_exclusions) free_arms.push_back(state.name());
     }
-    for (const common::GroundedAction& action : request->actions()) {
+    for (const coordination::ActionWithObjects& grounded : request->grounded_actions()) {
+      const common::GroundedAction& action = grounded.action();
       if (free_arms.empty()) break;
       const std::string& id = action.subtask_id();
       cell_->planned_actions[id] = action;
@@ -376,6 +383,8 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
         assignment->set_relay(true);
         *assignment->mutable_relay_place_pose() = PoseAt(cell_->relay_x_m, cell_->relay_y_m, 0.04);
         cell_->relayed_by[id] = *arm_it;
+      } else {
+        *assignment->mutable_place_pose() = action.place_pose();
       }
       free_arms.erase(arm_it);
     }
@@ -393,6 +402,15 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
     }
     response->mutable_trajectory()->set_duration_s(1.0);
     response->set_rounds_lower_bound(1);
+    // As the real coordinator: what is left if every final leg of this round succeeds.
+    std::set<std::string> done_after(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
+    done_after.insert(request->failed_subtask_ids().begin(), request->failed_subtask_ids().end());
+    for (const coordination::Assignment& assignment : response->assignments()) {
+      if (!assignment.relay()) done_after.insert(assignment.subtask_id());
+    }
+    for (const common::Subtask& s : request->dag().subtasks()) {
+      if (done_after.count(s.id()) == 0) response->add_next_grounding_candidate_ids(s.id());
+    }
     cell_->plans.push_back(*response);
     return grpc::Status::OK;
   }
@@ -593,7 +611,8 @@ TEST_F(TaskRunnerTest, AFaultedArmIsDroppedAndTheTaskGoesOnWithTheOther) {
   const int64_t after_fault = 3;  // Captures: before round 1, after rounds 1, 2 and 3.
   EXPECT_EQ(cell_.groundings.count({after_fault, faulted_subtask}), 1u);
   bool planned_from_drop_point = false;
-  for (const common::GroundedAction& action : cell_.plan_requests[2].actions()) {
+  for (const coordination::ActionWithObjects& grounded : cell_.plan_requests[2].grounded_actions()) {
+    const common::GroundedAction& action = grounded.action();
     if (action.subtask_id() == faulted_subtask) planned_from_drop_point = action.pick_pose().position_m().y() < 0.1;
   }
   EXPECT_TRUE(planned_from_drop_point) << cell_.plan_requests[2].ShortDebugString();
@@ -681,9 +700,16 @@ TEST_F(TaskRunnerTest, ARelayLegLeavesItsSubtaskPendingAndTheOtherArmFinishesIt)
   // The final leg was grounded on the new observation: it picks at the relay point.
   absl::MutexLock lock(&cell_.mutex);
   ASSERT_EQ(cell_.plan_requests.size(), 2u);
-  ASSERT_EQ(cell_.plan_requests[1].actions_size(), 1);
-  EXPECT_NEAR(cell_.plan_requests[1].actions(0).pick_pose().position_m().x(), cell_.relay_x_m, 1e-9);
-  EXPECT_NEAR(cell_.plan_requests[1].actions(0).pick_pose().position_m().y(), cell_.relay_y_m, 1e-9);
+  ASSERT_EQ(cell_.plan_requests[1].grounded_actions_size(), 1);
+  const common::GroundedAction& final_leg = cell_.plan_requests[1].grounded_actions(0).action();
+  EXPECT_NEAR(final_leg.pick_pose().position_m().x(), cell_.relay_x_m, 1e-9);
+  EXPECT_NEAR(final_leg.pick_pose().position_m().y(), cell_.relay_y_m, 1e-9);
+  // With the grounder's ids of the picked object and its target.
+  EXPECT_EQ(cell_.plan_requests[1].grounded_actions(0).pick_object_id(), "block_red");
+  EXPECT_EQ(cell_.plan_requests[1].grounded_actions(0).place_object_id(), "zone_red");
+  // The obstacles are the coordinator's to derive: the runner sends the scene, not boxes.
+  EXPECT_EQ(cell_.plan_requests[1].obstacles_size(), 0);
+  EXPECT_GT(cell_.plan_requests[1].scene_objects_size(), 0);
 }
 
 TEST_F(TaskRunnerTest, AMissedRelayPointIsAFailedAttempt) {
@@ -722,7 +748,8 @@ TEST_F(TaskRunnerTest, GroundingStartedWithTheDescriptionIsReusedAndNeverRepeate
   }
   for (size_t round = 0; round < cell_.plan_requests.size(); ++round) {
     const int64_t capture = static_cast<int64_t>(round) + 1;  // One capture before each round here.
-    for (const common::GroundedAction& action : cell_.plan_requests[round].actions()) {
+    for (const coordination::ActionWithObjects& grounded : cell_.plan_requests[round].grounded_actions()) {
+      const common::GroundedAction& action = grounded.action();
       EXPECT_EQ(cell_.groundings.count({capture, action.subtask_id()}), 1u)
           << "round " << round + 1 << " subtask " << action.subtask_id();
     }
@@ -740,7 +767,8 @@ TEST_F(TaskRunnerTest, GroundingNamesTheDescribedObservationInsteadOfSendingItAg
   EXPECT_GE(cell_.ground_calls_by_id, 4);
   // Grounded on the right frames: each planned action on the capture just before its round.
   for (size_t round = 0; round < cell_.plan_requests.size(); ++round) {
-    for (const common::GroundedAction& action : cell_.plan_requests[round].actions()) {
+    for (const coordination::ActionWithObjects& grounded : cell_.plan_requests[round].grounded_actions()) {
+      const common::GroundedAction& action = grounded.action();
       EXPECT_EQ(cell_.groundings.count({static_cast<int64_t>(round) + 1, action.subtask_id()}), 1u)
           << "round " << round + 1 << " subtask " << action.subtask_id();
     }
@@ -759,7 +787,8 @@ TEST_F(TaskRunnerTest, AnObservationTheReplicaDoesNotHoldIsSentInFull) {
   EXPECT_GE(cell_.ground_calls_refused, 1);
   EXPECT_EQ(cell_.ground_calls_with_frame, cell_.ground_calls_refused) << "each refused call is sent once in full";
   EXPECT_GE(cell_.ground_calls_by_id, 1) << "later frames go by id again";
-  for (const common::GroundedAction& action : cell_.plan_requests.front().actions()) {
+  for (const coordination::ActionWithObjects& grounded : cell_.plan_requests.front().grounded_actions()) {
+    const common::GroundedAction& action = grounded.action();
     EXPECT_EQ(cell_.groundings.count({1, action.subtask_id()}), 1u) << action.subtask_id();
   }
 }

@@ -7,10 +7,16 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/cell/cell_model.h"
+#include "common/domain_proto/proto_domain.h"
+#include "common/geometry/proto_geometry.h"
+#include "common/robot/pose_utils.h"
+#include "exs2d/coordination/v1/coordination.pb.h"
+#include "services/coordinator/coordination_conversions.h"
+#include "services/coordinator/scheduling/grounding_candidates.h"
+#include "services/coordinator/scheduling/scheduler.h"
 #include "sim/tasks/oracle.h"
 #include "sim/tasks/scene_text.h"
 #include "sim/tasks/task_registry.h"
-#include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator::testing {
 namespace {
@@ -34,67 +40,59 @@ PickPlaceAction ToPickPlaceAction(const tasks::OracleAction& oracle, const domai
 
 namespace {
 
-// Fills scene->request (and ready_subtasks) from the episode, its done subtasks and the current poses.
+// Fills scene->request (and ready_subtasks) from the episode, its done subtasks and the current poses, the
+// way production reaches the round planner: a PlanRound request (the scene as DescribeScene reports it, one
+// grounded action per grounding candidate on the current poses, with the demonstrator's object ids, the arms
+// parked) through RoundRequestFromProto.
 absl::Status BuildRequest(const RoundPlanner& planner, FamilyScene* scene) {
-  RoundRequest& request = scene->request;
-  request.subtasks = scene->episode.subtasks;
-  request.actions.clear();
-  request.arms.clear();
-  scene->ready_subtasks = 0;
   const domain::SceneDescription description = tasks::DescribeScene(scene->episode, scene->poses);
-  request.scene_boxes = cell::ObstaclesFromScene(description);
   std::map<std::string, const domain::SceneObject*> object_of;
   for (const domain::SceneObject& object : description.objects) object_of[object.id] = &object;
 
-  absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
-  if (!ready.ok()) return ready.status();
-  const std::set<std::string> ready_set(ready->begin(), ready->end());
-  const std::set<std::string> done(request.done.begin(), request.done.end());
-  absl::StatusOr<std::vector<tasks::OracleAction>> open_loop = tasks::OracleActions(scene->episode);
-  if (!open_loop.ok()) return open_loop.status();
-  for (const tasks::OracleAction& predicted : *open_loop) {
-    const std::string& id = predicted.subtask_id;
-    if (done.count(id) > 0) continue;
-    const bool is_ready = ready_set.count(id) > 0;
-    bool candidate = false;
-    if (!is_ready) {
-      // Pipelining: every predecessor done but one, and that one ready.
-      for (const domain::Subtask& subtask : request.subtasks) {
-        if (subtask.id != id) continue;
-        int pending = 0;
-        bool ready_one = false;
-        for (const std::string& p : subtask.predecessors) {
-          if (done.count(p) > 0) continue;
-          ++pending;
-          ready_one = ready_set.count(p) > 0;
-        }
-        candidate = pending == 1 && ready_one;
-      }
-      if (!candidate) continue;
-    }
-    tasks::OracleAction oracle = predicted;
-    if (is_ready) {
-      absl::StatusOr<tasks::OracleAction> now = tasks::OracleActionFor(scene->episode, id, scene->poses);
-      if (!now.ok()) return now.status();
-      oracle = *std::move(now);
-    } else {
-      // Picked from where the object is now; placed where the predecessor is predicted to end.
-      absl::StatusOr<tasks::OracleAction> now = tasks::OracleActionFor(scene->episode, id, scene->poses);
-      if (!now.ok()) return now.status();
-      oracle.pick_position_m = now->pick_position_m;
-      oracle.pick_yaw_rad = now->pick_yaw_rad;
-    }
-    auto object = object_of.find(oracle.object_id);
+  coordination::v1::PlanRoundRequest proto;
+  *proto.mutable_dag() = domain::ToProto(scene->episode.subtasks);
+  for (const std::string& id : scene->request.done) proto.add_done_subtask_ids(id);
+  for (const domain::SceneObject& object : description.objects)
+    *proto.add_scene_objects() = domain::ToProto(object);
+  absl::StatusOr<GroundingCandidates> candidates =
+      FindGroundingCandidates(scene->episode.subtasks, scene->request.done);
+  if (!candidates.ok()) return candidates.status();
+  for (const std::string& id : candidates->candidates) {
+    absl::StatusOr<tasks::OracleAction> oracle = tasks::OracleActionFor(scene->episode, id, scene->poses);
+    if (!oracle.ok()) return oracle.status();
+    auto object = object_of.find(oracle->object_id);
     if (object == object_of.end()) {
       return absl::InternalError(absl::StrCat(scene->family, " seed ", scene->seed, ": subtask ", id,
-                                              " picks unknown object ", oracle.object_id));
+                                              " picks unknown object ", oracle->object_id));
     }
-    request.actions.push_back(ToPickPlaceAction(oracle, *object->second));
-    scene->ready_subtasks += is_ready;
+    coordination::v1::ActionWithObjects* grounded = proto.add_grounded_actions();
+    grounded->set_pick_object_id(oracle->object_id);
+    grounded->set_place_object_id(oracle->target_object_id);
+    common::v1::GroundedAction* action = grounded->mutable_action();
+    action->set_subtask_id(id);
+    *action->mutable_pick_pose() =
+        geometry::ToProto(robot::TopDownToolPose(oracle->pick_position_m, oracle->pick_yaw_rad));
+    *action->mutable_place_pose() =
+        geometry::ToProto(robot::TopDownToolPose(oracle->place_position_m, oracle->place_yaw_rad));
+    action->set_place_yaw_rad(oracle->place_yaw_rad);
+    action->set_confidence(1.0);
+    action->set_object_height_m(object->second->size_z_m);
+    action->set_object_size_x_m(object->second->size_x_m);
+    action->set_object_size_y_m(object->second->size_y_m);
   }
   for (size_t k = 0; k < planner.cell().arms().size(); ++k) {
-    request.arms.push_back({planner.cell().arms()[k].name, planner.park_joints(static_cast<int>(k)), true});
+    common::v1::ArmState* arm = proto.add_arms();
+    arm->set_name(planner.cell().arms()[k].name);
+    const Eigen::VectorXd& park = planner.park_joints(static_cast<int>(k));
+    for (int j = 0; j < park.size(); ++j) arm->add_joint_positions_rad(park[j]);
   }
+  absl::StatusOr<RoundRequest> request = RoundRequestFromProto(proto);
+  if (!request.ok()) return request.status();
+  const std::set<std::string> ready(candidates->ready.begin(), candidates->ready.end());
+  scene->ready_subtasks = 0;
+  for (const PickPlaceAction& action : request->actions)
+    scene->ready_subtasks += ready.count(action.subtask_id);
+  scene->request = *std::move(request);
   return absl::OkStatus();
 }
 

@@ -1,11 +1,12 @@
 // PlanRound requests built from the benchmark task families' real scene generators
 // (sim/tasks: stack-blocks-in-zone, blocks-in-bowls, symmetric-letters, assemble-kit), for
-// the motion benchmark and tests. Ground truth stands in for perception and grounding: scene boxes from the
-// episode's objects at their current poses (tasks::DescribeScene → cell::ObstaclesFromScene, zones left
-// out), actions from the scripted demonstrator (tasks::OracleActionFor) for every ready subtask and every
-// pipelining candidate (a subtask whose only undone predecessor is ready; its place as if that predecessor
-// ended on target, as the orchestrator predicts it), arms parked at the start of every round.
-//
+// the motion benchmark and tests. Ground truth stands in for perception and grounding, and the rest is the
+// production path: a PlanRound message (the episode's objects at their current poses as DescribeScene reports
+// them, one action from the scripted demonstrator tasks::OracleActionFor per grounding candidate, with its
+// object ids, arms parked) converted by RoundRequestFromProto, so obstacles come from
+// cell::ObstaclesFromScene and a pipelined subtask's place is predicted by the coordinator exactly as for the
+// orchestrator's requests.
+
 // NextFamilyRound walks an episode open loop: every action of a plan ends exactly where the oracle puts it
 // (a handoff leg leaves its object at the relay point), so every round of a task can be planned in turn.
 //
@@ -47,7 +48,7 @@ absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const s
 PickPlaceAction ToPickPlaceAction(const sim::tasks::OracleAction& oracle,
                                   const domain::SceneObject& object);
 
-// `per_family` seeds (first_seed, first_seed + 1, ...) of every family, in DESIGN §5 order.
+// `per_family` seeds (first_seed, first_seed + 1, ...) of every family, in docs/architecture.md §5 order.
 absl::StatusOr<std::vector<FamilyScene>> MakeFamilyScenes(const RoundPlanner& planner, int per_family,
                                                           uint64_t first_seed = 1);
 
