@@ -1,4 +1,4 @@
-# ExS2D on one machine (DESIGN.md §8): the five services with the simulated cell, grounding scaled out.
+# ExS2D on one machine (docs/architecture.md §8): the five services with the simulated cell, grounding scaled out.
 #
 #   docker-compose build                      # one image (deploy/docker/Dockerfile), used by every service
 #   docker-compose up -d                      # sim cell; the API on 127.0.0.1:50050

@@ -1,4 +1,4 @@
-// Typed, validated robot-cell configuration (DESIGN §4), loaded from YAML (deploy/cells/*.yaml).
+// Typed, validated robot-cell configuration (docs/architecture.md §4), loaded from YAML (deploy/cells/*.yaml).
 //
 // The cell YAML is the single source of truth for the arm base poses, the workspace, the table and static
 // obstacles, the camera pose and intrinsics, and each arm's controller address. Schema: see
@@ -59,7 +59,7 @@ struct WorkspaceConfig {
   bool Contains(double x_m, double y_m) const;
 };
 
-// Where the tool tip may ever be (DESIGN §7 safety): the workspace rectangle grown by `margin_xy_m` in x and y,
+// Where the tool tip may ever be (docs/architecture.md §7 safety): the workspace rectangle grown by `margin_xy_m` in x and y,
 // z (world) within [z_min_m, z_max_m]. One definition for the coordinator (planning) and the arm gateway
 // (refusal); see common/cell/safety_envelope.h. YAML key `safety_envelope:`.
 struct SafetyEnvelope {

@@ -1,4 +1,4 @@
-// Per-call deadlines (DESIGN.md §9: every outgoing call has one) and trace propagation (W3C traceparent,
+// Per-call deadlines (docs/architecture.md §9: every outgoing call has one) and trace propagation (W3C traceparent,
 // common/tracing). grpc::ClientContext is neither copyable nor movable, hence the unique_ptr.
 //
 //   auto context = NewClientContext(absl::Seconds(2));   // carries the current thread's trace, if any

@@ -1,4 +1,4 @@
-// Client channels to other ExS2D services, built the same way everywhere (DESIGN.md §8, §9):
+// Client channels to other ExS2D services, built the same way everywhere (docs/architecture.md §8, §9):
 //   - target: "dns:///grounding:50053" (every address the name resolves to, e.g. a k8s headless Service),
 //     "ipv4:10.0.0.5:50053,10.0.0.6:50053" (a fixed list; MakeStaticTarget builds one), or "host:port";
 //   - load balancing: round_robin over every resolved address (or pick_first);

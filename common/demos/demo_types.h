@@ -3,7 +3,7 @@
 // kinesthetic recorder write it with DemoWriter; the learned grounding agent reads it with DemoDataset.
 // No protobuf and no simulator types here.
 //
-// Frames and units: the world (cell) frame of DESIGN §4 (origin on the table surface, z up), meters,
+// Frames and units: the world (cell) frame of docs/architecture.md §4 (origin on the table surface, z up), meters,
 // radians. Images as observation::DecodedObservation: colour RGB8, depth in meters (0 = invalid), the
 // camera's optical frame (x right, y down, z forward) in the world. Thread-safety: plain values.
 #ifndef EXS2D_COMMON_DEMOS_DEMO_TYPES_H_

@@ -2,7 +2,7 @@
 // DescribeScene output, the subtask generator's input, the simulated task families' ground truth). No
 // protobuf types here: each service converts at its gRPC edge.
 //
-// Frame: the world (cell) frame of DESIGN §4: origin on the table surface, z up, meters and radians.
+// Frame: the world (cell) frame of docs/architecture.md §4: origin on the table surface, z up, meters and radians.
 #ifndef EXS2D_COMMON_DOMAIN_SCENE_H_
 #define EXS2D_COMMON_DOMAIN_SCENE_H_
 

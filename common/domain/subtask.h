@@ -1,4 +1,4 @@
-// Atomic pick-and-place subtasks and their precedence DAG (DESIGN §1), shared by the subtask generator
+// Atomic pick-and-place subtasks and their precedence DAG (docs/architecture.md §1), shared by the subtask generator
 // (which produces them), the coordinator (which schedules them), the simulated task families (ground truth)
 // and the orchestrator. No protobuf types here.
 #ifndef EXS2D_COMMON_DOMAIN_SUBTASK_H_
@@ -35,7 +35,7 @@ struct Subtask {
 // precedence graph has no cycle. INVALID_ARGUMENT listing every offender otherwise.
 absl::Status ValidateSubtaskDag(const std::vector<Subtask>& subtasks);
 
-// Kahn levels L_1..L_K (DESIGN §6): level k holds the subtasks all of whose predecessors lie in earlier
+// Kahn levels L_1..L_K (docs/architecture.md §6): level k holds the subtasks all of whose predecessors lie in earlier
 // levels. Within a level, subtasks keep their input order. Same errors as ValidateSubtaskDag.
 absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::vector<Subtask>& subtasks);
 

@@ -1,4 +1,4 @@
-// The wire form of an image, as the proto `Image` message carries it (DESIGN.md §3), without the proto:
+// The wire form of an image, as the proto `Image` message carries it (docs/architecture.md §3), without the proto:
 // {width, height, encoding, data}. The gRPC adapters copy the proto fields into this struct and back.
 //
 // Data layout per encoding:

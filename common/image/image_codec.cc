@@ -283,7 +283,7 @@ absl::StatusOr<EncodedImage> EncodeColorImage(const cv::Mat& rgb, ImageEncoding 
       } catch (const cv::Exception& e) {
         return absl::InvalidArgumentError(absl::StrCat("color image: ", e.what()));
       }
-      // PNG level 1: fast; DESIGN §3 notes PNG already costs ~25 ms per noisy 640x480 frame at default.
+      // PNG level 1: fast; docs/architecture.md §3 notes PNG already costs ~25 ms per noisy 640x480 frame at default.
       const std::vector<int> params = encoding == ImageEncoding::kJpeg
                                           ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, jpeg_quality}
                                           : std::vector<int>{cv::IMWRITE_PNG_COMPRESSION, 1};

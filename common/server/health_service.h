@@ -1,4 +1,4 @@
-// grpc.health.v1.Health for every ExS2D server (DESIGN.md §8, §9; k8s native gRPC probes use Check).
+// grpc.health.v1.Health for every ExS2D server (docs/architecture.md §8, §9; k8s native gRPC probes use Check).
 //
 // Unlike gRPC's default health service, which reports the overall service "" as SERVING the moment the server
 // starts, every name registered here -- "" included -- starts NOT_SERVING and changes only when the service

@@ -1,4 +1,4 @@
-// Runs one ExS2D gRPC server the way every service must (DESIGN.md §8, §9):
+// Runs one ExS2D gRPC server the way every service must (docs/architecture.md §8, §9):
 //   - listens on config.ListenAddress(); port 0 picks a free port, reported by port();
 //   - optional TLS / mutual TLS from PEM files, optional bearer-token auth (AuthenticatedService);
 //   - every request checked against the project's bounds before its handler runs (ValidatingService with

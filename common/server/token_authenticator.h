@@ -1,5 +1,5 @@
 // Bearer-token check for incoming calls: a call is authenticated when its metadata carries
-// `authorization: Bearer <token>` with one of the configured tokens (DESIGN.md §9).
+// `authorization: Bearer <token>` with one of the configured tokens (docs/architecture.md §9).
 //
 // Token file format: one token per line; surrounding whitespace is trimmed; empty lines and lines starting
 // with '#' are skipped. Tokens are read once at start-up (rotate by restarting the pod; k8s rolls them).

@@ -1,4 +1,4 @@
-# ExS2D default simulated cell (DESIGN §4). This file is the single source of truth for the cell geometry:
+# ExS2D default simulated cell (docs/architecture.md §4). This file is the single source of truth for the cell geometry:
 # code takes it as input and never hard-codes any of these numbers.
 #
 # Frames and units: world frame = cell frame, origin on the table surface, z up; meters, radians.

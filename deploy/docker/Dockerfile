@@ -1,4 +1,4 @@
-# ExS2D container image (DESIGN.md §8). Build from the repository root:
+# ExS2D container image (docs/architecture.md §8). Build from the repository root:
 #
 #   docker build -f deploy/docker/Dockerfile -t exs2d:latest .
 #   docker build -f deploy/docker/Dockerfile --target grounding -t exs2d-grounding:latest .   # one service

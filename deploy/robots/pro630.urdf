@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!--
-  Elephant Robotics myCobot Pro 630 with a suction tool, for ExS2D (DESIGN §4).
+  Elephant Robotics myCobot Pro 630 with a suction tool, for ExS2D (docs/architecture.md §4).
 
   Kinematics: built straight from the official modified-DH table (reference pro630-protocol-and-kinematics.md
   §2.1, §2.4): for each MDH row T_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Tz(d_i) Rz(theta_i), so the joint origin is

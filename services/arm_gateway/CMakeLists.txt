@@ -1,4 +1,4 @@
-# Arm gateway service: one robot cell behind one API (DESIGN §2). The interface is arm_backend.h; backends
+# Arm gateway service: one robot cell behind one API (docs/architecture.md §2). The interface is arm_backend.h; backends
 # live in backends/<name>/, the hardware camera in camera/, the safety layer in safety/, the simulated task families in tasks/, the shared
 # backend conformance suite in test/.
 foreach(dir tasks safety camera backends/fake backends/sim backends/elephant)

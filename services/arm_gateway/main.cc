@@ -1,4 +1,4 @@
-// exs2d_arm_gateway: one robot cell (DESIGN §2): MuJoCo simulation, the Pro 630 arms, or the fake backend,
+// exs2d_arm_gateway: one robot cell (docs/architecture.md §2): MuJoCo simulation, the Pro 630 arms, or the fake backend,
 // behind exs2d.arm.v1.ArmGatewayService with the safety layer in front. Config: services/arm_gateway/config.yaml.
 #include <fstream>
 #include <sstream>

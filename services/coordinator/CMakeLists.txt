@@ -1,4 +1,4 @@
-# P-DCoord (DESIGN §1 step 3, §6): round scheduling (scheduling/) and dual-arm motion (motion/).
+# P-DCoord (docs/architecture.md §1 step 3, §6): round scheduling (scheduling/) and dual-arm motion (motion/).
 add_subdirectory(scheduling)
 add_subdirectory(motion)
 

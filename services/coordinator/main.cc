@@ -1,4 +1,4 @@
-// exs2d_coordinator: P-DCoord (DESIGN §1 step 3, §6) behind exs2d.coordination.v1.CoordinationService.
+// exs2d_coordinator: P-DCoord (docs/architecture.md §1 step 3, §6) behind exs2d.coordination.v1.CoordinationService.
 // Config: services/coordinator/config.yaml (the cell YAML gives the arms, URDF, table and obstacles).
 #include "common/cell/cell_config.h"
 #include "common/cell/cell_model.h"

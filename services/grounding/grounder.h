@@ -1,9 +1,9 @@
-// The grounding backend interface (SA-Map, DESIGN §1 step 2): scene description, open-vocabulary detection,
+// The grounding backend interface (SA-Map, docs/architecture.md §1 step 2): scene description, open-vocabulary detection,
 // box-prompted segmentation, and subtask grounding into a pick pose and a place pose. Backends live in
 // backends/{classical,model}/ and are chosen by config; the gRPC adapter converts to and from the protos.
 //
 // Workspace: every call names the workspace it projects the observation onto (it comes with each request,
-// DESIGN §4: cell config, never a constant). The heightmap grid is HeightmapGeometry::Create(workspace,
+// docs/architecture.md §4: cell config, never a constant). The heightmap grid is HeightmapGeometry::Create(workspace,
 // pixel_size_m()). Boxes and masks live on that grid (rows along world y, columns along x; cv::Rect x =
 // column, y = row); masks are CV_8UC1, 0 outside and 255 inside, the size of the grid.
 //

@@ -1,6 +1,6 @@
 // The gRPC adapter of exs2d.grounding.v1.GroundingService over a Grounder backend (grounder.h). Stateless per
 // request: every call carries its observation and workspace, so replicas scale out behind a round-robin
-// channel (DESIGN §2, §8).
+// channel (docs/architecture.md §2, §8).
 //
 // Observation ids: DescribeScene keeps the decoded observation it was sent (ObservationStore, up to
 // `observation_store_capacity`) and names it in DescribeSceneResponse.observation_id; a GroundSubtask that

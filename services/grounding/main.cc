@@ -1,4 +1,4 @@
-// exs2d_grounding: SA-Map grounding (DESIGN §1 step 2). Config: services/grounding/config.yaml.
+// exs2d_grounding: SA-Map grounding (docs/architecture.md §1 step 2). Config: services/grounding/config.yaml.
 #include <memory>
 
 #include "common/service/service_main.h"

@@ -1,4 +1,4 @@
-// exs2d_orchestrator: the public ExecuteTask API (DESIGN §2, §7). Config: services/orchestrator/config.yaml.
+// exs2d_orchestrator: the public ExecuteTask API (docs/architecture.md §2, §7). Config: services/orchestrator/config.yaml.
 #include <filesystem>
 #include <memory>
 #include <system_error>

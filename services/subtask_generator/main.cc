@@ -1,4 +1,4 @@
-// exs2d_subtask_generator: VL-SubGen (DESIGN §1 step 1) behind exs2d.subtask.v1.SubtaskService.
+// exs2d_subtask_generator: VL-SubGen (docs/architecture.md §1 step 1) behind exs2d.subtask.v1.SubtaskService.
 // Config: services/subtask_generator/config.yaml; backends "rules" (embedded) and "vlm".
 #include "common/service/service_main.h"
 #include "common/status/status_macros.h"

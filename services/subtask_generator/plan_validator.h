@@ -1,5 +1,5 @@
 // Checks applied to every plan before it leaves the service, whoever made it: model output is untrusted input
-// (DESIGN §9), and the rules backend is held to the same contract. Pure functions, thread-safe.
+// (docs/architecture.md §9), and the rules backend is held to the same contract. Pure functions, thread-safe.
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_PLAN_VALIDATOR_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_PLAN_VALIDATOR_H_
 

@@ -1,4 +1,4 @@
-// The subtask generator's backend interface (VL-SubGen, DESIGN §1 step 1): turns an observation, the
+// The subtask generator's backend interface (VL-SubGen, docs/architecture.md §1 step 1): turns an observation, the
 // environment description and an instruction into atomic pick-and-place subtasks with their precedence.
 // Plain C++ (no protobuf): the gRPC adapter converts at its edge. Implementations live in backends/<name>/ and
 // are chosen by name from config (backend_factory.h): "rules" (embedded default) and "vlm".

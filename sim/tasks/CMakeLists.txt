@@ -1,4 +1,4 @@
-# Simulated benchmark task families (DESIGN §5): pure C++ scene, instruction, subtask DAG and reward
+# Simulated benchmark task families (docs/architecture.md §5): pure C++ scene, instruction, subtask DAG and reward
 # generation; the sim backend instantiates the scenes in MuJoCo.
 exs2d_cc_library(AREA sim NAME tasks
   SRCS

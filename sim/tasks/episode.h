@@ -1,9 +1,9 @@
-// Plain data of one generated benchmark episode (DESIGN §5): the objects a simulator instantiates, the
+// Plain data of one generated benchmark episode (docs/architecture.md §5): the objects a simulator instantiates, the
 // instruction, the ground-truth subtask DAG with its place targets, and the goals the reward is computed
 // from. No MuJoCo and no protobuf here: the sim backend reads these structs to build its world, the lead's
 // gRPC adapters convert them at the edge.
 //
-// Frames and units: world (cell) frame of DESIGN §4, origin on the table surface, z up; meters, radians,
+// Frames and units: world (cell) frame of docs/architecture.md §4, origin on the table surface, z up; meters, radians,
 // kilograms. Every object has its own frame whose origin is the centre of its footprint at the object's
 // BOTTOM (z = 0 in the object frame is the face resting on the support), x/y in the table plane. Geometry
 // boxes are expressed in that frame. A pose's z is therefore the height of the object's bottom.

@@ -1,4 +1,4 @@
-// A benchmark task family (DESIGN §5): generates seeded episodes (scene, instruction, ground-truth subtask
+// A benchmark task family (docs/architecture.md §5): generates seeded episodes (scene, instruction, ground-truth subtask
 // DAG, goals) and scores final object poses. One final class per family, created by name through
 // task_registry.h: "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit".
 //

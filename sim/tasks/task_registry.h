@@ -15,7 +15,7 @@
 
 namespace exs2d::sim::tasks {
 
-// "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (DESIGN §5 order).
+// "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (docs/architecture.md §5 order).
 std::vector<std::string> TaskFamilyNames();
 
 absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view name);

@@ -1,4 +1,4 @@
-// A faulted arm is dropped and the task goes on with the other (issue 7 item 3; DESIGN §7), end to end: the sim
+// A faulted arm is dropped and the task goes on with the other (issue 7 item 3; docs/architecture.md §7), end to end: the sim
 // gateway injects a fault (sim.fault_injection.arm = right, after_rounds = 1: the next round in which the right
 // arm moves after the first completed round stops it partway, it drops what it holds, its per-arm result is
 // FAULTED with "injected fault", and it stays faulted), and the real orchestrator, coordinator, grounding and

@@ -158,7 +158,7 @@ INSTANTIATE_TEST_SUITE_P(Families, EndToEndTest,
                            return name;
                          });
 
-// Simulated cells run tasks concurrently, each in a world of its own (DESIGN §7): two demo tasks started at
+// Simulated cells run tasks concurrently, each in a world of its own (docs/architecture.md §7): two demo tasks started at
 // the same time on one stack both succeed, in distinct worlds, as they do alone.
 TEST(ConcurrentEpisodesTest, TwoTasksAtOnceRunInIndependentWorlds) {
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start({});

@@ -1,6 +1,6 @@
 // Two grounding replicas behind one round-robin target (EXS2D_ORCHESTRATOR_GROUNDING_TARGET=ipv4:a,b); one is
 // SIGKILLed mid-task, right after the first round was executed. Grounding calls are idempotent and retried on
-// UNAVAILABLE, and round-robin drops the dead address, so the task still completes (issue 7 item 9; DESIGN
+// UNAVAILABLE, and round-robin drops the dead address, so the task still completes (issue 7 item 9; docs/architecture.md
 // §8, §9). The test checks that grounding was still needed after the kill (the task observed and described
 // the scene again), so the surviving replica really carried the rest of the task.
 #include <grpcpp/grpcpp.h>

@@ -1,4 +1,4 @@
-// Orchestrator restarts keep every record (issue 7 item 9; DESIGN §7).
+// Orchestrator restarts keep every record (issue 7 item 9; docs/architecture.md §7).
 //   - Graceful: a task runs to its end, the orchestrator gets SIGTERM (exits 0) and a new one starts on the
 //     same SQLite file: GetTask, ListTasks and WatchTask(after 0) serve the same task, status and events, and
 //     repeating the request's client_request_id attaches to that task instead of starting another.

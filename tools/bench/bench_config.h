@@ -1,4 +1,4 @@
-// Bench configurations: the named ways an episode is run (issue 8, DESIGN §6). A configuration is a plain
+// Bench configurations: the named ways an episode is run (issue 8, docs/architecture.md §6). A configuration is a plain
 // description of the ExecuteTask options (execution mode, allocation mode, mask mode, precedence inference);
 // the gRPC client (episode_client.h) maps it onto the proto, so nothing here depends on generated code.
 //

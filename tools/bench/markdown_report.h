@@ -33,7 +33,7 @@ struct OracleRow {
   std::string grounder;   // The grounder its records name ("oracle" expected; empty when unrecorded).
 };
 
-// "(a) stack-blocks-in-zone" for the four DESIGN §5 families; the name itself otherwise.
+// "(a) stack-blocks-in-zone" for the four docs/architecture.md §5 families; the name itself otherwise.
 std::string FamilyLabel(const std::string& family);
 
 std::string RenderMarkdownReport(const Summary& summary, const std::vector<TargetResult>& targets,

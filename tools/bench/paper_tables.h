@@ -2,7 +2,7 @@
 // paper-tables.md), for the rows the bench's report and few-shot table print beside ours.
 //
 // The paper's scenes (Ravens/PyBullet), models (trained CLIPort, fine-tuned Qwen2.5-VL-7B) and code are its
-// own; ours are the MuJoCo families of DESIGN §5 run through our services, so a side-by-side figure compares
+// own; ours are the MuJoCo families of docs/architecture.md §5 run through our services, so a side-by-side figure compares
 // like tasks, not identical experiments (kPaperComparisonNote says so wherever they stand together).
 //
 // Units: SR 0-100 (the paper's: mean partial-credit reward x 100), Steps in rounds, Cost in the paper's own
@@ -18,7 +18,7 @@ namespace exs2d::bench {
 
 inline constexpr const char* kPaperComparisonNote =
     "The paper's rows are its published figures (arXiv 2606.19897): its scenes (Ravens/PyBullet), models "
-    "(trained CLIPort, fine-tuned Qwen2.5-VL-7B) and code are its own; ours are the DESIGN §5 MuJoCo "
+    "(trained CLIPort, fine-tuned Qwen2.5-VL-7B) and code are its own; ours are the docs/architecture.md §5 MuJoCo "
     "families run through our services with the grounder named above, so the comparison is of like tasks, "
     "not of identical experiments.";
 

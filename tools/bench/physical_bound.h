@@ -2,7 +2,7 @@
 // episode's ground-truth subtasks, given where each pick and place is and which arm reaches it
 // (coordinator::ComputeReachAwareBound on the sim's scripted-demonstrator actions, arms parked).
 //
-// The orchestrator's rounds_lower_bound comes from the generated DAG alone (DESIGN §6: count and precedence,
+// The orchestrator's rounds_lower_bound comes from the generated DAG alone (docs/architecture.md §6: count and precedence,
 // as if both arms reached everything). On this cell the arms stand side by side, so a zone at the far end of
 // the table is reachable by one arm only, and every block stacked in it is that arm's; a pick on one side
 // with its place on the other takes a handoff (two actions). This bound counts both, from the same episode

@@ -6,7 +6,7 @@
 // overhead; and per configuration the macro-average over families (the mean of the per-family figures, as
 // the paper's tables).
 //
-// Per-round overhead (DESIGN §6, issue 8), per episode with rounds > 0, in milliseconds:
+// Per-round overhead (docs/architecture.md §6, issue 8), per episode with rounds > 0, in milliseconds:
 //   overhead    = (capture + describe + generate + ground + plan) / rounds — every stage of the closed loop
 //                 except arm motion (execute) and simulation scoring (evaluate); capture and describe run
 //                 after every round (closed loop), generate once per task (and per replan), amortised over

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Grounding scale-out on loopback (DESIGN §8, issue 9 item 4).
+"""Grounding scale-out on loopback (docs/architecture.md §8, issue 9 item 4).
 
 Starts 1, 2 and 4 (--counts) exs2d_grounding processes on 127.0.0.1 behind one round-robin target
 (ipv4:127.0.0.1:p1,127.0.0.1:p2,...), runs a fixed number of GroundSubtask calls with a bounded number in

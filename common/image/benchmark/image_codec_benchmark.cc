@@ -1,4 +1,4 @@
-// Encode/decode cost of a noisy 640x480 camera frame per encoding (DESIGN.md §3 picks the wire encodings
+// Encode/decode cost of a noisy 640x480 camera frame per encoding (docs/architecture.md §3 picks the wire encodings
 // from these numbers).
 #include <benchmark/benchmark.h>
 

@@ -1,5 +1,5 @@
 // Speed of the robot library's hot paths: the dual-arm collision check per 12-D state (OMPL validity checker;
-// DESIGN §6 targets <= 10 us against ~21 boxes), minimum distance, IK per pose, FK and Jacobian.
+// docs/architecture.md §6 targets <= 10 us against ~21 boxes), minimum distance, IK per pose, FK and Jacobian.
 //
 // Run: build/bench/exs2d_common_robot_benchmark (from the repo root, or with EXS2D_SOURCE_DIR set).
 #include <cmath>

@@ -1,4 +1,4 @@
-# Arm gateway: one cell (two arms + camera) per process, never load-balanced (DESIGN §2). A single-replica
+# Arm gateway: one cell (two arms + camera) per process, never load-balanced (docs/architecture.md §2). A single-replica
 # StatefulSet gives the cell a stable identity (arm-gateway-0.arm-gateway) and at-most-one semantics during
 # updates: the old pod has stopped (and stopped the arms) before the new one starts. For a second cell, add
 # another overlay (namespace) with its own cell file.

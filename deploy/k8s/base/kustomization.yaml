@@ -1,4 +1,4 @@
-# ExS2D on Kubernetes (DESIGN.md §8): the five services for one cell. Render an overlay, not the base:
+# ExS2D on Kubernetes (docs/architecture.md §8): the five services for one cell. Render an overlay, not the base:
 #   kubectl kustomize deploy/k8s/overlays/sim        # simulated cell
 #   kubectl kustomize deploy/k8s/overlays/hardware   # the two Pro 630 arms
 #   kubectl apply -k deploy/k8s/overlays/sim
@@ -30,7 +30,7 @@ configMapGenerator:
       - config/grounding.yaml
       - config/subtask_generator.yaml
       - config/arm_gateway.yaml
-  # Cell geometry (DESIGN §4); the URDF they name (../robots/pro630.urdf) ships in the image.
+  # Cell geometry (docs/architecture.md §4); the URDF they name (../robots/pro630.urdf) ships in the image.
   - name: exs2d-cells
     files:
       - cells/sim_default.yaml

@@ -1,5 +1,5 @@
 // Straight-line tool motion for one arm through IK (the approach/descent/ascent segments of a pick or place,
-// DESIGN §6): the tool pose is interpolated from its current pose (FK at q_start) to `target_in_world`
+// docs/architecture.md §6): the tool pose is interpolated from its current pose (FK at q_start) to `target_in_world`
 // (position linearly, orientation by slerp) every `step_m`, and each step is solved by one damped-least-
 // squares descent seeded with the previous step's joints, so the joint path is continuous (no branch flips).
 //

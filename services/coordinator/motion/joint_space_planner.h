@@ -1,4 +1,4 @@
-// Collision-free joint-space motion for all arms of the cell at once (dual-arm: one 12-D problem, DESIGN §6),
+// Collision-free joint-space motion for all arms of the cell at once (dual-arm: one 12-D problem, docs/architecture.md §6),
 // with OMPL 1.5.2 split the OMPL way: RealVectorStateSpace(total dof) bounded by the joint limits, a const
 // thread-safe StateValidityChecker backed by robot::CellCollisionChecker (self, arm-arm, arm-table,
 // arm-objects, held objects), OMPL's discrete motion validator at a fixed joint resolution, a planner chosen

@@ -1,4 +1,4 @@
-// Relay (handoff) points for subtasks no single arm can do end to end (DESIGN §6): the pick is reached only
+// Relay (handoff) points for subtasks no single arm can do end to end (docs/architecture.md §6): the pick is reached only
 // by one arm (the giver) and the place only by the other (the taker), so the giver puts the object down on a
 // free spot of the table that both arms reach, and the taker finishes the subtask from there in a later
 // round.

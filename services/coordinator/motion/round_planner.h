@@ -1,4 +1,4 @@
-// PlanRound (DESIGN §1 step 3, §6): for the next round of the closed loop, choose the assignment (scheduler,
+// PlanRound (docs/architecture.md §1 step 3, §6): for the next round of the closed loop, choose the assignment (scheduler,
 // any AllocationMode) and produce the synchronized, collision-free trajectory of every arm of the cell that
 // executes it.
 //

@@ -1,4 +1,4 @@
-// A synchronized trajectory of every arm of the cell on ONE clock (DESIGN §6): joint waypoints of the
+// A synchronized trajectory of every arm of the cell on ONE clock (docs/architecture.md §6): joint waypoints of the
 // concatenated state (dual-arm: [q_left(6), q_right(6)], rad) at strictly increasing times (s, from 0),
 // linear in joint space between waypoints, plus gripper (suction) events at times. The arm gateway executes
 // it; its safety layer re-validates it.

@@ -1,4 +1,4 @@
-// Internal to the scheduler: the rounds lower bounds of RoundsLowerBound (DESIGN §6) for the tasks of a
+// Internal to the scheduler: the rounds lower bounds of RoundsLowerBound (docs/architecture.md §6) for the tasks of a
 // CompiledProblem that are not in `done`. `done` must be closed under predecessors (every search state is).
 // Pure functions, thread-safe.
 #ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_LOWER_BOUND_H_

@@ -1,7 +1,7 @@
-// Plain C++ inputs and outputs of P-DCoord's round scheduler (DESIGN §1 step 3, §6). No protobuf types: the
+// Plain C++ inputs and outputs of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6). No protobuf types: the
 // coordinator's gRPC adapter converts at its edge.
 //
-// Frame and units: every position is in the world (cell) frame of DESIGN §4, meters. Costs are meters (the
+// Frame and units: every position is in the world (cell) frame of docs/architecture.md §4, meters. Costs are meters (the
 // paper's heuristic is a sum of Euclidean distances).
 //
 // Vocabulary:
@@ -113,7 +113,7 @@ using PairFeasibility = std::function<bool(const PairAssignment&)>;
 struct SchedulingProblem {
   std::vector<SchedulingTask> tasks;  // The whole DAG, done subtasks included.
   std::vector<std::string> done;      // Ids of subtasks already done.
-  std::vector<SchedulingArm> arms;    // One or two arms (one when the other is faulted, DESIGN §7).
+  std::vector<SchedulingArm> arms;    // One or two arms (one when the other is faulted, docs/architecture.md §7).
   PairFeasibility pair_feasible;      // Empty: every pair of reachable actions is feasible.
 };
 
@@ -168,7 +168,7 @@ struct ScheduledRound {
   bool pipelined() const;
 };
 
-// Lower bounds on the number of rounds for the remaining actions (N of them, A arms), DESIGN §6. Everything
+// Lower bounds on the number of rounds for the remaining actions (N of them, A arms), docs/architecture.md §6. Everything
 // is counted in actions, so a relay task counts as its two legs (a chain of two, the edge not pipelinable):
 // the bounds stay true bounds of the rounds the relay tasks physically need.
 struct RoundsLowerBound {

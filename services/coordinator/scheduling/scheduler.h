@@ -1,4 +1,4 @@
-// Entry points of P-DCoord's round scheduler (DESIGN §1 step 3, §6): ready set, whole-schedule planning and
+// Entry points of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6): ready set, whole-schedule planning and
 // next-round planning (the closed loop re-plans after every round, so the orchestrator's PlanRound calls
 // PlanNextRound with the current done set and end-effector positions).
 //

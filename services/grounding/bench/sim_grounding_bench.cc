@@ -7,7 +7,7 @@
 // serves); the classical grounder runs DescribeScene and then GroundSubtask on every ground-truth subtask of
 // the episode's DAG, in level order, with the episode's instruction and without the simulator's ids. Only
 // the scorer reads the simulator's ground truth (SimGroundingScorer: pick inside the true object's footprint;
-// place within the family's tolerance, DESIGN §5). Between subtasks, a right answer is executed for real by
+// place within the family's tolerance, docs/architecture.md §5). Between subtasks, a right answer is executed for real by
 // the nearer arm (top-down suction pick-and-place in MuJoCo, then settling), so later renders show what the
 // real cell would: pieces a few millimetres off, blocks nudged, stacks slightly skewed (--execute teleport
 // moves the object exactly instead). A wrong answer is not executed: the object is teleported to its

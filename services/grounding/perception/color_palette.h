@@ -1,5 +1,5 @@
 // Named colours and nearest-colour lookup in CIE Lab (D65), used to name an object's colour from heightmap
-// pixels. The palette comes from config; DefaultRavensPalette() is Ravens' Tableau palette (DESIGN §5,
+// pixels. The palette comes from config; DefaultRavensPalette() is Ravens' Tableau palette (docs/architecture.md §5,
 // reference/ravens-cliport-tasks.md §2.0).
 //
 // Lab distance is plain CIE76 ΔE, with lightness down-weighted (`lightness_weight`) because shading under

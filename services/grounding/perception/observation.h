@@ -2,7 +2,7 @@
 //
 // Frames and units: the camera follows the OpenCV pinhole convention (x right along image columns, y down
 // along rows, z forward along the optical axis); `world_from_camera` maps camera coordinates to the world
-// (cell) frame of DESIGN §4 (table surface, z up). Depth is the distance along the optical axis in meters
+// (cell) frame of docs/architecture.md §4 (table surface, z up). Depth is the distance along the optical axis in meters
 // (not the ray length). Everything is SI.
 //
 // Plain data, no protobuf: the gRPC adapter converts at the edge. Thread-safety: plain values; const access

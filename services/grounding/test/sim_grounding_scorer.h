@@ -3,7 +3,7 @@
 //    pose);
 //  - place: the picked object, moved the way the answer moves it (turned about the suction point by
 //    place_yaw - pick_yaw, bottom at place.z - object_height_m), meets the family's own goal tolerance
-//    (DESIGN §5, tasks::EvaluateEpisode: stack zone and level, bowl 5 cm, letter inside the zone, kit 1 cm
+//    (docs/architecture.md §5, tasks::EvaluateEpisode: stack zone and level, bowl 5 cm, letter inside the zone, kit 1 cm
 //    and 15 degrees modulo symmetry). For a stack the block must also stand over the block below it (centre
 //    within a quarter of its side, 1 cm), or physics may topple it; the families' metric does not check that.
 //

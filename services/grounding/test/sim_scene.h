@@ -6,7 +6,7 @@
 // Ground truth (object poses, the episode's targets) is exposed for scorers only; the grounder under test
 // receives nothing but the Observation and the workspace.
 //
-// Frames and units: world (cell) frame of DESIGN §4, SI. Object poses are the episode's object frames
+// Frames and units: world (cell) frame of docs/architecture.md §4, SI. Object poses are the episode's object frames
 // (footprint centre at the object's bottom).
 // Thread-safety: not thread-safe; use one SimScene per thread (the worlds are independent).
 // Errors: Create: the cell config's (NOT_FOUND for a missing file, INVALID_ARGUMENT for a bad value);

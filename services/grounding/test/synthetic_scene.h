@@ -1,5 +1,5 @@
 // Test-only scene builder on top of the synthetic renderer: blocks, bowls, zones, letters, kits and kit
-// pieces with the dimensions of the simulated task families (DESIGN §5), each also recorded as ground truth
+// pieces with the dimensions of the simulated task families (docs/architecture.md §5), each also recorded as ground truth
 // (domain::SceneObject) so tests can compare grounding output with what was drawn.
 //
 // Dimensions: 0.04 m blocks; bowls 0.12 m outer with 0.035 m walls (12 wall segments on a floor); zones a

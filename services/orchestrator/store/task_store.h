@@ -1,4 +1,4 @@
-// Durable record of every task: its request, status, every event it emitted and its final metrics (DESIGN §7).
+// Durable record of every task: its request, status, every event it emitted and its final metrics (docs/architecture.md §7).
 // SQLite in WAL mode; a restarted orchestrator reopens the same file and serves every record.
 //
 // The stored record format is the public contract's own messages (exs2d.orchestrator.v1.Task and TaskEvent,

@@ -1,4 +1,4 @@
-// Token-accuracy bench of a subtask backend on the simulated task families (DESIGN §5): generates episodes
+// Token-accuracy bench of a subtask backend on the simulated task families (docs/architecture.md §5): generates episodes
 // with the simulation task library (sim/tasks), feeds each episode's ground-truth scene
 // description and instruction to the backend, compares the plan with the ground-truth DAG (token_accuracy.h)
 // and writes the figures per family and per sequence length as JSON.

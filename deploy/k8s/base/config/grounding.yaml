@@ -21,7 +21,7 @@ classical:
   hole_rgb: [51, 51, 51]        # kit hole markings (Ravens 0.2)
   lightness_weight: 0.5
   max_color_distance: 35.0
-  palette:                      # Ravens' Tableau colours (DESIGN §5)
+  palette:                      # Ravens' Tableau colours (docs/architecture.md §5)
     - {name: blue, rgb: [78, 121, 167]}
     - {name: red, rgb: [255, 87, 89]}
     - {name: green, rgb: [89, 169, 79]}

@@ -1,6 +1,6 @@
 # The lab cell: two Elephant Robotics Pro 630 arms (deploy/cells/pro630_lab.yaml) in namespace exs2d-lab.
 # Differs from the sim overlay only in configuration: arm gateway backend, cell file, controller addresses,
-# and bearer tokens on the arm gateway (motion commands only from authenticated callers, DESIGN §9) and on
+# and bearer tokens on the arm gateway (motion commands only from authenticated callers, docs/architecture.md §9) and on
 # the public API. Replace the placeholder secrets first (docs/deployment.md).
 #   kubectl create namespace exs2d-lab
 #   kubectl apply -k deploy/k8s/overlays/hardware

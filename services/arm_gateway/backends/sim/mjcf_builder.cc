@@ -17,7 +17,7 @@ namespace {
 
 // Collision bits. Movable objects touch everything; static bodies (table, obstacles, fixtures) touch
 // objects and the suction cup; arm links touch movable objects only. Arm-arm and arm-environment contacts
-// are the planner's and the safety layer's job (DESIGN §6, §9), not the simulator's.
+// are the planner's and the safety layer's job (docs/architecture.md §6, §9), not the simulator's.
 constexpr int kBitMovable = 1;
 constexpr int kBitStatic = 2;
 constexpr int kBitArm = 4;

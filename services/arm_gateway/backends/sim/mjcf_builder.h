@@ -3,7 +3,7 @@
 // objects (free bodies of box geoms, or static bodies for fixtures) and one disabled weld per arm x movable
 // object that suction activates at run time.
 //
-// Frames and units: world frame (DESIGN §4), SI. Element names are fixed by the functions below so that
+// Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below so that
 // SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they are
 // arbitrary user strings), only their indices.
 // Thread-safety: pure functions.

@@ -2,7 +2,7 @@
 // (joint trajectories + suction events), feedback and camera frames. No protobuf and no MuJoCo types here:
 // the gateway's gRPC adapter converts these at its edge.
 //
-// Frames and units: the world (cell) frame of DESIGN §4 (origin on the table surface, z up); SI units
+// Frames and units: the world (cell) frame of docs/architecture.md §4 (origin on the table surface, z up); SI units
 // (meters, radians, seconds, kilograms). Quaternions are unit quaternions (Eigen stores x, y, z, w; the
 // wire order w, x, y, z is the adapter's business). Joint values are the robot's angles in radians, in the
 // URDF's joint order from base to tool.

@@ -11,7 +11,7 @@
 // within suction_attach_distance_m of the cup tip is gripped by activating a weld that keeps the current
 // relative pose (Ravens' behaviour, grippers.py); suction off releases it.
 //
-// Frames and units: world frame (DESIGN §4), SI, joints in the URDF order (robot angles in rad).
+// Frames and units: world frame (docs/architecture.md §4), SI, joints in the URDF order (robot angles in rad).
 //
 // Thread-safety: every method may be called from any thread; calls that step, reset or render one world are
 // serialised by an internal mutex (ExecuteRound holds it for the whole round). ArmStates/GetArmState never

@@ -1,4 +1,4 @@
-// Several independent simulated cells in one process (DESIGN §7: one world per task, for evaluation at
+// Several independent simulated cells in one process (docs/architecture.md §7: one world per task, for evaluation at
 // scale), created and deleted by id.
 //
 // Thread-safety: all methods are thread-safe. Worlds are handed out as shared_ptr: a world deleted while

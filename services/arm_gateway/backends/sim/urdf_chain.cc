@@ -60,7 +60,7 @@ absl::Status ReadLinkBody(const urdf::Link& link, UrdfChainLink* out) {
         break;
       }
       default:
-        // Meshes would make contacts 10-50x slower (DESIGN §6); the project's URDFs use primitives only.
+        // Meshes would make contacts 10-50x slower (docs/architecture.md §6); the project's URDFs use primitives only.
         spdlog::warn("URDF link '{}': collision '{}' is not a primitive; ignored by the simulator", link.name,
                      c.name);
         continue;

@@ -1,5 +1,5 @@
 // Configuration of the classical grounding backend. Every value has the default of the cell in /tmp/cell.md
-// and the simulated task families (DESIGN §5); the service reads overrides from its YAML.
+// and the simulated task families (docs/architecture.md §5); the service reads overrides from its YAML.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_CONFIG_H_
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_CONFIG_H_
 

@@ -1,6 +1,6 @@
 // A small bounded cache of parsed scenes, keyed by the content of the observation and the workspace it was
 // projected onto. The orchestrator sends the same observation to DescribeScene and then to GroundSubtask once
-// per ready subtask (DESIGN §2 diagram); with the cache only the first call pays for the heightmap, colour
+// per ready subtask (docs/architecture.md §2 diagram); with the cache only the first call pays for the heightmap, colour
 // classes and template matching. Entries are immutable (shared_ptr<const ParsedScene>): callers must never
 // write into their cv::Mat buffers (clone what you hand out).
 //

@@ -1,4 +1,4 @@
-// Configuration of the model grounding backend (OWL-ViT + SAM + CLIPort, DESIGN §1 step 2). The tensor
+// Configuration of the model grounding backend (OWL-ViT + SAM + CLIPort, docs/architecture.md §1 step 2). The tensor
 // contracts these models must honour are in model_contracts.h; README.md says how to export and serve them.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_MODEL_MODEL_CONFIG_H_
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_MODEL_MODEL_CONFIG_H_

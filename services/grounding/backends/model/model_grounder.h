@@ -1,4 +1,4 @@
-// The model grounding backend (DESIGN §1 step 2, the paper's SA-Map): an OWL-ViT-style detector finds the
+// The model grounding backend (docs/architecture.md §1 step 2, the paper's SA-Map): an OWL-ViT-style detector finds the
 // subtask's object and target on the heightmap colormap, a SAM-style segmenter turns each box into a mask,
 // and the masks focus CLIPort's pick and place Q-maps (pick = masked argmax over pixels, place = masked
 // argmax over pixels x R rotations). Mask modes: adaptive = SAM masks (plus the refinement: SAM re-prompted

@@ -1,4 +1,4 @@
-// Parses a pick-and-place instruction of the four benchmark families (DESIGN §5) into a structured intent:
+// Parses a pick-and-place instruction of the four benchmark families (docs/architecture.md §5) into a structured intent:
 // which objects to pick, where they go, and how the two are matched. It understands phrasing beyond the
 // templates: synonyms ("cube", "area", "slot"), British and American spellings (from the config), plural and
 // quantifier words ("every", "all", "a"), fronted places ("into the blue zone, put ..."), pick-up-and-place

@@ -28,7 +28,7 @@ enum class TargetChoice {
 };
 
 struct RulesBackendConfig {
-  // Canonical colour names, as scene objects spell them (DESIGN §5's Tableau palette).
+  // Canonical colour names, as scene objects spell them (docs/architecture.md §5's Tableau palette).
   std::vector<std::string> colors = {"blue",   "red",  "green", "orange", "yellow", "purple",
                                      "pink",   "cyan", "brown", "gray",   "white",  "black"};
   // Other spellings and near-synonyms -> canonical colour.
