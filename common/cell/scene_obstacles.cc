@@ -7,14 +7,15 @@
 namespace exs2d::cell {
 namespace {
 
-// Below this an object is a marking, not a body (the coordinator's old zero-height rule).
-constexpr double kMinHeightM = 1e-4;
+// Below this along any axis an object is a marking, not a body (the coordinator's earlier rule for boxes).
+constexpr double kMinExtentM = 1e-4;
 
 }  // namespace
 
 bool IsFlatMarking(const domain::SceneObject& object) {
   return object.category == domain::ObjectCategory::kZone ||
-         object.category == domain::ObjectCategory::kKitHole || !(object.size_z_m > kMinHeightM);
+         object.category == domain::ObjectCategory::kKitHole || !(object.size_x_m > kMinExtentM) ||
+         !(object.size_y_m > kMinExtentM) || !(object.size_z_m > kMinExtentM);
 }
 
 std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescription& scene,

@@ -4,7 +4,8 @@
 // obstacles.
 //
 // What is flat: zones (painted areas) and kit holes (outlines on the kit's top face; the kit itself is an
-// obstacle and the piece is released just above it), and any object with no height (size_z_m <= 0.1 mm).
+// obstacle and the piece is released just above it), and any object with no extent along some axis (a size
+// <= 0.1 mm: a described object with no height, or with a footprint the describer could not measure).
 //
 // Frames and units: world frame (table surface z = 0, z up), meters, radians. A box spans z from
 // top_height_m - size_z_m to top_height_m over the object's footprint (size_x_m along its own x at yaw).
@@ -21,7 +22,8 @@
 
 namespace exs2d::cell {
 
-// True for zones, kit holes and objects without height: nothing an arm or a carried object can hit.
+// True for zones, kit holes and objects without extent along some axis: nothing an arm or a carried object
+// can hit.
 bool IsFlatMarking(const domain::SceneObject& object);
 
 // Every scene object that is not a flat marking, as a collision box named by the object's id, in scene

@@ -75,4 +75,29 @@ absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::v
   return levels;
 }
 
+std::vector<Subtask> WithoutSubtasksAndDependents(const std::vector<Subtask>& subtasks,
+                                                  const std::set<std::string>& removed) {
+  // Grow the removed set until no remaining subtask has a removed predecessor (at most one pass per DAG
+  // level).
+  std::set<std::string> gone = removed;
+  for (bool grew = true; grew;) {
+    grew = false;
+    for (const Subtask& subtask : subtasks) {
+      if (gone.count(subtask.id) != 0) continue;
+      for (const std::string& predecessor : subtask.predecessors) {
+        if (gone.count(predecessor) != 0) {
+          gone.insert(subtask.id);
+          grew = true;
+          break;
+        }
+      }
+    }
+  }
+  std::vector<Subtask> kept;
+  for (const Subtask& subtask : subtasks) {
+    if (gone.count(subtask.id) == 0) kept.push_back(subtask);
+  }
+  return kept;
+}
+
 }  // namespace exs2d::domain

@@ -4,6 +4,7 @@
 #ifndef EXS2D_COMMON_DOMAIN_SUBTASK_H_
 #define EXS2D_COMMON_DOMAIN_SUBTASK_H_
 
+#include <set>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ absl::Status ValidateSubtaskDag(const std::vector<Subtask>& subtasks);
 // Kahn levels L_1..L_K (docs/architecture.md §6): level k holds the subtasks all of whose predecessors lie in earlier
 // levels. Within a level, subtasks keep their input order. Same errors as ValidateSubtaskDag.
 absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::vector<Subtask>& subtasks);
+
+// The plan without the subtasks in `removed` and every subtask that depends on one of them, directly or
+// through others: what can still be done once those are given up. Input order is kept; ids in `removed`
+// that name no subtask are ignored. Expects a valid DAG (ValidateSubtaskDag).
+std::vector<Subtask> WithoutSubtasksAndDependents(const std::vector<Subtask>& subtasks,
+                                                  const std::set<std::string>& removed);
 
 }  // namespace exs2d::domain
 

@@ -1,7 +1,9 @@
 #include "services/coordinator/coordination_conversions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "common/cell/scene_obstacles.h"
@@ -148,6 +150,24 @@ absl::StatusOr<RoundRequest> RoundRequestFromProto(const cv1::PlanRoundRequest& 
   const std::vector<std::string> failed(request.failed_subtask_ids().begin(),
                                         request.failed_subtask_ids().end());
   ASSIGN_OR_RETURN(GroundingCandidates candidates, FindGroundingCandidates(out.subtasks, out.done, failed));
+  // What was given up or deferred, and everything behind it, is not part of this round's problem: the
+  // planner sees only what this round can do (else a failed subtask whose predecessors are done would read
+  // as ready, and ask for an action).
+  std::set<std::string> left_out(failed.begin(), failed.end());
+  for (int i = 0; i < request.deferred_subtask_ids_size(); ++i) {
+    const std::string& id = request.deferred_subtask_ids(i);
+    if (std::find(candidates.ready.begin(), candidates.ready.end(), id) == candidates.ready.end()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("deferred_subtask_ids[", i, "]: \"", id, "\" is not a ready subtask"));
+    }
+    left_out.insert(id);
+  }
+  out.subtasks = domain::WithoutSubtasksAndDependents(out.subtasks, left_out);
+  std::set<std::string> kept;
+  for (const domain::Subtask& subtask : out.subtasks) kept.insert(subtask.id);
+  out.done.erase(std::remove_if(out.done.begin(), out.done.end(),
+                                [&](const std::string& id) { return kept.count(id) == 0; }),
+                 out.done.end());
   out.actions = PredictPipelinedPlaces(
       actions, std::set<std::string>(candidates.ready.begin(), candidates.ready.end()));
   const std::set<std::string> excluded(request.excluded_arms().begin(), request.excluded_arms().end());

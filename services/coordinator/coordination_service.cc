@@ -109,8 +109,6 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
     return Fail(absl::InvalidArgumentError(
         absl::StrCat("planning_time_s: must be in [0, ", options_.max_planning_time_s, "] seconds")));
   }
-  const std::vector<std::string> failed(request->failed_subtask_ids().begin(),
-                                        request->failed_subtask_ids().end());
   double budget = request->planning_time_s() > 0 ? request->planning_time_s() : options_.planner.joint.timeout_s;
   // The call's deadline bounds planning too: leave a margin for the answer.
   budget = std::min(budget, std::max(0.01, (SecondsLeft(*context) - 0.05) / 4.0));
@@ -144,14 +142,20 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
                    relay->second.place_position_m.z());
     }
   }
+  for (const UnplannableSubtask& unplannable : plan->unplannable) {
+    cv1::UnplannableSubtask* out = response->add_unplannable_subtasks();
+    out->set_subtask_id(unplannable.subtask_id);
+    out->set_reason(unplannable.reason);
+    spdlog::info("PlanRound: {}", unplannable.reason);
+  }
   *response->mutable_trajectory() = ToProto(plan->trajectory, plan->round);
   response->set_single_arm_fallback(plan->single_arm_fallback);
   response->set_fallback_reason(plan->reason);
   response->set_rounds_lower_bound(static_cast<uint32_t>(plan->lower_bound.with_pipelining()));
   response->set_scheduled_rounds_remaining(static_cast<uint32_t>(plan->planned_rounds));
   response->set_cost_m(cost);
-  absl::StatusOr<GroundingCandidates> next =
-      FindGroundingCandidates(round_request->subtasks, done_after, failed);
+  // round_request->subtasks already leaves out the failed subtasks and those behind them.
+  absl::StatusOr<GroundingCandidates> next = FindGroundingCandidates(round_request->subtasks, done_after);
   if (!next.ok()) return Fail(next.status());
   for (const std::string& id : next->candidates) response->add_next_grounding_candidate_ids(id);
   cv1::PlanStats* stats = response->mutable_stats();

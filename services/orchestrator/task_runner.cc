@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <future>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <tuple>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -10,14 +14,12 @@
 #include "common/client/call_context.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/image/image_codec.h"
-#include "common/observation/proto_observation.h"
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 #include "common/logging/log_context.h"
+#include "common/observation/proto_observation.h"
 #include "common/status/status_macros.h"
-#include "services/orchestrator/recording/task_recorder.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/recording/task_recorder.h"
 #include "spdlog/spdlog.h"
 
 namespace exs2d::orchestrator {
@@ -29,6 +31,17 @@ namespace coordination = exs2d::coordination::v1;
 namespace grounding = exs2d::grounding::v1;
 namespace subtask = exs2d::subtask::v1;
 using ::google::protobuf::util::MessageDifferencer;
+
+// A subtask outcome's reason is cut to this many bytes (a coordinator's reason lists every candidate tried).
+constexpr size_t kMaxOutcomeReasonBytes = 1024;
+
+// At most `limit` bytes of `text`, cut at a UTF-8 character boundary, "..." marking a cut.
+std::string Bounded(const std::string& text, size_t limit) {
+  if (text.size() <= limit) return text;
+  size_t end = limit - 3;
+  while (end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80) --end;
+  return text.substr(0, end) + "...";
+}
 
 bool IsDependencyFailure(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
@@ -312,7 +325,8 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
 
 absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
                                        const std::vector<std::string>& candidates,
-                                       std::vector<coordination::ActionWithObjects>* actions) {
+                                       std::vector<coordination::ActionWithObjects>* actions,
+                                       std::map<std::string, std::string>* failures) {
   const absl::Time start = absl::Now();
   const std::set<std::string> ready_set(ready.begin(), ready.end());
   std::vector<const common::Subtask*> to_ground;
@@ -341,18 +355,18 @@ absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
   speculative_.clear();
 
   std::map<std::string, coordination::ActionWithObjects> grounded;
-  absl::Status first_error;
+  absl::Status dependency_error;
   for (size_t i = 0; i < futures.size(); ++i) {
     GroundingOutcome outcome = futures[i].get();
     const common::Subtask& s = *to_ground[i];
     const bool is_ready = ready_set.count(s.id()) != 0;
     if (!outcome.status.ok()) {
       // A candidate successor that cannot be grounded yet is simply not pipelined; a ready subtask that
-      // cannot be grounded is a failed attempt (or a dead dependency).
+      // cannot be grounded is a failed attempt of that subtask, with the grounder's answer for it.
       if (IsDependencyFailure(outcome.status.error_code())) {
-        if (first_error.ok()) first_error = Dependency(deps_.grounding_name, outcome.status);
-      } else if (is_ready && first_error.ok()) {
-        first_error = Dependency(deps_.grounding_name, outcome.status);
+        if (dependency_error.ok()) dependency_error = Dependency(deps_.grounding_name, outcome.status);
+      } else if (is_ready) {
+        (*failures)[s.id()] = std::string(Dependency(deps_.grounding_name, outcome.status).message());
       }
       continue;
     }
@@ -364,7 +378,7 @@ absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
     action.set_place_object_id(outcome.response.place_mask().object_id());
   }
   AddStage("ground", absl::Now() - start);
-  if (!first_error.ok()) return first_error;
+  if (!dependency_error.ok()) return dependency_error;
 
   // Pipelined successors go as grounded: the coordinator predicts where one that stacks on a moving object
   // ends (Assignment.place_pose).
@@ -449,6 +463,7 @@ absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_
                                                      uint32_t max_retries, bool counts_toward_limit) {
   SubtaskProgress& p = progress_[subtask_id];
   ++p.attempts;
+  p.reason = reason;
   if (!counts_toward_limit) ++p.free_attempts;
   auto* metrics = task_.mutable_metrics();
   v1::TaskEvent event;
@@ -460,6 +475,7 @@ absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_
     event.mutable_subtask_retried()->set_reason(reason);
   } else {
     p.failed = true;
+    if (first_failed_id_.empty()) first_failed_id_ = subtask_id;
     metrics->set_subtasks_failed(metrics->subtasks_failed() + 1);
     event.mutable_subtask_failed()->set_subtask_id(subtask_id);
     event.mutable_subtask_failed()->set_reason(reason);
@@ -497,11 +513,15 @@ absl::Status TaskRunner::Run() {
 
   absl::Status status = RunLoop();
 
+  const std::vector<v1::SubtaskOutcome> outcomes = SubtaskOutcomes(
+      status.ok() ? (round_limit_reached_ ? absl::StrCat("not reached within the round limit (",
+                                                         *round_limit_reached_, " rounds)")
+                                          : std::string("not reached"))
+                  : absl::StrCat("not reached: the task stopped (", status.message(), ")"));
   v1::TaskStatus final_status;
+  std::string final_message(status.message());
   if (status.ok()) {
-    const auto& m = task_.metrics();
-    final_status = m.subtasks_failed() == 0 && m.subtasks_done() == m.subtasks_total() ? v1::TASK_STATUS_SUCCEEDED
-                                                                                       : v1::TASK_STATUS_FAILED;
+    std::tie(final_status, final_message) = Decide(outcomes);
   } else if (absl::IsCancelled(status)) {
     final_status = v1::TASK_STATUS_CANCELLED;
   } else {
@@ -539,11 +559,13 @@ absl::Status TaskRunner::Run() {
     time->set_seconds(seconds);
   }
   metrics->set_wall_time_s(absl::ToDoubleSeconds(absl::Now() - start));
+  uint32_t blocked = 0;
+  for (const v1::SubtaskOutcome& outcome : outcomes) blocked += outcome.state() == v1::SUBTASK_STATE_BLOCKED;
+  metrics->set_subtasks_blocked(blocked);
   task_.set_status(final_status);
-  task_.set_status_message(status.ok() ? (final_status == v1::TASK_STATUS_SUCCEEDED
-                                              ? "every subtask done"
-                                              : "some subtasks could not be completed")
-                                       : std::string(status.message()));
+  task_.set_status_message(final_message);
+  task_.clear_subtask_outcomes();
+  for (const v1::SubtaskOutcome& outcome : outcomes) *task_.add_subtask_outcomes() = outcome;
   store_->UpdateTask(task_, absl::Now()).IgnoreError();
 
   // A task whose set-up failed (no world, no episode) still streams TaskAccepted before its TaskFinished.
@@ -552,11 +574,104 @@ absl::Status TaskRunner::Run() {
   finished.mutable_finished()->set_status(final_status);
   finished.mutable_finished()->set_status_message(task_.status_message());
   *finished.mutable_finished()->mutable_metrics() = task_.metrics();
+  *finished.mutable_finished()->mutable_subtask_outcomes() = task_.subtask_outcomes();
   Emit(std::move(finished)).IgnoreError();
   events_->MarkFinished(task_.task_id());
   spdlog::info("task {} finished: {} ({})", task_.task_id(), v1::TaskStatus_Name(final_status),
                task_.status_message());
   return status;
+}
+
+std::vector<v1::SubtaskOutcome> TaskRunner::SubtaskOutcomes(const std::string& pending_reason) const {
+  // A subtask behind a failed one is blocked: name the failed subtask it waits on (through blocked ones).
+  std::map<std::string, std::string> blocker;  // Subtask -> the failed subtask it waits on; "" when none.
+  std::function<std::string(const std::string&, int)> failed_behind = [&](const std::string& id, int depth) {
+    auto known = blocker.find(id);
+    if (known != blocker.end()) return known->second;
+    std::string found;
+    const common::Subtask* s = FindSubtask(id);
+    if (s != nullptr && depth <= dag_.subtasks_size()) {
+      for (const std::string& predecessor : s->predecessors()) {
+        auto p = progress_.find(predecessor);
+        if (p != progress_.end() && p->second.failed) {
+          found = predecessor;
+        } else if (p != progress_.end() && !p->second.done) {
+          found = failed_behind(predecessor, depth + 1);
+        }
+        if (!found.empty()) break;
+      }
+    }
+    blocker[id] = found;
+    return found;
+  };
+  std::vector<v1::SubtaskOutcome> outcomes;
+  for (const common::Subtask& s : dag_.subtasks()) {
+    v1::SubtaskOutcome outcome;
+    outcome.set_subtask_id(s.id());
+    outcome.set_text(s.text());
+    auto p = progress_.find(s.id());
+    const SubtaskProgress progress = p == progress_.end() ? SubtaskProgress{} : p->second;
+    outcome.set_attempts(progress.attempts);
+    if (progress.done) {
+      outcome.set_state(v1::SUBTASK_STATE_DONE);
+      outcome.set_arm(progress.arm);
+    } else if (progress.failed) {
+      outcome.set_state(v1::SUBTASK_STATE_FAILED);
+      outcome.set_reason(Bounded(progress.reason, kMaxOutcomeReasonBytes));
+    } else if (const std::string waits_on = failed_behind(s.id(), 0); !waits_on.empty()) {
+      outcome.set_state(v1::SUBTASK_STATE_BLOCKED);
+      outcome.set_reason(absl::StrCat("waits on ", waits_on, ", which failed"));
+    } else {
+      outcome.set_state(v1::SUBTASK_STATE_PENDING);
+      outcome.set_reason(Bounded(progress.reason.empty()
+                                     ? pending_reason
+                                     : absl::StrCat(pending_reason, "; last attempt: ", progress.reason),
+                                 kMaxOutcomeReasonBytes));
+    }
+    outcomes.push_back(std::move(outcome));
+  }
+  return outcomes;
+}
+
+std::pair<v1::TaskStatus, std::string> TaskRunner::Decide(
+    const std::vector<v1::SubtaskOutcome>& outcomes) const {
+  size_t done = 0;
+  size_t failed = 0;
+  size_t blocked = 0;
+  size_t pending = 0;
+  for (const v1::SubtaskOutcome& outcome : outcomes) {
+    done += outcome.state() == v1::SUBTASK_STATE_DONE;
+    failed += outcome.state() == v1::SUBTASK_STATE_FAILED;
+    blocked += outcome.state() == v1::SUBTASK_STATE_BLOCKED;
+    pending += outcome.state() == v1::SUBTASK_STATE_PENDING;
+  }
+  const size_t total = outcomes.size();
+  if (done == total)
+    return {v1::TASK_STATUS_SUCCEEDED, absl::StrCat("every subtask done (", done, " of ", total, ")")};
+  // The first real cause: the first subtask given up on, with its own reason; else the round limit.
+  std::string cause;
+  for (const v1::SubtaskOutcome& outcome : outcomes) {
+    if (outcome.subtask_id() == first_failed_id_ && outcome.state() == v1::SUBTASK_STATE_FAILED) {
+      cause = absl::StrCat(outcome.subtask_id(), " (", outcome.text(), ") failed: ", outcome.reason());
+    }
+  }
+  if (cause.empty() && round_limit_reached_) {
+    cause = absl::StrCat("the round limit (", *round_limit_reached_, " rounds) was reached");
+  }
+  if (cause.empty()) {
+    for (const v1::SubtaskOutcome& outcome : outcomes) {
+      if (outcome.state() != v1::SUBTASK_STATE_DONE) {
+        cause = absl::StrCat(outcome.subtask_id(), " (", outcome.text(), "): ", outcome.reason());
+        break;
+      }
+    }
+  }
+  std::vector<std::string> counts = {absl::StrCat(done, " of ", total, " subtasks done")};
+  if (failed > 0) counts.push_back(absl::StrCat(failed, " failed"));
+  if (blocked > 0) counts.push_back(absl::StrCat(blocked, " blocked behind a failed one"));
+  if (pending > 0) counts.push_back(absl::StrCat(pending, " not reached"));
+  const std::string message = absl::StrCat(absl::StrJoin(counts, ", "), "; first cause: ", cause);
+  return {done == 0 ? v1::TASK_STATUS_FAILED : v1::TASK_STATUS_PARTIAL, message};
 }
 
 absl::Status TaskRunner::RunLoop() {
@@ -576,8 +691,11 @@ absl::Status TaskRunner::RunLoop() {
     round.number = rounds;
     RETURN_IF_ERROR(FindReady(&round));
     if (round.ready.empty()) break;  // Everything done, or what is left waits on failed subtasks.
-    // Round limit: the task ends FAILED on its own terms (not every subtask done).
-    if (rounds >= limits.max_rounds) return absl::OkStatus();
+    // Round limit: the task ends on its own terms (PARTIAL or FAILED: not every subtask done).
+    if (rounds >= limits.max_rounds) {
+      round_limit_reached_ = limits.max_rounds;
+      return absl::OkStatus();
+    }
     // The arms' states are needed for the plan only, but asking now overlaps the call with grounding.
     std::future<ListArmsOutcome> arms = StartListArms();
     ASSIGN_OR_RETURN(bool grounded, Ground(limits, &round));
@@ -672,18 +790,29 @@ std::future<TaskRunner::ListArmsOutcome> TaskRunner::StartListArms() const {
 }
 
 absl::StatusOr<bool> TaskRunner::Ground(const LoopLimits& limits, RoundState* round) {
-  absl::Status grounded = GroundActions(round->ready, round->candidates, &round->actions);
-  if (absl::IsUnavailable(grounded)) return grounded;
-  if (grounded.ok()) return true;
-  // A ready subtask could not be grounded on this observation (e.g. its object is hidden): count an attempt
-  // for each ready subtask without an action, then look again (or go on with those that have one).
-  std::set<std::string> have;
-  for (const auto& action : round->actions) have.insert(action.action().subtask_id());
+  std::map<std::string, std::string> failures;
+  RETURN_IF_ERROR(GroundActions(round->ready, round->candidates, &round->actions, &failures));
+  if (failures.empty()) return true;
+  // A ready subtask could not be grounded on this observation (e.g. its object is hidden): it counts an
+  // attempt with its own reason; the others go on this round; with none left, look again.
   for (const std::string& id : round->ready) {
-    if (have.count(id) != 0) continue;
-    RETURN_IF_ERROR(RecordFailedAttempt(id, std::string(grounded.message()), limits.max_retries).status());
+    auto failure = failures.find(id);
+    if (failure == failures.end()) continue;
+    RETURN_IF_ERROR(RecordFailedAttempt(id, failure->second, limits.max_retries).status());
   }
-  if (!have.empty()) return true;
+  std::set<std::string> ready(round->ready.begin(), round->ready.end());
+  const bool any_ready = std::any_of(round->actions.begin(), round->actions.end(), [&](const auto& action) {
+    return ready.count(action.action().subtask_id()) != 0;
+  });
+  if (any_ready) {
+    // The ungrounded ones sit this round out (PlanRoundRequest.deferred_subtask_ids), with what waits on
+    // them.
+    for (const auto& [id, unused] : failures) round->deferred.push_back(id);
+    round->ready.erase(std::remove_if(round->ready.begin(), round->ready.end(),
+                                      [&](const std::string& id) { return failures.count(id) != 0; }),
+                       round->ready.end());
+    return true;
+  }
   RETURN_IF_ERROR(Observe(round->number, round->candidates));
   return false;
 }
@@ -736,6 +865,7 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
   *request.mutable_arms() = round->arms.arms();
   for (const std::string& name : excluded_arms_) request.add_excluded_arms(name);
   for (const std::string& id : round->failed_ids) request.add_failed_subtask_ids(id);
+  for (const std::string& id : round->deferred) request.add_deferred_subtask_ids(id);
   // The coordinator derives the obstacles from the scene itself (cell::ObstaclesFromScene).
   *request.mutable_scene_objects() = scene_.objects();
   request.set_allocation_mode(limits.allocation);
@@ -761,7 +891,25 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
     return false;
   }
   const coordination::PlanRoundResponse& plan = round->plan;
+  // A ready subtask no arm can do on this observation counts a failed attempt with its own reason; the round
+  // goes on with the rest.
+  bool any_retried = false;
+  for (const coordination::UnplannableSubtask& unplannable : plan.unplannable_subtasks()) {
+    if (std::find(round->ready.begin(), round->ready.end(), unplannable.subtask_id()) == round->ready.end()) {
+      return absl::InternalError(absl::StrCat(deps_.coordinator_name, ": unplannable subtask \"",
+                                              unplannable.subtask_id(), "\" is not a ready subtask"));
+    }
+    ASSIGN_OR_RETURN(bool retried,
+                     RecordFailedAttempt(unplannable.subtask_id(),
+                                         absl::StrCat(deps_.coordinator_name, ": ", unplannable.reason()),
+                                         limits.max_retries));
+    any_retried = any_retried || retried;
+  }
   if (plan.assignments_size() == 0) {
+    if (plan.unplannable_subtasks_size() > 0) {
+      if (any_retried) RETURN_IF_ERROR(Observe(round->number, round->candidates));
+      return false;
+    }
     return absl::FailedPreconditionError(
         absl::StrCat("coordinator planned no action for ready subtasks ", absl::StrJoin(round->ready, ", "),
                      plan.fallback_reason().empty() ? "" : absl::StrCat(": ", plan.fallback_reason())));
@@ -845,6 +993,7 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     if (assignment.relay()) {
       // A handoff leg: the object should now wait at the relay point for the other arm. The subtask stays
       // pending either way; only a missed relay point is a failed attempt.
+      metrics->set_relay_legs(metrics->relay_legs() + 1);
       const common::Pose& relay = assignment.relay_place_pose();
       if (!arm_faulted && ObjectNear(s->pick(), relay.position_m().x(), relay.position_m().y())) {
         spdlog::info("subtask {}: relay leg by arm {} done; the other arm finishes it", s->id(),

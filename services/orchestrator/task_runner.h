@@ -49,8 +49,10 @@
 #include <future>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -104,9 +106,12 @@ class TaskRunner final {
   TaskRunner(Dependencies dependencies, LoopConfig config, EventLog* events, TaskStore* store, v1::Task task,
              bool simulated_cell);
 
-  // Runs the task to its end and records the final status. The returned status is OK when the loop ran to a
-  // decision (SUCCEEDED or FAILED on the task's own terms); otherwise the error that ended it (UNAVAILABLE
-  // naming a dependency, CANCELLED, DEADLINE_EXCEEDED), which is also the final status message.
+  // Runs the task to its end and records the final status and each subtask's outcome. The returned status is
+  // OK when the loop ran to a decision on the task's own terms: SUCCEEDED (every subtask done), PARTIAL (some
+  // done, the others failed after their retries, blocked behind a failed one, or not reached within the
+  // round limit) or FAILED (none done); the status message then names the first failure and its own reason.
+  // Otherwise the error that ended it (UNAVAILABLE naming a dependency, CANCELLED, DEADLINE_EXCEEDED), which
+  // is also the final status message; the task is then FAILED or CANCELLED whatever was done.
   absl::Status Run();
 
   // Asks the task to stop: the running round is cancelled (the gateway's watchdog stops the arms) and the
@@ -121,6 +126,7 @@ class TaskRunner final {
     uint32_t free_attempts = 0;  // Attempts cut short by an arm fault: not counted against the retry limit.
     bool done = false;
     bool failed = false;
+    std::string reason;  // The last failed attempt's own reason.
     std::string arm;
     double place_x_m = 0.0;  // Where it was placed, for later scene checks.
     double place_y_m = 0.0;
@@ -143,6 +149,7 @@ class TaskRunner final {
     std::vector<std::string> failed_ids;
     std::vector<std::string> ready;       // ComputeLevelsResponse.ready_subtask_ids.
     std::vector<std::string> candidates;  // ComputeLevelsResponse.grounding_candidate_ids.
+    std::vector<std::string> deferred;    // Ready but not grounded this round: left out of its plan.
     std::vector<exs2d::coordination::v1::ActionWithObjects> actions;  // With the grounder's object ids.
     exs2d::arm::v1::ListArmsResponse arms;
     exs2d::coordination::v1::PlanRoundResponse plan;
@@ -168,13 +175,15 @@ class TaskRunner final {
   // ComputeLevels: the ready set and the grounding candidates for what is done and failed now.
   absl::Status FindReady(RoundState* round);
   std::future<ListArmsOutcome> StartListArms() const;
-  // Grounds the candidates; false when no ready subtask could be grounded (attempts counted, observed again).
+  // Grounds the candidates; each ready subtask that could not be grounded counts a failed attempt with its
+  // own reason. False when none could (observed again).
   absl::StatusOr<bool> Ground(const LoopLimits& limits, RoundState* round);
   // Marks done every ready subtask whose object already lies at its place; true when any did.
   absl::StatusOr<bool> SettleWithoutMotion(const RoundState& round);
   // Drops the arms ListArms reports faulted; FAILED_PRECONDITION when none is left.
   absl::Status DropFaultedArms(const ListArmsOutcome& listed, RoundState* round);
-  // PlanRound; false when it could not be planned (attempts counted, observed again).
+  // PlanRound; a ready subtask the coordinator reports unplannable counts a failed attempt with its reason.
+  // False when no action was planned (attempts counted, observed again).
   absl::StatusOr<bool> Plan(const LoopLimits& limits, RoundState* round);
   // RoundPlanned → ExecuteRound → RoundExecuted; drops the arms that faulted.
   absl::Status Execute(RoundState* round);
@@ -196,11 +205,13 @@ class TaskRunner final {
   const exs2d::common::v1::Subtask* FindSubtask(const std::string& id) const;
   std::future<GroundingOutcome> StartGrounding(const exs2d::common::v1::Subtask& subtask) const;
   // Grounds `candidates` (ComputeLevelsResponse.grounding_candidate_ids; `ready` among them) on the current
-  // observation, reusing the speculative calls. A ready subtask that cannot be grounded is an error; a
-  // pipelining candidate that cannot is left out.
+  // observation, reusing the speculative calls. A ready subtask that cannot be grounded goes into `failures`
+  // with the grounder's own answer for it; a pipelining candidate that cannot is left out. The error is a
+  // dependency failure only.
   absl::Status GroundActions(const std::vector<std::string>& ready,
                              const std::vector<std::string>& candidates,
-                             std::vector<exs2d::coordination::v1::ActionWithObjects>* actions);
+                             std::vector<exs2d::coordination::v1::ActionWithObjects>* actions,
+                             std::map<std::string, std::string>* failures);
   // Drops `arm` from allocation (once) and emits ArmDropped.
   absl::Status DropArm(const std::string& arm, const std::string& reason);
   absl::Status ExecuteRound(const exs2d::coordination::v1::PlanRoundResponse& plan, uint32_t round,
@@ -216,6 +227,10 @@ class TaskRunner final {
   bool AnyObjectNear(double x, double y) const;
   void StopArms(const std::string& reason);
   void AddStage(const std::string& stage, absl::Duration spent);
+  // Each subtask of dag_ and where it ended (Task.subtask_outcomes); `pending_reason` for those not reached.
+  std::vector<v1::SubtaskOutcome> SubtaskOutcomes(const std::string& pending_reason) const;
+  // The final status and message of a loop that ran to its end (Run's status OK), from the outcomes.
+  std::pair<v1::TaskStatus, std::string> Decide(const std::vector<v1::SubtaskOutcome>& outcomes) const;
 
   Dependencies deps_;
   LoopConfig config_;
@@ -249,6 +264,10 @@ class TaskRunner final {
   std::vector<exs2d::common::v1::ArmState> arm_states_;
   std::map<std::string, double> stage_seconds_;
   uint32_t replans_ = 0;
+  // The first subtask given up on (time order) and why: the task's first real cause of failure.
+  std::string first_failed_id_;
+  // Set when the loop stopped on the round limit with subtasks still to do.
+  std::optional<uint32_t> round_limit_reached_;
 };
 
 }  // namespace exs2d::orchestrator

@@ -5,6 +5,7 @@
 // of every run are printed and recorded as test properties. Also: two tasks at once run in independent
 // worlds.
 #include <grpcpp/grpcpp.h>
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -183,6 +184,40 @@ TEST(ConcurrentEpisodesTest, TwoTasksAtOnceRunInIndependentWorlds) {
   std::printf(
       "[integration] concurrent: blocks-in-bowls alone %s; with assemble-kit beside it %s; assemble-kit %s\n",
       Figures(bowls_alone).c_str(), Figures(bowls_concurrent).c_str(), Figures(kit_concurrent).c_str());
+}
+
+// Issue 20, true outcomes, on a real episode: in blocks-in-bowls eval seed 1028 one bowl (s4) is out of
+// reach at first: no arm does it end to end and no relay spot is free. results/bench (sequential) shows the
+// old behaviour: the coordinator's refusal sank every round and was charged to the other subtasks ("s1: ...
+// ready subtask \"s4\" is unreachable"), and the task FAILED with 0 of 5 done. Now only s4 is charged, with
+// its own reason, while the others are done; once they have moved, a relay spot is free and s4 is finished by
+// a handoff (a relay leg counted in the metrics), so the task succeeds.
+TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
+  absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start({});
+  ASSERT_TRUE(started.ok()) << started.status();
+  ServiceStack& stack = **started;
+  const v1::ExecuteTaskRequest request = SimTaskRequest("blocks-in-bowls", 1028, v1::EXECUTION_MODE_SEQUENTIAL);
+  const TaskRun run = ExecuteTask(stack.orchestrator(), request, kSimTaskClientTimeout);
+  ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack.LogTails();
+  std::printf("[integration] blocks-in-bowls 1028 sequential: %s; %s\n", Figures(run).c_str(),
+              run.finished.status_message().c_str());
+  int s4_retries = 0;
+  for (const v1::TaskEvent& event : run.events) {
+    EXPECT_FALSE(event.has_subtask_failed()) << event.ShortDebugString();
+    if (!event.has_subtask_retried()) continue;
+    EXPECT_EQ(event.subtask_retried().subtask_id(), "s4") << "only the unreachable subtask is charged";
+    EXPECT_THAT(event.subtask_retried().reason(), ::testing::HasSubstr("ready subtask \"s4\" is unreachable"));
+    ++s4_retries;
+  }
+  EXPECT_GE(s4_retries, 1) << EventSummary(run);
+  EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_SUCCEEDED) << EventSummary(run);
+  EXPECT_EQ(run.finished.status_message(), "every subtask done (5 of 5)");
+  EXPECT_EQ(run.finished.metrics().retries(), static_cast<uint32_t>(s4_retries));
+  EXPECT_GE(run.finished.metrics().relay_legs(), 1u) << "s4 was finished by a handoff";
+  EXPECT_GE(run.finished.metrics().reward(), 0.99);
+  for (const v1::SubtaskOutcome& outcome : run.finished.subtask_outcomes()) {
+    EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+  }
 }
 
 }  // namespace

@@ -109,12 +109,13 @@ std::string EpisodeRecord::FailureReason() const {
   if (Success()) return "";
   if (!error.empty()) return absl::StrCat("call failed: ", error);
   if (!finished) return "stream ended without TaskFinished";
-  if (status != "SUCCEEDED" && !status_message.empty()) {
-    // The task-level message is often generic ("some subtasks could not be completed"): name the first cause.
-    if (!subtask_failures.empty())
-      return absl::StrCat(status_message, " (first: ", subtask_failures.front(), ")");
-    return status_message;
+  if (status != "SUCCEEDED" && !subtask_failures.empty()) {
+    // The outcome and the first subtask given up on with its own reason: comparable across episodes (the
+    // task's message also counts subtasks and quotes the subtask's text).
+    return absl::StrCat("task ", status, ", first failure: ", subtask_failures.front());
   }
+  if (status != "SUCCEEDED" && !status_message.empty())
+    return absl::StrCat("task ", status, ": ", status_message);
   if (!subtask_failures.empty()) return absl::StrCat("subtask failed: ", subtask_failures.front());
   if (status != "SUCCEEDED") return absl::StrCat("task ", status);
   if (!reward_available) return "reward not available";

@@ -50,6 +50,19 @@ TEST(SceneObstaclesTest, ZonesKitHolesAndFlatObjectsAreNotObstaclesButTheKitIs) 
   EXPECT_FALSE(IsFlatMarking(scene.objects[3]));
 }
 
+// A described object whose footprint could not be measured (a size of 0 along x or y) is no box to hit: a
+// zero-size box would be refused by the collision checker and sink every plan of the round.
+TEST(SceneObstaclesTest, AnObjectWithoutFootprintIsNotAnObstacle) {
+  domain::SceneDescription scene;
+  scene.objects = {Object("letter_brown_0", domain::ObjectCategory::kLetter, 0.01),
+                   Object("letter_red_0", domain::ObjectCategory::kLetter, 0.01)};
+  scene.objects[0].size_y_m = 0.0;
+  std::vector<std::string> names;
+  for (const robot::BoxObstacle& box : ObstaclesFromScene(scene)) names.push_back(box.name);
+  EXPECT_EQ(names, (std::vector<std::string>{"letter_red_0"}));
+  EXPECT_TRUE(IsFlatMarking(scene.objects[0]));
+}
+
 TEST(SceneObstaclesTest, ExcludedIdsAreLeftOut) {
   domain::SceneDescription scene;
   scene.objects = {Object("a", domain::ObjectCategory::kBlock, 0.04),

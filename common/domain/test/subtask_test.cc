@@ -58,6 +58,19 @@ TEST(ComputeLevelsTest, EmptyPlanHasNoLevels) {
   EXPECT_TRUE(levels->empty());
 }
 
+TEST(WithoutSubtasksAndDependentsTest, DropsTheGivenUpSubtasksAndEverythingBehindThemOnly) {
+  // a -> b -> c, d -> c, e alone: giving up a removes a, b and c (c waits on b), keeps d and e.
+  const std::vector<Subtask> plan = {Make("a"), Make("b", {"a"}), Make("c", {"b", "d"}), Make("d"),
+                                     Make("e")};
+  std::vector<std::string> kept;
+  for (const Subtask& s : WithoutSubtasksAndDependents(plan, {"a"})) kept.push_back(s.id);
+  EXPECT_EQ(kept, (std::vector<std::string>{"d", "e"}));
+  kept.clear();
+  for (const Subtask& s : WithoutSubtasksAndDependents(plan, {"d", "ghost"})) kept.push_back(s.id);
+  EXPECT_EQ(kept, (std::vector<std::string>{"a", "b", "e"}));
+  EXPECT_EQ(WithoutSubtasksAndDependents(plan, {}).size(), plan.size());
+}
+
 TEST(CategoryTest, NamesRoundTripAndUnknownNameIsRejected) {
   for (ObjectCategory category : {ObjectCategory::kBlock, ObjectCategory::kBowl, ObjectCategory::kZone,
                                   ObjectCategory::kLetter, ObjectCategory::kKit, ObjectCategory::kKitHole,

@@ -683,6 +683,32 @@ absl::StatusOr<DualArmTrajectory> RoundPlanner::PlanAssignment(
                         actions, solve, scene_boxes);
 }
 
+absl::StatusOr<RoundPlan> RoundPlanner::PlanWithout(const RoundRequest& request,
+                                                    std::vector<UnplannableSubtask> unplannable) const {
+  std::set<std::string> removed;
+  for (const UnplannableSubtask& u : unplannable) removed.insert(u.subtask_id);
+  RoundRequest rest = request;
+  rest.subtasks = domain::WithoutSubtasksAndDependents(request.subtasks, removed);
+  std::set<std::string> kept;
+  for (const domain::Subtask& subtask : rest.subtasks) kept.insert(subtask.id);
+  auto gone = [&](const std::string& id) { return kept.count(id) == 0; };
+  rest.done.erase(std::remove_if(rest.done.begin(), rest.done.end(), gone), rest.done.end());
+  rest.actions.erase(std::remove_if(rest.actions.begin(), rest.actions.end(),
+                                    [&](const PickPlaceAction& a) { return gone(a.subtask_id); }),
+                     rest.actions.end());
+  absl::StatusOr<std::vector<std::string>> ready = ReadySet(rest.subtasks, rest.done);
+  if (!ready.ok()) return ready.status();
+  RoundPlan plan;  // Nothing else is ready: no action, no motion.
+  if (!ready->empty()) {
+    absl::StatusOr<RoundPlan> planned = PlanRound(rest);
+    if (!planned.ok()) return planned.status();
+    plan = *std::move(planned);
+  }
+  unplannable.insert(unplannable.end(), plan.unplannable.begin(), plan.unplannable.end());
+  plan.unplannable = std::move(unplannable);
+  return plan;
+}
+
 absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
   absl::StatusOr<std::vector<const ArmJointState*>> ordered = OrderArms(*cell_, request.arms);
   if (!ordered.ok()) return ordered.status();
@@ -865,6 +891,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     relay_giver_slot[id] = giver;
     return std::string();
   };
+  std::vector<UnplannableSubtask> unplannable;
   for (const std::string& id : relay_candidates) {
     std::vector<std::string> why;
     for (int k : available_arms) {
@@ -876,10 +903,13 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
     if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
-    return absl::NotFoundError(absl::StrCat("ready subtask \"", id,
-                                            "\" is unreachable: ", absl::StrJoin(why, "; "),
-                                            no_relay.empty() ? "" : "; ", no_relay));
+    unplannable.push_back(
+        {id, absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; "),
+                          no_relay.empty() ? "" : "; ", no_relay)});
   }
+  // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
+  // is planned for what is left without it (and without what waits on it).
+  if (!unplannable.empty()) return PlanWithout(request, std::move(unplannable));
 
   // Kinematic pre-check of pairs: the two arms at their grasp (and release) configurations must not collide.
   std::vector<robot::BoxObstacle> no_boxes;

@@ -110,6 +110,12 @@ struct RoundRequest {
   std::vector<robot::BoxObstacle> scene_boxes;  // Scene objects (the cell's table/obstacles are added).
 };
 
+// A ready subtask no available arm can do on the round's observation, neither end to end nor by a handoff.
+struct UnplannableSubtask {
+  std::string subtask_id;
+  std::string reason;  // Each arm's reason and why no handoff exists.
+};
+
 struct RoundPlan {
   ScheduledRound round;          // The chosen assignment (one or two actions).
   DualArmTrajectory trajectory;  // Every arm of the cell, one clock.
@@ -124,6 +130,10 @@ struct RoundPlan {
   // this round: the caller grounds it again on the next observation (its pick is then in the shared band)
   // and it is finished by the other arm.
   std::map<std::string, PickPlaceAction> relay_actions;
+  // Ready subtasks left out of `round` because no arm can do them (each with its own reason), together with
+  // the subtasks behind them. When every ready subtask is here, `round` has no action and `trajectory` is
+  // empty.
+  std::vector<UnplannableSubtask> unplannable;
 };
 
 struct RoundPlannerOptions {
@@ -157,6 +167,8 @@ class RoundPlanner final {
   static absl::StatusOr<std::unique_ptr<RoundPlanner>> Create(std::shared_ptr<const cell::CellModel> cell,
                                                               const RoundPlannerOptions& options = {});
 
+  // A ready subtask that no available arm can do (and no handoff can save) is reported in
+  // RoundPlan::unplannable and the round is planned for the rest; other failures are the round's error.
   absl::StatusOr<RoundPlan> PlanRound(const RoundRequest& request) const;
 
   // Motion only, for a given assignment (round.actions name subtasks of `actions` and arms of the cell).
@@ -170,6 +182,9 @@ class RoundPlanner final {
   const RoundPlannerOptions& options() const { return options_; }
 
  private:
+  // PlanRound for `request` without the `unplannable` subtasks and those behind them, reporting them.
+  absl::StatusOr<RoundPlan> PlanWithout(const RoundRequest& request,
+                                        std::vector<UnplannableSubtask> unplannable) const;
   RoundPlanner(std::shared_ptr<const cell::CellModel> cell, const RoundPlannerOptions& options);
 
   std::shared_ptr<const cell::CellModel> cell_;

@@ -123,5 +123,33 @@ TEST(CoordinationConversionsTest, AnUnknownFailedSubtaskIsInvalid) {
   EXPECT_THAT(std::string(converted.status().message()), HasSubstr("failed_subtask_ids"));
 }
 
+TEST(RoundRequestFromProtoTest, FailedAndDeferredSubtasksLeaveTheRoundWithWhatWaitsOnThem) {
+  // s3 is independent of the stack s1 -> s2.
+  cv1::PlanRoundRequest request = StackRequest();
+  request.mutable_dag()->add_subtasks()->set_id("s3");
+  cv1::PlanRoundRequest failed = request;
+  failed.clear_grounded_actions();
+  failed.add_failed_subtask_ids("s1");
+  absl::StatusOr<RoundRequest> round = RoundRequestFromProto(failed);
+  ASSERT_TRUE(round.ok()) << round.status();
+  ASSERT_EQ(round->subtasks.size(), 1u);  // s2 waits on the failed s1: not part of the round either.
+  EXPECT_EQ(round->subtasks[0].id, "s3");
+
+  cv1::PlanRoundRequest deferred = request;
+  deferred.add_deferred_subtask_ids("s3");
+  round = RoundRequestFromProto(deferred);
+  ASSERT_TRUE(round.ok()) << round.status();
+  ASSERT_EQ(round->subtasks.size(), 2u);
+  EXPECT_EQ(round->subtasks[0].id, "s1");
+  EXPECT_EQ(round->subtasks[1].id, "s2");
+
+  // Only a ready subtask can sit a round out.
+  cv1::PlanRoundRequest not_ready = request;
+  not_ready.add_deferred_subtask_ids("s2");
+  round = RoundRequestFromProto(not_ready);
+  EXPECT_EQ(round.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(round.status().message(), HasSubstr("deferred_subtask_ids[0]"));
+}
+
 }  // namespace
 }  // namespace exs2d::coordinator

@@ -17,7 +17,7 @@ section{background:#fff;border-radius:6px;padding:12px;box-shadow:0 1px 2px #000
 h2{font-size:15px;margin:0 0 8px}table{border-collapse:collapse;width:100%}
 td,th{padding:4px 6px;border-bottom:1px solid #e3e6ea;text-align:left;font-size:13px}
 tr.task{cursor:pointer}tr.task:hover,tr.sel{background:#e8f0fe}
-.st{font-weight:600}.SUCCEEDED{color:#18794e}.FAILED,.INTERRUPTED{color:#c62828}.RUNNING{color:#1565c0}
+.st{font-weight:600}.SUCCEEDED{color:#18794e}.PARTIAL{color:#b26a00}.FAILED,.INTERRUPTED{color:#c62828}.RUNNING{color:#1565c0}
 .CANCELLED{color:#8d6e00}.QUEUED{color:#555}
 #thumb{max-width:100%;border-radius:4px;background:#ddd;min-height:120px}
 .grid2{display:grid;grid-template-columns:1fr 1fr;gap:12px}
@@ -35,7 +35,7 @@ input,select{font:inherit;padding:3px 6px}.muted{color:#777}
 <section><h2>Tasks</h2>
 <div style="display:flex;gap:8px;margin-bottom:8px">
 <select id="status"><option value="">all statuses</option><option>RUNNING</option><option>QUEUED</option>
-<option>SUCCEEDED</option><option>FAILED</option><option>CANCELLED</option><option>INTERRUPTED</option></select>
+<option>SUCCEEDED</option><option>PARTIAL</option><option>FAILED</option><option>CANCELLED</option><option>INTERRUPTED</option></select>
 <input id="filter" placeholder="filter: id or instruction" style="flex:1"></div>
 <table><thead><tr><th>task</th><th>status</th><th>rounds</th><th>reward</th><th>instruction</th></tr></thead>
 <tbody id="tasks"></tbody></table></section>

@@ -251,6 +251,7 @@ absl::Status TaskStore::UpdateTask(const v1::Task& update, absl::Time now) {
   *task.mutable_metrics() = update.metrics();
   task.set_world_id(update.world_id());
   task.set_instruction(update.instruction());
+  *task.mutable_subtask_outcomes() = update.subtask_outcomes();
   *task.mutable_update_time() = TimeUtil::MicrosecondsToTimestamp(Micros(now));
   Statement statement(db_, "UPDATE tasks SET status = ?2, record = ?3 WHERE task_id = ?1;");
   RETURN_IF_ERROR(statement.ok());

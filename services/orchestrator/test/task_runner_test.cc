@@ -79,6 +79,12 @@ struct ToyCell {
   int ground_calls_by_id = 0;
   int ground_calls_refused = 0;
 
+  // Per-subtask failures: subtasks the grounder never finds (NOT_FOUND naming it), subtasks the coordinator
+  // reports unplannable (with this reason), and precedence edges of the toy plan (subtask -> predecessors).
+  std::set<std::string> ungroundable;
+  std::map<std::string, std::string> unplannable;
+  std::map<std::string, std::vector<std::string>> predecessors;
+
   // Set-up failures.
   grpc::Status create_world_status;
   grpc::Status reset_world_status;
@@ -290,6 +296,10 @@ class ToyGrounding final : public grounding::GroundingService::Service {
       index = kept;
     }
     cell_->groundings.insert({index, request->subtask().id()});
+    if (cell_->ungroundable.count(request->subtask().id()) != 0) {
+      return grpc::Status(grpc::StatusCode::NOT_FOUND,
+                          absl::StrCat("toy: no ", request->subtask().pick().color(), " block in view"));
+    }
     std::vector<ToyObject>& scene = cell_->snapshots[index];
     ToyObject* pick = FindObject(scene, request->subtask().pick().category(), request->subtask().pick().color());
     ToyObject* target = FindObject(scene, request->subtask().target().category(), request->subtask().target().color());
@@ -323,6 +333,7 @@ class ToySubtaskGenerator final : public subtask::SubtaskService::Service {
       s->mutable_pick()->set_color(color);
       s->mutable_target()->set_category(common::OBJECT_CATEGORY_ZONE);
       s->mutable_target()->set_color(color);
+      for (const std::string& predecessor : cell_->predecessors[color]) s->add_predecessors(predecessor);
     }
     response->set_backend("toy");
     return grpc::Status::OK;
@@ -348,6 +359,10 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
       if (done.count(s.id()) != 0) continue;
       ++left;
       if (failed.count(s.id()) != 0) continue;
+      if (!std::all_of(s.predecessors().begin(), s.predecessors().end(),
+                       [&](const std::string& p) { return done.count(p) != 0; })) {
+        continue;
+      }
       response->add_ready_subtask_ids(s.id());
       response->add_grounding_candidate_ids(s.id());
     }
@@ -367,6 +382,13 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
       const common::GroundedAction& action = grounded.action();
       if (free_arms.empty()) break;
       const std::string& id = action.subtask_id();
+      auto unplannable = cell_->unplannable.find(id);
+      if (unplannable != cell_->unplannable.end()) {
+        coordination::UnplannableSubtask* out = response->add_unplannable_subtasks();
+        out->set_subtask_id(id);
+        out->set_reason(unplannable->second);
+        continue;
+      }
       cell_->planned_actions[id] = action;
       coordination::Assignment* assignment = response->add_assignments();
       assignment->set_subtask_id(id);
@@ -400,7 +422,7 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
         for (int j = 0; j < 6; ++j) point->add_positions_rad(held ? 0.1 : 0.1 + 0.2 * i);
       }
     }
-    response->mutable_trajectory()->set_duration_s(1.0);
+    response->mutable_trajectory()->set_duration_s(response->assignments_size() > 0 ? 1.0 : 0.0);
     response->set_rounds_lower_bound(1);
     // As the real coordinator: what is left if every final leg of this round succeeds.
     std::set<std::string> done_after(request->done_subtask_ids().begin(), request->done_subtask_ids().end());
@@ -512,8 +534,14 @@ TEST_F(TaskRunnerTest, AllFourSubtasksInTwoDualRoundsWithoutAFault) {
   const std::vector<v1::TaskEvent> events = RunInstruction(&status);
   ASSERT_TRUE(status.ok()) << status;
   EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).status_message(), "every subtask done (4 of 4)");
   EXPECT_EQ(Finished(events).metrics().rounds(), 2u);
   EXPECT_EQ(Finished(events).metrics().subtasks_done(), 4u);
+  ASSERT_EQ(Finished(events).subtask_outcomes_size(), 4);
+  for (const v1::SubtaskOutcome& outcome : Finished(events).subtask_outcomes()) {
+    EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+    EXPECT_FALSE(outcome.arm().empty());
+  }
   EXPECT_TRUE(events.front().has_accepted());
   // Every observation event carries a 320-pixel-wide JPEG thumbnail of the 640 x 480 frame.
   int observed = 0;
@@ -538,6 +566,102 @@ TEST_F(TaskRunnerTest, AllFourSubtasksInTwoDualRoundsWithoutAFault) {
     EXPECT_LT(pixel[2], 140);
   }
   EXPECT_EQ(observed, 3) << "before the first round and after each of the two";
+}
+
+// The outcome of each subtask, by id.
+std::map<std::string, v1::SubtaskOutcome> Outcomes(const std::vector<v1::TaskEvent>& events) {
+  std::map<std::string, v1::SubtaskOutcome> out;
+  for (const v1::SubtaskOutcome& outcome : Finished(events).subtask_outcomes())
+    out[outcome.subtask_id()] = outcome;
+  return out;
+}
+
+// Issue 20: one subtask the grounder cannot find fails with its own reason; nobody else is charged with it.
+TEST_F(TaskRunnerTest, AnUngroundableSubtaskFailsAloneWithItsOwnReasonAndTheRestIsDone) {
+  cell_.ungroundable = {"green"};
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_THAT(finished.status_message(), HasSubstr("3 of 4 subtasks done, 1 failed"));
+  EXPECT_THAT(finished.status_message(),
+              HasSubstr("first cause: green (put the green block in the green zone) failed"));
+  EXPECT_THAT(finished.status_message(), HasSubstr("toy: no green block in view"));
+  EXPECT_EQ(finished.metrics().subtasks_done(), 3u);
+  EXPECT_EQ(finished.metrics().subtasks_failed(), 1u);
+  std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes["green"].state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_THAT(outcomes["green"].reason(), HasSubstr("toy: no green block in view"));
+  for (const std::string id : {"red", "blue", "yellow"})
+    EXPECT_EQ(outcomes[id].state(), v1::SUBTASK_STATE_DONE) << id;
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_subtask_failed()) {
+      EXPECT_EQ(event.subtask_failed().subtask_id(), "green");
+    }
+    EXPECT_FALSE(event.has_subtask_retried()) << event.ShortDebugString();
+  }
+  // The ungrounded subtask sat the round out; the coordinator was told so instead of being asked to plan it.
+  absl::MutexLock lock(&cell_.mutex);
+  ASSERT_FALSE(cell_.plan_requests.empty());
+  EXPECT_THAT(std::vector<std::string>(cell_.plan_requests[0].deferred_subtask_ids().begin(),
+                                       cell_.plan_requests[0].deferred_subtask_ids().end()),
+              ::testing::ElementsAre("green"));
+}
+
+// Issue 20: a subtask no arm reaches fails with the coordinator's reason, what waits on it is blocked (naming
+// it), and the rest of the task is done: PARTIAL, never "some subtasks could not be completed".
+TEST_F(TaskRunnerTest, AnUnreachableSubtaskFailsWithItsReasonWhatWaitsOnItIsBlockedTheRestIsDone) {
+  cell_.unplannable = {{"red", "ready subtask \"red\" is unreachable: toy: out of both arms' reach"}};
+  cell_.predecessors = {{"blue", {"red"}}};
+  config_.default_max_retries_per_subtask = 1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_THAT(finished.status_message(),
+              HasSubstr("2 of 4 subtasks done, 1 failed, 1 blocked behind a failed one; first cause: red"));
+  EXPECT_THAT(finished.status_message(), HasSubstr("out of both arms' reach"));
+  EXPECT_EQ(finished.metrics().subtasks_blocked(), 1u);
+  EXPECT_EQ(finished.metrics().retries(), 1u) << "one retry of red, nothing else";
+  std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes["red"].state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_EQ(outcomes["red"].attempts(), 2u);
+  EXPECT_THAT(outcomes["red"].reason(), HasSubstr("coordinator: ready subtask \"red\" is unreachable"));
+  EXPECT_EQ(outcomes["blue"].state(), v1::SUBTASK_STATE_BLOCKED);
+  EXPECT_EQ(outcomes["blue"].reason(), "waits on red, which failed");
+  EXPECT_EQ(outcomes["blue"].attempts(), 0u);
+  EXPECT_EQ(outcomes["green"].state(), v1::SUBTASK_STATE_DONE);
+  EXPECT_EQ(outcomes["yellow"].state(), v1::SUBTASK_STATE_DONE);
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_subtask_retried()) {
+      EXPECT_EQ(event.subtask_retried().subtask_id(), "red");
+    }
+    if (event.has_subtask_failed()) {
+      EXPECT_EQ(event.subtask_failed().subtask_id(), "red");
+    }
+  }
+  // The stored task carries the same outcomes.
+  absl::StatusOr<v1::Task> stored = store_->GetTask(absl::StrCat("t", tasks_));
+  ASSERT_TRUE(stored.ok()) << stored.status();
+  EXPECT_EQ(stored->status(), v1::TASK_STATUS_PARTIAL);
+  EXPECT_EQ(stored->subtask_outcomes_size(), 4);
+}
+
+TEST_F(TaskRunnerTest, NothingDoneIsFailedNamingTheFirstCause) {
+  cell_.ungroundable = {"red", "green", "blue", "yellow"};
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_FAILED) << Summary(events);
+  EXPECT_THAT(finished.status_message(), HasSubstr("0 of 4 subtasks done, 4 failed; first cause: "));
+  EXPECT_THAT(finished.status_message(), HasSubstr("block in view"));
+  for (const auto& [id, outcome] : Outcomes(events)) {
+    EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_FAILED) << id;
+    EXPECT_THAT(outcome.reason(), HasSubstr(absl::StrCat("no ", id, " block in view"))) << "its own reason";
+  }
 }
 
 TEST_F(TaskRunnerTest, AFaultedArmIsDroppedAndTheTaskGoesOnWithTheOther) {
@@ -675,6 +799,7 @@ TEST_F(TaskRunnerTest, ARelayLegLeavesItsSubtaskPendingAndTheOtherArmFinishesIt)
   const v1::TaskFinished& finished = Finished(events);
   EXPECT_EQ(finished.status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
   EXPECT_EQ(finished.metrics().retries(), 0u) << "a relay leg is not a retry";
+  EXPECT_EQ(finished.metrics().relay_legs(), 1u);
   EXPECT_EQ(finished.metrics().rounds(), 2u);
 
   int red_done = 0;

@@ -42,11 +42,17 @@ TEST(EpisodeRecordTest, FailureReasonPrefersTheMostSpecificCause) {
   EXPECT_EQ(r.FailureReason(), "reward 0.600 below 0.99");
   r.subtask_failures = {"s3: grasp failed"};
   EXPECT_EQ(r.FailureReason(), "subtask failed: s3: grasp failed");
+  r.status = "PARTIAL";
+  r.status_message =
+      "2 of 3 subtasks done, 1 failed; first cause: s3 (put the red block in the bowl) failed: grasp";
+  EXPECT_EQ(r.FailureReason(), "task PARTIAL, first failure: s3: grasp failed");
   r.status = "FAILED";
-  r.status_message = "round limit 20 reached";
-  EXPECT_EQ(r.FailureReason(), "round limit 20 reached (first: s3: grasp failed)");
+  r.status_message =
+      "0 of 3 subtasks done, 3 not reached; first cause: the round limit (20 rounds) was reached";
   r.subtask_failures.clear();
-  EXPECT_EQ(r.FailureReason(), "round limit 20 reached");
+  EXPECT_EQ(r.FailureReason(),
+            "task FAILED: 0 of 3 subtasks done, 3 not reached; first cause: the round limit (20 rounds) was "
+            "reached");
   r.finished = false;
   r.error = "UNAVAILABLE: connection refused";
   EXPECT_EQ(r.FailureReason(), "call failed: UNAVAILABLE: connection refused");
@@ -68,7 +74,7 @@ TEST(EpisodeRecordTest, JsonRoundTripKeepsEveryField) {
   const nlohmann::json json = EpisodeRecordToJson(r);
   EXPECT_EQ(json["paper_steps"], 7);
   EXPECT_EQ(json["success"], false);
-  EXPECT_EQ(json["failure_reason"], "subtask failed: s2: grasp failed");
+  EXPECT_EQ(json["failure_reason"], "task FAILED, first failure: s2: grasp failed");
   EXPECT_DOUBLE_EQ(json["stage_times_s"]["execute"].get<double>(), 4.0);
   absl::StatusOr<EpisodeRecord> back = EpisodeRecordFromJson(json);
   ASSERT_TRUE(back.ok()) << back.status();

@@ -203,7 +203,7 @@ TEST(SummaryTest, FailureReasonsMostFrequentFirst) {
   const GroupStats* g = summary.Find("dual_optimal", "A");
   ASSERT_NE(g, nullptr);
   ASSERT_EQ(g->failure_reasons.size(), 2u);
-  EXPECT_EQ(g->failure_reasons[0].first, "grasp failed twice");
+  EXPECT_EQ(g->failure_reasons[0].first, "task FAILED: grasp failed twice");
   EXPECT_EQ(g->failure_reasons[0].second, 2);
 }
 

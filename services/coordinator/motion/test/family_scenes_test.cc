@@ -43,6 +43,7 @@ TEST(FamilySceneTest, FirstRoundsOfEveryFamilyStayInsideTheSafetyEnvelope) {
       ADD_FAILURE() << plan.status();
       continue;
     }
+    EXPECT_TRUE(plan->unplannable.empty()) << plan->unplannable.front().reason;
     ++planned;
     const DualArmTrajectory& trajectory = plan->trajectory;
     ASSERT_FALSE(trajectory.positions.empty());

@@ -60,13 +60,13 @@ TEST(RelayFamilySceneTest, FirstRoundsPlanWithRelaysAndStaggeredPairs) {
     const auto start = std::chrono::steady_clock::now();
     absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(scene.request);
     c.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!plan.ok()) {
-      // Only a subtask whose pick (or place) no arm reaches may fail: a relay cannot help there.
-      EXPECT_THAT(std::string(plan.status().message()), ::testing::HasSubstr("no handoff either"))
-          << plan.status();
-      ++c.unreachable;
-      continue;
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    // Only a subtask whose pick (or place) no arm reaches may be left out: a relay cannot help there.
+    for (const UnplannableSubtask& left_out : plan->unplannable) {
+      EXPECT_THAT(left_out.reason, ::testing::HasSubstr("no handoff either")) << left_out.subtask_id;
     }
+    if (!plan->unplannable.empty()) ++c.unreachable;
+    if (plan->round.actions.empty()) continue;
     ++c.planned;
     c.dual += plan->round.actions.size() == 2 ? 1 : 0;
     c.fallback += plan->single_arm_fallback ? 1 : 0;

@@ -186,7 +186,7 @@ TEST_F(RelayRoundTest, RelayLegOfTheNextStackBlockIsPipelined) {
   EXPECT_GT(relay_release->time_s, base_release->time_s);
 }
 
-TEST_F(RelayRoundTest, NoFreeRelayPointIsNotFoundWithAClearMessage) {
+TEST_F(RelayRoundTest, NoFreeRelayPointMakesTheSubtaskUnplannableWithAClearMessage) {
   const robot::BoxObstacle red = Block("red", 0.30, kPickY);
   // A slab over the whole band both arms reach (0.04 m high, a block cannot be put on the table there).
   robot::BoxObstacle slab;
@@ -199,10 +199,14 @@ TEST_F(RelayRoundTest, NoFreeRelayPointIsNotFoundWithAClearMessage) {
   request.actions = {Action("s1", red, Eigen::Vector3d(0.30, kPlaceY, 0.05))};
   request.arms = ParkedArms();
   absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
-  ASSERT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
-  EXPECT_THAT(plan.status().message(), HasSubstr("is unreachable"));
-  EXPECT_THAT(plan.status().message(), HasSubstr("no relay point for a handoff from left to right"));
-  EXPECT_THAT(plan.status().message(), HasSubstr("0 reached by both arms"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(plan->round.actions.empty());
+  EXPECT_TRUE(plan->trajectory.times_s.empty());
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  EXPECT_EQ(plan->unplannable[0].subtask_id, "s1");
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("is unreachable"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("no relay point for a handoff from left to right"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("0 reached by both arms"));
 }
 
 TEST(RelayPointTest, RejectsBadRequests) {

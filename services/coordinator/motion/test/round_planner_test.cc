@@ -130,7 +130,7 @@ TEST_F(RoundPlannerTest, PaperGreedyNeverPipelinesTheStack) {
   ExpectSafe(plan->trajectory, request);
 }
 
-TEST_F(RoundPlannerTest, UnreachableTargetIsNotFoundNamingArmAndPose) {
+TEST_F(RoundPlannerTest, AnUnreachableSubtaskIsReportedNamingArmAndPoseAndNothingMoves) {
   RoundRequest request;
   const robot::BoxObstacle far = Block("far", 1.40, 0.0);
   request.scene_boxes = {far};
@@ -138,9 +138,35 @@ TEST_F(RoundPlannerTest, UnreachableTargetIsNotFoundNamingArmAndPose) {
   request.actions = {Action("s1", far, Eigen::Vector3d(0.3, 0.0, 0.05))};
   request.arms = ParkedArms();
   absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
-  EXPECT_THAT(plan.status().message(), HasSubstr("left (1.400"));
-  EXPECT_THAT(plan.status().message(), HasSubstr("right (1.400"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(plan->round.actions.empty());
+  EXPECT_TRUE(plan->trajectory.times_s.empty());
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  EXPECT_EQ(plan->unplannable[0].subtask_id, "s1");
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("ready subtask \"s1\" is unreachable"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("left (1.400"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("right (1.400"));
+}
+
+TEST_F(RoundPlannerTest, AnUnreachableSubtaskDoesNotSinkTheRoundTheRestIsPlanned) {
+  // s1's block lies out of both arms' reach; s3 waits on s1; s2 is reachable and independent.
+  RoundRequest request;
+  const robot::BoxObstacle far = Block("far", 1.40, 0.0);
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  request.scene_boxes = {far, red};
+  request.subtasks = {Subtask("s1"), Subtask("s2"), Subtask("s3", {"s1"})};
+  request.actions = {Action("s1", far, Eigen::Vector3d(0.3, 0.0, 0.05)),
+                     Action("s2", red, Eigen::Vector3d(0.40, 0.20, 0.05))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_EQ(plan->round.actions[0].subtask_id, "s2");
+  ExpectSafe(plan->trajectory, request);
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  EXPECT_EQ(plan->unplannable[0].subtask_id, "s1");
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("is unreachable"));
+  // s3 is not reported: it is not ready, it waits on s1.
 }
 
 TEST_F(RoundPlannerTest, PairThatCollidesFallsBackToOneArmWithTheOtherParked) {
