@@ -4,8 +4,8 @@
 // sequential wherever the DAG allows it (the round lower bound is below the number of subtasks). The figures
 // of every run are printed and recorded as test properties. Also: two tasks at once run in independent
 // worlds.
-#include <grpcpp/grpcpp.h>
 #include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -196,7 +196,8 @@ TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start({});
   ASSERT_TRUE(started.ok()) << started.status();
   ServiceStack& stack = **started;
-  const v1::ExecuteTaskRequest request = SimTaskRequest("blocks-in-bowls", 1028, v1::EXECUTION_MODE_SEQUENTIAL);
+  const v1::ExecuteTaskRequest request =
+      SimTaskRequest("blocks-in-bowls", 1028, v1::EXECUTION_MODE_SEQUENTIAL);
   const TaskRun run = ExecuteTask(stack.orchestrator(), request, kSimTaskClientTimeout);
   ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack.LogTails();
   std::printf("[integration] blocks-in-bowls 1028 sequential: %s; %s\n", Figures(run).c_str(),
@@ -206,7 +207,8 @@ TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
     EXPECT_FALSE(event.has_subtask_failed()) << event.ShortDebugString();
     if (!event.has_subtask_retried()) continue;
     EXPECT_EQ(event.subtask_retried().subtask_id(), "s4") << "only the unreachable subtask is charged";
-    EXPECT_THAT(event.subtask_retried().reason(), ::testing::HasSubstr("ready subtask \"s4\" is unreachable"));
+    EXPECT_THAT(event.subtask_retried().reason(),
+                ::testing::HasSubstr("ready subtask \"s4\" is unreachable"));
     ++s4_retries;
   }
   EXPECT_GE(s4_retries, 1) << EventSummary(run);
