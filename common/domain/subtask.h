@@ -5,6 +5,7 @@
 #define EXS2D_COMMON_DOMAIN_SUBTASK_H_
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -33,13 +34,27 @@ struct Subtask {
   std::string simultaneity_group;
 };
 
-// Checks that ids are non-empty and unique, every predecessor names a subtask of the plan, and the
-// precedence graph has no cycle. INVALID_ARGUMENT listing every offender otherwise.
+// Checks that ids are non-empty and unique, every predecessor names a subtask of the plan, the precedence
+// graph has no cycle, and every simultaneity group is well formed: exactly two members (one per arm: a group
+// of one, or of more than two, is rejected), neither member an ancestor of the other (directly or
+// transitively), and the groups taken as one round each leave the plan acyclic (group {a, b} and group
+// {c, d} with c after a and b after d can never run). INVALID_ARGUMENT listing every offender otherwise,
+// naming the field (`subtasks[i].simultaneity_group`) and the ids.
 absl::Status ValidateSubtaskDag(const std::vector<Subtask>& subtasks);
 
 // Kahn levels L_1..L_K (DESIGN §6): level k holds the subtasks all of whose predecessors lie in earlier
-// levels. Within a level, subtasks keep their input order. Same errors as ValidateSubtaskDag.
+// levels and, for a simultaneity group member, whose partner's predecessors do too: both members of a group
+// are always in the same level (the level of the later one). Within a level, subtasks keep their input
+// order. Same errors as ValidateSubtaskDag.
 absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::vector<Subtask>& subtasks);
+
+// Members of each simultaneity group (group name -> ids in input order); subtasks without a group are left
+// out. No validation.
+std::vector<std::pair<std::string, std::vector<std::string>>> SimultaneityGroups(
+    const std::vector<Subtask>& subtasks);
+
+// The number of members a simultaneity group has: one per arm of the dual-arm cell.
+inline constexpr int kSimultaneityGroupSize = 2;
 
 }  // namespace exs2d::domain
 

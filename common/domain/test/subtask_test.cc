@@ -69,5 +69,60 @@ TEST(CategoryTest, NamesRoundTripAndUnknownNameIsRejected) {
   EXPECT_EQ(ParseCategory("spoon").status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+Subtask Grouped(std::string id, std::string group, std::vector<std::string> predecessors = {}) {
+  Subtask subtask = Make(std::move(id), std::move(predecessors));
+  subtask.simultaneity_group = std::move(group);
+  return subtask;
+}
+
+TEST(SimultaneityGroupTest, MembersShareTheLevelOfTheLaterOne) {
+  // b waits for a; its partner c is ready at once but must start with b.
+  auto levels = ComputeLevels({Make("a"), Grouped("b", "fold", {"a"}), Grouped("c", "fold"), Make("d", {"c"})});
+  ASSERT_TRUE(levels.ok()) << levels.status();
+  EXPECT_THAT(*levels, ElementsAre(ElementsAre("a"), ElementsAre("b", "c"), ElementsAre("d")));
+}
+
+TEST(SimultaneityGroupTest, GroupOfOneIsInvalidArgumentNamingTheFieldAndTheId) {
+  auto status = ValidateSubtaskDag({Make("a"), Grouped("b", "fold")});
+  ASSERT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("subtasks[1].simultaneity_group: group \"fold\" has 1 member (b)"));
+}
+
+TEST(SimultaneityGroupTest, GroupLargerThanTheArmsIsInvalidArgument) {
+  auto status = ValidateSubtaskDag({Grouped("a", "g"), Grouped("b", "g"), Grouped("c", "g")});
+  ASSERT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("subtasks[0].simultaneity_group: group \"g\" has 3 members (a, b, c)"));
+  EXPECT_THAT(status.message(), HasSubstr("more than the 2 arms"));
+}
+
+TEST(SimultaneityGroupTest, MemberDependingOnItsPartnerIsInvalidArgumentDirectlyOrTransitively) {
+  auto direct = ValidateSubtaskDag({Grouped("a", "g"), Grouped("b", "g", {"a"})});
+  ASSERT_EQ(direct.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(direct.message(),
+              HasSubstr("subtasks[1].simultaneity_group: \"b\" depends directly on \"a\" of the same "
+                        "simultaneity group \"g\""));
+  auto transitive = ValidateSubtaskDag({Grouped("a", "g"), Make("m", {"a"}), Grouped("b", "g", {"m"})});
+  ASSERT_EQ(transitive.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(transitive.message(), HasSubstr("\"b\" depends transitively on \"a\""));
+}
+
+TEST(SimultaneityGroupTest, GroupsWaitingOnEachOtherInACircleAreInvalidArgument) {
+  // c after a, b after d: group {a, b} must precede group {c, d} and follow it.
+  auto status = ValidateSubtaskDag(
+      {Grouped("a", "g1"), Grouped("b", "g1", {"d"}), Grouped("c", "g2", {"a"}), Grouped("d", "g2")});
+  ASSERT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("simultaneity groups can never be scheduled"));
+  EXPECT_THAT(status.message(), HasSubstr("a, b, c, d"));
+}
+
+TEST(SimultaneityGroupTest, GroupsAreListedInInputOrder) {
+  auto groups = SimultaneityGroups({Grouped("x", "z"), Make("y"), Grouped("w", "a"), Grouped("v", "z")});
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].first, "z");
+  EXPECT_THAT(groups[0].second, ElementsAre("x", "v"));
+  EXPECT_EQ(groups[1].first, "a");
+  EXPECT_THAT(groups[1].second, ElementsAre("w"));
+}
+
 }  // namespace
 }  // namespace exs2d::domain
