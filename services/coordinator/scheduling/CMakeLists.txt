@@ -8,3 +8,5 @@ exs2d_cc_test(AREA coordinator NAME scheduler_brute_force SRCS test/scheduler_br
   DEPS exs2d::coordinator::scheduling)
 
 exs2d_cc_benchmark(AREA coordinator NAME scheduler SRCS benchmark/scheduler_benchmark.cc DEPS exs2d::coordinator::scheduling)
+exs2d_cc_test(AREA coordinator NAME scheduler_simultaneity SRCS test/scheduler_simultaneity_test.cc
+  DEPS exs2d::coordinator::scheduling)

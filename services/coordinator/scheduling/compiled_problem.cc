@@ -8,6 +8,7 @@
 #include <set>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "common/domain/subtask.h"
 
 namespace exs2d::coordinator::internal {
@@ -41,6 +42,7 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
     domain::Subtask subtask;
     subtask.id = task.id;
     subtask.predecessors = task.predecessors;
+    subtask.simultaneity_group = task.simultaneity_group;
     subtasks.push_back(std::move(subtask));
   }
   absl::StatusOr<std::vector<std::vector<std::string>>> all_levels = domain::ComputeLevels(subtasks);
@@ -55,6 +57,46 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
       return absl::InvalidArgumentError(absl::StrCat("done names unknown subtask \"", id, "\""));
     }
     done.insert(it->second);
+  }
+  // Simultaneity groups (shape already validated: two members, independent, no circle between groups).
+  std::vector<int> partner_of(problem.tasks.size(), -1);
+  for (const auto& [group, ids] : domain::SimultaneityGroups(subtasks)) {
+    const int a = index_of.at(ids[0]);
+    const int b = index_of.at(ids[1]);
+    partner_of[a] = b;
+    partner_of[b] = a;
+    if ((done.count(a) > 0) != (done.count(b) > 0)) {
+      const bool a_done = done.count(a) > 0;
+      return absl::InvalidArgumentError(absl::StrCat(
+          "done names \"", ids[a_done ? 0 : 1], "\" but not \"", ids[a_done ? 1 : 0],
+          "\" of the same simultaneity group \"", group, "\"; a group's members are done together"));
+    }
+    if (done.count(a) > 0) continue;
+    if (num_arms < 2) {
+      return absl::FailedPreconditionError(absl::StrCat("simultaneity group \"", group, "\" (", ids[0], ", ",
+                                                        ids[1], ") needs two arms; only \"",
+                                                        problem.arms[0].name, "\" is available"));
+    }
+    const SchedulingTask& ta = problem.tasks[a];
+    const SchedulingTask& tb = problem.tasks[b];
+    if (static_cast<int>(ta.reachable_by_arm.size()) == 2 && static_cast<int>(tb.reachable_by_arm.size()) == 2) {
+      for (int m : {a, b}) {
+        const SchedulingTask& task = problem.tasks[m];
+        if (!task.reachable_by_arm[0] && !task.reachable_by_arm[1]) {
+          return absl::NotFoundError(absl::StrCat("subtask \"", task.id, "\" of simultaneity group \"", group,
+                                                  "\" is reachable by no arm end to end (a group member is "
+                                                  "never handed over)"));
+        }
+      }
+      const bool straight = ta.reachable_by_arm[0] && tb.reachable_by_arm[1];
+      const bool swapped = ta.reachable_by_arm[1] && tb.reachable_by_arm[0];
+      if (!straight && !swapped) {
+        const std::string only = problem.arms[ta.reachable_by_arm[0] ? 0 : 1].name;
+        return absl::NotFoundError(absl::StrCat("simultaneity group \"", group, "\" (", ids[0], ", ", ids[1],
+                                                "): no assignment of one member per arm is reachable (both "
+                                                "are reached by \"", only, "\" only)"));
+      }
+    }
   }
 
   CompiledProblem compiled;
@@ -135,6 +177,14 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
                                                    kMaxSchedulingTasks, " supported"));
   }
   compiled.num_tasks_ = n;
+  compiled.partner_.assign(n, -1);
+  for (int t = 0; t < n; ++t) {
+    const int other = partner_of[compiled.original_index_[t]];
+    if (other < 0) continue;
+    compiled.partner_[t] = first_of[other];
+    compiled.group_members_ |= Bit(t);
+    if (t < first_of[other]) compiled.groups_.push_back({t, first_of[other]});
+  }
 
   compiled.predecessors_.assign(n, 0);
   compiled.hard_predecessors_.assign(n, 0);
@@ -155,9 +205,31 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
     compiled.reachable_[t] = reach[t];
     compiled.pick_to_place_[t] = (compiled.pick_[t] - compiled.place_[t]).norm();
   }
+  // A group is one node: each member waits for its partner's predecessors, and whoever waits for a member
+  // waits for its partner (done in the same round). Closed to a fixed point; acyclic by the DAG validation.
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int t = 0; t < n; ++t) {
+      TaskMask predecessors = compiled.predecessors_[t];
+      if (compiled.partner_[t] >= 0) predecessors |= compiled.predecessors_[compiled.partner_[t]];
+      for (TaskMask ps = predecessors & compiled.group_members_; ps != 0; ps &= ps - 1) {
+        predecessors |= Bit(compiled.partner_[__builtin_ctzll(ps)]);
+      }
+      if (predecessors != compiled.predecessors_[t]) {
+        compiled.predecessors_[t] = predecessors;
+        changed = true;
+      }
+    }
+  }
+  for (int t = 0; t < n; ++t) {
+    if (compiled.partner_[t] >= 0 && (compiled.predecessors_[t] & (Bit(t) | Bit(compiled.partner_[t]))) != 0) {
+      return absl::InternalError(absl::StrCat("simultaneity group of \"", compiled.problem_->tasks[compiled.original_index_[t]].id,
+                                              "\" waits for itself after validation"));
+    }
+  }
   compiled.pipelinable_successor_.assign(n, false);
   for (int s = 0; s < n; ++s) {
-    for (TaskMask ps = compiled.predecessors_[s] & ~compiled.hard_predecessors_[s]; ps != 0; ps &= ps - 1) {
+    for (TaskMask ps = compiled.PipelinablePredecessors(s); ps != 0; ps &= ps - 1) {
       compiled.pipelinable_successor_[__builtin_ctzll(ps)] = true;
     }
   }
@@ -238,6 +310,8 @@ TaskMask CompiledProblem::Ready(TaskMask done) const {
 
 bool CompiledProblem::PairFeasible(int task_on_arm0, int task_on_arm1, int waiting_arm) {
   if (!reachable_[task_on_arm0][0] || !reachable_[task_on_arm1][1]) return false;
+  if (!Pairable(task_on_arm0, task_on_arm1)) return false;
+  if (waiting_arm >= 0 && partner_[task_on_arm0] >= 0) return false;
   int8_t& cached = pair_cache_[task_on_arm0 * num_tasks_ + task_on_arm1];
   if (cached >= 0) return cached == 1;
   bool feasible = true;
@@ -270,12 +344,43 @@ ScheduledRound CompiledProblem::ToRound(const Move& move, const std::array<int, 
     action.arm = problem_->arms[k].name;
     action.cost_m = ActionCost(location_of_arm[k], t);
     action.leg = leg_[t];
+    action.simultaneity_group = problem_->tasks[action.subtask_index].simultaneity_group;
     if (move.waiting_arm == k) {
       action.place_after_subtask_id = problem_->tasks[original_index_[move.task_on_arm[1 - k]]].id;
     }
     round.actions.push_back(std::move(action));
   }
   return round;
+}
+
+std::string CompiledProblem::DescribeGroup(int member) const {
+  const int other = partner_[member];
+  const int a = std::min(member, other);
+  const int b = std::max(member, other);
+  return absl::StrCat("\"", problem_->tasks[original_index_[a]].simultaneity_group, "\" (",
+                      problem_->tasks[original_index_[a]].id, ", ", problem_->tasks[original_index_[b]].id, ")");
+}
+
+absl::Status CompiledProblem::InfeasibleGroupsError() {
+  std::vector<std::string> blocked;
+  for (const std::array<int, 2>& group : groups_) {
+    if (PairFeasible(group[0], group[1], -1) || PairFeasible(group[1], group[0], -1)) continue;
+    std::vector<std::string> tried;
+    for (int swap = 0; swap < 2; ++swap) {
+      const int on0 = group[swap];
+      const int on1 = group[1 - swap];
+      if (!reachable_[on0][0] || !reachable_[on1][1]) continue;
+      tried.push_back(absl::StrCat(problem_->tasks[original_index_[on0]].id, " on ", problem_->arms[0].name,
+                                   " with ", problem_->tasks[original_index_[on1]].id, " on ",
+                                   problem_->arms[1].name));
+    }
+    blocked.push_back(absl::StrCat(DescribeGroup(group[0]), ": ",
+                                   tried.empty() ? "no reachable assignment" : absl::StrJoin(tried, " and "),
+                                   " infeasible"));
+  }
+  return absl::FailedPreconditionError(absl::StrCat(
+      "simultaneity group cannot run together (a group is never split into single actions): ",
+      blocked.empty() ? std::string("no schedule") : absl::StrJoin(blocked, "; ")));
 }
 
 }  // namespace exs2d::coordinator::internal

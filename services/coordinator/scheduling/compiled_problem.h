@@ -41,7 +41,29 @@ class CompiledProblem final {
   // Predecessors that may not be pipelined with `task` (its relay leg: B picks what A puts down).
   TaskMask hard_predecessors(int task) const { return hard_predecessors_[task]; }
   // Whether `second` may be the waiting half of a pipelined pair with `first` (first is a predecessor).
-  bool Pipelinable(int first, int second) const { return (hard_predecessors_[second] & Bit(first)) == 0; }
+  // Never for a simultaneity group member (its round holds its group only).
+  bool Pipelinable(int first, int second) const {
+    return (hard_predecessors_[second] & Bit(first)) == 0 && partner_[first] < 0 && partner_[second] < 0;
+  }
+  // Predecessors of `task` that may share its round as the first half of a pipelined pair.
+  TaskMask PipelinablePredecessors(int task) const {
+    return partner_[task] >= 0 ? 0 : predecessors_[task] & ~hard_predecessors_[task] & ~group_members_;
+  }
+  // The other member of `task`'s simultaneity group, -1 when it has none.
+  int partner(int task) const { return partner_[task]; }
+  // A round may hold `a` and `b` (on different arms): both outside any group, or the two members of one.
+  bool Pairable(int a, int b) const {
+    return partner_[a] == b || (partner_[a] < 0 && partner_[b] < 0);
+  }
+  // A round may hold `task` alone (it is in no simultaneity group).
+  bool CanRunAlone(int task) const { return partner_[task] < 0; }
+  // Remaining simultaneity groups, each as (lower member, higher member).
+  const std::vector<std::array<int, 2>>& groups() const { return groups_; }
+  // The group's name and members, for messages: "\"fold\" (s3, s4)".
+  std::string DescribeGroup(int member) const;
+  // The error for a problem that can never finish because a simultaneity group has no feasible assignment
+  // (FAILED_PRECONDITION naming the groups and the assignments tried). Call only when that is so.
+  absl::Status InfeasibleGroupsError();
   // Some successor of `task` may be pipelined with it (the lower bound's "v paired with its successor").
   bool has_pipelinable_successor(int task) const { return pipelinable_successor_[task]; }
   TaskMask ancestors(int task) const { return ancestors_[task]; }
@@ -87,6 +109,9 @@ class CompiledProblem final {
   std::vector<TaskMask> ancestors_;
   std::vector<int> longest_path_;
   std::vector<std::array<bool, 2>> reachable_;
+  std::vector<int> partner_;
+  TaskMask group_members_ = 0;
+  std::vector<std::array<int, 2>> groups_;
   std::array<TaskMask, 2> only_reachable_by_ = {0, 0};
   std::vector<double> location_to_pick_;
   std::vector<double> pick_to_place_;

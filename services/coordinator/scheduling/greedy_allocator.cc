@@ -48,7 +48,7 @@ Move GreedyAllocator::NextMove(TaskMask done, const std::array<int, 2>& location
   Move best;
   double best_cost = std::numeric_limits<double>::infinity();
   for (int t = 0; t < n; ++t) {
-    if ((candidates & Bit(t)) == 0) continue;
+    if ((candidates & Bit(t)) == 0 || !problem_->CanRunAlone(t)) continue;
     for (int k = 0; k < problem_->num_arms(); ++k) {
       if (!Allowed(t, k)) continue;
       const double cost = problem_->ActionCost(location_of_arm[k], t);

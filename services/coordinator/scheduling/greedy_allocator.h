@@ -24,7 +24,8 @@ class GreedyAllocator final {
  public:
   GreedyAllocator(CompiledProblem* problem, GreedyRules rules);
 
-  // The round chosen at state (`done`, arm locations as CompiledProblem locations). `done` != all.
+  // The round chosen at state (`done`, arm locations as CompiledProblem locations). `done` != all. An empty
+  // move (no task on either arm) when nothing can run: only simultaneity groups are left, none feasible.
   Move NextMove(TaskMask done, const std::array<int, 2>& location_of_arm);
 
  private:

@@ -38,8 +38,7 @@ RoundsLowerBound ComputeLowerBound(const CompiledProblem& problem, TaskMask done
     const int path = problem.longest_path(t);
     bound.precedence_no_pipelining =
         std::max(bound.precedence_no_pipelining, CeilDiv(ancestors, arms) + path);
-    const bool pair_with_ancestor =
-        (problem.predecessors(t) & ~problem.hard_predecessors(t) & remaining) != 0;
+    const bool pair_with_ancestor = (problem.PipelinablePredecessors(t) & remaining) != 0;
     bound.precedence_pipelined =
         std::max(bound.precedence_pipelined,
                  arms == 1 ? ancestors + path

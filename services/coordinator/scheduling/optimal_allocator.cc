@@ -9,6 +9,9 @@ namespace exs2d::coordinator::internal {
 namespace {
 
 constexpr double kInfinity = std::numeric_limits<double>::infinity();
+// MinRounds of a state from which no schedule finishes (only infeasible simultaneity groups can cause it).
+// Above any real count (at most kMaxOptimalTasks rounds), below int8_t's maximum.
+constexpr int kNoSchedule = 100;
 
 }  // namespace
 
@@ -71,7 +74,7 @@ void OptimalAllocator::AllMoves(TaskMask done, std::vector<Move>* moves) {
     }
   }
   for (int t = 0; t < n; ++t) {
-    if ((ready & Bit(t)) == 0) continue;
+    if ((ready & Bit(t)) == 0 || !problem_->CanRunAlone(t)) continue;
     for (int k = 0; k < problem_->num_arms(); ++k) {
       if (!problem_->reachable(t, k)) continue;
       Move move;
@@ -87,15 +90,20 @@ int OptimalAllocator::MinRounds(TaskMask done) {
   ++round_expansions_;
   const int n = problem_->num_tasks();
   const int lower_bound = RoundsBound(done);
-  int best = std::numeric_limits<int8_t>::max();
-  // Children are tried lazily, bigger rounds first, and the search stops once one meets the bound.
+  int best = kNoSchedule;
+  // Children are tried lazily, bigger rounds first, and the search stops once one meets the bound. A child
+  // from which nothing finishes (kNoSchedule) never improves best.
   auto try_child = [&](TaskMask child) {
     const int known = min_rounds_[child];
-    if (known >= 0 || child == problem_->all()) {
-      best = std::min(best, 1 + (child == problem_->all() ? 0 : known));
+    int rounds = kNoSchedule;
+    if (child == problem_->all()) {
+      rounds = 0;
+    } else if (known >= 0) {
+      rounds = known;
     } else if (1 + RoundsBound(child) < best) {
-      best = std::min(best, 1 + MinRounds(child));
+      rounds = MinRounds(child);
     }
+    if (rounds < kNoSchedule) best = std::min(best, 1 + rounds);
     return best <= lower_bound;
   };
   auto store = [&]() {
@@ -129,6 +137,7 @@ int OptimalAllocator::MinRounds(TaskMask done) {
   }
   // A single is dominated by any pair containing its task (f is monotone in done).
   for (TaskMask ts = ready & ~covered; ts != 0; ts &= ts - 1) {
+    if (!problem_->CanRunAlone(__builtin_ctzll(ts))) continue;
     if (try_child(done | Bit(__builtin_ctzll(ts)))) return store();
   }
   return store();
@@ -293,7 +302,11 @@ double OptimalAllocator::Search(TaskMask done, const std::array<int, 2>& locatio
 
 OptimalResult OptimalAllocator::Solve() {
   OptimalResult result;
-  MinRounds(0);
+  if (MinRounds(0) >= kNoSchedule) {
+    result.no_schedule = true;
+    result.expansions = round_expansions_;
+    return result;
+  }
   std::array<int, 2> start = {problem_->StartLocation(0),
                               problem_->num_arms() == 2 ? problem_->StartLocation(1) : 0};
 

@@ -19,6 +19,8 @@
 namespace exs2d::coordinator::internal {
 
 struct OptimalResult {
+  // No schedule finishes the problem (a simultaneity group has no feasible round); moves is empty.
+  bool no_schedule = false;
   std::vector<Move> moves;
   double cost_m = 0.0;
   bool cost_optimal = false;

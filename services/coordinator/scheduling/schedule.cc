@@ -37,6 +37,11 @@ bool ScheduledRound::pipelined() const {
                      [](const ScheduledAction& action) { return !action.place_after_subtask_id.empty(); });
 }
 
+bool ScheduledRound::simultaneous() const {
+  return actions.size() == 2 && !actions[0].simultaneity_group.empty() &&
+         actions[0].simultaneity_group == actions[1].simultaneity_group;
+}
+
 int RoundsLowerBound::no_pipelining() const {
   return std::max({count, precedence_no_pipelining, reachability});
 }

@@ -13,7 +13,12 @@
 //   * a *relay task* is a subtask that no single arm can do end to end, but whose pick one arm A reaches and
 //     whose place the other arm B reaches: it takes two actions, the *relay leg* on A (pick → relay point in
 //     the band both arms reach) and the *final leg* on B (relay point → place). The relay leg is a hard
-//     predecessor of the final leg: never in the same round, never pipelined (B's pick is A's place).
+//     predecessor of the final leg: never in the same round, never pipelined (B's pick is A's place);
+//   * a *simultaneity group* is a pair of subtasks that must start in the same round, one per arm (both arms
+//     at once: two corners of a cloth folded together). Such a round holds the group and nothing else; it is
+//     never pipelined, staggered or split into single actions, and a member is never relayed. Both members
+//     are ready only together (each waits for the other's predecessors too). A group needs two arms: with
+//     one arm, or in kSequential, scheduling is FAILED_PRECONDITION "needs two arms".
 #ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULE_H_
 #define EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULE_H_
 
@@ -45,7 +50,8 @@ enum class AllocationMode {
   // the un-ordered system would attempt; actions that break precedence are flagged violates_precedence and
   // would fail (or need a retry) in execution.
   kNoPrecedence,
-  // Single-arm baseline: one action per round, the cheapest (task, arm) over the ready set.
+  // Single-arm baseline: one action per round, the cheapest (task, arm) over the ready set. A remaining
+  // simultaneity group is FAILED_PRECONDITION ("needs two arms").
   kSequential,
 };
 
@@ -55,7 +61,8 @@ absl::string_view AllocationModeName(AllocationMode mode);
 absl::StatusOr<AllocationMode> ParseAllocationMode(absl::string_view name);
 
 // How kFixed assigns arms. If the chosen arm cannot reach the subtask, the other arm takes it (the ablation
-// fixes allocation, it does not make a reachable task impossible).
+// fixes allocation, it does not make a reachable task impossible). Simultaneity group members are not fixed:
+// the group takes both arms, either way round as reach and pair feasibility allow.
 enum class FixedRule {
   kBySide = 0,     // The arm whose base is nearest (in xy) to the pick position: "left half to the left arm".
   kByIndexParity,  // Subtask at even index in SchedulingProblem::tasks → arm 0, odd → arm 1.
@@ -75,6 +82,8 @@ struct SchedulingTask {
   // Relay tasks: the relay point (tool tip at the relay release), for the costs of both legs; unset: the
   // midpoint of pick and place.
   std::optional<Eigen::Vector3d> relay_position_m;
+  // Non-empty: the simultaneity group (exactly two members, see above; domain::ValidateSubtaskDag's rules).
+  std::string simultaneity_group;
 };
 
 struct SchedulingArm {
@@ -159,6 +168,8 @@ struct ScheduledAction {
   // Set by the round planner, never by the scheduler: the two picks collide (objects side by side), so this
   // arm stays parked while the other picks, and picks while the other holds its object at its place hover.
   bool picks_second = false;
+  // The subtask's simultaneity group (empty: none). The round then holds exactly the group's two members.
+  std::string simultaneity_group;
 
   bool relay() const { return leg == ActionLeg::kToRelay; }
 };
@@ -166,11 +177,16 @@ struct ScheduledAction {
 struct ScheduledRound {
   std::vector<ScheduledAction> actions;  // At most one per arm, in arm order.
   bool pipelined() const;
+  // The round holds a simultaneity group (both of its actions are the group's members).
+  bool simultaneous() const;
 };
 
 // Lower bounds on the number of rounds for the remaining actions (N of them, A arms), DESIGN §6. Everything
 // is counted in actions, so a relay task counts as its two legs (a chain of two, the edge not pipelinable):
-// the bounds stay true bounds of the rounds the relay tasks physically need.
+// the bounds stay true bounds of the rounds the relay tasks physically need. A simultaneity group counts as
+// two actions in one round: ancestors and paths are taken over the DAG with each group contracted to one
+// node (a member's ancestors include its partner's; a group counts once on a path), and a member is never
+// pipelined.
 struct RoundsLowerBound {
   int count = 0;  // ceil(N / A).
   // max over v of ceil(|anc(v)| / A) + longest path from v (in subtasks, v included): the ancestors must be

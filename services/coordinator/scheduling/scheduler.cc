@@ -25,6 +25,11 @@ absl::Status ValidateOptions(const CompiledProblem& problem, const SchedulerOpti
   if (options.max_cost_search_expansions < 0) {
     return absl::InvalidArgumentError("options.max_cost_search_expansions must be >= 0");
   }
+  if (options.mode == AllocationMode::kSequential && !problem.groups().empty()) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("options.mode: sequential runs one arm at a time, but simultaneity group ",
+                     problem.DescribeGroup(problem.groups().front()[0]), " needs two arms at once"));
+  }
   if (options.mode == AllocationMode::kOptimal && problem.num_tasks() > kMaxOptimalTasks) {
     return absl::InvalidArgumentError(absl::StrCat("options.mode: optimal supports at most ",
                                                    kMaxOptimalTasks, " remaining subtasks, got ",
@@ -59,6 +64,8 @@ GreedyRules RulesFor(const SchedulingProblem& input, const CompiledProblem& prob
           if (!problem.reachable(t, arm)) arm = 1 - arm;
           std::array<bool, 2> allowed = {false, false};
           allowed[arm] = true;
+          // A group takes both arms, either way round: fixing its members' sides could make it impossible.
+          if (problem.partner(t) >= 0) allowed = {true, true};
           rules.allowed.push_back(allowed);
         }
       }
@@ -107,6 +114,7 @@ absl::StatusOr<Schedule> Plan(const SchedulingProblem& input, const SchedulerOpt
     internal::OptimalAllocator allocator(&problem, options.max_cost_search_expansions,
                                          options.prefer_pair_first);
     internal::OptimalResult result = allocator.Solve();
+    if (result.no_schedule) return problem.InfeasibleGroupsError();
     for (const Move& move : result.moves) {
       AppendRound(problem, move, /*flag_precedence=*/false, &done, &location, &schedule);
       if (only_first) break;
@@ -119,6 +127,7 @@ absl::StatusOr<Schedule> Plan(const SchedulingProblem& input, const SchedulerOpt
     const bool flag_precedence = options.mode == AllocationMode::kNoPrecedence;
     while (done != problem.all()) {
       const Move move = allocator.NextMove(done, location);
+      if (move.task_on_arm[0] < 0 && move.task_on_arm[1] < 0) return problem.InfeasibleGroupsError();
       AppendRound(problem, move, flag_precedence, &done, &location, &schedule);
       if (only_first) break;
     }
@@ -142,13 +151,31 @@ absl::StatusOr<std::vector<std::string>> ReadySet(const std::vector<domain::Subt
       return absl::InvalidArgumentError(absl::StrCat("done names unknown subtask \"", id, "\""));
     done_set.insert(id);
   }
-  std::vector<std::string> ready;
+  std::map<std::string, std::string> partner;
+  for (const auto& [group, members] : domain::SimultaneityGroups(subtasks)) {
+    if ((done_set.count(members[0]) > 0) != (done_set.count(members[1]) > 0)) {
+      const bool first_done = done_set.count(members[0]) > 0;
+      return absl::InvalidArgumentError(absl::StrCat(
+          "done names \"", members[first_done ? 0 : 1], "\" but not \"", members[first_done ? 1 : 0],
+          "\" of the same simultaneity group \"", group, "\"; a group's members are done together"));
+    }
+    partner[members[0]] = members[1];
+    partner[members[1]] = members[0];
+  }
+  std::set<std::string> predecessors_done;
   for (const domain::Subtask& subtask : subtasks) {
     if (done_set.count(subtask.id) > 0) continue;
     bool all_done = true;
     for (const std::string& predecessor : subtask.predecessors)
       all_done = all_done && done_set.count(predecessor) > 0;
-    if (all_done) ready.push_back(subtask.id);
+    if (all_done) predecessors_done.insert(subtask.id);
+  }
+  // A simultaneity group member is ready only together with its partner.
+  std::vector<std::string> ready;
+  for (const domain::Subtask& subtask : subtasks) {
+    if (predecessors_done.count(subtask.id) == 0) continue;
+    auto it = partner.find(subtask.id);
+    if (it == partner.end() || predecessors_done.count(it->second) > 0) ready.push_back(subtask.id);
   }
   return ready;
 }

@@ -11,7 +11,14 @@
 //                     or more than two, empty/duplicate arm name, reachable_by_arm of the wrong size,
 //                     non-finite position, more than kMaxSchedulingTasks remaining subtasks (or more than
 //                     kMaxOptimalTasks for kOptimal), negative search budget. The message names the field.
-//   NOT_FOUND         a remaining subtask that no arm can reach (names the subtask).
+//                     Simultaneity groups: the rules of domain::ValidateSubtaskDag, and `done` holding one
+//                     member of a group without the other.
+//   NOT_FOUND         a remaining subtask that no arm can reach (names the subtask); a simultaneity group
+//                     member no arm reaches end to end (never relayed), or a group whose members only one
+//                     and the same arm reaches.
+//   FAILED_PRECONDITION a remaining simultaneity group with one arm, or in kSequential ("needs two arms");
+//                     a group whose every reachable assignment the pair feasibility rejects, so the
+//                     remaining DAG can never finish (groups and assignments named). Never a silent split.
 #ifndef EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULER_H_
 #define EXS2D_SERVICES_COORDINATOR_SCHEDULING_SCHEDULER_H_
 
@@ -24,7 +31,9 @@
 
 namespace exs2d::coordinator {
 
-// L = {i : Pre(i) ⊆ done, i ∉ done}, ids in input order.
+// L = {i : Pre(i) ⊆ done, i ∉ done}, ids in input order; a simultaneity group member only when its partner
+// is in L too (the group starts together). INVALID_ARGUMENT also when `done` holds one member of a group
+// without the other.
 absl::StatusOr<std::vector<std::string>> ReadySet(const std::vector<domain::Subtask>& subtasks,
                                                   const std::vector<std::string>& done);
 
