@@ -205,6 +205,7 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
     compiled.reachable_[t] = reach[t];
     compiled.pick_to_place_[t] = (compiled.pick_[t] - compiled.place_[t]).norm();
   }
+  compiled.own_predecessors_ = compiled.predecessors_;
   // A group is one node: each member waits for its partner's predecessors, and whoever waits for a member
   // waits for its partner (done in the same round). Closed to a fixed point; acyclic by the DAG validation.
   for (bool changed = true; changed;) {

@@ -37,7 +37,11 @@ class CompiledProblem final {
   TaskMask all() const { return num_tasks_ == 64 ? ~TaskMask{0} : Bit(num_tasks_) - 1; }
   int original_index(int task) const { return original_index_[task]; }
   ActionLeg leg(int task) const { return leg_[task]; }
+  // What `task` waits for: its own predecessors and, for a simultaneity group member, its partner's; and
+  // both members of any group among those (a group is one node).
   TaskMask predecessors(int task) const { return predecessors_[task]; }
+  // The task's own predecessors (its subtask's Pre, as actions), without the group closure.
+  TaskMask own_predecessors(int task) const { return own_predecessors_[task]; }
   // Predecessors that may not be pipelined with `task` (its relay leg: B picks what A puts down).
   TaskMask hard_predecessors(int task) const { return hard_predecessors_[task]; }
   // Whether `second` may be the waiting half of a pipelined pair with `first` (first is a predecessor).
@@ -104,6 +108,7 @@ class CompiledProblem final {
   std::vector<Eigen::Vector3d> pick_;
   std::vector<Eigen::Vector3d> place_;
   std::vector<TaskMask> predecessors_;
+  std::vector<TaskMask> own_predecessors_;
   std::vector<TaskMask> hard_predecessors_;
   std::vector<bool> pipelinable_successor_;
   std::vector<TaskMask> ancestors_;

@@ -84,7 +84,7 @@ void AppendRound(const CompiledProblem& problem, const Move& move, bool flag_pre
   for (ScheduledAction& action : round.actions) {
     schedule->total_cost_m += action.cost_m;
     const int t = move.task_on_arm[action.arm_index];
-    if (flag_precedence) action.violates_precedence = (problem.predecessors(t) & ~*done) != 0;
+    if (flag_precedence) action.violates_precedence = (problem.own_predecessors(t) & ~*done) != 0;
   }
   for (int k = 0; k < problem.num_arms(); ++k) {
     if (move.task_on_arm[k] >= 0) {

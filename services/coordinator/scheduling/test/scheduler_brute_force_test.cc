@@ -4,7 +4,10 @@
 // the other only, so two legs) and random pair feasibility. Every mode's schedule is also re-validated from
 // scratch: one action per arm per round, every action once, reachability, precedence (with the pipelining
 // rule only where allowed; a final leg never with or before its relay leg), pair feasibility, and the
-// paper's cost recomputed.
+// paper's cost recomputed. A second family of cases adds simultaneity groups (pairs of independent subtasks
+// that must share a round, one per arm): the enumeration only allows a member in a round with its partner,
+// both ready, never pipelined, and the scheduler must match its minimum rounds and cost, or fail with
+// FAILED_PRECONDITION exactly when no schedule exists.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -19,6 +22,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "common/domain/subtask.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
@@ -31,6 +35,7 @@ struct Case {
   // feasible[a][b]: task a on arm 0 together with task b on arm 1.
   std::vector<std::vector<bool>> feasible;
   std::string name;
+  std::vector<int> partner;  // By index: the other member of the task's simultaneity group, -1 for none.
 };
 
 Case MakeCase(uint32_t seed) {
@@ -46,6 +51,7 @@ Case MakeCase(uint32_t seed) {
   c.name = absl::StrCat("seed=", seed, " n=", n, " arms=", arms, " p_edge=", edge_probability,
                         " p_infeasible=", infeasible_probability, " p_relay=", relay_probability);
   c.relay_giver.assign(n, -1);
+  c.partner.assign(n, -1);
   std::vector<int> order(n);
   for (int i = 0; i < n; ++i) order[i] = i;
   std::shuffle(order.begin(), order.end(), rng);
@@ -110,6 +116,76 @@ Case MakeCase(uint32_t seed) {
   return c;
 }
 
+// A two-arm case with simultaneity groups: random pairs of independent, non-relay subtasks, kept only when
+// the groups leave the plan schedulable in principle (domain::ValidateSubtaskDag); a done prefix that would
+// split a group is dropped.
+Case MakeGroupCase(uint32_t seed) {
+  Case c;
+  for (uint32_t attempt = 0;; ++attempt) {
+    c = MakeCase(100'000 + seed * 7 + attempt);
+    if (c.problem.arms.size() == 2 && c.problem.tasks.size() >= 2) break;
+  }
+  std::mt19937 rng(seed);
+  const int n = static_cast<int>(c.problem.tasks.size());
+  std::vector<std::set<int>> ancestors(n);
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int i = 0; i < n; ++i) {
+      for (int p : c.predecessors[i]) {
+        size_t before = ancestors[i].size();
+        ancestors[i].insert(p);
+        ancestors[i].insert(ancestors[p].begin(), ancestors[p].end());
+        changed = changed || ancestors[i].size() != before;
+      }
+    }
+  }
+  auto subtasks = [&]() {
+    std::vector<domain::Subtask> out;
+    for (const SchedulingTask& task : c.problem.tasks) {
+      domain::Subtask subtask;
+      subtask.id = task.id;
+      subtask.predecessors = task.predecessors;
+      subtask.simultaneity_group = task.simultaneity_group;
+      out.push_back(subtask);
+    }
+    return out;
+  };
+  int groups = 0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if (c.partner[a] >= 0 || c.partner[b] >= 0 || c.relay_giver[a] >= 0 || c.relay_giver[b] >= 0) continue;
+      if (ancestors[a].count(b) || ancestors[b].count(a) || rng() % 3 != 0) continue;
+      const std::string name = absl::StrCat("g", a);
+      c.problem.tasks[a].simultaneity_group = name;
+      c.problem.tasks[b].simultaneity_group = name;
+      if (!domain::ValidateSubtaskDag(subtasks()).ok()) {
+        c.problem.tasks[a].simultaneity_group.clear();
+        c.problem.tasks[b].simultaneity_group.clear();
+        continue;
+      }
+      // Reach: at least one way round (the scheduler's NOT_FOUND case has its own unit test).
+      std::vector<bool>& ra = c.problem.tasks[a].reachable_by_arm;
+      std::vector<bool>& rb = c.problem.tasks[b].reachable_by_arm;
+      if (!((ra[0] && rb[1]) || (ra[1] && rb[0]))) {
+        ra = {true, true};
+        rb = {true, true};
+      }
+      c.partner[a] = b;
+      c.partner[b] = a;
+      ++groups;
+    }
+  }
+  std::set<std::string> done(c.problem.done.begin(), c.problem.done.end());
+  for (int t = 0; t < n; ++t) {
+    if (c.partner[t] >= 0 && done.count(c.problem.tasks[t].id) != done.count(c.problem.tasks[c.partner[t]].id)) {
+      c.problem.done.clear();
+      break;
+    }
+  }
+  c.name += absl::StrCat(" groups=", groups, " done=", c.problem.done.size());
+  return c;
+}
+
 int IndexOf(const std::string& id) { return std::stoi(id.substr(1)); }
 
 // Feasibility as the oracle sees it, keyed by (task on arm 0, task on arm 1).
@@ -136,6 +212,7 @@ struct Leg {
   Eigen::Vector3d place = Eigen::Vector3d::Zero();
   std::vector<int> predecessors;  // Leg indices.
   int hard_predecessor = -1;      // Not pipelinable with it.
+  int partner = -1;               // Leg index of the simultaneity group's other member.
 };
 
 // The remaining legs of a case, and the leg that completes each task (-1 when done).
@@ -186,6 +263,7 @@ Legs MakeLegs(const Case& c) {
     out.legs.push_back(from_relay);
   }
   for (Leg& leg : out.legs) {
+    if (c.partner[leg.task] >= 0) leg.partner = out.first[c.partner[leg.task]];
     if (leg.final_leg) continue;
     for (int p : c.predecessors[leg.task]) {
       if (out.last[p] >= 0) leg.predecessors.push_back(out.last[p]);
@@ -276,7 +354,12 @@ class BruteForce {
         if (a >= 0 && !LegOnArm(c_, legs_.legs[a], 0)) continue;
         if (b >= 0 && !LegOnArm(c_, legs_.legs[b], 1)) continue;
         bool allowed;
-        if (a < 0 || b < 0) {
+        const bool grouped = (a >= 0 && legs_.legs[a].partner >= 0) || (b >= 0 && legs_.legs[b].partner >= 0);
+        if (grouped) {
+          // Exactly the two members, both ready: no single member, no member beside another subtask.
+          allowed = a >= 0 && b >= 0 && legs_.legs[a].partner == b && Ready(done, a) && Ready(done, b) &&
+                    c_.feasible[legs_.legs[a].task][legs_.legs[b].task];
+        } else if (a < 0 || b < 0) {
           allowed = Ready(done, a < 0 ? b : a);
         } else {
           const bool both_ready = Ready(done, a) && Ready(done, b);
@@ -402,6 +485,14 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
     if (round.actions.size() == 2) {
       EXPECT_TRUE(c.feasible[legs.legs[leg_on_arm[0]].task][legs.legs[leg_on_arm[1]].task])
           << "infeasible pair";
+    }
+    for (const ScheduledAction& action : round.actions) {
+      const Leg& leg = legs.legs[leg_on_arm[action.arm_index]];
+      if (leg.partner < 0) continue;
+      EXPECT_EQ(round.actions.size(), 2u) << action.subtask_id << " without its simultaneity partner";
+      EXPECT_EQ(leg_on_arm[1 - action.arm_index], leg.partner) << action.subtask_id << " beside a non-partner";
+      EXPECT_TRUE(action.place_after_subtask_id.empty()) << action.subtask_id << " pipelined";
+      EXPECT_TRUE(round.simultaneous());
     }
     for (const ScheduledAction& action : round.actions) {
       ee[action.arm_index] = legs.legs[leg_on_arm[action.arm_index]].place;
@@ -569,6 +660,85 @@ TEST(SchedulerBruteForceTest, NextRoundOfOptimalStartsAMinimumSchedule) {
     }
     EXPECT_EQ(BruteForce(c).MinRounds(), before - 1);
   }
+}
+
+constexpr int kGroupCases = 300;
+
+TEST(SchedulerBruteForceTest, WithSimultaneityGroupsEveryModeMatchesTheExhaustiveSearch) {
+  int grouped_cases = 0;
+  int unschedulable_cases = 0;
+  int group_rounds = 0;
+  for (uint32_t seed = 1; seed <= kGroupCases; ++seed) {
+    Case c = MakeGroupCase(seed);
+    int calls = 0;
+    InstallOracle(&c, &calls);
+    SCOPED_TRACE(c.name);
+    const bool has_groups = std::any_of(c.partner.begin(), c.partner.end(), [](int p) { return p >= 0; });
+    grouped_cases += has_groups;
+    BruteForce brute_force(c);
+    const int min_rounds = brute_force.MinRounds();
+    SchedulerOptions optimal;
+    optimal.mode = AllocationMode::kOptimal;
+    optimal.max_cost_search_expansions = 10'000'000;
+    optimal.prefer_pair_first = false;
+    absl::StatusOr<Schedule> schedule = PlanSchedule(c.problem, optimal);
+    std::vector<SchedulerOptions> greedy_modes(4);
+    greedy_modes[0].mode = AllocationMode::kPaperGreedy;
+    greedy_modes[1].mode = AllocationMode::kFixed;
+    greedy_modes[2].mode = AllocationMode::kFixed;
+    greedy_modes[2].fixed_rule = FixedRule::kByIndexParity;
+    greedy_modes[3].mode = AllocationMode::kNoPrecedence;
+    if (min_rounds < 0) {
+      // Some group is infeasible both ways round: no schedule, and every mode says so instead of splitting.
+      ++unschedulable_cases;
+      EXPECT_EQ(schedule.status().code(), absl::StatusCode::kFailedPrecondition) << schedule.status();
+      for (const SchedulerOptions& options : greedy_modes) {
+        EXPECT_EQ(PlanSchedule(c.problem, options).status().code(), absl::StatusCode::kFailedPrecondition)
+            << AllocationModeName(options.mode);
+      }
+      continue;
+    }
+    ASSERT_TRUE(schedule.ok()) << schedule.status();
+    ExpectValid(c, *schedule, /*allow_pipelining=*/true, /*allow_precedence_violation=*/false);
+    EXPECT_EQ(static_cast<int>(schedule->rounds.size()), min_rounds);
+    EXPECT_TRUE(schedule->cost_optimal);
+    EXPECT_NEAR(schedule->total_cost_m, brute_force.MinCost(min_rounds), 1e-9);
+    EXPECT_LE(schedule->lower_bound.with_pipelining(), min_rounds);
+    group_rounds += static_cast<int>(std::count_if(schedule->rounds.begin(), schedule->rounds.end(),
+                                                   [](const ScheduledRound& r) { return r.simultaneous(); }));
+    optimal.prefer_pair_first = true;
+    absl::StatusOr<Schedule> pair_first = PlanSchedule(c.problem, optimal);
+    ASSERT_TRUE(pair_first.ok()) << pair_first.status();
+    ExpectValid(c, *pair_first, true, false);
+    EXPECT_EQ(static_cast<int>(pair_first->rounds.size()), min_rounds);
+    EXPECT_EQ(pair_first->rounds.front().actions.size() == 2, brute_force.PairFirstIsOptimal());
+    for (const SchedulerOptions& options : greedy_modes) {
+      SCOPED_TRACE(AllocationModeName(options.mode));
+      absl::StatusOr<Schedule> greedy = PlanSchedule(c.problem, options);
+      ASSERT_TRUE(greedy.ok()) << greedy.status();
+      const bool no_precedence = options.mode == AllocationMode::kNoPrecedence;
+      ExpectValid(c, *greedy, /*allow_pipelining=*/false, /*allow_precedence_violation=*/no_precedence);
+      if (!no_precedence) {
+        EXPECT_GE(static_cast<int>(greedy->rounds.size()), min_rounds);
+        EXPECT_GE(static_cast<int>(greedy->rounds.size()), greedy->lower_bound.no_pipelining());
+      }
+    }
+    SchedulerOptions sequential;
+    sequential.mode = AllocationMode::kSequential;
+    absl::StatusOr<Schedule> one_at_a_time = PlanSchedule(c.problem, sequential);
+    bool group_left = false;
+    for (int t = 0; t < static_cast<int>(c.partner.size()); ++t) {
+      group_left = group_left || (c.partner[t] >= 0 && std::find(c.problem.done.begin(), c.problem.done.end(),
+                                                                 c.problem.tasks[t].id) == c.problem.done.end());
+    }
+    EXPECT_EQ(one_at_a_time.status().code(),
+              group_left ? absl::StatusCode::kFailedPrecondition : absl::StatusCode::kOk);
+  }
+  EXPECT_GT(grouped_cases, kGroupCases / 3);
+  EXPECT_GT(unschedulable_cases, 0);
+  EXPECT_GT(group_rounds, kGroupCases / 2);
+  std::printf("cases with groups %d, unschedulable %d, group rounds %d\n", grouped_cases, unschedulable_cases,
+              group_rounds);
 }
 
 }  // namespace
