@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <set>
+#include <tuple>
 #include <utility>
 
 #include "absl/strings/match.h"
@@ -13,6 +14,7 @@
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/path_validation.h"
 #include "services/coordinator/motion/relay_point.h"
@@ -165,6 +167,29 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
   return first_error;
 }
 
+// The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
+// does); nullopt when none.
+std::optional<std::pair<std::string, std::string>> FirstContactPair(const robot::CellCollisionChecker& checker,
+                                                                    const Eigen::VectorXd& from,
+                                                                    const Eigen::VectorXd& to,
+                                                                    double resolution_rad) {
+  const double span = (to - from).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution_rad)));
+  for (int i = 0; i <= steps; ++i) {
+    absl::StatusOr<robot::CollisionReport> report =
+        checker.Check(from + (static_cast<double>(i) / steps) * (to - from), true);
+    if (!report.ok() || !report->in_collision() || report->contacts.empty()) continue;
+    return std::make_pair(report->contacts[0].body_a, report->contacts[0].body_b);
+  }
+  return std::nullopt;
+}
+
+// Where a motion failed, for the typed reason of a simultaneity group's round (group_motion_failure.h).
+struct MotionFailure {
+  std::string phase;
+  std::optional<std::pair<std::string, std::string>> contact;  // Empty: no collision found (no path, IK).
+};
+
 // Accumulates the round's trajectory phase by phase from the current state.
 class MotionBuilder {
  public:
@@ -191,6 +216,22 @@ class MotionBuilder {
   }
 
   const Eigen::VectorXd& q() const { return q_; }
+  double now() const { return trajectory_.duration_s(); }
+  // Starts phase `name` at the current end of the trajectory (the previous one ends there).
+  void BeginPhase(const std::string& name) {
+    EndPhase();
+    trajectory_.phases.push_back(MotionPhase{name, now(), now()});
+    open_phase_ = true;
+  }
+  void EndPhase() {
+    if (open_phase_) trajectory_.phases.back().end_s = now();
+    open_phase_ = false;
+  }
+  // The phase and the colliding bodies of the last failed MoveTo or Straight.
+  MotionFailure failure() const {
+    return MotionFailure{trajectory_.phases.empty() ? std::string() : trajectory_.phases.back().name,
+                         failed_contact_};
+  }
   int offset(int arm) const { return offsets_[arm]; }
   int dof(int arm) const { return cell_.arms()[arm].robot->dof(); }
 
@@ -205,6 +246,8 @@ class MotionBuilder {
       if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
       const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
       if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
+      failed_contact_ = FirstContactPair(**checker, goal, goal, 1.0);
+      if (!failed_contact_.has_value()) failed_contact_ = FirstContactPair(**checker, q_, q_, 1.0);
       return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts));
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
@@ -212,20 +255,31 @@ class MotionBuilder {
     return absl::OkStatus();
   }
 
-  // Runs the arms' joint paths side by side (a shorter one holds its end), checked densely.
+  // Runs the arms' joint paths side by side (a shorter one holds its end; with `time_scaled`, every path is
+  // resampled to the longest one's step count instead, linearly between its points, so all arms start and
+  // end together), checked densely as one motion.
   absl::Status Straight(const std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>>& paths,
-                        bool reverse, const PhaseWorld& world, absl::string_view what) {
+                        bool reverse, const PhaseWorld& world, absl::string_view what, bool time_scaled = false) {
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
     if (!checker.ok()) return checker.status();
     size_t steps = 0;
     for (const auto& [arm, path] : paths) steps = std::max(steps, path->size());
+    auto point = [&](const std::vector<Eigen::VectorXd>& path, size_t i) -> Eigen::VectorXd {
+      auto at = [&](size_t index) -> const Eigen::VectorXd& {
+        return path[reverse ? path.size() - 1 - index : index];
+      };
+      if (!time_scaled || path.size() == steps || steps < 2) return at(std::min(i, path.size() - 1));
+      const double f = static_cast<double>(i) * static_cast<double>(path.size() - 1) / static_cast<double>(steps - 1);
+      const size_t below = std::min(static_cast<size_t>(std::floor(f)), path.size() - 1);
+      const size_t above = std::min(below + 1, path.size() - 1);
+      const double w = f - static_cast<double>(below);
+      return (1.0 - w) * at(below) + w * at(above);
+    };
     for (size_t i = 1; i < steps; ++i) {
       Eigen::VectorXd next = q_;
-      for (const auto& [arm, path] : paths) {
-        const size_t index = std::min(i, path->size() - 1);
-        next.segment(offsets_[arm], dof(arm)) = (*path)[reverse ? path->size() - 1 - index : index];
-      }
+      for (const auto& [arm, path] : paths) next.segment(offsets_[arm], dof(arm)) = point(*path, i);
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
+        failed_contact_ = FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad);
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
         return absl::NotFoundError(
@@ -282,7 +336,10 @@ class MotionBuilder {
     trajectory_.AppendWaypoint(q_, max_velocity_, dwell_s_);
   }
 
-  DualArmTrajectory Take() { return std::move(trajectory_); }
+  DualArmTrajectory Take() {
+    EndPhase();
+    return std::move(trajectory_);
+  }
 
  private:
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> Checker(const PhaseWorld& world) const {
@@ -306,6 +363,8 @@ class MotionBuilder {
   std::vector<int> offsets_;
   std::vector<bool> frozen_;  // Per joint of the concatenated state: held at its start value.
   DualArmTrajectory trajectory_;
+  bool open_phase_ = false;
+  std::optional<std::pair<std::string, std::string>> failed_contact_;
 };
 
 // The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
@@ -446,9 +505,14 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
-    const std::vector<robot::BoxObstacle>& scene_boxes) {
+    const std::vector<robot::BoxObstacle>& scene_boxes, bool synchronized, MotionFailure* failure) {
   MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity,
                         options.gripper_dwell_s);
+  // Records where the motion failed, then passes the status on.
+  auto failed = [&](absl::Status status) {
+    if (failure != nullptr) *failure = builder.failure();
+    return status;
+  };
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
@@ -468,7 +532,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
         &a == second_picker ? park[a.arm] : a.kinematics->q_prepick;
   }
   PhaseWorld world;
-  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return s;
+  builder.BeginPhase("hover");
+  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return failed(s);
 
   // Phase 2: picks side by side, or one after the other (the first picker then holds at its place hover).
   std::map<int, robot::HeldObject> attached;
@@ -478,7 +543,9 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       world.excluded.insert(a->action->pick_object_id);
       descents.emplace_back(a->arm, &a->kinematics->pick_descent);
     }
-    if (absl::Status s = builder.Straight(descents, false, world, "pick descent"); !s.ok()) return s;
+    builder.BeginPhase("descend");
+    if (absl::Status s = builder.Straight(descents, false, world, "pick descent", synchronized); !s.ok()) return s;
+    builder.BeginPhase("grasp");
     builder.Gripper(wave, GripperAction::kGrasp);
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
@@ -488,7 +555,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent"); !s.ok()) return s;
+    builder.BeginPhase("lift");
+    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok()) return s;
     world.touching.clear();
     for (const ActiveArm* a : wave) world.held[cell.arms()[a->arm].name] = attached[a->arm];
     return absl::OkStatus();
@@ -497,15 +565,16 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   for (const ActiveArm& a : active) {
     if (&a != second_picker) first_pickers.push_back(&a);
   }
-  if (absl::Status s = pick(first_pickers); !s.ok()) return s;
+  if (absl::Status s = pick(first_pickers); !s.ok()) return failed(s);
   if (second_picker != nullptr) {
     Eigen::VectorXd next = builder.q();
     for (const ActiveArm* a : first_pickers)
       next.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     next.segment(builder.offset(second_picker->arm), builder.dof(second_picker->arm)) =
         second_picker->kinematics->q_prepick;
-    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return s;
-    if (absl::Status s = pick({second_picker}); !s.ok()) return s;
+    builder.BeginPhase("second_pick");
+    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return failed(s);
+    if (absl::Status s = pick({second_picker}); !s.ok()) return failed(s);
   }
 
   const ActiveArm* waiting = nullptr;
@@ -523,6 +592,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (const ActiveArm* a : wave)
       target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
+    builder.BeginPhase("transport");
     if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
@@ -543,11 +613,14 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    if (absl::Status s = builder.Straight(paths, false, world, "place descent"); !s.ok()) return s;
+    builder.BeginPhase("descend_to_place");
+    if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok()) return s;
     world.touching.clear();
+    builder.BeginPhase("release");
     builder.Gripper(wave, GripperAction::kRelease);
     for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
-    if (absl::Status s = builder.Straight(paths, true, world, "place ascent"); !s.ok()) return s;
+    builder.BeginPhase("retreat");
+    if (absl::Status s = builder.Straight(paths, true, world, "place ascent", synchronized); !s.ok()) return s;
     for (const ActiveArm* a : wave) {
       world.placed.push_back(PlacedBox(
           *a->action,
@@ -558,17 +631,18 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   };
   std::vector<int> out_of_the_way;
   if (waiting != nullptr && waiting->waits_at_park) out_of_the_way.push_back(waiting->arm);
-  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return s;
+  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return failed(s);
   if (waiting != nullptr) {
     std::vector<int> clear;
     for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
     if (waiting->staggered) {
       Eigen::VectorXd parked = builder.q();
       for (int k : clear) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
+      builder.BeginPhase("park");
       if (absl::Status s = builder.MoveTo(parked, world, "park before the staggered place"); !s.ok())
-        return s;
+        return failed(s);
     }
-    if (absl::Status s = place({waiting}, clear); !s.ok()) return s;
+    if (absl::Status s = place({waiting}, clear); !s.ok()) return failed(s);
   }
 
   // Phase 4: park.
@@ -577,7 +651,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (int k = 0; k < num_arms; ++k) {
       if (available[k]) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
     }
-    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return s;
+    builder.BeginPhase("park");
+    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return failed(s);
   }
   return builder.Take();
 }
@@ -627,7 +702,7 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const ScheduledRound& round,
     const std::vector<PickPlaceAction>& actions, const KinematicsLookup& kinematics_of,
-    const std::vector<robot::BoxObstacle>& scene_boxes) {
+    const std::vector<robot::BoxObstacle>& scene_boxes, MotionFailure* failure = nullptr) {
   if (round.actions.empty() || round.actions.size() > cell.arms().size()) {
     return absl::InvalidArgumentError("round.actions: expected one action per arm at most, and at least one");
   }
@@ -654,7 +729,40 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
                                scheduled.staggered && scheduled.place_after_subtask_id.empty(),
                                scheduled.waits_at_park, scheduled.picks_second});
   }
-  return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes);
+  return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes,
+                     round.simultaneous(), failure);
+}
+
+}  // namespace
+
+namespace {
+
+// The arm a body belongs to ("left/link3" -> "left"), empty for the table, scene and placed objects.
+std::string ArmOfBody(const cell::CellModel& cell, const std::string& body) {
+  for (const cell::CellArm& arm : cell.arms()) {
+    if (absl::StartsWith(body, absl::StrCat(arm.name, "/"))) return arm.name;
+  }
+  return "";
+}
+
+// Fills failure->arm and ->against from a colliding body pair: the arm whose body is involved (the first
+// one's when both are arms'), against the other body.
+void SetContact(const cell::CellModel& cell, const std::optional<std::pair<std::string, std::string>>& contact,
+                GroupMotionFailure* failure) {
+  if (!contact.has_value()) return;
+  const std::string arm_a = ArmOfBody(cell, contact->first);
+  const std::string arm_b = ArmOfBody(cell, contact->second);
+  const bool a_first = !arm_a.empty() || arm_b.empty();
+  failure->arm = a_first ? arm_a : arm_b;
+  failure->against = a_first ? contact->second : contact->first;
+}
+
+// The group phase a kinematics error of SolveAction belongs to.
+std::string PhaseOfKinematicsError(absl::string_view message) {
+  if (absl::StrContains(message, "pre-pick")) return "hover";
+  if (absl::StrContains(message, "pick descent")) return "descend";
+  if (absl::StrContains(message, "pre-place")) return "transport";
+  return "descend_to_place";
 }
 
 }  // namespace
@@ -712,6 +820,31 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
 
   absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
   if (!ready.ok()) return ready.status();
+  std::map<std::string, std::string> group_of;  // Simultaneity group by subtask id.
+  for (const domain::Subtask& subtask : request.subtasks) {
+    if (!subtask.simultaneity_group.empty()) group_of[subtask.id] = subtask.simultaneity_group;
+  }
+  auto same_group = [&](const std::string& a, const std::string& b) {
+    auto it_a = group_of.find(a);
+    auto it_b = group_of.find(b);
+    return it_a != group_of.end() && it_b != group_of.end() && it_a->second == it_b->second;
+  };
+  // The last reason a group's assignment was refused (pre-check or motion), for the typed failure.
+  std::optional<GroupMotionFailure> group_failure;
+  // A remaining group needs both arms at once: say so before anything else could fail on the missing arm.
+  const std::set<std::string> done_ids(request.done.begin(), request.done.end());
+  for (const auto& [group, members] : domain::SimultaneityGroups(request.subtasks)) {
+    if (done_ids.count(members[0]) > 0) continue;
+    const std::string which = absl::StrCat("simultaneity group \"", group, "\" (", absl::StrJoin(members, ", "), ")");
+    if (available_arms.size() < 2) {
+      return absl::FailedPreconditionError(absl::StrCat(which, " needs two arms; only \"",
+                                                        cell_->arms()[available_arms[0]].name, "\" is available"));
+    }
+    if (options_.scheduler.mode == AllocationMode::kSequential) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("allocation mode sequential runs one arm at a time, but ", which, " needs two arms at once"));
+    }
+  }
   const std::set<std::string> done(request.done.begin(), request.done.end());
   std::map<std::string, const PickPlaceAction*> action_of;
   for (size_t i = 0; i < request.actions.size(); ++i) {
@@ -873,6 +1006,22 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       why.push_back(std::string(solved.status().message()));
     }
     if (why.size() != available_arms.size()) continue;
+    if (group_of.count(id) > 0) {
+      if (ready_ids.count(id) == 0) continue;  // Look-ahead only; planned once ready.
+      // A member is never handed over: the group's round cannot run.
+      GroupMotionFailure failure;
+      failure.group = group_of.at(id);
+      for (const auto& [other, group] : group_of) {
+        if (group == failure.group) failure.assignment.push_back(other);
+      }
+      failure.phase = PhaseOfKinematicsError(why.front());
+      std::vector<std::string> arms;
+      for (int k : available_arms) arms.push_back(cell_->arms()[k].name);
+      failure.arm = absl::StrJoin(arms, "+");
+      failure.against = "unreachable";
+      failure.detail = absl::StrCat("subtask \"", id, "\" is reachable by no arm: ", absl::StrJoin(why, "; "));
+      return GroupMotionError(failure);
+    }
     const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
     if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
@@ -904,6 +1053,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     SchedulingTask task;
     task.id = subtask.id;
     task.predecessors = subtask.predecessors;
+    task.simultaneity_group = subtask.simultaneity_group;
     auto it = action_of.find(subtask.id);
     if (it == action_of.end()) {
       // Not grounded yet: counts for the look-ahead at the workspace centre; never paired this round.
@@ -947,7 +1097,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
                                         : action_of.at(a.subtask_id)->place_position_m;
   };
   problem.pair_feasible = [&](const PairAssignment& pair) {
-    if (force_single) return false;
+    // A group is only ever refused for its own reasons (force_single is about falling back to one arm).
+    const bool group_pair = same_group(pair.first.subtask_id, pair.second.subtask_id);
+    if (force_single && !group_pair) return false;
+    // A group without both actions is not ready (ready subtasks all have one): look-ahead only, and a group
+    // is always possible there.
+    if (group_pair && (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
+                       look_ahead_only.count(pair.first.subtask_id) > 0 ||
+                       look_ahead_only.count(pair.second.subtask_id) > 0)) {
+      return true;
+    }
     if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
         look_ahead_only.count(pair.first.subtask_id) > 0 ||
         look_ahead_only.count(pair.second.subtask_id) > 0) {
@@ -969,12 +1128,43 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     const ArmKinematics& second = solved(pair.second, arm_second);
     const int dof_first = cell_->arms()[arm_first].robot->dof();
     const int dof_second = cell_->arms()[arm_second].robot->dof();
-    auto free_with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
+    auto with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
       Eigen::VectorXd q = start;
       q.segment(offsets[arm_first], dof_first) = q_first;
       q.segment(offsets[arm_second], dof_second) = q_second;
-      return checker.IsCollisionFree(q.data());
+      return q;
     };
+    auto free_with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
+      return checker.IsCollisionFree(with(q_first, q_second).data());
+    };
+    if (group_pair) {
+      // Both arms run every phase together: their configurations at each phase boundary must be clear of
+      // each other (the motion planner then checks the whole pair densely). No staggering, no waiting.
+      const std::vector<std::tuple<const char*, const Eigen::VectorXd*, const Eigen::VectorXd*>> phases = {
+          {"hover", &first.q_prepick, &second.q_prepick},
+          {"grasp", &first.pick_descent.back(), &second.pick_descent.back()},
+          {"transport", &first.q_preplace, &second.q_preplace},
+          {"release", &first.place_descent.back(), &second.place_descent.back()}};
+      for (const auto& [phase, q_first, q_second] : phases) {
+        const Eigen::VectorXd q = with(*q_first, *q_second);
+        if (checker.IsCollisionFree(q.data())) continue;
+        GroupMotionFailure failure;
+        failure.group = group_of.at(pair.first.subtask_id);
+        const bool first_on_arm0 = arm_first < arm_second;
+        const PairAssignment::Action& on0 = first_on_arm0 ? pair.first : pair.second;
+        const PairAssignment::Action& on1 = first_on_arm0 ? pair.second : pair.first;
+        failure.assignment = {absl::StrCat(on0.subtask_id, "@", on0.arm), absl::StrCat(on1.subtask_id, "@", on1.arm)};
+        failure.phase = phase;
+        SetContact(*cell_, FirstContactPair(checker, q, q, 1.0), &failure);
+        failure.detail = "the two arms collide at the configurations they hold together in this phase "
+                         "(kinematic pre-check)";
+        group_failure = failure;
+        return false;
+      }
+      sequence_of[key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)] =
+          PairSequence{};
+      return true;
+    }
     // `leader` places first (a pipelined pair's predecessor, or the first of a staggered pair; either one
     // when the places run together); `leader_is_first` says which of the pair it is. Checks, on the arm-arm
     // model, the configurations the two arms hold at the same time in that order of events.
@@ -1045,7 +1235,15 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   while (true) {
     // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
     absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
-    if (!schedule.ok()) return schedule.status();
+    if (!schedule.ok()) {
+      // A group that no assignment can run: say why its last candidate failed, typed.
+      if (schedule.status().code() == absl::StatusCode::kFailedPrecondition && group_failure.has_value()) {
+        GroupMotionFailure failure = *group_failure;
+        absl::StrAppend(&failure.detail, failure.detail.empty() ? "" : "; ", schedule.status().message());
+        return GroupMotionError(failure);
+      }
+      return schedule.status();
+    }
     if (schedule->rounds.empty()) return absl::FailedPreconditionError("every subtask is done");
     if (plan.rejected_pairs.empty()) {
       plan.lower_bound = schedule->lower_bound;
@@ -1079,9 +1277,32 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       if (!solved.ok()) return solved.status();
       return &*solved;
     };
+    MotionFailure motion_failure;
     absl::StatusOr<DualArmTrajectory> trajectory =
         MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       motion_actions, lookup, scene_boxes);
+                       motion_actions, lookup, scene_boxes, &motion_failure);
+    if (!trajectory.ok() && round.simultaneous()) {
+      // No fallback for a group: refuse this assignment (the scheduler may try the members the other way
+      // round) and remember why.
+      GroupMotionFailure failure;
+      failure.group = round.actions[0].simultaneity_group;
+      for (const ScheduledAction& action : round.actions)
+        failure.assignment.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
+      failure.phase = motion_failure.phase;
+      failure.against = "no path";
+      failure.arm = failure.assignment.size() == 2 ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
+                                                   : round.actions[0].arm;
+      SetContact(*cell_, motion_failure.contact, &failure);
+      failure.detail = std::string(trajectory.status().message());
+      group_failure = failure;
+      plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+      rejected.insert(key(round.actions[0].subtask_id, round.actions[0].arm, round.actions[1].subtask_id,
+                          round.actions[1].arm));
+      rejected.insert(key(round.actions[1].subtask_id, round.actions[1].arm, round.actions[0].subtask_id,
+                          round.actions[0].arm));
+      ++motion_failures;
+      continue;
+    }
     if (trajectory.ok()) {
       for (const ScheduledAction& action : round.actions) {
         if (action.relay()) plan.relay_actions.emplace(action.subtask_id, relay_action.at(action.subtask_id));

@@ -27,12 +27,22 @@ struct GripperEvent {
   std::string subtask_id;
 };
 
+// A named stretch of the round on the shared clock (see group_motion_failure.h for the names): e.g. "grasp"
+// from the end of the descents to the end of the dwell. In a simultaneity group's round every phase starts
+// and ends together for both arms (the faster arm's straight segments are time-scaled to the slower's).
+struct MotionPhase {
+  std::string name;
+  double start_s = 0.0;
+  double end_s = 0.0;
+};
+
 struct DualArmTrajectory {
   std::vector<std::string> arm_names;      // Order of the arms' joints in each waypoint.
   std::vector<int> joint_offsets;          // Offset of each arm's joints in a waypoint.
   std::vector<double> times_s;             // times_s[0] = 0, strictly increasing.
   std::vector<Eigen::VectorXd> positions;  // One per time, rad.
   std::vector<GripperEvent> events;        // Sorted by time.
+  std::vector<MotionPhase> phases;         // In time order, as the round planner built them.
 
   double duration_s() const { return times_s.empty() ? 0.0 : times_s.back(); }
   // Linear interpolation at `time_s` (clamped to [0, duration]).
