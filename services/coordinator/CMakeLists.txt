@@ -13,3 +13,6 @@ exs2d_cc_library(AREA coordinator NAME service
 exs2d_cc_binary(NAME coordinator
   SRCS main.cc
   DEPS exs2d::coordinator::service exs2d::common::service exs2d::common::cell exs2d::common::status)
+
+exs2d_cc_test(AREA coordinator NAME service SRCS test/coordination_service_test.cc
+  DEPS exs2d::coordinator::service exs2d::common::cell exs2d::common::geometry gRPC::grpc++ TIMEOUT 120)

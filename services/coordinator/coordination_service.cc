@@ -31,6 +31,7 @@ absl::StatusOr<RoundsLowerBound> DagLowerBound(const std::vector<domain::Subtask
     SchedulingTask task;
     task.id = s.id;
     task.predecessors = s.predecessors;
+    task.simultaneity_group = s.simultaneity_group;
     task.reachable_by_arm = {true, true};
     problem.tasks.push_back(std::move(task));
   }
@@ -190,6 +191,7 @@ grpc::Status CoordinationServiceImpl::PlanSchedule(grpc::ServerContext*, const c
     SchedulingTask task;
     task.id = s.id;
     task.predecessors = s.predecessors;
+    task.simultaneity_group = s.simultaneity_group;
     auto action = std::find_if(actions->begin(), actions->end(),
                                [&](const PickPlaceAction& a) { return a.subtask_id == s.id; });
     if (action == actions->end()) {
