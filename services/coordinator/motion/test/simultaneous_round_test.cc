@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <string>
 #include <vector>
@@ -155,10 +156,32 @@ TEST_F(SimultaneousRoundTest, CollidingMembersAreRefusedWithTheirTypedReason) {
   ASSERT_TRUE(failure.has_value()) << plan.status();
   EXPECT_EQ(failure->group, "fold");
   ASSERT_EQ(failure->assignment.size(), 2u);
+  std::printf("%s\n", std::string(plan.status().message()).c_str());
   EXPECT_THAT(failure->phase, AnyOf("hover", "grasp"));
   EXPECT_THAT(failure->arm, AnyOf("left", "right"));
   // Against the other arm (a link, its tool or what it holds).
   EXPECT_THAT(failure->against, StartsWith(failure->arm == "left" ? "right/" : "left/"));
+}
+
+TEST_F(SimultaneousRoundTest, AMotionFailureInEveryAssignmentIsRefusedWithItsPhaseAndObstacle) {
+  // g1's release spot is on top of a post (not its target): the held corner hits it on the way down,
+  // whichever arm carries it. The round fails; g2 does not run alone.
+  RoundRequest request = FoldRequest();
+  robot::BoxObstacle post = Block("post", 0.42, 0.22, 0.04);
+  post.size_m.z() = 0.08;
+  post.pose_in_world.translation().z() = 0.04;
+  request.scene_boxes.push_back(post);
+  request.subtasks.pop_back();
+  request.actions.pop_back();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition) << plan.status();
+  std::optional<GroupMotionFailure> failure = GroupMotionFailureFromStatus(plan.status());
+  ASSERT_TRUE(failure.has_value()) << plan.status();
+  std::printf("%s\n", std::string(plan.status().message()).c_str());
+  EXPECT_EQ(failure->phase, "descend_to_place");
+  EXPECT_EQ(failure->against, "post");
+  EXPECT_THAT(failure->arm, AnyOf("left", "right"));
+  EXPECT_THAT(failure->detail, HasSubstr("place descent"));
 }
 
 TEST_F(SimultaneousRoundTest, AnUnreachableMemberIsRefusedNotRelayed) {
