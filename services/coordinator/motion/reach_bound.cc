@@ -75,6 +75,7 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
     SchedulingTask task;
     task.id = subtask.id;
     task.predecessors = subtask.predecessors;
+    task.simultaneity_group = subtask.simultaneity_group;
     task.pick_position_m = action.pick_position_m;
     task.place_position_m = action.place_position_m;
     const bool any_pick = std::find(reach.pick.begin(), reach.pick.end(), true) != reach.pick.end();
@@ -92,6 +93,28 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
     }
     problem.tasks.push_back(std::move(task));
     result.reach.push_back(std::move(reach));
+  }
+  // A simultaneity group member is never relayed and needs the other arm free for its partner. Where reach
+  // allows no assignment of one member per arm, the bound stays permissive: both members count as reachable
+  // by every arm (the group cannot run; the bound does not pretend to know how long the attempt takes).
+  for (const auto& [group, members] : domain::SimultaneityGroups(subtasks)) {
+    if (members.size() != 2) continue;  // Malformed: ComputeRoundsLowerBound names it.
+    SchedulingTask* a = nullptr;
+    SchedulingTask* b = nullptr;
+    for (SchedulingTask& task : problem.tasks) {
+      if (task.id == members[0]) a = &task;
+      if (task.id == members[1]) b = &task;
+    }
+    const std::vector<bool>& ra = a->reachable_by_arm;
+    const std::vector<bool>& rb = b->reachable_by_arm;
+    const bool assignable = ra.size() == 2 && ((ra[0] && rb[1]) || (ra[1] && rb[0]));
+    if (assignable) continue;
+    for (SchedulingTask* task : {a, b}) {
+      task->reachable_by_arm.assign(cell.arms().size(), true);
+      task->pick_reachable_by_arm.clear();
+      task->place_reachable_by_arm.clear();
+      result.relays.erase(std::remove(result.relays.begin(), result.relays.end(), task->id), result.relays.end());
+    }
   }
   absl::StatusOr<RoundsLowerBound> bound = ComputeRoundsLowerBound(problem);
   if (!bound.ok()) return bound.status();

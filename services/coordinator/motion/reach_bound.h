@@ -12,7 +12,9 @@
 // It stays a lower bound for any schedule and any motion: every test is permissive (any yaw at either end,
 // no relay point needed, no collision with the other arm or the scene). A subtask no arm reaches at all
 // counts as reachable by every arm (it cannot be done; the bound does not pretend to know how many rounds
-// the attempt takes) and is listed in `unreachable`.
+// the attempt takes) and is listed in `unreachable`. A simultaneity group counts as one round on both arms
+// (schedule.h); a group whose members no assignment of one per arm reaches counts as reachable by every arm
+// (it cannot run; not a relay either). A cell with one arm and a group is FAILED_PRECONDITION.
 //
 // Frames and units: world frame, meters, radians. Thread-safety: a pure function.
 // Status codes: INVALID_ARGUMENT when a subtask has no action, an action names no subtask, the DAG is

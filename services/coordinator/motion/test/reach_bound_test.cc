@@ -89,6 +89,33 @@ TEST(ReachBoundTest, ASubtaskNoArmReachesIsListedAndDoesNotInflateTheBound) {
   EXPECT_EQ(bound->bound.with_pipelining(), 1);
 }
 
+TEST(ReachBoundTest, ASimultaneityGroupIsOneRoundOnBothArms) {
+  // a -> g1; {g1, g2} a group; g2 -> x. Without the group: (a, g1) and (g2, x) pipelined, 2 rounds. With
+  // it: a, then the group, then x.
+  std::vector<domain::Subtask> subtasks = {Step("a"), Step("g1", {"a"}), Step("g2"), Step("x", {"g2"})};
+  const std::vector<PickPlaceAction> actions = {Move("a", {0.30, 0.10, 0.02}, {0.38, 0.10, 0.02}),
+                                                Move("g1", {0.30, 0.05, 0.02}, {0.38, 0.05, 0.02}),
+                                                Move("g2", {0.30, -0.05, 0.02}, {0.38, -0.05, 0.02}),
+                                                Move("x", {0.30, -0.10, 0.02}, {0.38, -0.10, 0.02})};
+  std::shared_ptr<const cell::CellModel> cell = LoadCell(0.0);
+  absl::StatusOr<ReachAwareBound> free = ComputeReachAwareBound(*cell, subtasks, actions);
+  ASSERT_TRUE(free.ok()) << free.status();
+  EXPECT_EQ(free->bound.with_pipelining(), 2);
+  subtasks[1].simultaneity_group = "fold";
+  subtasks[2].simultaneity_group = "fold";
+  absl::StatusOr<ReachAwareBound> grouped = ComputeReachAwareBound(*cell, subtasks, actions);
+  ASSERT_TRUE(grouped.ok()) << grouped.status();
+  EXPECT_EQ(grouped->bound.with_pipelining(), 3);
+  // Members only the same arm reaches: permissive (no relay, no error), still a bound.
+  std::vector<PickPlaceAction> far = actions;
+  far[1] = Move("g1", {0.40, 0.42, 0.02}, {0.40, 0.36, 0.02});
+  far[2] = Move("g2", {0.38, 0.44, 0.02}, {0.36, 0.38, 0.02});
+  absl::StatusOr<ReachAwareBound> one_side = ComputeReachAwareBound(*cell, subtasks, far);
+  ASSERT_TRUE(one_side.ok()) << one_side.status();
+  EXPECT_EQ(one_side->bound.with_pipelining(), 3);
+  EXPECT_TRUE(one_side->relays.empty());
+}
+
 TEST(ReachBoundTest, MissingOrStrayActionsAndBadPosesAreInvalidArguments) {
   std::shared_ptr<const cell::CellModel> cell = LoadCell(0.0);
   const std::vector<domain::Subtask> subtasks = {Step("s1"), Step("s2", {"s1"})};
