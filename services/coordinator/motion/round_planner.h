@@ -36,6 +36,13 @@
 // is not done: the caller grounds it again on the next observation and the other arm finishes it as an
 // ordinary subtask.
 //
+// Simultaneity groups (two subtasks that must run together, one per arm; schedule.h): the round holds both
+// members and nothing else, and every phase (DualArmTrajectory::phases: hover, descend, grasp, lift,
+// transport, descend_to_place, release, retreat, park) starts and ends together for both arms: free moves are
+// one 12-D plan, straight segments are time-scaled to the slower arm, grasps and releases are simultaneous
+// events. Never staggered, waiting, picking second or relayed. If no assignment of the members can run, the
+// round fails with a typed reason (group_motion_failure.h) instead of falling back to single actions.
+//
 // Collision world per phase: the cell's table and obstacles, the request's scene boxes (less any box that
 // touches an unavailable arm at the start: a faulted arm froze where it stopped and what it dropped may rest
 // against it; the arm-arm check still keeps the working arm clear of it) minus the picked
@@ -60,7 +67,8 @@
 // action, a bad DAG, bad options); NOT_FOUND when a ready subtask is unreachable by every available arm
 // and no relay exists (names the arm and the pose, and why no relay point was found); FAILED_PRECONDITION
 // when no arm is available, the current state is in collision or a tool tip is outside the cell's safety
-// envelope (every planned state keeps both tool tips inside it); DEADLINE_EXCEEDED when the planner runs
+// envelope (every planned state keeps both tool tips inside it), a simultaneity group remains with one arm
+// or in sequential mode ("needs two arms"), or a group cannot run (GroupMotionFailure payload); DEADLINE_EXCEEDED when the planner runs
 // out of time for the last remaining candidate; INTERNAL for an OMPL failure.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
