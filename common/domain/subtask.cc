@@ -14,7 +14,8 @@ namespace {
 // group counts as one node). Returns false, with the unassigned indices in *stuck, when no level can be
 // formed (a cycle).
 bool KahnLevels(const std::vector<Subtask>& subtasks, const std::map<std::string, int>& index_of,
-                const std::vector<int>& partner, std::vector<std::vector<int>>* levels, std::vector<int>* stuck) {
+                const std::vector<int>& partner, std::vector<std::vector<int>>* levels,
+                std::vector<int>* stuck) {
   const int n = static_cast<int>(subtasks.size());
   std::vector<int> level_of(n, -1);
   int assigned = 0;
@@ -143,7 +144,8 @@ absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::v
       const int other = indices[1 - k];
       if (ancestors[member].count(other) == 0) continue;
       bool direct = false;
-      for (const std::string& predecessor : subtasks[member].predecessors) direct |= predecessor == subtasks[other].id;
+      for (const std::string& predecessor : subtasks[member].predecessors)
+        direct |= predecessor == subtasks[other].id;
       problems.push_back(absl::StrCat("subtasks[", member, "].simultaneity_group: \"", subtasks[member].id,
                                       "\" depends ", direct ? "directly" : "transitively", " on \"",
                                       subtasks[other].id, "\" of the same simultaneity group \"", group,

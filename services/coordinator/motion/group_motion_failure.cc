@@ -22,10 +22,11 @@ absl::Status GroupMotionError(const GroupMotionFailure& failure) {
       absl::StrCat("simultaneity group \"", failure.group, "\" (", absl::StrJoin(failure.assignment, " + "),
                    ") cannot run together: phase ", failure.phase, ", arm ", failure.arm, " against ",
                    failure.against, failure.detail.empty() ? "" : " (", failure.detail,
-                   failure.detail.empty() ? "" : ")", "; a group is never split into single actions or relayed"));
+                   failure.detail.empty() ? "" : ")",
+                   "; a group is never split into single actions or relayed"));
   const std::string payload =
-      absl::StrJoin({Clean(failure.group), Clean(absl::StrJoin(failure.assignment, ",")), Clean(failure.phase),
-                     Clean(failure.arm), Clean(failure.against), Clean(failure.detail)},
+      absl::StrJoin({Clean(failure.group), Clean(absl::StrJoin(failure.assignment, ",")),
+                     Clean(failure.phase), Clean(failure.arm), Clean(failure.against), Clean(failure.detail)},
                     "\n");
   status.SetPayload(kGroupMotionFailureUrl, absl::Cord(payload));
   return status;

@@ -113,7 +113,8 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
       task->reachable_by_arm.assign(cell.arms().size(), true);
       task->pick_reachable_by_arm.clear();
       task->place_reachable_by_arm.clear();
-      result.relays.erase(std::remove(result.relays.begin(), result.relays.end(), task->id), result.relays.end());
+      result.relays.erase(std::remove(result.relays.begin(), result.relays.end(), task->id),
+                          result.relays.end());
     }
   }
   absl::StatusOr<RoundsLowerBound> bound = ComputeRoundsLowerBound(problem);

@@ -169,10 +169,9 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
 
 // The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
 // does); nullopt when none.
-std::optional<std::pair<std::string, std::string>> FirstContactPair(const robot::CellCollisionChecker& checker,
-                                                                    const Eigen::VectorXd& from,
-                                                                    const Eigen::VectorXd& to,
-                                                                    double resolution_rad) {
+std::optional<std::pair<std::string, std::string>> FirstContactPair(
+    const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+    double resolution_rad) {
   const double span = (to - from).cwiseAbs().maxCoeff();
   const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution_rad)));
   for (int i = 0; i <= steps; ++i) {
@@ -259,7 +258,8 @@ class MotionBuilder {
   // resampled to the longest one's step count instead, linearly between its points, so all arms start and
   // end together), checked densely as one motion.
   absl::Status Straight(const std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>>& paths,
-                        bool reverse, const PhaseWorld& world, absl::string_view what, bool time_scaled = false) {
+                        bool reverse, const PhaseWorld& world, absl::string_view what,
+                        bool time_scaled = false) {
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
     if (!checker.ok()) return checker.status();
     size_t steps = 0;
@@ -269,7 +269,8 @@ class MotionBuilder {
         return path[reverse ? path.size() - 1 - index : index];
       };
       if (!time_scaled || path.size() == steps || steps < 2) return at(std::min(i, path.size() - 1));
-      const double f = static_cast<double>(i) * static_cast<double>(path.size() - 1) / static_cast<double>(steps - 1);
+      const double f =
+          static_cast<double>(i) * static_cast<double>(path.size() - 1) / static_cast<double>(steps - 1);
       const size_t below = std::min(static_cast<size_t>(std::floor(f)), path.size() - 1);
       const size_t above = std::min(below + 1, path.size() - 1);
       const double w = f - static_cast<double>(below);
@@ -544,7 +545,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       descents.emplace_back(a->arm, &a->kinematics->pick_descent);
     }
     builder.BeginPhase("descend");
-    if (absl::Status s = builder.Straight(descents, false, world, "pick descent", synchronized); !s.ok()) return s;
+    if (absl::Status s = builder.Straight(descents, false, world, "pick descent", synchronized); !s.ok())
+      return s;
     builder.BeginPhase("grasp");
     builder.Gripper(wave, GripperAction::kGrasp);
     for (const ActiveArm* a : wave) {
@@ -556,7 +558,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase("lift");
-    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok()) return s;
+    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok())
+      return s;
     world.touching.clear();
     for (const ActiveArm* a : wave) world.held[cell.arms()[a->arm].name] = attached[a->arm];
     return absl::OkStatus();
@@ -614,13 +617,15 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase("descend_to_place");
-    if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok()) return s;
+    if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok())
+      return s;
     world.touching.clear();
     builder.BeginPhase("release");
     builder.Gripper(wave, GripperAction::kRelease);
     for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
     builder.BeginPhase("retreat");
-    if (absl::Status s = builder.Straight(paths, true, world, "place ascent", synchronized); !s.ok()) return s;
+    if (absl::Status s = builder.Straight(paths, true, world, "place ascent", synchronized); !s.ok())
+      return s;
     for (const ActiveArm* a : wave) {
       world.placed.push_back(PlacedBox(
           *a->action,
@@ -747,7 +752,8 @@ std::string ArmOfBody(const cell::CellModel& cell, const std::string& body) {
 
 // Fills failure->arm and ->against from a colliding body pair: the arm whose body is involved (the first
 // one's when both are arms'), against the other body.
-void SetContact(const cell::CellModel& cell, const std::optional<std::pair<std::string, std::string>>& contact,
+void SetContact(const cell::CellModel& cell,
+                const std::optional<std::pair<std::string, std::string>>& contact,
                 GroupMotionFailure* failure) {
   if (!contact.has_value()) return;
   const std::string arm_a = ArmOfBody(cell, contact->first);
@@ -835,14 +841,15 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   const std::set<std::string> done_ids(request.done.begin(), request.done.end());
   for (const auto& [group, members] : domain::SimultaneityGroups(request.subtasks)) {
     if (done_ids.count(members[0]) > 0) continue;
-    const std::string which = absl::StrCat("simultaneity group \"", group, "\" (", absl::StrJoin(members, ", "), ")");
+    const std::string which =
+        absl::StrCat("simultaneity group \"", group, "\" (", absl::StrJoin(members, ", "), ")");
     if (available_arms.size() < 2) {
-      return absl::FailedPreconditionError(absl::StrCat(which, " needs two arms; only \"",
-                                                        cell_->arms()[available_arms[0]].name, "\" is available"));
+      return absl::FailedPreconditionError(absl::StrCat(
+          which, " needs two arms; only \"", cell_->arms()[available_arms[0]].name, "\" is available"));
     }
     if (options_.scheduler.mode == AllocationMode::kSequential) {
-      return absl::FailedPreconditionError(
-          absl::StrCat("allocation mode sequential runs one arm at a time, but ", which, " needs two arms at once"));
+      return absl::FailedPreconditionError(absl::StrCat(
+          "allocation mode sequential runs one arm at a time, but ", which, " needs two arms at once"));
     }
   }
   const std::set<std::string> done(request.done.begin(), request.done.end());
@@ -1019,7 +1026,8 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       for (int k : available_arms) arms.push_back(cell_->arms()[k].name);
       failure.arm = absl::StrJoin(arms, "+");
       failure.against = "unreachable";
-      failure.detail = absl::StrCat("subtask \"", id, "\" is reachable by no arm: ", absl::StrJoin(why, "; "));
+      failure.detail =
+          absl::StrCat("subtask \"", id, "\" is reachable by no arm: ", absl::StrJoin(why, "; "));
       return GroupMotionError(failure);
     }
     const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
@@ -1102,9 +1110,10 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     if (force_single && !group_pair) return false;
     // A group without both actions is not ready (ready subtasks all have one): look-ahead only, and a group
     // is always possible there.
-    if (group_pair && (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
-                       look_ahead_only.count(pair.first.subtask_id) > 0 ||
-                       look_ahead_only.count(pair.second.subtask_id) > 0)) {
+    if (group_pair &&
+        (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
+         look_ahead_only.count(pair.first.subtask_id) > 0 ||
+         look_ahead_only.count(pair.second.subtask_id) > 0)) {
       return true;
     }
     if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
@@ -1153,11 +1162,13 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
         const bool first_on_arm0 = arm_first < arm_second;
         const PairAssignment::Action& on0 = first_on_arm0 ? pair.first : pair.second;
         const PairAssignment::Action& on1 = first_on_arm0 ? pair.second : pair.first;
-        failure.assignment = {absl::StrCat(on0.subtask_id, "@", on0.arm), absl::StrCat(on1.subtask_id, "@", on1.arm)};
+        failure.assignment = {absl::StrCat(on0.subtask_id, "@", on0.arm),
+                              absl::StrCat(on1.subtask_id, "@", on1.arm)};
         failure.phase = phase;
         SetContact(*cell_, FirstContactPair(checker, q, q, 1.0), &failure);
-        failure.detail = "the two arms collide at the configurations they hold together in this phase "
-                         "(kinematic pre-check)";
+        failure.detail =
+            "the two arms collide at the configurations they hold together in this phase "
+            "(kinematic pre-check)";
         group_failure = failure;
         return false;
       }
@@ -1290,8 +1301,9 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
         failure.assignment.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
       failure.phase = motion_failure.phase;
       failure.against = "no path";
-      failure.arm = failure.assignment.size() == 2 ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
-                                                   : round.actions[0].arm;
+      failure.arm = failure.assignment.size() == 2
+                        ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
+                        : round.actions[0].arm;
       SetContact(*cell_, motion_failure.contact, &failure);
       failure.detail = std::string(trajectory.status().message());
       group_failure = failure;

@@ -79,7 +79,8 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
     }
     const SchedulingTask& ta = problem.tasks[a];
     const SchedulingTask& tb = problem.tasks[b];
-    if (static_cast<int>(ta.reachable_by_arm.size()) == 2 && static_cast<int>(tb.reachable_by_arm.size()) == 2) {
+    if (static_cast<int>(ta.reachable_by_arm.size()) == 2 &&
+        static_cast<int>(tb.reachable_by_arm.size()) == 2) {
       for (int m : {a, b}) {
         const SchedulingTask& task = problem.tasks[m];
         if (!task.reachable_by_arm[0] && !task.reachable_by_arm[1]) {
@@ -94,7 +95,8 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
         const std::string only = problem.arms[ta.reachable_by_arm[0] ? 0 : 1].name;
         return absl::NotFoundError(absl::StrCat("simultaneity group \"", group, "\" (", ids[0], ", ", ids[1],
                                                 "): no assignment of one member per arm is reachable (both "
-                                                "are reached by \"", only, "\" only)"));
+                                                "are reached by \"",
+                                                only, "\" only)"));
       }
     }
   }
@@ -223,8 +225,10 @@ absl::StatusOr<CompiledProblem> CompiledProblem::Compile(const SchedulingProblem
     }
   }
   for (int t = 0; t < n; ++t) {
-    if (compiled.partner_[t] >= 0 && (compiled.predecessors_[t] & (Bit(t) | Bit(compiled.partner_[t]))) != 0) {
-      return absl::InternalError(absl::StrCat("simultaneity group of \"", compiled.problem_->tasks[compiled.original_index_[t]].id,
+    if (compiled.partner_[t] >= 0 &&
+        (compiled.predecessors_[t] & (Bit(t) | Bit(compiled.partner_[t]))) != 0) {
+      return absl::InternalError(absl::StrCat("simultaneity group of \"",
+                                              compiled.problem_->tasks[compiled.original_index_[t]].id,
                                               "\" waits for itself after validation"));
     }
   }
@@ -359,7 +363,8 @@ std::string CompiledProblem::DescribeGroup(int member) const {
   const int a = std::min(member, other);
   const int b = std::max(member, other);
   return absl::StrCat("\"", problem_->tasks[original_index_[a]].simultaneity_group, "\" (",
-                      problem_->tasks[original_index_[a]].id, ", ", problem_->tasks[original_index_[b]].id, ")");
+                      problem_->tasks[original_index_[a]].id, ", ", problem_->tasks[original_index_[b]].id,
+                      ")");
 }
 
 absl::Status CompiledProblem::InfeasibleGroupsError() {
@@ -379,9 +384,9 @@ absl::Status CompiledProblem::InfeasibleGroupsError() {
                                    tried.empty() ? "no reachable assignment" : absl::StrJoin(tried, " and "),
                                    " infeasible"));
   }
-  return absl::FailedPreconditionError(absl::StrCat(
-      "simultaneity group cannot run together (a group is never split into single actions): ",
-      blocked.empty() ? std::string("no schedule") : absl::StrJoin(blocked, "; ")));
+  return absl::FailedPreconditionError(
+      absl::StrCat("simultaneity group cannot run together (a group is never split into single actions): ",
+                   blocked.empty() ? std::string("no schedule") : absl::StrJoin(blocked, "; ")));
 }
 
 }  // namespace exs2d::coordinator::internal

@@ -56,9 +56,7 @@ class CompiledProblem final {
   // The other member of `task`'s simultaneity group, -1 when it has none.
   int partner(int task) const { return partner_[task]; }
   // A round may hold `a` and `b` (on different arms): both outside any group, or the two members of one.
-  bool Pairable(int a, int b) const {
-    return partner_[a] == b || (partner_[a] < 0 && partner_[b] < 0);
-  }
+  bool Pairable(int a, int b) const { return partner_[a] == b || (partner_[a] < 0 && partner_[b] < 0); }
   // A round may hold `task` alone (it is in no simultaneity group).
   bool CanRunAlone(int task) const { return partner_[task] < 0; }
   // Remaining simultaneity groups, each as (lower member, higher member).

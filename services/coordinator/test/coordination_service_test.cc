@@ -4,14 +4,14 @@
 // mode is FAILED_PRECONDITION "needs two arms". A real server on loopback port 0 over the default sim cell.
 #include "services/coordinator/coordination_service.h"
 
-#include <grpcpp/grpcpp.h>
 #include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
 #include <map>
 #include <set>
-#include <tuple>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -69,8 +69,10 @@ class CoordinationServiceTest : public ::testing::Test {
     *box->mutable_size_m() = geometry::ToProto(Eigen::Vector3d(0.02, 0.02, 0.02));
     common::v1::GroundedAction* action = request->add_actions();
     action->set_subtask_id(id);
-    *action->mutable_pick_pose() = geometry::ToProto(robot::TopDownToolPose(Eigen::Vector3d(x, y, 0.02), 0.0));
-    *action->mutable_place_pose() = geometry::ToProto(robot::TopDownToolPose(Eigen::Vector3d(px, py, 0.03), 0.0));
+    *action->mutable_pick_pose() =
+        geometry::ToProto(robot::TopDownToolPose(Eigen::Vector3d(x, y, 0.02), 0.0));
+    *action->mutable_place_pose() =
+        geometry::ToProto(robot::TopDownToolPose(Eigen::Vector3d(px, py, 0.03), 0.0));
     action->set_object_height_m(0.02);
     action->set_object_size_x_m(0.02);
     action->set_object_size_y_m(0.02);
@@ -123,9 +125,12 @@ TEST_F(CoordinationServiceTest, MalformedGroupsAreInvalidArgumentNamingTheFieldA
     std::string expected;
   };
   const std::vector<Case> cases = {
-      {"one member", {{"g1", "fold", {}}, {"x", "", {}}}, "subtasks[0].simultaneity_group: group \"fold\" has 1 member (g1)"},
+      {"one member",
+       {{"g1", "fold", {}}, {"x", "", {}}},
+       "subtasks[0].simultaneity_group: group \"fold\" has 1 member (g1)"},
       {"three members", {{"g1", "g", {}}, {"g2", "g", {}}, {"g3", "g", {}}}, "has 3 members (g1, g2, g3)"},
-      {"dependent", {{"g1", "g", {}}, {"m", "", {"g1"}}, {"g2", "g", {"m"}}},
+      {"dependent",
+       {{"g1", "g", {}}, {"m", "", {"g1"}}, {"g2", "g", {"m"}}},
        "subtasks[2].simultaneity_group: \"g2\" depends transitively on \"g1\""}};
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);

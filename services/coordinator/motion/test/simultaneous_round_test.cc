@@ -19,13 +19,14 @@
 namespace exs2d::coordinator {
 namespace {
 
+using testing::Action;
 using ::testing::AnyOf;
+using testing::Block;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
-using testing::Action;
-using testing::Block;
 
-domain::Subtask Member(const std::string& id, const std::string& group, std::vector<std::string> predecessors = {}) {
+domain::Subtask Member(const std::string& id, const std::string& group,
+                       std::vector<std::string> predecessors = {}) {
   domain::Subtask subtask = testing::Subtask(id, std::move(predecessors));
   subtask.simultaneity_group = group;
   return subtask;
@@ -54,7 +55,8 @@ class SimultaneousRoundTest : public testing::RoundPlannerFixture {
     double last = -1.0;
     for (size_t i = 1; i < trajectory.times_s.size(); ++i) {
       if (trajectory.times_s[i - 1] < start - 1e-12 || trajectory.times_s[i] > end + 1e-12) continue;
-      const Eigen::VectorXd delta = (trajectory.positions[i] - trajectory.positions[i - 1]).segment(6 * arm, 6);
+      const Eigen::VectorXd delta =
+          (trajectory.positions[i] - trajectory.positions[i - 1]).segment(6 * arm, 6);
       if (delta.cwiseAbs().maxCoeff() < 1e-9) continue;
       if (first < 0) first = trajectory.times_s[i - 1];
       last = trajectory.times_s[i];
@@ -81,8 +83,8 @@ TEST_F(SimultaneousRoundTest, EveryPhaseStartsAndEndsTogetherForBothArms) {
   const DualArmTrajectory& trajectory = plan->trajectory;
   std::vector<std::string> names;
   for (const MotionPhase& phase : trajectory.phases) names.push_back(phase.name);
-  EXPECT_EQ(names, (std::vector<std::string>{"hover", "descend", "grasp", "lift", "transport", "descend_to_place",
-                                             "release", "retreat", "park"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"hover", "descend", "grasp", "lift", "transport",
+                                             "descend_to_place", "release", "retreat", "park"}));
   for (size_t p = 1; p < trajectory.phases.size(); ++p) {
     EXPECT_EQ(trajectory.phases[p].start_s, trajectory.phases[p - 1].end_s) << trajectory.phases[p].name;
   }

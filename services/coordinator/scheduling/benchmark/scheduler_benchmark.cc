@@ -1,5 +1,6 @@
 // Speed of kOptimal (the target is <= 5 ms for 15 subtasks) and of paper_greedy, on several DAG shapes:
-// independent (family b-d), one chain (family a), two chains, a layered DAG, and a random sparse DAG.
+// independent (family b-d), one chain (family a), two chains, a layered DAG, a random sparse DAG, and a
+// random sparse DAG of simultaneity groups (s0+s1, s2+s3, ...: each pair must share a round).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -12,7 +13,7 @@
 namespace exs2d::coordinator {
 namespace {
 
-enum Shape { kIndependent = 0, kChain, kTwoChains, kLayered, kRandomSparse };
+enum Shape { kIndependent = 0, kChain, kTwoChains, kLayered, kRandomSparse, kGroups };
 
 SchedulingProblem MakeProblem(Shape shape, int n, uint32_t seed) {
   std::mt19937 rng(seed);
@@ -41,15 +42,26 @@ SchedulingProblem MakeProblem(Shape shape, int n, uint32_t seed) {
           if (unit(rng) < 0.12) task.predecessors.push_back(absl::StrCat("s", p));
         }
         break;
+      case kGroups:  // Pairs (2k, 2k+1) are groups (an odd last task is alone); edges only to earlier pairs.
+        if (i / 2 * 2 + 1 < n) task.simultaneity_group = absl::StrCat("g", i / 2);
+        for (int p = 0; p < i / 2 * 2; ++p) {
+          if (unit(rng) < 0.12) task.predecessors.push_back(absl::StrCat("s", p));
+        }
+        break;
     }
     task.pick_position_m = Eigen::Vector3d(0.14 + 0.35 * unit(rng), -0.45 + 0.9 * unit(rng), 0.02);
     task.place_position_m = Eigen::Vector3d(0.14 + 0.35 * unit(rng), -0.45 + 0.9 * unit(rng), 0.02);
     const double y = task.pick_position_m.y();
     task.reachable_by_arm = {y > -0.2, y < 0.2};
+    if (!task.simultaneity_group.empty()) task.reachable_by_arm = {true, true};
     problem.tasks.push_back(task);
   }
-  // A quarter of the pairs are infeasible (a stand-in for the motion planner's verdict).
+  // A quarter of the pairs are infeasible (a stand-in for the motion planner's verdict); a group is always
+  // feasible one way round.
   problem.pair_feasible = [](const PairAssignment& pair) {
+    const int a = std::stoi(pair.first.subtask_id.substr(1));
+    const int b = std::stoi(pair.second.subtask_id.substr(1));
+    if (a / 2 == b / 2 && a < b) return true;
     return std::hash<std::string>()(pair.first.subtask_id + pair.second.subtask_id) % 4 != 0;
   };
   return problem;
@@ -82,7 +94,7 @@ void BM_Plan(benchmark::State& state, AllocationMode mode) {
 }
 
 void Shapes(benchmark::internal::Benchmark* benchmark) {
-  for (int shape = kIndependent; shape <= kRandomSparse; ++shape) {
+  for (int shape = kIndependent; shape <= kGroups; ++shape) {
     for (int n : {8, 15}) benchmark->Args({shape, n});
   }
   benchmark->ArgNames({"shape", "n"})->Unit(benchmark::kMillisecond);

@@ -177,7 +177,8 @@ Case MakeGroupCase(uint32_t seed) {
   }
   std::set<std::string> done(c.problem.done.begin(), c.problem.done.end());
   for (int t = 0; t < n; ++t) {
-    if (c.partner[t] >= 0 && done.count(c.problem.tasks[t].id) != done.count(c.problem.tasks[c.partner[t]].id)) {
+    if (c.partner[t] >= 0 &&
+        done.count(c.problem.tasks[t].id) != done.count(c.problem.tasks[c.partner[t]].id)) {
       c.problem.done.clear();
       break;
     }
@@ -490,7 +491,8 @@ void ExpectValid(const Case& c, const Schedule& schedule, bool allow_pipelining,
       const Leg& leg = legs.legs[leg_on_arm[action.arm_index]];
       if (leg.partner < 0) continue;
       EXPECT_EQ(round.actions.size(), 2u) << action.subtask_id << " without its simultaneity partner";
-      EXPECT_EQ(leg_on_arm[1 - action.arm_index], leg.partner) << action.subtask_id << " beside a non-partner";
+      EXPECT_EQ(leg_on_arm[1 - action.arm_index], leg.partner)
+          << action.subtask_id << " beside a non-partner";
       EXPECT_TRUE(action.place_after_subtask_id.empty()) << action.subtask_id << " pipelined";
       EXPECT_TRUE(round.simultaneous());
     }
@@ -728,8 +730,9 @@ TEST(SchedulerBruteForceTest, WithSimultaneityGroupsEveryModeMatchesTheExhaustiv
     absl::StatusOr<Schedule> one_at_a_time = PlanSchedule(c.problem, sequential);
     bool group_left = false;
     for (int t = 0; t < static_cast<int>(c.partner.size()); ++t) {
-      group_left = group_left || (c.partner[t] >= 0 && std::find(c.problem.done.begin(), c.problem.done.end(),
-                                                                 c.problem.tasks[t].id) == c.problem.done.end());
+      group_left =
+          group_left || (c.partner[t] >= 0 && std::find(c.problem.done.begin(), c.problem.done.end(),
+                                                        c.problem.tasks[t].id) == c.problem.done.end());
     }
     EXPECT_EQ(one_at_a_time.status().code(),
               group_left ? absl::StatusCode::kFailedPrecondition : absl::StatusCode::kOk);

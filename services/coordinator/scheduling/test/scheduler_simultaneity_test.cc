@@ -57,7 +57,8 @@ int GroupRound(const Schedule& schedule, const std::string& a, const std::string
   for (int r = 0; r < static_cast<int>(schedule.rounds.size()); ++r) {
     const ScheduledRound& round = schedule.rounds[r];
     int members = 0;
-    for (const ScheduledAction& action : round.actions) members += action.subtask_id == a || action.subtask_id == b;
+    for (const ScheduledAction& action : round.actions)
+      members += action.subtask_id == a || action.subtask_id == b;
     if (members == 0) continue;
     EXPECT_EQ(members, 2) << "round " << r << " holds one member only";
     EXPECT_EQ(round.actions.size(), 2u);
@@ -84,7 +85,8 @@ TEST(SchedulerSimultaneityTest, AGroupIsOneRoundOnBothArmsInEveryMode) {
     ASSERT_TRUE(schedule.ok()) << schedule.status();
     const int r = GroupRound(*schedule, "g1", "g2");
     ASSERT_GE(r, 0);
-    for (const ScheduledAction& action : schedule->rounds[r].actions) EXPECT_EQ(action.simultaneity_group, "fold");
+    for (const ScheduledAction& action : schedule->rounds[r].actions)
+      EXPECT_EQ(action.simultaneity_group, "fold");
     EXPECT_EQ(schedule->rounds.size(), 2u);  // {x, y} and {g1, g2}.
   }
 }
@@ -185,7 +187,8 @@ TEST(SchedulerSimultaneityTest, OneArmOrSequentialModeNeedsTwoArms) {
   EXPECT_THAT(sequential.status().message(), HasSubstr("\"fold\" (g1, g2)"));
   problem.arms.pop_back();
   for (SchedulingTask& task : problem.tasks) task.reachable_by_arm = {true};
-  for (AllocationMode mode : {AllocationMode::kOptimal, AllocationMode::kPaperGreedy, AllocationMode::kSequential}) {
+  for (AllocationMode mode :
+       {AllocationMode::kOptimal, AllocationMode::kPaperGreedy, AllocationMode::kSequential}) {
     absl::StatusOr<Schedule> schedule = PlanSchedule(problem, Mode(mode));
     ASSERT_EQ(schedule.status().code(), absl::StatusCode::kFailedPrecondition);
     EXPECT_THAT(schedule.status().message(), HasSubstr("needs two arms"));
@@ -221,7 +224,8 @@ TEST(SchedulerSimultaneityTest, MalformedGroupsAreInvalidArgumentNamingTheFieldA
   problem.tasks = {Task("g1", {}, 0.2, "fold"), Task("g2", {"g1"}, -0.2, "fold")};
   absl::StatusOr<Schedule> dependent = PlanSchedule(problem, Mode(AllocationMode::kOptimal));
   ASSERT_EQ(dependent.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(dependent.status().message(), HasSubstr("subtasks[1].simultaneity_group: \"g2\" depends directly on \"g1\""));
+  EXPECT_THAT(dependent.status().message(),
+              HasSubstr("subtasks[1].simultaneity_group: \"g2\" depends directly on \"g1\""));
   problem.tasks = {Task("g1", {}, 0.2, "fold"), Task("g2", {}, -0.2, "fold"), Task("g3", {}, 0.0, "fold")};
   absl::StatusOr<Schedule> three = PlanSchedule(problem, Mode(AllocationMode::kPaperGreedy));
   ASSERT_EQ(three.status().code(), absl::StatusCode::kInvalidArgument);
