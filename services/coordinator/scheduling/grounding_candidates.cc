@@ -1,5 +1,6 @@
 #include "services/coordinator/scheduling/grounding_candidates.h"
 
+#include <algorithm>
 #include <set>
 
 #include "absl/strings/str_cat.h"
@@ -45,6 +46,16 @@ absl::StatusOr<GroundingCandidates> FindGroundingCandidates(const std::vector<do
       ready.insert(subtask.id);
     }
   }
+  // A simultaneity group member is ready only together with its partner (and not at all once one failed).
+  for (const auto& [group, members] : domain::SimultaneityGroups(subtasks)) {
+    const bool together = std::all_of(members.begin(), members.end(),
+                                      [&](const std::string& id) { return ready.count(id) > 0; });
+    if (together) continue;
+    for (const std::string& id : members) ready.erase(id);
+  }
+  out.ready.erase(std::remove_if(out.ready.begin(), out.ready.end(),
+                                 [&](const std::string& id) { return ready.count(id) == 0; }),
+                  out.ready.end());
   for (const domain::Subtask& subtask : subtasks) {
     if (!open(subtask.id)) continue;
     int unmet_ready = 0;
