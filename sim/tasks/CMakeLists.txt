@@ -13,6 +13,7 @@ exs2d_cc_library(AREA sim NAME tasks
     object_factory.cc
     oracle.cc
     palette.cc
+    roll_in_bowl_then_lid.cc
     scene_text.cc
     seeded_random.cc
     stack_blocks_in_zone.cc
@@ -32,6 +33,7 @@ exs2d_cc_library(AREA sim NAME tasks
     object_factory.h
     oracle.h
     palette.h
+    roll_in_bowl_then_lid.h
     scene_text.h
     seeded_random.h
     stack_blocks_in_zone.h

@@ -54,6 +54,8 @@ absl::string_view GoalMetricName(GoalMetric metric) {
       return "pose";
     case GoalMetric::kZone:
       return "zone";
+    case GoalMetric::kCover:
+      return "cover";
   }
   return "pose";
 }

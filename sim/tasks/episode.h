@@ -94,7 +94,13 @@ struct TaskObject {
 // yaw_tolerance_rad > 0, within that yaw modulo the object's yaw_symmetry_rad; one object per target.
 // kZone: objects in object_ids must lie inside the zone target_ids[0] (credit = fraction of their sample
 // points inside), objects in excluded_object_ids must stay out (the fraction inside is subtracted).
-enum class GoalMetric { kStack = 0, kPose, kZone };
+// kCover (g): set i is roll object_ids[i], bowl target_ids[i] and lid cover_ids[i]. The roll is in when its
+// xy lies within pos_tolerance_m of the bowl's centre and its bottom below the bowl's rim (rim_height_m);
+// the lid is on when its xy lies within cover_pos_tolerance_m of the bowl's centre, its bottom within
+// z_tolerance_m of rim_height_m (resting on the walls) and it tilts by at most tilt_tolerance_rad. Order
+// shows in the final state: a set earns weight/N with the roll in and the lid on, weight/(2N) with the roll
+// in and no lid, and 0 with the lid on an empty bowl (covered first) or the roll out.
+enum class GoalMetric { kStack = 0, kPose, kZone, kCover };
 
 absl::string_view GoalMetricName(GoalMetric metric);
 
@@ -113,6 +119,10 @@ struct Goal {
   double z_tolerance_m = 0.0;                    // kStack.
   double zone_half_x_m = 0.0;                    // kStack, kZone: scoring half extents in the zone frame.
   double zone_half_y_m = 0.0;
+  std::vector<std::string> cover_ids;  // kCover: the lid of each set, parallel to object_ids.
+  double cover_pos_tolerance_m = 0.0;  // kCover.
+  double rim_height_m = 0.0;           // kCover.
+  double tilt_tolerance_rad = 0.0;     // kCover.
 };
 
 // Ground-truth placement of one subtask: where the picked object's frame ends when the subtask is done.

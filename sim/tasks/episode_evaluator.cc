@@ -298,6 +298,67 @@ absl::Status EvaluateZone(const Goal& goal, const PoseLookup& lookup, std::vecto
   return absl::OkStatus();
 }
 
+// Angle between the object's z axis and the world's z axis.
+double TiltOf(const Eigen::Quaterniond& orientation) {
+  const double cos_tilt = std::clamp((orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0);
+  return std::acos(cos_tilt);
+}
+
+absl::Status EvaluateCover(const Goal& goal, const PoseLookup& lookup, std::vector<ObjectGoalResult>& details,
+                           double& reward) {
+  const size_t count = goal.object_ids.size();
+  if (goal.target_ids.size() != count || goal.cover_ids.size() != count) {
+    return absl::InvalidArgumentError(absl::StrCat("goal ", goal.id,
+                                                   ": a cover goal needs one bowl and one lid per roll"));
+  }
+  const double per_set = goal.weight / std::max<size_t>(1, count);
+  for (size_t i = 0; i < count; ++i) {
+    ASSIGN_OR_RETURN(const ObjectPose3 roll, lookup.Get(goal.object_ids[i]));
+    ASSIGN_OR_RETURN(const ObjectPose3 bowl, lookup.Get(goal.target_ids[i]));
+    ASSIGN_OR_RETURN(const ObjectPose3 lid, lookup.Get(goal.cover_ids[i]));
+    const double roll_distance = (roll.position_m.head<2>() - bowl.position_m.head<2>()).norm();
+    const double roll_bottom = roll.position_m.z() - bowl.position_m.z();
+    const bool roll_in = roll_distance <= goal.pos_tolerance_m && roll_bottom < goal.rim_height_m;
+    const double lid_distance = (lid.position_m.head<2>() - bowl.position_m.head<2>()).norm();
+    const double lid_height_error = lid.position_m.z() - bowl.position_m.z() - goal.rim_height_m;
+    const double lid_tilt = TiltOf(lid.orientation);
+    const bool lid_on = lid_distance <= goal.cover_pos_tolerance_m &&
+                        std::abs(lid_height_error) <= goal.z_tolerance_m && lid_tilt <= goal.tilt_tolerance_rad;
+    ObjectGoalResult result;
+    result.goal_id = goal.id;
+    result.object_id = goal.object_ids[i];
+    result.target_id = goal.target_ids[i];
+    const std::string roll_text =
+        roll_in ? absl::StrFormat("%s in %s (%.3f m from its centre)", goal.object_ids[i], goal.target_ids[i],
+                                  roll_distance)
+                : absl::StrFormat("%s not in %s (%.3f m from its centre, tolerance %.3f m; bottom %.3f m, rim "
+                                  "%.3f m)",
+                                  goal.object_ids[i], goal.target_ids[i], roll_distance, goal.pos_tolerance_m,
+                                  roll_bottom, goal.rim_height_m);
+    const std::string lid_text =
+        lid_on ? absl::StrFormat("%s on it", goal.cover_ids[i])
+               : absl::StrFormat("%s not on it (%.3f m off centre, tolerance %.3f m; %.4f m off the rim, "
+                                 "tolerance %.4f m; tilt %.1f deg, tolerance %.1f deg)",
+                                 goal.cover_ids[i], lid_distance, goal.cover_pos_tolerance_m, lid_height_error,
+                                 goal.z_tolerance_m, Degrees(lid_tilt), Degrees(goal.tilt_tolerance_rad));
+    if (roll_in && lid_on) {
+      result.satisfied = true;
+      result.credit = per_set;
+      result.reason = absl::StrCat(roll_text, ", ", lid_text);
+    } else if (roll_in) {
+      result.credit = 0.5 * per_set;
+      result.reason = absl::StrCat(roll_text, ", ", lid_text, ": half credit");
+    } else if (lid_on) {
+      result.reason = absl::StrCat(roll_text, " but ", lid_text, ": covered an empty bowl, no credit");
+    } else {
+      result.reason = absl::StrCat(roll_text, ", ", lid_text);
+    }
+    reward += result.credit;
+    details.push_back(std::move(result));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const ObjectPoseMap& final_poses) {
@@ -314,6 +375,9 @@ absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const 
         break;
       case GoalMetric::kZone:
         RETURN_IF_ERROR(EvaluateZone(goal, lookup, evaluation.details, reward));
+        break;
+      case GoalMetric::kCover:
+        RETURN_IF_ERROR(EvaluateCover(goal, lookup, evaluation.details, reward));
         break;
     }
   }

@@ -9,6 +9,8 @@
 //  - kZone (c): each target object earns weight/N_targets * (fraction of its sample points inside the zone
 //    square, z <= 0.3 m); each excluded object costs weight/N_targets * (its fraction inside), so a wrong
 //    letter in the zone costs exactly what a right one earns; the goal's reward is clamped to [0, weight].
+//  - kCover (g): per set (roll, bowl, lid) weight/N when the roll is in the bowl and the lid rests on the
+//    bowl's rim, half of that with the roll in and no lid, 0 for a lid on an empty bowl (see episode.h).
 // Sample points: 5 mm grid over each colliding box at mid-height (Ravens uses 2 cm over the bounding box).
 //
 // Frames: world; poses are the object frames of episode.h (bottom centre). Thread-safety: pure function.

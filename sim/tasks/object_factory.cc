@@ -68,6 +68,58 @@ absl::StatusOr<TaskObject> MakeBowl(std::string id, absl::string_view color) {
   return object;
 }
 
+std::vector<GeometryBox> OctagonalPrismBoxes(double across_flats_m, double height_m, bool collides) {
+  // Band k lies between the faces at angles k*45 and k*45+180 degrees, clipped by the faces at +-90 degrees
+  // from them: every point of the octagon lies within 22.5 degrees of one band's axis, hence inside it.
+  const double apothem = 0.5 * across_flats_m;
+  const double half_side = apothem * std::tan(M_PI / 8.0);
+  std::vector<GeometryBox> boxes;
+  for (int k = 0; k < 4; ++k) {
+    boxes.push_back(Box(0, 0, 0.5 * height_m, apothem, half_side, 0.5 * height_m, k * M_PI / 4.0, collides));
+  }
+  return boxes;
+}
+
+absl::StatusOr<TaskObject> MakeRoll(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kBlock;
+  object.color = std::string(color);
+  object.label = "roll";
+  object.description = absl::StrCat(color, " roll");
+  object.movable = true;
+  object.mass_kg = kRollMassKg;
+  object.friction = 1.0;
+  object.boxes = OctagonalPrismBoxes(kRollAcrossFlatsM, kRollHeightM, true);
+  object.height_m = kRollHeightM;
+  object.yaw_symmetry_rad = M_PI / 4.0;
+  return object;
+}
+
+absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kKitPiece;
+  object.color = std::string(color);
+  object.label = "lid";
+  object.description = absl::StrCat(color, " lid");
+  object.movable = true;
+  object.mass_kg = kLidMassKg;
+  object.friction = 1.0;
+  object.boxes = OctagonalPrismBoxes(kLidAcrossFlatsM, kLidThicknessM, true);
+  // Only the bands at 0 and 90 degrees collide (a plus resting on four of the bowl's eight walls): all four
+  // bands against eight walls made up to ~100 contacts per lid, which overflowed the sim's contact budget.
+  object.boxes[1].collides = false;
+  object.boxes[3].collides = false;
+  object.height_m = kLidThicknessM;
+  // A quarter turn, not the octagon's eighth: the oracle turns the lid onto the bowl's yaw modulo this, and
+  // at a quarter turn the lid's bounding square stays the bowl's (neighbouring lids keep their clearance).
+  object.yaw_symmetry_rad = M_PI / 2.0;
+  return object;
+}
+
 absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m) {
   TaskObject object;
   ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));

@@ -31,11 +31,31 @@ inline constexpr double kKitSizeYM = 0.20;
 inline constexpr double kKitThicknessM = 0.005;
 inline constexpr double kKitHoleInflateM = 0.0015;  // The marking outlines the piece by 1.5 mm a side.
 inline constexpr double kStrokePieceMassKg = 0.02;
+// Family (g) roll-in-bowl-then-lid: a roll stands upright and its top stays 4 mm below the bowl's rim, so a
+// lid rests on the bowl's walls and never on the roll. The lid is 2 mm wider than the bowl on each flat and
+// is placed at the bowl's yaw (modulo 45 degrees), so lids on neighbouring bowls never touch.
+inline constexpr double kRollAcrossFlatsM = 0.04;
+inline constexpr double kRollHeightM = 0.028;
+inline constexpr double kRollMassKg = 0.01;
+inline constexpr double kLidAcrossFlatsM = 0.124;
+inline constexpr double kLidThicknessM = 0.006;
+inline constexpr double kLidMassKg = 0.03;
 
 // A 4 cm cube; quarter-turn symmetric.
 absl::StatusOr<TaskObject> MakeBlock(std::string id, absl::string_view color);
 // A fixed octagonal bowl: a floor plate and 8 wall boxes; yaw irrelevant.
 absl::StatusOr<TaskObject> MakeBowl(std::string id, absl::string_view color);
+// A regular octagonal prism across_flats_m wide and height_m tall standing on its base, as four overlapping
+// boxes (MuJoCo collides convex pieces; the union of the four bands between opposite faces is exactly the
+// octagon).
+std::vector<GeometryBox> OctagonalPrismBoxes(double across_flats_m, double height_m, bool collides);
+// A movable roll (family g): an upright octagonal "cylinder" 4 cm across and 2.8 cm tall, category kBlock
+// with label "roll" (the contracts have no roll category), described as "{color} roll".
+absl::StatusOr<TaskObject> MakeRoll(std::string id, absl::string_view color);
+// A movable flat octagonal lid (family g) 0.124 m across and 6 mm thick, category kKitPiece with label "lid",
+// described as "{color} lid"; grasped at its top centre. It collides through its 0 and 90 degree bands (a
+// plus spanning the bowl), the diagonal bands are visual only.
+absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color);
 // A fixed, visual-only square frame of outer side size_m, 1 mm high.
 absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m);
 // A movable piece extruded from strokes (letter or kit piece).

@@ -16,7 +16,16 @@
 namespace exs2d::sim::tasks {
 
 // "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (DESIGN §5 order).
+// The four Ravens-derived benchmark families of Table I, which one arm can do alone. Consumers that train or
+// score on the Table I set (demonstrations, the learned agent, grounding benches) iterate these.
 std::vector<std::string> TaskFamilyNames();
+
+// The paper's real-world tasks g and h in simulation (issue 16): families whose DAG carries an order between
+// subtasks of one set ("roll-in-bowl-then-lid") or needs both arms at once.
+std::vector<std::string> TwoArmTaskFamilyNames();
+
+// TaskFamilyNames() followed by TwoArmTaskFamilyNames(): every name CreateTaskFamily accepts.
+std::vector<std::string> AllTaskFamilyNames();
 
 absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view name);
 

@@ -147,7 +147,8 @@ TEST_P(TaskFamilyTest, LettersAndShapesComeFromTheSplitSet) {
           ASSERT_NE(FindLetter(object.label), nullptr) << object.label;
           EXPECT_EQ(FindLetter(object.label)->split, split) << object.label;
         }
-        if (object.category == domain::ObjectCategory::kKitPiece ||
+        // Lids (family g) borrow the kit-piece category (the contracts have no lid category); no kit shape.
+        if ((object.category == domain::ObjectCategory::kKitPiece && object.label != "lid") ||
             object.category == domain::ObjectCategory::kKitHole) {
           ASSERT_NE(FindKitShape(object.label), nullptr) << object.label;
           EXPECT_EQ(FindKitShape(object.label)->split, split) << object.label;
@@ -381,7 +382,7 @@ TEST_P(TaskFamilyTest, DefaultWorkspaceRarelyNeedsReducedCounts) {
   EXPECT_LE(reduced, 5) << GetParam();
 }
 
-INSTANTIATE_TEST_SUITE_P(AllFamilies, TaskFamilyTest, ::testing::ValuesIn(TaskFamilyNames()),
+INSTANTIATE_TEST_SUITE_P(AllFamilies, TaskFamilyTest, ::testing::ValuesIn(AllTaskFamilyNames()),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string name = info.param;
                            std::replace(name.begin(), name.end(), '-', '_');
@@ -412,6 +413,83 @@ TEST(RegistryTest, UnknownFamilyIsNotFoundListingTheKnownOnes) {
   EXPECT_THAT(family.status().message(), HasSubstr("assemble-kit"));
   EXPECT_THAT(TaskFamilyNames(), ::testing::ElementsAre("stack-blocks-in-zone", "blocks-in-bowls",
                                                         "symmetric-letters", "assemble-kit"));
+  EXPECT_THAT(AllTaskFamilyNames(), ::testing::Contains("roll-in-bowl-then-lid"));
+  EXPECT_THAT(CreateTaskFamily("roll-in-bowl-then-lid").status().code(), absl::StatusCode::kOk);
+}
+
+TEST(RollInBowlThenLidTest, EachSetHasABowlARollAndALidAndTheLidWaitsForItsRoll) {
+  std::set<int> counts;
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("roll-in-bowl-then-lid", seed, split);
+      const int sets = CountCategory(episode, domain::ObjectCategory::kBowl);
+      counts.insert(sets);
+      ASSERT_GE(sets, 2);
+      ASSERT_LE(sets, 3);
+      ASSERT_EQ(episode.objects.size(), 3u * sets);
+      ASSERT_EQ(episode.subtasks.size(), 2u * sets);
+      for (int i = 0; i < sets; ++i) {
+        const domain::Subtask& roll = episode.subtasks[i];
+        const domain::Subtask& lid = episode.subtasks[sets + i];
+        EXPECT_EQ(roll.pick.label, "roll");
+        EXPECT_TRUE(roll.predecessors.empty());
+        EXPECT_EQ(lid.pick.label, "lid");
+        EXPECT_EQ(lid.pick.color, roll.pick.color);
+        EXPECT_EQ(lid.target.object_id, roll.target.object_id);
+        EXPECT_THAT(lid.predecessors, ::testing::ElementsAre(roll.id));
+        EXPECT_EQ(roll.target.color, roll.pick.color);
+        EXPECT_EQ(lid.text, absl::StrCat("cover the ", roll.pick.color, " bowl with the ", roll.pick.color, " lid"));
+      }
+      auto levels = domain::ComputeLevels(episode.subtasks);
+      ASSERT_TRUE(levels.ok());
+      EXPECT_EQ(levels->size(), 2u);
+    }
+  }
+  EXPECT_EQ(counts, (std::set<int>{2, 3}));
+}
+
+// The reward reads the order from the final state: roll in and lid on earns the set, roll in alone half,
+// and a lid on an empty bowl nothing; a lid tilted or resting above the rim is not on.
+TEST(RollInBowlThenLidTest, RewardCreditsEachSetByWhatItsFinalStateShows) {
+  const Episode episode = GenerateFamily("roll-in-bowl-then-lid", 3);
+  const int sets = CountCategory(episode, domain::ObjectCategory::kBowl);
+  auto actions = OracleActions(episode);
+  ASSERT_TRUE(actions.ok());
+  const OracleAction& roll = (*actions)[0];
+  const OracleAction& lid = (*actions)[sets];
+  ObjectPoseMap poses = InitialPoses(episode);
+  auto reward = [&]() {
+    auto evaluation = EvaluateEpisode(episode, poses);
+    EXPECT_TRUE(evaluation.ok()) << evaluation.status();
+    return evaluation.ok() ? evaluation->reward : -1.0;
+  };
+  // Lid on the empty bowl: covered first, no credit.
+  poses[lid.object_id] = PoseFromSe2(lid.object_place_pose, lid.object_place_z_m);
+  EXPECT_DOUBLE_EQ(reward(), 0.0);
+  // Roll alone: half of the set.
+  poses = InitialPoses(episode);
+  poses[roll.object_id] = PoseFromSe2(roll.object_place_pose, roll.object_place_z_m);
+  EXPECT_NEAR(reward(), 0.5 / sets, 1e-12);
+  // Roll in and lid on: the whole set.
+  poses[lid.object_id] = PoseFromSe2(lid.object_place_pose, lid.object_place_z_m);
+  EXPECT_NEAR(reward(), 1.0 / sets, 1e-12);
+  // The lid tilted by 8 degrees (it slid into the bowl on one side) is not on.
+  ObjectPose3 tilted = PoseFromSe2(lid.object_place_pose, lid.object_place_z_m);
+  tilted.orientation = tilted.orientation * Eigen::AngleAxisd(8.0 * M_PI / 180.0, Eigen::Vector3d::UnitX());
+  poses[lid.object_id] = tilted;
+  EXPECT_NEAR(reward(), 0.5 / sets, 1e-12);
+  // Resting 1 cm above the rim (on something in the bowl) it is not on either.
+  poses[lid.object_id] = PoseFromSe2(lid.object_place_pose, lid.object_place_z_m + 0.01);
+  EXPECT_NEAR(reward(), 0.5 / sets, 1e-12);
+  // 3 cm off the bowl's centre it is not on.
+  domain::Se2Pose off = lid.object_place_pose;
+  off.x_m += 0.03;
+  poses[lid.object_id] = PoseFromSe2(off, lid.object_place_z_m);
+  EXPECT_NEAR(reward(), 0.5 / sets, 1e-12);
+  // A roll lying on top of its lid is not in the bowl.
+  poses[lid.object_id] = PoseFromSe2(lid.object_place_pose, lid.object_place_z_m);
+  poses[roll.object_id] = PoseFromSe2(roll.object_place_pose, lid.object_place_z_m + 0.006);
+  EXPECT_DOUBLE_EQ(reward(), 0.0);
 }
 
 TEST(StackBlocksInZoneTest, ThreeToFiveBlocksChainedFromTheZone) {

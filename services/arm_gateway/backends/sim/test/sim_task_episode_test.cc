@@ -329,7 +329,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ReplayCase{"symmetric-letters", tasks::Split::kTrain},
                       ReplayCase{"symmetric-letters", tasks::Split::kEval},
                       ReplayCase{"assemble-kit", tasks::Split::kTrain},
-                      ReplayCase{"assemble-kit", tasks::Split::kEval}),
+                      ReplayCase{"assemble-kit", tasks::Split::kEval},
+                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kTrain},
+                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval}),
     [](const ::testing::TestParamInfo<ReplayCase>& info) {
       std::string name = absl::StrCat(info.param.family, "_", tasks::SplitName(info.param.split));
       for (char& c : name) c = c == '-' ? '_' : c;
