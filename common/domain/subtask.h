@@ -29,6 +29,8 @@ struct Subtask {
   ObjectRef pick;    // The object to pick.
   ObjectRef target;  // Where it goes: a zone, bowl, kit hole, or the block to stack on.
   std::vector<std::string> predecessors;  // Ids of subtasks that must be done first.
+  // Subtasks with the same non-empty group must start in the same round, one per arm; empty = none.
+  std::string simultaneity_group;
 };
 
 // Checks that ids are non-empty and unique, every predecessor names a subtask of the plan, and the

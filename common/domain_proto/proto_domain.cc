@@ -132,6 +132,7 @@ absl::StatusOr<Subtask> FromProto(const common::v1::Subtask& in, absl::string_vi
   ASSIGN_OR_RETURN(out.pick, FromProto(in.pick(), absl::StrCat(field, ".pick")));
   ASSIGN_OR_RETURN(out.target, FromProto(in.target(), absl::StrCat(field, ".target")));
   out.predecessors.assign(in.predecessors().begin(), in.predecessors().end());
+  out.simultaneity_group = in.simultaneity_group();
   return out;
 }
 
@@ -142,6 +143,7 @@ common::v1::Subtask ToProto(const Subtask& in) {
   *out.mutable_pick() = ToProto(in.pick);
   *out.mutable_target() = ToProto(in.target);
   for (const std::string& p : in.predecessors) out.add_predecessors(p);
+  out.set_simultaneity_group(in.simultaneity_group);
   return out;
 }
 

@@ -97,6 +97,7 @@ LimitTable::Entries Exs2dLimitEntries() {
       {c + "Subtask.id", Bytes(kIdBytes)},
       {c + "Subtask.text", Bytes(kReasonBytes)},
       {c + "Subtask.predecessors", CountAndBytes(kMaxSubtasks, kIdBytes)},
+      {c + "Subtask.simultaneity_group", Bytes(kIdBytes)},
       {c + "SubtaskDag.subtasks", Count(kMaxSubtasks, "the coordinator schedules at most 64 subtasks")},
       {c + "GroundedAction.subtask_id", Bytes(kIdBytes)},
       {c + "GroundedAction.place_yaw_rad", Range(-kTwoPi, kTwoPi, "radians")},

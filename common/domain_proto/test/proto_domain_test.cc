@@ -17,12 +17,14 @@ TEST(ProtoDomainTest, SubtaskDagRoundTrips) {
   s.pick = {"block_blue_1", ObjectCategory::kBlock, "blue", "", "blue block"};
   s.target = {"block_red_0", ObjectCategory::kBlock, "red", "", "red block"};
   s.predecessors = {"s1"};
+  s.simultaneity_group = "fold";
   auto back = FromProto(ToProto(std::vector<Subtask>{s}), "dag");
   ASSERT_TRUE(back.ok()) << back.status();
   ASSERT_EQ(back->size(), 1u);
   EXPECT_EQ((*back)[0].pick.object_id, "block_blue_1");
   EXPECT_EQ((*back)[0].target.category, ObjectCategory::kBlock);
   EXPECT_EQ((*back)[0].predecessors, std::vector<std::string>{"s1"});
+  EXPECT_EQ((*back)[0].simultaneity_group, "fold");
 }
 
 TEST(ProtoDomainTest, UnknownCategoryValueNamesTheField) {
