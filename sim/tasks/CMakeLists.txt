@@ -4,6 +4,7 @@ exs2d_cc_library(AREA sim NAME tasks
   SRCS
     assemble_kit.cc
     blocks_in_bowls.cc
+    carry_tray_to_stand.cc
     episode.cc
     episode_evaluator.cc
     family_helpers.cc
@@ -24,6 +25,7 @@ exs2d_cc_library(AREA sim NAME tasks
   HDRS
     assemble_kit.h
     blocks_in_bowls.h
+    carry_tray_to_stand.h
     episode.h
     episode_evaluator.h
     family_helpers.h

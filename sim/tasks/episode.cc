@@ -56,6 +56,8 @@ absl::string_view GoalMetricName(GoalMetric metric) {
       return "zone";
     case GoalMetric::kCover:
       return "cover";
+    case GoalMetric::kCarry:
+      return "carry";
   }
   return "pose";
 }

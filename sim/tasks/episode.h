@@ -86,6 +86,9 @@ struct TaskObject {
   Eigen::Vector2d grasp_point_m = Eigen::Vector2d::Zero();
   // Id of the object this one rests on ("kit" for kit holes); empty when it stands on the table.
   std::string support_id;
+  // The suction cup holds the grip point but no torque (a ball joint at the cup): long objects such as a
+  // tray held by one handle hang from the cup instead of being cantilevered by it.
+  bool suction_pivots = false;
 };
 
 // Ravens-style goal. kStack: blocks in object_ids stacked inside the zone target_ids[0], one per level of
@@ -100,7 +103,13 @@ struct TaskObject {
 // z_tolerance_m of rim_height_m (resting on the walls) and it tilts by at most tilt_tolerance_rad. Order
 // shows in the final state: a set earns weight/N with the roll in and the lid on, weight/(2N) with the roll
 // in and no lid, and 0 with the lid on an empty bowl (covered first) or the roll out.
-enum class GoalMetric { kStack = 0, kPose, kZone, kCover };
+// kCarry (h): the carried object object_ids[0] (a tray) must rest on target_ids[0] (a stand) with the
+// payloads carried_ids still on it. Each end point end_points_m[i] (tray frame, xy at the tray's bottom)
+// earns half when it lies within pos_tolerance_m (xy) of a distinct stand point end_points_m[j] (stand frame,
+// on its top at rim_height_m) and within z_tolerance_m of that height. The ends' sum is halved unless every
+// payload lies on the tray: xy inside the tray's plate (zone_half_x_m, zone_half_y_m in the tray frame) and
+// its bottom within z_tolerance_m of the plate top (level_height_m above the tray's bottom).
+enum class GoalMetric { kStack = 0, kPose, kZone, kCover, kCarry };
 
 absl::string_view GoalMetricName(GoalMetric metric);
 
@@ -123,6 +132,8 @@ struct Goal {
   double cover_pos_tolerance_m = 0.0;  // kCover.
   double rim_height_m = 0.0;           // kCover.
   double tilt_tolerance_rad = 0.0;     // kCover.
+  std::vector<std::string> carried_ids;     // kCarry: payloads that must stay on the carried object.
+  std::vector<Eigen::Vector2d> end_points_m;  // kCarry: the carried object's ends, in its frame and the stand's.
 };
 
 // Ground-truth placement of one subtask: where the picked object's frame ends when the subtask is done.
@@ -135,6 +146,10 @@ struct PlaceTarget {
   // Non-empty for stacking: the object goes on top of this object wherever it actually is.
   std::string stack_on_object_id;
   bool yaw_free = false;  // The reward ignores yaw: keep the object's current yaw.
+  // Where this subtask grasps the object (object frame xy, on its top face), when it is not the object's
+  // own grasp_point_m: each end of a tray carried by two arms at once.
+  bool has_grasp_point = false;
+  Eigen::Vector2d grasp_point_m = Eigen::Vector2d::Zero();
 };
 
 struct Episode {

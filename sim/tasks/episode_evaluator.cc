@@ -359,6 +359,66 @@ absl::Status EvaluateCover(const Goal& goal, const PoseLookup& lookup, std::vect
   return absl::OkStatus();
 }
 
+absl::Status EvaluateCarry(const Goal& goal, const PoseLookup& lookup, std::vector<ObjectGoalResult>& details,
+                           double& reward) {
+  if (goal.object_ids.size() != 1 || goal.target_ids.size() != 1 || goal.end_points_m.size() != 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("goal ", goal.id, ": a carry goal needs one object, one stand and two end points"));
+  }
+  ASSIGN_OR_RETURN(const ObjectPose3 tray, lookup.Get(goal.object_ids[0]));
+  ASSIGN_OR_RETURN(const ObjectPose3 stand, lookup.Get(goal.target_ids[0]));
+  std::vector<Eigen::Vector3d> ends;
+  std::vector<Eigen::Vector3d> seats;
+  for (const Eigen::Vector2d& point : goal.end_points_m) {
+    ends.push_back(tray.position_m + tray.orientation * Eigen::Vector3d(point.x(), point.y(), 0.0));
+    seats.push_back(stand.position_m + stand.orientation * Eigen::Vector3d(point.x(), point.y(), goal.rim_height_m));
+  }
+  // Each end on a distinct seat: try both assignments (the tray may have turned by half a turn).
+  auto on = [&](int end, int seat) {
+    return (ends[end].head<2>() - seats[seat].head<2>()).norm() <= goal.pos_tolerance_m &&
+           std::abs(ends[end].z() - seats[seat].z()) <= goal.z_tolerance_m;
+  };
+  const int straight = (on(0, 0) ? 1 : 0) + (on(1, 1) ? 1 : 0);
+  const int crossed = (on(0, 1) ? 1 : 0) + (on(1, 0) ? 1 : 0);
+  const int ends_on = std::max(straight, crossed);
+  std::vector<std::string> off;
+  for (int end = 0; end < 2; ++end) {
+    double nearest = std::numeric_limits<double>::infinity();
+    double dz = 0.0;
+    for (int seat = 0; seat < 2; ++seat) {
+      const double distance = (ends[end].head<2>() - seats[seat].head<2>()).norm();
+      if (distance < nearest) {
+        nearest = distance;
+        dz = ends[end].z() - seats[seat].z();
+      }
+    }
+    off.push_back(absl::StrFormat("end %d: %.3f m from the nearest seat (tolerance %.3f m), %.3f m above it", end,
+                                  nearest, goal.pos_tolerance_m, dz));
+  }
+  bool payloads_on = true;
+  std::vector<std::string> payload_text;
+  for (const std::string& id : goal.carried_ids) {
+    ASSIGN_OR_RETURN(const ObjectPose3 payload, lookup.Get(id));
+    const Eigen::Vector3d local = tray.orientation.conjugate() * (payload.position_m - tray.position_m);
+    const bool inside = std::abs(local.x()) <= goal.zone_half_x_m && std::abs(local.y()) <= goal.zone_half_y_m &&
+                        std::abs(local.z() - goal.level_height_m) <= goal.z_tolerance_m;
+    payloads_on &= inside;
+    payload_text.push_back(absl::StrFormat("%s %s the tray (at %.3f, %.3f, %.3f m in its frame)", id,
+                                           inside ? "on" : "off", local.x(), local.y(), local.z()));
+  }
+  ObjectGoalResult result;
+  result.goal_id = goal.id;
+  result.object_id = goal.object_ids[0];
+  result.target_id = goal.target_ids[0];
+  result.credit = goal.weight * 0.5 * ends_on * (payloads_on ? 1.0 : 0.5);
+  result.satisfied = ends_on == 2 && payloads_on;
+  result.reason = absl::StrCat(ends_on, " of 2 ends on the stand (", absl::StrJoin(off, "; "), "); ",
+                               absl::StrJoin(payload_text, "; "));
+  reward += result.credit;
+  details.push_back(std::move(result));
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const ObjectPoseMap& final_poses) {
@@ -378,6 +438,9 @@ absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const 
         break;
       case GoalMetric::kCover:
         RETURN_IF_ERROR(EvaluateCover(goal, lookup, evaluation.details, reward));
+        break;
+      case GoalMetric::kCarry:
+        RETURN_IF_ERROR(EvaluateCarry(goal, lookup, evaluation.details, reward));
         break;
     }
   }

@@ -11,6 +11,8 @@
 //    letter in the zone costs exactly what a right one earns; the goal's reward is clamped to [0, weight].
 //  - kCover (g): per set (roll, bowl, lid) weight/N when the roll is in the bowl and the lid rests on the
 //    bowl's rim, half of that with the roll in and no lid, 0 for a lid on an empty bowl (see episode.h).
+//  - kCarry (h): weight x (ends on the stand / 2) x (1 with every payload still on the tray, else 1/2), so a
+//    tray on the stand whose cup slid off earns half, one end on the stand a quarter or half (episode.h).
 // Sample points: 5 mm grid over each colliding box at mid-height (Ravens uses 2 cm over the bounding box).
 //
 // Frames: world; poses are the object frames of episode.h (bottom centre). Thread-safety: pure function.

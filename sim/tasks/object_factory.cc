@@ -120,6 +120,50 @@ absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color) {
   return object;
 }
 
+absl::StatusOr<TaskObject> MakeTray(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kKitPiece;
+  object.color = std::string(color);
+  object.label = "tray";
+  object.description = absl::StrCat(color, " tray");
+  object.movable = true;
+  object.mass_kg = kTrayMassKg;
+  object.friction = kTrayFriction;
+  object.suction_pivots = true;
+  const double plate_half_x = 0.5 * kTrayLengthM - kTrayHandleLengthM;
+  object.boxes.push_back(Box(0, 0, 0.5 * kTrayPlateThicknessM, plate_half_x, 0.5 * kTrayWidthM,
+                             0.5 * kTrayPlateThicknessM, 0, true));
+  for (double side : {1.0, -1.0}) {
+    object.boxes.push_back(Box(side * kTrayHandleOffsetM, 0, 0.5 * kTrayHandleHeightM, 0.5 * kTrayHandleLengthM,
+                               0.5 * kTrayWidthM, 0.5 * kTrayHandleHeightM, 0, true));
+  }
+  object.height_m = kTrayHandleHeightM;
+  object.yaw_symmetry_rad = M_PI;
+  return object;
+}
+
+absl::StatusOr<TaskObject> MakeStand(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kZone;
+  object.color = std::string(color);
+  object.label = "stand";
+  object.description = absl::StrCat(color, " stand");
+  object.movable = false;
+  object.mass_kg = 0.5;
+  object.friction = 1.0;
+  for (double side : {1.0, -1.0}) {
+    object.boxes.push_back(Box(side * kTrayHandleOffsetM, 0, 0.5 * kStandHeightM, 0.5 * kStandPedestalLengthM,
+                               0.5 * kStandPedestalWidthM, 0.5 * kStandHeightM, 0, true));
+  }
+  object.height_m = kStandHeightM;
+  object.yaw_symmetry_rad = M_PI;
+  return object;
+}
+
 absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m) {
   TaskObject object;
   ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));

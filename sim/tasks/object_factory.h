@@ -56,6 +56,29 @@ absl::StatusOr<TaskObject> MakeRoll(std::string id, absl::string_view color);
 // described as "{color} lid"; grasped at its top centre. It collides through its 0 and 90 degree bands (a
 // plus spanning the bowl), the diagonal bands are visual only.
 absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color);
+// Family (h) carry-tray-to-stand: a 0.34 x 0.08 m tray (an 8 mm plate with a 5 cm tall handle block at each
+// end, handle centres 0.30 m apart) and a stand of two 4 cm pedestals under the handles. The handles rise
+// above the payload's centre of mass, so a tray hanging from both handle cups (ball joints, see
+// TaskObject::suction_pivots) stays upright; hanging from one, it swings down and its payload slides off
+// (tray and payload friction 0.3: sliding from 17 degrees of tilt).
+inline constexpr double kTrayLengthM = 0.34;
+inline constexpr double kTrayWidthM = 0.08;
+inline constexpr double kTrayPlateThicknessM = 0.008;
+inline constexpr double kTrayHandleLengthM = 0.04;
+inline constexpr double kTrayHandleHeightM = 0.05;
+inline constexpr double kTrayHandleOffsetM = 0.15;  // Handle centres at +-this along the tray's x.
+inline constexpr double kTrayMassKg = 0.06;
+inline constexpr double kTrayFriction = 0.3;
+inline constexpr double kStandHeightM = 0.04;
+inline constexpr double kStandPedestalLengthM = 0.05;
+inline constexpr double kStandPedestalWidthM = 0.09;
+
+// The movable tray (family h): category kKitPiece with label "tray" (the contracts have no tray category);
+// suction pivots on it; grasp points at its handles' top centres (+-kTrayHandleOffsetM, 0).
+absl::StatusOr<TaskObject> MakeTray(std::string id, absl::string_view color);
+// The fixed stand (family h): two pedestals at +-kTrayHandleOffsetM along its x, category kZone with label
+// "stand", described as "{color} stand".
+absl::StatusOr<TaskObject> MakeStand(std::string id, absl::string_view color);
 // A fixed, visual-only square frame of outer side size_m, 1 mm high.
 absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m);
 // A movable piece extruded from strokes (letter or kit piece).

@@ -33,7 +33,8 @@ absl::StatusOr<OracleAction> ActionFor(const Episode& episode, const PlaceTarget
   }
   const ObjectPose3 pose = CurrentPose(*object, poses);
   const double current_yaw = YawOf(pose.orientation);
-  const Eigen::Vector3d grasp_local(object->grasp_point_m.x(), object->grasp_point_m.y(), object->height_m);
+  const Eigen::Vector2d grasp = target.has_grasp_point ? target.grasp_point_m : object->grasp_point_m;
+  const Eigen::Vector3d grasp_local(grasp.x(), grasp.y(), object->height_m);
 
   OracleAction action;
   action.subtask_id = target.subtask_id;

@@ -4,7 +4,8 @@
 //
 // Convention (suction, object rigidly attached while held): the tool's yaw equals the object's yaw at pick,
 // and the object turns by place_yaw - pick_yaw. pick_position is the grasp point on the object's top face
-// (TaskObject::grasp_point_m at height_m; the top centre for blocks); place_position is where that same
+// (TaskObject::grasp_point_m at height_m, or the PlaceTarget's own grasp point where it has one: each end of
+// a tray carried by two arms; the top centre for blocks); place_position is where that same
 // point is when the object's frame is at object_place_pose / object_place_z_m (object bottom height).
 // Yaw: the target yaw modulo the object's symmetry that is nearest its current yaw; the current yaw when the
 // target ignores yaw (bowls, zones).

@@ -4,6 +4,7 @@
 #include "absl/strings/str_join.h"
 #include "sim/tasks/assemble_kit.h"
 #include "sim/tasks/blocks_in_bowls.h"
+#include "sim/tasks/carry_tray_to_stand.h"
 #include "sim/tasks/roll_in_bowl_then_lid.h"
 #include "sim/tasks/stack_blocks_in_zone.h"
 #include "sim/tasks/symmetric_letters.h"
@@ -15,7 +16,9 @@ std::vector<std::string> TaskFamilyNames() {
           std::string(SymmetricLetters::kName), std::string(AssembleKit::kName)};
 }
 
-std::vector<std::string> TwoArmTaskFamilyNames() { return {std::string(RollInBowlThenLid::kName)}; }
+std::vector<std::string> TwoArmTaskFamilyNames() {
+  return {std::string(RollInBowlThenLid::kName), std::string(CarryTrayToStand::kName)};
+}
 
 std::vector<std::string> AllTaskFamilyNames() {
   std::vector<std::string> names = TaskFamilyNames();
@@ -29,6 +32,7 @@ absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view n
   if (name == SymmetricLetters::kName) return std::make_unique<SymmetricLetters>();
   if (name == AssembleKit::kName) return std::make_unique<AssembleKit>();
   if (name == RollInBowlThenLid::kName) return std::make_unique<RollInBowlThenLid>();
+  if (name == CarryTrayToStand::kName) return std::make_unique<CarryTrayToStand>();
   return absl::NotFoundError(
       absl::StrCat("unknown task family \"", name, "\"; known: ", absl::StrJoin(AllTaskFamilyNames(), ", ")));
 }

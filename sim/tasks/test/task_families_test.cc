@@ -21,6 +21,7 @@
 #include "sim/tasks/footprint_sampler.h"
 #include "sim/tasks/kit_shape_table.h"
 #include "sim/tasks/letter_table.h"
+#include "sim/tasks/object_factory.h"
 #include "sim/tasks/oracle.h"
 #include "sim/tasks/palette.h"
 #include "sim/tasks/scene_text.h"
@@ -71,11 +72,35 @@ bool BoxesOverlap(const TaskObject& a, const TaskObject& b) {
   return false;
 }
 
+// Number of oracle actions done after each step of the DAG's listed order: the members of a simultaneity
+// group finish together (one round), every other subtask alone.
+std::vector<size_t> StepEnds(const Episode& episode) {
+  std::vector<size_t> ends;
+  for (size_t i = 0; i < episode.subtasks.size(); ++i) {
+    const std::string& group = episode.subtasks[i].simultaneity_group;
+    if (!group.empty() && i + 1 < episode.subtasks.size() && episode.subtasks[i + 1].simultaneity_group == group) {
+      continue;
+    }
+    ends.push_back(i + 1);
+  }
+  return ends;
+}
+
 // Final poses with the first `count` oracle actions applied to the initial scene.
 ObjectPoseMap ApplyOracle(const Episode& episode, const std::vector<OracleAction>& actions, size_t count) {
   ObjectPoseMap poses = InitialPoses(episode);
   for (size_t i = 0; i < count && i < actions.size(); ++i) {
-    poses[actions[i].object_id] = PoseFromSe2(actions[i].object_place_pose, actions[i].object_place_z_m);
+    const ObjectPose3 before = poses[actions[i].object_id];
+    const ObjectPose3 after = PoseFromSe2(actions[i].object_place_pose, actions[i].object_place_z_m);
+    poses[actions[i].object_id] = after;
+    // What rides on the moved object (a tray's payload) moves rigidly with it.
+    for (const TaskObject& object : episode.objects) {
+      if (object.support_id != actions[i].object_id || !object.movable) continue;
+      ObjectPose3& carried = poses[object.id];
+      const Eigen::Quaterniond turn = after.orientation * before.orientation.conjugate();
+      carried.position_m = after.position_m + turn * (carried.position_m - before.position_m);
+      carried.orientation = turn * carried.orientation;
+    }
   }
   return poses;
 }
@@ -147,8 +172,10 @@ TEST_P(TaskFamilyTest, LettersAndShapesComeFromTheSplitSet) {
           ASSERT_NE(FindLetter(object.label), nullptr) << object.label;
           EXPECT_EQ(FindLetter(object.label)->split, split) << object.label;
         }
-        // Lids (family g) borrow the kit-piece category (the contracts have no lid category); no kit shape.
-        if ((object.category == domain::ObjectCategory::kKitPiece && object.label != "lid") ||
+        // Lids and trays (families g, h) borrow the kit-piece category (the contracts have neither); no kit
+        // shape.
+        if ((object.category == domain::ObjectCategory::kKitPiece && object.label != "lid" &&
+             object.label != "tray") ||
             object.category == domain::ObjectCategory::kKitHole) {
           ASSERT_NE(FindKitShape(object.label), nullptr) << object.label;
           EXPECT_EQ(FindKitShape(object.label)->split, split) << object.label;
@@ -255,9 +282,11 @@ TEST_P(TaskFamilyTest, RewardGivesPartialCreditPerCompletedSubtask) {
     auto actions = OracleActions(episode);
     ASSERT_TRUE(actions.ok());
     const size_t total = actions->size();
-    if (total < 2) continue;
+    const std::vector<size_t> steps = StepEnds(episode);
+    if (steps.size() < 2) continue;
     double previous = 0.0;
-    for (size_t done = 1; done < total; ++done) {
+    for (size_t done : steps) {
+      if (done == total) break;
       auto evaluation = EvaluateEpisode(episode, ApplyOracle(episode, *actions, done));
       ASSERT_TRUE(evaluation.ok());
       EXPECT_GT(evaluation->reward, previous) << "seed " << seed << " after " << done;
@@ -277,6 +306,7 @@ TEST_P(TaskFamilyTest, OraclePlacementsDoNotOverlapEachOther) {
       for (size_t j = i + 1; j < actions->size(); ++j) {
         const OracleAction& a = (*actions)[i];
         const OracleAction& b = (*actions)[j];
+        if (a.object_id == b.object_id) continue;  // Two arms placing one object together (a tray).
         if (std::abs(a.object_place_z_m - b.object_place_z_m) > 1e-6) continue;  // Stacked: different levels.
         EXPECT_FALSE(RectsOverlap(
             PlaceFootprint(FootprintOf(FindObject(episode, a.object_id)->boxes), a.object_place_pose),
@@ -625,6 +655,80 @@ TEST(AssembleKitTest, KitWithFiveHolesAndFivePiecesOfMatchingShapes) {
     }
   }
   EXPECT_TRUE(saw_location_word) << "no duplicate shapes in 80 episodes";
+}
+
+}  // namespace
+}  // namespace exs2d::sim::tasks
+
+namespace exs2d::sim::tasks {
+namespace {
+
+TEST(CarryTrayToStandTest, TwoSimultaneousSubtasksHoldTheTrayByItsLeftAndRightHandles) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("carry-tray-to-stand", seed, split);
+      ASSERT_EQ(episode.subtasks.size(), 2u);
+      auto actions = OracleActions(episode);
+      ASSERT_TRUE(actions.ok());
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_EQ(episode.subtasks[i].simultaneity_group, "carry_tray");
+        EXPECT_TRUE(episode.subtasks[i].predecessors.empty());
+        EXPECT_EQ(episode.subtasks[i].pick.object_id, "tray");
+        EXPECT_EQ(episode.subtasks[i].target.object_id, "stand");
+      }
+      EXPECT_THAT(episode.subtasks[0].text, HasSubstr("left handle"));
+      EXPECT_THAT(episode.subtasks[1].text, HasSubstr("right handle"));
+      // Left is +y: the left handle's grasp is on the left at the pick and at the place, 0.30 m apart.
+      EXPECT_GT((*actions)[0].pick_position_m.y(), (*actions)[1].pick_position_m.y() + 0.25);
+      EXPECT_GT((*actions)[0].place_position_m.y(), (*actions)[1].place_position_m.y() + 0.25);
+      EXPECT_NEAR(((*actions)[0].pick_position_m - (*actions)[1].pick_position_m).norm(), 0.30, 1e-9);
+      EXPECT_NEAR(((*actions)[0].place_position_m - (*actions)[1].place_position_m).norm(), 0.30, 1e-9);
+      EXPECT_TRUE(FindObject(episode, "tray")->suction_pivots);
+      EXPECT_EQ(FindObject(episode, episode.goals[0].carried_ids[0])->support_id, "tray");
+    }
+  }
+}
+
+// Both ends on the stand with the block aboard: 1; the block fallen off: half; one end on the stand: a half
+// or a quarter; the tray turned by half a turn still sits on the stand.
+TEST(CarryTrayToStandTest, RewardCountsTheEndsOnTheStandAndHalvesItWithoutThePayload) {
+  const Episode episode = GenerateFamily("carry-tray-to-stand", 4);
+  const std::string payload = episode.goals[0].carried_ids[0];
+  const TaskObject* stand = FindObject(episode, "stand");
+  auto reward = [&](const ObjectPoseMap& poses) {
+    auto evaluation = EvaluateEpisode(episode, poses);
+    EXPECT_TRUE(evaluation.ok()) << evaluation.status();
+    return evaluation.ok() ? evaluation->reward : -1.0;
+  };
+  ObjectPoseMap poses = InitialPoses(episode);
+  const ObjectPose3 on_stand = PoseFromSe2(stand->pose, kStandHeightM);
+  poses["tray"] = on_stand;
+  ObjectPose3 aboard = on_stand;
+  aboard.position_m.z() += kTrayPlateThicknessM;
+  poses[payload] = aboard;
+  EXPECT_NEAR(reward(poses), 1.0, 1e-12);
+  // Turned by half a turn: the ends swap seats.
+  domain::Se2Pose turned = stand->pose;
+  turned.yaw_rad += M_PI;
+  poses["tray"] = PoseFromSe2(turned, kStandHeightM);
+  EXPECT_NEAR(reward(poses), 1.0, 1e-12);
+  // The block slid off onto the table: half.
+  poses["tray"] = on_stand;
+  poses[payload] = PoseFromSe2({stand->pose.x_m - 0.1, stand->pose.y_m, 0.0}, 0.0);
+  EXPECT_NEAR(reward(poses), 0.5, 1e-12);
+  // One end on its pedestal, the other on the table (tilted): a quarter without the block.
+  ObjectPose3 tilted = on_stand;
+  const double tilt = std::asin(kStandHeightM / (2 * kTrayHandleOffsetM));
+  tilted.orientation = on_stand.orientation * Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY());
+  tilted.position_m = on_stand.position_m + on_stand.orientation * Eigen::Vector3d(kTrayHandleOffsetM, 0, 0) -
+                      tilted.orientation * Eigen::Vector3d(kTrayHandleOffsetM, 0, 0);
+  poses["tray"] = tilted;
+  EXPECT_NEAR(reward(poses), 0.25, 1e-12);
+  // 3 cm off along the stand: neither end is on.
+  ObjectPose3 shifted = on_stand;
+  shifted.position_m += on_stand.orientation * Eigen::Vector3d(0.03, 0, 0);
+  poses["tray"] = shifted;
+  EXPECT_DOUBLE_EQ(reward(poses), 0.0);
 }
 
 }  // namespace

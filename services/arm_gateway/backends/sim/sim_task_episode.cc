@@ -33,6 +33,7 @@ absl::StatusOr<std::vector<SimObjectSpec>> SimObjectsFromEpisode(const tasks::Ep
     spec.rgba = {c.r / 255.0, c.g / 255.0, c.b / 255.0, 1.0};
     spec.mass_kg = object.mass_kg;
     spec.friction = object.friction;
+    spec.suction_pivots = object.suction_pivots;
     spec.pose.position_m = Eigen::Vector3d(object.pose.x_m, object.pose.y_m, object.z_m);
     spec.pose.orientation = Yaw(object.pose.yaw_rad);
     for (const tasks::GeometryBox& box : object.boxes) {

@@ -48,6 +48,10 @@ struct SimObjectSpec {
   double mass_kg = 0.0;                   // total mass; movable objects only (> 0)
   double friction = 0.5;                  // Coulomb sliding friction (> 0; >= 0 for fixed objects)
   Pose pose;                              // the object frame in the world frame
+  // false (the default): suction holds the object rigidly (position and orientation). true: the cup holds
+  // the grip point but no torque, as a ball joint at the cup tip: a long object (a tray held by one handle)
+  // hangs and swings from it instead of being cantilevered by a 2 cm cup.
+  bool suction_pivots = false;
 };
 
 // One arm of the cell, built from a URDF chain base_link -> tool_frame.

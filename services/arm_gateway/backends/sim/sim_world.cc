@@ -284,10 +284,19 @@ void SimWorld::AttachLocked(int arm, int object) {
   // Weld data (MuJoCo 2.2.2): anchor on body2 (3), body2's pose in body1's frame (pos 3, quat 4), torquescale.
   const Pose tool = BodyPose(d, rt.tool_body);
   const Pose obj = BodyPose(d, object_rt_[object].body);
-  const Eigen::Vector3d rel_pos = tool.orientation.conjugate() * (obj.position_m - tool.position_m);
   const Eigen::Quaterniond rel_quat = (tool.orientation.conjugate() * obj.orientation).normalized();
+  // The welded point: the object's origin for a rigid grip; the cup tip for a pivoting one, whose
+  // orientation rows are then scaled to nothing (torquescale 0), leaving a ball joint at the tip.
+  const bool pivots = objects_[object].suction_pivots;
+  const Eigen::Vector3d tip(d->site_xpos[3 * rt.tip_site], d->site_xpos[3 * rt.tip_site + 1],
+                            d->site_xpos[3 * rt.tip_site + 2]);
+  const Eigen::Vector3d welded_point = pivots ? tip : obj.position_m;
+  const Eigen::Vector3d anchor = obj.orientation.conjugate() * (welded_point - obj.position_m);
+  const Eigen::Vector3d rel_pos = tool.orientation.conjugate() * (welded_point - tool.position_m);
   mjtNum* eq = m->eq_data + static_cast<size_t>(weld) * mjNEQDATA;
-  eq[0] = eq[1] = eq[2] = 0.0;
+  eq[0] = anchor.x();
+  eq[1] = anchor.y();
+  eq[2] = anchor.z();
   eq[3] = rel_pos.x();
   eq[4] = rel_pos.y();
   eq[5] = rel_pos.z();
@@ -295,7 +304,7 @@ void SimWorld::AttachLocked(int arm, int object) {
   eq[7] = rel_quat.x();
   eq[8] = rel_quat.y();
   eq[9] = rel_quat.z();
-  eq[10] = 1.0;
+  eq[10] = pivots ? 0.0 : 1.0;
   m->eq_active[weld] = 1;
   rt.held_object = object;
 }
