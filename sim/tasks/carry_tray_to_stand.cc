@@ -14,10 +14,13 @@
 namespace exs2d::sim::tasks {
 namespace {
 
-constexpr double kEdgeOffsetM = 0.085;
-constexpr double kEdgeJitterM = 0.01;
+// Far from the arm bases (x = 0): close to them a tool-down wrist cannot follow a 15 cm carry on one IK
+// branch.
+constexpr double kTrayEdgeOffsetM = 0.125;
+constexpr double kStandEdgeOffsetM = 0.07;
+constexpr double kEdgeJitterM = 0.005;
 constexpr double kMaxAbsYM = 0.04;
-constexpr double kMaxTurnRad = 0.15;
+constexpr double kMaxTurnRad = 0.1;
 
 }  // namespace
 
@@ -34,9 +37,9 @@ absl::StatusOr<Episode> CarryTrayToStand::Generate(const GenerateOptions& option
   payload.friction = kTrayFriction;
 
   const double y_mid = 0.5 * (w.y_min_m + w.y_max_m);
-  tray.pose = {w.x_min_m + kEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
+  tray.pose = {w.x_min_m + kTrayEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
                y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM), M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
-  stand.pose = {w.x_max_m - kEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
+  stand.pose = {w.x_max_m - kStandEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
                 y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM), M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
   // The payload rides in the middle of the plate at its own yaw.
   payload.pose = {tray.pose.x_m, tray.pose.y_m, random.Uniform(-M_PI, M_PI)};
@@ -89,8 +92,8 @@ absl::StatusOr<Episode> CarryTrayToStand::Generate(const GenerateOptions& option
   goal.pos_tolerance_m = kEndPosTolerance;
   goal.z_tolerance_m = kEndHeightTolerance;
   goal.rim_height_m = kStandHeightM;
-  goal.zone_half_x_m = 0.5 * kTrayLengthM - kTrayHandleLengthM;
-  goal.zone_half_y_m = 0.5 * kTrayWidthM;
+  goal.zone_half_x_m = kTrayMiddleHalfM;
+  goal.zone_half_y_m = kTrayMiddleHalfM;
   goal.level_height_m = kTrayPlateThicknessM;
   episode.goals.push_back(goal);
   episode.max_rounds = static_cast<int>(episode.subtasks.size()) + 2;

@@ -4,8 +4,10 @@
 // stands farther out. Both handles must be lifted together and set on the stand: the two subtasks ("put the
 // left handle of the blue tray on the gray stand", and the right one) share simultaneity_group "carry_tray"
 // and run in one round, one per arm. Suction pivots on the tray (TaskObject::suction_pivots), so physics
-// decides what one arm alone does: the tray swings down from the one cup and its payload slides off.
-// Reward: kCarry (episode.h): 1/2 per handle on its pedestal, halved unless the payload is still on the tray.
+// decides what one arm alone does: the tray hangs from the one cup, its far end drags on the table (the
+// tray may still be dragged onto the stand), and the tilt slides the block out of the tray's middle.
+// Reward: kCarry (episode.h): 1/2 per handle on its pedestal, halved unless the block is still within 4 cm
+// of the tray's centre (it slides from 8.5 degrees of tilt), so one arm alone earns at most 1/2.
 // Max rounds 4 (the subtasks + 2).
 //
 // Why not a cloth: see services/arm_gateway/backends/sim/README.md (cloth probe).

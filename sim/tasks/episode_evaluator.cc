@@ -403,8 +403,8 @@ absl::Status EvaluateCarry(const Goal& goal, const PoseLookup& lookup, std::vect
     const bool inside = std::abs(local.x()) <= goal.zone_half_x_m && std::abs(local.y()) <= goal.zone_half_y_m &&
                         std::abs(local.z() - goal.level_height_m) <= goal.z_tolerance_m;
     payloads_on &= inside;
-    payload_text.push_back(absl::StrFormat("%s %s the tray (at %.3f, %.3f, %.3f m in its frame)", id,
-                                           inside ? "on" : "off", local.x(), local.y(), local.z()));
+    payload_text.push_back(absl::StrFormat("%s %s the tray's middle (at %.3f, %.3f, %.3f m in its frame)", id,
+                                           inside ? "in" : "out of", local.x(), local.y(), local.z()));
   }
   ObjectGoalResult result;
   result.goal_id = goal.id;

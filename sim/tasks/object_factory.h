@@ -59,8 +59,8 @@ absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color);
 // Family (h) carry-tray-to-stand: a 0.34 x 0.08 m tray (an 8 mm plate with a 5 cm tall handle block at each
 // end, handle centres 0.30 m apart) and a stand of two 4 cm pedestals under the handles. The handles rise
 // above the payload's centre of mass, so a tray hanging from both handle cups (ball joints, see
-// TaskObject::suction_pivots) stays upright; hanging from one, it swings down and its payload slides off
-// (tray and payload friction 0.3: sliding from 17 degrees of tilt).
+// TaskObject::suction_pivots) stays upright and level; hanging from one, it swings down at that end and its
+// payload slides out of the tray's middle (tray and payload friction 0.15: sliding from 8.5 degrees).
 inline constexpr double kTrayLengthM = 0.34;
 inline constexpr double kTrayWidthM = 0.08;
 inline constexpr double kTrayPlateThicknessM = 0.008;
@@ -68,7 +68,8 @@ inline constexpr double kTrayHandleLengthM = 0.04;
 inline constexpr double kTrayHandleHeightM = 0.05;
 inline constexpr double kTrayHandleOffsetM = 0.15;  // Handle centres at +-this along the tray's x.
 inline constexpr double kTrayMassKg = 0.06;
-inline constexpr double kTrayFriction = 0.3;
+inline constexpr double kTrayFriction = 0.15;
+inline constexpr double kTrayMiddleHalfM = 0.04;  // The payload must stay within this of the centre.
 inline constexpr double kStandHeightM = 0.04;
 inline constexpr double kStandPedestalLengthM = 0.05;
 inline constexpr double kStandPedestalWidthM = 0.09;

@@ -712,6 +712,11 @@ TEST(CarryTrayToStandTest, RewardCountsTheEndsOnTheStandAndHalvesItWithoutThePay
   turned.yaw_rad += M_PI;
   poses["tray"] = PoseFromSe2(turned, kStandHeightM);
   EXPECT_NEAR(reward(poses), 1.0, 1e-12);
+  // The block slid to the end of the tray (5 cm from its centre): half.
+  ObjectPose3 slid = aboard;
+  slid.position_m += on_stand.orientation * Eigen::Vector3d(0.05, 0, 0);
+  poses[payload] = slid;
+  EXPECT_NEAR(reward(poses), 0.5, 1e-12);
   // The block slid off onto the table: half.
   poses["tray"] = on_stand;
   poses[payload] = PoseFromSe2({stand->pose.x_m - 0.1, stand->pose.y_m, 0.0}, 0.0);

@@ -258,7 +258,8 @@ void SimWorld::TryGripLocked(int arm) {
                             d->site_xpos[3 * rt.tip_site + 2]);
   std::vector<bool> held(objects_.size(), false);
   for (const ArmRuntime& other : arms_) {
-    if (other.held_object >= 0) held[other.held_object] = true;
+    // Two cups may share an object they pivot on (a tray by both handles); a rigid grip is one arm's alone.
+    if (other.held_object >= 0 && !objects_[other.held_object].suction_pivots) held[other.held_object] = true;
   }
   int best = -1;
   double best_distance = config_.physics.suction_attach_distance_m;

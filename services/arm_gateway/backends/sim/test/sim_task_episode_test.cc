@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,10 @@
 #include "gtest/gtest.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
 #include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/object_factory.h"
 #include "sim/tasks/oracle.h"
 
 namespace exs2d::arm_gateway::sim {
@@ -65,14 +68,56 @@ class Oracle {
   Oracle(const SimWorldConfig& config, SimWorld& world, const tasks::Episode& episode)
       : config_(config), world_(world), episode_(episode) {}
 
-  // Runs every subtask; returns a per-subtask log of what happened (for failure messages).
+  // Runs every subtask; returns a per-subtask log of what happened (for failure messages). The members of a
+  // simultaneity group run together, one per arm, in one round (RunGroup).
   std::string Run() {
     std::string log;
-    for (const domain::Subtask& subtask : episode_.subtasks) log += RunSubtask(subtask.id);
+    std::set<std::string> done_groups;
+    for (const domain::Subtask& subtask : episode_.subtasks) {
+      if (subtask.simultaneity_group.empty()) {
+        log += RunSubtask(subtask.id);
+      } else if (done_groups.insert(subtask.simultaneity_group).second) {
+        log += RunGroup(subtask.simultaneity_group);
+      }
+    }
     return log;
   }
 
- private:
+  // The group's two members in one synchronized round (testing::MakeDualCarry): the member whose grip lies
+  // farther toward +y goes to the arm whose base does.
+  std::string RunGroup(const std::string& group) {
+    std::vector<tasks::OracleAction> actions;
+    for (const domain::Subtask& subtask : episode_.subtasks) {
+      if (subtask.simultaneity_group != group) continue;
+      auto action = tasks::OracleActionFor(episode_, subtask.id, ObjectPoseMapOf(world_.ObjectStates()));
+      if (!action.ok()) return absl::StrCat(group, ": no oracle action: ", action.status().message(), "\n");
+      actions.push_back(*action);
+    }
+    if (actions.size() != 2 || config_.arms.size() != 2) return absl::StrCat(group, ": FAILED not two members\n");
+    std::sort(actions.begin(), actions.end(), [](const tasks::OracleAction& a, const tasks::OracleAction& b) {
+      return a.pick_position_m.y() > b.pick_position_m.y();
+    });
+    std::vector<const SimArmSpec*> arms = {&config_.arms[0], &config_.arms[1]};
+    std::sort(arms.begin(), arms.end(), [](const SimArmSpec* a, const SimArmSpec* b) {
+      return a->base_pose.position_m.y() > b->base_pose.position_m.y();
+    });
+    std::vector<testing::CarryLeg> legs;
+    for (int k = 0; k < 2; ++k) {
+      auto state = world_.GetArmState(arms[k]->name);
+      if (!state.ok()) return absl::StrCat(group, ": ", state.status().message(), "\n");
+      const tasks::TaskObject* object = tasks::FindObject(episode_, actions[k].object_id);
+      legs.push_back({arms[k]->name, state->positions_rad, actions[k].pick_position_m,
+                      actions[k].place_position_m + kReleaseLift, actions[k].pick_yaw_rad, actions[k].place_yaw_rad,
+                      object != nullptr && object->suction_pivots});
+    }
+    auto plan = testing::MakeDualCarry(config_, legs);
+    if (!plan.ok()) return absl::StrCat(group, ": FAILED no dual plan: ", plan.status().message(), "\n");
+    RoundCommand command;
+    command.trajectories = plan->trajectories;
+    command.suction_events = plan->suction;
+    return Check(group, actions[0], {legs[0].arm, legs[1].arm}, command);
+  }
+
   std::string RunSubtask(const std::string& subtask_id) {
     auto action = tasks::OracleActionFor(episode_, subtask_id, ObjectPoseMapOf(world_.ObjectStates()));
     if (!action.ok()) return absl::StrCat(subtask_id, ": no oracle action: ", action.status().message(), "\n");
@@ -188,14 +233,21 @@ class Oracle {
     RoundCommand command;
     command.trajectories.push_back(plan.trajectory);
     command.suction_events = plan.suction;
+    return Check(label, action, {arm}, command, check_place);
+  }
+
+  // Runs the round in which `arms` move `action`'s object and describes what went wrong.
+  std::string Check(const std::string& label, const tasks::OracleAction& action, const std::vector<std::string>& arms,
+                    const RoundCommand& command, bool check_place = true) {
+    const std::string arm = absl::StrJoin(arms, "+");
     const std::vector<ObjectState> before = world_.ObjectStates();
-    bool gripped = false;
+    std::set<std::string> gripped;
     std::string wrong_grip;
     auto result = world_.ExecuteRound(command, [&](const RoundProgress& p) {
       for (const ArmState& state : p.arms) {
-        if (state.name != arm || state.held_object_id.empty()) continue;
+        if (std::find(arms.begin(), arms.end(), state.name) == arms.end() || state.held_object_id.empty()) continue;
         if (state.held_object_id == action.object_id) {
-          gripped = true;
+          gripped.insert(state.name);
         } else {
           wrong_grip = state.held_object_id;
         }
@@ -203,7 +255,7 @@ class Oracle {
     });
     if (!result.ok()) return absl::StrCat(label, ": round failed: ", result.status().message(), "\n");
     std::string problems;
-    if (!gripped) absl::StrAppend(&problems, " never gripped ", action.object_id, ";");
+    if (gripped.size() != arms.size()) absl::StrAppend(&problems, " never gripped ", action.object_id, ";");
     if (!wrong_grip.empty()) absl::StrAppend(&problems, " gripped ", wrong_grip, ";");
     if (!result->settled) absl::StrAppend(&problems, " did not settle;");
     auto placed = world_.GetObjectState(action.object_id);
@@ -224,6 +276,8 @@ class Oracle {
     const std::vector<ObjectState> after = world_.ObjectStates();
     for (size_t k = 0; k < after.size() && k < before.size(); ++k) {
       if (after[k].id == action.object_id || !after[k].movable) continue;
+      const tasks::TaskObject* object = tasks::FindObject(episode_, after[k].id);
+      if (object != nullptr && object->support_id == action.object_id) continue;  // carried along (a payload)
       const double moved = (after[k].pose.position_m - before[k].pose.position_m).norm();
       if (moved > 0.02) absl::StrAppend(&problems, absl::StrFormat(" knocked %s by %.3f m;", after[k].id, moved));
     }
@@ -320,6 +374,105 @@ TEST(OracleReplayRegressionTest, KitPieceStaysSeatedOnAssembleKitTrainSeed8) {
   EXPECT_GE(evaluation->reward, tasks::kSuccessReward);
 }
 
+// Physics decides that the tray needs both arms: one arm carrying it by one handle (the single-arm oracle's
+// pick-and-place) lets it hang from the pivoting cup with its far end on the table, and the tilt slides the
+// block out of the tray's middle, so one arm alone earns at most half.
+TEST(TwoArmFamilyPhysicsTest, OneArmAloneTipsTheTrayAndSpillsItsBlock) {
+  auto config = testing::DefaultCellConfig();
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto world = SimWorld::Create(*config);
+  ASSERT_TRUE(world.ok()) << world.status();
+  auto episode = ResetWorldToTask(**world, "carry-tray-to-stand", 2, tasks::Split::kTrain, tasks::Workspace{});
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  auto action = tasks::OracleActionFor(*episode, "s1", ObjectPoseMapOf((*world)->ObjectStates()));
+  ASSERT_TRUE(action.ok()) << action.status();
+  auto state = (*world)->GetArmState("left");
+  ASSERT_TRUE(state.ok());
+  testing::PickPlaceOptions options;
+  options.pick_yaw_rad = action->pick_yaw_rad;
+  options.place_yaw_rad = action->place_yaw_rad;
+  options.return_to_start = true;
+  auto plan = testing::MakePickPlace(*config, "left", state->positions_rad, action->pick_position_m,
+                                     action->place_position_m + Eigen::Vector3d(0, 0, 0.002), options);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  // First part: grip the left handle and lift it to the top of the pick column, holding on. The tray hangs
+  // from the cup with its far end on the table, tilted beyond the 8.5 degrees at which the block slides.
+  RoundCommand lift;
+  lift.trajectories.push_back({plan->trajectory.arm, {}});
+  for (const JointWaypoint& waypoint : plan->trajectory.waypoints) {
+    lift.trajectories[0].waypoints.push_back(waypoint);
+    if (waypoint.time_s > plan->suction[0].time_s + 1.0 && waypoint.positions_rad == plan->trajectory.waypoints[1].positions_rad) break;
+  }
+  lift.suction_events = {plan->suction[0]};
+  ASSERT_TRUE((*world)->ExecuteRound(lift).ok());
+  auto tray = (*world)->GetObjectState("tray");
+  ASSERT_TRUE(tray.ok());
+  const double tilt = std::acos(std::clamp((tray->pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+  std::printf("tray tilt with one handle lifted: %.1f deg\n", tilt * 180 / M_PI);
+  EXPECT_GT(tilt, 8.5 * M_PI / 180.0);
+  (*world)->Reset(*SimObjectsFromEpisode(*episode), 2).IgnoreError();
+  RoundCommand command;
+  command.trajectories.push_back(plan->trajectory);
+  command.suction_events = plan->suction;
+  bool held = false;
+  auto result = (*world)->ExecuteRound(command, [&](const RoundProgress& p) {
+    for (const ArmState& arm : p.arms) held |= arm.held_object_id == "tray";
+  });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_TRUE(held);
+  auto evaluation = tasks::EvaluateEpisode(*episode, ObjectPoseMapOf((*world)->ObjectStates()));
+  ASSERT_TRUE(evaluation.ok()) << evaluation.status();
+  std::printf("one arm alone: reward %.3f (%s)\n", evaluation->reward, evaluation->details[0].reason.c_str());
+  EXPECT_LE(evaluation->reward, 0.5) << evaluation->details[0].reason;
+  EXPECT_THAT(evaluation->details[0].reason, ::testing::HasSubstr("out of the tray's middle"));
+}
+
+// The lid subtask depends on the roll subtask for a physical reason: a lid put on first closes the bowl, the
+// roll then lands on the lid, and the set earns nothing.
+TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
+  auto config = testing::DefaultCellConfig();
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto world = SimWorld::Create(*config);
+  ASSERT_TRUE(world.ok()) << world.status();
+  auto episode = ResetWorldToTask(**world, "roll-in-bowl-then-lid", 1, tasks::Split::kTrain, tasks::Workspace{});
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  const int sets = static_cast<int>(episode->subtasks.size()) / 2;
+  const std::string roll_subtask = episode->subtasks[0].id;
+  const std::string lid_subtask = episode->subtasks[sets].id;
+  for (const std::string& id : {lid_subtask, roll_subtask}) {
+    auto action = tasks::OracleActionFor(*episode, id, ObjectPoseMapOf((*world)->ObjectStates()));
+    ASSERT_TRUE(action.ok()) << action.status();
+    // The roll is released where it meets the closed lid (a real arm stops on contact; the simulated one
+    // would drive the roll through the 6 mm lid).
+    if (id == roll_subtask) action->place_position_m.z() += tasks::kBowlHeightM + tasks::kLidThicknessM;
+    bool planned = false;
+    for (const std::string arm : {"left", "right"}) {
+      auto state = (*world)->GetArmState(arm);
+      ASSERT_TRUE(state.ok());
+      testing::PickPlaceOptions options;
+      options.pick_yaw_rad = action->pick_yaw_rad;
+      options.place_yaw_rad = action->place_yaw_rad;
+      options.return_to_start = true;
+      auto plan = testing::MakePickPlace(*config, arm, state->positions_rad, action->pick_position_m,
+                                         action->place_position_m + Eigen::Vector3d(0, 0, 0.002), options);
+      if (!plan.ok()) continue;
+      RoundCommand command;
+      command.trajectories.push_back(plan->trajectory);
+      command.suction_events = plan->suction;
+      ASSERT_TRUE((*world)->ExecuteRound(command).ok());
+      planned = true;
+      break;
+    }
+    ASSERT_TRUE(planned) << id;
+  }
+  auto evaluation = tasks::EvaluateEpisode(*episode, ObjectPoseMapOf((*world)->ObjectStates()));
+  ASSERT_TRUE(evaluation.ok()) << evaluation.status();
+  EXPECT_DOUBLE_EQ(evaluation->reward, 0.0);
+  auto roll = (*world)->GetObjectState(episode->subtasks[0].pick.object_id);
+  ASSERT_TRUE(roll.ok());
+  EXPECT_GT(roll->pose.position_m.z(), 0.035) << "the roll should lie on the lid, above the bowl's rim";
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Families, OracleReplayTest,
     ::testing::Values(ReplayCase{"stack-blocks-in-zone", tasks::Split::kTrain},
@@ -331,7 +484,9 @@ INSTANTIATE_TEST_SUITE_P(
                       ReplayCase{"assemble-kit", tasks::Split::kTrain},
                       ReplayCase{"assemble-kit", tasks::Split::kEval},
                       ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kTrain},
-                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval}),
+                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval},
+                      ReplayCase{"carry-tray-to-stand", tasks::Split::kTrain},
+                      ReplayCase{"carry-tray-to-stand", tasks::Split::kEval}),
     [](const ::testing::TestParamInfo<ReplayCase>& info) {
       std::string name = absl::StrCat(info.param.family, "_", tasks::SplitName(info.param.split));
       for (char& c : name) c = c == '-' ? '_' : c;

@@ -60,6 +60,37 @@ absl::StatusOr<PickPlacePlan> MakePickPlace(const SimWorldConfig& config, const 
                                             const std::vector<double>& start, const Eigen::Vector3d& pick_tip,
                                             const Eigen::Vector3d& place_tip, const PickPlaceOptions& options = {});
 
+// One arm's part of a two-arm carry: where its cup grips the shared object and where that grip point is
+// released, with the tool yaw at each.
+struct CarryLeg {
+  std::string arm;
+  std::vector<double> start;  // the arm's joints now
+  Eigen::Vector3d pick_tip = Eigen::Vector3d::Zero();
+  Eigen::Vector3d place_tip = Eigen::Vector3d::Zero();
+  double pick_yaw_rad = 0.0;
+  double place_yaw_rad = 0.0;
+  // The grip holds no torque (SimObjectSpec::suction_pivots), so the tool may turn freely: the planner then
+  // keeps the tool at a fixed angle to the arm's bearing (tried at 0, +-90 and 180 degrees), which keeps the
+  // wrist on one IK branch as J1 swings; pick_yaw_rad / place_yaw_rad are ignored.
+  bool free_yaw = false;
+};
+struct DualCarryPlan {
+  std::vector<ArmTrajectory> trajectories;  // one per leg, on the same waypoint times
+  std::vector<SuctionEvent> suction;        // both cups on together, both off together
+  double grasp_time_s = 0.0;
+  double release_time_s = 0.0;
+};
+// A synchronized two-arm carry of one object gripped at two points (a tray by its handles): both arms go to
+// the top of their pick columns, descend together, grip at the same instant, rise together by lift_m, carry
+// the object with the two cup tips moving as one rigid pair (the midpoint on a straight line, the pair
+// turning from its pick to its place bearing; IK every 1 cm, each from the previous solution), descend
+// together, release at the same instant, rise and return to their starts. Every waypoint time is shared:
+// each segment lasts as long as the slower arm needs (80% of the joint speed limits). The pick and place
+// tip pairs must be equally far apart (one rigid object): INVALID_ARGUMENT otherwise. NOT_FOUND naming the
+// arm and point when IK fails or a step would change IK branch (a joint moving over 0.25 rad).
+absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const std::vector<CarryLeg>& legs,
+                                            double lift_m = 0.08, double segment_s = 0.8);
+
 }  // namespace exs2d::arm_gateway::sim::testing
 
 #endif  // EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_TEST_SIM_TEST_UTIL_H_
