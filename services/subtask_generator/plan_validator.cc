@@ -32,7 +32,7 @@ absl::Status ValidatePlan(const std::vector<domain::Subtask>& subtasks, const do
   for (const domain::SceneObject& object : scene.objects) objects.emplace(object.id, &object);
 
   std::vector<std::string> problems;
-  std::set<std::string> picked;
+  std::map<std::string, std::string> picked;  // object id -> the simultaneity group that picked it
   for (const domain::Subtask& subtask : subtasks) {
     const std::string where = absl::StrCat("subtask \"", subtask.id, "\"");
     if (subtask.text.empty()) problems.push_back(absl::StrCat(where, " has no text"));
@@ -47,7 +47,9 @@ absl::Status ValidatePlan(const std::vector<domain::Subtask>& subtasks, const do
         problems.push_back(absl::StrCat(where, " picks \"", subtask.pick.object_id, "\", a ",
                                         domain::CategoryName(category), ", which cannot be moved"));
       }
-      if (!picked.insert(subtask.pick.object_id).second) {
+      // The members of one simultaneity group may grip one object together (a tray by both handles).
+      const auto [first_pick, inserted] = picked.emplace(subtask.pick.object_id, subtask.simultaneity_group);
+      if (!inserted && (subtask.simultaneity_group.empty() || first_pick->second != subtask.simultaneity_group)) {
         problems.push_back(absl::StrCat(where, " picks \"", subtask.pick.object_id, "\" again"));
       }
     }

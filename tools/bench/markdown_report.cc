@@ -358,6 +358,8 @@ std::string FamilyLabel(const std::string& family) {
   if (family == "blocks-in-bowls") return "(b) blocks-in-bowls";
   if (family == "symmetric-letters") return "(c) symmetric-letters";
   if (family == "assemble-kit") return "(d) assemble-kit";
+  if (family == "roll-in-bowl-then-lid") return "(g) roll-in-bowl-then-lid";
+  if (family == "carry-tray-to-stand") return "(h') carry-tray-to-stand";
   return family;
 }
 

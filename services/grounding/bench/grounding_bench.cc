@@ -215,6 +215,9 @@ int Run(int argc, char** argv) {
               }
               break;
             }
+            case tasks::GoalMetric::kCover:
+            case tasks::GoalMetric::kCarry:
+              break;  // Issue 16's families; this bench runs TaskFamilyNames() (the four of Table I) only.
           }
         }
         place_ok += place_right;

@@ -104,3 +104,8 @@ endif()
 exs2d_cc_benchmark(AREA arm_gateway NAME sim
   SRCS test/sim_benchmark.cc
   DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util)
+
+# Issue 16's cloth probe (task h): a standalone MuJoCo 2.2.2 composite cloth folded by two welded corners.
+exs2d_cc_binary(NAME arm_gateway_sim_cloth_probe
+  SRCS tools/cloth_probe.cc
+  DEPS mujoco::mujoco)

@@ -65,16 +65,24 @@ absl::StatusOr<std::unique_ptr<RulesBackend>> RulesBackend::Create(const RulesBa
   return std::unique_ptr<RulesBackend>(new RulesBackend(config));
 }
 
-RulesBackend::RulesBackend(const RulesBackendConfig& config) : parser_(config), builder_(config) {}
+RulesBackend::RulesBackend(const RulesBackendConfig& config)
+    : parser_(config), builder_(config), two_arm_(config.colors) {}
 
 absl::StatusOr<SubtaskPlan> RulesBackend::GenerateSubtasks(const EncodedImage& /*image*/,
                                                           const domain::SceneDescription& scene,
                                                           absl::string_view instruction, absl::Time deadline) {
   RETURN_IF_ERROR(CheckDeadline(deadline));
   RETURN_IF_ERROR(ValidateScene(scene));
-  ASSIGN_OR_RETURN(const std::vector<ParsedInstruction> items, parser_.ParseAll(instruction));
   std::vector<domain::Subtask> subtasks;
-  if (items.size() == 1) {
+  std::vector<ParsedInstruction> items;
+  if (two_arm_.Matches(instruction)) {
+    ASSIGN_OR_RETURN(subtasks, two_arm_.Build(instruction, scene));
+  } else {
+    ASSIGN_OR_RETURN(items, parser_.ParseAll(instruction));
+  }
+  if (!subtasks.empty()) {
+    // Built by the two-arm phrasing; validated below.
+  } else if (items.size() == 1) {
     ASSIGN_OR_RETURN(subtasks, builder_.Build(items.front(), scene));
   } else {
     // Items of a list may depend on each other ("the red block on the blue block and the blue block ..."); items

@@ -15,6 +15,7 @@
 #include "services/subtask_generator/backends/rules/instruction_parser.h"
 #include "services/subtask_generator/backends/rules/plan_builder.h"
 #include "services/subtask_generator/backends/rules/rules_backend_config.h"
+#include "services/subtask_generator/backends/rules/two_arm_phrasing.h"
 #include "services/subtask_generator/subtask_backend.h"
 
 namespace exs2d::subtask {
@@ -47,6 +48,7 @@ class RulesBackend final : public SubtaskBackend {
 
   InstructionParser parser_;
   PlanBuilder builder_;
+  TwoArmPhrasing two_arm_;  // rolls and lids, trays and stands (issue 16's families)
 };
 
 }  // namespace exs2d::subtask
