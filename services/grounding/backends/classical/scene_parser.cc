@@ -413,46 +413,6 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       ParsedObject o;
       o.object.color = palette_.colors()[color].name;
       o.color_index = color;
-      // A lid (family roll-in-bowl-then-lid): bowl-sized but flat, its whole footprint at its top height,
-      // where a bowl shows a ring of wall around a floor 3 cm lower.
-      const double flat_fraction =
-          static_cast<double>(std::count_if(heights.begin(), heights.end(),
-                                            [top](float h) { return h >= top - 0.005; })) /
-          std::max<size_t>(1, heights.size());
-      if (short_side >= config_.bowl_min_size_m && flat_fraction >= 0.8) {
-        o.object.category = ObjectCategory::kKitPiece;
-        o.object.label = "lid";
-        o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);
-        o.object.size_x_m = sx;
-        o.object.size_y_m = sy;
-        o.object.top_height_m = Percentile(heights, 0.5);
-        o.object.size_z_m = 0.006;
-        o.symmetry_period_rad = M_PI / 2;
-        used |= region;
-        scene.objects.push_back(std::move(o));
-        continue;
-      }
-      if (short_side >= config_.bowl_min_size_m) {
-        // A roll of the bowl's own colour inside it: a compact top between the floor and the rim.
-        const cv::Mat roll_top = LargestComponent(region & (height > 0.02) & (height < config_.bowl_wall_height_m - 0.002));
-        cv::Mat roll_core;
-        cv::erode(roll_top, roll_core, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5)));
-        if (cv::countNonZero(roll_core) >= 0.3 * block_area_px) {
-          ParsedObject nested;
-          nested.object.category = ObjectCategory::kBlock;
-          nested.object.label = "roll";
-          nested.object.color = o.object.color;
-          nested.color_index = color;
-          nested.mask = roll_top;
-          nested.symmetry_period_rad = M_PI / 4;
-          nested.object.size_x_m = nested.object.size_y_m = 0.04;
-          nested.object.size_z_m = 0.028;
-          nested.object.top_height_m = Percentile(MaskHeights(height, roll_top), 0.5);
-          nested.score = 0.8;
-          scene.objects.push_back(std::move(nested));
-        }
-      }
       if (short_side >= config_.bowl_min_size_m) {
         // A block of the bowl's own colour inside it rises above the rim.
         const cv::Mat high = LargestComponent(region & (height > config_.bowl_wall_height_m + 0.004));
@@ -480,17 +440,6 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.top_height_m = high_area >= 0.4 * block_area_px ? config_.bowl_wall_height_m : top;
         o.object.size_z_m = o.object.top_height_m;
         o.symmetry_period_rad = 0.0;
-      } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.7 && top >= 0.02 &&
-                 top < 0.75 * block) {
-        // A roll (family roll-in-bowl-then-lid): block-wide but 2.8 cm tall where a block is 4 cm.
-        o.object.category = ObjectCategory::kBlock;
-        o.object.label = "roll";
-        o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 4);
-        o.object.size_x_m = o.object.size_y_m = block;
-        o.object.size_z_m = Percentile(heights, 0.5);
-        o.object.top_height_m = Percentile(heights, 0.5);
-        o.symmetry_period_rad = M_PI / 4;
       } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.8 && top >= 0.75 * block) {
         o.object.category = ObjectCategory::kBlock;
         o.mask = filled;
@@ -564,8 +513,7 @@ void SceneParser::FinishObject(const ParsedScene& scene, ParsedObject& o) const 
     o.object.size_y_m = b.height * pixel;
   }
   if (cat == ObjectCategory::kBlock || cat == ObjectCategory::kBowl || cat == ObjectCategory::kUnknown ||
-      ((cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece) &&
-       (o.object.label.empty() || o.object.label == "lid"))) {
+      ((cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece) && o.object.label.empty())) {
     o.object.pose.x_m = o.centroid_xy_m.x();
     o.object.pose.y_m = o.centroid_xy_m.y();
   }
