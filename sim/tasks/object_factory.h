@@ -38,7 +38,7 @@ inline constexpr double kRollAcrossFlatsM = 0.04;
 inline constexpr double kRollHeightM = 0.028;
 inline constexpr double kRollMassKg = 0.01;
 inline constexpr double kLidAcrossFlatsM = 0.124;
-inline constexpr double kLidThicknessM = 0.006;
+inline constexpr double kLidThicknessM = 0.01;  // Above grounding's 6 mm zone_max_height_m.
 inline constexpr double kLidMassKg = 0.03;
 
 // A 4 cm cube; quarter-turn symmetric.
@@ -52,7 +52,7 @@ std::vector<GeometryBox> OctagonalPrismBoxes(double across_flats_m, double heigh
 // A movable roll (family g): an upright octagonal "cylinder" 4 cm across and 2.8 cm tall, category kBlock
 // with label "roll" (the contracts have no roll category), described as "{color} roll".
 absl::StatusOr<TaskObject> MakeRoll(std::string id, absl::string_view color);
-// A movable flat octagonal lid (family g) 0.124 m across and 6 mm thick, category kKitPiece with label "lid",
+// A movable flat octagonal lid (family g) 0.124 m across and 1 cm thick, category kKitPiece with label "lid",
 // described as "{color} lid"; grasped at its top centre. It collides through its 0 and 90 degree bands (a
 // plus spanning the bowl), the diagonal bands are visual only.
 absl::StatusOr<TaskObject> MakeLid(std::string id, absl::string_view color);

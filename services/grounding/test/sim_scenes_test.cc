@@ -2,6 +2,7 @@
 // cell camera the gateway serves): one regression per defect class found by exs2d_grounding_sim_bench.
 // Each test resets a known (family, seed, split) scene, renders it and asserts the grounding answer against
 // the simulator's ground truth.
+#include <cmath>
 #include <set>
 #include <string>
 #include <vector>
@@ -105,6 +106,56 @@ TEST_F(SimScenesTest, EveryFamilyGroundsOnMujocoRenders) {
       EXPECT_TRUE(failures.empty()) << tasks::SplitName(split) << " " << failures.front();
     }
   }
+}
+
+// Family roll-in-bowl-then-lid (issue 16): rolls (2.8 cm octagons, told from 4 cm blocks by height), lids
+// (bowl-sized but flat) and a roll inside a bowl of its own colour are found, and every subtask grounds: each
+// roll into its bowl, then each lid onto its bowl's rim.
+TEST_F(SimScenesTest, RollsAndLidsGroundOnMujocoRenders) {
+  for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+    for (int seed : {0, 1, 2}) {
+      auto episode = scene_->Reset("roll-in-bowl-then-lid", seed, split);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      const int sets = static_cast<int>(episode->subtasks.size()) / 2;
+      // In the DAG's order: each answer moves its object where the answer put it, and the set's credit shows
+      // whether it went right (roll in: half the set; lid on after it: the whole set).
+      for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+        std::string error;
+        const testing::SubtaskScore score = GroundOne(*episode, i, &error);
+        const tasks::PlaceTarget& truth = episode->targets[i];
+        const std::string where = absl::StrCat(tasks::SplitName(split), " seed ", seed, " ", episode->subtasks[i].text);
+        EXPECT_TRUE(score.pick_ok) << where << ": " << error;
+        ASSERT_TRUE(scene_->MoveObject(truth.object_id, score.moved_pose, score.moved_z_m).ok());
+        auto evaluation = tasks::EvaluateEpisode(*episode, scene_->Poses());
+        ASSERT_TRUE(evaluation.ok()) << evaluation.status();
+        const int set = static_cast<int>(i) % sets;
+        const tasks::ObjectGoalResult& result = evaluation->details[set];
+        const double expected = (static_cast<int>(i) < sets ? 0.5 : 1.0) / sets;
+        EXPECT_NEAR(result.credit, expected, 1e-9) << where << ": " << result.reason;
+      }
+    }
+  }
+  auto episode = scene_->Reset("roll-in-bowl-then-lid", 4, tasks::Split::kTrain);
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  const tasks::PlaceTarget& roll = episode->targets[0];
+  ASSERT_TRUE(scene_->MoveObject(roll.object_id, roll.pose, roll.z_m).ok());
+  auto described = DescribeNow();
+  ASSERT_TRUE(described.ok()) << described.status();
+  int rolls = 0, lids = 0, bowls = 0;
+  bool nested = false;
+  const std::string color = episode->subtasks[0].pick.color;
+  for (const domain::SceneObject& o : described->scene.objects) {
+    rolls += o.label == "roll" ? 1 : 0;
+    lids += o.label == "lid" ? 1 : 0;
+    bowls += o.category == ObjectCategory::kBowl ? 1 : 0;
+    nested = nested || (o.label == "roll" && o.color == color &&
+                        std::hypot(o.pose.x_m - roll.pose.x_m, o.pose.y_m - roll.pose.y_m) < 0.02);
+  }
+  const int sets = static_cast<int>(episode->subtasks.size()) / 2;
+  EXPECT_EQ(rolls, sets) << described->scene.text;
+  EXPECT_EQ(lids, sets) << described->scene.text;
+  EXPECT_EQ(bowls, sets) << described->scene.text;
+  EXPECT_TRUE(nested) << "the " << color << " roll in the " << color << " bowl: " << described->scene.text;
 }
 
 // Defect: a letter went into the zone's free spot nearest its centre, with a disc-shaped clearance test. The

@@ -395,6 +395,7 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     const Eigen::Vector2d suction = e.pick.position_m.head<2>();
     Eigen::Vector2d place_xy(t.object.pose.x_m, t.object.pose.y_m);
     double place_yaw = e.pick.yaw_rad;
+    double support_override = -1.0;  // A support height known from the target (a bowl's rim for its lid).
     const double radius_m = 0.5 * std::max({p.object.size_x_m, p.object.size_y_m, config.block_size_m});
     switch (t.object.category) {
       case ObjectCategory::kZone: {
@@ -458,6 +459,15 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
         break;
       }
       case ObjectCategory::kBowl:
+        // A lid rests on the bowl's rim, centred on the bowl (not on the free spot nearest the pick).
+        if (p.object.label == "lid") {
+          place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + (suction - p.centroid_xy_m);
+          place_yaw = e.pick.yaw_rad;
+          support_override = t.object.top_height_m;
+          break;
+        }
+        place_xy += suction - p.centroid_xy_m;
+        break;
       case ObjectCategory::kKit:
         place_xy += suction - p.centroid_xy_m;
         break;
@@ -481,7 +491,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     const cv::Point place_cell(std::clamp(static_cast<int>(std::lround(place_px.x)), 0, grid.width - 1),
                                std::clamp(static_cast<int>(std::lround(place_px.y)), 0, grid.height - 1));
     const int support_radius = std::max(1, static_cast<int>(std::lround(0.4 * radius_m / pixel)));
-    const double support = SupportHeight(scene.heightmap, p.mask, place_cell, support_radius);
+    const double support =
+        support_override >= 0.0 ? support_override : SupportHeight(scene.heightmap, p.mask, place_cell, support_radius);
     // Tool tip at release: the support surface plus the held object's own height (grounder.h).
     e.place.position_m = Eigen::Vector3d(place_xy.x(), place_xy.y(), g.bounds().z_min_m + support + ObjectHeight(p));
     e.place.yaw_rad = place_yaw;

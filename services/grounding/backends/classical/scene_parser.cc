@@ -413,6 +413,32 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       ParsedObject o;
       o.object.color = palette_.colors()[color].name;
       o.color_index = color;
+      // A lid (family roll-in-bowl-then-lid): bowl-sized but flat, its whole footprint at its top height,
+      // where a bowl shows a ring of wall around a floor 3 cm lower.
+      const double flat_fraction =
+          static_cast<double>(std::count_if(heights.begin(), heights.end(),
+                                            [top](float h) { return h >= top - 0.005; })) /
+          std::max<size_t>(1, heights.size());
+      // Solid too: a bowl seen as its wall ring alone (floor in shadow or another colour) is flat but hollow.
+      const double solid_fraction =
+          cv::countNonZero(region) / std::max(1.0, static_cast<double>(cv::countNonZero(filled)));
+      // And at a lid's height: 1 cm on the table, above the rim on a bowl (a bowl drawn as a flat disc, as the
+      // synthetic test renderer does, stands at the rim's height).
+      const bool lid_height = top < 0.02 || top > config_.bowl_wall_height_m + 0.005;
+      if (short_side >= config_.bowl_min_size_m && flat_fraction >= 0.8 && solid_fraction >= 0.9 && lid_height) {
+        o.object.category = ObjectCategory::kKitPiece;
+        o.object.label = "lid";
+        o.mask = filled;
+        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);
+        o.object.size_x_m = sx;
+        o.object.size_y_m = sy;
+        o.object.top_height_m = Percentile(heights, 0.5);
+        o.object.size_z_m = 0.01;
+        o.symmetry_period_rad = M_PI / 2;
+        used |= region;
+        scene.objects.push_back(std::move(o));
+        continue;
+      }
       if (short_side >= config_.bowl_min_size_m) {
         // A block of the bowl's own colour inside it rises above the rim.
         const cv::Mat high = LargestComponent(region & (height > config_.bowl_wall_height_m + 0.004));
@@ -429,6 +455,12 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
           nested.object.pose.yaw_rad = WrapAngle(nyaw, M_PI / 2);
           nested.object.size_x_m = nested.object.size_y_m = nested.object.size_z_m = block;
           nested.object.top_height_m = Percentile(MaskHeights(height, high), 0.5);
+          // A roll (family roll-in-bowl-then-lid) stands 2.8 cm, where a block in a bowl tops out at 4.3 cm.
+          if (!kit_present && nested.object.top_height_m < 0.75 * block + 0.005) {
+            nested.object.label = "roll";
+            nested.object.size_z_m = nested.object.top_height_m;
+            nested.symmetry_period_rad = M_PI / 4;
+          }
           nested.score = 0.8;
           scene.objects.push_back(std::move(nested));
         }
@@ -440,6 +472,19 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.top_height_m = high_area >= 0.4 * block_area_px ? config_.bowl_wall_height_m : top;
         o.object.size_z_m = o.object.top_height_m;
         o.symmetry_period_rad = 0.0;
+      } else if (!kit_present && long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.7 &&
+                 top >= 0.024 && top < 0.034) {
+        // A roll (family roll-in-bowl-then-lid): block-wide but its top at 2.8 cm (3.1 cm on a bowl's floor),
+        // where a block's is at 4 cm and a letter's at 2 cm. Not with a kit in view: a kit square on the 5 mm
+        // plate tops out at 2.5 cm.
+        o.object.category = ObjectCategory::kBlock;
+        o.object.label = "roll";
+        o.mask = filled;
+        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 4);
+        o.object.size_x_m = o.object.size_y_m = block;
+        o.object.size_z_m = Percentile(heights, 0.5);
+        o.object.top_height_m = Percentile(heights, 0.5);
+        o.symmetry_period_rad = M_PI / 4;
       } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.8 && top >= 0.75 * block) {
         o.object.category = ObjectCategory::kBlock;
         o.mask = filled;
@@ -513,7 +558,8 @@ void SceneParser::FinishObject(const ParsedScene& scene, ParsedObject& o) const 
     o.object.size_y_m = b.height * pixel;
   }
   if (cat == ObjectCategory::kBlock || cat == ObjectCategory::kBowl || cat == ObjectCategory::kUnknown ||
-      ((cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece) && o.object.label.empty())) {
+      ((cat == ObjectCategory::kLetter || cat == ObjectCategory::kKitPiece) &&
+       (o.object.label.empty() || o.object.label == "lid"))) {
     o.object.pose.x_m = o.centroid_xy_m.x();
     o.object.pose.y_m = o.centroid_xy_m.y();
   }

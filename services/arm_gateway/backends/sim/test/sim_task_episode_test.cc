@@ -443,7 +443,7 @@ TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
     auto action = tasks::OracleActionFor(*episode, id, ObjectPoseMapOf((*world)->ObjectStates()));
     ASSERT_TRUE(action.ok()) << action.status();
     // The roll is released where it meets the closed lid (a real arm stops on contact; the simulated one
-    // would drive the roll through the 6 mm lid).
+    // would drive the roll through the lid).
     if (id == roll_subtask) action->place_position_m.z() += tasks::kBowlHeightM + tasks::kLidThicknessM;
     bool planned = false;
     for (const std::string arm : {"left", "right"}) {
