@@ -49,7 +49,8 @@ absl::Status ValidatePlan(const std::vector<domain::Subtask>& subtasks, const do
       }
       // The members of one simultaneity group may grip one object together (a tray by both handles).
       const auto [first_pick, inserted] = picked.emplace(subtask.pick.object_id, subtask.simultaneity_group);
-      if (!inserted && (subtask.simultaneity_group.empty() || first_pick->second != subtask.simultaneity_group)) {
+      if (!inserted &&
+          (subtask.simultaneity_group.empty() || first_pick->second != subtask.simultaneity_group)) {
         problems.push_back(absl::StrCat(where, " picks \"", subtask.pick.object_id, "\" again"));
       }
     }

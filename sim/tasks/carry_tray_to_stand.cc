@@ -38,9 +38,11 @@ absl::StatusOr<Episode> CarryTrayToStand::Generate(const GenerateOptions& option
 
   const double y_mid = 0.5 * (w.y_min_m + w.y_max_m);
   tray.pose = {w.x_min_m + kTrayEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
-               y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM), M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
+               y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM),
+               M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
   stand.pose = {w.x_max_m - kStandEdgeOffsetM + random.Uniform(-kEdgeJitterM, kEdgeJitterM),
-                y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM), M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
+                y_mid + random.Uniform(-kMaxAbsYM, kMaxAbsYM),
+                M_PI / 2 + random.Uniform(-kMaxTurnRad, kMaxTurnRad)};
   // The payload rides in the middle of the plate at its own yaw.
   payload.pose = {tray.pose.x_m, tray.pose.y_m, random.Uniform(-M_PI, M_PI)};
   payload.z_m = kTrayPlateThicknessM;
@@ -53,21 +55,21 @@ absl::StatusOr<Episode> CarryTrayToStand::Generate(const GenerateOptions& option
   }
   episode.objects = {stand, tray, payload};
 
-  episode.instruction = ChooseInstruction(
-      {"put the tray on the stand", "lift the tray with both arms and set it on the stand",
-       "carry the tray by both handles onto the stand without dropping the block",
-       "move the tray with the block on it onto the stand, holding it level"},
-      random, episode);
+  episode.instruction =
+      ChooseInstruction({"put the tray on the stand", "lift the tray with both arms and set it on the stand",
+                         "carry the tray by both handles onto the stand without dropping the block",
+                         "move the tray with the block on it onto the stand, holding it level"},
+                        random, episode);
 
   const char* const sides[] = {"left", "right"};
   for (int i = 0; i < 2; ++i) {
     // Left is +y in the world; the tray and the stand both lie along world y (turned by under 0.15 rad), so
     // their +x ends are the left ones.
     const double offset = i == 0 ? kTrayHandleOffsetM : -kTrayHandleOffsetM;
-    domain::Subtask subtask =
-        MakeSubtask(i, absl::StrCat("put the ", sides[i], " handle of the ", tray.description, " on the ",
-                                    stand.description),
-                    tray, stand, {});
+    domain::Subtask subtask = MakeSubtask(i,
+                                          absl::StrCat("put the ", sides[i], " handle of the ",
+                                                       tray.description, " on the ", stand.description),
+                                          tray, stand, {});
     subtask.simultaneity_group = std::string(kGroup);
     episode.subtasks.push_back(std::move(subtask));
     PlaceTarget target;

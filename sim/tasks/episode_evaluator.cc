@@ -308,8 +308,8 @@ absl::Status EvaluateCover(const Goal& goal, const PoseLookup& lookup, std::vect
                            double& reward) {
   const size_t count = goal.object_ids.size();
   if (goal.target_ids.size() != count || goal.cover_ids.size() != count) {
-    return absl::InvalidArgumentError(absl::StrCat("goal ", goal.id,
-                                                   ": a cover goal needs one bowl and one lid per roll"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("goal ", goal.id, ": a cover goal needs one bowl and one lid per roll"));
   }
   const double per_set = goal.weight / std::max<size_t>(1, count);
   for (size_t i = 0; i < count; ++i) {
@@ -323,7 +323,8 @@ absl::Status EvaluateCover(const Goal& goal, const PoseLookup& lookup, std::vect
     const double lid_height_error = lid.position_m.z() - bowl.position_m.z() - goal.rim_height_m;
     const double lid_tilt = TiltOf(lid.orientation);
     const bool lid_on = lid_distance <= goal.cover_pos_tolerance_m &&
-                        std::abs(lid_height_error) <= goal.z_tolerance_m && lid_tilt <= goal.tilt_tolerance_rad;
+                        std::abs(lid_height_error) <= goal.z_tolerance_m &&
+                        lid_tilt <= goal.tilt_tolerance_rad;
     ObjectGoalResult result;
     result.goal_id = goal.id;
     result.object_id = goal.object_ids[i];
@@ -331,16 +332,18 @@ absl::Status EvaluateCover(const Goal& goal, const PoseLookup& lookup, std::vect
     const std::string roll_text =
         roll_in ? absl::StrFormat("%s in %s (%.3f m from its centre)", goal.object_ids[i], goal.target_ids[i],
                                   roll_distance)
-                : absl::StrFormat("%s not in %s (%.3f m from its centre, tolerance %.3f m; bottom %.3f m, rim "
-                                  "%.3f m)",
-                                  goal.object_ids[i], goal.target_ids[i], roll_distance, goal.pos_tolerance_m,
-                                  roll_bottom, goal.rim_height_m);
+                : absl::StrFormat(
+                      "%s not in %s (%.3f m from its centre, tolerance %.3f m; bottom %.3f m, rim "
+                      "%.3f m)",
+                      goal.object_ids[i], goal.target_ids[i], roll_distance, goal.pos_tolerance_m,
+                      roll_bottom, goal.rim_height_m);
     const std::string lid_text =
         lid_on ? absl::StrFormat("%s on it", goal.cover_ids[i])
-               : absl::StrFormat("%s not on it (%.3f m off centre, tolerance %.3f m; %.4f m off the rim, "
-                                 "tolerance %.4f m; tilt %.1f deg, tolerance %.1f deg)",
-                                 goal.cover_ids[i], lid_distance, goal.cover_pos_tolerance_m, lid_height_error,
-                                 goal.z_tolerance_m, Degrees(lid_tilt), Degrees(goal.tilt_tolerance_rad));
+               : absl::StrFormat(
+                     "%s not on it (%.3f m off centre, tolerance %.3f m; %.4f m off the rim, "
+                     "tolerance %.4f m; tilt %.1f deg, tolerance %.1f deg)",
+                     goal.cover_ids[i], lid_distance, goal.cover_pos_tolerance_m, lid_height_error,
+                     goal.z_tolerance_m, Degrees(lid_tilt), Degrees(goal.tilt_tolerance_rad));
     if (roll_in && lid_on) {
       result.satisfied = true;
       result.credit = per_set;
@@ -371,7 +374,8 @@ absl::Status EvaluateCarry(const Goal& goal, const PoseLookup& lookup, std::vect
   std::vector<Eigen::Vector3d> seats;
   for (const Eigen::Vector2d& point : goal.end_points_m) {
     ends.push_back(tray.position_m + tray.orientation * Eigen::Vector3d(point.x(), point.y(), 0.0));
-    seats.push_back(stand.position_m + stand.orientation * Eigen::Vector3d(point.x(), point.y(), goal.rim_height_m));
+    seats.push_back(stand.position_m +
+                    stand.orientation * Eigen::Vector3d(point.x(), point.y(), goal.rim_height_m));
   }
   // Each end on a distinct seat: try both assignments (the tray may have turned by half a turn).
   auto on = [&](int end, int seat) {
@@ -392,15 +396,16 @@ absl::Status EvaluateCarry(const Goal& goal, const PoseLookup& lookup, std::vect
         dz = ends[end].z() - seats[seat].z();
       }
     }
-    off.push_back(absl::StrFormat("end %d: %.3f m from the nearest seat (tolerance %.3f m), %.3f m above it", end,
-                                  nearest, goal.pos_tolerance_m, dz));
+    off.push_back(absl::StrFormat("end %d: %.3f m from the nearest seat (tolerance %.3f m), %.3f m above it",
+                                  end, nearest, goal.pos_tolerance_m, dz));
   }
   bool payloads_on = true;
   std::vector<std::string> payload_text;
   for (const std::string& id : goal.carried_ids) {
     ASSIGN_OR_RETURN(const ObjectPose3 payload, lookup.Get(id));
     const Eigen::Vector3d local = tray.orientation.conjugate() * (payload.position_m - tray.position_m);
-    const bool inside = std::abs(local.x()) <= goal.zone_half_x_m && std::abs(local.y()) <= goal.zone_half_y_m &&
+    const bool inside = std::abs(local.x()) <= goal.zone_half_x_m &&
+                        std::abs(local.y()) <= goal.zone_half_y_m &&
                         std::abs(local.z() - goal.level_height_m) <= goal.z_tolerance_m;
     payloads_on &= inside;
     payload_text.push_back(absl::StrFormat("%s %s the tray's middle (at %.3f, %.3f, %.3f m in its frame)", id,

@@ -136,8 +136,9 @@ absl::StatusOr<TaskObject> MakeTray(std::string id, absl::string_view color) {
   object.boxes.push_back(Box(0, 0, 0.5 * kTrayPlateThicknessM, plate_half_x, 0.5 * kTrayWidthM,
                              0.5 * kTrayPlateThicknessM, 0, true));
   for (double side : {1.0, -1.0}) {
-    object.boxes.push_back(Box(side * kTrayHandleOffsetM, 0, 0.5 * kTrayHandleHeightM, 0.5 * kTrayHandleLengthM,
-                               0.5 * kTrayWidthM, 0.5 * kTrayHandleHeightM, 0, true));
+    object.boxes.push_back(Box(side * kTrayHandleOffsetM, 0, 0.5 * kTrayHandleHeightM,
+                               0.5 * kTrayHandleLengthM, 0.5 * kTrayWidthM, 0.5 * kTrayHandleHeightM, 0,
+                               true));
   }
   object.height_m = kTrayHandleHeightM;
   object.yaw_symmetry_rad = M_PI;

@@ -82,10 +82,9 @@ absl::StatusOr<Episode> RollInBowlThenLid::Generate(const GenerateOptions& optio
     const TaskObject* lid = FindObject(episode, absl::StrCat("lid_", colors[i]));
     const TaskObject* bowl = FindObject(episode, absl::StrCat("bowl_", colors[i]));
     // The lid covers the bowl only after the roll is in: its predecessor is the same set's roll subtask.
-    episode.subtasks.push_back(MakeSubtask(sets + i,
-                                           absl::StrCat("cover the ", bowl->description, " with the ",
-                                                        lid->description),
-                                           *lid, *bowl, {SubtaskId(i)}));
+    episode.subtasks.push_back(
+        MakeSubtask(sets + i, absl::StrCat("cover the ", bowl->description, " with the ", lid->description),
+                    *lid, *bowl, {SubtaskId(i)}));
     PlaceTarget target;
     target.subtask_id = SubtaskId(sets + i);
     target.object_id = lid->id;

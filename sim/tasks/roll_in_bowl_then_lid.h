@@ -1,10 +1,10 @@
 // Family (g) "roll-in-bowl-then-lid", the paper's real-world task g in simulation: 2-3 sets of a fixed bowl,
 // a roll (an upright octagonal cylinder 4 cm across, 2.8 cm tall) and a flat octagonal lid (0.124 m
-// across, 1 cm thick, placed at the bowl's yaw), each set in one colour of the split, all three lying apart on the table. Each roll goes into the
-// bowl of its colour, then that bowl's lid goes on top: the DAG has one roll subtask per set and one lid
-// subtask per set whose predecessor is that set's roll subtask. Reward: a kCover goal (episode.h), which
-// reads the order from the final state (a lid on an empty bowl earns nothing for its set, a roll alone
-// half). Max rounds 2N + 2.
+// across, 1 cm thick, placed at the bowl's yaw), each set in one colour of the split, all three lying apart
+// on the table. Each roll goes into the bowl of its colour, then that bowl's lid goes on top: the DAG has one
+// roll subtask per set and one lid subtask per set whose predecessor is that set's roll subtask. Reward: a
+// kCover goal (episode.h), which reads the order from the final state (a lid on an empty bowl earns nothing
+// for its set, a roll alone half). Max rounds 2N + 2.
 //
 // Physics decides whether a lid is on: it must rest on the bowl's walls (bottom within 5 mm of the 3.5 cm
 // rim, tilt at most 5 degrees, centre within 2 cm); the roll's top stays 4 mm below the rim so a lid never

@@ -2,20 +2,20 @@
 // cell camera the gateway serves): one regression per defect class found by exs2d_grounding_sim_bench.
 // Each test resets a known (family, seed, split) scene, renders it and asserts the grounding answer against
 // the simulator's ground truth.
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <set>
 #include <string>
 #include <vector>
 
-#include <gtest/gtest.h>
-
 #include "absl/strings/str_cat.h"
 #include "common/domain/subtask.h"
-#include "sim/tasks/episode.h"
-#include "sim/tasks/task_registry.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/task_registry.h"
 
 namespace exs2d::grounding {
 namespace {
@@ -123,7 +123,8 @@ TEST_F(SimScenesTest, RollsAndLidsGroundOnMujocoRenders) {
         std::string error;
         const testing::SubtaskScore score = GroundOne(*episode, i, &error);
         const tasks::PlaceTarget& truth = episode->targets[i];
-        const std::string where = absl::StrCat(tasks::SplitName(split), " seed ", seed, " ", episode->subtasks[i].text);
+        const std::string where =
+            absl::StrCat(tasks::SplitName(split), " seed ", seed, " ", episode->subtasks[i].text);
         EXPECT_TRUE(score.pick_ok) << where << ": " << error;
         ASSERT_TRUE(scene_->MoveObject(truth.object_id, score.moved_pose, score.moved_z_m).ok());
         auto evaluation = tasks::EvaluateEpisode(*episode, scene_->Poses());

@@ -78,7 +78,8 @@ std::vector<size_t> StepEnds(const Episode& episode) {
   std::vector<size_t> ends;
   for (size_t i = 0; i < episode.subtasks.size(); ++i) {
     const std::string& group = episode.subtasks[i].simultaneity_group;
-    if (!group.empty() && i + 1 < episode.subtasks.size() && episode.subtasks[i + 1].simultaneity_group == group) {
+    if (!group.empty() && i + 1 < episode.subtasks.size() &&
+        episode.subtasks[i + 1].simultaneity_group == group) {
       continue;
     }
     ends.push_back(i + 1);
@@ -468,7 +469,8 @@ TEST(RollInBowlThenLidTest, EachSetHasABowlARollAndALidAndTheLidWaitsForItsRoll)
         EXPECT_EQ(lid.target.object_id, roll.target.object_id);
         EXPECT_THAT(lid.predecessors, ::testing::ElementsAre(roll.id));
         EXPECT_EQ(roll.target.color, roll.pick.color);
-        EXPECT_EQ(lid.text, absl::StrCat("cover the ", roll.pick.color, " bowl with the ", roll.pick.color, " lid"));
+        EXPECT_EQ(lid.text,
+                  absl::StrCat("cover the ", roll.pick.color, " bowl with the ", roll.pick.color, " lid"));
       }
       auto levels = domain::ComputeLevels(episode.subtasks);
       ASSERT_TRUE(levels.ok());

@@ -491,8 +491,9 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     const cv::Point place_cell(std::clamp(static_cast<int>(std::lround(place_px.x)), 0, grid.width - 1),
                                std::clamp(static_cast<int>(std::lround(place_px.y)), 0, grid.height - 1));
     const int support_radius = std::max(1, static_cast<int>(std::lround(0.4 * radius_m / pixel)));
-    const double support =
-        support_override >= 0.0 ? support_override : SupportHeight(scene.heightmap, p.mask, place_cell, support_radius);
+    const double support = support_override >= 0.0
+                               ? support_override
+                               : SupportHeight(scene.heightmap, p.mask, place_cell, support_radius);
     // Tool tip at release: the support surface plus the held object's own height (grounder.h).
     e.place.position_m = Eigen::Vector3d(place_xy.x(), place_xy.y(), g.bounds().z_min_m + support + ObjectHeight(p));
     e.place.yaw_rad = place_yaw;

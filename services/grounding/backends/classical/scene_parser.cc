@@ -416,16 +416,17 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       // A lid (family roll-in-bowl-then-lid): bowl-sized but flat, its whole footprint at its top height,
       // where a bowl shows a ring of wall around a floor 3 cm lower.
       const double flat_fraction =
-          static_cast<double>(std::count_if(heights.begin(), heights.end(),
-                                            [top](float h) { return h >= top - 0.005; })) /
+          static_cast<double>(
+              std::count_if(heights.begin(), heights.end(), [top](float h) { return h >= top - 0.005; })) /
           std::max<size_t>(1, heights.size());
       // Solid too: a bowl seen as its wall ring alone (floor in shadow or another colour) is flat but hollow.
       const double solid_fraction =
           cv::countNonZero(region) / std::max(1.0, static_cast<double>(cv::countNonZero(filled)));
-      // And at a lid's height: 1 cm on the table, above the rim on a bowl (a bowl drawn as a flat disc, as the
-      // synthetic test renderer does, stands at the rim's height).
+      // And at a lid's height: 1 cm on the table, above the rim on a bowl (a bowl drawn as a flat disc, as
+      // the synthetic test renderer does, stands at the rim's height).
       const bool lid_height = top < 0.02 || top > config_.bowl_wall_height_m + 0.005;
-      if (short_side >= config_.bowl_min_size_m && flat_fraction >= 0.8 && solid_fraction >= 0.9 && lid_height) {
+      if (short_side >= config_.bowl_min_size_m && flat_fraction >= 0.8 && solid_fraction >= 0.9 &&
+          lid_height) {
         o.object.category = ObjectCategory::kKitPiece;
         o.object.label = "lid";
         o.mask = filled;
@@ -485,7 +486,8 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.size_z_m = Percentile(heights, 0.5);
         o.object.top_height_m = Percentile(heights, 0.5);
         o.symmetry_period_rad = M_PI / 4;
-      } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.8 && top >= 0.75 * block) {
+      } else if (long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.8 &&
+                 top >= 0.75 * block) {
         o.object.category = ObjectCategory::kBlock;
         o.mask = filled;
         o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);

@@ -29,16 +29,16 @@ std::vector<std::string> Words(absl::string_view instruction) {
 }
 
 bool Has(const std::vector<std::string>& words, std::initializer_list<absl::string_view> any) {
-  return std::any_of(words.begin(), words.end(), [&](const std::string& w) {
-    return std::find(any.begin(), any.end(), w) != any.end();
-  });
+  return std::any_of(words.begin(), words.end(),
+                     [&](const std::string& w) { return std::find(any.begin(), any.end(), w) != any.end(); });
 }
 
 const std::set<std::string>& CommonWords() {
   static const auto* const kWords = new std::set<std::string>{
-      "put", "place", "set", "move", "the", "a", "each", "every", "all", "its", "their", "it", "them", "in",
-      "into", "on", "onto", "to", "with", "of", "and", "then", "that", "same", "color", "colour", "colors",
-      "colours", "matching", "match", "matches", "please", "now", "by", "own", "corresponding"};
+      "put",     "place",    "set",   "move",    "the",    "a",    "each",  "every",  "all",
+      "its",     "their",    "it",    "them",    "in",     "into", "on",    "onto",   "to",
+      "with",    "of",       "and",   "then",    "that",   "same", "color", "colour", "colors",
+      "colours", "matching", "match", "matches", "please", "now",  "by",    "own",    "corresponding"};
   return *kWords;
 }
 
@@ -50,8 +50,8 @@ const std::set<std::string>& CoverWords() {
 
 const std::set<std::string>& CarryWords() {
   static const auto* const kWords = new std::set<std::string>{
-      "tray", "stand", "lift", "carry", "both", "arms", "hands", "handles", "handle", "without", "dropping",
-      "block", "holding", "level", "two", "together", "at", "once"};
+      "tray",    "stand",    "lift",  "carry",   "both",  "arms", "hands",    "handles", "handle",
+      "without", "dropping", "block", "holding", "level", "two",  "together", "at",      "once"};
   return *kWords;
 }
 
@@ -60,8 +60,8 @@ bool IsLid(const SceneObject& o) { return o.category == ObjectCategory::kKitPiec
 bool IsTray(const SceneObject& o) { return o.category == ObjectCategory::kKitPiece && o.label == "tray"; }
 bool IsStand(const SceneObject& o) { return o.category == ObjectCategory::kZone && o.label == "stand"; }
 
-const SceneObject* Find(const domain::SceneDescription& scene, ObjectCategory category, const std::string& color,
-                        bool (*extra)(const SceneObject&)) {
+const SceneObject* Find(const domain::SceneDescription& scene, ObjectCategory category,
+                        const std::string& color, bool (*extra)(const SceneObject&)) {
   for (const SceneObject& o : scene.objects) {
     if (o.category == category && o.color == color && (extra == nullptr || extra(o))) return &o;
   }
@@ -87,8 +87,8 @@ bool TwoArmPhrasing::Matches(absl::string_view instruction) const {
          (Has(words, {"tray"}) && Has(words, {"stand"}));
 }
 
-absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(absl::string_view instruction,
-                                                                   const domain::SceneDescription& scene) const {
+absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(
+    absl::string_view instruction, const domain::SceneDescription& scene) const {
   const std::vector<std::string> words = Words(instruction);
   const bool cover = Has(words, {"roll", "rolls"}) && Has(words, {"lid", "lids"});
   const std::set<std::string>& own = cover ? CoverWords() : CarryWords();
@@ -99,10 +99,9 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(absl::string_
     unknown.push_back(word);
   }
   if (!unknown.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\": words not understood: ",
-                                                   absl::StrJoin(unknown, ", "), " (understood: ",
-                                                   cover ? "rolls into bowls, then lids" : "a tray onto a stand",
-                                                   ")"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "instruction \"", instruction, "\": words not understood: ", absl::StrJoin(unknown, ", "),
+        " (understood: ", cover ? "rolls into bowls, then lids" : "a tray onto a stand", ")"));
   }
   std::vector<domain::Subtask> subtasks;
   auto next_id = [&]() { return absl::StrCat("s", subtasks.size() + 1); };
@@ -116,13 +115,13 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(absl::string_
     for (const SceneObject* roll : rolls) {
       const SceneObject* bowl = Find(scene, ObjectCategory::kBowl, roll->color, nullptr);
       if (bowl == nullptr) {
-        return absl::InvalidArgumentError(absl::StrCat("the scene has no ", roll->color, " bowl for the ",
-                                                       roll->color, " roll"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("the scene has no ", roll->color, " bowl for the ", roll->color, " roll"));
       }
       const SceneObject* lid = Find(scene, ObjectCategory::kKitPiece, roll->color, IsLid);
       if (lid == nullptr) {
-        return absl::InvalidArgumentError(absl::StrCat("the scene has no ", roll->color, " lid for the ",
-                                                       roll->color, " bowl"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("the scene has no ", roll->color, " lid for the ", roll->color, " bowl"));
       }
       std::string roll_subtask;
       if (Distance(*roll, *bowl) > kRollInBowlM || roll->top_height_m > bowl->top_height_m) {
@@ -130,7 +129,8 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(absl::string_
         subtask.id = next_id();
         subtask.pick = Ref(*roll, "roll");
         subtask.target = Ref(*bowl, "bowl");
-        subtask.text = absl::StrCat("put the ", subtask.pick.description, " in the ", subtask.target.description);
+        subtask.text =
+            absl::StrCat("put the ", subtask.pick.description, " in the ", subtask.target.description);
         roll_subtask = subtask.id;
         subtasks.push_back(std::move(subtask));
       }
@@ -144,11 +144,13 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(absl::string_
       subtask.id = next_id();
       subtask.pick = Ref(*lid, "lid");
       subtask.target = Ref(*bowl, "bowl");
-      subtask.text = absl::StrCat("cover the ", subtask.target.description, " with the ", subtask.pick.description);
+      subtask.text =
+          absl::StrCat("cover the ", subtask.target.description, " with the ", subtask.pick.description);
       if (!roll_subtask.empty()) subtask.predecessors.push_back(roll_subtask);
       subtasks.push_back(std::move(subtask));
     }
-    if (subtasks.empty()) return absl::InvalidArgumentError("every roll is in its bowl and every lid on already");
+    if (subtasks.empty())
+      return absl::InvalidArgumentError("every roll is in its bowl and every lid on already");
     return subtasks;
   }
   const SceneObject* tray = nullptr;

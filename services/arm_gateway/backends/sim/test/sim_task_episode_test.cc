@@ -14,11 +14,11 @@
 #include <string>
 #include <vector>
 
-#include "gmock/gmock.h"
-#include "gtest/gtest.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "gmock/gmock.h"
+#include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/object_factory.h"
@@ -93,7 +93,8 @@ class Oracle {
       if (!action.ok()) return absl::StrCat(group, ": no oracle action: ", action.status().message(), "\n");
       actions.push_back(*action);
     }
-    if (actions.size() != 2 || config_.arms.size() != 2) return absl::StrCat(group, ": FAILED not two members\n");
+    if (actions.size() != 2 || config_.arms.size() != 2)
+      return absl::StrCat(group, ": FAILED not two members\n");
     std::sort(actions.begin(), actions.end(), [](const tasks::OracleAction& a, const tasks::OracleAction& b) {
       return a.pick_position_m.y() > b.pick_position_m.y();
     });
@@ -107,8 +108,8 @@ class Oracle {
       if (!state.ok()) return absl::StrCat(group, ": ", state.status().message(), "\n");
       const tasks::TaskObject* object = tasks::FindObject(episode_, actions[k].object_id);
       legs.push_back({arms[k]->name, state->positions_rad, actions[k].pick_position_m,
-                      actions[k].place_position_m + kReleaseLift, actions[k].pick_yaw_rad, actions[k].place_yaw_rad,
-                      object != nullptr && object->suction_pivots});
+                      actions[k].place_position_m + kReleaseLift, actions[k].pick_yaw_rad,
+                      actions[k].place_yaw_rad, object != nullptr && object->suction_pivots});
     }
     auto plan = testing::MakeDualCarry(config_, legs);
     if (!plan.ok()) return absl::StrCat(group, ": FAILED no dual plan: ", plan.status().message(), "\n");
@@ -237,15 +238,17 @@ class Oracle {
   }
 
   // Runs the round in which `arms` move `action`'s object and describes what went wrong.
-  std::string Check(const std::string& label, const tasks::OracleAction& action, const std::vector<std::string>& arms,
-                    const RoundCommand& command, bool check_place = true) {
+  std::string Check(const std::string& label, const tasks::OracleAction& action,
+                    const std::vector<std::string>& arms, const RoundCommand& command,
+                    bool check_place = true) {
     const std::string arm = absl::StrJoin(arms, "+");
     const std::vector<ObjectState> before = world_.ObjectStates();
     std::set<std::string> gripped;
     std::string wrong_grip;
     auto result = world_.ExecuteRound(command, [&](const RoundProgress& p) {
       for (const ArmState& state : p.arms) {
-        if (std::find(arms.begin(), arms.end(), state.name) == arms.end() || state.held_object_id.empty()) continue;
+        if (std::find(arms.begin(), arms.end(), state.name) == arms.end() || state.held_object_id.empty())
+          continue;
         if (state.held_object_id == action.object_id) {
           gripped.insert(state.name);
         } else {
@@ -382,7 +385,8 @@ TEST(TwoArmFamilyPhysicsTest, OneArmAloneTipsTheTrayAndSpillsItsBlock) {
   ASSERT_TRUE(config.ok()) << config.status();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  auto episode = ResetWorldToTask(**world, "carry-tray-to-stand", 2, tasks::Split::kTrain, tasks::Workspace{});
+  auto episode =
+      ResetWorldToTask(**world, "carry-tray-to-stand", 2, tasks::Split::kTrain, tasks::Workspace{});
   ASSERT_TRUE(episode.ok()) << episode.status();
   auto action = tasks::OracleActionFor(*episode, "s1", ObjectPoseMapOf((*world)->ObjectStates()));
   ASSERT_TRUE(action.ok()) << action.status();
@@ -401,13 +405,16 @@ TEST(TwoArmFamilyPhysicsTest, OneArmAloneTipsTheTrayAndSpillsItsBlock) {
   lift.trajectories.push_back({plan->trajectory.arm, {}});
   for (const JointWaypoint& waypoint : plan->trajectory.waypoints) {
     lift.trajectories[0].waypoints.push_back(waypoint);
-    if (waypoint.time_s > plan->suction[0].time_s + 1.0 && waypoint.positions_rad == plan->trajectory.waypoints[1].positions_rad) break;
+    if (waypoint.time_s > plan->suction[0].time_s + 1.0 &&
+        waypoint.positions_rad == plan->trajectory.waypoints[1].positions_rad)
+      break;
   }
   lift.suction_events = {plan->suction[0]};
   ASSERT_TRUE((*world)->ExecuteRound(lift).ok());
   auto tray = (*world)->GetObjectState("tray");
   ASSERT_TRUE(tray.ok());
-  const double tilt = std::acos(std::clamp((tray->pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+  const double tilt =
+      std::acos(std::clamp((tray->pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
   std::printf("tray tilt with one handle lifted: %.1f deg\n", tilt * 180 / M_PI);
   EXPECT_GT(tilt, 8.5 * M_PI / 180.0);
   (*world)->Reset(*SimObjectsFromEpisode(*episode), 2).IgnoreError();
@@ -434,7 +441,8 @@ TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
   ASSERT_TRUE(config.ok()) << config.status();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  auto episode = ResetWorldToTask(**world, "roll-in-bowl-then-lid", 1, tasks::Split::kTrain, tasks::Workspace{});
+  auto episode =
+      ResetWorldToTask(**world, "roll-in-bowl-then-lid", 1, tasks::Split::kTrain, tasks::Workspace{});
   ASSERT_TRUE(episode.ok()) << episode.status();
   const int sets = static_cast<int>(episode->subtasks.size()) / 2;
   const std::string roll_subtask = episode->subtasks[0].id;
@@ -473,25 +481,25 @@ TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
   EXPECT_GT(roll->pose.position_m.z(), 0.035) << "the roll should lie on the lid, above the bowl's rim";
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Families, OracleReplayTest,
-    ::testing::Values(ReplayCase{"stack-blocks-in-zone", tasks::Split::kTrain},
-                      ReplayCase{"stack-blocks-in-zone", tasks::Split::kEval},
-                      ReplayCase{"blocks-in-bowls", tasks::Split::kTrain},
-                      ReplayCase{"blocks-in-bowls", tasks::Split::kEval},
-                      ReplayCase{"symmetric-letters", tasks::Split::kTrain},
-                      ReplayCase{"symmetric-letters", tasks::Split::kEval},
-                      ReplayCase{"assemble-kit", tasks::Split::kTrain},
-                      ReplayCase{"assemble-kit", tasks::Split::kEval},
-                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kTrain},
-                      ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval},
-                      ReplayCase{"carry-tray-to-stand", tasks::Split::kTrain},
-                      ReplayCase{"carry-tray-to-stand", tasks::Split::kEval}),
-    [](const ::testing::TestParamInfo<ReplayCase>& info) {
-      std::string name = absl::StrCat(info.param.family, "_", tasks::SplitName(info.param.split));
-      for (char& c : name) c = c == '-' ? '_' : c;
-      return name;
-    });
+INSTANTIATE_TEST_SUITE_P(Families, OracleReplayTest,
+                         ::testing::Values(ReplayCase{"stack-blocks-in-zone", tasks::Split::kTrain},
+                                           ReplayCase{"stack-blocks-in-zone", tasks::Split::kEval},
+                                           ReplayCase{"blocks-in-bowls", tasks::Split::kTrain},
+                                           ReplayCase{"blocks-in-bowls", tasks::Split::kEval},
+                                           ReplayCase{"symmetric-letters", tasks::Split::kTrain},
+                                           ReplayCase{"symmetric-letters", tasks::Split::kEval},
+                                           ReplayCase{"assemble-kit", tasks::Split::kTrain},
+                                           ReplayCase{"assemble-kit", tasks::Split::kEval},
+                                           ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kTrain},
+                                           ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval},
+                                           ReplayCase{"carry-tray-to-stand", tasks::Split::kTrain},
+                                           ReplayCase{"carry-tray-to-stand", tasks::Split::kEval}),
+                         [](const ::testing::TestParamInfo<ReplayCase>& info) {
+                           std::string name =
+                               absl::StrCat(info.param.family, "_", tasks::SplitName(info.param.split));
+                           for (char& c : name) c = c == '-' ? '_' : c;
+                           return name;
+                         });
 
 }  // namespace
 }  // namespace exs2d::arm_gateway::sim

@@ -345,9 +345,9 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
   const Eigen::Vector3d pick_span = legs[1].pick_tip - legs[0].pick_tip;
   const Eigen::Vector3d place_span = legs[1].place_tip - legs[0].place_tip;
   if (std::abs(pick_span.norm() - place_span.norm()) > 1e-3) {
-    return absl::InvalidArgumentError(absl::StrFormat(
-        "legs: the grip points are %.4f m apart at the pick but %.4f m at the place", pick_span.norm(),
-        place_span.norm()));
+    return absl::InvalidArgumentError(
+        absl::StrFormat("legs: the grip points are %.4f m apart at the pick but %.4f m at the place",
+                        pick_span.norm(), place_span.norm()));
   }
   struct Leg {
     const SimArmSpec* spec = nullptr;
@@ -360,16 +360,19 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
   const Eigen::Vector3d lift(0.0, 0.0, lift_m);
   const Eigen::Vector3d mid_pick = 0.5 * (legs[0].pick_tip + legs[1].pick_tip) + lift;
   const Eigen::Vector3d mid_place = 0.5 * (legs[0].place_tip + legs[1].place_tip) + lift;
-  const double turn = std::remainder(std::atan2(place_span.y(), place_span.x()) - std::atan2(pick_span.y(), pick_span.x()),
-                                     2.0 * M_PI);
+  const double turn = std::remainder(
+      std::atan2(place_span.y(), place_span.x()) - std::atan2(pick_span.y(), pick_span.x()), 2.0 * M_PI);
   const int carry_steps = std::max(
-      2, static_cast<int>(std::ceil(std::max((mid_place - mid_pick).norm(), 0.5 * pick_span.norm() * std::abs(turn)) / 0.01)));
+      2, static_cast<int>(std::ceil(
+             std::max((mid_place - mid_pick).norm(), 0.5 * pick_span.norm() * std::abs(turn)) / 0.01)));
   for (int k = 0; k < 2; ++k) {
     Leg& leg = plan_legs[k];
     ASSIGN_OR_RETURN(leg.spec, FindArm(config, legs[k].arm));
     ASSIGN_OR_RETURN(leg.kinematics, KinematicsFor(*leg.spec));
     const Eigen::Vector3d base = leg.spec->base_pose.position_m;
-    auto bearing = [&](const Eigen::Vector3d& tip) { return std::atan2(tip.y() - base.y(), tip.x() - base.x()); };
+    auto bearing = [&](const Eigen::Vector3d& tip) {
+      return std::atan2(tip.y() - base.y(), tip.x() - base.x());
+    };
     const Eigen::Vector3d arm_offset = (k == 0 ? -0.5 : 0.5) * pick_span;
     auto tip_at = [&](double s_i) {
       return Eigen::Vector3d(mid_pick + s_i * (mid_place - mid_pick) +
@@ -381,14 +384,16 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
     for (double offset : yaw_offsets) {
       auto yaw_at = [&](double s_i, const Eigen::Vector3d& tip) {
         if (legs[k].free_yaw) return bearing(tip) + offset;
-        return legs[k].pick_yaw_rad + s_i * std::remainder(legs[k].place_yaw_rad - legs[k].pick_yaw_rad, 2.0 * M_PI);
+        return legs[k].pick_yaw_rad +
+               s_i * std::remainder(legs[k].place_yaw_rad - legs[k].pick_yaw_rad, 2.0 * M_PI);
       };
       auto attempt = [&](const std::vector<double>& seed) -> absl::Status {
         leg.carry.clear();
         ASSIGN_OR_RETURN(leg.pick_column, SolveColumn(*leg.spec, *leg.kinematics, legs[k].pick_tip,
                                                       yaw_at(0.0, legs[k].pick_tip), lift_m, lift_m, seed));
         if (static_cast<int>(leg.pick_column.size()) != column_steps + 1) {
-          return absl::NotFoundError(absl::StrCat(legs[k].arm, ": the pick column does not reach the lift height"));
+          return absl::NotFoundError(
+              absl::StrCat(legs[k].arm, ": the pick column does not reach the lift height"));
         }
         std::vector<double> previous = leg.pick_column.back();
         for (int i = 1; i <= carry_steps; ++i) {
@@ -397,17 +402,19 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
           ASSIGN_OR_RETURN(std::vector<double> q,
                            SolveTopDown(*leg.spec, *leg.kinematics, tip, yaw_at(s_i, tip), previous));
           if (MaxJointStep(q, previous) > kMaxColumnJointStepRad) {
-            return absl::NotFoundError(absl::StrFormat("%s: the carry changes IK branch at (%.3f, %.3f, %.3f) m, step %d "
-                                                       "of %d, yaw offset %.2f: [%s] -> [%s]",
-                                                       legs[k].arm, tip.x(), tip.y(), tip.z(), i, carry_steps, offset,
-                                                       absl::StrJoin(previous, ", "), absl::StrJoin(q, ", ")));
+            return absl::NotFoundError(
+                absl::StrFormat("%s: the carry changes IK branch at (%.3f, %.3f, %.3f) m, step %d "
+                                "of %d, yaw offset %.2f: [%s] -> [%s]",
+                                legs[k].arm, tip.x(), tip.y(), tip.z(), i, carry_steps, offset,
+                                absl::StrJoin(previous, ", "), absl::StrJoin(q, ", ")));
           }
           leg.carry.push_back(q);
           previous = std::move(q);
         }
         // The place column, bottom-up from the carry's end branch.
-        ASSIGN_OR_RETURN(leg.place_column, FindColumn(*leg.spec, *leg.kinematics, legs[k].place_tip,
-                                                      yaw_at(1.0, legs[k].place_tip), lift_m, lift_m, leg.carry.back()));
+        ASSIGN_OR_RETURN(leg.place_column,
+                         FindColumn(*leg.spec, *leg.kinematics, legs[k].place_tip,
+                                    yaw_at(1.0, legs[k].place_tip), lift_m, lift_m, leg.carry.back()));
         if (static_cast<int>(leg.place_column.size()) != column_steps + 1 ||
             MaxJointStep(leg.place_column.back(), leg.carry.back()) > kMaxColumnJointStepRad) {
           return absl::NotFoundError(absl::StrCat(legs[k].arm, ": no place column on the carry's IK branch"));
@@ -416,10 +423,11 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
       };
       // Every seed of the pick column: the branch it starts on must last through the carry and the place.
       const Eigen::Vector3d in_base = BaseInWorld(*leg.spec).inverse() * legs[k].pick_tip;
-      const Eigen::Vector3d ready_tip = leg.kinematics->model->ToolPose(ToVector(ReadyJoints())).translation();
-      const double toward = std::remainder(std::atan2(in_base.y(), in_base.x()) -
-                                               std::atan2(ready_tip.y(), ready_tip.x()) + ReadyJoints()[0],
-                                           2.0 * M_PI);
+      const Eigen::Vector3d ready_tip =
+          leg.kinematics->model->ToolPose(ToVector(ReadyJoints())).translation();
+      const double toward = std::remainder(
+          std::atan2(in_base.y(), in_base.x()) - std::atan2(ready_tip.y(), ready_tip.x()) + ReadyJoints()[0],
+          2.0 * M_PI);
       for (const std::vector<double>& seed : ColumnSeeds({}, toward)) {
         last = attempt(seed);
         if (last.ok()) break;
@@ -463,7 +471,8 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
   add(plan_legs[0].pick_column[0], plan_legs[1].pick_column[0], 0.3);  // dwell: both cups rest on their grips
   plan.grasp_time_s = t - 0.2;
   column_walk(true, 0, column_steps, segment_s);
-  for (int i = 0; i < carry_steps; ++i) add(plan_legs[0].carry[i], plan_legs[1].carry[i], 2.0 * segment_s / carry_steps);
+  for (int i = 0; i < carry_steps; ++i)
+    add(plan_legs[0].carry[i], plan_legs[1].carry[i], 2.0 * segment_s / carry_steps);
   column_walk(false, column_steps, 0, segment_s);
   add(plan_legs[0].place_column[0], plan_legs[1].place_column[0], 0.3);
   plan.release_time_s = t - 0.2;

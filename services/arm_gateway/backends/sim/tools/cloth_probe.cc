@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   const double timestep = argc > 3 ? std::atof(argv[3]) : 0.002;
   const double damping = argc > 4 ? std::atof(argv[4]) : 0.001;
   if (n < 3 || n > 25 || !(spacing > 0.0) || !(timestep > 0.0) || !(damping >= 0.0)) {
-    std::fprintf(stderr, "usage: %s [count 3..25] [spacing_m > 0] [timestep_s > 0] [joint_damping >= 0]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s [count 3..25] [spacing_m > 0] [timestep_s > 0] [joint_damping >= 0]\n",
+                 argv[0]);
     return 2;
   }
   const int c = n / 2;
@@ -63,8 +64,8 @@ int main(int argc, char** argv) {
   const std::string last = std::to_string(n - 1);
   const int near_a = body("B0_0"), near_b = body("B0_" + last), far_a = body("B" + last + "_0"),
             far_b = body("B" + last + "_" + last);
-  std::printf("cloth %dx%d, %.3f m spacing: %d bodies, %d dofs, %d tendons, %d equalities\n", n, n, spacing, m->nbody,
-              m->nv, m->ntendon, m->neq);
+  std::printf("cloth %dx%d, %.3f m spacing: %d bodies, %d dofs, %d tendons, %d equalities\n", n, n, spacing,
+              m->nbody, m->nv, m->ntendon, m->neq);
   auto speed = [&]() {
     double v = 0.0;
     for (int b = 1; b < m->nbody; ++b) {
@@ -81,9 +82,10 @@ int main(int argc, char** argv) {
   };
   const auto wall_start = std::chrono::steady_clock::now();
   while (d->time < 2.0) mj_step(m, d);
-  std::printf("settled 2 s on the table: fastest body %.4f m/s, corners at z %.4f %.4f %.4f %.4f m, %d contacts\n",
-              speed(), d->xpos[3 * near_a + 2], d->xpos[3 * near_b + 2], d->xpos[3 * far_a + 2],
-              d->xpos[3 * far_b + 2], d->ncon);
+  std::printf(
+      "settled 2 s on the table: fastest body %.4f m/s, corners at z %.4f %.4f %.4f %.4f m, %d contacts\n",
+      speed(), d->xpos[3 * near_a + 2], d->xpos[3 * near_b + 2], d->xpos[3 * far_a + 2],
+      d->xpos[3 * far_b + 2], d->ncon);
   // Grip both near corners, carry them over 3 s along an 8 cm arc onto the far corners (1.5 cm above).
   const int cup_a = m->body_mocapid[body("cupL")], cup_b = m->body_mocapid[body("cupR")];
   double a[3], b[3], fa[3], fb[3];
@@ -129,10 +131,12 @@ int main(int argc, char** argv) {
     if (v < 0.005 && rest_since < 0.0) rest_since = d->time - release;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  std::printf("folded: near-to-far corner distances %.4f and %.4f m; fastest body %.4f m/s 4 s after the release; "
-              "every body under 5 mm/s from %.2f s after the release on\n",
-              distance(near_a, far_a), distance(near_b, far_b), speed(), rest_since);
-  std::printf("%.1f simulated s in %.2f wall s: %.1f simulated s per wall s\n", d->time, wall, d->time / wall);
+  std::printf(
+      "folded: near-to-far corner distances %.4f and %.4f m; fastest body %.4f m/s 4 s after the release; "
+      "every body under 5 mm/s from %.2f s after the release on\n",
+      distance(near_a, far_a), distance(near_b, far_b), speed(), rest_since);
+  std::printf("%.1f simulated s in %.2f wall s: %.1f simulated s per wall s\n", d->time, wall,
+              d->time / wall);
   mj_deleteData(d);
   mj_deleteModel(m);
   return 0;

@@ -52,8 +52,8 @@ TEST_P(TwoArmPhrasingTest, EveryGeneratorPhrasingGivesTheGroundTruthDag) {
       auto episode = (*family)->Generate(options);
       ASSERT_TRUE(episode.ok()) << episode.status();
       templates.insert(episode->instruction_template);
-      auto plan = backend->GenerateSubtasks(EncodedImage{}, sim::tasks::DescribeScene(*episode), episode->instruction,
-                                            absl::InfiniteFuture());
+      auto plan = backend->GenerateSubtasks(EncodedImage{}, sim::tasks::DescribeScene(*episode),
+                                            episode->instruction, absl::InfiniteFuture());
       ASSERT_TRUE(plan.ok()) << episode->instruction << ": " << plan.status();
       EXPECT_EQ(Shape(plan->subtasks), Shape(episode->subtasks)) << episode->instruction;
     }
@@ -81,12 +81,12 @@ TEST(TwoArmPhrasingTest, TheIssuesPhrasingParsesAndAWordNotUnderstoodIsRefusedBy
   const sim::tasks::Episode episode = Episode("roll-in-bowl-then-lid", 3);
   const domain::SceneDescription scene = sim::tasks::DescribeScene(episode);
   auto backend = Backend();
-  auto plan = backend->GenerateSubtasks(EncodedImage{}, scene, "put each roll in its bowl and cover it with its lid",
-                                        absl::InfiniteFuture());
+  auto plan = backend->GenerateSubtasks(
+      EncodedImage{}, scene, "put each roll in its bowl and cover it with its lid", absl::InfiniteFuture());
   ASSERT_TRUE(plan.ok()) << plan.status();
   EXPECT_EQ(Shape(plan->subtasks), Shape(episode.subtasks));
-  auto refused = backend->GenerateSubtasks(EncodedImage{}, scene, "put each roll in its bowl and juggle the lids",
-                                           absl::InfiniteFuture());
+  auto refused = backend->GenerateSubtasks(
+      EncodedImage{}, scene, "put each roll in its bowl and juggle the lids", absl::InfiniteFuture());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(refused.status().message(), HasSubstr("juggle"));
 }
