@@ -104,11 +104,11 @@ struct TaskObject {
 // shows in the final state: a set earns weight/N with the roll in and the lid on, weight/(2N) with the roll
 // in and no lid, and 0 with the lid on an empty bowl (covered first) or the roll out.
 // kCarry (h): the carried object object_ids[0] (a tray) must rest on target_ids[0] (a stand) with the
-// payloads carried_ids still in its middle. Each end point end_points_m[i] (tray frame, xy at the tray's bottom)
-// earns half when it lies within pos_tolerance_m (xy) of a distinct stand point end_points_m[j] (stand frame,
-// on its top at rim_height_m) and within z_tolerance_m of that height. The ends' sum is halved unless every
-// payload lies in the tray's middle: xy within zone_half_x_m, zone_half_y_m of its centre (tray frame) and
-// its bottom within z_tolerance_m of the plate top (level_height_m above the tray's bottom).
+// payloads carried_ids still in its middle. Each end point end_points_m[i] (tray frame, xy at the tray's
+// bottom) earns half when it lies within pos_tolerance_m (xy) of a distinct stand point end_points_m[j]
+// (stand frame, on its top at rim_height_m) and within z_tolerance_m of that height. The ends' sum is halved
+// unless every payload lies in the tray's middle: xy within zone_half_x_m, zone_half_y_m of its centre (tray
+// frame) and its bottom within z_tolerance_m of the plate top (level_height_m above the tray's bottom).
 enum class GoalMetric { kStack = 0, kPose, kZone, kCover, kCarry };
 
 absl::string_view GoalMetricName(GoalMetric metric);
