@@ -4,6 +4,7 @@ exs2d_cc_library(AREA sim NAME tasks
   SRCS
     assemble_kit.cc
     blocks_in_bowls.cc
+    carry_tray_to_stand.cc
     episode.cc
     episode_evaluator.cc
     family_helpers.cc
@@ -13,6 +14,7 @@ exs2d_cc_library(AREA sim NAME tasks
     object_factory.cc
     oracle.cc
     palette.cc
+    roll_in_bowl_then_lid.cc
     scene_text.cc
     seeded_random.cc
     stack_blocks_in_zone.cc
@@ -23,6 +25,7 @@ exs2d_cc_library(AREA sim NAME tasks
   HDRS
     assemble_kit.h
     blocks_in_bowls.h
+    carry_tray_to_stand.h
     episode.h
     episode_evaluator.h
     family_helpers.h
@@ -32,6 +35,7 @@ exs2d_cc_library(AREA sim NAME tasks
     object_factory.h
     oracle.h
     palette.h
+    roll_in_bowl_then_lid.h
     scene_text.h
     seeded_random.h
     stack_blocks_in_zone.h

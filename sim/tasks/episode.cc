@@ -54,6 +54,10 @@ absl::string_view GoalMetricName(GoalMetric metric) {
       return "pose";
     case GoalMetric::kZone:
       return "zone";
+    case GoalMetric::kCover:
+      return "cover";
+    case GoalMetric::kCarry:
+      return "carry";
   }
   return "pose";
 }
