@@ -19,6 +19,7 @@ exs2d_cc_binary(NAME train_grounding
 
 exs2d_cc_test(AREA grounding NAME learned
   SRCS test/network_input_test.cc test/subtask_vocabulary_test.cc test/model_file_test.cc
+    test/grounding_network_test.cc
   DEPS exs2d::grounding::learned exs2d::grounding::synthetic_scene)
 exs2d_cc_test(AREA grounding NAME learned_training
   SRCS test/training_test.cc

@@ -57,7 +57,7 @@ torch::Tensor FcnStreamImpl::forward(const torch::Tensor& x, const torch::Tensor
   return head_->forward(d1);
 }
 
-RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim) {
+RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim, int rotations, bool guidance) {
   auto encoder = [&]() {
     return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(kCropChannels, channels, 3).padding(1).stride(2)),
                           nn::ReLU(),
@@ -70,17 +70,39 @@ RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim) {
   object_encoder_ = register_module("object_encoder", encoder());
   target_encoder_ = register_module("target_encoder", encoder());
   film_ = register_module("film", nn::Linear(embedding_dim, 4 * channels));
+  if (guidance) {
+    turn_prior_ = register_module("turn_prior", nn::Linear(embedding_dim, rotations));
+    // Starts strong enough for the overlap to matter (IoU differences between turns are ~0.1-0.5).
+    mask_weight_ = register_parameter("mask_weight", torch::full({1}, 10.0));
+  }
+}
+
+torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops, int rotations) {
+  const int64_t batch = target_crops.size(0);
+  torch::Tensor object = object_crops.select(1, kCropChannels - 1).reshape({batch, rotations, -1});
+  torch::Tensor target = target_crops.select(1, kCropChannels - 1).reshape({batch, 1, -1});
+  torch::Tensor intersection = (object * target).sum(2);
+  torch::Tensor union_area = (object + target - object * target).sum(2).clamp_min(1.0);
+  return intersection / union_area;
 }
 
 torch::Tensor RotationStreamImpl::forward(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
-                                          const torch::Tensor& embedding, int rotations) {
+                                          const torch::Tensor& embedding, int rotations,
+                                          const torch::Tensor& mask_guidance) {
   const int64_t batch = target_crops.size(0);
   torch::Tensor target = Film(target_encoder_->forward(target_crops), film_, embedding);  // [B, F, c, c]
   torch::Tensor object = object_encoder_->forward(object_crops);                          // [B·R, F, c, c]
   object = object.view({batch, rotations, -1});
   target = target.view({batch, 1, -1});
   const double scale = 1.0 / std::sqrt(static_cast<double>(target.size(2)));
-  return (object * target).sum(2) * scale;  // [B, R]
+  torch::Tensor logits = (object * target).sum(2) * scale;  // [B, R]
+  if (turn_prior_.is_empty()) return logits;
+  logits = logits + turn_prior_->forward(embedding);
+  if (mask_guidance.defined()) {
+    torch::Tensor overlap = CropMaskOverlap(object_crops, target_crops, rotations);
+    logits = logits + mask_weight_ * mask_guidance.to(torch::kFloat).view({batch, 1}) * overlap;
+  }
+  return logits;
 }
 
 GroundingNetworkImpl::GroundingNetworkImpl(const NetworkShape& shape) : shape_(shape) {
@@ -88,7 +110,8 @@ GroundingNetworkImpl::GroundingNetworkImpl(const NetworkShape& shape) : shape_(s
       "embedding", nn::Embedding(nn::EmbeddingOptions(shape.vocabulary_size, shape.embedding_dim).padding_idx(0)));
   pick = register_module("pick", FcnStream(kPickInputChannels, shape.channels, shape.embedding_dim));
   place = register_module("place", FcnStream(kPlaceInputChannels, shape.channels, shape.embedding_dim));
-  rotation = register_module("rotation", RotationStream(shape.rotation_channels, shape.embedding_dim));
+  rotation = register_module("rotation", RotationStream(shape.rotation_channels, shape.embedding_dim, shape.rotations,
+                                                         shape.rotation_guidance));
 }
 
 torch::Tensor GroundingNetworkImpl::Embed(const torch::Tensor& tokens) {

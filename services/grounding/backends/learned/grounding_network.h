@@ -18,6 +18,17 @@
 // turned by one linear layer per FiLM site into per-channel scale and shift (Perez et al.), at full and at
 // bottleneck resolution of each FCN and on the rotation features.
 //
+// Rotation guidance (NetworkShape::rotation_guidance; model files from before it load without it): two
+// terms are added to the correlation's rotation logits.
+//   - a turn prior, one linear layer from the subtask embedding to R logits. The correlation compares the
+//     turned object with the target, so it cannot say "keep the yaw" when the target does not fix one (a
+//     block into a round bowl, a letter into a zone: every turn looks alike, and the demonstrator kept the
+//     yaw); the prior learns that from the subtask.
+//   - the SA-Map mask overlap: IoU(object mask turned by 2πk/R, target mask), both cut from the crops'
+//     mask channels, times a learned weight, for the samples whose masks are the detection's (mask mode
+//     ADAPTIVE; the weight is 0 for FIXED squares and NONE). A kit piece and its hole overlap best at the
+//     right turn whatever the shape, so the turn generalises to shapes the demonstrations never showed.
+//
 // Thread-safety: a module is not safe for concurrent forward passes that train; inference under
 // torch::NoGradGuard on a module in eval() mode is safe from many threads (no state is written).
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_GROUNDING_NETWORK_H_
@@ -38,6 +49,7 @@ struct NetworkShape {
   int rotations = 36;       // R.
   int crop_px = 48;         // C: rotation crop side at full resolution (multiple of 16).
   int rotation_channels = 16;
+  bool rotation_guidance = false;  // Turn prior + mask overlap in the rotation stream (see above).
 };
 
 inline constexpr int kPickInputChannels = 5;
@@ -63,16 +75,23 @@ TORCH_MODULE(FcnStream);
 // correlation (dot product of the spatial feature maps) as the logit of each rotation.
 class RotationStreamImpl : public torch::nn::Module {
  public:
-  RotationStreamImpl(int channels, int embedding_dim);
-  // object_crops [B·R, 5, C, C] (already turned), target_crops [B, 5, C, C], embedding [B, E].
-  // Returns [B, R].
+  RotationStreamImpl(int channels, int embedding_dim, int rotations, bool guidance);
+  // object_crops [B·R, 5, C, C] (already turned), target_crops [B, 5, C, C], embedding [B, E];
+  // mask_guidance [B] float, 1 where the crops' mask channels are the detection's masks, else 0 (ignored
+  // without rotation guidance; an undefined tensor means 0). Returns [B, R].
   torch::Tensor forward(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
-                        const torch::Tensor& embedding, int rotations);
+                        const torch::Tensor& embedding, int rotations,
+                        const torch::Tensor& mask_guidance = torch::Tensor());
 
  private:
   torch::nn::Sequential object_encoder_{nullptr}, target_encoder_{nullptr};
   torch::nn::Linear film_{nullptr};
+  torch::nn::Linear turn_prior_{nullptr};  // With guidance only.
+  torch::Tensor mask_weight_;              // [1], with guidance only.
 };
+
+// IoU of each turned object crop's mask channel with the target crop's: [B, R] in 0..1.
+torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops, int rotations);
 TORCH_MODULE(RotationStream);
 
 class GroundingNetworkImpl : public torch::nn::Module {

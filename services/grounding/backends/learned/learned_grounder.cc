@@ -68,17 +68,73 @@ double ObjectHeight(const ParsedObject& o) { return o.object.size_z_m > 0.0 ? o.
 
 cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x)), static_cast<int>(std::floor(px.y))}; }
 
+// The place refinement at full resolution (the FCN decides on 6.25 mm cells, the kit's tolerance is 1 cm):
+// the shift of the place pixel, within ±kMaxShiftPx on each axis, at which the object's detection mask,
+// turned as decided and carried with the pick pixel, overlaps the target's mask best. Ties keep the
+// smaller shift and a gain under kMinGain keeps the network's place, so an object well inside a large
+// target (a block in a bowl, a letter in a zone) stays where the network put it.
+// object_mask [C, C] (ObjectCrops' mask channel, turned), target_mask [H, W] (the stack's channel 5).
+cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask, cv::Point2d place_px,
+                         int crop_px) {
+  constexpr int kMaxShiftPx = 4;
+  constexpr double kMinGain = 0.02;
+  const torch::Tensor object = object_mask.contiguous();
+  const torch::Tensor target = target_mask.contiguous();
+  const float* o = object.data_ptr<float>();
+  const float* t = target.data_ptr<float>();
+  const int height = static_cast<int>(target.size(0)), width = static_cast<int>(target.size(1));
+  // Crop pixel (i, j) around a centre at continuous pixel c shows grid pixel floor(c + 1 + i - C / 2)
+  // (network_input.cc's sampling grid at a pixel centre).
+  const int row0 = static_cast<int>(std::floor(place_px.y + 1.0 - crop_px / 2.0));
+  const int col0 = static_cast<int>(std::floor(place_px.x + 1.0 - crop_px / 2.0));
+  double object_area = 0.0;
+  for (int i = 0; i < crop_px * crop_px; ++i) object_area += o[i];
+  if (object_area < 1.0) return {0.0, 0.0};
+  auto iou = [&](int dr, int dc) {
+    double intersection = 0.0, target_area = 0.0;
+    for (int i = 0; i < crop_px; ++i) {
+      const int r = row0 + dr + i;
+      if (r < 0 || r >= height) continue;
+      for (int j = 0; j < crop_px; ++j) {
+        const int c = col0 + dc + j;
+        if (c < 0 || c >= width) continue;
+        const double tv = t[r * width + c];
+        target_area += tv;
+        intersection += tv * o[i * crop_px + j];
+      }
+    }
+    const double union_area = object_area + target_area - intersection;
+    return union_area > 0.0 ? intersection / union_area : 0.0;
+  };
+  const double unshifted = iou(0, 0);
+  double best = unshifted;
+  int best_dr = 0, best_dc = 0;
+  for (int radius = 1; radius <= kMaxShiftPx; ++radius) {
+    for (int dr = -radius; dr <= radius; ++dr) {
+      for (int dc = -radius; dc <= radius; ++dc) {
+        if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
+        const double v = iou(dr, dc);
+        if (v > best + 1e-6) best = v, best_dr = dr, best_dc = dc;
+      }
+    }
+  }
+  if (best < unshifted + kMinGain) return {0.0, 0.0};
+  return {static_cast<double>(best_dc), static_cast<double>(best_dr)};
+}
+
 }  // namespace
 
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
-                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks) {
+                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks,
+                                                  bool detection_masks) {
   ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
-  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks);
+  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks, detection_masks);
 }
 
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
-                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks) {
+                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks,
+                                              bool detection_masks) {
   torch::NoGradGuard no_grad;
   const NetworkShape& shape = network->shape();
   torch::Tensor full = stack.unsqueeze(0);
@@ -102,12 +158,18 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
   decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
   torch::Tensor pick_full = torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
   torch::Tensor place_full = torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
+  torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
   torch::Tensor rotation_logits = network->rotation->forward(
-      ObjectCrops(full, pick_full, shape.crop_px, shape.rotations), TargetCrops(full, place_full, shape.crop_px),
-      embedding, shape.rotations)[0];
+      object_crops, TargetCrops(full, place_full, shape.crop_px), embedding, shape.rotations,
+      torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
   torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
   decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
   decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
+  if (detection_masks && shape.rotation_guidance) {
+    const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1],
+                                           stack[5], decision.place_px, shape.crop_px);
+    decision.place_px += shift;
+  }
   decision.pick_probability = pick.probability;
   decision.place_probability = place.probability;
   decision.pick_map = pick.map;
@@ -152,9 +214,9 @@ absl::StatusOr<SegmentResult> LearnedGrounder::Segment(const Observation& observ
 
 absl::StatusOr<LearnedDecision> LearnedGrounder::Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
                                                         const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
-                                                        bool restrict_to_masks) const {
+                                                        bool restrict_to_masks, bool detection_masks) const {
   GroundingNetwork network = model_.network;  // Shares the module; forward passes write no state.
-  return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks);
+  return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks);
 }
 
 absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
@@ -187,6 +249,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
       break;
   }
   const bool restrict_to_masks = request.mask_mode != MaskMode::kNone;
+  const bool detection_masks = request.mask_mode == MaskMode::kAdaptive;
 
   // 3. The three streams.
   domain::Subtask subtask = request.subtask;
@@ -195,12 +258,14 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   subtask.pick = CompleteObjectRef(subtask.pick, colors, labels);
   subtask.target = CompleteObjectRef(subtask.target, colors, labels);
   // With masks the detection stage has read every word (it found the objects); without them the network
-  // must understand each one itself.
+  // must understand each one itself, which a model trained with token dropout can do with the words it
+  // knows (it was shown subtasks missing a colour, label or location); any other model refuses.
   std::vector<std::string> untaught;
-  ASSIGN_OR_RETURN(std::vector<int64_t> tokens, restrict_to_masks
+  const bool knows_missing_words = model_.training.is_object() && model_.training.value("token_dropout", 0.0) > 0.0;
+  ASSIGN_OR_RETURN(std::vector<int64_t> tokens, restrict_to_masks || knows_missing_words
                                                     ? model_.vocabulary.EncodeForMasks(subtask, untaught)
                                                     : model_.vocabulary.Encode(subtask));
-  ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks));
+  ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
 
   // 4. Refinement: segment what lies under the first place estimate again and re-run on it.
   bool refined = false;
@@ -212,7 +277,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
     if (segment.ok() && !segment->mask.empty() && segment->object_id != detected.pick_object_id &&
         segment->object_id == detected.place_object_id && MaskIou(segment->mask, target_mask) < 0.9) {
       target_mask = segment->mask;
-      ASSIGN_OR_RETURN(decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks));
+      ASSIGN_OR_RETURN(decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
       refined = true;
     }
   }

@@ -73,10 +73,12 @@ class LearnedGrounder final : public Grounder {
   absl::StatusOr<GroundingResult> GroundSubtask(const GroundSubtaskRequest& request) const override;
 
   // The three streams on one heightmap with the given masks (empty = whole view) and token ids; exposed for
-  // the training command's validation, which must decode exactly as serving does.
+  // the training command's validation, which must decode exactly as serving does. detection_masks: the
+  // masks are the detection stage's (mask mode ADAPTIVE), so their overlap guides the turn
+  // (grounding_network.h, rotation guidance).
   absl::StatusOr<LearnedDecision> Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
                                          const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
-                                         bool restrict_to_masks) const;
+                                         bool restrict_to_masks, bool detection_masks) const;
 
  private:
   LearnedGrounder(LearnedConfig config, std::unique_ptr<ClassicalGrounder> detection, LoadedModel model)
@@ -90,10 +92,12 @@ class LearnedGrounder final : public Grounder {
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size.
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
-                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks);
+                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks,
+                                              bool detection_masks);
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
-                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks);
+                                                  const std::vector<int64_t>& tokens, bool restrict_to_masks,
+                                                  bool detection_masks);
 
 }  // namespace exs2d::grounding::learned
 

@@ -22,7 +22,8 @@ nlohmann::json ShapeToJson(const NetworkShape& shape) {
           {"channels", {shape.channels[0], shape.channels[1], shape.channels[2], shape.channels[3]}},
           {"rotations", shape.rotations},
           {"crop_px", shape.crop_px},
-          {"rotation_channels", shape.rotation_channels}};
+          {"rotation_channels", shape.rotation_channels},
+          {"rotation_guidance", shape.rotation_guidance}};
 }
 
 absl::StatusOr<NetworkShape> ShapeFromJson(const nlohmann::json& json, const std::string& path) {
@@ -46,6 +47,12 @@ absl::StatusOr<NetworkShape> ShapeFromJson(const nlohmann::json& json, const std
   RETURN_IF_ERROR(positive("rotation_channels", shape.rotation_channels, 512));
   if (shape.crop_px % 8 != 0) {
     return absl::InvalidArgumentError(absl::StrCat("model file ", path, ": metadata network.crop_px must be a multiple of 8"));
+  }
+  if (json.contains("rotation_guidance")) {  // Absent in model files from before it: no guidance.
+    if (!json["rotation_guidance"].is_boolean()) {
+      return absl::InvalidArgumentError(absl::StrCat("model file ", path, ": metadata network.rotation_guidance is not a boolean"));
+    }
+    shape.rotation_guidance = json["rotation_guidance"].get<bool>();
   }
   const nlohmann::json& channels = json.value("channels", nlohmann::json());
   if (!channels.is_array() || channels.size() != 4) {

@@ -53,6 +53,21 @@ TEST_F(ModelFileTest, RoundTripKeepsWeightsVocabularyAndTrainingRecord) {
   EXPECT_TRUE(torch::equal(a, b));
 }
 
+TEST_F(ModelFileTest, RotationGuidanceIsKeptAndAnUnguidedFileLoadsWithout) {
+  shape_.rotation_guidance = true;
+  GroundingNetwork guided(shape_);
+  ASSERT_TRUE(SaveModel(Path("guided.pt"), guided, vocabulary_, {}).ok());
+  absl::StatusOr<LoadedModel> loaded = LoadModel(Path("guided.pt"));
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_TRUE(loaded->network->shape().rotation_guidance);
+  shape_.rotation_guidance = false;
+  GroundingNetwork plain(shape_);
+  ASSERT_TRUE(SaveModel(Path("plain.pt"), plain, vocabulary_, {}).ok());
+  loaded = LoadModel(Path("plain.pt"));
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_FALSE(loaded->network->shape().rotation_guidance);
+}
+
 TEST_F(ModelFileTest, MissingFileIsNamed) {
   absl::StatusOr<LoadedModel> loaded = LoadModel(Path("nowhere.pt"));
   ASSERT_FALSE(loaded.ok());

@@ -33,6 +33,12 @@ ABSL_FLAG(int, max_episodes_per_family, 0, "Use at most this many episodes of ea
 ABSL_FLAG(std::string, families, "", "Comma-separated families to train on (empty: all).");
 ABSL_FLAG(double, augment_rotation_rad, 0.26, "SE(2) augmentation: rotation range ± (0 disables).");
 ABSL_FLAG(double, augment_shift_px, 12.0, "SE(2) augmentation: shift range ± pixels.");
+ABSL_FLAG(bool, rotation_guidance, true,
+          "Rotation stream with the turn prior and the SA-Map mask overlap (grounding_network.h).");
+ABSL_FLAG(double, rotation_loss_weight, 1.0, "Weight of the rotation loss in the summed loss.");
+ABSL_FLAG(double, token_dropout, 0.0, "Probability of leaving out each colour / label / location token.");
+ABSL_FLAG(std::string, evaluate, "",
+          "Evaluate this model file on the validation split (evaluation.json in --out), do not train.");
 
 namespace {
 
@@ -96,6 +102,10 @@ int main(int argc, char** argv) {
   options.max_rotation_rad = absl::GetFlag(FLAGS_augment_rotation_rad);
   options.max_shift_px = absl::GetFlag(FLAGS_augment_shift_px);
   options.shape.rotations = set_options.rotations;
+  options.shape.rotation_guidance = absl::GetFlag(FLAGS_rotation_guidance);
+  options.rotation_loss_weight = absl::GetFlag(FLAGS_rotation_loss_weight);
+  options.token_dropout = absl::GetFlag(FLAGS_token_dropout);
+  options.evaluate_model = absl::GetFlag(FLAGS_evaluate);
   std::vector<std::string> command(argv, argv + argc);
   options.provenance = {{"command", absl::StrJoin(command, " ")},
                         {"datasets", datasets},
@@ -105,6 +115,9 @@ int main(int argc, char** argv) {
   absl::StatusOr<learned::TrainingReport> report = learned::Train(std::move(set.samples), vocabulary, options);
   if (!report.ok()) return Fail(report.status());
   const learned::EpochRecord& last = report->epochs.back();
+  for (const auto& [family, figures] : last.per_family.items()) {
+    std::printf("  %s: %s\n", family.c_str(), figures.dump().c_str());
+  }
   std::printf("wrote %s: %d train / %d validation samples%s, %d epochs, %d iterations, %.1f min; validation: pick %.3f "
               "place %.3f rotation %.3f all %.3f%s\n",
               report->model_path.c_str(), report->train_samples, report->validation_samples,

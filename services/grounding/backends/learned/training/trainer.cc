@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/match.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/backends/learned/model_file.h"
@@ -29,9 +30,44 @@ int HalfCell(float full_px) { return static_cast<int>(std::floor((full_px + 0.5f
 // One sample as the network sees it in a training step: mask mode chosen, scene augmented.
 struct Shown {
   torch::Tensor full;  // [6, H, W]
-  float pick_row, pick_col, place_row, place_col;
-  bool restricted;     // Masks restrict the decoded argmax (adaptive and fixed modes).
+  float pick_row = 0, pick_col = 0, place_row = 0, place_col = 0;
+  bool restricted = true;  // Masks restrict the decoded argmax (adaptive and fixed modes).
+  bool detection = false;        // The masks are the detection's (adaptive mode): they guide the turn.
+  std::vector<int64_t> tokens;   // After token dropout.
 };
+
+constexpr double kSymmetryIou = 0.85;
+
+// Turn offsets s (bins) under which the object's detection mask looks like itself: s = 0 always, and every
+// local maximum of IoU(mask turned by s, mask) at or above kSymmetryIou.
+std::vector<int> SymmetryOffsets(const TrainingSample& sample, int crop_px, int rotations) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor full = sample.stack.narrow(0, 0, 6).unsqueeze(0);
+  torch::Tensor pick = torch::tensor({sample.pick_row, sample.pick_col}).view({1, 2});
+  torch::Tensor crops = ObjectCrops(full, pick, crop_px, rotations);            // [R, 5, C, C]
+  torch::Tensor masks = crops.select(1, kCropChannels - 1).reshape({rotations, -1});
+  torch::Tensor reference = masks[0].unsqueeze(0);
+  torch::Tensor iou = (masks * reference).sum(1) / (masks + reference - masks * reference).sum(1).clamp_min(1.0);
+  std::vector<float> v(iou.data_ptr<float>(), iou.data_ptr<float>() + rotations);
+  std::vector<int> offsets = {0};
+  for (int k = 1; k < rotations; ++k) {
+    const float left = v[(k + rotations - 1) % rotations], right = v[(k + 1) % rotations];
+    if (v[k] >= kSymmetryIou && v[k] >= left && v[k] >= right) offsets.push_back(k);
+  }
+  return offsets;
+}
+
+int CircularDistance(int a, int b, int n) {
+  const int d = std::abs(a - b) % n;
+  return std::min(d, n - d);
+}
+
+bool TurnRight(int decoded, const TrainingSample& sample, const std::vector<int>& offsets, int rotations) {
+  for (int s : offsets) {
+    if (CircularDistance(decoded, (sample.rotation_bin + s) % rotations, rotations) <= 1) return true;
+  }
+  return false;
+}
 
 Shown Show(const TrainingSample& sample, int mode, double angle, double d_row, double d_col) {
   torch::Tensor masks;
@@ -47,8 +83,16 @@ Shown Show(const TrainingSample& sample, int mode, double angle, double d_row, d
   torch::Tensor pick = torch::tensor({sample.pick_row, sample.pick_col}).view({1, 2});
   torch::Tensor place = torch::tensor({sample.place_row, sample.place_col}).view({1, 2});
   if (angle != 0.0 || d_row != 0.0 || d_col != 0.0) full = TransformStack(full, angle, d_row, d_col, {&pick, &place});
-  return Shown{full[0], pick[0][0].item<float>(), pick[0][1].item<float>(), place[0][0].item<float>(),
-               place[0][1].item<float>(), mode != 2};
+  Shown shown;
+  shown.full = full[0];
+  shown.pick_row = pick[0][0].item<float>();
+  shown.pick_col = pick[0][1].item<float>();
+  shown.place_row = place[0][0].item<float>();
+  shown.place_col = place[0][1].item<float>();
+  shown.restricted = mode != 2;
+  shown.detection = mode == 0;
+  shown.tokens = sample.tokens;
+  return shown;
 }
 
 bool InGrid(const TrainingSample& s, float row, float col) {
@@ -57,16 +101,20 @@ bool InGrid(const TrainingSample& s, float row, float col) {
 
 // The loss of a batch of shown samples (mean over the batch of pick + place + rotation cross-entropy).
 torch::Tensor BatchLoss(GroundingNetwork& network, const std::vector<Shown>& shown,
-                        const std::vector<const TrainingSample*>& samples) {
+                        const std::vector<const TrainingSample*>& samples,
+                        const std::vector<const std::vector<int>*>& symmetry, double rotation_weight) {
   const NetworkShape& shape = network->shape();
   const int64_t batch = static_cast<int64_t>(shown.size());
   std::vector<torch::Tensor> fulls;
   std::vector<int64_t> token_ids;
   std::vector<float> pick_half, pick_full, place_full;
-  std::vector<int64_t> pick_index, place_index, rotation_bin;
+  std::vector<int64_t> pick_index, place_index;
+  const int rotations = shape.rotations;
+  torch::Tensor turn_right = torch::zeros({batch, rotations}, torch::kBool);  // Equivalent turn bins.
+  std::vector<float> guidance;
   for (int64_t b = 0; b < batch; ++b) {
     fulls.push_back(shown[b].full);
-    token_ids.insert(token_ids.end(), samples[b]->tokens.begin(), samples[b]->tokens.end());
+    token_ids.insert(token_ids.end(), shown[b].tokens.begin(), shown[b].tokens.end());
   }
   torch::Tensor full = torch::stack(fulls);
   const int64_t half_rows = full.size(2) / 2, half_cols = full.size(3) / 2;
@@ -80,7 +128,8 @@ torch::Tensor BatchLoss(GroundingNetwork& network, const std::vector<Shown>& sho
     place_full.insert(place_full.end(), {shown[b].place_row, shown[b].place_col});
     pick_index.push_back(pr * half_cols + pc);
     place_index.push_back(qr * half_cols + qc);
-    rotation_bin.push_back(samples[b]->rotation_bin);
+    for (int offset : *symmetry[b]) turn_right[b][(samples[b]->rotation_bin + offset) % rotations] = true;
+    guidance.push_back(shown[b].detection ? 1.0f : 0.0f);
   }
   torch::Tensor tokens = torch::tensor(token_ids, torch::kLong).view({batch, -1});
   torch::Tensor embedding = network->Embed(tokens);
@@ -103,38 +152,70 @@ torch::Tensor BatchLoss(GroundingNetwork& network, const std::vector<Shown>& sho
       network->place->forward(PlaceInput(full, torch::tensor(pick_half).view({batch, 2})), embedding);
   torch::Tensor rotation_logits = network->rotation->forward(
       ObjectCrops(full, torch::tensor(pick_full).view({batch, 2}), shape.crop_px, shape.rotations),
-      TargetCrops(full, torch::tensor(place_full).view({batch, 2}), shape.crop_px), embedding, shape.rotations);
+      TargetCrops(full, torch::tensor(place_full).view({batch, 2}), shape.crop_px), embedding, shape.rotations,
+      torch::tensor(guidance));
+  // -log P(any equivalent turn): the object's symmetry makes those bins one answer.
+  torch::Tensor rotation_loss =
+      (torch::logsumexp(rotation_logits, 1) - torch::logsumexp(rotation_logits.masked_fill(turn_right.logical_not(), -1e9), 1))
+          .mean();
   return torch::nn::functional::cross_entropy(restricted_logits(pick_logits, 0, pick_target), pick_target) +
          torch::nn::functional::cross_entropy(restricted_logits(place_logits, 1, place_target), place_target) +
-         torch::nn::functional::cross_entropy(rotation_logits, torch::tensor(rotation_bin, torch::kLong));
+         rotation_weight * rotation_loss;
 }
 
-void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*>& validation, double pixel_m,
+void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*>& validation,
+              const std::map<const TrainingSample*, std::vector<int>>& symmetry, double pixel_m, double rotation_weight,
               EpochRecord& record) {
   if (validation.empty()) return;
   network->eval();
   int pick_ok = 0, place_ok = 0, rotation_ok = 0, all_ok = 0;
   double loss = 0.0;
-  const int rotations = network->shape().rotations;
+  const NetworkShape& shape = network->shape();
+  const int rotations = shape.rotations;
+  struct Counts {
+    int samples = 0, pick = 0, place = 0, rotation = 0, all = 0, overlap = 0;
+  };
+  std::map<std::string, Counts> families;
   for (const TrainingSample* sample : validation) {
     const Shown shown = Show(*sample, /*mode=*/0, 0.0, 0.0, 0.0);
+    const std::vector<int>& offsets = symmetry.at(sample);
+    Counts& family = families[sample->family];
+    ++family.samples;
     {
       torch::NoGradGuard no_grad;
-      loss += BatchLoss(network, {shown}, {sample}).item<double>();
+      loss += BatchLoss(network, {shown}, {sample}, {&offsets}, rotation_weight).item<double>();
+      // The masks alone: the turn whose object mask overlaps the target mask best, at the demonstrated
+      // pick and place (the diagnosis of what the SA-Map masks can tell the rotation stream).
+      torch::Tensor full = shown.full.unsqueeze(0);
+      torch::Tensor overlap = CropMaskOverlap(
+          ObjectCrops(full, torch::tensor({shown.pick_row, shown.pick_col}).view({1, 2}), shape.crop_px, rotations),
+          TargetCrops(full, torch::tensor({shown.place_row, shown.place_col}).view({1, 2}), shape.crop_px), rotations);
+      family.overlap += TurnRight(static_cast<int>(overlap[0].argmax().item<int64_t>()), *sample, offsets, rotations);
     }
     absl::StatusOr<LearnedDecision> decision =
-        DecideOnStack(network, shown.full, sample->rows, sample->cols, sample->tokens, /*restrict_to_masks=*/true);
+        DecideOnStack(network, shown.full, sample->rows, sample->cols, sample->tokens, /*restrict_to_masks=*/true,
+                      /*detection_masks=*/true);
     if (!decision.ok()) continue;
     const double pick_error = std::hypot(decision->pick_px.y - sample->pick_row, decision->pick_px.x - sample->pick_col) * pixel_m;
     const double place_error = std::hypot(decision->place_px.y - sample->place_row, decision->place_px.x - sample->place_col) * pixel_m;
-    const int bin_error = std::abs(decision->rotation_bin - sample->rotation_bin);
     const bool pick_good = pick_error <= kPositionToleranceM;
     const bool place_good = place_error <= kPositionToleranceM;
-    const bool rotation_good = std::min(bin_error, rotations - bin_error) <= 1;
+    const bool rotation_good = TurnRight(decision->rotation_bin, *sample, offsets, rotations);
     pick_ok += pick_good;
     place_ok += place_good;
     rotation_ok += rotation_good;
     all_ok += pick_good && place_good && rotation_good;
+    family.pick += pick_good;
+    family.place += place_good;
+    family.rotation += rotation_good;
+    family.all += pick_good && place_good && rotation_good;
+  }
+  record.per_family = nlohmann::json::object();
+  for (const auto& [name, c] : families) {
+    const double m = std::max(1, c.samples);
+    record.per_family[name] = {{"samples", c.samples}, {"pick", c.pick / m}, {"place", c.place / m},
+                               {"rotation", c.rotation / m}, {"all", c.all / m},
+                               {"mask_overlap_rotation", c.overlap / m}};
   }
   const double n = static_cast<double>(validation.size());
   record.validation_loss = loss / n;
@@ -149,7 +230,7 @@ nlohmann::json EpochJson(const EpochRecord& r) {
   return {{"epoch", r.epoch}, {"iterations", r.iterations}, {"train_loss", r.train_loss},
           {"validation_loss", r.validation_loss}, {"pick_accuracy", r.pick_accuracy},
           {"place_accuracy", r.place_accuracy}, {"rotation_accuracy", r.rotation_accuracy},
-          {"action_accuracy", r.action_accuracy}, {"seconds", r.seconds}};
+          {"action_accuracy", r.action_accuracy}, {"seconds", r.seconds}, {"per_family", r.per_family}};
 }
 
 EpochRecord EpochFromJson(const nlohmann::json& j) {
@@ -163,6 +244,7 @@ EpochRecord EpochFromJson(const nlohmann::json& j) {
   r.rotation_accuracy = j.value("rotation_accuracy", 0.0);
   r.action_accuracy = j.value("action_accuracy", 0.0);
   r.seconds = j.value("seconds", 0.0);
+  r.per_family = j.value("per_family", nlohmann::json::object());
   return r;
 }
 
@@ -276,6 +358,34 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   NetworkShape shape = options.shape;
   shape.vocabulary_size = vocabulary.size();
   GroundingNetwork network(shape);
+  if (!options.evaluate_model.empty()) {
+    ASSIGN_OR_RETURN(LoadedModel loaded, LoadModel(options.evaluate_model));
+    if (loaded.vocabulary.tokens() != vocabulary.tokens()) {
+      return absl::FailedPreconditionError(absl::StrCat("evaluate: ", options.evaluate_model,
+                                                        " was trained with another vocabulary"));
+    }
+    network = loaded.network;
+    shape = network->shape();
+  }
+  // The turn bins each sample's object symmetry makes equivalent (from its detection mask).
+  std::map<const TrainingSample*, std::vector<int>> symmetry;
+  for (const TrainingSample& s : samples) symmetry[&s] = SymmetryOffsets(s, shape.crop_px, shape.rotations);
+  if (!options.evaluate_model.empty()) {
+    EpochRecord record;
+    Evaluate(network, validation, symmetry, kRavensPixelSizeM, options.rotation_loss_weight, record);
+    nlohmann::json evaluation = EpochJson(record);
+    evaluation["model"] = options.evaluate_model;
+    evaluation["validation_samples"] = report.validation_samples;
+    RETURN_IF_ERROR(WriteJson(options.out_dir + "/evaluation.json", evaluation));
+    report.epochs.push_back(record);
+    report.model_path = options.evaluate_model;
+    return report;
+  }
+  // Attribute tokens (colour, label, location) may be dropped; categories never.
+  std::vector<bool> is_attribute(vocabulary.size(), false);
+  for (int id = 1; id < vocabulary.size(); ++id) {
+    is_attribute[id] = !absl::StrContains(vocabulary.tokens()[id - 1], ".category=");
+  }
   const std::string checkpoint_model = options.out_dir + "/checkpoint.pt";
   const std::string checkpoint_optimizer = options.out_dir + "/checkpoint_optimizer.pt";
   const std::string checkpoint_state = options.out_dir + "/checkpoint.json";
@@ -321,6 +431,7 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
       if (options.max_iterations > 0 && iterations >= options.max_iterations) break;
       std::vector<Shown> shown;
       std::vector<const TrainingSample*> batch;
+      std::vector<const std::vector<int>*> batch_symmetry;
       for (size_t i = begin; i < std::min(order.size(), begin + options.batch_size); ++i) {
         const TrainingSample& s = *order[i];
         const double u = unit(rng);
@@ -336,11 +447,22 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
             break;
           }
         }
+        if (options.token_dropout > 0.0) {
+          std::vector<int64_t> kept;
+          for (int64_t id : candidate.tokens) {
+            if (id != 0 && !(is_attribute[id] && unit(rng) < options.token_dropout)) kept.push_back(id);
+          }
+          if (!kept.empty()) {
+            kept.resize(candidate.tokens.size(), 0);
+            candidate.tokens = std::move(kept);
+          }
+        }
         shown.push_back(std::move(candidate));
         batch.push_back(&s);
+        batch_symmetry.push_back(&symmetry.at(&s));
       }
       optimizer.zero_grad();
-      torch::Tensor loss = BatchLoss(network, shown, batch);
+      torch::Tensor loss = BatchLoss(network, shown, batch, batch_symmetry, options.rotation_loss_weight);
       loss.backward();
       optimizer.step();
       loss_sum += loss.item<double>();
@@ -351,7 +473,7 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     record.epoch = epoch;
     record.iterations = iterations;
     record.train_loss = batches > 0 ? loss_sum / batches : 0.0;
-    Evaluate(network, validation, pixel_m, record);
+    Evaluate(network, validation, symmetry, pixel_m, options.rotation_loss_weight, record);
     record.seconds = seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     report.epochs.push_back(record);
     if (!options.quiet) {
@@ -385,6 +507,9 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   training["iterations"] = last.iterations;
   training["batch_size"] = options.batch_size;
   training["learning_rate"] = options.learning_rate;
+  training["rotation_loss_weight"] = options.rotation_loss_weight;
+  training["token_dropout"] = options.token_dropout;
+  training["rotation_guidance"] = shape.rotation_guidance;
   training["train_samples"] = report.train_samples;
   training["validation_samples"] = report.validation_samples;
   training["validation_is_training_set"] = report.validation_is_training_set;

@@ -1,6 +1,8 @@
 // Trains the learned agent's network (grounding_network.h) on demonstration samples (training_set.h), on CPU
 // with libtorch: Adam, cross-entropy on the demonstrated pick cell, place cell (given the demonstrated
-// pick) and turn bin; Transporter-style SE(2) augmentation of the whole scene; mask-mode augmentation (each
+// pick) and turn bin (every bin the picked object's own symmetry makes equivalent counts as right: the
+// turned detection mask of the object overlaps the unturned one, IoU >= 0.85 at a local maximum, so a
+// square block's 0/90/180/270 degrees are one answer); Transporter-style SE(2) augmentation of the whole scene; mask-mode augmentation (each
 // sample is shown with its detection masks, fixed squares or no mask, so one network serves all three mask
 // modes and the "no mask" ablation measures what the masks add); a validation split by episode, decoded
 // exactly as serving decodes (DecideOnStack); a checkpoint after every epoch that --resume continues from.
@@ -39,6 +41,14 @@ struct TrainerOptions {
   double max_shift_px = 12.0;        // ... and shift in ±this pixels on each axis.
   double fixed_mask_probability = 0.25;
   double no_mask_probability = 0.25;
+  double rotation_loss_weight = 1.0;  // Weight of the rotation cross-entropy in the summed loss.
+  // Each colour, label or location token of a sample is left out with this probability (at least one token
+  // stays; categories always do), so the network learns to choose from what it was told when a word is
+  // unknown (the `none` mask mode with an untaught colour). Recorded in the model's metadata.
+  double token_dropout = 0.0;
+  // Evaluation only: load this model file, decode the validation split as serving does, write
+  // evaluation.json in out_dir (per family) and return without training.
+  std::string evaluate_model;
   int threads = 2;
   NetworkShape shape;          // vocabulary_size is set from the vocabulary.
   nlohmann::json provenance;   // Command line, datasets, demo counts: stored in the model's metadata.
@@ -55,6 +65,8 @@ struct EpochRecord {
   double rotation_accuracy = 0.0;  // ... turn bin within one bin (360/R degrees).
   double action_accuracy = 0.0;    // All three.
   double seconds = 0.0;            // Cumulative wall time.
+  // Per family: {"samples", "pick", "place", "rotation", "all", "mask_overlap_rotation"} (validation).
+  nlohmann::json per_family = nlohmann::json::object();
 };
 
 struct TrainingReport {
