@@ -3,7 +3,8 @@
 # commands behind the committed weights and results, in order. Each step can be run alone:
 #
 #   tools/learned_agent.sh record   [DATA]   100 oracle demonstrations per family, train split, seeds 1..
-#   tools/learned_agent.sh train    [DATA]   the committed 100-demo model (28 min budget on 2 cores)
+#   tools/learned_agent.sh train    [DATA]   the 100-demo model's weights (28 min budget on 2 cores)
+#   tools/learned_agent.sh guide             the committed model: those weights with rotation guidance
 #   tools/learned_agent.sh fewshot  [DATA]   the 1- and 10-demo models of the few-shot curve
 #   tools/learned_agent.sh offline           grounding accuracy + GroundSubtask latency on MuJoCo renders
 #   tools/learned_agent.sh tables            Table I, the oracle row, Table II and the few-shot curve
@@ -13,7 +14,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
-STEP="${1:?usage: tools/learned_agent.sh record|train|fewshot|offline|tables [DATA]}"
+STEP="${1:?usage: tools/learned_agent.sh record|train|guide|fewshot|offline|tables [DATA]}"
 DATA="${2:-out/learned-data}"
 BIN=build/bin
 WEIGHTS=services/grounding/backends/learned/weights
@@ -26,9 +27,17 @@ case "$STEP" in
   train)
     "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --out="$DATA/learned-100" --epochs=40 --max_minutes=28 \
       --seed=1 --threads=2
-    cp "$DATA/learned-100/model.pt" "$WEIGHTS/exs2d_learned.pt"
+    cp "$DATA/learned-100/model.pt" "$WEIGHTS/exs2d_learned_unguided.pt"   # then: guide
     cp "$DATA/learned-100/training.json" "$WEIGHTS/training.json"
     cp "$DATA/learned-100/loss_curve.png" "$WEIGHTS/loss_curve.png"
+    ;;
+  guide)
+    # The committed model (2026-12-24): the 100-demonstration weights of `train` (as committed on 2026-12-23,
+    # kept in the model's training record) in a network with rotation guidance, not trained further: the
+    # turn prior starts at zero, the mask-overlap weight at its initial 10 (grounding_network.h). A guided
+    # training run (--init_from=... --rotation_loss_weight=2 --token_dropout=0.1) did not fit the session.
+    "$BIN/exs2d_train_grounding" --guide_from="$WEIGHTS/exs2d_learned_unguided.pt" --out="$DATA/learned-guided"
+    cp "$DATA/learned-guided/model.pt" "$WEIGHTS/exs2d_learned.pt"
     ;;
   fewshot)
     # 1 demonstration per family: 12 epochs (36 iterations); 10 per family: 100 iterations (5 epochs). The
@@ -50,11 +59,12 @@ case "$STEP" in
     done
     ;;
   tables)
-    # As committed on 2026-12-23: Table I was stopped (Ctrl-C) after 123 episodes, seeds 1000..1009 of every
-    # family and mode; the other runs use 10 seeds per family. The issue asks for 50: drop --episodes to get them.
-    tools/bench.sh build --grounder=learned --episodes=25 --out=results/bench-learned
+    # Table I with the learned agent, 50 eval seeds per family (results/bench-learned/report.md says how many
+    # episodes ran if it was stopped); the oracle row; Table II with every ablation (table2 = no_mask,
+    # fixed_mask, no_precedence, fixed_allocation), 10 seeds per family.
+    tools/bench.sh build --grounder=learned --episodes=50 --out=results/bench-learned
     tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=10 --out=results/bench-oracle
-    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=no_mask,fixed_mask --episodes=10 \
+    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=table2 --episodes=10 \
       --oracle_from=results/bench-oracle --out=results/bench-learned-table2
     for n in 1 10; do
       tools/bench.sh build --grounder=learned --grounder_config="$WEIGHTS/fewshot/grounding-${n}demo.yaml" \

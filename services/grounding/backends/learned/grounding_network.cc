@@ -72,6 +72,10 @@ RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim, int rota
   film_ = register_module("film", nn::Linear(embedding_dim, 4 * channels));
   if (guidance) {
     turn_prior_ = register_module("turn_prior", nn::Linear(embedding_dim, rotations));
+    // Zero at first: a network started from unguided weights decodes as before plus the overlap term.
+    torch::NoGradGuard no_grad;
+    turn_prior_->weight.zero_();
+    turn_prior_->bias.zero_();
     // Starts strong enough for the overlap to matter (IoU differences between turns are ~0.1-0.5).
     mask_weight_ = register_parameter("mask_weight", torch::full({1}, 10.0));
   }

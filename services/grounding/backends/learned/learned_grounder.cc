@@ -69,10 +69,12 @@ double ObjectHeight(const ParsedObject& o) { return o.object.size_z_m > 0.0 ? o.
 cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x)), static_cast<int>(std::floor(px.y))}; }
 
 // The place refinement at full resolution (the FCN decides on 6.25 mm cells, the kit's tolerance is 1 cm):
-// the shift of the place pixel, within ±kMaxShiftPx on each axis, at which the object's detection mask,
-// turned as decided and carried with the pick pixel, overlaps the target's mask best. Ties keep the
-// smaller shift and a gain under kMinGain keeps the network's place, so an object well inside a large
-// target (a block in a bowl, a letter in a zone) stays where the network put it.
+// the shift of the place pixel, within ±kMaxShiftPx on each axis, at which the largest share of the
+// object's detection mask, turned as decided and carried with the pick pixel, lies on the target's mask
+// (coverage, not IoU: the target's part inside a window moves with the window, and IoU would pull an
+// object towards the edge of a large target). Ties keep the smaller shift and a gain under kMinGain keeps
+// the network's place, so an object inside a large target (a block in a bowl, a letter in a zone) stays
+// where the network put it, and one that sticks out is pulled in.
 // object_mask [C, C] (ObjectCrops' mask channel, turned), target_mask [H, W] (the stack's channel 5).
 cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask, cv::Point2d place_px,
                          int crop_px) {
@@ -90,30 +92,27 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
   double object_area = 0.0;
   for (int i = 0; i < crop_px * crop_px; ++i) object_area += o[i];
   if (object_area < 1.0) return {0.0, 0.0};
-  auto iou = [&](int dr, int dc) {
-    double intersection = 0.0, target_area = 0.0;
+  auto coverage = [&](int dr, int dc) {
+    double intersection = 0.0;
     for (int i = 0; i < crop_px; ++i) {
       const int r = row0 + dr + i;
       if (r < 0 || r >= height) continue;
       for (int j = 0; j < crop_px; ++j) {
         const int c = col0 + dc + j;
         if (c < 0 || c >= width) continue;
-        const double tv = t[r * width + c];
-        target_area += tv;
-        intersection += tv * o[i * crop_px + j];
+        intersection += t[r * width + c] * o[i * crop_px + j];
       }
     }
-    const double union_area = object_area + target_area - intersection;
-    return union_area > 0.0 ? intersection / union_area : 0.0;
+    return intersection / object_area;
   };
-  const double unshifted = iou(0, 0);
+  const double unshifted = coverage(0, 0);
   double best = unshifted;
   int best_dr = 0, best_dc = 0;
   for (int radius = 1; radius <= kMaxShiftPx; ++radius) {
     for (int dr = -radius; dr <= radius; ++dr) {
       for (int dc = -radius; dc <= radius; ++dc) {
         if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
-        const double v = iou(dr, dc);
+        const double v = coverage(dr, dc);
         if (v > best + 1e-6) best = v, best_dr = dr, best_dc = dc;
       }
     }

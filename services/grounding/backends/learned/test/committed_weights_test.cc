@@ -24,11 +24,16 @@ constexpr double kPickToleranceM = 0.02;
 constexpr double kPlaceToleranceM = 0.02;
 constexpr double kTurnToleranceRad = 15.0 * M_PI / 180.0;
 // Floors a little under what the committed weights reach on these 19 steps (19 picks and 18 places within
-// 2 cm when committed; README.md): a broken load, a changed input convention or a decoding bug drops far
-// below them. The kit turn is printed, not asserted: the committed model gets none of the 5 kit steps' turns
-// within 15° (its rotation stream is under-trained; README.md, "Committed weights").
+// 2 cm, and 4 of the 5 kit turns within 15° modulo the piece's symmetry, when committed on 2026-12-24;
+// README.md): a broken load, a changed input convention, a decoding bug or lost rotation guidance drops
+// below them.
 constexpr int kMinPicks = 17;
 constexpr int kMinPlaces = 16;
+constexpr int kMinKitTurns = 3;
+
+// Rotational symmetry of the sample's kit shapes (sim/tasks/kit_shape_table.cc: X a quarter turn; triangle
+// none), by the piece's label.
+double KitSymmetryRad(const std::string& label) { return label == "X" ? M_PI / 2.0 : 2.0 * M_PI; }
 
 TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   LearnedConfig config;
@@ -64,7 +69,8 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
       const double place_error = (result->place.position_m.head<2>() - step.place.position_m.head<2>()).norm();
       const double turn = result->place.yaw_rad - result->pick.yaw_rad;
       const double demonstrated = step.place.yaw_rad - step.pick.yaw_rad;
-      const double turn_error = std::abs(std::remainder(turn - demonstrated, 2.0 * M_PI));
+      const double period = episode->header.family == "assemble-kit" ? KitSymmetryRad(step.subtask.pick.label) : 2.0 * M_PI;
+      const double turn_error = std::abs(std::remainder(turn - demonstrated, period));
       picks += pick_error <= kPickToleranceM;
       places += place_error <= kPlaceToleranceM;
       if (episode->header.family == "assemble-kit") {
@@ -82,6 +88,7 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   EXPECT_GE(picks, kMinPicks);
   EXPECT_GE(places, kMinPlaces);
   EXPECT_EQ(turn_steps, 5);
+  EXPECT_GE(turns, kMinKitTurns);
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 //   exs2d_train_grounding --demos=out/demos/train100 --out=out/learned --epochs=20 --seed=1
 //   exs2d_train_grounding --demos=... --out=out/learned --resume      # continue from the last checkpoint
 #include <chrono>
+#include <filesystem>
+#include <map>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -14,6 +16,7 @@
 #include "absl/flags/parse.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
+#include "services/grounding/backends/learned/model_file.h"
 #include "services/grounding/backends/learned/training/trainer.h"
 #include "services/grounding/backends/learned/training/training_set.h"
 
@@ -37,6 +40,11 @@ ABSL_FLAG(bool, rotation_guidance, true,
           "Rotation stream with the turn prior and the SA-Map mask overlap (grounding_network.h).");
 ABSL_FLAG(double, rotation_loss_weight, 1.0, "Weight of the rotation loss in the summed loss.");
 ABSL_FLAG(double, token_dropout, 0.0, "Probability of leaving out each colour / label / location token.");
+ABSL_FLAG(std::string, init_from, "",
+          "Start from this model file's weights (same-named, same-shaped tensors); new tensors start fresh.");
+ABSL_FLAG(std::string, guide_from, "",
+          "No training: write --out/model.pt = this model file's weights in a network with rotation guidance "
+          "(turn prior zero, mask weight at its initial value), its vocabulary and training record kept.");
 ABSL_FLAG(std::string, evaluate, "",
           "Evaluate this model file on the validation split (evaluation.json in --out), do not train.");
 
@@ -53,6 +61,32 @@ int main(int argc, char** argv) {
   std::vector<char*> args = absl::ParseCommandLine(argc, argv);
   namespace learned = exs2d::grounding::learned;
   const std::string out = absl::GetFlag(FLAGS_out);
+  if (!absl::GetFlag(FLAGS_guide_from).empty() && !out.empty()) {
+    const std::string from = absl::GetFlag(FLAGS_guide_from);
+    absl::StatusOr<learned::LoadedModel> start = learned::LoadModel(from);
+    if (!start.ok()) return Fail(start.status());
+    learned::NetworkShape shape = start->network->shape();
+    shape.rotation_guidance = true;
+    learned::GroundingNetwork guided(shape);
+    int copied = 0;
+    {
+      torch::NoGradGuard no_grad;
+      std::map<std::string, torch::Tensor> stored;
+      for (const auto& item : start->network->named_parameters()) stored[item.key()] = item.value();
+      for (auto& item : guided->named_parameters()) {
+        auto it = stored.find(item.key());
+        if (it != stored.end() && it->second.sizes() == item.value().sizes()) item.value().copy_(it->second), ++copied;
+      }
+    }
+    nlohmann::json training = start->training;
+    std::vector<std::string> command(argv, argv + argc);
+    training["guided_from"] = {{"model", from}, {"command", absl::StrJoin(command, " ")}, {"tensors_copied", copied}};
+    training["rotation_guidance"] = true;
+    std::filesystem::create_directories(out);
+    if (absl::Status s = learned::SaveModel(out + "/model.pt", guided, start->vocabulary, training); !s.ok()) return Fail(s);
+    std::printf("wrote %s/model.pt: %s with rotation guidance, %d tensors copied\n", out.c_str(), from.c_str(), copied);
+    return 0;
+  }
   if (absl::GetFlag(FLAGS_demos).empty() || out.empty()) {
     std::fprintf(stderr, "usage: exs2d_train_grounding --demos=DIR[,DIR...] --out=DIR [--epochs=N] [--resume]\n");
     return 2;
@@ -106,6 +140,7 @@ int main(int argc, char** argv) {
   options.rotation_loss_weight = absl::GetFlag(FLAGS_rotation_loss_weight);
   options.token_dropout = absl::GetFlag(FLAGS_token_dropout);
   options.evaluate_model = absl::GetFlag(FLAGS_evaluate);
+  options.init_model = absl::GetFlag(FLAGS_init_from);
   std::vector<std::string> command(argv, argv + argc);
   options.provenance = {{"command", absl::StrJoin(command, " ")},
                         {"datasets", datasets},

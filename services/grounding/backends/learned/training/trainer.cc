@@ -367,6 +367,30 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     network = loaded.network;
     shape = network->shape();
   }
+  nlohmann::json initialised_from;
+  if (!options.init_model.empty() && !(options.resume && std::filesystem::exists(options.out_dir + "/checkpoint.json"))) {
+    ASSIGN_OR_RETURN(LoadedModel start, LoadModel(options.init_model));
+    if (start.vocabulary.tokens() != vocabulary.tokens()) {
+      return absl::FailedPreconditionError(absl::StrCat("init: ", options.init_model,
+                                                        " was trained with another vocabulary"));
+    }
+    torch::NoGradGuard no_grad;
+    std::map<std::string, torch::Tensor> stored;
+    for (const auto& item : start.network->named_parameters()) stored[item.key()] = item.value();
+    int copied = 0, kept = 0;
+    for (auto& item : network->named_parameters()) {
+      auto it = stored.find(item.key());
+      if (it != stored.end() && it->second.sizes() == item.value().sizes()) {
+        item.value().copy_(it->second);
+        ++copied;
+      } else {
+        ++kept;
+      }
+    }
+    initialised_from = {{"model", options.init_model}, {"tensors_copied", copied}, {"tensors_new", kept},
+                        {"its_training", start.training}};
+    if (!options.quiet) std::printf("initialised from %s: %d tensors copied, %d new\n", options.init_model.c_str(), copied, kept);
+  }
   // The turn bins each sample's object symmetry makes equivalent (from its detection mask).
   std::map<const TrainingSample*, std::vector<int>> symmetry;
   for (const TrainingSample& s : samples) symmetry[&s] = SymmetryOffsets(s, shape.crop_px, shape.rotations);
@@ -418,8 +442,20 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     rng.seed(options.seed + static_cast<uint64_t>(start_epoch));
     if (!options.quiet) std::printf("resuming after epoch %d (%d iterations)\n", start_epoch - 1, iterations);
   }
-  network->train();
   const double pixel_m = kRavensPixelSizeM;
+  if (!initialised_from.is_null() && !resuming) {
+    // Epoch 0: the started-from weights with the new parts as initialised, decoded as served.
+    EpochRecord record;
+    Evaluate(network, validation, symmetry, pixel_m, options.rotation_loss_weight, record);
+    report.epochs.push_back(record);
+    if (!options.quiet) {
+      std::printf("epoch 0 (as initialised): validation pick %.2f place %.2f rotation %.2f all %.2f\n",
+                  record.pick_accuracy, record.place_accuracy, record.rotation_accuracy, record.action_accuracy);
+      for (const auto& [family, figures] : record.per_family.items()) std::printf("  %s: %s\n", family.c_str(), figures.dump().c_str());
+      std::fflush(stdout);
+    }
+  }
+  network->train();
   const auto started = std::chrono::steady_clock::now();
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   for (int epoch = start_epoch; epoch <= options.epochs; ++epoch) {
@@ -429,6 +465,11 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     int batches = 0;
     for (size_t begin = 0; begin < order.size(); begin += options.batch_size) {
       if (options.max_iterations > 0 && iterations >= options.max_iterations) break;
+      // On a shared machine an epoch can outlast the budget: stop inside it (the epoch is then partial).
+      if (options.max_minutes > 0 && seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >=
+                                         60.0 * options.max_minutes) {
+        break;
+      }
       std::vector<Shown> shown;
       std::vector<const TrainingSample*> batch;
       std::vector<const std::vector<int>*> batch_symmetry;
@@ -510,6 +551,7 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   training["rotation_loss_weight"] = options.rotation_loss_weight;
   training["token_dropout"] = options.token_dropout;
   training["rotation_guidance"] = shape.rotation_guidance;
+  if (!initialised_from.is_null()) training["initialised_from"] = initialised_from;
   training["train_samples"] = report.train_samples;
   training["validation_samples"] = report.validation_samples;
   training["validation_is_training_set"] = report.validation_is_training_set;

@@ -49,6 +49,9 @@ struct TrainerOptions {
   // Evaluation only: load this model file, decode the validation split as serving does, write
   // evaluation.json in out_dir (per family) and return without training.
   std::string evaluate_model;
+  // Start from this model file's weights (every tensor of the same name and shape; new ones, e.g. the
+  // rotation guidance, keep their initialisation) instead of from scratch. Ignored on --resume.
+  std::string init_model;
   int threads = 2;
   NetworkShape shape;          // vocabulary_size is set from the vocabulary.
   nlohmann::json provenance;   // Command line, datasets, demo counts: stored in the model's metadata.
