@@ -47,7 +47,11 @@ case "$STEP" in
       [[ "$n" == 1 ]] && epochs=12
       "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --max_episodes_per_family="$n" \
         --out="$DATA/learned-$n" --epochs="$epochs" --max_iterations=100 --seed=1 --threads=2
-      cp "$DATA/learned-$n/model.pt" "$WEIGHTS/fewshot/exs2d_learned_${n}demo.pt"
+      cp "$DATA/learned-$n/model.pt" "$WEIGHTS/fewshot/exs2d_learned_${n}demo_unguided.pt"
+      # With rotation guidance, as the committed 100-demonstration model (see guide).
+      "$BIN/exs2d_train_grounding" --guide_from="$WEIGHTS/fewshot/exs2d_learned_${n}demo_unguided.pt" \
+        --out="$DATA/learned-$n-guided"
+      cp "$DATA/learned-$n-guided/model.pt" "$WEIGHTS/fewshot/exs2d_learned_${n}demo.pt"
       cp "$DATA/learned-$n/training.json" "$WEIGHTS/fewshot/training_${n}demo.json"
     done
     ;;
