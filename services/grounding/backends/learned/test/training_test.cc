@@ -131,6 +131,9 @@ TEST(LearnedTrainingTest, TwoDemonstrationsTrainAModelThatLoadsAndGrounds) {
   EXPECT_LT(report->epochs.back().train_loss, 0.8 * report->epochs.front().train_loss);
   EXPECT_TRUE(std::filesystem::exists(dir / "model" / "loss_curve.png"));
   EXPECT_TRUE(std::filesystem::exists(dir / "model" / "training.json"));
+  // Per-family validation figures, the masks-alone turn among them.
+  EXPECT_TRUE(report->epochs.back().per_family.contains("blocks-in-bowls"));
+  EXPECT_TRUE(report->epochs.back().per_family["blocks-in-bowls"].contains("mask_overlap_rotation"));
 
   // Resume continues after the last epoch.
   TrainerOptions more = options;
