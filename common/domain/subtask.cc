@@ -190,7 +190,8 @@ std::vector<Subtask> WithoutSubtasksAndDependents(const std::vector<Subtask>& su
                               [&](const std::string& predecessor) { return gone.count(predecessor) != 0; });
       if (!goes && !subtask.simultaneity_group.empty()) {
         const std::vector<std::string>& group = members[subtask.simultaneity_group];
-        goes = std::any_of(group.begin(), group.end(), [&](const std::string& id) { return gone.count(id) != 0; });
+        goes = std::any_of(group.begin(), group.end(),
+                           [&](const std::string& id) { return gone.count(id) != 0; });
       }
       if (goes) {
         gone.insert(subtask.id);

@@ -43,9 +43,9 @@ struct Subtask {
 // naming the field (`subtasks[i].simultaneity_group`) and the ids.
 absl::Status ValidateSubtaskDag(const std::vector<Subtask>& subtasks);
 
-// Kahn levels L_1..L_K (docs/architecture.md §6): level k holds the subtasks all of whose predecessors lie in earlier
-// levels and, for a simultaneity group member, whose partner's predecessors do too: both members of a group
-// are always in the same level (the level of the later one). Within a level, subtasks keep their input
+// Kahn levels L_1..L_K (docs/architecture.md §6): level k holds the subtasks all of whose predecessors lie in
+// earlier levels and, for a simultaneity group member, whose partner's predecessors do too: both members of a
+// group are always in the same level (the level of the later one). Within a level, subtasks keep their input
 // order. Same errors as ValidateSubtaskDag.
 absl::StatusOr<std::vector<std::vector<std::string>>> ComputeLevels(const std::vector<Subtask>& subtasks);
 

@@ -68,7 +68,8 @@ LimitTable::Entries Exs2dLimitEntries() {
       // common.v1: geometry
       {c + "Pose.frame", Bytes(kNameBytes)},
       {c + "Se2Pose.frame", Bytes(kNameBytes)},
-      {c + "Se2Pose.yaw_rad", Range(-kTwoPi, kTwoPi, "radians; (-pi, pi] expected, one turn either way accepted")},
+      {c + "Se2Pose.yaw_rad",
+       Range(-kTwoPi, kTwoPi, "radians; (-pi, pi] expected, one turn either way accepted")},
       {c + "Box.id", Bytes(kIdBytes)},
       {c + "Box.size_m.x", Range(0, kMaxExtentM, "box edge, meters")},
       {c + "Box.size_m.y", Range(0, kMaxExtentM, "box edge, meters")},
@@ -87,7 +88,8 @@ LimitTable::Entries Exs2dLimitEntries() {
       {c + "SceneObject.size_m.x", Range(0, kMaxExtentM, "object extent, meters")},
       {c + "SceneObject.size_m.y", Range(0, kMaxExtentM, "object extent, meters")},
       {c + "SceneObject.size_m.z", Range(0, kMaxExtentM, "object extent, meters")},
-      {c + "SceneDescription.objects", Count(kMaxObjects, "objects of one scene; the collision model holds 128 shapes")},
+      {c + "SceneDescription.objects",
+       Count(kMaxObjects, "objects of one scene; the collision model holds 128 shapes")},
       {c + "SceneDescription.text", Bytes(16384)},
       // common.v1: subtasks
       {c + "ObjectRef.object_id", Bytes(kIdBytes)},

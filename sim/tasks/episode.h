@@ -128,12 +128,13 @@ struct Goal {
   double z_tolerance_m = 0.0;                    // kStack.
   double zone_half_x_m = 0.0;                    // kStack, kZone: scoring half extents in the zone frame.
   double zone_half_y_m = 0.0;
-  std::vector<std::string> cover_ids;  // kCover: the lid of each set, parallel to object_ids.
-  double cover_pos_tolerance_m = 0.0;  // kCover.
-  double rim_height_m = 0.0;           // kCover.
-  double tilt_tolerance_rad = 0.0;     // kCover.
-  std::vector<std::string> carried_ids;     // kCarry: payloads that must stay on the carried object.
-  std::vector<Eigen::Vector2d> end_points_m;  // kCarry: the carried object's ends, in its frame and the stand's.
+  std::vector<std::string> cover_ids;    // kCover: the lid of each set, parallel to object_ids.
+  double cover_pos_tolerance_m = 0.0;    // kCover.
+  double rim_height_m = 0.0;             // kCover.
+  double tilt_tolerance_rad = 0.0;       // kCover.
+  std::vector<std::string> carried_ids;  // kCarry: payloads that must stay on the carried object.
+  std::vector<Eigen::Vector2d>
+      end_points_m;  // kCarry: the carried object's ends, in its frame and the stand's.
 };
 
 // Ground-truth placement of one subtask: where the picked object's frame ends when the subtask is done.

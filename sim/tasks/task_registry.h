@@ -15,9 +15,9 @@
 
 namespace exs2d::sim::tasks {
 
-// "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (docs/architecture.md §5 order).
-// The four Ravens-derived benchmark families of Table I, which one arm can do alone. Consumers that train or
-// score on the Table I set (demonstrations, the learned agent, grounding benches) iterate these.
+// "stack-blocks-in-zone", "blocks-in-bowls", "symmetric-letters", "assemble-kit" (docs/architecture.md §5
+// order). The four Ravens-derived benchmark families of Table I, which one arm can do alone. Consumers that
+// train or score on the Table I set (demonstrations, the learned agent, grounding benches) iterate these.
 std::vector<std::string> TaskFamilyNames();
 
 // The paper's real-world tasks g and h in simulation (issue 16): families whose DAG carries an order between

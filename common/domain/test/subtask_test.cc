@@ -96,7 +96,8 @@ Subtask Grouped(std::string id, std::string group, std::vector<std::string> pred
 
 TEST(SimultaneityGroupTest, MembersShareTheLevelOfTheLaterOne) {
   // b waits for a; its partner c is ready at once but must start with b.
-  auto levels = ComputeLevels({Make("a"), Grouped("b", "fold", {"a"}), Grouped("c", "fold"), Make("d", {"c"})});
+  auto levels =
+      ComputeLevels({Make("a"), Grouped("b", "fold", {"a"}), Grouped("c", "fold"), Make("d", {"c"})});
   ASSERT_TRUE(levels.ok()) << levels.status();
   EXPECT_THAT(*levels, ElementsAre(ElementsAre("a"), ElementsAre("b", "c"), ElementsAre("d")));
 }
@@ -110,7 +111,8 @@ TEST(SimultaneityGroupTest, GroupOfOneIsInvalidArgumentNamingTheFieldAndTheId) {
 TEST(SimultaneityGroupTest, GroupLargerThanTheArmsIsInvalidArgument) {
   auto status = ValidateSubtaskDag({Grouped("a", "g"), Grouped("b", "g"), Grouped("c", "g")});
   ASSERT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(status.message(), HasSubstr("subtasks[0].simultaneity_group: group \"g\" has 3 members (a, b, c)"));
+  EXPECT_THAT(status.message(),
+              HasSubstr("subtasks[0].simultaneity_group: group \"g\" has 3 members (a, b, c)"));
   EXPECT_THAT(status.message(), HasSubstr("more than the 2 arms"));
 }
 

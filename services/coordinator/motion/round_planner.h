@@ -1,6 +1,6 @@
-// PlanRound (docs/architecture.md §1 step 3, §6): for the next round of the closed loop, choose the assignment (scheduler,
-// any AllocationMode) and produce the synchronized, collision-free trajectory of every arm of the cell that
-// executes it.
+// PlanRound (docs/architecture.md §1 step 3, §6): for the next round of the closed loop, choose the
+// assignment (scheduler, any AllocationMode) and produce the synchronized, collision-free trajectory of every
+// arm of the cell that executes it.
 //
 // Per arm with an action (pick-and-place, suction, top-down tool):
 //   free move to the hover above the pick (approach_height_m) → straight descent (IK, continuous) → grasp
@@ -48,9 +48,9 @@
 // against it; the arm-arm check still keeps the working arm clear of it) minus the picked
 // objects from their descent on, minus each action's place target during its place descent and ascent; held
 // objects (HeldObject::BelowTool of held_size_m, turned with the tool's grasp yaw) attached between grasp and
-// release, their bottom raised by support_clearance_m on the pick ascent and the place descent; placed objects
-// added as boxes at their place pose for the moves after their release. A motion failure names the colliding
-// bodies ("pick ascent of right is not collision-free: right/held:block_red_0 / table").
+// release, their bottom raised by support_clearance_m on the pick ascent and the place descent; placed
+// objects added as boxes at their place pose for the moves after their release. A motion failure names the
+// colliding bodies ("pick ascent of right is not collision-free: right/held:block_red_0 / table").
 //
 // Grasp yaw: a suction cup holds at any angle, so when the nominal yaws are unreachable the tool grasps at
 // pick yaw + d and releases at place yaw + d, d in {π/2, -π/2, π} (the object turns the same either way).
@@ -68,8 +68,9 @@
 // and no relay exists (names the arm and the pose, and why no relay point was found); FAILED_PRECONDITION
 // when no arm is available, the current state is in collision or a tool tip is outside the cell's safety
 // envelope (every planned state keeps both tool tips inside it), a simultaneity group remains with one arm
-// or in sequential mode ("needs two arms"), or a group cannot run (GroupMotionFailure payload); DEADLINE_EXCEEDED when the planner runs
-// out of time for the last remaining candidate; INTERNAL for an OMPL failure.
+// or in sequential mode ("needs two arms"), or a group cannot run (GroupMotionFailure payload);
+// DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; INTERNAL for an OMPL
+// failure.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 

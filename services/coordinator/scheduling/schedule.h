@@ -1,8 +1,8 @@
-// Plain C++ inputs and outputs of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6). No protobuf types: the
-// coordinator's gRPC adapter converts at its edge.
+// Plain C++ inputs and outputs of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6). No
+// protobuf types: the coordinator's gRPC adapter converts at its edge.
 //
-// Frame and units: every position is in the world (cell) frame of docs/architecture.md §4, meters. Costs are meters (the
-// paper's heuristic is a sum of Euclidean distances).
+// Frame and units: every position is in the world (cell) frame of docs/architecture.md §4, meters. Costs are
+// meters (the paper's heuristic is a sum of Euclidean distances).
 //
 // Vocabulary:
 //   * a *round* (the paper's "step") holds at most one pick-and-place per arm;
@@ -181,12 +181,12 @@ struct ScheduledRound {
   bool simultaneous() const;
 };
 
-// Lower bounds on the number of rounds for the remaining actions (N of them, A arms), docs/architecture.md §6. Everything
-// is counted in actions, so a relay task counts as its two legs (a chain of two, the edge not pipelinable):
-// the bounds stay true bounds of the rounds the relay tasks physically need. A simultaneity group counts as
-// two actions in one round: ancestors and paths are taken over the DAG with each group contracted to one
-// node (a member's ancestors include its partner's; a group counts once on a path), and a member is never
-// pipelined.
+// Lower bounds on the number of rounds for the remaining actions (N of them, A arms), docs/architecture.md
+// §6. Everything is counted in actions, so a relay task counts as its two legs (a chain of two, the edge not
+// pipelinable): the bounds stay true bounds of the rounds the relay tasks physically need. A simultaneity
+// group counts as two actions in one round: ancestors and paths are taken over the DAG with each group
+// contracted to one node (a member's ancestors include its partner's; a group counts once on a path), and a
+// member is never pipelined.
 struct RoundsLowerBound {
   int count = 0;  // ceil(N / A).
   // max over v of ceil(|anc(v)| / A) + longest path from v (in subtasks, v included): the ancestors must be

@@ -1,6 +1,6 @@
-// Entry points of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6): ready set, whole-schedule planning and
-// next-round planning (the closed loop re-plans after every round, so the orchestrator's PlanRound calls
-// PlanNextRound with the current done set and end-effector positions).
+// Entry points of P-DCoord's round scheduler (docs/architecture.md §1 step 3, §6): ready set, whole-schedule
+// planning and next-round planning (the closed loop re-plans after every round, so the orchestrator's
+// PlanRound calls PlanNextRound with the current done set and end-effector positions).
 //
 // Thread-safety: the functions are reentrant; they call SchedulingProblem::pair_feasible from the calling
 // thread only.

@@ -206,7 +206,8 @@ TEST_F(CoordinationServiceTest, PlanScheduleGivesTheGroupOneRound) {
   cv1::PlanScheduleRequest request;
   *request.mutable_dag() = round.dag();
   AddSubtask(request.mutable_dag(), "x", "", {"g1"});
-  for (const cv1::ActionWithObjects& grounded : round.grounded_actions()) *request.add_actions() = grounded.action();
+  for (const cv1::ActionWithObjects& grounded : round.grounded_actions())
+    *request.add_actions() = grounded.action();
   common::v1::GroundedAction* x = request.add_actions();
   *x = round.grounded_actions(0).action();
   x->set_subtask_id("x");

@@ -81,7 +81,8 @@ RotationStreamImpl::RotationStreamImpl(int channels, int embedding_dim, int rota
   }
 }
 
-torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops, int rotations) {
+torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
+                              int rotations) {
   const int64_t batch = target_crops.size(0);
   torch::Tensor object = object_crops.select(1, kCropChannels - 1).reshape({batch, rotations, -1});
   torch::Tensor target = target_crops.select(1, kCropChannels - 1).reshape({batch, 1, -1});
@@ -90,9 +91,9 @@ torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Te
   return intersection / union_area;
 }
 
-torch::Tensor RotationStreamImpl::forward(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
-                                          const torch::Tensor& embedding, int rotations,
-                                          const torch::Tensor& mask_guidance) {
+torch::Tensor RotationStreamImpl::forward(const torch::Tensor& object_crops,
+                                          const torch::Tensor& target_crops, const torch::Tensor& embedding,
+                                          int rotations, const torch::Tensor& mask_guidance) {
   const int64_t batch = target_crops.size(0);
   torch::Tensor target = Film(target_encoder_->forward(target_crops), film_, embedding);  // [B, F, c, c]
   torch::Tensor object = object_encoder_->forward(object_crops);                          // [B·R, F, c, c]
@@ -114,8 +115,8 @@ GroundingNetworkImpl::GroundingNetworkImpl(const NetworkShape& shape) : shape_(s
       "embedding", nn::Embedding(nn::EmbeddingOptions(shape.vocabulary_size, shape.embedding_dim).padding_idx(0)));
   pick = register_module("pick", FcnStream(kPickInputChannels, shape.channels, shape.embedding_dim));
   place = register_module("place", FcnStream(kPlaceInputChannels, shape.channels, shape.embedding_dim));
-  rotation = register_module("rotation", RotationStream(shape.rotation_channels, shape.embedding_dim, shape.rotations,
-                                                         shape.rotation_guidance));
+  rotation = register_module("rotation", RotationStream(shape.rotation_channels, shape.embedding_dim,
+                                                        shape.rotations, shape.rotation_guidance));
 }
 
 torch::Tensor GroundingNetworkImpl::Embed(const torch::Tensor& tokens) {

@@ -3,9 +3,10 @@
 // subtask through a learned token embedding (no pretrained CLIP can be had here) and guided by the SA-Map
 // masks of the subtask's object and target.
 //
-//   pick      U-Net FCN, in [B, 5, H, W]  (R, G, B, height, pick-object mask)          → pick logits [B, 1, H, W]
-//   place     U-Net FCN, in [B, 7, H, W]  (R, G, B, height, target mask, pick-object
-//                                          mask, Gaussian at the chosen pick pixel)     → place logits [B, 1, H, W]
+//   pick      U-Net FCN, in [B, 5, H, W]  (R, G, B, height, pick-object mask)          → pick logits [B, 1,
+//   H, W] place     U-Net FCN, in [B, 7, H, W]  (R, G, B, height, target mask, pick-object
+//                                          mask, Gaussian at the chosen pick pixel)     → place logits [B, 1,
+//                                          H, W]
 //   rotation  Transporter-style correlation of crops at full resolution: the object crop around the pick
 //             pixel turned by each of R angles (2πk/R, counter-clockwise about world z) against the target
 //             crop around the place pixel; in [B·R, 5, C, C] and [B, 5, C, C]        → rotation logits [B, R]
@@ -91,7 +92,8 @@ class RotationStreamImpl : public torch::nn::Module {
 };
 
 // IoU of each turned object crop's mask channel with the target crop's: [B, R] in 0..1.
-torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops, int rotations);
+torch::Tensor CropMaskOverlap(const torch::Tensor& object_crops, const torch::Tensor& target_crops,
+                              int rotations);
 TORCH_MODULE(RotationStream);
 
 class GroundingNetworkImpl : public torch::nn::Module {

@@ -76,8 +76,8 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 // the network's place, so an object inside a large target (a block in a bowl, a letter in a zone) stays
 // where the network put it, and one that sticks out is pulled in.
 // object_mask [C, C] (ObjectCrops' mask channel, turned), target_mask [H, W] (the stack's channel 5).
-cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask, cv::Point2d place_px,
-                         int crop_px) {
+cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
+                         cv::Point2d place_px, int crop_px) {
   constexpr int kMaxShiftPx = 4;
   constexpr double kMinGain = 0.02;
   const torch::Tensor object = object_mask.contiguous();
@@ -128,12 +128,13 @@ absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, con
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
                                                   bool detection_masks) {
   ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
-  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks, detection_masks);
+  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks,
+                       detection_masks);
 }
 
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
-                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks,
-                                              bool detection_masks) {
+                                              int cols, const std::vector<int64_t>& tokens,
+                                              bool restrict_to_masks, bool detection_masks) {
   torch::NoGradGuard no_grad;
   const NetworkShape& shape = network->shape();
   torch::Tensor full = stack.unsqueeze(0);
@@ -158,15 +159,15 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
   torch::Tensor pick_full = torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
   torch::Tensor place_full = torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
   torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
-  torch::Tensor rotation_logits = network->rotation->forward(
-      object_crops, TargetCrops(full, place_full, shape.crop_px), embedding, shape.rotations,
-      torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
+  torch::Tensor rotation_logits =
+      network->rotation->forward(object_crops, TargetCrops(full, place_full, shape.crop_px), embedding,
+                                 shape.rotations, torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
   torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
   decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
   decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
   if (detection_masks && shape.rotation_guidance) {
-    const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1],
-                                           stack[5], decision.place_px, shape.crop_px);
+    const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
+                                           decision.place_px, shape.crop_px);
     decision.place_px += shift;
   }
   decision.pick_probability = pick.probability;
@@ -212,10 +213,12 @@ absl::StatusOr<SegmentResult> LearnedGrounder::Segment(const Observation& observ
 }
 
 absl::StatusOr<LearnedDecision> LearnedGrounder::Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
-                                                        const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
+                                                        const cv::Mat& target_mask,
+                                                        const std::vector<int64_t>& tokens,
                                                         bool restrict_to_masks, bool detection_masks) const {
   GroundingNetwork network = model_.network;  // Shares the module; forward passes write no state.
-  return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks);
+  return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks,
+                           detection_masks);
 }
 
 absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
@@ -260,11 +263,13 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   // must understand each one itself, which a model trained with token dropout can do with the words it
   // knows (it was shown subtasks missing a colour, label or location); any other model refuses.
   std::vector<std::string> untaught;
-  const bool knows_missing_words = model_.training.is_object() && model_.training.value("token_dropout", 0.0) > 0.0;
+  const bool knows_missing_words =
+      model_.training.is_object() && model_.training.value("token_dropout", 0.0) > 0.0;
   ASSIGN_OR_RETURN(std::vector<int64_t> tokens, restrict_to_masks || knows_missing_words
                                                     ? model_.vocabulary.EncodeForMasks(subtask, untaught)
                                                     : model_.vocabulary.Encode(subtask));
-  ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
+  ASSIGN_OR_RETURN(LearnedDecision decision,
+                   Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
 
   // 4. Refinement: segment what lies under the first place estimate again and re-run on it.
   bool refined = false;
@@ -276,7 +281,8 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
     if (segment.ok() && !segment->mask.empty() && segment->object_id != detected.pick_object_id &&
         segment->object_id == detected.place_object_id && MaskIou(segment->mask, target_mask) < 0.9) {
       target_mask = segment->mask;
-      ASSIGN_OR_RETURN(decision, Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
+      ASSIGN_OR_RETURN(decision,
+                       Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
       refined = true;
     }
   }

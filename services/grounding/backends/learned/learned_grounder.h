@@ -92,8 +92,8 @@ class LearnedGrounder final : public Grounder {
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size.
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
-                                              int cols, const std::vector<int64_t>& tokens, bool restrict_to_masks,
-                                              bool detection_masks);
+                                              int cols, const std::vector<int64_t>& tokens,
+                                              bool restrict_to_masks, bool detection_masks);
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,

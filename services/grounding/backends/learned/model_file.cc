@@ -50,7 +50,8 @@ absl::StatusOr<NetworkShape> ShapeFromJson(const nlohmann::json& json, const std
   }
   if (json.contains("rotation_guidance")) {  // Absent in model files from before it: no guidance.
     if (!json["rotation_guidance"].is_boolean()) {
-      return absl::InvalidArgumentError(absl::StrCat("model file ", path, ": metadata network.rotation_guidance is not a boolean"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("model file ", path, ": metadata network.rotation_guidance is not a boolean"));
     }
     shape.rotation_guidance = json["rotation_guidance"].get<bool>();
   }

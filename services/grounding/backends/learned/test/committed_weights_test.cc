@@ -69,7 +69,8 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
       const double place_error = (result->place.position_m.head<2>() - step.place.position_m.head<2>()).norm();
       const double turn = result->place.yaw_rad - result->pick.yaw_rad;
       const double demonstrated = step.place.yaw_rad - step.pick.yaw_rad;
-      const double period = episode->header.family == "assemble-kit" ? KitSymmetryRad(step.subtask.pick.label) : 2.0 * M_PI;
+      const double period =
+          episode->header.family == "assemble-kit" ? KitSymmetryRad(step.subtask.pick.label) : 2.0 * M_PI;
       const double turn_error = std::abs(std::remainder(turn - demonstrated, period));
       picks += pick_error <= kPickToleranceM;
       places += place_error <= kPlaceToleranceM;

@@ -34,8 +34,9 @@ TEST(GroundingNetworkTest, MaskOverlapPeaksAtTheTurnThatLaysTheObjectOnItsTarget
   DrawL(full[0][4], 30, 30, 0);  // The object, unturned.
   DrawL(full[0][5], 60, 60, 1);  // Its target outline, a quarter turn on.
   const int rotations = 36;
-  torch::Tensor overlap = CropMaskOverlap(ObjectCrops(full, torch::tensor({30.0f, 30.0f}).view({1, 2}), 48, rotations),
-                                          TargetCrops(full, torch::tensor({60.0f, 60.0f}).view({1, 2}), 48), rotations);
+  torch::Tensor overlap =
+      CropMaskOverlap(ObjectCrops(full, torch::tensor({30.0f, 30.0f}).view({1, 2}), 48, rotations),
+                      TargetCrops(full, torch::tensor({60.0f, 60.0f}).view({1, 2}), 48), rotations);
   ASSERT_EQ(overlap.sizes(), (std::vector<int64_t>{1, rotations}));
   EXPECT_EQ(overlap[0].argmax().item<int64_t>(), rotations / 4);  // +90°.
   // Crops centred on a pixel sample between pixels (bilinear), so thin bars blur: far from 1, but clear.
@@ -57,7 +58,8 @@ TEST(GroundingNetworkTest, GuidanceAddsTheWeightedOverlapOnlyWhereTheMasksAreThe
   torch::Tensor targets = torch::rand({2, kCropChannels, 16, 16});
   torch::Tensor embedding = network->Embed(torch::tensor({1L, 2L, 2L, 0L}).view({2, 2}));
   torch::Tensor without = network->rotation->forward(objects, targets, embedding, 8, torch::zeros({2}));
-  torch::Tensor with = network->rotation->forward(objects, targets, embedding, 8, torch::tensor({1.0f, 0.0f}));
+  torch::Tensor with =
+      network->rotation->forward(objects, targets, embedding, 8, torch::tensor({1.0f, 0.0f}));
   torch::Tensor overlap = CropMaskOverlap(objects, targets, 8);
   EXPECT_TRUE(torch::allclose(with[0] - without[0], 10.0f * overlap[0], 1e-4, 1e-4));  // Initial weight 10.
   EXPECT_TRUE(torch::equal(with[1], without[1]));

@@ -6,9 +6,9 @@
 //   exs2d_train_grounding --demos=out/demos/train100 --out=out/learned --epochs=20 --seed=1
 //   exs2d_train_grounding --demos=... --out=out/learned --resume      # continue from the last checkpoint
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <map>
-#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -76,16 +76,20 @@ int main(int argc, char** argv) {
       for (const auto& item : start->network->named_parameters()) stored[item.key()] = item.value();
       for (auto& item : guided->named_parameters()) {
         auto it = stored.find(item.key());
-        if (it != stored.end() && it->second.sizes() == item.value().sizes()) item.value().copy_(it->second), ++copied;
+        if (it != stored.end() && it->second.sizes() == item.value().sizes())
+          item.value().copy_(it->second), ++copied;
       }
     }
     nlohmann::json training = start->training;
     std::vector<std::string> command(argv, argv + argc);
-    training["guided_from"] = {{"model", from}, {"command", absl::StrJoin(command, " ")}, {"tensors_copied", copied}};
+    training["guided_from"] = {
+        {"model", from}, {"command", absl::StrJoin(command, " ")}, {"tensors_copied", copied}};
     training["rotation_guidance"] = true;
     std::filesystem::create_directories(out);
-    if (absl::Status s = learned::SaveModel(out + "/model.pt", guided, start->vocabulary, training); !s.ok()) return Fail(s);
-    std::printf("wrote %s/model.pt: %s with rotation guidance, %d tensors copied\n", out.c_str(), from.c_str(), copied);
+    if (absl::Status s = learned::SaveModel(out + "/model.pt", guided, start->vocabulary, training); !s.ok())
+      return Fail(s);
+    std::printf("wrote %s/model.pt: %s with rotation guidance, %d tensors copied\n", out.c_str(),
+                from.c_str(), copied);
     return 0;
   }
   if (absl::GetFlag(FLAGS_demos).empty() || out.empty()) {

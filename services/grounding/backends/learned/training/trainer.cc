@@ -6,15 +6,14 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <set>
 
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
-
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "absl/strings/match.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/backends/learned/model_file.h"
@@ -31,9 +30,9 @@ int HalfCell(float full_px) { return static_cast<int>(std::floor((full_px + 0.5f
 struct Shown {
   torch::Tensor full;  // [6, H, W]
   float pick_row = 0, pick_col = 0, place_row = 0, place_col = 0;
-  bool restricted = true;  // Masks restrict the decoded argmax (adaptive and fixed modes).
-  bool detection = false;        // The masks are the detection's (adaptive mode): they guide the turn.
-  std::vector<int64_t> tokens;   // After token dropout.
+  bool restricted = true;       // Masks restrict the decoded argmax (adaptive and fixed modes).
+  bool detection = false;       // The masks are the detection's (adaptive mode): they guide the turn.
+  std::vector<int64_t> tokens;  // After token dropout.
 };
 
 constexpr double kSymmetryIou = 0.85;
@@ -44,10 +43,11 @@ std::vector<int> SymmetryOffsets(const TrainingSample& sample, int crop_px, int 
   torch::NoGradGuard no_grad;
   torch::Tensor full = sample.stack.narrow(0, 0, 6).unsqueeze(0);
   torch::Tensor pick = torch::tensor({sample.pick_row, sample.pick_col}).view({1, 2});
-  torch::Tensor crops = ObjectCrops(full, pick, crop_px, rotations);            // [R, 5, C, C]
+  torch::Tensor crops = ObjectCrops(full, pick, crop_px, rotations);  // [R, 5, C, C]
   torch::Tensor masks = crops.select(1, kCropChannels - 1).reshape({rotations, -1});
   torch::Tensor reference = masks[0].unsqueeze(0);
-  torch::Tensor iou = (masks * reference).sum(1) / (masks + reference - masks * reference).sum(1).clamp_min(1.0);
+  torch::Tensor iou =
+      (masks * reference).sum(1) / (masks + reference - masks * reference).sum(1).clamp_min(1.0);
   std::vector<float> v(iou.data_ptr<float>(), iou.data_ptr<float>() + rotations);
   std::vector<int> offsets = {0};
   for (int k = 1; k < rotations; ++k) {
@@ -152,20 +152,22 @@ torch::Tensor BatchLoss(GroundingNetwork& network, const std::vector<Shown>& sho
       network->place->forward(PlaceInput(full, torch::tensor(pick_half).view({batch, 2})), embedding);
   torch::Tensor rotation_logits = network->rotation->forward(
       ObjectCrops(full, torch::tensor(pick_full).view({batch, 2}), shape.crop_px, shape.rotations),
-      TargetCrops(full, torch::tensor(place_full).view({batch, 2}), shape.crop_px), embedding, shape.rotations,
-      torch::tensor(guidance));
+      TargetCrops(full, torch::tensor(place_full).view({batch, 2}), shape.crop_px), embedding,
+      shape.rotations, torch::tensor(guidance));
   // -log P(any equivalent turn): the object's symmetry makes those bins one answer.
   torch::Tensor rotation_loss =
-      (torch::logsumexp(rotation_logits, 1) - torch::logsumexp(rotation_logits.masked_fill(turn_right.logical_not(), -1e9), 1))
+      (torch::logsumexp(rotation_logits, 1) -
+       torch::logsumexp(rotation_logits.masked_fill(turn_right.logical_not(), -1e9), 1))
           .mean();
   return torch::nn::functional::cross_entropy(restricted_logits(pick_logits, 0, pick_target), pick_target) +
-         torch::nn::functional::cross_entropy(restricted_logits(place_logits, 1, place_target), place_target) +
+         torch::nn::functional::cross_entropy(restricted_logits(place_logits, 1, place_target),
+                                              place_target) +
          rotation_weight * rotation_loss;
 }
 
 void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*>& validation,
-              const std::map<const TrainingSample*, std::vector<int>>& symmetry, double pixel_m, double rotation_weight,
-              EpochRecord& record) {
+              const std::map<const TrainingSample*, std::vector<int>>& symmetry, double pixel_m,
+              double rotation_weight, EpochRecord& record) {
   if (validation.empty()) return;
   network->eval();
   int pick_ok = 0, place_ok = 0, rotation_ok = 0, all_ok = 0;
@@ -188,16 +190,21 @@ void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*
       // pick and place (the diagnosis of what the SA-Map masks can tell the rotation stream).
       torch::Tensor full = shown.full.unsqueeze(0);
       torch::Tensor overlap = CropMaskOverlap(
-          ObjectCrops(full, torch::tensor({shown.pick_row, shown.pick_col}).view({1, 2}), shape.crop_px, rotations),
-          TargetCrops(full, torch::tensor({shown.place_row, shown.place_col}).view({1, 2}), shape.crop_px), rotations);
-      family.overlap += TurnRight(static_cast<int>(overlap[0].argmax().item<int64_t>()), *sample, offsets, rotations);
+          ObjectCrops(full, torch::tensor({shown.pick_row, shown.pick_col}).view({1, 2}), shape.crop_px,
+                      rotations),
+          TargetCrops(full, torch::tensor({shown.place_row, shown.place_col}).view({1, 2}), shape.crop_px),
+          rotations);
+      family.overlap +=
+          TurnRight(static_cast<int>(overlap[0].argmax().item<int64_t>()), *sample, offsets, rotations);
     }
-    absl::StatusOr<LearnedDecision> decision =
-        DecideOnStack(network, shown.full, sample->rows, sample->cols, sample->tokens, /*restrict_to_masks=*/true,
-                      /*detection_masks=*/true);
+    absl::StatusOr<LearnedDecision> decision = DecideOnStack(network, shown.full, sample->rows, sample->cols,
+                                                             sample->tokens, /*restrict_to_masks=*/true,
+                                                             /*detection_masks=*/true);
     if (!decision.ok()) continue;
     const double pick_error = std::hypot(decision->pick_px.y - sample->pick_row, decision->pick_px.x - sample->pick_col) * pixel_m;
-    const double place_error = std::hypot(decision->place_px.y - sample->place_row, decision->place_px.x - sample->place_col) * pixel_m;
+    const double place_error =
+        std::hypot(decision->place_px.y - sample->place_row, decision->place_px.x - sample->place_col) *
+        pixel_m;
     const bool pick_good = pick_error <= kPositionToleranceM;
     const bool place_good = place_error <= kPositionToleranceM;
     const bool rotation_good = TurnRight(decision->rotation_bin, *sample, offsets, rotations);
@@ -213,9 +220,9 @@ void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*
   record.per_family = nlohmann::json::object();
   for (const auto& [name, c] : families) {
     const double m = std::max(1, c.samples);
-    record.per_family[name] = {{"samples", c.samples}, {"pick", c.pick / m}, {"place", c.place / m},
-                               {"rotation", c.rotation / m}, {"all", c.all / m},
-                               {"mask_overlap_rotation", c.overlap / m}};
+    record.per_family[name] = {{"samples", c.samples}, {"pick", c.pick / m},
+                               {"place", c.place / m}, {"rotation", c.rotation / m},
+                               {"all", c.all / m},     {"mask_overlap_rotation", c.overlap / m}};
   }
   const double n = static_cast<double>(validation.size());
   record.validation_loss = loss / n;
@@ -227,10 +234,16 @@ void Evaluate(GroundingNetwork& network, const std::vector<const TrainingSample*
 }
 
 nlohmann::json EpochJson(const EpochRecord& r) {
-  return {{"epoch", r.epoch}, {"iterations", r.iterations}, {"train_loss", r.train_loss},
-          {"validation_loss", r.validation_loss}, {"pick_accuracy", r.pick_accuracy},
-          {"place_accuracy", r.place_accuracy}, {"rotation_accuracy", r.rotation_accuracy},
-          {"action_accuracy", r.action_accuracy}, {"seconds", r.seconds}, {"per_family", r.per_family}};
+  return {{"epoch", r.epoch},
+          {"iterations", r.iterations},
+          {"train_loss", r.train_loss},
+          {"validation_loss", r.validation_loss},
+          {"pick_accuracy", r.pick_accuracy},
+          {"place_accuracy", r.place_accuracy},
+          {"rotation_accuracy", r.rotation_accuracy},
+          {"action_accuracy", r.action_accuracy},
+          {"seconds", r.seconds},
+          {"per_family", r.per_family}};
 }
 
 EpochRecord EpochFromJson(const nlohmann::json& j) {
@@ -361,18 +374,19 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   if (!options.evaluate_model.empty()) {
     ASSIGN_OR_RETURN(LoadedModel loaded, LoadModel(options.evaluate_model));
     if (loaded.vocabulary.tokens() != vocabulary.tokens()) {
-      return absl::FailedPreconditionError(absl::StrCat("evaluate: ", options.evaluate_model,
-                                                        " was trained with another vocabulary"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("evaluate: ", options.evaluate_model, " was trained with another vocabulary"));
     }
     network = loaded.network;
     shape = network->shape();
   }
   nlohmann::json initialised_from;
-  if (!options.init_model.empty() && !(options.resume && std::filesystem::exists(options.out_dir + "/checkpoint.json"))) {
+  if (!options.init_model.empty() &&
+      !(options.resume && std::filesystem::exists(options.out_dir + "/checkpoint.json"))) {
     ASSIGN_OR_RETURN(LoadedModel start, LoadModel(options.init_model));
     if (start.vocabulary.tokens() != vocabulary.tokens()) {
-      return absl::FailedPreconditionError(absl::StrCat("init: ", options.init_model,
-                                                        " was trained with another vocabulary"));
+      return absl::FailedPreconditionError(
+          absl::StrCat("init: ", options.init_model, " was trained with another vocabulary"));
     }
     torch::NoGradGuard no_grad;
     std::map<std::string, torch::Tensor> stored;
@@ -387,9 +401,13 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
         ++kept;
       }
     }
-    initialised_from = {{"model", options.init_model}, {"tensors_copied", copied}, {"tensors_new", kept},
+    initialised_from = {{"model", options.init_model},
+                        {"tensors_copied", copied},
+                        {"tensors_new", kept},
                         {"its_training", start.training}};
-    if (!options.quiet) std::printf("initialised from %s: %d tensors copied, %d new\n", options.init_model.c_str(), copied, kept);
+    if (!options.quiet)
+      std::printf("initialised from %s: %d tensors copied, %d new\n", options.init_model.c_str(), copied,
+                  kept);
   }
   // The turn bins each sample's object symmetry makes equivalent (from its detection mask).
   std::map<const TrainingSample*, std::vector<int>> symmetry;
@@ -450,8 +468,10 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     report.epochs.push_back(record);
     if (!options.quiet) {
       std::printf("epoch 0 (as initialised): validation pick %.2f place %.2f rotation %.2f all %.2f\n",
-                  record.pick_accuracy, record.place_accuracy, record.rotation_accuracy, record.action_accuracy);
-      for (const auto& [family, figures] : record.per_family.items()) std::printf("  %s: %s\n", family.c_str(), figures.dump().c_str());
+                  record.pick_accuracy, record.place_accuracy, record.rotation_accuracy,
+                  record.action_accuracy);
+      for (const auto& [family, figures] : record.per_family.items())
+        std::printf("  %s: %s\n", family.c_str(), figures.dump().c_str());
       std::fflush(stdout);
     }
   }
@@ -466,8 +486,10 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     for (size_t begin = 0; begin < order.size(); begin += options.batch_size) {
       if (options.max_iterations > 0 && iterations >= options.max_iterations) break;
       // On a shared machine an epoch can outlast the budget: stop inside it (the epoch is then partial).
-      if (options.max_minutes > 0 && seconds_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >=
-                                         60.0 * options.max_minutes) {
+      if (options.max_minutes > 0 &&
+          seconds_before +
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count() >=
+              60.0 * options.max_minutes) {
         break;
       }
       std::vector<Shown> shown;

@@ -2,10 +2,11 @@
 // with libtorch: Adam, cross-entropy on the demonstrated pick cell, place cell (given the demonstrated
 // pick) and turn bin (every bin the picked object's own symmetry makes equivalent counts as right: the
 // turned detection mask of the object overlaps the unturned one, IoU >= 0.85 at a local maximum, so a
-// square block's 0/90/180/270 degrees are one answer); Transporter-style SE(2) augmentation of the whole scene; mask-mode augmentation (each
-// sample is shown with its detection masks, fixed squares or no mask, so one network serves all three mask
-// modes and the "no mask" ablation measures what the masks add); a validation split by episode, decoded
-// exactly as serving decodes (DecideOnStack); a checkpoint after every epoch that --resume continues from.
+// square block's 0/90/180/270 degrees are one answer); Transporter-style SE(2) augmentation of the whole
+// scene; mask-mode augmentation (each sample is shown with its detection masks, fixed squares or no mask, so
+// one network serves all three mask modes and the "no mask" ablation measures what the masks add); a
+// validation split by episode, decoded exactly as serving decodes (DecideOnStack); a checkpoint after every
+// epoch that --resume continues from.
 //
 // Outputs in out_dir: model.pt (model_file.h, the final weights with the training record in its metadata),
 // checkpoint.pt + checkpoint_optimizer.pt + checkpoint.json (resume), training.json (per-epoch figures),
