@@ -196,10 +196,11 @@ void ServerRunner::Shutdown(absl::Duration grace) {
   spdlog::info("gRPC server on port {} stopped", port_);
 }
 
-int ServerRunner::RunUntilSignal(ShutdownSignal& signal) {
+int ServerRunner::RunUntilSignal(ShutdownSignal& signal, const std::function<void()>& before_grace) {
   const int signal_number = signal.Wait();
   spdlog::info("shutdown requested ({})",
                signal_number == 0 ? std::string("by the program") : absl::StrCat("signal ", signal_number));
+  if (before_grace) before_grace();
   Shutdown();
   return signal_number;
 }

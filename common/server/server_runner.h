@@ -32,6 +32,7 @@
 #include <grpcpp/support/server_interceptor.h>
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -95,7 +96,9 @@ class ServerRunner final {
   bool is_shutting_down() const;
 
   // Blocks until `signal` fires, then Shutdown(). Returns the signal number (0 for Trigger).
-  int RunUntilSignal(ShutdownSignal& signal);
+  // `before_grace`, when set, runs once the signal came and before the grace period starts (e.g. ending long
+  // work so the calls waiting on it finish within the grace).
+  int RunUntilSignal(ShutdownSignal& signal, const std::function<void()>& before_grace = nullptr);
 
   grpc::Server* server() { return server_.get(); }
 

@@ -82,7 +82,7 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
   }
   (*runner)->SetServing(true);
   spdlog::info("serving");
-  const int signal_number = (*runner)->RunUntilSignal(*signal_);
+  const int signal_number = (*runner)->RunUntilSignal(*signal_, shutdown_hook_);
   spdlog::info("shut down after signal {}", signal_number);
   return 0;
 }

@@ -58,6 +58,10 @@ class ServiceMain final {
     http_routes_[path] = std::move(handler);
   }
 
+  // Runs `hook` when SIGTERM/SIGINT arrives, before the server's grace period (server.shutdown_grace_s)
+  // starts: the orchestrator interrupts its tasks there. Before Serve.
+  void OnShutdown(std::function<void()> hook) { shutdown_hook_ = std::move(hook); }
+
   // Serves until SIGTERM/SIGINT; returns the process exit code (0 after a graceful shutdown, 1 when the
   // server could not start or `ready` failed).
   int Serve(std::vector<ServiceBinding> services, const std::function<absl::Status()>& ready = nullptr);
@@ -68,6 +72,7 @@ class ServiceMain final {
   std::unique_ptr<ConfigReader> reader_;
   ServerConfig server_;
   std::map<std::string, metrics::HttpHandler> http_routes_;
+  std::function<void()> shutdown_hook_;
 };
 
 }  // namespace exs2d

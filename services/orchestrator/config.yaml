@@ -40,5 +40,11 @@ loop:
   round_timeout_s: 120
   hardware_queue_capacity: 4
   speculative_grounding: true    # ground the subtasks expected next alongside DescribeScene (same observation)
+  retry_initial_backoff_s: 0.1   # a dependency's UNAVAILABLE is retried after 0.1 s, doubling (+-20 % jitter) ...
+  retry_max_backoff_s: 2         # ... up to 2 s a wait,
+  dependency_outage_limit_s: 20  # until one call has failed for 20 s (a lasting outage: the task fails FAILED)
+  dependency_retry_budget_s: 60  # or the task has waited 60 s on retries in all
+  stop_timeout_s: 6              # a task ending early tells the arms to stop, retrying for up to 6 s
+  cleanup_timeout_s: 3           # then EvaluateWorld and DeleteWorld get 3 s each (shutdown: 6 + 3 s < the 10 s grace)
   capture_color_encoding: raw_rgb8   # raw_rgb8 | png | jpeg. Lossless is what grounding is measured on: JPEG blurs
                                      # the thin zone outlines (a red zone reads pink). raw: ~0.9 MB a frame, no codec time

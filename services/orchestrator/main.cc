@@ -77,6 +77,19 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   loop.plan_timeout = config.coordinator.default_deadline;
   loop.capture_timeout = config.arm_gateway.default_deadline;
   ASSIGN_OR_RETURN(loop.speculative_grounding, reader.GetBool("loop.speculative_grounding", true));
+  // Transient dependency failures (TaskRunner: retried with backoff until a lasting outage).
+  ASSIGN_OR_RETURN(double initial_backoff_s, reader.GetDouble("loop.retry_initial_backoff_s", 0.001, 10, 0.1));
+  loop.retry_initial_backoff = absl::Seconds(initial_backoff_s);
+  ASSIGN_OR_RETURN(double max_backoff_s, reader.GetDouble("loop.retry_max_backoff_s", initial_backoff_s, 60, 2));
+  loop.retry_max_backoff = absl::Seconds(max_backoff_s);
+  ASSIGN_OR_RETURN(double outage_limit_s, reader.GetDouble("loop.dependency_outage_limit_s", 0, 600, 20));
+  loop.outage_limit = absl::Seconds(outage_limit_s);
+  ASSIGN_OR_RETURN(double retry_budget_s, reader.GetDouble("loop.dependency_retry_budget_s", 0, 3600, 60));
+  loop.retry_budget = absl::Seconds(retry_budget_s);
+  ASSIGN_OR_RETURN(double stop_timeout_s, reader.GetDouble("loop.stop_timeout_s", 0.1, 60, 6));
+  loop.stop_timeout = absl::Seconds(stop_timeout_s);
+  ASSIGN_OR_RETURN(double cleanup_timeout_s, reader.GetDouble("loop.cleanup_timeout_s", 0.1, 60, 3));
+  loop.cleanup_timeout = absl::Seconds(cleanup_timeout_s);
   ASSIGN_OR_RETURN(std::string color_encoding,
                    reader.GetEnum("loop.capture_color_encoding", {"raw_rgb8", "png", "jpeg"}, std::string("raw_rgb8")));
   loop.capture_color_encoding = color_encoding == "jpeg"  ? exs2d::common::v1::IMAGE_ENCODING_JPEG
@@ -168,6 +181,9 @@ int Main(int argc, char** argv) {
   for (auto& [path, handler] : console::ConsoleRoutes(store->get())) service.AddHttpRoute(path, std::move(handler));
   EventLog events(store->get());
   TaskManager manager({cell}, config->manager, store->get(), &events);
+  // SIGTERM: running tasks end INTERRUPTED (their arms stopped, their worlds freed) while the server's grace
+  // period lets their WatchTask/ExecuteTask streams deliver the TaskFinished event.
+  service.OnShutdown([&manager] { manager.InterruptAll("orchestrator shutting down"); });
   OrchestratorServiceImpl impl(store->get(), &events, &manager);
   return service.Serve({BindService<exs2d::orchestrator::v1::OrchestratorService>(&impl)});
 }

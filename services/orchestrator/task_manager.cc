@@ -28,11 +28,10 @@ TaskManager::TaskManager(std::vector<CellDependencies> cells, TaskManagerOptions
 }
 
 TaskManager::~TaskManager() {
-  CancelAll("orchestrator shutting down");
+  InterruptAll("orchestrator shutting down");
   std::vector<std::thread> threads;
   {
     absl::MutexLock lock(&mutex_);
-    shutting_down_ = true;
     for (auto& [id, running] : running_) threads.push_back(std::move(running.thread));
     threads.insert(threads.end(), std::make_move_iterator(finished_threads_.begin()),
                    std::make_move_iterator(finished_threads_.end()));
@@ -158,9 +157,21 @@ absl::Status TaskManager::FinalStatus(const std::string& task_id, absl::Duration
   return it == final_status_.end() ? absl::OkStatus() : it->second;
 }
 
-void TaskManager::CancelAll(const std::string& reason) {
+void TaskManager::InterruptAll(const std::string& reason) {
   absl::MutexLock lock(&mutex_);
-  for (auto& [id, running] : running_) running.runner->Cancel(reason);
+  if (shutting_down_) return;
+  shutting_down_ = true;
+  for (auto& [id, running] : running_) running.runner->Interrupt(reason);
+  for (auto& [cell_id, queue] : queues_) {
+    for (Queued& queued : queue) {
+      v1::Task task = queued.task;
+      task.set_status(v1::TASK_STATUS_INTERRUPTED);
+      task.set_status_message(reason);
+      store_->UpdateTask(task, absl::Now()).IgnoreError();
+      events_->FinishWithoutRunning(task, v1::TASK_STATUS_INTERRUPTED, reason).IgnoreError();
+    }
+    queue.clear();
+  }
 }
 
 }  // namespace exs2d::orchestrator

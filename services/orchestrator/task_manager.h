@@ -38,7 +38,7 @@ struct TaskManagerOptions {
 class TaskManager final {
  public:
   TaskManager(std::vector<CellDependencies> cells, TaskManagerOptions options, TaskStore* store, EventLog* events);
-  ~TaskManager();  // Cancels what runs and joins every thread.
+  ~TaskManager();  // Interrupts what still runs (InterruptAll) and joins every thread.
 
   // INVALID_ARGUMENT naming cell_id when the cell is unknown; "" picks the first cell.
   absl::StatusOr<const CellDependencies*> FindCell(const std::string& cell_id) const;
@@ -55,8 +55,11 @@ class TaskManager final {
   // `timeout` for a running task's thread to report it (its last event is stored just before); OK when unknown.
   absl::Status FinalStatus(const std::string& task_id, absl::Duration timeout = absl::ZeroDuration()) const;
 
-  // Cancels every task with `reason` (server shutdown).
-  void CancelAll(const std::string& reason);
+  // Server shutdown: refuses new tasks (UNAVAILABLE), interrupts every running task with `reason` (each ends
+  // INTERRUPTED, its arms told to stop) and ends every queued one INTERRUPTED without running it. Returns at
+  // once; the destructor joins the tasks' threads. Called on SIGTERM, before the server's grace period, so
+  // the tasks end (and their WatchTask streams with them) within it.
+  void InterruptAll(const std::string& reason);
 
  private:
   struct Running {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <future>
+#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <tuple>
@@ -100,9 +101,9 @@ TaskRunner::TaskRunner(Dependencies dependencies, LoopConfig config, EventLog* e
       store_(store),
       task_(std::move(task)),
       simulated_cell_(simulated_cell) {
-  const double deadline_s =
+  deadline_s_ =
       task_.request().options().deadline_s() > 0 ? task_.request().options().deadline_s() : config_.default_deadline_s;
-  deadline_ = absl::Now() + absl::Seconds(deadline_s);
+  deadline_ = absl::Now() + absl::Seconds(deadline_s_);
 }
 
 void TaskRunner::Cancel(const std::string& reason) {
@@ -110,9 +111,66 @@ void TaskRunner::Cancel(const std::string& reason) {
     absl::MutexLock lock(&cancel_mutex_);
     if (cancelled_.exchange(true)) return;
     cancel_reason_ = reason.empty() ? "cancelled by client" : reason;
-    if (active_round_ != nullptr) active_round_->TryCancel();
+    // Every call in flight ends now (a stalled dependency included); the loop then sees the cancellation.
+    for (grpc::ClientContext* context : in_flight_) context->TryCancel();
   }
-  StopArms(absl::StrCat("task ", task_.task_id(), " cancelled"));
+  StopArms(absl::StrCat("task ", task_.task_id(), interrupted_.load() ? " interrupted: " : " cancelled: ",
+                        reason.empty() ? "cancelled by client" : reason));
+}
+
+void TaskRunner::Interrupt(const std::string& reason) {
+  interrupted_.store(true);
+  Cancel(reason);
+}
+
+bool TaskRunner::Register(grpc::ClientContext* context) const {
+  absl::MutexLock lock(&cancel_mutex_);
+  if (cancelled_.load()) return false;
+  in_flight_.insert(context);
+  return true;
+}
+
+void TaskRunner::Unregister(grpc::ClientContext* context) const {
+  absl::MutexLock lock(&cancel_mutex_);
+  in_flight_.erase(context);
+}
+
+grpc::Status TaskRunner::Call(const std::string& name, absl::Duration timeout,
+                              const std::function<grpc::Status(grpc::ClientContext*)>& call) const {
+  const absl::Time first_attempt = absl::Now();
+  absl::Duration backoff = config_.retry_initial_backoff;
+  thread_local std::minstd_rand jitter_source(std::random_device{}());
+  while (true) {
+    std::unique_ptr<grpc::ClientContext> context = Context(timeout);
+    if (!Register(context.get())) {
+      absl::MutexLock lock(&cancel_mutex_);
+      return grpc::Status(grpc::StatusCode::CANCELLED, cancel_reason_);
+    }
+    const grpc::Status status = call(context.get());
+    Unregister(context.get());
+    if (status.error_code() != grpc::StatusCode::UNAVAILABLE) return status;
+
+    // Transient or lasting? Wait and try again while this call's outage, the task's retry budget and its
+    // deadline all allow; Cancel() wakes the wait.
+    const double jitter = std::uniform_real_distribution<double>(0.8, 1.2)(jitter_source);
+    const absl::Duration wait = backoff * jitter;
+    const absl::Time now = absl::Now();
+    absl::MutexLock lock(&cancel_mutex_);
+    if (cancelled_.load()) return grpc::Status(grpc::StatusCode::CANCELLED, cancel_reason_);
+    if (now + wait - first_attempt > config_.outage_limit || retry_waited_ + wait > config_.retry_budget ||
+        now + wait >= deadline_) {
+      spdlog::warn("{} still unavailable after {} ({} retries this task): giving up: {}", name,
+                   absl::FormatDuration(now - first_attempt), dependency_retries_, status.error_message());
+      return status;
+    }
+    retry_waited_ += wait;
+    ++dependency_retries_;
+    spdlog::warn("{} unavailable ({}); retrying in {}", name, status.error_message(), absl::FormatDuration(wait));
+    auto is_cancelled = [this] { return cancelled_.load(); };
+    cancel_mutex_.AwaitWithTimeout(absl::Condition(&is_cancelled), wait);
+    if (cancelled_.load()) return grpc::Status(grpc::StatusCode::CANCELLED, cancel_reason_);
+    backoff = std::min(backoff * 2, config_.retry_max_backoff);
+  }
 }
 
 absl::Status TaskRunner::CheckCancelled() const {
@@ -134,6 +192,12 @@ std::unique_ptr<grpc::ClientContext> TaskRunner::Context(absl::Duration timeout)
 
 absl::Status TaskRunner::Dependency(const std::string& name, const grpc::Status& status) const {
   if (status.ok()) return absl::OkStatus();
+  // The task's own end, not the dependency's: cancelled (by a client or a shutdown), or out of time.
+  if (cancelled_.load()) return CheckCancelled();
+  if (status.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED && absl::Now() >= deadline_) {
+    return absl::DeadlineExceededError(
+        absl::StrCat("task deadline passed (", deadline_s_, " s) while waiting for ", name));
+  }
   const absl::Status inner = FromGrpcStatus(status);
   if (IsDependencyFailure(status.error_code())) {
     return absl::UnavailableError(absl::StrCat("dependency ", name, " unavailable: ", inner.message()));
@@ -164,14 +228,23 @@ void TaskRunner::StopArms(const std::string& reason) {
   arm::StopRequest request;
   request.set_world_id(world_id_);
   request.set_reason(reason);
-  arm::StopResponse response;
-  auto context = std::make_unique<grpc::ClientContext>();
-  context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(5)));
-  PropagateTrace(context.get(), task_.task_id());
-  const grpc::Status status = deps_.arm_gateway->Stop(context.get(), request, &response);
-  if (!status.ok()) {
-    spdlog::warn("could not stop the arms of world '{}': {}", world_id_, status.error_message());
+  // Not through Call(): this runs after a cancellation, with deadlines of its own, retrying any failure.
+  const absl::Time give_up = absl::Now() + config_.stop_timeout;
+  grpc::Status status;
+  for (int attempt = 1;; ++attempt) {
+    arm::StopResponse response;
+    auto context = std::make_unique<grpc::ClientContext>();
+    context->set_deadline(absl::ToChronoTime(std::min(absl::Now() + absl::Seconds(2), give_up)));
+    PropagateTrace(context.get(), task_.task_id());
+    status = deps_.arm_gateway->Stop(context.get(), request, &response);
+    if (status.ok()) return;
+    if (absl::Now() + absl::Milliseconds(200) >= give_up) break;
+    spdlog::warn("stop of the arms of world '{}' failed (attempt {}): {}; retrying", world_id_, attempt,
+                 status.error_message());
+    absl::SleepFor(absl::Milliseconds(200));
   }
+  spdlog::error("could not stop the arms of world '{}' within {}: {}", world_id_,
+                absl::FormatDuration(config_.stop_timeout), status.error_message());
 }
 
 absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>& speculate) {
@@ -186,7 +259,9 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>&
   capture.set_depth_encoding(common::IMAGE_ENCODING_RAW_DEPTH_F32);
   arm::CaptureResponse captured;
   RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                             deps_.arm_gateway->Capture(Context(config_.capture_timeout).get(), capture, &captured)));
+                             Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
+                               return deps_.arm_gateway->Capture(context, capture, &captured);
+                             })));
   // The frame moves into the DescribeScene request (no 2 MB copy) and back out once the call is done; until
   // then the thumbnail reads it there (both only read it).
   grounding::DescribeSceneRequest describe;
@@ -199,7 +274,10 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>&
   std::future<std::pair<grpc::Status, grounding::DescribeSceneResponse>> described_future =
       std::async(std::launch::async, [this, &describe, timeout = config_.grounding_timeout] {
         std::pair<grpc::Status, grounding::DescribeSceneResponse> out;
-        out.first = deps_.grounding->DescribeScene(Context(timeout).get(), describe, &out.second);
+        out.first = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
+          out.second.Clear();
+          return deps_.grounding->DescribeScene(context, describe, &out.second);
+        });
         return out;
       });
   const common::Observation& frame = describe.observation();
@@ -253,8 +331,10 @@ absl::Status TaskRunner::Generate(bool replanned) {
   request.set_instruction(task_.instruction());
   subtask::GenerateSubtasksResponse response;
   RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
-                             deps_.subtask_generator->GenerateSubtasks(Context(config_.generate_timeout).get(),
-                                                                       request, &response)));
+                             Call(deps_.subtask_generator_name, config_.generate_timeout,
+                                  [&](grpc::ClientContext* context) {
+                                    return deps_.subtask_generator->GenerateSubtasks(context, request, &response);
+                                  })));
   dag_ = std::move(*response.mutable_dag());
   if (task_.request().options().infer_precedence()) {
     subtask::InferPrecedenceRequest infer;
@@ -264,8 +344,10 @@ absl::Status TaskRunner::Generate(bool replanned) {
     infer.set_instruction(task_.instruction());
     subtask::InferPrecedenceResponse inferred;
     RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
-                               deps_.subtask_generator->InferPrecedence(Context(config_.generate_timeout).get(),
-                                                                        infer, &inferred)));
+                               Call(deps_.subtask_generator_name, config_.generate_timeout,
+                                    [&](grpc::ClientContext* context) {
+                                      return deps_.subtask_generator->InferPrecedence(context, infer, &inferred);
+                                    })));
     dag_ = std::move(*inferred.mutable_dag());
   }
   AddStage("generate", absl::Now() - start);
@@ -276,8 +358,9 @@ absl::Status TaskRunner::Generate(bool replanned) {
   *levels_request.mutable_dag() = dag_;
   coordination::ComputeLevelsResponse levels;
   RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
-                             deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(), levels_request,
-                                                              &levels)));
+                             Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
+                               return deps_.coordinator->ComputeLevels(context, levels_request, &levels);
+                             })));
   if (!replanned) task_.mutable_metrics()->set_rounds_lower_bound(levels.rounds_lower_bound());
   task_.mutable_metrics()->set_subtasks_total(static_cast<uint32_t>(dag_.subtasks_size()));
 
@@ -305,7 +388,9 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
     if (!observation_id.empty()) {
       // The replica that described the frame still holds it: name it instead of sending 2 MB again.
       request.set_observation_id(observation_id);
-      outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
+      outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
+        return deps_.grounding->GroundSubtask(context, request, &outcome.response);
+      });
       // FAILED_PRECONDITION: this replica does not hold the frame (another replica behind the round-robin
       // channel, or evicted); INVALID_ARGUMENT: a server that predates observation ids. Send the frame.
       const grpc::StatusCode code = outcome.status.error_code();
@@ -317,7 +402,9 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
       outcome = GroundingOutcome{};
     }
     *request.mutable_observation() = *observation;
-    outcome.status = deps_.grounding->GroundSubtask(Context(timeout).get(), request, &outcome.response);
+    outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
+      return deps_.grounding->GroundSubtask(context, request, &outcome.response);
+    });
     recording::Record(task_.task_id(), "/grounded_action", outcome.response);
     return outcome;
   });
@@ -423,12 +510,9 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
     }
   }
   request.mutable_trajectory()->set_duration_s(plan.trajectory().duration_s());
+  // Never repeated (the arms may have moved): a stream that breaks is handled by the caller.
   std::unique_ptr<grpc::ClientContext> context = Context(config_.round_timeout);
-  {
-    absl::MutexLock lock(&cancel_mutex_);
-    if (cancelled_.load()) return absl::CancelledError(cancel_reason_);
-    active_round_ = context.get();
-  }
+  if (!Register(context.get())) return CheckCancelled();
   auto reader = deps_.arm_gateway->ExecuteRound(context.get(), request);
   arm::ExecuteRoundResponse response;
   bool have_result = false;
@@ -440,12 +524,13 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
     }
   }
   const grpc::Status status = reader->Finish();
-  {
-    absl::MutexLock lock(&cancel_mutex_);
-    active_round_ = nullptr;
-  }
+  Unregister(context.get());
   AddStage("execute", absl::Now() - start);
   RETURN_IF_ERROR(CheckCancelled());
+  if (status.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    // The gateway went away mid-round: what the arms did is unknown until the next observation.
+    return absl::UnavailableError(status.error_message());
+  }
   RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name, status));
   if (!have_result) return absl::InternalError("arm gateway ended the round without a result");
   return absl::OkStatus();
@@ -523,32 +608,45 @@ absl::Status TaskRunner::Run() {
   if (status.ok()) {
     std::tie(final_status, final_message) = Decide(outcomes);
   } else if (absl::IsCancelled(status)) {
-    final_status = v1::TASK_STATUS_CANCELLED;
+    final_status = interrupted_.load() ? v1::TASK_STATUS_INTERRUPTED : v1::TASK_STATUS_CANCELLED;
   } else {
     final_status = v1::TASK_STATUS_FAILED;
     StopArms(absl::StrCat("task ", task_.task_id(), " failed: ", status.message()));
   }
+  if (!status.ok()) {
+    // What was done before the task stopped is part of its outcome (each subtask's state is recorded too).
+    size_t done = 0;
+    for (const v1::SubtaskOutcome& outcome : outcomes) done += outcome.state() == v1::SUBTASK_STATE_DONE;
+    if (!outcomes.empty()) absl::StrAppend(&final_message, " (", done, " of ", outcomes.size(), " subtasks done)");
+  }
   if (simulated_cell_ && !world_id_.empty() && task_.request().has_sim_episode()) {
-    // Score what the arms achieved, even for a failed task, then free the world.
-    const absl::Time evaluate_start = absl::Now();
-    arm::EvaluateWorldRequest evaluate;
-    evaluate.set_world_id(world_id_);
-    arm::EvaluateWorldResponse evaluated;
-    auto context = std::make_unique<grpc::ClientContext>();
-    context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
-    PropagateTrace(context.get(), task_.task_id());
-    if (deps_.arm_gateway->EvaluateWorld(context.get(), evaluate, &evaluated).ok()) {
-      task_.mutable_metrics()->set_reward(evaluated.reward());
-      task_.mutable_metrics()->set_reward_available(true);
+    // Score what the arms achieved, even for a failed task (not when the orchestrator is shutting down: only
+    // the cleanup is left time), then free the world. Neither is retried: this runs after the loop ended.
+    auto cleanup_context = [&] {
+      auto context = std::make_unique<grpc::ClientContext>();
+      context->set_deadline(absl::ToChronoTime(absl::Now() + config_.cleanup_timeout));
+      PropagateTrace(context.get(), task_.task_id());
+      return context;
+    };
+    if (!interrupted_.load()) {
+      const absl::Time evaluate_start = absl::Now();
+      arm::EvaluateWorldRequest evaluate;
+      evaluate.set_world_id(world_id_);
+      arm::EvaluateWorldResponse evaluated;
+      if (deps_.arm_gateway->EvaluateWorld(cleanup_context().get(), evaluate, &evaluated).ok()) {
+        task_.mutable_metrics()->set_reward(evaluated.reward());
+        task_.mutable_metrics()->set_reward_available(true);
+      }
+      AddStage("evaluate", absl::Now() - evaluate_start);
     }
-    AddStage("evaluate", absl::Now() - evaluate_start);
     arm::DeleteWorldRequest remove;
     remove.set_world_id(world_id_);
     arm::DeleteWorldResponse removed;
-    auto delete_context = std::make_unique<grpc::ClientContext>();
-    delete_context->set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
-    PropagateTrace(delete_context.get(), task_.task_id());
-    deps_.arm_gateway->DeleteWorld(delete_context.get(), remove, &removed).IgnoreError();
+    if (const grpc::Status deleted = deps_.arm_gateway->DeleteWorld(cleanup_context().get(), remove, &removed);
+        !deleted.ok()) {
+      spdlog::warn("could not delete world '{}' (the gateway reaps idle worlds): {}", world_id_,
+                   deleted.error_message());
+    }
   }
 
   auto* metrics = task_.mutable_metrics();
@@ -562,6 +660,10 @@ absl::Status TaskRunner::Run() {
   uint32_t blocked = 0;
   for (const v1::SubtaskOutcome& outcome : outcomes) blocked += outcome.state() == v1::SUBTASK_STATE_BLOCKED;
   metrics->set_subtasks_blocked(blocked);
+  {
+    absl::MutexLock lock(&cancel_mutex_);
+    metrics->set_dependency_retries(dependency_retries_);
+  }
   task_.set_status(final_status);
   task_.set_status_message(final_message);
   task_.clear_subtask_outcomes();
@@ -722,9 +824,12 @@ absl::Status TaskRunner::SetUp() {
     }
     arm::CreateWorldRequest create;
     arm::CreateWorldResponse created;
+    // Retried like any call: a world made by an attempt whose answer was lost is reaped by the gateway.
     RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                               deps_.arm_gateway->CreateWorld(Context(config_.capture_timeout).get(), create,
-                                                              &created)));
+                               Call(deps_.arm_gateway_name, config_.capture_timeout,
+                                    [&](grpc::ClientContext* context) {
+                                      return deps_.arm_gateway->CreateWorld(context, create, &created);
+                                    })));
     world_id_ = created.world_id();
     task_.set_world_id(world_id_);
     arm::ResetWorldRequest reset;
@@ -734,8 +839,9 @@ absl::Status TaskRunner::SetUp() {
     reset.set_split(task_.request().sim_episode().split());
     arm::ResetWorldResponse reset_response;
     RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                               deps_.arm_gateway->ResetWorld(Context(absl::Seconds(30)).get(), reset,
-                                                             &reset_response)));
+                               Call(deps_.arm_gateway_name, absl::Seconds(30), [&](grpc::ClientContext* context) {
+                                 return deps_.arm_gateway->ResetWorld(context, reset, &reset_response);
+                               })));
     if (task_.instruction().empty()) task_.set_instruction(reset_response.instruction());
     if (task_.request().options().max_rounds() == 0 && reset_response.max_rounds() > 0) {
       config_.default_max_rounds = reset_response.max_rounds();
@@ -748,8 +854,9 @@ absl::Status TaskRunner::SetUp() {
   cell_request.set_world_id(world_id_);
   arm::GetCellModelResponse cell;
   RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                             deps_.arm_gateway->GetCellModel(Context(config_.capture_timeout).get(), cell_request,
-                                                             &cell)));
+                             Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
+                               return deps_.arm_gateway->GetCellModel(context, cell_request, &cell);
+                             })));
   workspace_ = cell.workspace();
 
   RETURN_IF_ERROR(CheckCancelled());
@@ -769,9 +876,10 @@ absl::Status TaskRunner::FindReady(RoundState* round) {
   for (const std::string& id : round->failed_ids) request.add_failed_subtask_ids(id);
   coordination::ComputeLevelsResponse levels;
   const absl::Time start = absl::Now();
-  RETURN_IF_ERROR(
-      Dependency(deps_.coordinator_name,
-                 deps_.coordinator->ComputeLevels(Context(config_.plan_timeout).get(), request, &levels)));
+  RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
+                             Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
+                               return deps_.coordinator->ComputeLevels(context, request, &levels);
+                             })));
   AddStage("plan", absl::Now() - start);
   // Failed subtasks are neither ready nor candidates (the coordinator leaves them out).
   round->ready.assign(levels.ready_subtask_ids().begin(), levels.ready_subtask_ids().end());
@@ -784,7 +892,10 @@ std::future<TaskRunner::ListArmsOutcome> TaskRunner::StartListArms() const {
     arm::ListArmsRequest request;
     request.set_world_id(world);
     ListArmsOutcome out;
-    out.status = deps_.arm_gateway->ListArms(Context(timeout).get(), request, &out.response);
+    out.status = Call(deps_.arm_gateway_name, timeout, [&](grpc::ClientContext* context) {
+      out.response.Clear();
+      return deps_.arm_gateway->ListArms(context, request, &out.response);
+    });
     return out;
   });
 }
@@ -820,12 +931,26 @@ absl::StatusOr<bool> TaskRunner::Ground(const LoopLimits& limits, RoundState* ro
 absl::StatusOr<bool> TaskRunner::SettleWithoutMotion(const RoundState& round) {
   bool settled = false;
   auto* metrics = task_.mutable_metrics();
+  auto in_place = [&](const common::GroundedAction& action) {
+    const double dx = action.pick_pose().position_m().x() - action.place_pose().position_m().x();
+    const double dy = action.pick_pose().position_m().y() - action.place_pose().position_m().y();
+    return std::hypot(dx, dy) <= 0.5 * config_.verify_tolerance_m;
+  };
+  // A simultaneity group settles only as a whole: one member in place while its partner is not is done again
+  // with the partner.
+  std::map<std::string, bool> group_in_place;
+  for (const coordination::ActionWithObjects& grounded : round.actions) {
+    const common::Subtask* s = FindSubtask(grounded.action().subtask_id());
+    if (s == nullptr || s->simultaneity_group().empty()) continue;
+    auto [it, inserted] = group_in_place.emplace(s->simultaneity_group(), true);
+    it->second = it->second && in_place(grounded.action());
+  }
   for (const coordination::ActionWithObjects& grounded : round.actions) {
     const common::GroundedAction& action = grounded.action();
     if (std::find(round.ready.begin(), round.ready.end(), action.subtask_id()) == round.ready.end()) continue;
-    const double dx = action.pick_pose().position_m().x() - action.place_pose().position_m().x();
-    const double dy = action.pick_pose().position_m().y() - action.place_pose().position_m().y();
-    if (std::hypot(dx, dy) <= 0.5 * config_.verify_tolerance_m) {
+    const common::Subtask* s = FindSubtask(action.subtask_id());
+    if (s != nullptr && !s->simultaneity_group().empty() && !group_in_place[s->simultaneity_group()]) continue;
+    if (in_place(action)) {
       SubtaskProgress& p = progress_[action.subtask_id()];
       p.done = true;
       p.place_x_m = action.place_pose().position_m().x();
@@ -874,10 +999,13 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
   // No retry here: PlanRound itself falls back from pairs to single actions.
   const absl::Status planned =
       Dependency(deps_.coordinator_name,
-                 deps_.coordinator->PlanRound(Context(config_.plan_timeout).get(), request, &round->plan));
+                 Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
+                   round->plan.Clear();
+                   return deps_.coordinator->PlanRound(context, request, &round->plan);
+                 }));
   AddStage("plan", absl::Now() - start);
   recording::Record(task_.task_id(), "/round/planned", round->plan);
-  if (absl::IsUnavailable(planned)) return planned;
+  if (absl::IsUnavailable(planned) || absl::IsCancelled(planned) || absl::IsDeadlineExceeded(planned)) return planned;
   if (!planned.ok()) {
     // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
     // and the next round looks again.
@@ -943,13 +1071,31 @@ absl::Status TaskRunner::Execute(RoundState* round) {
   }
 
   arm::RoundResult& result = round->result;
-  RETURN_IF_ERROR(ExecuteRound(plan, round->number, &result));
+  if (const absl::Status executed = ExecuteRound(plan, round->number, &result); absl::IsUnavailable(executed)) {
+    round->result_lost = absl::StrCat("the round's result was lost: dependency ", deps_.arm_gateway_name,
+                                      " unavailable: ", executed.message());
+    spdlog::warn("round {}: {}; verifying on the next observation", round->number, round->result_lost);
+    absl::MutexLock lock(&cancel_mutex_);
+    ++dependency_retries_;
+  } else {
+    RETURN_IF_ERROR(executed);
+  }
   metrics->set_motion_time_s(metrics->motion_time_s() + result.motion_time_s());
   {
     v1::TaskEvent event;
     auto* executed = event.mutable_round_executed();
     executed->set_round(round->number);
     executed->set_motion_time_s(result.motion_time_s());
+    if (!round->result_lost.empty()) {
+      // Each assigned arm's outcome is unknown: say so rather than leave it out.
+      for (const coordination::Assignment& a : plan.assignments()) {
+        v1::ArmRoundOutcome* outcome = executed->add_arms();
+        outcome->set_arm(a.arm());
+        outcome->set_outcome(arm::ARM_OUTCOME_UNSPECIFIED);
+        outcome->set_reason(round->result_lost);
+        outcome->set_subtask_id(a.subtask_id());
+      }
+    }
     for (const arm::ArmRoundResult& arm_result : result.arms()) {
       v1::ArmRoundOutcome* outcome = executed->add_arms();
       outcome->set_arm(arm_result.arm());
@@ -985,6 +1131,19 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
   std::set<std::string> grounded;
   for (const coordination::ActionWithObjects& action : round.actions)
     grounded.insert(action.action().subtask_id());
+  // Final legs first, decided below once every one of them was checked (a group's members together).
+  struct FinalLeg {
+    const common::Subtask* subtask = nullptr;
+    std::string arm;
+    double place_x_m = 0.0;
+    double place_y_m = 0.0;
+    bool arm_faulted = false;
+    std::string fault;
+    bool placed = false;
+    double check_x_m = 0.0;  // Where its object was looked for (a shared object: the middle of the places).
+    double check_y_m = 0.0;
+  };
+  std::vector<FinalLeg> legs;
   for (const coordination::Assignment& assignment : plan.assignments()) {
     const common::Subtask* s = FindSubtask(assignment.subtask_id());
     if (s == nullptr || grounded.count(s->id()) == 0) continue;
@@ -1000,12 +1159,13 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
                      assignment.arm());
         continue;
       }
+      const bool cut_off = arm_faulted || !round.result_lost.empty();
       RETURN_IF_ERROR(RecordFailedAttempt(s->id(),
-                                          arm_faulted
-                                              ? absl::StrCat("arm ", assignment.arm(),
-                                                             " faulted on the relay leg: ", fault->second)
-                                              : "object not at its relay point after the round",
-                                          limits.max_retries, /*counts_toward_limit=*/!arm_faulted)
+                                          arm_faulted ? absl::StrCat("arm ", assignment.arm(),
+                                                                     " faulted on the relay leg: ", fault->second)
+                                          : cut_off   ? round.result_lost
+                                                      : "object not at its relay point after the round",
+                                          limits.max_retries, /*counts_toward_limit=*/!cut_off)
                           .status());
       continue;
     }
@@ -1015,34 +1175,100 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     }
     // Where the coordinator planned the release (for a pipelined subtask, predicted on its predecessor).
     const common::Pose& place = assignment.place_pose();
-    SubtaskProgress& p = progress_[s->id()];
+    FinalLeg leg;
+    leg.subtask = s;
+    leg.arm = assignment.arm();
+    leg.place_x_m = place.position_m().x();
+    leg.place_y_m = place.position_m().y();
+    leg.arm_faulted = arm_faulted;
+    if (arm_faulted) leg.fault = fault->second;
+    legs.push_back(std::move(leg));
+  }
+
+  // A simultaneity group's members (one object carried by both arms, two corners folded together) succeed or
+  // fail together: a member whose partner did not make it is not done either. Members that carry the same
+  // object are checked at the middle of their places (where the object itself should lie).
+  std::map<std::string, std::vector<size_t>> groups;
+  for (size_t i = 0; i < legs.size(); ++i) {
+    const std::string& group = legs[i].subtask->simultaneity_group();
+    if (!group.empty()) groups[group].push_back(i);
+  }
+  for (FinalLeg& leg : legs) {
+    const common::Subtask& s = *leg.subtask;
+    double x = leg.place_x_m;
+    double y = leg.place_y_m;
+    if (!s.simultaneity_group().empty()) {
+      const std::vector<size_t>& members = groups[s.simultaneity_group()];
+      const bool shared_object = std::all_of(members.begin(), members.end(), [&](size_t i) {
+        return MessageDifferencer::Equals(legs[i].subtask->pick(), s.pick());
+      });
+      if (shared_object && members.size() > 1) {
+        x = 0.0;
+        y = 0.0;
+        for (size_t i : members) {
+          x += legs[i].place_x_m / static_cast<double>(members.size());
+          y += legs[i].place_y_m / static_cast<double>(members.size());
+        }
+      }
+    }
     // Placed where planned, or placed and then covered (a block under the next block of a stack is not
     // visible: its place then holds another object). Not after a fault: the arm froze over the scene and
     // may hide the object it dropped, so only the object itself at its place counts.
-    const double px = place.position_m().x();
-    const double py = place.position_m().y();
-    if (ObjectNear(s->pick(), px, py) ||
-        (!arm_faulted && !ObjectPresent(s->pick()) && AnyObjectNear(px, py))) {
+    leg.check_x_m = x;
+    leg.check_y_m = y;
+    leg.placed = ObjectNear(s.pick(), x, y) || (!leg.arm_faulted && !ObjectPresent(s.pick()) && AnyObjectNear(x, y));
+  }
+  for (FinalLeg& leg : legs) {
+    const common::Subtask& s = *leg.subtask;
+    std::string partner_failed;  // "<id> (<why>)" of the first group member that did not make it.
+    if (!s.simultaneity_group().empty()) {
+      for (size_t i : groups[s.simultaneity_group()]) {
+        const FinalLeg& other = legs[i];
+        if (other.subtask != leg.subtask && !other.placed) {
+          partner_failed = absl::StrCat(other.subtask->id(), other.arm_faulted ? " (its arm faulted)" : "");
+          break;
+        }
+      }
+    }
+    if (leg.placed && partner_failed.empty()) {
+      SubtaskProgress& p = progress_[s.id()];
       p.done = true;
-      p.arm = assignment.arm();
-      p.place_x_m = px;
-      p.place_y_m = py;
+      p.arm = leg.arm;
+      p.place_x_m = leg.check_x_m;  // Where later scene checks expect its object.
+      p.place_y_m = leg.check_y_m;
       metrics->set_subtasks_done(metrics->subtasks_done() + 1);
       v1::TaskEvent event;
-      event.mutable_subtask_done()->set_subtask_id(s->id());
+      event.mutable_subtask_done()->set_subtask_id(s.id());
       event.mutable_subtask_done()->set_round(round.number);
-      event.mutable_subtask_done()->set_arm(assignment.arm());
+      event.mutable_subtask_done()->set_arm(leg.arm);
       RETURN_IF_ERROR(Emit(std::move(event)));
-    } else if (arm_faulted) {
+      continue;
+    }
+    const bool group_fault = std::any_of(legs.begin(), legs.end(), [&](const FinalLeg& other) {
+      return other.arm_faulted && !s.simultaneity_group().empty() &&
+             other.subtask->simultaneity_group() == s.simultaneity_group();
+    });
+    if (leg.arm_faulted) {
       // Not the subtask's failure: it is grounded again on this observation and given to another arm.
-      RETURN_IF_ERROR(RecordFailedAttempt(s->id(),
-                                          absl::StrCat("arm ", assignment.arm(), " faulted: ", fault->second),
+      RETURN_IF_ERROR(RecordFailedAttempt(s.id(), absl::StrCat("arm ", leg.arm, " faulted: ", leg.fault),
                                           limits.max_retries, /*counts_toward_limit=*/false)
                           .status());
-    } else {
+    } else if (!round.result_lost.empty()) {
+      // Nor here: the round was cut off by the gateway, not by anything the subtask did.
       RETURN_IF_ERROR(
-          RecordFailedAttempt(s->id(), "object not at its target after the round", limits.max_retries)
+          RecordFailedAttempt(s.id(), round.result_lost, limits.max_retries, /*counts_toward_limit=*/false)
               .status());
+    } else if (!leg.placed) {
+      RETURN_IF_ERROR(RecordFailedAttempt(s.id(), "object not at its target after the round", limits.max_retries,
+                                          /*counts_toward_limit=*/!group_fault)
+                          .status());
+    } else {
+      // In place, but its partner is not: the group is done again, together.
+      RETURN_IF_ERROR(RecordFailedAttempt(s.id(),
+                                          absl::StrCat("simultaneity group ", s.simultaneity_group(),
+                                                       ": partner ", partner_failed, " not at its target"),
+                                          limits.max_retries, /*counts_toward_limit=*/!group_fault)
+                          .status());
     }
   }
   return absl::OkStatus();

@@ -41,11 +41,29 @@
 // frame; a call refused with FAILED_PRECONDITION (the replica does not hold it) or INVALID_ARGUMENT (a server
 // without ids) is repeated once with the frame.
 //
-// Thread-safety: Run() is called once, on the task's own thread; Cancel() may be called from any thread.
+// Dependency faults (docs/reliability.md): every unary call goes through Call(), which gives each attempt a
+// fresh context (its own timeout or the task's deadline, whichever comes first), registers it so Cancel() and
+// Interrupt() end it in flight, and retries UNAVAILABLE (a replica restarting, a connection reset; the round-
+// robin grounding channel then tries another replica) with exponential backoff and jitter, beyond the
+// channel's own few quick retries. A call still failing after LoopConfig::outage_limit of trying, or once the
+// task has spent its retry_budget waiting, is a lasting outage: the task ends FAILED naming the dependency,
+// with what was done recorded in its subtask outcomes and metrics. ExecuteRound is never repeated (the arms
+// may have moved): a round whose stream breaks UNAVAILABLE is verified on the next observation like any other,
+// and what did not get done is retried without using up its retry budget. A call that runs out the task's own
+// deadline ends the task DEADLINE_EXCEEDED ("task deadline passed"), not UNAVAILABLE.
+//
+// Ending early: Cancel() (a client) ends the task CANCELLED, Interrupt() (the orchestrator shutting down)
+// INTERRUPTED; both cancel the calls in flight at once, and the arms are then told to stop with deadlines of
+// their own (retried within LoopConfig::stop_timeout). An interrupted task is not scored (EvaluateWorld is
+// skipped) and its world is deleted, so the task ends within stop_timeout + cleanup_timeout of Interrupt().
+//
+// Thread-safety: Run() is called once, on the task's own thread; Cancel() and Interrupt() may be called from
+// any thread.
 #ifndef EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 #define EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 
 #include <atomic>
+#include <functional>
 #include <future>
 #include <map>
 #include <memory>
@@ -99,6 +117,17 @@ struct LoopConfig {
   // DescribeScene, every GroundSubtask and the thumbnail for ~0.9 MB more per message, but the classical
   // grounder's colour thresholds were tuned on JPEG frames (it misses a kit hole on raw frames, see README).
   exs2d::common::v1::ImageEncoding capture_color_encoding = exs2d::common::v1::IMAGE_ENCODING_RAW_RGB8;
+  // Transient dependency failures (see above): the first wait, its cap (each wait doubles, +-20 % jitter),
+  // how long one call keeps being retried before the outage counts as lasting, and the total a task may spend
+  // waiting on retries.
+  absl::Duration retry_initial_backoff = absl::Milliseconds(100);
+  absl::Duration retry_max_backoff = absl::Seconds(2);
+  absl::Duration outage_limit = absl::Seconds(20);
+  absl::Duration retry_budget = absl::Seconds(60);
+  // Ending a task early: Stop of the arms is tried for up to stop_timeout (each attempt at most 2 s); the
+  // world's EvaluateWorld and DeleteWorld get cleanup_timeout each.
+  absl::Duration stop_timeout = absl::Seconds(6);
+  absl::Duration cleanup_timeout = absl::Seconds(3);
 };
 
 class TaskRunner final {
@@ -117,6 +146,9 @@ class TaskRunner final {
   // Asks the task to stop: the running round is cancelled (the gateway's watchdog stops the arms) and the
   // gateway is told to stop; the task ends CANCELLED with `reason`.
   void Cancel(const std::string& reason);
+  // Asks the task to stop because the orchestrator is shutting down: as Cancel, but the task ends INTERRUPTED
+  // (the proto's status for it) and is not scored.
+  void Interrupt(const std::string& reason);
 
   const std::string& task_id() const { return task_.task_id(); }
 
@@ -155,6 +187,8 @@ class TaskRunner final {
     exs2d::coordination::v1::PlanRoundResponse plan;
     exs2d::arm::v1::RoundResult result;
     std::map<std::string, std::string> faulted;  // Arm -> reason, this round.
+    // Why the round's result never came (its ExecuteRound stream broke UNAVAILABLE); empty when it did.
+    std::string result_lost;
   };
   struct LoopLimits {
     uint32_t max_rounds = 0;
@@ -185,9 +219,11 @@ class TaskRunner final {
   // PlanRound; a ready subtask the coordinator reports unplannable counts a failed attempt with its reason.
   // False when no action was planned (attempts counted, observed again).
   absl::StatusOr<bool> Plan(const LoopLimits& limits, RoundState* round);
-  // RoundPlanned → ExecuteRound → RoundExecuted; drops the arms that faulted.
+  // RoundPlanned → ExecuteRound → RoundExecuted; drops the arms that faulted. A round whose stream broke
+  // UNAVAILABLE is not an error: its result is lost (RoundState::result_lost) and Verify finds what was done.
   absl::Status Execute(RoundState* round);
-  // Observes again and checks each assignment's object at its place (or relay point).
+  // Observes again and checks each assignment's object at its place (or relay point). After a lost result,
+  // what is not found done is retried without using up its retry budget.
   absl::Status Verify(const LoopLimits& limits, const RoundState& round);
   // New subtasks when a done subtask's object moved away or a pending one's object is gone.
   absl::Status ReplanIfSceneChanged();
@@ -196,8 +232,18 @@ class TaskRunner final {
   // just before TaskFinished.
   absl::Status EmitAccepted();
   absl::Status CheckCancelled() const;
+  // The task's error for a dependency's status: OK stays OK; the cancel reason once the task was cancelled;
+  // DEADLINE_EXCEEDED once the task's deadline has passed; UNAVAILABLE naming `name` for a dependency that is
+  // down or timed out; otherwise the dependency's own code, its message prefixed with `name`.
   absl::Status Dependency(const std::string& name, const grpc::Status& status) const;
   std::unique_ptr<grpc::ClientContext> Context(absl::Duration timeout) const;
+  // One unary call to dependency `name` (see above): `call` makes the attempt on the context it is given.
+  // Returns the last attempt's status (CANCELLED without calling once the task was cancelled).
+  grpc::Status Call(const std::string& name, absl::Duration timeout,
+                    const std::function<grpc::Status(grpc::ClientContext*)>& call) const;
+  // Registers a context so Cancel() cancels it in flight; false (not registered) when already cancelled.
+  bool Register(grpc::ClientContext* context) const;
+  void Unregister(grpc::ClientContext* context) const;
   // Capture → DescribeScene (alongside the thumbnail) → start grounding the subtasks `speculate` → events.
   absl::Status Observe(uint32_t round, const std::vector<std::string>& speculate = {});
   absl::Status Generate(bool replanned);
@@ -239,12 +285,18 @@ class TaskRunner final {
   v1::Task task_;
   bool simulated_cell_;
   absl::Time deadline_;
+  double deadline_s_ = 0.0;
   bool accepted_emitted_ = false;
 
   std::atomic<bool> cancelled_{false};
+  std::atomic<bool> interrupted_{false};
   mutable absl::Mutex cancel_mutex_;
   std::string cancel_reason_ ABSL_GUARDED_BY(cancel_mutex_);
-  grpc::ClientContext* active_round_ ABSL_GUARDED_BY(cancel_mutex_) = nullptr;
+  // Every call in flight (Call() and ExecuteRound), cancelled by Cancel().
+  mutable std::set<grpc::ClientContext*> in_flight_ ABSL_GUARDED_BY(cancel_mutex_);
+  // Retries of transient dependency failures: how many, and the time spent waiting on them.
+  mutable uint32_t dependency_retries_ ABSL_GUARDED_BY(cancel_mutex_) = 0;
+  mutable absl::Duration retry_waited_ ABSL_GUARDED_BY(cancel_mutex_);
 
   // Loop state.
   std::string world_id_;

@@ -1,7 +1,8 @@
 // A dependency that is down gives a clear UNAVAILABLE (issue 7 item 9; docs/architecture.md §3, §9): the stack starts
 // without one service (its target is a loopback port where nothing listens), a sim task is started, and
 //   - ExecuteTask's stream ends with UNAVAILABLE whose message names the missing service;
-//   - the task is recorded FAILED with that message, and its last event is TaskFinished FAILED.
+//   - the task is recorded FAILED with that message, and its last event is TaskFinished FAILED;
+//   - it was retried first (TaskMetrics.dependency_retries), within the outage limit set here.
 // One stack per case (each leaves a different service out).
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -27,6 +28,9 @@ TEST_P(DependencyDownTest, TaskFailsWithUnavailableNamingTheDependency) {
   options.start_subtask_generator = missing != "subtask_generator";
   options.start_arm_gateway = missing != "arm_gateway";
   options.grounding_replicas = missing == "grounding" ? 0 : 1;
+  // A dependency that never comes back: retried with backoff for 2 s (the shipped limit is 20 s), then the
+  // outage counts as lasting.
+  options.orchestrator_env = {"EXS2D_ORCHESTRATOR_LOOP_DEPENDENCY_OUTAGE_LIMIT_S=2"};
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start(options);
   ASSERT_TRUE(started.ok()) << started.status();
   ServiceStack& stack = **started;
@@ -50,6 +54,7 @@ TEST_P(DependencyDownTest, TaskFailsWithUnavailableNamingTheDependency) {
   ASSERT_TRUE(task.ok()) << task.status();
   EXPECT_EQ(task->status(), v1::TASK_STATUS_FAILED) << task->ShortDebugString();
   EXPECT_NE(task->status_message().find(missing), std::string::npos) << task->status_message();
+  EXPECT_GT(task->metrics().dependency_retries(), 0u) << task->ShortDebugString();
 }
 
 INSTANTIATE_TEST_SUITE_P(Services, DependencyDownTest,

@@ -113,7 +113,9 @@ class HardwareDryRunTest : public ::testing::Test {
     options.arm_gateway_env = {absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", cell_path_),
                                "EXS2D_ARM_GATEWAY_ELEPHANT_POLL_INTERVAL_S=0.005",
                                "EXS2D_ARM_GATEWAY_ELEPHANT_LIVENESS_TIMEOUT_S=0.3"};
-    options.orchestrator_env = {"EXS2D_ORCHESTRATOR_CELL_SIMULATED=false"};
+    // A camera that stops is retried for 1 s here (20 s as shipped) before the task fails on it.
+    options.orchestrator_env = {"EXS2D_ORCHESTRATOR_CELL_SIMULATED=false",
+                                "EXS2D_ORCHESTRATOR_LOOP_DEPENDENCY_OUTAGE_LIMIT_S=1"};
     return ServiceStack::Start(options);
   }
 

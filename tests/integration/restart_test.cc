@@ -5,14 +5,20 @@
 //   - Crash: the orchestrator is SIGKILLed while a task is RUNNING (right after its first RoundPlanned); the
 //     new one shows the task INTERRUPTED, still serves its events (now ending with TaskFinished(INTERRUPTED)
 //     and the reason), and the arms of the task's world are not moving (the gateway's stream watchdog stopped the round when the stream broke): their joints stay put.
+//   - Shutdown during a stall (issue 17 points 3, 4): the coordinator is frozen (SIGSTOP) after the first
+//     round, then the orchestrator gets SIGTERM: the call in flight is cancelled, the task ends INTERRUPTED
+//     ("orchestrator shutting down") with its TaskFinished event delivered, and the process exits 0 within
+//     its 10 s grace (compose allows 15 s, k8s 30 s), not after the stalled call's 20 s timeout.
 // Each test starts its own stack: they kill processes.
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/wait.h>
 
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -110,6 +116,40 @@ TEST_F(RestartTest, GracefulRestartServesTheSameTaskStatusAndEvents) {
       ListAllTasks(stack_->orchestrator(), v1::TASK_STATUS_UNSPECIFIED);
   ASSERT_TRUE(listed_last.ok());
   EXPECT_EQ(listed_last->size(), listed_before->size()) << "a repeated client_request_id started a new task";
+}
+
+TEST_F(RestartTest, SigtermWhileADependencyStallsEndsTheTaskInterruptedWithinTheGrace) {
+  std::thread terminator;
+  absl::StatusOr<int> exit_status = absl::UnknownError("not terminated");
+  absl::Duration shutdown_took;
+  const TaskRun run = ExecuteTask(
+      stack_->orchestrator(), SimTaskRequest(kFamily, 7, v1::EXECUTION_MODE_DUAL), kSimTaskClientTimeout,
+      [&](const v1::TaskEvent& event) {
+        if (terminator.joinable() || !event.has_round_executed()) return;
+        stack_->SignalCoordinator(SIGSTOP);  // The next ComputeLevels stalls.
+        terminator = std::thread([&] {
+          absl::SleepFor(absl::Milliseconds(500));
+          const absl::Time start = absl::Now();
+          exit_status = stack_->TerminateOrchestrator();
+          shutdown_took = absl::Now() - start;
+        });
+      });
+  if (terminator.joinable()) terminator.join();
+  stack_->SignalCoordinator(SIGCONT);
+  ASSERT_TRUE(exit_status.ok()) << exit_status.status() << EventSummary(run) << stack_->LogTails();
+  std::printf("[integration] SIGTERM during a stalled coordinator: exited after %.2f s\n",
+              absl::ToDoubleSeconds(shutdown_took));
+  EXPECT_TRUE(WIFEXITED(*exit_status) && WEXITSTATUS(*exit_status) == 0) << *exit_status << stack_->LogTails();
+  EXPECT_LT(shutdown_took, absl::Seconds(15)) << "past compose's stop_grace_period" << stack_->LogTails();
+  ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack_->LogTails();
+  EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_INTERRUPTED) << EventSummary(run);
+  EXPECT_NE(run.finished.status_message().find("orchestrator shutting down"), std::string::npos)
+      << run.finished.status_message();
+
+  ASSERT_TRUE(stack_->StartOrchestrator().ok()) << stack_->LogTails();
+  absl::StatusOr<v1::Task> task = GetTask(stack_->orchestrator(), run.task_id);
+  ASSERT_TRUE(task.ok()) << task.status();
+  EXPECT_EQ(task->status(), v1::TASK_STATUS_INTERRUPTED) << task->ShortDebugString();
 }
 
 TEST_F(RestartTest, TaskRunningWhenTheOrchestratorIsKilledShowsInterrupted) {

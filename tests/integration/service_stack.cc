@@ -1,5 +1,7 @@
 #include "tests/integration/service_stack.h"
 
+#include <signal.h>
+
 #include <arpa/inet.h>
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
@@ -225,6 +227,10 @@ void ServiceStack::KillOrchestrator() {
 }
 
 void ServiceStack::KillGroundingReplica(int index) { grounding_[index]->Kill(); }
+
+void ServiceStack::SignalCoordinator(int signal) {
+  if (coordinator_ != nullptr && coordinator_->running()) ::kill(coordinator_->pid(), signal);
+}
 
 std::string ServiceStack::LogTails(int max_bytes_each) const {
   std::string out;

@@ -78,6 +78,9 @@ class ServiceStack final {
   void KillOrchestrator();
   // SIGKILL one grounding replica.
   void KillGroundingReplica(int index);
+  // Sends `signal` to the coordinator (SIGSTOP: a stalled dependency that still holds its connections;
+  // SIGCONT: back).
+  void SignalCoordinator(int signal);
 
   // A stub on the current orchestrator (new after every StartOrchestrator()).
   exs2d::orchestrator::v1::OrchestratorService::Stub* orchestrator() const {

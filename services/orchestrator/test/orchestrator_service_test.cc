@@ -51,6 +51,10 @@ class OrchestratorServiceTest : public ::testing::Test {
                      "grounding", "subtask_generator", "coordinator"};
     TaskManagerOptions options;
     options.loop.capture_timeout = absl::Seconds(2);
+    // Every dependency here is dead for good: retried for 0.3 s (20 s as shipped), then the task fails; so is
+    // the Stop of the arms (6 s as shipped).
+    options.loop.outage_limit = absl::Milliseconds(300);
+    options.loop.stop_timeout = absl::Milliseconds(300);
     manager_ = std::make_unique<TaskManager>(std::vector<CellDependencies>{cell}, options, store_.get(), events_.get());
     int n = 0;
     service_ = std::make_unique<OrchestratorServiceImpl>(store_.get(), events_.get(), manager_.get(),

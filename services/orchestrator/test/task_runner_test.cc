@@ -15,6 +15,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <thread>
 #include <utility>
 #include <vector>
 
@@ -84,6 +85,24 @@ struct ToyCell {
   std::set<std::string> ungroundable;
   std::map<std::string, std::string> unplannable;
   std::map<std::string, std::vector<std::string>> predecessors;
+  // Simultaneity groups of the toy plan (subtask -> group), and subtasks whose object is released 10 cm off
+  // its place the next time they are executed (once each).
+  std::map<std::string, std::string> groups;
+  std::set<std::string> miss_once;
+
+  // Dependency outages: once `outage_after_rounds` rounds completed, the next `outage_calls` calls of
+  // `outage_method` ("GroundSubtask", "PlanRound", ...) fail UNAVAILABLE (-1: every call from then on).
+  std::string outage_method;
+  int outage_after_rounds = 0;
+  int outage_calls = 0;
+  int outage_failures = 0;  // Calls failed so far.
+  // ExecuteRound: once this many rounds completed, the next round's stream breaks UNAVAILABLE before its
+  // result, after moving the objects (the result alone is lost) or before (the gateway went away first).
+  int lose_round_result_after = -1;
+  bool lost_round_moves = true;
+  // PlanRound stalls this long (or until the call is cancelled); plan_calls counts the calls that began.
+  absl::Duration plan_delay;
+  int plan_calls = 0;
 
   // Set-up failures.
   grpc::Status create_world_status;
@@ -99,6 +118,14 @@ struct ToyCell {
   std::string jpeg_frame;  // 640 x 480 color image every capture carries.
   std::vector<std::vector<std::string>> commanded_arms;  // Per executed round: the arms in its trajectory.
 };
+
+// True when this call of `method` is to fail UNAVAILABLE (see ToyCell's outages). Call with cell->mutex held.
+bool InjectOutage(ToyCell* cell, const std::string& method) {
+  if (cell->outage_method != method || cell->rounds_completed < cell->outage_after_rounds) return false;
+  if (cell->outage_calls >= 0 && cell->outage_failures >= cell->outage_calls) return false;
+  ++cell->outage_failures;
+  return true;
+}
 
 ToyObject* FindObject(std::vector<ToyObject>& objects, common::ObjectCategory category, const std::string& color) {
   for (ToyObject& object : objects) {
@@ -200,6 +227,12 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
         }
       }
       cell_->commanded_arms.push_back(commanded);
+      const bool lose_result =
+          cell_->lose_round_result_after >= 0 && cell_->rounds_completed == cell_->lose_round_result_after;
+      if (lose_result && !cell_->lost_round_moves) {
+        ++cell_->rounds_completed;
+        return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: gateway connection reset");
+      }
       for (const std::string name : {"left", "right"}) {
         arm::ArmRoundResult* arm_result = result->add_arms();
         arm_result->set_arm(name);
@@ -237,10 +270,12 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
         }
         object->x_m = place.position_m().x() + (assignment->relay() ? cell_->relay_miss_m : 0.0);
         object->y_m = place.position_m().y();
+        if (cell_->miss_once.erase(assignment->subtask_id()) != 0) object->y_m += 0.10;
         arm_result->set_outcome(arm::ARM_OUTCOME_COMPLETED);
       }
       ++cell_->rounds_completed;
       result->set_motion_time_s(1.0);
+      if (lose_result) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: gateway connection reset");
     }
     writer->Write(response);
     return grpc::Status::OK;
@@ -279,6 +314,7 @@ class ToyGrounding final : public grounding::GroundingService::Service {
   grpc::Status GroundSubtask(grpc::ServerContext*, const grounding::GroundSubtaskRequest* request,
                              grounding::GroundSubtaskResponse* response) override {
     absl::MutexLock lock(&cell_->mutex);
+    if (InjectOutage(cell_, "GroundSubtask")) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: replica down");
     int64_t index = request->observation().capture_time().seconds();
     if (request->has_observation()) {
       ++cell_->ground_calls_with_frame;
@@ -334,6 +370,7 @@ class ToySubtaskGenerator final : public subtask::SubtaskService::Service {
       s->mutable_target()->set_category(common::OBJECT_CATEGORY_ZONE);
       s->mutable_target()->set_color(color);
       for (const std::string& predecessor : cell_->predecessors[color]) s->add_predecessors(predecessor);
+      if (auto group = cell_->groups.find(color); group != cell_->groups.end()) s->set_simultaneity_group(group->second);
     }
     response->set_backend("toy");
     return grpc::Status::OK;
@@ -369,9 +406,20 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
     response->set_rounds_lower_bound((left + 1) / 2);
     return grpc::Status::OK;
   }
-  grpc::Status PlanRound(grpc::ServerContext*, const coordination::PlanRoundRequest* request,
+  grpc::Status PlanRound(grpc::ServerContext* context, const coordination::PlanRoundRequest* request,
                          coordination::PlanRoundResponse* response) override {
+    absl::Duration delay;
+    {
+      absl::MutexLock lock(&cell_->mutex);
+      ++cell_->plan_calls;
+      delay = cell_->plan_delay;
+    }
+    // A stalled coordinator: it answers late, unless the caller gives up first.
+    for (const absl::Time until = absl::Now() + delay; absl::Now() < until && !context->IsCancelled();) {
+      absl::SleepFor(absl::Milliseconds(5));
+    }
     absl::MutexLock lock(&cell_->mutex);
+    if (InjectOutage(cell_, "PlanRound")) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: restarting");
     cell_->plan_requests.push_back(*request);
     const std::set<std::string> excluded(request->excluded_arms().begin(), request->excluded_arms().end());
     std::vector<std::string> free_arms;
@@ -916,6 +964,175 @@ TEST_F(TaskRunnerTest, AnObservationTheReplicaDoesNotHoldIsSentInFull) {
     const common::GroundedAction& action = grounded.action();
     EXPECT_EQ(cell_.groundings.count({1, action.subtask_id()}), 1u) << action.subtask_id();
   }
+}
+
+// Issue 16 point 5: a simultaneity group's members are verified, retried and credited together.
+TEST_F(TaskRunnerTest, AGroupIsCreditedOnlyTogetherAndRetriedTogether) {
+  config_.default_max_retries_per_subtask = 1;
+  cell_.groups = {{"red", "pair"}, {"green", "pair"}};
+  cell_.miss_once = {"red"};
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 3u) << Summary(events);
+  // Round 1 placed green but missed red: green was not credited, and both were done again in round 2.
+  bool green_retried_for_its_partner = false;
+  std::map<std::string, uint32_t> done_in_round;
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_subtask_retried() && event.subtask_retried().subtask_id() == "green") {
+      green_retried_for_its_partner =
+          absl::StrContains(event.subtask_retried().reason(), "simultaneity group pair: partner red");
+    }
+    if (event.has_subtask_done()) done_in_round[event.subtask_done().subtask_id()] = event.subtask_done().round();
+  }
+  EXPECT_TRUE(green_retried_for_its_partner) << Summary(events);
+  EXPECT_EQ(done_in_round["red"], 2u);
+  EXPECT_EQ(done_in_round["green"], 2u) << "credited with its partner, not in round 1";
+  ASSERT_GE(cell_.plan_requests.size(), 2u);
+  std::set<std::string> second_round;
+  for (const coordination::Assignment& a : cell_.plans[1].assignments()) second_round.insert(a.subtask_id());
+  EXPECT_EQ(second_round, (std::set<std::string>{"red", "green"})) << "the group went again as a whole";
+  for (const v1::SubtaskOutcome& outcome : Finished(events).subtask_outcomes()) {
+    EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+  }
+}
+
+// Issue 17 point 5: a dependency blip is retried with backoff, and the task carries on.
+TEST_F(TaskRunnerTest, ATransientGroundingOutageIsRetriedAndTheTaskSucceeds) {
+  config_.retry_initial_backoff = absl::Milliseconds(5);
+  cell_.outage_method = "GroundSubtask";
+  cell_.outage_after_rounds = 1;
+  cell_.outage_calls = 3;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(cell_.outage_failures, 3);
+  EXPECT_EQ(Finished(events).metrics().dependency_retries(), 3u);
+  EXPECT_EQ(Finished(events).metrics().retries(), 0u) << "no subtask is charged with the outage";
+  EXPECT_EQ(Finished(events).metrics().subtasks_done(), 4u);
+}
+
+TEST_F(TaskRunnerTest, ATransientCoordinatorOutageIsRetriedAndTheTaskSucceeds) {
+  config_.retry_initial_backoff = absl::Milliseconds(5);
+  cell_.outage_method = "PlanRound";
+  cell_.outage_calls = 2;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().dependency_retries(), 2u);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 2u);
+}
+
+// A lasting outage ends the task FAILED naming the dependency, with what was done before it recorded.
+TEST_F(TaskRunnerTest, ALastingOutageFailsTheTaskNamingItAndKeepsWhatWasDone) {
+  config_.retry_initial_backoff = absl::Milliseconds(5);
+  config_.retry_max_backoff = absl::Milliseconds(20);
+  config_.outage_limit = absl::Milliseconds(150);
+  cell_.outage_method = "GroundSubtask";
+  cell_.outage_after_rounds = 1;
+  cell_.outage_calls = -1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  EXPECT_TRUE(absl::IsUnavailable(status)) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED) << Summary(events);
+  EXPECT_THAT(Finished(events).status_message(), HasSubstr("dependency grounding unavailable: toy: replica down"));
+  EXPECT_THAT(Finished(events).status_message(), HasSubstr("(2 of 4 subtasks done)"));
+  EXPECT_EQ(Finished(events).metrics().subtasks_done(), 2u);
+  EXPECT_GT(Finished(events).metrics().dependency_retries(), 1u);
+  EXPECT_GT(cell_.outage_failures, 2) << "retried before giving up";
+  int done = 0;
+  for (const v1::SubtaskOutcome& outcome : Finished(events).subtask_outcomes()) {
+    done += outcome.state() == v1::SUBTASK_STATE_DONE;
+    if (outcome.state() != v1::SUBTASK_STATE_DONE) {
+      EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_PENDING) << outcome.ShortDebugString();
+      EXPECT_THAT(outcome.reason(), HasSubstr("the task stopped (dependency grounding unavailable"));
+    }
+  }
+  EXPECT_EQ(done, 2);
+}
+
+// ExecuteRound is never repeated: a round whose stream breaks is verified on the next observation.
+TEST_F(TaskRunnerTest, ARoundWhoseResultIsLostIsCreditedWithWhatTheArmsDid) {
+  cell_.lose_round_result_after = 0;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 2u) << "the lost round's two subtasks were found done";
+  EXPECT_EQ(Finished(events).metrics().dependency_retries(), 1u);
+  EXPECT_EQ(cell_.commanded_arms.size(), 2u) << "no round was sent twice";
+  bool unknown_outcome_reported = false;
+  for (const v1::TaskEvent& event : events) {
+    if (!event.has_round_executed() || event.round_executed().round() != 1) continue;
+    for (const v1::ArmRoundOutcome& arm : event.round_executed().arms()) {
+      unknown_outcome_reported = unknown_outcome_reported || absl::StrContains(arm.reason(), "result was lost");
+    }
+  }
+  EXPECT_TRUE(unknown_outcome_reported) << Summary(events);
+}
+
+TEST_F(TaskRunnerTest, ARoundCutOffBeforeMotionIsRetriedWithoutUsingUpRetries) {
+  cell_.lose_round_result_after = 0;
+  cell_.lost_round_moves = false;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);  // No retries allowed (max 0).
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_EQ(Finished(events).metrics().rounds(), 3u);
+  EXPECT_EQ(Finished(events).metrics().subtasks_failed(), 0u);
+}
+
+// Issue 17 point 10: a task deadline that runs out during a call is DEADLINE_EXCEEDED, not UNAVAILABLE.
+TEST_F(TaskRunnerTest, ADeadlineThatRunsOutDuringACallIsDeadlineExceeded) {
+  cell_.plan_delay = absl::Seconds(5);
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("put each block in the zone of its color");
+  request.mutable_options()->set_deadline_s(0.5);
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = Run(request, /*simulated=*/false, &status);
+  EXPECT_TRUE(absl::IsDeadlineExceeded(status)) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED) << Summary(events);
+  EXPECT_THAT(Finished(events).status_message(),
+              HasSubstr("task deadline passed (0.5 s) while waiting for coordinator"));
+}
+
+// Issue 17 point 4: shutdown ends a task INTERRUPTED at once, even while a dependency stalls, and stops the arms.
+TEST_F(TaskRunnerTest, InterruptEndsTheTaskInterruptedAtOnceDuringAStalledCall) {
+  cell_.plan_delay = absl::Seconds(60);
+  v1::ExecuteTaskRequest request;
+  request.set_instruction("put each block in the zone of its color");
+  auto created = store_->CreateTask("t-interrupted", request, absl::Now());
+  ASSERT_TRUE(created.ok());
+  Dependencies deps{arm_stub_.get(), grounding_stub_.get(), subtask_stub_.get(), coordinator_stub_.get(),
+                    "arm_gateway", "grounding", "subtask_generator", "coordinator"};
+  TaskRunner runner(deps, config_, events_.get(), store_.get(), created->task, /*simulated_cell=*/false);
+  absl::Status status;
+  std::thread thread([&] { status = runner.Run(); });
+  for (int i = 0; i < 2000; ++i) {
+    {
+      absl::MutexLock lock(&cell_.mutex);
+      if (cell_.plan_calls > 0) break;
+    }
+    absl::SleepFor(absl::Milliseconds(5));
+  }
+  const absl::Time interrupted = absl::Now();
+  runner.Interrupt("orchestrator shutting down");
+  thread.join();
+  // Against a 60 s stall: the call in flight was cancelled, not waited out.
+  EXPECT_LT(absl::Now() - interrupted, absl::Seconds(20));
+  EXPECT_TRUE(absl::IsCancelled(status)) << status;
+  auto events = store_->ListEvents("t-interrupted", 0);
+  ASSERT_TRUE(events.ok());
+  EXPECT_EQ(Finished(*events).status(), v1::TASK_STATUS_INTERRUPTED) << Summary(*events);
+  EXPECT_THAT(Finished(*events).status_message(), HasSubstr("orchestrator shutting down"));
+  auto stored = store_->GetTask("t-interrupted");
+  ASSERT_TRUE(stored.ok());
+  EXPECT_EQ(stored->status(), v1::TASK_STATUS_INTERRUPTED);
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_GE(cell_.stops, 1) << "the arms were told to stop";
 }
 
 class SetupFailureTest : public TaskRunnerTest, public ::testing::WithParamInterface<std::string> {};
