@@ -19,6 +19,7 @@ find_package(ompl CONFIG REQUIRED)
 find_package(mujoco CONFIG REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CURL REQUIRED)
+find_package(OpenSSL REQUIRED)  # libcrypto: SHA-256 token fingerprints in the audit log
 find_package(PkgConfig REQUIRED)
 # libtorch (Debian libtorch-dev 1.13, CPU): the learned grounding agent trains and serves in process.
 find_package(Torch 1.13 CONFIG REQUIRED)

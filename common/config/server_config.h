@@ -22,6 +22,8 @@
 //       require_client_cert: false             # true = mutual TLS (needs client_ca_file)
 //     auth:
 //       token_file: /etc/exs2d/tokens          # one bearer token per line; setting it turns auth on
+//       refused_rate_per_s: 1                  # a peer (IP) refused for its token: after `refused_burst`
+//       refused_burst: 20                      # refusals, 1 a second more; beyond, RESOURCE_EXHAUSTED
 //
 // Every key has an environment override (EXS2D_<SERVICE>_SERVER_PORT, ..._SERVER_TLS_CERT_FILE, ...).
 #ifndef EXS2D_COMMON_CONFIG_SERVER_CONFIG_H_
@@ -60,6 +62,8 @@ struct ServerConfig {
   double shutdown_grace_s = 10.0;
   ServerTlsConfig tls;
   std::string token_file;  // empty = no bearer-token auth
+  double refused_rate_per_s = 1.0;  // unauthenticated calls refused per peer and second, after the burst
+  double refused_burst = 20.0;
 
   // "host:port" for the listener.
   std::string ListenAddress() const;

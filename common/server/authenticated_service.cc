@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "spdlog/spdlog.h"
 
 namespace exs2d {
 namespace {
@@ -26,12 +27,16 @@ struct HandlerAccess : grpc::Service {
 class TokenCheckingHandler final : public grpc::internal::MethodHandler {
  public:
   TokenCheckingHandler(grpc::internal::MethodHandler* inner, std::shared_ptr<const TokenAuthenticator> auth,
-                       bool open, bool has_request_message)
+                       bool open, bool has_request_message, std::string path,
+                       std::shared_ptr<PeerRateLimiter> limiter)
       : inner_(inner),
         auth_(std::move(auth)),
         open_(open),
         has_request_message_(has_request_message),
-        denied_("missing or invalid bearer token (metadata 'authorization: Bearer <token>')") {}
+        path_(std::move(path)),
+        limiter_(std::move(limiter)),
+        denied_("missing or invalid bearer token (metadata 'authorization: Bearer <token>')"),
+        throttled_("too many unauthenticated calls from this address; retry later") {}
 
   void RunHandler(const HandlerParameter& param) override {
     if (open_ || auth_->IsAuthorized(param.server_context->client_metadata())) {
@@ -42,6 +47,17 @@ class TokenCheckingHandler final : public grpc::internal::MethodHandler {
     // request types derive (singly) from protobuf::Message, whose destructor is virtual.
     if (has_request_message_ && param.request != nullptr) {
       static_cast<google::protobuf::Message*>(param.request)->~Message();
+    }
+    const std::string peer = param.server_context->peer();
+    PeerRateLimiter::Decision decision;
+    if (limiter_ != nullptr) decision = limiter_->Take(peer);
+    if (limiter_ == nullptr || decision.log) {
+      spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})", path_,
+                   peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+    }
+    if (!decision.allowed) {
+      throttled_.RunHandler(param);
+      return;
     }
     denied_.RunHandler(param);
   }
@@ -56,7 +72,10 @@ class TokenCheckingHandler final : public grpc::internal::MethodHandler {
   const std::shared_ptr<const TokenAuthenticator> auth_;
   const bool open_;
   const bool has_request_message_;
+  const std::string path_;
+  const std::shared_ptr<PeerRateLimiter> limiter_;  // null: refusals not rate-limited
   grpc::internal::ErrorMethodHandler<grpc::StatusCode::UNAUTHENTICATED> denied_;
+  grpc::internal::ErrorMethodHandler<grpc::StatusCode::RESOURCE_EXHAUSTED> throttled_;
 };
 
 grpc::internal::RpcMethod::RpcType MethodType(const google::protobuf::MethodDescriptor& method) {
@@ -71,7 +90,8 @@ grpc::internal::RpcMethod::RpcType MethodType(const google::protobuf::MethodDesc
 
 absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Create(
     grpc::Service* service, absl::string_view full_name,
-    std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods) {
+    std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods,
+    std::shared_ptr<PeerRateLimiter> refused_limiter) {
   if (service == nullptr || authenticator == nullptr) {
     return absl::InvalidArgumentError("authenticated service: service and authenticator must be set");
   }
@@ -106,7 +126,7 @@ absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Crea
     wrapper->AddMethod(new grpc::internal::RpcServiceMethod(
         wrapper->method_paths_.back().c_str(), type,
         new TokenCheckingHandler(inner, authenticator, open_methods.count(method.name()) > 0,
-                                 has_request_message)));
+                                 has_request_message, wrapper->method_paths_.back(), refused_limiter)));
   }
   return wrapper;
 }

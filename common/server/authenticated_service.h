@@ -1,6 +1,8 @@
 // Puts bearer-token auth in front of a synchronous generated gRPC service, for insecure and TLS servers
 // alike. Calls without a valid `authorization: Bearer <token>` get UNAUTHENTICATED and never reach the
-// service's code.
+// service's code. Refusals are logged (per peer: the first, then at most every 10 s with the count) and, with
+// a PeerRateLimiter, rate-limited per peer: beyond its budget a peer gets RESOURCE_EXHAUSTED ("too many
+// unauthenticated calls") instead.
 //
 // Why not the usual hooks (gRPC 1.51): an AuthMetadataProcessor only runs on secure server credentials, and a
 // server interceptor cannot end a call with a status of its choice (no Hijack on the server side; TryCancel
@@ -25,6 +27,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "common/server/peer_rate_limiter.h"
 #include "common/server/token_authenticator.h"
 
 namespace exs2d {
@@ -37,7 +40,7 @@ class AuthenticatedService final : public grpc::Service {
   static absl::StatusOr<std::unique_ptr<AuthenticatedService>> Create(
       grpc::Service* service, absl::string_view full_name,
       std::shared_ptr<const TokenAuthenticator> authenticator,
-      const std::set<std::string>& open_methods = {});
+      const std::set<std::string>& open_methods = {}, std::shared_ptr<PeerRateLimiter> refused_limiter = nullptr);
 
  private:
   AuthenticatedService() = default;

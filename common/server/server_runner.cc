@@ -1,5 +1,6 @@
 #include "common/server/server_runner.h"
 
+#include <google/protobuf/descriptor.h>
 #include <grpc/grpc.h>
 #include <grpcpp/ext/health_check_service_server_builder_option.h>
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
@@ -17,6 +18,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/server/audit_interceptor.h"
 #include "common/server/authenticated_service.h"
 #include "common/server/token_authenticator.h"
 #include "common/server/validating_service.h"
@@ -95,13 +97,29 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
     authenticator = *std::move(loaded);
   }
 
+  // Refused calls are rate-limited per peer (server.auth.refused_rate_per_s / refused_burst).
+  std::shared_ptr<PeerRateLimiter> refused_limiter;
+  if (authenticator != nullptr) {
+    refused_limiter = std::make_shared<PeerRateLimiter>(config.refused_rate_per_s, config.refused_burst);
+  }
+
   std::vector<std::string> names;
   std::vector<grpc::Service*> to_register;
+  std::set<std::string> audited_paths;
   for (const ServiceBinding& binding : services) {
     if (binding.service == nullptr || binding.full_name.empty()) {
       return absl::InvalidArgumentError("server: a service binding has no service or no name");
     }
     names.push_back(binding.full_name);
+    for (const std::string& method : binding.audited_methods) {
+      const google::protobuf::ServiceDescriptor* descriptor =
+          google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(binding.full_name);
+      if (descriptor == nullptr || descriptor->FindMethodByName(method) == nullptr) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("server: audited method '", method, "' is not a method of ", binding.full_name));
+      }
+      audited_paths.insert(absl::StrCat("/", binding.full_name, "/", method));
+    }
     // Every request is checked against the project's bounds before the service sees it (validating_service.h).
     absl::StatusOr<std::unique_ptr<ValidatingService>> validated = ValidatingService::Create(
         binding.service, binding.full_name, validation::Exs2dRequestValidator());
@@ -113,7 +131,7 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
       continue;
     }
     absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped =
-        AuthenticatedService::Create(service, binding.full_name, authenticator, binding.open_methods);
+        AuthenticatedService::Create(service, binding.full_name, authenticator, binding.open_methods, refused_limiter);
     if (!wrapped.ok()) return wrapped.status();
     to_register.push_back(wrapped->get());
     runner->wrappers_.push_back(*std::move(wrapped));
@@ -142,6 +160,8 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
   builder.AddChannelArgument(GRPC_ARG_KEEPALIVE_PERMIT_WITHOUT_CALLS, 1);
   // gRPC sets SO_REUSEPORT by default; a second instance on the same port must fail, not share traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  // The audit interceptor first: it sees every audited call, also those the token check refuses.
+  if (!audited_paths.empty()) interceptors.insert(interceptors.begin(), MakeAuditInterceptorFactory(audited_paths));
   if (!interceptors.empty()) builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.RegisterService(runner->health_.get());
   for (grpc::Service* service : to_register) builder.RegisterService(service);

@@ -54,15 +54,17 @@ namespace exs2d {
 // generated class, which is the safe way).
 struct ServiceBinding {
   grpc::Service* service = nullptr;
-  std::string full_name;               // "exs2d.arm.v1.ArmGatewayService"
-  std::set<std::string> open_methods;  // method names exempt from token auth, e.g. {"GetStatus"}
+  std::string full_name;                  // "exs2d.arm.v1.ArmGatewayService"
+  std::set<std::string> open_methods;     // method names exempt from token auth, e.g. {"GetStatus"}
+  std::set<std::string> audited_methods;  // method names audit-logged with the caller (audit_interceptor.h)
 };
 
-// BindService<exs2d::arm::v1::ArmGatewayService>(&impl, {"GetStatus"})
+// BindService<exs2d::arm::v1::ArmGatewayService>(&impl, {"GetStatus"}, {"ExecuteRound", "Stop"})
 template <typename GeneratedService>
-ServiceBinding BindService(typename GeneratedService::Service* service,
-                           std::set<std::string> open_methods = {}) {
-  return ServiceBinding{service, GeneratedService::service_full_name(), std::move(open_methods)};
+ServiceBinding BindService(typename GeneratedService::Service* service, std::set<std::string> open_methods = {},
+                           std::set<std::string> audited_methods = {}) {
+  return ServiceBinding{service, GeneratedService::service_full_name(), std::move(open_methods),
+                        std::move(audited_methods)};
 }
 
 class ServerRunner final {

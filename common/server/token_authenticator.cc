@@ -48,8 +48,16 @@ absl::StatusOr<std::unique_ptr<TokenAuthenticator>> TokenAuthenticator::FromFile
 absl::StatusOr<std::unique_ptr<TokenAuthenticator>> TokenAuthenticator::FromTokens(
     std::vector<std::string> tokens) {
   if (tokens.empty()) return absl::InvalidArgumentError("auth tokens: at least one token is needed");
-  for (const std::string& token : tokens) {
-    if (token.empty()) return absl::InvalidArgumentError("auth tokens: a token is empty");
+  for (size_t i = 0; i < tokens.size(); ++i) {
+    if (tokens[i].empty()) return absl::InvalidArgumentError("auth tokens: a token is empty");
+    // The shipped example secrets (deploy/k8s/base/secrets/*.placeholder) are public: never accept them.
+    for (absl::string_view marker : {"placeholder", "replace-me", "replace_me", "changeme", "change-me"}) {
+      if (absl::StrContains(absl::AsciiStrToLower(tokens[i]), marker)) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            "auth tokens: token ", i + 1, " is a placeholder (contains '", marker,
+            "'); generate a real one, e.g. `openssl rand -hex 32`, and put it in the token file"));
+      }
+    }
   }
   return std::unique_ptr<TokenAuthenticator>(new TokenAuthenticator(std::move(tokens)));
 }

@@ -25,7 +25,8 @@ class TokenAuthenticator final {
  public:
   // INVALID_ARGUMENT if the file cannot be read or holds no token.
   static absl::StatusOr<std::unique_ptr<TokenAuthenticator>> FromFile(const std::string& path);
-  // INVALID_ARGUMENT if `tokens` is empty or holds an empty token.
+  // INVALID_ARGUMENT if `tokens` is empty, holds an empty token or a placeholder (a token containing
+  // "placeholder", "replace-me", "changeme", ...: the shipped example secrets are public).
   static absl::StatusOr<std::unique_ptr<TokenAuthenticator>> FromTokens(std::vector<std::string> tokens);
 
   // True when `authorization` metadata is "Bearer <t>" (scheme case-insensitive) with a known t.

@@ -45,7 +45,9 @@ int Main(int argc, char** argv) {
   ArmGatewayServiceImpl impl(cell_model, std::move(backends->default_world), std::move(backends->factory),
                              std::move(*validator), config->gateway);
   spdlog::info("cell {} with backend {}", cell_config->name, config->backend.backend);
-  return service.Serve({BindService<exs2d::arm::v1::ArmGatewayService>(&impl)});
+  // Every motion command is audit-logged with the caller's identity (common/server/audit_interceptor.h).
+  return service.Serve(
+      {BindService<exs2d::arm::v1::ArmGatewayService>(&impl, {}, {"ExecuteRound", "Stop", "ResetFault"})});
 }
 
 }  // namespace

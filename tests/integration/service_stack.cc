@@ -1,11 +1,10 @@
 #include "tests/integration/service_stack.h"
 
-#include <signal.h>
-
 #include <arpa/inet.h>
 #include <grpcpp/create_channel.h>
 #include <grpcpp/security/credentials.h>
 #include <netinet/in.h>
+#include <signal.h>
 #include <sys/socket.h>
 #include <unistd.h>
 

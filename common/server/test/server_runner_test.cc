@@ -6,13 +6,18 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/security/credentials.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <chrono>
 #include <set>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
+#include "common/server/audit_interceptor.h"
 #include "common/server/test/test_certificates.h"
 #include "common/server/test/test_service.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -224,6 +229,72 @@ TEST_F(TokenAuthTest, MissingOrWrongTokenIsUnauthenticatedAndNeverReachesTheServ
   EXPECT_TRUE(CallEcho(channel, "Bearer secret-one").ok());
   EXPECT_TRUE(CallEcho(channel, "bearer secret-two").ok());
   EXPECT_EQ(service_.handled_calls(), 2);
+}
+
+// Issue 17 point 6: refused calls are rate-limited per peer (RESOURCE_EXHAUSTED beyond the burst), while a
+// caller with a token is still served.
+TEST_F(TokenAuthTest, RefusedCallsBeyondTheBurstAreResourceExhausted) {
+  ServerConfig config = LocalConfig();
+  config.token_file = token_file_;
+  config.refused_burst = 3;
+  config.refused_rate_per_s = 0.01;
+  auto runner = ServerRunner::Create(config, {BindService<TestService>(&service_)});
+  ASSERT_TRUE(runner.ok()) << runner.status();
+  auto channel = Plaintext(**runner);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(CallEcho(channel, "Bearer guess").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  const grpc::Status throttled = CallEcho(channel, "Bearer guess");
+  EXPECT_EQ(throttled.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << throttled.error_message();
+  EXPECT_NE(throttled.error_message().find("too many unauthenticated calls"), std::string::npos);
+  EXPECT_TRUE(CallEcho(channel, "Bearer secret-one").ok());
+  EXPECT_EQ(service_.handled_calls(), 1);
+}
+
+// Issue 17 point 6: audited methods are logged with the caller's identity (peer, TLS identity, token
+// fingerprint, never the token) and outcome; other methods are not.
+TEST_F(TokenAuthTest, AuditedCallsAreLoggedWithTheCallerAndTheOutcome) {
+  auto stream = std::make_shared<std::ostringstream>();
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_mt>(*stream);
+  auto previous = spdlog::default_logger();
+  spdlog::drop("audit");
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>("test", sink));
+  {
+    ServerConfig config = LocalConfig();
+    config.token_file = token_file_;
+    auto runner = ServerRunner::Create(config, {BindService<TestService>(&service_, {}, {"Echo"})});
+    ASSERT_TRUE(runner.ok()) << runner.status();
+    auto channel = Plaintext(**runner);
+    EXPECT_TRUE(CallEcho(channel, "Bearer secret-one").ok());
+    EXPECT_EQ(CallEcho(channel).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+    auto stub = TestService::NewStub(channel);
+    grpc::ClientContext context;
+    context.AddMetadata("authorization", "Bearer secret-one");
+    CountRequest count;
+    count.set_count(1);
+    auto reader = stub->Count(&context, count);
+    CountResponse response;
+    while (reader->Read(&response)) {
+    }
+    EXPECT_TRUE(reader->Finish().ok());
+  }
+  spdlog::set_default_logger(previous);
+  spdlog::drop("audit");
+  const std::string log = stream->str();
+  const std::string fingerprint = TokenFingerprint("Bearer secret-one");
+  EXPECT_NE(fingerprint.find("token:sha256:"), std::string::npos);
+  EXPECT_EQ(fingerprint.size(), std::string("token:sha256:").size() + 12);
+  EXPECT_NE(log.find(absl::StrCat("/", kTestServiceName, "/Echo from ipv4:127.0.0.1:")), std::string::npos) << log;
+  EXPECT_NE(log.find(absl::StrCat("by tls:none ", fingerprint, ": started")), std::string::npos) << log;
+  EXPECT_NE(log.find(absl::StrCat("by tls:none ", fingerprint, ": ended OK")), std::string::npos) << log;
+  EXPECT_NE(log.find("by tls:none token:none: ended code 16"), std::string::npos) << log;
+  EXPECT_EQ(log.find("secret-one"), std::string::npos) << "the token itself is never logged";
+  EXPECT_EQ(log.find("/Count from"), std::string::npos) << "Count is not audited";
+}
+
+TEST_F(TokenAuthTest, AnAuditedMethodThatDoesNotExistIsRefused) {
+  auto runner = ServerRunner::Create(LocalConfig(), {BindService<TestService>(&service_, {}, {"Launch"})});
+  ASSERT_FALSE(runner.ok());
+  EXPECT_EQ(runner.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(runner.status().message().find("audited method 'Launch'"), std::string::npos);
 }
 
 TEST_F(TokenAuthTest, HealthAndReflectionStayOpen) {

@@ -3,6 +3,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <fstream>
+
 #include <map>
 #include <string>
 
@@ -60,6 +62,23 @@ TEST(TokenAuthenticatorTest, EmptyOrMissingFileIsInvalidArgument) {
             absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(TokenAuthenticator::FromTokens({}).status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(TokenAuthenticator::FromTokens({""}).status().code(), absl::StatusCode::kInvalidArgument);
+}
+
+// Issue 17 point 6: the shipped example secrets are public; a server given one refuses to start.
+TEST(TokenAuthenticatorTest, PlaceholderTokensAreRefusedNamingThem) {
+  for (const char* placeholder : {"exs2d-placeholder-token-replace-me", "CHANGEME", "please-replace-me-now"}) {
+    auto auth = TokenAuthenticator::FromTokens({"a-real-token", placeholder});
+    ASSERT_FALSE(auth.ok()) << placeholder;
+    EXPECT_EQ(auth.status().code(), absl::StatusCode::kInvalidArgument);
+    EXPECT_NE(auth.status().message().find("token 2 is a placeholder"), std::string::npos) << auth.status();
+  }
+  const std::string path = ::testing::TempDir() + "/exs2d_placeholder_tokens.txt";
+  {
+    std::ofstream file(path);
+    file << "# PLACEHOLDER bearer tokens. NOT A SECRET: replace before deploying.\n"
+            "exs2d-placeholder-token-replace-me\n";
+  }
+  EXPECT_EQ(TokenAuthenticator::FromFile(path).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace
