@@ -273,6 +273,7 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>&
   start = absl::Now();
   std::future<std::pair<grpc::Status, grounding::DescribeSceneResponse>> described_future =
       std::async(std::launch::async, [this, &describe, timeout = config_.grounding_timeout] {
+        ScopedLogContext log_context(log_context_);
         std::pair<grpc::Status, grounding::DescribeSceneResponse> out;
         out.first = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
           out.second.Clear();
@@ -379,6 +380,7 @@ std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const commo
                                          workspace = workspace_, subtask, instruction = task_.instruction(),
                                          mask_mode = task_.request().options().mask_mode(),
                                          timeout = config_.grounding_timeout] {
+    ScopedLogContext log_context(log_context_);
     grounding::GroundSubtaskRequest request;
     *request.mutable_workspace() = workspace;
     *request.mutable_subtask() = subtask;
@@ -592,6 +594,7 @@ bool TaskRunner::ObjectPresent(const common::ObjectRef& ref) const {
 
 absl::Status TaskRunner::Run() {
   ScopedLogContext log_context("task_id", task_.task_id());
+  log_context_ = CurrentLogContextPairs();
   const absl::Time start = absl::Now();
   task_.set_status(v1::TASK_STATUS_RUNNING);
   store_->UpdateTask(task_, absl::Now()).IgnoreError();
@@ -889,6 +892,7 @@ absl::Status TaskRunner::FindReady(RoundState* round) {
 
 std::future<TaskRunner::ListArmsOutcome> TaskRunner::StartListArms() const {
   return std::async(std::launch::async, [this, timeout = config_.capture_timeout, world = world_id_] {
+    ScopedLogContext log_context(log_context_);
     arm::ListArmsRequest request;
     request.set_world_id(world);
     ListArmsOutcome out;

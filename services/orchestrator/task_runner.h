@@ -81,6 +81,7 @@
 #include "exs2d/grounding/v1/grounding.grpc.pb.h"
 #include "exs2d/orchestrator/v1/orchestrator.pb.h"
 #include "exs2d/subtask/v1/subtask_generator.grpc.pb.h"
+#include "common/logging/log_context.h"
 #include "services/orchestrator/event_log.h"
 
 namespace exs2d::orchestrator {
@@ -287,6 +288,9 @@ class TaskRunner final {
   absl::Time deadline_;
   double deadline_s_ = 0.0;
   bool accepted_emitted_ = false;
+
+  // The task thread's log context (task_id, trace_id), re-applied on the threads its parallel calls run on.
+  ScopedLogContext::Pairs log_context_;
 
   std::atomic<bool> cancelled_{false};
   std::atomic<bool> interrupted_{false};
