@@ -49,6 +49,8 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
                                                                 kMaxSeconds, config.keepalive_timeout_s));
   ASSIGN_OR_RETURN(config.shutdown_grace_s,
                    reader.GetDouble(key("shutdown_grace_s"), 0.0, 3600.0, config.shutdown_grace_s));
+  ASSIGN_OR_RETURN(config.shutdown_force_exit_s,
+                   reader.GetDouble(key("shutdown_force_exit_s"), 0.1, 3600.0, config.shutdown_force_exit_s));
   ASSIGN_OR_RETURN(config.tls.cert_file, reader.GetString(key("tls.cert_file"), std::string()));
   ASSIGN_OR_RETURN(config.tls.key_file, reader.GetString(key("tls.key_file"), std::string()));
   ASSIGN_OR_RETURN(config.tls.client_ca_file, reader.GetString(key("tls.client_ca_file"), std::string()));

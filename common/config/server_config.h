@@ -15,6 +15,8 @@
 //     keepalive_time_s: 60            # server pings idle connections; 0 disables
 //     keepalive_timeout_s: 20
 //     shutdown_grace_s: 10            # SIGTERM: in-flight calls get this long, then are cancelled
+//     shutdown_force_exit_s: 4        # ... and if the process is still shutting down this long after the
+//                                     # grace (a handler that ignores cancellation), it exits with code 3
 //     tls:
 //       cert_file: /etc/exs2d/tls/server.crt   # PEM; setting it turns TLS on
 //       key_file: /etc/exs2d/tls/server.key
@@ -60,6 +62,7 @@ struct ServerConfig {
   double keepalive_time_s = 60.0;  // 0 = no server pings
   double keepalive_timeout_s = 20.0;
   double shutdown_grace_s = 10.0;
+  double shutdown_force_exit_s = 4.0;  // after the grace; then the process exits (3) whatever still runs
   ServerTlsConfig tls;
   std::string token_file;  // empty = no bearer-token auth
   double refused_rate_per_s = 1.0;  // unauthenticated calls refused per peer and second, after the burst

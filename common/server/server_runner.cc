@@ -11,10 +11,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <thread>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -220,6 +222,16 @@ int ServerRunner::RunUntilSignal(ShutdownSignal& signal, const std::function<voi
   const int signal_number = signal.Wait();
   spdlog::info("shutdown requested ({})",
                signal_number == 0 ? std::string("by the program") : absl::StrCat("signal ", signal_number));
+  const absl::Duration force_exit_after =
+      absl::Milliseconds(SecondsToMs(config_.shutdown_grace_s) + SecondsToMs(config_.shutdown_force_exit_s));
+  std::thread([force_exit_after] {
+    absl::SleepFor(force_exit_after);
+    spdlog::critical("the process did not shut down within {} of the shutdown signal (a call or a shutdown step "
+                     "ignores cancellation); exiting with code 3",
+                     absl::FormatDuration(force_exit_after));
+    spdlog::default_logger()->flush();
+    std::_Exit(3);
+  }).detach();
   if (before_grace) before_grace();
   Shutdown();
   return signal_number;

@@ -99,7 +99,10 @@ class ServerRunner final {
 
   // Blocks until `signal` fires, then Shutdown(). Returns the signal number (0 for Trigger).
   // `before_grace`, when set, runs once the signal came and before the grace period starts (e.g. ending long
-  // work so the calls waiting on it finish within the grace).
+  // work so the calls waiting on it finish within the grace). From the signal on, a watchdog bounds the rest
+  // of the process's life: if it has not exited `shutdown_grace_s + shutdown_force_exit_s` later (a handler
+  // or a shutdown step that ignores cancellation), it logs why and exits with code 3 (std::_Exit), so an
+  // orchestrator (k8s, compose) never has to SIGKILL it after its own grace.
   int RunUntilSignal(ShutdownSignal& signal, const std::function<void()>& before_grace = nullptr);
 
   grpc::Server* server() { return server_.get(); }

@@ -89,5 +89,29 @@ TEST(ShutdownSignalTest, TriggerWakesWaitersWithZero) {
   trigger.join();
 }
 
+// Issue 17 point 3: a shutdown that hangs (here a shutdown step that never returns) still ends the process,
+// grace + shutdown_force_exit_s after the signal, with exit code 3 and the reason logged.
+TEST(ShutdownSignalDeathTest, AShutdownThatHangsExitsWithCode3AfterTheGrace) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        Signal().reset();
+        absl::StatusOr<std::unique_ptr<ShutdownSignal>> signal = ShutdownSignal::Install();
+        if (!signal.ok()) std::_Exit(10);
+        ServerConfig config;
+        config.host = "127.0.0.1";
+        config.port = 0;
+        config.shutdown_grace_s = 0.1;
+        config.shutdown_force_exit_s = 0.2;
+        exs2d::testing::TestServiceImpl service;
+        auto runner = ServerRunner::Create(config, {BindService<TestService>(&service)});
+        if (!runner.ok()) std::_Exit(11);
+        (*signal)->Trigger();
+        (*runner)->RunUntilSignal(**signal, [] { absl::SleepFor(absl::Hours(1)); });
+        std::_Exit(12);  // Never reached: the watchdog ends the process first.
+      },
+      ::testing::ExitedWithCode(3), "");  // The reason is logged (spdlog, stdout here).
+}
+
 }  // namespace
 }  // namespace exs2d
