@@ -30,7 +30,8 @@
 ABSL_FLAG(std::string, address, "127.0.0.1:50050", "Orchestrator address.");
 ABSL_FLAG(std::string, out, "out/demo", "Output folder.");
 ABSL_FLAG(uint64_t, seed, 7, "Episode seed (the same for every family and mode).");
-ABSL_FLAG(std::string, families, "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit",
+ABSL_FLAG(std::string, families,
+          "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit,roll-in-bowl-then-lid",
           "Comma-separated task families.");
 ABSL_FLAG(std::string, modes, "dual,sequential", "Comma-separated modes: dual, sequential.");
 ABSL_FLAG(double, deadline_s, 600, "Deadline per task, seconds.");
