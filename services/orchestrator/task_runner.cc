@@ -616,8 +616,9 @@ absl::Status TaskRunner::Run() {
     final_status = v1::TASK_STATUS_FAILED;
     StopArms(absl::StrCat("task ", task_.task_id(), " failed: ", status.message()));
   }
-  if (!status.ok()) {
-    // What was done before the task stopped is part of its outcome (each subtask's state is recorded too).
+  if (final_status == v1::TASK_STATUS_FAILED) {
+    // What was done before the task failed is part of its outcome (each subtask's state is recorded too); a
+    // cancelled or interrupted task keeps its reason as given.
     size_t done = 0;
     for (const v1::SubtaskOutcome& outcome : outcomes) done += outcome.state() == v1::SUBTASK_STATE_DONE;
     if (!outcomes.empty()) absl::StrAppend(&final_message, " (", done, " of ", outcomes.size(), " subtasks done)");
