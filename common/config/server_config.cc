@@ -58,7 +58,8 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
   ASSIGN_OR_RETURN(config.token_file, reader.GetString(key("auth.token_file"), std::string()));
   ASSIGN_OR_RETURN(config.refused_rate_per_s,
                    reader.GetDouble(key("auth.refused_rate_per_s"), 0.01, 1000.0, config.refused_rate_per_s));
-  ASSIGN_OR_RETURN(config.refused_burst, reader.GetDouble(key("auth.refused_burst"), 1.0, 10000.0, config.refused_burst));
+  ASSIGN_OR_RETURN(config.refused_burst,
+                   reader.GetDouble(key("auth.refused_burst"), 1.0, 10000.0, config.refused_burst));
 
   if (config.tls.cert_file.empty() != config.tls.key_file.empty()) {
     return ConfigReader::KeyError(config.tls.cert_file.empty() ? key("tls.cert_file") : key("tls.key_file"),

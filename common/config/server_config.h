@@ -6,7 +6,8 @@
 //     port: 50051                     # 0 = any free port (the chosen one is logged and reported)
 //     log_level: info                 # trace | debug | info | warn | error | critical | off
 //     log_format: text                # text | json (one JSON object per line, context pairs as fields)
-//     metrics_port: 0                 # Prometheus /metrics over HTTP on this port; 0 = off, -1 = any free port
+//     metrics_port: 0                 # Prometheus /metrics over HTTP on this port; 0 = off, -1 = any free
+//     port
 //                                     # (printed as "EXS2D_METRICS <host>:<port>" on stdout; tests)
 //     max_receive_message_bytes: 16777216
 //     max_send_message_bytes: 16777216

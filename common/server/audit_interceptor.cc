@@ -35,7 +35,8 @@ class AuditInterceptor final : public grpc::experimental::Interceptor {
       std::string token = "token:none";
       if (std::multimap<grpc::string_ref, grpc::string_ref>* metadata = methods->GetRecvInitialMetadata()) {
         auto it = metadata->find("authorization");
-        if (it != metadata->end()) token = TokenFingerprint(absl::string_view(it->second.data(), it->second.size()));
+        if (it != metadata->end())
+          token = TokenFingerprint(absl::string_view(it->second.data(), it->second.size()));
       }
       const grpc::ServerContextBase* context = info_->server_context();
       who_ = absl::StrCat(info_->method(), " from ", context != nullptr ? context->peer() : "?", " by ",

@@ -52,8 +52,8 @@ class TokenCheckingHandler final : public grpc::internal::MethodHandler {
     PeerRateLimiter::Decision decision;
     if (limiter_ != nullptr) decision = limiter_->Take(peer);
     if (limiter_ == nullptr || decision.log) {
-      spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})", path_,
-                   peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+      spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})",
+                   path_, peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
     }
     if (!decision.allowed) {
       throttled_.RunHandler(param);

@@ -39,8 +39,8 @@ class AuthenticatedService final : public grpc::Service {
   // INVALID_ARGUMENT for a name the service does not have.
   static absl::StatusOr<std::unique_ptr<AuthenticatedService>> Create(
       grpc::Service* service, absl::string_view full_name,
-      std::shared_ptr<const TokenAuthenticator> authenticator,
-      const std::set<std::string>& open_methods = {}, std::shared_ptr<PeerRateLimiter> refused_limiter = nullptr);
+      std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods = {},
+      std::shared_ptr<PeerRateLimiter> refused_limiter = nullptr);
 
  private:
   AuthenticatedService() = default;

@@ -37,7 +37,8 @@ PeerRateLimiter::Decision PeerRateLimiter::Take(absl::string_view peer) {
     it = buckets_.emplace(host, fresh).first;
   }
   Bucket& bucket = it->second;
-  bucket.tokens = std::min(burst_, bucket.tokens + rate_per_s_ * absl::ToDoubleSeconds(now - bucket.refilled));
+  bucket.tokens =
+      std::min(burst_, bucket.tokens + rate_per_s_ * absl::ToDoubleSeconds(now - bucket.refilled));
   bucket.refilled = now;
   Decision decision;
   decision.allowed = bucket.tokens >= 1.0;

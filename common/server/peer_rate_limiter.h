@@ -26,8 +26,8 @@ class PeerRateLimiter final {
   static constexpr absl::Duration kLogInterval = absl::Seconds(10);
 
   struct Decision {
-    bool allowed = true;        // Within the peer's budget.
-    bool log = false;           // Time to log this peer's refusals.
+    bool allowed = true;         // Within the peer's budget.
+    bool log = false;            // Time to log this peer's refusals.
     uint64_t refused_total = 0;  // Refusals of this peer so far, this one included.
   };
 

@@ -132,8 +132,8 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
       to_register.push_back(service);
       continue;
     }
-    absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped =
-        AuthenticatedService::Create(service, binding.full_name, authenticator, binding.open_methods, refused_limiter);
+    absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped = AuthenticatedService::Create(
+        service, binding.full_name, authenticator, binding.open_methods, refused_limiter);
     if (!wrapped.ok()) return wrapped.status();
     to_register.push_back(wrapped->get());
     runner->wrappers_.push_back(*std::move(wrapped));
@@ -163,7 +163,8 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
   // gRPC sets SO_REUSEPORT by default; a second instance on the same port must fail, not share traffic.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   // The audit interceptor first: it sees every audited call, also those the token check refuses.
-  if (!audited_paths.empty()) interceptors.insert(interceptors.begin(), MakeAuditInterceptorFactory(audited_paths));
+  if (!audited_paths.empty())
+    interceptors.insert(interceptors.begin(), MakeAuditInterceptorFactory(audited_paths));
   if (!interceptors.empty()) builder.experimental().SetInterceptorCreators(std::move(interceptors));
   builder.RegisterService(runner->health_.get());
   for (grpc::Service* service : to_register) builder.RegisterService(service);
@@ -226,9 +227,10 @@ int ServerRunner::RunUntilSignal(ShutdownSignal& signal, const std::function<voi
       absl::Milliseconds(SecondsToMs(config_.shutdown_grace_s) + SecondsToMs(config_.shutdown_force_exit_s));
   std::thread([force_exit_after] {
     absl::SleepFor(force_exit_after);
-    spdlog::critical("the process did not shut down within {} of the shutdown signal (a call or a shutdown step "
-                     "ignores cancellation); exiting with code 3",
-                     absl::FormatDuration(force_exit_after));
+    spdlog::critical(
+        "the process did not shut down within {} of the shutdown signal (a call or a shutdown step "
+        "ignores cancellation); exiting with code 3",
+        absl::FormatDuration(force_exit_after));
     spdlog::default_logger()->flush();
     std::_Exit(3);
   }).detach();

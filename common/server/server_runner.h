@@ -61,7 +61,8 @@ struct ServiceBinding {
 
 // BindService<exs2d::arm::v1::ArmGatewayService>(&impl, {"GetStatus"}, {"ExecuteRound", "Stop"})
 template <typename GeneratedService>
-ServiceBinding BindService(typename GeneratedService::Service* service, std::set<std::string> open_methods = {},
+ServiceBinding BindService(typename GeneratedService::Service* service,
+                           std::set<std::string> open_methods = {},
                            std::set<std::string> audited_methods = {}) {
   return ServiceBinding{service, GeneratedService::service_full_name(), std::move(open_methods),
                         std::move(audited_methods)};

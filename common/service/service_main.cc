@@ -26,10 +26,10 @@ constexpr int kMallocArenaMax = 2;
 ServiceMain::ServiceMain(std::string service_name, absl::string_view usage, int default_port, int argc,
                          char** argv)
     : service_name_(std::move(service_name)) {
-  // Memory (issue 17 point 9, results/soak): glibc gives every thread that allocates under contention an arena
-  // of its own (up to 8 per core) and returns little of it; the arm gateway's RSS then kept rising, 338 -> 398
-  // MB over 160 soak tasks after warm-up, flat at ~270 MB with two arenas. Before any thread exists; the
-  // environment's MALLOC_ARENA_MAX, when set, wins (glibc reads it itself).
+  // Memory (issue 17 point 9, results/soak): glibc gives every thread that allocates under contention an
+  // arena of its own (up to 8 per core) and returns little of it; the arm gateway's RSS then kept rising, 338
+  // -> 398 MB over 160 soak tasks after warm-up, flat at ~270 MB with two arenas. Before any thread exists;
+  // the environment's MALLOC_ARENA_MAX, when set, wins (glibc reads it itself).
   if (std::getenv("MALLOC_ARENA_MAX") == nullptr) mallopt(M_ARENA_MAX, kMallocArenaMax);
   absl::StatusOr<std::unique_ptr<ShutdownSignal>> signal = ShutdownSignal::Install();
   if (!signal.ok()) {

@@ -78,9 +78,11 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   loop.capture_timeout = config.arm_gateway.default_deadline;
   ASSIGN_OR_RETURN(loop.speculative_grounding, reader.GetBool("loop.speculative_grounding", true));
   // Transient dependency failures (TaskRunner: retried with backoff until a lasting outage).
-  ASSIGN_OR_RETURN(double initial_backoff_s, reader.GetDouble("loop.retry_initial_backoff_s", 0.001, 10, 0.1));
+  ASSIGN_OR_RETURN(double initial_backoff_s,
+                   reader.GetDouble("loop.retry_initial_backoff_s", 0.001, 10, 0.1));
   loop.retry_initial_backoff = absl::Seconds(initial_backoff_s);
-  ASSIGN_OR_RETURN(double max_backoff_s, reader.GetDouble("loop.retry_max_backoff_s", initial_backoff_s, 60, 2));
+  ASSIGN_OR_RETURN(double max_backoff_s,
+                   reader.GetDouble("loop.retry_max_backoff_s", initial_backoff_s, 60, 2));
   loop.retry_max_backoff = absl::Seconds(max_backoff_s);
   ASSIGN_OR_RETURN(double outage_limit_s, reader.GetDouble("loop.dependency_outage_limit_s", 0, 600, 20));
   loop.outage_limit = absl::Seconds(outage_limit_s);

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <functional>
 #include <future>
-#include <random>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <random>
 #include <tuple>
 #include <utility>
 
@@ -101,8 +101,8 @@ TaskRunner::TaskRunner(Dependencies dependencies, LoopConfig config, EventLog* e
       store_(store),
       task_(std::move(task)),
       simulated_cell_(simulated_cell) {
-  deadline_s_ =
-      task_.request().options().deadline_s() > 0 ? task_.request().options().deadline_s() : config_.default_deadline_s;
+  deadline_s_ = task_.request().options().deadline_s() > 0 ? task_.request().options().deadline_s()
+                                                           : config_.default_deadline_s;
   deadline_ = absl::Now() + absl::Seconds(deadline_s_);
 }
 
@@ -165,7 +165,8 @@ grpc::Status TaskRunner::Call(const std::string& name, absl::Duration timeout,
     }
     retry_waited_ += wait;
     ++dependency_retries_;
-    spdlog::warn("{} unavailable ({}); retrying in {}", name, status.error_message(), absl::FormatDuration(wait));
+    spdlog::warn("{} unavailable ({}); retrying in {}", name, status.error_message(),
+                 absl::FormatDuration(wait));
     auto is_cancelled = [this] { return cancelled_.load(); };
     cancel_mutex_.AwaitWithTimeout(absl::Condition(&is_cancelled), wait);
     if (cancelled_.load()) return grpc::Status(grpc::StatusCode::CANCELLED, cancel_reason_);
@@ -258,10 +259,11 @@ absl::Status TaskRunner::Observe(uint32_t round, const std::vector<std::string>&
   capture.set_color_encoding(config_.capture_color_encoding);
   capture.set_depth_encoding(common::IMAGE_ENCODING_RAW_DEPTH_F32);
   arm::CaptureResponse captured;
-  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                             Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
-                               return deps_.arm_gateway->Capture(context, capture, &captured);
-                             })));
+  RETURN_IF_ERROR(
+      Dependency(deps_.arm_gateway_name,
+                 Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
+                   return deps_.arm_gateway->Capture(context, capture, &captured);
+                 })));
   // The frame moves into the DescribeScene request (no 2 MB copy) and back out once the call is done; until
   // then the thumbnail reads it there (both only read it).
   grounding::DescribeSceneRequest describe;
@@ -331,11 +333,11 @@ absl::Status TaskRunner::Generate(bool replanned) {
   *request.mutable_scene() = scene_;
   request.set_instruction(task_.instruction());
   subtask::GenerateSubtasksResponse response;
-  RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
-                             Call(deps_.subtask_generator_name, config_.generate_timeout,
-                                  [&](grpc::ClientContext* context) {
-                                    return deps_.subtask_generator->GenerateSubtasks(context, request, &response);
-                                  })));
+  RETURN_IF_ERROR(Dependency(
+      deps_.subtask_generator_name,
+      Call(deps_.subtask_generator_name, config_.generate_timeout, [&](grpc::ClientContext* context) {
+        return deps_.subtask_generator->GenerateSubtasks(context, request, &response);
+      })));
   dag_ = std::move(*response.mutable_dag());
   if (task_.request().options().infer_precedence()) {
     subtask::InferPrecedenceRequest infer;
@@ -344,11 +346,11 @@ absl::Status TaskRunner::Generate(bool replanned) {
     *infer.mutable_scene() = scene_;
     infer.set_instruction(task_.instruction());
     subtask::InferPrecedenceResponse inferred;
-    RETURN_IF_ERROR(Dependency(deps_.subtask_generator_name,
-                               Call(deps_.subtask_generator_name, config_.generate_timeout,
-                                    [&](grpc::ClientContext* context) {
-                                      return deps_.subtask_generator->InferPrecedence(context, infer, &inferred);
-                                    })));
+    RETURN_IF_ERROR(Dependency(
+        deps_.subtask_generator_name,
+        Call(deps_.subtask_generator_name, config_.generate_timeout, [&](grpc::ClientContext* context) {
+          return deps_.subtask_generator->InferPrecedence(context, infer, &inferred);
+        })));
     dag_ = std::move(*inferred.mutable_dag());
   }
   AddStage("generate", absl::Now() - start);
@@ -358,10 +360,11 @@ absl::Status TaskRunner::Generate(bool replanned) {
   coordination::ComputeLevelsRequest levels_request;
   *levels_request.mutable_dag() = dag_;
   coordination::ComputeLevelsResponse levels;
-  RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
-                             Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
-                               return deps_.coordinator->ComputeLevels(context, levels_request, &levels);
-                             })));
+  RETURN_IF_ERROR(
+      Dependency(deps_.coordinator_name,
+                 Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
+                   return deps_.coordinator->ComputeLevels(context, levels_request, &levels);
+                 })));
   if (!replanned) task_.mutable_metrics()->set_rounds_lower_bound(levels.rounds_lower_bound());
   task_.mutable_metrics()->set_subtasks_total(static_cast<uint32_t>(dag_.subtasks_size()));
 
@@ -621,7 +624,8 @@ absl::Status TaskRunner::Run() {
     // cancelled or interrupted task keeps its reason as given.
     size_t done = 0;
     for (const v1::SubtaskOutcome& outcome : outcomes) done += outcome.state() == v1::SUBTASK_STATE_DONE;
-    if (!outcomes.empty()) absl::StrAppend(&final_message, " (", done, " of ", outcomes.size(), " subtasks done)");
+    if (!outcomes.empty())
+      absl::StrAppend(&final_message, " (", done, " of ", outcomes.size(), " subtasks done)");
   }
   if (simulated_cell_ && !world_id_.empty() && task_.request().has_sim_episode()) {
     // Score what the arms achieved, even for a failed task (not when the orchestrator is shutting down: only
@@ -646,7 +650,8 @@ absl::Status TaskRunner::Run() {
     arm::DeleteWorldRequest remove;
     remove.set_world_id(world_id_);
     arm::DeleteWorldResponse removed;
-    if (const grpc::Status deleted = deps_.arm_gateway->DeleteWorld(cleanup_context().get(), remove, &removed);
+    if (const grpc::Status deleted =
+            deps_.arm_gateway->DeleteWorld(cleanup_context().get(), remove, &removed);
         !deleted.ok()) {
       spdlog::warn("could not delete world '{}' (the gateway reaps idle worlds): {}", world_id_,
                    deleted.error_message());
@@ -829,11 +834,11 @@ absl::Status TaskRunner::SetUp() {
     arm::CreateWorldRequest create;
     arm::CreateWorldResponse created;
     // Retried like any call: a world made by an attempt whose answer was lost is reaped by the gateway.
-    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                               Call(deps_.arm_gateway_name, config_.capture_timeout,
-                                    [&](grpc::ClientContext* context) {
-                                      return deps_.arm_gateway->CreateWorld(context, create, &created);
-                                    })));
+    RETURN_IF_ERROR(
+        Dependency(deps_.arm_gateway_name,
+                   Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
+                     return deps_.arm_gateway->CreateWorld(context, create, &created);
+                   })));
     world_id_ = created.world_id();
     task_.set_world_id(world_id_);
     arm::ResetWorldRequest reset;
@@ -842,10 +847,11 @@ absl::Status TaskRunner::SetUp() {
     reset.set_seed(task_.request().sim_episode().seed());
     reset.set_split(task_.request().sim_episode().split());
     arm::ResetWorldResponse reset_response;
-    RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                               Call(deps_.arm_gateway_name, absl::Seconds(30), [&](grpc::ClientContext* context) {
-                                 return deps_.arm_gateway->ResetWorld(context, reset, &reset_response);
-                               })));
+    RETURN_IF_ERROR(
+        Dependency(deps_.arm_gateway_name,
+                   Call(deps_.arm_gateway_name, absl::Seconds(30), [&](grpc::ClientContext* context) {
+                     return deps_.arm_gateway->ResetWorld(context, reset, &reset_response);
+                   })));
     if (task_.instruction().empty()) task_.set_instruction(reset_response.instruction());
     if (task_.request().options().max_rounds() == 0 && reset_response.max_rounds() > 0) {
       config_.default_max_rounds = reset_response.max_rounds();
@@ -857,10 +863,11 @@ absl::Status TaskRunner::SetUp() {
   arm::GetCellModelRequest cell_request;
   cell_request.set_world_id(world_id_);
   arm::GetCellModelResponse cell;
-  RETURN_IF_ERROR(Dependency(deps_.arm_gateway_name,
-                             Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
-                               return deps_.arm_gateway->GetCellModel(context, cell_request, &cell);
-                             })));
+  RETURN_IF_ERROR(
+      Dependency(deps_.arm_gateway_name,
+                 Call(deps_.arm_gateway_name, config_.capture_timeout, [&](grpc::ClientContext* context) {
+                   return deps_.arm_gateway->GetCellModel(context, cell_request, &cell);
+                 })));
   workspace_ = cell.workspace();
 
   RETURN_IF_ERROR(CheckCancelled());
@@ -880,10 +887,11 @@ absl::Status TaskRunner::FindReady(RoundState* round) {
   for (const std::string& id : round->failed_ids) request.add_failed_subtask_ids(id);
   coordination::ComputeLevelsResponse levels;
   const absl::Time start = absl::Now();
-  RETURN_IF_ERROR(Dependency(deps_.coordinator_name,
-                             Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
-                               return deps_.coordinator->ComputeLevels(context, request, &levels);
-                             })));
+  RETURN_IF_ERROR(
+      Dependency(deps_.coordinator_name,
+                 Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
+                   return deps_.coordinator->ComputeLevels(context, request, &levels);
+                 })));
   AddStage("plan", absl::Now() - start);
   // Failed subtasks are neither ready nor candidates (the coordinator leaves them out).
   round->ready.assign(levels.ready_subtask_ids().begin(), levels.ready_subtask_ids().end());
@@ -954,7 +962,8 @@ absl::StatusOr<bool> TaskRunner::SettleWithoutMotion(const RoundState& round) {
     const common::GroundedAction& action = grounded.action();
     if (std::find(round.ready.begin(), round.ready.end(), action.subtask_id()) == round.ready.end()) continue;
     const common::Subtask* s = FindSubtask(action.subtask_id());
-    if (s != nullptr && !s->simultaneity_group().empty() && !group_in_place[s->simultaneity_group()]) continue;
+    if (s != nullptr && !s->simultaneity_group().empty() && !group_in_place[s->simultaneity_group()])
+      continue;
     if (in_place(action)) {
       SubtaskProgress& p = progress_[action.subtask_id()];
       p.done = true;
@@ -1010,7 +1019,8 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
                  }));
   AddStage("plan", absl::Now() - start);
   recording::Record(task_.task_id(), "/round/planned", round->plan);
-  if (absl::IsUnavailable(planned) || absl::IsCancelled(planned) || absl::IsDeadlineExceeded(planned)) return planned;
+  if (absl::IsUnavailable(planned) || absl::IsCancelled(planned) || absl::IsDeadlineExceeded(planned))
+    return planned;
   if (!planned.ok()) {
     // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
     // and the next round looks again.
@@ -1076,7 +1086,8 @@ absl::Status TaskRunner::Execute(RoundState* round) {
   }
 
   arm::RoundResult& result = round->result;
-  if (const absl::Status executed = ExecuteRound(plan, round->number, &result); absl::IsUnavailable(executed)) {
+  if (const absl::Status executed = ExecuteRound(plan, round->number, &result);
+      absl::IsUnavailable(executed)) {
     round->result_lost = absl::StrCat("the round's result was lost: dependency ", deps_.arm_gateway_name,
                                       " unavailable: ", executed.message());
     spdlog::warn("round {}: {}; verifying on the next observation", round->number, round->result_lost);
@@ -1166,10 +1177,11 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
       }
       const bool cut_off = arm_faulted || !round.result_lost.empty();
       RETURN_IF_ERROR(RecordFailedAttempt(s->id(),
-                                          arm_faulted ? absl::StrCat("arm ", assignment.arm(),
-                                                                     " faulted on the relay leg: ", fault->second)
-                                          : cut_off   ? round.result_lost
-                                                      : "object not at its relay point after the round",
+                                          arm_faulted
+                                              ? absl::StrCat("arm ", assignment.arm(),
+                                                             " faulted on the relay leg: ", fault->second)
+                                          : cut_off ? round.result_lost
+                                                    : "object not at its relay point after the round",
                                           limits.max_retries, /*counts_toward_limit=*/!cut_off)
                           .status());
       continue;
@@ -1221,7 +1233,8 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     // may hide the object it dropped, so only the object itself at its place counts.
     leg.check_x_m = x;
     leg.check_y_m = y;
-    leg.placed = ObjectNear(s.pick(), x, y) || (!leg.arm_faulted && !ObjectPresent(s.pick()) && AnyObjectNear(x, y));
+    leg.placed =
+        ObjectNear(s.pick(), x, y) || (!leg.arm_faulted && !ObjectPresent(s.pick()) && AnyObjectNear(x, y));
   }
   for (FinalLeg& leg : legs) {
     const common::Subtask& s = *leg.subtask;
@@ -1264,7 +1277,8 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
           RecordFailedAttempt(s.id(), round.result_lost, limits.max_retries, /*counts_toward_limit=*/false)
               .status());
     } else if (!leg.placed) {
-      RETURN_IF_ERROR(RecordFailedAttempt(s.id(), "object not at its target after the round", limits.max_retries,
+      RETURN_IF_ERROR(RecordFailedAttempt(s.id(), "object not at its target after the round",
+                                          limits.max_retries,
                                           /*counts_toward_limit=*/!group_fault)
                           .status());
     } else {

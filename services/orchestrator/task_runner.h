@@ -48,9 +48,9 @@
 // channel's own few quick retries. A call still failing after LoopConfig::outage_limit of trying, or once the
 // task has spent its retry_budget waiting, is a lasting outage: the task ends FAILED naming the dependency,
 // with what was done recorded in its subtask outcomes and metrics. ExecuteRound is never repeated (the arms
-// may have moved): a round whose stream breaks UNAVAILABLE is verified on the next observation like any other,
-// and what did not get done is retried without using up its retry budget. A call that runs out the task's own
-// deadline ends the task DEADLINE_EXCEEDED ("task deadline passed"), not UNAVAILABLE.
+// may have moved): a round whose stream breaks UNAVAILABLE is verified on the next observation like any
+// other, and what did not get done is retried without using up its retry budget. A call that runs out the
+// task's own deadline ends the task DEADLINE_EXCEEDED ("task deadline passed"), not UNAVAILABLE.
 //
 // Ending early: Cancel() (a client) ends the task CANCELLED, Interrupt() (the orchestrator shutting down)
 // INTERRUPTED; both cancel the calls in flight at once, and the arms are then told to stop with deadlines of
@@ -76,12 +76,12 @@
 #include "absl/status/status.h"
 #include "absl/synchronization/mutex.h"
 #include "absl/time/time.h"
+#include "common/logging/log_context.h"
 #include "exs2d/arm/v1/arm_gateway.grpc.pb.h"
 #include "exs2d/coordination/v1/coordination.grpc.pb.h"
 #include "exs2d/grounding/v1/grounding.grpc.pb.h"
 #include "exs2d/orchestrator/v1/orchestrator.pb.h"
 #include "exs2d/subtask/v1/subtask_generator.grpc.pb.h"
-#include "common/logging/log_context.h"
 #include "services/orchestrator/event_log.h"
 
 namespace exs2d::orchestrator {

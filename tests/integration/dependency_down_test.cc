@@ -1,5 +1,6 @@
-// A dependency that is down gives a clear UNAVAILABLE (issue 7 item 9; docs/architecture.md §3, §9): the stack starts
-// without one service (its target is a loopback port where nothing listens), a sim task is started, and
+// A dependency that is down gives a clear UNAVAILABLE (issue 7 item 9; docs/architecture.md §3, §9): the
+// stack starts without one service (its target is a loopback port where nothing listens), a sim task is
+// started, and
 //   - ExecuteTask's stream ends with UNAVAILABLE whose message names the missing service;
 //   - the task is recorded FAILED with that message, and its last event is TaskFinished FAILED;
 //   - it was retried first (TaskMetrics.dependency_retries), within the outage limit set here.

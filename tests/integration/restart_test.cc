@@ -4,7 +4,8 @@
 //     repeating the request's client_request_id attaches to that task instead of starting another.
 //   - Crash: the orchestrator is SIGKILLed while a task is RUNNING (right after its first RoundPlanned); the
 //     new one shows the task INTERRUPTED, still serves its events (now ending with TaskFinished(INTERRUPTED)
-//     and the reason), and the arms of the task's world are not moving (the gateway's stream watchdog stopped the round when the stream broke): their joints stay put.
+//     and the reason), and the arms of the task's world are not moving (the gateway's stream watchdog stopped
+//     the round when the stream broke): their joints stay put.
 //   - Shutdown during a stall (issue 17 points 3, 4): the coordinator is frozen (SIGSTOP) after the first
 //     round, then the orchestrator gets SIGTERM: the call in flight is cancelled, the task ends INTERRUPTED
 //     ("orchestrator shutting down") with its TaskFinished event delivered, and the process exits 0 within
@@ -122,24 +123,24 @@ TEST_F(RestartTest, SigtermWhileADependencyStallsEndsTheTaskInterruptedWithinThe
   std::thread terminator;
   absl::StatusOr<int> exit_status = absl::UnknownError("not terminated");
   absl::Duration shutdown_took;
-  const TaskRun run = ExecuteTask(
-      stack_->orchestrator(), SimTaskRequest(kFamily, 7, v1::EXECUTION_MODE_DUAL), kSimTaskClientTimeout,
-      [&](const v1::TaskEvent& event) {
-        if (terminator.joinable() || !event.has_round_executed()) return;
-        stack_->SignalCoordinator(SIGSTOP);  // The next ComputeLevels stalls.
-        terminator = std::thread([&] {
-          absl::SleepFor(absl::Milliseconds(500));
-          const absl::Time start = absl::Now();
-          exit_status = stack_->TerminateOrchestrator();
-          shutdown_took = absl::Now() - start;
-        });
-      });
+  const TaskRun run = ExecuteTask(stack_->orchestrator(), SimTaskRequest(kFamily, 7, v1::EXECUTION_MODE_DUAL),
+                                  kSimTaskClientTimeout, [&](const v1::TaskEvent& event) {
+                                    if (terminator.joinable() || !event.has_round_executed()) return;
+                                    stack_->SignalCoordinator(SIGSTOP);  // The next ComputeLevels stalls.
+                                    terminator = std::thread([&] {
+                                      absl::SleepFor(absl::Milliseconds(500));
+                                      const absl::Time start = absl::Now();
+                                      exit_status = stack_->TerminateOrchestrator();
+                                      shutdown_took = absl::Now() - start;
+                                    });
+                                  });
   if (terminator.joinable()) terminator.join();
   stack_->SignalCoordinator(SIGCONT);
   ASSERT_TRUE(exit_status.ok()) << exit_status.status() << EventSummary(run) << stack_->LogTails();
   std::printf("[integration] SIGTERM during a stalled coordinator: exited after %.2f s\n",
               absl::ToDoubleSeconds(shutdown_took));
-  EXPECT_TRUE(WIFEXITED(*exit_status) && WEXITSTATUS(*exit_status) == 0) << *exit_status << stack_->LogTails();
+  EXPECT_TRUE(WIFEXITED(*exit_status) && WEXITSTATUS(*exit_status) == 0)
+      << *exit_status << stack_->LogTails();
   EXPECT_LT(shutdown_took, absl::Seconds(15)) << "past compose's stop_grace_period" << stack_->LogTails();
   ASSERT_TRUE(run.has_finished) << EventSummary(run) << stack_->LogTails();
   EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_INTERRUPTED) << EventSummary(run);

@@ -241,7 +241,8 @@ TEST_F(TokenAuthTest, RefusedCallsBeyondTheBurstAreResourceExhausted) {
   auto runner = ServerRunner::Create(config, {BindService<TestService>(&service_)});
   ASSERT_TRUE(runner.ok()) << runner.status();
   auto channel = Plaintext(**runner);
-  for (int i = 0; i < 3; ++i) EXPECT_EQ(CallEcho(channel, "Bearer guess").error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_EQ(CallEcho(channel, "Bearer guess").error_code(), grpc::StatusCode::UNAUTHENTICATED);
   const grpc::Status throttled = CallEcho(channel, "Bearer guess");
   EXPECT_EQ(throttled.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << throttled.error_message();
   EXPECT_NE(throttled.error_message().find("too many unauthenticated calls"), std::string::npos);
@@ -282,7 +283,8 @@ TEST_F(TokenAuthTest, AuditedCallsAreLoggedWithTheCallerAndTheOutcome) {
   const std::string fingerprint = TokenFingerprint("Bearer secret-one");
   EXPECT_NE(fingerprint.find("token:sha256:"), std::string::npos);
   EXPECT_EQ(fingerprint.size(), std::string("token:sha256:").size() + 12);
-  EXPECT_NE(log.find(absl::StrCat("/", kTestServiceName, "/Echo from ipv4:127.0.0.1:")), std::string::npos) << log;
+  EXPECT_NE(log.find(absl::StrCat("/", kTestServiceName, "/Echo from ipv4:127.0.0.1:")), std::string::npos)
+      << log;
   EXPECT_NE(log.find(absl::StrCat("by tls:none ", fingerprint, ": started")), std::string::npos) << log;
   EXPECT_NE(log.find(absl::StrCat("by tls:none ", fingerprint, ": ended OK")), std::string::npos) << log;
   EXPECT_NE(log.find("by tls:none token:none: ended code 16"), std::string::npos) << log;

@@ -4,7 +4,6 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
-
 #include <map>
 #include <string>
 
@@ -66,7 +65,8 @@ TEST(TokenAuthenticatorTest, EmptyOrMissingFileIsInvalidArgument) {
 
 // Issue 17 point 6: the shipped example secrets are public; a server given one refuses to start.
 TEST(TokenAuthenticatorTest, PlaceholderTokensAreRefusedNamingThem) {
-  for (const char* placeholder : {"exs2d-placeholder-token-replace-me", "CHANGEME", "please-replace-me-now"}) {
+  for (const char* placeholder :
+       {"exs2d-placeholder-token-replace-me", "CHANGEME", "please-replace-me-now"}) {
     auto auth = TokenAuthenticator::FromTokens({"a-real-token", placeholder});
     ASSERT_FALSE(auth.ok()) << placeholder;
     EXPECT_EQ(auth.status().code(), absl::StatusCode::kInvalidArgument);

@@ -6,13 +6,14 @@
 // repeated.
 #include "services/orchestrator/task_runner.h"
 
-#include <grpcpp/grpcpp.h>
 #include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <map>
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <set>
 #include <string>
 #include <thread>
@@ -24,7 +25,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "common/image/image_codec.h"
-#include <opencv2/imgproc.hpp>
 #include "services/orchestrator/event_log.h"
 #include "services/orchestrator/store/task_store.h"
 
@@ -314,7 +314,8 @@ class ToyGrounding final : public grounding::GroundingService::Service {
   grpc::Status GroundSubtask(grpc::ServerContext*, const grounding::GroundSubtaskRequest* request,
                              grounding::GroundSubtaskResponse* response) override {
     absl::MutexLock lock(&cell_->mutex);
-    if (InjectOutage(cell_, "GroundSubtask")) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: replica down");
+    if (InjectOutage(cell_, "GroundSubtask"))
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: replica down");
     int64_t index = request->observation().capture_time().seconds();
     if (request->has_observation()) {
       ++cell_->ground_calls_with_frame;
@@ -370,7 +371,8 @@ class ToySubtaskGenerator final : public subtask::SubtaskService::Service {
       s->mutable_target()->set_category(common::OBJECT_CATEGORY_ZONE);
       s->mutable_target()->set_color(color);
       for (const std::string& predecessor : cell_->predecessors[color]) s->add_predecessors(predecessor);
-      if (auto group = cell_->groups.find(color); group != cell_->groups.end()) s->set_simultaneity_group(group->second);
+      if (auto group = cell_->groups.find(color); group != cell_->groups.end())
+        s->set_simultaneity_group(group->second);
     }
     response->set_backend("toy");
     return grpc::Status::OK;
@@ -419,7 +421,8 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
       absl::SleepFor(absl::Milliseconds(5));
     }
     absl::MutexLock lock(&cell_->mutex);
-    if (InjectOutage(cell_, "PlanRound")) return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: restarting");
+    if (InjectOutage(cell_, "PlanRound"))
+      return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: restarting");
     cell_->plan_requests.push_back(*request);
     const std::set<std::string> excluded(request->excluded_arms().begin(), request->excluded_arms().end());
     std::vector<std::string> free_arms;
@@ -984,7 +987,8 @@ TEST_F(TaskRunnerTest, AGroupIsCreditedOnlyTogetherAndRetriedTogether) {
       green_retried_for_its_partner =
           absl::StrContains(event.subtask_retried().reason(), "simultaneity group pair: partner red");
     }
-    if (event.has_subtask_done()) done_in_round[event.subtask_done().subtask_id()] = event.subtask_done().round();
+    if (event.has_subtask_done())
+      done_in_round[event.subtask_done().subtask_id()] = event.subtask_done().round();
   }
   EXPECT_TRUE(green_retried_for_its_partner) << Summary(events);
   EXPECT_EQ(done_in_round["red"], 2u);
@@ -1038,7 +1042,8 @@ TEST_F(TaskRunnerTest, ALastingOutageFailsTheTaskNamingItAndKeepsWhatWasDone) {
   const std::vector<v1::TaskEvent> events = RunInstruction(&status);
   EXPECT_TRUE(absl::IsUnavailable(status)) << status;
   EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED) << Summary(events);
-  EXPECT_THAT(Finished(events).status_message(), HasSubstr("dependency grounding unavailable: toy: replica down"));
+  EXPECT_THAT(Finished(events).status_message(),
+              HasSubstr("dependency grounding unavailable: toy: replica down"));
   EXPECT_THAT(Finished(events).status_message(), HasSubstr("(2 of 4 subtasks done)"));
   EXPECT_EQ(Finished(events).metrics().subtasks_done(), 2u);
   EXPECT_GT(Finished(events).metrics().dependency_retries(), 1u);
@@ -1068,7 +1073,8 @@ TEST_F(TaskRunnerTest, ARoundWhoseResultIsLostIsCreditedWithWhatTheArmsDid) {
   for (const v1::TaskEvent& event : events) {
     if (!event.has_round_executed() || event.round_executed().round() != 1) continue;
     for (const v1::ArmRoundOutcome& arm : event.round_executed().arms()) {
-      unknown_outcome_reported = unknown_outcome_reported || absl::StrContains(arm.reason(), "result was lost");
+      unknown_outcome_reported =
+          unknown_outcome_reported || absl::StrContains(arm.reason(), "result was lost");
     }
   }
   EXPECT_TRUE(unknown_outcome_reported) << Summary(events);
@@ -1099,7 +1105,8 @@ TEST_F(TaskRunnerTest, ADeadlineThatRunsOutDuringACallIsDeadlineExceeded) {
               HasSubstr("task deadline passed (0.5 s) while waiting for coordinator"));
 }
 
-// Issue 17 point 4: shutdown ends a task INTERRUPTED at once, even while a dependency stalls, and stops the arms.
+// Issue 17 point 4: shutdown ends a task INTERRUPTED at once, even while a dependency stalls, and stops the
+// arms.
 TEST_F(TaskRunnerTest, InterruptEndsTheTaskInterruptedAtOnceDuringAStalledCall) {
   cell_.plan_delay = absl::Seconds(60);
   v1::ExecuteTaskRequest request;
@@ -1107,7 +1114,7 @@ TEST_F(TaskRunnerTest, InterruptEndsTheTaskInterruptedAtOnceDuringAStalledCall) 
   auto created = store_->CreateTask("t-interrupted", request, absl::Now());
   ASSERT_TRUE(created.ok());
   Dependencies deps{arm_stub_.get(), grounding_stub_.get(), subtask_stub_.get(), coordinator_stub_.get(),
-                    "arm_gateway", "grounding", "subtask_generator", "coordinator"};
+                    "arm_gateway",   "grounding",           "subtask_generator", "coordinator"};
   TaskRunner runner(deps, config_, events_.get(), store_.get(), created->task, /*simulated_cell=*/false);
   absl::Status status;
   std::thread thread([&] { status = runner.Run(); });
