@@ -4,6 +4,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/cell/scene_obstacles.h"
@@ -12,6 +13,7 @@
 #include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
 #include "services/coordinator/motion/pipelined_places.h"
+#include "services/coordinator/motion/round_request_pruning.h"
 #include "services/coordinator/scheduling/grounding_candidates.h"
 
 namespace exs2d::coordinator {
@@ -162,14 +164,10 @@ absl::StatusOr<RoundRequest> RoundRequestFromProto(const cv1::PlanRoundRequest& 
     }
     left_out.insert(id);
   }
-  out.subtasks = domain::WithoutSubtasksAndDependents(out.subtasks, left_out);
-  std::set<std::string> kept;
-  for (const domain::Subtask& subtask : out.subtasks) kept.insert(subtask.id);
-  out.done.erase(std::remove_if(out.done.begin(), out.done.end(),
-                                [&](const std::string& id) { return kept.count(id) == 0; }),
-                 out.done.end());
+  out.actions = std::move(actions);
+  out = WithoutSubtasksAndDependents(out, left_out);
   out.actions = PredictPipelinedPlaces(
-      actions, std::set<std::string>(candidates.ready.begin(), candidates.ready.end()));
+      out.actions, std::set<std::string>(candidates.ready.begin(), candidates.ready.end()));
   const std::set<std::string> excluded(request.excluded_arms().begin(), request.excluded_arms().end());
   ASSIGN_OR_RETURN(out.arms, FromProto(request.arms(), excluded));
   return out;

@@ -1,7 +1,10 @@
 // The IK filter of the round planner and the reach bound: a configuration of one arm is accepted when its own
 // links are clear of each other and of the table and static obstacles, with the other arms at `start`
 // (arm-arm contacts are left to the pair checks and the planner, as the other arm can move), and every tool
-// tip is inside the cell's safety envelope.
+// tip is inside the cell's safety envelope. CreateWithObstacles adds scene boxes: the round planner's filter
+// for the pick side of an action (hover and straight descent), with every scene box except the picked object,
+// so an IK branch or yaw whose links would sweep through a neighbouring block is rejected while another
+// branch, yaw or arm can still be chosen (the motion's dense check would otherwise only fail it afterwards).
 //
 // Thread-safety: immutable; the functions it returns share one checker and may run concurrently.
 // Status codes: Create returns the cell's MakeCollisionChecker errors.
@@ -12,6 +15,7 @@
 #include <memory>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "Eigen/Core"
 #include "absl/status/statusor.h"
@@ -28,10 +32,16 @@ using WhyNotFn = std::function<std::string(const Eigen::VectorXd&)>;
 class IkAcceptor final {
  public:
   static absl::StatusOr<IkAcceptor> Create(const cell::CellModel& cell) {
+    return CreateWithObstacles(cell, {});
+  }
+
+  // Also rejects a configuration whose links touch one of `boxes` (padded as the cell pads the environment).
+  static absl::StatusOr<IkAcceptor> CreateWithObstacles(const cell::CellModel& cell,
+                                                        const std::vector<robot::BoxObstacle>& boxes) {
     robot::CollisionCheckerOptions options = cell.WithSafetyEnvelope();
     options.check_arm_arm = false;
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
-        cell.MakeCollisionChecker({}, {}, options);
+        cell.MakeCollisionChecker(boxes, {}, options);
     if (!checker.ok()) return checker.status();
     return IkAcceptor(std::shared_ptr<const robot::CellCollisionChecker>(*std::move(checker)));
   }

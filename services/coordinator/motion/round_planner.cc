@@ -18,6 +18,7 @@
 #include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/path_validation.h"
 #include "services/coordinator/motion/relay_point.h"
+#include "services/coordinator/motion/round_request_pruning.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
@@ -71,8 +72,30 @@ bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
   return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
 }
 
-// Straight descent from the hover solution; if that branch cannot reach the target continuously (a joint
-// limit or a singularity on the way), solve the target itself and rise straight to the hover instead.
+// The IK filters of one arm for one action (ik_acceptor.h): `accept` against the cell (its own links, the
+// table, static obstacles, the envelope), `pick_accept` also against the scene boxes other than the picked
+// object, for the pick hover and every state of the pick descent: the neighbours of the picked block are
+// there during the descent, and a branch or yaw whose links sweep through one must lose to one that does not.
+struct ArmFilters {
+  robot::IkAcceptFn accept;
+  WhyNotFn why_not;
+  robot::IkAcceptFn pick_accept;
+  WhyNotFn pick_why_not;
+};
+
+// The first state of `path` that `accept` rejects; null when it accepts every one.
+const Eigen::VectorXd* FirstRejected(const std::vector<Eigen::VectorXd>& path,
+                                     const robot::IkAcceptFn& accept) {
+  for (const Eigen::VectorXd& q : path) {
+    if (!accept(q)) return &q;
+  }
+  return nullptr;
+}
+
+// Straight descent from the hover solution, every state accepted; if that branch cannot reach the target
+// continuously (a joint limit or a singularity on the way) or sweeps through something, solve the target
+// itself on a branch whose straight rise to the hover is accepted all the way (IK's random restarts reach
+// the other elbow and wrist branches) and use that rise reversed.
 absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, const Eigen::VectorXd& q_hover,
                                                      const Eigen::Isometry3d& hover,
                                                      const Eigen::Isometry3d& target,
@@ -80,29 +103,31 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, c
                                                      const RoundPlannerOptions& options) {
   absl::StatusOr<std::vector<Eigen::VectorXd>> down =
       StraightLinePath(arm, q_hover, target, options.cartesian);
-  if (down.ok() && accept(down->back())) return down;
-  absl::StatusOr<Eigen::VectorXd> q_target = arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, accept);
+  const Eigen::VectorXd* blocked = down.ok() ? FirstRejected(*down, accept) : nullptr;
+  if (down.ok() && blocked == nullptr) return down;
+  auto rise_accepted = [&](const Eigen::VectorXd& q) {
+    if (!accept(q)) return false;
+    absl::StatusOr<std::vector<Eigen::VectorXd>> rise = StraightLinePath(arm, q, hover, options.cartesian);
+    return rise.ok() && FirstRejected(*rise, accept) == nullptr;
+  };
+  absl::StatusOr<Eigen::VectorXd> q_target =
+      arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, rise_accepted);
   if (!q_target.ok()) {
-    return down.ok() ? absl::NotFoundError(absl::StrCat("no collision-free IK solution at ",
-                                                        DescribePose(arm.name, target),
-                                                        " (straight down: ", why_not(down->back()), ")"))
+    return down.ok() ? absl::NotFoundError(absl::StrCat(
+                           "no collision-free straight descent to ", DescribePose(arm.name, target),
+                           " on any IK branch (straight down: ", why_not(*blocked), ")"))
                      : down.status();
   }
   absl::StatusOr<std::vector<Eigen::VectorXd>> up =
       StraightLinePath(arm, *q_target, hover, options.cartesian);
   if (!up.ok()) return up.status();
-  if (!accept(up->back())) {
-    return absl::NotFoundError(absl::StrCat("no collision-free IK solution at ",
-                                            DescribePose(arm.name, hover),
-                                            " (straight up: ", why_not(up->back()), ")"));
-  }
   std::reverse(up->begin(), up->end());
   return up;
 }
 
 absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
-                                               const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
-                                               const WhyNotFn& why_not, const RoundPlannerOptions& options) {
+                                               const Eigen::VectorXd& seed, const ArmFilters& filters,
+                                               const RoundPlannerOptions& options) {
   const Eigen::Vector3d up(0, 0, options.approach_height_m);
   const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
   const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
@@ -110,26 +135,27 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
       robot::TopDownToolPose(action.place_position_m + up, action.place_yaw_rad);
   const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
   ArmKinematics kinematics;
-  absl::StatusOr<Eigen::VectorXd> q = arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, accept);
+  absl::StatusOr<Eigen::VectorXd> q =
+      arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
   if (!q.ok()) {
     return absl::NotFoundError(absl::StrCat(
         "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
   }
   absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
-      Descent(arm, *q, prepick, pick, accept, why_not, options);
+      Descent(arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, options);
   if (!descent.ok()) {
     return absl::NotFoundError(
         absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
   }
   kinematics.pick_descent = *std::move(descent);
   kinematics.q_prepick = kinematics.pick_descent.front();
-  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, accept);
+  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
   if (!q.ok()) {
     return absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
                                             ": arm cannot reach pre-place pose ",
                                             DescribePose(arm.name, preplace)));
   }
-  descent = Descent(arm, *q, preplace, place, accept, why_not, options);
+  descent = Descent(arm, *q, preplace, place, filters.accept, filters.why_not, options);
   if (!descent.ok()) {
     return absl::NotFoundError(
         absl::StrCat("subtask ", action.subtask_id, ": place descent: ", descent.status().message()));
@@ -141,10 +167,11 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
 
 // A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
 // releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
-// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones.
+// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
+// descent whose wrist would sweep a neighbouring block into one that clears it.
 absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
-                                          const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept,
-                                          const WhyNotFn& why_not, const RoundPlannerOptions& options) {
+                                          const Eigen::VectorXd& seed, const ArmFilters& filters,
+                                          const RoundPlannerOptions& options) {
   // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
   // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
   // PlanRound time; the seed-7 demo tasks need no more than these).
@@ -154,7 +181,7 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
     PickPlaceAction turned = action;
     turned.pick_yaw_rad += delta;
     turned.place_yaw_rad += delta;
-    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, accept, why_not, options);
+    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, filters, options);
     if (kinematics.ok()) {
       const Eigen::Matrix3d in_tool =
           robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
@@ -166,6 +193,41 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
   }
   return first_error;
 }
+
+// The pick-side IK filters (ArmFilters::pick_accept) per picked object: one acceptor per distinct
+// pick_object_id over the scene boxes without that object, built on first use. An action without an object
+// id leaves out the boxes under its pick instead (one acceptor per such subtask).
+class PickAcceptors {
+ public:
+  PickAcceptors(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes,
+                const IkAcceptor& cell_only)
+      : cell_(cell), scene_boxes_(scene_boxes), cell_only_(cell_only) {}
+
+  // The filters of the arm whose joints start at `offset` of `start`, for `action`.
+  absl::StatusOr<ArmFilters> For(const PickPlaceAction& action, const Eigen::VectorXd& start, int offset) {
+    const bool named = !action.pick_object_id.empty();
+    const std::string key = named ? action.pick_object_id : absl::StrCat("\n", action.subtask_id);
+    auto it = by_object_.find(key);
+    if (it == by_object_.end()) {
+      std::vector<robot::BoxObstacle> others;
+      for (const robot::BoxObstacle& box : scene_boxes_) {
+        const bool picked = named ? box.name == action.pick_object_id : CoversXy(box, action.pick_position_m);
+        if (!picked) others.push_back(box);
+      }
+      absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::CreateWithObstacles(cell_, others);
+      if (!acceptor.ok()) return acceptor.status();
+      it = by_object_.emplace(key, *std::move(acceptor)).first;
+    }
+    return ArmFilters{cell_only_.For(start, offset), cell_only_.WhyNot(start, offset),
+                      it->second.For(start, offset), it->second.WhyNot(start, offset)};
+  }
+
+ private:
+  const cell::CellModel& cell_;
+  const std::vector<robot::BoxObstacle>& scene_boxes_;
+  const IkAcceptor& cell_only_;
+  std::map<std::string, IkAcceptor> by_object_;
+};
 
 // The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
 // does); nullopt when none.
@@ -784,11 +846,14 @@ absl::StatusOr<DualArmTrajectory> RoundPlanner::PlanAssignment(
   StartState(*cell_, *ordered, &start, &available, &offsets);
   absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
   if (!acceptor.ok()) return acceptor.status();
+  PickAcceptors pick_acceptors(*cell_, scene_boxes, *acceptor);
   std::vector<std::unique_ptr<ArmKinematics>> solved;
   KinematicsLookup solve = [&](int k, const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
+    absl::StatusOr<ArmFilters> filters = pick_acceptors.For(action, start, offsets[k]);
+    if (!filters.ok()) return filters.status();
     absl::StatusOr<ArmKinematics> result =
         SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                    acceptor->For(start, offsets[k]), acceptor->WhyNot(start, offsets[k]), options_);
+                    *filters, options_);
     if (!result.ok()) return result.status();
     solved.push_back(std::make_unique<ArmKinematics>(*std::move(result)));
     return solved.back().get();
@@ -801,15 +866,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanWithout(const RoundRequest& request,
                                                     std::vector<UnplannableSubtask> unplannable) const {
   std::set<std::string> removed;
   for (const UnplannableSubtask& u : unplannable) removed.insert(u.subtask_id);
-  RoundRequest rest = request;
-  rest.subtasks = domain::WithoutSubtasksAndDependents(request.subtasks, removed);
-  std::set<std::string> kept;
-  for (const domain::Subtask& subtask : rest.subtasks) kept.insert(subtask.id);
-  auto gone = [&](const std::string& id) { return kept.count(id) == 0; };
-  rest.done.erase(std::remove_if(rest.done.begin(), rest.done.end(), gone), rest.done.end());
-  rest.actions.erase(std::remove_if(rest.actions.begin(), rest.actions.end(),
-                                    [&](const PickPlaceAction& a) { return gone(a.subtask_id); }),
-                     rest.actions.end());
+  const RoundRequest rest = WithoutSubtasksAndDependents(request, removed);
   absl::StatusOr<std::vector<std::string>> ready = ReadySet(rest.subtasks, rest.done);
   if (!ready.ok()) return ready.status();
   RoundPlan plan;  // Nothing else is ready: no action, no motion.
@@ -935,13 +992,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   // Kinematics of every action on every available arm.
   absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
   if (!acceptor.ok()) return acceptor.status();
+  PickAcceptors pick_acceptors(*cell_, scene_boxes, *acceptor);
   std::map<std::pair<std::string, int>, absl::StatusOr<ArmKinematics>> kinematics;
   for (const auto& [id, action] : action_of) {
     for (int k : available_arms) {
+      absl::StatusOr<ArmFilters> filters = pick_acceptors.For(*action, start, offsets[k]);
+      if (!filters.ok()) return filters.status();
       kinematics.emplace(
           std::make_pair(id, k),
           SolveAction(cell_->arms()[k], *action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                      acceptor->For(start, offsets[k]), acceptor->WhyNot(start, offsets[k]), options_));
+                      *filters, options_));
     }
   }
   // Relays: a ready subtask that no arm does end to end, but whose pick one arm reaches and whose place the
@@ -1014,12 +1074,13 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     to_relay.place_target_id.clear();
     std::optional<ArmKinematics> leg;
     const int k = relay.giver_arm;
+    absl::StatusOr<ArmFilters> giver_filters = pick_acceptors.For(to_relay, start, offsets[k]);
+    if (!giver_filters.ok()) return std::string(giver_filters.status().message());
     auto verify = [&](const RelayPoint& point) {
       to_relay.place_position_m = point.release_position_m;
       to_relay.place_yaw_rad = point.yaw_rad;
       absl::StatusOr<ArmKinematics> solved =
-          SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], relay.accept[k],
-                      acceptor->WhyNot(start, offsets[k]), options_);
+          SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], *giver_filters, options_);
       if (!solved.ok()) return false;
       leg = *std::move(solved);
       return true;
