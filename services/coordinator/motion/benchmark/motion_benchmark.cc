@@ -9,6 +9,10 @@
 // duration (execution time of the round). With
 // EXS2D_MOTION_BENCH_JSON=<path> it also writes every scene's outcome, time and error there as JSON (the
 // 5 mm run). Arg padding_mm: the cell model's collision padding (5 = the service default, 0 and 10 compared).
+// BM_PlanEpisodesFamilies: every round of the same episodes walked open loop; EXS2D_WALK_FIRST_SEED (1),
+// EXS2D_WALK_EPISODES (25 per family) and EXS2D_WALK_MODE (optimal; any AllocationMode name) choose other
+// seeds and the allocation, e.g. the 200-seed benchmark range of issue 20 (eval 3000..3199). Failed rounds
+// and subtasks reported unplannable are printed with their round and reason.
 // BM_PlanRound / BM_PlanRoundDistribution: the older synthetic scenes (6 blocks of 4 cm; two independent
 // subtasks or a stack of two). Run from the repository root (or set EXS2D_SOURCE_DIR).
 #include <benchmark/benchmark.h>
@@ -288,8 +292,23 @@ BENCHMARK(BM_PlanRoundFamilies)->ArgName("padding_mm")->Arg(5)->Arg(0)->Arg(10)-
 void BM_PlanEpisodesFamilies(benchmark::State& state) {
   RoundPlannerOptions options;
   options.joint.timeout_s = 0.5;
+  auto env_int = [](const char* name, int fallback) {
+    const char* value = std::getenv(name);
+    return value != nullptr ? std::atoi(value) : fallback;
+  };
+  const int first_seed = env_int("EXS2D_WALK_FIRST_SEED", 1);
+  const int episodes = env_int("EXS2D_WALK_EPISODES", 25);
+  if (const char* mode = std::getenv("EXS2D_WALK_MODE"); mode != nullptr) {
+    absl::StatusOr<AllocationMode> parsed = ParseAllocationMode(mode);
+    if (!parsed.ok()) {
+      state.SkipWithError(std::string(parsed.status().message()).c_str());
+      return;
+    }
+    options.scheduler.mode = *parsed;
+  }
   std::unique_ptr<RoundPlanner> planner = *RoundPlanner::Create(Cell(), options);
-  absl::StatusOr<std::vector<testing::FamilyScene>> scenes = testing::MakeFamilyScenes(*planner, 25);
+  absl::StatusOr<std::vector<testing::FamilyScene>> scenes =
+      testing::MakeFamilyScenes(*planner, episodes, static_cast<uint64_t>(first_seed));
   if (!scenes.ok()) {
     state.SkipWithError(std::string(scenes.status().message()).c_str());
     return;
@@ -312,6 +331,11 @@ void BM_PlanEpisodesFamilies(benchmark::State& state) {
                        static_cast<int>(first.seed), scene->round, plan.status().ToString().c_str());
           break;
         }
+        for (const UnplannableSubtask& subtask : plan->unplannable) {
+          std::fprintf(stderr, "episode %s seed %d round %d: unplannable %s\n", first.family.c_str(),
+                       static_cast<int>(first.seed), scene->round, subtask.reason.c_str());
+        }
+        if (!plan->unplannable.empty()) break;
         ++rounds;
         scene = testing::NextFamilyRound(*planner, *scene, *plan);
       }
