@@ -127,6 +127,8 @@ cmd_start() {
     [[ -x "$build_dir/bin/exs2d_$service" ]] || die "$build_dir/bin/exs2d_$service is not built"
   done
   [[ -x "$probe" ]] || die "$probe is not built"
+  log "plaintext on loopback only: every service on 127.0.0.1, no TLS, no bearer tokens (for mutual TLS and" \
+    "tokens use docker-compose or deploy/k8s: docs/deployment.md, Security)"
   if [[ -f "$run_dir/pids" ]]; then
     die "$run_dir already holds a running stack (tools/stack.sh stop $run_dir first)"
   fi

@@ -90,6 +90,8 @@ COPY --from=build /build/bin/exs2d_health_probe /usr/local/bin/exs2d_health_prob
 COPY --from=build /out/etc/exs2d/ /etc/exs2d/
 COPY --from=build /out/share/exs2d/ /usr/share/exs2d/
 COPY deploy/docker/entrypoint.sh /usr/local/bin/exs2d-entrypoint
+# The one-shot certificate maker of compose's `certs` service (and of the manual Kubernetes Secret path).
+COPY deploy/certs/exs2d-certs /usr/local/bin/exs2d-certs
 
 # Container defaults (each overridable at run time): listen on every interface, keep the task store on the
 # /data volume. The sample configs say 127.0.0.1 for local runs.

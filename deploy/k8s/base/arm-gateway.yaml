@@ -30,6 +30,7 @@ spec:
         runAsNonRoot: true
         runAsUser: 10001
         runAsGroup: 10001
+        fsGroup: 10001   # the mounted Secrets (mode 0440) are group-readable
         seccompProfile:
           type: RuntimeDefault
       containers:
@@ -50,6 +51,18 @@ spec:
               value: 0.0.0.0
             - name: EXS2D_ARM_GATEWAY_SERVER_PORT
               value: "50054"
+            # Mutual TLS (Certificate exs2d-arm-gateway-tls, tls.yaml): client certificates from the exs2d CA
+            # required; the orchestrator's token (exs2d-tokens/internal-token) on every RPC but health.
+            - name: EXS2D_ARM_GATEWAY_SERVER_TLS_CERT_FILE
+              value: /etc/exs2d/tls/tls.crt
+            - name: EXS2D_ARM_GATEWAY_SERVER_TLS_KEY_FILE
+              value: /etc/exs2d/tls/tls.key
+            - name: EXS2D_ARM_GATEWAY_SERVER_TLS_CLIENT_CA_FILE
+              value: /etc/exs2d/tls/ca.crt
+            - name: EXS2D_ARM_GATEWAY_SERVER_TLS_REQUIRE_CLIENT_CERT
+              value: "true"
+            - name: EXS2D_ARM_GATEWAY_SERVER_AUTH_TOKEN_FILE
+              value: /etc/exs2d/secrets/tokens/internal-token
             # ExecuteRound streams last one round (the orchestrator's loop.round_timeout_s, 120 s).
             - name: EXS2D_ARM_GATEWAY_SERVER_MAX_CONNECTION_AGE_S
               value: "600"
@@ -65,22 +78,32 @@ spec:
               memory: 512Mi
             limits:
               memory: 2Gi
+          # Kubernetes' native gRPC probes speak plaintext only: the probe runs in the container, over mutual
+          # TLS with this pod's own certificate (it has client auth too). Health needs no token.
           startupProbe:
-            grpc:
-              port: 50054
+            exec:
+              command: [exs2d_health_probe, --addr=127.0.0.1:50054, --timeout_s=3,
+                        --tls_ca=/etc/exs2d/tls/ca.crt, --tls_cert=/etc/exs2d/tls/tls.crt,
+                        --tls_key=/etc/exs2d/tls/tls.key, --tls_server_name=localhost]
             periodSeconds: 2
             failureThreshold: 90
+            timeoutSeconds: 5
           readinessProbe:
-            grpc:
-              port: 50054
+            exec:
+              command: [exs2d_health_probe, --addr=127.0.0.1:50054, --timeout_s=3,
+                        --tls_ca=/etc/exs2d/tls/ca.crt, --tls_cert=/etc/exs2d/tls/tls.crt,
+                        --tls_key=/etc/exs2d/tls/tls.key, --tls_server_name=localhost]
             periodSeconds: 5
             failureThreshold: 2
-          livenessProbe:
-            grpc:
-              port: 50054
-            periodSeconds: 10
             timeoutSeconds: 5
+          livenessProbe:
+            exec:
+              command: [exs2d_health_probe, --addr=127.0.0.1:50054, --timeout_s=3,
+                        --tls_ca=/etc/exs2d/tls/ca.crt, --tls_cert=/etc/exs2d/tls/tls.crt,
+                        --tls_key=/etc/exs2d/tls/tls.key, --tls_server_name=localhost]
+            periodSeconds: 10
             failureThreshold: 3
+            timeoutSeconds: 5
           securityContext:
             allowPrivilegeEscalation: false
             readOnlyRootFilesystem: true
@@ -93,6 +116,12 @@ spec:
             - name: cells
               mountPath: /etc/exs2d/cells
               readOnly: true
+            - name: tls
+              mountPath: /etc/exs2d/tls
+              readOnly: true
+            - name: tokens
+              mountPath: /etc/exs2d/secrets/tokens
+              readOnly: true
             - name: tmp
               mountPath: /tmp
       volumes:
@@ -102,6 +131,18 @@ spec:
         - name: cells
           configMap:
             name: exs2d-cells
+        - name: tls
+          secret:
+            secretName: exs2d-arm-gateway-tls
+            defaultMode: 0440
+        # Only the keys this pod needs (deploy/k8s/base/kustomization.yaml, exs2d-tokens).
+        - name: tokens
+          secret:
+            secretName: exs2d-tokens
+            defaultMode: 0440
+            items:
+              - key: internal-token
+                path: internal-token
         - name: tmp
           emptyDir: {}
 ---

@@ -20,6 +20,8 @@ resources:
   - grounding.yaml
   - subtask-generator.yaml
   - arm-gateway.yaml
+  - tls.yaml              # cert-manager: CA, one Certificate per service (mutual TLS)
+  - network-policy.yaml   # default-deny ingress; only the orchestrator reaches the inner services
 
 configMapGenerator:
   # One file per service; the entrypoint reads $EXS2D_CONFIG_DIR/<service>.yaml.
@@ -39,10 +41,13 @@ configMapGenerator:
 secretGenerator:
   # PLACEHOLDERS: every file under secrets/ holds clearly fake values so that the manifests render in CI.
   # Replace them before a real deployment (docs/deployment.md, "Secrets"), never commit real ones.
+  # exs2d-tokens: api-tokens = the bearer tokens the orchestrator accepts from its clients (one per line);
+  # internal-token = the token the orchestrator presents to the four inner services, which accept only it.
+  # The servers refuse to start on these placeholders: create the real Secret (docs/deployment.md, "Security").
   - name: exs2d-tokens
     files:
-      - tokens=secrets/tokens.placeholder
-      - client-token=secrets/client-token.placeholder
+      - api-tokens=secrets/tokens.placeholder
+      - internal-token=secrets/client-token.placeholder
   - name: exs2d-vlm
     files:
       - api-key=secrets/vlm-api-key.placeholder

@@ -1,6 +1,6 @@
 # The Pro 630 backend on the lab cell file. The controllers' addresses are per arm in that file
 # (arms[].hardware.host/port of deploy/cells/pro630_lab.yaml; edit it, then deploy/k8s/sync-configs).
-# Motion commands need a bearer token (exs2d-tokens).
+# Mutual TLS and the bearer token come from the base, as for every service.
 apiVersion: apps/v1
 kind: StatefulSet
 metadata:
@@ -15,13 +15,3 @@ spec:
               value: elephant
             - name: EXS2D_ARM_GATEWAY_CELL
               value: /etc/exs2d/cells/pro630_lab.yaml
-            - name: EXS2D_ARM_GATEWAY_SERVER_AUTH_TOKEN_FILE
-              value: /etc/exs2d/secrets/tokens/tokens
-          volumeMounts:
-            - name: tokens
-              mountPath: /etc/exs2d/secrets/tokens
-              readOnly: true
-      volumes:
-        - name: tokens
-          secret:
-            secretName: exs2d-tokens

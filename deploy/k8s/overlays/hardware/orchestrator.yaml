@@ -1,5 +1,5 @@
-# A hardware cell runs one task at a time; the orchestrator authenticates to the arm gateway and requires a
-# token from its own clients.
+# A hardware cell runs one task at a time. Mutual TLS to the inner services and tokens (its own clients' and
+# the one it presents) come from the base, as in the sim overlay.
 apiVersion: apps/v1
 kind: Deployment
 metadata:
@@ -14,15 +14,3 @@ spec:
               value: pro630_lab
             - name: EXS2D_ORCHESTRATOR_CELL_SIMULATED
               value: "false"
-            - name: EXS2D_ORCHESTRATOR_CELL_ARM_GATEWAY_TOKEN_FILE
-              value: /etc/exs2d/secrets/tokens/client-token
-            - name: EXS2D_ORCHESTRATOR_SERVER_AUTH_TOKEN_FILE
-              value: /etc/exs2d/secrets/tokens/tokens
-          volumeMounts:
-            - name: tokens
-              mountPath: /etc/exs2d/secrets/tokens
-              readOnly: true
-      volumes:
-        - name: tokens
-          secret:
-            secretName: exs2d-tokens
