@@ -66,6 +66,11 @@ if(EXS2D_BUILD_TESTS)
     COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml)
   add_test(NAME deploy.grafana_dashboard COMMAND ${PROJECT_SOURCE_DIR}/deploy/grafana/check-dashboard)
   set_tests_properties(deploy.prometheus_configs deploy.grafana_dashboard PROPERTIES LABELS unit TIMEOUT 60)
+  # The compose certs script (deploy/certs/exs2d-certs) against a real orchestrator with mutual TLS and a token
+  # file on loopback port 0: the client certificate and token are accepted, calls without them refused.
+  add_test(NAME deploy.certs
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_certs_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.certs PROPERTIES LABELS unit TIMEOUT 60)
 endif()
 
 # The hardware dry run (issue 15): the elephant backend against fake Pro 630 controllers and the replay camera;
