@@ -38,9 +38,15 @@ log "configuring $BUILD (-fsanitize=$SANITIZE)"
 cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEXS2D_SANITIZE="$SANITIZE" \
   -DEXS2D_BUILD_BENCHMARKS=OFF >/dev/null
 
-# The test binaries behind the selected ctest names (their COMMAND is the first word after add_test's name).
-mapfile -t targets < <(ctest --test-dir "$BUILD" -N -V -R "$REGEX" 2>/dev/null |
-  sed -n 's|^[0-9]*: Test command: .*/tests/\([^ ]*\).*|\1|p' | sort -u)
+# The test binaries behind the selected ctest names. They are read from the generated CTestTestfile.cmake
+# files (add_test(<name> "<binary>" ...)), not from `ctest -N -V`: that prints an empty "Test command" for a
+# binary that is not built yet, which in a fresh sanitizer build folder is every one of them.
+mapfile -t names < <(ctest --test-dir "$BUILD" -N -R "$REGEX" | sed -n 's/^ *Test *#[0-9]*: \(.*\)$/\1/p')
+mapfile -t targets < <(
+  find "$BUILD" -name CTestTestfile.cmake -exec grep -h '^add_test(' {} + |
+    sed -n 's|^add_test(\[=\[\([^]]*\)\]=\] "'"$BUILD"'/tests/\([^"/]*\)".*|\1 \2|p' |
+    awk 'NR == FNR { want[$0] = 1; next } ($1 in want) { print $2 }' <(printf '%s\n' "${names[@]}") - |
+    sort -u)
 ((${#targets[@]})) || { log "no test matches '$REGEX'"; exit 2; }
 if ctest --test-dir "$BUILD" -N -L integration -R "$REGEX" | grep -q 'Test *#'; then
   targets+=(exs2d_arm_gateway exs2d_grounding exs2d_subtask_generator exs2d_coordinator exs2d_orchestrator)

@@ -14,7 +14,8 @@
 // blocks until the round ends; EmergencyStop may be called concurrently from another thread and must make a
 // running ExecuteRound stop its arms promptly (within one control period) and return.
 //
-// Status codes: INVALID_ARGUMENT for a command naming an unknown arm or malformed points; FAILED_PRECONDITION
+// Status codes: NOT_FOUND for a command (or ResetFault) naming an unknown arm, as in every gateway RPC;
+// INVALID_ARGUMENT for malformed points or a duplicate arm; FAILED_PRECONDITION
 // when an arm is faulted or e-stopped; UNAVAILABLE when the hardware controller cannot be reached;
 // DEADLINE_EXCEEDED when the hardware does not answer in time. No exception crosses this interface.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_

@@ -137,7 +137,7 @@ absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& traj
     const std::string field = absl::StrCat("trajectory.arms[", a, "]");
     auto names = joint_names.find(in.arm());
     if (names == joint_names.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm \"", in.arm(), "\""));
+      return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm \"", in.arm(), "\""));
     }
     if (in.joint_names_size() > 0 &&
         std::vector<std::string>(in.joint_names().begin(), in.joint_names().end()) != names->second) {

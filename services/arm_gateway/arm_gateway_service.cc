@@ -2,10 +2,14 @@
 
 #include <atomic>
 #include <optional>
+#include <random>
 #include <thread>
 #include <utility>
 
+#include "absl/strings/ascii.h"
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/synchronization/notification.h"
 #include "common/geometry/proto_geometry.h"
 #include "common/grpc_status/grpc_status.h"
@@ -62,7 +66,40 @@ void RecordRound(const std::string& world_id, const RoundResult& result) {
   }
 }
 
+// 8 hex digits from the OS's entropy source and the clock: a gateway restarted within the same second, or on
+// a machine whose random_device is deterministic, still draws another prefix.
+std::string DrawWorldIdBoot() {
+  std::random_device device;
+  const uint64_t clock = static_cast<uint64_t>(absl::ToUnixNanos(absl::Now()));
+  const uint64_t mixed = (static_cast<uint64_t>(device()) << 32 | device()) ^ clock ^ (clock >> 29);
+  return absl::StrFormat("%08x", static_cast<uint32_t>(mixed ^ (mixed >> 32)));
+}
+
+// FNV-1a, 64 bits: a stable label for a token that does not reveal it in logs or errors.
+std::string Fingerprint(absl::string_view secret) {
+  uint64_t hash = 14695981039346656037ULL;
+  for (unsigned char c : secret) hash = (hash ^ c) * 1099511628211ULL;
+  return absl::StrFormat("%016x", hash);
+}
+
 }  // namespace
+
+std::string ArmGatewayServiceImpl::ClientIdentity(const grpc::ServerContext& context) {
+  const auto& metadata = context.client_metadata();
+  if (auto it = metadata.find("authorization"); it != metadata.end()) {
+    absl::string_view value(it->second.data(), it->second.size());
+    if (value.size() > 7 && absl::EqualsIgnoreCase(value.substr(0, 7), "bearer ")) {
+      return absl::StrCat("token:", Fingerprint(absl::StripAsciiWhitespace(value.substr(7))));
+    }
+  }
+  // "ipv4:127.0.0.1:40522" / "ipv6:[::1]:40522": the port changes with every connection, the host does not.
+  std::string peer = context.peer();
+  if (absl::StartsWith(peer, "ipv4:") || absl::StartsWith(peer, "ipv6:")) {
+    const size_t colon = peer.rfind(':');
+    if (colon > 5 && peer.find(']', colon) == std::string::npos) peer.resize(colon);
+  }
+  return peer;
+}
 
 ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellModel> cell,
                                              std::unique_ptr<ArmBackend> default_world,
@@ -77,11 +114,22 @@ ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellMod
     for (const robot::JointInfo& joint : arm.robot->joints()) names.push_back(joint.name);
     joint_names_[arm.name] = std::move(names);
   }
+  world_id_boot_ = options_.world_id_boot.empty() ? DrawWorldIdBoot() : options_.world_id_boot;
   auto world = std::make_shared<World>();
   world->backend = std::move(default_world);
   {
     absl::MutexLock lock(&mutex_);
     worlds_[""] = std::move(world);
+  }
+  if (factory_ != nullptr && options_.world_idle_timeout_s > 0) {
+    const absl::Duration period =
+        std::min(absl::Seconds(options_.world_idle_timeout_s) / 4, absl::Seconds(10));
+    reaper_ = std::thread([this, period] {
+      while (!stop_reaper_.WaitForNotificationWithTimeout(period)) {
+        const int reaped = ReapIdleWorlds();
+        if (reaped > 0) spdlog::info("reaped {} idle world(s)", reaped);
+      }
+    });
   }
   worlds_gauge_ = metrics::MetricRegistry::Default().AddGaugeCallback(
       "exs2d_arm_gateway_worlds", "Worlds alive in this gateway (the default world included).", {}, {}, [this] {
@@ -90,12 +138,43 @@ ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellMod
       });
 }
 
+ArmGatewayServiceImpl::~ArmGatewayServiceImpl() {
+  stop_reaper_.Notify();
+  if (reaper_.joinable()) reaper_.join();
+}
+
 absl::StatusOr<std::shared_ptr<ArmGatewayServiceImpl::World>> ArmGatewayServiceImpl::FindWorld(
     const std::string& world_id) const {
   absl::MutexLock lock(&mutex_);
   auto it = worlds_.find(world_id);
   if (it == worlds_.end()) return absl::NotFoundError(absl::StrCat("world_id: no world \"", world_id, "\""));
+  it->second->last_used = options_.clock();
   return it->second;
+}
+
+int ArmGatewayServiceImpl::ReapIdleWorlds() {
+  if (factory_ == nullptr || options_.world_idle_timeout_s <= 0) return 0;
+  std::vector<std::pair<std::string, std::shared_ptr<World>>> idle;
+  {
+    absl::MutexLock lock(&mutex_);
+    const absl::Time cutoff = options_.clock() - absl::Seconds(options_.world_idle_timeout_s);
+    for (auto it = worlds_.begin(); it != worlds_.end();) {
+      World& world = *it->second;
+      // TryLock: a world executing a round is in use however long the round lasts.
+      if (it->first.empty() || world.last_used >= cutoff || !world.round_mutex.TryLock()) {
+        ++it;
+        continue;
+      }
+      world.round_mutex.Unlock();
+      idle.emplace_back(it->first, std::move(it->second));
+      it = worlds_.erase(it);
+    }
+  }
+  for (auto& [id, world] : idle) {
+    spdlog::info("world {} of {} idle for over {} s: deleted", id, world->owner, options_.world_idle_timeout_s);
+    world->backend->EmergencyStop("world reaped: idle").IgnoreError();
+  }
+  return static_cast<int>(idle.size());
 }
 
 absl::StatusOr<SimulatedWorld*> ArmGatewayServiceImpl::FindSimulatedWorld(const std::string& world_id,
@@ -208,6 +287,10 @@ grpc::Status ArmGatewayServiceImpl::ExecuteRound(grpc::ServerContext* context,
   round_done.Notify();
   watchdog.join();
   w.round_mutex.Unlock();
+  {
+    absl::MutexLock lock(&mutex_);
+    w.last_used = options_.clock();  // A round longer than the idle timeout leaves the world fresh.
+  }
   if (!result.ok()) return Fail(result.status());
   RecordRound(request->world_id(), *result);
   arm::v1::ExecuteRoundResponse event;
@@ -288,42 +371,71 @@ grpc::Status ArmGatewayServiceImpl::GetCellModel(grpc::ServerContext*, const arm
   return grpc::Status::OK;
 }
 
-grpc::Status ArmGatewayServiceImpl::CreateWorld(grpc::ServerContext*, const arm::v1::CreateWorldRequest* request,
+grpc::Status ArmGatewayServiceImpl::CreateWorld(grpc::ServerContext* context,
+                                                const arm::v1::CreateWorldRequest* request,
                                                 arm::v1::CreateWorldResponse* response) {
   if (factory_ == nullptr) {
     return Fail(absl::FailedPreconditionError("this arm gateway serves one hardware cell: no worlds to create"));
   }
+  // Idle worlds go before the quotas are judged: a client whose tasks died does not stay locked out.
+  ReapIdleWorlds();
+  const std::string owner = ClientIdentity(*context);
   std::string id = request->world_id();
   {
     absl::MutexLock lock(&mutex_);
     if (!id.empty() && worlds_.count(id) != 0) {
       return Fail(absl::AlreadyExistsError(absl::StrCat("world_id: \"", id, "\" exists")));
     }
-    if (static_cast<int>(worlds_.size()) > options_.max_worlds) {
-      return Fail(absl::ResourceExhaustedError(absl::StrCat("at most ", options_.max_worlds, " worlds")));
+    int creating = 0;
+    for (const auto& [who, count] : creating_) creating += count;
+    // worlds_ holds the default world too: max_worlds created worlds besides it.
+    if (static_cast<int>(worlds_.size()) - 1 + creating >= options_.max_worlds) {
+      return Fail(absl::ResourceExhaustedError(
+          absl::StrCat("sim.max_worlds: the gateway holds its ", options_.max_worlds, " worlds")));
     }
-    if (id.empty()) id = absl::StrCat("w", next_world_++);
+    int owned = creating_[owner];
+    for (const auto& [world_id, world] : worlds_) owned += world->owner == owner ? 1 : 0;
+    if (owned >= options_.max_worlds_per_client) {
+      return Fail(absl::ResourceExhaustedError(
+          absl::StrCat("sim.max_worlds_per_client: client ", owner, " holds ", owned, " worlds, the quota is ",
+                       options_.max_worlds_per_client, " (DeleteWorld one, or let it go idle for ",
+                       options_.world_idle_timeout_s, " s)")));
+    }
+    while (id.empty() || worlds_.count(id) != 0) id = absl::StrCat("w", world_id_boot_, "-", next_world_++);
+    ++creating_[owner];
   }
   auto backend = factory_->CreateWorld();
+  absl::MutexLock lock(&mutex_);
+  if (--creating_[owner] == 0) creating_.erase(owner);
   if (!backend.ok()) return Fail(backend.status());
   auto world = std::make_shared<World>();
   world->backend = std::move(*backend);
-  absl::MutexLock lock(&mutex_);
+  world->owner = owner;
+  world->last_used = options_.clock();
   if (!worlds_.emplace(id, std::move(world)).second) {
     return Fail(absl::AlreadyExistsError(absl::StrCat("world_id: \"", id, "\" exists")));
   }
+  spdlog::info("world {} created for {}", id, owner);
   response->set_world_id(id);
   return grpc::Status::OK;
 }
 
-grpc::Status ArmGatewayServiceImpl::DeleteWorld(grpc::ServerContext*, const arm::v1::DeleteWorldRequest* request,
+grpc::Status ArmGatewayServiceImpl::DeleteWorld(grpc::ServerContext* context,
+                                                const arm::v1::DeleteWorldRequest* request,
                                                 arm::v1::DeleteWorldResponse*) {
   if (request->world_id().empty()) return Fail(absl::InvalidArgumentError("world_id: the default world stays"));
+  const std::string caller = ClientIdentity(*context);
   std::shared_ptr<World> world;
   {
     absl::MutexLock lock(&mutex_);
     auto it = worlds_.find(request->world_id());
-    if (it == worlds_.end()) return Fail(absl::NotFoundError(absl::StrCat("world_id: no world \"", request->world_id(), "\"")));
+    if (it == worlds_.end()) {
+      return Fail(absl::NotFoundError(absl::StrCat("world_id: no world \"", request->world_id(), "\"")));
+    }
+    if (it->second->owner != caller) {
+      return Fail(absl::PermissionDeniedError(
+          absl::StrCat("world_id: world \"", request->world_id(), "\" belongs to another client")));
+    }
     world = std::move(it->second);
     worlds_.erase(it);
   }

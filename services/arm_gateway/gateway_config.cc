@@ -76,6 +76,18 @@ absl::StatusOr<GatewayConfig> ReadGatewayConfig(ConfigReader& reader) {
   config.backend.sim.fault_injection_after_rounds = static_cast<int>(after_rounds);
   ASSIGN_OR_RETURN(int64_t max_worlds, reader.GetInt("sim.max_worlds", 1, 4096, 64));
   config.gateway.max_worlds = static_cast<int>(max_worlds);
+  ASSIGN_OR_RETURN(int64_t per_client, reader.GetInt("sim.max_worlds_per_client", 1, 4096, 32));
+  if (per_client > max_worlds) {
+    return BadKey(reader, "sim.max_worlds_per_client",
+                  absl::StrCat(per_client, " is more than sim.max_worlds = ", max_worlds));
+  }
+  config.gateway.max_worlds_per_client = static_cast<int>(per_client);
+  // 0 = never; otherwise at least a second (the reaper wakes every timeout / 4) and at most a day.
+  ASSIGN_OR_RETURN(config.gateway.world_idle_timeout_s,
+                   reader.GetDouble("sim.world_idle_timeout_s", 0.0, 86400.0, 600.0));
+  if (config.gateway.world_idle_timeout_s > 0 && config.gateway.world_idle_timeout_s < 1.0) {
+    return BadKey(reader, "sim.world_idle_timeout_s", "must be 0 (never) or in [1, 86400] seconds");
+  }
   ASSIGN_OR_RETURN(config.safety.start_tolerance_rad, reader.GetDouble("safety.start_tolerance_rad", 1e-4, 0.5, 0.01));
   ASSIGN_OR_RETURN(config.safety.speed_tolerance, reader.GetDouble("safety.speed_tolerance", 0.0, 1.0, 0.05));
   ASSIGN_OR_RETURN(config.safety.check_resolution_rad,

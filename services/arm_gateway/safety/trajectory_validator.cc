@@ -53,7 +53,7 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
     const std::string field = absl::StrCat("trajectory.arms[", m, "]");
     auto index = arm_index.find(motion.arm);
     if (index == arm_index.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm \"", motion.arm, "\""));
+      return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm \"", motion.arm, "\""));
     }
     if (motion_of[index->second] != nullptr) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".arm: arm \"", motion.arm, "\" listed twice"));

@@ -9,8 +9,8 @@
 //   - no collision — arm-arm, arm-table and arm-static obstacles, and self — along the synchronized path,
 //     sampled on the shared clock so that no joint moves more than check_resolution_rad between samples (arms
 //     without a motion hold their current joints).
-// A violation is FAILED_PRECONDITION naming the arm, the waypoint (or time) and the reason; a malformed command
-// is INVALID_ARGUMENT naming the field.
+// A violation is FAILED_PRECONDITION naming the arm, the waypoint (or time) and the reason; an unknown arm is
+// NOT_FOUND and any other malformed command INVALID_ARGUMENT, naming the field.
 //
 // Scene objects are not obstacles here: picking means touching them. The planner (coordinator) avoids them.
 //

@@ -230,7 +230,9 @@ TEST_P(ArmBackendConformanceTest, EmergencyStopDuringARoundStopsAndLatches) {
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition);
 }
 
-TEST_P(ArmBackendConformanceTest, UnknownArmIsInvalidArgument) {
+// Issue 17 point 10: an unknown arm is NOT_FOUND in every backend and RPC (GetArmState already was); a
+// malformed command for a known arm stays INVALID_ARGUMENT (MalformedPointsAreInvalidArgument).
+TEST_P(ArmBackendConformanceTest, UnknownArmIsNotFound) {
   const std::vector<ArmStatus> states = States();
   ArmMotion motion = MoveToTarget(states[0]);
   motion.arm = "no_such_arm";
@@ -238,9 +240,16 @@ TEST_P(ArmBackendConformanceTest, UnknownArmIsInvalidArgument) {
   command.arms.push_back(motion);
   std::atomic<bool> cancel{false};
   absl::StatusOr<RoundResult> result = backend_->ExecuteRound(command, cancel, nullptr);
-  EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kNotFound) << result.status();
   EXPECT_THAT(std::string(result.status().message()), HasSubstr("no_such_arm"));
-  EXPECT_EQ(backend_->ResetFault("no_such_arm").code(), absl::StatusCode::kInvalidArgument);
+  const absl::Status reset = backend_->ResetFault("no_such_arm");
+  EXPECT_EQ(reset.code(), absl::StatusCode::kNotFound) << reset;
+  EXPECT_THAT(std::string(reset.message()), HasSubstr("no_such_arm"));
+  // A known arm listed twice is a malformed command, not a missing arm.
+  RoundCommand twice;
+  twice.arms.push_back(MoveToTarget(states[0]));
+  twice.arms.push_back(MoveToTarget(states[0]));
+  EXPECT_EQ(backend_->ExecuteRound(twice, cancel, nullptr).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST_P(ArmBackendConformanceTest, MalformedPointsAreInvalidArgument) {

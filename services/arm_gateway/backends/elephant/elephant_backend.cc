@@ -147,7 +147,7 @@ absl::StatusOr<int> ElephantBackend::ArmIndex(absl::string_view name) const {
   for (size_t i = 0; i < arms_.size(); ++i) {
     if (arms_[i]->options.name == name) return static_cast<int>(i);
   }
-  return absl::InvalidArgumentError(absl::StrCat("unknown arm '", name, "'"));
+  return absl::NotFoundError(absl::StrCat("unknown arm '", name, "'"));
 }
 
 absl::Status ElephantBackend::StartArm(Arm& arm) {
@@ -344,7 +344,7 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
   for (size_t i = 0; i < command.arms.size(); ++i) {
     absl::StatusOr<int> index = ArmIndex(command.arms[i].arm);
     if (!index.ok()) {
-      return absl::InvalidArgumentError(absl::StrCat("arms[", i, "].arm: ", index.status().message()));
+      return absl::NotFoundError(absl::StrCat("arms[", i, "].arm: ", index.status().message()));
     }
     if (std::find(indices.begin(), indices.end(), *index) != indices.end()) {
       return absl::InvalidArgumentError(

@@ -43,10 +43,10 @@
 //
 // Status codes: Create returns INVALID_ARGUMENT for bad options (naming the field) and, with
 // require_all_arms, the start-up error of the first arm that failed (UNAVAILABLE, DEADLINE_EXCEEDED,
-// FAILED_PRECONDITION). ExecuteRound: INVALID_ARGUMENT (unknown/duplicate arm, bad trajectory, outside joint
+// FAILED_PRECONDITION). ExecuteRound: NOT_FOUND (unknown arm), INVALID_ARGUMENT (duplicate arm, bad trajectory, outside joint
 // limits), FAILED_PRECONDITION (e-stopped, faulted, busy, trajectory not starting at the current joints, a
 // controller refusing get_angles at the start); a transport failure is a kFaulted arm result, not a status.
-// ResetFault: INVALID_ARGUMENT for an unknown arm, FAILED_PRECONDITION when
+// ResetFault: NOT_FOUND for an unknown arm, FAILED_PRECONDITION when
 // the start-up check still fails or a round is executing.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_

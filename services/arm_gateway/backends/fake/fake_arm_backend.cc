@@ -120,7 +120,7 @@ absl::StatusOr<int> FakeArmBackend::ArmIndexLocked(absl::string_view name) const
   for (size_t i = 0; i < arms_.size(); ++i) {
     if (arms_[i].options.name == name) return static_cast<int>(i);
   }
-  return absl::InvalidArgumentError(absl::StrCat("unknown arm '", name, "'"));
+  return absl::NotFoundError(absl::StrCat("unknown arm '", name, "'"));
 }
 
 ArmStatus FakeArmBackend::SnapshotLocked(const Arm& arm) const {
@@ -184,7 +184,7 @@ absl::Status FakeArmBackend::ValidateLocked(const RoundCommand& command, std::ve
     const std::string field = absl::StrCat("arms[", k, "]");
     absl::StatusOr<int> index = ArmIndexLocked(motion.arm);
     if (!index.ok())
-      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: ", index.status().message()));
+      return absl::NotFoundError(absl::StrCat(field, ".arm: ", index.status().message()));
     if (std::find(indices->begin(), indices->end(), *index) != indices->end()) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".arm: '", motion.arm, "' is listed twice"));
     }

@@ -155,7 +155,7 @@ absl::Status GatewaySimBackend::EmergencyStop(absl::string_view reason) {
 absl::Status GatewaySimBackend::ResetFault(absl::string_view arm) {
   if (!arm.empty() && std::none_of(arm_infos_.begin(), arm_infos_.end(),
                                    [&](const SimArmInfo& info) { return info.name == arm; })) {
-    return absl::InvalidArgumentError(absl::StrCat("arm: no arm \"", arm, "\""));
+    return absl::NotFoundError(absl::StrCat("arm: no arm \"", arm, "\""));
   }
   // The e-stop latch is per world: clearing it for one arm clears it for the cell.
   world_->ClearStopLatch();

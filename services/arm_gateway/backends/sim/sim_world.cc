@@ -154,7 +154,7 @@ absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const 
     const ArmTrajectory& traj = command.trajectories[i];
     const std::string field = absl::StrCat("trajectories[", i, "]");
     auto it = arm_index.find(traj.arm);
-    if (it == arm_index.end()) return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm '", traj.arm, "'"));
+    if (it == arm_index.end()) return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm '", traj.arm, "'"));
     if (!seen.insert(traj.arm).second) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".arm: more than one trajectory for arm '", traj.arm, "'"));
     }
@@ -194,7 +194,7 @@ absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const 
     const SuctionEvent& ev = command.suction_events[i];
     const std::string field = absl::StrCat("suction_events[", i, "]");
     if (arm_index.find(ev.arm) == arm_index.end()) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".arm: unknown arm '", ev.arm, "'"));
+      return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm '", ev.arm, "'"));
     }
     if (!std::isfinite(ev.time_s) || ev.time_s < 0.0) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".time_s: must be finite and >= 0"));

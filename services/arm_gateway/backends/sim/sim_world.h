@@ -32,8 +32,8 @@
 // are set until the next Reset, and rounds that move it fail with FAILED_PRECONDITION.
 //
 // Errors: Create: INVALID_ARGUMENT naming the bad config field (URDF, home joints, camera, physics...).
-// Reset: INVALID_ARGUMENT naming the bad object field. ExecuteRound: INVALID_ARGUMENT for an unknown arm,
-// a wrong joint count, a non-increasing time, a joint outside its limits or a round longer than
+// Reset: INVALID_ARGUMENT naming the bad object field. ExecuteRound: NOT_FOUND for an unknown arm (issue 17
+// point 10: one code for it in every RPC); INVALID_ARGUMENT for a duplicate arm, a wrong joint count, a non-increasing time, a joint outside its limits or a round longer than
 // max_round_duration_s; FAILED_PRECONDITION while the stop latch is set or for a round moving a faulted arm;
 // INTERNAL if the simulation diverges
 // (the world should then be reset).

@@ -129,11 +129,24 @@ TEST_F(TrajectoryValidatorTest, PathThroughTheOtherArmIsRefusedAsACollision) {
   EXPECT_THAT(status.message(), HasSubstr("right/"));
 }
 
-TEST_F(TrajectoryValidatorTest, MalformedCommandsAreInvalidArgumentNamingTheField) {
+// Issue 17 point 10: an unknown arm is NOT_FOUND, as in GetArmState; a known arm twice is malformed.
+TEST_F(TrajectoryValidatorTest, UnknownArmIsNotFoundNamingTheField) {
   RoundCommand unknown;
   unknown.arms.push_back(Move("middle", Ready(), Ready(), 1.0));
-  EXPECT_THAT(validator_->Validate(unknown, states_).message(), HasSubstr("trajectory.arms[0].arm"));
+  absl::Status status = validator_->Validate(unknown, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(status.message(), HasSubstr("trajectory.arms[0].arm"));
+  EXPECT_THAT(status.message(), HasSubstr("middle"));
 
+  RoundCommand twice;
+  twice.arms.push_back(Move("left", Ready(), Ready(), 1.0));
+  twice.arms.push_back(Move("left", Ready(), Ready(), 1.0));
+  status = validator_->Validate(twice, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("trajectory.arms[1].arm"));
+}
+
+TEST_F(TrajectoryValidatorTest, MalformedCommandsAreInvalidArgumentNamingTheField) {
   RoundCommand wrong_size;
   wrong_size.arms.push_back(Move("left", Ready(), Eigen::VectorXd::Zero(5), 1.0));
   absl::Status status = validator_->Validate(wrong_size, states_);
