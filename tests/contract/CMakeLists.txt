@@ -24,6 +24,7 @@ exs2d_cc_test(AREA tests NAME contract
   SRCS contract_test.cc
   DEPS exs2d::tests::contract_checks exs2d::tests::support exs2d::proto::arm_v1 exs2d::proto::grounding_v1
     exs2d::proto::subtask_v1 exs2d::proto::coordination_v1 exs2d::proto::orchestrator_v1
+    exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera absl::strings opencv_core Eigen3::Eigen
   LABELS contract
   TIMEOUT 300)
 # The test starts the service binaries: build them first.

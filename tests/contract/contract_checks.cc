@@ -204,7 +204,8 @@ std::vector<Check> ArmChecks() {
         return Pass("arm.capture", absl::StrCat(o.color().width(), "x", o.color().height()));
       },
       [](const Env& env) {
-        // A trajectory for an arm the cell does not have must be refused before anything moves.
+        // A trajectory for an arm the cell does not have is refused before anything moves, with the code every
+        // RPC gives an unknown arm (issue 17 point 10: it was INVALID_ARGUMENT here, NOT_FOUND in GetArmState).
         auto stub = ArmGatewayService::NewStub(env.channel);
         ExecuteRoundRequest request;
         request.set_round_id("contract-check");
@@ -216,8 +217,41 @@ std::vector<Check> ArmChecks() {
         ExecuteRoundResponse event;
         while (reader->Read(&event)) {
         }
+        return ExpectCode("arm.trajectory_for_unknown_arm_is_not_found", reader->Finish(),
+                          grpc::StatusCode::NOT_FOUND, "trajectory.arms[0].arm");
+      },
+      [](const Env& env) {
+        auto stub = ArmGatewayService::NewStub(env.channel);
+        ResetFaultRequest request;
+        request.set_arm("no-such-arm");
+        ResetFaultResponse response;
+        return ExpectCode("arm.reset_fault_unknown_arm_is_not_found",
+                          stub->ResetFault(env.Context().get(), request, &response), grpc::StatusCode::NOT_FOUND,
+                          "no-such-arm");
+      },
+      [](const Env& env) {
+        // A malformed trajectory for an arm the cell has stays INVALID_ARGUMENT naming the field: joint names
+        // that are not the arm's (and one position for a 6-joint arm). Refused while converting the request,
+        // before any arm state is read, so an e-stopped cell answers the same; nothing can move.
+        auto stub = ArmGatewayService::NewStub(env.channel);
+        ListArmsResponse arms;
+        grpc::Status listed = stub->ListArms(env.Context().get(), ListArmsRequest(), &arms);
+        if (!listed.ok() || arms.arms_size() == 0) {
+          return Fail("arm.bad_trajectory_is_invalid_argument", absl::StrCat("no arm to address: ", Describe(listed)));
+        }
+        ExecuteRoundRequest request;
+        request.set_round_id("contract-check");
+        auto* arm = request.mutable_trajectory()->add_arms();
+        arm->set_arm(arms.arms(0).name());
+        arm->add_joint_names("no-such-joint");
+        arm->add_points()->add_positions_rad(0.0);
+        auto context = env.Context();
+        auto reader = stub->ExecuteRound(context.get(), request);
+        ExecuteRoundResponse event;
+        while (reader->Read(&event)) {
+        }
         return ExpectCode("arm.bad_trajectory_is_invalid_argument", reader->Finish(),
-                          grpc::StatusCode::INVALID_ARGUMENT, "trajectory.arms[0].arm");
+                          grpc::StatusCode::INVALID_ARGUMENT, "trajectory.arms[0]");
       },
       [](const Env& env) {
         auto stub = ArmGatewayService::NewStub(env.channel);

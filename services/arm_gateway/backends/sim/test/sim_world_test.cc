@@ -372,9 +372,12 @@ TEST_F(SimWorldTest, RejectsMalformedCommandsNamingTheField) {
     EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument) << field;
     EXPECT_THAT(std::string(result.status().message()), HasSubstr(field));
   };
+  // An unknown arm is NOT_FOUND (issue 17 point 10: the code every gateway RPC gives it), still naming the field.
   RoundCommand unknown;
   unknown.trajectories.push_back({"middle", {{1.0, q}}});
-  expect_invalid(unknown, "trajectories[0].arm");
+  auto missing = world->ExecuteRound(unknown);
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(std::string(missing.status().message()), HasSubstr("trajectories[0].arm"));
   RoundCommand short_point;
   short_point.trajectories.push_back({"left", {{1.0, {0.0, 0.0}}}});
   expect_invalid(short_point, "trajectories[0].waypoints[0].positions_rad");
