@@ -54,8 +54,13 @@ fi
 log "building ${#targets[@]} targets"
 cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}"
 
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=0}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
+# Suppressions (tools/sanitize/<tool>.supp, each entry commented with why) are for findings inside system
+# libraries only; a finding in our code is fixed, never suppressed.
+SUPP="$ROOT/tools/sanitize"
+supp() { [[ -f "$SUPP/$1.supp" ]] && printf ':suppressions=%s' "$SUPP/$1.supp"; true; }
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=0$(supp asan)}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-print_suppressions=0$(supp lsan)}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1$(supp ubsan)}"
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1$(supp tsan)}"
 log "running ctest -R '$REGEX'"
 ctest --test-dir "$BUILD" -R "$REGEX" -j "$JOBS" --output-on-failure --timeout 900

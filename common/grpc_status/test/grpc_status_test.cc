@@ -32,7 +32,10 @@ TEST(GrpcStatusTest, NamedCodesAgree) {
 }
 
 TEST(GrpcStatusTest, OutOfRangeCodeBecomesUnknown) {
-  const grpc::Status odd(static_cast<grpc::StatusCode>(99), "odd");
+  // 20: no google.rpc code, yet a valid value of grpc::StatusCode (an unscoped enum of -1..16 holds -32..31).
+  // 99 made this test itself undefined behaviour (UBSan under tools/sanitize.sh: "load of value 99, which is
+  // not a valid value for type 'StatusCode'"): the converter's clamp is exercised without it.
+  const grpc::Status odd(static_cast<grpc::StatusCode>(20), "odd");
   const absl::Status converted = FromGrpcStatus(odd);
   EXPECT_EQ(converted.code(), absl::StatusCode::kUnknown);
   EXPECT_EQ(converted.message(), "odd");
