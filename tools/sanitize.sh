@@ -38,9 +38,15 @@ log "configuring $BUILD (-fsanitize=$SANITIZE)"
 cmake -S "$ROOT" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEXS2D_SANITIZE="$SANITIZE" \
   -DEXS2D_BUILD_BENCHMARKS=OFF >/dev/null
 
-# The test binaries behind the selected ctest names (their COMMAND is the first word after add_test's name).
-mapfile -t targets < <(ctest --test-dir "$BUILD" -N -V -R "$REGEX" 2>/dev/null |
-  sed -n 's|^[0-9]*: Test command: .*/tests/\([^ ]*\).*|\1|p' | sort -u)
+# The test binaries behind the selected ctest names. They are read from the generated CTestTestfile.cmake
+# files (add_test(<name> "<binary>" ...)), not from `ctest -N -V`: that prints an empty "Test command" for a
+# binary that is not built yet, which in a fresh sanitizer build folder is every one of them.
+mapfile -t names < <(ctest --test-dir "$BUILD" -N -R "$REGEX" | sed -n 's/^ *Test *#[0-9]*: \(.*\)$/\1/p')
+mapfile -t targets < <(
+  find "$BUILD" -name CTestTestfile.cmake -exec grep -h '^add_test(' {} + |
+    sed -n 's|^add_test(\[=\[\([^]]*\)\]=\] "'"$BUILD"'/tests/\([^"/]*\)".*|\1 \2|p' |
+    awk 'NR == FNR { want[$0] = 1; next } ($1 in want) { print $2 }' <(printf '%s\n' "${names[@]}") - |
+    sort -u)
 ((${#targets[@]})) || { log "no test matches '$REGEX'"; exit 2; }
 if ctest --test-dir "$BUILD" -N -L integration -R "$REGEX" | grep -q 'Test *#'; then
   targets+=(exs2d_arm_gateway exs2d_grounding exs2d_subtask_generator exs2d_coordinator exs2d_orchestrator)
@@ -48,8 +54,13 @@ fi
 log "building ${#targets[@]} targets"
 cmake --build "$BUILD" -j "$JOBS" --target "${targets[@]}"
 
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=0}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1}"
+# Suppressions (tools/sanitize/<tool>.supp, each entry commented with why) are for findings inside system
+# libraries only; a finding in our code is fixed, never suppressed.
+SUPP="$ROOT/tools/sanitize"
+supp() { [[ -f "$SUPP/$1.supp" ]] && printf ':suppressions=%s' "$SUPP/$1.supp"; true; }
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:halt_on_error=1:abort_on_error=0$(supp asan)}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-print_suppressions=0$(supp lsan)}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1$(supp ubsan)}"
+export TSAN_OPTIONS="${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1$(supp tsan)}"
 log "running ctest -R '$REGEX'"
 ctest --test-dir "$BUILD" -R "$REGEX" -j "$JOBS" --output-on-failure --timeout 900
