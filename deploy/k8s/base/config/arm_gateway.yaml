@@ -16,7 +16,9 @@ safety:
   check_resolution_rad: 0.02    # collision checks along the path: largest joint step between samples
   # The tool-tip envelope is the cell's (safety_envelope: in the cell YAML), shared with the coordinator.
 sim:
-  max_worlds: 64
+  max_worlds: 64                # worlds alive at once besides the default one (CreateWorld: RESOURCE_EXHAUSTED)
+  max_worlds_per_client: 32     # of them, held by one client (bearer token, else peer host); <= max_worlds
+  world_idle_timeout_s: 600     # a world no RPC named this long is deleted; 0 = never, else [1, 86400]
   camera_noise_depth_m: 0.0     # Gaussian depth noise (sigma, m)
   camera_noise_color: 0.0       # Gaussian color noise (sigma, 0..255)
   noise_seed: 1
