@@ -6,10 +6,11 @@ exs2d_cc_library(AREA grounding NAME synthetic_scene
   PUBLIC_DEPS exs2d::grounding::perception exs2d::grounding::shape_library exs2d::common::domain
   PRIVATE_DEPS absl::strings)
 
-# Every Grounder backend against one contract (classical, model on OpenCV DNN, model on KServe).
+# Every Grounder backend against one contract (classical, learned with the committed weights, model on OpenCV
+# DNN, model on KServe).
 exs2d_cc_test(AREA grounding NAME conformance
   SRCS grounder_conformance_test.cc
-  DEPS exs2d::grounding::classical exs2d::grounding::model exs2d::grounding::fake_kserve
+  DEPS exs2d::grounding::classical exs2d::grounding::learned exs2d::grounding::model exs2d::grounding::fake_kserve
        exs2d::grounding::synthetic_scene
   TIMEOUT 300)
 

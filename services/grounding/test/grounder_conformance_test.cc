@@ -4,14 +4,19 @@
 // masks live on the request's grid, and bad input, missing objects and expired deadlines get their codes. The
 // model backend runs the tiny test models (backends/model/test/make_test_models.py), so the suite checks
 // behaviour, not identical numbers.
+#include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/backends/model/kserve_runtime.h"
 #include "services/grounding/backends/model/model_grounder.h"
 #include "services/grounding/backends/model/opencv_dnn_runtime.h"
@@ -40,6 +45,24 @@ absl::StatusOr<BackendUnderTest> Classical() {
   // Built once (rendering 36-rotation templates takes seconds); a Grounder is const and shareable.
   static const absl::StatusOr<std::shared_ptr<const Grounder>>* shared = [] {
     auto g = ClassicalGrounder::Create();
+    if (!g.ok()) return new absl::StatusOr<std::shared_ptr<const Grounder>>(g.status());
+    return new absl::StatusOr<std::shared_ptr<const Grounder>>(std::shared_ptr<const Grounder>(std::move(*g)));
+  }();
+  if (!shared->ok()) return shared->status();
+  BackendUnderTest b;
+  b.grounder = **shared;
+  return b;
+}
+
+// The learned single-arm agent with the committed weights (backends/learned/weights), loaded once and shared by
+// every case like the classical backend.
+absl::StatusOr<BackendUnderTest> Learned() {
+  static const absl::StatusOr<std::shared_ptr<const Grounder>>* shared = [] {
+    const char* root = std::getenv("EXS2D_SOURCE_DIR");
+    learned::LearnedConfig config;
+    config.model_path = (root != nullptr ? std::string(root) + "/" : std::string()) +
+                        "services/grounding/backends/learned/weights/exs2d_learned.pt";
+    auto g = learned::LearnedGrounder::Create(config);
     if (!g.ok()) return new absl::StatusOr<std::shared_ptr<const Grounder>>(g.status());
     return new absl::StatusOr<std::shared_ptr<const Grounder>>(std::shared_ptr<const Grounder>(std::move(*g)));
   }();
@@ -161,6 +184,83 @@ TEST_P(GrounderConformanceTest, EveryMaskModeGroundsInsideTheWorkspace) {
   }
 }
 
+TEST_P(GrounderConformanceTest, YawsAreWrappedAndIdsNameTheDescribedObjects) {
+  const Observation obs = Scene();
+  const auto scene = grounder().DescribeScene(obs, Workspace(), absl::InfiniteFuture());
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  const auto result =
+      grounder().GroundSubtask(Request(obs, Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue")));
+  ASSERT_TRUE(result.ok()) << result.status();
+  for (double yaw : {result->pick.yaw_rad, result->place.yaw_rad}) {
+    EXPECT_GT(yaw, -M_PI);
+    EXPECT_LE(yaw, M_PI);
+  }
+  // Ids are optional (grounder.h), but one that is given names the object DescribeScene saw there.
+  auto described = [&](const std::string& id) -> const domain::SceneObject* {
+    for (const domain::SceneObject& o : scene->scene.objects) {
+      if (o.id == id) return &o;
+    }
+    return nullptr;
+  };
+  if (!result->pick_object_id.empty()) {
+    const domain::SceneObject* picked = described(result->pick_object_id);
+    ASSERT_NE(picked, nullptr) << result->pick_object_id << " not in: " << scene->scene.text;
+    EXPECT_EQ(picked->category, ObjectCategory::kBlock);
+    EXPECT_EQ(picked->color, "red");
+  }
+  if (!result->place_object_id.empty()) {
+    const domain::SceneObject* target = described(result->place_object_id);
+    ASSERT_NE(target, nullptr) << result->place_object_id << " not in: " << scene->scene.text;
+    EXPECT_EQ(target->category, ObjectCategory::kBowl);
+    EXPECT_EQ(target->color, "blue");
+  }
+}
+
+TEST_P(GrounderConformanceTest, AffordanceMapsAreMaxPooledGridMapsOnlyWhenAskedFor) {
+  GroundSubtaskRequest request = Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
+  const auto without = grounder().GroundSubtask(request);
+  ASSERT_TRUE(without.ok()) << without.status();
+  EXPECT_TRUE(without->pick_affordance.empty());
+  EXPECT_TRUE(without->place_affordance.empty());
+  request.want_affordance_maps = true;
+  request.affordance_downsample = 4;
+  const auto with = grounder().GroundSubtask(request);
+  ASSERT_TRUE(with.ok()) << with.status();
+  const HeightmapGeometry grid = Grid(grounder());
+  const cv::Size pooled((grid.cols() + 3) / 4, (grid.rows() + 3) / 4);
+  for (const cv::Mat& map : {with->pick_affordance, with->place_affordance}) {
+    EXPECT_EQ(map.type(), CV_32FC1);
+    EXPECT_EQ(map.size(), pooled);
+  }
+  // Asking for the maps changes no decision.
+  EXPECT_EQ(with->pick.position_m, without->pick.position_m);
+  EXPECT_EQ(with->place.position_m, without->place.position_m);
+  EXPECT_EQ(with->place.yaw_rad, without->place.yaw_rad);
+}
+
+// grounder.h: one instance is shared by every worker of a process. Calls running at once must answer as a
+// call alone does (no state shared between calls, no data race on a model).
+TEST_P(GrounderConformanceTest, ConcurrentCallsAnswerAsACallAlone) {
+  const GroundSubtaskRequest request =
+      Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
+  const auto alone = grounder().GroundSubtask(request);
+  ASSERT_TRUE(alone.ok()) << alone.status();
+  constexpr int kCalls = 4;
+  std::vector<absl::StatusOr<GroundingResult>> results(kCalls, absl::UnknownError("not run"));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kCalls; ++i) {
+    threads.emplace_back([&, i] { results[i] = grounder().GroundSubtask(request); });
+  }
+  for (std::thread& t : threads) t.join();
+  for (int i = 0; i < kCalls; ++i) {
+    ASSERT_TRUE(results[i].ok()) << "call " << i << ": " << results[i].status();
+    EXPECT_EQ(results[i]->pick.position_m, alone->pick.position_m) << "call " << i;
+    EXPECT_EQ(results[i]->place.position_m, alone->place.position_m) << "call " << i;
+    EXPECT_EQ(results[i]->place.yaw_rad, alone->place.yaw_rad) << "call " << i;
+    EXPECT_EQ(results[i]->pick_object_id, alone->pick_object_id) << "call " << i;
+  }
+}
+
 TEST_P(GrounderConformanceTest, AMissingObjectIsNotFoundNamingWhatWasSearched) {
   const auto result =
       grounder().GroundSubtask(Request(Scene(), Ref(ObjectCategory::kBlock, "yellow"), Ref(ObjectCategory::kBowl, "blue")));
@@ -228,6 +328,7 @@ TEST_P(GrounderConformanceTest, DescribeSceneListsObjectsWithGridSizedMasks) {
 
 INSTANTIATE_TEST_SUITE_P(Backends, GrounderConformanceTest,
                          ::testing::Values(BackendFactory{"classical", Classical},
+                                           BackendFactory{"learned", Learned},
                                            BackendFactory{"model_onnx", ModelOnnx},
                                            BackendFactory{"model_kserve", ModelKServe}),
                          [](const auto& info) { return info.param.name; });
