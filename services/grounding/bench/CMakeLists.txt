@@ -18,3 +18,7 @@ if(TARGET exs2d::grounding::sim_scene)
     SRCS sim_latency_bench.cc
     DEPS exs2d::grounding::classical exs2d::grounding::sim_scene exs2d::sim::tasks absl::time)
 endif()
+# Where one GroundSubtask of the learned backend spends its time, stage by stage, on the committed eval sample.
+exs2d_cc_binary(NAME grounding_learned_profile
+  SRCS learned_profile_bench.cc
+  DEPS exs2d::grounding::learned exs2d::common::demos nlohmann_json::nlohmann_json)

@@ -26,4 +26,4 @@ exs2d_cc_test(AREA grounding NAME learned_training
   DEPS exs2d::grounding::learned_training exs2d::grounding::synthetic_scene exs2d::common::status TIMEOUT 300)
 exs2d_cc_test(AREA grounding NAME learned_committed_weights
   SRCS test/committed_weights_test.cc
-  DEPS exs2d::grounding::learned exs2d::common::demos TIMEOUT 300)
+  DEPS exs2d::grounding::learned exs2d::common::demos absl::strings TIMEOUT 300)

@@ -1,6 +1,7 @@
 #include "services/grounding/backends/learned/learned_grounder.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <opencv2/imgproc.hpp>
@@ -16,6 +17,24 @@ namespace exs2d::grounding::learned {
 namespace {
 
 using domain::ObjectCategory;
+
+// Records the wall time since the previous lap under a stage name, when profiling (timings not null).
+class StageClock {
+ public:
+  StageClock(StageTimings* timings, absl::string_view prefix)
+      : timings_(timings), prefix_(prefix), last_(std::chrono::steady_clock::now()) {}
+  void Lap(absl::string_view stage) {
+    if (timings_ == nullptr) return;
+    const auto now = std::chrono::steady_clock::now();
+    timings_->Add(absl::StrCat(prefix_, stage), std::chrono::duration<double, std::milli>(now - last_).count());
+    last_ = now;
+  }
+
+ private:
+  StageTimings* timings_;
+  std::string prefix_;
+  std::chrono::steady_clock::time_point last_;
+};
 
 struct Argmax {
   int row = -1;
@@ -126,31 +145,42 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
-                                                  bool detection_masks) {
+                                                  bool detection_masks, StageTimings* timings,
+                                                  absl::string_view stage_prefix) {
+  StageClock clock(timings, stage_prefix);
   ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
+  clock.Lap("input_stack");
   return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks,
-                       detection_masks);
+                       detection_masks, timings, stage_prefix);
 }
 
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
                                               int cols, const std::vector<int64_t>& tokens,
-                                              bool restrict_to_masks, bool detection_masks) {
+                                              bool restrict_to_masks, bool detection_masks,
+                                              StageTimings* timings, absl::string_view stage_prefix) {
+  StageClock clock(timings, stage_prefix);
   torch::NoGradGuard no_grad;
   const NetworkShape& shape = network->shape();
   torch::Tensor full = stack.unsqueeze(0);
   torch::Tensor token_ids = torch::tensor(tokens, torch::kLong).unsqueeze(0);
   torch::Tensor embedding = network->Embed(token_ids);
+  clock.Lap("embed");
   const int half_rows = (rows + 1) / 2, half_cols = (cols + 1) / 2;
   torch::Tensor half_masks = torch::avg_pool2d(full.narrow(1, 4, 2), 2)[0] > 0;  // [2, H/2, W/2]
   torch::Tensor everywhere = torch::ones_like(half_masks[0]);
+  clock.Lap("half_masks");
 
   torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding)[0][0];
+  clock.Lap("pick_forward");
   ASSIGN_OR_RETURN(Argmax pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere,
                                               half_rows, half_cols, "pick"));
+  clock.Lap("pick_argmax");
   torch::Tensor pick_half = torch::tensor({static_cast<float>(pick.row), static_cast<float>(pick.col)}).view({1, 2});
   torch::Tensor place_logits = network->place->forward(PlaceInput(full, pick_half), embedding)[0][0];
+  clock.Lap("place_forward");
   ASSIGN_OR_RETURN(Argmax place, MaskedArgmax(place_logits, restrict_to_masks ? half_masks[1] : everywhere,
                                                half_rows, half_cols, "place"));
+  clock.Lap("place_argmax");
 
   LearnedDecision decision;
   // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
@@ -159,16 +189,21 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
   torch::Tensor pick_full = torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
   torch::Tensor place_full = torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
   torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
+  torch::Tensor target_crops = TargetCrops(full, place_full, shape.crop_px);
+  clock.Lap("rotation_crops");
   torch::Tensor rotation_logits =
-      network->rotation->forward(object_crops, TargetCrops(full, place_full, shape.crop_px), embedding,
-                                 shape.rotations, torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
+      network->rotation->forward(object_crops, target_crops, embedding, shape.rotations,
+                                 torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
+  clock.Lap("rotation_forward");
   torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
   decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
   decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
+  clock.Lap("rotation_argmax");
   if (detection_masks && shape.rotation_guidance) {
     const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
                                            decision.place_px, shape.crop_px);
     decision.place_px += shift;
+    clock.Lap("place_shift");
   }
   decision.pick_probability = pick.probability;
   decision.place_probability = place.probability;
@@ -215,13 +250,20 @@ absl::StatusOr<SegmentResult> LearnedGrounder::Segment(const Observation& observ
 absl::StatusOr<LearnedDecision> LearnedGrounder::Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
                                                         const cv::Mat& target_mask,
                                                         const std::vector<int64_t>& tokens,
-                                                        bool restrict_to_masks, bool detection_masks) const {
+                                                        bool restrict_to_masks, bool detection_masks,
+                                                        StageTimings* timings) const {
   GroundingNetwork network = model_.network;  // Shares the module; forward passes write no state.
   return DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks,
-                           detection_masks);
+                           detection_masks, timings);
 }
 
 absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
+  return GroundSubtaskTimed(request, nullptr);
+}
+
+absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const GroundSubtaskRequest& request,
+                                                                    StageTimings* timings) const {
+  StageClock clock(timings, "");
   RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
   // 1. Detection: the subtask's object and target, their masks and ids.
   GroundSubtaskRequest detection_request = request;
@@ -229,8 +271,10 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   detection_request.refine = false;
   detection_request.want_affordance_maps = false;
   ASSIGN_OR_RETURN(GroundingResult detected, detection_->GroundSubtask(detection_request));
+  clock.Lap("detection");
   ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> parsed,
                    detection_->ParseScene(request.observation, request.workspace));
+  clock.Lap("parse_scene");
   const Heightmap& heightmap = parsed->heightmap;
   const HeightmapGeometry& geometry = heightmap.geometry;
   const double pixel = geometry.pixel_size_m();
@@ -268,8 +312,10 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   ASSIGN_OR_RETURN(std::vector<int64_t> tokens, restrict_to_masks || knows_missing_words
                                                     ? model_.vocabulary.EncodeForMasks(subtask, untaught)
                                                     : model_.vocabulary.Encode(subtask));
+  clock.Lap("masks_and_tokens");
   ASSIGN_OR_RETURN(LearnedDecision decision,
-                   Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
+                   Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks, timings));
+  clock = StageClock(timings, "");
 
   // 4. Refinement: segment what lies under the first place estimate again and re-run on it.
   bool refined = false;
@@ -278,11 +324,14 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
     const int half = std::max(1, static_cast<int>(std::lround(0.5 * config_.refine_crop_size_m / pixel)));
     const cv::Rect box = SquareAround(Cell(decision.place_px), half, geometry.size());
     absl::StatusOr<SegmentResult> segment = detection_->Segment(request.observation, request.workspace, box, request.deadline);
+    clock.Lap("refine_segment");
     if (segment.ok() && !segment->mask.empty() && segment->object_id != detected.pick_object_id &&
         segment->object_id == detected.place_object_id && MaskIou(segment->mask, target_mask) < 0.9) {
       target_mask = segment->mask;
-      ASSIGN_OR_RETURN(decision,
-                       Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks));
+      GroundingNetwork network = model_.network;
+      ASSIGN_OR_RETURN(decision, DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens,
+                                                   restrict_to_masks, detection_masks, timings, "refine/"));
+      clock = StageClock(timings, "");
       refined = true;
     }
   }
@@ -335,6 +384,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
   result.pick_mask = pick_mask.empty() ? whole : pick_mask;
   result.place_mask = target_mask.empty() ? whole : target_mask;
   result.refined = refined;
+  clock.Lap("conversions");
   if (request.want_affordance_maps) {
     cv::Mat pick_map, place_map;
     cv::resize(decision.pick_map, pick_map, cv::Size(2 * decision.pick_map.cols, 2 * decision.pick_map.rows), 0, 0, cv::INTER_NEAREST);
@@ -342,6 +392,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
     const cv::Rect grid(0, 0, geometry.cols(), geometry.rows());
     result.pick_affordance = MaxPoolDownsample(pick_map(grid).clone(), request.affordance_downsample);
     result.place_affordance = MaxPoolDownsample(place_map(grid).clone(), request.affordance_downsample);
+    clock.Lap("affordance_maps");
   }
   return result;
 }

@@ -33,6 +33,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -55,6 +56,14 @@ struct LearnedDecision {
   cv::Mat place_map;
 };
 
+// Wall time of each stage of one GroundSubtask, in call order (the profile bench,
+// bench/learned_profile_bench.cc). A stage that runs again (the refinement's second pass) is listed again,
+// prefixed "refine/".
+struct StageTimings {
+  std::vector<std::pair<std::string, double>> stages_ms;
+  void Add(std::string stage, double ms) { stages_ms.emplace_back(std::move(stage), ms); }
+};
+
 class LearnedGrounder final : public Grounder {
  public:
   static absl::StatusOr<std::unique_ptr<LearnedGrounder>> Create(const LearnedConfig& config);
@@ -71,6 +80,9 @@ class LearnedGrounder final : public Grounder {
   absl::StatusOr<SegmentResult> Segment(const Observation& observation, const WorkspaceBounds& workspace,
                                         const cv::Rect& box_px, absl::Time deadline) const override;
   absl::StatusOr<GroundingResult> GroundSubtask(const GroundSubtaskRequest& request) const override;
+  // GroundSubtask, recording each stage's wall time in `timings` (when not null); the same code path.
+  absl::StatusOr<GroundingResult> GroundSubtaskTimed(const GroundSubtaskRequest& request,
+                                                     StageTimings* timings) const;
 
   // The three streams on one heightmap with the given masks (empty = whole view) and token ids; exposed for
   // the training command's validation, which must decode exactly as serving does. detection_masks: the
@@ -78,7 +90,8 @@ class LearnedGrounder final : public Grounder {
   // (grounding_network.h, rotation guidance).
   absl::StatusOr<LearnedDecision> Decide(const Heightmap& heightmap, const cv::Mat& pick_mask,
                                          const cv::Mat& target_mask, const std::vector<int64_t>& tokens,
-                                         bool restrict_to_masks, bool detection_masks) const;
+                                         bool restrict_to_masks, bool detection_masks,
+                                         StageTimings* timings = nullptr) const;
 
  private:
   LearnedGrounder(LearnedConfig config, std::unique_ptr<ClassicalGrounder> detection, LoadedModel model)
@@ -93,11 +106,14 @@ class LearnedGrounder final : public Grounder {
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size.
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
                                               int cols, const std::vector<int64_t>& tokens,
-                                              bool restrict_to_masks, bool detection_masks);
+                                              bool restrict_to_masks, bool detection_masks,
+                                              StageTimings* timings = nullptr,
+                                              absl::string_view stage_prefix = "");
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
-                                                  bool detection_masks);
+                                                  bool detection_masks, StageTimings* timings = nullptr,
+                                                  absl::string_view stage_prefix = "");
 
 }  // namespace exs2d::grounding::learned
 

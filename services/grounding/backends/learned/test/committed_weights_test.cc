@@ -1,15 +1,20 @@
 // The committed weights (weights/exs2d_learned.pt) load and ground committed evaluation observations
 // (testdata/eval-sample: one eval-split episode per family, recorded with exs2d_record_demos, never trained
-// on) within tolerance of the scripted demonstrator's pick and place, as the grounding service would.
+// on) within tolerance of the scripted demonstrator's pick and place, as the grounding service would; and they
+// still choose exactly what they chose before the serving speed work (testdata/eval-sample-decisions.json).
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
 #include <map>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
+#include "absl/strings/str_cat.h"
 #include "common/demos/demo_dataset.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
+#include "services/grounding/object_query.h"
 
 namespace exs2d::grounding::learned {
 namespace {
@@ -35,6 +40,74 @@ constexpr int kMinKitTurns = 3;
 // none), by the piece's label.
 double KitSymmetryRad(const std::string& label) { return label == "X" ? M_PI / 2.0 : 2.0 * M_PI; }
 
+GroundSubtaskRequest RequestFor(const demos::DemoEpisode& episode, const demos::DemoStep& step) {
+  const demos::WorkspaceBounds& w = episode.header.workspace;
+  GroundSubtaskRequest request;
+  request.observation = *ObservationFromDecoded(step.observation, "observation");
+  request.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+  request.subtask = step.subtask;
+  request.subtask.pick.object_id.clear();
+  request.subtask.target.object_id.clear();
+  request.instruction = episode.header.instruction;
+  return request;
+}
+
+// The speed work on the backend (threads, inference mode, batched crops, kernels) must not change what it
+// chooses: every step of the eval sample, in every mask mode, gives the pick and place (to the micrometre,
+// i.e. the same pixel), the turn bin, the refinement and the picked object recorded before that work
+// (testdata/eval-sample-decisions.json, written by exs2d_grounding_learned_profile --decisions_out), or is
+// refused with the same code.
+TEST(CommittedWeightsTest, ChoicesMatchTheRecordedDecisions) {
+  LearnedConfig config;
+  config.model_path = SourcePath(std::string(kDir) + "weights/exs2d_learned.pt");
+  absl::StatusOr<std::unique_ptr<LearnedGrounder>> grounder = LearnedGrounder::Create(config);
+  ASSERT_TRUE(grounder.ok()) << grounder.status();
+  absl::StatusOr<demos::DemoDataset> dataset = demos::DemoDataset::Open(SourcePath(std::string(kDir) + "testdata/eval-sample"));
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+  std::ifstream in(SourcePath(std::string(kDir) + "testdata/eval-sample-decisions.json"));
+  ASSERT_TRUE(in.good());
+  const nlohmann::json recorded = nlohmann::json::parse(in);
+  const int rotations = (*grounder)->model().network->shape().rotations;
+  constexpr double kSamePointM = 1e-6;  // A pixel is 3.125 mm.
+  int compared = 0;
+  for (const char* mode_name : {"adaptive", "fixed", "none"}) {
+    const nlohmann::json& expected = recorded.at("modes").at(mode_name);
+    size_t next = 0;
+    for (size_t e = 0; e < dataset->episodes().size(); ++e) {
+      absl::StatusOr<demos::DemoEpisode> episode = dataset->ReadEpisode(e);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      for (const demos::DemoStep& step : episode->steps) {
+        ASSERT_LT(next, expected.size());
+        const nlohmann::json& want = expected[next++];
+        ASSERT_EQ(want.at("episode").get<std::string>(), episode->header.id);
+        ASSERT_EQ(want.at("step").get<int>(), step.index);
+        const std::string where = absl::StrCat(mode_name, " ", episode->header.id, " step ", step.index);
+        GroundSubtaskRequest request = RequestFor(*episode, step);
+        request.mask_mode = *ParseMaskMode(mode_name);
+        const absl::StatusOr<GroundingResult> result = (*grounder)->GroundSubtask(request);
+        ++compared;
+        if (want.contains("error")) {
+          EXPECT_FALSE(result.ok()) << where;
+          EXPECT_EQ(absl::StatusCodeToString(result.status().code()), want.at("error").get<std::string>()) << where;
+          continue;
+        }
+        ASSERT_TRUE(result.ok()) << where << ": " << result.status();
+        EXPECT_NEAR(result->pick.position_m.x(), want.at("pick_xy_m")[0].get<double>(), kSamePointM) << where;
+        EXPECT_NEAR(result->pick.position_m.y(), want.at("pick_xy_m")[1].get<double>(), kSamePointM) << where;
+        EXPECT_NEAR(result->place.position_m.x(), want.at("place_xy_m")[0].get<double>(), kSamePointM) << where;
+        EXPECT_NEAR(result->place.position_m.y(), want.at("place_xy_m")[1].get<double>(), kSamePointM) << where;
+        const long turn =
+            std::lround(WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) / (2.0 * M_PI / rotations));
+        EXPECT_EQ((turn % rotations + rotations) % rotations, want.at("turn_bin").get<long>()) << where;
+        EXPECT_EQ(result->refined, want.at("refined").get<bool>()) << where;
+        EXPECT_EQ(result->pick_object_id, want.at("pick_object_id").get<std::string>()) << where;
+      }
+    }
+    EXPECT_EQ(next, expected.size()) << mode_name;
+  }
+  EXPECT_EQ(compared, 3 * 19);
+}
+
 TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   LearnedConfig config;
   config.model_path = SourcePath(std::string(kDir) + "weights/exs2d_learned.pt");
@@ -50,15 +123,8 @@ TEST(CommittedWeightsTest, GroundEvaluationObservationsWithinTolerance) {
   for (size_t e = 0; e < dataset->episodes().size(); ++e) {
     absl::StatusOr<demos::DemoEpisode> episode = dataset->ReadEpisode(e);
     ASSERT_TRUE(episode.ok()) << episode.status();
-    const demos::WorkspaceBounds& w = episode->header.workspace;
     for (const demos::DemoStep& step : episode->steps) {
-      GroundSubtaskRequest request;
-      request.observation = *ObservationFromDecoded(step.observation, "observation");
-      request.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
-      request.subtask = step.subtask;
-      request.subtask.pick.object_id.clear();
-      request.subtask.target.object_id.clear();
-      request.instruction = episode->header.instruction;
+      const GroundSubtaskRequest request = RequestFor(*episode, step);
       absl::StatusOr<GroundingResult> result = (*grounder)->GroundSubtask(request);
       ++steps;
       if (!result.ok()) {
