@@ -8,7 +8,8 @@
 // Each step is described first (DescribeScene, untimed: the closed loop describes every frame before it
 // grounds on it, so the detection stage's scene cache is warm as in service), then grounded --repeats
 // times. Output: JSON (per-stage p50 and mean over every call, the total's p50 / p90, every step's
-// decision, the machine's 1-minute load average before and after) to --out and a table on stdout.
+// decision, the machine's 1-minute load average before and after, the process CPU time per call) to --out
+// and a table on stdout.
 //
 // Usage (from the repository root): exs2d_grounding_learned_profile [--model FILE] [--demos DIR]
 //     [--repeats N] [--threads T] [--mask_mode adaptive|fixed|none] [--out FILE] [--decisions_out FILE]
@@ -19,6 +20,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -68,6 +70,14 @@ nlohmann::json DecisionJson(const std::string& episode, int step, const absl::St
   d["refined"] = result->refined;
   d["pick_object_id"] = result->pick_object_id;
   return d;
+}
+
+// CPU time of the whole process (every intra-op thread), ms: on a shared machine it moves far less with
+// the load than wall time does, so it is the figure to compare two builds by.
+double ProcessCpuMs() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
 }
 
 double Percentile(std::vector<double> values, double q) {
@@ -135,6 +145,7 @@ int Run(int argc, char** argv) {
   const int rotations = (*grounder)->model().network->shape().rotations;
   int refused = 0;
   std::vector<double> totals;
+  std::vector<double> cpu_totals;  // Process CPU time of each call.
   std::vector<std::string> stage_order;
   std::map<std::string, std::vector<double>> stage_ms;  // Per call where the stage ran.
   nlohmann::json decisions = nlohmann::json::array();
@@ -168,10 +179,12 @@ int Run(int argc, char** argv) {
       }
       for (int r = 0; r < options.repeats; ++r) {
         learned::StageTimings timings;
+        const double cpu_start = ProcessCpuMs();
         const auto call_start = std::chrono::steady_clock::now();
         absl::StatusOr<GroundingResult> result = (*grounder)->GroundSubtaskTimed(request, &timings);
         const double call_ms =
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - call_start).count();
+        const double call_cpu_ms = ProcessCpuMs() - cpu_start;
         if (r == 0) decisions.push_back(DecisionJson(episode->header.id, step.index, result, rotations));
         if (!result.ok()) {
           // A refusal is a decision too (mask mode none refuses untaught words); it is not timed.
@@ -179,6 +192,7 @@ int Run(int argc, char** argv) {
           break;
         }
         totals.push_back(call_ms);
+        cpu_totals.push_back(call_cpu_ms);
         std::map<std::string, double> call;
         for (const auto& [stage, ms] : timings.stages_ms) {
           if (call.count(stage) == 0 && stage_ms.count(stage) == 0) stage_order.push_back(stage);
@@ -214,10 +228,10 @@ int Run(int argc, char** argv) {
     std::cerr << "every call was refused\n";
     return 1;
   }
-  std::printf("GroundSubtask: %zu calls (%d steps refused), p50 %.2f ms, p90 %.2f ms, mean %.2f ms; %d intra-op threads; "
-              "load average %.2f -> %.2f; %.1f s\n",
-              totals.size(), refused, Percentile(totals, 0.5), Percentile(totals, 0.9), mean_total, options.threads,
-              load_before, load_after, seconds);
+  std::printf("GroundSubtask: %zu calls (%d steps refused), p50 %.2f ms, p90 %.2f ms, mean %.2f ms; CPU p50 "
+              "%.2f ms; %d intra-op threads; load average %.2f -> %.2f; %.1f s\n",
+              totals.size(), refused, Percentile(totals, 0.5), Percentile(totals, 0.9), mean_total,
+              Percentile(cpu_totals, 0.5), options.threads, load_before, load_after, seconds);
 
   nlohmann::json report = {{"backend", "learned"},
                            {"model", options.model},
@@ -229,6 +243,7 @@ int Run(int argc, char** argv) {
                            {"refused_steps", refused},
                            {"ground_subtask_ms",
                             {{"p50", Percentile(totals, 0.5)}, {"p90", Percentile(totals, 0.9)}, {"mean", mean_total}}},
+                           {"ground_subtask_cpu_ms", {{"p50", Percentile(cpu_totals, 0.5)}, {"p90", Percentile(cpu_totals, 0.9)}}},
                            {"stages", stages},
                            {"decisions", decisions},
                            {"load_average_1min", {{"before", load_before}, {"after", load_after}}},

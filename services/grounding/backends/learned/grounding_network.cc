@@ -1,9 +1,48 @@
 #include "services/grounding/backends/learned/grounding_network.h"
 
+#include <memory>
+
+#include <ATen/Context.h>
+#include <ATen/ops/mkldnn_convolution.h>
+
 namespace exs2d::grounding::learned {
 namespace {
 
 namespace nn = torch::nn;
+
+// In inference mode (serving, and training's validation, which decodes as serving does) every convolution
+// runs through oneDNN. ATen 1.13 sends a single image under 20480 values (the FCNs' 36 x 14 and 18 x 7
+// stages, the rotation stream's target crop) to its im2col path, which multiplies on Debian's reference
+// BLAS: 1.0-1.4 ms per such layer against 0.05-0.08 ms in oneDNN, about a third of a GroundSubtask. The
+// sums run in another order, so outputs move by ~1e-6 relative; the choices on the committed evaluation
+// sample are the same (committed_weights_test.cc). Training keeps ATen's own choice.
+torch::Tensor Convolve(nn::Conv2dImpl& conv, const torch::Tensor& x) {
+  static const bool kOneDnn = at::hasMKLDNN();
+  const auto* padding = c10::get_if<torch::ExpandingArray<2>>(&conv.options.padding());
+  if (!kOneDnn || !c10::InferenceMode::is_enabled() || padding == nullptr || conv.options.transposed()) {
+    return conv.forward(x);
+  }
+  return at::mkldnn_convolution(x, conv.weight, conv.bias, **padding, *conv.options.stride(),
+                                *conv.options.dilation(), conv.options.groups());
+}
+
+// A Sequential of Conv2d, ReLU and MaxPool2d, with its convolutions through Convolve.
+torch::Tensor Run(nn::Sequential& sequence, const torch::Tensor& input) {
+  if (!c10::InferenceMode::is_enabled()) return sequence->forward(input);
+  torch::Tensor x = input;
+  for (const std::shared_ptr<nn::Module>& module : sequence->children()) {
+    if (auto* conv = dynamic_cast<nn::Conv2dImpl*>(module.get())) {
+      x = Convolve(*conv, x);
+    } else if (auto* relu = dynamic_cast<nn::ReLUImpl*>(module.get())) {
+      x = relu->forward(x);
+    } else if (auto* pool = dynamic_cast<nn::MaxPool2dImpl*>(module.get())) {
+      x = pool->forward(x);
+    } else {
+      return sequence->forward(input);  // A layer this does not know: ATen's kernels throughout.
+    }
+  }
+  return x;
+}
 
 nn::Sequential Conv(int in, int out) {
   return nn::Sequential(nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(1)), nn::ReLU());
@@ -47,13 +86,13 @@ FcnStreamImpl::FcnStreamImpl(int in_channels, const int (&channels)[4], int embe
 }
 
 torch::Tensor FcnStreamImpl::forward(const torch::Tensor& x, const torch::Tensor& embedding) {
-  torch::Tensor e1 = Film(enc1_->forward(x), film1_, embedding);
-  torch::Tensor e2 = enc2_->forward(torch::max_pool2d(e1, 2));
-  torch::Tensor e3 = enc3_->forward(torch::max_pool2d(e2, 2));
-  torch::Tensor b = Film(bottleneck_->forward(torch::max_pool2d(e3, 2)), film_bottleneck_, embedding);
-  torch::Tensor d3 = dec3_->forward(torch::cat({Up(b, e3), e3}, 1));
-  torch::Tensor d2 = dec2_->forward(torch::cat({Up(d3, e2), e2}, 1));
-  torch::Tensor d1 = dec1_->forward(torch::cat({Up(d2, e1), e1}, 1));
+  torch::Tensor e1 = Film(Run(enc1_, x), film1_, embedding);
+  torch::Tensor e2 = Run(enc2_, torch::max_pool2d(e1, 2));
+  torch::Tensor e3 = Run(enc3_, torch::max_pool2d(e2, 2));
+  torch::Tensor b = Film(Run(bottleneck_, torch::max_pool2d(e3, 2)), film_bottleneck_, embedding);
+  torch::Tensor d3 = Run(dec3_, torch::cat({Up(b, e3), e3}, 1));
+  torch::Tensor d2 = Run(dec2_, torch::cat({Up(d3, e2), e2}, 1));
+  torch::Tensor d1 = Run(dec1_, torch::cat({Up(d2, e1), e1}, 1));
   return head_->forward(d1);
 }
 
@@ -95,8 +134,8 @@ torch::Tensor RotationStreamImpl::forward(const torch::Tensor& object_crops,
                                           const torch::Tensor& target_crops, const torch::Tensor& embedding,
                                           int rotations, const torch::Tensor& mask_guidance) {
   const int64_t batch = target_crops.size(0);
-  torch::Tensor target = Film(target_encoder_->forward(target_crops), film_, embedding);  // [B, F, c, c]
-  torch::Tensor object = object_encoder_->forward(object_crops);                          // [B·R, F, c, c]
+  torch::Tensor target = Film(Run(target_encoder_, target_crops), film_, embedding);  // [B, F, c, c]
+  torch::Tensor object = Run(object_encoder_, object_crops);                          // [B·R, F, c, c]
   object = object.view({batch, rotations, -1});
   target = target.view({batch, 1, -1});
   const double scale = 1.0 / std::sqrt(static_cast<double>(target.size(2)));

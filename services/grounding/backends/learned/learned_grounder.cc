@@ -1,8 +1,11 @@
 #include "services/grounding/backends/learned/learned_grounder.h"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 #include <opencv2/imgproc.hpp>
 
@@ -140,6 +143,21 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
   return {static_cast<double>(best_dc), static_cast<double>(best_dr)};
 }
 
+// glibc hands every block above its mmap threshold back to the kernel on free. The threshold starts at
+// 128 KiB and only rises when a larger mmapped block is freed, so whether the network's activations (0.5 to
+// 2.6 MB, dozens per GroundSubtask) page-fault afresh on every call depended on what the process happened to
+// free before: in the profile a GroundSubtask took twice the CPU time when nothing large had been freed
+// (bench/learned_profile_bench.cc, services/grounding/backends/learned/README.md). Fixed thresholds keep
+// them in the heap and reused: blocks up to 32 MiB come from the heap, and up to 64 MiB of free heap top is
+// kept. Process-wide, set once.
+void KeepActivationsInTheHeap() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+  });
+}
+
 }  // namespace
 
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
@@ -159,7 +177,8 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
                                               bool restrict_to_masks, bool detection_masks,
                                               StageTimings* timings, absl::string_view stage_prefix) {
   StageClock clock(timings, stage_prefix);
-  torch::NoGradGuard no_grad;
+  // Inference mode: no autograd records or version counters (the decision leaves as cv::Mats).
+  c10::InferenceMode inference;
   const NetworkShape& shape = network->shape();
   torch::Tensor full = stack.unsqueeze(0);
   torch::Tensor token_ids = torch::tensor(tokens, torch::kLong).unsqueeze(0);
@@ -225,6 +244,7 @@ absl::StatusOr<std::unique_ptr<LearnedGrounder>> LearnedGrounder::Create(const L
   ASSIGN_OR_RETURN(LoadedModel model, LoadModel(config.model_path));
   ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection, ClassicalGrounder::Create(config.detection));
   torch::set_num_threads(config.threads);
+  KeepActivationsInTheHeap();
   return std::unique_ptr<LearnedGrounder>(new LearnedGrounder(config, std::move(detection), std::move(model)));
 }
 

@@ -39,14 +39,22 @@ torch::Tensor NormalizeColorHeight(const torch::Tensor& color_height) {
 }
 
 // Samples `source` [B, C, H, W] at continuous (x = col, y = row) pixel coordinates grid_xy [N, h, w, 2]
-// (pixel i spans [i, i + 1)), where crop n reads batch element n / group.
+// (pixel i spans [i, i + 1)), where crop n reads batch element n / group (N = B · group).
 torch::Tensor SampleAt(const torch::Tensor& source, torch::Tensor grid_xy, int group) {
   const int64_t height = source.size(2), width = source.size(3);
   torch::Tensor normalized = torch::stack({grid_xy.select(3, 0) * (2.0 / width) - 1.0,
                                            grid_xy.select(3, 1) * (2.0 / height) - 1.0}, 3);
-  torch::Tensor expanded = group == 1 ? source : source.repeat_interleave(group, 0);
-  return F::grid_sample(expanded, normalized,
-                        F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kZeros).align_corners(false));
+  const auto options =
+      F::GridSampleFuncOptions().mode(torch::kBilinear).padding_mode(torch::kZeros).align_corners(false);
+  if (group == 1) return F::grid_sample(source, normalized, options);
+  // The group's crops stacked along the grid's rows of one batch element, rather than the source repeated
+  // `group` times (36 copies of the whole heightmap per pick): every output point is the same bilinear
+  // sample of the same source, so the crops are bit for bit the same.
+  const int64_t batch = source.size(0), crop_h = grid_xy.size(1), crop_w = grid_xy.size(2);
+  torch::Tensor stacked = F::grid_sample(source, normalized.reshape({batch, group * crop_h, crop_w, 2}), options);
+  return stacked.view({batch, source.size(1), group, crop_h, crop_w})
+      .permute({0, 2, 1, 3, 4})
+      .reshape({batch * group, source.size(1), crop_h, crop_w});
 }
 
 // Crop sampling grid [N, C, C, 2] around centres (row, col) [N, 2] turned by angles [N].
