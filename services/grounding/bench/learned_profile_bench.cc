@@ -24,10 +24,9 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "common/demos/demo_dataset.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
@@ -43,7 +42,8 @@ struct Options {
   int threads = 1;
   MaskMode mask_mode = MaskMode::kAdaptive;
   std::string out = "out/learned_profile.json";
-  std::string decisions_out;  // Also the decisions alone (learned/testdata/eval-sample-decisions.json's format).
+  std::string
+      decisions_out;  // Also the decisions alone (learned/testdata/eval-sample-decisions.json's format).
 };
 
 double LoadAverage1Min() {
@@ -55,8 +55,8 @@ double LoadAverage1Min() {
 
 // What one GroundSubtask chose: pick and place xy (m, world), the turn bin (place yaw - pick yaw in steps of
 // 2π/R), whether refinement was used, the picked object's id; or the status code it was refused with.
-nlohmann::json DecisionJson(const std::string& episode, int step, const absl::StatusOr<GroundingResult>& result,
-                            int rotations) {
+nlohmann::json DecisionJson(const std::string& episode, int step,
+                            const absl::StatusOr<GroundingResult>& result, int rotations) {
   nlohmann::json d = {{"episode", episode}, {"step", step}};
   if (!result.ok()) {
     d["error"] = absl::StatusCodeToString(result.status().code());
@@ -131,7 +131,8 @@ int Run(int argc, char** argv) {
   learned::LearnedConfig config;
   config.model_path = options.model;
   config.threads = options.threads;
-  absl::StatusOr<std::unique_ptr<learned::LearnedGrounder>> grounder = learned::LearnedGrounder::Create(config);
+  absl::StatusOr<std::unique_ptr<learned::LearnedGrounder>> grounder =
+      learned::LearnedGrounder::Create(config);
   if (!grounder.ok()) {
     std::cerr << grounder.status() << "\n";
     return 1;
@@ -221,33 +222,35 @@ int Run(int argc, char** argv) {
                       {"p50_ms", Percentile(v, 0.5)},
                       {"mean_ms_per_call", mean_per_call},
                       {"share_of_mean_total", mean_per_call / mean_total}});
-    std::printf("%-28s %6zu %9.2f %9.2f %6.1f%%\n", stage.c_str(), v.size(), Percentile(v, 0.5), mean_per_call,
-                100.0 * mean_per_call / mean_total);
+    std::printf("%-28s %6zu %9.2f %9.2f %6.1f%%\n", stage.c_str(), v.size(), Percentile(v, 0.5),
+                mean_per_call, 100.0 * mean_per_call / mean_total);
   }
   if (totals.empty()) {
     std::cerr << "every call was refused\n";
     return 1;
   }
-  std::printf("GroundSubtask: %zu calls (%d steps refused), p50 %.2f ms, p90 %.2f ms, mean %.2f ms; CPU p50 "
-              "%.2f ms; %d intra-op threads; load average %.2f -> %.2f; %.1f s\n",
-              totals.size(), refused, Percentile(totals, 0.5), Percentile(totals, 0.9), mean_total,
-              Percentile(cpu_totals, 0.5), options.threads, load_before, load_after, seconds);
+  std::printf(
+      "GroundSubtask: %zu calls (%d steps refused), p50 %.2f ms, p90 %.2f ms, mean %.2f ms; CPU p50 "
+      "%.2f ms; %d intra-op threads; load average %.2f -> %.2f; %.1f s\n",
+      totals.size(), refused, Percentile(totals, 0.5), Percentile(totals, 0.9), mean_total,
+      Percentile(cpu_totals, 0.5), options.threads, load_before, load_after, seconds);
 
-  nlohmann::json report = {{"backend", "learned"},
-                           {"model", options.model},
-                           {"observations", options.demos},
-                           {"mask_mode", std::string(MaskModeName(options.mask_mode))},
-                           {"threads", options.threads},
-                           {"repeats", options.repeats},
-                           {"calls", totals.size()},
-                           {"refused_steps", refused},
-                           {"ground_subtask_ms",
-                            {{"p50", Percentile(totals, 0.5)}, {"p90", Percentile(totals, 0.9)}, {"mean", mean_total}}},
-                           {"ground_subtask_cpu_ms", {{"p50", Percentile(cpu_totals, 0.5)}, {"p90", Percentile(cpu_totals, 0.9)}}},
-                           {"stages", stages},
-                           {"decisions", decisions},
-                           {"load_average_1min", {{"before", load_before}, {"after", load_after}}},
-                           {"wall_time_s", seconds}};
+  nlohmann::json report = {
+      {"backend", "learned"},
+      {"model", options.model},
+      {"observations", options.demos},
+      {"mask_mode", std::string(MaskModeName(options.mask_mode))},
+      {"threads", options.threads},
+      {"repeats", options.repeats},
+      {"calls", totals.size()},
+      {"refused_steps", refused},
+      {"ground_subtask_ms",
+       {{"p50", Percentile(totals, 0.5)}, {"p90", Percentile(totals, 0.9)}, {"mean", mean_total}}},
+      {"ground_subtask_cpu_ms", {{"p50", Percentile(cpu_totals, 0.5)}, {"p90", Percentile(cpu_totals, 0.9)}}},
+      {"stages", stages},
+      {"decisions", decisions},
+      {"load_average_1min", {{"before", load_before}, {"after", load_after}}},
+      {"wall_time_s", seconds}};
   std::ofstream out(options.out);
   if (!out) {
     std::cerr << "cannot write " << options.out << "\n";

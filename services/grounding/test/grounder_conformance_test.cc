@@ -4,6 +4,9 @@
 // masks live on the request's grid, and bad input, missing objects and expired deadlines get their codes. The
 // model backend runs the tiny test models (backends/model/test/make_test_models.py), so the suite checks
 // behaviour, not identical numbers.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <functional>
@@ -11,9 +14,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
@@ -54,8 +54,8 @@ absl::StatusOr<BackendUnderTest> Classical() {
   return b;
 }
 
-// The learned single-arm agent with the committed weights (backends/learned/weights), loaded once and shared by
-// every case like the classical backend.
+// The learned single-arm agent with the committed weights (backends/learned/weights), loaded once and shared
+// by every case like the classical backend.
 absl::StatusOr<BackendUnderTest> Learned() {
   static const absl::StatusOr<std::shared_ptr<const Grounder>>* shared = [] {
     const char* root = std::getenv("EXS2D_SOURCE_DIR");
@@ -64,7 +64,8 @@ absl::StatusOr<BackendUnderTest> Learned() {
                         "services/grounding/backends/learned/weights/exs2d_learned.pt";
     auto g = learned::LearnedGrounder::Create(config);
     if (!g.ok()) return new absl::StatusOr<std::shared_ptr<const Grounder>>(g.status());
-    return new absl::StatusOr<std::shared_ptr<const Grounder>>(std::shared_ptr<const Grounder>(std::move(*g)));
+    return new absl::StatusOr<std::shared_ptr<const Grounder>>(
+        std::shared_ptr<const Grounder>(std::move(*g)));
   }();
   if (!shared->ok()) return shared->status();
   BackendUnderTest b;
@@ -188,8 +189,8 @@ TEST_P(GrounderConformanceTest, YawsAreWrappedAndIdsNameTheDescribedObjects) {
   const Observation obs = Scene();
   const auto scene = grounder().DescribeScene(obs, Workspace(), absl::InfiniteFuture());
   ASSERT_TRUE(scene.ok()) << scene.status();
-  const auto result =
-      grounder().GroundSubtask(Request(obs, Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue")));
+  const auto result = grounder().GroundSubtask(
+      Request(obs, Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue")));
   ASSERT_TRUE(result.ok()) << result.status();
   for (double yaw : {result->pick.yaw_rad, result->place.yaw_rad}) {
     EXPECT_GT(yaw, -M_PI);
@@ -217,7 +218,8 @@ TEST_P(GrounderConformanceTest, YawsAreWrappedAndIdsNameTheDescribedObjects) {
 }
 
 TEST_P(GrounderConformanceTest, AffordanceMapsAreMaxPooledGridMapsOnlyWhenAskedFor) {
-  GroundSubtaskRequest request = Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
+  GroundSubtaskRequest request =
+      Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
   const auto without = grounder().GroundSubtask(request);
   ASSERT_TRUE(without.ok()) << without.status();
   EXPECT_TRUE(without->pick_affordance.empty());

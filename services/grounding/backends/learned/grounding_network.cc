@@ -1,9 +1,9 @@
 #include "services/grounding/backends/learned/grounding_network.h"
 
-#include <memory>
-
 #include <ATen/Context.h>
 #include <ATen/ops/mkldnn_convolution.h>
+
+#include <memory>
 
 namespace exs2d::grounding::learned {
 namespace {

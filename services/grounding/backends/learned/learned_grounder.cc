@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
-
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
@@ -29,7 +28,8 @@ class StageClock {
   void Lap(absl::string_view stage) {
     if (timings_ == nullptr) return;
     const auto now = std::chrono::steady_clock::now();
-    timings_->Add(absl::StrCat(prefix_, stage), std::chrono::duration<double, std::milli>(now - last_).count());
+    timings_->Add(absl::StrCat(prefix_, stage),
+                  std::chrono::duration<double, std::milli>(now - last_).count());
     last_ = now;
   }
 
@@ -333,8 +333,8 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
                                                     ? model_.vocabulary.EncodeForMasks(subtask, untaught)
                                                     : model_.vocabulary.Encode(subtask));
   clock.Lap("masks_and_tokens");
-  ASSIGN_OR_RETURN(LearnedDecision decision,
-                   Decide(heightmap, pick_mask, target_mask, tokens, restrict_to_masks, detection_masks, timings));
+  ASSIGN_OR_RETURN(LearnedDecision decision, Decide(heightmap, pick_mask, target_mask, tokens,
+                                                    restrict_to_masks, detection_masks, timings));
   clock = StageClock(timings, "");
 
   // 4. Refinement: segment what lies under the first place estimate again and re-run on it.

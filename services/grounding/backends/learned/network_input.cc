@@ -51,7 +51,8 @@ torch::Tensor SampleAt(const torch::Tensor& source, torch::Tensor grid_xy, int g
   // `group` times (36 copies of the whole heightmap per pick): every output point is the same bilinear
   // sample of the same source, so the crops are bit for bit the same.
   const int64_t batch = source.size(0), crop_h = grid_xy.size(1), crop_w = grid_xy.size(2);
-  torch::Tensor stacked = F::grid_sample(source, normalized.reshape({batch, group * crop_h, crop_w, 2}), options);
+  torch::Tensor stacked =
+      F::grid_sample(source, normalized.reshape({batch, group * crop_h, crop_w, 2}), options);
   return stacked.view({batch, source.size(1), group, crop_h, crop_w})
       .permute({0, 2, 1, 3, 4})
       .reshape({batch * group, source.size(1), crop_h, crop_w});

@@ -1,15 +1,16 @@
 // The committed weights (weights/exs2d_learned.pt) load and ground committed evaluation observations
 // (testdata/eval-sample: one eval-split episode per family, recorded with exs2d_record_demos, never trained
-// on) within tolerance of the scripted demonstrator's pick and place, as the grounding service would; and they
-// still choose exactly what they chose before the serving speed work (testdata/eval-sample-decisions.json).
+// on) within tolerance of the scripted demonstrator's pick and place, as the grounding service would; and
+// they still choose exactly what they chose before the serving speed work
+// (testdata/eval-sample-decisions.json).
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <map>
-#include <string>
-
-#include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "absl/strings/str_cat.h"
 #include "common/demos/demo_dataset.h"
@@ -62,7 +63,8 @@ TEST(CommittedWeightsTest, ChoicesMatchTheRecordedDecisions) {
   config.model_path = SourcePath(std::string(kDir) + "weights/exs2d_learned.pt");
   absl::StatusOr<std::unique_ptr<LearnedGrounder>> grounder = LearnedGrounder::Create(config);
   ASSERT_TRUE(grounder.ok()) << grounder.status();
-  absl::StatusOr<demos::DemoDataset> dataset = demos::DemoDataset::Open(SourcePath(std::string(kDir) + "testdata/eval-sample"));
+  absl::StatusOr<demos::DemoDataset> dataset =
+      demos::DemoDataset::Open(SourcePath(std::string(kDir) + "testdata/eval-sample"));
   ASSERT_TRUE(dataset.ok()) << dataset.status();
   std::ifstream in(SourcePath(std::string(kDir) + "testdata/eval-sample-decisions.json"));
   ASSERT_TRUE(in.good());
@@ -88,16 +90,19 @@ TEST(CommittedWeightsTest, ChoicesMatchTheRecordedDecisions) {
         ++compared;
         if (want.contains("error")) {
           EXPECT_FALSE(result.ok()) << where;
-          EXPECT_EQ(absl::StatusCodeToString(result.status().code()), want.at("error").get<std::string>()) << where;
+          EXPECT_EQ(absl::StatusCodeToString(result.status().code()), want.at("error").get<std::string>())
+              << where;
           continue;
         }
         ASSERT_TRUE(result.ok()) << where << ": " << result.status();
         EXPECT_NEAR(result->pick.position_m.x(), want.at("pick_xy_m")[0].get<double>(), kSamePointM) << where;
         EXPECT_NEAR(result->pick.position_m.y(), want.at("pick_xy_m")[1].get<double>(), kSamePointM) << where;
-        EXPECT_NEAR(result->place.position_m.x(), want.at("place_xy_m")[0].get<double>(), kSamePointM) << where;
-        EXPECT_NEAR(result->place.position_m.y(), want.at("place_xy_m")[1].get<double>(), kSamePointM) << where;
-        const long turn =
-            std::lround(WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) / (2.0 * M_PI / rotations));
+        EXPECT_NEAR(result->place.position_m.x(), want.at("place_xy_m")[0].get<double>(), kSamePointM)
+            << where;
+        EXPECT_NEAR(result->place.position_m.y(), want.at("place_xy_m")[1].get<double>(), kSamePointM)
+            << where;
+        const long turn = std::lround(WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) /
+                                      (2.0 * M_PI / rotations));
         EXPECT_EQ((turn % rotations + rotations) % rotations, want.at("turn_bin").get<long>()) << where;
         EXPECT_EQ(result->refined, want.at("refined").get<bool>()) << where;
         EXPECT_EQ(result->pick_object_id, want.at("pick_object_id").get<std::string>()) << where;
