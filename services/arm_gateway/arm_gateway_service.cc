@@ -11,9 +11,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/notification.h"
+#include "common/domain_proto/proto_domain.h"
 #include "common/geometry/proto_geometry.h"
 #include "common/grpc_status/grpc_status.h"
-#include "common/domain_proto/proto_domain.h"
 #include "common/logging/log_context.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/arm_gateway_conversions.h"
@@ -171,7 +171,8 @@ int ArmGatewayServiceImpl::ReapIdleWorlds() {
     }
   }
   for (auto& [id, world] : idle) {
-    spdlog::info("world {} of {} idle for over {} s: deleted", id, world->owner, options_.world_idle_timeout_s);
+    spdlog::info("world {} of {} idle for over {} s: deleted", id, world->owner,
+                 options_.world_idle_timeout_s);
     world->backend->EmergencyStop("world reaped: idle").IgnoreError();
   }
   return static_cast<int>(idle.size());
@@ -397,9 +398,9 @@ grpc::Status ArmGatewayServiceImpl::CreateWorld(grpc::ServerContext* context,
     for (const auto& [world_id, world] : worlds_) owned += world->owner == owner ? 1 : 0;
     if (owned >= options_.max_worlds_per_client) {
       return Fail(absl::ResourceExhaustedError(
-          absl::StrCat("sim.max_worlds_per_client: client ", owner, " holds ", owned, " worlds, the quota is ",
-                       options_.max_worlds_per_client, " (DeleteWorld one, or let it go idle for ",
-                       options_.world_idle_timeout_s, " s)")));
+          absl::StrCat("sim.max_worlds_per_client: client ", owner, " holds ", owned,
+                       " worlds, the quota is ", options_.max_worlds_per_client,
+                       " (DeleteWorld one, or let it go idle for ", options_.world_idle_timeout_s, " s)")));
     }
     while (id.empty() || worlds_.count(id) != 0) id = absl::StrCat("w", world_id_boot_, "-", next_world_++);
     ++creating_[owner];

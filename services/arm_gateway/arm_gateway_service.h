@@ -33,8 +33,8 @@
 #include "absl/synchronization/mutex.h"
 #include "absl/synchronization/notification.h"
 #include "absl/time/time.h"
-#include "common/metrics/metric_registry.h"
 #include "common/cell/cell_model.h"
+#include "common/metrics/metric_registry.h"
 #include "exs2d/arm/v1/arm_gateway.grpc.pb.h"
 #include "services/arm_gateway/arm_backend.h"
 #include "services/arm_gateway/safety/trajectory_validator.h"
@@ -47,7 +47,7 @@ struct GatewayOptions {
   int max_worlds = 64;          // Sim: worlds alive at once.
   double progress_period_s = 0.1;  // Elapsed (shared clock) between two progress events.
   double watchdog_period_s = 0.005;
-  int max_worlds_per_client = 32;  // Sim: worlds one client identity may hold at once (see above).
+  int max_worlds_per_client = 32;       // Sim: worlds one client identity may hold at once (see above).
   double world_idle_timeout_s = 600.0;  // Sim: reap a world unused this long; 0 = never.
   // Tests: the world-id boot prefix (8 hex digits drawn at random when empty) and the clock of the reaper.
   std::string world_id_boot;

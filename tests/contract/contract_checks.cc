@@ -204,8 +204,9 @@ std::vector<Check> ArmChecks() {
         return Pass("arm.capture", absl::StrCat(o.color().width(), "x", o.color().height()));
       },
       [](const Env& env) {
-        // A trajectory for an arm the cell does not have is refused before anything moves, with the code every
-        // RPC gives an unknown arm (issue 17 point 10: it was INVALID_ARGUMENT here, NOT_FOUND in GetArmState).
+        // A trajectory for an arm the cell does not have is refused before anything moves, with the code
+        // every RPC gives an unknown arm (issue 17 point 10: it was INVALID_ARGUMENT here, NOT_FOUND in
+        // GetArmState).
         auto stub = ArmGatewayService::NewStub(env.channel);
         ExecuteRoundRequest request;
         request.set_round_id("contract-check");
@@ -226,8 +227,8 @@ std::vector<Check> ArmChecks() {
         request.set_arm("no-such-arm");
         ResetFaultResponse response;
         return ExpectCode("arm.reset_fault_unknown_arm_is_not_found",
-                          stub->ResetFault(env.Context().get(), request, &response), grpc::StatusCode::NOT_FOUND,
-                          "no-such-arm");
+                          stub->ResetFault(env.Context().get(), request, &response),
+                          grpc::StatusCode::NOT_FOUND, "no-such-arm");
       },
       [](const Env& env) {
         // A malformed trajectory for an arm the cell has stays INVALID_ARGUMENT naming the field: joint names
@@ -237,7 +238,8 @@ std::vector<Check> ArmChecks() {
         ListArmsResponse arms;
         grpc::Status listed = stub->ListArms(env.Context().get(), ListArmsRequest(), &arms);
         if (!listed.ok() || arms.arms_size() == 0) {
-          return Fail("arm.bad_trajectory_is_invalid_argument", absl::StrCat("no arm to address: ", Describe(listed)));
+          return Fail("arm.bad_trajectory_is_invalid_argument",
+                      absl::StrCat("no arm to address: ", Describe(listed)));
         }
         ExecuteRoundRequest request;
         request.set_round_id("contract-check");

@@ -1,8 +1,14 @@
-// Starts every service binary on a free loopback port and runs the contract suite against it — the arm gateway
-// once per backend: fake, sim, and elephant (two fake Pro 630 controllers speaking the real TCP protocol on
-// loopback, a one-frame replayed camera session); also checks that every JSON request fixture parses with the
-// protobuf JSON mapping and round-trips.
+// Starts every service binary on a free loopback port and runs the contract suite against it — the arm
+// gateway once per backend: fake, sim, and elephant (two fake Pro 630 controllers speaking the real TCP
+// protocol on loopback, a one-frame replayed camera session); also checks that every JSON request fixture
+// parses with the protobuf JSON mapping and round-trips.
 #include <dirent.h>
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/message.h>
+#include <google/protobuf/util/json_util.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -10,13 +16,6 @@
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include <google/protobuf/descriptor.h>
-#include <google/protobuf/message.h>
-#include <google/protobuf/util/json_util.h>
-#include <google/protobuf/util/message_differencer.h>
-#include <grpcpp/grpcpp.h>
-#include <gtest/gtest.h>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_replace.h"
@@ -77,17 +76,34 @@ TEST_P(ContractTest, ServiceHonoursItsContract) { ExpectServiceHonoursItsContrac
 
 std::vector<ServiceUnderTest> Services() {
   return {
-      {"exs2d_arm_gateway", "exs2d_arm_gateway", "exs2d.arm.v1.ArmGatewayService",
-       {"--config", testing::SourcePath("services/arm_gateway/config.yaml")}, {"EXS2D_ARM_GATEWAY_BACKEND=fake"}},
-      {"exs2d_arm_gateway_sim", "exs2d_arm_gateway", "exs2d.arm.v1.ArmGatewayService",
-       {"--config", testing::SourcePath("services/arm_gateway/config.yaml")}, {"EXS2D_ARM_GATEWAY_BACKEND=sim"}},
-      {"exs2d_grounding", "exs2d_grounding", "exs2d.grounding.v1.GroundingService",
-       {"--config", testing::SourcePath("services/grounding/config.yaml")}, {}},
-      {"exs2d_subtask_generator", "exs2d_subtask_generator", "exs2d.subtask.v1.SubtaskService",
-       {"--config", testing::SourcePath("services/subtask_generator/config.yaml")}, {}},
-      {"exs2d_coordinator", "exs2d_coordinator", "exs2d.coordination.v1.CoordinationService",
-       {"--config", testing::SourcePath("services/coordinator/config.yaml")}, {}},
-      {"exs2d_orchestrator", "exs2d_orchestrator", "exs2d.orchestrator.v1.OrchestratorService",
+      {"exs2d_arm_gateway",
+       "exs2d_arm_gateway",
+       "exs2d.arm.v1.ArmGatewayService",
+       {"--config", testing::SourcePath("services/arm_gateway/config.yaml")},
+       {"EXS2D_ARM_GATEWAY_BACKEND=fake"}},
+      {"exs2d_arm_gateway_sim",
+       "exs2d_arm_gateway",
+       "exs2d.arm.v1.ArmGatewayService",
+       {"--config", testing::SourcePath("services/arm_gateway/config.yaml")},
+       {"EXS2D_ARM_GATEWAY_BACKEND=sim"}},
+      {"exs2d_grounding",
+       "exs2d_grounding",
+       "exs2d.grounding.v1.GroundingService",
+       {"--config", testing::SourcePath("services/grounding/config.yaml")},
+       {}},
+      {"exs2d_subtask_generator",
+       "exs2d_subtask_generator",
+       "exs2d.subtask.v1.SubtaskService",
+       {"--config", testing::SourcePath("services/subtask_generator/config.yaml")},
+       {}},
+      {"exs2d_coordinator",
+       "exs2d_coordinator",
+       "exs2d.coordination.v1.CoordinationService",
+       {"--config", testing::SourcePath("services/coordinator/config.yaml")},
+       {}},
+      {"exs2d_orchestrator",
+       "exs2d_orchestrator",
+       "exs2d.orchestrator.v1.OrchestratorService",
        {"--config", testing::SourcePath("services/orchestrator/config.yaml")},
        {"EXS2D_ORCHESTRATOR_STORE_PATH=:memory:"}},
   };
@@ -96,8 +112,8 @@ std::vector<ServiceUnderTest> Services() {
 INSTANTIATE_TEST_SUITE_P(AllServices, ContractTest, ::testing::ValuesIn(Services()),
                          [](const auto& info) { return info.param.name; });
 
-// The arm checks against the elephant backend: deploy/cells/pro630_lab.yaml with its two controllers played by
-// fake Pro 630 controllers on loopback and its camera by a replayed one-frame session (what
+// The arm checks against the elephant backend: deploy/cells/pro630_lab.yaml with its two controllers played
+// by fake Pro 630 controllers on loopback and its camera by a replayed one-frame session (what
 // tests/integration/hardware_dry_run does for the whole loop). The checks never move an arm.
 TEST(ElephantContractTest, ArmGatewayOnTheElephantBackendHonoursItsContract) {
   namespace fake = ::exs2d::arm_gateway::elephant::testing;
@@ -106,8 +122,8 @@ TEST(ElephantContractTest, ArmGatewayOnTheElephantBackendHonoursItsContract) {
   std::filesystem::remove_all(folder);
   std::filesystem::create_directories(folder);
   std::vector<std::unique_ptr<fake::FakePro630Controller>> controllers;
-  for (const fake::Joints6Deg& angles : {fake::Joints6Deg{90, -130, 120, -80, -90, 0},
-                                         fake::Joints6Deg{-90, -130, 120, -80, -90, 0}}) {
+  for (const fake::Joints6Deg& angles :
+       {fake::Joints6Deg{90, -130, 120, -80, -90, 0}, fake::Joints6Deg{-90, -130, 120, -80, -90, 0}}) {
     fake::FakePro630Options options;
     options.initial_angles_deg = angles;
     absl::StatusOr<std::unique_ptr<fake::FakePro630Controller>> controller =
@@ -142,7 +158,9 @@ TEST(ElephantContractTest, ArmGatewayOnTheElephantBackendHonoursItsContract) {
   std::ofstream(cell_path) << cell;
 
   ExpectServiceHonoursItsContract(
-      {"exs2d_arm_gateway_elephant", "exs2d_arm_gateway", "exs2d.arm.v1.ArmGatewayService",
+      {"exs2d_arm_gateway_elephant",
+       "exs2d_arm_gateway",
+       "exs2d.arm.v1.ArmGatewayService",
        {"--config", testing::SourcePath("services/arm_gateway/config.yaml")},
        {"EXS2D_ARM_GATEWAY_BACKEND=elephant", absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", cell_path),
         "EXS2D_ARM_GATEWAY_ELEPHANT_POLL_INTERVAL_S=0.005"}});

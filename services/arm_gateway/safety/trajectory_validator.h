@@ -1,5 +1,5 @@
-// The arm gateway's safety layer (docs/architecture.md §9): ONE implementation in front of every backend. A RoundCommand is
-// checked completely BEFORE anything moves:
+// The arm gateway's safety layer (docs/architecture.md §9): ONE implementation in front of every backend. A
+// RoundCommand is checked completely BEFORE anything moves:
 //   - every arm exists, has waypoints with strictly increasing finite times and the arm's joint count;
 //   - the first waypoint matches the arm's current joints (within start_tolerance_rad);
 //   - joint limits at every waypoint;

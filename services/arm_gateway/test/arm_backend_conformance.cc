@@ -249,7 +249,8 @@ TEST_P(ArmBackendConformanceTest, UnknownArmIsNotFound) {
   RoundCommand twice;
   twice.arms.push_back(MoveToTarget(states[0]));
   twice.arms.push_back(MoveToTarget(states[0]));
-  EXPECT_EQ(backend_->ExecuteRound(twice, cancel, nullptr).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(backend_->ExecuteRound(twice, cancel, nullptr).status().code(),
+            absl::StatusCode::kInvalidArgument);
 }
 
 TEST_P(ArmBackendConformanceTest, MalformedPointsAreInvalidArgument) {

@@ -1,7 +1,7 @@
-// The gateway service over a real sim world: a dropped execute stream stops the arms; a trajectory through the
-// other arm is refused before anything moves; e-stop latches until ResetFault; an unknown arm is NOT_FOUND in
-// every RPC; world ids differ across gateway restarts; the per-client world quota, world ownership and the
-// idle reaper (issue 17 points 4 and 10).
+// The gateway service over a real sim world: a dropped execute stream stops the arms; a trajectory through
+// the other arm is refused before anything moves; e-stop latches until ResetFault; an unknown arm is
+// NOT_FOUND in every RPC; world ids differ across gateway restarts; the per-client world quota, world
+// ownership and the idle reaper (issue 17 points 4 and 10).
 #include "services/arm_gateway/arm_gateway_service.h"
 
 #include <grpcpp/grpcpp.h>
@@ -63,7 +63,8 @@ class ArmGatewayServiceTest : public ::testing::Test {
   absl::StatusOr<std::string> CreateWorld(const std::string& token) {
     arm::v1::CreateWorldResponse created;
     grpc::Status status = stub_->CreateWorld(As(token).get(), arm::v1::CreateWorldRequest(), &created);
-    if (!status.ok()) return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
+    if (!status.ok())
+      return absl::Status(static_cast<absl::StatusCode>(status.error_code()), status.error_message());
     return created.world_id();
   }
 
@@ -315,7 +316,7 @@ TEST_F(ArmGatewayServiceTest, WorldsNoRpcNamedForTheIdleTimeoutAreReapedAndFreeT
   absl::StatusOr<std::string> used = CreateWorld("alpha");
   ASSERT_TRUE(idle.ok() && used.ok()) << idle.status() << used.status();
   clock->Advance(absl::Seconds(40));
-  EXPECT_EQ(service_->ReapIdleWorlds(), 0);  // Not idle long enough.
+  EXPECT_EQ(service_->ReapIdleWorlds(), 0);              // Not idle long enough.
   EXPECT_EQ(ListArmsCode(*used), grpc::StatusCode::OK);  // Any RPC naming a world keeps it.
   clock->Advance(absl::Seconds(30));
   service_->ReapIdleWorlds();  // The background reaper may have got there first: judge by what is left.

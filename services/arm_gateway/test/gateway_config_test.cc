@@ -79,8 +79,8 @@ TEST(GatewayConfigTest, WorldQuotaAndIdleTimeoutHaveDefaultsAndBoundsNamingTheKe
   EXPECT_EQ(config.gateway.max_worlds, 64);
   EXPECT_EQ(config.gateway.max_worlds_per_client, 32);
   EXPECT_DOUBLE_EQ(config.gateway.world_idle_timeout_s, 600.0);
-  ASSERT_TRUE(Load("sim:\n  world_idle_timeout_s: 0\n", {{"EXS2D_ARM_GATEWAY_SIM_MAX_WORLDS_PER_CLIENT", "4"}},
-                   &config, &cell)
+  ASSERT_TRUE(Load("sim:\n  world_idle_timeout_s: 0\n",
+                   {{"EXS2D_ARM_GATEWAY_SIM_MAX_WORLDS_PER_CLIENT", "4"}}, &config, &cell)
                   .ok());
   EXPECT_EQ(config.gateway.max_worlds_per_client, 4);
   EXPECT_DOUBLE_EQ(config.gateway.world_idle_timeout_s, 0.0);
@@ -90,7 +90,8 @@ TEST(GatewayConfigTest, WorldQuotaAndIdleTimeoutHaveDefaultsAndBoundsNamingTheKe
     EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument) << yaml;
     EXPECT_THAT(std::string(bad.message()), HasSubstr("sim.world_idle_timeout_s")) << yaml;
   }
-  for (const char* yaml : {"sim:\n  max_worlds_per_client: 0\n", "sim:\n  max_worlds: 8\n  max_worlds_per_client: 9\n"}) {
+  for (const char* yaml :
+       {"sim:\n  max_worlds_per_client: 0\n", "sim:\n  max_worlds: 8\n  max_worlds_per_client: 9\n"}) {
     absl::Status bad = Load(yaml, {}, &config, &cell);
     EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument) << yaml;
     EXPECT_THAT(std::string(bad.message()), HasSubstr("sim.max_worlds_per_client")) << yaml;

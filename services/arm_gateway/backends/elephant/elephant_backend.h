@@ -22,20 +22,21 @@
 // task_stop.
 //
 // Faults: a controller that refuses a command, reports the invalid sentinel, or stops short of a waypoint
-// ends the round with that arm kFaulted (the others are stopped: kStopped) and an OK status. Liveness: in a round
-// every request the controller answers at once (get_angles, set_angles, check_running, set_digital_out,
+// ends the round with that arm kFaulted (the others are stopped: kStopped) and an OK status. Liveness: in a
+// round every request the controller answers at once (get_angles, set_angles, check_running, set_digital_out,
 // task_stop) gets the short Pro630ClientOptions::liveness_timeout (300 ms) instead of command_timeout, so a
 // controller that froze, dropped off the network or answers garbage is noticed within that deadline (plus one
 // poll), the other arms get task_stop() at once, and the round again returns OK with that arm kFaulted
 // ("controller not responding: ...") and the others kStopped — the per-arm result the orchestrator's fault
 // continuation needs, never an RPC error. (kWaitCommandDone blocks in wait_command_done() for up to its own
-// timeout, so liveness holds only in the default kPollCheckRunning mode.) Either way the arm is marked faulted (ArmStatus.faulted, fault_reason) and refuses motion until ResetFault, which re-runs
-// the start-up check. GetArmStates never fails for one unreachable arm: that arm is reported faulted with its
-// last known joints.
+// timeout, so liveness holds only in the default kPollCheckRunning mode.) Either way the arm is marked
+// faulted (ArmStatus.faulted, fault_reason) and refuses motion until ResetFault, which re-runs the start-up
+// check. GetArmStates never fails for one unreachable arm: that arm is reported faulted with its last known
+// joints.
 //
 // Capture: one frame from the configured camera (services/arm_gateway/camera/, chosen by the cell file's
-// camera.driver); its errors pass through (UNAVAILABLE naming the device for a missing or stale frame). Without a
-// camera, FAILED_PRECONDITION carrying the reason (e.g. the cell file names no camera.driver).
+// camera.driver); its errors pass through (UNAVAILABLE naming the device for a missing or stale frame).
+// Without a camera, FAILED_PRECONDITION carrying the reason (e.g. the cell file names no camera.driver).
 //
 // Units and frames: SI, world frame (see arm_backend.h); degrees/mm exist only inside Pro630Client.
 //
@@ -43,11 +44,11 @@
 //
 // Status codes: Create returns INVALID_ARGUMENT for bad options (naming the field) and, with
 // require_all_arms, the start-up error of the first arm that failed (UNAVAILABLE, DEADLINE_EXCEEDED,
-// FAILED_PRECONDITION). ExecuteRound: NOT_FOUND (unknown arm), INVALID_ARGUMENT (duplicate arm, bad trajectory, outside joint
-// limits), FAILED_PRECONDITION (e-stopped, faulted, busy, trajectory not starting at the current joints, a
-// controller refusing get_angles at the start); a transport failure is a kFaulted arm result, not a status.
-// ResetFault: NOT_FOUND for an unknown arm, FAILED_PRECONDITION when
-// the start-up check still fails or a round is executing.
+// FAILED_PRECONDITION). ExecuteRound: NOT_FOUND (unknown arm), INVALID_ARGUMENT (duplicate arm, bad
+// trajectory, outside joint limits), FAILED_PRECONDITION (e-stopped, faulted, busy, trajectory not starting
+// at the current joints, a controller refusing get_angles at the start); a transport failure is a kFaulted
+// arm result, not a status. ResetFault: NOT_FOUND for an unknown arm, FAILED_PRECONDITION when the start-up
+// check still fails or a round is executing.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_ELEPHANT_BACKEND_H_
 

@@ -183,8 +183,7 @@ absl::Status FakeArmBackend::ValidateLocked(const RoundCommand& command, std::ve
     const ArmMotion& motion = command.arms[k];
     const std::string field = absl::StrCat("arms[", k, "]");
     absl::StatusOr<int> index = ArmIndexLocked(motion.arm);
-    if (!index.ok())
-      return absl::NotFoundError(absl::StrCat(field, ".arm: ", index.status().message()));
+    if (!index.ok()) return absl::NotFoundError(absl::StrCat(field, ".arm: ", index.status().message()));
     if (std::find(indices->begin(), indices->end(), *index) != indices->end()) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".arm: '", motion.arm, "' is listed twice"));
     }

@@ -23,9 +23,9 @@
 // it may call EmergencyStop or GetArmStates. One ExecuteRound at a time (a second gets FAILED_PRECONDITION).
 //
 // Status codes: Create: INVALID_ARGUMENT for bad options (naming the field). ExecuteRound: NOT_FOUND (unknown
-// arm), INVALID_ARGUMENT (duplicate arm, wrong joint count, non-finite or out-of-limit values, times not increasing,
-// gripper actions out of order), FAILED_PRECONDITION (e-stopped, faulted, busy, first waypoint not at the
-// current joints). ResetFault: NOT_FOUND for an unknown arm, FAILED_PRECONDITION for a persisting
+// arm), INVALID_ARGUMENT (duplicate arm, wrong joint count, non-finite or out-of-limit values, times not
+// increasing, gripper actions out of order), FAILED_PRECONDITION (e-stopped, faulted, busy, first waypoint
+// not at the current joints). ResetFault: NOT_FOUND for an unknown arm, FAILED_PRECONDITION for a persisting
 // fault. Fault-injection helpers return NOT_FOUND for an unknown arm.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_FAKE_FAKE_ARM_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_FAKE_FAKE_ARM_BACKEND_H_

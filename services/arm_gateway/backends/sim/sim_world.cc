@@ -154,7 +154,8 @@ absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const 
     const ArmTrajectory& traj = command.trajectories[i];
     const std::string field = absl::StrCat("trajectories[", i, "]");
     auto it = arm_index.find(traj.arm);
-    if (it == arm_index.end()) return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm '", traj.arm, "'"));
+    if (it == arm_index.end())
+      return absl::NotFoundError(absl::StrCat(field, ".arm: unknown arm '", traj.arm, "'"));
     if (!seen.insert(traj.arm).second) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".arm: more than one trajectory for arm '", traj.arm, "'"));
     }

@@ -11,7 +11,8 @@
 // within suction_attach_distance_m of the cup tip is gripped by activating a weld that keeps the current
 // relative pose (Ravens' behaviour, grippers.py); suction off releases it.
 //
-// Frames and units: world frame (docs/architecture.md §4), SI, joints in the URDF order (robot angles in rad).
+// Frames and units: world frame (docs/architecture.md §4), SI, joints in the URDF order (robot angles in
+// rad).
 //
 // Thread-safety: every method may be called from any thread; calls that step, reset or render one world are
 // serialised by an internal mutex (ExecuteRound holds it for the whole round). ArmStates/GetArmState never
@@ -33,11 +34,10 @@
 //
 // Errors: Create: INVALID_ARGUMENT naming the bad config field (URDF, home joints, camera, physics...).
 // Reset: INVALID_ARGUMENT naming the bad object field. ExecuteRound: NOT_FOUND for an unknown arm (issue 17
-// point 10: one code for it in every RPC); INVALID_ARGUMENT for a duplicate arm, a wrong joint count, a non-increasing time, a joint outside its limits or a round longer than
-// max_round_duration_s; FAILED_PRECONDITION while the stop latch is set or for a round moving a faulted arm;
-// INTERNAL if the simulation diverges
-// (the world should then be reset).
-// Capture: INTERNAL when rendering fails.
+// point 10: one code for it in every RPC); INVALID_ARGUMENT for a duplicate arm, a wrong joint count, a
+// non-increasing time, a joint outside its limits or a round longer than max_round_duration_s;
+// FAILED_PRECONDITION while the stop latch is set or for a round moving a faulted arm; INTERNAL if the
+// simulation diverges (the world should then be reset). Capture: INTERNAL when rendering fails.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_WORLD_H_
 

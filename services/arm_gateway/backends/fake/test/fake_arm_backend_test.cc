@@ -102,7 +102,8 @@ TEST_F(FakeArmBackendTest, PersistentFaultFailsReset) {
   EXPECT_THAT(std::string(reset.message()), HasSubstr("left"));
   ASSERT_TRUE(backend_->SetFaultPersists("left", false).ok());
   EXPECT_TRUE(backend_->ResetFault("left").ok());
-  EXPECT_EQ(backend_->SetArmFaulted("middle", "x").code(), absl::StatusCode::kNotFound);  // As every unknown arm.
+  EXPECT_EQ(backend_->SetArmFaulted("middle", "x").code(),
+            absl::StatusCode::kNotFound);  // As every unknown arm.
 }
 
 TEST_F(FakeArmBackendTest, FailNextCallReturnsTheStatusOnce) {

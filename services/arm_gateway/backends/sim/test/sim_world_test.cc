@@ -372,7 +372,8 @@ TEST_F(SimWorldTest, RejectsMalformedCommandsNamingTheField) {
     EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument) << field;
     EXPECT_THAT(std::string(result.status().message()), HasSubstr(field));
   };
-  // An unknown arm is NOT_FOUND (issue 17 point 10: the code every gateway RPC gives it), still naming the field.
+  // An unknown arm is NOT_FOUND (issue 17 point 10: the code every gateway RPC gives it), still naming the
+  // field.
   RoundCommand unknown;
   unknown.trajectories.push_back({"middle", {{1.0, q}}});
   auto missing = world->ExecuteRound(unknown);
