@@ -21,7 +21,7 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
       exs2d::arm_gateway::sim
       exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
       exs2d::common::geometry exs2d::common::observation exs2d::common::grpc_status exs2d::common::logging
-      exs2d::common::status spdlog::spdlog absl::strings)
+      exs2d::common::server exs2d::common::status spdlog::spdlog absl::strings)
   exs2d_cc_binary(NAME arm_gateway
     SRCS main.cc
     DEPS exs2d::arm_gateway::service exs2d::common::service exs2d::common::cell exs2d::common::status spdlog::spdlog)

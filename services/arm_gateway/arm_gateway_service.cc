@@ -15,6 +15,8 @@
 #include "common/geometry/proto_geometry.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/logging/log_context.h"
+#include "common/server/audit_interceptor.h"
+#include "common/server/peer_rate_limiter.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/arm_gateway_conversions.h"
 #include "spdlog/spdlog.h"
@@ -75,30 +77,18 @@ std::string DrawWorldIdBoot() {
   return absl::StrFormat("%08x", static_cast<uint32_t>(mixed ^ (mixed >> 32)));
 }
 
-// FNV-1a, 64 bits: a stable label for a token that does not reveal it in logs or errors.
-std::string Fingerprint(absl::string_view secret) {
-  uint64_t hash = 14695981039346656037ULL;
-  for (unsigned char c : secret) hash = (hash ^ c) * 1099511628211ULL;
-  return absl::StrFormat("%016x", hash);
-}
-
 }  // namespace
 
 std::string ArmGatewayServiceImpl::ClientIdentity(const grpc::ServerContext& context) {
+  // The same token fingerprint as the audit log and the same per-address key as the refused-call limiter
+  // (common/server), so one client reads the same in all three.
   const auto& metadata = context.client_metadata();
   if (auto it = metadata.find("authorization"); it != metadata.end()) {
-    absl::string_view value(it->second.data(), it->second.size());
-    if (value.size() > 7 && absl::EqualsIgnoreCase(value.substr(0, 7), "bearer ")) {
-      return absl::StrCat("token:", Fingerprint(absl::StripAsciiWhitespace(value.substr(7))));
-    }
+    const std::string token = TokenFingerprint(absl::string_view(it->second.data(), it->second.size()));
+    if (token != "token:none") return token;
   }
-  // "ipv4:127.0.0.1:40522" / "ipv6:[::1]:40522": the port changes with every connection, the host does not.
-  std::string peer = context.peer();
-  if (absl::StartsWith(peer, "ipv4:") || absl::StartsWith(peer, "ipv6:")) {
-    const size_t colon = peer.rfind(':');
-    if (colon > 5 && peer.find(']', colon) == std::string::npos) peer.resize(colon);
-  }
-  return peer;
+  // "ipv4:127.0.0.1:40522" -> "127.0.0.1": the port changes with every connection, the host does not.
+  return PeerRateLimiter::PeerHost(context.peer());
 }
 
 ArmGatewayServiceImpl::ArmGatewayServiceImpl(std::shared_ptr<const cell::CellModel> cell,
