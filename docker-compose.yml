@@ -106,6 +106,7 @@ services:
       EXS2D_ARM_GATEWAY_SERVER_TLS_KEY_FILE: /etc/exs2d/tls/arm_gateway.key
       EXS2D_ARM_GATEWAY_SERVER_TLS_CLIENT_CA_FILE: /etc/exs2d/tls/ca.crt
       EXS2D_ARM_GATEWAY_SERVER_TLS_REQUIRE_CLIENT_CERT: "true"
+      EXS2D_ARM_GATEWAY_SERVER_TLS_ALLOWED_CLIENT_NAMES: orchestrator-client  # only the orchestrator calls
       EXS2D_ARM_GATEWAY_SERVER_AUTH_TOKEN_FILE: /etc/exs2d/tls/internal.token
       EXS2D_ARM_GATEWAY_BACKEND: sim
       EXS2D_ARM_GATEWAY_CELL: /etc/exs2d/cells/sim_default.yaml
@@ -135,6 +136,7 @@ services:
       EXS2D_COORDINATOR_SERVER_TLS_KEY_FILE: /etc/exs2d/tls/coordinator.key
       EXS2D_COORDINATOR_SERVER_TLS_CLIENT_CA_FILE: /etc/exs2d/tls/ca.crt
       EXS2D_COORDINATOR_SERVER_TLS_REQUIRE_CLIENT_CERT: "true"
+      EXS2D_COORDINATOR_SERVER_TLS_ALLOWED_CLIENT_NAMES: orchestrator-client  # only the orchestrator calls
       EXS2D_COORDINATOR_SERVER_AUTH_TOKEN_FILE: /etc/exs2d/tls/internal.token
       EXS2D_COORDINATOR_CELL: /etc/exs2d/cells/sim_default.yaml
     volumes:
@@ -165,6 +167,7 @@ services:
       EXS2D_GROUNDING_SERVER_TLS_KEY_FILE: /etc/exs2d/tls/grounding.key
       EXS2D_GROUNDING_SERVER_TLS_CLIENT_CA_FILE: /etc/exs2d/tls/ca.crt
       EXS2D_GROUNDING_SERVER_TLS_REQUIRE_CLIENT_CERT: "true"
+      EXS2D_GROUNDING_SERVER_TLS_ALLOWED_CLIENT_NAMES: orchestrator-client  # only the orchestrator calls
       EXS2D_GROUNDING_SERVER_AUTH_TOKEN_FILE: /etc/exs2d/tls/internal.token
       # Aged connections make the orchestrator re-resolve grounding and spread load over new replicas.
       EXS2D_GROUNDING_SERVER_MAX_CONNECTION_AGE_S: "60"
@@ -193,6 +196,7 @@ services:
       EXS2D_SUBTASK_GENERATOR_SERVER_TLS_KEY_FILE: /etc/exs2d/tls/subtask_generator.key
       EXS2D_SUBTASK_GENERATOR_SERVER_TLS_CLIENT_CA_FILE: /etc/exs2d/tls/ca.crt
       EXS2D_SUBTASK_GENERATOR_SERVER_TLS_REQUIRE_CLIENT_CERT: "true"
+      EXS2D_SUBTASK_GENERATOR_SERVER_TLS_ALLOWED_CLIENT_NAMES: orchestrator-client  # only the orchestrator calls
       EXS2D_SUBTASK_GENERATOR_SERVER_AUTH_TOKEN_FILE: /etc/exs2d/tls/internal.token
       # rules: the embedded generator; vlm: an OpenAI-compatible endpoint (EXS2D_VLM_BASE_URL, EXS2D_VLM_MODEL);
       # the key comes from the caller's environment, never from a file in the repository.

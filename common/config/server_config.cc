@@ -55,6 +55,8 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
   ASSIGN_OR_RETURN(config.tls.key_file, reader.GetString(key("tls.key_file"), std::string()));
   ASSIGN_OR_RETURN(config.tls.client_ca_file, reader.GetString(key("tls.client_ca_file"), std::string()));
   ASSIGN_OR_RETURN(config.tls.require_client_cert, reader.GetBool(key("tls.require_client_cert"), false));
+  ASSIGN_OR_RETURN(config.tls.allowed_client_names,
+                   reader.GetStringList(key("tls.allowed_client_names"), std::vector<std::string>()));
   ASSIGN_OR_RETURN(config.token_file, reader.GetString(key("auth.token_file"), std::string()));
   ASSIGN_OR_RETURN(config.refused_rate_per_s,
                    reader.GetDouble(key("auth.refused_rate_per_s"), 0.01, 1000.0, config.refused_rate_per_s));
@@ -71,6 +73,22 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
   if (config.tls.require_client_cert && config.tls.client_ca_file.empty()) {
     return ConfigReader::KeyError(key("tls.require_client_cert"),
                                   "mutual TLS needs tls.client_ca_file to verify client certificates");
+  }
+  const std::vector<std::string>& names = config.tls.allowed_client_names;
+  if (!names.empty() && !config.tls.require_client_cert) {
+    return ConfigReader::KeyError(key("tls.allowed_client_names"),
+                                  "needs tls.require_client_cert: true (mutual TLS names the caller)");
+  }
+  if (names.size() > static_cast<size_t>(ServerTlsConfig::kMaxAllowedClientNames)) {
+    return ConfigReader::KeyError(key("tls.allowed_client_names"),
+                                  absl::StrCat(names.size(), " names; at most ",
+                                               ServerTlsConfig::kMaxAllowedClientNames));
+  }
+  for (const std::string& name : names) {
+    if (name.empty() || name.size() > 253) {
+      return ConfigReader::KeyError(key("tls.allowed_client_names"),
+                                    absl::StrCat("a name must have 1 to 253 characters (got ", name.size(), ")"));
+    }
   }
   return config;
 }

@@ -23,6 +23,10 @@
 //       key_file: /etc/exs2d/tls/server.key
 //       client_ca_file: /etc/exs2d/tls/ca.crt  # PEM; verifies client certificates when given
 //       require_client_cert: false             # true = mutual TLS (needs client_ca_file)
+//       allowed_client_names: []               # mutual TLS only: a non-health call's client certificate
+//                                              # must name one of these (its CN or a DNS SAN), else
+//                                              # PERMISSION_DENIED; e.g. [orchestrator-client] on the
+//                                              # inner services, so only the orchestrator moves the arms
 //     auth:
 //       token_file: /etc/exs2d/tokens          # one bearer token per line; setting it turns auth on
 //       refused_rate_per_s: 1                  # a peer (IP) refused for its token: after `refused_burst`
@@ -34,6 +38,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
@@ -46,6 +51,11 @@ struct ServerTlsConfig {
   std::string key_file;        // PEM private key of cert_file
   std::string client_ca_file;  // PEM CA bundle that signs client certificates; empty = none requested
   bool require_client_cert = false;
+  // Certificate names (CN or DNS subjectAltName, exact match) allowed to call; empty = any certificate the
+  // CA signed. At most kMaxAllowedClientNames entries of 1..253 characters.
+  std::vector<std::string> allowed_client_names;
+
+  static constexpr int kMaxAllowedClientNames = 32;
 
   bool enabled() const { return !cert_file.empty(); }
 };

@@ -3,12 +3,16 @@
 #include <google/protobuf/descriptor.h>
 #include <google/protobuf/message.h>
 #include <grpcpp/impl/rpc_service_method.h>
+#include <grpcpp/security/auth_context.h>
 #include <grpcpp/server_context.h>
 #include <grpcpp/support/method_handler.h>
 
+#include <algorithm>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "spdlog/spdlog.h"
 
 namespace exs2d {
@@ -24,22 +28,57 @@ struct HandlerAccess : grpc::Service {
   }
 };
 
-class TokenCheckingHandler final : public grpc::internal::MethodHandler {
+// The names a verified client certificate carries: its subject CN and its DNS / URI subjectAltNames (gRPC's
+// x509 auth-context properties). Empty without mutual TLS.
+std::vector<std::string> ClientCertificateNames(const grpc::ServerContextBase& context) {
+  std::vector<std::string> names;
+  const std::shared_ptr<const grpc::AuthContext> auth = context.auth_context();
+  if (auth == nullptr) return names;
+  for (const char* property : {"x509_common_name", "x509_subject_alternative_name"}) {
+    for (const grpc::string_ref& value : auth->FindPropertyValues(property)) {
+      names.emplace_back(value.data(), value.size());
+    }
+  }
+  return names;
+}
+
+class CallerCheckingHandler final : public grpc::internal::MethodHandler {
  public:
-  TokenCheckingHandler(grpc::internal::MethodHandler* inner, std::shared_ptr<const TokenAuthenticator> auth,
-                       bool open, bool has_request_message, std::string path,
-                       std::shared_ptr<PeerRateLimiter> limiter)
+  CallerCheckingHandler(grpc::internal::MethodHandler* inner, std::shared_ptr<const TokenAuthenticator> auth,
+                        std::set<std::string> allowed_names, bool open, bool has_request_message,
+                        std::string path, std::shared_ptr<PeerRateLimiter> limiter)
       : inner_(inner),
         auth_(std::move(auth)),
+        allowed_names_(std::move(allowed_names)),
         open_(open),
         has_request_message_(has_request_message),
         path_(std::move(path)),
         limiter_(std::move(limiter)),
         denied_("missing or invalid bearer token (metadata 'authorization: Bearer <token>')"),
+        forbidden_("the client certificate does not name a caller this service allows "
+                   "(server.tls.allowed_client_names)"),
         throttled_("too many unauthenticated calls from this address; retry later") {}
 
   void RunHandler(const HandlerParameter& param) override {
-    if (open_ || auth_->IsAuthorized(param.server_context->client_metadata())) {
+    if (open_) {
+      inner_->RunHandler(param);
+      return;
+    }
+    const char* refusal = nullptr;
+    std::string caller;
+    if (!allowed_names_.empty()) {
+      const std::vector<std::string> names = ClientCertificateNames(*param.server_context);
+      const bool allowed =
+          std::any_of(names.begin(), names.end(), [&](const std::string& n) { return allowed_names_.count(n) > 0; });
+      if (!allowed) {
+        refusal = "certificate";
+        caller = names.empty() ? std::string("no client certificate") : absl::StrJoin(names, ",");
+      }
+    }
+    if (refusal == nullptr && auth_ != nullptr && !auth_->IsAuthorized(param.server_context->client_metadata())) {
+      refusal = "token";
+    }
+    if (refusal == nullptr) {
       inner_->RunHandler(param);
       return;
     }
@@ -52,14 +91,23 @@ class TokenCheckingHandler final : public grpc::internal::MethodHandler {
     PeerRateLimiter::Decision decision;
     if (limiter_ != nullptr) decision = limiter_->Take(peer);
     if (limiter_ == nullptr || decision.log) {
-      spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})",
-                   path_, peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+      if (caller.empty()) {
+        spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})", path_,
+                     peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+      } else {
+        spdlog::warn(
+            "refused call to {} from {}: client certificate [{}] is not allowed ({} refused from this address so "
+            "far{})",
+            path_, peer, caller, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+      }
     }
     if (!decision.allowed) {
       throttled_.RunHandler(param);
-      return;
+    } else if (caller.empty()) {
+      denied_.RunHandler(param);
+    } else {
+      forbidden_.RunHandler(param);
     }
-    denied_.RunHandler(param);
   }
 
   void* Deserialize(grpc_call* call, grpc_byte_buffer* request, grpc::Status* status,
@@ -69,12 +117,14 @@ class TokenCheckingHandler final : public grpc::internal::MethodHandler {
 
  private:
   grpc::internal::MethodHandler* const inner_;  // owned by the wrapped service
-  const std::shared_ptr<const TokenAuthenticator> auth_;
+  const std::shared_ptr<const TokenAuthenticator> auth_;  // null: no token check
+  const std::set<std::string> allowed_names_;             // empty: no certificate-name check
   const bool open_;
   const bool has_request_message_;
   const std::string path_;
   const std::shared_ptr<PeerRateLimiter> limiter_;  // null: refusals not rate-limited
   grpc::internal::ErrorMethodHandler<grpc::StatusCode::UNAUTHENTICATED> denied_;
+  grpc::internal::ErrorMethodHandler<grpc::StatusCode::PERMISSION_DENIED> forbidden_;
   grpc::internal::ErrorMethodHandler<grpc::StatusCode::RESOURCE_EXHAUSTED> throttled_;
 };
 
@@ -91,9 +141,10 @@ grpc::internal::RpcMethod::RpcType MethodType(const google::protobuf::MethodDesc
 absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Create(
     grpc::Service* service, absl::string_view full_name,
     std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods,
-    std::shared_ptr<PeerRateLimiter> refused_limiter) {
-  if (service == nullptr || authenticator == nullptr) {
-    return absl::InvalidArgumentError("authenticated service: service and authenticator must be set");
+    std::shared_ptr<PeerRateLimiter> refused_limiter, const std::set<std::string>& allowed_client_names) {
+  if (service == nullptr || (authenticator == nullptr && allowed_client_names.empty())) {
+    return absl::InvalidArgumentError(
+        "authenticated service: a service and a token authenticator or allowed client names must be set");
   }
   const google::protobuf::ServiceDescriptor* descriptor =
       google::protobuf::DescriptorPool::generated_pool()->FindServiceByName(std::string(full_name));
@@ -125,8 +176,8 @@ absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Crea
     wrapper->method_paths_.push_back(absl::StrCat("/", full_name, "/", method.name()));
     wrapper->AddMethod(new grpc::internal::RpcServiceMethod(
         wrapper->method_paths_.back().c_str(), type,
-        new TokenCheckingHandler(inner, authenticator, open_methods.count(method.name()) > 0,
-                                 has_request_message, wrapper->method_paths_.back(), refused_limiter)));
+        new CallerCheckingHandler(inner, authenticator, allowed_client_names, open_methods.count(method.name()) > 0,
+                                  has_request_message, wrapper->method_paths_.back(), refused_limiter)));
   }
   return wrapper;
 }

@@ -1,6 +1,10 @@
-// Puts bearer-token auth in front of a synchronous generated gRPC service, for insecure and TLS servers
-// alike. Calls without a valid `authorization: Bearer <token>` get UNAUTHENTICATED and never reach the
-// service's code. Refusals are logged (per peer: the first, then at most every 10 s with the count) and, with
+// Puts caller checks in front of a synchronous generated gRPC service, for insecure and TLS servers alike:
+//   - bearer tokens: calls without a valid `authorization: Bearer <token>` get UNAUTHENTICATED;
+//   - certificate names (mutual TLS, server.tls.allowed_client_names): calls whose verified client
+//     certificate names none of the allowed names (its subject CN, or a DNS / URI subjectAltName; exact match)
+//     get PERMISSION_DENIED, whatever token they carry, so a service that holds the shared internal token
+//     still cannot call a peer it is not meant to (only the orchestrator's certificate moves the arms).
+// A refused call never reaches the service's code. Refusals are logged (per peer: the first, then at most every 10 s with the count) and, with
 // a PeerRateLimiter, rate-limited per peer: beyond its budget a peer gets RESOURCE_EXHAUSTED ("too many
 // unauthenticated calls") instead.
 //
@@ -35,12 +39,14 @@ namespace exs2d {
 class AuthenticatedService final : public grpc::Service {
  public:
   // `full_name` is the proto service name ("exs2d.arm.v1.ArmGatewayService"); its descriptor must be linked
-  // in (INVALID_ARGUMENT otherwise). `open_methods` are method names (e.g. "GetStatus") left without auth;
-  // INVALID_ARGUMENT for a name the service does not have.
+  // in (INVALID_ARGUMENT otherwise). `authenticator` null: no token check; `allowed_client_names` empty: no
+  // certificate-name check; INVALID_ARGUMENT when both are off. `open_methods` are method names (e.g.
+  // "GetStatus") left without either check; INVALID_ARGUMENT for a name the service does not have.
   static absl::StatusOr<std::unique_ptr<AuthenticatedService>> Create(
       grpc::Service* service, absl::string_view full_name,
       std::shared_ptr<const TokenAuthenticator> authenticator, const std::set<std::string>& open_methods = {},
-      std::shared_ptr<PeerRateLimiter> refused_limiter = nullptr);
+      std::shared_ptr<PeerRateLimiter> refused_limiter = nullptr,
+      const std::set<std::string>& allowed_client_names = {});
 
  private:
   AuthenticatedService() = default;

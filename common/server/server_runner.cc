@@ -20,6 +20,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "common/server/audit_interceptor.h"
 #include "common/server/authenticated_service.h"
 #include "common/server/token_authenticator.h"
@@ -100,8 +101,10 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
   }
 
   // Refused calls are rate-limited per peer (server.auth.refused_rate_per_s / refused_burst).
+  const std::set<std::string> allowed_client_names(config.tls.allowed_client_names.begin(),
+                                                   config.tls.allowed_client_names.end());
   std::shared_ptr<PeerRateLimiter> refused_limiter;
-  if (authenticator != nullptr) {
+  if (authenticator != nullptr || !allowed_client_names.empty()) {
     refused_limiter = std::make_shared<PeerRateLimiter>(config.refused_rate_per_s, config.refused_burst);
   }
 
@@ -128,12 +131,13 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
     if (!validated.ok()) return validated.status();
     grpc::Service* service = validated->get();
     runner->wrappers_.push_back(*std::move(validated));
-    if (authenticator == nullptr) {
+    if (authenticator == nullptr && allowed_client_names.empty()) {
       to_register.push_back(service);
       continue;
     }
-    absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped = AuthenticatedService::Create(
-        service, binding.full_name, authenticator, binding.open_methods, refused_limiter);
+    absl::StatusOr<std::unique_ptr<AuthenticatedService>> wrapped =
+        AuthenticatedService::Create(service, binding.full_name, authenticator, binding.open_methods,
+                                     refused_limiter, allowed_client_names);
     if (!wrapped.ok()) return wrapped.status();
     to_register.push_back(wrapped->get());
     runner->wrappers_.push_back(*std::move(wrapped));
@@ -175,9 +179,11 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
         absl::StrCat("server: cannot listen on ", config.ListenAddress(), " (address in use or not local?)"));
   }
   spdlog::info(
-      "gRPC server listening on {}:{} (tls: {}, client certificates: {}, token auth: {})", config.host,
+      "gRPC server listening on {}:{} (tls: {}, client certificates: {}{}, token auth: {})", config.host,
       runner->port_, config.tls.enabled() ? "on" : "off",
       config.tls.require_client_cert ? "required" : (config.tls.client_ca_file.empty() ? "no" : "optional"),
+      allowed_client_names.empty() ? std::string()
+                                   : absl::StrCat(" from [", absl::StrJoin(allowed_client_names, ","), "] only"),
       authenticator != nullptr ? "on" : "off");
   return runner;
 }

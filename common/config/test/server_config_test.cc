@@ -49,6 +49,7 @@ server:
     key_file: s.key
     client_ca_file: ca.crt
     require_client_cert: true
+    allowed_client_names: [orchestrator-client, exs2d-bench]
   auth:
     token_file: tokens.txt
 )",
@@ -68,6 +69,7 @@ server:
   EXPECT_TRUE(config->tls.enabled());
   EXPECT_EQ(config->tls.client_ca_file, "ca.crt");
   EXPECT_TRUE(config->tls.require_client_cert);
+  EXPECT_THAT(config->tls.allowed_client_names, ::testing::ElementsAre("orchestrator-client", "exs2d-bench"));
   EXPECT_EQ(config->token_file, "tokens.txt");
   EXPECT_TRUE(reader->CheckAllKeysUsed().ok()) << reader->CheckAllKeysUsed();
 }
@@ -90,6 +92,26 @@ TEST(ServerConfigTest, MutualTlsNeedsClientCa) {
       Read("server:\n  tls:\n    cert_file: a\n    key_file: b\n    require_client_cert: true\n");
   ASSERT_FALSE(config.ok());
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.require_client_cert'"));
+}
+
+TEST(ServerConfigTest, AllowedClientNamesNeedMutualTlsAndBoundedNames) {
+  absl::StatusOr<ServerConfig> config =
+      Read("server:\n  tls:\n    cert_file: a\n    key_file: b\n    allowed_client_names: [orchestrator-client]\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.allowed_client_names'"));
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("require_client_cert"));
+
+  const std::string mutual =
+      "server:\n  tls:\n    cert_file: a\n    key_file: b\n    client_ca_file: c\n    require_client_cert: true\n";
+  config = Read(mutual + "    allowed_client_names: ['']\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("1 to 253 characters"));
+  std::string many = "    allowed_client_names: [";
+  for (int i = 0; i <= ServerTlsConfig::kMaxAllowedClientNames; ++i) many += (i ? ",n" : "n") + std::to_string(i);
+  config = Read(mutual + many + "]\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("at most 32"));
 }
 
 TEST(ServerConfigTest, BadLogLevelIsRejected) {

@@ -456,6 +456,48 @@ TEST_F(TlsTest, MutualTlsAndTokenAuthCombine) {
   EXPECT_TRUE(CallEcho(channel, "Bearer tok").ok());
 }
 
+TEST_F(TlsTest, AllowedClientNamesAdmitOnlyThoseCertificates) {
+  const std::string token_file = ::testing::TempDir() + "/exs2d_tls_allowed_tokens.txt";
+  ASSERT_TRUE(exs2d::testing::WriteTextFile(token_file, "tok\n").ok());
+  ServerConfig config = TlsConfig(true);
+  config.token_file = token_file;
+  config.tls.allowed_client_names = {"exs2d-test-client", "exs2d-test-san"};
+  auto runner = ServerRunner::Create(config, {BindService<TestService>(&service_)});
+  ASSERT_TRUE(runner.ok()) << runner.status();
+  const int handled_before = service_.handled_calls();
+
+  // Named by its CN, with the token: served. Without the token: still UNAUTHENTICATED.
+  auto allowed = Secure(**runner, certs_->ca_cert, certs_->client_cert, certs_->client_key);
+  EXPECT_TRUE(CallEcho(allowed, "Bearer tok").ok());
+  EXPECT_EQ(CallEcho(allowed).error_code(), grpc::StatusCode::UNAUTHENTICATED);
+  // Named by its DNS subjectAltName (its CN is not in the list).
+  EXPECT_TRUE(CallEcho(Secure(**runner, certs_->ca_cert, certs_->san_client_cert, certs_->san_client_key),
+                       "Bearer tok")
+                  .ok());
+  // A certificate the CA signed for another caller: refused even with the right token, and never served.
+  auto peer = Secure(**runner, certs_->ca_cert, certs_->peer_client_cert, certs_->peer_client_key);
+  const grpc::Status refused = CallEcho(peer, "Bearer tok");
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::PERMISSION_DENIED);
+  EXPECT_THAT(refused.error_message(), ::testing::HasSubstr("allowed_client_names"));
+  EXPECT_EQ(service_.handled_calls(), handled_before + 2);
+  // Health stays open to every certificate the CA signed (probes use the service's own).
+  grpc::health::v1::HealthCheckRequest request;
+  grpc::health::v1::HealthCheckResponse response;
+  grpc::ClientContext context;
+  EXPECT_TRUE(grpc::health::v1::Health::NewStub(peer)->Check(&context, request, &response).ok());
+}
+
+TEST_F(TlsTest, AllowedClientNamesWithoutTokensStillCheckTheCertificate) {
+  ServerConfig config = TlsConfig(true);
+  config.tls.allowed_client_names = {"exs2d-test-client"};
+  auto runner = ServerRunner::Create(config, {BindService<TestService>(&service_)});
+  ASSERT_TRUE(runner.ok()) << runner.status();
+  EXPECT_TRUE(CallEcho(Secure(**runner, certs_->ca_cert, certs_->client_cert, certs_->client_key)).ok());
+  EXPECT_EQ(CallEcho(Secure(**runner, certs_->ca_cert, certs_->peer_client_cert, certs_->peer_client_key))
+                .error_code(),
+            grpc::StatusCode::PERMISSION_DENIED);
+}
+
 TEST_F(TlsTest, UnreadableCertificateIsInvalidArgument) {
   ServerConfig config = TlsConfig(false);
   config.tls.cert_file = "/nonexistent/server.crt";

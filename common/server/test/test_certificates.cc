@@ -65,6 +65,9 @@ absl::StatusOr<TestCertificates> MakeTestCertificates(const std::string& directo
            MakeCertificate(directory, "ca", "/CN=exs2d-test-ca", "", ""),
            MakeCertificate(directory, "server", "/CN=localhost", "ca", server_ext),
            MakeCertificate(directory, "client", "/CN=exs2d-test-client", "ca", client_ext),
+           MakeCertificate(directory, "peer_client", "/CN=exs2d-test-peer", "ca", client_ext),
+           MakeCertificate(directory, "san_client", "/CN=exs2d-test-san-cn", "ca",
+                           client_ext + "subjectAltName=DNS:exs2d-test-san\n"),
            MakeCertificate(directory, "other_ca", "/CN=exs2d-other-ca", "", ""),
            MakeCertificate(directory, "other_client", "/CN=exs2d-intruder", "other_ca", client_ext),
        }) {
@@ -76,6 +79,10 @@ absl::StatusOr<TestCertificates> MakeTestCertificates(const std::string& directo
   certs.server_key = directory + "/server.key";
   certs.client_cert = directory + "/client.crt";
   certs.client_key = directory + "/client.key";
+  certs.peer_client_cert = directory + "/peer_client.crt";
+  certs.peer_client_key = directory + "/peer_client.key";
+  certs.san_client_cert = directory + "/san_client.crt";
+  certs.san_client_key = directory + "/san_client.key";
   certs.other_ca_cert = directory + "/other_ca.crt";
   certs.other_client_cert = directory + "/other_client.crt";
   certs.other_client_key = directory + "/other_client.key";

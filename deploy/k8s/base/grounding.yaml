@@ -63,6 +63,9 @@ spec:
               value: /etc/exs2d/tls/ca.crt
             - name: EXS2D_GROUNDING_SERVER_TLS_REQUIRE_CLIENT_CERT
               value: "true"
+            # Only the orchestrator's client certificate (tls.yaml: CN orchestrator-client) may call.
+            - name: EXS2D_GROUNDING_SERVER_TLS_ALLOWED_CLIENT_NAMES
+              value: orchestrator-client
             - name: EXS2D_GROUNDING_SERVER_AUTH_TOKEN_FILE
               value: /etc/exs2d/secrets/tokens/internal-token
             - name: EXS2D_GROUNDING_SERVER_MAX_CONNECTION_AGE_S
