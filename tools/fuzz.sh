@@ -19,7 +19,7 @@ JOBS="${EXS2D_JOBS:-$(nproc)}"
 RUNS="${EXS2D_FUZZ_RUNS:-10000000}"
 MAX_TIME="${EXS2D_FUZZ_MAX_TIME_S:-0}"
 ALL_TARGETS=(request_validator pro630_reply_reader model_reply image_decode observation_decode instruction_parser
-             config_yaml)
+             config_yaml kserve_response)
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$ROOT}"
 export CCACHE_NOHASHDIR=true
@@ -43,7 +43,7 @@ cmake --build "$BUILD" -j "$JOBS" --target "${TARGETS[@]/#/exs2d_fuzz_}"
 max_len() {
   case "$1" in
     image_decode|observation_decode) echo 65536 ;;
-    request_validator|model_reply|config_yaml) echo 16384 ;;
+    request_validator|model_reply|config_yaml|kserve_response) echo 16384 ;;
     *) echo 4096 ;;
   esac
 }

@@ -25,3 +25,4 @@ exs2d_fuzz_target(image_decode SRCS image_decode_fuzz.cc DEPS exs2d::common::ima
 exs2d_fuzz_target(observation_decode SRCS observation_decode_fuzz.cc DEPS exs2d::common::observation)
 exs2d_fuzz_target(instruction_parser SRCS instruction_parser_fuzz.cc DEPS exs2d::subtask::rules)
 exs2d_fuzz_target(config_yaml SRCS config_yaml_fuzz.cc DEPS exs2d::common::config)
+exs2d_fuzz_target(kserve_response SRCS kserve_response_fuzz.cc DEPS exs2d::grounding::model)

@@ -117,3 +117,24 @@ repo = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 for service in ["orchestrator", "arm_gateway", "grounding", "coordinator", "subtask_generator"]:
     with open(os.path.join(repo, "services", service, "config.yaml"), "rb") as f:
         write("config_yaml", service, f.read())
+
+# kserve_response: ModelInferResponse (outputs = 5: name 1, datatype 2, shape 3 packed, contents 5 with
+# fp32_contents 6 packed; raw_output_contents = 6).
+def packed_int64(number, values):
+    return field_bytes(number, b"".join(varint(v) for v in values))
+
+
+def infer_output(name, shape, fp32=None):
+    body = field_bytes(1, name) + field_bytes(2, "FP32") + packed_int64(3, shape)
+    if fp32 is not None:
+        body += field_bytes(5, field_bytes(6, struct.pack("<%df" % len(fp32), *fp32)))
+    return field_bytes(5, body)
+
+
+logits = [0.5, -1.0, 2.0, 0.25, 0.0, 3.5]
+masks = [0.0, 1.0, 1.0, 0.0]
+write("kserve_response", "raw",
+      field_bytes(1, "owlvit") + infer_output("logits", [1, 2, 3]) + infer_output("masks", [1, 2, 2]) +
+      field_bytes(6, struct.pack("<6f", *logits)) + field_bytes(6, struct.pack("<4f", *masks)))
+write("kserve_response", "typed",
+      field_bytes(1, "owlvit") + infer_output("masks", [2, 2], masks) + infer_output("logits", [6], logits))

@@ -119,7 +119,7 @@ suite('task recordings', { timeout: 400000 }, () => {
     assert.deepEqual(Object.fromEntries(topics), {
       '/events': 'exs2d.orchestrator.v1.TaskEvent',
       '/observation': 'exs2d.common.v1.Observation',
-      '/camera/color': 'foxglove.RawImage',
+      '/camera/color': 'foxglove.CompressedImage',
       '/camera/depth': 'foxglove.RawImage',
       '/scene': 'exs2d.common.v1.SceneDescription',
       '/subtasks': 'exs2d.common.v1.SubtaskDag',
@@ -147,10 +147,16 @@ suite('task recordings', { timeout: 400000 }, () => {
     assert.deepEqual(byTopic['/events'].map((e) => Number(e.sequence)), events.map((e) => Number(e.sequence)));
     // Decoded with the file's own descriptors, fields keep their .proto names.
     assert.equal(byTopic['/events'][0].task_id, events[0].taskId);
+    // Colour is stored once, as a lossless PNG for Foxglove's image panel; /observation keeps the metadata.
     const frame = byTopic['/camera/color'][0];
-    assert.equal(frame.encoding, 'rgb8');
-    assert.equal(frame.data.length, frame.step * frame.height);
-    assert.equal(byTopic['/camera/depth'][0].encoding, '32FC1');
+    assert.equal(frame.format, 'png');
+    assert.deepEqual([...frame.data.subarray(0, 8)], [0x89, 0x50, 0x4e, 0x47, 0x0d, 0x0a, 0x1a, 0x0a]);
+    const depth = byTopic['/camera/depth'][0];
+    assert.equal(depth.encoding, '32FC1');
+    assert.equal(depth.data.length, depth.step * depth.height);
+    const observation = byTopic['/observation'][0];
+    assert.equal(observation.color.width, depth.width);
+    assert.equal(observation.color.data.length, 0);
     const rounds = events.filter((e) => e.event === 'roundExecuted').length;
     assert.ok(byTopic['/round/planned'].length >= rounds);
     assert.ok(byTopic['/round/executed'].some((r) => r.result), 'an executed round result with the arm states');

@@ -15,6 +15,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
+#include "common/image/image_codec.h"
 #include "exs2d/common/v1/image.pb.h"
 
 namespace exs2d::orchestrator::recording {
@@ -117,6 +118,28 @@ std::string RawImage(const google::protobuf::Timestamp& time, uint32_t width, ui
   return out;
 }
 
+absl::StatusOr<std::string> RawRgbToPng(const common::v1::Image& image) {
+  EncodedImage raw;
+  raw.width = static_cast<int>(image.width());
+  raw.height = static_cast<int>(image.height());
+  raw.encoding = ImageEncoding::kRawRgb8;
+  raw.data = image.data();
+  absl::StatusOr<cv::Mat> rgb = DecodeColorImage(raw);
+  if (!rgb.ok()) return rgb.status();
+  absl::StatusOr<EncodedImage> png = EncodeColorImage(*rgb, ImageEncoding::kPng);
+  if (!png.ok()) return png.status();
+  return std::move(png->data);
+}
+
+// The observation as recorded on /observation: everything but the pixels, which /camera/color and
+// /camera/depth carry (losslessly), so a frame is stored once.
+common::v1::Observation WithoutPixels(const common::v1::Observation& observation) {
+  common::v1::Observation copy = observation;
+  if (copy.has_color()) copy.mutable_color()->clear_data();
+  if (copy.has_depth()) copy.mutable_depth()->clear_data();
+  return copy;
+}
+
 }  // namespace
 
 std::string FileDescriptorSetOf(const google::protobuf::Descriptor* descriptor) {
@@ -196,11 +219,20 @@ void McapTaskRecorder::WriteImagesLocked(const std::string& task_id, Open& open,
                                     image.encoding() == common::v1::IMAGE_ENCODING_JPEG ? "jpeg" : "png", frame),
                     time_ns);
         break;
-      case common::v1::IMAGE_ENCODING_RAW_RGB8:
-        WriteLocked(task_id, open, topic, "foxglove.RawImage", FoxgloveImageSchema(true),
-                    RawImage(time, image.width(), image.height(), "rgb8", image.width() * 3, image.data(), frame),
-                    time_ns);
+      case common::v1::IMAGE_ENCODING_RAW_RGB8: {
+        // Lossless PNG: about a quarter of the raw bytes on the simulated cell's renders, and Foxglove's
+        // image panel shows it the same. Raw when the frame cannot be encoded (it is then malformed anyway).
+        absl::StatusOr<std::string> png = RawRgbToPng(image);
+        if (png.ok()) {
+          WriteLocked(task_id, open, topic, "foxglove.CompressedImage", FoxgloveImageSchema(false),
+                      CompressedImage(time, *png, "png", frame), time_ns);
+        } else {
+          WriteLocked(task_id, open, topic, "foxglove.RawImage", FoxgloveImageSchema(true),
+                      RawImage(time, image.width(), image.height(), "rgb8", image.width() * 3, image.data(), frame),
+                      time_ns);
+        }
         break;
+      }
       case common::v1::IMAGE_ENCODING_RAW_DEPTH_F32:
         WriteLocked(task_id, open, topic, "foxglove.RawImage", FoxgloveImageSchema(true),
                     RawImage(time, image.width(), image.height(), "32FC1", image.width() * 4, image.data(), frame),
@@ -258,10 +290,15 @@ void McapTaskRecorder::OnMessage(const std::string& task_id, absl::string_view t
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = open_.find(task_id);
   if (it == open_.end()) return;
-  WriteMessageLocked(task_id, it->second, std::string(topic), message, time_ns);
+  const auto* observation = dynamic_cast<const common::v1::Observation*>(&message);
+  if (topic != "/observation" || observation == nullptr) {
+    WriteMessageLocked(task_id, it->second, std::string(topic), message, time_ns);
+    return;
+  }
+  WriteMessageLocked(task_id, it->second, std::string(topic), WithoutPixels(*observation), time_ns);
   it = open_.find(task_id);
   if (it == open_.end()) return;
-  if (topic == "/observation") WriteImagesLocked(task_id, it->second, message, time_ns);
+  WriteImagesLocked(task_id, it->second, message, time_ns);
 }
 
 absl::StatusOr<std::string> McapTaskRecorder::RecordingPath(const std::string& task_id) const {

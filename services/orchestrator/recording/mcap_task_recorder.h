@@ -4,8 +4,11 @@
 //
 //   /events            exs2d.orchestrator.v1.TaskEvent     every event, as streamed to clients
 //   /subtasks          exs2d.common.v1.SubtaskDag          each generated plan (DAG with precedence)
-//   /observation       exs2d.common.v1.Observation         full colour + depth, intrinsics, camera pose
-//   /camera/color      foxglove.CompressedImage / RawImage the colour image, for Foxglove's image panel
+//   /observation       exs2d.common.v1.Observation         intrinsics, camera pose, image sizes and encodings;
+//                                                          the pixels are on /camera/* (stored once)
+//   /camera/color      foxglove.CompressedImage            the colour image, for Foxglove's image panel: a
+//                                                          JPEG or PNG as captured; RAW_RGB8 as lossless PNG
+//                                                          (RawImage rgb8 only if it cannot be encoded)
 //   /camera/depth      foxglove.RawImage or CompressedImage the depth image (32FC1, 16UC1, or 16-bit PNG)
 //   /scene             exs2d.common.v1.SceneDescription    each scene description e_t
 //   /grounded_action   exs2d.grounding.v1.GroundSubtaskResponse

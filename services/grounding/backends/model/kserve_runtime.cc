@@ -30,6 +30,52 @@ absl::Status Remote(const grpc::Status& status, absl::string_view what, absl::st
 
 }  // namespace
 
+absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::ModelInferResponse& response,
+                                                             absl::string_view role, absl::string_view model_name,
+                                                             const std::vector<std::string>& outputs,
+                                                             absl::string_view target) {
+  const bool raw = response.raw_output_contents_size() > 0;
+  if (raw && response.raw_output_contents_size() != response.outputs_size()) {
+    return absl::InternalError(absl::StrCat("model server ", target, ": ", model_name, " returned ",
+                                            response.outputs_size(), " outputs but ",
+                                            response.raw_output_contents_size(), " raw contents"));
+  }
+  std::vector<Tensor> result;
+  for (const std::string& name : outputs) {
+    int index = -1;
+    for (int i = 0; i < response.outputs_size(); ++i) {
+      if (response.outputs(i).name() == name) index = i;
+    }
+    if (index < 0) {
+      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: no output ", name));
+    }
+    const auto& out = response.outputs(index);
+    if (out.datatype() != kFp32) {
+      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name, " is ",
+                                              out.datatype(), ", expected FP32"));
+    }
+    Tensor t;
+    t.name = name;
+    t.shape.assign(out.shape().begin(), out.shape().end());
+    if (raw) {
+      const std::string& bytes = response.raw_output_contents(index);
+      if (bytes.size() % sizeof(float) != 0) {
+        return absl::InternalError(absl::StrCat("model ", role, ": output ", name, " has a partial FP32 value"));
+      }
+      t.values.resize(bytes.size() / sizeof(float));
+      std::memcpy(t.values.data(), bytes.data(), bytes.size());
+    } else {
+      t.values.assign(out.contents().fp32_contents().begin(), out.contents().fp32_contents().end());
+    }
+    if (static_cast<int64_t>(t.values.size()) != t.size()) {
+      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name,
+                                              " has shape ", t.ShapeString(), " but ", t.values.size(), " values"));
+    }
+    result.push_back(std::move(t));
+  }
+  return result;
+}
+
 absl::StatusOr<std::unique_ptr<KServeRuntime>> KServeRuntime::Create(KServeOptions options) {
   if (options.target.empty()) return absl::InvalidArgumentError("model.kserve.target: required");
   for (const auto& [role, name] : options.models) {
@@ -133,46 +179,7 @@ absl::StatusOr<std::vector<Tensor>> KServeRuntime::Infer(absl::string_view role,
   grpc::Status status = stub_->ModelInfer(&context, request, &response);
   if (!status.ok()) return Remote(status, absl::StrCat("ModelInfer ", model->second), options_.target);
 
-  const bool raw = response.raw_output_contents_size() > 0;
-  if (raw && response.raw_output_contents_size() != response.outputs_size()) {
-    return absl::InternalError(absl::StrCat("model server ", options_.target, ": ", model->second, " returned ",
-                                            response.outputs_size(), " outputs but ",
-                                            response.raw_output_contents_size(), " raw contents"));
-  }
-  std::vector<Tensor> result;
-  for (const std::string& name : outputs) {
-    int index = -1;
-    for (int i = 0; i < response.outputs_size(); ++i) {
-      if (response.outputs(i).name() == name) index = i;
-    }
-    if (index < 0) {
-      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: no output ", name));
-    }
-    const auto& out = response.outputs(index);
-    if (out.datatype() != kFp32) {
-      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name, " is ",
-                                              out.datatype(), ", expected FP32"));
-    }
-    Tensor t;
-    t.name = name;
-    t.shape.assign(out.shape().begin(), out.shape().end());
-    if (raw) {
-      const std::string& bytes = response.raw_output_contents(index);
-      if (bytes.size() % sizeof(float) != 0) {
-        return absl::InternalError(absl::StrCat("model ", role, ": output ", name, " has a partial FP32 value"));
-      }
-      t.values.resize(bytes.size() / sizeof(float));
-      std::memcpy(t.values.data(), bytes.data(), bytes.size());
-    } else {
-      t.values.assign(out.contents().fp32_contents().begin(), out.contents().fp32_contents().end());
-    }
-    if (static_cast<int64_t>(t.values.size()) != t.size()) {
-      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name,
-                                              " has shape ", t.ShapeString(), " but ", t.values.size(), " values"));
-    }
-    result.push_back(std::move(t));
-  }
-  return result;
+  return DecodeModelInferResponse(response, role, model->second, outputs, options_.target);
 }
 
 }  // namespace exs2d::grounding

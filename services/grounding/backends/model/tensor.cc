@@ -8,7 +8,9 @@ namespace exs2d::grounding {
 
 int64_t Tensor::size() const {
   int64_t n = 1;
-  for (int64_t d : shape) n *= d;
+  for (int64_t d : shape) {
+    if (d < 0 || __builtin_mul_overflow(n, d, &n)) return -1;
+  }
   return n;
 }
 

@@ -20,7 +20,9 @@ struct Tensor {
   std::vector<int64_t> shape;
   std::vector<float> values;  // Product of shape elements.
 
-  int64_t size() const;  // Product of the shape (1 for a scalar).
+  // Product of the shape (1 for a scalar); -1 when a dimension is negative or the product overflows int64 (a
+  // shape from a model server is untrusted input), so it never equals a vector's size.
+  int64_t size() const;
   std::string ShapeString() const;  // "[1, 3, 768, 768]".
 };
 

@@ -1,11 +1,14 @@
 #include "services/orchestrator/recording/mcap_task_recorder.h"
 
 #include <google/protobuf/descriptor.pb.h>
+#include <google/protobuf/unknown_field_set.h>
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <string>
 
+#include "common/image/image_codec.h"
 #include "exs2d/common/v1/image.pb.h"
 #include "services/orchestrator/recording/test/mcap_test_reader.h"
 
@@ -40,10 +43,12 @@ TEST_F(McapTaskRecorderTest, RecordsEventsPlanObservationAndImagesOfOneTask) {
   EXPECT_EQ(recorder_->RecordingPath("t-1").status().code(), absl::StatusCode::kUnavailable);
 
   common::v1::Observation observation;
-  observation.mutable_color()->set_width(2);
-  observation.mutable_color()->set_height(1);
+  std::string pixels;
+  for (int i = 0; i < 4 * 3 * 3; ++i) pixels.push_back(static_cast<char>(i * 7));
+  observation.mutable_color()->set_width(4);
+  observation.mutable_color()->set_height(3);
   observation.mutable_color()->set_encoding(common::v1::IMAGE_ENCODING_RAW_RGB8);
-  observation.mutable_color()->set_data(std::string(6, '\x7f'));
+  observation.mutable_color()->set_data(pixels);
   observation.mutable_depth()->set_width(2);
   observation.mutable_depth()->set_height(1);
   observation.mutable_depth()->set_encoding(common::v1::IMAGE_ENCODING_RAW_DEPTH_F32);
@@ -71,8 +76,35 @@ TEST_F(McapTaskRecorderTest, RecordsEventsPlanObservationAndImagesOfOneTask) {
   EXPECT_EQ(schema_of_topic["/events"], "exs2d.orchestrator.v1.TaskEvent");
   EXPECT_EQ(schema_of_topic["/subtasks"], "exs2d.common.v1.SubtaskDag");
   EXPECT_EQ(schema_of_topic["/observation"], "exs2d.common.v1.Observation");
-  EXPECT_EQ(schema_of_topic["/camera/color"], "foxglove.RawImage");
+  EXPECT_EQ(schema_of_topic["/camera/color"], "foxglove.CompressedImage");
   EXPECT_EQ(schema_of_topic["/camera/depth"], "foxglove.RawImage");
+  // The colour is stored once, as a lossless PNG on /camera/color; /observation keeps the rest.
+  google::protobuf::UnknownFieldSet image;
+  ASSERT_TRUE(image.ParseFromString(parsed.messages_by_topic.at("/camera/color").at(0)));
+  std::map<int, std::string> image_fields;
+  for (int i = 0; i < image.field_count(); ++i) {
+    if (image.field(i).type() == google::protobuf::UnknownField::TYPE_LENGTH_DELIMITED) {
+      image_fields[image.field(i).number()] = image.field(i).length_delimited();
+    }
+  }
+  EXPECT_EQ(image_fields[3], "png");
+  EncodedImage png;
+  png.width = 4;
+  png.height = 3;
+  png.encoding = ImageEncoding::kPng;
+  png.data = image_fields[2];
+  absl::StatusOr<cv::Mat> decoded = DecodeColorImage(png);
+  ASSERT_TRUE(decoded.ok()) << decoded.status();
+  ASSERT_EQ(decoded->cols, 4);
+  ASSERT_EQ(decoded->rows, 3);
+  EXPECT_EQ(std::string(reinterpret_cast<const char*>(decoded->data), decoded->total() * decoded->elemSize()),
+            pixels);
+  common::v1::Observation recorded;
+  ASSERT_TRUE(recorded.ParseFromString(parsed.messages_by_topic.at("/observation").at(0)));
+  EXPECT_EQ(recorded.color().width(), 4u);
+  EXPECT_EQ(recorded.color().encoding(), common::v1::IMAGE_ENCODING_RAW_RGB8);
+  EXPECT_TRUE(recorded.color().data().empty());
+  EXPECT_TRUE(recorded.depth().data().empty());
   ASSERT_EQ(parsed.messages_by_topic.at("/events").size(), 3u);
   v1::TaskEvent first;
   ASSERT_TRUE(first.ParseFromString(parsed.messages_by_topic.at("/events")[0]));

@@ -2,7 +2,10 @@
 // hand), and the KServe client speaks the wire protocol to a fake server that runs the same models and
 // records what it was sent.
 #include <cmath>
+#include <cstdint>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -158,6 +161,47 @@ TEST_F(ModelRuntimeTest, AnOutputThatBreaksTheContractIsInternal) {
   auto pick = affordance.Pick(Filled("rgbd", {1, 6, 320, 160}, 0.0f), mask, absl::Now() + absl::Seconds(10));
   EXPECT_EQ(pick.status().code(), absl::StatusCode::kInternal) << pick.status();
   EXPECT_THAT(pick.status().message(), HasSubstr("pick_logits"));
+}
+
+// A model server's shape is untrusted: negative dimensions and products that overflow int64 are the
+// contract broken (INTERNAL naming the output), never undefined behaviour or a huge allocation.
+TEST(DecodeModelInferResponseTest, NegativeAndOverflowingShapesAreInternal) {
+  for (const std::vector<int64_t>& shape : std::vector<std::vector<int64_t>>{
+           {-1, -1}, {-2, 2}, {4294967296, 4294967296}, {INT64_MAX, 2}, {3037000500, 3037000500, 0, -1}}) {
+    inference::ModelInferResponse response;
+    auto* out = response.add_outputs();
+    out->set_name("logits");
+    out->set_datatype("FP32");
+    for (int64_t d : shape) out->add_shape(d);
+    out->mutable_contents()->add_fp32_contents(1.0f);
+    absl::StatusOr<std::vector<Tensor>> decoded =
+        DecodeModelInferResponse(response, "detector", "owlvit", {"logits"}, "127.0.0.1:1");
+    ASSERT_FALSE(decoded.ok()) << "shape " << ::testing::PrintToString(shape);
+    EXPECT_EQ(decoded.status().code(), absl::StatusCode::kInternal);
+    EXPECT_THAT(std::string(decoded.status().message()), HasSubstr("output logits"));
+  }
+  Tensor overflow;
+  overflow.shape = {INT64_MAX, INT64_MAX};
+  EXPECT_EQ(overflow.size(), -1);
+  Tensor scalar;
+  EXPECT_EQ(scalar.size(), 1);
+}
+
+TEST(DecodeModelInferResponseTest, RawContentsMustMatchTheOutputsAndWholeFloats) {
+  inference::ModelInferResponse response;
+  auto* out = response.add_outputs();
+  out->set_name("logits");
+  out->set_datatype("FP32");
+  out->add_shape(1);
+  response.add_raw_output_contents(std::string(3, '\0'));
+  absl::StatusOr<std::vector<Tensor>> decoded =
+      DecodeModelInferResponse(response, "detector", "owlvit", {"logits"}, "127.0.0.1:1");
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_THAT(std::string(decoded.status().message()), HasSubstr("partial FP32 value"));
+  response.add_raw_output_contents(std::string(4, '\0'));
+  decoded = DecodeModelInferResponse(response, "detector", "owlvit", {"logits"}, "127.0.0.1:1");
+  ASSERT_FALSE(decoded.ok());
+  EXPECT_THAT(std::string(decoded.status().message()), HasSubstr("1 outputs but 2 raw contents"));
 }
 
 TEST_F(ModelRuntimeTest, AMissingModelFileIsInvalidArgumentNamingTheRole) {
