@@ -63,7 +63,8 @@ endif()
 # The shipped Prometheus config and Grafana dashboard (deploy/prometheus, deploy/grafana).
 if(EXS2D_BUILD_TESTS)
   add_test(NAME deploy.prometheus_configs
-    COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml)
+    COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml
+      ${PROJECT_SOURCE_DIR}/deploy/k8s/monitoring/prometheus.yml)
   add_test(NAME deploy.grafana_dashboard COMMAND ${PROJECT_SOURCE_DIR}/deploy/grafana/check-dashboard)
   set_tests_properties(deploy.prometheus_configs deploy.grafana_dashboard PROPERTIES LABELS unit TIMEOUT 60)
   # The compose certs script (deploy/certs/exs2d-certs) against a real orchestrator with mutual TLS and a token

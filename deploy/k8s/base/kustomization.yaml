@@ -22,6 +22,7 @@ resources:
   - arm-gateway.yaml
   - tls.yaml              # cert-manager: CA, one Certificate per service (mutual TLS)
   - network-policy.yaml   # default-deny ingress; only the orchestrator reaches the inner services
+  - metrics-services.yaml # headless Services on the /metrics ports (deploy/k8s/monitoring scrapes them by DNS)
 
 configMapGenerator:
   # One file per service; the entrypoint reads $EXS2D_CONFIG_DIR/<service>.yaml.
