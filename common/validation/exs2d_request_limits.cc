@@ -123,6 +123,8 @@ LimitTable::Entries Exs2dLimitEntries() {
       {c + "ArmTrajectory.points", Count(kMaxWaypoints, "waypoints of one arm in one round")},
       {c + "ArmTrajectory.gripper_events", Count(64)},
       {c + "ArmTrajectory.subtask_id", Bytes(kIdBytes)},
+      {c + "ArmTrajectory.pick_object_id", Bytes(kIdBytes)},
+      {c + "ArmTrajectory.place_object_id", Bytes(kIdBytes)},
       {c + "DualArmTrajectory.arms", Count(kMaxArms)},
       {c + "DualArmTrajectory.duration_s", Range(0, 3600, "seconds")},
       // arm.v1
@@ -133,6 +135,8 @@ LimitTable::Entries Exs2dLimitEntries() {
       {arm + "ExecuteRoundRequest.world_id", Bytes(kIdBytes)},
       {arm + "ExecuteRoundRequest.round_id", Bytes(256)},
       {arm + "ExecuteRoundRequest.settle_timeout_s", Range(0, 600, "seconds")},
+      {arm + "ExecuteRoundRequest.scene_objects",
+       Count(kMaxObjects, "objects of one scene; the collision model holds 128 shapes")},
       {arm + "StopRequest.world_id", Bytes(kIdBytes)},
       {arm + "StopRequest.reason", Bytes(kReasonBytes)},
       {arm + "ResetFaultRequest.world_id", Bytes(kIdBytes)},

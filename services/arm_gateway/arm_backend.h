@@ -70,11 +70,15 @@ struct ArmMotion {
   std::vector<TrajectoryWaypoint> waypoints;  // Strictly increasing times; first = current joints.
   std::vector<GripperAction> gripper_actions;  // In time order.
   std::string subtask_id;
+  std::string pick_object_id;   // Scene object grasped at the first grip-on and carried; empty = unknown.
+  std::string place_object_id;  // Scene object it is released into or onto; empty = table, zone or relay spot.
 };
 
 struct RoundCommand {
   std::vector<ArmMotion> arms;      // Arms not listed hold still.
   double settle_timeout_s = 2.0;    // Simulation: wait this long at most for objects to come to rest.
+  // The scene as the planner saw it; empty = the safety layer checks arms, table and static obstacles only.
+  std::vector<domain::SceneObject> scene_objects;
 };
 
 struct RoundProgress {

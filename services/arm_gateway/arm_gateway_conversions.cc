@@ -147,6 +147,8 @@ absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& traj
     ArmMotion motion;
     motion.arm = in.arm();
     motion.subtask_id = in.subtask_id();
+    motion.pick_object_id = in.pick_object_id();
+    motion.place_object_id = in.place_object_id();
     for (int k = 0; k < in.points_size(); ++k) {
       const common::v1::JointTrajectoryPoint& p = in.points(k);
       TrajectoryWaypoint w;

@@ -228,6 +228,12 @@ grpc::Status ArmGatewayServiceImpl::ExecuteRound(grpc::ServerContext* context,
   }
   auto command = FromProto(request->trajectory(), joint_names_, request->settle_timeout_s());
   if (!command.ok()) return Fail(command.status());
+  for (int i = 0; i < request->scene_objects_size(); ++i) {
+    absl::StatusOr<domain::SceneObject> object =
+        domain::FromProto(request->scene_objects(i), absl::StrCat("scene_objects[", i, "]"));
+    if (!object.ok()) return Fail(object.status());
+    command->scene_objects.push_back(*std::move(object));
+  }
   auto states = (*world)->backend->GetArmStates();
   if (!states.ok()) return Fail(states.status());
   for (const ArmMotion& motion : command->arms) {

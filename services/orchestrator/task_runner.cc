@@ -489,16 +489,29 @@ const common::Subtask* TaskRunner::FindSubtask(const std::string& id) const {
 }
 
 absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& plan, uint32_t round,
+                                      const std::vector<coordination::ActionWithObjects>& actions,
                                       arm::RoundResult* result) {
   const absl::Time start = absl::Now();
   arm::ExecuteRoundRequest request;
   request.set_world_id(world_id_);
   request.set_round_id(absl::StrCat(task_.task_id(), "/r", round));
+  std::map<std::string, const coordination::ActionWithObjects*> action_of;
+  for (const coordination::ActionWithObjects& action : actions) action_of[action.action().subtask_id()] = &action;
+  // The safety layer checks against the scene only when it knows what each gripping arm carries; a subtask
+  // grounded without an object id (a model backend that reports none) leaves the scene out of this round.
+  bool objects_known = true;
   // A dropped arm is not commanded at all (the gateway refuses any trajectory naming a faulted arm); the
   // coordinator holds it still where it stopped, so leaving its constant trajectory out changes no motion.
   for (const common::ArmTrajectory& arm_trajectory : plan.trajectory().arms()) {
     if (excluded_arms_.count(arm_trajectory.arm()) == 0) {
-      *request.mutable_trajectory()->add_arms() = arm_trajectory;
+      common::ArmTrajectory& sent = *request.mutable_trajectory()->add_arms();
+      sent = arm_trajectory;
+      auto action = action_of.find(arm_trajectory.subtask_id());
+      if (action != action_of.end() && sent.pick_object_id().empty()) {
+        sent.set_pick_object_id(action->second->pick_object_id());
+        sent.set_place_object_id(action->second->place_object_id());
+      }
+      if (!sent.gripper_events().empty() && sent.pick_object_id().empty()) objects_known = false;
       continue;
     }
     double max_motion_rad = 0.0;
@@ -515,6 +528,12 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
     }
   }
   request.mutable_trajectory()->set_duration_s(plan.trajectory().duration_s());
+  if (objects_known) {
+    *request.mutable_scene_objects() = scene_.objects();
+  } else {
+    spdlog::warn("round {}: an arm grips an object without a scene id; the gateway checks it against arms, "
+                 "table and static obstacles only", round);
+  }
   // Never repeated (the arms may have moved): a stream that breaks is handled by the caller.
   std::unique_ptr<grpc::ClientContext> context = Context(config_.round_timeout);
   if (!Register(context.get())) return CheckCancelled();
@@ -1086,7 +1105,7 @@ absl::Status TaskRunner::Execute(RoundState* round) {
   }
 
   arm::RoundResult& result = round->result;
-  if (const absl::Status executed = ExecuteRound(plan, round->number, &result);
+  if (const absl::Status executed = ExecuteRound(plan, round->number, round->actions, &result);
       absl::IsUnavailable(executed)) {
     round->result_lost = absl::StrCat("the round's result was lost: dependency ", deps_.arm_gateway_name,
                                       " unavailable: ", executed.message());

@@ -261,7 +261,11 @@ class TaskRunner final {
                              std::map<std::string, std::string>* failures);
   // Drops `arm` from allocation (once) and emits ArmDropped.
   absl::Status DropArm(const std::string& arm, const std::string& reason);
+  // Sends the planned round with the scene it was planned on and, per arm, the objects its subtask picks and
+  // places onto (from `actions`), so the arm gateway's safety layer checks the arms and what they carry
+  // against the scene too.
   absl::Status ExecuteRound(const exs2d::coordination::v1::PlanRoundResponse& plan, uint32_t round,
+                            const std::vector<exs2d::coordination::v1::ActionWithObjects>& actions,
                             exs2d::arm::v1::RoundResult* result);
   bool ObjectNear(const exs2d::common::v1::ObjectRef& ref, double x, double y) const;
   bool ObjectPresent(const exs2d::common::v1::ObjectRef& ref) const;

@@ -2,13 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
+#include "common/cell/scene_obstacles.h"
 #include "common/status/status_macros.h"
 
 namespace exs2d::arm_gateway {
@@ -26,6 +32,41 @@ Eigen::VectorXd JointsAt(const ArmMotion& motion, double t) {
   const TrajectoryWaypoint& a = *(upper - 1);
   const double s = (t - a.time_s) / (b.time_s - a.time_s);
   return a.positions_rad + s * (b.positions_rad - a.positions_rad);
+}
+
+// What one arm carries in a round: `object` from its first grip-on at `from_s` until the next grip-off at
+// `until_s` (infinity when it keeps it), fixed to the tool as it was grasped.
+struct Carried {
+  double from_s = 0.0;
+  double until_s = std::numeric_limits<double>::infinity();
+  robot::HeldObject object;
+};
+
+// The carried box in the tool frame: the scene box where perception saw it, relative to the tool at the grasp,
+// when the tool is on it then (within kOnObjectM of its top centre); otherwise (the second leg of a relay
+// picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by kSupportClearanceM, as the
+// coordinator does for a box resting on its support (its config's support_clearance_m), so the contact of
+// a box with what it stands on at the grasp and the release is not a collision.
+constexpr double kOnObjectM = 0.03;
+constexpr double kSupportClearanceM = 0.005;
+
+robot::HeldObject Grasped(const Eigen::Isometry3d& tool_in_world, const robot::BoxObstacle& box) {
+  robot::HeldObject held;
+  const Eigen::Vector3d top = box.pose_in_world * Eigen::Vector3d(0.0, 0.0, 0.5 * box.size_m.z());
+  if ((tool_in_world.translation() - top).norm() <= kOnObjectM) {
+    held.name = box.name;
+    held.box_in_tool = tool_in_world.inverse() * box.pose_in_world;
+    held.size_m = box.size_m;
+  } else {
+    held = robot::HeldObject::BelowTool(box.size_m, 0.0, box.name);
+  }
+  const Eigen::Vector3d tool_z_in_box = held.box_in_tool.rotation().transpose() * Eigen::Vector3d::UnitZ();
+  int axis = 0;
+  tool_z_in_box.cwiseAbs().maxCoeff(&axis);
+  const double cut = std::min(kSupportClearanceM, 0.5 * held.size_m[axis]);
+  held.size_m[axis] -= cut;
+  held.box_in_tool.translation() -= 0.5 * cut * Eigen::Vector3d::UnitZ();
+  return held;
 }
 
 }  // namespace
@@ -120,8 +161,84 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
     }
   }
 
-  // Dense collision check on the shared clock. Sample times: every waypoint time of every arm, plus enough
-  // intermediate times that no joint moves more than the resolution between two samples.
+  // The scene (when the command carries it): every object but flat markings is an obstacle, except the ones
+  // this round picks or places onto, which arms and carried objects may touch. A carried object is checked
+  // from its grasp to its release against the other arm, the table, the static and the scene obstacles.
+  std::vector<robot::BoxObstacle> scene_boxes;
+  std::vector<std::optional<Carried>> carried(arms.size());
+  if (!command.scene_objects.empty()) {
+    domain::SceneDescription scene;
+    scene.objects = command.scene_objects;
+    std::map<std::string, robot::BoxObstacle> box_of;
+    for (robot::BoxObstacle& box : cell::ObstaclesFromScene(scene)) box_of.emplace(box.name, std::move(box));
+    std::set<std::string> ids, touched;
+    for (const domain::SceneObject& object : command.scene_objects) ids.insert(object.id);
+    for (size_t m = 0; m < command.arms.size(); ++m) {
+      const ArmMotion& motion = command.arms[m];
+      const std::string field = absl::StrCat("trajectory.arms[", m, "]");
+      auto grip = std::find_if(motion.gripper_actions.begin(), motion.gripper_actions.end(),
+                               [](const GripperAction& g) { return g.suction_on; });
+      if (grip != motion.gripper_actions.end() && motion.pick_object_id.empty()) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".pick_object_id: required when scene_objects are given and the arm grips (what does it carry?)"));
+      }
+      const auto touch = [&](absl::string_view name, const std::string& id) -> absl::Status {
+        if (id.empty()) return absl::OkStatus();
+        if (ids.count(id) == 0) {
+          return absl::InvalidArgumentError(absl::StrCat(field, ".", name, ": \"", id, "\" is not one of scene_objects"));
+        }
+        touched.insert(id);
+        return absl::OkStatus();
+      };
+      RETURN_IF_ERROR(touch("pick_object_id", motion.pick_object_id));
+      RETURN_IF_ERROR(touch("place_object_id", motion.place_object_id));
+      if (grip == motion.gripper_actions.end()) continue;
+      auto box = box_of.find(motion.pick_object_id);
+      if (box == box_of.end()) continue;  // a flat marking: nothing to carry
+      Carried c;
+      c.from_s = grip->time_s;
+      auto release = std::find_if(grip, motion.gripper_actions.end(),
+                                  [](const GripperAction& g) { return !g.suction_on; });
+      if (release != motion.gripper_actions.end()) c.until_s = release->time_s;
+      c.object = Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)), box->second);
+      carried[arm_index.at(motion.arm)] = std::move(c);
+    }
+    // One object carried by both arms at once (a simultaneity group lifting a tray by its two handles) is not
+    // two rigid attachments: it is left out of the carried checks, the arms are still checked.
+    for (size_t a = 0; a < arms.size(); ++a) {
+      for (size_t b = a + 1; b < arms.size(); ++b) {
+        if (carried[a] && carried[b] && carried[a]->object.name == carried[b]->object.name &&
+            carried[a]->from_s < carried[b]->until_s && carried[b]->from_s < carried[a]->until_s) {
+          carried[a].reset();
+          carried[b].reset();
+        }
+      }
+    }
+    scene_boxes = cell::ObstaclesFromScene(scene, std::vector<std::string>(touched.begin(), touched.end()));
+  }
+  // One checker per combination of carried objects (bit a: arm a carries at that time), built on first use.
+  std::map<unsigned, std::unique_ptr<robot::CellCollisionChecker>> checkers;
+  const auto checker_at = [&](double t) -> absl::StatusOr<const robot::CellCollisionChecker*> {
+    if (command.scene_objects.empty()) return checker_.get();
+    unsigned key = 0;
+    std::map<std::string, robot::HeldObject> held;
+    for (size_t a = 0; a < arms.size(); ++a) {
+      if (carried[a] && t >= carried[a]->from_s && t < carried[a]->until_s) {
+        key |= 1u << a;
+        held[arms[a].name] = carried[a]->object;
+      }
+    }
+    auto it = checkers.find(key);
+    if (it == checkers.end()) {
+      ASSIGN_OR_RETURN(std::unique_ptr<robot::CellCollisionChecker> made,
+                       cell_->MakeCollisionChecker(scene_boxes, held));
+      it = checkers.emplace(key, std::move(made)).first;
+    }
+    return it->second.get();
+  };
+
+  // Dense collision check on the shared clock. Sample times: every waypoint time of every arm, every grip
+  // event, plus enough intermediate times that no joint moves more than the resolution between two samples.
   std::vector<double> times = {0.0};
   for (const ArmMotion* motion : motion_of) {
     if (motion == nullptr) continue;
@@ -132,6 +249,11 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       const int n = std::max(1, static_cast<int>(std::ceil(step / options_.check_resolution_rad)));
       for (int i = 0; i <= n; ++i) times.push_back(a.time_s + (b.time_s - a.time_s) * i / n);
     }
+  }
+  for (const std::optional<Carried>& c : carried) {
+    if (!c) continue;
+    times.push_back(c->from_s);
+    if (std::isfinite(c->until_s)) times.push_back(c->until_s);
   }
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
@@ -152,8 +274,9 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       }
       offset += dof;
     }
-    if (checker_->IsCollisionFree(state.data())) continue;
-    ASSIGN_OR_RETURN(robot::CollisionReport report, checker_->Check(state, /*find_all=*/false));
+    ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker, checker_at(t));
+    if (checker->IsCollisionFree(state.data())) continue;
+    ASSIGN_OR_RETURN(robot::CollisionReport report, checker->Check(state, /*find_all=*/false));
     std::vector<std::string> pairs;
     for (const robot::CollisionContact& c : report.contacts) pairs.push_back(absl::StrCat(c.body_a, " x ", c.body_b));
     return absl::FailedPreconditionError(absl::StrFormat(

@@ -129,6 +129,101 @@ TEST_F(TrajectoryValidatorTest, PathThroughTheOtherArmIsRefusedAsACollision) {
   EXPECT_THAT(status.message(), HasSubstr("right/"));
 }
 
+// Issue 15 point 6: with the scene the planner saw, the arms and what they carry are checked against the
+// scene's objects. The left arm swings its tool 20 degrees about its base; the scene has a 4 cm block `a`
+// under the tool at the start and a short block `b` on the swing's path, its top 1 cm below the tool tip.
+class SceneSafetyTest : public TrajectoryValidatorTest {
+ protected:
+  void SetUp() override {
+    TrajectoryValidatorTest::SetUp();
+    swung_ = Ready();
+    swung_[0] += 20 * kDeg;
+    Eigen::VectorXd midway = Ready();
+    midway[0] += 10 * kDeg;
+    start_tip_ = cell_->arms()[0].ToolPoseInWorld(Ready()).translation();
+    mid_tip_ = cell_->arms()[0].ToolPoseInWorld(midway).translation();
+  }
+
+  static domain::SceneObject Block(const std::string& id, const Eigen::Vector3d& top_centre, double size_m,
+                                   double height_m) {
+    domain::SceneObject object;
+    object.id = id;
+    object.category = domain::ObjectCategory::kBlock;
+    object.pose.x_m = top_centre.x();
+    object.pose.y_m = top_centre.y();
+    object.top_height_m = top_centre.z();
+    object.size_x_m = size_m;
+    object.size_y_m = size_m;
+    object.size_z_m = height_m;
+    return object;
+  }
+
+  RoundCommand Swing(bool grip) const {
+    RoundCommand command;
+    ArmMotion motion = Move("left", Ready(), swung_, 4.0);
+    if (grip) {
+      motion.gripper_actions.push_back({0.0, true});
+      motion.pick_object_id = "a";
+    }
+    command.arms.push_back(motion);
+    return command;
+  }
+
+  Eigen::VectorXd swung_;
+  Eigen::Vector3d start_tip_, mid_tip_;
+};
+
+TEST_F(SceneSafetyTest, ACarriedObjectThatWouldHitASceneObjectIsRefusedNamingBoth) {
+  ASSERT_EQ(cell_->arms()[0].name, "left");
+  ASSERT_GT(start_tip_.z(), 0.07) << "the ready pose must hold a 4 cm block clear of the table";
+  ASSERT_GT((mid_tip_ - start_tip_).head<2>().norm(), 0.06) << "b must be clear of a at the start";
+  RoundCommand command = Swing(/*grip=*/true);
+  command.scene_objects = {Block("a", start_tip_, 0.04, 0.04),
+                           Block("b", mid_tip_ - Eigen::Vector3d(0, 0, 0.01), 0.04, mid_tip_.z() - 0.01)};
+  absl::Status status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("left/held:a"));
+  EXPECT_THAT(status.message(), HasSubstr(" b"));
+
+  // The same swing without the block in the gripper passes 1 cm above b; without the scene nothing is checked.
+  RoundCommand empty_handed = Swing(/*grip=*/false);
+  empty_handed.scene_objects = command.scene_objects;
+  EXPECT_TRUE(validator_->Validate(empty_handed, states_).ok()) << validator_->Validate(empty_handed, states_);
+  command.scene_objects.clear();
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+}
+
+TEST_F(SceneSafetyTest, AnArmThroughASceneObjectIsRefusedUnlessTheRoundTouchesIt) {
+  // A tall block `b` around the swing's midway tool tip: the tool passes through it.
+  RoundCommand command = Swing(/*grip=*/false);
+  command.scene_objects = {Block("b", mid_tip_ + Eigen::Vector3d(0, 0, 0.03), 0.05, mid_tip_.z() + 0.03)};
+  absl::Status status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("left/"));
+  EXPECT_THAT(status.message(), HasSubstr(" b"));
+  // Placing onto b (or picking it) is touching it: allowed.
+  command.arms[0].place_object_id = "b";
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+  // Zones are flat markings, never obstacles.
+  command.arms[0].place_object_id.clear();
+  command.scene_objects[0].category = domain::ObjectCategory::kZone;
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+}
+
+TEST_F(SceneSafetyTest, AGripWithoutItsObjectOrAnUnknownIdIsInvalidArgumentNamingTheField) {
+  RoundCommand command = Swing(/*grip=*/true);
+  command.scene_objects = {Block("a", start_tip_, 0.04, 0.04)};
+  command.arms[0].pick_object_id.clear();
+  absl::Status status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("trajectory.arms[0].pick_object_id"));
+  command.arms[0].pick_object_id = "a";
+  command.arms[0].place_object_id = "bowl_7";
+  status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("trajectory.arms[0].place_object_id: \"bowl_7\""));
+}
+
 // Issue 17 point 10: an unknown arm is NOT_FOUND, as in GetArmState; a known arm twice is malformed.
 TEST_F(TrajectoryValidatorTest, UnknownArmIsNotFoundNamingTheField) {
   RoundCommand unknown;

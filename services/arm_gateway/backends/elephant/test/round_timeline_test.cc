@@ -64,7 +64,7 @@ TEST(RoundTimelineTest, GripperEventsLandOnTheirTimeAndAddSteps) {
 }
 
 TEST(RoundTimelineTest, RejectsBadTrajectoriesNamingTheField) {
-  auto empty = RoundTimeline::Build({ArmMotion{"a", {}, {}, ""}}, 2, SpeedMapping{});
+  auto empty = RoundTimeline::Build({ArmMotion{"a", {}, {}, "", "", ""}}, 2, SpeedMapping{});
   EXPECT_EQ(empty.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(empty.status().message().find("arms[0].waypoints"), std::string::npos);
 
