@@ -3,9 +3,9 @@
 # episodes through the orchestrator (tools/bench.sh starts the services around it).
 exs2d_cc_library(AREA bench NAME report
   SRCS bench_config.cc episode_record.cc summary.cc target_check.cc markdown_report.cc rounds_chart.cc
-    summary_json.cc bench_runner.cc fewshot.cc
+    summary_json.cc bench_runner.cc fewshot.cc merge.cc
   HDRS bench_config.h episode_record.h summary.h target_check.h markdown_report.h rounds_chart.h run_info.h
-    summary_json.h bench_runner.h fewshot.h paper_tables.h
+    summary_json.h bench_runner.h fewshot.h merge.h paper_tables.h
   PUBLIC_DEPS nlohmann_json::nlohmann_json opencv_core absl::status absl::statusor absl::strings absl::time
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs absl::str_format absl::synchronization Threads::Threads)
 
@@ -31,7 +31,7 @@ exs2d_cc_binary(NAME bench
 
 exs2d_cc_test(AREA bench NAME report
   SRCS test/bench_config_test.cc test/episode_record_test.cc test/summary_test.cc test/target_check_test.cc
-    test/markdown_report_test.cc test/rounds_chart_test.cc test/bench_runner_test.cc test/fewshot_test.cc
+    test/markdown_report_test.cc test/rounds_chart_test.cc test/bench_runner_test.cc test/fewshot_test.cc test/merge_test.cc
   DEPS exs2d::bench::report opencv_imgcodecs absl::strings absl::time)
 exs2d_cc_test(AREA bench NAME physical_bound SRCS test/physical_bound_test.cc DEPS exs2d::bench::physical_bound)
 

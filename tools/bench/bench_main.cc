@@ -10,6 +10,7 @@
 //       [--modes=sequential,dual_paper_greedy,dual_optimal] [--ablations=table2] [--concurrency=4]
 //   exs2d_bench --from=results/bench/episodes.jsonl --out=results/bench   (re-aggregate, no server)
 //   exs2d_bench --fewshot=1:DIR1,10:DIR2,100:DIR3 --out=DIR   (few-shot curve from finished runs, fewshot.h)
+//   exs2d_bench --merge=DIR1,DIR2,... --out=DIR   (one run's outputs from shards over disjoint seeds, merge.h)
 //
 // --grounder / --grounder_config record which grounding backend the stack runs (tools/bench.sh sets them
 // from its own --grounder); --oracle_from=DIR adds Table II's oracle row from a run made with
@@ -51,6 +52,7 @@
 #include "tools/bench/episode_record.h"
 #include "tools/bench/fewshot.h"
 #include "tools/bench/markdown_report.h"
+#include "tools/bench/merge.h"
 #include "tools/bench/physical_bound.h"
 #include "tools/bench/rounds_chart.h"
 #include "tools/bench/run_info.h"
@@ -89,6 +91,9 @@ ABSL_FLAG(
     std::string, from, "",
     "Re-aggregate this episodes.jsonl (and the summary.json beside it, for the run description) instead "
     "of running episodes.");
+ABSL_FLAG(std::string, merge, "",
+          "Comma-separated folders of finished runs of the same benchmark over disjoint seeds (shards): "
+          "write the outputs one run over all their episodes would have written, and run no episode.");
 ABSL_FLAG(std::string, command, "", "Command line to record in the report (default: this binary's own).");
 ABSL_FLAG(std::string, grounder, "",
           "The grounding backend the stack runs (classical, learned, oracle), recorded in every output; "
@@ -178,11 +183,9 @@ absl::Status WriteText(const std::filesystem::path& path, const std::string& tex
   return absl::OkStatus();
 }
 
-// --from: the configurations named in the records, main modes first, in report order.
-absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<bench::EpisodeRecord>& records,
-                                                          const std::string& ablation_base) {
-  std::set<std::string> names;
-  for (const bench::EpisodeRecord& r : records) names.insert(r.config);
+// The named configurations, main modes first, in report order.
+absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsNamed(const std::set<std::string>& names,
+                                                             const std::string& ablation_base) {
   std::vector<std::string> main_names, ablation_names;
   for (const std::string& n : bench::MainModeNames()) {
     if (names.count(n)) main_names.push_back(n);
@@ -191,7 +194,7 @@ absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<benc
     if (names.count(n)) ablation_names.push_back(n);
   }
   if (main_names.size() + ablation_names.size() != names.size()) {
-    return absl::InvalidArgumentError("--from: a record names an unknown configuration");
+    return absl::InvalidArgumentError("--from/--merge: a run names an unknown configuration");
   }
   std::vector<bench::BenchConfig> configs;
   if (!main_names.empty()) {
@@ -205,6 +208,14 @@ absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<benc
   if (!ablations.ok()) return ablations.status();
   configs.insert(configs.end(), ablations->begin(), ablations->end());
   return configs;
+}
+
+// --from: the configurations named in the records.
+absl::StatusOr<std::vector<bench::BenchConfig>> ConfigsOf(const std::vector<bench::EpisodeRecord>& records,
+                                                          const std::string& ablation_base) {
+  std::set<std::string> names;
+  for (const bench::EpisodeRecord& r : records) names.insert(r.config);
+  return ConfigsNamed(names, ablation_base);
 }
 
 // The 1-minute load average (Linux /proc/loadavg), or "?" elsewhere: the per-round overhead depends on what
@@ -379,7 +390,39 @@ int main(int argc, char** argv) {
   std::vector<bench::EpisodeRecord> records;
 
   const std::string from = absl::GetFlag(FLAGS_from);
-  if (!from.empty()) {
+  const std::string merge = absl::GetFlag(FLAGS_merge);
+  if (!from.empty() && !merge.empty()) {
+    return Fail(absl::InvalidArgumentError("--from and --merge: give one of them"), 2);
+  }
+  if (!merge.empty()) {
+    std::vector<bench::BenchShard> shards;
+    for (absl::string_view dir : absl::StrSplit(merge, ',', absl::SkipWhitespace())) {
+      absl::StatusOr<bench::BenchShard> shard = bench::ReadBenchShard(std::string(dir));
+      if (!shard.ok()) return Fail(shard.status(), 2);
+      shards.push_back(*std::move(shard));
+    }
+    absl::StatusOr<bench::MergedRun> merged = bench::MergeShards(shards);
+    if (!merged.ok()) return Fail(merged.status(), 2);
+    run = std::move(merged->run);
+    run.command = command;
+    records = std::move(merged->records);
+    for (bench::EpisodeRecord& r : records) {
+      if (r.rounds_physical_bound > 0 && r.rounds_reach_bound > 0 && r.single_arm_steps > 0) continue;
+      absl::StatusOr<EpisodeFacts> facts = (*physical)->Facts(r.family, r.seed, r.split);
+      if (!facts.ok()) return Fail(facts.status(), 2);
+      ApplyFacts(*facts, &r);
+    }
+    absl::StatusOr<std::vector<bench::BenchConfig>> named =
+        ConfigsNamed(std::set<std::string>(run.configs.begin(), run.configs.end()), run.ablation_base);
+    if (!named.ok()) return Fail(named.status(), 2);
+    configs = *std::move(named);
+    run.configs.clear();
+    run.main_modes = 0;
+    std::string lines;
+    for (const bench::EpisodeRecord& r : records)
+      absl::StrAppend(&lines, bench::EpisodeRecordToJson(r).dump(), "\n");
+    if (absl::Status s = WriteText(out_dir / "episodes.jsonl", lines); !s.ok()) return Fail(s, 1);
+  } else if (!from.empty()) {
     std::ifstream in(from);
     if (!in) return Fail(absl::InvalidArgumentError(absl::StrCat("--from: cannot read ", from)), 2);
     std::stringstream text;

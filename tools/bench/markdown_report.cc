@@ -351,6 +351,23 @@ std::string GrounderLine(const RunInfo& run) {
                       "\n");
 }
 
+// A merged run (exs2d_bench --merge): one line per run it was made from.
+std::string MergedFromLines(const RunInfo& run) {
+  if (run.merged_from.empty()) return "";
+  std::string out = absl::StrCat("- Merged from ", run.merged_from.size(),
+                                 " runs' episodes.jsonl (`exs2d_bench --merge`; the wall time above is the sum "
+                                 "of theirs; the episodes were not re-run):\n");
+  for (const MergedShard& shard : run.merged_from) {
+    absl::StrAppend(&out, "  - `", shard.source, "`: seeds ", SeedsText(shard.seeds), ", ", shard.episodes_run,
+                    " episodes", shard.stopped_early ? " (stopped early)" : "", ", wall ",
+                    absl::StrFormat("%.1f", shard.wall_time_s / 60), " min",
+                    shard.host.empty() ? "" : absl::StrCat(" on ", shard.host),
+                    shard.started_at.empty() ? "" : absl::StrCat(", started ", shard.started_at), "; `",
+                    shard.command, "`\n");
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string FamilyLabel(const std::string& family) {
@@ -376,11 +393,11 @@ std::string RenderMarkdownReport(const Summary& summary, const std::vector<Targe
       absl::StrFormat("%.1f", run.wall_time_s / 60), " min",
       run.host.empty() ? "" : absl::StrCat(" on ", run.host),
       run.started_at.empty() ? "" : absl::StrCat("; started ", run.started_at), "\n",
-      run.reaggregated
+      run.reaggregated && run.merged_from.empty()
           ? "- Aggregated again from this run's episodes.jsonl (`exs2d_bench --from`); the episodes "
             "were not re-run\n"
           : "",
-      "\n");
+      MergedFromLines(run), "\n");
   absl::StrAppend(
       &out,
       "SR is the paper's: the mean partial-credit reward x 100; the strict success share (reward >= "

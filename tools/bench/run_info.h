@@ -19,6 +19,18 @@ inline constexpr int kDefaultFamilyCount = 4;
 inline constexpr int kDefaultMainModeCount = 3;
 inline constexpr double kDefaultRunBudgetS = 30.0 * 60.0;
 
+// One of the runs a merged run was made from (exs2d_bench --merge, merge.h).
+struct MergedShard {
+  std::string source;  // Its folder.
+  std::string command;
+  std::vector<uint64_t> seeds;  // Its planned seeds.
+  int episodes_run = 0;
+  bool stopped_early = false;
+  double wall_time_s = 0.0;
+  std::string started_at;
+  std::string host;
+};
+
 struct RunInfo {
   std::string command;  // The command line that produced the figures.
   std::string split = "eval";
@@ -40,6 +52,9 @@ struct RunInfo {
   bool reaggregated = false;   // The figures were computed again from episodes.jsonl (exs2d_bench --from).
   std::string started_at;      // RFC 3339, UTC.
   std::string host;            // e.g. "2 cores".
+  // Not empty: the figures are the union of these runs' episodes (exs2d_bench --merge); wall_time_s is the
+  // sum of theirs.
+  std::vector<MergedShard> merged_from;
 
   int episodes_per_family() const { return static_cast<int>(seeds.size()); }
 };

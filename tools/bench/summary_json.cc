@@ -121,7 +121,7 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
     oracle_json["source"] = oracle->source;
     oracle_json["grounder"] = oracle->grounder;
   }
-  return json{
+  json out{
       {"run",
        {{"command", run.command},
         {"split", run.split},
@@ -160,6 +160,22 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
       {"oracle", oracle_json},
       {"paper", PaperToJson()},
       {"targets", target_list}};
+  // Only a merged run (exs2d_bench --merge) has this key, so a single run's summary.json is unchanged.
+  if (!run.merged_from.empty()) {
+    json shards = json::array();
+    for (const MergedShard& shard : run.merged_from) {
+      shards.push_back({{"source", shard.source},
+                        {"command", shard.command},
+                        {"seeds", shard.seeds},
+                        {"episodes_run", shard.episodes_run},
+                        {"stopped_early", shard.stopped_early},
+                        {"wall_time_s", shard.wall_time_s},
+                        {"started_at", shard.started_at},
+                        {"host", shard.host}});
+    }
+    out["run"]["merged_from"] = shards;
+  }
+  return out;
 }
 
 }  // namespace exs2d::bench

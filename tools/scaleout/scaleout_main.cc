@@ -1,0 +1,311 @@
+// exs2d_scaleout_load: the grounding scale-out load generator (issue 18 point 5; tools/scaleout/README.md).
+//
+// Renders one observation of a sim episode in process (the arm gateway's MuJoCo cell and camera,
+// services/grounding/test/sim_scene.h), sends it once to every replica with DescribeScene (so each replica
+// holds it and returns its content id), then drives GroundSubtask calls that name it by `observation_id`
+// only (a few hundred bytes each, not the 2 MB frame) closed-loop: --in_flight_per_replica calls in flight
+// per replica, either on one channel per replica (--balancing=per_replica) or on one round-robin channel
+// over all of them, as the orchestrator does (--balancing=round_robin, common/client ChannelFactory), until
+// --calls calls or --duration_s seconds. Before and after the load it reads every replica's
+// exs2d_rpc_server_handled_total from its /metrics (--metrics, same order as --targets), so the JSON shows
+// how many calls each replica really answered.
+//
+//   exs2d_scaleout_load --targets=127.0.0.1:5001,127.0.0.1:5002 --metrics=127.0.0.1:9001,127.0.0.1:9002 \
+//       --in_flight_per_replica=4 --calls=4000 --duration_s=20 --out=out/scaleout/run.json
+//
+// Output JSON (--out, and stdout): replicas, balancing, in_flight_per_replica, calls_ok, calls_failed,
+// wall_s, calls_per_s, latency_ms {p50, p90, p99, max}, per_replica [{target, metrics, calls_sent (per
+// channel; round_robin: null), ground_subtask_ok (from /metrics), describe_scene, calls_per_s}],
+// load_average_1min {start, end}, host_cores, pinning (as given), client_cpu_s and client_cpu_per_call_us,
+// request_bytes, observation_bytes, episode. Exit: 0 when the JSON was written and every call succeeded; 1
+// when a call failed or the metrics disagree with what was sent; 2 on a bad flag or start-up failure.
+#include <unistd.h>
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "absl/flags/flag.h"
+#include "absl/flags/parse.h"
+#include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "common/client/channel_factory.h"
+#include "common/domain_proto/proto_domain.h"
+#include "common/observation/proto_observation.h"
+#include "nlohmann/json.hpp"
+#include "services/grounding/grounding_conversions.h"
+#include "services/grounding/test/sim_scene.h"
+#include "sim/tasks/episode.h"
+#include "tools/scaleout/closed_loop_load.h"
+#include "tools/scaleout/rpc_counts.h"
+
+ABSL_FLAG(std::string, targets, "", "Comma-separated host:port of the grounding replicas.");
+ABSL_FLAG(std::string, metrics, "",
+          "Comma-separated host:port of their /metrics endpoints, in --targets order (empty: not read).");
+ABSL_FLAG(std::string, balancing, "per_replica",
+          "per_replica (one channel per replica, in_flight calls on each) or round_robin (one channel over "
+          "all replicas, in_flight x replicas calls on it, as the orchestrator's client does).");
+ABSL_FLAG(int, in_flight_per_replica, 4, "Calls in flight per replica (closed loop).");
+ABSL_FLAG(int64_t, calls, 2000, "Calls to start in all (the load stops at --calls or --duration_s).");
+ABSL_FLAG(double, duration_s, 20, "Start no call after this many seconds.");
+ABSL_FLAG(int, warmup_calls, 10, "Unmeasured GroundSubtask calls per replica before the load.");
+ABSL_FLAG(double, call_timeout_s, 10, "Deadline per call.");
+ABSL_FLAG(std::string, family, "blocks-in-bowls", "Task family of the observed episode.");
+ABSL_FLAG(uint64_t, seed, 1, "Seed of the observed episode (eval split).");
+ABSL_FLAG(std::string, cell_file, "deploy/cells/sim_default.yaml", "The sim cell rendered.");
+ABSL_FLAG(std::string, pinning, "", "How the replicas and this process are pinned (recorded as given).");
+ABSL_FLAG(std::string, label, "", "A name for this run (recorded).");
+ABSL_FLAG(std::string, out, "", "JSON output file (also printed).");
+
+namespace {
+
+namespace gv1 = exs2d::grounding::v1;
+using exs2d::scaleout::RpcCounts;
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "exs2d_scaleout_load: %s\n", std::string(status.message()).c_str());
+  return 2;
+}
+
+double LoadAverage() {
+  double one_minute = -1.0;
+  std::ifstream in("/proc/loadavg");
+  in >> one_minute;
+  return one_minute;
+}
+
+std::vector<std::string> List(const std::string& flag) {
+  return absl::StrSplit(flag, ',', absl::SkipWhitespace());
+}
+
+absl::StatusOr<std::shared_ptr<grpc::Channel>> Channel(const std::string& target, bool round_robin) {
+  exs2d::ChannelOptions options;
+  options.target = target;
+  options.load_balancing = round_robin ? exs2d::ChannelOptions::LoadBalancing::kRoundRobin
+                                       : exs2d::ChannelOptions::LoadBalancing::kPickFirst;
+  options.keepalive_time = absl::ZeroDuration();
+  return exs2d::ChannelFactory::Create(options);
+}
+
+// The request every call sends: the episode's first subtask, its observation by id only.
+struct Prepared {
+  gv1::DescribeSceneRequest describe;
+  gv1::GroundSubtaskRequest ground;  // observation_id filled in after DescribeScene.
+};
+
+absl::StatusOr<Prepared> Prepare() {
+  exs2d::grounding::testing::SimSceneOptions scene_options;
+  scene_options.cell_path = absl::GetFlag(FLAGS_cell_file);
+  auto scene = exs2d::grounding::testing::SimScene::Create(scene_options);
+  if (!scene.ok()) return absl::InvalidArgumentError(absl::StrCat("--cell_file: ", scene.status().message()));
+  auto episode = (*scene)->Reset(absl::GetFlag(FLAGS_family), absl::GetFlag(FLAGS_seed), exs2d::sim::tasks::Split::kEval);
+  if (!episode.ok()) return absl::InvalidArgumentError(absl::StrCat("--family/--seed: ", episode.status().message()));
+  if (episode->subtasks.empty()) return absl::InvalidArgumentError("--family: the episode has no subtask");
+  auto observation = (*scene)->Capture();
+  if (!observation.ok()) return observation.status();
+  exs2d::observation::DecodedObservation decoded;
+  decoded.color_rgb8 = observation->color;
+  decoded.depth_m = observation->depth;
+  decoded.intrinsics = {observation->color.cols, observation->color.rows, observation->intrinsics.fx,
+                        observation->intrinsics.fy, observation->intrinsics.cx, observation->intrinsics.cy,
+                        observation->min_depth_m, observation->max_depth_m};
+  decoded.camera_in_world = observation->world_from_camera;
+  auto encoded = exs2d::observation::Encode(decoded, exs2d::ImageEncoding::kRawRgb8,
+                                            exs2d::ImageEncoding::kRawDepthF32);
+  if (!encoded.ok()) return encoded.status();
+  Prepared prepared;
+  *prepared.describe.mutable_observation() = *encoded;
+  *prepared.describe.mutable_workspace() = exs2d::grounding::WorkspaceToProto((*scene)->workspace());
+  exs2d::domain::Subtask subtask = episode->subtasks.front();
+  subtask.pick.object_id.clear();  // The simulator's ids: grounding works from pixels.
+  subtask.target.object_id.clear();
+  *prepared.ground.mutable_workspace() = prepared.describe.workspace();
+  *prepared.ground.mutable_subtask() = exs2d::domain::ToProto(subtask);
+  prepared.ground.set_instruction(episode->instruction);
+  return prepared;
+}
+
+absl::StatusOr<std::string> Describe(const std::shared_ptr<grpc::Channel>& channel, const Prepared& prepared,
+                                     const std::string& target) {
+  auto stub = gv1::GroundingService::NewStub(channel);
+  grpc::ClientContext context;
+  context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+  gv1::DescribeSceneResponse response;
+  grpc::Status status = stub->DescribeScene(&context, prepared.describe, &response);
+  if (!status.ok()) {
+    return absl::UnavailableError(absl::StrCat("DescribeScene on ", target, ": ", status.error_message()));
+  }
+  if (response.observation_id().empty()) {
+    return absl::FailedPreconditionError(absl::StrCat(
+        target, " returned no observation_id (limits.observation_store_capacity is 0 there)"));
+  }
+  return response.observation_id();
+}
+
+absl::Status Warmup(const std::shared_ptr<grpc::Channel>& channel, const gv1::GroundSubtaskRequest& request,
+                    const std::string& target) {
+  auto stub = gv1::GroundingService::NewStub(channel);
+  for (int i = 0; i < absl::GetFlag(FLAGS_warmup_calls); ++i) {
+    grpc::ClientContext context;
+    context.set_deadline(absl::ToChronoTime(absl::Now() + absl::Seconds(30)));
+    gv1::GroundSubtaskResponse response;
+    grpc::Status status = stub->GroundSubtask(&context, request, &response);
+    if (!status.ok()) {
+      return absl::UnavailableError(absl::StrCat("GroundSubtask (warm-up) on ", target, ": ", status.error_code(),
+                                                 " ", status.error_message()));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  absl::ParseCommandLine(argc, argv);
+  const std::vector<std::string> targets = List(absl::GetFlag(FLAGS_targets));
+  const std::vector<std::string> metrics = List(absl::GetFlag(FLAGS_metrics));
+  const std::string balancing = absl::GetFlag(FLAGS_balancing);
+  if (targets.empty()) return Fail(absl::InvalidArgumentError("--targets: no replica given"));
+  if (!metrics.empty() && metrics.size() != targets.size()) {
+    return Fail(absl::InvalidArgumentError("--metrics: give one per --targets entry, in the same order"));
+  }
+  if (balancing != "per_replica" && balancing != "round_robin") {
+    return Fail(absl::InvalidArgumentError(absl::StrCat("--balancing: '", balancing, "' (per_replica or round_robin)")));
+  }
+  const int in_flight = absl::GetFlag(FLAGS_in_flight_per_replica);
+  if (in_flight < 1) return Fail(absl::InvalidArgumentError("--in_flight_per_replica: must be >= 1"));
+
+  absl::StatusOr<Prepared> prepared = Prepare();
+  if (!prepared.ok()) return Fail(prepared.status());
+
+  // One direct channel per replica: DescribeScene must reach every replica, whatever the balancing.
+  std::vector<std::shared_ptr<grpc::Channel>> direct;
+  std::string observation_id;
+  for (const std::string& target : targets) {
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = Channel(target, /*round_robin=*/false);
+    if (!channel.ok()) return Fail(channel.status());
+    direct.push_back(*channel);
+    absl::StatusOr<std::string> id = Describe(*channel, *prepared, target);
+    if (!id.ok()) return Fail(id.status());
+    if (!observation_id.empty() && *id != observation_id) {
+      return Fail(absl::InternalError(absl::StrCat(target, " named the observation ", *id, ", another replica ",
+                                                   observation_id, ": ids must be content hashes")));
+    }
+    observation_id = *id;
+  }
+  prepared->ground.set_observation_id(observation_id);
+  for (size_t i = 0; i < targets.size(); ++i) {
+    if (absl::Status s = Warmup(direct[i], prepared->ground, targets[i]); !s.ok()) return Fail(s);
+  }
+
+  std::vector<exs2d::scaleout::LoadTarget> load_targets;
+  exs2d::scaleout::LoadOptions options;
+  options.max_calls = absl::GetFlag(FLAGS_calls);
+  options.max_duration = absl::Seconds(absl::GetFlag(FLAGS_duration_s));
+  options.call_timeout = absl::Seconds(absl::GetFlag(FLAGS_call_timeout_s));
+  if (balancing == "per_replica") {
+    for (size_t i = 0; i < targets.size(); ++i) load_targets.push_back({targets[i], direct[i]});
+    options.in_flight_per_target = in_flight;
+  } else {
+    absl::StatusOr<std::string> target = exs2d::MakeStaticTarget(targets);
+    if (!target.ok()) return Fail(target.status());
+    absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = Channel(*target, /*round_robin=*/true);
+    if (!channel.ok()) return Fail(channel.status());
+    // Connect every subchannel before the clock starts, so the first calls are not all on one replica.
+    (*channel)->GetState(/*try_to_connect=*/true);
+    (*channel)->WaitForConnected(absl::ToChronoTime(absl::Now() + absl::Seconds(10)));
+    if (absl::Status s = Warmup(*channel, prepared->ground, *target); !s.ok()) return Fail(s);
+    load_targets.push_back({"round_robin " + *target, *channel});
+    options.in_flight_per_target = in_flight * static_cast<int>(targets.size());
+  }
+
+  std::vector<RpcCounts> before(metrics.size()), after(metrics.size());
+  for (size_t i = 0; i < metrics.size(); ++i) {
+    absl::StatusOr<RpcCounts> counts = exs2d::scaleout::ScrapeRpcCounts(metrics[i], absl::Seconds(5));
+    if (!counts.ok()) return Fail(counts.status());
+    before[i] = *std::move(counts);
+  }
+  const double load_start = LoadAverage();
+  absl::StatusOr<exs2d::scaleout::LoadResult> result =
+      exs2d::scaleout::ClosedLoopLoad::Run(options, load_targets, prepared->ground);
+  if (!result.ok()) return Fail(result.status());
+  const double load_end = LoadAverage();
+  for (size_t i = 0; i < metrics.size(); ++i) {
+    absl::StatusOr<RpcCounts> counts = exs2d::scaleout::ScrapeRpcCounts(metrics[i], absl::Seconds(5));
+    if (!counts.ok()) return Fail(counts.status());
+    after[i] = *std::move(counts);
+  }
+
+  const auto rate = [&](double calls) { return result->wall_s > 0 ? calls / result->wall_s : 0.0; };
+  nlohmann::json per_replica = nlohmann::json::array();
+  double landed = 0.0;
+  for (size_t i = 0; i < targets.size(); ++i) {
+    nlohmann::json replica = {{"target", targets[i]}, {"metrics", metrics.empty() ? "" : metrics[i]}};
+    replica["calls_sent"] = balancing == "per_replica" ? nlohmann::json(result->per_target[i].ok + result->per_target[i].failed)
+                                                       : nlohmann::json(nullptr);
+    if (!metrics.empty()) {
+      const double ok = exs2d::scaleout::CountDelta(before[i], after[i], "GroundSubtask", "OK");
+      landed += ok;
+      replica["ground_subtask_ok"] = ok;
+      replica["ground_subtask_failed"] = exs2d::scaleout::CountDelta(before[i], after[i], "GroundSubtask") - ok;
+      replica["describe_scene"] = exs2d::scaleout::CountDelta(before[i], after[i], "DescribeScene");
+      replica["calls_per_s"] = rate(ok);
+    } else {
+      replica["calls_per_s"] = rate(static_cast<double>(result->per_target[i].ok));
+    }
+    per_replica.push_back(replica);
+  }
+  const double calls = static_cast<double>(result->ok + result->failed);
+  nlohmann::json out = {
+      {"bench", "grounding_scaleout"},
+      {"label", absl::GetFlag(FLAGS_label)},
+      {"replicas", targets.size()},
+      {"balancing", balancing},
+      {"in_flight_per_replica", in_flight},
+      {"calls_ok", result->ok},
+      {"calls_failed", result->failed},
+      {"errors", result->errors},
+      {"wall_s", result->wall_s},
+      {"calls_per_s", rate(static_cast<double>(result->ok))},
+      {"latency_ms",
+       {{"p50", exs2d::scaleout::Quantile(result->latency_ms, 0.5)},
+        {"p90", exs2d::scaleout::Quantile(result->latency_ms, 0.9)},
+        {"p99", exs2d::scaleout::Quantile(result->latency_ms, 0.99)},
+        {"max", result->latency_ms.empty() ? 0.0 : result->latency_ms.back()}}},
+      {"per_replica", per_replica},
+      {"metrics_calls_ok", metrics.empty() ? nlohmann::json(nullptr) : nlohmann::json(landed)},
+      {"load_average_1min", {{"start", load_start}, {"end", load_end}}},
+      {"host_cores", std::thread::hardware_concurrency()},
+      {"pinning", absl::GetFlag(FLAGS_pinning)},
+      {"client_cpu_s", result->client_cpu_s},
+      {"client_cpu_per_call_us", calls > 0 ? 1e6 * result->client_cpu_s / calls : 0.0},
+      {"request_bytes", prepared->ground.ByteSizeLong()},
+      {"observation_bytes", prepared->describe.observation().ByteSizeLong()},
+      {"episode", {{"family", absl::GetFlag(FLAGS_family)}, {"seed", absl::GetFlag(FLAGS_seed)}, {"split", "eval"}}},
+      {"limits", {{"calls", options.max_calls}, {"duration_s", absl::GetFlag(FLAGS_duration_s)}}},
+  };
+  const std::string text = out.dump(2);
+  std::printf("%s\n", text.c_str());
+  if (const std::string path = absl::GetFlag(FLAGS_out); !path.empty()) {
+    std::ofstream file(path, std::ios::trunc);
+    file << text << "\n";
+    file.close();
+    if (!file) return Fail(absl::InternalError(absl::StrCat("--out: cannot write ", path)));
+  }
+  if (result->failed > 0) return 1;
+  // The metrics must account for every call this process saw succeed (other clients may only add to them).
+  if (!metrics.empty() && landed < static_cast<double>(result->ok)) {
+    std::fprintf(stderr, "exs2d_scaleout_load: the replicas' /metrics count %.0f GroundSubtask OK, %lld were sent\n",
+                 landed, static_cast<long long>(result->ok));
+    return 1;
+  }
+  return 0;
+}
