@@ -51,7 +51,7 @@ RUN rm -rf tools/buf/node_modules clients/node/node_modules \
       -DEXS2D_BUILD_TESTS=OFF -DEXS2D_BUILD_BENCHMARKS=OFF \
  && cmake --build /build -j "${JOBS:-$(nproc)}" --target \
       exs2d_orchestrator exs2d_coordinator exs2d_grounding exs2d_subtask_generator exs2d_arm_gateway \
-      exs2d_ctl exs2d_health_probe \
+      exs2d_ctl exs2d_health_probe exs2d_bench \
  && strip --strip-unneeded /build/bin/*
 
 # Sample configs, one file per service, named as the entrypoint expects them; the cell files beside them.
@@ -87,6 +87,8 @@ COPY --from=build /build/bin/exs2d_subtask_generator /usr/local/bin/exs2d_subtas
 COPY --from=build /build/bin/exs2d_arm_gateway /usr/local/bin/exs2d_arm_gateway
 COPY --from=build /build/bin/exs2dctl /usr/local/bin/exs2dctl
 COPY --from=build /build/bin/exs2d_health_probe /usr/local/bin/exs2d_health_probe
+# The benchmark, for the Indexed Job of deploy/k8s/bench (one shard per pod, then exs2d_bench --merge).
+COPY --from=build /build/bin/exs2d_bench /usr/local/bin/exs2d_bench
 COPY --from=build /out/etc/exs2d/ /etc/exs2d/
 COPY --from=build /out/share/exs2d/ /usr/share/exs2d/
 COPY deploy/docker/entrypoint.sh /usr/local/bin/exs2d-entrypoint
