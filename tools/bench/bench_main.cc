@@ -10,7 +10,8 @@
 //       [--modes=sequential,dual_paper_greedy,dual_optimal] [--ablations=table2] [--concurrency=4]
 //   exs2d_bench --from=results/bench/episodes.jsonl --out=results/bench   (re-aggregate, no server)
 //   exs2d_bench --fewshot=1:DIR1,10:DIR2,100:DIR3 --out=DIR   (few-shot curve from finished runs, fewshot.h)
-//   exs2d_bench --merge=DIR1,DIR2,... --out=DIR   (one run's outputs from shards over disjoint seeds, merge.h)
+//   exs2d_bench --merge=DIR1,DIR2,... --out=DIR   (one run's outputs from shards over disjoint seeds,
+//   merge.h)
 //
 // --grounder / --grounder_config record which grounding backend the stack runs (tools/bench.sh sets them
 // from its own --grounder); --oracle_from=DIR adds Table II's oracle row from a run made with

@@ -65,8 +65,8 @@ absl::Status CheckRecordsBelong(const BenchShard& shard) {
     const EpisodeRecord& r = shard.records[i];
     std::string why;
     if (!configs.count(r.config)) {
-      why = absl::StrCat("configuration '", r.config, "' is not among its run's (", absl::StrJoin(run.configs, ","),
-                         ")");
+      why = absl::StrCat("configuration '", r.config, "' is not among its run's (",
+                         absl::StrJoin(run.configs, ","), ")");
     } else if (!families.count(r.family)) {
       why = absl::StrCat("family '", r.family, "' is not among its run's");
     } else if (!seeds.count(r.seed)) {
@@ -169,6 +169,8 @@ absl::StatusOr<MergedRun> MergeShards(const std::vector<BenchShard>& shards) {
          }) {
       if (!s.ok()) return s;
     }
+  }
+  for (const BenchShard& shard : shards) {
     if (absl::Status s = CheckRecordsBelong(shard); !s.ok()) return s;
   }
 
@@ -209,6 +211,13 @@ absl::StatusOr<MergedRun> MergeShards(const std::vector<BenchShard>& shards) {
     info.host = shard.run.host;
     run.merged_from.push_back(std::move(info));
   }
+  // Listed by first seed, whatever order the folders were given in.
+  std::stable_sort(
+      run.merged_from.begin(), run.merged_from.end(), [](const MergedShard& a, const MergedShard& b) {
+        const uint64_t first_a = a.seeds.empty() ? 0 : *std::min_element(a.seeds.begin(), a.seeds.end());
+        const uint64_t first_b = b.seeds.empty() ? 0 : *std::min_element(b.seeds.begin(), b.seeds.end());
+        return first_a < first_b;
+      });
   run.seeds.assign(seeds.begin(), seeds.end());
   run.host = hosts.size() == 1 ? *hosts.begin() : "the hosts of the runs below";
   run.episodes_run = static_cast<int>(merged.records.size());

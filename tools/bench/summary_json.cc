@@ -121,45 +121,47 @@ json SummaryToJson(const Summary& summary, const std::vector<TargetResult>& targ
     oracle_json["source"] = oracle->source;
     oracle_json["grounder"] = oracle->grounder;
   }
-  json out{
-      {"run",
-       {{"command", run.command},
-        {"split", run.split},
-        {"grounder", run.grounder},
-        {"grounder_config", run.grounder_config},
-        {"families", run.families},
-        {"seeds", run.seeds},
-        {"episodes_per_family", run.episodes_per_family()},
-        {"configs", run.configs},
-        {"ablation_base", run.ablation_base},
-        {"concurrency", run.concurrency},
-        {"episodes_planned", run.episodes_planned},
-        {"episodes_run", run.episodes_run},
-        {"stopped_early", run.stopped_early},
-        {"wall_time_s", run.wall_time_s},
-        {"reaggregated", run.reaggregated},
-        {"started_at", run.started_at},
-        {"host", run.host}}},
-      {"definitions",
-       {{"sr", "the paper's SR (section V-A): 100 x mean partial-credit reward over every episode (0 "
-               "for an episode without a reward)"},
-        {"strict_success_pct", "percent of episodes with reward_available and reward >= 0.99"},
-        {"success", "reward_available and reward >= 0.99"},
-        {"steps", "the paper's Steps: rounds executed for a successful episode; for a failed one the "
-                  "single-arm plan's step count (single_arm_steps: one pick-and-place per ground-truth "
-                  "subtask, two for a subtask no single arm does end to end), at least its rounds"},
-        {"mean_rounds", "rounds executed (ours), finished episodes"},
-        {"rounds_reach_bound", "reach-aware rounds bound with reach decided by closed-form IK "
-                               "(common/robot/analytic_ik.h), not the planner's IK filter"},
-        {"macro_average", "mean of the per-family figures"},
-        {"overhead_per_round", "(capture + describe + generate + ground + plan) / rounds, per episode"},
-        {"wall_overhead_per_round", "(wall_time - execute - evaluate) / rounds, per episode"}}},
-      {"target_conditions_note", TargetConditionsNote(run)},
-      {"comparison_note", kPaperComparisonNote},
-      {"configs", configs},
-      {"oracle", oracle_json},
-      {"paper", PaperToJson()},
-      {"targets", target_list}};
+  json out{{"run",
+            {{"command", run.command},
+             {"split", run.split},
+             {"grounder", run.grounder},
+             {"grounder_config", run.grounder_config},
+             {"families", run.families},
+             {"seeds", run.seeds},
+             {"episodes_per_family", run.episodes_per_family()},
+             {"configs", run.configs},
+             {"ablation_base", run.ablation_base},
+             {"concurrency", run.concurrency},
+             {"episodes_planned", run.episodes_planned},
+             {"episodes_run", run.episodes_run},
+             {"stopped_early", run.stopped_early},
+             {"wall_time_s", run.wall_time_s},
+             {"reaggregated", run.reaggregated},
+             {"started_at", run.started_at},
+             {"host", run.host}}},
+           {"definitions",
+            {{"sr",
+              "the paper's SR (section V-A): 100 x mean partial-credit reward over every episode (0 "
+              "for an episode without a reward)"},
+             {"strict_success_pct", "percent of episodes with reward_available and reward >= 0.99"},
+             {"success", "reward_available and reward >= 0.99"},
+             {"steps",
+              "the paper's Steps: rounds executed for a successful episode; for a failed one the "
+              "single-arm plan's step count (single_arm_steps: one pick-and-place per ground-truth "
+              "subtask, two for a subtask no single arm does end to end), at least its rounds"},
+             {"mean_rounds", "rounds executed (ours), finished episodes"},
+             {"rounds_reach_bound",
+              "reach-aware rounds bound with reach decided by closed-form IK "
+              "(common/robot/analytic_ik.h), not the planner's IK filter"},
+             {"macro_average", "mean of the per-family figures"},
+             {"overhead_per_round", "(capture + describe + generate + ground + plan) / rounds, per episode"},
+             {"wall_overhead_per_round", "(wall_time - execute - evaluate) / rounds, per episode"}}},
+           {"target_conditions_note", TargetConditionsNote(run)},
+           {"comparison_note", kPaperComparisonNote},
+           {"configs", configs},
+           {"oracle", oracle_json},
+           {"paper", PaperToJson()},
+           {"targets", target_list}};
   // Only a merged run (exs2d_bench --merge) has this key, so a single run's summary.json is unchanged.
   if (!run.merged_from.empty()) {
     json shards = json::array();

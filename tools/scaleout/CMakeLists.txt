@@ -1,13 +1,13 @@
 # The grounding scale-out load generator (issue 18 point 5; README.md): closed-loop GroundSubtask calls by
 # observation_id over one or more replicas, per-replica counts from their /metrics, JSON out.
-exs2d_cc_library(AREA scaleout NAME load
+exs2d_cc_library(AREA scaleout NAME load_generator
   SRCS closed_loop_load.cc rpc_counts.cc
   HDRS closed_loop_load.h rpc_counts.h
   PUBLIC_DEPS exs2d::proto::grounding_v1 gRPC::grpc++ absl::statusor absl::time absl::strings
   PRIVATE_DEPS PkgConfig::CPP_HTTPLIB absl::synchronization absl::status)
 
 exs2d_cc_test(AREA scaleout NAME rpc_counts SRCS test/rpc_counts_test.cc
-  DEPS exs2d::scaleout::load exs2d::common::metrics)
+  DEPS exs2d::scaleout::load_generator exs2d::common::metrics)
 
 # The observation is the arm gateway's MuJoCo render (services/grounding/test/sim_scene.h), which exists where
 # the sim test helpers are built.
@@ -17,7 +17,7 @@ if(NOT TARGET exs2d::grounding::sim_scene)
 endif()
 exs2d_cc_binary(NAME scaleout_load
   SRCS scaleout_main.cc
-  DEPS exs2d::scaleout::load exs2d::grounding::sim_scene exs2d::grounding::service exs2d::common::client
+  DEPS exs2d::scaleout::load_generator exs2d::grounding::sim_scene exs2d::grounding::service exs2d::common::client
     exs2d::common::observation exs2d::common::domain_proto exs2d::sim::tasks nlohmann_json::nlohmann_json
     absl::flags absl::flags_parse absl::strings absl::time)
 

@@ -42,7 +42,8 @@ struct RunState {
 // One call in flight on one target, again and again until the budget is spent.
 class Lane {
  public:
-  Lane(RunState* run, GroundingService::Stub* stub, size_t target) : run_(run), stub_(stub), target_(target) {}
+  Lane(RunState* run, GroundingService::Stub* stub, size_t target)
+      : run_(run), stub_(stub), target_(target) {}
 
   void StartNext() {
     if (run_->started.fetch_add(1) >= run_->options.max_calls || absl::Now() >= run_->deadline) {
@@ -97,14 +98,18 @@ double Quantile(const std::vector<double>& sorted, double q) {
   return sorted[low] + (sorted[high] - sorted[low]) * (position - static_cast<double>(low));
 }
 
-absl::StatusOr<LoadResult> ClosedLoopLoad::Run(const LoadOptions& options, const std::vector<LoadTarget>& targets,
+absl::StatusOr<LoadResult> ClosedLoopLoad::Run(const LoadOptions& options,
+                                               const std::vector<LoadTarget>& targets,
                                                const GroundSubtaskRequest& request) {
   if (targets.empty()) return absl::InvalidArgumentError("targets: no target given");
-  if (options.in_flight_per_target < 1) return absl::InvalidArgumentError("in_flight_per_target: must be >= 1");
+  if (options.in_flight_per_target < 1)
+    return absl::InvalidArgumentError("in_flight_per_target: must be >= 1");
   if (options.max_calls < 1) return absl::InvalidArgumentError("max_calls: must be >= 1");
-  if (options.max_duration <= absl::ZeroDuration()) return absl::InvalidArgumentError("max_duration: must be > 0");
+  if (options.max_duration <= absl::ZeroDuration())
+    return absl::InvalidArgumentError("max_duration: must be > 0");
   for (const LoadTarget& t : targets) {
-    if (t.channel == nullptr) return absl::InvalidArgumentError(absl::StrCat("targets: ", t.name, " has no channel"));
+    if (t.channel == nullptr)
+      return absl::InvalidArgumentError(absl::StrCat("targets: ", t.name, " has no channel"));
   }
 
   RunState run;

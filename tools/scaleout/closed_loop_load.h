@@ -13,13 +13,13 @@
 #ifndef EXS2D_TOOLS_SCALEOUT_CLOSED_LOOP_LOAD_H_
 #define EXS2D_TOOLS_SCALEOUT_CLOSED_LOOP_LOAD_H_
 
+#include <grpcpp/grpcpp.h>
+
 #include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <grpcpp/grpcpp.h>
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
@@ -48,11 +48,11 @@ struct TargetCounts {
 struct LoadResult {
   int64_t ok = 0;
   int64_t failed = 0;
-  double wall_s = 0.0;                     // First call started → last call returned.
-  double client_cpu_s = 0.0;               // This process's user + system CPU over the run.
-  std::vector<double> latency_ms;          // Of the successful calls, ascending.
-  std::vector<TargetCounts> per_target;    // In target order.
-  std::map<std::string, int64_t> errors;   // "CODE: message" → count (first 10 distinct).
+  double wall_s = 0.0;                    // First call started → last call returned.
+  double client_cpu_s = 0.0;              // This process's user + system CPU over the run.
+  std::vector<double> latency_ms;         // Of the successful calls, ascending.
+  std::vector<TargetCounts> per_target;   // In target order.
+  std::map<std::string, int64_t> errors;  // "CODE: message" → count (first 10 distinct).
 };
 
 class ClosedLoopLoad final {

@@ -39,13 +39,17 @@ absl::StatusOr<RpcCounts> ParseRpcCounts(absl::string_view exposition) {
     if (!absl::ConsumePrefix(&line, kHandledTotal)) continue;
     const size_t close = line.rfind('}');
     double value = 0.0;
-    const std::string method = close == absl::string_view::npos ? "" : Label(line.substr(0, close), "grpc_method");
-    const std::string code = close == absl::string_view::npos ? "" : Label(line.substr(0, close), "grpc_code");
+    const std::string method =
+        close == absl::string_view::npos ? "" : Label(line.substr(0, close), "grpc_method");
+    const std::string code =
+        close == absl::string_view::npos ? "" : Label(line.substr(0, close), "grpc_code");
     if (method.empty() || code.empty() ||
         !absl::SimpleAtod(absl::StripAsciiWhitespace(line.substr(close + 1)), &value)) {
       return absl::InvalidArgumentError(
-          absl::StrCat("metrics line ", line_number, ": not a handled_total sample with grpc_method, grpc_code and a "
-                       "value: '", line.substr(0, 160), "'"));
+          absl::StrCat("metrics line ", line_number,
+                       ": not a handled_total sample with grpc_method, grpc_code and a "
+                       "value: '",
+                       line.substr(0, 160), "'"));
     }
     counts[{method, code}] += value;
   }
@@ -55,8 +59,8 @@ absl::StatusOr<RpcCounts> ParseRpcCounts(absl::string_view exposition) {
 absl::StatusOr<RpcCounts> ScrapeRpcCounts(const std::string& address, absl::Duration timeout) {
   const size_t colon = address.rfind(':');
   int port = 0;
-  if (colon == std::string::npos || colon == 0 || !absl::SimpleAtoi(address.substr(colon + 1), &port) || port <= 0 ||
-      port > 65535) {
+  if (colon == std::string::npos || colon == 0 || !absl::SimpleAtoi(address.substr(colon + 1), &port) ||
+      port <= 0 || port > 65535) {
     return absl::InvalidArgumentError(absl::StrCat("metrics address: '", address, "' is not host:port"));
   }
   httplib::Client client(address.substr(0, colon), port);
@@ -72,11 +76,14 @@ absl::StatusOr<RpcCounts> ScrapeRpcCounts(const std::string& address, absl::Dura
     return absl::UnavailableError(absl::StrCat("GET http://", address, "/metrics: HTTP ", response->status));
   }
   absl::StatusOr<RpcCounts> counts = ParseRpcCounts(response->body);
-  if (!counts.ok()) return absl::InvalidArgumentError(absl::StrCat("http://", address, "/metrics: ", counts.status().message()));
+  if (!counts.ok())
+    return absl::InvalidArgumentError(
+        absl::StrCat("http://", address, "/metrics: ", counts.status().message()));
   return counts;
 }
 
-double CountDelta(const RpcCounts& before, const RpcCounts& after, const std::string& method, const std::string& code) {
+double CountDelta(const RpcCounts& before, const RpcCounts& after, const std::string& method,
+                  const std::string& code) {
   double delta = 0.0;
   for (const auto& [key, value] : after) {
     if (key.first != method || (!code.empty() && key.second != code)) continue;

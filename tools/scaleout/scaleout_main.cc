@@ -106,20 +106,22 @@ absl::StatusOr<Prepared> Prepare() {
   scene_options.cell_path = absl::GetFlag(FLAGS_cell_file);
   auto scene = exs2d::grounding::testing::SimScene::Create(scene_options);
   if (!scene.ok()) return absl::InvalidArgumentError(absl::StrCat("--cell_file: ", scene.status().message()));
-  auto episode = (*scene)->Reset(absl::GetFlag(FLAGS_family), absl::GetFlag(FLAGS_seed), exs2d::sim::tasks::Split::kEval);
-  if (!episode.ok()) return absl::InvalidArgumentError(absl::StrCat("--family/--seed: ", episode.status().message()));
+  auto episode = (*scene)->Reset(absl::GetFlag(FLAGS_family), absl::GetFlag(FLAGS_seed),
+                                 exs2d::sim::tasks::Split::kEval);
+  if (!episode.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--family/--seed: ", episode.status().message()));
   if (episode->subtasks.empty()) return absl::InvalidArgumentError("--family: the episode has no subtask");
   auto observation = (*scene)->Capture();
   if (!observation.ok()) return observation.status();
   exs2d::observation::DecodedObservation decoded;
   decoded.color_rgb8 = observation->color;
   decoded.depth_m = observation->depth;
-  decoded.intrinsics = {observation->color.cols, observation->color.rows, observation->intrinsics.fx,
+  decoded.intrinsics = {observation->color.cols,    observation->color.rows,    observation->intrinsics.fx,
                         observation->intrinsics.fy, observation->intrinsics.cx, observation->intrinsics.cy,
-                        observation->min_depth_m, observation->max_depth_m};
+                        observation->min_depth_m,   observation->max_depth_m};
   decoded.camera_in_world = observation->world_from_camera;
-  auto encoded = exs2d::observation::Encode(decoded, exs2d::ImageEncoding::kRawRgb8,
-                                            exs2d::ImageEncoding::kRawDepthF32);
+  auto encoded =
+      exs2d::observation::Encode(decoded, exs2d::ImageEncoding::kRawRgb8, exs2d::ImageEncoding::kRawDepthF32);
   if (!encoded.ok()) return encoded.status();
   Prepared prepared;
   *prepared.describe.mutable_observation() = *encoded;
@@ -144,8 +146,8 @@ absl::StatusOr<std::string> Describe(const std::shared_ptr<grpc::Channel>& chann
     return absl::UnavailableError(absl::StrCat("DescribeScene on ", target, ": ", status.error_message()));
   }
   if (response.observation_id().empty()) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        target, " returned no observation_id (limits.observation_store_capacity is 0 there)"));
+    return absl::FailedPreconditionError(
+        absl::StrCat(target, " returned no observation_id (limits.observation_store_capacity is 0 there)"));
   }
   return response.observation_id();
 }
@@ -159,8 +161,8 @@ absl::Status Warmup(const std::shared_ptr<grpc::Channel>& channel, const gv1::Gr
     gv1::GroundSubtaskResponse response;
     grpc::Status status = stub->GroundSubtask(&context, request, &response);
     if (!status.ok()) {
-      return absl::UnavailableError(absl::StrCat("GroundSubtask (warm-up) on ", target, ": ", status.error_code(),
-                                                 " ", status.error_message()));
+      return absl::UnavailableError(absl::StrCat("GroundSubtask (warm-up) on ", target, ": ",
+                                                 status.error_code(), " ", status.error_message()));
     }
   }
   return absl::OkStatus();
@@ -178,7 +180,8 @@ int main(int argc, char** argv) {
     return Fail(absl::InvalidArgumentError("--metrics: give one per --targets entry, in the same order"));
   }
   if (balancing != "per_replica" && balancing != "round_robin") {
-    return Fail(absl::InvalidArgumentError(absl::StrCat("--balancing: '", balancing, "' (per_replica or round_robin)")));
+    return Fail(absl::InvalidArgumentError(
+        absl::StrCat("--balancing: '", balancing, "' (per_replica or round_robin)")));
   }
   const int in_flight = absl::GetFlag(FLAGS_in_flight_per_replica);
   if (in_flight < 1) return Fail(absl::InvalidArgumentError("--in_flight_per_replica: must be >= 1"));
@@ -196,8 +199,9 @@ int main(int argc, char** argv) {
     absl::StatusOr<std::string> id = Describe(*channel, *prepared, target);
     if (!id.ok()) return Fail(id.status());
     if (!observation_id.empty() && *id != observation_id) {
-      return Fail(absl::InternalError(absl::StrCat(target, " named the observation ", *id, ", another replica ",
-                                                   observation_id, ": ids must be content hashes")));
+      return Fail(
+          absl::InternalError(absl::StrCat(target, " named the observation ", *id, ", another replica ",
+                                           observation_id, ": ids must be content hashes")));
     }
     observation_id = *id;
   }
@@ -249,13 +253,15 @@ int main(int argc, char** argv) {
   double landed = 0.0;
   for (size_t i = 0; i < targets.size(); ++i) {
     nlohmann::json replica = {{"target", targets[i]}, {"metrics", metrics.empty() ? "" : metrics[i]}};
-    replica["calls_sent"] = balancing == "per_replica" ? nlohmann::json(result->per_target[i].ok + result->per_target[i].failed)
-                                                       : nlohmann::json(nullptr);
+    replica["calls_sent"] = balancing == "per_replica"
+                                ? nlohmann::json(result->per_target[i].ok + result->per_target[i].failed)
+                                : nlohmann::json(nullptr);
     if (!metrics.empty()) {
       const double ok = exs2d::scaleout::CountDelta(before[i], after[i], "GroundSubtask", "OK");
       landed += ok;
       replica["ground_subtask_ok"] = ok;
-      replica["ground_subtask_failed"] = exs2d::scaleout::CountDelta(before[i], after[i], "GroundSubtask") - ok;
+      replica["ground_subtask_failed"] =
+          exs2d::scaleout::CountDelta(before[i], after[i], "GroundSubtask") - ok;
       replica["describe_scene"] = exs2d::scaleout::CountDelta(before[i], after[i], "DescribeScene");
       replica["calls_per_s"] = rate(ok);
     } else {
@@ -289,7 +295,8 @@ int main(int argc, char** argv) {
       {"client_cpu_per_call_us", calls > 0 ? 1e6 * result->client_cpu_s / calls : 0.0},
       {"request_bytes", prepared->ground.ByteSizeLong()},
       {"observation_bytes", prepared->describe.observation().ByteSizeLong()},
-      {"episode", {{"family", absl::GetFlag(FLAGS_family)}, {"seed", absl::GetFlag(FLAGS_seed)}, {"split", "eval"}}},
+      {"episode",
+       {{"family", absl::GetFlag(FLAGS_family)}, {"seed", absl::GetFlag(FLAGS_seed)}, {"split", "eval"}}},
       {"limits", {{"calls", options.max_calls}, {"duration_s", absl::GetFlag(FLAGS_duration_s)}}},
   };
   const std::string text = out.dump(2);
@@ -303,7 +310,8 @@ int main(int argc, char** argv) {
   if (result->failed > 0) return 1;
   // The metrics must account for every call this process saw succeed (other clients may only add to them).
   if (!metrics.empty() && landed < static_cast<double>(result->ok)) {
-    std::fprintf(stderr, "exs2d_scaleout_load: the replicas' /metrics count %.0f GroundSubtask OK, %lld were sent\n",
+    std::fprintf(stderr,
+                 "exs2d_scaleout_load: the replicas' /metrics count %.0f GroundSubtask OK, %lld were sent\n",
                  landed, static_cast<long long>(result->ok));
     return 1;
   }

@@ -5,8 +5,8 @@
 #include <string>
 #include <vector>
 
-#include "gmock/gmock.h"
 #include "absl/strings/str_join.h"
+#include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "tools/bench/bench_config.h"
 #include "tools/bench/markdown_report.h"
@@ -56,7 +56,8 @@ std::vector<BenchShard> SplitAt(const BenchShard& whole, uint64_t first_seed_of_
     s.run.seeds.clear();
   }
   for (uint64_t seed : whole.run.seeds) shards[seed < first_seed_of_second ? 0 : 1].run.seeds.push_back(seed);
-  for (const EpisodeRecord& r : whole.records) shards[r.seed < first_seed_of_second ? 0 : 1].records.push_back(r);
+  for (const EpisodeRecord& r : whole.records)
+    shards[r.seed < first_seed_of_second ? 0 : 1].records.push_back(r);
   shards[0].run.wall_time_s = whole.run.wall_time_s * 0.25;
   shards[1].run.wall_time_s = whole.run.wall_time_s * 0.75;
   return shards;
@@ -93,6 +94,8 @@ TEST(MergeTest, ShardsGivenInAnyOrderComeOutInPlanOrder) {
   absl::StatusOr<MergedRun> merged = MergeShards(shards);
   ASSERT_TRUE(merged.ok()) << merged.status();
   EXPECT_EQ(Lines(merged->records), Lines(whole->records));
+  ASSERT_EQ(merged->run.merged_from.size(), 2u);
+  EXPECT_EQ(merged->run.merged_from[0].source, "shard-0");  // Listed by first seed.
 }
 
 TEST(MergeTest, CompleteShardsMakeARunThatDidNotStopEarly) {
@@ -140,8 +143,9 @@ TEST(MergeTest, RefusesAnEpisodeInTwoShardsNamingBoth) {
   shards[1].records.push_back(shards[0].records.front());
   absl::StatusOr<MergedRun> merged = MergeShards(shards);
   ASSERT_EQ(merged.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(merged.status().message(),
-              HasSubstr("episode sequential stack-blocks-in-zone seed 3000 (eval) is in both shard-0 and shard-1"));
+  EXPECT_THAT(
+      merged.status().message(),
+      HasSubstr("episode sequential stack-blocks-in-zone seed 3000 (eval) is in both shard-0 and shard-1"));
 }
 
 TEST(MergeTest, RefusesARecordOutsideItsRunNamingFileAndLine) {
@@ -149,9 +153,10 @@ TEST(MergeTest, RefusesARecordOutsideItsRunNamingFileAndLine) {
   ASSERT_TRUE(whole.ok()) << whole.status();
   std::vector<BenchShard> shards = SplitAt(*whole, 3040);
   shards[0].records[2].seed = 3100;  // Shard 0 planned 3000..3039 only.
-  EXPECT_THAT(MergeShards(shards).status().message(),
-              HasSubstr("shard-0 line 3 (dual_optimal stack-blocks-in-zone seed 3100 (eval)): seed 3100 is not "
-                        "among its run's seeds"));
+  EXPECT_THAT(
+      MergeShards(shards).status().message(),
+      HasSubstr("shard-0 line 3 (dual_optimal stack-blocks-in-zone seed 3100 (eval)): seed 3100 is not "
+                "among its run's seeds"));
   shards = SplitAt(*whole, 3040);
   shards[1].records[0].grounder = "oracle";
   EXPECT_THAT(MergeShards(shards).status().message(), HasSubstr("grounder 'oracle' is not its run's"));
@@ -175,7 +180,8 @@ class ShardFolderTest : public ::testing::Test {
 TEST_F(ShardFolderTest, ReadsAFolderWrittenByTheBenchsOwnWriters) {
   RunInfo run = testing::DefaultRun();
   run.grounder = "classical";
-  std::vector<EpisodeRecord> records = {testing::MakeRecord("dual_optimal", "blocks-in-bowls", 1000, 1.0, 3, 3)};
+  std::vector<EpisodeRecord> records = {
+      testing::MakeRecord("dual_optimal", "blocks-in-bowls", 1000, 1.0, 3, 3)};
   const Summary summary = Summarize(records, testing::MainConfigs(), run.families);
   Write("summary.json", SummaryToJson(summary, CheckTargets(summary, run), run).dump(2));
   Write("episodes.jsonl", Lines(records));
@@ -200,7 +206,8 @@ TEST_F(ShardFolderTest, RefusesAFolderWithoutSummaryNamingIt) {
 TEST_F(ShardFolderTest, RefusesAMalformedRecordOrRunNamingTheFile) {
   Write("episodes.jsonl", "{not json\n");
   Write("summary.json", "{}");
-  EXPECT_THAT(ReadBenchShard(dir_.string()).status().message(), HasSubstr((dir_ / "episodes.jsonl").string()));
+  EXPECT_THAT(ReadBenchShard(dir_.string()).status().message(),
+              HasSubstr((dir_ / "episodes.jsonl").string()));
   Write("episodes.jsonl", "");
   EXPECT_THAT(ReadBenchShard(dir_.string()).status().message(), HasSubstr("no \"run\" object"));
   Write("summary.json", R"({"run": {"split": "eval", "families": ["blocks-in-bowls"], "seeds": "1000",

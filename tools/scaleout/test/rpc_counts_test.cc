@@ -50,7 +50,8 @@ TEST(RpcCountsTest, RefusesAMalformedSampleNamingTheLine) {
       "exs2d_rpc_server_handled_total{grpc_service=\"s\",grpc_code=\"OK\"} 4\n");
   ASSERT_EQ(counts.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(counts.status().message(), HasSubstr("metrics line 3"));
-  EXPECT_FALSE(ParseRpcCounts("exs2d_rpc_server_handled_total{grpc_method=\"M\",grpc_code=\"OK\"} many").ok());
+  EXPECT_FALSE(
+      ParseRpcCounts("exs2d_rpc_server_handled_total{grpc_method=\"M\",grpc_code=\"OK\"} many").ok());
 }
 
 TEST(RpcCountsTest, AnEndpointThatDoesNotAnswerIsUnavailable) {
