@@ -9,21 +9,14 @@ exs2d_cc_library(AREA scaleout NAME load_generator
 exs2d_cc_test(AREA scaleout NAME rpc_counts SRCS test/rpc_counts_test.cc
   DEPS exs2d::scaleout::load_generator exs2d::common::metrics)
 
-# The observation is the arm gateway's MuJoCo render (services/grounding/test/sim_scene.h), which exists where
-# the sim test helpers are built.
-if(NOT TARGET exs2d::grounding::sim_scene)
-  message(STATUS "exs2d::grounding::sim_scene is not a target: exs2d_scaleout_load not built")
-  return()
-endif()
 exs2d_cc_binary(NAME scaleout_load
   SRCS scaleout_main.cc
-  DEPS exs2d::scaleout::load_generator exs2d::grounding::sim_scene exs2d::grounding::service exs2d::common::client
-    exs2d::common::observation exs2d::common::domain_proto exs2d::sim::tasks nlohmann_json::nlohmann_json
-    absl::flags absl::flags_parse absl::strings absl::time)
+  DEPS exs2d::scaleout::load_generator exs2d::proto::arm_v1 exs2d::proto::grounding_v1 exs2d::common::client
+    nlohmann_json::nlohmann_json absl::flags absl::flags_parse absl::strings absl::time)
 
 # Smoke: two grounding replicas on loopback (port 0, metrics on free ports), a few calls each way, the JSON
 # checked for shape and for every call landing on a replica; no timing assertion.
-if(EXS2D_BUILD_TESTS AND TARGET exs2d_grounding)
+if(EXS2D_BUILD_TESTS AND TARGET exs2d_grounding AND TARGET exs2d_arm_gateway)
   add_test(NAME tools.scaleout_smoke
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/scaleout_smoke_test.sh ${PROJECT_BINARY_DIR}
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

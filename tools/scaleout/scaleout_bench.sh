@@ -5,8 +5,10 @@
 # host has a third core, and niced below them where it has not; 1 replica against 2, per-replica channels
 # and the orchestrator's round-robin channel, --repeats times, one JSON per run and a summary.
 #
-#   tools/scaleout/scaleout_bench.sh [--build-dir build] [--out-dir results/scaleout] [--repeats 3]
-#       [--calls 6000] [--duration-s 10] [--in-flight 4] [--nice 0]
+#   tools/scaleout/scaleout_bench.sh [--build-dir build] [--service-bin-dir BUILD/bin] [--out-dir results/scaleout]
+#       [--repeats 3] [--calls 6000] [--duration-s 10] [--in-flight 4] [--nice 0]
+#
+# The observation comes from a sim arm gateway (started unpinned, idle during the load).
 #
 # --nice: the replicas' niceness (0 default: the measurement is short and other work on a shared host
 # would otherwise take the replicas' cores; say so when reporting). The generator runs at --nice + 10 on a
@@ -16,10 +18,11 @@ set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 export EXS2D_SOURCE_DIR="${EXS2D_SOURCE_DIR:-$(cd "$here/../.." && pwd)}"
 cd "$EXS2D_SOURCE_DIR"
-build_dir=build out_dir=results/scaleout repeats=3 calls=6000 duration_s=10 in_flight=4 nice_level=0
+build_dir=build bin_dir="" out_dir=results/scaleout repeats=3 calls=6000 duration_s=10 in_flight=4 nice_level=0
 while [[ $# -gt 0 ]]; do
   case "$1" in
     --build-dir) build_dir="$2"; shift 2 ;;
+    --service-bin-dir) bin_dir="$2"; shift 2 ;;
     --out-dir) out_dir="$2"; shift 2 ;;
     --repeats) repeats="$2"; shift 2 ;;
     --calls) calls="$2"; shift 2 ;;
@@ -30,6 +33,7 @@ while [[ $# -gt 0 ]]; do
   esac
 done
 build_dir="$(cd "$build_dir" && pwd)"
+bin_dir="$(cd "${bin_dir:-$build_dir/bin}" && pwd)"
 load="$build_dir/bin/exs2d_scaleout_load"
 [[ -x "$load" ]] || { echo "scaleout_bench.sh: $load not built (cmake --build $build_dir --target exs2d_scaleout_load exs2d_grounding)" >&2; exit 2; }
 mkdir -p "$out_dir"
@@ -49,9 +53,10 @@ fi
 replica_note="replica 1: taskset -c 0, replica 2: taskset -c 1, nice $nice_level"
 
 # Replicas at --nice (start_replica runs them under taskset; renice them after start).
-start_replica "$build_dir" "$logs" grounding_1 0
-start_replica "$build_dir" "$logs" grounding_2 1
-for pid in "${REPLICA_PIDS[@]}"; do renice -n "$nice_level" -p "$pid" >/dev/null; done
+start_gateway "$bin_dir" "$logs"
+start_replica "$bin_dir" "$logs" grounding_1 0
+start_replica "$bin_dir" "$logs" grounding_2 1
+for pid in "${REPLICA_PIDS[@]:1}"; do renice -n "$nice_level" -p "$pid" >/dev/null; done
 echo "replicas: ${REPLICA_TARGETS[*]} (metrics ${REPLICA_METRICS[*]}); $replica_note; $generator_note"
 
 uptime_before="$(uptime)"
@@ -62,7 +67,7 @@ for ((r = 1; r <= repeats; r++)); do
     metrics="$(IFS=,; echo "${REPLICA_METRICS[*]:0:$n}")"
     out="$out_dir/run-$r-${n}x-$balancing.json"
     echo "repeat $r: $n replica(s), $balancing; $(uptime)"
-    "${generator[@]}" "$load" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
+    "${generator[@]}" "$load" --arm_gateway="$GATEWAY_TARGET" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
       --in_flight_per_replica="$in_flight" --calls="$calls" --duration_s="$duration_s" \
       --pinning="$replica_note; $generator_note" --label="repeat $r" --out="$out" >/dev/null
     /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('  %.1f calls/s, p50 %.2f ms, p90 %.2f ms, per replica %s, load %s -> %s' % (d['calls_per_s'], d['latency_ms']['p50'], d['latency_ms']['p90'], [r['ground_subtask_ok'] for r in d['per_replica']], d['load_average_1min']['start'], d['load_average_1min']['end']))" "$out"

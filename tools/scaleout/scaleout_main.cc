@@ -1,17 +1,19 @@
 // exs2d_scaleout_load: the grounding scale-out load generator (issue 18 point 5; tools/scaleout/README.md).
 //
-// Renders one observation of a sim episode in process (the arm gateway's MuJoCo cell and camera,
-// services/grounding/test/sim_scene.h), sends it once to every replica with DescribeScene (so each replica
-// holds it and returns its content id), then drives GroundSubtask calls that name it by `observation_id`
-// only (a few hundred bytes each, not the 2 MB frame) closed-loop: --in_flight_per_replica calls in flight
-// per replica, either on one channel per replica (--balancing=per_replica) or on one round-robin channel
-// over all of them, as the orchestrator does (--balancing=round_robin, common/client ChannelFactory), until
+// Takes one observation of a sim episode from a real arm gateway (--arm_gateway: ResetWorld to --family /
+// --seed, Capture, and the cell's workspace from GetCellModel), sends it once to every replica with
+// DescribeScene (so each replica holds it and returns its content id), then drives GroundSubtask calls that
+// name it by `observation_id` only (a few hundred bytes each, not the 2 MB frame) closed-loop:
+// --in_flight_per_replica calls in flight per replica, either on one channel per replica
+// (--balancing=per_replica) or on one round-robin channel over all of them, as the orchestrator does
+// (--balancing=round_robin, common/client ChannelFactory), until
 // --calls calls or --duration_s seconds. Before and after the load it reads every replica's
 // exs2d_rpc_server_handled_total from its /metrics (--metrics, same order as --targets), so the JSON shows
 // how many calls each replica really answered.
 //
-//   exs2d_scaleout_load --targets=127.0.0.1:5001,127.0.0.1:5002 --metrics=127.0.0.1:9001,127.0.0.1:9002 \
-//       --in_flight_per_replica=4 --calls=4000 --duration_s=20 --out=out/scaleout/run.json
+//   exs2d_scaleout_load --arm_gateway=127.0.0.1:5004 --targets=127.0.0.1:5001,127.0.0.1:5002
+//       --metrics=127.0.0.1:9001,127.0.0.1:9002 --in_flight_per_replica=4 --calls=4000 --duration_s=20
+//       --out=out/scaleout/run.json
 //
 // Output JSON (--out, and stdout): replicas, balancing, in_flight_per_replica, calls_ok, calls_failed,
 // wall_s, calls_per_s, latency_ms {p50, p90, p99, max}, per_replica [{target, metrics, calls_sent (per
@@ -38,12 +40,8 @@
 #include "absl/time/clock.h"
 #include "absl/time/time.h"
 #include "common/client/channel_factory.h"
-#include "common/domain_proto/proto_domain.h"
-#include "common/observation/proto_observation.h"
+#include "exs2d/arm/v1/arm_gateway.grpc.pb.h"
 #include "nlohmann/json.hpp"
-#include "services/grounding/grounding_conversions.h"
-#include "services/grounding/test/sim_scene.h"
-#include "sim/tasks/episode.h"
 #include "tools/scaleout/closed_loop_load.h"
 #include "tools/scaleout/rpc_counts.h"
 
@@ -60,7 +58,9 @@ ABSL_FLAG(int, warmup_calls, 10, "Unmeasured GroundSubtask calls per replica bef
 ABSL_FLAG(double, call_timeout_s, 10, "Deadline per call.");
 ABSL_FLAG(std::string, family, "blocks-in-bowls", "Task family of the observed episode.");
 ABSL_FLAG(uint64_t, seed, 1, "Seed of the observed episode (eval split).");
-ABSL_FLAG(std::string, cell_file, "deploy/cells/sim_default.yaml", "The sim cell rendered.");
+ABSL_FLAG(std::string, arm_gateway, "",
+          "host:port of a sim arm gateway: the observation is its Capture of the episode, the workspace its "
+          "cell's.");
 ABSL_FLAG(std::string, pinning, "", "How the replicas and this process are pinned (recorded as given).");
 ABSL_FLAG(std::string, label, "", "A name for this run (recorded).");
 ABSL_FLAG(std::string, out, "", "JSON output file (also printed).");
@@ -102,36 +102,45 @@ struct Prepared {
 };
 
 absl::StatusOr<Prepared> Prepare() {
-  exs2d::grounding::testing::SimSceneOptions scene_options;
-  scene_options.cell_path = absl::GetFlag(FLAGS_cell_file);
-  auto scene = exs2d::grounding::testing::SimScene::Create(scene_options);
-  if (!scene.ok()) return absl::InvalidArgumentError(absl::StrCat("--cell_file: ", scene.status().message()));
-  auto episode = (*scene)->Reset(absl::GetFlag(FLAGS_family), absl::GetFlag(FLAGS_seed),
-                                 exs2d::sim::tasks::Split::kEval);
-  if (!episode.ok())
-    return absl::InvalidArgumentError(absl::StrCat("--family/--seed: ", episode.status().message()));
-  if (episode->subtasks.empty()) return absl::InvalidArgumentError("--family: the episode has no subtask");
-  auto observation = (*scene)->Capture();
-  if (!observation.ok()) return observation.status();
-  exs2d::observation::DecodedObservation decoded;
-  decoded.color_rgb8 = observation->color;
-  decoded.depth_m = observation->depth;
-  decoded.intrinsics = {observation->color.cols,    observation->color.rows,    observation->intrinsics.fx,
-                        observation->intrinsics.fy, observation->intrinsics.cx, observation->intrinsics.cy,
-                        observation->min_depth_m,   observation->max_depth_m};
-  decoded.camera_in_world = observation->world_from_camera;
-  auto encoded =
-      exs2d::observation::Encode(decoded, exs2d::ImageEncoding::kRawRgb8, exs2d::ImageEncoding::kRawDepthF32);
-  if (!encoded.ok()) return encoded.status();
+  const std::string address = absl::GetFlag(FLAGS_arm_gateway);
+  if (address.empty()) return absl::InvalidArgumentError("--arm_gateway: no address given");
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = Channel(address, /*round_robin=*/false);
+  if (!channel.ok()) return channel.status();
+  auto arm = exs2d::arm::v1::ArmGatewayService::NewStub(*channel);
+  const auto deadline = [] { return absl::ToChronoTime(absl::Now() + absl::Seconds(120)); };
+  exs2d::arm::v1::ResetWorldRequest reset_request;
+  reset_request.set_family(absl::GetFlag(FLAGS_family));
+  reset_request.set_seed(absl::GetFlag(FLAGS_seed));
+  reset_request.set_split(exs2d::arm::v1::TASK_SPLIT_EVAL);
+  exs2d::arm::v1::ResetWorldResponse reset;
+  grpc::ClientContext reset_context;
+  reset_context.set_deadline(deadline());
+  if (grpc::Status s = arm->ResetWorld(&reset_context, reset_request, &reset); !s.ok()) {
+    return absl::UnavailableError(
+        absl::StrCat("--arm_gateway ", address, ": ResetWorld: ", s.error_message()));
+  }
+  if (reset.ground_truth().subtasks().empty())
+    return absl::InvalidArgumentError("--family: the episode has no subtask");
+  exs2d::arm::v1::CaptureResponse capture;
+  grpc::ClientContext capture_context;
+  capture_context.set_deadline(deadline());
+  if (grpc::Status s = arm->Capture(&capture_context, exs2d::arm::v1::CaptureRequest(), &capture); !s.ok()) {
+    return absl::UnavailableError(absl::StrCat("--arm_gateway ", address, ": Capture: ", s.error_message()));
+  }
+  exs2d::arm::v1::GetCellModelResponse cell;
+  grpc::ClientContext cell_context;
+  cell_context.set_deadline(deadline());
+  if (grpc::Status s = arm->GetCellModel(&cell_context, exs2d::arm::v1::GetCellModelRequest(), &cell);
+      !s.ok()) {
+    return absl::UnavailableError(
+        absl::StrCat("--arm_gateway ", address, ": GetCellModel: ", s.error_message()));
+  }
   Prepared prepared;
-  *prepared.describe.mutable_observation() = *encoded;
-  *prepared.describe.mutable_workspace() = exs2d::grounding::WorkspaceToProto((*scene)->workspace());
-  exs2d::domain::Subtask subtask = episode->subtasks.front();
-  subtask.pick.object_id.clear();  // The simulator's ids: grounding works from pixels.
-  subtask.target.object_id.clear();
-  *prepared.ground.mutable_workspace() = prepared.describe.workspace();
-  *prepared.ground.mutable_subtask() = exs2d::domain::ToProto(subtask);
-  prepared.ground.set_instruction(episode->instruction);
+  *prepared.describe.mutable_observation() = capture.observation();
+  *prepared.describe.mutable_workspace() = cell.workspace();
+  *prepared.ground.mutable_workspace() = cell.workspace();
+  *prepared.ground.mutable_subtask() = reset.ground_truth().subtasks(0);
+  prepared.ground.set_instruction(reset.instruction());
   return prepared;
 }
 

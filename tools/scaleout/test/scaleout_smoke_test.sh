@@ -2,9 +2,11 @@
 # ctest tools.scaleout_smoke: two exs2d_grounding replicas on loopback, exs2d_scaleout_load with tiny counts
 # in both balancing modes; checks that the JSON is well-formed and that every call landed on a replica, as
 # counted by the replicas' own /metrics. No timing is asserted.
-#   bash tools/scaleout/test/scaleout_smoke_test.sh BUILD_DIR
+#   bash tools/scaleout/test/scaleout_smoke_test.sh BUILD_DIR [SERVICE_BIN_DIR]
+# SERVICE_BIN_DIR (default BUILD_DIR/bin): where exs2d_grounding and exs2d_arm_gateway are.
 set -euo pipefail
-build_dir="$(cd "${1:?usage: scaleout_smoke_test.sh BUILD_DIR}" && pwd)"
+build_dir="$(cd "${1:?usage: scaleout_smoke_test.sh BUILD_DIR [SERVICE_BIN_DIR]}" && pwd)"
+bin_dir="$(cd "${2:-$build_dir/bin}" && pwd)"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 export EXS2D_SOURCE_DIR="${EXS2D_SOURCE_DIR:-$(cd "$here/../../.." && pwd)}"
 cd "$EXS2D_SOURCE_DIR"
@@ -13,13 +15,14 @@ source "$here/../replicas.sh"
 work="$(mktemp -d /tmp/exs2d-scaleout-smoke.XXXXXX)"
 trap 'stop_replicas; rm -rf "$work"' EXIT
 
-start_replica "$build_dir" "$work" grounding_1
-start_replica "$build_dir" "$work" grounding_2
+start_gateway "$bin_dir" "$work"
+start_replica "$bin_dir" "$work" grounding_1
+start_replica "$bin_dir" "$work" grounding_2
 targets="$(IFS=,; echo "${REPLICA_TARGETS[*]}")"
 metrics="$(IFS=,; echo "${REPLICA_METRICS[*]}")"
 
 for balancing in per_replica round_robin; do
-  "$build_dir/bin/exs2d_scaleout_load" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
+  "$build_dir/bin/exs2d_scaleout_load" --arm_gateway="$GATEWAY_TARGET" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
     --in_flight_per_replica=2 --calls=40 --duration_s=60 --warmup_calls=2 --pinning="none (smoke)" \
     --label="smoke $balancing" --out="$work/$balancing.json" >/dev/null
   /usr/bin/python3 - "$work/$balancing.json" "$balancing" <<'PY'
