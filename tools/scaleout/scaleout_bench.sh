@@ -65,12 +65,13 @@ for ((r = 1; r <= repeats; r++)); do
     read -r n balancing <<<"$setup"
     targets="$(IFS=,; echo "${REPLICA_TARGETS[*]:0:$n}")"
     metrics="$(IFS=,; echo "${REPLICA_METRICS[*]:0:$n}")"
+    pids="$(IFS=,; echo "${REPLICA_PIDS[*]:1:$n}")"
     out="$out_dir/run-$r-${n}x-$balancing.json"
     echo "repeat $r: $n replica(s), $balancing; $(uptime)"
     "${generator[@]}" "$load" --arm_gateway="$GATEWAY_TARGET" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
-      --in_flight_per_replica="$in_flight" --calls="$calls" --duration_s="$duration_s" \
+      --replica_pids="$pids" --in_flight_per_replica="$in_flight" --calls="$calls" --duration_s="$duration_s" \
       --pinning="$replica_note; $generator_note" --label="repeat $r" --out="$out" >/dev/null
-    /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('  %.1f calls/s, p50 %.2f ms, p90 %.2f ms, per replica %s, load %s -> %s' % (d['calls_per_s'], d['latency_ms']['p50'], d['latency_ms']['p90'], [r['ground_subtask_ok'] for r in d['per_replica']], d['load_average_1min']['start'], d['load_average_1min']['end']))" "$out"
+    /usr/bin/python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print('  %.1f calls/s, p50 %.2f ms, p90 %.2f ms, per replica %s, core share %s, calls per CPU-s %s, load %s -> %s' % (d['calls_per_s'], d['latency_ms']['p50'], d['latency_ms']['p90'], [r['ground_subtask_ok'] for r in d['per_replica']], [round(r['core_share'], 2) for r in d['per_replica']], [round(r['calls_per_cpu_s']) for r in d['per_replica']], d['load_average_1min']['start'], d['load_average_1min']['end']))" "$out"
   done
 done
 uptime_after="$(uptime)"
@@ -89,6 +90,12 @@ for r in range(1, repeats + 1):
         "per_replica_calls_per_s": {k: [p["calls_per_s"] for p in v["per_replica"]] for k, v in runs.items()},
         "latency_p50_ms": {k: v["latency_ms"]["p50"] for k, v in runs.items()},
         "latency_p90_ms": {k: v["latency_ms"]["p90"] for k, v in runs.items()},
+        "replica_core_share": {k: [p["core_share"] for p in v["per_replica"]] for k, v in runs.items()},
+        "replica_calls_per_cpu_s": {k: [p["calls_per_cpu_s"] for p in v["per_replica"]] for k, v in runs.items()},
+        # Throughput if every replica had had its whole core: calls per CPU-second x replicas.
+        "speedup_2x_per_replica_cpu_normalised": (
+            sum(p["calls_per_cpu_s"] for p in runs["2x-per_replica"]["per_replica"]) /
+            runs["1x-per_replica"]["per_replica"][0]["calls_per_cpu_s"]),
         "speedup_2x_per_replica": runs["2x-per_replica"]["calls_per_s"] / one if one else None,
         "speedup_2x_round_robin": runs["2x-round_robin"]["calls_per_s"] / one if one else None,
         "load_average_1min": {k: v["load_average_1min"] for k, v in runs.items()},
@@ -104,8 +111,14 @@ summary = {
     "repeats": rows,
     "median_speedup_2x_per_replica": statistics.median(r["speedup_2x_per_replica"] for r in rows),
     "median_speedup_2x_round_robin": statistics.median(r["speedup_2x_round_robin"] for r in rows),
+    "median_speedup_2x_per_replica_cpu_normalised": statistics.median(
+        r["speedup_2x_per_replica_cpu_normalised"] for r in rows),
+    "note": ("speedup_*: calls/s at 2 replicas over calls/s at 1, as measured. *_cpu_normalised: the same with "
+             "each replica's calls per CPU-second (from /proc/<pid>/stat), i.e. what 2 replicas give when each "
+             "has its core to itself; core_share says how much of its core each replica got on this host."),
 }
 json.dump(summary, open(os.path.join(out_dir, "summary.json"), "w"), indent=2)
 print(json.dumps({k: summary[k] for k in ("median_speedup_2x_per_replica", "median_speedup_2x_round_robin",
+                                          "median_speedup_2x_per_replica_cpu_normalised",
                                           "uptime_before", "uptime_after")}, indent=2))
 PY

@@ -19,12 +19,15 @@
 // wall_s, calls_per_s, latency_ms {p50, p90, p99, max}, per_replica [{target, metrics, calls_sent (per
 // channel; round_robin: null), ground_subtask_ok (from /metrics), describe_scene, calls_per_s}],
 // load_average_1min {start, end}, host_cores, pinning (as given), client_cpu_s and client_cpu_per_call_us,
-// request_bytes, observation_bytes, episode. Exit: 0 when the JSON was written and every call succeeded; 1
-// when a call failed or the metrics disagree with what was sent; 2 on a bad flag or start-up failure.
+// request_bytes, observation_bytes, episode; with --replica_pids also per replica cpu_s, core_share (its CPU
+// seconds per wall second: how much of its core it got) and calls_per_cpu_s. Exit: 0 when the JSON was
+// written and every call succeeded; 1 when a call failed or the metrics disagree with what was sent; 2 on a
+// bad flag or start-up failure.
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <string>
 #include <thread>
@@ -34,6 +37,7 @@
 #include "absl/flags/parse.h"
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
@@ -61,6 +65,9 @@ ABSL_FLAG(uint64_t, seed, 1, "Seed of the observed episode (eval split).");
 ABSL_FLAG(std::string, arm_gateway, "",
           "host:port of a sim arm gateway: the observation is its Capture of the episode, the workspace its "
           "cell's.");
+ABSL_FLAG(std::string, replica_pids, "",
+          "Comma-separated process ids of the replicas on this host, in --targets order (empty: not read): "
+          "each one's CPU time over the load, from /proc/<pid>/stat.");
 ABSL_FLAG(std::string, pinning, "", "How the replicas and this process are pinned (recorded as given).");
 ABSL_FLAG(std::string, label, "", "A name for this run (recorded).");
 ABSL_FLAG(std::string, out, "", "JSON output file (also printed).");
@@ -80,6 +87,20 @@ double LoadAverage() {
   std::ifstream in("/proc/loadavg");
   in >> one_minute;
   return one_minute;
+}
+
+// User + system CPU seconds of a process on this host (/proc/<pid>/stat fields 14 and 15), or -1.
+double ProcessCpuSeconds(const std::string& pid) {
+  std::ifstream in("/proc/" + pid + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t close = text.rfind(')');  // The command name may hold spaces.
+  if (close == std::string::npos) return -1.0;
+  std::vector<std::string> fields = absl::StrSplit(text.substr(close + 2), ' ');
+  double utime = 0, stime = 0;
+  if (fields.size() < 13 || !absl::SimpleAtod(fields[11], &utime) || !absl::SimpleAtod(fields[12], &stime)) {
+    return -1.0;
+  }
+  return (utime + stime) / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 std::vector<std::string> List(const std::string& flag) {
@@ -192,6 +213,11 @@ int main(int argc, char** argv) {
     return Fail(absl::InvalidArgumentError(
         absl::StrCat("--balancing: '", balancing, "' (per_replica or round_robin)")));
   }
+  const std::vector<std::string> pids = List(absl::GetFlag(FLAGS_replica_pids));
+  if (!pids.empty() && pids.size() != targets.size()) {
+    return Fail(
+        absl::InvalidArgumentError("--replica_pids: give one per --targets entry, in the same order"));
+  }
   const int in_flight = absl::GetFlag(FLAGS_in_flight_per_replica);
   if (in_flight < 1) return Fail(absl::InvalidArgumentError("--in_flight_per_replica: must be >= 1"));
 
@@ -246,11 +272,15 @@ int main(int argc, char** argv) {
     if (!counts.ok()) return Fail(counts.status());
     before[i] = *std::move(counts);
   }
+  std::vector<double> cpu_before;
+  for (const std::string& pid : pids) cpu_before.push_back(ProcessCpuSeconds(pid));
   const double load_start = LoadAverage();
   absl::StatusOr<exs2d::scaleout::LoadResult> result =
       exs2d::scaleout::ClosedLoopLoad::Run(options, load_targets, prepared->ground);
   if (!result.ok()) return Fail(result.status());
   const double load_end = LoadAverage();
+  std::vector<double> cpu_after;
+  for (const std::string& pid : pids) cpu_after.push_back(ProcessCpuSeconds(pid));
   for (size_t i = 0; i < metrics.size(); ++i) {
     absl::StatusOr<RpcCounts> counts = exs2d::scaleout::ScrapeRpcCounts(metrics[i], absl::Seconds(5));
     if (!counts.ok()) return Fail(counts.status());
@@ -275,6 +305,15 @@ int main(int argc, char** argv) {
       replica["calls_per_s"] = rate(ok);
     } else {
       replica["calls_per_s"] = rate(static_cast<double>(result->per_target[i].ok));
+    }
+    if (!pids.empty() && cpu_before[i] >= 0 && cpu_after[i] >= 0) {
+      // How much of its core the replica got, and what it did with each CPU second.
+      const double cpu_s = cpu_after[i] - cpu_before[i];
+      replica["pid"] = pids[i];
+      replica["cpu_s"] = cpu_s;
+      replica["core_share"] = result->wall_s > 0 ? cpu_s / result->wall_s : 0.0;
+      const double ok = replica.value("ground_subtask_ok", static_cast<double>(result->per_target[i].ok));
+      replica["calls_per_cpu_s"] = cpu_s > 0 ? ok / cpu_s : 0.0;
     }
     per_replica.push_back(replica);
   }

@@ -20,10 +20,11 @@ start_replica "$bin_dir" "$work" grounding_1
 start_replica "$bin_dir" "$work" grounding_2
 targets="$(IFS=,; echo "${REPLICA_TARGETS[*]}")"
 metrics="$(IFS=,; echo "${REPLICA_METRICS[*]}")"
+pids="$(IFS=,; echo "${REPLICA_PIDS[*]:1}")"  # [0] is the gateway.
 
 for balancing in per_replica round_robin; do
   "$build_dir/bin/exs2d_scaleout_load" --arm_gateway="$GATEWAY_TARGET" --targets="$targets" --metrics="$metrics" --balancing="$balancing" \
-    --in_flight_per_replica=2 --calls=40 --duration_s=60 --warmup_calls=2 --pinning="none (smoke)" \
+    --replica_pids="$pids" --in_flight_per_replica=2 --calls=40 --duration_s=60 --warmup_calls=2 --pinning="none (smoke)" \
     --label="smoke $balancing" --out="$work/$balancing.json" >/dev/null
   /usr/bin/python3 - "$work/$balancing.json" "$balancing" <<'PY'
 import json, sys
@@ -45,6 +46,8 @@ check(all(r["describe_scene"] == 0 for r in run["per_replica"]), "no DescribeSce
 if balancing == "per_replica":
     check([r["calls_sent"] for r in run["per_replica"]] == landed, "sent per channel == landed per replica")
 check(run["request_bytes"] < 2000 < run["observation_bytes"], "requests by observation_id, not the frame")
+check(all(r["cpu_s"] > 0 and 0 < r["core_share"] and r["calls_per_cpu_s"] > 0 for r in run["per_replica"]),
+      "each replica's CPU time read")
 for key in ("load_average_1min", "host_cores", "pinning", "client_cpu_per_call_us"):
     check(key in run, key)
 PY
