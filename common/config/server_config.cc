@@ -80,14 +80,15 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
                                   "needs tls.require_client_cert: true (mutual TLS names the caller)");
   }
   if (names.size() > static_cast<size_t>(ServerTlsConfig::kMaxAllowedClientNames)) {
-    return ConfigReader::KeyError(key("tls.allowed_client_names"),
-                                  absl::StrCat(names.size(), " names; at most ",
-                                               ServerTlsConfig::kMaxAllowedClientNames));
+    return ConfigReader::KeyError(
+        key("tls.allowed_client_names"),
+        absl::StrCat(names.size(), " names; at most ", ServerTlsConfig::kMaxAllowedClientNames));
   }
   for (const std::string& name : names) {
     if (name.empty() || name.size() > 253) {
-      return ConfigReader::KeyError(key("tls.allowed_client_names"),
-                                    absl::StrCat("a name must have 1 to 253 characters (got ", name.size(), ")"));
+      return ConfigReader::KeyError(
+          key("tls.allowed_client_names"),
+          absl::StrCat("a name must have 1 to 253 characters (got ", name.size(), ")"));
     }
   }
   return config;

@@ -55,8 +55,9 @@ class CallerCheckingHandler final : public grpc::internal::MethodHandler {
         path_(std::move(path)),
         limiter_(std::move(limiter)),
         denied_("missing or invalid bearer token (metadata 'authorization: Bearer <token>')"),
-        forbidden_("the client certificate does not name a caller this service allows "
-                   "(server.tls.allowed_client_names)"),
+        forbidden_(
+            "the client certificate does not name a caller this service allows "
+            "(server.tls.allowed_client_names)"),
         throttled_("too many unauthenticated calls from this address; retry later") {}
 
   void RunHandler(const HandlerParameter& param) override {
@@ -68,14 +69,15 @@ class CallerCheckingHandler final : public grpc::internal::MethodHandler {
     std::string caller;
     if (!allowed_names_.empty()) {
       const std::vector<std::string> names = ClientCertificateNames(*param.server_context);
-      const bool allowed =
-          std::any_of(names.begin(), names.end(), [&](const std::string& n) { return allowed_names_.count(n) > 0; });
+      const bool allowed = std::any_of(names.begin(), names.end(),
+                                       [&](const std::string& n) { return allowed_names_.count(n) > 0; });
       if (!allowed) {
         refusal = "certificate";
         caller = names.empty() ? std::string("no client certificate") : absl::StrJoin(names, ",");
       }
     }
-    if (refusal == nullptr && auth_ != nullptr && !auth_->IsAuthorized(param.server_context->client_metadata())) {
+    if (refusal == nullptr && auth_ != nullptr &&
+        !auth_->IsAuthorized(param.server_context->client_metadata())) {
       refusal = "token";
     }
     if (refusal == nullptr) {
@@ -92,11 +94,12 @@ class CallerCheckingHandler final : public grpc::internal::MethodHandler {
     if (limiter_ != nullptr) decision = limiter_->Take(peer);
     if (limiter_ == nullptr || decision.log) {
       if (caller.empty()) {
-        spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})", path_,
-                     peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
+        spdlog::warn("refused unauthenticated call to {} from {} ({} refused from this address so far{})",
+                     path_, peer, decision.refused_total, decision.allowed ? "" : "; rate-limited");
       } else {
         spdlog::warn(
-            "refused call to {} from {}: client certificate [{}] is not allowed ({} refused from this address so "
+            "refused call to {} from {}: client certificate [{}] is not allowed ({} refused from this "
+            "address so "
             "far{})",
             path_, peer, caller, decision.refused_total, decision.allowed ? "" : "; rate-limited");
       }
@@ -176,8 +179,9 @@ absl::StatusOr<std::unique_ptr<AuthenticatedService>> AuthenticatedService::Crea
     wrapper->method_paths_.push_back(absl::StrCat("/", full_name, "/", method.name()));
     wrapper->AddMethod(new grpc::internal::RpcServiceMethod(
         wrapper->method_paths_.back().c_str(), type,
-        new CallerCheckingHandler(inner, authenticator, allowed_client_names, open_methods.count(method.name()) > 0,
-                                  has_request_message, wrapper->method_paths_.back(), refused_limiter)));
+        new CallerCheckingHandler(inner, authenticator, allowed_client_names,
+                                  open_methods.count(method.name()) > 0, has_request_message,
+                                  wrapper->method_paths_.back(), refused_limiter)));
   }
   return wrapper;
 }

@@ -1,12 +1,12 @@
 // Puts caller checks in front of a synchronous generated gRPC service, for insecure and TLS servers alike:
 //   - bearer tokens: calls without a valid `authorization: Bearer <token>` get UNAUTHENTICATED;
 //   - certificate names (mutual TLS, server.tls.allowed_client_names): calls whose verified client
-//     certificate names none of the allowed names (its subject CN, or a DNS / URI subjectAltName; exact match)
-//     get PERMISSION_DENIED, whatever token they carry, so a service that holds the shared internal token
-//     still cannot call a peer it is not meant to (only the orchestrator's certificate moves the arms).
-// A refused call never reaches the service's code. Refusals are logged (per peer: the first, then at most every 10 s with the count) and, with
-// a PeerRateLimiter, rate-limited per peer: beyond its budget a peer gets RESOURCE_EXHAUSTED ("too many
-// unauthenticated calls") instead.
+//     certificate names none of the allowed names (its subject CN, or a DNS / URI subjectAltName; exact
+//     match) get PERMISSION_DENIED, whatever token they carry, so a service that holds the shared internal
+//     token still cannot call a peer it is not meant to (only the orchestrator's certificate moves the arms).
+// A refused call never reaches the service's code. Refusals are logged (per peer: the first, then at most
+// every 10 s with the count) and, with a PeerRateLimiter, rate-limited per peer: beyond its budget a peer
+// gets RESOURCE_EXHAUSTED ("too many unauthenticated calls") instead.
 //
 // Why not the usual hooks (gRPC 1.51): an AuthMetadataProcessor only runs on secure server credentials, and a
 // server interceptor cannot end a call with a status of its choice (no Hijack on the server side; TryCancel

@@ -182,8 +182,9 @@ absl::StatusOr<std::unique_ptr<ServerRunner>> ServerRunner::Create(const ServerC
       "gRPC server listening on {}:{} (tls: {}, client certificates: {}{}, token auth: {})", config.host,
       runner->port_, config.tls.enabled() ? "on" : "off",
       config.tls.require_client_cert ? "required" : (config.tls.client_ca_file.empty() ? "no" : "optional"),
-      allowed_client_names.empty() ? std::string()
-                                   : absl::StrCat(" from [", absl::StrJoin(allowed_client_names, ","), "] only"),
+      allowed_client_names.empty()
+          ? std::string()
+          : absl::StrCat(" from [", absl::StrJoin(allowed_client_names, ","), "] only"),
       authenticator != nullptr ? "on" : "off");
   return runner;
 }

@@ -70,8 +70,10 @@ struct ArmMotion {
   std::vector<TrajectoryWaypoint> waypoints;  // Strictly increasing times; first = current joints.
   std::vector<GripperAction> gripper_actions;  // In time order.
   std::string subtask_id;
-  std::string pick_object_id;   // Scene object grasped at the first grip-on and carried; empty = unknown.
-  std::string place_object_id;  // Scene object it is released into or onto; empty = table, zone or relay spot.
+  // Scene object grasped at the first grip-on and carried; empty = unknown.
+  std::string pick_object_id;
+  // Scene object it is released into or onto; empty = the table, a zone or a relay spot.
+  std::string place_object_id;
 };
 
 struct RoundCommand {

@@ -496,7 +496,8 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
   request.set_world_id(world_id_);
   request.set_round_id(absl::StrCat(task_.task_id(), "/r", round));
   std::map<std::string, const coordination::ActionWithObjects*> action_of;
-  for (const coordination::ActionWithObjects& action : actions) action_of[action.action().subtask_id()] = &action;
+  for (const coordination::ActionWithObjects& action : actions)
+    action_of[action.action().subtask_id()] = &action;
   // The safety layer checks against the scene only when it knows what each gripping arm carries; a subtask
   // grounded without an object id (a model backend that reports none) leaves the scene out of this round.
   bool objects_known = true;
@@ -531,8 +532,10 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
   if (objects_known) {
     *request.mutable_scene_objects() = scene_.objects();
   } else {
-    spdlog::warn("round {}: an arm grips an object without a scene id; the gateway checks it against arms, "
-                 "table and static obstacles only", round);
+    spdlog::warn(
+        "round {}: an arm grips an object without a scene id; the gateway checks it against arms, "
+        "table and static obstacles only",
+        round);
   }
   // Never repeated (the arms may have moved): a stream that breaks is handled by the caller.
   std::unique_ptr<grpc::ClientContext> context = Context(config_.round_timeout);

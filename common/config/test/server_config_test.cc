@@ -95,20 +95,23 @@ TEST(ServerConfigTest, MutualTlsNeedsClientCa) {
 }
 
 TEST(ServerConfigTest, AllowedClientNamesNeedMutualTlsAndBoundedNames) {
-  absl::StatusOr<ServerConfig> config =
-      Read("server:\n  tls:\n    cert_file: a\n    key_file: b\n    allowed_client_names: [orchestrator-client]\n");
+  absl::StatusOr<ServerConfig> config = Read(
+      "server:\n  tls:\n    cert_file: a\n    key_file: b\n    allowed_client_names: "
+      "[orchestrator-client]\n");
   ASSERT_FALSE(config.ok());
   EXPECT_EQ(config.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.allowed_client_names'"));
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("require_client_cert"));
 
   const std::string mutual =
-      "server:\n  tls:\n    cert_file: a\n    key_file: b\n    client_ca_file: c\n    require_client_cert: true\n";
+      "server:\n  tls:\n    cert_file: a\n    key_file: b\n    client_ca_file: c\n    require_client_cert: "
+      "true\n";
   config = Read(mutual + "    allowed_client_names: ['']\n");
   ASSERT_FALSE(config.ok());
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("1 to 253 characters"));
   std::string many = "    allowed_client_names: [";
-  for (int i = 0; i <= ServerTlsConfig::kMaxAllowedClientNames; ++i) many += (i ? ",n" : "n") + std::to_string(i);
+  for (int i = 0; i <= ServerTlsConfig::kMaxAllowedClientNames; ++i)
+    many += (i ? ",n" : "n") + std::to_string(i);
   config = Read(mutual + many + "]\n");
   ASSERT_FALSE(config.ok());
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("at most 32"));

@@ -42,11 +42,11 @@ struct Carried {
   robot::HeldObject object;
 };
 
-// The carried box in the tool frame: the scene box where perception saw it, relative to the tool at the grasp,
-// when the tool is on it then (within kOnObjectM of its top centre); otherwise (the second leg of a relay
-// picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by kSupportClearanceM, as the
-// coordinator does for a box resting on its support (its config's support_clearance_m), so the contact of
-// a box with what it stands on at the grasp and the release is not a collision.
+// The carried box in the tool frame: the scene box where perception saw it, relative to the tool at the
+// grasp, when the tool is on it then (within kOnObjectM of its top centre); otherwise (the second leg of a
+// relay picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by kSupportClearanceM,
+// as the coordinator does for a box resting on its support (its config's support_clearance_m), so the contact
+// of a box with what it stands on at the grasp and the release is not a collision.
 constexpr double kOnObjectM = 0.03;
 constexpr double kSupportClearanceM = 0.005;
 
@@ -179,13 +179,15 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       auto grip = std::find_if(motion.gripper_actions.begin(), motion.gripper_actions.end(),
                                [](const GripperAction& g) { return g.suction_on; });
       if (grip != motion.gripper_actions.end() && motion.pick_object_id.empty()) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            field, ".pick_object_id: required when scene_objects are given and the arm grips (what does it carry?)"));
+        return absl::InvalidArgumentError(absl::StrCat(field,
+                                                       ".pick_object_id: required when scene_objects are "
+                                                       "given and the arm grips (what does it carry?)"));
       }
       const auto touch = [&](absl::string_view name, const std::string& id) -> absl::Status {
         if (id.empty()) return absl::OkStatus();
         if (ids.count(id) == 0) {
-          return absl::InvalidArgumentError(absl::StrCat(field, ".", name, ": \"", id, "\" is not one of scene_objects"));
+          return absl::InvalidArgumentError(
+              absl::StrCat(field, ".", name, ": \"", id, "\" is not one of scene_objects"));
         }
         touched.insert(id);
         return absl::OkStatus();
@@ -200,7 +202,8 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       auto release = std::find_if(grip, motion.gripper_actions.end(),
                                   [](const GripperAction& g) { return !g.suction_on; });
       if (release != motion.gripper_actions.end()) c.until_s = release->time_s;
-      c.object = Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)), box->second);
+      c.object =
+          Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)), box->second);
       carried[arm_index.at(motion.arm)] = std::move(c);
     }
     // One object carried by both arms at once (a simultaneity group lifting a tray by its two handles) is not

@@ -227,9 +227,10 @@ void McapTaskRecorder::WriteImagesLocked(const std::string& task_id, Open& open,
           WriteLocked(task_id, open, topic, "foxglove.CompressedImage", FoxgloveImageSchema(false),
                       CompressedImage(time, *png, "png", frame), time_ns);
         } else {
-          WriteLocked(task_id, open, topic, "foxglove.RawImage", FoxgloveImageSchema(true),
-                      RawImage(time, image.width(), image.height(), "rgb8", image.width() * 3, image.data(), frame),
-                      time_ns);
+          WriteLocked(
+              task_id, open, topic, "foxglove.RawImage", FoxgloveImageSchema(true),
+              RawImage(time, image.width(), image.height(), "rgb8", image.width() * 3, image.data(), frame),
+              time_ns);
         }
         break;
       }

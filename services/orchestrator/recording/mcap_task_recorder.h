@@ -1,11 +1,11 @@
-// TaskRecorder that writes one MCAP file per task (mcap_writer.h), `<dir>/<task id>.mcap`, with protobuf schemas
-// (each schema a google.protobuf.FileDescriptorSet of the message's file and its imports, what Foxglove Studio
-// and the MCAP readers decode with):
+// TaskRecorder that writes one MCAP file per task (mcap_writer.h), `<dir>/<task id>.mcap`, with protobuf
+// schemas (each schema a google.protobuf.FileDescriptorSet of the message's file and its imports, what
+// Foxglove Studio and the MCAP readers decode with):
 //
 //   /events            exs2d.orchestrator.v1.TaskEvent     every event, as streamed to clients
 //   /subtasks          exs2d.common.v1.SubtaskDag          each generated plan (DAG with precedence)
-//   /observation       exs2d.common.v1.Observation         intrinsics, camera pose, image sizes and encodings;
-//                                                          the pixels are on /camera/* (stored once)
+//   /observation       exs2d.common.v1.Observation         intrinsics, camera pose, image sizes; the
+//                                                          pixels are on /camera/* (stored once)
 //   /camera/color      foxglove.CompressedImage            the colour image, for Foxglove's image panel: a
 //                                                          JPEG or PNG as captured; RAW_RGB8 as lossless PNG
 //                                                          (RawImage rgb8 only if it cannot be encoded)

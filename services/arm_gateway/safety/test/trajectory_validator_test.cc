@@ -185,10 +185,12 @@ TEST_F(SceneSafetyTest, ACarriedObjectThatWouldHitASceneObjectIsRefusedNamingBot
   EXPECT_THAT(status.message(), HasSubstr("left/held:a"));
   EXPECT_THAT(status.message(), HasSubstr(" b"));
 
-  // The same swing without the block in the gripper passes 1 cm above b; without the scene nothing is checked.
+  // The same swing without the block in the gripper passes 1 cm above b; without the scene nothing is
+  // checked.
   RoundCommand empty_handed = Swing(/*grip=*/false);
   empty_handed.scene_objects = command.scene_objects;
-  EXPECT_TRUE(validator_->Validate(empty_handed, states_).ok()) << validator_->Validate(empty_handed, states_);
+  EXPECT_TRUE(validator_->Validate(empty_handed, states_).ok())
+      << validator_->Validate(empty_handed, states_);
   command.scene_objects.clear();
   EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
 }

@@ -31,7 +31,8 @@ absl::Status Remote(const grpc::Status& status, absl::string_view what, absl::st
 }  // namespace
 
 absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::ModelInferResponse& response,
-                                                             absl::string_view role, absl::string_view model_name,
+                                                             absl::string_view role,
+                                                             absl::string_view model_name,
                                                              const std::vector<std::string>& outputs,
                                                              absl::string_view target) {
   const bool raw = response.raw_output_contents_size() > 0;
@@ -47,12 +48,13 @@ absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::Mo
       if (response.outputs(i).name() == name) index = i;
     }
     if (index < 0) {
-      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: no output ", name));
+      return absl::InternalError(
+          absl::StrCat("model ", role, " broke its tensor contract: no output ", name));
     }
     const auto& out = response.outputs(index);
     if (out.datatype() != kFp32) {
-      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name, " is ",
-                                              out.datatype(), ", expected FP32"));
+      return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name,
+                                              " is ", out.datatype(), ", expected FP32"));
     }
     Tensor t;
     t.name = name;
@@ -60,7 +62,8 @@ absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::Mo
     if (raw) {
       const std::string& bytes = response.raw_output_contents(index);
       if (bytes.size() % sizeof(float) != 0) {
-        return absl::InternalError(absl::StrCat("model ", role, ": output ", name, " has a partial FP32 value"));
+        return absl::InternalError(
+            absl::StrCat("model ", role, ": output ", name, " has a partial FP32 value"));
       }
       t.values.resize(bytes.size() / sizeof(float));
       std::memcpy(t.values.data(), bytes.data(), bytes.size());
@@ -69,7 +72,8 @@ absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::Mo
     }
     if (static_cast<int64_t>(t.values.size()) != t.size()) {
       return absl::InternalError(absl::StrCat("model ", role, " broke its tensor contract: output ", name,
-                                              " has shape ", t.ShapeString(), " but ", t.values.size(), " values"));
+                                              " has shape ", t.ShapeString(), " but ", t.values.size(),
+                                              " values"));
     }
     result.push_back(std::move(t));
   }

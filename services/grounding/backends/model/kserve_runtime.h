@@ -35,12 +35,13 @@ struct KServeOptions {
 };
 
 // Reads the tensors named `outputs` (in that order) from a ModelInferResponse of model `model_name` (role
-// `role`) served at `target`: FP32 only, raw_output_contents (little-endian) or typed fp32_contents, the value
-// count equal to the product of the shape. The response is untrusted input: any other content is INTERNAL
-// naming the role and the output ("broke its tensor contract"), never a crash. Public for tests and the
-// kserve_response fuzz target.
+// `role`) served at `target`: FP32 only, raw_output_contents (little-endian) or typed fp32_contents, the
+// value count equal to the product of the shape. The response is untrusted input: any other content is
+// INTERNAL naming the role and the output ("broke its tensor contract"), never a crash. Public for tests and
+// the kserve_response fuzz target.
 absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::ModelInferResponse& response,
-                                                             absl::string_view role, absl::string_view model_name,
+                                                             absl::string_view role,
+                                                             absl::string_view model_name,
                                                              const std::vector<std::string>& outputs,
                                                              absl::string_view target);
 

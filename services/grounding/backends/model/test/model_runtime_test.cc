@@ -1,14 +1,14 @@
 // The two inference runtimes on the tiny contract models: OpenCV DNN runs them for real (answers checked by
 // hand), and the KServe client speaks the wire protocol to a fake server that runs the same models and
 // records what it was sent.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
 
 #include "services/grounding/backends/model/cliport_affordance.h"
 #include "services/grounding/backends/model/kserve_runtime.h"
