@@ -1,9 +1,10 @@
 exs2d_cc_library(AREA coordinator NAME motion
   SRCS trajectory.cc planner_registry.cc path_validation.cc joint_space_planner.cc cartesian_path.cc round_planner.cc
     round_request_pruning.cc
-    relay_point.cc reach_bound.cc pipelined_places.cc group_motion_failure.cc
+    relay_point.cc reach_bound.cc pipelined_places.cc group_motion_failure.cc motion_failure.cc
   HDRS trajectory.h planner_registry.h path_validation.h joint_space_planner.h cartesian_path.h round_planner.h
     relay_point.h reach_bound.h ik_acceptor.h pipelined_places.h group_motion_failure.h round_request_pruning.h
+    motion_failure.h
   PUBLIC_DEPS exs2d::coordinator::scheduling exs2d::common::cell_model exs2d::common::robot exs2d::common::domain
     exs2d::third_party::ompl absl::status absl::statusor absl::strings Eigen3::Eigen
   PRIVATE_DEPS absl::str_format)
@@ -22,6 +23,8 @@ exs2d_cc_test(AREA coordinator NAME motion_pick_descent SRCS test/pick_descent_t
 exs2d_cc_test(AREA coordinator NAME round_request_pruning SRCS test/round_request_pruning_test.cc
   DEPS exs2d::coordinator::motion)
 exs2d_cc_test(AREA coordinator NAME reach_bound SRCS test/reach_bound_test.cc
+  DEPS exs2d::coordinator::motion)
+exs2d_cc_test(AREA coordinator NAME motion_failure SRCS test/motion_failure_test.cc
   DEPS exs2d::coordinator::motion)
 
 # First-round requests from the benchmark task families' scene generators (the pure C++ simulation

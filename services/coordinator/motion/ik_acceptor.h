@@ -6,6 +6,11 @@
 // so an IK branch or yaw whose links would sweep through a neighbouring block is rejected while another
 // branch, yaw or arm can still be chosen (the motion's dense check would otherwise only fail it afterwards).
 //
+// CreateWithObstacles(..., check_arm_arm = true) also keeps the arm clear of the other arms as they are in
+// the `start` given to For: the round planner's second try for a single action whose motion ran into the
+// parked other arm (For's start then holds the other arm at its park configuration), so another IK branch
+// or yaw clear of it is chosen.
+//
 // Thread-safety: immutable; the functions it returns share one checker and may run concurrently.
 // Status codes: Create returns the cell's MakeCollisionChecker errors.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_IK_ACCEPTOR_H_
@@ -13,6 +18,7 @@
 
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -28,6 +34,9 @@ namespace exs2d::coordinator {
 
 // The colliding bodies of a rejected configuration, for error messages ("left/link3 / left/link5").
 using WhyNotFn = std::function<std::string(const Eigen::VectorXd&)>;
+// The first colliding body pair of a rejected configuration, for typed failures (motion_failure.h); nullopt
+// when none (the tool tip outside the envelope is reported as the pair with "safety_envelope").
+using ContactFn = std::function<std::optional<std::pair<std::string, std::string>>(const Eigen::VectorXd&)>;
 
 class IkAcceptor final {
  public:
@@ -37,9 +46,10 @@ class IkAcceptor final {
 
   // Also rejects a configuration whose links touch one of `boxes` (padded as the cell pads the environment).
   static absl::StatusOr<IkAcceptor> CreateWithObstacles(const cell::CellModel& cell,
-                                                        const std::vector<robot::BoxObstacle>& boxes) {
+                                                        const std::vector<robot::BoxObstacle>& boxes,
+                                                        bool check_arm_arm = false) {
     robot::CollisionCheckerOptions options = cell.WithSafetyEnvelope();
-    options.check_arm_arm = false;
+    options.check_arm_arm = check_arm_arm;
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
         cell.MakeCollisionChecker(boxes, {}, options);
     if (!checker.ok()) return checker.status();
@@ -62,6 +72,17 @@ class IkAcceptor final {
       Eigen::VectorXd state = start;
       state.segment(offset, q.size()) = q;
       return FirstContacts(*checker, state, state, 1.0);
+    };
+  }
+
+  ContactFn ContactOf(const Eigen::VectorXd& start, int offset) const {
+    std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
+    return [checker, start, offset](const Eigen::VectorXd& q) -> std::optional<std::pair<std::string, std::string>> {
+      Eigen::VectorXd state = start;
+      state.segment(offset, q.size()) = q;
+      absl::StatusOr<robot::CollisionReport> report = checker->Check(state, true);
+      if (!report.ok() || report->contacts.empty()) return std::nullopt;
+      return std::make_pair(report->contacts[0].body_a, report->contacts[0].body_b);
     };
   }
 

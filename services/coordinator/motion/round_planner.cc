@@ -16,6 +16,7 @@
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
+#include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/path_validation.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/round_request_pruning.h"
@@ -76,12 +77,29 @@ bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
 // table, static obstacles, the envelope), `pick_accept` also against the scene boxes other than the picked
 // object, for the pick hover and every state of the pick descent: the neighbours of the picked block are
 // there during the descent, and a branch or yaw whose links sweep through one must lose to one that does not.
+// Names of the bodies a typed failure (motion_failure.h) is classified against: every arm of the cell and the
+// round's scene boxes.
+struct BodyNames {
+  std::vector<std::string> arms;
+  std::set<std::string> scene;
+};
+
 struct ArmFilters {
   robot::IkAcceptFn accept;
   WhyNotFn why_not;
   robot::IkAcceptFn pick_accept;
   WhyNotFn pick_why_not;
+  ContactFn contact;       // Of `accept`'s checker.
+  ContactFn pick_contact;  // Of `pick_accept`'s checker.
+  std::shared_ptr<const BodyNames> names;
 };
+
+BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes) {
+  BodyNames names;
+  for (const cell::CellArm& arm : cell.arms()) names.arms.push_back(arm.name);
+  for (const robot::BoxObstacle& box : scene_boxes) names.scene.insert(box.name);
+  return names;
+}
 
 // The first state of `path` that `accept` rejects; null when it accepts every one.
 const Eigen::VectorXd* FirstRejected(const std::vector<Eigen::VectorXd>& path,
@@ -100,11 +118,14 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, c
                                                      const Eigen::Isometry3d& hover,
                                                      const Eigen::Isometry3d& target,
                                                      const robot::IkAcceptFn& accept, const WhyNotFn& why_not,
-                                                     const RoundPlannerOptions& options) {
+                                                     const ContactFn& contact_of,
+                                                     const RoundPlannerOptions& options,
+                                                     std::optional<std::pair<std::string, std::string>>* contact) {
   absl::StatusOr<std::vector<Eigen::VectorXd>> down =
       StraightLinePath(arm, q_hover, target, options.cartesian);
   const Eigen::VectorXd* blocked = down.ok() ? FirstRejected(*down, accept) : nullptr;
   if (down.ok() && blocked == nullptr) return down;
+  *contact = blocked != nullptr ? contact_of(*blocked) : std::nullopt;
   auto rise_accepted = [&](const Eigen::VectorXd& q) {
     if (!accept(q)) return false;
     absl::StatusOr<std::vector<Eigen::VectorXd>> rise = StraightLinePath(arm, q, hover, options.cartesian);
@@ -128,6 +149,23 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, c
 absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
                                                const Eigen::VectorXd& seed, const ArmFilters& filters,
                                                const RoundPlannerOptions& options) {
+  // The typed failure of this arm for this action in `phase`: against what the descent's blocked state
+  // touches, else unreachable (no IK, no continuous straight segment).
+  auto failed = [&](absl::Status status, ActionPhase phase,
+                    const std::optional<std::pair<std::string, std::string>>& contact) {
+    MotionFailure failure;
+    if (contact.has_value() && filters.names != nullptr) {
+      failure = FailureFromContact(contact->first, contact->second, filters.names->arms, {arm.name},
+                                   filters.names->scene);
+    } else {
+      failure.against = Obstruction::kUnreachable;
+    }
+    failure.subtask_id = action.subtask_id;
+    failure.arm = arm.name;
+    failure.phase = phase;
+    return WithMotionFailure(std::move(status), failure);
+  };
+  std::optional<std::pair<std::string, std::string>> contact;
   const Eigen::Vector3d up(0, 0, options.approach_height_m);
   const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
   const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
@@ -138,27 +176,33 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
   absl::StatusOr<Eigen::VectorXd> q =
       arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
   if (!q.ok()) {
-    return absl::NotFoundError(absl::StrCat(
-        "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": arm cannot reach pre-pick pose ",
+                                                   DescribePose(arm.name, prepick))),
+                  ActionPhase::kPickHover, std::nullopt);
   }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
-      Descent(arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, options);
+  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(
+      arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, filters.pick_contact, options, &contact);
   if (!descent.ok()) {
-    return absl::NotFoundError(
-        absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": pick descent: ", descent.status().message())),
+                  ActionPhase::kPickDescent, contact);
   }
   kinematics.pick_descent = *std::move(descent);
   kinematics.q_prepick = kinematics.pick_descent.front();
   q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
   if (!q.ok()) {
-    return absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                            ": arm cannot reach pre-place pose ",
-                                            DescribePose(arm.name, preplace)));
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": arm cannot reach pre-place pose ",
+                                                   DescribePose(arm.name, preplace))),
+                  ActionPhase::kPlaceHover, std::nullopt);
   }
-  descent = Descent(arm, *q, preplace, place, filters.accept, filters.why_not, options);
+  descent =
+      Descent(arm, *q, preplace, place, filters.accept, filters.why_not, filters.contact, options, &contact);
   if (!descent.ok()) {
-    return absl::NotFoundError(
-        absl::StrCat("subtask ", action.subtask_id, ": place descent: ", descent.status().message()));
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": place descent: ", descent.status().message())),
+                  ActionPhase::kPlaceDescent, contact);
   }
   kinematics.place_descent = *std::move(descent);
   kinematics.q_preplace = kinematics.place_descent.front();
@@ -201,7 +245,10 @@ class PickAcceptors {
  public:
   PickAcceptors(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes,
                 const IkAcceptor& cell_only)
-      : cell_(cell), scene_boxes_(scene_boxes), cell_only_(cell_only) {}
+      : cell_(cell),
+        scene_boxes_(scene_boxes),
+        cell_only_(cell_only),
+        names_(std::make_shared<const BodyNames>(NamesOf(cell, scene_boxes))) {}
 
   // The filters of the arm whose joints start at `offset` of `start`, for `action`.
   absl::StatusOr<ArmFilters> For(const PickPlaceAction& action, const Eigen::VectorXd& start, int offset) {
@@ -218,14 +265,37 @@ class PickAcceptors {
       if (!acceptor.ok()) return acceptor.status();
       it = by_object_.emplace(key, *std::move(acceptor)).first;
     }
-    return ArmFilters{cell_only_.For(start, offset), cell_only_.WhyNot(start, offset),
-                      it->second.For(start, offset), it->second.WhyNot(start, offset)};
+    return ArmFilters{cell_only_.For(start, offset),      cell_only_.WhyNot(start, offset),
+                      it->second.For(start, offset),      it->second.WhyNot(start, offset),
+                      cell_only_.ContactOf(start, offset), it->second.ContactOf(start, offset),
+                      names_};
+  }
+
+  // The same filters, also clear of the other arms as they are in `start` (IkAcceptor's check_arm_arm):
+  // for a single action whose motion ran into the parked other arm.
+  absl::StatusOr<ArmFilters> ClearOfOtherArms(const PickPlaceAction& action, const Eigen::VectorXd& start,
+                                              int offset) {
+    std::vector<robot::BoxObstacle> others;
+    for (const robot::BoxObstacle& box : scene_boxes_) {
+      const bool picked = action.pick_object_id.empty() ? CoversXy(box, action.pick_position_m)
+                                                        : box.name == action.pick_object_id;
+      if (!picked) others.push_back(box);
+    }
+    absl::StatusOr<IkAcceptor> cell_only = IkAcceptor::CreateWithObstacles(cell_, {}, true);
+    if (!cell_only.ok()) return cell_only.status();
+    absl::StatusOr<IkAcceptor> pick_side = IkAcceptor::CreateWithObstacles(cell_, others, true);
+    if (!pick_side.ok()) return pick_side.status();
+    return ArmFilters{cell_only->For(start, offset),      cell_only->WhyNot(start, offset),
+                      pick_side->For(start, offset),      pick_side->WhyNot(start, offset),
+                      cell_only->ContactOf(start, offset), pick_side->ContactOf(start, offset),
+                      names_};
   }
 
  private:
   const cell::CellModel& cell_;
   const std::vector<robot::BoxObstacle>& scene_boxes_;
   const IkAcceptor& cell_only_;
+  std::shared_ptr<const BodyNames> names_;
   std::map<std::string, IkAcceptor> by_object_;
 };
 
@@ -244,12 +314,6 @@ std::optional<std::pair<std::string, std::string>> FirstContactPair(
   }
   return std::nullopt;
 }
-
-// Where a motion failed, for the typed reason of a simultaneity group's round (group_motion_failure.h).
-struct MotionFailure {
-  std::string phase;
-  std::optional<std::pair<std::string, std::string>> contact;  // Empty: no collision found (no path, IK).
-};
 
 // Accumulates the round's trajectory phase by phase from the current state.
 class MotionBuilder {
@@ -278,21 +342,22 @@ class MotionBuilder {
 
   const Eigen::VectorXd& q() const { return q_; }
   double now() const { return trajectory_.duration_s(); }
-  // Starts phase `name` at the current end of the trajectory (the previous one ends there).
-  void BeginPhase(const std::string& name) {
+  // The arms with an action this round and their subtasks, for typed failures.
+  void SetActing(std::map<std::string, std::string> subtask_by_arm) { acting_ = std::move(subtask_by_arm); }
+  // Starts `phase` at the current end of the trajectory (the previous one ends there).
+  void BeginPhase(ActionPhase phase) {
     EndPhase();
-    trajectory_.phases.push_back(MotionPhase{name, now(), now()});
+    trajectory_.phases.push_back(
+        coordinator::MotionPhase{std::string(PhaseName(phase)), now(), now()});
+    phase_ = phase;
     open_phase_ = true;
   }
   void EndPhase() {
     if (open_phase_) trajectory_.phases.back().end_s = now();
     open_phase_ = false;
   }
-  // The phase and the colliding bodies of the last failed MoveTo or Straight.
-  MotionFailure failure() const {
-    return MotionFailure{trajectory_.phases.empty() ? std::string() : trajectory_.phases.back().name,
-                         failed_contact_};
-  }
+  // The typed failure of the last failed MoveTo or Straight.
+  const MotionFailure& failure() const { return failure_; }
   int offset(int arm) const { return offsets_[arm]; }
   int dof(int arm) const { return cell_.arms()[arm].robot->dof(); }
 
@@ -307,9 +372,10 @@ class MotionBuilder {
       if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
       const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
       if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
-      failed_contact_ = FirstContactPair(**checker, goal, goal, 1.0);
-      if (!failed_contact_.has_value()) failed_contact_ = FirstContactPair(**checker, q_, q_, 1.0);
-      return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts));
+      std::optional<std::pair<std::string, std::string>> contact = FirstContactPair(**checker, goal, goal, 1.0);
+      if (!contact.has_value()) contact = FirstContactPair(**checker, q_, q_, 1.0);
+      return Failed(absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts)),
+                    contact, world, Obstruction::kNoPath);
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
     q_ = goal;
@@ -342,12 +408,14 @@ class MotionBuilder {
       Eigen::VectorXd next = q_;
       for (const auto& [arm, path] : paths) next.segment(offsets_[arm], dof(arm)) = point(*path, i);
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
-        failed_contact_ = FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad);
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
-        return absl::NotFoundError(
-            absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
-                         FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad)));
+        return Failed(
+            absl::NotFoundError(
+                absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
+                             FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad))),
+            FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
+            Obstruction::kUnknown);
       }
       trajectory_.AppendWaypoint(next, max_velocity_);
       q_ = next;
@@ -405,6 +473,31 @@ class MotionBuilder {
   }
 
  private:
+  // Records the typed failure of the current phase (against `contact`'s other body, else `without_contact`)
+  // and attaches it to `status`.
+  absl::Status Failed(absl::Status status, const std::optional<std::pair<std::string, std::string>>& contact,
+                      const PhaseWorld& world, Obstruction without_contact) {
+    std::vector<std::string> arm_names;
+    for (const cell::CellArm& arm : cell_.arms()) arm_names.push_back(arm.name);
+    std::set<std::string> acting;
+    for (const auto& [arm, subtask] : acting_) acting.insert(arm);
+    MotionFailure failure;
+    if (contact.has_value()) {
+      std::set<std::string> scene;
+      for (const robot::BoxObstacle& box : scene_boxes_) scene.insert(box.name);
+      for (const robot::BoxObstacle& box : world.placed) scene.insert(box.name);
+      failure = FailureFromContact(contact->first, contact->second, arm_names, acting, scene);
+    } else {
+      failure.against = without_contact;
+      if (acting.size() == 1) failure.arm = *acting.begin();
+    }
+    failure.phase = phase_;
+    auto subtask = acting_.find(failure.arm);
+    if (subtask != acting_.end()) failure.subtask_id = subtask->second;
+    failure_ = failure;
+    return WithMotionFailure(std::move(status), failure);
+  }
+
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> Checker(const PhaseWorld& world) const {
     std::vector<robot::BoxObstacle> boxes;
     for (const robot::BoxObstacle& box : scene_boxes_) {
@@ -427,7 +520,9 @@ class MotionBuilder {
   std::vector<bool> frozen_;  // Per joint of the concatenated state: held at its start value.
   DualArmTrajectory trajectory_;
   bool open_phase_ = false;
-  std::optional<std::pair<std::string, std::string>> failed_contact_;
+  std::map<std::string, std::string> acting_;  // Subtask by arm name.
+  ActionPhase phase_ = ActionPhase::kUnknown;
+  MotionFailure failure_;
 };
 
 // The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
@@ -568,14 +663,13 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
-    const std::vector<robot::BoxObstacle>& scene_boxes, bool synchronized, MotionFailure* failure) {
+    const std::vector<robot::BoxObstacle>& scene_boxes, bool synchronized) {
   MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity,
                         options.gripper_dwell_s);
-  // Records where the motion failed, then passes the status on.
-  auto failed = [&](absl::Status status) {
-    if (failure != nullptr) *failure = builder.failure();
-    return status;
-  };
+  std::map<std::string, std::string> subtask_by_arm;
+  for (const ActiveArm& a : active) subtask_by_arm[cell.arms()[a.arm].name] = a.action->subtask_id;
+  builder.SetActing(std::move(subtask_by_arm));
+
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
@@ -595,8 +689,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
         &a == second_picker ? park[a.arm] : a.kinematics->q_prepick;
   }
   PhaseWorld world;
-  builder.BeginPhase("hover");
-  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return failed(s);
+  builder.BeginPhase(ActionPhase::kPickHover);
+  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return s;
 
   // Phase 2: picks side by side, or one after the other (the first picker then holds at its place hover).
   std::map<int, robot::HeldObject> attached;
@@ -606,10 +700,10 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       world.excluded.insert(a->action->pick_object_id);
       descents.emplace_back(a->arm, &a->kinematics->pick_descent);
     }
-    builder.BeginPhase("descend");
+    builder.BeginPhase(ActionPhase::kPickDescent);
     if (absl::Status s = builder.Straight(descents, false, world, "pick descent", synchronized); !s.ok())
       return s;
-    builder.BeginPhase("grasp");
+    builder.BeginPhase(ActionPhase::kGrasp);
     builder.Gripper(wave, GripperAction::kGrasp);
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
@@ -619,7 +713,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    builder.BeginPhase("lift");
+    builder.BeginPhase(ActionPhase::kPickAscent);
     if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok())
       return s;
     world.touching.clear();
@@ -630,16 +724,16 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   for (const ActiveArm& a : active) {
     if (&a != second_picker) first_pickers.push_back(&a);
   }
-  if (absl::Status s = pick(first_pickers); !s.ok()) return failed(s);
+  if (absl::Status s = pick(first_pickers); !s.ok()) return s;
   if (second_picker != nullptr) {
     Eigen::VectorXd next = builder.q();
     for (const ActiveArm* a : first_pickers)
       next.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     next.segment(builder.offset(second_picker->arm), builder.dof(second_picker->arm)) =
         second_picker->kinematics->q_prepick;
-    builder.BeginPhase("second_pick");
-    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return failed(s);
-    if (absl::Status s = pick({second_picker}); !s.ok()) return failed(s);
+    builder.BeginPhase(ActionPhase::kSecondPick);
+    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return s;
+    if (absl::Status s = pick({second_picker}); !s.ok()) return s;
   }
 
   const ActiveArm* waiting = nullptr;
@@ -657,7 +751,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (const ActiveArm* a : wave)
       target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
-    builder.BeginPhase("transport");
+    builder.BeginPhase(ActionPhase::kPlaceHover);
     if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
@@ -678,14 +772,14 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    builder.BeginPhase("descend_to_place");
+    builder.BeginPhase(ActionPhase::kPlaceDescent);
     if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok())
       return s;
     world.touching.clear();
-    builder.BeginPhase("release");
+    builder.BeginPhase(ActionPhase::kRelease);
     builder.Gripper(wave, GripperAction::kRelease);
     for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
-    builder.BeginPhase("retreat");
+    builder.BeginPhase(ActionPhase::kPlaceAscent);
     if (absl::Status s = builder.Straight(paths, true, world, "place ascent", synchronized); !s.ok())
       return s;
     for (const ActiveArm* a : wave) {
@@ -698,18 +792,18 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   };
   std::vector<int> out_of_the_way;
   if (waiting != nullptr && waiting->waits_at_park) out_of_the_way.push_back(waiting->arm);
-  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return failed(s);
+  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return s;
   if (waiting != nullptr) {
     std::vector<int> clear;
     for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
     if (waiting->staggered) {
       Eigen::VectorXd parked = builder.q();
       for (int k : clear) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
-      builder.BeginPhase("park");
+      builder.BeginPhase(ActionPhase::kPark);
       if (absl::Status s = builder.MoveTo(parked, world, "park before the staggered place"); !s.ok())
-        return failed(s);
+        return s;
     }
-    if (absl::Status s = place({waiting}, clear); !s.ok()) return failed(s);
+    if (absl::Status s = place({waiting}, clear); !s.ok()) return s;
   }
 
   // Phase 4: park.
@@ -718,8 +812,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (int k = 0; k < num_arms; ++k) {
       if (available[k]) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
     }
-    builder.BeginPhase("park");
-    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return failed(s);
+    builder.BeginPhase(ActionPhase::kPark);
+    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return s;
   }
   return builder.Take();
 }
@@ -769,7 +863,7 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const ScheduledRound& round,
     const std::vector<PickPlaceAction>& actions, const KinematicsLookup& kinematics_of,
-    const std::vector<robot::BoxObstacle>& scene_boxes, MotionFailure* failure = nullptr) {
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
   if (round.actions.empty() || round.actions.size() > cell.arms().size()) {
     return absl::InvalidArgumentError("round.actions: expected one action per arm at most, and at least one");
   }
@@ -797,40 +891,25 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
                                scheduled.waits_at_park, scheduled.picks_second});
   }
   return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes,
-                     round.simultaneous(), failure);
+                     round.simultaneous());
 }
 
 }  // namespace
 
 namespace {
 
-// The arm a body belongs to ("left/link3" -> "left"), empty for the table, scene and placed objects.
-std::string ArmOfBody(const cell::CellModel& cell, const std::string& body) {
-  for (const cell::CellArm& arm : cell.arms()) {
-    if (absl::StartsWith(body, absl::StrCat(arm.name, "/"))) return arm.name;
-  }
-  return "";
-}
-
-// Fills failure->arm and ->against from a colliding body pair: the arm whose body is involved (the first
-// one's when both are arms'), against the other body.
+// Fills failure->arm and ->against from a colliding body pair of the two arms' pre-check (both acting): the
+// arm whose body is involved (the first one's when both are arms'), against the other body.
 void SetContact(const cell::CellModel& cell,
                 const std::optional<std::pair<std::string, std::string>>& contact,
                 GroupMotionFailure* failure) {
   if (!contact.has_value()) return;
-  const std::string arm_a = ArmOfBody(cell, contact->first);
-  const std::string arm_b = ArmOfBody(cell, contact->second);
-  const bool a_first = !arm_a.empty() || arm_b.empty();
-  failure->arm = a_first ? arm_a : arm_b;
-  failure->against = a_first ? contact->second : contact->first;
-}
-
-// The group phase a kinematics error of SolveAction belongs to.
-std::string PhaseOfKinematicsError(absl::string_view message) {
-  if (absl::StrContains(message, "pre-pick")) return "hover";
-  if (absl::StrContains(message, "pick descent")) return "descend";
-  if (absl::StrContains(message, "pre-place")) return "transport";
-  return "descend_to_place";
+  std::vector<std::string> arm_names;
+  for (const cell::CellArm& arm : cell.arms()) arm_names.push_back(arm.name);
+  const MotionFailure typed = FailureFromContact(contact->first, contact->second, arm_names,
+                                                 {arm_names.begin(), arm_names.end()}, {});
+  failure->arm = typed.arm;
+  failure->against = typed.obstacle;
 }
 
 }  // namespace
@@ -1109,7 +1188,9 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       for (const auto& [other, group] : group_of) {
         if (group == failure.group) failure.assignment.push_back(other);
       }
-      failure.phase = PhaseOfKinematicsError(why.front());
+      const std::optional<MotionFailure> typed =
+          MotionFailureFromStatus(kinematics.at({id, available_arms.front()}).status());
+      failure.phase = std::string(PhaseName(typed.has_value() ? typed->phase : ActionPhase::kUnknown));
       std::vector<std::string> arms;
       for (int k : available_arms) arms.push_back(cell_->arms()[k].name);
       failure.arm = absl::StrJoin(arms, "+");
@@ -1379,10 +1460,12 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       if (!solved.ok()) return solved.status();
       return &*solved;
     };
-    MotionFailure motion_failure;
     absl::StatusOr<DualArmTrajectory> trajectory =
         MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       motion_actions, lookup, scene_boxes, &motion_failure);
+                       motion_actions, lookup, scene_boxes);
+    // Which arm failed, where and against what (the kinematics lookup's or the motion's typed failure).
+    const std::optional<MotionFailure> motion_failure =
+        trajectory.ok() ? std::nullopt : MotionFailureFromStatus(trajectory.status());
     if (!trajectory.ok() && round.simultaneous()) {
       // No fallback for a group: refuse this assignment (the scheduler may try the members the other way
       // round) and remember why.
@@ -1390,12 +1473,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       failure.group = round.actions[0].simultaneity_group;
       for (const ScheduledAction& action : round.actions)
         failure.assignment.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
-      failure.phase = motion_failure.phase;
+      failure.phase =
+          std::string(PhaseName(motion_failure.has_value() ? motion_failure->phase : ActionPhase::kUnknown));
       failure.against = "no path";
       failure.arm = failure.assignment.size() == 2
                         ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
                         : round.actions[0].arm;
-      SetContact(*cell_, motion_failure.contact, &failure);
+      if (motion_failure.has_value() && !motion_failure->obstacle.empty()) {
+        failure.arm = motion_failure->arm;
+        failure.against = motion_failure->obstacle;
+      }
       failure.detail = std::string(trajectory.status().message());
       group_failure = failure;
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
@@ -1439,16 +1526,12 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
         // The arm passed IK, but its motion ran into the other arm (near the other arm's base, that arm's
         // links are in the way wherever it parks): a handoff may still do it, with this arm ruled out at
         // the end that failed. A failure against a scene object is not the other arm's to fix.
-        const absl::string_view failed = trajectory.status().message();
-        const std::string other_links =
-            available_arms.size() == 2
-                ? absl::StrCat(cell_->arms()[available_arms[1 - single.arm_index]].name, "/link")
-                : std::string("\n");  // Matches no message.
-        const bool at_pick =
-            absl::StartsWith(failed, "move to pick hover") || absl::StartsWith(failed, "pick ");
-        const bool at_place =
-            absl::StartsWith(failed, "move to place hover") || absl::StartsWith(failed, "place ");
-        if (available_arms.size() == 2 && absl::StrContains(failed, other_links) && (at_pick || at_place) &&
+        const bool against_other_arm = motion_failure.has_value() &&
+                                       motion_failure->against == Obstruction::kOtherArm &&
+                                       motion_failure->arm == single.arm;
+        const bool at_pick = against_other_arm && motion_failure->at_pick();
+        const bool at_place = against_other_arm && motion_failure->at_place();
+        if (available_arms.size() == 2 && (at_pick || at_place) &&
             try_relay(single.subtask_id, single.arm_index, at_pick).empty()) {
           const int giver = relay_giver_slot.at(single.subtask_id);
           task->pick_reachable_by_arm = {giver == 0, giver == 1};
