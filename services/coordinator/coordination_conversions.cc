@@ -12,6 +12,8 @@
 #include "common/geometry/proto_geometry.h"
 #include "common/robot/pose_utils.h"
 #include "common/status/status_macros.h"
+#include "services/coordinator/motion/group_motion_failure.h"
+#include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/pipelined_places.h"
 #include "services/coordinator/motion/round_request_pruning.h"
 #include "services/coordinator/scheduling/grounding_candidates.h"
@@ -235,6 +237,26 @@ exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory
   }
   out.set_duration_s(trajectory.duration_s());
   return out;
+}
+
+std::optional<cv1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Status& status) {
+  std::vector<std::string> subtasks;
+  if (std::optional<GroupMotionFailure> group = GroupMotionFailureFromStatus(status); group.has_value()) {
+    for (const std::string& member : group->assignment) {
+      subtasks.push_back(member.substr(0, member.find('@')));  // "g1@left" or "g1".
+    }
+  } else if (std::optional<MotionFailure> motion = MotionFailureFromStatus(status);
+             motion.has_value() && !motion->subtask_id.empty()) {
+    subtasks.push_back(motion->subtask_id);
+  }
+  if (subtasks.empty()) return std::nullopt;
+  cv1::PlanRoundFailure failure;
+  for (const std::string& id : subtasks) {
+    cv1::UnplannableSubtask* named = failure.add_subtasks();
+    named->set_subtask_id(id);
+    named->set_reason(std::string(status.message()));
+  }
+  return failure;
 }
 
 }  // namespace exs2d::coordinator

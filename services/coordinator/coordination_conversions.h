@@ -3,6 +3,7 @@
 #ifndef EXS2D_SERVICES_COORDINATOR_COORDINATION_CONVERSIONS_H_
 #define EXS2D_SERVICES_COORDINATOR_COORDINATION_CONVERSIONS_H_
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -49,6 +50,14 @@ exs2d::coordination::v1::Assignment ToProto(const ScheduledAction& action,
                                             const PickPlaceAction* relay_action = nullptr,
                                             const PickPlaceAction* planned = nullptr);
 exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory, const ScheduledRound& round);
+
+// The subtasks a failed PlanRound names (coordination.proto PlanRoundFailure): a simultaneity group's members
+// (GroupMotionFailure payload) or the subtask of a typed motion failure (MotionFailure payload), each with
+// the status message as the reason; nullopt when the status names no subtask.
+std::optional<exs2d::coordination::v1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Status& status);
+
+// Trailing-metadata key of the serialized PlanRoundFailure of a failed PlanRound call.
+inline constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";
 
 }  // namespace exs2d::coordinator
 

@@ -119,6 +119,9 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(*round_request);
   if (!plan.ok()) {
     spdlog::warn("PlanRound failed: {}", std::string(plan.status().message()));
+    // Which subtasks the failure belongs to, so the caller charges those only.
+    if (std::optional<cv1::PlanRoundFailure> failure = PlanRoundFailureFromStatus(plan.status()))
+      context->AddTrailingMetadata(kPlanRoundFailureMetadataKey, failure->SerializeAsString());
     return Fail(plan.status());
   }
   if (!plan->rejected_pairs.empty()) {

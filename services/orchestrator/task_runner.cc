@@ -4,11 +4,14 @@
 #include <cmath>
 #include <functional>
 #include <future>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
+#include <string>
 #include <tuple>
 #include <utility>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -25,6 +28,22 @@
 
 namespace exs2d::orchestrator {
 namespace {
+
+// Trailing-metadata key of a failed PlanRound's serialized coordination.v1.PlanRoundFailure (the
+// coordinator's coordination_conversions.h kPlanRoundFailureMetadataKey).
+constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";
+
+// The subtask ids a failed PlanRound names in `trailers`; empty when it names none or cannot be read.
+std::vector<std::string> NamedByPlanRoundFailure(
+    const std::multimap<grpc::string_ref, grpc::string_ref>& trailers) {
+  std::vector<std::string> named;
+  auto it = trailers.find(kPlanRoundFailureMetadataKey);
+  if (it == trailers.end()) return named;
+  coordination::PlanRoundFailure failure;
+  if (!failure.ParseFromArray(it->second.data(), static_cast<int>(it->second.size()))) return named;
+  for (const coordination::UnplannableSubtask& subtask : failure.subtasks()) named.push_back(subtask.subtask_id());
+  return named;
+}
 
 namespace arm = exs2d::arm::v1;
 namespace common = exs2d::common::v1;
@@ -1010,22 +1029,33 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
   request.set_allocation_mode(limits.allocation);
   request.set_planner(task_.request().options().planner());
   const absl::Time start = absl::Now();
+  // The subtasks a failed call names (coordination.proto PlanRoundFailure, in its trailing metadata).
+  std::vector<std::string> named;
   // No retry here: PlanRound itself falls back from pairs to single actions.
   const absl::Status planned =
       Dependency(deps_.coordinator_name,
                  Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
                    round->plan.Clear();
-                   return deps_.coordinator->PlanRound(context, request, &round->plan);
+                   named.clear();
+                   grpc::Status status = deps_.coordinator->PlanRound(context, request, &round->plan);
+                   if (!status.ok()) named = NamedByPlanRoundFailure(context->GetServerTrailingMetadata());
+                   return status;
                  }));
   AddStage("plan", absl::Now() - start);
   recording::Record(task_.task_id(), "/round/planned", round->plan);
   if (absl::IsUnavailable(planned) || absl::IsCancelled(planned) || absl::IsDeadlineExceeded(planned))
     return planned;
   if (!planned.ok()) {
-    // Motion could not be planned for the ready subtasks on this observation: each counts a failed attempt,
-    // and the next round looks again.
+    // Motion could not be planned on this observation: the subtasks the failure names (a group that cannot
+    // run together) count a failed attempt; a failure that names none is every ready subtask's. The next
+    // round looks again.
+    std::vector<std::string> charged;
+    for (const std::string& id : named) {
+      if (std::find(round->ready.begin(), round->ready.end(), id) != round->ready.end()) charged.push_back(id);
+    }
+    if (charged.empty()) charged = round->ready;
     bool any_left = false;
-    for (const std::string& id : round->ready) {
+    for (const std::string& id : charged) {
       ASSIGN_OR_RETURN(bool retried,
                        RecordFailedAttempt(id, std::string(planned.message()), limits.max_retries));
       any_left = any_left || retried;

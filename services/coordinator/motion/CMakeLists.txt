@@ -41,6 +41,8 @@ exs2d_cc_test(AREA coordinator NAME motion_relay_family_scenes SRCS test/relay_f
   DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
 exs2d_cc_test(AREA coordinator NAME motion_pair_sequencing SRCS test/pair_sequencing_family_test.cc
   DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
+exs2d_cc_test(AREA coordinator NAME motion_parked_arm SRCS test/parked_arm_family_test.cc
+  DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)
 exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.cc
   DEPS exs2d::coordinator::motion exs2d::coordinator::motion_family_scenes nlohmann_json::nlohmann_json)
 if(TARGET exs2d_coordinator_motion_benchmark)

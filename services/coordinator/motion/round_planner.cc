@@ -1204,7 +1204,8 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
     unplannable.push_back(
         {id, absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; "),
-                          no_relay.empty() ? "" : "; ", no_relay)});
+                          no_relay.empty() ? "" : "; ", no_relay),
+         std::nullopt});
   }
   // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
   // is planned for what is left without it (and without what waits on it).
@@ -1415,6 +1416,24 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   RoundPlan plan;
   int motion_failures = 0;
   std::set<std::string> relay_after_motion;  // Subtasks given a handoff after their motion failed.
+  // "subtask@arm" solved again clear of the parked other arm after their motion ran into it.
+  std::set<std::string> resolved_clear_of_parked;
+  // Solves `id` on arm `k` again with every other available arm at its park configuration in the IK filter;
+  // true (and the kinematics replaced) when a solution clear of them exists.
+  auto solve_clear_of_parked = [&](const std::string& id, int k) -> absl::StatusOr<bool> {
+    Eigen::VectorXd parked = start;
+    for (int other : available_arms) {
+      if (other != k) parked.segment(offsets[other], cell_->arms()[other].robot->dof()) = park_[other];
+    }
+    const PickPlaceAction& action = *action_of.at(id);
+    absl::StatusOr<ArmFilters> filters = pick_acceptors.ClearOfOtherArms(action, parked, offsets[k]);
+    if (!filters.ok()) return filters.status();
+    absl::StatusOr<ArmKinematics> solved = SolveAction(
+        cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()), *filters, options_);
+    if (!solved.ok()) return false;
+    kinematics.insert_or_assign(std::make_pair(id, k), *std::move(solved));
+    return true;
+  };
   while (true) {
     // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
     absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
@@ -1518,8 +1537,19 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       const ScheduledAction& single = round.actions[0];
       auto task = std::find_if(problem.tasks.begin(), problem.tasks.end(),
                                [&](const SchedulingTask& t) { return t.id == single.subtask_id; });
-      task->reachable_by_arm[single.arm_index] = false;
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+      const int k = available_arms[single.arm_index];
+      if (motion_failure.has_value() && motion_failure->against == Obstruction::kOtherArm &&
+          motion_failure->arm == single.arm && !single.relay() &&
+          resolved_clear_of_parked.insert(single.subtask_id + "@" + single.arm).second) {
+        // Its hovers and descents were solved without the other arm (it may move), but alone in the round
+        // the other arm stays parked: solve them again on an IK branch and yaw clear of it there (the place
+        // hover of seeds 3008 and 3172 reached across the parked arm's link2 on the first branch found).
+        absl::StatusOr<bool> again = solve_clear_of_parked(single.subtask_id, k);
+        if (!again.ok()) return again.status();
+        if (*again) continue;
+      }
+      task->reachable_by_arm[single.arm_index] = false;
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; }) &&
           !single.relay() && relay_after_motion.insert(single.subtask_id).second) {
@@ -1545,10 +1575,24 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       }
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; })) {
-        if (plan.rejected_pairs.size() == 1) return trajectory.status();
-        return absl::Status(trajectory.status().code(),
-                            absl::StrCat(trajectory.status().message(), " (candidates tried: ",
-                                         absl::StrJoin(plan.rejected_pairs, "; "), ")"));
+        // No arm's motion for this subtask can be planned on this observation (a time-out or an internal
+        // error is the round's, not the subtask's): report it for its subtask with every candidate tried,
+        // and plan the round for the rest.
+        const absl::StatusCode code = trajectory.status().code();
+        if (code == absl::StatusCode::kDeadlineExceeded || code == absl::StatusCode::kInternal ||
+            code == absl::StatusCode::kInvalidArgument || ready_ids.count(single.subtask_id) == 0) {
+          if (plan.rejected_pairs.size() == 1) return trajectory.status();
+          return absl::Status(code, absl::StrCat(trajectory.status().message(), " (candidates tried: ",
+                                                 absl::StrJoin(plan.rejected_pairs, "; "), ")"));
+        }
+        UnplannableSubtask unplannable;
+        unplannable.subtask_id = single.subtask_id;
+        unplannable.failure = motion_failure;
+        unplannable.reason = absl::StrCat(
+            "no motion for ready subtask \"", single.subtask_id, "\" could be planned",
+            motion_failure.has_value() ? absl::StrCat(" (", DescribeMotionFailure(*motion_failure), ")") : "",
+            ": ", absl::StrJoin(plan.rejected_pairs, "; "));
+        return PlanWithout(request, {std::move(unplannable)});
       }
       continue;
     }

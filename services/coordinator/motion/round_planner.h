@@ -18,7 +18,11 @@
 // and the two arms' hover, grasp and release configurations free of arm-arm collision); its first round is
 // then motion-planned; a pair whose motion fails is rejected and the scheduler asked again, up to
 // max_motion_candidates pairs; then the best single action runs with the other arm parked, and
-// RoundPlan::reason says why.
+// RoundPlan::reason says why. Every failure is typed (motion_failure.h: subtask, arm, phase, against what);
+// a single action whose motion runs into the parked other arm is solved again on an IK branch and yaw clear
+// of it, then offered to the other arm, then a handoff (ruling the arm out at the end that failed); a ready
+// subtask whose motion fails on every arm is reported in RoundPlan::unplannable with its typed failure and
+// the round is planned for the rest.
 //
 // Staggered pairs: an independent pair whose places are closer than stagger_distance_m, or whose place
 // hovers or releases collide, runs staggered instead of being rejected: one arm places (the other holding
@@ -64,18 +68,20 @@
 //
 // Status codes: INVALID_ARGUMENT for a malformed request (field named: unknown or duplicate arm, joints of
 // the wrong size or outside limits, an action for an unknown or done subtask, a ready subtask without an
-// action, a bad DAG, bad options); NOT_FOUND when a ready subtask is unreachable by every available arm
-// and no relay exists (names the arm and the pose, and why no relay point was found); FAILED_PRECONDITION
+// action, a bad DAG, bad options); a ready subtask unreachable by every available arm without a relay, or
+// whose motion no arm can run, is not an error (RoundPlan::unplannable); FAILED_PRECONDITION
 // when no arm is available, the current state is in collision or a tool tip is outside the cell's safety
 // envelope (every planned state keeps both tool tips inside it), a simultaneity group remains with one arm
 // or in sequential mode ("needs two arms"), or a group cannot run (GroupMotionFailure payload);
 // DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; INTERNAL for an OMPL
-// failure.
+// failure. A failure that belongs to a subtask carries its typed MotionFailure payload (motion_failure.h),
+// a group's its GroupMotionFailure.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -86,6 +92,7 @@
 #include "common/robot/collision_types.h"
 #include "services/coordinator/motion/cartesian_path.h"
 #include "services/coordinator/motion/joint_space_planner.h"
+#include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/trajectory.h"
 #include "services/coordinator/scheduling/schedule.h"
@@ -123,6 +130,8 @@ struct RoundRequest {
 struct UnplannableSubtask {
   std::string subtask_id;
   std::string reason;  // Each arm's reason and why no handoff exists.
+  // When its motion (not its kinematics) failed on every arm: the last failure, typed.
+  std::optional<MotionFailure> failure;
 };
 
 struct RoundPlan {

@@ -6,6 +6,9 @@
 
 #include <cmath>
 
+#include "services/coordinator/motion/group_motion_failure.h"
+#include "services/coordinator/motion/motion_failure.h"
+
 namespace exs2d::coordinator {
 namespace {
 
@@ -149,6 +152,33 @@ TEST(RoundRequestFromProtoTest, FailedAndDeferredSubtasksLeaveTheRoundWithWhatWa
   round = RoundRequestFromProto(not_ready);
   EXPECT_EQ(round.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(round.status().message(), HasSubstr("deferred_subtask_ids[0]"));
+}
+
+// A failed PlanRound names the subtasks its typed failure belongs to (PlanRoundFailure, sent to the caller in
+// the trailing metadata), so the orchestrator charges those only; a failure without one names none.
+TEST(PlanRoundFailureTest, NamesTheSubtasksOfATypedFailure) {
+  GroupMotionFailure group{"fold", {"g1@left", "g2@right"}, "hover", "left", "right/link6", ""};
+  std::optional<cv1::PlanRoundFailure> failure = PlanRoundFailureFromStatus(GroupMotionError(group));
+  ASSERT_TRUE(failure.has_value());
+  ASSERT_EQ(failure->subtasks_size(), 2);
+  EXPECT_EQ(failure->subtasks(0).subtask_id(), "g1");
+  EXPECT_EQ(failure->subtasks(1).subtask_id(), "g2");
+  EXPECT_THAT(failure->subtasks(0).reason(), HasSubstr("cannot run together"));
+
+  MotionFailure motion;
+  motion.subtask_id = "s3";
+  motion.arm = "left";
+  motion.phase = ActionPhase::kPlaceHover;
+  motion.against = Obstruction::kOtherArm;
+  failure = PlanRoundFailureFromStatus(WithMotionFailure(absl::DeadlineExceededError("out of time"), motion));
+  ASSERT_TRUE(failure.has_value());
+  ASSERT_EQ(failure->subtasks_size(), 1);
+  EXPECT_EQ(failure->subtasks(0).subtask_id(), "s3");
+  EXPECT_EQ(failure->subtasks(0).reason(), "out of time");
+
+  EXPECT_FALSE(PlanRoundFailureFromStatus(absl::FailedPreconditionError("no arm is available")).has_value());
+  motion.subtask_id.clear();
+  EXPECT_FALSE(PlanRoundFailureFromStatus(WithMotionFailure(absl::NotFoundError("x"), motion)).has_value());
 }
 
 }  // namespace

@@ -84,6 +84,9 @@ struct ToyCell {
   // reports unplannable (with this reason), and precedence edges of the toy plan (subtask -> predecessors).
   std::set<std::string> ungroundable;
   std::map<std::string, std::string> unplannable;
+  // PlanRound fails as a whole (FAILED_PRECONDITION) naming this subtask in its PlanRoundFailure trailer,
+  // every time the subtask is among the request's grounded actions.
+  std::string plan_fails_naming;
   std::map<std::string, std::vector<std::string>> predecessors;
   // Simultaneity groups of the toy plan (subtask -> group), and subtasks whose object is released 10 cm off
   // its place the next time they are executed (once each).
@@ -424,6 +427,16 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
     if (InjectOutage(cell_, "PlanRound"))
       return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: restarting");
     cell_->plan_requests.push_back(*request);
+    for (const coordination::ActionWithObjects& grounded : request->grounded_actions()) {
+      if (cell_->plan_fails_naming.empty() || grounded.action().subtask_id() != cell_->plan_fails_naming) continue;
+      coordination::PlanRoundFailure failure;
+      coordination::UnplannableSubtask* named = failure.add_subtasks();
+      named->set_subtask_id(cell_->plan_fails_naming);
+      named->set_reason("toy: cannot run together");
+      context->AddTrailingMetadata("exs2d-plan-round-failure-bin", failure.SerializeAsString());
+      return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
+                          absl::StrCat("toy: ", cell_->plan_fails_naming, " cannot run together"));
+    }
     const std::set<std::string> excluded(request->excluded_arms().begin(), request->excluded_arms().end());
     std::vector<std::string> free_arms;
     for (const common::ArmState& state : request->arms()) {
@@ -698,6 +711,31 @@ TEST_F(TaskRunnerTest, AnUnreachableSubtaskFailsWithItsReasonWhatWaitsOnItIsBloc
   ASSERT_TRUE(stored.ok()) << stored.status();
   EXPECT_EQ(stored->status(), v1::TASK_STATUS_PARTIAL);
   EXPECT_EQ(stored->subtask_outcomes_size(), 4);
+}
+
+// A PlanRound that fails as a whole naming one subtask (coordination.proto PlanRoundFailure) charges that
+// subtask only: the others are neither retried nor failed, and are done in later rounds.
+TEST_F(TaskRunnerTest, AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames) {
+  cell_.plan_fails_naming = "red";
+  config_.default_max_retries_per_subtask = 1;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_EQ(finished.metrics().retries(), 1u) << "one retry of red, nothing else";
+  std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes["red"].state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_EQ(outcomes["red"].attempts(), 2u);
+  EXPECT_THAT(outcomes["red"].reason(), HasSubstr("red cannot run together"));
+  for (const std::string id : {"green", "blue", "yellow"}) {
+    EXPECT_EQ(outcomes[id].state(), v1::SUBTASK_STATE_DONE) << id;
+    EXPECT_EQ(outcomes[id].attempts(), 0u) << id << " was never charged";
+  }
+  for (const v1::TaskEvent& event : events) {
+    if (event.has_subtask_retried()) EXPECT_EQ(event.subtask_retried().subtask_id(), "red");
+    if (event.has_subtask_failed()) EXPECT_EQ(event.subtask_failed().subtask_id(), "red");
+  }
 }
 
 TEST_F(TaskRunnerTest, NothingDoneIsFailedNamingTheFirstCause) {
