@@ -54,7 +54,8 @@ exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory
 // The subtasks a failed PlanRound names (coordination.proto PlanRoundFailure): a simultaneity group's members
 // (GroupMotionFailure payload) or the subtask of a typed motion failure (MotionFailure payload), each with
 // the status message as the reason; nullopt when the status names no subtask.
-std::optional<exs2d::coordination::v1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Status& status);
+std::optional<exs2d::coordination::v1::PlanRoundFailure> PlanRoundFailureFromStatus(
+    const absl::Status& status);
 
 // Trailing-metadata key of the serialized PlanRoundFailure of a failed PlanRound call.
 inline constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";

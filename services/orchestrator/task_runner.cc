@@ -39,9 +39,10 @@ std::vector<std::string> NamedByPlanRoundFailure(
   std::vector<std::string> named;
   auto it = trailers.find(kPlanRoundFailureMetadataKey);
   if (it == trailers.end()) return named;
-  coordination::PlanRoundFailure failure;
+  exs2d::coordination::v1::PlanRoundFailure failure;
   if (!failure.ParseFromArray(it->second.data(), static_cast<int>(it->second.size()))) return named;
-  for (const coordination::UnplannableSubtask& subtask : failure.subtasks()) named.push_back(subtask.subtask_id());
+  for (const exs2d::coordination::v1::UnplannableSubtask& subtask : failure.subtasks())
+    named.push_back(subtask.subtask_id());
   return named;
 }
 
@@ -1051,7 +1052,8 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
     // round looks again.
     std::vector<std::string> charged;
     for (const std::string& id : named) {
-      if (std::find(round->ready.begin(), round->ready.end(), id) != round->ready.end()) charged.push_back(id);
+      if (std::find(round->ready.begin(), round->ready.end(), id) != round->ready.end())
+        charged.push_back(id);
     }
     if (charged.empty()) charged = round->ready;
     bool any_left = false;

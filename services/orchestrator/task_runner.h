@@ -218,7 +218,8 @@ class TaskRunner final {
   // Drops the arms ListArms reports faulted; FAILED_PRECONDITION when none is left.
   absl::Status DropFaultedArms(const ListArmsOutcome& listed, RoundState* round);
   // PlanRound; a ready subtask the coordinator reports unplannable counts a failed attempt with its reason.
-  // False when no action was planned (attempts counted, observed again).
+  // A call that fails as a whole charges the subtasks its PlanRoundFailure trailer names (every ready one
+  // when it names none). False when no action was planned (attempts counted, observed again).
   absl::StatusOr<bool> Plan(const LoopLimits& limits, RoundState* round);
   // RoundPlanned → ExecuteRound → RoundExecuted; drops the arms that faulted. A round whose stream broke
   // UNAVAILABLE is not an error: its result is lost (RoundState::result_lost) and Verify finds what was done.

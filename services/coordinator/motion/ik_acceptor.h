@@ -77,7 +77,8 @@ class IkAcceptor final {
 
   ContactFn ContactOf(const Eigen::VectorXd& start, int offset) const {
     std::shared_ptr<const robot::CellCollisionChecker> checker = checker_;
-    return [checker, start, offset](const Eigen::VectorXd& q) -> std::optional<std::pair<std::string, std::string>> {
+    return [checker, start,
+            offset](const Eigen::VectorXd& q) -> std::optional<std::pair<std::string, std::string>> {
       Eigen::VectorXd state = start;
       state.segment(offset, q.size()) = q;
       absl::StatusOr<robot::CollisionReport> report = checker->Check(state, true);

@@ -14,25 +14,18 @@
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/action_kinematics.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/path_validation.h"
+#include "services/coordinator/motion/relay_leg.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/round_request_pruning.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
 namespace {
-
-// One action solved for one arm: hover configurations and the straight descents from them.
-struct ArmKinematics {
-  Eigen::VectorXd q_prepick;
-  Eigen::VectorXd q_preplace;
-  std::vector<Eigen::VectorXd> pick_descent;   // q_prepick ... q_pick.
-  std::vector<Eigen::VectorXd> place_descent;  // q_preplace ... q_place.
-  double held_yaw_in_tool_rad = 0.0;  // The object's yaw in the tool frame (the tool may grasp turned).
-};
 
 struct ActiveArm {
   int arm = 0;
@@ -66,238 +59,6 @@ robot::BoxObstacle PlacedBox(const PickPlaceAction& action, const Eigen::Isometr
   box.size_m = held.size_m;
   return box;
 }
-
-// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
-bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
-  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
-  return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
-}
-
-// The IK filters of one arm for one action (ik_acceptor.h): `accept` against the cell (its own links, the
-// table, static obstacles, the envelope), `pick_accept` also against the scene boxes other than the picked
-// object, for the pick hover and every state of the pick descent: the neighbours of the picked block are
-// there during the descent, and a branch or yaw whose links sweep through one must lose to one that does not.
-// Names of the bodies a typed failure (motion_failure.h) is classified against: every arm of the cell and the
-// round's scene boxes.
-struct BodyNames {
-  std::vector<std::string> arms;
-  std::set<std::string> scene;
-};
-
-struct ArmFilters {
-  robot::IkAcceptFn accept;
-  WhyNotFn why_not;
-  robot::IkAcceptFn pick_accept;
-  WhyNotFn pick_why_not;
-  ContactFn contact;       // Of `accept`'s checker.
-  ContactFn pick_contact;  // Of `pick_accept`'s checker.
-  std::shared_ptr<const BodyNames> names;
-};
-
-BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes) {
-  BodyNames names;
-  for (const cell::CellArm& arm : cell.arms()) names.arms.push_back(arm.name);
-  for (const robot::BoxObstacle& box : scene_boxes) names.scene.insert(box.name);
-  return names;
-}
-
-// The first state of `path` that `accept` rejects; null when it accepts every one.
-const Eigen::VectorXd* FirstRejected(const std::vector<Eigen::VectorXd>& path,
-                                     const robot::IkAcceptFn& accept) {
-  for (const Eigen::VectorXd& q : path) {
-    if (!accept(q)) return &q;
-  }
-  return nullptr;
-}
-
-// Straight descent from the hover solution, every state accepted; if that branch cannot reach the target
-// continuously (a joint limit or a singularity on the way) or sweeps through something, solve the target
-// itself on a branch whose straight rise to the hover is accepted all the way (IK's random restarts reach
-// the other elbow and wrist branches) and use that rise reversed.
-absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, const Eigen::VectorXd& q_hover,
-                                                     const Eigen::Isometry3d& hover,
-                                                     const Eigen::Isometry3d& target,
-                                                     const robot::IkAcceptFn& accept, const WhyNotFn& why_not,
-                                                     const ContactFn& contact_of,
-                                                     const RoundPlannerOptions& options,
-                                                     std::optional<std::pair<std::string, std::string>>* contact) {
-  absl::StatusOr<std::vector<Eigen::VectorXd>> down =
-      StraightLinePath(arm, q_hover, target, options.cartesian);
-  const Eigen::VectorXd* blocked = down.ok() ? FirstRejected(*down, accept) : nullptr;
-  if (down.ok() && blocked == nullptr) return down;
-  *contact = blocked != nullptr ? contact_of(*blocked) : std::nullopt;
-  auto rise_accepted = [&](const Eigen::VectorXd& q) {
-    if (!accept(q)) return false;
-    absl::StatusOr<std::vector<Eigen::VectorXd>> rise = StraightLinePath(arm, q, hover, options.cartesian);
-    return rise.ok() && FirstRejected(*rise, accept) == nullptr;
-  };
-  absl::StatusOr<Eigen::VectorXd> q_target =
-      arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, rise_accepted);
-  if (!q_target.ok()) {
-    return down.ok() ? absl::NotFoundError(absl::StrCat(
-                           "no collision-free straight descent to ", DescribePose(arm.name, target),
-                           " on any IK branch (straight down: ", why_not(*blocked), ")"))
-                     : down.status();
-  }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> up =
-      StraightLinePath(arm, *q_target, hover, options.cartesian);
-  if (!up.ok()) return up.status();
-  std::reverse(up->begin(), up->end());
-  return up;
-}
-
-absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
-                                               const Eigen::VectorXd& seed, const ArmFilters& filters,
-                                               const RoundPlannerOptions& options) {
-  // The typed failure of this arm for this action in `phase`: against what the descent's blocked state
-  // touches, else unreachable (no IK, no continuous straight segment).
-  auto failed = [&](absl::Status status, ActionPhase phase,
-                    const std::optional<std::pair<std::string, std::string>>& contact) {
-    MotionFailure failure;
-    if (contact.has_value() && filters.names != nullptr) {
-      failure = FailureFromContact(contact->first, contact->second, filters.names->arms, {arm.name},
-                                   filters.names->scene);
-    } else {
-      failure.against = Obstruction::kUnreachable;
-    }
-    failure.subtask_id = action.subtask_id;
-    failure.arm = arm.name;
-    failure.phase = phase;
-    return WithMotionFailure(std::move(status), failure);
-  };
-  std::optional<std::pair<std::string, std::string>> contact;
-  const Eigen::Vector3d up(0, 0, options.approach_height_m);
-  const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
-  const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
-  const Eigen::Isometry3d preplace =
-      robot::TopDownToolPose(action.place_position_m + up, action.place_yaw_rad);
-  const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
-  ArmKinematics kinematics;
-  absl::StatusOr<Eigen::VectorXd> q =
-      arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
-  if (!q.ok()) {
-    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                                   ": arm cannot reach pre-pick pose ",
-                                                   DescribePose(arm.name, prepick))),
-                  ActionPhase::kPickHover, std::nullopt);
-  }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> descent = Descent(
-      arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, filters.pick_contact, options, &contact);
-  if (!descent.ok()) {
-    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                                   ": pick descent: ", descent.status().message())),
-                  ActionPhase::kPickDescent, contact);
-  }
-  kinematics.pick_descent = *std::move(descent);
-  kinematics.q_prepick = kinematics.pick_descent.front();
-  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
-  if (!q.ok()) {
-    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                                   ": arm cannot reach pre-place pose ",
-                                                   DescribePose(arm.name, preplace))),
-                  ActionPhase::kPlaceHover, std::nullopt);
-  }
-  descent =
-      Descent(arm, *q, preplace, place, filters.accept, filters.why_not, filters.contact, options, &contact);
-  if (!descent.ok()) {
-    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                                   ": place descent: ", descent.status().message())),
-                  ActionPhase::kPlaceDescent, contact);
-  }
-  kinematics.place_descent = *std::move(descent);
-  kinematics.q_preplace = kinematics.place_descent.front();
-  return kinematics;
-}
-
-// A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
-// releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
-// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
-// descent whose wrist would sweep a neighbouring block into one that clears it.
-absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
-                                          const Eigen::VectorXd& seed, const ArmFilters& filters,
-                                          const RoundPlannerOptions& options) {
-  // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
-  // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
-  // PlanRound time; the seed-7 demo tasks need no more than these).
-  static constexpr double kDeltas[] = {0.0, M_PI / 2, -M_PI / 2, M_PI};
-  absl::Status first_error;
-  for (double delta : kDeltas) {
-    PickPlaceAction turned = action;
-    turned.pick_yaw_rad += delta;
-    turned.place_yaw_rad += delta;
-    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, filters, options);
-    if (kinematics.ok()) {
-      const Eigen::Matrix3d in_tool =
-          robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
-          robot::TopDownToolPose(Eigen::Vector3d::Zero(), action.pick_yaw_rad).rotation();
-      kinematics->held_yaw_in_tool_rad = std::atan2(in_tool(1, 0), in_tool(0, 0));
-      return kinematics;
-    }
-    if (first_error.ok()) first_error = kinematics.status();
-  }
-  return first_error;
-}
-
-// The pick-side IK filters (ArmFilters::pick_accept) per picked object: one acceptor per distinct
-// pick_object_id over the scene boxes without that object, built on first use. An action without an object
-// id leaves out the boxes under its pick instead (one acceptor per such subtask).
-class PickAcceptors {
- public:
-  PickAcceptors(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes,
-                const IkAcceptor& cell_only)
-      : cell_(cell),
-        scene_boxes_(scene_boxes),
-        cell_only_(cell_only),
-        names_(std::make_shared<const BodyNames>(NamesOf(cell, scene_boxes))) {}
-
-  // The filters of the arm whose joints start at `offset` of `start`, for `action`.
-  absl::StatusOr<ArmFilters> For(const PickPlaceAction& action, const Eigen::VectorXd& start, int offset) {
-    const bool named = !action.pick_object_id.empty();
-    const std::string key = named ? action.pick_object_id : absl::StrCat("\n", action.subtask_id);
-    auto it = by_object_.find(key);
-    if (it == by_object_.end()) {
-      std::vector<robot::BoxObstacle> others;
-      for (const robot::BoxObstacle& box : scene_boxes_) {
-        const bool picked = named ? box.name == action.pick_object_id : CoversXy(box, action.pick_position_m);
-        if (!picked) others.push_back(box);
-      }
-      absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::CreateWithObstacles(cell_, others);
-      if (!acceptor.ok()) return acceptor.status();
-      it = by_object_.emplace(key, *std::move(acceptor)).first;
-    }
-    return ArmFilters{cell_only_.For(start, offset),      cell_only_.WhyNot(start, offset),
-                      it->second.For(start, offset),      it->second.WhyNot(start, offset),
-                      cell_only_.ContactOf(start, offset), it->second.ContactOf(start, offset),
-                      names_};
-  }
-
-  // The same filters, also clear of the other arms as they are in `start` (IkAcceptor's check_arm_arm):
-  // for a single action whose motion ran into the parked other arm.
-  absl::StatusOr<ArmFilters> ClearOfOtherArms(const PickPlaceAction& action, const Eigen::VectorXd& start,
-                                              int offset) {
-    std::vector<robot::BoxObstacle> others;
-    for (const robot::BoxObstacle& box : scene_boxes_) {
-      const bool picked = action.pick_object_id.empty() ? CoversXy(box, action.pick_position_m)
-                                                        : box.name == action.pick_object_id;
-      if (!picked) others.push_back(box);
-    }
-    absl::StatusOr<IkAcceptor> cell_only = IkAcceptor::CreateWithObstacles(cell_, {}, true);
-    if (!cell_only.ok()) return cell_only.status();
-    absl::StatusOr<IkAcceptor> pick_side = IkAcceptor::CreateWithObstacles(cell_, others, true);
-    if (!pick_side.ok()) return pick_side.status();
-    return ArmFilters{cell_only->For(start, offset),      cell_only->WhyNot(start, offset),
-                      pick_side->For(start, offset),      pick_side->WhyNot(start, offset),
-                      cell_only->ContactOf(start, offset), pick_side->ContactOf(start, offset),
-                      names_};
-  }
-
- private:
-  const cell::CellModel& cell_;
-  const std::vector<robot::BoxObstacle>& scene_boxes_;
-  const IkAcceptor& cell_only_;
-  std::shared_ptr<const BodyNames> names_;
-  std::map<std::string, IkAcceptor> by_object_;
-};
 
 // The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
 // does); nullopt when none.
@@ -347,8 +108,7 @@ class MotionBuilder {
   // Starts `phase` at the current end of the trajectory (the previous one ends there).
   void BeginPhase(ActionPhase phase) {
     EndPhase();
-    trajectory_.phases.push_back(
-        coordinator::MotionPhase{std::string(PhaseName(phase)), now(), now()});
+    trajectory_.phases.push_back(coordinator::MotionPhase{std::string(PhaseName(phase)), now(), now()});
     phase_ = phase;
     open_phase_ = true;
   }
@@ -372,10 +132,12 @@ class MotionBuilder {
       if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
       const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
       if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
-      std::optional<std::pair<std::string, std::string>> contact = FirstContactPair(**checker, goal, goal, 1.0);
+      std::optional<std::pair<std::string, std::string>> contact =
+          FirstContactPair(**checker, goal, goal, 1.0);
       if (!contact.has_value()) contact = FirstContactPair(**checker, q_, q_, 1.0);
-      return Failed(absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts)),
-                    contact, world, Obstruction::kNoPath);
+      return Failed(
+          absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts)),
+          contact, world, Obstruction::kNoPath);
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
     q_ = goal;
@@ -410,12 +172,11 @@ class MotionBuilder {
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
-        return Failed(
-            absl::NotFoundError(
-                absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
-                             FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad))),
-            FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
-            Obstruction::kUnknown);
+        return Failed(absl::NotFoundError(absl::StrCat(
+                          what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
+                          FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad))),
+                      FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
+                      Obstruction::kUnknown);
       }
       trajectory_.AppendWaypoint(next, max_velocity_);
       q_ = next;
@@ -1099,76 +860,17 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   // `blocked_slot` (or -1) is treated as not reaching the pick (`blocked_pick`) or the place, whatever its IK
   // says: its motion there failed.
   auto try_relay = [&](const std::string& id, int blocked_slot, bool blocked_pick) -> std::string {
-    if (available_arms.size() != 2) return std::string("no handoff: one arm only");
-    const PickPlaceAction& action = *action_of.at(id);
-    std::vector<bool> pick_reach;
-    std::vector<bool> place_reach;
-    for (size_t slot = 0; slot < available_arms.size(); ++slot) {
-      const int k = available_arms[slot];
-      const cell::CellArm& arm = cell_->arms()[k];
-      const Eigen::VectorXd seed = start.segment(offsets[k], arm.robot->dof());
-      pick_reach.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
-                                          options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
-                                          options_.cartesian));
-      place_reach.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
-                                           options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
-                                           options_.cartesian));
-      if (static_cast<int>(slot) == blocked_slot) (blocked_pick ? pick_reach : place_reach).back() = false;
-    }
-    int giver = -1;
-    for (int slot = 0; slot < 2 && giver < 0; ++slot) {
-      if (pick_reach[slot] && place_reach[1 - slot]) giver = slot;
-    }
-    if (giver < 0) {
-      return std::string("no handoff either: no arm reaches the pick while the other reaches the place");
-    }
-    RelayPointRequest relay;
-    relay.pick_position_m = action.pick_position_m;
-    relay.pick_yaw_rad = action.pick_yaw_rad;
-    relay.place_position_m = action.place_position_m;
-    relay.held_size_m = action.held_size_m;
-    relay.pick_object_id = action.pick_object_id;
-    relay.obstacles = scene_boxes;
-    // Keep the spots other actions release at free too: one of them may run in this round.
+    std::vector<const PickPlaceAction*> others;
     for (const auto& [other_id, other] : action_of) {
-      if (other_id == id) continue;
-      robot::BoxObstacle spot;
-      spot.name = absl::StrCat("place:", other_id);
-      spot.pose_in_world =
-          robot::MakePoseXyzYaw(other->place_position_m - Eigen::Vector3d(0, 0, 0.5 * other->held_size_m.z()),
-                                other->place_yaw_rad);
-      spot.size_m = other->held_size_m;
-      relay.obstacles.push_back(spot);
+      if (other_id != id) others.push_back(other);
     }
-    relay.giver_arm = available_arms[giver];
-    relay.taker_arm = available_arms[1 - giver];
-    for (size_t k = 0; k < cell_->arms().size(); ++k) {
-      relay.seeds.push_back(start.segment(offsets[k], cell_->arms()[k].robot->dof()));
-      relay.accept.push_back(acceptor->For(start, offsets[k]));
-    }
-    RelayPointOptions relay_options = options_.relay;
-    relay_options.approach_height_m = options_.approach_height_m;
-    relay_options.cartesian = options_.cartesian;
-    PickPlaceAction to_relay = action;
-    to_relay.place_target_id.clear();
-    std::optional<ArmKinematics> leg;
-    const int k = relay.giver_arm;
-    absl::StatusOr<ArmFilters> giver_filters = pick_acceptors.For(to_relay, start, offsets[k]);
-    if (!giver_filters.ok()) return std::string(giver_filters.status().message());
-    auto verify = [&](const RelayPoint& point) {
-      to_relay.place_position_m = point.release_position_m;
-      to_relay.place_yaw_rad = point.yaw_rad;
-      absl::StatusOr<ArmKinematics> solved =
-          SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], *giver_filters, options_);
-      if (!solved.ok()) return false;
-      leg = *std::move(solved);
-      return true;
-    };
-    absl::StatusOr<RelayPoint> point = FindRelayPoint(*cell_, relay, relay_options, verify);
-    if (!point.ok()) return std::string(point.status().message());
-    relay_action[id] = to_relay;
-    relay_kinematics.insert_or_assign(id, *std::move(leg));
-    relay_giver_slot[id] = giver;
+    absl::StatusOr<RelayLeg> leg =
+        PlanRelayLeg(*cell_, options_, available_arms, start, offsets, *acceptor, pick_acceptors, scene_boxes,
+                     *action_of.at(id), others, blocked_slot, blocked_pick);
+    if (!leg.ok()) return std::string(leg.status().message());
+    relay_action[id] = leg->action;
+    relay_kinematics.insert_or_assign(id, std::move(leg->kinematics));
+    relay_giver_slot[id] = leg->giver_slot;
     return std::string();
   };
   std::vector<UnplannableSubtask> unplannable;
@@ -1202,10 +904,10 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
     if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
-    unplannable.push_back(
-        {id, absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; "),
-                          no_relay.empty() ? "" : "; ", no_relay),
-         std::nullopt});
+    unplannable.push_back({id,
+                           absl::StrCat("ready subtask \"", id, "\" is unreachable: ",
+                                        absl::StrJoin(why, "; "), no_relay.empty() ? "" : "; ", no_relay),
+                           std::nullopt});
   }
   // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
   // is planned for what is left without it (and without what waits on it).
@@ -1428,8 +1130,9 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     const PickPlaceAction& action = *action_of.at(id);
     absl::StatusOr<ArmFilters> filters = pick_acceptors.ClearOfOtherArms(action, parked, offsets[k]);
     if (!filters.ok()) return filters.status();
-    absl::StatusOr<ArmKinematics> solved = SolveAction(
-        cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()), *filters, options_);
+    absl::StatusOr<ArmKinematics> solved =
+        SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
+                    *filters, options_);
     if (!solved.ok()) return false;
     kinematics.insert_or_assign(std::make_pair(id, k), *std::move(solved));
     return true;

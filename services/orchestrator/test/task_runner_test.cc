@@ -428,7 +428,8 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
       return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: restarting");
     cell_->plan_requests.push_back(*request);
     for (const coordination::ActionWithObjects& grounded : request->grounded_actions()) {
-      if (cell_->plan_fails_naming.empty() || grounded.action().subtask_id() != cell_->plan_fails_naming) continue;
+      if (cell_->plan_fails_naming.empty() || grounded.action().subtask_id() != cell_->plan_fails_naming)
+        continue;
       coordination::PlanRoundFailure failure;
       coordination::UnplannableSubtask* named = failure.add_subtasks();
       named->set_subtask_id(cell_->plan_fails_naming);

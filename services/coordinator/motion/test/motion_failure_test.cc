@@ -48,8 +48,8 @@ TEST(MotionFailureTest, ObstaclesAreClassifiedByWhatTheyAre) {
 
 TEST(MotionFailureTest, PhasesBelongToThePickOrThePlaceEnd) {
   MotionFailure failure;
-  for (ActionPhase phase : {ActionPhase::kPickHover, ActionPhase::kPickDescent, ActionPhase::kGrasp,
-                            ActionPhase::kPickAscent}) {
+  for (ActionPhase phase :
+       {ActionPhase::kPickHover, ActionPhase::kPickDescent, ActionPhase::kGrasp, ActionPhase::kPickAscent}) {
     failure.phase = phase;
     EXPECT_TRUE(failure.at_pick()) << PhaseName(phase);
     EXPECT_FALSE(failure.at_place()) << PhaseName(phase);

@@ -3,8 +3,8 @@
 // motion benchmark's BM_PlanEpisodesFamilies does, optimal, the service's 5 mm padding). There the left arm's
 // place hover, solved without the other arm (it may move), reached across the parked right arm's link2, the
 // right arm reached neither end, and the whole round failed: "move to place hover: goal configuration in
-// collision: left/link3 - right/link2". PlanRound now solves such an action again on an IK branch and yaw clear
-// of the parked arm (the typed failure says which arm, which end, against what) and, when none exists,
+// collision: left/link3 - right/link2". PlanRound now solves such an action again on an IK branch and yaw
+// clear of the parked arm (the typed failure says which arm, which end, against what) and, when none exists,
 // reports the subtask in RoundPlan::unplannable instead of failing the round. Every trajectory is re-checked
 // densely on the unpadded cell (arm-arm, table, static obstacles).
 #include <gmock/gmock.h>
@@ -38,7 +38,8 @@ TEST_P(ParkedArmFamilyTest, EveryRoundPlansAndTheEpisodeEnds) {
   absl::StatusOr<testing::FamilyScene> scene =
       testing::MakeFamilyScene(**planner, "blocks-in-bowls", static_cast<uint64_t>(seed));
   ASSERT_TRUE(scene.ok()) << scene.status();
-  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = LoadCell(0.0)->MakeCollisionChecker();
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+      LoadCell(0.0)->MakeCollisionChecker();
   ASSERT_TRUE(checker.ok());
   for (int round = 0; round < 8 && !scene->finished(); ++round) {
     SCOPED_TRACE(absl::StrCat("seed ", seed, " round ", round));

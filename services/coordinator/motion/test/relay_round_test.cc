@@ -284,5 +284,36 @@ TEST_F(RelayRoundTest, AMotionBlockedByTheOtherArmFallsBackToAHandoff) {
   // NeighbourTouchingFromTheSideDoesNotBlockTheLift still gets NOT_FOUND naming it.)
 }
 
+// The same motion with no relay point anywhere (a 2 m relay grid: one spot, which the arms do not both
+// reach): no arm can run it on this observation, and that is the subtask's outcome, typed (the left arm at
+// its pick hover against the parked right arm), not the round's error (before: NOT_FOUND "move to pick
+// hover: goal configuration in collision: left/link... - right/link..." for the whole round).
+TEST_F(RelayRoundTest, AMotionNoArmCanRunIsReportedForItsSubtaskTyped) {
+  RoundPlannerOptions options = planner_->options();
+  options.relay.grid_step_m = 2.0;
+  absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(planning_cell_, options);
+  ASSERT_TRUE(planner.ok()) << planner.status();
+  const robot::BoxObstacle block = Block("block", 0.14, -0.24);
+  RoundRequest request;
+  request.scene_boxes = {block};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", block, Eigen::Vector3d(0.42, 0.40, 0.04))};
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(plan->round.actions.empty());
+  EXPECT_TRUE(plan->trajectory.times_s.empty());
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  const UnplannableSubtask& left_out = plan->unplannable[0];
+  EXPECT_EQ(left_out.subtask_id, "s1");
+  EXPECT_THAT(left_out.reason, HasSubstr("no motion for ready subtask \"s1\" could be planned"));
+  ASSERT_TRUE(left_out.failure.has_value());
+  EXPECT_EQ(left_out.failure->subtask_id, "s1");
+  EXPECT_EQ(left_out.failure->arm, "left");
+  EXPECT_TRUE(left_out.failure->at_pick()) << PhaseName(left_out.failure->phase);
+  EXPECT_EQ(left_out.failure->against, Obstruction::kOtherArm);
+  EXPECT_THAT(left_out.failure->obstacle, ::testing::StartsWith("right/"));
+}
+
 }  // namespace
 }  // namespace exs2d::coordinator

@@ -1,0 +1,167 @@
+#include "services/coordinator/motion/action_kinematics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <utility>
+
+#include "absl/strings/str_cat.h"
+#include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/cartesian_path.h"
+#include "services/coordinator/motion/motion_failure.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+// The first state of `path` that `accept` rejects; null when it accepts every one.
+const Eigen::VectorXd* FirstRejected(const std::vector<Eigen::VectorXd>& path,
+                                     const robot::IkAcceptFn& accept) {
+  for (const Eigen::VectorXd& q : path) {
+    if (!accept(q)) return &q;
+  }
+  return nullptr;
+}
+
+// Straight descent from the hover solution, every state accepted; if that branch cannot reach the target
+// continuously (a joint limit or a singularity on the way) or sweeps through something, solve the target
+// itself on a branch whose straight rise to the hover is accepted all the way (IK's random restarts reach
+// the other elbow and wrist branches) and use that rise reversed.
+absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(
+    const cell::CellArm& arm, const Eigen::VectorXd& q_hover, const Eigen::Isometry3d& hover,
+    const Eigen::Isometry3d& target, const robot::IkAcceptFn& accept, const WhyNotFn& why_not,
+    const ContactFn& contact_of, const RoundPlannerOptions& options,
+    std::optional<std::pair<std::string, std::string>>* contact) {
+  absl::StatusOr<std::vector<Eigen::VectorXd>> down =
+      StraightLinePath(arm, q_hover, target, options.cartesian);
+  const Eigen::VectorXd* blocked = down.ok() ? FirstRejected(*down, accept) : nullptr;
+  if (down.ok() && blocked == nullptr) return down;
+  *contact = blocked != nullptr ? contact_of(*blocked) : std::nullopt;
+  auto rise_accepted = [&](const Eigen::VectorXd& q) {
+    if (!accept(q)) return false;
+    absl::StatusOr<std::vector<Eigen::VectorXd>> rise = StraightLinePath(arm, q, hover, options.cartesian);
+    return rise.ok() && FirstRejected(*rise, accept) == nullptr;
+  };
+  absl::StatusOr<Eigen::VectorXd> q_target =
+      arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, rise_accepted);
+  if (!q_target.ok()) {
+    return down.ok() ? absl::NotFoundError(absl::StrCat(
+                           "no collision-free straight descent to ", DescribePose(arm.name, target),
+                           " on any IK branch (straight down: ", why_not(*blocked), ")"))
+                     : down.status();
+  }
+  absl::StatusOr<std::vector<Eigen::VectorXd>> up =
+      StraightLinePath(arm, *q_target, hover, options.cartesian);
+  if (!up.ok()) return up.status();
+  std::reverse(up->begin(), up->end());
+  return up;
+}
+
+absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
+                                               const Eigen::VectorXd& seed, const ArmFilters& filters,
+                                               const RoundPlannerOptions& options) {
+  // The typed failure of this arm for this action in `phase`: against what the descent's blocked state
+  // touches, else unreachable (no IK, no continuous straight segment).
+  auto failed = [&](absl::Status status, ActionPhase phase,
+                    const std::optional<std::pair<std::string, std::string>>& contact) {
+    MotionFailure failure;
+    if (contact.has_value() && filters.names != nullptr) {
+      failure = FailureFromContact(contact->first, contact->second, filters.names->arms, {arm.name},
+                                   filters.names->scene);
+    } else {
+      failure.against = Obstruction::kUnreachable;
+    }
+    failure.subtask_id = action.subtask_id;
+    failure.arm = arm.name;
+    failure.phase = phase;
+    return WithMotionFailure(std::move(status), failure);
+  };
+  std::optional<std::pair<std::string, std::string>> contact;
+  const Eigen::Vector3d up(0, 0, options.approach_height_m);
+  const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
+  const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
+  const Eigen::Isometry3d preplace =
+      robot::TopDownToolPose(action.place_position_m + up, action.place_yaw_rad);
+  const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
+  ArmKinematics kinematics;
+  absl::StatusOr<Eigen::VectorXd> q =
+      arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
+  if (!q.ok()) {
+    return failed(
+        absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ",
+                                         DescribePose(arm.name, prepick))),
+        ActionPhase::kPickHover, std::nullopt);
+  }
+  absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
+      Descent(arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, filters.pick_contact,
+              options, &contact);
+  if (!descent.ok()) {
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": pick descent: ", descent.status().message())),
+                  ActionPhase::kPickDescent, contact);
+  }
+  kinematics.pick_descent = *std::move(descent);
+  kinematics.q_prepick = kinematics.pick_descent.front();
+  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
+  if (!q.ok()) {
+    return failed(
+        absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": arm cannot reach pre-place pose ",
+                                         DescribePose(arm.name, preplace))),
+        ActionPhase::kPlaceHover, std::nullopt);
+  }
+  descent =
+      Descent(arm, *q, preplace, place, filters.accept, filters.why_not, filters.contact, options, &contact);
+  if (!descent.ok()) {
+    return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
+                                                   ": place descent: ", descent.status().message())),
+                  ActionPhase::kPlaceDescent, contact);
+  }
+  kinematics.place_descent = *std::move(descent);
+  kinematics.q_preplace = kinematics.place_descent.front();
+  return kinematics;
+}
+
+}  // namespace
+
+// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
+bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
+  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
+  return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
+}
+
+BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes) {
+  BodyNames names;
+  for (const cell::CellArm& arm : cell.arms()) names.arms.push_back(arm.name);
+  for (const robot::BoxObstacle& box : scene_boxes) names.scene.insert(box.name);
+  return names;
+}
+
+// A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
+// releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
+// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
+// descent whose wrist would sweep a neighbouring block into one that clears it.
+absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
+                                          const Eigen::VectorXd& seed, const ArmFilters& filters,
+                                          const RoundPlannerOptions& options) {
+  // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
+  // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
+  // PlanRound time; the seed-7 demo tasks need no more than these).
+  static constexpr double kDeltas[] = {0.0, M_PI / 2, -M_PI / 2, M_PI};
+  absl::Status first_error;
+  for (double delta : kDeltas) {
+    PickPlaceAction turned = action;
+    turned.pick_yaw_rad += delta;
+    turned.place_yaw_rad += delta;
+    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, filters, options);
+    if (kinematics.ok()) {
+      const Eigen::Matrix3d in_tool =
+          robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
+          robot::TopDownToolPose(Eigen::Vector3d::Zero(), action.pick_yaw_rad).rotation();
+      kinematics->held_yaw_in_tool_rad = std::atan2(in_tool(1, 0), in_tool(0, 0));
+      return kinematics;
+    }
+    if (first_error.ok()) first_error = kinematics.status();
+  }
+  return first_error;
+}
+
+}  // namespace exs2d::coordinator
