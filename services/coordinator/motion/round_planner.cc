@@ -1278,12 +1278,11 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       }
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; })) {
-        // No arm's motion for this subtask can be planned on this observation (a time-out or an internal
-        // error is the round's, not the subtask's): report it for its subtask with every candidate tried,
-        // and plan the round for the rest.
+        // No arm's motion for this subtask can be planned on this observation (a time-out, a start state in
+        // collision or an internal error is the round's, not the subtask's): report it for its subtask with
+        // every candidate tried, and plan the round for the rest.
         const absl::StatusCode code = trajectory.status().code();
-        if (code == absl::StatusCode::kDeadlineExceeded || code == absl::StatusCode::kInternal ||
-            code == absl::StatusCode::kInvalidArgument || ready_ids.count(single.subtask_id) == 0) {
+        if (code != absl::StatusCode::kNotFound || ready_ids.count(single.subtask_id) == 0) {
           if (plan.rejected_pairs.size() == 1) return trajectory.status();
           return absl::Status(code, absl::StrCat(trajectory.status().message(), " (candidates tried: ",
                                                  absl::StrJoin(plan.rejected_pairs, "; "), ")"));

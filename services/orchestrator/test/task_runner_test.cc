@@ -734,8 +734,12 @@ TEST_F(TaskRunnerTest, AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames) {
     EXPECT_EQ(outcomes[id].attempts(), 0u) << id << " was never charged";
   }
   for (const v1::TaskEvent& event : events) {
-    if (event.has_subtask_retried()) EXPECT_EQ(event.subtask_retried().subtask_id(), "red");
-    if (event.has_subtask_failed()) EXPECT_EQ(event.subtask_failed().subtask_id(), "red");
+    if (event.has_subtask_retried()) {
+      EXPECT_EQ(event.subtask_retried().subtask_id(), "red");
+    }
+    if (event.has_subtask_failed()) {
+      EXPECT_EQ(event.subtask_failed().subtask_id(), "red");
+    }
   }
 }
 

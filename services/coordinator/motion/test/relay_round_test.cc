@@ -281,7 +281,7 @@ TEST_F(RelayRoundTest, AMotionBlockedByTheOtherArmFallsBackToAHandoff) {
   EXPECT_TRUE(Reaches(0, plan->relay_actions.at("s1").place_position_m));
   ExpectSafe(plan->trajectory, request);
   // (A place descent blocked by a scene object is not handed over: coordinator.motion's
-  // NeighbourTouchingFromTheSideDoesNotBlockTheLift still gets NOT_FOUND naming it.)
+  // NeighbourTouchingFromTheSideDoesNotBlockTheLift reports it for its subtask, against that object.)
 }
 
 // The same motion with no relay point anywhere (a 2 m relay grid: one spot, which the arms do not both

@@ -260,10 +260,17 @@ TEST_F(RoundPlannerTest, HeldBoxRestingOnItsSupportIsNotACollision) {
   options.support_clearance_m = 0.0;
   absl::StatusOr<std::unique_ptr<RoundPlanner>> strict = RoundPlanner::Create(planning_cell_, options);
   ASSERT_TRUE(strict.ok()) << strict.status();
+  // Reported for its subtask, typed (the round itself is not an error).
   plan = (*strict)->PlanRound(request);
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
-  EXPECT_THAT(plan.status().message(), HasSubstr("pick ascent"));
-  EXPECT_THAT(plan.status().message(), HasSubstr("/held:low / table"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(plan->round.actions.empty());
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("pick ascent"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("/held:low / table"));
+  ASSERT_TRUE(plan->unplannable[0].failure.has_value());
+  EXPECT_EQ(plan->unplannable[0].failure->phase, ActionPhase::kPickAscent);
+  EXPECT_EQ(plan->unplannable[0].failure->against, Obstruction::kEnvironment);
+  EXPECT_EQ(plan->unplannable[0].failure->obstacle, "table");
 }
 
 // Bounding boxes of flat pieces side by side overlap at rest although the pieces do not: the neighbour must
@@ -300,9 +307,15 @@ TEST_F(RoundPlannerTest, NeighbourTouchingFromTheSideDoesNotBlockTheLift) {
   robot::BoxObstacle occupied = Block("occupied", 0.40, -0.10, 0.02);
   request.scene_boxes.push_back(occupied);
   plan = planner_->PlanRound(request);
-  EXPECT_EQ(plan.status().code(), absl::StatusCode::kNotFound) << plan.status();
-  EXPECT_THAT(plan.status().message(), HasSubstr("place descent"));
-  EXPECT_THAT(plan.status().message(), HasSubstr("held:piece / occupied"));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_TRUE(plan->round.actions.empty());
+  ASSERT_EQ(plan->unplannable.size(), 1u);
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("place descent"));
+  EXPECT_THAT(plan->unplannable[0].reason, HasSubstr("held:piece / occupied"));
+  ASSERT_TRUE(plan->unplannable[0].failure.has_value());
+  EXPECT_EQ(plan->unplannable[0].failure->phase, ActionPhase::kPlaceDescent);
+  EXPECT_EQ(plan->unplannable[0].failure->against, Obstruction::kSceneObject);
+  EXPECT_EQ(plan->unplannable[0].failure->obstacle, "occupied");
 }
 
 TEST_F(RoundPlannerTest, RejectsMalformedRequests) {
