@@ -21,8 +21,8 @@
 // RoundPlan::reason says why. Every failure is typed (motion_failure.h: subtask, arm, phase, against what);
 // a single action whose motion runs into the parked other arm is solved again on an IK branch and yaw clear
 // of it, then offered to the other arm, then a handoff (ruling the arm out at the end that failed); a ready
-// subtask whose motion fails on every arm is reported in RoundPlan::unplannable with its typed failure and
-// the round is planned for the rest.
+// subtask whose motion fails on every arm (NOT_FOUND: IK, goal in collision, a blocked straight segment) is
+// reported in RoundPlan::unplannable with its typed failure and the round is planned for the rest.
 //
 // Staggered pairs: an independent pair whose places are closer than stagger_distance_m, or whose place
 // hovers or releases collide, runs staggered instead of being rejected: one arm places (the other holding
