@@ -14,24 +14,18 @@
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/action_kinematics.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
+#include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/path_validation.h"
+#include "services/coordinator/motion/relay_leg.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/round_request_pruning.h"
 #include "services/coordinator/scheduling/scheduler.h"
 
 namespace exs2d::coordinator {
 namespace {
-
-// One action solved for one arm: hover configurations and the straight descents from them.
-struct ArmKinematics {
-  Eigen::VectorXd q_prepick;
-  Eigen::VectorXd q_preplace;
-  std::vector<Eigen::VectorXd> pick_descent;   // q_prepick ... q_pick.
-  std::vector<Eigen::VectorXd> place_descent;  // q_preplace ... q_place.
-  double held_yaw_in_tool_rad = 0.0;  // The object's yaw in the tool frame (the tool may grasp turned).
-};
 
 struct ActiveArm {
   int arm = 0;
@@ -66,169 +60,6 @@ robot::BoxObstacle PlacedBox(const PickPlaceAction& action, const Eigen::Isometr
   return box;
 }
 
-// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
-bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
-  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
-  return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
-}
-
-// The IK filters of one arm for one action (ik_acceptor.h): `accept` against the cell (its own links, the
-// table, static obstacles, the envelope), `pick_accept` also against the scene boxes other than the picked
-// object, for the pick hover and every state of the pick descent: the neighbours of the picked block are
-// there during the descent, and a branch or yaw whose links sweep through one must lose to one that does not.
-struct ArmFilters {
-  robot::IkAcceptFn accept;
-  WhyNotFn why_not;
-  robot::IkAcceptFn pick_accept;
-  WhyNotFn pick_why_not;
-};
-
-// The first state of `path` that `accept` rejects; null when it accepts every one.
-const Eigen::VectorXd* FirstRejected(const std::vector<Eigen::VectorXd>& path,
-                                     const robot::IkAcceptFn& accept) {
-  for (const Eigen::VectorXd& q : path) {
-    if (!accept(q)) return &q;
-  }
-  return nullptr;
-}
-
-// Straight descent from the hover solution, every state accepted; if that branch cannot reach the target
-// continuously (a joint limit or a singularity on the way) or sweeps through something, solve the target
-// itself on a branch whose straight rise to the hover is accepted all the way (IK's random restarts reach
-// the other elbow and wrist branches) and use that rise reversed.
-absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(const cell::CellArm& arm, const Eigen::VectorXd& q_hover,
-                                                     const Eigen::Isometry3d& hover,
-                                                     const Eigen::Isometry3d& target,
-                                                     const robot::IkAcceptFn& accept, const WhyNotFn& why_not,
-                                                     const RoundPlannerOptions& options) {
-  absl::StatusOr<std::vector<Eigen::VectorXd>> down =
-      StraightLinePath(arm, q_hover, target, options.cartesian);
-  const Eigen::VectorXd* blocked = down.ok() ? FirstRejected(*down, accept) : nullptr;
-  if (down.ok() && blocked == nullptr) return down;
-  auto rise_accepted = [&](const Eigen::VectorXd& q) {
-    if (!accept(q)) return false;
-    absl::StatusOr<std::vector<Eigen::VectorXd>> rise = StraightLinePath(arm, q, hover, options.cartesian);
-    return rise.ok() && FirstRejected(*rise, accept) == nullptr;
-  };
-  absl::StatusOr<Eigen::VectorXd> q_target =
-      arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, rise_accepted);
-  if (!q_target.ok()) {
-    return down.ok() ? absl::NotFoundError(absl::StrCat(
-                           "no collision-free straight descent to ", DescribePose(arm.name, target),
-                           " on any IK branch (straight down: ", why_not(*blocked), ")"))
-                     : down.status();
-  }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> up =
-      StraightLinePath(arm, *q_target, hover, options.cartesian);
-  if (!up.ok()) return up.status();
-  std::reverse(up->begin(), up->end());
-  return up;
-}
-
-absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const PickPlaceAction& action,
-                                               const Eigen::VectorXd& seed, const ArmFilters& filters,
-                                               const RoundPlannerOptions& options) {
-  const Eigen::Vector3d up(0, 0, options.approach_height_m);
-  const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
-  const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
-  const Eigen::Isometry3d preplace =
-      robot::TopDownToolPose(action.place_position_m + up, action.place_yaw_rad);
-  const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
-  ArmKinematics kinematics;
-  absl::StatusOr<Eigen::VectorXd> q =
-      arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
-  if (!q.ok()) {
-    return absl::NotFoundError(absl::StrCat(
-        "subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ", DescribePose(arm.name, prepick)));
-  }
-  absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
-      Descent(arm, *q, prepick, pick, filters.pick_accept, filters.pick_why_not, options);
-  if (!descent.ok()) {
-    return absl::NotFoundError(
-        absl::StrCat("subtask ", action.subtask_id, ": pick descent: ", descent.status().message()));
-  }
-  kinematics.pick_descent = *std::move(descent);
-  kinematics.q_prepick = kinematics.pick_descent.front();
-  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
-  if (!q.ok()) {
-    return absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
-                                            ": arm cannot reach pre-place pose ",
-                                            DescribePose(arm.name, preplace)));
-  }
-  descent = Descent(arm, *q, preplace, place, filters.accept, filters.why_not, options);
-  if (!descent.ok()) {
-    return absl::NotFoundError(
-        absl::StrCat("subtask ", action.subtask_id, ": place descent: ", descent.status().message()));
-  }
-  kinematics.place_descent = *std::move(descent);
-  kinematics.q_preplace = kinematics.place_descent.front();
-  return kinematics;
-}
-
-// A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
-// releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
-// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
-// descent whose wrist would sweep a neighbouring block into one that clears it.
-absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
-                                          const Eigen::VectorXd& seed, const ArmFilters& filters,
-                                          const RoundPlannerOptions& options) {
-  // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
-  // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
-  // PlanRound time; the seed-7 demo tasks need no more than these).
-  static constexpr double kDeltas[] = {0.0, M_PI / 2, -M_PI / 2, M_PI};
-  absl::Status first_error;
-  for (double delta : kDeltas) {
-    PickPlaceAction turned = action;
-    turned.pick_yaw_rad += delta;
-    turned.place_yaw_rad += delta;
-    absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, filters, options);
-    if (kinematics.ok()) {
-      const Eigen::Matrix3d in_tool =
-          robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
-          robot::TopDownToolPose(Eigen::Vector3d::Zero(), action.pick_yaw_rad).rotation();
-      kinematics->held_yaw_in_tool_rad = std::atan2(in_tool(1, 0), in_tool(0, 0));
-      return kinematics;
-    }
-    if (first_error.ok()) first_error = kinematics.status();
-  }
-  return first_error;
-}
-
-// The pick-side IK filters (ArmFilters::pick_accept) per picked object: one acceptor per distinct
-// pick_object_id over the scene boxes without that object, built on first use. An action without an object
-// id leaves out the boxes under its pick instead (one acceptor per such subtask).
-class PickAcceptors {
- public:
-  PickAcceptors(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes,
-                const IkAcceptor& cell_only)
-      : cell_(cell), scene_boxes_(scene_boxes), cell_only_(cell_only) {}
-
-  // The filters of the arm whose joints start at `offset` of `start`, for `action`.
-  absl::StatusOr<ArmFilters> For(const PickPlaceAction& action, const Eigen::VectorXd& start, int offset) {
-    const bool named = !action.pick_object_id.empty();
-    const std::string key = named ? action.pick_object_id : absl::StrCat("\n", action.subtask_id);
-    auto it = by_object_.find(key);
-    if (it == by_object_.end()) {
-      std::vector<robot::BoxObstacle> others;
-      for (const robot::BoxObstacle& box : scene_boxes_) {
-        const bool picked = named ? box.name == action.pick_object_id : CoversXy(box, action.pick_position_m);
-        if (!picked) others.push_back(box);
-      }
-      absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::CreateWithObstacles(cell_, others);
-      if (!acceptor.ok()) return acceptor.status();
-      it = by_object_.emplace(key, *std::move(acceptor)).first;
-    }
-    return ArmFilters{cell_only_.For(start, offset), cell_only_.WhyNot(start, offset),
-                      it->second.For(start, offset), it->second.WhyNot(start, offset)};
-  }
-
- private:
-  const cell::CellModel& cell_;
-  const std::vector<robot::BoxObstacle>& scene_boxes_;
-  const IkAcceptor& cell_only_;
-  std::map<std::string, IkAcceptor> by_object_;
-};
-
 // The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
 // does); nullopt when none.
 std::optional<std::pair<std::string, std::string>> FirstContactPair(
@@ -244,12 +75,6 @@ std::optional<std::pair<std::string, std::string>> FirstContactPair(
   }
   return std::nullopt;
 }
-
-// Where a motion failed, for the typed reason of a simultaneity group's round (group_motion_failure.h).
-struct MotionFailure {
-  std::string phase;
-  std::optional<std::pair<std::string, std::string>> contact;  // Empty: no collision found (no path, IK).
-};
 
 // Accumulates the round's trajectory phase by phase from the current state.
 class MotionBuilder {
@@ -278,21 +103,21 @@ class MotionBuilder {
 
   const Eigen::VectorXd& q() const { return q_; }
   double now() const { return trajectory_.duration_s(); }
-  // Starts phase `name` at the current end of the trajectory (the previous one ends there).
-  void BeginPhase(const std::string& name) {
+  // The arms with an action this round and their subtasks, for typed failures.
+  void SetActing(std::map<std::string, std::string> subtask_by_arm) { acting_ = std::move(subtask_by_arm); }
+  // Starts `phase` at the current end of the trajectory (the previous one ends there).
+  void BeginPhase(ActionPhase phase) {
     EndPhase();
-    trajectory_.phases.push_back(MotionPhase{name, now(), now()});
+    trajectory_.phases.push_back(coordinator::MotionPhase{std::string(PhaseName(phase)), now(), now()});
+    phase_ = phase;
     open_phase_ = true;
   }
   void EndPhase() {
     if (open_phase_) trajectory_.phases.back().end_s = now();
     open_phase_ = false;
   }
-  // The phase and the colliding bodies of the last failed MoveTo or Straight.
-  MotionFailure failure() const {
-    return MotionFailure{trajectory_.phases.empty() ? std::string() : trajectory_.phases.back().name,
-                         failed_contact_};
-  }
+  // The typed failure of the last failed MoveTo or Straight.
+  const MotionFailure& failure() const { return failure_; }
   int offset(int arm) const { return offsets_[arm]; }
   int dof(int arm) const { return cell_.arms()[arm].robot->dof(); }
 
@@ -307,9 +132,12 @@ class MotionBuilder {
       if (!contacts.empty()) contacts = absl::StrCat(" (start: ", contacts, ")");
       const std::string at_goal = FirstContacts(**checker, goal, goal, 1.0);
       if (!at_goal.empty()) absl::StrAppend(&contacts, " (goal: ", at_goal, ")");
-      failed_contact_ = FirstContactPair(**checker, goal, goal, 1.0);
-      if (!failed_contact_.has_value()) failed_contact_ = FirstContactPair(**checker, q_, q_, 1.0);
-      return absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts));
+      std::optional<std::pair<std::string, std::string>> contact =
+          FirstContactPair(**checker, goal, goal, 1.0);
+      if (!contact.has_value()) contact = FirstContactPair(**checker, q_, q_, 1.0);
+      return Failed(
+          absl::Status(path.status().code(), absl::StrCat(what, ": ", path.status().message(), contacts)),
+          contact, world, Obstruction::kNoPath);
     }
     for (size_t i = 1; i < path->size(); ++i) trajectory_.AppendWaypoint((*path)[i], max_velocity_);
     q_ = goal;
@@ -342,12 +170,13 @@ class MotionBuilder {
       Eigen::VectorXd next = q_;
       for (const auto& [arm, path] : paths) next.segment(offsets_[arm], dof(arm)) = point(*path, i);
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
-        failed_contact_ = FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad);
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
-        return absl::NotFoundError(
-            absl::StrCat(what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
-                         FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad)));
+        return Failed(absl::NotFoundError(absl::StrCat(
+                          what, " of ", absl::StrJoin(arms, "+"), " is not collision-free: ",
+                          FirstContacts(**checker, q_, next, planner_.options().motion_resolution_rad))),
+                      FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
+                      Obstruction::kUnknown);
       }
       trajectory_.AppendWaypoint(next, max_velocity_);
       q_ = next;
@@ -405,6 +234,31 @@ class MotionBuilder {
   }
 
  private:
+  // Records the typed failure of the current phase (against `contact`'s other body, else `without_contact`)
+  // and attaches it to `status`.
+  absl::Status Failed(absl::Status status, const std::optional<std::pair<std::string, std::string>>& contact,
+                      const PhaseWorld& world, Obstruction without_contact) {
+    std::vector<std::string> arm_names;
+    for (const cell::CellArm& arm : cell_.arms()) arm_names.push_back(arm.name);
+    std::set<std::string> acting;
+    for (const auto& [arm, subtask] : acting_) acting.insert(arm);
+    MotionFailure failure;
+    if (contact.has_value()) {
+      std::set<std::string> scene;
+      for (const robot::BoxObstacle& box : scene_boxes_) scene.insert(box.name);
+      for (const robot::BoxObstacle& box : world.placed) scene.insert(box.name);
+      failure = FailureFromContact(contact->first, contact->second, arm_names, acting, scene);
+    } else {
+      failure.against = without_contact;
+      if (acting.size() == 1) failure.arm = *acting.begin();
+    }
+    failure.phase = phase_;
+    auto subtask = acting_.find(failure.arm);
+    if (subtask != acting_.end()) failure.subtask_id = subtask->second;
+    failure_ = failure;
+    return WithMotionFailure(std::move(status), failure);
+  }
+
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> Checker(const PhaseWorld& world) const {
     std::vector<robot::BoxObstacle> boxes;
     for (const robot::BoxObstacle& box : scene_boxes_) {
@@ -427,7 +281,9 @@ class MotionBuilder {
   std::vector<bool> frozen_;  // Per joint of the concatenated state: held at its start value.
   DualArmTrajectory trajectory_;
   bool open_phase_ = false;
-  std::optional<std::pair<std::string, std::string>> failed_contact_;
+  std::map<std::string, std::string> acting_;  // Subtask by arm name.
+  ActionPhase phase_ = ActionPhase::kUnknown;
+  MotionFailure failure_;
 };
 
 // The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
@@ -568,14 +424,13 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const std::vector<ActiveArm>& active,
-    const std::vector<robot::BoxObstacle>& scene_boxes, bool synchronized, MotionFailure* failure) {
+    const std::vector<robot::BoxObstacle>& scene_boxes, bool synchronized) {
   MotionBuilder builder(cell, joint_planner, scene_boxes, start, available, max_velocity,
                         options.gripper_dwell_s);
-  // Records where the motion failed, then passes the status on.
-  auto failed = [&](absl::Status status) {
-    if (failure != nullptr) *failure = builder.failure();
-    return status;
-  };
+  std::map<std::string, std::string> subtask_by_arm;
+  for (const ActiveArm& a : active) subtask_by_arm[cell.arms()[a.arm].name] = a.action->subtask_id;
+  builder.SetActing(std::move(subtask_by_arm));
+
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
@@ -595,8 +450,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
         &a == second_picker ? park[a.arm] : a.kinematics->q_prepick;
   }
   PhaseWorld world;
-  builder.BeginPhase("hover");
-  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return failed(s);
+  builder.BeginPhase(ActionPhase::kPickHover);
+  if (absl::Status s = builder.MoveTo(goal, world, "move to pick hover"); !s.ok()) return s;
 
   // Phase 2: picks side by side, or one after the other (the first picker then holds at its place hover).
   std::map<int, robot::HeldObject> attached;
@@ -606,10 +461,10 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       world.excluded.insert(a->action->pick_object_id);
       descents.emplace_back(a->arm, &a->kinematics->pick_descent);
     }
-    builder.BeginPhase("descend");
+    builder.BeginPhase(ActionPhase::kPickDescent);
     if (absl::Status s = builder.Straight(descents, false, world, "pick descent", synchronized); !s.ok())
       return s;
-    builder.BeginPhase("grasp");
+    builder.BeginPhase(ActionPhase::kGrasp);
     builder.Gripper(wave, GripperAction::kGrasp);
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
@@ -619,7 +474,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    builder.BeginPhase("lift");
+    builder.BeginPhase(ActionPhase::kPickAscent);
     if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok())
       return s;
     world.touching.clear();
@@ -630,16 +485,16 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   for (const ActiveArm& a : active) {
     if (&a != second_picker) first_pickers.push_back(&a);
   }
-  if (absl::Status s = pick(first_pickers); !s.ok()) return failed(s);
+  if (absl::Status s = pick(first_pickers); !s.ok()) return s;
   if (second_picker != nullptr) {
     Eigen::VectorXd next = builder.q();
     for (const ActiveArm* a : first_pickers)
       next.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     next.segment(builder.offset(second_picker->arm), builder.dof(second_picker->arm)) =
         second_picker->kinematics->q_prepick;
-    builder.BeginPhase("second_pick");
-    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return failed(s);
-    if (absl::Status s = pick({second_picker}); !s.ok()) return failed(s);
+    builder.BeginPhase(ActionPhase::kSecondPick);
+    if (absl::Status s = builder.MoveTo(next, world, "move to the second pick"); !s.ok()) return s;
+    if (absl::Status s = pick({second_picker}); !s.ok()) return s;
   }
 
   const ActiveArm* waiting = nullptr;
@@ -657,7 +512,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (const ActiveArm* a : wave)
       target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
-    builder.BeginPhase("transport");
+    builder.BeginPhase(ActionPhase::kPlaceHover);
     if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
@@ -678,14 +533,14 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
-    builder.BeginPhase("descend_to_place");
+    builder.BeginPhase(ActionPhase::kPlaceDescent);
     if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok())
       return s;
     world.touching.clear();
-    builder.BeginPhase("release");
+    builder.BeginPhase(ActionPhase::kRelease);
     builder.Gripper(wave, GripperAction::kRelease);
     for (const ActiveArm* a : wave) world.held.erase(cell.arms()[a->arm].name);
-    builder.BeginPhase("retreat");
+    builder.BeginPhase(ActionPhase::kPlaceAscent);
     if (absl::Status s = builder.Straight(paths, true, world, "place ascent", synchronized); !s.ok())
       return s;
     for (const ActiveArm* a : wave) {
@@ -698,18 +553,18 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   };
   std::vector<int> out_of_the_way;
   if (waiting != nullptr && waiting->waits_at_park) out_of_the_way.push_back(waiting->arm);
-  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return failed(s);
+  if (absl::Status s = place(first_wave, out_of_the_way); !s.ok()) return s;
   if (waiting != nullptr) {
     std::vector<int> clear;
     for (const ActiveArm* a : first_wave) clear.push_back(a->arm);
     if (waiting->staggered) {
       Eigen::VectorXd parked = builder.q();
       for (int k : clear) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
-      builder.BeginPhase("park");
+      builder.BeginPhase(ActionPhase::kPark);
       if (absl::Status s = builder.MoveTo(parked, world, "park before the staggered place"); !s.ok())
-        return failed(s);
+        return s;
     }
-    if (absl::Status s = place({waiting}, clear); !s.ok()) return failed(s);
+    if (absl::Status s = place({waiting}, clear); !s.ok()) return s;
   }
 
   // Phase 4: park.
@@ -718,8 +573,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (int k = 0; k < num_arms; ++k) {
       if (available[k]) parked.segment(builder.offset(k), builder.dof(k)) = park[k];
     }
-    builder.BeginPhase("park");
-    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return failed(s);
+    builder.BeginPhase(ActionPhase::kPark);
+    if (absl::Status s = builder.MoveTo(parked, world, "move to park"); !s.ok()) return s;
   }
   return builder.Take();
 }
@@ -769,7 +624,7 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
     const std::vector<Eigen::VectorXd>& park, const Eigen::VectorXd& max_velocity,
     const Eigen::VectorXd& start, const std::vector<bool>& available, const ScheduledRound& round,
     const std::vector<PickPlaceAction>& actions, const KinematicsLookup& kinematics_of,
-    const std::vector<robot::BoxObstacle>& scene_boxes, MotionFailure* failure = nullptr) {
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
   if (round.actions.empty() || round.actions.size() > cell.arms().size()) {
     return absl::InvalidArgumentError("round.actions: expected one action per arm at most, and at least one");
   }
@@ -797,40 +652,25 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
                                scheduled.waits_at_park, scheduled.picks_second});
   }
   return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes,
-                     round.simultaneous(), failure);
+                     round.simultaneous());
 }
 
 }  // namespace
 
 namespace {
 
-// The arm a body belongs to ("left/link3" -> "left"), empty for the table, scene and placed objects.
-std::string ArmOfBody(const cell::CellModel& cell, const std::string& body) {
-  for (const cell::CellArm& arm : cell.arms()) {
-    if (absl::StartsWith(body, absl::StrCat(arm.name, "/"))) return arm.name;
-  }
-  return "";
-}
-
-// Fills failure->arm and ->against from a colliding body pair: the arm whose body is involved (the first
-// one's when both are arms'), against the other body.
+// Fills failure->arm and ->against from a colliding body pair of the two arms' pre-check (both acting): the
+// arm whose body is involved (the first one's when both are arms'), against the other body.
 void SetContact(const cell::CellModel& cell,
                 const std::optional<std::pair<std::string, std::string>>& contact,
                 GroupMotionFailure* failure) {
   if (!contact.has_value()) return;
-  const std::string arm_a = ArmOfBody(cell, contact->first);
-  const std::string arm_b = ArmOfBody(cell, contact->second);
-  const bool a_first = !arm_a.empty() || arm_b.empty();
-  failure->arm = a_first ? arm_a : arm_b;
-  failure->against = a_first ? contact->second : contact->first;
-}
-
-// The group phase a kinematics error of SolveAction belongs to.
-std::string PhaseOfKinematicsError(absl::string_view message) {
-  if (absl::StrContains(message, "pre-pick")) return "hover";
-  if (absl::StrContains(message, "pick descent")) return "descend";
-  if (absl::StrContains(message, "pre-place")) return "transport";
-  return "descend_to_place";
+  std::vector<std::string> arm_names;
+  for (const cell::CellArm& arm : cell.arms()) arm_names.push_back(arm.name);
+  const MotionFailure typed = FailureFromContact(contact->first, contact->second, arm_names,
+                                                 {arm_names.begin(), arm_names.end()}, {});
+  failure->arm = typed.arm;
+  failure->against = typed.obstacle;
 }
 
 }  // namespace
@@ -1020,76 +860,17 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   // `blocked_slot` (or -1) is treated as not reaching the pick (`blocked_pick`) or the place, whatever its IK
   // says: its motion there failed.
   auto try_relay = [&](const std::string& id, int blocked_slot, bool blocked_pick) -> std::string {
-    if (available_arms.size() != 2) return std::string("no handoff: one arm only");
-    const PickPlaceAction& action = *action_of.at(id);
-    std::vector<bool> pick_reach;
-    std::vector<bool> place_reach;
-    for (size_t slot = 0; slot < available_arms.size(); ++slot) {
-      const int k = available_arms[slot];
-      const cell::CellArm& arm = cell_->arms()[k];
-      const Eigen::VectorXd seed = start.segment(offsets[k], arm.robot->dof());
-      pick_reach.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
-                                          options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
-                                          options_.cartesian));
-      place_reach.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
-                                           options_.approach_height_m, seed, acceptor->For(start, offsets[k]),
-                                           options_.cartesian));
-      if (static_cast<int>(slot) == blocked_slot) (blocked_pick ? pick_reach : place_reach).back() = false;
-    }
-    int giver = -1;
-    for (int slot = 0; slot < 2 && giver < 0; ++slot) {
-      if (pick_reach[slot] && place_reach[1 - slot]) giver = slot;
-    }
-    if (giver < 0) {
-      return std::string("no handoff either: no arm reaches the pick while the other reaches the place");
-    }
-    RelayPointRequest relay;
-    relay.pick_position_m = action.pick_position_m;
-    relay.pick_yaw_rad = action.pick_yaw_rad;
-    relay.place_position_m = action.place_position_m;
-    relay.held_size_m = action.held_size_m;
-    relay.pick_object_id = action.pick_object_id;
-    relay.obstacles = scene_boxes;
-    // Keep the spots other actions release at free too: one of them may run in this round.
+    std::vector<const PickPlaceAction*> others;
     for (const auto& [other_id, other] : action_of) {
-      if (other_id == id) continue;
-      robot::BoxObstacle spot;
-      spot.name = absl::StrCat("place:", other_id);
-      spot.pose_in_world =
-          robot::MakePoseXyzYaw(other->place_position_m - Eigen::Vector3d(0, 0, 0.5 * other->held_size_m.z()),
-                                other->place_yaw_rad);
-      spot.size_m = other->held_size_m;
-      relay.obstacles.push_back(spot);
+      if (other_id != id) others.push_back(other);
     }
-    relay.giver_arm = available_arms[giver];
-    relay.taker_arm = available_arms[1 - giver];
-    for (size_t k = 0; k < cell_->arms().size(); ++k) {
-      relay.seeds.push_back(start.segment(offsets[k], cell_->arms()[k].robot->dof()));
-      relay.accept.push_back(acceptor->For(start, offsets[k]));
-    }
-    RelayPointOptions relay_options = options_.relay;
-    relay_options.approach_height_m = options_.approach_height_m;
-    relay_options.cartesian = options_.cartesian;
-    PickPlaceAction to_relay = action;
-    to_relay.place_target_id.clear();
-    std::optional<ArmKinematics> leg;
-    const int k = relay.giver_arm;
-    absl::StatusOr<ArmFilters> giver_filters = pick_acceptors.For(to_relay, start, offsets[k]);
-    if (!giver_filters.ok()) return std::string(giver_filters.status().message());
-    auto verify = [&](const RelayPoint& point) {
-      to_relay.place_position_m = point.release_position_m;
-      to_relay.place_yaw_rad = point.yaw_rad;
-      absl::StatusOr<ArmKinematics> solved =
-          SolveAction(cell_->arms()[k], to_relay, relay.seeds[k], *giver_filters, options_);
-      if (!solved.ok()) return false;
-      leg = *std::move(solved);
-      return true;
-    };
-    absl::StatusOr<RelayPoint> point = FindRelayPoint(*cell_, relay, relay_options, verify);
-    if (!point.ok()) return std::string(point.status().message());
-    relay_action[id] = to_relay;
-    relay_kinematics.insert_or_assign(id, *std::move(leg));
-    relay_giver_slot[id] = giver;
+    absl::StatusOr<RelayLeg> leg =
+        PlanRelayLeg(*cell_, options_, available_arms, start, offsets, *acceptor, pick_acceptors, scene_boxes,
+                     *action_of.at(id), others, blocked_slot, blocked_pick);
+    if (!leg.ok()) return std::string(leg.status().message());
+    relay_action[id] = leg->action;
+    relay_kinematics.insert_or_assign(id, std::move(leg->kinematics));
+    relay_giver_slot[id] = leg->giver_slot;
     return std::string();
   };
   std::vector<UnplannableSubtask> unplannable;
@@ -1109,7 +890,9 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       for (const auto& [other, group] : group_of) {
         if (group == failure.group) failure.assignment.push_back(other);
       }
-      failure.phase = PhaseOfKinematicsError(why.front());
+      const std::optional<MotionFailure> typed =
+          MotionFailureFromStatus(kinematics.at({id, available_arms.front()}).status());
+      failure.phase = std::string(PhaseName(typed.has_value() ? typed->phase : ActionPhase::kUnknown));
       std::vector<std::string> arms;
       for (int k : available_arms) arms.push_back(cell_->arms()[k].name);
       failure.arm = absl::StrJoin(arms, "+");
@@ -1121,9 +904,10 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
     if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
-    unplannable.push_back(
-        {id, absl::StrCat("ready subtask \"", id, "\" is unreachable: ", absl::StrJoin(why, "; "),
-                          no_relay.empty() ? "" : "; ", no_relay)});
+    unplannable.push_back({id,
+                           absl::StrCat("ready subtask \"", id, "\" is unreachable: ",
+                                        absl::StrJoin(why, "; "), no_relay.empty() ? "" : "; ", no_relay),
+                           std::nullopt});
   }
   // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
   // is planned for what is left without it (and without what waits on it).
@@ -1334,6 +1118,25 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   RoundPlan plan;
   int motion_failures = 0;
   std::set<std::string> relay_after_motion;  // Subtasks given a handoff after their motion failed.
+  // "subtask@arm" solved again clear of the parked other arm after their motion ran into it.
+  std::set<std::string> resolved_clear_of_parked;
+  // Solves `id` on arm `k` again with every other available arm at its park configuration in the IK filter;
+  // true (and the kinematics replaced) when a solution clear of them exists.
+  auto solve_clear_of_parked = [&](const std::string& id, int k) -> absl::StatusOr<bool> {
+    Eigen::VectorXd parked = start;
+    for (int other : available_arms) {
+      if (other != k) parked.segment(offsets[other], cell_->arms()[other].robot->dof()) = park_[other];
+    }
+    const PickPlaceAction& action = *action_of.at(id);
+    absl::StatusOr<ArmFilters> filters = pick_acceptors.ClearOfOtherArms(action, parked, offsets[k]);
+    if (!filters.ok()) return filters.status();
+    absl::StatusOr<ArmKinematics> solved =
+        SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
+                    *filters, options_);
+    if (!solved.ok()) return false;
+    kinematics.insert_or_assign(std::make_pair(id, k), *std::move(solved));
+    return true;
+  };
   while (true) {
     // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
     absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
@@ -1379,10 +1182,12 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       if (!solved.ok()) return solved.status();
       return &*solved;
     };
-    MotionFailure motion_failure;
     absl::StatusOr<DualArmTrajectory> trajectory =
         MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       motion_actions, lookup, scene_boxes, &motion_failure);
+                       motion_actions, lookup, scene_boxes);
+    // Which arm failed, where and against what (the kinematics lookup's or the motion's typed failure).
+    const std::optional<MotionFailure> motion_failure =
+        trajectory.ok() ? std::nullopt : MotionFailureFromStatus(trajectory.status());
     if (!trajectory.ok() && round.simultaneous()) {
       // No fallback for a group: refuse this assignment (the scheduler may try the members the other way
       // round) and remember why.
@@ -1390,12 +1195,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       failure.group = round.actions[0].simultaneity_group;
       for (const ScheduledAction& action : round.actions)
         failure.assignment.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
-      failure.phase = motion_failure.phase;
+      failure.phase =
+          std::string(PhaseName(motion_failure.has_value() ? motion_failure->phase : ActionPhase::kUnknown));
       failure.against = "no path";
       failure.arm = failure.assignment.size() == 2
                         ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
                         : round.actions[0].arm;
-      SetContact(*cell_, motion_failure.contact, &failure);
+      if (motion_failure.has_value() && !motion_failure->obstacle.empty()) {
+        failure.arm = motion_failure->arm;
+        failure.against = motion_failure->obstacle;
+      }
       failure.detail = std::string(trajectory.status().message());
       group_failure = failure;
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
@@ -1431,24 +1240,31 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       const ScheduledAction& single = round.actions[0];
       auto task = std::find_if(problem.tasks.begin(), problem.tasks.end(),
                                [&](const SchedulingTask& t) { return t.id == single.subtask_id; });
-      task->reachable_by_arm[single.arm_index] = false;
       plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
+      const int k = available_arms[single.arm_index];
+      if (motion_failure.has_value() && motion_failure->against == Obstruction::kOtherArm &&
+          motion_failure->arm == single.arm && !single.relay() &&
+          resolved_clear_of_parked.insert(single.subtask_id + "@" + single.arm).second) {
+        // Its hovers and descents were solved without the other arm (it may move), but alone in the round
+        // the other arm stays parked: solve them again on an IK branch and yaw clear of it there (the place
+        // hover of seeds 3008 and 3172 reached across the parked arm's link2 on the first branch found).
+        absl::StatusOr<bool> again = solve_clear_of_parked(single.subtask_id, k);
+        if (!again.ok()) return again.status();
+        if (*again) continue;
+      }
+      task->reachable_by_arm[single.arm_index] = false;
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; }) &&
           !single.relay() && relay_after_motion.insert(single.subtask_id).second) {
         // The arm passed IK, but its motion ran into the other arm (near the other arm's base, that arm's
         // links are in the way wherever it parks): a handoff may still do it, with this arm ruled out at
         // the end that failed. A failure against a scene object is not the other arm's to fix.
-        const absl::string_view failed = trajectory.status().message();
-        const std::string other_links =
-            available_arms.size() == 2
-                ? absl::StrCat(cell_->arms()[available_arms[1 - single.arm_index]].name, "/link")
-                : std::string("\n");  // Matches no message.
-        const bool at_pick =
-            absl::StartsWith(failed, "move to pick hover") || absl::StartsWith(failed, "pick ");
-        const bool at_place =
-            absl::StartsWith(failed, "move to place hover") || absl::StartsWith(failed, "place ");
-        if (available_arms.size() == 2 && absl::StrContains(failed, other_links) && (at_pick || at_place) &&
+        const bool against_other_arm = motion_failure.has_value() &&
+                                       motion_failure->against == Obstruction::kOtherArm &&
+                                       motion_failure->arm == single.arm;
+        const bool at_pick = against_other_arm && motion_failure->at_pick();
+        const bool at_place = against_other_arm && motion_failure->at_place();
+        if (available_arms.size() == 2 && (at_pick || at_place) &&
             try_relay(single.subtask_id, single.arm_index, at_pick).empty()) {
           const int giver = relay_giver_slot.at(single.subtask_id);
           task->pick_reachable_by_arm = {giver == 0, giver == 1};
@@ -1462,10 +1278,23 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
       }
       if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
                        [](bool b) { return b; })) {
-        if (plan.rejected_pairs.size() == 1) return trajectory.status();
-        return absl::Status(trajectory.status().code(),
-                            absl::StrCat(trajectory.status().message(), " (candidates tried: ",
-                                         absl::StrJoin(plan.rejected_pairs, "; "), ")"));
+        // No arm's motion for this subtask can be planned on this observation (a time-out, a start state in
+        // collision or an internal error is the round's, not the subtask's): report it for its subtask with
+        // every candidate tried, and plan the round for the rest.
+        const absl::StatusCode code = trajectory.status().code();
+        if (code != absl::StatusCode::kNotFound || ready_ids.count(single.subtask_id) == 0) {
+          if (plan.rejected_pairs.size() == 1) return trajectory.status();
+          return absl::Status(code, absl::StrCat(trajectory.status().message(), " (candidates tried: ",
+                                                 absl::StrJoin(plan.rejected_pairs, "; "), ")"));
+        }
+        UnplannableSubtask unplannable;
+        unplannable.subtask_id = single.subtask_id;
+        unplannable.failure = motion_failure;
+        unplannable.reason = absl::StrCat(
+            "no motion for ready subtask \"", single.subtask_id, "\" could be planned",
+            motion_failure.has_value() ? absl::StrCat(" (", DescribeMotionFailure(*motion_failure), ")") : "",
+            ": ", absl::StrJoin(plan.rejected_pairs, "; "));
+        return PlanWithout(request, {std::move(unplannable)});
       }
       continue;
     }
