@@ -328,8 +328,10 @@ TEST_F(RoundPlannerTest, RejectsMalformedRequests) {
   request.actions = {Action("s1", Block("x", 0.3, 0), Eigen::Vector3d(0.3, 0, 0.05))};
   request.arms[1].joints_rad = Eigen::VectorXd::Zero(3);
   EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("arms[1].joints_rad"));
+  // Issue 17 point 10: an unknown arm is NOT_FOUND, as in the arm gateway's RPCs.
   request.arms[1].name = "middle";
-  EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("unknown arm"));
+  EXPECT_EQ(planner_->PlanRound(request).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_THAT(planner_->PlanRound(request).status().message(), HasSubstr("arms[1].name: unknown arm"));
 }
 
 class JointSpacePlannerTest : public ::testing::Test {
