@@ -251,10 +251,66 @@ absl::StatusOr<CameraDriverConfig> ParseCameraDriver(const YAML::Node& node, con
   return driver;
 }
 
+// arms[].end_effector: `suction` / `parallel_gripper` as a scalar, or a mapping with `type:` and, for a
+// parallel gripper, its geometry and interface (ParallelGripperConfig).
+absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const std::string& path) {
+  EndEffectorConfig effector;
+  std::string type;
+  if (node.IsScalar()) {
+    type = node.Scalar();
+  } else if (node.IsMap()) {
+    ASSIGN_OR_RETURN(type, RequireString(node, path, "type"));
+  } else {
+    return Invalid(path, "expected suction, parallel_gripper or a mapping with type:");
+  }
+  if (type == "suction") {
+    if (node.IsMap()) RETURN_IF_ERROR(CheckKeys(node, path, {"type"}));
+    return effector;
+  }
+  if (type != "parallel_gripper") {
+    return Invalid(node.IsMap() ? Child(path, "type") : path,
+                   absl::StrCat("unknown end effector '", type, "' (known: suction, parallel_gripper)"));
+  }
+  effector.type = EndEffectorType::kParallelGripper;
+  if (!node.IsMap()) return Invalid(Child(path, "stroke_m"), "missing (a parallel_gripper needs its geometry)");
+  RETURN_IF_ERROR(CheckKeys(node, path,
+                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "grasp_depth_m", "interface",
+                             "settle_s", "speed_percent"}));
+  ParallelGripperConfig& gripper = effector.gripper;
+  auto bounded = [&](const std::string& key, double upper, double* out) -> absl::Status {
+    ASSIGN_OR_RETURN(*out, RequireDouble(node, path, key));
+    if (!(*out > 0.0 && *out <= upper)) {
+      return Invalid(Child(path, key), absl::StrCat("must be in (0, ", upper, "], got ", *out));
+    }
+    return absl::OkStatus();
+  };
+  RETURN_IF_ERROR(bounded("stroke_m", 0.25, &gripper.stroke_m));
+  RETURN_IF_ERROR(bounded("finger_length_m", 0.2, &gripper.finger_length_m));
+  RETURN_IF_ERROR(bounded("finger_width_m", 0.1, &gripper.finger_width_m));
+  RETURN_IF_ERROR(bounded("grasp_depth_m", gripper.finger_length_m, &gripper.grasp_depth_m));
+  ASSIGN_OR_RETURN(std::string interface, RequireString(node, path, "interface"));
+  if (interface == "io") {
+    gripper.interface = GripperInterface::kIo;
+  } else if (interface == "485") {
+    gripper.interface = GripperInterface::kRs485;
+  } else {
+    return Invalid(Child(path, "interface"), absl::StrCat("must be io or 485, got '", interface, "'"));
+  }
+  if (node["settle_s"].IsDefined()) RETURN_IF_ERROR(bounded("settle_s", 10.0, &gripper.settle_s));
+  if (node["speed_percent"].IsDefined()) {
+    ASSIGN_OR_RETURN(gripper.speed_percent, RequireInt(node, path, "speed_percent"));
+    if (gripper.speed_percent < 1 || gripper.speed_percent > 100) {
+      return Invalid(Child(path, "speed_percent"), absl::StrCat("must be in 1..100, got ", gripper.speed_percent));
+    }
+  }
+  return effector;
+}
+
 absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& path, const std::string& base_dir) {
   if (!node.IsMap()) return Invalid(path, "expected a mapping");
   RETURN_IF_ERROR(
-      CheckKeys(node, path, {"name", "urdf", "base_link", "tool_frame", "base", "home_joints_deg", "hardware"}));
+      CheckKeys(node, path,
+                {"name", "urdf", "base_link", "tool_frame", "base", "home_joints_deg", "hardware", "end_effector"}));
   ArmConfig arm;
   ASSIGN_OR_RETURN(arm.name, RequireString(node, path, "name"));
   if (!IsValidArmName(arm.name)) {
@@ -281,14 +337,23 @@ absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& pa
     for (double value : home) arm.home_joints_rad.push_back(value * kDeg);
   }
 
+  if (node["end_effector"].IsDefined()) {
+    ASSIGN_OR_RETURN(arm.end_effector, ParseEndEffector(node["end_effector"], Child(path, "end_effector")));
+  }
+  const bool suction = !arm.end_effector.is_parallel_gripper();
+
   const std::string hardware_path = Child(path, "hardware");
   ASSIGN_OR_RETURN(YAML::Node hardware, RequireMap(node, path, "hardware"));
+  if (!suction && hardware["suction_pin"].IsDefined()) {
+    return Invalid(Child(hardware_path, "suction_pin"), "not used with a parallel_gripper end effector");
+  }
   RETURN_IF_ERROR(CheckKeys(hardware, hardware_path, {"host", "port", "suction_pin"}));
   ASSIGN_OR_RETURN(arm.hardware.host, RequireString(hardware, hardware_path, "host"));
   ASSIGN_OR_RETURN(arm.hardware.port, RequireInt(hardware, hardware_path, "port"));
   if (arm.hardware.port < 1 || arm.hardware.port > 65535) {
     return Invalid(Child(hardware_path, "port"), absl::StrCat("must be in 1..65535, got ", arm.hardware.port));
   }
+  if (!suction) return arm;
   ASSIGN_OR_RETURN(arm.hardware.suction_pin, RequireInt(hardware, hardware_path, "suction_pin"));
   if (arm.hardware.suction_pin < 0 || arm.hardware.suction_pin > 63) {
     return Invalid(Child(hardware_path, "suction_pin"),

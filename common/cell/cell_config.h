@@ -10,8 +10,8 @@
 //
 // Thread-safety: plain values; functions are pure.
 //
-// Every key is required except arms[].home_joints_deg, obstacles, and a box's yaw_rad / quaternion_wxyz;
-// unknown keys are rejected (a typo must not fall back to a default).
+// Every key is required except arms[].home_joints_deg, arms[].end_effector (default suction), obstacles, and a
+// box's yaw_rad / quaternion_wxyz; unknown keys are rejected (a typo must not fall back to a default).
 //
 // Status codes: NOT_FOUND when the file cannot be read; INVALID_ARGUMENT for malformed YAML or any invalid
 // value, with the key path and the reason (e.g. "arms[1].base.position_m: expected a list of 3 numbers").
@@ -31,7 +31,43 @@ namespace exs2d::cell {
 struct ArmHardwareConfig {
   std::string host;     // Non-empty.
   int port = 0;         // 1..65535.
-  int suction_pin = 0;  // Digital output pin driving the suction valve, 0..63 (0..5 = base OUT1..OUT6).
+  int suction_pin = 0;  // Digital output pin driving the suction valve, 0..63 (0..5 = base OUT1..OUT6); required
+                        // with suction, refused with a parallel gripper.
+};
+
+// What an arm holds objects with (YAML `arms[].end_effector`, optional: absent = suction, today's tool).
+//   suction          a cup at the tool frame; the Pro 630 driver switches it with set_digital_out(suction_pin)
+//   parallel_gripper two fingers closing along the tool frame's x axis (reference §1.6: the Pro 630 adaptive
+//                    gripper); hardware.suction_pin is then not allowed (nothing uses it)
+enum class EndEffectorType { kSuction, kParallelGripper };
+
+// How the Pro 630 controller drives the adaptive gripper (reference §1.6). The gripper's own mode is chosen
+// once on the controller (`set_gripper_mode(1|0)` and a power cycle); the driver never switches it.
+//   kIo     tool outputs 16/17: close = set_digital_out(16,1) + (17,0), open = (16,0) + (17,1), then both 0
+//   kRs485  set_gripper_state(0 open | 1 close, speed) over the tool RS-485
+enum class GripperInterface { kIo, kRs485 };
+
+// Geometry and drive of a parallel gripper, meters and seconds. Frame: the tool frame (URDF tool_frame) sits
+// at the centre between the two finger tips, z out of the gripper (toward the object), x the closing
+// direction; the fingers extend finger_length_m back along -z from it.
+struct ParallelGripperConfig {
+  double stroke_m = 0.0;         // Widest opening between the finger pads, (0, 0.25].
+  double finger_length_m = 0.0;  // Finger length along the tool z axis, (0, 0.2].
+  double finger_width_m = 0.0;   // Finger pad width across the closing direction (tool y), (0, 0.1].
+  double grasp_depth_m = 0.0;    // Finger tips this far below the object's top face at the grasp,
+                                 // (0, finger_length_m].
+  GripperInterface interface = GripperInterface::kIo;  // YAML `interface: io | 485`.
+  // Time the gripper is given to open or close fully before the arm moves on (the adaptive gripper reports no
+  // state over port 5001, so the driver waits this long; YAML optional settle_s, (0, 10], default 1.0).
+  double settle_s = 1.0;
+  int speed_percent = 50;  // 485 mode: set_gripper_state's speed argument, 1..100 (YAML optional).
+};
+
+struct EndEffectorConfig {
+  EndEffectorType type = EndEffectorType::kSuction;
+  ParallelGripperConfig gripper;  // Meaningful only for kParallelGripper.
+
+  bool is_parallel_gripper() const { return type == EndEffectorType::kParallelGripper; }
 };
 
 struct ArmConfig {
@@ -43,6 +79,7 @@ struct ArmConfig {
   // Optional ready pose (YAML home_joints_deg, stored in rad); empty when not given.
   std::vector<double> home_joints_rad;
   ArmHardwareConfig hardware;
+  EndEffectorConfig end_effector;  // Optional in YAML; suction when absent.
 };
 
 struct WorkspaceConfig {

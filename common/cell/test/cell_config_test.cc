@@ -116,7 +116,7 @@ TEST(CellConfigTest, CameraLooksStraightDownWithColumnsAlongMinusY) {
 }
 
 TEST(CellConfigTest, LoadsTheShippedCellFiles) {
-  for (const std::string name : {"sim_default", "pro630_lab"}) {
+  for (const std::string name : {"sim_default", "pro630_lab", "sim_gripper", "pro630_lab_gripper"}) {
     absl::StatusOr<CellConfig> config = LoadCellConfigFile(SourcePath("deploy/cells/" + name + ".yaml"));
     ASSERT_TRUE(config.ok()) << config.status();
     EXPECT_EQ(config->name, name);
@@ -131,7 +131,65 @@ TEST(CellConfigTest, LoadsTheShippedCellFiles) {
     EXPECT_DOUBLE_EQ(config->safety_envelope.margin_xy_m, 0.25);
     EXPECT_DOUBLE_EQ(config->safety_envelope.z_min_m, -0.005);
     EXPECT_DOUBLE_EQ(config->safety_envelope.z_max_m, 1.0);
+    // The *_gripper cells are the same cells with parallel grippers on both arms.
+    const bool gripper = name.find("gripper") != std::string::npos;
+    for (const ArmConfig& arm : config->arms) EXPECT_EQ(arm.end_effector.is_parallel_gripper(), gripper) << name;
   }
+}
+
+TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
+  absl::StatusOr<CellConfig> suction = ParseCellConfig(kValid, "/cells");
+  ASSERT_TRUE(suction.ok()) << suction.status();
+  EXPECT_EQ(suction->arms[0].end_effector.type, EndEffectorType::kSuction);
+  ASSERT_TRUE(ParseCellConfig(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: suction\n    hardware: {host: 10.0.0.2"),
+                              "/cells")
+                  .ok());
+
+  const std::string gripper_yaml = Mutate(
+      "    hardware: {host: 10.0.0.2, port: 5001, suction_pin: 0}",
+      "    end_effector: {type: parallel_gripper, stroke_m: 0.07, finger_length_m: 0.04, finger_width_m: 0.02,\n"
+      "                   grasp_depth_m: 0.015, interface: 485, settle_s: 0.5, speed_percent: 80}\n"
+      "    hardware: {host: 10.0.0.2, port: 5001}");
+  absl::StatusOr<CellConfig> gripper = ParseCellConfig(gripper_yaml, "/cells");
+  ASSERT_TRUE(gripper.ok()) << gripper.status();
+  const EndEffectorConfig& effector = gripper->arms[0].end_effector;
+  EXPECT_TRUE(effector.is_parallel_gripper());
+  EXPECT_DOUBLE_EQ(effector.gripper.stroke_m, 0.07);
+  EXPECT_DOUBLE_EQ(effector.gripper.finger_length_m, 0.04);
+  EXPECT_DOUBLE_EQ(effector.gripper.finger_width_m, 0.02);
+  EXPECT_DOUBLE_EQ(effector.gripper.grasp_depth_m, 0.015);
+  EXPECT_EQ(effector.gripper.interface, GripperInterface::kRs485);
+  EXPECT_DOUBLE_EQ(effector.gripper.settle_s, 0.5);
+  EXPECT_EQ(effector.gripper.speed_percent, 80);
+  EXPECT_EQ(gripper->arms[1].end_effector.type, EndEffectorType::kSuction);
+
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string text = gripper_yaml;
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+    return text;
+  };
+  ExpectInvalid(with("type: parallel_gripper", "type: vacuum"), "arms[0].end_effector.type", "unknown end effector");
+  ExpectInvalid(with("stroke_m: 0.07", "stroke_m: 0"), "arms[0].end_effector.stroke_m", "(0, 0.25]");
+  ExpectInvalid(with("stroke_m: 0.07, ", ""), "arms[0].end_effector.stroke_m", "missing");
+  ExpectInvalid(with("finger_length_m: 0.04", "finger_length_m: 0.5"), "arms[0].end_effector.finger_length_m",
+                "(0, 0.2]");
+  ExpectInvalid(with("finger_width_m: 0.02", "finger_width_m: -0.02"), "arms[0].end_effector.finger_width_m",
+                "(0, 0.1]");
+  ExpectInvalid(with("grasp_depth_m: 0.015", "grasp_depth_m: 0.05"), "arms[0].end_effector.grasp_depth_m",
+                "(0, 0.04]");
+  ExpectInvalid(with("interface: 485", "interface: usb"), "arms[0].end_effector.interface", "io or 485");
+  ExpectInvalid(with("interface: 485, ", ""), "arms[0].end_effector.interface", "missing");
+  ExpectInvalid(with("settle_s: 0.5", "settle_s: 0"), "arms[0].end_effector.settle_s", "(0, 10]");
+  ExpectInvalid(with("speed_percent: 80", "speed_percent: 101"), "arms[0].end_effector.speed_percent", "1..100");
+  ExpectInvalid(with("settle_s: 0.5", "settle: 0.5"), "arms[0].end_effector.settle", "unknown key");
+  ExpectInvalid(with("port: 5001}", "port: 5001, suction_pin: 0}"), "arms[0].hardware.suction_pin",
+                "not used with a parallel_gripper");
+  ExpectInvalid(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: parallel_gripper\n    hardware: {host: 10.0.0.2"),
+                "arms[0].end_effector.stroke_m", "missing");
+  ExpectInvalid(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: [1]\n    hardware: {host: 10.0.0.2"),
+                "arms[0].end_effector", "expected suction, parallel_gripper");
 }
 
 TEST(CellConfigTest, MissingFileIsNotFound) {
