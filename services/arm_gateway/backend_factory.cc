@@ -71,6 +71,14 @@ absl::StatusOr<CellBackends> MakeElephant(const cell::CellModel& cell, const Ele
     a.controller.command_timeout = absl::Seconds(settings.command_timeout_s);
     a.controller.liveness_timeout = absl::Seconds(settings.liveness_timeout_s);
     a.suction_pin = config->hardware.suction_pin;
+    if (config->end_effector.is_parallel_gripper()) {
+      const cell::ParallelGripperConfig& gripper = config->end_effector.gripper;
+      a.tool = elephant::ArmTool::kParallelGripper;
+      a.gripper.drive = gripper.interface == cell::GripperInterface::kRs485 ? elephant::GripperDrive::kRs485
+                                                                            : elephant::GripperDrive::kToolIo;
+      a.gripper.settle = absl::Seconds(gripper.settle_s);
+      a.gripper.speed_percent = gripper.speed_percent;
+    }
     options.arms.push_back(std::move(a));
   }
   if (settings.wait_command_done) {

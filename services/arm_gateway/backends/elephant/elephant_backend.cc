@@ -43,6 +43,8 @@ struct ElephantBackend::Arm {
   Eigen::VectorXd joints = Eigen::VectorXd::Zero(kPro630JointCount);
   Eigen::Isometry3d tool_pose_world = Eigen::Isometry3d::Identity();
   GripperStatus gripper = GripperStatus::kReleased;
+  // Parallel gripper: known open (this backend opened it last). Unknown at start-up and after a failed command.
+  bool jaws_known_open = false;
   bool moving = false;
   bool faulted = false;
   std::string fault_reason;
@@ -112,6 +114,17 @@ absl::StatusOr<std::unique_ptr<ElephantBackend>> ElephantBackend::Create(
     if (arm.suction_pin < 0 || arm.suction_pin > 63) {
       return absl::InvalidArgumentError(
           absl::StrCat(field, ".suction_pin: ", arm.suction_pin, " is outside 0..63"));
+    }
+    if (arm.tool == ArmTool::kParallelGripper) {
+      if (arm.gripper.settle <= absl::ZeroDuration() || arm.gripper.settle > absl::Seconds(10)) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ".gripper.settle: ",
+                                                       absl::FormatDuration(arm.gripper.settle),
+                                                       " is outside (0, 10s]"));
+      }
+      if (arm.gripper.speed_percent < 1 || arm.gripper.speed_percent > 100) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ".gripper.speed_percent: ",
+                                                       arm.gripper.speed_percent, " is outside 1..100"));
+      }
     }
   }
 
@@ -407,6 +420,23 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
     }
   }
 
+  // A parallel gripper whose first event this round is a grasp opens before the descent, unless known open.
+  std::vector<std::pair<size_t, bool>> open_first;
+  for (size_t k = 0; k < indices.size() && !failure; ++k) {
+    Arm& arm = *arms_[indices[k]];
+    if (arm.options.tool != ArmTool::kParallelGripper || command.arms[k].gripper_actions.empty() ||
+        !command.arms[k].gripper_actions.front().suction_on) {
+      continue;
+    }
+    absl::MutexLock lock(&state_mu_);
+    if (!arm.jaws_known_open) open_first.push_back({k, false});
+  }
+  if (!failure && !open_first.empty()) {
+    size_t failed_arm = 0;
+    absl::Status opened = ToolEvents(indices, open_first, &failed_arm);
+    if (!opened.ok()) fail(failed_arm, opened);
+  }
+
   {
     absl::MutexLock lock(&state_mu_);
     for (int index : indices) arms_[index]->moving = true;
@@ -528,17 +558,17 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
     }
     if (failure || stopped) break;
 
-    for (size_t k = 0; k < indices.size() && !failure; ++k) {
-      Arm& arm = *arms_[indices[k]];
-      for (bool on : step.suction[k]) {
-        absl::Status set = arm.motion->SetDigitalOut(arm.options.suction_pin, on, ReplyDeadline::kLiveness);
-        if (!set.ok()) {
-          fail(k, set);
-          break;
-        }
-        absl::MutexLock lock(&state_mu_);
-        arm.gripper = on ? GripperStatus::kSuctionOn : GripperStatus::kReleased;
+    // The step's tool events, the i-th event of every arm together (arms acting at once share a settle wait).
+    size_t most_events = 0;
+    for (const std::vector<bool>& events : step.suction) most_events = std::max(most_events, events.size());
+    for (size_t e = 0; e < most_events && !failure; ++e) {
+      std::vector<std::pair<size_t, bool>> events;
+      for (size_t k = 0; k < indices.size(); ++k) {
+        if (e < step.suction[k].size()) events.push_back({k, step.suction[k][e]});
       }
+      size_t failed_arm = 0;
+      absl::Status done = ToolEvents(indices, events, &failed_arm);
+      if (!done.ok()) fail(failed_arm, done);
     }
     if (failure) break;
     report();
@@ -608,6 +638,65 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
     result.arms.push_back(std::move(arm_result));
   }
   return result;
+}
+
+absl::Status ElephantBackend::ToolEvents(const std::vector<int>& indices,
+                                         const std::vector<std::pair<size_t, bool>>& events, size_t* failed_arm) {
+  absl::Duration settle = absl::ZeroDuration();
+  std::vector<std::pair<size_t, int>> pins_to_clear;  // IO mode: the pin driven, back to 0 after the settle.
+  for (const auto& [k, grasp] : events) {
+    Arm& arm = *arms_[indices[k]];
+    *failed_arm = k;
+    const ElephantArmOptions& options = arm.options;
+    if (options.tool == ArmTool::kSuction) {
+      absl::Status set = arm.motion->SetDigitalOut(options.suction_pin, grasp, ReplyDeadline::kLiveness);
+      if (!set.ok()) return set;
+      absl::MutexLock lock(&state_mu_);
+      arm.gripper = grasp ? GripperStatus::kSuctionOn : GripperStatus::kReleased;
+      continue;
+    }
+    {
+      absl::MutexLock lock(&state_mu_);
+      arm.jaws_known_open = false;  // Until this command has settled.
+    }
+    auto named = [&](const absl::Status& status) {
+      return absl::Status(status.code(), absl::StrCat("arm '", options.name, "': parallel gripper ",
+                                                      grasp ? "close" : "open", ": ", status.message()));
+    };
+    if (options.gripper.drive == GripperDrive::kToolIo) {
+      // The other pin first, so the two are never on together.
+      const int driven = grasp ? kGripperClosePin : kGripperOpenPin;
+      const int other = grasp ? kGripperOpenPin : kGripperClosePin;
+      absl::Status set = arm.motion->SetDigitalOut(other, false, ReplyDeadline::kLiveness);
+      if (set.ok()) set = arm.motion->SetDigitalOut(driven, true, ReplyDeadline::kLiveness);
+      if (!set.ok()) return named(set);
+      pins_to_clear.push_back({k, driven});
+    } else {
+      absl::Status set = arm.motion->SetGripperState(grasp, options.gripper.speed_percent, ReplyDeadline::kLiveness);
+      if (!set.ok()) return named(set);
+    }
+    settle = std::max(settle, options.gripper.settle);
+  }
+  if (settle > absl::ZeroDuration()) WaitForStopOr(settle);
+  for (const auto& [k, pin] : pins_to_clear) {
+    *failed_arm = k;
+    Arm& arm = *arms_[indices[k]];
+    absl::Status cleared = arm.motion->SetDigitalOut(pin, false, ReplyDeadline::kLiveness);
+    if (!cleared.ok()) {
+      return absl::Status(cleared.code(), absl::StrCat("arm '", arm.options.name,
+                                                       "': parallel gripper: returning tool output ", pin,
+                                                       " to 0: ", cleared.message()));
+    }
+  }
+  for (const auto& [k, grasp] : events) {
+    Arm& arm = *arms_[indices[k]];
+    if (arm.options.tool != ArmTool::kParallelGripper) continue;
+    absl::MutexLock lock(&state_mu_);
+    arm.gripper = grasp ? GripperStatus::kSuctionOn : GripperStatus::kReleased;
+    // A stop cut the settle wait short: the jaws may still be travelling.
+    arm.jaws_known_open = !grasp && !stop_requested_.load();
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace exs2d::arm_gateway::elephant

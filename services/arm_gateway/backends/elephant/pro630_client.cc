@@ -375,4 +375,16 @@ absl::Status Pro630Client::SetDigitalOut(int pin, bool on, ReplyDeadline deadlin
   return absl::OkStatus();
 }
 
+absl::Status Pro630Client::SetGripperState(bool close, int speed, ReplyDeadline deadline) {
+  if (speed < 1 || speed > 100) return absl::InvalidArgumentError(absl::StrCat("speed: ", speed, " is outside 1..100"));
+  absl::StatusOr<std::string> value = Call("set_gripper_state", {close ? "1" : "0", absl::StrCat(speed)},
+                                           ReplyShape::kBracketed, Timeout(deadline));
+  if (!value.ok()) return value.status();
+  if (*value != "[ok]") {
+    return absl::FailedPreconditionError(
+        absl::StrCat("Pro 630 controller ", endpoint(), ": set_gripper_state() answered '", *value, "'"));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace exs2d::arm_gateway::elephant

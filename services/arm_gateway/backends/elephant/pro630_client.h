@@ -9,7 +9,7 @@
 //   does;
 //   - per-command timeouts: `power_on` ~30 s, `state_on` ~30 s, `wait_command_done` ~60 s, others ~10 s; the
 //     commands a controller answers at once (state_check, get_angles, get_coords, set_angles, check_running,
-//     task_stop, set_digital_out) can instead be given the short `liveness_timeout` (ReplyDeadline::kLiveness),
+//     task_stop, set_digital_out, set_gripper_state) can instead be given the short `liveness_timeout` (ReplyDeadline::kLiveness),
 //     so a controller that stopped answering is noticed in a few hundred ms (the backend does so in rounds); a
 //     reconnect is then bounded by it too;
 //   - bytes already waiting on the socket before a request are stale and dropped; after a timeout the
@@ -95,6 +95,10 @@ class Pro630Client final {
   absl::Status SetFreeMove(bool on);
   // `set_digital_out(pin,0|1)`, pin 0..63.
   absl::Status SetDigitalOut(int pin, bool on, ReplyDeadline deadline = ReplyDeadline::kCommand);
+  // `set_gripper_state(0|1,speed)`: the adaptive gripper in 485 mode (reference §1.6), 1 = close, 0 = open,
+  // speed 1..100. The reference gives no reply text; like every other set_* command it is taken to answer
+  // `set_gripper_state:[ok]` at once (anything else is FAILED_PRECONDITION).
+  absl::Status SetGripperState(bool close, int speed, ReplyDeadline deadline = ReplyDeadline::kCommand);
 
   // Sends `name(args)\n` and returns the reply value (text after `name:`), or the error of the exchange.
   // A value starting with "error" becomes FAILED_PRECONDITION.

@@ -43,9 +43,10 @@ std::vector<std::string> Texts(const FakePro630Controller& controller, const std
 
 class ElephantBackendTest : public ::testing::Test {
  protected:
-  void StartControllers(double time_scale = 10.0) {
+  void StartControllers(double time_scale = 10.0, testing::FakeGripperMode gripper_mode = testing::FakeGripperMode::kIo) {
     FakePro630Options options;
     options.time_scale = time_scale;
+    options.gripper_mode = gripper_mode;
     for (int i = 0; i < 2; ++i) {
       auto controller = FakePro630Controller::Create(options);
       ASSERT_TRUE(controller.ok()) << controller.status();
@@ -516,6 +517,141 @@ TEST_F(ElephantBackendTest, RefusesBadInputBeforeSendingAnything) {
   EXPECT_EQ(backend_->ExecuteRound(command, no_cancel_, nullptr).status().code(),
             absl::StatusCode::kFailedPrecondition);
   EXPECT_THAT(Texts(*controllers_[0]), ElementsAre("get_angles()"));
+}
+
+// Issue 15 point 3. The "set_" commands a controller received, in order, with set_angles reduced to its name.
+std::vector<std::string> ToolAndMoveCommands(const FakePro630Controller& controller) {
+  std::vector<std::string> texts;
+  for (const std::string& text : Texts(controller)) {
+    if (text.rfind("set_angles(", 0) == 0) {
+      texts.push_back("set_angles");
+    } else if (text.rfind("set_", 0) == 0) {
+      texts.push_back(text);
+    }
+  }
+  return texts;
+}
+
+// Pick (down, grasp, up) then place (down, release, up) on the right arm.
+RoundCommand PickAndPlace() {
+  Eigen::VectorXd down = kUpright;
+  down[1] += 0.05;
+  RoundCommand command;
+  ArmMotion motion;
+  motion.arm = "right";
+  motion.waypoints = {{0.0, kUpright}, {0.3, down}, {0.6, kUpright}, {0.9, down}, {1.2, kUpright}};
+  motion.gripper_actions = {{0.3, true}, {0.9, false}};
+  command.arms = {motion};
+  return command;
+}
+
+ElephantBackendOptions WithGripper(ElephantBackendOptions options, GripperDrive drive) {
+  options.arms[1].tool = ArmTool::kParallelGripper;
+  options.arms[1].gripper.drive = drive;
+  options.arms[1].gripper.settle = absl::Milliseconds(100);  // The fake's jaws travel 50 ms (0.5 s / 10).
+  options.arms[1].gripper.speed_percent = 80;
+  options.arms[1].controller.liveness_timeout = absl::Milliseconds(200);
+  return options;
+}
+
+TEST_F(ElephantBackendTest, ParallelGripperInIoModeOpensBeforeTheDescentClosesAtTheGraspAndOpensAtTheRelease) {
+  StartControllers();
+  Create(WithGripper(Options(), GripperDrive::kToolIo));
+  std::vector<GripperStatus> seen;
+  auto result = backend_->ExecuteRound(PickAndPlace(), no_cancel_,
+                                       [&](const RoundProgress& p) { seen.push_back(p.arms[1].gripper); });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kCompleted) << result->arms[1].reason;
+  // Reference §1.6, IO mode: close = 16 on / 17 off, open = 16 off / 17 on, the driven pin back to 0 after.
+  EXPECT_THAT(ToolAndMoveCommands(*controllers_[1]),
+              ElementsAre("set_digital_out(16,0)", "set_digital_out(17,1)", "set_digital_out(17,0)",  // open
+                          "set_angles",                                                            // descend
+                          "set_digital_out(17,0)", "set_digital_out(16,1)", "set_digital_out(16,0)",  // close
+                          "set_angles", "set_angles",                                              // carry
+                          "set_digital_out(16,0)", "set_digital_out(17,1)", "set_digital_out(17,0)",  // open
+                          "set_angles"));
+  EXPECT_EQ(controllers_[1]->gripper_jaw(), testing::GripperJaw::kOpen);
+  EXPECT_EQ(controllers_[1]->gripper_pin_conflicts(), 0);
+  // The driver waited for the jaws every time: no move arrived while they travelled.
+  EXPECT_EQ(controllers_[1]->moves_during_gripper_travel(), 0);
+  absl::Time closed_at = absl::InfinitePast();
+  absl::Time lifted_at = absl::InfinitePast();
+  for (const RecordedCommand& command : controllers_[1]->commands()) {
+    if (command.text.rfind("set_digital_out(16,1)", 0) == 0) closed_at = command.received;
+    if (command.name == "set_angles" && closed_at != absl::InfinitePast() && lifted_at == absl::InfinitePast()) {
+      lifted_at = command.received;
+    }
+  }
+  EXPECT_GE(lifted_at - closed_at, absl::Milliseconds(100));
+  EXPECT_THAT(seen, ::testing::Contains(GripperStatus::kSuctionOn));
+  EXPECT_EQ(result->arms[1].final_state.gripper, GripperStatus::kReleased);
+  EXPECT_TRUE(ToolAndMoveCommands(*controllers_[0]).empty());
+
+  // The gripper is known open now: the next pick does not open it again first.
+  controllers_[1]->ClearRecords();
+  ASSERT_TRUE(backend_->ExecuteRound(PickAndPlace(), no_cancel_, nullptr).ok());
+  EXPECT_EQ(ToolAndMoveCommands(*controllers_[1]).front(), "set_angles");
+}
+
+TEST_F(ElephantBackendTest, ParallelGripperIn485ModeUsesSetGripperState) {
+  StartControllers(10.0, testing::FakeGripperMode::kRs485);
+  Create(WithGripper(Options(), GripperDrive::kRs485));
+  auto result = backend_->ExecuteRound(PickAndPlace(), no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kCompleted) << result->arms[1].reason;
+  EXPECT_THAT(ToolAndMoveCommands(*controllers_[1]),
+              ElementsAre("set_gripper_state(0,80)", "set_angles", "set_gripper_state(1,80)", "set_angles",
+                          "set_angles", "set_gripper_state(0,80)", "set_angles"));
+  EXPECT_EQ(controllers_[1]->gripper_jaw(), testing::GripperJaw::kOpen);
+  EXPECT_EQ(controllers_[1]->moves_during_gripper_travel(), 0);
+}
+
+TEST_F(ElephantBackendTest, GripperInTheWrongModeFaultsThatArmNamingItBeforeItMoves) {
+  StartControllers();  // The controllers' grippers are in IO mode; the cell says 485.
+  Create(WithGripper(Options(), GripperDrive::kRs485));
+  RoundCommand command = PickAndPlace();
+  command.arms.push_back(Move("left", {{0.0, kUpright}, {0.3, Degrees({3, -90, 0, -90, 0, 0})}}));
+  auto result = backend_->ExecuteRound(command, no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kFaulted);
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("arm 'right': parallel gripper open"));
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("IO mode"));
+  EXPECT_EQ(result->arms[0].outcome, ArmOutcome::kStopped);
+  EXPECT_THAT(Texts(*controllers_[1], "set_angles"), ::testing::IsEmpty());
+  EXPECT_THAT(Texts(*controllers_[0], "set_angles"), ::testing::IsEmpty());
+}
+
+TEST_F(ElephantBackendTest, GripperCommandWithoutAReplyIsAFaultNamingTheArmWithinTheLivenessDeadline) {
+  StartControllers();
+  Create(WithGripper(Options(), GripperDrive::kToolIo));
+  controllers_[1]->InjectFault({"set_digital_out", FaultKind::kNoReply, ""});
+  const absl::Time start = absl::Now();
+  auto result = backend_->ExecuteRound(PickAndPlace(), no_cancel_, nullptr);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_LT(absl::Now() - start, absl::Seconds(3));  // Not the 5 s command timeout.
+  EXPECT_EQ(result->arms[1].outcome, ArmOutcome::kFaulted);
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("not responding"));
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("arm 'right': parallel gripper open"));
+  EXPECT_THAT(result->arms[1].reason, HasSubstr("set_digital_out"));
+  EXPECT_TRUE((*backend_->GetArmStates())[1].faulted);
+}
+
+TEST(ElephantBackendOptionsTest, RejectsBadGripperOptionsNamingTheField) {
+  ElephantBackendOptions options;
+  ElephantArmOptions arm;
+  arm.name = "left";
+  arm.controller.host = "127.0.0.1";
+  arm.tool = ArmTool::kParallelGripper;
+  options.arms = {arm};
+  options.start_arms_on_create = false;
+  EXPECT_TRUE(ElephantBackend::Create(options).ok());
+  options.arms[0].gripper.settle = absl::ZeroDuration();
+  EXPECT_THAT(std::string(ElephantBackend::Create(options).status().message()),
+              HasSubstr("arms[0].gripper.settle"));
+  options.arms[0].gripper.settle = absl::Seconds(1);
+  options.arms[0].gripper.speed_percent = 0;
+  EXPECT_THAT(std::string(ElephantBackend::Create(options).status().message()),
+              HasSubstr("arms[0].gripper.speed_percent"));
 }
 
 TEST(ElephantBackendOptionsTest, RejectsInconsistentOptions) {

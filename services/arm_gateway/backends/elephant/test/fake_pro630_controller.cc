@@ -52,6 +52,7 @@ int ArgCount(absl::string_view name) {
       {"state_off", 0},  {"state_check", 0},     {"start_robot", 0},     {"get_angles", 0},
       {"get_coords", 0}, {"set_angles", 7},      {"check_running", 0},   {"wait_command_done", 0},
       {"task_stop", 0},  {"set_digital_out", 2}, {"get_digital_out", 1}, {"set_free_move", 1},
+      {"set_gripper_state", 2},
   };
   for (const auto& [command, count] : kCommands) {
     if (name == command) return count;
@@ -408,7 +409,32 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
       return absl::StrCat(name, ":error signal ", args[1], " must be 0 or 1");
     }
     digital_out_[static_cast<int>(pin)] = numbers[1] == 1.0;
+    if (options_.gripper_mode == FakeGripperMode::kIo && (pin == 16 || pin == 17)) {
+      const bool close_pin = digital_out_[16];
+      const bool open_pin = digital_out_[17];
+      if (close_pin && open_pin) {
+        ++gripper_pin_conflicts_;
+      } else if (close_pin || open_pin) {
+        DriveJawLocked(close_pin, now);
+      }
+    }
     return "set_digital_out:[ok]";
+  }
+  if (name == "set_gripper_state") {
+    if (numbers[0] != 0.0 && numbers[0] != 1.0) {
+      return absl::StrCat(name, ":error state ", args[0], " must be 0 (open) or 1 (close)");
+    }
+    if (numbers[1] != std::floor(numbers[1]) || numbers[1] < 1 || numbers[1] > 100) {
+      return absl::StrCat(name, ":error speed ", args[1], " is outside 1..100");
+    }
+    if (args[0].find('.') != std::string::npos || args[1].find('.') != std::string::npos) {
+      return absl::StrCat(name, ":error expected integers, got '", args[0], "', '", args[1], "'");
+    }
+    if (options_.gripper_mode != FakeGripperMode::kRs485) {
+      return absl::StrCat(name, ":error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
+    }
+    DriveJawLocked(numbers[0] == 1.0, now);
+    return "set_gripper_state:[ok]";
   }
   if (name == "set_angles" && free_move_) return "set_angles:error free-move mode is on";
   if (name == "set_angles") {
@@ -428,6 +454,8 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
     Motion motion;
     motion.to = target;
     motion.speed = static_cast<int>(speed);
+    const GripperJaw jaw = JawLocked(now);
+    if (jaw == GripperJaw::kOpening || jaw == GripperJaw::kClosing) ++moves_during_gripper_travel_;
     RecordedMotion record;
     record.to_deg = target;
     record.speed = motion.speed;
@@ -453,6 +481,33 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
     return "set_angles:[ok]";
   }
   return absl::StrCat(name, ":error unknown command");
+}
+
+GripperJaw FakePro630Controller::JawLocked(absl::Time now) const {
+  if (!jaw_closing_) return GripperJaw::kUnknown;
+  if (now < jaw_arrival_) return *jaw_closing_ ? GripperJaw::kClosing : GripperJaw::kOpening;
+  return *jaw_closing_ ? GripperJaw::kClosed : GripperJaw::kOpen;
+}
+
+void FakePro630Controller::DriveJawLocked(bool close, absl::Time now) {
+  if (jaw_closing_ && *jaw_closing_ == close) return;
+  jaw_closing_ = close;
+  jaw_arrival_ = now + absl::Seconds(options_.gripper_travel_s / options_.time_scale);
+}
+
+GripperJaw FakePro630Controller::gripper_jaw() const {
+  absl::MutexLock lock(&mu_);
+  return JawLocked(absl::Now());
+}
+
+int FakePro630Controller::gripper_pin_conflicts() const {
+  absl::MutexLock lock(&mu_);
+  return gripper_pin_conflicts_;
+}
+
+int FakePro630Controller::moves_during_gripper_travel() const {
+  absl::MutexLock lock(&mu_);
+  return moves_during_gripper_travel_;
 }
 
 std::vector<RecordedCommand> FakePro630Controller::commands() const {

@@ -16,6 +16,14 @@
 // [-1.0, -2.0, -3.0, -4.0, -1.0, -1.0] while unpowered; set_angles is refused unless enabled.
 // get_coords is the flange pose from the official modified-DH table (mm, deg; R = Rz*Ry*Rx).
 //
+// Adaptive gripper (reference §1.6), in the mode FakePro630Options::gripper_mode (the real one's is set once,
+// with a power cycle): in IO mode tool outputs 16 = 1 and 17 = 0 close it, 16 = 0 and 17 = 1 open it (16 and 17
+// both on is counted as a pin conflict); in 485 mode `set_gripper_state(0|1,speed)` (state 0/1, speed an integer
+// 1..100, reply `set_gripper_state:[ok]`, an assumption: the reference gives no reply text) opens or closes it,
+// and in IO mode that command is refused (`set_gripper_state:error ...`). The jaws take gripper_travel_s
+// (simulated) to travel; a set_angles received while they travel is counted (moves_during_gripper_travel), so a
+// test can prove that the driver waited for the gripper.
+//
 // Recording: every request (exact text, connection id, receive time) and every motion (start, planned and
 // actual end, stopped or not), so tests can assert the exact wire text and the ordering of events.
 //
@@ -46,6 +54,9 @@ namespace exs2d::arm_gateway::elephant::testing {
 
 using Joints6Deg = std::array<double, 6>;
 
+enum class FakeGripperMode { kIo, kRs485 };
+enum class GripperJaw { kUnknown, kOpening, kOpen, kClosing, kClosed };
+
 struct FakePro630Options {
   Joints6Deg initial_angles_deg = {0.0, -90.0, 0.0, -90.0, 0.0, 0.0};  // Upright.
   bool powered = true;
@@ -57,6 +68,8 @@ struct FakePro630Options {
   // 0: each reply in one write. Otherwise replies go out in chunks of this many bytes, `segment_gap` apart.
   int reply_segment_bytes = 0;
   absl::Duration segment_gap = absl::Milliseconds(1);
+  FakeGripperMode gripper_mode = FakeGripperMode::kIo;  // The adaptive gripper's mode (reference §1.6).
+  double gripper_travel_s = 0.5;                        // Full open <-> close travel, simulated seconds.
 };
 
 struct RecordedCommand {
@@ -139,6 +152,12 @@ class FakePro630Controller final {
   absl::Status MoveByHand(const Joints6Deg& angles_deg);
   bool free_move() const;
 
+  // The adaptive gripper's jaws now; pin conflicts (16 and 17 on together) and set_angles received while the
+  // jaws were travelling, since the start.
+  GripperJaw gripper_jaw() const;
+  int gripper_pin_conflicts() const;
+  int moves_during_gripper_travel() const;
+
   // Blocks until at least `count` requests named `name` were received, or `timeout` passes (returns false).
   // Test synchronization without sleeps.
   bool WaitForCommand(absl::string_view name, int count, absl::Duration timeout) const;
@@ -172,6 +191,9 @@ class FakePro630Controller final {
   Joints6Deg CurrentAnglesLocked(absl::Time now) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   void StopMotionLocked(absl::Time now) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Duration MoveDuration(const Joints6Deg& from, const Joints6Deg& to, int speed) const;
+  GripperJaw JawLocked(absl::Time now) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  // Starts the jaws toward closed / open (no-op when already there or on the way).
+  void DriveJawLocked(bool close, absl::Time now) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void SendReply(int fd, const std::string& reply);
 
   const FakePro630Options options_;
@@ -195,6 +217,11 @@ class FakePro630Controller final {
   std::optional<Motion> active_ ABSL_GUARDED_BY(mu_);
   std::deque<Motion> queued_ ABSL_GUARDED_BY(mu_);
   std::map<int, bool> digital_out_ ABSL_GUARDED_BY(mu_);
+  // Jaw travel: toward closed (true) or open (false), arriving at jaw_arrival_; no target = never commanded.
+  std::optional<bool> jaw_closing_ ABSL_GUARDED_BY(mu_);
+  absl::Time jaw_arrival_ ABSL_GUARDED_BY(mu_) = absl::InfinitePast();
+  int gripper_pin_conflicts_ ABSL_GUARDED_BY(mu_) = 0;
+  int moves_during_gripper_travel_ ABSL_GUARDED_BY(mu_) = 0;
   absl::CondVar motion_changed_;
 };
 

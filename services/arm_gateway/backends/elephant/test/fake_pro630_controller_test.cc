@@ -127,6 +127,49 @@ TEST_F(FakePro630ControllerTest, DigitalOutputs) {
   EXPECT_FALSE(controller_->digital_out(0));
 }
 
+// Reference §1.6, IO mode: tool outputs 16 (close) and 17 (open); set_gripper_state belongs to 485 mode.
+TEST_F(FakePro630ControllerTest, AdaptiveGripperInIoModeFollowsTheToolOutputs) {
+  EXPECT_EQ(controller_->gripper_jaw(), GripperJaw::kUnknown);
+  ExpectReply("set_digital_out(17,0)\n", "set_digital_out:[ok]");
+  ExpectReply("set_digital_out(16,1)\n", "set_digital_out:[ok]");
+  EXPECT_EQ(controller_->gripper_jaw(), GripperJaw::kClosing);
+  ExpectReply("set_angles(0,-90,0,-90,0,0,500)\n", "set_angles:[ok]");  // moving the arm while the jaws travel
+  EXPECT_EQ(controller_->moves_during_gripper_travel(), 1);
+  ExpectReply("set_digital_out(17,1)\n", "set_digital_out:[ok]");  // both pins on
+  EXPECT_EQ(controller_->gripper_pin_conflicts(), 1);
+  ExpectReply("set_gripper_state(1,50)\n",
+              "set_gripper_state:error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
+}
+
+TEST(FakePro630GripperTest, In485ModeSetGripperStateDrivesTheJawsAndMalformedFramesAreRefused) {
+  FakePro630Options options;
+  options.gripper_mode = FakeGripperMode::kRs485;
+  options.gripper_travel_s = 0.05;
+  auto controller = FakePro630Controller::Create(options);
+  ASSERT_TRUE(controller.ok()) << controller.status();
+  RawClient client((*controller)->port());
+  ASSERT_TRUE(client.connected());
+  auto expect = [&](const std::string& request, const std::string& reply) {
+    EXPECT_EQ(client.Exchange(request, reply), reply) << "request: " << request;
+  };
+  expect("set_gripper_state(1)\n", "set_gripper_state:error expected 2 arguments, got 1");
+  expect("set_gripper_state(2,50)\n", "set_gripper_state:error state 2 must be 0 (open) or 1 (close)");
+  expect("set_gripper_state(1,0)\n", "set_gripper_state:error speed 0 is outside 1..100");
+  expect("set_gripper_state(1,101)\n", "set_gripper_state:error speed 101 is outside 1..100");
+  expect("set_gripper_state(1.0,50)\n", "set_gripper_state:error expected integers, got '1.0', '50'");
+  expect("set_gripper_state(x,50)\n", "set_gripper_state:error argument 1 ('x') is not a number");
+  EXPECT_EQ((*controller)->gripper_jaw(), GripperJaw::kUnknown);
+  expect("set_gripper_state(1,50)\n", "set_gripper_state:[ok]");
+  EXPECT_EQ((*controller)->gripper_jaw(), GripperJaw::kClosing);
+  // Tool outputs do not drive a gripper in 485 mode.
+  expect("set_digital_out(17,1)\n", "set_digital_out:[ok]");
+  EXPECT_EQ((*controller)->gripper_jaw(), GripperJaw::kClosing);
+  absl::SleepFor(absl::Milliseconds(80));  // Past the 50 ms travel (the fake's own clock, not a test sync).
+  EXPECT_EQ((*controller)->gripper_jaw(), GripperJaw::kClosed);
+  expect("set_gripper_state(0,50)\n", "set_gripper_state:[ok]");
+  EXPECT_EQ((*controller)->gripper_jaw(), GripperJaw::kOpening);
+}
+
 TEST(FakePro630KinematicsTest, MatchesTheReferencePoses) {
   // Reference §2.2: upright [0,-90,0,-90,0,0] -> (0, 141, 835) mm; all-zero -> (535, 141, 110) mm.
   const Joints6Deg upright = FakePro630Controller::ForwardKinematicsMmDeg({0, -90, 0, -90, 0, 0});
