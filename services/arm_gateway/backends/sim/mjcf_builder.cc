@@ -72,8 +72,31 @@ void AppendMaterial(std::string* xml, absl::string_view name, const std::array<d
                   "\" specular=\"0\" shininess=\"0\" reflectance=\"0\"/>\n");
 }
 
-void AppendArmBody(std::string* xml, const UrdfChain& chain, int arm, size_t link_index, int* joint_counter,
-                   int indent) {
+// Two finger bodies in the tool body: each slides along tool x (joint value = its pad's distance from the
+// centre line, 0 = closed, stroke / 2 = open), its pad a box from the tool frame (the tips) back along -z.
+// The pads touch movable objects and static bodies (fixtures, the table), like the cup; torsional friction
+// (condim 4) keeps a held object from pivoting about the line between the pads.
+void AppendFingers(std::string* xml, const SimParallelGripperSpec& gripper, const SimPhysicsOptions& ph, int arm,
+                   const std::string& pad) {
+  const double t = ph.gripper_finger_thickness_m;
+  for (int f = 0; f < 2; ++f) {
+    const double side = f == 0 ? -1.0 : 1.0;
+    absl::StrAppend(xml, pad, "  <body name=\"a", arm, "_finger", f, "\" pos=\"0 0 0\">\n");
+    absl::StrAppend(xml, pad, "    <joint name=\"", MjcfNames::FingerJoint(arm, f), "\" type=\"slide\" axis=\"",
+                    Num(side), " 0 0\" limited=\"true\" range=\"0 ", Num(0.5 * gripper.stroke_m), "\" armature=\"",
+                    Num(ph.gripper_armature_kg), "\" damping=\"", Num(ph.gripper_damping), "\"/>\n");
+    absl::StrAppend(xml, pad, "    <geom name=\"", MjcfNames::FingerGeom(arm, f), "\" type=\"box\" pos=\"",
+                    Num(side * 0.5 * t), " 0 ", Num(-0.5 * gripper.finger_length_m), "\" size=\"", Num(0.5 * t), " ",
+                    Num(0.5 * gripper.finger_width_m), " ", Num(0.5 * gripper.finger_length_m), "\" mass=\"",
+                    Num(ph.gripper_finger_mass_kg), "\" material=\"cup\" contype=\"", kBitArm, "\" conaffinity=\"",
+                    kBitStatic, "\" condim=\"4\" friction=\"", Num(ph.gripper_friction), " ",
+                    Num(ph.gripper_torsional_friction), " 0.0001\" group=\"1\"/>\n");
+    absl::StrAppend(xml, pad, "  </body>\n");
+  }
+}
+
+void AppendArmBody(std::string* xml, const UrdfChain& chain, const SimParallelGripperSpec* gripper,
+                   const SimPhysicsOptions& physics, int arm, size_t link_index, int* joint_counter, int indent) {
   const UrdfChainLink& link = chain.links[link_index];
   const std::string pad(indent, ' ');
   const bool is_tool = link_index + 1 == chain.links.size();
@@ -126,14 +149,17 @@ void AppendArmBody(std::string* xml, const UrdfChain& chain, int arm, size_t lin
     // Mass comes from the URDF inertials; geoms only shape contacts.
     absl::StrAppend(xml, " mass=\"0\"/>\n");
   }
-  if (is_tool) {
+  if (is_tool && gripper != nullptr) {
+    absl::StrAppend(xml, pad, "  <site name=\"", MjcfNames::TipSite(arm), "\" pos=\"0 0 0\" size=\"0.003\" group=\"5\"/>\n");
+    AppendFingers(xml, *gripper, physics, arm, pad);
+  } else if (is_tool) {
     absl::StrAppend(xml, pad, "  <site name=\"", MjcfNames::TipSite(arm), "\" pos=\"0 0 0\" size=\"0.003\" group=\"5\"/>\n");
     absl::StrAppend(xml, pad, "  <geom name=\"", MjcfNames::CupGeom(arm), "\" type=\"box\" pos=\"0 0 ",
                     Num(-kCupHalfHeightM), "\" size=\"", Num(kCupHalfSizeM), " ", Num(kCupHalfSizeM), " ",
                     Num(kCupHalfHeightM), "\" mass=\"", Num(kCupMassKg), "\" material=\"cup\" contype=\"",
                     kBitArm, "\" conaffinity=\"", kBitStatic, "\" group=\"1\"/>\n");
   } else {
-    AppendArmBody(xml, chain, arm, link_index + 1, joint_counter, indent + 2);
+    AppendArmBody(xml, chain, gripper, physics, arm, link_index + 1, joint_counter, indent + 2);
   }
   absl::StrAppend(xml, pad, "</body>\n");
 }
@@ -148,6 +174,9 @@ std::string MjcfNames::TipSite(int arm) { return absl::StrCat("a", arm, "_tip");
 std::string MjcfNames::CupGeom(int arm) { return absl::StrCat("a", arm, "_cup"); }
 std::string MjcfNames::ObjectBody(int object) { return absl::StrCat("o", object); }
 std::string MjcfNames::SuctionWeld(int arm, int object) { return absl::StrCat("w", arm, "_", object); }
+std::string MjcfNames::FingerJoint(int arm, int finger) { return absl::StrCat("a", arm, "_fj", finger); }
+std::string MjcfNames::FingerActuator(int arm, int finger) { return absl::StrCat("a", arm, "_fa", finger); }
+std::string MjcfNames::FingerGeom(int arm, int finger) { return absl::StrCat("a", arm, "_fg", finger); }
 
 absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector<UrdfChain>& chains) {
   if (config.arms.empty()) return absl::InvalidArgumentError("arms: at least one arm is required");
@@ -166,6 +195,13 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
     if (static_cast<int>(arm.home_joints_rad.size()) != chain.dof()) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".home_joints_rad: expected ", chain.dof(),
                                                      " values, got ", arm.home_joints_rad.size()));
+    }
+    if (arm.has_parallel_gripper) {
+      const SimParallelGripperSpec& g = arm.gripper;
+      RETURN_IF_ERROR(CheckPositive(g.stroke_m, absl::StrCat(field, ".gripper.stroke_m")));
+      RETURN_IF_ERROR(CheckPositive(g.finger_length_m, absl::StrCat(field, ".gripper.finger_length_m")));
+      RETURN_IF_ERROR(CheckPositive(g.finger_width_m, absl::StrCat(field, ".gripper.finger_width_m")));
+      RETURN_IF_ERROR(CheckPositive(g.settle_s, absl::StrCat(field, ".gripper.settle_s")));
     }
     int j = 0;
     for (const UrdfChainLink& link : chain.links) {
@@ -236,6 +272,19 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
     return absl::InvalidArgumentError("physics.max_stop_brake_s: must be finite and >= 0");
   }
   RETURN_IF_ERROR(CheckPositive(ph.table_friction, "physics.table_friction"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_force_n, "physics.gripper_force_n"));
+  if (ph.gripper_noslip_iterations < 0 || ph.gripper_noslip_iterations > 100) {
+    return absl::InvalidArgumentError("physics.gripper_noslip_iterations: must be in 0..100");
+  }
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_position_gain, "physics.gripper_position_gain"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_damping, "physics.gripper_damping"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_armature_kg, "physics.gripper_armature_kg"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_finger_mass_kg, "physics.gripper_finger_mass_kg"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_finger_thickness_m, "physics.gripper_finger_thickness_m"));
+  RETURN_IF_ERROR(CheckPositive(ph.gripper_friction, "physics.gripper_friction"));
+  if (!(ph.gripper_torsional_friction >= 0.0) || !std::isfinite(ph.gripper_torsional_friction)) {
+    return absl::InvalidArgumentError("physics.gripper_torsional_friction: must be finite and >= 0");
+  }
   return absl::OkStatus();
 }
 
@@ -284,8 +333,15 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
   absl::StrAppend(&xml, "<mujoco model=\"exs2d_cell\">\n");
   absl::StrAppend(&xml, "  <compiler angle=\"radian\" inertiafromgeom=\"auto\" balanceinertia=\"true\"/>\n");
   // Euler: SimWorld splits each step (mj_step1/mj_step2) to add gravity compensation in between.
+  // A cell with a parallel gripper also runs MuJoCo's no-slip solver (physics.gripper_noslip_iterations): soft
+  // contacts otherwise let a pinched block creep between the pads under its steady weight (0.3 mm per carry
+  // segment, 6 mm over a pick-and-place). Suction-only cells keep the plain solver.
+  const bool any_gripper = std::any_of(config.arms.begin(), config.arms.end(),
+                                       [](const SimArmSpec& arm) { return arm.has_parallel_gripper; });
   absl::StrAppend(&xml, "  <option timestep=\"", Num(ph.timestep_s),
-                  "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" cone=\"elliptic\"/>\n");
+                  "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" cone=\"elliptic\"",
+                  any_gripper ? absl::StrCat(" noslip_iterations=\"", ph.gripper_noslip_iterations, "\"") : "",
+                  "/>\n");
   // Constraint budget: a resting box has up to 4 contacts of 3 rows (elliptic cones), plus joint limits and
   // welds. MuJoCo 2.2.2 sizes its solver stack quadratically in njmax, so generous values cost hundreds of
   // megabytes and hundreds of milliseconds per reset; overflow only drops constraints (logged).
@@ -356,7 +412,8 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
     const SimArmSpec& arm = config.arms[a];
     absl::StrAppend(&xml, "    <body name=\"a", a, "_base\" ", PoseAttrs(arm.base_pose), ">\n");
     int joint_counter = 0;
-    AppendArmBody(&xml, chains[a], static_cast<int>(a), 0, &joint_counter, 6);
+    AppendArmBody(&xml, chains[a], arm.has_parallel_gripper ? &arm.gripper : nullptr, ph, static_cast<int>(a), 0,
+                  &joint_counter, 6);
     absl::StrAppend(&xml, "    </body>\n");
   }
   for (size_t k = 0; k < objects.size(); ++k) {
@@ -390,6 +447,7 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
   bool any_weld = false;
   std::string equality = "  <equality>\n";
   for (size_t a = 0; a < chains.size(); ++a) {
+    if (config.arms[a].has_parallel_gripper) continue;  // friction grasps: no weld
     for (size_t k = 0; k < objects.size(); ++k) {
       if (!objects[k].movable) continue;
       any_weld = true;
@@ -398,6 +456,15 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
                       "\" body1=\"", MjcfNames::ToolBody(static_cast<int>(a)), "\" body2=\"",
                       MjcfNames::ObjectBody(static_cast<int>(k)), "\" active=\"false\" solref=\"0.01 1\"/>\n");
     }
+  }
+  // The two fingers of a gripper move as one linkage (finger 1 = finger 0), as the adaptive gripper's do: two
+  // independent force-limited fingers would let a pinched object drift along the closing direction.
+  for (size_t a = 0; a < chains.size(); ++a) {
+    if (!config.arms[a].has_parallel_gripper) continue;
+    any_weld = true;
+    const int ai = static_cast<int>(a);
+    absl::StrAppend(&equality, "    <joint name=\"a", ai, "_fingers\" joint1=\"", MjcfNames::FingerJoint(ai, 1),
+                    "\" joint2=\"", MjcfNames::FingerJoint(ai, 0), "\" polycoef=\"0 1 0 0 0\"/>\n");
   }
   absl::StrAppend(&equality, "  </equality>\n");
   if (any_weld) absl::StrAppend(&xml, equality);
@@ -421,6 +488,16 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
       absl::StrAppend(&xml, "    <velocity name=\"", MjcfNames::VelocityActuator(ai, j), "\" joint=\"",
                       MjcfNames::Joint(ai, j), "\" kv=\"", Num(ph.joint_velocity_gain), "\"/>\n");
       ++j;
+    }
+    if (config.arms[a].has_parallel_gripper) {
+      const int ai = static_cast<int>(a);
+      for (int f = 0; f < 2; ++f) {
+        absl::StrAppend(&xml, "    <position name=\"", MjcfNames::FingerActuator(ai, f), "\" joint=\"",
+                        MjcfNames::FingerJoint(ai, f), "\" kp=\"", Num(ph.gripper_position_gain),
+                        "\" ctrllimited=\"true\" ctrlrange=\"0 ", Num(0.5 * config.arms[a].gripper.stroke_m),
+                        "\" forcelimited=\"true\" forcerange=\"", Num(-ph.gripper_force_n), " ",
+                        Num(ph.gripper_force_n), "\"/>\n");
+      }
     }
   }
   absl::StrAppend(&xml, "  </actuator>\n</mujoco>\n");

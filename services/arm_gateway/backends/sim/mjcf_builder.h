@@ -1,7 +1,8 @@
 // Generates the MJCF (MuJoCo XML) text of one simulated cell: table, static obstacles, the arms as nested
-// bodies with hinge joints from their URDF chains, suction cups, position + velocity actuators, the episode's
-// objects (free bodies of box geoms, or static bodies for fixtures) and one disabled weld per arm x movable
-// object that suction activates at run time.
+// bodies with hinge joints from their URDF chains, suction cups or parallel grippers (two finger bodies on slide
+// joints with force-limited position actuators, no weld), position + velocity actuators, the episode's
+// objects (free bodies of box geoms, or static bodies for fixtures) and one disabled weld per suction arm x
+// movable object that suction activates at run time.
 //
 // Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below so that
 // SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they are
@@ -32,6 +33,10 @@ struct MjcfNames {
   static std::string CupGeom(int arm);
   static std::string ObjectBody(int object);
   static std::string SuctionWeld(int arm, int object);
+  // Parallel gripper: finger 0 closes from -x, finger 1 from +x (tool frame).
+  static std::string FingerJoint(int arm, int finger);
+  static std::string FingerActuator(int arm, int finger);
+  static std::string FingerGeom(int arm, int finger);
 };
 
 // Checks the cell configuration (arms, table, obstacles, camera, physics) against the parsed chains

@@ -43,6 +43,14 @@ absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& ce
     spec.tool_frame = arm.tool_frame;
     spec.base_pose = ToPose(arm.base_in_world);
     spec.home_joints_rad = arm.home_joints_rad;  // empty: SimWorld uses the middle of the joint limits
+    if (arm.end_effector.is_parallel_gripper()) {
+      const cell::ParallelGripperConfig& gripper = arm.end_effector.gripper;
+      spec.has_parallel_gripper = true;
+      spec.gripper.stroke_m = gripper.stroke_m;
+      spec.gripper.finger_length_m = gripper.finger_length_m;
+      spec.gripper.finger_width_m = gripper.finger_width_m;
+      spec.gripper.settle_s = gripper.settle_s;
+    }
     config.arms.push_back(std::move(spec));
   }
   config.table = ToBox(cell.table);

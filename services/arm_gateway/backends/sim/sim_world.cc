@@ -108,8 +108,26 @@ absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, 
     rt.tip_site = id(mjOBJ_SITE, MjcfNames::TipSite(ai));
     if (rt.tool_body < 0 || rt.tip_site < 0) return absl::InternalError("mujoco: generated tool element missing");
     rt.weld_per_object.assign(objects.size(), -1);
-    for (size_t k = 0; k < objects.size(); ++k) {
+    const SimArmSpec& spec = config_.arms[a];
+    rt.gripper = spec.has_parallel_gripper;
+    for (size_t k = 0; k < objects.size() && !rt.gripper; ++k) {
       if (objects[k].movable) rt.weld_per_object[k] = id(mjOBJ_EQUALITY, MjcfNames::SuctionWeld(ai, static_cast<int>(k)));
+    }
+    if (rt.gripper) {
+      rt.finger_open_m = 0.5 * spec.gripper.stroke_m;
+      rt.gripper_settle_s = spec.gripper.settle_s;
+      for (int f = 0; f < 2; ++f) {
+        const int joint = id(mjOBJ_JOINT, MjcfNames::FingerJoint(ai, f));
+        rt.finger_actuator[f] = id(mjOBJ_ACTUATOR, MjcfNames::FingerActuator(ai, f));
+        rt.finger_geom[f] = id(mjOBJ_GEOM, MjcfNames::FingerGeom(ai, f));
+        if (joint < 0 || rt.finger_actuator[f] < 0 || rt.finger_geom[f] < 0) {
+          return absl::InternalError("mujoco: generated finger element missing");
+        }
+        rt.finger_qpos_adr[f] = m->jnt_qposadr[joint];
+        // Every episode starts with the gripper open.
+        data->qpos[rt.finger_qpos_adr[f]] = rt.finger_open_m;
+        data->ctrl[rt.finger_actuator[f]] = rt.finger_open_m;
+      }
     }
     rt.setpoint = config_.arms[a].home_joints_rad;
     for (int j = 0; j < rt.dof; ++j) {
@@ -212,7 +230,8 @@ absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const 
   return absl::OkStatus();
 }
 
-void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan) {
+void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan,
+                                    bool hold) {
   mjData* d = data_.get();
   for (size_t a = 0; a < arms_.size(); ++a) {
     ArmRuntime& rt = arms_[a];
@@ -240,7 +259,7 @@ void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans,
     }
     for (int j = 0; j < rt.dof; ++j) {
       d->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
-      d->ctrl[rt.velocity_actuator[j]] = velocity[j];
+      d->ctrl[rt.velocity_actuator[j]] = hold ? 0.0 : velocity[j];
     }
   }
 }
@@ -248,7 +267,40 @@ void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans,
 void SimWorld::SetSuctionLocked(int arm, bool on) {
   ArmRuntime& rt = arms_[arm];
   rt.suction_on = on;
+  if (rt.gripper) {
+    for (int f = 0; f < 2; ++f) data_->ctrl[rt.finger_actuator[f]] = on ? 0.0 : rt.finger_open_m;
+    if (!on) rt.held_object = -1;
+    return;
+  }
   if (!on) ReleaseLocked(arm);
+}
+
+void SimWorld::UpdateFingerGraspLocked(int arm) {
+  const mjModel* m = model_.get();
+  const mjData* d = data_.get();
+  ArmRuntime& rt = arms_[arm];
+  rt.held_object = -1;
+  if (!rt.suction_on) return;
+  std::vector<int> touched(objects_.size(), 0);  // bit f: finger f touches the object
+  for (int c = 0; c < d->ncon; ++c) {
+    const mjContact& contact = d->contact[c];
+    for (int f = 0; f < 2; ++f) {
+      int other = -1;
+      if (contact.geom1 == rt.finger_geom[f]) other = contact.geom2;
+      if (contact.geom2 == rt.finger_geom[f]) other = contact.geom1;
+      if (other < 0) continue;
+      const int body = m->geom_bodyid[other];
+      for (size_t k = 0; k < objects_.size(); ++k) {
+        if (objects_[k].movable && object_rt_[k].body == body) touched[k] |= 1 << f;
+      }
+    }
+  }
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    if (touched[k] == 3) {
+      rt.held_object = static_cast<int>(k);
+      return;
+    }
+  }
 }
 
 void SimWorld::TryGripLocked(int arm) {
@@ -486,6 +538,13 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
   std::vector<SuctionEvent> events = command.suction_events;
   std::stable_sort(events.begin(), events.end(),
                    [](const SuctionEvent& x, const SuctionEvent& y) { return x.time_s < y.time_s; });
+  // A gripper left closed opens before a round whose first event on it is a close (before the descent).
+  for (size_t a = 0; a < arms_.size(); ++a) {
+    if (!arms_[a].gripper || !arms_[a].suction_on) continue;
+    const auto first = std::find_if(events.begin(), events.end(),
+                                    [&](const SuctionEvent& e) { return e.arm == config_.arms[a].name; });
+    if (first != events.end() && first->on) events.insert(events.begin(), SuctionEvent{0.0, first->arm, false});
+  }
   if (!events.empty()) command_end = std::max(command_end, events.back().time_s);
 
   const int steps_per_control = std::max(1, static_cast<int>(std::lround(ph.control_period_s / ph.timestep_s)));
@@ -505,10 +564,16 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
   double next_feedback = 0.0;
   double rest_since = -1.0;
   double stop_time = -1.0;
+  // The trajectories' clock `tau` runs with simulated time `t` except while a gripper tool event holds it
+  // (held_steps physics steps so far); without grippers tau == t exactly.
+  std::int64_t held_steps = 0;
+  double hold_until = -1.0;
   for (std::int64_t step = 0;; ++step) {
     const double t = static_cast<double>(step) * dt;
+    const double tau = static_cast<double>(step - held_steps) * dt;
+    const bool holding = t + kTimeEpsilonS < hold_until;
     if (step % steps_per_control == 0) {
-      if (fault_arm >= 0 && t + kTimeEpsilonS >= fault_time) {
+      if (fault_arm >= 0 && tau + kTimeEpsilonS >= fault_time) {
         // The arm stops where it is and lets go, like a drive fault cutting the pump.
         ArmRuntime& rt = arms_[fault_arm];
         has_plan[fault_arm] = false;
@@ -523,24 +588,33 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
         fault_injected_ = true;
         fault_arm = -1;
       }
-      ApplySetpointsLocked(t, plans, has_plan);
+      ApplySetpointsLocked(tau, plans, has_plan, holding);
       for (size_t a = 0; a < arms_.size(); ++a) {
-        if (has_plan[a]) arms_[a].moving = t + kTimeEpsilonS < plans[a].times.back();
+        if (has_plan[a]) arms_[a].moving = tau + kTimeEpsilonS < plans[a].times.back();
       }
-      while (next_event < events.size() && events[next_event].time_s <= t + kTimeEpsilonS) {
+      while (!holding && next_event < events.size() && events[next_event].time_s <= tau + kTimeEpsilonS) {
         const int a = arm_index.at(events[next_event].arm);
-        if (!arms_[a].faulted) SetSuctionLocked(a, events[next_event].on);
+        if (!arms_[a].faulted) {
+          SetSuctionLocked(a, events[next_event].on);
+          if (arms_[a].gripper) hold_until = std::max(hold_until, t + arms_[a].gripper_settle_s);
+        }
         ++next_event;
       }
       for (size_t a = 0; a < arms_.size(); ++a) {
-        if (arms_[a].suction_on && arms_[a].held_object < 0) TryGripLocked(static_cast<int>(a));
+        if (arms_[a].gripper) {
+          UpdateFingerGraspLocked(static_cast<int>(a));
+        } else if (arms_[a].suction_on && arms_[a].held_object < 0) {
+          TryGripLocked(static_cast<int>(a));
+        }
       }
       PublishArmStatesLocked();
       if (t + kTimeEpsilonS >= next_feedback) {
         report(t);
         while (next_feedback <= t + kTimeEpsilonS) next_feedback += ph.feedback_period_s;
       }
-      if (t + kTimeEpsilonS >= command_end && next_event == events.size()) {
+      const bool command_done =
+          tau + kTimeEpsilonS >= command_end && next_event == events.size() && t + kTimeEpsilonS >= hold_until;
+      if (command_done) {
         if (AtRestLocked()) {
           if (rest_since < 0.0) rest_since = t;
           if (t - rest_since + kTimeEpsilonS >= ph.settle_window_s) {
@@ -551,7 +625,7 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
         } else {
           rest_since = -1.0;
         }
-        if (t + kTimeEpsilonS >= deadline) {
+        if (tau + kTimeEpsilonS >= deadline) {
           result.duration_s = t;
           break;
         }
@@ -567,9 +641,12 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
     }
     PhysicsStepLocked();
     RETURN_IF_ERROR(CheckPhysicsLocked());
+    if (t + kTimeEpsilonS < hold_until) ++held_steps;
   }
   for (ArmRuntime& rt : arms_) rt.moving = false;
-  result.motion_time_s = std::min(stop_time >= 0.0 ? stop_time : result.duration_s, command_end);
+  // The command's end on the simulated clock: its last time plus the time grippers held the clock.
+  result.motion_time_s =
+      std::min(stop_time >= 0.0 ? stop_time : result.duration_s, command_end + static_cast<double>(held_steps) * dt);
   result.settle_time_s = result.duration_s - result.motion_time_s;
   ++completed_rounds_;
   // Make sure the kinematics the caller reads match the final state.

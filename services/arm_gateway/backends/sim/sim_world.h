@@ -10,6 +10,11 @@
 // Suction: while an arm's suction is on and it holds nothing, the nearest movable object whose surface is
 // within suction_attach_distance_m of the cup tip is gripped by activating a weld that keeps the current
 // relative pose (Ravens' behaviour, grippers.py); suction off releases it.
+// Parallel gripper (SimArmSpec::has_parallel_gripper): no weld. A tool event drives the two finger actuators
+// closed (on) or open (off) and holds the round's clock for the gripper's settle_s (every arm keeps its
+// setpoint; the Pro 630 driver likewise waits for its gripper before any arm moves on); the object is held
+// only by the pads' contact friction. An arm reports as held the movable object both of its pads touch. A
+// round whose first event on a gripper arm is a close opens that gripper first if it was left closed.
 //
 // Frames and units: world frame (docs/architecture.md §4), SI, joints in the URDF order (robot angles in
 // rad).
@@ -122,8 +127,14 @@ class SimWorld final {
     std::vector<int> velocity_actuator;
     int tool_body = -1;
     int tip_site = -1;
-    std::vector<int> weld_per_object;  // -1 for fixed objects
-    bool suction_on = false;
+    std::vector<int> weld_per_object;  // -1 for fixed objects (and for every object on a gripper arm)
+    bool suction_on = false;           // gripper: fingers commanded closed
+    bool gripper = false;              // a parallel gripper instead of the cup
+    int finger_actuator[2] = {-1, -1};
+    int finger_qpos_adr[2] = {-1, -1};
+    int finger_geom[2] = {-1, -1};
+    double finger_open_m = 0.0;        // each finger's joint value when open (stroke / 2)
+    double gripper_settle_s = 0.0;
     int held_object = -1;
     std::vector<double> setpoint;
     bool moving = false;
@@ -146,10 +157,14 @@ class SimWorld final {
   absl::Status RebuildLocked(const std::vector<SimObjectSpec>& objects, std::uint64_t seed)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status ValidateCommandLocked(const RoundCommand& command) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
-  void ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan)
+  // `hold`: the round's clock is held (a gripper is moving): setpoints at t, no velocity feed-forward.
+  void ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan,
+                            bool hold)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void SetSuctionLocked(int arm, bool on) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Parallel gripper: the movable object both pads touch (held_object), or none.
+  void UpdateFingerGraspLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void AttachLocked(int arm, int object) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void ReleaseLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The stop brake, per dof: viscous damping (N m s/rad) up to a torque limit (N m).

@@ -62,6 +62,46 @@ TEST_F(MjcfBuilderTest, CompilesWithObjectsAndPredefinesOneWeldPerArmAndMovableO
   EXPECT_EQ((*model)->geom_type[arm_geom], mjGEOM_CAPSULE);
 }
 
+// Issue 15 point 3: an arm with a parallel gripper gets two finger slide joints with force-limited position
+// actuators and no suction welds; the other arm keeps its cup and welds.
+TEST_F(MjcfBuilderTest, AParallelGripperArmHasTwoFingerSlidesWithActuatorsAndNoWelds) {
+  config_.arms[0].has_parallel_gripper = true;
+  config_.arms[0].gripper.stroke_m = 0.07;
+  const std::vector<SimObjectSpec> objects = {testing::MakeBlock("a", 0.3, 0.0, 0.0),
+                                              testing::MakeBlock("b", 0.3, 0.1, 0.0)};
+  auto xml = BuildMjcf(config_, chains_, objects);
+  ASSERT_TRUE(xml.ok()) << xml.status();
+  auto model = LoadMjcfFromString(*xml);
+  ASSERT_TRUE(model.ok()) << model.status() << "\n" << *xml;
+  const mjModel* m = model->get();
+  EXPECT_EQ(m->neq, 2 + 1);            // arm 1 (suction) x two blocks, and arm 0's finger coupling
+  EXPECT_EQ(m->nu, 2 * 6 * 2 + 2);     // + two finger actuators
+  EXPECT_EQ(m->nq, 2 * 6 + 2 + 2 * 7);  // + two finger slides
+  EXPECT_LT(mj_name2id(m, mjOBJ_GEOM, MjcfNames::CupGeom(0).c_str()), 0);
+  EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, MjcfNames::CupGeom(1).c_str()), 0);
+  for (int f = 0; f < 2; ++f) {
+    const int joint = mj_name2id(m, mjOBJ_JOINT, MjcfNames::FingerJoint(0, f).c_str());
+    ASSERT_GE(joint, 0);
+    EXPECT_EQ(m->jnt_type[joint], mjJNT_SLIDE);
+    EXPECT_NEAR(m->jnt_range[2 * joint + 1], 0.035, 1e-12);
+    const int actuator = mj_name2id(m, mjOBJ_ACTUATOR, MjcfNames::FingerActuator(0, f).c_str());
+    ASSERT_GE(actuator, 0);
+    EXPECT_NEAR(m->actuator_forcerange[2 * actuator + 1], config_.physics.gripper_force_n, 1e-12);
+    const int geom = mj_name2id(m, mjOBJ_GEOM, MjcfNames::FingerGeom(0, f).c_str());
+    ASSERT_GE(geom, 0);
+    EXPECT_EQ(m->geom_condim[geom], 4);
+    EXPECT_NEAR(m->geom_friction[3 * geom], config_.physics.gripper_friction, 1e-12);
+    // The finger hangs from the tool body: it moves with the arm.
+    EXPECT_EQ(m->body_parentid[m->geom_bodyid[geom]], mj_name2id(m, mjOBJ_BODY, MjcfNames::ToolBody(0).c_str()));
+  }
+
+  config_.arms[0].gripper.finger_length_m = 0.0;
+  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()), HasSubstr("arms[0].gripper.finger_length_m"));
+  config_.arms[0].gripper.finger_length_m = 0.04;
+  config_.physics.gripper_force_n = -1.0;
+  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()), HasSubstr("physics.gripper_force_n"));
+}
+
 TEST_F(MjcfBuilderTest, RejectsBadObjectsNamingTheField) {
   SimObjectSpec block = testing::MakeBlock("a", 0.3, 0.0, 0.0);
   block.mass_kg = 0.0;

@@ -68,6 +68,11 @@ class Oracle {
   Oracle(const SimWorldConfig& config, SimWorld& world, const tasks::Episode& episode)
       : config_(config), world_(world), episode_(episode) {}
 
+  // Parallel grippers (issue 15 point 3): the tips go grasp_depth_m below the oracle's suction point (on the
+  // object's top face) at the pick and the place, and the fingers close across the object's narrow side (the
+  // pick and place yaw turned by 90 degrees when the object is wider along the closing direction, tool x).
+  void UseParallelGripper(double grasp_depth_m) { grasp_depth_m_ = grasp_depth_m; }
+
   // Runs every subtask; returns a per-subtask log of what happened (for failure messages). The members of a
   // simultaneity group run together, one per arm, in one round (RunGroup).
   std::string Run() {
@@ -119,9 +124,42 @@ class Oracle {
     return Check(group, actions[0], {legs[0].arm, legs[1].arm}, command);
   }
 
+  // The object's width along a world direction (its boxes' footprint projected on it).
+  double WidthAlong(const tasks::TaskObject& object, double object_yaw, double direction_yaw) const {
+    const Eigen::Vector2d u(std::cos(direction_yaw), std::sin(direction_yaw));
+    double low = 1e9, high = -1e9;
+    for (const tasks::GeometryBox& box : object.boxes) {
+      if (!box.collides) continue;
+      for (double sx : {-1.0, 1.0}) {
+        for (double sy : {-1.0, 1.0}) {
+          const Eigen::Vector2d corner =
+              box.center_m.head<2>() + Eigen::Rotation2Dd(box.yaw_rad) *
+                                           Eigen::Vector2d(sx * box.half_extents_m.x(), sy * box.half_extents_m.y());
+          const double along = (Eigen::Rotation2Dd(object_yaw) * corner).dot(u);
+          low = std::min(low, along);
+          high = std::max(high, along);
+        }
+      }
+    }
+    return high - low;
+  }
+
+  void AdjustForGripper(tasks::OracleAction* action) const {
+    if (grasp_depth_m_ <= 0.0) return;
+    const tasks::TaskObject* object = tasks::FindObject(episode_, action->object_id);
+    auto state = world_.GetObjectState(action->object_id);
+    if (object == nullptr || !state.ok()) return;
+    const double yaw = tasks::YawOf(state->pose.orientation);
+    if (WidthAlong(*object, yaw, action->pick_yaw_rad) > WidthAlong(*object, yaw, action->pick_yaw_rad + M_PI_2) + 1e-6) {
+      action->pick_yaw_rad += M_PI_2;
+      action->place_yaw_rad += M_PI_2;
+    }
+  }
+
   std::string RunSubtask(const std::string& subtask_id) {
     auto action = tasks::OracleActionFor(episode_, subtask_id, ObjectPoseMapOf(world_.ObjectStates()));
     if (!action.ok()) return absl::StrCat(subtask_id, ": no oracle action: ", action.status().message(), "\n");
+    AdjustForGripper(&*action);
     std::string failures;
     for (const std::string& arm : ArmsByReach(*action)) {
       auto plan = Plan(arm, action->pick_position_m, action->pick_yaw_rad,
@@ -154,6 +192,7 @@ class Oracle {
         // Final leg, closed loop: pick the object where the relay leg actually left it.
         auto final_action = tasks::OracleActionFor(episode_, subtask_id, ObjectPoseMapOf(world_.ObjectStates()));
         if (!final_action.ok()) return log + subtask_id + ": " + std::string(final_action.status().message()) + "\n";
+        AdjustForGripper(&*final_action);
         auto plan = Plan(taker, final_action->pick_position_m, final_action->pick_yaw_rad,
                          final_action->place_position_m + kReleaseLift, final_action->place_yaw_rad);
         if (!plan.ok()) return log + subtask_id + ": final leg: " + std::string(plan.status().message()) + "\n";
@@ -172,7 +211,8 @@ class Oracle {
     options.pick_yaw_rad = pick_yaw;
     options.place_yaw_rad = place_yaw;
     options.return_to_start = true;
-    return testing::MakePickPlace(config_, arm, state->positions_rad, pick, place, options);
+    const Eigen::Vector3d depth(0.0, 0.0, grasp_depth_m_);
+    return testing::MakePickPlace(config_, arm, state->positions_rad, pick - depth, place - depth, options);
   }
 
   // Arms ordered by their horizontal reach to the place point: placing among already placed objects is where
@@ -292,6 +332,7 @@ class Oracle {
   const SimWorldConfig& config_;
   SimWorld& world_;
   const tasks::Episode& episode_;
+  double grasp_depth_m_ = 0.0;  // 0: suction
 };
 
 // Seeds 1..N per family and split: EXS2D_ORACLE_SEEDS (ctest arm_gateway.sim_oracle_replay_* sets 20; the
@@ -480,6 +521,52 @@ TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
   ASSERT_TRUE(roll.ok());
   EXPECT_GT(roll->pose.position_m.z(), 0.035) << "the roll should lie on the lid, above the bowl's rim";
 }
+
+// Issue 15 point 3: the same oracle with parallel grippers (deploy/cells/sim_gripper.yaml): friction grasps,
+// no weld. Seeds 1..EXS2D_GRIPPER_ORACLE_SEEDS (default 3) of the train split per family, in seconds.
+class GripperOracleReplayTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(GripperOracleReplayTest, GroundTruthDagEarnsTheFullRewardWithParallelGrippers) {
+  auto config = testing::GripperCellConfig();
+  ASSERT_TRUE(config.ok()) << config.status();
+  ASSERT_TRUE(config->arms[0].has_parallel_gripper && config->arms[1].has_parallel_gripper);
+  auto world = SimWorld::Create(*config);
+  ASSERT_TRUE(world.ok()) << world.status();
+  const char* value = std::getenv("EXS2D_GRIPPER_ORACLE_SEEDS");
+  const int seeds = value != nullptr && std::atoi(value) > 0 ? std::atoi(value) : 3;
+  int successes = 0;
+  double reward_sum = 0.0;
+  std::string failures;
+  for (int seed = 1; seed <= seeds; ++seed) {
+    auto episode = ResetWorldToTask(**world, GetParam(), seed, tasks::Split::kTrain, tasks::Workspace{});
+    ASSERT_TRUE(episode.ok()) << episode.status();
+    Oracle oracle(*config, **world, *episode);
+    oracle.UseParallelGripper(0.015);  // grasp_depth_m of deploy/cells/sim_gripper.yaml
+    const std::string log = oracle.Run();
+    auto evaluation = tasks::EvaluateEpisode(*episode, ObjectPoseMapOf((*world)->ObjectStates()));
+    ASSERT_TRUE(evaluation.ok()) << evaluation.status();
+    reward_sum += evaluation->reward;
+    if (evaluation->reward >= tasks::kSuccessReward) {
+      ++successes;
+    } else {
+      absl::StrAppend(&failures, "seed ", seed, ": reward ", evaluation->reward, "\n", log);
+    }
+  }
+  std::printf("gripper oracle replay %s (train): %d/%d episodes with reward >= %.2f (strict SR %.1f %%), mean "
+              "reward x 100 = %.1f\n",
+              GetParam().c_str(), successes, seeds, tasks::kSuccessReward, 100.0 * successes / seeds,
+              100.0 * reward_sum / seeds);
+  RecordProperty("successes", successes);
+  EXPECT_EQ(successes, seeds) << failures;
+}
+
+INSTANTIATE_TEST_SUITE_P(Families, GripperOracleReplayTest,
+                         ::testing::Values(std::string("stack-blocks-in-zone"), std::string("blocks-in-bowls")),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           std::string name = info.param;
+                           for (char& c : name) c = c == '-' ? '_' : c;
+                           return name;
+                         });
 
 INSTANTIATE_TEST_SUITE_P(Families, OracleReplayTest,
                          ::testing::Values(ReplayCase{"stack-blocks-in-zone", tasks::Split::kTrain},

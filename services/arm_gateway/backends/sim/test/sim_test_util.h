@@ -19,6 +19,10 @@ std::string SourcePath(const std::string& relative);
 // The default dual-arm cell loaded from deploy/cells/sim_default.yaml (arms "left" at y = +0.25 and "right"
 // at y = -0.25), with both arms' home overridden to the upright pose.
 absl::StatusOr<SimWorldConfig> DefaultCellConfig();
+// The same cell with parallel grippers on both arms (deploy/cells/sim_gripper.yaml), homes upright too.
+absl::StatusOr<SimWorldConfig> GripperCellConfig();
+// Any cell file (path relative to the repository root), homes overridden to upright.
+absl::StatusOr<SimWorldConfig> CellConfigFromFile(const std::string& relative_path);
 
 // A cube of `size_m` standing on z = bottom_z_m (object frame at its centre).
 SimObjectSpec MakeBlock(const std::string& id, double x_m, double y_m, double bottom_z_m, double size_m = 0.04,

@@ -112,6 +112,116 @@ TEST_F(SimWorldTest, SuctionPicksCarriesAndReleasesBlock) {
   EXPECT_LT(TiltRad(block->pose.orientation), 0.05);
 }
 
+// Issue 15 point 3: a parallel gripper holds a block by friction only (no weld). The pick-and-place runs as
+// consecutive rounds cut at every waypoint between the grasp and the release (each cut is a hard stop and
+// start: the worst accelerations of a piecewise-linear trajectory); at each cut the block's pose in the tool
+// frame is what it was just after the grasp, within 4 mm and 0.03 rad (measured: it creeps about 0.1-0.2 mm
+// per segment, 2.6 mm and 0.018 rad at most over the 13 cuts: MuJoCo's soft contacts, even with the no-slip
+// solver), and at the end it rests at the place within 5 mm.
+TEST_F(SimWorldTest, ParallelGripperPicksCarriesAndPlacesABlockByFrictionAlone) {
+  auto gripper_config = testing::GripperCellConfig();
+  ASSERT_TRUE(gripper_config.ok()) << gripper_config.status();
+  config_ = *gripper_config;
+  ASSERT_TRUE(config_.arms[0].has_parallel_gripper);
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  ASSERT_TRUE(world->Reset({testing::MakeBlock("block", 0.30, 0.20, 0.0, 0.04, 0.03)}, 1).ok());
+  const double grasp_depth = 0.015;  // deploy/cells/sim_gripper.yaml
+  const Eigen::Vector3d pick(0.30, 0.20, 0.04 - grasp_depth);
+  const Eigen::Vector3d place(0.38, 0.32, 0.04 - grasp_depth + 0.002);
+  auto plan = testing::MakePickPlace(config_, "left", testing::UprightJoints(), pick, place);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->suction.size(), 2u);
+  const double grasp_time = plan->suction[0].time_s;
+  const double release_time = plan->suction[1].time_s;
+
+  // Rounds: [0, grasp + first waypoint after it], then one per later waypoint before the release, then the rest.
+  std::vector<double> cuts;
+  for (const JointWaypoint& w : plan->trajectory.waypoints) {
+    if (w.time_s > grasp_time + 1e-9 && w.time_s < release_time - 1e-9) cuts.push_back(w.time_s);
+  }
+  ASSERT_GE(cuts.size(), 2u);
+  cuts.push_back(1e9);
+  double from = -1.0;
+  std::vector<Eigen::Isometry3d> block_in_tool;
+  bool closed_while_held = false;
+  for (double cut : cuts) {
+    RoundCommand command;
+    ArmTrajectory part{"left", {}};
+    for (const JointWaypoint& w : plan->trajectory.waypoints) {
+      if (w.time_s > from + 1e-9 && w.time_s <= cut + 1e-9) part.waypoints.push_back({w.time_s - std::max(from, 0.0), w.positions_rad});
+    }
+    if (part.waypoints.empty()) continue;
+    command.trajectories.push_back(part);
+    for (const SuctionEvent& e : plan->suction) {
+      if (e.time_s > from + 1e-9 && e.time_s <= cut + 1e-9) command.suction_events.push_back({e.time_s - std::max(from, 0.0), e.arm, e.on});
+    }
+    auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
+      closed_while_held |= p.arms[0].suction_on && p.arms[0].held_object_id == "block";
+    });
+    ASSERT_TRUE(result.ok()) << result.status();
+    from = cut;
+    if (cut > 1e8) break;
+    auto block = world->GetObjectState("block");
+    ASSERT_TRUE(block.ok());
+    const ArmState arm = world->ArmStates()[0];
+    EXPECT_EQ(arm.held_object_id, "block") << "at t = " << cut;
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+    tool.translation() = arm.tool_pose.position_m;
+    tool.linear() = arm.tool_pose.orientation.toRotationMatrix();
+    Eigen::Isometry3d object = Eigen::Isometry3d::Identity();
+    object.translation() = block->pose.position_m;
+    object.linear() = block->pose.orientation.toRotationMatrix();
+    block_in_tool.push_back(tool.inverse() * object);
+  }
+  EXPECT_TRUE(closed_while_held);
+  ASSERT_GE(block_in_tool.size(), 2u);
+  // Just after the grasp the block hangs between the finger tips: its centre 2 cm below its top, the tips
+  // 1.5 cm below it, so the centre is 0.5 cm beyond the tool frame along the tool z axis (out of the gripper).
+  EXPECT_NEAR(block_in_tool[0].translation().z(), 0.005, 0.002);
+  for (size_t i = 1; i < block_in_tool.size(); ++i) {
+    const double slip = (block_in_tool[i].translation() - block_in_tool[0].translation()).norm();
+    const double turn = Eigen::AngleAxisd(block_in_tool[0].linear().transpose() * block_in_tool[i].linear()).angle();
+    std::printf("cut %zu: block slipped %.2f mm, turned %.4f rad in the grasp\n", i, 1000 * slip, turn);
+    EXPECT_LT(slip, 0.004) << "cut " << i;
+    EXPECT_LT(turn, 0.03) << "cut " << i;
+  }
+  auto block = world->GetObjectState("block");
+  ASSERT_TRUE(block.ok());
+  EXPECT_NEAR(block->pose.position_m.x(), place.x(), 0.005);
+  EXPECT_NEAR(block->pose.position_m.y(), place.y(), 0.005);
+  EXPECT_NEAR(block->pose.position_m.z(), 0.02, 0.003);
+  EXPECT_LT(TiltRad(block->pose.orientation), 0.05);
+  const ArmState arm = world->ArmStates()[0];
+  EXPECT_EQ(arm.held_object_id, "");
+  EXPECT_FALSE(arm.suction_on);
+}
+
+// Without a weld nothing holds a block the fingers do not pinch: closing on air and lifting leaves it behind.
+TEST_F(SimWorldTest, ParallelGripperClosedBesideABlockDoesNotLiftIt) {
+  auto gripper_config = testing::GripperCellConfig();
+  ASSERT_TRUE(gripper_config.ok()) << gripper_config.status();
+  config_ = *gripper_config;
+  auto world = MakeWorld();
+  ASSERT_NE(world, nullptr);
+  ASSERT_TRUE(world->Reset({testing::MakeBlock("block", 0.30, 0.20, 0.0)}, 1).ok());
+  // Tool 8 cm beside the block, tips at the grasp height: the fingers close on nothing.
+  auto plan = testing::MakePickPlace(config_, "left", testing::UprightJoints(), Eigen::Vector3d(0.30, 0.12, 0.025),
+                                     Eigen::Vector3d(0.38, 0.32, 0.025));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  RoundCommand command;
+  command.trajectories.push_back(plan->trajectory);
+  command.suction_events = plan->suction;
+  bool ever_held = false;
+  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) { ever_held |= !p.arms[0].held_object_id.empty(); });
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_FALSE(ever_held);
+  auto block = world->GetObjectState("block");
+  ASSERT_TRUE(block.ok());
+  EXPECT_NEAR(block->pose.position_m.x(), 0.30, 0.003);
+  EXPECT_NEAR(block->pose.position_m.y(), 0.20, 0.003);
+}
+
 // Places `mover` with the tip `offset_m` (along +x) off the centre of `base`'s top face, one level up.
 absl::StatusOr<ObjectState> StackWithOffset(SimWorld& world, const SimWorldConfig& config, double offset_m) {
   const std::vector<SimObjectSpec> objects = {testing::MakeBlock("base", 0.32, 0.30, 0.0),
