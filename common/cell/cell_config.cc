@@ -272,10 +272,11 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
                    absl::StrCat("unknown end effector '", type, "' (known: suction, parallel_gripper)"));
   }
   effector.type = EndEffectorType::kParallelGripper;
-  if (!node.IsMap()) return Invalid(Child(path, "stroke_m"), "missing (a parallel_gripper needs its geometry)");
+  if (!node.IsMap())
+    return Invalid(Child(path, "stroke_m"), "missing (a parallel_gripper needs its geometry)");
   RETURN_IF_ERROR(CheckKeys(node, path,
-                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "grasp_depth_m", "interface",
-                             "settle_s", "speed_percent"}));
+                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "grasp_depth_m",
+                             "interface", "settle_s", "speed_percent"}));
   ParallelGripperConfig& gripper = effector.gripper;
   auto bounded = [&](const std::string& key, double upper, double* out) -> absl::Status {
     ASSIGN_OR_RETURN(*out, RequireDouble(node, path, key));
@@ -300,7 +301,8 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
   if (node["speed_percent"].IsDefined()) {
     ASSIGN_OR_RETURN(gripper.speed_percent, RequireInt(node, path, "speed_percent"));
     if (gripper.speed_percent < 1 || gripper.speed_percent > 100) {
-      return Invalid(Child(path, "speed_percent"), absl::StrCat("must be in 1..100, got ", gripper.speed_percent));
+      return Invalid(Child(path, "speed_percent"),
+                     absl::StrCat("must be in 1..100, got ", gripper.speed_percent));
     }
   }
   return effector;
@@ -308,9 +310,9 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
 
 absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& path, const std::string& base_dir) {
   if (!node.IsMap()) return Invalid(path, "expected a mapping");
-  RETURN_IF_ERROR(
-      CheckKeys(node, path,
-                {"name", "urdf", "base_link", "tool_frame", "base", "home_joints_deg", "hardware", "end_effector"}));
+  RETURN_IF_ERROR(CheckKeys(
+      node, path,
+      {"name", "urdf", "base_link", "tool_frame", "base", "home_joints_deg", "hardware", "end_effector"}));
   ArmConfig arm;
   ASSIGN_OR_RETURN(arm.name, RequireString(node, path, "name"));
   if (!IsValidArmName(arm.name)) {

@@ -1,4 +1,5 @@
-// Typed, validated robot-cell configuration (docs/architecture.md §4), loaded from YAML (deploy/cells/*.yaml).
+// Typed, validated robot-cell configuration (docs/architecture.md §4), loaded from YAML
+// (deploy/cells/*.yaml).
 //
 // The cell YAML is the single source of truth for the arm base poses, the workspace, the table and static
 // obstacles, the camera pose and intrinsics, and each arm's controller address. Schema: see
@@ -10,8 +11,8 @@
 //
 // Thread-safety: plain values; functions are pure.
 //
-// Every key is required except arms[].home_joints_deg, arms[].end_effector (default suction), obstacles, and a
-// box's yaw_rad / quaternion_wxyz; unknown keys are rejected (a typo must not fall back to a default).
+// Every key is required except arms[].home_joints_deg, arms[].end_effector (default suction), obstacles, and
+// a box's yaw_rad / quaternion_wxyz; unknown keys are rejected (a typo must not fall back to a default).
 //
 // Status codes: NOT_FOUND when the file cannot be read; INVALID_ARGUMENT for malformed YAML or any invalid
 // value, with the key path and the reason (e.g. "arms[1].base.position_m: expected a list of 3 numbers").
@@ -31,13 +32,14 @@ namespace exs2d::cell {
 struct ArmHardwareConfig {
   std::string host;     // Non-empty.
   int port = 0;         // 1..65535.
-  int suction_pin = 0;  // Digital output pin driving the suction valve, 0..63 (0..5 = base OUT1..OUT6); required
-                        // with suction, refused with a parallel gripper.
+  int suction_pin = 0;  // Digital output pin driving the suction valve, 0..63 (0..5 = base OUT1..OUT6);
+                        // required with suction, refused with a parallel gripper.
 };
 
 // What an arm holds objects with (YAML `arms[].end_effector`, optional: absent = suction, today's tool).
-//   suction          a cup at the tool frame; the Pro 630 driver switches it with set_digital_out(suction_pin)
-//   parallel_gripper two fingers closing along the tool frame's x axis (reference §1.6: the Pro 630 adaptive
+//   suction          a cup at the tool frame; the Pro 630 driver switches it with
+//   set_digital_out(suction_pin) parallel_gripper two fingers closing along the tool frame's x axis
+//   (reference §1.6: the Pro 630 adaptive
 //                    gripper); hardware.suction_pin is then not allowed (nothing uses it)
 enum class EndEffectorType { kSuction, kParallelGripper };
 

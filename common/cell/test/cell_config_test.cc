@@ -133,7 +133,8 @@ TEST(CellConfigTest, LoadsTheShippedCellFiles) {
     EXPECT_DOUBLE_EQ(config->safety_envelope.z_max_m, 1.0);
     // The *_gripper cells are the same cells with parallel grippers on both arms.
     const bool gripper = name.find("gripper") != std::string::npos;
-    for (const ArmConfig& arm : config->arms) EXPECT_EQ(arm.end_effector.is_parallel_gripper(), gripper) << name;
+    for (const ArmConfig& arm : config->arms)
+      EXPECT_EQ(arm.end_effector.is_parallel_gripper(), gripper) << name;
   }
 }
 
@@ -141,15 +142,17 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
   absl::StatusOr<CellConfig> suction = ParseCellConfig(kValid, "/cells");
   ASSERT_TRUE(suction.ok()) << suction.status();
   EXPECT_EQ(suction->arms[0].end_effector.type, EndEffectorType::kSuction);
-  ASSERT_TRUE(ParseCellConfig(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: suction\n    hardware: {host: 10.0.0.2"),
+  ASSERT_TRUE(ParseCellConfig(Mutate("    hardware: {host: 10.0.0.2",
+                                     "    end_effector: suction\n    hardware: {host: 10.0.0.2"),
                               "/cells")
                   .ok());
 
-  const std::string gripper_yaml = Mutate(
-      "    hardware: {host: 10.0.0.2, port: 5001, suction_pin: 0}",
-      "    end_effector: {type: parallel_gripper, stroke_m: 0.07, finger_length_m: 0.04, finger_width_m: 0.02,\n"
-      "                   grasp_depth_m: 0.015, interface: 485, settle_s: 0.5, speed_percent: 80}\n"
-      "    hardware: {host: 10.0.0.2, port: 5001}");
+  const std::string gripper_yaml =
+      Mutate("    hardware: {host: 10.0.0.2, port: 5001, suction_pin: 0}",
+             "    end_effector: {type: parallel_gripper, stroke_m: 0.07, finger_length_m: 0.04, "
+             "finger_width_m: 0.02,\n"
+             "                   grasp_depth_m: 0.015, interface: 485, settle_s: 0.5, speed_percent: 80}\n"
+             "    hardware: {host: 10.0.0.2, port: 5001}");
   absl::StatusOr<CellConfig> gripper = ParseCellConfig(gripper_yaml, "/cells");
   ASSERT_TRUE(gripper.ok()) << gripper.status();
   const EndEffectorConfig& effector = gripper->arms[0].end_effector;
@@ -170,7 +173,8 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
     if (at != std::string::npos) text.replace(at, from.size(), to);
     return text;
   };
-  ExpectInvalid(with("type: parallel_gripper", "type: vacuum"), "arms[0].end_effector.type", "unknown end effector");
+  ExpectInvalid(with("type: parallel_gripper", "type: vacuum"), "arms[0].end_effector.type",
+                "unknown end effector");
   ExpectInvalid(with("stroke_m: 0.07", "stroke_m: 0"), "arms[0].end_effector.stroke_m", "(0, 0.25]");
   ExpectInvalid(with("stroke_m: 0.07, ", ""), "arms[0].end_effector.stroke_m", "missing");
   ExpectInvalid(with("finger_length_m: 0.04", "finger_length_m: 0.5"), "arms[0].end_effector.finger_length_m",
@@ -182,14 +186,17 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
   ExpectInvalid(with("interface: 485", "interface: usb"), "arms[0].end_effector.interface", "io or 485");
   ExpectInvalid(with("interface: 485, ", ""), "arms[0].end_effector.interface", "missing");
   ExpectInvalid(with("settle_s: 0.5", "settle_s: 0"), "arms[0].end_effector.settle_s", "(0, 10]");
-  ExpectInvalid(with("speed_percent: 80", "speed_percent: 101"), "arms[0].end_effector.speed_percent", "1..100");
+  ExpectInvalid(with("speed_percent: 80", "speed_percent: 101"), "arms[0].end_effector.speed_percent",
+                "1..100");
   ExpectInvalid(with("settle_s: 0.5", "settle: 0.5"), "arms[0].end_effector.settle", "unknown key");
   ExpectInvalid(with("port: 5001}", "port: 5001, suction_pin: 0}"), "arms[0].hardware.suction_pin",
                 "not used with a parallel_gripper");
-  ExpectInvalid(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: parallel_gripper\n    hardware: {host: 10.0.0.2"),
+  ExpectInvalid(Mutate("    hardware: {host: 10.0.0.2",
+                       "    end_effector: parallel_gripper\n    hardware: {host: 10.0.0.2"),
                 "arms[0].end_effector.stroke_m", "missing");
-  ExpectInvalid(Mutate("    hardware: {host: 10.0.0.2", "    end_effector: [1]\n    hardware: {host: 10.0.0.2"),
-                "arms[0].end_effector", "expected suction, parallel_gripper");
+  ExpectInvalid(
+      Mutate("    hardware: {host: 10.0.0.2", "    end_effector: [1]\n    hardware: {host: 10.0.0.2"),
+      "arms[0].end_effector", "expected suction, parallel_gripper");
 }
 
 TEST(CellConfigTest, MissingFileIsNotFound) {

@@ -43,7 +43,8 @@ struct ElephantBackend::Arm {
   Eigen::VectorXd joints = Eigen::VectorXd::Zero(kPro630JointCount);
   Eigen::Isometry3d tool_pose_world = Eigen::Isometry3d::Identity();
   GripperStatus gripper = GripperStatus::kReleased;
-  // Parallel gripper: known open (this backend opened it last). Unknown at start-up and after a failed command.
+  // Parallel gripper: known open (this backend opened it last). Unknown at start-up and after a failed
+  // command.
   bool jaws_known_open = false;
   bool moving = false;
   bool faulted = false;
@@ -117,13 +118,12 @@ absl::StatusOr<std::unique_ptr<ElephantBackend>> ElephantBackend::Create(
     }
     if (arm.tool == ArmTool::kParallelGripper) {
       if (arm.gripper.settle <= absl::ZeroDuration() || arm.gripper.settle > absl::Seconds(10)) {
-        return absl::InvalidArgumentError(absl::StrCat(field, ".gripper.settle: ",
-                                                       absl::FormatDuration(arm.gripper.settle),
-                                                       " is outside (0, 10s]"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".gripper.settle: ", absl::FormatDuration(arm.gripper.settle), " is outside (0, 10s]"));
       }
       if (arm.gripper.speed_percent < 1 || arm.gripper.speed_percent > 100) {
-        return absl::InvalidArgumentError(absl::StrCat(field, ".gripper.speed_percent: ",
-                                                       arm.gripper.speed_percent, " is outside 1..100"));
+        return absl::InvalidArgumentError(
+            absl::StrCat(field, ".gripper.speed_percent: ", arm.gripper.speed_percent, " is outside 1..100"));
       }
     }
   }
@@ -641,7 +641,8 @@ absl::StatusOr<RoundResult> ElephantBackend::ExecuteRound(const RoundCommand& co
 }
 
 absl::Status ElephantBackend::ToolEvents(const std::vector<int>& indices,
-                                         const std::vector<std::pair<size_t, bool>>& events, size_t* failed_arm) {
+                                         const std::vector<std::pair<size_t, bool>>& events,
+                                         size_t* failed_arm) {
   absl::Duration settle = absl::ZeroDuration();
   std::vector<std::pair<size_t, int>> pins_to_clear;  // IO mode: the pin driven, back to 0 after the settle.
   for (const auto& [k, grasp] : events) {
@@ -672,7 +673,8 @@ absl::Status ElephantBackend::ToolEvents(const std::vector<int>& indices,
       if (!set.ok()) return named(set);
       pins_to_clear.push_back({k, driven});
     } else {
-      absl::Status set = arm.motion->SetGripperState(grasp, options.gripper.speed_percent, ReplyDeadline::kLiveness);
+      absl::Status set =
+          arm.motion->SetGripperState(grasp, options.gripper.speed_percent, ReplyDeadline::kLiveness);
       if (!set.ok()) return named(set);
     }
     settle = std::max(settle, options.gripper.settle);

@@ -7,23 +7,25 @@
 // GetArmStates: `get_angles()`; the tool pose is FK of those joints when a ToolPoseFn is given (wire it to
 // common/robot RobotModel::ToolPose), else `get_coords()` (flange) times `tool_in_flange`; then the base
 // pose. The hardware cannot tell whether the suction cup (or the closed gripper) holds something: after a
-// grasp the gripper reads kSuctionOn (closed, for a parallel gripper) and holding_object stays false. Joint velocities are not measured (empty).
+// grasp the gripper reads kSuctionOn (closed, for a parallel gripper) and holding_object stays false. Joint
+// velocities are not measured (empty).
 //
 // ExecuteRound: the arms' trajectories become lock-step steps (RoundTimeline). For each step: `set_angles` to
 // every arm that moves, then wait until every one of them is idle AND within arrival_tolerance of its target
-// (polling `check_running()` every poll_interval, or `wait_command_done()`), then the step's tool events, then
-// the progress callback. Nobody starts step k+1 before all finished k.
+// (polling `check_running()` every poll_interval, or `wait_command_done()`), then the step's tool events,
+// then the progress callback. Nobody starts step k+1 before all finished k.
 //
-// Tool events (a GripperAction: suction_on = grasp, off = release). Suction: `set_digital_out(suction_pin,1|0)`.
-// Parallel gripper (the Pro 630 adaptive gripper, reference §1.6; ElephantArmOptions::tool): a grasp closes it,
-// a release opens it, and a round whose first event on that arm is a grasp first opens it (before the descent)
-// unless it is known to be open already. In kToolIo mode close = `set_digital_out(17,0)` `set_digital_out(16,1)`,
-// open = `set_digital_out(16,0)` `set_digital_out(17,1)` (never both pins on), and after the settle time the
-// driven pin goes back to 0 (the reference's "return both to 0 afterwards"); in kRs485 mode
-// `set_gripper_state(1|0,speed_percent)`. The adaptive gripper reports no state over port 5001, so the driver
-// waits ParallelGripperOptions::settle (the documented open/close time) before the arm moves again; arms
-// acting in the same step share one wait. Every gripper command gets the liveness reply deadline: a controller
-// that does not answer it is a kFaulted result whose reason names the arm and the gripper command
+// Tool events (a GripperAction: suction_on = grasp, off = release). Suction:
+// `set_digital_out(suction_pin,1|0)`. Parallel gripper (the Pro 630 adaptive gripper, reference §1.6;
+// ElephantArmOptions::tool): a grasp closes it, a release opens it, and a round whose first event on that arm
+// is a grasp first opens it (before the descent) unless it is known to be open already. In kToolIo mode close
+// = `set_digital_out(17,0)` `set_digital_out(16,1)`, open = `set_digital_out(16,0)` `set_digital_out(17,1)`
+// (never both pins on), and after the settle time the driven pin goes back to 0 (the reference's "return both
+// to 0 afterwards"); in kRs485 mode `set_gripper_state(1|0,speed_percent)`. The adaptive gripper reports no
+// state over port 5001, so the driver waits ParallelGripperOptions::settle (the documented open/close time)
+// before the arm moves again; arms acting in the same step share one wait. Every gripper command gets the
+// liveness reply deadline: a controller that does not answer it is a kFaulted result whose reason names the
+// arm and the gripper command
 // ("arm 'left': parallel gripper close: ...").
 //
 // Stopping: cancel or EmergencyStop makes the round send `task_stop()` to its arms and return kStopped. A
@@ -89,7 +91,8 @@ using ToolPoseFn = std::function<Eigen::Isometry3d(const Eigen::VectorXd& joints
 
 enum class ArmTool { kSuction, kParallelGripper };
 
-// How the controller drives the adaptive gripper (reference §1.6); must match the mode the gripper was put in.
+// How the controller drives the adaptive gripper (reference §1.6); must match the mode the gripper was put
+// in.
 enum class GripperDrive {
   kToolIo,  // tool outputs 16 (close) and 17 (open)
   kRs485,   // set_gripper_state over the tool RS-485
@@ -182,9 +185,9 @@ class ElephantBackend final : public ArmBackend {
   bool StopRequested(const std::atomic<bool>& cancel) const;
   // Sleeps up to `duration`, waking early on a stop request.
   void WaitForStopOr(absl::Duration duration);
-  // One tool event per listed arm (command index, grasp?), all in parallel: sends each arm's command, waits the
-  // longest gripper settle time once, then returns the driven IO pins to 0. Updates the cached gripper state.
-  // On an error sets *failed_arm to the command index and returns the error, naming the arm.
+  // One tool event per listed arm (command index, grasp?), all in parallel: sends each arm's command, waits
+  // the longest gripper settle time once, then returns the driven IO pins to 0. Updates the cached gripper
+  // state. On an error sets *failed_arm to the command index and returns the error, naming the arm.
   absl::Status ToolEvents(const std::vector<int>& indices, const std::vector<std::pair<size_t, bool>>& events,
                           size_t* failed_arm);
 

@@ -376,7 +376,8 @@ absl::Status Pro630Client::SetDigitalOut(int pin, bool on, ReplyDeadline deadlin
 }
 
 absl::Status Pro630Client::SetGripperState(bool close, int speed, ReplyDeadline deadline) {
-  if (speed < 1 || speed > 100) return absl::InvalidArgumentError(absl::StrCat("speed: ", speed, " is outside 1..100"));
+  if (speed < 1 || speed > 100)
+    return absl::InvalidArgumentError(absl::StrCat("speed: ", speed, " is outside 1..100"));
   absl::StatusOr<std::string> value = Call("set_gripper_state", {close ? "1" : "0", absl::StrCat(speed)},
                                            ReplyShape::kBracketed, Timeout(deadline));
   if (!value.ok()) return value.status();

@@ -9,9 +9,9 @@
 //   does;
 //   - per-command timeouts: `power_on` ~30 s, `state_on` ~30 s, `wait_command_done` ~60 s, others ~10 s; the
 //     commands a controller answers at once (state_check, get_angles, get_coords, set_angles, check_running,
-//     task_stop, set_digital_out, set_gripper_state) can instead be given the short `liveness_timeout` (ReplyDeadline::kLiveness),
-//     so a controller that stopped answering is noticed in a few hundred ms (the backend does so in rounds); a
-//     reconnect is then bounded by it too;
+//     task_stop, set_digital_out, set_gripper_state) can instead be given the short `liveness_timeout`
+//     (ReplyDeadline::kLiveness), so a controller that stopped answering is noticed in a few hundred ms (the
+//     backend does so in rounds); a reconnect is then bounded by it too;
 //   - bytes already waiting on the socket before a request are stale and dropped; after a timeout the
 //     connection is closed (a late reply would otherwise be mistaken for the next one) and reopened lazily;
 //   - a broken connection (connect/send failure, EOF before the reply) is reopened and the request re-sent

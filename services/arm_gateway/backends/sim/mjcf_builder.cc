@@ -76,27 +76,30 @@ void AppendMaterial(std::string* xml, absl::string_view name, const std::array<d
 // centre line, 0 = closed, stroke / 2 = open), its pad a box from the tool frame (the tips) back along -z.
 // The pads touch movable objects and static bodies (fixtures, the table), like the cup; torsional friction
 // (condim 4) keeps a held object from pivoting about the line between the pads.
-void AppendFingers(std::string* xml, const SimParallelGripperSpec& gripper, const SimPhysicsOptions& ph, int arm,
-                   const std::string& pad) {
+void AppendFingers(std::string* xml, const SimParallelGripperSpec& gripper, const SimPhysicsOptions& ph,
+                   int arm, const std::string& pad) {
   const double t = ph.gripper_finger_thickness_m;
   for (int f = 0; f < 2; ++f) {
     const double side = f == 0 ? -1.0 : 1.0;
     absl::StrAppend(xml, pad, "  <body name=\"a", arm, "_finger", f, "\" pos=\"0 0 0\">\n");
-    absl::StrAppend(xml, pad, "    <joint name=\"", MjcfNames::FingerJoint(arm, f), "\" type=\"slide\" axis=\"",
-                    Num(side), " 0 0\" limited=\"true\" range=\"0 ", Num(0.5 * gripper.stroke_m), "\" armature=\"",
-                    Num(ph.gripper_armature_kg), "\" damping=\"", Num(ph.gripper_damping), "\"/>\n");
+    absl::StrAppend(xml, pad, "    <joint name=\"", MjcfNames::FingerJoint(arm, f),
+                    "\" type=\"slide\" axis=\"", Num(side), " 0 0\" limited=\"true\" range=\"0 ",
+                    Num(0.5 * gripper.stroke_m), "\" armature=\"", Num(ph.gripper_armature_kg),
+                    "\" damping=\"", Num(ph.gripper_damping), "\"/>\n");
     absl::StrAppend(xml, pad, "    <geom name=\"", MjcfNames::FingerGeom(arm, f), "\" type=\"box\" pos=\"",
-                    Num(side * 0.5 * t), " 0 ", Num(-0.5 * gripper.finger_length_m), "\" size=\"", Num(0.5 * t), " ",
-                    Num(0.5 * gripper.finger_width_m), " ", Num(0.5 * gripper.finger_length_m), "\" mass=\"",
-                    Num(ph.gripper_finger_mass_kg), "\" material=\"cup\" contype=\"", kBitArm, "\" conaffinity=\"",
-                    kBitStatic, "\" condim=\"4\" friction=\"", Num(ph.gripper_friction), " ",
+                    Num(side * 0.5 * t), " 0 ", Num(-0.5 * gripper.finger_length_m), "\" size=\"",
+                    Num(0.5 * t), " ", Num(0.5 * gripper.finger_width_m), " ",
+                    Num(0.5 * gripper.finger_length_m), "\" mass=\"", Num(ph.gripper_finger_mass_kg),
+                    "\" material=\"cup\" contype=\"", kBitArm, "\" conaffinity=\"", kBitStatic,
+                    "\" condim=\"4\" friction=\"", Num(ph.gripper_friction), " ",
                     Num(ph.gripper_torsional_friction), " 0.0001\" group=\"1\"/>\n");
     absl::StrAppend(xml, pad, "  </body>\n");
   }
 }
 
 void AppendArmBody(std::string* xml, const UrdfChain& chain, const SimParallelGripperSpec* gripper,
-                   const SimPhysicsOptions& physics, int arm, size_t link_index, int* joint_counter, int indent) {
+                   const SimPhysicsOptions& physics, int arm, size_t link_index, int* joint_counter,
+                   int indent) {
   const UrdfChainLink& link = chain.links[link_index];
   const std::string pad(indent, ' ');
   const bool is_tool = link_index + 1 == chain.links.size();
@@ -150,7 +153,8 @@ void AppendArmBody(std::string* xml, const UrdfChain& chain, const SimParallelGr
     absl::StrAppend(xml, " mass=\"0\"/>\n");
   }
   if (is_tool && gripper != nullptr) {
-    absl::StrAppend(xml, pad, "  <site name=\"", MjcfNames::TipSite(arm), "\" pos=\"0 0 0\" size=\"0.003\" group=\"5\"/>\n");
+    absl::StrAppend(xml, pad, "  <site name=\"", MjcfNames::TipSite(arm),
+                    "\" pos=\"0 0 0\" size=\"0.003\" group=\"5\"/>\n");
     AppendFingers(xml, *gripper, physics, arm, pad);
   } else if (is_tool) {
     absl::StrAppend(xml, pad, "  <site name=\"", MjcfNames::TipSite(arm), "\" pos=\"0 0 0\" size=\"0.003\" group=\"5\"/>\n");
@@ -333,15 +337,15 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
   absl::StrAppend(&xml, "<mujoco model=\"exs2d_cell\">\n");
   absl::StrAppend(&xml, "  <compiler angle=\"radian\" inertiafromgeom=\"auto\" balanceinertia=\"true\"/>\n");
   // Euler: SimWorld splits each step (mj_step1/mj_step2) to add gravity compensation in between.
-  // A cell with a parallel gripper also runs MuJoCo's no-slip solver (physics.gripper_noslip_iterations): soft
-  // contacts otherwise let a pinched block creep between the pads under its steady weight (0.3 mm per carry
-  // segment, 6 mm over a pick-and-place). Suction-only cells keep the plain solver.
+  // A cell with a parallel gripper also runs MuJoCo's no-slip solver (physics.gripper_noslip_iterations):
+  // soft contacts otherwise let a pinched block creep between the pads under its steady weight (0.3 mm per
+  // carry segment, 6 mm over a pick-and-place). Suction-only cells keep the plain solver.
   const bool any_gripper = std::any_of(config.arms.begin(), config.arms.end(),
                                        [](const SimArmSpec& arm) { return arm.has_parallel_gripper; });
-  absl::StrAppend(&xml, "  <option timestep=\"", Num(ph.timestep_s),
-                  "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" cone=\"elliptic\"",
-                  any_gripper ? absl::StrCat(" noslip_iterations=\"", ph.gripper_noslip_iterations, "\"") : "",
-                  "/>\n");
+  absl::StrAppend(
+      &xml, "  <option timestep=\"", Num(ph.timestep_s),
+      "\" gravity=\"0 0 -9.81\" integrator=\"Euler\" cone=\"elliptic\"",
+      any_gripper ? absl::StrCat(" noslip_iterations=\"", ph.gripper_noslip_iterations, "\"") : "", "/>\n");
   // Constraint budget: a resting box has up to 4 contacts of 3 rows (elliptic cones), plus joint limits and
   // welds. MuJoCo 2.2.2 sizes its solver stack quadratically in njmax, so generous values cost hundreds of
   // megabytes and hundreds of milliseconds per reset; overflow only drops constraints (logged).
@@ -412,8 +416,8 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
     const SimArmSpec& arm = config.arms[a];
     absl::StrAppend(&xml, "    <body name=\"a", a, "_base\" ", PoseAttrs(arm.base_pose), ">\n");
     int joint_counter = 0;
-    AppendArmBody(&xml, chains[a], arm.has_parallel_gripper ? &arm.gripper : nullptr, ph, static_cast<int>(a), 0,
-                  &joint_counter, 6);
+    AppendArmBody(&xml, chains[a], arm.has_parallel_gripper ? &arm.gripper : nullptr, ph, static_cast<int>(a),
+                  0, &joint_counter, 6);
     absl::StrAppend(&xml, "    </body>\n");
   }
   for (size_t k = 0; k < objects.size(); ++k) {
@@ -463,8 +467,9 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
     if (!config.arms[a].has_parallel_gripper) continue;
     any_weld = true;
     const int ai = static_cast<int>(a);
-    absl::StrAppend(&equality, "    <joint name=\"a", ai, "_fingers\" joint1=\"", MjcfNames::FingerJoint(ai, 1),
-                    "\" joint2=\"", MjcfNames::FingerJoint(ai, 0), "\" polycoef=\"0 1 0 0 0\"/>\n");
+    absl::StrAppend(&equality, "    <joint name=\"a", ai, "_fingers\" joint1=\"",
+                    MjcfNames::FingerJoint(ai, 1), "\" joint2=\"", MjcfNames::FingerJoint(ai, 0),
+                    "\" polycoef=\"0 1 0 0 0\"/>\n");
   }
   absl::StrAppend(&equality, "  </equality>\n");
   if (any_weld) absl::StrAppend(&xml, equality);

@@ -1,14 +1,13 @@
 // Generates the MJCF (MuJoCo XML) text of one simulated cell: table, static obstacles, the arms as nested
-// bodies with hinge joints from their URDF chains, suction cups or parallel grippers (two finger bodies on slide
-// joints with force-limited position actuators, no weld), position + velocity actuators, the episode's
+// bodies with hinge joints from their URDF chains, suction cups or parallel grippers (two finger bodies on
+// slide joints with force-limited position actuators, no weld), position + velocity actuators, the episode's
 // objects (free bodies of box geoms, or static bodies for fixtures) and one disabled weld per suction arm x
 // movable object that suction activates at run time.
 //
-// Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below so that
-// SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they are
-// arbitrary user strings), only their indices.
-// Thread-safety: pure functions.
-// Errors: INVALID_ARGUMENT naming the offending field (objects[i].boxes[j].size_m, arms[i].home_joints_rad...).
+// Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below
+// so that SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they
+// are arbitrary user strings), only their indices. Thread-safety: pure functions. Errors: INVALID_ARGUMENT
+// naming the offending field (objects[i].boxes[j].size_m, arms[i].home_joints_rad...).
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MJCF_BUILDER_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MJCF_BUILDER_H_
 

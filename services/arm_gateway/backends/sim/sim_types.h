@@ -54,15 +54,15 @@ struct SimObjectSpec {
   bool suction_pivots = false;
 };
 
-// A parallel gripper in place of the suction cup (cell `end_effector: parallel_gripper`): two fingers on slide
-// joints along the tool frame's x axis, each driven by a force-limited position actuator; objects are held by
-// contact friction only (no weld). Frame: the tool frame sits between the finger tips, the fingers extend
-// finger_length_m back along its -z axis. Meters, seconds.
+// A parallel gripper in place of the suction cup (cell `end_effector: parallel_gripper`): two fingers on
+// slide joints along the tool frame's x axis, each driven by a force-limited position actuator; objects are
+// held by contact friction only (no weld). Frame: the tool frame sits between the finger tips, the fingers
+// extend finger_length_m back along its -z axis. Meters, seconds.
 struct SimParallelGripperSpec {
-  double stroke_m = 0.07;         // widest opening between the finger pads (each finger travels half)
+  double stroke_m = 0.07;  // widest opening between the finger pads (each finger travels half)
   double finger_length_m = 0.04;
-  double finger_width_m = 0.02;   // across the closing direction (tool y)
-  double settle_s = 0.5;          // a tool event holds the round's clock this long while the fingers move
+  double finger_width_m = 0.02;  // across the closing direction (tool y)
+  double settle_s = 0.5;         // a tool event holds the round's clock this long while the fingers move
 };
 
 // One arm of the cell, built from a URDF chain base_link -> tool_frame.
@@ -112,20 +112,20 @@ struct SimPhysicsOptions {
   double max_stop_brake_s = 0.5;          // ...or this much simulated time has passed
   double stop_brake_damping_ratio = 2.5;  // brake damping per joint while stopping: 1 = critical
   double table_friction = 0.5;
-  // Parallel-gripper fingers (SimParallelGripperSpec). The finger pads grip with gripper_force_n (the position
-  // actuator's force limit, reached once a pad presses on the object) and a Coulomb friction of
-  // gripper_friction with torsional friction (condim 4, so a held block cannot pivot about the line between the
-  // pads): 2 x 1.0 x 5 N = 10 N of friction against 0.1 N for a 10 g block, enough for the arms' accelerations
-  // (a few m/s^2) with a wide margin, so a held block follows the tool without slipping.
+  // Parallel-gripper fingers (SimParallelGripperSpec). The finger pads grip with gripper_force_n (the
+  // position actuator's force limit, reached once a pad presses on the object) and a Coulomb friction of
+  // gripper_friction with torsional friction (condim 4, so a held block cannot pivot about the line between
+  // the pads): 2 x 1.0 x 5 N = 10 N of friction against 0.1 N for a 10 g block, enough for the arms'
+  // accelerations (a few m/s^2) with a wide margin, so a held block follows the tool without slipping.
   double gripper_force_n = 5.0;
-  double gripper_position_gain = 300.0;   // N / m, finger position actuator
-  double gripper_damping = 10.0;          // N s / m, per finger slide joint
-  double gripper_armature_kg = 0.05;      // reflected mass of each finger drive (keeps explicit Euler stable)
+  double gripper_position_gain = 300.0;  // N / m, finger position actuator
+  double gripper_damping = 10.0;         // N s / m, per finger slide joint
+  double gripper_armature_kg = 0.05;     // reflected mass of each finger drive (keeps explicit Euler stable)
   double gripper_finger_mass_kg = 0.02;
   double gripper_finger_thickness_m = 0.008;  // along the closing direction
   double gripper_friction = 1.0;
-  double gripper_torsional_friction = 0.01;   // m
-  int gripper_noslip_iterations = 20;         // MuJoCo noslip solver, in cells with a gripper only (0..100)
+  double gripper_torsional_friction = 0.01;  // m
+  int gripper_noslip_iterations = 20;        // MuJoCo noslip solver, in cells with a gripper only (0..100)
 };
 
 // Test hook for the "a faulted arm is dropped" paths of the clients (gateway keys sim.fault_injection.*):
@@ -165,7 +165,7 @@ struct ArmTrajectory {
 // on = close the fingers, off = open them; the round's clock then holds for the gripper's settle_s (every
 // arm keeps its setpoint) while the fingers move, as the Pro 630 driver waits for its gripper.
 struct SuctionEvent {
-  double time_s = 0.0;                    // since the start of the round (the trajectories' clock)
+  double time_s = 0.0;  // since the start of the round (the trajectories' clock)
   std::string arm;
   bool on = false;
 };
@@ -182,9 +182,9 @@ struct ArmState {
   std::string name;
   std::vector<double> positions_rad;
   std::vector<double> velocities_rad_per_s;
-  Pose tool_pose;                         // tool frame (cup tip, or between the finger tips) in the world frame
-  bool suction_on = false;                // parallel gripper: fingers commanded closed
-  std::string held_object_id;             // empty when nothing is held (gripper: an object both pads touch)
+  Pose tool_pose;              // tool frame (cup tip, or between the finger tips) in the world frame
+  bool suction_on = false;     // parallel gripper: fingers commanded closed
+  std::string held_object_id;  // empty when nothing is held (gripper: an object both pads touch)
   bool moving = false;                    // following its trajectory in the running round
   bool faulted = false;                   // until the next Reset (fault injection)
   std::string fault_reason;

@@ -230,8 +230,8 @@ absl::Status SimWorld::ValidateCommandLocked(const RoundCommand& command) const 
   return absl::OkStatus();
 }
 
-void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan,
-                                    bool hold) {
+void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans,
+                                    const std::vector<bool>& has_plan, bool hold) {
   mjData* d = data_.get();
   for (size_t a = 0; a < arms_.size(); ++a) {
     ArmRuntime& rt = arms_[a];
@@ -543,7 +543,8 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
     if (!arms_[a].gripper || !arms_[a].suction_on) continue;
     const auto first = std::find_if(events.begin(), events.end(),
                                     [&](const SuctionEvent& e) { return e.arm == config_.arms[a].name; });
-    if (first != events.end() && first->on) events.insert(events.begin(), SuctionEvent{0.0, first->arm, false});
+    if (first != events.end() && first->on)
+      events.insert(events.begin(), SuctionEvent{0.0, first->arm, false});
   }
   if (!events.empty()) command_end = std::max(command_end, events.back().time_s);
 
@@ -612,8 +613,8 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
         report(t);
         while (next_feedback <= t + kTimeEpsilonS) next_feedback += ph.feedback_period_s;
       }
-      const bool command_done =
-          tau + kTimeEpsilonS >= command_end && next_event == events.size() && t + kTimeEpsilonS >= hold_until;
+      const bool command_done = tau + kTimeEpsilonS >= command_end && next_event == events.size() &&
+                                t + kTimeEpsilonS >= hold_until;
       if (command_done) {
         if (AtRestLocked()) {
           if (rest_since < 0.0) rest_since = t;
@@ -645,8 +646,8 @@ absl::StatusOr<RoundResult> SimWorld::ExecuteRound(const RoundCommand& command, 
   }
   for (ArmRuntime& rt : arms_) rt.moving = false;
   // The command's end on the simulated clock: its last time plus the time grippers held the clock.
-  result.motion_time_s =
-      std::min(stop_time >= 0.0 ? stop_time : result.duration_s, command_end + static_cast<double>(held_steps) * dt);
+  result.motion_time_s = std::min(stop_time >= 0.0 ? stop_time : result.duration_s,
+                                  command_end + static_cast<double>(held_steps) * dt);
   result.settle_time_s = result.duration_s - result.motion_time_s;
   ++completed_rounds_;
   // Make sure the kinematics the caller reads match the final state.

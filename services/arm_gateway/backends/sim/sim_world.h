@@ -133,7 +133,7 @@ class SimWorld final {
     int finger_actuator[2] = {-1, -1};
     int finger_qpos_adr[2] = {-1, -1};
     int finger_geom[2] = {-1, -1};
-    double finger_open_m = 0.0;        // each finger's joint value when open (stroke / 2)
+    double finger_open_m = 0.0;  // each finger's joint value when open (stroke / 2)
     double gripper_settle_s = 0.0;
     int held_object = -1;
     std::vector<double> setpoint;
@@ -159,8 +159,7 @@ class SimWorld final {
   absl::Status ValidateCommandLocked(const RoundCommand& command) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   // `hold`: the round's clock is held (a gripper is moving): setpoints at t, no velocity feed-forward.
   void ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans, const std::vector<bool>& has_plan,
-                            bool hold)
-      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+                            bool hold) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void SetSuctionLocked(int arm, bool on) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Parallel gripper: the movable object both pads touch (held_object), or none.

@@ -43,7 +43,8 @@ std::vector<std::string> Texts(const FakePro630Controller& controller, const std
 
 class ElephantBackendTest : public ::testing::Test {
  protected:
-  void StartControllers(double time_scale = 10.0, testing::FakeGripperMode gripper_mode = testing::FakeGripperMode::kIo) {
+  void StartControllers(double time_scale = 10.0,
+                        testing::FakeGripperMode gripper_mode = testing::FakeGripperMode::kIo) {
     FakePro630Options options;
     options.time_scale = time_scale;
     options.gripper_mode = gripper_mode;
@@ -554,7 +555,8 @@ ElephantBackendOptions WithGripper(ElephantBackendOptions options, GripperDrive 
   return options;
 }
 
-TEST_F(ElephantBackendTest, ParallelGripperInIoModeOpensBeforeTheDescentClosesAtTheGraspAndOpensAtTheRelease) {
+TEST_F(ElephantBackendTest,
+       ParallelGripperInIoModeOpensBeforeTheDescentClosesAtTheGraspAndOpensAtTheRelease) {
   StartControllers();
   Create(WithGripper(Options(), GripperDrive::kToolIo));
   std::vector<GripperStatus> seen;
@@ -565,9 +567,9 @@ TEST_F(ElephantBackendTest, ParallelGripperInIoModeOpensBeforeTheDescentClosesAt
   // Reference §1.6, IO mode: close = 16 on / 17 off, open = 16 off / 17 on, the driven pin back to 0 after.
   EXPECT_THAT(ToolAndMoveCommands(*controllers_[1]),
               ElementsAre("set_digital_out(16,0)", "set_digital_out(17,1)", "set_digital_out(17,0)",  // open
-                          "set_angles",                                                            // descend
+                          "set_angles",  // descend
                           "set_digital_out(17,0)", "set_digital_out(16,1)", "set_digital_out(16,0)",  // close
-                          "set_angles", "set_angles",                                              // carry
+                          "set_angles", "set_angles",                                                 // carry
                           "set_digital_out(16,0)", "set_digital_out(17,1)", "set_digital_out(17,0)",  // open
                           "set_angles"));
   EXPECT_EQ(controllers_[1]->gripper_jaw(), testing::GripperJaw::kOpen);
@@ -578,7 +580,8 @@ TEST_F(ElephantBackendTest, ParallelGripperInIoModeOpensBeforeTheDescentClosesAt
   absl::Time lifted_at = absl::InfinitePast();
   for (const RecordedCommand& command : controllers_[1]->commands()) {
     if (command.text.rfind("set_digital_out(16,1)", 0) == 0) closed_at = command.received;
-    if (command.name == "set_angles" && closed_at != absl::InfinitePast() && lifted_at == absl::InfinitePast()) {
+    if (command.name == "set_angles" && closed_at != absl::InfinitePast() &&
+        lifted_at == absl::InfinitePast()) {
       lifted_at = command.received;
     }
   }

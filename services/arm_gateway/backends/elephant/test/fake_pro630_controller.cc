@@ -48,10 +48,10 @@ std::string FormatList(const Joints6Deg& values) {
 
 int ArgCount(absl::string_view name) {
   static const std::pair<const char*, int> kCommands[] = {
-      {"power_on", 0},   {"power_off", 0},       {"is_power_on", 0},     {"state_on", 0},
-      {"state_off", 0},  {"state_check", 0},     {"start_robot", 0},     {"get_angles", 0},
-      {"get_coords", 0}, {"set_angles", 7},      {"check_running", 0},   {"wait_command_done", 0},
-      {"task_stop", 0},  {"set_digital_out", 2}, {"get_digital_out", 1}, {"set_free_move", 1},
+      {"power_on", 0},          {"power_off", 0},       {"is_power_on", 0},     {"state_on", 0},
+      {"state_off", 0},         {"state_check", 0},     {"start_robot", 0},     {"get_angles", 0},
+      {"get_coords", 0},        {"set_angles", 7},      {"check_running", 0},   {"wait_command_done", 0},
+      {"task_stop", 0},         {"set_digital_out", 2}, {"get_digital_out", 1}, {"set_free_move", 1},
       {"set_gripper_state", 2},
   };
   for (const auto& [command, count] : kCommands) {
@@ -431,7 +431,8 @@ std::string FakePro630Controller::Execute(const std::string& name, const std::ve
       return absl::StrCat(name, ":error expected integers, got '", args[0], "', '", args[1], "'");
     }
     if (options_.gripper_mode != FakeGripperMode::kRs485) {
-      return absl::StrCat(name, ":error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
+      return absl::StrCat(name,
+                          ":error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
     }
     DriveJawLocked(numbers[0] == 1.0, now);
     return "set_gripper_state:[ok]";

@@ -17,19 +17,19 @@
 // get_coords is the flange pose from the official modified-DH table (mm, deg; R = Rz*Ry*Rx).
 //
 // Adaptive gripper (reference §1.6), in the mode FakePro630Options::gripper_mode (the real one's is set once,
-// with a power cycle): in IO mode tool outputs 16 = 1 and 17 = 0 close it, 16 = 0 and 17 = 1 open it (16 and 17
-// both on is counted as a pin conflict); in 485 mode `set_gripper_state(0|1,speed)` (state 0/1, speed an integer
-// 1..100, reply `set_gripper_state:[ok]`, an assumption: the reference gives no reply text) opens or closes it,
-// and in IO mode that command is refused (`set_gripper_state:error ...`). The jaws take gripper_travel_s
-// (simulated) to travel; a set_angles received while they travel is counted (moves_during_gripper_travel), so a
-// test can prove that the driver waited for the gripper.
+// with a power cycle): in IO mode tool outputs 16 = 1 and 17 = 0 close it, 16 = 0 and 17 = 1 open it (16 and
+// 17 both on is counted as a pin conflict); in 485 mode `set_gripper_state(0|1,speed)` (state 0/1, speed an
+// integer 1..100, reply `set_gripper_state:[ok]`, an assumption: the reference gives no reply text) opens or
+// closes it, and in IO mode that command is refused (`set_gripper_state:error ...`). The jaws take
+// gripper_travel_s (simulated) to travel; a set_angles received while they travel is counted
+// (moves_during_gripper_travel), so a test can prove that the driver waited for the gripper.
 //
 // Recording: every request (exact text, connection id, receive time) and every motion (start, planned and
 // actual end, stopped or not), so tests can assert the exact wire text and the ordering of events.
 //
 // Fault injection: one-shot faults for the next matching command (drop the connection, no reply, reply
-// without its last byte, garbage before the reply, a replaced reply), and a lasting Responsiveness (a controller
-// that froze, went off the network, or answers only garbage) until set back to kNormal.
+// without its last byte, garbage before the reply, a replaced reply), and a lasting Responsiveness (a
+// controller that froze, went off the network, or answers only garbage) until set back to kNormal.
 //
 // Thread-safety: all methods are thread-safe. One thread per connection plus an accept thread.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_ELEPHANT_TEST_FAKE_PRO630_CONTROLLER_H_

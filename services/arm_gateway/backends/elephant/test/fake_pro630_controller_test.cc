@@ -133,12 +133,14 @@ TEST_F(FakePro630ControllerTest, AdaptiveGripperInIoModeFollowsTheToolOutputs) {
   ExpectReply("set_digital_out(17,0)\n", "set_digital_out:[ok]");
   ExpectReply("set_digital_out(16,1)\n", "set_digital_out:[ok]");
   EXPECT_EQ(controller_->gripper_jaw(), GripperJaw::kClosing);
-  ExpectReply("set_angles(0,-90,0,-90,0,0,500)\n", "set_angles:[ok]");  // moving the arm while the jaws travel
+  ExpectReply("set_angles(0,-90,0,-90,0,0,500)\n",
+              "set_angles:[ok]");  // moving the arm while the jaws travel
   EXPECT_EQ(controller_->moves_during_gripper_travel(), 1);
   ExpectReply("set_digital_out(17,1)\n", "set_digital_out:[ok]");  // both pins on
   EXPECT_EQ(controller_->gripper_pin_conflicts(), 1);
-  ExpectReply("set_gripper_state(1,50)\n",
-              "set_gripper_state:error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
+  ExpectReply(
+      "set_gripper_state(1,50)\n",
+      "set_gripper_state:error gripper is in IO mode (set_gripper_mode(0) and a power cycle for 485)");
 }
 
 TEST(FakePro630GripperTest, In485ModeSetGripperStateDrivesTheJawsAndMalformedFramesAreRefused) {

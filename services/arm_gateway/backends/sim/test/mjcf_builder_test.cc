@@ -74,8 +74,8 @@ TEST_F(MjcfBuilderTest, AParallelGripperArmHasTwoFingerSlidesWithActuatorsAndNoW
   auto model = LoadMjcfFromString(*xml);
   ASSERT_TRUE(model.ok()) << model.status() << "\n" << *xml;
   const mjModel* m = model->get();
-  EXPECT_EQ(m->neq, 2 + 1);            // arm 1 (suction) x two blocks, and arm 0's finger coupling
-  EXPECT_EQ(m->nu, 2 * 6 * 2 + 2);     // + two finger actuators
+  EXPECT_EQ(m->neq, 2 + 1);             // arm 1 (suction) x two blocks, and arm 0's finger coupling
+  EXPECT_EQ(m->nu, 2 * 6 * 2 + 2);      // + two finger actuators
   EXPECT_EQ(m->nq, 2 * 6 + 2 + 2 * 7);  // + two finger slides
   EXPECT_LT(mj_name2id(m, mjOBJ_GEOM, MjcfNames::CupGeom(0).c_str()), 0);
   EXPECT_GE(mj_name2id(m, mjOBJ_GEOM, MjcfNames::CupGeom(1).c_str()), 0);
@@ -92,14 +92,17 @@ TEST_F(MjcfBuilderTest, AParallelGripperArmHasTwoFingerSlidesWithActuatorsAndNoW
     EXPECT_EQ(m->geom_condim[geom], 4);
     EXPECT_NEAR(m->geom_friction[3 * geom], config_.physics.gripper_friction, 1e-12);
     // The finger hangs from the tool body: it moves with the arm.
-    EXPECT_EQ(m->body_parentid[m->geom_bodyid[geom]], mj_name2id(m, mjOBJ_BODY, MjcfNames::ToolBody(0).c_str()));
+    EXPECT_EQ(m->body_parentid[m->geom_bodyid[geom]],
+              mj_name2id(m, mjOBJ_BODY, MjcfNames::ToolBody(0).c_str()));
   }
 
   config_.arms[0].gripper.finger_length_m = 0.0;
-  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()), HasSubstr("arms[0].gripper.finger_length_m"));
+  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()),
+              HasSubstr("arms[0].gripper.finger_length_m"));
   config_.arms[0].gripper.finger_length_m = 0.04;
   config_.physics.gripper_force_n = -1.0;
-  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()), HasSubstr("physics.gripper_force_n"));
+  EXPECT_THAT(std::string(ValidateWorldConfig(config_, chains_).message()),
+              HasSubstr("physics.gripper_force_n"));
 }
 
 TEST_F(MjcfBuilderTest, RejectsBadObjectsNamingTheField) {

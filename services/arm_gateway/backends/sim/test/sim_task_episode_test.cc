@@ -133,8 +133,9 @@ class Oracle {
       for (double sx : {-1.0, 1.0}) {
         for (double sy : {-1.0, 1.0}) {
           const Eigen::Vector2d corner =
-              box.center_m.head<2>() + Eigen::Rotation2Dd(box.yaw_rad) *
-                                           Eigen::Vector2d(sx * box.half_extents_m.x(), sy * box.half_extents_m.y());
+              box.center_m.head<2>() +
+              Eigen::Rotation2Dd(box.yaw_rad) *
+                  Eigen::Vector2d(sx * box.half_extents_m.x(), sy * box.half_extents_m.y());
           const double along = (Eigen::Rotation2Dd(object_yaw) * corner).dot(u);
           low = std::min(low, along);
           high = std::max(high, along);
@@ -150,7 +151,8 @@ class Oracle {
     auto state = world_.GetObjectState(action->object_id);
     if (object == nullptr || !state.ok()) return;
     const double yaw = tasks::YawOf(state->pose.orientation);
-    if (WidthAlong(*object, yaw, action->pick_yaw_rad) > WidthAlong(*object, yaw, action->pick_yaw_rad + M_PI_2) + 1e-6) {
+    if (WidthAlong(*object, yaw, action->pick_yaw_rad) >
+        WidthAlong(*object, yaw, action->pick_yaw_rad + M_PI_2) + 1e-6) {
       action->pick_yaw_rad += M_PI_2;
       action->place_yaw_rad += M_PI_2;
     }
@@ -552,16 +554,18 @@ TEST_P(GripperOracleReplayTest, GroundTruthDagEarnsTheFullRewardWithParallelGrip
       absl::StrAppend(&failures, "seed ", seed, ": reward ", evaluation->reward, "\n", log);
     }
   }
-  std::printf("gripper oracle replay %s (train): %d/%d episodes with reward >= %.2f (strict SR %.1f %%), mean "
-              "reward x 100 = %.1f\n",
-              GetParam().c_str(), successes, seeds, tasks::kSuccessReward, 100.0 * successes / seeds,
-              100.0 * reward_sum / seeds);
+  std::printf(
+      "gripper oracle replay %s (train): %d/%d episodes with reward >= %.2f (strict SR %.1f %%), mean "
+      "reward x 100 = %.1f\n",
+      GetParam().c_str(), successes, seeds, tasks::kSuccessReward, 100.0 * successes / seeds,
+      100.0 * reward_sum / seeds);
   RecordProperty("successes", successes);
   EXPECT_EQ(successes, seeds) << failures;
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, GripperOracleReplayTest,
-                         ::testing::Values(std::string("stack-blocks-in-zone"), std::string("blocks-in-bowls")),
+                         ::testing::Values(std::string("stack-blocks-in-zone"),
+                                           std::string("blocks-in-bowls")),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string name = info.param;
                            for (char& c : name) c = c == '-' ? '_' : c;

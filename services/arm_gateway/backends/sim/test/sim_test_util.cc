@@ -29,9 +29,13 @@ std::string SourcePath(const std::string& relative) {
 std::vector<double> UprightJoints() { return {0.0, -M_PI / 2, 0.0, -M_PI / 2, 0.0, 0.0}; }
 std::vector<double> ReadyJoints() { return {0.0, -M_PI / 2, M_PI / 2, -M_PI / 2, -M_PI / 2, 0.0}; }
 
-absl::StatusOr<SimWorldConfig> DefaultCellConfig() { return CellConfigFromFile("deploy/cells/sim_default.yaml"); }
+absl::StatusOr<SimWorldConfig> DefaultCellConfig() {
+  return CellConfigFromFile("deploy/cells/sim_default.yaml");
+}
 
-absl::StatusOr<SimWorldConfig> GripperCellConfig() { return CellConfigFromFile("deploy/cells/sim_gripper.yaml"); }
+absl::StatusOr<SimWorldConfig> GripperCellConfig() {
+  return CellConfigFromFile("deploy/cells/sim_gripper.yaml");
+}
 
 absl::StatusOr<SimWorldConfig> CellConfigFromFile(const std::string& relative_path) {
   ASSIGN_OR_RETURN(cell::CellConfig cell, cell::LoadCellConfigFile(SourcePath(relative_path)));

@@ -135,7 +135,8 @@ TEST_F(SimWorldTest, ParallelGripperPicksCarriesAndPlacesABlockByFrictionAlone) 
   const double grasp_time = plan->suction[0].time_s;
   const double release_time = plan->suction[1].time_s;
 
-  // Rounds: [0, grasp + first waypoint after it], then one per later waypoint before the release, then the rest.
+  // Rounds: [0, grasp + first waypoint after it], then one per later waypoint before the release, then the
+  // rest.
   std::vector<double> cuts;
   for (const JointWaypoint& w : plan->trajectory.waypoints) {
     if (w.time_s > grasp_time + 1e-9 && w.time_s < release_time - 1e-9) cuts.push_back(w.time_s);
@@ -149,12 +150,14 @@ TEST_F(SimWorldTest, ParallelGripperPicksCarriesAndPlacesABlockByFrictionAlone) 
     RoundCommand command;
     ArmTrajectory part{"left", {}};
     for (const JointWaypoint& w : plan->trajectory.waypoints) {
-      if (w.time_s > from + 1e-9 && w.time_s <= cut + 1e-9) part.waypoints.push_back({w.time_s - std::max(from, 0.0), w.positions_rad});
+      if (w.time_s > from + 1e-9 && w.time_s <= cut + 1e-9)
+        part.waypoints.push_back({w.time_s - std::max(from, 0.0), w.positions_rad});
     }
     if (part.waypoints.empty()) continue;
     command.trajectories.push_back(part);
     for (const SuctionEvent& e : plan->suction) {
-      if (e.time_s > from + 1e-9 && e.time_s <= cut + 1e-9) command.suction_events.push_back({e.time_s - std::max(from, 0.0), e.arm, e.on});
+      if (e.time_s > from + 1e-9 && e.time_s <= cut + 1e-9)
+        command.suction_events.push_back({e.time_s - std::max(from, 0.0), e.arm, e.on});
     }
     auto result = world->ExecuteRound(command, [&](const RoundProgress& p) {
       closed_while_held |= p.arms[0].suction_on && p.arms[0].held_object_id == "block";
@@ -177,11 +180,13 @@ TEST_F(SimWorldTest, ParallelGripperPicksCarriesAndPlacesABlockByFrictionAlone) 
   EXPECT_TRUE(closed_while_held);
   ASSERT_GE(block_in_tool.size(), 2u);
   // Just after the grasp the block hangs between the finger tips: its centre 2 cm below its top, the tips
-  // 1.5 cm below it, so the centre is 0.5 cm beyond the tool frame along the tool z axis (out of the gripper).
+  // 1.5 cm below it, so the centre is 0.5 cm beyond the tool frame along the tool z axis (out of the
+  // gripper).
   EXPECT_NEAR(block_in_tool[0].translation().z(), 0.005, 0.002);
   for (size_t i = 1; i < block_in_tool.size(); ++i) {
     const double slip = (block_in_tool[i].translation() - block_in_tool[0].translation()).norm();
-    const double turn = Eigen::AngleAxisd(block_in_tool[0].linear().transpose() * block_in_tool[i].linear()).angle();
+    const double turn =
+        Eigen::AngleAxisd(block_in_tool[0].linear().transpose() * block_in_tool[i].linear()).angle();
     std::printf("cut %zu: block slipped %.2f mm, turned %.4f rad in the grasp\n", i, 1000 * slip, turn);
     EXPECT_LT(slip, 0.004) << "cut " << i;
     EXPECT_LT(turn, 0.03) << "cut " << i;
@@ -206,14 +211,15 @@ TEST_F(SimWorldTest, ParallelGripperClosedBesideABlockDoesNotLiftIt) {
   ASSERT_NE(world, nullptr);
   ASSERT_TRUE(world->Reset({testing::MakeBlock("block", 0.30, 0.20, 0.0)}, 1).ok());
   // Tool 8 cm beside the block, tips at the grasp height: the fingers close on nothing.
-  auto plan = testing::MakePickPlace(config_, "left", testing::UprightJoints(), Eigen::Vector3d(0.30, 0.12, 0.025),
-                                     Eigen::Vector3d(0.38, 0.32, 0.025));
+  auto plan = testing::MakePickPlace(config_, "left", testing::UprightJoints(),
+                                     Eigen::Vector3d(0.30, 0.12, 0.025), Eigen::Vector3d(0.38, 0.32, 0.025));
   ASSERT_TRUE(plan.ok()) << plan.status();
   RoundCommand command;
   command.trajectories.push_back(plan->trajectory);
   command.suction_events = plan->suction;
   bool ever_held = false;
-  auto result = world->ExecuteRound(command, [&](const RoundProgress& p) { ever_held |= !p.arms[0].held_object_id.empty(); });
+  auto result = world->ExecuteRound(
+      command, [&](const RoundProgress& p) { ever_held |= !p.arms[0].held_object_id.empty(); });
   ASSERT_TRUE(result.ok()) << result.status();
   EXPECT_FALSE(ever_held);
   auto block = world->GetObjectState("block");
