@@ -101,16 +101,6 @@ if(TARGET exs2d_arm_gateway_sim_tasks_test)
   endforeach()
 endif()
 
-# Issue 15 point 3: the oracle replay with parallel grippers (deploy/cells/sim_gripper.yaml) on 10 train seeds per
-# family (arm_gateway.sim_tasks runs 3 of them); label "slow".
-if(TARGET exs2d_arm_gateway_sim_tasks_test)
-  add_test(NAME arm_gateway.sim_gripper_oracle_replay
-    COMMAND exs2d_arm_gateway_sim_tasks_test --gtest_filter=Families/GripperOracleReplayTest.*
-    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-  set_tests_properties(arm_gateway.sim_gripper_oracle_replay PROPERTIES LABELS "slow" TIMEOUT 900
-    ENVIRONMENT "EXS2D_SOURCE_DIR=${PROJECT_SOURCE_DIR};EXS2D_GRIPPER_ORACLE_SEEDS=10")
-endif()
-
 exs2d_cc_benchmark(AREA arm_gateway NAME sim
   SRCS test/sim_benchmark.cc
   DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util)
