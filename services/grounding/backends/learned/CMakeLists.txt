@@ -27,3 +27,6 @@ exs2d_cc_test(AREA grounding NAME learned_training
 exs2d_cc_test(AREA grounding NAME learned_committed_weights
   SRCS test/committed_weights_test.cc
   DEPS exs2d::grounding::learned exs2d::common::demos absl::strings TIMEOUT 300)
+exs2d_cc_test(AREA grounding NAME learned_grounder
+  SRCS test/learned_grounder_test.cc
+  DEPS exs2d::grounding::learned exs2d::common::demos TIMEOUT 120)

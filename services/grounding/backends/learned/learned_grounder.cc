@@ -158,77 +158,130 @@ void KeepActivationsInTheHeap() {
   });
 }
 
+// libtorch reports misuse by throwing c10::Error (a tensor that does not fit a layer, `.view` on a
+// non-contiguous tensor, an index out of range), OpenCV by cv::Exception; the Grounder interface carries
+// absl::Status only. INTERNAL: such a throw is this backend's fault (or its model's), never the request's.
+absl::Status ThrownAt(absl::string_view stage, const std::exception& error, bool from_torch) {
+  const std::string what = error.what();
+  return absl::InternalError(absl::StrCat("learned backend, stage ", stage, ": ",
+                                          from_torch ? "libtorch error: " : "exception: ",
+                                          what.substr(0, what.find('\n'))));
+}
+
+// Runs `body` (which returns a StatusOr or Status) and turns anything it throws into ThrownAt(*stage):
+// `body` keeps *stage naming the stage in progress.
+template <typename Body>
+auto Guarded(const std::string& prefix, const std::string* stage, Body&& body) -> decltype(body()) {
+  try {
+    return body();
+  } catch (const c10::Error& error) {
+    return ThrownAt(absl::StrCat(prefix, *stage), error, true);
+  } catch (const std::exception& error) {
+    return ThrownAt(absl::StrCat(prefix, *stage), error, false);
+  }
+}
+
 }  // namespace
 
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
                                                   bool detection_masks, StageTimings* timings,
-                                                  absl::string_view stage_prefix) {
-  StageClock clock(timings, stage_prefix);
-  ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
-  clock.Lap("input_stack");
-  return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks,
-                       detection_masks, timings, stage_prefix);
+                                                  absl::string_view stage_prefix, const LearnedDecision* known_pick) {
+  const std::string stage = "input_stack";
+  return Guarded(std::string(stage_prefix), &stage, [&]() -> absl::StatusOr<LearnedDecision> {
+    StageClock clock(timings, stage_prefix);
+    ASSIGN_OR_RETURN(SceneStack stack, MakeSceneStack(heightmap, pick_mask, target_mask));
+    clock.Lap("input_stack");
+    return DecideOnStack(network, stack.full, stack.rows, stack.cols, tokens, restrict_to_masks,
+                         detection_masks, timings, stage_prefix, known_pick);
+  });
 }
 
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
                                               int cols, const std::vector<int64_t>& tokens,
                                               bool restrict_to_masks, bool detection_masks,
-                                              StageTimings* timings, absl::string_view stage_prefix) {
-  StageClock clock(timings, stage_prefix);
-  // Inference mode: no autograd records or version counters (the decision leaves as cv::Mats).
-  c10::InferenceMode inference;
-  const NetworkShape& shape = network->shape();
-  torch::Tensor full = stack.unsqueeze(0);
-  torch::Tensor token_ids = torch::tensor(tokens, torch::kLong).unsqueeze(0);
-  torch::Tensor embedding = network->Embed(token_ids);
-  clock.Lap("embed");
-  const int half_rows = (rows + 1) / 2, half_cols = (cols + 1) / 2;
-  torch::Tensor half_masks = torch::avg_pool2d(full.narrow(1, 4, 2), 2)[0] > 0;  // [2, H/2, W/2]
-  torch::Tensor everywhere = torch::ones_like(half_masks[0]);
-  clock.Lap("half_masks");
+                                              StageTimings* timings, absl::string_view stage_prefix,
+                                              const LearnedDecision* known_pick) {
+  std::string stage = "embed";  // The stage in progress, named in an error (the profile's stage names).
+  return Guarded(std::string(stage_prefix), &stage, [&]() -> absl::StatusOr<LearnedDecision> {
+    StageClock clock(timings, stage_prefix);
+    // Inference mode: no autograd records or version counters (the decision leaves as cv::Mats).
+    c10::InferenceMode inference;
+    const NetworkShape& shape = network->shape();
+    torch::Tensor full = stack.unsqueeze(0);
+    torch::Tensor token_ids = torch::tensor(tokens, torch::kLong).unsqueeze(0);
+    torch::Tensor embedding = network->Embed(token_ids);
+    clock.Lap("embed");
+    stage = "half_masks";
+    const int half_rows = (rows + 1) / 2, half_cols = (cols + 1) / 2;
+    torch::Tensor half_masks = torch::avg_pool2d(full.narrow(1, 4, 2), 2)[0] > 0;  // [2, H/2, W/2]
+    torch::Tensor everywhere = torch::ones_like(half_masks[0]);
+    clock.Lap("half_masks");
 
-  torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding)[0][0];
-  clock.Lap("pick_forward");
-  ASSIGN_OR_RETURN(Argmax pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere,
-                                              half_rows, half_cols, "pick"));
-  clock.Lap("pick_argmax");
-  torch::Tensor pick_half = torch::tensor({static_cast<float>(pick.row), static_cast<float>(pick.col)}).view({1, 2});
-  torch::Tensor place_logits = network->place->forward(PlaceInput(full, pick_half), embedding)[0][0];
-  clock.Lap("place_forward");
-  ASSIGN_OR_RETURN(Argmax place, MaskedArgmax(place_logits, restrict_to_masks ? half_masks[1] : everywhere,
-                                               half_rows, half_cols, "place"));
-  clock.Lap("place_argmax");
+    Argmax pick;
+    if (known_pick != nullptr) {
+      // The pick stream reads the scene and the object's mask only (PickInput), so a pass that changes the
+      // target mask alone would choose the same pick: keep the known one.
+      pick.row = known_pick->pick_half_cell.y;
+      pick.col = known_pick->pick_half_cell.x;
+      pick.probability = known_pick->pick_probability;
+      pick.map = known_pick->pick_map;
+    } else {
+      stage = "pick_forward";
+      torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding)[0][0];
+      clock.Lap("pick_forward");
+      stage = "pick_argmax";
+      ASSIGN_OR_RETURN(pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere, half_rows,
+                                          half_cols, "pick"));
+      clock.Lap("pick_argmax");
+    }
+    stage = "place_forward";
+    torch::Tensor pick_half =
+        torch::tensor({static_cast<float>(pick.row), static_cast<float>(pick.col)}).view({1, 2});
+    torch::Tensor place_logits = network->place->forward(PlaceInput(full, pick_half), embedding)[0][0];
+    clock.Lap("place_forward");
+    stage = "place_argmax";
+    ASSIGN_OR_RETURN(Argmax place, MaskedArgmax(place_logits, restrict_to_masks ? half_masks[1] : everywhere,
+                                                 half_rows, half_cols, "place"));
+    clock.Lap("place_argmax");
 
-  LearnedDecision decision;
-  // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
-  decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
-  decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
-  torch::Tensor pick_full = torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
-  torch::Tensor place_full = torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
-  torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
-  torch::Tensor target_crops = TargetCrops(full, place_full, shape.crop_px);
-  clock.Lap("rotation_crops");
-  torch::Tensor rotation_logits =
-      network->rotation->forward(object_crops, target_crops, embedding, shape.rotations,
-                                 torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
-  clock.Lap("rotation_forward");
-  torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
-  decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
-  decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
-  clock.Lap("rotation_argmax");
-  if (detection_masks && shape.rotation_guidance) {
-    const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
-                                           decision.place_px, shape.crop_px);
-    decision.place_px += shift;
-    clock.Lap("place_shift");
-  }
-  decision.pick_probability = pick.probability;
-  decision.place_probability = place.probability;
-  decision.pick_map = pick.map;
-  decision.place_map = place.map;
-  return decision;
+    LearnedDecision decision;
+    decision.pick_half_cell = cv::Point(pick.col, pick.row);
+    // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
+    decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
+    decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
+    stage = "rotation_crops";
+    torch::Tensor pick_full =
+        torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
+    torch::Tensor place_full =
+        torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
+    torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
+    torch::Tensor target_crops = TargetCrops(full, place_full, shape.crop_px);
+    clock.Lap("rotation_crops");
+    stage = "rotation_forward";
+    torch::Tensor rotation_logits =
+        network->rotation->forward(object_crops, target_crops, embedding, shape.rotations,
+                                   torch::full({1}, detection_masks ? 1.0f : 0.0f))[0];
+    clock.Lap("rotation_forward");
+    stage = "rotation_argmax";
+    torch::Tensor rotation_probabilities = torch::softmax(rotation_logits, 0);
+    decision.rotation_bin = static_cast<int>(rotation_probabilities.argmax().item<int64_t>());
+    decision.rotation_probability = rotation_probabilities[decision.rotation_bin].item<double>();
+    clock.Lap("rotation_argmax");
+    if (detection_masks && shape.rotation_guidance) {
+      stage = "place_shift";
+      const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
+                                             decision.place_px, shape.crop_px);
+      decision.place_px += shift;
+      clock.Lap("place_shift");
+    }
+    decision.pick_probability = pick.probability;
+    decision.place_probability = place.probability;
+    decision.pick_map = pick.map;
+    decision.place_map = place.map;
+    return decision;
+  });
 }
 
 absl::StatusOr<std::unique_ptr<LearnedGrounder>> LearnedGrounder::Create(const LearnedConfig& config) {
@@ -241,11 +294,14 @@ absl::StatusOr<std::unique_ptr<LearnedGrounder>> LearnedGrounder::Create(const L
   if (!(config.refine_crop_size_m > 0.0 && config.refine_crop_size_m < 1.0)) {
     return absl::InvalidArgumentError("learned.refine_crop_size_m must be in (0, 1) m");
   }
-  ASSIGN_OR_RETURN(LoadedModel model, LoadModel(config.model_path));
-  ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection, ClassicalGrounder::Create(config.detection));
-  torch::set_num_threads(config.threads);
-  KeepActivationsInTheHeap();
-  return std::unique_ptr<LearnedGrounder>(new LearnedGrounder(config, std::move(detection), std::move(model)));
+  const std::string stage = "start-up";
+  return Guarded("", &stage, [&]() -> absl::StatusOr<std::unique_ptr<LearnedGrounder>> {
+    ASSIGN_OR_RETURN(LoadedModel model, LoadModel(config.model_path));
+    ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection, ClassicalGrounder::Create(config.detection));
+    torch::set_num_threads(config.threads);
+    KeepActivationsInTheHeap();
+    return std::unique_ptr<LearnedGrounder>(new LearnedGrounder(config, std::move(detection), std::move(model)));
+  });
 }
 
 absl::StatusOr<SceneResult> LearnedGrounder::DescribeScene(const Observation& observation,
@@ -283,8 +339,16 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtask(const GroundSubta
 
 absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const GroundSubtaskRequest& request,
                                                                     StageTimings* timings) const {
+  std::string stage = "request";
+  return Guarded("", &stage, [&] { return GroundSubtaskStages(request, timings, stage); });
+}
+
+absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskStages(const GroundSubtaskRequest& request,
+                                                                     StageTimings* timings,
+                                                                     std::string& stage) const {
   StageClock clock(timings, "");
   RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  stage = "detection";
   // 1. Detection: the subtask's object and target, their masks and ids.
   GroundSubtaskRequest detection_request = request;
   detection_request.mask_mode = MaskMode::kAdaptive;
@@ -292,6 +356,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
   detection_request.want_affordance_maps = false;
   ASSIGN_OR_RETURN(GroundingResult detected, detection_->GroundSubtask(detection_request));
   clock.Lap("detection");
+  stage = "parse_scene";
   ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> parsed,
                    detection_->ParseScene(request.observation, request.workspace));
   clock.Lap("parse_scene");
@@ -301,6 +366,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
   RETURN_IF_ERROR(CheckDeadline(request.deadline, "learned streams"));
 
   // 2. Masks by mode.
+  stage = "masks_and_tokens";
   cv::Mat pick_mask, target_mask;
   switch (request.mask_mode) {
     case MaskMode::kAdaptive:
@@ -341,6 +407,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
   bool refined = false;
   if (request.mask_mode == MaskMode::kAdaptive && request.refine) {
     RETURN_IF_ERROR(CheckDeadline(request.deadline, "refinement"));
+    stage = "refine_segment";
     const int half = std::max(1, static_cast<int>(std::lround(0.5 * config_.refine_crop_size_m / pixel)));
     const cv::Rect box = SquareAround(Cell(decision.place_px), half, geometry.size());
     absl::StatusOr<SegmentResult> segment = detection_->Segment(request.observation, request.workspace, box, request.deadline);
@@ -348,15 +415,18 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
     if (segment.ok() && !segment->mask.empty() && segment->object_id != detected.pick_object_id &&
         segment->object_id == detected.place_object_id && MaskIou(segment->mask, target_mask) < 0.9) {
       target_mask = segment->mask;
+      // Only the target mask changed: the place and rotation streams run again, the pick is kept.
       GroundingNetwork network = model_.network;
       ASSIGN_OR_RETURN(decision, DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens,
-                                                   restrict_to_masks, detection_masks, timings, "refine/"));
+                                                   restrict_to_masks, detection_masks, timings, "refine/",
+                                                   &decision));
       clock = StageClock(timings, "");
       refined = true;
     }
   }
 
   // 5. Identity, heights and sizes from the scene object under the learned pick.
+  stage = "conversions";
   const cv::Point pick_cell = Cell(decision.pick_px);
   const cv::Point place_cell = Cell(decision.place_px);
   const ParsedObject* picked = nullptr;
@@ -406,6 +476,7 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskTimed(const Ground
   result.refined = refined;
   clock.Lap("conversions");
   if (request.want_affordance_maps) {
+    stage = "affordance_maps";
     cv::Mat pick_map, place_map;
     cv::resize(decision.pick_map, pick_map, cv::Size(2 * decision.pick_map.cols, 2 * decision.pick_map.rows), 0, 0, cv::INTER_NEAREST);
     cv::resize(decision.place_map, place_map, cv::Size(2 * decision.place_map.cols, 2 * decision.place_map.rows), 0, 0, cv::INTER_NEAREST);

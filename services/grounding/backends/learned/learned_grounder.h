@@ -12,7 +12,8 @@
 //      → masked argmax; rotation stream at those two pixels → argmax over R rotations;
 //   4. refinement (adaptive, request.refine): the paper's re-query — the object under the first place
 //      estimate is segmented again in a refine_crop_size_m box; when that mask differs from the detection's
-//      (IoU < 0.9) and the object matches the target, the place and rotation streams run again on it;
+//      (IoU < 0.9) and the object matches the target, the place and rotation streams run again on it (the
+//      pick stream reads no target mask, so its choice is kept, not recomputed);
 //   5. identity and sizes come from the scene object under the chosen pick pixel (NOT_FOUND when the
 //      learned pick lies on no object), heights from the heightmap as the classical backend measures them.
 //
@@ -24,8 +25,10 @@
 // file and the tensor (model_file.h). GroundSubtask: FAILED_PRECONDITION for a category the model was never
 // taught, and — with mask mode none, where the network alone must understand the subtask — for any untaught
 // word (subtask_vocabulary.h); with masks, an untaught colour, label or location word (the evaluation split's
-// unseen colours) was read by the detection stage and is left out of the network's conditioning. Otherwise
-// grounder.h's codes.
+// unseen colours) was read by the detection stage and is left out of the network's conditioning. INTERNAL
+// naming the stage ("learned backend, stage pick_forward: libtorch error: ...") when libtorch (c10::Error) or
+// anything else throws inside Create, GroundSubtask, Decide, DecideOnStack or DecideWithNetwork: no exception
+// leaves this backend. Otherwise grounder.h's codes.
 //
 // Thread-safety: const and safe concurrently; forward passes run under NoGradGuard on an eval() network.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_LEARNED_GROUNDER_H_
@@ -46,6 +49,7 @@ namespace exs2d::grounding::learned {
 
 // What one pass of the three streams decided, in grid pixels (full resolution, continuous centres).
 struct LearnedDecision {
+  cv::Point pick_half_cell;  // The pick's cell on the half-resolution grid (x = column, y = row).
   cv::Point2d pick_px;
   cv::Point2d place_px;
   int rotation_bin = 0;
@@ -96,6 +100,9 @@ class LearnedGrounder final : public Grounder {
  private:
   LearnedGrounder(LearnedConfig config, std::unique_ptr<ClassicalGrounder> detection, LoadedModel model)
       : config_(std::move(config)), detection_(std::move(detection)), model_(std::move(model)) {}
+  // GroundSubtaskTimed's body; keeps `stage` naming the stage in progress for an error thrown inside it.
+  absl::StatusOr<GroundingResult> GroundSubtaskStages(const GroundSubtaskRequest& request, StageTimings* timings,
+                                                      std::string& stage) const;
 
   LearnedConfig config_;
   std::unique_ptr<ClassicalGrounder> detection_;
@@ -103,17 +110,22 @@ class LearnedGrounder final : public Grounder {
 };
 
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
-// version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size.
+// version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size. known_pick:
+// a decision on the same heightmap, pick mask and tokens (only the target mask differs, as in the
+// refinement); its pick is kept and the pick stream not run. A throw inside becomes INTERNAL naming the stage
+// (the StageTimings names, after stage_prefix).
 absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const torch::Tensor& stack, int rows,
                                               int cols, const std::vector<int64_t>& tokens,
                                               bool restrict_to_masks, bool detection_masks,
                                               StageTimings* timings = nullptr,
-                                              absl::string_view stage_prefix = "");
+                                              absl::string_view stage_prefix = "",
+                                              const LearnedDecision* known_pick = nullptr);
 absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, const Heightmap& heightmap,
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
                                                   bool detection_masks, StageTimings* timings = nullptr,
-                                                  absl::string_view stage_prefix = "");
+                                                  absl::string_view stage_prefix = "",
+                                                  const LearnedDecision* known_pick = nullptr);
 
 }  // namespace exs2d::grounding::learned
 

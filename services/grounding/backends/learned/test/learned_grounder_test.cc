@@ -1,0 +1,190 @@
+// LearnedGrounder at its boundary, on the committed weights and evaluation sample (testdata/eval-sample):
+// an exception thrown inside libtorch leaves as INTERNAL naming the stage, never as a throw through the
+// Grounder interface; and the refinement's second pass, which keeps the first pass's pick instead of running
+// the pick stream again, decides exactly what a full pass on the refined target mask decides.
+#include "services/grounding/backends/learned/learned_grounder.h"
+
+#include <cstdlib>
+#include <string>
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "common/demos/demo_dataset.h"
+#include "services/grounding/object_query.h"
+
+namespace exs2d::grounding::learned {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+
+std::string SourcePath(const std::string& relative) {
+  const char* root = std::getenv("EXS2D_SOURCE_DIR");
+  return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
+}
+
+constexpr char kDir[] = "services/grounding/backends/learned/";
+
+class LearnedGrounderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    LearnedConfig config;
+    config.model_path = SourcePath(std::string(kDir) + "weights/exs2d_learned.pt");
+    absl::StatusOr<std::unique_ptr<LearnedGrounder>> grounder = LearnedGrounder::Create(config);
+    ASSERT_TRUE(grounder.ok()) << grounder.status();
+    grounder_ = std::move(*grounder);
+    absl::StatusOr<demos::DemoDataset> dataset =
+        demos::DemoDataset::Open(SourcePath(std::string(kDir) + "testdata/eval-sample"));
+    ASSERT_TRUE(dataset.ok()) << dataset.status();
+    // The kit episode: the turn matters there, so the rotation stream and the place shift both decide.
+    for (size_t e = 0; e < dataset->episodes().size(); ++e) {
+      absl::StatusOr<demos::DemoEpisode> episode = dataset->ReadEpisode(e);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      if (episode->header.family != "assemble-kit") continue;
+      const demos::DemoStep& step = episode->steps.front();
+      const demos::WorkspaceBounds& w = episode->header.workspace;
+      request_.observation = *ObservationFromDecoded(step.observation, "observation");
+      request_.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+      request_.subtask = step.subtask;
+      request_.subtask.pick.object_id.clear();
+      request_.subtask.target.object_id.clear();
+      request_.instruction = episode->header.instruction;
+    }
+    ASSERT_FALSE(request_.subtask.id.empty()) << "no assemble-kit episode in the eval sample";
+  }
+
+  // Replaces a parameter's data in the grounder's (shared) network, e.g. by one of another shape: the file
+  // loaded and was checked, so only a fault inside the backend or libtorch can make a layer misfit now.
+  void ReplaceParameter(const std::string& name, const torch::Tensor& data) {
+    GroundingNetwork network = grounder_->model().network;  // Shares the module.
+    torch::NoGradGuard no_grad;
+    for (auto& item : network->named_parameters()) {
+      if (item.key() == name) {
+        item.value().set_data(data);
+        return;
+      }
+    }
+    FAIL() << "no parameter " << name;
+  }
+  torch::Tensor Parameter(const std::string& name) {
+    GroundingNetwork network = grounder_->model().network;
+    for (const auto& item : network->named_parameters()) {
+      if (item.key() == name) return item.value().detach().clone();
+    }
+    ADD_FAILURE() << "no parameter " << name;
+    return {};
+  }
+
+  std::unique_ptr<LearnedGrounder> grounder_;
+  GroundSubtaskRequest request_;
+};
+
+TEST_F(LearnedGrounderTest, ALibtorchErrorInAStreamIsInternalNamingTheStage) {
+  ASSERT_TRUE(grounder_->GroundSubtask(request_).ok());
+  // The pick FCN's first convolution now expects 4 input channels; the pick input has 5.
+  const torch::Tensor pick_weight = Parameter("pick.enc1.0.weight");
+  ASSERT_EQ(pick_weight.size(1), kPickInputChannels);
+  ReplaceParameter("pick.enc1.0.weight", torch::zeros({pick_weight.size(0), 4, 3, 3}));
+  absl::StatusOr<GroundingResult> result;
+  ASSERT_NO_THROW(result = grounder_->GroundSubtask(request_));
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kInternal) << result.status();
+  EXPECT_THAT(result.status().message(), HasSubstr("stage pick_forward"));
+  EXPECT_THAT(result.status().message(), HasSubstr("libtorch error"));
+  EXPECT_THAT(result.status().message(), Not(HasSubstr("\n")));
+
+  // Restored, the pick runs; the rotation stream's target encoder now misfits instead.
+  ReplaceParameter("pick.enc1.0.weight", pick_weight);
+  ASSERT_TRUE(grounder_->GroundSubtask(request_).ok());
+  const torch::Tensor rotation_weight = Parameter("rotation.target_encoder.0.weight");
+  ReplaceParameter("rotation.target_encoder.0.weight",
+                   torch::zeros({rotation_weight.size(0), rotation_weight.size(1) + 1, 3, 3}));
+  ASSERT_NO_THROW(result = grounder_->GroundSubtask(request_));
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kInternal) << result.status();
+  EXPECT_THAT(result.status().message(), HasSubstr("stage rotation_forward"));
+  // Every mask mode goes through the same guard.
+  for (MaskMode mode : {MaskMode::kFixed, MaskMode::kNone}) {
+    GroundSubtaskRequest request = request_;
+    request.mask_mode = mode;
+    ASSERT_NO_THROW(result = grounder_->GroundSubtask(request));
+    ASSERT_FALSE(result.ok());
+    // Mask mode none may refuse the subtask's words before any stream runs (FAILED_PRECONDITION).
+    if (result.status().code() == absl::StatusCode::kFailedPrecondition) continue;
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInternal) << result.status();
+    EXPECT_THAT(result.status().message(), HasSubstr("stage rotation_forward"));
+  }
+}
+
+TEST_F(LearnedGrounderTest, AMalformedStackIsInternalNotAThrow) {
+  // Training's validation decodes through DecideOnStack: a stack without the target-mask channel fails in
+  // libtorch (narrowing channels 4..5 of 5), which must come back as a status.
+  GroundingNetwork network = grounder_->model().network;
+  const torch::Tensor stack = torch::zeros({5, 64, 32});
+  absl::StatusOr<LearnedDecision> decision;
+  ASSERT_NO_THROW(decision = DecideOnStack(network, stack, 64, 32, {1}, true, true));
+  ASSERT_FALSE(decision.ok());
+  EXPECT_EQ(decision.status().code(), absl::StatusCode::kInternal) << decision.status();
+  EXPECT_THAT(decision.status().message(), HasSubstr("stage half_masks"));
+  ASSERT_NO_THROW(decision = DecideOnStack(network, stack, 64, 32, {1}, true, true, nullptr, "refine/"));
+  ASSERT_FALSE(decision.ok());
+  EXPECT_THAT(decision.status().message(), HasSubstr("stage refine/half_masks"));
+}
+
+TEST_F(LearnedGrounderTest, RefinementPassWithTheKnownPickDecidesAsAFullPass) {
+  // The detection stage's masks, as GroundSubtask builds them (mask mode adaptive).
+  absl::StatusOr<std::unique_ptr<ClassicalGrounder>> detection = ClassicalGrounder::Create();
+  ASSERT_TRUE(detection.ok()) << detection.status();
+  GroundSubtaskRequest detection_request = request_;
+  detection_request.refine = false;
+  absl::StatusOr<GroundingResult> detected = (*detection)->GroundSubtask(detection_request);
+  ASSERT_TRUE(detected.ok()) << detected.status();
+  absl::StatusOr<std::shared_ptr<const ParsedScene>> parsed =
+      (*detection)->ParseScene(request_.observation, request_.workspace);
+  ASSERT_TRUE(parsed.ok()) << parsed.status();
+  std::vector<std::string> untaught;
+  absl::StatusOr<std::vector<int64_t>> tokens =
+      grounder_->model().vocabulary.EncodeForMasks(request_.subtask, untaught);
+  ASSERT_TRUE(tokens.ok()) << tokens.status();
+  GroundingNetwork network = grounder_->model().network;
+  const Heightmap& heightmap = (*parsed)->heightmap;
+  absl::StatusOr<LearnedDecision> first = DecideWithNetwork(network, heightmap, detected->pick_mask,
+                                                            detected->place_mask, *tokens, true, true);
+  ASSERT_TRUE(first.ok()) << first.status();
+
+  // A re-segmented target that differs from the detection's (grown by 4 px): the second pass's input.
+  cv::Mat refined_target;
+  cv::dilate(detected->place_mask, refined_target, cv::Mat::ones(9, 9, CV_8U));
+  ASSERT_GT(cv::countNonZero(refined_target), cv::countNonZero(detected->place_mask));
+  absl::StatusOr<LearnedDecision> full = DecideWithNetwork(network, heightmap, detected->pick_mask, refined_target,
+                                                           *tokens, true, true);
+  StageTimings timings;
+  absl::StatusOr<LearnedDecision> kept = DecideWithNetwork(
+      network, heightmap, detected->pick_mask, refined_target, *tokens, true, true, &timings, "refine/", &*first);
+  ASSERT_TRUE(full.ok()) << full.status();
+  ASSERT_TRUE(kept.ok()) << kept.status();
+  // The pick stream does not read the target mask: a full pass picks where the first did.
+  EXPECT_EQ(full->pick_px, first->pick_px);
+  EXPECT_EQ(kept->pick_px, full->pick_px);
+  EXPECT_EQ(kept->pick_half_cell, full->pick_half_cell);
+  EXPECT_EQ(kept->pick_probability, full->pick_probability);
+  EXPECT_EQ(kept->place_px, full->place_px);
+  EXPECT_EQ(kept->rotation_bin, full->rotation_bin);
+  EXPECT_EQ(kept->place_probability, full->place_probability);
+  EXPECT_EQ(kept->rotation_probability, full->rotation_probability);
+  EXPECT_EQ(cv::norm(kept->pick_map, full->pick_map, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(kept->place_map, full->place_map, cv::NORM_INF), 0.0);
+  // ... and the second pass ran no pick stream.
+  bool ran_place = false;
+  for (const auto& [stage, ms] : timings.stages_ms) {
+    EXPECT_THAT(stage, Not(HasSubstr("pick_"))) << "the second pass ran the pick stream";
+    ran_place = ran_place || stage == "refine/place_forward";
+  }
+  EXPECT_TRUE(ran_place);
+}
+
+}  // namespace
+}  // namespace exs2d::grounding::learned
