@@ -5,6 +5,7 @@
 #   tools/learned_agent.sh record   [DATA]   100 oracle demonstrations per family, train split, seeds 1..
 #   tools/learned_agent.sh train    [DATA]   the 100-demo model's weights (28 min budget on 2 cores)
 #   tools/learned_agent.sh guide             the committed model: those weights with rotation guidance
+#   tools/learned_agent.sh guided-run [DATA] the guided training run (measured, not committed: README.md)
 #   tools/learned_agent.sh fewshot  [DATA]   the 1- and 10-demo models of the few-shot curve
 #   tools/learned_agent.sh offline           grounding accuracy + GroundSubtask latency on MuJoCo renders
 #   tools/learned_agent.sh tables            Table I, the oracle row, Table II and the few-shot curve
@@ -14,7 +15,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
-STEP="${1:?usage: tools/learned_agent.sh record|train|guide|fewshot|offline|tables [DATA]}"
+STEP="${1:?usage: tools/learned_agent.sh record|train|guide|guided-run|fewshot|offline|tables [DATA]}"
 DATA="${2:-out/learned-data}"
 BIN=build/bin
 WEIGHTS=services/grounding/backends/learned/weights
@@ -34,10 +35,27 @@ case "$STEP" in
   guide)
     # The committed model (2026-12-24): the 100-demonstration weights of `train` (as committed on 2026-12-23,
     # kept in the model's training record) in a network with rotation guidance, not trained further: the
-    # turn prior starts at zero, the mask-overlap weight at its initial 10 (grounding_network.h). A guided
-    # training run (--init_from=... --rotation_loss_weight=2 --token_dropout=0.1) did not fit the session.
+    # turn prior starts at zero, the mask-overlap weight at its initial 10 (grounding_network.h). The guided
+    # training run (guided-run) was better on validation but worse on the eval split in mask mode adaptive,
+    # so it is not the committed model (README.md, "The guided training run").
     "$BIN/exs2d_train_grounding" --guide_from="$WEIGHTS/exs2d_learned_unguided.pt" --out="$DATA/learned-guided"
     cp "$DATA/learned-guided/model.pt" "$WEIGHTS/exs2d_learned.pt"
+    ;;
+  guided-run)
+    # 2026-12-24: 8 epochs (the last partial) = 1447 iterations in 40.7 min at load 14-20. Its figures are in
+    # services/grounding/bench/results/learned/guided_training_run/; the model file is not committed.
+    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --init_from="$WEIGHTS/exs2d_learned_unguided.pt" \
+      --rotation_guidance --rotation_loss_weight=2 --token_dropout=0.1 --seed=1 --threads=2 --epochs=40 \
+      --max_minutes=40 --out="$DATA/learned-guided-train"
+    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$WEIGHTS/exs2d_learned.pt" --seed=1 \
+      --threads=2 --out="$DATA/evaluate-committed"
+    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$DATA/learned-guided-train/model.pt" \
+      --seed=1 --threads=2 --out="$DATA/evaluate-guided-run"
+    for mode in adaptive fixed none; do
+      "$BIN/exs2d_grounding_sim_bench" --backend learned --model "$DATA/learned-guided-train/model.pt" \
+        --mask_mode "$mode" --seeds 10 --first_seed 1000 --splits eval --threads 1 --execute teleport \
+        --out_dir "$DATA/offline-guided-run" --out_name "sim_accuracy_$mode.json" || true
+    done
     ;;
   fewshot)
     # 1 demonstration per family: 12 epochs (36 iterations); 10 per family: 100 iterations (5 epochs). The
