@@ -163,9 +163,9 @@ void KeepActivationsInTheHeap() {
 // absl::Status only. INTERNAL: such a throw is this backend's fault (or its model's), never the request's.
 absl::Status ThrownAt(absl::string_view stage, const std::exception& error, bool from_torch) {
   const std::string what = error.what();
-  return absl::InternalError(absl::StrCat("learned backend, stage ", stage, ": ",
-                                          from_torch ? "libtorch error: " : "exception: ",
-                                          what.substr(0, what.find('\n'))));
+  return absl::InternalError(
+      absl::StrCat("learned backend, stage ", stage, ": ",
+                   from_torch ? "libtorch error: " : "exception: ", what.substr(0, what.find('\n'))));
 }
 
 // Runs `body` (which returns a StatusOr or Status) and turns anything it throws into ThrownAt(*stage):
@@ -187,7 +187,8 @@ absl::StatusOr<LearnedDecision> DecideWithNetwork(GroundingNetwork& network, con
                                                   const cv::Mat& pick_mask, const cv::Mat& target_mask,
                                                   const std::vector<int64_t>& tokens, bool restrict_to_masks,
                                                   bool detection_masks, StageTimings* timings,
-                                                  absl::string_view stage_prefix, const LearnedDecision* known_pick) {
+                                                  absl::string_view stage_prefix,
+                                                  const LearnedDecision* known_pick) {
   const std::string stage = "input_stack";
   return Guarded(std::string(stage_prefix), &stage, [&]() -> absl::StatusOr<LearnedDecision> {
     StageClock clock(timings, stage_prefix);
@@ -232,8 +233,8 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
       torch::Tensor pick_logits = network->pick->forward(PickInput(full), embedding)[0][0];
       clock.Lap("pick_forward");
       stage = "pick_argmax";
-      ASSIGN_OR_RETURN(pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere, half_rows,
-                                          half_cols, "pick"));
+      ASSIGN_OR_RETURN(pick, MaskedArgmax(pick_logits, restrict_to_masks ? half_masks[0] : everywhere,
+                                          half_rows, half_cols, "pick"));
       clock.Lap("pick_argmax");
     }
     stage = "place_forward";
@@ -243,7 +244,7 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     clock.Lap("place_forward");
     stage = "place_argmax";
     ASSIGN_OR_RETURN(Argmax place, MaskedArgmax(place_logits, restrict_to_masks ? half_masks[1] : everywhere,
-                                                 half_rows, half_cols, "place"));
+                                                half_rows, half_cols, "place"));
     clock.Lap("place_argmax");
 
     LearnedDecision decision;
@@ -253,9 +254,11 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
     stage = "rotation_crops";
     torch::Tensor pick_full =
-        torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)}).view({1, 2});
+        torch::tensor({static_cast<float>(decision.pick_px.y), static_cast<float>(decision.pick_px.x)})
+            .view({1, 2});
     torch::Tensor place_full =
-        torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)}).view({1, 2});
+        torch::tensor({static_cast<float>(decision.place_px.y), static_cast<float>(decision.place_px.x)})
+            .view({1, 2});
     torch::Tensor object_crops = ObjectCrops(full, pick_full, shape.crop_px, shape.rotations);
     torch::Tensor target_crops = TargetCrops(full, place_full, shape.crop_px);
     clock.Lap("rotation_crops");
@@ -297,10 +300,12 @@ absl::StatusOr<std::unique_ptr<LearnedGrounder>> LearnedGrounder::Create(const L
   const std::string stage = "start-up";
   return Guarded("", &stage, [&]() -> absl::StatusOr<std::unique_ptr<LearnedGrounder>> {
     ASSIGN_OR_RETURN(LoadedModel model, LoadModel(config.model_path));
-    ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection, ClassicalGrounder::Create(config.detection));
+    ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> detection,
+                     ClassicalGrounder::Create(config.detection));
     torch::set_num_threads(config.threads);
     KeepActivationsInTheHeap();
-    return std::unique_ptr<LearnedGrounder>(new LearnedGrounder(config, std::move(detection), std::move(model)));
+    return std::unique_ptr<LearnedGrounder>(
+        new LearnedGrounder(config, std::move(detection), std::move(model)));
   });
 }
 
@@ -417,9 +422,9 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskStages(const Groun
       target_mask = segment->mask;
       // Only the target mask changed: the place and rotation streams run again, the pick is kept.
       GroundingNetwork network = model_.network;
-      ASSIGN_OR_RETURN(decision, DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens,
-                                                   restrict_to_masks, detection_masks, timings, "refine/",
-                                                   &decision));
+      ASSIGN_OR_RETURN(
+          decision, DecideWithNetwork(network, heightmap, pick_mask, target_mask, tokens, restrict_to_masks,
+                                      detection_masks, timings, "refine/", &decision));
       clock = StageClock(timings, "");
       refined = true;
     }

@@ -101,8 +101,8 @@ class LearnedGrounder final : public Grounder {
   LearnedGrounder(LearnedConfig config, std::unique_ptr<ClassicalGrounder> detection, LoadedModel model)
       : config_(std::move(config)), detection_(std::move(detection)), model_(std::move(model)) {}
   // GroundSubtaskTimed's body; keeps `stage` naming the stage in progress for an error thrown inside it.
-  absl::StatusOr<GroundingResult> GroundSubtaskStages(const GroundSubtaskRequest& request, StageTimings* timings,
-                                                      std::string& stage) const;
+  absl::StatusOr<GroundingResult> GroundSubtaskStages(const GroundSubtaskRequest& request,
+                                                      StageTimings* timings, std::string& stage) const;
 
   LearnedConfig config_;
   std::unique_ptr<ClassicalGrounder> detection_;

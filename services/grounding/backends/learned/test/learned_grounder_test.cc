@@ -4,13 +4,12 @@
 // the pick stream again, decides exactly what a full pass on the refined target mask decides.
 #include "services/grounding/backends/learned/learned_grounder.h"
 
-#include <cstdlib>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <opencv2/imgproc.hpp>
+#include <string>
 
 #include "common/demos/demo_dataset.h"
 #include "services/grounding/object_query.h"
@@ -151,19 +150,20 @@ TEST_F(LearnedGrounderTest, RefinementPassWithTheKnownPickDecidesAsAFullPass) {
   ASSERT_TRUE(tokens.ok()) << tokens.status();
   GroundingNetwork network = grounder_->model().network;
   const Heightmap& heightmap = (*parsed)->heightmap;
-  absl::StatusOr<LearnedDecision> first = DecideWithNetwork(network, heightmap, detected->pick_mask,
-                                                            detected->place_mask, *tokens, true, true);
+  absl::StatusOr<LearnedDecision> first =
+      DecideWithNetwork(network, heightmap, detected->pick_mask, detected->place_mask, *tokens, true, true);
   ASSERT_TRUE(first.ok()) << first.status();
 
   // A re-segmented target that differs from the detection's (grown by 4 px): the second pass's input.
   cv::Mat refined_target;
   cv::dilate(detected->place_mask, refined_target, cv::Mat::ones(9, 9, CV_8U));
   ASSERT_GT(cv::countNonZero(refined_target), cv::countNonZero(detected->place_mask));
-  absl::StatusOr<LearnedDecision> full = DecideWithNetwork(network, heightmap, detected->pick_mask, refined_target,
-                                                           *tokens, true, true);
+  absl::StatusOr<LearnedDecision> full =
+      DecideWithNetwork(network, heightmap, detected->pick_mask, refined_target, *tokens, true, true);
   StageTimings timings;
-  absl::StatusOr<LearnedDecision> kept = DecideWithNetwork(
-      network, heightmap, detected->pick_mask, refined_target, *tokens, true, true, &timings, "refine/", &*first);
+  absl::StatusOr<LearnedDecision> kept =
+      DecideWithNetwork(network, heightmap, detected->pick_mask, refined_target, *tokens, true, true,
+                        &timings, "refine/", &*first);
   ASSERT_TRUE(full.ok()) << full.status();
   ASSERT_TRUE(kept.ok()) << kept.status();
   // The pick stream does not read the target mask: a full pass picks where the first did.

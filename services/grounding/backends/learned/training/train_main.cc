@@ -38,7 +38,7 @@ ABSL_FLAG(double, augment_rotation_rad, 0.26, "SE(2) augmentation: rotation rang
 ABSL_FLAG(double, augment_shift_px, 12.0, "SE(2) augmentation: shift range ± pixels.");
 ABSL_FLAG(bool, rotation_guidance, false,
           "Train a rotation stream with the turn prior and the SA-Map mask overlap (grounding_network.h). "
-          "In the unit test's tiny run it made the loss rise; the 100-demonstration run lowered it (README.md).");
+          "The unit test's tiny run raised the loss, the 100-demonstration run lowered it (README.md).");
 ABSL_FLAG(double, rotation_loss_weight, 1.0, "Weight of the rotation loss in the summed loss.");
 ABSL_FLAG(double, token_dropout, 0.0, "Probability of leaving out each colour / label / location token.");
 ABSL_FLAG(std::string, init_from, "",
