@@ -57,6 +57,14 @@ exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory
 std::optional<exs2d::coordination::v1::PlanRoundFailure> PlanRoundFailureFromStatus(
     const absl::Status& status);
 
+// The status a failed PlanRound answers with. A planning budget that ran out (DEADLINE_EXCEEDED from the
+// motion planner) while the call itself still had time (`call_time_left`) is ABORTED, "planning budget of
+// <budget> s ran out: ...", payloads kept: gRPC's DEADLINE_EXCEEDED means the call's deadline passed, and
+// callers rightly treat that as a dependency that did not answer (the orchestrator retried it as an outage
+// and then failed the whole task, bench-200 seeds 3145 and 3146 under load), whereas this is one round's
+// planning failure that the next round may not repeat. Any other status is returned unchanged.
+absl::Status PlanRoundStatusForCaller(const absl::Status& status, absl::Duration call_time_left, double budget_s);
+
 // Trailing-metadata key of the serialized PlanRoundFailure of a failed PlanRound call.
 inline constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";
 

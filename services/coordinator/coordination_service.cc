@@ -119,10 +119,12 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   absl::StatusOr<RoundPlan> plan = (*planner)->PlanRound(*round_request);
   if (!plan.ok()) {
     spdlog::warn("PlanRound failed: {}", std::string(plan.status().message()));
+    const absl::Status status =
+        PlanRoundStatusForCaller(plan.status(), absl::Seconds(SecondsLeft(*context)), budget);
     // Which subtasks the failure belongs to, so the caller charges those only.
-    if (std::optional<cv1::PlanRoundFailure> failure = PlanRoundFailureFromStatus(plan.status()))
+    if (std::optional<cv1::PlanRoundFailure> failure = PlanRoundFailureFromStatus(status))
       context->AddTrailingMetadata(kPlanRoundFailureMetadataKey, failure->SerializeAsString());
-    return Fail(plan.status());
+    return Fail(status);
   }
   if (!plan->rejected_pairs.empty()) {
     spdlog::info("PlanRound rejected {} candidate(s): {}", plan->rejected_pairs.size(),
