@@ -259,7 +259,8 @@ std::optional<cv1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Stat
   return failure;
 }
 
-absl::Status PlanRoundStatusForCaller(const absl::Status& status, absl::Duration call_time_left, double budget_s) {
+absl::Status PlanRoundStatusForCaller(const absl::Status& status, absl::Duration call_time_left,
+                                      double budget_s) {
   if (!absl::IsDeadlineExceeded(status) || call_time_left <= absl::ZeroDuration()) return status;
   absl::Status aborted(absl::StatusCode::kAborted,
                        absl::StrCat("planning budget of ", budget_s, " s ran out: ", status.message()));

@@ -63,7 +63,8 @@ std::optional<exs2d::coordination::v1::PlanRoundFailure> PlanRoundFailureFromSta
 // callers rightly treat that as a dependency that did not answer (the orchestrator retried it as an outage
 // and then failed the whole task, bench-200 seeds 3145 and 3146 under load), whereas this is one round's
 // planning failure that the next round may not repeat. Any other status is returned unchanged.
-absl::Status PlanRoundStatusForCaller(const absl::Status& status, absl::Duration call_time_left, double budget_s);
+absl::Status PlanRoundStatusForCaller(const absl::Status& status, absl::Duration call_time_left,
+                                      double budget_s);
 
 // Trailing-metadata key of the serialized PlanRoundFailure of a failed PlanRound call.
 inline constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";

@@ -157,12 +157,13 @@ TEST(RoundRequestFromProtoTest, FailedAndDeferredSubtasksLeaveTheRoundWithWhatWa
 // A failed PlanRound names the subtasks its typed failure belongs to (PlanRoundFailure, sent to the caller in
 // the trailing metadata), so the orchestrator charges those only; a failure without one names none.
 // bench-200 seeds 3145 and 3146: a planning budget that ran out under load came back as DEADLINE_EXCEEDED,
-// which the orchestrator took for a coordinator that did not answer; it retried it as an outage and failed the
-// task. It is ABORTED (a planning failure of this round) whenever the call still had time, and keeps the
+// which the orchestrator took for a coordinator that did not answer; it retried it as an outage and failed
+// the task. It is ABORTED (a planning failure of this round) whenever the call still had time, and keeps the
 // typed failure that names its subtask.
 TEST(PlanRoundFailureTest, APlanningBudgetThatRanOutIsAbortedNotTheCallsDeadline) {
   GroupMotionFailure group{"fold", {"g1@left", "g2@right"}, "hover", "left", "right/link6", ""};
-  absl::Status timed_out(absl::StatusCode::kDeadlineExceeded, "rrt_connect found no collision-free path within 0.5 s");
+  absl::Status timed_out(absl::StatusCode::kDeadlineExceeded,
+                         "rrt_connect found no collision-free path within 0.5 s");
   for (const absl::Status& base : {timed_out, GroupMotionError(group)}) {
     absl::Status planning = base;
     if (!absl::IsDeadlineExceeded(planning)) {
@@ -172,7 +173,8 @@ TEST(PlanRoundFailureTest, APlanningBudgetThatRanOutIsAbortedNotTheCallsDeadline
     const absl::Status answered = PlanRoundStatusForCaller(planning, absl::Seconds(3), 0.5);
     EXPECT_EQ(answered.code(), absl::StatusCode::kAborted);
     EXPECT_THAT(std::string(answered.message()), ::testing::StartsWith("planning budget of 0.5 s ran out: "));
-    EXPECT_EQ(PlanRoundFailureFromStatus(answered).has_value(), PlanRoundFailureFromStatus(planning).has_value());
+    EXPECT_EQ(PlanRoundFailureFromStatus(answered).has_value(),
+              PlanRoundFailureFromStatus(planning).has_value());
   }
   // The call's own deadline passed: DEADLINE_EXCEEDED as it is. Other codes are never changed.
   EXPECT_EQ(PlanRoundStatusForCaller(timed_out, absl::ZeroDuration(), 0.5).code(),
