@@ -327,8 +327,7 @@ absl::StatusOr<std::vector<const ArmJointState*>> OrderArms(const cell::CellMode
       if (cell.arms()[k].name == arms[i].name) index = static_cast<int>(k);
     }
     if (index < 0)
-      return absl::NotFoundError(
-          absl::StrCat("arms[", i, "].name: unknown arm \"", arms[i].name, "\""));
+      return absl::NotFoundError(absl::StrCat("arms[", i, "].name: unknown arm \"", arms[i].name, "\""));
     if (ordered[index] != nullptr) {
       return absl::InvalidArgumentError(
           absl::StrCat("arms[", i, "].name: duplicate arm \"", arms[i].name, "\""));
