@@ -549,7 +549,9 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
     }
   }
   request.mutable_trajectory()->set_duration_s(plan.trajectory().duration_s());
-  if (objects_known) {
+  if (!config_.gateway_scene_check) {
+    // The gateway checks arms, table and static obstacles only (loop.gateway_scene_check is off).
+  } else if (objects_known) {
     *request.mutable_scene_objects() = scene_.objects();
   } else {
     spdlog::warn(

@@ -129,6 +129,11 @@ struct LoopConfig {
   // world's EvaluateWorld and DeleteWorld get cleanup_timeout each.
   absl::Duration stop_timeout = absl::Seconds(6);
   absl::Duration cleanup_timeout = absl::Seconds(3);
+  // Send each round's scene and per-arm object ids to the arm gateway, so that its safety layer also checks
+  // the arms and what they carry against the scene (loop.gateway_scene_check). Off by default: with it on,
+  // the gateway refused a round the coordinator had planned (integration.arm_fault: a carried block against a
+  // bowl that was not its target); the two checks still disagree there.
+  bool gateway_scene_check = false;
 };
 
 class TaskRunner final {
