@@ -660,9 +660,11 @@ absl::Status ElephantBackend::ToolEvents(const std::vector<int>& indices,
       absl::MutexLock lock(&state_mu_);
       arm.jaws_known_open = false;  // Until this command has settled.
     }
+    // A structured binding cannot be captured in C++17: name the command first.
+    const char* const command = grasp ? "close" : "open";
     auto named = [&](const absl::Status& status) {
-      return absl::Status(status.code(), absl::StrCat("arm '", options.name, "': parallel gripper ",
-                                                      grasp ? "close" : "open", ": ", status.message()));
+      return absl::Status(status.code(), absl::StrCat("arm '", options.name, "': parallel gripper ", command,
+                                                      ": ", status.message()));
     };
     if (options.gripper.drive == GripperDrive::kToolIo) {
       // The other pin first, so the two are never on together.
