@@ -143,7 +143,7 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
       shape.bounding_radius = shape.half_extents.norm();
       shape.geometry = std::make_shared<fcl::Boxd>(held.size_m.x(), held.size_m.y(), held.size_m.z());
       shape.unpadded = {false, 0.0, shape.bounding_radius, shape.geometry};
-      shape.name = absl::StrCat(placement.name, "/held:", held.name);
+      shape.name = HeldBodyName(placement.name, held.name);
       checker->shapes_.push_back(std::move(shape));
     }
     entry.num_shapes = static_cast<int>(checker->shapes_.size()) - entry.first_shape;

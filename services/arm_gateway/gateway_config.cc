@@ -6,6 +6,7 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "common/robot/collision_types.h"
 #include "common/status/status_macros.h"
 
 namespace exs2d::arm_gateway {
@@ -92,6 +93,9 @@ absl::StatusOr<GatewayConfig> ReadGatewayConfig(ConfigReader& reader) {
   ASSIGN_OR_RETURN(config.safety.speed_tolerance, reader.GetDouble("safety.speed_tolerance", 0.0, 1.0, 0.05));
   ASSIGN_OR_RETURN(config.safety.check_resolution_rad,
                    reader.GetDouble("safety.check_resolution_rad", 1e-3, 0.5, 0.02));
+  ASSIGN_OR_RETURN(
+      config.safety.support_clearance_m,
+      reader.GetDouble("safety.support_clearance_m", 0.0, 0.05, robot::kDefaultSupportClearanceM));
   ASSIGN_OR_RETURN(config.gateway.progress_period_s, reader.GetDouble("progress_period_s", 0.001, 10.0, 0.1));
   return config;
 }

@@ -46,6 +46,6 @@ loop:
   dependency_retry_budget_s: 60  # or the task has waited 60 s on retries in all
   stop_timeout_s: 6              # a task ending early tells the arms to stop, retrying for up to 6 s
   cleanup_timeout_s: 3           # then EvaluateWorld and DeleteWorld get 3 s each (shutdown: 6 + 3 s < the 10 s grace)
-  gateway_scene_check: false     # send each round's scene to the gateway's safety layer (task_runner.h: off, the checks disagree)
+  gateway_scene_check: true      # send each round's scene to the gateway's safety layer (arms and carried objects vs the scene)
   capture_color_encoding: raw_rgb8   # raw_rgb8 | png | jpeg. Lossless is what grounding is measured on: JPEG blurs
                                      # the thin zone outlines (a red zone reads pink). raw: ~0.9 MB a frame, no codec time

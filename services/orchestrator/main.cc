@@ -92,7 +92,7 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   loop.stop_timeout = absl::Seconds(stop_timeout_s);
   ASSIGN_OR_RETURN(double cleanup_timeout_s, reader.GetDouble("loop.cleanup_timeout_s", 0.1, 60, 3));
   loop.cleanup_timeout = absl::Seconds(cleanup_timeout_s);
-  ASSIGN_OR_RETURN(loop.gateway_scene_check, reader.GetBool("loop.gateway_scene_check", false));
+  ASSIGN_OR_RETURN(loop.gateway_scene_check, reader.GetBool("loop.gateway_scene_check", true));
   ASSIGN_OR_RETURN(std::string color_encoding,
                    reader.GetEnum("loop.capture_color_encoding", {"raw_rgb8", "png", "jpeg"}, std::string("raw_rgb8")));
   loop.capture_color_encoding = color_encoding == "jpeg"  ? exs2d::common::v1::IMAGE_ENCODING_JPEG

@@ -130,10 +130,9 @@ struct LoopConfig {
   absl::Duration stop_timeout = absl::Seconds(6);
   absl::Duration cleanup_timeout = absl::Seconds(3);
   // Send each round's scene and per-arm object ids to the arm gateway, so that its safety layer also checks
-  // the arms and what they carry against the scene (loop.gateway_scene_check). Off by default: with it on,
-  // the gateway refused a round the coordinator had planned (integration.arm_fault: a carried block against a
-  // bowl that was not its target); the two checks still disagree there.
-  bool gateway_scene_check = false;
+  // the arms and what they carry against the scene (loop.gateway_scene_check). The gateway applies the
+  // coordinator's own rules for carried objects (common/robot/collision_types.h), so a planned round passes.
+  bool gateway_scene_check = true;
 };
 
 class TaskRunner final {

@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -35,38 +36,42 @@ Eigen::VectorXd JointsAt(const ArmMotion& motion, double t) {
 }
 
 // What one arm carries in a round: `object` from its first grip-on at `from_s` until the next grip-off at
-// `until_s` (infinity when it keeps it), fixed to the tool as it was grasped.
+// `until_s` (infinity when it keeps it), fixed to the tool as it was grasped; and the neighbours it touches
+// from the side at rest (robot::SideTouchingBoxes) at the grasp and at the release. The carrying arm may
+// touch those while the object leaves its rest and while it reaches it, the coordinator's rule for the pick
+// ascent and the place descent; here bounded in time by the first (last) collision-free sample after (before)
+// the grip, and in space by kRestDriftM: an object pushed sideways into its neighbour is still refused.
 struct Carried {
   double from_s = 0.0;
   double until_s = std::numeric_limits<double>::infinity();
   robot::HeldObject object;
+  std::set<std::string> beside_at_grasp, beside_at_release;
+  Eigen::Vector3d centre_at_grasp = Eigen::Vector3d::Zero(), centre_at_release = Eigen::Vector3d::Zero();
 };
+constexpr double kRestDriftM = 0.01;
 
 // The carried box in the tool frame: the scene box where perception saw it, relative to the tool at the
-// grasp, when the tool is on it then (within kOnObjectM of its top centre); otherwise (the second leg of a
-// relay picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by kSupportClearanceM,
-// as the coordinator does for a box resting on its support (its config's support_clearance_m), so the contact
-// of a box with what it stands on at the grasp and the release is not a collision.
+// grasp (robot::GraspedAsSeen), when the tool is on it then (within kOnObjectM of its top centre); otherwise
+// (the second leg of a relay picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by
+// the support clearance (robot::RaisedBottom, the coordinator's rule), so the contact of a box with what it
+// stands on at the grasp and the release is not a collision.
 constexpr double kOnObjectM = 0.03;
-constexpr double kSupportClearanceM = 0.005;
 
-robot::HeldObject Grasped(const Eigen::Isometry3d& tool_in_world, const robot::BoxObstacle& box) {
-  robot::HeldObject held;
+robot::HeldObject Grasped(const Eigen::Isometry3d& tool_in_world, const robot::BoxObstacle& box,
+                          double support_clearance_m) {
   const Eigen::Vector3d top = box.pose_in_world * Eigen::Vector3d(0.0, 0.0, 0.5 * box.size_m.z());
-  if ((tool_in_world.translation() - top).norm() <= kOnObjectM) {
-    held.name = box.name;
-    held.box_in_tool = tool_in_world.inverse() * box.pose_in_world;
-    held.size_m = box.size_m;
-  } else {
-    held = robot::HeldObject::BelowTool(box.size_m, 0.0, box.name);
-  }
-  const Eigen::Vector3d tool_z_in_box = held.box_in_tool.rotation().transpose() * Eigen::Vector3d::UnitZ();
-  int axis = 0;
-  tool_z_in_box.cwiseAbs().maxCoeff(&axis);
-  const double cut = std::min(kSupportClearanceM, 0.5 * held.size_m[axis]);
-  held.size_m[axis] -= cut;
-  held.box_in_tool.translation() -= 0.5 * cut * Eigen::Vector3d::UnitZ();
-  return held;
+  const robot::HeldObject held = (tool_in_world.translation() - top).norm() <= kOnObjectM
+                                     ? robot::GraspedAsSeen(tool_in_world, box)
+                                     : robot::HeldObject::BelowTool(box.size_m, 0.0, box.name);
+  return robot::RaisedBottom(held, support_clearance_m);
+}
+
+// The other body of `contact` when one of its bodies is `arm`'s ("<arm>/..."), else null.
+const std::string* OtherThanArm(const robot::CollisionContact& contact, const std::string& arm) {
+  const std::string prefix = absl::StrCat(arm, "/");
+  if (absl::StartsWith(contact.body_a, prefix)) return &contact.body_b;
+  if (absl::StartsWith(contact.body_b, prefix)) return &contact.body_a;
+  return nullptr;
 }
 
 }  // namespace
@@ -76,6 +81,9 @@ absl::StatusOr<std::unique_ptr<TrajectoryValidator>> TrajectoryValidator::Create
   if (cell == nullptr) return absl::InvalidArgumentError("safety: no cell model");
   if (!(options.check_resolution_rad > 0) || !(options.start_tolerance_rad > 0) || options.speed_tolerance < 0) {
     return absl::InvalidArgumentError("safety: resolutions and tolerances must be positive");
+  }
+  if (!(options.support_clearance_m >= 0.0 && options.support_clearance_m <= 0.05)) {
+    return absl::InvalidArgumentError("safety.support_clearance_m: must be in [0, 0.05]");
   }
   ASSIGN_OR_RETURN(std::unique_ptr<robot::CellCollisionChecker> checker, cell->MakeCollisionChecker());
   return std::unique_ptr<TrajectoryValidator>(new TrajectoryValidator(std::move(cell), options, std::move(checker)));
@@ -202,8 +210,8 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       auto release = std::find_if(grip, motion.gripper_actions.end(),
                                   [](const GripperAction& g) { return !g.suction_on; });
       if (release != motion.gripper_actions.end()) c.until_s = release->time_s;
-      c.object =
-          Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)), box->second);
+      c.object = Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)),
+                         box->second, options_.support_clearance_m);
       carried[arm_index.at(motion.arm)] = std::move(c);
     }
     // One object carried by both arms at once (a simultaneity group lifting a tray by its two handles) is not
@@ -219,26 +227,93 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
     }
     scene_boxes = cell::ObstaclesFromScene(scene, std::vector<std::string>(touched.begin(), touched.end()));
   }
-  // One checker per combination of carried objects (bit a: arm a carries at that time), built on first use.
+  // One checker per combination of carried objects (bit a: arm a carries), built on first use.
   std::map<unsigned, std::unique_ptr<robot::CellCollisionChecker>> checkers;
-  const auto checker_at = [&](double t) -> absl::StatusOr<const robot::CellCollisionChecker*> {
+  const auto checker_with = [&](unsigned key) -> absl::StatusOr<const robot::CellCollisionChecker*> {
     if (command.scene_objects.empty()) return checker_.get();
-    unsigned key = 0;
-    std::map<std::string, robot::HeldObject> held;
-    for (size_t a = 0; a < arms.size(); ++a) {
-      if (carried[a] && t >= carried[a]->from_s && t < carried[a]->until_s) {
-        key |= 1u << a;
-        held[arms[a].name] = carried[a]->object;
-      }
-    }
     auto it = checkers.find(key);
     if (it == checkers.end()) {
+      std::map<std::string, robot::HeldObject> held;
+      for (size_t a = 0; a < arms.size(); ++a) {
+        if ((key & (1u << a)) != 0) held[arms[a].name] = carried[a]->object;
+      }
       ASSIGN_OR_RETURN(std::unique_ptr<robot::CellCollisionChecker> made,
                        cell_->MakeCollisionChecker(scene_boxes, held));
       it = checkers.emplace(key, std::move(made)).first;
     }
     return it->second.get();
   };
+  // Which arms carry at shared-clock time t (from the grip-on, up to but not including the grip-off).
+  const auto carrying_at = [&](double t) {
+    unsigned key = 0;
+    for (size_t a = 0; a < arms.size(); ++a) {
+      if (carried[a] && t >= carried[a]->from_s && t < carried[a]->until_s) key |= 1u << a;
+    }
+    return key;
+  };
+  // Every arm's joints at time t, concatenated in cell order (an arm without a motion holds its current
+  // joints).
+  const auto state_at = [&](double t) -> absl::StatusOr<Eigen::VectorXd> {
+    Eigen::VectorXd state(checker_->total_dof());
+    int offset = 0;
+    for (size_t a = 0; a < arms.size(); ++a) {
+      const int dof = arms[a].robot->dof();
+      if (motion_of[a] != nullptr) {
+        state.segment(offset, dof) = JointsAt(*motion_of[a], t);
+      } else {
+        auto status = status_of.find(arms[a].name);
+        if (status == status_of.end() || status->second->joint_positions_rad.size() != dof) {
+          return absl::FailedPreconditionError(absl::StrCat("safety: no state for arm ", arms[a].name));
+        }
+        state.segment(offset, dof) = status->second->joint_positions_rad;
+      }
+      offset += dof;
+    }
+    return state;
+  };
+
+  // Where arm a's carried object's centre is at time t (world frame).
+  const auto centre_at = [&](size_t a, double t) -> Eigen::Vector3d {
+    return (arms[a].ToolPoseInWorld(JointsAt(*motion_of[a], t)) * carried[a]->object.box_in_tool)
+        .translation();
+  };
+
+  // What objects touch at rest, with the scene: each carried object's side neighbours at its grasp and its
+  // release, and the boxes an arm without a motion already touches (a faulted arm holds where it stopped,
+  // and what it dropped may rest against it; it does not move, so that contact is not this round's).
+  std::vector<std::set<std::string>> beside_still(arms.size());
+  if (!command.scene_objects.empty()) {
+    for (size_t a = 0; a < arms.size(); ++a) {
+      if (!carried[a]) continue;
+      Carried& c = *carried[a];
+      const std::string body = robot::HeldBodyName(arms[a].name, c.object.name);
+      const auto beside = [&](double t) -> absl::StatusOr<std::set<std::string>> {
+        ASSIGN_OR_RETURN(Eigen::VectorXd state, state_at(t));
+        ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker,
+                         checker_with(carrying_at(t) | (1u << a)));
+        ASSIGN_OR_RETURN(robot::CollisionReport report, checker->Check(state, /*find_all=*/true));
+        return robot::SideTouchingBoxes(report, body, centre_at(a, t), scene_boxes);
+      };
+      c.centre_at_grasp = centre_at(a, c.from_s);
+      ASSIGN_OR_RETURN(c.beside_at_grasp, beside(c.from_s));
+      if (std::isfinite(c.until_s)) {
+        c.centre_at_release = centre_at(a, c.until_s);
+        ASSIGN_OR_RETURN(c.beside_at_release, beside(c.until_s));
+      }
+    }
+    ASSIGN_OR_RETURN(Eigen::VectorXd start, state_at(0.0));
+    ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker, checker_with(carrying_at(0.0)));
+    ASSIGN_OR_RETURN(robot::CollisionReport report, checker->Check(start, /*find_all=*/true));
+    std::set<std::string> scene_names;
+    for (const robot::BoxObstacle& box : scene_boxes) scene_names.insert(box.name);
+    for (size_t a = 0; a < arms.size(); ++a) {
+      if (motion_of[a] != nullptr) continue;
+      for (const robot::CollisionContact& contact : report.contacts) {
+        const std::string* other = OtherThanArm(contact, arms[a].name);
+        if (other != nullptr && scene_names.count(*other) > 0) beside_still[a].insert(*other);
+      }
+    }
+  }
 
   // Dense collision check on the shared clock. Sample times: every waypoint time of every arm, every grip
   // event, plus enough intermediate times that no joint moves more than the resolution between two samples.
@@ -261,27 +336,54 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
   std::sort(times.begin(), times.end());
   times.erase(std::unique(times.begin(), times.end()), times.end());
 
-  Eigen::VectorXd state(checker_->total_dof());
+  std::vector<double> free_times, blocked_times;
   for (double t : times) {
-    int offset = 0;
+    ASSIGN_OR_RETURN(Eigen::VectorXd state, state_at(t));
+    ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker, checker_with(carrying_at(t)));
+    (checker->IsCollisionFree(state.data()) ? free_times : blocked_times).push_back(t);
+  }
+  if (blocked_times.empty()) return absl::OkStatus();
+
+  // A blocked sample passes only when each of its contacts is one the rest rules above allow: a carrying arm
+  // (or its object) against a neighbour of the object's rest, from the grip-on to the first free sample after
+  // it, or from the last free sample before the grip-off to the grip-off, with the object within kRestDriftM
+  // of its rest; or an arm without a motion against what it touched at the start.
+  const auto contact_allowed = [&](const robot::CollisionContact& contact, double t) {
     for (size_t a = 0; a < arms.size(); ++a) {
-      const int dof = arms[a].robot->dof();
-      if (motion_of[a] != nullptr) {
-        state.segment(offset, dof) = JointsAt(*motion_of[a], t);
-      } else {
-        auto status = status_of.find(arms[a].name);
-        if (status == status_of.end() || status->second->joint_positions_rad.size() != dof) {
-          return absl::FailedPreconditionError(absl::StrCat("safety: no state for arm ", arms[a].name));
-        }
-        state.segment(offset, dof) = status->second->joint_positions_rad;
+      const std::string* other = OtherThanArm(contact, arms[a].name);
+      if (other == nullptr) continue;
+      if (beside_still[a].count(*other) > 0) return true;
+      if (!carried[a]) continue;
+      const Carried& c = *carried[a];
+      auto after = std::upper_bound(free_times.begin(), free_times.end(), c.from_s);
+      const double leaves_rest_s = after == free_times.end() ? c.until_s : std::min(*after, c.until_s);
+      const auto near = [&](const Eigen::Vector3d& rest) {
+        return (centre_at(a, t) - rest).head<2>().norm() <= kRestDriftM;
+      };
+      if (t >= c.from_s && t < leaves_rest_s && c.beside_at_grasp.count(*other) > 0 &&
+          near(c.centre_at_grasp)) {
+        return true;
       }
-      offset += dof;
+      if (!std::isfinite(c.until_s)) continue;
+      auto before = std::lower_bound(free_times.begin(), free_times.end(), c.until_s);
+      const double reaches_rest_s =
+          before == free_times.begin() ? c.from_s : std::max(*(before - 1), c.from_s);
+      if (t > reaches_rest_s && t <= c.until_s && c.beside_at_release.count(*other) > 0 &&
+          near(c.centre_at_release)) {
+        return true;
+      }
     }
-    ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker, checker_at(t));
-    if (checker->IsCollisionFree(state.data())) continue;
-    ASSIGN_OR_RETURN(robot::CollisionReport report, checker->Check(state, /*find_all=*/false));
+    return false;
+  };
+  for (double t : blocked_times) {
+    ASSIGN_OR_RETURN(Eigen::VectorXd state, state_at(t));
+    ASSIGN_OR_RETURN(const robot::CellCollisionChecker* checker, checker_with(carrying_at(t)));
+    ASSIGN_OR_RETURN(robot::CollisionReport report, checker->Check(state, /*find_all=*/true));
     std::vector<std::string> pairs;
-    for (const robot::CollisionContact& c : report.contacts) pairs.push_back(absl::StrCat(c.body_a, " x ", c.body_b));
+    for (const robot::CollisionContact& c : report.contacts) {
+      if (!contact_allowed(c, t)) pairs.push_back(absl::StrCat(c.body_a, " x ", c.body_b));
+    }
+    if (pairs.empty()) continue;
     return absl::FailedPreconditionError(absl::StrFormat(
         "safety: collision at t = %.3f s of the round (%s); nothing moved", t, absl::StrJoin(pairs, ", ")));
   }

@@ -33,6 +33,7 @@
 #include "absl/status/statusor.h"
 #include "common/cell/cell_model.h"
 #include "common/robot/cell_collision_checker.h"
+#include "common/robot/collision_types.h"
 #include "services/arm_gateway/arm_backend.h"
 
 namespace exs2d::arm_gateway {
@@ -42,6 +43,9 @@ struct SafetyOptions {
   double speed_tolerance = 0.05;
   double check_resolution_rad = 0.02;
   double collision_padding_m = 0.0;
+  // A carried box's bottom is raised by this much (robot::RaisedBottom): the coordinator's
+  // motion.support_clearance_m, which must not exceed it, or rounds the planner found free are refused.
+  double support_clearance_m = robot::kDefaultSupportClearanceM;
 };
 
 class TrajectoryValidator final {

@@ -122,12 +122,6 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
 
 }  // namespace
 
-// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
-bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point) {
-  const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
-  return std::abs(local.x()) <= box.size_m.x() / 2 && std::abs(local.y()) <= box.size_m.y() / 2;
-}
-
 BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes) {
   BodyNames names;
   for (const cell::CellArm& arm : cell.arms()) names.arms.push_back(arm.name);

@@ -38,9 +38,6 @@ struct ArmKinematics {
   double held_yaw_in_tool_rad = 0.0;  // The object's yaw in the tool frame (the tool may grasp turned).
 };
 
-// True when the point's xy lies in the box's footprint (the box's own frame, z ignored).
-bool CoversXy(const robot::BoxObstacle& box, const Eigen::Vector3d& point);
-
 // Names of the bodies a typed failure (motion_failure.h) is classified against: every arm of the cell and the
 // round's scene boxes.
 struct BodyNames {
@@ -92,7 +89,8 @@ class PickAcceptors {
     if (it == by_object_.end()) {
       std::vector<robot::BoxObstacle> others;
       for (const robot::BoxObstacle& box : scene_boxes_) {
-        const bool picked = named ? box.name == action.pick_object_id : CoversXy(box, action.pick_position_m);
+        const bool picked =
+            named ? box.name == action.pick_object_id : robot::CoversXy(box, action.pick_position_m);
         if (!picked) others.push_back(box);
       }
       absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::CreateWithObstacles(cell_, others);
@@ -114,7 +112,7 @@ class PickAcceptors {
                                               int offset) {
     std::vector<robot::BoxObstacle> others;
     for (const robot::BoxObstacle& box : scene_boxes_) {
-      const bool picked = action.pick_object_id.empty() ? CoversXy(box, action.pick_position_m)
+      const bool picked = action.pick_object_id.empty() ? robot::CoversXy(box, action.pick_position_m)
                                                         : box.name == action.pick_object_id;
       if (!picked) others.push_back(box);
     }

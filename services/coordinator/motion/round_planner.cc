@@ -196,27 +196,18 @@ class MotionBuilder {
     if (!checker.ok()) return checker.status();
     absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(q, true);
     if (!report.ok()) return report.status();
-    std::map<std::string, const robot::BoxObstacle*> candidates;
-    for (const robot::BoxObstacle& box : scene_boxes_) candidates[box.name] = &box;
-    for (const robot::BoxObstacle& box : world.placed) candidates[box.name] = &box;
+    std::vector<robot::BoxObstacle> candidates = scene_boxes_;
+    candidates.insert(candidates.end(), world.placed.begin(), world.placed.end());
     std::set<std::string> touched;
     for (const ActiveArm* a : arms) {
       const cell::CellArm& arm = cell_.arms()[a->arm];
       auto held = world.held.find(arm.name);
       if (held == world.held.end()) continue;
-      const std::string body = absl::StrCat(arm.name, "/held:", held->second.name);
       const Eigen::Isometry3d held_pose =
           arm.ToolPoseInWorld(q.segment(offsets_[a->arm], dof(a->arm))) * held->second.box_in_tool;
-      for (const robot::CollisionContact& contact : report->contacts) {
-        const std::string* other = contact.body_a == body   ? &contact.body_b
-                                   : contact.body_b == body ? &contact.body_a
-                                                            : nullptr;
-        if (other == nullptr) continue;
-        auto box = candidates.find(*other);
-        if (box == candidates.end()) continue;
-        if (CoversXy(*box->second, held_pose.translation())) continue;
-        touched.insert(*other);
-      }
+      const std::set<std::string> beside = robot::SideTouchingBoxes(
+          *report, robot::HeldBodyName(arm.name, held->second.name), held_pose.translation(), candidates);
+      touched.insert(beside.begin(), beside.end());
     }
     return touched;
   }
@@ -287,34 +278,19 @@ class MotionBuilder {
 };
 
 // The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
-// perception saw it (so an off-centre suction point or a turned grasp keeps the box where it was), or, for
-// an action without a scene box, a box of held_size_m centred below the tool at the object's yaw.
+// perception saw it (robot::GraspedAsSeen), or, for an action without a scene box, a box of held_size_m
+// centred below the tool at the object's yaw.
 robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& active,
                                  const Eigen::VectorXd& q_grasp,
                                  const std::vector<robot::BoxObstacle>& scene_boxes) {
   const PickPlaceAction& action = *active.action;
-  const std::string name = action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id;
-  for (const robot::BoxObstacle& box : scene_boxes) {
-    if (action.pick_object_id.empty() || box.name != action.pick_object_id) continue;
-    robot::HeldObject held;
-    held.name = name;
-    held.box_in_tool = arm.ToolPoseInWorld(q_grasp).inverse() * box.pose_in_world;
-    held.size_m = box.size_m;
-    return held;
+  if (!action.pick_object_id.empty()) {
+    for (const robot::BoxObstacle& box : scene_boxes) {
+      if (box.name == action.pick_object_id) return robot::GraspedAsSeen(arm.ToolPoseInWorld(q_grasp), box);
+    }
   }
+  const std::string name = action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id;
   return robot::HeldObject::BelowTool(action.held_size_m, active.kinematics->held_yaw_in_tool_rad, name);
-}
-
-// `held` with its bottom raised by `clearance_m` (at most half its height; see support_clearance_m). The
-// tool points down, so the box's bottom is its far side along tool z.
-robot::HeldObject RaisedBottom(robot::HeldObject held, double clearance_m) {
-  const Eigen::Vector3d tool_z_in_box = held.box_in_tool.rotation().transpose() * Eigen::Vector3d::UnitZ();
-  int axis = 0;
-  tool_z_in_box.cwiseAbs().maxCoeff(&axis);
-  const double cut = std::min(clearance_m, 0.5 * held.size_m[axis]);
-  held.size_m[axis] -= cut;
-  held.box_in_tool.translation() -= 0.5 * cut * Eigen::Vector3d::UnitZ();
-  return held;
 }
 
 // The request's arms in cell order, validated.
@@ -468,7 +444,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
           AttachedObject(cell.arms()[a->arm], *a, a->kinematics->pick_descent.back(), scene_boxes);
-      world.held[cell.arms()[a->arm].name] = RaisedBottom(attached[a->arm], options.support_clearance_m);
+      world.held[cell.arms()[a->arm].name] =
+          robot::RaisedBottom(attached[a->arm], options.support_clearance_m);
     }
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(builder.q(), world, wave);
     if (!touched.ok()) return touched.status();
@@ -515,7 +492,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
-      world.held[cell.arms()[a->arm].name] = RaisedBottom(attached[a->arm], options.support_clearance_m);
+      world.held[cell.arms()[a->arm].name] =
+          robot::RaisedBottom(attached[a->arm], options.support_clearance_m);
       world.excluded.insert(a->action->place_target_id);
       paths.emplace_back(a->arm, &a->kinematics->place_descent);
       // The object this arm puts its own on was placed this round: ignore it like the scene target.

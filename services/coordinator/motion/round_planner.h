@@ -160,7 +160,7 @@ struct RoundPlannerOptions {
   // (at most half its height): there it rests on, or is released just above, its support (the table, a
   // bowl, a block), and a support height estimated a millimetre high must not read as a collision. As both
   // segments are vertical, the unchecked slice only ever sweeps the first (last) few mm above the support.
-  double support_clearance_m = 0.005;
+  double support_clearance_m = robot::kDefaultSupportClearanceM;
   double gripper_dwell_s = 0.2;     // Held still at each grasp and release.
   double speed_scale = 1.0;         // Fraction of each joint's speed limit, (0, 1].
   bool return_to_park = true;       // End the round with every arm parked (clear view for the next Capture).

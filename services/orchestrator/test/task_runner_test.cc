@@ -62,6 +62,7 @@ struct ToyCell {
   int rounds_completed = 0;
   std::set<std::string> faulted_arms;
   std::vector<std::string> faulted_arm_commanded;  // Rounds that still tried to move a faulted arm.
+  std::vector<arm::ExecuteRoundRequest> round_requests;  // Every ExecuteRound, as received.
   bool coordinator_ignores_exclusions = false;
   bool coordinator_moves_excluded_arms = false;  // Respects exclusions in the assignments only.
 
@@ -217,6 +218,7 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
     arm::RoundResult* result = response.mutable_result();
     {
       absl::MutexLock lock(&cell_->mutex);
+      cell_->round_requests.push_back(*request);
       if (cell_->plans.empty()) return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "no plan");
       const coordination::PlanRoundResponse& plan = cell_->plans.back();
       // Like the sim gateway: a trajectory that names a faulted arm is refused, even one holding it still.
@@ -631,6 +633,21 @@ TEST_F(TaskRunnerTest, AllFourSubtasksInTwoDualRoundsWithoutAFault) {
     EXPECT_LT(pixel[2], 140);
   }
   EXPECT_EQ(observed, 3) << "before the first round and after each of the two";
+
+  // Each round carries the scene the planner saw and what each arm picks and places onto, for the gateway's
+  // safety layer (loop.gateway_scene_check, on by default).
+  absl::MutexLock lock(&cell_.mutex);
+  ASSERT_EQ(cell_.round_requests.size(), 2u);
+  for (const arm::ExecuteRoundRequest& request : cell_.round_requests) {
+    std::set<std::string> ids;
+    for (const auto& object : request.scene_objects()) ids.insert(object.id());
+    EXPECT_FALSE(ids.empty()) << request.round_id();
+    for (const common::ArmTrajectory& arm : request.trajectory().arms()) {
+      if (arm.gripper_events().empty()) continue;
+      EXPECT_EQ(ids.count(arm.pick_object_id()), 1u) << request.round_id() << " " << arm.arm();
+      EXPECT_EQ(ids.count(arm.place_object_id()), 1u) << request.round_id() << " " << arm.arm();
+    }
+  }
 }
 
 // The outcome of each subtask, by id.

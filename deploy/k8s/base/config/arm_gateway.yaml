@@ -14,6 +14,7 @@ safety:
   start_tolerance_rad: 0.01     # first waypoint vs the arm's current joints
   speed_tolerance: 0.05         # allowed excess over each joint's speed limit
   check_resolution_rad: 0.02    # collision checks along the path: largest joint step between samples
+  support_clearance_m: 0.005    # a carried box's bottom slice left out (>= the coordinator's motion.support_clearance_m)
   # The tool-tip envelope is the cell's (safety_envelope: in the cell YAML), shared with the coordinator.
 sim:
   max_worlds: 64                # worlds alive at once besides the default one (CreateWorld: RESOURCE_EXHAUSTED)

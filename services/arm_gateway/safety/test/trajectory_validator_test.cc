@@ -226,6 +226,51 @@ TEST_F(SceneSafetyTest, AGripWithoutItsObjectOrAnUnknownIdIsInvalidArgumentNamin
   EXPECT_THAT(status.message(), HasSubstr("trajectory.arms[0].place_object_id: \"bowl_7\""));
 }
 
+// The coordinator's rest rule, one definition (robot::SideTouchingBoxes): a block `a` picked from beside a
+// neighbour `n` whose bounding box touches its side (2 mm of overlap, as perception sees neighbours at rest)
+// may leave it; pushed sideways into it, it is refused. Before this rule the gateway refused the first kind
+// of round, which the coordinator plans (integration.arm_fault with loop.gateway_scene_check).
+TEST_F(SceneSafetyTest, ACarriedObjectMayLeaveANeighbourItRestsAgainstButNotBePushedIntoIt) {
+  const Eigen::Vector2d swing = (mid_tip_ - start_tip_).head<2>();
+  // The world axis closest to the swing's direction, pointing with it.
+  const Eigen::Vector3d along = std::abs(swing.x()) >= std::abs(swing.y())
+                                    ? Eigen::Vector3d(swing.x() > 0 ? 1.0 : -1.0, 0, 0)
+                                    : Eigen::Vector3d(0, swing.y() > 0 ? 1.0 : -1.0, 0);
+  const domain::SceneObject a = Block("a", start_tip_, 0.04, 0.04);
+  RoundCommand away = Swing(/*grip=*/true);
+  away.scene_objects = {a, Block("n", start_tip_ - 0.038 * along, 0.04, 0.04)};
+  EXPECT_TRUE(validator_->Validate(away, states_).ok()) << validator_->Validate(away, states_);
+
+  RoundCommand into = Swing(/*grip=*/true);
+  into.scene_objects = {a, Block("n", start_tip_ + 0.038 * along, 0.04, 0.04)};
+  absl::Status status = validator_->Validate(into, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("left/held:a x n"));
+
+  // A neighbour under the block's centre is never "beside" it: that overlap is real.
+  RoundCommand under = Swing(/*grip=*/true);
+  under.scene_objects = {a, Block("n", start_tip_ - Eigen::Vector3d(0, 0, 0.03), 0.06, 0.03)};
+  status = validator_->Validate(under, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("left/held:a x n"));
+}
+
+// An arm without a motion (a faulted arm holds where it stopped) may already touch an object, say the one it
+// dropped: not this round's contact. The same arm given a motion that starts there is refused.
+TEST_F(SceneSafetyTest, AnObjectTouchingAnArmThatDoesNotMoveIsNotThisRoundsCollision) {
+  ASSERT_EQ(cell_->arms()[1].name, "right");
+  const Eigen::Vector3d right_tip = cell_->arms()[1].ToolPoseInWorld(Ready()).translation();
+  RoundCommand command = Swing(/*grip=*/false);
+  command.scene_objects = {
+      Block("dropped", right_tip + Eigen::Vector3d(0, 0, 0.04), 0.05, right_tip.z() + 0.04)};
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+  command.arms.push_back(Move("right", Ready(), Ready(), 4.0));
+  absl::Status status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("right/"));
+  EXPECT_THAT(status.message(), HasSubstr("dropped"));
+}
+
 // Issue 17 point 10: an unknown arm is NOT_FOUND, as in GetArmState; a known arm twice is malformed.
 TEST_F(TrajectoryValidatorTest, UnknownArmIsNotFoundNamingTheField) {
   RoundCommand unknown;
