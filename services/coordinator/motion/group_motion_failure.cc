@@ -24,6 +24,10 @@ absl::Status GroupMotionError(const GroupMotionFailure& failure) {
                    failure.against, failure.detail.empty() ? "" : " (", failure.detail,
                    failure.detail.empty() ? "" : ")",
                    "; a group is never split into single actions or relayed"));
+  return WithGroupMotionFailure(std::move(status), failure);
+}
+
+absl::Status WithGroupMotionFailure(absl::Status status, const GroupMotionFailure& failure) {
   const std::string payload =
       absl::StrJoin({Clean(failure.group), Clean(absl::StrJoin(failure.assignment, ",")),
                      Clean(failure.phase), Clean(failure.arm), Clean(failure.against), Clean(failure.detail)},

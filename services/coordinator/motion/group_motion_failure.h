@@ -8,7 +8,8 @@
 // Phases, in the order a group round runs them on the shared clock (each starts and ends together for both
 // arms): "hover" (free move to the pick hovers), "descend" (straight down to the grasps), "grasp", "lift"
 // (straight up), "transport" (free move to the place hovers, objects held), "descend_to_place", "release",
-// "retreat" (straight up), "park".
+// "retreat" (straight up), "park"; and "allocation" when the group cannot be given two arms at all (one arm
+// is available, or the allocation mode is sequential), before any motion.
 //
 // Thread-safety: plain values and pure functions.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_GROUP_MOTION_FAILURE_H_
@@ -36,6 +37,9 @@ struct GroupMotionFailure {
 
 // FAILED_PRECONDITION with the message above and `failure` as a payload.
 absl::Status GroupMotionError(const GroupMotionFailure& failure);
+
+// `status` (message and code unchanged) with `failure` attached as GroupMotionError attaches it.
+absl::Status WithGroupMotionFailure(absl::Status status, const GroupMotionFailure& failure);
 
 // The failure attached by GroupMotionError; nullopt for any other status.
 std::optional<GroupMotionFailure> GroupMotionFailureFromStatus(const absl::Status& status);

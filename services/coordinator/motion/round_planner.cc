@@ -743,13 +743,26 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     if (done_ids.count(members[0]) > 0) continue;
     const std::string which =
         absl::StrCat("simultaneity group \"", group, "\" (", absl::StrJoin(members, ", "), ")");
+    // Typed, so that the caller charges the group's members and nothing else (PlanRoundFailure).
+    GroupMotionFailure unallocatable;
+    unallocatable.group = group;
+    unallocatable.assignment = members;
+    unallocatable.phase = "allocation";
+    unallocatable.against = "needs two arms";
     if (available_arms.size() < 2) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          which, " needs two arms; only \"", cell_->arms()[available_arms[0]].name, "\" is available"));
+      unallocatable.arm = cell_->arms()[available_arms[0]].name;
+      unallocatable.detail = "one arm is available";
+      return WithGroupMotionFailure(
+          absl::FailedPreconditionError(
+              absl::StrCat(which, " needs two arms; only \"", unallocatable.arm, "\" is available")),
+          unallocatable);
     }
     if (options_.scheduler.mode == AllocationMode::kSequential) {
-      return absl::FailedPreconditionError(absl::StrCat(
-          "allocation mode sequential runs one arm at a time, but ", which, " needs two arms at once"));
+      unallocatable.detail = "allocation mode sequential";
+      return WithGroupMotionFailure(
+          absl::FailedPreconditionError(absl::StrCat(
+              "allocation mode sequential runs one arm at a time, but ", which, " needs two arms at once")),
+          unallocatable);
     }
   }
   const std::set<std::string> done(request.done.begin(), request.done.end());

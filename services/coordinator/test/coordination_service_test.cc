@@ -18,6 +18,7 @@
 #include "common/cell/cell_config.h"
 #include "common/geometry/proto_geometry.h"
 #include "common/robot/pose_utils.h"
+#include "services/coordinator/coordination_conversions.h"
 
 namespace exs2d::coordinator {
 namespace {
@@ -185,6 +186,19 @@ TEST_F(CoordinationServiceTest, PlanRoundRunsTheGroupOnBothArmsTogether) {
   EXPECT_EQ(times["release"][0], times["release"][1]);
 }
 
+// The subtasks a failed PlanRound names in its trailing metadata (coordination.v1.PlanRoundFailure).
+std::set<std::string> NamedSubtasks(const grpc::ClientContext& context) {
+  std::set<std::string> named;
+  const auto& trailers = context.GetServerTrailingMetadata();
+  auto it = trailers.find(kPlanRoundFailureMetadataKey);
+  if (it == trailers.end()) return named;
+  cv1::PlanRoundFailure failure;
+  if (!failure.ParseFromString(std::string(it->second.data(), it->second.size()))) return {"(unparsable)"};
+  for (const cv1::UnplannableSubtask& subtask : failure.subtasks()) named.insert(subtask.subtask_id());
+  return named;
+}
+
+// Issue 20: "needs two arms" names the group's members, so the caller charges them and nothing else.
 TEST_F(CoordinationServiceTest, SequentialModeAndOneArmNeedTwoArms) {
   cv1::PlanRoundRequest request = FoldRound();
   request.set_allocation_mode(cv1::ALLOCATION_MODE_SEQUENTIAL);
@@ -193,12 +207,14 @@ TEST_F(CoordinationServiceTest, SequentialModeAndOneArmNeedTwoArms) {
   grpc::Status status = stub_->PlanRound(&context, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(status.error_message(), HasSubstr("needs two arms"));
+  EXPECT_EQ(NamedSubtasks(context), (std::set<std::string>{"g1", "g2"}));
   request = FoldRound();
   request.add_excluded_arms("right");
   grpc::ClientContext one_arm;
   status = stub_->PlanRound(&one_arm, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
-  EXPECT_THAT(status.error_message(), HasSubstr("needs two arms"));
+  EXPECT_THAT(status.error_message(), HasSubstr("needs two arms; only \"left\" is available"));
+  EXPECT_EQ(NamedSubtasks(one_arm), (std::set<std::string>{"g1", "g2"}));
 }
 
 TEST_F(CoordinationServiceTest, PlanScheduleGivesTheGroupOneRound) {
