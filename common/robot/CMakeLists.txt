@@ -16,6 +16,7 @@ exs2d_cc_library(AREA common NAME robot
     cell_collision_checker.h
     collision_types.h
     inverse_kinematics.h
+    piecewise_linear.h
     pose_utils.h
     robot_model.h
     shape_distance.h
@@ -40,4 +41,7 @@ exs2d_cc_benchmark(AREA common NAME robot
   DEPS exs2d::common::robot)
 exs2d_cc_benchmark(AREA common NAME analytic_ik
   SRCS test/analytic_ik_benchmark.cc
+  DEPS exs2d::common::robot)
+exs2d_cc_test(AREA common NAME robot_piecewise_linear
+  SRCS test/piecewise_linear_test.cc
   DEPS exs2d::common::robot)

@@ -21,21 +21,22 @@
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_ARM_BACKEND_H_
 
+#include <Eigen/Geometry>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <opencv2/core.hpp>
 #include <string>
 #include <vector>
-
-#include <Eigen/Geometry>
-#include <opencv2/core.hpp>
 
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "common/domain/subtask.h"
+#include "common/robot/piecewise_linear.h"
 
 namespace exs2d::arm_gateway {
 
@@ -74,6 +75,15 @@ struct ArmMotion {
   std::string pick_object_id;
   // Scene object it is released into or onto; empty = the table, a zone or a relay spot.
   std::string place_object_id;
+
+  // The joints at shared-clock time t, linear between waypoints, held before the first and after the last
+  // (robot::LocateKnotSpan); empty without waypoints.
+  Eigen::VectorXd PositionAt(double t) const {
+    if (waypoints.empty()) return Eigen::VectorXd();
+    const robot::KnotSpan span =
+        robot::LocateKnotSpan(waypoints.size(), t, [&](std::size_t i) { return waypoints[i].time_s; });
+    return robot::JointsAt(span, waypoints[span.before].positions_rad, waypoints[span.after].positions_rad);
+  }
 };
 
 struct RoundCommand {

@@ -21,20 +21,6 @@
 namespace exs2d::arm_gateway {
 namespace {
 
-// Joints of one arm at shared-clock time t: linear interpolation between waypoints, held before the first
-// and after the last.
-Eigen::VectorXd JointsAt(const ArmMotion& motion, double t) {
-  const auto& w = motion.waypoints;
-  if (t <= w.front().time_s) return w.front().positions_rad;
-  if (t >= w.back().time_s) return w.back().positions_rad;
-  auto upper = std::upper_bound(w.begin(), w.end(), t,
-                                [](double time, const TrajectoryWaypoint& p) { return time < p.time_s; });
-  const TrajectoryWaypoint& b = *upper;
-  const TrajectoryWaypoint& a = *(upper - 1);
-  const double s = (t - a.time_s) / (b.time_s - a.time_s);
-  return a.positions_rad + s * (b.positions_rad - a.positions_rad);
-}
-
 // What one arm carries in a round: `object` from its first grip-on at `from_s` until the next grip-off at
 // `until_s` (infinity when it keeps it), fixed to the tool as it was grasped; and the neighbours it touches
 // from the side at rest (robot::SideTouchingBoxes) at the grasp and at the release. The carrying arm may
@@ -210,7 +196,7 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       auto release = std::find_if(grip, motion.gripper_actions.end(),
                                   [](const GripperAction& g) { return !g.suction_on; });
       if (release != motion.gripper_actions.end()) c.until_s = release->time_s;
-      c.object = Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(JointsAt(motion, c.from_s)),
+      c.object = Grasped(arms[arm_index.at(motion.arm)].ToolPoseInWorld(motion.PositionAt(c.from_s)),
                          box->second, options_.support_clearance_m);
       carried[arm_index.at(motion.arm)] = std::move(c);
     }
@@ -259,7 +245,7 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
     for (size_t a = 0; a < arms.size(); ++a) {
       const int dof = arms[a].robot->dof();
       if (motion_of[a] != nullptr) {
-        state.segment(offset, dof) = JointsAt(*motion_of[a], t);
+        state.segment(offset, dof) = motion_of[a]->PositionAt(t);
       } else {
         auto status = status_of.find(arms[a].name);
         if (status == status_of.end() || status->second->joint_positions_rad.size() != dof) {
@@ -274,7 +260,7 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
 
   // Where arm a's carried object's centre is at time t (world frame).
   const auto centre_at = [&](size_t a, double t) -> Eigen::Vector3d {
-    return (arms[a].ToolPoseInWorld(JointsAt(*motion_of[a], t)) * carried[a]->object.box_in_tool)
+    return (arms[a].ToolPoseInWorld(motion_of[a]->PositionAt(t)) * carried[a]->object.box_in_tool)
         .translation();
   };
 

@@ -2,17 +2,14 @@
 
 #include <algorithm>
 
+#include "common/robot/piecewise_linear.h"
+
 namespace exs2d::coordinator {
 
 Eigen::VectorXd DualArmTrajectory::PositionAt(double time_s) const {
   if (positions.empty()) return Eigen::VectorXd();
-  if (time_s <= times_s.front()) return positions.front();
-  if (time_s >= times_s.back()) return positions.back();
-  const auto it = std::upper_bound(times_s.begin(), times_s.end(), time_s);
-  const size_t i = static_cast<size_t>(it - times_s.begin());
-  const double span = times_s[i] - times_s[i - 1];
-  const double s = span > 0.0 ? (time_s - times_s[i - 1]) / span : 1.0;
-  return positions[i - 1] + s * (positions[i] - positions[i - 1]);
+  const robot::KnotSpan span = robot::LocateKnotSpan(times_s, time_s);
+  return robot::JointsAt(span, positions[span.before], positions[span.after]);
 }
 
 void DualArmTrajectory::AppendWaypoint(const Eigen::VectorXd& q, const Eigen::VectorXd& max_velocity,

@@ -14,18 +14,6 @@ namespace {
 constexpr double kTimeEpsilonS = 1e-6;
 constexpr double kSameTargetRad = 1e-9;
 
-Eigen::VectorXd PositionAt(const ArmMotion& motion, double t) {
-  const auto& w = motion.waypoints;
-  if (t <= w.front().time_s) return w.front().positions_rad;
-  if (t >= w.back().time_s) return w.back().positions_rad;
-  const auto after = std::upper_bound(
-      w.begin(), w.end(), t, [](double time, const TrajectoryWaypoint& p) { return time < p.time_s; });
-  const auto before = after - 1;
-  const double span = after->time_s - before->time_s;
-  const double fraction = (t - before->time_s) / span;
-  return before->positions_rad + fraction * (after->positions_rad - before->positions_rad);
-}
-
 }  // namespace
 
 int SpeedMapping::SpeedArgFor(double joint_speed_rad_per_s) const {
@@ -99,7 +87,7 @@ absl::StatusOr<RoundTimeline> RoundTimeline::Build(const std::vector<ArmMotion>&
     step.suction.resize(arm_count);
     const double dt = s == 0 ? 0.0 : merged[s] - merged[s - 1];
     for (size_t a = 0; a < arm_count; ++a) {
-      step.targets[a] = s == 0 ? previous[a] : PositionAt(motions[a], merged[s]);
+      step.targets[a] = s == 0 ? previous[a] : motions[a].PositionAt(merged[s]);
       const double largest = (step.targets[a] - previous[a]).cwiseAbs().maxCoeff();
       if (s > 0 && largest > kSameTargetRad) {
         step.moves[a] = true;

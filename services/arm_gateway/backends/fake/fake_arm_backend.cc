@@ -15,17 +15,6 @@ namespace {
 
 constexpr double kTimeEpsilonS = 1e-6;
 
-Eigen::VectorXd PositionAt(const ArmMotion& motion, double t) {
-  const auto& w = motion.waypoints;
-  if (t <= w.front().time_s) return w.front().positions_rad;
-  if (t >= w.back().time_s) return w.back().positions_rad;
-  const auto after = std::upper_bound(
-      w.begin(), w.end(), t, [](double time, const TrajectoryWaypoint& p) { return time < p.time_s; });
-  const auto before = after - 1;
-  const double fraction = (t - before->time_s) / (after->time_s - before->time_s);
-  return before->positions_rad + fraction * (after->positions_rad - before->positions_rad);
-}
-
 // Depth along the optical axis of the plane z = height, seen by a pinhole camera; 0 where invalid.
 cv::Mat RenderFlatTableDepth(const CameraModel& camera, double height) {
   cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(0.0f));
@@ -305,7 +294,7 @@ absl::StatusOr<RoundResult> FakeArmBackend::ExecuteRound(const RoundCommand& com
       for (size_t k = 0; k < indices.size(); ++k) {
         if (failing[k]) continue;
         Arm& arm = arms_[indices[k]];
-        arm.joints = PositionAt(command.arms[k], t);
+        arm.joints = command.arms[k].PositionAt(t);
         const auto& actions = command.arms[k].gripper_actions;
         while (next_action[k] < actions.size() && actions[next_action[k]].time_s <= t + kTimeEpsilonS) {
           ApplySuctionLocked(arm, actions[next_action[k]].suction_on);

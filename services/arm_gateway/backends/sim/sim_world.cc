@@ -10,10 +10,11 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/robot/piecewise_linear.h"
 #include "common/status/status_macros.h"
-#include "spdlog/spdlog.h"
 #include "services/arm_gateway/backends/sim/mjcf_builder.h"
 #include "services/arm_gateway/backends/sim/sim_renderer_pool.h"
+#include "spdlog/spdlog.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
@@ -238,23 +239,12 @@ void SimWorld::ApplySetpointsLocked(double t, const std::vector<ArmPlan>& plans,
     std::vector<double> velocity(rt.dof, 0.0);
     if (has_plan[a]) {
       const ArmPlan& plan = plans[a];
-      const size_t n = plan.times.size();
-      if (t >= plan.times.back()) {
-        rt.setpoint = plan.points.back();
-      } else {
-        // First segment whose end is after t.
-        const size_t i = static_cast<size_t>(
-            std::upper_bound(plan.times.begin(), plan.times.end(), t) - plan.times.begin());
-        const size_t i0 = i == 0 ? 0 : i - 1;
-        const size_t i1 = std::min(i0 + 1, n - 1);
-        const double span = plan.times[i1] - plan.times[i0];
-        const double s = span > 0.0 ? (t - plan.times[i0]) / span : 1.0;
-        for (int j = 0; j < rt.dof; ++j) {
-          const double q0 = plan.points[i0][j];
-          const double q1 = plan.points[i1][j];
-          rt.setpoint[j] = q0 + s * (q1 - q0);
-          velocity[j] = span > 0.0 ? (q1 - q0) / span : 0.0;
-        }
+      const robot::KnotSpan span = robot::LocateKnotSpan(plan.times, t);
+      const std::vector<double>& q0 = plan.points[span.before];
+      const std::vector<double>& q1 = plan.points[span.after];
+      for (int j = 0; j < rt.dof; ++j) {
+        rt.setpoint[j] = q0[j] + span.fraction * (q1[j] - q0[j]);
+        velocity[j] = span.before == span.after ? 0.0 : (q1[j] - q0[j]) / span.duration_s;
       }
     }
     for (int j = 0; j < rt.dof; ++j) {
