@@ -18,6 +18,8 @@
 #                        Table II's "with oracle" row) or model. Recorded in episodes.jsonl, summary.json and
 #                        report.md.
 #   --grounder_config=F  the grounding service's config file instead of services/grounding/config.yaml
+#   --cell=F             the cell file of the stack and of the physical bound (default
+#                        deploy/cells/sim_default.yaml; e.g. deploy/cells/sim_gripper.yaml)
 #   --microbenchmarks    afterwards, also run every Google Benchmark binary in <build_dir>/bench, writing
 #                        <out>/microbenchmarks/<name>.json
 # Exit code: exs2d_bench's (0 when the run completed and every output was written), or 1 when the services
@@ -35,6 +37,7 @@ REPLICAS=1
 MICRO=0
 GROUNDER=classical
 GROUNDER_CONFIG=""
+CELL="$ROOT/deploy/cells/sim_default.yaml"
 ARGS=()
 RECORDED=()
 for arg in "$@"; do
@@ -45,6 +48,7 @@ for arg in "$@"; do
     --microbenchmarks) MICRO=1 ;;
     --grounder=*) GROUNDER="${arg#*=}"; RECORDED+=("$arg") ;;
     --grounder_config=*) GROUNDER_CONFIG="${arg#*=}"; RECORDED+=("$arg") ;;
+    --cell=*) CELL="${arg#*=}"; RECORDED+=("$arg") ;;
     --address=*) echo "tools/bench.sh: --address is set from the stack it starts" >&2; exit 2 ;;
     *) ARGS+=("$arg"); RECORDED+=("$arg") ;;
   esac
@@ -53,7 +57,9 @@ case "$GROUNDER" in
   classical | learned | oracle | model) ;;
   *) echo "tools/bench.sh: --grounder must be classical, learned, oracle or model (got '$GROUNDER')" >&2; exit 2 ;;
 esac
-STACK_ARGS=(--grounding-replicas "$REPLICAS" --grounder "$GROUNDER")
+[[ -f "$CELL" ]] || { echo "tools/bench.sh: --cell: no file '$CELL'" >&2; exit 2; }
+CELL="$(cd "$(dirname "$CELL")" && pwd)/$(basename "$CELL")"
+STACK_ARGS=(--grounding-replicas "$REPLICAS" --grounder "$GROUNDER" --cell "$CELL")
 if [[ -n "$GROUNDER_CONFIG" ]]; then
   [[ -f "$GROUNDER_CONFIG" ]] || { echo "tools/bench.sh: --grounder_config: no file '$GROUNDER_CONFIG'" >&2; exit 2; }
   GROUNDER_CONFIG="$(cd "$(dirname "$GROUNDER_CONFIG")" && pwd)/$(basename "$GROUNDER_CONFIG")"
@@ -76,7 +82,7 @@ COMMAND="${COMMAND//"$ROOT"\//}"
 
 status=0
 "$BENCH" --address="$EXS2D_ADDRESS" --out="$OUT" --command="$COMMAND" \
-  --cell_file="$ROOT/deploy/cells/sim_default.yaml" --grounder="$GROUNDER" \
+  --cell_file="$CELL" --grounder="$GROUNDER" \
   --grounder_config="${GROUNDER_CONFIG#"$ROOT"/}" ${ARGS[@]+"${ARGS[@]}"} || status=$?
 
 if ((MICRO)) && [[ -d "$BUILD_DIR/bench" ]]; then

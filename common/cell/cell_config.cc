@@ -275,8 +275,8 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
   if (!node.IsMap())
     return Invalid(Child(path, "stroke_m"), "missing (a parallel_gripper needs its geometry)");
   RETURN_IF_ERROR(CheckKeys(node, path,
-                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "grasp_depth_m",
-                             "interface", "settle_s", "speed_percent"}));
+                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "finger_thickness_m",
+                             "grasp_depth_m", "interface", "settle_s", "speed_percent"}));
   ParallelGripperConfig& gripper = effector.gripper;
   auto bounded = [&](const std::string& key, double upper, double* out) -> absl::Status {
     ASSIGN_OR_RETURN(*out, RequireDouble(node, path, key));
@@ -288,6 +288,9 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
   RETURN_IF_ERROR(bounded("stroke_m", 0.25, &gripper.stroke_m));
   RETURN_IF_ERROR(bounded("finger_length_m", 0.2, &gripper.finger_length_m));
   RETURN_IF_ERROR(bounded("finger_width_m", 0.1, &gripper.finger_width_m));
+  if (node["finger_thickness_m"].IsDefined()) {
+    RETURN_IF_ERROR(bounded("finger_thickness_m", 0.05, &gripper.finger_thickness_m));
+  }
   RETURN_IF_ERROR(bounded("grasp_depth_m", gripper.finger_length_m, &gripper.grasp_depth_m));
   ASSIGN_OR_RETURN(std::string interface, RequireString(node, path, "interface"));
   if (interface == "io") {

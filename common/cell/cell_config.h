@@ -37,10 +37,11 @@ struct ArmHardwareConfig {
 };
 
 // What an arm holds objects with (YAML `arms[].end_effector`, optional: absent = suction, today's tool).
-//   suction          a cup at the tool frame; the Pro 630 driver switches it with
-//   set_digital_out(suction_pin) parallel_gripper two fingers closing along the tool frame's x axis
-//   (reference §1.6: the Pro 630 adaptive
-//                    gripper); hardware.suction_pin is then not allowed (nothing uses it)
+// - suction: a cup at the tool frame; the Pro 630 driver switches it with set_digital_out(suction_pin).
+// - parallel_gripper: two fingers closing along the tool frame's x axis (reference §1.6: the Pro 630
+//   adaptive gripper); hardware.suction_pin is then not allowed (nothing uses it). The planners model the
+//   open fingers as collision boxes (CellModel) and grasp across the object's narrow side, the finger tips
+//   grasp_depth_m below its top.
 enum class EndEffectorType { kSuction, kParallelGripper };
 
 // How the Pro 630 controller drives the adaptive gripper (reference §1.6). The gripper's own mode is chosen
@@ -56,6 +57,8 @@ struct ParallelGripperConfig {
   double stroke_m = 0.0;         // Widest opening between the finger pads, (0, 0.25].
   double finger_length_m = 0.0;  // Finger length along the tool z axis, (0, 0.2].
   double finger_width_m = 0.0;   // Finger pad width across the closing direction (tool y), (0, 0.1].
+  double finger_thickness_m = 0.008;  // Finger thickness along the closing direction (tool x), YAML optional,
+                                      // (0, 0.05]: the sim's finger pads and the planners' collision boxes.
   double grasp_depth_m = 0.0;    // Finger tips this far below the object's top face at the grasp,
                                  // (0, finger_length_m].
   GripperInterface interface = GripperInterface::kIo;  // YAML `interface: io | 485`.

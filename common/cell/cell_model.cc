@@ -37,6 +37,22 @@ absl::StatusOr<Eigen::VectorXd> CellArm::SolveIkInWorld(const Eigen::Isometry3d&
   return ik->Solve(base_in_world.inverse() * tool_in_world, primary_seed, extra_seeds, accept);
 }
 
+std::vector<robot::ArmCollisionOptions::ToolBox> FingerBoxes(const ParallelGripperConfig& gripper) {
+  std::vector<robot::ArmCollisionOptions::ToolBox> fingers;
+  for (const double side : {-1.0, 1.0}) {
+    robot::ArmCollisionOptions::ToolBox finger;
+    finger.name = side < 0 ? "finger_neg_x" : "finger_pos_x";
+    finger.size_m =
+        Eigen::Vector3d(gripper.finger_thickness_m, gripper.finger_width_m, gripper.finger_length_m);
+    finger.in_tool = Eigen::Isometry3d::Identity();
+    finger.in_tool.translation() =
+        Eigen::Vector3d(side * (0.5 * gripper.stroke_m + 0.5 * gripper.finger_thickness_m), 0.0,
+                        -0.5 * gripper.finger_length_m);
+    fingers.push_back(std::move(finger));
+  }
+  return fingers;
+}
+
 absl::StatusOr<std::unique_ptr<CellModel>> CellModel::Create(const CellConfig& config,
                                                             const CellModelOptions& options) {
   if (config.arms.empty()) return absl::InvalidArgumentError("arms: the cell has no arm");
@@ -57,10 +73,17 @@ absl::StatusOr<std::unique_ptr<CellModel>> CellModel::Create(const CellConfig& c
         robot::InverseKinematics::Create(arm.robot, options.ik);
     if (!ik.ok()) return WithArmPrefix(ik.status(), arm_config.name);
     arm.ik = std::move(ik).value();
+    robot::ArmCollisionOptions collision_options = options.collision;
+    if (arm_config.end_effector.is_parallel_gripper()) {
+      for (robot::ArmCollisionOptions::ToolBox& finger : FingerBoxes(arm_config.end_effector.gripper)) {
+        collision_options.tool_boxes.push_back(std::move(finger));
+      }
+    }
     absl::StatusOr<std::unique_ptr<robot::ArmCollisionModel>> collision =
-        robot::ArmCollisionModel::Create(arm.robot, options.collision);
+        robot::ArmCollisionModel::Create(arm.robot, collision_options);
     if (!collision.ok()) return WithArmPrefix(collision.status(), arm_config.name);
     arm.collision = std::move(collision).value();
+    arm.end_effector = arm_config.end_effector;
     if (arm_config.home_joints_rad.empty()) {
       arm.home_joints = (arm.robot->lower_limits() + arm.robot->upper_limits()) / 2.0;
     } else {

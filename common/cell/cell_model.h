@@ -38,7 +38,9 @@ struct CellArm {
   Eigen::VectorXd home_joints;  // From the config; the midpoint of the limits when not given.
   std::shared_ptr<const robot::RobotModel> robot;
   std::shared_ptr<const robot::InverseKinematics> ik;
+  // The URDF's geometry and, with a parallel gripper, its two fingers open (FingerBoxes).
   std::shared_ptr<const robot::ArmCollisionModel> collision;
+  EndEffectorConfig end_effector;  // From the config.
 
   // Tool frame pose in the world frame.
   Eigen::Isometry3d ToolPoseInWorld(const Eigen::Ref<const Eigen::VectorXd>& q) const;
@@ -48,6 +50,12 @@ struct CellArm {
                                                  const std::vector<Eigen::VectorXd>& extra_seeds = {},
                                                  const robot::IkAcceptFn& accept = nullptr) const;
 };
+
+// A parallel gripper's two fingers, fully open, as collision boxes in the tool frame ("finger_neg_x",
+// "finger_pos_x"): each finger_thickness_m along the closing direction (x) outside the stroke, finger_width_m
+// across (y), finger_length_m back from the tips along -z. Open is the widest the fingers are while the arm
+// moves without an object (and the whole descent); closed on an object they lie inside these boxes.
+std::vector<robot::ArmCollisionOptions::ToolBox> FingerBoxes(const ParallelGripperConfig& gripper);
 
 struct CellModelOptions {
   robot::IkOptions ik;

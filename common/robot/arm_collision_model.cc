@@ -56,10 +56,27 @@ absl::StatusOr<std::unique_ptr<ArmCollisionModel>> ArmCollisionModel::Create(
     }
   }
 
+  std::vector<CollisionShape> sources = robot->collision_shapes();
+  for (size_t k = 0; k < options.tool_boxes.size(); ++k) {
+    const ArmCollisionOptions::ToolBox& box = options.tool_boxes[k];
+    if (box.name.empty() || !box.size_m.allFinite() || !(box.size_m.array() > 0.0).all() ||
+        !box.in_tool.matrix().allFinite()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("collision.tool_boxes[", k, "]: needs a name, a finite pose and sizes > 0"));
+    }
+    CollisionShape shape;
+    shape.link_name = box.name;
+    shape.body = robot->tool_body();
+    shape.type = ShapeType::kBox;
+    shape.in_body = robot->tool_in_last_body() * box.in_tool;
+    shape.box_size = box.size_m;
+    sources.push_back(std::move(shape));
+  }
+
   auto model = std::unique_ptr<ArmCollisionModel>(new ArmCollisionModel());
   model->robot_ = robot;
   model->padding_m_ = options.padding_m;
-  for (const CollisionShape& source : robot->collision_shapes()) {
+  for (const CollisionShape& source : sources) {
     Shape shape;
     shape.body = source.body;
     shape.link_name = source.link_name;

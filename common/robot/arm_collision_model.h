@@ -1,6 +1,6 @@
 // Collision geometry of one arm, built ONCE from a RobotModel and shared (read-only) by every checker and
-// thread: one FCL 0.7 shape per URDF collision element (fcl::Capsuled / fcl::Boxd), the list of self-collision
-// pairs to test, and per-shape bounding radii for cheap culling.
+// thread: one FCL 0.7 shape per URDF collision element (fcl::Capsuled / fcl::Boxd), the list of
+// self-collision pairs to test, and per-shape bounding radii for cheap culling.
 //
 // Padding (ArmCollisionOptions::padding_m) grows the shapes used against other arms and the environment only;
 // self-collision pairs use the unpadded shapes.
@@ -16,7 +16,8 @@
 // Thread-safety: immutable after Create; safe to share across threads (FCL geometry is only read).
 //
 // Status codes: Create returns INVALID_ARGUMENT for a null model, a negative padding, a disabled pair naming
-// a link that is not in the model, or an arm without any collision shape.
+// a link that is not in the model, a tool box without a name or with a non-positive size, or an arm without
+// any collision shape.
 #ifndef EXS2D_COMMON_ROBOT_ARM_COLLISION_MODEL_H_
 #define EXS2D_COMMON_ROBOT_ARM_COLLISION_MODEL_H_
 
@@ -44,6 +45,15 @@ struct ArmCollisionOptions {
   double padding_m = 0.0;
   // Further link-name pairs never tested against each other (self-collision only).
   std::vector<std::pair<std::string, std::string>> disabled_link_pairs;
+  // Boxes fixed to the tool body besides the URDF's geometry, posed in the TOOL frame: a parallel gripper's
+  // fingers, open (common/cell builds them from the cell's end_effector). Reported as "<arm>/<name>"; like
+  // every shape of the tool body, never tested against the arm's own held object (it is held between them).
+  struct ToolBox {
+    std::string name;
+    Eigen::Isometry3d in_tool = Eigen::Isometry3d::Identity();  // Box centre and axes.
+    Eigen::Vector3d size_m = Eigen::Vector3d::Zero();           // Full extents, each > 0.
+  };
+  std::vector<ToolBox> tool_boxes;
 };
 
 class ArmCollisionModel final {

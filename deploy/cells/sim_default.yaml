@@ -18,8 +18,9 @@ arms:
       yaw_rad: 0.0              # alternatively quaternion_wxyz: [w, x, y, z] (not both)
     home_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
     # Optional `end_effector:` (default `suction`: a cup at tool_frame). `parallel_gripper` is a mapping:
-    #   {type: parallel_gripper, stroke_m, finger_length_m, finger_width_m, grasp_depth_m, interface: io | 485,
-    #    settle_s (optional, 1.0), speed_percent (optional, 50, 485 only)}; hardware.suction_pin is then left out.
+    #   {type: parallel_gripper, stroke_m, finger_length_m, finger_width_m, finger_thickness_m (optional, 0.008),
+    #    grasp_depth_m, interface: io | 485, settle_s (optional, 1.0), speed_percent (optional, 50, 485 only)};
+    #   hardware.suction_pin is then left out.
     # Every key and bound: deploy/cells/sim_gripper.yaml and services/arm_gateway/README.md (End effectors).
     hardware:                   # used only by the Pro 630 driver (arm_gateway backend "elephant")
       host: 127.0.0.1

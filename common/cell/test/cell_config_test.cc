@@ -161,6 +161,7 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
   EXPECT_DOUBLE_EQ(effector.gripper.finger_length_m, 0.04);
   EXPECT_DOUBLE_EQ(effector.gripper.finger_width_m, 0.02);
   EXPECT_DOUBLE_EQ(effector.gripper.grasp_depth_m, 0.015);
+  EXPECT_DOUBLE_EQ(effector.gripper.finger_thickness_m, 0.008) << "optional, 8 mm when absent";
   EXPECT_EQ(effector.gripper.interface, GripperInterface::kRs485);
   EXPECT_DOUBLE_EQ(effector.gripper.settle_s, 0.5);
   EXPECT_EQ(effector.gripper.speed_percent, 80);
@@ -183,6 +184,12 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
                 "(0, 0.1]");
   ExpectInvalid(with("grasp_depth_m: 0.015", "grasp_depth_m: 0.05"), "arms[0].end_effector.grasp_depth_m",
                 "(0, 0.04]");
+  ExpectInvalid(with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.06"),
+                "arms[0].end_effector.finger_thickness_m", "(0, 0.05]");
+  absl::StatusOr<CellConfig> thick =
+      ParseCellConfig(with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.012"), "/cells");
+  ASSERT_TRUE(thick.ok()) << thick.status();
+  EXPECT_DOUBLE_EQ(thick->arms[0].end_effector.gripper.finger_thickness_m, 0.012);
   ExpectInvalid(with("interface: 485", "interface: usb"), "arms[0].end_effector.interface", "io or 485");
   ExpectInvalid(with("interface: 485, ", ""), "arms[0].end_effector.interface", "missing");
   ExpectInvalid(with("settle_s: 0.5", "settle_s: 0"), "arms[0].end_effector.settle_s", "(0, 10]");

@@ -27,6 +27,8 @@ exs2d_cc_test(AREA coordinator NAME reach_bound SRCS test/reach_bound_test.cc
   DEPS exs2d::coordinator::motion)
 exs2d_cc_test(AREA coordinator NAME motion_failure SRCS test/motion_failure_test.cc
   DEPS exs2d::coordinator::motion)
+exs2d_cc_test(AREA coordinator NAME motion_gripper SRCS test/gripper_round_test.cc
+  DEPS exs2d::coordinator::motion)
 
 # First-round requests from the benchmark task families' scene generators (the pure C++ simulation
 # library sim/tasks, no MuJoCo), for the motion benchmark and the family-scene test.

@@ -129,20 +129,47 @@ BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObsta
   return names;
 }
 
-// A suction cup grips at any angle about its axis, so the tool may grasp at pick yaw + delta as long as it
-// releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
-// turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
-// descent whose wrist would sweep a neighbouring block into one that clears it.
 absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
                                           const Eigen::VectorXd& seed, const ArmFilters& filters,
                                           const RoundPlannerOptions& options) {
-  // Quarter turns only: each failing delta costs a full IK search, and an arm that cannot reach a pose
-  // at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled the
-  // PlanRound time; the seed-7 demo tasks need no more than these).
-  static constexpr double kDeltas[] = {0.0, M_PI / 2, -M_PI / 2, M_PI};
+  // Suction: quarter turns only. Each failing delta costs a full IK search, and an arm that cannot reach a
+  // pose at all (the far side of the table) pays for every one of them (motion benchmark: 8 deltas tripled
+  // the PlanRound time; the seed-7 demo tasks need no more than these).
+  std::vector<double> deltas = {0.0, M_PI / 2, -M_PI / 2, M_PI};
+  PickPlaceAction grasp = action;
+  if (arm.end_effector.is_parallel_gripper()) {
+    const cell::ParallelGripperConfig& gripper = arm.end_effector.gripper;
+    const double narrow_m = std::min(action.held_size_m.x(), action.held_size_m.y());
+    if (!(narrow_m < gripper.stroke_m)) {
+      MotionFailure failure;
+      failure.subtask_id = action.subtask_id;
+      failure.arm = arm.name;
+      failure.phase = ActionPhase::kGrasp;
+      failure.against = Obstruction::kUnreachable;
+      return WithMotionFailure(
+          absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": the object is ", narrow_m,
+                                           " m across its narrow side, wider than arm ", arm.name,
+                                           "'s gripper opens (stroke_m ", gripper.stroke_m, ")")),
+          failure);
+    }
+    // The fingers (tool x) close across a side that fits between them, either way round: the narrow side
+    // first, then the other if it fits too (a cube: every quarter turn).
+    const std::vector<double> across_x = {0.0, M_PI}, across_y = {M_PI / 2, -M_PI / 2};
+    const bool x_first = action.held_size_m.x() <= action.held_size_m.y();
+    deltas = x_first ? across_x : across_y;
+    const double other_m = x_first ? action.held_size_m.y() : action.held_size_m.x();
+    if (other_m < gripper.stroke_m) {
+      for (double delta : x_first ? across_y : across_x) deltas.push_back(delta);
+    }
+    // The finger tips go grasp_depth_m below the top face at the grasp and the release; at most half the
+    // object's height, so they never reach what it stands on.
+    const double depth_m = std::min(gripper.grasp_depth_m, 0.5 * action.held_size_m.z());
+    grasp.pick_position_m.z() -= depth_m;
+    grasp.place_position_m.z() -= depth_m;
+  }
   absl::Status first_error;
-  for (double delta : kDeltas) {
-    PickPlaceAction turned = action;
+  for (double delta : deltas) {
+    PickPlaceAction turned = grasp;
     turned.pick_yaw_rad += delta;
     turned.place_yaw_rad += delta;
     absl::StatusOr<ArmKinematics> kinematics = SolveActionAtYaw(arm, turned, seed, filters, options);
@@ -151,6 +178,7 @@ absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPl
           robot::TopDownToolPose(Eigen::Vector3d::Zero(), turned.pick_yaw_rad).rotation().transpose() *
           robot::TopDownToolPose(Eigen::Vector3d::Zero(), action.pick_yaw_rad).rotation();
       kinematics->held_yaw_in_tool_rad = std::atan2(in_tool(1, 0), in_tool(0, 0));
+      kinematics->grasp_depth_m = action.pick_position_m.z() - grasp.pick_position_m.z();
       return kinematics;
     }
     if (first_error.ok()) first_error = kinematics.status();

@@ -36,6 +36,7 @@ struct ArmKinematics {
   std::vector<Eigen::VectorXd> pick_descent;   // q_prepick ... q_pick.
   std::vector<Eigen::VectorXd> place_descent;  // q_preplace ... q_place.
   double held_yaw_in_tool_rad = 0.0;  // The object's yaw in the tool frame (the tool may grasp turned).
+  double grasp_depth_m = 0.0;  // The tool tip this far below the object's top (a parallel gripper's fingers).
 };
 
 // Names of the bodies a typed failure (motion_failure.h) is classified against: every arm of the cell and the
@@ -65,6 +66,10 @@ BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObsta
 // releases at place yaw + delta: the object turns by the same (place - pick) either way. Trying a few deltas
 // turns wrist-limit and near-base poses that are unreachable at the nominal yaw into reachable ones, and a
 // descent whose wrist would sweep a neighbouring block into one that clears it.
+// A parallel gripper (the arm's end_effector) closes along tool x: only the deltas that put the fingers
+// across a side of the object (held_size_m x or y) narrower than the stroke, the narrow side first, and its
+// tips go grasp_depth_m (at most half the object's height) below the pick and place points; an object whose
+// narrow side is not narrower than the stroke is NOT_FOUND, typed unreachable at the grasp.
 absl::StatusOr<ArmKinematics> SolveAction(const cell::CellArm& arm, const PickPlaceAction& action,
                                           const Eigen::VectorXd& seed, const ArmFilters& filters,
                                           const RoundPlannerOptions& options);

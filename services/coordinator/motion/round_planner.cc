@@ -279,7 +279,7 @@ class MotionBuilder {
 
 // The object an arm carries, fixed to its tool at the grasp configuration `q_grasp`: the picked scene box as
 // perception saw it (robot::GraspedAsSeen), or, for an action without a scene box, a box of held_size_m
-// centred below the tool at the object's yaw.
+// centred below the tool at the object's yaw (a gripper's tip grasp_depth_m below its top).
 robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& active,
                                  const Eigen::VectorXd& q_grasp,
                                  const std::vector<robot::BoxObstacle>& scene_boxes) {
@@ -290,7 +290,11 @@ robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& acti
     }
   }
   const std::string name = action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id;
-  return robot::HeldObject::BelowTool(action.held_size_m, active.kinematics->held_yaw_in_tool_rad, name);
+  robot::HeldObject held =
+      robot::HeldObject::BelowTool(action.held_size_m, active.kinematics->held_yaw_in_tool_rad, name);
+  held.box_in_tool.translation().z() -=
+      active.kinematics->grasp_depth_m;  // the fingers hold it from the side
+  return held;
 }
 
 // The request's arms in cell order, validated.

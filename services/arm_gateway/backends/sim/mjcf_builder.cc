@@ -78,7 +78,7 @@ void AppendMaterial(std::string* xml, absl::string_view name, const std::array<d
 // (condim 4) keeps a held object from pivoting about the line between the pads.
 void AppendFingers(std::string* xml, const SimParallelGripperSpec& gripper, const SimPhysicsOptions& ph,
                    int arm, const std::string& pad) {
-  const double t = ph.gripper_finger_thickness_m;
+  const double t = gripper.finger_thickness_m;
   for (int f = 0; f < 2; ++f) {
     const double side = f == 0 ? -1.0 : 1.0;
     absl::StrAppend(xml, pad, "  <body name=\"a", arm, "_finger", f, "\" pos=\"0 0 0\">\n");
@@ -205,6 +205,8 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
       RETURN_IF_ERROR(CheckPositive(g.stroke_m, absl::StrCat(field, ".gripper.stroke_m")));
       RETURN_IF_ERROR(CheckPositive(g.finger_length_m, absl::StrCat(field, ".gripper.finger_length_m")));
       RETURN_IF_ERROR(CheckPositive(g.finger_width_m, absl::StrCat(field, ".gripper.finger_width_m")));
+      RETURN_IF_ERROR(
+          CheckPositive(g.finger_thickness_m, absl::StrCat(field, ".gripper.finger_thickness_m")));
       RETURN_IF_ERROR(CheckPositive(g.settle_s, absl::StrCat(field, ".gripper.settle_s")));
     }
     int j = 0;
@@ -284,7 +286,6 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
   RETURN_IF_ERROR(CheckPositive(ph.gripper_damping, "physics.gripper_damping"));
   RETURN_IF_ERROR(CheckPositive(ph.gripper_armature_kg, "physics.gripper_armature_kg"));
   RETURN_IF_ERROR(CheckPositive(ph.gripper_finger_mass_kg, "physics.gripper_finger_mass_kg"));
-  RETURN_IF_ERROR(CheckPositive(ph.gripper_finger_thickness_m, "physics.gripper_finger_thickness_m"));
   RETURN_IF_ERROR(CheckPositive(ph.gripper_friction, "physics.gripper_friction"));
   if (!(ph.gripper_torsional_friction >= 0.0) || !std::isfinite(ph.gripper_torsional_friction)) {
     return absl::InvalidArgumentError("physics.gripper_torsional_friction: must be finite and >= 0");

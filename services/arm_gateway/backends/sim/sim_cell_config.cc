@@ -49,6 +49,7 @@ absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& ce
       spec.gripper.stroke_m = gripper.stroke_m;
       spec.gripper.finger_length_m = gripper.finger_length_m;
       spec.gripper.finger_width_m = gripper.finger_width_m;
+      spec.gripper.finger_thickness_m = gripper.finger_thickness_m;
       spec.gripper.settle_s = gripper.settle_s;
     }
     config.arms.push_back(std::move(spec));

@@ -62,6 +62,7 @@ struct SimParallelGripperSpec {
   double stroke_m = 0.07;  // widest opening between the finger pads (each finger travels half)
   double finger_length_m = 0.04;
   double finger_width_m = 0.02;  // across the closing direction (tool y)
+  double finger_thickness_m = 0.008;  // along the closing direction (tool x)
   double settle_s = 0.5;         // a tool event holds the round's clock this long while the fingers move
 };
 
@@ -122,7 +123,6 @@ struct SimPhysicsOptions {
   double gripper_damping = 10.0;         // N s / m, per finger slide joint
   double gripper_armature_kg = 0.05;     // reflected mass of each finger drive (keeps explicit Euler stable)
   double gripper_finger_mass_kg = 0.02;
-  double gripper_finger_thickness_m = 0.008;  // along the closing direction
   double gripper_friction = 1.0;
   double gripper_torsional_friction = 0.01;  // m
   int gripper_noslip_iterations = 20;        // MuJoCo noslip solver, in cells with a gripper only (0..100)
