@@ -274,9 +274,10 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
   effector.type = EndEffectorType::kParallelGripper;
   if (!node.IsMap())
     return Invalid(Child(path, "stroke_m"), "missing (a parallel_gripper needs its geometry)");
-  RETURN_IF_ERROR(CheckKeys(node, path,
-                            {"type", "stroke_m", "finger_length_m", "finger_width_m", "finger_thickness_m",
-                             "grasp_depth_m", "interface", "settle_s", "speed_percent"}));
+  RETURN_IF_ERROR(
+      CheckKeys(node, path,
+                {"type", "stroke_m", "finger_length_m", "finger_width_m", "finger_thickness_m",
+                 "grasp_depth_m", "max_carry_tilt_deg", "interface", "settle_s", "speed_percent"}));
   ParallelGripperConfig& gripper = effector.gripper;
   auto bounded = [&](const std::string& key, double upper, double* out) -> absl::Status {
     ASSIGN_OR_RETURN(*out, RequireDouble(node, path, key));
@@ -290,6 +291,11 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
   RETURN_IF_ERROR(bounded("finger_width_m", 0.1, &gripper.finger_width_m));
   if (node["finger_thickness_m"].IsDefined()) {
     RETURN_IF_ERROR(bounded("finger_thickness_m", 0.05, &gripper.finger_thickness_m));
+  }
+  if (node["max_carry_tilt_deg"].IsDefined()) {
+    double degrees = 0.0;
+    RETURN_IF_ERROR(bounded("max_carry_tilt_deg", 180.0, &degrees));
+    gripper.max_carry_tilt_rad = degrees * M_PI / 180.0;
   }
   RETURN_IF_ERROR(bounded("grasp_depth_m", gripper.finger_length_m, &gripper.grasp_depth_m));
   ASSIGN_OR_RETURN(std::string interface, RequireString(node, path, "interface"));

@@ -19,6 +19,7 @@
 #ifndef EXS2D_COMMON_CELL_CELL_CONFIG_H_
 #define EXS2D_COMMON_CELL_CELL_CONFIG_H_
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,10 @@ struct ParallelGripperConfig {
   double finger_width_m = 0.0;   // Finger pad width across the closing direction (tool y), (0, 0.1].
   double finger_thickness_m = 0.008;  // Finger thickness along the closing direction (tool x), YAML optional,
                                       // (0, 0.05]: the sim's finger pads and the planners' collision boxes.
+  // While it holds an object the tool stays within this of pointing straight down (YAML optional
+  // max_carry_tilt_deg, (0, 180], default 30, stored in rad): a friction grasp keeps its object upright.
+  // The planners treat a tilt beyond it as a collision (robot::HeldObject::max_tool_tilt_rad).
+  double max_carry_tilt_rad = 30.0 * M_PI / 180.0;
   double grasp_depth_m = 0.0;    // Finger tips this far below the object's top face at the grasp,
                                  // (0, finger_length_m].
   GripperInterface interface = GripperInterface::kIo;  // YAML `interface: io | 485`.

@@ -134,7 +134,12 @@ absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> CellModel::MakeColl
     placement.name = arm.name;
     placement.model = arm.collision;
     placement.base_in_world = arm.base_in_world;
-    if (auto it = held_objects.find(arm.name); it != held_objects.end()) placement.held_object = it->second;
+    if (auto it = held_objects.find(arm.name); it != held_objects.end()) {
+      placement.held_object = it->second;
+      if (arm.end_effector.is_parallel_gripper()) {
+        placement.held_object->max_tool_tilt_rad = arm.end_effector.gripper.max_carry_tilt_rad;
+      }
+    }
     placements.push_back(std::move(placement));
   }
   std::vector<robot::BoxObstacle> boxes = StaticObstacles();

@@ -78,7 +78,9 @@ class CellModel final {
   std::vector<robot::BoxObstacle> StaticObstacles() const;
 
   // Checker over all arms (config order: state = concatenated joints), the static obstacles plus
-  // `extra_boxes` (e.g. scene objects), and held objects keyed by arm name.
+  // `extra_boxes` (e.g. scene objects), and held objects keyed by arm name. A parallel-gripper arm that
+  // holds one keeps its tool within the gripper's max_carry_tilt_rad of pointing down
+  // ("left/held:<name> / carry_tilt_limit" beyond it), for the planner and the gateway's safety layer alike.
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> MakeCollisionChecker(
       const std::vector<robot::BoxObstacle>& extra_boxes = {},
       const std::map<std::string, robot::HeldObject>& held_objects = {},

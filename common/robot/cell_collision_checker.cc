@@ -34,6 +34,9 @@ struct CellCollisionChecker::ArmEntry {
   int dof = 0;
   int first_shape = 0;  // Global index of the first arm shape.
   int num_shapes = 0;   // Arm shapes plus the held object, if any.
+  int held_shape = -1;  // Global index of the held object's shape, or -1.
+  // cos of the held object's max_tool_tilt_rad; below -1 (never binding) without one.
+  double min_carry_down_cos = -2.0;
 };
 
 struct CellCollisionChecker::ShapeEntry {
@@ -70,6 +73,7 @@ struct CellCollisionChecker::WorldShapes {
   std::array<Eigen::Vector3d, kMaxShapes> half_axis;  // Capsule: half core segment in the world frame.
   std::array<Eigen::AlignedBox3d, kMaxArms> arm_aabb;  // Union of the bounding spheres of an arm's shapes.
   std::array<Eigen::Vector3d, kMaxArms> tool_tip;      // World; only computed with a tool envelope.
+  std::array<double, kMaxArms> tool_down_cos;          // -(tool z).z in the world; only with a tilt limit.
 };
 
 CellCollisionChecker::CellCollisionChecker() = default;
@@ -144,7 +148,16 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
       shape.geometry = std::make_shared<fcl::Boxd>(held.size_m.x(), held.size_m.y(), held.size_m.z());
       shape.unpadded = {false, 0.0, shape.bounding_radius, shape.geometry};
       shape.name = HeldBodyName(placement.name, held.name);
+      entry.held_shape = static_cast<int>(checker->shapes_.size());
       checker->shapes_.push_back(std::move(shape));
+      if (held.max_tool_tilt_rad.has_value()) {
+        const double limit = *held.max_tool_tilt_rad;
+        if (!(limit > 0.0 && limit <= M_PI)) {
+          return absl::InvalidArgumentError(
+              absl::StrCat(where, ".held_object.max_tool_tilt_rad: must be in (0, pi]"));
+        }
+        entry.min_carry_down_cos = std::cos(limit);
+      }
     }
     entry.num_shapes = static_cast<int>(checker->shapes_.size()) - entry.first_shape;
     checker->total_dof_ += entry.dof;
@@ -218,6 +231,12 @@ void CellCollisionChecker::ComputeWorldShapes(const double* state, WorldShapes* 
     if (options_.tool_envelope.has_value()) {
       out->tool_tip[a] = arm.base_in_world * (bodies[robot.tool_body()] * robot.tool_in_last_body().translation());
     }
+    if (arm.min_carry_down_cos > -1.0) {
+      out->tool_down_cos[a] = -(arm.base_in_world.linear() * bodies[robot.tool_body()].linear() *
+                                robot.tool_in_last_body().linear())
+                                   .col(2)
+                                   .z();
+    }
     Eigen::AlignedBox3d& aabb = out->arm_aabb[a];
     aabb.setEmpty();
     for (int s = arm.first_shape; s < arm.first_shape + arm.num_shapes; ++s) {
@@ -281,6 +300,12 @@ bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollisi
         free = false;
         if (!on_collision(static_cast<int>(a), -1, PairKind::kEnvelope)) return false;
       }
+    }
+  }
+  for (size_t a = 0; a < arms_.size(); ++a) {
+    if (arms_[a].min_carry_down_cos > -1.0 && !(world.tool_down_cos[a] >= arms_[a].min_carry_down_cos)) {
+      free = false;
+      if (!on_collision(static_cast<int>(a), -1, PairKind::kCarryTilt)) return false;
     }
   }
   if (options_.check_self) {
@@ -356,6 +381,8 @@ absl::StatusOr<CollisionReport> CellCollisionChecker::Check(const Eigen::Ref<con
     if (kind == PairKind::kEnvelope) {
       report.contacts.push_back(
           {absl::StrCat(arms_[a].name, "/", arms_[a].model->robot().tool_frame()), kSafetyEnvelopeBody});
+    } else if (kind == PairKind::kCarryTilt) {
+      report.contacts.push_back({shapes_[arms_[a].held_shape].name, kCarryTiltBody});
     } else {
       report.contacts.push_back(
           {shapes_[a].name, kind == PairKind::kShapeBox ? environment_[b].name : shapes_[b].name});
@@ -428,6 +455,10 @@ absl::StatusOr<double> CellCollisionChecker::MinimumDistance(const Eigen::Ref<co
     for (size_t a = 0; a < arms_.size(); ++a) {
       if (!options_.tool_envelope->contains(world.tool_tip[a])) return 0.0;
     }
+  }
+  for (size_t a = 0; a < arms_.size(); ++a) {
+    if (arms_[a].min_carry_down_cos > -1.0 && !(world.tool_down_cos[a] >= arms_[a].min_carry_down_cos))
+      return 0.0;
   }
 
   // Candidate pairs with a lower bound of their distance; exact distances are computed in increasing order

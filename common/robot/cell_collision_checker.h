@@ -48,6 +48,9 @@ struct ArmPlacement {
   std::optional<HeldObject> held_object;              // Carried for the whole lifetime of this checker.
 };
 
+// Name of the pseudo-body reported for a carrying tool beyond HeldObject::max_tool_tilt_rad.
+inline constexpr char kCarryTiltBody[] = "carry_tilt_limit";
+
 struct CollisionCheckerOptions {
   bool check_self = true;
   bool check_arm_arm = true;
@@ -118,8 +121,8 @@ class CellCollisionChecker final {
   void ComputeWorldShapes(const double* state, WorldShapes* out) const;
   // Runs the tested pairs that survive culling through the exact test; `on_collision(a, b, kind)` (global
   // shape or box indices) returns false to stop. Returns true when no pair collided.
-  // `on_collision(a, b, kind)`: kind kEnvelope has a = arm index, b = -1.
-  enum class PairKind { kShapes, kShapeBox, kEnvelope };
+  // `on_collision(a, b, kind)`: kinds kEnvelope and kCarryTilt have a = arm index, b = -1.
+  enum class PairKind { kShapes, kShapeBox, kEnvelope, kCarryTilt };
   template <typename OnCollision>
   bool RunCollisionPairs(const WorldShapes& shapes, OnCollision&& on_collision) const;
 

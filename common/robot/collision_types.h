@@ -9,6 +9,7 @@
 #ifndef EXS2D_COMMON_ROBOT_COLLISION_TYPES_H_
 #define EXS2D_COMMON_ROBOT_COLLISION_TYPES_H_
 
+#include <optional>
 #include <set>
 #include <string>
 #include <vector>
@@ -29,6 +30,10 @@ struct HeldObject {
   std::string name;                                           // e.g. "block_red_0"; may be empty.
   Eigen::Isometry3d box_in_tool = Eigen::Isometry3d::Identity();  // Box centre in the tool frame.
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();            // Full extents, each > 0.
+  // When set, in (0, pi]: the tool carrying it stays within this of pointing straight down (world -z); a
+  // checker counts a state beyond it as in collision ("<arm>/held:<name>" / "carry_tilt_limit"). A friction
+  // grasp (a parallel gripper) keeps its object upright; common/cell sets it from the cell's end_effector.
+  std::optional<double> max_tool_tilt_rad;
 
   // Box of `size_m` whose top face touches the tool tip, centred on the tool z axis (tool z points down
   // into the object for a top-down grasp), rotated by yaw_in_tool_rad about tool z.

@@ -190,6 +190,13 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
       ParseCellConfig(with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.012"), "/cells");
   ASSERT_TRUE(thick.ok()) << thick.status();
   EXPECT_DOUBLE_EQ(thick->arms[0].end_effector.gripper.finger_thickness_m, 0.012);
+  EXPECT_NEAR(effector.gripper.max_carry_tilt_rad, 30.0 * M_PI / 180.0, 1e-12) << "optional, 30 degrees";
+  ExpectInvalid(with("finger_width_m: 0.02", "finger_width_m: 0.02, max_carry_tilt_deg: 0"),
+                "arms[0].end_effector.max_carry_tilt_deg", "(0, 180]");
+  absl::StatusOr<CellConfig> upright =
+      ParseCellConfig(with("finger_width_m: 0.02", "finger_width_m: 0.02, max_carry_tilt_deg: 45"), "/cells");
+  ASSERT_TRUE(upright.ok()) << upright.status();
+  EXPECT_NEAR(upright->arms[0].end_effector.gripper.max_carry_tilt_rad, M_PI / 4, 1e-12);
   ExpectInvalid(with("interface: 485", "interface: usb"), "arms[0].end_effector.interface", "io or 485");
   ExpectInvalid(with("interface: 485, ", ""), "arms[0].end_effector.interface", "missing");
   ExpectInvalid(with("settle_s: 0.5", "settle_s: 0"), "arms[0].end_effector.settle_s", "(0, 10]");

@@ -5,6 +5,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -149,6 +150,70 @@ TEST_F(GripperRoundTest, TheOpenFingersAreCollisionGeometry) {
   absl::StatusOr<RoundPlan> sucked = (*suction_planner)->PlanRound(MoveOne(bar, {wall}));
   ASSERT_TRUE(sucked.ok()) << sucked.status();
   EXPECT_EQ(sucked->round.actions.size(), 1u);
+}
+
+// A friction grasp keeps its object upright: while it holds one, a gripper arm's tool stays within the cell's
+// max_carry_tilt_deg (30) of pointing down; the planners treat a tilt beyond it as a collision. Without the
+// limit the free-space transit turned the tool up to 178 degrees while carrying, and blocks slipped out of
+// the grasp in the sim (results/bench-gripper).
+TEST_F(GripperRoundTest, ACarriedObjectStaysUprightThroughTheTransit) {
+  const double limit = cell_->arms()[0].end_effector.gripper.max_carry_tilt_rad;
+  ASSERT_NEAR(limit, 30.0 * M_PI / 180.0, 1e-12);
+  // Across the table: from the left arm's side to the right arm's.
+  const robot::BoxObstacle cube = Box("cube", 0.30, 0.16, Eigen::Vector3d(0.04, 0.04, 0.04));
+  RoundRequest request = MoveOne(cube);
+  request.actions[0].place_position_m = Eigen::Vector3d(0.30, -0.05, 0.04);
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  double grasp_s = -1.0, release_s = -1.0;
+  std::string arm;
+  for (const GripperEvent& event : plan->trajectory.events) {
+    (event.action == GripperAction::kGrasp ? grasp_s : release_s) = event.time_s;
+    arm = event.arm;
+  }
+  ASSERT_GE(grasp_s, 0.0);
+  ASSERT_GT(release_s, grasp_s);
+  const int k = arm == cell_->arms()[0].name ? 0 : 1;
+  double worst = 0.0;
+  for (double t = grasp_s; t <= release_s; t += 0.005) {
+    const Eigen::Isometry3d tool =
+        cell_->arms()[k].ToolPoseInWorld(plan->trajectory.PositionAt(t).segment(6 * k, 6));
+    worst = std::max(worst, std::acos(std::clamp(-tool.rotation().col(2).z(), -1.0, 1.0)));
+  }
+  EXPECT_LE(worst, limit + 0.02) << "worst tilt " << worst * 180.0 / M_PI << " deg";
+
+  // The checker: a tilted carrying tool is a collision named after the held object; on a suction cell
+  // (no limit) the same state is free.
+  Eigen::VectorXd q = planner_->park_joints(0);
+  Eigen::VectorXd state(12);
+  state << q, planner_->park_joints(1);
+  robot::HeldObject held = robot::HeldObject::BelowTool(Eigen::Vector3d(0.02, 0.02, 0.02), 0.0, "cube");
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> upright =
+      cell_->MakeCollisionChecker({}, {{cell_->arms()[0].name, held}});
+  ASSERT_TRUE(upright.ok()) << upright.status();
+  const double park_tilt =
+      std::acos(std::clamp(-cell_->arms()[0].ToolPoseInWorld(q).rotation().col(2).z(), -1.0, 1.0));
+  Eigen::VectorXd tilted = state;
+  tilted[4] += park_tilt < 0.2 ? 1.2 : 0.0;  // the wrist joint turns the tool 69 degrees off vertical
+  const double tilt = std::acos(
+      std::clamp(-cell_->arms()[0].ToolPoseInWorld(tilted.segment(0, 6)).rotation().col(2).z(), -1.0, 1.0));
+  ASSERT_GT(tilt, limit + 0.1);
+  absl::StatusOr<robot::CollisionReport> report = (*upright)->Check(tilted, true);
+  ASSERT_TRUE(report.ok());
+  bool named = false;
+  for (const robot::CollisionContact& contact : report->contacts) {
+    named = named || (contact.body_a == "left/held:cube" && contact.body_b == robot::kCarryTiltBody);
+  }
+  EXPECT_TRUE(named) << "tilt " << tilt * 180.0 / M_PI << " deg";
+  std::shared_ptr<const cell::CellModel> suction = testing::LoadCell(0.0);
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> sucked =
+      suction->MakeCollisionChecker({}, {{suction->arms()[0].name, held}});
+  ASSERT_TRUE(sucked.ok()) << sucked.status();
+  report = (*sucked)->Check(tilted, true);
+  ASSERT_TRUE(report.ok());
+  for (const robot::CollisionContact& contact : report->contacts)
+    EXPECT_NE(contact.body_b, robot::kCarryTiltBody);
 }
 
 }  // namespace
