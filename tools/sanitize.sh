@@ -4,7 +4,10 @@
 #   tools/sanitize.sh address [ctest-regex]   ASan + UBSan (-DEXS2D_SANITIZE=address,undefined) in build-asan:
 #                                              the unit and integration tests (default regex: all)
 #   tools/sanitize.sh thread [ctest-regex]    TSan in build-tsan: the concurrent tests (default: orchestrator,
-#                                              server runtime, grounding caches/fan-out, gateway worlds)
+#                                              server runtime, grounding caches/fan-out, gateway worlds). With
+#                                              Debian's uninstrumented Abseil, absl::Mutex is invisible to
+#                                              TSan, so tests that lock one still report races that the lock
+#                                              orders: see tools/sanitize/tsan.supp.
 #
 # Only the test binaries the regex selects (and the service binaries, for integration tests) are built.
 # Every finding fails its test (halt_on_error, UBSan not recoverable). Environment: EXS2D_JOBS,
