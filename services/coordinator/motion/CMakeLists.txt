@@ -51,3 +51,5 @@ exs2d_cc_benchmark(AREA coordinator NAME motion SRCS benchmark/motion_benchmark.
 if(TARGET exs2d_coordinator_motion_benchmark)
   target_compile_definitions(exs2d_coordinator_motion_benchmark PRIVATE EXS2D_HAVE_FAMILY_SCENES=1)
 endif()
+exs2d_cc_test(AREA coordinator NAME motion_gripper_family_scenes SRCS test/gripper_family_scenes_test.cc
+  DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)

@@ -101,15 +101,34 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
   }
   kinematics.pick_descent = *std::move(descent);
   kinematics.q_prepick = kinematics.pick_descent.front();
-  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, filters.accept);
+  // A parallel gripper carries upright (max_carry_tilt_rad, a collision to the planners beyond it): the
+  // pre-place solution must be one the carrying tool can reach without tipping, so its straight joint path
+  // from the pre-pick stays within the limit. Otherwise it may lie on the other wrist branch (joint 5 at +90
+  // degrees instead of -90, both top-down), which only a path through a horizontal tool joins.
+  robot::IkAcceptFn place_accept = filters.accept;
+  if (arm.end_effector.is_parallel_gripper()) {
+    const double min_down_cos = std::cos(arm.end_effector.gripper.max_carry_tilt_rad);
+    const Eigen::VectorXd from = kinematics.q_prepick;
+    place_accept = [&arm, accept = filters.accept, from, min_down_cos](const Eigen::VectorXd& candidate) {
+      if (accept && !accept(candidate)) return false;
+      constexpr int kSamples = 16;
+      for (int i = 1; i <= kSamples; ++i) {
+        const Eigen::VectorXd between = from + (candidate - from) * (static_cast<double>(i) / kSamples);
+        if (!(-arm.ToolPoseInWorld(between).rotation().col(2).z() >= min_down_cos)) return false;
+      }
+      return true;
+    };
+  }
+  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, place_accept);
   if (!q.ok()) {
     return failed(
         absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": arm cannot reach pre-place pose ",
                                          DescribePose(arm.name, preplace))),
         ActionPhase::kPlaceHover, std::nullopt);
   }
+  // The same for the place descent: its fallback solves the release on another branch and rises from it.
   descent =
-      Descent(arm, *q, preplace, place, filters.accept, filters.why_not, filters.contact, options, &contact);
+      Descent(arm, *q, preplace, place, place_accept, filters.why_not, filters.contact, options, &contact);
   if (!descent.ok()) {
     return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
                                                    ": place descent: ", descent.status().message())),
