@@ -75,6 +75,12 @@ bool SameObjectKind(const common::ObjectRef& ref, const common::SceneObject& obj
   return true;
 }
 
+// The same object in two references of one plan: same kind, and the same scene id where both name one.
+bool SameObject(const common::ObjectRef& a, const common::ObjectRef& b) {
+  if (!a.object_id().empty() && !b.object_id().empty() && a.object_id() != b.object_id()) return false;
+  return a.category() == b.category() && a.color() == b.color() && a.label() == b.label();
+}
+
 constexpr int kThumbnailWidth = 320;
 
 // A JPEG of the color image at most kThumbnailWidth wide. A JPEG frame at least twice that wide is decoded
@@ -627,10 +633,27 @@ absl::Status TaskRunner::DropArm(const std::string& arm, const std::string& reas
   return Emit(std::move(event));
 }
 
-bool TaskRunner::AnyObjectNear(double x, double y) const {
-  return std::any_of(scene_.objects().begin(), scene_.objects().end(), [&](const common::SceneObject& object) {
-    return object.category() != common::OBJECT_CATEGORY_ZONE &&
-           std::hypot(object.pose().x_m() - x, object.pose().y_m() - y) <= config_.verify_tolerance_m;
+bool TaskRunner::ComesAfter(const common::Subtask& later, const std::string& earlier_id) const {
+  std::set<std::string> seen;
+  std::vector<const common::Subtask*> stack = {&later};
+  while (!stack.empty()) {
+    const common::Subtask* s = stack.back();
+    stack.pop_back();
+    for (const std::string& predecessor : s->predecessors()) {
+      if (predecessor == earlier_id) return true;
+      if (!seen.insert(predecessor).second) continue;
+      if (const common::Subtask* p = FindSubtask(predecessor); p != nullptr) stack.push_back(p);
+    }
+  }
+  return false;
+}
+
+bool TaskRunner::HiddenByLaterSubtask(const common::Subtask& s, double x, double y) const {
+  return std::any_of(dag_.subtasks().begin(), dag_.subtasks().end(), [&](const common::Subtask& other) {
+    if (other.id() == s.id()) return false;
+    const bool stacked_on_it = SameObject(other.target(), s.pick());
+    const bool covers_its_target = SameObject(other.target(), s.target()) && ComesAfter(other, s.id());
+    return (stacked_on_it || covers_its_target) && ObjectNear(other.pick(), x, y);
   });
 }
 
@@ -1284,13 +1307,13 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
         }
       }
     }
-    // Placed where planned, or placed and then covered (a block under the next block of a stack is not
-    // visible: its place then holds another object). Not after a fault: the arm froze over the scene and
-    // may hide the object it dropped, so only the object itself at its place counts.
+    // Placed where planned, or placed and then covered by a later subtask's object (a block under the next
+    // block of a stack, a roll under its bowl's lid: neither is visible). Not after a fault: the arm froze
+    // over the scene and may hide the object it dropped, so only the object itself at its place counts.
     leg.check_x_m = x;
     leg.check_y_m = y;
-    leg.placed =
-        ObjectNear(s.pick(), x, y) || (!leg.arm_faulted && !ObjectPresent(s.pick()) && AnyObjectNear(x, y));
+    leg.placed = ObjectNear(s.pick(), x, y) ||
+                 (!leg.arm_faulted && !ObjectPresent(s.pick()) && HiddenByLaterSubtask(s, x, y));
   }
   for (FinalLeg& leg : legs) {
     const common::Subtask& s = *leg.subtask;
@@ -1365,7 +1388,20 @@ absl::Status TaskRunner::ReplanIfSceneChanged() {
   ++replans_;
   spdlog::info("scene no longer matches the plan ({}); generating new subtasks",
                absl::StrJoin(mismatches, ", "));
-  RETURN_IF_ERROR(Generate(/*replanned=*/true));
+  // A scene the generator cannot make a plan of (a lid misread as its bowl: "the scene has no roll") does
+  // not end the task: the plan it had goes on, and its pending subtasks succeed or fail on their own.
+  const common::SubtaskDag previous_dag = dag_;
+  const std::map<std::string, SubtaskProgress> previous_progress = progress_;
+  const absl::Status replanned = Generate(/*replanned=*/true);
+  if (!replanned.ok() && !absl::IsUnavailable(replanned) && !absl::IsDeadlineExceeded(replanned) &&
+      !absl::IsCancelled(replanned)) {
+    spdlog::warn("new subtasks refused ({}); going on with the current plan",
+                 std::string(replanned.message()));
+    dag_ = previous_dag;
+    progress_ = previous_progress;
+    return absl::OkStatus();
+  }
+  RETURN_IF_ERROR(replanned);
   // The new plan starts from the observed scene: what is already in place completes without motion.
   task_.mutable_metrics()->set_subtasks_done(0);
   task_.mutable_metrics()->set_subtasks_failed(0);

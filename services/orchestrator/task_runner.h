@@ -280,8 +280,15 @@ class TaskRunner final {
   // An attempt cut short by an arm fault (`counts_toward_limit` false) is always retried.
   absl::StatusOr<bool> RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
                                            uint32_t max_retries, bool counts_toward_limit = true);
-  // Any object (zones aside) within the verify tolerance of (x, y).
-  bool AnyObjectNear(double x, double y) const;
+  // Whether subtask `s`'s object, not seen on this observation, is hidden at (x, y) by what a later subtask
+  // of the plan put there: a subtask whose target is `s`'s object (the next block of a stack), or one that
+  // comes after `s` in the precedence and has `s`'s target too (the lid on the bowl its roll went into),
+  // whose own object lies within the verify tolerance of (x, y). The target itself lying there does not
+  // count: a bowl is always at its own place, so "something is there" would credit an object the camera lost
+  // (a lid that landed tilted reads as part of its bowl).
+  bool HiddenByLaterSubtask(const exs2d::common::v1::Subtask& s, double x, double y) const;
+  // Whether `later` has the subtask `earlier_id` among its predecessors, directly or through others.
+  bool ComesAfter(const exs2d::common::v1::Subtask& later, const std::string& earlier_id) const;
   void StopArms(const std::string& reason);
   void AddStage(const std::string& stage, absl::Duration spent);
   // Each subtask of dag_ and where it ended (Task.subtask_outcomes); `pending_reason` for those not reached.

@@ -44,6 +44,7 @@ struct ToyObject {
   std::string color;
   double x_m;
   double y_m;
+  bool unseen = false;  // The camera no longer finds it (DescribeScene and GroundSubtask leave it out).
 };
 
 // The world the doubles share. Observations carry their capture index as capture_time seconds, so grounding
@@ -92,6 +93,13 @@ struct ToyCell {
   // its place the next time they are executed (once each).
   std::map<std::string, std::string> groups;
   std::set<std::string> miss_once;
+  // What the subtasks put their blocks in (zones, or bowls: objects that are always at their own place), and
+  // subtasks whose block the camera loses once it is placed (a lid that lands tilted reads as its bowl).
+  common::ObjectCategory target_category = common::OBJECT_CATEGORY_ZONE;
+  std::set<std::string> unseen_once_placed;
+  // Every GenerateSubtasks after the first answers this (a replan the scene makes impossible).
+  grpc::Status replan_status;
+  int generate_calls = 0;
 
   // Dependency outages: once `outage_after_rounds` rounds completed, the next `outage_calls` calls of
   // `outage_method` ("GroundSubtask", "PlanRound", ...) fail UNAVAILABLE (-1: every call from then on).
@@ -132,7 +140,7 @@ bool InjectOutage(ToyCell* cell, const std::string& method) {
 
 ToyObject* FindObject(std::vector<ToyObject>& objects, common::ObjectCategory category, const std::string& color) {
   for (ToyObject& object : objects) {
-    if (object.category == category && object.color == color) return &object;
+    if (!object.unseen && object.category == category && object.color == color) return &object;
   }
   return nullptr;
 }
@@ -274,6 +282,7 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
         object->x_m = place.position_m().x() + (assignment->relay() ? cell_->relay_miss_m : 0.0);
         object->y_m = place.position_m().y();
         if (cell_->miss_once.erase(assignment->subtask_id()) != 0) object->y_m += 0.10;
+        if (cell_->unseen_once_placed.count(assignment->subtask_id()) != 0) object->unseen = true;
         arm_result->set_outcome(arm::ARM_OUTCOME_COMPLETED);
       }
       ++cell_->rounds_completed;
@@ -296,6 +305,7 @@ class ToyGrounding final : public grounding::GroundingService::Service {
                              grounding::DescribeSceneResponse* response) override {
     absl::MutexLock lock(&cell_->mutex);
     for (const ToyObject& object : cell_->snapshots[request->observation().capture_time().seconds()]) {
+      if (object.unseen) continue;
       common::SceneObject* out = response->mutable_scene()->add_objects();
       out->set_id(object.id);
       out->set_category(object.category);
@@ -365,13 +375,15 @@ class ToySubtaskGenerator final : public subtask::SubtaskService::Service {
   grpc::Status GenerateSubtasks(grpc::ServerContext*, const subtask::GenerateSubtasksRequest*,
                                 subtask::GenerateSubtasksResponse* response) override {
     absl::MutexLock lock(&cell_->mutex);
+    if (++cell_->generate_calls > 1 && !cell_->replan_status.ok()) return cell_->replan_status;
     for (const std::string& color : cell_->colors) {
       common::Subtask* s = response->mutable_dag()->add_subtasks();
       s->set_id(color);
-      s->set_text(absl::StrCat("put the ", color, " block in the ", color, " zone"));
+      const bool bowl = cell_->target_category == common::OBJECT_CATEGORY_BOWL;
+      s->set_text(absl::StrCat("put the ", color, " block in the ", color, bowl ? " bowl" : " zone"));
       s->mutable_pick()->set_category(common::OBJECT_CATEGORY_BLOCK);
       s->mutable_pick()->set_color(color);
-      s->mutable_target()->set_category(common::OBJECT_CATEGORY_ZONE);
+      s->mutable_target()->set_category(cell_->target_category);
       s->mutable_target()->set_color(color);
       for (const std::string& predecessor : cell_->predecessors[color]) s->add_predecessors(predecessor);
       if (auto group = cell_->groups.find(color); group != cell_->groups.end())
@@ -1042,6 +1054,55 @@ TEST_F(TaskRunnerTest, AGroupIsCreditedOnlyTogetherAndRetriedTogether) {
   EXPECT_EQ(second_round, (std::set<std::string>{"red", "green"})) << "the group went again as a whole";
   for (const v1::SubtaskOutcome& outcome : Finished(events).subtask_outcomes()) {
     EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+  }
+}
+
+// Outcomes are true (issue 16, roll-in-bowl-then-lid seed 1006): an object the camera no longer finds after
+// its round is not "placed and then covered" merely because its target lies at the place (a bowl always
+// does). Only an object of a later subtask that goes there hides it; here none does, so the subtask failed
+// and the task is PARTIAL, not SUCCEEDED with every subtask done.
+TEST_F(TaskRunnerTest, AnObjectLostFromViewOnItsBowlIsNotCreditedByTheBowlItself) {
+  cell_.target_category = common::OBJECT_CATEGORY_BOWL;
+  for (ToyObject& object : cell_.objects) {
+    if (object.category == common::OBJECT_CATEGORY_ZONE) object.category = common::OBJECT_CATEGORY_BOWL;
+  }
+  cell_.unseen_once_placed = {"green"};
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_THAT(Finished(events).status_message(), HasSubstr("3 of 4 subtasks done, 1 failed"));
+  const std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes.at("green").state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_THAT(outcomes.at("green").reason(), HasSubstr("object not at its target after the round"));
+  for (const std::string color : {"red", "blue", "yellow"}) {
+    EXPECT_EQ(outcomes.at(color).state(), v1::SUBTASK_STATE_DONE) << color;
+  }
+}
+
+// The same lost object, retried: it is then a pending subtask whose object is gone, which asks for new
+// subtasks; a generator that cannot plan the scene it now sees (seed 1006: "the scene has no roll") does not
+// end the task FAILED. The plan goes on, the lost object's subtask fails on its own (grounding finds no
+// green block) and the task is PARTIAL with what was really done.
+TEST_F(TaskRunnerTest, AReplanTheGeneratorRefusesKeepsThePlanAndTheTaskEndsOnItsOutcomes) {
+  config_.default_max_retries_per_subtask = 1;
+  cell_.target_category = common::OBJECT_CATEGORY_BOWL;
+  for (ToyObject& object : cell_.objects) {
+    if (object.category == common::OBJECT_CATEGORY_ZONE) object.category = common::OBJECT_CATEGORY_BOWL;
+  }
+  cell_.unseen_once_placed = {"green"};
+  cell_.replan_status =
+      grpc::Status(grpc::StatusCode::FAILED_PRECONDITION, "toy: the scene has no green block");
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(cell_.generate_calls, 2) << "the lost block asked for new subtasks once";
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  const std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes.at("green").state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_THAT(outcomes.at("green").reason(), HasSubstr("object not seen"));
+  for (const std::string color : {"red", "blue", "yellow"}) {
+    EXPECT_EQ(outcomes.at(color).state(), v1::SUBTASK_STATE_DONE) << color;
   }
 }
 

@@ -56,6 +56,15 @@ Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
   return {std::cos(yaw) * v.x() - std::sin(yaw) * v.y(), std::sin(yaw) * v.x() + std::cos(yaw) * v.y()};
 }
 
+// Yaw of an octagon's flats, modulo an eighth turn, from its footprint: the least-area rectangle around a
+// regular octagon lies along its flats (about 17 % smaller than one along its corners).
+double OctagonFlatsYaw(const cv::Mat& footprint) {
+  std::vector<cv::Point> points;
+  cv::findNonZero(footprint, points);
+  if (points.size() < 3) return 0.0;
+  return WrapAngle(cv::minAreaRect(points).angle * M_PI / 180.0, M_PI / 4);
+}
+
 // Location words among same-attribute candidates ("left E hole"), as the task families name duplicate holes
 // seen from the arms (which sit at x = 0 facing +x): left = largest y, right = smallest y, top = largest x
 // (far from the arms), bottom = smallest x, middle = the median along the axis they spread most on. (Ravens'
@@ -461,8 +470,13 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
       case ObjectCategory::kBowl:
         // A lid rests on the bowl's rim, centred on the bowl (not on the free spot nearest the pick).
         if (p.object.label == "lid") {
-          place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + (suction - p.centroid_xy_m);
-          place_yaw = e.pick.yaw_rad;
+          // Both are octagons: the lid turns its flats onto the bowl's (modulo an eighth turn), so its
+          // colliding bands end over the walls' full thickness. Kept at its own yaw, a lid across the bowl's
+          // corners rests on 3.5 mm of wall, and a few millimetres off centre tipped it into the bowl
+          // (issue 16, seed 1006).
+          const double turn = WrapAngle(OctagonFlatsYaw(t.mask) - p.object.pose.yaw_rad, M_PI / 4);
+          place_yaw = e.pick.yaw_rad + turn;
+          place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + Rotate(turn, suction - p.centroid_xy_m);
           support_override = t.object.top_height_m;
           break;
         }
