@@ -2,8 +2,10 @@
 // cell camera the gateway serves): one regression per defect class found by exs2d_grounding_sim_bench.
 // Each test resets a known (family, seed, split) scene, renders it and asserts the grounding answer against
 // the simulator's ground truth.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <set>
 #include <string>
@@ -133,6 +135,14 @@ TEST_F(SimScenesTest, RollsAndLidsGroundOnMujocoRenders) {
         const tasks::ObjectGoalResult& result = evaluation->details[set];
         const double expected = (static_cast<int>(i) < sets ? 0.5 : 1.0) / sets;
         EXPECT_NEAR(result.credit, expected, 1e-9) << where << ": " << result.reason;
+        // A lid turns its flats onto the bowl's (both octagons, modulo an eighth turn): at its own yaw it can
+        // rest across the bowl's corners (22.5 degrees off) on 3.5 mm of wall, and tipped in when placed a
+        // little off centre. Both yaws come from 3 mm pixels: within 6 degrees (4.3 at most seen).
+        if (static_cast<int>(i) >= sets) {
+          EXPECT_LT(tasks::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI / 4),
+                    6.0 * M_PI / 180.0)
+              << where << ": lid yaw " << score.moved_pose.yaw_rad << ", bowl yaw " << truth.pose.yaw_rad;
+        }
       }
     }
   }
@@ -162,6 +172,101 @@ TEST_F(SimScenesTest, RollsAndLidsGroundOnMujocoRenders) {
 // Defect: a letter went into the zone's free spot nearest its centre, with a disc-shaped clearance test. The
 // first letter took the middle; the next (a K or an E turned diagonally) no longer fitted in the ring left
 // and ended 1-3% over the border. These scenes (a rotated zone among them) failed that way.
+// Family carry-tray-to-stand (issue 16): the tray (a long plate with a tall handle at each end) and the stand
+// (two pedestals side by side) are seen from the render alone, posed within 1 cm and 5 degrees (modulo their
+// half turn), the block on the tray stays a block, and each subtask grasps its own handle (left: larger y)
+// and puts the tray, moved rigidly the way the answer moves it, with both ends on the pedestals.
+TEST_F(SimScenesTest, TrayAndStandAreSeenAndEachHandleGroundsOnMujocoRenders) {
+  for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+    for (int seed : {0, 1, 2}) {
+      auto episode = scene_->Reset("carry-tray-to-stand", seed, split);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      const std::string where = absl::StrCat(tasks::SplitName(split), " seed ", seed);
+      const tasks::TaskObject* tray = tasks::FindObject(*episode, "tray");
+      const tasks::TaskObject* stand = tasks::FindObject(*episode, "stand");
+      ASSERT_NE(tray, nullptr);
+      ASSERT_NE(stand, nullptr);
+      auto described = DescribeNow();
+      ASSERT_TRUE(described.ok()) << described.status();
+      int trays = 0, stands = 0, blocks = 0;
+      for (const domain::SceneObject& o : described->scene.objects) {
+        EXPECT_NE(o.category, ObjectCategory::kUnknown) << where << ": " << described->scene.text;
+        const tasks::TaskObject* truth = nullptr;
+        if (o.label == "tray") {
+          ++trays;
+          EXPECT_EQ(o.category, ObjectCategory::kKitPiece);
+          EXPECT_EQ(o.color, tray->color) << where;
+          EXPECT_NEAR(o.size_x_m, 0.34, 0.02) << where;
+          truth = tray;
+        } else if (o.label == "stand") {
+          ++stands;
+          EXPECT_EQ(o.category, ObjectCategory::kZone);
+          EXPECT_EQ(o.color, stand->color) << where;
+          truth = stand;
+        } else if (o.category == ObjectCategory::kBlock) {
+          ++blocks;
+        }
+        if (truth == nullptr) continue;
+        EXPECT_LT(std::hypot(o.pose.x_m - truth->pose.x_m, o.pose.y_m - truth->pose.y_m), 0.01)
+            << where << " " << o.id;
+        EXPECT_LT(tasks::YawDistance(o.pose.yaw_rad, truth->pose.yaw_rad, M_PI), 5.0 * M_PI / 180.0)
+            << where << " " << o.id;
+      }
+      EXPECT_EQ(trays, 1) << where << ": " << described->scene.text;
+      EXPECT_EQ(stands, 1) << where << ": " << described->scene.text;
+      EXPECT_EQ(blocks, 1) << where << ": the block on the tray; " << described->scene.text;
+
+      for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+        std::string error;
+        auto obs = scene_->Capture();
+        ASSERT_TRUE(obs.ok()) << obs.status();
+        GroundSubtaskRequest request;
+        request.observation = *obs;
+        request.workspace = scene_->workspace();
+        request.subtask = episode->subtasks[i];
+        request.subtask.pick.object_id.clear();
+        request.subtask.target.object_id.clear();
+        request.instruction = episode->instruction;
+        auto result = grounder_->GroundSubtask(request);
+        ASSERT_TRUE(result.ok()) << where << " " << request.subtask.text << ": " << result.status();
+        const tasks::PlaceTarget& truth = episode->targets[i];
+        const testing::SubtaskScore score =
+            testing::ScoreGrounding(*episode, scene_->Poses(), truth, *result);
+        // The scorer moves the tray alone (the block riding on it stays behind), so the tray's own target is
+        // checked here: the oracle's stand pose, its bottom on the pedestals.
+        EXPECT_TRUE(score.pick_ok) << where << " " << request.subtask.text << ": " << score.reason;
+        EXPECT_LT(std::hypot(score.moved_pose.x_m - truth.pose.x_m, score.moved_pose.y_m - truth.pose.y_m),
+                  0.01)
+            << where << " " << request.subtask.text << ": " << score.reason;
+        EXPECT_LT(tasks::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI), 3.0 * M_PI / 180.0)
+            << where << " " << request.subtask.text << ": " << score.reason;
+        EXPECT_NEAR(score.moved_z_m, truth.z_m, 0.005) << where << " " << request.subtask.text;
+        // The pick on this subtask's own handle: within 1.5 cm of the handle's centre.
+        const Eigen::Vector2d grasp = Eigen::Vector2d(tray->pose.x_m, tray->pose.y_m) +
+                                      Eigen::Rotation2Dd(tray->pose.yaw_rad) * truth.grasp_point_m;
+        EXPECT_LT((result->pick.position_m.head<2>() - grasp).norm(), 0.015)
+            << where << " " << request.subtask.text;
+        // Its release over the pedestal on the same side: the tray's ends at the stand's, moved rigidly.
+        const Eigen::Vector2d seat = Eigen::Vector2d(stand->pose.x_m, stand->pose.y_m) +
+                                     Eigen::Rotation2Dd(stand->pose.yaw_rad) * truth.grasp_point_m;
+        EXPECT_LT((result->place.position_m.head<2>() - seat).norm(), 0.02)
+            << where << " " << request.subtask.text;
+      }
+      // Unknown handles are refused, naming the field.
+      GroundSubtaskRequest unnamed;
+      auto obs = scene_->Capture();
+      ASSERT_TRUE(obs.ok());
+      unnamed.observation = *obs;
+      unnamed.workspace = scene_->workspace();
+      unnamed.subtask = episode->subtasks[0];
+      unnamed.subtask.text = "put the tray on the stand";
+      const auto refused = grounder_->GroundSubtask(unnamed);
+      EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+      EXPECT_THAT(std::string(refused.status().message()), ::testing::HasSubstr("subtask.text"));
+    }
+  }
+}
+
 TEST_F(SimScenesTest, LettersFitWhollyInsideTheZone) {
   for (int seed : {28, 38, 45}) {
     const std::vector<std::string> failures = GroundEpisode("symmetric-letters", seed, tasks::Split::kTrain);

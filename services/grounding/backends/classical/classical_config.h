@@ -36,6 +36,13 @@ struct ClassicalConfig {
   double kit_min_area_m2 = 0.025;
   double kit_max_height_m = 0.012;
   double min_object_area_m2 = 1.2e-4;
+  // Family carry-tray-to-stand: a tray is a long flat plate with a tall handle block at each end, a stand two
+  // flat-topped pedestals of one colour side by side (scene_parser.h).
+  double tray_min_length_m = 0.25;
+  double tray_max_length_m = 0.45;
+  double tray_max_plate_height_m = 0.02;  // The plate's own top; handles rise above it.
+  double stand_min_span_m = 0.2;          // Between the pedestals' centres.
+  double stand_max_span_m = 0.45;
   double kit_hole_inflate_m = 0.002;   // Hole markings are the piece footprint grown by this.
   double min_shape_score = 0.45;       // Template IoU below which a piece's label is left empty.
   // Masks and refinement.

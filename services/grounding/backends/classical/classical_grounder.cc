@@ -56,13 +56,36 @@ Eigen::Vector2d Rotate(double yaw, const Eigen::Vector2d& v) {
   return {std::cos(yaw) * v.x() - std::sin(yaw) * v.y(), std::sin(yaw) * v.x() + std::cos(yaw) * v.y()};
 }
 
-// Yaw of an octagon's flats, modulo an eighth turn, from its footprint: the least-area rectangle around a
-// regular octagon lies along its flats (about 17 % smaller than one along its corners).
+// Yaw of an octagon's flats, modulo an eighth turn, from its footprint: the turn at which its widths across
+// four directions an eighth turn apart add up least (a regular octagon's are then all its width across the
+// flats). All eight sides count, so pixel steps along one side barely move it; the least-area rectangle
+// (two sides) was off by up to 4 degrees on MuJoCo renders.
 double OctagonFlatsYaw(const cv::Mat& footprint) {
-  std::vector<cv::Point> points;
+  std::vector<cv::Point> points, hull;
   cv::findNonZero(footprint, points);
   if (points.size() < 3) return 0.0;
-  return WrapAngle(cv::minAreaRect(points).angle * M_PI / 180.0, M_PI / 4);
+  cv::convexHull(points, hull);
+  constexpr int kSteps = 180;  // A quarter of a degree.
+  double best_yaw = 0.0;
+  double best_sum = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < kSteps; ++step) {
+    const double yaw = step * (M_PI / 4) / kSteps;
+    double sum = 0.0;
+    for (int k = 0; k < 4; ++k) {
+      const double c = std::cos(yaw + k * M_PI / 4);
+      const double s = std::sin(yaw + k * M_PI / 4);
+      double low = std::numeric_limits<double>::infinity();
+      double high = -low;
+      for (const cv::Point& p : hull) {
+        const double projection = c * p.x + s * p.y;
+        low = std::min(low, projection);
+        high = std::max(high, projection);
+      }
+      sum += high - low;
+    }
+    if (sum < best_sum) best_sum = sum, best_yaw = yaw;
+  }
+  return WrapAngle(best_yaw, M_PI / 4);
 }
 
 // Location words among same-attribute candidates ("left E hole"), as the task families name duplicate holes
@@ -387,6 +410,26 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
   }
   const ParsedObject* pick = &objects[pick_index];
   const ParsedObject* target = &objects[target_index];
+  // A tray is carried by both arms, one per handle, and each subtask names its own ("put the left handle of
+  // the blue tray on the gray stand"). Left is the handle at the larger world y (the arms face +x).
+  const ParsedObject::Handle* handle = nullptr;
+  if (pick->object.label == "tray") {
+    const std::string text = absl::AsciiStrToLower(request.subtask.text);
+    const bool left = absl::StrContains(text, "left handle");
+    const bool right = absl::StrContains(text, "right handle");
+    if (left == right) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("subtask.text: \"", request.subtask.text,
+                       "\" picks a tray: it must name its left or right handle"));
+    }
+    if (pick->handles.size() != 2) {
+      return absl::NotFoundError(absl::StrCat("subtask \"", request.subtask.id, "\": ", pick->object.id,
+                                              " shows ", pick->handles.size(), " handles, not 2"));
+    }
+    const double y0 = g.PixelCenterToWorld(pick->handles[0].pixel.y, pick->handles[0].pixel.x, 0.0).y();
+    const double y1 = g.PixelCenterToWorld(pick->handles[1].pixel.y, pick->handles[1].pixel.x, 0.0).y();
+    handle = &pick->handles[(y0 > y1) == left ? 0 : 1];
+  }
 
   struct Estimate {
     cv::Point pick_px;
@@ -401,6 +444,11 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     const double pick_height = MedianAround(scene.heightmap.height, p.mask, pick_px, 1);
     e.pick.position_m = g.PixelCenterToWorld(pick_px.y, pick_px.x, pick_height);
     e.pick.yaw_rad = p.object.pose.yaw_rad;
+    if (handle != nullptr) {
+      // The top of the named handle.
+      e.pick_px = handle->pixel;
+      e.pick.position_m = g.PixelCenterToWorld(handle->pixel.y, handle->pixel.x, handle->top_height_m);
+    }
     const Eigen::Vector2d suction = e.pick.position_m.head<2>();
     Eigen::Vector2d place_xy(t.object.pose.x_m, t.object.pose.y_m);
     double place_yaw = e.pick.yaw_rad;
@@ -408,6 +456,17 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     const double radius_m = 0.5 * std::max({p.object.size_x_m, p.object.size_y_m, config.block_size_m});
     switch (t.object.category) {
       case ObjectCategory::kZone: {
+        if (handle != nullptr && t.object.label == "stand") {
+          // The tray turns onto the stand's line (modulo its half turn) about the stand's centre: each handle
+          // over the pedestal on its side, the tray's bottom on the pedestals' tops. Both subtasks agree on
+          // this one rigid motion of the tray.
+          const double turn = WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, M_PI);
+          place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) +
+                     Rotate(turn, suction - Eigen::Vector2d(p.object.pose.x_m, p.object.pose.y_m));
+          place_yaw = e.pick.yaw_rad + turn;
+          support_override = t.object.top_height_m;
+          break;
+        }
         // Free spot inside the zone nearest its centre: stacking the first block at the centre, letters
         // side by side.
         cv::Mat inner;
@@ -474,9 +533,10 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           // colliding bands end over the walls' full thickness. Kept at its own yaw, a lid across the bowl's
           // corners rests on 3.5 mm of wall, and a few millimetres off centre tipped it into the bowl
           // (issue 16, seed 1006).
-          const double turn = WrapAngle(OctagonFlatsYaw(t.mask) - p.object.pose.yaw_rad, M_PI / 4);
+          const double turn = WrapAngle(OctagonFlatsYaw(t.mask) - OctagonFlatsYaw(p.mask), M_PI / 4);
           place_yaw = e.pick.yaw_rad + turn;
-          place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + Rotate(turn, suction - p.centroid_xy_m);
+          place_xy =
+              Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + Rotate(turn, suction - p.centroid_xy_m);
           support_override = t.object.top_height_m;
           break;
         }

@@ -214,6 +214,8 @@ ParsedScene SceneParser::ParseHeightmap(Heightmap heightmap) const {
     return o.object.category == ObjectCategory::kKit;
   });
   FindZones(scene, used);
+  if (!kit_present)
+    FindStands(scene, used);  // A kit's rectangle pieces stand 2.5 cm, near a pedestal's shape.
   FindSolids(scene, used, kit_present);
   for (ParsedObject& o : scene.objects) FinishObject(scene, o);
   AssignIds(scene.objects);
@@ -387,6 +389,152 @@ void SceneParser::FindZones(ParsedScene& scene, cv::Mat& used) const {
   }
 }
 
+void SceneParser::FindStands(ParsedScene& scene, cv::Mat& used) const {
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  const cv::Mat& height = scene.heightmap.height;
+  const double block = config_.block_size_m;
+  const cv::Mat solid = (height >= config_.zone_max_height_m) & (used == 0);
+  // A pedestal: a flat-topped bar, block-wide and about twice as long (a block is square, a roll is square
+  // and 2.8 cm tall, a letter 2 cm), its top at 3 to 6 cm.
+  struct Pedestal {
+    cv::Mat mask;
+    Eigen::Vector2d center;
+    Eigen::Vector2d along;  // Unit vector along its length.
+    double length = 0.0;
+    double width = 0.0;
+    double top = 0.0;
+  };
+  const double kMaxTurn = 15.0 * M_PI / 180.0;
+  for (int color = 0; color < palette_.size(); ++color) {
+    const cv::Mat pixels = (scene.color_class == color) & solid;
+    if (cv::countNonZero(pixels) * pixel * pixel < 2 * config_.min_object_area_m2) continue;
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(pixels, labels, stats, centroids, 8, CV_32S);
+    std::vector<Pedestal> pedestals;
+    for (int i = 1; i < n; ++i) {
+      if (stats.at<int>(i, cv::CC_STAT_AREA) * pixel * pixel < config_.min_object_area_m2) continue;
+      const cv::Mat region = labels == i;
+      const cv::Mat filled = FillHoles(region);
+      const cv::RotatedRect rect = MaskRect(filled);
+      double yaw, sx, sy;
+      RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+      if (sy > sx) std::swap(sx, sy), yaw += M_PI / 2;
+      const double fill = cv::countNonZero(filled) / std::max(1.0, static_cast<double>(rect.size.area()));
+      const std::vector<float> heights = MaskHeights(height, region);
+      const double top = Percentile(heights, 0.5);
+      const double flat_fraction =
+          static_cast<double>(std::count_if(heights.begin(), heights.end(),
+                                            [top](float h) { return std::abs(h - top) <= 0.005; })) /
+          std::max<size_t>(1, heights.size());
+      if (sy < 0.75 * block || sy > 1.75 * block || sx < 1.75 * block || sx > 3.0 * block || fill < 0.85 ||
+          flat_fraction < 0.8 || top < 0.75 * block || top > 1.5 * block) {
+        continue;
+      }
+      const cv::Moments m = cv::moments(filled, true);
+      Pedestal pedestal;
+      pedestal.mask = filled;
+      pedestal.center = geometry.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0).head<2>();
+      pedestal.along = Eigen::Vector2d(std::cos(yaw), std::sin(yaw));
+      pedestal.length = sx;
+      pedestal.width = sy;
+      pedestal.top = top;
+      pedestals.push_back(std::move(pedestal));
+    }
+    // Pairs side by side: parallel, the line between them across both, at a stand's span.
+    std::vector<bool> paired(pedestals.size(), false);
+    for (size_t i = 0; i < pedestals.size(); ++i) {
+      for (size_t j = i + 1; j < pedestals.size() && !paired[i]; ++j) {
+        if (paired[j]) continue;
+        const Pedestal& a = pedestals[i];
+        const Pedestal& b = pedestals[j];
+        const Eigen::Vector2d d = b.center - a.center;
+        const double span = d.norm();
+        if (span < config_.stand_min_span_m || span > config_.stand_max_span_m) continue;
+        const Eigen::Vector2d u = d / span;
+        if (std::abs(a.along.dot(u)) > std::sin(kMaxTurn) || std::abs(b.along.dot(u)) > std::sin(kMaxTurn) ||
+            std::abs(a.along.dot(b.along)) < std::cos(kMaxTurn)) {
+          continue;
+        }
+        paired[i] = paired[j] = true;
+        ParsedObject stand;
+        stand.object.category = ObjectCategory::kZone;
+        stand.object.label = "stand";
+        stand.object.color = palette_.colors()[color].name;
+        stand.color_index = color;
+        stand.mask = a.mask | b.mask;
+        const Eigen::Vector2d middle = 0.5 * (a.center + b.center);
+        stand.object.pose = {middle.x(), middle.y(), WrapAngle(std::atan2(u.y(), u.x()), M_PI)};
+        stand.object.size_x_m = span + 0.5 * (a.width + b.width);
+        stand.object.size_y_m = 0.5 * (a.length + b.length);
+        stand.object.top_height_m = stand.object.size_z_m = 0.5 * (a.top + b.top);
+        stand.symmetry_period_rad = M_PI;
+        used |= stand.mask;
+        scene.objects.push_back(std::move(stand));
+      }
+    }
+  }
+}
+
+std::optional<ParsedObject> SceneParser::TrayOf(const ParsedScene& scene, const cv::Mat& region,
+                                                const cv::Mat& filled, int color) const {
+  const HeightmapGeometry& geometry = scene.heightmap.geometry;
+  const double pixel = geometry.pixel_size_m();
+  const cv::Mat& height = scene.heightmap.height;
+  const double block = config_.block_size_m;
+  const cv::RotatedRect rect = MaskRect(filled);
+  double yaw, sx, sy;
+  RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+  if (sy > sx) std::swap(sx, sy), yaw += M_PI / 2;  // Tray x along its length.
+  if (sx < config_.tray_min_length_m || sx > config_.tray_max_length_m || sy < 0.75 * block ||
+      sy > 3.0 * block)
+    return std::nullopt;
+  if (cv::countNonZero(filled) < 0.8 * rect.size.area()) return std::nullopt;
+  // The handles: what rises above a plate's height, at both ends of the length.
+  const cv::Mat tall = region & (height > config_.tray_max_plate_height_m);
+  const cv::Mat plate = region & ~tall;
+  if (cv::countNonZero(plate) * pixel * pixel < config_.min_object_area_m2 ||
+      Percentile(MaskHeights(height, plate), 0.5) >= config_.tray_max_plate_height_m) {
+    return std::nullopt;
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(tall, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> parts;
+  for (int i = 1; i < n; ++i) {
+    if (stats.at<int>(i, cv::CC_STAT_AREA) * pixel * pixel >= config_.min_object_area_m2) parts.push_back(i);
+  }
+  if (parts.size() < 2) return std::nullopt;
+  std::sort(parts.begin(), parts.end(), [&](int a, int b) {
+    return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
+  });
+  parts.resize(2);
+  const Eigen::Vector2d along(std::cos(yaw), std::sin(yaw));
+  std::vector<Eigen::Vector2d> ends;
+  ParsedObject tray;
+  for (int part : parts) {
+    const double row = centroids.at<double>(part, 1);
+    const double col = centroids.at<double>(part, 0);
+    ends.push_back(geometry.PixelCenterToWorld(row, col, 0.0).head<2>());
+    ParsedObject::Handle handle;
+    handle.pixel = cv::Point(static_cast<int>(std::lround(col)), static_cast<int>(std::lround(row)));
+    handle.top_height_m = Percentile(MaskHeights(height, labels == part), 0.5);
+    tray.handles.push_back(handle);
+  }
+  if (std::abs(along.dot(ends[1] - ends[0])) < 0.5 * sx) return std::nullopt;
+  tray.object.category = ObjectCategory::kKitPiece;
+  tray.object.label = "tray";
+  tray.object.color = palette_.colors()[color].name;
+  tray.color_index = color;
+  tray.mask = filled;
+  const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
+  tray.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI)};
+  tray.object.size_x_m = sx;
+  tray.object.size_y_m = sy;
+  tray.object.top_height_m = std::max(tray.handles[0].top_height_m, tray.handles[1].top_height_m);
+  tray.symmetry_period_rad = M_PI;
+  return tray;
+}
+
 void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present) const {
   const HeightmapGeometry& geometry = scene.heightmap.geometry;
   const double pixel = geometry.pixel_size_m();
@@ -410,6 +558,11 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       const double top = Percentile(heights, 0.9);
       const double fill = cv::countNonZero(filled) / std::max(1.0, static_cast<double>(rect.size.area()));
 
+      if (std::optional<ParsedObject> tray = TrayOf(scene, region, filled, color)) {
+        used |= region;
+        scene.objects.push_back(std::move(*tray));
+        continue;
+      }
       ParsedObject o;
       o.object.color = palette_.colors()[color].name;
       o.color_index = color;
@@ -634,7 +787,14 @@ std::string SceneParser::Describe(const std::vector<ParsedObject>& objects) cons
         absl::StrAppend(&name, o.object.label.empty() ? "kit" : o.object.label, " hole");
         break;
       case ObjectCategory::kKitPiece:
-        absl::StrAppend(&name, o.object.label.empty() ? "kit" : o.object.label, " piece");
+        if (o.object.label == "tray") {
+          absl::StrAppend(&name, "tray");
+        } else {
+          absl::StrAppend(&name, o.object.label.empty() ? "kit" : o.object.label, " piece");
+        }
+        break;
+      case ObjectCategory::kZone:
+        absl::StrAppend(&name, o.object.label.empty() ? "zone" : o.object.label);
         break;
       default:
         absl::StrAppend(&name, domain::CategoryName(o.object.category));

@@ -7,17 +7,25 @@
 // labelled by 36-rotation template matching), and whose pose, height and size are measured on the
 // heightmap. It never reads simulator ground truth: only pixels.
 //
+// Family carry-tray-to-stand (issue 16): a tray is a kit piece labelled "tray": one colour's region, long
+// (tray_min_length_m..tray_max_length_m) and narrow, whose middle is a low plate (under
+// tray_max_plate_height_m) and whose two ends rise above it (the handles, ParsedObject::handles). Its pose is
+// its rectangle's centre, its yaw along its length (modulo a half turn). A stand is a zone labelled "stand":
+// two flat-topped pedestals of one colour, each a block-wide bar, side by side stand_min_span_m..
+// stand_max_span_m apart and across the line between them. Its pose is their midpoint, its yaw along that
+// line (modulo a half turn), its size the span over both and the pedestals' length, its top theirs.
+//
 // Frames: world frame, meters, radians (see grounder.h). Thread-safety: immutable after Create; Parse is
 // const and safe concurrently.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_SCENE_PARSER_H_
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_SCENE_PARSER_H_
 
+#include <Eigen/Core>
 #include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
-#include <opencv2/core.hpp>
 
 #include "absl/status/statusor.h"
 #include "common/domain/scene.h"
@@ -36,6 +44,13 @@ struct ParsedObject {
   int color_index = -1;    // Palette index, -1 for none (kit holes).
   double symmetry_period_rad = 2 * M_PI;  // Rotational symmetry of the footprint.
   Eigen::Vector2d centroid_xy_m = Eigen::Vector2d::Zero();  // Centroid of the visible footprint.
+  // A tray's handles: the heightmap cell at the centre of each one's top and that top's height (heightmap
+  // height, as ParsedScene::heightmap). Empty for anything else.
+  struct Handle {
+    cv::Point pixel;
+    double top_height_m = 0.0;
+  };
+  std::vector<Handle> handles;
 };
 
 struct ParsedScene {
@@ -78,6 +93,10 @@ class SceneParser {
 
   void FindKits(ParsedScene& scene, cv::Mat& used) const;
   void FindZones(ParsedScene& scene, cv::Mat& used) const;
+  void FindStands(ParsedScene& scene, cv::Mat& used) const;
+  // A tray made of `region` (one colour's solid region; `filled` without its holes), or nullopt.
+  std::optional<ParsedObject> TrayOf(const ParsedScene& scene, const cv::Mat& region, const cv::Mat& filled,
+                                     int color) const;
   void FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present) const;
   void FinishObject(const ParsedScene& scene, ParsedObject& object) const;
   void AssignIds(std::vector<ParsedObject>& objects) const;
