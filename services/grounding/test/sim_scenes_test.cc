@@ -263,6 +263,22 @@ TEST_F(SimScenesTest, TrayAndStandAreSeenAndEachHandleGroundsOnMujocoRenders) {
       const auto refused = grounder_->GroundSubtask(unnamed);
       EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
       EXPECT_THAT(std::string(refused.status().message()), ::testing::HasSubstr("subtask.text"));
+      // On the stand (both ends on the pedestals, the block riding in the middle), the tray is still seen
+      // there: its handles rise above its plate wherever it lies.
+      ASSERT_TRUE(scene_->MoveObject("tray", episode->targets[0].pose, episode->targets[0].z_m).ok());
+      for (const tasks::TaskObject& o : episode->objects) {
+        if (o.support_id != "tray") continue;
+        ASSERT_TRUE(scene_->MoveObject(o.id, episode->targets[0].pose, episode->targets[0].z_m + 0.008).ok());
+      }
+      auto on_stand = DescribeNow();
+      ASSERT_TRUE(on_stand.ok()) << on_stand.status();
+      int trays_on_stand = 0;
+      for (const domain::SceneObject& o : on_stand->scene.objects) {
+        if (o.label != "tray") continue;
+        ++trays_on_stand;
+        EXPECT_LT(std::hypot(o.pose.x_m - stand->pose.x_m, o.pose.y_m - stand->pose.y_m), 0.01) << where;
+      }
+      EXPECT_EQ(trays_on_stand, 1) << where << ": " << on_stand->scene.text;
     }
   }
 }

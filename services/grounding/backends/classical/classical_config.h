@@ -40,8 +40,9 @@ struct ClassicalConfig {
   // flat-topped pedestals of one colour side by side (scene_parser.h).
   double tray_min_length_m = 0.25;
   double tray_max_length_m = 0.45;
-  double tray_max_plate_height_m = 0.02;  // The plate's own top; handles rise above it.
-  double stand_min_span_m = 0.2;          // Between the pedestals' centres.
+  double tray_min_handle_rise_m =
+      0.02;                       // Handles rise at least this above the plate (on the table or a stand).
+  double stand_min_span_m = 0.2;  // Between the pedestals' centres.
   double stand_max_span_m = 0.45;
   double kit_hole_inflate_m = 0.002;   // Hole markings are the piece footprint grown by this.
   double min_shape_score = 0.45;       // Template IoU below which a piece's label is left empty.

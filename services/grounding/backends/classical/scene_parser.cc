@@ -490,13 +490,12 @@ std::optional<ParsedObject> SceneParser::TrayOf(const ParsedScene& scene, const 
       sy > 3.0 * block)
     return std::nullopt;
   if (cv::countNonZero(filled) < 0.8 * rect.size.area()) return std::nullopt;
-  // The handles: what rises above a plate's height, at both ends of the length.
-  const cv::Mat tall = region & (height > config_.tray_max_plate_height_m);
+  // The handles: what rises well above the plate, at both ends of the length. The plate is most of the
+  // region, so its level is a low percentile of the region's heights, on the table or raised on a stand.
+  const double plate_level = Percentile(MaskHeights(height, region), 0.25);
+  const cv::Mat tall = region & (height > plate_level + config_.tray_min_handle_rise_m);
   const cv::Mat plate = region & ~tall;
-  if (cv::countNonZero(plate) * pixel * pixel < config_.min_object_area_m2 ||
-      Percentile(MaskHeights(height, plate), 0.5) >= config_.tray_max_plate_height_m) {
-    return std::nullopt;
-  }
+  if (cv::countNonZero(plate) < 0.4 * cv::countNonZero(region)) return std::nullopt;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(tall, labels, stats, centroids, 8, CV_32S);
   std::vector<int> parts;

@@ -8,10 +8,10 @@
 // heightmap. It never reads simulator ground truth: only pixels.
 //
 // Family carry-tray-to-stand (issue 16): a tray is a kit piece labelled "tray": one colour's region, long
-// (tray_min_length_m..tray_max_length_m) and narrow, whose middle is a low plate (under
-// tray_max_plate_height_m) and whose two ends rise above it (the handles, ParsedObject::handles). Its pose is
-// its rectangle's centre, its yaw along its length (modulo a half turn). A stand is a zone labelled "stand":
-// two flat-topped pedestals of one colour, each a block-wide bar, side by side stand_min_span_m..
+// (tray_min_length_m..tray_max_length_m) and narrow, whose middle is a plate and whose two ends rise at
+// least tray_min_handle_rise_m above it (the handles, ParsedObject::handles), on the table or on a stand. Its
+// pose is its rectangle's centre, its yaw along its length (modulo a half turn). A stand is a zone labelled
+// "stand": two flat-topped pedestals of one colour, each a block-wide bar, side by side stand_min_span_m..
 // stand_max_span_m apart and across the line between them. Its pose is their midpoint, its yaw along that
 // line (modulo a half turn), its size the span over both and the pedestals' length, its top theirs.
 //
