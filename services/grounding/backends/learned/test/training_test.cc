@@ -1,9 +1,11 @@
 // Training end to end on two recorded demonstrations (synthetic renders written with the demonstration
 // writer and read back through the dataset reader): the loss falls, the model file loads, and the learned
-// backend grounds with it.
-#include <filesystem>
-
+// backend grounds with it; model.pt holds the best validation epoch (BetterValidation), model_last.pt the
+// last.
 #include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
 
 #include "common/demos/demo_dataset.h"
 #include "common/demos/demo_writer.h"
@@ -81,10 +83,13 @@ absl::Status WriteEpisode(demos::DemoWriter& writer, const std::string& id, cons
   return writer.EndEpisode();
 }
 
-TEST(LearnedTrainingTest, TwoDemonstrationsTrainAModelThatLoadsAndGrounds) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                                    ("exs2d_learned_training_test_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
+// Two blocks-in-bowls episodes written to `dir`/demos, read back and turned into 4 samples.
+struct PreparedSet {
+  std::vector<TrainingSample> samples;
+  SubtaskVocabulary vocabulary;
+};
+
+void Prepare(const std::filesystem::path& dir, PreparedSet& out) {
   demos::DatasetInfo info;
   info.families = {"blocks-in-bowls"};
   info.created_by = "training_test";
@@ -109,12 +114,15 @@ TEST(LearnedTrainingTest, TwoDemonstrationsTrainAModelThatLoadsAndGrounds) {
   EXPECT_EQ(set.samples[0].rotation_bin, 0);
   std::vector<domain::Subtask> subtasks;
   for (const TrainingSample& s : set.samples) subtasks.push_back(s.subtask);
-  const SubtaskVocabulary vocabulary = SubtaskVocabulary::Build(subtasks);
-  ASSERT_TRUE(AssignTokens(vocabulary, set.samples).ok());
+  out.vocabulary = SubtaskVocabulary::Build(subtasks);
+  ASSERT_TRUE(AssignTokens(out.vocabulary, set.samples).ok());
+  out.samples = set.samples;
+}
 
+TrainerOptions TinyOptions(const std::filesystem::path& out_dir, int epochs) {
   TrainerOptions options;
-  options.out_dir = (dir / "model").string();
-  options.epochs = 12;
+  options.out_dir = out_dir.string();
+  options.epochs = epochs;
   options.batch_size = 4;
   options.learning_rate = 3e-3;
   options.max_rotation_rad = 0.0;
@@ -123,7 +131,102 @@ TEST(LearnedTrainingTest, TwoDemonstrationsTrainAModelThatLoadsAndGrounds) {
   options.shape.rotations = 8;
   options.shape.crop_px = 32;
   options.quiet = true;
-  const std::vector<TrainingSample> samples = set.samples;
+  return options;
+}
+
+nlohmann::json ReadJson(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+EpochRecord Record(int epoch, double all, double loss) {
+  EpochRecord r;
+  r.epoch = epoch;
+  r.action_accuracy = all;
+  r.validation_loss = loss;
+  return r;
+}
+
+TEST(BetterValidationTest, MoreAllThreeRightWinsAndATieGoesToTheLowerValidationLoss) {
+  EXPECT_TRUE(BetterValidation(Record(5, 0.78, 3.0), Record(8, 0.74, 2.7)));  // Accuracy beats loss.
+  EXPECT_FALSE(BetterValidation(Record(8, 0.74, 2.7), Record(5, 0.78, 3.0)));
+  EXPECT_TRUE(BetterValidation(Record(3, 0.5, 1.0), Record(2, 0.5, 1.5)));  // Tie: lower loss.
+  EXPECT_FALSE(BetterValidation(Record(3, 0.5, 1.5), Record(2, 0.5, 1.0)));
+  EXPECT_FALSE(BetterValidation(Record(3, 0.5, 1.0), Record(2, 0.5, 1.0)));  // Full tie: the earlier stays.
+}
+
+TEST(LearnedTrainingTest, ModelFileHoldsTheBestValidationEpochAndModelLastTheLast) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("exs2d_learned_selection_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  PreparedSet set;
+  ASSERT_NO_FATAL_FAILURE(Prepare(dir, set));
+  TrainerOptions options = TinyOptions(dir / "model", 3);
+  // Large steps: in this run epoch 2 has all four samples right and epoch 3 a lower validation loss but
+  // fewer right, so the best epoch is not the last.
+  options.learning_rate = 1e-2;
+  options.write_last = true;
+  absl::StatusOr<TrainingReport> report = Train(set.samples, set.vocabulary, options);
+  ASSERT_TRUE(report.ok()) << report.status();
+  ASSERT_EQ(report->epochs.size(), 3u);
+  ASSERT_EQ(report->last_model_path, (dir / "model" / "model_last.pt").string());
+
+  // The selected epoch is the best of the recorded ones by the rule.
+  const EpochRecord* best = &report->epochs.front();
+  for (const EpochRecord& e : report->epochs) {
+    if (BetterValidation(e, *best)) best = &e;
+  }
+  EXPECT_EQ(report->selected_epoch, best->epoch);
+  ASSERT_NE(best->epoch, 3)
+      << "this run's best epoch is its last: the test would not tell model.pt from model_last.pt";
+  const nlohmann::json training = ReadJson(dir / "model" / "training.json");
+  ASSERT_FALSE(training.is_discarded());
+  EXPECT_EQ(training["selection"]["selected_epoch"], best->epoch);
+  EXPECT_EQ(training["selection"]["last_epoch"], 3);
+  EXPECT_EQ(training["validation"]["epoch"], best->epoch);
+  absl::StatusOr<LoadedModel> loaded = LoadModel(report->model_path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_EQ(loaded->training["selection"]["selected_epoch"], best->epoch);
+
+  // Evaluated again, model.pt gives the selected epoch's validation figures and model_last.pt the last's:
+  // the files hold those epochs' weights.
+  for (const auto& [path, expected] :
+       {std::pair<std::string, const EpochRecord*>{report->model_path, best},
+        std::pair<std::string, const EpochRecord*>{report->last_model_path, &report->epochs.back()}}) {
+    TrainerOptions evaluate = TinyOptions(dir / "evaluate", 1);
+    evaluate.evaluate_model = path;
+    absl::StatusOr<TrainingReport> evaluated = Train(set.samples, set.vocabulary, evaluate);
+    ASSERT_TRUE(evaluated.ok()) << evaluated.status();
+    EXPECT_NEAR(evaluated->epochs.back().validation_loss, expected->validation_loss,
+                1e-4 * expected->validation_loss)
+        << path;
+    EXPECT_DOUBLE_EQ(evaluated->epochs.back().action_accuracy, expected->action_accuracy) << path;
+  }
+
+  // Resumed for one more epoch, the selection still knows the best epoch of the first run.
+  TrainerOptions more = options;
+  more.resume = true;
+  more.epochs = 4;
+  absl::StatusOr<TrainingReport> resumed = Train(set.samples, set.vocabulary, more);
+  ASSERT_TRUE(resumed.ok()) << resumed.status();
+  ASSERT_EQ(resumed->epochs.size(), 4u);
+  const EpochRecord& fourth = resumed->epochs.back();
+  EXPECT_EQ(resumed->selected_epoch, BetterValidation(fourth, *best) ? 4 : best->epoch);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(LearnedTrainingTest, TwoDemonstrationsTrainAModelThatLoadsAndGrounds) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("exs2d_learned_training_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  PreparedSet set;
+  ASSERT_NO_FATAL_FAILURE(Prepare(dir, set));
+  const SubtaskVocabulary& vocabulary = set.vocabulary;
+  absl::StatusOr<demos::DemoDataset> dataset = demos::DemoDataset::Open((dir / "demos").string());
+  ASSERT_TRUE(dataset.ok()) << dataset.status();
+
+  const TrainerOptions options = TinyOptions(dir / "model", 12);
+  const std::vector<TrainingSample>& samples = set.samples;
   absl::StatusOr<TrainingReport> report = Train(samples, vocabulary, options);
   ASSERT_TRUE(report.ok()) << report.status();
   ASSERT_EQ(report->epochs.size(), 12u);

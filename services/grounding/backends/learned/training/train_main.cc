@@ -21,7 +21,10 @@
 #include "services/grounding/backends/learned/training/training_set.h"
 
 ABSL_FLAG(std::string, demos, "", "Comma-separated demonstration dataset folders (common/demos format).");
-ABSL_FLAG(std::string, out, "", "Output folder: model.pt, training.json, loss_curve.png, checkpoints.");
+ABSL_FLAG(std::string, out, "",
+          "Output folder: model.pt (the best validation epoch's weights), training.json, loss_curve.png, "
+          "checkpoints.");
+ABSL_FLAG(bool, write_last, false, "Also write the last epoch's weights as model_last.pt in --out.");
 ABSL_FLAG(bool, resume, false, "Continue from the checkpoint in --out.");
 ABSL_FLAG(int, epochs, 20, "Epochs (passes over the training samples).");
 ABSL_FLAG(int, max_iterations, 0, "Stop after this many optimiser steps (0: no limit).");
@@ -146,6 +149,7 @@ int main(int argc, char** argv) {
   options.token_dropout = absl::GetFlag(FLAGS_token_dropout);
   options.evaluate_model = absl::GetFlag(FLAGS_evaluate);
   options.init_model = absl::GetFlag(FLAGS_init_from);
+  options.write_last = absl::GetFlag(FLAGS_write_last);
   std::vector<std::string> command(argv, argv + argc);
   options.provenance = {{"command", absl::StrJoin(command, " ")},
                         {"datasets", datasets},
@@ -155,14 +159,25 @@ int main(int argc, char** argv) {
   absl::StatusOr<learned::TrainingReport> report = learned::Train(std::move(set.samples), vocabulary, options);
   if (!report.ok()) return Fail(report.status());
   const learned::EpochRecord& last = report->epochs.back();
-  for (const auto& [family, figures] : last.per_family.items()) {
+  const learned::EpochRecord* selected = &last;
+  for (const learned::EpochRecord& e : report->epochs) {
+    if (e.epoch == report->selected_epoch) selected = &e;
+  }
+  for (const auto& [family, figures] : selected->per_family.items()) {
     std::printf("  %s: %s\n", family.c_str(), figures.dump().c_str());
   }
-  std::printf("wrote %s: %d train / %d validation samples%s, %d epochs, %d iterations, %.1f min; validation: pick %.3f "
-              "place %.3f rotation %.3f all %.3f%s\n",
+  std::printf("wrote %s: %d train / %d validation samples%s, %d epochs, %d iterations, %.1f min%s\n",
               report->model_path.c_str(), report->train_samples, report->validation_samples,
-              report->validation_is_training_set ? " (validation = training set: too few episodes)" : "", last.epoch,
-              last.iterations, last.seconds / 60.0, last.pick_accuracy, last.place_accuracy, last.rotation_accuracy,
-              last.action_accuracy, report->stopped_early ? " (stopped early)" : "");
+              report->validation_is_training_set ? " (validation = training set: too few episodes)" : "",
+              last.epoch, last.iterations, last.seconds / 60.0,
+              report->stopped_early ? " (stopped early)" : "");
+  std::printf(
+      "model.pt is epoch %d (best validation): pick %.3f place %.3f rotation %.3f all %.3f, loss %.4f\n",
+      selected->epoch, selected->pick_accuracy, selected->place_accuracy, selected->rotation_accuracy,
+      selected->action_accuracy, selected->validation_loss);
+  std::printf("last epoch %d: pick %.3f place %.3f rotation %.3f all %.3f, loss %.4f%s\n", last.epoch,
+              last.pick_accuracy, last.place_accuracy, last.rotation_accuracy, last.action_accuracy,
+              last.validation_loss,
+              report->last_model_path.empty() ? "" : (" (" + report->last_model_path + ")").c_str());
   return 0;
 }

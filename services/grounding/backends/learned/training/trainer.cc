@@ -261,8 +261,10 @@ EpochRecord EpochFromJson(const nlohmann::json& j) {
   return r;
 }
 
-// Loss curve (train and validation, log scale) above the validation accuracies.
-absl::Status DrawLossCurve(const std::vector<EpochRecord>& epochs, const std::string& path) {
+// Loss curve (train and validation, log scale) above the validation accuracies; a grey line at the epoch
+// model.pt holds.
+absl::Status DrawLossCurve(const std::vector<EpochRecord>& epochs, int selected_epoch,
+                           const std::string& path) {
   const int width = 900, height = 560, left = 70, right = 20, top = 30, plot_h = 220, gap = 60;
   cv::Mat image(height, width, CV_8UC3, cv::Scalar(255, 255, 255));
   if (epochs.empty()) return absl::OkStatus();
@@ -299,8 +301,14 @@ absl::Status DrawLossCurve(const std::vector<EpochRecord>& epochs, const std::st
   polyline(y2, [](const EpochRecord& e) { return e.place_accuracy; }, 0.0, 1.0, cv::Scalar(0, 160, 0));
   polyline(y2, [](const EpochRecord& e) { return e.rotation_accuracy; }, 0.0, 1.0, cv::Scalar(0, 140, 255));
   polyline(y2, [](const EpochRecord& e) { return e.action_accuracy; }, 0.0, 1.0, cv::Scalar(0, 0, 0));
-  cv::putText(image, absl::StrFormat("epochs %d..%d", first, last), cv::Point(left, height - 10),
-              cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1, cv::LINE_AA);
+  const int selected_x = static_cast<int>(x_of(selected_epoch));
+  for (int y0 : {top, y2}) {
+    cv::line(image, cv::Point(selected_x, y0), cv::Point(selected_x, y0 + plot_h), cv::Scalar(160, 160, 160),
+             1);
+  }
+  cv::putText(image, absl::StrFormat("epochs %d..%d; grey: model.pt = epoch %d", first, last, selected_epoch),
+              cv::Point(left, height - 10), cv::FONT_HERSHEY_SIMPLEX, 0.5, cv::Scalar(0, 0, 0), 1,
+              cv::LINE_AA);
   std::vector<uchar> png;
   if (!cv::imencode(".png", image, png)) return absl::InternalError("loss curve: PNG encoding failed");
   std::ofstream out(path, std::ios::binary);
@@ -323,6 +331,13 @@ absl::Status WriteJson(const std::string& path, const nlohmann::json& json) {
 }
 
 }  // namespace
+
+bool BetterValidation(const EpochRecord& candidate, const EpochRecord& incumbent) {
+  if (candidate.action_accuracy != incumbent.action_accuracy) {
+    return candidate.action_accuracy > incumbent.action_accuracy;
+  }
+  return candidate.validation_loss < incumbent.validation_loss;
+}
 
 absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const SubtaskVocabulary& vocabulary,
                                      const TrainerOptions& options) {
@@ -431,7 +446,9 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   const std::string checkpoint_model = options.out_dir + "/checkpoint.pt";
   const std::string checkpoint_optimizer = options.out_dir + "/checkpoint_optimizer.pt";
   const std::string checkpoint_state = options.out_dir + "/checkpoint.json";
+  const std::string best_checkpoint = options.out_dir + "/best_checkpoint.pt";
   int start_epoch = 1, iterations = 0;
+  int best_epoch = 0;  // 0: no trained epoch yet.
   double seconds_before = 0.0;
   const bool resuming = options.resume && std::filesystem::exists(checkpoint_state);
   if (resuming) {
@@ -456,6 +473,11 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     for (const nlohmann::json& e : state.value("epochs", nlohmann::json::array())) report.epochs.push_back(EpochFromJson(e));
     start_epoch = state.value("epoch", 0) + 1;
     iterations = state.value("iterations", 0);
+    best_epoch = state.value("best_epoch", 0);
+    if (best_epoch > 0 && !std::filesystem::exists(best_checkpoint)) {
+      return absl::FailedPreconditionError(absl::StrCat("resume: ", checkpoint_state, " names best epoch ",
+                                                        best_epoch, " but ", best_checkpoint, " is missing"));
+    }
     seconds_before = report.epochs.empty() ? 0.0 : report.epochs.back().seconds;
     rng.seed(options.seed + static_cast<uint64_t>(start_epoch));
     if (!options.quiet) std::printf("resuming after epoch %d (%d iterations)\n", start_epoch - 1, iterations);
@@ -547,13 +569,23 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
     }
     nlohmann::json epochs_json = nlohmann::json::array();
     for (const EpochRecord& e : report.epochs) epochs_json.push_back(EpochJson(e));
+    const EpochRecord* incumbent = nullptr;
+    for (const EpochRecord& e : report.epochs) {
+      if (e.epoch == best_epoch && best_epoch > 0) incumbent = &e;
+    }
+    if (incumbent == nullptr || BetterValidation(record, *incumbent)) {
+      RETURN_IF_ERROR(SaveModel(best_checkpoint, network, vocabulary, options.provenance));
+      best_epoch = epoch;
+    }
     RETURN_IF_ERROR(SaveModel(checkpoint_model, network, vocabulary, options.provenance));
     try {
       torch::save(optimizer, checkpoint_optimizer);
     } catch (const c10::Error& error) {
       return absl::InternalError(absl::StrCat("cannot write ", checkpoint_optimizer));
     }
-    RETURN_IF_ERROR(WriteJson(checkpoint_state, {{"epoch", epoch}, {"iterations", iterations}, {"epochs", epochs_json}}));
+    RETURN_IF_ERROR(WriteJson(
+        checkpoint_state,
+        {{"epoch", epoch}, {"iterations", iterations}, {"best_epoch", best_epoch}, {"epochs", epochs_json}}));
     const bool out_of_iterations = options.max_iterations > 0 && iterations >= options.max_iterations;
     const bool out_of_time = options.max_minutes > 0 && record.seconds >= 60.0 * options.max_minutes;
     if ((out_of_iterations || out_of_time) && epoch < options.epochs) {
@@ -561,9 +593,17 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
       break;
     }
   }
+  if (best_epoch == 0) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("training: no epoch was trained in ", options.out_dir, " (already at --epochs?)"));
+  }
   nlohmann::json epochs_json = nlohmann::json::array();
   for (const EpochRecord& e : report.epochs) epochs_json.push_back(EpochJson(e));
   const EpochRecord& last = report.epochs.back();
+  const EpochRecord* best = &last;
+  for (const EpochRecord& e : report.epochs) {
+    if (e.epoch == best_epoch) best = &e;
+  }
   nlohmann::json training = options.provenance;
   training["seed"] = options.seed;
   training["epochs"] = last.epoch;
@@ -580,12 +620,32 @@ absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const 
   training["wall_time_s"] = last.seconds;
   training["final_validation"] = EpochJson(last);
   training["stopped_early"] = report.stopped_early;
-  report.model_path = options.out_dir + "/model.pt";
-  RETURN_IF_ERROR(SaveModel(report.model_path, network, vocabulary, training));
-  nlohmann::json summary = training;
+  training["selection"] = {
+      {"rule",
+       "the trained epoch (>= 1) with the highest validation action_accuracy (pick and place within 1 cm and "
+       "turn within one bin, all three), ties by the lower validation_loss"},
+      {"selected_epoch", best->epoch},
+      {"selected_iterations", best->iterations},
+      {"last_epoch", last.epoch}};
+  nlohmann::json best_training = training;
+  best_training["validation"] = EpochJson(*best);
+  {
+    ASSIGN_OR_RETURN(LoadedModel selected, LoadModel(best_checkpoint));
+    report.model_path = options.out_dir + "/model.pt";
+    RETURN_IF_ERROR(SaveModel(report.model_path, selected.network, vocabulary, best_training));
+  }
+  report.selected_epoch = best->epoch;
+  if (options.write_last) {
+    nlohmann::json last_training = training;
+    last_training["validation"] = EpochJson(last);
+    last_training["selection"]["model_last"] = "this file: the last epoch's weights";
+    report.last_model_path = options.out_dir + "/model_last.pt";
+    RETURN_IF_ERROR(SaveModel(report.last_model_path, network, vocabulary, last_training));
+  }
+  nlohmann::json summary = best_training;
   summary["per_epoch"] = epochs_json;
   RETURN_IF_ERROR(WriteJson(options.out_dir + "/training.json", summary));
-  RETURN_IF_ERROR(DrawLossCurve(report.epochs, options.out_dir + "/loss_curve.png"));
+  RETURN_IF_ERROR(DrawLossCurve(report.epochs, best->epoch, options.out_dir + "/loss_curve.png"));
   return report;
 }
 

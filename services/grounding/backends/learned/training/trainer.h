@@ -8,9 +8,11 @@
 // validation split by episode, decoded exactly as serving decodes (DecideOnStack); a checkpoint after every
 // epoch that --resume continues from.
 //
-// Outputs in out_dir: model.pt (model_file.h, the final weights with the training record in its metadata),
-// checkpoint.pt + checkpoint_optimizer.pt + checkpoint.json (resume), training.json (per-epoch figures),
-// loss_curve.png.
+// Outputs in out_dir: model.pt (model_file.h: the weights of the best epoch by BetterValidation, with the
+// training record and the selected epoch in its metadata), model_last.pt (the last epoch's weights, only with
+// TrainerOptions::write_last), best_checkpoint.pt (the best epoch so far, kept across --resume),
+// checkpoint.pt + checkpoint_optimizer.pt + checkpoint.json (resume), training.json (per-epoch figures and
+// the selection), loss_curve.png.
 //
 // Thread-safety: not thread-safe; one training per process (libtorch's thread count is global).
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_LEARNED_TRAINING_TRAINER_H_
@@ -53,6 +55,8 @@ struct TrainerOptions {
   // Start from this model file's weights (every tensor of the same name and shape; new ones, e.g. the
   // rotation guidance, keep their initialisation) instead of from scratch. Ignored on --resume.
   std::string init_model;
+  // Also write the last epoch's weights as model_last.pt (model.pt holds the best epoch's).
+  bool write_last = false;
   int threads = 2;
   NetworkShape shape;          // vocabulary_size is set from the vocabulary.
   nlohmann::json provenance;   // Command line, datasets, demo counts: stored in the model's metadata.
@@ -79,8 +83,16 @@ struct TrainingReport {
   int validation_samples = 0;
   bool validation_is_training_set = false;  // Too few episodes to hold any out.
   bool stopped_early = false;
-  std::string model_path;
+  int selected_epoch = 0;       // The epoch whose weights model.pt holds (BetterValidation over epochs >= 1).
+  std::string model_path;       // model.pt
+  std::string last_model_path;  // model_last.pt, or empty without TrainerOptions::write_last.
 };
+
+// The selection rule of model.pt: `candidate` is a better epoch than `incumbent` when more validation samples
+// have all three right (pick and place within 1 cm, turn within one bin modulo the object's symmetry:
+// EpochRecord::action_accuracy), and on a tie when its validation loss is lower. Only trained epochs (>= 1)
+// compete: the as-initialised epoch 0 of --init_from is recorded, never selected.
+bool BetterValidation(const EpochRecord& candidate, const EpochRecord& incumbent);
 
 absl::StatusOr<TrainingReport> Train(std::vector<TrainingSample> samples, const SubtaskVocabulary& vocabulary,
                                      const TrainerOptions& options);
