@@ -7,11 +7,11 @@
 // serves); the classical grounder runs DescribeScene and then GroundSubtask on every ground-truth subtask of
 // the episode's DAG, in level order, with the episode's instruction and without the simulator's ids. Only
 // the scorer reads the simulator's ground truth (SimGroundingScorer: pick inside the true object's footprint;
-// place within the family's tolerance, docs/architecture.md §5). Between subtasks, a right answer is executed for real by
-// the nearer arm (top-down suction pick-and-place in MuJoCo, then settling), so later renders show what the
-// real cell would: pieces a few millimetres off, blocks nudged, stacks slightly skewed (--execute teleport
-// moves the object exactly instead). A wrong answer is not executed: the object is teleported to its
-// ground-truth target, so one failure does not cascade.
+// place within the family's tolerance, docs/architecture.md §5). Between subtasks, a right answer is executed
+// for real by the nearer arm (top-down suction pick-and-place in MuJoCo, then settling), so later renders
+// show what the real cell would: pieces a few millimetres off, blocks nudged, stacks slightly skewed
+// (--execute teleport moves the object exactly instead). A wrong answer is not executed: the object is
+// teleported to its ground-truth target, so one failure does not cascade.
 //
 // Output: <out_dir>/sim_accuracy.json (per split, per family: counts, rates, failures with reasons) and a
 // table on stdout. With --dump_dir, the colour render and heightmap colormap of every failed subtask are
@@ -22,6 +22,8 @@
 //                                  [--depth_noise_m S] [--execute physics|teleport]
 //                                  [--verbose 0|1] [--backend classical|learned] [--model FILE]
 //                                  [--mask_mode adaptive|fixed|none] [--out_name sim_accuracy.json]
+//                                  [--diagnose 0|1]   (each failure's pick offset, place stream argmax,
+//                                                      target centre and mask box: Diagnose)
 // Exit status 0 when every family and split meets the targets (pick >= 99%, place >= 98%), 2 otherwise.
 #include <algorithm>
 #include <atomic>
@@ -70,6 +72,7 @@ struct Failure {
   bool pick_ok = false;
   bool place_ok = false;
   std::string reason;
+  nlohmann::json diagnosis;  // --diagnose 1: where the answer's parts came from (Diagnose).
 };
 
 struct Tally {
@@ -110,6 +113,7 @@ struct Options {
   std::string model_path;  // --backend learned.
   MaskMode mask_mode = MaskMode::kAdaptive;
   std::string out_name = "sim_accuracy.json";
+  bool diagnose = false;  // Record Diagnose's figures with every failure (asks for the affordance maps).
 };
 
 std::vector<int> LevelOrder(const std::vector<domain::Subtask>& subtasks) {
@@ -144,12 +148,65 @@ void Dump(const Options& options, const ClassicalGrounder& grounder, const Job& 
   }
 }
 
+// Where a failed answer's parts came from, in world metres (heightmap frame): the pick point and the picked
+// object's true centre (their offset is carried rigidly to the place), the place point the grounder returned
+// and the place stream's own argmax before any decoding step moved it (the place affordance map's best
+// cell), the target's true centre and the target mask's bounding box (the detection stage's extent of it),
+// and where the object's centre ends up relative to the target's centre.
+nlohmann::json Diagnose(const tasks::Episode& episode, const tasks::ObjectPoseMap& before,
+                        const tasks::PlaceTarget& truth, const GroundingResult& result,
+                        const testing::SubtaskScore& score, const HeightmapGeometry& geometry) {
+  auto xy = [](const Eigen::Vector2d& p) { return nlohmann::json::array({p.x(), p.y()}); };
+  nlohmann::json d;
+  const Eigen::Vector2d pick = result.pick.position_m.head<2>(), place = result.place.position_m.head<2>();
+  d["pick"] = xy(pick);
+  d["place"] = xy(place);
+  if (auto it = before.find(truth.object_id); it != before.end()) {
+    const Eigen::Vector2d centre = it->second.position_m.head<2>();
+    d["object_centre"] = xy(centre);
+    d["pick_offset_m"] = (centre - pick).norm();
+  }
+  const Eigen::Vector2d moved(score.moved_pose.x_m, score.moved_pose.y_m);
+  d["moved_centre"] = xy(moved);
+  if (!result.place_affordance.empty()) {
+    cv::Point best;
+    cv::minMaxLoc(result.place_affordance, nullptr, nullptr, nullptr, &best);
+    const Eigen::Vector3d fcn = geometry.PixelCenterToWorld(best.y, best.x, 0.0);
+    d["place_stream_argmax"] = xy(fcn.head<2>());
+    d["place_moved_by_decoding_m"] = (fcn.head<2>() - place).norm();
+  }
+  for (const tasks::Goal& goal : episode.goals) {
+    if (std::find(goal.object_ids.begin(), goal.object_ids.end(), truth.object_id) == goal.object_ids.end() ||
+        goal.target_ids.empty()) {
+      continue;
+    }
+    if (auto it = before.find(goal.target_ids[0]); it != before.end()) {
+      const Eigen::Vector2d target = it->second.position_m.head<2>();
+      d["target"] = goal.target_ids[0];
+      d["target_centre"] = xy(target);
+      d["place_to_target_centre_m"] = (place - target).norm();
+      d["moved_centre_to_target_centre_m"] = (moved - target).norm();
+    }
+    break;
+  }
+  if (!result.place_mask.empty() && cv::countNonZero(result.place_mask) > 0) {
+    const cv::Rect box = cv::boundingRect(result.place_mask);
+    const Eigen::Vector3d lo = geometry.PixelCenterToWorld(box.y, box.x, 0.0);
+    const Eigen::Vector3d hi =
+        geometry.PixelCenterToWorld(box.y + box.height - 1, box.x + box.width - 1, 0.0);
+    d["target_mask_box"] = {xy(lo.head<2>()), xy(hi.head<2>())};
+    d["target_mask_px"] = cv::countNonZero(result.place_mask);
+  }
+  return d;
+}
+
 // Runs one episode: every subtask of the DAG grounded on a fresh render and scored.
 void RunEpisode(const Options& options, const Grounder& grounder, const ClassicalGrounder& classical,
                 testing::SimScene& scene, const Job& job, Tally& tally, std::mutex& dump_mu) {
   auto episode_or = scene.Reset(job.family, static_cast<uint64_t>(job.seed), job.split);
   if (!episode_or.ok()) {
-    tally.failures.push_back({job.seed, "", "", false, false, absl::StrCat("reset: ", episode_or.status().ToString())});
+    tally.failures.push_back(
+        {job.seed, "", "", false, false, absl::StrCat("reset: ", episode_or.status().ToString()), {}});
     return;
   }
   const tasks::Episode& episode = *episode_or;
@@ -166,7 +223,7 @@ void RunEpisode(const Options& options, const Grounder& grounder, const Classica
       auto obs = scene.Capture();
       if (!obs.ok()) {
         ++tally.grounding_errors;
-        tally.failures.push_back({job.seed, label, subtask.text, false, false, obs.status().ToString()});
+        tally.failures.push_back({job.seed, label, subtask.text, false, false, obs.status().ToString(), {}});
         break;
       }
       auto described = grounder.DescribeScene(*obs, scene.workspace(), absl::InfiniteFuture());
@@ -185,6 +242,10 @@ void RunEpisode(const Options& options, const Grounder& grounder, const Classica
       request.subtask.target.object_id.clear();
       request.instruction = episode.instruction;
       request.mask_mode = options.mask_mode;
+      if (options.diagnose) {
+        request.want_affordance_maps = true;
+        request.affordance_downsample = 1;
+      }
       const auto ground_start = std::chrono::steady_clock::now();
       auto result = grounder.GroundSubtask(request);
       tally.ground_ms.push_back(
@@ -200,7 +261,15 @@ void RunEpisode(const Options& options, const Grounder& grounder, const Classica
       (retry ? tally.retry_pick_ok : tally.pick_ok) += score.pick_ok;
       (retry ? tally.retry_place_ok : tally.place_ok) += score.place_ok;
       if (!score.pick_ok || !score.place_ok) {
-        tally.failures.push_back({job.seed, label, subtask.text, score.pick_ok, score.place_ok, score.reason});
+        tally.failures.push_back(
+            {job.seed, label, subtask.text, score.pick_ok, score.place_ok, score.reason, {}});
+        if (options.diagnose && result.ok()) {
+          auto parsed = classical.ParseScene(*obs, scene.workspace());
+          if (parsed.ok()) {
+            tally.failures.back().diagnosis =
+                Diagnose(episode, poses, truth, *result, score, (*parsed)->heightmap.geometry);
+          }
+        }
         std::lock_guard<std::mutex> lock(dump_mu);
         Dump(options, classical, job, absl::StrCat(subtask.id, "_", attempt), *obs, scene.workspace());
       }
@@ -255,6 +324,8 @@ bool ParseFlags(int argc, char** argv, Options& options) {
         return false;
       }
       options.physics = value == "physics";
+    } else if (flag == "--diagnose") {
+      options.diagnose = value == "1" || value == "true";
     } else if (flag == "--verbose") {
       options.verbose = value == "1" || value == "true";
     } else if (flag == "--dump_dir") {
@@ -432,6 +503,7 @@ int Run(int argc, char** argv) {
       for (const Failure& x : t.failures) {
         failures.push_back({{"seed", x.seed}, {"subtask", x.subtask_id}, {"text", x.text}, {"pick_ok", x.pick_ok},
                             {"place_ok", x.place_ok}, {"reason", x.reason}});
+        if (!x.diagnosis.is_null()) failures.back()["diagnosis"] = x.diagnosis;
       }
       f["failures"] = failures;
       families[family] = f;

@@ -90,6 +90,8 @@ double ObjectHeight(const ParsedObject& o) { return o.object.size_z_m > 0.0 ? o.
 
 cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x)), static_cast<int>(std::floor(px.y))}; }
 
+}  // namespace
+
 // The place refinement at full resolution (the FCN decides on 6.25 mm cells, the kit's tolerance is 1 cm):
 // the shift of the place pixel, within ±kMaxShiftPx on each axis, at which the largest share of the
 // object's detection mask, turned as decided and carried with the pick pixel, lies on the target's mask
@@ -97,11 +99,25 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 // object towards the edge of a large target). Ties keep the smaller shift and a gain under kMinGain keeps
 // the network's place, so an object inside a large target (a block in a bowl, a letter in a zone) stays
 // where the network put it, and one that sticks out is pulled in.
+//
+// A *region* target (its mask at least kRegionAreaRatio times the object's: a zone, a bowl; not a kit hole
+// or a block to stack on, which the object matches in size) must hold the whole object. There the place
+// stream's masked argmax often lies on the region's very edge (its favourite cell is outside the mask, and
+// the nearest allowed cell is a border cell: the letters that ended 34-99 % inside their zone), further out
+// than ±kMaxShiftPx can pull back. So for a region target whose coverage stays below kFullCoverage within
+// ±kMaxShiftPx the search goes on ring by ring up to ±kMaxRegionShiftPx and stops at the first ring that
+// reaches full coverage; and a shift that reaches full coverage is taken even when it gains under
+// kMinGain (98 % inside is a miss for "in the zone"). For a region the coverage is measured on its mask less
+// a kRegionMarginPx border, so that "full" keeps the object's outline ~6 mm inside the detected edge.
 // object_mask [C, C] (ObjectCrops' mask channel, turned), target_mask [H, W] (the stack's channel 5).
 cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
                          cv::Point2d place_px, int crop_px) {
   constexpr int kMaxShiftPx = 4;
+  constexpr int kMaxRegionShiftPx = 16;  // 5 cm at 3.125 mm/px: a 15 cm zone's corner to well inside.
   constexpr double kMinGain = 0.02;
+  constexpr double kRegionAreaRatio = 2.0;
+  constexpr double kFullCoverage = 0.999;
+  constexpr int kRegionMarginPx = 2;
   const torch::Tensor object = object_mask.contiguous();
   const torch::Tensor target = target_mask.contiguous();
   const float* o = object.data_ptr<float>();
@@ -112,14 +128,24 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
   const int row0 = static_cast<int>(std::floor(place_px.y + 1.0 - crop_px / 2.0));
   const int col0 = static_cast<int>(std::floor(place_px.x + 1.0 - crop_px / 2.0));
   double object_area = 0.0;
-  for (int i = 0; i < crop_px * crop_px; ++i) object_area += o[i];
+  // The object's bounding box in the crop: cells outside it add exact zeros to every coverage sum.
+  int i_lo = crop_px, i_hi = -1, j_lo = crop_px, j_hi = -1;
+  for (int i = 0; i < crop_px; ++i) {
+    for (int j = 0; j < crop_px; ++j) {
+      const float v = o[i * crop_px + j];
+      object_area += v;
+      if (v != 0.0f)
+        i_lo = std::min(i_lo, i), i_hi = std::max(i_hi, i), j_lo = std::min(j_lo, j),
+        j_hi = std::max(j_hi, j);
+    }
+  }
   if (object_area < 1.0) return {0.0, 0.0};
   auto coverage = [&](int dr, int dc) {
     double intersection = 0.0;
-    for (int i = 0; i < crop_px; ++i) {
+    for (int i = i_lo; i <= i_hi; ++i) {
       const int r = row0 + dr + i;
       if (r < 0 || r >= height) continue;
-      for (int j = 0; j < crop_px; ++j) {
+      for (int j = j_lo; j <= j_hi; ++j) {
         const int c = col0 + dc + j;
         if (c < 0 || c >= width) continue;
         intersection += t[r * width + c] * o[i * crop_px + j];
@@ -127,10 +153,21 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
     }
     return intersection / object_area;
   };
+  const bool region = target.sum().item<double>() >= kRegionAreaRatio * object_area;
+  cv::Mat inner;  // A region's mask less a kRegionMarginPx border: its edge pixels are half zone, half table.
+  if (region) {
+    const cv::Mat full(height, width, CV_32F, const_cast<float*>(t));
+    cv::erode(full, inner,
+              cv::getStructuringElement(cv::MORPH_RECT, {2 * kRegionMarginPx + 1, 2 * kRegionMarginPx + 1}));
+    t = inner.ptr<float>();
+  }
   const double unshifted = coverage(0, 0);
+  if (region && unshifted >= kFullCoverage) return {0.0, 0.0};
   double best = unshifted;
   int best_dr = 0, best_dc = 0;
-  for (int radius = 1; radius <= kMaxShiftPx; ++radius) {
+  const int max_radius = region ? kMaxRegionShiftPx : kMaxShiftPx;
+  for (int radius = 1; radius <= max_radius; ++radius) {
+    if (radius > kMaxShiftPx && best >= kFullCoverage) break;
     for (int dr = -radius; dr <= radius; ++dr) {
       for (int dc = -radius; dc <= radius; ++dc) {
         if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
@@ -139,9 +176,11 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
       }
     }
   }
-  if (best < unshifted + kMinGain) return {0.0, 0.0};
+  if (best < unshifted + kMinGain && !(region && best >= kFullCoverage)) return {0.0, 0.0};
   return {static_cast<double>(best_dc), static_cast<double>(best_dr)};
 }
+
+namespace {
 
 // glibc hands every block above its mmap threshold back to the kernel on free. The threshold starts at
 // 128 KiB and only rises when a larger mmapped block is freed, so whether the network's activations (0.5 to

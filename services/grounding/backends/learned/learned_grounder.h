@@ -109,6 +109,15 @@ class LearnedGrounder final : public Grounder {
   LoadedModel model_;
 };
 
+// The place refinement after the turn (learned_grounder.cc has the rule): the shift (x = columns, y = rows,
+// in full-resolution pixels) of the place pixel at which the turned object mask, carried with the pick, lies
+// best on the target mask: within ±4 px, and for a region target (a zone, a bowl: at least twice the
+// object's area) that the object does not fully fit yet, up to ±16 px until it lies inside the region's
+// mask less a 2 px border. object_mask [C, C] float 0/1 (ObjectCrops' mask channel at the decided turn),
+// target_mask [H, W] float 0/1, place_px the decided place (continuous pixel centre), crop_px = C.
+cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
+                         cv::Point2d place_px, int crop_px);
+
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size. known_pick:
 // a decision on the same heightmap, pick mask and tokens (only the target mask differs, as in the

@@ -186,5 +186,42 @@ TEST_F(LearnedGrounderTest, RefinementPassWithTheKnownPickDecidesAsAFullPass) {
   EXPECT_TRUE(ran_place);
 }
 
+// The place shift (OverlapShift) on hand-made masks: a 112 x 288 grid, a 48 px crop whose centre pixel is
+// (23, 23) for a place at (x 100.5, y 50.5) (crop pixel (i, j) shows grid pixel floor(c + 1 + i - 24)).
+constexpr int kCrop = 48;
+torch::Tensor SquareObject(int half) {  // A (2 half + 1) px square at the crop's centre.
+  torch::Tensor m = torch::zeros({kCrop, kCrop});
+  m.narrow(0, 23 - half, 2 * half + 1).narrow(1, 23 - half, 2 * half + 1).fill_(1.0f);
+  return m;
+}
+torch::Tensor SquareTarget(int row0, int col0, int size) {
+  torch::Tensor t = torch::zeros({112, 288});
+  t.narrow(0, row0, size).narrow(1, col0, size).fill_(1.0f);
+  return t;
+}
+
+TEST(OverlapShiftTest, AnObjectAtARegionsCornerIsPulledFullyInsideItsInnerPart) {
+  // A 48 px (15 cm) zone, rows and columns 40..87; a 17 px letter decided on the zone's corner pixel.
+  const torch::Tensor zone = SquareTarget(40, 80, 48);
+  const cv::Point2d place(80.5, 40.5);  // Pixel (row 40, col 80): the object's centre on the corner.
+  const cv::Point2d shift = OverlapShift(SquareObject(8), zone, place, kCrop);
+  // Inside the zone less its 2 px border: centre row and column >= 40 + 2 + 8 = 50 (the first such ring:
+  // a 10 px shift on both axes), further than the ±4 px that a same-size target may move.
+  EXPECT_EQ(shift, cv::Point2d(10.0, 10.0));
+}
+
+TEST(OverlapShiftTest, AnObjectInsideARegionStays) {
+  const torch::Tensor zone = SquareTarget(40, 80, 48);
+  EXPECT_EQ(OverlapShift(SquareObject(8), zone, cv::Point2d(100.5, 60.5), kCrop), cv::Point2d(0.0, 0.0));
+}
+
+TEST(OverlapShiftTest, ATargetOfTheObjectsSizeMovesItAtMostFourPixels) {
+  // A kit hole of the piece's size, 7 px off the decided place: the shift stops at ±4 px (the FCN's cell
+  // is 2 px; a larger jump would be a different place, not a refinement).
+  const torch::Tensor hole = SquareTarget(42 + 7, 92, 17);  // Rows 49..65, columns 92..108.
+  const cv::Point2d shift = OverlapShift(SquareObject(8), hole, cv::Point2d(100.5, 50.5), kCrop);
+  EXPECT_EQ(shift, cv::Point2d(0.0, 4.0));
+}
+
 }  // namespace
 }  // namespace exs2d::grounding::learned
