@@ -13,8 +13,11 @@
 //
 // Usage (from the repository root): exs2d_grounding_learned_profile [--model FILE] [--demos DIR]
 //     [--repeats N] [--threads T] [--mask_mode adaptive|fixed|none] [--out FILE] [--decisions_out FILE]
+//     [--torch_profile FILE]   (libtorch's per-operator trace of the run, Chrome trace JSON)
 // A step the backend refuses (mask mode none: untaught words) is recorded with its status code, not timed.
 // Exit status 0, or 1 on a bad flag, an unreadable model or dataset, or when every step is refused.
+#include <torch/csrc/autograd/profiler_legacy.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -24,6 +27,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -44,6 +48,7 @@ struct Options {
   std::string out = "out/learned_profile.json";
   std::string
       decisions_out;  // Also the decisions alone (learned/testdata/eval-sample-decisions.json's format).
+  std::string torch_profile;  // libtorch's operator profile of the timed calls (Chrome trace JSON).
 };
 
 double LoadAverage1Min() {
@@ -111,6 +116,8 @@ bool ParseFlags(int argc, char** argv, Options& options) {
       options.mask_mode = *mode;
     } else if (flag == "--out") {
       options.out = value;
+    } else if (flag == "--torch_profile") {
+      options.torch_profile = value;
     } else if (flag == "--decisions_out") {
       options.decisions_out = value;
     } else {
@@ -151,6 +158,11 @@ int Run(int argc, char** argv) {
   std::map<std::string, std::vector<double>> stage_ms;  // Per call where the stage ran.
   nlohmann::json decisions = nlohmann::json::array();
   const auto start = std::chrono::steady_clock::now();
+  // Every libtorch operator of the run with its CPU time, written when the run ends (--torch_profile).
+  std::unique_ptr<torch::autograd::profiler::RecordProfile> torch_profile;
+  if (!options.torch_profile.empty()) {
+    torch_profile = std::make_unique<torch::autograd::profiler::RecordProfile>(options.torch_profile);
+  }
   for (size_t e = 0; e < dataset->episodes().size(); ++e) {
     absl::StatusOr<demos::DemoEpisode> episode = dataset->ReadEpisode(e);
     if (!episode.ok()) {
@@ -203,6 +215,7 @@ int Run(int argc, char** argv) {
       }
     }
   }
+  torch_profile.reset();  // Writes the trace.
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double load_after = LoadAverage1Min();
 

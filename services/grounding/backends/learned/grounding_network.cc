@@ -26,7 +26,33 @@ torch::Tensor Convolve(nn::Conv2dImpl& conv, const torch::Tensor& x) {
                                 *conv.options.dilation(), conv.options.groups());
 }
 
-// A Sequential of Conv2d, ReLU and MaxPool2d, with its convolutions through Convolve.
+// 2 x 2 max pooling, stride 2, floor mode (torch::max_pool2d(x, 2)). In inference mode as the maximum of the
+// four strided quarter views: ATen 1.13's max_pool2d always computes max_pool2d_with_indices, a scalar loop
+// that also writes an int64 index per output, about a sixth of a GroundSubtask's libtorch time in the
+// operator profile (bench/learned_profile_bench.cc --torch_profile). The maximum is exact (NaN propagates
+// in both), so the values are bit for bit the same.
+torch::Tensor MaxPool2(const torch::Tensor& x) {
+  if (!c10::InferenceMode::is_enabled() || x.dim() != 4) return torch::max_pool2d(x, 2);
+  const int64_t rows = x.size(2) / 2 * 2, cols = x.size(3) / 2 * 2;
+  const torch::Tensor even = x.narrow(2, 0, rows).narrow(3, 0, cols);
+  using torch::indexing::None;
+  using torch::indexing::Slice;
+  const torch::Tensor a = even.index({Slice(), Slice(), Slice(0, None, 2), Slice(0, None, 2)});
+  const torch::Tensor b = even.index({Slice(), Slice(), Slice(0, None, 2), Slice(1, None, 2)});
+  const torch::Tensor c = even.index({Slice(), Slice(), Slice(1, None, 2), Slice(0, None, 2)});
+  const torch::Tensor d = even.index({Slice(), Slice(), Slice(1, None, 2), Slice(1, None, 2)});
+  return torch::maximum(torch::maximum(a, b), torch::maximum(c, d));
+}
+
+bool IsPlainMaxPool2(const nn::MaxPool2dImpl& pool) {
+  const auto& o = pool.options;
+  return (*o.kernel_size())[0] == 2 && (*o.kernel_size())[1] == 2 && (*o.stride())[0] == 2 &&
+         (*o.stride())[1] == 2 && (*o.padding())[0] == 0 && (*o.padding())[1] == 0 &&
+         (*o.dilation())[0] == 1 && (*o.dilation())[1] == 1 && !o.ceil_mode();
+}
+
+// A Sequential of Conv2d, ReLU and MaxPool2d, with its convolutions through Convolve and its 2 x 2 pools
+// through MaxPool2.
 torch::Tensor Run(nn::Sequential& sequence, const torch::Tensor& input) {
   if (!c10::InferenceMode::is_enabled()) return sequence->forward(input);
   torch::Tensor x = input;
@@ -36,7 +62,7 @@ torch::Tensor Run(nn::Sequential& sequence, const torch::Tensor& input) {
     } else if (auto* relu = dynamic_cast<nn::ReLUImpl*>(module.get())) {
       x = relu->forward(x);
     } else if (auto* pool = dynamic_cast<nn::MaxPool2dImpl*>(module.get())) {
-      x = pool->forward(x);
+      x = IsPlainMaxPool2(*pool) ? MaxPool2(x) : pool->forward(x);
     } else {
       return sequence->forward(input);  // A layer this does not know: ATen's kernels throughout.
     }
@@ -87,9 +113,9 @@ FcnStreamImpl::FcnStreamImpl(int in_channels, const int (&channels)[4], int embe
 
 torch::Tensor FcnStreamImpl::forward(const torch::Tensor& x, const torch::Tensor& embedding) {
   torch::Tensor e1 = Film(Run(enc1_, x), film1_, embedding);
-  torch::Tensor e2 = Run(enc2_, torch::max_pool2d(e1, 2));
-  torch::Tensor e3 = Run(enc3_, torch::max_pool2d(e2, 2));
-  torch::Tensor b = Film(Run(bottleneck_, torch::max_pool2d(e3, 2)), film_bottleneck_, embedding);
+  torch::Tensor e2 = Run(enc2_, MaxPool2(e1));
+  torch::Tensor e3 = Run(enc3_, MaxPool2(e2));
+  torch::Tensor b = Film(Run(bottleneck_, MaxPool2(e3)), film_bottleneck_, embedding);
   torch::Tensor d3 = Run(dec3_, torch::cat({Up(b, e3), e3}, 1));
   torch::Tensor d2 = Run(dec2_, torch::cat({Up(d3, e2), e2}, 1));
   torch::Tensor d1 = Run(dec1_, torch::cat({Up(d2, e1), e1}, 1));
