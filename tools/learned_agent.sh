@@ -43,10 +43,12 @@ case "$STEP" in
     ;;
   guided-run)
     # 2026-12-24: 8 epochs (the last partial) = 1447 iterations in 40.7 min at load 14-20. Its figures are in
-    # services/grounding/bench/results/learned/guided_training_run/; the model file is not committed.
+    # services/grounding/bench/results/learned/guided_training_run/; the model file is not committed. That run
+    # kept its last epoch; the trainer now writes the best validation epoch as model.pt (README.md, "Which
+    # epoch model.pt holds") and, with --write_last, the last one as model_last.pt.
     "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --init_from="$WEIGHTS/exs2d_learned_unguided.pt" \
       --rotation_guidance --rotation_loss_weight=2 --token_dropout=0.1 --seed=1 --threads=2 --epochs=40 \
-      --max_minutes=40 --out="$DATA/learned-guided-train"
+      --max_minutes=40 --write_last --out="$DATA/learned-guided-train"
     "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$WEIGHTS/exs2d_learned.pt" --seed=1 \
       --threads=2 --out="$DATA/evaluate-committed"
     "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$DATA/learned-guided-train/model.pt" \
