@@ -21,14 +21,8 @@ namespace exs2d::coordinator {
 namespace {
 
 TEST(GripperFamilyScenesTest, EveryRoundPlansOrNamesWhatItCannotDo) {
-  absl::StatusOr<cell::CellConfig> config =
-      cell::LoadCellConfigFile(testing::SourcePath("deploy/cells/sim_gripper.yaml"));
-  ASSERT_TRUE(config.ok()) << config.status();
-  cell::CellModelOptions options;
-  options.collision.padding_m = 0.005;  // services/coordinator/config.yaml's collision_padding_m
-  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
-  ASSERT_TRUE(model.ok()) << model.status();
-  std::shared_ptr<const cell::CellModel> cell(std::move(*model));
+  // services/coordinator/config.yaml's collision_padding_m.
+  std::shared_ptr<const cell::CellModel> cell = testing::LoadCell(0.005, "deploy/cells/sim_gripper.yaml");
   absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(cell, RoundPlannerOptions{});
   ASSERT_TRUE(planner.ok()) << planner.status();
   int rounds = 0, finished = 0;

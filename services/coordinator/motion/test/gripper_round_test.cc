@@ -23,14 +23,7 @@ using ::testing::HasSubstr;
 using testing::Subtask;
 
 std::shared_ptr<const cell::CellModel> LoadGripperCell(double padding_m) {
-  absl::StatusOr<cell::CellConfig> config =
-      cell::LoadCellConfigFile(testing::SourcePath("deploy/cells/sim_gripper.yaml"));
-  EXPECT_TRUE(config.ok()) << config.status();
-  cell::CellModelOptions options;
-  options.collision.padding_m = padding_m;
-  absl::StatusOr<std::unique_ptr<cell::CellModel>> model = cell::CellModel::Create(*config, options);
-  EXPECT_TRUE(model.ok()) << model.status();
-  return std::shared_ptr<const cell::CellModel>(std::move(*model));
+  return testing::LoadCell(padding_m, "deploy/cells/sim_gripper.yaml");
 }
 
 // A box of `size` resting on the table at (x, y), axis-aligned.

@@ -33,9 +33,10 @@ inline std::string SourcePath(const std::string& relative) {
   return (root != nullptr ? std::string(root) + "/" : std::string()) + relative;
 }
 
-// deploy/cells/sim_default.yaml with the given collision padding.
-inline std::shared_ptr<const cell::CellModel> LoadCell(double padding_m) {
-  absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(SourcePath("deploy/cells/sim_default.yaml"));
+// A cell file of the repository (default deploy/cells/sim_default.yaml) with the given collision padding.
+inline std::shared_ptr<const cell::CellModel> LoadCell(
+    double padding_m, const std::string& cell_file = "deploy/cells/sim_default.yaml") {
+  absl::StatusOr<cell::CellConfig> config = cell::LoadCellConfigFile(SourcePath(cell_file));
   EXPECT_TRUE(config.ok()) << config.status();
   cell::CellModelOptions options;
   options.collision.padding_m = padding_m;
