@@ -55,17 +55,17 @@ enum class GripperInterface { kIo, kRs485 };
 // at the centre between the two finger tips, z out of the gripper (toward the object), x the closing
 // direction; the fingers extend finger_length_m back along -z from it.
 struct ParallelGripperConfig {
-  double stroke_m = 0.0;         // Widest opening between the finger pads, (0, 0.25].
-  double finger_length_m = 0.0;  // Finger length along the tool z axis, (0, 0.2].
-  double finger_width_m = 0.0;   // Finger pad width across the closing direction (tool y), (0, 0.1].
+  double stroke_m = 0.0;              // Widest opening between the finger pads, (0, 0.25].
+  double finger_length_m = 0.0;       // Finger length along the tool z axis, (0, 0.2].
+  double finger_width_m = 0.0;        // Finger pad width across the closing direction (tool y), (0, 0.1].
   double finger_thickness_m = 0.008;  // Finger thickness along the closing direction (tool x), YAML optional,
                                       // (0, 0.05]: the sim's finger pads and the planners' collision boxes.
   // While it holds an object the tool stays within this of pointing straight down (YAML optional
   // max_carry_tilt_deg, (0, 180], default 30, stored in rad): a friction grasp keeps its object upright.
   // The planners treat a tilt beyond it as a collision (robot::HeldObject::max_tool_tilt_rad).
   double max_carry_tilt_rad = 30.0 * M_PI / 180.0;
-  double grasp_depth_m = 0.0;    // Finger tips this far below the object's top face at the grasp,
-                                 // (0, finger_length_m].
+  double grasp_depth_m = 0.0;  // Finger tips this far below the object's top face at the grasp,
+                               // (0, finger_length_m].
   GripperInterface interface = GripperInterface::kIo;  // YAML `interface: io | 485`.
   // Time the gripper is given to open or close fully before the arm moves on (the adaptive gripper reports no
   // state over port 5001, so the driver waits this long; YAML optional settle_s, (0, 10], default 1.0).

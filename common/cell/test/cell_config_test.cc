@@ -186,8 +186,8 @@ TEST(CellConfigTest, EndEffectorDefaultsToSuctionAndParsesAParallelGripper) {
                 "(0, 0.04]");
   ExpectInvalid(with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.06"),
                 "arms[0].end_effector.finger_thickness_m", "(0, 0.05]");
-  absl::StatusOr<CellConfig> thick =
-      ParseCellConfig(with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.012"), "/cells");
+  absl::StatusOr<CellConfig> thick = ParseCellConfig(
+      with("finger_width_m: 0.02", "finger_width_m: 0.02, finger_thickness_m: 0.012"), "/cells");
   ASSERT_TRUE(thick.ok()) << thick.status();
   EXPECT_DOUBLE_EQ(thick->arms[0].end_effector.gripper.finger_thickness_m, 0.012);
   EXPECT_NEAR(effector.gripper.max_carry_tilt_rad, 30.0 * M_PI / 180.0, 1e-12) << "optional, 30 degrees";

@@ -61,9 +61,9 @@ struct SimObjectSpec {
 struct SimParallelGripperSpec {
   double stroke_m = 0.07;  // widest opening between the finger pads (each finger travels half)
   double finger_length_m = 0.04;
-  double finger_width_m = 0.02;  // across the closing direction (tool y)
+  double finger_width_m = 0.02;       // across the closing direction (tool y)
   double finger_thickness_m = 0.008;  // along the closing direction (tool x)
-  double settle_s = 0.5;         // a tool event holds the round's clock this long while the fingers move
+  double settle_s = 0.5;              // a tool event holds the round's clock this long while the fingers move
 };
 
 // One arm of the cell, built from a URDF chain base_link -> tool_frame.
