@@ -20,6 +20,11 @@
 
 namespace exs2d {
 
+// The transport security of a dependency under `section`: `tls.{enabled, ca_file, cert_file, key_file,
+// server_name}` and `token_file`, written into `options` (for a client whose target key has another name,
+// e.g. grounding's `oracle.arm_gateway_target`). INVALID_ARGUMENT naming the key for a malformed value.
+absl::Status ReadChannelSecurity(ConfigReader& reader, absl::string_view section, ChannelOptions& options);
+
 // `idempotent_methods` are the methods (or whole services) the channel may retry.
 absl::StatusOr<ChannelOptions> ReadChannelOptions(ConfigReader& reader, absl::string_view section,
                                                   std::vector<std::string> idempotent_methods,

@@ -84,5 +84,7 @@ learned:                        # used when backend: learned (backends/learned/R
   refine_crop_size_m: 0.12
 oracle:                         # used when backend: oracle (backends/oracle/README.md): simulated cells only
   arm_gateway_target: ""        # the arm gateway holding the worlds; tools/stack.sh --grounder oracle sets it
+  tls: {enabled: false, ca_file: "", cert_file: "", key_file: "", server_name: ""}   # as the gateway's server.tls
+  token_file: ""                # bearer token when the gateway has server.auth
   timeout_s: 5
   pixel_size_m: 0.003125

@@ -67,8 +67,14 @@ absl::StatusOr<std::unique_ptr<OracleGrounder>> OracleGrounder::Create(const Ora
   ChannelOptions options;
   options.target = config.arm_gateway_target;
   options.idempotent_methods = {"exs2d.arm.v1.ArmGatewayService/GetWorldTruth"};
-  ASSIGN_OR_RETURN(std::shared_ptr<grpc::Channel> channel, ChannelFactory::Create(options));
-  return std::unique_ptr<OracleGrounder>(new OracleGrounder(config, arm::v1::ArmGatewayService::NewStub(channel)));
+  options.tls = config.tls;
+  options.token_file = config.token_file;
+  absl::StatusOr<std::shared_ptr<grpc::Channel>> channel = ChannelFactory::Create(options);
+  if (!channel.ok()) {
+    return absl::Status(channel.status().code(), absl::StrCat("oracle: ", channel.status().message()));
+  }
+  return std::unique_ptr<OracleGrounder>(
+      new OracleGrounder(config, arm::v1::ArmGatewayService::NewStub(*channel)));
 }
 
 absl::StatusOr<arm::v1::GetWorldTruthResponse> OracleGrounder::Truth(const Observation& observation,

@@ -16,7 +16,9 @@
 // workspace, pixel_size_m())). Thread-safety: const methods, safe concurrently (one shared gRPC channel).
 // Status codes: grounder.h's, plus FAILED_PRECONDITION (no world_id; the gateway is not a simulation or its
 // world was never reset), NOT_FOUND (no ground-truth subtask picks the object; unknown world), UNAVAILABLE
-// (the gateway is unreachable). Create: INVALID_ARGUMENT "oracle.arm_gateway_target: required".
+// (the gateway is unreachable, or refuses the channel's TLS), UNAUTHENTICATED (the gateway wants a token).
+// Create: INVALID_ARGUMENT "oracle.arm_gateway_target: required", or "oracle: channel option ..." for TLS or
+// token files that cannot be used.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_ORACLE_ORACLE_GROUNDER_H_
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_ORACLE_ORACLE_GROUNDER_H_
 

@@ -3,16 +3,18 @@
 // place are the scripted demonstrator's; an observation without a world (a hardware cell) is refused.
 #include "services/grounding/backends/oracle/oracle_grounder.h"
 
-#include <set>
-
-#include <grpcpp/grpcpp.h>
 #include <gmock/gmock.h>
+#include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
+
+#include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/time/clock.h"
 #include "common/cell/cell_config.h"
+#include "common/config/config_reader.h"
 #include "common/domain_proto/proto_domain.h"
+#include "common/server/test/test_certificates.h"
 #include "services/arm_gateway/arm_gateway_service.h"
 #include "services/arm_gateway/backend_factory.h"
 #include "sim/tasks/oracle.h"
@@ -58,19 +60,30 @@ class OracleGrounderTest : public ::testing::Test {
         arm_gateway::GatewayOptions());
     grpc::ServerBuilder builder;
     int port = 0;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port);
+    builder.AddListeningPort("127.0.0.1:0", ServerCredentials(), &port);
     builder.RegisterService(service_.get());
     server_ = builder.BuildAndStart();
     ASSERT_GT(port, 0);
     address_ = absl::StrCat("127.0.0.1:", port);
-    stub_ = arm::v1::ArmGatewayService::NewStub(grpc::CreateChannel(address_, grpc::InsecureChannelCredentials()));
-    OracleConfig oracle;
-    oracle.arm_gateway_target = address_;
-    auto grounder = OracleGrounder::Create(oracle);
+    stub_ = arm::v1::ArmGatewayService::NewStub(grpc::CreateChannel(address_, ChannelCredentials()));
+    auto grounder = OracleGrounder::Create(Config());
     ASSERT_TRUE(grounder.ok()) << grounder.status();
     grounder_ = std::move(*grounder);
   }
   void TearDown() override { server_->Shutdown(); }
+
+  // Plaintext here; the TLS fixture below overrides these three.
+  virtual std::shared_ptr<grpc::ServerCredentials> ServerCredentials() {
+    return grpc::InsecureServerCredentials();
+  }
+  virtual std::shared_ptr<grpc::ChannelCredentials> ChannelCredentials() {
+    return grpc::InsecureChannelCredentials();
+  }
+  virtual OracleConfig Config() {
+    OracleConfig oracle;
+    oracle.arm_gateway_target = address_;
+    return oracle;
+  }
 
   // Creates a world reset to (family, seed, eval split); returns its id and fills the ground truth.
   std::string Reset(const std::string& family, uint64_t seed, std::vector<domain::Subtask>* truth) {
@@ -254,6 +267,79 @@ TEST_F(OracleGrounderTest, DetectAndSegmentFindTheQueriedGroundTruthObject) {
                                     absl::Now() + absl::Seconds(5));
   ASSERT_TRUE(segment.ok()) << segment.status();
   EXPECT_EQ(segment->object_id, detections->front().object_id);
+}
+
+// The same gateway behind TLS (a throw-away CA, server certificate for 127.0.0.1): the oracle reaches it
+// with oracle.tls, and a plaintext oracle does not.
+class OracleGrounderTlsTest : public OracleGrounderTest {
+ protected:
+  void SetUp() override {
+    auto certificates = testing::MakeTestCertificates(::testing::TempDir() + "/oracle_tls");
+    ASSERT_TRUE(certificates.ok()) << certificates.status();
+    certificates_ = *certificates;
+    OracleGrounderTest::SetUp();
+  }
+  std::shared_ptr<grpc::ServerCredentials> ServerCredentials() override {
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({*testing::ReadTextFile(certificates_.server_key),
+                                      *testing::ReadTextFile(certificates_.server_cert)});
+    return grpc::SslServerCredentials(ssl);
+  }
+  std::shared_ptr<grpc::ChannelCredentials> ChannelCredentials() override {
+    grpc::SslCredentialsOptions ssl;
+    ssl.pem_root_certs = *testing::ReadTextFile(certificates_.ca_cert);
+    return grpc::SslCredentials(ssl);
+  }
+  OracleConfig Config() override {
+    OracleConfig oracle = OracleGrounderTest::Config();
+    oracle.tls.enabled = true;
+    oracle.tls.ca_file = certificates_.ca_cert;
+    return oracle;
+  }
+  testing::TestCertificates certificates_;
+};
+
+TEST_F(OracleGrounderTlsTest, TheOracleReadsGroundTruthOverTlsAndAPlaintextOracleCannot) {
+  std::vector<domain::Subtask> truth;
+  const std::string world = Reset("blocks-in-bowls", 1000, &truth);
+  ASSERT_FALSE(truth.empty());
+  auto answer = grounder_->GroundSubtask(Request(world, truth.front()));
+  ASSERT_TRUE(answer.ok()) << answer.status();
+
+  OracleConfig plaintext = OracleGrounderTest::Config();
+  auto unsecured = OracleGrounder::Create(plaintext);
+  ASSERT_TRUE(unsecured.ok()) << unsecured.status();
+  GroundSubtaskRequest request = Request(world, truth.front());
+  request.deadline = absl::Now() + absl::Seconds(2);
+  auto refused = (*unsecured)->GroundSubtask(request);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_THAT(refused.status().code(),
+              ::testing::AnyOf(absl::StatusCode::kUnavailable, absl::StatusCode::kDeadlineExceeded));
+}
+
+TEST(OracleConfigTest, TheGatewayChannelsTlsAndTokenAreReadAndUnusableFilesNameTheOracleSection) {
+  auto reader = ConfigReader::FromYamlString(
+      "oracle:\n  arm_gateway_target: 127.0.0.1:1\n  tls: {enabled: true, ca_file: /nonexistent/ca.crt, "
+      "server_name: gateway}\n  token_file: /nonexistent/token\n",
+      "grounding", [](const std::string&) { return absl::optional<std::string>(); });
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  OracleConfig config;
+  ASSERT_TRUE(ReadOracleConfig(*reader, config).ok());
+  EXPECT_TRUE(config.tls.enabled);
+  EXPECT_EQ(config.tls.ca_file, "/nonexistent/ca.crt");
+  EXPECT_EQ(config.tls.server_name, "gateway");
+  EXPECT_EQ(config.token_file, "/nonexistent/token");
+  auto grounder = OracleGrounder::Create(config);
+  EXPECT_EQ(grounder.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(grounder.status().message(), HasSubstr("oracle: "));
+
+  auto bad = ConfigReader::FromYamlString("oracle:\n  tls: {enabled: maybe}\n", "grounding",
+                                          [](const std::string&) { return absl::optional<std::string>(); });
+  ASSERT_TRUE(bad.ok());
+  OracleConfig unread;
+  const absl::Status status = ReadOracleConfig(*bad, unread);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("oracle.tls.enabled"));
 }
 
 TEST(OracleGrounderCreateTest, AMissingGatewayTargetIsAnInvalidArgumentNamingTheKey) {
