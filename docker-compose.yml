@@ -27,12 +27,17 @@
 # the image) writes, once, into the named volume `tls`: a CA, a key + certificate per service (SAN: its compose
 # service name, localhost, 127.0.0.1), the orchestrator's client certificate for its outbound calls, and two
 # random tokens (`openssl rand -hex 32`): api.token (what clients of the public API present) and internal.token
-# (what the orchestrator presents to the four inner services). Re-runs keep every existing file; `down -v`
-# deletes the volume and so makes new ones. Every service waits for it, mounts the volume read-only, serves TLS,
+# (what the orchestrator presents to the four inner services). Only `certs` mounts `tls` (it also holds the CA
+# key); it copies into one volume per service, `tls-<service>`, the CA certificate and only that service's own
+# files (--export), so no container holds another service's key or a token it does not use: the inner services
+# get their certificate and internal.token, the orchestrator its server and client certificates and both
+# tokens. Re-runs keep every existing file; `down -v` deletes the volumes and so makes new ones. Every service
+# waits for it, mounts its own volume read-only at /etc/exs2d/tls, serves TLS,
 # verifies client certificates against the CA (the inner services require one: mutual TLS; the orchestrator's
 # public port accepts clients without one, they authenticate with the token) and requires a bearer token on
 # every RPC but health and reflection. The orchestrator calls the inner services over TLS with its client
-# certificate and internal.token. An outside client takes the CA and the API token out of the volume:
+# certificate and internal.token. An outside client takes the CA and the API token out of the
+# orchestrator's volume:
 #
 #   docker-compose exec orchestrator cat /etc/exs2d/tls/ca.crt > exs2d-ca.crt
 #   docker-compose exec orchestrator cat /etc/exs2d/tls/api.token > exs2d-api.token
@@ -58,15 +63,15 @@ x-healthcheck-timing: &healthcheck-timing
   retries: 5
   start_period: 30s
 
-# Everything the TLS volume holds is made by `certs` before any service starts.
+# Everything the TLS volumes hold is made by `certs` before any service starts.
 x-after-certs: &after-certs
   certs:
     condition: service_completed_successfully
 
-x-tls-volume: &tls-volume tls:/etc/exs2d/tls:ro
 
 services:
-  # One-shot: makes the CA, the certificates and the tokens into the `tls` volume, keeps what exists, exits 0.
+  # One-shot: makes the CA, the certificates and the tokens into the `tls` volume, keeps what exists, copies
+  # each service's own files into its `tls-<service>` volume, exits 0.
   # Root here only to write the fresh volume and keep the CA key (private/ca.key, mode 0600) from the services,
   # which run as uid 10001 and own their own keys and tokens (--owner). No network.
   certs:
@@ -86,11 +91,21 @@ services:
       - --client=orchestrator-client
       - --token=api
       - --token=internal
+      - --export=/export/arm_gateway=arm_gateway.crt,arm_gateway.key,internal.token
+      - --export=/export/coordinator=coordinator.crt,coordinator.key,internal.token
+      - --export=/export/grounding=grounding.crt,grounding.key,internal.token
+      - --export=/export/subtask_generator=subtask_generator.crt,subtask_generator.key,internal.token
+      - --export=/export/orchestrator=orchestrator.crt,orchestrator.key,orchestrator-client.crt,orchestrator-client.key,api.token,internal.token
     user: "0:0"
     restart: "no"
     network_mode: none
     volumes:
       - tls:/etc/exs2d/tls
+      - tls-arm_gateway:/export/arm_gateway
+      - tls-coordinator:/export/coordinator
+      - tls-grounding:/export/grounding
+      - tls-subtask_generator:/export/subtask_generator
+      - tls-orchestrator:/export/orchestrator
 
   arm_gateway:
     <<: *exs2d-service
@@ -112,7 +127,7 @@ services:
       EXS2D_ARM_GATEWAY_CELL: /etc/exs2d/cells/sim_default.yaml
     volumes:
       - ./services/arm_gateway/config.yaml:/etc/exs2d/arm_gateway.yaml:ro
-      - *tls-volume
+      - tls-arm_gateway:/etc/exs2d/tls:ro
       - ./deploy/cells:/etc/exs2d/cells:ro
       - ./deploy/robots:/etc/exs2d/robots:ro
     healthcheck:
@@ -141,7 +156,7 @@ services:
       EXS2D_COORDINATOR_CELL: /etc/exs2d/cells/sim_default.yaml
     volumes:
       - ./services/coordinator/config.yaml:/etc/exs2d/coordinator.yaml:ro
-      - *tls-volume
+      - tls-coordinator:/etc/exs2d/tls:ro
       - ./deploy/cells:/etc/exs2d/cells:ro
       - ./deploy/robots:/etc/exs2d/robots:ro
     healthcheck:
@@ -174,7 +189,7 @@ services:
       EXS2D_GROUNDING_SERVER_MAX_CONNECTION_AGE_GRACE_S: "30"
     volumes:
       - ./services/grounding/config.yaml:/etc/exs2d/grounding.yaml:ro
-      - *tls-volume
+      - tls-grounding:/etc/exs2d/tls:ro
     healthcheck:
       <<: *healthcheck-timing
       # Over TLS with this service's own certificate as the client certificate (it has clientAuth).
@@ -206,7 +221,7 @@ services:
       EXS2D_VLM_API_KEY: ${EXS2D_VLM_API_KEY:-}
     volumes:
       - ./services/subtask_generator/config.yaml:/etc/exs2d/subtask_generator.yaml:ro
-      - *tls-volume
+      - tls-subtask_generator:/etc/exs2d/tls:ro
     healthcheck:
       <<: *healthcheck-timing
       # Over TLS with this service's own certificate as the client certificate (it has clientAuth).
@@ -268,7 +283,7 @@ services:
       EXS2D_ORCHESTRATOR_COORDINATOR_TOKEN_FILE: /etc/exs2d/tls/internal.token
     volumes:
       - ./services/orchestrator/config.yaml:/etc/exs2d/orchestrator.yaml:ro
-      - *tls-volume
+      - tls-orchestrator:/etc/exs2d/tls:ro
       - task-store:/data
     ports:
       - "127.0.0.1:${EXS2D_API_PORT:-50050}:50050"
@@ -285,4 +300,9 @@ networks:
 
 volumes:
   task-store: {}
-  tls: {}   # the CA, certificates and tokens (certs); `down -v` deletes them with the task store
+  tls: {}   # the CA (and its key), every certificate and token (certs only); `down -v` deletes them all
+  tls-arm_gateway: {}        # ca.crt + what that service reads, copied by certs (--export)
+  tls-coordinator: {}
+  tls-grounding: {}
+  tls-subtask_generator: {}
+  tls-orchestrator: {}

@@ -50,7 +50,7 @@ tls="$TMP/tls"
 make_certs() {
   "$CERTS" --out "$tls" --days 2 \
     --server orchestrator=orchestrator,localhost,127.0.0.1 --server arm_gateway=arm_gateway,localhost \
-    --client orchestrator-client --token api --token internal
+    --client orchestrator-client --token api --token internal "$@"
 }
 make_certs >"$TMP/first.log" 2>&1 || { cat "$TMP/first.log"; echo "FAIL: exs2d-certs"; exit 1; }
 for f in ca.crt private/ca.key orchestrator.crt orchestrator.key arm_gateway.crt arm_gateway.key \
@@ -72,6 +72,34 @@ fi
 cmp -s "$tls/api.token" "$tls/internal.token" && fail "api.token and internal.token are the same"
 openssl verify -CAfile "$tls/ca.crt" "$tls/orchestrator.crt" "$tls/arm_gateway.crt" "$tls/orchestrator-client.crt" \
   >"$TMP/out" 2>&1 && pass "certificates verify against ca.crt" || fail "openssl verify: $(cat "$TMP/out")"
+# --export: one folder per service with ca.crt and only the files named; kept on a re-run, strays removed,
+# a file that was never made refused.
+export_certs() {
+  make_certs --export "$TMP/export/arm_gateway=arm_gateway.crt,arm_gateway.key,internal.token" \
+    --export "$TMP/export/orchestrator=orchestrator.crt,orchestrator.key,orchestrator-client.crt,orchestrator-client.key,api.token,internal.token"
+}
+export_certs >"$TMP/export.log" 2>&1 || fail "exs2d-certs --export: $(cat "$TMP/export.log")"
+[[ "$(cd "$TMP/export/arm_gateway" && ls | tr '\n' ' ')" == "arm_gateway.crt arm_gateway.key ca.crt internal.token " ]] &&
+  pass "the gateway's folder holds ca.crt, its own certificate and key and internal.token only" ||
+  fail "the gateway's folder holds: $(ls -A "$TMP/export/arm_gateway" | tr '\n' ' ')"
+[[ ! -e "$TMP/export/arm_gateway/api.token" && ! -e "$TMP/export/orchestrator/private" ]] ||
+  fail "an exported folder holds the API token or the CA key"
+cmp -s "$tls/orchestrator-client.key" "$TMP/export/orchestrator/orchestrator-client.key" &&
+  [[ "$(stat -c %a "$TMP/export/orchestrator/orchestrator-client.key")" == 600 &&
+    "$(stat -c %a "$TMP/export/orchestrator/ca.crt")" == 644 ]] &&
+  pass "exported files equal the originals (keys 600, certificates 644)" || fail "exported copies differ or have other modes"
+touch "$TMP/export/arm_gateway/coordinator.key"
+(cd "$TMP/export" && find . -type f ! -name coordinator.key -print0 | sort -z | xargs -0 sha256sum) >"$TMP/export-before"
+export_certs >"$TMP/export2.log" 2>&1 || fail "second exs2d-certs --export: $(cat "$TMP/export2.log")"
+(cd "$TMP/export" && find . -type f -print0 | sort -z | xargs -0 sha256sum) >"$TMP/export-after"
+if cmp -s "$TMP/export-before" "$TMP/export-after" && ! grep -q "^exs2d-certs: exported" "$TMP/export2.log"; then
+  pass "a second export rewrites nothing and removes a file not exported"
+else
+  fail "a second export: $(diff "$TMP/export-before" "$TMP/export-after" | head -3) $(head -3 "$TMP/export2.log")"
+fi
+expect_rc 1 "exporting a file that was never made" "$CERTS" --out "$tls" --export "$TMP/export/x=nothing.key"
+expect_rc 1 "exporting into --out itself" "$CERTS" --out "$tls" --export "$tls/sub=api.token"
+
 # A second, unrelated CA: its client certificate must be refused.
 "$CERTS" --out "$TMP/other" --client intruder >/dev/null 2>&1 || fail "exs2d-certs (other CA)"
 
