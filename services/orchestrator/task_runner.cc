@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/client/call_context.h"
 #include "common/grpc_status/grpc_status.h"
@@ -28,6 +29,19 @@
 
 namespace exs2d::orchestrator {
 namespace {
+
+// Ravens' "done" threshold: on a simulated cell a task whose every subtask was verified on camera is
+// SUCCEEDED only when the cell's own evaluation (EvaluateWorld) reaches it too.
+constexpr double kSimulatedDoneReward = 0.99;
+
+// Why the simulated cell's evaluation falls short: its first goal not fully met ("kit_piece_2: yaw 41 deg
+// off, > 15"), or the reward alone when no goal says why.
+std::string EvaluationShortfall(const exs2d::arm::v1::EvaluateWorldResponse& evaluated) {
+  for (const exs2d::arm::v1::GoalResult& goal : evaluated.goals()) {
+    if (!goal.satisfied()) return absl::StrCat(goal.object_id(), ": ", goal.detail());
+  }
+  return "no goal names why";
+}
 
 // Trailing-metadata key of a failed PlanRound's serialized coordination.v1.PlanRoundFailure (the
 // coordinator's coordination_conversions.h kPlanRoundFailureMetadataKey).
@@ -711,6 +725,18 @@ absl::Status TaskRunner::Run() {
       if (deps_.arm_gateway->EvaluateWorld(cleanup_context().get(), evaluate, &evaluated).ok()) {
         task_.mutable_metrics()->set_reward(evaluated.reward());
         task_.mutable_metrics()->set_reward_available(true);
+        // The camera's verification and the simulator's ground truth disagree (e.g. a kit piece in its hole
+        // but turned, which a position check passes): the task did not do what was asked, so it is not
+        // SUCCEEDED. Each subtask keeps its verified state; the message names the unmet goal.
+        if (final_status == v1::TASK_STATUS_SUCCEEDED && evaluated.reward() < kSimulatedDoneReward) {
+          final_status = v1::TASK_STATUS_PARTIAL;
+          final_message = absl::StrFormat(
+              "every subtask verified on camera, but the simulated cell's evaluation gives reward %.3f "
+              "(below "
+              "%.2f): %s",
+              evaluated.reward(), kSimulatedDoneReward, EvaluationShortfall(evaluated));
+          spdlog::warn("task {}: {}", task_.task_id(), final_message);
+        }
       }
       AddStage("evaluate", absl::Now() - evaluate_start);
     }

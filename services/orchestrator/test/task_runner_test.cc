@@ -121,6 +121,9 @@ struct ToyCell {
   grpc::Status reset_world_status;
   grpc::Status first_capture_status;
 
+  // What EvaluateWorld answers (a simulated cell's ground truth): reward 1 unless a test says otherwise.
+  arm::EvaluateWorldResponse evaluation;
+
   // What the runner asked.
   std::vector<coordination::PlanRoundRequest> plan_requests;
   std::vector<coordination::PlanRoundResponse> plans;
@@ -179,7 +182,8 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
   }
   grpc::Status EvaluateWorld(grpc::ServerContext*, const arm::EvaluateWorldRequest*,
                              arm::EvaluateWorldResponse* response) override {
-    response->set_reward(1.0);
+    absl::MutexLock lock(&cell_->mutex);
+    *response = cell_->evaluation;
     return grpc::Status::OK;
   }
   grpc::Status GetCellModel(grpc::ServerContext*, const arm::GetCellModelRequest*,
@@ -554,6 +558,7 @@ class TaskRunnerTest : public ::testing::Test {
     ASSERT_TRUE(store.ok());
     store_ = std::move(*store);
     events_ = std::make_unique<EventLog>(store_.get());
+    cell_.evaluation.set_reward(1.0);
     // No retries at all: only an arm fault or a relay leg may still bring a subtask back.
     config_.default_max_retries_per_subtask = 0;
   }
@@ -1261,6 +1266,42 @@ TEST_F(TaskRunnerTest, InterruptEndsTheTaskInterruptedAtOnceDuringAStalledCall) 
   EXPECT_EQ(stored->status(), v1::TASK_STATUS_INTERRUPTED);
   absl::MutexLock lock(&cell_.mutex);
   EXPECT_GE(cell_.stops, 1) << "the arms were told to stop";
+}
+
+// "Outcomes are true": on a simulated cell the camera's verification is not the last word. Every subtask
+// verified on camera while the simulator's evaluation says a goal is not met (a kit piece in its hole but
+// turned) ends PARTIAL naming that goal; with the evaluation agreeing, the same task is SUCCEEDED.
+TEST_F(TaskRunnerTest, ASimulatedTaskTheCellsEvaluationDoesNotConfirmIsPartialNamingTheUnmetGoal) {
+  v1::ExecuteTaskRequest request;
+  request.mutable_sim_episode()->set_family("toy-family");
+  request.mutable_sim_episode()->set_seed(7);
+  absl::Status status;
+  std::vector<v1::TaskEvent> events = Run(request, /*simulated=*/true, &status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  EXPECT_TRUE(Finished(events).metrics().reward_available());
+
+  {
+    absl::MutexLock lock(&cell_.mutex);
+    cell_.evaluation.set_reward(0.75);
+    arm::GoalResult* met = cell_.evaluation.add_goals();
+    met->set_object_id("block_red");
+    met->set_satisfied(true);
+    arm::GoalResult* unmet = cell_.evaluation.add_goals();
+    unmet->set_object_id("block_blue");
+    unmet->set_satisfied(false);
+    unmet->set_detail("yaw 41.0 deg off (> 15.0)");
+  }
+  events = Run(request, /*simulated=*/true, &status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_THAT(finished.status_message(), HasSubstr("reward 0.750 (below 0.99)"));
+  EXPECT_THAT(finished.status_message(), HasSubstr("block_blue: yaw 41.0 deg off (> 15.0)"));
+  EXPECT_DOUBLE_EQ(finished.metrics().reward(), 0.75);
+  // What the camera verified stays recorded per subtask.
+  for (const v1::SubtaskOutcome& outcome : finished.subtask_outcomes())
+    EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
 }
 
 class SetupFailureTest : public TaskRunnerTest, public ::testing::WithParamInterface<std::string> {};
