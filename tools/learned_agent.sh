@@ -4,8 +4,8 @@
 #
 #   tools/learned_agent.sh record   [DATA]   100 oracle demonstrations per family, train split, seeds 1..
 #   tools/learned_agent.sh train    [DATA]   the 100-demo model's weights (28 min budget on 2 cores)
-#   tools/learned_agent.sh guide             the committed model: those weights with rotation guidance
-#   tools/learned_agent.sh guided-run [DATA] the guided training run (measured, not committed: README.md)
+#   tools/learned_agent.sh guide             those weights with rotation guidance, untrained (the model before)
+#   tools/learned_agent.sh guided-run [DATA] the committed model: the guided training run's best epoch
 #   tools/learned_agent.sh fewshot  [DATA]   the 1- and 10-demo models of the few-shot curve
 #   tools/learned_agent.sh offline           grounding accuracy + GroundSubtask latency on MuJoCo renders
 #   tools/learned_agent.sh tables            Table I, the oracle row, Table II and the few-shot curve
@@ -33,26 +33,27 @@ case "$STEP" in
     cp "$DATA/learned-100/loss_curve.png" "$WEIGHTS/loss_curve.png"
     ;;
   guide)
-    # The committed model (2026-12-24): the 100-demonstration weights of `train` (as committed on 2026-12-23,
-    # kept in the model's training record) in a network with rotation guidance, not trained further: the
-    # turn prior starts at zero, the mask-overlap weight at its initial 10 (grounding_network.h). The guided
-    # training run (guided-run) was better on validation but worse on the eval split in mask mode adaptive,
-    # so it is not the committed model (README.md, "The guided training run").
+    # The committed model until 2026-12-24 (the results/bench-learned* runs up to then used it):
+    # the 100-demonstration weights of `train` (as committed on 2026-12-23, kept in the model's
+    # training record) in a network with rotation guidance, not trained further: the turn prior starts at
+    # zero, the mask-overlap weight at its initial 10 (grounding_network.h); its validation figures are
+    # guided-run's epoch 0 ("as initialised").
+    # The committed model is now guided-run's (README.md, "Committed weights and figures").
     "$BIN/exs2d_train_grounding" --guide_from="$WEIGHTS/exs2d_learned_unguided.pt" --out="$DATA/learned-guided"
-    cp "$DATA/learned-guided/model.pt" "$WEIGHTS/exs2d_learned.pt"
     ;;
   guided-run)
-    # 2026-12-24: 8 epochs (the last partial) = 1447 iterations in 40.7 min at load 14-20. Its figures are in
-    # services/grounding/bench/results/learned/guided_training_run/; the model file is not committed. That run
-    # kept its last epoch; the trainer now writes the best validation epoch as model.pt (README.md, "Which
-    # epoch model.pt holds") and, with --write_last, the last one as model_last.pt.
+    # The committed model (2026-12-24): 5 epochs (the last partial) = 772 iterations in 46.6 min at load 9-15;
+    # model.pt is the best validation epoch, epoch 4 (README.md, "Which epoch model.pt holds"), model_last.pt
+    # the last. Figures: services/grounding/bench/results/learned/guided_best_run/. The earlier run with
+    # --max_minutes=40 kept its last epoch (results/learned/guided_training_run/). With another load the
+    # budget ends at another iteration: epochs 1-4 took 43.7 min here.
     "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --init_from="$WEIGHTS/exs2d_learned_unguided.pt" \
       --rotation_guidance --rotation_loss_weight=2 --token_dropout=0.1 --seed=1 --threads=2 --epochs=40 \
-      --max_minutes=40 --write_last --out="$DATA/learned-guided-train"
-    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$WEIGHTS/exs2d_learned.pt" --seed=1 \
-      --threads=2 --out="$DATA/evaluate-committed"
-    "$BIN/exs2d_train_grounding" --demos="$DATA/demos-100" --evaluate="$DATA/learned-guided-train/model.pt" \
-      --seed=1 --threads=2 --out="$DATA/evaluate-guided-run"
+      --max_minutes=45 --write_last --out="$DATA/learned-guided-train"
+    cp "$DATA/learned-guided-train/model.pt" "$WEIGHTS/exs2d_learned.pt"
+    cp "$DATA/learned-guided-train/training.json" "$WEIGHTS/training_guided.json"
+    cp "$DATA/learned-guided-train/loss_curve.png" "$WEIGHTS/loss_curve_guided.png"
+    # Then the 57 recorded decisions of testdata/eval-sample-decisions.json (README.md, Tests) and offline.
     for mode in adaptive fixed none; do
       "$BIN/exs2d_grounding_sim_bench" --backend learned --model "$DATA/learned-guided-train/model.pt" \
         --mask_mode "$mode" --seeds 10 --first_seed 1000 --splits eval --threads 1 --execute teleport \
