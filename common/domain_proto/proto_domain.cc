@@ -68,6 +68,11 @@ absl::StatusOr<SceneObject> FromProto(const common::v1::SceneObject& in, absl::s
   for (double v : values) {
     if (!std::isfinite(v)) return absl::InvalidArgumentError(absl::StrCat(field, ": non-finite pose or size"));
   }
+  if (in.has_opening()) {
+    out.opening = ContainerOpening{in.opening().wall_thickness_m(), in.opening().floor_height_m(),
+                                   in.opening().corner_cut_m()};
+    RETURN_IF_ERROR(ValidateOpening(out, field));
+  }
   return out;
 }
 
@@ -85,6 +90,11 @@ common::v1::SceneObject ToProto(const SceneObject& in) {
   out.mutable_size_m()->set_x(in.size_x_m);
   out.mutable_size_m()->set_y(in.size_y_m);
   out.mutable_size_m()->set_z(in.size_z_m);
+  if (in.opening.has_value()) {
+    out.mutable_opening()->set_wall_thickness_m(in.opening->wall_thickness_m);
+    out.mutable_opening()->set_floor_height_m(in.opening->floor_height_m);
+    out.mutable_opening()->set_corner_cut_m(in.opening->corner_cut_m);
+  }
   return out;
 }
 

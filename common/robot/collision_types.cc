@@ -49,16 +49,20 @@ HeldObject RaisedBottom(HeldObject held, double clearance_m) {
 std::set<std::string> SideTouchingBoxes(const CollisionReport& report, const std::string& held_body,
                                         const Eigen::Vector3d& held_centre_in_world,
                                         const std::vector<BoxObstacle>& candidates) {
-  std::map<std::string, const BoxObstacle*> by_name;
-  for (const BoxObstacle& box : candidates) by_name[box.name] = &box;
+  // Several boxes may share a name (an object's parts): a name counts as under or over the held object when
+  // any of its boxes is.
+  std::map<std::string, bool> covers_centre;
+  for (const BoxObstacle& box : candidates) {
+    covers_centre[box.name] = covers_centre[box.name] || CoversXy(box, held_centre_in_world);
+  }
   std::set<std::string> touched;
   for (const CollisionContact& contact : report.contacts) {
     const std::string* other = contact.body_a == held_body   ? &contact.body_b
                                : contact.body_b == held_body ? &contact.body_a
                                                              : nullptr;
     if (other == nullptr) continue;
-    auto box = by_name.find(*other);
-    if (box == by_name.end() || CoversXy(*box->second, held_centre_in_world)) continue;
+    auto box = covers_centre.find(*other);
+    if (box == covers_centre.end() || box->second) continue;
     touched.insert(*other);
   }
   return touched;

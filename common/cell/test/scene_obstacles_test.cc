@@ -72,5 +72,121 @@ TEST(SceneObstaclesTest, ExcludedIdsAreLeftOut) {
   EXPECT_EQ(boxes[0].name, "b");
 }
 
+// The sim's octagonal bowl (0.12 m across the flats, 3.5 cm high, 6 mm walls, 3 mm floor) as the classical
+// describer measures it, at a yaw and away from the origin.
+domain::SceneObject Bowl() {
+  domain::SceneObject bowl;
+  bowl.id = "bowl_pink_0";
+  bowl.category = domain::ObjectCategory::kBowl;
+  bowl.pose = {0.30, -0.10, 0.3};
+  bowl.top_height_m = 0.035;
+  bowl.size_x_m = bowl.size_y_m = 0.12;
+  bowl.size_z_m = 0.035;
+  bowl.opening = domain::ContainerOpening{0.006, 0.003, 0.06 * (1.0 - std::tan(M_PI / 8.0))};
+  return bowl;
+}
+
+// A point in the bowl's own frame (x along its yaw), in the world.
+Eigen::Vector3d InBowl(const domain::SceneObject& bowl, double x, double y, double z) {
+  const double c = std::cos(bowl.pose.yaw_rad), s = std::sin(bowl.pose.yaw_rad);
+  return {bowl.pose.x_m + c * x - s * y, bowl.pose.y_m + s * x + c * y, z};
+}
+
+// True when some box contains the point.
+bool Occupied(const std::vector<robot::BoxObstacle>& boxes, const Eigen::Vector3d& point) {
+  for (const robot::BoxObstacle& box : boxes) {
+    const Eigen::Vector3d local = box.pose_in_world.inverse() * point;
+    if ((local.cwiseAbs() - 0.5 * box.size_m).maxCoeff() <= 1e-9) return true;
+  }
+  return false;
+}
+
+TEST(SceneObstaclesTest, AMeasuredBowlIsItsFloorAndEightWallsAllNamedByItsId) {
+  domain::SceneDescription scene;
+  scene.objects = {Bowl()};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  // Two crossed floor boxes, 4 side walls, 4 corner walls.
+  ASSERT_EQ(boxes.size(), 10u);
+  for (const robot::BoxObstacle& box : boxes) EXPECT_EQ(box.name, "bowl_pink_0");
+  const domain::SceneObject& bowl = scene.objects[0];
+  // The hollow is free above the floor, at the centre and 5 cm out along a flat and along a diagonal.
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.0, 0.0, 0.02)));
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.05, 0.0, 0.02)));
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.035, 0.035, 0.02)));
+  // The floor is there under it.
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.0, 0.0, 0.0015)));
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.04, 0.0, 0.0015)));
+  // The walls: mid-thickness on a flat (x = 5.7 cm) and on a corner wall (5.7 cm out along the diagonal),
+  // near the rim and near the table, and both sides of a side/corner joint.
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.057, 0.0, 0.034)));
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.0, -0.057, 0.001)));
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.057 / std::sqrt(2.0), 0.057 / std::sqrt(2.0), 0.02)));
+  const double vertex_y = 0.06 * std::tan(M_PI / 8.0);  // Where a flat meets a corner wall.
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.0565, vertex_y - 0.001, 0.02)));
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.0565, vertex_y + 0.001, 0.02)));
+  EXPECT_TRUE(Occupied(boxes, InBowl(bowl, 0.0545, vertex_y + 0.0015, 0.02)));  // Inside the joint.
+  // The corners of the bounding box are outside the octagon: free now, where the solid box was not.
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.055, 0.055, 0.02)));
+  // Nothing above the rim or outside the footprint.
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.057, 0.0, 0.036)));
+  EXPECT_FALSE(Occupied(boxes, InBowl(bowl, 0.0605, 0.0, 0.02)));
+}
+
+TEST(SceneObstaclesTest, ARectangularContainerHasFourFullWallsAndOneFloor) {
+  domain::SceneObject tray = Bowl();
+  tray.size_x_m = 0.16;
+  tray.opening->corner_cut_m = 0.0;
+  domain::SceneDescription scene;
+  scene.objects = {tray};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  ASSERT_EQ(boxes.size(), 5u);
+  EXPECT_TRUE(Occupied(boxes, InBowl(tray, 0.077, 0.057, 0.02)));  // The corner is wall.
+  EXPECT_FALSE(Occupied(boxes, InBowl(tray, 0.07, 0.05, 0.02)));   // Inside it is not.
+  EXPECT_TRUE(Occupied(boxes, InBowl(tray, 0.07, 0.05, 0.001)));   // The floor.
+}
+
+TEST(SceneObstaclesTest, WithoutAFloorOnlyTheWallsAreLeft) {
+  domain::SceneObject ring = Bowl();
+  ring.opening->floor_height_m = 0.0;
+  domain::SceneDescription scene;
+  scene.objects = {ring};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  EXPECT_EQ(boxes.size(), 8u);
+  EXPECT_FALSE(Occupied(boxes, InBowl(ring, 0.0, 0.0, 0.001)));
+}
+
+// An opening that does not fit the box is no reason to drop the object: it stays one solid box.
+TEST(SceneObstaclesTest, AnOpeningThatDoesNotFitLeavesTheSolidBox) {
+  domain::SceneObject bowl = Bowl();
+  bowl.opening->wall_thickness_m = 0.07;
+  domain::SceneDescription scene;
+  scene.objects = {bowl};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  ASSERT_EQ(boxes.size(), 1u);
+  EXPECT_EQ(boxes[0].size_m, Eigen::Vector3d(0.12, 0.12, 0.035));
+  EXPECT_FALSE(domain::ValidateOpening(bowl, "objects[0]").ok());
+  EXPECT_NE(domain::ValidateOpening(bowl, "objects[0]").message().find("objects[0].opening.wall_thickness_m"),
+            std::string::npos);
+}
+
+// What a carrying arm holds and what the validator's carried-object rules use: the object's one box, from
+// its bottom to its rim over its footprint, whatever its parts.
+TEST(SceneObstaclesTest, TheEnclosingBoxOfABowlsPartsIsItsSolidBox) {
+  domain::SceneDescription scene;
+  scene.objects = {Object("block_red_0", domain::ObjectCategory::kBlock, 0.04), Bowl()};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  const std::optional<robot::BoxObstacle> bowl = EnclosingBox(boxes, "bowl_pink_0");
+  ASSERT_TRUE(bowl.has_value());
+  EXPECT_EQ(bowl->name, "bowl_pink_0");
+  EXPECT_TRUE(bowl->size_m.isApprox(Eigen::Vector3d(0.12, 0.12, 0.035), 1e-9));
+  EXPECT_TRUE(bowl->pose_in_world.translation().isApprox(Eigen::Vector3d(0.30, -0.10, 0.0175), 1e-9));
+  EXPECT_NEAR((bowl->pose_in_world.rotation() * Eigen::Vector3d::UnitX()).y(), std::sin(0.3), 1e-9);
+  const std::optional<robot::BoxObstacle> block = EnclosingBox(boxes, "block_red_0");
+  ASSERT_TRUE(block.has_value());
+  EXPECT_TRUE(block->size_m.isApprox(boxes[0].size_m, 1e-12));
+  EXPECT_TRUE(block->pose_in_world.isApprox(boxes[0].pose_in_world, 1e-12));
+  EXPECT_FALSE(EnclosingBox(boxes, "nothing").has_value());
+}
+
 }  // namespace
 }  // namespace exs2d::cell

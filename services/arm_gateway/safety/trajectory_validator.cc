@@ -163,8 +163,13 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
   if (!command.scene_objects.empty()) {
     domain::SceneDescription scene;
     scene.objects = command.scene_objects;
+    // A carried object is its one enclosing box (a container's floor and walls together), as the coordinator
+    // attaches it.
+    const std::vector<robot::BoxObstacle> all_boxes = cell::ObstaclesFromScene(scene);
     std::map<std::string, robot::BoxObstacle> box_of;
-    for (robot::BoxObstacle& box : cell::ObstaclesFromScene(scene)) box_of.emplace(box.name, std::move(box));
+    for (const robot::BoxObstacle& box : all_boxes) {
+      if (box_of.count(box.name) == 0) box_of.emplace(box.name, *cell::EnclosingBox(all_boxes, box.name));
+    }
     std::set<std::string> ids, touched;
     for (const domain::SceneObject& object : command.scene_objects) ids.insert(object.id);
     for (size_t m = 0; m < command.arms.size(); ++m) {

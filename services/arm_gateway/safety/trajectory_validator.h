@@ -15,7 +15,8 @@
 //   - with RoundCommand::scene_objects (the scene the planner saw): every arm against every scene object but
 //     flat markings (zones, kit holes) and the objects this round picks or places onto (ArmMotion::
 //     pick_object_id / place_object_id: those it may touch), with cell::ObstaclesFromScene, the coordinator's
-//     rule; and each carried object (pick_object_id, from the arm's first grip-on to the next grip-off, fixed
+//     rule (a bowl whose hollow perception measured is its floor and walls, so fingers over its hollow
+//     pass); and each carried object (its one enclosing box, cell::EnclosingBox) (pick_object_id, from the arm's first grip-on to the next grip-off, fixed
 //     to the tool as grasped, its bottom 5 mm raised as the coordinator's support clearance) against the
 //     other arm, its own arm's links but the tool, the table and every obstacle. An arm that grips without
 //     naming its pick_object_id, or an id that is not a scene object, is INVALID_ARGUMENT naming the field.

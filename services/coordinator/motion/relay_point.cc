@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <tuple>
 
 #include "absl/strings/str_cat.h"
+#include "common/cell/scene_obstacles.h"
 #include "common/robot/pose_utils.h"
 
 namespace exs2d::coordinator {
@@ -138,14 +140,16 @@ absl::StatusOr<RelayPoint> FindRelayPoint(const cell::CellModel& cell, const Rel
   double height = request.held_size_m.z();
   Eigen::Vector2d offset = Eigen::Vector2d::Zero();  // Object centre minus tool tip, xy.
   std::vector<Footprint> obstacles;
+  // The picked object's box is the one enclosing its parts (a container is a floor and walls).
+  const std::optional<robot::BoxObstacle> picked =
+      request.pick_object_id.empty() ? std::nullopt : cell::EnclosingBox(request.obstacles, request.pick_object_id);
+  if (picked.has_value()) {
+    object = FootprintOf(*picked);
+    offset = object.centre - request.pick_position_m.head<2>();
+    height = picked->size_m.z();
+  }
   for (const robot::BoxObstacle& box : request.obstacles) {
-    if (!request.pick_object_id.empty() && box.name == request.pick_object_id) {
-      object = FootprintOf(box);
-      offset = object.centre - request.pick_position_m.head<2>();
-      height = box.size_m.z();
-      continue;
-    }
-    obstacles.push_back(FootprintOf(box));
+    if (!picked.has_value() || box.name != request.pick_object_id) obstacles.push_back(FootprintOf(box));
   }
   for (const robot::BoxObstacle& box : cell.StaticObstacles()) {
     if (box.name != cell.config().table.name) obstacles.push_back(FootprintOf(box));

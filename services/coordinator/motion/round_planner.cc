@@ -13,6 +13,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/cell/safety_envelope.h"
+#include "common/cell/scene_obstacles.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/action_kinematics.h"
 #include "services/coordinator/motion/group_motion_failure.h"
@@ -285,9 +286,8 @@ robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& acti
                                  const std::vector<robot::BoxObstacle>& scene_boxes) {
   const PickPlaceAction& action = *active.action;
   if (!action.pick_object_id.empty()) {
-    for (const robot::BoxObstacle& box : scene_boxes) {
-      if (box.name == action.pick_object_id) return robot::GraspedAsSeen(arm.ToolPoseInWorld(q_grasp), box);
-    }
+    const std::optional<robot::BoxObstacle> box = cell::EnclosingBox(scene_boxes, action.pick_object_id);
+    if (box.has_value()) return robot::GraspedAsSeen(arm.ToolPoseInWorld(q_grasp), *box);
   }
   const std::string name = action.pick_object_id.empty() ? action.subtask_id : action.pick_object_id;
   robot::HeldObject held =

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <tuple>
 
 #include <opencv2/imgproc.hpp>
@@ -12,6 +13,7 @@
 #include "absl/strings/str_join.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
+#include "services/grounding/perception/container_opening.h"
 #include "services/grounding/perception/masks.h"
 
 namespace exs2d::grounding {
@@ -625,6 +627,15 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.top_height_m = high_area >= 0.4 * block_area_px ? config_.bowl_wall_height_m : top;
         o.object.size_z_m = o.object.top_height_m;
         o.symmetry_period_rad = 0.0;
+        // Its outline at its flats and its hollow (lower than the rim), so the planners see a floor and
+        // walls, not a solid box (perception/container_opening.h).
+        if (std::optional<ContainerMeasurement> measured =
+                MeasureContainer(filled, height, geometry, o.object.top_height_m, 0.0)) {
+          o.object.pose.yaw_rad = measured->yaw_rad;
+          o.object.size_x_m = measured->size_x_m;
+          o.object.size_y_m = measured->size_y_m;
+          o.object.opening = measured->opening;
+        }
       } else if (!kit_present && long_side <= 1.35 * block && short_side >= 0.7 * block && fill >= 0.7 &&
                  top >= 0.024 && top < 0.034) {
         // A roll (family roll-in-bowl-then-lid): block-wide but its top at 2.8 cm (3.1 cm on a bowl's floor),
