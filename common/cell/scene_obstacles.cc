@@ -16,8 +16,8 @@ constexpr double kMinExtentM = 1e-4;
 // A box in the object's own frame (centre, yaw about z and full extents), named by the object's id.
 robot::BoxObstacle Part(const domain::SceneObject& object, const Eigen::Vector3d& centre_in_object,
                         double yaw_in_object_rad, const Eigen::Vector3d& size_m) {
-  const Eigen::Isometry3d object_in_world = robot::MakePoseXyzYaw(
-      Eigen::Vector3d(object.pose.x_m, object.pose.y_m, 0.0), object.pose.yaw_rad);
+  const Eigen::Isometry3d object_in_world =
+      robot::MakePoseXyzYaw(Eigen::Vector3d(object.pose.x_m, object.pose.y_m, 0.0), object.pose.yaw_rad);
   robot::BoxObstacle box;
   box.name = object.id;
   box.pose_in_world = object_in_world * robot::MakePoseXyzYaw(centre_in_object, yaw_in_object_rad);
@@ -48,7 +48,8 @@ void AppendContainerParts(const domain::SceneObject& object, std::vector<robot::
       boxes.push_back(Part(object, {0.0, 0.0, floor_z}, 0.0,
                            {2.0 * (hx - t - inner_cut), 2.0 * (hy - t), opening.floor_height_m}));
     } else {
-      boxes.push_back(Part(object, {0.0, 0.0, floor_z}, 0.0, {2.0 * (hx - t), 2.0 * (hy - t), opening.floor_height_m}));
+      boxes.push_back(
+          Part(object, {0.0, 0.0, floor_z}, 0.0, {2.0 * (hx - t), 2.0 * (hy - t), opening.floor_height_m}));
     }
   }
   // Side walls: along x at y = +-(hy - t/2), along y at x = +-(hx - t/2).

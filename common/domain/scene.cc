@@ -44,9 +44,9 @@ absl::Status ValidateOpening(const SceneObject& object, absl::string_view field)
   const ContainerOpening& opening = *object.opening;
   const double half_side = 0.5 * std::min(object.size_x_m, object.size_y_m);
   if (!(opening.wall_thickness_m > 0.0 && opening.wall_thickness_m < half_side)) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".opening.wall_thickness_m: ", opening.wall_thickness_m,
-                                                   " m must be in (0, ", half_side,
-                                                   ") m (half the footprint's shorter side)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".opening.wall_thickness_m: ", opening.wall_thickness_m, " m must be in (0, ",
+                     half_side, ") m (half the footprint's shorter side)"));
   }
   if (!(opening.floor_height_m >= 0.0 && opening.floor_height_m < object.size_z_m)) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".opening.floor_height_m: ", opening.floor_height_m,

@@ -47,7 +47,7 @@ struct Se2Pose {
 struct ContainerOpening {
   double wall_thickness_m = 0.0;  // Wall thickness, (0, min(size_x_m, size_y_m) / 2).
   double floor_height_m = 0.0;    // Top of the inside floor above the object's bottom, [0, size_z_m).
-  double corner_cut_m = 0.0;      // Chamfer along each side from each corner, [0, min(size_x_m, size_y_m) / 2].
+  double corner_cut_m = 0.0;  // Chamfer along each side from each corner, [0, min(size_x_m, size_y_m) / 2].
 };
 
 struct SceneObject {

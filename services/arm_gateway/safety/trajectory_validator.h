@@ -16,12 +16,12 @@
 //     flat markings (zones, kit holes) and the objects this round picks or places onto (ArmMotion::
 //     pick_object_id / place_object_id: those it may touch), with cell::ObstaclesFromScene, the coordinator's
 //     rule (a bowl whose hollow perception measured is its floor and walls, so fingers over its hollow
-//     pass); and each carried object (its one enclosing box, cell::EnclosingBox) (pick_object_id, from the arm's first grip-on to the next grip-off, fixed
-//     to the tool as grasped, its bottom 5 mm raised as the coordinator's support clearance) against the
-//     other arm, its own arm's links but the tool, the table and every obstacle. An arm that grips without
-//     naming its pick_object_id, or an id that is not a scene object, is INVALID_ARGUMENT naming the field.
-//     Without scene objects, objects are not checked (the sim's own tests; any caller that does not know
-//     them).
+//     pass); and each carried object (pick_object_id as its one enclosing box, cell::EnclosingBox; from the
+//     arm's first grip-on to the next grip-off, fixed to the tool as grasped, its bottom 5 mm raised as the
+//     coordinator's support clearance) against the other arm, its own arm's links but the tool, the table and
+//     every obstacle. An arm that grips without naming its pick_object_id, or an id that is not a scene
+//     object, is INVALID_ARGUMENT naming the field. Without scene objects, objects are not checked (the sim's
+//     own tests; any caller that does not know them).
 //
 // Thread-safety: immutable after Create; Validate is const and thread-safe.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_SAFETY_TRAJECTORY_VALIDATOR_H_

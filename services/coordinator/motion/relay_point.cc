@@ -142,7 +142,8 @@ absl::StatusOr<RelayPoint> FindRelayPoint(const cell::CellModel& cell, const Rel
   std::vector<Footprint> obstacles;
   // The picked object's box is the one enclosing its parts (a container is a floor and walls).
   const std::optional<robot::BoxObstacle> picked =
-      request.pick_object_id.empty() ? std::nullopt : cell::EnclosingBox(request.obstacles, request.pick_object_id);
+      request.pick_object_id.empty() ? std::nullopt
+                                     : cell::EnclosingBox(request.obstacles, request.pick_object_id);
   if (picked.has_value()) {
     object = FootprintOf(*picked);
     offset = object.centre - request.pick_position_m.head<2>();

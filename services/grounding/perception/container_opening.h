@@ -24,10 +24,9 @@
 #ifndef EXS2D_SERVICES_GROUNDING_PERCEPTION_CONTAINER_OPENING_H_
 #define EXS2D_SERVICES_GROUNDING_PERCEPTION_CONTAINER_OPENING_H_
 
-#include <optional>
-
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
+#include <optional>
 
 #include "common/domain/scene.h"
 #include "services/grounding/perception/heightmap_geometry.h"

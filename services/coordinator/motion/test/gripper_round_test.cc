@@ -13,6 +13,7 @@
 
 #include "common/cell/cell_config.h"
 #include "common/cell/cell_model.h"
+#include "common/cell/scene_obstacles.h"
 #include "services/coordinator/motion/round_planner.h"
 #include "services/coordinator/motion/test/motion_test_helpers.h"
 
@@ -143,6 +144,51 @@ TEST_F(GripperRoundTest, TheOpenFingersAreCollisionGeometry) {
   absl::StatusOr<RoundPlan> sucked = (*suction_planner)->PlanRound(MoveOne(bar, {wall}));
   ASSERT_TRUE(sucked.ok()) << sucked.status();
   EXPECT_EQ(sucked->round.actions.size(), 1u);
+}
+
+// A bowl whose hollow perception measured is a floor and walls (common/cell ObstaclesFromScene), so the
+// open fingers may go down into its hollow: a 4 cm block on the floor of the sim's bowl (0.12 m across the
+// flats, 6 mm walls, 3 mm floor) leaves 1.1 cm between each open finger (3.5 to 4.3 cm from the centre) and
+// the inner wall, more than the 1 cm padding. As one solid box, the same bowl refuses the pick: the fingers
+// and the block are inside its box.
+TEST_F(GripperRoundTest, TheOpenFingersGoDownIntoABowlsHollowThatItsSolidBoxRefused) {
+  domain::SceneObject bowl;
+  bowl.id = "bowl_blue_0";
+  bowl.category = domain::ObjectCategory::kBowl;
+  bowl.pose = {0.32, 0.12, 0.0};
+  bowl.top_height_m = bowl.size_z_m = 0.035;
+  bowl.size_x_m = bowl.size_y_m = 0.12;
+  domain::SceneObject block;
+  block.id = "block_red_0";
+  block.category = domain::ObjectCategory::kBlock;
+  block.pose = {0.32, 0.12, 0.0};
+  block.top_height_m = 0.043;
+  block.size_x_m = block.size_y_m = block.size_z_m = 0.04;
+  const auto plan_with = [&](const domain::SceneObject& bowl_as_seen) {
+    domain::SceneDescription scene;
+    scene.objects = {bowl_as_seen, block};
+    const std::vector<robot::BoxObstacle> boxes = cell::ObstaclesFromScene(scene);
+    RoundRequest request = MoveOne(*cell::EnclosingBox(boxes, "block_red_0"));
+    request.actions[0].pick_object_id = "block_red_0";
+    request.scene_boxes = boxes;
+    return planner_->PlanRound(request);
+  };
+
+  absl::StatusOr<RoundPlan> solid = plan_with(bowl);
+  ASSERT_TRUE(solid.ok()) << solid.status();
+  EXPECT_TRUE(solid->round.actions.empty()) << "the solid box holds the fingers and the block";
+  ASSERT_EQ(solid->unplannable.size(), 1u);
+  EXPECT_THAT(solid->unplannable[0].reason, HasSubstr("bowl_blue_0"));
+
+  bowl.opening = domain::ContainerOpening{0.006, 0.003, 0.06 * (1.0 - std::tan(M_PI / 8.0))};
+  absl::StatusOr<RoundPlan> hollow = plan_with(bowl);
+  ASSERT_TRUE(hollow.ok()) << hollow.status();
+  ASSERT_EQ(hollow->round.actions.size(), 1u)
+      << (hollow->unplannable.empty() ? "" : hollow->unplannable[0].reason);
+  // The tips went down into the hollow, below the rim, grasp_depth_m under the block's top.
+  const Eigen::Isometry3d tool = ToolAtGrasp(*hollow);
+  EXPECT_LT(tool.translation().z(), bowl.top_height_m);
+  EXPECT_NEAR(tool.translation().z(), 0.043 - cell_->arms()[0].end_effector.gripper.grasp_depth_m, 2e-3);
 }
 
 // A friction grasp keeps its object upright: while it holds one, a gripper arm's tool stays within the cell's

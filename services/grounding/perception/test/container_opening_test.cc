@@ -2,10 +2,10 @@
 // shapes, and no opening for what is not hollow.
 #include "services/grounding/perception/container_opening.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <functional>
-
-#include <gtest/gtest.h>
 
 namespace exs2d::grounding {
 namespace {
@@ -16,8 +16,8 @@ struct Rendered {
 
 // The Ravens workspace at 3.125 mm: each pixel centre is in the footprint when `outside_in` says 1 (wall) or
 // 2 (hollow); walls at `rim_m`, the hollow at `floor_m`.
-Rendered Render(const HeightmapGeometry& geometry, const std::function<int(const Eigen::Vector2d&)>& outside_in,
-                double rim_m, double floor_m) {
+Rendered Render(const HeightmapGeometry& geometry,
+                const std::function<int(const Eigen::Vector2d&)>& outside_in, double rim_m, double floor_m) {
   Rendered out;
   out.footprint = cv::Mat(geometry.rows(), geometry.cols(), CV_8UC1, cv::Scalar(0));
   out.height = cv::Mat(geometry.rows(), geometry.cols(), CV_32FC1, cv::Scalar(0.0f));
@@ -57,7 +57,8 @@ TEST(ContainerOpeningTest, AnOctagonalBowlIsMeasuredToAPixel) {
         return InOctagon(p, centre, yaw, 0.054) ? 2 : InOctagon(p, centre, yaw, 0.06) ? 1 : 0;
       },
       0.035, 0.003);
-  const std::optional<ContainerMeasurement> m = MeasureContainer(bowl.footprint, bowl.height, geometry, 0.035, 0.0);
+  const std::optional<ContainerMeasurement> m =
+      MeasureContainer(bowl.footprint, bowl.height, geometry, 0.035, 0.0);
   ASSERT_TRUE(m.has_value());
   const double pixel = geometry.pixel_size_m();
   EXPECT_LT((m->centre_xy_m - centre).norm(), 0.5 * pixel);
@@ -84,9 +85,12 @@ TEST(ContainerOpeningTest, ARectangularTrayHasNoCornerCut) {
   };
   const Rendered tray = Render(
       geometry,
-      [&](const Eigen::Vector2d& p) { return in_rect(p, 0.072, 0.047) ? 2 : in_rect(p, 0.08, 0.055) ? 1 : 0; },
+      [&](const Eigen::Vector2d& p) {
+        return in_rect(p, 0.072, 0.047) ? 2 : in_rect(p, 0.08, 0.055) ? 1 : 0;
+      },
       0.03, 0.0);
-  const std::optional<ContainerMeasurement> m = MeasureContainer(tray.footprint, tray.height, geometry, 0.03, 0.0);
+  const std::optional<ContainerMeasurement> m =
+      MeasureContainer(tray.footprint, tray.height, geometry, 0.03, 0.0);
   ASSERT_TRUE(m.has_value());
   const double pixel = geometry.pixel_size_m();
   // Its sides along the world axes: yaw 0 (or a quarter turn, which swaps the sizes).
@@ -105,15 +109,17 @@ TEST(ContainerOpeningTest, ARectangularTrayHasNoCornerCut) {
 TEST(ContainerOpeningTest, ASolidOutlineHasNoOpening) {
   const HeightmapGeometry geometry = Geometry();
   const Eigen::Vector2d centre(0.30, 0.0);
-  const Rendered solid =
-      Render(geometry, [&](const Eigen::Vector2d& p) { return InOctagon(p, centre, 0.0, 0.06) ? 1 : 0; }, 0.035,
-             0.0);
-  const std::optional<ContainerMeasurement> m = MeasureContainer(solid.footprint, solid.height, geometry, 0.035, 0.0);
+  const Rendered solid = Render(
+      geometry, [&](const Eigen::Vector2d& p) { return InOctagon(p, centre, 0.0, 0.06) ? 1 : 0; }, 0.035,
+      0.0);
+  const std::optional<ContainerMeasurement> m =
+      MeasureContainer(solid.footprint, solid.height, geometry, 0.035, 0.0);
   ASSERT_TRUE(m.has_value());
   EXPECT_FALSE(m->opening.has_value());
   EXPECT_NEAR(m->size_x_m, 0.12, 1.5 * geometry.pixel_size_m());
-  EXPECT_FALSE(MeasureContainer(cv::Mat::zeros(solid.footprint.size(), CV_8UC1), solid.height, geometry, 0.035, 0.0)
-                   .has_value());
+  EXPECT_FALSE(
+      MeasureContainer(cv::Mat::zeros(solid.footprint.size(), CV_8UC1), solid.height, geometry, 0.035, 0.0)
+          .has_value());
 }
 
 }  // namespace
