@@ -212,6 +212,30 @@ TEST_F(SceneSafetyTest, AnArmThroughASceneObjectIsRefusedUnlessTheRoundTouchesIt
   EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
 }
 
+// A wide bowl whose rim stands 2 cm above the swinging tool tip, centred on the swing: as one solid box the
+// tool passes through it; with its measured opening (cell::ObstaclesFromScene, the coordinator's rule) the
+// tool stays in its hollow, above its floor and inside its walls, and the round passes.
+TEST_F(SceneSafetyTest, AToolThroughABowlsHollowPassesWhereItsSolidBoxIsRefused) {
+  domain::SceneObject bowl;
+  bowl.id = "bowl_blue_0";
+  bowl.category = domain::ObjectCategory::kBowl;
+  bowl.pose = {mid_tip_.x(), mid_tip_.y(), 0.0};
+  bowl.top_height_m = bowl.size_z_m = mid_tip_.z() + 0.02;
+  bowl.size_x_m = bowl.size_y_m = 0.30;
+  ASSERT_LT((start_tip_ - mid_tip_).head<2>().norm(), 0.11) << "the swing must stay inside the hollow";
+  RoundCommand command = Swing(/*grip=*/false);
+  command.scene_objects = {bowl};
+  absl::Status solid = validator_->Validate(command, states_);
+  EXPECT_EQ(solid.code(), absl::StatusCode::kFailedPrecondition) << solid;
+  EXPECT_THAT(solid.message(), HasSubstr("bowl_blue_0"));
+
+  command.scene_objects[0].opening = domain::ContainerOpening{0.006, 0.003, 0.30 * 0.5 * (1.0 - std::tan(M_PI / 8))};
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+  // Its walls are still there: a rim 2 cm above the tool where the swing crosses it is refused.
+  command.scene_objects[0].pose.x_m += 0.15;
+  EXPECT_EQ(validator_->Validate(command, states_).code(), absl::StatusCode::kFailedPrecondition);
+}
+
 TEST_F(SceneSafetyTest, AGripWithoutItsObjectOrAnUnknownIdIsInvalidArgumentNamingTheField) {
   RoundCommand command = Swing(/*grip=*/true);
   command.scene_objects = {Block("a", start_tip_, 0.04, 0.04)};
