@@ -229,7 +229,8 @@ TEST_F(SceneSafetyTest, AToolThroughABowlsHollowPassesWhereItsSolidBoxIsRefused)
   EXPECT_EQ(solid.code(), absl::StatusCode::kFailedPrecondition) << solid;
   EXPECT_THAT(solid.message(), HasSubstr("bowl_blue_0"));
 
-  command.scene_objects[0].opening = domain::ContainerOpening{0.006, 0.003, 0.30 * 0.5 * (1.0 - std::tan(M_PI / 8))};
+  command.scene_objects[0].opening =
+      domain::ContainerOpening{0.006, 0.003, 0.30 * 0.5 * (1.0 - std::tan(M_PI / 8))};
   EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
   // Its walls are still there: a rim 2 cm above the tool where the swing crosses it is refused.
   command.scene_objects[0].pose.x_m += 0.15;
