@@ -36,7 +36,7 @@ TEST(ProtoDomainTest, UnknownCategoryValueNamesTheField) {
 }
 
 TEST(ProtoDomainTest, SceneObjectsRoundTripAndRejectNonFiniteValues) {
-  SceneObject object{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035};
+  SceneObject object{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035, {}};
   SceneDescription scene{{object}, "a green bowl"};
   auto back = FromProto(ToProto(scene), "scene");
   ASSERT_TRUE(back.ok());
@@ -45,6 +45,26 @@ TEST(ProtoDomainTest, SceneObjectsRoundTripAndRejectNonFiniteValues) {
   common::v1::SceneDescription bad = ToProto(scene);
   bad.mutable_objects(0)->mutable_pose()->set_x_m(std::nan(""));
   EXPECT_THAT(FromProto(bad, "scene").status().message(), HasSubstr("scene.objects[0]"));
+  EXPECT_FALSE(back->objects[0].opening.has_value());
+}
+
+// A bowl's measured opening crosses the wire; one that does not fit the bowl's box is INVALID_ARGUMENT naming
+// the field.
+TEST(ProtoDomainTest, AContainerOpeningRoundTripsAndIsValidated) {
+  SceneObject bowl{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035, {}};
+  bowl.opening = ContainerOpening{0.006, 0.003, 0.035};
+  SceneDescription scene{{bowl}, ""};
+  auto back = FromProto(ToProto(scene), "scene");
+  ASSERT_TRUE(back.ok()) << back.status();
+  ASSERT_TRUE(back->objects[0].opening.has_value());
+  EXPECT_DOUBLE_EQ(back->objects[0].opening->wall_thickness_m, 0.006);
+  EXPECT_DOUBLE_EQ(back->objects[0].opening->floor_height_m, 0.003);
+  EXPECT_DOUBLE_EQ(back->objects[0].opening->corner_cut_m, 0.035);
+  common::v1::SceneDescription bad = ToProto(scene);
+  bad.mutable_objects(0)->mutable_opening()->set_floor_height_m(0.05);  // Above the 3.5 cm rim.
+  const absl::Status status = FromProto(bad, "scene").status();
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(status.message(), HasSubstr("scene.objects[0].opening.floor_height_m"));
 }
 
 }  // namespace
