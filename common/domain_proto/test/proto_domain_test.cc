@@ -36,7 +36,8 @@ TEST(ProtoDomainTest, UnknownCategoryValueNamesTheField) {
 }
 
 TEST(ProtoDomainTest, SceneObjectsRoundTripAndRejectNonFiniteValues) {
-  SceneObject object{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035, {}};
+  SceneObject object{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035,
+                     {}};
   SceneDescription scene{{object}, "a green bowl"};
   auto back = FromProto(ToProto(scene), "scene");
   ASSERT_TRUE(back.ok());
@@ -51,7 +52,8 @@ TEST(ProtoDomainTest, SceneObjectsRoundTripAndRejectNonFiniteValues) {
 // A bowl's measured opening crosses the wire; one that does not fit the bowl's box is INVALID_ARGUMENT naming
 // the field.
 TEST(ProtoDomainTest, AContainerOpeningRoundTripsAndIsValidated) {
-  SceneObject bowl{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035, {}};
+  SceneObject bowl{"bowl_0", ObjectCategory::kBowl, "green", "", {0.3, -0.2, 0.5}, 0.035, 0.12, 0.12, 0.035,
+                   {}};
   bowl.opening = ContainerOpening{0.006, 0.003, 0.035};
   SceneDescription scene{{bowl}, ""};
   auto back = FromProto(ToProto(scene), "scene");
