@@ -47,4 +47,18 @@ std::string FirstContacts(const robot::CellCollisionChecker& checker, const Eige
   return "";
 }
 
+std::optional<std::pair<std::string, std::string>> FirstContactPair(
+    const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+    double resolution_rad) {
+  const double span = (to - from).cwiseAbs().maxCoeff();
+  const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution_rad)));
+  for (int i = 0; i <= steps; ++i) {
+    absl::StatusOr<robot::CollisionReport> report =
+        checker.Check(from + (static_cast<double>(i) / steps) * (to - from), true);
+    if (!report.ok() || !report->in_collision() || report->contacts.empty()) continue;
+    return std::make_pair(report->contacts[0].body_a, report->contacts[0].body_b);
+  }
+  return std::nullopt;
+}
+
 }  // namespace exs2d::coordinator

@@ -6,7 +6,9 @@
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_PATH_VALIDATION_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_PATH_VALIDATION_H_
 
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "Eigen/Core"
@@ -23,6 +25,12 @@ bool PathIsCollisionFree(const robot::CellCollisionChecker& checker, const std::
 // segment (sampled as SegmentIsCollisionFree does) that is in collision, joined by ", "; empty when none is.
 std::string FirstContacts(const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from,
                           const Eigen::VectorXd& to, double resolution_rad);
+
+// For typed failures (motion_failure.h): the first colliding body pair on the segment (sampled as
+// SegmentIsCollisionFree does); nullopt when none.
+std::optional<std::pair<std::string, std::string>> FirstContactPair(
+    const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from, const Eigen::VectorXd& to,
+    double resolution_rad);
 
 }  // namespace exs2d::coordinator
 

@@ -15,10 +15,13 @@
 #include "common/cell/safety_envelope.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/action_kinematics.h"
+#include "services/coordinator/motion/candidate_loop.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
 #include "services/coordinator/motion/motion_failure.h"
+#include "services/coordinator/motion/pair_sequencer.h"
 #include "services/coordinator/motion/path_validation.h"
+#include "services/coordinator/motion/reach_table.h"
 #include "services/coordinator/motion/relay_leg.h"
 #include "services/coordinator/motion/relay_point.h"
 #include "services/coordinator/motion/round_request_pruning.h"
@@ -58,22 +61,6 @@ robot::BoxObstacle PlacedBox(const PickPlaceAction& action, const Eigen::Isometr
   box.pose_in_world = tool_at_release * held.box_in_tool;
   box.size_m = held.size_m;
   return box;
-}
-
-// The first colliding body pair on the straight segment from -> to (sampled as SegmentIsCollisionFree
-// does); nullopt when none.
-std::optional<std::pair<std::string, std::string>> FirstContactPair(
-    const robot::CellCollisionChecker& checker, const Eigen::VectorXd& from, const Eigen::VectorXd& to,
-    double resolution_rad) {
-  const double span = (to - from).cwiseAbs().maxCoeff();
-  const int steps = std::max(1, static_cast<int>(std::ceil(span / resolution_rad)));
-  for (int i = 0; i <= steps; ++i) {
-    absl::StatusOr<robot::CollisionReport> report =
-        checker.Check(from + (static_cast<double>(i) / steps) * (to - from), true);
-    if (!report.ok() || !report->in_collision() || report->contacts.empty()) continue;
-    return std::make_pair(report->contacts[0].body_a, report->contacts[0].body_b);
-  }
-  return std::nullopt;
 }
 
 // Accumulates the round's trajectory phase by phase from the current state.
@@ -560,13 +547,6 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   return builder.Take();
 }
 
-std::string PairName(const ScheduledRound& round) {
-  std::vector<std::string> parts;
-  for (const ScheduledAction& action : round.actions)
-    parts.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
-  return absl::StrJoin(parts, "+");
-}
-
 }  // namespace
 
 namespace {
@@ -595,9 +575,6 @@ int ArmIndex(const cell::CellModel& cell, const std::string& name) {
 }  // namespace
 
 namespace {
-
-using KinematicsLookup =
-    std::function<absl::StatusOr<const ArmKinematics*>(int arm, const PickPlaceAction& action)>;
 
 // Resolves a round's actions to arms and solved kinematics, then builds its motion.
 absl::StatusOr<DualArmTrajectory> MotionForRound(
@@ -634,24 +611,6 @@ absl::StatusOr<DualArmTrajectory> MotionForRound(
   }
   return BuildMotion(cell, joint_planner, options, park, max_velocity, start, available, active, scene_boxes,
                      round.simultaneous());
-}
-
-}  // namespace
-
-namespace {
-
-// Fills failure->arm and ->against from a colliding body pair of the two arms' pre-check (both acting): the
-// arm whose body is involved (the first one's when both are arms'), against the other body.
-void SetContact(const cell::CellModel& cell,
-                const std::optional<std::pair<std::string, std::string>>& contact,
-                GroupMotionFailure* failure) {
-  if (!contact.has_value()) return;
-  std::vector<std::string> arm_names;
-  for (const cell::CellArm& arm : cell.arms()) arm_names.push_back(arm.name);
-  const MotionFailure typed = FailureFromContact(contact->first, contact->second, arm_names,
-                                                 {arm_names.begin(), arm_names.end()}, {});
-  failure->arm = typed.arm;
-  failure->against = typed.obstacle;
 }
 
 }  // namespace
@@ -701,14 +660,30 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanWithout(const RoundRequest& request,
   return plan;
 }
 
-absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
-  absl::StatusOr<std::vector<const ArmJointState*>> ordered = OrderArms(*cell_, request.arms);
+namespace {
+
+// A round request checked against the cell (round_planner.h's INVALID_ARGUMENT and FAILED_PRECONDITION
+// cases), with what every stage reads.
+struct CheckedRequest {
+  Eigen::VectorXd start;                        // The cell state, in cell order.
+  std::vector<bool> available;                  // Per cell arm.
+  std::vector<int> offsets;                     // Per cell arm, into `start`.
+  std::vector<int> available_arms;              // Cell indices of the arms that may move (one or two).
+  std::vector<std::string> ready;               // The ready subtasks.
+  std::map<std::string, std::string> group_of;  // Simultaneity group by subtask id.
+  std::map<std::string, const PickPlaceAction*> action_of;  // The request's actions by subtask id.
+};
+
+absl::StatusOr<CheckedRequest> CheckRequest(const cell::CellModel& cell, const RoundPlannerOptions& options,
+                                            const RoundRequest& request) {
+  absl::StatusOr<std::vector<const ArmJointState*>> ordered = OrderArms(cell, request.arms);
   if (!ordered.ok()) return ordered.status();
-  Eigen::VectorXd start;
-  std::vector<bool> available;
-  std::vector<int> offsets;
-  StartState(*cell_, *ordered, &start, &available, &offsets);
-  std::vector<int> available_arms;
+  CheckedRequest checked;
+  Eigen::VectorXd& start = checked.start;
+  std::vector<bool>& available = checked.available;
+  std::vector<int>& offsets = checked.offsets;
+  StartState(cell, *ordered, &start, &available, &offsets);
+  std::vector<int>& available_arms = checked.available_arms;
   for (size_t k = 0; k < available.size(); ++k) {
     if (available[k]) available_arms.push_back(static_cast<int>(k));
   }
@@ -717,30 +692,24 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     return absl::InvalidArgumentError("arms: at most two available arms are scheduled");
   // Every planned state keeps both tool tips inside the envelope, so from outside nothing is plannable (and
   // the arm gateway would refuse the first waypoint): say so instead of "cannot reach".
-  for (size_t k = 0; k < cell_->arms().size(); ++k) {
-    const cell::CellArm& arm = cell_->arms()[k];
+  for (size_t k = 0; k < cell.arms().size(); ++k) {
+    const cell::CellArm& arm = cell.arms()[k];
     const Eigen::Vector3d tip =
         arm.ToolPoseInWorld(start.segment(offsets[k], arm.robot->dof())).translation();
-    if (!cell::ToolTipInsideEnvelope(cell_->config(), tip)) {
+    if (!cell::ToolTipInsideEnvelope(cell.config(), tip)) {
       return absl::FailedPreconditionError(absl::StrCat(
           "arm ", arm.name, ": the tool tip is outside the cell's safety envelope at the current joints (",
-          cell::DescribeEnvelopeViolation(cell_->config(), tip), "); move it back inside first"));
+          cell::DescribeEnvelopeViolation(cell.config(), tip), "); move it back inside first"));
     }
   }
 
   absl::StatusOr<std::vector<std::string>> ready = ReadySet(request.subtasks, request.done);
   if (!ready.ok()) return ready.status();
-  std::map<std::string, std::string> group_of;  // Simultaneity group by subtask id.
+  checked.ready = *std::move(ready);
+  std::map<std::string, std::string>& group_of = checked.group_of;
   for (const domain::Subtask& subtask : request.subtasks) {
     if (!subtask.simultaneity_group.empty()) group_of[subtask.id] = subtask.simultaneity_group;
   }
-  auto same_group = [&](const std::string& a, const std::string& b) {
-    auto it_a = group_of.find(a);
-    auto it_b = group_of.find(b);
-    return it_a != group_of.end() && it_b != group_of.end() && it_a->second == it_b->second;
-  };
-  // The last reason a group's assignment was refused (pre-check or motion), for the typed failure.
-  std::optional<GroupMotionFailure> group_failure;
   // A remaining group needs both arms at once: say so before anything else could fail on the missing arm.
   const std::set<std::string> done_ids(request.done.begin(), request.done.end());
   for (const auto& [group, members] : domain::SimultaneityGroups(request.subtasks)) {
@@ -754,14 +723,14 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     unallocatable.phase = "allocation";
     unallocatable.against = "needs two arms";
     if (available_arms.size() < 2) {
-      unallocatable.arm = cell_->arms()[available_arms[0]].name;
+      unallocatable.arm = cell.arms()[available_arms[0]].name;
       unallocatable.detail = "one arm is available";
       return WithGroupMotionFailure(
           absl::FailedPreconditionError(
               absl::StrCat(which, " needs two arms; only \"", unallocatable.arm, "\" is available")),
           unallocatable);
     }
-    if (options_.scheduler.mode == AllocationMode::kSequential) {
+    if (options.scheduler.mode == AllocationMode::kSequential) {
       unallocatable.detail = "allocation mode sequential";
       return WithGroupMotionFailure(
           absl::FailedPreconditionError(absl::StrCat(
@@ -770,7 +739,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
     }
   }
   const std::set<std::string> done(request.done.begin(), request.done.end());
-  std::map<std::string, const PickPlaceAction*> action_of;
+  std::map<std::string, const PickPlaceAction*>& action_of = checked.action_of;
   for (size_t i = 0; i < request.actions.size(); ++i) {
     const PickPlaceAction& action = request.actions[i];
     const bool known = std::any_of(request.subtasks.begin(), request.subtasks.end(),
@@ -790,112 +759,84 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
           absl::StrCat("actions[", i, "]: non-finite pose or non-positive held_size_m"));
     }
   }
-  for (const std::string& id : *ready) {
+  for (const std::string& id : checked.ready) {
     if (action_of.count(id) == 0) {
       return absl::InvalidArgumentError(absl::StrCat("actions: ready subtask \"", id, "\" has no action"));
     }
   }
+  return checked;
+}
 
-  // A faulted arm holds where it stopped, and the object it dropped may rest against it: boxes touching an
-  // unavailable arm at the start are left out, or no plan could start. The working arm is still kept clear
-  // of the frozen arm's links by the arm-arm check.
+// A faulted arm holds where it stopped, and the object it dropped may rest against it: the names of the
+// scene boxes touching an unavailable arm at the start (the frozen arm's contact with them is no collision,
+// or no plan could start; the working arm must still avoid them).
+absl::StatusOr<std::set<std::string>> BoxesAgainstFrozenArms(
+    const cell::CellModel& cell, const CheckedRequest& checked,
+    const std::vector<robot::BoxObstacle>& scene_boxes) {
   std::set<std::string> against_frozen;
-  if (available_arms.size() < cell_->arms().size() && !request.scene_boxes.empty()) {
-    robot::CollisionCheckerOptions contact_only;
-    contact_only.check_self = false;
-    contact_only.check_arm_arm = false;
-    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> contact =
-        cell_->MakeCollisionChecker(request.scene_boxes, {}, contact_only);
-    if (!contact.ok()) return contact.status();
-    absl::StatusOr<robot::CollisionReport> report = (*contact)->Check(start, true);
-    if (!report.ok()) return report.status();
-    for (size_t k = 0; k < cell_->arms().size(); ++k) {
-      if (available[k]) continue;
-      const std::string prefix = absl::StrCat(cell_->arms()[k].name, "/");
-      for (const robot::CollisionContact& c : report->contacts) {
-        if (absl::StartsWith(c.body_a, prefix)) against_frozen.insert(c.body_b);
-        if (absl::StartsWith(c.body_b, prefix)) against_frozen.insert(c.body_a);
-      }
+  if (checked.available_arms.size() == cell.arms().size() || scene_boxes.empty()) return against_frozen;
+  robot::CollisionCheckerOptions contact_only;
+  contact_only.check_self = false;
+  contact_only.check_arm_arm = false;
+  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> contact =
+      cell.MakeCollisionChecker(scene_boxes, {}, contact_only);
+  if (!contact.ok()) return contact.status();
+  absl::StatusOr<robot::CollisionReport> report = (*contact)->Check(checked.start, true);
+  if (!report.ok()) return report.status();
+  for (size_t k = 0; k < cell.arms().size(); ++k) {
+    if (checked.available[k]) continue;
+    const std::string prefix = absl::StrCat(cell.arms()[k].name, "/");
+    for (const robot::CollisionContact& c : report->contacts) {
+      if (absl::StartsWith(c.body_a, prefix)) against_frozen.insert(c.body_b);
+      if (absl::StartsWith(c.body_b, prefix)) against_frozen.insert(c.body_a);
     }
   }
-  std::vector<robot::BoxObstacle> scene_boxes;
-  for (const robot::BoxObstacle& box : request.scene_boxes) {
-    if (against_frozen.count(box.name) == 0) scene_boxes.push_back(box);
-  }
+  return against_frozen;
+}
 
-  // Kinematics of every action on every available arm.
-  absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::Create(*cell_);
-  if (!acceptor.ok()) return acceptor.status();
-  PickAcceptors pick_acceptors(*cell_, scene_boxes, *acceptor);
-  std::map<std::pair<std::string, int>, absl::StatusOr<ArmKinematics>> kinematics;
-  for (const auto& [id, action] : action_of) {
-    for (int k : available_arms) {
-      absl::StatusOr<ArmFilters> filters = pick_acceptors.For(*action, start, offsets[k]);
-      if (!filters.ok()) return filters.status();
-      kinematics.emplace(
-          std::make_pair(id, k),
-          SolveAction(cell_->arms()[k], *action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                      *filters, options_));
-    }
-  }
-  // Relays: a ready subtask that no arm does end to end, but whose pick one arm reaches and whose place the
-  // other reaches, gets a relay leg (pick -> a free spot both arms reach) on the giver; see relay_point.h.
-  std::map<std::string, PickPlaceAction> relay_action;  // By subtask: the relay leg (place = relay point).
-  std::map<std::string, ArmKinematics> relay_kinematics;
-  std::map<std::string, int> relay_giver_slot;  // By subtask: index into available_arms.
+// The relay stage: a subtask (ready, or a pipelining candidate) that no arm does end to end gets a handoff
+// when one arm reaches its pick and the other its place (ReachTable::TryRelay). Returns the ready subtasks
+// with neither, each with its reason; a simultaneity group's member that no arm reaches fails the round (a
+// member is never handed over).
+absl::StatusOr<std::vector<UnplannableSubtask>> PlanRelays(const cell::CellModel& cell,
+                                                           const CheckedRequest& checked, ReachTable& reach) {
+  const std::vector<int>& available_arms = checked.available_arms;
   // Ready subtasks first (one without any plan fails the round), then pipelining candidates (their relay leg
   // may run as the waiting half of a pipelined pair, e.g. the next block of a stack on the far side).
-  const std::set<std::string> ready_ids(ready->begin(), ready->end());
-  std::vector<std::string> relay_candidates = *ready;
-  for (const auto& [id, action] : action_of) {
+  const std::set<std::string> ready_ids(checked.ready.begin(), checked.ready.end());
+  std::vector<std::string> relay_candidates = checked.ready;
+  for (const auto& [id, action] : checked.action_of) {
     if (ready_ids.count(id) == 0) relay_candidates.push_back(id);
   }
-  // A handoff for `id` (see relay_point.h), registered in the relay maps; or why there is none. The arm at
-  // `blocked_slot` (or -1) is treated as not reaching the pick (`blocked_pick`) or the place, whatever its IK
-  // says: its motion there failed.
-  auto try_relay = [&](const std::string& id, int blocked_slot, bool blocked_pick) -> std::string {
-    std::vector<const PickPlaceAction*> others;
-    for (const auto& [other_id, other] : action_of) {
-      if (other_id != id) others.push_back(other);
-    }
-    absl::StatusOr<RelayLeg> leg =
-        PlanRelayLeg(*cell_, options_, available_arms, start, offsets, *acceptor, pick_acceptors, scene_boxes,
-                     *action_of.at(id), others, blocked_slot, blocked_pick);
-    if (!leg.ok()) return std::string(leg.status().message());
-    relay_action[id] = leg->action;
-    relay_kinematics.insert_or_assign(id, std::move(leg->kinematics));
-    relay_giver_slot[id] = leg->giver_slot;
-    return std::string();
-  };
   std::vector<UnplannableSubtask> unplannable;
   for (const std::string& id : relay_candidates) {
     std::vector<std::string> why;
     for (int k : available_arms) {
-      const absl::StatusOr<ArmKinematics>& solved = kinematics.at({id, k});
+      const absl::StatusOr<ArmKinematics>& solved = reach.Of(id, k);
       if (solved.ok()) break;
       why.push_back(std::string(solved.status().message()));
     }
     if (why.size() != available_arms.size()) continue;
-    if (group_of.count(id) > 0) {
+    if (checked.group_of.count(id) > 0) {
       if (ready_ids.count(id) == 0) continue;  // Look-ahead only; planned once ready.
       // A member is never handed over: the group's round cannot run.
       GroupMotionFailure failure;
-      failure.group = group_of.at(id);
-      for (const auto& [other, group] : group_of) {
+      failure.group = checked.group_of.at(id);
+      for (const auto& [other, group] : checked.group_of) {
         if (group == failure.group) failure.assignment.push_back(other);
       }
       const std::optional<MotionFailure> typed =
-          MotionFailureFromStatus(kinematics.at({id, available_arms.front()}).status());
+          MotionFailureFromStatus(reach.Of(id, available_arms.front()).status());
       failure.phase = std::string(PhaseName(typed.has_value() ? typed->phase : ActionPhase::kUnknown));
       std::vector<std::string> arms;
-      for (int k : available_arms) arms.push_back(cell_->arms()[k].name);
+      for (int k : available_arms) arms.push_back(cell.arms()[k].name);
       failure.arm = absl::StrJoin(arms, "+");
       failure.against = "unreachable";
       failure.detail =
           absl::StrCat("subtask \"", id, "\" is reachable by no arm: ", absl::StrJoin(why, "; "));
       return GroupMotionError(failure);
     }
-    const std::string no_relay = available_arms.size() == 2 ? try_relay(id, -1, false) : std::string();
+    const std::string no_relay = available_arms.size() == 2 ? reach.TryRelay(id, -1, false) : std::string();
     if (available_arms.size() == 2 && no_relay.empty()) continue;
     if (ready_ids.count(id) == 0) continue;  // A candidate without a plan: look-ahead only (below).
     unplannable.push_back({id,
@@ -903,403 +844,111 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
                                         absl::StrJoin(why, "; "), no_relay.empty() ? "" : "; ", no_relay),
                            std::nullopt});
   }
-  // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
-  // is planned for what is left without it (and without what waits on it).
-  if (!unplannable.empty()) return PlanWithout(request, std::move(unplannable));
+  return unplannable;
+}
 
-  // Kinematic pre-check of pairs: the two arms at their grasp (and release) configurations must not collide.
-  std::vector<robot::BoxObstacle> no_boxes;
-  absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> pair_checker =
-      cell_->MakeCollisionChecker(no_boxes, {}, cell_->WithSafetyEnvelope());
-  if (!pair_checker.ok()) return pair_checker.status();
-  std::set<std::string> rejected;
-  auto key = [](const std::string& a, const std::string& arm_a, const std::string& b,
-                const std::string& arm_b) { return absl::StrCat(a, "@", arm_a, "+", b, "@", arm_b); };
+// The scheduler's view of the request: every subtask of the DAG with its positions and, per available arm,
+// whether it is reachable (end to end, or pick and place by a relay). A subtask not grounded yet, or a
+// pipelining candidate no arm does from here, counts for the look-ahead at the workspace centre and is added
+// to `look_ahead_only` (never paired this round). pair_feasible is left for the caller.
+SchedulingProblem SchedulingProblemFor(const cell::CellModel& cell, const RoundRequest& request,
+                                       const CheckedRequest& checked, const ReachTable& reach,
+                                       std::set<std::string>* look_ahead_only) {
   SchedulingProblem problem;
-  for (int k : available_arms) {
-    const cell::CellArm& arm = cell_->arms()[k];
+  for (int k : checked.available_arms) {
+    const cell::CellArm& arm = cell.arms()[k];
     problem.arms.push_back(SchedulingArm{
-        arm.name, arm.ToolPoseInWorld(start.segment(offsets[k], arm.robot->dof())).translation(),
+        arm.name,
+        arm.ToolPoseInWorld(checked.start.segment(checked.offsets[k], arm.robot->dof())).translation(),
         arm.base_in_world.translation()});
   }
-  const cell::WorkspaceConfig& workspace = cell_->config().workspace;
+  const cell::WorkspaceConfig& workspace = cell.config().workspace;
   const Eigen::Vector3d centre(0.5 * (workspace.x_min_m + workspace.x_max_m),
                                0.5 * (workspace.y_min_m + workspace.y_max_m), 0.05);
-  std::set<std::string> look_ahead_only;
+  const size_t num_arms = checked.available_arms.size();
   for (const domain::Subtask& subtask : request.subtasks) {
     SchedulingTask task;
     task.id = subtask.id;
     task.predecessors = subtask.predecessors;
     task.simultaneity_group = subtask.simultaneity_group;
-    auto it = action_of.find(subtask.id);
-    if (it == action_of.end()) {
+    auto it = checked.action_of.find(subtask.id);
+    if (it == checked.action_of.end()) {
       // Not grounded yet: counts for the look-ahead at the workspace centre; never paired this round.
       task.pick_position_m = centre;
       task.place_position_m = centre;
-      task.reachable_by_arm.assign(available_arms.size(), true);
+      task.reachable_by_arm.assign(num_arms, true);
     } else {
       task.pick_position_m = it->second->pick_position_m;
       task.place_position_m = it->second->place_position_m;
-      for (int k : available_arms) task.reachable_by_arm.push_back(kinematics.at({subtask.id, k}).ok());
-      auto relay = relay_giver_slot.find(subtask.id);
-      if (relay != relay_giver_slot.end()) {
-        task.pick_reachable_by_arm = {relay->second == 0, relay->second == 1};
-        task.place_reachable_by_arm = {relay->second == 1, relay->second == 0};
-        task.relay_position_m = relay_action.at(subtask.id).place_position_m;
+      for (int k : checked.available_arms) task.reachable_by_arm.push_back(reach.Reaches(subtask.id, k));
+      if (reach.HasRelay(subtask.id)) {
+        const int giver = reach.RelayGiverSlot(subtask.id);
+        task.pick_reachable_by_arm = {giver == 0, giver == 1};
+        task.place_reachable_by_arm = {giver == 1, giver == 0};
+        task.relay_position_m = reach.RelayAction(subtask.id).place_position_m;
       } else if (std::none_of(task.reachable_by_arm.begin(), task.reachable_by_arm.end(),
                               [](bool b) { return b; })) {
         // A pipelining candidate no arm can do from here: look-ahead only (as if not grounded), so it does
         // not fail the round; it is planned (relay included) once it is ready.
-        look_ahead_only.insert(subtask.id);
+        look_ahead_only->insert(subtask.id);
         task.pick_position_m = centre;
         task.place_position_m = centre;
-        task.reachable_by_arm.assign(available_arms.size(), true);
+        task.reachable_by_arm.assign(num_arms, true);
       }
     }
     problem.tasks.push_back(std::move(task));
   }
   problem.done = request.done;
-  const robot::CellCollisionChecker& checker = **pair_checker;
-  bool force_single = false;
-  // How each pair the pre-check accepted runs, by key (see ScheduledAction::staggered, waits_at_park and
-  // picks_second); an empty PairSequence: picks and places side by side.
-  struct PairSequence {
-    std::string waiting;  // Subtask whose place waits for the other's release (pipelined or staggered).
-    bool waits_at_park = false;
-    std::string picks_second;  // Subtask whose pick waits for the other's.
-  };
-  std::map<std::string, PairSequence> sequence_of;
-  auto place_of = [&](const PairAssignment::Action& a) -> const Eigen::Vector3d& {
-    return a.leg == ActionLeg::kToRelay ? relay_action.at(a.subtask_id).place_position_m
-                                        : action_of.at(a.subtask_id)->place_position_m;
-  };
-  problem.pair_feasible = [&](const PairAssignment& pair) {
-    // A group is only ever refused for its own reasons (force_single is about falling back to one arm).
-    const bool group_pair = same_group(pair.first.subtask_id, pair.second.subtask_id);
-    if (force_single && !group_pair) return false;
-    // A group without both actions is not ready (ready subtasks all have one): look-ahead only, and a group
-    // is always possible there.
-    if (group_pair &&
-        (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
-         look_ahead_only.count(pair.first.subtask_id) > 0 ||
-         look_ahead_only.count(pair.second.subtask_id) > 0)) {
-      return true;
-    }
-    if (action_of.count(pair.first.subtask_id) == 0 || action_of.count(pair.second.subtask_id) == 0 ||
-        look_ahead_only.count(pair.first.subtask_id) > 0 ||
-        look_ahead_only.count(pair.second.subtask_id) > 0) {
-      return false;
-    }
-    // A final leg only ever appears in look-ahead rounds (its pick is grounded after the relay leg ran).
-    if (pair.first.leg == ActionLeg::kFromRelay || pair.second.leg == ActionLeg::kFromRelay) return true;
-    if (rejected.count(key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)) >
-        0) {
-      return false;
-    }
-    const int arm_first = ArmIndex(*cell_, pair.first.arm);
-    const int arm_second = ArmIndex(*cell_, pair.second.arm);
-    auto solved = [&](const PairAssignment::Action& a, int arm) -> const ArmKinematics& {
-      return a.leg == ActionLeg::kToRelay ? relay_kinematics.at(a.subtask_id)
-                                          : *kinematics.at({a.subtask_id, arm});
-    };
-    const ArmKinematics& first = solved(pair.first, arm_first);
-    const ArmKinematics& second = solved(pair.second, arm_second);
-    const int dof_first = cell_->arms()[arm_first].robot->dof();
-    const int dof_second = cell_->arms()[arm_second].robot->dof();
-    auto with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
-      Eigen::VectorXd q = start;
-      q.segment(offsets[arm_first], dof_first) = q_first;
-      q.segment(offsets[arm_second], dof_second) = q_second;
-      return q;
-    };
-    auto free_with = [&](const Eigen::VectorXd& q_first, const Eigen::VectorXd& q_second) {
-      return checker.IsCollisionFree(with(q_first, q_second).data());
-    };
-    if (group_pair) {
-      // Both arms run every phase together: their configurations at each phase boundary must be clear of
-      // each other (the motion planner then checks the whole pair densely). No staggering, no waiting.
-      const std::vector<std::tuple<const char*, const Eigen::VectorXd*, const Eigen::VectorXd*>> phases = {
-          {"hover", &first.q_prepick, &second.q_prepick},
-          {"grasp", &first.pick_descent.back(), &second.pick_descent.back()},
-          {"transport", &first.q_preplace, &second.q_preplace},
-          {"release", &first.place_descent.back(), &second.place_descent.back()}};
-      for (const auto& [phase, q_first, q_second] : phases) {
-        const Eigen::VectorXd q = with(*q_first, *q_second);
-        if (checker.IsCollisionFree(q.data())) continue;
-        GroupMotionFailure failure;
-        failure.group = group_of.at(pair.first.subtask_id);
-        const bool first_on_arm0 = arm_first < arm_second;
-        const PairAssignment::Action& on0 = first_on_arm0 ? pair.first : pair.second;
-        const PairAssignment::Action& on1 = first_on_arm0 ? pair.second : pair.first;
-        failure.assignment = {absl::StrCat(on0.subtask_id, "@", on0.arm),
-                              absl::StrCat(on1.subtask_id, "@", on1.arm)};
-        failure.phase = phase;
-        SetContact(*cell_, FirstContactPair(checker, q, q, 1.0), &failure);
-        failure.detail =
-            "the two arms collide at the configurations they hold together in this phase "
-            "(kinematic pre-check)";
-        group_failure = failure;
-        return false;
-      }
-      sequence_of[key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)] =
-          PairSequence{};
-      return true;
-    }
-    // `leader` places first (a pipelined pair's predecessor, or the first of a staggered pair; either one
-    // when the places run together); `leader_is_first` says which of the pair it is. Checks, on the arm-arm
-    // model, the configurations the two arms hold at the same time in that order of events.
-    const bool picks_together = free_with(first.q_prepick, second.q_prepick) &&
-                                free_with(first.pick_descent.back(), second.pick_descent.back());
-    const bool close =
-        (place_of(pair.first) - place_of(pair.second)).head<2>().norm() < options_.stagger_distance_m;
-    auto sequence = [&](bool leader_is_first) -> std::optional<PairSequence> {
-      const ArmKinematics& lead = leader_is_first ? first : second;
-      const ArmKinematics& follow = leader_is_first ? second : first;
-      const Eigen::VectorXd& lead_park = park_[leader_is_first ? arm_first : arm_second];
-      const Eigen::VectorXd& follow_park = park_[leader_is_first ? arm_second : arm_first];
-      const std::string& follow_id = leader_is_first ? pair.second.subtask_id : pair.first.subtask_id;
-      auto clear = [&](const Eigen::VectorXd& q_lead, const Eigen::VectorXd& q_follow) {
-        return leader_is_first ? free_with(q_lead, q_follow) : free_with(q_follow, q_lead);
-      };
-      PairSequence order;
-      if (!picks_together) {
-        // Picks one after the other: the follower parked while the leader picks, then the follower picks
-        // while the leader holds its object at its place hover.
-        if (!clear(lead.q_prepick, follow_park) || !clear(lead.pick_descent.back(), follow_park) ||
-            !clear(lead.q_preplace, follow.q_prepick) ||
-            !clear(lead.q_preplace, follow.pick_descent.back())) {
-          return std::nullopt;
-        }
-        order.picks_second = follow_id;
-      }
-      // Where the follower holds its object while the leader places: its pick hover, else its park.
-      auto wait = [&]() -> std::optional<bool> {
-        auto clear_of_place = [&](const Eigen::VectorXd& q_wait) {
-          return clear(lead.q_preplace, q_wait) && clear(lead.place_descent.back(), q_wait);
-        };
-        if (clear_of_place(follow.q_prepick)) return false;
-        if (clear_of_place(follow_park)) return true;
-        return std::nullopt;
-      };
-      if (!pair.pipelined && !close && clear(lead.q_preplace, follow.q_preplace) &&
-          clear(lead.place_descent.back(), follow.place_descent.back())) {
-        return order;  // Places together.
-      }
-      // The follower's place waits for the leader's release (pipelined: the leader then retreats to its park
-      // while the follower moves to its place; staggered: the leader parks first).
-      if (!clear(lead_park, follow.q_preplace) || !clear(lead_park, follow.place_descent.back()))
-        return std::nullopt;
-      const std::optional<bool> at_park = wait();
-      if (!at_park.has_value()) return std::nullopt;
-      order.waiting = follow_id;
-      order.waits_at_park = *at_park;
-      return order;
-    };
-    std::optional<PairSequence> order = sequence(true);
-    if (!order.has_value() && !pair.pipelined) order = sequence(false);
-    if (!order.has_value()) return false;
-    sequence_of[key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)] = *order;
-    return true;
-  };
+  return problem;
+}
 
-  // The actions as the motion executes them: a relay leg ends at its relay point.
-  std::vector<PickPlaceAction> motion_actions = request.actions;
-  for (PickPlaceAction& action : motion_actions) {
-    auto relay = relay_action.find(action.subtask_id);
-    if (relay != relay_action.end()) action = relay->second;
+}  // namespace
+
+// The stages: check the request, the reach table (every action on every arm), relays for what no arm does
+// end to end, the scheduling problem with the pair sequencer as its pair check, then the candidate loop.
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
+  absl::StatusOr<CheckedRequest> checked = CheckRequest(*cell_, options_, request);
+  if (!checked.ok()) return checked.status();
+
+  absl::StatusOr<std::set<std::string>> against_frozen =
+      BoxesAgainstFrozenArms(*cell_, *checked, request.scene_boxes);
+  if (!against_frozen.ok()) return against_frozen.status();
+  std::vector<robot::BoxObstacle> scene_boxes;
+  for (const robot::BoxObstacle& box : request.scene_boxes) {
+    if (against_frozen->count(box.name) == 0) scene_boxes.push_back(box);
   }
 
-  RoundPlan plan;
-  int motion_failures = 0;
-  std::set<std::string> relay_after_motion;  // Subtasks given a handoff after their motion failed.
-  // "subtask@arm" solved again clear of the parked other arm after their motion ran into it.
-  std::set<std::string> resolved_clear_of_parked;
-  // Solves `id` on arm `k` again with every other available arm at its park configuration in the IK filter;
-  // true (and the kinematics replaced) when a solution clear of them exists.
-  auto solve_clear_of_parked = [&](const std::string& id, int k) -> absl::StatusOr<bool> {
-    Eigen::VectorXd parked = start;
-    for (int other : available_arms) {
-      if (other != k) parked.segment(offsets[other], cell_->arms()[other].robot->dof()) = park_[other];
-    }
-    const PickPlaceAction& action = *action_of.at(id);
-    absl::StatusOr<ArmFilters> filters = pick_acceptors.ClearOfOtherArms(action, parked, offsets[k]);
-    if (!filters.ok()) return filters.status();
-    absl::StatusOr<ArmKinematics> solved =
-        SolveAction(cell_->arms()[k], action, start.segment(offsets[k], cell_->arms()[k].robot->dof()),
-                    *filters, options_);
-    if (!solved.ok()) return false;
-    kinematics.insert_or_assign(std::make_pair(id, k), *std::move(solved));
-    return true;
+  absl::StatusOr<std::unique_ptr<ReachTable>> reach =
+      ReachTable::Create(*cell_, options_, park_, checked->start, checked->offsets, checked->available_arms,
+                         scene_boxes, checked->action_of);
+  if (!reach.ok()) return reach.status();
+
+  absl::StatusOr<std::vector<UnplannableSubtask>> unplannable = PlanRelays(*cell_, *checked, **reach);
+  if (!unplannable.ok()) return unplannable.status();
+  // A ready subtask no arm can do does not sink the round: it is reported with its own reason, and the round
+  // is planned for what is left without it (and without what waits on it).
+  if (!unplannable->empty()) return PlanWithout(request, *std::move(unplannable));
+
+  std::set<std::string> look_ahead_only;
+  SchedulingProblem problem = SchedulingProblemFor(*cell_, request, *checked, **reach, &look_ahead_only);
+  absl::StatusOr<std::unique_ptr<PairSequencer>> sequencer = PairSequencer::Create(
+      *cell_, **reach, park_, options_.stagger_distance_m, checked->group_of, std::move(look_ahead_only));
+  if (!sequencer.ok()) return sequencer.status();
+  problem.pair_feasible = [&sequencer = **sequencer](const PairAssignment& pair) {
+    return sequencer.Feasible(pair);
   };
-  while (true) {
-    // The feasibility cache lives inside one scheduling call, so every call sees the current rejections.
-    absl::StatusOr<Schedule> schedule = PlanSchedule(problem, options_.scheduler);
-    if (!schedule.ok()) {
-      // A group that no assignment can run: say why its last candidate failed, typed.
-      if (schedule.status().code() == absl::StatusCode::kFailedPrecondition && group_failure.has_value()) {
-        GroupMotionFailure failure = *group_failure;
-        absl::StrAppend(&failure.detail, failure.detail.empty() ? "" : "; ", schedule.status().message());
-        return GroupMotionError(failure);
-      }
-      return schedule.status();
-    }
-    if (schedule->rounds.empty()) return absl::FailedPreconditionError("every subtask is done");
-    if (plan.rejected_pairs.empty()) {
-      plan.lower_bound = schedule->lower_bound;
-    }
-    plan.planned_rounds = static_cast<int>(schedule->rounds.size());
-    ScheduledRound round = schedule->rounds.front();
-    if (round.actions.size() == 2) {
-      const ScheduledAction& a = round.actions[0];
-      const ScheduledAction& b = round.actions[1];
-      auto it = sequence_of.find(key(a.subtask_id, a.arm, b.subtask_id, b.arm));
-      if (it == sequence_of.end()) it = sequence_of.find(key(b.subtask_id, b.arm, a.subtask_id, a.arm));
-      if (it != sequence_of.end()) {
-        for (ScheduledAction& action : round.actions) {
-          const bool waits = action.subtask_id == it->second.waiting;
-          action.staggered = waits && action.place_after_subtask_id.empty();
-          action.waits_at_park = waits && it->second.waits_at_park;
-          action.picks_second = action.subtask_id == it->second.picks_second;
-        }
-      }
-    }
-    KinematicsLookup lookup = [&](int k,
-                                  const PickPlaceAction& action) -> absl::StatusOr<const ArmKinematics*> {
-      if (relay_kinematics.count(action.subtask_id) > 0) {
-        // The scheduler puts only a relay leg (on its giver) in a first round.
-        if (available_arms[relay_giver_slot.at(action.subtask_id)] != k) {
-          return absl::InternalError(absl::StrCat("relay leg of ", action.subtask_id, " on the wrong arm"));
-        }
-        return &relay_kinematics.at(action.subtask_id);
-      }
-      const absl::StatusOr<ArmKinematics>& solved = kinematics.at({action.subtask_id, k});
-      if (!solved.ok()) return solved.status();
-      return &*solved;
-    };
-    absl::StatusOr<DualArmTrajectory> trajectory =
-        MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, start, available, round,
-                       motion_actions, lookup, scene_boxes);
-    // Which arm failed, where and against what (the kinematics lookup's or the motion's typed failure).
-    const std::optional<MotionFailure> motion_failure =
-        trajectory.ok() ? std::nullopt : MotionFailureFromStatus(trajectory.status());
-    if (!trajectory.ok() && round.simultaneous()) {
-      // No fallback for a group: refuse this assignment (the scheduler may try the members the other way
-      // round) and remember why.
-      GroupMotionFailure failure;
-      failure.group = round.actions[0].simultaneity_group;
-      for (const ScheduledAction& action : round.actions)
-        failure.assignment.push_back(absl::StrCat(action.subtask_id, "@", action.arm));
-      failure.phase =
-          std::string(PhaseName(motion_failure.has_value() ? motion_failure->phase : ActionPhase::kUnknown));
-      failure.against = "no path";
-      failure.arm = failure.assignment.size() == 2
-                        ? absl::StrCat(round.actions[0].arm, "+", round.actions[1].arm)
-                        : round.actions[0].arm;
-      if (motion_failure.has_value() && !motion_failure->obstacle.empty()) {
-        failure.arm = motion_failure->arm;
-        failure.against = motion_failure->obstacle;
-      }
-      failure.detail = std::string(trajectory.status().message());
-      group_failure = failure;
-      plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
-      rejected.insert(key(round.actions[0].subtask_id, round.actions[0].arm, round.actions[1].subtask_id,
-                          round.actions[1].arm));
-      rejected.insert(key(round.actions[1].subtask_id, round.actions[1].arm, round.actions[0].subtask_id,
-                          round.actions[0].arm));
-      ++motion_failures;
-      continue;
-    }
-    if (trajectory.ok()) {
-      for (const ScheduledAction& action : round.actions) {
-        if (action.relay()) plan.relay_actions.emplace(action.subtask_id, relay_action.at(action.subtask_id));
-      }
-      plan.round = round;
-      plan.trajectory = *std::move(trajectory);
-      // A single action is a fallback only when two arms and at least two actions were there to pair, and the
-      // mode pairs at all (sequential is one action per round by definition).
-      if (round.actions.size() == 1 && available_arms.size() == 2 && request.actions.size() >= 2 &&
-          options_.scheduler.mode != AllocationMode::kSequential) {
-        plan.single_arm_fallback = true;
-        plan.reason =
-            plan.rejected_pairs.empty()
-                ? "no pair passes precedence, reachability and the kinematic pre-check this round"
-                : absl::StrCat("no pair could be motion-planned: ", absl::StrJoin(plan.rejected_pairs, "; "));
-      } else if (available_arms.size() == 1) {
-        plan.reason = absl::StrCat("only arm \"", cell_->arms()[available_arms[0]].name, "\" is available");
-      }
-      return plan;
-    }
-    if (round.actions.size() == 1) {
-      // That arm cannot do it from here: let the scheduler try the other arm or another subtask.
-      const ScheduledAction& single = round.actions[0];
-      auto task = std::find_if(problem.tasks.begin(), problem.tasks.end(),
-                               [&](const SchedulingTask& t) { return t.id == single.subtask_id; });
-      plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
-      const int k = available_arms[single.arm_index];
-      if (motion_failure.has_value() && motion_failure->against == Obstruction::kOtherArm &&
-          motion_failure->arm == single.arm && !single.relay() &&
-          resolved_clear_of_parked.insert(single.subtask_id + "@" + single.arm).second) {
-        // Its hovers and descents were solved without the other arm (it may move), but alone in the round
-        // the other arm stays parked: solve them again on an IK branch and yaw clear of it there (the place
-        // hover of seeds 3008 and 3172 reached across the parked arm's link2 on the first branch found).
-        absl::StatusOr<bool> again = solve_clear_of_parked(single.subtask_id, k);
-        if (!again.ok()) return again.status();
-        if (*again) continue;
-      }
-      task->reachable_by_arm[single.arm_index] = false;
-      if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
-                       [](bool b) { return b; }) &&
-          !single.relay() && relay_after_motion.insert(single.subtask_id).second) {
-        // The arm passed IK, but its motion ran into the other arm (near the other arm's base, that arm's
-        // links are in the way wherever it parks): a handoff may still do it, with this arm ruled out at
-        // the end that failed. A failure against a scene object is not the other arm's to fix.
-        const bool against_other_arm = motion_failure.has_value() &&
-                                       motion_failure->against == Obstruction::kOtherArm &&
-                                       motion_failure->arm == single.arm;
-        const bool at_pick = against_other_arm && motion_failure->at_pick();
-        const bool at_place = against_other_arm && motion_failure->at_place();
-        if (available_arms.size() == 2 && (at_pick || at_place) &&
-            try_relay(single.subtask_id, single.arm_index, at_pick).empty()) {
-          const int giver = relay_giver_slot.at(single.subtask_id);
-          task->pick_reachable_by_arm = {giver == 0, giver == 1};
-          task->place_reachable_by_arm = {giver == 1, giver == 0};
-          task->relay_position_m = relay_action.at(single.subtask_id).place_position_m;
-          for (PickPlaceAction& action : motion_actions) {
-            if (action.subtask_id == single.subtask_id) action = relay_action.at(single.subtask_id);
-          }
-          continue;
-        }
-      }
-      if (std::none_of(task->reachable_by_arm.begin(), task->reachable_by_arm.end(),
-                       [](bool b) { return b; })) {
-        // No arm's motion for this subtask can be planned on this observation (a time-out, a start state in
-        // collision or an internal error is the round's, not the subtask's): report it for its subtask with
-        // every candidate tried, and plan the round for the rest.
-        const absl::StatusCode code = trajectory.status().code();
-        if (code != absl::StatusCode::kNotFound || ready_ids.count(single.subtask_id) == 0) {
-          if (plan.rejected_pairs.size() == 1) return trajectory.status();
-          return absl::Status(code, absl::StrCat(trajectory.status().message(), " (candidates tried: ",
-                                                 absl::StrJoin(plan.rejected_pairs, "; "), ")"));
-        }
-        UnplannableSubtask unplannable;
-        unplannable.subtask_id = single.subtask_id;
-        unplannable.failure = motion_failure;
-        unplannable.reason = absl::StrCat(
-            "no motion for ready subtask \"", single.subtask_id, "\" could be planned",
-            motion_failure.has_value() ? absl::StrCat(" (", DescribeMotionFailure(*motion_failure), ")") : "",
-            ": ", absl::StrJoin(plan.rejected_pairs, "; "));
-        return PlanWithout(request, {std::move(unplannable)});
-      }
-      continue;
-    }
-    plan.rejected_pairs.push_back(absl::StrCat(PairName(round), ": ", trajectory.status().message()));
-    const ScheduledAction* first = &round.actions[0];
-    const ScheduledAction* second = &round.actions[1];
-    if (!first->place_after_subtask_id.empty()) std::swap(first, second);
-    rejected.insert(key(first->subtask_id, first->arm, second->subtask_id, second->arm));
-    rejected.insert(key(second->subtask_id, second->arm, first->subtask_id, first->arm));
-    if (++motion_failures >= options_.max_motion_candidates) force_single = true;
-  }
+
+  const RoundMotionFn motion = [&](const ScheduledRound& round, const std::vector<PickPlaceAction>& actions,
+                                   const KinematicsLookup& lookup) {
+    return MotionForRound(*cell_, *joint_planner_, options_, park_, max_velocity_, checked->start,
+                          checked->available, round, actions, lookup, scene_boxes);
+  };
+  CandidateLoop loop(*cell_, options_, **reach, **sequencer, problem, request.actions,
+                     {checked->ready.begin(), checked->ready.end()}, motion);
+  absl::StatusOr<CandidateOutcome> outcome = loop.Run();
+  if (!outcome.ok()) return outcome.status();
+  if (outcome->unplannable.has_value()) return PlanWithout(request, {*std::move(outcome->unplannable)});
+  return std::move(outcome->plan);
 }
 
 }  // namespace exs2d::coordinator

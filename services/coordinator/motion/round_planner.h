@@ -14,6 +14,11 @@
 // the first arm's way (the next block of a stack picked beside the stack), it holds its object at its park
 // configuration instead (ScheduledAction::waits_at_park), so the pair still shares the round.
 //
+// Stages (each in its own file): the request checked against the cell; the reach table (reach_table.h:
+// every action on every available arm); relays for what no arm does end to end (relay_leg.h); the
+// scheduling problem, whose pair check is the pair sequencer (pair_sequencer.h); the candidate loop
+// (candidate_loop.h), which motion-plans the scheduler's first round and refuses what fails.
+//
 // Assignment: the scheduler ranks rounds with a kinematic pair pre-check (IK of every pose of both actions
 // and the two arms' hover, grasp and release configurations free of arm-arm collision); its first round is
 // then motion-planned; a pair whose motion fails is rejected and the scheduler asked again, up to
