@@ -66,6 +66,7 @@ struct CellCollisionChecker::BoxEntry {
   Eigen::Vector3d half_extents = Eigen::Vector3d::Zero();
   Eigen::AlignedBox3d world_aabb;
   std::shared_ptr<const fcl::CollisionGeometry<double>> geometry;
+  uint32_t touching_arms = 0;  // Bit a: arm a's shapes are not tested against this box.
 };
 
 struct CellCollisionChecker::WorldShapes {
@@ -187,6 +188,15 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
     entry.world_aabb = Eigen::AlignedBox3d(entry.pose.translation() - world_half,
                                            entry.pose.translation() + world_half);
     entry.geometry = std::make_shared<fcl::Boxd>(box.size_m.x(), box.size_m.y(), box.size_m.z());
+    for (const std::string& arm_name : box.touching_arms) {
+      auto arm = std::find_if(checker->arms_.begin(), checker->arms_.end(),
+                              [&](const ArmEntry& a) { return a.name == arm_name; });
+      if (arm == checker->arms_.end()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(where, ".touching_arms: unknown arm '", arm_name, "'"));
+      }
+      entry.touching_arms |= 1u << static_cast<uint32_t>(arm - checker->arms_.begin());
+    }
     checker->boxes_.push_back(std::move(entry));
   }
   checker->environment_ = std::move(environment);
@@ -332,6 +342,7 @@ bool CellCollisionChecker::RunCollisionPairs(const WorldShapes& world, OnCollisi
       const BoxEntry& box = boxes_[b];
       for (int s : environment_shapes_) {
         const ShapeEntry& shape = shapes_[s];
+        if (((box.touching_arms >> shape.arm) & 1u) != 0) continue;
         if (!world.arm_aabb[shape.arm].intersects(box.world_aabb)) continue;
         if (!ShapeMayTouchBox(shape, world.pose[s], world.half_axis[s], box)) continue;
         fcl::CollisionRequestd request;
@@ -485,6 +496,7 @@ absl::StatusOr<double> CellCollisionChecker::MinimumDistance(const Eigen::Ref<co
   if (options_.check_environment) {
     for (size_t b = 0; b < boxes_.size(); ++b) {
       for (int s : environment_shapes_) {
+        if (((boxes_[b].touching_arms >> shapes_[s].arm) & 1u) != 0) continue;
         const Eigen::Vector3d center = boxes_[b].inverse_pose * world.pose[s].translation();
         const double outside = (center.cwiseAbs() - boxes_[b].half_extents).cwiseMax(0.0).norm();
         candidates.push_back({outside - shapes_[s].bounding_radius, s, static_cast<int>(b), true, false});

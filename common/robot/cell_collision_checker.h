@@ -11,7 +11,8 @@
 //                its held object against its own links except the tool body; always unpadded shapes;
 //   arm-arm:     every shape (and held object) of one arm against every shape (and held object) of another;
 //   environment: every arm shape and held object against every box, EXCEPT the arm's base body (body 0),
-//                which stands on the table by construction;
+//                which stands on the table by construction, and the arms a box names in
+//                BoxObstacle::touching_arms (a frozen arm resting against it);
 //   envelope:    (only when CollisionCheckerOptions::tool_envelope is set) every arm's tool tip inside it.
 // A pair whose bounding spheres (or sphere vs box) are apart is rejected before calling FCL (libccd GJK).
 // Touching without penetration may count as either; keep tolerances in the geometry (padding) or the boxes.
@@ -22,9 +23,10 @@
 // every pair is tested); a new checker (other obstacles or held objects) costs about 5 us to Create: the
 // arms' ArmCollisionModel is shared, only boxes and pair lists are built.
 //
-// Status codes: Create returns INVALID_ARGUMENT for no arms, a null model, duplicate or empty arm names, a box
-// or held object with a non-positive or non-finite size, or a non-finite pose. Check / MinimumDistance return
-// INVALID_ARGUMENT for a state of the wrong size or with non-finite values.
+// Status codes: Create returns INVALID_ARGUMENT for no arms, a null model, duplicate or empty arm names, a
+// box or held object with a non-positive or non-finite size, or a non-finite pose, or a box naming an unknown
+// arm in touching_arms. Check / MinimumDistance return INVALID_ARGUMENT for a state of the wrong size or with
+// non-finite values.
 #ifndef EXS2D_COMMON_ROBOT_CELL_COLLISION_CHECKER_H_
 #define EXS2D_COMMON_ROBOT_CELL_COLLISION_CHECKER_H_
 

@@ -23,6 +23,10 @@ struct BoxObstacle {
   std::string name;                                          // Used in reports, e.g. "table", "block_red_0".
   Eigen::Isometry3d pose_in_world = Eigen::Isometry3d::Identity();  // Box centre and orientation.
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();           // Full extents, each > 0.
+  // Arms whose links may touch this box without a collision: an arm frozen where it stopped (faulted) with
+  // the box resting against it, so that a plan can start. Every other arm still collides with it. Names of
+  // arms of the checker; empty for an ordinary obstacle.
+  std::vector<std::string> touching_arms;
 };
 
 // A box carried by an arm's tool (suction: hanging below the cup).

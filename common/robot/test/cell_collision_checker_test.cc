@@ -4,6 +4,7 @@
 #include <random>
 #include <thread>
 
+#include "absl/strings/match.h"
 #include "common/robot/arm_collision_model.h"
 #include "common/robot/inverse_kinematics.h"
 #include "common/robot/pose_utils.h"
@@ -437,6 +438,40 @@ TEST_F(CellCollisionCheckerTest, ConcurrentQueriesMatchSerialOnes) {
   b.join();
   EXPECT_EQ(first, serial);
   EXPECT_EQ(second, serial);
+}
+
+// A box a frozen arm rests against (BoxObstacle::touching_arms) is no collision for that arm, and still one
+// for every other arm.
+TEST_F(CellCollisionCheckerTest, ABoxTouchingAnArmIsIgnoredForThatArmOnly) {
+  BoxObstacle table = Table();
+  table.touching_arms = {"left"};
+  auto checker = MakeDualArm(0.25, {table});
+  ASSERT_NE(checker, nullptr);
+  auto table_contacts = [&](const Eigen::VectorXd& state, const std::string& arm) {
+    absl::StatusOr<CollisionReport> report = checker->Check(state);
+    EXPECT_TRUE(report.ok()) << report.status();
+    int count = 0;
+    for (const CollisionContact& contact : report->contacts) {
+      if (contact.body_b == "table" && absl::StartsWith(contact.body_a, arm + "/")) ++count;
+    }
+    return count;
+  };
+  // J2 = +60 deg: the elbow below the table top (ArmThroughTheTableCollides).
+  const Eigen::VectorXd down = Degrees({0, 60, 0, 0, 0, 0});
+  EXPECT_EQ(table_contacts(Concat(down, home_), "left"), 0);
+  EXPECT_GT(table_contacts(Concat(home_, down), "right"), 0);
+  EXPECT_FALSE(checker->IsCollisionFree(Concat(home_, down)));
+  absl::StatusOr<double> distance = checker->MinimumDistance(Concat(home_, down));
+  ASSERT_TRUE(distance.ok());
+  EXPECT_LE(*distance, 0.0);
+
+  BoxObstacle unknown = Table();
+  unknown.touching_arms = {"middle"};
+  absl::Status bad =
+      CellCollisionChecker::Create({{"left", arm_, Eigen::Isometry3d::Identity(), std::nullopt}}, {unknown})
+          .status();
+  EXPECT_EQ(bad.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(bad.message(), HasSubstr("touching_arms: unknown arm 'middle'"));
 }
 
 TEST_F(CellCollisionCheckerTest, RejectsBadInput) {

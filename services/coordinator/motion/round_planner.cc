@@ -767,13 +767,13 @@ absl::StatusOr<CheckedRequest> CheckRequest(const cell::CellModel& cell, const R
   return checked;
 }
 
-// A faulted arm holds where it stopped, and the object it dropped may rest against it: the names of the
-// scene boxes touching an unavailable arm at the start (the frozen arm's contact with them is no collision,
-// or no plan could start; the working arm must still avoid them).
-absl::StatusOr<std::set<std::string>> BoxesAgainstFrozenArms(
+// A faulted arm holds where it stopped, and the object it dropped may rest against it: the scene boxes
+// touching an unavailable arm at the start, by name, with the names of the arms they touch. That contact is
+// no collision (or no plan could start); the working arm must still avoid those boxes.
+absl::StatusOr<std::map<std::string, std::vector<std::string>>> BoxesAgainstFrozenArms(
     const cell::CellModel& cell, const CheckedRequest& checked,
     const std::vector<robot::BoxObstacle>& scene_boxes) {
-  std::set<std::string> against_frozen;
+  std::map<std::string, std::vector<std::string>> against_frozen;
   if (checked.available_arms.size() == cell.arms().size() || scene_boxes.empty()) return against_frozen;
   robot::CollisionCheckerOptions contact_only;
   contact_only.check_self = false;
@@ -785,11 +785,14 @@ absl::StatusOr<std::set<std::string>> BoxesAgainstFrozenArms(
   if (!report.ok()) return report.status();
   for (size_t k = 0; k < cell.arms().size(); ++k) {
     if (checked.available[k]) continue;
-    const std::string prefix = absl::StrCat(cell.arms()[k].name, "/");
+    const std::string& arm = cell.arms()[k].name;
+    const std::string prefix = absl::StrCat(arm, "/");
+    std::set<std::string> touched;
     for (const robot::CollisionContact& c : report->contacts) {
-      if (absl::StartsWith(c.body_a, prefix)) against_frozen.insert(c.body_b);
-      if (absl::StartsWith(c.body_b, prefix)) against_frozen.insert(c.body_a);
+      if (absl::StartsWith(c.body_a, prefix)) touched.insert(c.body_b);
+      if (absl::StartsWith(c.body_b, prefix)) touched.insert(c.body_a);
     }
+    for (const std::string& box : touched) against_frozen[box].push_back(arm);
   }
   return against_frozen;
 }
@@ -910,12 +913,15 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   absl::StatusOr<CheckedRequest> checked = CheckRequest(*cell_, options_, request);
   if (!checked.ok()) return checked.status();
 
-  absl::StatusOr<std::set<std::string>> against_frozen =
+  // Boxes a frozen arm rests against are left out of that arm's checks only (robot::BoxObstacle::
+  // touching_arms): every check of the working arm still has them.
+  absl::StatusOr<std::map<std::string, std::vector<std::string>>> against_frozen =
       BoxesAgainstFrozenArms(*cell_, *checked, request.scene_boxes);
   if (!against_frozen.ok()) return against_frozen.status();
-  std::vector<robot::BoxObstacle> scene_boxes;
-  for (const robot::BoxObstacle& box : request.scene_boxes) {
-    if (against_frozen->count(box.name) == 0) scene_boxes.push_back(box);
+  std::vector<robot::BoxObstacle> scene_boxes = request.scene_boxes;
+  for (robot::BoxObstacle& box : scene_boxes) {
+    auto touching = against_frozen->find(box.name);
+    if (touching != against_frozen->end()) box.touching_arms = touching->second;
   }
 
   absl::StatusOr<std::unique_ptr<ReachTable>> reach =

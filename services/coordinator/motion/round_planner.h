@@ -52,9 +52,9 @@
 // events. Never staggered, waiting, picking second or relayed. If no assignment of the members can run, the
 // round fails with a typed reason (group_motion_failure.h) instead of falling back to single actions.
 //
-// Collision world per phase: the cell's table and obstacles, the request's scene boxes (less any box that
-// touches an unavailable arm at the start: a faulted arm froze where it stopped and what it dropped may rest
-// against it; the arm-arm check still keeps the working arm clear of it) minus the picked
+// Collision world per phase: the cell's table and obstacles, the request's scene boxes (a box that touches
+// an unavailable arm at the start is no collision for that arm: a faulted arm froze where it stopped and what
+// it dropped may rest against it; every available arm still avoids it) minus the picked
 // objects from their descent on, minus each action's place target during its place descent and ascent; held
 // objects (HeldObject::BelowTool of held_size_m, turned with the tool's grasp yaw) attached between grasp and
 // release, their bottom raised by support_clearance_m on the pick ascent and the place descent; placed

@@ -242,6 +242,47 @@ TEST_F(RoundPlannerTest, ABoxAgainstAFaultedArmDoesNotBlockTheOtherArm) {
   EXPECT_FALSE(planner_->PlanRound(request).ok());
 }
 
+// A plank the faulted arm dropped rests against its suction cup and reaches diagonally across the table: it
+// is no collision for the frozen arm, but the working arm must not be planned through it. A place whose hover
+// lies inside the plank is refused, naming it, while the same block placed clear of it is planned.
+TEST_F(RoundPlannerTest, TheWorkingArmStillAvoidsABoxTheFaultedArmTouches) {
+  RoundRequest request;
+  request.arms = ParkedArms();
+  request.arms[0].available = false;
+  const Eigen::Vector3d tip =
+      planning_cell_->arms()[0].ToolPoseInWorld(request.arms[0].joints_rad).translation();
+  const Eigen::Vector2d far_end(0.40, -0.10);
+  const Eigen::Vector2d along = far_end - tip.head<2>();
+  robot::BoxObstacle plank;
+  plank.name = "plank";
+  plank.size_m = Eigen::Vector3d(along.norm() + 0.04, 0.06, 0.02);
+  // Its top 5 mm above the tool tip (into the cup), from 2 cm behind the tip to 2 cm past far_end.
+  const Eigen::Vector2d centre = 0.5 * (tip.head<2>() + far_end);
+  plank.pose_in_world = robot::MakePoseXyzYaw(Eigen::Vector3d(centre.x(), centre.y(), tip.z() - 0.005),
+                                              std::atan2(along.y(), along.x()));
+  const robot::BoxObstacle a = Block("a", 0.30, -0.25);
+  request.scene_boxes = {plank, a};
+  request.subtasks = {Subtask("s1")};
+  // Released in the air under the plank: the place hover, 0.10 m higher, is inside it.
+  const Eigen::Vector2d under = tip.head<2>() + 0.9 * along;
+  request.actions = {Action("s1", a, Eigen::Vector3d(under.x(), under.y(), tip.z() - 0.105))};
+  absl::StatusOr<RoundPlan> through = planner_->PlanRound(request);
+  ASSERT_TRUE(through.ok()) << through.status();
+  EXPECT_TRUE(through->round.actions.empty());
+  ASSERT_EQ(through->unplannable.size(), 1u);
+  EXPECT_EQ(through->unplannable[0].subtask_id, "s1");
+  EXPECT_THAT(through->unplannable[0].reason, HasSubstr("plank"));
+
+  request.actions = {Action("s1", a, Eigen::Vector3d(0.40, -0.30, 0.04))};
+  absl::StatusOr<RoundPlan> clear = planner_->PlanRound(request);
+  ASSERT_TRUE(clear.ok()) << clear.status();
+  ASSERT_EQ(clear->round.actions.size(), 1u);
+  EXPECT_EQ(clear->round.actions[0].arm, "right");
+  for (const Eigen::VectorXd& q : clear->trajectory.positions) {
+    EXPECT_LT((q.segment(0, 6) - request.arms[0].joints_rad).norm(), 1e-12);
+  }
+}
+
 // Perception reads the block's top 0.5 mm low, so at its grasp and release the held box dips into the table.
 // Resting on its support is not a collision; without the support clearance the failure names the bodies.
 TEST_F(RoundPlannerTest, HeldBoxRestingOnItsSupportIsNotACollision) {
