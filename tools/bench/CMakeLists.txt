@@ -6,7 +6,8 @@ exs2d_cc_library(AREA bench NAME report
     summary_json.cc bench_runner.cc fewshot.cc merge.cc
   HDRS bench_config.h episode_record.h summary.h target_check.h markdown_report.h rounds_chart.h run_info.h
     summary_json.h bench_runner.h fewshot.h merge.h paper_tables.h
-  PUBLIC_DEPS nlohmann_json::nlohmann_json opencv_core absl::status absl::statusor absl::strings absl::time
+  PUBLIC_DEPS exs2d::coordinator::scheduling exs2d::grounding::api nlohmann_json::nlohmann_json opencv_core
+    absl::status absl::statusor absl::strings absl::time
   PRIVATE_DEPS opencv_imgproc opencv_imgcodecs absl::str_format absl::synchronization Threads::Threads)
 
 exs2d_cc_library(AREA bench NAME episode_client

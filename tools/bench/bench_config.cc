@@ -96,7 +96,7 @@ absl::StatusOr<std::vector<BenchConfig>> ParseAblations(absl::string_view list, 
     return absl::InvalidArgumentError(
         absl::StrCat("--ablation_base: '", base, "' is not a dual mode (dual_optimal or dual_paper_greedy)"));
   }
-  const std::string base_allocation = AllocationModeName(base_config.allocation);
+  const std::string base_allocation(coordinator::AllocationModeName(base_config.allocation));
   const std::vector<std::string> known = AblationNames();
   std::vector<BenchConfig> configs;
   std::vector<std::string> names;
@@ -142,34 +142,6 @@ absl::StatusOr<std::vector<BenchConfig>> ParseAblations(absl::string_view list, 
 
 std::string ExecutionModeName(ExecutionMode mode) {
   return mode == ExecutionMode::kDual ? "dual" : "sequential";
-}
-
-std::string AllocationModeName(AllocationMode mode) {
-  switch (mode) {
-    case AllocationMode::kPaperGreedy:
-      return "paper_greedy";
-    case AllocationMode::kOptimal:
-      return "optimal";
-    case AllocationMode::kFixed:
-      return "fixed";
-    case AllocationMode::kNoPrecedence:
-      return "no_precedence";
-    case AllocationMode::kSequential:
-      return "sequential";
-  }
-  return "unknown";
-}
-
-std::string MaskModeName(MaskMode mode) {
-  switch (mode) {
-    case MaskMode::kAdaptive:
-      return "adaptive";
-    case MaskMode::kFixed:
-      return "fixed";
-    case MaskMode::kNone:
-      return "none";
-  }
-  return "unknown";
 }
 
 }  // namespace exs2d::bench

@@ -231,10 +231,11 @@ void AppendTableTwo(const Summary& summary, const RunInfo& run, const std::optio
                   "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
   auto row = [&](const ConfigSummary& c, const std::string& label, const std::string& paper_key,
                  bool is_full) {
-    absl::StrAppend(out, "| ", Cell(label), " | ", AllocationModeName(c.config.allocation), " | ",
-                    MaskModeName(c.config.mask), " | ", c.config.infer_precedence ? "true" : "false", " | ",
-                    Fixed(c.macro.sr_paper, 2), " | ", Fixed(c.macro.success_rate_pct, 2), " | ",
-                    Fixed(c.macro.mean_paper_steps, 2), " | ", Fixed(c.macro.mean_cost_m, 2), " | ");
+    absl::StrAppend(out, "| ", Cell(label), " | ", coordinator::AllocationModeName(c.config.allocation),
+                    " | ", grounding::MaskModeName(c.config.mask), " | ",
+                    c.config.infer_precedence ? "true" : "false", " | ", Fixed(c.macro.sr_paper, 2), " | ",
+                    Fixed(c.macro.success_rate_pct, 2), " | ", Fixed(c.macro.mean_paper_steps, 2), " | ",
+                    Fixed(c.macro.mean_cost_m, 2), " | ");
     if (is_full || full == nullptr) {
       absl::StrAppend(out, "- | - |");
     } else {
