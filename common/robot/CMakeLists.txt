@@ -45,3 +45,6 @@ exs2d_cc_benchmark(AREA common NAME analytic_ik
 exs2d_cc_test(AREA common NAME robot_piecewise_linear
   SRCS test/piecewise_linear_test.cc
   DEPS exs2d::common::robot)
+exs2d_cc_test(AREA common NAME robot_pose_utils
+  SRCS test/pose_utils_test.cc
+  DEPS exs2d::common::robot)

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/robot/pose_utils.h"
 #include "common/robot/shape_distance.h"
 #include "fcl/geometry/shape/box.h"
 #include "fcl/narrowphase/collision.h"
@@ -242,10 +243,8 @@ void CellCollisionChecker::ComputeWorldShapes(const double* state, WorldShapes* 
       out->tool_tip[a] = arm.base_in_world * (bodies[robot.tool_body()] * robot.tool_in_last_body().translation());
     }
     if (arm.min_carry_down_cos > -1.0) {
-      out->tool_down_cos[a] = -(arm.base_in_world.linear() * bodies[robot.tool_body()].linear() *
-                                robot.tool_in_last_body().linear())
-                                   .col(2)
-                                   .z();
+      out->tool_down_cos[a] = ToolDownCosine(arm.base_in_world.linear() * bodies[robot.tool_body()].linear() *
+                                             robot.tool_in_last_body().linear());
     }
     Eigen::AlignedBox3d& aabb = out->arm_aabb[a];
     aabb.setEmpty();

@@ -12,6 +12,12 @@ namespace exs2d::robot {
 // tool x axis at `yaw_rad` about world z, i.e. R = Rz(yaw) * Rx(pi). Same frame as `position`.
 Eigen::Isometry3d TopDownToolPose(const Eigen::Vector3d& position, double yaw_rad);
 
+// How far a tool points down: the cosine of the angle between the tool z axis (the approach direction,
+// `tool_rotation` the tool's orientation in the world) and world -z; 1 straight down, 0 horizontal. A tool
+// is within a tilt limit when this is >= cos(limit) (the carry-tilt check of the collision checker and the
+// coordinator's upright pre-place search). Inline: the collision checker's hot path calls it.
+inline double ToolDownCosine(const Eigen::Matrix3d& tool_rotation) { return -tool_rotation.col(2).z(); }
+
 // Position error |a.t - b.t| (m).
 double PositionError(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b);
 

@@ -114,7 +114,7 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
       constexpr int kSamples = 16;
       for (int i = 1; i <= kSamples; ++i) {
         const Eigen::VectorXd between = from + (candidate - from) * (static_cast<double>(i) / kSamples);
-        if (!(-arm.ToolPoseInWorld(between).rotation().col(2).z() >= min_down_cos)) return false;
+        if (!(robot::ToolDownCosine(arm.ToolPoseInWorld(between).rotation()) >= min_down_cos)) return false;
       }
       return true;
     };
