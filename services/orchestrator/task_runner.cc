@@ -854,14 +854,7 @@ std::pair<v1::TaskStatus, std::string> TaskRunner::Decide(
 
 absl::Status TaskRunner::RunLoop() {
   RETURN_IF_ERROR(SetUp());
-  const v1::TaskOptions& options = task_.request().options();
-  LoopLimits limits;
-  limits.max_rounds = options.max_rounds() > 0 ? options.max_rounds() : config_.default_max_rounds;
-  limits.max_retries = options.max_retries_per_subtask() > 0 ? options.max_retries_per_subtask()
-                                                             : config_.default_max_retries_per_subtask;
-  limits.allocation = options.mode() == v1::EXECUTION_MODE_SEQUENTIAL
-                          ? coordination::ALLOCATION_MODE_SEQUENTIAL
-                          : options.allocation_mode();
+  const LoopLimits limits = Limits();
   uint32_t rounds = 0;
   while (true) {
     RETURN_IF_ERROR(CheckCancelled());
@@ -882,14 +875,29 @@ absl::Status TaskRunner::RunLoop() {
     ListArmsOutcome listed = arms.get();
     if (settled) continue;
     RETURN_IF_ERROR(DropFaultedArms(listed, &round));
+    RETURN_IF_ERROR(CheckCancelled());
     ASSIGN_OR_RETURN(bool planned, Plan(limits, &round));
     if (!planned) continue;
+    // Once cancelled (or out of time), no round is announced or sent to the arms.
+    RETURN_IF_ERROR(CheckCancelled());
     rounds = ++round.number;
     RETURN_IF_ERROR(Execute(&round));
     RETURN_IF_ERROR(Verify(limits, round));
     RETURN_IF_ERROR(ReplanIfSceneChanged());
   }
   return absl::OkStatus();
+}
+
+TaskRunner::LoopLimits TaskRunner::Limits() const {
+  const v1::TaskOptions& options = task_.request().options();
+  LoopLimits limits;
+  limits.max_rounds = options.max_rounds() > 0 ? options.max_rounds() : config_.default_max_rounds;
+  limits.max_retries = options.max_retries_per_subtask() > 0 ? options.max_retries_per_subtask()
+                                                             : config_.default_max_retries_per_subtask;
+  limits.allocation = options.mode() == v1::EXECUTION_MODE_SEQUENTIAL
+                          ? coordination::ALLOCATION_MODE_SEQUENTIAL
+                          : options.allocation_mode();
+  return limits;
 }
 
 absl::Status TaskRunner::SetUp() {

@@ -207,8 +207,14 @@ class TaskRunner final {
 
   // The loop: SetUp, then per round FindReady → Ground → SettleWithoutMotion → DropFaultedArms → Plan →
   // Execute → Verify → ReplanIfSceneChanged. A step that returns false ends the round early (the loop looks
-  // again); every step emits its own events.
+  // again); every step emits its own events. Cancellation and the task deadline are checked at the start of
+  // each round, before Plan and before Execute (and every dependency call returns the cancel reason once
+  // cancelled).
   absl::Status RunLoop();
+  // The round limit, the retry budget per subtask and the allocation mode: the task's options, else the
+  // orchestrator's defaults (ResetWorld's max_rounds for a simulated episode); sequential execution is the
+  // sequential allocation mode.
+  LoopLimits Limits() const;
   // [sim: CreateWorld + ResetWorld] → TaskAccepted → GetCellModel → first observation → GenerateSubtasks.
   absl::Status SetUp();
   // ComputeLevels: the ready set and the grounding candidates for what is done and failed now.
