@@ -86,10 +86,10 @@ case "$STEP" in
   tables)
     # Table I with the learned agent, 50 eval seeds per family (results/bench-learned/report.md says how many
     # episodes ran if it was stopped); the oracle row; Table II with every ablation (table2 = no_mask,
-    # fixed_mask, no_precedence, fixed_allocation), 10 seeds per family.
+    # fixed_mask, no_precedence, fixed_allocation), 50 seeds per family (1000 episodes, ~18 min at load 5).
     tools/bench.sh build --grounder=learned --episodes=50 --out=results/bench-learned
-    tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=10 --out=results/bench-oracle
-    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=table2 --episodes=10 \
+    tools/bench.sh build --grounder=oracle --modes=dual_optimal --episodes=50 --out=results/bench-oracle
+    tools/bench.sh build --grounder=learned --modes=dual_optimal --ablations=table2 --episodes=50 \
       --oracle_from=results/bench-oracle --out=results/bench-learned-table2
     for n in 1 10; do
       tools/bench.sh build --grounder=learned --grounder_config="$WEIGHTS/fewshot/grounding-${n}demo.yaml" \
