@@ -186,12 +186,14 @@ TEST(ConcurrentEpisodesTest, TwoTasksAtOnceRunInIndependentWorlds) {
       Figures(bowls_alone).c_str(), Figures(bowls_concurrent).c_str(), Figures(kit_concurrent).c_str());
 }
 
-// Issue 20, true outcomes, on a real episode: in blocks-in-bowls eval seed 1028 one bowl (s4) is out of
-// reach at first: no arm does it end to end and no relay spot is free. results/bench (sequential) shows the
-// old behaviour: the coordinator's refusal sank every round and was charged to the other subtasks ("s1: ...
-// ready subtask \"s4\" is unreachable"), and the task FAILED with 0 of 5 done. Now only s4 is charged, with
-// its own reason, while the others are done; once they have moved, a relay spot is free and s4 is finished by
-// a handoff (a relay leg counted in the metrics), so the task succeeds.
+// Issue 20, true outcomes, on a real episode: in blocks-in-bowls eval seed 1028 no arm does s4 end to end.
+// The 2026-12-12 results/bench (sequential) showed the old behaviour: no relay spot was free at first, the
+// coordinator's refusal sank every round and was charged to the other subtasks, and the task FAILED with 0 of
+// 5 done. Then only s4 was charged, with its own reason, until the others had moved and a relay spot was free.
+// Since bowls are planned as their measured floor and walls (not solid boxes, issue 15), a relay spot is free
+// from the start, so s4 may be handed off with no refused round at all: any charge must still be s4's alone,
+// with its own reason, and s4 is finished by a handoff (a relay leg in the metrics). The charging rule itself
+// is unit-tested (orchestrator.task_runner AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames).
 TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start({});
   ASSERT_TRUE(started.ok()) << started.status();
@@ -211,7 +213,6 @@ TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
                 ::testing::HasSubstr("ready subtask \"s4\" is unreachable"));
     ++s4_retries;
   }
-  EXPECT_GE(s4_retries, 1) << EventSummary(run);
   EXPECT_EQ(run.finished.status(), v1::TASK_STATUS_SUCCEEDED) << EventSummary(run);
   EXPECT_EQ(run.finished.status_message(), "every subtask done (5 of 5)");
   EXPECT_EQ(run.finished.metrics().retries(), static_cast<uint32_t>(s4_retries));
