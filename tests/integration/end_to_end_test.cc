@@ -189,11 +189,11 @@ TEST(ConcurrentEpisodesTest, TwoTasksAtOnceRunInIndependentWorlds) {
 // Issue 20, true outcomes, on a real episode: in blocks-in-bowls eval seed 1028 no arm does s4 end to end.
 // The 2026-12-12 results/bench (sequential) showed the old behaviour: no relay spot was free at first, the
 // coordinator's refusal sank every round and was charged to the other subtasks, and the task FAILED with 0 of
-// 5 done. Then only s4 was charged, with its own reason, until the others had moved and a relay spot was free.
-// Since bowls are planned as their measured floor and walls (not solid boxes, issue 15), a relay spot is free
-// from the start, so s4 may be handed off with no refused round at all: any charge must still be s4's alone,
-// with its own reason, and s4 is finished by a handoff (a relay leg in the metrics). The charging rule itself
-// is unit-tested (orchestrator.task_runner AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames).
+// 5 done. Then only s4 was charged, with its own reason, until the others had moved and a relay spot was
+// free. Since bowls are planned as their measured floor and walls (not solid boxes, issue 15), a relay spot
+// is free from the start, so s4 may be handed off with no refused round at all: any charge must still be s4's
+// alone, with its own reason, and s4 is finished by a handoff (a relay leg in the metrics). The charging rule
+// itself is unit-tested (orchestrator.task_runner AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames).
 TEST(TrueOutcomeTest, AnUnreachableSubtaskIsChargedAloneAndTheRestGoesOn) {
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start({});
   ASSERT_TRUE(started.ok()) << started.status();
