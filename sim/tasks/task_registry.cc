@@ -37,4 +37,10 @@ absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view n
       absl::StrCat("unknown task family \"", name, "\"; known: ", absl::StrJoin(AllTaskFamilyNames(), ", ")));
 }
 
+absl::StatusOr<Episode> GenerateEpisode(absl::string_view family, const GenerateOptions& options) {
+  absl::StatusOr<std::unique_ptr<TaskFamily>> generator = CreateTaskFamily(family);
+  if (!generator.ok()) return generator.status();
+  return (*generator)->Generate(options);
+}
+
 }  // namespace exs2d::sim::tasks

@@ -29,6 +29,12 @@ std::vector<std::string> AllTaskFamilyNames();
 
 absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view name);
 
+// The one way an episode is made: the family by name, then its Generate (the sim world's reset, the demo
+// recorder, the coordinator's family-scene tests, the benchmark's bounds and the evaluation sets all call
+// this, so one (family, seed, split, workspace) is one episode everywhere). NOT_FOUND for an unknown family;
+// the family's INVALID_ARGUMENT for bad options.
+absl::StatusOr<Episode> GenerateEpisode(absl::string_view family, const GenerateOptions& options);
+
 }  // namespace exs2d::sim::tasks
 
 #endif  // EXS2D_SIM_TASKS_TASK_REGISTRY_H_

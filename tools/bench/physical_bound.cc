@@ -28,17 +28,15 @@ absl::StatusOr<std::unique_ptr<PhysicalBound>> PhysicalBound::Create(const std::
 
 absl::StatusOr<EpisodeBound> PhysicalBound::Compute(absl::string_view family, uint64_t seed,
                                                     absl::string_view split) const {
-  absl::StatusOr<std::unique_ptr<tasks::TaskFamily>> generator = tasks::CreateTaskFamily(family);
-  if (!generator.ok()) return generator.status();
   absl::StatusOr<tasks::Split> parsed_split = tasks::ParseSplit(split);
   if (!parsed_split.ok()) return parsed_split.status();
-  // The same generator call as the sim world's reset (same seed, split and cell workspace).
+  // The sim world's reset generates with the same call (same seed, split and cell workspace).
   const cell::WorkspaceConfig& workspace = cell_->config().workspace;
   tasks::GenerateOptions options;
   options.seed = seed;
   options.split = *parsed_split;
   options.workspace = {workspace.x_min_m, workspace.x_max_m, workspace.y_min_m, workspace.y_max_m};
-  absl::StatusOr<tasks::Episode> episode = (*generator)->Generate(options);
+  absl::StatusOr<tasks::Episode> episode = tasks::GenerateEpisode(family, options);
   if (!episode.ok()) return episode.status();
   absl::StatusOr<std::vector<tasks::OracleAction>> oracle = tasks::OracleActions(*episode);
   if (!oracle.ok()) return oracle.status();

@@ -190,9 +190,8 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
   sim_backend::GatewaySimBackend& backend = *world.backend;
   ASSIGN_OR_RETURN(arm_gateway::EpisodeInfo info,
                    backend.ResetEpisode(family, seed, /*eval_split=*/split == tasks::Split::kEval));
-  // The same generation the backend just ran (sim_task_episode.cc), for the oracle's targets.
-  ASSIGN_OR_RETURN(std::unique_ptr<tasks::TaskFamily> generator, tasks::CreateTaskFamily(family));
-  ASSIGN_OR_RETURN(tasks::Episode episode, generator->Generate({seed, split, workspace}));
+  // The same generation the backend just ran (tasks::GenerateEpisode), for the oracle's targets.
+  ASSIGN_OR_RETURN(tasks::Episode episode, tasks::GenerateEpisode(family, {seed, split, workspace}));
   if (episode.instruction != info.instruction || episode.subtasks.size() != info.ground_truth.size()) {
     return absl::InternalError(absl::StrCat(family, " seed ", seed,
                                             ": the regenerated episode differs from the ",

@@ -160,11 +160,10 @@ absl::StatusOr<std::vector<PhrasingCase>> LoadPhrasingSet(const std::string& pat
 }
 
 absl::StatusOr<domain::SceneDescription> PhrasingScene(const PhrasingCase& phrasing_case) {
-  ASSIGN_OR_RETURN(auto family, tasks::CreateTaskFamily(phrasing_case.family));
   tasks::GenerateOptions options;
   options.seed = phrasing_case.seed;
   ASSIGN_OR_RETURN(options.split, tasks::ParseSplit(phrasing_case.split));
-  ASSIGN_OR_RETURN(tasks::Episode episode, family->Generate(options));
+  ASSIGN_OR_RETURN(tasks::Episode episode, tasks::GenerateEpisode(phrasing_case.family, options));
   return tasks::DescribeScene(episode);
 }
 

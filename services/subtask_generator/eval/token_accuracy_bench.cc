@@ -162,16 +162,11 @@ int Run(int argc, char** argv) {
   json failures = json::array();
   json mismatches = json::array();
   for (const std::string& family_name : tasks::TaskFamilyNames()) {
-    auto family = tasks::CreateTaskFamily(family_name);
-    if (!family.ok()) {
-      std::cerr << family.status() << "\n";
-      return 1;
-    }
     for (int i = 0; i < options.episodes_per_family; ++i) {
       tasks::GenerateOptions generate;
       generate.seed = options.first_seed + 2 * static_cast<uint64_t>(i);
       generate.split = *split;
-      auto episode = (*family)->Generate(generate);
+      auto episode = tasks::GenerateEpisode(family_name, generate);
       if (!episode.ok()) {
         std::cerr << family_name << " seed " << generate.seed << ": " << episode.status() << "\n";
         return 1;

@@ -137,6 +137,19 @@ TEST_P(TaskFamilyTest, SameSeedGivesTheSameEpisode) {
   }
 }
 
+TEST_P(TaskFamilyTest, GenerateEpisodeIsTheFamilysOwnGenerate) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    const Workspace workspace;  // The cell's default rectangle.
+    absl::StatusOr<Episode> by_name = GenerateEpisode(GetParam(), {11, split, workspace});
+    ASSERT_TRUE(by_name.ok()) << by_name.status();
+    absl::StatusOr<Episode> direct = family_->Generate({11, split, workspace});
+    ASSERT_TRUE(direct.ok()) << direct.status();
+    EXPECT_EQ(Fingerprint(*by_name), Fingerprint(*direct));
+  }
+  EXPECT_EQ(GenerateEpisode(GetParam(), {11, Split::kTrain, Workspace{0.3, 0.2, -0.4, 0.4}}).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST_P(TaskFamilyTest, DifferentSeedsGiveDifferentEpisodes) {
   std::set<std::string> fingerprints;
   for (int seed = 0; seed < 10; ++seed) fingerprints.insert(Fingerprint(Generate(seed)));
@@ -446,6 +459,7 @@ TEST(RegistryTest, UnknownFamilyIsNotFoundListingTheKnownOnes) {
                                                         "symmetric-letters", "assemble-kit"));
   EXPECT_THAT(AllTaskFamilyNames(), ::testing::Contains("roll-in-bowl-then-lid"));
   EXPECT_THAT(CreateTaskFamily("roll-in-bowl-then-lid").status().code(), absl::StatusCode::kOk);
+  EXPECT_EQ(GenerateEpisode("juggle-balls", {}).status().code(), absl::StatusCode::kNotFound);
 }
 
 TEST(RollInBowlThenLidTest, EachSetHasABowlARollAndALidAndTheLidWaitsForItsRoll) {

@@ -64,12 +64,7 @@ tasks::ObjectPoseMap ObjectPoseMapOf(const std::vector<ObjectState>& states) {
 
 absl::StatusOr<tasks::Episode> ResetWorldToTask(SimWorld& world, absl::string_view family, std::uint64_t seed,
                                                 tasks::Split split, const tasks::Workspace& workspace) {
-  ASSIGN_OR_RETURN(std::unique_ptr<tasks::TaskFamily> generator, tasks::CreateTaskFamily(family));
-  tasks::GenerateOptions options;
-  options.seed = seed;
-  options.split = split;
-  options.workspace = workspace;
-  ASSIGN_OR_RETURN(tasks::Episode episode, generator->Generate(options));
+  ASSIGN_OR_RETURN(tasks::Episode episode, tasks::GenerateEpisode(family, {seed, split, workspace}));
   ASSIGN_OR_RETURN(std::vector<SimObjectSpec> objects, SimObjectsFromEpisode(episode));
   RETURN_IF_ERROR(world.Reset(objects, seed));
   return episode;

@@ -100,15 +100,13 @@ absl::Status BuildRequest(const RoundPlanner& planner, FamilyScene* scene) {
 
 absl::StatusOr<FamilyScene> MakeFamilyScene(const RoundPlanner& planner, const std::string& family,
                                             uint64_t seed) {
-  absl::StatusOr<std::unique_ptr<tasks::TaskFamily>> generator = tasks::CreateTaskFamily(family);
-  if (!generator.ok()) return generator.status();
   const cell::WorkspaceConfig& cell_workspace = planner.cell().config().workspace;
   tasks::GenerateOptions options;
   options.seed = seed;
   options.split = tasks::Split::kEval;
   options.workspace = {cell_workspace.x_min_m, cell_workspace.x_max_m, cell_workspace.y_min_m,
                        cell_workspace.y_max_m};
-  absl::StatusOr<tasks::Episode> episode = (*generator)->Generate(options);
+  absl::StatusOr<tasks::Episode> episode = tasks::GenerateEpisode(family, options);
   if (!episode.ok()) return episode.status();
   FamilyScene scene;
   scene.family = family;
