@@ -58,6 +58,12 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
   ASSIGN_OR_RETURN(config.tls.allowed_client_names,
                    reader.GetStringList(key("tls.allowed_client_names"), std::vector<std::string>()));
   ASSIGN_OR_RETURN(config.token_file, reader.GetString(key("auth.token_file"), std::string()));
+  ASSIGN_OR_RETURN(config.metrics_token_file,
+                   reader.GetString(key("metrics_auth.token_file"), std::string()));
+  if (!config.metrics_token_file.empty() && config.metrics_port == 0) {
+    return ConfigReader::KeyError(key("metrics_auth.token_file"),
+                                  "needs server.metrics_port (no metrics server runs)");
+  }
   ASSIGN_OR_RETURN(config.refused_rate_per_s,
                    reader.GetDouble(key("auth.refused_rate_per_s"), 0.01, 1000.0, config.refused_rate_per_s));
   ASSIGN_OR_RETURN(config.refused_burst,

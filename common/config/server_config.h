@@ -31,6 +31,11 @@
 //       token_file: /etc/exs2d/tokens          # one bearer token per line; setting it turns auth on
 //       refused_rate_per_s: 1                  # a peer (IP) refused for its token: after `refused_burst`
 //       refused_burst: 20                      # refusals, 1 a second more; beyond, RESOURCE_EXHAUSTED
+//     metrics_auth:
+//       token_file: /etc/exs2d/metrics-tokens  # one token per line; setting it makes /metrics and the
+//                                              # console answer only requests bearing one (Bearer, or
+//                                              # Basic with the token as password); a read-only
+//                                              # credential, separate from auth.token_file
 //
 // Every key has an environment override (EXS2D_<SERVICE>_SERVER_PORT, ..._SERVER_TLS_CERT_FILE, ...).
 #ifndef EXS2D_COMMON_CONFIG_SERVER_CONFIG_H_
@@ -76,6 +81,7 @@ struct ServerConfig {
   double shutdown_force_exit_s = 4.0;  // after the grace; then the process exits (3) whatever still runs
   ServerTlsConfig tls;
   std::string token_file;  // empty = no bearer-token auth
+  std::string metrics_token_file;   // empty = /metrics and the console answer anyone who reaches the port
   double refused_rate_per_s = 1.0;  // unauthenticated calls refused per peer and second, after the burst
   double refused_burst = 20.0;
 

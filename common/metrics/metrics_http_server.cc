@@ -23,7 +23,8 @@ std::map<std::string, std::string> QueryOf(const httplib::Request& request) {
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
-    const std::string& host, int port, const MetricRegistry* registry, std::map<std::string, HttpHandler> routes) {
+    const std::string& host, int port, const MetricRegistry* registry,
+    std::map<std::string, HttpHandler> routes, HttpAuthorizer authorize) {
   if (port < 0 || port > 65535) {
     return absl::InvalidArgumentError(absl::StrCat("metrics port: expected [0, 65535], got ", port));
   }
@@ -38,6 +39,19 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     const int yes = 1;
     setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
+  if (authorize) {
+    http.set_pre_routing_handler(
+        [authorize = std::move(authorize)](const httplib::Request& request, httplib::Response& response) {
+          if (authorize(request.get_header_value("Authorization")))
+            return httplib::Server::HandlerResponse::Unhandled;
+          response.status = 401;
+          response.set_header("WWW-Authenticate", R"(Basic realm="exs2d", charset="UTF-8")");
+          response.set_content(
+              "401 unauthorized: this port needs the metrics token (server.metrics_auth.token_file)\n",
+              "text/plain; charset=utf-8");
+          return httplib::Server::HandlerResponse::Handled;
+        });
+  }
   http.set_read_timeout(5, 0);
   http.set_write_timeout(5, 0);
   http.Get("/metrics", [registry](const httplib::Request&, httplib::Response& response) {
@@ -47,7 +61,7 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     http.Get(path, [handler = std::move(handler)](const httplib::Request& request, httplib::Response& response) {
       HttpReply reply = handler(QueryOf(request));
       response.status = reply.status;
-      response.set_content(std::move(reply.body), reply.content_type.c_str());
+      response.set_content(reply.body, reply.content_type.c_str());
     });
   }
   if (port == 0) {

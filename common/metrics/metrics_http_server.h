@@ -5,6 +5,12 @@
 //   auto server = MetricsHttpServer::Start("0.0.0.0", 9464, &MetricRegistry::Default());
 //   ...(*server)->port()...   // the bound port; pass 0 to let the kernel pick one (tests)
 //
+// With an authorizer (server.metrics_auth.token_file, common/service), every request, /metrics and the
+// console alike, must carry an Authorization header it accepts; any other gets 401 with
+// `WWW-Authenticate: Basic realm="exs2d"` (a browser then asks for the token as the password; Prometheus
+// sends it as a bearer token or basic_auth password). Plain HTTP: the token crosses the network in clear, so
+// the port stays on loopback or behind a network policy (docs/reliability.md).
+//
 // Start returns INVALID_ARGUMENT for a port outside [0, 65535] or a null registry, UNAVAILABLE when the
 // address cannot be bound. Two worker threads answer requests; a scrape renders the registry on one of them.
 //
@@ -36,13 +42,16 @@ struct HttpReply {
   std::string body;
 };
 using HttpHandler = std::function<HttpReply(const std::map<std::string, std::string>& query)>;
+// True when a request's Authorization header value (empty when it has none) may be answered.
+using HttpAuthorizer = std::function<bool(const std::string& authorization)>;
 
 class MetricsHttpServer final {
  public:
-  // `routes` maps exact paths ("/console") to handlers; "/metrics" is always the registry.
+  // `routes` maps exact paths ("/console") to handlers; "/metrics" is always the registry. `authorize`
+  // empty: every request is answered.
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
       const std::string& host, int port, const MetricRegistry* registry,
-      std::map<std::string, HttpHandler> routes = {});
+      std::map<std::string, HttpHandler> routes = {}, HttpAuthorizer authorize = nullptr);
   ~MetricsHttpServer();
 
   MetricsHttpServer(const MetricsHttpServer&) = delete;

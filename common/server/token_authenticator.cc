@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "absl/strings/ascii.h"
+#include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -68,6 +69,22 @@ bool TokenAuthenticator::IsAuthorizedHeader(absl::string_view value) const {
     return false;
   }
   const absl::string_view presented = absl::StripAsciiWhitespace(value.substr(kScheme.size()));
+  bool match = false;
+  for (const std::string& token : tokens_) match |= ConstantTimeEquals(presented, token);
+  return match;
+}
+
+bool TokenAuthenticator::IsAuthorizedHttpHeader(absl::string_view value) const {
+  static constexpr absl::string_view kBasic = "basic ";
+  if (value.size() <= kBasic.size() || !absl::EqualsIgnoreCase(value.substr(0, kBasic.size()), kBasic)) {
+    return IsAuthorizedHeader(value);
+  }
+  std::string credentials;
+  if (!absl::Base64Unescape(absl::StripAsciiWhitespace(value.substr(kBasic.size())), &credentials))
+    return false;
+  const size_t colon = credentials.find(':');
+  if (colon == std::string::npos) return false;
+  const absl::string_view presented = absl::string_view(credentials).substr(colon + 1);
   bool match = false;
   for (const std::string& token : tokens_) match |= ConstantTimeEquals(presented, token);
   return match;

@@ -32,6 +32,9 @@ class TokenAuthenticator final {
   // True when `authorization` metadata is "Bearer <t>" (scheme case-insensitive) with a known t.
   bool IsAuthorized(const std::multimap<grpc::string_ref, grpc::string_ref>& client_metadata) const;
   bool IsAuthorizedHeader(absl::string_view authorization_value) const;
+  // An HTTP Authorization header (the metrics port and the console): "Bearer <t>", or "Basic <base64 of
+  // user:t>" with any user name (what a browser sends after its login prompt, and Prometheus' basic_auth).
+  bool IsAuthorizedHttpHeader(absl::string_view authorization_value) const;
 
  private:
   explicit TokenAuthenticator(std::vector<std::string> tokens) : tokens_(std::move(tokens)) {}

@@ -7,11 +7,13 @@
 #include <iostream>
 #include <utility>
 
+#include "absl/strings/str_cat.h"
 #include "common/config/command_line.h"
 #include "common/logging/logging.h"
 #include "common/metrics/metric_registry.h"
 #include "common/metrics/metrics_http_server.h"
 #include "common/metrics/rpc_metrics_interceptor.h"
+#include "common/server/token_authenticator.h"
 #include "common/tracing/request_trace.h"
 #include "spdlog/spdlog.h"
 
@@ -61,8 +63,24 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
   std::unique_ptr<metrics::MetricsHttpServer> metrics_server;
   const bool has_console = http_routes_.count("/") != 0;
   if (server_.metrics_port != 0) {
-    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started = metrics::MetricsHttpServer::Start(
-        server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port, &registry, std::move(http_routes_));
+    // A read-only credential of its own: a token here lets its holder see, never move.
+    metrics::HttpAuthorizer authorize;
+    if (!server_.metrics_token_file.empty()) {
+      absl::StatusOr<std::unique_ptr<TokenAuthenticator>> tokens =
+          TokenAuthenticator::FromFile(server_.metrics_token_file);
+      if (!tokens.ok()) {
+        ExitWithConfigError(service_name_,
+                            absl::InvalidArgumentError(absl::StrCat(
+                                "config key 'server.metrics_auth.token_file': ", tokens.status().message())));
+      }
+      authorize = [tokens = std::shared_ptr<const TokenAuthenticator>(*std::move(tokens))](
+                      const std::string& authorization) {
+        return tokens->IsAuthorizedHttpHeader(authorization);
+      };
+    }
+    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started =
+        metrics::MetricsHttpServer::Start(server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port,
+                                          &registry, std::move(http_routes_), std::move(authorize));
     if (!started.ok()) {
       spdlog::critical("cannot start the metrics server: {}", started.status().ToString());
       return 1;
@@ -70,7 +88,8 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
     metrics_server = std::move(*started);
     // Before EXS2D_LISTENING, so whoever waits for that line already has this one.
     std::cout << "EXS2D_METRICS " << metrics_server->address() << std::endl;
-    spdlog::info("metrics on http://{}/metrics", metrics_server->address());
+    spdlog::info("metrics on http://{}/metrics{}", metrics_server->address(),
+                 server_.metrics_token_file.empty() ? "" : " (token required)");
     if (has_console) std::cout << "EXS2D_CONSOLE http://" << metrics_server->address() << "/" << std::endl;
   }
   // traceparent / task id of every request on its handler's log lines (before the server exists).

@@ -4,8 +4,11 @@
 //     metrics that service owns (RPC counts per method and code everywhere; task outcomes, rounds and stage
 //     times in the orchestrator; backend latencies in grounding and the subtask generator; worlds and arm
 //     outcomes in the gateway);
+//   - the orchestrator's port (its /metrics and the console) runs with server.metrics_auth.token_file: a
+//     request without the token is 401, one with it is answered;
 //   - a real Prometheus server (Debian's `prometheus`, loopback, temporary storage, bounded in time) scrapes
-//     every service and answers queries over its HTTP API: every target up, the finished task counted, the
+//     every service (the orchestrator with its token as `authorization.credentials_file`) and answers
+//     queries over its HTTP API: every target up, the finished task counted, the
 //     refused request counted with its code, and one series of grounding calls per replica.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
@@ -47,12 +50,16 @@ std::pair<std::string, int> HostPort(const std::string& address) {
   return {address.substr(0, colon), std::stoi(address.substr(colon + 1))};
 }
 
-absl::StatusOr<std::string> HttpGet(const std::string& address, const std::string& path) {
+// GET `path`; `authorization`, when set, is sent as the Authorization header.
+absl::StatusOr<std::string> HttpGet(const std::string& address, const std::string& path,
+                                    const std::string& authorization = "") {
   const auto [host, port] = HostPort(address);
   httplib::Client client(host, port);
   client.set_connection_timeout(5, 0);
   client.set_read_timeout(10, 0);
-  httplib::Result result = client.Get(path.c_str());
+  httplib::Headers headers;
+  if (!authorization.empty()) headers.emplace("Authorization", authorization);
+  httplib::Result result = client.Get(path.c_str(), headers);
   if (!result) return absl::UnavailableError(absl::StrCat(address, path, ": ", httplib::to_string(result.error())));
   if (result->status != 200) {
     return absl::UnavailableError(absl::StrCat(address, path, ": HTTP ", result->status, ": ", result->body));
@@ -84,13 +91,19 @@ class PrometheusProcess final {
     waitpid(pid_, nullptr, 0);
   }
 
+  // `credentials_files`: by job, the file holding the bearer token that job's target requires.
   absl::Status Start(const std::string& dir, const std::string& listen,
-                     const std::vector<std::pair<std::string, std::string>>& targets) {
+                     const std::vector<std::pair<std::string, std::string>>& targets,
+                     const std::map<std::string, std::string>& credentials_files = {}) {
     dir_ = dir;
     std::ofstream config(dir + "/prometheus.yml");
     config << "global:\n  scrape_interval: 1s\n  scrape_timeout: 1s\n  evaluation_interval: 1s\nscrape_configs:\n";
     for (const auto& [job, address] : targets) {
       config << "  - job_name: '" << job << "'\n    static_configs:\n      - targets: ['" << address << "']\n";
+      auto credentials = credentials_files.find(job);
+      if (credentials != credentials_files.end()) {
+        config << "    authorization:\n      credentials_file: '" << credentials->second << "'\n";
+      }
     }
     config.close();
     pid_ = fork();
@@ -139,9 +152,17 @@ double ScalarOf(const nlohmann::json& result) {
 }
 
 TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
+  const std::string scratch = ::testing::TempDir() + "/exs2d-metrics-test";
+  std::filesystem::remove_all(scratch);
+  std::filesystem::create_directories(scratch);
+  // The orchestrator's port (metrics and the console) answers only its read-only metrics token.
+  const std::string metrics_token = "metrics-viewer-7f3a9c";
+  const std::string token_file = scratch + "/orchestrator-metrics-token";
+  std::ofstream(token_file) << metrics_token << "\n";
   ServiceStackOptions options;
   options.metrics = true;
   options.grounding_replicas = 2;
+  options.orchestrator_env = {"EXS2D_ORCHESTRATOR_SERVER_METRICS_AUTH_TOKEN_FILE=" + token_file};
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = ServiceStack::Start(options);
   ASSERT_TRUE(started.ok()) << started.status();
   ServiceStack& stack = **started;
@@ -164,22 +185,33 @@ TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
 
   const std::map<std::string, std::vector<std::string>> expected = {
       {"orchestrator",
-       {"exs2d_tasks_finished_total{status=\"SUCCEEDED\"} 1", "exs2d_task_rounds_bucket", "exs2d_task_stage_seconds_bucket{stage=\"ground\"",
-        "exs2d_tasks_running 0", "exs2d_task_queue_depth 0", "exs2d_task_store_bytes",
+       {"exs2d_tasks_finished_total{status=\"SUCCEEDED\"} 1", "exs2d_task_rounds_bucket",
+        "exs2d_task_stage_seconds_bucket{stage=\"ground\"", "exs2d_tasks_running 0",
+        "exs2d_task_queue_depth 0", "exs2d_task_store_bytes",
         "grpc_method=\"ExecuteTask\",grpc_type=\"server_stream\",grpc_code=\"OK\"",
         "grpc_method=\"GetTask\",grpc_type=\"unary\",grpc_code=\"INVALID_ARGUMENT\""}},
-      {"arm_gateway", {"exs2d_arm_gateway_worlds 1", "exs2d_arm_round_outcomes_total{arm=", "exs2d_arm_round_motion_seconds_count"}},
+      {"arm_gateway",
+       {"exs2d_arm_gateway_worlds 1",
+        "exs2d_arm_round_outcomes_total{arm=", "exs2d_arm_round_motion_seconds_count"}},
       {"coordinator", {"grpc_method=\"PlanRound\""}},
-      {"subtask_generator", {"exs2d_subtask_backend_seconds_count{backend=\"rules\",operation=\"GenerateSubtasks\"} 1"}},
+      {"subtask_generator",
+       {"exs2d_subtask_backend_seconds_count{backend=\"rules\",operation=\"GenerateSubtasks\"} 1"}},
       {"grounding-1", {"exs2d_grounding_backend_seconds_bucket{backend=\"classical\""}},
       {"grounding-2", {"exs2d_grounding_backend_seconds_bucket{backend=\"classical\""}},
   };
-  const std::string scratch = ::testing::TempDir() + "/exs2d-metrics-test";
-  std::filesystem::remove_all(scratch);
-  std::filesystem::create_directories(scratch);
   for (const auto& [service, address] : stack.metrics_targets()) {
     SCOPED_TRACE(service);
-    absl::StatusOr<std::string> scrape = HttpGet(address, "/metrics");
+    const bool guarded = service == "orchestrator";
+    if (guarded) {
+      for (const char* path : {"/metrics", "/"}) {
+        absl::StatusOr<std::string> anonymous = HttpGet(address, path);
+        ASSERT_FALSE(anonymous.ok()) << path;
+        EXPECT_THAT(anonymous.status().message(), HasSubstr("HTTP 401")) << path;
+      }
+      EXPECT_TRUE(HttpGet(address, "/", "Bearer " + metrics_token).ok()) << "the console, with the token";
+    }
+    absl::StatusOr<std::string> scrape =
+        HttpGet(address, "/metrics", guarded ? "Bearer " + metrics_token : "");
     ASSERT_TRUE(scrape.ok()) << scrape.status();
     EXPECT_THAT(*scrape, HasSubstr(absl::StrCat("exs2d_service_info{service=\"",
                                                 service.rfind("grounding", 0) == 0 ? "grounding" : service, "\"} 1")));
@@ -194,7 +226,9 @@ TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
   absl::StatusOr<std::string> listen = UnusedLoopbackAddress();
   ASSERT_TRUE(listen.ok()) << listen.status();
   PrometheusProcess prometheus;
-  ASSERT_TRUE(prometheus.Start(scratch, *listen, stack.metrics_targets()).ok());
+  // Prometheus authenticates to the orchestrator's target with the token file (scrape `authorization`).
+  ASSERT_TRUE(
+      prometheus.Start(scratch, *listen, stack.metrics_targets(), {{"orchestrator", token_file}}).ok());
 
   // Every target scraped and up, within a bound (Prometheus starts in a few seconds, scrapes every second).
   const absl::Time deadline = absl::Now() + absl::Seconds(60);

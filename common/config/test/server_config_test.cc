@@ -50,8 +50,11 @@ server:
     client_ca_file: ca.crt
     require_client_cert: true
     allowed_client_names: [orchestrator-client, exs2d-bench]
+  metrics_port: 9450
   auth:
     token_file: tokens.txt
+  metrics_auth:
+    token_file: metrics-tokens.txt
 )",
                                                                      "orchestrator", NoEnv());
   ASSERT_TRUE(reader.ok()) << reader.status();
@@ -71,6 +74,8 @@ server:
   EXPECT_TRUE(config->tls.require_client_cert);
   EXPECT_THAT(config->tls.allowed_client_names, ::testing::ElementsAre("orchestrator-client", "exs2d-bench"));
   EXPECT_EQ(config->token_file, "tokens.txt");
+  EXPECT_EQ(config->metrics_port, 9450);
+  EXPECT_EQ(config->metrics_token_file, "metrics-tokens.txt");
   EXPECT_TRUE(reader->CheckAllKeysUsed().ok()) << reader->CheckAllKeysUsed();
 }
 
@@ -85,6 +90,13 @@ TEST(ServerConfigTest, KeyWithoutCertIsRejected) {
   absl::StatusOr<ServerConfig> config = Read("server:\n  tls:\n    key_file: s.key\n");
   ASSERT_FALSE(config.ok());
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.tls.cert_file'"));
+}
+
+TEST(ServerConfigTest, AMetricsTokenWithoutAMetricsPortIsRejected) {
+  absl::StatusOr<ServerConfig> config = Read("server:\n  metrics_auth:\n    token_file: t\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.metrics_auth.token_file'"));
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("needs server.metrics_port"));
 }
 
 TEST(ServerConfigTest, MutualTlsNeedsClientCa) {

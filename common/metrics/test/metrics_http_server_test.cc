@@ -4,12 +4,17 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <map>
+#include <memory>
 #include <string>
+
+#include "common/server/token_authenticator.h"
 
 namespace exs2d::metrics {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 TEST(MetricsHttpServerTest, ServesTheRegistryAtMetricsOnAKernelChosenPort) {
   MetricRegistry registry;
@@ -55,6 +60,50 @@ TEST(MetricsHttpServerTest, UnknownPathsAre404AndExtraRoutesSeeTheQuery) {
   EXPECT_EQ(hello->status, 200);
   EXPECT_EQ(hello->body, "hello cell");
   EXPECT_EQ(hello->get_header_value("Content-Type"), "text/html; charset=utf-8");
+}
+
+TEST(MetricsHttpServerTest, WithATokenEveryPathAnswersOnlyARequestBearingIt) {
+  MetricRegistry registry;
+  registry.AddCounter("hits_total", "Hits.").Get().Increment();
+  std::map<std::string, HttpHandler> routes;
+  routes["/"] = [](const std::map<std::string, std::string>&) {
+    return HttpReply{200, "text/html", "console"};
+  };
+  absl::StatusOr<std::unique_ptr<TokenAuthenticator>> tokens =
+      TokenAuthenticator::FromTokens({"viewer-token-1"});
+  ASSERT_TRUE(tokens.ok()) << tokens.status();
+  const std::shared_ptr<const TokenAuthenticator> authenticator = *std::move(tokens);
+  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, std::move(routes),
+                                         [authenticator](const std::string& authorization) {
+                                           return authenticator->IsAuthorizedHttpHeader(authorization);
+                                         });
+  ASSERT_TRUE(server.ok()) << server.status();
+  httplib::Client client("127.0.0.1", (*server)->port());
+  for (const char* path : {"/metrics", "/", "/nothing-here"}) {
+    SCOPED_TRACE(path);
+    httplib::Result anonymous = client.Get(path);
+    ASSERT_TRUE(anonymous);
+    EXPECT_EQ(anonymous->status, 401);
+    EXPECT_THAT(anonymous->get_header_value("WWW-Authenticate"), HasSubstr("Basic realm=\"exs2d\""));
+    EXPECT_THAT(anonymous->body, Not(HasSubstr("hits_total")));
+    httplib::Result wrong = client.Get(path, {{"Authorization", "Bearer viewer-token-2"}});
+    ASSERT_TRUE(wrong);
+    EXPECT_EQ(wrong->status, 401);
+  }
+  // Prometheus' bearer token and a browser's basic credentials (any user, the token as password).
+  httplib::Result bearer = client.Get("/metrics", {{"Authorization", "Bearer viewer-token-1"}});
+  ASSERT_TRUE(bearer);
+  EXPECT_EQ(bearer->status, 200);
+  EXPECT_THAT(bearer->body, HasSubstr("\nhits_total 1\n"));
+  client.set_basic_auth("operator", "viewer-token-1");
+  httplib::Result basic = client.Get("/");
+  ASSERT_TRUE(basic);
+  EXPECT_EQ(basic->status, 200);
+  EXPECT_EQ(basic->body, "console");
+  client.set_basic_auth("operator", "viewer-token-");
+  httplib::Result prefix = client.Get("/");
+  ASSERT_TRUE(prefix);
+  EXPECT_EQ(prefix->status, 401);
 }
 
 TEST(MetricsHttpServerTest, ABusyPortIsUnavailableAndABadPortInvalid) {

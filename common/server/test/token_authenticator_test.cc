@@ -7,6 +7,7 @@
 #include <map>
 #include <string>
 
+#include "absl/strings/escaping.h"
 #include "common/server/test/test_certificates.h"
 
 namespace exs2d {
@@ -24,6 +25,25 @@ TEST(TokenAuthenticatorTest, AcceptsOnlyBearerWithAKnownToken) {
   EXPECT_FALSE((*auth)->IsAuthorizedHeader("alpha"));
   EXPECT_FALSE((*auth)->IsAuthorizedHeader("Bearer "));
   EXPECT_FALSE((*auth)->IsAuthorizedHeader(""));
+}
+
+TEST(TokenAuthenticatorTest, AnHttpHeaderMayBeBearerOrBasicWithTheTokenAsPassword) {
+  auto auth = TokenAuthenticator::FromTokens({"alpha"});
+  ASSERT_TRUE(auth.ok()) << auth.status();
+  EXPECT_TRUE((*auth)->IsAuthorizedHttpHeader("Bearer alpha"));
+  EXPECT_TRUE((*auth)->IsAuthorizedHttpHeader("Basic " + absl::Base64Escape("anyone:alpha")));
+  EXPECT_TRUE((*auth)->IsAuthorizedHttpHeader("basic " + absl::Base64Escape(":alpha")));
+  // A colon in the token stays in it: only the first one ends the user name.
+  auto colon = TokenAuthenticator::FromTokens({"al:pha"});
+  ASSERT_TRUE(colon.ok()) << colon.status();
+  EXPECT_TRUE((*colon)->IsAuthorizedHttpHeader("Basic " + absl::Base64Escape("me:al:pha")));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("Basic " + absl::Base64Escape("alpha:beta")));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("Basic " + absl::Base64Escape("alpha")));  // no colon
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("Basic " + absl::Base64Escape("me:alph")));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("Basic !!not-base64!!"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("Basic "));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader("alpha"));
+  EXPECT_FALSE((*auth)->IsAuthorizedHttpHeader(""));
 }
 
 TEST(TokenAuthenticatorTest, ChecksEveryAuthorizationValue) {
