@@ -102,6 +102,15 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   const absl::Time start = absl::Now();
   absl::StatusOr<RoundRequest> round_request = RoundRequestFromProto(*request);
   if (!round_request.ok()) return Fail(round_request.status());
+  // Asked between candidates: a caller who has gone away, or whose deadline has passed, gets no more
+  // planning.
+  round_request->stop = [context, deadline = context->deadline()] {
+    if (context->IsCancelled()) return absl::CancelledError("PlanRound: the caller cancelled the call");
+    if (std::chrono::system_clock::now() >= deadline) {
+      return absl::DeadlineExceededError("PlanRound: the call's deadline passed while planning");
+    }
+    return absl::OkStatus();
+  };
   absl::StatusOr<AllocationMode> mode = FromProto(request->allocation_mode());
   if (!mode.ok()) return Fail(mode.status());
   absl::StatusOr<std::string> planner_name = FromProto(request->planner());

@@ -1,7 +1,8 @@
 # Subtask generator (VL-SubGen): backend interface, shared plan checks, backends, evaluation bench.
 # The gRPC service adapter, its conversions and main.cc are added here by the service owner.
 exs2d_cc_library(AREA subtask NAME backend
-  HDRS subtask_backend.h
+  SRCS call_bounds.cc
+  HDRS call_bounds.h subtask_backend.h
   PUBLIC_DEPS exs2d::common::domain exs2d::common::image absl::status absl::statusor absl::strings absl::time)
 
 exs2d_cc_library(AREA subtask NAME plan

@@ -1,7 +1,8 @@
-// The subtask generator's backend interface (VL-SubGen, docs/architecture.md §1 step 1): turns an observation, the
-// environment description and an instruction into atomic pick-and-place subtasks with their precedence.
-// Plain C++ (no protobuf): the gRPC adapter converts at its edge. Implementations live in backends/<name>/ and
-// are chosen by name from config (backend_factory.h): "rules" (embedded default) and "vlm".
+// The subtask generator's backend interface (VL-SubGen, docs/architecture.md §1 step 1): turns an
+// observation, the environment description and an instruction into atomic pick-and-place subtasks with their
+// precedence. Plain C++ (no protobuf): the gRPC adapter converts at its edge. Implementations live in
+// backends/<name>/ and are chosen by name from config (backend_factory.h): "rules" (embedded default) and
+// "vlm".
 //
 // Frames and units: scene poses are in the world (cell) frame, meters and radians (common/domain/scene.h).
 // Thread-safety: every method of every implementation may be called concurrently from several threads.
@@ -10,10 +11,13 @@
 //   INVALID_ARGUMENT     the request is bad (empty instruction, undecodable image, duplicate scene ids, an
 //                        instruction the rules backend does not understand); the message names the field.
 //   FAILED_PRECONDITION  the request is well-formed but no valid plan can be made for it: the scene lacks an
-//                        object the instruction names (rules), or the model's answer is still invalid after the
-//                        repair round (vlm), or the model server rejects our request (4xx other than 429).
-//   UNAVAILABLE          the model server cannot be reached or keeps failing (429/5xx/timeouts) after retries.
-//   DEADLINE_EXCEEDED    the deadline passed before a valid answer.
+//                        object the instruction names (rules), or the model's answer is still invalid after
+//                        the repair round (vlm), or the model server rejects our request (4xx other than
+//                        429).
+//   UNAVAILABLE          the model server cannot be reached or keeps failing (429/5xx/timeouts) after
+//   retries. DEADLINE_EXCEEDED    the deadline passed before a valid answer. CANCELLED            the caller
+//   went away (CallBounds::cancelled) before a valid answer; no further model
+//                        request is sent and an exchange in flight is aborted.
 //   INTERNAL             a bug: a backend built a plan that fails its own validation.
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_SUBTASK_BACKEND_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_SUBTASK_BACKEND_H_
@@ -24,9 +28,10 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
-#include "common/image/encoded_image.h"
 #include "common/domain/scene.h"
 #include "common/domain/subtask.h"
+#include "common/image/encoded_image.h"
+#include "services/subtask_generator/call_bounds.h"
 
 namespace exs2d::subtask {
 
@@ -59,24 +64,25 @@ class SubtaskBackend {
   // "rules" or "vlm".
   virtual absl::string_view Name() const = 0;
 
-  // Subtasks for `instruction` in `scene` (the environment description e_t; its object list is required: every
-  // subtask names objects by their scene id) seen in `image` (optional). `deadline` bounds all work, including
-  // every model call and retry.
+  // Subtasks for `instruction` in `scene` (the environment description e_t; its object list is required:
+  // every subtask names objects by their scene id) seen in `image` (optional). `bounds` (the deadline, and
+  // whether the caller has gone away) bound all work, including every model call, retry and backoff.
   virtual absl::StatusOr<SubtaskPlan> GenerateSubtasks(const EncodedImage& image,
                                                        const domain::SceneDescription& scene,
-                                                       absl::string_view instruction, absl::Time deadline) = 0;
+                                                       absl::string_view instruction,
+                                                       const CallBounds& bounds) = 0;
 
   // A natural-language caption of the scene (vlm: from the model; rules: from the scene's object list).
   virtual absl::StatusOr<SceneCaption> DescribeScene(const EncodedImage& image,
                                                      const domain::SceneDescription& scene,
-                                                     absl::Time deadline) = 0;
+                                                     const CallBounds& bounds) = 0;
 
   // The same subtasks with predecessors (re)inferred (the paper's MLLM precedence reasoner). Ids, texts, pick
   // and target are kept; every input predecessor list is replaced.
   virtual absl::StatusOr<SubtaskPlan> InferPrecedence(const std::vector<domain::Subtask>& subtasks,
                                                       const EncodedImage& image,
                                                       const domain::SceneDescription& scene,
-                                                      absl::Time deadline) = 0;
+                                                      const CallBounds& bounds) = 0;
 };
 
 }  // namespace exs2d::subtask

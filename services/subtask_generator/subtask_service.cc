@@ -31,10 +31,12 @@ void CountFallback(absl::string_view configured, const std::string& used, const 
   if (!reason.empty()) family.WithLabels({std::string(configured), used}).Increment();
 }
 
-absl::Time DeadlineOf(const grpc::ServerContext& context) {
+// The call's deadline, and whether its caller has gone away (asked between and during model calls).
+CallBounds BoundsOf(grpc::ServerContext& context) {
   const auto deadline = context.deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) return absl::InfiniteFuture();
-  return absl::FromChrono(deadline);
+  return CallBounds(deadline == std::chrono::system_clock::time_point::max() ? absl::InfiniteFuture()
+                                                                             : absl::FromChrono(deadline),
+                    [&context] { return context.IsCancelled(); });
 }
 
 // The color image of an observation as the backend takes it (encoded, as it came); none when absent.
@@ -67,7 +69,7 @@ grpc::Status SubtaskServiceImpl::GenerateSubtasks(grpc::ServerContext* context,
   if (!image.ok()) return ToGrpcStatus(image.status());
   absl::StatusOr<SubtaskPlan> plan = [&] {
     metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "GenerateSubtasks"));
-    return backend_->GenerateSubtasks(*image, *scene, request->instruction(), DeadlineOf(*context));
+    return backend_->GenerateSubtasks(*image, *scene, request->instruction(), BoundsOf(*context));
   }();
   if (!plan.ok()) return ToGrpcStatus(plan.status());
   CountFallback(backend_->Name(), plan->backend, plan->fallback_reason);
@@ -86,7 +88,7 @@ grpc::Status SubtaskServiceImpl::DescribeScene(grpc::ServerContext* context, con
   if (!image.ok()) return ToGrpcStatus(image.status());
   absl::StatusOr<SceneCaption> caption = [&] {
     metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "DescribeScene"));
-    return backend_->DescribeScene(*image, *scene, DeadlineOf(*context));
+    return backend_->DescribeScene(*image, *scene, BoundsOf(*context));
   }();
   if (!caption.ok()) return ToGrpcStatus(caption.status());
   response->set_caption(caption->text);
@@ -110,7 +112,7 @@ grpc::Status SubtaskServiceImpl::InferPrecedence(grpc::ServerContext* context,
   if (!image.ok()) return ToGrpcStatus(image.status());
   absl::StatusOr<SubtaskPlan> plan = [&] {
     metrics::ScopedTimer timer(BackendSeconds(backend_->Name(), "InferPrecedence"));
-    return backend_->InferPrecedence(subtasks, *image, *scene, DeadlineOf(*context));
+    return backend_->InferPrecedence(subtasks, *image, *scene, BoundsOf(*context));
   }();
   if (!plan.ok()) return ToGrpcStatus(plan.status());
   ToProto(*plan, response->mutable_dag());

@@ -27,7 +27,7 @@ bool NoneReaches(const SchedulingTask& task) {
 CandidateLoop::CandidateLoop(const cell::CellModel& cell, const RoundPlannerOptions& options,
                              ReachTable& reach, PairSequencer& sequencer, SchedulingProblem& problem,
                              const std::vector<PickPlaceAction>& actions, std::set<std::string> ready_ids,
-                             RoundMotionFn motion)
+                             RoundMotionFn motion, StopCheck stop)
     : cell_(cell),
       options_(options),
       reach_(reach),
@@ -36,6 +36,7 @@ CandidateLoop::CandidateLoop(const cell::CellModel& cell, const RoundPlannerOpti
       num_actions_(actions.size()),
       ready_ids_(std::move(ready_ids)),
       motion_(std::move(motion)),
+      stop_(std::move(stop)),
       motion_actions_(actions) {
   for (PickPlaceAction& action : motion_actions_) {
     if (reach_.HasRelay(action.subtask_id)) action = reach_.RelayAction(action.subtask_id);
@@ -47,6 +48,7 @@ absl::StatusOr<CandidateOutcome> CandidateLoop::Run() {
     return reach_.ForMotion(arm, action);
   };
   while (true) {
+    if (absl::Status stopped = Stopped(); !stopped.ok()) return stopped;
     absl::StatusOr<ScheduledRound> round = NextCandidate();
     if (!round.ok()) return round.status();
     absl::StatusOr<DualArmTrajectory> trajectory = motion_(*round, motion_actions_, lookup);
@@ -193,6 +195,15 @@ absl::StatusOr<std::optional<UnplannableSubtask>> CandidateLoop::SingleFailed(
       motion_failure.has_value() ? absl::StrCat(" (", DescribeMotionFailure(*motion_failure), ")") : "", ": ",
       absl::StrJoin(plan_.rejected_pairs, "; "));
   return std::optional<UnplannableSubtask>(std::move(unplannable));
+}
+
+absl::Status CandidateLoop::Stopped() const {
+  if (!stop_) return absl::OkStatus();
+  const absl::Status stop = stop_();
+  if (stop.ok() || plan_.rejected_pairs.empty()) return stop;
+  return absl::Status(
+      stop.code(),
+      absl::StrCat(stop.message(), " (candidates tried: ", absl::StrJoin(plan_.rejected_pairs, "; "), ")"));
 }
 
 void CandidateLoop::RefusePair(const ScheduledRound& round, const absl::Status& status) {

@@ -7,12 +7,15 @@
 //   - a single action that ran into the parked other arm is solved again clear of it, then ruled out on that
 //     arm, then offered as a handoff (ReachTable::TryRelay) with the arm ruled out at the end that failed;
 //     a ready subtask whose motion fails NOT_FOUND on every arm is returned as unplannable (the caller plans
-//     the round without it).
+//     the round without it);
+//   - before each candidate the stop check (RoundRequest::stop) is asked: a caller who has gone away or whose
+//     deadline has passed ends the loop with its status, naming the candidates already tried.
 //
 // Units and frames as round_planner.h. Thread-safety: not thread-safe; one loop per PlanRound call.
 // Status codes: the scheduler's errors; a group's FAILED_PRECONDITION with its GroupMotionFailure payload;
 // FAILED_PRECONDITION "every subtask is done"; a motion failure that is the round's, not a subtask's
-// (DEADLINE_EXCEEDED, INTERNAL, a start in collision), with every candidate tried in the message.
+// (DEADLINE_EXCEEDED, INTERNAL, a start in collision), with every candidate tried in the message; the stop
+// check's status (CANCELLED, DEADLINE_EXCEEDED) when it ends the loop.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_CANDIDATE_LOOP_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_CANDIDATE_LOOP_H_
 
@@ -47,11 +50,11 @@ struct CandidateOutcome {
 class CandidateLoop final {
  public:
   // `problem.pair_feasible` must ask `sequencer`; every reference must outlive the loop. `actions`: the
-  // request's actions; `ready_ids`: the ready subtasks.
+  // request's actions; `ready_ids`: the ready subtasks; `stop`: RoundRequest::stop (may be empty).
   CandidateLoop(const cell::CellModel& cell, const RoundPlannerOptions& options, ReachTable& reach,
                 PairSequencer& sequencer, SchedulingProblem& problem,
                 const std::vector<PickPlaceAction>& actions, std::set<std::string> ready_ids,
-                RoundMotionFn motion);
+                RoundMotionFn motion, StopCheck stop = nullptr);
 
   absl::StatusOr<CandidateOutcome> Run();
 
@@ -66,6 +69,8 @@ class CandidateLoop final {
                                                                  const absl::Status& status,
                                                                  const std::optional<MotionFailure>& failure);
   void RefusePair(const ScheduledRound& round, const absl::Status& status);
+  // The stop check's status, with the candidates tried so far; OK to go on.
+  absl::Status Stopped() const;
 
   const cell::CellModel& cell_;
   const RoundPlannerOptions& options_;
@@ -75,6 +80,7 @@ class CandidateLoop final {
   const size_t num_actions_;
   std::set<std::string> ready_ids_;
   RoundMotionFn motion_;
+  StopCheck stop_;
   std::vector<PickPlaceAction> motion_actions_;  // The actions as executed: a relay leg ends at its point.
   RoundPlan plan_;
   int motion_failures_ = 0;

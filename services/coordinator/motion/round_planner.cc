@@ -910,6 +910,9 @@ SchedulingProblem SchedulingProblemFor(const cell::CellModel& cell, const RoundR
 // The stages: check the request, the reach table (every action on every arm), relays for what no arm does
 // end to end, the scheduling problem with the pair sequencer as its pair check, then the candidate loop.
 absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
+  if (request.stop) {
+    if (absl::Status stopped = request.stop(); !stopped.ok()) return stopped;
+  }
   absl::StatusOr<CheckedRequest> checked = CheckRequest(*cell_, options_, request);
   if (!checked.ok()) return checked.status();
 
@@ -950,7 +953,7 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
                           checked->available, round, actions, lookup, scene_boxes);
   };
   CandidateLoop loop(*cell_, options_, **reach, **sequencer, problem, request.actions,
-                     {checked->ready.begin(), checked->ready.end()}, motion);
+                     {checked->ready.begin(), checked->ready.end()}, motion, request.stop);
   absl::StatusOr<CandidateOutcome> outcome = loop.Run();
   if (!outcome.ok()) return outcome.status();
   if (outcome->unplannable.has_value()) return PlanWithout(request, {*std::move(outcome->unplannable)});

@@ -78,12 +78,15 @@
 // when no arm is available, the current state is in collision or a tool tip is outside the cell's safety
 // envelope (every planned state keeps both tool tips inside it), a simultaneity group remains with one arm
 // or in sequential mode ("needs two arms"), or a group cannot run (GroupMotionFailure payload);
-// DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; INTERNAL for an OMPL
+// DEADLINE_EXCEEDED when the planner runs out of time for the last remaining candidate; the status of
+// RoundRequest::stop when it asks planning to end (checked before planning and between candidates, so a
+// cancelled or expired call ends after at most one more motion query); INTERNAL for an OMPL
 // failure. A failure that belongs to a subtask carries its typed MotionFailure payload (motion_failure.h),
 // a group's its GroupMotionFailure.
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_ROUND_PLANNER_H_
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -122,6 +125,11 @@ struct ArmJointState {
   bool available = true;  // false: faulted, gets no action and does not move (it stays an obstacle).
 };
 
+// Asked before planning and before each motion candidate: OK to go on, or the status planning ends with
+// (the service: CANCELLED when the caller has gone away, DEADLINE_EXCEEDED when the call's deadline has
+// passed), the candidates tried so far added to its message. Must be cheap and must not block.
+using StopCheck = std::function<absl::Status()>;
+
 struct RoundRequest {
   std::vector<domain::Subtask> subtasks;  // The task's whole DAG.
   std::vector<std::string> done;
@@ -129,6 +137,7 @@ struct RoundRequest {
   std::vector<PickPlaceAction> actions;
   std::vector<ArmJointState> arms;              // Every arm of the cell.
   std::vector<robot::BoxObstacle> scene_boxes;  // Scene objects (the cell's table/obstacles are added).
+  StopCheck stop;  // Empty: planning runs to its own end (each query is bounded by the planner's budget).
 };
 
 // A ready subtask no available arm can do on the round's observation, neither end to end nor by a handoff.

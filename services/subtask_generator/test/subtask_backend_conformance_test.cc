@@ -177,6 +177,22 @@ TEST_P(SubtaskBackendConformanceTest, ExpiredDeadlineIsDeadlineExceeded) {
             absl::StatusCode::kDeadlineExceeded);
 }
 
+TEST_P(SubtaskBackendConformanceTest, ACallerAlreadyGoneIsCancelledOnEveryMethod) {
+  const domain::SceneDescription scene = Use(testing::StackScene());
+  const CallBounds gone(absl::Now() + absl::Seconds(5), [] { return true; });
+  EXPECT_EQ(backend_->GenerateSubtasks(EncodedImage{}, scene, "stack the blocks on the green zone", gone)
+                .status()
+                .code(),
+            absl::StatusCode::kCancelled);
+  EXPECT_EQ(backend_->DescribeScene(EncodedImage{}, scene, gone).status().code(),
+            absl::StatusCode::kCancelled);
+  absl::StatusOr<SubtaskPlan> plan = backend_->GenerateSubtasks(
+      EncodedImage{}, scene, "stack the blocks on the green zone", absl::Now() + absl::Seconds(5));
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(backend_->InferPrecedence(plan->subtasks, EncodedImage{}, scene, gone).status().code(),
+            absl::StatusCode::kCancelled);
+}
+
 TEST_P(SubtaskBackendConformanceTest, InferPrecedenceRestoresTheChain) {
   const domain::SceneDescription scene = Use(testing::StackScene());
   auto rules = *RulesBackend::Create(RulesBackendConfig{});

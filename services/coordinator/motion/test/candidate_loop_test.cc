@@ -3,7 +3,8 @@
 // that plans is taken; a pair whose motion fails is refused and the round falls back to one arm saying why; a
 // ready subtask whose motion fails on every arm is handed back as unplannable. The motion is planned in a
 // scene with one box more than the reach table saw (a pillar over a place), so that the kinematics pass and
-// the motion fails where the test wants it to.
+// the motion fails where the test wants it to. A stop check (the caller gone, its deadline passed) ends the
+// loop between candidates.
 #include "services/coordinator/motion/candidate_loop.h"
 
 #include <gmock/gmock.h>
@@ -12,6 +13,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/robot/pose_utils.h"
@@ -23,6 +25,7 @@ namespace {
 using testing::Action;
 using testing::Block;
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::Subtask;
 
 class CandidateLoopTest : public testing::RoundPlannerFixture {
@@ -30,7 +33,8 @@ class CandidateLoopTest : public testing::RoundPlannerFixture {
   // Runs the loop for `actions` (all ready, independent) planned against `scene` plus `motion_extra`.
   absl::StatusOr<CandidateOutcome> Run(const std::vector<robot::BoxObstacle>& scene,
                                        const std::vector<PickPlaceAction>& actions,
-                                       const std::vector<robot::BoxObstacle>& motion_extra = {}) {
+                                       const std::vector<robot::BoxObstacle>& motion_extra = {},
+                                       StopCheck stop = nullptr) {
     Eigen::VectorXd start(12);
     start << planner_->park_joints(0), planner_->park_joints(1);
     std::map<std::string, const PickPlaceAction*> by_id;
@@ -67,10 +71,11 @@ class CandidateLoopTest : public testing::RoundPlannerFixture {
     const std::vector<ArmJointState> arms = ParkedArms();
     RoundMotionFn motion = [&](const ScheduledRound& round, const std::vector<PickPlaceAction>& executed,
                                const KinematicsLookup&) {
+      ++motion_calls_;
       return planner_->PlanAssignment(round, executed, arms, motion_scene);
     };
     CandidateLoop loop(*planning_cell_, planner_->options(), **reach, **sequencer, problem, actions, ready,
-                       motion);
+                       motion, std::move(stop));
     return loop.Run();
   }
 
@@ -82,6 +87,8 @@ class CandidateLoopTest : public testing::RoundPlannerFixture {
     pillar.size_m = Eigen::Vector3d(0.06, 0.06, 0.4);
     return pillar;
   }
+
+  int motion_calls_ = 0;  // Motion queries made by the last Run.
 };
 
 TEST_F(CandidateLoopTest, TheFirstCandidateThatPlansIsTaken) {
@@ -128,6 +135,37 @@ TEST_F(CandidateLoopTest, AReadySubtaskWhoseMotionFailsOnEveryArmIsHandedBack) {
   ASSERT_TRUE(outcome->unplannable->failure.has_value());
   EXPECT_EQ(outcome->unplannable->failure->subtask_id, "s2");
   EXPECT_THAT(outcome->unplannable->reason, HasSubstr("no motion for ready subtask \"s2\""));
+}
+
+TEST_F(CandidateLoopTest, ACallerWhoHasGoneAwayGetsNoFurtherCandidateNamingThoseTried) {
+  // The pair fails against the pillar; without the stop the loop would go on to a single action.
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  const robot::BoxObstacle blue = Block("blue", 0.30, -0.25);
+  const Eigen::Vector3d blocked_place(0.40, -0.20, 0.05);
+  int asked = 0;
+  absl::StatusOr<CandidateOutcome> outcome = Run(
+      {red, blue}, {Action("s1", red, Eigen::Vector3d(0.40, 0.20, 0.05)), Action("s2", blue, blocked_place)},
+      {Pillar(blocked_place)}, [&asked] {
+        return ++asked == 1 ? absl::OkStatus() : absl::CancelledError("the caller cancelled the call");
+      });
+  ASSERT_FALSE(outcome.ok());
+  EXPECT_EQ(outcome.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_THAT(outcome.status().message(), HasSubstr("the caller cancelled the call"));
+  EXPECT_THAT(outcome.status().message(), HasSubstr("candidates tried: s"));
+  EXPECT_THAT(outcome.status().message(), HasSubstr("pillar"));
+  EXPECT_EQ(motion_calls_, 1);
+  EXPECT_EQ(asked, 2);
+}
+
+TEST_F(CandidateLoopTest, ADeadlineAlreadyPassedPlansNothing) {
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  absl::StatusOr<CandidateOutcome> outcome =
+      Run({red}, {Action("s1", red, Eigen::Vector3d(0.40, 0.20, 0.05))}, {},
+          [] { return absl::DeadlineExceededError("the call's deadline passed"); });
+  ASSERT_FALSE(outcome.ok());
+  EXPECT_EQ(outcome.status().code(), absl::StatusCode::kDeadlineExceeded);
+  EXPECT_THAT(outcome.status().message(), Not(HasSubstr("candidates tried")));
+  EXPECT_EQ(motion_calls_, 0);
 }
 
 }  // namespace

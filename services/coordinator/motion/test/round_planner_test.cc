@@ -70,6 +70,34 @@ TEST_F(RoundPlannerTest, IndependentPairMovesBothArmsSafely) {
   EXPECT_LT((end.segment(6, 6) - planner_->park_joints(1)).norm(), 1e-9);
 }
 
+TEST_F(RoundPlannerTest, AStopCheckEndsPlanningWithItsStatusBeforeAnyStage) {
+  RoundRequest request;
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  request.scene_boxes = {red};
+  request.subtasks = {Subtask("s1")};
+  request.actions = {Action("s1", red, Eigen::Vector3d(0.40, 0.20, 0.05))};
+  request.arms = ParkedArms();
+  int asked = 0;
+  request.stop = [&asked] {
+    ++asked;
+    return absl::CancelledError("the caller cancelled the call");
+  };
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kCancelled);
+  EXPECT_EQ(asked, 1);  // Asked once, before any stage ran.
+  // The same request with a check that lets it go on plans, asking before the first candidate too.
+  asked = 0;
+  request.stop = [&asked] {
+    ++asked;
+    return absl::OkStatus();
+  };
+  plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->round.actions.size(), 1u);
+  EXPECT_EQ(asked, 2);
+}
+
 TEST_F(RoundPlannerTest, PipelinedStackPlacesSecondOnlyAfterFirstHasCleared) {
   RoundRequest request;
   const robot::BoxObstacle a = Block("a", 0.25, 0.30);

@@ -15,11 +15,6 @@
 namespace exs2d::subtask {
 namespace {
 
-absl::Status CheckDeadline(absl::Time deadline) {
-  if (absl::Now() > deadline) return absl::DeadlineExceededError("the deadline passed before the call");
-  return absl::OkStatus();
-}
-
 bool IsUnit(double x, double y) { return std::abs(std::hypot(x, y) - 1.0) < 1e-3; }
 
 }  // namespace
@@ -69,9 +64,10 @@ RulesBackend::RulesBackend(const RulesBackendConfig& config)
     : parser_(config), builder_(config), two_arm_(config.colors) {}
 
 absl::StatusOr<SubtaskPlan> RulesBackend::GenerateSubtasks(const EncodedImage& /*image*/,
-                                                          const domain::SceneDescription& scene,
-                                                          absl::string_view instruction, absl::Time deadline) {
-  RETURN_IF_ERROR(CheckDeadline(deadline));
+                                                           const domain::SceneDescription& scene,
+                                                           absl::string_view instruction,
+                                                           const CallBounds& bounds) {
+  RETURN_IF_ERROR(bounds.Check("the call"));
   RETURN_IF_ERROR(ValidateScene(scene));
   std::vector<domain::Subtask> subtasks;
   std::vector<ParsedInstruction> items;
@@ -157,8 +153,9 @@ absl::StatusOr<SubtaskPlan> RulesBackend::GenerateSubtasks(const EncodedImage& /
 }
 
 absl::StatusOr<SceneCaption> RulesBackend::DescribeScene(const EncodedImage& /*image*/,
-                                                        const domain::SceneDescription& scene, absl::Time deadline) {
-  RETURN_IF_ERROR(CheckDeadline(deadline));
+                                                         const domain::SceneDescription& scene,
+                                                         const CallBounds& bounds) {
+  RETURN_IF_ERROR(bounds.Check("the call"));
   RETURN_IF_ERROR(ValidateScene(scene));
   std::vector<std::string> order;
   std::map<std::string, int> counts;
@@ -187,9 +184,10 @@ absl::StatusOr<SceneCaption> RulesBackend::DescribeScene(const EncodedImage& /*i
 }
 
 absl::StatusOr<SubtaskPlan> RulesBackend::InferPrecedence(const std::vector<domain::Subtask>& subtasks,
-                                                         const EncodedImage& /*image*/,
-                                                         const domain::SceneDescription& scene, absl::Time deadline) {
-  RETURN_IF_ERROR(CheckDeadline(deadline));
+                                                          const EncodedImage& /*image*/,
+                                                          const domain::SceneDescription& scene,
+                                                          const CallBounds& bounds) {
+  RETURN_IF_ERROR(bounds.Check("the call"));
   RETURN_IF_ERROR(ValidateScene(scene));
   SubtaskPlan plan;
   plan.subtasks = InferPlacementPrecedence(subtasks);

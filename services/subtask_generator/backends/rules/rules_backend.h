@@ -4,7 +4,8 @@
 // Thread-safety: immutable after Create; every method may be called concurrently.
 // Errors: INVALID_ARGUMENT for a bad scene (ValidateScene) or an instruction it does not understand (the
 // message says what it understood); FAILED_PRECONDITION when the scene lacks what the instruction names;
-// DEADLINE_EXCEEDED when called after `deadline`.
+// DEADLINE_EXCEEDED when called after the deadline, CANCELLED when the caller has already gone away
+// (CallBounds).
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_RULES_BACKEND_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_RULES_RULES_BACKEND_H_
 
@@ -30,18 +31,21 @@ class RulesBackend final : public SubtaskBackend {
 
   absl::string_view Name() const override { return kName; }
 
-  absl::StatusOr<SubtaskPlan> GenerateSubtasks(const EncodedImage& image, const domain::SceneDescription& scene,
-                                               absl::string_view instruction, absl::Time deadline) override;
+  absl::StatusOr<SubtaskPlan> GenerateSubtasks(const EncodedImage& image,
+                                               const domain::SceneDescription& scene,
+                                               absl::string_view instruction,
+                                               const CallBounds& bounds) override;
 
   // A caption listing the scene's objects ("a red block, a blue block and a green zone").
   absl::StatusOr<SceneCaption> DescribeScene(const EncodedImage& image, const domain::SceneDescription& scene,
-                                             absl::Time deadline) override;
+                                             const CallBounds& bounds) override;
 
   // Placement precedence (InferPlacementPrecedence): whatever is put on an object that another subtask moves
   // waits for that subtask.
   absl::StatusOr<SubtaskPlan> InferPrecedence(const std::vector<domain::Subtask>& subtasks,
-                                              const EncodedImage& image, const domain::SceneDescription& scene,
-                                              absl::Time deadline) override;
+                                              const EncodedImage& image,
+                                              const domain::SceneDescription& scene,
+                                              const CallBounds& bounds) override;
 
  private:
   explicit RulesBackend(const RulesBackendConfig& config);

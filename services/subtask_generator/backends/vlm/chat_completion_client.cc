@@ -1,15 +1,16 @@
 #include "services/subtask_generator/backends/vlm/chat_completion_client.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
-
-#include <spdlog/spdlog.h>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/strip.h"
 #include "absl/time/clock.h"
+#include "common/status/status_macros.h"
 
 namespace exs2d::subtask {
 namespace {
@@ -53,11 +54,33 @@ ChatCompletionClient::ChatCompletionClient(const VlmBackendConfig& config, std::
   }
 }
 
-absl::StatusOr<ChatReply> ChatCompletionClient::Complete(const nlohmann::json& request, absl::Time deadline) const {
+absl::Status ChatCompletionClient::Wait(absl::Duration wait, const CallBounds& bounds) const {
+  if (!bounds.cancelled) {
+    sleep_(wait);
+    return absl::OkStatus();
+  }
+  // In slices, so a caller who goes away during a backoff is noticed within one slice.
+  while (wait > absl::ZeroDuration()) {
+    if (bounds.IsCancelled())
+      return absl::CancelledError("the caller cancelled the call during a retry backoff");
+    const absl::Duration slice = std::min(wait, kCancelCheckInterval);
+    sleep_(slice);
+    wait -= slice;
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ChatReply> ChatCompletionClient::Complete(const nlohmann::json& request,
+                                                         const CallBounds& bounds) const {
+  const absl::Time deadline = bounds.deadline;
   const std::string body = request.dump();
   absl::Duration backoff = Seconds(config_.initial_backoff_s);
   absl::Status last_failure = absl::UnavailableError("no attempt made");
   for (int attempt = 1; attempt <= config_.max_attempts; ++attempt) {
+    if (bounds.IsCancelled()) {
+      return absl::CancelledError(
+          absl::StrCat("the caller cancelled the call before model call attempt ", attempt));
+    }
     const absl::Duration left = deadline - absl::Now();
     if (left <= absl::ZeroDuration()) {
       return absl::DeadlineExceededError(absl::StrCat("deadline passed before model call attempt ", attempt,
@@ -65,10 +88,12 @@ absl::StatusOr<ChatReply> ChatCompletionClient::Complete(const nlohmann::json& r
     }
     const absl::Duration total_timeout = std::min(Seconds(config_.request_timeout_s), left);
     const absl::Duration connect_timeout = std::min(Seconds(config_.connect_timeout_s), total_timeout);
-    absl::StatusOr<HttpResponse> response = http_->Post(url_, headers_, body, connect_timeout, total_timeout);
+    absl::StatusOr<HttpResponse> response =
+        http_->Post(url_, headers_, body, connect_timeout, total_timeout, bounds.cancelled);
 
     std::optional<absl::Duration> retry_after;
     if (!response.ok()) {
+      if (absl::IsCancelled(response.status())) return response.status();
       if (response.status().code() == absl::StatusCode::kDeadlineExceeded && absl::Now() >= deadline) {
         return absl::DeadlineExceededError(absl::StrCat("deadline passed during the model call: ",
                                                         response.status().message()));
@@ -98,7 +123,7 @@ absl::StatusOr<ChatReply> ChatCompletionClient::Complete(const nlohmann::json& r
     }
     spdlog::warn("vlm: attempt {} of {} failed ({}); retrying in {}", attempt, config_.max_attempts,
                  std::string(last_failure.message()), absl::FormatDuration(wait));
-    sleep_(wait);
+    RETURN_IF_ERROR(Wait(wait, bounds));
     backoff = backoff * config_.backoff_multiplier;
   }
   return absl::UnavailableError(

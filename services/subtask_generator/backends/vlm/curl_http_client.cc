@@ -30,6 +30,13 @@ size_t ReadHeader(char* data, size_t size, size_t count, void* user) {
   return size * count;
 }
 
+// libcurl's progress callback: non-zero aborts the transfer (CURLE_ABORTED_BY_CALLBACK).
+int AbortIfCancelled(void* user, curl_off_t /*dltotal*/, curl_off_t /*dlnow*/, curl_off_t /*ultotal*/,
+                     curl_off_t /*ulnow*/) {
+  const auto* cancelled = static_cast<const std::function<bool()>*>(user);
+  return (*cancelled)() ? 1 : 0;
+}
+
 long ToMilliseconds(absl::Duration duration) {
   return std::max<long>(1, static_cast<long>(absl::ToInt64Milliseconds(absl::Ceil(duration, absl::Milliseconds(1)))));
 }
@@ -53,9 +60,11 @@ absl::StatusOr<std::unique_ptr<CurlHttpClient>> CurlHttpClient::Create() {
   return std::unique_ptr<CurlHttpClient>(new CurlHttpClient());
 }
 
-absl::StatusOr<HttpResponse> CurlHttpClient::Post(const std::string& url, const std::vector<std::string>& headers,
+absl::StatusOr<HttpResponse> CurlHttpClient::Post(const std::string& url,
+                                                  const std::vector<std::string>& headers,
                                                   const std::string& body, absl::Duration connect_timeout,
-                                                  absl::Duration total_timeout) const {
+                                                  absl::Duration total_timeout,
+                                                  const std::function<bool()>& cancelled) const {
   std::unique_ptr<CURL, CurlDeleter> curl(curl_easy_init());
   if (curl == nullptr) return absl::InternalError("curl_easy_init failed");
   curl_slist* raw_list = nullptr;
@@ -82,12 +91,21 @@ absl::StatusOr<HttpResponse> CurlHttpClient::Post(const std::string& url, const 
   curl_easy_setopt(handle, CURLOPT_NOSIGNAL, 1L);
   curl_easy_setopt(handle, CURLOPT_ERRORBUFFER, error_buffer);
   curl_easy_setopt(handle, CURLOPT_ACCEPT_ENCODING, "");
+  if (cancelled) {
+    curl_easy_setopt(handle, CURLOPT_XFERINFOFUNCTION, &AbortIfCancelled);
+    curl_easy_setopt(handle, CURLOPT_XFERINFODATA, &cancelled);
+    curl_easy_setopt(handle, CURLOPT_NOPROGRESS, 0L);
+  }
 
   const CURLcode code = curl_easy_perform(handle);
   if (code != CURLE_OK) {
     const std::string detail =
         absl::StrCat("POST ", url, ": ", error_buffer[0] != '\0' ? error_buffer : curl_easy_strerror(code));
     if (code == CURLE_OPERATION_TIMEDOUT) return absl::DeadlineExceededError(detail);
+    if (code == CURLE_ABORTED_BY_CALLBACK) {
+      return absl::CancelledError(
+          absl::StrCat("POST ", url, ": the caller cancelled the call during the exchange"));
+    }
     return absl::UnavailableError(detail);
   }
   curl_easy_getinfo(handle, CURLINFO_RESPONSE_CODE, &response.status_code);

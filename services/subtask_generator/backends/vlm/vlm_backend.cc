@@ -23,7 +23,10 @@ constexpr size_t kMaxEchoedAnswer = 16000;
 std::string Text(const std::string& text) { return text.empty() ? "(none)" : text; }
 
 // A failure the fallback may answer: anything but a bad request.
-bool FallbackApplies(const absl::Status& status) { return status.code() != absl::StatusCode::kInvalidArgument; }
+// Not for a bad request (the fallback would refuse it too) nor for a caller who has gone away.
+bool FallbackApplies(const absl::Status& status) {
+  return status.code() != absl::StatusCode::kInvalidArgument && status.code() != absl::StatusCode::kCancelled;
+}
 
 absl::Status FallbackFailed(const absl::Status& fallback, const absl::Status& first) {
   return absl::Status(fallback.code(),
@@ -76,10 +79,11 @@ json VlmBackend::Request(const json& messages, const json* response_format) cons
 }
 
 absl::Status VlmBackend::Converse(json messages, const json& response_format, absl::string_view required_key,
-                                  const AcceptFunction& accept, absl::Time deadline, std::string* raw_text) const {
+                                  const AcceptFunction& accept, const CallBounds& bounds,
+                                  std::string* raw_text) const {
   std::string reason;
   for (int round = 0; round <= config_.repair_rounds; ++round) {
-    ASSIGN_OR_RETURN(const ChatReply reply, client_->Complete(Request(messages, &response_format), deadline));
+    ASSIGN_OR_RETURN(const ChatReply reply, client_->Complete(Request(messages, &response_format), bounds));
     // Some servers put the whole answer in the reasoning field when their reasoning parser misfires.
     const std::string& answer_text = reply.content.empty() ? reply.reasoning : reply.content;
     *raw_text = answer_text;
@@ -103,8 +107,9 @@ absl::Status VlmBackend::Converse(json messages, const json& response_format, ab
 }
 
 absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& image,
-                                                        const domain::SceneDescription& scene,
-                                                        absl::string_view instruction, absl::Time deadline) {
+                                                         const domain::SceneDescription& scene,
+                                                         absl::string_view instruction,
+                                                         const CallBounds& bounds) {
   if (absl::StripAsciiWhitespace(instruction).empty()) return absl::InvalidArgumentError("instruction is empty");
   RETURN_IF_ERROR(ValidateScene(scene));
   ASSIGN_OR_RETURN(json messages,
@@ -126,7 +131,7 @@ absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& ima
   };
   std::string raw_text;
   const absl::Status status =
-      Converse(std::move(messages), PlanResponseFormat(scene), "subtasks", accept, deadline, &raw_text);
+      Converse(std::move(messages), PlanResponseFormat(scene), "subtasks", accept, bounds, &raw_text);
   if (status.ok() && refusal.has_value()) {
     // The model's refusal is the instruction's fault, as the rules backend's: no repair, no fallback.
     return absl::InvalidArgumentError(absl::StrCat("instruction \"", instruction, "\" is not understood: the model "
@@ -142,7 +147,7 @@ absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& ima
   }
   if (fallback_ == nullptr || !FallbackApplies(status)) return status;
   spdlog::warn("vlm: falling back to {}: {}", std::string(fallback_->Name()), status.ToString());
-  absl::StatusOr<SubtaskPlan> plan = fallback_->GenerateSubtasks(image, scene, instruction, deadline);
+  absl::StatusOr<SubtaskPlan> plan = fallback_->GenerateSubtasks(image, scene, instruction, bounds);
   if (!plan.ok()) return FallbackFailed(plan.status(), status);
   plan->fallback_reason = status.ToString();
   plan->raw_model_text = std::move(raw_text);
@@ -150,7 +155,8 @@ absl::StatusOr<SubtaskPlan> VlmBackend::GenerateSubtasks(const EncodedImage& ima
 }
 
 absl::StatusOr<SceneCaption> VlmBackend::DescribeScene(const EncodedImage& image,
-                                                      const domain::SceneDescription& scene, absl::Time deadline) {
+                                                       const domain::SceneDescription& scene,
+                                                       const CallBounds& bounds) {
   if (!HasImage(image) && scene.objects.empty() && scene.text.empty()) {
     return absl::InvalidArgumentError("DescribeScene needs an image or a scene description");
   }
@@ -161,7 +167,7 @@ absl::StatusOr<SceneCaption> VlmBackend::DescribeScene(const EncodedImage& image
                             image));
   absl::Status status;
   SceneCaption caption;
-  absl::StatusOr<ChatReply> reply = client_->Complete(Request(messages, nullptr), deadline);
+  absl::StatusOr<ChatReply> reply = client_->Complete(Request(messages, nullptr), bounds);
   if (!reply.ok()) {
     status = reply.status();
   } else {
@@ -178,7 +184,7 @@ absl::StatusOr<SceneCaption> VlmBackend::DescribeScene(const EncodedImage& image
     return caption;
   }
   if (fallback_ == nullptr || !FallbackApplies(status)) return status;
-  absl::StatusOr<SceneCaption> fallback = fallback_->DescribeScene(image, scene, deadline);
+  absl::StatusOr<SceneCaption> fallback = fallback_->DescribeScene(image, scene, bounds);
   if (!fallback.ok()) return FallbackFailed(fallback.status(), status);
   fallback->fallback_reason = status.ToString();
   fallback->raw_model_text = caption.raw_model_text;
@@ -186,8 +192,9 @@ absl::StatusOr<SceneCaption> VlmBackend::DescribeScene(const EncodedImage& image
 }
 
 absl::StatusOr<SubtaskPlan> VlmBackend::InferPrecedence(const std::vector<domain::Subtask>& subtasks,
-                                                       const EncodedImage& image,
-                                                       const domain::SceneDescription& scene, absl::Time deadline) {
+                                                        const EncodedImage& image,
+                                                        const domain::SceneDescription& scene,
+                                                        const CallBounds& bounds) {
   RETURN_IF_ERROR(ValidateScene(scene));
   std::vector<domain::Subtask> without_precedence = subtasks;
   for (domain::Subtask& subtask : without_precedence) subtask.predecessors.clear();
@@ -209,8 +216,8 @@ absl::StatusOr<SubtaskPlan> VlmBackend::InferPrecedence(const std::vector<domain
     return absl::OkStatus();
   };
   std::string raw_text;
-  const absl::Status status = Converse(std::move(messages), PrecedenceResponseFormat(without_precedence), "subtasks",
-                                       accept, deadline, &raw_text);
+  const absl::Status status = Converse(std::move(messages), PrecedenceResponseFormat(without_precedence),
+                                       "subtasks", accept, bounds, &raw_text);
   if (status.ok()) {
     SubtaskPlan plan;
     plan.subtasks = std::move(result);
@@ -219,7 +226,7 @@ absl::StatusOr<SubtaskPlan> VlmBackend::InferPrecedence(const std::vector<domain
     return plan;
   }
   if (fallback_ == nullptr || !FallbackApplies(status)) return status;
-  absl::StatusOr<SubtaskPlan> plan = fallback_->InferPrecedence(subtasks, image, scene, deadline);
+  absl::StatusOr<SubtaskPlan> plan = fallback_->InferPrecedence(subtasks, image, scene, bounds);
   if (!plan.ok()) return FallbackFailed(plan.status(), status);
   plan->fallback_reason = status.ToString();
   plan->raw_model_text = std::move(raw_text);

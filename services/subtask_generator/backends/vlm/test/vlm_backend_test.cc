@@ -1,14 +1,16 @@
 #include "services/subtask_generator/backends/vlm/vlm_backend.h"
 
-#include <cstdlib>
-#include <deque>
-#include <string>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <deque>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <thread>
 
 #include "absl/strings/escaping.h"
 #include "absl/strings/match.h"
@@ -16,6 +18,7 @@
 #include "common/image/image_codec.h"
 #include "services/subtask_generator/backends/rules/rules_backend.h"
 #include "services/subtask_generator/backends/rules/test/scenes.h"
+#include "services/subtask_generator/backends/vlm/chat_completion_client.h"
 #include "services/subtask_generator/backends/vlm/test/fake_openai_server.h"
 
 namespace exs2d::subtask {
@@ -298,6 +301,57 @@ TEST_F(VlmBackendTest, DeadlineBoundsEverything) {
   EXPECT_EQ(plan.status().code(), absl::StatusCode::kDeadlineExceeded) << plan.status();
   // The attempt's timeout was cut to the time left, so no second attempt was made.
   EXPECT_EQ(server_->requests().size(), 1u);
+}
+
+TEST_F(VlmBackendTest, ACallerWhoGoesAwayDuringTheExchangeAbortsItAndGetsNoFallback) {
+  // The server never answers; the caller goes away once the request has arrived. Without cancellation the
+  // attempt would wait out its 30 s timeout, retry, and then fall back to the rules backend.
+  config_.request_timeout_s = 30.0;
+  std::atomic<bool> gone{false};
+  FakeHttpResponse hang;
+  hang.hang = true;
+  Script({hang, Ok(GoodPlan())});
+  auto backend = Backend(/*fallback=*/true);
+  absl::StatusOr<SubtaskPlan> plan;
+  {
+    // The handler runs on the server thread: mark the caller gone when the request arrives.
+    std::thread watcher([&] {
+      while (server_->requests().empty()) absl::SleepFor(absl::Milliseconds(5));
+      gone = true;
+    });
+    plan = backend->GenerateSubtasks(
+        Observation(), testing::BowlScene(), "put the blocks in the bowls",
+        CallBounds(absl::Now() + absl::Seconds(60), [&gone] { return gone.load(); }));
+    watcher.join();
+  }
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kCancelled) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("during the exchange"));
+  EXPECT_EQ(server_->requests().size(), 1u);
+  EXPECT_THAT(Sleeps(), IsEmpty());
+}
+
+TEST_F(VlmBackendTest, ACallerWhoGoesAwayDuringABackoffGetsNoFurtherAttempt) {
+  Script({{503, {}, "", false}, Ok(GoodPlan())});
+  auto backend = Backend(/*fallback=*/true);
+  // Gone as soon as the backoff has begun (the first slice was slept).
+  const auto plan = backend->GenerateSubtasks(
+      Observation(), testing::BowlScene(), "put the blocks in the bowls",
+      CallBounds(absl::Now() + absl::Seconds(30), [this] { return !Sleeps().empty(); }));
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kCancelled) << plan.status();
+  EXPECT_THAT(plan.status().message(), HasSubstr("backoff"));
+  EXPECT_EQ(server_->requests().size(), 1u);
+  // The 500 ms backoff was cut after its first slice.
+  EXPECT_THAT(Sleeps(), ElementsAre(ChatCompletionClient::kCancelCheckInterval));
+}
+
+TEST_F(VlmBackendTest, ACallerAlreadyGoneSendsNoRequest) {
+  Script({Ok(GoodPlan())});
+  auto backend = Backend(/*fallback=*/true);
+  const auto plan =
+      backend->GenerateSubtasks(Observation(), testing::BowlScene(), "put the blocks in the bowls",
+                                CallBounds(absl::Now() + absl::Seconds(30), [] { return true; }));
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kCancelled) << plan.status();
+  EXPECT_TRUE(server_->requests().empty());
 }
 
 TEST_F(VlmBackendTest, MalformedJsonIsRepairedWithTheReason) {
