@@ -124,4 +124,26 @@ std::optional<robot::BoxObstacle> EnclosingBox(const std::vector<robot::BoxObsta
   return enclosing;
 }
 
+std::set<std::string> RidingOn(const std::vector<robot::BoxObstacle>& boxes,
+                               const std::string& carrier_name) {
+  std::set<std::string> riders;
+  const std::optional<robot::BoxObstacle> carrier = EnclosingBox(boxes, carrier_name);
+  if (!carrier.has_value()) return riders;
+  // World z extent of a box (any orientation).
+  auto z_range = [](const robot::BoxObstacle& box) {
+    const double half = (box.pose_in_world.linear().cwiseAbs() * (0.5 * box.size_m)).z();
+    const double centre = box.pose_in_world.translation().z();
+    return std::make_pair(centre - half, centre + half);
+  };
+  constexpr double kAboveBottomM = 0.001;
+  const auto [carrier_bottom, carrier_top] = z_range(*carrier);
+  for (const robot::BoxObstacle& box : boxes) {
+    if (box.name == carrier_name || riders.count(box.name) > 0) continue;
+    if (!robot::CoversXy(*carrier, box.pose_in_world.translation())) continue;
+    const double bottom = z_range(box).first;
+    if (bottom > carrier_bottom + kAboveBottomM && bottom <= carrier_top) riders.insert(box.name);
+  }
+  return riders;
+}
+
 }  // namespace exs2d::cell

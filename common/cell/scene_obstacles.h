@@ -26,11 +26,15 @@
 // Frames and units: world frame (table surface z = 0, z up), meters, radians. A box spans z from
 // top_height_m - size_z_m to top_height_m over the object's footprint (size_x_m along its own x at yaw).
 //
+// Riding objects: RidingOn names the objects lying on one that is carried (a block on a tray), which move
+// with it; the coordinator and the gateway leave them out of the obstacles of a carry alike.
+//
 // Thread-safety: pure functions. Status codes: none (the objects were validated where they were read).
 #ifndef EXS2D_COMMON_CELL_SCENE_OBSTACLES_H_
 #define EXS2D_COMMON_CELL_SCENE_OBSTACLES_H_
 
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -54,6 +58,13 @@ std::vector<robot::BoxObstacle> ObstaclesFromScene(const domain::SceneDescriptio
 // name. For a solid object, its box; for a container, its footprint box from bottom to rim.
 std::optional<robot::BoxObstacle> EnclosingBox(const std::vector<robot::BoxObstacle>& boxes,
                                                const std::string& name);
+
+// The names of the boxes that ride on the object `carrier_name` when it is lifted (a block on a tray): the
+// boxes of other objects whose centre lies over the carrier's enclosing box footprint and whose bottom is
+// above the carrier's bottom (by more than 1 mm) and not above its top. Whoever carries the carrier carries
+// them too, by friction: they are no obstacles to it or to its holders from its grasp to its release. Empty
+// when no box is named `carrier_name`.
+std::set<std::string> RidingOn(const std::vector<robot::BoxObstacle>& boxes, const std::string& carrier_name);
 
 }  // namespace exs2d::cell
 

@@ -36,6 +36,7 @@ struct CellCollisionChecker::ArmEntry {
   int first_shape = 0;  // Global index of the first arm shape.
   int num_shapes = 0;   // Arm shapes plus the held object, if any.
   int held_shape = -1;  // Global index of the held object's shape, or -1.
+  std::string held_name;  // HeldObject::name of that object.
   // cos of the held object's max_tool_tilt_rad; below -1 (never binding) without one.
   double min_carry_down_cos = -2.0;
 };
@@ -151,6 +152,7 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
       shape.unpadded = {false, 0.0, shape.bounding_radius, shape.geometry};
       shape.name = HeldBodyName(placement.name, held.name);
       entry.held_shape = static_cast<int>(checker->shapes_.size());
+      entry.held_name = held.name;
       checker->shapes_.push_back(std::move(shape));
       if (held.max_tool_tilt_rad.has_value()) {
         const double limit = *held.max_tool_tilt_rad;
@@ -223,8 +225,18 @@ absl::StatusOr<std::unique_ptr<CellCollisionChecker>> CellCollisionChecker::Crea
     for (size_t b = a + 1; b < checker->arms_.size(); ++b) {
       const ArmEntry& first = checker->arms_[a];
       const ArmEntry& second = checker->arms_[b];
+      // One object held by both arms (the same held name: a tray by both handles) is one body: its two
+      // copies never collide with each other, nor one copy with the other holder's tool that grips it.
+      const bool jointly_held = first.held_shape >= 0 && second.held_shape >= 0 && !first.held_name.empty() &&
+                                first.held_name == second.held_name;
+      const int first_tool = first.model->robot().tool_body();
+      const int second_tool = second.model->robot().tool_body();
       for (int s = first.first_shape; s < first.first_shape + first.num_shapes; ++s) {
         for (int t = second.first_shape; t < second.first_shape + second.num_shapes; ++t) {
+          if (jointly_held && ((s == first.held_shape && checker->shapes_[t].body == second_tool) ||
+                               (t == second.held_shape && checker->shapes_[s].body == first_tool))) {
+            continue;
+          }
           checker->arm_arm_pairs_.emplace_back(s, t);
         }
       }

@@ -9,7 +9,10 @@
 // Pairs tested (each can be switched off in CollisionCheckerOptions):
 //   self:        within one arm, ArmCollisionModel::self_pairs() (adjacent bodies skipped);
 //                its held object against its own links except the tool body; always unpadded shapes;
-//   arm-arm:     every shape (and held object) of one arm against every shape (and held object) of another;
+//   arm-arm:     every shape (and held object) of one arm against every shape (and held object) of another,
+//                except for one object held by two arms (both HeldObject::name equal and non-empty: a tray
+//                by both handles): its two copies are one body, and neither is checked against the other
+//                holder's tool body (the cup or fingers that grip it);
 //   environment: every arm shape and held object against every box, EXCEPT the arm's base body (body 0),
 //                which stands on the table by construction, and the arms a box names in
 //                BoxObstacle::touching_arms (a frozen arm resting against it);

@@ -2,6 +2,8 @@
 #include "common/cell/scene_obstacles.h"
 
 #include <cmath>
+#include <set>
+#include <string>
 
 #include "gtest/gtest.h"
 
@@ -186,6 +188,33 @@ TEST(SceneObstaclesTest, TheEnclosingBoxOfABowlsPartsIsItsSolidBox) {
   EXPECT_TRUE(block->size_m.isApprox(boxes[0].size_m, 1e-12));
   EXPECT_TRUE(block->pose_in_world.isApprox(boxes[0].pose_in_world, 1e-12));
   EXPECT_FALSE(EnclosingBox(boxes, "nothing").has_value());
+}
+
+// A tray (plate and two raised handles, 0.34 m along y) with a block on its plate, a block beside it on the
+// table, and one hovering above the handles' tops: only the block on the plate rides with the tray.
+TEST(SceneObstaclesTest, OnlyWhatLiesOnACarrierRidesOnIt) {
+  domain::SceneObject tray = Object("tray_blue_0", domain::ObjectCategory::kKitPiece, 0.05);
+  tray.pose = {0.3, 0.0, M_PI / 2};
+  tray.size_x_m = 0.34;
+  tray.size_y_m = 0.08;
+  domain::SceneObject on_plate = Object("block_red_0", domain::ObjectCategory::kBlock, 0.04);
+  on_plate.pose = {0.3, 0.01, 0.3};
+  on_plate.top_height_m = 0.048;  // On the 8 mm plate.
+  domain::SceneObject beside = Object("block_green_0", domain::ObjectCategory::kBlock, 0.04);
+  beside.pose = {0.3, 0.25, 0.0};
+  beside.top_height_m = 0.04;
+  domain::SceneObject above = Object("block_blue_0", domain::ObjectCategory::kBlock, 0.04);
+  above.pose = {0.3, -0.05, 0.0};
+  above.top_height_m = 0.10;  // Its bottom 1 cm above the handles' tops.
+  domain::SceneObject under = Object("mat_0", domain::ObjectCategory::kKitPiece, 0.004);
+  under.pose = {0.3, 0.0, 0.0};
+  under.top_height_m = 0.004;  // Under the tray: its bottom is the table, below the tray's.
+  domain::SceneDescription scene;
+  scene.objects = {tray, on_plate, beside, above, under};
+  const std::vector<robot::BoxObstacle> boxes = ObstaclesFromScene(scene);
+  EXPECT_EQ(RidingOn(boxes, "tray_blue_0"), std::set<std::string>{"block_red_0"});
+  EXPECT_TRUE(RidingOn(boxes, "block_green_0").empty());
+  EXPECT_TRUE(RidingOn(boxes, "no_such_object").empty());
 }
 
 }  // namespace

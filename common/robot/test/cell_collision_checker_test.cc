@@ -474,6 +474,59 @@ TEST_F(CellCollisionCheckerTest, ABoxTouchingAnArmIsIgnoredForThatArmOnly) {
   EXPECT_THAT(bad.message(), HasSubstr("touching_arms: unknown arm 'middle'"));
 }
 
+// One tray held by both arms (same held name): its two copies are one body, and each may touch the other
+// holder's tool that grips it; against the other arm's other links and the environment it still counts. Two
+// different objects in the same place collide.
+TEST_F(CellCollisionCheckerTest, AnObjectHeldByBothArmsIsOneBody) {
+  const Eigen::Isometry3d left_base = MakePoseXyzYaw(Eigen::Vector3d(0, 0.15, 0), 0.0);
+  const Eigen::Isometry3d right_base = MakePoseXyzYaw(Eigen::Vector3d(0, -0.15, 0), 0.0);
+  const Eigen::Isometry3d left_tool = left_base * robot_->ToolPose(home_);
+  const Eigen::Isometry3d right_tool = right_base * robot_->ToolPose(home_);
+  const Eigen::Vector3d span = right_tool.translation() - left_tool.translation();
+  ASSERT_GT(span.norm(), 0.2);
+  // The tray: its top at the tool tips, a handle under each, 2 cm past each tool.
+  BoxObstacle tray;
+  tray.name = "tray";
+  tray.pose_in_world = MakePoseXyzYaw(
+      0.5 * (left_tool.translation() + right_tool.translation()) - Eigen::Vector3d(0, 0, 0.025),
+      std::atan2(span.y(), span.x()));
+  tray.size_m = Eigen::Vector3d(span.norm() + 0.04, 0.06, 0.05);
+  auto make = [&](const std::string& left_name, const std::string& right_name,
+                  std::vector<BoxObstacle> boxes) {
+    BoxObstacle left_copy = tray, right_copy = tray;
+    left_copy.name = left_name;
+    right_copy.name = right_name;
+    std::vector<ArmPlacement> arms;
+    arms.push_back({"left", arm_, left_base, GraspedAsSeen(left_tool, left_copy)});
+    arms.push_back({"right", arm_, right_base, GraspedAsSeen(right_tool, right_copy)});
+    auto checker = CellCollisionChecker::Create(std::move(arms), std::move(boxes));
+    EXPECT_TRUE(checker.ok()) << checker.status();
+    return checker.ok() ? std::move(checker).value() : nullptr;
+  };
+  const Eigen::VectorXd q = Concat(home_, home_);
+  auto jointly = make("tray", "tray", {});
+  ASSERT_NE(jointly, nullptr);
+  absl::StatusOr<CollisionReport> free = jointly->Check(q);
+  ASSERT_TRUE(free.ok());
+  EXPECT_FALSE(free->in_collision()) << free->contacts[0].body_a << " / " << free->contacts[0].body_b;
+
+  auto two_objects = make("tray_a", "tray_b", {});
+  ASSERT_NE(two_objects, nullptr);
+  EXPECT_FALSE(two_objects->IsCollisionFree(q));  // Two bodies in one place.
+
+  BoxObstacle post;
+  post.name = "post";
+  post.pose_in_world = tray.pose_in_world;
+  post.size_m = Eigen::Vector3d(0.02, 0.02, 0.2);
+  auto through_post = make("tray", "tray", {post});
+  ASSERT_NE(through_post, nullptr);
+  absl::StatusOr<CollisionReport> hit = through_post->Check(q);
+  ASSERT_TRUE(hit.ok());
+  ASSERT_TRUE(hit->in_collision());
+  EXPECT_EQ(hit->contacts[0].body_b, "post");
+  EXPECT_NE(hit->contacts[0].body_a.find("/held:tray"), std::string::npos) << hit->contacts[0].body_a;
+}
+
 TEST_F(CellCollisionCheckerTest, RejectsBadInput) {
   auto checker = MakeDualArm(0.25, {Table()});
   ASSERT_NE(checker, nullptr);

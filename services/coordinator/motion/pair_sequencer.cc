@@ -1,5 +1,7 @@
 #include "services/coordinator/motion/pair_sequencer.h"
 
+#include <algorithm>
+#include <array>
 #include <tuple>
 #include <utility>
 
@@ -109,6 +111,18 @@ bool PairSequencer::Feasible(const PairAssignment& pair) {
   return true;
 }
 
+void PairSequencer::RecordGroupFailure(GroupMotionFailure failure, bool from_motion) {
+  static constexpr std::array<const char*, 10> kPhaseOrder = {
+      "allocation",       "hover",   "descend", "grasp", "lift", "transport",
+      "descend_to_place", "release", "retreat", "park"};
+  const auto phase = std::find(kPhaseOrder.begin(), kPhaseOrder.end(), failure.phase);
+  const int rank = (from_motion ? static_cast<int>(kPhaseOrder.size()) : 0) +
+                   (phase == kPhaseOrder.end() ? 0 : static_cast<int>(phase - kPhaseOrder.begin()));
+  if (group_failure_.has_value() && rank <= group_failure_rank_) return;
+  group_failure_ = std::move(failure);
+  group_failure_rank_ = rank;
+}
+
 bool PairSequencer::GroupFeasible(const PairAssignment& pair, const Side& first, const Side& second) {
   // Both arms run every phase together: their configurations at each phase boundary must be clear of each
   // other (the motion planner then checks the whole pair densely). No staggering, no waiting.
@@ -133,7 +147,7 @@ bool PairSequencer::GroupFeasible(const PairAssignment& pair, const Side& first,
     SetContact(cell_, FirstContactPair(*checker_, q, q, 1.0), &failure);
     failure.detail =
         "the two arms collide at the configurations they hold together in this phase (kinematic pre-check)";
-    group_failure_ = failure;
+    RecordGroupFailure(failure, false);
     return false;
   }
   sequence_of_[Key(pair.first.subtask_id, pair.first.arm, pair.second.subtask_id, pair.second.arm)] =

@@ -63,9 +63,12 @@ class PairSequencer final {
   void ForceSingle() { force_single_ = true; }
   bool SameGroup(const std::string& a, const std::string& b) const;
 
-  // The last reason a group's assignment was refused (the pre-check's, or the motion's once recorded).
+  // Why the best (least-failing) of a group's refused assignments was refused: an assignment whose motion
+  // failed got further than one the kinematic pre-check refused, and within each kind a later phase
+  // (GroupMotionFailure's order: hover, descend, ..., park) further than an earlier one; of equals, the
+  // first refused (the scheduler's preferred). Every refusal goes through RecordGroupFailure.
   const std::optional<GroupMotionFailure>& group_failure() const { return group_failure_; }
-  void RecordGroupFailure(GroupMotionFailure failure) { group_failure_ = std::move(failure); }
+  void RecordGroupFailure(GroupMotionFailure failure, bool from_motion = true);
 
  private:
   PairSequencer(const cell::CellModel& cell, const ReachTable& reach) : cell_(cell), reach_(reach) {}
@@ -97,6 +100,7 @@ class PairSequencer final {
   std::set<std::string> rejected_;
   bool force_single_ = false;
   std::optional<GroupMotionFailure> group_failure_;
+  int group_failure_rank_ = -1;  // Of group_failure_ (RecordGroupFailure's order).
 };
 
 }  // namespace exs2d::coordinator

@@ -1,6 +1,7 @@
 #include "services/coordinator/motion/round_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -17,8 +18,10 @@
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/action_kinematics.h"
 #include "services/coordinator/motion/candidate_loop.h"
+#include "services/coordinator/motion/cartesian_path.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
+#include "services/coordinator/motion/joint_carry.h"
 #include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/pair_sequencer.h"
 #include "services/coordinator/motion/path_validation.h"
@@ -385,6 +388,50 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
 
 namespace {
 
+// The transport of a joint carry (joint_carry.h): from the two arms' pick hovers (where `builder` stands),
+// both tools on the object's rigid move to `first`'s place hover, checked densely as one motion; returns each
+// arm's straight descent from there to its release (first, second).
+absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(const cell::CellModel& cell,
+                                                                     MotionBuilder& builder,
+                                                                     const ActiveArm& first,
+                                                                     const ActiveArm& second,
+                                                                     const PhaseWorld& world) {
+  const cell::CellArm& arm_first = cell.arms()[first.arm];
+  const cell::CellArm& arm_second = cell.arms()[second.arm];
+  auto unreachable = [&](const absl::Status& status, const ActiveArm& a, ActionPhase phase) {
+    MotionFailure failure;
+    failure.subtask_id = a.action->subtask_id;
+    failure.arm = cell.arms()[a.arm].name;
+    failure.phase = phase;
+    failure.against = Obstruction::kUnreachable;
+    return WithMotionFailure(status, failure);
+  };
+  absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> carry =
+      RigidCarryPath(arm_first, builder.q().segment(builder.offset(first.arm), builder.dof(first.arm)),
+                     arm_second, builder.q().segment(builder.offset(second.arm), builder.dof(second.arm)),
+                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace));
+  if (!carry.ok()) {
+    const ActiveArm& failed =
+        absl::StrContains(carry.status().message(), arm_second.name + " (") ? second : first;
+    return unreachable(carry.status(), failed, ActionPhase::kPlaceHover);
+  }
+  if (absl::Status s = builder.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false, world,
+                                        "joint carry");
+      !s.ok()) {
+    return s;
+  }
+  std::vector<std::vector<Eigen::VectorXd>> descents;
+  for (const ActiveArm* a : {&first, &second}) {
+    const cell::CellArm& arm = cell.arms()[a->arm];
+    absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
+        StraightLinePath(arm, builder.q().segment(builder.offset(a->arm), builder.dof(a->arm)),
+                         arm.ToolPoseInWorld(a->kinematics->place_descent.back()));
+    if (!descent.ok()) return unreachable(descent.status(), *a, ActionPhase::kPlaceDescent);
+    descents.push_back(*std::move(descent));
+  }
+  return descents;
+}
+
 // The motion of one assignment, given solved kinematics.
 absl::StatusOr<DualArmTrajectory> BuildMotion(
     const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
@@ -400,6 +447,12 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
+  // A group's two members picking one object carry it as one rigid body (joint_carry.h), with what rides on
+  // it: those boxes are no obstacles from the grasp on.
+  const bool joint_carry =
+      synchronized && active.size() == 2 && PicksSameObject(*active[0].action, *active[1].action);
+  const std::set<std::string> riders =
+      joint_carry ? cell::RidingOn(scene_boxes, active[0].action->pick_object_id) : std::set<std::string>();
 
   // Phase 1: every active arm to its pick hover (one that picks second: to park), every idle available arm
   // to park.
@@ -432,6 +485,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       return s;
     builder.BeginPhase(ActionPhase::kGrasp);
     builder.Gripper(wave, GripperAction::kGrasp);
+    world.excluded.insert(riders.begin(), riders.end());
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
           AttachedObject(cell.arms()[a->arm], *a, a->kinematics->pick_descent.back(), scene_boxes);
@@ -480,13 +534,25 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
     builder.BeginPhase(ActionPhase::kPlaceHover);
-    if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
+    // A joint carry: both tools follow the object's rigid move to the place hovers, then straight down
+    // from where that move ends (its IK branch may differ from the solved hover's).
+    std::map<int, std::vector<Eigen::VectorXd>> carried_descents;
+    if (joint_carry && wave.size() == 2) {
+      absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> descents =
+          JointCarry(cell, builder, *wave[0], *wave[1], world);
+      if (!descents.ok()) return descents.status();
+      for (size_t i = 0; i < wave.size(); ++i) carried_descents[wave[i]->arm] = std::move((*descents)[i]);
+    } else if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) {
+      return s;
+    }
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
       world.held[cell.arms()[a->arm].name] =
           robot::RaisedBottom(attached[a->arm], options.support_clearance_m);
       world.excluded.insert(a->action->place_target_id);
-      paths.emplace_back(a->arm, &a->kinematics->place_descent);
+      auto carried = carried_descents.find(a->arm);
+      paths.emplace_back(
+          a->arm, carried != carried_descents.end() ? &carried->second : &a->kinematics->place_descent);
       // The object this arm puts its own on was placed this round: ignore it like the scene target.
       world.placed.erase(std::remove_if(world.placed.begin(), world.placed.end(),
                                         [&](const robot::BoxObstacle& box) {
@@ -495,9 +561,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
                          world.placed.end());
     }
     Eigen::VectorXd release = builder.q();
-    for (const ActiveArm* a : wave) {
-      release.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->place_descent.back();
-    }
+    for (const auto& [arm, path] : paths)
+      release.segment(builder.offset(arm), builder.dof(arm)) = path->back();
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
@@ -905,11 +970,32 @@ SchedulingProblem SchedulingProblemFor(const cell::CellModel& cell, const RoundR
   return problem;
 }
 
+// The request with the places of every joint carry (a group whose two members pick one object) made one
+// rigid move of that object (joint_carry.h), so that the relative tool transform at the releases is the one
+// at the grasps.
+absl::StatusOr<RoundRequest> WithRigidJointCarries(const RoundRequest& request) {
+  RoundRequest rigid = request;
+  for (const auto& [group, members] : domain::SimultaneityGroups(request.subtasks)) {
+    std::vector<PickPlaceAction*> carried;
+    for (PickPlaceAction& action : rigid.actions) {
+      if (std::find(members.begin(), members.end(), action.subtask_id) != members.end()) {
+        carried.push_back(&action);
+      }
+    }
+    if (carried.size() != 2 || !PicksSameObject(*carried[0], *carried[1])) continue;
+    if (absl::Status status = MakePlacesRigid(*carried[0], *carried[1]); !status.ok()) return status;
+  }
+  return rigid;
+}
+
 }  // namespace
 
 // The stages: check the request, the reach table (every action on every arm), relays for what no arm does
 // end to end, the scheduling problem with the pair sequencer as its pair check, then the candidate loop.
-absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& original) const {
+  absl::StatusOr<RoundRequest> rigid = WithRigidJointCarries(original);
+  if (!rigid.ok()) return rigid.status();
+  const RoundRequest& request = *rigid;
   absl::StatusOr<CheckedRequest> checked = CheckRequest(*cell_, options_, request);
   if (!checked.ok()) return checked.status();
 

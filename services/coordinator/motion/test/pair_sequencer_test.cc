@@ -128,5 +128,38 @@ TEST_F(PairSequencerTest, AGroupIsExemptFromForceSingleButNotFromTheArmArmCheck)
   EXPECT_EQ(sequencer_->group_failure()->assignment, (std::vector<std::string>{"s1@left", "s2@right"}));
 }
 
+// The group's reason is its best assignment's: a motion failure beats a pre-check refusal, a later phase an
+// earlier one, and an equal or worse failure recorded later does not overwrite it (before, the last one
+// tried won: carry-tray-to-stand reported its crossed assignment's "lift" instead of the straight one's).
+TEST_F(PairSequencerTest, TheGroupFailureIsTheLeastFailingAssignments) {
+  const robot::BoxObstacle red = Block("red", 0.30, 0.25);
+  const robot::BoxObstacle blue = Block("blue", 0.30, -0.25);
+  Build({red, blue},
+        {Action("s1", red, Eigen::Vector3d(0.42, 0.0, 0.05)),
+         Action("s2", blue, Eigen::Vector3d(0.42, 0.0, 0.05))},
+        {{"s1", "g"}, {"s2", "g"}});
+  ASSERT_FALSE(sequencer_->Feasible(Pair()));  // Pre-check: the arms collide over the one release spot.
+  ASSERT_TRUE(sequencer_->group_failure().has_value());
+  EXPECT_EQ(sequencer_->group_failure()->phase, "transport");
+
+  auto failure = [](const std::string& phase, const std::string& against) {
+    GroupMotionFailure f;
+    f.group = "g";
+    f.phase = phase;
+    f.against = against;
+    return f;
+  };
+  sequencer_->RecordGroupFailure(failure("lift", "right/held:tray"));  // A motion got further.
+  EXPECT_EQ(sequencer_->group_failure()->against, "right/held:tray");
+  sequencer_->RecordGroupFailure(failure("descend", "post"));            // Earlier phase: kept out.
+  sequencer_->RecordGroupFailure(failure("lift", "left/link6"));         // Equal: the first stays.
+  sequencer_->RecordGroupFailure(failure("park", "left/link3"), false);  // A pre-check: below any motion.
+  EXPECT_EQ(sequencer_->group_failure()->phase, "lift");
+  EXPECT_EQ(sequencer_->group_failure()->against, "right/held:tray");
+  sequencer_->RecordGroupFailure(failure("descend_to_place", "stand"));
+  EXPECT_EQ(sequencer_->group_failure()->phase, "descend_to_place");
+  EXPECT_EQ(sequencer_->group_failure()->against, "stand");
+}
+
 }  // namespace
 }  // namespace exs2d::coordinator

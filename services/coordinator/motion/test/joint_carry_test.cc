@@ -1,0 +1,225 @@
+// One object carried by both arms (joint_carry.h, a simultaneity group whose two members pick the same scene
+// object): the places made one rigid move, the carry path keeping the tools' relative transform, and
+// PlanRound on carry-tray-to-stand's first rounds (the tray by both handles with the block riding on it,
+// evaluation seeds from 1000): both arms grasp and release at one instant, the relative tool transform holds
+// within 1 mm and 0.01 rad at every 5 ms from the grasp to the release, and the round is collision-free at
+// every 5 ms on the unpadded cell with the tray held by both tools (the block rides on it: no obstacle). An
+// obstacle in the carry's way refuses the group with a typed reason naming it.
+#include "services/coordinator/motion/joint_carry.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "common/cell/scene_obstacles.h"
+#include "common/robot/pose_utils.h"
+#include "services/coordinator/motion/group_motion_failure.h"
+#include "services/coordinator/motion/test/motion_test_helpers.h"
+#include "services/coordinator/motion/testing/family_scenes.h"
+
+namespace exs2d::coordinator {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr double kStepS = 0.005;
+constexpr double kRelativePositionToleranceM = 0.001;
+constexpr double kRelativeAngleToleranceRad = 0.01;
+
+PickPlaceAction Handle(const std::string& id, const Eigen::Vector3d& pick, double pick_yaw,
+                       const Eigen::Vector3d& place, double place_yaw) {
+  PickPlaceAction action;
+  action.subtask_id = id;
+  action.pick_object_id = "tray";
+  action.pick_position_m = pick;
+  action.pick_yaw_rad = pick_yaw;
+  action.place_position_m = place;
+  action.place_yaw_rad = place_yaw;
+  return action;
+}
+
+TEST(MakePlacesRigidTest, BothReleasesAreOneRigidMoveOfTheGrasps) {
+  // Grasps 0.30 m apart along y; the grounded releases are turned by 0.2 rad, 0.31 m apart, 4 cm higher
+  // on one end than the other: the rigid move keeps 0.30 m, turns both yaws by 0.2, rises by the mean.
+  PickPlaceAction a = Handle("s1", {0.30, 0.15, 0.05}, 0.1, {0.0, 0.0, 0.0}, 0.0);
+  PickPlaceAction b = Handle("s2", {0.30, -0.15, 0.05}, -0.3, {0.0, 0.0, 0.0}, 0.0);
+  const double theta = 0.2;
+  const Eigen::Vector2d centre(0.55, 0.01);
+  const Eigen::Vector2d half = Eigen::Rotation2Dd(theta) * Eigen::Vector2d(0.0, 0.155);
+  a.place_position_m << centre + half, 0.10;
+  b.place_position_m << centre - half, 0.08;
+  ASSERT_TRUE(MakePlacesRigid(a, b).ok());
+  EXPECT_NEAR((a.place_position_m - b.place_position_m).norm(), 0.30, 1e-9);
+  EXPECT_NEAR(0.5 * (a.place_position_m + b.place_position_m).x(), centre.x(), 1e-9);
+  EXPECT_NEAR(0.5 * (a.place_position_m + b.place_position_m).y(), centre.y(), 1e-9);
+  EXPECT_NEAR(a.place_position_m.z(), 0.09, 1e-9);
+  EXPECT_NEAR(b.place_position_m.z(), 0.09, 1e-9);
+  EXPECT_NEAR(a.place_yaw_rad, 0.1 + theta, 1e-9);
+  EXPECT_NEAR(b.place_yaw_rad, -0.3 + theta, 1e-9);
+  const PickPlaceAction a_once = a;
+  ASSERT_TRUE(MakePlacesRigid(a, b).ok());  // Idempotent.
+  EXPECT_TRUE(a.place_position_m.isApprox(a_once.place_position_m, 1e-12));
+
+  PickPlaceAction c = Handle("s3", {0.30, 0.0, 0.05}, 0.0, {0.5, 0.0, 0.05}, 0.0);
+  PickPlaceAction d = Handle("s4", {0.302, 0.0, 0.05}, 0.0, {0.5, 0.1, 0.05}, 0.0);
+  const absl::Status status = MakePlacesRigid(c, d);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(status.message()), HasSubstr("pick_position_m"));
+}
+
+// The relative pose of arm 1's tool in arm 0's tool frame at `q` (12-D).
+Eigen::Isometry3d Relative(const cell::CellModel& cell, const Eigen::VectorXd& q) {
+  return cell.arms()[0].ToolPoseInWorld(q.head(6)).inverse() * cell.arms()[1].ToolPoseInWorld(q.tail(6));
+}
+
+void ExpectSameRelative(const Eigen::Isometry3d& expected, const Eigen::Isometry3d& actual,
+                        const std::string& where) {
+  EXPECT_LT((expected.translation() - actual.translation()).norm(), kRelativePositionToleranceM) << where;
+  EXPECT_LT(Eigen::AngleAxisd(expected.linear().transpose() * actual.linear()).angle(),
+            kRelativeAngleToleranceRad)
+      << where;
+}
+
+class JointCarryTest : public testing::RoundPlannerFixture {};
+
+TEST_F(JointCarryTest, TheCarryPathKeepsTheToolsRelativeTransform) {
+  const cell::CellModel& cell = *verifying_cell_;
+  // Both tools over a tray's handles near the workspace's near edge, carried 0.18 m out to near its far
+  // edge, turned 0.1 rad, 4 cm up.
+  absl::StatusOr<Eigen::VectorXd> q_a = cell.arms()[0].SolveIkInWorld(
+      robot::TopDownToolPose({0.24, 0.15, 0.15}, 0.0), planner_->park_joints(0));
+  absl::StatusOr<Eigen::VectorXd> q_b = cell.arms()[1].SolveIkInWorld(
+      robot::TopDownToolPose({0.24, -0.15, 0.15}, 0.0), planner_->park_joints(1));
+  ASSERT_TRUE(q_a.ok() && q_b.ok());
+  const Eigen::Vector2d goal_xy =
+      Eigen::Vector2d(0.42, 0.0) + Eigen::Rotation2Dd(0.1) * Eigen::Vector2d(0.0, 0.15);
+  const Eigen::Isometry3d goal = robot::TopDownToolPose({goal_xy.x(), goal_xy.y(), 0.19}, 0.1);
+  absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> paths =
+      RigidCarryPath(cell.arms()[0], *q_a, cell.arms()[1], *q_b, goal);
+  ASSERT_TRUE(paths.ok()) << paths.status();
+  ASSERT_EQ((*paths)[0].size(), (*paths)[1].size());
+  ASSERT_GT((*paths)[0].size(), 40u);  // About 0.23 m of travel at 5 mm.
+  Eigen::VectorXd q(12);
+  q << *q_a, *q_b;
+  const Eigen::Isometry3d relative = Relative(cell, q);
+  double highest = 0.0;
+  for (size_t i = 0; i < (*paths)[0].size(); ++i) {
+    q << (*paths)[0][i], (*paths)[1][i];
+    ExpectSameRelative(relative, Relative(cell, q), absl::StrCat("step ", i));
+    highest = std::max(highest, cell.arms()[0].ToolPoseInWorld(q.head(6)).translation().z());
+  }
+  EXPECT_TRUE(
+      cell.arms()[0].ToolPoseInWorld((*paths)[0].back()).translation().isApprox(goal.translation(), 1e-3));
+  EXPECT_LT(highest, 0.19 + 0.03);  // Up to the higher end (the tools' midpoint), not beyond.
+}
+
+class JointCarryFamilyTest : public testing::RoundPlannerFixture {
+ protected:
+  // Every 5 ms of `plan` from the grasp to the release: the relative tool transform of the grasp, and no
+  // collision on the unpadded cell with the tray held by both tools (its bottom raised by the support
+  // clearance while it leaves or reaches its rest, as planned), the other scene boxes but the stand and
+  // what rides on the tray.
+  void ExpectRigidAndSafe(const RoundPlan& plan, const RoundRequest& request, const std::string& tray,
+                          const std::string& stand) {
+    const DualArmTrajectory& trajectory = plan.trajectory;
+    ASSERT_EQ(trajectory.events.size(), 4u);
+    const double grasp = trajectory.events[0].time_s;
+    EXPECT_DOUBLE_EQ(trajectory.events[1].time_s, grasp);
+    EXPECT_EQ(trajectory.events[1].action, GripperAction::kGrasp);
+    const double release = trajectory.events[2].time_s;
+    EXPECT_DOUBLE_EQ(trajectory.events[3].time_s, release);
+    EXPECT_EQ(trajectory.events[3].action, GripperAction::kRelease);
+    const cell::CellModel& cell = *verifying_cell_;
+    const Eigen::VectorXd q_grasp = trajectory.PositionAt(grasp);
+    const Eigen::Isometry3d relative = Relative(cell, q_grasp);
+    const std::optional<robot::BoxObstacle> box = cell::EnclosingBox(request.scene_boxes, tray);
+    ASSERT_TRUE(box.has_value());
+    const std::set<std::string> riders = cell::RidingOn(request.scene_boxes, tray);
+    EXPECT_FALSE(riders.empty()) << "the block rides on the tray";
+    std::vector<robot::BoxObstacle> boxes;
+    for (const robot::BoxObstacle& b : request.scene_boxes) {
+      if (b.name != tray && b.name != stand && riders.count(b.name) == 0) boxes.push_back(b);
+    }
+    std::map<std::string, robot::HeldObject> held;
+    std::map<std::string, robot::HeldObject> resting;
+    for (int k = 0; k < 2; ++k) {
+      const cell::CellArm& arm = cell.arms()[k];
+      held[arm.name] = robot::GraspedAsSeen(arm.ToolPoseInWorld(q_grasp.segment(6 * k, 6)), *box);
+      resting[arm.name] = robot::RaisedBottom(held[arm.name], planner_->options().support_clearance_m);
+    }
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> carrying =
+        cell.MakeCollisionChecker(boxes, held);
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> at_rest =
+        cell.MakeCollisionChecker(boxes, resting);
+    ASSERT_TRUE(carrying.ok() && at_rest.ok());
+    double lift_end = grasp;
+    double lower_start = release;
+    for (const MotionPhase& phase : trajectory.phases) {
+      if (phase.name == "lift") lift_end = phase.end_s;
+      if (phase.name == "descend_to_place") lower_start = phase.start_s;
+    }
+    int samples = 0;
+    for (double t = grasp; t <= release + 1e-12; t += kStepS, ++samples) {
+      const Eigen::VectorXd q = trajectory.PositionAt(t);
+      ExpectSameRelative(relative, Relative(cell, q), absl::StrCat("t = ", t));
+      const bool resting_end = t <= lift_end || t >= lower_start;
+      absl::StatusOr<robot::CollisionReport> report = (resting_end ? *at_rest : *carrying)->Check(q, false);
+      ASSERT_TRUE(report.ok());
+      ASSERT_FALSE(report->in_collision())
+          << "t = " << t << ": " << report->contacts[0].body_a << " - " << report->contacts[0].body_b;
+    }
+    EXPECT_GT(samples, 100);
+  }
+};
+
+TEST_F(JointCarryFamilyTest, TheTrayIsCarriedByBothToolsAsOneBody) {
+  for (uint64_t seed : {1000, 1001, 1002}) {
+    SCOPED_TRACE(absl::StrCat("carry-tray-to-stand seed ", seed));
+    absl::StatusOr<testing::FamilyScene> scene =
+        testing::MakeFamilyScene(*planner_, "carry-tray-to-stand", seed);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    const RoundRequest& request = scene->request;
+    ASSERT_EQ(request.actions.size(), 2u);
+    ASSERT_TRUE(PicksSameObject(request.actions[0], request.actions[1]));
+    absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    ASSERT_EQ(plan->round.actions.size(), 2u);
+    EXPECT_TRUE(plan->round.simultaneous());
+    EXPECT_NE(plan->round.actions[0].arm, plan->round.actions[1].arm);
+    ExpectRigidAndSafe(*plan, request, request.actions[0].pick_object_id, request.actions[0].place_target_id);
+  }
+}
+
+TEST_F(JointCarryFamilyTest, AnObstacleInTheCarrysWayRefusesTheGroupNamingIt) {
+  absl::StatusOr<testing::FamilyScene> scene =
+      testing::MakeFamilyScene(*planner_, "carry-tray-to-stand", 1000);
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  RoundRequest request = scene->request;
+  // A 25 cm post between the tray and the stand: the tray cannot pass over it at the hovers' height.
+  const Eigen::Vector3d from =
+      0.5 * (request.actions[0].pick_position_m + request.actions[1].pick_position_m);
+  const Eigen::Vector3d to =
+      0.5 * (request.actions[0].place_position_m + request.actions[1].place_position_m);
+  robot::BoxObstacle wall =
+      testing::Block("wall", 0.5 * (from.x() + to.x()), 0.5 * (from.y() + to.y()), 0.04);
+  wall.size_m = Eigen::Vector3d(0.03, 0.20, 0.25);
+  wall.pose_in_world.translation().z() = 0.125;
+  request.scene_boxes.push_back(wall);
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_FALSE(plan.ok());
+  EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
+  const std::optional<GroupMotionFailure> failure = GroupMotionFailureFromStatus(plan.status());
+  ASSERT_TRUE(failure.has_value()) << plan.status();
+  EXPECT_EQ(failure->phase, "transport") << plan.status();
+  EXPECT_EQ(failure->against, "wall") << plan.status();
+}
+
+}  // namespace
+}  // namespace exs2d::coordinator
