@@ -137,9 +137,12 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
     auto relay = plan->relay_actions.find(action.subtask_id);
     auto planned = std::find_if(round_request->actions.begin(), round_request->actions.end(),
                                 [&](const PickPlaceAction& a) { return a.subtask_id == action.subtask_id; });
+    auto changed = plan->planned_actions.find(action.subtask_id);  // A joint carry's rigid place.
     *response->add_assignments() =
         ToProto(action, action.relay() && relay != plan->relay_actions.end() ? &relay->second : nullptr,
-                planned != round_request->actions.end() ? &*planned : nullptr);
+                changed != plan->planned_actions.end()    ? &changed->second
+                : planned != round_request->actions.end() ? &*planned
+                                                          : nullptr);
     if (!action.relay()) done_after.push_back(action.subtask_id);
     cost += action.cost_m;
     if (action.relay() && relay != plan->relay_actions.end()) {

@@ -37,8 +37,9 @@ struct Carried {
 constexpr double kRestDriftM = 0.01;
 
 // The carried box in the tool frame: the scene box where perception saw it, relative to the tool at the
-// grasp (robot::GraspedAsSeen), when the tool is on it then (within kOnObjectM of its top centre); otherwise
-// (the second leg of a relay picks it elsewhere) the box hanging below the tool tip. Its bottom is raised by
+// grasp (robot::GraspedAsSeen), when the tool is on it then (over its footprint, within kOnObjectM of its top
+// height: anywhere on its top, e.g. a tray's handle at one end); otherwise (the second leg of a relay picks
+// it elsewhere) the box hanging below the tool tip. Its bottom is raised by
 // the support clearance (robot::RaisedBottom, the coordinator's rule), so the contact of a box with what it
 // stands on at the grasp and the release is not a collision.
 constexpr double kOnObjectM = 0.03;
@@ -46,9 +47,10 @@ constexpr double kOnObjectM = 0.03;
 robot::HeldObject Grasped(const Eigen::Isometry3d& tool_in_world, const robot::BoxObstacle& box,
                           double support_clearance_m) {
   const Eigen::Vector3d top = box.pose_in_world * Eigen::Vector3d(0.0, 0.0, 0.5 * box.size_m.z());
-  const robot::HeldObject held = (tool_in_world.translation() - top).norm() <= kOnObjectM
-                                     ? robot::GraspedAsSeen(tool_in_world, box)
-                                     : robot::HeldObject::BelowTool(box.size_m, 0.0, box.name);
+  const bool on_it = robot::CoversXy(box, tool_in_world.translation()) &&
+                     std::abs(tool_in_world.translation().z() - top.z()) <= kOnObjectM;
+  const robot::HeldObject held = on_it ? robot::GraspedAsSeen(tool_in_world, box)
+                                       : robot::HeldObject::BelowTool(box.size_m, 0.0, box.name);
   return robot::RaisedBottom(held, support_clearance_m);
 }
 
@@ -160,6 +162,12 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
   // from its grasp to its release against the other arm, the table, the static and the scene obstacles.
   std::vector<robot::BoxObstacle> scene_boxes;
   std::vector<std::optional<Carried>> carried(arms.size());
+  // Objects held by two arms at once: the arms' bits and the boxes riding on the object.
+  struct JointCarry {
+    unsigned arms = 0;
+    std::set<std::string> riders;
+  };
+  std::vector<JointCarry> joint_carries;
   if (!command.scene_objects.empty()) {
     domain::SceneDescription scene;
     scene.objects = command.scene_objects;
@@ -205,14 +213,16 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
                          box->second, options_.support_clearance_m);
       carried[arm_index.at(motion.arm)] = std::move(c);
     }
-    // One object carried by both arms at once (a simultaneity group lifting a tray by its two handles) is not
-    // two rigid attachments: it is left out of the carried checks, the arms are still checked.
+    // One object carried by both arms at once (a simultaneity group lifting a tray by its two handles) is one
+    // body: both copies are checked, the checker leaves out the pairs between them and each copy against the
+    // other holder's tool (same held name); what rides on it (cell::RidingOn, a block on the tray) is no
+    // obstacle while both hold it, as in the coordinator.
     for (size_t a = 0; a < arms.size(); ++a) {
       for (size_t b = a + 1; b < arms.size(); ++b) {
         if (carried[a] && carried[b] && carried[a]->object.name == carried[b]->object.name &&
             carried[a]->from_s < carried[b]->until_s && carried[b]->from_s < carried[a]->until_s) {
-          carried[a].reset();
-          carried[b].reset();
+          joint_carries.push_back(
+              {(1u << a) | (1u << b), cell::RidingOn(all_boxes, carried[a]->object.name)});
         }
       }
     }
@@ -228,8 +238,16 @@ absl::Status TrajectoryValidator::Validate(const RoundCommand& command, const st
       for (size_t a = 0; a < arms.size(); ++a) {
         if ((key & (1u << a)) != 0) held[arms[a].name] = carried[a]->object;
       }
+      std::set<std::string> riding;
+      for (const JointCarry& joint : joint_carries) {
+        if ((key & joint.arms) == joint.arms) riding.insert(joint.riders.begin(), joint.riders.end());
+      }
+      std::vector<robot::BoxObstacle> boxes;
+      for (const robot::BoxObstacle& box : scene_boxes) {
+        if (riding.count(box.name) == 0) boxes.push_back(box);
+      }
       ASSIGN_OR_RETURN(std::unique_ptr<robot::CellCollisionChecker> made,
-                       cell_->MakeCollisionChecker(scene_boxes, held));
+                       cell_->MakeCollisionChecker(boxes, held));
       it = checkers.emplace(key, std::move(made)).first;
     }
     return it->second.get();

@@ -19,7 +19,11 @@
 //     pass); and each carried object (pick_object_id as its one enclosing box, cell::EnclosingBox; from the
 //     arm's first grip-on to the next grip-off, fixed to the tool as grasped, its bottom 5 mm raised as the
 //     coordinator's support clearance) against the other arm, its own arm's links but the tool, the table and
-//     every obstacle. An arm that grips without naming its pick_object_id, or an id that is not a scene
+//     every obstacle. One object carried by two arms at once (both grip the same pick_object_id, a tray by
+//     its two handles) is one body held by both tools: each arm's copy is checked as above except against
+//     the other copy and the other holder's tool (robot::CellCollisionChecker's rule), and while both hold
+//     it the objects riding on it (cell::RidingOn: the block on the tray) are no obstacles, the
+//     coordinator's rule. An arm that grips without naming its pick_object_id, or an id that is not a scene
 //     object, is INVALID_ARGUMENT naming the field. Without scene objects, objects are not checked (the sim's
 //     own tests; any caller that does not know them).
 //

@@ -138,9 +138,12 @@ class MotionBuilder {
   // Runs the arms' joint paths side by side (a shorter one holds its end; with `time_scaled`, every path is
   // resampled to the longest one's step count instead, linearly between its points, so all arms start and
   // end together), checked densely as one motion.
+  // With `max_tool_speed_mps` > 0, the tools (the farthest-moving one's travel per step, by FK) follow a
+  // trapezoidal speed profile up to that speed and `max_tool_accel_mps2` over the whole stretch.
   absl::Status Straight(const std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>>& paths,
                         bool reverse, const PhaseWorld& world, absl::string_view what,
-                        bool time_scaled = false) {
+                        bool time_scaled = false, double max_tool_speed_mps = 0.0,
+                        double max_tool_accel_mps2 = 0.0) {
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
     if (!checker.ok()) return checker.status();
     size_t steps = 0;
@@ -157,9 +160,32 @@ class MotionBuilder {
       const double w = f - static_cast<double>(below);
       return (1.0 - w) * at(below) + w * at(above);
     };
+    // The tools' travel per step and in all, for the speed profile.
+    std::vector<double> travel(steps, 0.0);
+    double length = 0.0;
+    if (max_tool_speed_mps > 0.0 && max_tool_accel_mps2 > 0.0) {
+      for (size_t i = 1; i < steps; ++i) {
+        for (const auto& [arm, path] : paths) {
+          const cell::CellArm& cell_arm = cell_.arms()[arm];
+          travel[i] = std::max(travel[i], (cell_arm.ToolPoseInWorld(point(*path, i)).translation() -
+                                           cell_arm.ToolPoseInWorld(point(*path, i - 1)).translation())
+                                              .norm());
+        }
+        length += travel[i];
+      }
+    }
+    double along = 0.0;
     for (size_t i = 1; i < steps; ++i) {
       Eigen::VectorXd next = q_;
       for (const auto& [arm, path] : paths) next.segment(offsets_[arm], dof(arm)) = point(*path, i);
+      double min_duration_s = 0.0;
+      if (length > 0.0 && travel[i] > 0.0) {
+        const double middle = along + 0.5 * travel[i];
+        const double speed = std::min({max_tool_speed_mps, std::sqrt(2.0 * max_tool_accel_mps2 * middle),
+                                       std::sqrt(2.0 * max_tool_accel_mps2 * (length - middle))});
+        min_duration_s = travel[i] / speed;
+        along += travel[i];
+      }
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
@@ -169,7 +195,7 @@ class MotionBuilder {
                       FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
                       Obstruction::kUnknown);
       }
-      trajectory_.AppendWaypoint(next, max_velocity_);
+      trajectory_.AppendWaypointAtLeast(next, max_velocity_, min_duration_s);
       q_ = next;
     }
     return absl::OkStatus();
@@ -338,6 +364,11 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
   if (!(options.support_clearance_m >= 0.0 && options.support_clearance_m <= 0.05)) {
     return absl::InvalidArgumentError("options.support_clearance_m must be in [0, 0.05]");
   }
+  if (!std::isfinite(options.joint_carry_max_speed_mps) ||
+      !std::isfinite(options.joint_carry_max_accel_mps2)) {
+    return absl::InvalidArgumentError(
+        "options.joint_carry_max_speed_mps and joint_carry_max_accel_mps2 must be finite");
+  }
   if (!(options.stagger_distance_m >= 0.0))
     return absl::InvalidArgumentError("options.stagger_distance_m must be >= 0");
   if (!(options.relay.grid_step_m >= 0.002) || !(options.relay.clearance_m >= 0.0) ||
@@ -391,11 +422,9 @@ namespace {
 // The transport of a joint carry (joint_carry.h): from the two arms' pick hovers (where `builder` stands),
 // both tools on the object's rigid move to `first`'s place hover, checked densely as one motion; returns each
 // arm's straight descent from there to its release (first, second).
-absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(const cell::CellModel& cell,
-                                                                     MotionBuilder& builder,
-                                                                     const ActiveArm& first,
-                                                                     const ActiveArm& second,
-                                                                     const PhaseWorld& world) {
+absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(
+    const cell::CellModel& cell, MotionBuilder& builder, const ActiveArm& first, const ActiveArm& second,
+    const PhaseWorld& world, double max_tool_speed_mps, double max_tool_accel_mps2) {
   const cell::CellArm& arm_first = cell.arms()[first.arm];
   const cell::CellArm& arm_second = cell.arms()[second.arm];
   auto unreachable = [&](const absl::Status& status, const ActiveArm& a, ActionPhase phase) {
@@ -416,7 +445,7 @@ absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(const cell:
     return unreachable(carry.status(), failed, ActionPhase::kPlaceHover);
   }
   if (absl::Status s = builder.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false, world,
-                                        "joint carry");
+                                        "joint carry", false, max_tool_speed_mps, max_tool_accel_mps2);
       !s.ok()) {
     return s;
   }
@@ -453,6 +482,8 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       synchronized && active.size() == 2 && PicksSameObject(*active[0].action, *active[1].action);
   const std::set<std::string> riders =
       joint_carry ? cell::RidingOn(scene_boxes, active[0].action->pick_object_id) : std::set<std::string>();
+  const double carry_speed = joint_carry ? options.joint_carry_max_speed_mps : 0.0;
+  const double carry_accel = joint_carry ? options.joint_carry_max_accel_mps2 : 0.0;
 
   // Phase 1: every active arm to its pick hover (one that picks second: to park), every idle available arm
   // to park.
@@ -496,7 +527,9 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase(ActionPhase::kPickAscent);
-    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok())
+    if (absl::Status s =
+            builder.Straight(descents, true, world, "pick ascent", synchronized, carry_speed, carry_accel);
+        !s.ok())
       return s;
     world.touching.clear();
     for (const ActiveArm* a : wave) world.held[cell.arms()[a->arm].name] = attached[a->arm];
@@ -539,7 +572,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     std::map<int, std::vector<Eigen::VectorXd>> carried_descents;
     if (joint_carry && wave.size() == 2) {
       absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> descents =
-          JointCarry(cell, builder, *wave[0], *wave[1], world);
+          JointCarry(cell, builder, *wave[0], *wave[1], world, carry_speed, carry_accel);
       if (!descents.ok()) return descents.status();
       for (size_t i = 0; i < wave.size(); ++i) carried_descents[wave[i]->arm] = std::move((*descents)[i]);
     } else if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) {
@@ -567,7 +600,9 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase(ActionPhase::kPlaceDescent);
-    if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok())
+    if (absl::Status s =
+            builder.Straight(paths, false, world, "place descent", synchronized, carry_speed, carry_accel);
+        !s.ok())
       return s;
     world.touching.clear();
     builder.BeginPhase(ActionPhase::kRelease);
@@ -995,7 +1030,41 @@ absl::StatusOr<RoundRequest> WithRigidJointCarries(const RoundRequest& request) 
 absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& original) const {
   absl::StatusOr<RoundRequest> rigid = WithRigidJointCarries(original);
   if (!rigid.ok()) return rigid.status();
-  const RoundRequest& request = *rigid;
+  absl::StatusOr<RoundPlan> plan = PlanRigidRound(original, *rigid);
+  if (plan.ok()) return plan;
+  // A joint carry that cannot run from the grasp yaws the reach table chose (its first reachable yaw: the
+  // seeded IK of the carry may then run a wrist into its limit half way): a cup or a pair of fingers grasps a
+  // handle as well half a turn round, so each member is tried turned by pi (one, the other, both). The first
+  // failure stays the answer when none runs.
+  const std::optional<GroupMotionFailure> failure = GroupMotionFailureFromStatus(plan.status());
+  if (!failure.has_value() || failure->phase == "allocation") return plan;
+  std::vector<std::string> members;
+  for (const auto& [group, ids] : domain::SimultaneityGroups(rigid->subtasks)) {
+    if (group == failure->group) members = ids;
+  }
+  std::vector<size_t> carried;
+  for (size_t i = 0; i < rigid->actions.size(); ++i) {
+    if (std::find(members.begin(), members.end(), rigid->actions[i].subtask_id) != members.end()) {
+      carried.push_back(i);
+    }
+  }
+  if (carried.size() != 2 || !PicksSameObject(rigid->actions[carried[0]], rigid->actions[carried[1]]))
+    return plan;
+  for (const std::vector<size_t>& turned_members :
+       std::vector<std::vector<size_t>>{{carried[0]}, {carried[1]}, {carried[0], carried[1]}}) {
+    RoundRequest turned = *rigid;
+    for (size_t i : turned_members) {
+      turned.actions[i].pick_yaw_rad = std::remainder(turned.actions[i].pick_yaw_rad + M_PI, 2.0 * M_PI);
+      turned.actions[i].place_yaw_rad = std::remainder(turned.actions[i].place_yaw_rad + M_PI, 2.0 * M_PI);
+    }
+    absl::StatusOr<RoundPlan> other = PlanRigidRound(original, turned);
+    if (other.ok()) return other;
+  }
+  return plan;
+}
+
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRigidRound(const RoundRequest& original,
+                                                       const RoundRequest& request) const {
   absl::StatusOr<CheckedRequest> checked = CheckRequest(*cell_, options_, request);
   if (!checked.ok()) return checked.status();
 
@@ -1040,6 +1109,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& original) 
   absl::StatusOr<CandidateOutcome> outcome = loop.Run();
   if (!outcome.ok()) return outcome.status();
   if (outcome->unplannable.has_value()) return PlanWithout(request, {*std::move(outcome->unplannable)});
+  for (const ScheduledAction& scheduled : outcome->plan.round.actions) {
+    for (size_t i = 0; i < request.actions.size(); ++i) {
+      const PickPlaceAction& planned = request.actions[i];
+      const PickPlaceAction& asked = original.actions[i];
+      if (planned.subtask_id == scheduled.subtask_id && (planned.place_position_m != asked.place_position_m ||
+                                                         planned.place_yaw_rad != asked.place_yaw_rad)) {
+        outcome->plan.planned_actions.emplace(planned.subtask_id, planned);
+      }
+    }
+  }
   return std::move(outcome->plan);
 }
 

@@ -153,6 +153,10 @@ struct RoundPlan {
   // this round: the caller grounds it again on the next observation (its pick is then in the shared band)
   // and it is finished by the other arm.
   std::map<std::string, PickPlaceAction> relay_actions;
+  // By subtask id, for each action of `round` whose place the planner changed: the two members of a joint
+  // carry (joint_carry.h, one object held by both arms), their places made one rigid move of the object.
+  // The caller reports these places, not the requested ones.
+  std::map<std::string, PickPlaceAction> planned_actions;
   // Ready subtasks left out of `round` because no arm can do them (each with its own reason), together with
   // the subtasks behind them. When every ready subtask is here, `round` has no action and `trajectory` is
   // empty.
@@ -175,6 +179,12 @@ struct RoundPlannerOptions {
   // until the first arm has released, ascended and parked (ScheduledAction::staggered). Pairs whose release
   // configurations collide are staggered too; only pairs staggering cannot fix are rejected.
   double stagger_distance_m = 0.10;
+  // A joint carry (joint_carry.h: one object held by both arms, with what rides on it by friction) runs its
+  // lift, transport and lowering with the tools no faster than this and accelerating no harder (a
+  // trapezoidal speed profile along each straight stretch): a block on a tray slides at 1.5 m/s^2 (friction
+  // 0.15), and at the joints' limits the tray left it behind. <= 0: no cap.
+  double joint_carry_max_speed_mps = 0.10;
+  double joint_carry_max_accel_mps2 = 0.5;
   // Relay point search for subtasks no single arm can do (approach_height_m is taken from above).
   RelayPointOptions relay;
   CartesianPathOptions cartesian;
@@ -208,6 +218,9 @@ class RoundPlanner final {
   // PlanRound for `request` without the `unplannable` subtasks and those behind them, reporting them.
   absl::StatusOr<RoundPlan> PlanWithout(const RoundRequest& request,
                                         std::vector<UnplannableSubtask> unplannable) const;
+  // PlanRound's stages for `request`, whose joint carries' places are already rigid (joint_carry.h);
+  // `original` is the caller's request, for RoundPlan::planned_actions.
+  absl::StatusOr<RoundPlan> PlanRigidRound(const RoundRequest& original, const RoundRequest& request) const;
   RoundPlanner(std::shared_ptr<const cell::CellModel> cell, const RoundPlannerOptions& options);
 
   std::shared_ptr<const cell::CellModel> cell_;

@@ -37,6 +37,17 @@ void DualArmTrajectory::AppendWaypoint(const Eigen::VectorXd& q, const Eigen::Ve
   }
 }
 
+void DualArmTrajectory::AppendWaypointAtLeast(const Eigen::VectorXd& q, const Eigen::VectorXd& max_velocity,
+                                              double min_duration_s) {
+  if (positions.empty() || min_duration_s <= 0.0) {
+    AppendWaypoint(q, max_velocity);
+    return;
+  }
+  const double duration = ((q - positions.back()).cwiseAbs().array() / max_velocity.array()).maxCoeff();
+  times_s.push_back(times_s.back() + std::max(duration, min_duration_s));
+  positions.push_back(q);
+}
+
 void DualArmTrajectory::AddEventAtEnd(const std::string& arm, GripperAction action,
                                       const std::string& subtask_id) {
   events.push_back(GripperEvent{duration_s(), arm, action, subtask_id});

@@ -50,6 +50,9 @@ struct DualArmTrajectory {
   // Appends a waypoint reached at the speed limits from the last one (the first waypoint goes at t = 0).
   // A waypoint equal to the last one is skipped unless dwell_s > 0, which holds it for that long.
   void AppendWaypoint(const Eigen::VectorXd& q, const Eigen::VectorXd& max_velocity, double dwell_s = 0.0);
+  // Same, but the segment lasts at least min_duration_s (a speed profile slower than the joints' limits).
+  void AppendWaypointAtLeast(const Eigen::VectorXd& q, const Eigen::VectorXd& max_velocity,
+                             double min_duration_s);
   // Adds an event at the current end of the trajectory.
   void AddEventAtEnd(const std::string& arm, GripperAction action, const std::string& subtask_id);
 };

@@ -297,6 +297,51 @@ TEST_F(SceneSafetyTest, AnObjectTouchingAnArmThatDoesNotMoveIsNotThisRoundsColli
 }
 
 // Issue 17 point 10: an unknown arm is NOT_FOUND, as in GetArmState; a known arm twice is malformed.
+// Issue 16: one tray held by both arms (both grip "tray" at the same time, each tool on one handle) is one
+// body. Before, it was left out of the carried checks, so a tray swept through a post was accepted. Now
+// each copy is checked against the scene (not against the other copy or the other holder's tool), and a
+// block riding on the tray is no obstacle to it.
+TEST_F(SceneSafetyTest, ATrayHeldByBothArmsIsCheckedAsOneBody) {
+  const Eigen::Vector3d left_tip = cell_->arms()[0].ToolPoseInWorld(Ready()).translation();
+  const Eigen::Vector3d right_tip = cell_->arms()[1].ToolPoseInWorld(Ready()).translation();
+  const Eigen::Vector3d span = right_tip - left_tip;
+  ASSERT_GT(span.head<2>().norm(), 0.2) << "the tools must be a tray's length apart";
+  ASSERT_NEAR(left_tip.z(), right_tip.z(), 1e-6);
+  ASSERT_GT(left_tip.z(), 0.08) << "the tray must hang clear of the table";
+  const Eigen::Vector3d centre = 0.5 * (left_tip + right_tip);
+  domain::SceneObject tray = Block("tray", centre, 0.06, 0.05);
+  tray.category = domain::ObjectCategory::kKitPiece;
+  tray.size_x_m = span.head<2>().norm() + 0.04;  // A handle under each tool tip.
+  tray.pose.yaw_rad = std::atan2(span.y(), span.x());
+  RoundCommand command;
+  for (const cell::CellArm& arm : cell_->arms()) {
+    ArmMotion motion = Move(arm.name, Ready(), Ready(), 2.0);
+    motion.gripper_actions.push_back({0.0, true});
+    motion.gripper_actions.push_back({1.5, false});
+    motion.pick_object_id = "tray";
+    command.arms.push_back(motion);
+  }
+  // A block on the tray's plate rides with it; clear otherwise: accepted.
+  command.scene_objects = {tray, Block("block", centre, 0.03, 0.04)};
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+
+  // A post standing on the table through the tray's middle, clear of both arms: refused, naming a held copy
+  // of the tray and the post.
+  command.scene_objects = {tray,
+                           Block("post", centre + Eigen::Vector3d(0, 0, 0.10), 0.03, centre.z() + 0.10)};
+  const absl::Status status = validator_->Validate(command, states_);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_THAT(status.message(), HasSubstr("/held:tray"));
+  EXPECT_THAT(status.message(), HasSubstr("post"));
+  // The post alone, no tray held, is clear of the arms.
+  command.scene_objects = {command.scene_objects[1]};
+  for (ArmMotion& motion : command.arms) {
+    motion.gripper_actions.clear();
+    motion.pick_object_id.clear();
+  }
+  EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
+}
+
 TEST_F(TrajectoryValidatorTest, UnknownArmIsNotFoundNamingTheField) {
   RoundCommand unknown;
   unknown.arms.push_back(Move("middle", Ready(), Ready(), 1.0));

@@ -166,8 +166,18 @@ class JointCarryFamilyTest : public testing::RoundPlannerFixture {
       if (phase.name == "descend_to_place") lower_start = phase.start_s;
     }
     int samples = 0;
+    const double speed_cap = planner_->options().joint_carry_max_speed_mps;
     for (double t = grasp; t <= release + 1e-12; t += kStepS, ++samples) {
       const Eigen::VectorXd q = trajectory.PositionAt(t);
+      // The tools no faster than the joint carry's cap (the block rides by friction).
+      const Eigen::VectorXd q_next = trajectory.PositionAt(t + kStepS);
+      for (int k = 0; k < 2; ++k) {
+        const double speed = (cell.arms()[k].ToolPoseInWorld(q_next.segment(6 * k, 6)).translation() -
+                              cell.arms()[k].ToolPoseInWorld(q.segment(6 * k, 6)).translation())
+                                 .norm() /
+                             kStepS;
+        EXPECT_LT(speed, 1.05 * speed_cap) << "arm " << k << " at t = " << t;
+      }
       ExpectSameRelative(relative, Relative(cell, q), absl::StrCat("t = ", t));
       const bool resting_end = t <= lift_end || t >= lower_start;
       absl::StatusOr<robot::CollisionReport> report = (resting_end ? *at_rest : *carrying)->Check(q, false);
@@ -193,6 +203,33 @@ TEST_F(JointCarryFamilyTest, TheTrayIsCarriedByBothToolsAsOneBody) {
     ASSERT_EQ(plan->round.actions.size(), 2u);
     EXPECT_TRUE(plan->round.simultaneous());
     EXPECT_NE(plan->round.actions[0].arm, plan->round.actions[1].arm);
+    // The places reported (the planner's where it changed them) are one rigid move of the grasps.
+    std::vector<PickPlaceAction> reported;
+    for (const PickPlaceAction& action : request.actions) {
+      auto changed = plan->planned_actions.find(action.subtask_id);
+      reported.push_back(changed != plan->planned_actions.end() ? changed->second : action);
+    }
+    EXPECT_NEAR((reported[0].place_position_m - reported[1].place_position_m).head<2>().norm(),
+                (reported[0].pick_position_m - reported[1].pick_position_m).head<2>().norm(), 1e-9);
+    ExpectRigidAndSafe(*plan, request, request.actions[0].pick_object_id, request.actions[0].place_target_id);
+  }
+}
+
+// The classical grounder reads the tray's yaw half a turn from the oracle's (a symmetric tray): the grasp
+// yaws differ by pi. A suction cup grasps at any yaw, and the carry must still plan.
+TEST_F(JointCarryFamilyTest, GraspYawsHalfATurnOffStillPlan) {
+  for (uint64_t seed : {1000, 1001, 1002}) {
+    SCOPED_TRACE(absl::StrCat("carry-tray-to-stand seed ", seed));
+    absl::StatusOr<testing::FamilyScene> scene =
+        testing::MakeFamilyScene(*planner_, "carry-tray-to-stand", seed);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    RoundRequest request = scene->request;
+    for (PickPlaceAction& action : request.actions) {
+      action.pick_yaw_rad -= M_PI;
+      action.place_yaw_rad -= M_PI;
+    }
+    absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+    ASSERT_TRUE(plan.ok()) << plan.status();
     ExpectRigidAndSafe(*plan, request, request.actions[0].pick_object_id, request.actions[0].place_target_id);
   }
 }
