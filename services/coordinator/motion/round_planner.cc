@@ -1,6 +1,7 @@
 #include "services/coordinator/motion/round_planner.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -17,8 +18,10 @@
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/action_kinematics.h"
 #include "services/coordinator/motion/candidate_loop.h"
+#include "services/coordinator/motion/cartesian_path.h"
 #include "services/coordinator/motion/group_motion_failure.h"
 #include "services/coordinator/motion/ik_acceptor.h"
+#include "services/coordinator/motion/joint_carry.h"
 #include "services/coordinator/motion/motion_failure.h"
 #include "services/coordinator/motion/pair_sequencer.h"
 #include "services/coordinator/motion/path_validation.h"
@@ -135,9 +138,12 @@ class MotionBuilder {
   // Runs the arms' joint paths side by side (a shorter one holds its end; with `time_scaled`, every path is
   // resampled to the longest one's step count instead, linearly between its points, so all arms start and
   // end together), checked densely as one motion.
+  // With `max_tool_speed_mps` > 0, the tools (the farthest-moving one's travel per step, by FK) follow a
+  // trapezoidal speed profile up to that speed and `max_tool_accel_mps2` over the whole stretch.
   absl::Status Straight(const std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>>& paths,
                         bool reverse, const PhaseWorld& world, absl::string_view what,
-                        bool time_scaled = false) {
+                        bool time_scaled = false, double max_tool_speed_mps = 0.0,
+                        double max_tool_accel_mps2 = 0.0) {
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker = Checker(world);
     if (!checker.ok()) return checker.status();
     size_t steps = 0;
@@ -154,9 +160,32 @@ class MotionBuilder {
       const double w = f - static_cast<double>(below);
       return (1.0 - w) * at(below) + w * at(above);
     };
+    // The tools' travel per step and in all, for the speed profile.
+    std::vector<double> travel(steps, 0.0);
+    double length = 0.0;
+    if (max_tool_speed_mps > 0.0 && max_tool_accel_mps2 > 0.0) {
+      for (size_t i = 1; i < steps; ++i) {
+        for (const auto& [arm, path] : paths) {
+          const cell::CellArm& cell_arm = cell_.arms()[arm];
+          travel[i] = std::max(travel[i], (cell_arm.ToolPoseInWorld(point(*path, i)).translation() -
+                                           cell_arm.ToolPoseInWorld(point(*path, i - 1)).translation())
+                                              .norm());
+        }
+        length += travel[i];
+      }
+    }
+    double along = 0.0;
     for (size_t i = 1; i < steps; ++i) {
       Eigen::VectorXd next = q_;
       for (const auto& [arm, path] : paths) next.segment(offsets_[arm], dof(arm)) = point(*path, i);
+      double min_duration_s = 0.0;
+      if (length > 0.0 && travel[i] > 0.0) {
+        const double middle = along + 0.5 * travel[i];
+        const double speed = std::min({max_tool_speed_mps, std::sqrt(2.0 * max_tool_accel_mps2 * middle),
+                                       std::sqrt(2.0 * max_tool_accel_mps2 * (length - middle))});
+        min_duration_s = travel[i] / speed;
+        along += travel[i];
+      }
       if (!SegmentIsCollisionFree(**checker, q_, next, planner_.options().motion_resolution_rad)) {
         std::vector<std::string> arms;
         for (const auto& [arm, path] : paths) arms.push_back(cell_.arms()[arm].name);
@@ -166,7 +195,7 @@ class MotionBuilder {
                       FirstContactPair(**checker, q_, next, planner_.options().motion_resolution_rad), world,
                       Obstruction::kUnknown);
       }
-      trajectory_.AppendWaypoint(next, max_velocity_);
+      trajectory_.AppendWaypointAtLeast(next, max_velocity_, min_duration_s);
       q_ = next;
     }
     return absl::OkStatus();
@@ -335,6 +364,11 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
   if (!(options.support_clearance_m >= 0.0 && options.support_clearance_m <= 0.05)) {
     return absl::InvalidArgumentError("options.support_clearance_m must be in [0, 0.05]");
   }
+  if (!std::isfinite(options.joint_carry_max_speed_mps) ||
+      !std::isfinite(options.joint_carry_max_accel_mps2)) {
+    return absl::InvalidArgumentError(
+        "options.joint_carry_max_speed_mps and joint_carry_max_accel_mps2 must be finite");
+  }
   if (!(options.stagger_distance_m >= 0.0))
     return absl::InvalidArgumentError("options.stagger_distance_m must be >= 0");
   if (!(options.relay.grid_step_m >= 0.002) || !(options.relay.clearance_m >= 0.0) ||
@@ -385,6 +419,48 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
 
 namespace {
 
+// The transport of a joint carry (joint_carry.h): from the two arms' pick hovers (where `builder` stands),
+// both tools on the object's rigid move to `first`'s place hover, checked densely as one motion; returns each
+// arm's straight descent from there to its release (first, second).
+absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(
+    const cell::CellModel& cell, MotionBuilder& builder, const ActiveArm& first, const ActiveArm& second,
+    const PhaseWorld& world, double max_tool_speed_mps, double max_tool_accel_mps2) {
+  const cell::CellArm& arm_first = cell.arms()[first.arm];
+  const cell::CellArm& arm_second = cell.arms()[second.arm];
+  auto unreachable = [&](const absl::Status& status, const ActiveArm& a, ActionPhase phase) {
+    MotionFailure failure;
+    failure.subtask_id = a.action->subtask_id;
+    failure.arm = cell.arms()[a.arm].name;
+    failure.phase = phase;
+    failure.against = Obstruction::kUnreachable;
+    return WithMotionFailure(status, failure);
+  };
+  absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> carry =
+      RigidCarryPath(arm_first, builder.q().segment(builder.offset(first.arm), builder.dof(first.arm)),
+                     arm_second, builder.q().segment(builder.offset(second.arm), builder.dof(second.arm)),
+                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace));
+  if (!carry.ok()) {
+    const ActiveArm& failed =
+        absl::StrContains(carry.status().message(), arm_second.name + " (") ? second : first;
+    return unreachable(carry.status(), failed, ActionPhase::kPlaceHover);
+  }
+  if (absl::Status s = builder.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false, world,
+                                        "joint carry", false, max_tool_speed_mps, max_tool_accel_mps2);
+      !s.ok()) {
+    return s;
+  }
+  std::vector<std::vector<Eigen::VectorXd>> descents;
+  for (const ActiveArm* a : {&first, &second}) {
+    const cell::CellArm& arm = cell.arms()[a->arm];
+    absl::StatusOr<std::vector<Eigen::VectorXd>> descent =
+        StraightLinePath(arm, builder.q().segment(builder.offset(a->arm), builder.dof(a->arm)),
+                         arm.ToolPoseInWorld(a->kinematics->place_descent.back()));
+    if (!descent.ok()) return unreachable(descent.status(), *a, ActionPhase::kPlaceDescent);
+    descents.push_back(*std::move(descent));
+  }
+  return descents;
+}
+
 // The motion of one assignment, given solved kinematics.
 absl::StatusOr<DualArmTrajectory> BuildMotion(
     const cell::CellModel& cell, const JointSpacePlanner& joint_planner, const RoundPlannerOptions& options,
@@ -400,6 +476,14 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
   const int num_arms = static_cast<int>(cell.arms().size());
   std::vector<bool> has_action(num_arms, false);
   for (const ActiveArm& a : active) has_action[a.arm] = true;
+  // A group's two members picking one object carry it as one rigid body (joint_carry.h), with what rides on
+  // it: those boxes are no obstacles from the grasp on.
+  const bool joint_carry =
+      synchronized && active.size() == 2 && PicksSameObject(*active[0].action, *active[1].action);
+  const std::set<std::string> riders =
+      joint_carry ? cell::RidingOn(scene_boxes, active[0].action->pick_object_id) : std::set<std::string>();
+  const double carry_speed = joint_carry ? options.joint_carry_max_speed_mps : 0.0;
+  const double carry_accel = joint_carry ? options.joint_carry_max_accel_mps2 : 0.0;
 
   // Phase 1: every active arm to its pick hover (one that picks second: to park), every idle available arm
   // to park.
@@ -432,6 +516,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       return s;
     builder.BeginPhase(ActionPhase::kGrasp);
     builder.Gripper(wave, GripperAction::kGrasp);
+    world.excluded.insert(riders.begin(), riders.end());
     for (const ActiveArm* a : wave) {
       attached[a->arm] =
           AttachedObject(cell.arms()[a->arm], *a, a->kinematics->pick_descent.back(), scene_boxes);
@@ -442,7 +527,9 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase(ActionPhase::kPickAscent);
-    if (absl::Status s = builder.Straight(descents, true, world, "pick ascent", synchronized); !s.ok())
+    if (absl::Status s =
+            builder.Straight(descents, true, world, "pick ascent", synchronized, carry_speed, carry_accel);
+        !s.ok())
       return s;
     world.touching.clear();
     for (const ActiveArm* a : wave) world.held[cell.arms()[a->arm].name] = attached[a->arm];
@@ -480,13 +567,25 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
       target.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->q_preplace;
     for (int k : park_arms) target.segment(builder.offset(k), builder.dof(k)) = park[k];
     builder.BeginPhase(ActionPhase::kPlaceHover);
-    if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) return s;
+    // A joint carry: both tools follow the object's rigid move to the place hovers, then straight down
+    // from where that move ends (its IK branch may differ from the solved hover's).
+    std::map<int, std::vector<Eigen::VectorXd>> carried_descents;
+    if (joint_carry && wave.size() == 2) {
+      absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> descents =
+          JointCarry(cell, builder, *wave[0], *wave[1], world, carry_speed, carry_accel);
+      if (!descents.ok()) return descents.status();
+      for (size_t i = 0; i < wave.size(); ++i) carried_descents[wave[i]->arm] = std::move((*descents)[i]);
+    } else if (absl::Status s = builder.MoveTo(target, world, "move to place hover"); !s.ok()) {
+      return s;
+    }
     std::vector<std::pair<int, const std::vector<Eigen::VectorXd>*>> paths;
     for (const ActiveArm* a : wave) {
       world.held[cell.arms()[a->arm].name] =
           robot::RaisedBottom(attached[a->arm], options.support_clearance_m);
       world.excluded.insert(a->action->place_target_id);
-      paths.emplace_back(a->arm, &a->kinematics->place_descent);
+      auto carried = carried_descents.find(a->arm);
+      paths.emplace_back(
+          a->arm, carried != carried_descents.end() ? &carried->second : &a->kinematics->place_descent);
       // The object this arm puts its own on was placed this round: ignore it like the scene target.
       world.placed.erase(std::remove_if(world.placed.begin(), world.placed.end(),
                                         [&](const robot::BoxObstacle& box) {
@@ -495,14 +594,15 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
                          world.placed.end());
     }
     Eigen::VectorXd release = builder.q();
-    for (const ActiveArm* a : wave) {
-      release.segment(builder.offset(a->arm), builder.dof(a->arm)) = a->kinematics->place_descent.back();
-    }
+    for (const auto& [arm, path] : paths)
+      release.segment(builder.offset(arm), builder.dof(arm)) = path->back();
     absl::StatusOr<std::set<std::string>> touched = builder.TouchedBoxes(release, world, wave);
     if (!touched.ok()) return touched.status();
     world.touching = *std::move(touched);
     builder.BeginPhase(ActionPhase::kPlaceDescent);
-    if (absl::Status s = builder.Straight(paths, false, world, "place descent", synchronized); !s.ok())
+    if (absl::Status s =
+            builder.Straight(paths, false, world, "place descent", synchronized, carry_speed, carry_accel);
+        !s.ok())
       return s;
     world.touching.clear();
     builder.BeginPhase(ActionPhase::kRelease);
@@ -905,11 +1005,67 @@ SchedulingProblem SchedulingProblemFor(const cell::CellModel& cell, const RoundR
   return problem;
 }
 
+// The request with the places of every joint carry (a group whose two members pick one object) made one
+// rigid move of that object (joint_carry.h), so that the relative tool transform at the releases is the one
+// at the grasps.
+absl::StatusOr<RoundRequest> WithRigidJointCarries(const RoundRequest& request) {
+  RoundRequest rigid = request;
+  for (const auto& [group, members] : domain::SimultaneityGroups(request.subtasks)) {
+    std::vector<PickPlaceAction*> carried;
+    for (PickPlaceAction& action : rigid.actions) {
+      if (std::find(members.begin(), members.end(), action.subtask_id) != members.end()) {
+        carried.push_back(&action);
+      }
+    }
+    if (carried.size() != 2 || !PicksSameObject(*carried[0], *carried[1])) continue;
+    if (absl::Status status = MakePlacesRigid(*carried[0], *carried[1]); !status.ok()) return status;
+  }
+  return rigid;
+}
+
 }  // namespace
 
 // The stages: check the request, the reach table (every action on every arm), relays for what no arm does
 // end to end, the scheduling problem with the pair sequencer as its pair check, then the candidate loop.
-absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) const {
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& original) const {
+  absl::StatusOr<RoundRequest> rigid = WithRigidJointCarries(original);
+  if (!rigid.ok()) return rigid.status();
+  absl::StatusOr<RoundPlan> plan = PlanRigidRound(original, *rigid);
+  if (plan.ok()) return plan;
+  // A joint carry that cannot run from the grasp yaws the reach table chose (its first reachable yaw: the
+  // seeded IK of the carry may then run a wrist into its limit half way): a cup or a pair of fingers grasps a
+  // handle as well half a turn round, so each member is tried turned by pi (one, the other, both). The first
+  // failure stays the answer when none runs.
+  const std::optional<GroupMotionFailure> failure = GroupMotionFailureFromStatus(plan.status());
+  if (!failure.has_value() || failure->phase == "allocation") return plan;
+  std::vector<std::string> members;
+  for (const auto& [group, ids] : domain::SimultaneityGroups(rigid->subtasks)) {
+    if (group == failure->group) members = ids;
+  }
+  std::vector<size_t> carried;
+  for (size_t i = 0; i < rigid->actions.size(); ++i) {
+    if (std::find(members.begin(), members.end(), rigid->actions[i].subtask_id) != members.end()) {
+      carried.push_back(i);
+    }
+  }
+  if (carried.size() != 2 || !PicksSameObject(rigid->actions[carried[0]], rigid->actions[carried[1]]))
+    return plan;
+  for (const std::vector<size_t>& turned_members :
+       std::vector<std::vector<size_t>>{{carried[0]}, {carried[1]}, {carried[0], carried[1]}}) {
+    RoundRequest turned = *rigid;
+    for (size_t i : turned_members) {
+      turned.actions[i].pick_yaw_rad = std::remainder(turned.actions[i].pick_yaw_rad + M_PI, 2.0 * M_PI);
+      turned.actions[i].place_yaw_rad = std::remainder(turned.actions[i].place_yaw_rad + M_PI, 2.0 * M_PI);
+    }
+    absl::StatusOr<RoundPlan> other = PlanRigidRound(original, turned);
+    if (other.ok()) return other;
+  }
+  return plan;
+}
+
+absl::StatusOr<RoundPlan> RoundPlanner::PlanRigidRound(const RoundRequest& original,
+                                                       const RoundRequest& request) const {
+  // Before every attempt (the half-turn retries too): a caller who has gone away gets no more planning.
   if (request.stop) {
     if (absl::Status stopped = request.stop(); !stopped.ok()) return stopped;
   }
@@ -957,6 +1113,16 @@ absl::StatusOr<RoundPlan> RoundPlanner::PlanRound(const RoundRequest& request) c
   absl::StatusOr<CandidateOutcome> outcome = loop.Run();
   if (!outcome.ok()) return outcome.status();
   if (outcome->unplannable.has_value()) return PlanWithout(request, {*std::move(outcome->unplannable)});
+  for (const ScheduledAction& scheduled : outcome->plan.round.actions) {
+    for (size_t i = 0; i < request.actions.size(); ++i) {
+      const PickPlaceAction& planned = request.actions[i];
+      const PickPlaceAction& asked = original.actions[i];
+      if (planned.subtask_id == scheduled.subtask_id && (planned.place_position_m != asked.place_position_m ||
+                                                         planned.place_yaw_rad != asked.place_yaw_rad)) {
+        outcome->plan.planned_actions.emplace(planned.subtask_id, planned);
+      }
+    }
+  }
   return std::move(outcome->plan);
 }
 
