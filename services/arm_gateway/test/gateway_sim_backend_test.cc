@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
 #include "common/cell/cell_config.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
@@ -115,6 +117,34 @@ TEST(GatewaySimBackendTest, NoFaultWithoutInjection) {
     ASSERT_TRUE(result.ok()) << result.status();
     for (const ArmRoundResult& arm : result->arms) EXPECT_EQ(arm.outcome, ArmOutcome::kCompleted) << arm.arm;
   }
+}
+
+TEST(GatewaySimBackendTest, TheTruthOfEachTrayHandleIsItsOwnGrasp) {
+  // Both subtasks of carry-tray-to-stand pick the tray and place it on the stand: the oracle's answer for
+  // each is the handle its text names (the two grasps lie apart), whatever the generated ids.
+  std::unique_ptr<GatewaySimBackend> backend = MakeBackend("", 0);
+  ASSERT_NE(backend, nullptr);
+  absl::StatusOr<EpisodeInfo> episode =
+      backend->ResetEpisode("carry-tray-to-stand", 1000, /*eval_split=*/true);
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  ASSERT_EQ(episode->ground_truth.size(), 2u);
+  std::vector<WorldTruth> truths;
+  for (const char* side : {"right", "left"}) {  // The generator's order need not be the truth's.
+    const domain::Subtask* truth = nullptr;
+    for (const domain::Subtask& t : episode->ground_truth) {
+      if (absl::StrContains(t.text, side)) truth = &t;
+    }
+    ASSERT_NE(truth, nullptr) << side;
+    domain::Subtask asked = *truth;
+    asked.id = absl::StrCat("generated_", side);
+    asked.text = absl::StrCat("put the ", side, " handle of the tray on the stand");
+    absl::StatusOr<WorldTruth> answer = backend->GetTruth(&asked);
+    ASSERT_TRUE(answer.ok()) << answer.status();
+    ASSERT_TRUE(answer->has_action);
+    EXPECT_EQ(answer->action.subtask_id, truth->id) << side;
+    truths.push_back(*answer);
+  }
+  EXPECT_GT((truths[0].action.pick_position_m - truths[1].action.pick_position_m).norm(), 0.1);
 }
 
 }  // namespace

@@ -1,8 +1,13 @@
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 
 #include <cstring>
+#include <set>
+#include <string>
+#include <vector>
 
+#include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
 #include "sim/tasks/episode_evaluator.h"
@@ -221,20 +226,53 @@ bool SameRef(const domain::ObjectRef& a, const domain::ObjectRef& b) {
   return a.category == b.category && a.color == b.color && a.label == b.label;
 }
 
+// Words two subtask texts share (case-insensitive): what tells apart ground-truth subtasks that pick and
+// place the same objects (the tray's "left handle" and "right handle").
+int SharedWords(absl::string_view a, absl::string_view b) {
+  const std::vector<std::string> a_words = absl::StrSplit(absl::AsciiStrToLower(a), ' ', absl::SkipEmpty());
+  const std::set<std::string> b_words = absl::StrSplit(absl::AsciiStrToLower(b), ' ', absl::SkipEmpty());
+  std::set<std::string> shared;
+  for (const std::string& word : a_words) {
+    if (b_words.count(word) != 0) shared.insert(word);
+  }
+  return static_cast<int>(shared.size());
+}
+
+// Of `candidates` (in truth order), the one whose text shares most words with `subtask`'s; the first on a
+// tie.
+const domain::Subtask* ClosestText(const std::vector<const domain::Subtask*>& candidates,
+                                   const domain::Subtask& subtask) {
+  const domain::Subtask* best = nullptr;
+  int best_shared = -1;
+  for (const domain::Subtask* t : candidates) {
+    const int shared = SharedWords(t->text, subtask.text);
+    if (shared > best_shared) {
+      best = t;
+      best_shared = shared;
+    }
+  }
+  return best;
+}
+
 // The ground-truth subtask a (generated) subtask stands for: by object ids (the ids GetTruth's scene hands
-// out), preferring one whose target matches too; else by category, colour and label of pick and target.
+// out), preferring those whose target matches too; else by category, colour and label of pick and target.
+// Several that pick and place the same objects (both handles of one tray) are told apart by their text.
 const domain::Subtask* MatchGroundTruth(const std::vector<domain::Subtask>& truth, const domain::Subtask& subtask) {
-  const domain::Subtask* by_pick = nullptr;
+  std::vector<const domain::Subtask*> by_ids;
+  std::vector<const domain::Subtask*> by_pick;
   for (const domain::Subtask& t : truth) {
     if (subtask.pick.object_id.empty() || t.pick.object_id != subtask.pick.object_id) continue;
-    if (!subtask.target.object_id.empty() && t.target.object_id == subtask.target.object_id) return &t;
-    if (by_pick == nullptr) by_pick = &t;
+    if (!subtask.target.object_id.empty() && t.target.object_id == subtask.target.object_id)
+      by_ids.push_back(&t);
+    by_pick.push_back(&t);
   }
-  if (by_pick != nullptr) return by_pick;
+  if (!by_ids.empty()) return ClosestText(by_ids, subtask);
+  if (!by_pick.empty()) return ClosestText(by_pick, subtask);
+  std::vector<const domain::Subtask*> by_refs;
   for (const domain::Subtask& t : truth) {
-    if (SameRef(t.pick, subtask.pick) && SameRef(t.target, subtask.target)) return &t;
+    if (SameRef(t.pick, subtask.pick) && SameRef(t.target, subtask.target)) by_refs.push_back(&t);
   }
-  return nullptr;
+  return by_refs.empty() ? nullptr : ClosestText(by_refs, subtask);
 }
 
 }  // namespace
