@@ -22,12 +22,16 @@
 //                                  [--depth_noise_m S] [--execute physics|teleport]
 //                                  [--verbose 0|1] [--backend classical|learned] [--model FILE]
 //                                  [--mask_mode adaptive|fixed|none] [--out_name sim_accuracy.json]
-//                                  [--diagnose 0|1]   (each failure's pick offset, place stream argmax,
-//                                                      target centre and mask box: Diagnose)
+//                                  [--diagnose 0|1|all]   (each failure's pick offset, place stream
+//                                                      argmax, target centre and mask box, turn against
+//                                                      the truth's: Diagnose; `all` records every
+//                                                      subtask's, right ones too, under "diagnosed")
 // Exit status 0 when every family and split meets the targets (pick >= 99%, place >= 98%), 2 otherwise.
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -35,26 +39,25 @@
 #include <iostream>
 #include <map>
 #include <mutex>
-#include <string>
-#include <thread>
-#include <vector>
-
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "common/domain/subtask.h"
-#include "sim/tasks/episode.h"
-#include "sim/tasks/episode_evaluator.h"
-#include "sim/tasks/task_registry.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/perception/heightmap.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/task_registry.h"
 
 namespace exs2d::grounding {
 namespace {
@@ -90,6 +93,7 @@ struct Tally {
   int retry_place_ok = 0;
   std::vector<double> ground_ms;  // GroundSubtask wall time of every call.
   std::vector<Failure> failures;
+  std::vector<nlohmann::json> diagnosed;  // --diagnose all: every subtask's Diagnose, right or wrong.
 };
 
 struct Job {
@@ -114,6 +118,7 @@ struct Options {
   MaskMode mask_mode = MaskMode::kAdaptive;
   std::string out_name = "sim_accuracy.json";
   bool diagnose = false;  // Record Diagnose's figures with every failure (asks for the affordance maps).
+  bool diagnose_all = false;  // ... and with every right answer too (Tally::diagnosed).
 };
 
 std::vector<int> LevelOrder(const std::vector<domain::Subtask>& subtasks) {
@@ -148,11 +153,26 @@ void Dump(const Options& options, const ClassicalGrounder& grounder, const Job& 
   }
 }
 
+double Degrees(double rad) { return rad * 180.0 / M_PI; }
+
+Eigen::Vector2d MaskCentroid(const cv::Mat& mask, const HeightmapGeometry& geometry) {
+  const cv::Moments m = cv::moments(mask, /*binaryImage=*/true);
+  return geometry.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0).head<2>();
+}
+
 // Where a failed answer's parts came from, in world metres (heightmap frame): the pick point and the picked
 // object's true centre (their offset is carried rigidly to the place), the place point the grounder returned
 // and the place stream's own argmax before any decoding step moved it (the place affordance map's best
 // cell), the target's true centre and the target mask's bounding box (the detection stage's extent of it),
 // and where the object's centre ends up relative to the target's centre.
+//
+// The turn and the rigid carry (every figure in the heightmap's world frame): the chosen turn
+// (place yaw - pick yaw) and the truth's (the target's yaw - the object's yaw, nearest modulo the object's
+// symmetry), the turn error modulo that symmetry; the tool place that would put the object's origin on the
+// truth's target with the chosen turn (target - R(turn) (origin - pick)) and with the true turn, and how far
+// the reported place is from each; where the origin would end with the true turn at the reported place;
+// the detection masks' centroids against the object's origin and the target's centre (the SA-Map masks'
+// own offset).
 nlohmann::json Diagnose(const tasks::Episode& episode, const tasks::ObjectPoseMap& before,
                         const tasks::PlaceTarget& truth, const GroundingResult& result,
                         const testing::SubtaskScore& score, const HeightmapGeometry& geometry) {
@@ -161,10 +181,46 @@ nlohmann::json Diagnose(const tasks::Episode& episode, const tasks::ObjectPoseMa
   const Eigen::Vector2d pick = result.pick.position_m.head<2>(), place = result.place.position_m.head<2>();
   d["pick"] = xy(pick);
   d["place"] = xy(place);
+  const double turn = std::remainder(result.place.yaw_rad - result.pick.yaw_rad, 2.0 * M_PI);
+  d["turn_deg"] = Degrees(turn);
   if (auto it = before.find(truth.object_id); it != before.end()) {
     const Eigen::Vector2d centre = it->second.position_m.head<2>();
     d["object_centre"] = xy(centre);
     d["pick_offset_m"] = (centre - pick).norm();
+    d["pick_offset_xy_m"] = xy(centre - pick);
+    const tasks::TaskObject* object = tasks::FindObject(episode, truth.object_id);
+    const double symmetry =
+        object != nullptr && object->yaw_symmetry_rad > 0.0 ? object->yaw_symmetry_rad : 2.0 * M_PI;
+    const double yaw = tasks::YawOf(it->second.orientation);
+    const double true_turn = std::remainder(truth.pose.yaw_rad - yaw, symmetry);
+    const Eigen::Vector2d target(truth.pose.x_m, truth.pose.y_m);
+    d["object_yaw_deg"] = Degrees(yaw);
+    d["yaw_symmetry_deg"] = Degrees(symmetry);
+    d["true_turn_deg"] = Degrees(true_turn);
+    d["turn_error_deg"] = Degrees(std::abs(std::remainder(turn - true_turn, symmetry)));
+    d["truth_target"] = xy(target);
+    const Eigen::Vector2d for_chosen_turn = target - Eigen::Rotation2Dd(turn) * (centre - pick);
+    const Eigen::Vector2d for_true_turn = target - Eigen::Rotation2Dd(true_turn) * (centre - pick);
+    d["place_for_origin_on_target_chosen_turn"] = xy(for_chosen_turn);
+    d["place_to_place_for_chosen_turn_m"] = (place - for_chosen_turn).norm();
+    d["place_to_place_for_true_turn_m"] = (place - for_true_turn).norm();
+    d["moved_centre_to_truth_with_true_turn_m"] =
+        (place + Eigen::Rotation2Dd(true_turn) * (centre - pick) - target).norm();
+    d["moved_centre_to_truth_m"] =
+        (Eigen::Vector2d(score.moved_pose.x_m, score.moved_pose.y_m) - target).norm();
+    if (!result.pick_mask.empty() && cv::countNonZero(result.pick_mask) > 0 &&
+        static_cast<size_t>(cv::countNonZero(result.pick_mask)) < result.pick_mask.total()) {
+      const Eigen::Vector2d c = MaskCentroid(result.pick_mask, geometry);
+      d["pick_mask_centroid"] = xy(c);
+      d["pick_mask_centroid_to_object_centre_m"] = (centre - c).norm();
+      d["pick_to_pick_mask_centroid_m"] = (c - pick).norm();
+    }
+    if (!result.place_mask.empty() && cv::countNonZero(result.place_mask) > 0 &&
+        static_cast<size_t>(cv::countNonZero(result.place_mask)) < result.place_mask.total()) {
+      const Eigen::Vector2d c = MaskCentroid(result.place_mask, geometry);
+      d["target_mask_centroid"] = xy(c);
+      d["target_mask_centroid_to_truth_m"] = (target - c).norm();
+    }
   }
   const Eigen::Vector2d moved(score.moved_pose.x_m, score.moved_pose.y_m);
   d["moved_centre"] = xy(moved);
@@ -260,6 +316,18 @@ void RunEpisode(const Options& options, const Grounder& grounder, const Classica
       }
       (retry ? tally.retry_pick_ok : tally.pick_ok) += score.pick_ok;
       (retry ? tally.retry_place_ok : tally.place_ok) += score.place_ok;
+      if (options.diagnose_all && result.ok()) {
+        auto parsed = classical.ParseScene(*obs, scene.workspace());
+        if (parsed.ok()) {
+          nlohmann::json d = Diagnose(episode, poses, truth, *result, score, (*parsed)->heightmap.geometry);
+          d["seed"] = job.seed;
+          d["subtask"] = label;
+          d["text"] = subtask.text;
+          d["pick_ok"] = score.pick_ok;
+          d["place_ok"] = score.place_ok;
+          tally.diagnosed.push_back(std::move(d));
+        }
+      }
       if (!score.pick_ok || !score.place_ok) {
         tally.failures.push_back(
             {job.seed, label, subtask.text, score.pick_ok, score.place_ok, score.reason, {}});
@@ -325,7 +393,12 @@ bool ParseFlags(int argc, char** argv, Options& options) {
       }
       options.physics = value == "physics";
     } else if (flag == "--diagnose") {
-      options.diagnose = value == "1" || value == "true";
+      if (value != "0" && value != "1" && value != "true" && value != "false" && value != "all") {
+        std::cerr << "--diagnose must be 0, 1 or all\n";
+        return false;
+      }
+      options.diagnose = value == "1" || value == "true" || value == "all";
+      options.diagnose_all = value == "all";
     } else if (flag == "--verbose") {
       options.verbose = value == "1" || value == "true";
     } else if (flag == "--dump_dir") {
@@ -448,6 +521,7 @@ int Run(int argc, char** argv) {
     m.retry_pick_ok += t.retry_pick_ok;
     m.retry_place_ok += t.retry_place_ok;
     m.failures.insert(m.failures.end(), t.failures.begin(), t.failures.end());
+    m.diagnosed.insert(m.diagnosed.end(), t.diagnosed.begin(), t.diagnosed.end());
     m.ground_ms.insert(m.ground_ms.end(), t.ground_ms.begin(), t.ground_ms.end());
   }
   auto percentile = [](std::vector<double> v, double q) {
@@ -506,6 +580,7 @@ int Run(int argc, char** argv) {
         if (!x.diagnosis.is_null()) failures.back()["diagnosis"] = x.diagnosis;
       }
       f["failures"] = failures;
+      if (options.diagnose_all) f["diagnosed"] = t.diagnosed;
       families[family] = f;
       std::printf("%-6s %-22s %6d %8d %7.1f%% %7.1f%% %7d %5d/%-4d %8d/%-5d  %s\n",
                   std::string(tasks::SplitName(split)).c_str(), family.c_str(), t.scenes, t.subtasks, 100 * pick,
