@@ -92,6 +92,65 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 
 }  // namespace
 
+namespace {
+
+constexpr int kMaxShiftPx = 4;  // ±12.5 mm: the FCN's 6.25 mm cell and a little more.
+constexpr double kRegionAreaRatio = 2.0;
+
+// The turned object mask of a rotation crop, carried with the pick, laid on the target mask around a place
+// pixel: the sums every shift of that place needs. Crop pixel (i, j) around a centre at continuous pixel c
+// shows grid pixel floor(c + 1 + i - C / 2) (network_input.cc's sampling grid at a pixel centre).
+class CropOnTarget {
+ public:
+  CropOnTarget(const float* object, int crop_px, const float* target, int height, int width,
+               cv::Point2d place_px)
+      : o_(object),
+        crop_px_(crop_px),
+        t_(target),
+        height_(height),
+        width_(width),
+        row0_(static_cast<int>(std::floor(place_px.y + 1.0 - crop_px / 2.0))),
+        col0_(static_cast<int>(std::floor(place_px.x + 1.0 - crop_px / 2.0))) {
+    // The object's bounding box in the crop: cells outside it add exact zeros to every sum.
+    for (int i = 0; i < crop_px; ++i) {
+      for (int j = 0; j < crop_px; ++j) {
+        const float v = o_[i * crop_px + j];
+        area_ += v;
+        if (v != 0.0f)
+          i_lo_ = std::min(i_lo_, i), i_hi_ = std::max(i_hi_, i), j_lo_ = std::min(j_lo_, j),
+          j_hi_ = std::max(j_hi_, j);
+      }
+    }
+  }
+  double area() const { return area_; }
+  void set_target(const float* target) { t_ = target; }
+  // Σ object · target with the place shifted by (dr, dc) pixels.
+  double Intersection(int dr, int dc) const {
+    double intersection = 0.0;
+    for (int i = i_lo_; i <= i_hi_; ++i) {
+      const int r = row0_ + dr + i;
+      if (r < 0 || r >= height_) continue;
+      for (int j = j_lo_; j <= j_hi_; ++j) {
+        const int c = col0_ + dc + j;
+        if (c < 0 || c >= width_) continue;
+        intersection += t_[r * width_ + c] * o_[i * crop_px_ + j];
+      }
+    }
+    return intersection;
+  }
+
+ private:
+  const float* o_;
+  int crop_px_;
+  const float* t_;
+  int height_, width_;
+  int row0_, col0_;
+  double area_ = 0.0;
+  int i_lo_ = 1 << 30, i_hi_ = -1, j_lo_ = 1 << 30, j_hi_ = -1;
+};
+
+}  // namespace
+
 // The place refinement at full resolution (the FCN decides on 6.25 mm cells, the kit's tolerance is 1 cm):
 // the shift of the place pixel, within ±kMaxShiftPx on each axis, at which the largest share of the
 // object's detection mask, turned as decided and carried with the pick pixel, lies on the target's mask
@@ -112,54 +171,24 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 // object_mask [C, C] (ObjectCrops' mask channel, turned), target_mask [H, W] (the stack's channel 5).
 cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
                          cv::Point2d place_px, int crop_px) {
-  constexpr int kMaxShiftPx = 4;
   constexpr int kMaxRegionShiftPx = 16;  // 5 cm at 3.125 mm/px: a 15 cm zone's corner to well inside.
   constexpr double kMinGain = 0.02;
-  constexpr double kRegionAreaRatio = 2.0;
   constexpr double kFullCoverage = 0.999;
   constexpr int kRegionMarginPx = 2;
   const torch::Tensor object = object_mask.contiguous();
   const torch::Tensor target = target_mask.contiguous();
-  const float* o = object.data_ptr<float>();
-  const float* t = target.data_ptr<float>();
   const int height = static_cast<int>(target.size(0)), width = static_cast<int>(target.size(1));
-  // Crop pixel (i, j) around a centre at continuous pixel c shows grid pixel floor(c + 1 + i - C / 2)
-  // (network_input.cc's sampling grid at a pixel centre).
-  const int row0 = static_cast<int>(std::floor(place_px.y + 1.0 - crop_px / 2.0));
-  const int col0 = static_cast<int>(std::floor(place_px.x + 1.0 - crop_px / 2.0));
-  double object_area = 0.0;
-  // The object's bounding box in the crop: cells outside it add exact zeros to every coverage sum.
-  int i_lo = crop_px, i_hi = -1, j_lo = crop_px, j_hi = -1;
-  for (int i = 0; i < crop_px; ++i) {
-    for (int j = 0; j < crop_px; ++j) {
-      const float v = o[i * crop_px + j];
-      object_area += v;
-      if (v != 0.0f)
-        i_lo = std::min(i_lo, i), i_hi = std::max(i_hi, i), j_lo = std::min(j_lo, j),
-        j_hi = std::max(j_hi, j);
-    }
-  }
+  CropOnTarget laid(object.data_ptr<float>(), crop_px, target.data_ptr<float>(), height, width, place_px);
+  const double object_area = laid.area();
   if (object_area < 1.0) return {0.0, 0.0};
-  auto coverage = [&](int dr, int dc) {
-    double intersection = 0.0;
-    for (int i = i_lo; i <= i_hi; ++i) {
-      const int r = row0 + dr + i;
-      if (r < 0 || r >= height) continue;
-      for (int j = j_lo; j <= j_hi; ++j) {
-        const int c = col0 + dc + j;
-        if (c < 0 || c >= width) continue;
-        intersection += t[r * width + c] * o[i * crop_px + j];
-      }
-    }
-    return intersection / object_area;
-  };
+  auto coverage = [&](int dr, int dc) { return laid.Intersection(dr, dc) / object_area; };
   const bool region = target.sum().item<double>() >= kRegionAreaRatio * object_area;
   cv::Mat inner;  // A region's mask less a kRegionMarginPx border: its edge pixels are half zone, half table.
   if (region) {
-    const cv::Mat full(height, width, CV_32F, const_cast<float*>(t));
+    const cv::Mat full(height, width, CV_32F, target.data_ptr<float>());
     cv::erode(full, inner,
               cv::getStructuringElement(cv::MORPH_RECT, {2 * kRegionMarginPx + 1, 2 * kRegionMarginPx + 1}));
-    t = inner.ptr<float>();
+    laid.set_target(inner.ptr<float>());
   }
   const double unshifted = coverage(0, 0);
   if (region && unshifted >= kFullCoverage) return {0.0, 0.0};
@@ -178,6 +207,55 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
   }
   if (best < unshifted + kMinGain && !(region && best >= kFullCoverage)) return {0.0, 0.0};
   return {static_cast<double>(best_dc), static_cast<double>(best_dr)};
+}
+
+// A target of the object's own size (a kit hole, a block to stack on) fixes the turn as well as the
+// place, and the masks say which turn best: the turn's best IoU over the place shifts within
+// ±kMaxShiftPx. Why not the network's turn: its mask-overlap logit is the IoU at the unshifted place, which
+// the FCN chose on a 6.25 mm cell, and a few millimetres off the place a wrong turn of a nearly symmetric
+// piece (the triangle at ±120°, the E at 180°) can overlap as well as the right one; the learned logits
+// then pick the wrong one, and the rigid carry swings the piece's origin off the hole (a piece's origin is
+// not its mask's centroid: 6.7 mm apart for the triangle). Turns within kTurnIouMargin of the best IoU are
+// the masks' ties (a square's quarter turns, an X's): among them the network's most probable.
+TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
+                    int crop_px, const torch::Tensor& rotation_probabilities) {
+  constexpr double kTurnIouMargin = 0.01;
+  const torch::Tensor objects = object_masks.contiguous();
+  const torch::Tensor target = target_mask.contiguous();
+  const torch::Tensor probabilities = rotation_probabilities.to(torch::kDouble).contiguous();
+  const int rotations = static_cast<int>(objects.size(0));
+  const int height = static_cast<int>(target.size(0)), width = static_cast<int>(target.size(1));
+  const double target_area = target.sum().item<double>();
+  TurnMatch match;
+  std::vector<double> iou(rotations, -1.0);
+  std::vector<cv::Point> shift(rotations);
+  double best_iou = -1.0;
+  for (int k = 0; k < rotations; ++k) {
+    CropOnTarget laid(objects[k].data_ptr<float>(), crop_px, target.data_ptr<float>(), height, width,
+                      place_px);
+    if (laid.area() < 1.0) return match;
+    if (k == 0 && target_area >= kRegionAreaRatio * laid.area()) return match;  // A region: any turn fits.
+    for (int radius = 0; radius <= kMaxShiftPx; ++radius) {
+      for (int dr = -radius; dr <= radius; ++dr) {
+        for (int dc = -radius; dc <= radius; ++dc) {
+          if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
+          const double intersection = laid.Intersection(dr, dc);
+          const double v = intersection / std::max(1.0, laid.area() + target_area - intersection);
+          if (v > iou[k] + 1e-6) iou[k] = v, shift[k] = cv::Point(dc, dr);
+        }
+      }
+    }
+    best_iou = std::max(best_iou, iou[k]);
+  }
+  if (best_iou <= 0.0) return match;
+  const double* p = probabilities.data_ptr<double>();
+  for (int k = 0; k < rotations; ++k) {
+    if (iou[k] < best_iou - kTurnIouMargin) continue;
+    if (match.bin < 0 || p[k] > p[match.bin]) match.bin = k;
+  }
+  match.shift = cv::Point2d(shift[match.bin].x, shift[match.bin].y);
+  match.iou = iou[match.bin];
+  return match;
 }
 
 namespace {
@@ -313,9 +391,16 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     clock.Lap("rotation_argmax");
     if (detection_masks && shape.rotation_guidance) {
       stage = "place_shift";
-      const cv::Point2d shift = OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
-                                             decision.place_px, shape.crop_px);
-      decision.place_px += shift;
+      const TurnMatch match = MatchTurn(object_crops.select(1, kCropChannels - 1), stack[5],
+                                        decision.place_px, shape.crop_px, rotation_probabilities);
+      if (match.bin >= 0) {
+        decision.rotation_bin = match.bin;
+        decision.rotation_probability = rotation_probabilities[match.bin].item<double>();
+        decision.place_px += match.shift;
+      } else {
+        decision.place_px += OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
+                                          decision.place_px, shape.crop_px);
+      }
       clock.Lap("place_shift");
     }
     decision.pick_probability = pick.probability;

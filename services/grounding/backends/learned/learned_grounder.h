@@ -118,6 +118,20 @@ class LearnedGrounder final : public Grounder {
 cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
                          cv::Point2d place_px, int crop_px);
 
+// The turn for a target of the object's size (learned_grounder.cc has the rule): bin = the turn (0..R-1)
+// whose turned object mask best matches the target mask over the place shifts within ±4 px (IoU), the
+// network's most probable among turns within 0.01 IoU of the best; shift (x = columns, y = rows, pixels)
+// the place shift at that turn. bin = -1 for a region target (at least twice the object's area: any turn
+// fits, OverlapShift places it) or an empty object mask. object_masks [R, C, C] (ObjectCrops' mask channel
+// at every turn), target_mask [H, W], rotation_probabilities [R].
+struct TurnMatch {
+  int bin = -1;
+  cv::Point2d shift;
+  double iou = 0.0;
+};
+TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
+                    int crop_px, const torch::Tensor& rotation_probabilities);
+
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size. known_pick:
 // a decision on the same heightmap, pick mask and tokens (only the target mask differs, as in the

@@ -7,11 +7,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
 #include "common/demos/demo_dataset.h"
+#include "services/grounding/backends/learned/grounding_network.h"
+#include "services/grounding/backends/learned/network_input.h"
 #include "services/grounding/object_query.h"
 
 namespace exs2d::grounding::learned {
@@ -221,6 +224,110 @@ TEST(OverlapShiftTest, ATargetOfTheObjectsSizeMovesItAtMostFourPixels) {
   const torch::Tensor hole = SquareTarget(42 + 7, 92, 17);  // Rows 49..65, columns 92..108.
   const cv::Point2d shift = OverlapShift(SquareObject(8), hole, cv::Point2d(100.5, 50.5), kCrop);
   EXPECT_EQ(shift, cv::Point2d(0.0, 4.0));
+}
+
+// The turn for a kit hole (MatchTurn) on a synthetic kit: the eval split's stepped triangle
+// (sim/tasks/kit_shape_table.cc: rows of 60, 40 and 20 mm, 20 mm high; its origin 6.7 mm from its mask's
+// centroid), picked 11 mm off its origin, its hole turned by 120°. The network's turn probabilities favour
+// the keep-the-yaw turn and the turn 240°, whose masks are the triangle's near symmetries; the decided place
+// is 3 px off. The grid is 3.125 mm / px, rows along +y and columns along +x (network_input.h).
+constexpr int kRows = 112, kCols = 288, kRotations = 36;
+constexpr double kPixelMm = 3.125;
+
+// 1 where the triangle with its origin at (row, col) and turned by `yaw` covers a pixel centre.
+torch::Tensor TriangleMask(double origin_row, double origin_col, double yaw) {
+  torch::Tensor m = torch::zeros({kRows, kCols});
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  for (int r = 0; r < kRows; ++r) {
+    for (int col = 0; col < kCols; ++col) {
+      const double dx = (col - origin_col) * kPixelMm, dy = (r - origin_row) * kPixelMm;
+      const double x = c * dx + s * dy, y = -s * dx + c * dy;  // In the piece's frame, mm.
+      const bool inside = (y >= -30 && y < -10 && std::abs(x) <= 30) ||
+                          (y >= -10 && y < 10 && std::abs(x) <= 20) ||
+                          (y >= 10 && y < 30 && std::abs(x) <= 10);
+      if (inside) m[r][col] = 1.0f;
+    }
+  }
+  return m;
+}
+
+struct SyntheticKit {
+  torch::Tensor object_masks;  // [R, C, C] ObjectCrops' mask channel around the pick.
+  torch::Tensor hole;          // [H, W]
+  cv::Point2d pick_px, origin_px, hole_px, right_place_px;
+  double turn = 0.0;
+};
+
+SyntheticKit TriangleKit() {
+  SyntheticKit kit;
+  kit.origin_px = cv::Point2d(60.0, 50.0);  // (x = column, y = row)
+  kit.pick_px = cv::Point2d(62.5, 47.5);    // A half-resolution cell's centre, 11 mm off the origin.
+  kit.hole_px = cv::Point2d(200.0, 60.0);
+  kit.turn = 2.0 * M_PI * 12 / kRotations;  // 120°.
+  torch::Tensor stack = torch::zeros({1, 6, kRows, kCols});
+  stack[0][4].copy_(TriangleMask(kit.origin_px.y, kit.origin_px.x, 0.0));
+  kit.hole = TriangleMask(kit.hole_px.y, kit.hole_px.x, kit.turn);
+  stack[0][5].copy_(kit.hole);
+  const torch::Tensor pick =
+      torch::tensor({static_cast<float>(kit.pick_px.y), static_cast<float>(kit.pick_px.x)}).view({1, 2});
+  kit.object_masks = ObjectCrops(stack, pick, kCrop, kRotations).select(1, kCropChannels - 1);
+  // The tool place that puts the origin on the hole: the origin is carried rigidly about the pick.
+  const cv::Point2d d = kit.origin_px - kit.pick_px;
+  kit.right_place_px = kit.hole_px - cv::Point2d(std::cos(kit.turn) * d.x - std::sin(kit.turn) * d.y,
+                                                 std::sin(kit.turn) * d.x + std::cos(kit.turn) * d.y);
+  return kit;
+}
+
+// Where the piece's origin ends up for a place pixel and a turn bin.
+cv::Point2d CarriedOrigin(const SyntheticKit& kit, cv::Point2d place_px, int bin) {
+  const double a = 2.0 * M_PI * bin / kRotations;
+  const cv::Point2d d = kit.origin_px - kit.pick_px;
+  return place_px + cv::Point2d(std::cos(a) * d.x - std::sin(a) * d.y, std::sin(a) * d.x + std::cos(a) * d.y);
+}
+
+TEST(MatchTurnTest, ATrianglePickedOffItsOriginGetsTheHolesTurnAndItsOriginOnTheHole) {
+  const SyntheticKit kit = TriangleKit();
+  torch::Tensor probabilities = torch::full({kRotations}, 0.01f);
+  probabilities[0] = 0.40f;   // Keep the yaw: the triangle turned by -120° from the hole's turn.
+  probabilities[24] = 0.30f;  // 240°: the other near symmetry.
+  probabilities[12] = 0.05f;
+  const cv::Point2d decided = kit.right_place_px + cv::Point2d(-2.0, 3.0);
+
+  // The network's turn with the place shift alone (the decoding before MatchTurn) leaves the origin
+  // > 1 cm (3.2 px) off the hole: the masks lie on each other, the origins 2 sin 60° · 6.7 mm apart.
+  const cv::Point2d old_shift = OverlapShift(kit.object_masks[0], kit.hole, decided, kCrop);
+  EXPECT_GT(cv::norm(CarriedOrigin(kit, decided + old_shift, 0) - kit.hole_px), 10.0 / kPixelMm);
+
+  const TurnMatch match = MatchTurn(kit.object_masks, kit.hole, decided, kCrop, probabilities);
+  EXPECT_EQ(match.bin, 12);
+  EXPECT_GT(match.iou, 0.85);  // 0.89: the raster and the bilinear crop blur the turned outline.
+  // The origin on the hole to within a pixel (3 mm; the kit's tolerance is 10 mm).
+  EXPECT_LE(cv::norm(CarriedOrigin(kit, decided + match.shift, match.bin) - kit.hole_px), 1.0)
+      << "shift " << match.shift;
+}
+
+TEST(MatchTurnTest, TheMasksTiesAreLeftToTheNetwork) {
+  // A square piece in a square hole: its quarter turns match the hole alike, so the network's favourite
+  // among them is kept, not the first.
+  torch::Tensor stack = torch::zeros({1, 6, kRows, kCols});
+  stack[0][4].narrow(0, 42, 17).narrow(1, 52, 17).fill_(1.0f);  // Centre (row 50, col 60).
+  const torch::Tensor hole = SquareTarget(52, 192, 17);         // Centre (row 60, col 200).
+  const torch::Tensor pick = torch::tensor({50.0f, 60.0f}).view({1, 2});
+  const torch::Tensor masks = ObjectCrops(stack, pick, kCrop, kRotations).select(1, kCropChannels - 1);
+  torch::Tensor probabilities = torch::full({kRotations}, 0.01f);
+  probabilities[27] = 0.5f;  // 270°.
+  probabilities[4] = 0.3f;   // 40°: a poor overlap.
+  const TurnMatch match = MatchTurn(masks, hole, cv::Point2d(200.0, 60.0), kCrop, probabilities);
+  EXPECT_EQ(match.bin, 27);
+  EXPECT_EQ(match.shift, cv::Point2d(0.0, 0.0));
+}
+
+TEST(MatchTurnTest, ARegionTargetLeavesTheTurnToTheNetwork) {
+  const SyntheticKit kit = TriangleKit();
+  const torch::Tensor zone = SquareTarget(20, 160, 48);  // A 15 cm zone: any turn of the piece fits.
+  const TurnMatch match = MatchTurn(kit.object_masks, zone, cv::Point2d(184.0, 44.0), kCrop,
+                                    torch::full({kRotations}, 1.0f / 36));
+  EXPECT_EQ(match.bin, -1);
 }
 
 }  // namespace
