@@ -9,7 +9,9 @@
 //   2. masks by mode — adaptive: those object masks; fixed: a fixed square (fixed_mask_size_m) around each
 //      detection; none: no mask (the whole view, and the network must choose from the subtask alone);
 //   3. pick stream → masked argmax over pixels (unrestricted with mode none); place stream (given the pick)
-//      → masked argmax; rotation stream at those two pixels → argmax over R rotations;
+//      → masked argmax; rotation stream at those two pixels → argmax over R rotations; with the detection
+//      masks (adaptive), a target of the object's size takes the turn its mask matches best (MatchTurn)
+//      and any other target keeps the network's turn; the place is then shifted at full resolution;
 //   4. refinement (adaptive, request.refine): the paper's re-query — the object under the first place
 //      estimate is segmented again in a refine_crop_size_m box; when that mask differs from the detection's
 //      (IoU < 0.9) and the object matches the target, the place and rotation streams run again on it (the
