@@ -9,7 +9,9 @@
 //   2. masks by mode — adaptive: those object masks; fixed: a fixed square (fixed_mask_size_m) around each
 //      detection; none: no mask (the whole view, and the network must choose from the subtask alone);
 //   3. pick stream → masked argmax over pixels (unrestricted with mode none); place stream (given the pick)
-//      → masked argmax; rotation stream at those two pixels → argmax over R rotations;
+//      → masked argmax; rotation stream at those two pixels → argmax over R rotations; with the detection
+//      masks (adaptive), a target of the object's size takes the turn its mask matches best (MatchTurn)
+//      and any other target keeps the network's turn; the place is then shifted at full resolution;
 //   4. refinement (adaptive, request.refine): the paper's re-query — the object under the first place
 //      estimate is segmented again in a refine_crop_size_m box; when that mask differs from the detection's
 //      (IoU < 0.9) and the object matches the target, the place and rotation streams run again on it (the
@@ -117,6 +119,20 @@ class LearnedGrounder final : public Grounder {
 // target_mask [H, W] float 0/1, place_px the decided place (continuous pixel centre), crop_px = C.
 cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& target_mask,
                          cv::Point2d place_px, int crop_px);
+
+// The turn for a target of the object's size (learned_grounder.cc has the rule): bin = the turn (0..R-1)
+// whose turned object mask best matches the target mask over the place shifts within ±4 px (IoU), the
+// network's most probable among turns within 0.01 IoU of the best; shift (x = columns, y = rows, pixels)
+// the place shift at that turn. bin = -1 for a region target (at least twice the object's area: any turn
+// fits, OverlapShift places it) or an empty object mask. object_masks [R, C, C] (ObjectCrops' mask channel
+// at every turn), target_mask [H, W], rotation_probabilities [R].
+struct TurnMatch {
+  int bin = -1;
+  cv::Point2d shift;
+  double iou = 0.0;
+};
+TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
+                    int crop_px, const torch::Tensor& rotation_probabilities);
 
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size. known_pick:
