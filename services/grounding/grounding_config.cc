@@ -70,6 +70,14 @@ absl::Status ReadClassical(ConfigReader& reader, ClassicalConfig& c) {
   ASSIGN_OR_RETURN(c.min_shape_score, reader.GetDouble(p + "min_shape_score", 0.0, 1.0, c.min_shape_score));
   ASSIGN_OR_RETURN(c.fixed_mask_size_m, reader.GetDouble(p + "fixed_mask_size_m", 0.005, 1.0, c.fixed_mask_size_m));
   ASSIGN_OR_RETURN(c.refine_crop_size_m, reader.GetDouble(p + "refine_crop_size_m", 0.01, 1.0, c.refine_crop_size_m));
+  const std::string q = p + "gripper.";
+  ASSIGN_OR_RETURN(c.gripper_grasps, reader.GetBool(q + "enabled", c.gripper_grasps));
+  GripperGeometry& g = c.gripper;
+  ASSIGN_OR_RETURN(g.stroke_m, reader.GetDouble(q + "stroke_m", 1e-3, 0.25, g.stroke_m));
+  ASSIGN_OR_RETURN(g.finger_width_m, reader.GetDouble(q + "finger_width_m", 1e-3, 0.1, g.finger_width_m));
+  ASSIGN_OR_RETURN(g.finger_thickness_m, reader.GetDouble(q + "finger_thickness_m", 1e-3, 0.05, g.finger_thickness_m));
+  ASSIGN_OR_RETURN(g.grasp_depth_m, reader.GetDouble(q + "grasp_depth_m", 1e-3, 0.2, g.grasp_depth_m));
+  ASSIGN_OR_RETURN(g.clearance_m, reader.GetDouble(q + "clearance_m", 0.0, 0.05, g.clearance_m));
   return absl::OkStatus();
 }
 

@@ -5,8 +5,8 @@ exs2d_cc_library(AREA grounding NAME shape_library
   PUBLIC_DEPS absl::strings)
 
 exs2d_cc_library(AREA grounding NAME classical
-  SRCS shape_matcher.cc scene_parser.cc scene_cache.cc classical_grounder.cc
-  HDRS classical_config.h shape_matcher.h scene_parser.h scene_cache.h classical_grounder.h
+  SRCS shape_matcher.cc scene_parser.cc scene_cache.cc gripper_grasp.cc classical_grounder.cc
+  HDRS classical_config.h shape_matcher.h scene_parser.h scene_cache.h gripper_grasp.h classical_grounder.h
   PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::perception exs2d::grounding::shape_library
     absl::synchronization
   PRIVATE_DEPS exs2d::common::status absl::hash absl::str_format absl::strings)
@@ -14,6 +14,10 @@ exs2d_cc_library(AREA grounding NAME classical
 exs2d_cc_test(AREA grounding NAME classical
   SRCS test/classical_grounder_test.cc
   DEPS exs2d::grounding::classical exs2d::grounding::synthetic_scene)
+
+exs2d_cc_test(AREA grounding NAME gripper_grasp
+  SRCS test/gripper_grasp_test.cc
+  DEPS exs2d::grounding::classical)
 
 # Stroke tables against the task families' own (links the tasks library in this test only).
 exs2d_cc_test(AREA grounding NAME shape_library_drift

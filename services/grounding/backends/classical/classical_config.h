@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "services/grounding/backends/classical/gripper_grasp.h"
 #include "services/grounding/backends/classical/shape_library.h"
 #include "services/grounding/perception/color_palette.h"
 #include "services/grounding/perception/heightmap.h"
@@ -49,6 +50,11 @@ struct ClassicalConfig {
   // Masks and refinement.
   double fixed_mask_size_m = 0.08;     // Side of the kFixed square.
   double refine_crop_size_m = 0.12;    // Side of the refinement crops.
+  // Grasps for a parallel gripper (the cell's end_effector: parallel_gripper): letters and kit pieces are
+  // then grasped across the line GripperGraspPlanner chooses from their mask (gripper_grasp.h), not at the
+  // suction point. Off: every pick is the suction point (the default cell).
+  bool gripper_grasps = false;
+  GripperGeometry gripper;
 };
 
 }  // namespace exs2d::grounding

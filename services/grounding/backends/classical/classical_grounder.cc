@@ -155,9 +155,12 @@ double ObjectHeight(const ParsedObject& o) {
 // Pixels where `mask` (the object's footprint), moved so that the pixel `anchor_px` lands there and grown by
 // one pixel of clearance, lies entirely inside `free_space`.
 cv::Mat FootprintFits(const cv::Mat& free_space, const cv::Mat& mask, cv::Point2d anchor_px) {
-  const cv::Rect box = MaskBoundingBox(mask);
+  cv::Rect box = MaskBoundingBox(mask);
   cv::Mat fits(free_space.size(), CV_8UC1, cv::Scalar(0));
   if (box.area() <= 0) return fits;
+  // The anchor may lie outside the footprint (a gripper's tool centre between its two fingers).
+  const cv::Point anchor_cell(static_cast<int>(std::lround(anchor_px.x)), static_cast<int>(std::lround(anchor_px.y)));
+  box |= cv::Rect(anchor_cell, cv::Size(1, 1)) & cv::Rect(0, 0, mask.cols, mask.rows);
   const cv::Rect padded(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
   cv::Mat kernel(padded.size(), CV_8UC1, cv::Scalar(0));
   const cv::Rect inside = padded & cv::Rect(0, 0, mask.cols, mask.rows);
@@ -174,6 +177,64 @@ cv::Mat FootprintFits(const cv::Mat& free_space, const cv::Mat& mask, cv::Point2
   return fits;
 }
 
+// The described objects but `skip`, as the boxes a motion planner sees (footprint rectangle, top height).
+std::vector<GraspObstacle> ObstaclesExcept(const std::vector<ParsedObject>& objects, int skip) {
+  std::vector<GraspObstacle> out;
+  for (size_t i = 0; i < objects.size(); ++i) {
+    if (static_cast<int>(i) == skip) continue;
+    const domain::SceneObject& o = objects[i].object;
+    GraspObstacle obstacle;
+    obstacle.center_m = Eigen::Vector2d(o.pose.x_m, o.pose.y_m);
+    obstacle.yaw_rad = o.pose.yaw_rad;
+    obstacle.size_m = Eigen::Vector2d(o.size_x_m, o.size_y_m);
+    obstacle.top_m = o.top_height_m;
+    out.push_back(obstacle);
+  }
+  return out;
+}
+
+// World xy of the mask's pixel centres.
+std::vector<Eigen::Vector2d> MaskPoints(const cv::Mat& mask, const HeightmapGeometry& g) {
+  std::vector<Eigen::Vector2d> points;
+  for (int r = 0; r < mask.rows; ++r) {
+    const uint8_t* row = mask.ptr<uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      if (row[c]) points.push_back(g.PixelCenterToWorld(r, c, 0.0).head<2>());
+    }
+  }
+  return points;
+}
+
+// Fills world-frame polygons on the grid (sub-pixel corners).
+void FillPolygons(const std::vector<std::vector<Eigen::Vector2d>>& polygons, const HeightmapGeometry& g,
+                  cv::Mat& mask) {
+  constexpr int kShift = 4;
+  for (const std::vector<Eigen::Vector2d>& polygon : polygons) {
+    std::vector<cv::Point> corners;
+    for (const Eigen::Vector2d& w : polygon) {
+      const cv::Point2d px = g.WorldToPixelCenter(w.x(), w.y());
+      corners.emplace_back(static_cast<int>(std::lround(px.x * (1 << kShift))),
+                           static_cast<int>(std::lround(px.y * (1 << kShift))));
+    }
+    cv::fillConvexPoly(mask, corners, cv::Scalar(255), cv::LINE_8, kShift);
+  }
+}
+
+// The obstacles taller than `tip_height_m`, as a grid mask.
+cv::Mat ObstacleMask(const std::vector<GraspObstacle>& obstacles, double tip_height_m, const HeightmapGeometry& g) {
+  cv::Mat mask(g.size(), CV_8UC1, cv::Scalar(0));
+  std::vector<std::vector<Eigen::Vector2d>> boxes;
+  for (const GraspObstacle& o : obstacles) {
+    if (!(o.top_m > tip_height_m)) continue;
+    const Eigen::Vector2d u(std::cos(o.yaw_rad), std::sin(o.yaw_rad));
+    const Eigen::Vector2d v(-u.y(), u.x());
+    const Eigen::Vector2d hx = 0.5 * o.size_m.x() * u, hy = 0.5 * o.size_m.y() * v;
+    boxes.push_back({o.center_m + hx + hy, o.center_m - hx + hy, o.center_m - hx - hy, o.center_m + hx - hy});
+  }
+  FillPolygons(boxes, g, mask);
+  return mask;
+}
+
 cv::Point ArgMax(const cv::Mat& map) {
   cv::Point best;
   cv::minMaxLoc(map, nullptr, nullptr, nullptr, &best);
@@ -184,14 +245,21 @@ cv::Point ArgMax(const cv::Mat& map) {
 
 absl::StatusOr<std::unique_ptr<ClassicalGrounder>> ClassicalGrounder::Create(const ClassicalConfig& config) {
   ASSIGN_OR_RETURN(std::unique_ptr<SceneParser> parser, SceneParser::Create(config));
-  return std::unique_ptr<ClassicalGrounder>(new ClassicalGrounder(std::move(parser)));
+  std::optional<GripperGraspPlanner> gripper;
+  if (config.gripper_grasps) {
+    absl::StatusOr<GripperGraspPlanner> planner = GripperGraspPlanner::Create(config.gripper);
+    if (!planner.ok()) return absl::InvalidArgumentError(absl::StrCat("classical.", planner.status().message()));
+    gripper = *planner;
+  }
+  return std::unique_ptr<ClassicalGrounder>(new ClassicalGrounder(std::move(parser), gripper));
 }
 
-ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser)
+ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser, std::optional<GripperGraspPlanner> gripper)
     : parser_(std::move(parser)),
       cache_(std::make_unique<SceneCache>(parser_->config().scene_cache_capacity)),
       colors_(parser_->ColorNames()),
-      labels_(parser_->matcher().Labels()) {}
+      labels_(parser_->matcher().Labels()),
+      gripper_(gripper) {}
 
 absl::StatusOr<HeightmapGeometry> ClassicalGrounder::GridFor(const WorkspaceBounds& workspace) const {
   absl::StatusOr<HeightmapGeometry> grid = HeightmapGeometry::Create(workspace, pixel_size_m());
@@ -438,12 +506,29 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     cv::Point2d place_px;
     cv::Mat place_map;  // CV_32F on the grid.
   };
-  auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t) {
+  // A gripper's grasp (gripper_ set, a letter or a kit piece): the neighbours its fingers must clear and
+  // how deep its tips go (grasp_depth_m, at most half the object's height, as the coordinator grasps).
+  const bool gripper_grasp = gripper_.has_value() && handle == nullptr && IsPiece(pick->object.category);
+  const std::vector<GraspObstacle> neighbours =
+      gripper_grasp ? ObstaclesExcept(objects, pick_index) : std::vector<GraspObstacle>{};
+  const double tip_depth_m =
+      gripper_grasp ? std::min(gripper_->geometry().grasp_depth_m, 0.5 * ObjectHeight(*pick)) : 0.0;
+
+  auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t, const GripperGrasp* grasp) {
     Estimate e;
     e.pick_px = pick_px;
     const double pick_height = MedianAround(scene.heightmap.height, p.mask, pick_px, 1);
     e.pick.position_m = g.PixelCenterToWorld(pick_px.y, pick_px.x, pick_height);
     e.pick.yaw_rad = p.object.pose.yaw_rad;
+    if (grasp != nullptr) {
+      // Between the two contacts, level with the top; tool x along the closing direction.
+      const cv::Point2d c = g.WorldToPixelCenter(grasp->center_m.x(), grasp->center_m.y());
+      e.pick_px = cv::Point(std::clamp(static_cast<int>(std::lround(c.x)), 0, grid.width - 1),
+                            std::clamp(static_cast<int>(std::lround(c.y)), 0, grid.height - 1));
+      e.pick.position_m = Eigen::Vector3d(grasp->center_m.x(), grasp->center_m.y(),
+                                          g.bounds().z_min_m + p.object.top_height_m);
+      e.pick.yaw_rad = grasp->yaw_rad;
+    }
     if (handle != nullptr) {
       // The top of the named handle.
       e.pick_px = handle->pixel;
@@ -490,7 +575,17 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
         // fits in the free zone: the disc of the distance test above is too small for a long letter turned
         // diagonally and too big for a compact one, so letters ended a few millimetres over the border.
         const cv::Point2d centroid_px = g.WorldToPixelCenter(p.centroid_xy_m.x(), p.centroid_xy_m.y());
-        const cv::Mat fits = FootprintFits(free_space, p.mask, centroid_px);
+        cv::Mat fits = FootprintFits(free_space, p.mask, centroid_px);
+        if (grasp != nullptr) {
+          // Both open fingers, where they come down beside the object at the release, clear of every
+          // neighbour above their tips (they may reach past the zone's border: it is flat).
+          cv::Mat fingers(grid, CV_8UC1, cv::Scalar(0));
+          FillPolygons(gripper_->FingerFootprints(grasp->center_m, grasp->yaw_rad, gripper_->geometry().clearance_m),
+                       g, fingers);
+          const cv::Mat finger_free = ~ObstacleMask(neighbours, ObjectHeight(p) - tip_depth_m, g);
+          const cv::Mat both = fits & FootprintFits(finger_free, fingers, centroid_px);
+          if (cv::countNonZero(both) > 0) fits = both;
+        }
         // A block goes to the centre (the stack's base). Letters and pieces share the zone: each goes to the
         // free quadrant centre nearest it, so the first one does not take the middle and leave only a ring
         // too narrow for the next.
@@ -521,7 +616,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
         }
         if (p.symmetry_period_rad > 0 && p.symmetry_period_rad <= M_PI / 2 + 1e-6) {
-          place_yaw = e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, p.symmetry_period_rad);
+          place_yaw =
+              e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, p.symmetry_period_rad);
         }
         place_xy += suction - p.centroid_xy_m;  // The suction point sits off the centroid by this much.
         break;
@@ -575,7 +671,35 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     return e;
   };
 
-  Estimate first = estimate(*pick, pick_point.pixel, *target);
+  // The gripper's grasp: the planner's candidates, best first, until both open fingers clear the neighbours
+  // at the release too (else the one that clears them most there).
+  std::vector<GripperGrasp> grasps;
+  const GripperGrasp* grasp = nullptr;
+  if (gripper_grasp) {
+    grasps = gripper_->Candidates(MaskPoints(pick->mask, g), pixel, pick->object.top_height_m - tip_depth_m,
+                                  neighbours);
+    constexpr int kMaxTried = 8;
+    std::vector<const GripperGrasp*> distinct;
+    for (const GripperGrasp& candidate : grasps) {
+      bool seen = false;
+      for (const GripperGrasp* d : distinct) {
+        const double turn = std::abs(WrapAngle(candidate.yaw_rad - d->yaw_rad, M_PI));
+        seen = seen || (turn < 10.0 * M_PI / 180 && (candidate.center_m - d->center_m).norm() < 0.005);
+      }
+      if (!seen) distinct.push_back(&candidate);
+      if (static_cast<int>(distinct.size()) == kMaxTried) break;
+    }
+    double best_clearance = -std::numeric_limits<double>::infinity();
+    for (const GripperGrasp* candidate : distinct) {
+      const Estimate trial = estimate(*pick, pick_point.pixel, *target, candidate);
+      const double tip_m = trial.place.position_m.z() - g.bounds().z_min_m - tip_depth_m;
+      const double clearance =
+          gripper_->FingerClearance(trial.place.position_m.head<2>(), trial.place.yaw_rad, tip_m, neighbours);
+      if (clearance > best_clearance) best_clearance = clearance, grasp = candidate;
+      if (clearance >= gripper_->geometry().clearance_m) break;
+    }
+  }
+  Estimate first = estimate(*pick, pick_point.pixel, *target, grasp);
   result.place_mask = mask_for(*target);
   Estimate final_estimate = first;
   double refine_factor = 1.0;
@@ -602,7 +726,7 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
       refined_target.mask = target_refined;
       const cv::Moments m = cv::moments(target_refined, true);
       refined_target.centroid_xy_m = g.PixelCenterToWorld(m.m01 / m.m00, m.m10 / m.m00, 0.0).head<2>();
-      final_estimate = estimate(*pick, refined_pick.pixel, refined_target);
+      final_estimate = estimate(*pick, refined_pick.pixel, refined_target, grasp);
       result.refined = true;
       const double moved = (final_estimate.place.position_m - first.place.position_m).head<2>().norm() +
                            (final_estimate.pick.position_m - first.pick.position_m).head<2>().norm();
@@ -615,6 +739,10 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
   result.object_height_m = ObjectHeight(*pick);
   result.object_size_x_m = pick->object.size_x_m;
   result.object_size_y_m = pick->object.size_y_m;
+  if (grasp != nullptr) {
+    result.object_size_x_m = grasp->width_m;
+    result.object_size_y_m = std::max(grasp->across_m, grasp->width_m);
+  }
   result.pick_object_id = pick->object.id;
   result.place_object_id = target->object.id;
   double ambiguity = 1.0;

@@ -6,6 +6,14 @@
 // the top of the target stack, the bowl centre, or the kit hole's pose with the piece's yaw matched to it
 // (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
 //
+// With gripper grasps on (ClassicalConfig::gripper_grasps, a parallel-gripper cell), a letter or a kit piece
+// is picked across the closing line GripperGraspPlanner chooses from its mask: the pick pose is the tool
+// centre between the two contacts at the grasp's yaw (tool x = the closing direction), the place pose moves
+// that same point with the object, and the candidates are tried best first until both open fingers clear the
+// neighbours at the place too (in a zone, the spot is chosen so that they do). The picked object's size is
+// then given in the grasp's frame: object_size_x_m the width between the contacts, object_size_y_m its
+// extent across (at least x), so a planner that closes across the narrow side takes this grasp.
+//
 // Parsed scenes are cached per observation and workspace (SceneCache): DescribeScene followed by
 // GroundSubtask calls on the same observation parse it once, also when the calls arrive together (the later
 // ones wait for the parse in progress).
@@ -15,11 +23,13 @@
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
 #include "services/grounding/backends/classical/classical_config.h"
+#include "services/grounding/backends/classical/gripper_grasp.h"
 #include "services/grounding/backends/classical/scene_cache.h"
 #include "services/grounding/backends/classical/scene_parser.h"
 #include "services/grounding/grounder.h"
@@ -53,12 +63,13 @@ class ClassicalGrounder final : public Grounder {
   const SceneCache& cache() const { return *cache_; }
 
  private:
-  explicit ClassicalGrounder(std::unique_ptr<SceneParser> parser);
+  ClassicalGrounder(std::unique_ptr<SceneParser> parser, std::optional<GripperGraspPlanner> gripper);
 
   std::unique_ptr<SceneParser> parser_;
   std::unique_ptr<SceneCache> cache_;
   std::vector<std::string> colors_;
   std::vector<std::string> labels_;
+  std::optional<GripperGraspPlanner> gripper_;  // Set with gripper grasps on.
 };
 
 }  // namespace exs2d::grounding
