@@ -75,7 +75,8 @@ absl::Status ReadClassical(ConfigReader& reader, ClassicalConfig& c) {
   GripperGeometry& g = c.gripper;
   ASSIGN_OR_RETURN(g.stroke_m, reader.GetDouble(q + "stroke_m", 1e-3, 0.25, g.stroke_m));
   ASSIGN_OR_RETURN(g.finger_width_m, reader.GetDouble(q + "finger_width_m", 1e-3, 0.1, g.finger_width_m));
-  ASSIGN_OR_RETURN(g.finger_thickness_m, reader.GetDouble(q + "finger_thickness_m", 1e-3, 0.05, g.finger_thickness_m));
+  ASSIGN_OR_RETURN(g.finger_thickness_m,
+                   reader.GetDouble(q + "finger_thickness_m", 1e-3, 0.05, g.finger_thickness_m));
   ASSIGN_OR_RETURN(g.grasp_depth_m, reader.GetDouble(q + "grasp_depth_m", 1e-3, 0.2, g.grasp_depth_m));
   ASSIGN_OR_RETURN(g.clearance_m, reader.GetDouble(q + "clearance_m", 0.0, 0.05, g.clearance_m));
   return absl::OkStatus();

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <iostream>
 #include <set>
 #include <string>
 #include <vector>
@@ -14,9 +15,11 @@
 #include "absl/strings/str_cat.h"
 #include "common/domain/subtask.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
+#include "services/grounding/backends/classical/gripper_grasp.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
 #include "services/grounding/test/sim_scene.h"
 #include "sim/tasks/episode.h"
+#include "sim/tasks/object_factory.h"
 #include "sim/tasks/task_registry.h"
 
 namespace exs2d::grounding {
@@ -421,6 +424,176 @@ TEST_F(SimScenesTest, NoSpuriousZonesWhenObjectsAreAtTheirGoals) {
       EXPECT_EQ(seen_zones, zones) << family << " " << seed << ": " << described->scene.text;
     }
   }
+}
+
+// The true footprint of an object as it lies now: its colliding boxes sampled every millimetre, world xy.
+std::vector<Eigen::Vector2d> TrueFootprint(const tasks::TaskObject& object, const tasks::ObjectPose3& pose) {
+  std::vector<Eigen::Vector2d> points;
+  const double yaw = tasks::YawOf(pose.orientation);
+  for (const tasks::GeometryBox& box : object.boxes) {
+    if (!box.collides) continue;
+    for (double x = -box.half_extents_m.x(); x <= box.half_extents_m.x(); x += 0.001) {
+      for (double y = -box.half_extents_m.y(); y <= box.half_extents_m.y(); y += 0.001) {
+        const Eigen::Vector2d in_object =
+            box.center_m.head<2>() + Eigen::Rotation2Dd(box.yaw_rad) * Eigen::Vector2d(x, y);
+        points.push_back(pose.position_m.head<2>() + Eigen::Rotation2Dd(yaw) * in_object);
+      }
+    }
+  }
+  return points;
+}
+
+// Every other object's colliding boxes as they lie now, as obstacles for the fingers.
+std::vector<GraspObstacle> TrueObstacles(const tasks::Episode& episode, const tasks::ObjectPoseMap& poses,
+                                         const std::string& skip) {
+  std::vector<GraspObstacle> out;
+  for (const tasks::TaskObject& object : episode.objects) {
+    if (object.id == skip || poses.count(object.id) == 0) continue;
+    const tasks::ObjectPose3& pose = poses.at(object.id);
+    const double yaw = tasks::YawOf(pose.orientation);
+    for (const tasks::GeometryBox& box : object.boxes) {
+      if (!box.collides) continue;
+      GraspObstacle o;
+      o.center_m = pose.position_m.head<2>() + Eigen::Rotation2Dd(yaw) * box.center_m.head<2>();
+      o.yaw_rad = yaw + box.yaw_rad;
+      o.size_m = 2.0 * box.half_extents_m.head<2>();
+      o.top_m = pose.position_m.z() + box.center_m.z() + box.half_extents_m.z();
+      out.push_back(o);
+    }
+  }
+  return out;
+}
+
+// Issue 15: with gripper grasps on, each letter and kit piece is grasped across a line of its true shape
+// whose contacts fit the 7 cm stroke, with the tool within 2 mm of their midpoint (closing does not push the
+// piece sideways by more), and both open fingers clear of every other object's true boxes at the pick.
+TEST_F(SimScenesTest, GripperGraspsOfLettersAndPiecesFitTheirTrueShapeOnMujocoRenders) {
+  ClassicalConfig config;
+  config.gripper_grasps = true;
+  auto gripper_grounder = ClassicalGrounder::Create(config);
+  ASSERT_TRUE(gripper_grounder.ok()) << gripper_grounder.status();
+  auto planner = GripperGraspPlanner::Create(config.gripper);
+  ASSERT_TRUE(planner.ok());
+  const GripperGeometry& gripper = config.gripper;
+  int checked = 0;
+  for (const std::string family : {"symmetric-letters", "assemble-kit"}) {
+    for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+      for (int seed : {0, 1}) {
+        auto episode = scene_->Reset(family, seed, split);
+        ASSERT_TRUE(episode.ok()) << episode.status();
+        auto obs = scene_->Capture();
+        ASSERT_TRUE(obs.ok()) << obs.status();
+        const tasks::ObjectPoseMap poses = scene_->Poses();
+        for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+          const std::string where =
+              absl::StrCat(family, " ", tasks::SplitName(split), " ", seed, " ", episode->subtasks[i].id);
+          GroundSubtaskRequest request;
+          request.observation = *obs;
+          request.workspace = scene_->workspace();
+          request.subtask = episode->subtasks[i];
+          request.subtask.pick.object_id.clear();
+          request.subtask.target.object_id.clear();
+          auto result = (*gripper_grounder)->GroundSubtask(request);
+          ASSERT_TRUE(result.ok()) << where << ": " << result.status();
+          const std::string& id = episode->targets[i].object_id;
+          const tasks::TaskObject* object = tasks::FindObject(*episode, id);
+          ASSERT_NE(object, nullptr) << where;
+          const std::vector<Eigen::Vector2d> shape = TrueFootprint(*object, poses.at(id));
+          const Eigen::Vector2d center = result->pick.position_m.head<2>();
+          const Eigen::Vector2d u(std::cos(result->pick.yaw_rad), std::sin(result->pick.yaw_rad));
+          const Eigen::Vector2d v(-u.y(), u.x());
+          double lo = 1e9, hi = -1e9;
+          for (const Eigen::Vector2d& p : shape) {
+            if (std::abs((p - center).dot(v)) > 0.5 * gripper.finger_width_m) continue;
+            lo = std::min(lo, (p - center).dot(u));
+            hi = std::max(hi, (p - center).dot(u));
+          }
+          ASSERT_LT(lo, hi) << where << ": the closing line misses the piece";
+          EXPECT_LT(hi - lo, gripper.stroke_m) << where;
+          EXPECT_LT(std::abs(0.5 * (lo + hi)), 0.002)
+              << where << " " << object->label << ": contacts at " << lo << ", " << hi << " yaw "
+              << result->pick.yaw_rad << " width " << result->object_size_x_m << " tool "
+              << center.transpose() << " object at " << poses.at(id).position_m.transpose() << " yaw "
+              << tasks::YawOf(poses.at(id).orientation);
+          EXPECT_NEAR(result->object_size_x_m, hi - lo, 0.00625) << where;
+          const double tip_m = object->height_m - std::min(gripper.grasp_depth_m, 0.5 * object->height_m);
+          EXPECT_GT(planner->FingerClearance(center, result->pick.yaw_rad, tip_m,
+                                             TrueObstacles(*episode, poses, id)),
+                    0.0)
+              << where;
+          ++checked;
+        }
+      }
+    }
+  }
+  EXPECT_GE(checked, 8);
+}
+
+// Issue 15: each bowl's opening, measured from a MuJoCo render, against the sim's bowl (sim/tasks
+// object_factory: an octagon 12 cm across its flats, 6 mm walls, a 3 mm floor). The measurement errs on the
+// safe side, and by at most a bounded amount: the heightmap keeps each bin's highest point, so the rim's
+// edges spread by up to a pixel each way on top of the half pixel the measurement adds (container_opening.h).
+// Bounds (px = 3.125 mm): footprint 0 to +2.5 px larger than true, walls 0 to +3 px thicker, the inner
+// footprint (between the walls' inner faces) 0 to 4.5 px smaller, the floor within 2 mm, the corners'
+// chamfer within 2 px, the centre within a pixel and the flats' yaw within 5° (modulo 45°). Worst here
+// (37 bowls, seeds 0-2, both splits; printed by the test): footprint +7.8 mm, walls 13.0 mm (true 6), inner
+// footprint 13.1 mm smaller, yaw 4.5°: the opening is safe but about twice as thick as the true walls.
+TEST_F(SimScenesTest, BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders) {
+  const double pixel = grounder_->pixel_size_m();
+  const double across = tasks::kBowlAcrossFlatsM, wall = tasks::kBowlWallThicknessM;
+  const double inner = across - 2 * wall;
+  const double corner_cut =
+      0.5 * (across - across * std::tan(M_PI / 8.0));  // Octagon side: across x tan 22.5°.
+  int bowls = 0;
+  double worst_size = 0, worst_wall = 0, worst_inner = 0, worst_yaw = 0;
+  for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+    for (int seed : {0, 1, 2}) {
+      auto episode = scene_->Reset("blocks-in-bowls", seed, split);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      auto described = DescribeNow();
+      ASSERT_TRUE(described.ok()) << described.status();
+      const tasks::ObjectPoseMap poses = scene_->Poses();
+      for (const tasks::TaskObject& truth : episode->objects) {
+        if (truth.category != ObjectCategory::kBowl) continue;
+        const std::string where = absl::StrCat(tasks::SplitName(split), " ", seed, " ", truth.id);
+        const Eigen::Vector2d at = poses.at(truth.id).position_m.head<2>();
+        const domain::SceneObject* seen = nullptr;
+        for (const domain::SceneObject& o : described->scene.objects) {
+          if (o.category == ObjectCategory::kBowl &&
+              (Eigen::Vector2d(o.pose.x_m, o.pose.y_m) - at).norm() < 0.02) {
+            seen = &o;
+          }
+        }
+        ASSERT_NE(seen, nullptr) << where << ": not described";
+        ASSERT_TRUE(seen->opening.has_value()) << where << ": no opening";
+        const domain::ContainerOpening& opening = *seen->opening;
+        EXPECT_LT((Eigen::Vector2d(seen->pose.x_m, seen->pose.y_m) - at).norm(), pixel) << where;
+        for (double size : {seen->size_x_m, seen->size_y_m}) {
+          EXPECT_GE(size, across) << where;
+          EXPECT_LE(size, across + 2.5 * pixel) << where;
+          const double inside = size - 2 * opening.wall_thickness_m;
+          EXPECT_LE(inside, inner) << where;
+          EXPECT_GE(inside, inner - 4.5 * pixel) << where;
+          worst_size = std::max(worst_size, size - across);
+          worst_inner = std::max(worst_inner, inner - inside);
+        }
+        EXPECT_GE(opening.wall_thickness_m, wall) << where;
+        EXPECT_LE(opening.wall_thickness_m, wall + 3 * pixel) << where;
+        worst_wall = std::max(worst_wall, opening.wall_thickness_m);
+        EXPECT_NEAR(opening.floor_height_m, tasks::kBowlFloorThicknessM, 0.002) << where;
+        EXPECT_NEAR(opening.corner_cut_m, corner_cut, 2 * pixel) << where;
+        const double turn =
+            std::remainder(seen->pose.yaw_rad - tasks::YawOf(poses.at(truth.id).orientation), M_PI / 4);
+        EXPECT_LT(std::abs(turn), 5.0 * M_PI / 180) << where;
+        worst_yaw = std::max(worst_yaw, std::abs(turn));
+        ++bowls;
+      }
+    }
+  }
+  EXPECT_GE(bowls, 6);
+  std::cout << "bowls " << bowls << ": footprint up to +" << worst_size * 1e3 << " mm, walls up to "
+            << worst_wall * 1e3 << " mm, inner footprint up to " << worst_inner * 1e3
+            << " mm smaller, yaw up to " << worst_yaw * 180 / M_PI << " deg\n";
 }
 
 }  // namespace

@@ -159,7 +159,8 @@ cv::Mat FootprintFits(const cv::Mat& free_space, const cv::Mat& mask, cv::Point2
   cv::Mat fits(free_space.size(), CV_8UC1, cv::Scalar(0));
   if (box.area() <= 0) return fits;
   // The anchor may lie outside the footprint (a gripper's tool centre between its two fingers).
-  const cv::Point anchor_cell(static_cast<int>(std::lround(anchor_px.x)), static_cast<int>(std::lround(anchor_px.y)));
+  const cv::Point anchor_cell(static_cast<int>(std::lround(anchor_px.x)),
+                              static_cast<int>(std::lround(anchor_px.y)));
   box |= cv::Rect(anchor_cell, cv::Size(1, 1)) & cv::Rect(0, 0, mask.cols, mask.rows);
   const cv::Rect padded(box.x - 1, box.y - 1, box.width + 2, box.height + 2);
   cv::Mat kernel(padded.size(), CV_8UC1, cv::Scalar(0));
@@ -221,7 +222,8 @@ void FillPolygons(const std::vector<std::vector<Eigen::Vector2d>>& polygons, con
 }
 
 // The obstacles taller than `tip_height_m`, as a grid mask.
-cv::Mat ObstacleMask(const std::vector<GraspObstacle>& obstacles, double tip_height_m, const HeightmapGeometry& g) {
+cv::Mat ObstacleMask(const std::vector<GraspObstacle>& obstacles, double tip_height_m,
+                     const HeightmapGeometry& g) {
   cv::Mat mask(g.size(), CV_8UC1, cv::Scalar(0));
   std::vector<std::vector<Eigen::Vector2d>> boxes;
   for (const GraspObstacle& o : obstacles) {
@@ -248,13 +250,15 @@ absl::StatusOr<std::unique_ptr<ClassicalGrounder>> ClassicalGrounder::Create(con
   std::optional<GripperGraspPlanner> gripper;
   if (config.gripper_grasps) {
     absl::StatusOr<GripperGraspPlanner> planner = GripperGraspPlanner::Create(config.gripper);
-    if (!planner.ok()) return absl::InvalidArgumentError(absl::StrCat("classical.", planner.status().message()));
+    if (!planner.ok())
+      return absl::InvalidArgumentError(absl::StrCat("classical.", planner.status().message()));
     gripper = *planner;
   }
   return std::unique_ptr<ClassicalGrounder>(new ClassicalGrounder(std::move(parser), gripper));
 }
 
-ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser, std::optional<GripperGraspPlanner> gripper)
+ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser,
+                                     std::optional<GripperGraspPlanner> gripper)
     : parser_(std::move(parser)),
       cache_(std::make_unique<SceneCache>(parser_->config().scene_cache_capacity)),
       colors_(parser_->ColorNames()),
@@ -514,7 +518,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
   const double tip_depth_m =
       gripper_grasp ? std::min(gripper_->geometry().grasp_depth_m, 0.5 * ObjectHeight(*pick)) : 0.0;
 
-  auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t, const GripperGrasp* grasp) {
+  auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t,
+                      const GripperGrasp* grasp) {
     Estimate e;
     e.pick_px = pick_px;
     const double pick_height = MedianAround(scene.heightmap.height, p.mask, pick_px, 1);
@@ -580,8 +585,9 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           // Both open fingers, where they come down beside the object at the release, clear of every
           // neighbour above their tips (they may reach past the zone's border: it is flat).
           cv::Mat fingers(grid, CV_8UC1, cv::Scalar(0));
-          FillPolygons(gripper_->FingerFootprints(grasp->center_m, grasp->yaw_rad, gripper_->geometry().clearance_m),
-                       g, fingers);
+          FillPolygons(
+              gripper_->FingerFootprints(grasp->center_m, grasp->yaw_rad, gripper_->geometry().clearance_m),
+              g, fingers);
           const cv::Mat finger_free = ~ObstacleMask(neighbours, ObjectHeight(p) - tip_depth_m, g);
           const cv::Mat both = fits & FootprintFits(finger_free, fingers, centroid_px);
           if (cv::countNonZero(both) > 0) fits = both;
@@ -616,8 +622,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
         }
         if (p.symmetry_period_rad > 0 && p.symmetry_period_rad <= M_PI / 2 + 1e-6) {
-          place_yaw =
-              e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, p.symmetry_period_rad);
+          place_yaw = e.pick.yaw_rad +
+                      WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, p.symmetry_period_rad);
         }
         place_xy += suction - p.centroid_xy_m;  // The suction point sits off the centroid by this much.
         break;

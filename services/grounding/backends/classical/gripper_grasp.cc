@@ -42,8 +42,10 @@ double SignedGap(const Corners& a, const Corners& b) {
       const Eigen::Vector2d axis = Eigen::Vector2d(-edge.y(), edge.x()).normalized();
       double a_min = std::numeric_limits<double>::infinity(), a_max = -a_min;
       double b_min = a_min, b_max = -a_min;
-      for (const Eigen::Vector2d& p : a) a_min = std::min(a_min, p.dot(axis)), a_max = std::max(a_max, p.dot(axis));
-      for (const Eigen::Vector2d& p : b) b_min = std::min(b_min, p.dot(axis)), b_max = std::max(b_max, p.dot(axis));
+      for (const Eigen::Vector2d& p : a)
+        a_min = std::min(a_min, p.dot(axis)), a_max = std::max(a_max, p.dot(axis));
+      for (const Eigen::Vector2d& p : b)
+        b_min = std::min(b_min, p.dot(axis)), b_max = std::max(b_max, p.dot(axis));
       const double overlap = std::min(a_max, b_max) - std::max(a_min, b_min);
       if (overlap <= 0) separated = true;
       min_overlap = std::min(min_overlap, overlap);
@@ -68,11 +70,13 @@ absl::StatusOr<GripperGraspPlanner> GripperGraspPlanner::Create(const GripperGeo
   };
   const GripperGeometry& g = geometry;
   if (!(g.stroke_m > 0 && g.stroke_m <= 0.25)) return bad("stroke_m", g.stroke_m, "(0, 0.25]");
-  if (!(g.finger_width_m > 0 && g.finger_width_m <= 0.1)) return bad("finger_width_m", g.finger_width_m, "(0, 0.1]");
+  if (!(g.finger_width_m > 0 && g.finger_width_m <= 0.1))
+    return bad("finger_width_m", g.finger_width_m, "(0, 0.1]");
   if (!(g.finger_thickness_m > 0 && g.finger_thickness_m <= 0.05)) {
     return bad("finger_thickness_m", g.finger_thickness_m, "(0, 0.05]");
   }
-  if (!(g.grasp_depth_m > 0 && g.grasp_depth_m <= 0.2)) return bad("grasp_depth_m", g.grasp_depth_m, "(0, 0.2]");
+  if (!(g.grasp_depth_m > 0 && g.grasp_depth_m <= 0.2))
+    return bad("grasp_depth_m", g.grasp_depth_m, "(0, 0.2]");
   if (!(g.clearance_m >= 0 && g.clearance_m <= 0.05)) return bad("clearance_m", g.clearance_m, "[0, 0.05]");
   if (!(g.contact_margin_m >= 0 && 2 * g.contact_margin_m < g.stroke_m)) {
     return bad("contact_margin_m", g.contact_margin_m, "[0, stroke_m / 2)");
@@ -80,12 +84,12 @@ absl::StatusOr<GripperGraspPlanner> GripperGraspPlanner::Create(const GripperGeo
   return GripperGraspPlanner(geometry);
 }
 
-std::vector<std::vector<Eigen::Vector2d>> GripperGraspPlanner::FingerFootprints(const Eigen::Vector2d& center_m,
-                                                                               double yaw_rad,
-                                                                               double grow_m) const {
+std::vector<std::vector<Eigen::Vector2d>> GripperGraspPlanner::FingerFootprints(
+    const Eigen::Vector2d& center_m, double yaw_rad, double grow_m) const {
   const Eigen::Vector2d u(std::cos(yaw_rad), std::sin(yaw_rad));
   const double reach = 0.5 * geometry_.stroke_m + 0.5 * geometry_.finger_thickness_m;
-  const Eigen::Vector2d half(0.5 * geometry_.finger_thickness_m + grow_m, 0.5 * geometry_.finger_width_m + grow_m);
+  const Eigen::Vector2d half(0.5 * geometry_.finger_thickness_m + grow_m,
+                             0.5 * geometry_.finger_width_m + grow_m);
   std::vector<std::vector<Eigen::Vector2d>> out;
   for (double side : {-1.0, 1.0}) {
     const Corners c = RectangleCorners(center_m + side * reach * u, yaw_rad, half);
@@ -94,7 +98,8 @@ std::vector<std::vector<Eigen::Vector2d>> GripperGraspPlanner::FingerFootprints(
   return out;
 }
 
-double GripperGraspPlanner::FingerClearance(const Eigen::Vector2d& center_m, double yaw_rad, double tip_height_m,
+double GripperGraspPlanner::FingerClearance(const Eigen::Vector2d& center_m, double yaw_rad,
+                                            double tip_height_m,
                                             const std::vector<GraspObstacle>& obstacles) const {
   double clearance = std::numeric_limits<double>::infinity();
   const std::vector<std::vector<Eigen::Vector2d>> fingers = FingerFootprints(center_m, yaw_rad, 0.0);
@@ -108,8 +113,8 @@ double GripperGraspPlanner::FingerClearance(const Eigen::Vector2d& center_m, dou
   return clearance;
 }
 
-std::vector<GripperGrasp> GripperGraspPlanner::Candidates(const std::vector<Eigen::Vector2d>& points, double pixel_m,
-                                                          double tip_height_m,
+std::vector<GripperGrasp> GripperGraspPlanner::Candidates(const std::vector<Eigen::Vector2d>& points,
+                                                          double pixel_m, double tip_height_m,
                                                           const std::vector<GraspObstacle>& obstacles) const {
   std::vector<GripperGrasp> out;
   if (points.empty() || !(pixel_m > 0)) return out;
@@ -136,15 +141,28 @@ std::vector<GripperGrasp> GripperGraspPlanner::Candidates(const std::vector<Eige
       across_max = std::max(across_max, across[i]);
     }
     for (double s : offsets) {
+      // The contacts within the pad's band, and within the band a pixel wider and a pixel narrower: a line
+      // whose contacts move by more than a pixel between those (a stroke grazing the pad's edge) is refused,
+      // since a pixel of mask error there moves the contact, and the object with it, by centimetres.
       double a_min = std::numeric_limits<double>::infinity(), a_max = -a_min;
+      double wide_min = a_min, wide_max = a_max, narrow_min = a_min, narrow_max = a_max;
       int in_band = 0;
       for (size_t i = 0; i < points.size(); ++i) {
-        if (std::abs(across[i] - s) > half_pad) continue;
+        const double d = std::abs(across[i] - s);
+        if (d > half_pad + pixel_m) continue;
+        wide_min = std::min(wide_min, along[i]);
+        wide_max = std::max(wide_max, along[i]);
+        if (d > half_pad) continue;
         ++in_band;
         a_min = std::min(a_min, along[i]);
         a_max = std::max(a_max, along[i]);
+        if (d > half_pad - pixel_m) continue;
+        narrow_min = std::min(narrow_min, along[i]);
+        narrow_max = std::max(narrow_max, along[i]);
       }
-      if (in_band < 2) continue;
+      if (in_band < 2 || !(narrow_min <= narrow_max)) continue;
+      if (narrow_min - wide_min > 1.5 * pixel_m || wide_max - narrow_max > 1.5 * pixel_m) continue;
+      a_min = wide_min, a_max = wide_max;
       const double width = a_max - a_min + pixel_m;  // Pixel centres to the cells' outer edges.
       if (width > max_width) continue;
       GripperGrasp grasp;

@@ -2,7 +2,9 @@
 // on a letter or a kit piece, which is not a box. A grasp is a closing line (the tool x axis) and a tool
 // centre on it. The fingers close from the open stroke onto the outermost footprint points inside the pad's
 // band along that line, so the object ends centred between them: the tool centre is put at the midpoint of
-// those two contacts (a grasp elsewhere would push the object sideways by the difference while closing). Each
+// those two contacts (a grasp elsewhere would push the object sideways by the difference while closing); a
+// line whose contacts move when the pad's band is a pixel wider or narrower (a stroke grazing the pad's
+// edge) is refused, because a pixel of mask error would move the object by centimetres there. Each
 // candidate line goes through the footprint's centroid or close to it; among the lines whose contacts fit the
 // stroke with margin and whose two open fingers, at the full stroke, stay clear of every neighbour taller
 // than the finger tips, the best has the least width + 3 x (distance from the tool centre to the centroid):
@@ -18,9 +20,8 @@
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_GRIPPER_GRASP_H_
 #define EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_GRIPPER_GRASP_H_
 
-#include <vector>
-
 #include <Eigen/Core>
+#include <vector>
 
 #include "absl/status/statusor.h"
 
@@ -33,7 +34,7 @@ struct GripperGeometry {
   double finger_thickness_m = 0.008;  // Finger along the closing direction, (0, 0.05].
   double grasp_depth_m = 0.015;       // Tips this far below the object's top (at most half its height), > 0.
   double clearance_m = 0.005;         // Free gap kept around each open finger (the planner's padding), >= 0.
-  double contact_margin_m = 0.004;    // The contacts at least this far inside each open pad, >= 0.
+  double contact_margin_m = 0.002;    // The contacts at least this far inside each open pad, >= 0.
 };
 
 // A neighbour the fingers must not enter: an oriented footprint rectangle and the height of its top.
@@ -46,11 +47,11 @@ struct GraspObstacle {
 
 struct GripperGrasp {
   Eigen::Vector2d center_m = Eigen::Vector2d::Zero();  // Tool centre: midpoint of the two contacts.
-  double yaw_rad = 0.0;        // Closing direction, [0, pi).
-  double width_m = 0.0;        // Between the two contacts (what the fingers close across).
-  double across_m = 0.0;       // The footprint's extent across the closing direction.
-  double offset_m = 0.0;       // From the footprint's centroid to the closing line.
-  double clearance_m = 0.0;    // Free gap from either open finger to the nearest relevant neighbour.
+  double yaw_rad = 0.0;                                // Closing direction, [0, pi).
+  double width_m = 0.0;      // Between the two contacts (what the fingers close across).
+  double across_m = 0.0;     // The footprint's extent across the closing direction.
+  double offset_m = 0.0;     // From the footprint's centroid to the closing line.
+  double clearance_m = 0.0;  // Free gap from either open finger to the nearest relevant neighbour.
 };
 
 class GripperGraspPlanner final {
@@ -59,11 +60,13 @@ class GripperGraspPlanner final {
 
   const GripperGeometry& geometry() const { return geometry_; }
 
-  // The feasible grasps of a footprint, best first (the cost above): `points` are the world xy of its pixels (cells of `pixel_m`); `tip_height_m` is the finger
-  // tips' height at the grasp (an obstacle whose top is lower is passed over). Empty when no line fits the
-  // stroke with clear fingers (a footprint wider than the stroke every way, or neighbours on every side).
+  // The feasible grasps of a footprint, best first (the cost above): `points` are the world xy of its pixels
+  // (cells of `pixel_m`); `tip_height_m` is the finger tips' height at the grasp (an obstacle whose top is
+  // lower is passed over). Empty when no line fits the stroke with clear fingers (a footprint wider than the
+  // stroke every way, or neighbours on every side).
   std::vector<GripperGrasp> Candidates(const std::vector<Eigen::Vector2d>& points, double pixel_m,
-                                       double tip_height_m, const std::vector<GraspObstacle>& obstacles) const;
+                                       double tip_height_m,
+                                       const std::vector<GraspObstacle>& obstacles) const;
 
   // The free gap between the two open fingers at (center, yaw) and the nearest obstacle taller than
   // `tip_height_m` (infinity when none is near); negative (the overlap) when a finger enters one.

@@ -57,8 +57,8 @@ TEST(GripperGraspTest, ARectangleIsClosedAcrossItsNarrowSideAtItsCentre) {
   const GripperGraspPlanner planner = Planner();
   const Eigen::Vector2d center(0.3, -0.1);
   const double yaw = 30.0 * M_PI / 180;  // Its 3 cm side along yaw + 90°.
-  const auto points = Footprint([](double x, double y) { return std::abs(x) < 0.03 && std::abs(y) < 0.015; },
-                                center, yaw);
+  const auto points =
+      Footprint([](double x, double y) { return std::abs(x) < 0.03 && std::abs(y) < 0.015; }, center, yaw);
   const std::vector<GripperGrasp> grasps = planner.Candidates(points, kPixelM, 0.01, {});
   ASSERT_FALSE(grasps.empty());
   const GripperGrasp& best = grasps.front();
