@@ -6,7 +6,7 @@ exs2d_cc_library(AREA grounding NAME oracle
   PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::perception exs2d::proto::arm_v1 exs2d::common::config
     exs2d::common::client absl::status absl::statusor
   PRIVATE_DEPS exs2d::common::service exs2d::common::domain_proto exs2d::common::grpc_status exs2d::common::status
-    gRPC::grpc++ absl::strings absl::time)
+    exs2d::sim::tasks gRPC::grpc++ absl::strings absl::time)
 
 # On a real sim scene: the arm gateway service with the sim backend in-process on loopback port 0.
 if(TARGET exs2d_arm_gateway_service)

@@ -1,11 +1,11 @@
 #include "services/grounding/backends/oracle/oracle_grounder.h"
 
+#include <grpcpp/client_context.h>
+
 #include <algorithm>
 #include <cmath>
-#include <utility>
-
-#include <grpcpp/client_context.h>
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -16,9 +16,30 @@
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/heightmap_geometry.h"
+#include "sim/tasks/object_factory.h"
 
 namespace exs2d::grounding {
 namespace {
+
+// The opening of a bowl the sim built (sim/tasks object_factory MakeBowl: an octagon kBowlAcrossFlatsM
+// across its flats, kBowlHeightM tall, kBowlWallThicknessM walls on a kBowlFloorThicknessM floor), so the
+// planners see its floor and walls as the classical grounder measures them; a bowl of any other size is left
+// solid. The octagon's corner chamfer along each side: (across - side) / 2, side = across x tan(22.5°).
+void AddSimBowlOpening(domain::SceneObject& object) {
+  namespace tasks = ::exs2d::sim::tasks;
+  constexpr double kToleranceM = 0.002;
+  if (object.category != domain::ObjectCategory::kBowl || object.opening.has_value()) return;
+  if (std::abs(object.size_x_m - tasks::kBowlAcrossFlatsM) > kToleranceM ||
+      std::abs(object.size_y_m - tasks::kBowlAcrossFlatsM) > kToleranceM ||
+      std::abs(object.size_z_m - tasks::kBowlHeightM) > kToleranceM) {
+    return;
+  }
+  domain::ContainerOpening opening;
+  opening.wall_thickness_m = tasks::kBowlWallThicknessM;
+  opening.floor_height_m = tasks::kBowlFloorThicknessM;
+  opening.corner_cut_m = 0.5 * (object.size_x_m - object.size_x_m * std::tan(M_PI / 8.0));
+  object.opening = opening;
+}
 
 // The footprint of an object on the grid: its rotated rectangle, filled (255 inside).
 cv::Mat FootprintMask(const HeightmapGeometry& grid, const domain::SceneObject& object) {
@@ -116,6 +137,10 @@ absl::StatusOr<SceneResult> OracleGrounder::SceneOf(const Observation& observati
     return absl::InternalError(absl::StrCat("arm gateway GetWorldTruth returned a bad scene: ", scene.status().message()));
   }
   result.scene = *std::move(scene);
+  for (size_t i = 0; i < result.scene.objects.size(); ++i) {
+    AddSimBowlOpening(result.scene.objects[i]);
+    RETURN_IF_ERROR(domain::ValidateOpening(result.scene.objects[i], absl::StrCat("scene.objects[", i, "]")));
+  }
   for (const domain::SceneObject& object : result.scene.objects) result.masks.push_back(FootprintMask(grid, object));
   return result;
 }

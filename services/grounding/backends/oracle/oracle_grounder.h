@@ -4,6 +4,8 @@
 // (exs2d.arm.v1 GetWorldTruth):
 //   - DescribeScene: the episode's objects where the physics state has them now, with the episode's own ids
 //     (so a subtask generated from it names the ground-truth objects), masks drawn from their footprints;
+//     a bowl of the sim's one bowl geometry (sim/tasks/object_factory.h) carries that geometry's opening
+//     (walls, floor, octagon chamfer: SceneObject.opening), so the planners see its hollow, not a solid box;
 //   - GroundSubtask: the scripted demonstrator's closed-loop pick and place for the ground-truth subtask the
 //     request's subtask stands for (matched by object ids, else by category, colour and label; sim/tasks/
 //     oracle.h OracleActionFor), the picked object's height and footprint from the scene. Mask mode and

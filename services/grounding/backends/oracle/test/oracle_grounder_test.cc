@@ -17,6 +17,7 @@
 #include "common/server/test/test_certificates.h"
 #include "services/arm_gateway/arm_gateway_service.h"
 #include "services/arm_gateway/backend_factory.h"
+#include "sim/tasks/object_factory.h"
 #include "sim/tasks/oracle.h"
 #include "sim/tasks/task_registry.h"
 
@@ -146,6 +147,33 @@ TEST_F(OracleGrounderTest, DescribeSceneListsTheEpisodesObjectsWithTheirIdsAndGr
     EXPECT_TRUE(ids.count(s.pick.object_id)) << s.pick.object_id;
     EXPECT_TRUE(ids.count(s.target.object_id)) << s.target.object_id;
   }
+}
+
+// Issue 15: the oracle's bowls are the sim's bowl, a floor and walls (its true geometry), not solid boxes;
+// blocks stay solid.
+TEST_F(OracleGrounderTest, DescribedBowlsCarryTheSimsBowlOpening) {
+  namespace tasks = ::exs2d::sim::tasks;
+  std::vector<domain::Subtask> truth;
+  const std::string world = Reset("blocks-in-bowls", 3, &truth);
+  auto scene =
+      grounder_->DescribeScene(ObservationOf(world), Workspace(*cell_), absl::Now() + absl::Seconds(10));
+  ASSERT_TRUE(scene.ok()) << scene.status();
+  int bowls = 0;
+  for (const domain::SceneObject& o : scene->scene.objects) {
+    if (o.category != domain::ObjectCategory::kBowl) {
+      EXPECT_FALSE(o.opening.has_value()) << o.id;
+      continue;
+    }
+    ++bowls;
+    ASSERT_TRUE(o.opening.has_value())
+        << o.id << " " << o.size_x_m << " x " << o.size_y_m << " x " << o.size_z_m;
+    EXPECT_DOUBLE_EQ(o.opening->wall_thickness_m, tasks::kBowlWallThicknessM) << o.id;
+    EXPECT_DOUBLE_EQ(o.opening->floor_height_m, tasks::kBowlFloorThicknessM) << o.id;
+    // An octagon 12 cm across its flats: sides of 4.97 cm, so 3.51 cm cut off each side at each corner.
+    EXPECT_NEAR(o.opening->corner_cut_m, 0.0351, 0.0002) << o.id;
+    EXPECT_TRUE(domain::ValidateOpening(o, "scene").ok()) << o.id;
+  }
+  EXPECT_GT(bowls, 0);
 }
 
 TEST_F(OracleGrounderTest, GroundSubtaskReturnsTheScriptedDemonstratorsPickAndPlace) {
