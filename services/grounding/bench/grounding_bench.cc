@@ -134,8 +134,6 @@ int Run(int argc, char** argv) {
   for (tasks::Split split : splits) {
   nlohmann::json families = nlohmann::json::object();
   for (const std::string& family_name : tasks::TaskFamilyNames()) {
-    auto family = tasks::CreateTaskFamily(family_name);
-    if (!family.ok()) continue;
     int subtasks = 0, pick_ok = 0, place_ok = 0, errors = 0, successes = 0;
     double reward_sum = 0.0;
     std::vector<std::string> failures;
@@ -143,7 +141,7 @@ int Run(int argc, char** argv) {
       tasks::GenerateOptions options;
       options.seed = static_cast<uint64_t>(seed);
       options.split = split;
-      auto episode_or = (*family)->Generate(options);
+      auto episode_or = tasks::GenerateEpisode(family_name, options);
       if (!episode_or.ok()) continue;
       const tasks::Episode& episode = *episode_or;
       std::map<std::string, State> state;
@@ -230,7 +228,7 @@ int Run(int argc, char** argv) {
       }
       tasks::ObjectPoseMap final_poses;
       for (const auto& [id, s] : state) final_poses[id] = tasks::PoseFromSe2(s.pose, s.z_m);
-      auto evaluation = (*family)->Evaluate(episode, final_poses);
+      auto evaluation = tasks::EvaluateEpisode(episode, final_poses);
       if (evaluation.ok()) {
         reward_sum += evaluation->reward;
         successes += evaluation->success;
@@ -253,11 +251,9 @@ int Run(int argc, char** argv) {
   report["ground_subtask_ms_over_accuracy_runs"] = {{"p50", Percentile(latencies_ms, 0.5)},
                                                      {"p90", Percentile(latencies_ms, 0.9)}};
 
-  // Latency on one blocks-in-bowls scene: DescribeScene + GroundSubtask of its first subtask.
-  auto family = tasks::CreateTaskFamily(tasks::TaskFamilyNames().front());
-  if (family.ok()) {
-    tasks::GenerateOptions options;
-    auto episode = (*family)->Generate(options);
+  // Latency on one scene (the first family's, seed 0): DescribeScene + GroundSubtask of its first subtask.
+  {
+    auto episode = tasks::GenerateEpisode(tasks::TaskFamilyNames().front(), tasks::GenerateOptions{});
     if (episode.ok() && !episode->subtasks.empty()) {
       std::map<std::string, State> state;
       for (const tasks::TaskObject& o : episode->objects) state[o.id] = {o.pose, o.z_m};

@@ -117,7 +117,7 @@ struct Options {
   std::string model_path;  // --backend learned.
   MaskMode mask_mode = MaskMode::kAdaptive;
   std::string out_name = "sim_accuracy.json";
-  bool diagnose = false;  // Record Diagnose's figures with every failure (asks for the affordance maps).
+  bool diagnose = false;      // Record Diagnose's figures with every failure (asks for the affordance maps).
   bool diagnose_all = false;  // ... and with every right answer too (Tally::diagnosed).
 };
 
