@@ -45,6 +45,13 @@ classical:
   min_shape_score: 0.45
   fixed_mask_size_m: 0.08
   refine_crop_size_m: 0.12
+  gripper:                      # grasps for a parallel gripper (deploy/cells/sim_gripper.yaml's fingers)
+    enabled: false              # true on a gripper cell (EXS2D_GROUNDING_CLASSICAL_GRIPPER_ENABLED=true)
+    stroke_m: 0.07
+    finger_width_m: 0.02
+    finger_thickness_m: 0.008
+    grasp_depth_m: 0.015
+    clearance_m: 0.005          # the coordinator's collision_padding_m
 model:                          # used when backend: model (README.md: tensor contracts, export, serving)
   runtime: onnx                 # onnx (in-process OpenCV DNN) | kserve (KServe v2 / Triton over gRPC)
   detector:
