@@ -68,7 +68,10 @@ bool TokenAuthenticator::IsAuthorizedHeader(absl::string_view value) const {
   if (value.size() <= kScheme.size() || !absl::EqualsIgnoreCase(value.substr(0, kScheme.size()), kScheme)) {
     return false;
   }
-  const absl::string_view presented = absl::StripAsciiWhitespace(value.substr(kScheme.size()));
+  return Knows(absl::StripAsciiWhitespace(value.substr(kScheme.size())));
+}
+
+bool TokenAuthenticator::Knows(absl::string_view presented) const {
   bool match = false;
   for (const std::string& token : tokens_) match |= ConstantTimeEquals(presented, token);
   return match;
@@ -84,10 +87,7 @@ bool TokenAuthenticator::IsAuthorizedHttpHeader(absl::string_view value) const {
     return false;
   const size_t colon = credentials.find(':');
   if (colon == std::string::npos) return false;
-  const absl::string_view presented = absl::string_view(credentials).substr(colon + 1);
-  bool match = false;
-  for (const std::string& token : tokens_) match |= ConstantTimeEquals(presented, token);
-  return match;
+  return Knows(absl::string_view(credentials).substr(colon + 1));
 }
 
 bool TokenAuthenticator::IsAuthorized(

@@ -38,6 +38,8 @@ class TokenAuthenticator final {
 
  private:
   explicit TokenAuthenticator(std::vector<std::string> tokens) : tokens_(std::move(tokens)) {}
+  // True when `presented` is one of the tokens (every token compared, in constant time each).
+  bool Knows(absl::string_view presented) const;
 
   std::vector<std::string> tokens_;
 };

@@ -184,8 +184,7 @@ absl::StatusOr<std::optional<UnplannableSubtask>> CandidateLoop::SingleFailed(
   // candidate tried, and plan the round for the rest.
   if (status.code() != absl::StatusCode::kNotFound || ready_ids_.count(single.subtask_id) == 0) {
     if (plan_.rejected_pairs.size() == 1) return status;
-    return absl::Status(status.code(), absl::StrCat(status.message(), " (candidates tried: ",
-                                                    absl::StrJoin(plan_.rejected_pairs, "; "), ")"));
+    return WithCandidatesTried(status);
   }
   UnplannableSubtask unplannable;
   unplannable.subtask_id = single.subtask_id;
@@ -201,9 +200,13 @@ absl::Status CandidateLoop::Stopped() const {
   if (!stop_) return absl::OkStatus();
   const absl::Status stop = stop_();
   if (stop.ok() || plan_.rejected_pairs.empty()) return stop;
+  return WithCandidatesTried(stop);
+}
+
+absl::Status CandidateLoop::WithCandidatesTried(const absl::Status& status) const {
   return absl::Status(
-      stop.code(),
-      absl::StrCat(stop.message(), " (candidates tried: ", absl::StrJoin(plan_.rejected_pairs, "; "), ")"));
+      status.code(),
+      absl::StrCat(status.message(), " (candidates tried: ", absl::StrJoin(plan_.rejected_pairs, "; "), ")"));
 }
 
 void CandidateLoop::RefusePair(const ScheduledRound& round, const absl::Status& status) {

@@ -71,6 +71,8 @@ class CandidateLoop final {
   void RefusePair(const ScheduledRound& round, const absl::Status& status);
   // The stop check's status, with the candidates tried so far; OK to go on.
   absl::Status Stopped() const;
+  // `status` with every refused candidate so far named in its message.
+  absl::Status WithCandidatesTried(const absl::Status& status) const;
 
   const cell::CellModel& cell_;
   const RoundPlannerOptions& options_;

@@ -77,15 +77,12 @@ absl::StatusOr<ChatReply> ChatCompletionClient::Complete(const nlohmann::json& r
   absl::Duration backoff = Seconds(config_.initial_backoff_s);
   absl::Status last_failure = absl::UnavailableError("no attempt made");
   for (int attempt = 1; attempt <= config_.max_attempts; ++attempt) {
-    if (bounds.IsCancelled()) {
-      return absl::CancelledError(
-          absl::StrCat("the caller cancelled the call before model call attempt ", attempt));
+    if (absl::Status go_on = bounds.Check(absl::StrCat("model call attempt ", attempt)); !go_on.ok()) {
+      if (attempt == 1 || absl::IsCancelled(go_on)) return go_on;
+      return absl::Status(go_on.code(),
+                          absl::StrCat(go_on.message(), "; last failure: ", last_failure.message()));
     }
     const absl::Duration left = deadline - absl::Now();
-    if (left <= absl::ZeroDuration()) {
-      return absl::DeadlineExceededError(absl::StrCat("deadline passed before model call attempt ", attempt,
-                                                      attempt > 1 ? absl::StrCat("; last failure: ", last_failure.message()) : ""));
-    }
     const absl::Duration total_timeout = std::min(Seconds(config_.request_timeout_s), left);
     const absl::Duration connect_timeout = std::min(Seconds(config_.connect_timeout_s), total_timeout);
     absl::StatusOr<HttpResponse> response =
