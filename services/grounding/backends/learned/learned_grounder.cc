@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <opencv2/imgproc.hpp>
 
@@ -258,6 +259,45 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
   return match;
 }
 
+// The pick stream decides on 6.25 mm half-resolution cells, and a cell counts as the object's when any of
+// its four pixels is: so a pick can land beside the object (a cell straddling its edge) or in a hole of it
+// (the U's opening, where the piece's origin lies but no part of it does), and suction there grips nothing.
+// The decided cell is kept when its full-resolution pixel is inside the mask with its eight neighbours (the
+// suction cup's centre on the object, not on its edge); otherwise the pick moves to the nearest such
+// interior pixel within kMaxPickSnapPx, or, when the mask has none there (a stroke two pixels wide), to the
+// nearest mask pixel. The place follows: MatchTurn and OverlapShift lay the object crop cut around this
+// pick, within ±kMaxShiftPx, so a move up to that distance is absorbed by the place shift.
+cv::Point2d PickOnMask(const torch::Tensor& pick_mask, cv::Point2d pick_px) {
+  constexpr int kMaxPickSnapPx = kMaxShiftPx;
+  const torch::Tensor mask = pick_mask.contiguous();
+  const int height = static_cast<int>(mask.size(0)), width = static_cast<int>(mask.size(1));
+  const float* m = mask.data_ptr<float>();
+  const auto on = [&](int r, int c) {
+    return r >= 0 && c >= 0 && r < height && c < width && m[r * width + c] > 0.5f;
+  };
+  const auto interior = [&](int r, int c) {
+    for (int dr = -1; dr <= 1; ++dr) {
+      for (int dc = -1; dc <= 1; ++dc) {
+        if (!on(r + dr, c + dc)) return false;
+      }
+    }
+    return true;
+  };
+  const int r0 = static_cast<int>(std::floor(pick_px.y)), c0 = static_cast<int>(std::floor(pick_px.x));
+  if (interior(r0, c0)) return pick_px;
+  double best_interior = std::numeric_limits<double>::infinity(), best_on = best_interior;
+  cv::Point2d to_interior = pick_px, to_on = pick_px;
+  for (int r = r0 - kMaxPickSnapPx; r <= r0 + kMaxPickSnapPx; ++r) {
+    for (int c = c0 - kMaxPickSnapPx; c <= c0 + kMaxPickSnapPx; ++c) {
+      if (!on(r, c)) continue;
+      const double d = std::hypot(c - pick_px.x, r - pick_px.y);
+      if (d < best_on) best_on = d, to_on = cv::Point2d(c, r);
+      if (d < best_interior && interior(r, c)) best_interior = d, to_interior = cv::Point2d(c, r);
+    }
+  }
+  return std::isfinite(best_interior) ? to_interior : to_on;
+}
+
 namespace {
 
 // glibc hands every block above its mmap threshold back to the kernel on free. The threshold starts at
@@ -367,7 +407,12 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     LearnedDecision decision;
     decision.pick_half_cell = cv::Point(pick.col, pick.row);
     // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
-    decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
+    if (known_pick != nullptr) {
+      decision.pick_px = known_pick->pick_px;
+    } else {
+      decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
+      if (detection_masks) decision.pick_px = PickOnMask(stack[4], decision.pick_px);
+    }
     decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
     stage = "rotation_crops";
     torch::Tensor pick_full =

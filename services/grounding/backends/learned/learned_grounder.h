@@ -134,6 +134,11 @@ struct TurnMatch {
 TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
                     int crop_px, const torch::Tensor& rotation_probabilities);
 
+// The pick on the object (learned_grounder.cc has the rule): pick_px (continuous pixel, x = column) kept
+// when its pixel lies inside pick_mask [H, W] float 0/1 with its eight neighbours, else the nearest such
+// pixel within ±4 px, else the nearest mask pixel there, else pick_px unchanged.
+cv::Point2d PickOnMask(const torch::Tensor& pick_mask, cv::Point2d pick_px);
+
 // Decodes the network's outputs exactly as serving does (shared with training's validation). The stack
 // version takes network_input.h's full-resolution stack [6, H, W] with its unpadded grid size. known_pick:
 // a decision on the same heightmap, pick mask and tokens (only the target mask differs, as in the

@@ -330,5 +330,61 @@ TEST(MatchTurnTest, ARegionTargetLeavesTheTurnToTheNetwork) {
   EXPECT_EQ(match.bin, -1);
 }
 
+// The pick on the object (PickOnMask) on the eval split's U (sim/tasks/kit_shape_table.cc: arms 15 mm wide
+// at x = ±22.5 mm and a base at y = -22.5 mm, its origin in the 30 mm opening, where no part of it is).
+torch::Tensor UMask(double origin_row, double origin_col) {
+  torch::Tensor m = torch::zeros({kRows, kCols});
+  for (int r = 0; r < kRows; ++r) {
+    for (int col = 0; col < kCols; ++col) {
+      const double x = (col - origin_col) * kPixelMm, y = (r - origin_row) * kPixelMm;
+      const bool arm = std::abs(std::abs(x) - 22.5) <= 7.5 && std::abs(y) <= 30.0;
+      const bool base = std::abs(y + 22.5) <= 7.5 && std::abs(x) <= 30.0;
+      if (arm || base) m[r][col] = 1.0f;
+    }
+  }
+  return m;
+}
+
+bool InsideWithNeighbours(const torch::Tensor& mask, cv::Point2d px) {
+  const int r = static_cast<int>(std::floor(px.y)), c = static_cast<int>(std::floor(px.x));
+  return mask.slice(0, r - 1, r + 2).slice(1, c - 1, c + 2).min().item<float>() > 0.5f;
+}
+
+TEST(PickOnMaskTest, APickInTheUsOpeningMovesOntoTheNearestArm) {
+  const torch::Tensor u = UMask(50.0, 60.0);
+  const cv::Point2d in_opening(63.5, 50.5);  // 11 mm right of the origin, 4 mm short of the right arm.
+  ASSERT_EQ(u[50][63].item<float>(), 0.0f);
+  const cv::Point2d moved = PickOnMask(u, in_opening);
+  EXPECT_TRUE(InsideWithNeighbours(u, moved)) << moved;
+  EXPECT_GT(moved.x, 60.0 + 15.0 / kPixelMm) << "onto the right arm, the nearest part";
+  EXPECT_LE(cv::norm(moved - in_opening), 4.0 * std::sqrt(2.0));
+}
+
+TEST(PickOnMaskTest, APickOnTheObjectIsKeptExactly) {
+  const torch::Tensor u = UMask(50.0, 60.0);
+  const cv::Point2d on_arm(67.5, 45.5);  // The right arm's middle.
+  EXPECT_EQ(PickOnMask(u, on_arm), on_arm);
+}
+
+TEST(PickOnMaskTest, APickOnTheEdgeMovesInsideAndAThinStrokeTakesItsNearestPixel) {
+  torch::Tensor block = torch::zeros({kRows, kCols});
+  block.slice(0, 40, 52).slice(1, 100, 112).fill_(1.0f);
+  const cv::Point2d beside(99.5, 45.5);  // Its half-resolution cell straddles the block's left edge.
+  const cv::Point2d moved = PickOnMask(block, beside);
+  EXPECT_TRUE(InsideWithNeighbours(block, moved)) << moved;
+  EXPECT_EQ(moved, cv::Point2d(101.0, 45.0));
+
+  torch::Tensor stroke = torch::zeros({kRows, kCols});
+  stroke.slice(0, 40, 60).slice(1, 100, 102).fill_(1.0f);  // 2 px wide: no pixel has all eight neighbours.
+  EXPECT_EQ(PickOnMask(stroke, cv::Point2d(97.5, 50.5)), cv::Point2d(100.0, 50.0));
+}
+
+TEST(PickOnMaskTest, AnObjectFartherThanFourPixelsLeavesThePickWhereItWas) {
+  torch::Tensor block = torch::zeros({kRows, kCols});
+  block.slice(0, 40, 52).slice(1, 100, 112).fill_(1.0f);
+  const cv::Point2d far(93.5, 45.5);  // 6.5 px left of the block.
+  EXPECT_EQ(PickOnMask(block, far), far);
+}
+
 }  // namespace
 }  // namespace exs2d::grounding::learned
