@@ -26,6 +26,8 @@ find_package(Torch 1.13 CONFIG REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 # HTTP/1.1 server for /metrics and the orchestrator's console (Debian libcpp-httplib-dev 0.11).
 pkg_check_modules(CPP_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# zstd: task recordings are chunked, zstd-compressed MCAP (Debian libzstd-dev).
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 
 if(EXS2D_BUILD_TESTS)
   find_package(GTest CONFIG REQUIRED)

@@ -6,11 +6,11 @@ exs2d_cc_library(AREA orchestrator NAME recording
   SRCS recording/mcap_writer.cc recording/task_recorder.cc recording/mcap_task_recorder.cc
   HDRS recording/mcap_writer.h recording/task_recorder.h recording/mcap_task_recorder.h
   PUBLIC_DEPS exs2d::proto::orchestrator_v1 absl::status absl::statusor absl::strings
-  PRIVATE_DEPS exs2d::common::image spdlog::spdlog absl::time)
+  PRIVATE_DEPS exs2d::common::image spdlog::spdlog absl::time PkgConfig::ZSTD)
 
 exs2d_cc_test(AREA orchestrator NAME recording
   SRCS recording/test/mcap_writer_test.cc recording/test/mcap_task_recorder_test.cc
-  DEPS exs2d::orchestrator::recording exs2d::common::image)
+  DEPS exs2d::orchestrator::recording exs2d::common::image PkgConfig::ZSTD)
 
 # The live web console on the metrics HTTP port (console/task_console.h).
 exs2d_cc_library(AREA orchestrator NAME console

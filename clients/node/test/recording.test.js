@@ -1,7 +1,9 @@
 // Task recordings read back with a real MCAP reader (@mcap/core, the library Foxglove Studio is built on):
 // a stack with recording on (tools/stack.sh, EXS2D_ORCHESTRATOR_RECORDING_ENABLED=true) runs one simulated
-// task; GetTaskRecording streams the file; McapStreamReader parses it with CRC validation, and the protobuf
-// schemas it carries (FileDescriptorSets) decode the messages -- which is all Foxglove needs to replay it.
+// task; GetTaskRecording streams the file; McapStreamReader parses it with CRC validation (its zstd chunks
+// decompressed by fzstd), McapIndexedReader reads it again through the summary's chunk and message
+// indexes, as Foxglove seeks in a file, and the protobuf schemas it carries (FileDescriptorSets) decode the
+// messages -- which is all Foxglove needs to replay it.
 //
 // Run by ctest (clients.node); by hand: EXS2D_BINARY_DIR=build node --test clients/node/test/recording.test.js
 'use strict';
@@ -13,7 +15,8 @@ const os = require('node:os');
 const path = require('node:path');
 const { after, before, describe: suite, test } = require('node:test');
 
-const { McapStreamReader } = require('@mcap/core');
+const { McapIndexedReader, McapStreamReader } = require('@mcap/core');
+const fzstd = require('fzstd');
 const protobuf = require('protobufjs');
 require('protobufjs/ext/descriptor');
 
@@ -40,9 +43,18 @@ function fetchRecording(client, taskId) {
   });
 }
 
-// Every record of an MCAP file, CRCs checked.
+// zstd chunks (the orchestrator's default), decompressed by a zstd implementation independent of ours.
+const decompressHandlers = {
+  zstd: (buffer, size) => {
+    const out = fzstd.decompress(buffer);
+    assert.equal(BigInt(out.length), size, 'a chunk decompresses to its uncompressed size');
+    return out;
+  },
+};
+
+// Every record of an MCAP file, CRCs checked; the records inside chunks are returned in their place.
 function readRecords(bytes) {
-  const reader = new McapStreamReader({ validateCrcs: true });
+  const reader = new McapStreamReader({ validateCrcs: true, decompressHandlers });
   reader.append(bytes);
   const records = [];
   for (let record; (record = reader.nextRecord());) records.push(record);
@@ -60,6 +72,7 @@ suite('task recordings', { timeout: 400000 }, () => {
   let runDir;
   let client;
   let events;
+  let file;
   let records;
 
   before(async () => {
@@ -86,7 +99,8 @@ suite('task recordings', { timeout: 400000 }, () => {
       expected += chunk.data.length;
     }
     assert.equal(expected, Number(chunks[0].totalBytes));
-    records = readRecords(Buffer.concat(chunks.map((c) => c.data)));
+    file = Buffer.concat(chunks.map((c) => c.data));
+    records = readRecords(file);
   });
 
   after(() => {
@@ -106,6 +120,39 @@ suite('task recordings', { timeout: 400000 }, () => {
     const statistics = records.find((r) => r.type === 'Statistics');
     assert.ok(statistics);
     assert.equal(Number(statistics.messageCount), records.filter((r) => r.type === 'Message').length);
+  });
+
+  test('the file is chunked and zstd-compressed, and its indexes find every message by time', async () => {
+    const chunkRecords = new McapStreamReader({ validateCrcs: true, includeChunks: true, decompressHandlers });
+    chunkRecords.append(file);
+    const chunks = [];
+    for (let record; (record = chunkRecords.nextRecord());) if (record.type === 'Chunk') chunks.push(record);
+    assert.ok(chunks.length >= 1);
+    assert.ok(chunks.every((c) => c.compression === 'zstd'));
+    const stored = chunks.reduce((n, c) => n + c.records.length, 0);
+    const raw = chunks.reduce((n, c) => n + Number(c.uncompressedSize), 0);
+    assert.ok(stored * 2 < raw, `zstd at least halves the records (${stored} of ${raw} bytes)`);
+
+    const indexed = await McapIndexedReader.Initialize({
+      readable: {
+        size: async () => BigInt(file.length),
+        read: async (offset, length) => file.subarray(Number(offset), Number(offset + length)),
+      },
+      decompressHandlers,
+    });
+    assert.equal(indexed.chunkIndexes.length, chunks.length);
+    const streamed = records.filter((r) => r.type === 'Message');
+    const read = [];
+    for await (const message of indexed.readMessages()) read.push(message);
+    assert.equal(read.length, streamed.length, 'the indexes reach every message');
+    for (let i = 1; i < read.length; ++i) assert.ok(read[i].logTime >= read[i - 1].logTime, 'in log-time order');
+    const eventsChannel = [...indexed.channelsById.values()].find((c) => c.topic === '/events');
+    let eventCount = 0;
+    for await (const message of indexed.readMessages({ topics: ['/events'] })) {
+      assert.equal(message.channelId, eventsChannel.id);
+      ++eventCount;
+    }
+    assert.equal(eventCount, events.length);
   });
 
   test('every topic the cell replays is there, with protobuf schemas', () => {
