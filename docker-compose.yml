@@ -17,8 +17,9 @@
 #
 # Metrics: every service serves Prometheus /metrics on its own port (orchestrator 9450, coordinator 9451,
 # grounding 9452, subtask generator 9453, arm gateway 9454), exposed on the exs2d network; the orchestrator's
-# is published on 127.0.0.1:9450. deploy/prometheus/prometheus-compose.yml scrapes them (grounding replicas
-# found by DNS), deploy/grafana/exs2d-dashboard.json shows them.
+# is published on 127.0.0.1:9450. Each answers only a request bearing metrics.token (below; a browser on the
+# console asks for it as the password). deploy/prometheus/prometheus-compose.yml scrapes them with it
+# (grounding replicas found by DNS), deploy/grafana/exs2d-dashboard.json shows them.
 #
 # Configuration is the services' own sample files, mounted read-only, plus environment overrides
 # (EXS2D_<SERVICE>_<KEY>); the hardware override changes only configuration.
@@ -26,8 +27,9 @@
 # Secure by default (docs/deployment.md, "Security"): the one-shot `certs` service (deploy/certs/exs2d-certs in
 # the image) writes, once, into the named volume `tls`: a CA, a key + certificate per service (SAN: its compose
 # service name, localhost, 127.0.0.1), the orchestrator's client certificate for its outbound calls, and two
-# random tokens (`openssl rand -hex 32`): api.token (what clients of the public API present) and internal.token
-# (what the orchestrator presents to the four inner services). Only `certs` mounts `tls` (it also holds the CA
+# random tokens (`openssl rand -hex 32`): api.token (what clients of the public API present), internal.token
+# (what the orchestrator presents to the four inner services) and metrics.token (what every /metrics port and
+# the orchestrator's console require; a Prometheus gets it alone, in the volume `tls-prometheus`). Only `certs` mounts `tls` (it also holds the CA
 # key); it copies into one volume per service, `tls-<service>`, the CA certificate and only that service's own
 # files (--export), so no container holds another service's key or a token it does not use: the inner services
 # get their certificate and internal.token, the orchestrator its server and client certificates and both
@@ -91,11 +93,13 @@ services:
       - --client=orchestrator-client
       - --token=api
       - --token=internal
-      - --export=/export/arm_gateway=arm_gateway.crt,arm_gateway.key,internal.token
-      - --export=/export/coordinator=coordinator.crt,coordinator.key,internal.token
-      - --export=/export/grounding=grounding.crt,grounding.key,internal.token
-      - --export=/export/subtask_generator=subtask_generator.crt,subtask_generator.key,internal.token
-      - --export=/export/orchestrator=orchestrator.crt,orchestrator.key,orchestrator-client.crt,orchestrator-client.key,api.token,internal.token
+      - --token=metrics
+      - --export=/export/arm_gateway=arm_gateway.crt,arm_gateway.key,internal.token,metrics.token
+      - --export=/export/coordinator=coordinator.crt,coordinator.key,internal.token,metrics.token
+      - --export=/export/grounding=grounding.crt,grounding.key,internal.token,metrics.token
+      - --export=/export/subtask_generator=subtask_generator.crt,subtask_generator.key,internal.token,metrics.token
+      - --export=/export/orchestrator=orchestrator.crt,orchestrator.key,orchestrator-client.crt,orchestrator-client.key,api.token,internal.token,metrics.token
+      - --export=/export/prometheus=metrics.token
     user: "0:0"
     restart: "no"
     network_mode: none
@@ -106,6 +110,7 @@ services:
       - tls-grounding:/export/grounding
       - tls-subtask_generator:/export/subtask_generator
       - tls-orchestrator:/export/orchestrator
+      - tls-prometheus:/export/prometheus
 
   arm_gateway:
     <<: *exs2d-service
@@ -115,6 +120,7 @@ services:
     expose: ["9454"]  # /metrics (scrape from the exs2d network)
     environment:
       EXS2D_ARM_GATEWAY_SERVER_METRICS_PORT: "9454"   # Prometheus /metrics
+      EXS2D_ARM_GATEWAY_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_ARM_GATEWAY_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/arm_gateway.crt
@@ -145,6 +151,7 @@ services:
     expose: ["9451"]  # /metrics (scrape from the exs2d network)
     environment:
       EXS2D_COORDINATOR_SERVER_METRICS_PORT: "9451"   # Prometheus /metrics
+      EXS2D_COORDINATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_COORDINATOR_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/coordinator.crt
@@ -176,6 +183,7 @@ services:
       replicas: 3
     environment:
       EXS2D_GROUNDING_SERVER_METRICS_PORT: "9452"   # Prometheus /metrics
+      EXS2D_GROUNDING_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_GROUNDING_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/grounding.crt
@@ -205,6 +213,7 @@ services:
     expose: ["9453"]  # /metrics (scrape from the exs2d network)
     environment:
       EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_PORT: "9453"   # Prometheus /metrics
+      EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_SUBTASK_GENERATOR_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/subtask_generator.crt
@@ -245,6 +254,7 @@ services:
         condition: service_healthy
     environment:
       EXS2D_ORCHESTRATOR_SERVER_METRICS_PORT: "9450"   # Prometheus /metrics
+      EXS2D_ORCHESTRATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
       EXS2D_ORCHESTRATOR_STORE_PATH: /data/tasks.db
       EXS2D_ORCHESTRATOR_CELL_ID: sim_default
       EXS2D_ORCHESTRATOR_CELL_SIMULATED: "true"
@@ -306,3 +316,4 @@ volumes:
   tls-grounding: {}
   tls-subtask_generator: {}
   tls-orchestrator: {}
+  tls-prometheus: {}   # metrics.token alone, for a Prometheus scraping the stack (deploy/prometheus)

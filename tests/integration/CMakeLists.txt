@@ -60,10 +60,12 @@ if(EXS2D_BUILD_TESTS)
     RESOURCE_LOCK exs2d_stack)
 endif()
 
-# The shipped Prometheus config and Grafana dashboard (deploy/prometheus, deploy/grafana).
+# The shipped Prometheus config and Grafana dashboard (deploy/prometheus, deploy/grafana). --syntax-only: the
+# configs name the metrics token's file where the deployment mounts it (/etc/prometheus/secrets), which this
+# machine has not; integration.metrics runs a real Prometheus with such a file.
 if(EXS2D_BUILD_TESTS)
   add_test(NAME deploy.prometheus_configs
-    COMMAND promtool check config ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml
+    COMMAND promtool check config --syntax-only ${PROJECT_SOURCE_DIR}/deploy/prometheus/prometheus-compose.yml
       ${PROJECT_SOURCE_DIR}/deploy/k8s/monitoring/prometheus.yml)
   add_test(NAME deploy.grafana_dashboard COMMAND ${PROJECT_SOURCE_DIR}/deploy/grafana/check-dashboard)
   set_tests_properties(deploy.prometheus_configs deploy.grafana_dashboard PROPERTIES LABELS unit TIMEOUT 60)
@@ -72,6 +74,11 @@ if(EXS2D_BUILD_TESTS)
   add_test(NAME deploy.certs
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/deploy_certs_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(deploy.certs PROPERTIES LABELS unit TIMEOUT 60)
+  # docker-compose.yml's security wiring without Docker (deploy/certs/loopback-check): the five services as
+  # processes with compose's TLS and token settings and the certs service's material, one task over TLS with
+  # the API token, and every /metrics port refusing a request without the metrics token.
+  add_test(NAME deploy.compose_loopback COMMAND ${PROJECT_SOURCE_DIR}/deploy/certs/loopback-check ${PROJECT_BINARY_DIR})
+  set_tests_properties(deploy.compose_loopback PROPERTIES LABELS integration TIMEOUT 240)
 endif()
 
 # The hardware dry run (issue 15): the elephant backend against fake Pro 630 controllers and the replay camera;

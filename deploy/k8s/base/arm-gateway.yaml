@@ -45,6 +45,10 @@ spec:
           env:
             - name: EXS2D_ARM_GATEWAY_SERVER_METRICS_PORT
               value: "9454"
+            # /metrics (and the orchestrator's console) only with the metrics token (exs2d-tokens/metrics-token;
+            # the monitoring Prometheus presents it, deploy/k8s/monitoring).
+            - name: EXS2D_ARM_GATEWAY_SERVER_METRICS_AUTH_TOKEN_FILE
+              value: /etc/exs2d/secrets/tokens/metrics-token
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_ARM_GATEWAY_SERVER_HOST
@@ -146,6 +150,8 @@ spec:
             items:
               - key: internal-token
                 path: internal-token
+              - key: metrics-token
+                path: metrics-token
         - name: tmp
           emptyDir: {}
 ---

@@ -43,12 +43,15 @@ secretGenerator:
   # PLACEHOLDERS: every file under secrets/ holds clearly fake values so that the manifests render in CI.
   # Replace them before a real deployment (docs/deployment.md, "Secrets"), never commit real ones.
   # exs2d-tokens: api-tokens = the bearer tokens the orchestrator accepts from its clients (one per line);
-  # internal-token = the token the orchestrator presents to the four inner services, which accept only it.
+  # internal-token = the token the orchestrator presents to the four inner services, which accept only it;
+  # metrics-token = the token every /metrics port (and the orchestrator's console) requires, which the
+  # monitoring Prometheus presents (deploy/k8s/monitoring: the same value in its exs2d-metrics-token Secret).
   # The servers refuse to start on these placeholders: create the real Secret (docs/deployment.md, "Security").
   - name: exs2d-tokens
     files:
       - api-tokens=secrets/tokens.placeholder
       - internal-token=secrets/client-token.placeholder
+      - metrics-token=secrets/metrics-token.placeholder
   - name: exs2d-vlm
     files:
       - api-key=secrets/vlm-api-key.placeholder

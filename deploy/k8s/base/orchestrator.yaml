@@ -55,6 +55,10 @@ spec:
           env:
             - name: EXS2D_ORCHESTRATOR_SERVER_METRICS_PORT
               value: "9450"
+            # /metrics (and the orchestrator's console) only with the metrics token (exs2d-tokens/metrics-token;
+            # the monitoring Prometheus presents it, deploy/k8s/monitoring).
+            - name: EXS2D_ORCHESTRATOR_SERVER_METRICS_AUTH_TOKEN_FILE
+              value: /etc/exs2d/secrets/tokens/metrics-token
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_ORCHESTRATOR_SERVER_HOST
@@ -211,6 +215,8 @@ spec:
                 path: api-tokens
               - key: internal-token
                 path: internal-token
+              - key: metrics-token
+                path: metrics-token
         - name: tmp
           emptyDir: {}
 ---

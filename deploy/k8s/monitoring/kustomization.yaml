@@ -20,3 +20,11 @@ configMapGenerator:
   - name: prometheus-config
     files:
       - prometheus.yml
+
+secretGenerator:
+  # PLACEHOLDER: the metrics token every ExS2D /metrics port requires (the value of exs2d-tokens/metrics-token
+  # in the ExS2D namespaces). The services refuse to start on it; create the real Secret in this namespace
+  # with the same value (docs/deployment.md, "Security").
+  - name: exs2d-metrics-token
+    files:
+      - metrics-token=secrets/metrics-token.placeholder

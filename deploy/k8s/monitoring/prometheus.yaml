@@ -55,12 +55,19 @@ spec:
             - name: config
               mountPath: /etc/prometheus
               readOnly: true
+            - name: metrics-token
+              mountPath: /etc/prometheus/secrets
+              readOnly: true
             - name: data
               mountPath: /prometheus
       volumes:
         - name: config
           configMap:
             name: prometheus-config
+        - name: metrics-token
+          secret:
+            secretName: exs2d-metrics-token
+            defaultMode: 0440
         - name: data
           emptyDir: {}
 ---

@@ -6,12 +6,16 @@
 # kubernetes_sd_configs. One job per service; both overlays' namespaces (exs2d-sim, exs2d-lab) are listed,
 # and a namespace that is not deployed simply has no targets. Labels: job = service, namespace from the name.
 # Checked by `promtool check config` (ctest deploy.prometheus_configs) and by deploy/check-manifests (each name
-# is a Service of an overlay in that namespace, each port its workload's `metrics` containerPort).
+# is a Service of an overlay in that namespace, each port its workload's `metrics` containerPort). Every
+# metrics port requires the metrics token (server.metrics_auth.token_file, deploy/k8s/base: exs2d-tokens
+# metrics-token); this Prometheus presents it from its exs2d-metrics-token Secret (kustomization.yaml).
 global:
   scrape_interval: 15s
   evaluation_interval: 15s
 scrape_configs:
   - job_name: orchestrator
+    authorization:
+      credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
       - names: ['orchestrator-metrics.exs2d-sim.svc.cluster.local', 'orchestrator-metrics.exs2d-lab.svc.cluster.local']
         type: A
@@ -22,6 +26,8 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: coordinator
+    authorization:
+      credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
       - names: ['coordinator-metrics.exs2d-sim.svc.cluster.local', 'coordinator-metrics.exs2d-lab.svc.cluster.local']
         type: A
@@ -32,6 +38,8 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: grounding
+    authorization:
+      credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
       - names: ['grounding-metrics.exs2d-sim.svc.cluster.local', 'grounding-metrics.exs2d-lab.svc.cluster.local']
         type: A
@@ -42,6 +50,8 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: subtask_generator
+    authorization:
+      credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
       - names: ['subtask-generator-metrics.exs2d-sim.svc.cluster.local', 'subtask-generator-metrics.exs2d-lab.svc.cluster.local']
         type: A
@@ -52,6 +62,8 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: arm_gateway
+    authorization:
+      credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
       - names: ['arm-gateway-metrics.exs2d-sim.svc.cluster.local', 'arm-gateway-metrics.exs2d-lab.svc.cluster.local']
         type: A
