@@ -96,6 +96,13 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 namespace {
 
 constexpr int kMaxShiftPx = 4;  // ±12.5 mm: the FCN's 6.25 mm cell and a little more.
+
+// `v` (pixels, x = columns, y = rows: the world's x and y) turned by `angle` about world z, as a held object
+// turns when place yaw exceeds pick yaw.
+cv::Point2d Turned(cv::Point2d v, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  return {c * v.x - s * v.y, s * v.x + c * v.y};
+}
 constexpr double kRegionAreaRatio = 2.0;
 
 // The turned object mask of a rotation crop, carried with the pick, laid on the target mask around a place
@@ -219,7 +226,7 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
 // not its mask's centroid: 6.7 mm apart for the triangle). Turns within kTurnIouMargin of the best IoU are
 // the masks' ties (a square's quarter turns, an X's): among them the network's most probable.
 TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
-                    int crop_px, const torch::Tensor& rotation_probabilities) {
+                    int crop_px, const torch::Tensor& rotation_probabilities, cv::Point2d pick_shift_px) {
   constexpr double kTurnIouMargin = 0.01;
   const torch::Tensor objects = object_masks.contiguous();
   const torch::Tensor target = target_mask.contiguous();
@@ -231,9 +238,11 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
   std::vector<double> iou(rotations, -1.0);
   std::vector<cv::Point> shift(rotations);
   double best_iou = -1.0;
+  std::vector<cv::Point2d> centre(rotations);
   for (int k = 0; k < rotations; ++k) {
+    centre[k] = place_px + Turned(pick_shift_px, 2.0 * M_PI * k / rotations);
     CropOnTarget laid(objects[k].data_ptr<float>(), crop_px, target.data_ptr<float>(), height, width,
-                      place_px);
+                      centre[k]);
     if (laid.area() < 1.0) return match;
     if (k == 0 && target_area >= kRegionAreaRatio * laid.area()) return match;  // A region: any turn fits.
     for (int radius = 0; radius <= kMaxShiftPx; ++radius) {
@@ -254,7 +263,7 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
     if (iou[k] < best_iou - kTurnIouMargin) continue;
     if (match.bin < 0 || p[k] > p[match.bin]) match.bin = k;
   }
-  match.shift = cv::Point2d(shift[match.bin].x, shift[match.bin].y);
+  match.shift = centre[match.bin] - place_px + cv::Point2d(shift[match.bin].x, shift[match.bin].y);
   match.iou = iou[match.bin];
   return match;
 }
@@ -265,8 +274,8 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
 // The decided cell is kept when its full-resolution pixel is inside the mask with its eight neighbours (the
 // suction cup's centre on the object, not on its edge); otherwise the pick moves to the nearest such
 // interior pixel within kMaxPickSnapPx, or, when the mask has none there (a stroke two pixels wide), to the
-// nearest mask pixel. The place follows: MatchTurn and OverlapShift lay the object crop cut around this
-// pick, within ±kMaxShiftPx, so a move up to that distance is absorbed by the place shift.
+// nearest mask pixel. The place follows: the tool's place moves by the pick's move turned with the object,
+// and MatchTurn and OverlapShift then lay the object crop cut around this pick on the target.
 cv::Point2d PickOnMask(const torch::Tensor& pick_mask, cv::Point2d pick_px) {
   constexpr int kMaxPickSnapPx = kMaxShiftPx;
   const torch::Tensor mask = pick_mask.contiguous();
@@ -436,13 +445,18 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     clock.Lap("rotation_argmax");
     if (detection_masks && shape.rotation_guidance) {
       stage = "place_shift";
+      // The place stream placed the tool for the decided cell's centre; a pick moved onto the mask by d moves
+      // the tool's place by d turned with the object (PickOnMask).
+      const cv::Point2d pick_shift =
+          decision.pick_px - cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
       const TurnMatch match = MatchTurn(object_crops.select(1, kCropChannels - 1), stack[5],
-                                        decision.place_px, shape.crop_px, rotation_probabilities);
+                                        decision.place_px, shape.crop_px, rotation_probabilities, pick_shift);
       if (match.bin >= 0) {
         decision.rotation_bin = match.bin;
         decision.rotation_probability = rotation_probabilities[match.bin].item<double>();
         decision.place_px += match.shift;
       } else {
+        decision.place_px += Turned(pick_shift, 2.0 * M_PI * decision.rotation_bin / shape.rotations);
         decision.place_px += OverlapShift(object_crops[decision.rotation_bin][kCropChannels - 1], stack[5],
                                           decision.place_px, shape.crop_px);
       }

@@ -125,14 +125,17 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
 // network's most probable among turns within 0.01 IoU of the best; shift (x = columns, y = rows, pixels)
 // the place shift at that turn. bin = -1 for a region target (at least twice the object's area: any turn
 // fits, OverlapShift places it) or an empty object mask. object_masks [R, C, C] (ObjectCrops' mask channel
-// at every turn), target_mask [H, W], rotation_probabilities [R].
+// at every turn), target_mask [H, W], rotation_probabilities [R]. pick_shift_px: how far the pick was moved
+// after the place was decided (PickOnMask); turn k searches around place_px + that move turned by k's angle,
+// and `shift` includes it.
 struct TurnMatch {
   int bin = -1;
   cv::Point2d shift;
   double iou = 0.0;
 };
 TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& target_mask, cv::Point2d place_px,
-                    int crop_px, const torch::Tensor& rotation_probabilities);
+                    int crop_px, const torch::Tensor& rotation_probabilities,
+                    cv::Point2d pick_shift_px = cv::Point2d());
 
 // The pick on the object (learned_grounder.cc has the rule): pick_px (continuous pixel, x = column) kept
 // when its pixel lies inside pick_mask [H, W] float 0/1 with its eight neighbours, else the nearest such

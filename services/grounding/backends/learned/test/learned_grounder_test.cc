@@ -330,6 +330,28 @@ TEST(MatchTurnTest, ARegionTargetLeavesTheTurnToTheNetwork) {
   EXPECT_EQ(match.bin, -1);
 }
 
+// A pick moved onto the mask after the place stream decided (PickOnMask) moves the tool's place by the move
+// turned with the piece: MatchTurn searches each turn around that, so the piece still lands on its hole.
+TEST(MatchTurnTest, APickMovedAfterThePlaceWasDecidedStillPutsTheOriginOnTheHole) {
+  const SyntheticKit kit = TriangleKit();  // Its crops are cut around kit.pick_px, the moved pick.
+  const cv::Point2d moved(4.0, -3.0);      // 5 px (15.6 mm): from pick_px - moved to pick_px.
+  const cv::Point2d turned_move(std::cos(kit.turn) * moved.x - std::sin(kit.turn) * moved.y,
+                                std::sin(kit.turn) * moved.x + std::cos(kit.turn) * moved.y);
+  // The place the network decided for the pick before the move, 1 px off.
+  const cv::Point2d decided = kit.right_place_px - turned_move + cv::Point2d(1.0, -1.0);
+  torch::Tensor probabilities = torch::full({kRotations}, 0.01f);
+  probabilities[12] = 0.30f;
+  probabilities[0] = 0.20f;
+
+  const TurnMatch match = MatchTurn(kit.object_masks, kit.hole, decided, kCrop, probabilities, moved);
+  EXPECT_EQ(match.bin, 12);
+  EXPECT_LE(cv::norm(CarriedOrigin(kit, decided + match.shift, match.bin) - kit.hole_px), 1.0);
+
+  // Searched around the decided place alone, the right place lies 5 px away, outside the ±4 px search.
+  const TurnMatch unaware = MatchTurn(kit.object_masks, kit.hole, decided, kCrop, probabilities);
+  EXPECT_GT(cv::norm(CarriedOrigin(kit, decided + unaware.shift, unaware.bin) - kit.hole_px), 1.5);
+}
+
 // The pick on the object (PickOnMask) on the eval split's U (sim/tasks/kit_shape_table.cc: arms 15 mm wide
 // at x = ±22.5 mm and a base at y = -22.5 mm, its origin in the 30 mm opening, where no part of it is).
 torch::Tensor UMask(double origin_row, double origin_col) {
