@@ -157,6 +157,29 @@ class CropOnTarget {
   int i_lo_ = 1 << 30, i_hi_ = -1, j_lo_ = 1 << 30, j_hi_ = -1;
 };
 
+// The best of score(dr, dc) over the place shifts on the square rings around (0, 0), ring by ring out to
+// max_radius: a shift replaces the best only when it beats it by more than 1e-6, so ties keep the smaller
+// ring and, on a ring, the first shift in row order. stop(radius, best) before each ring > 0 ends the search.
+struct RingBest {
+  double score;
+  int dr, dc;
+};
+template <typename Score, typename Stop>
+RingBest BestOnRings(int max_radius, const Score& score, const Stop& stop) {
+  RingBest best{score(0, 0), 0, 0};
+  for (int radius = 1; radius <= max_radius; ++radius) {
+    if (stop(radius, best.score)) break;
+    for (int dr = -radius; dr <= radius; ++dr) {
+      for (int dc = -radius; dc <= radius; ++dc) {
+        if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
+        const double v = score(dr, dc);
+        if (v > best.score + 1e-6) best = {v, dr, dc};
+      }
+    }
+  }
+  return best;
+}
+
 }  // namespace
 
 // The place refinement at full resolution (the FCN decides on 6.25 mm cells, the kit's tolerance is 1 cm):
@@ -200,21 +223,11 @@ cv::Point2d OverlapShift(const torch::Tensor& object_mask, const torch::Tensor& 
   }
   const double unshifted = coverage(0, 0);
   if (region && unshifted >= kFullCoverage) return {0.0, 0.0};
-  double best = unshifted;
-  int best_dr = 0, best_dc = 0;
-  const int max_radius = region ? kMaxRegionShiftPx : kMaxShiftPx;
-  for (int radius = 1; radius <= max_radius; ++radius) {
-    if (radius > kMaxShiftPx && best >= kFullCoverage) break;
-    for (int dr = -radius; dr <= radius; ++dr) {
-      for (int dc = -radius; dc <= radius; ++dc) {
-        if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
-        const double v = coverage(dr, dc);
-        if (v > best + 1e-6) best = v, best_dr = dr, best_dc = dc;
-      }
-    }
-  }
-  if (best < unshifted + kMinGain && !(region && best >= kFullCoverage)) return {0.0, 0.0};
-  return {static_cast<double>(best_dc), static_cast<double>(best_dr)};
+  const RingBest best =
+      BestOnRings(region ? kMaxRegionShiftPx : kMaxShiftPx, coverage,
+                  [](int radius, double v) { return radius > kMaxShiftPx && v >= kFullCoverage; });
+  if (best.score < unshifted + kMinGain && !(region && best.score >= kFullCoverage)) return {0.0, 0.0};
+  return {static_cast<double>(best.dc), static_cast<double>(best.dr)};
 }
 
 // A target of the object's own size (a kit hole, a block to stack on) fixes the turn as well as the
@@ -245,16 +258,15 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
                       centre[k]);
     if (laid.area() < 1.0) return match;
     if (k == 0 && target_area >= kRegionAreaRatio * laid.area()) return match;  // A region: any turn fits.
-    for (int radius = 0; radius <= kMaxShiftPx; ++radius) {
-      for (int dr = -radius; dr <= radius; ++dr) {
-        for (int dc = -radius; dc <= radius; ++dc) {
-          if (std::max(std::abs(dr), std::abs(dc)) != radius) continue;
+    const RingBest best = BestOnRings(
+        kMaxShiftPx,
+        [&](int dr, int dc) {
           const double intersection = laid.Intersection(dr, dc);
-          const double v = intersection / std::max(1.0, laid.area() + target_area - intersection);
-          if (v > iou[k] + 1e-6) iou[k] = v, shift[k] = cv::Point(dc, dr);
-        }
-      }
-    }
+          return intersection / std::max(1.0, laid.area() + target_area - intersection);
+        },
+        [](int, double) { return false; });
+    iou[k] = best.score;
+    shift[k] = cv::Point(best.dc, best.dr);
     best_iou = std::max(best_iou, iou[k]);
   }
   if (best_iou <= 0.0) return match;
