@@ -5,6 +5,7 @@ exs2d_proto_library(AREA proto NAME common_v1 GRPC
     exs2d/common/v1/geometry.proto
     exs2d/common/v1/image.proto
     exs2d/common/v1/arm.proto
+    exs2d/common/v1/end_effector.proto
     exs2d/common/v1/scene.proto
     exs2d/common/v1/subtask.proto)
 

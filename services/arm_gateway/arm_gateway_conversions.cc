@@ -200,6 +200,22 @@ absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, comm
   return observation::Encode(decoded, color_encoding, depth_encoding);
 }
 
+common::v1::EndEffector ToProto(const cell::EndEffectorConfig& effector) {
+  common::v1::EndEffector out;
+  if (!effector.is_parallel_gripper()) {
+    out.set_type(common::v1::END_EFFECTOR_TYPE_SUCTION);
+    return out;
+  }
+  const cell::ParallelGripperConfig& gripper = effector.gripper;
+  out.set_type(common::v1::END_EFFECTOR_TYPE_PARALLEL_GRIPPER);
+  out.set_stroke_m(gripper.stroke_m);
+  out.set_finger_length_m(gripper.finger_length_m);
+  out.set_finger_width_m(gripper.finger_width_m);
+  out.set_finger_thickness_m(gripper.finger_thickness_m);
+  out.set_grasp_depth_m(gripper.grasp_depth_m);
+  return out;
+}
+
 void ToProto(const EpisodeInfo& episode, arm::v1::ResetWorldResponse* response) {
   response->set_instruction(episode.instruction);
   *response->mutable_ground_truth() = domain::ToProto(episode.ground_truth);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/cell/cell_config.h"
 #include "exs2d/arm/v1/arm_gateway.pb.h"
 #include "services/arm_gateway/arm_backend.h"
 
@@ -18,6 +19,8 @@ common::v1::ArmState ToProto(const ArmStatus& status);
 arm::v1::RoundResult ToProto(const RoundResult& result);
 arm::v1::RoundProgress ToProto(const RoundProgress& progress);
 arm::v1::ArmOutcome ToProto(ArmOutcome outcome);
+// The cell file's end effector of one arm (GetCellModel's arms[].end_effector); lengths only for a gripper.
+common::v1::EndEffector ToProto(const cell::EndEffectorConfig& effector);
 
 // `joint_names` gives each arm's joint order; a trajectory that names its joints must name them in that order.
 absl::StatusOr<RoundCommand> FromProto(const common::v1::DualArmTrajectory& trajectory,

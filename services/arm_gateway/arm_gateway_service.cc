@@ -344,6 +344,7 @@ grpc::Status ArmGatewayServiceImpl::GetCellModel(grpc::ServerContext*, const arm
     }
     model->set_tool_frame(arm.robot->tool_frame());
     for (int i = 0; i < arm.home_joints.size(); ++i) model->add_park_joint_positions_rad(arm.home_joints[i]);
+    *model->mutable_end_effector() = ToProto(arm.end_effector);
   }
   auto* w = response->mutable_workspace();
   w->set_x_min_m(config.workspace.x_min_m);

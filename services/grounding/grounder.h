@@ -1,11 +1,13 @@
-// The grounding backend interface (SA-Map, docs/architecture.md §1 step 2): scene description, open-vocabulary detection,
-// box-prompted segmentation, and subtask grounding into a pick pose and a place pose. Backends live in
-// backends/{classical,model}/ and are chosen by config; the gRPC adapter converts to and from the protos.
+// The grounding backend interface (SA-Map, docs/architecture.md §1 step 2): scene description,
+// open-vocabulary detection, box-prompted segmentation, and subtask grounding into a pick pose and a place
+// pose. Backends live in backends/{classical,model}/ and are chosen by config; the gRPC adapter converts to
+// and from the protos.
 //
 // Workspace: every call names the workspace it projects the observation onto (it comes with each request,
-// docs/architecture.md §4: cell config, never a constant). The heightmap grid is HeightmapGeometry::Create(workspace,
-// pixel_size_m()). Boxes and masks live on that grid (rows along world y, columns along x; cv::Rect x =
-// column, y = row); masks are CV_8UC1, 0 outside and 255 inside, the size of the grid.
+// docs/architecture.md §4: cell config, never a constant). The heightmap grid is
+// HeightmapGeometry::Create(workspace, pixel_size_m()). Boxes and masks live on that grid (rows along world
+// y, columns along x; cv::Rect x = column, y = row); masks are CV_8UC1, 0 outside and 255 inside, the size of
+// the grid.
 //
 // Frames and units: poses are in the world (cell) frame, meters and radians.
 //
@@ -25,6 +27,8 @@
 // (checked between stages; a stage in progress is not interrupted).
 //
 // Status codes:
+//   FAILED_PRECONDITION the request's end effector contradicts the backend's grasp setting (classical: a
+//                     suction cell while classical.gripper.enabled forces gripper grasps).
 //   INVALID_ARGUMENT  bad observation (see ValidateObservation), bad workspace (field "workspace"), a grid
 //                     larger than the backend accepts, empty queries, box off the grid, a subtask
 //                     whose pick or target names nothing (no category, colour, label or description).
@@ -83,6 +87,21 @@ struct SegmentResult {
   std::string object_id;  // DescribeScene's id for the same observation, when the backend knows it.
 };
 
+// The tool that will make a grasp (GroundSubtaskRequest.end_effector): the cell's end effector, the same on
+// every arm, as the arm gateway reports it (GetCellModel) and the orchestrator passes it on. kUnspecified (a
+// client that does not say): the backend's configured default. The classical backend chooses its grasps for
+// it (a parallel gripper closes across a letter or kit piece); the model and learned backends pick what
+// their models were trained to pick, and the oracle what the sim's demonstrator does in that cell.
+enum class EndEffectorKind { kUnspecified, kSuction, kParallelGripper };
+struct EndEffector {
+  EndEffectorKind kind = EndEffectorKind::kUnspecified;
+  // kParallelGripper only, meters, each > 0 (GripperGeometry's meaning): the cell file's values.
+  double stroke_m = 0.0;
+  double finger_width_m = 0.0;
+  double finger_thickness_m = 0.0;
+  double grasp_depth_m = 0.0;
+};
+
 struct GroundSubtaskRequest {
   Observation observation;
   WorkspaceBounds workspace;
@@ -92,6 +111,7 @@ struct GroundSubtaskRequest {
   bool refine = true;                    // Run the mask-guided refinement pass.
   bool want_affordance_maps = false;     // Fill GroundingResult's affordance maps.
   int affordance_downsample = 4;         // Max-pool factor for those maps (>= 1).
+  EndEffector end_effector;              // The tool the grasp is for.
   absl::Time deadline = absl::InfiniteFuture();
 };
 

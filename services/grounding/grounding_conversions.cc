@@ -155,6 +155,39 @@ absl::StatusOr<MaskMode> MaskModeFromProto(v1::MaskMode mode, absl::string_view 
   }
 }
 
+absl::StatusOr<EndEffector> EndEffectorFromProto(const common::v1::EndEffector& effector,
+                                                 absl::string_view field) {
+  EndEffector out;
+  switch (effector.type()) {
+    case common::v1::END_EFFECTOR_TYPE_UNSPECIFIED:
+      return out;
+    case common::v1::END_EFFECTOR_TYPE_SUCTION:
+      out.kind = EndEffectorKind::kSuction;
+      return out;
+    case common::v1::END_EFFECTOR_TYPE_PARALLEL_GRIPPER:
+      out.kind = EndEffectorKind::kParallelGripper;
+      break;
+    default:
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ".type: unknown end effector type ", static_cast<int>(effector.type())));
+  }
+  const std::pair<const char*, double> lengths[] = {{"stroke_m", effector.stroke_m()},
+                                                    {"finger_width_m", effector.finger_width_m()},
+                                                    {"finger_thickness_m", effector.finger_thickness_m()},
+                                                    {"grasp_depth_m", effector.grasp_depth_m()}};
+  for (const auto& [name, value] : lengths) {
+    if (!(std::isfinite(value) && value > 0)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ".", name, ": ", value, " must be > 0 for a parallel gripper"));
+    }
+  }
+  out.stroke_m = effector.stroke_m();
+  out.finger_width_m = effector.finger_width_m();
+  out.finger_thickness_m = effector.finger_thickness_m();
+  out.grasp_depth_m = effector.grasp_depth_m();
+  return out;
+}
+
 absl::StatusOr<cv::Rect> BoxFromProto(const v1::BoundingBox& box, absl::string_view field) {
   const double values[] = {box.u_min_px(), box.v_min_px(), box.u_max_px(), box.v_max_px()};
   for (double v : values) {
@@ -224,6 +257,7 @@ absl::StatusOr<GroundSubtaskRequest> GroundSubtaskFromProto(const v1::GroundSubt
   ASSIGN_OR_RETURN(out.subtask, domain::FromProto(request.subtask(), "subtask"));
   out.instruction = request.instruction();
   ASSIGN_OR_RETURN(out.mask_mode, MaskModeFromProto(request.mask_mode(), "mask_mode"));
+  ASSIGN_OR_RETURN(out.end_effector, EndEffectorFromProto(request.end_effector(), "end_effector"));
   // The proto's ablation: FIXED and NONE run without the mask-guided refinement.
   out.refine = out.mask_mode == MaskMode::kAdaptive;
   out.want_affordance_maps = request.include_affordance_maps();

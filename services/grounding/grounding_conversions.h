@@ -13,14 +13,14 @@
 #ifndef EXS2D_SERVICES_GROUNDING_GROUNDING_CONVERSIONS_H_
 #define EXS2D_SERVICES_GROUNDING_GROUNDING_CONVERSIONS_H_
 
-#include <string>
-
 #include <opencv2/core.hpp>
+#include <string>
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "common/image/encoded_image.h"
+#include "exs2d/common/v1/end_effector.pb.h"
 #include "exs2d/common/v1/geometry.pb.h"
 #include "exs2d/common/v1/image.pb.h"
 #include "exs2d/common/v1/subtask.pb.h"
@@ -47,6 +47,11 @@ common::v1::Workspace WorkspaceToProto(const WorkspaceBounds& workspace);
 
 // UNSPECIFIED is ADAPTIVE (the proto's documented default); unknown values are INVALID_ARGUMENT.
 absl::StatusOr<MaskMode> MaskModeFromProto(v1::MaskMode mode, absl::string_view field);
+
+// UNSPECIFIED (or absent) is kUnspecified; a parallel gripper needs every length finite and > 0
+// (INVALID_ARGUMENT naming `<field>.<length>`); unknown types are INVALID_ARGUMENT.
+absl::StatusOr<EndEffector> EndEffectorFromProto(const common::v1::EndEffector& effector,
+                                                 absl::string_view field);
 
 // Finite, u_min < u_max, v_min < v_max; the box may extend past the grid (the backend clips or rejects).
 absl::StatusOr<cv::Rect> BoxFromProto(const v1::BoundingBox& box, absl::string_view field);

@@ -131,6 +131,27 @@ absl::StatusOr<EncodedImage> Thumbnail(const common::Observation& observation) {
   return EncodeColorImage(rgb, ImageEncoding::kJpeg, 80);
 }
 
+// The one end effector every arm of the cell has, for GroundSubtask (grounding chooses a subtask's grasp
+// before an arm is assigned to it); unset when the gateway reports none. Arms with different end effectors
+// are FAILED_PRECONDITION: a gripper's grasp can be off the piece for a cup, a cup's point a poor grip.
+absl::StatusOr<common::EndEffector> CellEndEffector(const arm::GetCellModelResponse& cell) {
+  const arm::ArmModel* first = nullptr;
+  for (const arm::ArmModel& model : cell.arms()) {
+    if (model.end_effector().type() == common::END_EFFECTOR_TYPE_UNSPECIFIED) continue;
+    if (first == nullptr) {
+      first = &model;
+    } else if (!MessageDifferencer::Equals(first->end_effector(), model.end_effector())) {
+      return absl::FailedPreconditionError(absl::StrCat(
+          "cell ", cell.cell_id(), ": the arms' end effectors differ (", first->name(), ": ",
+          first->end_effector().ShortDebugString(), "; ", model.name(), ": ",
+          model.end_effector().ShortDebugString(),
+          "); grounding chooses one grasp per subtask before its arm is assigned, so every arm of the cell "
+          "file needs the same end_effector"));
+    }
+  }
+  return first == nullptr ? common::EndEffector() : first->end_effector();
+}
+
 }  // namespace
 
 TaskRunner::TaskRunner(Dependencies dependencies, LoopConfig config, EventLog* events, TaskStore* store,
@@ -420,12 +441,16 @@ absl::Status TaskRunner::Generate(bool replanned) {
 std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const common::Subtask& subtask) const {
   // Everything the call reads is captured by value: it may outlive this round's loop state.
   return std::async(std::launch::async, [this, observation = observation_, observation_id = observation_id_,
-                                         workspace = workspace_, subtask, instruction = task_.instruction(),
+                                         workspace = workspace_, end_effector = end_effector_, subtask,
+                                         instruction = task_.instruction(),
                                          mask_mode = task_.request().options().mask_mode(),
                                          timeout = config_.grounding_timeout] {
     ScopedLogContext log_context(log_context_);
     grounding::GroundSubtaskRequest request;
     *request.mutable_workspace() = workspace;
+    if (end_effector.type() != common::END_EFFECTOR_TYPE_UNSPECIFIED) {
+      *request.mutable_end_effector() = end_effector;
+    }
     *request.mutable_subtask() = subtask;
     request.set_instruction(instruction);
     request.set_mask_mode(mask_mode);
@@ -970,6 +995,7 @@ absl::Status TaskRunner::SetUp() {
                    return deps_.arm_gateway->GetCellModel(context, cell_request, &cell);
                  })));
   workspace_ = cell.workspace();
+  ASSIGN_OR_RETURN(end_effector_, CellEndEffector(cell));
 
   RETURN_IF_ERROR(CheckCancelled());
   RETURN_IF_ERROR(Observe(0));

@@ -327,6 +327,9 @@ class TaskRunner final {
   // Loop state.
   std::string world_id_;
   exs2d::common::v1::Workspace workspace_;
+  // The cell's end effector (GetCellModel: every arm's, one for all), sent with every GroundSubtask so the
+  // grasp is made for that tool; unset when the gateway reports none.
+  exs2d::common::v1::EndEffector end_effector_;
   // Shared with the GroundSubtask calls started on it, which copy it into their request only when the
   // grounding replica does not hold it under observation_id_.
   std::shared_ptr<const exs2d::common::v1::Observation> observation_;

@@ -27,5 +27,5 @@ if(TARGET exs2d_arm_gateway_service)
 endif()
 if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME conversions SRCS arm_gateway_conversions_test.cc
-    DEPS exs2d::arm_gateway::service exs2d::common::observation)
+    DEPS exs2d::arm_gateway::service exs2d::common::observation exs2d::common::cell)
 endif()

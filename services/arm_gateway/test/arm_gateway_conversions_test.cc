@@ -5,9 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-
 #include <opencv2/core.hpp>
 
+#include "common/cell/cell_config.h"
 #include "common/observation/proto_observation.h"
 #include "google/protobuf/util/message_differencer.h"
 
@@ -87,6 +87,25 @@ TEST(CaptureEncodingTest, AFrameOfTheWrongTypeIsStillRefused) {
   absl::StatusOr<common::v1::Observation> encoded = ToProto(
       frame, common::v1::IMAGE_ENCODING_RAW_RGB8, common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, "cell", "w1");
   EXPECT_TRUE(absl::IsInvalidArgument(encoded.status())) << encoded.status();
+}
+
+// Issue 15: GetCellModel reports each arm's end effector, so the orchestrator can ask grounding for grasps
+// made for it (a gripper cell's letters grasped across, not at a suction point) with no other setting.
+TEST(EndEffectorTest, TheCellFilesEndEffectorsAreReportedWithTheGrippersGeometry) {
+  absl::StatusOr<cell::CellConfig> suction = cell::LoadCellConfigFile("deploy/cells/sim_default.yaml");
+  absl::StatusOr<cell::CellConfig> gripper = cell::LoadCellConfigFile("deploy/cells/sim_gripper.yaml");
+  ASSERT_TRUE(suction.ok()) << suction.status();
+  ASSERT_TRUE(gripper.ok()) << gripper.status();
+  const common::v1::EndEffector cup = ToProto(suction->arms[0].end_effector);
+  EXPECT_EQ(cup.type(), common::v1::END_EFFECTOR_TYPE_SUCTION);
+  EXPECT_EQ(cup.stroke_m(), 0.0);
+  const common::v1::EndEffector fingers = ToProto(gripper->arms[1].end_effector);
+  EXPECT_EQ(fingers.type(), common::v1::END_EFFECTOR_TYPE_PARALLEL_GRIPPER);
+  EXPECT_DOUBLE_EQ(fingers.stroke_m(), 0.07);
+  EXPECT_DOUBLE_EQ(fingers.finger_length_m(), 0.04);
+  EXPECT_DOUBLE_EQ(fingers.finger_width_m(), 0.02);
+  EXPECT_DOUBLE_EQ(fingers.finger_thickness_m(), 0.008);  // The file leaves it at its default.
+  EXPECT_DOUBLE_EQ(fingers.grasp_depth_m(), 0.015);
 }
 
 }  // namespace

@@ -33,6 +33,6 @@ if(TARGET exs2d::arm_gateway::sim_tasks AND TARGET exs2d::arm_gateway::sim_cell 
 
   exs2d_cc_test(AREA grounding NAME sim_scenes
     SRCS sim_scenes_test.cc
-    DEPS exs2d::grounding::sim_scene exs2d::grounding::classical exs2d::sim::tasks
+    DEPS exs2d::grounding::sim_scene exs2d::grounding::classical exs2d::sim::tasks exs2d::common::cell
     TIMEOUT 300)
 endif()

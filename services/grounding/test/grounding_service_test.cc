@@ -2,16 +2,17 @@
 // classical backend, called through a real stub with observations encoded on the wire.
 #include "services/grounding/grounding_service.h"
 
+#include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
 
+#include <cmath>
 #include <memory>
 #include <thread>
 
-#include <gmock/gmock.h>
-#include <gtest/gtest.h>
-
 #include "absl/synchronization/mutex.h"
 #include "common/observation/proto_observation.h"
+#include "google/protobuf/util/message_differencer.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/grounding_conversions.h"
 #include "services/grounding/test/synthetic_scene.h"
@@ -332,6 +333,123 @@ TEST_F(GroundingServiceTest, AnObservationIdNamesTheContent) {
   changed = frame;
   changed.set_world_id("another world");
   EXPECT_NE(ObservationIdOf(changed), ObservationIdOf(frame));
+}
+
+// Issue 15: the grasp follows the request's end effector (the cell's, from the arm gateway) with no setting
+// of the grounding service's own: a gripper closes across an L (its tool between the two contacts, x along
+// the closing line), a suction cup takes the L's most interior point, as a request that names no tool does.
+common::v1::EndEffector SimGripper() {
+  common::v1::EndEffector gripper;  // deploy/cells/sim_gripper.yaml
+  gripper.set_type(common::v1::END_EFFECTOR_TYPE_PARALLEL_GRIPPER);
+  gripper.set_stroke_m(0.07);
+  gripper.set_finger_length_m(0.04);
+  gripper.set_finger_width_m(0.02);
+  gripper.set_finger_thickness_m(0.008);
+  gripper.set_grasp_depth_m(0.015);
+  return gripper;
+}
+
+v1::GroundSubtaskRequest LetterIntoZone(const Observation& obs) {
+  v1::GroundSubtaskRequest request;
+  *request.mutable_observation() = Encode(obs);
+  *request.mutable_workspace() = WorkspaceToProto(testing::DefaultCellWorkspace());
+  request.mutable_subtask()->set_id("s1");
+  request.mutable_subtask()->mutable_pick()->set_category(common::v1::OBJECT_CATEGORY_LETTER);
+  request.mutable_subtask()->mutable_pick()->set_label("L");
+  request.mutable_subtask()->mutable_target()->set_category(common::v1::OBJECT_CATEGORY_ZONE);
+  request.mutable_subtask()->mutable_target()->set_color("green");
+  return request;
+}
+
+Observation LetterScene() {
+  testing::SyntheticScene scene;
+  scene.AddLetter("red", "L", 0.30, 0.15, 0.4).AddZone("green", 0.32, -0.22, 0.0);
+  return scene.Render();
+}
+
+TEST_F(GroundingServiceTest, TheGraspFollowsTheRequestsEndEffector) {
+  Ready();
+  const v1::GroundSubtaskRequest unnamed = LetterIntoZone(LetterScene());
+  v1::GroundSubtaskRequest suction = unnamed;
+  suction.mutable_end_effector()->set_type(common::v1::END_EFFECTOR_TYPE_SUCTION);
+  v1::GroundSubtaskRequest gripper = unnamed;
+  *gripper.mutable_end_effector() = SimGripper();
+  v1::GroundSubtaskResponse by_default, by_cup, by_fingers;
+  grpc::Status status = stub_->GroundSubtask(Context().get(), unnamed, &by_default);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  status = stub_->GroundSubtask(Context().get(), suction, &by_cup);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  status = stub_->GroundSubtask(Context().get(), gripper, &by_fingers);
+  ASSERT_TRUE(status.ok()) << status.error_message();
+
+  // Suction, named or not, is the same grasp (this service's default: classical.gripper.enabled false).
+  EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(by_default.action(), by_cup.action()));
+  // The gripper's grasp is the one a grounder with gripper grasps configured on chooses for this geometry.
+  ClassicalConfig forced;
+  forced.gripper_grasps = true;
+  auto configured = ClassicalGrounder::Create(forced);
+  ASSERT_TRUE(configured.ok()) << configured.status();
+  absl::StatusOr<Observation> obs = ObservationFromProto(unnamed.observation(), "observation");
+  ASSERT_TRUE(obs.ok()) << obs.status();
+  absl::StatusOr<GroundSubtaskRequest> plain =
+      GroundSubtaskFromProto(unnamed, *obs, testing::DefaultCellWorkspace(), absl::InfiniteFuture());
+  ASSERT_TRUE(plain.ok()) << plain.status();
+  absl::StatusOr<GroundingResult> expected = (*configured)->GroundSubtask(*plain);
+  ASSERT_TRUE(expected.ok()) << expected.status();
+  const common::v1::GroundedAction& fingers = by_fingers.action();
+  EXPECT_NEAR(fingers.pick_pose().position_m().x(), expected->pick.position_m.x(), 1e-9);
+  EXPECT_NEAR(fingers.pick_pose().position_m().y(), expected->pick.position_m.y(), 1e-9);
+  EXPECT_NEAR(fingers.object_size_x_m(), expected->object_size_x_m, 1e-9);
+  // ... and not the cup's: the width between the contacts fits the stroke and differs from the footprint's
+  // own x, or the tool stands elsewhere.
+  EXPECT_LT(fingers.object_size_x_m(), 0.07);
+  const double moved =
+      std::hypot(fingers.pick_pose().position_m().x() - by_cup.action().pick_pose().position_m().x(),
+                 fingers.pick_pose().position_m().y() - by_cup.action().pick_pose().position_m().y());
+  EXPECT_TRUE(moved > 0.002 ||
+              std::abs(fingers.object_size_x_m() - by_cup.action().object_size_x_m()) > 0.002)
+      << "the gripper grasp is the suction grasp: moved " << moved;
+}
+
+TEST_F(GroundingServiceTest, ABadEndEffectorIsInvalidArgumentNamingTheField) {
+  Ready();
+  v1::GroundSubtaskRequest request = LetterIntoZone(LetterScene());
+  v1::GroundSubtaskResponse response;
+  *request.mutable_end_effector() = SimGripper();
+  request.mutable_end_effector()->set_stroke_m(0.0);
+  grpc::Status status = stub_->GroundSubtask(Context().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("end_effector.stroke_m"));
+  request.mutable_end_effector()->set_stroke_m(0.3);  // Positive, but wider than any gripper planned for.
+  status = stub_->GroundSubtask(Context().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("end_effector.stroke_m"));
+  request.mutable_end_effector()->set_type(static_cast<common::v1::EndEffectorType>(9));
+  status = stub_->GroundSubtask(Context().get(), request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_THAT(status.error_message(), HasSubstr("end_effector.type"));
+}
+
+// With gripper grasps forced on (classical.gripper.enabled, for clients that name no tool), a request from a
+// suction cell is refused naming the setting, never answered with a grasp between two absent fingers.
+TEST(GroundingServiceEndEffectorTest,
+     ASuctionCellWhileGripperGraspsAreForcedOnIsFailedPreconditionNamingTheSetting) {
+  ClassicalConfig forced;
+  forced.gripper_grasps = true;
+  GroundingServiceImpl service;
+  service.SetGrounder(std::shared_ptr<const Grounder>(ClassicalGrounder::Create(forced).value()));
+  v1::GroundSubtaskRequest request = LetterIntoZone(LetterScene());
+  request.mutable_end_effector()->set_type(common::v1::END_EFFECTOR_TYPE_SUCTION);
+  v1::GroundSubtaskResponse response;
+  grpc::ServerContext context;
+  const grpc::Status status = service.GroundSubtask(&context, &request, &response);
+  EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_THAT(status.error_message(), HasSubstr("classical.gripper.enabled"));
+  // The cell's gripper, or no tool named, is grounded.
+  *request.mutable_end_effector() = SimGripper();
+  EXPECT_TRUE(service.GroundSubtask(&context, &request, &response).ok());
+  request.clear_end_effector();
+  EXPECT_TRUE(service.GroundSubtask(&context, &request, &response).ok());
 }
 
 TEST(GroundingServiceOptionsTest, WithTheStoreOffDescribeGivesNoIdAndIdsAreRefused) {

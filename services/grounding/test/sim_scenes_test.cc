@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "common/cell/cell_config.h"
 #include "common/domain/subtask.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/classical/gripper_grasp.h"
@@ -464,17 +465,29 @@ std::vector<GraspObstacle> TrueObstacles(const tasks::Episode& episode, const ta
   return out;
 }
 
-// Issue 15: with gripper grasps on, each letter and kit piece is grasped across a line of its true shape
-// whose contacts fit the 7 cm stroke, with the tool within 2 mm of their midpoint (closing does not push the
-// piece sideways by more), and both open fingers clear of every other object's true boxes at the pick.
+// Issue 15: a request naming the gripper cell's end effector (deploy/cells/sim_gripper.yaml, as the arm
+// gateway reports it) gets gripper grasps from the default grounder, no setting of its own: each letter and
+// kit piece is grasped across a line of its true shape whose contacts fit the 7 cm stroke, with the tool
+// within 2 mm of their midpoint (closing does not push the piece sideways by more), and both open fingers
+// clear of every other object's true boxes at the pick.
 TEST_F(SimScenesTest, GripperGraspsOfLettersAndPiecesFitTheirTrueShapeOnMujocoRenders) {
-  ClassicalConfig config;
-  config.gripper_grasps = true;
-  auto gripper_grounder = ClassicalGrounder::Create(config);
-  ASSERT_TRUE(gripper_grounder.ok()) << gripper_grounder.status();
-  auto planner = GripperGraspPlanner::Create(config.gripper);
+  absl::StatusOr<cell::CellConfig> cell = cell::LoadCellConfigFile("deploy/cells/sim_gripper.yaml");
+  ASSERT_TRUE(cell.ok()) << cell.status();
+  const cell::ParallelGripperConfig& fingers = cell->arms[0].end_effector.gripper;
+  ASSERT_TRUE(cell->arms[0].end_effector.is_parallel_gripper());
+  EndEffector end_effector;
+  end_effector.kind = EndEffectorKind::kParallelGripper;
+  end_effector.stroke_m = fingers.stroke_m;
+  end_effector.finger_width_m = fingers.finger_width_m;
+  end_effector.finger_thickness_m = fingers.finger_thickness_m;
+  end_effector.grasp_depth_m = fingers.grasp_depth_m;
+  GripperGeometry gripper;
+  gripper.stroke_m = fingers.stroke_m;
+  gripper.finger_width_m = fingers.finger_width_m;
+  gripper.finger_thickness_m = fingers.finger_thickness_m;
+  gripper.grasp_depth_m = fingers.grasp_depth_m;
+  auto planner = GripperGraspPlanner::Create(gripper);
   ASSERT_TRUE(planner.ok());
-  const GripperGeometry& gripper = config.gripper;
   int checked = 0;
   for (const std::string family : {"symmetric-letters", "assemble-kit"}) {
     for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
@@ -493,7 +506,8 @@ TEST_F(SimScenesTest, GripperGraspsOfLettersAndPiecesFitTheirTrueShapeOnMujocoRe
           request.subtask = episode->subtasks[i];
           request.subtask.pick.object_id.clear();
           request.subtask.target.object_id.clear();
-          auto result = (*gripper_grounder)->GroundSubtask(request);
+          request.end_effector = end_effector;
+          auto result = grounder_->GroundSubtask(request);
           ASSERT_TRUE(result.ok()) << where << ": " << result.status();
           const std::string& id = episode->targets[i].object_id;
           const tasks::TaskObject* object = tasks::FindObject(*episode, id);

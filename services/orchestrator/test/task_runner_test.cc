@@ -25,6 +25,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/synchronization/mutex.h"
 #include "common/image/image_codec.h"
+#include "google/protobuf/util/message_differencer.h"
 #include "services/orchestrator/event_log.h"
 #include "services/orchestrator/store/task_store.h"
 
@@ -116,6 +117,11 @@ struct ToyCell {
   absl::Duration plan_delay;
   int plan_calls = 0;
 
+  // GetCellModel reports these end effectors, one per arm ("left", "right"); empty: none (an older gateway).
+  // Every GroundSubtask's end_effector, as received.
+  std::vector<common::EndEffector> arm_end_effectors;
+  std::vector<common::EndEffector> grounded_with;
+
   // Set-up failures.
   grpc::Status create_world_status;
   grpc::Status reset_world_status;
@@ -188,7 +194,14 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
   }
   grpc::Status GetCellModel(grpc::ServerContext*, const arm::GetCellModelRequest*,
                             arm::GetCellModelResponse* response) override {
+    absl::MutexLock lock(&cell_->mutex);
     response->set_cell_id("toy");
+    const char* names[] = {"left", "right"};
+    for (size_t a = 0; a < cell_->arm_end_effectors.size() && a < 2; ++a) {
+      arm::ArmModel* model = response->add_arms();
+      model->set_name(names[a]);
+      *model->mutable_end_effector() = cell_->arm_end_effectors[a];
+    }
     return grpc::Status::OK;
   }
   grpc::Status Capture(grpc::ServerContext*, const arm::CaptureRequest*, arm::CaptureResponse* response) override {
@@ -335,6 +348,7 @@ class ToyGrounding final : public grounding::GroundingService::Service {
     absl::MutexLock lock(&cell_->mutex);
     if (InjectOutage(cell_, "GroundSubtask"))
       return grpc::Status(grpc::StatusCode::UNAVAILABLE, "toy: replica down");
+    cell_->grounded_with.push_back(request->end_effector());
     int64_t index = request->observation().capture_time().seconds();
     if (request->has_observation()) {
       ++cell_->ground_calls_with_frame;
@@ -1302,6 +1316,58 @@ TEST_F(TaskRunnerTest, ASimulatedTaskTheCellsEvaluationDoesNotConfirmIsPartialNa
   // What the camera verified stays recorded per subtask.
   for (const v1::SubtaskOutcome& outcome : finished.subtask_outcomes())
     EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+}
+
+// Issue 15: the gateway's end effector goes with every GroundSubtask, so a gripper cell gets gripper grasps
+// from its cell file alone; a gateway that reports none leaves the field unset (the grounder's default).
+TEST_F(TaskRunnerTest, EveryGroundingCarriesTheEndEffectorTheGatewayReports) {
+  common::EndEffector gripper;
+  gripper.set_type(common::END_EFFECTOR_TYPE_PARALLEL_GRIPPER);
+  gripper.set_stroke_m(0.07);
+  gripper.set_finger_width_m(0.02);
+  gripper.set_finger_thickness_m(0.008);
+  gripper.set_grasp_depth_m(0.015);
+  cell_.arm_end_effectors = {gripper, gripper};
+  absl::Status status;
+  std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  {
+    absl::MutexLock lock(&cell_.mutex);
+    ASSERT_GE(cell_.grounded_with.size(), 4u);
+    for (const common::EndEffector& sent : cell_.grounded_with) {
+      EXPECT_TRUE(google::protobuf::util::MessageDifferencer::Equals(sent, gripper))
+          << sent.ShortDebugString();
+    }
+  }
+}
+
+TEST_F(TaskRunnerTest, AGatewayThatReportsNoEndEffectorLeavesItToTheGrounder) {
+  absl::Status status;
+  std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  absl::MutexLock lock(&cell_.mutex);
+  ASSERT_GE(cell_.grounded_with.size(), 4u);
+  for (const common::EndEffector& sent : cell_.grounded_with)
+    EXPECT_EQ(sent.type(), common::END_EFFECTOR_TYPE_UNSPECIFIED);
+}
+
+TEST_F(TaskRunnerTest, ArmsWithDifferentEndEffectorsFailTheTaskBeforeAnyGrounding) {
+  common::EndEffector suction;
+  suction.set_type(common::END_EFFECTOR_TYPE_SUCTION);
+  common::EndEffector gripper;
+  gripper.set_type(common::END_EFFECTOR_TYPE_PARALLEL_GRIPPER);
+  gripper.set_stroke_m(0.07);
+  cell_.arm_end_effectors = {gripper, suction};
+  absl::Status status;
+  std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  EXPECT_EQ(status.code(), absl::StatusCode::kFailedPrecondition) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_FAILED) << Summary(events);
+  EXPECT_THAT(Finished(events).status_message(), HasSubstr("end effectors differ"));
+  EXPECT_THAT(Finished(events).status_message(), HasSubstr("right"));
+  absl::MutexLock lock(&cell_.mutex);
+  EXPECT_TRUE(cell_.grounded_with.empty());
 }
 
 class SetupFailureTest : public TaskRunnerTest, public ::testing::WithParamInterface<std::string> {};

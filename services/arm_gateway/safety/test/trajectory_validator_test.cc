@@ -342,6 +342,114 @@ TEST_F(SceneSafetyTest, ATrayHeldByBothArmsIsCheckedAsOneBody) {
   EXPECT_TRUE(validator_->Validate(command, states_).ok()) << validator_->Validate(command, states_);
 }
 
+// Issue 15: a parallel gripper grasps a letter or kit piece across a line the grounder chose from its mask,
+// often centimetres off the piece's box centre (the middle of an L's bar, a U's arm). The gateway modelled a
+// grasp more than 3 cm from the box's top centre as the box hanging centred below the tool tip: a 2 cm piece
+// grasped 1 cm deep then reached 1 cm into the table, and the round was refused ("held x table"). Any grasp
+// on the box's top keeps the box where perception saw it: on the gripper cell, a grasp 4.5 cm off a piece's
+// centre lifts it with no refusal, and the held box is where the piece is, so pushing the piece's far end
+// into a neighbour is refused although the tool stays well clear of it.
+class GripperGraspSafetyTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto config = cell::LoadCellConfigFile("deploy/cells/sim_gripper.yaml");
+    ASSERT_TRUE(config.ok()) << config.status();
+    ASSERT_TRUE(config->arms[0].end_effector.is_parallel_gripper());
+    auto model = cell::CellModel::Create(*config);
+    ASSERT_TRUE(model.ok()) << model.status();
+    cell_ = std::move(*model);
+    auto validator = TrajectoryValidator::Create(cell_);
+    ASSERT_TRUE(validator.ok()) << validator.status();
+    validator_ = std::move(*validator);
+    depth_ = cell_->arms()[0].end_effector.gripper.grasp_depth_m;
+  }
+
+  // The left arm's joints with its tool pointing down at `tip` (world), closing along world y.
+  Eigen::VectorXd Reach(const Eigen::Vector3d& tip, const Eigen::VectorXd& seed) const {
+    Eigen::Isometry3d tool = Eigen::Isometry3d::Identity();
+    tool.linear() = (Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()) *
+                     Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))
+                        .toRotationMatrix();
+    tool.translation() = tip;
+    absl::StatusOr<Eigen::VectorXd> q = cell_->arms()[0].SolveIkInWorld(tool, seed);
+    EXPECT_TRUE(q.ok()) << q.status() << " at " << tip.transpose();
+    return q.ok() ? *q : seed;
+  }
+
+  // A piece lying flat on the table, 10 x 4 x 2 cm, its long side along world x.
+  static domain::SceneObject Piece(const Eigen::Vector2d& centre) {
+    domain::SceneObject piece;
+    piece.id = "piece";
+    piece.category = domain::ObjectCategory::kKitPiece;
+    piece.label = "L";
+    piece.pose = {centre.x(), centre.y(), 0.0};
+    piece.size_x_m = 0.10;
+    piece.size_y_m = 0.04;
+    piece.size_z_m = piece.top_height_m = 0.02;
+    return piece;
+  }
+
+  // Grasp at `tip` (gripper on at t = 0), then move the tool to `to` in 2 s.
+  RoundCommand GraspAndMove(const Eigen::Vector3d& tip, const Eigen::Vector3d& to,
+                            std::vector<ArmStatus>* now) {
+    Eigen::VectorXd seed(6);
+    seed << 0, -90 * kDeg, 90 * kDeg, -90 * kDeg, -90 * kDeg, 0;
+    const Eigen::VectorXd at_grasp = Reach(tip, seed);
+    const Eigen::VectorXd after = Reach(to, at_grasp);
+    now->clear();
+    for (const cell::CellArm& arm : cell_->arms()) {
+      ArmStatus status;
+      status.name = arm.name;
+      status.joint_positions_rad = arm.name == "left" ? at_grasp : arm.home_joints;
+      now->push_back(status);
+    }
+    RoundCommand command;
+    ArmMotion motion;
+    motion.arm = "left";
+    motion.waypoints.push_back({0.0, at_grasp});
+    motion.waypoints.push_back({2.0, after});
+    motion.gripper_actions.push_back({0.0, true});
+    motion.pick_object_id = "piece";
+    command.arms.push_back(motion);
+    return command;
+  }
+
+  std::shared_ptr<const cell::CellModel> cell_;
+  std::unique_ptr<TrajectoryValidator> validator_;
+  double depth_ = 0.0;
+};
+
+TEST_F(GripperGraspSafetyTest, AnOffCentreFingerGraspKeepsThePieceWhereItWasSeen) {
+  const Eigen::Vector2d centre(0.30, 0.20);
+  const double off = 0.045;  // Along the piece's long side: beyond the old 3 cm, inside its 5 cm half length.
+  const Eigen::Vector3d tip(centre.x() + off, centre.y(), 0.02 - depth_);
+  std::vector<ArmStatus> now;
+  RoundCommand lift = GraspAndMove(tip, tip + Eigen::Vector3d(0, 0, 0.06), &now);
+  ASSERT_NEAR((cell_->arms()[0].ToolPoseInWorld(now[0].joint_positions_rad).translation() - tip).norm(), 0.0,
+              1e-4);
+  lift.scene_objects = {Piece(centre)};
+  EXPECT_TRUE(validator_->Validate(lift, now).ok()) << validator_->Validate(lift, now);
+
+  // A block standing 5 mm beyond the piece's far end, 9.5 cm from the tool. Sliding the piece 2 cm toward it
+  // at grasp height pushes the held box 1.5 cm into it: refused, naming both. A box modelled under the tool
+  // (its far end 5.5 cm from the tool) would have stayed clear of it.
+  domain::SceneObject block;
+  block.id = "block";
+  block.category = domain::ObjectCategory::kBlock;
+  block.pose = {centre.x() - 0.05 - 0.005 - 0.02, centre.y(), 0.0};
+  block.size_x_m = block.size_y_m = block.size_z_m = block.top_height_m = 0.04;
+  RoundCommand slide = GraspAndMove(tip, tip + Eigen::Vector3d(-0.02, 0, 0.002), &now);
+  slide.scene_objects = {Piece(centre), block};
+  const absl::Status pushed = validator_->Validate(slide, now);
+  EXPECT_EQ(pushed.code(), absl::StatusCode::kFailedPrecondition) << pushed;
+  EXPECT_THAT(pushed.message(), HasSubstr("left/held:piece"));
+  EXPECT_THAT(pushed.message(), HasSubstr("block"));
+  // The same slide away from the block is clear.
+  RoundCommand away = GraspAndMove(tip, tip + Eigen::Vector3d(0.02, 0, 0.002), &now);
+  away.scene_objects = {Piece(centre), block};
+  EXPECT_TRUE(validator_->Validate(away, now).ok()) << validator_->Validate(away, now);
+}
+
 TEST_F(TrajectoryValidatorTest, UnknownArmIsNotFoundNamingTheField) {
   RoundCommand unknown;
   unknown.arms.push_back(Move("middle", Ready(), Ready(), 1.0));

@@ -50,9 +50,12 @@ struct ClassicalConfig {
   // Masks and refinement.
   double fixed_mask_size_m = 0.08;     // Side of the kFixed square.
   double refine_crop_size_m = 0.12;    // Side of the refinement crops.
-  // Grasps for a parallel gripper (the cell's end_effector: parallel_gripper): letters and kit pieces are
-  // then grasped across the line GripperGraspPlanner chooses from their mask (gripper_grasp.h), not at the
-  // suction point. Off: every pick is the suction point (the default cell).
+  // Grasps for a parallel gripper: letters and kit pieces grasped across the line GripperGraspPlanner
+  // chooses from their mask (gripper_grasp.h), not at the suction point. A request's end effector (the
+  // cell's, GroundSubtaskRequest::end_effector) decides, with its own stroke, finger width and thickness and
+  // grasp depth; these two are the default for a request that names none. gripper_grasps true forces gripper
+  // grasps there (and refuses a suction request: FAILED_PRECONDITION); false gives suction points.
+  // gripper.clearance_m and contact_margin_m apply to every gripper grasp.
   bool gripper_grasps = false;
   GripperGeometry gripper;
 };

@@ -3,13 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/strip.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/masks.h"
@@ -265,6 +266,38 @@ ClassicalGrounder::ClassicalGrounder(std::unique_ptr<SceneParser> parser,
       labels_(parser_->matcher().Labels()),
       gripper_(gripper) {}
 
+absl::StatusOr<std::optional<GripperGraspPlanner>> ClassicalGrounder::GripperFor(
+    const EndEffector& end_effector) const {
+  switch (end_effector.kind) {
+    case EndEffectorKind::kUnspecified:
+      return gripper_;
+    case EndEffectorKind::kSuction:
+      if (gripper_.has_value()) {
+        // Gripper grasps put the tool between two contacts, which may be off the piece (an L, a U): never
+        // a suction cup's point.
+        return absl::FailedPreconditionError(
+            "end_effector: the cell's arms hold with suction, but classical.gripper.enabled is true "
+            "(EXS2D_GROUNDING_CLASSICAL_GRIPPER_ENABLED), which forces grasps for a parallel gripper; set it "
+            "false (the default): grasps then follow the cell's end effector");
+      }
+      return std::nullopt;
+    case EndEffectorKind::kParallelGripper: {
+      GripperGeometry geometry = parser_->config().gripper;
+      geometry.stroke_m = end_effector.stroke_m;
+      geometry.finger_width_m = end_effector.finger_width_m;
+      geometry.finger_thickness_m = end_effector.finger_thickness_m;
+      geometry.grasp_depth_m = end_effector.grasp_depth_m;
+      absl::StatusOr<GripperGraspPlanner> planner = GripperGraspPlanner::Create(geometry);
+      if (!planner.ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("end_effector.", absl::StripPrefix(planner.status().message(), "gripper.")));
+      }
+      return std::optional<GripperGraspPlanner>(*planner);
+    }
+  }
+  return absl::InvalidArgumentError("end_effector: unknown kind");
+}
+
 absl::StatusOr<HeightmapGeometry> ClassicalGrounder::GridFor(const WorkspaceBounds& workspace) const {
   absl::StatusOr<HeightmapGeometry> grid = HeightmapGeometry::Create(workspace, pixel_size_m());
   if (!grid.ok()) return absl::InvalidArgumentError(absl::StrCat("workspace: ", grid.status().message()));
@@ -370,6 +403,8 @@ absl::StatusOr<SegmentResult> ClassicalGrounder::Segment(const Observation& obse
 
 absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
   RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  std::optional<GripperGraspPlanner> gripper;
+  ASSIGN_OR_RETURN(gripper, GripperFor(request.end_effector));
   RETURN_IF_ERROR(CheckDeadline(request.deadline, "heightmap"));
   ASSIGN_OR_RETURN(std::shared_ptr<const ParsedScene> parsed, ParseScene(request.observation, request.workspace));
   RETURN_IF_ERROR(CheckDeadline(request.deadline, "matching"));
@@ -510,13 +545,13 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     cv::Point2d place_px;
     cv::Mat place_map;  // CV_32F on the grid.
   };
-  // A gripper's grasp (gripper_ set, a letter or a kit piece): the neighbours its fingers must clear and
+  // A gripper's grasp (a gripper cell, a letter or a kit piece): the neighbours its fingers must clear and
   // how deep its tips go (grasp_depth_m, at most half the object's height, as the coordinator grasps).
-  const bool gripper_grasp = gripper_.has_value() && handle == nullptr && IsPiece(pick->object.category);
+  const bool gripper_grasp = gripper.has_value() && handle == nullptr && IsPiece(pick->object.category);
   const std::vector<GraspObstacle> neighbours =
       gripper_grasp ? ObstaclesExcept(objects, pick_index) : std::vector<GraspObstacle>{};
   const double tip_depth_m =
-      gripper_grasp ? std::min(gripper_->geometry().grasp_depth_m, 0.5 * ObjectHeight(*pick)) : 0.0;
+      gripper_grasp ? std::min(gripper->geometry().grasp_depth_m, 0.5 * ObjectHeight(*pick)) : 0.0;
 
   auto estimate = [&](const ParsedObject& p, cv::Point pick_px, const ParsedObject& t,
                       const GripperGrasp* grasp) {
@@ -586,8 +621,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           // neighbour above their tips (they may reach past the zone's border: it is flat).
           cv::Mat fingers(grid, CV_8UC1, cv::Scalar(0));
           FillPolygons(
-              gripper_->FingerFootprints(grasp->center_m, grasp->yaw_rad, gripper_->geometry().clearance_m),
-              g, fingers);
+              gripper->FingerFootprints(grasp->center_m, grasp->yaw_rad, gripper->geometry().clearance_m), g,
+              fingers);
           const cv::Mat finger_free = ~ObstacleMask(neighbours, ObjectHeight(p) - tip_depth_m, g);
           const cv::Mat both = fits & FootprintFits(finger_free, fingers, centroid_px);
           if (cv::countNonZero(both) > 0) fits = both;
@@ -682,8 +717,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
   std::vector<GripperGrasp> grasps;
   const GripperGrasp* grasp = nullptr;
   if (gripper_grasp) {
-    grasps = gripper_->Candidates(MaskPoints(pick->mask, g), pixel, pick->object.top_height_m - tip_depth_m,
-                                  neighbours);
+    grasps = gripper->Candidates(MaskPoints(pick->mask, g), pixel, pick->object.top_height_m - tip_depth_m,
+                                 neighbours);
     constexpr int kMaxTried = 8;
     std::vector<const GripperGrasp*> distinct;
     for (const GripperGrasp& candidate : grasps) {
@@ -700,9 +735,9 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
       const Estimate trial = estimate(*pick, pick_point.pixel, *target, candidate);
       const double tip_m = trial.place.position_m.z() - g.bounds().z_min_m - tip_depth_m;
       const double clearance =
-          gripper_->FingerClearance(trial.place.position_m.head<2>(), trial.place.yaw_rad, tip_m, neighbours);
+          gripper->FingerClearance(trial.place.position_m.head<2>(), trial.place.yaw_rad, tip_m, neighbours);
       if (clearance > best_clearance) best_clearance = clearance, grasp = candidate;
-      if (clearance >= gripper_->geometry().clearance_m) break;
+      if (clearance >= gripper->geometry().clearance_m) break;
     }
   }
   Estimate first = estimate(*pick, pick_point.pixel, *target, grasp);

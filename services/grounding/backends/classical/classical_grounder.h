@@ -6,17 +6,24 @@
 // the top of the target stack, the bowl centre, or the kit hole's pose with the piece's yaw matched to it
 // (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
 //
-// With gripper grasps on (ClassicalConfig::gripper_grasps, a parallel-gripper cell), a letter or a kit piece
-// is picked across the closing line GripperGraspPlanner chooses from its mask: the pick pose is the tool
-// centre between the two contacts at the grasp's yaw (tool x = the closing direction), the place pose moves
-// that same point with the object, and the candidates are tried best first until both open fingers clear the
-// neighbours at the place too (in a zone, the spot is chosen so that they do). The picked object's size is
-// then given in the grasp's frame: object_size_x_m the width between the contacts, object_size_y_m its
-// extent across (at least x), so a planner that closes across the narrow side takes this grasp.
+// Gripper grasps are for a parallel-gripper cell: the request's end effector says so (the orchestrator passes
+// the one the arm gateway reports for its cell), or, for a request that names none, the configured default
+// (ClassicalConfig::gripper_grasps). Then a letter or a kit piece is picked across the closing line
+// GripperGraspPlanner chooses from its mask: the pick pose is the tool centre between the two contacts at the
+// grasp's yaw (tool x = the closing direction), the place pose moves that same point with the object, and the
+// candidates are tried best first until both open fingers clear the neighbours at the place too (in a zone,
+// the spot is chosen so that they do). The picked object's size is then given in the grasp's frame:
+// object_size_x_m the width between the contacts, object_size_y_m its extent across (at least x), so a
+// planner that closes across the narrow side takes this grasp.
 //
 // Parsed scenes are cached per observation and workspace (SceneCache): DescribeScene followed by
 // GroundSubtask calls on the same observation parse it once, also when the calls arrive together (the later
 // ones wait for the parse in progress).
+//
+// The gripper's geometry is the request's (the cell file's stroke, finger width and thickness, grasp depth);
+// the clearance and contact margin are this service's (classical.gripper.*). A suction request while
+// gripper grasps are forced on (classical.gripper.enabled) is FAILED_PRECONDITION naming that setting; a
+// request's gripper geometry out of range is INVALID_ARGUMENT naming end_effector.<field>.
 //
 // Frames, pose semantics, thread-safety, deadlines and status codes: see grounder.h.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_CLASSICAL_GROUNDER_H_
@@ -69,7 +76,10 @@ class ClassicalGrounder final : public Grounder {
   std::unique_ptr<SceneCache> cache_;
   std::vector<std::string> colors_;
   std::vector<std::string> labels_;
-  std::optional<GripperGraspPlanner> gripper_;  // Set with gripper grasps on.
+  // The gripper a request's grasps are for: its end effector's, else gripper_ (see the file comment).
+  absl::StatusOr<std::optional<GripperGraspPlanner>> GripperFor(const EndEffector& end_effector) const;
+
+  std::optional<GripperGraspPlanner> gripper_;  // Set with gripper grasps on by default (config).
 };
 
 }  // namespace exs2d::grounding
