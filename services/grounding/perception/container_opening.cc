@@ -29,7 +29,29 @@ std::vector<Eigen::Vector2d> HullInWorld(const cv::Mat& mask, const HeightmapGeo
   return out;
 }
 
-// Support distances of `points` from `centre` along +direction and -direction.
+// A centred octagon: half-widths hx, hy along its axes and the corners cut by `cut` along each axis (0: a
+// rectangle), of area 4 hx hy - 2 cut^2.
+struct OctagonOutline {
+  double hx = 0.0, hy = 0.0, cut = 0.0;
+
+  // Every side moved outward by `d` (inward when negative): a cut corner's chamfer moves too, which changes
+  // the cut by (2 - sqrt 2) d; a rectangle's corners stay square.
+  OctagonOutline Offset(double d) const {
+    return {hx + d, hy + d, cut > 0.0 ? std::max(0.0, cut + kChamferGrowth * d) : 0.0};
+  }
+  // The offset whose area is `area`: the root near 0 of 4 (hx + d)(hy + d) - 2 (cut + g d)^2 = area.
+  double OffsetToArea(double area) const {
+    const double g = cut > 0.0 ? kChamferGrowth : 0.0;
+    const double a = 4.0 - 2.0 * g * g, b = 4.0 * (hx + hy) - 4.0 * cut * g;
+    const double c = 4.0 * hx * hy - 2.0 * cut * cut - area;
+    return (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a);
+  }
+
+  static constexpr double kChamferGrowth = 2.0 - M_SQRT2;
+};
+
+// Support distances of `points` from `centre`// Support distances of `points` from `centre` along +direction
+// and -direction.
 std::array<double, 2> Supports(const std::vector<Eigen::Vector2d>& points, const Eigen::Vector2d& centre,
                                double direction_rad) {
   const Eigen::Vector2d u(std::cos(direction_rad), std::sin(direction_rad));
@@ -64,33 +86,50 @@ std::optional<ContainerMeasurement> MeasureContainer(const cv::Mat& footprint, c
     }
     if (sum < best_sum) best_sum = sum, out.yaw_rad = yaw;
   }
-  const double half_pixel = 0.5 * geometry.pixel_size_m();
-  std::array<double, 4> outer_half{}, inner_half{};
+  // The outline's middle along the flats (yaw and across it), and its half-widths there and along the
+  // diagonals between the pixel centres' support lines; corner_cut from those.
+  const Eigen::Vector2d along(std::cos(out.yaw_rad), std::sin(out.yaw_rad)), across(-along.y(), along.x());
+  const std::array<double, 2> s_along = Supports(outer, out.centre_xy_m, out.yaw_rad);
+  const std::array<double, 2> s_across = Supports(outer, out.centre_xy_m, out.yaw_rad + M_PI / 2);
+  out.centre_xy_m += 0.5 * (s_along[0] - s_along[1]) * along + 0.5 * (s_across[0] - s_across[1]) * across;
+  std::array<double, 4> half{};
   for (int k = 0; k < 4; ++k) {
     const std::array<double, 2> s = Supports(outer, out.centre_xy_m, out.yaw_rad + k * M_PI / 4);
-    outer_half[k] = std::max(s[0], s[1]) + half_pixel;
+    half[k] = 0.5 * (s[0] + s[1]);
   }
   // k = 0, 2: along yaw and across it; k = 1, 3: the diagonals.
-  const double hx = outer_half[0], hy = outer_half[2];
+  const double diagonal = std::max(half[1], half[3]);
+  const double cut =
+      std::clamp(half[0] + half[2] - std::sqrt(2.0) * diagonal, 0.0, std::min(half[0], half[2]));
+  // That octagon grown (or shrunk) until its area is the footprint's: the heightmap keeps each bin's highest
+  // point, so the extreme pixel of a side lies anywhere within a pixel of it, while the area spreads by well
+  // under half a pixel a side on average (the camera's points are 2 mm apart on the table; a bin the rim
+  // barely touches often holds none of them).
+  const double pixel_area = geometry.pixel_size_m() * geometry.pixel_size_m();
+  const OctagonOutline shape{half[0], half[2], cut};
+  const OctagonOutline outline = shape.Offset(shape.OffsetToArea(cv::countNonZero(footprint) * pixel_area));
+  const double hx = outline.hx, hy = outline.hy;
   out.size_x_m = 2.0 * hx;
   out.size_y_m = 2.0 * hy;
-  const double diagonal = std::max(outer_half[1], outer_half[3]);
 
   const cv::Mat hollow = footprint & (height < bottom_m + 0.5 * (rim_height_m - bottom_m));
   const int hollow_px = cv::countNonZero(hollow);
   if (hollow_px < kMinHollowShare * cv::countNonZero(footprint)) return out;
-  const std::vector<Eigen::Vector2d> inner = HullInWorld(hollow, geometry);
-  for (int k = 0; k < 4; ++k) {
-    const std::array<double, 2> s = Supports(inner, out.centre_xy_m, out.yaw_rad + k * M_PI / 4);
-    inner_half[k] = std::min(s[0], s[1]);
+  // The walls: the outline shrunk until its area is the hollow's (its convex hull, so what stands in the
+  // bowl does not count as wall). Taking each side's extreme pixels, outside and in, read 6 mm walls as
+  // 13 mm.
+  std::vector<cv::Point> hollow_pixels, hollow_hull;
+  cv::findNonZero(hollow, hollow_pixels);
+  cv::convexHull(hollow_pixels, hollow_hull);
+  const cv::Rect around = cv::boundingRect(hollow_hull);
+  int inside_px = 0;  // Pixels whose centre lies in the hull (on its edge too), as the hollow's own pixels.
+  for (int r = around.y; r < around.y + around.height; ++r) {
+    for (int c = around.x; c < around.x + around.width; ++c) {
+      inside_px += cv::pointPolygonTest(hollow_hull, cv::Point2f(c, r), false) >= 0 ? 1 : 0;
+    }
   }
-  double thickness = std::max(outer_half[0] - inner_half[0], outer_half[2] - inner_half[2]);
-  const double corner_cut = std::clamp(hx + hy - std::sqrt(2.0) * diagonal, 0.0, std::min(hx, hy));
-  // The diagonals are walls only where the corners are cut (scene_obstacles' rule); a rectangle's corner is
-  // sqrt(2) x the wall thick along them.
-  if (corner_cut >= thickness * std::tan(M_PI / 8.0)) {
-    thickness = std::max({thickness, outer_half[1] - inner_half[1], outer_half[3] - inner_half[3]});
-  }
+  const double thickness = -outline.OffsetToArea(inside_px * pixel_area);
+  const double corner_cut = outline.cut;
   if (!(thickness > 0.0 && thickness < std::min(hx, hy))) return out;
   std::vector<float> floor;
   floor.reserve(hollow_px);

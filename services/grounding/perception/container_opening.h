@@ -7,14 +7,18 @@
 // What is measured (world frame, meters, radians; heights above the table):
 //   - yaw_rad: the directions of the flats, the yaw in [0, pi/4) at which the four widths an eighth turn
 //     apart add up least (an octagon's flats, a rectangle's sides);
-//   - size_x_m / size_y_m: twice the larger of the two support distances from the centre along yaw and
-//     yaw + pi/2, plus half a pixel each side (the pixels are squares around their centres);
-//   - opening.corner_cut_m: hx + hy - sqrt(2) d, d the largest support distance along the diagonals, clamped
-//     to [0, min(hx, hy)] (0 for a rectangle, 0.29 x the width for an octagon or a circle);
-//   - opening.wall_thickness_m: along yaw and across it (and along the diagonals when the corners are cut,
-//     by at least the thickness x tan(22.5 deg): scene_obstacles' rule), the largest outer support minus the
-//     smallest support of the hollow's pixel centres (no half pixel: thicker walls, never thinner);
+//   - centre_xy_m: the middle of the outline's pixel centres along yaw and across it;
+//   - the outline: the octagon of the pixel centres' support lines (half-widths along yaw and across it, the
+//     corners cut where the diagonals' supports say so), every side then moved out or in alike until its
+//     area is the footprint's pixel area; size_x_m / size_y_m are its widths, opening.corner_cut_m its cut
+//     along each axis (0 for a rectangle, 0.29 x the width for an octagon or a circle);
+//   - opening.wall_thickness_m: how far that outline's sides move in until its area is the hollow's convex
+//     hull's (pixels whose centre lies in it, so what stands in the bowl is not wall);
 //   - opening.floor_height_m: the 90th percentile of the hollow's heights above `bottom_m`, at least 0.
+// Why areas: the heightmap keeps each bin's highest point, so a side's extreme pixel lies anywhere within a
+// pixel of the true side, while an area averages that over the whole outline. The extremes' rule read the
+// sim's 6 mm walls as 12-13 mm; the areas read 7.4-8.4 mm, the inside between the walls 0.1-5.7 mm narrower
+// than true, never wider (grounding.sim_scenes BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders).
 // No opening (nullopt) when the hollow holds under a quarter of the footprint's pixels or the walls would
 // not leave one (thickness >= half the shorter side): the planners then keep the solid box. For a round
 // outline, the octagon's inner corners lie up to 8 % of the inner radius beyond a circle's inner wall

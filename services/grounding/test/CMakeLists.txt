@@ -34,5 +34,6 @@ if(TARGET exs2d::arm_gateway::sim_tasks AND TARGET exs2d::arm_gateway::sim_cell 
   exs2d_cc_test(AREA grounding NAME sim_scenes
     SRCS sim_scenes_test.cc
     DEPS exs2d::grounding::sim_scene exs2d::grounding::classical exs2d::sim::tasks exs2d::common::cell
+      absl::str_format
     TIMEOUT 300)
 endif()

@@ -8,11 +8,13 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <iostream>
+#include <limits>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/cell/cell_config.h"
 #include "common/domain/subtask.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
@@ -543,15 +545,27 @@ TEST_F(SimScenesTest, GripperGraspsOfLettersAndPiecesFitTheirTrueShapeOnMujocoRe
   EXPECT_GE(checked, 8);
 }
 
+// The least and the largest of some errors, printed in millimetres.
+struct Range {
+  double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();
+  void Add(double value) { low = std::min(low, value), high = std::max(high, value); }
+  std::string Text() const { return absl::StrFormat("%+.1f to %+.1f", low * 1e3, high * 1e3); }
+};
+
+// How far the measured bowl may be from the sim's (meters, measured minus true): the walls never thinner and
+// at most 3 mm thicker; the inside (what the fingers have) never more than half a millimetre wider.
+constexpr double kSizeLow = -0.0035, kSizeHigh = 0.0035;
+constexpr double kWallLow = 0.0, kWallHigh = 0.003;
+constexpr double kInsideLow = -0.007, kInsideHigh = 0.0005;
+
 // Issue 15: each bowl's opening, measured from a MuJoCo render, against the sim's bowl (sim/tasks
-// object_factory: an octagon 12 cm across its flats, 6 mm walls, a 3 mm floor). The measurement errs on the
-// safe side, and by at most a bounded amount: the heightmap keeps each bin's highest point, so the rim's
-// edges spread by up to a pixel each way on top of the half pixel the measurement adds (container_opening.h).
-// Bounds (px = 3.125 mm): footprint 0 to +2.5 px larger than true, walls 0 to +3 px thicker, the inner
-// footprint (between the walls' inner faces) 0 to 4.5 px smaller, the floor within 2 mm, the corners'
-// chamfer within 2 px, the centre within a pixel and the flats' yaw within 5° (modulo 45°). Worst here
-// (37 bowls, seeds 0-2, both splits; printed by the test): footprint +7.8 mm, walls 13.0 mm (true 6), inner
-// footprint 13.1 mm smaller, yaw 4.5°: the opening is safe but about twice as thick as the true walls.
+// object_factory: an octagon 12 cm across its flats, 6 mm walls, a 3 mm floor). The heightmap keeps each
+// bin's highest point, so a side's extreme pixel lies anywhere within a pixel of it; the measurement matches
+// areas instead (container_opening.h). Before, the walls read 12-13 mm (the extreme pixels outside and in),
+// the inside up to 13.1 mm narrower, the footprint 0 to +7.8 mm. Now (printed by the test; 37 bowls, seeds
+// 0-2, both splits): walls +1.4 to +2.4 mm thicker than the true 6 mm, the inside (between the walls' inner
+// faces) 0.1 to 5.7 mm narrower, the footprint -2.8 to +3.1 mm; bounds below. Also the floor within 2 mm,
+// the corners' chamfer within 2 px, the centre within a pixel and the flats' yaw within 5 degrees (mod 45).
 TEST_F(SimScenesTest, BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders) {
   const double pixel = grounder_->pixel_size_m();
   const double across = tasks::kBowlAcrossFlatsM, wall = tasks::kBowlWallThicknessM;
@@ -559,7 +573,8 @@ TEST_F(SimScenesTest, BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders) {
   const double corner_cut =
       0.5 * (across - across * std::tan(M_PI / 8.0));  // Octagon side: across x tan 22.5°.
   int bowls = 0;
-  double worst_size = 0, worst_wall = 0, worst_inner = 0, worst_yaw = 0;
+  Range size_error, wall_error, inside_error;
+  double worst_yaw = 0, worst_centre = 0;
   for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
     for (int seed : {0, 1, 2}) {
       auto episode = scene_->Reset("blocks-in-bowls", seed, split);
@@ -581,19 +596,21 @@ TEST_F(SimScenesTest, BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders) {
         ASSERT_NE(seen, nullptr) << where << ": not described";
         ASSERT_TRUE(seen->opening.has_value()) << where << ": no opening";
         const domain::ContainerOpening& opening = *seen->opening;
-        EXPECT_LT((Eigen::Vector2d(seen->pose.x_m, seen->pose.y_m) - at).norm(), pixel) << where;
+        const double centre = (Eigen::Vector2d(seen->pose.x_m, seen->pose.y_m) - at).norm();
+        EXPECT_LT(centre, pixel) << where;
+        worst_centre = std::max(worst_centre, centre);
         for (double size : {seen->size_x_m, seen->size_y_m}) {
-          EXPECT_GE(size, across) << where;
-          EXPECT_LE(size, across + 2.5 * pixel) << where;
+          EXPECT_GE(size - across, kSizeLow) << where;
+          EXPECT_LE(size - across, kSizeHigh) << where;
           const double inside = size - 2 * opening.wall_thickness_m;
-          EXPECT_LE(inside, inner) << where;
-          EXPECT_GE(inside, inner - 4.5 * pixel) << where;
-          worst_size = std::max(worst_size, size - across);
-          worst_inner = std::max(worst_inner, inner - inside);
+          EXPECT_GE(inside - inner, kInsideLow) << where;
+          EXPECT_LE(inside - inner, kInsideHigh) << where;
+          size_error.Add(size - across);
+          inside_error.Add(inside - inner);
         }
-        EXPECT_GE(opening.wall_thickness_m, wall) << where;
-        EXPECT_LE(opening.wall_thickness_m, wall + 3 * pixel) << where;
-        worst_wall = std::max(worst_wall, opening.wall_thickness_m);
+        EXPECT_GE(opening.wall_thickness_m - wall, kWallLow) << where;
+        EXPECT_LE(opening.wall_thickness_m - wall, kWallHigh) << where;
+        wall_error.Add(opening.wall_thickness_m - wall);
         EXPECT_NEAR(opening.floor_height_m, tasks::kBowlFloorThicknessM, 0.002) << where;
         EXPECT_NEAR(opening.corner_cut_m, corner_cut, 2 * pixel) << where;
         const double turn =
@@ -605,9 +622,9 @@ TEST_F(SimScenesTest, BowlOpeningsMatchTheSimsBowlGeometryOnMujocoRenders) {
     }
   }
   EXPECT_GE(bowls, 6);
-  std::cout << "bowls " << bowls << ": footprint up to +" << worst_size * 1e3 << " mm, walls up to "
-            << worst_wall * 1e3 << " mm, inner footprint up to " << worst_inner * 1e3
-            << " mm smaller, yaw up to " << worst_yaw * 180 / M_PI << " deg\n";
+  std::cout << "bowls " << bowls << ": footprint " << size_error.Text() << ", walls " << wall_error.Text()
+            << ", inside " << inside_error.Text() << " (mm from the truth), centre up to "
+            << worst_centre * 1e3 << " mm, yaw up to " << worst_yaw * 180 / M_PI << " deg\n";
 }
 
 }  // namespace

@@ -64,17 +64,33 @@ TEST(ContainerOpeningTest, AnOctagonalBowlIsMeasuredToAPixel) {
   EXPECT_LT((m->centre_xy_m - centre).norm(), 0.5 * pixel);
   // The flats' yaw modulo an eighth turn: 20 degrees.
   EXPECT_NEAR(m->yaw_rad, yaw, 1.0 * M_PI / 180.0);
-  // Never smaller than the outline, at most a pixel and a half larger (half a pixel a side is added).
-  EXPECT_GE(m->size_x_m, 0.12 - 0.25 * pixel);
-  EXPECT_LE(m->size_x_m, 0.12 + 1.5 * pixel);
-  EXPECT_GE(m->size_y_m, 0.12 - 0.25 * pixel);
-  EXPECT_LE(m->size_y_m, 0.12 + 1.5 * pixel);
+  // The areas match (each pixel in or out by its centre here): the outline within a third of a pixel a side,
+  // the walls within a millimetre (the extreme pixels' rule it replaced allowed a pixel and a half).
+  EXPECT_NEAR(m->size_x_m, 0.12, 0.67 * pixel);
+  EXPECT_NEAR(m->size_y_m, 0.12, 0.67 * pixel);
   ASSERT_TRUE(m->opening.has_value());
-  // Never thinner than the wall, at most about a pixel and a half thicker.
-  EXPECT_GE(m->opening->wall_thickness_m, 0.006 - 0.25 * pixel);
-  EXPECT_LE(m->opening->wall_thickness_m, 0.006 + 1.5 * pixel);
+  EXPECT_NEAR(m->opening->wall_thickness_m, 0.006, 0.001);
   EXPECT_NEAR(m->opening->floor_height_m, 0.003, 1e-6);
   EXPECT_NEAR(m->opening->corner_cut_m, 0.06 * (1.0 - std::tan(M_PI / 8.0)), 1.5 * pixel);
+}
+
+// A block standing in the bowl is not wall: the hollow's convex hull is the inside, block and all.
+TEST(ContainerOpeningTest, ABlockInTheBowlLeavesTheWallsAsTheyAre) {
+  const HeightmapGeometry geometry = Geometry();
+  const Eigen::Vector2d centre(0.31, 0.12);
+  const Rendered bowl = Render(
+      geometry,
+      [&](const Eigen::Vector2d& p) {
+        const Eigen::Vector2d block = p - centre - Eigen::Vector2d(0.015, -0.01);
+        if (std::abs(block.x()) <= 0.02 && std::abs(block.y()) <= 0.02) return 1;  // As tall as the rim.
+        return InOctagon(p, centre, 0.0, 0.054) ? 2 : InOctagon(p, centre, 0.0, 0.06) ? 1 : 0;
+      },
+      0.035, 0.003);
+  const std::optional<ContainerMeasurement> m =
+      MeasureContainer(bowl.footprint, bowl.height, geometry, 0.035, 0.0);
+  ASSERT_TRUE(m.has_value());
+  ASSERT_TRUE(m->opening.has_value());
+  EXPECT_NEAR(m->opening->wall_thickness_m, 0.006, 0.001);
 }
 
 TEST(ContainerOpeningTest, ARectangularTrayHasNoCornerCut) {
@@ -99,8 +115,7 @@ TEST(ContainerOpeningTest, ARectangularTrayHasNoCornerCut) {
   EXPECT_NEAR(std::min(m->size_x_m, m->size_y_m), 0.11, 1.5 * pixel);
   ASSERT_TRUE(m->opening.has_value());
   EXPECT_NEAR(m->opening->corner_cut_m, 0.0, 1.5 * pixel);
-  EXPECT_GE(m->opening->wall_thickness_m, 0.008 - 0.25 * pixel);
-  EXPECT_LE(m->opening->wall_thickness_m, 0.008 + 1.5 * pixel);
+  EXPECT_NEAR(m->opening->wall_thickness_m, 0.008, 0.001);
   EXPECT_NEAR(m->opening->floor_height_m, 0.0, 1e-9);
 }
 
