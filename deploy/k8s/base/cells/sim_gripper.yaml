@@ -1,9 +1,10 @@
 # ExS2D simulated cell with PARALLEL GRIPPERS on both arms (issue 15 point 3): sim_default.yaml's geometry, each arm
 # holding objects between two fingers by contact friction instead of a suction cup. The paper's real cell uses
 # parallel grippers; services/arm_gateway/README.md (End effectors) says what each key does in the sim and on
-# the Pro 630. The grounding service does not read this file: for grasps chosen from each letter's or kit
-# piece's mask, start it with EXS2D_GROUNDING_CLASSICAL_GRIPPER_ENABLED=true (classical.gripper.* holds this
-# file's stroke, finger width and grasp depth; services/grounding/README.md, Parallel-gripper grasps).
+# the Pro 630. Naming this file as the gateway's and the coordinator's cell is all it takes: the gateway
+# reports each arm's end_effector (GetCellModel), the orchestrator sends it with every GroundSubtask, and the
+# grounder grasps letters and kit pieces across a line chosen from their mask for this stroke, finger width
+# and grasp depth (services/grounding/README.md, Parallel-gripper grasps).
 #
 # Frames and units: world frame = cell frame, origin on the table surface, z up; meters, radians.
 # Quaternions are unit quaternions written [w, x, y, z].

@@ -45,9 +45,11 @@ classical:
   min_shape_score: 0.45
   fixed_mask_size_m: 0.08
   refine_crop_size_m: 0.12
-  gripper:                      # grasps for a parallel gripper (deploy/cells/sim_gripper.yaml's fingers)
-    enabled: false              # true on a gripper cell (EXS2D_GROUNDING_CLASSICAL_GRIPPER_ENABLED=true)
-    stroke_m: 0.07
+  gripper:                      # grasps for a parallel gripper: each request's end_effector (the cell's, from the
+                                # arm gateway via the orchestrator) chooses them, with its own stroke, width, depth
+    enabled: false              # true: gripper grasps for a request that names no end effector (a client that
+                                # predates it); a suction request is then FAILED_PRECONDITION
+    stroke_m: 0.07              # these four only with enabled and no end_effector in the request
     finger_width_m: 0.02
     finger_thickness_m: 0.008
     grasp_depth_m: 0.015
