@@ -74,6 +74,9 @@ exs2d_cc_test(AREA arm_gateway NAME sim_builder
 exs2d_cc_test(AREA arm_gateway NAME sim_world
   SRCS test/sim_world_test.cc
   DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)
+exs2d_cc_test(AREA arm_gateway NAME sim_cloth_probe
+  SRCS test/cloth_probe_test.cc
+  DEPS exs2d::arm_gateway::sim)
 exs2d_cc_test(AREA arm_gateway NAME sim_render
   SRCS test/sim_render_test.cc
   DEPS exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util)

@@ -178,6 +178,45 @@ std::string MjcfNames::TipSite(int arm) { return absl::StrCat("a", arm, "_tip");
 std::string MjcfNames::CupGeom(int arm) { return absl::StrCat("a", arm, "_cup"); }
 std::string MjcfNames::ObjectBody(int object) { return absl::StrCat("o", object); }
 std::string MjcfNames::SuctionWeld(int arm, int object) { return absl::StrCat("w", arm, "_", object); }
+std::string MjcfNames::ClothNodeBody(int object, int i, int j) {
+  return absl::StrCat("o", object, "cB", i, "_", j);
+}
+std::string MjcfNames::ClothNodeWeld(int arm, int object, int node) {
+  return absl::StrCat("w", arm, "_", object, "_n", node);
+}
+
+absl::StatusOr<std::string> ClothBodyMjcf(const SimObjectSpec& object, int index) {
+  const SimClothSpec& cloth = object.cloth;
+  const std::string field = absl::StrCat("objects[", index, "].cloth");
+  if (cloth.count < 3 || cloth.count > 15 || cloth.count % 2 == 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".count: must be odd, 3..15 (got ", cloth.count, ")"));
+  }
+  RETURN_IF_ERROR(CheckPositive(cloth.spacing_m, absl::StrCat(field, ".spacing_m")));
+  RETURN_IF_ERROR(CheckPositive(cloth.node_radius_m, absl::StrCat(field, ".node_radius_m")));
+  if (cloth.node_radius_m >= 0.5 * cloth.spacing_m) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".node_radius_m: must be < spacing_m / 2"));
+  }
+  if (!std::isfinite(cloth.joint_damping) || cloth.joint_damping < 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".joint_damping: must be finite and >= 0"));
+  }
+  RETURN_IF_ERROR(CheckPositive(object.mass_kg, absl::StrCat("objects[", index, "].mass_kg")));
+  const int c = cloth.count / 2;
+  const double node_mass = object.mass_kg / (cloth.count * cloth.count);
+  std::string xml;
+  // The composite's parent body is its centre element (MuJoCo names it <prefix>B<c>_<c>). The skin is what
+  // the camera sees; it is inflated to the nodes' radius, so its top face lies where the spheres' tops do.
+  absl::StrAppend(&xml, "    <body name=\"", MjcfNames::ClothNodeBody(index, c, c), "\" ",
+                  PoseAttrs(object.pose), ">\n      <freejoint/>\n      <composite prefix=\"o", index,
+                  "c\" type=\"cloth\" count=\"", cloth.count, " ", cloth.count, " 1\" spacing=\"",
+                  Num(cloth.spacing_m), "\" flatinertia=\"0.01\">\n        <joint kind=\"main\" damping=\"",
+                  Num(cloth.joint_damping), "\"/>\n        <skin material=\"m", index, "\" inflate=\"",
+                  Num(cloth.node_radius_m), "\" subgrid=\"2\"/>\n        <geom type=\"sphere\" size=\"",
+                  Num(cloth.node_radius_m), "\" mass=\"", Num(node_mass), "\" contype=\"", kBitMovable,
+                  "\" conaffinity=\"", kBitMovable | kBitStatic | kBitArm, "\" friction=\"",
+                  Num(object.friction), " 0.005 0.0001\" group=\"3\"/>\n      </composite>\n    </body>\n");
+  return xml;
+}
 std::string MjcfNames::FingerJoint(int arm, int finger) { return absl::StrCat("a", arm, "_fj", finger); }
 std::string MjcfNames::FingerActuator(int arm, int finger) { return absl::StrCat("a", arm, "_fa", finger); }
 std::string MjcfNames::FingerGeom(int arm, int finger) { return absl::StrCat("a", arm, "_fg", finger); }
@@ -302,6 +341,11 @@ absl::Status ValidateObjects(const std::vector<SimObjectSpec>& objects) {
     if (!ids.insert(o.id).second) {
       return absl::InvalidArgumentError(absl::StrCat(field, ".id: duplicate id '", o.id, "'"));
     }
+    if (o.cloth.count != 0) {
+      if (!o.movable)
+        return absl::InvalidArgumentError(absl::StrCat(field, ".movable: a cloth must be movable"));
+      RETURN_IF_ERROR(ClothBodyMjcf(o, static_cast<int>(i)).status());
+    }
     if (o.boxes.empty()) return absl::InvalidArgumentError(absl::StrCat(field, ".boxes: at least one box"));
     for (size_t b = 0; b < o.boxes.size(); ++b) {
       RETURN_IF_ERROR(CheckBox(o.boxes[b], absl::StrCat(field, ".boxes[", b, "]")));
@@ -353,6 +397,11 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
   int movable_boxes = 0;
   for (const SimObjectSpec& o : objects) {
     if (!o.movable) continue;
+    if (o.cloth.count > 0) {
+      // Each node rests on the table and, folded, on another node: about two contacts per node.
+      movable_boxes += o.cloth.count * o.cloth.count / 2;
+      continue;
+    }
     for (const SimBox& b : o.boxes) movable_boxes += b.collides ? 1 : 0;
   }
   absl::StrAppend(&xml, "  <size njmax=\"", 250 + 24 * movable_boxes, "\" nconmax=\"", 60 + 8 * movable_boxes,
@@ -423,6 +472,11 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
   }
   for (size_t k = 0; k < objects.size(); ++k) {
     const SimObjectSpec& o = objects[k];
+    if (o.cloth.count > 0) {
+      ASSIGN_OR_RETURN(std::string cloth, ClothBodyMjcf(o, static_cast<int>(k)));
+      absl::StrAppend(&xml, cloth);
+      continue;
+    }
     absl::StrAppend(&xml, "    <body name=\"", MjcfNames::ObjectBody(static_cast<int>(k)), "\" ", PoseAttrs(o.pose),
                     ">\n");
     double volume = 0.0;
@@ -456,6 +510,16 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
     for (size_t k = 0; k < objects.size(); ++k) {
       if (!objects[k].movable) continue;
       any_weld = true;
+      const int n = objects[k].cloth.count;
+      for (int node = 0; node < n * n; ++node) {
+        // A cloth: one weld per node, the node suction finds nearest the cup.
+        absl::StrAppend(&equality, "    <weld name=\"",
+                        MjcfNames::ClothNodeWeld(static_cast<int>(a), static_cast<int>(k), node),
+                        "\" body1=\"", MjcfNames::ToolBody(static_cast<int>(a)), "\" body2=\"",
+                        MjcfNames::ClothNodeBody(static_cast<int>(k), node / n, node % n),
+                        "\" active=\"false\" solref=\"0.01 1\"/>\n");
+      }
+      if (n > 0) continue;
       // Inactive until suction grips; SimWorld then writes the current relative pose into eq_data.
       absl::StrAppend(&equality, "    <weld name=\"", MjcfNames::SuctionWeld(static_cast<int>(a), static_cast<int>(k)),
                       "\" body1=\"", MjcfNames::ToolBody(static_cast<int>(a)), "\" body2=\"",

@@ -1,8 +1,8 @@
 // Generates the MJCF (MuJoCo XML) text of one simulated cell: table, static obstacles, the arms as nested
 // bodies with hinge joints from their URDF chains, suction cups or parallel grippers (two finger bodies on
 // slide joints with force-limited position actuators, no weld), position + velocity actuators, the episode's
-// objects (free bodies of box geoms, or static bodies for fixtures) and one disabled weld per suction arm x
-// movable object that suction activates at run time.
+// objects (free bodies of box geoms, static bodies for fixtures, or a composite cloth) and one disabled weld
+// per suction arm x movable object (x node, for a cloth) that suction activates at run time.
 //
 // Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below
 // so that SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they
@@ -30,8 +30,11 @@ struct MjcfNames {
   static std::string ToolBody(int arm);   // body of the tool frame (cup tip at its origin)
   static std::string TipSite(int arm);
   static std::string CupGeom(int arm);
-  static std::string ObjectBody(int object);
+  static std::string ObjectBody(int object);  // a cloth's is its centre node, ClothNodeBody(object, c, c)
   static std::string SuctionWeld(int arm, int object);
+  // Cloth objects (SimObjectSpec::cloth): node (i, j) and the weld of arm `arm`'s cup to node i * count + j.
+  static std::string ClothNodeBody(int object, int i, int j);
+  static std::string ClothNodeWeld(int arm, int object, int node);
   // Parallel gripper: finger 0 closes from -x, finger 1 from +x (tool frame).
   static std::string FingerJoint(int arm, int finger);
   static std::string FingerActuator(int arm, int finger);
@@ -44,6 +47,13 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
 
 // Checks one episode's objects.
 absl::Status ValidateObjects(const std::vector<SimObjectSpec>& objects);
+
+// The `<body>` element of one cloth object (object.cloth.count > 0) at index `index` of the episode: the
+// centre node with its free joint and the composite (node spheres in group 3, a skin in material
+// "m<object>"). Its geoms carry the movable objects' collision bits (contype 1, conaffinity 1 | 2 | 4): a
+// world around it collides with them through contype 2 / conaffinity 1 (what the cell's table uses). Used by
+// BuildMjcf and by the cloth probe test. INVALID_ARGUMENT naming the field for a bad cloth.
+absl::StatusOr<std::string> ClothBodyMjcf(const SimObjectSpec& object, int index);
 
 // Returns the MJCF document. Validates its inputs first.
 absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::vector<UrdfChain>& chains,

@@ -38,6 +38,23 @@ struct SimObstacle {
   SimBox box;  // pose in the world frame
 };
 
+// A square cloth (issue 16, task h): a MuJoCo 2.2.2 `<composite type="cloth">` of count x count sphere
+// nodes, spacing_m apart, joined by the composite's "main" joints into one kinematic tree rooted at the
+// centre node, drawn as a skin (a continuous surface; the node spheres are not drawn). Node (i, j) lies at
+// ((i - c) spacing, (j - c) spacing) in the object frame, c = (count - 1) / 2; i runs along the object's x
+// axis. The object frame is the centre node's, whose origin is node_radius_m above the table when flat.
+// Suction grips the node nearest the cup tip (within suction_attach_distance_m of its sphere), rigidly.
+// What was measured to behave: services/arm_gateway/backends/sim/README.md ("Cloth").
+struct SimClothSpec {
+  int count = 0;                 // nodes per side; odd, 3..15; 0: not a cloth
+  double spacing_m = 0.0275;     // between neighbouring nodes (> 0)
+  double node_radius_m = 0.004;  // sphere of each node (> 0, < spacing_m / 2)
+  double joint_damping = 0.001;  // N m s / rad on every main joint (>= 0)
+  // ObjectState ids reported for the four corner nodes, in the order (0, 0), (0, count-1), (count-1, 0),
+  // (count-1, count-1); empty entries are not reported.
+  std::array<std::string, 4> corner_state_ids;
+};
+
 // One task object. Movable objects are free bodies that suction can pick; fixed ones (bowls, zones, kits)
 // are static bodies welded to the world.
 struct SimObjectSpec {
@@ -52,6 +69,9 @@ struct SimObjectSpec {
   // the grip point but no torque, as a ball joint at the cup tip: a long object (a tray held by one handle)
   // hangs and swings from it instead of being cantilevered by a 2 cm cup.
   bool suction_pivots = false;
+  // cloth.count > 0: the object is a cloth (movable; mass_kg spread over its nodes, friction per node);
+  // `boxes` then only describe its footprint for the caller and are not built.
+  SimClothSpec cloth;
 };
 
 // A parallel gripper in place of the suction cup (cell `end_effector: parallel_gripper`): two fingers on
