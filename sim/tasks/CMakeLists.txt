@@ -8,6 +8,7 @@ exs2d_cc_library(AREA sim NAME tasks
     episode.cc
     episode_evaluator.cc
     family_helpers.cc
+    fold_cloth.cc
     footprint_sampler.cc
     kit_shape_table.cc
     letter_table.cc
@@ -29,6 +30,7 @@ exs2d_cc_library(AREA sim NAME tasks
     episode.h
     episode_evaluator.h
     family_helpers.h
+    fold_cloth.h
     footprint_sampler.h
     kit_shape_table.h
     letter_table.h

@@ -58,8 +58,34 @@ absl::string_view GoalMetricName(GoalMetric metric) {
       return "cover";
     case GoalMetric::kCarry:
       return "carry";
+    case GoalMetric::kFold:
+      return "fold";
   }
   return "pose";
+}
+
+Eigen::Vector3d ClothCornerOffset(const TaskObject& cloth, int corner) {
+  const double h = 0.5 * (cloth.cloth_count - 1) * cloth.cloth_spacing_m;
+  return Eigen::Vector3d(corner >= 2 ? h : -h, corner % 2 == 1 ? h : -h, cloth.cloth_node_radius_m);
+}
+
+std::string ClothCornerId(absl::string_view cloth_id, int corner) {
+  return absl::StrCat(cloth_id, "#corner", corner);
+}
+
+absl::StatusOr<Eigen::Vector3d> ClothCornerPosition(const TaskObject& cloth, int corner,
+                                                    const ObjectPoseMap& poses) {
+  if (cloth.cloth_count <= 0) {
+    return absl::InvalidArgumentError(absl::StrCat("object \"", cloth.id, "\" is not a cloth"));
+  }
+  if (corner < 0 || corner >= kClothCorners) {
+    return absl::InvalidArgumentError(absl::StrCat("corner: ", corner, " is not a cloth corner (0..3)"));
+  }
+  auto node = poses.find(ClothCornerId(cloth.id, corner));
+  if (node != poses.end()) return node->second.position_m;
+  auto it = poses.find(cloth.id);
+  const ObjectPose3 pose = it != poses.end() ? it->second : PoseFromSe2(cloth.pose, cloth.z_m);
+  return pose.position_m + pose.orientation.normalized() * ClothCornerOffset(cloth, corner);
 }
 
 const TaskObject* FindObject(const Episode& episode, absl::string_view id) {

@@ -17,6 +17,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/status.h"
@@ -89,7 +90,21 @@ struct TaskObject {
   // The suction cup holds the grip point but no torque (a ball joint at the cup): long objects such as a
   // tray held by one handle hang from the cup instead of being cantilevered by it.
   bool suction_pivots = false;
+  // A cloth (family h, fold-cloth) when cloth_count > 0: a square grid of cloth_count x cloth_count nodes
+  // (spheres of cloth_node_radius_m), cloth_spacing_m apart, flat in the object frame's xy plane; node
+  // centres at height cloth_node_radius_m. `boxes` hold its flat footprint (one box) for layout and scene
+  // text. Its corners: ClothCornerOffset / ClothCornerId below.
+  int cloth_count = 0;
+  double cloth_spacing_m = 0.0;
+  double cloth_node_radius_m = 0.0;
 };
+
+// A cloth's four corner nodes: 0 at (-h, -h) in its frame, 1 at (-h, +h), 2 at (+h, -h), 3 at (+h, +h), with
+// h = (cloth_count - 1) / 2 * cloth_spacing_m, at the node centres' height (the simulator's order too).
+inline constexpr int kClothCorners = 4;
+Eigen::Vector3d ClothCornerOffset(const TaskObject& cloth, int corner);
+// The pose-map id under which a simulator reports a cloth corner node's position: "<cloth id>#corner<k>".
+std::string ClothCornerId(absl::string_view cloth_id, int corner);
 
 // Ravens-style goal. kStack: blocks in object_ids stacked inside the zone target_ids[0], one per level of
 // level_height_m, z within z_tolerance_m, any order, credit only for a contiguous stack from the bottom.
@@ -109,7 +124,12 @@ struct TaskObject {
 // (stand frame, on its top at rim_height_m) and within z_tolerance_m of that height. The ends' sum is halved
 // unless every payload lies in the tray's middle: xy within zone_half_x_m, zone_half_y_m of its centre (tray
 // frame) and its bottom within z_tolerance_m of the plate top (level_height_m above the tray's bottom).
-enum class GoalMetric { kStack = 0, kPose, kZone, kCover, kCarry };
+// kFold (h): the cloth object_ids[0] is folded when each corner pair (fold_pairs[i].first onto
+// fold_pairs[i].second, ClothCornerOffset numbering) ends within pos_tolerance_m (3D, between the corner
+// nodes' centres, ClothCornerPosition). A pair earns weight / N x clamp((D - d) / (D - pos_tolerance_m), 0,
+// 1) at distance d, D being the pair's distance on the flat cloth: an unfolded cloth earns 0, a fold short
+// of the corner part of the credit.
+enum class GoalMetric { kStack = 0, kPose, kZone, kCover, kCarry, kFold };
 
 absl::string_view GoalMetricName(GoalMetric metric);
 
@@ -135,6 +155,7 @@ struct Goal {
   std::vector<std::string> carried_ids;  // kCarry: payloads that must stay on the carried object.
   std::vector<Eigen::Vector2d>
       end_points_m;  // kCarry: the carried object's ends, in its frame and the stand's.
+  std::vector<std::pair<int, int>> fold_pairs;  // kFold: (corner, the corner it goes onto).
 };
 
 // Ground-truth placement of one subtask: where the picked object's frame ends when the subtask is done.
@@ -151,6 +172,11 @@ struct PlaceTarget {
   // own grasp_point_m: each end of a tray carried by two arms at once.
   bool has_grasp_point = false;
   Eigen::Vector2d grasp_point_m = Eigen::Vector2d::Zero();
+  // A cloth fold (fold-cloth): the subtask grasps corner fold_corner and lays it onto corner fold_onto_corner
+  // (ClothCornerOffset numbering), wherever those corners are; -1 otherwise. pose / z_m then hold the cloth
+  // moved rigidly by the corner's displacement, a bookkeeping pose only.
+  int fold_corner = -1;
+  int fold_onto_corner = -1;
 };
 
 struct Episode {
@@ -184,6 +210,12 @@ ObjectPose3 PoseFromSe2(const domain::Se2Pose& pose, double z_m);
 
 // Initial poses of every object of the episode.
 ObjectPoseMap InitialPoses(const Episode& episode);
+
+// Where a cloth corner node's centre is: poses[ClothCornerId(cloth.id, corner)] when the map has it (a
+// simulator reports the nodes), else the cloth lying flat at its pose in the map (or its initial pose).
+// INVALID_ARGUMENT when `corner` is not 0..3 or the object is no cloth.
+absl::StatusOr<Eigen::Vector3d> ClothCornerPosition(const TaskObject& cloth, int corner,
+                                                    const ObjectPoseMap& poses);
 
 // Yaw of the object's x axis projected on the table plane (atan2), in (-pi, pi].
 double YawOf(const Eigen::Quaterniond& orientation);

@@ -424,6 +424,51 @@ absl::Status EvaluateCarry(const Goal& goal, const PoseLookup& lookup, std::vect
   return absl::OkStatus();
 }
 
+absl::Status EvaluateFold(const Goal& goal, const PoseLookup& lookup, const ObjectPoseMap& final_poses,
+                          std::vector<ObjectGoalResult>& details, double& reward) {
+  if (goal.object_ids.size() != 1 || goal.fold_pairs.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "goal ", goal.id, ": a fold needs one cloth in object_ids and at least one corner pair"));
+  }
+  ASSIGN_OR_RETURN(const TaskObject* cloth, lookup.Object(goal.object_ids[0]));
+  // Checks the cloth's own pose (present, finite) even when every corner is reported.
+  ASSIGN_OR_RETURN(const ObjectPose3 cloth_pose, lookup.Get(cloth->id));
+  ObjectPoseMap poses = final_poses;
+  poses[cloth->id] = cloth_pose;
+  const double share = goal.weight / static_cast<double>(goal.fold_pairs.size());
+  for (const auto& pair : goal.fold_pairs) {
+    const int corner = pair.first;
+    const int onto = pair.second;
+    for (int k : {corner, onto}) {
+      auto it = poses.find(ClothCornerId(cloth->id, k));
+      if (it != poses.end() && !it->second.position_m.allFinite()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("final_poses[\"", ClothCornerId(cloth->id, k), "\"] is not finite"));
+      }
+    }
+    ASSIGN_OR_RETURN(const Eigen::Vector3d from, ClothCornerPosition(*cloth, corner, poses));
+    ASSIGN_OR_RETURN(const Eigen::Vector3d to, ClothCornerPosition(*cloth, onto, poses));
+    const double flat = (ClothCornerOffset(*cloth, corner) - ClothCornerOffset(*cloth, onto)).norm();
+    const double distance = (from - to).norm();
+    // Rounding leaves a flat cloth's corners a few 1e-17 m nearer than `flat`: that is no fold.
+    const double gained = flat - distance < 1e-9 ? 0.0 : flat - distance;
+    const double fraction = std::clamp(gained / std::max(flat - goal.pos_tolerance_m, 1e-9), 0.0, 1.0);
+    ObjectGoalResult result;
+    result.goal_id = goal.id;
+    result.object_id = ClothCornerId(cloth->id, corner);
+    result.target_id = ClothCornerId(cloth->id, onto);
+    result.credit = share * fraction;
+    result.satisfied = distance <= goal.pos_tolerance_m;
+    result.reason = absl::StrFormat(
+        "corner %d is %.3f m from corner %d (tolerance %.3f m, %.3f m apart on the flat cloth): %.0f%% "
+        "folded",
+        corner, distance, onto, goal.pos_tolerance_m, flat, 100.0 * fraction);
+    reward += result.credit;
+    details.push_back(std::move(result));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const ObjectPoseMap& final_poses) {
@@ -446,6 +491,9 @@ absl::StatusOr<EpisodeEvaluation> EvaluateEpisode(const Episode& episode, const 
         break;
       case GoalMetric::kCarry:
         RETURN_IF_ERROR(EvaluateCarry(goal, lookup, evaluation.details, reward));
+        break;
+      case GoalMetric::kFold:
+        RETURN_IF_ERROR(EvaluateFold(goal, lookup, final_poses, evaluation.details, reward));
         break;
     }
   }

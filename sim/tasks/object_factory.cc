@@ -145,6 +145,27 @@ absl::StatusOr<TaskObject> MakeTray(std::string id, absl::string_view color) {
   return object;
 }
 
+absl::StatusOr<TaskObject> MakeCloth(std::string id, absl::string_view color) {
+  TaskObject object;
+  ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));
+  object.id = std::move(id);
+  object.category = domain::ObjectCategory::kKitPiece;
+  object.color = std::string(color);
+  object.label = "cloth";
+  object.description = absl::StrCat(color, " cloth");
+  object.movable = true;
+  object.mass_kg = kClothMassKg;
+  object.friction = kClothFriction;
+  object.cloth_count = kClothCount;
+  object.cloth_spacing_m = kClothSpacingM;
+  object.cloth_node_radius_m = kClothNodeRadiusM;
+  const double half = 0.5 * (kClothCount - 1) * kClothSpacingM + kClothNodeRadiusM;
+  object.boxes.push_back(Box(0, 0, kClothNodeRadiusM, half, half, kClothNodeRadiusM, 0, true));
+  object.height_m = 2.0 * kClothNodeRadiusM;
+  object.yaw_symmetry_rad = 2.0 * M_PI;
+  return object;
+}
+
 absl::StatusOr<TaskObject> MakeStand(std::string id, absl::string_view color) {
   TaskObject object;
   ASSIGN_OR_RETURN(object.rgb, PaletteRgb(color));

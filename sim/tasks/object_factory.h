@@ -80,6 +80,16 @@ absl::StatusOr<TaskObject> MakeTray(std::string id, absl::string_view color);
 // The fixed stand (family h): two pedestals at +-kTrayHandleOffsetM along its x, category kZone with label
 // "stand", described as "{color} stand".
 absl::StatusOr<TaskObject> MakeStand(std::string id, absl::string_view color);
+// The cloth (family h, fold-cloth): 9 x 9 nodes of 4 mm radius, 2.75 cm apart (0.22 m between the corner
+// nodes' centres, 0.228 m across), 40 g, friction 0.8; category kKitPiece with label "cloth", described as
+// "{color} cloth"; one flat box of its footprint, 8 mm high; grasp point at its centre (the fold subtasks
+// name their own corners).
+inline constexpr int kClothCount = 9;
+inline constexpr double kClothSpacingM = 0.0275;
+inline constexpr double kClothNodeRadiusM = 0.004;
+inline constexpr double kClothMassKg = 0.04;
+inline constexpr double kClothFriction = 0.8;
+absl::StatusOr<TaskObject> MakeCloth(std::string id, absl::string_view color);
 // A fixed, visual-only square frame of outer side size_m, 1 mm high.
 absl::StatusOr<TaskObject> MakeZone(std::string id, absl::string_view color, double size_m);
 // A movable piece extruded from strokes (letter or kit piece).

@@ -24,6 +24,23 @@ ObjectPose3 CurrentPose(const TaskObject& object, const ObjectPoseMap& poses) {
   return it != poses.end() ? it->second : PoseFromSe2(object.pose, object.z_m);
 }
 
+// A cloth fold: the grasped corner node's top, laid one node diameter above the top of the corner it goes
+// onto, both where they are now; the tool keeps its yaw. The object place pose is the target's bookkeeping
+// pose (the cloth moved rigidly by the corner's displacement, as planned from the initial scene).
+absl::StatusOr<OracleAction> FoldActionFor(const TaskObject& cloth, const PlaceTarget& target,
+                                           const ObjectPoseMap& poses, OracleAction action) {
+  ASSIGN_OR_RETURN(const Eigen::Vector3d corner, ClothCornerPosition(cloth, target.fold_corner, poses));
+  ASSIGN_OR_RETURN(const Eigen::Vector3d onto, ClothCornerPosition(cloth, target.fold_onto_corner, poses));
+  const double r = cloth.cloth_node_radius_m;
+  action.pick_position_m = corner + Eigen::Vector3d(0.0, 0.0, r);
+  action.place_position_m = onto + Eigen::Vector3d(0.0, 0.0, 3.0 * r);
+  action.place_yaw_rad = action.pick_yaw_rad;
+  action.object_place_pose = target.pose;
+  action.object_place_pose.yaw_rad = action.pick_yaw_rad;
+  action.object_place_z_m = target.z_m;
+  return action;
+}
+
 absl::StatusOr<OracleAction> ActionFor(const Episode& episode, const PlaceTarget& target,
                                        const ObjectPoseMap& poses, bool use_stack_support) {
   const TaskObject* object = FindObject(episode, target.object_id);
@@ -42,6 +59,8 @@ absl::StatusOr<OracleAction> ActionFor(const Episode& episode, const PlaceTarget
   action.target_object_id = target.target_object_id;
   action.pick_position_m = pose.position_m + pose.orientation.normalized() * grasp_local;
   action.pick_yaw_rad = current_yaw;
+
+  if (target.fold_corner >= 0) return FoldActionFor(*object, target, poses, std::move(action));
 
   domain::Se2Pose place = target.pose;
   double place_z = target.z_m;

@@ -5,6 +5,7 @@
 #include "sim/tasks/assemble_kit.h"
 #include "sim/tasks/blocks_in_bowls.h"
 #include "sim/tasks/carry_tray_to_stand.h"
+#include "sim/tasks/fold_cloth.h"
 #include "sim/tasks/roll_in_bowl_then_lid.h"
 #include "sim/tasks/stack_blocks_in_zone.h"
 #include "sim/tasks/symmetric_letters.h"
@@ -17,7 +18,8 @@ std::vector<std::string> TaskFamilyNames() {
 }
 
 std::vector<std::string> TwoArmTaskFamilyNames() {
-  return {std::string(RollInBowlThenLid::kName), std::string(CarryTrayToStand::kName)};
+  return {std::string(RollInBowlThenLid::kName), std::string(CarryTrayToStand::kName),
+          std::string(FoldCloth::kName)};
 }
 
 std::vector<std::string> AllTaskFamilyNames() {
@@ -33,6 +35,7 @@ absl::StatusOr<std::unique_ptr<TaskFamily>> CreateTaskFamily(absl::string_view n
   if (name == AssembleKit::kName) return std::make_unique<AssembleKit>();
   if (name == RollInBowlThenLid::kName) return std::make_unique<RollInBowlThenLid>();
   if (name == CarryTrayToStand::kName) return std::make_unique<CarryTrayToStand>();
+  if (name == FoldCloth::kName) return std::make_unique<FoldCloth>();
   return absl::NotFoundError(
       absl::StrCat("unknown task family \"", name, "\"; known: ", absl::StrJoin(AllTaskFamilyNames(), ", ")));
 }

@@ -21,7 +21,8 @@ namespace exs2d::sim::tasks {
 std::vector<std::string> TaskFamilyNames();
 
 // The paper's real-world tasks g and h in simulation (issue 16): families whose DAG carries an order between
-// subtasks of one set ("roll-in-bowl-then-lid") or needs both arms at once ("carry-tray-to-stand").
+// subtasks of one set ("roll-in-bowl-then-lid") or needs both arms at once ("carry-tray-to-stand",
+// "fold-cloth").
 std::vector<std::string> TwoArmTaskFamilyNames();
 
 // TaskFamilyNames() followed by TwoArmTaskFamilyNames(): every name CreateTaskFamily accepts.

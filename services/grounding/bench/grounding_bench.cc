@@ -215,6 +215,7 @@ int Run(int argc, char** argv) {
             }
             case tasks::GoalMetric::kCover:
             case tasks::GoalMetric::kCarry:
+            case tasks::GoalMetric::kFold:
               break;  // Issue 16's families; this bench runs TaskFamilyNames() (the four of Table I) only.
           }
         }

@@ -91,6 +91,15 @@ std::vector<size_t> StepEnds(const Episode& episode) {
 ObjectPoseMap ApplyOracle(const Episode& episode, const std::vector<OracleAction>& actions, size_t count) {
   ObjectPoseMap poses = InitialPoses(episode);
   for (size_t i = 0; i < count && i < actions.size(); ++i) {
+    const PlaceTarget& target = episode.targets[i];
+    if (target.fold_corner >= 0) {
+      // A cloth fold moves one corner node, not the cloth: it rests where the oracle releases it, one node
+      // radius below the tool.
+      const TaskObject* cloth = FindObject(episode, target.object_id);
+      poses[ClothCornerId(cloth->id, target.fold_corner)].position_m =
+          actions[i].place_position_m - Eigen::Vector3d(0.0, 0.0, cloth->cloth_node_radius_m);
+      continue;
+    }
     const ObjectPose3 before = poses[actions[i].object_id];
     const ObjectPose3 after = PoseFromSe2(actions[i].object_place_pose, actions[i].object_place_z_m);
     poses[actions[i].object_id] = after;
@@ -186,10 +195,10 @@ TEST_P(TaskFamilyTest, LettersAndShapesComeFromTheSplitSet) {
           ASSERT_NE(FindLetter(object.label), nullptr) << object.label;
           EXPECT_EQ(FindLetter(object.label)->split, split) << object.label;
         }
-        // Lids and trays (families g, h) borrow the kit-piece category (the contracts have neither); no kit
-        // shape.
+        // Lids, trays and the cloth (families g, h', h) borrow the kit-piece category (the contracts have
+        // none of them); no kit shape.
         if ((object.category == domain::ObjectCategory::kKitPiece && object.label != "lid" &&
-             object.label != "tray") ||
+             object.label != "tray" && object.label != "cloth") ||
             object.category == domain::ObjectCategory::kKitHole) {
           ASSERT_NE(FindKitShape(object.label), nullptr) << object.label;
           EXPECT_EQ(FindKitShape(object.label)->split, split) << object.label;
@@ -750,6 +759,77 @@ TEST(CarryTrayToStandTest, RewardCountsTheEndsOnTheStandAndHalvesItWithoutThePay
   shifted.position_m += on_stand.orientation * Eigen::Vector3d(0.03, 0, 0);
   poses["tray"] = shifted;
   EXPECT_DOUBLE_EQ(reward(poses), 0.0);
+}
+
+TEST(FoldClothTest, TwoSimultaneousSubtasksLayTheNearCornersOnTheFarCorners) {
+  for (Split split : {Split::kTrain, Split::kEval}) {
+    for (int seed = 0; seed < kSeeds; ++seed) {
+      const Episode episode = GenerateFamily("fold-cloth", seed, split);
+      ASSERT_EQ(episode.objects.size(), 1u);
+      const TaskObject& cloth = episode.objects[0];
+      EXPECT_EQ(cloth.label, "cloth");
+      EXPECT_EQ(cloth.cloth_count, kClothCount);
+      EXPECT_GT(cloth.cloth_count, 0);
+      ASSERT_EQ(episode.subtasks.size(), 2u);
+      auto actions = OracleActions(episode);
+      ASSERT_TRUE(actions.ok());
+      for (int i = 0; i < 2; ++i) {
+        EXPECT_EQ(episode.subtasks[i].simultaneity_group, "fold_cloth");
+        EXPECT_TRUE(episode.subtasks[i].predecessors.empty());
+        EXPECT_EQ(episode.subtasks[i].pick.object_id, cloth.id);
+        // The near corner (low x) goes onto the far corner on its own side, 0.22 m farther out.
+        const OracleAction& a = (*actions)[i];
+        const Eigen::Vector2d travel = (a.place_position_m - a.pick_position_m).head<2>();
+        EXPECT_NEAR(travel.norm(), 0.22, 1e-9);
+        EXPECT_GT(travel.x(), 0.21);
+        EXPECT_NEAR(a.place_position_m.z() - a.pick_position_m.z(), 2 * kClothNodeRadiusM, 1e-9);
+      }
+      EXPECT_THAT(episode.subtasks[0].text, HasSubstr("near left corner"));
+      EXPECT_THAT(episode.subtasks[0].text, HasSubstr("far left corner"));
+      EXPECT_THAT(episode.subtasks[1].text, HasSubstr("near right corner"));
+      // Left is +y; the two grasps are the cloth's near edge apart, and so are the two releases.
+      EXPECT_GT((*actions)[0].pick_position_m.y(), (*actions)[1].pick_position_m.y() + 0.2);
+      EXPECT_NEAR(((*actions)[0].pick_position_m - (*actions)[1].pick_position_m).norm(), 0.22, 1e-9);
+      EXPECT_NEAR(((*actions)[0].place_position_m - (*actions)[1].place_position_m).norm(), 0.22, 1e-9);
+    }
+  }
+}
+
+// Both near corners on the far ones: 1; one of them: half; a fold that stops halfway: part; the cloth moved
+// rigidly (dragged, not folded): 0; corner nodes reported by a simulator override the flat cloth.
+TEST(FoldClothTest, RewardIsPartialCreditFromTheTwoCornerDistances) {
+  const Episode episode = GenerateFamily("fold-cloth", 3);
+  const TaskObject& cloth = episode.objects[0];
+  auto reward = [&](const ObjectPoseMap& poses) {
+    auto evaluation = EvaluateEpisode(episode, poses);
+    EXPECT_TRUE(evaluation.ok()) << evaluation.status();
+    return evaluation.ok() ? evaluation->reward : -1.0;
+  };
+  ObjectPoseMap poses = InitialPoses(episode);
+  EXPECT_DOUBLE_EQ(reward(poses), 0.0);
+  auto corner = [&](int k) {
+    auto position = ClothCornerPosition(cloth, k, InitialPoses(episode));
+    EXPECT_TRUE(position.ok());
+    return *position;
+  };
+  const Eigen::Vector3d up(0, 0, 2 * kClothNodeRadiusM);
+  poses[ClothCornerId(cloth.id, 1)].position_m = corner(3) + up;
+  EXPECT_NEAR(reward(poses), 0.5, 1e-12);
+  poses[ClothCornerId(cloth.id, 0)].position_m = corner(2) + up;
+  EXPECT_NEAR(reward(poses), 1.0, 1e-12);
+  // 2.5 cm short of the far corner: the pair earns (0.22 - d) / 0.20 of its half.
+  const Eigen::Vector3d short_of = corner(2) + Eigen::Vector3d(-0.025, 0, 0);
+  poses[ClothCornerId(cloth.id, 0)].position_m = short_of;
+  const double d = (short_of - corner(2)).norm();
+  EXPECT_NEAR(reward(poses), 0.5 + 0.5 * (0.22 - d) / 0.20, 1e-9);
+  // The far corners carried along (the cloth dragged, not folded): no credit for that pair.
+  poses[ClothCornerId(cloth.id, 2)].position_m = short_of + Eigen::Vector3d(0.22, 0, 0);
+  EXPECT_NEAR(reward(poses), 0.5, 1e-3);
+  // A non-finite corner is bad input naming it.
+  poses[ClothCornerId(cloth.id, 3)].position_m.x() = std::nan("");
+  auto bad = EvaluateEpisode(episode, poses);
+  ASSERT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(bad.status().message(), HasSubstr(ClothCornerId(cloth.id, 3)));
 }
 
 }  // namespace
