@@ -58,7 +58,10 @@ absl::Status ValidatePlan(const std::vector<domain::Subtask>& subtasks, const do
       problems.push_back(
           absl::StrCat(where, " targets \"", subtask.target.object_id, "\", which is not in the scene"));
     }
-    if (!subtask.pick.object_id.empty() && subtask.pick.object_id == subtask.target.object_id) {
+    // A group's member may lay part of an object onto another part of it (fold-cloth: a cloth's near corner
+    // onto its far corner, both arms at once).
+    if (!subtask.pick.object_id.empty() && subtask.pick.object_id == subtask.target.object_id &&
+        subtask.simultaneity_group.empty()) {
       problems.push_back(absl::StrCat(where, " places \"", subtask.pick.object_id, "\" on itself"));
     }
   }

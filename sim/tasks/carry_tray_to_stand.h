@@ -10,7 +10,7 @@
 // of the tray's centre (it slides from 8.5 degrees of tilt), so one arm alone earns at most 1/2.
 // Max rounds 4 (the subtasks + 2).
 //
-// Why not a cloth: see services/arm_gateway/backends/sim/README.md (cloth probe).
+// The cloth of task h itself is family fold-cloth (fold_cloth.h); this is its rigid-body counterpart.
 // Layout: the tray at 8.5 cm (+-1 cm) from the workspace's near edge, the stand at 8.5 cm (+-1 cm) from its
 // far edge, both within 4 cm of y = 0 (the band both arms reach) and turned by at most 0.15 rad from world y.
 //

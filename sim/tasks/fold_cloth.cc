@@ -16,7 +16,7 @@
 namespace exs2d::sim::tasks {
 namespace {
 
-constexpr double kCentreEdgeOffsetM = 0.175;
+constexpr double kCentreEdgeOffsetM = 0.195;
 constexpr double kEdgeJitterM = 0.005;
 constexpr double kMaxAbsYM = 0.03;
 constexpr double kMaxTurnRad = 0.1;

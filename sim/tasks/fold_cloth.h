@@ -9,7 +9,7 @@
 // between the corner nodes' centres; an unfolded cloth earns 0, both corners within 2 cm earn 1.
 // Max rounds 4 (the subtasks + 2).
 //
-// Layout: the cloth's centre 17.5 cm (+-5 mm) beyond the workspace's near edge, within 3 cm of y = 0 (the
+// Layout: the cloth's centre 19.5 cm (+-5 mm) beyond the workspace's near edge, within 3 cm of y = 0 (the
 // band both arms reach), turned by at most 0.1 rad.
 //
 // Thread-safety: stateless, safe from any thread. Errors: see TaskFamily::Generate (INVALID_ARGUMENT when

@@ -95,7 +95,8 @@ exs2d_cc_test(AREA arm_gateway NAME sim_tasks
 # Issue 3's oracle replay at full size: 20 seeds per family and split, one ctest entry per family (about
 # 2-5 min each on a loaded machine; label "slow": `ctest -L slow`, or `-LE slow` to skip them).
 if(TARGET exs2d_arm_gateway_sim_tasks_test)
-  foreach(family stack_blocks_in_zone blocks_in_bowls symmetric_letters assemble_kit roll_in_bowl_then_lid carry_tray_to_stand)
+  foreach(family stack_blocks_in_zone blocks_in_bowls symmetric_letters assemble_kit roll_in_bowl_then_lid carry_tray_to_stand
+          fold_cloth)
     add_test(NAME arm_gateway.sim_oracle_replay_${family}
       COMMAND exs2d_arm_gateway_sim_tasks_test --gtest_filter=Families/OracleReplayTest.*/${family}_*
       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
@@ -108,7 +109,3 @@ exs2d_cc_benchmark(AREA arm_gateway NAME sim
   SRCS test/sim_benchmark.cc
   DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util)
 
-# Issue 16's cloth probe (task h): a standalone MuJoCo 2.2.2 composite cloth folded by two welded corners.
-exs2d_cc_binary(NAME arm_gateway_sim_cloth_probe
-  SRCS tools/cloth_probe.cc
-  DEPS mujoco::mujoco)

@@ -206,10 +206,13 @@ absl::StatusOr<std::string> ClothBodyMjcf(const SimObjectSpec& object, int index
   std::string xml;
   // The composite's parent body is its centre element (MuJoCo names it <prefix>B<c>_<c>). The skin is what
   // the camera sees; it is inflated to the nodes' radius, so its top face lies where the spheres' tops do.
-  absl::StrAppend(&xml, "    <body name=\"", MjcfNames::ClothNodeBody(index, c, c), "\" ",
-                  PoseAttrs(object.pose), ">\n      <freejoint/>\n      <composite prefix=\"o", index,
-                  "c\" type=\"cloth\" count=\"", cloth.count, " ", cloth.count, " 1\" spacing=\"",
-                  Num(cloth.spacing_m), "\" flatinertia=\"0.01\">\n        <joint kind=\"main\" damping=\"",
+  // The object frame is the cloth's bottom: the centre node lies one node radius above it.
+  Pose centre = object.pose;
+  centre.position_m += centre.orientation.normalized() * Eigen::Vector3d(0.0, 0.0, cloth.node_radius_m);
+  absl::StrAppend(&xml, "    <body name=\"", MjcfNames::ClothNodeBody(index, c, c), "\" ", PoseAttrs(centre),
+                  ">\n      <freejoint/>\n      <composite prefix=\"o", index, "c\" type=\"cloth\" count=\"",
+                  cloth.count, " ", cloth.count, " 1\" spacing=\"", Num(cloth.spacing_m),
+                  "\" flatinertia=\"0.01\">\n        <joint kind=\"main\" damping=\"",
                   Num(cloth.joint_damping), "\"/>\n        <skin material=\"m", index, "\" inflate=\"",
                   Num(cloth.node_radius_m), "\" subgrid=\"2\"/>\n        <geom type=\"sphere\" size=\"",
                   Num(cloth.node_radius_m), "\" mass=\"", Num(node_mass), "\" contype=\"", kBitMovable,

@@ -34,6 +34,14 @@ absl::StatusOr<std::vector<SimObjectSpec>> SimObjectsFromEpisode(const tasks::Ep
     spec.mass_kg = object.mass_kg;
     spec.friction = object.friction;
     spec.suction_pivots = object.suction_pivots;
+    if (object.cloth_count > 0) {
+      spec.cloth.count = object.cloth_count;
+      spec.cloth.spacing_m = object.cloth_spacing_m;
+      spec.cloth.node_radius_m = object.cloth_node_radius_m;
+      for (int corner = 0; corner < tasks::kClothCorners; ++corner) {
+        spec.cloth.corner_state_ids[corner] = tasks::ClothCornerId(object.id, corner);
+      }
+    }
     spec.pose.position_m = Eigen::Vector3d(object.pose.x_m, object.pose.y_m, object.z_m);
     spec.pose.orientation = Yaw(object.pose.yaw_rad);
     for (const tasks::GeometryBox& box : object.boxes) {

@@ -41,8 +41,9 @@ struct SimObstacle {
 // A square cloth (issue 16, task h): a MuJoCo 2.2.2 `<composite type="cloth">` of count x count sphere
 // nodes, spacing_m apart, joined by the composite's "main" joints into one kinematic tree rooted at the
 // centre node, drawn as a skin (a continuous surface; the node spheres are not drawn). Node (i, j) lies at
-// ((i - c) spacing, (j - c) spacing) in the object frame, c = (count - 1) / 2; i runs along the object's x
-// axis. The object frame is the centre node's, whose origin is node_radius_m above the table when flat.
+// ((i - c) spacing, (j - c) spacing, node_radius_m) in the object frame, c = (count - 1) / 2; i runs along
+// the object's x axis. The object frame is the cloth's bottom (the centre node's frame lowered by
+// node_radius_m), so a flat cloth on the table is at z = 0, as every object's bottom.
 // Suction grips the node nearest the cup tip (within suction_attach_distance_m of its sphere), rigidly.
 // What was measured to behave: services/arm_gateway/backends/sim/README.md ("Cloth").
 struct SimClothSpec {

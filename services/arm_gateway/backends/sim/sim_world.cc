@@ -111,8 +111,18 @@ absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, 
     rt.weld_per_object.assign(objects.size(), -1);
     const SimArmSpec& spec = config_.arms[a];
     rt.gripper = spec.has_parallel_gripper;
+    rt.cloth_node_welds.assign(objects.size(), {});
     for (size_t k = 0; k < objects.size() && !rt.gripper; ++k) {
-      if (objects[k].movable) rt.weld_per_object[k] = id(mjOBJ_EQUALITY, MjcfNames::SuctionWeld(ai, static_cast<int>(k)));
+      const int n = objects[k].cloth.count;
+      for (int node = 0; node < n * n; ++node) {
+        rt.cloth_node_welds[k].push_back(
+            id(mjOBJ_EQUALITY, MjcfNames::ClothNodeWeld(ai, static_cast<int>(k), node)));
+        if (rt.cloth_node_welds[k].back() < 0)
+          return absl::InternalError("mujoco: generated cloth weld missing");
+      }
+      if (objects[k].movable && n == 0) {
+        rt.weld_per_object[k] = id(mjOBJ_EQUALITY, MjcfNames::SuctionWeld(ai, static_cast<int>(k)));
+      }
     }
     if (rt.gripper) {
       rt.finger_open_m = 0.5 * spec.gripper.stroke_m;
@@ -140,11 +150,21 @@ absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, 
   std::vector<ObjectRuntime> object_rt(objects.size());
   for (size_t k = 0; k < objects.size(); ++k) {
     ObjectRuntime& rt = object_rt[k];
-    rt.body = id(mjOBJ_BODY, MjcfNames::ObjectBody(static_cast<int>(k)));
+    const int n = objects[k].cloth.count;
+    const int ki = static_cast<int>(k);
+    rt.body = id(mjOBJ_BODY, n > 0 ? MjcfNames::ClothNodeBody(ki, n / 2, n / 2) : MjcfNames::ObjectBody(ki));
     if (rt.body < 0) return absl::InternalError("mujoco: generated object body missing");
     if (objects[k].movable) rt.dof_adr = m->jnt_dofadr[m->body_jntadr[rt.body]];
+    for (int node = 0; node < n * n; ++node) {
+      rt.cloth_nodes.push_back(id(mjOBJ_BODY, MjcfNames::ClothNodeBody(ki, node / n, node % n)));
+      if (rt.cloth_nodes.back() < 0) return absl::InternalError("mujoco: generated cloth node missing");
+    }
     for (int g = 0; g < m->ngeom; ++g) {
-      if (m->geom_bodyid[g] == rt.body) rt.geoms.push_back(g);
+      const int body = m->geom_bodyid[g];
+      if (body == rt.body ||
+          std::find(rt.cloth_nodes.begin(), rt.cloth_nodes.end(), body) != rt.cloth_nodes.end()) {
+        rt.geoms.push_back(g);
+      }
     }
   }
   mj_forward(m, data.get());
@@ -300,34 +320,61 @@ void SimWorld::TryGripLocked(int arm) {
   const Eigen::Vector3d tip(d->site_xpos[3 * rt.tip_site], d->site_xpos[3 * rt.tip_site + 1],
                             d->site_xpos[3 * rt.tip_site + 2]);
   std::vector<bool> held(objects_.size(), false);
+  std::vector<int> held_nodes;
   for (const ArmRuntime& other : arms_) {
-    // Two cups may share an object they pivot on (a tray by both handles); a rigid grip is one arm's alone.
-    if (other.held_object >= 0 && !objects_[other.held_object].suction_pivots) held[other.held_object] = true;
+    // Two cups may share an object they pivot on (a tray by both handles) or a cloth (each by its own
+    // node); any other grip is one arm's alone.
+    if (other.held_object < 0) continue;
+    const SimObjectSpec& object = objects_[other.held_object];
+    if (object.cloth.count > 0) {
+      held_nodes.push_back(other.held_node);
+    } else if (!object.suction_pivots) {
+      held[other.held_object] = true;
+    }
   }
   int best = -1;
+  int best_node = -1;
   double best_distance = config_.physics.suction_attach_distance_m;
   for (size_t k = 0; k < objects_.size(); ++k) {
     if (!objects_[k].movable || held[k]) continue;
+    const std::vector<int>& nodes = object_rt_[k].cloth_nodes;
+    if (!nodes.empty()) {
+      // A cloth: the node whose sphere is nearest the tip (its own node, not one the other cup holds).
+      for (size_t node = 0; node < nodes.size(); ++node) {
+        if (std::find(held_nodes.begin(), held_nodes.end(), static_cast<int>(node)) != held_nodes.end())
+          continue;
+        const Eigen::Vector3d centre(d->xpos[3 * nodes[node]], d->xpos[3 * nodes[node] + 1],
+                                     d->xpos[3 * nodes[node] + 2]);
+        const double distance = std::max(0.0, (tip - centre).norm() - objects_[k].cloth.node_radius_m);
+        if (distance <= best_distance) {
+          best_distance = distance;
+          best = static_cast<int>(k);
+          best_node = static_cast<int>(node);
+        }
+      }
+      continue;
+    }
     for (int g : object_rt_[k].geoms) {
       const double distance = PointToBoxGeomDistance(m, d, g, tip);
       if (distance <= best_distance) {
         best_distance = distance;
         best = static_cast<int>(k);
+        best_node = -1;
       }
     }
   }
-  if (best >= 0) AttachLocked(arm, best);
+  if (best >= 0) AttachLocked(arm, best, best_node);
 }
 
-void SimWorld::AttachLocked(int arm, int object) {
+void SimWorld::AttachLocked(int arm, int object, int node) {
   mjModel* m = model_.get();
   const mjData* d = data_.get();
   ArmRuntime& rt = arms_[arm];
-  const int weld = rt.weld_per_object[object];
+  const int weld = node >= 0 ? rt.cloth_node_welds[object][node] : rt.weld_per_object[object];
   if (weld < 0) return;
   // Weld data (MuJoCo 2.2.2): anchor on body2 (3), body2's pose in body1's frame (pos 3, quat 4), torquescale.
   const Pose tool = BodyPose(d, rt.tool_body);
-  const Pose obj = BodyPose(d, object_rt_[object].body);
+  const Pose obj = BodyPose(d, node >= 0 ? object_rt_[object].cloth_nodes[node] : object_rt_[object].body);
   const Eigen::Quaterniond rel_quat = (tool.orientation.conjugate() * obj.orientation).normalized();
   // The welded point: the object's origin for a rigid grip; the cup tip for a pivoting one, whose
   // orientation rows are then scaled to nothing (torquescale 0), leaving a ball joint at the tip.
@@ -351,14 +398,17 @@ void SimWorld::AttachLocked(int arm, int object) {
   eq[10] = pivots ? 0.0 : 1.0;
   m->eq_active[weld] = 1;
   rt.held_object = object;
+  rt.held_node = node;
 }
 
 void SimWorld::ReleaseLocked(int arm) {
   ArmRuntime& rt = arms_[arm];
   if (rt.held_object < 0) return;
-  const int weld = rt.weld_per_object[rt.held_object];
+  const int weld = rt.held_node >= 0 ? rt.cloth_node_welds[rt.held_object][rt.held_node]
+                                     : rt.weld_per_object[rt.held_object];
   if (weld >= 0) model_->eq_active[weld] = 0;
   rt.held_object = -1;
+  rt.held_node = -1;
 }
 
 void SimWorld::PhysicsStepLocked(const BrakeTorques* brake) {
@@ -389,6 +439,13 @@ bool SimWorld::AtRestLocked() const {
     const Eigen::Map<const Eigen::Vector3d> lin(d->qvel + adr);
     const Eigen::Map<const Eigen::Vector3d> ang(d->qvel + adr + 3);
     if (lin.norm() > ph.settle_linear_speed_m_per_s || ang.norm() > ph.settle_angular_speed_rad_per_s) return false;
+    // A cloth's nodes move on their joints (no free joint each): every node under the linear speed bound.
+    for (int node : object_rt_[k].cloth_nodes) {
+      mjtNum velocity[6];
+      mj_objectVelocity(model_.get(), d, mjOBJ_BODY, node, velocity, 0);
+      if (Eigen::Map<const Eigen::Vector3d>(velocity + 3).norm() > ph.settle_linear_speed_m_per_s)
+        return false;
+    }
   }
   for (const ArmRuntime& rt : arms_) {
     for (int dof : rt.dof_adr) {
@@ -681,6 +738,8 @@ ObjectState SimWorld::ObjectStateLocked(int object) const {
   s.id = objects_[object].id;
   s.movable = objects_[object].movable;
   s.pose = BodyPose(d, rt.body);
+  // A cloth's frame is its centre node's lowered by the node radius (its bottom, as every object's).
+  s.pose.position_m.z() -= objects_[object].cloth.count > 0 ? objects_[object].cloth.node_radius_m : 0.0;
   if (rt.dof_adr >= 0) {
     s.linear_velocity_m_per_s = Eigen::Map<const Eigen::Vector3d>(d->qvel + rt.dof_adr);
     // Free-joint angular velocity is in the body frame.
@@ -706,13 +765,41 @@ std::vector<ObjectState> SimWorld::ObjectStates() const {
   absl::MutexLock lock(&mu_);
   std::vector<ObjectState> states;
   for (size_t k = 0; k < objects_.size(); ++k) states.push_back(ObjectStateLocked(static_cast<int>(k)));
+  for (size_t k = 0; k < objects_.size(); ++k) {
+    for (int corner = 0; corner < 4; ++corner) {
+      if (!objects_[k].cloth.corner_state_ids[corner].empty()) {
+        states.push_back(ClothCornerStateLocked(static_cast<int>(k), corner));
+      }
+    }
+  }
   return states;
+}
+
+ObjectState SimWorld::ClothCornerStateLocked(int object, int corner) const {
+  const int n = objects_[object].cloth.count;
+  const int i = corner >= 2 ? n - 1 : 0;
+  const int j = corner % 2 == 1 ? n - 1 : 0;
+  const int body = object_rt_[object].cloth_nodes[i * n + j];
+  ObjectState s;
+  s.id = objects_[object].cloth.corner_state_ids[corner];
+  s.movable = true;
+  s.pose = BodyPose(data_.get(), body);
+  mjtNum velocity[6];
+  mj_objectVelocity(model_.get(), data_.get(), mjOBJ_BODY, body, velocity, 0);
+  s.angular_velocity_rad_per_s = Eigen::Map<const Eigen::Vector3d>(velocity);
+  s.linear_velocity_m_per_s = Eigen::Map<const Eigen::Vector3d>(velocity + 3);
+  return s;
 }
 
 absl::StatusOr<ObjectState> SimWorld::GetObjectState(absl::string_view object_id) const {
   absl::MutexLock lock(&mu_);
   for (size_t k = 0; k < objects_.size(); ++k) {
     if (objects_[k].id == object_id) return ObjectStateLocked(static_cast<int>(k));
+    for (int corner = 0; corner < 4; ++corner) {
+      if (!object_id.empty() && objects_[k].cloth.corner_state_ids[corner] == object_id) {
+        return ClothCornerStateLocked(static_cast<int>(k), corner);
+      }
+    }
   }
   return absl::NotFoundError(absl::StrCat("object: no object with id '", object_id, "'"));
 }

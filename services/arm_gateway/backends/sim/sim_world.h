@@ -10,6 +10,10 @@
 // Suction: while an arm's suction is on and it holds nothing, the nearest movable object whose surface is
 // within suction_attach_distance_m of the cup tip is gripped by activating a weld that keeps the current
 // relative pose (Ravens' behaviour, grippers.py); suction off releases it.
+// A cloth (SimObjectSpec::cloth): suction welds the node nearest the tip rigidly; both cups may hold one
+// cloth, each its own node. Its state is its centre node's pose lowered by the node radius; its four corner
+// nodes are reported as extra ObjectStates under cloth.corner_state_ids; a round settles only when every
+// node moves slower than settle_linear_speed_m_per_s as well.
 // Parallel gripper (SimArmSpec::has_parallel_gripper): no weld. A tool event drives the two finger actuators
 // closed (on) or open (off) and holds the round's clock for the gripper's settle_s (every arm keeps its
 // setpoint; the Pro 630 driver likewise waits for its gripper before any arm moves on); the object is held
@@ -136,6 +140,9 @@ class SimWorld final {
     double finger_open_m = 0.0;  // each finger's joint value when open (stroke / 2)
     double gripper_settle_s = 0.0;
     int held_object = -1;
+    int held_node = -1;  // the cloth node gripped, when held_object is a cloth
+    // Per object: a cloth's node welds (node i * count + j), empty for other objects.
+    std::vector<std::vector<int>> cloth_node_welds;
     std::vector<double> setpoint;
     bool moving = false;
     bool faulted = false;
@@ -145,6 +152,7 @@ class SimWorld final {
     int body = -1;
     int dof_adr = -1;  // free joint; -1 for fixed objects
     std::vector<int> geoms;
+    std::vector<int> cloth_nodes;  // a cloth's node bodies (i * count + j); body is the centre one
   };
   // Per-arm piecewise-linear setpoint generator of one round.
   struct ArmPlan {
@@ -164,7 +172,8 @@ class SimWorld final {
   void TryGripLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Parallel gripper: the movable object both pads touch (held_object), or none.
   void UpdateFingerGraspLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  void AttachLocked(int arm, int object) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // `node` >= 0: the cloth node of `object` to weld (rigidly) instead of the object's body.
+  void AttachLocked(int arm, int object, int node = -1) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   void ReleaseLocked(int arm) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // The stop brake, per dof: viscous damping (N m s/rad) up to a torque limit (N m).
   struct BrakeTorques {
@@ -180,6 +189,8 @@ class SimWorld final {
   absl::StatusOr<double> BrakeLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status CheckPhysicsLocked() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   ObjectState ObjectStateLocked(int object) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
+  // Corner `corner` (SimClothSpec::corner_state_ids order) of cloth `object`: its node's pose and velocity.
+  ObjectState ClothCornerStateLocked(int object, int corner) const ABSL_SHARED_LOCKS_REQUIRED(mu_);
   absl::StatusOr<RgbdFrame> CaptureLocked(const SimCameraSpec& camera) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const SimWorldConfig config_;

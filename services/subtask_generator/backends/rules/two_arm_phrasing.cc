@@ -55,6 +55,15 @@ const std::set<std::string>& CarryWords() {
   return *kWords;
 }
 
+const std::set<std::string>& FoldWords() {
+  static const auto* const kWords = new std::set<std::string>{
+      "fold", "cloth", "towel", "half", "near", "far",   "edge", "edges", "corner",   "corners", "two",
+      "away", "from",  "you",   "both", "arms", "hands", "at",   "once",  "together", "over",    "up"};
+  return *kWords;
+}
+
+bool IsCloth(const SceneObject& o) { return o.category == ObjectCategory::kKitPiece && o.label == "cloth"; }
+
 bool IsRoll(const SceneObject& o) { return o.category == ObjectCategory::kBlock && o.label == "roll"; }
 bool IsLid(const SceneObject& o) { return o.category == ObjectCategory::kKitPiece && o.label == "lid"; }
 bool IsTray(const SceneObject& o) { return o.category == ObjectCategory::kKitPiece && o.label == "tray"; }
@@ -84,14 +93,15 @@ domain::ObjectRef Ref(const SceneObject& object, const std::string& noun) {
 bool TwoArmPhrasing::Matches(absl::string_view instruction) const {
   const std::vector<std::string> words = Words(instruction);
   return (Has(words, {"roll", "rolls"}) && Has(words, {"lid", "lids"})) ||
-         (Has(words, {"tray"}) && Has(words, {"stand"}));
+         (Has(words, {"tray"}) && Has(words, {"stand"})) || Has(words, {"cloth", "towel"});
 }
 
 absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(
     absl::string_view instruction, const domain::SceneDescription& scene) const {
   const std::vector<std::string> words = Words(instruction);
   const bool cover = Has(words, {"roll", "rolls"}) && Has(words, {"lid", "lids"});
-  const std::set<std::string>& own = cover ? CoverWords() : CarryWords();
+  const bool fold = !cover && Has(words, {"cloth", "towel"});
+  const std::set<std::string>& own = cover ? CoverWords() : fold ? FoldWords() : CarryWords();
   std::vector<std::string> unknown;
   for (const std::string& word : words) {
     if (CommonWords().count(word) || own.count(word)) continue;
@@ -99,9 +109,13 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(
     unknown.push_back(word);
   }
   if (!unknown.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "instruction \"", instruction, "\": words not understood: ", absl::StrJoin(unknown, ", "),
-        " (understood: ", cover ? "rolls into bowls, then lids" : "a tray onto a stand", ")"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("instruction \"", instruction,
+                     "\": words not understood: ", absl::StrJoin(unknown, ", "), " (understood: ",
+                     cover  ? "rolls into bowls, then lids"
+                     : fold ? "a cloth folded in half, near corners onto far corners"
+                            : "a tray onto a stand",
+                     ")"));
   }
   std::vector<domain::Subtask> subtasks;
   auto next_id = [&]() { return absl::StrCat("s", subtasks.size() + 1); };
@@ -151,6 +165,24 @@ absl::StatusOr<std::vector<domain::Subtask>> TwoArmPhrasing::Build(
     }
     if (subtasks.empty())
       return absl::InvalidArgumentError("every roll is in its bowl and every lid on already");
+    return subtasks;
+  }
+  if (fold) {
+    const SceneObject* cloth = nullptr;
+    for (const SceneObject& o : scene.objects) {
+      if (IsCloth(o) && cloth == nullptr) cloth = &o;
+    }
+    if (cloth == nullptr) return absl::InvalidArgumentError("the scene has no cloth");
+    for (const char* side : {"left", "right"}) {
+      domain::Subtask subtask;
+      subtask.id = next_id();
+      subtask.pick = Ref(*cloth, "cloth");
+      subtask.target = subtask.pick;
+      subtask.text = absl::StrCat("fold the near ", side, " corner of the ", subtask.pick.description,
+                                  " onto its far ", side, " corner");
+      subtask.simultaneity_group = "fold_cloth";
+      subtasks.push_back(std::move(subtask));
+    }
     return subtasks;
   }
   const SceneObject* tray = nullptr;

@@ -31,7 +31,7 @@ SimObjectSpec Cloth() {
   cloth.friction = 0.8;
   cloth.cloth.count = kCount;
   cloth.cloth.spacing_m = kSpacingM;
-  cloth.pose.position_m = Eigen::Vector3d(0.3, 0.0, cloth.cloth.node_radius_m);
+  cloth.pose.position_m = Eigen::Vector3d(0.3, 0.0, 0.0);
   cloth.boxes.push_back({});
   return cloth;
 }

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
@@ -116,12 +117,18 @@ class Oracle {
                       actions[k].place_position_m + kReleaseLift, actions[k].pick_yaw_rad,
                       actions[k].place_yaw_rad, object != nullptr && object->suction_pivots});
     }
-    auto plan = testing::MakeDualCarry(config_, legs);
+    // A cloth is folded, not carried: the corners rise 1 cm and swing over on an 8 cm arc (a straight 8 cm
+    // lift at the near edge would drag the cloth toward the arms, cloth_probe_test.cc).
+    const tasks::TaskObject* object = tasks::FindObject(episode_, actions[0].object_id);
+    const bool fold = object != nullptr && object->cloth_count > 0;
+    auto plan =
+        fold ? testing::MakeDualCarry(config_, legs, 0.01, 0.8, 0.08) : testing::MakeDualCarry(config_, legs);
     if (!plan.ok()) return absl::StrCat(group, ": FAILED no dual plan: ", plan.status().message(), "\n");
     RoundCommand command;
     command.trajectories = plan->trajectories;
     command.suction_events = plan->suction;
-    return Check(group, actions[0], {legs[0].arm, legs[1].arm}, command);
+    // A fold moves no object frame to a pose (the reward reads the corners).
+    return Check(group, actions[0], {legs[0].arm, legs[1].arm}, command, /*check_place=*/!fold);
   }
 
   // The object's width along a world direction (its boxes' footprint projected on it).
@@ -321,6 +328,7 @@ class Oracle {
     const std::vector<ObjectState> after = world_.ObjectStates();
     for (size_t k = 0; k < after.size() && k < before.size(); ++k) {
       if (after[k].id == action.object_id || !after[k].movable) continue;
+      if (absl::StartsWith(after[k].id, action.object_id + "#")) continue;  // a corner of the cloth folded
       const tasks::TaskObject* object = tasks::FindObject(episode_, after[k].id);
       if (object != nullptr && object->support_id == action.object_id) continue;  // carried along (a payload)
       const double moved = (after[k].pose.position_m - before[k].pose.position_m).norm();
@@ -584,7 +592,9 @@ INSTANTIATE_TEST_SUITE_P(Families, OracleReplayTest,
                                            ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kTrain},
                                            ReplayCase{"roll-in-bowl-then-lid", tasks::Split::kEval},
                                            ReplayCase{"carry-tray-to-stand", tasks::Split::kTrain},
-                                           ReplayCase{"carry-tray-to-stand", tasks::Split::kEval}),
+                                           ReplayCase{"carry-tray-to-stand", tasks::Split::kEval},
+                                           ReplayCase{"fold-cloth", tasks::Split::kTrain},
+                                           ReplayCase{"fold-cloth", tasks::Split::kEval}),
                          [](const ::testing::TestParamInfo<ReplayCase>& info) {
                            std::string name =
                                absl::StrCat(info.param.family, "_", tasks::SplitName(info.param.split));

@@ -347,7 +347,7 @@ absl::StatusOr<PickPlacePlan> MakePickPlace(const SimWorldConfig& config, const 
 }
 
 absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const std::vector<CarryLeg>& legs,
-                                            double lift_m, double segment_s) {
+                                            double lift_m, double segment_s, double arc_height_m) {
   if (legs.size() != 2) return absl::InvalidArgumentError("legs: a carry needs exactly two arms");
   if (legs[0].arm == legs[1].arm) return absl::InvalidArgumentError("legs: the two legs name the same arm");
   const Eigen::Vector3d pick_span = legs[1].pick_tip - legs[0].pick_tip;
@@ -370,9 +370,10 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
   const Eigen::Vector3d mid_place = 0.5 * (legs[0].place_tip + legs[1].place_tip) + lift;
   const double turn = std::remainder(
       std::atan2(place_span.y(), place_span.x()) - std::atan2(pick_span.y(), pick_span.x()), 2.0 * M_PI);
-  const int carry_steps = std::max(
-      2, static_cast<int>(std::ceil(
-             std::max((mid_place - mid_pick).norm(), 0.5 * pick_span.norm() * std::abs(turn)) / 0.01)));
+  const int carry_steps =
+      std::max(2, static_cast<int>(std::ceil(std::max((mid_place - mid_pick).norm() + 2.0 * arc_height_m,
+                                                      0.5 * pick_span.norm() * std::abs(turn)) /
+                                             0.01)));
   for (int k = 0; k < 2; ++k) {
     Leg& leg = plan_legs[k];
     ASSIGN_OR_RETURN(leg.spec, FindArm(config, legs[k].arm));
@@ -384,7 +385,8 @@ absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const 
     const Eigen::Vector3d arm_offset = (k == 0 ? -0.5 : 0.5) * pick_span;
     auto tip_at = [&](double s_i) {
       return Eigen::Vector3d(mid_pick + s_i * (mid_place - mid_pick) +
-                             Eigen::AngleAxisd(s_i * turn, Eigen::Vector3d::UnitZ()) * arm_offset);
+                             Eigen::AngleAxisd(s_i * turn, Eigen::Vector3d::UnitZ()) * arm_offset +
+                             Eigen::Vector3d(0.0, 0.0, arc_height_m * std::sin(M_PI * s_i)));
     };
     std::vector<double> yaw_offsets = {0.0, M_PI / 2, -M_PI / 2, M_PI};
     if (!legs[k].free_yaw) yaw_offsets = {0.0};

@@ -92,8 +92,11 @@ struct DualCarryPlan {
 // each segment lasts as long as the slower arm needs (80% of the joint speed limits). The pick and place
 // tip pairs must be equally far apart (one rigid object): INVALID_ARGUMENT otherwise. NOT_FOUND naming the
 // arm and point when IK fails or a step would change IK branch (a joint moving over 0.25 rad).
+// arc_height_m > 0: the carry's midpoint also rises by arc_height_m * sin(pi s) along the way (s = 0..1): a
+// fold of a cloth (lift_m small, the corners swung up, over and down about the fold line).
 absl::StatusOr<DualCarryPlan> MakeDualCarry(const SimWorldConfig& config, const std::vector<CarryLeg>& legs,
-                                            double lift_m = 0.08, double segment_s = 0.8);
+                                            double lift_m = 0.08, double segment_s = 0.8,
+                                            double arc_height_m = 0.0);
 
 }  // namespace exs2d::arm_gateway::sim::testing
 

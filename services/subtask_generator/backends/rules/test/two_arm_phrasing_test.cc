@@ -1,6 +1,7 @@
-// The rules backend on the two families of issue 16: every generator phrasing of "roll-in-bowl-then-lid" and
-// "carry-tray-to-stand", on the families' own ground-truth scenes, gives the family's ground-truth DAG (same
-// picks and targets, the lid after its roll, the tray's two subtasks in one simultaneity group).
+// The rules backend on the families of issue 16: every generator phrasing of "roll-in-bowl-then-lid",
+// "carry-tray-to-stand" and "fold-cloth", on the families' own ground-truth scenes, gives the family's
+// ground-truth DAG (same picks and targets, the lid after its roll, the tray's two subtasks and the cloth's
+// two corner folds each in one simultaneity group).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -62,7 +63,7 @@ TEST_P(TwoArmPhrasingTest, EveryGeneratorPhrasingGivesTheGroundTruthDag) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Families, TwoArmPhrasingTest,
-                         ::testing::Values("roll-in-bowl-then-lid", "carry-tray-to-stand"),
+                         ::testing::Values("roll-in-bowl-then-lid", "carry-tray-to-stand", "fold-cloth"),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            std::string name = info.param;
                            for (char& c : name) c = c == '-' ? '_' : c;
@@ -129,6 +130,21 @@ TEST(TwoArmPhrasingTest, AMissingBowlOrStandIsNamed) {
   plan = Backend()->GenerateSubtasks(EncodedImage{}, no_stand, tray.instruction, absl::InfiniteFuture());
   EXPECT_EQ(plan.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(plan.status().message(), HasSubstr("no stand"));
+}
+
+TEST(TwoArmPhrasingTest, AClothWordNotUnderstoodOrAMissingClothIsNamed) {
+  sim::tasks::Episode episode = Episode("fold-cloth", 2);
+  domain::SceneDescription scene = sim::tasks::DescribeScene(episode);
+  auto backend = Backend();
+  auto refused =
+      backend->GenerateSubtasks(EncodedImage{}, scene, "fold the cloth into a swan", absl::InfiniteFuture());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(refused.status().message(), HasSubstr("swan"));
+  scene.objects[0].label = "lid";  // what is on the table is no cloth
+  auto no_cloth =
+      backend->GenerateSubtasks(EncodedImage{}, scene, "fold the cloth in half", absl::InfiniteFuture());
+  EXPECT_EQ(no_cloth.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(no_cloth.status().message(), HasSubstr("no cloth"));
 }
 
 }  // namespace
