@@ -213,11 +213,12 @@ absl::StatusOr<std::string> ClothBodyMjcf(const SimObjectSpec& object, int index
                   ">\n      <freejoint/>\n      <composite prefix=\"o", index, "c\" type=\"cloth\" count=\"",
                   cloth.count, " ", cloth.count, " 1\" spacing=\"", Num(cloth.spacing_m),
                   "\" flatinertia=\"0.01\">\n        <joint kind=\"main\" damping=\"",
-                  Num(cloth.joint_damping), "\"/>\n        <skin material=\"m", index, "\" inflate=\"",
-                  Num(cloth.node_radius_m), "\" subgrid=\"2\"/>\n        <geom type=\"sphere\" size=\"",
-                  Num(cloth.node_radius_m), "\" mass=\"", Num(node_mass), "\" contype=\"", kBitMovable,
-                  "\" conaffinity=\"", kBitMovable | kBitStatic | kBitArm, "\" friction=\"",
-                  Num(object.friction), " 0.005 0.0001\" group=\"3\"/>\n      </composite>\n    </body>\n");
+                  Num(cloth.joint_damping), "\"/>\n        <skin material=\"m", index, "\" rgba=\"",
+                  Rgba(object.rgba), "\" inflate=\"", Num(cloth.node_radius_m),
+                  "\" subgrid=\"2\"/>\n        <geom type=\"sphere\" size=\"", Num(cloth.node_radius_m),
+                  "\" mass=\"", Num(node_mass), "\" contype=\"", kBitMovable, "\" conaffinity=\"",
+                  kBitMovable | kBitStatic | kBitArm, "\" friction=\"", Num(object.friction),
+                  " 0.005 0.0001\" group=\"3\"/>\n      </composite>\n    </body>\n");
   return xml;
 }
 std::string MjcfNames::FingerJoint(int arm, int finger) { return absl::StrCat("a", arm, "_fj", finger); }

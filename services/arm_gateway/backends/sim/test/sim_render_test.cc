@@ -66,6 +66,51 @@ TEST_F(SimRenderTest, DepthOfTheTableMatchesTheCameraHeight) {
   EXPECT_NEAR(Depth(*frame, 10, 320), 0.90 + 0.75, 0.005);
 }
 
+// The cloth (fold-cloth, SimObjectSpec::cloth) is seen as its skin: a flat square of its colour, 8 mm
+// above the table in depth, its corners at the corner nodes' projections (what the classical grounder's
+// corner grounding would read).
+TEST_F(SimRenderTest, AClothIsSeenAsAFlatSquareOfItsColour) {
+  SimObjectSpec cloth;
+  cloth.id = "cloth";
+  cloth.rgba = {1.0, 157.0 / 255.0, 167.0 / 255.0, 1.0};  // Tableau pink
+  cloth.mass_kg = 0.04;
+  cloth.cloth.count = 9;
+  cloth.cloth.spacing_m = 0.0275;
+  cloth.cloth.node_radius_m = 0.004;
+  cloth.cloth.corner_state_ids = {"c0", "c1", "c2", "c3"};
+  cloth.pose.position_m = Eigen::Vector3d(0.33, 0.0, 0.0);
+  SimBox footprint;  // the caller's footprint; not built for a cloth
+  footprint.size_m = Eigen::Vector3d(0.228, 0.228, 0.008);
+  cloth.boxes.push_back(footprint);
+  const absl::Status reset = world_->Reset({cloth}, 1);
+  ASSERT_TRUE(reset.ok()) << reset;
+  auto frame = world_->Capture();
+  ASSERT_TRUE(frame.ok()) << frame.status();
+  int pink = 0;
+  for (int row = 0; row < frame->height_px; ++row) {
+    for (int col = 0; col < frame->width_px; ++col) {
+      const std::uint8_t* p = Pixel(*frame, row, col);
+      pink += std::abs(p[0] - 255) < 12 && std::abs(p[1] - 157) < 12 && std::abs(p[2] - 167) < 12 ? 1 : 0;
+    }
+  }
+  // 0.22 m between the corner nodes' centres plus a node radius each side: ~0.228 m square at 0.892 m.
+  const double side_px = config_.camera.fx_px * 0.228 / 0.892;
+  EXPECT_NEAR(pink, side_px * side_px, 0.08 * side_px * side_px);
+  const Eigen::Vector2d centre = Project(Eigen::Vector3d(0.33, 0.0, 0.008), config_.camera);
+  const int row = static_cast<int>(std::lround(centre.y()));
+  const int col = static_cast<int>(std::lround(centre.x()));
+  EXPECT_NEAR(Depth(*frame, row, col), 0.90 - 0.008, 0.0015);
+  for (const ObjectState& state : world_->ObjectStates()) {
+    if (state.id.size() != 2) continue;  // the corners c0..c3
+    const Eigen::Vector2d uv = Project(state.pose.position_m, config_.camera);
+    // A pixel 3 px inside the square from each corner's projection shows the cloth.
+    const Eigen::Vector2d inward = (centre - uv).normalized() * 3.0 * std::sqrt(2.0);
+    const std::uint8_t* p = Pixel(*frame, static_cast<int>(std::lround(uv.y() + inward.y())),
+                                  static_cast<int>(std::lround(uv.x() + inward.x())));
+    EXPECT_NEAR(p[1], 157, 12) << state.id;
+  }
+}
+
 TEST_F(SimRenderTest, KnownWorldPointAppearsAtItsProjectedPixel) {
   SimObjectSpec block = testing::MakeBlock("block", 0.40, 0.12, 0.0, 0.04);
   block.rgba = {89.0 / 255.0, 169.0 / 255.0, 79.0 / 255.0, 1.0};  // Tableau green
