@@ -67,10 +67,9 @@ ABSL_FLAG(int, episodes, 50, "Episodes per family (seeds seed_start .. seed_star
 ABSL_FLAG(uint64_t, seed_start, 1000, "First seed.");
 ABSL_FLAG(std::string, seeds, "", "Explicit comma-separated seeds; overrides --episodes and --seed_start.");
 ABSL_FLAG(std::string, split, "eval", "Color/shape split: eval or train.");
-ABSL_FLAG(
-    std::string, families, "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit",
-    "Comma-separated task families: the four of Table I by default; issue 16's roll-in-bowl-then-lid and "
-    "carry-tray-to-stand (its two subtasks share a simultaneity group) by name.");
+ABSL_FLAG(std::string, families, "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit",
+          "Comma-separated task families: the four of Table I by default; issue 16's roll-in-bowl-then-lid, "
+          "carry-tray-to-stand and fold-cloth (their two subtasks share a simultaneity group) by name.");
 ABSL_FLAG(std::string, modes, "sequential,dual_paper_greedy,dual_optimal",
           "Comma-separated main modes: sequential, dual_paper_greedy, dual_optimal.");
 ABSL_FLAG(

@@ -379,6 +379,7 @@ std::string FamilyLabel(const std::string& family) {
   if (family == "assemble-kit") return "(d) assemble-kit";
   if (family == "roll-in-bowl-then-lid") return "(g) roll-in-bowl-then-lid";
   if (family == "carry-tray-to-stand") return "(h') carry-tray-to-stand";
+  if (family == "fold-cloth") return "(h) fold-cloth";
   return family;
 }
 
