@@ -88,10 +88,11 @@ exs2d_cc_test(AREA arm_gateway NAME sim_cell_config
   SRCS test/sim_cell_config_test.cc
   DEPS exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_test_util)
 
+# Seed 1 of every family and split (fold-cloth's two add ~15 s; 300 s ran out on a loaded 2-core machine).
 exs2d_cc_test(AREA arm_gateway NAME sim_tasks
   SRCS test/sim_task_episode_test.cc
   DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_test_util
-  TIMEOUT 300)
+  TIMEOUT 450)
 # Issue 3's oracle replay at full size: 20 seeds per family and split, one ctest entry per family (about
 # 2-5 min each on a loaded machine; label "slow": `ctest -L slow`, or `-LE slow` to skip them).
 if(TARGET exs2d_arm_gateway_sim_tasks_test)
