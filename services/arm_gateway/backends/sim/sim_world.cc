@@ -320,14 +320,14 @@ void SimWorld::TryGripLocked(int arm) {
   const Eigen::Vector3d tip(d->site_xpos[3 * rt.tip_site], d->site_xpos[3 * rt.tip_site + 1],
                             d->site_xpos[3 * rt.tip_site + 2]);
   std::vector<bool> held(objects_.size(), false);
-  std::vector<int> held_nodes;
+  std::vector<std::pair<int, int>> held_nodes;  // (cloth object, node) another cup holds
   for (const ArmRuntime& other : arms_) {
     // Two cups may share an object they pivot on (a tray by both handles) or a cloth (each by its own
     // node); any other grip is one arm's alone.
     if (other.held_object < 0) continue;
     const SimObjectSpec& object = objects_[other.held_object];
     if (object.cloth.count > 0) {
-      held_nodes.push_back(other.held_node);
+      held_nodes.emplace_back(other.held_object, other.held_node);
     } else if (!object.suction_pivots) {
       held[other.held_object] = true;
     }
@@ -341,7 +341,8 @@ void SimWorld::TryGripLocked(int arm) {
     if (!nodes.empty()) {
       // A cloth: the node whose sphere is nearest the tip (its own node, not one the other cup holds).
       for (size_t node = 0; node < nodes.size(); ++node) {
-        if (std::find(held_nodes.begin(), held_nodes.end(), static_cast<int>(node)) != held_nodes.end())
+        if (std::find(held_nodes.begin(), held_nodes.end(),
+                      std::make_pair(static_cast<int>(k), static_cast<int>(node))) != held_nodes.end())
           continue;
         const Eigen::Vector3d centre(d->xpos[3 * nodes[node]], d->xpos[3 * nodes[node] + 1],
                                      d->xpos[3 * nodes[node] + 2]);
