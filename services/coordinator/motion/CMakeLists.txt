@@ -3,9 +3,11 @@ exs2d_cc_library(AREA coordinator NAME motion
     round_request_pruning.cc
     relay_point.cc reach_bound.cc pipelined_places.cc group_motion_failure.cc motion_failure.cc
     action_kinematics.cc relay_leg.cc reach_table.cc pair_sequencer.cc candidate_loop.cc joint_carry.cc
+    motion_builder.cc
   HDRS trajectory.h planner_registry.h path_validation.h joint_space_planner.h cartesian_path.h round_planner.h
     relay_point.h reach_bound.h ik_acceptor.h pipelined_places.h group_motion_failure.h round_request_pruning.h
     motion_failure.h action_kinematics.h relay_leg.h reach_table.h pair_sequencer.h candidate_loop.h joint_carry.h
+    motion_builder.h
   PUBLIC_DEPS exs2d::coordinator::scheduling exs2d::common::cell_model exs2d::common::robot exs2d::common::domain
     exs2d::third_party::ompl absl::status absl::statusor absl::strings Eigen3::Eigen
   PRIVATE_DEPS absl::str_format)
@@ -58,6 +60,8 @@ exs2d_cc_test(AREA coordinator NAME motion_reach_table SRCS test/reach_table_tes
 exs2d_cc_test(AREA coordinator NAME motion_pair_sequencer SRCS test/pair_sequencer_test.cc
   DEPS exs2d::coordinator::motion)
 exs2d_cc_test(AREA coordinator NAME motion_candidate_loop SRCS test/candidate_loop_test.cc
+  DEPS exs2d::coordinator::motion)
+exs2d_cc_test(AREA coordinator NAME motion_builder SRCS test/motion_builder_test.cc
   DEPS exs2d::coordinator::motion)
 exs2d_cc_test(AREA coordinator NAME motion_joint_carry SRCS test/joint_carry_test.cc
   DEPS exs2d::coordinator::motion_family_scenes TIMEOUT 300)

@@ -17,7 +17,8 @@
 // Stages (each in its own file): the request checked against the cell; the reach table (reach_table.h:
 // every action on every available arm); relays for what no arm does end to end (relay_leg.h); the
 // scheduling problem, whose pair check is the pair sequencer (pair_sequencer.h); the candidate loop
-// (candidate_loop.h), which motion-plans the scheduler's first round and refuses what fails.
+// (candidate_loop.h), which motion-plans the scheduler's first round and refuses what fails; the motion of
+// one assignment, phase by phase (motion_builder.h).
 //
 // Assignment: the scheduler ranks rounds with a kinematic pair pre-check (IK of every pose of both actions
 // and the two arms' hover, grasp and release configurations free of arm-arm collision); its first round is
@@ -106,6 +107,8 @@
 #include "services/coordinator/scheduling/schedule.h"
 
 namespace exs2d::coordinator {
+
+class MotionBuilder;
 
 // A grounded subtask (SA-Map output).
 struct PickPlaceAction {
@@ -208,6 +211,7 @@ class RoundPlanner final {
   // INVALID_ARGUMENT for bad options or park joints (outside the limits or the cell's safety envelope).
   static absl::StatusOr<std::unique_ptr<RoundPlanner>> Create(std::shared_ptr<const cell::CellModel> cell,
                                                               const RoundPlannerOptions& options = {});
+  ~RoundPlanner();  // Out of line: MotionBuilder is complete only in round_planner.cc.
 
   // A ready subtask that no available arm can do (and no handoff can save) is reported in
   // RoundPlan::unplannable and the round is planned for the rest; other failures are the round's error.
@@ -235,8 +239,7 @@ class RoundPlanner final {
   std::shared_ptr<const cell::CellModel> cell_;
   RoundPlannerOptions options_;
   std::vector<Eigen::VectorXd> park_;  // Per cell arm.
-  std::unique_ptr<JointSpacePlanner> joint_planner_;
-  Eigen::VectorXd max_velocity_;  // Concatenated, scaled by speed_scale.
+  std::unique_ptr<MotionBuilder> motion_;  // The motion stage (motion_builder.h).
 };
 
 }  // namespace exs2d::coordinator
