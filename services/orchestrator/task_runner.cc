@@ -440,44 +440,44 @@ absl::Status TaskRunner::Generate(bool replanned) {
 
 std::future<TaskRunner::GroundingOutcome> TaskRunner::StartGrounding(const common::Subtask& subtask) const {
   // Everything the call reads is captured by value: it may outlive this round's loop state.
-  return std::async(std::launch::async, [this, observation = observation_, observation_id = observation_id_,
-                                         workspace = workspace_, end_effector = end_effector_, subtask,
-                                         instruction = task_.instruction(),
-                                         mask_mode = task_.request().options().mask_mode(),
-                                         timeout = config_.grounding_timeout] {
-    ScopedLogContext log_context(log_context_);
-    grounding::GroundSubtaskRequest request;
-    *request.mutable_workspace() = workspace;
-    if (end_effector.type() != common::END_EFFECTOR_TYPE_UNSPECIFIED) {
-      *request.mutable_end_effector() = end_effector;
-    }
-    *request.mutable_subtask() = subtask;
-    request.set_instruction(instruction);
-    request.set_mask_mode(mask_mode);
-    GroundingOutcome outcome;
-    if (!observation_id.empty()) {
-      // The replica that described the frame still holds it: name it instead of sending 2 MB again.
-      request.set_observation_id(observation_id);
-      outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
-        return deps_.grounding->GroundSubtask(context, request, &outcome.response);
-      });
-      // FAILED_PRECONDITION: this replica does not hold the frame (another replica behind the round-robin
-      // channel, or evicted); INVALID_ARGUMENT: a server that predates observation ids. Send the frame.
-      const grpc::StatusCode code = outcome.status.error_code();
-      if (code != grpc::StatusCode::FAILED_PRECONDITION && code != grpc::StatusCode::INVALID_ARGUMENT) {
+  return std::async(
+      std::launch::async,
+      [this, observation = observation_, observation_id = observation_id_, workspace = workspace_,
+       end_effector = end_effector_, subtask, instruction = task_.instruction(),
+       mask_mode = task_.request().options().mask_mode(), timeout = config_.grounding_timeout] {
+        ScopedLogContext log_context(log_context_);
+        grounding::GroundSubtaskRequest request;
+        *request.mutable_workspace() = workspace;
+        if (end_effector.type() != common::END_EFFECTOR_TYPE_UNSPECIFIED) {
+          *request.mutable_end_effector() = end_effector;
+        }
+        *request.mutable_subtask() = subtask;
+        request.set_instruction(instruction);
+        request.set_mask_mode(mask_mode);
+        GroundingOutcome outcome;
+        if (!observation_id.empty()) {
+          // The replica that described the frame still holds it: name it instead of sending 2 MB again.
+          request.set_observation_id(observation_id);
+          outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
+            return deps_.grounding->GroundSubtask(context, request, &outcome.response);
+          });
+          // FAILED_PRECONDITION: this replica does not hold the frame (another replica behind the round-robin
+          // channel, or evicted); INVALID_ARGUMENT: a server that predates observation ids. Send the frame.
+          const grpc::StatusCode code = outcome.status.error_code();
+          if (code != grpc::StatusCode::FAILED_PRECONDITION && code != grpc::StatusCode::INVALID_ARGUMENT) {
+            recording::Record(task_.task_id(), "/grounded_action", outcome.response);
+            return outcome;
+          }
+          request.clear_observation_id();
+          outcome = GroundingOutcome{};
+        }
+        *request.mutable_observation() = *observation;
+        outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
+          return deps_.grounding->GroundSubtask(context, request, &outcome.response);
+        });
         recording::Record(task_.task_id(), "/grounded_action", outcome.response);
         return outcome;
-      }
-      request.clear_observation_id();
-      outcome = GroundingOutcome{};
-    }
-    *request.mutable_observation() = *observation;
-    outcome.status = Call(deps_.grounding_name, timeout, [&](grpc::ClientContext* context) {
-      return deps_.grounding->GroundSubtask(context, request, &outcome.response);
-    });
-    recording::Record(task_.task_id(), "/grounded_action", outcome.response);
-    return outcome;
-  });
+      });
 }
 
 absl::Status TaskRunner::GroundActions(const std::vector<std::string>& ready,
