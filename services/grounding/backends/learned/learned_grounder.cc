@@ -96,6 +96,7 @@ cv::Point Cell(const cv::Point2d& px) { return {static_cast<int>(std::floor(px.x
 namespace {
 
 constexpr int kMaxShiftPx = 4;  // ±12.5 mm: the FCN's 6.25 mm cell and a little more.
+constexpr double kRegionAreaRatio = 2.0;
 
 // `v` (pixels, x = columns, y = rows: the world's x and y) turned by `angle` about world z, as a held object
 // turns when place yaw exceeds pick yaw.
@@ -103,7 +104,6 @@ cv::Point2d Turned(cv::Point2d v, double angle) {
   const double c = std::cos(angle), s = std::sin(angle);
   return {c * v.x - s * v.y, s * v.x + c * v.y};
 }
-constexpr double kRegionAreaRatio = 2.0;
 
 // The turned object mask of a rotation crop, carried with the pick, laid on the target mask around a place
 // pixel: the sums every shift of that place needs. Crop pixel (i, j) around a centre at continuous pixel c
@@ -249,13 +249,12 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
   const double target_area = target.sum().item<double>();
   TurnMatch match;
   std::vector<double> iou(rotations, -1.0);
-  std::vector<cv::Point> shift(rotations);
+  std::vector<cv::Point2d> shift(rotations);  // From place_px: the pick's move turned, then the ring shift.
   double best_iou = -1.0;
-  std::vector<cv::Point2d> centre(rotations);
   for (int k = 0; k < rotations; ++k) {
-    centre[k] = place_px + Turned(pick_shift_px, 2.0 * M_PI * k / rotations);
+    const cv::Point2d moved = Turned(pick_shift_px, 2.0 * M_PI * k / rotations);
     CropOnTarget laid(objects[k].data_ptr<float>(), crop_px, target.data_ptr<float>(), height, width,
-                      centre[k]);
+                      place_px + moved);
     if (laid.area() < 1.0) return match;
     if (k == 0 && target_area >= kRegionAreaRatio * laid.area()) return match;  // A region: any turn fits.
     const RingBest best = BestOnRings(
@@ -266,7 +265,7 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
         },
         [](int, double) { return false; });
     iou[k] = best.score;
-    shift[k] = cv::Point(best.dc, best.dr);
+    shift[k] = moved + cv::Point2d(best.dc, best.dr);
     best_iou = std::max(best_iou, iou[k]);
   }
   if (best_iou <= 0.0) return match;
@@ -275,7 +274,7 @@ TurnMatch MatchTurn(const torch::Tensor& object_masks, const torch::Tensor& targ
     if (iou[k] < best_iou - kTurnIouMargin) continue;
     if (match.bin < 0 || p[k] > p[match.bin]) match.bin = k;
   }
-  match.shift = centre[match.bin] - place_px + cv::Point2d(shift[match.bin].x, shift[match.bin].y);
+  match.shift = shift[match.bin];
   match.iou = iou[match.bin];
   return match;
 }
@@ -304,7 +303,8 @@ cv::Point2d PickOnMask(const torch::Tensor& pick_mask, cv::Point2d pick_px) {
     }
     return true;
   };
-  const int r0 = static_cast<int>(std::floor(pick_px.y)), c0 = static_cast<int>(std::floor(pick_px.x));
+  const cv::Point cell = Cell(pick_px);
+  const int r0 = cell.y, c0 = cell.x;
   if (interior(r0, c0)) return pick_px;
   double best_interior = std::numeric_limits<double>::infinity(), best_on = best_interior;
   cv::Point2d to_interior = pick_px, to_on = pick_px;
@@ -428,11 +428,11 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
     LearnedDecision decision;
     decision.pick_half_cell = cv::Point(pick.col, pick.row);
     // A half-resolution cell (r, c) covers full-resolution pixels 2r, 2r + 1: its centre is at 2r + 0.5.
+    const cv::Point2d pick_cell_centre(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
     if (known_pick != nullptr) {
       decision.pick_px = known_pick->pick_px;
     } else {
-      decision.pick_px = cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
-      if (detection_masks) decision.pick_px = PickOnMask(stack[4], decision.pick_px);
+      decision.pick_px = detection_masks ? PickOnMask(stack[4], pick_cell_centre) : pick_cell_centre;
     }
     decision.place_px = cv::Point2d(2.0 * place.col + 0.5, 2.0 * place.row + 0.5);
     stage = "rotation_crops";
@@ -459,8 +459,7 @@ absl::StatusOr<LearnedDecision> DecideOnStack(GroundingNetwork& network, const t
       stage = "place_shift";
       // The place stream placed the tool for the decided cell's centre; a pick moved onto the mask by d moves
       // the tool's place by d turned with the object (PickOnMask).
-      const cv::Point2d pick_shift =
-          decision.pick_px - cv::Point2d(2.0 * pick.col + 0.5, 2.0 * pick.row + 0.5);
+      const cv::Point2d pick_shift = decision.pick_px - pick_cell_centre;
       const TurnMatch match = MatchTurn(object_crops.select(1, kCropChannels - 1), stack[5],
                                         decision.place_px, shape.crop_px, rotation_probabilities, pick_shift);
       if (match.bin >= 0) {
