@@ -145,6 +145,13 @@ absl::Status ValidateGroundSubtaskRequest(const GroundSubtaskRequest& request) {
   return absl::OkStatus();
 }
 
+absl::Status RequireSuctionTool(const EndEffector& tool, absl::string_view backend_reason) {
+  if (tool.kind != EndEffectorKind::kParallelGripper) return absl::OkStatus();
+  return absl::FailedPreconditionError(
+      absl::StrCat("end_effector: the cell's arms hold with a parallel gripper, but ", backend_reason,
+                   "; ground this cell with the classical backend, which chooses grasps for fingers"));
+}
+
 absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage) {
   if (absl::Now() >= deadline) {
     return absl::DeadlineExceededError(absl::StrCat("grounding deadline passed before ", stage));

@@ -32,6 +32,11 @@ domain::ObjectRef CompleteObjectRef(const domain::ObjectRef& ref, const std::vec
 // downsample factor (the observation is validated by the heightmap).
 absl::Status ValidateGroundSubtaskRequest(const GroundSubtaskRequest& request);
 
+// FAILED_PRECONDITION naming end_effector when the request's tool is a parallel gripper, for a backend whose
+// model can only choose a suction point: `backend_reason` says which backend and why (it ends the message).
+// Suction and kUnspecified (the backend's own default, suction) pass.
+absl::Status RequireSuctionTool(const EndEffector& tool, absl::string_view backend_reason);
+
 // DEADLINE_EXCEEDED naming `stage` once `deadline` has passed.
 absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage);
 

@@ -96,6 +96,17 @@ if(TARGET exs2d_arm_gateway_elephant_fake_controller)
       add_dependencies(exs2d_integration_hardware_dry_run_test ${binary})
     endif()
   endforeach()
+
+  # Issue 15 point 2: hand-eye views taken by moving the arm through the gateway (tools/calibrate), on the
+  # elephant backend with a fake controller and the replay camera; then exs2d_calibrate handeye on them.
+  exs2d_cc_test(AREA integration NAME handeye_capture
+    SRCS handeye_capture_test.cc
+    DEPS exs2d::integration::harness exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera
+      exs2d::calibrate::handeye_capture exs2d::calibrate::calibration exs2d::common::cell_model yaml-cpp
+      absl::strings
+    LABELS integration
+    TIMEOUT 180)
+  add_dependencies(exs2d_integration_handeye_capture_test exs2d_arm_gateway exs2d_calibrate)
 endif()
 
 # Until the arm gateway has sim.fault_injection the arm_fault test skips itself: let ctest say so.

@@ -284,6 +284,32 @@ TEST_P(GrounderConformanceTest, BadInputIsInvalidArgument) {
   EXPECT_EQ(grounder().GroundSubtask(unnamed).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
+TEST_P(GrounderConformanceTest, AGripperCellIsGroundedForFingersOrRefusedNamingTheEndEffector) {
+  // The cell's tool comes with every request. Only the classical backend chooses grasps for two fingers; the
+  // learned and model backends' networks pick a suction point, so a gripper cell is refused, never served a
+  // suction grasp it cannot make.
+  GroundSubtaskRequest request =
+      Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
+  request.end_effector.kind = EndEffectorKind::kParallelGripper;
+  request.end_effector.stroke_m = 0.07;
+  request.end_effector.finger_width_m = 0.02;
+  request.end_effector.finger_thickness_m = 0.008;
+  request.end_effector.grasp_depth_m = 0.015;
+  const auto result = grounder().GroundSubtask(request);
+  if (GetParam().name == "classical") {
+    ASSERT_TRUE(result.ok()) << result.status();
+    EXPECT_LT((result->pick.position_m.head<2>() - Eigen::Vector2d(0.25, 0.20)).norm(), 0.02);
+    return;
+  }
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), absl::StatusCode::kFailedPrecondition) << result.status();
+  EXPECT_THAT(result.status().message(),
+              HasSubstr("end_effector: the cell's arms hold with a parallel gripper"));
+  request.end_effector = EndEffector{};
+  request.end_effector.kind = EndEffectorKind::kSuction;
+  EXPECT_TRUE(grounder().GroundSubtask(request).ok());
+}
+
 TEST_P(GrounderConformanceTest, AnExpiredDeadlineIsDeadlineExceeded) {
   GroundSubtaskRequest request = Request(Scene(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
   request.deadline = absl::Now() - absl::Seconds(1);

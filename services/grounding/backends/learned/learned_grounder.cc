@@ -547,6 +547,9 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskStages(const Groun
                                                                      std::string& stage) const {
   StageClock clock(timings, "");
   RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  RETURN_IF_ERROR(RequireSuctionTool(request.end_effector,
+                                     "the learned backend's model was trained on suction demonstrations and "
+                                     "picks a suction point"));
   stage = "detection";
   // 1. Detection: the subtask's object and target, their masks and ids.
   GroundSubtaskRequest detection_request = request;

@@ -252,6 +252,10 @@ absl::StatusOr<SceneResult> ModelGrounder::DescribeScene(const Observation& obse
 
 absl::StatusOr<GroundingResult> ModelGrounder::GroundSubtask(const GroundSubtaskRequest& request) const {
   RETURN_IF_ERROR(ValidateGroundSubtaskRequest(request));
+  RETURN_IF_ERROR(
+      RequireSuctionTool(request.end_effector,
+                         "the model backend's affordance network (CLIPort's pick attention) picks a "
+                         "suction point"));
   RETURN_IF_ERROR(CheckDeadline(request.deadline, "heightmap"));
   ASSIGN_OR_RETURN(Heightmap map, MakeHeightmap(request.observation, request.workspace));
   const HeightmapGeometry& g = map.geometry;

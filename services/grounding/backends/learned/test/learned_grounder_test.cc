@@ -1,7 +1,8 @@
 // LearnedGrounder at its boundary, on the committed weights and evaluation sample (testdata/eval-sample):
 // an exception thrown inside libtorch leaves as INTERNAL naming the stage, never as a throw through the
 // Grounder interface; and the refinement's second pass, which keeps the first pass's pick instead of running
-// the pick stream again, decides exactly what a full pass on the refined target mask decides.
+// the pick stream again, decides exactly what a full pass on the refined target mask decides; a gripper cell,
+// which the suction demonstrations cannot serve, is refused naming the end effector.
 #include "services/grounding/backends/learned/learned_grounder.h"
 
 #include <gmock/gmock.h>
@@ -118,6 +119,28 @@ TEST_F(LearnedGrounderTest, ALibtorchErrorInAStreamIsInternalNamingTheStage) {
     if (result.status().code() == absl::StatusCode::kFailedPrecondition) continue;
     EXPECT_EQ(result.status().code(), absl::StatusCode::kInternal) << result.status();
     EXPECT_THAT(result.status().message(), HasSubstr("stage rotation_forward"));
+  }
+}
+
+TEST_F(LearnedGrounderTest, AGripperCellIsRefusedNamingTheEndEffectorAndSuctionIsGrounded) {
+  // The demonstrations the model learned from are suction tool points: it has no grasp for two fingers.
+  GroundSubtaskRequest request = request_;
+  request.end_effector.kind = EndEffectorKind::kParallelGripper;
+  request.end_effector.stroke_m = 0.07;
+  request.end_effector.finger_width_m = 0.02;
+  request.end_effector.finger_thickness_m = 0.008;
+  request.end_effector.grasp_depth_m = 0.015;
+  absl::StatusOr<GroundingResult> refused = grounder_->GroundSubtask(request);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kFailedPrecondition) << refused.status();
+  EXPECT_THAT(refused.status().message(), HasSubstr("end_effector"));
+  EXPECT_THAT(refused.status().message(), HasSubstr("suction demonstrations"));
+  EXPECT_THAT(refused.status().message(), HasSubstr("classical backend"));
+
+  for (EndEffectorKind kind : {EndEffectorKind::kSuction, EndEffectorKind::kUnspecified}) {
+    request.end_effector = EndEffector{};
+    request.end_effector.kind = kind;
+    EXPECT_TRUE(grounder_->GroundSubtask(request).ok());
   }
 }
 
