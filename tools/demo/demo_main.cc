@@ -31,7 +31,8 @@ ABSL_FLAG(std::string, address, "127.0.0.1:50050", "Orchestrator address.");
 ABSL_FLAG(std::string, out, "out/demo", "Output folder.");
 ABSL_FLAG(uint64_t, seed, 7, "Episode seed (the same for every family and mode).");
 ABSL_FLAG(std::string, families,
-          "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit,roll-in-bowl-then-lid",
+          "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit,roll-in-bowl-then-lid,"
+          "carry-tray-to-stand",
           "Comma-separated task families.");
 ABSL_FLAG(std::string, modes, "dual,sequential", "Comma-separated modes: dual, sequential.");
 ABSL_FLAG(double, deadline_s, 600, "Deadline per task, seconds.");
@@ -203,6 +204,10 @@ int main(int argc, char** argv) {
     std::printf("%-22s %-11s %-10s %7.3f %7u %12u %9.3f %8.1f%s\n", r.family.c_str(), r.mode.c_str(), status.c_str(),
                 m.reward(), m.rounds(), m.rounds_lower_bound(), m.cost_m(), m.wall_time_s(),
                 r.error.empty() ? "" : absl::StrCat("  ", r.error).c_str());
+    // A task that did not succeed says why (sequential mode on a two-arm family: "needs two arms at once").
+    if (r.finished_seen && r.finished.status() != v1::TASK_STATUS_SUCCEEDED) {
+      std::printf("    %s\n", r.finished.status_message().c_str());
+    }
     table += absl::StrFormat("| %s | %s | %s | %.3f | %u | %u | %.3f | %.1f |\n", r.family, r.mode, status,
                              m.reward(), m.rounds(), m.rounds_lower_bound(), m.cost_m(), m.wall_time_s());
     json.push_back({{"family", r.family}, {"mode", r.mode}, {"task_id", r.task_id}, {"status", status},
