@@ -64,6 +64,7 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
     return ConfigReader::KeyError(key("metrics_auth.token_file"),
                                   "needs server.metrics_port (no metrics server runs)");
   }
+  ASSIGN_OR_RETURN(config.metrics_tls, reader.GetBool(key("metrics_tls"), false));
   ASSIGN_OR_RETURN(config.refused_rate_per_s,
                    reader.GetDouble(key("auth.refused_rate_per_s"), 0.01, 1000.0, config.refused_rate_per_s));
   ASSIGN_OR_RETURN(config.refused_burst,
@@ -79,6 +80,13 @@ absl::StatusOr<ServerConfig> ReadServerConfig(ConfigReader& reader, int default_
   if (config.tls.require_client_cert && config.tls.client_ca_file.empty()) {
     return ConfigReader::KeyError(key("tls.require_client_cert"),
                                   "mutual TLS needs tls.client_ca_file to verify client certificates");
+  }
+  if (config.metrics_tls && (config.metrics_port == 0 || !config.tls.enabled())) {
+    return ConfigReader::KeyError(
+        key("metrics_tls"), config.metrics_port == 0
+                                ? "needs server.metrics_port (no metrics server runs)"
+                                : "needs tls.cert_file and tls.key_file (the metrics port serves the same "
+                                  "certificate as the gRPC port)");
   }
   const std::vector<std::string>& names = config.tls.allowed_client_names;
   if (!names.empty() && !config.tls.require_client_cert) {

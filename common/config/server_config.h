@@ -6,7 +6,7 @@
 //     port: 50051                     # 0 = any free port (the chosen one is logged and reported)
 //     log_level: info                 # trace | debug | info | warn | error | critical | off
 //     log_format: text                # text | json (one JSON object per line, context pairs as fields)
-//     metrics_port: 0                 # Prometheus /metrics over HTTP on this port; 0 = off, -1 = any free
+//     metrics_port: 0                 # Prometheus /metrics over HTTP(S) on this port; 0 = off, -1 = any free
 //     port
 //                                     # (printed as "EXS2D_METRICS <host>:<port>" on stdout; tests)
 //     max_receive_message_bytes: 16777216
@@ -36,6 +36,8 @@
 //                                              # console answer only requests bearing one (Bearer, or
 //                                              # Basic with the token as password); a read-only
 //                                              # credential, separate from auth.token_file
+//     metrics_tls: false               # true: /metrics and the console over HTTPS with tls.cert_file and
+//                                      # tls.key_file (needs both and metrics_port)
 //
 // Every key has an environment override (EXS2D_<SERVICE>_SERVER_PORT, ..._SERVER_TLS_CERT_FILE, ...).
 #ifndef EXS2D_COMMON_CONFIG_SERVER_CONFIG_H_
@@ -82,6 +84,7 @@ struct ServerConfig {
   ServerTlsConfig tls;
   std::string token_file;  // empty = no bearer-token auth
   std::string metrics_token_file;   // empty = /metrics and the console answer anyone who reaches the port
+  bool metrics_tls = false;         // /metrics and the console over HTTPS with tls.cert_file / tls.key_file
   double refused_rate_per_s = 1.0;  // unauthenticated calls refused per peer and second, after the burst
   double refused_burst = 20.0;
 

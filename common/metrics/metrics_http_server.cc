@@ -24,14 +24,24 @@ std::map<std::string, std::string> QueryOf(const httplib::Request& request) {
 
 absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     const std::string& host, int port, const MetricRegistry* registry,
-    std::map<std::string, HttpHandler> routes, HttpAuthorizer authorize) {
+    std::map<std::string, HttpHandler> routes, HttpAuthorizer authorize, const MetricsTls& tls) {
   if (port < 0 || port > 65535) {
     return absl::InvalidArgumentError(absl::StrCat("metrics port: expected [0, 65535], got ", port));
   }
   if (registry == nullptr) return absl::InvalidArgumentError("metrics server: no registry");
   std::unique_ptr<MetricsHttpServer> server(new MetricsHttpServer());
   server->host_ = host;
-  server->server_ = std::make_unique<httplib::Server>();
+  if (tls.enabled()) {
+    auto https = std::make_unique<httplib::SSLServer>(tls.cert_file.c_str(), tls.key_file.c_str());
+    if (!https->is_valid()) {
+      return absl::InvalidArgumentError(absl::StrCat("metrics server: cannot load the TLS certificate ",
+                                                     tls.cert_file, " with the key ", tls.key_file));
+    }
+    server->server_ = std::move(https);
+    server->tls_ = true;
+  } else {
+    server->server_ = std::make_unique<httplib::Server>();
+  }
   httplib::Server& http = *server->server_;
   http.new_task_queue = [] { return new httplib::ThreadPool(kWorkerThreads); };
   // httplib's default also sets SO_REUSEPORT, which would let a second process share the port silently.

@@ -1,6 +1,7 @@
-// Serves a MetricRegistry at GET /metrics over plain HTTP/1.1 (Prometheus text format 0.0.4), on a port of
-// its own beside the service's gRPC port, with cpp-httplib (Debian libcpp-httplib-dev). Any other path is
-// 404. Extra GET routes can be added before Start (the orchestrator's console uses this).
+// Serves a MetricRegistry at GET /metrics over HTTP/1.1, or HTTPS with a certificate (Prometheus text format
+// 0.0.4), on a port of its own beside the service's gRPC port, with cpp-httplib (Debian libcpp-httplib-dev,
+// built with OpenSSL). Any other path is 404. Extra GET routes can be added before Start (the orchestrator's
+// console uses this).
 //
 //   auto server = MetricsHttpServer::Start("0.0.0.0", 9464, &MetricRegistry::Default());
 //   ...(*server)->port()...   // the bound port; pass 0 to let the kernel pick one (tests)
@@ -8,11 +9,14 @@
 // With an authorizer (server.metrics_auth.token_file, common/service), every request, /metrics and the
 // console alike, must carry an Authorization header it accepts; any other gets 401 with
 // `WWW-Authenticate: Basic realm="exs2d"` (a browser then asks for the token as the password; Prometheus
-// sends it as a bearer token or basic_auth password). Plain HTTP: the token crosses the network in clear, so
-// the port stays on loopback or behind a network policy (docs/reliability.md).
+// sends it as a bearer token or basic_auth password). Over plain HTTP the token crosses the network in clear,
+// so the port stays on loopback or behind a network policy; with `tls` (server.metrics_tls, the gRPC server's
+// own certificate and key) it is HTTPS and neither the token nor the figures travel in clear
+// (docs/reliability.md).
 //
-// Start returns INVALID_ARGUMENT for a port outside [0, 65535] or a null registry, UNAVAILABLE when the
-// address cannot be bound. Two worker threads answer requests; a scrape renders the registry on one of them.
+// Start returns INVALID_ARGUMENT for a port outside [0, 65535], a null registry, or a TLS certificate or key
+// that does not load (naming both files), UNAVAILABLE when the address cannot be bound. Two worker threads
+// answer requests; a scrape renders the registry on one of them.
 //
 // Thread-safety: port() and address() are thread-safe; Stop (also run by the destructor) may be called from
 // any thread, more than once.
@@ -45,13 +49,21 @@ using HttpHandler = std::function<HttpReply(const std::map<std::string, std::str
 // True when a request's Authorization header value (empty when it has none) may be answered.
 using HttpAuthorizer = std::function<bool(const std::string& authorization)>;
 
+// HTTPS for the port: PEM certificate chain and private key. Empty: plain HTTP.
+struct MetricsTls {
+  std::string cert_file;
+  std::string key_file;
+  bool enabled() const { return !cert_file.empty(); }
+};
+
 class MetricsHttpServer final {
  public:
   // `routes` maps exact paths ("/console") to handlers; "/metrics" is always the registry. `authorize`
   // empty: every request is answered.
   static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
       const std::string& host, int port, const MetricRegistry* registry,
-      std::map<std::string, HttpHandler> routes = {}, HttpAuthorizer authorize = nullptr);
+      std::map<std::string, HttpHandler> routes = {}, HttpAuthorizer authorize = nullptr,
+      const MetricsTls& tls = {});
   ~MetricsHttpServer();
 
   MetricsHttpServer(const MetricsHttpServer&) = delete;
@@ -60,6 +72,8 @@ class MetricsHttpServer final {
   int port() const { return port_; }
   // "127.0.0.1:<port>"-style address a local client can dial.
   std::string address() const;
+  // "https" with a certificate, else "http".
+  const char* scheme() const { return tls_ ? "https" : "http"; }
 
   void Stop();
 
@@ -68,6 +82,7 @@ class MetricsHttpServer final {
 
   std::string host_;
   int port_ = 0;
+  bool tls_ = false;
   std::unique_ptr<httplib::Server> server_;
   std::thread thread_;
   std::mutex stop_mutex_;

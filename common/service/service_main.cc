@@ -78,9 +78,11 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
         return tokens->IsAuthorizedHttpHeader(authorization);
       };
     }
-    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started =
-        metrics::MetricsHttpServer::Start(server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port,
-                                          &registry, std::move(http_routes_), std::move(authorize));
+    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started = metrics::MetricsHttpServer::Start(
+        server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port, &registry, std::move(http_routes_),
+        std::move(authorize),
+        server_.metrics_tls ? metrics::MetricsTls{server_.tls.cert_file, server_.tls.key_file}
+                            : metrics::MetricsTls{});
     if (!started.ok()) {
       spdlog::critical("cannot start the metrics server: {}", started.status().ToString());
       return 1;
@@ -88,9 +90,12 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
     metrics_server = std::move(*started);
     // Before EXS2D_LISTENING, so whoever waits for that line already has this one.
     std::cout << "EXS2D_METRICS " << metrics_server->address() << std::endl;
-    spdlog::info("metrics on http://{}/metrics{}", metrics_server->address(),
+    spdlog::info("metrics on {}://{}/metrics{}", metrics_server->scheme(), metrics_server->address(),
                  server_.metrics_token_file.empty() ? "" : " (token required)");
-    if (has_console) std::cout << "EXS2D_CONSOLE http://" << metrics_server->address() << "/" << std::endl;
+    if (has_console) {
+      std::cout << "EXS2D_CONSOLE " << metrics_server->scheme() << "://" << metrics_server->address() << "/"
+                << std::endl;
+    }
   }
   // traceparent / task id of every request on its handler's log lines (before the server exists).
   tracing::InstallServerTracing();

@@ -43,7 +43,8 @@ endforeach()
 # Metrics: the stack with /metrics on, promtool and a real Prometheus server (Debian `prometheus`).
 exs2d_cc_test(AREA integration NAME metrics
   SRCS metrics_test.cc
-  DEPS exs2d::integration::harness PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json absl::strings
+  DEPS exs2d::integration::harness exs2d::common::server_testing PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json
+    absl::strings
   LABELS integration
   TIMEOUT 240)
 foreach(binary IN LISTS _exs2d_integration_binaries)

@@ -9,7 +9,9 @@
 //   - a real Prometheus server (Debian's `prometheus`, loopback, temporary storage, bounded in time) scrapes
 //     every service (the orchestrator with its token as `authorization.credentials_file`) and answers
 //     queries over its HTTP API: every target up, the finished task counted, the
-//     refused request counted with its code, and one series of grounding calls per replica.
+//     refused request counted with its code, and one series of grounding calls per replica;
+//   - with server.metrics_tls, a service's port is HTTPS: Prometheus scrapes it trusting the CA, and a plain
+//     HTTP request gets no figures.
 #include <gmock/gmock.h>
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
@@ -34,6 +36,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "absl/time/clock.h"
+#include "common/server/test/test_certificates.h"
 #include "nlohmann/json.hpp"
 #include "tests/integration/service_stack.h"
 #include "tests/integration/task_client.h"
@@ -92,9 +95,11 @@ class PrometheusProcess final {
   }
 
   // `credentials_files`: by job, the file holding the bearer token that job's target requires.
+  // `https_ca_files`: by job, the CA bundle of a target scraped over HTTPS.
   absl::Status Start(const std::string& dir, const std::string& listen,
                      const std::vector<std::pair<std::string, std::string>>& targets,
-                     const std::map<std::string, std::string>& credentials_files = {}) {
+                     const std::map<std::string, std::string>& credentials_files = {},
+                     const std::map<std::string, std::string>& https_ca_files = {}) {
     dir_ = dir;
     std::ofstream config(dir + "/prometheus.yml");
     config << "global:\n  scrape_interval: 1s\n  scrape_timeout: 1s\n  evaluation_interval: 1s\nscrape_configs:\n";
@@ -103,6 +108,10 @@ class PrometheusProcess final {
       auto credentials = credentials_files.find(job);
       if (credentials != credentials_files.end()) {
         config << "    authorization:\n      credentials_file: '" << credentials->second << "'\n";
+      }
+      auto https = https_ca_files.find(job);
+      if (https != https_ca_files.end()) {
+        config << "    scheme: https\n    tls_config:\n      ca_file: '" << https->second << "'\n";
       }
     }
     config.close();
@@ -264,6 +273,65 @@ TEST(MetricsTest, EveryServiceIsScrapedByPrometheusAndAnswersQueries) {
   absl::StatusOr<nlohmann::json> stage = Query(*listen, "sum(exs2d_task_stage_seconds_count{stage=\"execute\"})");
   ASSERT_TRUE(stage.ok()) << stage.status();
   EXPECT_EQ(ScalarOf(*stage), 1);
+}
+
+// server.metrics_tls: a service's /metrics over HTTPS with its gRPC certificate, the metrics token required;
+// a real Prometheus that trusts the CA scrapes it, and a plain-HTTP request gets no figures.
+TEST(MetricsTest, AMetricsPortWithTlsIsScrapedOverHttpsByPrometheus) {
+  const std::string scratch = ::testing::TempDir() + "/exs2d-metrics-https-test";
+  std::filesystem::remove_all(scratch);
+  absl::StatusOr<testing::TestCertificates> pki = testing::MakeTestCertificates(scratch + "/pki");
+  ASSERT_TRUE(pki.ok()) << pki.status();
+  const std::string token_file = scratch + "/metrics-token";
+  std::ofstream(token_file) << "metrics-viewer-https-31b7\n";
+  testing::ServiceProcessOptions options;
+  options.binary = testing::BinaryPath("exs2d_coordinator");
+  options.args = {"--config", testing::SourcePath("services/coordinator/config.yaml")};
+  options.env = {"EXS2D_COORDINATOR_SERVER_TLS_CERT_FILE=" + pki->server_cert,
+                 "EXS2D_COORDINATOR_SERVER_TLS_KEY_FILE=" + pki->server_key,
+                 "EXS2D_COORDINATOR_SERVER_METRICS_PORT=-1", "EXS2D_COORDINATOR_SERVER_METRICS_TLS=true",
+                 "EXS2D_COORDINATOR_SERVER_METRICS_AUTH_TOKEN_FILE=" + token_file};
+  options.log_path = scratch + "/coordinator.log";
+  absl::StatusOr<std::unique_ptr<testing::ServiceProcess>> coordinator =
+      testing::ServiceProcess::Start(options);
+  ASSERT_TRUE(coordinator.ok()) << coordinator.status();
+  std::string address;
+  std::ifstream log(options.log_path);
+  for (std::string line; std::getline(log, line);) {
+    if (line.rfind("EXS2D_METRICS ", 0) == 0) address = line.substr(std::string("EXS2D_METRICS ").size());
+  }
+  ASSERT_FALSE(address.empty()) << (*coordinator)->log_tail();
+
+  const auto [host, port] = HostPort(address);
+  httplib::SSLClient client(host, port);
+  client.set_ca_cert_path(pki->ca_cert.c_str());
+  client.enable_server_certificate_verification(true);
+  httplib::Result anonymous = client.Get("/metrics");
+  ASSERT_TRUE(anonymous) << httplib::to_string(anonymous.error());
+  EXPECT_EQ(anonymous->status, 401);
+  httplib::Result scrape = client.Get("/metrics", {{"Authorization", "Bearer metrics-viewer-https-31b7"}});
+  ASSERT_TRUE(scrape) << httplib::to_string(scrape.error());
+  EXPECT_EQ(scrape->status, 200);
+  EXPECT_THAT(scrape->body, HasSubstr("exs2d_service_info{service=\"coordinator\"} 1"));
+  absl::StatusOr<std::string> cleartext = HttpGet(address, "/metrics", "Bearer metrics-viewer-https-31b7");
+  EXPECT_FALSE(cleartext.ok()) << "plain HTTP on the HTTPS port answered: " << *cleartext;
+
+  absl::StatusOr<std::string> listen = UnusedLoopbackAddress();
+  ASSERT_TRUE(listen.ok()) << listen.status();
+  PrometheusProcess prometheus;
+  ASSERT_TRUE(prometheus
+                  .Start(scratch, *listen, {{"coordinator", address}}, {{"coordinator", token_file}},
+                         {{"coordinator", pki->ca_cert}})
+                  .ok());
+  const absl::Time deadline = absl::Now() + absl::Seconds(60);
+  double up = -1;
+  while (absl::Now() < deadline && up != 1) {
+    absl::StatusOr<nlohmann::json> result = Query(*listen, "sum(up{job=\"coordinator\"})");
+    if (result.ok()) up = ScalarOf(*result);
+    std::this_thread::sleep_for(std::chrono::milliseconds(250));
+  }
+  EXPECT_EQ(up, 1) << "Prometheus did not scrape the HTTPS target in time; its log:\n"
+                   << prometheus.LogTail();
 }
 
 }  // namespace

@@ -99,6 +99,20 @@ TEST(ServerConfigTest, AMetricsTokenWithoutAMetricsPortIsRejected) {
   EXPECT_THAT(std::string(config.status().message()), HasSubstr("needs server.metrics_port"));
 }
 
+TEST(ServerConfigTest, MetricsOverHttpsNeedsTheServersCertificateAndAMetricsPort) {
+  absl::StatusOr<ServerConfig> config =
+      Read("server:\n  metrics_port: 9450\n  metrics_tls: true\n  tls:\n    cert_file: a\n    key_file: b\n");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_TRUE(config->metrics_tls);
+  config = Read("server:\n  metrics_port: 9450\n  metrics_tls: true\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("'server.metrics_tls'"));
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("needs tls.cert_file and tls.key_file"));
+  config = Read("server:\n  metrics_tls: true\n  tls:\n    cert_file: a\n    key_file: b\n");
+  ASSERT_FALSE(config.ok());
+  EXPECT_THAT(std::string(config.status().message()), HasSubstr("needs server.metrics_port"));
+}
+
 TEST(ServerConfigTest, MutualTlsNeedsClientCa) {
   absl::StatusOr<ServerConfig> config =
       Read("server:\n  tls:\n    cert_file: a\n    key_file: b\n    require_client_cert: true\n");

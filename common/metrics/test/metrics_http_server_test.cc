@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "common/server/test/test_certificates.h"
 #include "common/server/token_authenticator.h"
 
 namespace exs2d::metrics {
@@ -104,6 +105,47 @@ TEST(MetricsHttpServerTest, WithATokenEveryPathAnswersOnlyARequestBearingIt) {
   httplib::Result prefix = client.Get("/");
   ASSERT_TRUE(prefix);
   EXPECT_EQ(prefix->status, 401);
+}
+
+TEST(MetricsHttpServerTest, WithACertificateItIsHttpsAndAPlainRequestGetsNoFigures) {
+  absl::StatusOr<testing::TestCertificates> pki =
+      testing::MakeTestCertificates(::testing::TempDir() + "/exs2d_metrics_https");
+  ASSERT_TRUE(pki.ok()) << pki.status();
+  MetricRegistry registry;
+  registry.AddCounter("hits_total", "Hits.").Get().Increment(3);
+  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
+                                         MetricsTls{pki->server_cert, pki->server_key});
+  ASSERT_TRUE(server.ok()) << server.status();
+  EXPECT_STREQ((*server)->scheme(), "https");
+
+  // A client that trusts the CA and checks the name gets the figures; one that trusts another CA does not.
+  httplib::SSLClient client("127.0.0.1", (*server)->port());
+  client.set_ca_cert_path(pki->ca_cert.c_str());
+  client.enable_server_certificate_verification(true);
+  httplib::Result result = client.Get("/metrics");
+  ASSERT_TRUE(result) << httplib::to_string(result.error());
+  EXPECT_EQ(result->status, 200);
+  EXPECT_THAT(result->body, HasSubstr("\nhits_total 3\n"));
+  httplib::SSLClient stranger("127.0.0.1", (*server)->port());
+  stranger.set_ca_cert_path(pki->other_ca_cert.c_str());
+  stranger.enable_server_certificate_verification(true);
+  EXPECT_FALSE(stranger.Get("/metrics"));
+
+  // Plain HTTP on the HTTPS port: no TLS handshake, no figures.
+  httplib::Client plain("127.0.0.1", (*server)->port());
+  plain.set_read_timeout(2, 0);
+  httplib::Result cleartext = plain.Get("/metrics");
+  EXPECT_TRUE(!cleartext || cleartext->body.find("hits_total") == std::string::npos);
+
+  // A certificate that does not load stops the start, naming the files.
+  auto broken = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
+                                         MetricsTls{pki->server_cert, pki->client_key});
+  ASSERT_FALSE(broken.ok());
+  EXPECT_EQ(broken.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(std::string(broken.status().message()), HasSubstr(pki->server_cert));
+  auto missing = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
+                                          MetricsTls{"/nonexistent/server.crt", pki->server_key});
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(MetricsHttpServerTest, ABusyPortIsUnavailableAndABadPortInvalid) {
