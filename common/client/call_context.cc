@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "absl/time/clock.h"
 #include "common/tracing/request_trace.h"
 
 namespace exs2d {
@@ -46,11 +47,14 @@ std::unique_ptr<grpc::ClientContext> NewClientContext(const ChannelOptions& opti
   return NewClientContext(options.default_deadline);
 }
 
+absl::Time CallDeadline(const grpc::ServerContext& context) {
+  const std::chrono::system_clock::time_point deadline = context.deadline();
+  if (deadline == std::chrono::system_clock::time_point::max()) return absl::InfiniteFuture();
+  return absl::FromChrono(deadline);
+}
+
 absl::Duration RemainingBudget(const grpc::ServerContext& parent, absl::Duration timeout) {
-  const auto left = parent.deadline() - std::chrono::system_clock::now();
-  const absl::Duration remaining =
-      absl::FromChrono(std::chrono::duration_cast<std::chrono::nanoseconds>(left));
-  return std::min(timeout, remaining);
+  return std::min(timeout, CallDeadline(parent) - absl::Now());
 }
 
 }  // namespace exs2d

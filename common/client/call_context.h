@@ -34,6 +34,10 @@ std::unique_ptr<grpc::ClientContext> NewClientContext(absl::Duration timeout);
 // A context with the channel's default deadline.
 std::unique_ptr<grpc::ClientContext> NewClientContext(const ChannelOptions& options);
 
+// The deadline of the server call `context` serves (InfiniteFuture when its client set none): the one
+// conversion every handler uses to bound its work.
+absl::Time CallDeadline(const grpc::ServerContext& context);
+
 // The smaller of `timeout` and what is left until `parent`'s deadline, so a call made while serving another
 // never outlives its caller's budget.
 absl::Duration RemainingBudget(const grpc::ServerContext& parent, absl::Duration timeout);

@@ -8,8 +8,8 @@ exs2d_cc_library(AREA coordinator NAME service
   HDRS coordination_conversions.h coordination_service.h
   PUBLIC_DEPS exs2d::coordinator::motion exs2d::coordinator::scheduling exs2d::proto::coordination_v1
     exs2d::common::cell_model absl::synchronization
-  PRIVATE_DEPS exs2d::common::domain_proto exs2d::common::geometry exs2d::common::grpc_status exs2d::common::status
-    absl::strings spdlog::spdlog)
+  PRIVATE_DEPS exs2d::common::client exs2d::common::domain_proto exs2d::common::geometry exs2d::common::grpc_status
+    exs2d::common::status absl::strings absl::time spdlog::spdlog)
 exs2d_cc_binary(NAME coordinator
   SRCS main.cc
   DEPS exs2d::coordinator::service exs2d::common::service exs2d::common::cell exs2d::common::status)

@@ -3,11 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
-#include <chrono>
 #include <set>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/time/clock.h"
+#include "absl/time/time.h"
+#include "common/client/call_context.h"
 #include "common/domain/subtask.h"
 #include "common/domain_proto/proto_domain.h"
 #include "common/grpc_status/grpc_status.h"
@@ -41,10 +43,9 @@ absl::StatusOr<RoundsLowerBound> DagLowerBound(const std::vector<domain::Subtask
   return ComputeRoundsLowerBound(problem);
 }
 
+// Seconds until the call's deadline (infinity when its client set none).
 double SecondsLeft(const grpc::ServerContext& context) {
-  const auto deadline = context.deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) return 1e9;
-  return std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
+  return absl::ToDoubleSeconds(CallDeadline(context) - absl::Now());
 }
 
 }  // namespace
@@ -104,9 +105,9 @@ grpc::Status CoordinationServiceImpl::PlanRound(grpc::ServerContext* context, co
   if (!round_request.ok()) return Fail(round_request.status());
   // Asked between candidates: a caller who has gone away, or whose deadline has passed, gets no more
   // planning.
-  round_request->stop = [context, deadline = context->deadline()] {
+  round_request->stop = [context, deadline = CallDeadline(*context)] {
     if (context->IsCancelled()) return absl::CancelledError("PlanRound: the caller cancelled the call");
-    if (std::chrono::system_clock::now() >= deadline) {
+    if (absl::Now() >= deadline) {
       return absl::DeadlineExceededError("PlanRound: the call's deadline passed while planning");
     }
     return absl::OkStatus();

@@ -19,7 +19,7 @@ exs2d_cc_library(AREA grounding NAME service
   PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::classical exs2d::grounding::model exs2d::grounding::learned exs2d::grounding::oracle
     exs2d::proto::grounding_v1
     exs2d::common::config exs2d::common::image absl::synchronization absl::time
-  PRIVATE_DEPS exs2d::common::observation exs2d::common::geometry exs2d::common::domain_proto
+  PRIVATE_DEPS exs2d::common::client exs2d::common::observation exs2d::common::geometry exs2d::common::domain_proto
     exs2d::common::grpc_status exs2d::common::status exs2d::common::metrics spdlog::spdlog absl::strings absl::hash)
 
 exs2d_cc_binary(NAME grounding

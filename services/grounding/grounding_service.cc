@@ -1,11 +1,11 @@
 #include "services/grounding/grounding_service.h"
 
-#include <chrono>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "common/client/call_context.h"
 #include "common/domain_proto/proto_domain.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/metrics/metric_registry.h"
@@ -33,12 +33,6 @@ metrics::Histogram& BackendSeconds(absl::string_view backend, absl::string_view 
 }
 
 }  // namespace
-
-absl::Time CallDeadline(const grpc::ServerContext& context) {
-  const std::chrono::system_clock::time_point deadline = context.deadline();
-  if (deadline == std::chrono::system_clock::time_point::max()) return absl::InfiniteFuture();
-  return absl::FromChrono(deadline);
-}
 
 GroundingServiceImpl::GroundingServiceImpl(GroundingServiceOptions options)
     : options_(std::move(options)), observations_(options_.observation_store_capacity) {}

@@ -44,9 +44,6 @@ struct GroundingServiceOptions {
   int observation_store_capacity = 4;    // Decoded observations kept for observation_id (0 = off).
 };
 
-// The deadline of a server call as absl::Time (InfiniteFuture when the client set none).
-absl::Time CallDeadline(const grpc::ServerContext& context);
-
 class GroundingServiceImpl final : public v1::GroundingService::Service {
  public:
   explicit GroundingServiceImpl(GroundingServiceOptions options = {});

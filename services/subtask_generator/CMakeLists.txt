@@ -26,8 +26,8 @@ exs2d_cc_library(AREA subtask NAME service
   SRCS subtask_service.cc
   HDRS subtask_service.h
   PUBLIC_DEPS exs2d::subtask::backend exs2d::proto::subtask_v1
-  PRIVATE_DEPS exs2d::common::domain_proto exs2d::common::observation exs2d::common::grpc_status exs2d::common::status
-    exs2d::common::metrics absl::strings absl::time)
+  PRIVATE_DEPS exs2d::common::client exs2d::common::domain_proto exs2d::common::observation exs2d::common::grpc_status
+    exs2d::common::status exs2d::common::metrics absl::strings absl::time)
 exs2d_cc_binary(NAME subtask_generator
   SRCS main.cc
   DEPS exs2d::subtask::service exs2d::subtask::backend_factory exs2d::common::service exs2d::common::status)

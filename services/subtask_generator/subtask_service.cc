@@ -1,8 +1,7 @@
 #include "services/subtask_generator/subtask_service.h"
 
-#include <chrono>
-
 #include "absl/strings/str_cat.h"
+#include "common/client/call_context.h"
 #include "common/domain_proto/proto_domain.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/metrics/metric_registry.h"
@@ -33,10 +32,7 @@ void CountFallback(absl::string_view configured, const std::string& used, const 
 
 // The call's deadline, and whether its caller has gone away (asked between and during model calls).
 CallBounds BoundsOf(grpc::ServerContext& context) {
-  const auto deadline = context.deadline();
-  return CallBounds(deadline == std::chrono::system_clock::time_point::max() ? absl::InfiniteFuture()
-                                                                             : absl::FromChrono(deadline),
-                    [&context] { return context.IsCancelled(); });
+  return CallBounds(CallDeadline(context), [&context] { return context.IsCancelled(); });
 }
 
 // The color image of an observation as the backend takes it (encoded, as it came); none when absent.
