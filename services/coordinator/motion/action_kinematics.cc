@@ -8,6 +8,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/robot/pose_utils.h"
 #include "services/coordinator/motion/cartesian_path.h"
+#include "services/coordinator/motion/joint_carry.h"
 #include "services/coordinator/motion/motion_failure.h"
 
 namespace exs2d::coordinator {
@@ -76,7 +77,8 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
     return WithMotionFailure(std::move(status), failure);
   };
   std::optional<std::pair<std::string, std::string>> contact;
-  const Eigen::Vector3d up(0, 0, options.approach_height_m);
+  // A fold's corner stays low: the cloth between the cup and the fold line does not stretch (joint_carry.h).
+  const Eigen::Vector3d up(0, 0, FoldsOntoItself(action) ? options.fold_lift_m : options.approach_height_m);
   const Eigen::Isometry3d prepick = robot::TopDownToolPose(action.pick_position_m + up, action.pick_yaw_rad);
   const Eigen::Isometry3d pick = robot::TopDownToolPose(action.pick_position_m, action.pick_yaw_rad);
   const Eigen::Isometry3d preplace =

@@ -15,6 +15,14 @@
 // step_m of tool travel (the farther tool's), each step solved by IK seeded with the previous one (both
 // arms the same number of steps, so they run side by side on one clock).
 //
+// A fold (FoldsOntoItself: both members lay the object onto itself, a cloth's near corners onto its far
+// ones) is not a rigid object: the part between the grasps and the fold line stays on the table, and a cloth
+// does not stretch. Its tools rise only RoundPlannerOptions::fold_lift_m at the grasp (a cup 10 cm straight
+// above the near edge of a 0.22 m cloth drags the whole cloth 3.9 cm toward the arms) and the carry is one
+// arc (RigidCarryOptions::arc_height_m): the reference point on the straight line between its ends, raised by
+// arc_height_m * sin(pi s) (s = 0..1), the corners swung up, over the fold line and down, as the sim's
+// two-arm oracle does (services/arm_gateway/backends/sim/README.md, "Cloth").
+//
 // Frames and units: world frame, meters, radians; tool poses point down (tool z = world -z).
 // Thread-safety: pure functions over immutable models.
 // Status codes: MakePlacesRigid: INVALID_ARGUMENT when the two grasp points are less than 1 cm apart in xy
@@ -38,6 +46,10 @@ namespace exs2d::coordinator {
 // True when both actions pick one object: the same non-empty pick_object_id.
 bool PicksSameObject(const PickPlaceAction& a, const PickPlaceAction& b);
 
+// True when the action lays the object it picks onto itself (place_target_id is its non-empty
+// pick_object_id): a fold of a deformable object, which no rigid object allows.
+bool FoldsOntoItself(const PickPlaceAction& action);
+
 // Sets both actions' place positions and yaws to one rigid move of the object (the header's rule).
 // Idempotent: places that already are one rigid move are kept (to rounding).
 absl::Status MakePlacesRigid(PickPlaceAction& a, PickPlaceAction& b);
@@ -45,6 +57,9 @@ absl::Status MakePlacesRigid(PickPlaceAction& a, PickPlaceAction& b);
 struct RigidCarryOptions {
   double step_m = 0.005;             // Largest tool travel between two IK solutions.
   double max_joint_step_rad = 0.15;  // Continuity: largest joint change between two steps.
+  // 0: up to the higher end, level, down. > 0: one arc, the reference point raised by
+  // arc_height_m * sin(pi s) above the straight line between its ends (a fold, the header's rule).
+  double arc_height_m = 0.0;
 };
 
 // The joint paths of arm_a (from q_a) and arm_b (from q_b), both starting at their configurations (included)

@@ -304,11 +304,11 @@ robot::HeldObject AttachedObject(const cell::CellArm& arm, const ActiveArm& acti
 }
 
 // The transport of a joint carry (joint_carry.h): from the two arms' pick hovers (where `timeline` stands),
-// both tools on the object's rigid move to `first`'s place hover, checked densely as one motion; returns each
-// arm's straight descent from there to its release (first, second).
+// both tools on the object's rigid move (one arc for a fold) to `first`'s place hover, checked densely as one
+// motion; returns each arm's straight descent from there to its release (first, second).
 absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(
     const cell::CellModel& cell, Timeline& timeline, const ActiveArm& first, const ActiveArm& second,
-    const PhaseWorld& world, double max_tool_speed_mps, double max_tool_accel_mps2) {
+    const PhaseWorld& world, const RoundPlannerOptions& options) {
   const cell::CellArm& arm_first = cell.arms()[first.arm];
   const cell::CellArm& arm_second = cell.arms()[second.arm];
   auto unreachable = [&](const absl::Status& status, const ActiveArm& a, ActionPhase phase) {
@@ -319,18 +319,20 @@ absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(
     failure.against = Obstruction::kUnreachable;
     return WithMotionFailure(status, failure);
   };
+  RigidCarryOptions carry_options;
+  if (FoldsOntoItself(*first.action)) carry_options.arc_height_m = options.fold_arc_height_m;
   absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> carry =
       RigidCarryPath(arm_first, timeline.q().segment(timeline.offset(first.arm), timeline.dof(first.arm)),
                      arm_second, timeline.q().segment(timeline.offset(second.arm), timeline.dof(second.arm)),
-                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace));
+                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace), carry_options);
   if (!carry.ok()) {
     const ActiveArm& failed =
         absl::StrContains(carry.status().message(), arm_second.name + " (") ? second : first;
     return unreachable(carry.status(), failed, ActionPhase::kPlaceHover);
   }
-  if (absl::Status s =
-          timeline.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false, world,
-                            "joint carry", false, max_tool_speed_mps, max_tool_accel_mps2);
+  if (absl::Status s = timeline.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false,
+                                         world, "joint carry", false, options.joint_carry_max_speed_mps,
+                                         options.joint_carry_max_accel_mps2);
       !s.ok()) {
     return s;
   }
@@ -457,7 +459,7 @@ absl::StatusOr<DualArmTrajectory> BuildMotion(
     std::map<int, std::vector<Eigen::VectorXd>> carried_descents;
     if (joint_carry && wave.size() == 2) {
       absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> descents =
-          JointCarry(cell, timeline, *wave[0], *wave[1], world, carry_speed, carry_accel);
+          JointCarry(cell, timeline, *wave[0], *wave[1], world, options);
       if (!descents.ok()) return descents.status();
       for (size_t i = 0; i < wave.size(); ++i) carried_descents[wave[i]->arm] = std::move((*descents)[i]);
     } else if (absl::Status s = timeline.MoveTo(target, world, "move to place hover"); !s.ok()) {
@@ -562,6 +564,9 @@ absl::StatusOr<std::unique_ptr<MotionBuilder>> MotionBuilder::Create(
       !std::isfinite(options.joint_carry_max_accel_mps2)) {
     return absl::InvalidArgumentError(
         "options.joint_carry_max_speed_mps and joint_carry_max_accel_mps2 must be finite");
+  }
+  if (!(options.fold_arc_height_m > 0.0) || !std::isfinite(options.fold_arc_height_m)) {
+    return absl::InvalidArgumentError("options.fold_arc_height_m must be finite and > 0");
   }
   if (park.size() != cell->arms().size()) {
     return absl::InvalidArgumentError(absl::StrCat("park: expected one configuration per arm (",

@@ -348,6 +348,7 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
     return absl::InvalidArgumentError("cell: null or without arms");
   if (!(options.approach_height_m > 0.0))
     return absl::InvalidArgumentError("options.approach_height_m must be > 0");
+  if (!(options.fold_lift_m > 0.0)) return absl::InvalidArgumentError("options.fold_lift_m must be > 0");
   if (options.max_motion_candidates < 0)
     return absl::InvalidArgumentError("options.max_motion_candidates must be >= 0");
   if (!(options.stagger_distance_m >= 0.0))

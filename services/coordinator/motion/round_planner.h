@@ -197,6 +197,12 @@ struct RoundPlannerOptions {
   // 0.15), and at the joints' limits the tray left it behind. <= 0: no cap.
   double joint_carry_max_speed_mps = 0.10;
   double joint_carry_max_accel_mps2 = 0.5;
+  // A fold (joint_carry.h: an action laying its object onto itself, a cloth's corner onto another): the
+  // hover above its pick and place, in place of approach_height_m (a cloth dragged by a taller lift slides
+  // toward the arms), and the height of a joint fold's arc over the straight line between its ends. The
+  // defaults are the sim's two-arm oracle's fold, which reaches reward >= 0.99 on fold-cloth.
+  double fold_lift_m = 0.01;
+  double fold_arc_height_m = 0.08;
   // Relay point search for subtasks no single arm can do (approach_height_m is taken from above).
   RelayPointOptions relay;
   CartesianPathOptions cartesian;

@@ -3,8 +3,11 @@
 // PlanRound on carry-tray-to-stand's first rounds (the tray by both handles with the block riding on it,
 // evaluation seeds from 1000): both arms grasp and release at one instant, the relative tool transform holds
 // within 1 mm and 0.01 rad at every 5 ms from the grasp to the release, and the round is collision-free at
-// every 5 ms on the unpadded cell with the tray held by both tools (the block rides on it: no obstacle). An
-// obstacle in the carry's way refuses the group with a typed reason naming it.
+// every 5 ms on the unpadded cell with the tray held by both tools (the block rides on it: no obstacle); the
+// tray rises approach_height_m and never above its higher end. An obstacle in the carry's way refuses the
+// group with a typed reason naming it. A fold (fold-cloth's first rounds, the cloth laid onto itself by both
+// near corners): the same checks, the tools rising fold_lift_m only, and the transport one arc whose height
+// over the straight line is fold_arc_height_m * sin(pi s) within 2 mm at every 5 ms.
 #include "services/coordinator/motion/joint_carry.h"
 
 #include <gmock/gmock.h>
@@ -16,6 +19,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/cell/scene_obstacles.h"
@@ -89,6 +93,20 @@ void ExpectSameRelative(const Eigen::Isometry3d& expected, const Eigen::Isometry
 
 class JointCarryTest : public testing::RoundPlannerFixture {};
 
+TEST(FoldsOntoItselfTest, OnlyAnActionLayingItsObjectOntoItselfIsAFold) {
+  PickPlaceAction fold = Handle("s1", {0.3, 0.1, 0.008}, 0.0, {0.52, 0.1, 0.016}, 0.0);
+  fold.pick_object_id = "cloth_orange";
+  fold.place_target_id = "cloth_orange";
+  EXPECT_TRUE(FoldsOntoItself(fold));
+  PickPlaceAction carry = fold;
+  carry.place_target_id = "stand";
+  EXPECT_FALSE(FoldsOntoItself(carry));
+  PickPlaceAction unnamed = fold;
+  unnamed.pick_object_id.clear();
+  unnamed.place_target_id.clear();
+  EXPECT_FALSE(FoldsOntoItself(unnamed));
+}
+
 TEST_F(JointCarryTest, TheCarryPathKeepsTheToolsRelativeTransform) {
   const cell::CellModel& cell = *verifying_cell_;
   // Both tools over a tray's handles near the workspace's near edge, carried 0.18 m out to near its far
@@ -120,6 +138,66 @@ TEST_F(JointCarryTest, TheCarryPathKeepsTheToolsRelativeTransform) {
   EXPECT_LT(highest, 0.19 + 0.03);  // Up to the higher end (the tools' midpoint), not beyond.
 }
 
+TEST_F(JointCarryTest, AnArcCarryRisesBySineOverTheStraightLine) {
+  const cell::CellModel& cell = *verifying_cell_;
+  // Two cups 1 cm over a cloth's near corners (fold-cloth's cloth: 0.22 m, centred 0.195 m from the
+  // workspace's near edge), swung 0.22 m along x onto the far corners, one cloth height (8 mm) up. At yaw
+  // 0 the left wrist runs out of reach at the far end; a quarter turn keeps it clear.
+  constexpr double kYaw = M_PI / 2;
+  absl::StatusOr<Eigen::VectorXd> q_a = cell.arms()[0].SolveIkInWorld(
+      robot::TopDownToolPose({0.225, 0.11, 0.018}, kYaw), planner_->park_joints(0));
+  absl::StatusOr<Eigen::VectorXd> q_b = cell.arms()[1].SolveIkInWorld(
+      robot::TopDownToolPose({0.225, -0.11, 0.018}, kYaw), planner_->park_joints(1));
+  ASSERT_TRUE(q_a.ok() && q_b.ok());
+  const Eigen::Vector3d from(0.225, 0.0, 0.018);
+  const Eigen::Vector3d to(0.445, 0.0, 0.026);
+  constexpr double kArcM = 0.08;
+  RigidCarryOptions options;
+  options.arc_height_m = kArcM;
+  absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> paths =
+      RigidCarryPath(cell.arms()[0], *q_a, cell.arms()[1], *q_b,
+                     robot::TopDownToolPose({0.445, 0.11, 0.026}, kYaw), options);
+  ASSERT_TRUE(paths.ok()) << paths.status();
+  ASSERT_EQ((*paths)[0].size(), (*paths)[1].size());
+  ASSERT_GT((*paths)[0].size(), 40u);
+  Eigen::VectorXd q(12);
+  q << *q_a, *q_b;
+  const Eigen::Isometry3d relative = Relative(cell, q);
+  double highest = 0.0;
+  for (size_t i = 0; i < (*paths)[0].size(); ++i) {
+    q << (*paths)[0][i], (*paths)[1][i];
+    ExpectSameRelative(relative, Relative(cell, q), absl::StrCat("step ", i));
+    const Eigen::Vector3d mid = 0.5 * (cell.arms()[0].ToolPoseInWorld(q.head(6)).translation() +
+                                       cell.arms()[1].ToolPoseInWorld(q.tail(6)).translation());
+    const double s = (mid.x() - from.x()) / (to.x() - from.x());
+    const double line_z = from.z() + s * (to.z() - from.z());
+    EXPECT_NEAR(mid.z() - line_z, kArcM * std::sin(M_PI * s), 1e-3) << "step " << i;
+    highest = std::max(highest, mid.z());
+  }
+  EXPECT_NEAR(highest, 0.5 * (from.z() + to.z()) + kArcM, 2e-3);
+  q << (*paths)[0].back(), (*paths)[1].back();
+  EXPECT_LT(
+      (cell.arms()[0].ToolPoseInWorld(q.head(6)).translation() - Eigen::Vector3d(0.445, 0.11, 0.026)).norm(),
+      1e-3);
+  options.arc_height_m = -0.01;
+  EXPECT_EQ(
+      RigidCarryPath(cell.arms()[0], *q_a, cell.arms()[1], *q_b, robot::TopDownToolPose(to, 0.0), options)
+          .status()
+          .code(),
+      absl::StatusCode::kInvalidArgument);
+}
+
+TEST_F(JointCarryTest, BadFoldOptionsAreRefusedNamingThem) {
+  for (const auto& [field, value] :
+       std::vector<std::pair<std::string, double>>{{"fold_lift_m", 0.0}, {"fold_arc_height_m", -0.01}}) {
+    RoundPlannerOptions options;
+    (field == "fold_lift_m" ? options.fold_lift_m : options.fold_arc_height_m) = value;
+    absl::StatusOr<std::unique_ptr<RoundPlanner>> planner = RoundPlanner::Create(planning_cell_, options);
+    EXPECT_EQ(planner.status().code(), absl::StatusCode::kInvalidArgument) << field;
+    EXPECT_THAT(std::string(planner.status().message()), HasSubstr(field));
+  }
+}
+
 class JointCarryFamilyTest : public testing::RoundPlannerFixture {
  protected:
   // Every 5 ms of `plan` from the grasp to the release: the relative tool transform of the grasp, and no
@@ -142,7 +220,6 @@ class JointCarryFamilyTest : public testing::RoundPlannerFixture {
     const std::optional<robot::BoxObstacle> box = cell::EnclosingBox(request.scene_boxes, tray);
     ASSERT_TRUE(box.has_value());
     const std::set<std::string> riders = cell::RidingOn(request.scene_boxes, tray);
-    EXPECT_FALSE(riders.empty()) << "the block rides on the tray";
     std::vector<robot::BoxObstacle> boxes;
     for (const robot::BoxObstacle& b : request.scene_boxes) {
       if (b.name != tray && b.name != stand && riders.count(b.name) == 0) boxes.push_back(b);
@@ -187,6 +264,37 @@ class JointCarryFamilyTest : public testing::RoundPlannerFixture {
     }
     EXPECT_GT(samples, 100);
   }
+
+  // The phase of `trajectory` named `name`.
+  static MotionPhase Phase(const DualArmTrajectory& trajectory, const std::string& name) {
+    for (const MotionPhase& phase : trajectory.phases) {
+      if (phase.name == name) return phase;
+    }
+    ADD_FAILURE() << "no phase " << name;
+    return {};
+  }
+
+  // Arm `k`'s tool tip at `time_s`.
+  Eigen::Vector3d Tip(const DualArmTrajectory& trajectory, int k, double time_s) const {
+    return verifying_cell_->arms()[k]
+        .ToolPoseInWorld(trajectory.PositionAt(time_s).segment(6 * k, 6))
+        .translation();
+  }
+
+  // The midpoint of the two tool tips at `time_s` (a joint carry's reference point).
+  Eigen::Vector3d Midpoint(const DualArmTrajectory& trajectory, double time_s) const {
+    return 0.5 * (Tip(trajectory, 0, time_s) + Tip(trajectory, 1, time_s));
+  }
+
+  // How far both tools rise between the grasp and the end of the lift (each arm's; they must agree).
+  void ExpectBothLift(const DualArmTrajectory& trajectory, double lift_m) const {
+    const double grasp = trajectory.events[0].time_s;
+    const double lifted = Phase(trajectory, "lift").end_s;
+    for (int k = 0; k < 2; ++k) {
+      EXPECT_NEAR(Tip(trajectory, k, lifted).z() - Tip(trajectory, k, grasp).z(), lift_m, 1e-3)
+          << "arm " << k;
+    }
+  }
 };
 
 TEST_F(JointCarryFamilyTest, TheTrayIsCarriedByBothToolsAsOneBody) {
@@ -211,7 +319,76 @@ TEST_F(JointCarryFamilyTest, TheTrayIsCarriedByBothToolsAsOneBody) {
     }
     EXPECT_NEAR((reported[0].place_position_m - reported[1].place_position_m).head<2>().norm(),
                 (reported[0].pick_position_m - reported[1].pick_position_m).head<2>().norm(), 1e-9);
+    EXPECT_FALSE(cell::RidingOn(request.scene_boxes, request.actions[0].pick_object_id).empty())
+        << "the block rides on the tray";
     ExpectRigidAndSafe(*plan, request, request.actions[0].pick_object_id, request.actions[0].place_target_id);
+    // A rigid tray: lifted approach_height_m, carried no higher than its higher end.
+    EXPECT_FALSE(FoldsOntoItself(request.actions[0]));
+    ExpectBothLift(plan->trajectory, planner_->options().approach_height_m);
+    const MotionPhase transport = Phase(plan->trajectory, "transport");
+    const double top = std::max(Midpoint(plan->trajectory, transport.start_s).z(),
+                                Midpoint(plan->trajectory, transport.end_s).z());
+    for (double t = transport.start_s; t <= transport.end_s; t += kStepS) {
+      EXPECT_LT(Midpoint(plan->trajectory, t).z(), top + 1e-3) << "t = " << t;
+    }
+  }
+}
+
+TEST_F(JointCarryFamilyTest, TheClothIsFoldedOnOneLowArcByBothArmsAtOnce) {
+  const RoundPlannerOptions& options = planner_->options();
+  for (uint64_t seed : {1000, 1001, 1002}) {
+    SCOPED_TRACE(absl::StrCat("fold-cloth seed ", seed));
+    absl::StatusOr<testing::FamilyScene> scene = testing::MakeFamilyScene(*planner_, "fold-cloth", seed);
+    ASSERT_TRUE(scene.ok()) << scene.status();
+    const RoundRequest& request = scene->request;
+    ASSERT_EQ(request.actions.size(), 2u);
+    ASSERT_TRUE(PicksSameObject(request.actions[0], request.actions[1]));
+    ASSERT_TRUE(FoldsOntoItself(request.actions[0]) && FoldsOntoItself(request.actions[1]));
+    absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    ASSERT_EQ(plan->round.actions.size(), 2u);
+    EXPECT_TRUE(plan->round.simultaneous());
+    EXPECT_NE(plan->round.actions[0].arm, plan->round.actions[1].arm);
+    const std::string& cloth = request.actions[0].pick_object_id;
+    ExpectRigidAndSafe(*plan, request, cloth, cloth);
+    const DualArmTrajectory& trajectory = plan->trajectory;
+    ExpectBothLift(trajectory, options.fold_lift_m);
+    // The releases are where the grounded places are, one cloth height above the grasps: each corner lands
+    // on its far corner.
+    const double release = trajectory.events[2].time_s;
+    for (int k = 0; k < 2; ++k) {
+      const std::string& arm = verifying_cell_->arms()[k].name;
+      const auto scheduled = std::find_if(plan->round.actions.begin(), plan->round.actions.end(),
+                                          [&](const ScheduledAction& a) { return a.arm == arm; });
+      ASSERT_NE(scheduled, plan->round.actions.end()) << arm;
+      const auto action =
+          std::find_if(request.actions.begin(), request.actions.end(),
+                       [&](const PickPlaceAction& a) { return a.subtask_id == scheduled->subtask_id; });
+      ASSERT_NE(action, request.actions.end());
+      // A fold's grounded places are one rigid move already (both corners travel the same vector).
+      auto planned = plan->planned_actions.find(action->subtask_id);
+      if (planned != plan->planned_actions.end()) {
+        EXPECT_LT((planned->second.place_position_m - action->place_position_m).norm(), 1e-6) << arm;
+      }
+      EXPECT_LT((Tip(trajectory, k, release) - action->place_position_m).norm(), 1e-3) << arm;
+    }
+    // The transport: one arc of the tools' midpoint, fold_arc_height_m * sin(pi s) above the straight line
+    // between its ends, s its progress along that line.
+    const MotionPhase transport = Phase(trajectory, "transport");
+    const Eigen::Vector3d from = Midpoint(trajectory, transport.start_s);
+    const Eigen::Vector3d to = Midpoint(trajectory, transport.end_s);
+    const Eigen::Vector3d chord = to - from;
+    ASSERT_GT(chord.norm(), 0.2);
+    double highest = from.z();
+    for (double t = transport.start_s; t <= transport.end_s + 1e-12; t += kStepS) {
+      const Eigen::Vector3d mid = Midpoint(trajectory, t);
+      const double s =
+          std::clamp((mid - from).head<2>().dot(chord.head<2>()) / chord.head<2>().squaredNorm(), 0.0, 1.0);
+      EXPECT_NEAR(mid.z() - (from.z() + s * chord.z()), options.fold_arc_height_m * std::sin(M_PI * s), 2e-3)
+          << "t = " << t;
+      highest = std::max(highest, mid.z());
+    }
+    EXPECT_GT(highest, 0.5 * (from.z() + to.z()) + options.fold_arc_height_m - 2e-3);
   }
 }
 
