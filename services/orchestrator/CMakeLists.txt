@@ -24,8 +24,8 @@ exs2d_cc_test(AREA orchestrator NAME console
   DEPS exs2d::orchestrator::console PkgConfig::CPP_HTTPLIB nlohmann_json::nlohmann_json)
 
 exs2d_cc_library(AREA orchestrator NAME loop
-  SRCS event_log.cc task_runner.cc task_manager.cc orchestrator_service.cc task_event_metrics.cc
-  HDRS event_log.h task_runner.h task_manager.h orchestrator_service.h task_event_metrics.h
+  SRCS event_log.cc task_runner.cc task_manager.cc orchestrator_service.cc task_event_metrics.cc group_check.cc
+  HDRS event_log.h task_runner.h task_manager.h orchestrator_service.h task_event_metrics.h group_check.h
   PUBLIC_DEPS exs2d::orchestrator::task_store exs2d::proto::orchestrator_v1 exs2d::proto::subtask_v1
     exs2d::common::metrics
     absl::statusor absl::synchronization absl::time
@@ -41,6 +41,8 @@ exs2d_cc_binary(NAME orchestrator
 
 exs2d_cc_test(AREA orchestrator NAME service SRCS test/orchestrator_service_test.cc
   DEPS exs2d::orchestrator::loop exs2d::common::server)
+
+exs2d_cc_test(AREA orchestrator NAME group_check SRCS test/group_check_test.cc DEPS exs2d::orchestrator::loop)
 
 exs2d_cc_test(AREA orchestrator NAME task_runner SRCS test/task_runner_test.cc
   DEPS exs2d::orchestrator::loop exs2d::common::image absl::strings absl::synchronization)

@@ -24,6 +24,7 @@
 #include "common/status/status_macros.h"
 #include "google/protobuf/util/message_differencer.h"
 #include "google/protobuf/util/time_util.h"
+#include "services/orchestrator/group_check.h"
 #include "services/orchestrator/recording/task_recorder.h"
 #include "spdlog/spdlog.h"
 
@@ -1283,15 +1284,16 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
                                                  plan.next_grounding_candidate_ids().end())
                       : round.candidates;
   RETURN_IF_ERROR(Observe(round.number, next_candidates));
-  std::set<std::string> grounded;
+  std::map<std::string, const coordination::ActionWithObjects*> grounded;
   for (const coordination::ActionWithObjects& action : round.actions)
-    grounded.insert(action.action().subtask_id());
+    grounded[action.action().subtask_id()] = &action;
   // Final legs first, decided below once every one of them was checked (a group's members together).
   struct FinalLeg {
     const common::Subtask* subtask = nullptr;
     std::string arm;
-    double place_x_m = 0.0;
-    double place_y_m = 0.0;
+    // The grounded grasp, the planned release, and whether it folds its object onto itself (its grounded
+    // place object is its pick object: a cloth's corner onto another).
+    GroupMemberMotion motion;
     bool arm_faulted = false;
     std::string fault;
     bool placed = false;
@@ -1334,16 +1336,21 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     FinalLeg leg;
     leg.subtask = s;
     leg.arm = assignment.arm();
-    leg.place_x_m = place.position_m().x();
-    leg.place_y_m = place.position_m().y();
+    const coordination::ActionWithObjects& action = *grounded.at(s->id());
+    leg.motion.pick = {action.action().pick_pose().position_m().x(),
+                       action.action().pick_pose().position_m().y()};
+    leg.motion.place = {place.position_m().x(), place.position_m().y()};
+    leg.motion.folds =
+        !action.pick_object_id().empty() && action.pick_object_id() == action.place_object_id();
     leg.arm_faulted = arm_faulted;
     if (arm_faulted) leg.fault = fault->second;
     legs.push_back(std::move(leg));
   }
 
   // A simultaneity group's members (one object carried by both arms, two corners folded together) succeed or
-  // fail together: a member whose partner did not make it is not done either. Members that carry the same
-  // object are checked at the middle of their places (where the object itself should lie).
+  // fail together: a member whose partner did not make it is not done either. Members that pick the same
+  // object are checked where the object itself should lie (group_check.h: the middle of their places, or for
+  // a fold three quarters of the way there from the middle of their grasps).
   std::map<std::string, std::vector<size_t>> groups;
   for (size_t i = 0; i < legs.size(); ++i) {
     const std::string& group = legs[i].subtask->simultaneity_group();
@@ -1351,20 +1358,19 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
   }
   for (FinalLeg& leg : legs) {
     const common::Subtask& s = *leg.subtask;
-    double x = leg.place_x_m;
-    double y = leg.place_y_m;
+    double x = leg.motion.place.x_m;
+    double y = leg.motion.place.y_m;
     if (!s.simultaneity_group().empty()) {
       const std::vector<size_t>& members = groups[s.simultaneity_group()];
       const bool shared_object = std::all_of(members.begin(), members.end(), [&](size_t i) {
         return MessageDifferencer::Equals(legs[i].subtask->pick(), s.pick());
       });
       if (shared_object && members.size() > 1) {
-        x = 0.0;
-        y = 0.0;
-        for (size_t i : members) {
-          x += legs[i].place_x_m / static_cast<double>(members.size());
-          y += legs[i].place_y_m / static_cast<double>(members.size());
-        }
+        std::vector<GroupMemberMotion> motions;
+        for (size_t i : members) motions.push_back(legs[i].motion);
+        const PointXy point = SharedObjectCheckPoint(motions);
+        x = point.x_m;
+        y = point.y_m;
       }
     }
     // Placed where planned, or placed and then covered by a later subtask's object (a block under the next

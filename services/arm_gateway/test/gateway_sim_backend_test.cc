@@ -3,6 +3,7 @@
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 
 #include <atomic>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -145,6 +146,35 @@ TEST(GatewaySimBackendTest, TheTruthOfEachTrayHandleIsItsOwnGrasp) {
     truths.push_back(*answer);
   }
   EXPECT_GT((truths[0].action.pick_position_m - truths[1].action.pick_position_m).norm(), 0.1);
+}
+
+TEST(GatewaySimBackendTest, TheTruthOfEachClothCornerIsItsOwnFold) {
+  // Both subtasks of fold-cloth pick the cloth and lay it onto itself: the oracle's answer for each is the
+  // fold of the corner its text names (near left onto far left at the larger y), whatever the generated ids.
+  std::unique_ptr<GatewaySimBackend> backend = MakeBackend("", 0);
+  ASSERT_NE(backend, nullptr);
+  absl::StatusOr<EpisodeInfo> episode = backend->ResetEpisode("fold-cloth", 1000, /*eval_split=*/true);
+  ASSERT_TRUE(episode.ok()) << episode.status();
+  ASSERT_EQ(episode->ground_truth.size(), 2u);
+  std::map<std::string, WorldTruth> truths;
+  for (const char* side : {"right", "left"}) {  // The generator's order need not be the truth's.
+    const domain::Subtask* truth = nullptr;
+    for (const domain::Subtask& t : episode->ground_truth) {
+      if (absl::StrContains(t.text, side)) truth = &t;
+    }
+    ASSERT_NE(truth, nullptr) << side;
+    domain::Subtask asked = *truth;
+    asked.id = absl::StrCat("generated_", side);
+    asked.text = absl::StrCat("fold the near ", side, " corner of the cloth onto its far ", side, " corner");
+    absl::StatusOr<WorldTruth> answer = backend->GetTruth(&asked);
+    ASSERT_TRUE(answer.ok()) << answer.status();
+    ASSERT_TRUE(answer->has_action);
+    EXPECT_EQ(answer->action.subtask_id, truth->id) << side;
+    EXPECT_EQ(answer->action.target_object_id, answer->action.object_id) << side << ": laid onto itself";
+    EXPECT_GT(answer->action.place_position_m.x() - answer->action.pick_position_m.x(), 0.2) << side;
+    truths[side] = *answer;
+  }
+  EXPECT_GT(truths["left"].action.pick_position_m.y() - truths["right"].action.pick_position_m.y(), 0.2);
 }
 
 }  // namespace

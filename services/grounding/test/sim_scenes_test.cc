@@ -11,6 +11,7 @@
 #include <limits>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -285,6 +286,78 @@ TEST_F(SimScenesTest, TrayAndStandAreSeenAndEachHandleGroundsOnMujocoRenders) {
         EXPECT_LT(std::hypot(o.pose.x_m - stand->pose.x_m, o.pose.y_m - stand->pose.y_m), 0.01) << where;
       }
       EXPECT_EQ(trays_on_stand, 1) << where << ": " << on_stand->scene.text;
+    }
+  }
+}
+
+// Family fold-cloth (issue 16): the cloth (a MuJoCo composite, its skin a square of its colour 8 mm high) is
+// the only object seen, a kit piece labelled "cloth" of its colour, centred within 1 cm and 0.23 m wide
+// within 1.5 cm; each subtask picks within 12 mm (xy) of its near corner's node (the simulator's corner
+// state; under half the 27.5 mm node spacing, so the node nearest the cup, which suction welds, is that
+// corner) and releases within 12 mm of its far corner's, one cloth height above the pick, the place object
+// the cloth itself. A fold naming no side, or without "onto", is refused naming subtask.text.
+TEST_F(SimScenesTest, TheClothIsSeenAndEachCornerFoldGroundsOnMujocoRenders) {
+  constexpr double kCornerBoundM = 0.012;
+  for (tasks::Split split : {tasks::Split::kTrain, tasks::Split::kEval}) {
+    for (int seed : {0, 1, 2}) {
+      auto episode = scene_->Reset("fold-cloth", seed, split);
+      ASSERT_TRUE(episode.ok()) << episode.status();
+      const std::string where = absl::StrCat(tasks::SplitName(split), " seed ", seed);
+      ASSERT_EQ(episode->objects.size(), 1u);
+      const tasks::TaskObject& cloth = episode->objects[0];
+      auto described = DescribeNow();
+      ASSERT_TRUE(described.ok()) << described.status();
+      ASSERT_EQ(described->scene.objects.size(), 1u) << where << ": " << described->scene.text;
+      const domain::SceneObject& seen = described->scene.objects[0];
+      EXPECT_EQ(seen.category, ObjectCategory::kKitPiece) << where;
+      EXPECT_EQ(seen.label, "cloth") << where;
+      EXPECT_EQ(seen.color, cloth.color) << where;
+      EXPECT_LT(std::hypot(seen.pose.x_m - cloth.pose.x_m, seen.pose.y_m - cloth.pose.y_m), 0.01) << where;
+      EXPECT_NEAR(seen.size_x_m, 0.23, 0.015) << where;
+      EXPECT_NEAR(seen.size_y_m, 0.23, 0.015) << where;
+
+      const tasks::ObjectPoseMap poses = scene_->Poses();
+      auto corner_xy = [&](int corner) -> Eigen::Vector2d {
+        auto it = poses.find(tasks::ClothCornerId(cloth.id, corner));
+        EXPECT_NE(it, poses.end()) << where << ": no state of corner " << corner;
+        return it == poses.end() ? Eigen::Vector2d(1e9, 1e9)
+                                 : Eigen::Vector2d(it->second.position_m.head<2>());
+      };
+      auto obs = scene_->Capture();
+      ASSERT_TRUE(obs.ok()) << obs.status();
+      GroundSubtaskRequest request;
+      request.observation = *obs;
+      request.workspace = scene_->workspace();
+      request.instruction = episode->instruction;
+      for (size_t i = 0; i < episode->subtasks.size(); ++i) {
+        const tasks::PlaceTarget& truth = episode->targets[i];
+        request.subtask = episode->subtasks[i];
+        request.subtask.pick.object_id.clear();
+        request.subtask.target.object_id.clear();
+        auto result = grounder_->GroundSubtask(request);
+        ASSERT_TRUE(result.ok()) << where << " " << request.subtask.text << ": " << result.status();
+        EXPECT_LT((result->pick.position_m.head<2>() - corner_xy(truth.fold_corner)).norm(), kCornerBoundM)
+            << where << " " << request.subtask.text;
+        EXPECT_LT((result->place.position_m.head<2>() - corner_xy(truth.fold_onto_corner)).norm(),
+                  kCornerBoundM)
+            << where << " " << request.subtask.text;
+        EXPECT_NEAR(result->pick.position_m.z(), cloth.height_m, 0.003) << where;
+        EXPECT_NEAR(result->place.position_m.z() - result->pick.position_m.z(), cloth.height_m, 0.003)
+            << where;
+        EXPECT_EQ(result->pick_object_id, seen.id) << where;
+        EXPECT_EQ(result->place_object_id, seen.id) << where;
+      }
+      request.subtask = episode->subtasks[0];
+      for (const auto& [text, named] : std::vector<std::pair<std::string, std::string>>{
+               {"fold the near middle corner of the cloth onto its far left corner", "near middle"},
+               {"fold the near left corner of the cloth", "onto"},
+               {"fold the near left corner of the cloth onto its middle", "its middle"}}) {
+        request.subtask.text = text;
+        const auto refused = grounder_->GroundSubtask(request);
+        EXPECT_EQ(refused.status().code(), absl::StatusCode::kInvalidArgument) << text;
+        EXPECT_THAT(std::string(refused.status().message()), ::testing::HasSubstr("subtask.text")) << text;
+        EXPECT_THAT(std::string(refused.status().message()), ::testing::HasSubstr(named)) << text;
+      }
     }
   }
 }

@@ -45,6 +45,14 @@ struct ClassicalConfig {
       0.02;                       // Handles rise at least this above the plate (on the table or a stand).
   double stand_min_span_m = 0.2;  // Between the pedestals' centres.
   double stand_max_span_m = 0.45;
+  // Family fold-cloth: a cloth is a large flat rectangle of one colour, its longer side at least
+  // cloth_min_length_m, its shorter at least half that, its top at most cloth_max_height_m (the sim's:
+  // 0.23 m square, 8 mm; folded in half 0.23 x 0.115 m, two layers and the bend); a fold's pick and place lie
+  // cloth_corner_inset_m inside its corners along both edges, so the suction cup comes down on cloth
+  // (scene_parser.h, classical_grounder.h).
+  double cloth_min_length_m = 0.18;
+  double cloth_max_height_m = 0.03;
+  double cloth_corner_inset_m = 0.005;
   double kit_hole_inflate_m = 0.002;   // Hole markings are the piece footprint grown by this.
   double min_shape_score = 0.45;       // Template IoU below which a piece's label is left empty.
   // Masks and refinement.

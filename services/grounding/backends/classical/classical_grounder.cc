@@ -5,11 +5,15 @@
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <optional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
@@ -244,6 +248,96 @@ cv::Point ArgMax(const cv::Mat& map) {
   return best;
 }
 
+// A corner of a cloth as a subtask names it: near (the arms' side) or far, left or right.
+struct ClothCorner {
+  bool far = false;
+  bool left = false;
+};
+
+// The corner `phrase` (a part of `text`) names: its first "near" or "far" and the side word after it.
+// INVALID_ARGUMENT naming subtask.text when it names none or the side is neither left nor right.
+absl::StatusOr<ClothCorner> NamedCorner(absl::string_view phrase, absl::string_view text) {
+  const std::vector<std::string> words = absl::StrSplit(phrase, absl::ByAnyChar(" ,.;:"), absl::SkipEmpty());
+  for (size_t i = 0; i < words.size(); ++i) {
+    if (words[i] != "near" && words[i] != "far") continue;
+    const std::string side = i + 1 < words.size() ? words[i + 1] : "";
+    if (side != "left" && side != "right") {
+      return absl::InvalidArgumentError(absl::StrCat("subtask.text: \"", text, "\" folds a cloth: \"",
+                                                     words[i], " ", side,
+                                                     "\" names no corner (left or right)"));
+    }
+    return ClothCorner{words[i] == "far", side == "left"};
+  }
+  return absl::InvalidArgumentError(absl::StrCat("subtask.text: \"", text, "\" folds a cloth: \"", phrase,
+                                                 "\" names no near or far corner"));
+}
+
+// The corners a fold's text names: the one it picks (before "onto") and the one it lays it on (after).
+absl::StatusOr<std::pair<ClothCorner, ClothCorner>> FoldCorners(absl::string_view text) {
+  const std::string lower = absl::AsciiStrToLower(text);
+  const std::vector<std::string> parts = absl::StrSplit(lower, absl::MaxSplits(" onto ", 1));
+  if (parts.size() != 2) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("subtask.text: \"", text,
+                     "\" folds a cloth: it must say onto which corner (\"... onto its far left corner\")"));
+  }
+  ASSIGN_OR_RETURN(const ClothCorner pick, NamedCorner(parts[0], text));
+  ASSIGN_OR_RETURN(const ClothCorner place, NamedCorner(parts[1], text));
+  return std::make_pair(pick, place);
+}
+
+// The fold of a cloth onto itself (family fold-cloth, classical_grounder.h): the pick at the corner the text
+// names first, the place one cloth height above the one it names after "onto", both cloth_corner_inset_m
+// inside the cloth's rectangle along both edges. Near is the arms' side (smaller world x: the arms face +x),
+// left the larger world y, as in the family (sim/tasks/fold_cloth.cc) and for the tray's handles.
+absl::StatusOr<GroundingResult> GroundFold(const GroundSubtaskRequest& request, const ParsedScene& scene,
+                                           const ParsedObject& cloth, const ClassicalConfig& config) {
+  ASSIGN_OR_RETURN(const auto named, FoldCorners(request.subtask.text));
+  const HeightmapGeometry& g = scene.heightmap.geometry;
+  const Eigen::Vector2d centre(cloth.object.pose.x_m, cloth.object.pose.y_m);
+  const double half_x = 0.5 * cloth.object.size_x_m - config.cloth_corner_inset_m;
+  const double half_y = 0.5 * cloth.object.size_y_m - config.cloth_corner_inset_m;
+  std::vector<Eigen::Vector2d> corners;
+  for (const Eigen::Vector2d& offset :
+       {Eigen::Vector2d(half_x, half_y), Eigen::Vector2d(-half_x, half_y), Eigen::Vector2d(half_x, -half_y),
+        Eigen::Vector2d(-half_x, -half_y)}) {
+    corners.push_back(centre + Rotate(cloth.object.pose.yaw_rad, offset));
+  }
+  std::sort(corners.begin(), corners.end(),
+            [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() < b.x(); });
+  // corners[0..1] near, [2..3] far; of each pair the one at the larger y is the left.
+  auto corner = [&](const ClothCorner& named_corner) {
+    const Eigen::Vector2d& a = corners[named_corner.far ? 2 : 0];
+    const Eigen::Vector2d& b = corners[named_corner.far ? 3 : 1];
+    return (a.y() > b.y()) == named_corner.left ? a : b;
+  };
+  const double top = g.bounds().z_min_m + cloth.object.top_height_m;
+  GroundingResult result;
+  result.pick.position_m << corner(named.first), top;
+  result.pick.yaw_rad = cloth.object.pose.yaw_rad;
+  result.place.position_m << corner(named.second), top + ObjectHeight(cloth);
+  result.place.yaw_rad = cloth.object.pose.yaw_rad;
+  result.confidence = std::clamp(cloth.score, 0.0, 1.0);
+  result.pick_object_id = cloth.object.id;
+  result.place_object_id = cloth.object.id;
+  result.pick_mask = cloth.mask.clone();
+  result.place_mask = cloth.mask.clone();
+  result.object_height_m = ObjectHeight(cloth);
+  result.object_size_x_m = cloth.object.size_x_m;
+  result.object_size_y_m = cloth.object.size_y_m;
+  if (request.want_affordance_maps) {
+    const double sigma_px = std::max(1.0, 0.01 / g.pixel_size_m());
+    auto bump_at = [&](const Eigen::Vector3d& position) {
+      return GaussianBump(cloth.mask.size(), g.WorldToPixelCenter(position.x(), position.y()), sigma_px);
+    };
+    result.pick_affordance =
+        MaxPoolDownsample(bump_at(result.pick.position_m), request.affordance_downsample);
+    result.place_affordance =
+        MaxPoolDownsample(bump_at(result.place.position_m), request.affordance_downsample);
+  }
+  return result;
+}
+
 }  // namespace
 
 absl::StatusOr<std::unique_ptr<ClassicalGrounder>> ClassicalGrounder::Create(const ClassicalConfig& config) {
@@ -456,6 +550,11 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
   };
   std::stable_sort(picks.begin(), picks.end(), [&](int a, int b) { return pick_rank(a) < pick_rank(b); });
   int pick_index = picks.front();
+  // A cloth laid onto itself (family fold-cloth): its own corners are the pick and the place.
+  if (objects[pick_index].object.label == "cloth" &&
+      std::find(targets.begin(), targets.end(), pick_index) != targets.end()) {
+    return GroundFold(request, scene, objects[pick_index], config);
+  }
   targets.erase(std::remove(targets.begin(), targets.end(), pick_index), targets.end());
   if (targets.empty()) {
     return absl::NotFoundError(absl::StrCat("subtask \"", request.subtask.id, "\": no place target matches ",

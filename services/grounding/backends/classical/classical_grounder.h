@@ -6,6 +6,14 @@
 // the top of the target stack, the bowl centre, or the kit hole's pose with the piece's yaw matched to it
 // (modulo symmetry), then refines both on crops (the paper's mask-guided refinement).
 //
+// Two-arm objects (issue 16): a tray is picked at the handle its subtask names ("left handle": the larger
+// world y), and a cloth laid onto itself (family fold-cloth: "fold the near left corner of the orange cloth
+// onto its far left corner") is picked at the corner the text names before "onto" and released one cloth
+// height above the one it names after, both ClassicalConfig::cloth_corner_inset_m inside the cloth's
+// rectangle; near is the arms' side (the smaller world x), left the larger world y. A fold's text without
+// "onto", or a part of it naming no near/far left/right corner, is INVALID_ARGUMENT naming subtask.text and
+// the words. The fold's place object is the cloth itself.
+//
 // Gripper grasps are for a parallel-gripper cell: the request's end effector says so (the orchestrator passes
 // the one the arm gateway reports for its cell), or, for a request that names none, the configured default
 // (ClassicalConfig::gripper_grasps). Then a letter or a kit piece is picked across the closing line

@@ -535,6 +535,34 @@ std::optional<ParsedObject> SceneParser::TrayOf(const ParsedScene& scene, const 
   return tray;
 }
 
+std::optional<ParsedObject> SceneParser::ClothOf(const ParsedScene& scene, const cv::Mat& region,
+                                                 const cv::Mat& filled, const std::vector<float>& heights,
+                                                 int color) const {
+  const double pixel = scene.heightmap.geometry.pixel_size_m();
+  const cv::RotatedRect rect = MaskRect(filled);
+  double yaw, sx, sy;
+  RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
+  const double long_side = std::max(sx, sy);
+  if (long_side < config_.cloth_min_length_m || std::min(sx, sy) < 0.45 * long_side ||
+      Percentile(heights, 0.9) > config_.cloth_max_height_m ||
+      cv::countNonZero(region) < 0.7 * rect.size.area()) {
+    return std::nullopt;
+  }
+  ParsedObject cloth;
+  cloth.object.category = ObjectCategory::kKitPiece;
+  cloth.object.label = "cloth";
+  cloth.object.color = palette_.colors()[color].name;
+  cloth.color_index = color;
+  cloth.mask = filled;
+  const Eigen::Vector3d c = scene.heightmap.geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
+  cloth.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI / 2)};
+  cloth.object.size_x_m = sx;
+  cloth.object.size_y_m = sy;
+  cloth.object.top_height_m = Percentile(heights, 0.5);
+  cloth.symmetry_period_rad = M_PI / 2;
+  return cloth;
+}
+
 void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present) const {
   const HeightmapGeometry& geometry = scene.heightmap.geometry;
   const double pixel = geometry.pixel_size_m();
@@ -561,6 +589,11 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       if (std::optional<ParsedObject> tray = TrayOf(scene, region, filled, color)) {
         used |= region;
         scene.objects.push_back(std::move(*tray));
+        continue;
+      }
+      if (std::optional<ParsedObject> cloth = ClothOf(scene, region, filled, heights, color)) {
+        used |= region;
+        scene.objects.push_back(std::move(*cloth));
         continue;
       }
       ParsedObject o;

@@ -15,6 +15,13 @@
 // stand_max_span_m apart and across the line between them. Its pose is their midpoint, its yaw along that
 // line (modulo a half turn), its size the span over both and the pedestals' length, its top theirs.
 //
+// Family fold-cloth (issue 16): a cloth is a kit piece labelled "cloth": one colour's region filling at
+// least 70 % of its rectangle (a folded cloth's bend is ragged and shaded: 78 % on fold-cloth seed 1000),
+// whose longer side is at least cloth_min_length_m and shorter side at least 0.45 x that (a square, or a
+// square folded in half), at most cloth_max_height_m high (the 90th percentile of its heights).
+// Its pose is its rectangle's centre and yaw (modulo a quarter turn), its size the rectangle's, its top the
+// median height; its corners are the rectangle's corners.
+//
 // Frames: world frame, meters, radians (see grounder.h). Thread-safety: immutable after Create; Parse is
 // const and safe concurrently.
 #ifndef EXS2D_SERVICES_GROUNDING_BACKENDS_CLASSICAL_SCENE_PARSER_H_
@@ -97,6 +104,9 @@ class SceneParser {
   // A tray made of `region` (one colour's solid region; `filled` without its holes), or nullopt.
   std::optional<ParsedObject> TrayOf(const ParsedScene& scene, const cv::Mat& region, const cv::Mat& filled,
                                      int color) const;
+  // A cloth made of `region` (`filled` without its holes; `heights` its cells'), or nullopt.
+  std::optional<ParsedObject> ClothOf(const ParsedScene& scene, const cv::Mat& region, const cv::Mat& filled,
+                                      const std::vector<float>& heights, int color) const;
   void FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present) const;
   void FinishObject(const ParsedScene& scene, ParsedObject& object) const;
   void AssignIds(std::vector<ParsedObject>& objects) const;
