@@ -17,8 +17,9 @@
 // A simultaneity group (ScheduledRound::simultaneous) runs its straight segments time-scaled to the slower
 // arm, so that both arms start and end every phase together; a group whose two members pick one object is a
 // joint carry (joint_carry.h): the transport is the object's rigid move (both tools checked densely as one
-// motion), the lift, transport and lowering capped at joint_carry_max_speed_mps / _accel_mps2, and what rides
-// on the object is no obstacle from the grasp on.
+// motion; one arc of fold_arc_height_m for a fold, whose hovers are fold_lift_m above its pick and place),
+// the lift, transport and lowering capped at joint_carry_max_speed_mps / _accel_mps2, and what rides on the
+// object is no obstacle from the grasp on.
 //
 // Collision world per phase: the cell's table, obstacles and safety envelope, the scene boxes (a box's
 // touching_arms ignore it) minus the picked objects from their descent on, minus each action's place target
