@@ -3,7 +3,7 @@
 exs2d_cc_library(AREA common NAME cell
   SRCS cell_config.cc safety_envelope.cc
   HDRS cell_config.h safety_envelope.h
-  PUBLIC_DEPS Eigen3::Eigen absl::status absl::statusor absl::strings
+  PUBLIC_DEPS exs2d::common::camera_intrinsics Eigen3::Eigen absl::status absl::statusor absl::strings
   PRIVATE_DEPS exs2d::common::status yaml-cpp absl::str_format)
 
 exs2d_cc_library(AREA common NAME cell_model

@@ -197,7 +197,7 @@ absl::StatusOr<CameraDriverConfig> ParseCameraDriver(const YAML::Node& node, con
     const std::string k_path = Child(path, "depth_intrinsics");
     ASSIGN_OR_RETURN(YAML::Node k, RequireMap(node, path, "depth_intrinsics"));
     RETURN_IF_ERROR(CheckKeys(k, k_path, {"width_px", "height_px", "fx_px", "fy_px", "cx_px", "cy_px"}));
-    CameraIntrinsics& depth = driver.depth_intrinsics;
+    geometry::CameraIntrinsics& depth = driver.depth_intrinsics;
     ASSIGN_OR_RETURN(depth.width_px, RequireInt(k, k_path, "width_px"));
     ASSIGN_OR_RETURN(depth.height_px, RequireInt(k, k_path, "height_px"));
     if (depth.width_px <= 0) return Invalid(Child(k_path, "width_px"), "must be > 0");
@@ -441,7 +441,7 @@ absl::StatusOr<CellConfig> ParseRoot(const YAML::Node& root, const std::string& 
                              "cy_px", "depth_range_m", "driver"}));
   ASSIGN_OR_RETURN(config.camera.position_m, RequireVector3(camera, "camera", "position_m"));
   ASSIGN_OR_RETURN(config.camera.orientation, RequireQuaternion(camera, "camera", "quaternion_wxyz"));
-  CameraIntrinsics& intrinsics = config.camera.intrinsics;
+  geometry::CameraIntrinsics& intrinsics = config.camera.intrinsics;
   ASSIGN_OR_RETURN(intrinsics.width_px, RequireInt(camera, "camera", "width_px"));
   ASSIGN_OR_RETURN(intrinsics.height_px, RequireInt(camera, "camera", "height_px"));
   if (intrinsics.width_px <= 0) return Invalid("camera.width_px", "must be > 0");

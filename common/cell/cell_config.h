@@ -26,6 +26,7 @@
 #include "Eigen/Geometry"
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
+#include "common/geometry/camera_intrinsics.h"
 
 namespace exs2d::cell {
 
@@ -121,17 +122,6 @@ struct BoxConfig {
   Eigen::Vector3d size_m = Eigen::Vector3d::Zero();                 // Full extents, > 0.
 };
 
-struct CameraIntrinsics {
-  int width_px = 0;
-  int height_px = 0;
-  double fx_px = 0.0;
-  double fy_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-  double depth_min_m = 0.0;
-  double depth_max_m = 0.0;
-};
-
 // How the hardware cell reads its camera (YAML `camera.driver:`, optional; services/arm_gateway/camera/). The sim
 // backend renders its own frames and ignores this block. `type` picks the implementation by name:
 //   "v4l2"          OpenCV VideoCapture on a colour and a depth (Z16) video device; depth registered into colour
@@ -145,7 +135,7 @@ struct CameraDriverConfig {
   std::string depth_device;
   // v4l2: the depth stream's own pinhole (depth_min/max unused) and the depth optical frame's pose in the colour
   // optical frame (the depth-to-colour extrinsic).
-  CameraIntrinsics depth_intrinsics;
+  geometry::CameraIntrinsics depth_intrinsics;
   Eigen::Isometry3d depth_in_color = Eigen::Isometry3d::Identity();
   double depth_scale_m = 0.001;  // v4l2: meters per Z16 unit, > 0.
   int median_frames = 1;         // v4l2: temporal median of the depth over this many frames, 1..15.
@@ -160,7 +150,7 @@ struct CameraConfig {
   // Optical frame (x right, y down, z along the view) in the world frame.
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // Unit.
-  CameraIntrinsics intrinsics;
+  geometry::CameraIntrinsics intrinsics;
   CameraDriverConfig driver;  // Optional `driver:` block; type "" when absent.
 
   Eigen::Isometry3d camera_in_world() const;

@@ -158,10 +158,10 @@ absl::StatusOr<DemoEpisode> DemoDataset::ReadEpisode(size_t index) const {
     for (const auto& [image, name] :
          {std::pair<const cv::Mat*, const std::string*>{&o.color_rgb8, &color_name},
           {&o.depth_m, &depth_name}}) {
-      if (image->cols != h.intrinsics.width || image->rows != h.intrinsics.height) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(*name, ": ", image->cols, "x", image->rows, " differs from ", header_name,
-                         " camera.width x camera.height ", h.intrinsics.width, "x", h.intrinsics.height));
+      if (image->cols != h.intrinsics.width_px || image->rows != h.intrinsics.height_px) {
+        return absl::InvalidArgumentError(absl::StrCat(
+            *name, ": ", image->cols, "x", image->rows, " differs from ", header_name,
+            " camera.width x camera.height ", h.intrinsics.width_px, "x", h.intrinsics.height_px));
       }
     }
     o.intrinsics = h.intrinsics;

@@ -265,8 +265,8 @@ json OptionalJson(const std::optional<double>& value) {
   return value.has_value() ? json(*value) : json(nullptr);
 }
 
-absl::Status CheckIntrinsics(const observation::Intrinsics& k, absl::string_view field) {
-  if (k.width <= 0 || k.height <= 0) {
+absl::Status CheckIntrinsics(const geometry::CameraIntrinsics& k, absl::string_view field) {
+  if (k.width_px <= 0 || k.height_px <= 0) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".width/height: must be positive"));
   }
   for (auto [value, name] : {std::pair<double, const char*>{k.fx_px, "fx_px"}, {k.fy_px, "fy_px"}}) {
@@ -274,10 +274,10 @@ absl::Status CheckIntrinsics(const observation::Intrinsics& k, absl::string_view
       return absl::InvalidArgumentError(absl::StrCat(field, ".", name, ": must be finite and > 0"));
     }
   }
-  if (!(std::isfinite(k.cx_px) && k.cx_px >= 0 && k.cx_px <= k.width)) {
+  if (!(std::isfinite(k.cx_px) && k.cx_px >= 0 && k.cx_px <= k.width_px)) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".cx_px: must lie in [0, width]"));
   }
-  if (!(std::isfinite(k.cy_px) && k.cy_px >= 0 && k.cy_px <= k.height)) {
+  if (!(std::isfinite(k.cy_px) && k.cy_px >= 0 && k.cy_px <= k.height_px)) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".cy_px: must lie in [0, height]"));
   }
   if (!(std::isfinite(k.depth_min_m) && std::isfinite(k.depth_max_m) && k.depth_min_m >= 0 &&
@@ -398,7 +398,7 @@ json ToJson(const EpisodeSummary& summary) {
 }
 
 json ToJson(const EpisodeHeader& header) {
-  const observation::Intrinsics& k = header.intrinsics;
+  const geometry::CameraIntrinsics& k = header.intrinsics;
   const Eigen::Quaterniond q(header.camera_in_world.linear());
   const WorkspaceBounds& w = header.workspace;
   return json{{"id", header.id},
@@ -415,8 +415,8 @@ json ToJson(const EpisodeHeader& header) {
                 {"z_min_m", w.z_min_m},
                 {"z_max_m", w.z_max_m}}},
               {"camera",
-               {{"width", k.width},
-                {"height", k.height},
+               {{"width", k.width_px},
+                {"height", k.height_px},
                 {"fx_px", k.fx_px},
                 {"fy_px", k.fy_px},
                 {"cx_px", k.cx_px},
@@ -508,11 +508,11 @@ absl::StatusOr<EpisodeHeader> ParseEpisodeHeader(const json& value, absl::string
   ASSIGN_OR_RETURN(out.workspace.z_min_m, w.Number("z_min_m"));
   ASSIGN_OR_RETURN(out.workspace.z_max_m, w.Number("z_max_m"));
   ASSIGN_OR_RETURN(Fields c, fields.Object("camera"));
-  observation::Intrinsics& k = out.intrinsics;
+  geometry::CameraIntrinsics& k = out.intrinsics;
   ASSIGN_OR_RETURN(int64_t width, c.Int("width", 1, 1 << 16));
   ASSIGN_OR_RETURN(int64_t height, c.Int("height", 1, 1 << 16));
-  k.width = static_cast<int>(width);
-  k.height = static_cast<int>(height);
+  k.width_px = static_cast<int>(width);
+  k.height_px = static_cast<int>(height);
   ASSIGN_OR_RETURN(k.fx_px, c.Number("fx_px"));
   ASSIGN_OR_RETURN(k.fy_px, c.Number("fy_px"));
   ASSIGN_OR_RETURN(k.cx_px, c.Number("cx_px"));

@@ -19,6 +19,7 @@
 #include "absl/strings/string_view.h"
 #include "common/domain/scene.h"
 #include "common/domain/subtask.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "common/observation/proto_observation.h"
 
 namespace exs2d::demos {
@@ -61,7 +62,7 @@ struct EpisodeHeader {
   std::string instruction;  // The task's instruction l_t.
   std::string cell_id;      // Which cell recorded it (observation cell_id); may be empty.
   WorkspaceBounds workspace;
-  observation::Intrinsics intrinsics;
+  geometry::CameraIntrinsics intrinsics;
   Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
 };
 

@@ -18,12 +18,6 @@ std::string JoinPath(const std::string& a, absl::string_view b) {
   return (fs::path(a) / std::string(b)).string();
 }
 
-bool SameIntrinsics(const observation::Intrinsics& a, const observation::Intrinsics& b) {
-  return a.width == b.width && a.height == b.height && a.fx_px == b.fx_px && a.fy_px == b.fy_px &&
-         a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.depth_min_m == b.depth_min_m &&
-         a.depth_max_m == b.depth_max_m;
-}
-
 absl::StatusOr<ImageFileRef> WriteImage(const std::string& folder, const std::string& name,
                                         const std::string& bytes) {
   RETURN_IF_ERROR(internal::WriteFile(JoinPath(folder, name), bytes));
@@ -101,14 +95,14 @@ absl::Status DemoWriter::AddStep(const DemoStep& step) {
   }
   RETURN_IF_ERROR(internal::ValidateStepValues(step, "step"));
   const observation::DecodedObservation& o = step.observation;
-  if (!SameIntrinsics(o.intrinsics, header_.intrinsics)) {
+  if (o.intrinsics != header_.intrinsics) {
     return absl::InvalidArgumentError("step.observation.intrinsics: differ from the episode header's");
   }
   if (!o.camera_in_world.isApprox(header_.camera_in_world, 1e-12)) {
     return absl::InvalidArgumentError("step.observation.camera_in_world: differs from the episode header's");
   }
-  const int width = header_.intrinsics.width;
-  const int height = header_.intrinsics.height;
+  const int width = header_.intrinsics.width_px;
+  const int height = header_.intrinsics.height_px;
   if (o.color_rgb8.cols != width || o.color_rgb8.rows != height) {
     return absl::InvalidArgumentError(absl::StrCat("step.observation.color_rgb8: ", o.color_rgb8.cols, "x",
                                                    o.color_rgb8.rows, " does not match the intrinsics ",

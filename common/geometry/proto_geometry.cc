@@ -70,6 +70,19 @@ common::v1::Pose ToProto(const Eigen::Isometry3d& pose, absl::string_view frame)
   return out;
 }
 
+common::v1::CameraIntrinsics ToProto(const CameraIntrinsics& intrinsics) {
+  common::v1::CameraIntrinsics out;
+  out.set_width(static_cast<uint32_t>(intrinsics.width_px));
+  out.set_height(static_cast<uint32_t>(intrinsics.height_px));
+  out.set_fx_px(intrinsics.fx_px);
+  out.set_fy_px(intrinsics.fy_px);
+  out.set_cx_px(intrinsics.cx_px);
+  out.set_cy_px(intrinsics.cy_px);
+  out.set_depth_min_m(intrinsics.depth_min_m);
+  out.set_depth_max_m(intrinsics.depth_max_m);
+  return out;
+}
+
 domain::Se2Pose FromProto(const common::v1::Se2Pose& pose) { return {pose.x_m(), pose.y_m(), pose.yaw_rad()}; }
 
 common::v1::Se2Pose ToProto(const domain::Se2Pose& pose) {

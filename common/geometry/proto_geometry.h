@@ -11,7 +11,9 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "common/domain/scene.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "exs2d/common/v1/geometry.pb.h"
+#include "exs2d/common/v1/image.pb.h"
 
 namespace exs2d::geometry {
 
@@ -34,6 +36,10 @@ common::v1::Pose ToProto(const Eigen::Isometry3d& pose, absl::string_view frame 
 
 domain::Se2Pose FromProto(const common::v1::Se2Pose& pose);
 common::v1::Se2Pose ToProto(const domain::Se2Pose& pose);
+
+// The wire form of camera intrinsics (its size fields are `width` / `height`). Not validated: the readers
+// check what they receive (common/observation/proto_observation.h).
+common::v1::CameraIntrinsics ToProto(const CameraIntrinsics& intrinsics);
 
 // Yaw (rotation about world z) of a pose's orientation, radians in (-pi, pi].
 double YawOf(const Eigen::Isometry3d& pose);

@@ -36,17 +36,24 @@ absl::Status Prefix(absl::string_view field, const absl::Status& status) {
   return absl::Status(status.code(), absl::StrCat(field, ": ", status.message()));
 }
 
-absl::StatusOr<Intrinsics> CheckIntrinsics(const common::v1::CameraIntrinsics& in, absl::string_view field) {
-  Intrinsics out{static_cast<int>(in.width()), static_cast<int>(in.height()), in.fx_px(), in.fy_px(),
-                 in.cx_px(), in.cy_px(), in.depth_min_m(), in.depth_max_m()};
-  if (out.width <= 0 || out.height <= 0) {
+absl::StatusOr<geometry::CameraIntrinsics> CheckIntrinsics(const common::v1::CameraIntrinsics& in,
+                                                           absl::string_view field) {
+  geometry::CameraIntrinsics out{static_cast<int>(in.width()),
+                                 static_cast<int>(in.height()),
+                                 in.fx_px(),
+                                 in.fy_px(),
+                                 in.cx_px(),
+                                 in.cy_px(),
+                                 in.depth_min_m(),
+                                 in.depth_max_m()};
+  if (out.width_px <= 0 || out.height_px <= 0) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".intrinsics: width and height must be positive"));
   }
   if (!(std::isfinite(out.fx_px) && out.fx_px > 0 && std::isfinite(out.fy_px) && out.fy_px > 0)) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".intrinsics: fx_px and fy_px must be finite and > 0"));
   }
-  if (!(std::isfinite(out.cx_px) && std::isfinite(out.cy_px)) || out.cx_px < 0 || out.cx_px > out.width ||
-      out.cy_px < 0 || out.cy_px > out.height) {
+  if (!(std::isfinite(out.cx_px) && std::isfinite(out.cy_px)) || out.cx_px < 0 || out.cx_px > out.width_px ||
+      out.cy_px < 0 || out.cy_px > out.height_px) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".intrinsics: principal point outside the image"));
   }
   if (!(std::isfinite(out.depth_min_m) && std::isfinite(out.depth_max_m)) || out.depth_min_m < 0 ||
@@ -113,15 +120,15 @@ absl::StatusOr<DecodedObservation> Decode(const common::v1::Observation& observa
   absl::StatusOr<cv::Mat> depth = DecodeDepthImage(FromProtoImage(observation.depth(), depth_encoding), limits);
   if (!depth.ok()) return Prefix(depth_field, depth.status());
   out.depth_m = std::move(*depth);
-  if (out.color_rgb8.cols != out.intrinsics.width || out.color_rgb8.rows != out.intrinsics.height) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ".color: ", out.color_rgb8.cols, "x", out.color_rgb8.rows,
-                                                   " does not match intrinsics ", out.intrinsics.width, "x",
-                                                   out.intrinsics.height));
+  if (out.color_rgb8.cols != out.intrinsics.width_px || out.color_rgb8.rows != out.intrinsics.height_px) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ".color: ", out.color_rgb8.cols, "x",
+                                                   out.color_rgb8.rows, " does not match intrinsics ",
+                                                   out.intrinsics.width_px, "x", out.intrinsics.height_px));
   }
-  if (out.depth_m.cols != out.intrinsics.width || out.depth_m.rows != out.intrinsics.height) {
+  if (out.depth_m.cols != out.intrinsics.width_px || out.depth_m.rows != out.intrinsics.height_px) {
     return absl::InvalidArgumentError(absl::StrCat(field, ".depth: ", out.depth_m.cols, "x", out.depth_m.rows,
-                                                   " does not match intrinsics ", out.intrinsics.width, "x",
-                                                   out.intrinsics.height));
+                                                   " does not match intrinsics ", out.intrinsics.width_px,
+                                                   "x", out.intrinsics.height_px));
   }
   ASSIGN_OR_RETURN(out.camera_in_world,
                    geometry::FromProto(observation.camera_pose(), absl::StrCat(field, ".camera_pose")));
@@ -140,16 +147,7 @@ absl::StatusOr<common::v1::Observation> Encode(const DecodedObservation& observa
   ASSIGN_OR_RETURN(EncodedImage depth, EncodeDepthImage(observation.depth_m, depth_encoding));
   *out.mutable_color() = ToProtoImage(color);
   *out.mutable_depth() = ToProtoImage(depth);
-  const Intrinsics& k = observation.intrinsics;
-  auto* intrinsics = out.mutable_intrinsics();
-  intrinsics->set_width(static_cast<uint32_t>(k.width));
-  intrinsics->set_height(static_cast<uint32_t>(k.height));
-  intrinsics->set_fx_px(k.fx_px);
-  intrinsics->set_fy_px(k.fy_px);
-  intrinsics->set_cx_px(k.cx_px);
-  intrinsics->set_cy_px(k.cy_px);
-  intrinsics->set_depth_min_m(k.depth_min_m);
-  intrinsics->set_depth_max_m(k.depth_max_m);
+  *out.mutable_intrinsics() = geometry::ToProto(observation.intrinsics);
   *out.mutable_camera_pose() = geometry::ToProto(observation.camera_in_world);
   *out.mutable_capture_time() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(observation.capture_time));
   out.set_cell_id(observation.cell_id);

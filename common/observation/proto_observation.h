@@ -14,27 +14,17 @@
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "common/image/encoded_image.h"
 #include "exs2d/common/v1/image.pb.h"
 
 namespace exs2d::observation {
 
-struct Intrinsics {
-  int width = 0;
-  int height = 0;
-  double fx_px = 0.0;
-  double fy_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-  double depth_min_m = 0.0;
-  double depth_max_m = 0.0;
-};
-
 // A decoded RGB-D observation.
 struct DecodedObservation {
   cv::Mat color_rgb8;  // CV_8UC3, RGB.
   cv::Mat depth_m;     // CV_32FC1, meters, 0 = invalid.
-  Intrinsics intrinsics;
+  geometry::CameraIntrinsics intrinsics;  // depth_max_m 0: no upper bound sent.
   Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
   absl::Time capture_time = absl::UnixEpoch();
   std::string cell_id;

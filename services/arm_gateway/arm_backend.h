@@ -36,6 +36,7 @@
 #include "absl/strings/string_view.h"
 #include "absl/time/time.h"
 #include "common/domain/subtask.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "common/robot/piecewise_linear.h"
 
 namespace exs2d::arm_gateway {
@@ -115,15 +116,9 @@ struct RoundResult {
   double settle_time_s = 0.0;
 };
 
+// The camera a frame was taken with: its pinhole and depth range, and where it stood.
 struct CameraModel {
-  int width = 640;
-  int height = 480;
-  double fx_px = 450.0;
-  double fy_px = 450.0;
-  double cx_px = 320.0;
-  double cy_px = 240.0;
-  double depth_min_m = 0.01;
-  double depth_max_m = 10.0;
+  geometry::CameraIntrinsics intrinsics;
   Eigen::Isometry3d pose_world = Eigen::Isometry3d::Identity();  // Optical frame: x right, y down, z forward.
 };
 

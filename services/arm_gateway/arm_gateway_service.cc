@@ -355,16 +355,7 @@ grpc::Status ArmGatewayServiceImpl::GetCellModel(grpc::ServerContext*, const arm
   w->set_z_max_m(config.workspace.z_max_m);
   *response->mutable_table() = ToProtoBox(config.table);
   for (const cell::BoxConfig& box : config.obstacles) *response->add_static_obstacles() = ToProtoBox(box);
-  const cell::CameraIntrinsics& k = config.camera.intrinsics;
-  auto* intrinsics = response->mutable_camera_intrinsics();
-  intrinsics->set_width(static_cast<uint32_t>(k.width_px));
-  intrinsics->set_height(static_cast<uint32_t>(k.height_px));
-  intrinsics->set_fx_px(k.fx_px);
-  intrinsics->set_fy_px(k.fy_px);
-  intrinsics->set_cx_px(k.cx_px);
-  intrinsics->set_cy_px(k.cy_px);
-  intrinsics->set_depth_min_m(k.depth_min_m);
-  intrinsics->set_depth_max_m(k.depth_max_m);
+  *response->mutable_camera_intrinsics() = geometry::ToProto(config.camera.intrinsics);
   *response->mutable_camera_pose() = geometry::ToProto(config.camera.camera_in_world());
   return grpc::Status::OK;
 }

@@ -12,21 +12,6 @@
 namespace exs2d::arm_gateway {
 namespace {
 
-CameraModel CameraFromCell(const cell::CellConfig& config) {
-  const cell::CameraIntrinsics& k = config.camera.intrinsics;
-  CameraModel camera;
-  camera.width = k.width_px;
-  camera.height = k.height_px;
-  camera.fx_px = k.fx_px;
-  camera.fy_px = k.fy_px;
-  camera.cx_px = k.cx_px;
-  camera.cy_px = k.cy_px;
-  camera.depth_min_m = k.depth_min_m;
-  camera.depth_max_m = k.depth_max_m;
-  camera.pose_world = config.camera.camera_in_world();
-  return camera;
-}
-
 std::vector<std::string> JointNames(const robot::RobotModel& robot) {
   std::vector<std::string> names;
   for (const robot::JointInfo& joint : robot.joints()) names.push_back(joint.name);
@@ -47,7 +32,7 @@ absl::StatusOr<CellBackends> MakeFake(const cell::CellModel& cell) {
     a.tool_pose_in_base = [robot](const Eigen::VectorXd& q) { return robot->ToolPose(q); };
     options.arms.push_back(std::move(a));
   }
-  options.camera = CameraFromCell(cell.config());
+  options.camera = camera::CameraModelFromCell(cell.config().camera);
   ASSIGN_OR_RETURN(std::unique_ptr<fake::FakeArmBackend> backend, fake::FakeArmBackend::Create(options));
   CellBackends out;
   out.default_world = std::move(backend);

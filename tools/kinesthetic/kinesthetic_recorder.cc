@@ -56,9 +56,8 @@ absl::Status KinestheticRecorder::MarkPick(const domain::ObjectRef& object, cons
   step.index = step_index_;
   step.observation.color_rgb8 = frame.color_rgb8;
   step.observation.depth_m = frame.depth_m;
-  const arm_gateway::CameraModel& k = frame.camera;
-  step.observation.intrinsics = {k.width, k.height, k.fx_px, k.fy_px, k.cx_px, k.cy_px, k.depth_min_m, k.depth_max_m};
-  step.observation.camera_in_world = k.pose_world;
+  step.observation.intrinsics = frame.camera.intrinsics;
+  step.observation.camera_in_world = frame.camera.pose_world;
   step.observation.capture_time = frame.capture_time;
   step.observation.cell_id = options_.cell_id;
   step.subtask.id = absl::StrCat("s", step_index_ + 1);

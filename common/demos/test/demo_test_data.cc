@@ -57,9 +57,9 @@ DemoStep MakeStep(const EpisodeHeader& header, int index) {
   DemoStep step;
   step.index = index;
   cv::RNG rng(static_cast<uint64_t>(header.seed * 1000 + index + 1));
-  step.observation.color_rgb8 = cv::Mat(header.intrinsics.height, header.intrinsics.width, CV_8UC3);
+  step.observation.color_rgb8 = cv::Mat(header.intrinsics.height_px, header.intrinsics.width_px, CV_8UC3);
   rng.fill(step.observation.color_rgb8, cv::RNG::UNIFORM, 0, 256);
-  step.observation.depth_m = cv::Mat(header.intrinsics.height, header.intrinsics.width, CV_32FC1);
+  step.observation.depth_m = cv::Mat(header.intrinsics.height_px, header.intrinsics.width_px, CV_32FC1);
   for (int r = 0; r < step.observation.depth_m.rows; ++r) {
     for (int c = 0; c < step.observation.depth_m.cols; ++c) {
       // Whole 0.1 mm steps up to 6.5535 m, a few invalid (0) pixels.

@@ -108,8 +108,8 @@ TEST(DemoWriterTest, RoundTripIsIdentical) {
     EXPECT_EQ(h.cell_id, header.cell_id);
     EXPECT_EQ(h.workspace.x_min_m, header.workspace.x_min_m);
     EXPECT_EQ(h.workspace.z_max_m, header.workspace.z_max_m);
-    EXPECT_EQ(h.intrinsics.width, header.intrinsics.width);
-    EXPECT_EQ(h.intrinsics.height, header.intrinsics.height);
+    EXPECT_EQ(h.intrinsics.width_px, header.intrinsics.width_px);
+    EXPECT_EQ(h.intrinsics.height_px, header.intrinsics.height_px);
     EXPECT_EQ(h.intrinsics.fx_px, header.intrinsics.fx_px);
     EXPECT_EQ(h.intrinsics.cy_px, header.intrinsics.cy_px);
     EXPECT_EQ(h.intrinsics.depth_max_m, header.intrinsics.depth_max_m);

@@ -17,6 +17,19 @@ TEST(ProtoGeometryTest, PoseRoundTripsThroughTheWire) {
   EXPECT_TRUE(back->isApprox(pose, 1e-12));
 }
 
+TEST(ProtoGeometryTest, IntrinsicsGoOnTheWireFieldByField) {
+  const CameraIntrinsics k{640, 480, 451.0, 452.0, 319.5, 239.5, 0.02, 9.0};
+  const common::v1::CameraIntrinsics wire = ToProto(k);
+  EXPECT_EQ(wire.width(), 640u);
+  EXPECT_EQ(wire.height(), 480u);
+  EXPECT_EQ(wire.fx_px(), 451.0);
+  EXPECT_EQ(wire.fy_px(), 452.0);
+  EXPECT_EQ(wire.cx_px(), 319.5);
+  EXPECT_EQ(wire.cy_px(), 239.5);
+  EXPECT_EQ(wire.depth_min_m(), 0.02);
+  EXPECT_EQ(wire.depth_max_m(), 9.0);
+}
+
 TEST(ProtoGeometryTest, NonUnitQuaternionIsRejectedNamingTheField) {
   common::v1::Pose pose = ToProto(Eigen::Isometry3d::Identity());
   pose.mutable_orientation()->set_w(2.0);

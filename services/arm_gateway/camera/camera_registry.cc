@@ -24,14 +24,15 @@ absl::StatusOr<std::unique_ptr<Camera>> MakeV4l2(const cell::CameraConfig& confi
   const cell::CameraDriverConfig& driver = config.driver;
   V4l2CameraOptions options;
   options.color = CameraModelFromCell(config);
-  const cell::CameraIntrinsics& d = driver.depth_intrinsics;
-  options.depth = Pinhole{d.width_px, d.height_px, d.fx_px, d.fy_px, d.cx_px, d.cy_px};
+  const geometry::CameraIntrinsics& d = driver.depth_intrinsics;
+  options.depth = d;
   options.depth_in_color = driver.depth_in_color;
   options.depth_scale_m = driver.depth_scale_m;
   options.median_frames = driver.median_frames;
   options.max_frame_age = absl::Seconds(driver.max_frame_age_s);
   ASSIGN_OR_RETURN(std::unique_ptr<OpenCvFrameSource> color,
-                   OpenCvFrameSource::Open(driver.color_device, options.color.width, options.color.height,
+                   OpenCvFrameSource::Open(driver.color_device, options.color.intrinsics.width_px,
+                                           options.color.intrinsics.height_px,
                                            /*depth=*/false));
   ASSIGN_OR_RETURN(std::unique_ptr<OpenCvFrameSource> depth,
                    OpenCvFrameSource::Open(driver.depth_device, d.width_px, d.height_px, /*depth=*/true));
@@ -68,18 +69,7 @@ const std::map<std::string, Factory>& Registry() {
 }  // namespace
 
 CameraModel CameraModelFromCell(const cell::CameraConfig& config) {
-  const cell::CameraIntrinsics& k = config.intrinsics;
-  CameraModel camera;
-  camera.width = k.width_px;
-  camera.height = k.height_px;
-  camera.fx_px = k.fx_px;
-  camera.fy_px = k.fy_px;
-  camera.cx_px = k.cx_px;
-  camera.cy_px = k.cy_px;
-  camera.depth_min_m = k.depth_min_m;
-  camera.depth_max_m = k.depth_max_m;
-  camera.pose_world = config.camera_in_world();
-  return camera;
+  return CameraModel{config.intrinsics, config.camera_in_world()};
 }
 
 std::vector<std::string> CameraDriverNames() {

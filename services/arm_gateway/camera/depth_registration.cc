@@ -8,7 +8,7 @@
 namespace exs2d::arm_gateway::camera {
 namespace {
 
-absl::Status CheckPinhole(const Pinhole& k, absl::string_view name) {
+absl::Status CheckPinhole(const geometry::CameraIntrinsics& k, absl::string_view name) {
   if (k.width_px <= 0 || k.height_px <= 0) {
     return absl::InvalidArgumentError(absl::StrCat(name, ": width_px and height_px must be > 0"));
   }
@@ -20,7 +20,8 @@ absl::Status CheckPinhole(const Pinhole& k, absl::string_view name) {
 
 }  // namespace
 
-absl::StatusOr<DepthRegistration> DepthRegistration::Create(const Pinhole& depth, const Pinhole& color,
+absl::StatusOr<DepthRegistration> DepthRegistration::Create(const geometry::CameraIntrinsics& depth,
+                                                            const geometry::CameraIntrinsics& color,
                                                             const Eigen::Isometry3d& depth_in_color,
                                                             double depth_scale_m) {
   if (absl::Status s = CheckPinhole(depth, "depth_intrinsics"); !s.ok()) return s;

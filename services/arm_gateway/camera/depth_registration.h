@@ -8,11 +8,12 @@
 // pixel lands on stay 0.
 //
 // Units: raw depth is CV_16UC1 in units of `depth_scale_m`; the result is CV_32FC1 meters along the colour
-// optical axis (z in the colour frame), colour-image size. Pixel centres at integer coordinates.
+// optical axis (z in the colour frame), colour-image size. Pixel centres at integer coordinates. Only the
+// pinhole of each CameraIntrinsics is used, not its depth range.
 //
 // Thread-safety: immutable after Create; Register is const and thread-safe.
-// Status codes: Create: INVALID_ARGUMENT for non-positive sizes, focal lengths or scale. Register: DATA_LOSS for
-// a depth image that is not CV_16UC1 of the depth stream's size.
+// Status codes: Create: INVALID_ARGUMENT for non-positive sizes, focal lengths or scale. Register: DATA_LOSS
+// for a depth image that is not CV_16UC1 of the depth stream's size.
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_CAMERA_DEPTH_REGISTRATION_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_CAMERA_DEPTH_REGISTRATION_H_
 
@@ -20,32 +21,26 @@
 #include <opencv2/core.hpp>
 
 #include "absl/status/statusor.h"
+#include "common/geometry/camera_intrinsics.h"
 
 namespace exs2d::arm_gateway::camera {
 
-struct Pinhole {
-  int width_px = 0;
-  int height_px = 0;
-  double fx_px = 0.0;
-  double fy_px = 0.0;
-  double cx_px = 0.0;
-  double cy_px = 0.0;
-};
-
 class DepthRegistration final {
  public:
-  static absl::StatusOr<DepthRegistration> Create(const Pinhole& depth, const Pinhole& color,
-                                                  const Eigen::Isometry3d& depth_in_color, double depth_scale_m);
+  static absl::StatusOr<DepthRegistration> Create(const geometry::CameraIntrinsics& depth,
+                                                  const geometry::CameraIntrinsics& color,
+                                                  const Eigen::Isometry3d& depth_in_color,
+                                                  double depth_scale_m);
 
   absl::StatusOr<cv::Mat> Register(const cv::Mat& depth_raw) const;
 
  private:
-  DepthRegistration(const Pinhole& depth, const Pinhole& color, const Eigen::Isometry3d& depth_in_color,
-                    double depth_scale_m)
+  DepthRegistration(const geometry::CameraIntrinsics& depth, const geometry::CameraIntrinsics& color,
+                    const Eigen::Isometry3d& depth_in_color, double depth_scale_m)
       : depth_(depth), color_(color), depth_in_color_(depth_in_color), depth_scale_m_(depth_scale_m) {}
 
-  Pinhole depth_;
-  Pinhole color_;
+  geometry::CameraIntrinsics depth_;
+  geometry::CameraIntrinsics color_;
   Eigen::Isometry3d depth_in_color_;
   double depth_scale_m_;
 };

@@ -11,10 +11,12 @@ absl::StatusOr<std::unique_ptr<ReplayCamera>> ReplayCamera::Create(const std::st
   if (session.frames.empty()) {
     return absl::FailedPreconditionError(absl::StrCat("replay session ", folder, ": no frames"));
   }
-  if (session.intrinsics.width != cell_camera.width || session.intrinsics.height != cell_camera.height) {
-    return absl::FailedPreconditionError(absl::StrCat(
-        "replay session ", folder, ": frames are ", session.intrinsics.width, "x", session.intrinsics.height,
-        ", the cell file's camera is ", cell_camera.width, "x", cell_camera.height));
+  const geometry::CameraIntrinsics& recorded = session.intrinsics;
+  const geometry::CameraIntrinsics& cell = cell_camera.intrinsics;
+  if (recorded.width_px != cell.width_px || recorded.height_px != cell.height_px) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("replay session ", folder, ": frames are ", recorded.width_px, "x", recorded.height_px,
+                     ", the cell file's camera is ", cell.width_px, "x", cell.height_px));
   }
   return std::unique_ptr<ReplayCamera>(new ReplayCamera(std::move(session), loop, cell_camera.pose_world));
 }

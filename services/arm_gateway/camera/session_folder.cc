@@ -51,14 +51,14 @@ absl::StatusOr<Session> LoadSession(const std::string& folder) {
   if (format != kSessionFormat) {
     return Malformed(folder, "format", absl::StrCat("expected ", kSessionFormat, ", got '", format, "'"));
   }
-  CameraModel& k = session.intrinsics;
-  ASSIGN_OR_RETURN(k.width, Get<int>(root, folder, "width_px"));
-  ASSIGN_OR_RETURN(k.height, Get<int>(root, folder, "height_px"));
+  geometry::CameraIntrinsics& k = session.intrinsics;
+  ASSIGN_OR_RETURN(k.width_px, Get<int>(root, folder, "width_px"));
+  ASSIGN_OR_RETURN(k.height_px, Get<int>(root, folder, "height_px"));
   ASSIGN_OR_RETURN(k.fx_px, Get<double>(root, folder, "fx_px"));
   ASSIGN_OR_RETURN(k.fy_px, Get<double>(root, folder, "fy_px"));
   ASSIGN_OR_RETURN(k.cx_px, Get<double>(root, folder, "cx_px"));
   ASSIGN_OR_RETURN(k.cy_px, Get<double>(root, folder, "cy_px"));
-  if (k.width <= 0 || k.height <= 0) return Malformed(folder, "width_px", "sizes must be > 0");
+  if (k.width_px <= 0 || k.height_px <= 0) return Malformed(folder, "width_px", "sizes must be > 0");
   if (!(k.fx_px > 0.0) || !(k.fy_px > 0.0)) return Malformed(folder, "fx_px", "focal lengths must be > 0");
   const YAML::Node range = root["depth_range_m"];
   if (!range.IsSequence() || range.size() != 2) return Malformed(folder, "depth_range_m", "expected [min, max]");
@@ -100,18 +100,20 @@ absl::StatusOr<CapturedFrame> LoadSessionFrame(const Session& session, size_t in
   } catch (const cv::Exception& e) {
     return absl::DataLossError(absl::StrCat("replay session ", session.folder, ": ", e.what()));
   }
-  const CameraModel& k = session.intrinsics;
-  if (color_bgr.empty() || color_bgr.cols != k.width || color_bgr.rows != k.height) {
-    return absl::DataLossError(absl::StrCat(color_path, ": unreadable or not ", k.width, "x", k.height));
+  const geometry::CameraIntrinsics& k = session.intrinsics;
+  if (color_bgr.empty() || color_bgr.cols != k.width_px || color_bgr.rows != k.height_px) {
+    return absl::DataLossError(
+        absl::StrCat(color_path, ": unreadable or not ", k.width_px, "x", k.height_px));
   }
-  if (depth_raw.empty() || depth_raw.type() != CV_16UC1 || depth_raw.cols != k.width || depth_raw.rows != k.height) {
-    return absl::DataLossError(absl::StrCat(depth_path, ": unreadable or not a 16-bit ", k.width, "x", k.height,
-                                            " depth PNG"));
+  if (depth_raw.empty() || depth_raw.type() != CV_16UC1 || depth_raw.cols != k.width_px ||
+      depth_raw.rows != k.height_px) {
+    return absl::DataLossError(absl::StrCat(depth_path, ": unreadable or not a 16-bit ", k.width_px, "x",
+                                            k.height_px, " depth PNG"));
   }
   CapturedFrame frame;
   cv::cvtColor(color_bgr, frame.color_rgb8, cv::COLOR_BGR2RGB);
   depth_raw.convertTo(frame.depth_m, CV_32FC1, session.depth_scale_m);
-  frame.camera = k;
+  frame.camera.intrinsics = k;
   frame.capture_time = entry.exposure_time;
   return frame;
 }
@@ -138,11 +140,12 @@ absl::Status SessionWriter::Append(const CapturedFrame& frame) {
     return absl::InvalidArgumentError("record: a frame needs CV_8UC3 colour and CV_32FC1 depth of one size");
   }
   if (session_.frames.empty()) {
-    session_.intrinsics = frame.camera;
-  } else if (frame.color_rgb8.cols != session_.intrinsics.width || frame.color_rgb8.rows != session_.intrinsics.height) {
-    return absl::InvalidArgumentError(absl::StrCat("record: frame is ", frame.color_rgb8.cols, "x",
-                                                   frame.color_rgb8.rows, ", the session is ",
-                                                   session_.intrinsics.width, "x", session_.intrinsics.height));
+    session_.intrinsics = frame.camera.intrinsics;
+  } else if (frame.color_rgb8.cols != session_.intrinsics.width_px ||
+             frame.color_rgb8.rows != session_.intrinsics.height_px) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("record: frame is ", frame.color_rgb8.cols, "x", frame.color_rgb8.rows,
+                     ", the session is ", session_.intrinsics.width_px, "x", session_.intrinsics.height_px));
   }
   const size_t index = session_.frames.size();
   SessionFrameEntry entry;
@@ -173,12 +176,12 @@ absl::Status SessionWriter::Append(const CapturedFrame& frame) {
 }
 
 absl::Status SessionWriter::WriteIndex() {
-  const CameraModel& k = session_.intrinsics;
+  const geometry::CameraIntrinsics& k = session_.intrinsics;
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kSessionFormat;
-  out << YAML::Key << "width_px" << YAML::Value << k.width;
-  out << YAML::Key << "height_px" << YAML::Value << k.height;
+  out << YAML::Key << "width_px" << YAML::Value << k.width_px;
+  out << YAML::Key << "height_px" << YAML::Value << k.height_px;
   out << YAML::Key << "fx_px" << YAML::Value << k.fx_px;
   out << YAML::Key << "fy_px" << YAML::Value << k.fy_px;
   out << YAML::Key << "cx_px" << YAML::Value << k.cx_px;

@@ -24,6 +24,7 @@
 
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "services/arm_gateway/arm_backend.h"
 
 namespace exs2d::arm_gateway::camera {
@@ -38,7 +39,7 @@ struct SessionFrameEntry {
 
 struct Session {
   std::string folder;
-  CameraModel intrinsics;  // pose_world is identity: the cell file gives the pose.
+  geometry::CameraIntrinsics intrinsics;  // The pose is not recorded: the cell file gives it.
   double depth_scale_m = 0.001;
   std::vector<SessionFrameEntry> frames;
 };

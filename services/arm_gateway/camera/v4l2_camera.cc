@@ -19,10 +19,9 @@ absl::StatusOr<std::unique_ptr<V4l2Camera>> V4l2Camera::Create(const V4l2CameraO
   if (options.max_frame_age <= absl::ZeroDuration()) {
     return absl::InvalidArgumentError("camera.driver.max_frame_age_s: must be > 0");
   }
-  const Pinhole color_pinhole{options.color.width, options.color.height, options.color.fx_px,
-                              options.color.fy_px, options.color.cx_px, options.color.cy_px};
+
   ASSIGN_OR_RETURN(DepthRegistration registration,
-                   DepthRegistration::Create(options.depth, color_pinhole, options.depth_in_color,
+                   DepthRegistration::Create(options.depth, options.color.intrinsics, options.depth_in_color,
                                              options.depth_scale_m));
   return std::unique_ptr<V4l2Camera>(
       new V4l2Camera(options, std::move(registration), std::move(color), std::move(depth)));
@@ -57,12 +56,12 @@ absl::StatusOr<CapturedFrame> V4l2Camera::Capture() {
     depth_frames.push_back(std::move(depth.image));
   }
   ASSIGN_OR_RETURN(TimedImage color, GrabFresh(*color_, &last_color_));
-  if (color.image.type() != CV_8UC3 || color.image.cols != options_.color.width ||
-      color.image.rows != options_.color.height) {
-    return absl::DataLossError(absl::StrCat("camera device ", color_->device(), ": colour frame is ",
-                                            color.image.cols, "x", color.image.rows, " type ", color.image.type(),
-                                            ", expected ", options_.color.width, "x", options_.color.height,
-                                            " 8-bit BGR"));
+  if (color.image.type() != CV_8UC3 || color.image.cols != options_.color.intrinsics.width_px ||
+      color.image.rows != options_.color.intrinsics.height_px) {
+    return absl::DataLossError(absl::StrCat(
+        "camera device ", color_->device(), ": colour frame is ", color.image.cols, "x", color.image.rows,
+        " type ", color.image.type(), ", expected ", options_.color.intrinsics.width_px, "x",
+        options_.color.intrinsics.height_px, " 8-bit BGR"));
   }
   ASSIGN_OR_RETURN(cv::Mat depth_raw, TemporalMedianDepth(depth_frames));
   absl::StatusOr<cv::Mat> registered = registration_.Register(depth_raw);

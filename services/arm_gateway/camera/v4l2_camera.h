@@ -31,7 +31,7 @@ namespace exs2d::arm_gateway::camera {
 
 struct V4l2CameraOptions {
   CameraModel color;  // Colour intrinsics (= the CameraModel reported) and the camera pose in the world.
-  Pinhole depth;
+  geometry::CameraIntrinsics depth;  // The depth stream's pinhole; its depth range is unused.
   Eigen::Isometry3d depth_in_color = Eigen::Isometry3d::Identity();
   double depth_scale_m = 0.001;
   int median_frames = 1;  // 1..15.

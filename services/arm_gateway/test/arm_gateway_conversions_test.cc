@@ -24,14 +24,7 @@ CapturedFrame Frame(bool continuous) {
   const cv::Rect view(5, 5, 640, 480);
   frame.color_rgb8 = continuous ? color(view).clone() : color(view);
   frame.depth_m = continuous ? depth(view).clone() : depth(view);
-  frame.camera.width = 640;
-  frame.camera.height = 480;
-  frame.camera.fx_px = 450;
-  frame.camera.fy_px = 450;
-  frame.camera.cx_px = 319.5;
-  frame.camera.cy_px = 239.5;
-  frame.camera.depth_min_m = 0.01;
-  frame.camera.depth_max_m = 10.0;
+  frame.camera.intrinsics = {640, 480, 450.0, 450.0, 319.5, 239.5, 0.01, 10.0};
   frame.camera.pose_world = Eigen::Isometry3d::Identity();
   frame.camera.pose_world.translation() = Eigen::Vector3d(0.3, 0.0, 0.9);
   frame.camera.pose_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -43,9 +36,8 @@ common::v1::Observation ViaCommonEncoder(const CapturedFrame& frame) {
   observation::DecodedObservation decoded;
   decoded.color_rgb8 = frame.color_rgb8;
   decoded.depth_m = frame.depth_m;
-  const CameraModel& c = frame.camera;
-  decoded.intrinsics = {c.width, c.height, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.depth_min_m, c.depth_max_m};
-  decoded.camera_in_world = c.pose_world;
+  decoded.intrinsics = frame.camera.intrinsics;
+  decoded.camera_in_world = frame.camera.pose_world;
   decoded.capture_time = frame.capture_time;
   decoded.cell_id = "cell";
   decoded.world_id = "w1";

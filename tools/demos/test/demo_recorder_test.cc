@@ -118,8 +118,8 @@ TEST_F(DemoRecorderTest, OneDemonstrationPerFamilyPassesTheCheckerAndReadsBack) 
     EXPECT_EQ(h.instruction, truth->instruction);
     EXPECT_EQ(h.split, "train");
     EXPECT_EQ(h.cell_id, "sim_default");
-    EXPECT_EQ(h.intrinsics.width, 640);
-    EXPECT_EQ(h.intrinsics.height, 480);
+    EXPECT_EQ(h.intrinsics.width_px, 640);
+    EXPECT_EQ(h.intrinsics.height_px, 480);
     ASSERT_EQ(episode->steps.size(), truth->subtasks.size());
     EXPECT_GE(dataset->episodes()[e].final_reward.value_or(0.0), 0.99);
     double previous_reward = 0.0;

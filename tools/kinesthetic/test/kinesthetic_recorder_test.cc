@@ -37,13 +37,7 @@ class KinestheticRecorderTest : public ::testing::Test {
     root_ = std::filesystem::path(::testing::TempDir()) / absl::StrCat("exs2d_kinesthetic_", getpid());
     std::filesystem::remove_all(root_);
     arm_gateway::CameraModel model;
-    model.width = 32;
-    model.height = 24;
-    model.fx_px = model.fy_px = 30.0;
-    model.cx_px = 16.0;
-    model.cy_px = 12.0;
-    model.depth_min_m = 0.1;
-    model.depth_max_m = 2.0;
+    model.intrinsics = {32, 24, 30.0, 30.0, 16.0, 12.0, 0.1, 2.0};
     {
       auto writer = arm_gateway::camera::SessionWriter::Create((root_ / "session").string());
       ASSERT_TRUE(writer.ok());

@@ -17,19 +17,19 @@ constexpr double kTimeEpsilonS = 1e-6;
 
 // Depth along the optical axis of the plane z = height, seen by a pinhole camera; 0 where invalid.
 cv::Mat RenderFlatTableDepth(const CameraModel& camera, double height) {
-  cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(0.0f));
+  const geometry::CameraIntrinsics& k = camera.intrinsics;
+  cv::Mat depth(k.height_px, k.width_px, CV_32FC1, cv::Scalar(0.0f));
   const Eigen::Matrix3d rotation = camera.pose_world.linear();
   const Eigen::Vector3d origin = camera.pose_world.translation();
-  for (int v = 0; v < camera.height; ++v) {
+  for (int v = 0; v < k.height_px; ++v) {
     float* row = depth.ptr<float>(v);
-    for (int u = 0; u < camera.width; ++u) {
-      const Eigen::Vector3d ray_camera((u - camera.cx_px) / camera.fx_px, (v - camera.cy_px) / camera.fy_px,
-                                       1.0);
+    for (int u = 0; u < k.width_px; ++u) {
+      const Eigen::Vector3d ray_camera((u - k.cx_px) / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0);
       const double ray_z_world = (rotation * ray_camera).z();
       if (std::abs(ray_z_world) < 1e-12) continue;
       const double s =
           (height - origin.z()) / ray_z_world;  // Depth: the ray has unit optical-axis component.
-      if (s >= camera.depth_min_m && s <= camera.depth_max_m) row[u] = static_cast<float>(s);
+      if (s >= k.depth_min_m && s <= k.depth_max_m) row[u] = static_cast<float>(s);
     }
   }
   return depth;
@@ -39,8 +39,9 @@ cv::Mat RenderFlatTableDepth(const CameraModel& camera, double height) {
 
 absl::StatusOr<std::unique_ptr<FakeArmBackend>> FakeArmBackend::Create(const FakeArmBackendOptions& options) {
   if (options.arms.empty()) return absl::InvalidArgumentError("arms: at least one arm is required");
-  if (options.camera.width <= 0 || options.camera.height <= 0 || !(options.camera.fx_px > 0.0) ||
-      !(options.camera.fy_px > 0.0) || !(options.camera.depth_min_m < options.camera.depth_max_m)) {
+  const geometry::CameraIntrinsics& camera = options.camera.intrinsics;
+  if (camera.width_px <= 0 || camera.height_px <= 0 || !(camera.fx_px > 0.0) || !(camera.fy_px > 0.0) ||
+      !(camera.depth_min_m < camera.depth_max_m)) {
     return absl::InvalidArgumentError(
         "camera: size, focal lengths and depth range must be positive and ordered");
   }
@@ -88,6 +89,7 @@ absl::StatusOr<std::unique_ptr<FakeArmBackend>> FakeArmBackend::Create(const Fak
 
 FakeArmBackendOptions FakeArmBackend::TwoArmTestCellOptions() {
   FakeArmBackendOptions options;
+  options.camera.intrinsics = {640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
   for (const auto& [name, y] : {std::pair<const char*, double>{"left", 0.25}, {"right", -0.25}}) {
     FakeArmOptions arm;
     arm.name = name;
@@ -161,7 +163,7 @@ absl::StatusOr<CapturedFrame> FakeArmBackend::Capture() {
   frame.camera = options_.camera;
   frame.depth_m = RenderFlatTableDepth(options_.camera, options_.table_height_m);
   frame.color_rgb8 = cv::Mat(
-      options_.camera.height, options_.camera.width, CV_8UC3,
+      options_.camera.intrinsics.height_px, options_.camera.intrinsics.width_px, CV_8UC3,
       cv::Scalar(options_.table_color_rgb[0], options_.table_color_rgb[1], options_.table_color_rgb[2]));
   frame.capture_time = options_.clock ? options_.clock() : absl::Now();
   return frame;

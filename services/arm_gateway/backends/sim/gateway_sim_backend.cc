@@ -76,14 +76,7 @@ absl::StatusOr<CapturedFrame> GatewaySimBackend::Capture() {
   out.depth_m = cv::Mat(frame.height_px, frame.width_px, CV_32FC1);
   std::memcpy(out.depth_m.data, frame.depth_m.data(), frame.depth_m.size() * sizeof(float));
   const SimCameraSpec& c = frame.camera;
-  out.camera.width = c.width_px;
-  out.camera.height = c.height_px;
-  out.camera.fx_px = c.fx_px;
-  out.camera.fy_px = c.fy_px;
-  out.camera.cx_px = c.cx_px;
-  out.camera.cy_px = c.cy_px;
-  out.camera.depth_min_m = c.near_m;
-  out.camera.depth_max_m = c.far_m;
+  out.camera.intrinsics = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.near_m, c.far_m};
   out.camera.pose_world = ToIsometry(c.pose);
   // Simulated time, mapped onto the epoch (a world's clock starts at 0 on every reset).
   out.capture_time = absl::UnixEpoch() + absl::Seconds(frame.sim_time_s);

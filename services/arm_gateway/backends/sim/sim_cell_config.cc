@@ -56,7 +56,7 @@ absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& ce
   }
   config.table = ToBox(cell.table);
   for (const cell::BoxConfig& box : cell.obstacles) config.obstacles.push_back({box.name, ToBox(box)});
-  const cell::CameraIntrinsics& k = cell.camera.intrinsics;
+  const geometry::CameraIntrinsics& k = cell.camera.intrinsics;
   config.camera.pose.position_m = cell.camera.position_m;
   config.camera.pose.orientation = cell.camera.orientation.normalized();
   config.camera.width_px = k.width_px;

@@ -14,7 +14,7 @@ using ::testing::HasSubstr;
 cell::CameraConfig CellCamera() {
   cell::CameraConfig config;
   config.position_m = Eigen::Vector3d(0.315, 0.0, 0.9);
-  config.intrinsics = cell::CameraIntrinsics{4, 3, 5.0, 5.0, 2.0, 1.5, 0.01, 10.0};
+  config.intrinsics = geometry::CameraIntrinsics{4, 3, 5.0, 5.0, 2.0, 1.5, 0.01, 10.0};
   return config;
 }
 

@@ -5,7 +5,7 @@
 namespace exs2d::arm_gateway::camera {
 namespace {
 
-constexpr Pinhole kPinhole{64, 48, 40.0, 40.0, 32.0, 24.0};
+constexpr geometry::CameraIntrinsics kPinhole{64, 48, 40.0, 40.0, 32.0, 24.0};
 
 TEST(DepthRegistrationTest, IdentityExtrinsicKeepsEveryPixelAndScalesToMeters) {
   absl::StatusOr<DepthRegistration> registration =
@@ -39,7 +39,8 @@ TEST(DepthRegistrationTest, BaselineShiftsByDisparityAndTheNearerSurfaceWins) {
 }
 
 TEST(DepthRegistrationTest, UpsamplingFillsTheFootprintWithoutHoles) {
-  const Pinhole depth{32, 24, 20.0, 20.0, 16.0, 12.0};  // Half the colour resolution, same field of view.
+  const geometry::CameraIntrinsics depth{32,   24,  20.0, 20.0,
+                                         16.0, 12.0};  // Half the colour resolution, same field of view.
   absl::StatusOr<DepthRegistration> registration =
       DepthRegistration::Create(depth, kPinhole, Eigen::Isometry3d::Identity(), 0.001);
   ASSERT_TRUE(registration.ok());
@@ -56,8 +57,11 @@ TEST(DepthRegistrationTest, RejectsWrongFramesAndBadOptions) {
   EXPECT_EQ(registration->Register(cv::Mat(24, 64, CV_16UC1)).status().code(), absl::StatusCode::kDataLoss);
   EXPECT_EQ(DepthRegistration::Create(kPinhole, kPinhole, Eigen::Isometry3d::Identity(), 0.0).status().code(),
             absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(DepthRegistration::Create(Pinhole{}, kPinhole, Eigen::Isometry3d::Identity(), 0.001).status().code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      DepthRegistration::Create(geometry::CameraIntrinsics{}, kPinhole, Eigen::Isometry3d::Identity(), 0.001)
+          .status()
+          .code(),
+      absl::StatusCode::kInvalidArgument);
 }
 
 }  // namespace

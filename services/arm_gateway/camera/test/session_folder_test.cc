@@ -22,13 +22,7 @@ std::string TempFolder(const std::string& name) {
 
 CameraModel Model() {
   CameraModel model;
-  model.width = 16;
-  model.height = 12;
-  model.fx_px = model.fy_px = 20.0;
-  model.cx_px = 8.0;
-  model.cy_px = 6.0;
-  model.depth_min_m = 0.1;
-  model.depth_max_m = 5.0;
+  model.intrinsics = {16, 12, 20.0, 20.0, 8.0, 6.0, 0.1, 5.0};
   return model;
 }
 
@@ -109,7 +103,7 @@ TEST(SessionFolderTest, ClearErrorsForBadSessions) {
   EXPECT_EQ(SessionWriter::Create(folder).status().code(), absl::StatusCode::kFailedPrecondition)
       << "a second recording must not overwrite the first";
   CameraModel other = Model();
-  other.width = 640;
+  other.intrinsics.width_px = 640;
   EXPECT_EQ(ReplayCamera::Create(folder, true, other).status().code(), absl::StatusCode::kFailedPrecondition);
 
   fs::remove(fs::path(folder) / "depth_000000.png");

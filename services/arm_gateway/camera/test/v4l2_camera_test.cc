@@ -37,12 +37,8 @@ const absl::Time kT0 = absl::FromUnixSeconds(1'000'000);
 class V4l2CameraTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    options_.color.width = kWidth;
-    options_.color.height = kHeight;
-    options_.color.fx_px = options_.color.fy_px = 10.0;
-    options_.color.cx_px = 4.0;
-    options_.color.cy_px = 3.0;
-    options_.depth = Pinhole{kWidth, kHeight, 10.0, 10.0, 4.0, 3.0};
+    options_.color.intrinsics = {kWidth, kHeight, 10.0, 10.0, 4.0, 3.0, 0.01, 10.0};
+    options_.depth = geometry::CameraIntrinsics{kWidth, kHeight, 10.0, 10.0, 4.0, 3.0};
     options_.depth_scale_m = 0.001;
     options_.clock = [this] { return now_; };
   }
@@ -78,7 +74,7 @@ TEST_F(V4l2CameraTest, FreshFramesGiveRgbAndRegisteredDepthInMeters) {
   EXPECT_EQ(frame->color_rgb8.at<cv::Vec3b>(2, 3), cv::Vec3b(30, 20, 10)) << "RGB order";
   EXPECT_FLOAT_EQ(frame->depth_m.at<float>(2, 3), 0.85f);
   EXPECT_EQ(frame->capture_time, kT0 + absl::Milliseconds(20)) << "the colour frame's exposure time";
-  EXPECT_EQ(frame->camera.fx_px, 10.0);
+  EXPECT_EQ(frame->camera.intrinsics.fx_px, 10.0);
 }
 
 TEST_F(V4l2CameraTest, MedianOverNDepthFrames) {

@@ -26,11 +26,7 @@ absl::StatusOr<std::shared_ptr<camera::Camera>> ReplayCamera() {
                                  .string();
   std::filesystem::remove_all(folder);
   CameraModel model;
-  model.width = 64;
-  model.height = 48;
-  model.fx_px = model.fy_px = 45.0;
-  model.cx_px = 32.0;
-  model.cy_px = 24.0;
+  model.intrinsics = {64, 48, 45.0, 45.0, 32.0, 24.0, 0.01, 10.0};
   auto writer = camera::SessionWriter::Create(folder);
   if (!writer.ok()) return writer.status();
   CapturedFrame frame;
