@@ -3,7 +3,7 @@ exs2d_cc_library(AREA grounding NAME perception
        container_opening.cc
   HDRS observation.h heightmap_geometry.h heightmap.h model_input_adapter.h color_palette.h masks.h
        container_opening.h
-  PUBLIC_DEPS exs2d::common::observation exs2d::common::domain absl::status absl::statusor absl::strings absl::time Eigen3::Eigen
+  PUBLIC_DEPS exs2d::common::camera_intrinsics exs2d::common::observation exs2d::common::domain absl::status absl::statusor absl::strings absl::time Eigen3::Eigen
     ${OpenCV_LIBS}
   PRIVATE_DEPS exs2d::common::status absl::flat_hash_set)
 

@@ -24,22 +24,22 @@ absl::StatusOr<Heightmap> ComputeHeightmap(const Observation& observation, const
   const WorkspaceBounds& b = geometry.bounds();
   const double inv_pixel = 1.0 / geometry.pixel_size_m();
   const double z_low = b.z_min_m - options.floor_tolerance_m;
-  const CameraIntrinsics& k = observation.intrinsics;
+  const geometry::CameraIntrinsics& k = observation.intrinsics;
   const Eigen::Matrix3d r = observation.world_from_camera.linear();
   const Eigen::Vector3d t = observation.world_from_camera.translation();
-  const float min_depth = static_cast<float>(observation.min_depth_m);
-  const float max_depth = static_cast<float>(observation.max_depth_m);
+  const float min_depth = static_cast<float>(k.depth_min_m);
+  const float max_depth = static_cast<float>(k.depth_max_m);
 
   for (int v = 0; v < observation.depth.rows; ++v) {
     const float* depth_row = observation.depth.ptr<float>(v);
     const cv::Vec3b* color_row = observation.color.ptr<cv::Vec3b>(v);
-    const double ray_y = (v - k.cy) / k.fy;
+    const double ray_y = (v - k.cy_px) / k.fy_px;
     // World point = t + d * (R * ray) with ray = ((u - cx)/fx, (v - cy)/fy, 1): the row part is shared.
     const Eigen::Vector3d row_part = r.col(1) * ray_y + r.col(2);
     for (int u = 0; u < observation.depth.cols; ++u) {
       const float d = depth_row[u];
       if (!(d >= min_depth && d <= max_depth)) continue;  // Also rejects NaN.
-      const double ray_x = (u - k.cx) / k.fx;
+      const double ray_x = (u - k.cx_px) / k.fx_px;
       const Eigen::Vector3d p = t + static_cast<double>(d) * (r.col(0) * ray_x + row_part);
       if (p.x() < b.x_min_m || p.x() >= b.x_max_m || p.y() < b.y_min_m || p.y() >= b.y_max_m ||
           p.z() < z_low || p.z() >= b.z_max_m) {

@@ -28,14 +28,21 @@ absl::Status ValidateObservation(const Observation& observation) {
     return absl::InvalidArgumentError(absl::StrCat("observation.color is ", color.cols, "x", color.rows,
                                                    " but observation.depth is ", depth.cols, "x", depth.rows));
   }
-  const CameraIntrinsics& k = observation.intrinsics;
-  if (!Finite(k.fx) || !Finite(k.fy) || k.fx <= 0.0 || k.fy <= 0.0) {
-    return absl::InvalidArgumentError(absl::StrCat("observation.intrinsics fx/fy must be finite and positive, got ",
-                                                   k.fx, ", ", k.fy));
+  const geometry::CameraIntrinsics& k = observation.intrinsics;
+  if (k.width_px != color.cols || k.height_px != color.rows) {
+    return absl::InvalidArgumentError(absl::StrCat("observation.intrinsics size ", k.width_px, "x",
+                                                   k.height_px, " differs from the ", color.cols, "x",
+                                                   color.rows, " images"));
   }
-  if (!Finite(k.cx) || !Finite(k.cy) || k.cx < 0.0 || k.cy < 0.0 || k.cx > color.cols || k.cy > color.rows) {
-    return absl::InvalidArgumentError(absl::StrCat("observation.intrinsics cx/cy must lie on the ", color.cols, "x",
-                                                   color.rows, " image, got ", k.cx, ", ", k.cy));
+  if (!Finite(k.fx_px) || !Finite(k.fy_px) || k.fx_px <= 0.0 || k.fy_px <= 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "observation.intrinsics fx/fy must be finite and positive, got ", k.fx_px, ", ", k.fy_px));
+  }
+  if (!Finite(k.cx_px) || !Finite(k.cy_px) || k.cx_px < 0.0 || k.cy_px < 0.0 || k.cx_px > color.cols ||
+      k.cy_px > color.rows) {
+    return absl::InvalidArgumentError(absl::StrCat("observation.intrinsics cx/cy must lie on the ",
+                                                   color.cols, "x", color.rows, " image, got ", k.cx_px, ", ",
+                                                   k.cy_px));
   }
   const Eigen::Matrix3d rotation = observation.world_from_camera.linear();
   const Eigen::Vector3d translation = observation.world_from_camera.translation();
@@ -48,10 +55,11 @@ absl::Status ValidateObservation(const Observation& observation) {
         absl::StrCat("observation.world_from_camera rotation is not a proper rotation (|R^T R - I| = ",
                      orthonormal_error, ", det = ", rotation.determinant(), "); is the quaternion unit-norm?"));
   }
-  if (!Finite(observation.min_depth_m) || !Finite(observation.max_depth_m) || observation.min_depth_m <= 0.0 ||
-      observation.max_depth_m <= observation.min_depth_m) {
-    return absl::InvalidArgumentError(absl::StrCat("observation depth range must satisfy 0 < min < max, got [",
-                                                   observation.min_depth_m, ", ", observation.max_depth_m, "]"));
+  if (!Finite(k.depth_min_m) || !Finite(k.depth_max_m) || k.depth_min_m <= 0.0 ||
+      k.depth_max_m <= k.depth_min_m) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("observation depth range must satisfy 0 < min < max, got [", k.depth_min_m, ", ",
+                     k.depth_max_m, "]"));
   }
   return absl::OkStatus();
 }
@@ -91,13 +99,12 @@ absl::StatusOr<Observation> ObservationFromDecoded(observation::DecodedObservati
   Observation out;
   out.color = std::move(decoded.color_rgb8);
   out.depth = std::move(decoded.depth_m);
-  out.intrinsics = {decoded.intrinsics.fx_px, decoded.intrinsics.fy_px, decoded.intrinsics.cx_px,
-                    decoded.intrinsics.cy_px};
+  out.intrinsics = decoded.intrinsics;
+  if (!(out.intrinsics.depth_min_m > 0)) out.intrinsics.depth_min_m = kNoMinDepthM;
+  if (!(out.intrinsics.depth_max_m > 0)) out.intrinsics.depth_max_m = kNoMaxDepthM;
   out.world_from_camera = decoded.camera_in_world;
   out.capture_time = decoded.capture_time;
   out.world_id = std::move(decoded.world_id);
-  out.min_depth_m = decoded.intrinsics.depth_min_m > 0 ? decoded.intrinsics.depth_min_m : kNoMinDepthM;
-  out.max_depth_m = decoded.intrinsics.depth_max_m > 0 ? decoded.intrinsics.depth_max_m : kNoMaxDepthM;
   if (absl::Status valid = ValidateObservation(out); !valid.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": ", valid.message()));
   }

@@ -17,26 +17,19 @@
 #include "absl/status/status.h"
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
+#include "common/geometry/camera_intrinsics.h"
 #include "common/observation/proto_observation.h"
 
 namespace exs2d::grounding {
 
-struct CameraIntrinsics {
-  double fx = 0.0;  // Focal lengths in pixels.
-  double fy = 0.0;
-  double cx = 0.0;  // Principal point in pixels.
-  double cy = 0.0;
-};
-
 struct Observation {
   cv::Mat color;  // CV_8UC3, RGB channel order (not OpenCV's BGR), height x width.
   cv::Mat depth;  // CV_32FC1, meters along the optical axis; 0, NaN or inf mark missing pixels.
-  CameraIntrinsics intrinsics;
+  // The images' size, the pinhole, and the valid depth range [depth_min_m, depth_max_m] (Ravens' RealSense
+  // zrange): depths outside it are treated as missing.
+  geometry::CameraIntrinsics intrinsics;
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
   absl::Time capture_time = absl::InfinitePast();
-  // Valid depth range (Ravens' RealSense zrange); depths outside it are treated as missing.
-  double min_depth_m = 0.01;
-  double max_depth_m = 10.0;
   // The simulated world that rendered it (exs2d.common.v1.Observation.world_id); empty for a hardware cell.
   // Only the oracle backend reads it (to ask the arm gateway for that world's ground truth).
   std::string world_id;
@@ -54,9 +47,9 @@ struct WorkspaceBounds {
 };
 
 // INVALID_ARGUMENT naming the field when the observation is unusable: empty or wrongly typed images, color
-// and depth sizes that differ, non-finite or non-positive focal lengths, a principal point off the image, a
-// camera rotation that is not orthonormal with determinant +1 (what a non-unit quaternion becomes), a
-// non-finite translation, or a depth range that is not 0 < min < max.
+// and depth sizes that differ or differ from the intrinsics' size, non-finite or non-positive focal lengths,
+// a principal point off the image, a camera rotation that is not orthonormal with determinant +1 (what a
+// non-unit quaternion becomes), a non-finite translation, or a depth range that is not 0 < min < max.
 absl::Status ValidateObservation(const Observation& observation);
 
 // INVALID_ARGUMENT unless every bound is finite and min < max on each axis.
@@ -69,7 +62,8 @@ absl::StatusOr<Eigen::Isometry3d> PoseFromPositionQuaternion(const Eigen::Vector
                                                              double qx, double qy, double qz);
 
 // Grounding's observation from a decoded one (the wire's, or a recorded demonstration's): an unset depth
-// range (0) becomes "no limit". INVALID_ARGUMENT prefixed with `field` when ValidateObservation refuses it.
+// bound (0) becomes "no limit" (depth_min_m 1e-6 m, depth_max_m 1e6 m). INVALID_ARGUMENT prefixed with
+// `field` when ValidateObservation refuses it.
 absl::StatusOr<Observation> ObservationFromDecoded(observation::DecodedObservation decoded, absl::string_view field);
 
 }  // namespace exs2d::grounding

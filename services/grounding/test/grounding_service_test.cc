@@ -27,8 +27,7 @@ common::v1::Observation Encode(const Observation& obs) {
   observation::DecodedObservation decoded;
   decoded.color_rgb8 = obs.color;
   decoded.depth_m = obs.depth;
-  decoded.intrinsics = {obs.color.cols, obs.color.rows, obs.intrinsics.fx, obs.intrinsics.fy, obs.intrinsics.cx,
-                        obs.intrinsics.cy, obs.min_depth_m, obs.max_depth_m};
+  decoded.intrinsics = obs.intrinsics;
   decoded.camera_in_world = obs.world_from_camera;
   return observation::Encode(decoded, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
 }

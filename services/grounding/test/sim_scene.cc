@@ -110,12 +110,10 @@ Observation ObservationFromFrame(const sim::RgbdFrame& frame) {
   obs.depth = cv::Mat(frame.height_px, frame.width_px, CV_32FC1);
   std::memcpy(obs.depth.data, frame.depth_m.data(), frame.depth_m.size() * sizeof(float));
   const sim::SimCameraSpec& c = frame.camera;
-  obs.intrinsics = {c.fx_px, c.fy_px, c.cx_px, c.cy_px};
+  obs.intrinsics = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.near_m, c.far_m};
   obs.world_from_camera = Eigen::Isometry3d::Identity();
   obs.world_from_camera.translation() = c.pose.position_m;
   obs.world_from_camera.linear() = c.pose.orientation.normalized().toRotationMatrix();
-  obs.min_depth_m = c.near_m;
-  obs.max_depth_m = c.far_m;
   return obs;
 }
 

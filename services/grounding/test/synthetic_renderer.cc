@@ -38,12 +38,12 @@ WorkspaceBounds DefaultCellWorkspace() { return {0.14, 0.49, -0.45, 0.45, 0.0, 0
 
 Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& camera,
                         const RenderOptions& options) {
+  const geometry::CameraIntrinsics& k = camera.intrinsics;
   Observation obs;
-  obs.intrinsics = camera.intrinsics;
+  obs.intrinsics = k;
   obs.world_from_camera = camera.world_from_camera;
-  obs.color = cv::Mat(camera.height, camera.width, CV_8UC3);
-  obs.depth = cv::Mat(camera.height, camera.width, CV_32FC1);
-  const CameraIntrinsics& k = camera.intrinsics;
+  obs.color = cv::Mat(k.height_px, k.width_px, CV_8UC3);
+  obs.depth = cv::Mat(k.height_px, k.width_px, CV_32FC1);
   const Eigen::Matrix3d r = camera.world_from_camera.linear();
   const Eigen::Vector3d origin = camera.world_from_camera.translation();
   const Eigen::Isometry3d camera_from_world = camera.world_from_camera.inverse();
@@ -63,22 +63,22 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
       const Eigen::Vector3d corner = p.center + p.box_from_world.transpose() * corner_box;
       const Eigen::Vector3d c = camera_from_world * corner;
       if (c.z() <= 1e-6) continue;
-      const double u = k.fx * c.x() / c.z() + k.cx, v = k.fy * c.y() / c.z() + k.cy;
+      const double u = k.fx_px * c.x() / c.z() + k.cx_px, v = k.fy_px * c.y() / c.z() + k.cy_px;
       u0 = std::min(u0, u), u1 = std::max(u1, u), v0 = std::min(v0, v), v1 = std::max(v1, v);
     }
     const int iu0 = std::max(0, static_cast<int>(std::floor(u0)) - 1);
     const int iv0 = std::max(0, static_cast<int>(std::floor(v0)) - 1);
-    const int iu1 = std::min(camera.width - 1, static_cast<int>(std::ceil(u1)) + 1);
-    const int iv1 = std::min(camera.height - 1, static_cast<int>(std::ceil(v1)) + 1);
+    const int iu1 = std::min(k.width_px - 1, static_cast<int>(std::ceil(u1)) + 1);
+    const int iv1 = std::min(k.height_px - 1, static_cast<int>(std::ceil(v1)) + 1);
     if (iu1 < iu0 || iv1 < iv0) continue;
     p.pixels = cv::Rect(iu0, iv0, iu1 - iu0 + 1, iv1 - iv0 + 1);
     prepared.push_back(p);
   }
 
   // Table first, then boxes keep the nearest hit.
-  for (int v = 0; v < camera.height; ++v) {
-    for (int u = 0; u < camera.width; ++u) {
-      const Eigen::Vector3d dir = r * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0);
+  for (int v = 0; v < k.height_px; ++v) {
+    for (int u = 0; u < k.width_px; ++u) {
+      const Eigen::Vector3d dir = r * Eigen::Vector3d((u - k.cx_px) / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0);
       float depth = std::numeric_limits<float>::infinity();
       cv::Vec3b rgb(0, 0, 0);
       if (dir.z() < -1e-9) {
@@ -94,7 +94,8 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
     for (int v = p.pixels.y; v < p.pixels.y + p.pixels.height; ++v) {
       for (int u = p.pixels.x; u < p.pixels.x + p.pixels.width; ++u) {
         // Ray parameter t is the optical-axis depth because the camera-frame ray has z = 1.
-        const Eigen::Vector3d d = p.box_from_world * (r * Eigen::Vector3d((u - k.cx) / k.fx, (v - k.cy) / k.fy, 1.0));
+        const Eigen::Vector3d d =
+            p.box_from_world * (r * Eigen::Vector3d((u - k.cx_px) / k.fx_px, (v - k.cy_px) / k.fy_px, 1.0));
         double t_near = -std::numeric_limits<double>::infinity();
         double t_far = std::numeric_limits<double>::infinity();
         int axis = -1;
@@ -125,8 +126,8 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
   if (options.color_noise_sigma > 0.0 || options.depth_noise_sigma_m > 0.0) {
     std::normal_distribution<double> color_noise(0.0, std::max(options.color_noise_sigma, 1e-12));
     std::normal_distribution<double> depth_noise(0.0, std::max(options.depth_noise_sigma_m, 1e-12));
-    for (int v = 0; v < camera.height; ++v) {
-      for (int u = 0; u < camera.width; ++u) {
+    for (int v = 0; v < k.height_px; ++v) {
+      for (int u = 0; u < k.width_px; ++u) {
         if (options.color_noise_sigma > 0.0) {
           cv::Vec3b& c = obs.color.at<cv::Vec3b>(v, u);
           for (int ch = 0; ch < 3; ++ch) c[ch] = cv::saturate_cast<uint8_t>(c[ch] + color_noise(rng));
@@ -139,8 +140,8 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
     std::uniform_real_distribution<double> unit(0.0, 1.0);
     const float kinds[3] = {0.0f, std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()};
     int next = 0;
-    for (int v = 0; v < camera.height; ++v) {
-      for (int u = 0; u < camera.width; ++u) {
+    for (int v = 0; v < k.height_px; ++v) {
+      for (int u = 0; u < k.width_px; ++u) {
         if (unit(rng) < options.dropped_depth_fraction) obs.depth.at<float>(v, u) = kinds[next++ % 3];
       }
     }

@@ -38,9 +38,7 @@ struct RenderOptions {
 };
 
 struct CameraSetup {
-  int width = 640;
-  int height = 480;
-  CameraIntrinsics intrinsics{450.0, 450.0, 320.0, 240.0};
+  geometry::CameraIntrinsics intrinsics{640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
   Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
 };
 

@@ -28,14 +28,14 @@ SceneKey MakeSceneKey(const Observation& observation, const WorkspaceBounds& wor
   key.height = observation.color.rows;
   key.pixels_hash = HashPixels(observation.depth, HashPixels(observation.color, 0x9e3779b97f4a7c15ull));
   size_t i = 0;
-  const CameraIntrinsics& k = observation.intrinsics;
-  for (double v : {k.fx, k.fy, k.cx, k.cy}) key.geometry[i++] = v;
+  const geometry::CameraIntrinsics& k = observation.intrinsics;
+  for (double v : {k.fx_px, k.fy_px, k.cx_px, k.cy_px}) key.geometry[i++] = v;
   const Eigen::Matrix4d pose = observation.world_from_camera.matrix();
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) key.geometry[i++] = pose(r, c);
   }
-  key.geometry[i++] = observation.min_depth_m;
-  key.geometry[i++] = observation.max_depth_m;
+  key.geometry[i++] = k.depth_min_m;
+  key.geometry[i++] = k.depth_max_m;
   for (double v : {workspace.x_min_m, workspace.x_max_m, workspace.y_min_m, workspace.y_max_m, workspace.z_min_m,
                    workspace.z_max_m}) {
     key.geometry[i++] = v;

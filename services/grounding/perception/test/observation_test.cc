@@ -31,10 +31,10 @@ TEST(ObservationTest, WrongTypesAreRejected) {
 
 TEST(ObservationTest, NonFiniteIntrinsicsAreRejected) {
   Observation obs = Valid();
-  obs.intrinsics.fx = std::numeric_limits<double>::quiet_NaN();
+  obs.intrinsics.fx_px = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("fx/fy"));
   obs = Valid();
-  obs.intrinsics.cx = 5000;
+  obs.intrinsics.cx_px = 5000;
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("cx/cy"));
 }
 
@@ -57,9 +57,60 @@ TEST(ObservationTest, QuaternionMustBeUnit) {
 
 TEST(ObservationTest, DepthRangeMustBeOrdered) {
   Observation obs = Valid();
-  obs.min_depth_m = 2.0;
-  obs.max_depth_m = 1.0;
+  obs.intrinsics.depth_min_m = 2.0;
+  obs.intrinsics.depth_max_m = 1.0;
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("depth range"));
+}
+
+TEST(ObservationTest, IntrinsicsOfAnotherImageSizeAreRejected) {
+  Observation obs = Valid();
+  obs.intrinsics.width_px = 320;
+  EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("size 320x480 differs from the 640x480 images"));
+}
+
+observation::DecodedObservation Decoded(const Observation& obs) {
+  observation::DecodedObservation decoded;
+  decoded.color_rgb8 = obs.color;
+  decoded.depth_m = obs.depth;
+  decoded.intrinsics = obs.intrinsics;
+  decoded.camera_in_world = obs.world_from_camera;
+  return decoded;
+}
+
+TEST(ObservationTest, DecodedObservationKeepsItsIntrinsicsAndDepthRange) {
+  const Observation rendered = Valid();
+  absl::StatusOr<Observation> obs = ObservationFromDecoded(Decoded(rendered), "observation");
+  ASSERT_TRUE(obs.ok()) << obs.status();
+  EXPECT_EQ(obs->intrinsics, rendered.intrinsics);
+}
+
+TEST(ObservationTest, DecodedObservationWithoutDepthBoundsAcceptsEveryPositiveDepth) {
+  observation::DecodedObservation decoded = Decoded(Valid());
+  decoded.intrinsics.depth_min_m = 0.0;
+  decoded.intrinsics.depth_max_m = 0.0;
+  absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "observation");
+  ASSERT_TRUE(obs.ok()) << obs.status();
+  EXPECT_EQ(obs->intrinsics.depth_min_m, 1e-6);
+  EXPECT_EQ(obs->intrinsics.depth_max_m, 1e6);
+  EXPECT_EQ(obs->intrinsics.fx_px, decoded.intrinsics.fx_px);
+}
+
+TEST(ObservationTest, DecodedObservationWithOnlyAnUpperBoundKeepsIt) {
+  observation::DecodedObservation decoded = Decoded(Valid());
+  decoded.intrinsics.depth_min_m = 0.0;
+  decoded.intrinsics.depth_max_m = 3.0;
+  absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "observation");
+  ASSERT_TRUE(obs.ok()) << obs.status();
+  EXPECT_EQ(obs->intrinsics.depth_min_m, 1e-6);
+  EXPECT_EQ(obs->intrinsics.depth_max_m, 3.0);
+}
+
+TEST(ObservationTest, DecodedObservationIsRefusedNamingTheField) {
+  observation::DecodedObservation decoded = Decoded(Valid());
+  decoded.intrinsics.height_px = 240;
+  absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "request.observation");
+  EXPECT_EQ(obs.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(obs.status().message(), HasSubstr("request.observation: observation.intrinsics size"));
 }
 
 }  // namespace

@@ -25,7 +25,7 @@ observation::DecodedObservation Decoded(const Observation& o) {
   observation::DecodedObservation d;
   d.color_rgb8 = o.color;
   d.depth_m = o.depth;
-  d.intrinsics = {o.color.cols, o.color.rows, o.intrinsics.fx, o.intrinsics.fy, o.intrinsics.cx, o.intrinsics.cy, 0.05, 3.0};
+  d.intrinsics = o.intrinsics;
   d.camera_in_world = o.world_from_camera;
   d.capture_time = absl::FromUnixSeconds(1700000000);
   return d;
@@ -56,8 +56,7 @@ absl::Status WriteEpisode(demos::DemoWriter& writer, const std::string& id, cons
   header.split = "train";
   header.instruction = "put the blocks in the bowls with matching colors";
   header.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
-  header.intrinsics = {camera.width, camera.height, camera.intrinsics.fx, camera.intrinsics.fy,
-                       camera.intrinsics.cx, camera.intrinsics.cy, 0.05, 3.0};
+  header.intrinsics = camera.intrinsics;
   header.camera_in_world = camera.world_from_camera;
   RETURN_IF_ERROR(writer.BeginEpisode(header));
   const double block = testing::kBlockSizeM, floor = testing::kBowlFloorM;

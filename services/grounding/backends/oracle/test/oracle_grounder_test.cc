@@ -37,7 +37,7 @@ Observation ObservationOf(const std::string& world_id) {
   Observation o;
   o.color = cv::Mat(8, 8, CV_8UC3, cv::Scalar(64, 64, 64));
   o.depth = cv::Mat(8, 8, CV_32FC1, cv::Scalar(1.0));
-  o.intrinsics = {10, 10, 4, 4};
+  o.intrinsics = {8, 8, 10.0, 10.0, 4.0, 4.0, 0.01, 10.0};
   o.world_id = world_id;
   return o;
 }
