@@ -1,6 +1,5 @@
 #include "services/arm_gateway/backend_factory.h"
 
-#include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/elephant/elephant_backend.h"
 #include "services/arm_gateway/backends/fake/fake_arm_backend.h"
@@ -105,13 +104,25 @@ absl::StatusOr<CellBackends> MakeSim(const cell::CellModel& cell, const SimSetti
 
 }  // namespace
 
+const ArmBackendRegistry& ArmBackends() {
+  static const ArmBackendRegistry* const registry = [] {
+    auto* backends = new ArmBackendRegistry("arm backend", "backend");
+    backends->Register("sim", [](const cell::CellModel& cell, const BackendSettings& settings) {
+      return MakeSim(cell, settings.sim);
+    });
+    backends->Register("elephant", [](const cell::CellModel& cell, const BackendSettings& settings) {
+      return MakeElephant(cell, settings.elephant);
+    });
+    backends->Register("fake",
+                       [](const cell::CellModel& cell, const BackendSettings&) { return MakeFake(cell); });
+    return backends;
+  }();
+  return *registry;
+}
+
 absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
                                               const BackendSettings& settings) {
-  if (settings.backend == "sim") return MakeSim(*cell, settings.sim);
-  if (settings.backend == "fake") return MakeFake(*cell);
-  if (settings.backend == "elephant") return MakeElephant(*cell, settings.elephant);
-  return absl::InvalidArgumentError(
-      absl::StrCat("backend: unknown arm backend \"", settings.backend, "\" (known: sim, elephant, fake)"));
+  return ArmBackends().Create(settings.backend, *cell, settings);
 }
 
 }  // namespace exs2d::arm_gateway

@@ -1,9 +1,10 @@
-// Builds the configured arm backend for a cell (CONVENTIONS: implementations chosen by name from config):
+// Builds the configured arm backend for a cell, chosen by name (config key `backend`) from ArmBackends():
 //   "sim"      MuJoCo worlds (a WorldFactory: many independent worlds per process)
 //   "elephant" the Pro 630 arms over their TCP protocol (addresses from the cell's hardware fields)
 //   "fake"     instant, deterministic arms for other services' tests
-// Status codes: INVALID_ARGUMENT for an unknown backend name (the known ones listed) or bad options;
-// what the backend's Create returns otherwise (UNAVAILABLE for an unreachable Pro 630 controller).
+// Status codes: INVALID_ARGUMENT for an unknown backend name (BackendRegistry's error: the key and the known
+// names) or bad options; what the backend's Create returns otherwise (UNAVAILABLE for an unreachable Pro 630
+// controller).
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKEND_FACTORY_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKEND_FACTORY_H_
 
@@ -12,6 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/cell/cell_model.h"
+#include "common/service/backend_registry.h"
 #include "services/arm_gateway/arm_backend.h"
 
 namespace exs2d::arm_gateway {
@@ -47,6 +49,12 @@ struct CellBackends {
   std::unique_ptr<WorldFactory> factory;  // Null for hardware and fake cells.
 };
 
+using ArmBackendRegistry = BackendRegistry<CellBackends, cell::CellModel, BackendSettings>;
+
+// "sim", "elephant", "fake", in that order.
+const ArmBackendRegistry& ArmBackends();
+
+// The backend named by settings.backend, built for `cell`.
 absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
                                               const BackendSettings& settings);
 

@@ -59,7 +59,7 @@ absl::Status ParseAddress(ConfigReader& reader, const std::string& key, const st
 absl::StatusOr<GatewayConfig> ReadGatewayConfig(ConfigReader& reader) {
   GatewayConfig config;
   ASSIGN_OR_RETURN(config.cell_path, reader.GetString("cell", std::string("deploy/cells/sim_default.yaml")));
-  ASSIGN_OR_RETURN(config.backend.backend, reader.GetEnum("backend", {"sim", "elephant", "fake"}, std::string("sim")));
+  ASSIGN_OR_RETURN(config.backend.backend, ArmBackends().ReadName(reader, "sim"));
   ASSIGN_OR_RETURN(config.backend.elephant.wait_command_done, reader.GetBool("elephant.wait_command_done", false));
   ASSIGN_OR_RETURN(config.backend.elephant.poll_interval_s, reader.GetDouble("elephant.poll_interval_s", 0.001, 1.0, 0.02));
   ASSIGN_OR_RETURN(config.backend.elephant.full_scale_speed_deg_per_s,

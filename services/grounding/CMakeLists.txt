@@ -17,6 +17,7 @@ exs2d_cc_library(AREA grounding NAME service
   SRCS grounding_conversions.cc grounding_service.cc grounding_config.cc observation_store.cc
   HDRS grounding_conversions.h grounding_service.h grounding_config.h observation_store.h
   PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::classical exs2d::grounding::model exs2d::grounding::learned exs2d::grounding::oracle
+    exs2d::common::backend_registry
     exs2d::proto::grounding_v1
     exs2d::common::config exs2d::common::image absl::synchronization absl::time
   PRIVATE_DEPS exs2d::common::observation exs2d::common::geometry exs2d::common::domain_proto
@@ -30,5 +31,6 @@ add_subdirectory(test)
 add_subdirectory(bench)
 
 exs2d_cc_test(AREA grounding NAME object_query SRCS test/object_query_test.cc DEPS exs2d::grounding::api)
+exs2d_cc_test(AREA grounding NAME grounding_config SRCS test/grounding_config_test.cc DEPS exs2d::grounding::service)
 exs2d_cc_test(AREA grounding NAME observation_store SRCS test/observation_store_test.cc
   DEPS exs2d::grounding::service)

@@ -129,7 +129,7 @@ absl::Status ReadLearned(ConfigReader& reader, learned::LearnedConfig& l) {
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   GroundingConfig config;
-  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", {"classical", "model", "learned", "oracle"}, config.backend));
+  ASSIGN_OR_RETURN(config.backend, GroundingBackends().ReadName(reader, config.backend));
   ASSIGN_OR_RETURN(int64_t max_pixels, reader.GetInt("limits.max_image_pixels", 1, int64_t{8192} * 8192,
                                                      config.service.image_limits.max_pixels));
   config.service.image_limits.max_pixels = max_pixels;
@@ -150,18 +150,27 @@ absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader) {
   return config;
 }
 
+const GrounderRegistry& GroundingBackends() {
+  static const GrounderRegistry* const registry = [] {
+    auto* backends = new GrounderRegistry("grounding backend", "backend");
+    // Each Create's StatusOr<std::unique_ptr<ItsGrounder>> converts to the registry's product.
+    backends->Register("classical", [](const GroundingConfig& config) {
+      return ClassicalGrounder::Create(config.classical);
+    });
+    backends->Register("model",
+                       [](const GroundingConfig& config) { return ModelGrounder::Create(config.model); });
+    backends->Register("learned", [](const GroundingConfig& config) {
+      return learned::LearnedGrounder::Create(config.learned);
+    });
+    backends->Register("oracle",
+                       [](const GroundingConfig& config) { return OracleGrounder::Create(config.oracle); });
+    return backends;
+  }();
+  return *registry;
+}
+
 absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config) {
-  if (config.backend == "oracle") return OracleGrounder::Create(config.oracle);
-  if (config.backend == "model") {
-    ASSIGN_OR_RETURN(std::unique_ptr<ModelGrounder> grounder, ModelGrounder::Create(config.model));
-    return std::unique_ptr<Grounder>(std::move(grounder));
-  }
-  if (config.backend == "learned") {
-    ASSIGN_OR_RETURN(std::unique_ptr<learned::LearnedGrounder> grounder, learned::LearnedGrounder::Create(config.learned));
-    return std::unique_ptr<Grounder>(std::move(grounder));
-  }
-  ASSIGN_OR_RETURN(std::unique_ptr<ClassicalGrounder> grounder, ClassicalGrounder::Create(config.classical));
-  return std::unique_ptr<Grounder>(std::move(grounder));
+  return GroundingBackends().Create(config.backend, config);
 }
 
 }  // namespace exs2d::grounding

@@ -11,6 +11,7 @@
 
 #include "absl/status/statusor.h"
 #include "common/config/config_reader.h"
+#include "common/service/backend_registry.h"
 #include "services/grounding/backends/classical/classical_config.h"
 #include "services/grounding/backends/learned/learned_config.h"
 #include "services/grounding/backends/model/model_config.h"
@@ -31,8 +32,14 @@ struct GroundingConfig {
 
 absl::StatusOr<GroundingConfig> ReadGroundingConfig(ConfigReader& reader);
 
-// Builds the configured backend: loads models (onnx) or waits for the model server (kserve) up to its
-// ready timeout. INVALID_ARGUMENT for a bad model file, UNAVAILABLE for a server that never became ready.
+using GrounderRegistry = BackendRegistry<std::unique_ptr<Grounder>, GroundingConfig>;
+
+// "classical", "model", "learned", "oracle", in that order (config key `backend`).
+const GrounderRegistry& GroundingBackends();
+
+// Builds the backend named by config.backend: loads models (onnx) or waits for the model server (kserve) up
+// to its ready timeout. INVALID_ARGUMENT for an unknown backend (BackendRegistry's error) or a bad model
+// file, UNAVAILABLE for a server that never became ready.
 absl::StatusOr<std::unique_ptr<Grounder>> CreateGrounder(const GroundingConfig& config);
 
 }  // namespace exs2d::grounding

@@ -10,7 +10,7 @@ namespace {
 
 absl::StatusOr<SubtaskGeneratorConfig> ReadConfig(ConfigReader& reader) {
   SubtaskGeneratorConfig config;
-  ASSIGN_OR_RETURN(config.backend, reader.GetEnum("backend", SubtaskBackendNames(), std::string("rules")));
+  ASSIGN_OR_RETURN(config.backend, SubtaskBackends().ReadName(reader, "rules"));
   RulesBackendConfig& rules = config.rules;
   ASSIGN_OR_RETURN(rules.colors, reader.GetStringList("rules.colors", rules.colors));
   ASSIGN_OR_RETURN(rules.shapes, reader.GetStringList("rules.shapes", rules.shapes));

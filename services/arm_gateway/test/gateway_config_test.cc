@@ -1,4 +1,5 @@
-// The gateway's config: fault-injection keys (sim.fault_injection.*), per-arm Pro 630 controller addresses
+// The gateway's config: the backend name (one of ArmBackends(), an unknown one refused listing them),
+// fault-injection keys (sim.fault_injection.*), per-arm Pro 630 controller addresses
 // (elephant.arms.<arm>.address), both from the file and from EXS2D_ARM_GATEWAY_* environment variables,
 // validated against the cell with the key named.
 #include "services/arm_gateway/gateway_config.h"
@@ -13,6 +14,7 @@
 namespace exs2d::arm_gateway {
 namespace {
 
+using ::testing::ElementsAre;
 using ::testing::HasSubstr;
 
 EnvLookup FakeEnv(std::map<std::string, std::string> vars) {
@@ -40,6 +42,25 @@ absl::Status Load(const std::string& yaml, std::map<std::string, std::string> en
   *cell = LabCell();
   if (absl::Status applied = ApplyCellSettings(*reader, *config, cell); !applied.ok()) return applied;
   return reader->CheckAllKeysUsed();
+}
+
+TEST(GatewayConfigTest, BackendNamesTheRegisteredArmBackends) {
+  EXPECT_THAT(ArmBackends().names(), ElementsAre("sim", "elephant", "fake"));
+  GatewayConfig config;
+  cell::CellConfig cell;
+  ASSERT_TRUE(Load("", {}, &config, &cell).ok());
+  EXPECT_EQ(config.backend.backend, "sim") << "the default";
+  ASSERT_TRUE(Load("", {{"EXS2D_ARM_GATEWAY_BACKEND", "fake"}}, &config, &cell).ok());
+  EXPECT_EQ(config.backend.backend, "fake");
+}
+
+TEST(GatewayConfigTest, UnknownBackendIsRefusedNamingTheKeyAndTheKnownBackends) {
+  GatewayConfig config;
+  cell::CellConfig cell;
+  absl::Status status = Load("backend: mujoco\n", {}, &config, &cell);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(status.message(),
+            "config key 'backend': unknown arm backend 'mujoco' (known: sim, elephant, fake)");
 }
 
 TEST(GatewayConfigTest, FaultInjectionIsOffByDefaultAndSetFromTheEnvironment) {

@@ -5,8 +5,8 @@ add_subdirectory(vlm)
 exs2d_cc_library(AREA subtask NAME backend_factory
   SRCS backend_factory.cc
   HDRS backend_factory.h
-  PUBLIC_DEPS exs2d::subtask::backend
-  PRIVATE_DEPS exs2d::subtask::rules exs2d::subtask::vlm absl::strings)
+  PUBLIC_DEPS exs2d::subtask::backend exs2d::common::backend_registry
+  PRIVATE_DEPS exs2d::subtask::rules exs2d::subtask::vlm)
 
 exs2d_cc_test(AREA subtask NAME backend_factory SRCS test/backend_factory_test.cc
   DEPS exs2d::subtask::backend_factory)

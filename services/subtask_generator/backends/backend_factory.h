@@ -1,9 +1,9 @@
-// Chooses the subtask backend by name from config ("rules", the embedded default, or "vlm"). The service's
-// YAML maps onto SubtaskGeneratorConfig (README.md "Config keys").
+// Chooses the subtask backend by name from config (key `backend`: "rules", the embedded default, or "vlm")
+// through SubtaskBackends(). The service's YAML maps onto SubtaskGeneratorConfig (README.md "Config keys").
 //
 // Thread-safety: CreateSubtaskBackend is safe to call from any thread.
-// Errors: INVALID_ARGUMENT for an unknown backend name (the message lists the known ones) or a bad backend
-// config; start-up should exit with that message.
+// Errors: INVALID_ARGUMENT for an unknown backend name (BackendRegistry's error: the key and the known names)
+// or a bad backend config; start-up should exit with that message.
 #ifndef EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_BACKEND_FACTORY_H_
 #define EXS2D_SERVICES_SUBTASK_GENERATOR_BACKENDS_BACKEND_FACTORY_H_
 
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "common/service/backend_registry.h"
 #include "services/subtask_generator/backends/rules/rules_backend_config.h"
 #include "services/subtask_generator/backends/vlm/vlm_backend_config.h"
 #include "services/subtask_generator/subtask_backend.h"
@@ -24,9 +25,12 @@ struct SubtaskGeneratorConfig {
   VlmBackendConfig vlm;
 };
 
-// "rules", "vlm".
-std::vector<std::string> SubtaskBackendNames();
+using SubtaskBackendRegistry = BackendRegistry<std::unique_ptr<SubtaskBackend>, SubtaskGeneratorConfig>;
 
+// "rules", "vlm", in that order.
+const SubtaskBackendRegistry& SubtaskBackends();
+
+// The backend named by config.backend.
 absl::StatusOr<std::unique_ptr<SubtaskBackend>> CreateSubtaskBackend(const SubtaskGeneratorConfig& config);
 
 }  // namespace exs2d::subtask

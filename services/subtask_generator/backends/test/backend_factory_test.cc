@@ -6,7 +6,7 @@
 namespace exs2d::subtask {
 namespace {
 
-using ::testing::HasSubstr;
+using ::testing::ElementsAre;
 
 TEST(BackendFactoryTest, RulesIsTheDefault) {
   auto backend = CreateSubtaskBackend(SubtaskGeneratorConfig{});
@@ -25,12 +25,22 @@ TEST(BackendFactoryTest, VlmByName) {
   EXPECT_EQ((*backend)->Name(), "vlm");
 }
 
-TEST(BackendFactoryTest, UnknownNameListsTheKnownOnes) {
+TEST(BackendFactoryTest, UnknownNameNamesTheKeyAndListsTheKnownOnes) {
   SubtaskGeneratorConfig config;
   config.backend = "gpt";
   const auto backend = CreateSubtaskBackend(config);
   EXPECT_EQ(backend.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(backend.status().message(), HasSubstr("rules, vlm"));
+  EXPECT_EQ(backend.status().message(),
+            "config key 'backend': unknown subtask backend 'gpt' (known: rules, vlm)");
+}
+
+TEST(BackendFactoryTest, UnknownNameInTheConfigFileIsRefusedWithTheSameError) {
+  absl::StatusOr<ConfigReader> reader = ConfigReader::FromYamlString(
+      "backend: gpt\n", "subtask_generator", [](const std::string&) { return absl::nullopt; });
+  ASSERT_TRUE(reader.ok()) << reader.status();
+  absl::StatusOr<std::string> name = SubtaskBackends().ReadName(*reader, "rules");
+  EXPECT_EQ(name.status(), SubtaskBackends().CheckKnown("gpt"));
+  EXPECT_THAT(SubtaskBackends().names(), ElementsAre("rules", "vlm"));
 }
 
 }  // namespace
