@@ -1,6 +1,5 @@
 #include "services/arm_gateway/backend_factory.h"
 
-#include "absl/strings/str_cat.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/elephant/elephant_backend.h"
 #include "services/arm_gateway/backends/fake/fake_arm_backend.h"
@@ -11,21 +10,6 @@
 
 namespace exs2d::arm_gateway {
 namespace {
-
-CameraModel CameraFromCell(const cell::CellConfig& config) {
-  const cell::CameraIntrinsics& k = config.camera.intrinsics;
-  CameraModel camera;
-  camera.width = k.width_px;
-  camera.height = k.height_px;
-  camera.fx_px = k.fx_px;
-  camera.fy_px = k.fy_px;
-  camera.cx_px = k.cx_px;
-  camera.cy_px = k.cy_px;
-  camera.depth_min_m = k.depth_min_m;
-  camera.depth_max_m = k.depth_max_m;
-  camera.pose_world = config.camera.camera_in_world();
-  return camera;
-}
 
 std::vector<std::string> JointNames(const robot::RobotModel& robot) {
   std::vector<std::string> names;
@@ -47,7 +31,7 @@ absl::StatusOr<CellBackends> MakeFake(const cell::CellModel& cell) {
     a.tool_pose_in_base = [robot](const Eigen::VectorXd& q) { return robot->ToolPose(q); };
     options.arms.push_back(std::move(a));
   }
-  options.camera = CameraFromCell(cell.config());
+  options.camera = camera::CameraModelFromCell(cell.config().camera);
   ASSIGN_OR_RETURN(std::unique_ptr<fake::FakeArmBackend> backend, fake::FakeArmBackend::Create(options));
   CellBackends out;
   out.default_world = std::move(backend);
@@ -120,13 +104,25 @@ absl::StatusOr<CellBackends> MakeSim(const cell::CellModel& cell, const SimSetti
 
 }  // namespace
 
+const ArmBackendRegistry& ArmBackends() {
+  static const ArmBackendRegistry* const registry = [] {
+    auto* backends = new ArmBackendRegistry("arm backend", "backend");
+    backends->Register("sim", [](const cell::CellModel& cell, const BackendSettings& settings) {
+      return MakeSim(cell, settings.sim);
+    });
+    backends->Register("elephant", [](const cell::CellModel& cell, const BackendSettings& settings) {
+      return MakeElephant(cell, settings.elephant);
+    });
+    backends->Register("fake",
+                       [](const cell::CellModel& cell, const BackendSettings&) { return MakeFake(cell); });
+    return backends;
+  }();
+  return *registry;
+}
+
 absl::StatusOr<CellBackends> MakeCellBackends(std::shared_ptr<const cell::CellModel> cell,
                                               const BackendSettings& settings) {
-  if (settings.backend == "sim") return MakeSim(*cell, settings.sim);
-  if (settings.backend == "fake") return MakeFake(*cell);
-  if (settings.backend == "elephant") return MakeElephant(*cell, settings.elephant);
-  return absl::InvalidArgumentError(
-      absl::StrCat("backend: unknown arm backend \"", settings.backend, "\" (known: sim, elephant, fake)"));
+  return ArmBackends().Create(settings.backend, *cell, settings);
 }
 
 }  // namespace exs2d::arm_gateway
