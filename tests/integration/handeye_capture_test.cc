@@ -140,20 +140,21 @@ class HandEyeCaptureTest : public ::testing::Test {
     for (const Eigen::VectorXd& q : poses_) {
       const Eigen::Isometry3d board_in_camera =
           camera_.pose_world.inverse() * Left().ToolPoseInWorld(q) * board_on_tool_;
-      absl::StatusOr<cv::Mat> gray =
-          board->Render(K(), cv::Size(camera_.width, camera_.height), board_in_camera);
+      absl::StatusOr<cv::Mat> gray = board->Render(
+          K(), cv::Size(camera_.intrinsics.width_px, camera_.intrinsics.height_px), board_in_camera);
       ASSERT_TRUE(gray.ok()) << gray.status();
       arm_gateway::CapturedFrame frame;
       frame.camera = camera_;
       cv::cvtColor(*gray, frame.color_rgb8, cv::COLOR_GRAY2RGB);
-      frame.depth_m = cv::Mat(camera_.height, camera_.width, CV_32FC1, cv::Scalar(0.5f));
+      frame.depth_m =
+          cv::Mat(camera_.intrinsics.height_px, camera_.intrinsics.width_px, CV_32FC1, cv::Scalar(0.5f));
       ASSERT_TRUE((*writer)->Append(frame).ok());
     }
   }
 
   cv::Mat K() const {
-    return (cv::Mat_<double>(3, 3) << camera_.fx_px, 0.0, camera_.cx_px, 0.0, camera_.fy_px, camera_.cy_px,
-            0.0, 0.0, 1.0);
+    return (cv::Mat_<double>(3, 3) << camera_.intrinsics.fx_px, 0.0, camera_.intrinsics.cx_px, 0.0,
+            camera_.intrinsics.fy_px, camera_.intrinsics.cy_px, 0.0, 0.0, 1.0);
   }
 
   // deploy/cells/pro630_lab.yaml with the fake controllers' ports and the replay camera (no loop: one frame
@@ -217,9 +218,12 @@ TEST_F(HandEyeCaptureTest, TheArmMovedByTheGatewayGivesTheCameraInTheCell) {
 
   // The command a lab runs next, on what capture wrote.
   const std::string intrinsics = (folder_ / "intrinsics.yaml").string();
-  std::ofstream(intrinsics) << "width_px: " << camera_.width << "\nheight_px: " << camera_.height
-                            << "\nfx_px: " << camera_.fx_px << "\nfy_px: " << camera_.fy_px
-                            << "\ncx_px: " << camera_.cx_px << "\ncy_px: " << camera_.cy_px << "\n";
+  std::ofstream(intrinsics) << "width_px: " << camera_.intrinsics.width_px
+                            << "\nheight_px: " << camera_.intrinsics.height_px
+                            << "\nfx_px: " << camera_.intrinsics.fx_px
+                            << "\nfy_px: " << camera_.intrinsics.fy_px
+                            << "\ncx_px: " << camera_.intrinsics.cx_px
+                            << "\ncy_px: " << camera_.intrinsics.cy_px << "\n";
   const std::string block = (folder_ / "camera_block.yaml").string();
   const std::string handeye =
       absl::StrCat(testing::BinaryPath("exs2d_calibrate"), " handeye --intrinsics=", intrinsics,
