@@ -32,7 +32,7 @@ ABSL_FLAG(std::string, out, "out/demo", "Output folder.");
 ABSL_FLAG(uint64_t, seed, 7, "Episode seed (the same for every family and mode).");
 ABSL_FLAG(std::string, families,
           "stack-blocks-in-zone,blocks-in-bowls,symmetric-letters,assemble-kit,roll-in-bowl-then-lid,"
-          "carry-tray-to-stand",
+          "carry-tray-to-stand,fold-cloth",
           "Comma-separated task families.");
 ABSL_FLAG(std::string, modes, "dual,sequential", "Comma-separated modes: dual, sequential.");
 ABSL_FLAG(double, deadline_s, 600, "Deadline per task, seconds.");
