@@ -319,9 +319,14 @@ absl::StatusOr<EndEffectorConfig> ParseEndEffector(const YAML::Node& node, const
 
 absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& path, const std::string& base_dir) {
   if (!node.IsMap()) return Invalid(path, "expected a mapping");
+  // The park pose had another name before 2026-12-25; a file that still uses it is told the new one rather
+  // than "unknown key".
+  if (node["home_joints_deg"].IsDefined()) {
+    return Invalid(Child(path, "home_joints_deg"), "renamed park_joints_deg (the arm's park pose)");
+  }
   RETURN_IF_ERROR(CheckKeys(
       node, path,
-      {"name", "urdf", "base_link", "tool_frame", "base", "home_joints_deg", "hardware", "end_effector"}));
+      {"name", "urdf", "base_link", "tool_frame", "base", "park_joints_deg", "hardware", "end_effector"}));
   ArmConfig arm;
   ASSIGN_OR_RETURN(arm.name, RequireString(node, path, "name"));
   if (!IsValidArmName(arm.name)) {
@@ -342,10 +347,10 @@ absl::StatusOr<ArmConfig> ParseArm(const YAML::Node& node, const std::string& pa
   ASSIGN_OR_RETURN(Eigen::Quaterniond orientation, ParseOrientation(base, base_path, /*yaw_optional=*/false));
   arm.base_in_world = PoseFrom(position, orientation);
 
-  if (node["home_joints_deg"].IsDefined()) {
-    ASSIGN_OR_RETURN(std::vector<double> home, RequireNumbers(node, path, "home_joints_deg", 0));
-    if (home.empty()) return Invalid(Child(path, "home_joints_deg"), "must not be empty when given");
-    for (double value : home) arm.home_joints_rad.push_back(value * kDeg);
+  if (node["park_joints_deg"].IsDefined()) {
+    ASSIGN_OR_RETURN(std::vector<double> park, RequireNumbers(node, path, "park_joints_deg", 0));
+    if (park.empty()) return Invalid(Child(path, "park_joints_deg"), "must not be empty when given");
+    for (double value : park) arm.park_joints_rad.push_back(value * kDeg);
   }
 
   if (node["end_effector"].IsDefined()) {

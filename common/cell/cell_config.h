@@ -11,7 +11,7 @@
 //
 // Thread-safety: plain values; functions are pure.
 //
-// Every key is required except arms[].home_joints_deg, arms[].end_effector (default suction), obstacles, and
+// Every key is required except arms[].park_joints_deg, arms[].end_effector (default suction), obstacles, and
 // a box's yaw_rad / quaternion_wxyz; unknown keys are rejected (a typo must not fall back to a default).
 //
 // Status codes: NOT_FOUND when the file cannot be read; INVALID_ARGUMENT for malformed YAML or any invalid
@@ -87,8 +87,9 @@ struct ArmConfig {
   std::string base_link = "base_link";  // Root of the arm's kinematic chain in the URDF (required in YAML).
   std::string tool_frame = "tool_tip";  // Tool frame link (required in YAML).
   Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
-  // Optional ready pose (YAML home_joints_deg, stored in rad); empty when not given.
-  std::vector<double> home_joints_rad;
+  // Optional park pose, where the arm waits between tasks and out of the other's way (YAML park_joints_deg,
+  // stored in rad; the proto's park_joint_positions_rad); empty when not given.
+  std::vector<double> park_joints_rad;
   ArmHardwareConfig hardware;
   EndEffectorConfig end_effector;  // Optional in YAML; suction when absent.
 };

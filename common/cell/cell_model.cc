@@ -84,14 +84,14 @@ absl::StatusOr<std::unique_ptr<CellModel>> CellModel::Create(const CellConfig& c
     if (!collision.ok()) return WithArmPrefix(collision.status(), arm_config.name);
     arm.collision = std::move(collision).value();
     arm.end_effector = arm_config.end_effector;
-    if (arm_config.home_joints_rad.empty()) {
-      arm.home_joints = (arm.robot->lower_limits() + arm.robot->upper_limits()) / 2.0;
+    if (arm_config.park_joints_rad.empty()) {
+      arm.park_joints = (arm.robot->lower_limits() + arm.robot->upper_limits()) / 2.0;
     } else {
-      arm.home_joints = Eigen::Map<const Eigen::VectorXd>(arm_config.home_joints_rad.data(),
-                                                          static_cast<Eigen::Index>(arm_config.home_joints_rad.size()));
-      if (absl::Status status = arm.robot->ValidateJointPositions(arm.home_joints); !status.ok()) {
+      arm.park_joints = Eigen::Map<const Eigen::VectorXd>(
+          arm_config.park_joints_rad.data(), static_cast<Eigen::Index>(arm_config.park_joints_rad.size()));
+      if (absl::Status status = arm.robot->ValidateJointPositions(arm.park_joints); !status.ok()) {
         return absl::InvalidArgumentError(
-            absl::StrCat("arms['", arm.name, "'].home_joints_deg: ", status.message()));
+            absl::StrCat("arms['", arm.name, "'].park_joints_deg: ", status.message()));
       }
     }
     model->arms_.push_back(std::move(arm));

@@ -7,8 +7,8 @@
 // Thread-safety: immutable after Create; all methods const and safe to call concurrently.
 //
 // Status codes: Create forwards the URDF loader's codes (NOT_FOUND for a missing URDF file, INVALID_ARGUMENT
-// for a bad one, prefixed with the arm name) and returns INVALID_ARGUMENT for a home pose of the wrong size or
-// outside the joint limits. FindArm returns NOT_FOUND for an unknown arm name. The world-frame IK helper
+// for a bad one, prefixed with the arm name) and returns INVALID_ARGUMENT for a park pose of the wrong size
+// or outside the joint limits. FindArm returns NOT_FOUND for an unknown arm name. The world-frame IK helper
 // returns what InverseKinematics::Solve returns. MakeCollisionChecker returns INVALID_ARGUMENT for a held
 // object on an unknown arm or a bad box.
 #ifndef EXS2D_COMMON_CELL_CELL_MODEL_H_
@@ -35,7 +35,7 @@ namespace exs2d::cell {
 struct CellArm {
   std::string name;
   Eigen::Isometry3d base_in_world = Eigen::Isometry3d::Identity();
-  Eigen::VectorXd home_joints;  // From the config; the midpoint of the limits when not given.
+  Eigen::VectorXd park_joints;  // The park pose from the config; the midpoint of the limits when not given.
   std::shared_ptr<const robot::RobotModel> robot;
   std::shared_ptr<const robot::InverseKinematics> ik;
   // The URDF's geometry and, with a parallel gripper, its two fingers open (FingerBoxes).

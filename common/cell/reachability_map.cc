@@ -44,7 +44,8 @@ absl::StatusOr<ReachabilityMap> ComputeReachability(const CellModel& cell, const
     std::vector<uint8_t> reachable(static_cast<size_t>(map.rows) * map.cols, 0);
     std::vector<uint8_t> all_yaws(reachable.size(), 0);
     // Seeds carried from cell to cell: neighbouring targets have neighbouring solutions.
-    std::vector<Eigen::VectorXd> last(options.tip_heights_m.size() * options.yaws_rad.size(), arm.home_joints);
+    std::vector<Eigen::VectorXd> last(options.tip_heights_m.size() * options.yaws_rad.size(),
+                                      arm.park_joints);
     for (int row = 0; row < map.rows; ++row) {
       for (int col = 0; col < map.cols; ++col) {
         bool every_height_some_yaw = true;
@@ -55,7 +56,8 @@ absl::StatusOr<ReachabilityMap> ComputeReachability(const CellModel& cell, const
             const Eigen::Isometry3d target = robot::TopDownToolPose(
                 Eigen::Vector3d(map.x_m(row), map.y_m(col), options.tip_heights_m[h]), options.yaws_rad[y]);
             Eigen::VectorXd& seed = last[h * options.yaws_rad.size() + y];
-            absl::StatusOr<Eigen::VectorXd> q = ik->Solve(world_to_base * target, seed, {arm.home_joints}, accept);
+            absl::StatusOr<Eigen::VectorXd> q =
+                ik->Solve(world_to_base * target, seed, {arm.park_joints}, accept);
             if (q.ok()) {
               some_yaw = true;
               seed = *q;

@@ -343,7 +343,7 @@ grpc::Status ArmGatewayServiceImpl::GetCellModel(grpc::ServerContext*, const arm
       model->add_joint_speed_limits_rad_per_s(joint.max_velocity);
     }
     model->set_tool_frame(arm.robot->tool_frame());
-    for (int i = 0; i < arm.home_joints.size(); ++i) model->add_park_joint_positions_rad(arm.home_joints[i]);
+    for (int i = 0; i < arm.park_joints.size(); ++i) model->add_park_joint_positions_rad(arm.park_joints[i]);
     *model->mutable_end_effector() = ToProto(arm.end_effector);
   }
   auto* w = response->mutable_workspace();

@@ -23,7 +23,7 @@ absl::StatusOr<CellBackends> MakeFake(const cell::CellModel& cell) {
     fake::FakeArmOptions a;
     a.name = arm.name;
     a.joint_names = JointNames(*arm.robot);
-    a.initial_joints_rad = arm.home_joints;
+    a.initial_joints_rad = arm.park_joints;
     a.lower_limits_rad = arm.robot->lower_limits();
     a.upper_limits_rad = arm.robot->upper_limits();
     a.base_in_world = arm.base_in_world;

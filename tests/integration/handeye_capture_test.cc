@@ -121,7 +121,7 @@ class HandEyeCaptureTest : public ::testing::Test {
                                {0.28, 0.10, 0.32, 12, -8, -25}, {0.34, 0.12, 0.37, -6, 14, 50},
                                {0.26, 0.14, 0.34, 8, -14, -50}, {0.30, 0.08, 0.42, -10, -6, 80},
                                {0.31, 0.13, 0.33, 12, 12, -80}, {0.29, 0.11, 0.38, 14, 4, 15}};
-    Eigen::VectorXd seed = Left().home_joints;
+    Eigen::VectorXd seed = Left().park_joints;
     for (const auto& t : tools) {
       const Eigen::Isometry3d tool = Pose(t[0], t[1], t[2], Down(t[3], t[4], t[5]));
       absl::StatusOr<Eigen::VectorXd> q = Left().SolveIkInWorld(tool, seed);

@@ -67,8 +67,8 @@ absl::StatusOr<AnalyticBoundResult> AnalyticReachBound::Compute(
   const int arms = static_cast<int>(cell_->arms().size());
   coordinator::SchedulingProblem problem;
   for (const cell::CellArm& arm : cell_->arms()) {
-    problem.arms.push_back(coordinator::SchedulingArm{arm.name, arm.ToolPoseInWorld(arm.home_joints).translation(),
-                                                      arm.base_in_world.translation()});
+    problem.arms.push_back(coordinator::SchedulingArm{
+        arm.name, arm.ToolPoseInWorld(arm.park_joints).translation(), arm.base_in_world.translation()});
   }
   AnalyticBoundResult result;
   for (const domain::Subtask& subtask : subtasks) {

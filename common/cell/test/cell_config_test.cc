@@ -25,7 +25,7 @@ arms:
     base_link: base_link
     tool_frame: tool_tip
     base: {position_m: [0.0, 0.25, 0.0], yaw_rad: 0.5}
-    home_joints_deg: [0, -90, 90, -90, -90, 0]
+    park_joints_deg: [0, -90, 90, -90, -90, 0]
     hardware: {host: 10.0.0.2, port: 5001, suction_pin: 0}
   - name: right
     urdf: /abs/pro630.urdf
@@ -79,9 +79,9 @@ TEST(CellConfigTest, ParsesEveryField) {
   EXPECT_EQ(left.tool_frame, "tool_tip");
   EXPECT_LT((left.base_in_world.translation() - Eigen::Vector3d(0, 0.25, 0)).norm(), 1e-12);
   EXPECT_NEAR(Eigen::AngleAxisd(left.base_in_world.linear()).angle(), 0.5, 1e-12);
-  ASSERT_EQ(left.home_joints_rad.size(), 6u);
-  EXPECT_NEAR(left.home_joints_rad[1], -M_PI / 2, 1e-12);
-  EXPECT_TRUE(config->arms[1].home_joints_rad.empty());
+  ASSERT_EQ(left.park_joints_rad.size(), 6u);
+  EXPECT_NEAR(left.park_joints_rad[1], -M_PI / 2, 1e-12);
+  EXPECT_TRUE(config->arms[1].park_joints_rad.empty());
   // 90 deg about z from the quaternion.
   EXPECT_LT((config->arms[1].base_in_world.linear() * Eigen::Vector3d::UnitX() - Eigen::Vector3d::UnitY()).norm(),
             1e-6);
@@ -223,6 +223,8 @@ TEST(CellConfigTest, BadValuesNameTheKeyAndTheReason) {
   ExpectInvalid(Mutate("name: test_cell", "nome: test_cell"), "nome", "unknown key");
   ExpectInvalid(Mutate("name: test_cell\n", ""), "name", "missing");
   ExpectInvalid(Mutate("name: left", "name: Left Arm"), "arms[0].name", "[a-z0-9_]+");
+  ExpectInvalid(Mutate("park_joints_deg:", "home_joints_deg:"), "arms[0].home_joints_deg",
+                "renamed park_joints_deg");
   ExpectInvalid(Mutate("name: right", "name: left"), "arms[1].name", "duplicate");
   ExpectInvalid(Mutate("position_m: [0.0, 0.25, 0.0]", "position_m: [0.0, 0.25]"), "arms[0].base.position_m",
                 "3 numbers");

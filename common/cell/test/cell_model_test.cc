@@ -57,7 +57,7 @@ TEST_F(CellModelTest, BuildsBothArmsAtTheirBases) {
 TEST_F(CellModelTest, WorldFrameIkRoundTrips) {
   for (const CellArm& arm : cell_->arms()) {
     const Eigen::Isometry3d target = robot::TopDownToolPose(Eigen::Vector3d(0.3, 0.0, 0.05), 0.3);
-    absl::StatusOr<Eigen::VectorXd> q = arm.SolveIkInWorld(target, arm.home_joints);
+    absl::StatusOr<Eigen::VectorXd> q = arm.SolveIkInWorld(target, arm.park_joints);
     ASSERT_TRUE(q.ok()) << arm.name << ": " << q.status();
     EXPECT_LT(robot::PositionError(arm.ToolPoseInWorld(*q), target), 1e-3);
   }
@@ -67,9 +67,9 @@ TEST_F(CellModelTest, HomePosesLieInsideTheSafetyEnvelopeAndTheEnvelopeCheckerEn
   Eigen::VectorXd home(cell_->total_dof());
   int offset = 0;
   for (const CellArm& arm : cell_->arms()) {
-    const Eigen::Vector3d tip = arm.ToolPoseInWorld(arm.home_joints).translation();
+    const Eigen::Vector3d tip = arm.ToolPoseInWorld(arm.park_joints).translation();
     EXPECT_TRUE(ToolTipInsideEnvelope(config_, tip)) << arm.name << ": " << DescribeEnvelopeViolation(config_, tip);
-    home.segment(offset, arm.robot->dof()) = arm.home_joints;
+    home.segment(offset, arm.robot->dof()) = arm.park_joints;
     offset += arm.robot->dof();
   }
   absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
@@ -116,7 +116,7 @@ TEST_F(CellModelTest, CheckerCoversStaticAndSceneObstaclesAndHeldObjects) {
   ASSERT_TRUE(q_left.ok());
   Eigen::VectorXd state(12);
   // The right arm parked at its home (swung outward, out of the camera's view of the workspace).
-  state << *q_left, right.home_joints;
+  state << *q_left, right.park_joints;
 
   auto plain = cell_->MakeCollisionChecker();
   ASSERT_TRUE(plain.ok()) << plain.status();
@@ -139,10 +139,10 @@ TEST_F(CellModelTest, CheckerCoversStaticAndSceneObstaclesAndHeldObjects) {
 
 TEST_F(CellModelTest, HomePoseOutsideLimitsIsRejected) {
   CellConfig bad = config_;
-  bad.arms[0].home_joints_rad = {0, 2.0, 0, 0, 0, 0};  // J2 upper limit is 90 deg.
+  bad.arms[0].park_joints_rad = {0, 2.0, 0, 0, 0, 0};  // J2 upper limit is 90 deg.
   absl::StatusOr<std::unique_ptr<CellModel>> cell = CellModel::Create(bad);
   EXPECT_EQ(cell.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(cell.status().message(), ::testing::HasSubstr("home_joints_deg"));
+  EXPECT_THAT(cell.status().message(), ::testing::HasSubstr("park_joints_deg"));
   bad = config_;
   bad.arms[1].urdf_path = "/nonexistent/robot.urdf";
   cell = CellModel::Create(bad);

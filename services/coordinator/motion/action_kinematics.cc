@@ -43,7 +43,7 @@ absl::StatusOr<std::vector<Eigen::VectorXd>> Descent(
     return rise.ok() && FirstRejected(*rise, accept) == nullptr;
   };
   absl::StatusOr<Eigen::VectorXd> q_target =
-      arm.SolveIkInWorld(target, q_hover, {arm.home_joints}, rise_accepted);
+      arm.SolveIkInWorld(target, q_hover, {arm.park_joints}, rise_accepted);
   if (!q_target.ok()) {
     return down.ok() ? absl::NotFoundError(absl::StrCat(
                            "no collision-free straight descent to ", DescribePose(arm.name, target),
@@ -86,7 +86,7 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
   const Eigen::Isometry3d place = robot::TopDownToolPose(action.place_position_m, action.place_yaw_rad);
   ArmKinematics kinematics;
   absl::StatusOr<Eigen::VectorXd> q =
-      arm.SolveIkInWorld(prepick, seed, {arm.home_joints}, filters.pick_accept);
+      arm.SolveIkInWorld(prepick, seed, {arm.park_joints}, filters.pick_accept);
   if (!q.ok()) {
     return failed(
         absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": arm cannot reach pre-pick pose ",
@@ -121,7 +121,7 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
       return true;
     };
   }
-  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.home_joints}, place_accept);
+  q = arm.SolveIkInWorld(preplace, kinematics.q_prepick, {seed, arm.park_joints}, place_accept);
   if (!q.ok()) {
     return failed(
         absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id, ": arm cannot reach pre-place pose ",

@@ -44,7 +44,7 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
   std::vector<int> offsets;
   int offset = 0;
   for (const cell::CellArm& arm : cell.arms()) {
-    parked.segment(offset, arm.robot->dof()) = arm.home_joints;
+    parked.segment(offset, arm.robot->dof()) = arm.park_joints;
     offsets.push_back(offset);
     offset += arm.robot->dof();
   }
@@ -52,7 +52,7 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
   ReachAwareBound result;
   SchedulingProblem problem;
   for (const cell::CellArm& arm : cell.arms()) {
-    problem.arms.push_back(SchedulingArm{arm.name, arm.ToolPoseInWorld(arm.home_joints).translation(),
+    problem.arms.push_back(SchedulingArm{arm.name, arm.ToolPoseInWorld(arm.park_joints).translation(),
                                          arm.base_in_world.translation()});
   }
   for (const domain::Subtask& subtask : subtasks) {
@@ -66,10 +66,10 @@ absl::StatusOr<ReachAwareBound> ComputeReachAwareBound(const cell::CellModel& ce
       const cell::CellArm& arm = cell.arms()[k];
       const robot::IkAcceptFn accept = acceptor->For(parked, offsets[k]);
       reach.pick.push_back(ReachesTopDown(arm, action.pick_position_m, action.pick_yaw_rad,
-                                          options.approach_height_m, arm.home_joints, accept,
+                                          options.approach_height_m, arm.park_joints, accept,
                                           options.cartesian));
       reach.place.push_back(ReachesTopDown(arm, action.place_position_m, action.place_yaw_rad,
-                                           options.approach_height_m, arm.home_joints, accept,
+                                           options.approach_height_m, arm.park_joints, accept,
                                            options.cartesian));
     }
     SchedulingTask task;

@@ -66,7 +66,7 @@ bool InsideWorkspace(const cell::WorkspaceConfig& workspace, const Footprint& fo
 bool SolvesAt(const cell::CellArm& arm, const Eigen::Vector3d& position, double yaw_rad,
               const Eigen::VectorXd& seed, const robot::IkAcceptFn& accept, Eigen::VectorXd* solution) {
   absl::StatusOr<Eigen::VectorXd> q =
-      arm.SolveIkInWorld(robot::TopDownToolPose(position, yaw_rad), seed, {arm.home_joints}, accept);
+      arm.SolveIkInWorld(robot::TopDownToolPose(position, yaw_rad), seed, {arm.park_joints}, accept);
   if (!q.ok()) return false;
   if (solution != nullptr) *solution = *std::move(q);
   return true;

@@ -361,7 +361,7 @@ absl::StatusOr<std::unique_ptr<RoundPlanner>> RoundPlanner::Create(
   }
   auto planner = std::unique_ptr<RoundPlanner>(new RoundPlanner(cell, options));
   for (const cell::CellArm& arm : cell->arms()) {
-    Eigen::VectorXd park = arm.home_joints;
+    Eigen::VectorXd park = arm.park_joints;
     auto it = options.park_joints.find(arm.name);
     if (it != options.park_joints.end()) park = it->second;
     if (absl::Status status = arm.robot->ValidateJointPositions(park); !status.ok()) {

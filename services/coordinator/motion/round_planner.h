@@ -185,8 +185,9 @@ struct RoundPlannerOptions {
   double gripper_dwell_s = 0.2;     // Held still at each grasp and release.
   double speed_scale = 1.0;         // Fraction of each joint's speed limit, (0, 1].
   bool return_to_park = true;       // End the round with every arm parked (clear view for the next Capture).
-  std::map<std::string, Eigen::VectorXd> park_joints;  // Per arm; default: the cell's home joints.
-  int max_motion_candidates = 3;                       // Pairs motion-planned before falling back to one arm.
+  // Per arm; default: the cell's park pose (CellArm::park_joints).
+  std::map<std::string, Eigen::VectorXd> park_joints;
+  int max_motion_candidates = 3;  // Pairs motion-planned before falling back to one arm.
   // Independent pairs whose places are closer than this (xy) run staggered: the second arm's place waits
   // until the first arm has released, ascended and parked (ScheduledAction::staggered). Pairs whose release
   // configurations collide are staggered too; only pairs staggering cannot fix are rejected.

@@ -92,7 +92,7 @@ class CoordinationServiceTest : public ::testing::Test {
     for (const cell::CellArm& arm : cell_->arms()) {
       common::v1::ArmState* state = request.add_arms();
       state->set_name(arm.name);
-      for (int j = 0; j < arm.home_joints.size(); ++j) state->add_joint_positions_rad(arm.home_joints[j]);
+      for (int j = 0; j < arm.park_joints.size(); ++j) state->add_joint_positions_rad(arm.park_joints[j]);
     }
     return request;
   }

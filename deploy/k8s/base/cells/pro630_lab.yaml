@@ -19,7 +19,7 @@ arms:
     base:
       position_m: [0.0, 0.25, 0.0]
       yaw_rad: 0.0
-    home_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
+    park_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
     hardware:
       host: 127.0.0.1      # overridden for the lab: the left controller's IP
       port: 5001
@@ -31,7 +31,7 @@ arms:
     base:
       position_m: [0.0, -0.25, 0.0]
       yaw_rad: 0.0
-    home_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
+    park_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
     hardware:
       host: 127.0.0.1      # overridden for the lab: the right controller's IP
       port: 5002           # distinct so both can be faked on one host; real controllers listen on 5001

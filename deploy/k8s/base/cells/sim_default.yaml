@@ -16,7 +16,7 @@ arms:
     base:                       # pose of base_link in the world frame
       position_m: [0.0, 0.25, 0.0]
       yaw_rad: 0.0              # alternatively quaternion_wxyz: [w, x, y, z] (not both)
-    home_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
+    park_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
     # Optional `end_effector:` (default `suction`: a cup at tool_frame). `parallel_gripper` is a mapping:
     #   {type: parallel_gripper, stroke_m, finger_length_m, finger_width_m, finger_thickness_m (optional, 0.008),
     #    grasp_depth_m, interface: io | 485, settle_s (optional, 1.0), speed_percent (optional, 50, 485 only)};
@@ -33,7 +33,7 @@ arms:
     base:
       position_m: [0.0, -0.25, 0.0]
       yaw_rad: 0.0
-    home_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
+    park_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
     hardware:
       host: 127.0.0.1
       port: 5002

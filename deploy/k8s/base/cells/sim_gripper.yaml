@@ -21,7 +21,7 @@ arms:
     base:                       # pose of base_link in the world frame
       position_m: [0.0, 0.25, 0.0]
       yaw_rad: 0.0              # alternatively quaternion_wxyz: [w, x, y, z] (not both)
-    home_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
+    park_joints_deg: [90, -130, 120, -80, -90, 0]   # park: swung outward, tool down, out of the camera's view of the workspace
     end_effector:
       type: parallel_gripper
       stroke_m: 0.07            # widest opening between the finger pads, (0, 0.25]; 4 cm blocks leave 1.5 cm a side
@@ -40,7 +40,7 @@ arms:
     base:
       position_m: [0.0, -0.25, 0.0]
       yaw_rad: 0.0
-    home_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
+    park_joints_deg: [-90, -130, 120, -80, -90, 0]  # park, mirrored
     end_effector:
       type: parallel_gripper
       stroke_m: 0.07

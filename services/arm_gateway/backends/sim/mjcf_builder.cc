@@ -239,9 +239,9 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
     RETURN_IF_ERROR(CheckPose(arm.base_pose, absl::StrCat(field, ".base_pose")));
     const UrdfChain& chain = chains[i];
     if (chain.dof() == 0) return absl::InvalidArgumentError(absl::StrCat(field, ".urdf_xml: no revolute joint"));
-    if (static_cast<int>(arm.home_joints_rad.size()) != chain.dof()) {
-      return absl::InvalidArgumentError(absl::StrCat(field, ".home_joints_rad: expected ", chain.dof(),
-                                                     " values, got ", arm.home_joints_rad.size()));
+    if (static_cast<int>(arm.park_joints_rad.size()) != chain.dof()) {
+      return absl::InvalidArgumentError(absl::StrCat(field, ".park_joints_rad: expected ", chain.dof(),
+                                                     " values, got ", arm.park_joints_rad.size()));
     }
     if (arm.has_parallel_gripper) {
       const SimParallelGripperSpec& g = arm.gripper;
@@ -255,10 +255,10 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
     int j = 0;
     for (const UrdfChainLink& link : chain.links) {
       if (!link.revolute) continue;
-      const double q = arm.home_joints_rad[j];
+      const double q = arm.park_joints_rad[j];
       if (!std::isfinite(q) || (link.limited && (q < link.lower_rad || q > link.upper_rad))) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(field, ".home_joints_rad[", j, "]: outside the limits of joint '", link.joint_name, "'"));
+        return absl::InvalidArgumentError(absl::StrCat(
+            field, ".park_joints_rad[", j, "]: outside the limits of joint '", link.joint_name, "'"));
       }
       ++j;
     }

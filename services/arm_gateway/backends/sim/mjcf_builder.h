@@ -7,7 +7,7 @@
 // Frames and units: world frame (docs/architecture.md §4), SI. Element names are fixed by the functions below
 // so that SimWorld can look them up with mj_name2id; object ids and arm names never appear in the XML (they
 // are arbitrary user strings), only their indices. Thread-safety: pure functions. Errors: INVALID_ARGUMENT
-// naming the offending field (objects[i].boxes[j].size_m, arms[i].home_joints_rad...).
+// naming the offending field (objects[i].boxes[j].size_m, arms[i].park_joints_rad...).
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MJCF_BUILDER_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_MJCF_BUILDER_H_
 

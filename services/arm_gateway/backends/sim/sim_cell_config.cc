@@ -42,7 +42,7 @@ absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& ce
     spec.base_link = arm.base_link;
     spec.tool_frame = arm.tool_frame;
     spec.base_pose = ToPose(arm.base_in_world);
-    spec.home_joints_rad = arm.home_joints_rad;  // empty: SimWorld uses the middle of the joint limits
+    spec.park_joints_rad = arm.park_joints_rad;  // empty: SimWorld uses the middle of the joint limits
     if (arm.end_effector.is_parallel_gripper()) {
       const cell::ParallelGripperConfig& gripper = arm.end_effector.gripper;
       spec.has_parallel_gripper = true;

@@ -94,7 +94,7 @@ struct SimArmSpec {
   std::string base_link = "base_link";
   std::string tool_frame = "tool_tip";    // suction cup tip; its z axis points out of the cup
   Pose base_pose;                         // base_link in the world frame
-  std::vector<double> home_joints_rad;    // joints after every reset; one per revolute joint, or empty for
+  std::vector<double> park_joints_rad;    // joints after every reset; one per revolute joint, or empty for
                                           // the middle of the joint limits
   bool has_parallel_gripper = false;      // false: the suction cup
   SimParallelGripperSpec gripper;         // only with has_parallel_gripper

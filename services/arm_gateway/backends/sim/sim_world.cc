@@ -62,10 +62,12 @@ absl::StatusOr<std::unique_ptr<SimWorld>> SimWorld::Create(const SimWorldConfig&
   }
   SimWorldConfig filled = config;
   for (size_t i = 0; i < filled.arms.size(); ++i) {
-    if (!filled.arms[i].home_joints_rad.empty()) continue;
+    if (!filled.arms[i].park_joints_rad.empty()) continue;
     // No home given: the middle of each joint's limits (as common/cell's CellModel does), 0 if unlimited.
     for (const UrdfChainLink& link : chains[i].links) {
-      if (link.revolute) filled.arms[i].home_joints_rad.push_back(link.limited ? 0.5 * (link.lower_rad + link.upper_rad) : 0.0);
+      if (link.revolute)
+        filled.arms[i].park_joints_rad.push_back(link.limited ? 0.5 * (link.lower_rad + link.upper_rad)
+                                                              : 0.0);
     }
   }
   RETURN_IF_ERROR(ValidateWorldConfig(filled, chains));
@@ -140,7 +142,7 @@ absl::Status SimWorld::RebuildLocked(const std::vector<SimObjectSpec>& objects, 
         data->ctrl[rt.finger_actuator[f]] = rt.finger_open_m;
       }
     }
-    rt.setpoint = config_.arms[a].home_joints_rad;
+    rt.setpoint = config_.arms[a].park_joints_rad;
     for (int j = 0; j < rt.dof; ++j) {
       data->qpos[rt.qpos_adr[j]] = rt.setpoint[j];
       data->ctrl[rt.position_actuator[j]] = rt.setpoint[j];
@@ -810,7 +812,7 @@ std::vector<SimArmInfo> SimWorld::ArmInfos() const {
   for (size_t a = 0; a < config_.arms.size(); ++a) {
     SimArmInfo info;
     info.name = config_.arms[a].name;
-    info.home_joints_rad = config_.arms[a].home_joints_rad;
+    info.park_joints_rad = config_.arms[a].park_joints_rad;
     info.base_pose = config_.arms[a].base_pose;
     for (const UrdfChainLink& link : chains_[a].links) {
       if (!link.revolute) continue;

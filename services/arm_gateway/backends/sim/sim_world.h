@@ -76,20 +76,21 @@ struct SimArmInfo {
   std::vector<double> lower_limits_rad;     // -inf for unlimited joints
   std::vector<double> upper_limits_rad;
   std::vector<double> max_velocities_rad_per_s;  // 0 when the URDF gives none
-  std::vector<double> home_joints_rad;
+  std::vector<double> park_joints_rad;
   Pose base_pose;
 };
 
 class SimWorld final {
  public:
-  // Parses the URDFs, validates the config and builds an empty world (no objects) with the arms at home.
+  // Parses the URDFs, validates the config and builds an empty world (no objects) with the arms at their park
+  // pose.
   static absl::StatusOr<std::unique_ptr<SimWorld>> Create(const SimWorldConfig& config);
   ~SimWorld();
   SimWorld(const SimWorld&) = delete;
   SimWorld& operator=(const SimWorld&) = delete;
 
-  // Rebuilds the world with these objects at their poses, arms at home, suction off, time 0. `seed` seeds
-  // the camera noise. The previous state is kept when the objects are invalid.
+  // Rebuilds the world with these objects at their poses, arms at their park pose, suction off, time 0.
+  // `seed` seeds the camera noise. The previous state is kept when the objects are invalid.
   absl::Status Reset(const std::vector<SimObjectSpec>& objects, std::uint64_t seed);
 
   // Runs one round: every listed arm follows its trajectory, suction events fire at their times, then the

@@ -400,7 +400,7 @@ class GripperGraspSafetyTest : public ::testing::Test {
     for (const cell::CellArm& arm : cell_->arms()) {
       ArmStatus status;
       status.name = arm.name;
-      status.joint_positions_rad = arm.name == "left" ? at_grasp : arm.home_joints;
+      status.joint_positions_rad = arm.name == "left" ? at_grasp : arm.park_joints;
       now->push_back(status);
     }
     RoundCommand command;

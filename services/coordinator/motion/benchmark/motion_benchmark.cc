@@ -361,7 +361,7 @@ void BM_InverseKinematicsPerPose(benchmark::State& state) {
   size_t i = 0;
   int64_t solved = 0;
   for (auto _ : state) {
-    solved += arm.SolveIkInWorld(poses[i++ % poses.size()], arm.home_joints).ok();
+    solved += arm.SolveIkInWorld(poses[i++ % poses.size()], arm.park_joints).ok();
   }
   state.counters["solved_rate"] =
       benchmark::Counter(static_cast<double>(solved), benchmark::Counter::kAvgIterations);

@@ -217,7 +217,7 @@ TEST(RelayPointTest, RejectsBadRequests) {
   EXPECT_THAT(FindRelayPoint(*cell, request).status().message(), HasSubstr("giver_arm"));
   request.taker_arm = 1;
   EXPECT_THAT(FindRelayPoint(*cell, request).status().message(), HasSubstr("seeds"));
-  request.seeds = {cell->arms()[0].home_joints, cell->arms()[1].home_joints};
+  request.seeds = {cell->arms()[0].park_joints, cell->arms()[1].park_joints};
   request.held_size_m = Eigen::Vector3d(0.04, 0.0, 0.04);
   EXPECT_EQ(FindRelayPoint(*cell, request).status().code(), absl::StatusCode::kInvalidArgument);
 }

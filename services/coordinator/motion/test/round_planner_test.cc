@@ -414,7 +414,7 @@ class JointSpacePlannerTest : public ::testing::Test {
       limits_.upper.segment(6 * k, 6) = cell_->arms()[k].robot->upper_limits();
     }
     home_.resize(12);
-    home_ << cell_->arms()[0].home_joints, cell_->arms()[1].home_joints;
+    home_ << cell_->arms()[0].park_joints, cell_->arms()[1].park_joints;
   }
   // A seeded search for a left-arm start and goal, both free, whose straight segment hits the pillar: the
   // planner must then detour (the direct shortcut is not available).

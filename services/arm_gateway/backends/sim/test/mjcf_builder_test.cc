@@ -123,11 +123,13 @@ TEST_F(MjcfBuilderTest, RejectsBadObjectsNamingTheField) {
 
 TEST_F(MjcfBuilderTest, RejectsBadConfigNamingTheField) {
   SimWorldConfig config = config_;
-  config.arms[1].home_joints_rad = {0.0};
-  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("arms[1].home_joints_rad"));
+  config.arms[1].park_joints_rad = {0.0};
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()),
+              HasSubstr("arms[1].park_joints_rad"));
   config = config_;
-  config.arms[0].home_joints_rad[2] = 3.0;  // joint3 is limited to +-150 deg
-  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("arms[0].home_joints_rad[2]"));
+  config.arms[0].park_joints_rad[2] = 3.0;  // joint3 is limited to +-150 deg
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()),
+              HasSubstr("arms[0].park_joints_rad[2]"));
   config = config_;
   config.camera.fy_px = 400.0;
   EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("camera.fx_px"));

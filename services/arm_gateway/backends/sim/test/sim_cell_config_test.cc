@@ -35,7 +35,7 @@ TEST(SimCellConfigTest, DefaultCellYamlBuildsAWorldWithItsGeometry) {
   // The cell's home (its park pose, tool down) is where the arms start.
   const std::vector<ArmState> arms = (*world)->ArmStates();
   ASSERT_EQ(arms[0].positions_rad.size(), 6u);
-  EXPECT_NEAR(arms[0].positions_rad[2], cell->arms[0].home_joints_rad[2], 1e-9);
+  EXPECT_NEAR(arms[0].positions_rad[2], cell->arms[0].park_joints_rad[2], 1e-9);
   EXPECT_NEAR((arms[0].tool_pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-6);
 }
 
@@ -50,7 +50,7 @@ TEST(SimCellConfigTest, MissingUrdfIsNotFound) {
 TEST(SimCellConfigTest, EmptyHomeMeansTheMiddleOfTheJointLimits) {
   auto config = testing::DefaultCellConfig();
   ASSERT_TRUE(config.ok()) << config.status();
-  config->arms[0].home_joints_rad.clear();
+  config->arms[0].park_joints_rad.clear();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
   // J2 -270..90 and J4 -260..80 deg have their middle at -90: the upright pose.

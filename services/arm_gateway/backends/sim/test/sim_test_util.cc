@@ -41,7 +41,7 @@ absl::StatusOr<SimWorldConfig> CellConfigFromFile(const std::string& relative_pa
   ASSIGN_OR_RETURN(cell::CellConfig cell, cell::LoadCellConfigFile(SourcePath(relative_path)));
   ASSIGN_OR_RETURN(SimWorldConfig config, SimWorldConfigFromCell(cell));
   // Tests start upright, out of the camera's view; the cell's own home is the tool-down ready pose.
-  for (SimArmSpec& arm : config.arms) arm.home_joints_rad = UprightJoints();
+  for (SimArmSpec& arm : config.arms) arm.park_joints_rad = UprightJoints();
   return config;
 }
 
