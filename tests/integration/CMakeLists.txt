@@ -85,9 +85,16 @@ endif()
 # The hardware dry run (issue 15): the elephant backend against fake Pro 630 controllers and the replay camera;
 # it links the fake controller, the camera's session writer and the sim backend (to record the replayed frame).
 if(TARGET exs2d_arm_gateway_elephant_fake_controller)
+  # pro630_lab.yaml with fake controllers at its park poses and the replay camera (lab_cell.h).
+  exs2d_cc_library(AREA integration NAME lab_cell
+    SRCS lab_cell.cc
+    HDRS lab_cell.h
+    PUBLIC_DEPS exs2d::arm_gateway::elephant_fake_controller absl::statusor
+    PRIVATE_DEPS exs2d::tests::support exs2d::common::cell absl::status absl::strings)
+
   exs2d_cc_test(AREA integration NAME hardware_dry_run
     SRCS hardware_dry_run_test.cc
-    DEPS exs2d::integration::harness exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera
+    DEPS exs2d::integration::harness exs2d::integration::lab_cell exs2d::arm_gateway::camera
       exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim exs2d::common::cell
       absl::strings
     LABELS integration
@@ -102,7 +109,7 @@ if(TARGET exs2d_arm_gateway_elephant_fake_controller)
   # elephant backend with a fake controller and the replay camera; then exs2d_calibrate handeye on them.
   exs2d_cc_test(AREA integration NAME handeye_capture
     SRCS handeye_capture_test.cc
-    DEPS exs2d::integration::harness exs2d::arm_gateway::elephant_fake_controller exs2d::arm_gateway::camera
+    DEPS exs2d::integration::harness exs2d::integration::lab_cell exs2d::arm_gateway::camera
       exs2d::calibrate::handeye_capture exs2d::calibrate::calibration exs2d::common::cell_model yaml-cpp
       absl::strings
     LABELS integration

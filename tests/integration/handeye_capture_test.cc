@@ -20,18 +20,19 @@
 #include <fstream>
 #include <memory>
 #include <opencv2/imgproc.hpp>
-#include <sstream>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_replace.h"
 #include "common/cell/cell_config.h"
 #include "common/cell/cell_model.h"
 #include "gmock/gmock.h"
 #include "services/arm_gateway/backends/elephant/test/fake_pro630_controller.h"
 #include "services/arm_gateway/camera/camera_registry.h"
 #include "services/arm_gateway/camera/session_folder.h"
+#include "tests/integration/lab_cell.h"
 #include "tests/integration/service_stack.h"
 #include "tests/support/service_process.h"
 #include "tools/calibrate/camera_calibration.h"
@@ -45,13 +46,6 @@ namespace fake = ::exs2d::arm_gateway::elephant::testing;
 using ::testing::HasSubstr;
 
 constexpr double kDeg = M_PI / 180.0;
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
 
 Eigen::Isometry3d Pose(double x, double y, double z, const Eigen::Matrix3d& rotation) {
   Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
@@ -88,24 +82,21 @@ class HandEyeCaptureTest : public ::testing::Test {
     board_on_tool_ = Pose(-0.14, -0.10, 0.01, Eigen::Matrix3d::Identity());
     ChoosePoses();
     RecordSession();
-    const fake::Joints6Deg home[2] = {{90, -130, 120, -80, -90, 0}, {-90, -130, 120, -80, -90, 0}};
-    for (const fake::Joints6Deg& angles : home) {
-      fake::FakePro630Options options;
-      options.initial_angles_deg = angles;
-      options.time_scale = 20.0;
-      absl::StatusOr<std::unique_ptr<fake::FakePro630Controller>> controller =
-          fake::FakePro630Controller::Create(options);
-      ASSERT_TRUE(controller.ok()) << controller.status();
-      controllers_.push_back(std::move(*controller));
-    }
-    WriteLabCell();
+    // No loop: one frame per Capture, so a capture out of step would run out of frames.
+    FakeLabCellOptions lab_options;
+    lab_options.folder = folder_;
+    lab_options.session = folder_ / "session";
+    lab_options.loop_replay = false;
+    absl::StatusOr<std::unique_ptr<FakeLabCell>> lab = FakeLabCell::Start(lab_options);
+    ASSERT_TRUE(lab.ok()) << lab.status();
+    lab_ = std::move(*lab);
     ServiceStackOptions options;
     options.arm_backend = "elephant";
     options.grounding_replicas = 0;
     options.start_coordinator = false;
     options.start_subtask_generator = false;
     options.start_orchestrator = false;
-    options.arm_gateway_env = {absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", cell_path_),
+    options.arm_gateway_env = {absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", lab_->cell_path()),
                                "EXS2D_ARM_GATEWAY_ELEPHANT_POLL_INTERVAL_S=0.005"};
     absl::StatusOr<std::unique_ptr<ServiceStack>> stack = ServiceStack::Start(options);
     ASSERT_TRUE(stack.ok()) << stack.status();
@@ -157,22 +148,6 @@ class HandEyeCaptureTest : public ::testing::Test {
             camera_.intrinsics.fy_px, camera_.intrinsics.cy_px, 0.0, 0.0, 1.0);
   }
 
-  // deploy/cells/pro630_lab.yaml with the fake controllers' ports and the replay camera (no loop: one frame
-  // per Capture, so a capture out of step would run out of frames).
-  void WriteLabCell() {
-    std::string text = ReadFile(testing::SourcePath("deploy/cells/pro630_lab.yaml"));
-    const size_t driver = text.find("\n  driver:");
-    ASSERT_NE(driver, std::string::npos);
-    text = text.substr(0, driver + 1);
-    text = absl::StrReplaceAll(text, {{"port: 5001", absl::StrCat("port: ", controllers_[0]->port())},
-                                      {"port: 5002", absl::StrCat("port: ", controllers_[1]->port())},
-                                      {"../robots/", testing::SourcePath("deploy/robots/")}});
-    absl::StrAppend(&text, "  driver:\n    type: replay\n    folder: ", (folder_ / "session").string(),
-                    "\n    loop: false\n");
-    cell_path_ = (folder_ / "lab_cell.yaml").string();
-    std::ofstream(cell_path_) << text;
-  }
-
   arm::v1::ArmGatewayService::Stub& Gateway() const { return *stack_->arm_gateway(); }
 
   calibrate::HandEyeCaptureOptions Options() const {
@@ -185,20 +160,19 @@ class HandEyeCaptureTest : public ::testing::Test {
 
   int CountSetAngles() const {
     int count = 0;
-    for (const fake::RecordedCommand& command : controllers_[0]->commands())
+    for (const fake::RecordedCommand& command : lab_->controller(0).commands())
       count += command.name == "set_angles";
     return count;
   }
 
   std::filesystem::path folder_;
-  std::string cell_path_;
   cell::CellConfig config_;
   std::unique_ptr<cell::CellModel> cell_;
   arm_gateway::CameraModel camera_;
   calibrate::CharucoBoardSpec board_spec_;
   Eigen::Isometry3d board_on_tool_;
   std::vector<Eigen::VectorXd> poses_;
-  std::vector<std::unique_ptr<fake::FakePro630Controller>> controllers_;
+  std::unique_ptr<FakeLabCell> lab_;
   std::unique_ptr<ServiceStack> stack_;
 };
 
@@ -277,6 +251,36 @@ TEST_F(HandEyeCaptureTest, BadPosesAreRefusedBeforeTheArmMovesAndTheGatewaysRefu
   EXPECT_FALSE(refused.ok());
   EXPECT_THAT(refused.status().message(), HasSubstr("pose 0: ExecuteRound"));
   EXPECT_EQ(CountSetAngles(), 0) << "the refused move never reached the controller";
+}
+
+// What exs2d_calibrate capture prints and exits with for these flags (the gateway address is never dialled:
+// the flags are refused first).
+std::pair<int, std::string> RunCapture(const std::string& flags) {
+  const std::string command =
+      absl::StrCat(testing::BinaryPath("exs2d_calibrate"), " capture --gateway=127.0.0.1:1 --arm=left",
+                   " --poses=/nonexistent/poses.yaml --views_dir=/nonexistent/views ", flags, " 2>&1");
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string output;
+  char buffer[512];
+  while (pipe != nullptr && std::fgets(buffer, sizeof(buffer), pipe) != nullptr) output += buffer;
+  const int status = pipe == nullptr ? -1 : pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+TEST(CalibrateCaptureFlagsTest, ASpeedOrSettleOutOfRangeIsRefusedInTheFlagsOwnUnits) {
+  auto [code, output] = RunCapture("--joint_speed_deg_s=90");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_THAT(output, HasSubstr("--joint_speed_deg_s must be in (0, 57.3] deg/s, got 90"));
+  std::tie(code, output) = RunCapture("--joint_speed_deg_s=0");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_THAT(output, HasSubstr("--joint_speed_deg_s"));
+  std::tie(code, output) = RunCapture("--settle_s=-1");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_THAT(output, HasSubstr("--settle_s must be in [0, 10] s, got -1"));
+  // In range, the next check speaks: the poses file.
+  std::tie(code, output) = RunCapture("--joint_speed_deg_s=57");
+  EXPECT_EQ(code, 2) << output;
+  EXPECT_THAT(output, HasSubstr("--poses"));
 }
 
 }  // namespace

@@ -14,19 +14,17 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_replace.h"
 #include "common/cell/cell_config.h"
 #include "services/arm_gateway/backends/elephant/test/fake_pro630_controller.h"
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/camera/session_folder.h"
+#include "tests/integration/lab_cell.h"
 #include "tests/integration/service_stack.h"
 #include "tests/integration/task_client.h"
 #include "tests/support/service_process.h"
@@ -41,13 +39,6 @@ namespace fake = ::exs2d::arm_gateway::elephant::testing;
 constexpr char kFamily[] = "blocks-in-bowls";
 constexpr uint64_t kSeed = 5;
 
-std::string ReadFile(const std::string& path) {
-  std::ifstream file(path);
-  std::stringstream text;
-  text << file.rdbuf();
-  return text.str();
-}
-
 class HardwareDryRunTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -56,18 +47,20 @@ class HardwareDryRunTest : public ::testing::Test {
     std::filesystem::remove_all(folder_);
     std::filesystem::create_directories(folder_);
     RecordSimulatedSession();
-    // The lab cell's park poses, where a real cell's arms wait between tasks.
-    const fake::Joints6Deg home[2] = {{90, -130, 120, -80, -90, 0}, {-90, -130, 120, -80, -90, 0}};
-    for (const fake::Joints6Deg& angles : home) {
-      fake::FakePro630Options options;
-      options.initial_angles_deg = angles;
-      options.time_scale = 20.0;
-      absl::StatusOr<std::unique_ptr<fake::FakePro630Controller>> controller =
-          fake::FakePro630Controller::Create(options);
-      ASSERT_TRUE(controller.ok()) << controller.status();
-      controllers_.push_back(std::move(*controller));
-    }
-    WriteLabCell(/*loop=*/true);
+    StartLabCell(/*loop=*/true);
+  }
+
+  // Fake controllers at the lab cell's park poses and the cell file on them with the replay camera
+  // (lab_cell.h); a second call replaces both.
+  void StartLabCell(bool loop) {
+    lab_.reset();
+    FakeLabCellOptions options;
+    options.folder = folder_;
+    options.session = folder_ / "session";
+    options.loop_replay = loop;
+    absl::StatusOr<std::unique_ptr<FakeLabCell>> lab = FakeLabCell::Start(options);
+    ASSERT_TRUE(lab.ok()) << lab.status();
+    lab_ = std::move(*lab);
   }
 
   // One frame of the simulated cell (same geometry and camera as the lab cell), written by the recorder the lab
@@ -90,27 +83,10 @@ class HardwareDryRunTest : public ::testing::Test {
     ASSERT_TRUE((*writer)->Append(*frame).ok());
   }
 
-  // deploy/cells/pro630_lab.yaml with the fake controllers' ports and the replay camera.
-  void WriteLabCell(bool loop) {
-    std::string text = ReadFile(testing::SourcePath("deploy/cells/pro630_lab.yaml"));
-    ASSERT_NE(text.find("port: 5001"), std::string::npos);
-    ASSERT_NE(text.find("port: 5002"), std::string::npos);
-    const size_t driver = text.find("\n  driver:");
-    ASSERT_NE(driver, std::string::npos) << "pro630_lab.yaml has a camera.driver block to replace";
-    text = text.substr(0, driver + 1);
-    text = absl::StrReplaceAll(text, {{"port: 5001", absl::StrCat("port: ", controllers_[0]->port())},
-                                      {"port: 5002", absl::StrCat("port: ", controllers_[1]->port())},
-                                      {"../robots/", testing::SourcePath("deploy/robots/")}});
-    absl::StrAppend(&text, "  driver:\n    type: replay\n    folder: ", (folder_ / "session").string(),
-                    "\n    loop: ", loop ? "true" : "false", "\n");
-    cell_path_ = (folder_ / "lab_cell.yaml").string();
-    std::ofstream(cell_path_) << text;
-  }
-
   absl::StatusOr<std::unique_ptr<ServiceStack>> StartStack() {
     ServiceStackOptions options;
     options.arm_backend = "elephant";
-    options.arm_gateway_env = {absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", cell_path_),
+    options.arm_gateway_env = {absl::StrCat("EXS2D_ARM_GATEWAY_CELL=", lab_->cell_path()),
                                "EXS2D_ARM_GATEWAY_ELEPHANT_POLL_INTERVAL_S=0.005",
                                "EXS2D_ARM_GATEWAY_ELEPHANT_LIVENESS_TIMEOUT_S=0.3"};
     // A camera that stops is retried for 1 s here (20 s as shipped) before the task fails on it.
@@ -128,9 +104,8 @@ class HardwareDryRunTest : public ::testing::Test {
   }
 
   std::filesystem::path folder_;
-  std::string cell_path_;
   std::string instruction_;
-  std::vector<std::unique_ptr<fake::FakePro630Controller>> controllers_;
+  std::unique_ptr<FakeLabCell> lab_;
 };
 
 int CountSetAngles(const fake::FakePro630Controller& controller) {
@@ -181,12 +156,13 @@ TEST_F(HardwareDryRunTest, ExecuteTaskRunsTheWholeLoopOnFakeControllersAndTheRep
   EXPECT_GE(planned, 1);
   EXPECT_GE(executed_both, 1) << "a round with both arms completed on the fake controllers" << EventSummary(run)
                               << stack.LogTails();
-  EXPECT_GT(CountSetAngles(*controllers_[0]), 0);
-  EXPECT_GT(CountSetAngles(*controllers_[1]), 0);
-  std::printf("dry run: %s; %d captures, %d rounds planned, %d with both arms completed; set_angles left %d, "
-              "right %d\n",
-              run.finished.ShortDebugString().c_str(), captures, planned, executed_both,
-              CountSetAngles(*controllers_[0]), CountSetAngles(*controllers_[1]));
+  EXPECT_GT(CountSetAngles(lab_->controller(0)), 0);
+  EXPECT_GT(CountSetAngles(lab_->controller(1)), 0);
+  std::printf(
+      "dry run: %s; %d captures, %d rounds planned, %d with both arms completed; set_angles left %d, "
+      "right %d\n",
+      run.finished.ShortDebugString().c_str(), captures, planned, executed_both,
+      CountSetAngles(lab_->controller(0)), CountSetAngles(lab_->controller(1)));
 }
 
 TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcError) {
@@ -195,8 +171,8 @@ TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcEr
   ServiceStack& stack = **started;
   // Freeze the right controller as soon as it has a move to do.
   std::thread saboteur([&] {
-    if (controllers_[1]->WaitForCommand("set_angles", 1, absl::Seconds(80))) {
-      controllers_[1]->SetResponsiveness(fake::Responsiveness::kFrozen);
+    if (lab_->controller(1).WaitForCommand("set_angles", 1, absl::Seconds(80))) {
+      lab_->controller(1).SetResponsiveness(fake::Responsiveness::kFrozen);
     }
   });
   const TaskRun run = ExecuteTask(stack.orchestrator(), Request(), kSimTaskClientTimeout);
@@ -225,7 +201,7 @@ TEST_F(HardwareDryRunTest, AControllerThatFreezesMidRoundIsAFaultedArmNotAnRpcEr
 // Issue 15 point 6: a camera that stops delivering frames stops the loop. The replay session has one frame and
 // does not loop, so the re-capture after the first round is UNAVAILABLE naming the session folder.
 TEST_F(HardwareDryRunTest, ACameraThatStopsDeliveringFramesStopsTheLoop) {
-  WriteLabCell(/*loop=*/false);
+  StartLabCell(/*loop=*/false);
   absl::StatusOr<std::unique_ptr<ServiceStack>> started = StartStack();
   ASSERT_TRUE(started.ok()) << started.status();
   ServiceStack& stack = **started;

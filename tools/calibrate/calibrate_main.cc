@@ -159,6 +159,17 @@ int RunCapture() {
   if (absl::GetFlag(FLAGS_gateway).empty())
     return Fail(2, "--gateway: required (the arm gateway's host:port)");
   if (absl::GetFlag(FLAGS_views_dir).empty()) return Fail(2, "--views_dir: required");
+  // The flag is in degrees, so its bound is said in degrees (the library's own check speaks rad/s).
+  const double speed_deg_s = absl::GetFlag(FLAGS_joint_speed_deg_s);
+  const double max_speed_deg_s = kMaxJointSpeedRadPerS * 180.0 / M_PI;
+  if (!(speed_deg_s > 0.0 && speed_deg_s <= max_speed_deg_s)) {
+    return Fail(2, absl::StrFormat("--joint_speed_deg_s must be in (0, %.1f] deg/s, got %g", max_speed_deg_s,
+                                   speed_deg_s));
+  }
+  const double settle_s = absl::GetFlag(FLAGS_settle_s);
+  if (!(settle_s >= 0.0 && settle_s <= 10.0)) {
+    return Fail(2, absl::StrFormat("--settle_s must be in [0, 10] s, got %g", settle_s));
+  }
   absl::StatusOr<std::vector<Eigen::VectorXd>> poses = ReadPoses(absl::GetFlag(FLAGS_poses));
   if (!poses.ok()) return Fail(2, std::string(poses.status().message()));
   ChannelOptions channel;
@@ -175,8 +186,8 @@ int RunCapture() {
   HandEyeCaptureOptions options;
   options.arm = absl::GetFlag(FLAGS_arm);
   options.world_id = absl::GetFlag(FLAGS_world_id);
-  options.joint_speed_rad_per_s = absl::GetFlag(FLAGS_joint_speed_deg_s) * M_PI / 180.0;
-  options.settle = absl::Seconds(absl::GetFlag(FLAGS_settle_s));
+  options.joint_speed_rad_per_s = speed_deg_s * M_PI / 180.0;
+  options.settle = absl::Seconds(settle_s);
   absl::StatusOr<std::vector<HandEyeView>> views = CaptureHandEyeViews(*gateway, options, *poses);
   if (!views.ok()) {
     return Fail(absl::IsInvalidArgument(views.status()) ? 2 : 1, std::string(views.status().message()));

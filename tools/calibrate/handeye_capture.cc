@@ -37,9 +37,10 @@ absl::Status FromCall(absl::string_view call, const grpc::Status& status) {
 
 absl::Status CheckOptions(const HandEyeCaptureOptions& options, const std::vector<Eigen::VectorXd>& poses) {
   if (options.arm.empty()) return absl::InvalidArgumentError("arm: required (the arm carrying the board)");
-  if (!(options.joint_speed_rad_per_s > 0.0 && options.joint_speed_rad_per_s <= 1.0)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("joint_speed_rad_per_s must be in (0, 1], got ", options.joint_speed_rad_per_s));
+  if (!(options.joint_speed_rad_per_s > 0.0 && options.joint_speed_rad_per_s <= kMaxJointSpeedRadPerS)) {
+    return absl::InvalidArgumentError(absl::StrCat("joint_speed_rad_per_s must be in (0, ",
+                                                   kMaxJointSpeedRadPerS, "], got ",
+                                                   options.joint_speed_rad_per_s));
   }
   if (options.settle < absl::ZeroDuration() || options.settle > absl::Seconds(10)) {
     return absl::InvalidArgumentError(

@@ -31,11 +31,13 @@ namespace exs2d::calibrate {
 
 inline constexpr int kMaxHandEyePoses = 64;
 inline constexpr double kReachedToleranceRad = 0.01;
+inline constexpr double kMaxJointSpeedRadPerS = 1.0;  // The capture's speed ceiling (57.3 deg/s).
 
 struct HandEyeCaptureOptions {
   std::string arm;       // The arm carrying the board (required).
   std::string world_id;  // "" for the gateway's default world.
-  // Speed of the joint that moves farthest in each move, rad/s, in (0, 1]; a move lasts at least 0.5 s.
+  // Speed of the joint that moves farthest in each move, rad/s, in (0, kMaxJointSpeedRadPerS]; a move lasts
+  // at least 0.5 s.
   double joint_speed_rad_per_s = 0.2;
   absl::Duration settle = absl::Milliseconds(500);  // Wait after a move before reading, [0, 10 s].
   absl::Duration call_timeout = absl::Seconds(10);  // Per call, (0, 120 s]; a move gets its duration more.
