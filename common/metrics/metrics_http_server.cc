@@ -22,9 +22,11 @@ std::map<std::string, std::string> QueryOf(const httplib::Request& request) {
 
 }  // namespace
 
-absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
-    const std::string& host, int port, const MetricRegistry* registry,
-    std::map<std::string, HttpHandler> routes, HttpAuthorizer authorize, const MetricsTls& tls) {
+absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(const MetricRegistry* registry,
+                                                                            MetricsHttpOptions options) {
+  const std::string& host = options.host;
+  const int port = options.port;
+  const MetricsTls& tls = options.tls;
   if (port < 0 || port > 65535) {
     return absl::InvalidArgumentError(absl::StrCat("metrics port: expected [0, 65535], got ", port));
   }
@@ -49,25 +51,25 @@ absl::StatusOr<std::unique_ptr<MetricsHttpServer>> MetricsHttpServer::Start(
     const int yes = 1;
     setsockopt(socket, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
-  if (authorize) {
-    http.set_pre_routing_handler(
-        [authorize = std::move(authorize)](const httplib::Request& request, httplib::Response& response) {
-          if (authorize(request.get_header_value("Authorization")))
-            return httplib::Server::HandlerResponse::Unhandled;
-          response.status = 401;
-          response.set_header("WWW-Authenticate", R"(Basic realm="exs2d", charset="UTF-8")");
-          response.set_content(
-              "401 unauthorized: this port needs the metrics token (server.metrics_auth.token_file)\n",
-              "text/plain; charset=utf-8");
-          return httplib::Server::HandlerResponse::Handled;
-        });
+  if (options.authorize) {
+    http.set_pre_routing_handler([authorize = std::move(options.authorize)](const httplib::Request& request,
+                                                                            httplib::Response& response) {
+      if (authorize(request.get_header_value("Authorization")))
+        return httplib::Server::HandlerResponse::Unhandled;
+      response.status = 401;
+      response.set_header("WWW-Authenticate", R"(Basic realm="exs2d", charset="UTF-8")");
+      response.set_content(
+          "401 unauthorized: this port needs the metrics token (server.metrics_auth.token_file)\n",
+          "text/plain; charset=utf-8");
+      return httplib::Server::HandlerResponse::Handled;
+    });
   }
   http.set_read_timeout(5, 0);
   http.set_write_timeout(5, 0);
   http.Get("/metrics", [registry](const httplib::Request&, httplib::Response& response) {
     response.set_content(registry->Render(), kExpositionContentType);
   });
-  for (auto& [path, handler] : routes) {
+  for (auto& [path, handler] : options.routes) {
     http.Get(path, [handler = std::move(handler)](const httplib::Request& request, httplib::Response& response) {
       HttpReply reply = handler(QueryOf(request));
       response.status = reply.status;

@@ -3,8 +3,11 @@
 // built with OpenSSL). Any other path is 404. Extra GET routes can be added before Start (the orchestrator's
 // console uses this).
 //
-//   auto server = MetricsHttpServer::Start("0.0.0.0", 9464, &MetricRegistry::Default());
-//   ...(*server)->port()...   // the bound port; pass 0 to let the kernel pick one (tests)
+//   MetricsHttpOptions options;
+//   options.host = "0.0.0.0";
+//   options.port = 9464;
+//   auto server = MetricsHttpServer::Start(&MetricRegistry::Default(), std::move(options));
+//   ...(*server)->port()...   // the bound port; port 0 lets the kernel pick one (tests)
 //
 // With an authorizer (server.metrics_auth.token_file, common/service), every request, /metrics and the
 // console alike, must carry an Authorization header it accepts; any other gets 401 with
@@ -56,14 +59,20 @@ struct MetricsTls {
   bool enabled() const { return !cert_file.empty(); }
 };
 
+struct MetricsHttpOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;  // [0, 65535]; 0: the kernel picks one (tests).
+  // Exact paths ("/console") to handlers; "/metrics" is always the registry.
+  std::map<std::string, HttpHandler> routes;
+  HttpAuthorizer authorize;  // Empty: every request is answered.
+  MetricsTls tls;            // Empty: plain HTTP.
+};
+
 class MetricsHttpServer final {
  public:
-  // `routes` maps exact paths ("/console") to handlers; "/metrics" is always the registry. `authorize`
-  // empty: every request is answered.
-  static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(
-      const std::string& host, int port, const MetricRegistry* registry,
-      std::map<std::string, HttpHandler> routes = {}, HttpAuthorizer authorize = nullptr,
-      const MetricsTls& tls = {});
+  // `registry` must outlive the server.
+  static absl::StatusOr<std::unique_ptr<MetricsHttpServer>> Start(const MetricRegistry* registry,
+                                                                  MetricsHttpOptions options);
   ~MetricsHttpServer();
 
   MetricsHttpServer(const MetricsHttpServer&) = delete;

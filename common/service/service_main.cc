@@ -78,11 +78,14 @@ int ServiceMain::Serve(std::vector<ServiceBinding> services, const std::function
         return tokens->IsAuthorizedHttpHeader(authorization);
       };
     }
-    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started = metrics::MetricsHttpServer::Start(
-        server_.host, server_.metrics_port < 0 ? 0 : server_.metrics_port, &registry, std::move(http_routes_),
-        std::move(authorize),
-        server_.metrics_tls ? metrics::MetricsTls{server_.tls.cert_file, server_.tls.key_file}
-                            : metrics::MetricsTls{});
+    metrics::MetricsHttpOptions http;
+    http.host = server_.host;
+    http.port = server_.metrics_port < 0 ? 0 : server_.metrics_port;
+    http.routes = std::move(http_routes_);
+    http.authorize = std::move(authorize);
+    if (server_.metrics_tls) http.tls = {server_.tls.cert_file, server_.tls.key_file};
+    absl::StatusOr<std::unique_ptr<metrics::MetricsHttpServer>> started =
+        metrics::MetricsHttpServer::Start(&registry, std::move(http));
     if (!started.ok()) {
       spdlog::critical("cannot start the metrics server: {}", started.status().ToString());
       return 1;

@@ -7,6 +7,7 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "common/server/test/test_certificates.h"
 #include "common/server/token_authenticator.h"
@@ -14,13 +15,25 @@
 namespace exs2d::metrics {
 namespace {
 
+MetricsHttpOptions WithTls(MetricsTls tls) {
+  MetricsHttpOptions options;
+  options.tls = std::move(tls);
+  return options;
+}
+
+MetricsHttpOptions OnPort(int port) {
+  MetricsHttpOptions options;
+  options.port = port;
+  return options;
+}
+
 using ::testing::HasSubstr;
 using ::testing::Not;
 
 TEST(MetricsHttpServerTest, ServesTheRegistryAtMetricsOnAKernelChosenPort) {
   MetricRegistry registry;
   MetricFamily<Counter>& hits = registry.AddCounter("hits_total", "Hits.");
-  absl::StatusOr<std::unique_ptr<MetricsHttpServer>> server = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  absl::StatusOr<std::unique_ptr<MetricsHttpServer>> server = MetricsHttpServer::Start(&registry, {});
   ASSERT_TRUE(server.ok()) << server.status();
   ASSERT_GT((*server)->port(), 0);
   EXPECT_EQ((*server)->address(), "127.0.0.1:" + std::to_string((*server)->port()));
@@ -50,7 +63,9 @@ TEST(MetricsHttpServerTest, UnknownPathsAre404AndExtraRoutesSeeTheQuery) {
     reply.body = "hello " + (name == query.end() ? std::string("nobody") : name->second);
     return reply;
   };
-  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, std::move(routes));
+  MetricsHttpOptions options;
+  options.routes = std::move(routes);
+  auto server = MetricsHttpServer::Start(&registry, std::move(options));
   ASSERT_TRUE(server.ok()) << server.status();
   httplib::Client client("127.0.0.1", (*server)->port());
   httplib::Result missing = client.Get("/nothing-here");
@@ -74,10 +89,12 @@ TEST(MetricsHttpServerTest, WithATokenEveryPathAnswersOnlyARequestBearingIt) {
       TokenAuthenticator::FromTokens({"viewer-token-1"});
   ASSERT_TRUE(tokens.ok()) << tokens.status();
   const std::shared_ptr<const TokenAuthenticator> authenticator = *std::move(tokens);
-  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, std::move(routes),
-                                         [authenticator](const std::string& authorization) {
-                                           return authenticator->IsAuthorizedHttpHeader(authorization);
-                                         });
+  MetricsHttpOptions options;
+  options.routes = std::move(routes);
+  options.authorize = [authenticator](const std::string& authorization) {
+    return authenticator->IsAuthorizedHttpHeader(authorization);
+  };
+  auto server = MetricsHttpServer::Start(&registry, std::move(options));
   ASSERT_TRUE(server.ok()) << server.status();
   httplib::Client client("127.0.0.1", (*server)->port());
   for (const char* path : {"/metrics", "/", "/nothing-here"}) {
@@ -113,8 +130,7 @@ TEST(MetricsHttpServerTest, WithACertificateItIsHttpsAndAPlainRequestGetsNoFigur
   ASSERT_TRUE(pki.ok()) << pki.status();
   MetricRegistry registry;
   registry.AddCounter("hits_total", "Hits.").Get().Increment(3);
-  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
-                                         MetricsTls{pki->server_cert, pki->server_key});
+  auto server = MetricsHttpServer::Start(&registry, WithTls({pki->server_cert, pki->server_key}));
   ASSERT_TRUE(server.ok()) << server.status();
   EXPECT_STREQ((*server)->scheme(), "https");
 
@@ -138,30 +154,28 @@ TEST(MetricsHttpServerTest, WithACertificateItIsHttpsAndAPlainRequestGetsNoFigur
   EXPECT_TRUE(!cleartext || cleartext->body.find("hits_total") == std::string::npos);
 
   // A certificate that does not load stops the start, naming the files.
-  auto broken = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
-                                         MetricsTls{pki->server_cert, pki->client_key});
+  auto broken = MetricsHttpServer::Start(&registry, WithTls({pki->server_cert, pki->client_key}));
   ASSERT_FALSE(broken.ok());
   EXPECT_EQ(broken.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(std::string(broken.status().message()), HasSubstr(pki->server_cert));
-  auto missing = MetricsHttpServer::Start("127.0.0.1", 0, &registry, {}, nullptr,
-                                          MetricsTls{"/nonexistent/server.crt", pki->server_key});
+  auto missing = MetricsHttpServer::Start(&registry, WithTls({"/nonexistent/server.crt", pki->server_key}));
   EXPECT_EQ(missing.status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(MetricsHttpServerTest, ABusyPortIsUnavailableAndABadPortInvalid) {
   MetricRegistry registry;
-  auto first = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  auto first = MetricsHttpServer::Start(&registry, {});
   ASSERT_TRUE(first.ok()) << first.status();
-  auto second = MetricsHttpServer::Start("127.0.0.1", (*first)->port(), &registry);
+  auto second = MetricsHttpServer::Start(&registry, OnPort((*first)->port()));
   EXPECT_EQ(second.status().code(), absl::StatusCode::kUnavailable) << second.status();
-  EXPECT_EQ(MetricsHttpServer::Start("127.0.0.1", 70000, &registry).status().code(),
+  EXPECT_EQ(MetricsHttpServer::Start(&registry, OnPort(70000)).status().code(),
             absl::StatusCode::kInvalidArgument);
-  EXPECT_EQ(MetricsHttpServer::Start("127.0.0.1", 0, nullptr).status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(MetricsHttpServer::Start(nullptr, {}).status().code(), absl::StatusCode::kInvalidArgument);
 }
 
 TEST(MetricsHttpServerTest, StopEndsServingAndCanBeRepeated) {
   MetricRegistry registry;
-  auto server = MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  auto server = MetricsHttpServer::Start(&registry, {});
   ASSERT_TRUE(server.ok()) << server.status();
   const int port = (*server)->port();
   (*server)->Stop();

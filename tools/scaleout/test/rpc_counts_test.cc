@@ -26,7 +26,7 @@ TEST(RpcCountsTest, ScrapesARealMetricsEndpointAndSubtractsBeforeFromAfter) {
   registry.AddGauge("exs2d_observation_store_size", "Other metrics are skipped.").WithLabels({}).Set(3);
   handled.WithLabels({kService, "GroundSubtask", "unary", "OK"}).Increment(5);
   handled.WithLabels({kService, "DescribeScene", "unary", "OK"}).Increment(1);
-  auto server = metrics::MetricsHttpServer::Start("127.0.0.1", 0, &registry);
+  auto server = metrics::MetricsHttpServer::Start(&registry, {});
   ASSERT_TRUE(server.ok()) << server.status();
   const std::string address = "127.0.0.1:" + std::to_string((*server)->port());
 

@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "absl/time/time.h"
 #include "nlohmann/json.hpp"
@@ -35,7 +36,9 @@ class TaskConsoleTest : public ::testing::Test {
     captured.mutable_observation_captured()->set_round(1);
     captured.mutable_observation_captured()->mutable_thumbnail()->set_data("\xff\xd8jpeg-bytes");
     ASSERT_TRUE(store_->AppendEvent(captured).ok());
-    auto server = metrics::MetricsHttpServer::Start("127.0.0.1", 0, &registry_, ConsoleRoutes(store_.get()));
+    metrics::MetricsHttpOptions options;
+    options.routes = ConsoleRoutes(store_.get());
+    auto server = metrics::MetricsHttpServer::Start(&registry_, std::move(options));
     ASSERT_TRUE(server.ok()) << server.status();
     server_ = std::move(*server);
     client_ = std::make_unique<httplib::Client>("127.0.0.1", server_->port());
