@@ -107,11 +107,15 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
   // pre-place solution must be one the carrying tool can reach without tipping, so its straight joint path
   // from the pre-pick stays within the limit. Otherwise it may lie on the other wrist branch (joint 5 at +90
   // degrees instead of -90, both top-down), which only a path through a horizontal tool joins.
-  robot::IkAcceptFn place_accept = filters.accept;
+  // Clear of the scene boxes but the held object and the target, where the filters have that check.
+  const robot::IkAcceptFn& place_side = filters.place_accept ? filters.place_accept : filters.accept;
+  const WhyNotFn& place_why_not = filters.place_accept ? filters.place_why_not : filters.why_not;
+  const ContactFn& place_contact = filters.place_accept ? filters.place_contact : filters.contact;
+  robot::IkAcceptFn place_accept = place_side;
   if (arm.end_effector.is_parallel_gripper()) {
     const double min_down_cos = std::cos(arm.end_effector.gripper.max_carry_tilt_rad);
     const Eigen::VectorXd from = kinematics.q_prepick;
-    place_accept = [&arm, accept = filters.accept, from, min_down_cos](const Eigen::VectorXd& candidate) {
+    place_accept = [&arm, accept = place_side, from, min_down_cos](const Eigen::VectorXd& candidate) {
       if (accept && !accept(candidate)) return false;
       constexpr int kSamples = 16;
       for (int i = 1; i <= kSamples; ++i) {
@@ -129,8 +133,7 @@ absl::StatusOr<ArmKinematics> SolveActionAtYaw(const cell::CellArm& arm, const P
         ActionPhase::kPlaceHover, std::nullopt);
   }
   // The same for the place descent: its fallback solves the release on another branch and rises from it.
-  descent =
-      Descent(arm, *q, preplace, place, place_accept, filters.why_not, filters.contact, options, &contact);
+  descent = Descent(arm, *q, preplace, place, place_accept, place_why_not, place_contact, options, &contact);
   if (!descent.ok()) {
     return failed(absl::NotFoundError(absl::StrCat("subtask ", action.subtask_id,
                                                    ": place descent: ", descent.status().message())),

@@ -50,6 +50,10 @@ struct BodyNames {
 // table, static obstacles, the envelope), `pick_accept` also against the scene boxes other than the picked
 // object, for the pick hover and every state of the pick descent: the neighbours of the picked block are
 // there during the descent, and a branch or yaw whose links sweep through one must lose to one that does not.
+// `place_accept` is the same for the place hover and every state of the place descent, against the scene
+// boxes other than the picked object (held) and the place target (released into or onto): on eval seed 3160
+// of blocks-in-bowls (paper_greedy) the left arm's link2 met a neighbouring block on its place descent, and
+// the dense check failed the round three times instead of another branch, yaw or arm being chosen.
 struct ArmFilters {
   robot::IkAcceptFn accept;
   WhyNotFn why_not;
@@ -58,6 +62,9 @@ struct ArmFilters {
   ContactFn contact;       // Of `accept`'s checker.
   ContactFn pick_contact;  // Of `pick_accept`'s checker.
   std::shared_ptr<const BodyNames> names;
+  robot::IkAcceptFn place_accept;
+  WhyNotFn place_why_not;
+  ContactFn place_contact;  // Of `place_accept`'s checker.
 };
 
 BodyNames NamesOf(const cell::CellModel& cell, const std::vector<robot::BoxObstacle>& scene_boxes);
@@ -88,58 +95,95 @@ class PickAcceptors {
 
   // The filters of the arm whose joints start at `offset` of `start`, for `action`.
   absl::StatusOr<ArmFilters> For(const PickPlaceAction& action, const Eigen::VectorXd& start, int offset) {
-    const bool named = !action.pick_object_id.empty();
-    const std::string key = named ? action.pick_object_id : absl::StrCat("\n", action.subtask_id);
-    auto it = by_object_.find(key);
-    if (it == by_object_.end()) {
-      std::vector<robot::BoxObstacle> others;
-      for (const robot::BoxObstacle& box : scene_boxes_) {
-        const bool picked =
-            named ? box.name == action.pick_object_id : robot::CoversXy(box, action.pick_position_m);
-        if (!picked) others.push_back(box);
-      }
-      absl::StatusOr<IkAcceptor> acceptor = IkAcceptor::CreateWithObstacles(cell_, others);
+    const std::string pick_key = PickKey(action);
+    auto pick = by_object_.find(pick_key);
+    if (pick == by_object_.end()) {
+      absl::StatusOr<IkAcceptor> acceptor =
+          IkAcceptor::CreateWithObstacles(cell_, SceneBoxesWithout(action, false));
       if (!acceptor.ok()) return acceptor.status();
-      it = by_object_.emplace(key, *std::move(acceptor)).first;
+      pick = by_object_.emplace(pick_key, *std::move(acceptor)).first;
     }
-    return ArmFilters{cell_only_.For(start, offset),
-                      cell_only_.WhyNot(start, offset),
-                      it->second.For(start, offset),
-                      it->second.WhyNot(start, offset),
-                      cell_only_.ContactOf(start, offset),
-                      it->second.ContactOf(start, offset),
-                      names_};
+    const std::string place_key = PlaceKey(action);
+    auto place = by_place_.find(place_key);
+    if (place == by_place_.end()) {
+      absl::StatusOr<IkAcceptor> acceptor =
+          IkAcceptor::CreateWithObstacles(cell_, SceneBoxesWithout(action, true));
+      if (!acceptor.ok()) return acceptor.status();
+      place = by_place_.emplace(place_key, *std::move(acceptor)).first;
+    }
+    ArmFilters filters;
+    filters.accept = cell_only_.For(start, offset);
+    filters.why_not = cell_only_.WhyNot(start, offset);
+    filters.contact = cell_only_.ContactOf(start, offset);
+    filters.pick_accept = pick->second.For(start, offset);
+    filters.pick_why_not = pick->second.WhyNot(start, offset);
+    filters.pick_contact = pick->second.ContactOf(start, offset);
+    filters.place_accept = place->second.For(start, offset);
+    filters.place_why_not = place->second.WhyNot(start, offset);
+    filters.place_contact = place->second.ContactOf(start, offset);
+    filters.names = names_;
+    return filters;
   }
 
   // The same filters, also clear of the other arms as they are in `start` (IkAcceptor's check_arm_arm):
   // for a single action whose motion ran into the parked other arm.
   absl::StatusOr<ArmFilters> ClearOfOtherArms(const PickPlaceAction& action, const Eigen::VectorXd& start,
                                               int offset) {
+    absl::StatusOr<IkAcceptor> cell_only = IkAcceptor::CreateWithObstacles(cell_, {}, true);
+    if (!cell_only.ok()) return cell_only.status();
+    absl::StatusOr<IkAcceptor> pick_side =
+        IkAcceptor::CreateWithObstacles(cell_, SceneBoxesWithout(action, false), true);
+    if (!pick_side.ok()) return pick_side.status();
+    absl::StatusOr<IkAcceptor> place_side =
+        IkAcceptor::CreateWithObstacles(cell_, SceneBoxesWithout(action, true), true);
+    if (!place_side.ok()) return place_side.status();
+    ArmFilters filters;
+    filters.accept = cell_only->For(start, offset);
+    filters.why_not = cell_only->WhyNot(start, offset);
+    filters.contact = cell_only->ContactOf(start, offset);
+    filters.pick_accept = pick_side->For(start, offset);
+    filters.pick_why_not = pick_side->WhyNot(start, offset);
+    filters.pick_contact = pick_side->ContactOf(start, offset);
+    filters.place_accept = place_side->For(start, offset);
+    filters.place_why_not = place_side->WhyNot(start, offset);
+    filters.place_contact = place_side->ContactOf(start, offset);
+    filters.names = names_;
+    return filters;
+  }
+
+ private:
+  // One acceptor per picked object; an action without an object id gets its own.
+  static std::string PickKey(const PickPlaceAction& action) {
+    return action.pick_object_id.empty() ? absl::StrCat("\n", action.subtask_id) : action.pick_object_id;
+  }
+  // One per (picked object, place target); an unnamed one of either makes it the action's own.
+  static std::string PlaceKey(const PickPlaceAction& action) {
+    return action.pick_object_id.empty() || action.place_target_id.empty()
+               ? absl::StrCat("\n", action.subtask_id)
+               : absl::StrCat(action.pick_object_id, "\n", action.place_target_id);
+  }
+  // The scene boxes without the picked object and, with `without_target`, the place target: by name, or for
+  // an unnamed one the boxes under its pick (place) point.
+  std::vector<robot::BoxObstacle> SceneBoxesWithout(const PickPlaceAction& action,
+                                                    bool without_target) const {
     std::vector<robot::BoxObstacle> others;
     for (const robot::BoxObstacle& box : scene_boxes_) {
       const bool picked = action.pick_object_id.empty() ? robot::CoversXy(box, action.pick_position_m)
                                                         : box.name == action.pick_object_id;
-      if (!picked) others.push_back(box);
+      const bool target =
+          without_target && (action.place_target_id.empty() ? robot::CoversXy(box, action.place_position_m)
+                                                            : box.name == action.place_target_id);
+      if (!picked && !target) others.push_back(box);
     }
-    absl::StatusOr<IkAcceptor> cell_only = IkAcceptor::CreateWithObstacles(cell_, {}, true);
-    if (!cell_only.ok()) return cell_only.status();
-    absl::StatusOr<IkAcceptor> pick_side = IkAcceptor::CreateWithObstacles(cell_, others, true);
-    if (!pick_side.ok()) return pick_side.status();
-    return ArmFilters{cell_only->For(start, offset),
-                      cell_only->WhyNot(start, offset),
-                      pick_side->For(start, offset),
-                      pick_side->WhyNot(start, offset),
-                      cell_only->ContactOf(start, offset),
-                      pick_side->ContactOf(start, offset),
-                      names_};
+    return others;
   }
 
- private:
   const cell::CellModel& cell_;
   const std::vector<robot::BoxObstacle>& scene_boxes_;
   const IkAcceptor& cell_only_;
   std::shared_ptr<const BodyNames> names_;
   std::map<std::string, IkAcceptor> by_object_;
+  std::map<std::string, IkAcceptor> by_place_;
 };
 
 }  // namespace exs2d::coordinator

@@ -81,7 +81,9 @@ absl::Status MakePlacesRigid(PickPlaceAction& a, PickPlaceAction& b) {
 
 absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> RigidCarryPath(
     const cell::CellArm& arm_a, const Eigen::VectorXd& q_a, const cell::CellArm& arm_b,
-    const Eigen::VectorXd& q_b, const Eigen::Isometry3d& tool_a_goal, const RigidCarryOptions& options) {
+    const Eigen::VectorXd& q_b, const Eigen::Isometry3d& tool_a_goal, const RigidCarryOptions& options,
+    int* failed_arm) {
+  if (failed_arm != nullptr) *failed_arm = -1;
   if (q_a.size() != arm_a.robot->dof() || !q_a.allFinite() || q_b.size() != arm_b.robot->dof() ||
       !q_b.allFinite()) {
     return absl::InvalidArgumentError(
@@ -116,8 +118,13 @@ absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> RigidCarryPath(
       motion.translation() = leg.At(s) - motion.linear() * centre;
       for (int k = 0; k < 2; ++k) {
         const Eigen::Isometry3d pose = motion * start[k];
-        if (!arms[k]->ik->SolveFromSeed(arms[k]->base_in_world.inverse() * pose, paths[k].back(),
-                                        &solution)) {
+        const bool solved =
+            arms[k]->ik->SolveFromSeed(arms[k]->base_in_world.inverse() * pose, paths[k].back(), &solution);
+        if (failed_arm != nullptr &&
+            !(solved && (solution - paths[k].back()).cwiseAbs().maxCoeff() <= options.max_joint_step_rad)) {
+          *failed_arm = k;
+        }
+        if (!solved) {
           return absl::NotFoundError(
               absl::StrCat("no IK solution on the joint carry for ", DescribePose(arms[k]->name, pose)));
         }

@@ -27,7 +27,8 @@
 // Thread-safety: pure functions over immutable models.
 // Status codes: MakePlacesRigid: INVALID_ARGUMENT when the two grasp points are less than 1 cm apart in xy
 // (no direction to turn by). RigidCarryPath: INVALID_ARGUMENT for joints of the wrong size or bad options;
-// NOT_FOUND naming the arm and the pose when a step has no IK solution near the previous one.
+// NOT_FOUND naming the arm and the pose when a step has no IK solution near the previous one, and then
+// `*failed_arm` (when given) says which: 0 for arm_a, 1 for arm_b (-1 for any other failure).
 #ifndef EXS2D_SERVICES_COORDINATOR_MOTION_JOINT_CARRY_H_
 #define EXS2D_SERVICES_COORDINATOR_MOTION_JOINT_CARRY_H_
 
@@ -67,7 +68,8 @@ struct RigidCarryOptions {
 // arm_b's tool at the same rigid move of its start pose.
 absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> RigidCarryPath(
     const cell::CellArm& arm_a, const Eigen::VectorXd& q_a, const cell::CellArm& arm_b,
-    const Eigen::VectorXd& q_b, const Eigen::Isometry3d& tool_a_goal, const RigidCarryOptions& options = {});
+    const Eigen::VectorXd& q_b, const Eigen::Isometry3d& tool_a_goal, const RigidCarryOptions& options = {},
+    int* failed_arm = nullptr);
 
 }  // namespace exs2d::coordinator
 

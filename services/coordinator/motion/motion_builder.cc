@@ -321,15 +321,13 @@ absl::StatusOr<std::vector<std::vector<Eigen::VectorXd>>> JointCarry(
   };
   RigidCarryOptions carry_options;
   if (FoldsOntoItself(*first.action)) carry_options.arc_height_m = options.fold_arc_height_m;
+  int failed_arm = -1;
   absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> carry =
       RigidCarryPath(arm_first, timeline.q().segment(timeline.offset(first.arm), timeline.dof(first.arm)),
                      arm_second, timeline.q().segment(timeline.offset(second.arm), timeline.dof(second.arm)),
-                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace), carry_options);
-  if (!carry.ok()) {
-    const ActiveArm& failed =
-        absl::StrContains(carry.status().message(), arm_second.name + " (") ? second : first;
-    return unreachable(carry.status(), failed, ActionPhase::kPlaceHover);
-  }
+                     arm_first.ToolPoseInWorld(first.kinematics->q_preplace), carry_options, &failed_arm);
+  if (!carry.ok())
+    return unreachable(carry.status(), failed_arm == 1 ? second : first, ActionPhase::kPlaceHover);
   if (absl::Status s = timeline.Straight({{first.arm, &(*carry)[0]}, {second.arm, &(*carry)[1]}}, false,
                                          world, "joint carry", false, options.joint_carry_max_speed_mps,
                                          options.joint_carry_max_accel_mps2);

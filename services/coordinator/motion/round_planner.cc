@@ -246,7 +246,12 @@ absl::StatusOr<std::vector<UnplannableSubtask>> PlanRelays(const cell::CellModel
       std::vector<std::string> arms;
       for (int k : available_arms) arms.push_back(cell.arms()[k].name);
       failure.arm = absl::StrJoin(arms, "+");
-      failure.against = "unreachable";
+      // What blocks the first arm's descent when it is a body (the place descent over a post to the stand:
+      // "wall"), else no IK at all.
+      failure.against =
+          typed.has_value() && !typed->obstacle.empty() && typed->against != Obstruction::kUnreachable
+              ? typed->obstacle
+              : "unreachable";
       failure.detail =
           absl::StrCat("subtask \"", id, "\" is reachable by no arm: ", absl::StrJoin(why, "; "));
       return GroupMotionError(failure);

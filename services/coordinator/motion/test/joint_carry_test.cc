@@ -187,6 +187,43 @@ TEST_F(JointCarryTest, AnArcCarryRisesBySineOverTheStraightLine) {
       absl::StatusCode::kInvalidArgument);
 }
 
+TEST_F(JointCarryTest, ACarryOutOfOneArmsReachSaysWhichArmByIndex) {
+  const cell::CellModel& cell = *verifying_cell_;
+  absl::StatusOr<Eigen::VectorXd> q_left = cell.arms()[0].SolveIkInWorld(
+      robot::TopDownToolPose({0.35, 0.10, 0.15}, 0.0), planner_->park_joints(0));
+  absl::StatusOr<Eigen::VectorXd> q_right = cell.arms()[1].SolveIkInWorld(
+      robot::TopDownToolPose({0.35, -0.10, 0.15}, 0.0), planner_->park_joints(1));
+  ASSERT_TRUE(q_left.ok() && q_right.ok());
+  // Carried 0.8 m along +y, the left arm's IK fails first (its wrist runs out of range on the way). Which
+  // arm failed is an index into the call's arms: 0 when the left arm is arm_a, 1 when it is arm_b, the same
+  // physical failure, and the arm the message names.
+  const Eigen::Vector3d dy(0.0, 0.8, 0.0);
+  int failed_arm = 7;
+  absl::StatusOr<std::array<std::vector<Eigen::VectorXd>, 2>> paths =
+      RigidCarryPath(cell.arms()[0], *q_left, cell.arms()[1], *q_right,
+                     robot::TopDownToolPose(Eigen::Vector3d(0.35, 0.10, 0.15) + dy, 0.0), {}, &failed_arm);
+  ASSERT_FALSE(paths.ok());
+  EXPECT_EQ(paths.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_EQ(failed_arm, 0) << paths.status();
+  EXPECT_THAT(std::string(paths.status().message()), HasSubstr("left ("));
+  EXPECT_THAT(std::string(paths.status().message()), ::testing::Not(HasSubstr("right (")));
+  failed_arm = 7;
+  paths =
+      RigidCarryPath(cell.arms()[1], *q_right, cell.arms()[0], *q_left,
+                     robot::TopDownToolPose(Eigen::Vector3d(0.35, -0.10, 0.15) + dy, 0.0), {}, &failed_arm);
+  ASSERT_FALSE(paths.ok());
+  EXPECT_EQ(failed_arm, 1) << paths.status();
+  EXPECT_THAT(std::string(paths.status().message()), HasSubstr("left ("));
+  // A bad input is no arm's failure.
+  failed_arm = 7;
+  EXPECT_EQ(RigidCarryPath(cell.arms()[0], Eigen::VectorXd::Zero(2), cell.arms()[1], *q_right,
+                           robot::TopDownToolPose({0.3, 0.1, 0.15}, 0.0), {}, &failed_arm)
+                .status()
+                .code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(failed_arm, -1);
+}
+
 TEST_F(JointCarryTest, BadFoldOptionsAreRefusedNamingThem) {
   for (const auto& [field, value] :
        std::vector<std::pair<std::string, double>>{{"fold_lift_m", 0.0}, {"fold_arc_height_m", -0.01}}) {
@@ -431,7 +468,9 @@ TEST_F(JointCarryFamilyTest, AnObstacleInTheCarrysWayRefusesTheGroupNamingIt) {
   EXPECT_EQ(plan.status().code(), absl::StatusCode::kFailedPrecondition);
   const std::optional<GroupMotionFailure> failure = GroupMotionFailureFromStatus(plan.status());
   ASSERT_TRUE(failure.has_value()) << plan.status();
-  EXPECT_EQ(failure->phase, "transport") << plan.status();
+  // Reaching over the post to the stand, the forearm meets it on the way down to the release already (the
+  // place side's IK filter sees the scene boxes); else the carry would, in transport.
+  EXPECT_THAT(failure->phase, ::testing::AnyOf("descend_to_place", "transport")) << plan.status();
   EXPECT_EQ(failure->against, "wall") << plan.status();
 }
 

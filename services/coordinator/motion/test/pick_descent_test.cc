@@ -1,4 +1,5 @@
-// Pick descents planned clear of the picked block's neighbours (issue 20, point 4a). The scenes are the last
+// Pick descents planned clear of the picked block's neighbours (issue 20, point 4a), and place descents clear
+// of the placed block's (the last test). The scenes are the last
 // rounds of stack-blocks-in-zone episodes outside the committed benchmark range (evaluation split, walked
 // open loop with testing::NextFamilyRound), where the last block lies behind a four-block stack from the arm
 // that reaches it: the IK branch found without the scene boxes swept the forearm through the stack's top
@@ -75,7 +76,56 @@ class PickDescentTest : public testing::RoundPlannerFixture {
           << "t = " << t << ": " << report->contacts[0].body_a << " - " << report->contacts[0].body_b;
     }
   }
+
+  // From the grasp to the release of `subtask`, no arm link touches a scene box other than the held one.
+  void ExpectPlaceClearOfNeighbours(const RoundPlan& plan, const RoundRequest& request,
+                                    const std::string& subtask, const std::string& held) {
+    std::vector<robot::BoxObstacle> neighbours;
+    for (const robot::BoxObstacle& box : request.scene_boxes) {
+      if (box.name != held) neighbours.push_back(box);
+    }
+    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
+        verifying_cell_->MakeCollisionChecker(neighbours);
+    ASSERT_TRUE(checker.ok()) << checker.status();
+    const GripperEvent* grasp = Event(plan.trajectory, subtask, GripperAction::kGrasp);
+    const GripperEvent* release = Event(plan.trajectory, subtask, GripperAction::kRelease);
+    ASSERT_NE(grasp, nullptr);
+    ASSERT_NE(release, nullptr);
+    for (double t = grasp->time_s; t <= release->time_s; t += 0.002) {
+      absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(plan.trajectory.PositionAt(t), false);
+      ASSERT_TRUE(report.ok());
+      ASSERT_FALSE(report->in_collision())
+          << "t = " << t << ": " << report->contacts[0].body_a << " - " << report->contacts[0].body_b;
+    }
+  }
 };
+
+// The place side (blocks-in-bowls eval seed 3160, dual paper_greedy, closed loop: "place descent of left is
+// not collision-free: left/link2 / block_green_0", the round failed three times and the subtask with it):
+// the place hover and every state of the place descent are filtered against the scene boxes other than the
+// held object and the target, as the pick side is. Here the place lies where seed 2057's last block lay,
+// 16 cm behind a four-block stack from the right base; the block comes from the free table in front.
+TEST_F(PickDescentTest, APlaceBehindTheStackIsReachedClearOfTheStack) {
+  RoundRequest request;
+  request.subtasks = {Subtask("s1")};
+  for (int level = 0; level < 4; ++level) {
+    request.scene_boxes.push_back(
+        Stacked(std::vector<std::string>{"block_blue", "block_green", "block_purple", "block_red"}[level],
+                0.265, -0.303, level));
+  }
+  const robot::BoxObstacle block = Block("block_orange", 0.30, -0.10);
+  request.scene_boxes.push_back(block);
+  request.actions = {testing::Action("s1", block, Eigen::Vector3d(0.426, -0.336, 0.04))};
+  request.actions[0].pick_yaw_rad = -0.19;
+  request.actions[0].place_yaw_rad = -0.19;
+  request.arms = ParkedArms();
+  absl::StatusOr<RoundPlan> plan = planner_->PlanRound(request);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_TRUE(plan->unplannable.empty()) << plan->unplannable.front().reason;
+  ASSERT_EQ(plan->round.actions.size(), 1u);
+  ExpectSafe(plan->trajectory, request);
+  ExpectPlaceClearOfNeighbours(*plan, request, "s1", "block_orange");
+}
 
 // stack-blocks-in-zone, eval seed 2057, last round: a four-block stack 7 cm in front of the right base, the
 // last block 16 cm behind it. Before: NOT_FOUND "pick descent of right is not collision-free: right/link4 /
