@@ -14,6 +14,10 @@ motion:
   return_to_park: true          # end each round parked: a clear view for the next capture
   max_motion_candidates: 3      # pairs motion-planned before falling back to one arm
   stagger_distance_m: 0.10      # an independent pair whose places are closer runs staggered: one places, then the other
+  joint_carry_max_speed_mps: 0.10   # one object held by both arms: tool speed cap (a block riding on a tray slides)
+  joint_carry_max_accel_mps2: 0.5   # and acceleration cap; 0: no cap
+  fold_lift_m: 0.01             # a fold (a cloth's corner onto another): hover this low (a taller lift drags the cloth)
+  fold_arc_height_m: 0.08       # a fold's transport: one arc this high over the straight line
 relay:                          # handoff legs for a subtask no single arm can do end to end
   clearance_m: 0.02             # free margin around the object's footprint at the relay spot
   grid_step_m: 0.01             # spacing of the candidate spots on the table
