@@ -62,6 +62,9 @@ struct SceneObject {
   double size_z_m = 0.0;      // Object height (its own, not counting what it stands on).
   // Set for an open container whose hollow was measured; absent: the object is solid over its box.
   std::optional<ContainerOpening> opening;
+  // The footprint looks the same turned by this about z, [0, 2 pi]: pi / 2 a square, 2 pi no symmetry; 0 when
+  // unknown or any turn fits (then the yaw says nothing). The proto's SceneObject.yaw_symmetry_rad.
+  double yaw_symmetry_rad = 0.0;
 };
 
 // OK when `object.opening` is absent or fits its box (the bounds above); else INVALID_ARGUMENT naming

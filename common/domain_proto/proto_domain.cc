@@ -68,6 +68,11 @@ absl::StatusOr<SceneObject> FromProto(const common::v1::SceneObject& in, absl::s
   for (double v : values) {
     if (!std::isfinite(v)) return absl::InvalidArgumentError(absl::StrCat(field, ": non-finite pose or size"));
   }
+  out.yaw_symmetry_rad = in.yaw_symmetry_rad();
+  if (!(out.yaw_symmetry_rad >= 0.0 && out.yaw_symmetry_rad <= 2.0 * M_PI + 1e-9)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ".yaw_symmetry_rad: expected [0, 2 pi], got ", out.yaw_symmetry_rad));
+  }
   if (in.has_opening()) {
     out.opening = ContainerOpening{in.opening().wall_thickness_m(), in.opening().floor_height_m(),
                                    in.opening().corner_cut_m()};
@@ -90,6 +95,7 @@ common::v1::SceneObject ToProto(const SceneObject& in) {
   out.mutable_size_m()->set_x(in.size_x_m);
   out.mutable_size_m()->set_y(in.size_y_m);
   out.mutable_size_m()->set_z(in.size_z_m);
+  out.set_yaw_symmetry_rad(in.yaw_symmetry_rad);
   if (in.opening.has_value()) {
     out.mutable_opening()->set_wall_thickness_m(in.opening->wall_thickness_m);
     out.mutable_opening()->set_floor_height_m(in.opening->floor_height_m);

@@ -88,6 +88,7 @@ LimitTable::Entries Exs2dLimitEntries() {
       {c + "SceneObject.size_m.x", Range(0, kMaxExtentM, "object extent, meters")},
       {c + "SceneObject.size_m.y", Range(0, kMaxExtentM, "object extent, meters")},
       {c + "SceneObject.size_m.z", Range(0, kMaxExtentM, "object extent, meters")},
+      {c + "SceneObject.yaw_symmetry_rad", Range(0, kTwoPi, "radians; 0 unknown")},
       {c + "SceneDescription.objects",
        Count(kMaxObjects, "objects of one scene; the collision model holds 128 shapes")},
       {c + "SceneDescription.text", Bytes(16384)},

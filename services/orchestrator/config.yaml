@@ -36,6 +36,7 @@ loop:
   max_retries_per_subtask: 2
   max_replans: 2
   verify_tolerance_m: 0.03
+  verify_yaw_tolerance_deg: 15   # a kit piece in its hole must be turned like it, modulo its shape's symmetry
   default_deadline_s: 900
   round_timeout_s: 120
   hardware_queue_capacity: 4

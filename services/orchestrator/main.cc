@@ -1,4 +1,5 @@
 // exs2d_orchestrator: the public ExecuteTask API (docs/architecture.md §2, §7). Config: services/orchestrator/config.yaml.
+#include <cmath>
 #include <filesystem>
 #include <memory>
 #include <system_error>
@@ -9,8 +10,8 @@
 #include "common/service/channel_config.h"
 #include "common/service/service_main.h"
 #include "common/status/status_macros.h"
-#include "services/orchestrator/event_log.h"
 #include "services/orchestrator/console/task_console.h"
+#include "services/orchestrator/event_log.h"
 #include "services/orchestrator/orchestrator_service.h"
 #include "services/orchestrator/recording/mcap_task_recorder.h"
 #include "services/orchestrator/store/task_store.h"
@@ -69,6 +70,8 @@ absl::StatusOr<OrchestratorConfig> ReadConfig(ConfigReader& reader) {
   ASSIGN_OR_RETURN(int64_t replans, reader.GetInt("loop.max_replans", 0, 10, 2));
   loop.max_replans = static_cast<uint32_t>(replans);
   ASSIGN_OR_RETURN(loop.verify_tolerance_m, reader.GetDouble("loop.verify_tolerance_m", 0.001, 0.5, 0.03));
+  ASSIGN_OR_RETURN(double verify_yaw_deg, reader.GetDouble("loop.verify_yaw_tolerance_deg", 1, 90, 15));
+  loop.verify_yaw_tolerance_rad = verify_yaw_deg * M_PI / 180.0;
   ASSIGN_OR_RETURN(loop.default_deadline_s, reader.GetDouble("loop.default_deadline_s", 1, 86400, 900));
   ASSIGN_OR_RETURN(double round_timeout_s, reader.GetDouble("loop.round_timeout_s", 1, 3600, 120));
   loop.round_timeout = absl::Seconds(round_timeout_s);

@@ -83,6 +83,14 @@ bool IsDependencyFailure(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
 }
 
+// How far `yaw` is turned from `reference`, radians in [0, period / 2]: the nearest of the turns that look
+// the same for a footprint symmetric under `period` (> 0).
+double TurnModulo(double yaw, double reference, double period) {
+  double turn = std::fmod(yaw - reference, period);
+  if (turn < 0.0) turn += period;
+  return std::min(turn, period - turn);
+}
+
 bool SameObjectKind(const common::ObjectRef& ref, const common::SceneObject& object) {
   if (ref.category() != common::OBJECT_CATEGORY_UNSPECIFIED && ref.category() != object.category()) return false;
   if (!ref.color().empty() && ref.color() != object.color()) return false;
@@ -632,11 +640,18 @@ absl::Status TaskRunner::ExecuteRound(const coordination::PlanRoundResponse& pla
 }
 
 bool TaskRunner::ObjectNear(const common::ObjectRef& ref, double x, double y) const {
+  return NearestObject(ref, x, y) != nullptr;
+}
+
+const common::SceneObject* TaskRunner::NearestObject(const common::ObjectRef& ref, double x, double y) const {
+  const common::SceneObject* nearest = nullptr;
+  double nearest_m = config_.verify_tolerance_m;
   for (const common::SceneObject& object : scene_.objects()) {
     if (!SameObjectKind(ref, object)) continue;
-    if (std::hypot(object.pose().x_m() - x, object.pose().y_m() - y) <= config_.verify_tolerance_m) return true;
+    const double distance_m = std::hypot(object.pose().x_m() - x, object.pose().y_m() - y);
+    if (distance_m <= nearest_m) nearest = &object, nearest_m = distance_m;
   }
-  return false;
+  return nearest;
 }
 
 absl::StatusOr<bool> TaskRunner::RecordFailedAttempt(const std::string& subtask_id, const std::string& reason,
@@ -1283,6 +1298,25 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
       faulted.empty() ? std::vector<std::string>(plan.next_grounding_candidate_ids().begin(),
                                                  plan.next_grounding_candidate_ids().end())
                       : round.candidates;
+  // A kit hole a subtask's piece goes into, as seen on the scene this round was grounded and planned on
+  // (scene_ until the Observe below; Plan sent its objects): the piece must end turned like it, which a
+  // position check alone misses (a turned piece sits at its hole's centre). Only holes whose shape symmetry
+  // perception knows.
+  struct HoleSeen {
+    std::string id;
+    double yaw_rad = 0.0;
+    double symmetry_rad = 0.0;
+  };
+  std::map<std::string, HoleSeen> holes;  // By subtask id.
+  for (const coordination::ActionWithObjects& action : round.actions) {
+    for (const common::SceneObject& object : scene_.objects()) {
+      if (!action.place_object_id().empty() && object.id() == action.place_object_id() &&
+          object.category() == common::OBJECT_CATEGORY_KIT_HOLE && object.yaw_symmetry_rad() > 0.0) {
+        holes[action.action().subtask_id()] = {object.id(), object.pose().yaw_rad(),
+                                               object.yaw_symmetry_rad()};
+      }
+    }
+  }
   RETURN_IF_ERROR(Observe(round.number, next_candidates));
   std::map<std::string, const coordination::ActionWithObjects*> grounded;
   for (const coordination::ActionWithObjects& action : round.actions)
@@ -1297,6 +1331,7 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     bool arm_faulted = false;
     std::string fault;
     bool placed = false;
+    std::string turned;      // Why an object at its place is not placed: turned in its kit hole.
     double check_x_m = 0.0;  // Where its object was looked for (a shared object: the middle of the places).
     double check_y_m = 0.0;
   };
@@ -1380,6 +1415,20 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     leg.check_y_m = y;
     leg.placed = ObjectNear(s.pick(), x, y) ||
                  (!leg.arm_faulted && !ObjectPresent(s.pick()) && HiddenByLaterSubtask(s, x, y));
+    // In its kit hole, the piece must also be turned like the hole (when perception knows the piece's shape
+    // too: a piece it did not match has only its bounding box's yaw).
+    const common::SceneObject* piece = NearestObject(s.pick(), x, y);
+    if (auto hole = holes.find(s.id());
+        leg.placed && piece != nullptr && piece->yaw_symmetry_rad() > 0.0 && hole != holes.end()) {
+      const double turn =
+          TurnModulo(piece->pose().yaw_rad(), hole->second.yaw_rad, hole->second.symmetry_rad);
+      if (turn > config_.verify_yaw_tolerance_rad) {
+        leg.placed = false;
+        leg.turned =
+            absl::StrFormat("object in %s but turned %.1f deg from it (tolerance %.1f deg)", hole->second.id,
+                            turn * 180.0 / M_PI, config_.verify_yaw_tolerance_rad * 180.0 / M_PI);
+      }
+    }
   }
   for (FinalLeg& leg : legs) {
     const common::Subtask& s = *leg.subtask;
@@ -1422,10 +1471,12 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
           RecordFailedAttempt(s.id(), round.result_lost, limits.max_retries, /*counts_toward_limit=*/false)
               .status());
     } else if (!leg.placed) {
-      RETURN_IF_ERROR(RecordFailedAttempt(s.id(), "object not at its target after the round",
-                                          limits.max_retries,
-                                          /*counts_toward_limit=*/!group_fault)
-                          .status());
+      RETURN_IF_ERROR(
+          RecordFailedAttempt(s.id(),
+                              leg.turned.empty() ? "object not at its target after the round" : leg.turned,
+                              limits.max_retries,
+                              /*counts_toward_limit=*/!group_fault)
+              .status());
     } else {
       // In place, but its partner is not: the group is done again, together.
       RETURN_IF_ERROR(RecordFailedAttempt(s.id(),

@@ -63,6 +63,7 @@
 #define EXS2D_SERVICES_ORCHESTRATOR_TASK_RUNNER_H_
 
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <future>
 #include <map>
@@ -104,6 +105,9 @@ struct LoopConfig {
   uint32_t default_max_retries_per_subtask = 2;
   uint32_t max_replans = 2;
   double verify_tolerance_m = 0.03;
+  // A kit piece placed into a hole must also lie turned like the hole, within this modulo the hole's shape
+  // symmetry (SceneObject.yaw_symmetry_rad), as seen on camera; 15 deg is the sim evaluator's tolerance.
+  double verify_yaw_tolerance_rad = 15.0 * M_PI / 180.0;
   double default_deadline_s = 900.0;
   absl::Duration capture_timeout = absl::Seconds(10);
   absl::Duration grounding_timeout = absl::Seconds(10);
@@ -279,6 +283,9 @@ class TaskRunner final {
                             const std::vector<exs2d::coordination::v1::ActionWithObjects>& actions,
                             exs2d::arm::v1::RoundResult* result);
   bool ObjectNear(const exs2d::common::v1::ObjectRef& ref, double x, double y) const;
+  // The object of `ref`'s kind nearest (x, y) within the verify tolerance; nullptr when none.
+  const exs2d::common::v1::SceneObject* NearestObject(const exs2d::common::v1::ObjectRef& ref, double x,
+                                                      double y) const;
   bool ObjectPresent(const exs2d::common::v1::ObjectRef& ref) const;
   // Counts a failed attempt of a subtask and emits SubtaskRetried, or SubtaskFailed once the retries are used up.
   // Returns whether it will be retried.

@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iostream>
 #include <limits>
 #include <set>
@@ -418,6 +420,75 @@ TEST_F(SimScenesTest, SeatedPiecesKeepTheirHolesForLocationWords) {
   std::string error;
   const testing::SubtaskScore score = GroundOne(*episode, middle, &error);
   EXPECT_TRUE(score.pick_ok && score.place_ok) << error;
+}
+
+// Issue 20 (outcomes true on hardware): the orchestrator credits a kit piece only when the camera sees it
+// turned like its hole, modulo the shape's symmetry (SceneObject.yaw_symmetry_rad), within 15 deg. On MuJoCo
+// renders each hole is seen with its shape's symmetry before the pieces go in; each piece seated at its goal
+// is seen with a symmetry too and within 15 deg of its hole, and one turned 40 deg past its goal is seen more
+// than 15 deg off. Objects that are not kit holes or pieces say 0 (unknown).
+TEST_F(SimScenesTest, SeatedKitPiecesAreSeenTurnedLikeTheirHolesAndATurnedOneIsNot) {
+  auto turn_from = [](double yaw, double reference, double period) {
+    double turn = std::fmod(yaw - reference, period);
+    if (turn < 0.0) turn += period;
+    return std::min(turn, period - turn);
+  };
+  constexpr double kTolerance = 15.0 * M_PI / 180.0;
+  for (const auto& [seed, split] : std::vector<std::pair<int, tasks::Split>>{{1000, tasks::Split::kEval},
+                                                                             {1001, tasks::Split::kEval},
+                                                                             {1002, tasks::Split::kEval},
+                                                                             {0, tasks::Split::kTrain},
+                                                                             {1, tasks::Split::kTrain}}) {
+    auto episode = scene_->Reset("assemble-kit", seed, split);
+    ASSERT_TRUE(episode.ok()) << episode.status();
+    auto before = DescribeNow();
+    ASSERT_TRUE(before.ok()) << before.status();
+    std::vector<domain::SceneObject> holes;
+    for (const domain::SceneObject& o : before->scene.objects) {
+      if (o.category == ObjectCategory::kKitHole) {
+        EXPECT_GT(o.yaw_symmetry_rad, 0.0) << seed << " " << o.id << " " << o.label;
+        holes.push_back(o);
+      } else if (o.category != ObjectCategory::kKitPiece) {
+        EXPECT_EQ(o.yaw_symmetry_rad, 0.0) << seed << " " << o.id;
+      }
+    }
+    ASSERT_FALSE(holes.empty()) << seed;
+    // The last piece goes in turned 40 deg past its goal; the others at their goals.
+    const size_t turned = episode->targets.size() - 1;
+    for (size_t i = 0; i < episode->targets.size(); ++i) {
+      domain::Se2Pose pose = episode->targets[i].pose;
+      if (i == turned) pose.yaw_rad += 40.0 * M_PI / 180.0;
+      ASSERT_TRUE(scene_->MoveObject(episode->targets[i].object_id, pose, episode->targets[i].z_m).ok());
+    }
+    auto after = DescribeNow();
+    ASSERT_TRUE(after.ok()) << after.status();
+    for (size_t i = 0; i < episode->targets.size(); ++i) {
+      const domain::Se2Pose& goal = episode->targets[i].pose;
+      const domain::SceneObject* piece = nullptr;
+      for (const domain::SceneObject& o : after->scene.objects) {
+        if (o.category == ObjectCategory::kKitPiece &&
+            std::hypot(o.pose.x_m - goal.x_m, o.pose.y_m - goal.y_m) < 0.03)
+          piece = &o;
+      }
+      ASSERT_NE(piece, nullptr) << seed << " piece of " << episode->targets[i].object_id
+                                << " not seen at its goal: " << after->scene.text;
+      const domain::SceneObject* hole = nullptr;
+      for (const domain::SceneObject& h : holes) {
+        if (hole == nullptr || std::hypot(h.pose.x_m - goal.x_m, h.pose.y_m - goal.y_m) <
+                                   std::hypot(hole->pose.x_m - goal.x_m, hole->pose.y_m - goal.y_m))
+          hole = &h;
+      }
+      ASSERT_GT(piece->yaw_symmetry_rad, 0.0) << seed << " " << piece->id << " shape not matched";
+      const double turn = turn_from(piece->pose.yaw_rad, hole->pose.yaw_rad, hole->yaw_symmetry_rad);
+      std::printf("seed %d %s in %s (%s): turned %.1f deg%s\n", seed, piece->label.c_str(), hole->id.c_str(),
+                  hole->label.c_str(), turn * 180.0 / M_PI, i == turned ? " (turned 40 deg)" : "");
+      if (i == turned && hole->yaw_symmetry_rad > 2 * 40.0 * M_PI / 180.0) {
+        EXPECT_GT(turn, kTolerance) << seed << " " << piece->label;
+      } else if (i != turned) {
+        EXPECT_LE(turn, kTolerance) << seed << " " << piece->label;
+      }
+    }
+  }
 }
 
 // Defect class: spurious zones (a bowl's floor around the block inside it, shaded faces of blocks, the kit)

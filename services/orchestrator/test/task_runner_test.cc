@@ -46,6 +46,8 @@ struct ToyObject {
   double x_m;
   double y_m;
   bool unseen = false;  // The camera no longer finds it (DescribeScene and GroundSubtask leave it out).
+  double yaw_rad = 0.0;
+  double yaw_symmetry_rad = 0.0;  // DescribeScene's SceneObject.yaw_symmetry_rad (0: unknown).
 };
 
 // The world the doubles share. Observations carry their capture index as capture_time seconds, so grounding
@@ -95,6 +97,9 @@ struct ToyCell {
   // its place the next time they are executed (once each).
   std::map<std::string, std::string> groups;
   std::set<std::string> miss_once;
+  // Subtasks whose object lands turned this far from its target's yaw the next time they are executed (once
+  // each); otherwise a placed object takes its target's yaw (a kit piece lying in its hole).
+  std::map<std::string, double> turned_once_rad;
   // What the subtasks put their blocks in (zones, or bowls: objects that are always at their own place), and
   // subtasks whose block the camera loses once it is placed (a lid that lands tilted reads as its bowl).
   common::ObjectCategory target_category = common::OBJECT_CATEGORY_ZONE;
@@ -300,6 +305,17 @@ class ToyArmGateway final : public arm::ArmGatewayService::Service {
         }
         object->x_m = place.position_m().x() + (assignment->relay() ? cell_->relay_miss_m : 0.0);
         object->y_m = place.position_m().y();
+        for (const ToyObject& target : cell_->objects) {
+          if (target.category == cell_->target_category &&
+              std::hypot(target.x_m - object->x_m, target.y_m - object->y_m) < 1e-6) {
+            object->yaw_rad = target.yaw_rad;
+          }
+        }
+        if (auto turned = cell_->turned_once_rad.find(assignment->subtask_id());
+            turned != cell_->turned_once_rad.end()) {
+          object->yaw_rad += turned->second;
+          cell_->turned_once_rad.erase(turned);
+        }
         if (cell_->miss_once.erase(assignment->subtask_id()) != 0) object->y_m += 0.10;
         if (cell_->unseen_once_placed.count(assignment->subtask_id()) != 0) object->unseen = true;
         arm_result->set_outcome(arm::ARM_OUTCOME_COMPLETED);
@@ -331,6 +347,8 @@ class ToyGrounding final : public grounding::GroundingService::Service {
       out->set_color(object.color);
       out->mutable_pose()->set_x_m(object.x_m);
       out->mutable_pose()->set_y_m(object.y_m);
+      out->mutable_pose()->set_yaw_rad(object.yaw_rad);
+      out->set_yaw_symmetry_rad(object.yaw_symmetry_rad);
       const bool block = object.category == common::OBJECT_CATEGORY_BLOCK;
       out->set_top_height_m(block ? 0.04 : 0.001);
       out->mutable_size_m()->set_x(block ? 0.04 : 0.12);
@@ -1316,6 +1334,58 @@ TEST_F(TaskRunnerTest, ASimulatedTaskTheCellsEvaluationDoesNotConfirmIsPartialNa
   // What the camera verified stays recorded per subtask.
   for (const v1::SubtaskOutcome& outcome : finished.subtask_outcomes())
     EXPECT_EQ(outcome.state(), v1::SUBTASK_STATE_DONE) << outcome.ShortDebugString();
+}
+
+// Outcomes are true on a hardware cell too (issue 20): there no simulator evaluates the end, and a kit piece
+// in its hole but turned passes the position check (it sits at the hole's centre). The camera's yaw of the
+// piece against the hole's, modulo the shape's symmetry, decides: 41 deg off fails, a quarter turn and 5 deg
+// off is the same look for a square-symmetric shape and passes. Retried, the piece is placed right.
+TEST_F(TaskRunnerTest, AKitPieceInItsHoleButTurnedIsNotDoneUntilItLiesTurnedLikeTheHole) {
+  cell_.target_category = common::OBJECT_CATEGORY_KIT_HOLE;
+  for (ToyObject& object : cell_.objects) {
+    if (object.category == common::OBJECT_CATEGORY_ZONE) {
+      object.category = common::OBJECT_CATEGORY_KIT_HOLE;
+      object.yaw_rad = 0.3;
+    }
+    object.yaw_symmetry_rad = M_PI / 2;
+  }
+  const std::vector<ToyObject> start = cell_.objects;
+  constexpr double kDeg = M_PI / 180.0;
+  cell_.turned_once_rad = {{"green", 41.0 * kDeg}, {"blue", 95.0 * kDeg}};
+  absl::Status status;
+  std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes.at("green").state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_THAT(outcomes.at("green").reason(),
+              HasSubstr("object in zone_green but turned 41.0 deg from it (tolerance 15.0 deg)"));
+  for (const std::string color : {"red", "blue", "yellow"}) {
+    EXPECT_EQ(outcomes.at(color).state(), v1::SUBTASK_STATE_DONE) << color;
+  }
+
+  // With a retry, the turned piece is picked again and placed right.
+  config_.default_max_retries_per_subtask = 1;
+  cell_.objects = start;
+  cell_.turned_once_rad = {{"green", 41.0 * kDeg}};
+  events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
+  outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes.at("green").state(), v1::SUBTASK_STATE_DONE);
+  // attempts counts the failed ones (as the other outcome tests read it): the turned placement.
+  EXPECT_EQ(outcomes.at("green").attempts(), 1u) << outcomes.at("green").ShortDebugString();
+
+  // Where perception does not know the piece's shape (symmetry 0), its yaw says nothing: position decides.
+  config_.default_max_retries_per_subtask = 0;
+  cell_.objects = start;
+  for (ToyObject& object : cell_.objects) {
+    if (object.category == common::OBJECT_CATEGORY_BLOCK) object.yaw_symmetry_rad = 0.0;
+  }
+  cell_.turned_once_rad = {{"green", 41.0 * kDeg}};
+  events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  EXPECT_EQ(Finished(events).status(), v1::TASK_STATUS_SUCCEEDED) << Summary(events);
 }
 
 // Issue 15: the gateway's end effector goes with every GroundSubtask, so a gripper cell gets gripper grasps

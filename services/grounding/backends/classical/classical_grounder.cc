@@ -420,6 +420,13 @@ absl::StatusOr<SceneResult> ClassicalGrounder::DescribeScene(const Observation& 
   SceneResult result;
   for (const ParsedObject& o : scene->objects) {
     result.scene.objects.push_back(o.object);
+    // The symmetry is told where it was measured: kit holes and pieces matched to a shape template (they
+    // have its label; the orchestrator checks a piece's turn in its hole with it). Elsewhere the parser's
+    // value is a default, so 0 ("unknown") goes out.
+    const bool shape_matched =
+        (o.object.category == ObjectCategory::kKitHole || o.object.category == ObjectCategory::kKitPiece) &&
+        !o.object.label.empty();
+    result.scene.objects.back().yaw_symmetry_rad = shape_matched ? o.symmetry_period_rad : 0.0;
     result.masks.push_back(o.mask.clone());
   }
   result.scene.text = parser_->Describe(scene->objects);
