@@ -20,6 +20,7 @@
 #include "common/domain/scene.h"
 #include "common/domain/subtask.h"
 #include "common/geometry/camera_intrinsics.h"
+#include "common/geometry/workspace_bounds.h"
 #include "common/observation/proto_observation.h"
 
 namespace exs2d::demos {
@@ -43,15 +44,8 @@ struct DatasetInfo {
   std::string created_by;             // The command line that made it.
 };
 
-// The workspace rectangle and height range objects lie in (world frame, m).
-struct WorkspaceBounds {
-  double x_min_m = 0.0;
-  double x_max_m = 0.0;
-  double y_min_m = 0.0;
-  double y_max_m = 0.0;
-  double z_min_m = 0.0;
-  double z_max_m = 0.0;
-};
+// The workspace rectangle and height range objects lie in (world frame, m): the grounding's own type.
+using WorkspaceBounds = geometry::WorkspaceBounds;
 
 // One episode's fixed facts (episode.json). Every step's observation has these intrinsics and camera pose.
 struct EpisodeHeader {

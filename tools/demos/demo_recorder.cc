@@ -15,6 +15,7 @@
 #include "absl/time/clock.h"
 #include "common/cell/cell_config.h"
 #include "common/cell/cell_model.h"
+#include "common/cell/workspace_bounds_of.h"
 #include "common/observation/proto_observation.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/arm_gateway_conversions.h"
@@ -206,7 +207,7 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
   header.instruction = info.instruction;
   header.cell_id = cell_config.name;
   const cell::WorkspaceConfig& w = cell_config.workspace;
-  header.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, 0.0, w.z_max_m};
+  header.workspace = cell::BoundsOf(w);
 
   OracleDemonstrator demonstrator(sim_config, backend.world(), episode);
   ASSIGN_OR_RETURN(arm_gateway::EpisodeScore score, backend.Evaluate());

@@ -18,6 +18,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/cell/cell_model.h"
+#include "common/cell/workspace_bounds_of.h"
 #include "services/arm_gateway/camera/camera_registry.h"
 #include "tools/kinesthetic/kinesthetic_recorder.h"
 
@@ -79,7 +80,7 @@ int main(int argc, char** argv) {
   options.base_in_world = base_in_world;
   options.tool_pose_in_base = [robot](const Eigen::VectorXd& q) { return robot->ToolPose(q); };
   const ex::cell::WorkspaceConfig& w = config->workspace;
-  options.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, 0.0, w.z_max_m};
+  options.workspace = ex::cell::BoundsOf(w);
   absl::StatusOr<std::unique_ptr<ex::kinesthetic::KinestheticRecorder>> recorder =
       ex::kinesthetic::KinestheticRecorder::Create(options, client->get(), camera->get(), writer->get());
   if (!recorder.ok()) return Fail(2, std::string(recorder.status().message()));

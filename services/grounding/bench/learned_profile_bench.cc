@@ -178,7 +178,7 @@ int Run(int argc, char** argv) {
         return 1;
       }
       request.observation = *observation;
-      request.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+      request.workspace = w;
       request.subtask = step.subtask;
       request.subtask.pick.object_id.clear();
       request.subtask.target.object_id.clear();

@@ -18,6 +18,7 @@
 #include "absl/status/statusor.h"
 #include "absl/time/time.h"
 #include "common/geometry/camera_intrinsics.h"
+#include "common/geometry/workspace_bounds.h"
 #include "common/observation/proto_observation.h"
 
 namespace exs2d::grounding {
@@ -37,14 +38,7 @@ struct Observation {
 
 // Axis-aligned box in the world frame that the heightmap covers (Ravens `bounds`). Heights are measured
 // from z_min.
-struct WorkspaceBounds {
-  double x_min_m = 0.0;
-  double x_max_m = 0.0;
-  double y_min_m = 0.0;
-  double y_max_m = 0.0;
-  double z_min_m = 0.0;
-  double z_max_m = 0.0;
-};
+using WorkspaceBounds = geometry::WorkspaceBounds;
 
 // INVALID_ARGUMENT naming the field when the observation is unusable: empty or wrongly typed images, color
 // and depth sizes that differ or differ from the intrinsics' size, non-finite or non-positive focal lengths,

@@ -9,6 +9,7 @@
 #include "absl/status/status.h"
 #include "absl/strings/str_cat.h"
 #include "common/cell/cell_config.h"
+#include "common/cell/workspace_bounds_of.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
@@ -37,7 +38,7 @@ absl::StatusOr<std::unique_ptr<SimScene>> SimScene::Create(const SimSceneOptions
   ASSIGN_OR_RETURN(std::unique_ptr<sim::SimWorld> world, sim::SimWorld::Create(config));
   sim::SimWorldConfig kept = config;
   const cell::WorkspaceConfig& w = cell.workspace;
-  const WorkspaceBounds bounds{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, 0.0, w.z_max_m};
+  const WorkspaceBounds bounds = cell::BoundsOf(w);
   const tasks::Workspace task_workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m};
   return std::unique_ptr<SimScene>(new SimScene(std::move(world), std::move(kept), bounds, task_workspace));
 }

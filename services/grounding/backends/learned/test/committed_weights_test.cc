@@ -45,7 +45,7 @@ GroundSubtaskRequest RequestFor(const demos::DemoEpisode& episode, const demos::
   const demos::WorkspaceBounds& w = episode.header.workspace;
   GroundSubtaskRequest request;
   request.observation = *ObservationFromDecoded(step.observation, "observation");
-  request.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+  request.workspace = w;
   request.subtask = step.subtask;
   request.subtask.pick.object_id.clear();
   request.subtask.target.object_id.clear();

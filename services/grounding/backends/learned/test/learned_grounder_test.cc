@@ -50,7 +50,7 @@ class LearnedGrounderTest : public ::testing::Test {
       const demos::DemoStep& step = episode->steps.front();
       const demos::WorkspaceBounds& w = episode->header.workspace;
       request_.observation = *ObservationFromDecoded(step.observation, "observation");
-      request_.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+      request_.workspace = w;
       request_.subtask = step.subtask;
       request_.subtask.pick.object_id.clear();
       request_.subtask.target.object_id.clear();

@@ -55,7 +55,7 @@ absl::Status WriteEpisode(demos::DemoWriter& writer, const std::string& id, cons
   header.family = "blocks-in-bowls";
   header.split = "train";
   header.instruction = "put the blocks in the bowls with matching colors";
-  header.workspace = {w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+  header.workspace = w;
   header.intrinsics = camera.intrinsics;
   header.camera_in_world = camera.world_from_camera;
   RETURN_IF_ERROR(writer.BeginEpisode(header));

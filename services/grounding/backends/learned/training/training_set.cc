@@ -47,7 +47,7 @@ absl::Status AppendTrainingSet(const demos::DemoDataset& dataset, const Classica
     ++episodes_per_family[summary.family];
     ASSIGN_OR_RETURN(demos::DemoEpisode episode, dataset.ReadEpisode(e));
     const demos::WorkspaceBounds& w = episode.header.workspace;
-    const WorkspaceBounds workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m, w.z_min_m, w.z_max_m};
+    const WorkspaceBounds workspace = w;
     for (demos::DemoStep& step : episode.steps) {
       ++set.steps_read;
       const std::string where = absl::StrCat(episode.header.id, " step ", step.index);
