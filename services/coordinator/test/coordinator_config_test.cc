@@ -24,17 +24,22 @@ absl::StatusOr<CoordinatorConfig> Read(absl::string_view yaml) {
   return ReadCoordinatorConfig(*reader);
 }
 
-TEST(CoordinatorConfigTest, KeysLeftOutKeepThePlannersDefaults) {
-  absl::StatusOr<CoordinatorConfig> config = Read("server: {port: 50051}\n");
-  ASSERT_TRUE(config.ok()) << config.status();
+// The planner options a config sets, against RoundPlannerOptions' defaults.
+void ExpectThePlannersDefaults(const RoundPlannerOptions& p) {
   const RoundPlannerOptions defaults;
-  const RoundPlannerOptions& p = config->options.planner;
-  EXPECT_EQ(config->cell_path, "deploy/cells/sim_default.yaml");
   EXPECT_EQ(p.approach_height_m, defaults.approach_height_m);
+  EXPECT_EQ(p.stagger_distance_m, defaults.stagger_distance_m);
   EXPECT_EQ(p.fold_lift_m, defaults.fold_lift_m);
   EXPECT_EQ(p.fold_arc_height_m, defaults.fold_arc_height_m);
   EXPECT_EQ(p.joint_carry_max_speed_mps, defaults.joint_carry_max_speed_mps);
   EXPECT_EQ(p.joint_carry_max_accel_mps2, defaults.joint_carry_max_accel_mps2);
+}
+
+TEST(CoordinatorConfigTest, KeysLeftOutKeepThePlannersDefaults) {
+  absl::StatusOr<CoordinatorConfig> config = Read("server: {port: 50051}\n");
+  ASSERT_TRUE(config.ok()) << config.status();
+  EXPECT_EQ(config->cell_path, "deploy/cells/sim_default.yaml");
+  ExpectThePlannersDefaults(config->options.planner);
 }
 
 TEST(CoordinatorConfigTest, TheShippedConfigIsThePlannersDefaults) {
@@ -44,14 +49,7 @@ TEST(CoordinatorConfigTest, TheShippedConfigIsThePlannersDefaults) {
   ASSERT_TRUE(reader.ok()) << reader.status();
   absl::StatusOr<CoordinatorConfig> config = ReadCoordinatorConfig(*reader);
   ASSERT_TRUE(config.ok()) << config.status();
-  const RoundPlannerOptions defaults;
-  const RoundPlannerOptions& p = config->options.planner;
-  EXPECT_EQ(p.fold_lift_m, defaults.fold_lift_m);
-  EXPECT_EQ(p.fold_arc_height_m, defaults.fold_arc_height_m);
-  EXPECT_EQ(p.joint_carry_max_speed_mps, defaults.joint_carry_max_speed_mps);
-  EXPECT_EQ(p.joint_carry_max_accel_mps2, defaults.joint_carry_max_accel_mps2);
-  EXPECT_EQ(p.approach_height_m, defaults.approach_height_m);
-  EXPECT_EQ(p.stagger_distance_m, defaults.stagger_distance_m);
+  ExpectThePlannersDefaults(config->options.planner);
 }
 
 TEST(CoordinatorConfigTest, TheFoldAndJointCarrySettingsAreRead) {

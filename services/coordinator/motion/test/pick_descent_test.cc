@@ -57,19 +57,19 @@ RoundRequest LastBlockOfAStack(const std::vector<std::string>& stack, double sta
 
 class PickDescentTest : public testing::RoundPlannerFixture {
  protected:
-  // Up to the grasp of `subtask`, no arm link touches a scene box other than the picked one (unpadded cell).
-  void ExpectPickClearOfNeighbours(const RoundPlan& plan, const RoundRequest& request,
-                                   const std::string& subtask, const std::string& picked) {
+  // Between `from` and `to` (the events of `subtask`; `from` null: the start), no arm link touches a scene
+  // box other than `object` (unpadded cell).
+  void ExpectClearOfNeighbours(const RoundPlan& plan, const RoundRequest& request, const std::string& object,
+                               const GripperEvent* from, const GripperEvent* to) {
     std::vector<robot::BoxObstacle> neighbours;
     for (const robot::BoxObstacle& box : request.scene_boxes) {
-      if (box.name != picked) neighbours.push_back(box);
+      if (box.name != object) neighbours.push_back(box);
     }
     absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
         verifying_cell_->MakeCollisionChecker(neighbours);
     ASSERT_TRUE(checker.ok()) << checker.status();
-    const GripperEvent* grasp = Event(plan.trajectory, subtask, GripperAction::kGrasp);
-    ASSERT_NE(grasp, nullptr);
-    for (double t = 0.0; t <= grasp->time_s; t += 0.002) {
+    ASSERT_NE(to, nullptr);
+    for (double t = from == nullptr ? 0.0 : from->time_s; t <= to->time_s; t += 0.002) {
       absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(plan.trajectory.PositionAt(t), false);
       ASSERT_TRUE(report.ok());
       ASSERT_FALSE(report->in_collision())
@@ -77,26 +77,20 @@ class PickDescentTest : public testing::RoundPlannerFixture {
     }
   }
 
+  // Up to the grasp of `subtask`, no arm link touches a scene box other than the picked one.
+  void ExpectPickClearOfNeighbours(const RoundPlan& plan, const RoundRequest& request,
+                                   const std::string& subtask, const std::string& picked) {
+    ExpectClearOfNeighbours(plan, request, picked, nullptr,
+                            Event(plan.trajectory, subtask, GripperAction::kGrasp));
+  }
+
   // From the grasp to the release of `subtask`, no arm link touches a scene box other than the held one.
   void ExpectPlaceClearOfNeighbours(const RoundPlan& plan, const RoundRequest& request,
                                     const std::string& subtask, const std::string& held) {
-    std::vector<robot::BoxObstacle> neighbours;
-    for (const robot::BoxObstacle& box : request.scene_boxes) {
-      if (box.name != held) neighbours.push_back(box);
-    }
-    absl::StatusOr<std::unique_ptr<robot::CellCollisionChecker>> checker =
-        verifying_cell_->MakeCollisionChecker(neighbours);
-    ASSERT_TRUE(checker.ok()) << checker.status();
     const GripperEvent* grasp = Event(plan.trajectory, subtask, GripperAction::kGrasp);
-    const GripperEvent* release = Event(plan.trajectory, subtask, GripperAction::kRelease);
     ASSERT_NE(grasp, nullptr);
-    ASSERT_NE(release, nullptr);
-    for (double t = grasp->time_s; t <= release->time_s; t += 0.002) {
-      absl::StatusOr<robot::CollisionReport> report = (*checker)->Check(plan.trajectory.PositionAt(t), false);
-      ASSERT_TRUE(report.ok());
-      ASSERT_FALSE(report->in_collision())
-          << "t = " << t << ": " << report->contacts[0].body_a << " - " << report->contacts[0].body_b;
-    }
+    ExpectClearOfNeighbours(plan, request, held, grasp,
+                            Event(plan.trajectory, subtask, GripperAction::kRelease));
   }
 };
 
