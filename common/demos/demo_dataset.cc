@@ -152,7 +152,7 @@ absl::StatusOr<DemoEpisode> DemoDataset::ReadEpisode(size_t index) const {
     ASSIGN_OR_RETURN(std::string depth_bytes, LoadChecked(folder, summary.id, record.depth, where, "depth"));
     const std::string color_name = absl::StrCat(summary.id, "/", record.color.file);
     const std::string depth_name = absl::StrCat(summary.id, "/", record.depth.file);
-    observation::DecodedObservation& o = record.step.observation;
+    observation::RgbdObservation& o = record.step.observation;
     ASSIGN_OR_RETURN(o.color_rgb8, internal::DecodeColorPng(color_bytes, color_name));
     ASSIGN_OR_RETURN(o.depth_m, internal::DecodeDepthPng(depth_bytes, depth_name));
     for (const auto& [image, name] :

@@ -3,8 +3,8 @@
 // kinesthetic recorder write it with DemoWriter; the learned grounding agent reads it with DemoDataset.
 // No protobuf and no simulator types here.
 //
-// Frames and units: the world (cell) frame of docs/architecture.md §4 (origin on the table surface, z up), meters,
-// radians. Images as observation::DecodedObservation: colour RGB8, depth in meters (0 = invalid), the
+// Frames and units: the world (cell) frame of docs/architecture.md §4 (origin on the table surface, z up),
+// meters, radians. Images as observation::RgbdObservation: colour RGB8, depth in meters (0 = invalid), the
 // camera's optical frame (x right, y down, z forward) in the world. Thread-safety: plain values.
 #ifndef EXS2D_COMMON_DEMOS_DEMO_TYPES_H_
 #define EXS2D_COMMON_DEMOS_DEMO_TYPES_H_
@@ -88,7 +88,7 @@ struct DemoStep {
   int index = 0;  // 0, 1, 2... in the episode (the writer checks it).
   // Colour and depth images; capture_time is stored. Intrinsics and camera pose must equal the episode's
   // (the reader fills them in from episode.json); cell_id comes from the episode, world_id is not stored.
-  observation::DecodedObservation observation;
+  observation::RgbdObservation observation;
   domain::Subtask subtask;
   DemoPose pick;
   DemoPose place;

@@ -94,7 +94,7 @@ absl::Status DemoWriter::AddStep(const DemoStep& step) {
     return absl::InvalidArgumentError(absl::StrCat("step.index: ", step.index, ", expected ", expected));
   }
   RETURN_IF_ERROR(internal::ValidateStepValues(step, "step"));
-  const observation::DecodedObservation& o = step.observation;
+  const observation::RgbdObservation& o = step.observation;
   if (o.intrinsics != header_.intrinsics) {
     return absl::InvalidArgumentError("step.observation.intrinsics: differ from the episode header's");
   }
@@ -119,7 +119,7 @@ absl::Status DemoWriter::AddStep(const DemoStep& step) {
   const std::string folder = JoinPath(dir_, header_.id);
   internal::StepRecord record;
   record.step = step;
-  record.step.observation = observation::DecodedObservation();  // images go to files; only the time is kept
+  record.step.observation = observation::RgbdObservation();  // images go to files; only the time is kept
   record.step.observation.capture_time = o.capture_time;
   ASSIGN_OR_RETURN(record.color, WriteImage(folder, internal::ColorFileName(step.index), color_png));
   ASSIGN_OR_RETURN(record.depth, WriteImage(folder, internal::DepthFileName(step.index), depth_png));

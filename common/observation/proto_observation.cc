@@ -109,9 +109,9 @@ absl::StatusOr<cv::Mat> DecodeColor(const common::v1::Observation& observation, 
   return color;
 }
 
-absl::StatusOr<DecodedObservation> Decode(const common::v1::Observation& observation, absl::string_view field,
-                                          const ImageLimits& limits) {
-  DecodedObservation out;
+absl::StatusOr<RgbdObservation> Decode(const common::v1::Observation& observation, absl::string_view field,
+                                       const ImageLimits& limits) {
+  RgbdObservation out;
   ASSIGN_OR_RETURN(out.intrinsics, CheckIntrinsics(observation.intrinsics(), field));
   ASSIGN_OR_RETURN(out.color_rgb8, DecodeColor(observation, field, limits));
   if (!observation.has_depth()) return absl::InvalidArgumentError(absl::StrCat(field, ".depth: required"));
@@ -140,8 +140,9 @@ absl::StatusOr<DecodedObservation> Decode(const common::v1::Observation& observa
   return out;
 }
 
-absl::StatusOr<common::v1::Observation> Encode(const DecodedObservation& observation, ImageEncoding color_encoding,
-                                               ImageEncoding depth_encoding, int jpeg_quality) {
+absl::StatusOr<common::v1::Observation> Encode(const RgbdObservation& observation,
+                                               ImageEncoding color_encoding, ImageEncoding depth_encoding,
+                                               int jpeg_quality) {
   common::v1::Observation out;
   ASSIGN_OR_RETURN(EncodedImage color, EncodeColorImage(observation.color_rgb8, color_encoding, jpeg_quality));
   ASSIGN_OR_RETURN(EncodedImage depth, EncodeDepthImage(observation.depth_m, depth_encoding));

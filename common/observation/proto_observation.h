@@ -13,23 +13,11 @@
 
 #include "absl/status/statusor.h"
 #include "absl/strings/string_view.h"
-#include "absl/time/time.h"
-#include "common/geometry/camera_intrinsics.h"
 #include "common/image/encoded_image.h"
+#include "common/observation/rgbd_observation.h"
 #include "exs2d/common/v1/image.pb.h"
 
 namespace exs2d::observation {
-
-// A decoded RGB-D observation.
-struct DecodedObservation {
-  cv::Mat color_rgb8;  // CV_8UC3, RGB.
-  cv::Mat depth_m;     // CV_32FC1, meters, 0 = invalid.
-  geometry::CameraIntrinsics intrinsics;  // depth_max_m 0: no upper bound sent.
-  Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
-  absl::Time capture_time = absl::UnixEpoch();
-  std::string cell_id;
-  std::string world_id;
-};
 
 // proto enum <-> codec enum. INVALID_ARGUMENT "<field>: ..." for UNSPECIFIED or an unknown value.
 absl::StatusOr<ImageEncoding> FromProto(common::v1::ImageEncoding encoding, absl::string_view field);
@@ -38,16 +26,17 @@ common::v1::ImageEncoding ToProto(ImageEncoding encoding);
 // Decodes and checks an observation: both images present, same size as the intrinsics, finite positive
 // focal lengths, principal point inside the image, a valid camera pose. `field` prefixes messages
 // ("observation").
-absl::StatusOr<DecodedObservation> Decode(const common::v1::Observation& observation, absl::string_view field,
-                                          const ImageLimits& limits = {});
+absl::StatusOr<RgbdObservation> Decode(const common::v1::Observation& observation, absl::string_view field,
+                                       const ImageLimits& limits = {});
 // Decodes only the color image (for consumers that ignore depth, e.g. a VLM proxy).
 absl::StatusOr<cv::Mat> DecodeColor(const common::v1::Observation& observation, absl::string_view field,
                                     const ImageLimits& limits = {});
 
 // Encodes an observation with the given encodings (color: JPEG, PNG or RAW_RGB8; depth: RAW_DEPTH_F32,
 // RAW_DEPTH_U16_MM or PNG).
-absl::StatusOr<common::v1::Observation> Encode(const DecodedObservation& observation, ImageEncoding color_encoding,
-                                               ImageEncoding depth_encoding, int jpeg_quality = 90);
+absl::StatusOr<common::v1::Observation> Encode(const RgbdObservation& observation,
+                                               ImageEncoding color_encoding, ImageEncoding depth_encoding,
+                                               int jpeg_quality = 90);
 
 }  // namespace exs2d::observation
 

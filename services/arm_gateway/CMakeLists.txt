@@ -16,11 +16,12 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
     HDRS arm_gateway_conversions.h arm_gateway_service.h backend_factory.h arm_backend.h
       backends/sim/gateway_sim_backend.h gateway_config.h
     PUBLIC_DEPS exs2d::arm_gateway::safety exs2d::proto::arm_v1 exs2d::common::cell_model exs2d::common::domain
-      exs2d::common::config exs2d::common::backend_registry exs2d::common::metrics absl::statusor absl::synchronization
+      exs2d::common::config exs2d::common::backend_registry exs2d::common::metrics exs2d::common::observation
+      absl::statusor absl::synchronization
     PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::camera
-      exs2d::arm_gateway::sim
+      exs2d::arm_gateway::sim exs2d::arm_gateway::sim_observation exs2d::arm_gateway::sim_task_workspace
       exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
-      exs2d::common::geometry exs2d::common::observation exs2d::common::grpc_status exs2d::common::logging
+      exs2d::common::geometry exs2d::common::grpc_status exs2d::common::logging
       exs2d::common::server exs2d::common::status spdlog::spdlog absl::strings)
   exs2d_cc_binary(NAME arm_gateway
     SRCS main.cc

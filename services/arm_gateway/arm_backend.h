@@ -37,6 +37,7 @@
 #include "absl/time/time.h"
 #include "common/domain/subtask.h"
 #include "common/geometry/camera_intrinsics.h"
+#include "common/observation/rgbd_observation.h"
 #include "common/robot/piecewise_linear.h"
 
 namespace exs2d::arm_gateway {
@@ -122,12 +123,15 @@ struct CameraModel {
   Eigen::Isometry3d pose_world = Eigen::Isometry3d::Identity();  // Optical frame: x right, y down, z forward.
 };
 
-struct CapturedFrame {
-  cv::Mat color_rgb8;  // CV_8UC3, RGB order.
-  cv::Mat depth_m;     // CV_32FC1, meters along the optical axis; 0 marks invalid pixels.
-  CameraModel camera;
-  absl::Time capture_time;
-};
+// One RGB-D frame: the one in-memory observation type (common/observation/rgbd_observation.h), with the
+// intrinsics and pose of the camera that took it.
+using CapturedFrame = observation::RgbdObservation;
+
+// Stamps `frame` with the camera that took it.
+inline void SetCamera(const CameraModel& camera, CapturedFrame* frame) {
+  frame->intrinsics = camera.intrinsics;
+  frame->camera_in_world = camera.pose_world;
+}
 
 // Called from inside ExecuteRound on its thread, at most every few milliseconds of motion.
 using ProgressCallback = std::function<void(const RoundProgress&)>;

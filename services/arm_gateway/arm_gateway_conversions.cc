@@ -43,8 +43,8 @@ common::v1::Observation RawObservation(const CapturedFrame& frame, const std::st
   common::v1::Observation out;
   SetRawImage(frame.color_rgb8, common::v1::IMAGE_ENCODING_RAW_RGB8, out.mutable_color());
   SetRawImage(frame.depth_m, common::v1::IMAGE_ENCODING_RAW_DEPTH_F32, out.mutable_depth());
-  *out.mutable_intrinsics() = geometry::ToProto(frame.camera.intrinsics);
-  *out.mutable_camera_pose() = geometry::ToProto(frame.camera.pose_world);
+  *out.mutable_intrinsics() = geometry::ToProto(frame.intrinsics);
+  *out.mutable_camera_pose() = geometry::ToProto(frame.camera_in_world);
   *out.mutable_capture_time() = TimeUtil::MicrosecondsToTimestamp(absl::ToUnixMicros(frame.capture_time));
   out.set_cell_id(cell_id);
   out.set_world_id(world_id);
@@ -179,15 +179,10 @@ absl::StatusOr<common::v1::Observation> ToProto(const CapturedFrame& frame, comm
       RawEncodable(frame.color_rgb8, CV_8UC3) && RawEncodable(frame.depth_m, CV_32FC1)) {
     return RawObservation(frame, cell_id, world_id);
   }
-  observation::DecodedObservation decoded;
-  decoded.color_rgb8 = frame.color_rgb8;
-  decoded.depth_m = frame.depth_m;
-  decoded.intrinsics = frame.camera.intrinsics;
-  decoded.camera_in_world = frame.camera.pose_world;
-  decoded.capture_time = frame.capture_time;
-  decoded.cell_id = cell_id;
-  decoded.world_id = world_id;
-  return observation::Encode(decoded, color_encoding, depth_encoding);
+  observation::RgbdObservation stamped = frame;  // cv::Mat headers: the pixels are shared, not copied.
+  stamped.cell_id = cell_id;
+  stamped.world_id = world_id;
+  return observation::Encode(stamped, color_encoding, depth_encoding);
 }
 
 common::v1::EndEffector ToProto(const cell::EndEffectorConfig& effector) {

@@ -5,7 +5,7 @@ add_subdirectory(perception)
 exs2d_cc_library(AREA grounding NAME api
   SRCS object_query.cc
   HDRS grounder.h object_query.h
-  PUBLIC_DEPS exs2d::grounding::perception exs2d::common::domain absl::status absl::statusor absl::strings
+  PUBLIC_DEPS exs2d::grounding::perception exs2d::common::angles exs2d::common::domain absl::status absl::statusor absl::strings
               absl::time Eigen3::Eigen ${OpenCV_LIBS})
 
 add_subdirectory(backends/classical)

@@ -120,7 +120,7 @@ std::string ObservationIdOf(const common::v1::Observation& o) {
 
 absl::StatusOr<Observation> ObservationFromProto(const common::v1::Observation& observation, absl::string_view field,
                                                  const ImageLimits& limits) {
-  ASSIGN_OR_RETURN(observation::DecodedObservation decoded, observation::Decode(observation, field, limits));
+  ASSIGN_OR_RETURN(observation::RgbdObservation decoded, observation::Decode(observation, field, limits));
   return ObservationFromDecoded(std::move(decoded), field);
 }
 

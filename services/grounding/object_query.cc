@@ -159,14 +159,6 @@ absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage) {
   return absl::OkStatus();
 }
 
-double WrapAngle(double angle_rad, double period_rad) {
-  if (period_rad <= 0.0) return 0.0;
-  double a = std::fmod(angle_rad, period_rad);
-  if (a <= -period_rad / 2) a += period_rad;
-  if (a > period_rad / 2) a -= period_rad;
-  return a;
-}
-
 absl::string_view MaskModeName(MaskMode mode) {
   switch (mode) {
     case MaskMode::kAdaptive:

@@ -40,9 +40,6 @@ absl::Status RequireSuctionTool(const EndEffector& tool, absl::string_view backe
 // DEADLINE_EXCEEDED naming `stage` once `deadline` has passed.
 absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage);
 
-// Wraps an angle into (-period/2, period/2]; period 0 (any yaw) maps everything to 0.
-double WrapAngle(double angle_rad, double period_rad);
-
 }  // namespace exs2d::grounding
 
 #endif  // EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_

@@ -29,7 +29,7 @@ exs2d_cc_library(AREA orchestrator NAME loop
   PUBLIC_DEPS exs2d::orchestrator::task_store exs2d::proto::orchestrator_v1 exs2d::proto::subtask_v1
     exs2d::common::metrics
     absl::statusor absl::synchronization absl::time
-  PRIVATE_DEPS exs2d::common::grpc_status exs2d::common::logging exs2d::common::status exs2d::common::observation
+  PRIVATE_DEPS exs2d::common::angles exs2d::common::grpc_status exs2d::common::logging exs2d::common::status exs2d::common::observation
     exs2d::common::client exs2d::common::tracing exs2d::orchestrator::recording
     exs2d::common::image opencv_imgproc spdlog::spdlog
     absl::strings absl::str_format)

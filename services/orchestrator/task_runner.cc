@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/client/call_context.h"
+#include "common/geometry/angles.h"
 #include "common/grpc_status/grpc_status.h"
 #include "common/image/image_codec.h"
 #include "common/logging/log_context.h"
@@ -81,14 +82,6 @@ std::string Bounded(const std::string& text, size_t limit) {
 
 bool IsDependencyFailure(grpc::StatusCode code) {
   return code == grpc::StatusCode::UNAVAILABLE || code == grpc::StatusCode::DEADLINE_EXCEEDED;
-}
-
-// How far `yaw` is turned from `reference`, radians in [0, period / 2]: the nearest of the turns that look
-// the same for a footprint symmetric under `period` (> 0).
-double TurnModulo(double yaw, double reference, double period) {
-  double turn = std::fmod(yaw - reference, period);
-  if (turn < 0.0) turn += period;
-  return std::min(turn, period - turn);
 }
 
 bool SameObjectKind(const common::ObjectRef& ref, const common::SceneObject& object) {
@@ -1413,15 +1406,15 @@ absl::Status TaskRunner::Verify(const LoopLimits& limits, const RoundState& roun
     // over the scene and may hide the object it dropped, so only the object itself at its place counts.
     leg.check_x_m = x;
     leg.check_y_m = y;
-    leg.placed = ObjectNear(s.pick(), x, y) ||
-                 (!leg.arm_faulted && !ObjectPresent(s.pick()) && HiddenByLaterSubtask(s, x, y));
+    const common::SceneObject* piece = NearestObject(s.pick(), x, y);
+    leg.placed =
+        piece != nullptr || (!leg.arm_faulted && !ObjectPresent(s.pick()) && HiddenByLaterSubtask(s, x, y));
     // In its kit hole, the piece must also be turned like the hole (when perception knows the piece's shape
     // too: a piece it did not match has only its bounding box's yaw).
-    const common::SceneObject* piece = NearestObject(s.pick(), x, y);
     if (auto hole = holes.find(s.id());
         leg.placed && piece != nullptr && piece->yaw_symmetry_rad() > 0.0 && hole != holes.end()) {
       const double turn =
-          TurnModulo(piece->pose().yaw_rad(), hole->second.yaw_rad, hole->second.symmetry_rad);
+          geometry::YawDistance(piece->pose().yaw_rad(), hole->second.yaw_rad, hole->second.symmetry_rad);
       if (turn > config_.verify_yaw_tolerance_rad) {
         leg.placed = false;
         leg.turned =

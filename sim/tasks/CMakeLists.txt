@@ -46,6 +46,7 @@ exs2d_cc_library(AREA sim NAME tasks
     task_family.h
     task_registry.h
   PUBLIC_DEPS
+    exs2d::common::angles
     exs2d::common::domain
     absl::status
     absl::statusor

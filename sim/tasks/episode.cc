@@ -113,12 +113,4 @@ double YawOf(const Eigen::Quaterniond& orientation) {
   return std::atan2(x_axis.y(), x_axis.x());
 }
 
-double YawDistance(double a_rad, double b_rad, double period_rad) {
-  if (period_rad <= 0.0) return 0.0;
-  const double period = std::min(period_rad, 2.0 * M_PI);
-  double difference = std::fmod(a_rad - b_rad, period);
-  if (difference < 0.0) difference += period;
-  return std::min(difference, period - difference);
-}
-
 }  // namespace exs2d::sim::tasks

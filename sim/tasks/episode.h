@@ -220,10 +220,6 @@ absl::StatusOr<Eigen::Vector3d> ClothCornerPosition(const TaskObject& cloth, int
 // Yaw of the object's x axis projected on the table plane (atan2), in (-pi, pi].
 double YawOf(const Eigen::Quaterniond& orientation);
 
-// Smallest |a - b| over the symmetry: min_k |a - b - k * period| for period in (0, 2*pi]; period <= 0 means
-// any yaw matches (returns 0).
-double YawDistance(double a_rad, double b_rad, double period_rad);
-
 }  // namespace exs2d::sim::tasks
 
 #endif  // EXS2D_SIM_TASKS_EPISODE_H_

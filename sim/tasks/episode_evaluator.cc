@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/geometry/angles.h"
 #include "common/status/status_macros.h"
 #include "sim/tasks/stroke_geometry.h"
 
@@ -183,10 +184,10 @@ absl::Status EvaluatePose(const Goal& goal, const PoseLookup& lookup, std::vecto
       }
       const ObjectPose3& target = target_poses[it->second];
       const double distance = (pose.position_m.head<2>() - target.position_m.head<2>()).norm();
-      const double yaw_error =
-          goal.yaw_tolerance_rad > 0.0
-              ? YawDistance(YawOf(pose.orientation), YawOf(target.orientation), object->yaw_symmetry_rad)
-              : 0.0;
+      const double yaw_error = goal.yaw_tolerance_rad > 0.0
+                                   ? geometry::YawDistance(YawOf(pose.orientation), YawOf(target.orientation),
+                                                           object->yaw_symmetry_rad)
+                                   : 0.0;
       if (distance <= goal.pos_tolerance_m && yaw_error <= goal.yaw_tolerance_rad) {
         candidates[i].push_back(it->second);
         continue;

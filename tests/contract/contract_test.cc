@@ -132,8 +132,8 @@ TEST(ElephantContractTest, ArmGatewayOnTheElephantBackendHonoursItsContract) {
     controllers.push_back(std::move(*controller));
   }
   arm_gateway::CapturedFrame frame;  // pro630_lab.yaml's camera: a grey table 0.9 m away.
-  frame.camera.intrinsics = {640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
-  const geometry::CameraIntrinsics& k = frame.camera.intrinsics;
+  frame.intrinsics = {640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
+  const geometry::CameraIntrinsics& k = frame.intrinsics;
   frame.color_rgb8 = cv::Mat(k.height_px, k.width_px, CV_8UC3, cv::Scalar(128, 128, 128));
   frame.depth_m = cv::Mat(k.height_px, k.width_px, CV_32FC1, cv::Scalar(0.9));
   frame.capture_time = absl::Now();

@@ -135,7 +135,7 @@ class HandEyeCaptureTest : public ::testing::Test {
           K(), cv::Size(camera_.intrinsics.width_px, camera_.intrinsics.height_px), board_in_camera);
       ASSERT_TRUE(gray.ok()) << gray.status();
       arm_gateway::CapturedFrame frame;
-      frame.camera = camera_;
+      SetCamera(camera_, &frame);
       cv::cvtColor(*gray, frame.color_rgb8, cv::COLOR_GRAY2RGB);
       frame.depth_m =
           cv::Mat(camera_.intrinsics.height_px, camera_.intrinsics.width_px, CV_32FC1, cv::Scalar(0.5f));

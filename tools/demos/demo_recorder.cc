@@ -23,6 +23,7 @@
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
+#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/task_registry.h"
 #include "tools/demos/oracle_demonstrator.h"
@@ -148,8 +149,7 @@ absl::StatusOr<std::unique_ptr<DemoRecorder>> DemoRecorder::Create(const Recorde
   cell_options.color_noise_stddev = options.camera_noise_color;
   cell_options.depth_noise_stddev_m = options.camera_noise_depth_m;
   ASSIGN_OR_RETURN(impl->sim_config, sim_backend::SimWorldConfigFromCell(impl->cell_config, cell_options));
-  const cell::WorkspaceConfig& w = impl->cell_config.workspace;
-  impl->workspace = tasks::Workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m};
+  impl->workspace = sim_backend::TaskWorkspaceOf(impl->cell_config.workspace);
 
   // The gateway's own construction of its sim backend (services/arm_gateway/backend_factory.cc).
   ASSIGN_OR_RETURN(std::unique_ptr<cell::CellModel> model, cell::CellModel::Create(impl->cell_config));
@@ -206,8 +206,7 @@ absl::StatusOr<RecordedEpisode> DemoRecorder::Impl::RecordIn(World& world, const
   header.split = std::string(tasks::SplitName(split));
   header.instruction = info.instruction;
   header.cell_id = cell_config.name;
-  const cell::WorkspaceConfig& w = cell_config.workspace;
-  header.workspace = cell::BoundsOf(w);
+  header.workspace = cell::BoundsOf(cell_config.workspace);
 
   OracleDemonstrator demonstrator(sim_config, backend.world(), episode);
   ASSIGN_OR_RETURN(arm_gateway::EpisodeScore score, backend.Evaluate());

@@ -54,11 +54,7 @@ absl::Status KinestheticRecorder::MarkPick(const domain::ObjectRef& object, cons
   ASSIGN_OR_RETURN(Eigen::Isometry3d tool, ToolPose());
   demos::DemoStep step;
   step.index = step_index_;
-  step.observation.color_rgb8 = frame.color_rgb8;
-  step.observation.depth_m = frame.depth_m;
-  step.observation.intrinsics = frame.camera.intrinsics;
-  step.observation.camera_in_world = frame.camera.pose_world;
-  step.observation.capture_time = frame.capture_time;
+  step.observation = std::move(frame);
   step.observation.cell_id = options_.cell_id;
   step.subtask.id = absl::StrCat("s", step_index_ + 1);
   step.subtask.text = subtask_text;

@@ -8,8 +8,8 @@ namespace {
 
 using ::testing::HasSubstr;
 
-DecodedObservation MakeObservation() {
-  DecodedObservation o;
+RgbdObservation MakeObservation() {
+  RgbdObservation o;
   o.intrinsics = {64, 48, 45.0, 45.0, 32.0, 24.0, 0.01, 10.0};
   o.color_rgb8 = cv::Mat(48, 64, CV_8UC3, cv::Scalar(255, 87, 89));
   o.depth_m = cv::Mat(48, 64, CV_32FC1, cv::Scalar(0.9f));

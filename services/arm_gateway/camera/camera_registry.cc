@@ -1,11 +1,11 @@
 #include "services/arm_gateway/camera/camera_registry.h"
 
 #include <functional>
-#include <map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "absl/time/time.h"
+#include "common/service/backend_registry.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/camera/opencv_frame_source.h"
 #include "services/arm_gateway/camera/recording_camera.h"
@@ -17,8 +17,6 @@
 
 namespace exs2d::arm_gateway::camera {
 namespace {
-
-using Factory = std::function<absl::StatusOr<std::unique_ptr<Camera>>(const cell::CameraConfig&)>;
 
 absl::StatusOr<std::unique_ptr<Camera>> MakeV4l2(const cell::CameraConfig& config) {
   const cell::CameraDriverConfig& driver = config.driver;
@@ -55,14 +53,18 @@ absl::StatusOr<std::unique_ptr<Camera>> MakeRealsense(const cell::CameraConfig& 
 }
 #endif
 
-const std::map<std::string, Factory>& Registry() {
-  static const auto* registry = new std::map<std::string, Factory>{
-      {"v4l2", MakeV4l2},
-      {"replay", MakeReplay},
+// The camera drivers by name, in the shape every service's backends share
+// (common/service/backend_registry.h).
+const BackendRegistry<std::unique_ptr<Camera>, cell::CameraConfig>& Registry() {
+  static const auto* registry = [] {
+    auto* r = new BackendRegistry<std::unique_ptr<Camera>, cell::CameraConfig>("camera driver",
+                                                                               "camera.driver.type");
+    r->Register("v4l2", MakeV4l2).Register("replay", MakeReplay);
 #ifdef EXS2D_HAVE_LIBREALSENSE
-      {"librealsense", MakeRealsense},
+    r->Register("librealsense", MakeRealsense);
 #endif
-  };
+    return r;
+  }();
   return *registry;
 }
 
@@ -72,11 +74,7 @@ CameraModel CameraModelFromCell(const cell::CameraConfig& config) {
   return CameraModel{config.intrinsics, config.camera_in_world()};
 }
 
-std::vector<std::string> CameraDriverNames() {
-  std::vector<std::string> names;
-  for (const auto& [name, factory] : Registry()) names.push_back(name);
-  return names;
-}
+std::vector<std::string> CameraDriverNames() { return Registry().names(); }
 
 absl::StatusOr<std::unique_ptr<Camera>> MakeCamera(const cell::CameraConfig& config) {
   if (config.driver.type.empty()) {
@@ -84,14 +82,12 @@ absl::StatusOr<std::unique_ptr<Camera>> MakeCamera(const cell::CameraConfig& con
         "camera.driver: the cell file names no camera driver (add camera.driver with type v4l2, librealsense or "
         "replay; see services/arm_gateway/camera/README.md)");
   }
-  const auto found = Registry().find(config.driver.type);
-  if (found == Registry().end()) {
+  if (absl::Status known = Registry().CheckKnown(config.driver.type); !known.ok()) {
+    if (config.driver.type != "librealsense") return known;
     return absl::InvalidArgumentError(absl::StrCat(
-        "camera.driver.type: '", config.driver.type, "' is not built in this binary (built: ",
-        absl::StrJoin(CameraDriverNames(), ", "),
-        config.driver.type == "librealsense" ? "; librealsense2 was not found when it was configured" : "", ")"));
+        known.message(), "; this binary was built without librealsense2 (not found at configure time)"));
   }
-  ASSIGN_OR_RETURN(std::unique_ptr<Camera> camera, found->second(config));
+  ASSIGN_OR_RETURN(std::unique_ptr<Camera> camera, Registry().Create(config.driver.type, config));
   if (config.driver.record_folder.empty()) return camera;
   ASSIGN_OR_RETURN(std::unique_ptr<RecordingCamera> recording,
                    RecordingCamera::Create(std::move(camera), config.driver.record_folder));

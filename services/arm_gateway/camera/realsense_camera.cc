@@ -64,7 +64,7 @@ absl::StatusOr<CapturedFrame> RealsenseCamera::Capture() {
   } catch (const rs2::error& e) {
     return absl::UnavailableError(absl::StrCat("camera ", device_, ": ", e.what()));
   }
-  frame.camera = model_;
+  SetCamera(model_, &frame);
   frame.capture_time = absl::Now();
   return frame;
 }

@@ -35,7 +35,7 @@ absl::StatusOr<CapturedFrame> ReplayCamera::Capture() {
     index = next_++;
   }
   ASSIGN_OR_RETURN(CapturedFrame frame, LoadSessionFrame(session_, index));
-  frame.camera.pose_world = pose_world_;
+  frame.camera_in_world = pose_world_;
   frame.capture_time = absl::Now();
   return frame;
 }

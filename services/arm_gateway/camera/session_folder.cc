@@ -113,7 +113,7 @@ absl::StatusOr<CapturedFrame> LoadSessionFrame(const Session& session, size_t in
   CapturedFrame frame;
   cv::cvtColor(color_bgr, frame.color_rgb8, cv::COLOR_BGR2RGB);
   depth_raw.convertTo(frame.depth_m, CV_32FC1, session.depth_scale_m);
-  frame.camera.intrinsics = k;
+  frame.intrinsics = k;
   frame.capture_time = entry.exposure_time;
   return frame;
 }
@@ -140,7 +140,7 @@ absl::Status SessionWriter::Append(const CapturedFrame& frame) {
     return absl::InvalidArgumentError("record: a frame needs CV_8UC3 colour and CV_32FC1 depth of one size");
   }
   if (session_.frames.empty()) {
-    session_.intrinsics = frame.camera.intrinsics;
+    session_.intrinsics = frame.intrinsics;
   } else if (frame.color_rgb8.cols != session_.intrinsics.width_px ||
              frame.color_rgb8.rows != session_.intrinsics.height_px) {
     return absl::InvalidArgumentError(

@@ -71,7 +71,7 @@ absl::StatusOr<CapturedFrame> V4l2Camera::Capture() {
   CapturedFrame frame;
   cv::cvtColor(color.image, frame.color_rgb8, cv::COLOR_BGR2RGB);
   frame.depth_m = std::move(*registered);
-  frame.camera = options_.color;
+  SetCamera(options_.color, &frame);
   frame.capture_time = color.exposure_time;
   return frame;
 }

@@ -309,11 +309,11 @@ TEST_P(ArmBackendConformanceTest, CaptureReturnsAFrameOrUnimplemented) {
     return;
   }
   ASSERT_TRUE(frame.ok()) << frame.status();
-  EXPECT_EQ(frame->color_rgb8.cols, frame->camera.intrinsics.width_px);
-  EXPECT_EQ(frame->color_rgb8.rows, frame->camera.intrinsics.height_px);
+  EXPECT_EQ(frame->color_rgb8.cols, frame->intrinsics.width_px);
+  EXPECT_EQ(frame->color_rgb8.rows, frame->intrinsics.height_px);
   EXPECT_EQ(frame->color_rgb8.type(), CV_8UC3);
-  EXPECT_EQ(frame->depth_m.cols, frame->camera.intrinsics.width_px);
-  EXPECT_EQ(frame->depth_m.rows, frame->camera.intrinsics.height_px);
+  EXPECT_EQ(frame->depth_m.cols, frame->intrinsics.width_px);
+  EXPECT_EQ(frame->depth_m.rows, frame->intrinsics.height_px);
   EXPECT_EQ(frame->depth_m.type(), CV_32FC1);
 }
 

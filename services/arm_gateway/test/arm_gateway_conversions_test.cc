@@ -24,21 +24,16 @@ CapturedFrame Frame(bool continuous) {
   const cv::Rect view(5, 5, 640, 480);
   frame.color_rgb8 = continuous ? color(view).clone() : color(view);
   frame.depth_m = continuous ? depth(view).clone() : depth(view);
-  frame.camera.intrinsics = {640, 480, 450.0, 450.0, 319.5, 239.5, 0.01, 10.0};
-  frame.camera.pose_world = Eigen::Isometry3d::Identity();
-  frame.camera.pose_world.translation() = Eigen::Vector3d(0.3, 0.0, 0.9);
-  frame.camera.pose_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  frame.intrinsics = {640, 480, 450.0, 450.0, 319.5, 239.5, 0.01, 10.0};
+  frame.camera_in_world = Eigen::Isometry3d::Identity();
+  frame.camera_in_world.translation() = Eigen::Vector3d(0.3, 0.0, 0.9);
+  frame.camera_in_world.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix();
   frame.capture_time = absl::UnixEpoch() + absl::Seconds(12.25);
   return frame;
 }
 
 common::v1::Observation ViaCommonEncoder(const CapturedFrame& frame) {
-  observation::DecodedObservation decoded;
-  decoded.color_rgb8 = frame.color_rgb8;
-  decoded.depth_m = frame.depth_m;
-  decoded.intrinsics = frame.camera.intrinsics;
-  decoded.camera_in_world = frame.camera.pose_world;
-  decoded.capture_time = frame.capture_time;
+  observation::RgbdObservation decoded = frame;
   decoded.cell_id = "cell";
   decoded.world_id = "w1";
   return observation::Encode(decoded, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();

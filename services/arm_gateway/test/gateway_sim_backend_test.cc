@@ -13,6 +13,7 @@
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
+#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
@@ -28,9 +29,7 @@ std::unique_ptr<GatewaySimBackend> MakeBackend(const std::string& fault_arm, int
   if (!config.ok()) return nullptr;
   config->fault_injection.arm = fault_arm;
   config->fault_injection.after_rounds = after_rounds;
-  const tasks::Workspace workspace{cell->workspace.x_min_m, cell->workspace.x_max_m, cell->workspace.y_min_m,
-                                   cell->workspace.y_max_m};
-  auto backend = GatewaySimBackend::Create(*config, workspace);
+  auto backend = GatewaySimBackend::Create(*config, TaskWorkspaceOf(cell->workspace));
   EXPECT_TRUE(backend.ok()) << backend.status();
   return backend.ok() ? *std::move(backend) : nullptr;
 }

@@ -2,6 +2,7 @@
 #include "common/cell/cell_config.h"
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
+#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/test/arm_backend_conformance.h"
 
 namespace exs2d::arm_gateway::testing {
@@ -15,9 +16,8 @@ ArmBackendConformanceParams SimParams() {
     if (!cell.ok()) return cell.status();
     absl::StatusOr<sim::SimWorldConfig> config = sim::SimWorldConfigFromCell(*cell);
     if (!config.ok()) return config.status();
-    const tasks::Workspace workspace{cell->workspace.x_min_m, cell->workspace.x_max_m, cell->workspace.y_min_m,
-                                     cell->workspace.y_max_m};
-    absl::StatusOr<std::unique_ptr<sim::GatewaySimBackend>> backend = sim::GatewaySimBackend::Create(*config, workspace);
+    absl::StatusOr<std::unique_ptr<sim::GatewaySimBackend>> backend =
+        sim::GatewaySimBackend::Create(*config, sim::TaskWorkspaceOf(cell->workspace));
     if (!backend.ok()) return backend.status();
     return std::unique_ptr<ArmBackend>(std::move(*backend));
   };

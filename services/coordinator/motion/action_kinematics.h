@@ -111,18 +111,7 @@ class PickAcceptors {
       if (!acceptor.ok()) return acceptor.status();
       place = by_place_.emplace(place_key, *std::move(acceptor)).first;
     }
-    ArmFilters filters;
-    filters.accept = cell_only_.For(start, offset);
-    filters.why_not = cell_only_.WhyNot(start, offset);
-    filters.contact = cell_only_.ContactOf(start, offset);
-    filters.pick_accept = pick->second.For(start, offset);
-    filters.pick_why_not = pick->second.WhyNot(start, offset);
-    filters.pick_contact = pick->second.ContactOf(start, offset);
-    filters.place_accept = place->second.For(start, offset);
-    filters.place_why_not = place->second.WhyNot(start, offset);
-    filters.place_contact = place->second.ContactOf(start, offset);
-    filters.names = names_;
-    return filters;
+    return FiltersOf(cell_only_, pick->second, place->second, start, offset);
   }
 
   // The same filters, also clear of the other arms as they are in `start` (IkAcceptor's check_arm_arm):
@@ -137,21 +126,27 @@ class PickAcceptors {
     absl::StatusOr<IkAcceptor> place_side =
         IkAcceptor::CreateWithObstacles(cell_, SceneBoxesWithout(action, true), true);
     if (!place_side.ok()) return place_side.status();
+    return FiltersOf(*cell_only, *pick_side, *place_side, start, offset);
+  }
+
+ private:
+  // An arm's filters from the three acceptors: the cell alone, the pick side's scene, the place side's.
+  ArmFilters FiltersOf(const IkAcceptor& cell_only, const IkAcceptor& pick_side, const IkAcceptor& place_side,
+                       const Eigen::VectorXd& start, int offset) const {
     ArmFilters filters;
-    filters.accept = cell_only->For(start, offset);
-    filters.why_not = cell_only->WhyNot(start, offset);
-    filters.contact = cell_only->ContactOf(start, offset);
-    filters.pick_accept = pick_side->For(start, offset);
-    filters.pick_why_not = pick_side->WhyNot(start, offset);
-    filters.pick_contact = pick_side->ContactOf(start, offset);
-    filters.place_accept = place_side->For(start, offset);
-    filters.place_why_not = place_side->WhyNot(start, offset);
-    filters.place_contact = place_side->ContactOf(start, offset);
+    filters.accept = cell_only.For(start, offset);
+    filters.why_not = cell_only.WhyNot(start, offset);
+    filters.contact = cell_only.ContactOf(start, offset);
+    filters.pick_accept = pick_side.For(start, offset);
+    filters.pick_why_not = pick_side.WhyNot(start, offset);
+    filters.pick_contact = pick_side.ContactOf(start, offset);
+    filters.place_accept = place_side.For(start, offset);
+    filters.place_why_not = place_side.WhyNot(start, offset);
+    filters.place_contact = place_side.ContactOf(start, offset);
     filters.names = names_;
     return filters;
   }
 
- private:
   // One acceptor per picked object; an action without an object id gets its own.
   static std::string PickKey(const PickPlaceAction& action) {
     return action.pick_object_id.empty() ? absl::StrCat("\n", action.subtask_id) : action.pick_object_id;

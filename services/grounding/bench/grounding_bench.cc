@@ -12,6 +12,8 @@
 //
 // Usage: exs2d_grounding_bench [--episodes N] [--split train|eval] [--latency_runs N] [--throughput_pairs N]
 //                              [--out file.json]
+#include <grpcpp/grpcpp.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -20,26 +22,23 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "common/domain/subtask.h"
-#include "sim/tasks/episode.h"
-#include "sim/tasks/episode_evaluator.h"
-#include "sim/tasks/task_registry.h"
-#include <grpcpp/grpcpp.h>
-
-#include <thread>
-
 #include "common/domain_proto/proto_domain.h"
+#include "common/geometry/angles.h"
 #include "common/observation/proto_observation.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/grounding_conversions.h"
 #include "services/grounding/grounding_service.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/test/synthetic_renderer.h"
+#include "sim/tasks/episode.h"
+#include "sim/tasks/episode_evaluator.h"
+#include "sim/tasks/task_registry.h"
 
 namespace exs2d::grounding {
 namespace {
@@ -85,12 +84,7 @@ const tasks::Goal* GoalOf(const tasks::Episode& e, const std::string& id) {
 }
 
 common::v1::Observation EncodeObservation(const Observation& obs) {
-  observation::DecodedObservation decoded;
-  decoded.color_rgb8 = obs.color;
-  decoded.depth_m = obs.depth;
-  decoded.intrinsics = obs.intrinsics;
-  decoded.camera_in_world = obs.world_from_camera;
-  return observation::Encode(decoded, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
+  return observation::Encode(obs, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
 }
 
 double Percentile(std::vector<double> v, double q) {
@@ -194,8 +188,8 @@ int Run(int argc, char** argv) {
             case tasks::GoalMetric::kPose:
               place_right = (moved - target_xy).norm() <= goal->pos_tolerance_m &&
                             (goal->yaw_tolerance_rad <= 0 ||
-                             tasks::YawDistance(after.pose.yaw_rad, truth.pose.yaw_rad, object->yaw_symmetry_rad) <=
-                                 goal->yaw_tolerance_rad);
+                             geometry::YawDistance(after.pose.yaw_rad, truth.pose.yaw_rad,
+                                                   object->yaw_symmetry_rad) <= goal->yaw_tolerance_rad);
               break;
             case tasks::GoalMetric::kStack:
             case tasks::GoalMetric::kZone: {

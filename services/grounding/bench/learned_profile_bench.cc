@@ -33,6 +33,7 @@
 #include <vector>
 
 #include "common/demos/demo_dataset.h"
+#include "common/geometry/angles.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/object_query.h"
 
@@ -68,7 +69,8 @@ nlohmann::json DecisionJson(const std::string& episode, int step,
     return d;
   }
   const double bin = 2.0 * M_PI / rotations;
-  const long turn = std::lround(WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) / bin);
+  const long turn =
+      std::lround(geometry::WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) / bin);
   d["pick_xy_m"] = {result->pick.position_m.x(), result->pick.position_m.y()};
   d["place_xy_m"] = {result->place.position_m.x(), result->place.position_m.y()};
   d["turn_bin"] = (turn % rotations + rotations) % rotations;

@@ -142,7 +142,7 @@ void Dump(const Options& options, const ClassicalGrounder& grounder, const Job& 
   const std::string stem = absl::StrCat(options.dump_dir, "/", job.family, "_", tasks::SplitName(job.split), "_",
                                         job.seed, "_", subtask_id);
   cv::Mat bgr;
-  cv::cvtColor(obs.color, bgr, cv::COLOR_RGB2BGR);
+  cv::cvtColor(obs.color_rgb8, bgr, cv::COLOR_RGB2BGR);
   cv::imwrite(stem + "_rgb.png", bgr);
   auto scene = grounder.ParseScene(obs, workspace);
   if (scene.ok()) {

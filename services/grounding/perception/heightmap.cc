@@ -25,18 +25,18 @@ absl::StatusOr<Heightmap> ComputeHeightmap(const Observation& observation, const
   const double inv_pixel = 1.0 / geometry.pixel_size_m();
   const double z_low = b.z_min_m - options.floor_tolerance_m;
   const geometry::CameraIntrinsics& k = observation.intrinsics;
-  const Eigen::Matrix3d r = observation.world_from_camera.linear();
-  const Eigen::Vector3d t = observation.world_from_camera.translation();
+  const Eigen::Matrix3d r = observation.camera_in_world.linear();
+  const Eigen::Vector3d t = observation.camera_in_world.translation();
   const float min_depth = static_cast<float>(k.depth_min_m);
   const float max_depth = static_cast<float>(k.depth_max_m);
 
-  for (int v = 0; v < observation.depth.rows; ++v) {
-    const float* depth_row = observation.depth.ptr<float>(v);
-    const cv::Vec3b* color_row = observation.color.ptr<cv::Vec3b>(v);
+  for (int v = 0; v < observation.depth_m.rows; ++v) {
+    const float* depth_row = observation.depth_m.ptr<float>(v);
+    const cv::Vec3b* color_row = observation.color_rgb8.ptr<cv::Vec3b>(v);
     const double ray_y = (v - k.cy_px) / k.fy_px;
     // World point = t + d * (R * ray) with ray = ((u - cx)/fx, (v - cy)/fy, 1): the row part is shared.
     const Eigen::Vector3d row_part = r.col(1) * ray_y + r.col(2);
-    for (int u = 0; u < observation.depth.cols; ++u) {
+    for (int u = 0; u < observation.depth_m.cols; ++u) {
       const float d = depth_row[u];
       if (!(d >= min_depth && d <= max_depth)) continue;  // Also rejects NaN.
       const double ray_x = (u - k.cx_px) / k.fx_px;

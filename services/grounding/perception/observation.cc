@@ -12,8 +12,8 @@ bool Finite(double v) { return std::isfinite(v); }
 }  // namespace
 
 absl::Status ValidateObservation(const Observation& observation) {
-  const cv::Mat& color = observation.color;
-  const cv::Mat& depth = observation.depth;
+  const cv::Mat& color = observation.color_rgb8;
+  const cv::Mat& depth = observation.depth_m;
   if (color.empty()) return absl::InvalidArgumentError("observation.color is empty");
   if (depth.empty()) return absl::InvalidArgumentError("observation.depth is empty");
   if (color.type() != CV_8UC3) {
@@ -44,16 +44,16 @@ absl::Status ValidateObservation(const Observation& observation) {
                                                    color.cols, "x", color.rows, " image, got ", k.cx_px, ", ",
                                                    k.cy_px));
   }
-  const Eigen::Matrix3d rotation = observation.world_from_camera.linear();
-  const Eigen::Vector3d translation = observation.world_from_camera.translation();
+  const Eigen::Matrix3d rotation = observation.camera_in_world.linear();
+  const Eigen::Vector3d translation = observation.camera_in_world.translation();
   if (!rotation.allFinite() || !translation.allFinite()) {
-    return absl::InvalidArgumentError("observation.world_from_camera has non-finite entries");
+    return absl::InvalidArgumentError("observation.camera_in_world has non-finite entries");
   }
   const double orthonormal_error = (rotation.transpose() * rotation - Eigen::Matrix3d::Identity()).norm();
   if (orthonormal_error > 1e-3 || std::abs(rotation.determinant() - 1.0) > 1e-3) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("observation.world_from_camera rotation is not a proper rotation (|R^T R - I| = ",
-                     orthonormal_error, ", det = ", rotation.determinant(), "); is the quaternion unit-norm?"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "observation.camera_in_world rotation is not a proper rotation (|R^T R - I| = ", orthonormal_error,
+        ", det = ", rotation.determinant(), "); is the quaternion unit-norm?"));
   }
   if (!Finite(k.depth_min_m) || !Finite(k.depth_max_m) || k.depth_min_m <= 0.0 ||
       k.depth_max_m <= k.depth_min_m) {
@@ -92,23 +92,16 @@ absl::StatusOr<Eigen::Isometry3d> PoseFromPositionQuaternion(const Eigen::Vector
   return pose;
 }
 
-absl::StatusOr<Observation> ObservationFromDecoded(observation::DecodedObservation decoded, absl::string_view field) {
+absl::StatusOr<Observation> ObservationFromDecoded(Observation decoded, absl::string_view field) {
   // Observations that carry no depth range accept every finite positive depth.
   constexpr double kNoMinDepthM = 1e-6;
   constexpr double kNoMaxDepthM = 1e6;
-  Observation out;
-  out.color = std::move(decoded.color_rgb8);
-  out.depth = std::move(decoded.depth_m);
-  out.intrinsics = decoded.intrinsics;
-  if (!(out.intrinsics.depth_min_m > 0)) out.intrinsics.depth_min_m = kNoMinDepthM;
-  if (!(out.intrinsics.depth_max_m > 0)) out.intrinsics.depth_max_m = kNoMaxDepthM;
-  out.world_from_camera = decoded.camera_in_world;
-  out.capture_time = decoded.capture_time;
-  out.world_id = std::move(decoded.world_id);
-  if (absl::Status valid = ValidateObservation(out); !valid.ok()) {
+  if (!(decoded.intrinsics.depth_min_m > 0)) decoded.intrinsics.depth_min_m = kNoMinDepthM;
+  if (!(decoded.intrinsics.depth_max_m > 0)) decoded.intrinsics.depth_max_m = kNoMaxDepthM;
+  if (absl::Status valid = ValidateObservation(decoded); !valid.ok()) {
     return absl::InvalidArgumentError(absl::StrCat(field, ": ", valid.message()));
   }
-  return out;
+  return decoded;
 }
 
 }  // namespace exs2d::grounding

@@ -272,7 +272,7 @@ TEST_P(GrounderConformanceTest, AMissingObjectIsNotFoundNamingWhatWasSearched) {
 
 TEST_P(GrounderConformanceTest, BadInputIsInvalidArgument) {
   Observation broken = Scene();
-  broken.depth = cv::Mat();
+  broken.depth_m = cv::Mat();
   EXPECT_EQ(grounder().DescribeScene(broken, Workspace(), absl::InfiniteFuture()).status().code(),
             absl::StatusCode::kInvalidArgument);
   WorkspaceBounds bad = Workspace();

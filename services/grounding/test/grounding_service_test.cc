@@ -24,12 +24,7 @@ using ::testing::HasSubstr;
 namespace v1 = exs2d::grounding::v1;
 
 common::v1::Observation Encode(const Observation& obs) {
-  observation::DecodedObservation decoded;
-  decoded.color_rgb8 = obs.color;
-  decoded.depth_m = obs.depth;
-  decoded.intrinsics = obs.intrinsics;
-  decoded.camera_in_world = obs.world_from_camera;
-  return observation::Encode(decoded, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
+  return observation::Encode(obs, ImageEncoding::kRawRgb8, ImageEncoding::kRawDepthF32).value();
 }
 
 // Passes calls through and records the deadline each one received.

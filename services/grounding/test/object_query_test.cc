@@ -61,13 +61,6 @@ TEST(ObjectQueryTest, EmptyRefsAreInvalid) {
   EXPECT_NE(status.message().find("pick names no object"), std::string::npos);
 }
 
-TEST(ObjectQueryTest, WrapAngle) {
-  EXPECT_NEAR(WrapAngle(M_PI / 2 + 0.1, M_PI / 2), 0.1, 1e-12);
-  EXPECT_NEAR(WrapAngle(-0.3, 2 * M_PI), -0.3, 1e-12);
-  EXPECT_NEAR(WrapAngle(3 * M_PI / 4 - 0.01, M_PI / 2), M_PI / 4 - 0.01, 1e-12);
-  EXPECT_EQ(WrapAngle(1.0, 0.0), 0.0);
-}
-
 TEST(ObjectQueryTest, ExpiredDeadlineIsDeadlineExceeded) {
   EXPECT_EQ(CheckDeadline(absl::InfinitePast(), "x").code(), absl::StatusCode::kDeadlineExceeded);
   EXPECT_TRUE(CheckDeadline(absl::InfiniteFuture(), "x").ok());

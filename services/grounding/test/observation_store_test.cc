@@ -9,8 +9,8 @@ namespace {
 
 std::shared_ptr<const Observation> Frame(int value) {
   auto observation = std::make_shared<Observation>();
-  observation->color = cv::Mat(2, 2, CV_8UC3, cv::Scalar(value, value, value));
-  observation->depth = cv::Mat(2, 2, CV_32FC1, cv::Scalar(0.5));
+  observation->color_rgb8 = cv::Mat(2, 2, CV_8UC3, cv::Scalar(value, value, value));
+  observation->depth_m = cv::Mat(2, 2, CV_32FC1, cv::Scalar(0.5));
   return observation;
 }
 

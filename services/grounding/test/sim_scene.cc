@@ -11,8 +11,10 @@
 #include "common/cell/cell_config.h"
 #include "common/cell/workspace_bounds_of.h"
 #include "common/status/status_macros.h"
+#include "services/arm_gateway/backends/sim/frame_observation.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
+#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
 
 namespace exs2d::grounding::testing {
@@ -37,10 +39,9 @@ absl::StatusOr<std::unique_ptr<SimScene>> SimScene::Create(const SimSceneOptions
   ASSIGN_OR_RETURN(sim::SimWorldConfig config, sim::SimWorldConfigFromCell(cell, sim_options));
   ASSIGN_OR_RETURN(std::unique_ptr<sim::SimWorld> world, sim::SimWorld::Create(config));
   sim::SimWorldConfig kept = config;
-  const cell::WorkspaceConfig& w = cell.workspace;
-  const WorkspaceBounds bounds = cell::BoundsOf(w);
-  const tasks::Workspace task_workspace{w.x_min_m, w.x_max_m, w.y_min_m, w.y_max_m};
-  return std::unique_ptr<SimScene>(new SimScene(std::move(world), std::move(kept), bounds, task_workspace));
+  return std::unique_ptr<SimScene>(new SimScene(std::move(world), std::move(kept),
+                                                cell::BoundsOf(cell.workspace),
+                                                sim::TaskWorkspaceOf(cell.workspace)));
 }
 
 absl::StatusOr<tasks::Episode> SimScene::Reset(absl::string_view family, std::uint64_t seed, tasks::Split split) {
@@ -99,23 +100,9 @@ absl::Status SimScene::ExecutePickPlace(const Eigen::Vector3d& pick_tip, double 
 
 absl::StatusOr<Observation> SimScene::Capture() {
   ASSIGN_OR_RETURN(sim::RgbdFrame frame, world_->Capture());
-  return ObservationFromFrame(frame);
+  return sim::ObservationOf(frame);
 }
 
 tasks::ObjectPoseMap SimScene::Poses() const { return sim::ObjectPoseMapOf(world_->ObjectStates()); }
-
-Observation ObservationFromFrame(const sim::RgbdFrame& frame) {
-  Observation obs;
-  obs.color = cv::Mat(frame.height_px, frame.width_px, CV_8UC3);
-  std::memcpy(obs.color.data, frame.rgb.data(), frame.rgb.size());
-  obs.depth = cv::Mat(frame.height_px, frame.width_px, CV_32FC1);
-  std::memcpy(obs.depth.data, frame.depth_m.data(), frame.depth_m.size() * sizeof(float));
-  const sim::SimCameraSpec& c = frame.camera;
-  obs.intrinsics = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.near_m, c.far_m};
-  obs.world_from_camera = Eigen::Isometry3d::Identity();
-  obs.world_from_camera.translation() = c.pose.position_m;
-  obs.world_from_camera.linear() = c.pose.orientation.normalized().toRotationMatrix();
-  return obs;
-}
 
 }  // namespace exs2d::grounding::testing

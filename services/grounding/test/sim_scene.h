@@ -78,9 +78,6 @@ class SimScene final {
   std::uint64_t seed_ = 0;
 };
 
-// Converts a simulator frame (RGB8 rows top to bottom, metric z-depth, optical-frame pose) to an Observation.
-Observation ObservationFromFrame(const arm_gateway::sim::RgbdFrame& frame);
-
 }  // namespace exs2d::grounding::testing
 
 #endif  // EXS2D_SERVICES_GROUNDING_TEST_SIM_SCENE_H_

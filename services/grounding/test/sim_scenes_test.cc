@@ -20,6 +20,7 @@
 #include "absl/strings/str_format.h"
 #include "common/cell/cell_config.h"
 #include "common/domain/subtask.h"
+#include "common/geometry/angles.h"
 #include "services/grounding/backends/classical/classical_grounder.h"
 #include "services/grounding/backends/classical/gripper_grasp.h"
 #include "services/grounding/test/sim_grounding_scorer.h"
@@ -148,7 +149,7 @@ TEST_F(SimScenesTest, RollsAndLidsGroundOnMujocoRenders) {
         // rest across the bowl's corners (22.5 degrees off) on 3.5 mm of wall, and tipped in when placed a
         // little off centre. Both yaws come from 3 mm pixels: within 6 degrees (4.3 at most seen).
         if (static_cast<int>(i) >= sets) {
-          EXPECT_LT(tasks::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI / 4),
+          EXPECT_LT(geometry::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI / 4),
                     6.0 * M_PI / 180.0)
               << where << ": lid yaw " << score.moved_pose.yaw_rad << ", bowl yaw " << truth.pose.yaw_rad;
         }
@@ -218,7 +219,7 @@ TEST_F(SimScenesTest, TrayAndStandAreSeenAndEachHandleGroundsOnMujocoRenders) {
         if (truth == nullptr) continue;
         EXPECT_LT(std::hypot(o.pose.x_m - truth->pose.x_m, o.pose.y_m - truth->pose.y_m), 0.01)
             << where << " " << o.id;
-        EXPECT_LT(tasks::YawDistance(o.pose.yaw_rad, truth->pose.yaw_rad, M_PI), 5.0 * M_PI / 180.0)
+        EXPECT_LT(geometry::YawDistance(o.pose.yaw_rad, truth->pose.yaw_rad, M_PI), 5.0 * M_PI / 180.0)
             << where << " " << o.id;
       }
       EXPECT_EQ(trays, 1) << where << ": " << described->scene.text;
@@ -247,7 +248,8 @@ TEST_F(SimScenesTest, TrayAndStandAreSeenAndEachHandleGroundsOnMujocoRenders) {
         EXPECT_LT(std::hypot(score.moved_pose.x_m - truth.pose.x_m, score.moved_pose.y_m - truth.pose.y_m),
                   0.01)
             << where << " " << request.subtask.text << ": " << score.reason;
-        EXPECT_LT(tasks::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI), 3.0 * M_PI / 180.0)
+        EXPECT_LT(geometry::YawDistance(score.moved_pose.yaw_rad, truth.pose.yaw_rad, M_PI),
+                  3.0 * M_PI / 180.0)
             << where << " " << request.subtask.text << ": " << score.reason;
         EXPECT_NEAR(score.moved_z_m, truth.z_m, 0.005) << where << " " << request.subtask.text;
         // The pick on this subtask's own handle: within 1.5 cm of the handle's centre.
@@ -428,11 +430,6 @@ TEST_F(SimScenesTest, SeatedPiecesKeepTheirHolesForLocationWords) {
 // is seen with a symmetry too and within 15 deg of its hole, and one turned 40 deg past its goal is seen more
 // than 15 deg off. Objects that are not kit holes or pieces say 0 (unknown).
 TEST_F(SimScenesTest, SeatedKitPiecesAreSeenTurnedLikeTheirHolesAndATurnedOneIsNot) {
-  auto turn_from = [](double yaw, double reference, double period) {
-    double turn = std::fmod(yaw - reference, period);
-    if (turn < 0.0) turn += period;
-    return std::min(turn, period - turn);
-  };
   constexpr double kTolerance = 15.0 * M_PI / 180.0;
   for (const auto& [seed, split] : std::vector<std::pair<int, tasks::Split>>{{1000, tasks::Split::kEval},
                                                                              {1001, tasks::Split::kEval},
@@ -479,7 +476,8 @@ TEST_F(SimScenesTest, SeatedKitPiecesAreSeenTurnedLikeTheirHolesAndATurnedOneIsN
           hole = &h;
       }
       ASSERT_GT(piece->yaw_symmetry_rad, 0.0) << seed << " " << piece->id << " shape not matched";
-      const double turn = turn_from(piece->pose.yaw_rad, hole->pose.yaw_rad, hole->yaw_symmetry_rad);
+      const double turn =
+          geometry::YawDistance(piece->pose.yaw_rad, hole->pose.yaw_rad, hole->yaw_symmetry_rad);
       std::printf("seed %d %s in %s (%s): turned %.1f deg%s\n", seed, piece->label.c_str(), hole->id.c_str(),
                   hole->label.c_str(), turn * 180.0 / M_PI, i == turned ? " (turned 40 deg)" : "");
       if (i == turned && hole->yaw_symmetry_rad > 2 * 40.0 * M_PI / 180.0) {

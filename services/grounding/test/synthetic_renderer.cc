@@ -29,8 +29,8 @@ CameraSetup DefaultCellCamera() {
   Eigen::Matrix3d r;
   // Columns are the camera axes in the world: x_cam = -y_world, y_cam = -x_world, z_cam = -z_world.
   r << 0, -1, 0, -1, 0, 0, 0, 0, -1;
-  camera.world_from_camera.linear() = r;
-  camera.world_from_camera.translation() = Eigen::Vector3d(0.315, 0.0, 0.90);
+  camera.camera_in_world.linear() = r;
+  camera.camera_in_world.translation() = Eigen::Vector3d(0.315, 0.0, 0.90);
   return camera;
 }
 
@@ -41,12 +41,12 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
   const geometry::CameraIntrinsics& k = camera.intrinsics;
   Observation obs;
   obs.intrinsics = k;
-  obs.world_from_camera = camera.world_from_camera;
-  obs.color = cv::Mat(k.height_px, k.width_px, CV_8UC3);
-  obs.depth = cv::Mat(k.height_px, k.width_px, CV_32FC1);
-  const Eigen::Matrix3d r = camera.world_from_camera.linear();
-  const Eigen::Vector3d origin = camera.world_from_camera.translation();
-  const Eigen::Isometry3d camera_from_world = camera.world_from_camera.inverse();
+  obs.camera_in_world = camera.camera_in_world;
+  obs.color_rgb8 = cv::Mat(k.height_px, k.width_px, CV_8UC3);
+  obs.depth_m = cv::Mat(k.height_px, k.width_px, CV_32FC1);
+  const Eigen::Matrix3d r = camera.camera_in_world.linear();
+  const Eigen::Vector3d origin = camera.camera_in_world.translation();
+  const Eigen::Isometry3d camera_from_world = camera.camera_in_world.inverse();
 
   std::vector<PreparedBox> prepared;
   for (const RenderBox& b : boxes) {
@@ -85,8 +85,8 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
         depth = static_cast<float>(-origin.z() / dir.z());
         rgb = options.table_rgb;
       }
-      obs.depth.at<float>(v, u) = depth;
-      obs.color.at<cv::Vec3b>(v, u) = rgb;
+      obs.depth_m.at<float>(v, u) = depth;
+      obs.color_rgb8.at<cv::Vec3b>(v, u) = rgb;
     }
   }
   for (const PreparedBox& p : prepared) {
@@ -113,10 +113,10 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
           if (t_near > t_far) miss = true;
         }
         if (miss || t_near <= 0.0) continue;
-        float& depth = obs.depth.at<float>(v, u);
+        float& depth = obs.depth_m.at<float>(v, u);
         if (t_near < depth) {
           depth = static_cast<float>(t_near);
-          obs.color.at<cv::Vec3b>(v, u) = axis == 2 ? p.top_rgb : p.side_rgb;
+          obs.color_rgb8.at<cv::Vec3b>(v, u) = axis == 2 ? p.top_rgb : p.side_rgb;
         }
       }
     }
@@ -129,10 +129,11 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
     for (int v = 0; v < k.height_px; ++v) {
       for (int u = 0; u < k.width_px; ++u) {
         if (options.color_noise_sigma > 0.0) {
-          cv::Vec3b& c = obs.color.at<cv::Vec3b>(v, u);
+          cv::Vec3b& c = obs.color_rgb8.at<cv::Vec3b>(v, u);
           for (int ch = 0; ch < 3; ++ch) c[ch] = cv::saturate_cast<uint8_t>(c[ch] + color_noise(rng));
         }
-        if (options.depth_noise_sigma_m > 0.0) obs.depth.at<float>(v, u) += static_cast<float>(depth_noise(rng));
+        if (options.depth_noise_sigma_m > 0.0)
+          obs.depth_m.at<float>(v, u) += static_cast<float>(depth_noise(rng));
       }
     }
   }
@@ -142,7 +143,7 @@ Observation RenderScene(const std::vector<RenderBox>& boxes, const CameraSetup& 
     int next = 0;
     for (int v = 0; v < k.height_px; ++v) {
       for (int u = 0; u < k.width_px; ++u) {
-        if (unit(rng) < options.dropped_depth_fraction) obs.depth.at<float>(v, u) = kinds[next++ % 3];
+        if (unit(rng) < options.dropped_depth_fraction) obs.depth_m.at<float>(v, u) = kinds[next++ % 3];
       }
     }
   }

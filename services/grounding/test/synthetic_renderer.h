@@ -39,7 +39,7 @@ struct RenderOptions {
 
 struct CameraSetup {
   geometry::CameraIntrinsics intrinsics{640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
-  Eigen::Isometry3d world_from_camera = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d camera_in_world = Eigen::Isometry3d::Identity();
 };
 
 // The /tmp/cell.md default: at (0.315, 0, 0.90) looking straight down, image columns along world -y and

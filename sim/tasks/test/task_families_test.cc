@@ -17,6 +17,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
 #include "common/domain/subtask.h"
+#include "common/geometry/angles.h"
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/footprint_sampler.h"
 #include "sim/tasks/kit_shape_table.h"
@@ -579,7 +580,7 @@ TEST(StackBlocksInZoneTest, ClosedLoopOracleStacksOnWhereTheLowerBlockReallyIs) 
   EXPECT_NEAR(action->object_place_pose.x_m, 0.30, 1e-12);
   EXPECT_NEAR(action->object_place_pose.y_m, 0.05, 1e-12);
   EXPECT_NEAR(action->object_place_z_m, 0.04, 1e-12);
-  EXPECT_NEAR(YawDistance(action->object_place_pose.yaw_rad, 0.3, M_PI / 2.0), 0.0, 1e-9);
+  EXPECT_NEAR(geometry::YawDistance(action->object_place_pose.yaw_rad, 0.3, M_PI / 2.0), 0.0, 1e-9);
   EXPECT_EQ(OracleActionFor(episode, "s99", poses).status().code(), absl::StatusCode::kInvalidArgument);
 }
 

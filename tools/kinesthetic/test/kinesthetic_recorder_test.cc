@@ -42,7 +42,7 @@ class KinestheticRecorderTest : public ::testing::Test {
       auto writer = arm_gateway::camera::SessionWriter::Create((root_ / "session").string());
       ASSERT_TRUE(writer.ok());
       arm_gateway::CapturedFrame frame;
-      frame.camera = model;
+      SetCamera(model, &frame);
       frame.color_rgb8 = cv::Mat(24, 32, CV_8UC3, cv::Scalar(10, 200, 30));
       frame.depth_m = cv::Mat(24, 32, CV_32FC1, cv::Scalar(0.85f));
       ASSERT_TRUE((*writer)->Append(frame).ok());

@@ -160,7 +160,7 @@ absl::StatusOr<CapturedFrame> FakeArmBackend::Capture() {
     if (auto failure = TakeInjectedFailureLocked()) return *failure;
   }
   CapturedFrame frame;
-  frame.camera = options_.camera;
+  SetCamera(options_.camera, &frame);
   frame.depth_m = RenderFlatTableDepth(options_.camera, options_.table_height_m);
   frame.color_rgb8 = cv::Mat(
       options_.camera.intrinsics.height_px, options_.camera.intrinsics.width_px, CV_8UC3,

@@ -9,6 +9,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "common/status/status_macros.h"
+#include "services/arm_gateway/backends/sim/frame_observation.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/oracle.h"
@@ -70,17 +71,7 @@ absl::StatusOr<std::vector<ArmStatus>> GatewaySimBackend::GetArmStates() { retur
 
 absl::StatusOr<CapturedFrame> GatewaySimBackend::Capture() {
   ASSIGN_OR_RETURN(RgbdFrame frame, world_->Capture());
-  CapturedFrame out;
-  out.color_rgb8 = cv::Mat(frame.height_px, frame.width_px, CV_8UC3);
-  std::memcpy(out.color_rgb8.data, frame.rgb.data(), frame.rgb.size());
-  out.depth_m = cv::Mat(frame.height_px, frame.width_px, CV_32FC1);
-  std::memcpy(out.depth_m.data, frame.depth_m.data(), frame.depth_m.size() * sizeof(float));
-  const SimCameraSpec& c = frame.camera;
-  out.camera.intrinsics = {c.width_px, c.height_px, c.fx_px, c.fy_px, c.cx_px, c.cy_px, c.near_m, c.far_m};
-  out.camera.pose_world = ToIsometry(c.pose);
-  // Simulated time, mapped onto the epoch (a world's clock starts at 0 on every reset).
-  out.capture_time = absl::UnixEpoch() + absl::Seconds(frame.sim_time_s);
-  return out;
+  return ObservationOf(frame);
 }
 
 absl::StatusOr<arm_gateway::RoundResult> GatewaySimBackend::ExecuteRound(const arm_gateway::RoundCommand& command,

@@ -276,20 +276,23 @@ absl::Status ValidateWorldConfig(const SimWorldConfig& config, const std::vector
   }
   const SimCameraSpec& cam = config.camera;
   RETURN_IF_ERROR(CheckPose(cam.pose, "camera.pose"));
-  if (cam.width_px <= 0 || cam.height_px <= 0 || cam.width_px > 4096 || cam.height_px > 4096) {
-    return absl::InvalidArgumentError("camera.width_px/height_px: must be in 1..4096");
+  if (cam.intrinsics.width_px <= 0 || cam.intrinsics.height_px <= 0 || cam.intrinsics.width_px > 4096 ||
+      cam.intrinsics.height_px > 4096) {
+    return absl::InvalidArgumentError("camera.intrinsics.width_px/height_px: must be in 1..4096");
   }
-  RETURN_IF_ERROR(CheckPositive(cam.fx_px, "camera.fx_px"));
-  RETURN_IF_ERROR(CheckPositive(cam.fy_px, "camera.fy_px"));
-  if (std::abs(cam.fx_px - cam.fy_px) > 1e-9 * cam.fy_px) {
-    return absl::InvalidArgumentError("camera.fx_px: must equal fy_px (OpenGL renders square pixels)");
+  RETURN_IF_ERROR(CheckPositive(cam.intrinsics.fx_px, "camera.intrinsics.fx_px"));
+  RETURN_IF_ERROR(CheckPositive(cam.intrinsics.fy_px, "camera.intrinsics.fy_px"));
+  if (std::abs(cam.intrinsics.fx_px - cam.intrinsics.fy_px) > 1e-9 * cam.intrinsics.fy_px) {
+    return absl::InvalidArgumentError(
+        "camera.intrinsics.fx_px: must equal fy_px (OpenGL renders square pixels)");
   }
-  if (!std::isfinite(cam.cx_px) || !std::isfinite(cam.cy_px)) {
-    return absl::InvalidArgumentError("camera.cx_px/cy_px: not finite");
+  if (!std::isfinite(cam.intrinsics.cx_px) || !std::isfinite(cam.intrinsics.cy_px)) {
+    return absl::InvalidArgumentError("camera.intrinsics.cx_px/cy_px: not finite");
   }
-  RETURN_IF_ERROR(CheckPositive(cam.near_m, "camera.near_m"));
-  if (!std::isfinite(cam.far_m) || cam.far_m <= cam.near_m) {
-    return absl::InvalidArgumentError("camera.far_m: must be finite and > near_m");
+  RETURN_IF_ERROR(CheckPositive(cam.intrinsics.depth_min_m, "camera.intrinsics.depth_min_m"));
+  if (!std::isfinite(cam.intrinsics.depth_max_m) ||
+      cam.intrinsics.depth_max_m <= cam.intrinsics.depth_min_m) {
+    return absl::InvalidArgumentError("camera.intrinsics.depth_max_m: must be finite and > depth_min_m");
   }
   if (!(cam.color_noise_stddev >= 0.0) || !(cam.depth_noise_stddev_m >= 0.0)) {
     return absl::InvalidArgumentError("camera.color_noise_stddev/depth_noise_stddev_m: must be >= 0");
@@ -412,10 +415,12 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
                   "\"/>\n");
   // extent 1: the visual near/far planes below are then in meters.
   absl::StrAppend(&xml, "  <statistic extent=\"1\" center=\"0.3 0 0.3\"/>\n");
-  absl::StrAppend(&xml, "  <visual>\n    <global offwidth=\"", cam.width_px, "\" offheight=\"", cam.height_px,
-                  "\"/>\n    <quality shadowsize=\"0\" offsamples=\"0\"/>\n",
-                  "    <headlight ambient=\"0.4 0.4 0.4\" diffuse=\"0.6 0.6 0.6\" specular=\"0 0 0\" active=\"1\"/>\n",
-                  "    <map znear=\"", Num(cam.near_m), "\" zfar=\"", Num(cam.far_m), "\"/>\n  </visual>\n");
+  absl::StrAppend(
+      &xml, "  <visual>\n    <global offwidth=\"", cam.intrinsics.width_px, "\" offheight=\"",
+      cam.intrinsics.height_px, "\"/>\n    <quality shadowsize=\"0\" offsamples=\"0\"/>\n",
+      "    <headlight ambient=\"0.4 0.4 0.4\" diffuse=\"0.6 0.6 0.6\" specular=\"0 0 0\" active=\"1\"/>\n",
+      "    <map znear=\"", Num(cam.intrinsics.depth_min_m), "\" zfar=\"", Num(cam.intrinsics.depth_max_m),
+      "\"/>\n  </visual>\n");
   // Contacts twice as stiff as MuJoCo's default (time constant 0.01 s >= 2 timesteps): a 4 cm block sinks
   // about 0.1 mm into the table instead of 0.4 mm, so heightmaps see the true height.
   absl::StrAppend(&xml, "  <default>\n    <joint armature=\"", Num(ph.joint_armature), "\" damping=\"",
@@ -462,7 +467,8 @@ absl::StatusOr<std::string> BuildMjcf(const SimWorldConfig& config, const std::v
     const Eigen::Matrix3d r = cam.pose.orientation.normalized().toRotationMatrix();
     const Eigen::Vector3d x_axis = r.col(0);
     const Eigen::Vector3d y_axis = -r.col(1);  // MuJoCo cameras look along -z with y up
-    const double fovy_deg = 2.0 * std::atan(0.5 * cam.height_px / cam.fy_px) * 180.0 / M_PI;
+    const double fovy_deg =
+        2.0 * std::atan(0.5 * cam.intrinsics.height_px / cam.intrinsics.fy_px) * 180.0 / M_PI;
     absl::StrAppend(&xml, "    <camera name=\"rgbd\" pos=\"", Vec(cam.pose.position_m), "\" xyaxes=\"", Vec(x_axis),
                     " ", Vec(y_axis), "\" fovy=\"", Num(fovy_deg), "\"/>\n");
   }

@@ -56,17 +56,9 @@ absl::StatusOr<SimWorldConfig> SimWorldConfigFromCell(const cell::CellConfig& ce
   }
   config.table = ToBox(cell.table);
   for (const cell::BoxConfig& box : cell.obstacles) config.obstacles.push_back({box.name, ToBox(box)});
-  const geometry::CameraIntrinsics& k = cell.camera.intrinsics;
   config.camera.pose.position_m = cell.camera.position_m;
   config.camera.pose.orientation = cell.camera.orientation.normalized();
-  config.camera.width_px = k.width_px;
-  config.camera.height_px = k.height_px;
-  config.camera.fx_px = k.fx_px;
-  config.camera.fy_px = k.fy_px;
-  config.camera.cx_px = k.cx_px;
-  config.camera.cy_px = k.cy_px;
-  config.camera.near_m = k.depth_min_m;
-  config.camera.far_m = k.depth_max_m;
+  config.camera.intrinsics = cell.camera.intrinsics;  // depth_min_m / depth_max_m: the near and far planes
   config.camera.color_noise_stddev = options.color_noise_stddev;
   config.camera.depth_noise_stddev_m = options.depth_noise_stddev_m;
   config.physics = options.physics;

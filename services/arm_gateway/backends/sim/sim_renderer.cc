@@ -87,11 +87,11 @@ absl::Status SimRenderer::SetModel(const mjModel* model) {
 absl::StatusOr<RgbdFrame> SimRenderer::Render(const mjModel* model, mjData* data, const SimCameraSpec& camera,
                                               std::mt19937_64* noise_rng) {
   if (!has_model_) return absl::FailedPreconditionError("renderer: SetModel was not called");
-  if (camera.width_px > width_px_ || camera.height_px > height_px_) {
+  if (camera.intrinsics.width_px > width_px_ || camera.intrinsics.height_px > height_px_) {
     return absl::InvalidArgumentError("camera: image larger than the renderer");
   }
-  const int w = camera.width_px;
-  const int h = camera.height_px;
+  const int w = camera.intrinsics.width_px;
+  const int h = camera.intrinsics.height_px;
   absl::Status status = MakeCurrent();
   if (!status.ok()) return status;
 
@@ -100,7 +100,7 @@ absl::StatusOr<RgbdFrame> SimRenderer::Render(const mjModel* model, mjData* data
   const Eigen::Matrix3d r = camera.pose.orientation.normalized().toRotationMatrix();
   const Eigen::Vector3d forward = r.col(2);
   const Eigen::Vector3d up = -r.col(1);
-  const double n = camera.near_m;
+  const double n = camera.intrinsics.depth_min_m;
   for (int eye = 0; eye < 2; ++eye) {
     mjvGLCamera& gl = scene_.camera[eye];
     for (int i = 0; i < 3; ++i) {
@@ -109,12 +109,14 @@ absl::StatusOr<RgbdFrame> SimRenderer::Render(const mjModel* model, mjData* data
       gl.up[i] = static_cast<float>(up[i]);
     }
     gl.frustum_near = static_cast<float>(n);
-    gl.frustum_far = static_cast<float>(camera.far_m);
+    gl.frustum_far = static_cast<float>(camera.intrinsics.depth_max_m);
     // Pixel centres at integer coordinates (OpenCV's convention): the image spans u in [-0.5, w - 0.5].
-    gl.frustum_top = static_cast<float>(n * (camera.cy_px + 0.5) / camera.fy_px);
-    gl.frustum_bottom = static_cast<float>(-n * (h - 0.5 - camera.cy_px) / camera.fy_px);
+    gl.frustum_top = static_cast<float>(n * (camera.intrinsics.cy_px + 0.5) / camera.intrinsics.fy_px);
+    gl.frustum_bottom =
+        static_cast<float>(-n * (h - 0.5 - camera.intrinsics.cy_px) / camera.intrinsics.fy_px);
     // Left/right follow from the aspect ratio (fx == fy); only the horizontal centre is free.
-    gl.frustum_center = static_cast<float>(n * (0.5 * (w - 1) - camera.cx_px) / camera.fx_px);
+    gl.frustum_center =
+        static_cast<float>(n * (0.5 * (w - 1) - camera.intrinsics.cx_px) / camera.intrinsics.fx_px);
   }
   const mjrRect viewport = {0, 0, w, h};
   mjr_setBuffer(mjFB_OFFSCREEN, &render_context_);
@@ -129,7 +131,7 @@ absl::StatusOr<RgbdFrame> SimRenderer::Render(const mjModel* model, mjData* data
   frame.sim_time_s = data->time;
   frame.rgb.resize(static_cast<size_t>(w) * h * 3);
   frame.depth_m.resize(static_cast<size_t>(w) * h);
-  const double f = camera.far_m;
+  const double f = camera.intrinsics.depth_max_m;
   const bool color_noise = camera.color_noise_stddev > 0.0 && noise_rng != nullptr;
   const bool depth_noise = camera.depth_noise_stddev_m > 0.0 && noise_rng != nullptr;
   std::normal_distribution<double> color_dist(0.0, color_noise ? camera.color_noise_stddev : 1.0);

@@ -9,13 +9,14 @@
 #ifndef EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_TYPES_H_
 #define EXS2D_SERVICES_ARM_GATEWAY_BACKENDS_SIM_SIM_TYPES_H_
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <Eigen/Geometry>
+#include "common/geometry/camera_intrinsics.h"
 
 namespace exs2d::arm_gateway::sim {
 
@@ -103,14 +104,9 @@ struct SimArmSpec {
 // A pinhole RGB-D camera. The pose is that of the optical frame (x right, y down, z along the view).
 struct SimCameraSpec {
   Pose pose;
-  int width_px = 640;
-  int height_px = 480;
-  double fx_px = 450.0;
-  double fy_px = 450.0;                   // must equal fx_px (square pixels: what OpenGL can render)
-  double cx_px = 320.0;
-  double cy_px = 240.0;
-  double near_m = 0.01;
-  double far_m = 10.0;
+  // The pinhole (fx_px must equal fy_px: square pixels, what OpenGL can render) and the rendered depth range:
+  // depth_min_m and depth_max_m are the near and far clipping planes (0 < near < far).
+  geometry::CameraIntrinsics intrinsics{640, 480, 450.0, 450.0, 320.0, 240.0, 0.01, 10.0};
   double color_noise_stddev = 0.0;        // Gaussian, in 0..255 colour units; 0 = none
   double depth_noise_stddev_m = 0.0;      // Gaussian; 0 = none
 };

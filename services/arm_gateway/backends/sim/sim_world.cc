@@ -843,24 +843,29 @@ absl::StatusOr<RgbdFrame> SimWorld::Capture() {
 
 absl::StatusOr<RgbdFrame> SimWorld::CaptureWith(const SimCameraSpec& camera) {
   absl::MutexLock lock(&mu_);
-  if (camera.width_px > config_.camera.width_px || camera.height_px > config_.camera.height_px ||
-      camera.width_px <= 0 || camera.height_px <= 0) {
+  if (camera.intrinsics.width_px > config_.camera.intrinsics.width_px ||
+      camera.intrinsics.height_px > config_.camera.intrinsics.height_px || camera.intrinsics.width_px <= 0 ||
+      camera.intrinsics.height_px <= 0) {
     return absl::InvalidArgumentError("camera: size must be within the configured camera's");
   }
-  if (!(camera.fx_px > 0.0) || std::abs(camera.fx_px - camera.fy_px) > 1e-9 * camera.fy_px) {
-    return absl::InvalidArgumentError("camera.fx_px: must be > 0 and equal fy_px");
+  if (!(camera.intrinsics.fx_px > 0.0) ||
+      std::abs(camera.intrinsics.fx_px - camera.intrinsics.fy_px) > 1e-9 * camera.intrinsics.fy_px) {
+    return absl::InvalidArgumentError("camera.intrinsics.fx_px: must be > 0 and equal fy_px");
   }
-  if (!(camera.near_m > 0.0) || !(camera.far_m > camera.near_m)) {
-    return absl::InvalidArgumentError("camera.near_m/far_m: need 0 < near < far");
+  if (!(camera.intrinsics.depth_min_m > 0.0) ||
+      !(camera.intrinsics.depth_max_m > camera.intrinsics.depth_min_m)) {
+    return absl::InvalidArgumentError("camera.intrinsics: need 0 < depth_min_m (near) < depth_max_m (far)");
   }
   return CaptureLocked(camera);
 }
 
 absl::StatusOr<RgbdFrame> SimWorld::CaptureLocked(const SimCameraSpec& camera) {
   if (!renderer_) {
-    renderer_ = SimRendererPool::Global().Take(config_.camera.width_px, config_.camera.height_px);
+    renderer_ = SimRendererPool::Global().Take(config_.camera.intrinsics.width_px,
+                                               config_.camera.intrinsics.height_px);
     if (!renderer_) {
-      ASSIGN_OR_RETURN(renderer_, SimRenderer::Create(config_.camera.width_px, config_.camera.height_px));
+      ASSIGN_OR_RETURN(renderer_, SimRenderer::Create(config_.camera.intrinsics.width_px,
+                                                      config_.camera.intrinsics.height_px));
     }
     renderer_needs_model_ = true;
   }

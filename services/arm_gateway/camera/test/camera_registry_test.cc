@@ -29,9 +29,22 @@ TEST(CameraRegistryTest, DriverNotBuiltIsInvalidArgumentListingTheBuiltOnes) {
   config.driver.type = "kinect";
   absl::StatusOr<std::unique_ptr<Camera>> camera = MakeCamera(config);
   EXPECT_EQ(camera.status().code(), absl::StatusCode::kInvalidArgument);
-  EXPECT_THAT(camera.status().message(), HasSubstr("replay"));
-  EXPECT_THAT(camera.status().message(), HasSubstr("v4l2"));
+  EXPECT_THAT(
+      camera.status().message(),
+      HasSubstr("config key 'camera.driver.type': unknown camera driver 'kinect' (known: v4l2, replay"));
 }
+
+#ifndef EXS2D_HAVE_LIBREALSENSE
+TEST(CameraRegistryTest, LibrealsenseInABuildWithoutItSaysWhy) {
+  cell::CameraConfig config = CellCamera();
+  config.driver.type = "librealsense";
+  absl::StatusOr<std::unique_ptr<Camera>> camera = MakeCamera(config);
+  EXPECT_EQ(camera.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_THAT(camera.status().message(),
+              HasSubstr("unknown camera driver 'librealsense' (known: v4l2, replay)"));
+  EXPECT_THAT(camera.status().message(), HasSubstr("built without librealsense2"));
+}
+#endif
 
 TEST(CameraRegistryTest, V4l2OnAMissingDeviceIsUnavailableNamingIt) {
   cell::CameraConfig config = CellCamera();
@@ -52,7 +65,7 @@ TEST(CameraRegistryTest, ReplayWithRecordFolderRecordsWhatItReplays) {
     absl::StatusOr<std::unique_ptr<SessionWriter>> writer = SessionWriter::Create((root / "in").string());
     ASSERT_TRUE(writer.ok());
     CapturedFrame frame;
-    frame.camera = CameraModelFromCell(CellCamera());
+    SetCamera(CameraModelFromCell(CellCamera()), &frame);
     frame.color_rgb8 = cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3));
     frame.depth_m = cv::Mat(3, 4, CV_32FC1, cv::Scalar(0.7f));
     ASSERT_TRUE((*writer)->Append(frame).ok());
@@ -66,7 +79,7 @@ TEST(CameraRegistryTest, ReplayWithRecordFolderRecordsWhatItReplays) {
   EXPECT_EQ((*camera)->driver_name(), "replay");
   absl::StatusOr<CapturedFrame> frame = (*camera)->Capture();
   ASSERT_TRUE(frame.ok()) << frame.status();
-  EXPECT_DOUBLE_EQ(frame->camera.pose_world.translation().x(), 0.315);
+  EXPECT_DOUBLE_EQ(frame->camera_in_world.translation().x(), 0.315);
   absl::StatusOr<Session> recorded = LoadSession((root / "out").string());
   ASSERT_TRUE(recorded.ok()) << recorded.status();
   EXPECT_EQ(recorded->frames.size(), 1u);

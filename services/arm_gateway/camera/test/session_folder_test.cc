@@ -32,7 +32,7 @@ class CountingCamera final : public Camera {
   absl::string_view driver_name() const override { return "counting"; }
   absl::StatusOr<CapturedFrame> Capture() override {
     CapturedFrame frame;
-    frame.camera = Model();
+    SetCamera(Model(), &frame);
     frame.color_rgb8 = cv::Mat(12, 16, CV_8UC3, cv::Scalar(count_, 2 * count_, 3 * count_));
     frame.color_rgb8.at<cv::Vec3b>(1, 2) = cv::Vec3b(255, 0, 0);
     frame.depth_m = cv::Mat(12, 16, CV_32FC1, cv::Scalar(0.5f + 0.1f * count_));
@@ -73,7 +73,7 @@ TEST(SessionFolderTest, RecordedFramesReplayInOrderAndLoop) {
       EXPECT_EQ(frame->color_rgb8.at<cv::Vec3b>(1, 2), cv::Vec3b(255, 0, 0)) << "RGB order survives the PNG";
       EXPECT_NEAR(frame->depth_m.at<float>(5, 5), 0.5 + 0.1 * i, 0.0005) << "millimetre depth PNG";
       EXPECT_EQ(frame->depth_m.at<float>(3, 4), 0.0f) << "invalid depth stays invalid";
-      EXPECT_DOUBLE_EQ(frame->camera.pose_world.translation().z(), 0.9) << "pose from the cell file";
+      EXPECT_DOUBLE_EQ(frame->camera_in_world.translation().z(), 0.9) << "pose from the cell file";
     }
   }
 }

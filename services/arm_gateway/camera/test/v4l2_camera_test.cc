@@ -74,7 +74,7 @@ TEST_F(V4l2CameraTest, FreshFramesGiveRgbAndRegisteredDepthInMeters) {
   EXPECT_EQ(frame->color_rgb8.at<cv::Vec3b>(2, 3), cv::Vec3b(30, 20, 10)) << "RGB order";
   EXPECT_FLOAT_EQ(frame->depth_m.at<float>(2, 3), 0.85f);
   EXPECT_EQ(frame->capture_time, kT0 + absl::Milliseconds(20)) << "the colour frame's exposure time";
-  EXPECT_EQ(frame->camera.intrinsics.fx_px, 10.0);
+  EXPECT_EQ(frame->intrinsics.fx_px, 10.0);
 }
 
 TEST_F(V4l2CameraTest, MedianOverNDepthFrames) {

@@ -15,6 +15,7 @@
 #include "absl/strings/str_join.h"
 #include "absl/strings/str_split.h"
 #include "absl/strings/strip.h"
+#include "common/geometry/angles.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/masks.h"
@@ -90,7 +91,7 @@ double OctagonFlatsYaw(const cv::Mat& footprint) {
     }
     if (sum < best_sum) best_sum = sum, best_yaw = yaw;
   }
-  return WrapAngle(best_yaw, M_PI / 4);
+  return geometry::WrapAngle(best_yaw, M_PI / 4);
 }
 
 // Location words among same-attribute candidates ("left E hole"), as the task families name duplicate holes
@@ -691,7 +692,7 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           // The tray turns onto the stand's line (modulo its half turn) about the stand's centre: each handle
           // over the pedestal on its side, the tray's bottom on the pedestals' tops. Both subtasks agree on
           // this one rigid motion of the tray.
-          const double turn = WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, M_PI);
+          const double turn = geometry::WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, M_PI);
           place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) +
                      Rotate(turn, suction - Eigen::Vector2d(p.object.pose.x_m, p.object.pose.y_m));
           place_yaw = e.pick.yaw_rad + turn;
@@ -763,8 +764,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           place_xy = g.PixelCenterToWorld(best.y, best.x, 0.0).head<2>();
         }
         if (p.symmetry_period_rad > 0 && p.symmetry_period_rad <= M_PI / 2 + 1e-6) {
-          place_yaw = e.pick.yaw_rad +
-                      WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, p.symmetry_period_rad);
+          place_yaw = e.pick.yaw_rad + geometry::WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad,
+                                                           p.symmetry_period_rad);
         }
         place_xy += suction - p.centroid_xy_m;  // The suction point sits off the centroid by this much.
         break;
@@ -776,7 +777,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
           // colliding bands end over the walls' full thickness. Kept at its own yaw, a lid across the bowl's
           // corners rests on 3.5 mm of wall, and a few millimetres off centre tipped it into the bowl
           // (issue 16, seed 1006).
-          const double turn = WrapAngle(OctagonFlatsYaw(t.mask) - OctagonFlatsYaw(p.mask), M_PI / 4);
+          const double turn =
+              geometry::WrapAngle(OctagonFlatsYaw(t.mask) - OctagonFlatsYaw(p.mask), M_PI / 4);
           place_yaw = e.pick.yaw_rad + turn;
           place_xy =
               Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) + Rotate(turn, suction - p.centroid_xy_m);
@@ -790,7 +792,8 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
         break;
       case ObjectCategory::kKitHole: {
         const double period = p.symmetry_period_rad;
-        const double delta = WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad, period > 0 ? period : 2 * M_PI);
+        const double delta = geometry::WrapAngle(t.object.pose.yaw_rad - p.object.pose.yaw_rad,
+                                                 period > 0 ? period : 2 * M_PI);
         place_yaw = e.pick.yaw_rad + delta;
         place_xy = Eigen::Vector2d(t.object.pose.x_m, t.object.pose.y_m) +
                    Rotate(delta, suction - Eigen::Vector2d(p.object.pose.x_m, p.object.pose.y_m));
@@ -800,7 +803,7 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
         // Stack on a block (or a piece): centre on its visible top, yaw aligned when both are square.
         place_xy = t.centroid_xy_m + (suction - p.centroid_xy_m);
         if (t.object.category == ObjectCategory::kBlock && p.object.category == ObjectCategory::kBlock) {
-          place_yaw = e.pick.yaw_rad + WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, M_PI / 2);
+          place_yaw = e.pick.yaw_rad + geometry::WrapAngle(t.object.pose.yaw_rad - e.pick.yaw_rad, M_PI / 2);
         }
       }
     }
@@ -830,7 +833,7 @@ absl::StatusOr<GroundingResult> ClassicalGrounder::GroundSubtask(const GroundSub
     for (const GripperGrasp& candidate : grasps) {
       bool seen = false;
       for (const GripperGrasp* d : distinct) {
-        const double turn = std::abs(WrapAngle(candidate.yaw_rad - d->yaw_rad, M_PI));
+        const double turn = std::abs(geometry::WrapAngle(candidate.yaw_rad - d->yaw_rad, M_PI));
         seen = seen || (turn < 10.0 * M_PI / 180 && (candidate.center_m - d->center_m).norm() < 0.005);
       }
       if (!seen) distinct.push_back(&candidate);

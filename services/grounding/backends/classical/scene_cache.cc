@@ -24,13 +24,14 @@ uint64_t HashPixels(const cv::Mat& image, uint64_t seed) {
 
 SceneKey MakeSceneKey(const Observation& observation, const WorkspaceBounds& workspace, double pixel_size_m) {
   SceneKey key;
-  key.width = observation.color.cols;
-  key.height = observation.color.rows;
-  key.pixels_hash = HashPixels(observation.depth, HashPixels(observation.color, 0x9e3779b97f4a7c15ull));
+  key.width = observation.color_rgb8.cols;
+  key.height = observation.color_rgb8.rows;
+  key.pixels_hash =
+      HashPixels(observation.depth_m, HashPixels(observation.color_rgb8, 0x9e3779b97f4a7c15ull));
   size_t i = 0;
   const geometry::CameraIntrinsics& k = observation.intrinsics;
   for (double v : {k.fx_px, k.fy_px, k.cx_px, k.cy_px}) key.geometry[i++] = v;
-  const Eigen::Matrix4d pose = observation.world_from_camera.matrix();
+  const Eigen::Matrix4d pose = observation.camera_in_world.matrix();
   for (int r = 0; r < 4; ++r) {
     for (int c = 0; c < 4; ++c) key.geometry[i++] = pose(r, c);
   }

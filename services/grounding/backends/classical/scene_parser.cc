@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/geometry/angles.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/container_opening.h"
@@ -246,7 +247,7 @@ void SceneParser::FindKits(ParsedScene& scene, cv::Mat& used) const {
     RectYawAndSize(rect, pixel, &yaw, &sx, &sy);
     if (sy > sx) std::swap(sx, sy), yaw += M_PI / 2;  // Kit x along its long side.
     const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
-    kit.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI)};
+    kit.object.pose = {c.x(), c.y(), geometry::WrapAngle(yaw, M_PI)};
     kit.object.size_x_m = sx;
     kit.object.size_y_m = sy;
     kit.object.top_height_m = kit.object.size_z_m = Percentile(MaskHeights(height, plate), 0.5);
@@ -379,7 +380,7 @@ void SceneParser::FindZones(ParsedScene& scene, cv::Mat& used) const {
       zone.color_index = color;
       zone.mask = FilledRect(frame.size(), rect);
       const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
-      zone.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI / 2)};
+      zone.object.pose = {c.x(), c.y(), geometry::WrapAngle(yaw, M_PI / 2)};
       zone.object.size_x_m = sx;
       zone.object.size_y_m = sy;
       zone.object.top_height_m = zone.object.size_z_m = Percentile(MaskHeights(scene.heightmap.height, frame), 0.5);
@@ -465,7 +466,7 @@ void SceneParser::FindStands(ParsedScene& scene, cv::Mat& used) const {
         stand.color_index = color;
         stand.mask = a.mask | b.mask;
         const Eigen::Vector2d middle = 0.5 * (a.center + b.center);
-        stand.object.pose = {middle.x(), middle.y(), WrapAngle(std::atan2(u.y(), u.x()), M_PI)};
+        stand.object.pose = {middle.x(), middle.y(), geometry::WrapAngle(std::atan2(u.y(), u.x()), M_PI)};
         stand.object.size_x_m = span + 0.5 * (a.width + b.width);
         stand.object.size_y_m = 0.5 * (a.length + b.length);
         stand.object.top_height_m = stand.object.size_z_m = 0.5 * (a.top + b.top);
@@ -527,7 +528,7 @@ std::optional<ParsedObject> SceneParser::TrayOf(const ParsedScene& scene, const 
   tray.color_index = color;
   tray.mask = filled;
   const Eigen::Vector3d c = geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
-  tray.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI)};
+  tray.object.pose = {c.x(), c.y(), geometry::WrapAngle(yaw, M_PI)};
   tray.object.size_x_m = sx;
   tray.object.size_y_m = sy;
   tray.object.top_height_m = std::max(tray.handles[0].top_height_m, tray.handles[1].top_height_m);
@@ -555,7 +556,7 @@ std::optional<ParsedObject> SceneParser::ClothOf(const ParsedScene& scene, const
   cloth.color_index = color;
   cloth.mask = filled;
   const Eigen::Vector3d c = scene.heightmap.geometry.PixelCenterToWorld(rect.center.y, rect.center.x, 0.0);
-  cloth.object.pose = {c.x(), c.y(), WrapAngle(yaw, M_PI / 2)};
+  cloth.object.pose = {c.x(), c.y(), geometry::WrapAngle(yaw, M_PI / 2)};
   cloth.object.size_x_m = sx;
   cloth.object.size_y_m = sy;
   cloth.object.top_height_m = Percentile(heights, 0.5);
@@ -616,7 +617,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.category = ObjectCategory::kKitPiece;
         o.object.label = "lid";
         o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);
+        o.object.pose.yaw_rad = geometry::WrapAngle(yaw, M_PI / 2);
         o.object.size_x_m = sx;
         o.object.size_y_m = sy;
         o.object.top_height_m = Percentile(heights, 0.5);
@@ -639,7 +640,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
           nested.symmetry_period_rad = M_PI / 2;
           double nyaw, nx, ny;
           RectYawAndSize(MaskRect(high), pixel, &nyaw, &nx, &ny);
-          nested.object.pose.yaw_rad = WrapAngle(nyaw, M_PI / 2);
+          nested.object.pose.yaw_rad = geometry::WrapAngle(nyaw, M_PI / 2);
           nested.object.size_x_m = nested.object.size_y_m = nested.object.size_z_m = block;
           nested.object.top_height_m = Percentile(MaskHeights(height, high), 0.5);
           // A roll (family roll-in-bowl-then-lid) stands 2.8 cm, where a block in a bowl tops out at 4.3 cm.
@@ -676,7 +677,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
         o.object.category = ObjectCategory::kBlock;
         o.object.label = "roll";
         o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 4);
+        o.object.pose.yaw_rad = geometry::WrapAngle(yaw, M_PI / 4);
         o.object.size_x_m = o.object.size_y_m = block;
         o.object.size_z_m = Percentile(heights, 0.5);
         o.object.top_height_m = Percentile(heights, 0.5);
@@ -685,7 +686,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
                  top >= 0.75 * block) {
         o.object.category = ObjectCategory::kBlock;
         o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI / 2);
+        o.object.pose.yaw_rad = geometry::WrapAngle(yaw, M_PI / 2);
         o.object.size_x_m = o.object.size_y_m = o.object.size_z_m = block;
         o.object.top_height_m = Percentile(heights, 0.5);
         o.symmetry_period_rad = M_PI / 2;
@@ -709,7 +710,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
           o.symmetry_period_rad = match.symmetry_period_rad;
           o.score = match.score;
         } else {
-          o.object.pose.yaw_rad = WrapAngle(yaw, M_PI);
+          o.object.pose.yaw_rad = geometry::WrapAngle(yaw, M_PI);
           o.score = std::max(0.1, match.score);
         }
         o.object.size_x_m = sx;
@@ -717,7 +718,7 @@ void SceneParser::FindSolids(ParsedScene& scene, cv::Mat& used, bool kit_present
       } else {
         o.object.category = ObjectCategory::kUnknown;
         o.mask = filled;
-        o.object.pose.yaw_rad = WrapAngle(yaw, M_PI);
+        o.object.pose.yaw_rad = geometry::WrapAngle(yaw, M_PI);
         o.object.size_x_m = sx;
         o.object.size_y_m = sy;
         o.object.top_height_m = top;

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-
 #include <opencv2/imgproc.hpp>
 
 #include "absl/strings/str_cat.h"
+#include "common/geometry/angles.h"
 #include "services/grounding/backends/classical/shape_region.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/perception/masks.h"
@@ -184,7 +184,7 @@ ShapeMatch ShapeMatcher::Match(const cv::Mat& mask, ShapeKind kind, const Eigen:
   best.label = shapes_[best.shape_index].label;
   best.score = best_score;
   best.symmetry_period_rad = e.period_rad;
-  best.yaw_rad = WrapAngle(best_yaw, e.period_rad);
+  best.yaw_rad = geometry::WrapAngle(best_yaw, e.period_rad);
   best.centroid_in_shape_m = e.centroid;
   best.origin_xy_m = centroid_xy_m - Rotate(best.yaw_rad, e.centroid);
   return best;

@@ -11,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/geometry/angles.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/learned/network_input.h"
 #include "services/grounding/object_query.h"
@@ -664,7 +665,8 @@ absl::StatusOr<GroundingResult> LearnedGrounder::GroundSubtaskStages(const Groun
   result.place.position_m =
       geometry.PixelCenterToWorld(decision.place_px.y, decision.place_px.x, surface + object_height);
   const int rotations = model_.network->shape().rotations;
-  result.place.yaw_rad = WrapAngle(result.pick.yaw_rad + 2.0 * M_PI * decision.rotation_bin / rotations, 2.0 * M_PI);
+  result.place.yaw_rad =
+      geometry::WrapAngle(result.pick.yaw_rad + 2.0 * M_PI * decision.rotation_bin / rotations, 2.0 * M_PI);
   result.object_height_m = object_height;
   result.object_size_x_m = picked->object.size_x_m;
   result.object_size_y_m = picked->object.size_y_m;

@@ -3,13 +3,13 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
-#include <utility>
-
 #include <opencv2/imgproc.hpp>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_join.h"
+#include "common/geometry/angles.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/backends/classical/shape_library.h"
 #include "services/grounding/backends/model/kserve_runtime.h"
@@ -220,7 +220,7 @@ absl::StatusOr<SceneResult> ModelGrounder::DescribeScene(const Observation& obse
     cv::findNonZero(seg.mask, points);
     const cv::RotatedRect rect = cv::minAreaRect(points);
     const double period = ref.category == ObjectCategory::kBlock ? M_PI / 2 : M_PI;
-    f.object.pose = {c.x(), c.y(), WrapAngle(rect.angle * M_PI / 180.0, period)};
+    f.object.pose = {c.x(), c.y(), geometry::WrapAngle(rect.angle * M_PI / 180.0, period)};
     f.object.size_x_m = rect.size.width * map.geometry.pixel_size_m();
     f.object.size_y_m = rect.size.height * map.geometry.pixel_size_m();
     f.object.top_height_m = Percentile(SortedHeights(map.height, seg.mask), 0.9);

@@ -78,7 +78,7 @@ TEST(HeightmapTest, OcclusionShadowIsMarkedUnseen) {
 TEST(HeightmapTest, RejectsMismatchedImageSizes) {
   SyntheticScene scene;
   Observation obs = scene.Render();
-  obs.depth = cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.9f));
+  obs.depth_m = cv::Mat(240, 320, CV_32FC1, cv::Scalar(0.9f));
   const auto map = ComputeHeightmap(obs, CellGeometry());
   EXPECT_EQ(map.status().code(), absl::StatusCode::kInvalidArgument);
   EXPECT_THAT(map.status().message(), HasSubstr("observation.depth"));

@@ -19,13 +19,13 @@ TEST(ObservationTest, RenderedObservationIsValid) { EXPECT_TRUE(ValidateObservat
 
 TEST(ObservationTest, EmptyImagesAreRejected) {
   Observation obs = Valid();
-  obs.color = cv::Mat();
+  obs.color_rgb8 = cv::Mat();
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("observation.color is empty"));
 }
 
 TEST(ObservationTest, WrongTypesAreRejected) {
   Observation obs = Valid();
-  obs.depth.convertTo(obs.depth, CV_16U);
+  obs.depth_m.convertTo(obs.depth_m, CV_16U);
   EXPECT_EQ(ValidateObservation(obs).code(), absl::StatusCode::kInvalidArgument);
 }
 
@@ -40,7 +40,7 @@ TEST(ObservationTest, NonFiniteIntrinsicsAreRejected) {
 
 TEST(ObservationTest, ScaledRotationIsRejected) {
   Observation obs = Valid();
-  obs.world_from_camera.linear() *= 1.1;
+  obs.camera_in_world.linear() *= 1.1;
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("not a proper rotation"));
 }
 
@@ -52,7 +52,7 @@ TEST(ObservationTest, QuaternionMustBeUnit) {
   ASSERT_TRUE(good.ok()) << good.status();
   // This quaternion is the default cell camera: camera z looks down.
   EXPECT_NEAR((good->linear() * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-6);
-  EXPECT_TRUE(good->linear().isApprox(testing::DefaultCellCamera().world_from_camera.linear(), 1e-6));
+  EXPECT_TRUE(good->linear().isApprox(testing::DefaultCellCamera().camera_in_world.linear(), 1e-6));
 }
 
 TEST(ObservationTest, DepthRangeMustBeOrdered) {
@@ -68,45 +68,33 @@ TEST(ObservationTest, IntrinsicsOfAnotherImageSizeAreRejected) {
   EXPECT_THAT(ValidateObservation(obs).message(), HasSubstr("size 320x480 differs from the 640x480 images"));
 }
 
-observation::DecodedObservation Decoded(const Observation& obs) {
-  observation::DecodedObservation decoded;
-  decoded.color_rgb8 = obs.color;
-  decoded.depth_m = obs.depth;
-  decoded.intrinsics = obs.intrinsics;
-  decoded.camera_in_world = obs.world_from_camera;
-  return decoded;
-}
-
-TEST(ObservationTest, DecodedObservationKeepsItsIntrinsicsAndDepthRange) {
+TEST(ObservationTest, AnObservationWithADepthRangeKeepsItsIntrinsics) {
   const Observation rendered = Valid();
-  absl::StatusOr<Observation> obs = ObservationFromDecoded(Decoded(rendered), "observation");
+  absl::StatusOr<Observation> obs = ObservationFromDecoded(rendered, "observation");
   ASSERT_TRUE(obs.ok()) << obs.status();
   EXPECT_EQ(obs->intrinsics, rendered.intrinsics);
 }
 
-TEST(ObservationTest, DecodedObservationWithoutDepthBoundsAcceptsEveryPositiveDepth) {
-  observation::DecodedObservation decoded = Decoded(Valid());
-  decoded.intrinsics.depth_min_m = 0.0;
-  decoded.intrinsics.depth_max_m = 0.0;
-  absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "observation");
-  ASSERT_TRUE(obs.ok()) << obs.status();
-  EXPECT_EQ(obs->intrinsics.depth_min_m, 1e-6);
-  EXPECT_EQ(obs->intrinsics.depth_max_m, 1e6);
-  EXPECT_EQ(obs->intrinsics.fx_px, decoded.intrinsics.fx_px);
+// An unset depth bound (0) becomes "no limit"; a set one is kept.
+TEST(ObservationTest, AnUnsetDepthBoundBecomesNoLimit) {
+  struct Case {
+    double depth_max_m;
+    double want_max_m;
+  };
+  for (const Case& c : {Case{0.0, 1e6}, Case{3.0, 3.0}}) {
+    Observation decoded = Valid();
+    decoded.intrinsics.depth_min_m = 0.0;
+    decoded.intrinsics.depth_max_m = c.depth_max_m;
+    absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "observation");
+    ASSERT_TRUE(obs.ok()) << obs.status();
+    EXPECT_EQ(obs->intrinsics.depth_min_m, 1e-6) << c.depth_max_m;
+    EXPECT_EQ(obs->intrinsics.depth_max_m, c.want_max_m) << c.depth_max_m;
+    EXPECT_EQ(obs->intrinsics.fx_px, decoded.intrinsics.fx_px);
+  }
 }
 
-TEST(ObservationTest, DecodedObservationWithOnlyAnUpperBoundKeepsIt) {
-  observation::DecodedObservation decoded = Decoded(Valid());
-  decoded.intrinsics.depth_min_m = 0.0;
-  decoded.intrinsics.depth_max_m = 3.0;
-  absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "observation");
-  ASSERT_TRUE(obs.ok()) << obs.status();
-  EXPECT_EQ(obs->intrinsics.depth_min_m, 1e-6);
-  EXPECT_EQ(obs->intrinsics.depth_max_m, 3.0);
-}
-
-TEST(ObservationTest, DecodedObservationIsRefusedNamingTheField) {
-  observation::DecodedObservation decoded = Decoded(Valid());
+TEST(ObservationTest, AnUnusableObservationIsRefusedNamingTheField) {
+  Observation decoded = Valid();
   decoded.intrinsics.height_px = 240;
   absl::StatusOr<Observation> obs = ObservationFromDecoded(decoded, "request.observation");
   EXPECT_EQ(obs.status().code(), absl::StatusCode::kInvalidArgument);

@@ -30,7 +30,7 @@ absl::StatusOr<std::shared_ptr<camera::Camera>> ReplayCamera() {
   auto writer = camera::SessionWriter::Create(folder);
   if (!writer.ok()) return writer.status();
   CapturedFrame frame;
-  frame.camera = model;
+  SetCamera(model, &frame);
   frame.color_rgb8 = cv::Mat(48, 64, CV_8UC3, cv::Scalar(90, 120, 150));
   frame.depth_m = cv::Mat(48, 64, CV_32FC1, cv::Scalar(0.9f));
   if (absl::Status appended = (*writer)->Append(frame); !appended.ok()) return appended;

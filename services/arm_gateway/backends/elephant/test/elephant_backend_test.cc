@@ -140,8 +140,8 @@ class ScriptedCamera final : public camera::Camera {
     CapturedFrame frame;
     frame.color_rgb8 = cv::Mat(3, 4, CV_8UC3, cv::Scalar(1, 2, 3));
     frame.depth_m = cv::Mat(3, 4, CV_32FC1, cv::Scalar(0.8f));
-    frame.camera.intrinsics.width_px = 4;
-    frame.camera.intrinsics.height_px = 3;
+    frame.intrinsics.width_px = 4;
+    frame.intrinsics.height_px = 3;
     return frame;
   }
   absl::Status next_status;

@@ -131,8 +131,9 @@ TEST_F(MjcfBuilderTest, RejectsBadConfigNamingTheField) {
   EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()),
               HasSubstr("arms[0].park_joints_rad[2]"));
   config = config_;
-  config.camera.fy_px = 400.0;
-  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("camera.fx_px"));
+  config.camera.intrinsics.fy_px = 400.0;
+  EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()),
+              HasSubstr("camera.intrinsics.fx_px"));
   config = config_;
   config.physics.control_period_s = 0.003;
   EXPECT_THAT(std::string(ValidateWorldConfig(config, chains_).message()), HasSubstr("physics.control_period_s"));

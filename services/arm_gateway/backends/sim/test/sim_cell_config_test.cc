@@ -4,10 +4,24 @@
 
 #include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/sim_world.h"
+#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
+
+// The task library cannot read cell files, so its Workspace defaults are the default cell's rectangle: they
+// must stay the shipped file's, or episodes generated without a cell would lie elsewhere than the cell's.
+TEST(SimCellConfigTest, TheTaskLibrarysDefaultWorkspaceIsTheDefaultCellsRectangle) {
+  auto cell = cell::LoadCellConfigFile(testing::SourcePath("deploy/cells/sim_default.yaml"));
+  ASSERT_TRUE(cell.ok()) << cell.status();
+  const ::exs2d::sim::tasks::Workspace from_cell = TaskWorkspaceOf(cell->workspace);
+  const ::exs2d::sim::tasks::Workspace defaults;
+  EXPECT_EQ(from_cell.x_min_m, defaults.x_min_m);
+  EXPECT_EQ(from_cell.x_max_m, defaults.x_max_m);
+  EXPECT_EQ(from_cell.y_min_m, defaults.y_min_m);
+  EXPECT_EQ(from_cell.y_max_m, defaults.y_max_m);
+}
 
 TEST(SimCellConfigTest, DefaultCellYamlBuildsAWorldWithItsGeometry) {
   auto cell = cell::LoadCellConfigFile(testing::SourcePath("deploy/cells/sim_default.yaml"));
@@ -22,9 +36,9 @@ TEST(SimCellConfigTest, DefaultCellYamlBuildsAWorldWithItsGeometry) {
   EXPECT_NEAR(config->arms[1].base_pose.position_m.y(), -0.25, 1e-12);
   EXPECT_FALSE(config->arms[0].urdf_xml.empty());
   EXPECT_NEAR(config->camera.pose.position_m.z(), 0.90, 1e-12);
-  EXPECT_EQ(config->camera.width_px, 640);
-  EXPECT_NEAR(config->camera.fy_px, 450.0, 1e-12);
-  EXPECT_NEAR(config->camera.far_m, 10.0, 1e-12);
+  EXPECT_EQ(config->camera.intrinsics.width_px, 640);
+  EXPECT_NEAR(config->camera.intrinsics.fy_px, 450.0, 1e-12);
+  EXPECT_NEAR(config->camera.intrinsics.depth_max_m, 10.0, 1e-12);
   EXPECT_NEAR(config->camera.depth_noise_stddev_m, 0.002, 1e-12);
   // Looking straight down: the optical z axis is world -z.
   EXPECT_NEAR((config->camera.pose.orientation * Eigen::Vector3d::UnitZ()).z(), -1.0, 1e-9);

@@ -23,7 +23,8 @@ class SimRenderTest : public ::testing::Test {
   // Pinhole projection of a world point with the configured camera (OpenCV pixel convention).
   Eigen::Vector2d Project(const Eigen::Vector3d& world_point, const SimCameraSpec& cam) const {
     const Eigen::Vector3d xc = cam.pose.orientation.conjugate() * (world_point - cam.pose.position_m);
-    return {cam.fx_px * xc.x() / xc.z() + cam.cx_px, cam.fy_px * xc.y() / xc.z() + cam.cy_px};
+    return {cam.intrinsics.fx_px * xc.x() / xc.z() + cam.intrinsics.cx_px,
+            cam.intrinsics.fy_px * xc.y() / xc.z() + cam.intrinsics.cy_px};
   }
   static const std::uint8_t* Pixel(const RgbdFrame& f, int row, int col) {
     return &f.rgb[(static_cast<size_t>(row) * f.width_px + col) * 3];
@@ -94,7 +95,7 @@ TEST_F(SimRenderTest, AClothIsSeenAsAFlatSquareOfItsColour) {
     }
   }
   // 0.22 m between the corner nodes' centres plus a node radius each side: ~0.228 m square at 0.892 m.
-  const double side_px = config_.camera.fx_px * 0.228 / 0.892;
+  const double side_px = config_.camera.intrinsics.fx_px * 0.228 / 0.892;
   EXPECT_NEAR(pink, side_px * side_px, 0.08 * side_px * side_px);
   const Eigen::Vector2d centre = Project(Eigen::Vector3d(0.33, 0.0, 0.008), config_.camera);
   const int row = static_cast<int>(std::lround(centre.y()));
@@ -166,8 +167,8 @@ TEST_F(SimRenderTest, EdgesFallBetweenThePixelsThePinholeModelPredicts) {
 
   // Moving the principal point by (+20, -10) px moves the image content by exactly that.
   SimCameraSpec shifted = config_.camera;
-  shifted.cx_px += 20.0;
-  shifted.cy_px -= 10.0;
+  shifted.intrinsics.cx_px += 20.0;
+  shifted.intrinsics.cy_px -= 10.0;
   auto moved = world_->CaptureWith(shifted);
   ASSERT_TRUE(moved.ok()) << moved.status();
   EXPECT_FALSE(Pixel(*moved, 210, 120)[0] > 200);

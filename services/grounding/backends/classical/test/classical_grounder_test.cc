@@ -1,10 +1,11 @@
 #include "services/grounding/backends/classical/classical_grounder.h"
 
-#include <cmath>
-
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "common/geometry/angles.h"
 #include "services/grounding/object_query.h"
 #include "services/grounding/test/synthetic_scene.h"
 
@@ -151,8 +152,9 @@ TEST_F(ClassicalGrounderTest, StacksOnTopOfThePreviousBlock) {
   EXPECT_NEAR(result->place.position_m.y(), 0.10, 0.006);
   EXPECT_NEAR(result->place.position_m.z(), 0.08 + 0.04, 0.004);  // Top of the stack + the held block.
   // The yellow block turns by the smallest angle that aligns it with the blue one (modulo 90 degrees).
-  EXPECT_NEAR(WrapAngle(result->place.yaw_rad - 0.25, M_PI / 2), 0.0, 0.08);
-  EXPECT_NEAR(std::abs(result->place.yaw_rad - result->pick.yaw_rad), std::abs(WrapAngle(0.25 - 0.5, M_PI / 2)), 0.1);
+  EXPECT_NEAR(geometry::WrapAngle(result->place.yaw_rad - 0.25, M_PI / 2), 0.0, 0.08);
+  EXPECT_NEAR(std::abs(result->place.yaw_rad - result->pick.yaw_rad),
+              std::abs(geometry::WrapAngle(0.25 - 0.5, M_PI / 2)), 0.1);
 }
 
 TEST_F(ClassicalGrounderTest, PlacesAPieceInItsHoleWithMatchingYaw) {
@@ -170,7 +172,7 @@ TEST_F(ClassicalGrounderTest, PlacesAPieceInItsHoleWithMatchingYaw) {
   const Eigen::Vector2d moved = result->place.position_m.head<2>() + Eigen::Rotation2Dd(delta) * (origin - suction);
   const Eigen::Vector2d hole = Eigen::Vector2d(0.31, 0.15) + Eigen::Rotation2Dd(kit_yaw) * Eigen::Vector2d(0.045, -0.045);
   EXPECT_LT((moved - hole).norm(), 0.01);
-  EXPECT_NEAR(WrapAngle(0.4 + delta - (kit_yaw + hole_yaw), 2 * M_PI), 0.0, 15 * M_PI / 180);
+  EXPECT_NEAR(geometry::WrapAngle(0.4 + delta - (kit_yaw + hole_yaw), 2 * M_PI), 0.0, 15 * M_PI / 180);
 }
 
 TEST_F(ClassicalGrounderTest, MissingObjectIsNotFoundAndSaysWhatWasSeen) {
@@ -228,9 +230,9 @@ TEST_F(ClassicalGrounderTest, ParsesAnObservationOncePerWorkspace) {
   EXPECT_EQ(grounder->cache().hits(), 1);
   // A copy of the same pixels hits too; a changed pixel or another workspace does not.
   Observation copy = obs;
-  copy.color = obs.color.clone();
+  copy.color_rgb8 = obs.color_rgb8.clone();
   EXPECT_EQ(grounder->ParseScene(copy, Workspace()).value().get(), first->get());
-  copy.color.at<cv::Vec3b>(0, 0)[0] ^= 1;
+  copy.color_rgb8.at<cv::Vec3b>(0, 0)[0] ^= 1;
   EXPECT_NE(grounder->ParseScene(copy, Workspace()).value().get(), first->get());
   WorkspaceBounds half = Workspace();
   half.y_max_m = 0.0;

@@ -14,6 +14,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/demos/demo_dataset.h"
+#include "common/geometry/angles.h"
 #include "services/grounding/backends/learned/learned_grounder.h"
 #include "services/grounding/object_query.h"
 
@@ -101,8 +102,9 @@ TEST(CommittedWeightsTest, ChoicesMatchTheRecordedDecisions) {
             << where;
         EXPECT_NEAR(result->place.position_m.y(), want.at("place_xy_m")[1].get<double>(), kSamePointM)
             << where;
-        const long turn = std::lround(WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) /
-                                      (2.0 * M_PI / rotations));
+        const long turn =
+            std::lround(geometry::WrapAngle(result->place.yaw_rad - result->pick.yaw_rad, 2.0 * M_PI) /
+                        (2.0 * M_PI / rotations));
         EXPECT_EQ((turn % rotations + rotations) % rotations, want.at("turn_bin").get<long>()) << where;
         EXPECT_EQ(result->refined, want.at("refined").get<bool>()) << where;
         EXPECT_EQ(result->pick_object_id, want.at("pick_object_id").get<std::string>()) << where;

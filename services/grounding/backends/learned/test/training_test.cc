@@ -21,14 +21,9 @@ namespace {
 
 using testing::SyntheticScene;
 
-observation::DecodedObservation Decoded(const Observation& o) {
-  observation::DecodedObservation d;
-  d.color_rgb8 = o.color;
-  d.depth_m = o.depth;
-  d.intrinsics = o.intrinsics;
-  d.camera_in_world = o.world_from_camera;
-  d.capture_time = absl::FromUnixSeconds(1700000000);
-  return d;
+Observation Stamped(Observation o) {
+  o.capture_time = absl::FromUnixSeconds(1700000000);
+  return o;
 }
 
 domain::Subtask BlockToBowl(const std::string& id, const std::string& color) {
@@ -57,7 +52,7 @@ absl::Status WriteEpisode(demos::DemoWriter& writer, const std::string& id, cons
   header.instruction = "put the blocks in the bowls with matching colors";
   header.workspace = w;
   header.intrinsics = camera.intrinsics;
-  header.camera_in_world = camera.world_from_camera;
+  header.camera_in_world = camera.camera_in_world;
   RETURN_IF_ERROR(writer.BeginEpisode(header));
   const double block = testing::kBlockSizeM, floor = testing::kBowlFloorM;
   for (int step = 0; step < 2; ++step) {
@@ -71,7 +66,7 @@ absl::Status WriteEpisode(demos::DemoWriter& writer, const std::string& id, cons
     scene.AddBlock("blue", l.blue_block.x(), l.blue_block.y(), 0.0);
     demos::DemoStep s;
     s.index = step;
-    s.observation = Decoded(testing::RenderScene(scene.boxes(), camera));
+    s.observation = Stamped(testing::RenderScene(scene.boxes(), camera));
     s.subtask = BlockToBowl(step == 0 ? "s1" : "s2", step == 0 ? "red" : "blue");
     const Eigen::Vector2d from = step == 0 ? l.red_block : l.blue_block;
     const Eigen::Vector2d to = step == 0 ? l.red_bowl : l.blue_bowl;

@@ -35,8 +35,8 @@ WorkspaceBounds Workspace(const cell::CellModel& cell) {
 // The oracle reads no pixel: a tiny valid observation that names the world is enough.
 Observation ObservationOf(const std::string& world_id) {
   Observation o;
-  o.color = cv::Mat(8, 8, CV_8UC3, cv::Scalar(64, 64, 64));
-  o.depth = cv::Mat(8, 8, CV_32FC1, cv::Scalar(1.0));
+  o.color_rgb8 = cv::Mat(8, 8, CV_8UC3, cv::Scalar(64, 64, 64));
+  o.depth_m = cv::Mat(8, 8, CV_32FC1, cv::Scalar(1.0));
   o.intrinsics = {8, 8, 10.0, 10.0, 4.0, 4.0, 0.01, 10.0};
   o.world_id = world_id;
   return o;
