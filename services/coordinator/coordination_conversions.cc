@@ -241,7 +241,9 @@ exs2d::common::v1::DualArmTrajectory ToProto(const DualArmTrajectory& trajectory
 
 std::optional<cv1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Status& status) {
   std::vector<std::string> subtasks;
+  bool lasting = false;
   if (std::optional<GroupMotionFailure> group = GroupMotionFailureFromStatus(status); group.has_value()) {
+    lasting = group->lasting;
     for (const std::string& member : group->assignment) {
       subtasks.push_back(member.substr(0, member.find('@')));  // "g1@left" or "g1".
     }
@@ -251,6 +253,7 @@ std::optional<cv1::PlanRoundFailure> PlanRoundFailureFromStatus(const absl::Stat
   }
   if (subtasks.empty()) return std::nullopt;
   cv1::PlanRoundFailure failure;
+  failure.set_lasting(lasting);
   for (const std::string& id : subtasks) {
     cv1::UnplannableSubtask* named = failure.add_subtasks();
     named->set_subtask_id(id);

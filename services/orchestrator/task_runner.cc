@@ -49,16 +49,21 @@ std::string EvaluationShortfall(const exs2d::arm::v1::EvaluateWorldResponse& eva
 // coordinator's coordination_conversions.h kPlanRoundFailureMetadataKey).
 constexpr char kPlanRoundFailureMetadataKey[] = "exs2d-plan-round-failure-bin";
 
-// The subtask ids a failed PlanRound names in `trailers`; empty when it names none or cannot be read.
-std::vector<std::string> NamedByPlanRoundFailure(
-    const std::multimap<grpc::string_ref, grpc::string_ref>& trailers) {
-  std::vector<std::string> named;
+// What a failed PlanRound names in `trailers`: the subtask ids (none when it names none or cannot be read),
+// and whether the failure lasts for the rest of the task (PlanRoundFailure.lasting).
+struct PlanRoundNamed {
+  std::vector<std::string> ids;
+  bool lasting = false;
+};
+PlanRoundNamed NamedByPlanRoundFailure(const std::multimap<grpc::string_ref, grpc::string_ref>& trailers) {
+  PlanRoundNamed named;
   auto it = trailers.find(kPlanRoundFailureMetadataKey);
   if (it == trailers.end()) return named;
   exs2d::coordination::v1::PlanRoundFailure failure;
   if (!failure.ParseFromArray(it->second.data(), static_cast<int>(it->second.size()))) return named;
   for (const exs2d::coordination::v1::UnplannableSubtask& subtask : failure.subtasks())
-    named.push_back(subtask.subtask_id());
+    named.ids.push_back(subtask.subtask_id());
+  named.lasting = failure.lasting() && !named.ids.empty();
   return named;
 }
 
@@ -1147,13 +1152,13 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
   request.set_planner(task_.request().options().planner());
   const absl::Time start = absl::Now();
   // The subtasks a failed call names (coordination.proto PlanRoundFailure, in its trailing metadata).
-  std::vector<std::string> named;
+  PlanRoundNamed named;
   // No retry here: PlanRound itself falls back from pairs to single actions.
   const absl::Status planned =
       Dependency(deps_.coordinator_name,
                  Call(deps_.coordinator_name, config_.plan_timeout, [&](grpc::ClientContext* context) {
                    round->plan.Clear();
-                   named.clear();
+                   named = {};
                    grpc::Status status = deps_.coordinator->PlanRound(context, request, &round->plan);
                    if (!status.ok()) named = NamedByPlanRoundFailure(context->GetServerTrailingMetadata());
                    return status;
@@ -1165,17 +1170,19 @@ absl::StatusOr<bool> TaskRunner::Plan(const LoopLimits& limits, RoundState* roun
   if (!planned.ok()) {
     // Motion could not be planned on this observation: the subtasks the failure names (a group that cannot
     // run together) count a failed attempt; a failure that names none is every ready subtask's. The next
-    // round looks again.
+    // round looks again, unless the failure lasts (a group in sequential mode or with one arm left): then
+    // the named subtasks fail now, without retries that could not help.
     std::vector<std::string> charged;
-    for (const std::string& id : named) {
+    for (const std::string& id : named.ids) {
       if (std::find(round->ready.begin(), round->ready.end(), id) != round->ready.end())
         charged.push_back(id);
     }
+    const bool lasting = named.lasting && !charged.empty();
     if (charged.empty()) charged = round->ready;
     bool any_left = false;
     for (const std::string& id : charged) {
-      ASSIGN_OR_RETURN(bool retried,
-                       RecordFailedAttempt(id, std::string(planned.message()), limits.max_retries));
+      ASSIGN_OR_RETURN(bool retried, RecordFailedAttempt(id, std::string(planned.message()),
+                                                         lasting ? 0 : limits.max_retries));
       any_left = any_left || retried;
     }
     if (any_left) RETURN_IF_ERROR(Observe(round->number, round->candidates));

@@ -30,7 +30,8 @@ absl::Status GroupMotionError(const GroupMotionFailure& failure) {
 absl::Status WithGroupMotionFailure(absl::Status status, const GroupMotionFailure& failure) {
   const std::string payload =
       absl::StrJoin({Clean(failure.group), Clean(absl::StrJoin(failure.assignment, ",")),
-                     Clean(failure.phase), Clean(failure.arm), Clean(failure.against), Clean(failure.detail)},
+                     Clean(failure.phase), Clean(failure.arm), Clean(failure.against), Clean(failure.detail),
+                     std::string(failure.lasting ? "lasting" : "")},
                     "\n");
   status.SetPayload(kGroupMotionFailureUrl, absl::Cord(payload));
   return status;
@@ -40,7 +41,7 @@ std::optional<GroupMotionFailure> GroupMotionFailureFromStatus(const absl::Statu
   const auto payload = status.GetPayload(kGroupMotionFailureUrl);
   if (!payload.has_value()) return std::nullopt;
   std::vector<std::string> fields = absl::StrSplit(std::string(*payload), '\n');
-  if (fields.size() != 6) return std::nullopt;
+  if (fields.size() != 7) return std::nullopt;
   GroupMotionFailure failure;
   failure.group = fields[0];
   if (!fields[1].empty()) failure.assignment = absl::StrSplit(fields[1], ',');
@@ -48,6 +49,7 @@ std::optional<GroupMotionFailure> GroupMotionFailureFromStatus(const absl::Statu
   failure.arm = fields[3];
   failure.against = fields[4];
   failure.detail = fields[5];
+  failure.lasting = fields[6] == "lasting";
   return failure;
 }
 

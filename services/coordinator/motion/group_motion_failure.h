@@ -33,6 +33,9 @@ struct GroupMotionFailure {
   // planner found none in time).
   std::string against;
   std::string detail;  // The underlying message, for humans.
+  // Holds for the rest of the task whatever the observation (allocation mode sequential, one arm left):
+  // retrying cannot help (PlanRoundFailure.lasting).
+  bool lasting = false;
 };
 
 // FAILED_PRECONDITION with the message above and `failure` as a payload.

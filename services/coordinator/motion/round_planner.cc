@@ -134,6 +134,7 @@ absl::StatusOr<CheckedRequest> CheckRequest(const cell::CellModel& cell, const R
     unallocatable.assignment = members;
     unallocatable.phase = "allocation";
     unallocatable.against = "needs two arms";
+    unallocatable.lasting = true;  // No arm comes back within a task, and the mode does not change.
     if (available_arms.size() < 2) {
       unallocatable.arm = cell.arms()[available_arms[0]].name;
       unallocatable.detail = "one arm is available";

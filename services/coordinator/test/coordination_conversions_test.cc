@@ -191,6 +191,11 @@ TEST(PlanRoundFailureTest, NamesTheSubtasksOfATypedFailure) {
   EXPECT_EQ(failure->subtasks(0).subtask_id(), "g1");
   EXPECT_EQ(failure->subtasks(1).subtask_id(), "g2");
   EXPECT_THAT(failure->subtasks(0).reason(), HasSubstr("cannot run together"));
+  EXPECT_FALSE(failure->lasting()) << "a motion failure may clear on the next observation";
+  group.lasting = true;
+  failure = PlanRoundFailureFromStatus(GroupMotionError(group));
+  ASSERT_TRUE(failure.has_value());
+  EXPECT_TRUE(failure->lasting());
 
   MotionFailure motion;
   motion.subtask_id = "s3";

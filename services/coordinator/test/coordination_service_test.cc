@@ -186,8 +186,9 @@ TEST_F(CoordinationServiceTest, PlanRoundRunsTheGroupOnBothArmsTogether) {
   EXPECT_EQ(times["release"][0], times["release"][1]);
 }
 
-// The subtasks a failed PlanRound names in its trailing metadata (coordination.v1.PlanRoundFailure).
-std::set<std::string> NamedSubtasks(const grpc::ClientContext& context) {
+// The subtasks a failed PlanRound names in its trailing metadata (coordination.v1.PlanRoundFailure), and
+// whether it says the failure lasts.
+std::set<std::string> NamedSubtasks(const grpc::ClientContext& context, bool* lasting = nullptr) {
   std::set<std::string> named;
   const auto& trailers = context.GetServerTrailingMetadata();
   auto it = trailers.find(kPlanRoundFailureMetadataKey);
@@ -195,10 +196,12 @@ std::set<std::string> NamedSubtasks(const grpc::ClientContext& context) {
   cv1::PlanRoundFailure failure;
   if (!failure.ParseFromString(std::string(it->second.data(), it->second.size()))) return {"(unparsable)"};
   for (const cv1::UnplannableSubtask& subtask : failure.subtasks()) named.insert(subtask.subtask_id());
+  if (lasting != nullptr) *lasting = failure.lasting();
   return named;
 }
 
-// Issue 20: "needs two arms" names the group's members, so the caller charges them and nothing else.
+// Issue 20: "needs two arms" names the group's members, so the caller charges them and nothing else; and
+// it lasts (no arm comes back, the mode does not change), so the caller does not retry them.
 TEST_F(CoordinationServiceTest, SequentialModeAndOneArmNeedTwoArms) {
   cv1::PlanRoundRequest request = FoldRound();
   request.set_allocation_mode(cv1::ALLOCATION_MODE_SEQUENTIAL);
@@ -207,14 +210,18 @@ TEST_F(CoordinationServiceTest, SequentialModeAndOneArmNeedTwoArms) {
   grpc::Status status = stub_->PlanRound(&context, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(status.error_message(), HasSubstr("needs two arms"));
-  EXPECT_EQ(NamedSubtasks(context), (std::set<std::string>{"g1", "g2"}));
+  bool lasting = false;
+  EXPECT_EQ(NamedSubtasks(context, &lasting), (std::set<std::string>{"g1", "g2"}));
+  EXPECT_TRUE(lasting);
   request = FoldRound();
   request.add_excluded_arms("right");
   grpc::ClientContext one_arm;
   status = stub_->PlanRound(&one_arm, request, &response);
   EXPECT_EQ(status.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_THAT(status.error_message(), HasSubstr("needs two arms; only \"left\" is available"));
-  EXPECT_EQ(NamedSubtasks(one_arm), (std::set<std::string>{"g1", "g2"}));
+  lasting = false;
+  EXPECT_EQ(NamedSubtasks(one_arm, &lasting), (std::set<std::string>{"g1", "g2"}));
+  EXPECT_TRUE(lasting);
 }
 
 TEST_F(CoordinationServiceTest, PlanScheduleGivesTheGroupOneRound) {

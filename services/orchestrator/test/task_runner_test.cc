@@ -92,6 +92,7 @@ struct ToyCell {
   // PlanRound fails as a whole (FAILED_PRECONDITION) naming this subtask in its PlanRoundFailure trailer,
   // every time the subtask is among the request's grounded actions.
   std::string plan_fails_naming;
+  bool plan_failure_lasts = false;  // ... and says that the failure lasts (PlanRoundFailure.lasting).
   std::map<std::string, std::vector<std::string>> predecessors;
   // Simultaneity groups of the toy plan (subtask -> group), and subtasks whose object is released 10 cm off
   // its place the next time they are executed (once each).
@@ -484,6 +485,7 @@ class ToyCoordinator final : public coordination::CoordinationService::Service {
       coordination::UnplannableSubtask* named = failure.add_subtasks();
       named->set_subtask_id(cell_->plan_fails_naming);
       named->set_reason("toy: cannot run together");
+      failure.set_lasting(cell_->plan_failure_lasts);
       context->AddTrailingMetadata("exs2d-plan-round-failure-bin", failure.SerializeAsString());
       return grpc::Status(grpc::StatusCode::FAILED_PRECONDITION,
                           absl::StrCat("toy: ", cell_->plan_fails_naming, " cannot run together"));
@@ -807,6 +809,36 @@ TEST_F(TaskRunnerTest, AWholeRoundPlanningFailureChargesOnlyTheSubtaskItNames) {
       EXPECT_EQ(event.subtask_failed().subtask_id(), "red");
     }
   }
+}
+
+// A failure that lasts for the rest of the task (a group in sequential mode, or with one arm left) fails the
+// subtask it names at once: no retry that could not help, and the others are still done.
+TEST_F(TaskRunnerTest, ALastingPlanningFailureFailsTheSubtaskItNamesWithoutRetrying) {
+  cell_.plan_fails_naming = "red";
+  cell_.plan_failure_lasts = true;
+  config_.default_max_retries_per_subtask = 2;
+  absl::Status status;
+  const std::vector<v1::TaskEvent> events = RunInstruction(&status);
+  ASSERT_TRUE(status.ok()) << status;
+  const v1::TaskFinished& finished = Finished(events);
+  EXPECT_EQ(finished.status(), v1::TASK_STATUS_PARTIAL) << Summary(events);
+  EXPECT_EQ(finished.metrics().retries(), 0u) << "a lasting failure is not retried";
+  std::map<std::string, v1::SubtaskOutcome> outcomes = Outcomes(events);
+  EXPECT_EQ(outcomes["red"].state(), v1::SUBTASK_STATE_FAILED);
+  EXPECT_EQ(outcomes["red"].attempts(), 1u);
+  EXPECT_THAT(outcomes["red"].reason(), HasSubstr("red cannot run together"));
+  for (const std::string id : {"green", "blue", "yellow"}) {
+    EXPECT_EQ(outcomes[id].state(), v1::SUBTASK_STATE_DONE) << id;
+  }
+  int planned_with_red = 0;
+  {
+    absl::MutexLock lock(&cell_.mutex);
+    for (const coordination::PlanRoundRequest& request : cell_.plan_requests) {
+      for (const coordination::ActionWithObjects& grounded : request.grounded_actions())
+        planned_with_red += grounded.action().subtask_id() == "red";
+    }
+  }
+  EXPECT_EQ(planned_with_red, 1) << "red was planned once";
 }
 
 TEST_F(TaskRunnerTest, NothingDoneIsFailedNamingTheFirstCause) {
