@@ -17,9 +17,11 @@
 #
 # Metrics: every service serves Prometheus /metrics on its own port (orchestrator 9450, coordinator 9451,
 # grounding 9452, subtask generator 9453, arm gateway 9454), exposed on the exs2d network; the orchestrator's
-# is published on 127.0.0.1:9450. Each answers only a request bearing metrics.token (below; a browser on the
-# console asks for it as the password). deploy/prometheus/prometheus-compose.yml scrapes them with it
-# (grounding replicas found by DNS), deploy/grafana/exs2d-dashboard.json shows them.
+# is published on 127.0.0.1:9450. Each is HTTPS with the service's own certificate (server.metrics_tls) and
+# answers only a request bearing metrics.token (below; a browser on the console, https://127.0.0.1:9450/,
+# asks for it as the password and must trust the stack's ca.crt). deploy/prometheus/prometheus-compose.yml
+# scrapes them with the token and the CA (grounding replicas found by DNS),
+# deploy/grafana/exs2d-dashboard.json shows them.
 #
 # Configuration is the services' own sample files, mounted read-only, plus environment overrides
 # (EXS2D_<SERVICE>_<KEY>); the hardware override changes only configuration.
@@ -29,7 +31,7 @@
 # service name, localhost, 127.0.0.1), the orchestrator's client certificate for its outbound calls, and two
 # random tokens (`openssl rand -hex 32`): api.token (what clients of the public API present), internal.token
 # (what the orchestrator presents to the four inner services) and metrics.token (what every /metrics port and
-# the orchestrator's console require; a Prometheus gets it alone, in the volume `tls-prometheus`). Only `certs` mounts `tls` (it also holds the CA
+# the orchestrator's console require; a Prometheus gets it and ca.crt alone, in the volume `tls-prometheus`). Only `certs` mounts `tls` (it also holds the CA
 # key); it copies into one volume per service, `tls-<service>`, the CA certificate and only that service's own
 # files (--export), so no container holds another service's key or a token it does not use: the inner services
 # get their certificate and internal.token, the orchestrator its server and client certificates and both
@@ -121,6 +123,7 @@ services:
     environment:
       EXS2D_ARM_GATEWAY_SERVER_METRICS_PORT: "9454"   # Prometheus /metrics
       EXS2D_ARM_GATEWAY_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
+      EXS2D_ARM_GATEWAY_SERVER_METRICS_TLS: "true"   # /metrics over HTTPS with the gRPC port's certificate
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_ARM_GATEWAY_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/arm_gateway.crt
@@ -152,6 +155,7 @@ services:
     environment:
       EXS2D_COORDINATOR_SERVER_METRICS_PORT: "9451"   # Prometheus /metrics
       EXS2D_COORDINATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
+      EXS2D_COORDINATOR_SERVER_METRICS_TLS: "true"   # /metrics over HTTPS with the gRPC port's certificate
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_COORDINATOR_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/coordinator.crt
@@ -184,6 +188,7 @@ services:
     environment:
       EXS2D_GROUNDING_SERVER_METRICS_PORT: "9452"   # Prometheus /metrics
       EXS2D_GROUNDING_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
+      EXS2D_GROUNDING_SERVER_METRICS_TLS: "true"   # /metrics over HTTPS with the gRPC port's certificate
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_GROUNDING_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/grounding.crt
@@ -214,6 +219,7 @@ services:
     environment:
       EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_PORT: "9453"   # Prometheus /metrics
       EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
+      EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_TLS: "true"   # /metrics over HTTPS with the gRPC port's certificate
       # Mutual TLS: this service's certificate, client certificates required (signed by the volume's CA),
       # and the orchestrator's token on every RPC but health and reflection.
       EXS2D_SUBTASK_GENERATOR_SERVER_TLS_CERT_FILE: /etc/exs2d/tls/subtask_generator.crt
@@ -255,6 +261,7 @@ services:
     environment:
       EXS2D_ORCHESTRATOR_SERVER_METRICS_PORT: "9450"   # Prometheus /metrics
       EXS2D_ORCHESTRATOR_SERVER_METRICS_AUTH_TOKEN_FILE: /etc/exs2d/tls/metrics.token   # /metrics needs the metrics token
+      EXS2D_ORCHESTRATOR_SERVER_METRICS_TLS: "true"   # /metrics over HTTPS with the gRPC port's certificate
       EXS2D_ORCHESTRATOR_STORE_PATH: /data/tasks.db
       EXS2D_ORCHESTRATOR_CELL_ID: sim_default
       EXS2D_ORCHESTRATOR_CELL_SIMULATED: "true"
@@ -316,4 +323,4 @@ volumes:
   tls-grounding: {}
   tls-subtask_generator: {}
   tls-orchestrator: {}
-  tls-prometheus: {}   # metrics.token alone, for a Prometheus scraping the stack (deploy/prometheus)
+  tls-prometheus: {}   # ca.crt and metrics.token alone, for a Prometheus scraping the stack (deploy/prometheus)

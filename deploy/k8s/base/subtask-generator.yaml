@@ -44,6 +44,9 @@ spec:
             # the monitoring Prometheus presents it, deploy/k8s/monitoring).
             - name: EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_AUTH_TOKEN_FILE
               value: /etc/exs2d/secrets/tokens/metrics-token
+            # ... over HTTPS with this service's own certificate (the gRPC port's, below).
+            - name: EXS2D_SUBTASK_GENERATOR_SERVER_METRICS_TLS
+              value: "true"
             - name: EXS2D_CONFIG_DIR
               value: /etc/exs2d/config
             - name: EXS2D_SUBTASK_GENERATOR_SERVER_HOST

@@ -28,3 +28,9 @@ secretGenerator:
   - name: exs2d-metrics-token
     files:
       - metrics-token=secrets/metrics-token.placeholder
+  # PLACEHOLDER: the CA certificates the /metrics ports' certificates chain to (every /metrics port is HTTPS):
+  # each ExS2D namespace's exs2d-ca ca.crt, concatenated. Until it is replaced, Prometheus cannot load its
+  # scrape configs and says so; create it in this namespace (docs/deployment.md, "Kubernetes: metrics over HTTPS").
+  - name: exs2d-ca-bundle
+    files:
+      - ca.crt=secrets/ca-bundle.placeholder

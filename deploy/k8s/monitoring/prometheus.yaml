@@ -58,6 +58,9 @@ spec:
             - name: metrics-token
               mountPath: /etc/prometheus/secrets
               readOnly: true
+            - name: exs2d-ca
+              mountPath: /etc/prometheus/ca
+              readOnly: true
             - name: data
               mountPath: /prometheus
       volumes:
@@ -67,6 +70,10 @@ spec:
         - name: metrics-token
           secret:
             secretName: exs2d-metrics-token
+            defaultMode: 0440
+        - name: exs2d-ca
+          secret:
+            secretName: exs2d-ca-bundle
             defaultMode: 0440
         - name: data
           emptyDir: {}

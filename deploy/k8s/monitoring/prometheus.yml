@@ -8,12 +8,19 @@
 # Checked by `promtool check config` (ctest deploy.prometheus_configs) and by deploy/check-manifests (each name
 # is a Service of an overlay in that namespace, each port its workload's `metrics` containerPort). Every
 # metrics port requires the metrics token (server.metrics_auth.token_file, deploy/k8s/base: exs2d-tokens
-# metrics-token); this Prometheus presents it from its exs2d-metrics-token Secret (kustomization.yaml).
+# metrics-token); this Prometheus presents it from its exs2d-metrics-token Secret (kustomization.yaml). Every
+# metrics port is HTTPS with its service's certificate (server.metrics_tls; SAN the short Service name, which
+# server_name names, since dns_sd targets are pod IPs); this Prometheus trusts the CAs in its exs2d-ca-bundle
+# Secret (each overlay namespace's exs2d-ca ca.crt, concatenated).
 global:
   scrape_interval: 15s
   evaluation_interval: 15s
 scrape_configs:
   - job_name: orchestrator
+    scheme: https
+    tls_config:
+      ca_file: /etc/prometheus/ca/ca.crt
+      server_name: orchestrator
     authorization:
       credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
@@ -26,6 +33,10 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: coordinator
+    scheme: https
+    tls_config:
+      ca_file: /etc/prometheus/ca/ca.crt
+      server_name: coordinator
     authorization:
       credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
@@ -38,6 +49,10 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: grounding
+    scheme: https
+    tls_config:
+      ca_file: /etc/prometheus/ca/ca.crt
+      server_name: grounding
     authorization:
       credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
@@ -50,6 +65,10 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: subtask_generator
+    scheme: https
+    tls_config:
+      ca_file: /etc/prometheus/ca/ca.crt
+      server_name: subtask-generator
     authorization:
       credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
@@ -62,6 +81,10 @@ scrape_configs:
         regex: '[^.]+\.([^.]+)\.svc\.cluster\.local'
         target_label: namespace
   - job_name: arm_gateway
+    scheme: https
+    tls_config:
+      ca_file: /etc/prometheus/ca/ca.crt
+      server_name: arm-gateway
     authorization:
       credentials_file: /etc/prometheus/secrets/metrics-token
     dns_sd_configs:
