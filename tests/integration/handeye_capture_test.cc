@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -214,6 +215,23 @@ TEST_F(HandEyeCaptureTest, TheArmMovedByTheGatewayGivesTheCameraInTheCell) {
   EXPECT_LT((position - truth.translation()).norm(), 0.002) << "recovered " << position.transpose();
   EXPECT_LT(Eigen::AngleAxisd(orientation.toRotationMatrix().transpose() * truth.linear()).angle(),
             0.2 * kDeg);
+
+  // --cell writes it into the cell file in place: the copy of the lab cell loads with the recovered camera
+  // and keeps its replay driver. A file it cannot update is left as it was (exit 1).
+  const std::filesystem::path cell = folder_ / "calibrated_cell.yaml";
+  std::filesystem::copy_file(lab_->cell_path(), cell, std::filesystem::copy_options::overwrite_existing);
+  ASSERT_EQ(std::system((handeye + " --cell=" + cell.string() + " > /dev/null").c_str()), 0) << handeye;
+  absl::StatusOr<cell::CellConfig> calibrated = cell::LoadCellConfigFile(cell.string());
+  ASSERT_TRUE(calibrated.ok()) << calibrated.status();
+  EXPECT_LT((calibrated->camera.position_m - position).norm(), 1e-6) << "the block's pose, in the cell file";
+  EXPECT_EQ(calibrated->camera.driver.type, "replay") << "the driver block is kept";
+  const std::filesystem::path flow = folder_ / "flow_cell.yaml";
+  std::ofstream(flow) << "name: flow\ncamera: {position_m: [0, 0, 1]}\n";
+  EXPECT_EQ(WEXITSTATUS(std::system((handeye + " --cell=" + flow.string() + " > /dev/null 2>&1").c_str())),
+            1);
+  std::ifstream flow_in(flow);
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(flow_in)), std::istreambuf_iterator<char>()),
+            "name: flow\ncamera: {position_m: [0, 0, 1]}\n");
 
   // Tool poses in the cell give the camera in the cell: a base pose as well is refused (exit 2).
   EXPECT_EQ(

@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -32,8 +33,11 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
+#include "common/cell/cell_config.h"
 #include "common/client/channel_factory.h"
+#include "common/status/status_macros.h"
 #include "tools/calibrate/camera_calibration.h"
+#include "tools/calibrate/cell_file_update.h"
 #include "tools/calibrate/handeye_capture.h"
 #include "yaml-cpp/yaml.h"
 
@@ -62,6 +66,10 @@ ABSL_FLAG(std::string, tls_cert, "", "capture: client certificate for mutual TLS
 ABSL_FLAG(std::string, tls_key, "", "capture: client key for mutual TLS");
 ABSL_FLAG(std::string, token_file, "", "capture: file with the gateway's bearer token");
 ABSL_FLAG(std::string, out, "", "output file (also printed)");
+ABSL_FLAG(
+    std::string, cell, "",
+    "extrinsics/handeye: a cell file to update in place: its camera block's pose and intrinsics keys are "
+    "replaced, its driver block, other sections and comments kept");
 ABSL_FLAG(double, depth_min_m, 0.01, "depth_range_m written in the camera block");
 ABSL_FLAG(double, depth_max_m, 10.0, "depth_range_m written in the camera block");
 ABSL_FLAG(int, squares_x, 7, "board squares along x");
@@ -107,6 +115,37 @@ absl::Status WriteOut(const std::string& text) {
   file << text;
   if (!file) return absl::InternalError(absl::StrCat(out, ": cannot write"));
   std::fprintf(stderr, "wrote %s\n", out.c_str());
+  return absl::OkStatus();
+}
+
+// The camera block, printed and written to --out, and into --cell's camera block when given. The updated cell
+// file must still load as a cell file before it replaces the old one (written beside it, then renamed).
+absl::Status WriteCameraBlock(const std::string& block) {
+  RETURN_IF_ERROR(WriteOut(block));
+  const std::string cell = absl::GetFlag(FLAGS_cell);
+  if (cell.empty()) return absl::OkStatus();
+  std::ifstream in(cell);
+  if (!in) return absl::NotFoundError(absl::StrCat("--cell ", cell, ": cannot read"));
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  absl::StatusOr<std::string> updated = ReplaceCameraBlock(text, block);
+  if (!updated.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--cell ", cell, ": ", updated.status().message()));
+  const std::string dir = std::filesystem::path(cell).parent_path().string();
+  if (absl::StatusOr<cell::CellConfig> parsed = cell::ParseCellConfig(*updated, dir.empty() ? "." : dir);
+      !parsed.ok()) {
+    return absl::InternalError(absl::StrCat(
+        "--cell ", cell, ": the updated file does not load (left unchanged): ", parsed.status().message()));
+  }
+  const std::string tmp = cell + ".tmp";
+  {
+    std::ofstream file(tmp);
+    file << *updated;
+    if (!file) return absl::InternalError(absl::StrCat(tmp, ": cannot write"));
+  }
+  std::error_code error;
+  std::filesystem::rename(tmp, cell, error);
+  if (error) return absl::InternalError(absl::StrCat("--cell ", cell, ": ", error.message()));
+  std::fprintf(stderr, "updated the camera block of %s\n", cell.c_str());
   return absl::OkStatus();
 }
 
@@ -201,6 +240,10 @@ int RunCapture() {
 }
 
 int Run(const std::string& command, const CharucoBoard& board) {
+  if ((command == "capture" || command == "intrinsics") && !absl::GetFlag(FLAGS_cell).empty()) {
+    return Fail(
+        2, absl::StrCat("--cell: ", command, " writes no camera block; give it to extrinsics or handeye"));
+  }
   if (command == "capture") return RunCapture();
   if (command == "intrinsics") {
     std::vector<BoardObservation> views;
@@ -244,11 +287,13 @@ int Run(const std::string& command, const CharucoBoard& board) {
                  pose->rms_reprojection_px);
     const std::string comment = absl::StrFormat("exs2d_calibrate extrinsics: %zu corners, RMS %.3f px",
                                                 seen->ids.size(), pose->rms_reprojection_px);
-    return WriteOut(CameraBlockYaml(CameraInWorldFromBoard(*board_in_world, pose->board_in_camera), *intrinsics,
-                                    absl::GetFlag(FLAGS_depth_min_m), absl::GetFlag(FLAGS_depth_max_m), comment))
-                   .ok()
-               ? 0
-               : 1;
+    if (absl::Status written = WriteCameraBlock(
+            CameraBlockYaml(CameraInWorldFromBoard(*board_in_world, pose->board_in_camera), *intrinsics,
+                            absl::GetFlag(FLAGS_depth_min_m), absl::GetFlag(FLAGS_depth_max_m), comment));
+        !written.ok()) {
+      return Fail(1, std::string(written.message()));
+    }
+    return 0;
   }
   if (command == "handeye") {
     std::vector<Eigen::Isometry3d> tools, boards;
@@ -307,11 +352,13 @@ int Run(const std::string& command, const CharucoBoard& board) {
     const std::string comment =
         absl::StrFormat("exs2d_calibrate handeye: %zu poses, worst RMS %.3f px, consistency %.2f mm",
                         tools.size(), worst_px, result->max_translation_residual_m * 1e3);
-    return WriteOut(CameraBlockYaml(*base_in_world * result->camera_in_base, *intrinsics,
-                                    absl::GetFlag(FLAGS_depth_min_m), absl::GetFlag(FLAGS_depth_max_m), comment))
-                   .ok()
-               ? 0
-               : 1;
+    if (absl::Status written = WriteCameraBlock(CameraBlockYaml(*base_in_world * result->camera_in_base,
+                                                                *intrinsics, absl::GetFlag(FLAGS_depth_min_m),
+                                                                absl::GetFlag(FLAGS_depth_max_m), comment));
+        !written.ok()) {
+      return Fail(1, std::string(written.message()));
+    }
+    return 0;
   }
   return Fail(2, absl::StrCat("unknown command '", command, "' (intrinsics, extrinsics, capture, handeye)"));
 }

@@ -16,3 +16,12 @@ exs2d_cc_test(AREA kinesthetic NAME recorder
   SRCS test/kinesthetic_recorder_test.cc
   DEPS exs2d::kinesthetic::recorder exs2d::arm_gateway::camera exs2d::arm_gateway::elephant_fake_controller
     absl::strings)
+
+# The recorded dataset trains the learned agent (builds where libtorch was found, as the learned backend does).
+if(TARGET exs2d_grounding_learned_training AND TARGET exs2d_grounding_synthetic_scene)
+  exs2d_cc_test(AREA kinesthetic NAME training
+    SRCS test/kinesthetic_training_test.cc
+    DEPS exs2d::kinesthetic::recorder exs2d::arm_gateway::camera exs2d::arm_gateway::elephant_fake_controller
+      exs2d::grounding::learned_training exs2d::grounding::synthetic_scene absl::strings
+    TIMEOUT 300)
+endif()
