@@ -19,7 +19,7 @@ if(TARGET exs2d_arm_gateway_safety AND TARGET exs2d_arm_gateway_fake_backend AND
       exs2d::common::config exs2d::common::backend_registry exs2d::common::metrics exs2d::common::observation
       absl::statusor absl::synchronization
     PRIVATE_DEPS exs2d::arm_gateway::fake_backend exs2d::arm_gateway::elephant exs2d::arm_gateway::camera
-      exs2d::arm_gateway::sim exs2d::arm_gateway::sim_observation exs2d::arm_gateway::sim_task_workspace
+      exs2d::arm_gateway::sim exs2d::arm_gateway::sim_observation
       exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::common::domain_proto
       exs2d::common::geometry exs2d::common::grpc_status exs2d::common::logging
       exs2d::common::server exs2d::common::status spdlog::spdlog absl::strings)

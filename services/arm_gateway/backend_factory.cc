@@ -1,11 +1,11 @@
 #include "services/arm_gateway/backend_factory.h"
 
+#include "common/cell/workspace_bounds_of.h"
 #include "common/status/status_macros.h"
 #include "services/arm_gateway/backends/elephant/elephant_backend.h"
 #include "services/arm_gateway/backends/fake/fake_arm_backend.h"
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/camera/camera_registry.h"
 #include "spdlog/spdlog.h"
 
@@ -94,7 +94,7 @@ absl::StatusOr<CellBackends> MakeSim(const cell::CellModel& cell, const SimSetti
   ASSIGN_OR_RETURN(sim::SimWorldConfig config, sim::SimWorldConfigFromCell(cell.config(), options));
   config.fault_injection.arm = settings.fault_injection_arm;
   config.fault_injection.after_rounds = settings.fault_injection_after_rounds;
-  const tasks::Workspace workspace = sim::TaskWorkspaceOf(cell.config().workspace);
+  const tasks::Workspace workspace = cell::BoundsOf(cell.config().workspace);
   CellBackends out;
   ASSIGN_OR_RETURN(std::unique_ptr<sim::GatewaySimBackend> world, sim::GatewaySimBackend::Create(config, workspace));
   out.default_world = std::move(world);

@@ -25,6 +25,7 @@
 #include "absl/strings/string_view.h"
 #include "common/domain/scene.h"
 #include "common/domain/subtask.h"
+#include "common/geometry/workspace_bounds.h"
 
 namespace exs2d::sim::tasks {
 
@@ -37,15 +38,15 @@ absl::string_view SplitName(Split split);
 // Inverse of SplitName (also accepts "test" and "val" as eval, as CLIPort does); INVALID_ARGUMENT otherwise.
 absl::StatusOr<Split> ParseSplit(absl::string_view name);
 
-// Axis-aligned rectangle of the table (world frame) that every object must lie in entirely.
-struct Workspace {
-  double x_min_m = 0.14;
-  double x_max_m = 0.49;
-  double y_min_m = -0.45;
-  double y_max_m = 0.45;
-};
+// The cell's workspace (world frame), the one workspace type (common/geometry/workspace_bounds.h; a cell file
+// gives it through cell::BoundsOf): every object of an episode lies in its x-y rectangle entirely.
+using Workspace = geometry::WorkspaceBounds;
 
-// INVALID_ARGUMENT naming the field when a bound is not finite or the rectangle is empty.
+// The workspace of the default cell, deploy/cells/sim_default.yaml (sim_cell_config_test keeps them equal):
+// what an episode generated without a cell lies in.
+inline constexpr Workspace kDefaultCellWorkspace{0.14, 0.49, -0.45, 0.45, 0.0, 0.28};
+
+// INVALID_ARGUMENT naming the field when an x or y bound is not finite or the rectangle is empty.
 absl::Status ValidateWorkspace(const Workspace& workspace);
 
 // 8-bit sRGB colour.

@@ -20,7 +20,7 @@ namespace exs2d::sim::tasks {
 struct GenerateOptions {
   uint64_t seed = 0;
   Split split = Split::kTrain;
-  Workspace workspace;  // Defaults to the cell's 0.35 x 0.9 m rectangle; callers pass the cell config's.
+  Workspace workspace = kDefaultCellWorkspace;  // Callers on a cell pass cell::BoundsOf(its workspace).
 };
 
 class TaskFamily {

@@ -11,7 +11,6 @@ if(TARGET exs2d_arm_gateway_service AND TARGET exs2d_arm_gateway_sim_test_util)
     PUBLIC_DEPS exs2d::common::demos exs2d::arm_gateway::sim exs2d::arm_gateway::sim_test_util exs2d::sim::tasks
       absl::statusor
     PRIVATE_DEPS exs2d::arm_gateway::service exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell
-      exs2d::arm_gateway::sim_task_workspace
       exs2d::common::cell exs2d::common::cell_model exs2d::common::observation exs2d::common::status
       exs2d::proto::arm_v1 absl::str_format absl::strings absl::synchronization absl::time Threads::Threads)
 

@@ -23,7 +23,6 @@
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "sim/tasks/episode_evaluator.h"
 #include "sim/tasks/task_registry.h"
 #include "tools/demos/oracle_demonstrator.h"
@@ -149,7 +148,7 @@ absl::StatusOr<std::unique_ptr<DemoRecorder>> DemoRecorder::Create(const Recorde
   cell_options.color_noise_stddev = options.camera_noise_color;
   cell_options.depth_noise_stddev_m = options.camera_noise_depth_m;
   ASSIGN_OR_RETURN(impl->sim_config, sim_backend::SimWorldConfigFromCell(impl->cell_config, cell_options));
-  impl->workspace = sim_backend::TaskWorkspaceOf(impl->cell_config.workspace);
+  impl->workspace = cell::BoundsOf(impl->cell_config.workspace);
 
   // The gateway's own construction of its sim backend (services/arm_gateway/backend_factory.cc).
   ASSIGN_OR_RETURN(std::unique_ptr<cell::CellModel> model, cell::CellModel::Create(impl->cell_config));

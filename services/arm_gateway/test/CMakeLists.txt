@@ -13,7 +13,6 @@ endif()
 if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME sim_backend_conformance SRCS sim_backend_conformance_test.cc
     DEPS exs2d::arm_gateway::backend_conformance exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell
-      exs2d::arm_gateway::sim_task_workspace
       exs2d::common::cell)
 endif()
 if(TARGET exs2d_arm_gateway_service)
@@ -24,8 +23,7 @@ if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME gateway_config SRCS gateway_config_test.cc
     DEPS exs2d::arm_gateway::service exs2d::common::cell exs2d::common::config)
   exs2d_cc_test(AREA arm_gateway NAME gateway_sim_backend SRCS gateway_sim_backend_test.cc
-    DEPS exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_task_workspace
-      exs2d::common::cell)
+    DEPS exs2d::arm_gateway::service exs2d::arm_gateway::sim_cell exs2d::common::cell)
 endif()
 if(TARGET exs2d_arm_gateway_service)
   exs2d_cc_test(AREA arm_gateway NAME conversions SRCS arm_gateway_conversions_test.cc

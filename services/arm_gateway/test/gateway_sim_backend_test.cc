@@ -10,10 +10,10 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "common/cell/cell_config.h"
+#include "common/cell/workspace_bounds_of.h"
 #include "gmock/gmock.h"
 #include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
@@ -29,7 +29,7 @@ std::unique_ptr<GatewaySimBackend> MakeBackend(const std::string& fault_arm, int
   if (!config.ok()) return nullptr;
   config->fault_injection.arm = fault_arm;
   config->fault_injection.after_rounds = after_rounds;
-  auto backend = GatewaySimBackend::Create(*config, TaskWorkspaceOf(cell->workspace));
+  auto backend = GatewaySimBackend::Create(*config, cell::BoundsOf(cell->workspace));
   EXPECT_TRUE(backend.ok()) << backend.status();
   return backend.ok() ? *std::move(backend) : nullptr;
 }

@@ -1,8 +1,8 @@
 // The shared ArmBackend conformance suite on the `sim` backend (a MuJoCo world of the default cell).
 #include "common/cell/cell_config.h"
+#include "common/cell/workspace_bounds_of.h"
 #include "services/arm_gateway/backends/sim/gateway_sim_backend.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/test/arm_backend_conformance.h"
 
 namespace exs2d::arm_gateway::testing {
@@ -17,7 +17,7 @@ ArmBackendConformanceParams SimParams() {
     absl::StatusOr<sim::SimWorldConfig> config = sim::SimWorldConfigFromCell(*cell);
     if (!config.ok()) return config.status();
     absl::StatusOr<std::unique_ptr<sim::GatewaySimBackend>> backend =
-        sim::GatewaySimBackend::Create(*config, sim::TaskWorkspaceOf(cell->workspace));
+        sim::GatewaySimBackend::Create(*config, cell::BoundsOf(cell->workspace));
     if (!backend.ok()) return backend.status();
     return std::unique_ptr<ArmBackend>(std::move(*backend));
   };

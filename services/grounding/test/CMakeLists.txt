@@ -28,7 +28,7 @@ if(TARGET exs2d::arm_gateway::sim_tasks AND TARGET exs2d::arm_gateway::sim_cell 
     PUBLIC_DEPS exs2d::grounding::api exs2d::grounding::perception exs2d::arm_gateway::sim
       exs2d::sim::tasks exs2d::common::domain
     PRIVATE_DEPS exs2d::arm_gateway::sim_tasks exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_test_util
-      exs2d::arm_gateway::sim_observation exs2d::arm_gateway::sim_task_workspace exs2d::common::cell
+      exs2d::arm_gateway::sim_observation exs2d::common::cell
       exs2d::common::status absl::strings absl::str_format)
 
   exs2d_cc_test(AREA grounding NAME sim_scenes

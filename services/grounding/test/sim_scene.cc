@@ -14,7 +14,6 @@
 #include "services/arm_gateway/backends/sim/frame_observation.h"
 #include "services/arm_gateway/backends/sim/sim_cell_config.h"
 #include "services/arm_gateway/backends/sim/sim_task_episode.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
 
 namespace exs2d::grounding::testing {
@@ -39,13 +38,12 @@ absl::StatusOr<std::unique_ptr<SimScene>> SimScene::Create(const SimSceneOptions
   ASSIGN_OR_RETURN(sim::SimWorldConfig config, sim::SimWorldConfigFromCell(cell, sim_options));
   ASSIGN_OR_RETURN(std::unique_ptr<sim::SimWorld> world, sim::SimWorld::Create(config));
   sim::SimWorldConfig kept = config;
-  return std::unique_ptr<SimScene>(new SimScene(std::move(world), std::move(kept),
-                                                cell::BoundsOf(cell.workspace),
-                                                sim::TaskWorkspaceOf(cell.workspace)));
+  return std::unique_ptr<SimScene>(
+      new SimScene(std::move(world), std::move(kept), cell::BoundsOf(cell.workspace)));
 }
 
 absl::StatusOr<tasks::Episode> SimScene::Reset(absl::string_view family, std::uint64_t seed, tasks::Split split) {
-  ASSIGN_OR_RETURN(tasks::Episode episode, sim::ResetWorldToTask(*world_, family, seed, split, task_workspace_));
+  ASSIGN_OR_RETURN(tasks::Episode episode, sim::ResetWorldToTask(*world_, family, seed, split, workspace_));
   ASSIGN_OR_RETURN(objects_, sim::SimObjectsFromEpisode(episode));
   seed_ = seed;
   return episode;

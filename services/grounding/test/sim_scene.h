@@ -66,14 +66,12 @@ class SimScene final {
 
  private:
   SimScene(std::unique_ptr<arm_gateway::sim::SimWorld> world, arm_gateway::sim::SimWorldConfig config,
-           WorkspaceBounds workspace, sim::tasks::Workspace task_workspace)
-      : world_(std::move(world)), config_(std::move(config)), workspace_(workspace),
-        task_workspace_(task_workspace) {}
+           WorkspaceBounds workspace)
+      : world_(std::move(world)), config_(std::move(config)), workspace_(workspace) {}
 
   std::unique_ptr<arm_gateway::sim::SimWorld> world_;
   arm_gateway::sim::SimWorldConfig config_;
   WorkspaceBounds workspace_;
-  sim::tasks::Workspace task_workspace_;
   std::vector<arm_gateway::sim::SimObjectSpec> objects_;
   std::uint64_t seed_ = 0;
 };

@@ -124,7 +124,7 @@ class TaskFamilyTest : public ::testing::TestWithParam<std::string> {
     family_ = std::move(family).value();
   }
 
-  Episode Generate(uint64_t seed, Split split = Split::kTrain, Workspace workspace = Workspace()) {
+  Episode Generate(uint64_t seed, Split split = Split::kTrain, Workspace workspace = kDefaultCellWorkspace) {
     GenerateOptions options;
     options.seed = seed;
     options.split = split;
@@ -149,7 +149,7 @@ TEST_P(TaskFamilyTest, SameSeedGivesTheSameEpisode) {
 
 TEST_P(TaskFamilyTest, GenerateEpisodeIsTheFamilysOwnGenerate) {
   for (Split split : {Split::kTrain, Split::kEval}) {
-    const Workspace workspace;  // The cell's default rectangle.
+    const Workspace workspace = kDefaultCellWorkspace;
     absl::StatusOr<Episode> by_name = GenerateEpisode(GetParam(), {11, split, workspace});
     ASSERT_TRUE(by_name.ok()) << by_name.status();
     absl::StatusOr<Episode> direct = family_->Generate({11, split, workspace});

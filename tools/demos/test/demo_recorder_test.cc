@@ -113,7 +113,7 @@ TEST_F(DemoRecorderTest, OneDemonstrationPerFamilyPassesTheCheckerAndReadsBack) 
     // The generator's episode for this seed: same instruction and subtask DAG, in order.
     auto family = sim::tasks::CreateTaskFamily(h.family);
     ASSERT_TRUE(family.ok());
-    auto truth = (*family)->Generate({h.seed, sim::tasks::Split::kTrain, sim::tasks::Workspace{}});
+    auto truth = (*family)->Generate({h.seed, sim::tasks::Split::kTrain, sim::tasks::kDefaultCellWorkspace});
     ASSERT_TRUE(truth.ok());
     EXPECT_EQ(h.instruction, truth->instruction);
     EXPECT_EQ(h.split, "train");

@@ -62,11 +62,6 @@ exs2d_cc_library(AREA arm_gateway NAME sim_observation
   HDRS frame_observation.h
   PUBLIC_DEPS exs2d::arm_gateway::sim exs2d::common::rgbd_observation opencv_core absl::time)
 
-# The task library's table rectangle from the cell file (header only).
-exs2d_cc_library(AREA arm_gateway NAME sim_task_workspace
-  HDRS task_workspace_of.h
-  PUBLIC_DEPS exs2d::sim::tasks exs2d::common::cell)
-
 exs2d_cc_library(AREA arm_gateway NAME sim_cell
   SRCS sim_cell_config.cc
   HDRS sim_cell_config.h
@@ -97,7 +92,7 @@ exs2d_cc_test(AREA arm_gateway NAME sim_renderer_pool
 
 exs2d_cc_test(AREA arm_gateway NAME sim_cell_config
   SRCS test/sim_cell_config_test.cc
-  DEPS exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_task_workspace exs2d::arm_gateway::sim_test_util)
+  DEPS exs2d::arm_gateway::sim_cell exs2d::arm_gateway::sim_test_util exs2d::sim::tasks)
 
 # Seed 1 of every family and split (fold-cloth's two add ~15 s; 300 s ran out on a loaded 2-core machine).
 exs2d_cc_test(AREA arm_gateway NAME sim_tasks

@@ -64,7 +64,8 @@ void BM_ResetToTask(benchmark::State& state, const char* family) {
   auto world = MakeWorld();
   std::uint64_t seed = 0;
   for (auto _ : state) {
-    auto episode = ResetWorldToTask(*world, family, seed++, tasks::Split::kTrain, tasks::Workspace{});
+    auto episode =
+        ResetWorldToTask(*world, family, seed++, tasks::Split::kTrain, tasks::kDefaultCellWorkspace);
     if (!episode.ok()) state.SkipWithError(std::string(episode.status().message()).c_str());
   }
 }

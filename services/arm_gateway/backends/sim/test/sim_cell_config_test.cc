@@ -2,25 +2,22 @@
 
 #include <cmath>
 
+#include "common/cell/workspace_bounds_of.h"
 #include "gtest/gtest.h"
 #include "services/arm_gateway/backends/sim/sim_world.h"
-#include "services/arm_gateway/backends/sim/task_workspace_of.h"
 #include "services/arm_gateway/backends/sim/test/sim_test_util.h"
+#include "sim/tasks/task_family.h"
 
 namespace exs2d::arm_gateway::sim {
 namespace {
 
-// The task library cannot read cell files, so its Workspace defaults are the default cell's rectangle: they
-// must stay the shipped file's, or episodes generated without a cell would lie elsewhere than the cell's.
-TEST(SimCellConfigTest, TheTaskLibrarysDefaultWorkspaceIsTheDefaultCellsRectangle) {
+// The task library reads no cell files, so the workspace an episode generated without a cell lies in is the
+// default cell's: it must stay the shipped file's, or such episodes would lie elsewhere than the cell's.
+TEST(SimCellConfigTest, TheTaskLibrarysDefaultWorkspaceIsTheDefaultCells) {
   auto cell = cell::LoadCellConfigFile(testing::SourcePath("deploy/cells/sim_default.yaml"));
   ASSERT_TRUE(cell.ok()) << cell.status();
-  const ::exs2d::sim::tasks::Workspace from_cell = TaskWorkspaceOf(cell->workspace);
-  const ::exs2d::sim::tasks::Workspace defaults;
-  EXPECT_EQ(from_cell.x_min_m, defaults.x_min_m);
-  EXPECT_EQ(from_cell.x_max_m, defaults.x_max_m);
-  EXPECT_EQ(from_cell.y_min_m, defaults.y_min_m);
-  EXPECT_EQ(from_cell.y_max_m, defaults.y_max_m);
+  EXPECT_EQ(cell::BoundsOf(cell->workspace), ::exs2d::sim::tasks::kDefaultCellWorkspace);
+  EXPECT_EQ(::exs2d::sim::tasks::GenerateOptions().workspace, ::exs2d::sim::tasks::kDefaultCellWorkspace);
 }
 
 TEST(SimCellConfigTest, DefaultCellYamlBuildsAWorldWithItsGeometry) {

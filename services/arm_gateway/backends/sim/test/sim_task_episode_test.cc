@@ -377,7 +377,7 @@ TEST_P(OracleReplayTest, GroundTruthDagEarnsTheFullReward) {
   ASSERT_TRUE(config.ok()) << config.status();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  tasks::Workspace workspace;  // the cell's rectangle (deploy/cells/sim_default.yaml)
+  const tasks::Workspace workspace = tasks::kDefaultCellWorkspace;
   const int seeds = SeedsPerCase();
   int successes = 0;
   int clean = 0;
@@ -418,7 +418,8 @@ TEST(OracleReplayRegressionTest, KitPieceStaysSeatedOnAssembleKitTrainSeed8) {
   ASSERT_TRUE(config.ok()) << config.status();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  auto episode = ResetWorldToTask(**world, "assemble-kit", 8, tasks::Split::kTrain, tasks::Workspace{});
+  auto episode =
+      ResetWorldToTask(**world, "assemble-kit", 8, tasks::Split::kTrain, tasks::kDefaultCellWorkspace);
   ASSERT_TRUE(episode.ok()) << episode.status();
   Oracle oracle(*config, **world, *episode);
   const std::string log = oracle.Run();
@@ -437,7 +438,7 @@ TEST(TwoArmFamilyPhysicsTest, OneArmAloneTipsTheTrayAndSpillsItsBlock) {
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
   auto episode =
-      ResetWorldToTask(**world, "carry-tray-to-stand", 2, tasks::Split::kTrain, tasks::Workspace{});
+      ResetWorldToTask(**world, "carry-tray-to-stand", 2, tasks::Split::kTrain, tasks::kDefaultCellWorkspace);
   ASSERT_TRUE(episode.ok()) << episode.status();
   auto action = tasks::OracleActionFor(*episode, "s1", ObjectPoseMapOf((*world)->ObjectStates()));
   ASSERT_TRUE(action.ok()) << action.status();
@@ -492,8 +493,8 @@ TEST(TwoArmFamilyPhysicsTest, LidBeforeRollLeavesTheRollOutAndTheSetUnscored) {
   ASSERT_TRUE(config.ok()) << config.status();
   auto world = SimWorld::Create(*config);
   ASSERT_TRUE(world.ok()) << world.status();
-  auto episode =
-      ResetWorldToTask(**world, "roll-in-bowl-then-lid", 1, tasks::Split::kTrain, tasks::Workspace{});
+  auto episode = ResetWorldToTask(**world, "roll-in-bowl-then-lid", 1, tasks::Split::kTrain,
+                                  tasks::kDefaultCellWorkspace);
   ASSERT_TRUE(episode.ok()) << episode.status();
   const int sets = static_cast<int>(episode->subtasks.size()) / 2;
   const std::string roll_subtask = episode->subtasks[0].id;
@@ -548,7 +549,8 @@ TEST_P(GripperOracleReplayTest, GroundTruthDagEarnsTheFullRewardWithParallelGrip
   double reward_sum = 0.0;
   std::string failures;
   for (int seed = 1; seed <= seeds; ++seed) {
-    auto episode = ResetWorldToTask(**world, GetParam(), seed, tasks::Split::kTrain, tasks::Workspace{});
+    auto episode =
+        ResetWorldToTask(**world, GetParam(), seed, tasks::Split::kTrain, tasks::kDefaultCellWorkspace);
     ASSERT_TRUE(episode.ok()) << episode.status();
     Oracle oracle(*config, **world, *episode);
     oracle.UseParallelGripper(0.015);  // grasp_depth_m of deploy/cells/sim_gripper.yaml
