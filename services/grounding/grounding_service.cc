@@ -12,6 +12,7 @@
 #include "common/metrics/scoped_timer.h"
 #include "common/status/status_macros.h"
 #include "services/grounding/grounding_conversions.h"
+#include "services/grounding/object_query.h"
 #include "services/grounding/perception/heightmap.h"
 #include "spdlog/spdlog.h"
 
@@ -80,6 +81,7 @@ grpc::Status GroundingServiceImpl::ComputeHeightmap(grpc::ServerContext*, const 
 grpc::Status GroundingServiceImpl::DescribeScene(grpc::ServerContext* context, const v1::DescribeSceneRequest* request,
                                                  v1::DescribeSceneResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
+    const CallCancellation cancellation([context] { return context->IsCancelled(); });
     ASSIGN_OR_RETURN(Observation decoded,
                      ObservationFromProto(request->observation(), "observation", options_.image_limits));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
@@ -107,17 +109,20 @@ grpc::Status GroundingServiceImpl::DescribeScene(grpc::ServerContext* context, c
 grpc::Status GroundingServiceImpl::Detect(grpc::ServerContext* context, const v1::DetectRequest* request,
                                           v1::DetectResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
+    const CallCancellation cancellation([context] { return context->IsCancelled(); });
     ASSIGN_OR_RETURN(Observation observation,
                      ObservationFromProto(request->observation(), "observation", options_.image_limits));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
-    if (request->queries().empty()) return absl::InvalidArgumentError("queries: at least one text query is required");
+    if (request->queries().empty())
+      return absl::InvalidArgumentError("queries: at least one text query is required");
     if (request->queries_size() > options_.max_queries) {
       return absl::InvalidArgumentError(
           absl::StrCat("queries: ", request->queries_size(), " queries, at most ", options_.max_queries));
     }
     std::vector<std::string> queries;
     for (int i = 0; i < request->queries_size(); ++i) {
-      if (request->queries(i).empty()) return absl::InvalidArgumentError(absl::StrCat("queries[", i, "]: empty"));
+      if (request->queries(i).empty())
+        return absl::InvalidArgumentError(absl::StrCat("queries[", i, "]: empty"));
       queries.push_back(request->queries(i));
     }
     if (!(request->min_score() >= 0.0 && request->min_score() <= 1.0)) {
@@ -138,6 +143,7 @@ grpc::Status GroundingServiceImpl::Detect(grpc::ServerContext* context, const v1
 grpc::Status GroundingServiceImpl::Segment(grpc::ServerContext* context, const v1::SegmentRequest* request,
                                            v1::SegmentResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
+    const CallCancellation cancellation([context] { return context->IsCancelled(); });
     ASSIGN_OR_RETURN(Observation observation,
                      ObservationFromProto(request->observation(), "observation", options_.image_limits));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
@@ -174,6 +180,7 @@ absl::StatusOr<std::shared_ptr<const Observation>> GroundingServiceImpl::Request
 grpc::Status GroundingServiceImpl::GroundSubtask(grpc::ServerContext* context, const v1::GroundSubtaskRequest* request,
                                                  v1::GroundSubtaskResponse* response) {
   const absl::Status status = [&]() -> absl::Status {
+    const CallCancellation cancellation([context] { return context->IsCancelled(); });
     ASSIGN_OR_RETURN(std::shared_ptr<const Observation> observation, RequestObservation(*request));
     ASSIGN_OR_RETURN(WorkspaceBounds workspace, WorkspaceFromProto(request->workspace(), "workspace"));
     // The copy shares the kept pixel buffers (cv::Mat headers); grounding never writes them.

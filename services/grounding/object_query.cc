@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <utility>
 
 #include "absl/strings/ascii.h"
 #include "absl/strings/str_cat.h"
@@ -152,9 +153,28 @@ absl::Status RequireSuctionTool(const EndEffector& tool, absl::string_view backe
                    "; ground this cell with the classical backend, which chooses grasps for fingers"));
 }
 
+namespace {
+thread_local const CallCancellation* current_cancellation = nullptr;
+}  // namespace
+
+CallCancellation::CallCancellation(std::function<bool()> cancelled)
+    : cancelled_(std::move(cancelled)), outer_(current_cancellation) {
+  current_cancellation = this;
+}
+
+CallCancellation::~CallCancellation() { current_cancellation = outer_; }
+
+bool CallCancellation::CurrentCallCancelled() {
+  return current_cancellation != nullptr && current_cancellation->cancelled_ &&
+         current_cancellation->cancelled_();
+}
+
 absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage) {
   if (absl::Now() >= deadline) {
     return absl::DeadlineExceededError(absl::StrCat("grounding deadline passed before ", stage));
+  }
+  if (CallCancellation::CurrentCallCancelled()) {
+    return absl::CancelledError(absl::StrCat("the call was cancelled before ", stage));
   }
   return absl::OkStatus();
 }

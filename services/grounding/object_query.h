@@ -4,6 +4,7 @@
 #ifndef EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_
 #define EXS2D_SERVICES_GROUNDING_OBJECT_QUERY_H_
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,8 +38,28 @@ absl::Status ValidateGroundSubtaskRequest(const GroundSubtaskRequest& request);
 // Suction and kUnspecified (the backend's own default, suction) pass.
 absl::Status RequireSuctionTool(const EndEffector& tool, absl::string_view backend_reason);
 
-// DEADLINE_EXCEEDED naming `stage` once `deadline` has passed.
+// DEADLINE_EXCEEDED naming `stage` once `deadline` has passed; CANCELLED naming it once the call that this
+// thread serves was cancelled (its caller left), when a CallCancellation is installed.
 absl::Status CheckDeadline(absl::Time deadline, absl::string_view stage);
+
+// Installs, for this thread and the object's lifetime, how CheckDeadline learns that the call it serves was
+// cancelled: the gRPC adapter wraps each backend call in one (`[&] { return context->IsCancelled(); }`), so
+// every stage boundary where a backend already checks its deadline also stops work nobody waits for. Scopes
+// nest; the probe must outlive the object. Not copyable.
+class CallCancellation final {
+ public:
+  explicit CallCancellation(std::function<bool()> cancelled);
+  ~CallCancellation();
+  CallCancellation(const CallCancellation&) = delete;
+  CallCancellation& operator=(const CallCancellation&) = delete;
+
+  // True when a probe is installed on this thread and says the call was cancelled.
+  static bool CurrentCallCancelled();
+
+ private:
+  std::function<bool()> cancelled_;
+  const CallCancellation* outer_;
+};
 
 }  // namespace exs2d::grounding
 

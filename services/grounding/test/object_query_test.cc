@@ -66,5 +66,27 @@ TEST(ObjectQueryTest, ExpiredDeadlineIsDeadlineExceeded) {
   EXPECT_TRUE(CheckDeadline(absl::InfiniteFuture(), "x").ok());
 }
 
+TEST(ObjectQueryTest, ACancelledCallIsCancelledAtTheNextCheckAndOnlyInItsScope) {
+  bool cancelled = false;
+  EXPECT_FALSE(CallCancellation::CurrentCallCancelled());
+  {
+    const CallCancellation call([&cancelled] { return cancelled; });
+    EXPECT_TRUE(CheckDeadline(absl::InfiniteFuture(), "detection").ok());
+    cancelled = true;
+    const absl::Status status = CheckDeadline(absl::InfiniteFuture(), "detection");
+    EXPECT_EQ(status.code(), absl::StatusCode::kCancelled);
+    EXPECT_EQ(status.message(), "the call was cancelled before detection");
+    {
+      const CallCancellation inner([] { return false; });  // A nested scope answers for itself...
+      EXPECT_TRUE(CheckDeadline(absl::InfiniteFuture(), "x").ok());
+    }
+    EXPECT_TRUE(CallCancellation::CurrentCallCancelled());  // ... and the outer one is back after it.
+    EXPECT_EQ(CheckDeadline(absl::InfinitePast(), "x").code(), absl::StatusCode::kDeadlineExceeded)
+        << "a passed deadline is still DEADLINE_EXCEEDED";
+  }
+  EXPECT_FALSE(CallCancellation::CurrentCallCancelled());
+  EXPECT_TRUE(CheckDeadline(absl::InfiniteFuture(), "x").ok());
+}
+
 }  // namespace
 }  // namespace exs2d::grounding

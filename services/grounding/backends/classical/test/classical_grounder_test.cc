@@ -141,6 +141,25 @@ TEST_F(ClassicalGrounderTest, GroundsBlockIntoBowl) {
   EXPECT_TRUE(result->refined);
 }
 
+// A caller that leaves mid-call (the gRPC adapter's CallCancellation reports it) stops the grounding at its
+// next stage boundary, CANCELLED, instead of running on for nobody.
+TEST_F(ClassicalGrounderTest, ACancelledCallStopsAtItsNextStage) {
+  SyntheticScene scene;
+  scene.AddBlock("red", 0.27, 0.18, 0.1).AddBowl("blue", 0.36, -0.22);
+  const GroundSubtaskRequest request =
+      Request(scene.Render(), Ref(ObjectCategory::kBlock, "red"), Ref(ObjectCategory::kBowl, "blue"));
+  int checks = 0;
+  {
+    const CallCancellation cancellation(
+        [&checks] { return ++checks > 1; });  // Cancelled after the first stage.
+    const auto result = grounder_->GroundSubtask(request);
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kCancelled) << result.status();
+    EXPECT_THAT(std::string(result.status().message()), HasSubstr("the call was cancelled before"));
+  }
+  EXPECT_EQ(checks, 2) << "it stopped at the first check that saw the cancellation";
+  EXPECT_TRUE(grounder_->GroundSubtask(request).ok()) << "outside the call, nothing is cancelled";
+}
+
 TEST_F(ClassicalGrounderTest, StacksOnTopOfThePreviousBlock) {
   SyntheticScene scene;
   scene.AddZone("green", 0.30, 0.10, 0.0).AddBlock("red", 0.30, 0.10, 0.2).AddBlock("blue", 0.30, 0.10, 0.25, 0.04);
