@@ -66,7 +66,9 @@ absl::StatusOr<std::vector<Tensor>> DecodeModelInferResponse(const inference::Mo
             absl::StrCat("model ", role, ": output ", name, " has a partial FP32 value"));
       }
       t.values.resize(bytes.size() / sizeof(float));
-      std::memcpy(t.values.data(), bytes.data(), bytes.size());
+      // No copy of nothing: an empty vector's data() may be null, which memcpy must not get (found by
+      // fuzzing).
+      if (!bytes.empty()) std::memcpy(t.values.data(), bytes.data(), bytes.size());
     } else {
       t.values.assign(out.contents().fp32_contents().begin(), out.contents().fp32_contents().end());
     }

@@ -187,6 +187,30 @@ TEST(DecodeModelInferResponseTest, NegativeAndOverflowingShapesAreInternal) {
   EXPECT_EQ(scalar.size(), 1);
 }
 
+// An empty raw output (the input tools/fuzz.sh found, tests/fuzz/regressions/kserve_response): an empty
+// tensor for an empty shape, the contract broken for any other, and no copy from or to nothing (UBSan's
+// nonnull check on memcpy, under tools/sanitize.sh and the fuzz build).
+TEST(DecodeModelInferResponseTest, AnEmptyRawOutputIsAnEmptyTensorOrTheContractBroken) {
+  for (const std::vector<int64_t>& shape : std::vector<std::vector<int64_t>>{{0}, {1, 2}}) {
+    inference::ModelInferResponse response;
+    auto* out = response.add_outputs();
+    out->set_name("logits");
+    out->set_datatype("FP32");
+    for (int64_t d : shape) out->add_shape(d);
+    response.add_raw_output_contents("");
+    absl::StatusOr<std::vector<Tensor>> decoded =
+        DecodeModelInferResponse(response, "detector", "owlvit", {"logits"}, "127.0.0.1:1");
+    if (shape.front() == 0) {
+      ASSERT_TRUE(decoded.ok()) << decoded.status();
+      ASSERT_EQ(decoded->size(), 1u);
+      EXPECT_TRUE((*decoded)[0].values.empty());
+    } else {
+      EXPECT_EQ(decoded.status().code(), absl::StatusCode::kInternal);
+      EXPECT_THAT(std::string(decoded.status().message()), HasSubstr("but 0 values"));
+    }
+  }
+}
+
 TEST(DecodeModelInferResponseTest, RawContentsMustMatchTheOutputsAndWholeFloats) {
   inference::ModelInferResponse response;
   auto* out = response.add_outputs();
